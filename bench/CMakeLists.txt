@@ -1,0 +1,17 @@
+find_package(benchmark REQUIRED)
+find_package(glm REQUIRED)
+add_executable(bench_rotation bench_rotation.cpp)
+target_link_libraries(bench_rotation PRIVATE kinema::math benchmark::benchmark glm::glm)
+kinema_apply_flags(bench_rotation)
+target_compile_definitions(bench_rotation PRIVATE GLM_FORCE_SILENT_WARNINGS)
+
+add_executable(bench_slerp_accuracy accuracy/slerp_accuracy.cpp)
+target_link_libraries(bench_slerp_accuracy PRIVATE kinema::math glm::glm)
+kinema_apply_flags(bench_slerp_accuracy)
+
+if(KINEMA_BUILD_TESTS)
+  # Smoke runs: the benchmarks build and run (timings are never asserted).
+  add_test(NAME bench.rotation_smoke COMMAND bench_rotation --benchmark_min_time=0.001)
+  add_test(NAME bench.slerp_accuracy COMMAND bench_slerp_accuracy 20000)
+  set_tests_properties(bench.rotation_smoke bench.slerp_accuracy PROPERTIES LABELS bench)
+endif()

@@ -1,0 +1,10 @@
+# Each example is a small program that also runs as a test (it exits non-zero if its claim fails).
+foreach(example matrix_lerp_orthonormality euler_vs_slerp gimbal_lock)
+  add_executable(example_${example} ${example}.cpp)
+  target_link_libraries(example_${example} PRIVATE kinema::kinema)
+  kinema_apply_flags(example_${example})
+  if(KINEMA_BUILD_TESTS)
+    add_test(NAME example.${example} COMMAND example_${example} ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(example.${example} PROPERTIES LABELS example)
+  endif()
+endforeach()

@@ -1,0 +1,20 @@
+# One fuzz target per reader of untrusted input. With KINEMA_BUILD_FUZZERS (clang) they link
+# libFuzzer; otherwise they link a small driver that replays the files given on the command line,
+# and ctest replays the seed corpus (tests/data/fuzz/<target>/) under every build, sanitizers included.
+set(targets fuzz_rotation_line)
+foreach(target IN LISTS targets)
+  add_executable(${target} ${target}.cpp)
+  target_link_libraries(${target} PRIVATE kinema::cli)
+  kinema_apply_flags(${target})
+  if(KINEMA_BUILD_FUZZERS)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  else()
+    target_sources(${target} PRIVATE replay_main.cpp)
+    if(KINEMA_BUILD_TESTS)
+      add_test(NAME fuzz.${target}.replay
+               COMMAND ${target} ${PROJECT_SOURCE_DIR}/tests/data/fuzz/${target})
+      set_tests_properties(fuzz.${target}.replay PROPERTIES LABELS fuzz)
+    endif()
+  endif()
+endforeach()

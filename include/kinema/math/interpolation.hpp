@@ -1,0 +1,55 @@
+#pragma once
+/// @file
+/// Interpolating key orientations: nlerp, slerp, squad, and angular velocity between keys.
+/// All inputs are unit quaternions; results are unit. "Shortest arc" means that of ±q1 the one
+/// nearer q0 is used, so the path turns by at most π.
+
+#include <span>
+
+#include "kinema/math/types.hpp"
+
+namespace kinema::math {
+
+/// Normalised linear interpolation: normalize((1−t) q0 + t q1) on the shortest arc. Same path as
+/// slerp, non-constant speed. If q0 and −q1 … exactly cancel (cannot happen on the shortest arc)
+/// q0 is returned.
+[[nodiscard]] Quat nlerp(const Quat& q0, const Quat& q1, double t) noexcept;
+
+/// Spherical linear interpolation (Shoemake 1985) along the shortest arc, constant angular speed.
+/// Computed as cos(tθ) q0 + sin(tθ) q⊥ with q⊥ the unit part of q1 orthogonal to q0 and
+/// θ = atan2(‖q⊥‖, q0·q1), which stays accurate for nearly equal keys (no acos) and for nearly
+/// opposite ones. Error ≤ 1e-15 per component for t in [0, 1]; t outside [0, 1] extrapolates.
+[[nodiscard]] Quat slerp(const Quat& q0, const Quat& q1, double t) noexcept;
+
+/// Slerp without the shortest-arc flip: interpolates on the great circle from q0 to q1 as given
+/// (turns by more than π when q0·q1 < 0). For nearly opposite q0, q1 the plane is undefined and a
+/// perpendicular is chosen.
+[[nodiscard]] Quat slerp_long(const Quat& q0, const Quat& q1, double t) noexcept;
+
+/// Fast approximate slerp: the same formula with polynomial sin/cos/atan (no libm calls), for
+/// t in [0, 1]. Max component error ≤ 1e-7 (measured in tests and bench/accuracy); t outside
+/// [0, 1] falls back to slerp.
+[[nodiscard]] Quat slerp_fast(const Quat& q0, const Quat& q1, double t) noexcept;
+
+/// Squad (Shoemake 1987): slerp(slerp(q1, q2, t), slerp(s1, s2, t), 2t(1−t)) on the segment q1→q2,
+/// where s1, s2 are the inner control quaternions from squad_control.
+[[nodiscard]] Quat squad(const Quat& q1, const Quat& s1, const Quat& s2, const Quat& q2,
+                         double t) noexcept;
+/// Inner control point at key q_i from its neighbours:
+/// s_i = q_i exp(−(log(q_i⁻¹ q_{i+1}) + log(q_i⁻¹ q_{i−1})) / 4). Neighbours are sign-aligned to
+/// q_i first. Gives a C¹ curve through uniformly spaced keys.
+[[nodiscard]] Quat squad_control(const Quat& previous, const Quat& current, const Quat& next) noexcept;
+
+/// Flips signs in place so that consecutive quaternions have non-negative dot products (each key
+/// then lies on the shortest arc from its predecessor).
+void make_continuous(std::span<Quat> keys) noexcept;
+
+/// Constant angular velocity (rad/s) taking q0 to q1 in dt seconds along the shortest arc,
+/// expressed in the world frame: ω = 2 log(q1 q0⁻¹) / dt. Precondition: dt > 0.
+[[nodiscard]] Vec3 angular_velocity_world(const Quat& q0, const Quat& q1, double dt);
+/// The same velocity in the body frame of q0: ω_body = 2 log(q0⁻¹ q1) / dt = q0⁻¹ ω_world q0.
+[[nodiscard]] Vec3 angular_velocity_body(const Quat& q0, const Quat& q1, double dt);
+/// Integrates a constant world-frame angular velocity for dt seconds: exp(ω dt / 2) q.
+[[nodiscard]] Quat integrate_angular_velocity_world(const Quat& q, const Vec3& omega, double dt) noexcept;
+
+}  // namespace kinema::math

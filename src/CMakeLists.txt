@@ -1,0 +1,28 @@
+# One module per folder, lowest layer first. Layer table: docs/architecture.md.
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in
+               ${PROJECT_BINARY_DIR}/include/kinema/core/version.hpp @ONLY)
+
+kinema_add_module(NAME core
+  SOURCES core/error.cpp core/assert.cpp
+  PRIVATE_DEPENDS fmt::fmt)
+
+kinema_add_module(NAME math
+  SOURCES math/quaternion.cpp math/euler.cpp math/axis_angle.cpp math/rotation_matrix.cpp
+          math/interpolation.cpp math/rotation_spline.cpp math/rotation_average.cpp
+          math/random_rotation.cpp math/swing_twist.cpp math/rigid_transform.cpp
+          math/dual_quaternion.cpp
+  DEPENDS core Eigen3::Eigen
+  PRIVATE_DEPENDS fmt::fmt)
+
+# Umbrella target: every library module an outside project may use.
+add_library(kinema_kinema INTERFACE)
+add_library(kinema::kinema ALIAS kinema_kinema)
+set_target_properties(kinema_kinema PROPERTIES EXPORT_NAME kinema)
+target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math)
+
+# The command-line commands, as a tested library (not installed: the kinema program is).
+find_package(CLI11 REQUIRED)
+kinema_add_module(NAME cli
+  SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/demo_command.cpp
+  DEPENDS math
+  PRIVATE_DEPENDS fmt::fmt CLI11::CLI11)

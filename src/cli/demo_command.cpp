@@ -1,0 +1,128 @@
+// `kinema demo`: the main job on bundled data. Today: a tour of the orientation chapter, every
+// number computed live by the library.
+#include <CLI/CLI.hpp>
+#include <ostream>
+
+#include <fmt/format.h>
+
+#include "kinema/cli/app.hpp"
+#include "kinema/core/version.hpp"
+#include "kinema/math/axis_angle.hpp"
+#include "kinema/math/euler.hpp"
+#include "kinema/math/interpolation.hpp"
+#include "kinema/math/quaternion.hpp"
+#include "kinema/math/rotation_average.hpp"
+#include "kinema/math/rotation_matrix.hpp"
+#include "kinema/math/rotation_spline.hpp"
+#include "rot_commands.hpp"
+
+namespace kinema::cli::detail {
+namespace {
+
+using math::Quat;
+using math::Vec3;
+
+std::string q_str(const Quat& q) {
+  const Quat c = math::canonical(q);
+  return fmt::format("[{:+.4f}, ({:+.4f}, {:+.4f}, {:+.4f})]", c.w(), c.x(), c.y(), c.z());
+}
+
+int run_demo(std::ostream& out) {
+  out << fmt::format("kinema {} — tour of the orientation chapter\n\n", kVersionString);
+
+  // 1. Quaternions and the order of composition.
+  const Quat qx = math::quat_from_axis_angle({Vec3::UnitX(), math::radians(90)});
+  const Quat qz = math::quat_from_axis_angle({Vec3::UnitZ(), math::radians(90)});
+  const Vec3 v(1, 0, 0);
+  out << "1. Quaternions (Hamilton, active rotations of column vectors)\n";
+  out << fmt::format("   qx = 90° about x = {}, qz = 90° about z = {}\n", q_str(qx), q_str(qz));
+  const Vec3 a = math::rotate(qz, math::rotate(qx, v));
+  const Vec3 b = math::rotate(math::multiply(qz, qx), v);
+  out << fmt::format("   Rot_qz(Rot_qx(x)) = ({:.3f}, {:.3f}, {:.3f}) = Rot_(qz qx)(x) = ({:.3f}, {:.3f}, {:.3f})\n",
+                     a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
+  const Quat non_unit(2, 1, -1, 0.5);
+  const Quat id = math::multiply(non_unit, math::inverse(non_unit));
+  out << fmt::format("   q q⁻¹ for non-unit q = (2, 1, -1, 0.5): {}\n\n", q_str(id));
+
+  // 2. Euler conventions.
+  const Vec3 angles(math::radians(30), math::radians(45), math::radians(60));
+  out << "2. Fixed angles vs Euler angles: the same three numbers (30°, 45°, 60°)\n";
+  for (const char* name : {"xyz", "XYZ", "zyx", "ZXZ"}) {
+    const auto c = math::EulerConvention::parse(name).value();
+    out << fmt::format("   {} -> {}\n", name, q_str(math::quat_from_euler(angles, c)));
+  }
+  const auto xyz = math::EulerConvention::parse("xyz").value();
+  const auto ZYX = math::EulerConvention::parse("ZYX").value();
+  out << fmt::format("   fixed xyz (a, b, c) equals moving ZYX (c, b, a): angle between them {:.1e} rad\n\n",
+                     math::angular_distance(math::quat_from_euler(angles, xyz),
+                                            math::quat_from_euler(Vec3(angles[2], angles[1], angles[0]), ZYX)));
+
+  // 3. Gimbal lock.
+  out << "3. Gimbal lock: with the middle angle at 90° only a1 - a3 matters (xyz)\n";
+  const Quat l1 = math::quat_from_euler(Vec3(math::radians(50), math::kHalfPi, math::radians(20)), xyz);
+  const Quat l2 = math::quat_from_euler(Vec3(math::radians(70), math::kHalfPi, math::radians(40)), xyz);
+  const auto e = math::euler_from_quat(l1, xyz);
+  out << fmt::format("   (50°, 90°, 20°) and (70°, 90°, 40°) differ by {:.1e} rad as rotations\n",
+                     math::angular_distance(l1, l2));
+  out << fmt::format("   extraction: ({:.1f}°, {:.1f}°, {:.1f}°), gimbal_lock = {}\n\n",
+                     math::degrees(e.angles[0]), math::degrees(e.angles[1]), math::degrees(e.angles[2]),
+                     e.gimbal_lock);
+
+  // 4. Interpolating matrices element-wise.
+  out << "4. Interpolating rotation matrices element by element\n";
+  const math::Mat3 r0 = math::Mat3::Identity();
+  const math::Mat3 r1 = math::matrix_from_quat(math::quat_from_axis_angle({Vec3::UnitZ(), math::radians(120)}));
+  const math::Mat3 half = 0.5 * (r0 + r1);
+  out << fmt::format("   halfway between 0° and 120° about z: det = {:.3f}, max |RᵀR - I| = {:.3f} (slerp: det = 1)\n\n",
+                     half.determinant(),
+                     (half.transpose() * half - math::Mat3::Identity()).cwiseAbs().maxCoeff());
+
+  // 5. Euler interpolation leaves the great circle; slerp does not.
+  out << "5. Interpolating Euler angles vs slerp (x axis tip, 0° -> 90° about the tilted axis (1,1,1))\n";
+  const Quat q0 = Quat::Identity();
+  const Quat q1 = math::quat_from_axis_angle({Vec3(1, 1, 1), math::radians(90)});
+  const auto c = math::EulerConvention::parse("xyz").value();
+  const Vec3 e0 = math::euler_from_quat(q0, c).angles;
+  const Vec3 e1 = math::euler_from_quat(q1, c).angles;
+  const Vec3 axis = Vec3(1, 1, 1).normalized();
+  double worst_euler = 0.0, worst_slerp = 0.0;
+  for (int i = 0; i <= 20; ++i) {
+    const double t = i / 20.0;
+    // Off-plane distance: the rotation's deviation from the one-axis motion, as an angle.
+    const Quat qe = math::quat_from_euler((1 - t) * e0 + t * e1, c);
+    const Quat qs = math::slerp(q0, q1, t);
+    const auto off_axis = [&](const Quat& q) {
+      const math::AxisAngle aa = math::axis_angle_from_quat(q);
+      return aa.angle < 1e-12 ? 0.0 : std::acos(std::min(1.0, std::abs(aa.axis.dot(axis))));
+    };
+    worst_euler = std::max(worst_euler, off_axis(qe));
+    worst_slerp = std::max(worst_slerp, off_axis(qs));
+  }
+  out << fmt::format("   largest tilt of the rotation axis off (1,1,1): Euler {:.2f}°, slerp {:.1e}°\n\n",
+                     math::degrees(worst_euler), math::degrees(worst_slerp));
+
+  // 6. Splines and averaging.
+  out << "6. Smooth curves through keys, and averaging\n";
+  const std::vector<double> times{0.0, 1.0, 2.5, 3.0};
+  const std::vector<Quat> keys{Quat::Identity(), qx, math::multiply(qz, qx), qz};
+  auto spline = math::RotationSpline::build(times, keys);
+  if (spline) {
+    out << fmt::format("   C² rotation spline through 4 keys: key error {:.1e} rad, q(1.75 s) = {}\n",
+                       spline->key_error(), q_str(spline->evaluate(1.75)));
+  }
+  const std::vector<Quat> noisy{math::quat_from_rotvec(Vec3(0.01, 0, 0)), math::quat_from_rotvec(Vec3(-0.01, 0.02, 0)),
+                                math::quat_from_rotvec(Vec3(0, -0.02, 0.01))};
+  auto mean = math::average_rotations(noisy);
+  if (mean) out << fmt::format("   Markley average of three noisy identities: {}\n", q_str(mean.value()));
+  out << "\nTry: echo '30 45 60' | kinema rot convert --from euler:xyz --to quat --degrees\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_demo_command(CLI::App& app, const CommandContext& context, std::function<int()>& action) {
+  CLI::App* demo = app.add_subcommand("demo", "Run the tour on bundled data (what scripts/demo.sh runs)");
+  demo->callback([context, &action] { action = [context] { return run_demo(context.out); }; });
+}
+
+}  // namespace kinema::cli::detail

@@ -1,0 +1,71 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# kinema_add_test(<module> SOURCES ... [LIBS ...]): one GoogleTest executable per module.
+function(kinema_add_test module)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  set(target kinema_${module}_tests)
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_LIBS} kinema_test_support GTest::gtest GTest::gtest_main
+                                          GTest::gmock)
+  kinema_apply_flags(${target})
+  target_compile_definitions(${target} PRIVATE
+    KINEMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    KINEMA_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${module}."
+                       PROPERTIES LABELS ${module})
+endfunction()
+
+add_library(kinema_test_support INTERFACE)
+target_include_directories(kinema_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(kinema_test_support INTERFACE kinema::math GTest::gtest)
+
+kinema_add_test(core SOURCES core/result_test.cpp core/strong_id_test.cpp core/assert_test.cpp
+                LIBS kinema::core)
+kinema_add_test(math
+  SOURCES math/quaternion_test.cpp math/euler_test.cpp math/axis_angle_test.cpp
+          math/rotation_matrix_test.cpp math/interpolation_test.cpp math/rotation_spline_test.cpp
+          math/rotation_tools_test.cpp math/rigid_transform_test.cpp math/fast_trig_test.cpp
+          math/lecture_claims_test.cpp
+  LIBS kinema::math)
+target_include_directories(kinema_math_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/math)
+kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp LIBS kinema::cli)
+
+# The scipy oracle: tests/oracle/scipy_euler.py writes reference data that math.ScipyOracle.* reads.
+find_program(KINEMA_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(KINEMA_SYSTEM_PYTHON)
+  add_test(NAME oracle.scipy_euler_generate
+           COMMAND ${KINEMA_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/oracle/scipy_euler.py
+                   ${PROJECT_BINARY_DIR}/oracle)
+  set_tests_properties(oracle.scipy_euler_generate PROPERTIES FIXTURES_SETUP scipy_euler
+                       SKIP_RETURN_CODE 77)
+endif()
+add_executable(kinema_math_scipy_tests math/scipy_oracle_test.cpp)
+target_link_libraries(kinema_math_scipy_tests PRIVATE kinema::math kinema_test_support GTest::gtest)
+kinema_apply_flags(kinema_math_scipy_tests)
+add_test(NAME math.scipy_oracle COMMAND kinema_math_scipy_tests ${PROJECT_BINARY_DIR}/oracle)
+set_tests_properties(math.scipy_oracle PROPERTIES FIXTURES_REQUIRED scipy_euler LABELS math)
+
+# Layering: no module includes a higher one (docs/architecture.md).
+add_test(NAME architecture.layers
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.cmake)
+# Every public header compiles on its own.
+add_subdirectory(headers)
+
+# The CLI end to end through the real binary (exit codes, stderr).
+add_test(NAME cli.binary_smoke
+         COMMAND ${CMAKE_COMMAND} -DKINEMA=$<TARGET_FILE:kinema>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/binary_smoke.cmake)
+
+# An outside project consumes the installed package (not under sanitizers: the consumer would
+# need the same runtime flags).
+if(NOT KINEMA_SANITIZE)
+  add_test(NAME package.find_package
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                   -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package
+                   -DWORK_DIR=${PROJECT_BINARY_DIR}/package-test
+                   -DGENERATOR=${CMAKE_GENERATOR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake)
+  set_tests_properties(package.find_package PROPERTIES LABELS package TIMEOUT 600)
+endif()

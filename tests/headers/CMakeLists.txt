@@ -1,0 +1,12 @@
+# Each public header compiles on its own: one translation unit per header, built into one library.
+file(GLOB_RECURSE headers RELATIVE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/include/kinema/*.hpp)
+set(sources "")
+foreach(header IN LISTS headers)
+  string(MAKE_C_IDENTIFIER ${header} name)
+  set(file ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp)
+  file(CONFIGURE OUTPUT ${file} CONTENT "#include \"${header}\"\n#include \"${header}\"\n")
+  list(APPEND sources ${file})
+endforeach()
+add_library(kinema_header_check OBJECT ${sources})
+target_link_libraries(kinema_header_check PRIVATE kinema::kinema kinema::cli)
+kinema_apply_flags(kinema_header_check)
