@@ -25,10 +25,9 @@ kinema_add_test(core SOURCES core/result_test.cpp core/strong_id_test.cpp core/a
 kinema_add_test(math
   SOURCES math/quaternion_test.cpp math/euler_test.cpp math/axis_angle_test.cpp
           math/rotation_matrix_test.cpp math/interpolation_test.cpp math/rotation_spline_test.cpp
-          math/rotation_tools_test.cpp math/rigid_transform_test.cpp math/fast_trig_test.cpp
+          math/rotation_tools_test.cpp math/rigid_transform_test.cpp math/fast_math_test.cpp
           math/lecture_claims_test.cpp
   LIBS kinema::math)
-target_include_directories(kinema_math_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/math)
 kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp LIBS kinema::cli)
 
 # The scipy oracle: tests/oracle/scipy_euler.py writes reference data that math.ScipyOracle.* reads.

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "kinema/core/assert.hpp"
+#include "kinema/math/detail/fast_math.hpp"
 #include "kinema/math/quaternion.hpp"
 #include "kinema/math/rotation_matrix.hpp"
 
@@ -14,11 +15,11 @@ namespace {
 int index_of(Axis a) noexcept { return static_cast<int>(a); }
 
 Quat elementary(Axis axis, double angle) noexcept {
-  const double h = 0.5 * angle;
-  const double s = std::sin(h);
-  Quat q(std::cos(h), 0.0, 0.0, 0.0);
-  q.vec()[index_of(axis)] = s;
-  return q;
+  const detail::SinCos h = detail::sincos(0.5 * angle);
+  // Selects rather than an indexed store: a scalar store into a vector that is then loaded whole
+  // stalls store forwarding.
+  return {h.cos, axis == Axis::kX ? h.sin : 0.0, axis == Axis::kY ? h.sin : 0.0,
+          axis == Axis::kZ ? h.sin : 0.0};
 }
 
 // Nearest value to `target` among angle + 2πk.
@@ -113,7 +114,7 @@ Mat3 matrix_from_euler(const Vec3& angles, const EulerConvention& convention) {
 EulerAngles euler_from_quat(const Quat& q_in, const EulerConvention& convention,
                             const EulerOptions& options) {
   KINEMA_ASSERT(convention.valid(), "invalid Euler convention");
-  const Quat q = normalized(q_in);
+  const Quat q = scale(q_in, 1.0 / norm(q_in));
   const bool extrinsic = convention.frame == EulerFrame::kExtrinsic;
   // The method is written for fixed axes; moving axes are the reversed fixed sequence.
   int i = index_of(extrinsic ? convention.axes[0] : convention.axes[2]);
@@ -130,9 +131,10 @@ EulerAngles euler_from_quat(const Quat& q_in, const EulerConvention& convention,
   } else {
     a = w - qj; b = qi + qk; c = qj + w; d = qk - qi;
   }
-  double t2 = 2.0 * std::atan2(std::hypot(c, d), std::hypot(a, b));  // [0, π]
-  const double half_sum = std::atan2(b, a);
-  const double half_diff = std::atan2(d, c);
+  // Components of a unit quaternion: no overflow, so plain square roots instead of hypot.
+  double t2 = 2.0 * detail::atan2(std::sqrt(c * c + d * d), std::sqrt(a * a + b * b));  // [0, π]
+  const double half_sum = detail::atan2(b, a);
+  const double half_diff = detail::atan2(d, c);
   const bool lock_zero = std::abs(t2) <= options.gimbal_tolerance;
   const bool lock_pi = std::abs(t2 - kPi) <= options.gimbal_tolerance;
   double t1, t3;

@@ -3,67 +3,24 @@
 #include <cmath>
 
 #include "kinema/core/assert.hpp"
-#include "fast_trig.hpp"
 #include "kinema/math/quaternion.hpp"
 
 namespace kinema::math {
-namespace {
+namespace detail {
 
-// Common kernel: q0 unit, q1 unit with q0·q1 ≥ 0 already arranged.
-template <class SinCosFn, class Atan2Fn>
-inline Quat slerp_kernel(const Vec4& a, const Vec4& b, double d, double t, SinCosFn sincos_fn,
-                         Atan2Fn atan2_fn) noexcept {
+Quat slerp_extrapolate(const Quat& q0, const Quat& q1, double t) noexcept {
+  const Vec4 a = q0.coeffs();
+  const double raw = a.dot(q1.coeffs());
+  const Vec4 b = std::copysign(1.0, raw) * q1.coeffs();
+  const double d = std::abs(raw);
   const Vec4 perp = b - d * a;
-  const double s = perp.norm();  // sin θ, accurate also for small θ
-  if (s < 1e-300) return Quat(a);
-  const double theta = atan2_fn(s, d);
-  const auto [sin_t, cos_t] = sincos_fn(t * theta);
-  return Quat(cos_t * a + (sin_t / s) * perp);
+  const double s = perp.norm();
+  if (!(s > 1e-300)) return q0;
+  const double theta = std::atan2(s, d);
+  return Quat(std::cos(t * theta) * a + (std::sin(t * theta) / s) * perp);
 }
 
-struct LibmSinCos {
-  detail::SinCos operator()(double x) const noexcept { return {std::sin(x), std::cos(x)}; }
-};
-struct LibmAtan2 {
-  double operator()(double y, double x) const noexcept { return std::atan2(y, x); }
-};
-
-}  // namespace
-
-Quat nlerp(const Quat& q0, const Quat& q1, double t) noexcept {
-  const double sign = dot(q0, q1) < 0.0 ? -1.0 : 1.0;
-  const Vec4 v = (1.0 - t) * q0.coeffs() + (sign * t) * q1.coeffs();
-  const double n = v.norm();
-  if (n == 0.0) return q0;
-  return Quat(v / n);
-}
-
-Quat slerp(const Quat& q0, const Quat& q1, double t) noexcept {
-  double d = dot(q0, q1);
-  Vec4 b = q1.coeffs();
-  if (d < 0.0) {
-    d = -d;
-    b = -b;
-  }
-  if (t >= 0.0 && t <= 1.0) {
-    // tθ lies in [0, π/2]: the polynomial kernels are accurate to a few ulp there.
-    return slerp_kernel(q0.coeffs(), b, d, t, detail::sincos_half_pi<9>,
-                        detail::atan2_first_quadrant<12>);
-  }
-  return slerp_kernel(q0.coeffs(), b, d, t, LibmSinCos{}, LibmAtan2{});
-}
-
-Quat slerp_fast(const Quat& q0, const Quat& q1, double t) noexcept {
-  if (!(t >= 0.0 && t <= 1.0)) return slerp(q0, q1, t);
-  double d = dot(q0, q1);
-  Vec4 b = q1.coeffs();
-  if (d < 0.0) {
-    d = -d;
-    b = -b;
-  }
-  return slerp_kernel(q0.coeffs(), b, d, t, detail::sincos_half_pi<6>,
-                      detail::atan2_first_quadrant<6>);
-}
+}  // namespace detail
 
 Quat slerp_long(const Quat& q0, const Quat& q1, double t) noexcept {
   const Vec4 a = q0.coeffs();

@@ -13,23 +13,8 @@ double wrap_angle(double angle) noexcept {
   return r;
 }
 
-Quat add(const Quat& q, const Quat& p) noexcept { return Quat(q.coeffs() + p.coeffs()); }
-Quat subtract(const Quat& q, const Quat& p) noexcept { return Quat(q.coeffs() - p.coeffs()); }
-Quat scale(const Quat& q, double s) noexcept { return Quat(q.coeffs() * s); }
-double dot(const Quat& q, const Quat& p) noexcept { return q.coeffs().dot(p.coeffs()); }
 
-Quat multiply(const Quat& q, const Quat& p) noexcept {
-  const double s1 = q.w();
-  const double s2 = p.w();
-  const Vec3 v1 = q.vec();
-  const Vec3 v2 = p.vec();
-  const Vec3 v = s1 * v2 + s2 * v1 + v1.cross(v2);
-  return {s1 * s2 - v1.dot(v2), v.x(), v.y(), v.z()};
-}
 
-Quat conjugate(const Quat& q) noexcept { return {q.w(), -q.x(), -q.y(), -q.z()}; }
-double squared_norm(const Quat& q) noexcept { return q.coeffs().squaredNorm(); }
-double norm(const Quat& q) noexcept { return q.coeffs().stableNorm(); }
 
 Quat inverse(const Quat& q) {
   const double n2 = squared_norm(q);
@@ -37,23 +22,11 @@ Quat inverse(const Quat& q) {
   return scale(conjugate(q), 1.0 / n2);
 }
 
-Quat normalized(const Quat& q) {
-  const double n = norm(q);
-  KINEMA_ASSERT(n > 0.0, "normalising the zero quaternion");
-  return scale(q, 1.0 / n);
-}
 
-bool is_unit(const Quat& q, double tolerance) noexcept { return std::abs(norm(q) - 1.0) <= tolerance; }
 
-Quat pure(const Vec3& v) noexcept { return {0.0, v.x(), v.y(), v.z()}; }
 
 Vec3 rotate(const Quat& q, const Vec3& v) { return multiply(multiply(q, pure(v)), inverse(q)).vec(); }
 
-Vec3 rotate_unit(const Quat& q, const Vec3& v) noexcept {
-  const Vec3 u = q.vec();
-  const Vec3 c = 2.0 * u.cross(v);
-  return v + q.w() * c + u.cross(c);
-}
 
 namespace {
 // sin(x)/x, accurate for small x.

@@ -58,7 +58,7 @@ TEST(App, ConvertEulerToQuat) {
   const Outcome o = run_cli({"rot", "convert", "--from", "euler:ZYX", "--to", "quat", "--degrees"},
                             "90 0 0\n\n0 0 0\n");
   EXPECT_EQ(o.code, 0) << o.err;
-  EXPECT_EQ(o.out, "0.70710678118654757 0 0 0.70710678118654746\n1 0 0 0\n");
+  EXPECT_EQ(o.out, "0.70710678118654757 0 0 0.70710678118654757\n1 0 0 0\n");
 }
 
 TEST(App, MalformedLineStopsTheRun) {

@@ -33,7 +33,7 @@ expect_run(ARGS --help CODE 0 OUT_MATCH "rot")
 expect_run(ARGS --version CODE 0 OUT_MATCH "[0-9]+\\.[0-9]+\\.[0-9]+")
 expect_run(ARGS rot convert --help CODE 0 OUT_MATCH "euler:SEQ")
 expect_run(ARGS rot convert --from euler:xyz --to quat --degrees STDIN "90 0 0\n" CODE 0
-           OUT_MATCH "^0.70710678118654757 0.70710678118654746 0 0\n$")
+           OUT_MATCH "^0.70710678118654757 0.70710678118654757 0 0\n$")
 expect_run(ARGS rot convert --from quat --to rotvec STDIN "1 0 0 0\n1 0 x 0\n" CODE 2
            OUT_MATCH "^0 0 0\n$" ERR_MATCH "^line 2: ")
 expect_run(ARGS rot convert --from nonsense --to quat CODE 2 ERR_MATCH "unknown rotation format")

@@ -16,14 +16,20 @@ Quat random_quat(SplitMix64& rng, double scale_range = 3.0) {
           rng.uniform(-scale_range, scale_range), rng.uniform(-scale_range, scale_range)};
 }
 
-TEST(Quaternion, ProductMatchesTheLectureFormulaAndEigen) {
+// The lecture's product, written out: [s1 s2 − v1·v2, s1 v2 + s2 v1 + v1 × v2].
+Quat lecture_product(const Quat& q, const Quat& p) {
+  const double s1 = q.w(), s2 = p.w();
+  const Vec3 v1 = q.vec(), v2 = p.vec();
+  const Vec3 v = s1 * v2 + s2 * v1 + v1.cross(v2);
+  return {s1 * s2 - v1.dot(v2), v.x(), v.y(), v.z()};
+}
+
+TEST(Quaternion, ProductMatchesTheLectureFormula) {
   SplitMix64 rng(1);
   for (int i = 0; i < 1000; ++i) {
     const Quat q = random_quat(rng);
     const Quat p = random_quat(rng);
-    const Quat ours = multiply(q, p);
-    const Quat eigen = q * p;
-    EXPECT_NEAR((ours.coeffs() - eigen.coeffs()).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((multiply(q, p).coeffs() - lecture_product(q, p).coeffs()).norm(), 0.0, 1e-12);
   }
   // i j = k, j i = −k (Hamilton).
   const Quat i(0, 1, 0, 0), j(0, 0, 1, 0);
@@ -63,7 +69,7 @@ TEST(Quaternion, RotationPreservesLengthAndMatchesMatrix) {
     const Vec3 v(rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-5, 5));
     const Vec3 r = rotate(q, v);
     EXPECT_NEAR(r.norm(), v.norm(), 1e-12 * v.norm());
-    EXPECT_VECTOR_NEAR(r, matrix_from_quat(q) * v, 1e-12);
+    EXPECT_VECTOR_NEAR(r, matrix_from_quat(normalized(q)) * v, 1e-12);
     EXPECT_VECTOR_NEAR(rotate_unit(normalized(q), v), r, 1e-12);
   }
   // 90° about z takes x to y (right hand rule, active rotation).

@@ -4,32 +4,41 @@
 /// All inputs are unit quaternions; results are unit. "Shortest arc" means that of ±q1 the one
 /// nearer q0 is used, so the path turns by at most π.
 
+#include <cmath>
+#include <numbers>
 #include <span>
 
+#include "kinema/math/detail/fast_math.hpp"
 #include "kinema/math/types.hpp"
 
 namespace kinema::math {
 
+namespace detail {
+/// slerp for t outside [0, 1] (libm trigonometry; any angle).
+[[nodiscard]] Quat slerp_extrapolate(const Quat& q0, const Quat& q1, double t) noexcept;
+}  // namespace detail
+
 /// Normalised linear interpolation: normalize((1−t) q0 + t q1) on the shortest arc. Same path as
 /// slerp, non-constant speed. If q0 and −q1 … exactly cancel (cannot happen on the shortest arc)
 /// q0 is returned.
-[[nodiscard]] Quat nlerp(const Quat& q0, const Quat& q1, double t) noexcept;
+[[nodiscard]] inline Quat nlerp(const Quat& q0, const Quat& q1, double t) noexcept;
 
 /// Spherical linear interpolation (Shoemake 1985) along the shortest arc, constant angular speed.
 /// Computed as cos(tθ) q0 + sin(tθ) q⊥ with q⊥ the unit part of q1 orthogonal to q0 and
 /// θ = atan2(‖q⊥‖, q0·q1), which stays accurate for nearly equal keys (no acos) and for nearly
-/// opposite ones. Error ≤ 1e-15 per component for t in [0, 1]; t outside [0, 1] extrapolates.
-[[nodiscard]] Quat slerp(const Quat& q0, const Quat& q1, double t) noexcept;
+/// opposite ones. Error ≤ 1e-15 per component for t in [0, 1], the keys exactly at t = 0 and 1
+/// (±q1); t outside [0, 1] extrapolates (libm trigonometry).
+[[nodiscard]] inline Quat slerp(const Quat& q0, const Quat& q1, double t) noexcept;
 
 /// Slerp without the shortest-arc flip: interpolates on the great circle from q0 to q1 as given
 /// (turns by more than π when q0·q1 < 0). For nearly opposite q0, q1 the plane is undefined and a
 /// perpendicular is chosen.
 [[nodiscard]] Quat slerp_long(const Quat& q0, const Quat& q1, double t) noexcept;
 
-/// Fast approximate slerp: the same formula with polynomial sin/cos/atan (no libm calls), for
-/// t in [0, 1]. Max component error ≤ 1e-7 (measured in tests and bench/accuracy); t outside
+/// Fast approximate slerp: the same formula with one polynomial term fewer in each kernel, for
+/// t in [0, 1]. Max component error ≤ 1e-11 (measured in tests and bench/accuracy); t outside
 /// [0, 1] falls back to slerp.
-[[nodiscard]] Quat slerp_fast(const Quat& q0, const Quat& q1, double t) noexcept;
+[[nodiscard]] inline Quat slerp_fast(const Quat& q0, const Quat& q1, double t) noexcept;
 
 /// Squad (Shoemake 1987): slerp(slerp(q1, q2, t), slerp(s1, s2, t), 2t(1−t)) on the segment q1→q2,
 /// where s1, s2 are the inner control quaternions from squad_control.
@@ -51,5 +60,48 @@ void make_continuous(std::span<Quat> keys) noexcept;
 [[nodiscard]] Vec3 angular_velocity_body(const Quat& q0, const Quat& q1, double dt);
 /// Integrates a constant world-frame angular velocity for dt seconds: exp(ω dt / 2) q.
 [[nodiscard]] Quat integrate_angular_velocity_world(const Quat& q, const Vec3& omega, double dt) noexcept;
+
+
+// ---------------------------------------------------------------------------------------------
+// Inline definitions (hot paths).
+
+namespace detail {
+
+// cos(tθ) q0 + sin(tθ)/sin θ · (q1' − cos θ q0), q1' = ±q1 on q0's side. Branch-free but for the
+// (predictable) degenerate case of equal keys. Precondition: t in [0, 1], q0 and q1 unit.
+template <bool kFast>
+inline Quat slerp_kernel(const Quat& q0, const Quat& q1, double t) noexcept {
+  const Vec4 a = q0.coeffs();
+  const double raw = a.dot(q1.coeffs());
+  const Vec4 b = std::copysign(1.0, raw) * q1.coeffs();
+  const double d = std::abs(raw);
+  const Vec4 perp = b - d * a;
+  const double s = perp.norm();  // sin θ, accurate for small θ too
+  if (!(s > 1e-300)) [[unlikely]] return q0;
+  if (t == 1.0) [[unlikely]] return Quat(b);  // exact end key (cos of the rounded π/2 is not 0)
+  const double theta = angle_of_unit<kFast>(s, d);  // θ = atan2(s, d) ∈ [0, π/2]
+  const SinCos p = sincos_quarter_turn<kFast>(t * theta);
+  return Quat(p.cos * a + (p.sin / s) * perp);
+}
+
+}  // namespace detail
+
+inline Quat nlerp(const Quat& q0, const Quat& q1, double t) noexcept {
+  const double sign = std::copysign(1.0, q0.coeffs().dot(q1.coeffs()));
+  const Vec4 v = (1.0 - t) * q0.coeffs() + (sign * t) * q1.coeffs();
+  const double n = v.norm();
+  if (!(n > 0.0)) return q0;
+  return Quat(v / n);
+}
+
+inline Quat slerp(const Quat& q0, const Quat& q1, double t) noexcept {
+  if (!(t >= 0.0 && t <= 1.0)) [[unlikely]] return detail::slerp_extrapolate(q0, q1, t);
+  return detail::slerp_kernel<false>(q0, q1, t);
+}
+
+inline Quat slerp_fast(const Quat& q0, const Quat& q1, double t) noexcept {
+  if (!(t >= 0.0 && t <= 1.0)) [[unlikely]] return detail::slerp_extrapolate(q0, q1, t);
+  return detail::slerp_kernel<true>(q0, q1, t);
+}
 
 }  // namespace kinema::math

@@ -11,40 +11,60 @@
 /// Functions here accept any quaternion unless they say "unit"; those that divide by the norm
 /// require a non-zero quaternion (a broken contract trips KINEMA_ASSERT).
 
+#include <cmath>
+
+#include "kinema/core/assert.hpp"
 #include "kinema/math/types.hpp"
 
 namespace kinema::math {
 
 /// q + p, component-wise (Eigen has no quaternion addition).
-[[nodiscard]] Quat add(const Quat& q, const Quat& p) noexcept;
+[[nodiscard]] inline Quat add(const Quat& q, const Quat& p) noexcept { return Quat(q.coeffs() + p.coeffs()); }
 /// q − p, component-wise.
-[[nodiscard]] Quat subtract(const Quat& q, const Quat& p) noexcept;
+[[nodiscard]] inline Quat subtract(const Quat& q, const Quat& p) noexcept {
+  return Quat(q.coeffs() - p.coeffs());
+}
 /// s q, component-wise scaling by a real number.
-[[nodiscard]] Quat scale(const Quat& q, double s) noexcept;
+[[nodiscard]] inline Quat scale(const Quat& q, double s) noexcept { return Quat(q.coeffs() * s); }
 /// Four-dimensional dot product w1 w2 + v1·v2. For unit q, p: cos of half the angle between them.
-[[nodiscard]] double dot(const Quat& q, const Quat& p) noexcept;
-/// The Hamilton product q p, written out as the lecture's formula (equals Eigen's q * p).
-[[nodiscard]] Quat multiply(const Quat& q, const Quat& p) noexcept;
+[[nodiscard]] inline double dot(const Quat& q, const Quat& p) noexcept { return q.coeffs().dot(p.coeffs()); }
+/// The Hamilton product q p = [s1 s2 − v1·v2, s1 v2 + s2 v1 + v1 × v2]. Evaluated by Eigen's
+/// vectorised product; tests/math/quaternion_test.cpp checks it against the formula written out.
+[[nodiscard]] inline Quat multiply(const Quat& q, const Quat& p) noexcept { return q * p; }
 /// Conjugate q̄ = [s, −v].
-[[nodiscard]] Quat conjugate(const Quat& q) noexcept;
+[[nodiscard]] inline Quat conjugate(const Quat& q) noexcept { return q.conjugate(); }
 /// Squared norm s² + v·v.
-[[nodiscard]] double squared_norm(const Quat& q) noexcept;
-/// Norm ‖q‖ = sqrt(s² + v·v), computed without overflow for huge components.
-[[nodiscard]] double norm(const Quat& q) noexcept;
+[[nodiscard]] inline double squared_norm(const Quat& q) noexcept { return q.coeffs().squaredNorm(); }
+/// Norm ‖q‖ = sqrt(s² + v·v), without overflow or underflow for extreme components.
+[[nodiscard]] inline double norm(const Quat& q) noexcept {
+  const double n2 = squared_norm(q);
+  if (n2 > 1e-290 && n2 < 1e290) [[likely]] return std::sqrt(n2);
+  return q.coeffs().stableNorm();
+}
 /// Inverse of any non-zero quaternion: q⁻¹ = q̄ / ‖q‖². Precondition: q ≠ 0.
 [[nodiscard]] Quat inverse(const Quat& q);
-/// q / ‖q‖. Precondition: q ≠ 0.
-[[nodiscard]] Quat normalized(const Quat& q);
+/// q / ‖q‖. Precondition: q ≠ 0 (KINEMA_DEBUG_ASSERT; hot path).
+[[nodiscard]] inline Quat normalized(const Quat& q) {
+  const double n = norm(q);
+  KINEMA_DEBUG_ASSERT(n > 0.0, "normalising the zero quaternion");
+  return scale(q, 1.0 / n);
+}
 /// True when | ‖q‖ − 1 | ≤ tolerance.
-[[nodiscard]] bool is_unit(const Quat& q, double tolerance = 1e-9) noexcept;
+[[nodiscard]] inline bool is_unit(const Quat& q, double tolerance = 1e-9) noexcept {
+  return std::abs(norm(q) - 1.0) <= tolerance;
+}
 /// The pure quaternion [0, v] that stands for a point or vector.
-[[nodiscard]] Quat pure(const Vec3& v) noexcept;
+[[nodiscard]] inline Quat pure(const Vec3& v) noexcept { return {0.0, v.x(), v.y(), v.z()}; }
 /// Rotation of v by any non-zero q: the vector part of q [0, v] q⁻¹. ‖result‖ = ‖v‖.
 /// Precondition: q ≠ 0.
 [[nodiscard]] Vec3 rotate(const Quat& q, const Vec3& v);
-/// Rotation of v by a unit quaternion (fast path: v + 2 w (u × v) + 2 u × (u × v), 15 multiplies).
+/// Rotation of v by a unit quaternion (fast path: v + w c + u × c with c = 2 u × v).
 /// No check that q is unit.
-[[nodiscard]] Vec3 rotate_unit(const Quat& q, const Vec3& v) noexcept;
+[[nodiscard]] inline Vec3 rotate_unit(const Quat& q, const Vec3& v) noexcept {
+  const Vec3 u = q.vec();
+  const Vec3 c = 2.0 * u.cross(v);
+  return v + q.w() * c + u.cross(c);
+}
 /// Quaternion exponential e^q = e^s [cos‖v‖, sin‖v‖ v/‖v‖]. For a pure q = [0, θ/2 n] this is the
 /// unit quaternion of a rotation by θ about n. Accurate for ‖v‖ → 0 (series for sin x / x).
 [[nodiscard]] Quat exp(const Quat& q) noexcept;

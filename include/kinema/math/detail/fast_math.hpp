@@ -1,0 +1,209 @@
+#pragma once
+/// @file
+/// Polynomial sine/cosine and arctangent without libm calls, for the rotation kernels (slerp,
+/// Euler conversion). Internal (namespace detail): inline so that the kernels inline like Eigen's.
+///
+/// Why: glibc's sin, cos and atan2 handle every argument (huge ones, errno) and cost 15–40 ns;
+/// rotation code only needs moderate arguments. These reduce the range, then evaluate Taylor
+/// polynomials whose term counts are chosen for ≤ 1 ulp-level truncation; branch-free where the
+/// branch would be unpredictable. Measured against long double libm in tests/math/fast_math_test.cpp:
+/// sincos ≤ 4e-16 absolute for |x| ≤ 1e5 (libm beyond), atan2 ≤ 4e-16.
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+
+namespace kinema::math::detail {
+
+struct SinCos {
+  double sin;
+  double cos;
+};
+
+template <int kTerms>
+struct TaylorCoefficients {
+  // sin r = r Σ odd[n] r^{2n},  cos r = Σ even[n] r^{2n},  atan z = z Σ atan[n] z^{2n}.
+  std::array<double, kTerms> odd{};
+  std::array<double, kTerms> even{};
+  std::array<double, kTerms> atan{};
+  constexpr TaylorCoefficients() {
+    double factorial = 1.0;  // (2n)!
+    for (int n = 0; n < kTerms; ++n) {
+      if (n > 0) factorial *= static_cast<double>((2 * n - 1) * (2 * n));
+      const double sign = (n % 2 == 0) ? 1.0 : -1.0;
+      even[n] = sign / factorial;
+      odd[n] = sign / (factorial * static_cast<double>(2 * n + 1));
+      atan[n] = sign / static_cast<double>(2 * n + 1);
+    }
+  }
+};
+
+/// sin and cos of r with |r| ≤ π/4 (a little beyond is fine). kTerms = 9: error ≤ 2e-16;
+/// kTerms = 6: error ≤ 2e-10.
+template <int kTerms = 9>
+[[nodiscard]] inline SinCos sincos_reduced(double r) noexcept {
+  static constexpr TaylorCoefficients<kTerms> kC{};
+  const double r2 = r * r;
+  double s = kC.odd[kTerms - 1];
+  double c = kC.even[kTerms - 1];
+  for (int n = kTerms - 2; n >= 0; --n) {
+    s = s * r2 + kC.odd[n];
+    c = c * r2 + kC.even[n];
+  }
+  return {s * r, c};
+}
+
+/// atan(num/den) for 0 ≤ num ≤ den, den > 0; result in [0, π/4]. Reduces about the nearest of
+/// c_k = (k + ½)/8: atan z = atan c_k + atan((num − c_k den)/(den + c_k num)), |reduced| ≤ 1/16.
+/// kTerms = 7: error ≤ 2e-16; kTerms = 4: error ≤ 2e-10.
+template <int kTerms = 7>
+[[nodiscard]] inline double atan_ratio(double num, double den) noexcept {
+  static constexpr TaylorCoefficients<kTerms> kC{};
+  static constexpr std::array<double, 8> kAtanCentre{
+      0.0624188099959573484747, 0.18534794999569476488, 0.302884868374971405567,
+      0.412410441597387306893,  0.512389460310737706651, 0.602287346134964181668,
+      0.682316554874748078252,  0.75315128096219438955};
+  int k = 0;
+  for (int j = 1; j < 8; ++j) k += num > den * (0.125 * j) ? 1 : 0;
+  const double c = 0.125 * k + 0.0625;
+  const double z = (num - c * den) / (den + c * num);
+  const double z2 = z * z;
+  double p = kC.atan[kTerms - 1];
+  for (int n = kTerms - 2; n >= 0; --n) p = p * z2 + kC.atan[n];
+  return kAtanCentre[static_cast<std::size_t>(k)] + z * p;
+}
+
+/// atan2(y, x) with std::atan2's quadrants and signed zeros; NaN, infinite or (0, 0) arguments
+/// go to libm.
+template <int kTerms = 7>
+[[nodiscard]] inline double atan2(double y, double x) noexcept {
+  const double ax = std::abs(x);
+  const double ay = std::abs(y);
+  const bool swap = ay > ax;
+  const double num = swap ? ax : ay;
+  const double den = swap ? ay : ax;
+  if (!(den > 0.0 && den <= 1.7976931348623157e308)) [[unlikely]] {
+    return std::atan2(y, x);
+  }
+  double a = atan_ratio<kTerms>(num, den);
+  a = swap ? 0.5 * std::numbers::pi - a : a;
+  a = std::signbit(x) ? std::numbers::pi - a : a;
+  return std::copysign(a, y);
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Table-driven kernels for angles in [0, π/2] (slerp). Short polynomials around the nearest of
+// k·π/128: fewer operations and a shorter dependency chain than one long polynomial.
+
+/// sin and cos of k·π/128 for k = 0 … 64, computed at compile time (Taylor series about 0 or π/2,
+/// 30 terms, error ≤ 2 ulp).
+struct QuarterTurnTable {
+  std::array<double, 65> sin{};
+  std::array<double, 65> cos{};
+  static constexpr double series_sin(double x) {
+    double term = x, sum = x;
+    for (int n = 1; n < 15; ++n) {
+      term *= -x * x / static_cast<double>((2 * n) * (2 * n + 1));
+      sum += term;
+    }
+    return sum;
+  }
+  static constexpr double series_cos(double x) {
+    double term = 1.0, sum = 1.0;
+    for (int n = 1; n < 15; ++n) {
+      term *= -x * x / static_cast<double>((2 * n - 1) * (2 * n));
+      sum += term;
+    }
+    return sum;
+  }
+  constexpr QuarterTurnTable() {
+    for (int k = 0; k <= 64; ++k) {
+      // Small arguments directly; above π/4 through the complement, so both stay accurate.
+      if (k <= 32) {
+        const double x = std::numbers::pi * k / 128.0;
+        sin[k] = series_sin(x);
+        cos[k] = series_cos(x);
+      } else {
+        const double y = std::numbers::pi * (64 - k) / 128.0;
+        sin[k] = series_cos(y);
+        cos[k] = series_sin(y);
+      }
+    }
+  }
+};
+inline constexpr QuarterTurnTable kQuarterTurn{};
+inline constexpr double kStepHi = 1.57079632673412561417e+00 / 64.0;  // π/128, 33 bits
+inline constexpr double kStepLo = 6.07710050650619224932e-11 / 64.0;  // π/128 − kStepHi
+
+/// sin and cos of x in [0, π/2] (|error| ≤ 3e-16). kFast: one term fewer each (≤ 2e-12).
+template <bool kFast = false>
+[[nodiscard]] inline SinCos sincos_quarter_turn(double x) noexcept {
+  const int k = static_cast<int>(x * (128.0 / std::numbers::pi) + 0.5);
+  const double r = (x - k * kStepHi) - k * kStepLo;  // |r| ≤ π/256
+  const double r2 = r * r;
+  double sin_r, cos_r;
+  if constexpr (kFast) {
+    sin_r = r - r * r2 * (1.0 / 6.0);
+    cos_r = 1.0 - r2 * (0.5 - r2 * (1.0 / 24.0));
+  } else {
+    sin_r = r - r * r2 * ((1.0 / 6.0) - r2 * (1.0 / 120.0));
+    cos_r = 1.0 - r2 * (0.5 - r2 * ((1.0 / 24.0) - r2 * (1.0 / 720.0)));
+  }
+  const double s = kQuarterTurn.sin[static_cast<std::size_t>(k)];
+  const double c = kQuarterTurn.cos[static_cast<std::size_t>(k)];
+  return {s * cos_r + c * sin_r, c * cos_r - s * sin_r};
+}
+
+/// The angle θ in [0, π/2] of the first-quadrant point (d, s) with s² + d² = 1 (a relative
+/// deviation ε from 1 changes θ by only ~ε·π/256). Estimates the angle, takes the nearest table
+/// angle k·π/128 and finishes with asin of sin(θ − k·π/128) — no division. |error| ≤ 3e-16.
+template <bool kFast = false>
+[[nodiscard]] inline double angle_of_unit(double s, double d) noexcept {
+  const bool swap = s > d;
+  const double m = swap ? d : s;  // sin of the angle in [0, π/4]
+  const double big = swap ? s : d;
+  const double m2 = m * m;
+  const double estimate = m * (1.0 + m2 * ((1.0 / 6.0) + m2 * (3.0 / 40.0)));  // asin, ±0.007
+  const int k = static_cast<int>(estimate * (128.0 / std::numbers::pi) + 0.5);
+  const double u = m * kQuarterTurn.cos[static_cast<std::size_t>(k)] -
+                   big * kQuarterTurn.sin[static_cast<std::size_t>(k)];  // sin δ, |δ| < 0.02
+  const double u2 = u * u;
+  double delta;
+  if constexpr (kFast) {
+    delta = u * (1.0 + u2 * ((1.0 / 6.0) + u2 * (3.0 / 40.0)));
+  } else {
+    delta = u * (1.0 + u2 * ((1.0 / 6.0) + u2 * ((3.0 / 40.0) + u2 * ((5.0 / 112.0) + u2 * (35.0 / 1152.0)))));
+  }
+  const double phi = k * kStepHi + (delta + k * kStepLo);
+  return swap ? 0.5 * std::numbers::pi - phi : phi;
+}
+
+/// sin and cos of any finite x: Cody–Waite reduction by π/2 (fdlibm's split constants, exact for
+/// |x| ≤ 1e5), then the table kernel on |r| ≤ π/4. Larger or non-finite x go to libm.
+/// |error| ≤ 4e-16.
+[[nodiscard]] inline SinCos sincos(double x) noexcept {
+  const double ax = std::abs(x);
+  if (ax <= 0.5 * std::numbers::pi) [[likely]] {  // half-angles of angles in [−π, π]: no reduction
+    const SinCos p = sincos_quarter_turn(ax);
+    return {std::copysign(p.sin, x), p.cos};
+  }
+  if (!(ax <= 1e5)) [[unlikely]] {
+    return {std::sin(x), std::cos(x)};
+  }
+  constexpr double kTwoOverPi = 2.0 / std::numbers::pi;
+  constexpr double kPio2Hi = 1.57079632673412561417e+00;  // first 33 bits of π/2
+  constexpr double kPio2Lo = 6.07710050650619224932e-11;  // π/2 − kPio2Hi
+  const double k = std::nearbyint(x * kTwoOverPi);
+  const double r = (x - k * kPio2Hi) - k * kPio2Lo;
+  const auto quadrant = static_cast<std::int64_t>(k) & 3;
+  const SinCos p = sincos_quarter_turn(std::abs(r));
+  const double sin_r = std::copysign(p.sin, r);
+  const bool swap = (quadrant & 1) != 0;
+  const double s = swap ? p.cos : sin_r;
+  const double c = swap ? sin_r : p.cos;
+  return {(quadrant & 2) != 0 ? -s : s, ((quadrant + 1) & 2) != 0 ? -c : c};
+}
+
+}  // namespace kinema::math::detail
