@@ -122,12 +122,6 @@ void BM_Slerp_Kinema(benchmark::State& state) {
     for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(kinema::math::slerp(d.a[i], d.b[i], d.t[i]));
   }
 }
-void BM_SlerpFast_Kinema(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(kinema::math::slerp_fast(d.a[i], d.b[i], d.t[i]));
-  }
-}
 void BM_Slerp_Eigen(benchmark::State& state) {
   const Data& d = data();
   for (auto _ : state) {
@@ -244,7 +238,6 @@ BENCHMARK(BM_Normalize_Kinema);
 BENCHMARK(BM_Normalize_Eigen);
 BENCHMARK(BM_Normalize_GLM);
 BENCHMARK(BM_Slerp_Kinema);
-BENCHMARK(BM_SlerpFast_Kinema);
 BENCHMARK(BM_Slerp_Eigen);
 BENCHMARK(BM_Slerp_GLM);
 BENCHMARK(BM_ToMatrix_Kinema);

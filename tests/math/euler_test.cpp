@@ -61,7 +61,8 @@ TEST(Euler, RoundTripAll24InRange) {
   for (const EulerConvention& c : EulerConvention::all()) {
     for (int i = 0; i < 2000; ++i) {
       const double lo = c.is_proper() ? 0.0 : -kHalfPi;
-      const Vec3 a(rng.uniform(-kPi, kPi), rng.uniform(lo + 1e-3, lo + kPi - 1e-3), rng.uniform(-kPi, kPi));
+      // Angles are ill-conditioned near the lock (error ~ ε / distance); stay 1e-2 away here.
+      const Vec3 a(rng.uniform(-kPi, kPi), rng.uniform(lo + 1e-2, lo + kPi - 1e-2), rng.uniform(-kPi, kPi));
       const EulerAngles e = euler_from_quat(quat_from_euler(a, c), c);
       EXPECT_FALSE(e.gimbal_lock);
       EXPECT_VECTOR_NEAR(e.angles, a, 1e-12) << c.name();

@@ -15,18 +15,6 @@ namespace {
 using L = long double;
 
 template <int kTerms>
-double reduced_sincos_error() {
-  double worst = 0.0;
-  for (int i = -100000; i <= 100000; ++i) {
-    const double r = (std::numbers::pi / 4) * i / 100000.0;
-    const SinCos sc = sincos_reduced<kTerms>(r);
-    worst = std::max(worst, std::abs(sc.sin - static_cast<double>(std::sin(static_cast<L>(r)))));
-    worst = std::max(worst, std::abs(sc.cos - static_cast<double>(std::cos(static_cast<L>(r)))));
-  }
-  return worst;
-}
-
-template <int kTerms>
 double atan_error() {
   double worst = 0.0;
   for (int i = 0; i <= 200000; ++i) {
@@ -38,12 +26,40 @@ double atan_error() {
   return worst;
 }
 
-TEST(FastMath, ReducedKernels) {
-  EXPECT_LE(reduced_sincos_error<9>(), 2e-16);
+TEST(FastMath, AtanKernel) {
   EXPECT_LE(atan_error<7>(), 2.5e-16);
-  EXPECT_LE(reduced_sincos_error<6>(), 2e-10);
   EXPECT_LE(atan_error<4>(), 2e-10);
-  EXPECT_GT(reduced_sincos_error<6>(), 1e-14);  // really the cheaper polynomial
+  EXPECT_GT(atan_error<4>(), 1e-14);  // the term count matters: the test can tell
+}
+
+TEST(FastMath, QuarterTurnTableAndKernels) {
+  double worst_table = 0.0, worst_sincos = 0.0, worst_angle = 0.0, worst_scaled = 0.0;
+  for (int k = 0; k <= 64; ++k) {
+    const L x = std::numbers::pi_v<L> * k / 128;
+    worst_table = std::max(worst_table, std::abs(kQuarterTurn.sin[k] - static_cast<double>(std::sin(x))));
+    worst_table = std::max(worst_table, std::abs(kQuarterTurn.cos[k] - static_cast<double>(std::cos(x))));
+  }
+  SplitMix64 rng(83);
+  for (int i = 0; i <= 200000; ++i) {
+    const double x = (std::numbers::pi / 2) * i / 200000.0;
+    const SinCos sc = sincos_quarter_turn(x);
+    worst_sincos = std::max(worst_sincos, std::abs(sc.sin - static_cast<double>(std::sin(static_cast<L>(x)))));
+    worst_sincos = std::max(worst_sincos, std::abs(sc.cos - static_cast<double>(std::cos(static_cast<L>(x)))));
+    // The angle of (cos x, sin x), split, and sin/cos of t times it.
+    const double s = std::sin(x), d = std::cos(x);
+    const L theta = std::atan2(static_cast<L>(s), static_cast<L>(d));
+    const SplitAngle a = split_angle_of_unit(s, d);
+    const L ours = static_cast<L>(a.k) * std::numbers::pi_v<L> / 128 + a.delta;
+    worst_angle = std::max(worst_angle, static_cast<double>(std::abs(ours - theta)));
+    const double t = rng.uniform();
+    const SinCos st = sincos_of_scaled_angle(t, a);
+    worst_scaled = std::max(worst_scaled, std::abs(st.sin - static_cast<double>(std::sin(t * theta))));
+    worst_scaled = std::max(worst_scaled, std::abs(st.cos - static_cast<double>(std::cos(t * theta))));
+  }
+  EXPECT_LE(worst_table, 2.3e-16);
+  EXPECT_LE(worst_sincos, 4.5e-16);
+  EXPECT_LE(worst_angle, 3e-16);
+  EXPECT_LE(worst_scaled, 4.5e-16);
 }
 
 TEST(FastMath, SincosAnyArgument) {

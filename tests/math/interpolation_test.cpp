@@ -30,7 +30,7 @@ Quat reference_slerp(const Quat& q0, const Quat& q1_in, double t) {
 
 TEST(Slerp, EndpointsAndAccuracy) {
   SplitMix64 rng(41);
-  double worst = 0.0, worst_fast = 0.0;
+  double worst = 0.0;
   for (int i = 0; i < 20000; ++i) {
     const Quat a = random_rotation(rng);
     const Quat b = random_rotation(rng);
@@ -38,10 +38,8 @@ TEST(Slerp, EndpointsAndAccuracy) {
     EXPECT_ROTATION_NEAR(slerp(a, b, 1.0), b, 2e-15);
     const double t = rng.uniform();
     worst = std::max(worst, max_abs_difference_up_to_sign(slerp(a, b, t), reference_slerp(a, b, t)));
-    worst_fast = std::max(worst_fast, max_abs_difference_up_to_sign(slerp_fast(a, b, t), reference_slerp(a, b, t)));
   }
   EXPECT_LE(worst, 1e-15);
-  EXPECT_LE(worst_fast, 1e-7);
 }
 
 TEST(Slerp, ConstantAngularSpeedOnTheGreatCircle) {

@@ -35,11 +35,6 @@ namespace detail {
 /// perpendicular is chosen.
 [[nodiscard]] Quat slerp_long(const Quat& q0, const Quat& q1, double t) noexcept;
 
-/// Fast approximate slerp: the same formula with one polynomial term fewer in each kernel, for
-/// t in [0, 1]. Max component error ≤ 1e-11 (measured in tests and bench/accuracy); t outside
-/// [0, 1] falls back to slerp.
-[[nodiscard]] inline Quat slerp_fast(const Quat& q0, const Quat& q1, double t) noexcept;
-
 /// Squad (Shoemake 1987): slerp(slerp(q1, q2, t), slerp(s1, s2, t), 2t(1−t)) on the segment q1→q2,
 /// where s1, s2 are the inner control quaternions from squad_control.
 [[nodiscard]] Quat squad(const Quat& q1, const Quat& s1, const Quat& s2, const Quat& q2,
@@ -69,7 +64,6 @@ namespace detail {
 
 // cos(tθ) q0 + sin(tθ)/sin θ · (q1' − cos θ q0), q1' = ±q1 on q0's side. Branch-free but for the
 // (predictable) degenerate case of equal keys. Precondition: t in [0, 1], q0 and q1 unit.
-template <bool kFast>
 inline Quat slerp_kernel(const Quat& q0, const Quat& q1, double t) noexcept {
   const Vec4 a = q0.coeffs();
   const double raw = a.dot(q1.coeffs());
@@ -79,9 +73,11 @@ inline Quat slerp_kernel(const Quat& q0, const Quat& q1, double t) noexcept {
   const double s = perp.norm();  // sin θ, accurate for small θ too
   if (!(s > 1e-300)) [[unlikely]] return q0;
   if (t == 1.0) [[unlikely]] return Quat(b);  // exact end key (cos of the rounded π/2 is not 0)
-  const double theta = angle_of_unit<kFast>(s, d);  // θ = atan2(s, d) ∈ [0, π/2]
-  const SinCos p = sincos_quarter_turn<kFast>(t * theta);
-  return Quat(p.cos * a + (p.sin / s) * perp);
+  // The unit direction of perp is computed while θ is (off the critical path of the division).
+  const Vec4 direction = perp * (1.0 / s);
+  // θ = atan2(s, d) ∈ [0, π/2] as k·π/128 + δ; then sin and cos of tθ.
+  const SinCos p = sincos_of_scaled_angle(t, split_angle_of_unit(s, d));
+  return Quat(p.cos * a + p.sin * direction);
 }
 
 }  // namespace detail
@@ -96,12 +92,8 @@ inline Quat nlerp(const Quat& q0, const Quat& q1, double t) noexcept {
 
 inline Quat slerp(const Quat& q0, const Quat& q1, double t) noexcept {
   if (!(t >= 0.0 && t <= 1.0)) [[unlikely]] return detail::slerp_extrapolate(q0, q1, t);
-  return detail::slerp_kernel<false>(q0, q1, t);
+  return detail::slerp_kernel(q0, q1, t);
 }
 
-inline Quat slerp_fast(const Quat& q0, const Quat& q1, double t) noexcept {
-  if (!(t >= 0.0 && t <= 1.0)) [[unlikely]] return detail::slerp_extrapolate(q0, q1, t);
-  return detail::slerp_kernel<true>(q0, q1, t);
-}
 
 }  // namespace kinema::math

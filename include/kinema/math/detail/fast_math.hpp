@@ -7,7 +7,7 @@
 /// rotation code only needs moderate arguments. These reduce the range, then evaluate Taylor
 /// polynomials whose term counts are chosen for ≤ 1 ulp-level truncation; branch-free where the
 /// branch would be unpredictable. Measured against long double libm in tests/math/fast_math_test.cpp:
-/// sincos ≤ 4e-16 absolute for |x| ≤ 1e5 (libm beyond), atan2 ≤ 4e-16.
+/// sincos ≤ 4.5e-16 absolute for |x| ≤ 1e5 (libm beyond), atan2 ≤ 4.5e-16.
 
 #include <array>
 #include <cmath>
@@ -22,44 +22,20 @@ struct SinCos {
 };
 
 template <int kTerms>
-struct TaylorCoefficients {
-  // sin r = r Σ odd[n] r^{2n},  cos r = Σ even[n] r^{2n},  atan z = z Σ atan[n] z^{2n}.
-  std::array<double, kTerms> odd{};
-  std::array<double, kTerms> even{};
+struct AtanCoefficients {
+  // atan z = z Σ atan[n] z^{2n}.
   std::array<double, kTerms> atan{};
-  constexpr TaylorCoefficients() {
-    double factorial = 1.0;  // (2n)!
-    for (int n = 0; n < kTerms; ++n) {
-      if (n > 0) factorial *= static_cast<double>((2 * n - 1) * (2 * n));
-      const double sign = (n % 2 == 0) ? 1.0 : -1.0;
-      even[n] = sign / factorial;
-      odd[n] = sign / (factorial * static_cast<double>(2 * n + 1));
-      atan[n] = sign / static_cast<double>(2 * n + 1);
-    }
+  constexpr AtanCoefficients() {
+    for (int n = 0; n < kTerms; ++n) atan[n] = ((n % 2 == 0) ? 1.0 : -1.0) / static_cast<double>(2 * n + 1);
   }
 };
-
-/// sin and cos of r with |r| ≤ π/4 (a little beyond is fine). kTerms = 9: error ≤ 2e-16;
-/// kTerms = 6: error ≤ 2e-10.
-template <int kTerms = 9>
-[[nodiscard]] inline SinCos sincos_reduced(double r) noexcept {
-  static constexpr TaylorCoefficients<kTerms> kC{};
-  const double r2 = r * r;
-  double s = kC.odd[kTerms - 1];
-  double c = kC.even[kTerms - 1];
-  for (int n = kTerms - 2; n >= 0; --n) {
-    s = s * r2 + kC.odd[n];
-    c = c * r2 + kC.even[n];
-  }
-  return {s * r, c};
-}
 
 /// atan(num/den) for 0 ≤ num ≤ den, den > 0; result in [0, π/4]. Reduces about the nearest of
 /// c_k = (k + ½)/8: atan z = atan c_k + atan((num − c_k den)/(den + c_k num)), |reduced| ≤ 1/16.
 /// kTerms = 7: error ≤ 2e-16; kTerms = 4: error ≤ 2e-10.
 template <int kTerms = 7>
 [[nodiscard]] inline double atan_ratio(double num, double den) noexcept {
-  static constexpr TaylorCoefficients<kTerms> kC{};
+  static constexpr AtanCoefficients<kTerms> kC{};
   static constexpr std::array<double, 8> kAtanCentre{
       0.0624188099959573484747, 0.18534794999569476488, 0.302884868374971405567,
       0.412410441597387306893,  0.512389460310737706651, 0.602287346134964181668,
@@ -137,47 +113,61 @@ inline constexpr QuarterTurnTable kQuarterTurn{};
 inline constexpr double kStepHi = 1.57079632673412561417e+00 / 64.0;  // π/128, 33 bits
 inline constexpr double kStepLo = 6.07710050650619224932e-11 / 64.0;  // π/128 − kStepHi
 
-/// sin and cos of x in [0, π/2] (|error| ≤ 3e-16). kFast: one term fewer each (≤ 2e-12).
-template <bool kFast = false>
+/// sin and cos of x in [0, π/2] (|error| ≤ 3e-16).
 [[nodiscard]] inline SinCos sincos_quarter_turn(double x) noexcept {
   const int k = static_cast<int>(x * (128.0 / std::numbers::pi) + 0.5);
   const double r = (x - k * kStepHi) - k * kStepLo;  // |r| ≤ π/256
   const double r2 = r * r;
-  double sin_r, cos_r;
-  if constexpr (kFast) {
-    sin_r = r - r * r2 * (1.0 / 6.0);
-    cos_r = 1.0 - r2 * (0.5 - r2 * (1.0 / 24.0));
-  } else {
-    sin_r = r - r * r2 * ((1.0 / 6.0) - r2 * (1.0 / 120.0));
-    cos_r = 1.0 - r2 * (0.5 - r2 * ((1.0 / 24.0) - r2 * (1.0 / 720.0)));
-  }
+  const double r4 = r2 * r2;
+  const double sin_r = r - r * (r2 * (1.0 / 6.0) - r4 * (1.0 / 120.0));
+  const double cos_r = (1.0 - r2 * 0.5) + r4 * ((1.0 / 24.0) - r2 * (1.0 / 720.0));
   const double s = kQuarterTurn.sin[static_cast<std::size_t>(k)];
   const double c = kQuarterTurn.cos[static_cast<std::size_t>(k)];
   return {s * cos_r + c * sin_r, c * cos_r - s * sin_r};
 }
 
-/// The angle θ in [0, π/2] of the first-quadrant point (d, s) with s² + d² = 1 (a relative
-/// deviation ε from 1 changes θ by only ~ε·π/256). Estimates the angle, takes the nearest table
-/// angle k·π/128 and finishes with asin of sin(θ − k·π/128) — no division. |error| ≤ 3e-16.
-template <bool kFast = false>
-[[nodiscard]] inline double angle_of_unit(double s, double d) noexcept {
+/// The angle θ = atan2(s, d) in [0, π/2] of the first-quadrant point (d, s) with s² + d² = 1, as
+/// k·π/128 + δ with |δ| ≤ 0.02. Estimates the angle (a short asin series of the smaller
+/// coordinate), takes the nearest table angle and finishes with asin of sin(θ − k·π/128): no
+/// division, and a relative deviation ε of the norm from 1 changes θ by only ~ε·|δ|.
+/// Split so that callers can start table work on k before δ is known. |error of θ| ≤ 3e-16.
+struct SplitAngle {
+  int k;
+  double delta;
+};
+
+[[nodiscard]] inline SplitAngle split_angle_of_unit(double s, double d) noexcept {
   const bool swap = s > d;
-  const double m = swap ? d : s;  // sin of the angle in [0, π/4]
+  const double m = swap ? d : s;
   const double big = swap ? s : d;
   const double m2 = m * m;
-  const double estimate = m * (1.0 + m2 * ((1.0 / 6.0) + m2 * (3.0 / 40.0)));  // asin, ±0.007
+  const double estimate = m * (1.0 + m2 * ((1.0 / 6.0) + m2 * (3.0 / 40.0)));
   const int k = static_cast<int>(estimate * (128.0 / std::numbers::pi) + 0.5);
   const double u = m * kQuarterTurn.cos[static_cast<std::size_t>(k)] -
-                   big * kQuarterTurn.sin[static_cast<std::size_t>(k)];  // sin δ, |δ| < 0.02
+                   big * kQuarterTurn.sin[static_cast<std::size_t>(k)];
   const double u2 = u * u;
-  double delta;
-  if constexpr (kFast) {
-    delta = u * (1.0 + u2 * ((1.0 / 6.0) + u2 * (3.0 / 40.0)));
-  } else {
-    delta = u * (1.0 + u2 * ((1.0 / 6.0) + u2 * ((3.0 / 40.0) + u2 * ((5.0 / 112.0) + u2 * (35.0 / 1152.0)))));
-  }
-  const double phi = k * kStepHi + (delta + k * kStepLo);
-  return swap ? 0.5 * std::numbers::pi - phi : phi;
+  const double u4 = u2 * u2;
+  const double delta =
+      u * ((1.0 + u2 * (1.0 / 6.0)) + u4 * (((3.0 / 40.0) + u2 * (5.0 / 112.0)) + u4 * (35.0 / 1152.0)));
+  // θ = π/2 − φ when swapped: (64 − k)·π/128 − δ.
+  return swap ? SplitAngle{64 - k, -delta} : SplitAngle{k, delta};
+}
+
+/// sin and cos of t·θ for t in [0, 1] and θ = k·π/128 + δ in [0, π/2], without forming t·θ
+/// first: the table index round(t·k) is known before δ is. |error| ≤ 4e-16.
+[[nodiscard]] inline SinCos sincos_of_scaled_angle(double t, SplitAngle angle) noexcept {
+  const double tk = t * angle.k;
+  const int k2 = static_cast<int>(tk + 0.5);
+  const double g = tk - k2;                                   // [−½, ½]
+  const double r = (g * kStepHi + t * angle.delta) + g * kStepLo;  // |r| ≤ 0.04
+  const double r2 = r * r;
+  const double r4 = r2 * r2;
+  // |r| ≤ 0.04: sin to r⁷ and cos to r⁸ leave < 1e-18.
+  const double sin_r = r - r * ((r2 * (1.0 / 6.0) - r4 * (1.0 / 120.0)) + r4 * r2 * (1.0 / 5040.0));
+  const double cos_r = (1.0 - r2 * 0.5) + r4 * (((1.0 / 24.0) - r2 * (1.0 / 720.0)) + r4 * (1.0 / 40320.0));
+  const double s = kQuarterTurn.sin[static_cast<std::size_t>(k2)];
+  const double c = kQuarterTurn.cos[static_cast<std::size_t>(k2)];
+  return {s * cos_r + c * sin_r, c * cos_r - s * sin_r};
 }
 
 /// sin and cos of any finite x: Cody–Waite reduction by π/2 (fdlibm's split constants, exact for
