@@ -55,201 +55,65 @@ const Data& data() {
 
 const kinema::math::EulerConvention kZYX = kinema::math::EulerConvention::parse("ZYX").value();
 
-// --- multiply
-void BM_Multiply_Kinema(benchmark::State& state) {
-  const Data& d = data();
+// Runs `kernel(i)` on every input of the batch; the result goes through DoNotOptimize.
+template <class Kernel>
+void run_batch(benchmark::State& state, Kernel kernel) {
   for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(kinema::math::multiply(d.a[i], d.b[i]));
-  }
-}
-void BM_Multiply_Eigen(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(Quat(d.a[i] * d.b[i]));
-  }
-}
-void BM_Multiply_GLM(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(d.ga[i] * d.gb[i]);
+    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(kernel(i));
   }
 }
 
-// --- rotate a vector
-void BM_Rotate_Kinema(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(kinema::math::rotate_unit(d.a[i], d.v[i]));
-  }
-}
-void BM_Rotate_Eigen(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(Vec3(d.a[i] * d.v[i]));
-  }
-}
-void BM_Rotate_GLM(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(d.ga[i] * d.gv[i]);
-  }
-}
+// The macro names each benchmark BM_<kernel>_<library>, the names docs/PERFORMANCE.md quotes.
+#define KINEMA_BENCH(name, expression)                                 \
+  void BM_##name(benchmark::State& state) {                            \
+    const Data& d = data();                                            \
+    run_batch(state, [&d](int i) { return expression; });              \
+  }                                                                    \
+  BENCHMARK(BM_##name)
 
-// --- normalise
-void BM_Normalize_Kinema(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(kinema::math::normalized(d.a[i]));
-  }
-}
-void BM_Normalize_Eigen(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(d.a[i].normalized());
-  }
-}
-void BM_Normalize_GLM(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(glm::normalize(d.ga[i]));
-  }
-}
+namespace km = kinema::math;
 
-// --- slerp
-void BM_Slerp_Kinema(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(kinema::math::slerp(d.a[i], d.b[i], d.t[i]));
-  }
-}
-void BM_Slerp_Eigen(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(d.a[i].slerp(d.t[i], d.b[i]));
-  }
-}
-void BM_Slerp_GLM(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(glm::slerp(d.ga[i], d.gb[i], d.t[i]));
-  }
-}
+KINEMA_BENCH(Multiply_Kinema, km::multiply(d.a[i], d.b[i]));
+KINEMA_BENCH(Multiply_Eigen, Quat(d.a[i] * d.b[i]));
+KINEMA_BENCH(Multiply_GLM, d.ga[i] * d.gb[i]);
 
-// --- quaternion → matrix
-void BM_ToMatrix_Kinema(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(kinema::math::matrix_from_quat(d.a[i]));
-  }
-}
-void BM_ToMatrix_Eigen(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(Mat3(d.a[i].toRotationMatrix()));
-  }
-}
-void BM_ToMatrix_GLM(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(glm::mat3_cast(d.ga[i]));
-  }
-}
+KINEMA_BENCH(Rotate_Kinema, km::rotate_unit(d.a[i], d.v[i]));
+KINEMA_BENCH(Rotate_Eigen, Vec3(d.a[i] * d.v[i]));
+KINEMA_BENCH(Rotate_GLM, d.ga[i] * d.gv[i]);
 
-// --- matrix → quaternion
-void BM_FromMatrix_Kinema(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(kinema::math::quat_from_matrix(d.m[i]));
-  }
-}
-void BM_FromMatrix_Eigen(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(Quat(d.m[i]));
-  }
-}
-void BM_FromMatrix_GLM(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(glm::quat_cast(d.gm[i]));
-  }
-}
+KINEMA_BENCH(Normalize_Kinema, km::normalized(d.a[i]));
+KINEMA_BENCH(Normalize_Eigen, d.a[i].normalized());
+KINEMA_BENCH(Normalize_GLM, glm::normalize(d.ga[i]));
 
-// --- Euler (intrinsic ZYX: yaw, pitch, roll) → quaternion
-void BM_EulerToQuat_Kinema(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(kinema::math::quat_from_euler(d.euler[i], kZYX));
-  }
-}
-void BM_EulerToQuat_Eigen(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) {
-      const Vec3& e = d.euler[i];
-      benchmark::DoNotOptimize(Quat(Eigen::AngleAxisd(e[0], Vec3::UnitZ()) * Eigen::AngleAxisd(e[1], Vec3::UnitY()) *
-                                    Eigen::AngleAxisd(e[2], Vec3::UnitX())));
-    }
-  }
-}
-void BM_EulerToQuat_GLM(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) {
-      const Vec3& e = d.euler[i];
-      benchmark::DoNotOptimize(glm::quat_cast(glm::dmat3(glm::eulerAngleZYX(e[0], e[1], e[2]))));
-    }
-  }
-}
+KINEMA_BENCH(Slerp_Kinema, km::slerp(d.a[i], d.b[i], d.t[i]));
+KINEMA_BENCH(Slerp_Eigen, d.a[i].slerp(d.t[i], d.b[i]));
+KINEMA_BENCH(Slerp_GLM, glm::slerp(d.ga[i], d.gb[i], d.t[i]));
 
-// --- quaternion → Euler (intrinsic ZYX)
-void BM_QuatToEuler_Kinema(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(kinema::math::euler_from_quat(d.a[i], kZYX).angles);
-  }
-}
-void BM_QuatToEuler_Eigen(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) benchmark::DoNotOptimize(Vec3(d.a[i].toRotationMatrix().eulerAngles(2, 1, 0)));
-  }
-}
-void BM_QuatToEuler_GLM(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    for (int i = 0; i < kBatch; ++i) {
-      double z, y, x;
-      glm::extractEulerAngleZYX(glm::dmat4(glm::mat4_cast(d.ga[i])), z, y, x);
-      benchmark::DoNotOptimize(z + y + x);
-    }
-  }
-}
+KINEMA_BENCH(ToMatrix_Kinema, km::matrix_from_quat(d.a[i]));
+KINEMA_BENCH(ToMatrix_Eigen, Mat3(d.a[i].toRotationMatrix()));
+KINEMA_BENCH(ToMatrix_GLM, glm::mat3_cast(d.ga[i]));
+
+KINEMA_BENCH(FromMatrix_Kinema, km::quat_from_matrix(d.m[i]));
+KINEMA_BENCH(FromMatrix_Eigen, Quat(d.m[i]));
+KINEMA_BENCH(FromMatrix_GLM, glm::quat_cast(d.gm[i]));
+
+// Euler angles: intrinsic ZYX (yaw, pitch, roll) for all three.
+KINEMA_BENCH(EulerToQuat_Kinema, km::quat_from_euler(d.euler[i], kZYX));
+KINEMA_BENCH(EulerToQuat_Eigen,
+             Quat(Eigen::AngleAxisd(d.euler[i][0], Vec3::UnitZ()) *
+                  Eigen::AngleAxisd(d.euler[i][1], Vec3::UnitY()) *
+                  Eigen::AngleAxisd(d.euler[i][2], Vec3::UnitX())));
+KINEMA_BENCH(EulerToQuat_GLM,
+             glm::quat_cast(glm::dmat3(glm::eulerAngleZYX(d.euler[i][0], d.euler[i][1], d.euler[i][2]))));
+
+KINEMA_BENCH(QuatToEuler_Kinema, km::euler_from_quat(d.a[i], kZYX).angles);
+KINEMA_BENCH(QuatToEuler_Eigen, Vec3(d.a[i].toRotationMatrix().eulerAngles(2, 1, 0)));
+KINEMA_BENCH(QuatToEuler_GLM, [&] {
+  glm::dvec3 zyx;
+  glm::extractEulerAngleZYX(glm::dmat4(glm::mat4_cast(d.ga[i])), zyx.x, zyx.y, zyx.z);
+  return zyx;
+}());
 
 }  // namespace
 
-BENCHMARK(BM_Multiply_Kinema);
-BENCHMARK(BM_Multiply_Eigen);
-BENCHMARK(BM_Multiply_GLM);
-BENCHMARK(BM_Rotate_Kinema);
-BENCHMARK(BM_Rotate_Eigen);
-BENCHMARK(BM_Rotate_GLM);
-BENCHMARK(BM_Normalize_Kinema);
-BENCHMARK(BM_Normalize_Eigen);
-BENCHMARK(BM_Normalize_GLM);
-BENCHMARK(BM_Slerp_Kinema);
-BENCHMARK(BM_Slerp_Eigen);
-BENCHMARK(BM_Slerp_GLM);
-BENCHMARK(BM_ToMatrix_Kinema);
-BENCHMARK(BM_ToMatrix_Eigen);
-BENCHMARK(BM_ToMatrix_GLM);
-BENCHMARK(BM_FromMatrix_Kinema);
-BENCHMARK(BM_FromMatrix_Eigen);
-BENCHMARK(BM_FromMatrix_GLM);
-BENCHMARK(BM_EulerToQuat_Kinema);
-BENCHMARK(BM_EulerToQuat_Eigen);
-BENCHMARK(BM_EulerToQuat_GLM);
-BENCHMARK(BM_QuatToEuler_Kinema);
-BENCHMARK(BM_QuatToEuler_Eigen);
-BENCHMARK(BM_QuatToEuler_GLM);
 BENCHMARK_MAIN();

@@ -24,4 +24,25 @@ run_suite release
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1" \
 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
   run_suite asan-ubsan
+# Fuzz smoke: every libFuzzer target (clang, ASan + UBSan) runs for a short while on a scratch copy
+# of its seed corpus. A crash fails the script and leaves the reproducer in build/fuzz/findings/.
+fuzz_seconds="${KINEMA_FUZZ_SECONDS:-30}"
+echo "=== kinema: fuzz (${fuzz_seconds} s per target)"
+cmake --preset fuzz >/dev/null
+cmake --build --preset fuzz -j "$jobs"
+for target in build/fuzz/fuzz/fuzz_*; do
+  [ -f "$target" ] && [ -x "$target" ] || continue
+  name="$(basename "$target")"
+  corpus="build/fuzz/corpus/$name"
+  findings="build/fuzz/findings/$name"
+  mkdir -p "$corpus" "$findings"
+  cp -n tests/data/fuzz/"$name"/* "$corpus"/ 2>/dev/null || true
+  "$target" "$corpus" -max_total_time="$fuzz_seconds" -max_len=4096 -print_final_stats=0 \
+      -artifact_prefix="$findings/" >"build/fuzz/$name.log" 2>&1 || {
+    tail -40 "build/fuzz/$name.log"
+    echo "kinema: fuzz target $name failed; reproducer in $findings/" >&2
+    exit 1
+  }
+  echo "$name: $(ls "$corpus" | wc -l) corpus entries, no crash"
+done
 echo "=== kinema: all suites passed"
