@@ -48,7 +48,7 @@ TEST(FastMath, QuarterTurnTableAndKernels) {
     // The angle of (cos x, sin x), split, and sin/cos of t times it.
     const double s = std::sin(x), d = std::cos(x);
     const L theta = std::atan2(static_cast<L>(s), static_cast<L>(d));
-    const SplitAngle a = split_angle_of_unit(s, d);
+    const SplitAngle a = split_angle_of_unit(s, d, s * s);
     const L ours = static_cast<L>(a.k) * std::numbers::pi_v<L> / 128 + a.delta;
     worst_angle = std::max(worst_angle, static_cast<double>(std::abs(ours - theta)));
     const double t = rng.uniform();

@@ -70,13 +70,14 @@ inline Quat slerp_kernel(const Quat& q0, const Quat& q1, double t) noexcept {
   const Vec4 b = std::copysign(1.0, raw) * q1.coeffs();
   const double d = std::abs(raw);
   const Vec4 perp = b - d * a;
-  const double s = perp.norm();  // sin θ, accurate for small θ too
+  const double s_squared = perp.squaredNorm();
+  const double s = std::sqrt(s_squared);  // sin θ, accurate for small θ too
   if (!(s > 1e-300)) [[unlikely]] return q0;
   if (t == 1.0) [[unlikely]] return Quat(b);  // exact end key (cos of the rounded π/2 is not 0)
   // The unit direction of perp is computed while θ is (off the critical path of the division).
   const Vec4 direction = perp * (1.0 / s);
   // θ = atan2(s, d) ∈ [0, π/2] as k·π/128 + δ; then sin and cos of tθ.
-  const SinCos p = sincos_of_scaled_angle(t, split_angle_of_unit(s, d));
+  const SinCos p = sincos_of_scaled_angle(t, split_angle_of_unit(s, d, s_squared));
   return Quat(p.cos * a + p.sin * direction);
 }
 

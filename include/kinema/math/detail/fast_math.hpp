@@ -9,6 +9,7 @@
 /// branch would be unpredictable. Measured against long double libm in tests/math/fast_math_test.cpp:
 /// sincos ≤ 4.5e-16 absolute for |x| ≤ 1e5 (libm beyond), atan2 ≤ 4.5e-16.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -126,25 +127,49 @@ inline constexpr double kStepLo = 6.07710050650619224932e-11 / 64.0;  // π/128 
   return {s * cos_r + c * sin_r, c * cos_r - s * sin_r};
 }
 
+/// For v = sin²φ in [0, ½] (φ in [0, π/4]) quantised to 1/2048, the index k of the table angle
+/// k·π/128 nearest φ (|φ − k·π/128| ≤ 0.024). Lets the table be read from a squared norm, before
+/// the square root is known. Built at compile time from the table's own sines.
+struct AngleIndexBySinSquared {
+  static constexpr int kBins = 2048;
+  std::array<std::uint8_t, kBins / 2 + 1> index{};
+  constexpr AngleIndexBySinSquared() {
+    std::array<double, 33> threshold{};  // sin² of the midpoints between table angles
+    for (int j = 0; j < 33; ++j) {
+      const double x = QuarterTurnTable::series_sin(std::numbers::pi * (j + 0.5) / 128.0);
+      threshold[j] = x * x;
+    }
+    for (int i = 0; i <= kBins / 2; ++i) {
+      const double v = (i + 0.5) / kBins;
+      int k = 0;
+      while (k < 32 && threshold[k] < v) ++k;
+      index[i] = static_cast<std::uint8_t>(k);
+    }
+  }
+};
+inline constexpr AngleIndexBySinSquared kAngleIndex{};
+
 /// The angle θ = atan2(s, d) in [0, π/2] of the first-quadrant point (d, s) with s² + d² = 1, as
-/// k·π/128 + δ with |δ| ≤ 0.02. Estimates the angle (a short asin series of the smaller
-/// coordinate), takes the nearest table angle and finishes with asin of sin(θ − k·π/128): no
-/// division, and a relative deviation ε of the norm from 1 changes θ by only ~ε·|δ|.
-/// Split so that callers can start table work on k before δ is known. |error of θ| ≤ 3e-16.
+/// k·π/128 + δ with |δ| ≤ 0.025. `s_squared` is s² as the caller computed it (a squared norm):
+/// the table index comes from it without waiting for the square root. δ is asin of
+/// sin(θ − k·π/128), so no division, and a relative deviation ε of the norm from 1 changes θ by
+/// only ~ε·|δ|. Split so that callers can start table work on k before δ is known.
+/// |error of θ| ≤ 3e-16.
 struct SplitAngle {
   int k;
   double delta;
 };
 
-[[nodiscard]] inline SplitAngle split_angle_of_unit(double s, double d) noexcept {
-  const bool swap = s > d;
+[[nodiscard]] inline SplitAngle split_angle_of_unit(double s, double d, double s_squared) noexcept {
+  const double d_squared = d * d;
+  const bool swap = s_squared > d_squared;
+  const double v = swap ? d_squared : s_squared;  // sin² of the angle folded into [0, π/4]
+  const int bin = std::min(static_cast<int>(v * AngleIndexBySinSquared::kBins), AngleIndexBySinSquared::kBins / 2);
+  const int k = kAngleIndex.index[static_cast<std::size_t>(bin)];
   const double m = swap ? d : s;
   const double big = swap ? s : d;
-  const double m2 = m * m;
-  const double estimate = m * (1.0 + m2 * ((1.0 / 6.0) + m2 * (3.0 / 40.0)));
-  const int k = static_cast<int>(estimate * (128.0 / std::numbers::pi) + 0.5);
   const double u = m * kQuarterTurn.cos[static_cast<std::size_t>(k)] -
-                   big * kQuarterTurn.sin[static_cast<std::size_t>(k)];
+                   big * kQuarterTurn.sin[static_cast<std::size_t>(k)];  // sin δ
   const double u2 = u * u;
   const double u4 = u2 * u2;
   const double delta =
