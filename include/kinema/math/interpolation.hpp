@@ -62,23 +62,25 @@ void make_continuous(std::span<Quat> keys) noexcept;
 
 namespace detail {
 
-// cos(tθ) q0 + sin(tθ)/sin θ · (q1' − cos θ q0), q1' = ±q1 on q0's side. Branch-free but for the
-// (predictable) degenerate case of equal keys. Precondition: t in [0, 1], q0 and q1 unit.
+// slerp = cos(tθ) q0 + sin(tθ) (q1' − cos θ q0)/sin θ with q1' = ±q1 on q0's side, written as
+// α q0 + β q1'. sin²θ = ‖q1 − q0‖² ‖q1 + q0‖² / 4 needs no cos θ first and keeps full relative
+// accuracy for small θ (no 1 − cos²θ cancellation); the angle-table index is read from it before
+// the square root is done. Precondition: t in [0, 1], q0 and q1 unit.
 inline Quat slerp_kernel(const Quat& q0, const Quat& q1, double t) noexcept {
   const Vec4 a = q0.coeffs();
-  const double raw = a.dot(q1.coeffs());
-  const Vec4 b = std::copysign(1.0, raw) * q1.coeffs();
-  const double d = std::abs(raw);
-  const Vec4 perp = b - d * a;
-  const double s_squared = perp.squaredNorm();
-  const double s = std::sqrt(s_squared);  // sin θ, accurate for small θ too
+  const Vec4 c = q1.coeffs();
+  const double raw = a.dot(c);
+  const double d = std::abs(raw);  // cos θ
+  const double s_squared = 0.25 * (c - a).squaredNorm() * (c + a).squaredNorm();
+  const double s = std::sqrt(s_squared);  // sin θ
   if (!(s > 1e-300)) [[unlikely]] return q0;
-  if (t == 1.0) [[unlikely]] return Quat(b);  // exact end key (cos of the rounded π/2 is not 0)
-  // The unit direction of perp is computed while θ is (off the critical path of the division).
-  const Vec4 direction = perp * (1.0 / s);
-  // θ = atan2(s, d) ∈ [0, π/2] as k·π/128 + δ; then sin and cos of tθ.
+  const double sign = std::copysign(1.0, raw);
+  if (t == 1.0) [[unlikely]] return Quat(sign * c);  // exact end key
+  const double inv_s = 1.0 / s;
   const SinCos p = sincos_of_scaled_angle(t, split_angle_of_unit(s, d, s_squared));
-  return Quat(p.cos * a + p.sin * direction);
+  const double beta = p.sin * inv_s;
+  const double alpha = p.cos - beta * d;
+  return Quat(alpha * a + (beta * sign) * c);
 }
 
 }  // namespace detail

@@ -161,13 +161,14 @@ struct SplitAngle {
 };
 
 [[nodiscard]] inline SplitAngle split_angle_of_unit(double s, double d, double s_squared) noexcept {
-  const double d_squared = d * d;
-  const bool swap = s_squared > d_squared;
-  const double v = swap ? d_squared : s_squared;  // sin² of the angle folded into [0, π/4]
+  // Which of s and d is smaller decides the folding; it is a coin toss for random inputs, so
+  // everything is min/max and arithmetic rather than branches.
+  const double v = std::min(s_squared, d * d);  // sin² of the angle folded into [0, π/4]
+  const int swap = s_squared > d * d ? 1 : 0;
   const int bin = std::min(static_cast<int>(v * AngleIndexBySinSquared::kBins), AngleIndexBySinSquared::kBins / 2);
   const int k = kAngleIndex.index[static_cast<std::size_t>(bin)];
-  const double m = swap ? d : s;
-  const double big = swap ? s : d;
+  const double m = std::min(s, d);
+  const double big = std::max(s, d);
   const double u = m * kQuarterTurn.cos[static_cast<std::size_t>(k)] -
                    big * kQuarterTurn.sin[static_cast<std::size_t>(k)];  // sin δ
   const double u2 = u * u;
@@ -175,7 +176,7 @@ struct SplitAngle {
   const double delta =
       u * ((1.0 + u2 * (1.0 / 6.0)) + u4 * (((3.0 / 40.0) + u2 * (5.0 / 112.0)) + u4 * (35.0 / 1152.0)));
   // θ = π/2 − φ when swapped: (64 − k)·π/128 − δ.
-  return swap ? SplitAngle{64 - k, -delta} : SplitAngle{k, delta};
+  return {k + swap * (64 - 2 * k), delta * (1.0 - 2.0 * swap)};
 }
 
 /// sin and cos of t·θ for t in [0, 1] and θ = k·π/128 + δ in [0, π/2], without forming t·θ
