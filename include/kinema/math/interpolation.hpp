@@ -24,9 +24,9 @@ namespace detail {
 [[nodiscard]] inline Quat nlerp(const Quat& q0, const Quat& q1, double t) noexcept;
 
 /// Spherical linear interpolation (Shoemake 1985) along the shortest arc, constant angular speed.
-/// Computed as cos(tθ) q0 + sin(tθ) q⊥ with q⊥ the unit part of q1 orthogonal to q0 and
-/// θ = atan2(‖q⊥‖, q0·q1), which stays accurate for nearly equal keys (no acos) and for nearly
-/// opposite ones. Error ≤ 1e-15 per component for t in [0, 1], the keys exactly at t = 0 and 1
+/// Computed as cos(tθ) q0 + sin(tθ) q⊥ (q⊥ the unit part of q1 orthogonal to q0), with
+/// sin²θ = ‖q1 − q0‖²‖q1 + q0‖²/4 and table-driven trigonometry (docs/math.md): accurate for
+/// nearly equal keys (no acos) and for nearly opposite ones. Inline; no allocation. Error ≤ 1e-15 per component for t in [0, 1], the keys exactly at t = 0 and 1
 /// (±q1); t outside [0, 1] extrapolates (libm trigonometry).
 [[nodiscard]] inline Quat slerp(const Quat& q0, const Quat& q1, double t) noexcept;
 
