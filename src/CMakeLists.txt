@@ -14,15 +14,20 @@ kinema_add_module(NAME math
   DEPENDS core Eigen3::Eigen
   PRIVATE_DEPENDS fmt::fmt)
 
+kinema_add_module(NAME curve
+  SOURCES curve/easing.cpp
+  DEPENDS math
+  PRIVATE_DEPENDS fmt::fmt)
+
 # Umbrella target: every library module an outside project may use.
 add_library(kinema_kinema INTERFACE)
 add_library(kinema::kinema ALIAS kinema_kinema)
 set_target_properties(kinema_kinema PROPERTIES EXPORT_NAME kinema)
-target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math)
+target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve)
 
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)
 kinema_add_module(NAME cli
   SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/demo_command.cpp
-  DEPENDS math
+  DEPENDS math curve
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11)

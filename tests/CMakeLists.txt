@@ -28,6 +28,7 @@ kinema_add_test(math
           math/rotation_tools_test.cpp math/rigid_transform_test.cpp math/fast_math_test.cpp
           math/lecture_claims_test.cpp
   LIBS kinema::math)
+kinema_add_test(curve SOURCES curve/easing_test.cpp LIBS kinema::curve)
 kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp LIBS kinema::cli)
 
 # The scipy oracle: tests/oracle/scipy_euler.py writes reference data that math.ScipyOracle.* reads.
@@ -44,6 +45,22 @@ target_link_libraries(kinema_math_scipy_tests PRIVATE kinema::math kinema_test_s
 kinema_apply_flags(kinema_math_scipy_tests)
 add_test(NAME math.scipy_oracle COMMAND kinema_math_scipy_tests ${PROJECT_BINARY_DIR}/oracle)
 set_tests_properties(math.scipy_oracle PROPERTIES FIXTURES_REQUIRED scipy_euler LABELS math)
+
+# The Blender oracle: tests/oracle/blender_easing.py, run inside Debian's Blender 3.4, writes the
+# reference that curve.blender_oracle reads.
+find_package(nlohmann_json REQUIRED)
+find_program(KINEMA_BLENDER NAMES blender)
+if(KINEMA_BLENDER)
+  add_test(NAME oracle.blender_easing_generate
+           COMMAND ${KINEMA_BLENDER} -b --factory-startup --python-exit-code 1
+                   --python ${CMAKE_CURRENT_SOURCE_DIR}/oracle/blender_easing.py -- ${PROJECT_BINARY_DIR}/oracle)
+  set_tests_properties(oracle.blender_easing_generate PROPERTIES FIXTURES_SETUP blender_easing TIMEOUT 300)
+endif()
+add_executable(kinema_curve_blender_tests curve/blender_oracle_test.cpp)
+target_link_libraries(kinema_curve_blender_tests PRIVATE kinema::curve nlohmann_json::nlohmann_json GTest::gtest)
+kinema_apply_flags(kinema_curve_blender_tests)
+add_test(NAME curve.blender_oracle COMMAND kinema_curve_blender_tests ${PROJECT_BINARY_DIR}/oracle)
+set_tests_properties(curve.blender_oracle PROPERTIES FIXTURES_REQUIRED blender_easing LABELS curve)
 
 # Layering: no module includes a higher one (docs/architecture.md).
 add_test(NAME architecture.layers

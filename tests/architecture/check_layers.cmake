@@ -3,10 +3,11 @@ cmake_minimum_required(VERSION 3.25)
 # modules listed for it below — the table in docs/architecture.md. Run by ctest (architecture.layers).
 set(allowed_core core)
 set(allowed_math core math)
-set(allowed_cli core math cli)
+set(allowed_curve core math curve)
+set(allowed_cli core math curve cli)
 
 set(failures "")
-foreach(module core math cli)
+foreach(module core math curve cli)
   file(GLOB_RECURSE files ${SOURCE_DIR}/include/kinema/${module}/*.hpp ${SOURCE_DIR}/src/${module}/*.cpp
                           ${SOURCE_DIR}/src/${module}/*.hpp)
   foreach(file IN LISTS files)
