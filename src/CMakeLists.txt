@@ -15,7 +15,7 @@ kinema_add_module(NAME math
   PRIVATE_DEPENDS fmt::fmt)
 
 kinema_add_module(NAME curve
-  SOURCES curve/easing.cpp
+  SOURCES curve/easing.cpp curve/fcurve.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 

@@ -28,7 +28,7 @@ kinema_add_test(math
           math/rotation_tools_test.cpp math/rigid_transform_test.cpp math/fast_math_test.cpp
           math/lecture_claims_test.cpp
   LIBS kinema::math)
-kinema_add_test(curve SOURCES curve/easing_test.cpp LIBS kinema::curve)
+kinema_add_test(curve SOURCES curve/easing_test.cpp curve/fcurve_test.cpp LIBS kinema::curve)
 kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp LIBS kinema::cli)
 
 # The scipy oracle: tests/oracle/scipy_euler.py writes reference data that math.ScipyOracle.* reads.
@@ -55,7 +55,16 @@ if(KINEMA_BLENDER)
            COMMAND ${KINEMA_BLENDER} -b --factory-startup --python-exit-code 1
                    --python ${CMAKE_CURRENT_SOURCE_DIR}/oracle/blender_easing.py -- ${PROJECT_BINARY_DIR}/oracle)
   set_tests_properties(oracle.blender_easing_generate PROPERTIES FIXTURES_SETUP blender_easing TIMEOUT 300)
+  add_test(NAME oracle.blender_fcurve_generate
+           COMMAND ${KINEMA_BLENDER} -b --factory-startup --python-exit-code 1
+                   --python ${CMAKE_CURRENT_SOURCE_DIR}/oracle/blender_fcurve.py -- ${PROJECT_BINARY_DIR}/oracle)
+  set_tests_properties(oracle.blender_fcurve_generate PROPERTIES FIXTURES_SETUP blender_fcurve TIMEOUT 300)
 endif()
+add_executable(kinema_curve_blender_fcurve_tests curve/blender_fcurve_test.cpp)
+target_link_libraries(kinema_curve_blender_fcurve_tests PRIVATE kinema::curve nlohmann_json::nlohmann_json GTest::gtest)
+kinema_apply_flags(kinema_curve_blender_fcurve_tests)
+add_test(NAME curve.blender_fcurve_oracle COMMAND kinema_curve_blender_fcurve_tests ${PROJECT_BINARY_DIR}/oracle)
+set_tests_properties(curve.blender_fcurve_oracle PROPERTIES FIXTURES_REQUIRED blender_fcurve LABELS curve)
 add_executable(kinema_curve_blender_tests curve/blender_oracle_test.cpp)
 target_link_libraries(kinema_curve_blender_tests PRIVATE kinema::curve nlohmann_json::nlohmann_json GTest::gtest)
 kinema_apply_flags(kinema_curve_blender_tests)

@@ -1,0 +1,90 @@
+#pragma once
+/// @file
+/// A scalar animation curve with Blender's keyframe model (an "F-curve"): keys with per-key
+/// interpolation to the next key (constant, linear, Bézier, or one of the easing families), Bézier
+/// handles of types free / aligned / vector / auto / auto-clamped computed as Blender 3.4 computes
+/// them, and constant or linear extrapolation. Checked against Blender 3.4 by
+/// tests/oracle/blender_fcurve.py.
+///
+/// Description → built model: fill an `FCurveDesc`, `FCurve::build` validates it once and computes
+/// the handles; evaluation then never fails. Times in seconds, values in the property's unit.
+
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "kinema/core/result.hpp"
+#include "kinema/curve/easing.hpp"
+#include "kinema/math/types.hpp"
+
+namespace kinema::curve {
+
+/// How a key interpolates towards the next key (Blender's keyframe "Interpolation Mode").
+enum class Interpolation {
+  kConstant, kLinear, kBezier,
+  kSine, kQuad, kCubic, kQuart, kQuint, kExpo, kCirc, kBack, kBounce, kElastic,
+};
+
+/// Bézier handle types (Blender's names: FREE, ALIGNED, VECTOR, AUTO, AUTO_CLAMPED).
+enum class HandleType { kFree, kAligned, kVector, kAuto, kAutoClamped };
+
+/// What the curve does before the first and after the last key.
+enum class Extrapolation {
+  kConstant,  ///< Hold the end key's value.
+  kLinear,    ///< Continue along the end handle (Bézier keys) or the end segment's slope.
+};
+
+/// One key. Handles are (time, value) points; free and aligned handles are inputs, the others are
+/// computed by FCurve::build. An aligned handle is re-pointed away from the other handle, keeping
+/// its length, unless the other one is free (then both stay as given, as in Blender); of two
+/// aligned handles the right one leads.
+struct Key {
+  double time = 0.0;
+  double value = 0.0;
+  Interpolation interpolation = Interpolation::kBezier;
+  EasingMode easing = EasingMode::kAuto;
+  EasingParameters easing_parameters{};
+  HandleType left_type = HandleType::kAutoClamped;
+  HandleType right_type = HandleType::kAutoClamped;
+  math::Vec2 left_handle = math::Vec2::Zero();
+  math::Vec2 right_handle = math::Vec2::Zero();
+};
+
+/// Editable description of a curve.
+struct FCurveDesc {
+  std::vector<Key> keys;
+  Extrapolation extrapolation = Extrapolation::kConstant;
+};
+
+/// A validated, immutable curve.
+class FCurve {
+ public:
+  /// Validates (at least one key; finite, strictly increasing times; finite values and handles)
+  /// and computes the handles. Fails with kInvalidArgument naming the key.
+  [[nodiscard]] static core::Result<FCurve> build(FCurveDesc desc);
+
+  /// Value at time t (seconds). O(log keys).
+  [[nodiscard]] double evaluate(double t) const noexcept;
+  /// The keys with their final handles.
+  [[nodiscard]] std::span<const Key> keys() const noexcept { return keys_; }
+  [[nodiscard]] Extrapolation extrapolation() const noexcept { return extrapolation_; }
+
+ private:
+  FCurve() = default;
+  [[nodiscard]] double evaluate_segment(std::size_t i, double t) const noexcept;
+
+  std::vector<Key> keys_;
+  Extrapolation extrapolation_ = Extrapolation::kConstant;
+};
+
+/// Names as in Blender's Python API, lower case: "constant", "linear", "bezier", "sine", …
+[[nodiscard]] std::string_view to_string(Interpolation interpolation) noexcept;
+[[nodiscard]] core::Result<Interpolation> parse_interpolation(std::string_view name);
+/// "free", "aligned", "vector", "auto", "auto_clamped".
+[[nodiscard]] std::string_view to_string(HandleType type) noexcept;
+[[nodiscard]] core::Result<HandleType> parse_handle_type(std::string_view name);
+/// "constant", "linear".
+[[nodiscard]] std::string_view to_string(Extrapolation extrapolation) noexcept;
+[[nodiscard]] core::Result<Extrapolation> parse_extrapolation(std::string_view name);
+
+}  // namespace kinema::curve

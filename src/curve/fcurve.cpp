@@ -1,0 +1,257 @@
+#include "kinema/curve/fcurve.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace kinema::curve {
+namespace {
+
+using math::Vec2;
+
+constexpr std::array<std::string_view, 13> kInterpolationNames{
+    "constant", "linear", "bezier", "sine",  "quad",   "cubic",  "quart",
+    "quint",    "expo",   "circ",   "back",  "bounce", "elastic"};
+constexpr std::array<std::string_view, 5> kHandleNames{"free", "aligned", "vector", "auto", "auto_clamped"};
+constexpr std::array<std::string_view, 2> kExtrapolationNames{"constant", "linear"};
+
+bool is_auto(HandleType h) noexcept { return h == HandleType::kAuto || h == HandleType::kAutoClamped; }
+
+// Auto, vector and aligned handles of key `k` from its neighbours (Blender's handle calculation
+// for F-curves: handle lengths measured along time, the 2.5614 smoothing factor, a 5:1 limit on the
+// ratio of the neighbouring intervals, and auto-clamped handles kept flat at extrema and inside the
+// neighbours' values).
+void compute_handles(Key& key, const Key* prev, const Key* next) {
+  const Vec2 p2(key.time, key.value);
+  Vec2 p1 = prev != nullptr ? Vec2(prev->time, prev->value) : Vec2::Zero();
+  Vec2 p3 = next != nullptr ? Vec2(next->time, next->value) : Vec2::Zero();
+  if (prev == nullptr) p1 = next != nullptr ? Vec2(2.0 * p2 - p3) : Vec2(p2 - Vec2(1.0, 0.0));
+  if (next == nullptr) p3 = 2.0 * p2 - p1;
+  const Vec2 dvec_a = p2 - p1;
+  const Vec2 dvec_b = p3 - p2;
+  double len_a = dvec_a.x() != 0.0 ? dvec_a.x() : 1.0;
+  double len_b = dvec_b.x() != 0.0 ? dvec_b.x() : 1.0;
+  Vec2& left = key.left_handle;
+  Vec2& right = key.right_handle;
+  if (is_auto(key.left_type) || is_auto(key.right_type)) {
+    const Vec2 tvec = dvec_b / len_b + dvec_a / len_a;
+    const double len = tvec.x() * 2.5614;
+    if (len != 0.0) {
+      bool left_violate = false;
+      bool right_violate = false;
+      len_a = std::min(len_a, 5.0 * len_b);
+      len_b = std::min(len_b, 5.0 * len_a);
+      if (is_auto(key.left_type)) {
+        left = p2 - tvec * (len_a / len);
+        if (key.left_type == HandleType::kAutoClamped && prev != nullptr && next != nullptr) {
+          const double ydiff1 = prev->value - key.value;
+          const double ydiff2 = next->value - key.value;
+          if ((ydiff1 <= 0.0 && ydiff2 <= 0.0) || (ydiff1 >= 0.0 && ydiff2 >= 0.0)) {
+            left.y() = key.value;  // extremum: flat
+          } else if (ydiff1 <= 0.0 ? prev->value > left.y() : prev->value < left.y()) {
+            left.y() = prev->value;  // not beyond the previous key's value
+            left_violate = true;
+          }
+        }
+      }
+      if (is_auto(key.right_type)) {
+        right = p2 + tvec * (len_b / len);
+        if (key.right_type == HandleType::kAutoClamped && prev != nullptr && next != nullptr) {
+          const double ydiff1 = prev->value - key.value;
+          const double ydiff2 = next->value - key.value;
+          if ((ydiff1 <= 0.0 && ydiff2 <= 0.0) || (ydiff1 >= 0.0 && ydiff2 >= 0.0)) {
+            right.y() = key.value;
+          } else if (ydiff1 <= 0.0 ? next->value < right.y() : next->value > right.y()) {
+            right.y() = next->value;
+            right_violate = true;
+          }
+        }
+      }
+      if (left_violate || right_violate) {
+        // Keep the two handles on one line through the key.
+        const double h1_x = left.x() - p2.x();
+        const double h2_x = p2.x() - right.x();
+        if (left_violate) {
+          right.y() = p2.y() + ((p2.y() - left.y()) / h1_x) * h2_x;
+        } else {
+          left.y() = p2.y() + ((p2.y() - right.y()) / h2_x) * h1_x;
+        }
+      }
+    }
+  }
+  if (key.left_type == HandleType::kVector) left = p2 - dvec_a / 3.0;
+  if (key.right_type == HandleType::kVector) right = p2 + dvec_b / 3.0;
+  // An aligned handle keeps its length and points away from the other handle, unless that one is
+  // free (then both stay as given, as in Blender). Of two aligned handles the right one leads.
+  const auto leads = [](HandleType h) { return h != HandleType::kFree; };
+  if (key.left_type == HandleType::kAligned && leads(key.right_type)) {
+    const double own = (p2 - left).norm();
+    const double other = (right - p2).norm();
+    if (other > 1e-12) left = p2 + (p2 - right) * (own / other);
+  }
+  if (key.right_type == HandleType::kAligned && leads(key.left_type)) {
+    const double own = (right - p2).norm();
+    const double other = (p2 - left).norm();
+    if (other > 1e-12) right = p2 + (p2 - left) * (own / other);
+  }
+}
+
+double bezier(double p0, double p1, double p2, double p3, double u) noexcept {
+  const double v = 1.0 - u;
+  return v * v * v * p0 + 3.0 * v * v * u * p1 + 3.0 * v * u * u * p2 + u * u * u * p3;
+}
+
+// Parameter u in [0, 1] where the (monotonic) time polynomial reaches t: Newton steps guarded by
+// bisection, to full double precision.
+double solve_time(double x0, double x1, double x2, double x3, double t) noexcept {
+  double lo = 0.0, hi = 1.0;
+  double u = (x3 > x0) ? std::clamp((t - x0) / (x3 - x0), 0.0, 1.0) : 0.5;
+  for (int i = 0; i < 60; ++i) {
+    const double x = bezier(x0, x1, x2, x3, u) - t;
+    if (x == 0.0) return u;
+    if (x < 0.0) lo = u; else hi = u;
+    const double v = 1.0 - u;
+    const double dx = 3.0 * (v * v * (x1 - x0) + 2.0 * v * u * (x2 - x1) + u * u * (x3 - x2));
+    double next = dx > 0.0 ? u - x / dx : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - u) < 1e-16) return next;
+    u = next;
+  }
+  return u;
+}
+
+core::Error key_error(std::size_t i, const std::string& what) {
+  return core::make_error(core::ErrorCode::kInvalidArgument, fmt::format("key {}: {}", i, what));
+}
+
+}  // namespace
+
+core::Result<FCurve> FCurve::build(FCurveDesc desc) {
+  if (desc.keys.empty()) {
+    return core::make_error(core::ErrorCode::kInvalidArgument, "an F-curve needs at least one key");
+  }
+  for (std::size_t i = 0; i < desc.keys.size(); ++i) {
+    const Key& k = desc.keys[i];
+    if (!std::isfinite(k.time) || !std::isfinite(k.value)) return key_error(i, "time and value must be finite");
+    if (!k.left_handle.allFinite() || !k.right_handle.allFinite()) return key_error(i, "handles must be finite");
+    if (i > 0 && !(k.time > desc.keys[i - 1].time)) {
+      return key_error(i, fmt::format("time {} does not come after the previous key's {}", k.time,
+                                      desc.keys[i - 1].time));
+    }
+  }
+  FCurve curve;
+  curve.extrapolation_ = desc.extrapolation;
+  curve.keys_ = std::move(desc.keys);
+  std::vector<Key>& keys = curve.keys_;
+  const std::size_t n = keys.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    Key& k = keys[i];
+    // Handles stay on their side of the key in time.
+    k.left_handle.x() = std::min(k.left_handle.x(), k.time);
+    k.right_handle.x() = std::max(k.right_handle.x(), k.time);
+    compute_handles(k, i > 0 ? &keys[i - 1] : nullptr, i + 1 < n ? &keys[i + 1] : nullptr);
+    // Automatic ease in and out: the end keys of a held curve get flat auto handles.
+    if ((i == 0 || i + 1 == n) && is_auto(k.left_type) && is_auto(k.right_type) &&
+        curve.extrapolation_ == Extrapolation::kConstant) {
+      k.left_handle.y() = k.value;
+      k.right_handle.y() = k.value;
+    }
+  }
+  return curve;
+}
+
+double FCurve::evaluate(double t) const noexcept {
+  const Key& first = keys_.front();
+  const Key& last = keys_.back();
+  if (t <= first.time || t >= last.time || keys_.size() == 1) {
+    const bool before = t <= first.time;
+    const Key& end = before ? first : last;
+    if (extrapolation_ == Extrapolation::kConstant || end.interpolation == Interpolation::kConstant ||
+        keys_.size() == 1) {
+      return end.value;
+    }
+    if (end.interpolation == Interpolation::kLinear) {
+      const Key& neighbour = before ? keys_[1] : keys_[keys_.size() - 2];
+      const double slope = (neighbour.value - end.value) / (neighbour.time - end.time);
+      return end.value + slope * (t - end.time);
+    }
+    const Vec2& handle = before ? end.left_handle : end.right_handle;
+    const double dx = end.time - handle.x();
+    if (dx == 0.0) return end.value;
+    return end.value + (end.value - handle.y()) / dx * (t - end.time);
+  }
+  const auto it = std::upper_bound(keys_.begin(), keys_.end(), t,
+                                   [](double time, const Key& k) { return time < k.time; });
+  const std::size_t i = static_cast<std::size_t>(it - keys_.begin()) - 1;
+  if (keys_[i].time == t) return keys_[i].value;
+  return evaluate_segment(i, t);
+}
+
+double FCurve::evaluate_segment(std::size_t i, double t) const noexcept {
+  const Key& a = keys_[i];
+  const Key& b = keys_[i + 1];
+  switch (a.interpolation) {
+    case Interpolation::kConstant:
+      return a.value;
+    case Interpolation::kLinear:
+      return a.value + (b.value - a.value) * (t - a.time) / (b.time - a.time);
+    case Interpolation::kBezier: {
+      // Handles longer than the segment are shortened along their direction so that time stays
+      // a function of the curve parameter (no loops).
+      const double len = b.time - a.time;
+      Vec2 h1 = a.right_handle;
+      Vec2 h2 = b.left_handle;
+      const Vec2 d1 = Vec2(a.time, a.value) - h1;
+      const Vec2 d2 = Vec2(b.time, b.value) - h2;
+      const double len1 = std::abs(d1.x());
+      const double len2 = std::abs(d2.x());
+      if (len1 + len2 != 0.0) {
+        if (len1 > len) h1 = Vec2(a.time, a.value) - d1 * (len / len1);
+        if (len2 > len) h2 = Vec2(b.time, b.value) - d2 * (len / len2);
+      }
+      const double u = solve_time(a.time, h1.x(), h2.x(), b.time, t);
+      return bezier(a.value, h1.y(), h2.y(), b.value, u);
+    }
+    default: {
+      const auto function = static_cast<EasingFunction>(static_cast<int>(a.interpolation) -
+                                                        static_cast<int>(Interpolation::kSine));
+      return ease(function, a.easing, t - a.time, a.value, b.value - a.value, b.time - a.time,
+                  a.easing_parameters);
+    }
+  }
+}
+
+std::string_view to_string(Interpolation interpolation) noexcept {
+  return kInterpolationNames[static_cast<std::size_t>(interpolation)];
+}
+std::string_view to_string(HandleType type) noexcept { return kHandleNames[static_cast<std::size_t>(type)]; }
+std::string_view to_string(Extrapolation extrapolation) noexcept {
+  return kExtrapolationNames[static_cast<std::size_t>(extrapolation)];
+}
+
+namespace {
+template <class Enum, std::size_t N>
+core::Result<Enum> parse_name(std::string_view name, const std::array<std::string_view, N>& names,
+                              std::string_view what) {
+  for (std::size_t i = 0; i < N; ++i) {
+    if (names[i] == name) return static_cast<Enum>(i);
+  }
+  std::string accepted;
+  for (std::size_t i = 0; i < N; ++i) accepted += (i > 0 ? ", " : "") + std::string(names[i]);
+  return core::make_error(core::ErrorCode::kParse, fmt::format("unknown {} '{}'; use one of {}", what, name, accepted));
+}
+}  // namespace
+
+core::Result<Interpolation> parse_interpolation(std::string_view name) {
+  return parse_name<Interpolation>(name, kInterpolationNames, "interpolation");
+}
+core::Result<HandleType> parse_handle_type(std::string_view name) {
+  return parse_name<HandleType>(name, kHandleNames, "handle type");
+}
+core::Result<Extrapolation> parse_extrapolation(std::string_view name) {
+  return parse_name<Extrapolation>(name, kExtrapolationNames, "extrapolation");
+}
+
+}  // namespace kinema::curve

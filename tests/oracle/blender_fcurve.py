@@ -1,0 +1,86 @@
+"""Blender 3.4 reference for kinema's F-curves (curve.blender_fcurve_oracle).
+
+Run: blender -b --factory-startup --python tests/oracle/blender_fcurve.py -- OUT_DIR
+Writes OUT_DIR/blender_fcurve.json: seeded random F-curves (2–8 keys; every interpolation, handle
+type and extrapolation mode; free and aligned handles of random length, some longer than their
+segment) as given to Blender, the handles Blender computed, and fcurve.evaluate() at 300 times per
+curve from before the first to after the last key. Times are frames (kinema treats them as seconds;
+the model is unit-free). Exits 77 (ctest skip) when not run inside Blender.
+"""
+import json
+import os
+import random
+import struct
+import sys
+
+try:
+    import bpy
+except ImportError:
+    print("blender fcurve oracle skipped: run it with blender -b --python", file=sys.stderr)
+    sys.exit(77)
+
+
+def f32(x):
+    return struct.unpack("f", struct.pack("f", x))[0]
+
+
+out_dir = sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "."
+os.makedirs(out_dir, exist_ok=True)
+rng = random.Random(20261214)
+action = bpy.data.actions.new("kinema_fcurve_oracle")
+interpolations = ["BEZIER"] * 8 + ["CONSTANT", "LINEAR", "SINE", "QUAD", "CUBIC", "QUART", "QUINT",
+                                   "EXPO", "CIRC", "BACK", "BOUNCE", "ELASTIC"]
+handle_types = ["FREE", "ALIGNED", "VECTOR", "AUTO", "AUTO_CLAMPED", "AUTO_CLAMPED", "AUTO"]
+curves = []
+for index in range(300):
+    n = rng.randint(2, 8)
+    times = [rng.uniform(-30, 30)]
+    for _ in range(n - 1):
+        times.append(times[-1] + rng.choice([1.0, rng.uniform(0.5, 20)]))
+    values = [rng.choice([rng.uniform(-10, 10), 0.0, 1.0]) for _ in range(n)]
+    fc = action.fcurves.new("location", index=index)
+    fc.auto_smoothing = "NONE"
+    fc.extrapolation = rng.choice(["CONSTANT", "LINEAR"])
+    for t, v in zip(times, values):
+        fc.keyframe_points.insert(t, v)
+    given = []
+    same_type = rng.random() < 0.5  # many curves use one handle type throughout, as animators do
+    common = rng.choice(handle_types)
+    for i, k in enumerate(fc.keyframe_points):
+        k.select_control_point = k.select_left_handle = k.select_right_handle = False
+        k.interpolation = rng.choice(interpolations)
+        k.easing = rng.choice(["AUTO", "EASE_IN", "EASE_OUT", "EASE_IN_OUT"])
+        k.back = rng.uniform(0, 3)
+        k.amplitude = rng.uniform(0, 6)
+        k.period = rng.uniform(0.5, 10)
+        k.handle_left_type = common if same_type else rng.choice(handle_types)
+        k.handle_right_type = common if same_type else rng.choice(handle_types)
+        gap_l = (k.co[0] - fc.keyframe_points[i - 1].co[0]) if i > 0 else 5.0
+        gap_r = (fc.keyframe_points[i + 1].co[0] - k.co[0]) if i + 1 < n else 5.0
+        k.handle_left = (k.co[0] - rng.uniform(0.05, 1.3) * gap_l, k.co[1] + rng.uniform(-5, 5))
+        k.handle_right = (k.co[0] + rng.uniform(0.05, 1.3) * gap_r, k.co[1] + rng.uniform(-5, 5))
+        given.append({
+            "t": k.co[0], "v": k.co[1], "interpolation": k.interpolation.lower(), "easing": k.easing.lower(),
+            "back": k.back, "amplitude": k.amplitude, "period": k.period,
+            "left_type": k.handle_left_type.lower(), "right_type": k.handle_right_type.lower(),
+            "left": list(k.handle_left), "right": list(k.handle_right),
+        })
+    fc.update()
+    for g, k in zip(given, fc.keyframe_points):
+        g["blender_left"] = list(k.handle_left)
+        g["blender_right"] = list(k.handle_right)
+    t_first, t_last = fc.keyframe_points[0].co[0], fc.keyframe_points[-1].co[0]
+    key_times = [k.co[0] for k in fc.keyframe_points]
+    samples = []
+    for i in range(300):
+        t = f32(t_first - 10 + (t_last - t_first + 20) * i / 299.0)
+        # Blender snaps to a key within 1e-4 frames; kinema does not. Keep clear of that band.
+        if any(0 < abs(t - kt) < 2e-4 for kt in key_times):
+            continue
+        samples.append([t, fc.evaluate(t)])
+    for kt in key_times:
+        samples.append([kt, fc.evaluate(kt)])
+    curves.append({"extrapolation": fc.extrapolation.lower(), "keys": given, "samples": samples})
+with open(os.path.join(out_dir, "blender_fcurve.json"), "w") as f:
+    json.dump({"blender": bpy.app.version_string, "curves": curves}, f)
+print(f"wrote {len(curves)} F-curves from Blender {bpy.app.version_string}")
