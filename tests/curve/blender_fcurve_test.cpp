@@ -10,11 +10,10 @@
 #include <string>
 
 #include "kinema/curve/fcurve.hpp"
+#include "kinema_test/oracle.hpp"
 
 namespace kinema::curve {
 namespace {
-
-std::string g_dir;
 
 FCurveDesc desc_from(const nlohmann::json& c) {
   FCurveDesc d;
@@ -38,8 +37,8 @@ FCurveDesc desc_from(const nlohmann::json& c) {
 class BlenderFcurveOracle : public ::testing::Test {
  protected:
   void SetUp() override {
-    file_ = g_dir + "/blender_fcurve.json";
-    if (g_dir.empty() || !std::filesystem::exists(file_)) {
+    file_ = test::oracle_dir() + "/blender_fcurve.json";
+    if (test::oracle_dir().empty() || !std::filesystem::exists(file_)) {
       GTEST_SKIP() << "Blender reference not found (needs Debian's blender; run through ctest)";
     }
     std::ifstream in(file_);
@@ -123,8 +122,3 @@ TEST_F(BlenderFcurveOracle, ValuesMatch) {
 }  // namespace
 }  // namespace kinema::curve
 
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  if (argc > 1) kinema::curve::g_dir = argv[1];
-  return RUN_ALL_TESTS();
-}

@@ -11,11 +11,10 @@
 
 #include "kinema/math/euler.hpp"
 #include "kinema/math/quaternion.hpp"
+#include "kinema_test/oracle.hpp"
 
 namespace kinema::math {
 namespace {
-
-std::string g_dir;
 
 std::vector<double> read_f64(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -32,7 +31,7 @@ std::vector<double> read_f64(const std::string& path) {
 class ScipyOracle : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (g_dir.empty() || !std::filesystem::exists(g_dir + "/quats.f64")) {
+    if (test::oracle_dir().empty() || !std::filesystem::exists(test::oracle_dir() + "/quats.f64")) {
       GTEST_SKIP() << "scipy reference data not found (needs python3-scipy; run through ctest)";
     }
   }
@@ -41,8 +40,8 @@ class ScipyOracle : public ::testing::Test {
 TEST_F(ScipyOracle, FromEulerMatchesScipyFor24Conventions) {
   std::size_t total = 0;
   for (const EulerConvention& c : EulerConvention::all()) {
-    const auto angles = read_f64(g_dir + "/" + c.name() + ".angles.f64");
-    const auto quats = read_f64(g_dir + "/" + c.name() + ".quat.f64");
+    const auto angles = read_f64(test::oracle_dir() + "/" + c.name() + ".angles.f64");
+    const auto quats = read_f64(test::oracle_dir() + "/" + c.name() + ".quat.f64");
     ASSERT_EQ(angles.size() / 3, quats.size() / 4) << c.name();
     ASSERT_GE(angles.size() / 3, 100000U);
     double worst = 0.0;
@@ -64,9 +63,9 @@ TEST_F(ScipyOracle, FromEulerMatchesScipyFor24Conventions) {
 }
 
 TEST_F(ScipyOracle, AsEulerMatchesScipyAwayFromGimbalLock) {
-  const auto quats = read_f64(g_dir + "/quats.f64");
+  const auto quats = read_f64(test::oracle_dir() + "/quats.f64");
   for (const EulerConvention& c : EulerConvention::all()) {
-    const auto ref = read_f64(g_dir + "/" + c.name() + ".euler.f64");
+    const auto ref = read_f64(test::oracle_dir() + "/" + c.name() + ".euler.f64");
     ASSERT_EQ(ref.size() / 3, quats.size() / 4);
     double worst = 0.0;
     for (std::size_t i = 0; i < quats.size() / 4; ++i) {
@@ -87,8 +86,3 @@ TEST_F(ScipyOracle, AsEulerMatchesScipyAwayFromGimbalLock) {
 }  // namespace
 }  // namespace kinema::math
 
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  if (argc > 1) kinema::math::g_dir = argv[1];
-  return RUN_ALL_TESTS();
-}

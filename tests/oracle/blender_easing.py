@@ -9,22 +9,13 @@ outside the key range. Exits 77 (ctest skip) when not run inside Blender.
 import json
 import os
 import random
-import struct
 import sys
 
-try:
-    import bpy
-except ImportError:
-    print("blender easing oracle skipped: run it with blender -b --python", file=sys.stderr)
-    sys.exit(77)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_common import f32, output_dir, require_blender  # noqa: E402
 
-
-def f32(x):
-    return struct.unpack("f", struct.pack("f", x))[0]
-
-
-out_dir = sys.argv[sys.argv.index("--") + 1] if "--" in sys.argv else "."
-os.makedirs(out_dir, exist_ok=True)
+bpy = require_blender("blender easing oracle")
+out_dir = output_dir()
 rng = random.Random(20261213)
 action = bpy.data.actions.new("kinema_easing_oracle")
 functions = ["SINE", "QUAD", "CUBIC", "QUART", "QUINT", "EXPO", "CIRC", "BACK", "BOUNCE", "ELASTIC"]

@@ -10,15 +10,14 @@
 #include <string>
 
 #include "kinema/curve/easing.hpp"
+#include "kinema_test/oracle.hpp"
 
 namespace kinema::curve {
 namespace {
 
-std::string g_dir;
-
 TEST(BlenderOracle, EasingMatchesBlender) {
-  const std::string file = g_dir + "/blender_easing.json";
-  if (g_dir.empty() || !std::filesystem::exists(file)) {
+  const std::string file = test::oracle_dir() + "/blender_easing.json";
+  if (test::oracle_dir().empty() || !std::filesystem::exists(file)) {
     GTEST_SKIP() << "Blender reference not found (needs Debian's blender; run through ctest)";
   }
   std::ifstream in(file);
@@ -53,8 +52,3 @@ TEST(BlenderOracle, EasingMatchesBlender) {
 }  // namespace
 }  // namespace kinema::curve
 
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  if (argc > 1) kinema::curve::g_dir = argv[1];
-  return RUN_ALL_TESTS();
-}
