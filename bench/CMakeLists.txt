@@ -5,6 +5,10 @@ target_link_libraries(bench_rotation PRIVATE kinema::math benchmark::benchmark g
 kinema_apply_flags(bench_rotation)
 target_compile_definitions(bench_rotation PRIVATE GLM_FORCE_SILENT_WARNINGS)
 
+add_executable(bench_curve bench_curve.cpp)
+target_link_libraries(bench_curve PRIVATE kinema::curve benchmark::benchmark)
+kinema_apply_flags(bench_curve)
+
 add_executable(bench_slerp_accuracy accuracy/slerp_accuracy.cpp)
 target_link_libraries(bench_slerp_accuracy PRIVATE kinema::math glm::glm)
 kinema_apply_flags(bench_slerp_accuracy)
@@ -12,6 +16,7 @@ kinema_apply_flags(bench_slerp_accuracy)
 if(KINEMA_BUILD_TESTS)
   # Smoke runs: the benchmarks build and run (timings are never asserted).
   add_test(NAME bench.rotation_smoke COMMAND bench_rotation --benchmark_min_time=0.001)
+  add_test(NAME bench.curve_smoke COMMAND bench_curve --benchmark_min_time=0.001)
   add_test(NAME bench.slerp_accuracy COMMAND bench_slerp_accuracy 20000)
-  set_tests_properties(bench.rotation_smoke bench.slerp_accuracy PROPERTIES LABELS bench)
+  set_tests_properties(bench.rotation_smoke bench.curve_smoke bench.slerp_accuracy PROPERTIES LABELS bench)
 endif()

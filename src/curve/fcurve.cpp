@@ -98,28 +98,9 @@ void compute_handles(Key& key, const Key* prev, const Key* next) {
   }
 }
 
-double bezier(double p0, double p1, double p2, double p3, double u) noexcept {
-  const double v = 1.0 - u;
-  return v * v * v * p0 + 3.0 * v * v * u * p1 + 3.0 * v * u * u * p2 + u * u * u * p3;
-}
-
-// Parameter u in [0, 1] where the (monotonic) time polynomial reaches t: Newton steps guarded by
-// bisection, to full double precision.
-double solve_time(double x0, double x1, double x2, double x3, double t) noexcept {
-  double lo = 0.0, hi = 1.0;
-  double u = (x3 > x0) ? std::clamp((t - x0) / (x3 - x0), 0.0, 1.0) : 0.5;
-  for (int i = 0; i < 60; ++i) {
-    const double x = bezier(x0, x1, x2, x3, u) - t;
-    if (x == 0.0) return u;
-    if (x < 0.0) lo = u; else hi = u;
-    const double v = 1.0 - u;
-    const double dx = 3.0 * (v * v * (x1 - x0) + 2.0 * v * u * (x2 - x1) + u * u * (x3 - x2));
-    double next = dx > 0.0 ? u - x / dx : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    if (std::abs(next - u) < 1e-16) return next;
-    u = next;
-  }
-  return u;
+// Power-form coefficients of the cubic Bézier with control values p0…p3.
+std::array<double, 4> power_form(double p0, double p1, double p2, double p3) noexcept {
+  return {p0, 3.0 * (p1 - p0), 3.0 * (p0 - 2.0 * p1 + p2), p3 - p0 + 3.0 * (p1 - p2)};
 }
 
 core::Error key_error(std::size_t i, const std::string& what) {
@@ -159,34 +140,79 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
       k.right_handle.y() = k.value;
     }
   }
+  curve.times_.reserve(n);
+  for (const Key& k : keys) curve.times_.push_back(k.time);
+  curve.segments_.resize(n > 0 ? n - 1 : 0);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const Key& a = keys[i];
+    const Key& b = keys[i + 1];
+    // Handles longer in time than the segment are shortened along their direction, so that time
+    // stays a monotonic function of the curve parameter (no loops).
+    const double len = b.time - a.time;
+    Vec2 h1 = a.right_handle;
+    Vec2 h2 = b.left_handle;
+    const Vec2 d1 = Vec2(a.time, a.value) - h1;
+    const Vec2 d2 = Vec2(b.time, b.value) - h2;
+    const double len1 = std::abs(d1.x());
+    const double len2 = std::abs(d2.x());
+    if (len1 > len) h1 = Vec2(a.time, a.value) - d1 * (len / len1);
+    if (len2 > len) h2 = Vec2(b.time, b.value) - d2 * (len / len2);
+    const auto x = power_form(a.time, h1.x(), h2.x(), b.time);
+    const auto y = power_form(a.value, h1.y(), h2.y(), b.value);
+    curve.segments_[i] = {{x[0], x[1], x[2], x[3]}, {y[0], y[1], y[2], y[3]}};
+  }
   return curve;
 }
 
-double FCurve::evaluate(double t) const noexcept {
-  const Key& first = keys_.front();
-  const Key& last = keys_.back();
-  if (t <= first.time || t >= last.time || keys_.size() == 1) {
-    const bool before = t <= first.time;
-    const Key& end = before ? first : last;
-    if (extrapolation_ == Extrapolation::kConstant || end.interpolation == Interpolation::kConstant ||
-        keys_.size() == 1) {
-      return end.value;
-    }
-    if (end.interpolation == Interpolation::kLinear) {
-      const Key& neighbour = before ? keys_[1] : keys_[keys_.size() - 2];
-      const double slope = (neighbour.value - end.value) / (neighbour.time - end.time);
-      return end.value + slope * (t - end.time);
-    }
-    const Vec2& handle = before ? end.left_handle : end.right_handle;
-    const double dx = end.time - handle.x();
-    if (dx == 0.0) return end.value;
-    return end.value + (end.value - handle.y()) / dx * (t - end.time);
+double FCurve::evaluate_outside(double t) const noexcept {
+  const bool before = t <= keys_.front().time;
+  const Key& end = before ? keys_.front() : keys_.back();
+  if (extrapolation_ == Extrapolation::kConstant || end.interpolation == Interpolation::kConstant ||
+      keys_.size() == 1) {
+    return end.value;
   }
-  const auto it = std::upper_bound(keys_.begin(), keys_.end(), t,
-                                   [](double time, const Key& k) { return time < k.time; });
-  const std::size_t i = static_cast<std::size_t>(it - keys_.begin()) - 1;
-  if (keys_[i].time == t) return keys_[i].value;
+  if (end.interpolation == Interpolation::kLinear) {
+    const Key& neighbour = before ? keys_[1] : keys_[keys_.size() - 2];
+    const double slope = (neighbour.value - end.value) / (neighbour.time - end.time);
+    return end.value + slope * (t - end.time);
+  }
+  const Vec2& handle = before ? end.left_handle : end.right_handle;
+  const double dx = end.time - handle.x();
+  if (dx == 0.0) return end.value;
+  return end.value + (end.value - handle.y()) / dx * (t - end.time);
+}
+
+double FCurve::evaluate(double t) const noexcept {
+  if (!(t > times_.front() && t < times_.back())) {
+    if (t == times_.back() || t == times_.front()) return t == times_.front() ? keys_.front().value : keys_.back().value;
+    return evaluate_outside(t);
+  }
+  const auto it = std::upper_bound(times_.begin(), times_.end(), t);
+  const std::size_t i = static_cast<std::size_t>(it - times_.begin()) - 1;
+  if (times_[i] == t) return keys_[i].value;
   return evaluate_segment(i, t);
+}
+
+double FCurve::evaluate(double t, SegmentCursor& cursor) const noexcept {
+  if (!(t > times_.front() && t < times_.back())) return evaluate(t);
+  std::size_t i = std::min(cursor.segment, times_.size() - 2);
+  // Walk a few segments from the last one; fall back to binary search for big jumps.
+  int steps = 0;
+  while (t < times_[i] && steps < 4) --i, ++steps;
+  while (t >= times_[i + 1] && steps < 4) ++i, ++steps;
+  if (!(t >= times_[i] && t < times_[i + 1])) {
+    const auto it = std::upper_bound(times_.begin(), times_.end(), t);
+    i = static_cast<std::size_t>(it - times_.begin()) - 1;
+  }
+  cursor.segment = i;
+  if (times_[i] == t) return keys_[i].value;
+  return evaluate_segment(i, t);
+}
+
+void FCurve::evaluate(std::span<const double> times, std::span<double> out) const noexcept {
+  SegmentCursor cursor;
+  const std::size_t n = std::min(times.size(), out.size());
+  for (std::size_t i = 0; i < n; ++i) out[i] = evaluate(times[i], cursor);
 }
 
 double FCurve::evaluate_segment(std::size_t i, double t) const noexcept {
@@ -198,21 +224,25 @@ double FCurve::evaluate_segment(std::size_t i, double t) const noexcept {
     case Interpolation::kLinear:
       return a.value + (b.value - a.value) * (t - a.time) / (b.time - a.time);
     case Interpolation::kBezier: {
-      // Handles longer than the segment are shortened along their direction so that time stays
-      // a function of the curve parameter (no loops).
-      const double len = b.time - a.time;
-      Vec2 h1 = a.right_handle;
-      Vec2 h2 = b.left_handle;
-      const Vec2 d1 = Vec2(a.time, a.value) - h1;
-      const Vec2 d2 = Vec2(b.time, b.value) - h2;
-      const double len1 = std::abs(d1.x());
-      const double len2 = std::abs(d2.x());
-      if (len1 + len2 != 0.0) {
-        if (len1 > len) h1 = Vec2(a.time, a.value) - d1 * (len / len1);
-        if (len2 > len) h2 = Vec2(b.time, b.value) - d2 * (len / len2);
+      // Solve time(u) = t (monotonic on [0, 1]) by Newton steps guarded by bisection, from the
+      // linear guess; then the value cubic at u.
+      const Segment& s = segments_[i];
+      const Cubic& x = s.time;
+      double lo = 0.0, hi = 1.0;
+      double u = (t - a.time) / (b.time - a.time);
+      for (int iteration = 0; iteration < 50; ++iteration) {
+        const double f = ((x.c3 * u + x.c2) * u + x.c1) * u + x.c0 - t;
+        if (f == 0.0) break;
+        if (f < 0.0) lo = u; else hi = u;
+        const double df = (3.0 * x.c3 * u + 2.0 * x.c2) * u + x.c1;
+        double next = df > 0.0 ? u - f / df : 0.5 * (lo + hi);
+        if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);
+        const bool done = std::abs(next - u) <= 1e-15;
+        u = next;
+        if (done) break;
       }
-      const double u = solve_time(a.time, h1.x(), h2.x(), b.time, t);
-      return bezier(a.value, h1.y(), h2.y(), b.value, u);
+      const Cubic& y = s.value;
+      return ((y.c3 * u + y.c2) * u + y.c1) * u + y.c0;
     }
     default: {
       const auto function = static_cast<EasingFunction>(static_cast<int>(a.interpolation) -

@@ -143,3 +143,31 @@ TEST(FCurve, NamesRoundTrip) {
 
 }  // namespace
 }  // namespace kinema::curve
+
+namespace kinema::curve {
+namespace {
+
+TEST(FCurve, CursorAndBatchSamplingAgreeWithRandomAccess) {
+  FCurveDesc d;
+  double t = 0.0;
+  for (int i = 0; i < 50; ++i) {
+    d.keys.push_back(key(t, std::sin(0.7 * i), i % 3 == 0 ? Interpolation::kLinear : Interpolation::kBezier));
+    t += 0.25 + 0.1 * (i % 4);
+  }
+  d.extrapolation = Extrapolation::kLinear;
+  const auto c = FCurve::build(d).value();
+  std::vector<double> times;
+  for (int i = 0; i < 2000; ++i) times.push_back(-1.0 + (t + 2.0) * i / 1999.0);
+  std::vector<double> batch(times.size());
+  c.evaluate(times, batch);
+  SegmentCursor cursor;
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    EXPECT_EQ(batch[i], c.evaluate(times[i]));
+    // Jumping around (backwards, far) with one cursor still gives the same values.
+    const double jump = times[(i * 7919) % times.size()];
+    EXPECT_EQ(c.evaluate(jump, cursor), c.evaluate(jump));
+  }
+}
+
+}  // namespace
+}  // namespace kinema::curve

@@ -56,6 +56,12 @@ struct FCurveDesc {
   Extrapolation extrapolation = Extrapolation::kConstant;
 };
 
+/// Remembers the segment of the last evaluation, so that sampling at increasing (or slowly
+/// changing) times costs O(1) instead of a binary search. One per curve and caller; plain data.
+struct SegmentCursor {
+  std::size_t segment = 0;
+};
+
 /// A validated, immutable curve.
 class FCurve {
  public:
@@ -63,17 +69,37 @@ class FCurve {
   /// and computes the handles. Fails with kInvalidArgument naming the key.
   [[nodiscard]] static core::Result<FCurve> build(FCurveDesc desc);
 
-  /// Value at time t (seconds). O(log keys).
+  /// Value at time t (seconds). O(log keys) (binary search).
   [[nodiscard]] double evaluate(double t) const noexcept;
+  /// Value at time t, starting the segment search at `cursor` (updated): O(1) for sequential
+  /// sampling. Same result as evaluate(t).
+  [[nodiscard]] double evaluate(double t, SegmentCursor& cursor) const noexcept;
+  /// Values at many times into `out` (same size; precondition), sequentially with one cursor.
+  /// No allocation.
+  void evaluate(std::span<const double> times, std::span<double> out) const noexcept;
+
   /// The keys with their final handles.
   [[nodiscard]] std::span<const Key> keys() const noexcept { return keys_; }
   [[nodiscard]] Extrapolation extrapolation() const noexcept { return extrapolation_; }
 
  private:
+  // Per segment: the Bézier time and value cubics in power form, c0 + c1 u + c2 u² + c3 u³
+  // (after the handle shortening), prepared once at build time.
+  struct Cubic {
+    double c0, c1, c2, c3;
+  };
+  struct Segment {
+    Cubic time;
+    Cubic value;
+  };
+
   FCurve() = default;
+  [[nodiscard]] double evaluate_outside(double t) const noexcept;
   [[nodiscard]] double evaluate_segment(std::size_t i, double t) const noexcept;
 
   std::vector<Key> keys_;
+  std::vector<double> times_;      // keys_[i].time, contiguous for the search
+  std::vector<Segment> segments_;  // one per key interval (used by Bézier segments)
   Extrapolation extrapolation_ = Extrapolation::kConstant;
 };
 
