@@ -75,8 +75,10 @@ set_tests_properties(curve.blender_oracle PROPERTIES FIXTURES_REQUIRED "blender_
 add_test(NAME architecture.layers
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.cmake)
-# Every public header compiles on its own.
-add_subdirectory(headers)
+# Every public header compiles on its own (a compile-only check: once, not again under sanitizers).
+if(NOT KINEMA_SANITIZE)
+  add_subdirectory(headers)
+endif()
 
 # The CLI end to end through the real binary (exit codes, stderr).
 add_test(NAME cli.binary_smoke
