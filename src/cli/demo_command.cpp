@@ -1,12 +1,15 @@
-// `kinema demo`: the main job on bundled data. Today: a tour of the orientation chapter, every
-// number computed live by the library.
+// `kinema demo`: the main job on bundled data. Today: a tour of the orientation chapter and the
+// start of the keyframe chapter, every number computed live by the library.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <ostream>
+#include <utility>
 
 #include <fmt/format.h>
 
 #include "kinema/cli/app.hpp"
 #include "kinema/core/version.hpp"
+#include "kinema/curve/fcurve.hpp"
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/euler.hpp"
 #include "kinema/math/interpolation.hpp"
@@ -22,13 +25,17 @@ namespace {
 using math::Quat;
 using math::Vec3;
 
+// Rounds away the sign of values that print as zero ("-0.0000").
+double tidy(double v) { return std::abs(v) < 5e-5 ? 0.0 : v; }
+
 std::string q_str(const Quat& q) {
   const Quat c = math::canonical(q);
-  return fmt::format("[{:+.4f}, ({:+.4f}, {:+.4f}, {:+.4f})]", c.w(), c.x(), c.y(), c.z());
+  return fmt::format("[{:+.4f}, ({:+.4f}, {:+.4f}, {:+.4f})]", tidy(c.w()), tidy(c.x()), tidy(c.y()),
+                     tidy(c.z()));
 }
 
 int run_demo(std::ostream& out) {
-  out << fmt::format("kinema {} — tour of the orientation chapter\n\n", kVersionString);
+  out << fmt::format("kinema {} — tour of the orientation and keyframe chapters\n\n", kVersionString);
 
   // 1. Quaternions and the order of composition.
   const Quat qx = math::quat_from_axis_angle({Vec3::UnitX(), math::radians(90)});
@@ -114,6 +121,28 @@ int run_demo(std::ostream& out) {
                                 math::quat_from_rotvec(Vec3(0, -0.02, 0.01))};
   auto mean = math::average_rotations(noisy);
   if (mean) out << fmt::format("   Markley average of three noisy identities: {}\n", q_str(mean.value()));
+
+  // 7. Keyframes (the next chapter, in progress): a bouncing value with Blender's handles.
+  out << "\n7. Keyframes: a value keyed at 0, 1, 0 (s = 0, 0.5, 1), as Blender interpolates it\n";
+  curve::FCurveDesc desc;
+  for (const auto& [key_time, key_value] : {std::pair{0.0, 0.0}, std::pair{0.5, 1.0}, std::pair{1.0, 0.0}}) {
+    curve::Key key;
+    key.time = key_time;
+    key.value = key_value;
+    desc.keys.push_back(key);
+  }
+  const auto bezier = curve::FCurve::build(desc);
+  for (curve::Key& key : desc.keys) {
+    key.interpolation = curve::Interpolation::kBounce;
+    key.easing = curve::EasingMode::kOut;
+  }
+  const auto bounce = curve::FCurve::build(desc);
+  if (bezier && bounce) {
+    out << "   t      auto-clamped Bézier   bounce (ease out)\n";
+    for (double t : {0.1, 0.25, 0.4, 0.6, 0.75, 0.9}) {
+      out << fmt::format("   {:.2f}   {:19.4f}   {:17.4f}\n", t, bezier->evaluate(t), bounce->evaluate(t));
+    }
+  }
   out << "\nTry: echo '30 45 60' | kinema rot convert --from euler:xyz --to quat --degrees\n";
   return kExitOk;
 }
