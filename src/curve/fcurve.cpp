@@ -15,15 +15,16 @@ constexpr std::array<std::string_view, 13> kInterpolationNames{
     "constant", "linear", "bezier", "sine",  "quad",   "cubic",  "quart",
     "quint",    "expo",   "circ",   "back",  "bounce", "elastic"};
 constexpr std::array<std::string_view, 5> kHandleNames{"free", "aligned", "vector", "auto", "auto_clamped"};
-constexpr std::array<std::string_view, 2> kExtrapolationNames{"constant", "linear"};
+constexpr std::array<std::string_view, 4> kExtrapolationNames{"constant", "linear", "cyclic", "cyclic_offset"};
 
 bool is_auto(HandleType h) noexcept { return h == HandleType::kAuto || h == HandleType::kAutoClamped; }
 
 // Auto, vector and aligned handles of key `k` from its neighbours (Blender's handle calculation
 // for F-curves: handle lengths measured along time, the 2.5614 smoothing factor, a 5:1 limit on the
 // ratio of the neighbouring intervals, and auto-clamped handles kept flat at extrema and inside the
-// neighbours' values).
-void compute_handles(Key& key, const Key* prev, const Key* next) {
+// neighbours' values). Returns true when an auto-clamped handle was flattened at an extremum.
+bool compute_handles(Key& key, const Key* prev, const Key* next) {
+  bool locked = false;
   const Vec2 p2(key.time, key.value);
   Vec2 p1 = prev != nullptr ? Vec2(prev->time, prev->value) : Vec2::Zero();
   Vec2 p3 = next != nullptr ? Vec2(next->time, next->value) : Vec2::Zero();
@@ -50,6 +51,7 @@ void compute_handles(Key& key, const Key* prev, const Key* next) {
           const double ydiff2 = next->value - key.value;
           if ((ydiff1 <= 0.0 && ydiff2 <= 0.0) || (ydiff1 >= 0.0 && ydiff2 >= 0.0)) {
             left.y() = key.value;  // extremum: flat
+            locked = true;
           } else if (ydiff1 <= 0.0 ? prev->value > left.y() : prev->value < left.y()) {
             left.y() = prev->value;  // not beyond the previous key's value
             left_violate = true;
@@ -63,6 +65,7 @@ void compute_handles(Key& key, const Key* prev, const Key* next) {
           const double ydiff2 = next->value - key.value;
           if ((ydiff1 <= 0.0 && ydiff2 <= 0.0) || (ydiff1 >= 0.0 && ydiff2 >= 0.0)) {
             right.y() = key.value;
+            locked = true;
           } else if (ydiff1 <= 0.0 ? next->value < right.y() : next->value > right.y()) {
             right.y() = next->value;
             right_violate = true;
@@ -96,6 +99,7 @@ void compute_handles(Key& key, const Key* prev, const Key* next) {
     const double other = (p2 - left).norm();
     if (other > 1e-12) right = p2 + (p2 - left) * (own / other);
   }
+  return locked;
 }
 
 // Power-form coefficients of the cubic Bézier with control values p0…p3.
@@ -127,18 +131,46 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
   curve.keys_ = std::move(desc.keys);
   std::vector<Key>& keys = curve.keys_;
   const std::size_t n = keys.size();
+  const bool repeats = curve.extrapolation_ == Extrapolation::kCyclic ||
+                       curve.extrapolation_ == Extrapolation::kCyclicOffset;
+  // A repeating curve whose end keys both have auto handles treats the last key as the first one
+  // shifted by a cycle: the end keys' neighbours come from the other end (as in Blender).
+  const bool cyclic_handles = repeats && n >= 2 && is_auto(keys.front().left_type) &&
+                              is_auto(keys.front().right_type) && is_auto(keys.back().left_type) &&
+                              is_auto(keys.back().right_type);
+  const double shift_time = keys.back().time - keys.front().time;
+  const double shift_value = keys.back().value - keys.front().value;
+  Key before_first, after_last;
+  if (cyclic_handles) {
+    before_first = keys[n - 2];
+    before_first.time -= shift_time;
+    before_first.value -= shift_value;
+    after_last = keys[1];
+    after_last.time += shift_time;
+    after_last.value += shift_value;
+  }
+  bool end_locked = false;
   for (std::size_t i = 0; i < n; ++i) {
     Key& k = keys[i];
     // Handles stay on their side of the key in time.
     k.left_handle.x() = std::min(k.left_handle.x(), k.time);
     k.right_handle.x() = std::max(k.right_handle.x(), k.time);
-    compute_handles(k, i > 0 ? &keys[i - 1] : nullptr, i + 1 < n ? &keys[i + 1] : nullptr);
-    // Automatic ease in and out: the end keys of a held curve get flat auto handles.
-    if ((i == 0 || i + 1 == n) && is_auto(k.left_type) && is_auto(k.right_type) &&
-        curve.extrapolation_ == Extrapolation::kConstant) {
+    const Key* prev = i > 0 ? &keys[i - 1] : (cyclic_handles ? &before_first : nullptr);
+    const Key* next = i + 1 < n ? &keys[i + 1] : (cyclic_handles ? &after_last : nullptr);
+    const bool locked = compute_handles(k, prev, next);
+    if (i == 0 || i + 1 == n) end_locked = end_locked || locked;
+    // Automatic ease in and out: the auto end keys of a held (or non-cyclic repeating) curve get
+    // flat handles.
+    if ((i == 0 || i + 1 == n) && is_auto(k.left_type) && is_auto(k.right_type) && !cyclic_handles &&
+        (curve.extrapolation_ == Extrapolation::kConstant || repeats)) {
       k.left_handle.y() = k.value;
       k.right_handle.y() = k.value;
     }
+  }
+  // Through a cycle the first and last keys are one point: if either end was held flat at an
+  // extremum, both ends are (as in Blender).
+  if (cyclic_handles && end_locked) {
+    for (Key* k : {&keys.front(), &keys.back()}) k->left_handle.y() = k->right_handle.y() = k->value;
   }
   curve.times_.reserve(n);
   for (const Key& k : keys) curve.times_.push_back(k.time);
@@ -165,9 +197,35 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
 }
 
 double FCurve::evaluate_outside(double t) const noexcept {
+  if ((extrapolation_ == Extrapolation::kCyclic || extrapolation_ == Extrapolation::kCyclicOffset) &&
+      keys_.size() >= 2 && std::isfinite(t)) {
+    // Map t into the key range; with an offset, add one (last − first) per cycle travelled.
+    const double first = keys_.front().time;
+    const double last = keys_.back().time;
+    const double period = last - first;
+    const bool before = t < first;
+    const double from = before ? first : last;
+    double inside = std::fmod(t - from, period);
+    double cycles = before ? std::floor((t - from) / period) : std::ceil((t - from) / period);
+    if (inside == 0.0) {
+      inside = before ? first : last;
+    } else {
+      inside = first + inside;
+      if (inside < first) inside += period;
+    }
+    const double offset = extrapolation_ == Extrapolation::kCyclicOffset
+                              ? cycles * (keys_.back().value - keys_.front().value)
+                              : 0.0;
+    if (!(inside > first && inside < last)) {
+      return (inside <= first ? keys_.front().value : keys_.back().value) + offset;
+    }
+    const auto it = std::upper_bound(times_.begin(), times_.end(), inside);
+    const std::size_t i = static_cast<std::size_t>(it - times_.begin()) - 1;
+    return (times_[i] == inside ? keys_[i].value : evaluate_segment(i, inside)) + offset;
+  }
   const bool before = t <= keys_.front().time;
   const Key& end = before ? keys_.front() : keys_.back();
-  if (extrapolation_ == Extrapolation::kConstant || end.interpolation == Interpolation::kConstant ||
+  if (extrapolation_ != Extrapolation::kLinear || end.interpolation == Interpolation::kConstant ||
       keys_.size() == 1) {
     return end.value;
   }

@@ -171,3 +171,40 @@ TEST(FCurve, CursorAndBatchSamplingAgreeWithRandomAccess) {
 
 }  // namespace
 }  // namespace kinema::curve
+
+namespace kinema::curve {
+namespace {
+
+TEST(FCurve, CyclicExtrapolationRepeatsTheKeyRange) {
+  FCurveDesc d;
+  d.keys = {key(1, 0, Interpolation::kLinear), key(2, 1, Interpolation::kLinear), key(3, 4, Interpolation::kLinear)};
+  d.extrapolation = Extrapolation::kCyclic;
+  const auto saw = FCurve::build(d).value();
+  for (double t : {1.25, 1.5, 2.5, 2.9}) {
+    for (int cycle : {-3, -1, 1, 2, 5}) EXPECT_NEAR(saw.evaluate(t + 2.0 * cycle), saw.evaluate(t), 1e-12) << t;
+  }
+  // With an offset each cycle adds last − first = 4: a staircase that stays continuous.
+  d.extrapolation = Extrapolation::kCyclicOffset;
+  const auto stairs = FCurve::build(d).value();
+  EXPECT_NEAR(stairs.evaluate(4.0), 5.0, 1e-12);   // 2.0 + one cycle: 1 + 4
+  EXPECT_NEAR(stairs.evaluate(0.0), -4.0 + 1.0, 1e-12);  // 2.0 − one cycle
+  EXPECT_NEAR(stairs.evaluate(5.0), 8.0, 1e-12);   // the last key of the next cycle
+  EXPECT_NEAR(stairs.evaluate(3.0 + 1e-9), 4.0, 1e-8);
+  EXPECT_NEAR(stairs.evaluate(1.0 - 1e-9), 0.0, 1e-8);
+}
+
+TEST(FCurve, CyclicAutoHandlesSeeTheOtherEnd) {
+  // Through the cycle the first key's neighbours are the second key and the second-to-last key
+  // shifted back by one period: a rising offset cycle gets a sloped (not flat) first handle.
+  FCurveDesc d;
+  d.keys = {key(0, 0, Interpolation::kBezier, HandleType::kAuto), key(10, 5, Interpolation::kBezier, HandleType::kAuto),
+            key(20, 10, Interpolation::kBezier, HandleType::kAuto)};
+  d.extrapolation = Extrapolation::kCyclicOffset;
+  const auto c = FCurve::build(d).value();
+  EXPECT_NEAR(c.keys()[0].right_handle.y() / (c.keys()[0].right_handle.x() - c.keys()[0].time), 0.5, 1e-12);
+  d.extrapolation = Extrapolation::kConstant;
+  EXPECT_EQ(FCurve::build(d).value().keys()[0].right_handle.y(), 0.0);  // held: flat
+}
+
+}  // namespace
+}  // namespace kinema::curve

@@ -3,7 +3,7 @@
 Run: blender -b --factory-startup --python tests/oracle/blender_fcurve.py -- OUT_DIR
 Writes OUT_DIR/blender_fcurve.json: seeded random F-curves (2–8 keys; every interpolation, handle
 type and extrapolation mode; free and aligned handles of random length, some longer than their
-segment) as given to Blender, the handles Blender computed, and fcurve.evaluate() at 300 times per
+segment; a third repeat with the Cycles modifier) as given to Blender, the handles Blender computed, and fcurve.evaluate() at 300 times per
 curve from before the first to after the last key. Times are frames (kinema treats them as seconds;
 the model is unit-free). Exits 77 (ctest skip) when not run inside Blender.
 """
@@ -56,6 +56,13 @@ for index in range(300):
             "left_type": k.handle_left_type.lower(), "right_type": k.handle_right_type.lower(),
             "left": list(k.handle_left), "right": list(k.handle_right),
         })
+    extrapolation = fc.extrapolation.lower()
+    if rng.random() < 0.35:  # repeat with Blender's Cycles modifier (extend stays constant)
+        fc.extrapolation = "CONSTANT"
+        cycles = fc.modifiers.new("CYCLES")
+        mode = rng.choice(["REPEAT", "REPEAT_OFFSET"])
+        cycles.mode_before = cycles.mode_after = mode
+        extrapolation = "cyclic" if mode == "REPEAT" else "cyclic_offset"
     fc.update()
     for g, k in zip(given, fc.keyframe_points):
         g["blender_left"] = list(k.handle_left)
@@ -63,15 +70,19 @@ for index in range(300):
     t_first, t_last = fc.keyframe_points[0].co[0], fc.keyframe_points[-1].co[0]
     key_times = [k.co[0] for k in fc.keyframe_points]
     samples = []
+    period = t_last - t_first
+    margin = 2.5 * period if extrapolation.startswith("cyclic") else 10.0
+    shifts = [m * period for m in range(-4, 5)] if extrapolation.startswith("cyclic") else [0.0]
     for i in range(300):
-        t = f32(t_first - 10 + (t_last - t_first + 20) * i / 299.0)
-        # Blender snaps to a key within 1e-4 frames; kinema does not. Keep clear of that band.
-        if any(0 < abs(t - kt) < 2e-4 for kt in key_times):
+        t = f32(t_first - margin + (period + 2 * margin) * i / 299.0)
+        # Blender snaps to a key within 1e-4 frames (after the cycle mapping); kinema does not.
+        # Keep clear of that band.
+        if any(0 < abs(t - kt - sh) < 2e-4 + 1e-6 * abs(t) for kt in key_times for sh in shifts):
             continue
         samples.append([t, fc.evaluate(t)])
     for kt in key_times:
         samples.append([kt, fc.evaluate(kt)])
-    curves.append({"extrapolation": fc.extrapolation.lower(), "keys": given, "samples": samples})
+    curves.append({"extrapolation": extrapolation, "keys": given, "samples": samples})
 with open(os.path.join(out_dir, "blender_fcurve.json"), "w") as f:
     json.dump({"blender": bpy.app.version_string, "curves": curves}, f)
 print(f"wrote {len(curves)} F-curves from Blender {bpy.app.version_string}")

@@ -30,8 +30,10 @@ enum class HandleType { kFree, kAligned, kVector, kAuto, kAutoClamped };
 
 /// What the curve does before the first and after the last key.
 enum class Extrapolation {
-  kConstant,  ///< Hold the end key's value.
-  kLinear,    ///< Continue along the end handle (Bézier keys) or the end segment's slope.
+  kConstant,      ///< Hold the end key's value.
+  kLinear,        ///< Continue along the end handle (Bézier keys) or the end segment's slope.
+  kCyclic,        ///< Repeat the key range (Blender's Cycles modifier, "Repeat").
+  kCyclicOffset,  ///< Repeat, each cycle shifted by last − first value ("Repeat with Offset").
 };
 
 /// One key. Handles are (time, value) points; free and aligned handles are inputs, the others are
@@ -109,7 +111,7 @@ class FCurve {
 /// "free", "aligned", "vector", "auto", "auto_clamped".
 [[nodiscard]] std::string_view to_string(HandleType type) noexcept;
 [[nodiscard]] core::Result<HandleType> parse_handle_type(std::string_view name);
-/// "constant", "linear".
+/// "constant", "linear", "cyclic", "cyclic_offset".
 [[nodiscard]] std::string_view to_string(Extrapolation extrapolation) noexcept;
 [[nodiscard]] core::Result<Extrapolation> parse_extrapolation(std::string_view name);
 
