@@ -19,6 +19,10 @@ constexpr std::array<std::string_view, 4> kExtrapolationNames{"constant", "linea
 
 bool is_auto(HandleType h) noexcept { return h == HandleType::kAuto || h == HandleType::kAutoClamped; }
 
+bool repeats(Extrapolation e) noexcept {
+  return e == Extrapolation::kCyclic || e == Extrapolation::kCyclicOffset;
+}
+
 // Auto, vector and aligned handles of key `k` from its neighbours (Blender's handle calculation
 // for F-curves: handle lengths measured along time, the 2.5614 smoothing factor, a 5:1 limit on the
 // ratio of the neighbouring intervals, and auto-clamped handles kept flat at extrema and inside the
@@ -44,12 +48,16 @@ bool compute_handles(Key& key, const Key* prev, const Key* next) {
       bool right_violate = false;
       len_a = std::min(len_a, 5.0 * len_b);
       len_b = std::min(len_b, 5.0 * len_a);
+      // Auto-clamped handles look at the neighbours' values: at an extremum they lie flat,
+      // elsewhere they may not pass a neighbour's value.
+      const bool clamp = prev != nullptr && next != nullptr;
+      const double ydiff1 = clamp ? prev->value - key.value : 0.0;
+      const double ydiff2 = clamp ? next->value - key.value : 0.0;
+      const bool extremum = (ydiff1 <= 0.0 && ydiff2 <= 0.0) || (ydiff1 >= 0.0 && ydiff2 >= 0.0);
       if (is_auto(key.left_type)) {
         left = p2 - tvec * (len_a / len);
-        if (key.left_type == HandleType::kAutoClamped && prev != nullptr && next != nullptr) {
-          const double ydiff1 = prev->value - key.value;
-          const double ydiff2 = next->value - key.value;
-          if ((ydiff1 <= 0.0 && ydiff2 <= 0.0) || (ydiff1 >= 0.0 && ydiff2 >= 0.0)) {
+        if (key.left_type == HandleType::kAutoClamped && clamp) {
+          if (extremum) {
             left.y() = key.value;  // extremum: flat
             locked = true;
           } else if (ydiff1 <= 0.0 ? prev->value > left.y() : prev->value < left.y()) {
@@ -60,10 +68,8 @@ bool compute_handles(Key& key, const Key* prev, const Key* next) {
       }
       if (is_auto(key.right_type)) {
         right = p2 + tvec * (len_b / len);
-        if (key.right_type == HandleType::kAutoClamped && prev != nullptr && next != nullptr) {
-          const double ydiff1 = prev->value - key.value;
-          const double ydiff2 = next->value - key.value;
-          if ((ydiff1 <= 0.0 && ydiff2 <= 0.0) || (ydiff1 >= 0.0 && ydiff2 >= 0.0)) {
+        if (key.right_type == HandleType::kAutoClamped && clamp) {
+          if (extremum) {
             right.y() = key.value;
             locked = true;
           } else if (ydiff1 <= 0.0 ? next->value < right.y() : next->value > right.y()) {
@@ -131,11 +137,10 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
   curve.keys_ = std::move(desc.keys);
   std::vector<Key>& keys = curve.keys_;
   const std::size_t n = keys.size();
-  const bool repeats = curve.extrapolation_ == Extrapolation::kCyclic ||
-                       curve.extrapolation_ == Extrapolation::kCyclicOffset;
+  const bool repeating = repeats(curve.extrapolation_);
   // A repeating curve whose end keys both have auto handles treats the last key as the first one
   // shifted by a cycle: the end keys' neighbours come from the other end (as in Blender).
-  const bool cyclic_handles = repeats && n >= 2 && is_auto(keys.front().left_type) &&
+  const bool cyclic_handles = repeating && n >= 2 && is_auto(keys.front().left_type) &&
                               is_auto(keys.front().right_type) && is_auto(keys.back().left_type) &&
                               is_auto(keys.back().right_type);
   const double shift_time = keys.back().time - keys.front().time;
@@ -162,7 +167,7 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
     // Automatic ease in and out: the auto end keys of a held (or non-cyclic repeating) curve get
     // flat handles.
     if ((i == 0 || i + 1 == n) && is_auto(k.left_type) && is_auto(k.right_type) && !cyclic_handles &&
-        (curve.extrapolation_ == Extrapolation::kConstant || repeats)) {
+        (curve.extrapolation_ == Extrapolation::kConstant || repeating)) {
       k.left_handle.y() = k.value;
       k.right_handle.y() = k.value;
     }
@@ -174,7 +179,7 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
   }
   curve.times_.reserve(n);
   for (const Key& k : keys) curve.times_.push_back(k.time);
-  curve.segments_.resize(n > 0 ? n - 1 : 0);
+  curve.segments_.resize(n - 1);  // n ≥ 1 was checked
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const Key& a = keys[i];
     const Key& b = keys[i + 1];
@@ -196,17 +201,27 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
   return curve;
 }
 
+std::size_t FCurve::segment_of(double t) const noexcept {
+  const auto it = std::upper_bound(times_.begin(), times_.end(), t);
+  return static_cast<std::size_t>(it - times_.begin()) - 1;
+}
+
+double FCurve::evaluate_inside(std::size_t i, double t) const noexcept {
+  return times_[i] == t ? keys_[i].value : evaluate_segment(i, t);
+}
+
 double FCurve::evaluate_outside(double t) const noexcept {
-  if ((extrapolation_ == Extrapolation::kCyclic || extrapolation_ == Extrapolation::kCyclicOffset) &&
-      keys_.size() >= 2 && std::isfinite(t)) {
+  if (t == times_.front()) return keys_.front().value;
+  if (t == times_.back()) return keys_.back().value;
+  if (repeats(extrapolation_) && keys_.size() >= 2 && std::isfinite(t)) {
     // Map t into the key range; with an offset, add one (last − first) per cycle travelled.
-    const double first = keys_.front().time;
-    const double last = keys_.back().time;
+    const double first = times_.front();
+    const double last = times_.back();
     const double period = last - first;
     const bool before = t < first;
     const double from = before ? first : last;
     double inside = std::fmod(t - from, period);
-    double cycles = before ? std::floor((t - from) / period) : std::ceil((t - from) / period);
+    const double cycles = before ? std::floor((t - from) / period) : std::ceil((t - from) / period);
     if (inside == 0.0) {
       inside = before ? first : last;
     } else {
@@ -219,11 +234,9 @@ double FCurve::evaluate_outside(double t) const noexcept {
     if (!(inside > first && inside < last)) {
       return (inside <= first ? keys_.front().value : keys_.back().value) + offset;
     }
-    const auto it = std::upper_bound(times_.begin(), times_.end(), inside);
-    const std::size_t i = static_cast<std::size_t>(it - times_.begin()) - 1;
-    return (times_[i] == inside ? keys_[i].value : evaluate_segment(i, inside)) + offset;
+    return evaluate_inside(segment_of(inside), inside) + offset;
   }
-  const bool before = t <= keys_.front().time;
+  const bool before = t < times_.front();
   const Key& end = before ? keys_.front() : keys_.back();
   if (extrapolation_ != Extrapolation::kLinear || end.interpolation == Interpolation::kConstant ||
       keys_.size() == 1) {
@@ -241,30 +254,20 @@ double FCurve::evaluate_outside(double t) const noexcept {
 }
 
 double FCurve::evaluate(double t) const noexcept {
-  if (!(t > times_.front() && t < times_.back())) {
-    if (t == times_.back() || t == times_.front()) return t == times_.front() ? keys_.front().value : keys_.back().value;
-    return evaluate_outside(t);
-  }
-  const auto it = std::upper_bound(times_.begin(), times_.end(), t);
-  const std::size_t i = static_cast<std::size_t>(it - times_.begin()) - 1;
-  if (times_[i] == t) return keys_[i].value;
-  return evaluate_segment(i, t);
+  if (!(t > times_.front() && t < times_.back())) return evaluate_outside(t);
+  return evaluate_inside(segment_of(t), t);
 }
 
 double FCurve::evaluate(double t, SegmentCursor& cursor) const noexcept {
-  if (!(t > times_.front() && t < times_.back())) return evaluate(t);
+  if (!(t > times_.front() && t < times_.back())) return evaluate_outside(t);
   std::size_t i = std::min(cursor.segment, times_.size() - 2);
   // Walk a few segments from the last one; fall back to binary search for big jumps.
   int steps = 0;
   while (t < times_[i] && steps < 4) --i, ++steps;
   while (t >= times_[i + 1] && steps < 4) ++i, ++steps;
-  if (!(t >= times_[i] && t < times_[i + 1])) {
-    const auto it = std::upper_bound(times_.begin(), times_.end(), t);
-    i = static_cast<std::size_t>(it - times_.begin()) - 1;
-  }
+  if (!(t >= times_[i] && t < times_[i + 1])) i = segment_of(t);
   cursor.segment = i;
-  if (times_[i] == t) return keys_[i].value;
-  return evaluate_segment(i, t);
+  return evaluate_inside(i, t);
 }
 
 void FCurve::evaluate(std::span<const double> times, std::span<double> out) const noexcept {

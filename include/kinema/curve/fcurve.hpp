@@ -96,7 +96,9 @@ class FCurve {
   };
 
   FCurve() = default;
-  [[nodiscard]] double evaluate_outside(double t) const noexcept;
+  [[nodiscard]] std::size_t segment_of(double t) const noexcept;  // t strictly inside the key range
+  [[nodiscard]] double evaluate_inside(std::size_t segment, double t) const noexcept;
+  [[nodiscard]] double evaluate_outside(double t) const noexcept;  // also t at the end keys
   [[nodiscard]] double evaluate_segment(std::size_t i, double t) const noexcept;
 
   std::vector<Key> keys_;
