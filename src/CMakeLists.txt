@@ -25,6 +25,12 @@ kinema_add_module(NAME path
   DEPENDS curve
   PRIVATE_DEPENDS fmt::fmt)
 
+kinema_add_module(NAME skeleton
+  SOURCES skeleton/skeleton.cpp skeleton/pose.cpp skeleton/forward_kinematics.cpp skeleton/jacobian.cpp
+          skeleton/edit.cpp skeleton/motion.cpp
+  DEPENDS math
+  PRIVATE_DEPENDS fmt::fmt)
+
 # File formats (io sees data types only).
 find_package(nlohmann_json 3.10 REQUIRED)
 kinema_add_module(NAME io
@@ -36,7 +42,7 @@ kinema_add_module(NAME io
 add_library(kinema_kinema INTERFACE)
 add_library(kinema::kinema ALIAS kinema_kinema)
 set_target_properties(kinema_kinema PROPERTIES EXPORT_NAME kinema)
-target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::io)
+target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::io)
 
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)

@@ -42,6 +42,8 @@ if(CGAL_FOUND)
 else()
   message(STATUS "kinema: CGAL not found; the geodesic-vs-CGAL test is not built (apt install libcgal-dev)")
 endif()
+kinema_add_test(skeleton SOURCES skeleton/skeleton_test.cpp skeleton/kinematics_test.cpp
+                LIBS kinema::skeleton)
 kinema_add_test(io SOURCES io/clip_json_test.cpp io/path_json_test.cpp io/mesh_test.cpp LIBS kinema::io fmt::fmt)
 kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp cli/anim_commands_test.cpp
                 LIBS kinema::cli kinema::io nlohmann_json::nlohmann_json)
