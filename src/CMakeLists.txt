@@ -33,10 +33,12 @@ kinema_add_module(NAME skeleton
 
 # File formats (io sees data types only).
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(FastFloat REQUIRED)
+find_package(TinyGLTF REQUIRED)
 kinema_add_module(NAME io
-  SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp
-  DEPENDS curve path
-  PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json)
+  SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh.cpp io/gltf.cpp
+  DEPENDS curve path skeleton
+  PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF)
 
 # Umbrella target: every library module an outside project may use.
 add_library(kinema_kinema INTERFACE)
@@ -47,6 +49,6 @@ target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)
 kinema_add_module(NAME cli
-  SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/demo_command.cpp
-  DEPENDS math curve path io
-  PRIVATE_DEPENDS fmt::fmt CLI11::CLI11)
+  SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/demo_command.cpp
+  DEPENDS math curve path skeleton io
+  PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)

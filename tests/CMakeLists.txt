@@ -21,6 +21,7 @@ target_include_directories(kinema_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_
 target_link_libraries(kinema_test_support INTERFACE kinema::math GTest::gtest)
 
 find_package(nlohmann_json REQUIRED)
+find_package(TinyGLTF REQUIRED)
 kinema_add_test(core SOURCES core/result_test.cpp core/strong_id_test.cpp core/assert_test.cpp
                 LIBS kinema::core)
 kinema_add_test(math
@@ -44,7 +45,8 @@ else()
 endif()
 kinema_add_test(skeleton SOURCES skeleton/skeleton_test.cpp skeleton/kinematics_test.cpp
                 LIBS kinema::skeleton)
-kinema_add_test(io SOURCES io/clip_json_test.cpp io/path_json_test.cpp io/mesh_test.cpp LIBS kinema::io fmt::fmt)
+kinema_add_test(io SOURCES io/clip_json_test.cpp io/path_json_test.cpp io/mesh_test.cpp io/bvh_test.cpp io/gltf_test.cpp
+                LIBS kinema::io fmt::fmt nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
 kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp cli/anim_commands_test.cpp
                 LIBS kinema::cli kinema::io nlohmann_json::nlohmann_json)
 
@@ -79,6 +81,7 @@ set_tests_properties(math.scipy_oracle PROPERTIES FIXTURES_REQUIRED scipy_euler 
 # The Blender oracle: tests/oracle/blender_easing.py, run inside Debian's Blender 3.4, writes the
 # reference that curve.blender_oracle reads.
 find_package(nlohmann_json REQUIRED)
+find_package(TinyGLTF REQUIRED)
 find_program(KINEMA_BLENDER NAMES blender)
 if(KINEMA_BLENDER)
   add_test(NAME oracle.blender_easing_generate
@@ -97,6 +100,25 @@ kinema_apply_flags(kinema_curve_blender_tests)
 add_test(NAME curve.blender_oracle COMMAND kinema_curve_blender_tests ${PROJECT_BINARY_DIR}/oracle)
 set_tests_properties(curve.blender_oracle PROPERTIES FIXTURES_REQUIRED "blender_easing;blender_fcurve"
                      LABELS curve)
+
+# glTF oracles: io.write_gltf_samples writes exports; the Khronos validator (npm, scripts/install-npm.sh)
+# must report 0 errors and 0 warnings, and Blender's glTF importer must reproduce kinema's joints.
+add_test(NAME io.write_gltf_samples COMMAND kinema_io_tests --gtest_filter=GltfOracle.WritesSamples)
+set_tests_properties(io.write_gltf_samples PROPERTIES FIXTURES_SETUP gltf_samples LABELS io)
+find_program(KINEMA_NODE NAMES node nodejs)
+if(KINEMA_NODE)
+  add_test(NAME oracle.gltf_validator
+           COMMAND ${KINEMA_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/oracle/gltf_validate.mjs ${PROJECT_SOURCE_DIR}/.cache/npm/node_modules
+                   ${PROJECT_BINARY_DIR}/oracle/gltf/walk.gltf ${PROJECT_BINARY_DIR}/oracle/gltf/walk_step.glb
+                   ${PROJECT_BINARY_DIR}/oracle/gltf/walk_cubic_zup.glb)
+  set_tests_properties(oracle.gltf_validator PROPERTIES FIXTURES_REQUIRED gltf_samples SKIP_RETURN_CODE 77 LABELS io)
+endif()
+if(KINEMA_BLENDER)
+  add_test(NAME oracle.blender_gltf_import
+           COMMAND ${KINEMA_BLENDER} -b --factory-startup --python-exit-code 1
+                   --python ${CMAKE_CURRENT_SOURCE_DIR}/oracle/blender_gltf.py -- ${PROJECT_BINARY_DIR}/oracle/gltf)
+  set_tests_properties(oracle.blender_gltf_import PROPERTIES FIXTURES_REQUIRED gltf_samples TIMEOUT 300 LABELS io)
+endif()
 
 # Layering: no module includes a higher one (docs/architecture.md).
 add_test(NAME architecture.layers

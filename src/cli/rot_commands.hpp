@@ -50,6 +50,8 @@ void add_rot_commands(CLI::App& app, const CommandContext& context, std::functio
 void add_anim_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 /// Registers `path frames`.
 void add_path_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
+/// Registers `bvh info`, `bvh fk` and `convert`.
+void add_bvh_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 /// Registers `demo`.
 void add_demo_command(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 

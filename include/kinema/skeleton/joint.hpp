@@ -43,22 +43,30 @@ struct Channel {
 };
 
 /// No motion (URDF "fixed", BVH End Sites, markers on a bone). 0 values.
-struct FixedJoint {};
+struct FixedJoint {
+  friend bool operator==(const FixedJoint&, const FixedJoint&) = default;
+};
 /// Rotation about a unit axis of the joint frame through its origin. 1 value, radians.
 struct RevoluteJoint {
   math::Vec3 axis = math::Vec3::UnitZ();
+  friend bool operator==(const RevoluteJoint&, const RevoluteJoint&) = default;
 };
 /// Translation along a unit axis of the articulation frame. 1 value, metres.
 struct PrismaticJoint {
   math::Vec3 axis = math::Vec3::UnitZ();
+  friend bool operator==(const PrismaticJoint&, const PrismaticJoint&) = default;
 };
 /// Any rotation about the joint origin. 4 values in q (unit quaternion w, x, y, z), 3 DOF
 /// (angular velocity in the joint frame, the frame after the rotation).
-struct BallJoint {};
+struct BallJoint {
+  friend bool operator==(const BallJoint&, const BallJoint&) = default;
+};
 /// A free rigid motion (a floating root). 7 values in q: translation x, y, z in the articulation
 /// frame, then a unit quaternion w, x, y, z; 6 DOF (linear velocity in the articulation frame,
 /// angular velocity in the joint frame).
-struct FreeJoint {};
+struct FreeJoint {
+  friend bool operator==(const FreeJoint&, const FreeJoint&) = default;
+};
 /// A chain of 1-DOF channels, one value each, radians or metres (BVH's CHANNELS). Translation
 /// channels act first, in the articulation frame (as three.js and Blender read BVH, whatever their
 /// position in the list); the rotation channels then compose in the order listed:

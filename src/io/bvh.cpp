@@ -1,0 +1,506 @@
+#include "kinema/io/bvh.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <set>
+
+#include <fast_float/fast_float.h>
+#include <fmt/format.h>
+
+#include "kinema/core/file.hpp"
+
+namespace kinema::io {
+namespace {
+
+using core::ErrorCode;
+using skeleton::Channel;
+using skeleton::ChannelKind;
+using skeleton::JointDesc;
+
+constexpr double kDegToRad = math::kPi / 180.0;
+
+// A cursor over the text that knows its line and the start of that line, for error locations.
+class Cursor {
+ public:
+  Cursor(std::string_view text, std::string_view name) : begin_(text.data()), p_(text.data()), end_(text.data() + text.size()), name_(name) {
+    line_start_ = p_;
+    if (text.size() >= 3 && std::memcmp(p_, "\xEF\xBB\xBF", 3) == 0) p_ += 3;
+  }
+
+  core::Error error(std::string message) const { return error_at(p_, std::move(message)); }
+  core::Error error_at(const char* at, std::string message) const {
+    // Recompute the line of `at` when it lies before the current line start (rare: error paths).
+    std::int64_t line = line_;
+    const char* start = line_start_;
+    if (at < line_start_) {
+      line = 1 + std::count(begin_, at, '\n');
+      start = at;
+      while (start > begin_ && start[-1] != '\n') --start;
+    }
+    return core::make_error(ErrorCode::kParse, std::move(message),
+                            {std::string(name_), line, static_cast<std::int64_t>(at - start) + 1, -1});
+  }
+
+  bool at_end() const { return p_ >= end_; }
+  const char* position() const { return p_; }
+
+  // Skips spaces, tabs, CR and newlines.
+  void skip_space() {
+    while (p_ < end_) {
+      const char c = *p_;
+      if (c == '\n') {
+        ++p_;
+        ++line_;
+        line_start_ = p_;
+      } else if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
+        ++p_;
+      } else {
+        break;
+      }
+    }
+  }
+  // Skips spaces, tabs and CR on the current line.
+  void skip_blank() {
+    while (p_ < end_ && (*p_ == ' ' || *p_ == '\t' || *p_ == '\r' || *p_ == '\f' || *p_ == '\v')) ++p_;
+  }
+  // The next whitespace-delimited token (empty at the end).
+  std::string_view token() {
+    skip_space();
+    const char* s = p_;
+    while (p_ < end_ && !is_space(*p_)) ++p_;
+    return {s, static_cast<std::size_t>(p_ - s)};
+  }
+  // The rest of the line, trimmed.
+  std::string_view rest_of_line() {
+    skip_blank();
+    const char* s = p_;
+    while (p_ < end_ && *p_ != '\n') ++p_;
+    const char* e = p_;
+    while (e > s && is_space(e[-1])) --e;
+    return {s, static_cast<std::size_t>(e - s)};
+  }
+  // Parses a number at the cursor (after blanks on the same line if `same_line`, else after any
+  // whitespace). Returns false with `error` set when there is none.
+  bool number(double& value, const char*& at, bool same_line) {
+    if (same_line) skip_blank(); else skip_space();
+    at = p_;
+    const char* s = p_;
+    if (s < end_ && *s == '+') ++s;  // fast_float does not take a leading plus
+    const auto result = fast_float::from_chars(s, end_, value);
+    if (result.ec != std::errc() || (result.ptr < end_ && !is_space(*result.ptr)) || !std::isfinite(value)) return false;
+    p_ = result.ptr;
+    return true;
+  }
+  // True when the cursor is at a newline or the end (after blanks).
+  bool at_line_end() {
+    skip_blank();
+    return p_ >= end_ || *p_ == '\n';
+  }
+  void next_line() {
+    if (p_ < end_ && *p_ == '\n') {
+      ++p_;
+      ++line_;
+      line_start_ = p_;
+    }
+  }
+  std::string_view word_at(const char* at) const {
+    const char* e = at;
+    while (e < end_ && !is_space(*e) && e - at < 32) ++e;
+    return {at, static_cast<std::size_t>(e - at)};
+  }
+
+  static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
+
+ private:
+  const char* begin_;
+  const char* p_;
+  const char* end_;
+  const char* line_start_;
+  std::int64_t line_ = 1;
+  std::string_view name_;
+};
+
+bool iequals(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
+std::optional<Channel> channel_named(std::string_view word) {
+  static constexpr std::string_view kNames[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
+  for (int i = 0; i < 6; ++i) {
+    if (iequals(word, kNames[i])) {
+      return Channel{i < 3 ? ChannelKind::kTranslation : ChannelKind::kRotation, math::Vec3::Unit(i % 3)};
+    }
+  }
+  return std::nullopt;
+}
+
+class Parser {
+ public:
+  Parser(std::string_view text, std::string_view name, const BvhReadOptions& options) : c_(text, name), options_(options) {}
+
+  core::Result<skeleton::Motion> run() {
+    if (!std::isfinite(options_.length_scale) || !(options_.length_scale > 0.0)) {
+      return core::make_error(ErrorCode::kInvalidArgument, "the BVH length scale must be positive");
+    }
+    const char* at = nullptr;
+    std::string_view word = next(at);
+    if (word != "HIERARCHY") return c_.error_at(at, fmt::format("expected HIERARCHY at the start of a BVH file, found {}", shown(word)));
+    word = next(at);
+    if (word != "ROOT") return c_.error_at(at, fmt::format("expected ROOT after HIERARCHY, found {}", shown(word)));
+    while (word == "ROOT") {
+      KINEMA_TRY(joint_block(""));
+      word = next(at);
+    }
+    if (word != "MOTION") return c_.error_at(at, fmt::format("expected ROOT or MOTION after a root's closing brace, found {}", shown(word)));
+    KINEMA_TRY(motion_header());
+    auto built = skeleton::Skeleton::build(desc_);
+    if (!built) return c_.error(built.error().message);
+    skeleton::Motion motion{std::move(*built), frame_time_, frame_count_, {}};
+    KINEMA_TRY(frames(motion));
+    return motion;
+  }
+
+ private:
+  static std::string shown(std::string_view word) { return word.empty() ? "the end of the file" : fmt::format("'{}'", word); }
+
+  std::string_view next(const char*& at) {
+    c_.skip_space();
+    at = c_.position();
+    return c_.token();
+  }
+
+  core::Result<void> expect(std::string_view what, std::string_view context) {
+    const char* at = nullptr;
+    const std::string_view word = next(at);
+    if (word != what) return c_.error_at(at, fmt::format("expected '{}' {}, found {}", what, context, shown(word)));
+    return core::ok();
+  }
+
+  core::Result<math::Vec3> offset(const std::string& joint) {
+    KINEMA_TRY(expect("OFFSET", fmt::format("in joint '{}'", joint)));
+    math::Vec3 v;
+    for (int i = 0; i < 3; ++i) {
+      const char* at = nullptr;
+      if (!c_.number(v[i], at, false)) {
+        return c_.error_at(at, fmt::format("OFFSET of joint '{}' needs three numbers; found {}", joint, shown(c_.word_at(at))));
+      }
+    }
+    return math::Vec3(v * options_.length_scale);
+  }
+
+  std::string unique_name(std::string base) {
+    std::string name = base;
+    for (int i = 2; names_.count(name) != 0; ++i) name = fmt::format("{}{}", base, i);
+    names_.insert(name);
+    return name;
+  }
+
+  // After ROOT or JOINT: name, '{', OFFSET, CHANNELS, children, '}'.
+  core::Result<void> joint_block(const std::string& parent) {
+    if (++depth_ > 1000) return c_.error("joints are nested more than 1000 deep");
+    c_.skip_blank();
+    const char* name_at = c_.position();
+    std::string_view name = c_.rest_of_line();
+    bool brace_taken = false;
+    if (!name.empty() && name.back() == '{') {  // "JOINT Spine {"
+      name.remove_suffix(1);
+      while (!name.empty() && Cursor::is_space(name.back())) name.remove_suffix(1);
+      brace_taken = true;
+    }
+    if (name.empty()) return c_.error_at(name_at, "a joint needs a name after ROOT or JOINT");
+    JointDesc joint;
+    joint.name = std::string(name);
+    if (names_.count(joint.name) != 0) return c_.error_at(name_at, fmt::format("a second joint is called '{}'", joint.name));
+    names_.insert(joint.name);
+    joint.parent = parent;
+    if (!brace_taken) KINEMA_TRY(expect("{", fmt::format("after joint '{}'", joint.name)));
+    auto off = offset(joint.name);
+    if (!off) return off.error();
+    joint.offset.translation = *off;
+    skeleton::ChannelJoint channels;
+    const char* at = nullptr;
+    std::string_view word = next(at);
+    if (word == "CHANNELS") {
+      double count = 0;
+      const char* count_at = nullptr;
+      if (!c_.number(count, count_at, true) || count < 0 || count > 64 || count != std::floor(count)) {
+        return c_.error_at(count_at, fmt::format("CHANNELS of joint '{}' needs a count from 0 to 64", joint.name));
+      }
+      for (int i = 0; i < static_cast<int>(count); ++i) {
+        const std::string_view channel_word = next(at);
+        const auto channel = channel_named(channel_word);
+        if (!channel) {
+          return c_.error_at(at, fmt::format("joint '{}' declares {} channels but {} is not a channel name (Xposition … Zrotation)",
+                                             joint.name, static_cast<int>(count), shown(channel_word)));
+        }
+        channels.channels.push_back(*channel);
+        factors_.push_back(channel->kind == ChannelKind::kRotation ? kDegToRad : options_.length_scale);
+      }
+      word = next(at);
+    }
+    joint.articulation = channels;
+    desc_.joints.push_back(std::move(joint));
+    const std::string me = desc_.joints.back().name;
+    while (true) {
+      if (word == "}") break;
+      if (word == "JOINT") {
+        KINEMA_TRY(joint_block(me));
+      } else if (word == "End") {
+        KINEMA_TRY(expect("Site", "after 'End'"));
+        KINEMA_TRY(expect("{", "after 'End Site'"));
+        JointDesc site;
+        site.name = unique_name(me + "_End");
+        site.parent = me;
+        site.is_site = true;
+        auto site_offset = offset(site.name);
+        if (!site_offset) return site_offset.error();
+        site.offset.translation = *site_offset;
+        KINEMA_TRY(expect("}", fmt::format("to close the End Site of joint '{}'", me)));
+        desc_.joints.push_back(std::move(site));
+      } else {
+        return c_.error_at(at, fmt::format("expected JOINT, End Site or '}}' in joint '{}', found {}", me, shown(word)));
+      }
+      word = next(at);
+    }
+    --depth_;
+    return core::ok();
+  }
+
+  core::Result<void> motion_header() {
+    const char* at = nullptr;
+    std::string_view word = next(at);
+    double frames = 0;
+    const char* count_at = nullptr;
+    if (word.starts_with("Frames:") && word.size() > 7) {
+      const auto r = fast_float::from_chars(word.data() + 7, word.data() + word.size(), frames);
+      if (r.ec != std::errc() || r.ptr != word.data() + word.size()) frames = -1;
+      count_at = word.data() + 7;
+    } else {
+      if (word != "Frames:") return c_.error_at(at, fmt::format("expected 'Frames:' after MOTION, found {}", shown(word)));
+      if (!c_.number(frames, count_at, true)) frames = -1;
+    }
+    if (frames < 0 || frames != std::floor(frames) || frames > 1e8) {
+      return c_.error_at(count_at, "Frames: needs a whole number of frames (0 to 100000000)");
+    }
+    frame_count_ = static_cast<std::size_t>(frames);
+    KINEMA_TRY(expect("Frame", "after the frame count"));
+    word = next(at);
+    const char* time_at = nullptr;
+    if (word.starts_with("Time:") && word.size() > 5) {
+      const auto r = fast_float::from_chars(word.data() + 5, word.data() + word.size(), frame_time_);
+      if (r.ec != std::errc() || r.ptr != word.data() + word.size()) frame_time_ = -1;
+      time_at = word.data() + 5;
+    } else {
+      if (word != "Time:") return c_.error_at(at, fmt::format("expected 'Frame Time:' after the frame count, found {}", shown(word)));
+      if (!c_.number(frame_time_, time_at, true)) frame_time_ = -1;
+    }
+    if (!(frame_time_ > 0.0) || !std::isfinite(frame_time_)) {
+      return c_.error_at(time_at, "Frame Time: needs a positive number of seconds");
+    }
+    if (!c_.at_line_end()) return c_.error("unexpected text after the frame time");
+    c_.next_line();
+    return core::ok();
+  }
+
+  core::Result<void> frames(skeleton::Motion& motion) {
+    const std::size_t n = factors_.size();
+    if (frame_count_ > 0 && n > 0 && frame_count_ > (std::size_t{1} << 31) / n) {
+      return c_.error("the motion is too large (frames × channels above 2^31)");
+    }
+    motion.positions.resize(frame_count_ * n);
+    double* out = motion.positions.data();
+    const double* factor = factors_.data();
+    for (std::size_t f = 0; f < frame_count_; ++f) {
+      // Blank lines between frames are tolerated.
+      while (true) {
+        c_.skip_blank();
+        if (c_.at_end() || *c_.position() != '\n') break;
+        c_.next_line();
+      }
+      if (c_.at_end() && n > 0) {
+        return c_.error(fmt::format("the file ends after {} of the {} frames that Frames: announces (truncated?)", f, frame_count_));
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        double value = 0;
+        const char* at = nullptr;
+        if (!c_.number(value, at, true)) {
+          if (at >= c_.position() && (c_.at_end() || *at == '\n')) {
+            return c_.error_at(at, fmt::format("frame {} has {} values; the hierarchy declares {} channels", f, i, n));
+          }
+          return c_.error_at(at, fmt::format("frame {}, channel {}: {} is not a number", f, i + 1, shown(c_.word_at(at))));
+        }
+        out[i] = value * factor[i];
+      }
+      out += n;
+      if (!c_.at_line_end()) {
+        return c_.error(fmt::format("frame {} has more values than the {} channels the hierarchy declares", f, n));
+      }
+      c_.next_line();
+    }
+    c_.skip_space();
+    if (!c_.at_end()) {
+      return c_.error(fmt::format("text after the last of the {} frames that Frames: announces", frame_count_));
+    }
+    return core::ok();
+  }
+
+  Cursor c_;
+  BvhReadOptions options_;
+  skeleton::SkeletonDesc desc_;
+  std::set<std::string, std::less<>> names_;
+  std::vector<double> factors_;
+  std::size_t frame_count_ = 0;
+  double frame_time_ = 0;
+  int depth_ = 0;
+};
+
+// ---- writing
+
+struct WriteChannel {
+  int axis;         // 0, 1, 2
+  double sign;      // −1 for a negative axis
+  bool rotation;
+};
+
+core::Result<std::vector<WriteChannel>> write_channels(const JointDesc& joint) {
+  const auto unsupported = [&](std::string why) {
+    return core::make_error(ErrorCode::kUnsupported, fmt::format("joint '{}' {}; BVH cannot store it", joint.name, why));
+  };
+  if (!joint.offset.rotation.vec().isZero(0.0)) return unsupported("has a rotated rest offset");
+  if (joint.placement != skeleton::ArticulationPlacement::kAfterOffset) return unsupported("turns about its parent's origin");
+  std::vector<Channel> channels;
+  if (const auto* c = std::get_if<skeleton::ChannelJoint>(&joint.articulation)) channels = c->channels;
+  else if (const auto* r = std::get_if<skeleton::RevoluteJoint>(&joint.articulation)) channels = {Channel::rotation(r->axis)};
+  else if (const auto* p = std::get_if<skeleton::PrismaticJoint>(&joint.articulation)) channels = {Channel::translation(p->axis)};
+  else if (!std::holds_alternative<skeleton::FixedJoint>(joint.articulation)) return unsupported("is a ball or free joint");
+  std::vector<WriteChannel> out;
+  for (const Channel& ch : channels) {
+    int axis = 0;
+    ch.axis.cwiseAbs().maxCoeff(&axis);
+    if (std::abs(std::abs(ch.axis[axis]) - 1.0) > 1e-12) return unsupported("has a channel about a non-coordinate axis");
+    out.push_back({axis, ch.axis[axis] > 0 ? 1.0 : -1.0, ch.kind == ChannelKind::kRotation});
+  }
+  return out;
+}
+
+// Degrees d whose reading d·(π/180) gives exactly `radians`.
+double exact_degrees(double radians) {
+  double d = radians / kDegToRad;
+  if (d * kDegToRad == radians) return d;
+  double up = d;
+  double down = d;
+  for (int i = 0; i < 4; ++i) {
+    up = std::nextafter(up, HUGE_VAL);
+    down = std::nextafter(down, -HUGE_VAL);
+    if (up * kDegToRad == radians) return up;
+    if (down * kDegToRad == radians) return down;
+  }
+  return d;
+}
+
+class Writer {
+ public:
+  explicit Writer(const BvhWriteOptions& options) : options_(options) {}
+
+  void number(std::string& out, double v) const {
+    if (v == 0.0) v = 0.0;  // no "-0"
+    if (options_.lossless) fmt::format_to(std::back_inserter(out), "{}", v);
+    else fmt::format_to(std::back_inserter(out), "{:.{}f}", v, options_.decimals);
+  }
+
+ private:
+  BvhWriteOptions options_;
+};
+
+}  // namespace
+
+core::Result<skeleton::Motion> parse_bvh(std::string_view text, std::string_view name, const BvhReadOptions& options) {
+  return Parser(text, name, options).run();
+}
+
+core::Result<skeleton::Motion> read_bvh(const std::filesystem::path& file, const BvhReadOptions& options) {
+  auto text = core::read_file(file);
+  if (!text) return text.error();
+  return parse_bvh(*text, file.string(), options);
+}
+
+core::Result<std::string> format_bvh(const skeleton::Motion& motion, const BvhWriteOptions& options) {
+  if (options.decimals < 0 || options.decimals > 17) {
+    return core::make_error(ErrorCode::kInvalidArgument, "BVH decimals must be between 0 and 17");
+  }
+  const skeleton::Skeleton& s = motion.skeleton;
+  std::vector<std::vector<WriteChannel>> channels(s.joint_count());
+  for (std::size_t k = 0; k < s.joint_count(); ++k) {
+    auto c = write_channels(s.joint(skeleton::JointId{static_cast<std::int32_t>(k)}));
+    if (!c) return c.error();
+    channels[k] = std::move(*c);
+  }
+  const Writer w(options);
+  std::string out = "HIERARCHY\n";
+  static constexpr const char* kChannelNames[2][3] = {{"Xposition", "Yposition", "Zposition"}, {"Xrotation", "Yrotation", "Zrotation"}};
+  // Hierarchy: preorder with explicit closing braces.
+  std::vector<std::size_t> open;
+  const auto close_to = [&](int depth) {
+    while (static_cast<int>(open.size()) > depth) {
+      out.append(open.size() - 1, '\t');
+      out += "}\n";
+      open.pop_back();
+    }
+  };
+  for (std::size_t k = 0; k < s.joint_count(); ++k) {
+    const skeleton::JointId j{static_cast<std::int32_t>(k)};
+    const JointDesc& joint = s.joint(j);
+    close_to(s.depth(j));
+    const std::string indent(open.size(), '\t');
+    if (joint.is_site) {
+      out += indent + "End Site\n" + indent + "{\n" + indent + "\tOFFSET";
+    } else {
+      out += indent + (s.parent(j).valid() ? "JOINT " : "ROOT ") + joint.name + "\n" + indent + "{\n" + indent + "\tOFFSET";
+    }
+    for (int i = 0; i < 3; ++i) {
+      out += ' ';
+      w.number(out, joint.offset.translation[i]);
+    }
+    out += '\n';
+    if (!joint.is_site) {
+      fmt::format_to(std::back_inserter(out), "{}\tCHANNELS {}", indent, channels[k].size());
+      for (const WriteChannel& c : channels[k]) fmt::format_to(std::back_inserter(out), " {}", kChannelNames[c.rotation ? 1 : 0][c.axis]);
+      out += '\n';
+    }
+    open.push_back(k);
+  }
+  close_to(0);
+  fmt::format_to(std::back_inserter(out), "MOTION\nFrames: {}\nFrame Time: {}\n", motion.frame_count, motion.frame_time);
+  std::vector<double> sign;
+  std::vector<bool> rotation;
+  for (const auto& joint_channels : channels) {
+    for (const WriteChannel& c : joint_channels) {
+      sign.push_back(c.sign);
+      rotation.push_back(c.rotation);
+    }
+  }
+  const std::size_t n = s.position_count();
+  KINEMA_ASSERT(sign.size() == n, "format_bvh: channel count mismatch");
+  out.reserve(out.size() + motion.frame_count * n * 12);
+  for (std::size_t f = 0; f < motion.frame_count; ++f) {
+    const auto q = motion.frame(f);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i > 0) out += ' ';
+      const double v = sign[i] * q[i];
+      w.number(out, rotation[i] ? (options.lossless ? exact_degrees(v) : v / kDegToRad) : v);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+core::Result<void> write_bvh(const std::filesystem::path& file, const skeleton::Motion& motion, const BvhWriteOptions& options) {
+  auto text = format_bvh(motion, options);
+  if (!text) return text.error();
+  return core::write_file_atomic(file, *text);
+}
+
+}  // namespace kinema::io
