@@ -35,10 +35,11 @@ kinema_add_module(NAME skeleton
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(FastFloat REQUIRED)
 find_package(TinyGLTF REQUIRED)
+find_package(tinyxml2 REQUIRED)
 kinema_add_module(NAME io
-  SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh.cpp io/gltf.cpp
+  SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh.cpp io/gltf.cpp io/urdf.cpp
   DEPENDS curve path skeleton
-  PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF)
+  PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2)
 
 # Umbrella target: every library module an outside project may use.
 add_library(kinema_kinema INTERFACE)

@@ -104,6 +104,12 @@ class Cursor {
       line_start_ = p_;
     }
   }
+  // What sits at `at`, for messages: a word, "the end of the line" or "the end of the file".
+  std::string found_at(const char* at) const {
+    if (at >= end_) return "the end of the file";
+    if (*at == '\n' || *at == '\r') return "the end of the line";
+    return fmt::format("'{}'", word_at(at));
+  }
   std::string_view word_at(const char* at) const {
     const char* e = at;
     while (e < end_ && !is_space(*e) && e - at < 32) ++e;
@@ -184,8 +190,8 @@ class Parser {
     math::Vec3 v;
     for (int i = 0; i < 3; ++i) {
       const char* at = nullptr;
-      if (!c_.number(v[i], at, false)) {
-        return c_.error_at(at, fmt::format("OFFSET of joint '{}' needs three numbers; found {}", joint, shown(c_.word_at(at))));
+      if (!c_.number(v[i], at, true)) {
+        return c_.error_at(at, fmt::format("OFFSET of joint '{}' needs three numbers; found {}", joint, c_.found_at(at)));
       }
     }
     return math::Vec3(v * options_.length_scale);
@@ -330,7 +336,7 @@ class Parser {
           if (at >= c_.position() && (c_.at_end() || *at == '\n')) {
             return c_.error_at(at, fmt::format("frame {} has {} values; the hierarchy declares {} channels", f, i, n));
           }
-          return c_.error_at(at, fmt::format("frame {}, channel {}: {} is not a number", f, i + 1, shown(c_.word_at(at))));
+          return c_.error_at(at, fmt::format("frame {}, channel {}: {} is not a number", f, i + 1, c_.found_at(at)));
         }
         out[i] = value * factor[i];
       }

@@ -114,7 +114,7 @@ TEST(Bvh, RejectsMalformedFilesWithLineAndColumn) {
       {"extra frame", std::string(kSmall) + "1 2 3 4 5 6 7 8 9 10 11\n", "text after the last of the 2 frames", 27, 1},
       {"bad channel", replaced(kSmall, "Yrotation Xrotation Zrotation", "Yrotation Wrotation Zrotation"),
        "'Wrotation' is not a channel name", 9, 24},
-      {"bad offset", replaced(kSmall, "OFFSET 1.5 -4 0", "OFFSET 1.5 -4"), "OFFSET of joint 'Left Leg' needs three numbers", 9, 3},
+      {"bad offset", replaced(kSmall, "OFFSET 1.5 -4 0", "OFFSET 1.5 -4"), "OFFSET of joint 'Left Leg' needs three numbers", 8, 16},
       {"no hierarchy", "MOTION\n", "expected HIERARCHY", 1, 1},
       {"empty", "", "expected HIERARCHY", 1, 1},
       {"frame time", replaced(kSmall, "Frame Time: 0.0333333", "Frame Time: -1"), "positive number of seconds", 23, 13},

@@ -1,0 +1,215 @@
+#include "kinema/io/urdf.hpp"
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include <fast_float/fast_float.h>
+#include <fmt/format.h>
+#include <tinyxml2.h>
+
+#include "kinema/core/file.hpp"
+#include "kinema/math/euler.hpp"
+
+namespace kinema::io {
+namespace {
+
+using core::ErrorCode;
+using tinyxml2::XMLElement;
+
+class Reader {
+ public:
+  explicit Reader(std::string_view name) : name_(name) {}
+
+  core::Error error(const XMLElement* at, ErrorCode code, std::string message) const {
+    return core::make_error(code, std::move(message), {std::string(name_), at != nullptr ? at->GetLineNum() : 0, 0, -1});
+  }
+
+  // Whitespace-separated numbers of attribute `attribute` (absent → `fallback`).
+  core::Result<std::vector<double>> numbers(const XMLElement* e, const char* attribute, std::size_t count,
+                                            std::vector<double> fallback) const {
+    const char* text = e->Attribute(attribute);
+    if (text == nullptr) {
+      if (fallback.empty()) {
+        return error(e, ErrorCode::kParse, fmt::format("<{}> needs the attribute {}", e->Name(), attribute));
+      }
+      return fallback;
+    }
+    std::vector<double> values;
+    const char* p = text;
+    const char* end = text + std::strlen(text);
+    while (true) {
+      while (p < end && std::isspace(static_cast<unsigned char>(*p))) ++p;
+      if (p >= end) break;
+      if (*p == '+') ++p;
+      double v = 0;
+      const auto r = fast_float::from_chars(p, end, v);
+      if (r.ec != std::errc() || !std::isfinite(v) || (r.ptr < end && !std::isspace(static_cast<unsigned char>(*r.ptr)))) {
+        return error(e, ErrorCode::kParse, fmt::format("<{} {}=\"{}\"> is not {} finite numbers", e->Name(), attribute, text, count));
+      }
+      values.push_back(v);
+      p = r.ptr;
+    }
+    if (values.size() != count) {
+      return error(e, ErrorCode::kParse, fmt::format("<{} {}=\"{}\"> needs {} numbers, found {}", e->Name(), attribute, text, count,
+                                                     values.size()));
+    }
+    return values;
+  }
+
+  // <origin xyz rpy> of `parent` (identity when absent).
+  core::Result<math::RigidTransform> origin(const XMLElement* parent) const {
+    const XMLElement* o = parent->FirstChildElement("origin");
+    if (o == nullptr) return math::RigidTransform{};
+    auto xyz = numbers(o, "xyz", 3, {0, 0, 0});
+    if (!xyz) return xyz.error();
+    auto rpy = numbers(o, "rpy", 3, {0, 0, 0});
+    if (!rpy) return rpy.error();
+    static const math::EulerConvention kRollPitchYaw = *math::EulerConvention::parse("xyz");  // fixed axes
+    return math::RigidTransform{math::quat_from_euler(math::Vec3((*rpy)[0], (*rpy)[1], (*rpy)[2]), kRollPitchYaw),
+                                math::Vec3((*xyz)[0], (*xyz)[1], (*xyz)[2])};
+  }
+
+ private:
+  std::string_view name_;
+};
+
+}  // namespace
+
+core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name) {
+  const Reader r(name);
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS) {
+    return core::make_error(ErrorCode::kParse, fmt::format("malformed XML: {}", doc.ErrorStr() != nullptr ? doc.ErrorStr() : "?"),
+                            {std::string(name), doc.ErrorLineNum(), 0, -1});
+  }
+  const XMLElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) return r.error(doc.RootElement(), ErrorCode::kParse, "a URDF file needs a <robot> element");
+  UrdfRobot out;
+  if (const char* n = robot->Attribute("name")) out.name = n;
+
+  struct Link {
+    const XMLElement* element;
+    std::string parent_joint;  // empty until a joint names it as child
+  };
+  std::map<std::string, Link, std::less<>> links;
+  std::vector<std::string> link_order;
+  for (const XMLElement* l = robot->FirstChildElement("link"); l != nullptr; l = l->NextSiblingElement("link")) {
+    const char* n = l->Attribute("name");
+    if (n == nullptr || *n == '\0') return r.error(l, ErrorCode::kParse, "<link> needs a name");
+    if (!links.emplace(n, Link{l, {}}).second) return r.error(l, ErrorCode::kParse, fmt::format("two links are called '{}'", n));
+    link_order.emplace_back(n);
+  }
+  if (links.empty()) return r.error(robot, ErrorCode::kParse, "the robot has no <link>");
+
+  std::map<std::string, skeleton::JointDesc, std::less<>> by_child;
+  std::set<std::string, std::less<>> joint_names;
+  for (const XMLElement* j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
+    const char* jn = j->Attribute("name");
+    const char* type = j->Attribute("type");
+    if (jn == nullptr || *jn == '\0') return r.error(j, ErrorCode::kParse, "<joint> needs a name");
+    if (!joint_names.insert(jn).second) return r.error(j, ErrorCode::kParse, fmt::format("two joints are called '{}'", jn));
+    if (type == nullptr) return r.error(j, ErrorCode::kParse, fmt::format("joint '{}' needs a type", jn));
+    const XMLElement* parent = j->FirstChildElement("parent");
+    const XMLElement* child = j->FirstChildElement("child");
+    const char* pl = parent != nullptr ? parent->Attribute("link") : nullptr;
+    const char* cl = child != nullptr ? child->Attribute("link") : nullptr;
+    if (pl == nullptr || cl == nullptr) {
+      return r.error(j, ErrorCode::kParse, fmt::format("joint '{}' needs <parent link=…> and <child link=…>", jn));
+    }
+    const auto pit = links.find(pl);
+    const auto cit = links.find(cl);
+    if (pit == links.end() || cit == links.end()) {
+      return r.error(j, ErrorCode::kParse,
+                     fmt::format("joint '{}' names the undeclared link '{}'", jn, pit == links.end() ? pl : cl));
+    }
+    if (!cit->second.parent_joint.empty()) {
+      return r.error(j, ErrorCode::kParse, fmt::format("link '{}' is the child of both '{}' and '{}'", cl,
+                                                       cit->second.parent_joint, jn));
+    }
+    cit->second.parent_joint = jn;
+    skeleton::JointDesc desc;
+    desc.name = cl;
+    desc.parent = pl;
+    desc.articulation_name = jn;
+    auto offset = r.origin(j);
+    if (!offset) return offset.error();
+    desc.offset = *offset;
+    const std::string_view t = type;
+    math::Vec3 axis = math::Vec3::UnitX();
+    if (const XMLElement* a = j->FirstChildElement("axis")) {
+      auto v = r.numbers(a, "xyz", 3, {1, 0, 0});
+      if (!v) return v.error();
+      axis = math::Vec3((*v)[0], (*v)[1], (*v)[2]);
+      if (!(axis.norm() > 1e-12)) return r.error(a, ErrorCode::kParse, fmt::format("joint '{}' has a zero axis", jn));
+      axis.normalize();
+    }
+    const XMLElement* limit = j->FirstChildElement("limit");
+    if (t == "revolute" || t == "prismatic") {
+      if (t == "revolute") desc.articulation = skeleton::RevoluteJoint{axis};
+      else desc.articulation = skeleton::PrismaticJoint{axis};
+      if (limit == nullptr) {
+        if (t == "revolute") return r.error(j, ErrorCode::kParse, fmt::format("revolute joint '{}' needs a <limit>", jn));
+      } else {
+        auto lower = r.numbers(limit, "lower", 1, {0.0});
+        if (!lower) return lower.error();
+        auto upper = r.numbers(limit, "upper", 1, {0.0});
+        if (!upper) return upper.error();
+        if ((*lower)[0] > (*upper)[0]) {
+          return r.error(limit, ErrorCode::kParse, fmt::format("joint '{}' has lower limit {} above upper limit {}", jn, (*lower)[0], (*upper)[0]));
+        }
+        // URDF writes lower = upper = 0 for "no limit given"; keep such a joint unlimited.
+        if ((*lower)[0] != 0.0 || (*upper)[0] != 0.0) desc.limits = {skeleton::DofLimit{(*lower)[0], (*upper)[0]}};
+      }
+    } else if (t == "continuous") {
+      desc.articulation = skeleton::RevoluteJoint{axis};
+    } else if (t == "fixed") {
+      desc.articulation = skeleton::FixedJoint{};
+    } else if (t == "floating") {
+      desc.articulation = skeleton::FreeJoint{};
+    } else if (t == "planar") {
+      return r.error(j, ErrorCode::kUnsupported, fmt::format("joint '{}' is planar, which kinema does not model", jn));
+    } else {
+      return r.error(j, ErrorCode::kParse, fmt::format("joint '{}' has the unknown type '{}'", jn, t));
+    }
+    by_child.emplace(cl, std::move(desc));
+  }
+  skeleton::SkeletonDesc desc;
+  int roots = 0;
+  for (const std::string& l : link_order) {
+    const auto it = by_child.find(l);
+    if (it != by_child.end()) {
+      desc.joints.push_back(it->second);
+    } else {
+      ++roots;
+      desc.joints.push_back({.name = l});
+    }
+  }
+  if (roots != 1) {
+    return r.error(robot, ErrorCode::kParse, fmt::format("a URDF tree has one root link; this one has {}", roots));
+  }
+  auto skeleton = skeleton::Skeleton::build(desc);
+  if (!skeleton) return r.error(robot, ErrorCode::kParse, skeleton.error().message);
+  out.skeleton = std::move(*skeleton);
+  for (const std::string& l : link_order) {
+    const XMLElement* inertial = links.find(l)->second.element->FirstChildElement("inertial");
+    if (inertial == nullptr) continue;
+    const XMLElement* mass = inertial->FirstChildElement("mass");
+    if (mass == nullptr) continue;
+    auto m = r.numbers(mass, "value", 1, {});
+    if (!m) return m.error();
+    if ((*m)[0] < 0) return r.error(mass, ErrorCode::kParse, fmt::format("link '{}' has a negative mass", l));
+    auto o = r.origin(inertial);
+    if (!o) return o.error();
+    if ((*m)[0] > 0) out.masses.push_back({out.skeleton.find(l), (*m)[0], o->translation});
+  }
+  return out;
+}
+
+core::Result<UrdfRobot> read_urdf(const std::filesystem::path& file) {
+  auto text = core::read_file(file);
+  if (!text) return text.error();
+  return parse_urdf(*text, file.string());
+}
+
+}  // namespace kinema::io
