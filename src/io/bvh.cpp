@@ -217,6 +217,9 @@ class Parser {
       brace_taken = true;
     }
     if (name.empty()) return c_.error_at(name_at, "a joint needs a name after ROOT or JOINT");
+    if (name.find_first_of("{}") != std::string_view::npos) {
+      return c_.error_at(name_at, fmt::format("the joint name '{}' contains a brace", name));
+    }
     JointDesc joint;
     joint.name = std::string(name);
     if (names_.count(joint.name) != 0) return c_.error_at(name_at, fmt::format("a second joint is called '{}'", joint.name));
@@ -375,6 +378,10 @@ core::Result<std::vector<WriteChannel>> write_channels(const JointDesc& joint) {
   const auto unsupported = [&](std::string why) {
     return core::make_error(ErrorCode::kUnsupported, fmt::format("joint '{}' {}; BVH cannot store it", joint.name, why));
   };
+  if (joint.name.empty() || joint.name.find_first_of("{}\r\n") != std::string::npos ||
+      Cursor::is_space(joint.name.front()) || Cursor::is_space(joint.name.back())) {
+    return unsupported("has a name that is empty, has braces or line breaks, or starts or ends with a space");
+  }
   if (!joint.offset.rotation.vec().isZero(0.0)) return unsupported("has a rotated rest offset");
   if (joint.placement != skeleton::ArticulationPlacement::kAfterOffset) return unsupported("turns about its parent's origin");
   std::vector<Channel> channels;

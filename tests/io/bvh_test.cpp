@@ -120,6 +120,7 @@ TEST(Bvh, RejectsMalformedFilesWithLineAndColumn) {
       {"frame time", replaced(kSmall, "Frame Time: 0.0333333", "Frame Time: -1"), "positive number of seconds", 23, 13},
       {"frames", replaced(kSmall, "Frames: 2", "Frames: two"), "whole number of frames", 22, 9},
       {"duplicate", replaced(kSmall, "ROOT prop", "ROOT Left Leg"), "a second joint is called 'Left Leg'", 16, 6},
+      {"brace in a name", replaced(kSmall, "JOINT Left Leg\n\t{", "JOINT Left Leg{ {\n"), "the joint name 'Left Leg{' contains a brace", 6, 8},
       {"stray keyword", replaced(kSmall, "\t\tEnd Site\n", "\t\tBone Site\n"), "expected JOINT, End Site or '}'", 10, 3},
   };
   for (const BadCase& c : cases) {
