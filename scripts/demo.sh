@@ -25,3 +25,9 @@ echo "11. Paths over two hills (examples/meshes/hills.obj) from (0.2, 1.5) to (2
 for method in plane valley geodesic; do
   "$kinema" path surface "$root/examples/meshes/hills.obj" --from 0.2,1.5,0 --to 2.8,1.5,0 --method "$method" | tail -n 1
 done
+echo
+echo "12. A CMU walk as an articulated figure (examples/motions/cmu_walk.bvh): summary, the left toe's"
+echo "    world position at three frames, and export to binary glTF in metres at 30 fps"
+"$kinema" bvh info "$root/examples/motions/cmu_walk.bvh" | head -n 2
+"$kinema" bvh fk "$root/examples/motions/cmu_walk.bvh" --frames 0,139,277 --joints LeftToeBase_End
+"$kinema" convert "$root/examples/motions/cmu_walk.bvh" -o "$root/build/release/cmu_walk.glb" --scale 0.056444 --fps 30

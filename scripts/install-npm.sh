@@ -14,8 +14,16 @@ for spec in "${wanted[@]}"; do
 done
 [ ${#missing[@]} -eq 0 ] && exit 0
 if ! command -v npm >/dev/null 2>&1; then
-  echo "kinema: npm is missing; the npm oracles (${missing[*]}) are not installed and their tests skip" >&2
-  exit 0
+  # Debian 12's own Node and npm (a machine with Node from elsewhere already has npm).
+  if [ "$(id -u)" -eq 0 ]; then
+    echo "kinema: installing Debian packages: nodejs npm"
+    DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null || true
+  fi
+  if ! command -v npm >/dev/null 2>&1; then
+    echo "kinema: npm is missing; the npm oracles (${missing[*]}) are not installed and their tests skip" >&2
+    exit 0
+  fi
 fi
 echo "kinema: installing npm oracles: ${missing[*]}"
 mkdir -p "$prefix"

@@ -127,6 +127,16 @@ class Cursor {
   std::string_view name_;
 };
 
+// A name BVH can carry: not empty, no braces, no control characters but tabs, no whitespace at
+// either end (the reader trims it).
+bool writable_name(std::string_view name) {
+  if (name.empty() || Cursor::is_space(name.front()) || Cursor::is_space(name.back())) return false;
+  return std::none_of(name.begin(), name.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return c == '{' || c == '}' || (u < 0x20 && c != '\t') || u == 0x7f;
+  });
+}
+
 bool iequals(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
            return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
@@ -217,8 +227,10 @@ class Parser {
       brace_taken = true;
     }
     if (name.empty()) return c_.error_at(name_at, "a joint needs a name after ROOT or JOINT");
-    if (name.find_first_of("{}") != std::string_view::npos) {
-      return c_.error_at(name_at, fmt::format("the joint name '{}' contains a brace", name));
+    if (!writable_name(name)) {
+      return c_.error_at(name_at, name.find_first_of("{}") != std::string_view::npos
+                                      ? fmt::format("the joint name '{}' contains a brace", name)
+                                      : std::string("a joint name contains a control character"));
     }
     JointDesc joint;
     joint.name = std::string(name);
@@ -378,9 +390,8 @@ core::Result<std::vector<WriteChannel>> write_channels(const JointDesc& joint) {
   const auto unsupported = [&](std::string why) {
     return core::make_error(ErrorCode::kUnsupported, fmt::format("joint '{}' {}; BVH cannot store it", joint.name, why));
   };
-  if (joint.name.empty() || joint.name.find_first_of("{}\r\n") != std::string::npos ||
-      Cursor::is_space(joint.name.front()) || Cursor::is_space(joint.name.back())) {
-    return unsupported("has a name that is empty, has braces or line breaks, or starts or ends with a space");
+  if (!writable_name(joint.name)) {
+    return unsupported("has a name that is empty, has braces or control characters, or starts or ends with a space");
   }
   if (!joint.offset.rotation.vec().isZero(0.0)) return unsupported("has a rotated rest offset");
   if (joint.placement != skeleton::ArticulationPlacement::kAfterOffset) return unsupported("turns about its parent's origin");

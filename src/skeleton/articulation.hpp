@@ -5,6 +5,7 @@
 #include <cmath>
 #include <optional>
 
+#include "kinema/math/detail/fast_math.hpp"
 #include "kinema/math/euler.hpp"
 #include "kinema/math/rigid_transform.hpp"
 #include "kinema/skeleton/skeleton.hpp"
@@ -14,10 +15,25 @@ namespace kinema::skeleton::detail {
 enum Kind : std::int32_t { kFixed = 0, kRevolute = 1, kPrismatic = 2, kBall = 3, kFree = 4, kChannels = 5 };
 
 // Unit quaternion of a rotation by `angle` about the unit `axis`.
+// (Polynomial sincos from math/detail/fast_math.hpp, ≤ 4e-16: libm's calls were most of the cost
+// of forward kinematics from a pose.)
 inline math::Quat axis_rotation(const math::Vec3& axis, double angle) noexcept {
-  const double h = 0.5 * angle;
-  const double s = std::sin(h);
-  return {std::cos(h), s * axis.x(), s * axis.y(), s * axis.z()};
+  const math::detail::SinCos h = math::detail::sincos(0.5 * angle);
+  return {h.cos, h.sin * axis.x(), h.sin * axis.y(), h.sin * axis.z()};
+}
+
+// q · rotation(angle about coordinate axis `code`): 0–2 = +x, +y, +z, 3–5 = −x, −y, −z. The
+// product with an axis quaternion needs 8 multiplications instead of 16.
+inline math::Quat times_axis_rotation(const math::Quat& q, int code, double angle) noexcept {
+  const math::detail::SinCos h = math::detail::sincos(0.5 * (code >= 3 ? -angle : angle));
+  const double c = h.cos;
+  const double s = h.sin;
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  switch (code % 3) {
+    case 0: return {w * c - x * s, x * c + w * s, y * c + z * s, z * c - y * s};
+    case 1: return {w * c - y * s, x * c - z * s, y * c + w * s, z * c + x * s};
+    default: return {w * c - z * s, x * c + y * s, y * c - x * s, z * c + w * s};
+  }
 }
 
 // Normalised quaternion from (w, x, y, z) values; identity for a zero or non-finite one.
@@ -49,6 +65,8 @@ inline math::RigidTransform articulation_transform(const Skeleton::Layout& L, st
         const double value = v[c - begin];
         if (ch.kind == ChannelKind::kTranslation) {
           a.translation += value * ch.axis;
+        } else if (const int code = L.channel_axis[c]; code >= 0) {
+          a.rotation = times_axis_rotation(a.rotation, code, value);
         } else {
           a.rotation = a.rotation * axis_rotation(ch.axis, value);
         }
@@ -60,10 +78,32 @@ inline math::RigidTransform articulation_transform(const Skeleton::Layout& L, st
   return a;
 }
 
-// parent_from_joint = offset · A or A · offset.
+// c_from_a = c_from_b · b_from_a, inline and without the renormalisation RigidTransform's
+// operator* does (inputs here are unit; the error stays at rounding level along a chain).
+inline math::RigidTransform compose(const math::RigidTransform& c_from_b, const math::RigidTransform& b_from_a) noexcept {
+  return {c_from_b.rotation * b_from_a.rotation, c_from_b.rotation * b_from_a.translation + c_from_b.translation};
+}
+
+// parent_from_joint = offset · A or A · offset. Most offsets (all of BVH's) are pure translations.
+inline math::RigidTransform compose_local(const Skeleton::Layout& L, std::size_t k,
+                                          const math::RigidTransform& a) noexcept;
+
+// parent_from_joint of joint k for its values v. A revolute joint after its offset is the offset
+// turned about the axis: (O.rotation · R(axis, θ), O.translation), with no general composition.
+inline math::RigidTransform local_of(const Skeleton::Layout& L, std::size_t k, const double* v) noexcept {
+  if (L.kind[k] == kRevolute && L.before_offset[k] == 0) {
+    const math::RigidTransform& o = L.offset[k];
+    const int code = L.revolute_axis[k];
+    return {code >= 0 ? times_axis_rotation(o.rotation, code, v[0]) : o.rotation * axis_rotation(L.axis[k], v[0]), o.translation};
+  }
+  return compose_local(L, k, articulation_transform(L, k, v));
+}
+
 inline math::RigidTransform compose_local(const Skeleton::Layout& L, std::size_t k,
                                           const math::RigidTransform& a) noexcept {
-  return L.before_offset[k] != 0 ? a * L.offset[k] : L.offset[k] * a;
+  if (L.before_offset[k] != 0) return compose(a, L.offset[k]);
+  if (L.offset_is_translation[k] != 0) return {a.rotation, L.offset[k].translation + a.translation};
+  return compose(L.offset[k], a);
 }
 
 // A channel joint's rotation channels as an Euler triple: intrinsic convention over the channels'

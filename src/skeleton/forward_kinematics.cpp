@@ -9,11 +9,24 @@ namespace {
 
 using namespace detail;
 
-// b_from_a composition written out so the compiler keeps it inline in the loops.
+// c_from_a = c_from_b · b_from_a written out in scalars: everything is read before anything is
+// written (the output may not alias, but the compiler cannot know), and no renormalisation.
 inline void compose(const math::RigidTransform& c_from_b, const math::RigidTransform& b_from_a,
                     math::RigidTransform& c_from_a) noexcept {
-  c_from_a.translation = c_from_b.rotation * b_from_a.translation + c_from_b.translation;
-  c_from_a.rotation = c_from_b.rotation * b_from_a.rotation;
+  const double w = c_from_b.rotation.w(), x = c_from_b.rotation.x(), y = c_from_b.rotation.y(), z = c_from_b.rotation.z();
+  const double bw = b_from_a.rotation.w(), bx = b_from_a.rotation.x(), by = b_from_a.rotation.y(), bz = b_from_a.rotation.z();
+  const double vx = b_from_a.translation.x(), vy = b_from_a.translation.y(), vz = b_from_a.translation.z();
+  // v' = v + 2w (q × v) + 2 q × (q × v)
+  const double tx = 2.0 * (y * vz - z * vy), ty = 2.0 * (z * vx - x * vz), tz = 2.0 * (x * vy - y * vx);
+  const double px = vx + w * tx + (y * tz - z * ty) + c_from_b.translation.x();
+  const double py = vy + w * ty + (z * tx - x * tz) + c_from_b.translation.y();
+  const double pz = vz + w * tz + (x * ty - y * tx) + c_from_b.translation.z();
+  const double rw = w * bw - x * bx - y * by - z * bz;
+  const double rx = w * bx + x * bw + y * bz - z * by;
+  const double ry = w * by - x * bz + y * bw + z * bx;
+  const double rz = w * bz + x * by - y * bx + z * bw;
+  c_from_a.translation = math::Vec3(px, py, pz);
+  c_from_a.rotation = math::Quat(rw, rx, ry, rz);
 }
 
 // 4×4 matrix of the articulation of joint k from axis–angle matrices: the reference path shares no
@@ -66,8 +79,9 @@ void local_to_world(const Skeleton& skeleton, std::span<const math::RigidTransfo
   KINEMA_ASSERT(local.size() == skeleton.joint_count() && world.size() == local.size(),
                 "local_to_world: spans must have joint_count() entries");
   const std::size_t n = local.size();
+  const std::int32_t* parent = skeleton.layout().parent.data();
   for (std::size_t k = 0; k < n; ++k) {
-    const std::int32_t p = skeleton.parent(JointId{static_cast<std::int32_t>(k)}).value();
+    const std::int32_t p = parent[k];
     if (p < 0) {
       world[k] = local[k];
     } else {
@@ -82,10 +96,8 @@ void forward_kinematics(const Skeleton& skeleton, std::span<const double> q, std
   const auto& L = skeleton.layout();
   const std::size_t n = world.size();
   for (std::size_t k = 0; k < n; ++k) {
-    const JointId j{static_cast<std::int32_t>(k)};
-    const math::RigidTransform local =
-        compose_local(L, k, articulation_transform(L, k, q.data() + skeleton.position_begin(j)));
-    const std::int32_t p = skeleton.parent(j).value();
+    const math::RigidTransform local = local_of(L, k, q.data() + L.position_begin[k]);
+    const std::int32_t p = L.parent[k];
     if (p < 0) {
       world[k] = local;
     } else {
@@ -99,8 +111,9 @@ void update_subtree(const Skeleton& skeleton, JointId root, std::span<const math
   KINEMA_ASSERT(local.size() == skeleton.joint_count() && world.size() == local.size(),
                 "update_subtree: spans must have joint_count() entries");
   const auto end = static_cast<std::size_t>(skeleton.subtree_end(root).value());
+  const std::int32_t* parent = skeleton.layout().parent.data();
   for (std::size_t k = root.index(); k < end; ++k) {
-    const std::int32_t p = skeleton.parent(JointId{static_cast<std::int32_t>(k)}).value();
+    const std::int32_t p = parent[k];
     if (p < 0) {
       world[k] = local[k];
     } else {

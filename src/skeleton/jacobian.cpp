@@ -15,8 +15,9 @@ using Column = Eigen::Matrix<double, 6, 1>;
 // The articulation frame F of joint k in the world: the frame its articulation acts in.
 math::RigidTransform articulation_frame(const Skeleton& s, std::span<const math::RigidTransform> world, std::size_t k) {
   const auto& L = s.layout();
-  const std::int32_t p = s.parent(JointId{static_cast<std::int32_t>(k)}).value();
-  const math::RigidTransform parent = p < 0 ? math::RigidTransform{} : world[static_cast<std::size_t>(p)];
+  const std::int32_t p = L.parent[k];
+  if (p < 0) return L.before_offset[k] != 0 ? math::RigidTransform{} : L.offset[k];
+  const math::RigidTransform& parent = world[static_cast<std::size_t>(p)];
   return L.before_offset[k] != 0 ? parent : parent * L.offset[k];
 }
 
@@ -34,12 +35,11 @@ Column translation_column(const math::Vec3& direction) {
   return c;
 }
 
-// Column for local DOF d of joint k, for a point at `point` (world).
-Column dof_column(const Skeleton& s, std::span<const double> q, std::span<const math::RigidTransform> world,
-                  std::size_t k, int d, const math::Vec3& point) {
+// Column for local DOF d of joint k whose articulation frame is F, for a point at `point` (world).
+Column dof_column(const Skeleton& s, std::span<const double> q, const math::RigidTransform& F, std::size_t k, int d,
+                  const math::Vec3& point) {
   const auto& L = s.layout();
-  const math::RigidTransform F = articulation_frame(s, world, k);
-  const double* v = q.data() + s.position_begin(JointId{static_cast<std::int32_t>(k)});
+  const double* v = q.data() + L.position_begin[k];
   switch (L.kind[k]) {
     case kRevolute: return rotation_column(F.rotation * L.axis[k], F.translation, point);
     case kPrismatic: return translation_column(F.rotation * L.axis[k]);
@@ -72,6 +72,24 @@ Column dof_column(const Skeleton& s, std::span<const double> q, std::span<const 
   }
 }
 
+// Column for local DOF d of joint k. A revolute, prismatic or ball joint turning after its offset
+// leaves its own origin (and a revolute its axis) where the articulation frame has them, so those
+// are read off world_from_joint; the rest go through the articulation frame.
+Column column_of(const Skeleton& s, std::span<const double> q, std::span<const math::RigidTransform> world, std::size_t k,
+                 int d, const math::Vec3& point) {
+  const auto& L = s.layout();
+  if (L.before_offset[k] == 0) {
+    const math::RigidTransform& W = world[k];
+    switch (L.kind[k]) {
+      case kRevolute: return rotation_column(W.rotation * L.axis[k], W.translation, point);
+      case kPrismatic: return translation_column(W.rotation * L.axis[k]);
+      case kBall: return rotation_column(W.rotation * math::Vec3::Unit(d), W.translation, point);
+      default: break;
+    }
+  }
+  return dof_column(s, q, articulation_frame(s, world, k), k, d, point);
+}
+
 }  // namespace
 
 void jacobian(const Skeleton& skeleton, std::span<const double> q, std::span<const math::RigidTransform> world,
@@ -82,11 +100,13 @@ void jacobian(const Skeleton& skeleton, std::span<const double> q, std::span<con
   KINEMA_ASSERT(j.valid() && j.index() < skeleton.joint_count(), "jacobian: joint out of range");
   out.setZero();
   const math::Vec3 point = world[j.index()].apply(point_in_joint);
-  for (std::int32_t a = j.value(); a >= 0; a = skeleton.parent(JointId{a}).value()) {
+  const auto& L = skeleton.layout();
+  for (std::int32_t a = j.value(); a >= 0; a = L.parent[static_cast<std::size_t>(a)]) {
     const JointId joint{a};
-    const int begin = skeleton.dof_begin(joint);
     const int count = skeleton.dof_count(joint);
-    for (int d = 0; d < count; ++d) out.col(begin + d) = dof_column(skeleton, q, world, joint.index(), d, point);
+    if (count == 0) continue;
+    const int begin = skeleton.dof_begin(joint);
+    for (int d = 0; d < count; ++d) out.col(begin + d) = column_of(skeleton, q, world, joint.index(), d, point);
   }
 }
 
@@ -103,8 +123,7 @@ void jacobian(const Skeleton& skeleton, std::span<const double> q, std::span<con
       out.col(static_cast<Eigen::Index>(c)).setZero();
       continue;
     }
-    out.col(static_cast<Eigen::Index>(c)) =
-        dof_column(skeleton, q, world, owner.index(), dofs[c] - skeleton.dof_begin(owner), point);
+    out.col(static_cast<Eigen::Index>(c)) = column_of(skeleton, q, world, owner.index(), dofs[c] - skeleton.dof_begin(owner), point);
   }
 }
 

@@ -45,7 +45,7 @@ std::vector<double> rest_pose(const Skeleton& skeleton) {
 math::RigidTransform local_transform(const Skeleton& skeleton, JointId j, std::span<const double> values) {
   KINEMA_ASSERT(values.size() == size_of(skeleton, j), "local_transform: wrong number of values");
   const auto& L = skeleton.layout();
-  return compose_local(L, j.index(), articulation_transform(L, j.index(), values.data()));
+  return local_of(L, j.index(), values.data());
 }
 
 void local_transforms(const Skeleton& skeleton, std::span<const double> q, std::span<math::RigidTransform> local) {
@@ -54,7 +54,7 @@ void local_transforms(const Skeleton& skeleton, std::span<const double> q, std::
   const auto& L = skeleton.layout();
   for (std::size_t k = 0; k < local.size(); ++k) {
     const auto at = static_cast<std::size_t>(skeleton.position_begin(JointId{static_cast<std::int32_t>(k)}));
-    local[k] = compose_local(L, k, articulation_transform(L, k, q.data() + at));
+    local[k] = local_of(L, k, q.data() + at);
   }
 }
 

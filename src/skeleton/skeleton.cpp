@@ -165,6 +165,7 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
   L.offset.resize(n);
   L.axis.assign(n, math::Vec3::Zero());
   L.before_offset.resize(n);
+  L.offset_is_translation.resize(n);
   L.channel_begin.resize(n + 1);
   int q_at = 0;
   int v_at = 0;
@@ -181,13 +182,27 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
     L.kind[k] = static_cast<std::int32_t>(joint.articulation.index());
     L.offset[k] = kept.offset;
     L.before_offset[k] = joint.placement == ArticulationPlacement::kBeforeOffset ? 1 : 0;
+    L.offset_is_translation[k] = kept.offset.rotation.coeffs() == math::Quat::Identity().coeffs() ? 1 : 0;
     L.channel_begin[k] = static_cast<std::int32_t>(L.channels.size());
-    if (const auto* r = std::get_if<RevoluteJoint>(&joint.articulation)) L.axis[k] = r->axis.normalized();
+    L.revolute_axis.push_back(-1);
+    if (const auto* r = std::get_if<RevoluteJoint>(&joint.articulation)) {
+      L.axis[k] = r->axis.normalized();
+      for (int a = 0; a < 3; ++a) {
+        if (L.axis[k] == math::Vec3::Unit(a)) L.revolute_axis.back() = static_cast<std::int8_t>(a);
+        if (L.axis[k] == -math::Vec3::Unit(a)) L.revolute_axis.back() = static_cast<std::int8_t>(a + 3);
+      }
+    }
     if (const auto* p = std::get_if<PrismaticJoint>(&joint.articulation)) L.axis[k] = p->axis.normalized();
     if (const auto* c = std::get_if<ChannelJoint>(&joint.articulation)) {
       for (Channel ch : c->channels) {
         ch.axis.normalize();
         L.channels.push_back(ch);
+        std::int8_t code = -1;
+        for (int a = 0; a < 3; ++a) {
+          if (ch.axis == math::Vec3::Unit(a)) code = static_cast<std::int8_t>(a);
+          if (ch.axis == -math::Vec3::Unit(a)) code = static_cast<std::int8_t>(a + 3);
+        }
+        L.channel_axis.push_back(code);
       }
     }
     const int dofs = skeleton::dof_count(joint.articulation);
@@ -198,6 +213,8 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
   s.position_begin_[n] = q_at;
   s.dof_begin_[n] = v_at;
   L.channel_begin[n] = static_cast<std::int32_t>(L.channels.size());
+  L.parent = s.parent_;
+  L.position_begin = s.position_begin_;
   s.position_count_ = static_cast<std::size_t>(q_at);
   s.dof_count_ = static_cast<std::size_t>(v_at);
   // Subtree ends: in preorder, a subtree ends where the next joint of lower or equal depth starts.

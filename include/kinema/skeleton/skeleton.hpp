@@ -118,8 +118,14 @@ class Skeleton {
     std::vector<math::RigidTransform> offset;  ///< Rest offsets.
     std::vector<math::Vec3> axis;              ///< Revolute/prismatic axis.
     std::vector<std::uint8_t> before_offset;   ///< Placement == kBeforeOffset.
+    std::vector<std::uint8_t> offset_is_translation;  ///< Offset rotation is exactly the identity.
     std::vector<std::int32_t> channel_begin;   ///< Into `channels`; joint_count()+1 entries.
     std::vector<Channel> channels;             ///< All channel joints' channels, in joint order.
+    /// Per channel: 0, 1, 2 for +x, +y, +z; 3, 4, 5 for −x, −y, −z; −1 for another axis.
+    std::vector<std::int8_t> channel_axis;
+    std::vector<std::int8_t> revolute_axis;    ///< Per joint, the same code for a revolute axis.
+    std::vector<std::int32_t> parent;          ///< Parent index, −1 for a root.
+    std::vector<std::int32_t> position_begin;  ///< Start of each joint's values in q.
   };
   [[nodiscard]] const Layout& layout() const noexcept { return layout_; }
 
