@@ -113,7 +113,13 @@ if(KINEMA_NODE)
                    ${PROJECT_BINARY_DIR}/oracle/gltf/walk_cubic_zup.glb)
   set_tests_properties(oracle.gltf_validator PROPERTIES FIXTURES_REQUIRED gltf_samples SKIP_RETURN_CODE 77 LABELS io)
 endif()
+add_test(NAME io.write_bvh_reference COMMAND kinema_io_tests --gtest_filter=BvhOracle.WritesReferenceForBlender)
+set_tests_properties(io.write_bvh_reference PROPERTIES FIXTURES_SETUP bvh_reference LABELS io)
 if(KINEMA_BLENDER)
+  add_test(NAME oracle.blender_bvh_import
+           COMMAND ${KINEMA_BLENDER} -b --factory-startup --python-exit-code 1
+                   --python ${CMAKE_CURRENT_SOURCE_DIR}/oracle/blender_bvh.py -- ${PROJECT_BINARY_DIR}/oracle)
+  set_tests_properties(oracle.blender_bvh_import PROPERTIES FIXTURES_REQUIRED bvh_reference TIMEOUT 300 LABELS io)
   add_test(NAME oracle.blender_gltf_import
            COMMAND ${KINEMA_BLENDER} -b --factory-startup --python-exit-code 1
                    --python ${CMAKE_CURRENT_SOURCE_DIR}/oracle/blender_gltf.py -- ${PROJECT_BINARY_DIR}/oracle/gltf)

@@ -31,13 +31,28 @@ std::string channel_list(const skeleton::Skeleton& s, JointId j) {
   return out;
 }
 
+// --positions add|replace → read options; nullopt (after a one-line error) when neither.
+std::optional<io::BvhReadOptions> read_options(const std::string& positions, const char* who, const CommandContext& context) {
+  if (positions == "add") return io::BvhReadOptions{};
+  if (positions == "replace") return io::BvhReadOptions{.position_channels = io::BvhPositionChannels::kReplaceOffset};
+  context.err << who << "--positions must be add or replace, got '" << positions << "'\n";
+  return std::nullopt;
+}
+
+constexpr const char* kPositionsHelp =
+    "Position channels on a joint: add (to the OFFSET, as three.js reads BVH) or replace (the OFFSET, as Blender reads "
+    "files with six channels on every joint)";
+
 struct InfoOptions {
   std::string file;
   bool json = false;
+  std::string positions = "add";
 };
 
 int run_info(const InfoOptions& options, const CommandContext& context) {
-  const auto motion = io::read_bvh(options.file);
+  const auto read = read_options(options.positions, "kinema bvh info: ", context);
+  if (!read) return kExitUsage;
+  const auto motion = io::read_bvh(options.file, *read);
   if (!motion) {
     context.err << "kinema bvh info: " << motion.error().to_string() << '\n';
     return kExitUsage;
@@ -110,6 +125,7 @@ struct FkOptions {
   std::string file;
   std::string frames;
   std::string joints;
+  std::string positions = "add";
 };
 
 std::vector<std::string> split(const std::string& text) {
@@ -125,7 +141,9 @@ std::vector<std::string> split(const std::string& text) {
 
 int run_fk(const FkOptions& options, const CommandContext& context) {
   const char* const who = "kinema bvh fk: ";
-  const auto motion = io::read_bvh(options.file);
+  const auto read = read_options(options.positions, who, context);
+  if (!read) return kExitUsage;
+  const auto motion = io::read_bvh(options.file, *read);
   if (!motion) {
     context.err << who << motion.error().to_string() << '\n';
     return kExitUsage;
@@ -190,6 +208,7 @@ struct ConvertOptions {
   std::optional<double> fps;
   int decimals = 6;
   bool lossless = false;
+  std::string positions = "add";
 };
 
 int run_convert(const ConvertOptions& options, const CommandContext& context) {
@@ -215,7 +234,9 @@ int run_convert(const ConvertOptions& options, const CommandContext& context) {
     context.err << who << "--up must be y or z, got '" << options.up << "'\n";
     return kExitUsage;
   }
-  auto motion = io::read_bvh(options.input);
+  const auto read = read_options(options.positions, who, context);
+  if (!read) return kExitUsage;
+  auto motion = io::read_bvh(options.input, *read);
   if (!motion) {
     context.err << who << motion.error().to_string() << '\n';
     return kExitUsage;
@@ -264,6 +285,7 @@ void add_bvh_commands(CLI::App& app, const CommandContext& context, std::functio
               "(file units). --json prints one JSON document.");
   i->add_option("file", info->file, "BVH file")->required();
   i->add_flag("--json", info->json, "Print JSON instead of text");
+  i->add_option("--positions", info->positions, kPositionsHelp)->default_val("add");
   i->callback([info, context, &action] { action = [info, context] { return run_info(*info, context); }; });
 
   auto fk = std::make_shared<FkOptions>();
@@ -275,6 +297,7 @@ void add_bvh_commands(CLI::App& app, const CommandContext& context, std::functio
   f->add_option("file", fk->file, "BVH file")->required();
   f->add_option("--frames", fk->frames, "Comma-separated 0-based frame indices, or all")->required();
   f->add_option("--joints", fk->joints, "Comma-separated joint names (default: every joint)");
+  f->add_option("--positions", fk->positions, kPositionsHelp)->default_val("add");
   f->callback([fk, context, &action] { action = [fk, context] { return run_fk(*fk, context); }; });
 
   auto convert = std::make_shared<ConvertOptions>();
@@ -290,6 +313,7 @@ void add_bvh_commands(CLI::App& app, const CommandContext& context, std::functio
   c->add_option("--fps", convert->fps, "Resample to F frames per second (slerp between frames)");
   c->add_option("--decimals", convert->decimals, "BVH output: digits after the decimal point")->default_val(6);
   c->add_flag("--lossless", convert->lossless, "BVH output: shortest exact numbers (a lossless round trip)");
+  c->add_option("--positions", convert->positions, kPositionsHelp)->default_val("add");
   c->callback([convert, context, &action] { action = [convert, context] { return run_convert(*convert, context); }; });
 }
 

@@ -262,6 +262,11 @@ class Parser {
       }
       word = next(at);
     }
+    if (options_.position_channels == BvhPositionChannels::kReplaceOffset) {
+      for (const Channel& ch : channels.channels) {
+        if (ch.kind == ChannelKind::kTranslation) joint.offset.translation -= joint.offset.translation.dot(ch.axis) * ch.axis;
+      }
+    }
     joint.articulation = channels;
     desc_.joints.push_back(std::move(joint));
     const std::string me = desc_.joints.back().name;

@@ -74,6 +74,9 @@ TEST(BvhFk, PrintsTheDocumentedJson) {
   // Root position at frame 0 is the file's first three values (the root OFFSET is zero).
   const auto& hips = doc["frames"][0]["joints"]["Hips"]["position"];
   EXPECT_DOUBLE_EQ(hips[1].get<double>(), motion->frame(0)[1]);
+  // The walk's root OFFSET is zero, so replacing it changes nothing.
+  const auto replaced = run_cli({"bvh", "fk", kWalk, "--frames", "0,277", "--joints", "Hips,LeftToeBase_End", "--positions", "replace"});
+  EXPECT_EQ(replaced.out, o.out);
   const auto all = run_cli({"bvh", "fk", kWalk, "--frames", "all"});
   ASSERT_EQ(all.code, 0);
   const auto every = nlohmann::json::parse(all.out);
@@ -91,6 +94,7 @@ TEST(BvhCommands, BadInputIsOneLineAndExitTwo) {
            {"bvh", "fk", kWalk, "--frames", "1,x"},
            {"bvh", "fk", kWalk, "--frames", "0", "--joints", "Tail"},
            {"bvh", "fk", kWalk},
+           {"bvh", "fk", kWalk, "--frames", "0", "--positions", "ignore"},
            {"convert", kWalk, "-o", scratch("out.fbx").string()},
            {"convert", kWalk, "-o", scratch("out.bvh").string(), "--up", "x"},
            {"convert", kWalk, "-o", scratch("out.bvh").string(), "--scale", "-1"},

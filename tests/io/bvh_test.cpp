@@ -85,6 +85,11 @@ TEST(Bvh, ReadsStructureChannelsAndValues) {
   EXPECT_DOUBLE_EQ(cm->frame(0)[0], 0.01);
   EXPECT_DOUBLE_EQ(cm->skeleton.joint(JointId{1}).offset.translation.x(), 0.015);
   EXPECT_DOUBLE_EQ(cm->frame(0)[3], math::kHalfPi);
+  // Position channels replacing the OFFSET: the leg's x offset goes, its y and z stay.
+  const auto replace = parse_bvh(kSmall, "small.bvh", {.position_channels = BvhPositionChannels::kReplaceOffset});
+  ASSERT_TRUE(replace.has_value());
+  EXPECT_VECTOR_NEAR(replace->skeleton.joint(JointId{1}).offset.translation, math::Vec3(0, -4, 0), 0.0);
+  EXPECT_VECTOR_NEAR(replace->skeleton.joint(JointId{0}).offset.translation, math::Vec3::Zero(), 0.0);
 }
 
 struct BadCase {
@@ -328,6 +333,43 @@ TEST(BvhSharedData, EveryFileRoundTrips) {
     }
     EXPECT_LE(worst, 5.0001e-7) << file;
   }
+}
+
+// The reference tests/oracle/blender_bvh.py holds Blender's BVH importer to: world positions of
+// every joint at the first, middle and last frame of the bundled walk and, where ../shared/data is
+// present, of files with other rotation orders and six channels on every joint.
+TEST(BvhOracle, WritesReferenceForBlender) {
+  std::vector<std::filesystem::path> files{std::filesystem::path(KINEMA_SOURCE_DIR) / "examples/motions/cmu_walk.bvh"};
+  if (const auto data = test::shared_data_dir()) {
+    files.push_back(*data / "bvh/cmu_bvh11/131_03.bvh");                           // ZYX and ZXY mixed, CRLF
+    files.push_back(*data / "bvh/bandai_namco/dataset-1_walk_normal_002.bvh");     // 6 channels per joint
+    files.push_back(*data / "bvh/misc_origins/mocapbank_test_mocapbank.bvh");      // ZXY
+  }
+  nlohmann::json ref;
+  for (const auto& file : files) {
+    // Blender lets position channels replace the OFFSET (three.js adds them; docs/io.md).
+    const auto m = read_bvh(file, {.position_channels = BvhPositionChannels::kReplaceOffset});
+    ASSERT_TRUE(m.has_value()) << m.error().to_string();
+    const auto& s = m->skeleton;
+    std::vector<math::RigidTransform> w(s.joint_count());
+    nlohmann::json positions;
+    double lo = 1e300, hi = -1e300;
+    for (const std::size_t f : {std::size_t{0}, m->frame_count / 2, m->frame_count - 1}) {
+      skeleton::forward_kinematics(s, m->frame(f), w);
+      nlohmann::json joints;
+      for (std::size_t k = 0; k < s.joint_count(); ++k) {
+        lo = std::min(lo, w[k].translation.y());
+        hi = std::max(hi, w[k].translation.y());
+        if (s.joint(JointId{static_cast<int>(k)}).is_site) continue;
+        joints[s.name(JointId{static_cast<int>(k)})] = {w[k].translation.x(), w[k].translation.y(), w[k].translation.z()};
+      }
+      positions[std::to_string(f)] = joints;
+    }
+    ref["files"].push_back({{"bvh", file.string()}, {"positions", positions}, {"height", hi - lo}});
+  }
+  const auto dir = std::filesystem::path(KINEMA_BINARY_DIR) / "oracle";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "bvh_fk.json") << ref.dump(1);
 }
 
 }  // namespace

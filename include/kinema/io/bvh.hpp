@@ -22,11 +22,22 @@
 
 namespace kinema::io {
 
+/// What position channels on a joint mean; BVH does not say, and the tools disagree.
+enum class BvhPositionChannels : std::uint8_t {
+  /// Local translation = OFFSET + channel values (three.js' BVHLoader). The default.
+  kAddToOffset,
+  /// The channel values replace the OFFSET along their axes (Blender's importer, MotionBuilder-style
+  /// exports with six channels on every joint). The joint's OFFSET components along its position
+  /// channels read as zero, so writing such a motion back stores OFFSET 0 there.
+  kReplaceOffset,
+};
+
 /// Options for reading BVH.
 struct BvhReadOptions {
   /// Multiplies every offset and translation channel value (e.g. 0.01 for a file in centimetres,
   /// to get metres). Must be finite and positive.
   double length_scale = 1.0;
+  BvhPositionChannels position_channels = BvhPositionChannels::kAddToOffset;
 };
 
 /// Parses BVH text. `name` labels error locations. Cost: linear; the MOTION section is parsed at
