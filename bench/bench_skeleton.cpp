@@ -91,6 +91,26 @@ void BM_Fk31_Kinema_LocalToWorld(benchmark::State& state) {
 }
 BENCHMARK(BM_Fk31_Kinema_LocalToWorld);
 
+// The 31 joints alone (the End Sites removed), the skeleton ozz-animation's figure is for.
+void BM_Fk31_Kinema_LocalToWorld_NoSites(benchmark::State& state) {
+  const auto& m = cmu();
+  skeleton::SkeletonDesc desc;
+  for (const auto& j : m.skeleton.description().joints) {
+    if (!j.is_site) desc.joints.push_back(j);
+  }
+  const auto s = skeleton::Skeleton::build(desc);
+  if (!s) std::abort();
+  std::vector<math::RigidTransform> local(s->joint_count()), world(local.size());
+  skeleton::local_transforms(*s, m.frame(100), local);
+  for (auto _ : state) {
+    skeleton::local_to_world(*s, local, world);
+    benchmark::DoNotOptimize(world.data());
+    benchmark::ClobberMemory();
+  }
+  state.counters["joints"] = static_cast<double>(world.size());
+}
+BENCHMARK(BM_Fk31_Kinema_LocalToWorld_NoSites);
+
 void BM_Fk31_Kinema_FromPose(benchmark::State& state) {
   const auto& m = cmu();
   std::vector<math::RigidTransform> world(m.skeleton.joint_count());

@@ -74,13 +74,16 @@ math::Mat4 articulation_matrix(const Skeleton::Layout& L, std::size_t k, const d
 
 }  // namespace
 
+KINEMA_HOT_CLONES
 void local_to_world(const Skeleton& skeleton, std::span<const math::RigidTransform> local,
                     std::span<math::RigidTransform> world) {
   KINEMA_ASSERT(local.size() == skeleton.joint_count() && world.size() == local.size(),
                 "local_to_world: spans must have joint_count() entries");
   const std::size_t n = local.size();
   const std::int32_t* parent = skeleton.layout().parent.data();
-  for (std::size_t k = 0; k < n; ++k) {
+  const std::int32_t* order = skeleton.layout().breadth_first.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(order[i]);
     const std::int32_t p = parent[k];
     if (p < 0) {
       world[k] = local[k];
@@ -90,12 +93,14 @@ void local_to_world(const Skeleton& skeleton, std::span<const math::RigidTransfo
   }
 }
 
+KINEMA_HOT_CLONES
 void forward_kinematics(const Skeleton& skeleton, std::span<const double> q, std::span<math::RigidTransform> world) {
   KINEMA_ASSERT(q.size() == skeleton.position_count(), "forward_kinematics: q has the wrong size");
   KINEMA_ASSERT(world.size() == skeleton.joint_count(), "forward_kinematics: world has the wrong size");
   const auto& L = skeleton.layout();
   const std::size_t n = world.size();
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(L.breadth_first[i]);
     const math::RigidTransform local = local_of(L, k, q.data() + L.position_begin[k]);
     const std::int32_t p = L.parent[k];
     if (p < 0) {

@@ -21,14 +21,14 @@ math::RigidTransform articulation_frame(const Skeleton& s, std::span<const math:
   return L.before_offset[k] != 0 ? parent : parent * L.offset[k];
 }
 
-Column rotation_column(const math::Vec3& axis, const math::Vec3& origin, const math::Vec3& point) {
+[[gnu::always_inline]] inline Column rotation_column(const math::Vec3& axis, const math::Vec3& origin, const math::Vec3& point) {
   Column c;
   c.head<3>() = axis.cross(point - origin);
   c.tail<3>() = axis;
   return c;
 }
 
-Column translation_column(const math::Vec3& direction) {
+[[gnu::always_inline]] inline Column translation_column(const math::Vec3& direction) {
   Column c;
   c.head<3>() = direction;
   c.tail<3>().setZero();
@@ -75,7 +75,7 @@ Column dof_column(const Skeleton& s, std::span<const double> q, const math::Rigi
 // Column for local DOF d of joint k. A revolute, prismatic or ball joint turning after its offset
 // leaves its own origin (and a revolute its axis) where the articulation frame has them, so those
 // are read off world_from_joint; the rest go through the articulation frame.
-Column column_of(const Skeleton& s, std::span<const double> q, std::span<const math::RigidTransform> world, std::size_t k,
+[[gnu::always_inline]] inline Column column_of(const Skeleton& s, std::span<const double> q, std::span<const math::RigidTransform> world, std::size_t k,
                  int d, const math::Vec3& point) {
   const auto& L = s.layout();
   if (L.before_offset[k] == 0) {
@@ -92,6 +92,7 @@ Column column_of(const Skeleton& s, std::span<const double> q, std::span<const m
 
 }  // namespace
 
+KINEMA_HOT_CLONES
 void jacobian(const Skeleton& skeleton, std::span<const double> q, std::span<const math::RigidTransform> world,
               JointId j, const math::Vec3& point_in_joint, Eigen::Ref<Jacobian> out) {
   KINEMA_ASSERT(q.size() == skeleton.position_count() && world.size() == skeleton.joint_count(),

@@ -214,6 +214,16 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
   s.dof_begin_[n] = v_at;
   L.channel_begin[n] = static_cast<std::int32_t>(L.channels.size());
   L.parent = s.parent_;
+  L.breadth_first.resize(n);
+  {
+    std::vector<std::int32_t> order_by_depth(n);
+    for (std::size_t k = 0; k < n; ++k) order_by_depth[k] = static_cast<std::int32_t>(k);
+    std::vector<int> joint_depth(n, 0);
+    for (std::size_t k = 0; k < n; ++k) joint_depth[k] = s.parent_[k] < 0 ? 0 : joint_depth[static_cast<std::size_t>(s.parent_[k])] + 1;
+    std::stable_sort(order_by_depth.begin(), order_by_depth.end(),
+                     [&](std::int32_t a, std::int32_t b) { return joint_depth[static_cast<std::size_t>(a)] < joint_depth[static_cast<std::size_t>(b)]; });
+    L.breadth_first = order_by_depth;
+  }
   L.position_begin = s.position_begin_;
   s.position_count_ = static_cast<std::size_t>(q_at);
   s.dof_count_ = static_cast<std::size_t>(v_at);

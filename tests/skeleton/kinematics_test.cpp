@@ -192,13 +192,13 @@ TEST(Jacobian, MatchesCentralDifferencesForEveryKind) {
       EXPECT_LT((dp - dp_expected).norm(), 1e-7) << "seed " << seed << " dof " << s.dof_name(static_cast<int>(d));
       EXPECT_LT((omega - omega_expected).norm(), 1e-7) << "seed " << seed << " dof " << s.dof_name(static_cast<int>(d));
     }
-    // Subset columns equal the full Jacobian's.
+    // Subset columns equal the full Jacobian's (to rounding: the full one may run the FMA clone).
     std::vector<int> dofs;
     for (int d = static_cast<int>(s.dof_count()) - 1; d >= 0; d -= 2) dofs.push_back(d);
     Jacobian sub(6, static_cast<Eigen::Index>(dofs.size()));
     jacobian(s, q, world, j, point, dofs, sub);
     for (std::size_t c = 0; c < dofs.size(); ++c) {
-      EXPECT_EQ(sub.col(static_cast<Eigen::Index>(c)), J.col(dofs[c]));
+      EXPECT_LT((sub.col(static_cast<Eigen::Index>(c)) - J.col(dofs[c])).norm(), 1e-13);
     }
   }
 }

@@ -126,6 +126,11 @@ class Skeleton {
     std::vector<std::int8_t> revolute_axis;    ///< Per joint, the same code for a revolute axis.
     std::vector<std::int32_t> parent;          ///< Parent index, −1 for a root.
     std::vector<std::int32_t> position_begin;  ///< Start of each joint's values in q.
+    /// Joints by depth (all roots, then all their children, …): a parent still comes first, but
+    /// neighbours in this order are independent, so the processor overlaps their arithmetic
+    /// instead of waiting for each parent just computed (depth-first order makes every next
+    /// joint depend on the previous one).
+    std::vector<std::int32_t> breadth_first;
   };
   [[nodiscard]] const Layout& layout() const noexcept { return layout_; }
 
