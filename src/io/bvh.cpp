@@ -295,34 +295,33 @@ class Parser {
     return core::ok();
   }
 
+  // The number after `label` ("Frames:", "Time:"), written "Frames: 12" or "Frames:12". Sets
+  // `value` to −1 when it is missing or not a number; `at` to where it should be.
+  core::Result<void> labelled_number(std::string_view label, std::string_view context, double& value, const char*& at) {
+    const char* word_at = nullptr;
+    const std::string_view word = next(word_at);
+    if (word.starts_with(label) && word.size() > label.size()) {
+      at = word.data() + label.size();
+      const auto r = fast_float::from_chars(at, word.data() + word.size(), value);
+      if (r.ec != std::errc() || r.ptr != word.data() + word.size()) value = -1;
+      return core::ok();
+    }
+    if (word != label) return c_.error_at(word_at, fmt::format("expected {}, found {}", context, shown(word)));
+    if (!c_.number(value, at, true)) value = -1;
+    return core::ok();
+  }
+
   core::Result<void> motion_header() {
-    const char* at = nullptr;
-    std::string_view word = next(at);
     double frames = 0;
     const char* count_at = nullptr;
-    if (word.starts_with("Frames:") && word.size() > 7) {
-      const auto r = fast_float::from_chars(word.data() + 7, word.data() + word.size(), frames);
-      if (r.ec != std::errc() || r.ptr != word.data() + word.size()) frames = -1;
-      count_at = word.data() + 7;
-    } else {
-      if (word != "Frames:") return c_.error_at(at, fmt::format("expected 'Frames:' after MOTION, found {}", shown(word)));
-      if (!c_.number(frames, count_at, true)) frames = -1;
-    }
+    KINEMA_TRY(labelled_number("Frames:", "'Frames:' after MOTION", frames, count_at));
     if (frames < 0 || frames != std::floor(frames) || frames > 1e8) {
       return c_.error_at(count_at, "Frames: needs a whole number of frames (0 to 100000000)");
     }
     frame_count_ = static_cast<std::size_t>(frames);
     KINEMA_TRY(expect("Frame", "after the frame count"));
-    word = next(at);
     const char* time_at = nullptr;
-    if (word.starts_with("Time:") && word.size() > 5) {
-      const auto r = fast_float::from_chars(word.data() + 5, word.data() + word.size(), frame_time_);
-      if (r.ec != std::errc() || r.ptr != word.data() + word.size()) frame_time_ = -1;
-      time_at = word.data() + 5;
-    } else {
-      if (word != "Time:") return c_.error_at(at, fmt::format("expected 'Frame Time:' after the frame count, found {}", shown(word)));
-      if (!c_.number(frame_time_, time_at, true)) frame_time_ = -1;
-    }
+    KINEMA_TRY(labelled_number("Time:", "'Frame Time:' after the frame count", frame_time_, time_at));
     if (!(frame_time_ > 0.0) || !std::isfinite(frame_time_)) {
       return c_.error_at(time_at, "Frame Time: needs a positive number of seconds");
     }

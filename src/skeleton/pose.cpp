@@ -29,6 +29,20 @@ math::RigidTransform articulation_of(const Skeleton::Layout& L, std::size_t k, c
   return L.before_offset[k] != 0 ? local * L.offset[k].inverse() : L.offset[k].inverse() * local;
 }
 
+// A ball joint's rotation split about its cone's twist axis: the swing (w ≥ 0), the swing angle in
+// [0, π] and the twist angle in (−π, π].
+struct ConeAngles {
+  math::Quat swing;
+  double swing_angle;
+  double twist_angle;
+};
+
+ConeAngles cone_angles(const double* values, const ConeLimit& cone) {
+  math::SwingTwist st = math::swing_twist(quat_from_values(values), cone.twist_axis);
+  if (st.swing.w() < 0) st.swing.coeffs() = -st.swing.coeffs();
+  return {st.swing, 2.0 * std::atan2(st.swing.vec().norm(), st.swing.w()), math::twist_angle(st.twist, cone.twist_axis)};
+}
+
 }  // namespace
 
 std::vector<double> rest_pose(const Skeleton& skeleton) {
@@ -132,9 +146,9 @@ bool within_limits(const Skeleton& skeleton, std::span<const double> q, double t
     if (L.kind[k] == kBall) {
       const auto& cone = skeleton.joint(j).cone;
       if (!cone) continue;
-      const math::SwingTwist st = math::swing_twist(quat_from_values(q.data() + at), cone->twist_axis);
-      const double swing = 2.0 * std::atan2(st.swing.vec().norm(), std::abs(st.swing.w()));
-      const double twist = math::twist_angle(st.twist, cone->twist_axis);
+      const ConeAngles a = cone_angles(q.data() + at, *cone);
+      const double swing = a.swing_angle;
+      const double twist = a.twist_angle;
       if (swing > cone->max_swing + tolerance || twist < cone->min_twist - tolerance ||
           twist > cone->max_twist + tolerance) {
         return false;
@@ -162,16 +176,14 @@ bool clamp_to_limits(const Skeleton& skeleton, std::span<double> q) {
     if (L.kind[k] == kBall) {
       const auto& cone = skeleton.joint(j).cone;
       if (!cone) continue;
-      const math::Quat rotation = quat_from_values(q.data() + at);
-      math::SwingTwist st = math::swing_twist(rotation, cone->twist_axis);
-      if (st.swing.w() < 0) st.swing.coeffs() = -st.swing.coeffs();
-      const double swing = 2.0 * std::atan2(st.swing.vec().norm(), st.swing.w());
-      const double twist = math::twist_angle(st.twist, cone->twist_axis);
+      const ConeAngles a = cone_angles(q.data() + at, *cone);
+      const double swing = a.swing_angle;
+      const double twist = a.twist_angle;
       const double clamped_twist = std::clamp(twist, cone->min_twist, cone->max_twist);
       if (swing <= cone->max_swing && clamped_twist == twist) continue;
-      math::Quat swing_q = st.swing;
+      math::Quat swing_q = a.swing;
       if (swing > cone->max_swing) {
-        const math::Vec3 axis = st.swing.vec().normalized();
+        const math::Vec3 axis = a.swing.vec().normalized();
         swing_q = axis_rotation(axis, cone->max_swing);
       }
       write_quat((swing_q * axis_rotation(cone->twist_axis, clamped_twist)).normalized(), q.data() + at);
