@@ -59,6 +59,14 @@ if(KINEMA_SYSTEM_PYTHON)
   set_tests_properties(oracle.scipy_euler_generate PROPERTIES FIXTURES_SETUP scipy_euler
                        SKIP_RETURN_CODE 77)
 endif()
+# The DART oracle: tests/oracle/dart_fk.py (python3-dartpy) writes URDF link transforms at full
+# precision that io.dart_oracle holds kinema's forward kinematics to (1e-12).
+if(KINEMA_SYSTEM_PYTHON)
+  add_test(NAME oracle.dart_fk_generate
+           COMMAND ${KINEMA_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/oracle/dart_fk.py
+                   ${PROJECT_SOURCE_DIR}/../shared/data ${PROJECT_BINARY_DIR}/oracle)
+  set_tests_properties(oracle.dart_fk_generate PROPERTIES FIXTURES_SETUP dart_fk SKIP_RETURN_CODE 77 LABELS io)
+endif()
 # The clip schema oracle: python3-jsonschema checks docs/clip.schema.json against the corpus the
 # reader is tested on, and against a clip kinema wrote.
 add_test(NAME io.write_clip_sample COMMAND kinema_io_tests --gtest_filter=ClipSchema.WritesASampleForTheSchemaOracle)
@@ -72,6 +80,12 @@ endif()
 add_library(kinema_oracle_main STATIC support/oracle_main.cpp)
 target_link_libraries(kinema_oracle_main PUBLIC kinema_test_support GTest::gtest)
 kinema_apply_flags(kinema_oracle_main)
+add_executable(kinema_io_dart_tests io/dart_oracle_test.cpp)
+target_link_libraries(kinema_io_dart_tests PRIVATE kinema::io nlohmann_json::nlohmann_json kinema_oracle_main)
+target_compile_definitions(kinema_io_dart_tests PRIVATE KINEMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+kinema_apply_flags(kinema_io_dart_tests)
+add_test(NAME io.dart_oracle COMMAND kinema_io_dart_tests ${PROJECT_BINARY_DIR}/oracle)
+set_tests_properties(io.dart_oracle PROPERTIES FIXTURES_REQUIRED dart_fk LABELS io)
 add_executable(kinema_math_scipy_tests math/scipy_oracle_test.cpp)
 target_link_libraries(kinema_math_scipy_tests PRIVATE kinema::math kinema_oracle_main)
 kinema_apply_flags(kinema_math_scipy_tests)
