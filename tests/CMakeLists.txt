@@ -124,7 +124,7 @@ if(KINEMA_NODE)
   add_test(NAME oracle.gltf_validator
            COMMAND ${KINEMA_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/oracle/gltf_validate.mjs ${PROJECT_SOURCE_DIR}/.cache/npm/node_modules
                    ${PROJECT_BINARY_DIR}/oracle/gltf/walk.gltf ${PROJECT_BINARY_DIR}/oracle/gltf/walk_step.glb
-                   ${PROJECT_BINARY_DIR}/oracle/gltf/walk_cubic_zup.glb)
+                   ${PROJECT_BINARY_DIR}/oracle/gltf/walk_cubic_zup.glb ${PROJECT_BINARY_DIR}/oracle/gltf/walk_flyby_zup.gltf)
   set_tests_properties(oracle.gltf_validator PROPERTIES FIXTURES_REQUIRED gltf_samples SKIP_RETURN_CODE 77 LABELS io)
 endif()
 add_test(NAME io.write_bvh_reference COMMAND kinema_io_tests --gtest_filter=BvhOracle.WritesReferenceForBlender)

@@ -209,6 +209,7 @@ struct ConvertOptions {
   int decimals = 6;
   bool lossless = false;
   std::string positions = "add";
+  std::string camera;
 };
 
 int run_convert(const ConvertOptions& options, const CommandContext& context) {
@@ -228,6 +229,10 @@ int run_convert(const ConvertOptions& options, const CommandContext& context) {
   const bool to_glb = ends_with(options.output, ".glb");
   if (!to_bvh && !to_gltf && !to_glb) {
     context.err << who << "-o must end in .bvh, .gltf or .glb, got '" << options.output << "'\n";
+    return kExitUsage;
+  }
+  if (!options.camera.empty() && to_bvh) {
+    context.err << who << "--camera needs a .gltf or .glb output\n";
     return kExitUsage;
   }
   if (options.up != "y" && options.up != "z") {
@@ -263,7 +268,21 @@ int run_convert(const ConvertOptions& options, const CommandContext& context) {
   if (to_bvh) {
     written = io::write_bvh(options.output, m, {.decimals = options.decimals, .lossless = options.lossless});
   } else {
-    written = io::write_gltf(options.output, m, {.binary = to_glb, .up = options.up == "z" ? io::GltfSourceUp::kZ : io::GltfSourceUp::kY});
+    io::GltfWriteOptions gltf{.binary = to_glb, .up = options.up == "z" ? io::GltfSourceUp::kZ : io::GltfSourceUp::kY};
+    if (!options.camera.empty()) {
+      const auto spec = io::read_path_json(options.camera);
+      if (!spec) {
+        context.err << who << spec.error().to_string() << '\n';
+        return kExitUsage;
+      }
+      auto camera = io::camera_from_path(*spec, m.frame_time, "path_camera");
+      if (!camera) {
+        context.err << who << "--camera: " << camera.error().message << '\n';
+        return kExitUsage;
+      }
+      gltf.cameras.push_back(std::move(*camera));
+    }
+    written = io::write_gltf(options.output, m, gltf);
   }
   if (!written) {
     context.err << who << written.error().to_string() << '\n';
@@ -314,6 +333,9 @@ void add_bvh_commands(CLI::App& app, const CommandContext& context, std::functio
   c->add_option("--decimals", convert->decimals, "BVH output: digits after the decimal point")->default_val(6);
   c->add_flag("--lossless", convert->lossless, "BVH output: shortest exact numbers (a lossless round trip)");
   c->add_option("--positions", convert->positions, kPositionsHelp)->default_val("add");
+  c->add_option("--camera", convert->camera,
+                "glTF output: add a camera flying this path file (docs/path-format.md; its frames: +z forward, +y up), "
+                "sampled at the motion's frame rate over the path's duration, in the output's world");
   c->callback([convert, context, &action] { action = [convert, context] { return run_convert(*convert, context); }; });
 }
 

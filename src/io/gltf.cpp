@@ -177,6 +177,24 @@ core::Result<void> check_camera(const GltfCamera& c) {
 
 }  // namespace
 
+core::Result<GltfCamera> camera_from_path(const PathSpec& spec, double frame_time, std::string name) {
+  if (!(frame_time > 0.0) || !std::isfinite(frame_time)) {
+    return core::make_error(ErrorCode::kInvalidArgument, "a camera's frame time must be positive");
+  }
+  const double keys = std::floor(spec.duration / frame_time + 1e-9) + 1.0;
+  if (!(keys < 1e6)) return core::make_error(ErrorCode::kInvalidArgument, "the camera path would have over a million keys");
+  const auto n = std::max<std::size_t>(2, static_cast<std::size_t>(keys));
+  auto frames = sample_frames(spec, n);
+  if (!frames) return frames.error();
+  GltfCamera camera;
+  camera.name = std::move(name);
+  for (std::size_t i = 0; i < n; ++i) {
+    camera.times.push_back(spec.duration * static_cast<double>(i) / static_cast<double>(n - 1));
+    camera.world_from_camera.push_back({(*frames)[i].rotation, (*frames)[i].position});
+  }
+  return camera;
+}
+
 core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWriteOptions& options, const std::string& bin_name) {
   for (const GltfCamera& c : options.cameras) KINEMA_TRY(check_camera(c));
   const skeleton::Skeleton& s = motion.skeleton;

@@ -141,6 +141,14 @@ TEST(Convert, BvhGltfGlbWithScaleUpAndFps) {
   o = run_cli({"convert", kWalk, "-o", scratch("walk.glb").string(), "--scale", "0.056444", "--up", "z"});
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_GT(fs::file_size(scratch("walk.glb")), 10000u);
+  const std::string flyby = std::string(KINEMA_SOURCE_DIR) + "/examples/paths/flyby_camera.json";
+  o = run_cli({"convert", kWalk, "-o", scratch("walk_cam.gltf").string(), "--scale", "0.056444", "--up", "z", "--camera", flyby});
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto gltf = nlohmann::json::parse(*core::read_file(scratch("walk_cam.gltf")));
+  ASSERT_EQ(gltf["cameras"].size(), 1u);
+  EXPECT_EQ(gltf["animations"][0]["channels"].size() % 2, 0u);
+  o = run_cli({"convert", kWalk, "-o", scratch("walk_cam.bvh").string(), "--camera", flyby});
+  EXPECT_EQ(o.code, 2);
 }
 
 }  // namespace

@@ -189,6 +189,14 @@ TEST(GltfOracle, WritesSamples) {
   ASSERT_TRUE(write_gltf(dir / "walk_cubic_zup.glb", z_up,
                          {.binary = true, .interpolation = GltfInterpolation::kCubicSpline, .up = GltfSourceUp::kZ, .cameras = {camera}})
                   .has_value());
+  // A camera flying the bundled path file, next to the Z-up walk (kinema paths are Z-up).
+  const auto spec = read_path_json(fs::path(KINEMA_SOURCE_DIR) / "examples/paths/flyby_camera.json");
+  ASSERT_TRUE(spec.has_value()) << spec.error().to_string();
+  const auto flyby = camera_from_path(*spec, motion.frame_time, "flyby");
+  ASSERT_TRUE(flyby.has_value()) << flyby.error().message;
+  EXPECT_DOUBLE_EQ(flyby->times.back(), spec->duration);
+  ASSERT_TRUE(write_gltf(dir / "walk_flyby_zup.gltf", z_up, {.up = GltfSourceUp::kZ, .cameras = {*flyby}}).has_value());
+  EXPECT_FALSE(camera_from_path(*spec, 0.0).has_value());
   nlohmann::json ref;
   ref["file"] = "walk.gltf";
   std::vector<math::RigidTransform> w(motion.skeleton.joint_count());

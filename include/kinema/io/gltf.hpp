@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "kinema/core/result.hpp"
+#include "kinema/io/path_json.hpp"
 #include "kinema/math/rigid_transform.hpp"
 #include "kinema/skeleton/motion.hpp"
 
@@ -44,6 +45,12 @@ struct GltfCamera {
   /// converted here to glTF's (looks along −z).
   std::vector<math::RigidTransform> world_from_camera{};
 };
+
+/// A camera flying a path file (docs/path-format.md): its frames sampled every `frame_time` seconds
+/// over the file's duration (at least two keys), in the path's world. Fails with the path's error
+/// when sampling fails, or kInvalidArgument for a non-positive frame time.
+[[nodiscard]] core::Result<GltfCamera> camera_from_path(const PathSpec& spec, double frame_time,
+                                                        std::string name = "camera");
 
 /// Options for glTF export.
 struct GltfWriteOptions {
