@@ -175,8 +175,8 @@ skeleton::Skeleton arm7() {
   const double lengths[] = {0.333, 0.0, 0.316, 0.0825, 0.384, 0.0, 0.088, 0.107};
   for (int i = 0; i < 7; ++i) {
     skeleton::JointDesc j;
-    j.name = "link" + std::to_string(i + 1);
-    j.parent = i == 0 ? "base" : "link" + std::to_string(i);
+    j.name = std::string("link").append(std::to_string(i + 1));
+    j.parent = i == 0 ? std::string("base") : std::string("link").append(std::to_string(i));
     j.offset.translation = math::Vec3(i % 3 == 2 ? 0.0825 : 0.0, i % 2 == 0 ? -lengths[i] : 0.0, i % 2 == 1 ? lengths[i] : 0.0);
     j.offset.rotation = Eigen::AngleAxisd(i % 2 == 0 ? -math::kHalfPi : math::kHalfPi, math::Vec3::UnitX()) * math::Quat::Identity();
     j.articulation = skeleton::RevoluteJoint{math::Vec3::UnitZ()};
@@ -287,7 +287,7 @@ void BM_BvhParse(benchmark::State& state) {
   const std::size_t lines = static_cast<std::size_t>(std::count(frames.begin(), frames.end(), '\n'));
   std::string big = header;
   std::size_t repeat = 8'000'000 / frames.size() + 1;
-  big += "Frames: " + std::to_string(lines * repeat) + "\r\nFrame Time: .0083333\r\n";
+  big.append("Frames: ").append(std::to_string(lines * repeat)).append("\r\nFrame Time: .0083333\r\n");
   for (std::size_t i = 0; i < repeat; ++i) big += frames;
   for (auto _ : state) {
     auto m = io::parse_bvh(big);

@@ -29,8 +29,9 @@ inline skeleton::SkeletonDesc random_skeleton(std::uint64_t seed, RandomSkeleton
   SkeletonDesc desc;
   for (int i = 0; i < options.joints; ++i) {
     JointDesc j;
-    j.name = "j" + std::to_string(i);
-    if (i > 0) j.parent = "j" + std::to_string(random_int(rng, 0, i - 1));
+    // (std::string("j").append: GCC 12 at -O3 warns falsely on "j" + std::string, bug 105329.)
+    j.name = std::string("j").append(std::to_string(i));
+    if (i > 0) j.parent = std::string("j").append(std::to_string(random_int(rng, 0, i - 1)));
     j.offset.translation = math::Vec3(u(rng), u(rng), u(rng));
     j.offset.rotation = math::random_rotation(rng);
     const int kind = random_int(rng, 0, options.balls ? 6 : 3);
