@@ -14,12 +14,23 @@ namespace {
 using core::ErrorCode;
 using core::make_error;
 
-// The articulation undoing `a` with the same values, or an error naming the joint.
-core::Result<Articulation> inverse_articulation(const JointDesc& joint) {
+// Sets `inverse` to the articulation undoing the joint's with the same values, or fails naming the
+// joint. (An out-parameter rather than Result<Articulation>: GCC 12 under the sanitizers reports
+// the variant inside a Result as maybe-uninitialised.)
+core::Result<void> invert_articulation(const JointDesc& joint, Articulation& inverse) {
   const Articulation& a = joint.articulation;
-  if (const auto* r = std::get_if<RevoluteJoint>(&a)) return Articulation{RevoluteJoint{-r->axis}};
-  if (const auto* p = std::get_if<PrismaticJoint>(&a)) return Articulation{PrismaticJoint{-p->axis}};
-  if (std::holds_alternative<FixedJoint>(a)) return Articulation{FixedJoint{}};
+  if (const auto* r = std::get_if<RevoluteJoint>(&a)) {
+    inverse = RevoluteJoint{-r->axis};
+    return core::ok();
+  }
+  if (const auto* p = std::get_if<PrismaticJoint>(&a)) {
+    inverse = PrismaticJoint{-p->axis};
+    return core::ok();
+  }
+  if (std::holds_alternative<FixedJoint>(a)) {
+    inverse = FixedJoint{};
+    return core::ok();
+  }
   if (const auto* c = std::get_if<ChannelJoint>(&a)) {
     const bool any_translation = std::any_of(c->channels.begin(), c->channels.end(),
                                              [](const Channel& ch) { return ch.kind == ChannelKind::kTranslation; });
@@ -31,9 +42,10 @@ core::Result<Articulation> inverse_articulation(const JointDesc& joint) {
                                     "would need an articulation kinema does not have",
                                     joint.name));
     }
-    ChannelJoint inverse;
-    for (auto ch = c->channels.rbegin(); ch != c->channels.rend(); ++ch) inverse.channels.push_back({ch->kind, -ch->axis});
-    return Articulation{inverse};
+    ChannelJoint reversed;
+    for (auto ch = c->channels.rbegin(); ch != c->channels.rend(); ++ch) reversed.channels.push_back({ch->kind, -ch->axis});
+    inverse = std::move(reversed);
+    return core::ok();
   }
   return make_error(ErrorCode::kUnsupported,
                     fmt::format("joint '{}' is a ball or free joint; re-rooting through it is not supported", joint.name));
@@ -80,12 +92,10 @@ core::Result<SkeletonDesc> reroot(const SkeletonDesc& desc, std::string_view new
   // through the reversed edge that used to be path[i + 1]'s.
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
     const JointDesc& edge = s.joint(path[i + 1]);
-    auto inverse = inverse_articulation(edge);
-    if (!inverse) return inverse.error();
     JointDesc& child = at(path[i]);
+    KINEMA_TRY(invert_articulation(edge, child.articulation));
     child.parent = edge.name;
     child.offset = edge.offset.inverse();
-    child.articulation = *inverse;
     child.placement = edge.placement == ArticulationPlacement::kAfterOffset ? ArticulationPlacement::kBeforeOffset
                                                                              : ArticulationPlacement::kAfterOffset;
     child.limits = reversed_limits(edge);
