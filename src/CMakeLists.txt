@@ -31,6 +31,11 @@ kinema_add_module(NAME skeleton
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 
+kinema_add_module(NAME ik
+  SOURCES ik/two_link.cpp ik/two_bone.cpp ik/pose_edit.cpp ik/solve.cpp ik/workspace.cpp
+  DEPENDS skeleton
+  PRIVATE_DEPENDS fmt::fmt)
+
 # File formats (io sees data types only).
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(FastFloat REQUIRED)
@@ -45,11 +50,11 @@ kinema_add_module(NAME io
 add_library(kinema_kinema INTERFACE)
 add_library(kinema::kinema ALIAS kinema_kinema)
 set_target_properties(kinema_kinema PROPERTIES EXPORT_NAME kinema)
-target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::io)
+target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::io)
 
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)
 kinema_add_module(NAME cli
-  SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/demo_command.cpp
-  DEPENDS math curve path skeleton io
+  SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/ik_commands.cpp cli/demo_command.cpp
+  DEPENDS math curve path skeleton ik io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -45,10 +45,12 @@ else()
 endif()
 kinema_add_test(skeleton SOURCES skeleton/skeleton_test.cpp skeleton/kinematics_test.cpp
                 LIBS kinema::skeleton)
+kinema_add_test(ik SOURCES ik/analytic_test.cpp ik/solve_test.cpp
+                LIBS kinema::ik kinema::io)
 kinema_add_test(io SOURCES io/clip_json_test.cpp io/path_json_test.cpp io/mesh_test.cpp io/bvh_test.cpp io/gltf_test.cpp io/urdf_test.cpp
                 LIBS kinema::io fmt::fmt nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
-kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp cli/anim_commands_test.cpp cli/bvh_commands_test.cpp
-                LIBS kinema::cli kinema::io nlohmann_json::nlohmann_json)
+kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp cli/anim_commands_test.cpp cli/bvh_commands_test.cpp cli/ik_commands_test.cpp
+                LIBS kinema::cli kinema::io nlohmann_json::nlohmann_json fmt::fmt)
 
 # The scipy oracle: tests/oracle/scipy_euler.py writes reference data that math.ScipyOracle.* reads.
 find_program(KINEMA_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -72,66 +72,80 @@ void local_transforms(const Skeleton& skeleton, std::span<const double> q, std::
   }
 }
 
+core::Result<void> joint_values_from_local_transform(const Skeleton& skeleton, JointId j,
+                                                     const math::RigidTransform& local, std::span<double> values,
+                                                     std::span<const double> previous) {
+  KINEMA_ASSERT(values.size() == size_of(skeleton, j), "joint_values_from_local_transform: values has the wrong size");
+  KINEMA_ASSERT(previous.empty() || previous.size() == values.size(),
+                "joint_values_from_local_transform: previous has the wrong size");
+  const auto& L = skeleton.layout();
+  const auto k = static_cast<std::size_t>(j.index());
+  const math::RigidTransform a = articulation_of(L, k, local);
+  double* v = values.data();
+  switch (L.kind[k]) {
+    case kRevolute: v[0] = math::twist_angle(a.rotation, L.axis[k]); break;
+    case kPrismatic: v[0] = a.translation.dot(L.axis[k]); break;
+    case kBall: write_quat(a.rotation, v); break;
+    case kFree:
+      v[0] = a.translation.x();
+      v[1] = a.translation.y();
+      v[2] = a.translation.z();
+      write_quat(a.rotation, v + 3);
+      break;
+    case kChannels: {
+      const auto begin = static_cast<std::size_t>(L.channel_begin[k]);
+      const auto end = static_cast<std::size_t>(L.channel_begin[k + 1]);
+      int rotations = 0;
+      for (std::size_t c = begin; c < end; ++c) {
+        const Channel& ch = L.channels[c];
+        if (ch.kind == ChannelKind::kTranslation) {
+          v[c - begin] = a.translation.dot(ch.axis);
+        } else {
+          ++rotations;
+        }
+      }
+      if (rotations == 0) break;
+      if (rotations == 1) {
+        for (std::size_t c = begin; c < end; ++c) {
+          if (L.channels[c].kind == ChannelKind::kRotation) v[c - begin] = math::twist_angle(a.rotation, L.channels[c].axis);
+        }
+        break;
+      }
+      const auto triple = euler_triple(L, k);
+      if (!triple) {
+        return core::make_error(core::ErrorCode::kUnsupported,
+                                fmt::format("joint '{}' has rotation channels that are not an Euler triple about "
+                                            "coordinate axes; its values cannot be recovered from a rotation",
+                                            skeleton.name(j)));
+      }
+      math::EulerAngles e;
+      if (previous.empty()) {
+        e = math::euler_from_quat(a.rotation, triple->convention);
+      } else {
+        math::Vec3 before;
+        for (std::size_t i = 0; i < 3; ++i) before[static_cast<Eigen::Index>(i)] = triple->sign[i] * previous[triple->channel[i]];
+        e = math::euler_from_quat_continuous(a.rotation, triple->convention, before);
+      }
+      for (std::size_t i = 0; i < 3; ++i) v[triple->channel[i]] = triple->sign[i] * e.angles[static_cast<Eigen::Index>(i)];
+      break;
+    }
+    default: break;
+  }
+  return core::ok();
+}
+
 core::Result<void> pose_from_local_transforms(const Skeleton& skeleton, std::span<const math::RigidTransform> local,
                                               std::span<double> q, std::span<const double> previous) {
   KINEMA_ASSERT(local.size() == skeleton.joint_count(), "pose_from_local_transforms: local has the wrong size");
   KINEMA_ASSERT(q.size() == skeleton.position_count(), "pose_from_local_transforms: q has the wrong size");
   KINEMA_ASSERT(previous.empty() || previous.size() == q.size(), "pose_from_local_transforms: previous size");
-  const auto& L = skeleton.layout();
   for (std::size_t k = 0; k < local.size(); ++k) {
     const JointId j{static_cast<std::int32_t>(k)};
     const auto at = static_cast<std::size_t>(skeleton.position_begin(j));
-    const math::RigidTransform a = articulation_of(L, k, local[k]);
-    double* v = q.data() + at;
-    switch (L.kind[k]) {
-      case kRevolute: v[0] = math::twist_angle(a.rotation, L.axis[k]); break;
-      case kPrismatic: v[0] = a.translation.dot(L.axis[k]); break;
-      case kBall: write_quat(a.rotation, v); break;
-      case kFree:
-        v[0] = a.translation.x();
-        v[1] = a.translation.y();
-        v[2] = a.translation.z();
-        write_quat(a.rotation, v + 3);
-        break;
-      case kChannels: {
-        const auto begin = static_cast<std::size_t>(L.channel_begin[k]);
-        const auto end = static_cast<std::size_t>(L.channel_begin[k + 1]);
-        int rotations = 0;
-        for (std::size_t c = begin; c < end; ++c) {
-          const Channel& ch = L.channels[c];
-          if (ch.kind == ChannelKind::kTranslation) {
-            v[c - begin] = a.translation.dot(ch.axis);
-          } else {
-            ++rotations;
-          }
-        }
-        if (rotations == 0) break;
-        if (rotations == 1) {
-          for (std::size_t c = begin; c < end; ++c) {
-            if (L.channels[c].kind == ChannelKind::kRotation) v[c - begin] = math::twist_angle(a.rotation, L.channels[c].axis);
-          }
-          break;
-        }
-        const auto triple = euler_triple(L, k);
-        if (!triple) {
-          return core::make_error(core::ErrorCode::kUnsupported,
-                                  fmt::format("joint '{}' has rotation channels that are not an Euler triple about "
-                                              "coordinate axes; its values cannot be recovered from a rotation",
-                                              skeleton.name(j)));
-        }
-        math::EulerAngles e;
-        if (previous.empty()) {
-          e = math::euler_from_quat(a.rotation, triple->convention);
-        } else {
-          math::Vec3 before;
-          for (std::size_t i = 0; i < 3; ++i) before[static_cast<Eigen::Index>(i)] = triple->sign[i] * previous[at + triple->channel[i]];
-          e = math::euler_from_quat_continuous(a.rotation, triple->convention, before);
-        }
-        for (std::size_t i = 0; i < 3; ++i) v[triple->channel[i]] = triple->sign[i] * e.angles[static_cast<Eigen::Index>(i)];
-        break;
-      }
-      default: break;
-    }
+    const std::size_t n = size_of(skeleton, j);
+    auto done = joint_values_from_local_transform(skeleton, j, local[k], q.subspan(at, n),
+                                                  previous.empty() ? previous : previous.subspan(at, n));
+    if (!done) return done;
   }
   return core::ok();
 }

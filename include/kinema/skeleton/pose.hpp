@@ -40,6 +40,14 @@ void local_transforms(const Skeleton& skeleton, std::span<const double> q,
                                                             std::span<double> q,
                                                             std::span<const double> previous = {});
 
+/// pose_from_local_transforms for one joint: its values (position_count(j) entries) for the local
+/// transform parent_from_joint `local`; `previous`, when not empty, is the joint's previous values
+/// (continuity of Euler triples). Same failures as pose_from_local_transforms, for this joint only.
+[[nodiscard]] core::Result<void> joint_values_from_local_transform(const Skeleton& skeleton, JointId j,
+                                                                   const math::RigidTransform& local,
+                                                                   std::span<double> values,
+                                                                   std::span<const double> previous = {});
+
 /// True when every limited DOF of q is within its bounds (inclusive, plus `tolerance`) and every
 /// ball joint inside its cone.
 [[nodiscard]] bool within_limits(const Skeleton& skeleton, std::span<const double> q,

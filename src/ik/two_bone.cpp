@@ -1,0 +1,201 @@
+#include "kinema/ik/two_bone.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "kinema/core/assert.hpp"
+#include "kinema/math/axis_angle.hpp"
+#include "kinema/math/interpolation.hpp"
+#include "kinema/math/swing_twist.hpp"
+#include "kinema/skeleton/forward_kinematics.hpp"
+#include "kinema/skeleton/pose.hpp"
+#include "pose_edit.hpp"
+
+namespace kinema::ik {
+namespace {
+
+using math::Quat;
+using math::Vec3;
+
+// Any unit vector perpendicular to unit v.
+Vec3 perpendicular(const Vec3& v) noexcept {
+  const Vec3 other = std::abs(v.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  return v.cross(other).normalized();
+}
+
+// The rotation about unit `axis` turning `from` onto `to` (both perpendicular to the axis).
+Quat roll_between(const Vec3& axis, const Vec3& from, const Vec3& to) noexcept {
+  const double angle = std::atan2(axis.dot(from.cross(to)), from.dot(to));
+  return Quat(Eigen::AngleAxisd(angle, axis));
+}
+
+Quat weighted(const Quat& correction, double weight) noexcept {
+  if (weight >= 1.0) return correction;
+  if (weight <= 0.0) return Quat::Identity();
+  return math::slerp(Quat::Identity(), correction, weight);
+}
+
+bool finite(const Vec3& v) noexcept { return v.allFinite(); }
+
+}  // namespace
+
+TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end, const Vec3& target,
+                             const TwoBoneOptions& options) noexcept {
+  TwoBoneResult result;
+  for (auto& s : result.solutions) {
+    s.mid_position = mid;
+    s.end_position = end;
+  }
+  result.distance = (end - target).norm();
+  const Vec3 bone1 = mid - start;
+  const Vec3 bone2 = end - mid;
+  const double l1 = bone1.norm();
+  const double l2 = bone2.norm();
+  const double reach = l1 + l2;
+  const Vec3 to_target = target - start;
+  const double raw = to_target.norm();
+  if (!finite(start) || !finite(mid) || !finite(end) || !finite(target) || !finite(options.pole) ||
+      !std::isfinite(options.twist) || !std::isfinite(options.soften) || !std::isfinite(options.weight) ||
+      l1 <= 1e-12 * (1.0 + reach) || l2 <= 1e-12 * (1.0 + reach) || raw <= 1e-12 * reach) {
+    return result;
+  }
+  const Vec3 u = to_target / raw;
+  double d = raw;
+  const double soften = std::clamp(options.soften, 1e-6, 1.0);
+  const double soft_start = soften * reach;
+  if (soften < 1.0 && d > soft_start) {
+    // Soft IK: the remaining extension is approached exponentially, so the knee does not snap.
+    const double span = reach - soft_start;
+    d = soft_start + span * (1.0 - std::exp(-(d - soft_start) / span));
+  }
+  d = std::clamp(d, std::abs(l1 - l2), reach);
+
+  // The bend plane: spanned by u and the pole's part perpendicular to u.
+  Vec3 side = options.pole - options.pole.dot(u) * u;
+  if (side.norm() <= 1e-9 * (1.0 + options.pole.norm())) side = bone1 - bone1.dot(u) * u;
+  side = side.norm() <= 1e-12 * l1 ? perpendicular(u) : side.normalized();
+  if (options.twist != 0.0) side = Quat(Eigen::AngleAxisd(options.twist, u)) * side;
+  const Vec3 normal_target = -u.cross(side);  // the plane normal bone1 × (end − start) has for solution 0
+
+  const double cos_alpha = std::clamp((l1 * l1 + d * d - l2 * l2) / (2.0 * l1 * d), -1.0, 1.0);
+  const double sin_alpha = std::sqrt((1.0 - cos_alpha) * (1.0 + cos_alpha));
+  const Vec3 old_x = bone1 / l1;
+  const Vec3 old_normal = old_x.cross(end - start);
+  const bool old_straight = old_normal.norm() <= 1e-12 * l1 * reach;
+
+  for (int s = 0; s < 2; ++s) {
+    const double sign = s == 0 ? 1.0 : -1.0;
+    const Vec3 new_x = cos_alpha * u + sign * sin_alpha * side;
+    Quat r1 = math::rotation_between(old_x, new_x);
+    if (!old_straight) {
+      // Keep the chain's roll: turn the old plane's normal onto the target plane's normal (the
+      // same for both solutions, so solution 1 bends the mid joint the other way).
+      const Vec3 n = r1 * old_normal.normalized();
+      r1 = roll_between(new_x, n, normal_target) * r1;
+    }
+    r1 = weighted(r1.normalized(), options.weight);
+    const Vec3 new_mid = start + r1 * bone1;
+    const Vec3 wanted_end = start + d * u;
+    const Vec3 turned_bone2 = r1 * bone2;
+    Quat r2 = math::rotation_between(turned_bone2, wanted_end - new_mid);
+    const Vec3 n2 = new_x.cross(side).normalized();
+    if (turned_bone2.normalized().dot((wanted_end - new_mid).normalized()) < -1.0 + 1e-12) {
+      r2 = Quat(Eigen::AngleAxisd(math::kPi, n2));  // half-turn: about the plane normal, not an arbitrary axis
+    }
+    r2 = weighted(r2.normalized(), options.weight);
+    TwoBoneSolution& out = result.solutions[static_cast<std::size_t>(s)];
+    out.start_correction = r1;
+    out.mid_correction = r2;
+    out.mid_position = new_mid;
+    out.end_position = new_mid + r2 * turned_bone2;
+  }
+  result.distance = (result.solutions[0].end_position - target).norm();
+  result.reached = result.distance <= 1e-9 * (1.0 + reach);
+  return result;
+}
+
+core::Result<TwoBoneResult> solve_two_bone(const skeleton::Skeleton& skeleton, std::span<double> q,
+                                           skeleton::JointId start, skeleton::JointId mid, skeleton::JointId end,
+                                           const Vec3& target, const TwoBoneOptions& options, int bend) {
+  KINEMA_ASSERT(q.size() == skeleton.position_count(), "solve_two_bone: q has the wrong size");
+  for (const auto j : {start, mid, end}) {
+    if (!j.valid() || j.index() >= skeleton.joint_count()) {
+      return core::make_error(core::ErrorCode::kInvalidArgument, "solve_two_bone: a joint id is out of range");
+    }
+  }
+  if (start == mid || mid == end || !skeleton.is_ancestor(start, mid) || !skeleton.is_ancestor(mid, end)) {
+    return core::make_error(core::ErrorCode::kInvalidArgument,
+                            fmt::format("solve_two_bone: '{}', '{}', '{}' are not a chain (each joint an ancestor "
+                                        "of the next)",
+                                        skeleton.name(start), skeleton.name(mid), skeleton.name(end)));
+  }
+  if (bend != 0 && bend != 1) {
+    return core::make_error(core::ErrorCode::kInvalidArgument, "solve_two_bone: bend must be 0 or 1");
+  }
+  std::vector<math::RigidTransform> world(skeleton.joint_count());
+  skeleton::forward_kinematics(skeleton, q, world);
+  const auto at = [&](skeleton::JointId j) { return world[static_cast<std::size_t>(j.index())].translation; };
+  const TwoBoneResult result = solve_two_bone(at(start), at(mid), at(end), target, options);
+  const TwoBoneSolution& chosen = result.solutions[static_cast<std::size_t>(bend)];
+  if (auto done = detail::rotate_joint_in_world(skeleton, q, world, start, chosen.start_correction); !done) {
+    return done.error();
+  }
+  skeleton::forward_kinematics(skeleton, q, world);
+  if (auto done = detail::rotate_joint_in_world(skeleton, q, world, mid, chosen.mid_correction); !done) {
+    return done.error();
+  }
+  return result;
+}
+
+Quat aim_correction(const math::RigidTransform& world_from_joint, const Vec3& target, const AimOptions& options) noexcept {
+  const Vec3 origin = world_from_joint.translation;
+  if (!finite(target) || !finite(options.forward_in_joint) || !finite(options.up_in_joint) || !finite(options.up) ||
+      !finite(options.offset_in_joint) || options.forward_in_joint.norm() < 1e-12) {
+    return Quat::Identity();
+  }
+  const Vec3 forward_j = options.forward_in_joint.normalized();
+  Vec3 up_j = options.up_in_joint - options.up_in_joint.dot(forward_j) * forward_j;
+  up_j = up_j.norm() < 1e-9 ? perpendicular(forward_j) : up_j.normalized();
+  math::Mat3 joint_basis;
+  joint_basis << forward_j, up_j, forward_j.cross(up_j);
+  Quat rotation = world_from_joint.rotation;
+  // Rotating about the joint origin moves an offset aim origin; a few fixed-point steps converge
+  // (the offset is small against the target distance), and one step is exact without offset.
+  const int steps = options.offset_in_joint.squaredNorm() > 0.0 ? 64 : 1;
+  for (int step = 0; step < steps; ++step) {
+    const Quat before = rotation;
+    const Vec3 aim_from = origin + rotation * options.offset_in_joint;
+    const Vec3 to_target = target - aim_from;
+    if (to_target.norm() < 1e-12 * (1.0 + target.norm())) break;
+    const Vec3 forward_w = to_target.normalized();
+    Vec3 up_w = options.up - options.up.dot(forward_w) * forward_w;
+    if (up_w.norm() < 1e-9 * (1.0 + options.up.norm())) {
+      const Vec3 current_up = rotation * up_j;
+      up_w = current_up - current_up.dot(forward_w) * forward_w;
+      if (up_w.norm() < 1e-9) up_w = perpendicular(forward_w);
+    }
+    up_w.normalize();
+    math::Mat3 world_basis;
+    world_basis << forward_w, up_w, forward_w.cross(up_w);
+    rotation = Quat(math::Mat3(world_basis * joint_basis.transpose())).normalized();
+    if (step > 0 && rotation.angularDistance(before) < 1e-15) break;
+  }
+  return weighted((rotation * world_from_joint.rotation.conjugate()).normalized(), options.weight);
+}
+
+core::Result<void> solve_aim(const skeleton::Skeleton& skeleton, std::span<double> q, skeleton::JointId j,
+                             const Vec3& target, const AimOptions& options) {
+  KINEMA_ASSERT(q.size() == skeleton.position_count(), "solve_aim: q has the wrong size");
+  if (!j.valid() || j.index() >= skeleton.joint_count()) {
+    return core::make_error(core::ErrorCode::kInvalidArgument, "solve_aim: the joint id is out of range");
+  }
+  std::vector<math::RigidTransform> world(skeleton.joint_count());
+  skeleton::forward_kinematics(skeleton, q, world);
+  const Quat correction = aim_correction(world[static_cast<std::size_t>(j.index())], target, options);
+  return detail::rotate_joint_in_world(skeleton, q, world, j, correction);
+}
+
+}  // namespace kinema::ik
