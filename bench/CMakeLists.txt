@@ -29,6 +29,13 @@ target_include_directories(bench_skeleton SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DI
 target_compile_definitions(bench_skeleton PRIVATE KINEMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 kinema_apply_flags(bench_skeleton)
 
+# Inverse kinematics against KDL's NR_JL and LMA solvers on the UR5 and Panda URDFs.
+add_executable(bench_ik bench_ik.cpp)
+target_link_libraries(bench_ik PRIVATE kinema::ik kinema::io benchmark::benchmark ${orocos_kdl_LIBRARIES})
+target_include_directories(bench_ik SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_compile_definitions(bench_ik PRIVATE KINEMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+kinema_apply_flags(bench_ik)
+
 add_executable(bench_slerp_accuracy accuracy/slerp_accuracy.cpp)
 target_link_libraries(bench_slerp_accuracy PRIVATE kinema::math glm::glm)
 kinema_apply_flags(bench_slerp_accuracy)
@@ -41,6 +48,8 @@ if(KINEMA_BUILD_TESTS)
   add_test(NAME bench.slerp_accuracy COMMAND bench_slerp_accuracy 20000)
   add_test(NAME bench.skeleton_smoke COMMAND bench_skeleton --benchmark_min_time=0.001 --benchmark_filter=-BM_BvhParse)
   set_tests_properties(bench.skeleton_smoke PROPERTIES LABELS bench)
+  add_test(NAME bench.ik_smoke COMMAND bench_ik --benchmark_filter=BM_TwoBone --benchmark_min_time=0.001)
+  set_tests_properties(bench.ik_smoke PROPERTIES LABELS bench)
   set_tests_properties(bench.rotation_smoke bench.curve_smoke bench.path_smoke bench.slerp_accuracy PROPERTIES LABELS bench)
   if(CGAL_FOUND)
     add_test(NAME bench.geodesic_smoke COMMAND bench_geodesic --benchmark_min_time=0.001 --benchmark_filter=/64)

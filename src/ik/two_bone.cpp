@@ -26,10 +26,16 @@ Vec3 perpendicular(const Vec3& v) noexcept {
   return v.cross(other).normalized();
 }
 
-// The rotation about unit `axis` turning `from` onto `to` (both perpendicular to the axis).
+// The rotation about unit `axis` turning `from` onto `to` (both perpendicular to the axis), from
+// the half-angle identity q ∝ (1 + cos θ, sin θ · axis): no trigonometry.
 Quat roll_between(const Vec3& axis, const Vec3& from, const Vec3& to) noexcept {
-  const double angle = std::atan2(axis.dot(from.cross(to)), from.dot(to));
-  return Quat(Eigen::AngleAxisd(angle, axis));
+  const double norms = std::sqrt(from.squaredNorm() * to.squaredNorm());
+  if (norms <= 0.0) return Quat::Identity();
+  const double c = from.dot(to) / norms;
+  const double s = axis.dot(from.cross(to)) / norms;
+  if (c < -1.0 + 1e-12 && std::abs(s) < 1e-6) return Quat(0.0, axis.x(), axis.y(), axis.z());  // half-turn
+  const Vec3 v = s * axis;
+  return Quat(1.0 + c, v.x(), v.y(), v.z()).normalized();
 }
 
 Quat weighted(const Quat& correction, double weight) noexcept {
