@@ -158,7 +158,10 @@ void BM_Kdl(benchmark::State& state, const Robot& (*robot)(), bool lma) {
   KDL::ChainFkSolverPos_recursive fk(r.chain);
   KDL::ChainIkSolverVel_pinv velocity(r.chain);
   KDL::ChainIkSolverPos_NR_JL nr(r.chain, r.lower, r.upper, fk, velocity, 100, 1e-6);
-  KDL::ChainIkSolverPos_LMA lm(r.chain, 1e-6, 500, 1e-15);
+  // Unit weights on all six error rows (KDL's default weighs orientation by 0.01, which stops it
+  // at orientation errors ~100× the 1e-6 rad criterion here).
+  const Eigen::Matrix<double, 6, 1> weights = Eigen::Matrix<double, 6, 1>::Ones();
+  KDL::ChainIkSolverPos_LMA lm(r.chain, weights, 1e-6, 500, 1e-15);
   const unsigned n = r.chain.getNrOfJoints();
   KDL::JntArray out(n);
   std::vector<double> times;

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on bundled data: installs what is missing, builds Release, runs `kinema demo`, then
 # the keyframe commands on the bundled CMU walk (examples/clips/, see PROVENANCE.md there) and a
-# path (examples/paths/).
+# path (examples/paths/), the articulated figure and inverse kinematics.
 # Usage: scripts/demo.sh
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -31,3 +31,11 @@ echo "    world position at three frames, and export to binary glTF in metres at
 "$kinema" bvh info "$root/examples/motions/cmu_walk.bvh" | head -n 2
 "$kinema" bvh fk "$root/examples/motions/cmu_walk.bvh" --frames 0,139,277 --joints LeftToeBase_End
 "$kinema" convert "$root/examples/motions/cmu_walk.bvh" -o "$root/build/release/cmu_walk.glb" --scale 0.056444 --fps 30
+echo
+echo "13. Inverse kinematics: the lecture's two-link arm (both solutions; an unreachable target's closest"
+echo "    pose), then the CMU figure's left hand reaching up and forward to (14, 24, -33) from frame 0"
+"$kinema" ik two-link --l1 1 --l2 0.5 --target 1,0.8
+"$kinema" ik two-link --l1 1 --l2 0.5 --target 3,4
+"$kinema" ik solve --skeleton "$root/examples/motions/cmu_walk.bvh" --root LeftArm --effector LeftHand \
+  --target 14,24,-33 -o "$root/build/release/cmu_reach.bvh" | cut -c1-110
+echo "    (solved pose written to build/release/cmu_reach.bvh)"

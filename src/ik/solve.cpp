@@ -71,9 +71,10 @@ class Solver {
     if (norm > o_.max_step) delta *= o_.max_step / norm;
   }
   bool rank_deficient(const Eigen::MatrixXd& j);
-  // Progress over windows of 10 iterations: an attempt whose energy fell by less than the ratio
-  // and whose stationarity did not halve either is stationary (relative gradient < 1e-3: a local
-  // minimum or an unreachable target's closest point) or stalled (anything else).
+  // Progress over windows of 10 iterations: an attempt whose energy fell by less than 0.01 %, or
+  // by less than the ratio with a relative gradient < 1e-3, is stationary (a local minimum or an
+  // unreachable target's closest point); one that fell by less than the ratio while its gradient
+  // did not halve either is stalled.
   struct Window {
     double energy = kInf;
     double stationarity = kInf;
@@ -88,7 +89,11 @@ class Solver {
     if (window.count <= 10) return std::nullopt;
     const bool slow = energy > ratio * window.energy;
     const bool flat = stationarity > 0.5 * window.stationarity;
+    const double drop = window.energy > 0.0 ? (window.energy - energy) / window.energy : 0.0;
     window = {energy, stationarity, 1};
+    // Practically no progress (an unreachable target's error creeping towards its minimum near a
+    // stretched, singular pose) counts as stationary whatever the gradient says.
+    if (drop < 1e-4) return Stop::kStationary;
     if (slow && stationarity < 1e-3) return Stop::kStationary;
     if (slow && flat) return Stop::kStalled;
     return std::nullopt;

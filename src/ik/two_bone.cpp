@@ -26,16 +26,33 @@ Vec3 perpendicular(const Vec3& v) noexcept {
   return v.cross(other).normalized();
 }
 
+// Normalisation by one reciprocal square root and multiplications (Eigen's normalized() divides
+// each component).
+Quat unit(const Quat& q) noexcept {
+  const double n2 = q.coeffs().squaredNorm();
+  return n2 > 0.0 ? Quat(q.coeffs() * (1.0 / std::sqrt(n2))) : Quat::Identity();
+}
+
 // The rotation about unit `axis` turning `from` onto `to` (both perpendicular to the axis), from
 // the half-angle identity q ∝ (1 + cos θ, sin θ · axis): no trigonometry.
+// Both directions are unit here.
 Quat roll_between(const Vec3& axis, const Vec3& from, const Vec3& to) noexcept {
-  const double norms = std::sqrt(from.squaredNorm() * to.squaredNorm());
-  if (norms <= 0.0) return Quat::Identity();
-  const double c = from.dot(to) / norms;
-  const double s = axis.dot(from.cross(to)) / norms;
+  const double c = from.dot(to);
+  const double s = axis.dot(from.cross(to));
   if (c < -1.0 + 1e-12 && std::abs(s) < 1e-6) return Quat(0.0, axis.x(), axis.y(), axis.z());  // half-turn
   const Vec3 v = s * axis;
-  return Quat(1.0 + c, v.x(), v.y(), v.z()).normalized();
+  return unit(Quat(1.0 + c, v.x(), v.y(), v.z()));
+}
+
+// The smallest rotation taking unit a to unit b (math::rotation_between without its normalisations).
+Quat unit_rotation_between(const Vec3& a, const Vec3& b) noexcept {
+  const double d = a.dot(b);
+  if (d < -1.0 + 1e-12) {
+    const Vec3 axis = perpendicular(a);
+    return {0.0, axis.x(), axis.y(), axis.z()};
+  }
+  const Vec3 c = a.cross(b);
+  return unit(Quat(1.0 + d, c.x(), c.y(), c.z()));
 }
 
 Quat weighted(const Quat& correction, double weight) noexcept {
@@ -68,7 +85,7 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
       l1 <= 1e-12 * (1.0 + reach) || l2 <= 1e-12 * (1.0 + reach) || raw <= 1e-12 * reach) {
     return result;
   }
-  const Vec3 u = to_target / raw;
+  const Vec3 u = to_target * (1.0 / raw);
   double d = raw;
   const double soften = std::clamp(options.soften, 1e-6, 1.0);
   const double soft_start = soften * reach;
@@ -81,37 +98,48 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
 
   // The bend plane: spanned by u and the pole's part perpendicular to u.
   Vec3 side = options.pole - options.pole.dot(u) * u;
-  if (side.norm() <= 1e-9 * (1.0 + options.pole.norm())) side = bone1 - bone1.dot(u) * u;
-  side = side.norm() <= 1e-12 * l1 ? perpendicular(u) : side.normalized();
+  if (side.squaredNorm() <= 1e-18 * (1.0 + options.pole.squaredNorm())) side = bone1 - bone1.dot(u) * u;
+  const double side_norm2 = side.squaredNorm();
+  side = side_norm2 <= 1e-24 * l1 * l1 ? perpendicular(u) : Vec3(side * (1.0 / std::sqrt(side_norm2)));
   if (options.twist != 0.0) side = Quat(Eigen::AngleAxisd(options.twist, u)) * side;
   const Vec3 normal_target = -u.cross(side);  // the plane normal bone1 × (end − start) has for solution 0
 
   const double cos_alpha = std::clamp((l1 * l1 + d * d - l2 * l2) / (2.0 * l1 * d), -1.0, 1.0);
   const double sin_alpha = std::sqrt((1.0 - cos_alpha) * (1.0 + cos_alpha));
-  const Vec3 old_x = bone1 / l1;
-  const Vec3 old_normal = old_x.cross(end - start);
-  const bool old_straight = old_normal.norm() <= 1e-12 * l1 * reach;
+  const Vec3 old_x = bone1 * (1.0 / l1);
+  const Vec3 old_normal_raw = old_x.cross(end - start);
+  const double old_normal_norm = old_normal_raw.norm();
+  const bool old_straight = old_normal_norm <= 1e-12 * l1 * reach;
+  const Vec3 old_normal = old_straight ? Vec3::Zero() : Vec3(old_normal_raw * (1.0 / old_normal_norm));
+  const Vec3 wanted_end = start + d * u;
 
+  // Few square roots on purpose (this runs per limb per frame): unit vectors stay unit by
+  // construction, and the half-way quaternion (|a||b| + a·b, a × b) needs one normalisation.
   for (int s = 0; s < 2; ++s) {
     const double sign = s == 0 ? 1.0 : -1.0;
-    const Vec3 new_x = cos_alpha * u + sign * sin_alpha * side;
-    Quat r1 = math::rotation_between(old_x, new_x);
+    const Vec3 new_x = cos_alpha * u + sign * sin_alpha * side;  // unit: u ⟂ side, both unit
+    Quat r1 = unit_rotation_between(old_x, new_x);
     if (!old_straight) {
       // Keep the chain's roll: turn the old plane's normal onto the target plane's normal (the
       // same for both solutions, so solution 1 bends the mid joint the other way).
-      const Vec3 n = r1 * old_normal.normalized();
-      r1 = roll_between(new_x, n, normal_target) * r1;
+      r1 = roll_between(new_x, r1 * old_normal, normal_target) * r1;
     }
-    r1 = weighted(r1.normalized(), options.weight);
+    r1 = weighted(unit(r1), options.weight);
     const Vec3 new_mid = start + r1 * bone1;
-    const Vec3 wanted_end = start + d * u;
     const Vec3 turned_bone2 = r1 * bone2;
-    Quat r2 = math::rotation_between(turned_bone2, wanted_end - new_mid);
-    const Vec3 n2 = new_x.cross(side).normalized();
-    if (turned_bone2.normalized().dot((wanted_end - new_mid).normalized()) < -1.0 + 1e-12) {
-      r2 = Quat(Eigen::AngleAxisd(math::kPi, n2));  // half-turn: about the plane normal, not an arbitrary axis
+    const Vec3 wanted_bone2 = wanted_end - new_mid;
+    const double lengths = std::sqrt(turned_bone2.squaredNorm() * wanted_bone2.squaredNorm());
+    const double dot = turned_bone2.dot(wanted_bone2);
+    Quat r2 = Quat::Identity();
+    if (dot < (-1.0 + 1e-12) * lengths) {
+      // Half-turn: about the plane normal, not an arbitrary axis.
+      const Vec3 n2 = new_x.cross(side).normalized();
+      r2 = Quat(0.0, n2.x(), n2.y(), n2.z());
+    } else if (lengths > 0.0) {
+      const Vec3 c = turned_bone2.cross(wanted_bone2);
+      r2 = unit(Quat(lengths + dot, c.x(), c.y(), c.z()));
     }
-    r2 = weighted(r2.normalized(), options.weight);
+    r2 = weighted(r2, options.weight);
     TwoBoneSolution& out = result.solutions[static_cast<std::size_t>(s)];
     out.start_correction = r1;
     out.mid_correction = r2;

@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "kinema/ik/solve.hpp"
+#include "kinema/ik/two_bone.hpp"
 #include "kinema/ik/two_link.hpp"
 #include "kinema/ik/workspace.hpp"
 #include "kinema/io/bvh.hpp"
@@ -222,6 +224,23 @@ TEST(IkSolve, StrictPrioritiesMeetTheFirstTargetExactlyWhenTheyConflict) {
   }
 }
 
+TEST(IkSolve, AWallClockBudgetEndsAnEndlessSolve) {
+  // An unreachable tolerance and no iteration cap: only max_seconds can end it.
+  const Skeleton s = ball_arm();
+  const IkTarget goal{.effector = s.find("tip"), .position = Vec3(0.2, 0.4, -0.1),
+                      .orientation = math::Quat(Eigen::AngleAxisd(1.0, Vec3::UnitZ()))};
+  std::vector<double> q = skeleton::rest_pose(s);
+  const auto start = std::chrono::steady_clock::now();
+  const IkResult result = solve_ik(s, std::span(&goal, 1), q,
+                                   {.method = IkMethod::kTranspose, .position_tolerance = 0.0, .orientation_tolerance = 0.0,
+                                    .max_iterations = 1 << 30, .max_restarts = 1 << 30, .max_seconds = 0.05});
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(elapsed, 10.0);  // functional (it stopped), not a timing claim
+  EXPECT_NE(result.status, IkStatus::kConverged);
+  EXPECT_GT(result.iterations, 0);
+  EXPECT_TRUE(skeleton::within_limits(s, q));
+}
+
 TEST(IkSolve, IsDeterministicForASeedAndWarmStartsFast) {
   const Skeleton s = ball_arm();
   const IkTarget goal{.effector = s.find("tip"), .position = Vec3(0.2, 0.4, -0.1)};
@@ -254,7 +273,11 @@ TEST(IkSolve, FullBodyBothHandsAndFeetOnTheCmuSkeleton) {
     goals.push_back({.effector = s.find(foot), .position = world[s.find(foot).index()].translation,
                      .orientation = world[s.find(foot).index()].rotation});
   }
-  const math::Quat turned = math::Quat(Eigen::AngleAxisd(0.3, Vec3::UnitY())) * world[s.find("Head").index()].rotation;
+  // Look-at: the head's orientation that aims its +z axis at a point ahead and to the side (aim
+  // constraint), as a lower-priority orientation target.
+  const auto& head = world[s.find("Head").index()];
+  const Vec3 look_at = head.translation + Vec3(20, -5, 40);
+  const math::Quat turned = aim_correction(head, look_at, {.forward_in_joint = Vec3::UnitZ()}) * head.rotation;
   goals.push_back({.effector = s.find("Head"), .orientation = turned, .priority = 1});
   for (const IkMethod method : {IkMethod::kLevenbergMarquardt, IkMethod::kDls, IkMethod::kCcd}) {
     std::vector<double> solved = q;
