@@ -1,5 +1,7 @@
 #include "pose_edit.hpp"
 
+#include <algorithm>
+#include <array>
 #include <vector>
 
 #include "kinema/skeleton/pose.hpp"
@@ -18,7 +20,17 @@ core::Result<void> rotate_joint_in_world(const skeleton::Skeleton& skeleton, std
   const math::Quat parent_rotation =
       parent.valid() ? world[static_cast<std::size_t>(parent.index())].rotation : math::Quat::Identity();
   local.rotation = (parent_rotation.conjugate() * correction * world[k].rotation).normalized();
-  const std::vector<double> previous(values.begin(), values.end());
+  // The previous values keep Euler triples continuous; a stack copy for the usual ≤ 16 values.
+  std::array<double, 16> small{};
+  std::vector<double> large;
+  std::span<const double> previous;
+  if (count <= small.size()) {
+    std::copy(values.begin(), values.end(), small.begin());
+    previous = std::span<const double>(small.data(), count);
+  } else {
+    large.assign(values.begin(), values.end());
+    previous = large;
+  }
   return skeleton::joint_values_from_local_transform(skeleton, j, local, values, previous);
 }
 

@@ -343,7 +343,8 @@ void Solver::null_space_goal(std::span<const double> q, Eigen::VectorXd& z) cons
 
 void Solver::step_transpose(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen::VectorXd& delta) {
   delta.noalias() = j.transpose() * e;
-  const Eigen::VectorXd jje = j * delta;
+  Eigen::VectorXd& jje = w_.temp;
+  jje.noalias() = j * delta;
   const double denominator = jje.squaredNorm();
   delta *= denominator > 0.0 ? e.dot(jje) / denominator : 0.0;
   clamp_norm(delta);
@@ -360,8 +361,10 @@ void Solver::step_svd(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen:
     int count = 0;
     for (int r = 0; r < rows_; ++r) count += row_level_[static_cast<std::size_t>(r)] == level ? 1 : 0;
     if (count == 0) continue;
-    Eigen::MatrixXd jl(count, n);
-    Eigen::VectorXd el(count);
+    Eigen::MatrixXd& jl = w_.level_jacobian;
+    Eigen::VectorXd& el = w_.level_error;
+    jl.resize(count, n);
+    el.resize(count);
     for (int r = 0, i = 0; r < rows_; ++r) {
       if (row_level_[static_cast<std::size_t>(r)] != level) continue;
       jl.row(i) = j.row(r);
@@ -370,7 +373,8 @@ void Solver::step_svd(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen:
     }
     if (level > 0 && level_zero_only) break;
     el -= jl * delta;
-    const Eigen::MatrixXd jp = jl * w_.projector;
+    w_.projected.noalias() = jl * w_.projector;
+    const Eigen::MatrixXd& jp = w_.projected;
     w_.svd.compute(jp, Eigen::ComputeThinU | Eigen::ComputeThinV);
     const auto& sigma = w_.svd.singularValues();
     const double sigma_max = sigma.size() > 0 ? sigma[0] : 0.0;
@@ -387,8 +391,10 @@ void Solver::step_svd(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen:
         lambda2 += (1.0 - r * r) * threshold * threshold;
       }
     }
-    const Eigen::VectorXd ue = w_.svd.matrixU().transpose() * el;
-    Eigen::VectorXd scaled(sigma.size());
+    Eigen::VectorXd& ue = w_.u_error;
+    ue.noalias() = w_.svd.matrixU().transpose() * el;
+    Eigen::VectorXd& scaled = w_.scaled;
+    scaled.resize(sigma.size());
     Eigen::Index rank = 0;
     for (Eigen::Index i = 0; i < sigma.size(); ++i) {
       const bool kept = sigma[i] > 1e-10 * sigma_max;
@@ -397,14 +403,15 @@ void Solver::step_svd(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen:
     }
     // Each level's part is clamped on its own, so a large lower-level step cannot shrink the
     // higher level's part when the sum is clamped.
-    Eigen::VectorXd part = w_.svd.matrixV() * scaled;
+    Eigen::VectorXd& part = w_.part;
+    part.noalias() = w_.svd.matrixV() * scaled;
     clamp_norm(part);
     delta += part;
     const auto v = w_.svd.matrixV().leftCols(rank);
     w_.projector.noalias() -= v * v.transpose();
   }
   if (o_.rest_weight > 0.0 || o_.limit_avoidance_weight > 0.0) {
-    Eigen::VectorXd z;
+    Eigen::VectorXd& z = w_.goal;
     null_space_goal(q, z);
     delta.noalias() += w_.projector * z;
   }
@@ -424,7 +431,8 @@ void Solver::step_sdls(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen
   delta.setZero(n);
   const Eigen::Index blocks = rows_ / 3;
   // ρ_jl = ‖J_lj‖, the norm of column j's 3-row block l.
-  Eigen::VectorXd column_block_sum = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd& column_block_sum = w_.temp;
+  column_block_sum.setZero(n);
   for (Eigen::Index c = 0; c < n; ++c) {
     for (Eigen::Index b = 0; b < blocks; ++b) column_block_sum[c] += j.block<3, 1>(3 * b, c).norm();
   }
@@ -440,13 +448,14 @@ void Solver::step_sdls(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen
     for (Eigen::Index c = 0; c < n; ++c) big_m += std::abs(v(c, i)) * column_block_sum[c];
     big_m /= sigma[i];
     const double gamma = std::min(1.0, big_n / big_m) * gamma_max;
-    Eigen::VectorXd phi = (alpha / sigma[i]) * v.col(i);
+    Eigen::VectorXd& phi = w_.part;
+    phi.noalias() = (alpha / sigma[i]) * v.col(i);
     const double largest = phi.cwiseAbs().maxCoeff();
     if (largest > gamma) phi *= gamma / largest;
     delta += phi;
   }
   if (o_.rest_weight > 0.0 || o_.limit_avoidance_weight > 0.0) {
-    Eigen::VectorXd z;
+    Eigen::VectorXd& z = w_.goal;
     null_space_goal(q, z);
     const auto basis = v.leftCols(rank);
     delta += z - basis * (basis.transpose() * z);
@@ -512,8 +521,9 @@ Stop Solver::attempt_jacobian(TargetError& worst, double& energy) {
       return false;
     };
     if (strict_priorities_ && levels_ > 1) {
-      Eigen::VectorXd first = w_.delta;
-      Eigen::VectorXd alone;
+      Eigen::VectorXd& first = w_.candidate;
+      Eigen::VectorXd& alone = w_.alternative;
+      first = w_.delta;
       step_svd(w_.jacobian, w_.error, alone, o_.method == IkMethod::kDls, w_.q, true);
       TargetError ignored;
       apply(w_.q, first, w_.trial);
@@ -569,7 +579,7 @@ Stop Solver::attempt_lm(TargetError& worst, double& energy) {
   double mu = -1.0;
   double nu = 2.0;
   Window window;
-  Eigen::LLT<Eigen::MatrixXd> llt(n);
+  Eigen::LLT<Eigen::MatrixXd>& llt = w_.llt;
   for (int local = 0;; ++local) {
     if (within_tolerance(worst)) return Stop::kConverged;
     if (out_of_budget()) return Stop::kBudget;
@@ -597,7 +607,7 @@ Stop Solver::attempt_lm(TargetError& worst, double& energy) {
       w_.gradient.noalias() = w_.jacobian.transpose() * w_.error;
     }
     if (o_.rest_weight > 0.0 || o_.limit_avoidance_weight > 0.0) {
-      Eigen::VectorXd z;
+      Eigen::VectorXd& z = w_.goal;
       null_space_goal(w_.q, z);
       w_.svd.compute(w_.jacobian, Eigen::ComputeThinV);
       const auto& sigma = w_.svd.singularValues();

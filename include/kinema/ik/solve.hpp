@@ -23,6 +23,7 @@
 #include <string_view>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/SVD>
 
@@ -102,7 +103,9 @@ struct IkResult {
 };
 
 /// Memory of a solve, sized on first use and reused: passing the same scratch to successive
-/// solves of the same skeleton and target layout makes them allocation-free.
+/// solves of the same skeleton and target layout makes their iterations allocation-free (one
+/// priority level; FABRIK's per-attempt chain buffers and strict multi-level SVDs of different
+/// sizes still allocate).
 struct IkScratch {
   std::vector<math::RigidTransform> world;
   std::vector<double> q, best, trial, start, step, lower, upper;
@@ -111,7 +114,10 @@ struct IkScratch {
   Eigen::MatrixXd jacobian, jacobian_trial, normal, projector, work;
   Eigen::VectorXd error, error_trial, weights, delta, gradient, rhs;
   Eigen::Matrix<double, 6, Eigen::Dynamic> block;
+  Eigen::MatrixXd level_jacobian, projected;
+  Eigen::VectorXd level_error, u_error, scaled, part, goal, temp, candidate, alternative;
   Eigen::JacobiSVD<Eigen::MatrixXd> svd;
+  Eigen::LLT<Eigen::MatrixXd> llt;
 };
 
 /// Solves for q (in: the start pose, also the warm start in animation; out: the best pose found,
