@@ -120,6 +120,17 @@ class Solver {
     return false;
   }
   void randomise(std::span<double> q);
+  // A joint whose rotation can be set whole (ball, free, three rotation channels).
+  bool turns_freely(JointId j) const {
+    const auto& a = s_.joint(j).articulation;
+    if (std::holds_alternative<skeleton::BallJoint>(a) || std::holds_alternative<skeleton::FreeJoint>(a)) return true;
+    if (const auto* c = std::get_if<skeleton::ChannelJoint>(&a)) {
+      int rotations = 0;
+      for (const auto& ch : c->channels) rotations += ch.kind == skeleton::ChannelKind::kRotation ? 1 : 0;
+      return rotations == 3;
+    }
+    return false;
+  }
   // The relative gradient at w_.q (world and error current), for the methods that do not form
   // the Jacobian themselves.
   double stationarity() {
@@ -154,6 +165,8 @@ void Solver::collect_dofs() {
   } else {
     std::vector<std::uint8_t> moves(s_.joint_count(), 0);
     for (const IkTarget& t : targets_) {
+      // A root that is not an ancestor of the effector leaves this target nothing to move.
+      if (o_.root.valid() && !s_.is_ancestor(o_.root, t.effector)) continue;
       for (JointId j = t.effector; j.valid(); j = s_.parent(j)) {
         moves[j.index()] = 1;
         if (o_.root.valid() && j == o_.root) break;
@@ -787,18 +800,46 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
           }
           points[i + 1] = points[i] + lengths[i] * d;
         }
-        // Map the new points onto the joints, root first: each turns so its bone points at the
-        // next point (a hinge keeps the part of the turn about its axis).
+        // Map the new points onto the joints, root first: a ball or Euler-triple joint turns so its
+        // bone points at the next point; a joint with fewer rotational DOFs (a hinge) turns each
+        // DOF by its exact 1-D optimum towards it (the passes' direction projected on what the
+        // joint can do).
         for (std::size_t i = 0; i + 1 < points.size(); ++i) {
           const JointId j = chain[i];
           if (s_.dof_count(j) == 0) continue;
-          const Vec3 origin = w_.world[j.index()].translation;
-          const Vec3 next = i + 1 < chain.size() ? w_.world[chain[i + 1].index()].translation
-                                                 : w_.world[t.effector.index()].apply(t.point_in_effector);
-          const Vec3 current = next - origin;
-          const Vec3 wanted = points[i + 1] - origin;
-          if (current.norm() < 1e-12 || wanted.norm() < 1e-12) continue;
-          if (detail::rotate_joint_in_world(s_, w_.q, w_.world, j, math::rotation_between(current, wanted))) {
+          const JointId next_joint = i + 1 < chain.size() ? chain[i + 1] : t.effector;
+          const Vec3 next_point = i + 1 < chain.size() ? Vec3::Zero() : t.point_in_effector;
+          if (turns_freely(j)) {
+            const Vec3 origin = w_.world[j.index()].translation;
+            const Vec3 current = w_.world[next_joint.index()].apply(next_point) - origin;
+            const Vec3 wanted = points[i + 1] - origin;
+            if (current.norm() < 1e-12 || wanted.norm() < 1e-12) continue;
+            if (detail::rotate_joint_in_world(s_, w_.q, w_.world, j, math::rotation_between(current, wanted))) {
+              skeleton::clamp_to_limits(s_, w_.q);
+              skeleton::forward_kinematics(s_, w_.q, w_.world);
+            }
+            continue;
+          }
+          for (int d = s_.dof_begin(j); d < s_.dof_begin(j) + s_.dof_count(j); ++d) {
+            Eigen::Matrix<double, 6, 1> column;
+            skeleton::jacobian(s_, w_.q, w_.world, next_joint, next_point, std::span<const int>(&d, 1),
+                               Eigen::Ref<skeleton::Jacobian>(column));
+            const Vec3 linear = column.head<3>();
+            const Vec3 axis = column.tail<3>();
+            const Vec3 e = points[i + 1] - w_.world[next_joint.index()].apply(next_point);
+            double amount = 0.0;
+            if (axis.squaredNorm() > 0.25) {
+              const Vec3 perpendicular = linear.cross(axis);
+              const double a = perpendicular.squaredNorm() + e.dot(perpendicular);
+              const double b = e.dot(linear);
+              if (a != 0.0 || b != 0.0) amount = std::atan2(b, a);
+            } else if (linear.squaredNorm() > 0.0) {
+              amount = linear.dot(e) / linear.squaredNorm();
+            }
+            if (amount == 0.0 || !std::isfinite(amount)) continue;
+            std::fill(w_.step.begin(), w_.step.end(), 0.0);
+            w_.step[static_cast<std::size_t>(d)] = amount;
+            skeleton::integrate(s_, w_.q, w_.step, 1.0, w_.q);
             skeleton::clamp_to_limits(s_, w_.q);
             skeleton::forward_kinematics(s_, w_.q, w_.world);
           }
@@ -926,7 +967,8 @@ IkResult Solver::run(std::span<double> q) {
     result.status = IkStatus::kConverged;
   } else if (best_stop == Stop::kBudget || best_stop == Stop::kStalled) {
     result.status = IkStatus::kBudgetExhausted;
-  } else if (best_stop == Stop::kStuck && result.singular) {
+  } else if ((best_stop == Stop::kStuck && result.singular) || w_.jacobian.isZero(0.0)) {
+    // Stuck at a rank-deficient Jacobian, or no active DOF moves any target at all.
     result.status = IkStatus::kSingular;
   } else {
     result.status = IkStatus::kReachedClosest;

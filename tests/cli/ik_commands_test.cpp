@@ -104,6 +104,23 @@ TEST(IkCommands, SolveAndWorkspaceOnTheUr5) {
   EXPECT_LT(doc["max_reach"].get<double>(), 1.1);
   EXPECT_TRUE(std::filesystem::exists(ply));
   std::filesystem::remove(ply);
+  for (const auto& bad :
+       {std::vector<std::string>{"ik", "workspace", "--skeleton", urdf, "--root", "tool0", "--effector", "base_link"},
+        std::vector<std::string>{"ik", "workspace", "--skeleton", urdf, "--root", "base_link", "--effector", "tool0",
+                                 "-o", "cloud.txt"},
+        std::vector<std::string>{"ik", "workspace", "--skeleton", urdf, "--root", "base_link", "--effector", "tool0",
+                                 "--samples", "0"},
+        std::vector<std::string>{"ik", "solve", "--skeleton", urdf, "--effector", "tool0", "--target", "0,0,0",
+                                 "--frame", "3"},
+        std::vector<std::string>{"ik", "solve", "--skeleton", urdf, "--effector", "tool0", "--target", "0,0,0",
+                                 "-o", "pose.bvh"},
+        std::vector<std::string>{"ik", "solve", "--skeleton", urdf, "--effector", "tool0", "--target", "0,0,0",
+                                 "--orientation", "0,0,0,0"}}) {
+    r = run_cli(bad);
+    EXPECT_EQ(r.code, 2) << bad[1];
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(ply));
+  }
 }
 
 }  // namespace

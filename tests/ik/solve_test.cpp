@@ -148,7 +148,8 @@ TEST(IkSolve, UnreachableTargetsEndStretchedAtTheClosestPoint) {
   std::vector<double> q = {0.0, 0.0};
   const IkTarget fixed{.effector = s.find("j0"), .position = Vec3(1, 1, 0)};
   const IkResult none = solve_ik(s, std::span(&fixed, 1), q, {.root = s.find("j1")});
-  EXPECT_NE(none.status, IkStatus::kConverged);
+  EXPECT_EQ(none.status, IkStatus::kSingular);
+  EXPECT_TRUE(none.singular);
   // NaN targets are refused, q untouched.
   q = {0.1, 0.2};
   const IkTarget bad{.effector = tip, .position = Vec3(std::nan(""), 0, 0)};

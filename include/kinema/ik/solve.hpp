@@ -53,15 +53,16 @@ enum class IkMethod { kTranspose, kPseudoInverse, kDls, kSdls, kLevenbergMarquar
 enum class IkStatus {
   kConverged,        ///< Every target within tolerance.
   kReachedClosest,   ///< Stopped at a stationary point of the error above tolerance (e.g. unreachable).
-  kSingular,         ///< No step could reduce the error and the Jacobian is rank-deficient there.
+  kSingular,         ///< No step reduces the error and the Jacobian is rank-deficient (or zero: nothing moves the target).
   kBudgetExhausted,  ///< Iterations or time ran out while still improving.
 };
 
 /// Options of a solve; every field has a default.
 struct IkOptions {
   IkMethod method = IkMethod::kLevenbergMarquardt;
-  /// When valid, only joints on the path from `root` (included) to each effector move; otherwise
-  /// every joint from the effector's tree root down.
+  /// When valid, only joints on the path from `root` (included) to each effector move (nothing
+  /// for an effector `root` is not an ancestor of); otherwise every joint from the effector's
+  /// tree root down.
   skeleton::JointId root{};
   /// Explicit movable DOFs (velocity indices); when not empty it replaces `root`.
   std::span<const int> active_dofs{};
