@@ -35,6 +35,11 @@ kinema_add_module(NAME ik
   SOURCES ik/two_link.cpp ik/two_bone.cpp ik/pose_edit.cpp ik/solve.cpp ik/workspace.cpp
   DEPENDS skeleton
   PRIVATE_DEPENDS fmt::fmt)
+# The two-bone solve is a per-limb, per-frame kernel of square roots: without errno, sqrt is one
+# instruction instead of a libm call (results are identical; nothing here reads errno).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(ik/two_bone.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+endif()
 
 # File formats (io sees data types only).
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -28,24 +28,58 @@ Vec3 perpendicular(const Vec3& v) noexcept {
 
 // Normalisation by one reciprocal square root and multiplications (Eigen's normalized() divides
 // each component).
-Quat unit(const Quat& q) noexcept {
+[[gnu::always_inline]] inline Quat unit(const Quat& q) noexcept {
   const double n2 = q.coeffs().squaredNorm();
   return n2 > 0.0 ? Quat(q.coeffs() * (1.0 / std::sqrt(n2))) : Quat::Identity();
 }
 
-// The rotation about unit `axis` turning `from` onto `to` (both perpendicular to the axis), from
-// the half-angle identity q ∝ (1 + cos θ, sin θ · axis): no trigonometry.
-// Both directions are unit here.
-Quat roll_between(const Vec3& axis, const Vec3& from, const Vec3& to) noexcept {
-  const double c = from.dot(to);
-  const double s = axis.dot(from.cross(to));
-  if (c < -1.0 + 1e-12 && std::abs(s) < 1e-6) return Quat(0.0, axis.x(), axis.y(), axis.z());  // half-turn
-  const Vec3 v = s * axis;
-  return unit(Quat(1.0 + c, v.x(), v.y(), v.z()));
+[[gnu::always_inline]] inline Vec3 cross(const Vec3& a, const Vec3& b) noexcept {
+  return {a.y() * b.z() - a.z() * b.y(), a.z() * b.x() - a.x() * b.z(), a.x() * b.y() - a.y() * b.x()};
+}
+
+// The quaternion of the rotation F_new F_oldᵀ of two orthonormal frames given by their first two
+// axes (the third is their cross product), without forming the matrix: Shepperd's method on
+// m_ij = Σ_k new_k[i] old_k[j].
+[[gnu::always_inline]] inline Quat frame_rotation(const Vec3& new_x, const Vec3& new_y, const Vec3& old_x,
+                                                  const Vec3& old_y) noexcept {
+  const Vec3 new_z = cross(new_x, new_y);
+  const Vec3 old_z = cross(old_x, old_y);
+  double m[3][3];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m[i][j] = new_x[i] * old_x[j] + new_y[i] * old_y[j] + new_z[i] * old_z[j];
+  }
+  // Shepperd: divide by the largest of 4w², 4x², 4y², 4z² for accuracy.
+  const double trace = m[0][0] + m[1][1] + m[2][2];
+  if (trace >= m[0][0] && trace >= m[1][1] && trace >= m[2][2]) {
+    const double t = std::sqrt(1.0 + trace);
+    const double k = 0.5 / t;
+    return Quat(0.5 * t, (m[2][1] - m[1][2]) * k, (m[0][2] - m[2][0]) * k, (m[1][0] - m[0][1]) * k);
+  }
+  if (m[0][0] >= m[1][1] && m[0][0] >= m[2][2]) {
+    const double t = std::sqrt(1.0 + m[0][0] - m[1][1] - m[2][2]);
+    const double k = 0.5 / t;
+    return Quat((m[2][1] - m[1][2]) * k, 0.5 * t, (m[0][1] + m[1][0]) * k, (m[0][2] + m[2][0]) * k);
+  }
+  if (m[1][1] >= m[2][2]) {
+    const double t = std::sqrt(1.0 - m[0][0] + m[1][1] - m[2][2]);
+    const double k = 0.5 / t;
+    return Quat((m[0][2] - m[2][0]) * k, (m[0][1] + m[1][0]) * k, 0.5 * t, (m[1][2] + m[2][1]) * k);
+  }
+  const double t = std::sqrt(1.0 - m[0][0] - m[1][1] + m[2][2]);
+  const double k = 0.5 / t;
+  return Quat((m[1][0] - m[0][1]) * k, (m[0][2] + m[2][0]) * k, (m[1][2] + m[2][1]) * k, 0.5 * t);
+}
+
+// q v q* for unit q, inline (Eigen's out-of-line _transformVector dominated the profile):
+// v + 2w (u × v) + 2 u × (u × v) with u the vector part.
+[[gnu::always_inline]] inline Vec3 rotate(const Quat& q, const Vec3& v) noexcept {
+  const Vec3 u = q.vec();
+  const Vec3 t = 2.0 * cross(u, v);
+  return v + q.w() * t + cross(u, t);
 }
 
 // The smallest rotation taking unit a to unit b (math::rotation_between without its normalisations).
-Quat unit_rotation_between(const Vec3& a, const Vec3& b) noexcept {
+[[gnu::always_inline]] inline Quat unit_rotation_between(const Vec3& a, const Vec3& b) noexcept {
   const double d = a.dot(b);
   if (d < -1.0 + 1e-12) {
     const Vec3 axis = perpendicular(a);
@@ -55,7 +89,7 @@ Quat unit_rotation_between(const Vec3& a, const Vec3& b) noexcept {
   return unit(Quat(1.0 + d, c.x(), c.y(), c.z()));
 }
 
-Quat weighted(const Quat& correction, double weight) noexcept {
+[[gnu::always_inline]] inline Quat weighted(const Quat& correction, double weight) noexcept {
   if (weight >= 1.0) return correction;
   if (weight <= 0.0) return Quat::Identity();
   return math::slerp(Quat::Identity(), correction, weight);
@@ -72,7 +106,6 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
     s.mid_position = mid;
     s.end_position = end;
   }
-  result.distance = (end - target).norm();
   const Vec3 bone1 = mid - start;
   const Vec3 bone2 = end - mid;
   const double l1 = bone1.norm();
@@ -83,6 +116,7 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
   if (!finite(start) || !finite(mid) || !finite(end) || !finite(target) || !finite(options.pole) ||
       !std::isfinite(options.twist) || !std::isfinite(options.soften) || !std::isfinite(options.weight) ||
       l1 <= 1e-12 * (1.0 + reach) || l2 <= 1e-12 * (1.0 + reach) || raw <= 1e-12 * reach) {
+    result.distance = (end - target).norm();
     return result;
   }
   const Vec3 u = to_target * (1.0 / raw);
@@ -115,25 +149,38 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
 
   // Few square roots on purpose (this runs per limb per frame): unit vectors stay unit by
   // construction, and the half-way quaternion (|a||b| + a·b, a × b) needs one normalisation.
+  // The upper bone's corrections, unweighted. Solution 1's frame is solution 0's turned about
+  // the plane normal by 2α (bone 1 from +α to −α about the target line): the half-angle
+  // quaternion (cos α, sin α n) needs no square root.
+  std::array<Quat, 2> upper;
   for (int s = 0; s < 2; ++s) {
     const double sign = s == 0 ? 1.0 : -1.0;
     const Vec3 new_x = cos_alpha * u + sign * sin_alpha * side;  // unit: u ⟂ side, both unit
-    Quat r1 = unit_rotation_between(old_x, new_x);
-    if (!old_straight) {
-      // Keep the chain's roll: turn the old plane's normal onto the target plane's normal (the
-      // same for both solutions, so solution 1 bends the mid joint the other way).
-      r1 = roll_between(new_x, r1 * old_normal, normal_target) * r1;
+    if (old_straight) {
+      upper[static_cast<std::size_t>(s)] = unit_rotation_between(old_x, new_x);
+    } else if (s == 0) {
+      // Keep the chain's roll: the old frame (bone 1, old plane normal) onto the new one (bone 1,
+      // target plane normal — the same for both solutions, so solution 1 bends the mid joint the
+      // other way). Both frames are orthonormal, so the quaternion of F_new F_oldᵀ is unit.
+      upper[0] = frame_rotation(new_x, normal_target, old_x, old_normal);
+    } else {
+      const Vec3 half = sin_alpha * normal_target;
+      upper[1] = Quat(cos_alpha, half.x(), half.y(), half.z()) * upper[0];
     }
-    r1 = weighted(unit(r1), options.weight);
-    const Vec3 new_mid = start + r1 * bone1;
-    const Vec3 turned_bone2 = r1 * bone2;
+  }
+  for (int s = 0; s < 2; ++s) {
+    const Quat r1 = weighted(upper[static_cast<std::size_t>(s)], options.weight);
+    const Vec3 new_mid = start + rotate(r1, bone1);
+    const Vec3 turned_bone2 = rotate(r1, bone2);
     const Vec3 wanted_bone2 = wanted_end - new_mid;
-    const double lengths = std::sqrt(turned_bone2.squaredNorm() * wanted_bone2.squaredNorm());
+    // |turned| = L2 and, at full weight, |wanted| = L2 by the law of cosines: no square root.
+    const double lengths = options.weight >= 1.0 ? l2 * l2
+                                                 : std::sqrt(turned_bone2.squaredNorm() * wanted_bone2.squaredNorm());
     const double dot = turned_bone2.dot(wanted_bone2);
     Quat r2 = Quat::Identity();
     if (dot < (-1.0 + 1e-12) * lengths) {
       // Half-turn: about the plane normal, not an arbitrary axis.
-      const Vec3 n2 = new_x.cross(side).normalized();
+      const Vec3 n2 = normal_target.normalized();
       r2 = Quat(0.0, n2.x(), n2.y(), n2.z());
     } else if (lengths > 0.0) {
       const Vec3 c = turned_bone2.cross(wanted_bone2);
@@ -144,7 +191,7 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
     out.start_correction = r1;
     out.mid_correction = r2;
     out.mid_position = new_mid;
-    out.end_position = new_mid + r2 * turned_bone2;
+    out.end_position = new_mid + rotate(r2, turned_bone2);
   }
   result.distance = (result.solutions[0].end_position - target).norm();
   result.reached = result.distance <= 1e-9 * (1.0 + reach);

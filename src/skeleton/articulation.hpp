@@ -5,21 +5,13 @@
 #include <cmath>
 #include <optional>
 
+#include "kinema/core/detail/hot_clones.hpp"
 #include "kinema/math/detail/fast_math.hpp"
 #include "kinema/math/euler.hpp"
 #include "kinema/math/rigid_transform.hpp"
 #include "kinema/skeleton/skeleton.hpp"
 
-// The hot loops (forward kinematics, Jacobians) are compiled twice: for the portable baseline
-// (x86-64-v2) and for x86-64-v3 (AVX2 + FMA), chosen once at load time by the processor (GCC's
-// function multi-versioning, an ifunc), so a portable build still uses fused multiply-adds where
-// the CPU has them: about 20 % here. GCC only, and not under the sanitizers.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
-    !defined(__AVX2__)
-#define KINEMA_HOT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define KINEMA_HOT_CLONES
-#endif
+// The hot loops (forward kinematics, Jacobians) carry KINEMA_HOT_CLONES (core/detail/hot_clones.hpp).
 
 namespace kinema::skeleton::detail {
 
