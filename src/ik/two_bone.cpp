@@ -148,8 +148,7 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
   const Vec3 wanted_end = start + d * u;
 
   // Few square roots on purpose (this runs per limb per frame): unit vectors stay unit by
-  // construction, and the half-way quaternion (|a||b| + a·b, a × b) needs one normalisation.
-  // The upper bone's corrections, unweighted. Solution 1's frame is solution 0's turned about
+  // construction. The upper bone's corrections, unweighted. Solution 1's frame is solution 0's turned about
   // the plane normal by 2α (bone 1 from +α to −α about the target line): the half-angle
   // quaternion (cos α, sin α n) needs no square root.
   std::array<Quat, 2> upper;
@@ -168,10 +167,47 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
       upper[1] = Quat(cos_alpha, half.x(), half.y(), half.z()) * upper[0];
     }
   }
+  // The mid joint turns about the plane normal n (r1 carries the old normal onto it) from the
+  // bone-2 angle θ_old (relative to bone 1, about n) to θ_new: cos θ_new = (d cos α − L1) / L2,
+  // sin θ_new = ±d sin α / L2 (+ for solution 0); cos θ_old and sin θ_old ≥ 0 from the old chain.
+  // Half angles by one square root and one division each, all independent of r1.
+  const bool analytic_mid = !old_straight && options.weight >= 1.0;
+  std::array<Quat, 2> lower{Quat::Identity(), Quat::Identity()};
+  if (analytic_mid) {
+    const double inv_l2 = 1.0 / l2;
+    auto half = [](double c, double s, double& hc, double& hs) {
+      c = std::clamp(c, -1.0, 1.0);
+      if (c >= 0.0) {
+        hc = std::sqrt(0.5 * (1.0 + c));
+        hs = s / (2.0 * hc);
+      } else {
+        hs = std::copysign(std::sqrt(0.5 * (1.0 - c)), s);
+        hc = std::abs(s) / (2.0 * std::abs(hs));
+      }
+    };
+    double old_hc = 1.0, old_hs = 0.0, new_hc = 1.0, new_hs = 0.0;
+    half(old_x.dot(bone2) * inv_l2, old_normal_norm * inv_l2, old_hc, old_hs);
+    half((d * cos_alpha - l1) * inv_l2, d * sin_alpha * inv_l2, new_hc, new_hs);
+    for (int s = 0; s < 2; ++s) {
+      const double sign = s == 0 ? 1.0 : -1.0;  // solution 1: θ_new → −θ_new
+      const double c = new_hc * old_hc + sign * new_hs * old_hs;
+      const double h = sign * new_hs * old_hc - new_hc * old_hs;
+      const Vec3 axis = h * normal_target;
+      lower[static_cast<std::size_t>(s)] = Quat(c, axis.x(), axis.y(), axis.z());
+    }
+  }
   for (int s = 0; s < 2; ++s) {
     const Quat r1 = weighted(upper[static_cast<std::size_t>(s)], options.weight);
     const Vec3 new_mid = start + rotate(r1, bone1);
     const Vec3 turned_bone2 = rotate(r1, bone2);
+    if (analytic_mid) {
+      TwoBoneSolution& out = result.solutions[static_cast<std::size_t>(s)];
+      out.start_correction = r1;
+      out.mid_correction = lower[static_cast<std::size_t>(s)];
+      out.mid_position = new_mid;
+      out.end_position = new_mid + rotate(out.mid_correction, turned_bone2);
+      continue;
+    }
     const Vec3 wanted_bone2 = wanted_end - new_mid;
     // |turned| = L2 and, at full weight, |wanted| = L2 by the law of cosines: no square root.
     const double lengths = options.weight >= 1.0 ? l2 * l2

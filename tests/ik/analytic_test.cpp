@@ -14,6 +14,7 @@
 namespace kinema::ik {
 namespace {
 
+using math::Quat;
 using math::Vec2;
 using math::Vec3;
 
@@ -155,6 +156,28 @@ TEST(TwoBone, ReachesKeepsBoneLengthsAndBendsTowardsThePoleOrAway) {
       }
     }
   }
+}
+
+TEST(TwoBone, AStraightLimbAndPartialWeightsTakeTheGeneralPath) {
+  // A fully stretched limb has no bend plane of its own; the pole gives it one.
+  const Vec3 a(0, 0, 0);
+  const Vec3 b(0.3, 0, 0);
+  const Vec3 c(0.55, 0, 0);
+  const Vec3 target(0.2, 0.3, 0.1);
+  const TwoBoneResult r = solve_two_bone(a, b, c, target, {.pole = Vec3::UnitZ()});
+  ASSERT_TRUE(r.reached);
+  for (const auto& s : r.solutions) {
+    EXPECT_LT((s.end_position - target).norm(), 1e-12);
+    EXPECT_NEAR((s.mid_position - a).norm(), 0.3, 1e-12);
+    EXPECT_NEAR((s.end_position - s.mid_position).norm(), 0.25, 1e-12);
+  }
+  // Half weight: the corrections are half-way slerps, so the end lies strictly between.
+  const Vec3 bent(0.3, 0.2, 0.0);
+  const TwoBoneResult half = solve_two_bone(a, bent, bent + Vec3(0.2, -0.1, 0), target, {.pole = Vec3::UnitZ(), .weight = 0.5});
+  const TwoBoneResult full = solve_two_bone(a, bent, bent + Vec3(0.2, -0.1, 0), target, {.pole = Vec3::UnitZ()});
+  EXPECT_FALSE(half.reached);
+  EXPECT_NEAR(half.solutions[0].start_correction.angularDistance(Quat::Identity()),
+              0.5 * full.solutions[0].start_correction.angularDistance(Quat::Identity()), 1e-12);
 }
 
 TEST(TwoBone, UnreachableStretchesSoftIkEasesAndDegenerateInputIsHarmless) {
