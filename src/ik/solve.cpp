@@ -30,6 +30,18 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Why an attempt stopped.
 enum class Stop { kConverged, kStationary, kStuck, kStalled, kBudget };
 
+// Turning a DOF by θ moves a point by R(θ) about the DOF's axis; with its Jacobian column
+// [linear; axis] (linear = axis × (p − o)) and the wanted displacement e, the squared distance to
+// the goal is minimised where a cos θ + b sin θ is largest: θ = atan2(b, a).
+struct Harmonic {
+  double a = 0.0;
+  double b = 0.0;
+};
+Harmonic point_harmonic(const Vec3& linear, const Vec3& axis, const Vec3& e) {
+  const Vec3 perpendicular = linear.cross(axis);  // the point's offset from the axis
+  return {perpendicular.squaredNorm() + e.dot(perpendicular), e.dot(linear)};
+}
+
 bool is_rotational_kind(const Skeleton& s, int dof) {
   const JointId j = s.joint_of_dof(dof);
   const auto& articulation = s.joint(j).articulation;
@@ -120,6 +132,10 @@ class Solver {
     return false;
   }
   void randomise(std::span<double> q);
+  // The limits and the max_change box of the active scalar DOFs, cones included.
+  void clamp_box(std::span<double> q) const;
+  // Moves one DOF by `amount` (within the limits) and refreshes the world transforms.
+  void step_one_dof(int dof, double amount);
   // A joint whose rotation can be set whole (ball, free, three rotation channels).
   bool turns_freely(JointId j) const {
     const auto& a = s_.joint(j).articulation;
@@ -307,13 +323,25 @@ void Solver::apply(std::span<const double> q, const Eigen::VectorXd& delta, std:
     w_.step[static_cast<std::size_t>(w_.dofs[k])] = std::isfinite(v) ? v : 0.0;
   }
   skeleton::integrate(s_, q, w_.step, 1.0, out);
-  skeleton::clamp_to_limits(s_, out);
+  clamp_box(out);
+}
+
+void Solver::clamp_box(std::span<double> q) const {
+  skeleton::clamp_to_limits(s_, q);
   for (const int dof : w_.dofs) {
     const int at = w_.position_of_dof[static_cast<std::size_t>(dof)];
     if (at < 0) continue;
-    auto& v = out[static_cast<std::size_t>(at)];
+    auto& v = q[static_cast<std::size_t>(at)];
     v = std::clamp(v, w_.lower[static_cast<std::size_t>(dof)], w_.upper[static_cast<std::size_t>(dof)]);
   }
+}
+
+void Solver::step_one_dof(int dof, double amount) {
+  std::fill(w_.step.begin(), w_.step.end(), 0.0);
+  w_.step[static_cast<std::size_t>(dof)] = amount;
+  skeleton::integrate(s_, w_.q, w_.step, 1.0, w_.q);
+  clamp_box(w_.q);
+  skeleton::forward_kinematics(s_, w_.q, w_.world);
 }
 
 // A DOF on a bound whose step would push it further out is frozen (its column zeroed), so the other
@@ -686,10 +714,9 @@ Stop Solver::attempt_ccd(TargetError& worst, double& energy) {
         if (rotational) {
           if (axis.squaredNorm() < 0.25) continue;  // this DOF does not move this target
           if (t.position) {
-            const Vec3 e = *t.position - x.apply(t.point_in_effector);
-            const Vec3 perpendicular = linear.cross(axis);
-            a_sum += t.position_weight * scale * (perpendicular.squaredNorm() + e.dot(perpendicular));
-            b_sum += t.position_weight * scale * e.dot(linear);
+            const Harmonic h = point_harmonic(linear, axis, *t.position - x.apply(t.point_in_effector));
+            a_sum += t.position_weight * scale * h.a;
+            b_sum += t.position_weight * scale * h.b;
           }
           if (t.orientation) {
             const math::Mat3 current = x.rotation.toRotationMatrix();
@@ -711,16 +738,7 @@ Stop Solver::attempt_ccd(TargetError& worst, double& energy) {
       if (rotational && (a_sum != 0.0 || b_sum != 0.0)) amount = std::atan2(b_sum, a_sum);
       if (!rotational && norm > 0.0) amount = along / norm;
       if (amount == 0.0 || !std::isfinite(amount)) continue;
-      std::fill(w_.step.begin(), w_.step.end(), 0.0);
-      w_.step[static_cast<std::size_t>(dof)] = amount;
-      skeleton::integrate(s_, w_.q, w_.step, 1.0, w_.q);
-      skeleton::clamp_to_limits(s_, w_.q);
-      const int at = w_.position_of_dof[static_cast<std::size_t>(dof)];
-      if (at >= 0) {
-        auto& v = w_.q[static_cast<std::size_t>(at)];
-        v = std::clamp(v, w_.lower[static_cast<std::size_t>(dof)], w_.upper[static_cast<std::size_t>(dof)]);
-      }
-      skeleton::forward_kinematics(s_, w_.q, w_.world);
+      step_one_dof(dof, amount);
     }
     energy = evaluate(w_.q, w_.error, worst);
     if (!(energy < sweep_start * (1.0 - 1e-12))) return within_tolerance(worst) ? Stop::kConverged : Stop::kStationary;
@@ -815,7 +833,7 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
             const Vec3 wanted = points[i + 1] - origin;
             if (current.norm() < 1e-12 || wanted.norm() < 1e-12) continue;
             if (detail::rotate_joint_in_world(s_, w_.q, w_.world, j, math::rotation_between(current, wanted))) {
-              skeleton::clamp_to_limits(s_, w_.q);
+              clamp_box(w_.q);
               skeleton::forward_kinematics(s_, w_.q, w_.world);
             }
             continue;
@@ -829,19 +847,13 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
             const Vec3 e = points[i + 1] - w_.world[next_joint.index()].apply(next_point);
             double amount = 0.0;
             if (axis.squaredNorm() > 0.25) {
-              const Vec3 perpendicular = linear.cross(axis);
-              const double a = perpendicular.squaredNorm() + e.dot(perpendicular);
-              const double b = e.dot(linear);
-              if (a != 0.0 || b != 0.0) amount = std::atan2(b, a);
+              const Harmonic h = point_harmonic(linear, axis, e);
+              if (h.a != 0.0 || h.b != 0.0) amount = std::atan2(h.b, h.a);
             } else if (linear.squaredNorm() > 0.0) {
               amount = linear.dot(e) / linear.squaredNorm();
             }
             if (amount == 0.0 || !std::isfinite(amount)) continue;
-            std::fill(w_.step.begin(), w_.step.end(), 0.0);
-            w_.step[static_cast<std::size_t>(d)] = amount;
-            skeleton::integrate(s_, w_.q, w_.step, 1.0, w_.q);
-            skeleton::clamp_to_limits(s_, w_.q);
-            skeleton::forward_kinematics(s_, w_.q, w_.world);
+            step_one_dof(d, amount);
           }
         }
       }
@@ -849,18 +861,12 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
         const JointId h = chain[hand];
         const Quat turn = (hand_goal->rotation * w_.world[h.index()].rotation.conjugate()).normalized();
         if (detail::rotate_joint_in_world(s_, w_.q, w_.world, h, turn)) {
-          skeleton::clamp_to_limits(s_, w_.q);
+          clamp_box(w_.q);
           skeleton::forward_kinematics(s_, w_.q, w_.world);
         }
       }
     }
-    for (const int dof : w_.dofs) {
-      const int at = w_.position_of_dof[static_cast<std::size_t>(dof)];
-      if (at >= 0) {
-        auto& v = w_.q[static_cast<std::size_t>(at)];
-        v = std::clamp(v, w_.lower[static_cast<std::size_t>(dof)], w_.upper[static_cast<std::size_t>(dof)]);
-      }
-    }
+    clamp_box(w_.q);
     energy = evaluate(w_.q, w_.error, worst);
     // A pass that no longer improves: the caller keeps the best pose seen.
     if (!(energy < sweep_start * (1.0 - 1e-12))) return within_tolerance(worst) ? Stop::kConverged : Stop::kStationary;
@@ -894,7 +900,7 @@ void Solver::randomise(std::span<double> q) {
       v[3] = r.z();
     }
   }
-  skeleton::clamp_to_limits(s_, q);
+  clamp_box(q);
 }
 
 IkResult Solver::run(std::span<double> q) {
@@ -917,14 +923,7 @@ IkResult Solver::run(std::span<double> q) {
     }
   }
   prepare(q);
-  skeleton::clamp_to_limits(s_, w_.q);
-  for (const int dof : w_.dofs) {
-    const int at = w_.position_of_dof[static_cast<std::size_t>(dof)];
-    if (at >= 0) {
-      auto& v = w_.q[static_cast<std::size_t>(at)];
-      v = std::clamp(v, w_.lower[static_cast<std::size_t>(dof)], w_.upper[static_cast<std::size_t>(dof)]);
-    }
-  }
+  clamp_box(w_.q);  // a start pose outside the limits is clamped first
   // Normalised target quaternions are taken as given; evaluate() normalises the difference.
   TargetError best_worst;
   double best_energy = evaluate(w_.q, w_.error, best_worst);
