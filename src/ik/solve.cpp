@@ -15,6 +15,7 @@
 #include "kinema/skeleton/jacobian.hpp"
 #include "kinema/skeleton/pose.hpp"
 #include "pose_edit.hpp"
+#include "random_pose.hpp"
 
 namespace kinema::ik {
 namespace {
@@ -42,16 +43,6 @@ Harmonic point_harmonic(const Vec3& linear, const Vec3& axis, const Vec3& e) {
   return {perpendicular.squaredNorm() + e.dot(perpendicular), e.dot(linear)};
 }
 
-bool is_rotational_kind(const Skeleton& s, int dof) {
-  const JointId j = s.joint_of_dof(dof);
-  const auto& articulation = s.joint(j).articulation;
-  if (std::holds_alternative<skeleton::PrismaticJoint>(articulation)) return false;
-  if (const auto* channels = std::get_if<skeleton::ChannelJoint>(&articulation)) {
-    return channels->channels[static_cast<std::size_t>(dof - s.dof_begin(j))].kind == skeleton::ChannelKind::kRotation;
-  }
-  if (std::holds_alternative<skeleton::FreeJoint>(articulation)) return dof - s.dof_begin(j) >= 3;
-  return true;
-}
 
 class Solver {
  public:
@@ -122,6 +113,9 @@ class Solver {
   // A backtracked Jacobian-transpose step from w_.q (error and Jacobian current); on return the
   // world, error and Jacobian belong to w_.q again. True when it lowered the energy.
   bool gradient_step(double& energy, TargetError& worst);
+  // Tries w_.q ⊕ delta, halving delta up to `halvings` times, and keeps the first pose with a
+  // lower energy (w_.q, error, energy, worst updated). On failure w_.world holds the last trial.
+  bool descend(Eigen::VectorXd& delta, int halvings, double& energy, TargetError& worst);
   Stop attempt_ccd(TargetError& worst, double& energy);
   Stop attempt_fabrik(TargetError& worst, double& energy);
   bool out_of_budget() const {
@@ -545,22 +539,7 @@ Stop Solver::attempt_jacobian(TargetError& worst, double& energy) {
     // strict priorities the highest level's step alone competes with the full step: a lower
     // level's null-space step is only first-order harmless and may spoil the higher level.
     bool improved = false;
-    auto backtrack = [&](Eigen::VectorXd& delta) {
-      for (int halving = 0; halving < 12; ++halving) {
-        apply(w_.q, delta, w_.trial);
-        TargetError trial_worst;
-        const double trial_energy = evaluate(w_.trial, w_.error_trial, trial_worst);
-        if (std::isfinite(trial_energy) && trial_energy < energy) {
-          std::swap(w_.q, w_.trial);
-          w_.error.swap(w_.error_trial);
-          energy = trial_energy;
-          worst = trial_worst;
-          return true;
-        }
-        delta *= 0.5;
-      }
-      return false;
-    };
+    auto backtrack = [&](Eigen::VectorXd& delta) { return descend(delta, 12, energy, worst); };
     if (strict_priorities_ && levels_ > 1) {
       Eigen::VectorXd& first = w_.candidate;
       Eigen::VectorXd& alone = w_.alternative;
@@ -590,23 +569,26 @@ Stop Solver::attempt_jacobian(TargetError& worst, double& energy) {
   }
 }
 
-bool Solver::gradient_step(double& energy, TargetError& worst) {
-  step_transpose(w_.jacobian, w_.error, w_.delta);
-  bool improved = false;
+bool Solver::descend(Eigen::VectorXd& delta, int halvings, double& energy, TargetError& worst) {
   TargetError trial_worst;
-  for (int halving = 0; halving < 8 && !improved; ++halving) {
-    apply(w_.q, w_.delta, w_.trial);
+  for (int halving = 0; halving < halvings; ++halving) {
+    apply(w_.q, delta, w_.trial);
     const double trial_energy = evaluate(w_.trial, w_.error_trial, trial_worst);
     if (std::isfinite(trial_energy) && trial_energy < energy) {
       std::swap(w_.q, w_.trial);
       w_.error.swap(w_.error_trial);
       energy = trial_energy;
       worst = trial_worst;
-      improved = true;
-    } else {
-      w_.delta *= 0.5;
+      return true;
     }
+    delta *= 0.5;
   }
+  return false;
+}
+
+bool Solver::gradient_step(double& energy, TargetError& worst) {
+  step_transpose(w_.jacobian, w_.error, w_.delta);
+  const bool improved = descend(w_.delta, 8, energy, worst);
   if (!improved) evaluate(w_.q, w_.error, worst);
   fill_jacobian(w_.q, w_.jacobian);
   return improved;
@@ -699,7 +681,7 @@ Stop Solver::attempt_ccd(TargetError& worst, double& energy) {
     const double sweep_start = energy;
     for (auto it = w_.dofs.rbegin(); it != w_.dofs.rend(); ++it) {
       const int dof = *it;
-      const bool rotational = is_rotational_kind(s_, dof);
+      const bool rotational = detail::is_rotational_dof(s_, dof);
       double a_sum = 0.0;
       double b_sum = 0.0;
       double along = 0.0;
@@ -876,30 +858,7 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
 
 void Solver::randomise(std::span<double> q) {
   std::copy(w_.start.begin(), w_.start.end(), q.begin());
-  for (const int dof : w_.dofs) {
-    const auto d = static_cast<std::size_t>(dof);
-    const int at = w_.position_of_dof[d];
-    if (at >= 0) {
-      const double lo = w_.lower[d];
-      const double hi = w_.upper[d];
-      const double v = q[static_cast<std::size_t>(at)];
-      if (std::isfinite(lo) && std::isfinite(hi)) {
-        q[static_cast<std::size_t>(at)] = rng_.uniform(lo, hi);
-      } else if (is_rotational_kind(s_, dof)) {
-        q[static_cast<std::size_t>(at)] = std::clamp(v + rng_.uniform(-math::kPi, math::kPi), lo, hi);
-      }
-      continue;
-    }
-    const JointId j = s_.joint_of_dof(dof);
-    if (std::holds_alternative<skeleton::BallJoint>(s_.joint(j).articulation) && dof == s_.dof_begin(j)) {
-      const Quat r = math::random_rotation(rng_);
-      double* v = q.data() + s_.position_begin(j);
-      v[0] = r.w();
-      v[1] = r.x();
-      v[2] = r.y();
-      v[3] = r.z();
-    }
-  }
+  detail::randomise_dofs(s_, w_.dofs, w_.lower, w_.upper, rng_, q);
   clamp_box(q);
 }
 

@@ -9,6 +9,7 @@
 #include "kinema/math/random_rotation.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/pose.hpp"
+#include "random_pose.hpp"
 
 namespace kinema::ik {
 namespace {
@@ -27,15 +28,6 @@ std::vector<Quat> default_orientations() {
           Quat(Eigen::AngleAxisd(math::kPi, Vec3::UnitX()))};
 }
 
-bool rotational(const skeleton::Skeleton& s, int dof) {
-  const JointId j = s.joint_of_dof(dof);
-  const auto& a = s.joint(j).articulation;
-  if (std::holds_alternative<skeleton::PrismaticJoint>(a)) return false;
-  if (const auto* c = std::get_if<skeleton::ChannelJoint>(&a)) {
-    return c->channels[static_cast<std::size_t>(dof - s.dof_begin(j))].kind == skeleton::ChannelKind::kRotation;
-  }
-  return true;
-}
 
 }  // namespace
 
@@ -55,34 +47,17 @@ Workspace sample_workspace(const skeleton::Skeleton& s, std::span<const double> 
   math::SplitMix64 rng(options.seed);
   std::vector<double> pose(q.begin(), q.end());
   std::vector<math::RigidTransform> world(s.joint_count());
-  const auto limits = s.dof_limits();
+  std::vector<double> lower(s.dof_count()), upper(s.dof_count());
+  for (std::size_t d = 0; d < s.dof_count(); ++d) {
+    lower[d] = s.dof_limits()[d].lower;
+    upper[d] = s.dof_limits()[d].upper;
+  }
   skeleton::forward_kinematics(s, pose, world);
   const Vec3 origin = world[root.index()].translation;
   out.samples.reserve(static_cast<std::size_t>(options.samples));
   for (int k = 0; k < options.samples; ++k) {
-    for (const int d : dofs) {
-      const JointId j = s.joint_of_dof(d);
-      const auto& a = s.joint(j).articulation;
-      if (std::holds_alternative<skeleton::BallJoint>(a)) {
-        if (d == s.dof_begin(j)) {
-          const Quat r = math::random_rotation(rng);
-          double* v = pose.data() + s.position_begin(j);
-          v[0] = r.w();
-          v[1] = r.x();
-          v[2] = r.y();
-          v[3] = r.z();
-        }
-        continue;
-      }
-      if (std::holds_alternative<skeleton::FreeJoint>(a)) continue;
-      const auto at = static_cast<std::size_t>(s.position_begin(j) + d - s.dof_begin(j));
-      const auto& l = limits[static_cast<std::size_t>(d)];
-      if (std::isfinite(l.lower) && std::isfinite(l.upper)) {
-        pose[at] = rng.uniform(l.lower, l.upper);
-      } else if (rotational(s, d)) {
-        pose[at] = rng.uniform(-math::kPi, math::kPi);
-      }
-    }
+    std::copy(q.begin(), q.end(), pose.begin());
+    detail::randomise_dofs(s, dofs, lower, upper, rng, pose);
     skeleton::clamp_to_limits(s, pose);
     skeleton::forward_kinematics(s, pose, world);
     const Vec3 p = world[effector.index()].apply(point_in_effector);

@@ -45,7 +45,8 @@ struct Workspace {
 
 /// Samples the workspace of the chain from `root` (its DOFs included) to `effector`'s point
 /// `point_in_effector`; every other DOF stays at `q` (position_count() values). Unlimited
-/// rotational DOFs are sampled in [−π, π), unlimited translations are held. Preconditions
+/// rotational DOFs are sampled within ±π of their value in q (a full turn), unlimited
+/// translations are held. Preconditions
 /// (KINEMA_ASSERT): root an ancestor of effector, q sized, samples ≥ 1. Cost: samples forward
 /// kinematics plus, for the dextrous part, up to voxels × orientations IK solves.
 [[nodiscard]] Workspace sample_workspace(const skeleton::Skeleton& skeleton, std::span<const double> q,
