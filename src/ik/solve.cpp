@@ -126,6 +126,15 @@ class Solver {
     return false;
   }
   void randomise(std::span<double> q);
+  // The checks opening every iteration of an attempt: converged, out of budget, attempt over;
+  // otherwise counts the iteration.
+  std::optional<Stop> begin_iteration(int local, const TargetError& worst) {
+    if (within_tolerance(worst)) return Stop::kConverged;
+    if (out_of_budget()) return Stop::kBudget;
+    if (local >= attempt_length_) return Stop::kStalled;
+    ++iterations_;
+    return std::nullopt;
+  }
   // The limits and the max_change box of the active scalar DOFs, cones included.
   void clamp_box(std::span<double> q) const;
   // Moves one DOF by `amount` (within the limits) and refreshes the world transforms.
@@ -515,10 +524,7 @@ Stop Solver::attempt_jacobian(TargetError& worst, double& energy) {
   Window window;
   const double stall_ratio = o_.method == IkMethod::kTranspose ? 0.999 : 0.9;
   for (int local = 0;; ++local) {
-    if (within_tolerance(worst)) return Stop::kConverged;
-    if (out_of_budget()) return Stop::kBudget;
-    if (local >= attempt_length_) return Stop::kStalled;
-    ++iterations_;
+    if (const auto stop = begin_iteration(local, worst)) return *stop;
     fill_jacobian(w_.q, w_.jacobian);
     std::fill(w_.frozen.begin(), w_.frozen.end(), 0);
     w_.gradient.noalias() = w_.jacobian.transpose() * w_.error;
@@ -604,10 +610,7 @@ Stop Solver::attempt_lm(TargetError& worst, double& energy) {
   Window window;
   Eigen::LLT<Eigen::MatrixXd>& llt = w_.llt;
   for (int local = 0;; ++local) {
-    if (within_tolerance(worst)) return Stop::kConverged;
-    if (out_of_budget()) return Stop::kBudget;
-    if (local >= attempt_length_) return Stop::kStalled;
-    ++iterations_;
+    if (const auto stop = begin_iteration(local, worst)) return *stop;
     std::fill(w_.frozen.begin(), w_.frozen.end(), 0);
     w_.gradient.noalias() = w_.jacobian.transpose() * w_.error;
     const double stationarity = relative_gradient();
@@ -674,10 +677,7 @@ Stop Solver::attempt_ccd(TargetError& worst, double& energy) {
   Window window;
   Eigen::Matrix<double, 6, 1> column;
   for (int local = 0;; ++local) {
-    if (within_tolerance(worst)) return Stop::kConverged;
-    if (out_of_budget()) return Stop::kBudget;
-    if (local >= attempt_length_) return Stop::kStalled;
-    ++iterations_;
+    if (const auto stop = begin_iteration(local, worst)) return *stop;
     const double sweep_start = energy;
     for (auto it = w_.dofs.rbegin(); it != w_.dofs.rend(); ++it) {
       const int dof = *it;
@@ -738,10 +738,7 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
   std::vector<Vec3> points;
   std::vector<double> lengths;
   for (int local = 0;; ++local) {
-    if (within_tolerance(worst)) return Stop::kConverged;
-    if (out_of_budget()) return Stop::kBudget;
-    if (local >= attempt_length_) return Stop::kStalled;
-    ++iterations_;
+    if (const auto stop = begin_iteration(local, worst)) return *stop;
     const double sweep_start = energy;
     for (const IkTarget& t : targets_) {
       chain.clear();
