@@ -615,7 +615,7 @@ Stop Solver::attempt_lm(TargetError& worst, double& energy) {
     w_.gradient.noalias() = w_.jacobian.transpose() * w_.error;
     const double stationarity = relative_gradient();
     if (stationarity <= 1e-9) return Stop::kStationary;
-    w_.normal.noalias() = w_.jacobian.transpose() * w_.jacobian;
+    w_.normal.noalias() = w_.jacobian.transpose().lazyProduct(w_.jacobian);  // tiny: no GEMM blocking
     const double diagonal_max = w_.normal.diagonal().maxCoeff();
     if (!(diagonal_max > 0.0)) return Stop::kStuck;
     if (mu < 0.0) mu = o_.damping * diagonal_max;
@@ -629,7 +629,7 @@ Stop Solver::attempt_lm(TargetError& worst, double& energy) {
       const auto frozen_before = std::count(w_.frozen.begin(), w_.frozen.end(), std::uint8_t{1});
       freeze_outward(w_.q, w_.delta, w_.jacobian);
       if (std::count(w_.frozen.begin(), w_.frozen.end(), std::uint8_t{1}) == frozen_before) break;
-      w_.normal.noalias() = w_.jacobian.transpose() * w_.jacobian;
+      w_.normal.noalias() = w_.jacobian.transpose().lazyProduct(w_.jacobian);  // tiny: no GEMM blocking
       w_.gradient.noalias() = w_.jacobian.transpose() * w_.error;
     }
     if (o_.rest_weight > 0.0 || o_.limit_avoidance_weight > 0.0) {
@@ -914,7 +914,8 @@ IkResult Solver::run(std::span<double> q) {
   // Report on the best pose.
   evaluate(w_.best, w_.error, best_worst);
   fill_jacobian(w_.best, w_.jacobian);
-  result.singular = rank_deficient(w_.jacobian);
+  // The rank test (an SVD) only where it can explain an unconverged solve.
+  result.singular = !within_tolerance(best_worst) && rank_deficient(w_.jacobian);
   result.iterations = iterations_;
   result.position_error = best_worst.position;
   result.orientation_error = best_worst.orientation;

@@ -100,7 +100,9 @@ struct IkResult {
   int restarts = 0;
   double position_error = 0.0;     ///< Largest over the targets, metres.
   double orientation_error = 0.0;  ///< Largest over the targets, radians.
-  bool singular = false;           ///< The target Jacobian is rank-deficient at the final pose.
+  /// The target Jacobian is rank-deficient at the final pose (tested for unconverged solves;
+  /// false for converged ones).
+  bool singular = false;
 };
 
 /// Memory of a solve, sized on first use and reused: passing the same scratch to successive
