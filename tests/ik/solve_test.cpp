@@ -267,19 +267,28 @@ TEST(IkSolve, FullBodyBothHandsAndFeetOnTheCmuSkeleton) {
   const auto world = fk(s, q);
   // Hands 10 cm forward and up, feet kept where they are, the head turned: five targets at once.
   std::vector<IkTarget> goals;
+  // (emplace_back and member assignment: GCC 12's sanitizer build flags moving an empty
+  // optional<Quat> as maybe-uninitialised.)
   for (const char* hand : {"LeftHand", "RightHand"}) {
-    goals.push_back({.effector = s.find(hand), .position = world[s.find(hand).index()].translation + Vec3(0, 2, 4)});
+    IkTarget& goal = goals.emplace_back();
+    goal.effector = s.find(hand);
+    goal.position = world[s.find(hand).index()].translation + Vec3(0, 2, 4);
   }
   for (const char* foot : {"LeftFoot", "RightFoot"}) {
-    goals.push_back({.effector = s.find(foot), .position = world[s.find(foot).index()].translation,
-                     .orientation = world[s.find(foot).index()].rotation});
+    IkTarget& goal = goals.emplace_back();
+    goal.effector = s.find(foot);
+    goal.position = world[s.find(foot).index()].translation;
+    goal.orientation = world[s.find(foot).index()].rotation;
   }
   // Look-at: the head's orientation that aims its +z axis at a point ahead and to the side (aim
   // constraint), as a lower-priority orientation target.
   const auto& head = world[s.find("Head").index()];
   const Vec3 look_at = head.translation + Vec3(20, -5, 40);
   const math::Quat turned = aim_correction(head, look_at, {.forward_in_joint = Vec3::UnitZ()}) * head.rotation;
-  goals.push_back({.effector = s.find("Head"), .orientation = turned, .priority = 1});
+  IkTarget& look = goals.emplace_back();
+  look.effector = s.find("Head");
+  look.orientation = turned;
+  look.priority = 1;
   for (const IkMethod method : {IkMethod::kLevenbergMarquardt, IkMethod::kDls, IkMethod::kCcd}) {
     std::vector<double> solved = q;
     const IkResult result = solve_ik(s, goals, solved,
