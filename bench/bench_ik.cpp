@@ -21,6 +21,7 @@
 
 #include "kinema/ik/solve.hpp"
 #include "kinema/ik/two_bone.hpp"
+#include "kinema/io/bvh.hpp"
 #include "kinema/io/urdf.hpp"
 #include "kinema/math/random_rotation.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
@@ -45,35 +46,53 @@ struct Robot {
   KDL::JntArray lower, upper, seed_kdl;
   std::vector<double> seed;                    // kinema pose
   std::vector<int> chain_positions;            // kinema q index of each KDL joint
+  std::vector<int> dofs;                       // kinema DOF index of each KDL joint
+  math::RigidTransform world_from_base;        // the chain's base frame (fixed: above the chain)
   std::vector<math::RigidTransform> targets;   // world_from_effector
 };
 
-Robot load(const char* file, const char* root, const char* effector) {
+// The chain from `base` (exclusive: its frame is the chain's base) down to `effector`, as a KDL
+// chain: per joint a fixed segment with the offset, then one segment per DOF (URDF revolute
+// joints; BVH channels, translations first as kinema reads them). Unlimited DOFs get ±2π for
+// NR_JL and targets from ±π/2 (as tests/ik/solve_test.cpp samples the CMU limbs).
+Robot build(skeleton::Skeleton skeleton_in, const char* base, const char* effector) {
   Robot r;
-  const auto dir = std::filesystem::path(KINEMA_SOURCE_DIR).parent_path() / "shared/data/robots_urdf/example-robot-data";
-  auto robot = io::read_urdf(dir / file);
-  if (!robot) return r;
-  r.skeleton = std::move(robot->skeleton);
+  r.skeleton = std::move(skeleton_in);
   const auto& s = r.skeleton;
-  r.root = s.find(root);
+  r.root = s.find(base);
   r.effector = s.find(effector);
   if (!r.root.valid() || !r.effector.valid()) return r;
   std::vector<JointId> path;
   for (JointId j = r.effector; j.valid() && j != r.root; j = s.parent(j)) path.push_back(j);
   std::reverse(path.begin(), path.end());
   r.seed = skeleton::rest_pose(s);
-  std::vector<double> lo, hi;
+  std::vector<double> lo, hi, sample_lo, sample_hi;
+  auto add = [&](JointId j, int dof_in_joint, const math::Vec3& axis, bool rotation) {
+    const KDL::Vector a(axis.x(), axis.y(), axis.z());
+    r.chain.addSegment(
+        KDL::Segment(KDL::Joint(KDL::Vector::Zero(), a, rotation ? KDL::Joint::RotAxis : KDL::Joint::TransAxis)));
+    const auto& l = s.dof_limits()[static_cast<std::size_t>(s.dof_begin(j) + dof_in_joint)];
+    const bool limited = std::isfinite(l.lower) && std::isfinite(l.upper);
+    lo.push_back(limited ? l.lower : -2 * math::kPi);
+    hi.push_back(limited ? l.upper : 2 * math::kPi);
+    sample_lo.push_back(limited ? l.lower : -0.5 * math::kPi);
+    sample_hi.push_back(limited ? l.upper : 0.5 * math::kPi);
+    r.chain_positions.push_back(s.position_begin(j) + dof_in_joint);
+    r.dofs.push_back(s.dof_begin(j) + dof_in_joint);
+    r.seed[static_cast<std::size_t>(r.chain_positions.back())] = limited ? 0.5 * (l.lower + l.upper) : 0.0;
+  };
   for (const JointId j : path) {
-    // kAfterOffset (URDF): the offset, then the joint.
+    // kAfterOffset (URDF, BVH): the offset, then the joint.
     r.chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), kdl_frame(s.joint(j).offset)));
     if (const auto* rev = std::get_if<skeleton::RevoluteJoint>(&s.joint(j).articulation)) {
-      const KDL::Vector axis(rev->axis.x(), rev->axis.y(), rev->axis.z());
-      r.chain.addSegment(KDL::Segment(KDL::Joint(KDL::Vector::Zero(), axis, KDL::Joint::RotAxis)));
-      const auto& l = s.dof_limits()[static_cast<std::size_t>(s.dof_begin(j))];
-      lo.push_back(l.lower);
-      hi.push_back(l.upper);
-      r.chain_positions.push_back(s.position_begin(j));
-      r.seed[static_cast<std::size_t>(s.position_begin(j))] = 0.5 * (l.lower + l.upper);
+      add(j, 0, rev->axis, true);
+    } else if (const auto* c = std::get_if<skeleton::ChannelJoint>(&s.joint(j).articulation)) {
+      for (const bool rotations : {false, true}) {
+        for (std::size_t i = 0; i < c->channels.size(); ++i) {
+          const bool is_rotation = c->channels[i].kind == skeleton::ChannelKind::kRotation;
+          if (is_rotation == rotations) add(j, static_cast<int>(i), c->channels[i].axis, is_rotation);
+        }
+      }
     }
   }
   const unsigned n = r.chain.getNrOfJoints();
@@ -87,14 +106,34 @@ Robot load(const char* file, const char* root, const char* effector) {
   }
   math::SplitMix64 rng(2026);
   std::vector<math::RigidTransform> world(s.joint_count());
+  skeleton::forward_kinematics(s, r.seed, world);
+  r.world_from_base = world[r.root.index()];
   for (int k = 0; k < 1000; ++k) {
     std::vector<double> q = r.seed;
-    for (unsigned i = 0; i < n; ++i) q[static_cast<std::size_t>(r.chain_positions[i])] = rng.uniform(lo[i], hi[i]);
+    for (unsigned i = 0; i < n; ++i) {
+      q[static_cast<std::size_t>(r.chain_positions[i])] = rng.uniform(sample_lo[i], sample_hi[i]);
+    }
     skeleton::forward_kinematics(s, q, world);
-    // Relative to the chain root (KDL's chain starts there).
+    // Relative to the chain's base (KDL's chain starts there).
     r.targets.push_back(world[r.root.index()].inverse() * world[r.effector.index()]);
   }
   r.ok = true;
+  return r;
+}
+
+Robot load(const char* file, const char* root, const char* effector) {
+  const auto dir = std::filesystem::path(KINEMA_SOURCE_DIR).parent_path() / "shared/data/robots_urdf/example-robot-data";
+  auto robot = io::read_urdf(dir / file);
+  if (!robot) return {};
+  return build(std::move(robot->skeleton), root, effector);
+}
+
+const Robot& cmu_arm() {
+  static const Robot r = [] {
+    auto motion = io::read_bvh(std::filesystem::path(KINEMA_SOURCE_DIR) / "examples/motions/cmu_walk.bvh");
+    if (!motion) return Robot{};
+    return build(std::move(motion->skeleton), "LeftShoulder", "LeftHand");
+  }();
   return r;
 }
 
@@ -134,11 +173,12 @@ void BM_Kinema_Lm(benchmark::State& state, const Robot& (*robot)()) {
   int solves = 0;
   std::size_t k = 0;
   for (auto _ : state) {
-    const math::RigidTransform& t = r.targets[k++ % r.targets.size()];
+    const math::RigidTransform t = r.world_from_base * r.targets[k++ % r.targets.size()];
     std::copy(r.seed.begin(), r.seed.end(), q.begin());
     const ik::IkTarget goal{.effector = r.effector, .position = t.translation, .orientation = t.rotation};
     const auto start = std::chrono::steady_clock::now();
-    const ik::IkResult result = ik::solve_ik(s, std::span(&goal, 1), q, {.root = r.root}, &scratch);
+    // The same DOFs as the KDL chain.
+    const ik::IkResult result = ik::solve_ik(s, std::span(&goal, 1), q, {.active_dofs = r.dofs}, &scratch);
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     benchmark::DoNotOptimize(result);
     skeleton::forward_kinematics(s, q, world);
@@ -192,6 +232,9 @@ BENCHMARK_CAPTURE(BM_Kinema_Lm, panda, panda)->Iterations(1000)->Unit(benchmark:
 BENCHMARK_CAPTURE(BM_Kdl, panda_nr_jl, panda, false)->Iterations(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Kdl, panda_lma, panda, true)->Iterations(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Kinema_Lm, ur5, ur5)->Iterations(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Kinema_Lm, cmu_left_arm, cmu_arm)->Iterations(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Kdl, cmu_left_arm_nr_jl, cmu_arm, false)->Iterations(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Kdl, cmu_left_arm_lma, cmu_arm, true)->Iterations(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Kdl, ur5_nr_jl, ur5, false)->Iterations(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Kdl, ur5_lma, ur5, true)->Iterations(1000)->Unit(benchmark::kMicrosecond);
 
