@@ -15,8 +15,10 @@
 #include "kinema/ik/workspace.hpp"
 #include "kinema/io/bvh.hpp"
 #include "kinema/io/urdf.hpp"
+#include "kinema/math/axis_angle.hpp"
 #include "kinema/math/random_rotation.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
+#include "kinema/skeleton/jacobian.hpp"
 #include "kinema/skeleton/pose.hpp"
 #include "kinema_test/shared_data.hpp"
 
@@ -388,6 +390,45 @@ TEST(IkRoundTrip, TenThousandRandomPosesOfUr5AndPanda) {
     const double success = round_trip_success(chain, 10000, IkMethod::kLevenbergMarquardt, &median);
     EXPECT_GE(success, 0.999) << chain.name;
     std::printf("[ round trip ] %s: %.2f %% converged, median %.0f iterations\n", file, 100 * success, median);
+  }
+}
+
+TEST(IkJacobian, MatchesFiniteDifferencesOnTheRobotChains) {
+  // The solvers' Jacobian (skeleton::jacobian, [v; ω] of the tool) against central differences
+  // of forward kinematics, on the URDF chains the round trips use.
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const auto dir = data / "robots_urdf" / "example-robot-data";
+  for (const auto& [file, effector] : {std::pair{"ur_description/urdf/ur5_robot.urdf", "tool0"},
+                                       std::pair{"panda_description/urdf/panda.urdf", "panda_hand_tcp"}}) {
+    const auto robot = io::read_urdf(dir / file);
+    ASSERT_TRUE(robot) << robot.error().to_string();
+    const Skeleton& s = robot->skeleton;
+    const JointId tool = s.find(effector);
+    math::SplitMix64 rng(9);
+    std::vector<math::RigidTransform> world(s.joint_count()), plus(s.joint_count()), minus(s.joint_count());
+    skeleton::Jacobian j(6, static_cast<Eigen::Index>(s.dof_count()));
+    for (int trial = 0; trial < 20; ++trial) {
+      std::vector<double> q = skeleton::rest_pose(s);
+      for (double& v : q) v = rng.uniform(-1.5, 1.5);
+      skeleton::clamp_to_limits(s, q);
+      skeleton::forward_kinematics(s, q, world);
+      skeleton::jacobian(s, q, world, tool, Vec3::Zero(), j);
+      const double h = 1e-6;
+      for (std::size_t d = 0; d < s.dof_count(); ++d) {
+        std::vector<double> step(s.dof_count(), 0.0);
+        step[d] = 1.0;
+        std::vector<double> qp(q.size()), qm(q.size());
+        skeleton::integrate(s, q, step, h, qp);
+        skeleton::integrate(s, q, step, -h, qm);
+        skeleton::forward_kinematics(s, qp, plus);
+        skeleton::forward_kinematics(s, qm, minus);
+        const Vec3 v = (plus[tool.index()].translation - minus[tool.index()].translation) / (2 * h);
+        const Vec3 w = math::rotvec_from_quat(plus[tool.index()].rotation * minus[tool.index()].rotation.conjugate()) / (2 * h);
+        const auto column = static_cast<Eigen::Index>(d);
+        EXPECT_LT((j.col(column).head<3>() - v).norm(), 1e-7) << file << " dof " << d;
+        EXPECT_LT((j.col(column).tail<3>() - w).norm(), 1e-7) << file << " dof " << d;
+      }
+    }
   }
 }
 
