@@ -41,6 +41,12 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(ik/two_bone.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 endif()
 
+# Optical capture (mocap/…): the camera model first.
+kinema_add_module(NAME mocap_camera
+  SOURCES mocap/camera/camera.cpp
+  DEPENDS math
+  PRIVATE_DEPENDS fmt::fmt)
+
 # File formats (io sees data types only).
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(FastFloat REQUIRED)
@@ -55,7 +61,7 @@ kinema_add_module(NAME io
 add_library(kinema_kinema INTERFACE)
 add_library(kinema::kinema ALIAS kinema_kinema)
 set_target_properties(kinema_kinema PROPERTIES EXPORT_NAME kinema)
-target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::io)
+target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::io)
 
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)
