@@ -47,6 +47,10 @@ kinema_add_module(NAME mocap_camera
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 
+kinema_add_module(NAME mocap_triangulate
+  SOURCES mocap/triangulate/triangulate.cpp
+  DEPENDS mocap_camera)
+
 # File formats (io sees data types only).
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(FastFloat REQUIRED)
@@ -61,7 +65,7 @@ kinema_add_module(NAME io
 add_library(kinema_kinema INTERFACE)
 add_library(kinema::kinema ALIAS kinema_kinema)
 set_target_properties(kinema_kinema PROPERTIES EXPORT_NAME kinema)
-target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::io)
+target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::mocap_triangulate kinema::io)
 
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)

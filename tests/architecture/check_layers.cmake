@@ -8,11 +8,12 @@ set(allowed_path core math curve path)
 set(allowed_skeleton core math skeleton)
 set(allowed_ik core math skeleton ik)
 set(allowed_mocap/camera core math mocap/camera)
+set(allowed_mocap/triangulate core math mocap/camera mocap/triangulate)
 set(allowed_io core math curve path skeleton io)
 set(allowed_cli core math curve path skeleton ik io cli)
 
 set(failures "")
-foreach(module core math curve path skeleton ik mocap/camera io cli)
+foreach(module core math curve path skeleton ik mocap/camera mocap/triangulate io cli)
   file(GLOB_RECURSE files ${SOURCE_DIR}/include/kinema/${module}/*.hpp ${SOURCE_DIR}/src/${module}/*.cpp
                           ${SOURCE_DIR}/src/${module}/*.hpp)
   foreach(file IN LISTS files)

@@ -91,6 +91,19 @@ core::Result<void> Camera::validate() const {
   return core::ok();
 }
 
+math::RigidTransform look_at(const Vec3& eye, const Vec3& target, const Vec3& up) noexcept {
+  Vec3 z = target - eye;
+  z = z.norm() > 1e-300 ? Vec3(z.normalized()) : Vec3(Vec3::UnitZ());
+  Vec3 y = -(up - up.dot(z) * z);  // image down is world down
+  if (y.norm() < 1e-12) y = (std::abs(z.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(z);
+  y.normalize();
+  const Vec3 x = y.cross(z);
+  math::Mat3 world_from_cam;
+  world_from_cam << x, y, z;
+  const math::Quat rotation(world_from_cam.transpose());
+  return {rotation.normalized(), -(rotation.normalized() * eye)};
+}
+
 Vec3 center_in_world(const Camera& camera) noexcept { return camera.cam_from_world.inverse().translation; }
 
 Vec2 distort(const Distortion& distortion, const Vec2& normalized, Eigen::Matrix2d* jacobian) noexcept {

@@ -72,6 +72,12 @@ struct Camera {
   [[nodiscard]] core::Result<void> validate() const;
 };
 
+/// cam_from_world of a camera at `eye` looking at `target` (world frame, metres), its image "up"
+/// (−y) as close as possible to the world direction `up`. Degenerate input (eye on target, up
+/// along the view) falls back to any perpendicular, never NaN.
+[[nodiscard]] math::RigidTransform look_at(const math::Vec3& eye, const math::Vec3& target,
+                                           const math::Vec3& up) noexcept;
+
 /// The camera centre in the world frame (metres): cam_from_world⁻¹ applied to the origin.
 [[nodiscard]] math::Vec3 center_in_world(const Camera& camera) noexcept;
 

@@ -1,0 +1,273 @@
+#include "kinema/mocap/triangulate/triangulate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
+
+#include "kinema/core/assert.hpp"
+#include "kinema/math/random_rotation.hpp"
+
+namespace kinema::mocap {
+namespace {
+
+using math::Vec2;
+using math::Vec3;
+
+bool rays_parallel(const Vec3& a, const Vec3& b, double angle) noexcept {
+  return a.cross(b).norm() < std::sin(angle);
+}
+
+// Every pair of rays within `angle` of parallel (or antiparallel): no intersection to find.
+bool all_parallel(std::span<const Ray> rays, double angle) noexcept {
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    for (std::size_t j = i + 1; j < rays.size(); ++j) {
+      if (!rays_parallel(rays[i].direction_in_world, rays[j].direction_in_world, angle)) return false;
+    }
+  }
+  return true;
+}
+
+struct Fit {
+  Vec3 point = Vec3::Zero();
+  bool ok = false;  // false: parallel rays / degenerate
+};
+
+Fit fit_midpoint(std::span<const Ray> rays, std::span<const double> weights) {
+  math::Mat3 a = math::Mat3::Zero();
+  Vec3 b = Vec3::Zero();
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const Vec3& d = rays[i].direction_in_world;
+    const math::Mat3 m = math::Mat3::Identity() - d * d.transpose();
+    a += weights[i] * m;
+    b += weights[i] * (m * rays[i].origin_in_world);
+  }
+  const Eigen::LDLT<math::Mat3> ldlt(a);
+  Fit fit;
+  fit.point = ldlt.solve(b);
+  fit.ok = ldlt.info() == Eigen::Success && fit.point.allFinite();
+  return fit;
+}
+
+Fit fit_dlt(std::span<const Camera> rig, std::span<const Observation> obs, std::span<const int> use) {
+  Eigen::MatrixXd a(2 * static_cast<Eigen::Index>(use.size()), 4);
+  Eigen::Index row = 0;
+  for (const int k : use) {
+    const Observation& o = obs[static_cast<std::size_t>(k)];
+    const Camera& c = rig[static_cast<std::size_t>(o.camera)];
+    const Intrinsics& in = c.intrinsics;
+    const double yd = (o.pixel.y() - in.cy) / in.fy;
+    const double xd = (o.pixel.x() - in.cx - in.skew * yd) / in.fx;
+    const Vec2 x = undistort(c.distortion, Vec2(xd, yd)).normalized;
+    Eigen::Matrix<double, 3, 4> p;
+    p.leftCols<3>() = c.cam_from_world.rotation.toRotationMatrix();
+    p.col(3) = c.cam_from_world.translation;
+    const double w = std::sqrt(std::max(o.weight, 0.0));
+    Eigen::Matrix<double, 1, 4> r0 = x.x() * p.row(2) - p.row(0);
+    Eigen::Matrix<double, 1, 4> r1 = x.y() * p.row(2) - p.row(1);
+    a.row(row++) = w * r0 / std::max(r0.norm(), 1e-300);
+    a.row(row++) = w * r1 / std::max(r1.norm(), 1e-300);
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
+  const Eigen::Vector4d h = svd.matrixV().col(3);
+  Fit fit;
+  if (std::abs(h[3]) < 1e-12 * h.head<3>().norm()) return fit;  // a point at infinity
+  fit.point = h.head<3>() / h[3];
+  fit.ok = fit.point.allFinite();
+  return fit;
+}
+
+// Gauss–Newton on Σ w |π(X) − u|² with backtracking; returns the refined point.
+Vec3 refine(std::span<const Camera> rig, std::span<const Observation> obs, std::span<const int> use, Vec3 x) {
+  auto cost = [&](const Vec3& p) {
+    double total = 0.0;
+    for (const int k : use) {
+      const Observation& o = obs[static_cast<std::size_t>(k)];
+      const Projection pr = project(rig[static_cast<std::size_t>(o.camera)], p);
+      if (!pr.in_front) return std::numeric_limits<double>::infinity();
+      total += o.weight * (pr.pixel - o.pixel).squaredNorm();
+    }
+    return total;
+  };
+  double current = cost(x);
+  for (int iteration = 0; iteration < 30 && std::isfinite(current); ++iteration) {
+    math::Mat3 h = math::Mat3::Zero();
+    Vec3 g = Vec3::Zero();
+    for (const int k : use) {
+      const Observation& o = obs[static_cast<std::size_t>(k)];
+      Eigen::Matrix<double, 2, 3> j;
+      const Projection pr = project(rig[static_cast<std::size_t>(o.camera)], x, &j);
+      h += o.weight * j.transpose() * j;
+      g += o.weight * j.transpose() * (o.pixel - pr.pixel);
+    }
+    const Eigen::LDLT<math::Mat3> ldlt(h);
+    Vec3 delta = ldlt.solve(g);
+    if (ldlt.info() != Eigen::Success || !delta.allFinite()) break;
+    bool improved = false;
+    for (int halving = 0; halving < 10 && !improved; ++halving) {
+      const double trial = cost(x + delta);
+      if (trial <= current) {
+        x += delta;
+        current = trial;
+        improved = true;
+      } else {
+        delta *= 0.5;
+      }
+    }
+    if (!improved || delta.norm() <= 1e-14 * (1.0 + x.norm())) break;
+  }
+  return x;
+}
+
+// Fits the observations `use` with the chosen method; false for parallel rays.
+Fit fit_with(std::span<const Camera> rig, std::span<const Observation> obs, std::span<const int> use,
+             const TriangulationOptions& options) {
+  std::vector<Ray> rays;
+  std::vector<double> weights;
+  rays.reserve(use.size());
+  for (const int k : use) {
+    const Observation& o = obs[static_cast<std::size_t>(k)];
+    rays.push_back(unproject(rig[static_cast<std::size_t>(o.camera)], o.pixel));
+    weights.push_back(o.weight);
+  }
+  if (all_parallel(rays, options.parallel_angle)) return {};
+  if (options.method == TriangulationMethod::kMidpoint) return fit_midpoint(rays, weights);
+  Fit fit = fit_dlt(rig, obs, use);
+  if (!fit.ok) fit = fit_midpoint(rays, weights);
+  if (fit.ok && options.method == TriangulationMethod::kNonlinear) fit.point = refine(rig, obs, use, fit.point);
+  return fit;
+}
+
+int distinct_cameras(std::span<const Observation> obs, std::span<const int> use) {
+  std::vector<int> cameras;
+  for (const int k : use) cameras.push_back(obs[static_cast<std::size_t>(k)].camera);
+  std::sort(cameras.begin(), cameras.end());
+  return static_cast<int>(std::unique(cameras.begin(), cameras.end()) - cameras.begin());
+}
+
+double reprojection(const Camera& camera, const Observation& o, const Vec3& x, bool* in_front = nullptr) {
+  const Projection p = project(camera, x);
+  if (in_front) *in_front = p.in_front;
+  return p.in_front ? (p.pixel - o.pixel).norm() : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle) noexcept {
+  RayPair out;
+  const Vec3& da = a.direction_in_world;
+  const Vec3& db = b.direction_in_world;
+  const Vec3 w0 = a.origin_in_world - b.origin_in_world;
+  const double dot = da.dot(db);
+  const double denominator = da.squaredNorm() * db.squaredNorm() - dot * dot;
+  if (rays_parallel(da.normalized(), db.normalized(), parallel_angle) || !(denominator > 0.0)) {
+    out.parallel = true;
+    out.midpoint = 0.5 * (a.origin_in_world + b.origin_in_world);
+    out.gap = (w0 - w0.dot(da.normalized()) * da.normalized()).norm();
+    return out;
+  }
+  const double d = da.dot(w0);
+  const double e = db.dot(w0);
+  out.s = (dot * e - db.squaredNorm() * d) / denominator;
+  out.t = (da.squaredNorm() * e - dot * d) / denominator;
+  const Vec3 pa = a.origin_in_world + out.s * da;
+  const Vec3 pb = b.origin_in_world + out.t * db;
+  out.midpoint = 0.5 * (pa + pb);
+  out.gap = (pa - pb).norm();
+  return out;
+}
+
+TriangulatedPoint triangulate(std::span<const Camera> rig, std::span<const Observation> observations,
+                              const TriangulationOptions& options) {
+  for (const Observation& o : observations) {
+    KINEMA_ASSERT(o.camera >= 0 && static_cast<std::size_t>(o.camera) < rig.size(),
+                  "triangulate: observation camera index out of range");
+  }
+  TriangulatedPoint out;
+  std::vector<int> use;
+  for (std::size_t k = 0; k < observations.size(); ++k) {
+    const Observation& o = observations[k];
+    if (o.pixel.allFinite() && std::isfinite(o.weight) && o.weight > 0.0 && o.weight >= options.min_weight) {
+      use.push_back(static_cast<int>(k));
+    }
+  }
+  const int min_cameras = std::max(options.min_cameras, 2);
+  if (distinct_cameras(observations, use) < min_cameras) return out;
+
+  if (options.ransac && std::isfinite(options.max_reprojection_px) && use.size() > 2) {
+    // RANSAC over pairs of observations from different cameras; the consensus set wins.
+    math::SplitMix64 rng(options.seed);
+    std::vector<int> best;
+    for (int trial = 0; trial < options.ransac_trials; ++trial) {
+      const int i = use[static_cast<std::size_t>(rng.next() % use.size())];
+      const int j = use[static_cast<std::size_t>(rng.next() % use.size())];
+      if (i == j || observations[static_cast<std::size_t>(i)].camera == observations[static_cast<std::size_t>(j)].camera) {
+        continue;
+      }
+      const int pair[2] = {i, j};
+      const Fit fit = fit_with(rig, observations, pair, {.method = TriangulationMethod::kDlt, .parallel_angle = options.parallel_angle});
+      if (!fit.ok) continue;
+      std::vector<int> inliers;
+      for (const int k : use) {
+        const Observation& o = observations[static_cast<std::size_t>(k)];
+        if (reprojection(rig[static_cast<std::size_t>(o.camera)], o, fit.point) <= options.max_reprojection_px) {
+          inliers.push_back(k);
+        }
+      }
+      if (inliers.size() > best.size()) best = std::move(inliers);
+    }
+    if (distinct_cameras(observations, best) >= min_cameras) use = std::move(best);
+  }
+
+  // Fit, then drop the worst observation while any exceeds the threshold (greedy).
+  Fit fit;
+  std::vector<double> errors;
+  for (;;) {
+    fit = fit_with(rig, observations, use, options);
+    if (!fit.ok) {
+      out.status = TriangulationStatus::kParallelRays;
+      return out;
+    }
+    errors.clear();
+    for (const int k : use) {
+      const Observation& o = observations[static_cast<std::size_t>(k)];
+      errors.push_back(reprojection(rig[static_cast<std::size_t>(o.camera)], o, fit.point));
+    }
+    const auto worst = std::max_element(errors.begin(), errors.end());
+    if (*worst <= options.max_reprojection_px) break;
+    std::vector<int> fewer = use;
+    fewer.erase(fewer.begin() + (worst - errors.begin()));
+    if (distinct_cameras(observations, fewer) < min_cameras) {
+      out.status = TriangulationStatus::kTooFewCameras;
+      return out;
+    }
+    use = std::move(fewer);
+  }
+  out.point_in_world = fit.point;
+  out.used = use;
+  out.reprojection_px = errors;
+  for (const double e : errors) {
+    if (!std::isfinite(e)) {
+      out.status = TriangulationStatus::kBehindCamera;
+      return out;
+    }
+  }
+  out.mean_reprojection_px = std::accumulate(errors.begin(), errors.end(), 0.0) / static_cast<double>(errors.size());
+  math::Mat3 h = math::Mat3::Zero();
+  for (const int k : use) {
+    const Observation& o = observations[static_cast<std::size_t>(k)];
+    Eigen::Matrix<double, 2, 3> j;
+    (void)project(rig[static_cast<std::size_t>(o.camera)], fit.point, &j);
+    h += o.weight * j.transpose() * j;
+  }
+  const Eigen::LDLT<math::Mat3> ldlt(h);
+  if (ldlt.info() == Eigen::Success) {
+    out.covariance = options.pixel_sigma * options.pixel_sigma * ldlt.solve(math::Mat3::Identity());
+  }
+  out.status = TriangulationStatus::kOk;
+  return out;
+}
+
+}  // namespace kinema::mocap

@@ -1,0 +1,182 @@
+// Triangulation on seeded synthetic rigs: exact recovery without noise for every method, the
+// lecture's two-ray midpoint, noise statistics, the predicted covariance against Monte Carlo
+// scatter, parallel rays reported, an outlier camera dropped (greedy and RANSAC), weights.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "kinema/math/random_rotation.hpp"
+#include "kinema/mocap/camera/camera.hpp"
+#include "kinema/mocap/triangulate/triangulate.hpp"
+
+namespace kinema::mocap {
+namespace {
+
+using math::Vec2;
+using math::Vec3;
+
+// n cameras on a ring of radius 4 m at 2.5 m height, looking at (0, 0, 1), Z up, with distortion.
+std::vector<Camera> ring(int n) {
+  std::vector<Camera> rig;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * math::kPi * i / n;
+    Camera c;
+    c.name = std::string("cam").append(std::to_string(i));
+    c.width = 1280;
+    c.height = 1024;
+    c.intrinsics = {.fx = 1000.0 + 10 * i, .fy = 1000.0 + 10 * i, .cx = 640.0, .cy = 512.0};
+    c.distortion = BrownConrady{-0.1, 0.02, 0.0005, -0.0003, 0.0};
+    c.cam_from_world = look_at(Vec3(4 * std::cos(a), 4 * std::sin(a), 2.5), Vec3(0, 0, 1), Vec3::UnitZ());
+    rig.push_back(c);
+  }
+  return rig;
+}
+
+std::vector<Observation> observe(const std::vector<Camera>& rig, const Vec3& x, math::SplitMix64* rng = nullptr,
+                                 double noise = 0.0) {
+  std::vector<Observation> obs;
+  for (std::size_t i = 0; i < rig.size(); ++i) {
+    const Projection p = project(rig[i], x);
+    if (!p.in_front) continue;
+    Vec2 pixel = p.pixel;
+    if (rng) {
+      // Box–Muller, seeded.
+      const double u1 = std::max(rng->uniform(), 1e-300);
+      const double u2 = rng->uniform();
+      const double r = noise * std::sqrt(-2.0 * std::log(u1));
+      pixel += Vec2(r * std::cos(2 * math::kPi * u2), r * std::sin(2 * math::kPi * u2));
+    }
+    obs.push_back({static_cast<int>(i), pixel, 1.0});
+  }
+  return obs;
+}
+
+TEST(Triangulate, LookAtPointsTheOpticalAxisAndKeepsTheImageUpright) {
+  const math::RigidTransform pose = look_at(Vec3(4, 0, 2.5), Vec3(0, 0, 1), Vec3::UnitZ());
+  const Vec3 axis = pose.inverse().apply_vector(Vec3::UnitZ());
+  EXPECT_LT((axis - (Vec3(0, 0, 1) - Vec3(4, 0, 2.5)).normalized()).norm(), 1e-15);
+  EXPECT_LT(pose.inverse().apply_vector(Vec3::UnitY()).z(), 0.0);  // image down is world down
+  EXPECT_LT((pose.apply(Vec3(4, 0, 2.5))).norm(), 1e-15);
+}
+
+TEST(Triangulate, TheLecturesMidpointOfTwoSkewRays) {
+  // Ray a along +x at z = 0, ray b along +y at z = 1: the common perpendicular joins (0,0,0) and
+  // (0,0,1); its midpoint is (0, 0, 0.5), the gap 1.
+  const Ray a{Vec3(-3, 0, 0), Vec3::UnitX(), true};
+  const Ray b{Vec3(0, -2, 1), Vec3::UnitY(), true};
+  const RayPair p = closest_points(a, b);
+  EXPECT_FALSE(p.parallel);
+  EXPECT_LT((p.midpoint - Vec3(0, 0, 0.5)).norm(), 1e-15);
+  EXPECT_NEAR(p.gap, 1.0, 1e-15);
+  EXPECT_NEAR(p.s, 3.0, 1e-15);
+  EXPECT_NEAR(p.t, 2.0, 1e-15);
+  const RayPair parallel = closest_points(a, Ray{Vec3(0, 1, 0), Vec3::UnitX(), true});
+  EXPECT_TRUE(parallel.parallel);
+  EXPECT_NEAR(parallel.gap, 1.0, 1e-15);
+}
+
+TEST(Triangulate, EveryMethodRecoversPointsExactlyWithoutNoise) {
+  const auto rig = ring(8);
+  math::SplitMix64 rng(3);
+  for (const auto method : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt, TriangulationMethod::kNonlinear}) {
+    for (int trial = 0; trial < 200; ++trial) {
+      const Vec3 x(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0, 2));
+      const auto obs = observe(rig, x);
+      const TriangulatedPoint t = triangulate(rig, obs, {.method = method});
+      ASSERT_EQ(t.status, TriangulationStatus::kOk);
+      EXPECT_LT((t.point_in_world - x).norm(), 1e-9) << static_cast<int>(method);
+      EXPECT_EQ(t.cameras_used(), 8);
+      EXPECT_LT(t.mean_reprojection_px, 1e-6);
+    }
+    // Two views suffice.
+    const Vec3 x(0.3, -0.2, 1.1);
+    const std::vector<Camera> two(rig.begin(), rig.begin() + 2);
+    EXPECT_LT((triangulate(two, observe(two, x), {.method = method}).point_in_world - x).norm(), 1e-9);
+  }
+}
+
+TEST(Triangulate, NoiseStatisticsAndThePredictedCovariance) {
+  const auto rig = ring(8);
+  math::SplitMix64 rng(17);
+  const Vec3 x(0.2, 0.1, 1.2);
+  double squared[3] = {0, 0, 0};
+  std::vector<Vec3> nonlinear;
+  const int trials = 2000;
+  math::Mat3 predicted = math::Mat3::Zero();
+  for (int trial = 0; trial < trials; ++trial) {
+    const auto obs = observe(rig, x, &rng, 0.2);
+    int m = 0;
+    for (const auto method : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt, TriangulationMethod::kNonlinear}) {
+      const TriangulatedPoint t = triangulate(rig, obs, {.method = method, .pixel_sigma = 0.2});
+      ASSERT_EQ(t.status, TriangulationStatus::kOk);
+      squared[m++] += (t.point_in_world - x).squaredNorm();
+      if (method == TriangulationMethod::kNonlinear) {
+        nonlinear.push_back(t.point_in_world);
+        predicted = t.covariance;
+      }
+    }
+  }
+  const double rms_midpoint = std::sqrt(squared[0] / trials);
+  const double rms_dlt = std::sqrt(squared[1] / trials);
+  const double rms_nonlinear = std::sqrt(squared[2] / trials);
+  std::printf("[ noise 0.2 px ] 3-D RMS error: midpoint %.3f mm, DLT %.3f mm, nonlinear %.3f mm\n", 1e3 * rms_midpoint,
+              1e3 * rms_dlt, 1e3 * rms_nonlinear);
+  EXPECT_LT(rms_nonlinear, 1e-3);          // sub-millimetre at 0.2 px with 8 cameras
+  EXPECT_LE(rms_nonlinear, rms_dlt * 1.01);  // the maximum-likelihood estimate is no worse
+  // Monte Carlo covariance of the nonlinear estimate against σ² (JᵀJ)⁻¹.
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& p : nonlinear) mean += p / trials;
+  math::Mat3 empirical = math::Mat3::Zero();
+  for (const Vec3& p : nonlinear) empirical += (p - mean) * (p - mean).transpose() / (trials - 1);
+  EXPECT_NEAR(empirical.trace() / predicted.trace(), 1.0, 0.1);
+  EXPECT_LT((mean - x).norm(), 3.0 * std::sqrt(predicted.trace() / trials) + 1e-9);
+}
+
+TEST(Triangulate, ParallelRaysAndTooFewCamerasAreReportedNotReturnedAsGarbage) {
+  // Two cameras at the same place looking the same way: identical rays.
+  std::vector<Camera> rig = ring(1);
+  rig.push_back(rig[0]);
+  const auto obs = observe(rig, Vec3(0, 0, 1));
+  for (const auto method : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt, TriangulationMethod::kNonlinear}) {
+    EXPECT_EQ(triangulate(rig, obs, {.method = method}).status, TriangulationStatus::kParallelRays);
+  }
+  const auto eight = ring(8);
+  auto one = observe(eight, Vec3(0, 0, 1));
+  one.resize(1);
+  EXPECT_EQ(triangulate(eight, one).status, TriangulationStatus::kTooFewCameras);
+  auto all = observe(eight, Vec3(0, 0, 1));
+  EXPECT_EQ(triangulate(eight, all, {.min_cameras = 9}).status, TriangulationStatus::kTooFewCameras);
+  // Low-confidence observations are ignored.
+  for (auto& o : all) o.weight = 0.1;
+  EXPECT_EQ(triangulate(eight, all, {.min_weight = 0.3}).status, TriangulationStatus::kTooFewCameras);
+}
+
+TEST(Triangulate, AnOutlierCameraIsDroppedGreedilyOrByRansac) {
+  const auto rig = ring(8);
+  math::SplitMix64 rng(23);
+  for (const bool ransac : {false, true}) {
+    for (int trial = 0; trial < 100; ++trial) {
+      const Vec3 x(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0, 2));
+      auto obs = observe(rig, x, &rng, 0.2);
+      // Two cameras see a ghost 40 px away (a swapped or reflected marker).
+      obs[2].pixel += Vec2(40, -25);
+      obs[5].pixel += Vec2(-30, 35);
+      const TriangulatedPoint t = triangulate(rig, obs, {.max_reprojection_px = 2.0, .ransac = ransac, .seed = 7});
+      ASSERT_EQ(t.status, TriangulationStatus::kOk);
+      EXPECT_EQ(t.cameras_used(), 6) << (ransac ? "ransac" : "greedy");
+      EXPECT_EQ(std::count(t.used.begin(), t.used.end(), 2), 0);
+      EXPECT_EQ(std::count(t.used.begin(), t.used.end(), 5), 0);
+      EXPECT_LT((t.point_in_world - x).norm(), 2e-3);
+      for (const double e : t.reprojection_px) EXPECT_LE(e, 2.0);
+    }
+  }
+  // Without rejection the ghosts pull the point off.
+  const Vec3 x(0.1, 0.2, 1.0);
+  auto obs = observe(rig, x);
+  obs[2].pixel += Vec2(40, -25);
+  EXPECT_GT((triangulate(rig, obs).point_in_world - x).norm(), 2e-3);
+}
+
+}  // namespace
+}  // namespace kinema::mocap
