@@ -57,7 +57,7 @@ find_package(FastFloat REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(tinyxml2 REQUIRED)
 kinema_add_module(NAME io
-  SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh.cpp io/gltf.cpp io/urdf.cpp
+  SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh.cpp io/gltf.cpp io/urdf.cpp io/trc.cpp
   DEPENDS curve path skeleton
   PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2)
 

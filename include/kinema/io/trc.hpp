@@ -1,0 +1,68 @@
+#pragma once
+/// @file
+/// TRC marker trajectories (Motion Analysis' "PathFileType 4 (X/Y/Z)" text format, OpenSim's marker
+/// input): a header with the data rate, frame and marker counts and the length unit, a marker-name
+/// row, an X1 Y1 Z1 … row, then one tab-separated row per frame (frame number, time, x y z per
+/// marker). Empty fields (and "NaN") are occluded samples.
+///
+/// Units: positions are metres inside; the file's unit (mm, cm, m, in, ft — case-insensitive) is
+/// converted at the boundary and remembered for writing back.
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "kinema/core/result.hpp"
+#include "kinema/math/types.hpp"
+
+namespace kinema::io {
+
+/// The contents of a TRC file.
+struct TrcData {
+  double data_rate = 0.0;    ///< Frames per second (> 0).
+  double camera_rate = 0.0;  ///< As in the header (informational).
+  std::string units = "m";   ///< The file's length unit, as written there ("mm", "m", …).
+  double orig_data_rate = 0.0;
+  int orig_data_start_frame = 1;
+  int orig_num_frames = 0;
+  std::string source_name{};           ///< The PathFileType line's last field (a file name or tool).
+  std::vector<std::string> markers{};  ///< Marker names, in column order.
+  std::vector<int> frame_numbers{};    ///< Per frame, from the Frame# column.
+  std::vector<double> times{};         ///< Per frame, seconds.
+  /// Frame-major positions in metres: frame f, marker m at [f · markers.size() + m]; NaN where
+  /// the marker is occluded.
+  std::vector<math::Vec3> positions{};
+
+  [[nodiscard]] std::size_t frame_count() const noexcept { return times.size(); }
+  /// Position of marker m at frame f. Precondition: in range.
+  [[nodiscard]] const math::Vec3& at(std::size_t frame, std::size_t marker) const {
+    return positions[frame * markers.size() + marker];
+  }
+  /// The first frame number (the Frame# of row 0; 1 when empty).
+  [[nodiscard]] int first_frame() const noexcept { return frame_numbers.empty() ? 1 : frame_numbers.front(); }
+};
+
+/// Metres per file unit for a TRC unit name (mm, cm, m, in, ft; case-insensitive), or 0 when unknown.
+[[nodiscard]] double trc_unit_scale(std::string_view units) noexcept;
+
+/// Parses TRC text. Tolerant: CRLF, trailing tabs, blank lines, a data row with trailing empty
+/// fields, fewer rows than NumFrames (the rows present are kept; the count is the rows read).
+/// Fails with kParse at `name`:line:column, one sentence: an empty or truncated header, a header
+/// value that is not a number, an unknown unit, a marker count that disagrees with the name row,
+/// a data row with too many fields or a field that is not a number.
+[[nodiscard]] core::Result<TrcData> parse_trc(std::string_view text, std::string_view name = "<trc>");
+/// Reads and parses a TRC file.
+[[nodiscard]] core::Result<TrcData> read_trc(const std::filesystem::path& file);
+
+struct TrcWriteOptions {
+  int decimals = 5;  ///< Digits after the decimal point (0–17), in the file's unit.
+};
+
+/// Formats TRC text (in `data.units`). Fails with kInvalidArgument for an unknown unit, a
+/// non-positive rate, mismatched array sizes, a marker name with a tab or newline, or bad decimals.
+[[nodiscard]] core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions& options = {});
+/// Writes a TRC file atomically (temporary file, then rename).
+[[nodiscard]] core::Result<void> write_trc(const std::filesystem::path& file, const TrcData& data,
+                                           const TrcWriteOptions& options = {});
+
+}  // namespace kinema::io

@@ -1,0 +1,313 @@
+#include "kinema/io/trc.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include <fast_float/fast_float.h>
+#include <fmt/format.h>
+
+#include "kinema/core/file.hpp"
+
+namespace kinema::io {
+namespace {
+
+using core::ErrorCode;
+
+struct Line {
+  std::string_view text;
+  std::int64_t number = 0;  // 1-based
+};
+
+// Splits into lines (LF or CRLF), keeping numbers; the last line may lack a newline.
+std::vector<Line> split_lines(std::string_view text) {
+  std::vector<Line> lines;
+  std::int64_t number = 1;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(start, end - start);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.push_back({line, number++});
+    start = end + 1;
+  }
+  return lines;
+}
+
+// Tab-separated fields with their 1-based columns; trailing empty fields are kept.
+struct Field {
+  std::string_view text;
+  std::int64_t column = 1;
+};
+std::vector<Field> split_fields(std::string_view line) {
+  std::vector<Field> fields;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t end = line.find('\t', start);
+    std::string_view f = line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
+    // Tolerate spaces around values.
+    while (!f.empty() && f.front() == ' ') f.remove_prefix(1);
+    while (!f.empty() && f.back() == ' ') f.remove_suffix(1);
+    fields.push_back({f, static_cast<std::int64_t>(start) + 1});
+    if (end == std::string_view::npos) break;
+    start = end + 1;
+  }
+  return fields;
+}
+
+bool blank(std::string_view s) {
+  return std::all_of(s.begin(), s.end(), [](char c) { return c == ' ' || c == '\t'; });
+}
+
+std::optional<double> number(std::string_view s) {
+  double v = 0.0;
+  const auto result = fast_float::from_chars(s.data(), s.data() + s.size(), v);
+  if (result.ec != std::errc{} || result.ptr != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+}  // namespace
+
+double trc_unit_scale(std::string_view units) noexcept {
+  const std::string u = lower(units);
+  if (u == "mm") return 1e-3;
+  if (u == "cm") return 1e-2;
+  if (u == "dm") return 1e-1;
+  if (u == "m") return 1.0;
+  if (u == "in") return 0.0254;
+  if (u == "ft") return 0.3048;
+  return 0.0;
+}
+
+core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
+  auto fail = [&](std::int64_t line, std::int64_t column, std::string message) {
+    return core::make_error(ErrorCode::kParse, std::move(message), core::SourceLocation{std::string(name), line, column});
+  };
+  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF && static_cast<unsigned char>(text[1]) == 0xBB &&
+      static_cast<unsigned char>(text[2]) == 0xBF) {
+    text.remove_prefix(3);
+  }
+  const std::vector<Line> lines = split_lines(text);
+  if (lines.empty() || blank(lines[0].text)) return fail(1, 1, "the file is empty; a TRC file starts with 'PathFileType'");
+  TrcData data;
+  // Line 1: PathFileType 4 (X/Y/Z) name
+  {
+    const auto f = split_fields(lines[0].text);
+    if (f[0].text != "PathFileType") {
+      return fail(1, 1, fmt::format("expected 'PathFileType' to start a TRC file, found '{}'", f[0].text.substr(0, 40)));
+    }
+    if (f.size() >= 4) data.source_name = std::string(f[3].text);
+  }
+  if (lines.size() < 3) {
+    return fail(static_cast<std::int64_t>(lines.size()) + 1, 1,
+                "the header ends early: expected the DataRate … names line and its values");
+  }
+  // Lines 2–3: the header names and their values, matched by name.
+  const auto keys = split_fields(lines[1].text);
+  const auto values = split_fields(lines[2].text);
+  int num_frames = -1;
+  int num_markers = -1;
+  bool have_rate = false;
+  bool have_units = false;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (keys[i].text.empty()) continue;
+    if (i >= values.size() || values[i].text.empty()) {
+      return fail(lines[2].number, i < values.size() ? values[i].column : static_cast<std::int64_t>(lines[2].text.size()) + 1,
+                  fmt::format("no value for header field '{}'", keys[i].text));
+    }
+    const std::string key(keys[i].text);
+    const Field& value = values[i];
+    if (key == "Units") {
+      if (trc_unit_scale(value.text) == 0.0) {
+        return fail(lines[2].number, value.column,
+                    fmt::format("unknown length unit '{}' (expected mm, cm, m, in or ft)", value.text.substr(0, 20)));
+      }
+      data.units = std::string(value.text);
+      have_units = true;
+      continue;
+    }
+    const auto v = number(value.text);
+    if (!v || !std::isfinite(*v)) {
+      return fail(lines[2].number, value.column,
+                  fmt::format("header field '{}' must be a number, got '{}'", key, value.text.substr(0, 20)));
+    }
+    auto as_count = [&](int& out) -> bool {
+      if (*v < 0 || *v > 1e9 || *v != std::floor(*v)) return false;
+      out = static_cast<int>(*v);
+      return true;
+    };
+    bool ok = true;
+    if (key == "DataRate") {
+      data.data_rate = *v;
+      have_rate = true;
+      ok = *v > 0.0;
+    } else if (key == "CameraRate") {
+      data.camera_rate = *v;
+    } else if (key == "NumFrames") {
+      ok = as_count(num_frames);
+    } else if (key == "NumMarkers") {
+      ok = as_count(num_markers);
+    } else if (key == "OrigDataRate") {
+      data.orig_data_rate = *v;
+    } else if (key == "OrigDataStartFrame") {
+      ok = as_count(data.orig_data_start_frame);
+    } else if (key == "OrigNumFrames") {
+      ok = as_count(data.orig_num_frames);
+    }
+    if (!ok) {
+      return fail(lines[2].number, value.column, fmt::format("header field '{}' has an impossible value {}", key, *v));
+    }
+  }
+  if (!have_rate) return fail(lines[1].number, 1, "the header has no DataRate");
+  if (!have_units) return fail(lines[1].number, 1, "the header has no Units");
+  if (num_markers < 0) return fail(lines[1].number, 1, "the header has no NumMarkers");
+  if (lines.size() < 5) {
+    return fail(static_cast<std::int64_t>(lines.size()) + 1, 1, "the header ends early: expected the Frame# and X1 Y1 Z1 rows");
+  }
+  // Line 4: Frame# Time name (tab tab) name …
+  const auto names = split_fields(lines[3].text);
+  if (names.size() < 2 || names[0].text != "Frame#") {
+    return fail(lines[3].number, 1, "expected the 'Frame#  Time  <marker names>' row");
+  }
+  for (std::size_t i = 2; i < names.size(); ++i) {
+    if (!names[i].text.empty()) data.markers.emplace_back(names[i].text);
+  }
+  if (static_cast<int>(data.markers.size()) != num_markers) {
+    return fail(lines[3].number, 1,
+                fmt::format("NumMarkers says {} but the name row has {} marker names", num_markers, data.markers.size()));
+  }
+  const std::size_t m = data.markers.size();
+  // Line 5: the coordinate row (empty, empty, X1, Y1, Z1, …).
+  if (m > 0) {
+    const auto axes = split_fields(lines[4].text);
+    if (axes.size() < 3 || axes[2].text != "X1") {
+      return fail(lines[4].number, 1, "expected the coordinate row '  X1  Y1  Z1 …' under the marker names");
+    }
+  }
+  const double scale = trc_unit_scale(data.units);
+  const std::size_t expected_fields = 2 + 3 * m;
+  if (num_frames > 0) {
+    data.times.reserve(static_cast<std::size_t>(num_frames));
+    data.frame_numbers.reserve(static_cast<std::size_t>(num_frames));
+    data.positions.reserve(static_cast<std::size_t>(num_frames) * m);
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t li = 5; li < lines.size(); ++li) {
+    const Line& line = lines[li];
+    if (blank(line.text)) continue;
+    const auto f = split_fields(line.text);
+    // Trailing empty fields beyond the expected count are tolerated; anything else is an error.
+    std::size_t count = f.size();
+    while (count > expected_fields && f[count - 1].text.empty()) --count;
+    if (count > expected_fields) {
+      return fail(line.number, f[expected_fields].column,
+                  fmt::format("a data row has {} fields, more than the {} of Frame#, Time and {} markers", count,
+                              expected_fields, m));
+    }
+    const auto frame = number(f[0].text);
+    if (!frame || *frame != std::floor(*frame) || std::abs(*frame) > 1e9) {
+      return fail(line.number, f[0].column, fmt::format("the frame number '{}' is not an integer", f[0].text.substr(0, 20)));
+    }
+    const auto time = count > 1 ? number(f[1].text) : std::nullopt;
+    if (!time || !std::isfinite(*time)) {
+      return fail(line.number, count > 1 ? f[1].column : static_cast<std::int64_t>(line.text.size()) + 1,
+                  "the time field is missing or not a number");
+    }
+    data.frame_numbers.push_back(static_cast<int>(*frame));
+    data.times.push_back(*time);
+    for (std::size_t k = 0; k < m; ++k) {
+      math::Vec3 p;
+      bool missing = false;
+      for (std::size_t c = 0; c < 3; ++c) {
+        const std::size_t i = 2 + 3 * k + c;
+        if (i >= count || f[i].text.empty() || lower(f[i].text) == "nan") {
+          missing = true;
+          continue;
+        }
+        const auto v = number(f[i].text);
+        if (!v || !std::isfinite(*v)) {
+          return fail(line.number, f[i].column,
+                      fmt::format("marker '{}' has a value '{}' that is not a number", data.markers[k], f[i].text.substr(0, 20)));
+        }
+        p[static_cast<Eigen::Index>(c)] = *v * scale;
+      }
+      data.positions.push_back(missing ? math::Vec3::Constant(nan) : p);
+    }
+  }
+  return data;
+}
+
+core::Result<TrcData> read_trc(const std::filesystem::path& file) {
+  auto text = core::read_file(file);
+  if (!text) return text.error();
+  return parse_trc(*text, file.string());
+}
+
+core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions& options) {
+  auto invalid = [](std::string message) { return core::make_error(ErrorCode::kInvalidArgument, std::move(message)); };
+  const double scale = trc_unit_scale(data.units);
+  if (scale == 0.0) return invalid(fmt::format("unknown TRC unit '{}'", data.units));
+  if (!(data.data_rate > 0.0) || !std::isfinite(data.data_rate)) return invalid("the TRC data rate must be positive");
+  if (options.decimals < 0 || options.decimals > 17) return invalid("TRC decimals must be between 0 and 17");
+  const std::size_t m = data.markers.size();
+  if (data.frame_numbers.size() != data.times.size() || data.positions.size() != data.times.size() * m) {
+    return invalid("TRC arrays disagree: frame numbers, times and positions must cover the same frames");
+  }
+  for (const auto& name : data.markers) {
+    if (name.empty() || name.find_first_of("\t\r\n") != std::string::npos) {
+      return invalid(fmt::format("marker name '{}' is empty or holds a tab or newline", name));
+    }
+  }
+  const int d = options.decimals;
+  std::string out;
+  out.reserve(64 + data.times.size() * (16 + m * 3 * static_cast<std::size_t>(d + 8)));
+  out += fmt::format("PathFileType\t4\t(X/Y/Z)\t{}\n", data.source_name.empty() ? "kinema" : data.source_name);
+  out += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
+  out += fmt::format("{:.2f}\t{:.2f}\t{}\t{}\t{}\t{:.2f}\t{}\t{}\n", data.data_rate,
+                     data.camera_rate > 0.0 ? data.camera_rate : data.data_rate, data.times.size(), m, data.units,
+                     data.orig_data_rate > 0.0 ? data.orig_data_rate : data.data_rate, data.orig_data_start_frame,
+                     data.orig_num_frames > 0 ? data.orig_num_frames : static_cast<int>(data.times.size()));
+  out += "Frame#\tTime";
+  for (const auto& name : data.markers) out += fmt::format("\t{}\t\t", name);
+  out += "\n\t";
+  for (std::size_t k = 1; k <= m; ++k) out += fmt::format("\tX{0}\tY{0}\tZ{0}", k);
+  out += "\n\n";
+  const double inverse = 1.0 / scale;
+  for (std::size_t f = 0; f < data.times.size(); ++f) {
+    out += fmt::format("{}\t{:.{}f}", data.frame_numbers[f], data.times[f], std::max(d, 5));
+    for (std::size_t k = 0; k < m; ++k) {
+      const math::Vec3& p = data.positions[f * m + k];
+      if (!p.allFinite()) {
+        out += "\t\t\t";
+        continue;
+      }
+      for (int c = 0; c < 3; ++c) {
+        const double v = p[c] * inverse;
+        if (!std::isfinite(v)) {
+          return invalid(fmt::format("marker '{}' at frame {} is too large for the unit {}", data.markers[k],
+                                     data.frame_numbers[f], data.units));
+        }
+        out += fmt::format("\t{:.{}f}", v, d);
+      }
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+core::Result<void> write_trc(const std::filesystem::path& file, const TrcData& data, const TrcWriteOptions& options) {
+  auto text = format_trc(data, options);
+  if (!text) return text.error();
+  return core::write_file_atomic(file, *text);
+}
+
+}  // namespace kinema::io
