@@ -272,9 +272,15 @@ core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions&
   out.reserve(64 + data.times.size() * (16 + m * 3 * static_cast<std::size_t>(d + 8)));
   out += fmt::format("PathFileType\t4\t(X/Y/Z)\t{}\n", data.source_name.empty() ? "kinema" : data.source_name);
   out += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
-  out += fmt::format("{:.2f}\t{:.2f}\t{}\t{}\t{}\t{:.2f}\t{}\t{}\n", data.data_rate,
-                     data.camera_rate > 0.0 ? data.camera_rate : data.data_rate, data.times.size(), m, data.units,
-                     data.orig_data_rate > 0.0 ? data.orig_data_rate : data.data_rate, data.orig_data_start_frame,
+  // Rates as the common writers print them ("100.00") when two decimals hold them exactly, else
+  // in the shortest form that reads back to the same double.
+  auto rate = [](double r) {
+    const std::string fixed = fmt::format("{:.2f}", r);
+    return number(fixed) == r ? fixed : fmt::format("{}", r);
+  };
+  out += fmt::format("{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\n", rate(data.data_rate),
+                     rate(data.camera_rate > 0.0 ? data.camera_rate : data.data_rate), data.times.size(), m, data.units,
+                     rate(data.orig_data_rate > 0.0 ? data.orig_data_rate : data.data_rate), data.orig_data_start_frame,
                      data.orig_num_frames > 0 ? data.orig_num_frames : static_cast<int>(data.times.size()));
   out += "Frame#\tTime";
   for (const auto& name : data.markers) out += fmt::format("\t{}\t\t", name);
