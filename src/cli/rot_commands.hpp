@@ -54,6 +54,8 @@ void add_path_commands(CLI::App& app, const CommandContext& context, std::functi
 void add_bvh_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 /// Registers `ik two-link`, `ik solve` and `ik workspace`.
 void add_ik_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
+/// Registers `mocap triangulate` (and the calibration commands).
+void add_mocap_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 /// Registers `demo`.
 void add_demo_command(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 

@@ -1,0 +1,121 @@
+#pragma once
+/// @file
+/// Multi-camera wand calibration, as optical capture systems do it: a wand of three collinear
+/// markers A, B, C (|AB| = a, |BC| = b, a ≠ b so that its ends are told apart) is waved through
+/// the volume; from each camera's unlabelled blobs per frame:
+///  1. find the wand in each view — three blobs collinear after undistortion (initial intrinsics)
+///     whose spacing ratio is near a : b (perspective bends it a little; `ratio_tolerance`);
+///  2. initialise the relative pose of the best-connected pair from their common wand frames
+///     (normalised 8-point essential matrix in RANSAC, cheirality), scaled by the wand length;
+///  3. add the other cameras one by one, each by a DLT resection (mocap/calibrate/calibrate.hpp)
+///     against the wand points triangulated so far, refined for its pose;
+///  4. bundle-adjust (Ceres) every camera's intrinsics, distortion and pose and every frame's wand
+///     (a point and a unit direction: its lengths are exact, fixing the scale);
+///  5. optionally set the world frame from an L-frame (or any floor markers) of known layout:
+///     its blobs matched across cameras (mocap/triangulate/correspondence.hpp), its markers
+///     identified by their distances, and the rigid transform onto the layout (Kabsch) applied.
+/// Until step 5 the world frame is the first camera's (rig order) with the scale of the wand.
+///
+/// Units: metres, pixels, radians.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "kinema/core/result.hpp"
+#include "kinema/math/types.hpp"
+#include "kinema/mocap/calibrate/calibrate.hpp"
+#include "kinema/mocap/camera/camera.hpp"
+#include "kinema/mocap/triangulate/correspondence.hpp"
+
+namespace kinema::mocap {
+
+/// The blobs every camera saw in one frame: blobs[c] for camera c (pixels).
+using BlobFrame = std::vector<std::vector<math::Vec2>>;
+
+struct Wand {
+  double a = 0.0;  ///< |AB| (metres): A is one end, B the middle marker.
+  double b = 0.0;  ///< |BC| (metres), C the other end; a and b differ by at least 5 %.
+};
+
+struct WandOptions {
+  /// Intrinsics each camera may change in the bundle adjustment (Brown–Conrady). By default the
+  /// aspect ratio is held, skew 0, k3 0 and tangential distortion 0 — what a wand take determines
+  /// well.
+  IntrinsicFlags flags{.fix_aspect_ratio = true, .zero_tangential = true, .fix_k3 = true};
+  bool refine_intrinsics = true;  ///< false: only poses and wands move.
+  /// Wand detection in one view: largest distance (pixels) of the middle blob from the line of
+  /// the ends, and largest relative deviation of the spacing ratio from a : b.
+  double collinearity_px = 3.0;
+  double ratio_tolerance = 0.25;
+  /// RANSAC of the essential matrix: trials, inlier threshold (pixels), seed.
+  int ransac_trials = 500;
+  double ransac_threshold_px = 2.0;
+  std::uint64_t seed = 1;
+  /// Frames where the wand is seen by fewer cameras are ignored.
+  int min_cameras_per_frame = 2;
+  int max_iterations = 100;
+};
+
+/// An L-frame (or floor markers): its markers' positions in the world frame it defines (metres;
+/// e.g. the origin, points along +x and +y on the floor, z up). At least 3, not collinear, with
+/// pairwise distinct distance signatures so that each is identified.
+struct LFrame {
+  std::vector<math::Vec3> markers_in_world{};
+};
+
+struct WandCameraReport {
+  double rms_px = 0.0;      ///< Over this camera's wand observations after adjustment.
+  int observations = 0;     ///< Wand markers it saw (3 per frame it saw the wand in).
+  int frames = 0;
+};
+
+struct WandCalibration {
+  std::vector<Camera> cameras;  ///< The rig: intrinsics, distortion, cam_from_world.
+  std::vector<WandCameraReport> per_camera;
+  double rms_px = 0.0;          ///< Over all wand observations.
+  int frames_used = 0;          ///< Frames with the wand found in ≥ min_cameras_per_frame cameras.
+  /// The wand re-measured by triangulating its markers with the final rig (independently of the
+  /// adjustment's exact lengths): mean and RMS of |AC| − (a + b), metres.
+  double wand_length_mean_error = 0.0;
+  double wand_length_rms_error = 0.0;
+  bool lframe_applied = false;
+  double lframe_rms = 0.0;      ///< Residual of the L-frame fit (metres).
+  int iterations = 0;
+  bool converged = false;
+};
+
+/// Finds the wand (A, B, C in order) among one camera's blobs, or nothing. `camera` supplies
+/// the intrinsics for undistortion.
+struct WandSighting {
+  bool found = false;
+  std::array<math::Vec2, 3> abc{};  ///< Pixels of A, B, C.
+};
+[[nodiscard]] WandSighting find_wand(const Camera& camera, std::span<const math::Vec2> blobs, const Wand& wand,
+                                     const WandOptions& options = {});
+
+/// Calibrates the rig from a wand take. `initial` gives each camera's name, image size and
+/// approximate intrinsics and distortion (a lens's nominal focal length will do); its poses are
+/// ignored. `frames[f][c]` are camera c's blobs in frame f. `lframe`/`lframe_frames` (optional:
+/// empty markers) set the world frame from frames of the static L-frame (its markers averaged
+/// over them: the frame's accuracy grows with their number).
+/// Fails with kInvalidArgument (bad wand, sizes that disagree) or kNumerical (a camera never
+/// connected to the others through common wand frames, a degenerate pair, an L-frame not found).
+[[nodiscard]] core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial,
+                                                           std::span<const BlobFrame> frames, const Wand& wand,
+                                                           const WandOptions& options = {}, const LFrame& lframe = {},
+                                                           std::span<const BlobFrame> lframe_frames = {});
+
+/// Moves a rig so that the static L-frame, seen in `frames`, lands on its layout: its markers are
+/// matched across cameras in every frame (correspondence), identified by their distances in the
+/// first frame where all are found, averaged over the frames, and fitted (Kabsch). Returns the
+/// transform applied (new_world_from_old_world) and the fit's RMS residual (metres).
+struct RigAlignment {
+  math::RigidTransform new_from_old{};
+  double rms = 0.0;
+};
+[[nodiscard]] core::Result<RigAlignment> align_to_lframe(std::span<Camera> rig, const LFrame& lframe,
+                                                         std::span<const BlobFrame> frames,
+                                                         const CorrespondenceOptions& matching = {.min_rays = 2});
+
+}  // namespace kinema::mocap

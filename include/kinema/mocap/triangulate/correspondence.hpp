@@ -1,0 +1,60 @@
+#pragma once
+/// @file
+/// Unlabelled markers: per-camera 2-D blobs with no identities → 3-D points, as optical capture
+/// systems reconstruct them. For every pair of cameras, blobs are paired along epipolar lines
+/// (symmetric point-to-line distance in pixels, distortion removed) and each pair triangulated;
+/// each candidate gathers the blobs of the other cameras that reproject near it; candidates are
+/// accepted greedily, most-supported first, each blob used once; every accepted point is
+/// re-triangulated from all its rays. Points seen by fewer than `min_rays` cameras are ghosts
+/// (the phantom intersections of rays of different markers) and are rejected.
+///
+/// World frame, metres; pixels as in mocap/camera/camera.hpp. Cost: O(C² B²) candidate pairs for
+/// C cameras of B blobs each, then O(candidates · C · B) support tests.
+#include <span>
+#include <vector>
+
+#include "kinema/math/types.hpp"
+#include "kinema/mocap/camera/camera.hpp"
+#include "kinema/mocap/triangulate/triangulate.hpp"
+
+namespace kinema::mocap {
+
+/// One unlabelled blob: which camera saw it, where, and its weight (confidence).
+struct Blob {
+  int camera = 0;
+  math::Vec2 pixel = math::Vec2::Zero();
+  double weight = 1.0;
+};
+
+struct CorrespondenceOptions {
+  /// Largest epipolar distance (pixels) of a blob pair, and largest reprojection error of a
+  /// supporting blob.
+  double max_epipolar_px = 2.0;
+  double max_reprojection_px = 2.0;
+  /// Fewest cameras a point must be seen by; points with fewer rays are rejected as ghosts.
+  int min_rays = 3;
+  /// Depth range in front of both cameras (metres) for a candidate pair.
+  double min_depth = 0.05;
+  double max_depth = 100.0;
+  /// Options of the final triangulation of each point (its method, weights, covariance).
+  TriangulationOptions triangulation{};
+};
+
+/// One reconstructed unlabelled point.
+struct MatchedPoint {
+  TriangulatedPoint point{};  ///< Its triangulation; `point.used` indexes `blobs` below.
+  std::vector<int> blobs;     ///< Indices into the input blobs, one per camera that saw it.
+};
+
+struct CorrespondenceResult {
+  std::vector<MatchedPoint> points;
+  std::vector<int> unmatched;  ///< Blobs in no accepted point.
+  int ghosts_rejected = 0;     ///< Candidates left with fewer than min_rays rays.
+};
+
+/// Reconstructs the 3-D points behind unlabelled blobs (preconditions, KINEMA_ASSERT: every
+/// blob's camera index is in range). Deterministic: ties break by blob order.
+[[nodiscard]] CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<const Blob> blobs,
+                                                    const CorrespondenceOptions& options = {});
+
+}  // namespace kinema::mocap

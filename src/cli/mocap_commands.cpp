@@ -1,0 +1,367 @@
+// `kinema mocap triangulate` (and, as they land, the calibration commands): optical capture from
+// the command line. docs/cli.md and docs/mocap.md describe them.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "kinema/cli/app.hpp"
+#include "kinema/io/calibration_input.hpp"
+#include "kinema/io/observations.hpp"
+#include "kinema/io/rig.hpp"
+#include "kinema/io/trc.hpp"
+#include "kinema/mocap/calibrate/calibrate.hpp"
+#include "kinema/mocap/triangulate/triangulate.hpp"
+#include "rot_commands.hpp"
+
+namespace kinema::cli::detail {
+namespace {
+
+int fail(const CommandContext& context, const char* who, const std::string& message) {
+  context.err << who << message << '\n';
+  return kExitUsage;
+}
+
+struct TriangulateOptions {
+  std::string cameras;
+  double rig_unit = 1.0;
+  std::string observations;
+  std::string pose_model = "body_25b";
+  int person = 0;
+  double fps = 0.0;
+  std::string output;
+  std::string method = "nonlinear";
+  int min_cameras = 2;
+  double max_reprojection = std::numeric_limits<double>::infinity();
+  double min_confidence = 0.0;
+  bool ransac = false;
+  bool y_up = false;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2 == 1) return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+int run_triangulate(const TriangulateOptions& o, const CommandContext& context) {
+  const char* who = "kinema mocap triangulate: ";
+  mocap::TriangulationOptions options;
+  if (o.method == "midpoint") options.method = mocap::TriangulationMethod::kMidpoint;
+  else if (o.method == "dlt") options.method = mocap::TriangulationMethod::kDlt;
+  else if (o.method == "nonlinear") options.method = mocap::TriangulationMethod::kNonlinear;
+  else return fail(context, who, fmt::format("--method must be midpoint, dlt or nonlinear, not '{}'", o.method));
+  if (o.min_cameras < 2) return fail(context, who, "--min-cameras must be at least 2");
+  if (!(o.max_reprojection > 0.0)) return fail(context, who, "--max-reprojection must be a positive number of pixels");
+  if (!(o.min_confidence >= 0.0) || !std::isfinite(o.min_confidence))
+    return fail(context, who, "--min-confidence must be a finite number ≥ 0");
+  if (!(o.fps >= 0.0) || !std::isfinite(o.fps)) return fail(context, who, "--fps must be a positive number");
+  if (!(o.rig_unit > 0.0) || !std::isfinite(o.rig_unit)) return fail(context, who, "--rig-unit must be a positive number of metres");
+  if (std::filesystem::path(o.output).extension() != ".trc") return fail(context, who, "-o must name a .trc file");
+  options.min_cameras = o.min_cameras;
+  options.max_reprojection_px = o.max_reprojection;
+  options.min_weight = o.min_confidence;
+  options.ransac = o.ransac;
+
+  auto rig = io::read_rig(o.cameras, {.length_unit_m = o.rig_unit});
+  if (!rig) return fail(context, who, rig.error().to_string());
+
+  // Observations: a directory of OpenPose output, or kinema's JSON.
+  core::Result<io::Observations2d> obs = core::make_error(core::ErrorCode::kInvalidArgument, "");
+  std::error_code ec;
+  const bool openpose = std::filesystem::is_directory(o.observations, ec);
+  if (openpose) {
+    auto model = io::keypoint_model(o.pose_model);
+    if (!model) return fail(context, who, model.error().to_string());
+    obs = io::read_openpose_directory(o.observations, *model, {.person = o.person});
+  } else {
+    obs = io::read_observations_json(o.observations);
+  }
+  if (!obs) return fail(context, who, obs.error().to_string());
+  if (!obs->labelled())
+    return fail(context, who,
+                "these observations are unlabelled blobs; triangulating them needs the correspondence search "
+                "of `kinema mocap reconstruct` (not available yet)");
+
+  // Observation cameras → rig cameras: by name; OpenPose directories pair with the rig's cameras
+  // in sorted order (Pose2Sim's rule), since their folder names rarely match.
+  std::vector<int> rig_index(obs->cameras.size(), -1);
+  nlohmann::ordered_json pairing = nlohmann::ordered_json::object();
+  if (openpose) {
+    if (obs->cameras.size() != rig->cameras.size())
+      return fail(context, who,
+                  fmt::format("the OpenPose directory has {} camera folders and the rig {} cameras", obs->cameras.size(),
+                              rig->cameras.size()));
+    std::vector<int> order(rig->cameras.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    std::sort(order.begin(), order.end(), [&](int a, int b) {
+      return rig->cameras[static_cast<std::size_t>(a)].name < rig->cameras[static_cast<std::size_t>(b)].name;
+    });
+    for (std::size_t c = 0; c < obs->cameras.size(); ++c) rig_index[c] = order[c];
+  } else {
+    for (std::size_t c = 0; c < obs->cameras.size(); ++c) {
+      for (std::size_t r = 0; r < rig->cameras.size(); ++r)
+        if (rig->cameras[r].name == obs->cameras[c]) rig_index[c] = static_cast<int>(r);
+      if (rig_index[c] < 0)
+        return fail(context, who, fmt::format("the observations' camera '{}' is not in the rig {}", obs->cameras[c], o.cameras));
+    }
+  }
+  for (std::size_t c = 0; c < obs->cameras.size(); ++c)
+    pairing[obs->cameras[c]] = rig->cameras[static_cast<std::size_t>(rig_index[c])].name;
+
+  const double fps = o.fps > 0.0 ? o.fps : obs->frame_rate;
+  if (!(fps > 0.0))
+    return fail(context, who, "the observations give no frame rate: pass --fps");
+
+  const std::size_t n_markers = obs->markers.size();
+  const std::size_t n_frames = obs->frame_count();
+  io::TrcData trc;
+  trc.data_rate = fps;
+  trc.camera_rate = fps;
+  trc.orig_data_rate = fps;
+  trc.orig_num_frames = static_cast<int>(n_frames);
+  trc.units = "m";
+  trc.source_name = std::filesystem::path(o.output).filename().string();
+  trc.markers = obs->markers;
+  trc.positions.assign(n_frames * n_markers, math::Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  std::vector<double> errors;
+  std::vector<double> camera_error_sum(rig->cameras.size(), 0.0);
+  std::vector<std::size_t> camera_uses(rig->cameras.size(), 0);
+  std::vector<std::size_t> marker_points(n_markers, 0);
+  std::size_t cameras_used = 0;
+  std::size_t too_few = 0;
+  std::size_t degenerate = 0;
+  std::vector<mocap::Observation> views;
+  for (std::size_t f = 0; f < n_frames; ++f) {
+    trc.frame_numbers.push_back(static_cast<int>(f) + 1);
+    trc.times.push_back(static_cast<double>(f) / fps);
+    for (std::size_t m = 0; m < n_markers; ++m) {
+      views.clear();
+      for (std::size_t c = 0; c < obs->cameras.size(); ++c) {
+        const io::Point2d& p = obs->frames[f][c][m];
+        if (!p.present() || p.confidence < o.min_confidence) continue;
+        views.push_back({.camera = rig_index[c], .pixel = p.pixel, .weight = p.confidence});
+      }
+      if (views.size() < static_cast<std::size_t>(o.min_cameras)) {
+        ++too_few;
+        continue;
+      }
+      const mocap::TriangulatedPoint point = mocap::triangulate(rig->cameras, views, options);
+      if (point.status != mocap::TriangulationStatus::kOk) {
+        ++(point.status == mocap::TriangulationStatus::kTooFewCameras ? too_few : degenerate);
+        continue;
+      }
+      math::Vec3 x = point.point_in_world;
+      if (o.y_up) x = math::Vec3(x.y(), x.z(), x.x());  // Z-up world → OpenSim's Y-up (Pose2Sim's mapping)
+      trc.positions[f * n_markers + m] = x;
+      ++marker_points[m];
+      cameras_used += point.used.size();
+      for (std::size_t k = 0; k < point.used.size(); ++k) {
+        const auto camera = static_cast<std::size_t>(views[static_cast<std::size_t>(point.used[k])].camera);
+        camera_error_sum[camera] += point.reprojection_px[k];
+        ++camera_uses[camera];
+      }
+      errors.push_back(point.mean_reprojection_px);
+    }
+  }
+  if (auto written = io::write_trc(o.output, trc, {.decimals = 6}); !written)
+    return fail(context, who, written.error().to_string());
+
+  nlohmann::ordered_json doc;
+  doc["output"] = o.output;
+  doc["frames"] = n_frames;
+  doc["markers"] = n_markers;
+  doc["points"] = errors.size();
+  doc["gaps"] = n_frames * n_markers - errors.size();
+  doc["gaps_too_few_cameras"] = too_few;
+  doc["gaps_degenerate"] = degenerate;
+  double sum = 0.0;
+  for (double e : errors) sum += e;
+  doc["mean_reprojection_px"] = errors.empty() ? 0.0 : sum / static_cast<double>(errors.size());
+  doc["median_reprojection_px"] = median(errors);
+  doc["mean_cameras_used"] = errors.empty() ? 0.0 : static_cast<double>(cameras_used) / static_cast<double>(errors.size());
+  doc["camera_pairing"] = pairing;
+  nlohmann::ordered_json per_camera = nlohmann::ordered_json::array();
+  for (std::size_t c = 0; c < rig->cameras.size(); ++c) {
+    per_camera.push_back({{"name", rig->cameras[c].name},
+                          {"observations_used", camera_uses[c]},
+                          {"mean_reprojection_px",
+                           camera_uses[c] == 0 ? 0.0 : camera_error_sum[c] / static_cast<double>(camera_uses[c])}});
+  }
+  doc["cameras"] = per_camera;
+  nlohmann::ordered_json per_marker = nlohmann::ordered_json::object();
+  for (std::size_t m = 0; m < n_markers; ++m) per_marker[obs->markers[m]] = marker_points[m];
+  doc["points_per_marker"] = per_marker;
+  context.out << doc.dump() << '\n';
+  return kExitOk;
+}
+
+// ---------------------------------------------------------------- calibrate
+
+struct CalibrateOptions {
+  std::string input;
+  std::string output;
+  bool fix_aspect = false;
+  bool fix_principal_point = false;
+  bool zero_tangential = false;
+  bool fix_k1 = false;
+  bool fix_k2 = false;
+  bool fix_k3 = false;
+  bool estimate_skew = false;
+};
+
+mocap::IntrinsicFlags flags_of(const CalibrateOptions& o) {
+  return {.fix_aspect_ratio = o.fix_aspect,
+          .fix_principal_point = o.fix_principal_point,
+          .zero_tangential = o.zero_tangential,
+          .fix_k1 = o.fix_k1,
+          .fix_k2 = o.fix_k2,
+          .fix_k3 = o.fix_k3,
+          .estimate_skew = o.estimate_skew};
+}
+
+nlohmann::ordered_json camera_json(const mocap::Camera& c, const mocap::IntrinsicSigmas& s) {
+  const auto& d = std::get<mocap::BrownConrady>(c.distortion);
+  nlohmann::ordered_json j;
+  j["name"] = c.name;
+  j["intrinsics"] = {{"fx", c.intrinsics.fx}, {"fy", c.intrinsics.fy}, {"cx", c.intrinsics.cx},
+                     {"cy", c.intrinsics.cy}, {"skew", c.intrinsics.skew}};
+  j["distortion"] = {{"k1", d.k1}, {"k2", d.k2}, {"p1", d.p1}, {"p2", d.p2}, {"k3", d.k3}};
+  j["standard_deviations"] = {{"fx", s.fx}, {"fy", s.fy}, {"cx", s.cx}, {"cy", s.cy}, {"skew", s.skew},
+                              {"k1", s.k1}, {"k2", s.k2}, {"p1", s.p1}, {"p2", s.p2}, {"k3", s.k3}};
+  return j;
+}
+
+core::Result<void> write_camera(const std::string& output, const mocap::Camera& camera) {
+  io::Rig rig;
+  rig.cameras = {camera};
+  return io::write_rig(output, rig);
+}
+
+int run_calibrate_points(const CalibrateOptions& o, const CommandContext& context) {
+  const char* who = "kinema mocap calibrate points: ";
+  if (auto f = io::rig_format_of(o.output); !f || *f == io::RigFormat::kOpenCvYaml)
+    return fail(context, who, "-o must name a .json or .toml camera file");
+  auto input = io::read_known_points_json(o.input);
+  if (!input) return fail(context, who, input.error().to_string());
+  std::vector<mocap::PointCorrespondence> points;
+  for (std::size_t i = 0; i < input->world.size(); ++i) points.push_back({input->world[i], input->pixels[i]});
+  auto cal = mocap::calibrate_from_points(points, input->width, input->height, {.flags = flags_of(o)}, input->camera);
+  if (!cal) return fail(context, who, fmt::format("{}: {}", o.input, cal.error().message));
+  if (auto w = write_camera(o.output, cal->camera); !w) return fail(context, who, w.error().to_string());
+  nlohmann::ordered_json doc;
+  doc["output"] = o.output;
+  doc["points"] = points.size();
+  doc["rms_px"] = cal->rms_px;
+  doc["dlt_rms_px"] = cal->initial_rms_px;
+  doc["max_error_px"] = cal->error_px.empty() ? 0.0 : *std::max_element(cal->error_px.begin(), cal->error_px.end());
+  doc["cameras"] = nlohmann::ordered_json::array({{{"name", cal->camera.name}, {"rms_px", cal->rms_px}}});
+  doc["camera"] = camera_json(cal->camera, cal->sigmas);
+  const math::Vec3 centre = mocap::center_in_world(cal->camera);
+  doc["camera"]["center_in_world"] = {centre.x(), centre.y(), centre.z()};
+  doc["camera"]["sigma_rotation_rad"] = cal->sigma_rotation;
+  doc["camera"]["sigma_translation_m"] = cal->sigma_translation;
+  doc["iterations"] = cal->iterations;
+  doc["converged"] = cal->converged;
+  context.out << doc.dump() << '\n';
+  return kExitOk;
+}
+
+int run_calibrate_planar(const CalibrateOptions& o, const CommandContext& context) {
+  const char* who = "kinema mocap calibrate planar: ";
+  if (auto f = io::rig_format_of(o.output); !f || *f == io::RigFormat::kOpenCvYaml)
+    return fail(context, who, "-o must name a .json or .toml camera file");
+  auto input = io::read_planar_views_json(o.input);
+  if (!input) return fail(context, who, input.error().to_string());
+  std::vector<mocap::PlanarView> views;
+  for (const auto& v : input->views) views.push_back({input->board, v.pixels});
+  auto cal = mocap::calibrate_planar(views, input->width, input->height, {.flags = flags_of(o)}, input->camera);
+  if (!cal) return fail(context, who, fmt::format("{}: {}", o.input, cal.error().message));
+  if (auto w = write_camera(o.output, cal->camera); !w) return fail(context, who, w.error().to_string());
+  nlohmann::ordered_json doc;
+  doc["output"] = o.output;
+  doc["views"] = nlohmann::ordered_json::array();
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    const math::RigidTransform& t = cal->cam_from_board[v];
+    doc["views"].push_back({{"name", input->views[v].name},
+                            {"rms_px", cal->view_rms_px[v]},
+                            {"cam_from_board", {{"rotation", {t.rotation.w(), t.rotation.x(), t.rotation.y(), t.rotation.z()}},
+                                                {"translation", {t.translation.x(), t.translation.y(), t.translation.z()}}}}});
+  }
+  doc["rms_px"] = cal->rms_px;
+  doc["cameras"] = nlohmann::ordered_json::array({{{"name", cal->camera.name}, {"rms_px", cal->rms_px}}});
+  doc["camera"] = camera_json(cal->camera, cal->sigmas);
+  doc["iterations"] = cal->iterations;
+  doc["converged"] = cal->converged;
+  context.out << doc.dump() << '\n';
+  return kExitOk;
+}
+
+void add_intrinsic_flags(CLI::App* c, CalibrateOptions& o) {
+  c->add_flag("--fix-aspect", o.fix_aspect, "Hold fx / fy at 1 (OpenCV's CALIB_FIX_ASPECT_RATIO)");
+  c->add_flag("--fix-principal-point", o.fix_principal_point, "Hold (cx, cy) at the image centre");
+  c->add_flag("--zero-tangential", o.zero_tangential, "p1 = p2 = 0");
+  c->add_flag("--fix-k1", o.fix_k1, "k1 = 0");
+  c->add_flag("--fix-k2", o.fix_k2, "k2 = 0");
+  c->add_flag("--fix-k3", o.fix_k3, "k3 = 0");
+  c->add_flag("--estimate-skew", o.estimate_skew, "Estimate the skew too (0 otherwise, as OpenCV)");
+}
+
+}  // namespace
+
+void add_mocap_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action) {
+  CLI::App* group = app.add_subcommand("mocap", "Optical motion capture: triangulation and calibration (docs/mocap.md)");
+  group->require_subcommand(1);
+
+  auto tri = std::make_shared<TriangulateOptions>();
+  CLI::App* t = group->add_subcommand(
+      "triangulate",
+      "Reconstruct labelled 2-D observations (kinema JSON, or a directory of OpenPose JSON per camera) into 3-D "
+      "markers (TRC); prints a JSON summary");
+  t->add_option("--cameras", tri->cameras, "Camera rig: .json (kinema), .toml (Pose2Sim / anipose) or .yml (OpenCV)")
+      ->required();
+  t->add_option("--rig-unit", tri->rig_unit, "Metres per translation unit of a TOML or YAML rig (0.001 for mm)")
+      ->default_val(1.0);
+  t->add_option("--observations", tri->observations, "Observation JSON, or a directory of OpenPose output")->required();
+  t->add_option("--pose-model", tri->pose_model, "OpenPose keypoint model: body_25b, body_25 or coco")
+      ->default_val("body_25b");
+  t->add_option("--person", tri->person, "Which person of each OpenPose file")->default_val(0);
+  t->add_option("--fps", tri->fps, "Frame rate (Hz), when the observations do not give one");
+  t->add_option("-o,--output", tri->output, "Output TRC file (metres)")->required();
+  t->add_option("--method", tri->method, "midpoint, dlt or nonlinear")->default_val("nonlinear");
+  t->add_option("--min-cameras", tri->min_cameras, "Fewest cameras a point needs")->default_val(2);
+  t->add_option("--max-reprojection", tri->max_reprojection,
+                "Drop cameras whose reprojection error exceeds this (pixels), worst first");
+  t->add_option("--min-confidence", tri->min_confidence, "Ignore 2-D points below this confidence")->default_val(0.0);
+  t->add_flag("--ransac", tri->ransac, "Select cameras by RANSAC over pairs instead of greedy rejection");
+  t->add_flag("--y-up", tri->y_up, "Write the Z-up world as OpenSim's Y-up (x, y, z) → (y, z, x), as Pose2Sim does");
+  t->callback([tri, context, &action] { action = [tri, context] { return run_triangulate(*tri, context); }; });
+
+  CLI::App* cal = group->add_subcommand("calibrate", "Calibrate cameras: from known 3-D points, a planar board, or a wand");
+  cal->require_subcommand(1);
+  auto pts = std::make_shared<CalibrateOptions>();
+  CLI::App* p = cal->add_subcommand(
+      "points", "One camera from known 3-D points: normalised DLT, RQ, Levenberg–Marquardt with distortion; prints a JSON summary");
+  p->add_option("--correspondences", pts->input, "JSON: width, height, points [{world, pixel}] (docs/mocap.md)")->required();
+  p->add_option("-o,--output", pts->output, "Camera file: .json or .toml")->required();
+  add_intrinsic_flags(p, *pts);
+  p->callback([pts, context, &action] { action = [pts, context] { return run_calibrate_points(*pts, context); }; });
+  auto planar = std::make_shared<CalibrateOptions>();
+  CLI::App* z = cal->add_subcommand(
+      "planar", "One camera from views of a planar board (Zhang; OpenCV's calibrateCamera); prints a JSON summary");
+  z->add_option("--views", planar->input, "JSON: width, height, board, views [{name, pixels}] (docs/mocap.md)")->required();
+  z->add_option("-o,--output", planar->output, "Camera file: .json or .toml")->required();
+  add_intrinsic_flags(z, *planar);
+  z->callback([planar, context, &action] { action = [planar, context] { return run_calibrate_planar(*planar, context); }; });
+}
+
+}  // namespace kinema::cli::detail

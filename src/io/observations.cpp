@@ -1,0 +1,318 @@
+#include "kinema/io/observations.hpp"
+
+#include <algorithm>
+#include <set>
+#include <system_error>
+
+#include "json_reader.hpp"
+#include "kinema/core/file.hpp"
+
+namespace kinema::io {
+namespace {
+
+using core::ErrorCode;
+using detail::json;
+
+#define KINEMA_GET(var, expr) \
+  auto var = (expr);          \
+  if (!var) return var.error()
+
+class ObservationReader : public detail::JsonReader {
+ public:
+  using JsonReader::JsonReader;
+
+  // [u, v] or [u, v, c]; null or [] is a missing point.
+  core::Result<Point2d> point(const json& j, const std::string& p) const {
+    Point2d out;
+    if (j.is_null() || (j.is_array() && j.empty())) return out;
+    if (!j.is_array() || (j.size() != 2 && j.size() != 3))
+      return fail(p, fmt::format("a point is [u, v] or [u, v, confidence] (or null), found {}", describe(j)));
+    KINEMA_GET(u, number(j[0], p + "/0"));
+    KINEMA_GET(v, number(j[1], p + "/1"));
+    out.pixel = math::Vec2(*u, *v);
+    if (j.size() == 3) {
+      KINEMA_GET(c, number(j[2], p + "/2"));
+      if (*c < 0.0) return fail(p + "/2", "a confidence must not be negative");
+      out.confidence = *c;
+    }
+    return out;
+  }
+
+  core::Result<std::vector<std::string>> names(const json& j, const std::string& p, const char* what) const {
+    if (!j.is_array()) return fail(p, fmt::format("expected an array of {} names, found {}", what, describe(j)));
+    std::vector<std::string> out;
+    std::set<std::string> seen;
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      KINEMA_GET(s, string(j[i], fmt::format("{}/{}", p, i)));
+      if (s->empty()) return fail(fmt::format("{}/{}", p, i), fmt::format("a {} name must not be empty", what));
+      if (!seen.insert(*s).second) return fail(fmt::format("{}/{}", p, i), fmt::format("the {} '{}' is listed twice", what, *s));
+      out.push_back(std::move(*s));
+    }
+    return out;
+  }
+
+  core::Result<Observations2d> document(const json& j) const {
+    if (!j.is_object()) return fail("", fmt::format("observations are an object, found {}", describe(j)));
+    if (auto e = only(j, "", {"frame_rate", "cameras", "markers", "frames"})) return *e;
+    for (const char* key : {"cameras", "frames"})
+      if (!j.contains(key)) return fail("", fmt::format("missing field \"{}\"", key));
+    Observations2d out;
+    if (j.contains("frame_rate")) {
+      KINEMA_GET(rate, number(j["frame_rate"], "/frame_rate"));
+      if (*rate < 0.0) return fail("/frame_rate", "the frame rate must not be negative");
+      out.frame_rate = *rate;
+    }
+    KINEMA_GET(cams, names(j["cameras"], "/cameras", "camera"));
+    if (cams->empty()) return fail("/cameras", "at least one camera is needed");
+    out.cameras = std::move(*cams);
+    if (j.contains("markers")) {
+      KINEMA_GET(markers, names(j["markers"], "/markers", "marker"));
+      if (markers->empty()) return fail("/markers", "a labelled file lists at least one marker (leave \"markers\" out for unlabelled blobs)");
+      out.markers = std::move(*markers);
+    }
+    const json& frames = j["frames"];
+    if (!frames.is_array()) return fail("/frames", fmt::format("expected an array of frames, found {}", describe(frames)));
+    out.frames.reserve(frames.size());
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+      const std::string fp = fmt::format("/frames/{}", f);
+      const json& frame = frames[f];
+      if (!frame.is_object()) return fail(fp, fmt::format("a frame is an object of cameras, found {}", describe(frame)));
+      std::vector<std::vector<Point2d>> per_camera(out.cameras.size());
+      if (out.labelled())
+        for (auto& list : per_camera) list.resize(out.markers.size());
+      for (const auto& [camera, points] : frame.items()) {
+        const auto it = std::find(out.cameras.begin(), out.cameras.end(), camera);
+        const std::string cp = fp + "/" + camera;
+        if (it == out.cameras.end()) return fail(cp, fmt::format("'{}' is not one of the listed cameras", camera));
+        if (!points.is_array()) return fail(cp, fmt::format("expected an array of points, found {}", describe(points)));
+        if (out.labelled() && points.size() != out.markers.size())
+          return fail(cp, fmt::format("a labelled frame lists one point per marker: {}, not {}", out.markers.size(),
+                                      points.size()));
+        auto& list = per_camera[static_cast<std::size_t>(it - out.cameras.begin())];
+        list.resize(points.size());
+        for (std::size_t i = 0; i < points.size(); ++i) {
+          KINEMA_GET(pt, point(points[i], fmt::format("{}/{}", cp, i)));
+          list[i] = *pt;
+        }
+        if (!out.labelled())
+          list.erase(std::remove_if(list.begin(), list.end(), [](const Point2d& q) { return !q.present(); }), list.end());
+      }
+      out.frames.push_back(std::move(per_camera));
+    }
+    return out;
+  }
+};
+
+core::Error io_error(const std::filesystem::path& path, const std::string& message) {
+  core::SourceLocation loc;
+  loc.file = path.string();
+  return core::make_error(ErrorCode::kIo, message, loc);
+}
+
+// The sorted entries of a directory that satisfy `keep`.
+template <class Keep>
+core::Result<std::vector<std::filesystem::path>> sorted_entries(const std::filesystem::path& dir, Keep keep) {
+  std::error_code ec;
+  std::filesystem::directory_iterator it(dir, ec);
+  if (ec) return io_error(dir, fmt::format("cannot list the directory: {}", ec.message()));
+  std::vector<std::filesystem::path> out;
+  for (; it != std::filesystem::directory_iterator(); it.increment(ec)) {
+    if (ec) return io_error(dir, fmt::format("cannot list the directory: {}", ec.message()));
+    if (keep(*it)) out.push_back(it->path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+core::Result<Observations2d> parse_observations_json(std::string_view text, std::string_view name) {
+  auto document = detail::parse_json_document(text, name);
+  if (!document) return document.error();
+  return ObservationReader(text, name).document(*document);
+}
+
+core::Result<Observations2d> read_observations_json(const std::filesystem::path& file) {
+  KINEMA_GET(text, core::read_file(file));
+  return parse_observations_json(*text, file.string());
+}
+
+core::Result<std::string> format_observations_json(const Observations2d& o) {
+  const auto invalid = [](std::string m) { return core::make_error(ErrorCode::kInvalidArgument, std::move(m)); };
+  if (o.cameras.empty()) return invalid("observations need at least one camera");
+  if (!(o.frame_rate >= 0.0) || !std::isfinite(o.frame_rate)) return invalid("the frame rate must be finite and not negative");
+  std::string out = "{\n";
+  out += fmt::format("  \"frame_rate\": {},\n", o.frame_rate);
+  out += fmt::format("  \"cameras\": {},\n", json(o.cameras).dump());
+  if (o.labelled()) out += fmt::format("  \"markers\": {},\n", json(o.markers).dump());
+  out += "  \"frames\": [";
+  for (std::size_t f = 0; f < o.frames.size(); ++f) {
+    if (o.frames[f].size() != o.cameras.size())
+      return invalid(fmt::format("frame {} has {} camera lists for {} cameras", f, o.frames[f].size(), o.cameras.size()));
+    out += f == 0 ? "\n    {" : ",\n    {";
+    bool first_camera = true;
+    for (std::size_t c = 0; c < o.cameras.size(); ++c) {
+      const auto& points = o.frames[f][c];
+      if (o.labelled() && points.size() != o.markers.size())
+        return invalid(fmt::format("frame {}, camera '{}': {} points for {} markers", f, o.cameras[c], points.size(),
+                                   o.markers.size()));
+      if (points.empty()) continue;
+      out += fmt::format("{}{}: [", first_camera ? "" : ", ", json(o.cameras[c]).dump());
+      first_camera = false;
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const Point2d& p = points[i];
+        if (i > 0) out += ", ";
+        if (!p.present()) {
+          out += "null";
+          continue;
+        }
+        if (!std::isfinite(p.confidence) || p.confidence < 0.0)
+          return invalid(fmt::format("frame {}, camera '{}': a confidence is not finite and non-negative", f, o.cameras[c]));
+        out += fmt::format("[{}, {}, {}]", p.pixel.x(), p.pixel.y(), p.confidence);
+      }
+      out += "]";
+    }
+    out += "}";
+  }
+  out += o.frames.empty() ? "]\n}\n" : "\n  ]\n}\n";
+  return out;
+}
+
+core::Result<void> write_observations_json(const std::filesystem::path& file, const Observations2d& observations) {
+  KINEMA_GET(text, format_observations_json(observations));
+  return core::write_file_atomic(file, *text);
+}
+
+core::Result<KeypointModel> keypoint_model(std::string_view name) {
+  KeypointModel m;
+  m.name = std::string(name);
+  using Entry = std::pair<const char*, int>;
+  std::vector<Entry> entries;
+  if (name == "body_25b") {
+    m.keypoint_count = 25;
+    entries = {{"RHip", 12},      {"RKnee", 14},  {"RAnkle", 16},    {"RBigToe", 22},   {"RSmallToe", 23}, {"RHeel", 24},
+               {"LHip", 11},      {"LKnee", 13},  {"LAnkle", 15},    {"LBigToe", 19},   {"LSmallToe", 20}, {"LHeel", 21},
+               {"Neck", 17},      {"Head", 18},   {"Nose", 0},       {"RShoulder", 6},  {"RElbow", 8},     {"RWrist", 10},
+               {"LShoulder", 5},  {"LElbow", 7},  {"LWrist", 9}};
+  } else if (name == "body_25") {
+    m.keypoint_count = 25;
+    entries = {{"CHip", 8},       {"RHip", 9},    {"RKnee", 10},     {"RAnkle", 11},    {"RBigToe", 22},   {"RSmallToe", 23},
+               {"RHeel", 24},     {"LHip", 12},   {"LKnee", 13},     {"LAnkle", 14},    {"LBigToe", 19},   {"LSmallToe", 20},
+               {"LHeel", 21},     {"Neck", 1},    {"Nose", 0},       {"RShoulder", 2},  {"RElbow", 3},     {"RWrist", 4},
+               {"LShoulder", 5},  {"LElbow", 6},  {"LWrist", 7}};
+  } else if (name == "coco") {
+    m.keypoint_count = 18;
+    entries = {{"Nose", 0},   {"Neck", 1},   {"RShoulder", 2}, {"RElbow", 3}, {"RWrist", 4}, {"LShoulder", 5},
+               {"LElbow", 6}, {"LWrist", 7}, {"RHip", 8},      {"RKnee", 9},  {"RAnkle", 10}, {"LHip", 11},
+               {"LKnee", 12}, {"LAnkle", 13}, {"REye", 14},    {"LEye", 15},  {"REar", 16},   {"LEar", 17}};
+  } else {
+    return core::make_error(ErrorCode::kInvalidArgument,
+                            fmt::format("unknown keypoint model '{}'; kinema knows body_25b, body_25 and coco", name));
+  }
+  for (const auto& [n, i] : entries) {
+    m.marker_names.emplace_back(n);
+    m.keypoint_index.push_back(i);
+  }
+  return m;
+}
+
+core::Result<std::vector<std::vector<Point2d>>> parse_openpose_json(std::string_view text, std::string_view name) {
+  auto document = detail::parse_json_document(text, name);
+  if (!document) return document.error();
+  const detail::JsonReader reader(text, name);
+  const json& j = *document;
+  if (!j.is_object() || !j.contains("people") || !j["people"].is_array())
+    return reader.fail("", "an OpenPose file is an object with a \"people\" array");
+  std::vector<std::vector<Point2d>> people;
+  const json& list = j["people"];
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string p = fmt::format("/people/{}", i);
+    const json& person = list[i];
+    if (!person.is_object()) return reader.fail(p, fmt::format("a person is an object, found {}", detail::JsonReader::describe(person)));
+    if (!person.contains("pose_keypoints_2d")) {  // Pose2Sim writes {} for a person it could not associate
+      people.emplace_back();
+      continue;
+    }
+    const json& k = person["pose_keypoints_2d"];
+    if (!k.is_array() || k.size() % 3 != 0)
+      return reader.fail(p + "/pose_keypoints_2d", "pose_keypoints_2d is a flat array of x, y, likelihood triples");
+    std::vector<Point2d> points(k.size() / 3);
+    for (std::size_t n = 0; n < points.size(); ++n) {
+      double v[3];
+      for (std::size_t c = 0; c < 3; ++c) {
+        auto x = reader.number(k[3 * n + c], fmt::format("{}/pose_keypoints_2d/{}", p, 3 * n + c));
+        if (!x) return x.error();
+        v[c] = *x;
+      }
+      if (v[2] > 0.0) points[n] = {math::Vec2(v[0], v[1]), v[2]};
+      else points[n].confidence = 0.0;
+    }
+    people.push_back(std::move(points));
+  }
+  return people;
+}
+
+core::Result<Observations2d> read_openpose_directory(const std::filesystem::path& directory, const KeypointModel& model,
+                                                     const OpenPoseReadOptions& options) {
+  if (options.person < 0) return core::make_error(ErrorCode::kInvalidArgument, "the person index must not be negative");
+  KINEMA_GET(camera_dirs, sorted_entries(directory, [](const std::filesystem::directory_entry& e) {
+               std::error_code ec;
+               return e.is_directory(ec);
+             }));
+  if (camera_dirs->empty())
+    return io_error(directory, "no camera sub-directories (OpenPose output is one directory of JSON files per camera)");
+  Observations2d out;
+  std::vector<std::vector<std::vector<Point2d>>> per_camera;  // [camera][frame] → markers
+  for (const auto& dir : *camera_dirs) {
+    std::string camera = dir.filename().string();
+    if (camera.size() > 5 && camera.ends_with("_json")) camera.resize(camera.size() - 5);
+    out.cameras.push_back(camera);
+    KINEMA_GET(files, sorted_entries(dir, [](const std::filesystem::directory_entry& e) {
+                 std::error_code ec;
+                 return e.is_regular_file(ec) && e.path().extension() == ".json";
+               }));
+    std::vector<std::vector<Point2d>> frames;
+    for (const auto& file : *files) {
+      KINEMA_GET(text, core::read_file(file));
+      KINEMA_GET(people, parse_openpose_json(*text, file.string()));
+      std::vector<Point2d> markers(model.marker_names.size());
+      for (auto& m : markers) m.confidence = 0.0;
+      if (static_cast<std::size_t>(options.person) < people->size()) {
+        const auto& person = (*people)[static_cast<std::size_t>(options.person)];
+        if (!person.empty() && person.size() != static_cast<std::size_t>(model.keypoint_count)) {
+          core::SourceLocation loc = locate_json_pointer(*text, fmt::format("/people/{}/pose_keypoints_2d", options.person),
+                                                         file.string());
+          return core::make_error(ErrorCode::kParse,
+                                  fmt::format("the person has {} keypoints; the {} model has {}", person.size(),
+                                              model.name, model.keypoint_count),
+                                  loc);
+        }
+        for (std::size_t m = 0; !person.empty() && m < markers.size(); ++m)
+          markers[m] = person[static_cast<std::size_t>(model.keypoint_index[m])];
+      }
+      frames.push_back(std::move(markers));
+    }
+    per_camera.push_back(std::move(frames));
+  }
+  const std::size_t frame_count = per_camera.front().size();
+  for (std::size_t c = 0; c < per_camera.size(); ++c) {
+    if (per_camera[c].size() != frame_count) {
+      core::SourceLocation loc;
+      loc.file = (*camera_dirs)[c].string();
+      return core::make_error(ErrorCode::kInvalidArgument,
+                              fmt::format("camera '{}' has {} frames, camera '{}' has {}", out.cameras[c],
+                                          per_camera[c].size(), out.cameras.front(), frame_count),
+                              loc);
+    }
+  }
+  if (frame_count == 0) return io_error(directory, "the camera directories hold no OpenPose JSON files");
+  out.markers = model.marker_names;
+  out.frames.resize(frame_count);
+  for (std::size_t f = 0; f < frame_count; ++f) {
+    out.frames[f].resize(per_camera.size());
+    for (std::size_t c = 0; c < per_camera.size(); ++c) out.frames[f][c] = std::move(per_camera[c][f]);
+  }
+  return out;
+}
+
+}  // namespace kinema::io

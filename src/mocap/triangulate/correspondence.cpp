@@ -1,0 +1,230 @@
+#include "kinema/mocap/triangulate/correspondence.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "kinema/core/assert.hpp"
+#include "kinema/math/rigid_transform.hpp"
+
+namespace kinema::mocap {
+namespace {
+
+using math::Mat3;
+using math::Vec2;
+using math::Vec3;
+
+Mat3 cross_matrix(const Vec3& v) {
+  Mat3 m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
+struct Candidate {
+  Vec3 point = Vec3::Zero();
+  std::vector<int> blobs;  // one per camera
+  double error = 0.0;      // mean reprojection error of the support (pixels)
+};
+
+}  // namespace
+
+CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<const Blob> blobs,
+                                      const CorrespondenceOptions& options) {
+  const auto n_cameras = rig.size();
+  std::vector<std::vector<int>> by_camera(n_cameras);
+  std::vector<Vec3> bearing(blobs.size());  // undistorted normalised (x, y, 1)
+  for (std::size_t b = 0; b < blobs.size(); ++b) {
+    KINEMA_ASSERT(blobs[b].camera >= 0 && static_cast<std::size_t>(blobs[b].camera) < n_cameras,
+                  "a blob's camera index is outside the rig");
+    const Camera& c = rig[static_cast<std::size_t>(blobs[b].camera)];
+    const Intrinsics& k = c.intrinsics;
+    const double yd = (blobs[b].pixel.y() - k.cy) / k.fy;
+    const double xd = (blobs[b].pixel.x() - k.cx - k.skew * yd) / k.fx;
+    const Undistorted u = undistort(c.distortion, Vec2(xd, yd));
+    if (!blobs[b].pixel.allFinite() || !u.converged || !u.normalized.allFinite()) continue;
+    bearing[b] = u.normalized.homogeneous();
+    by_camera[static_cast<std::size_t>(blobs[b].camera)].push_back(static_cast<int>(b));
+  }
+
+  // Candidates from epipolar pairs.
+  std::vector<Candidate> candidates;
+  for (std::size_t i = 0; i < n_cameras; ++i) {
+    for (std::size_t j = i + 1; j < n_cameras; ++j) {
+      if (by_camera[i].empty() || by_camera[j].empty()) continue;
+      const math::RigidTransform j_from_i = rig[j].cam_from_world * rig[i].cam_from_world.inverse();
+      const Mat3 E = cross_matrix(j_from_i.translation) * j_from_i.rotation.toRotationMatrix();
+      const double fi = std::sqrt(rig[i].intrinsics.fx * rig[i].intrinsics.fy);
+      const double fj = std::sqrt(rig[j].intrinsics.fx * rig[j].intrinsics.fy);
+      for (int a : by_camera[i]) {
+        const Vec3 line_j = E * bearing[static_cast<std::size_t>(a)];
+        const double nj = line_j.head<2>().norm();
+        if (!(nj > 0.0)) continue;
+        for (int b : by_camera[j]) {
+          const Vec3& xb = bearing[static_cast<std::size_t>(b)];
+          const Vec3 line_i = E.transpose() * xb;
+          const double ni = line_i.head<2>().norm();
+          if (!(ni > 0.0)) continue;
+          const double d = 0.5 * (std::abs(line_j.dot(xb)) / nj * fj +
+                                  std::abs(line_i.dot(bearing[static_cast<std::size_t>(a)])) / ni * fi);
+          if (d > options.max_epipolar_px) continue;
+          const Observation pair[2] = {{static_cast<int>(i), blobs[static_cast<std::size_t>(a)].pixel, 1.0},
+                                       {static_cast<int>(j), blobs[static_cast<std::size_t>(b)].pixel, 1.0}};
+          const TriangulatedPoint p = triangulate(rig, pair, {.method = TriangulationMethod::kDlt});
+          if (p.status != TriangulationStatus::kOk) continue;
+          const double zi = rig[i].cam_from_world.apply(p.point_in_world).z();
+          const double zj = rig[j].cam_from_world.apply(p.point_in_world).z();
+          if (zi < options.min_depth || zj < options.min_depth || zi > options.max_depth || zj > options.max_depth)
+            continue;
+          Candidate c;
+          c.point = p.point_in_world;
+          c.blobs = {a, b};
+          candidates.push_back(std::move(c));
+        }
+      }
+    }
+  }
+
+  // Support from the other cameras: the nearest blob within the reprojection threshold.
+  const auto support = [&](const Vec3& x, std::vector<int>& chosen, const std::vector<char>& used) {
+    double total = 0.0;
+    for (std::size_t k = 0; k < n_cameras; ++k) {
+      const bool already = std::any_of(chosen.begin(), chosen.end(), [&](int b) {
+        return static_cast<std::size_t>(blobs[static_cast<std::size_t>(b)].camera) == k;
+      });
+      const Projection pr = project(rig[k], x);
+      if (!pr.in_front) continue;
+      if (already) {
+        for (int b : chosen)
+          if (static_cast<std::size_t>(blobs[static_cast<std::size_t>(b)].camera) == k)
+            total += (pr.pixel - blobs[static_cast<std::size_t>(b)].pixel).norm();
+        continue;
+      }
+      int best = -1;
+      double best_d = options.max_reprojection_px;
+      for (int b : by_camera[k]) {
+        if (used[static_cast<std::size_t>(b)]) continue;
+        const double d = (pr.pixel - blobs[static_cast<std::size_t>(b)].pixel).norm();
+        if (d <= best_d) {
+          best_d = d;
+          best = b;
+        }
+      }
+      if (best >= 0) {
+        chosen.push_back(best);
+        total += best_d;
+      }
+    }
+    return chosen.empty() ? 0.0 : total / static_cast<double>(chosen.size());
+  };
+  const std::vector<char> none_used(blobs.size(), 0);
+  for (Candidate& c : candidates) c.error = support(c.point, c.blobs, none_used);
+  std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.blobs.size() != b.blobs.size()) return a.blobs.size() > b.blobs.size();
+    return a.error < b.error;
+  });
+
+  CorrespondenceResult out;
+  std::vector<char> used(blobs.size(), 0);
+  std::vector<Observation> views;
+  for (const Candidate& c : candidates) {
+    if (used[static_cast<std::size_t>(c.blobs[0])] || used[static_cast<std::size_t>(c.blobs[1])]) continue;
+    std::vector<int> chosen = {c.blobs[0], c.blobs[1]};
+    support(c.point, chosen, used);
+    if (static_cast<int>(chosen.size()) < options.min_rays) {
+      ++out.ghosts_rejected;
+      continue;
+    }
+    views.clear();
+    for (int b : chosen) {
+      const Blob& blob = blobs[static_cast<std::size_t>(b)];
+      views.push_back({blob.camera, blob.pixel, blob.weight});
+    }
+    TriangulationOptions t = options.triangulation;
+    t.max_reprojection_px = std::min(t.max_reprojection_px, options.max_reprojection_px);
+    t.min_cameras = std::max(t.min_cameras, options.min_rays);
+    MatchedPoint m;
+    m.point = triangulate(rig, views, t);
+    if (m.point.status == TriangulationStatus::kOk) {
+      // The two-ray seed is coarse: choose the other cameras' blobs again around the point seen by
+      // all its rays (a near neighbour of another marker may have been taken first), re-solve.
+      std::vector<int> again = {c.blobs[0], c.blobs[1]};
+      support(m.point.point_in_world, again, used);
+      if (again != chosen && static_cast<int>(again.size()) >= options.min_rays) {
+        views.clear();
+        for (int b : again) {
+          const Blob& blob = blobs[static_cast<std::size_t>(b)];
+          views.push_back({blob.camera, blob.pixel, blob.weight});
+        }
+        TriangulatedPoint second = triangulate(rig, views, t);
+        if (second.status == TriangulationStatus::kOk) {
+          m.point = std::move(second);
+          chosen = std::move(again);
+        }
+      }
+    }
+    if (m.point.status != TriangulationStatus::kOk) {
+      ++out.ghosts_rejected;
+      continue;
+    }
+    for (int k : m.point.used) {
+      const int b = chosen[static_cast<std::size_t>(k)];
+      m.blobs.push_back(b);
+      used[static_cast<std::size_t>(b)] = 1;
+    }
+    m.point.used.clear();
+    for (std::size_t k = 0; k < m.blobs.size(); ++k) m.point.used.push_back(static_cast<int>(k));
+    out.points.push_back(std::move(m));
+  }
+  // A blob taken by one point may belong to a later one (two markers nearly merged in one view):
+  // hand it to the point that reprojects nearest it when that point has no blob in its camera,
+  // and solve both again.
+  const auto camera_of = [&](int b) { return blobs[static_cast<std::size_t>(b)].camera; };
+  const auto resolve = [&](MatchedPoint& m) {
+    views.clear();
+    for (int b : m.blobs) views.push_back({camera_of(b), blobs[static_cast<std::size_t>(b)].pixel,
+                                           blobs[static_cast<std::size_t>(b)].weight});
+    TriangulationOptions t = options.triangulation;
+    t.min_cameras = std::max(t.min_cameras, options.min_rays);
+    m.point = triangulate(rig, views, t);
+    m.point.used.resize(m.blobs.size());
+    std::iota(m.point.used.begin(), m.point.used.end(), 0);
+  };
+  for (std::size_t p = 0; p < out.points.size(); ++p) {
+    for (std::size_t k = 0; k < out.points[p].blobs.size(); ++k) {
+      const int b = out.points[p].blobs[k];
+      const Blob& blob = blobs[static_cast<std::size_t>(b)];
+      const Camera& cam = rig[static_cast<std::size_t>(blob.camera)];
+      const double own = (project(cam, out.points[p].point.point_in_world).pixel - blob.pixel).norm();
+      std::size_t best = p;
+      double best_d = own;
+      for (std::size_t q = 0; q < out.points.size(); ++q) {
+        if (q == p) continue;
+        const auto& qb = out.points[q].blobs;
+        if (std::any_of(qb.begin(), qb.end(), [&](int x) { return camera_of(x) == blob.camera; })) continue;
+        const Projection pr = project(cam, out.points[q].point.point_in_world);
+        const double d = (pr.pixel - blob.pixel).norm();
+        if (pr.in_front && d < best_d) {
+          best_d = d;
+          best = q;
+        }
+      }
+      if (best == p || static_cast<int>(out.points[p].blobs.size()) <= options.min_rays) continue;
+      out.points[p].blobs.erase(out.points[p].blobs.begin() + static_cast<std::ptrdiff_t>(k));
+      out.points[best].blobs.push_back(b);
+      resolve(out.points[p]);
+      resolve(out.points[best]);
+      --k;
+    }
+  }
+  std::erase_if(out.points, [&](const MatchedPoint& m) {
+    if (m.point.status == TriangulationStatus::kOk) return false;
+    for (int b : m.blobs) used[static_cast<std::size_t>(b)] = 0;
+    ++out.ghosts_rejected;
+    return true;
+  });
+  for (std::size_t b = 0; b < blobs.size(); ++b)
+    if (!used[b]) out.unmatched.push_back(static_cast<int>(b));
+  return out;
+}
+
+}  // namespace kinema::mocap

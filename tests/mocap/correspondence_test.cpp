@@ -1,0 +1,92 @@
+// Unlabelled markers: 40 markers seen by 6–7 of 8 cameras, blobs shuffled, matched and
+// triangulated; a marker seen twice is a ghost unless two rays are allowed.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "kinema/mocap/triangulate/correspondence.hpp"
+
+namespace kinema::mocap {
+namespace {
+
+using math::Vec2;
+using math::Vec3;
+
+std::vector<Camera> studio(int n) {
+  std::vector<Camera> rig;
+  for (int i = 0; i < n; ++i) {
+    Camera c;
+    c.name = "cam" + std::to_string(i + 1);
+    c.width = 1280;
+    c.height = 1024;
+    c.intrinsics = {.fx = 1000.0 + 15.0 * i, .fy = 1000.0 + 15.0 * i, .cx = 640.0 + 3.0 * i, .cy = 512.0 - 2.0 * i};
+    c.distortion = BrownConrady{.k1 = -0.08 + 0.01 * (i % 3), .k2 = 0.01};
+    const double a = 2.0 * M_PI * i / n;
+    c.cam_from_world = look_at(Vec3(4.5 * std::cos(a), 4.5 * std::sin(a), 2.2 + 0.3 * (i % 2)), Vec3(0.0, 0.0, 1.0),
+                               Vec3::UnitZ());
+    rig.push_back(c);
+  }
+  return rig;
+}
+
+Blob blob_at(int camera, const Vec2& p) { return {camera, p, 1.0}; }
+
+TEST(Correspondence, ReconstructsUnlabelledMarkersAndRejectsGhosts) {
+  const auto rig = studio(8);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::vector<Vec3> truth;
+  std::vector<Blob> blobs;
+  std::vector<int> owner;
+  for (int m = 0; m < 40; ++m) {
+    const Vec3 x(0.8 * u(rng), 0.8 * u(rng), 1.0 + 0.7 * u(rng));
+    truth.push_back(x);
+    for (std::size_t c = 0; c < rig.size(); ++c) {
+      if ((m + static_cast<int>(c)) % 5 == 0) continue;  // occluded
+      const Projection p = project(rig[c], x);
+      blobs.push_back(blob_at(static_cast<int>(c), p.pixel + Vec2(noise(rng), noise(rng))));
+      owner.push_back(m);
+    }
+  }
+  std::vector<int> order(blobs.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<Blob> shuffled;
+  std::vector<int> shuffled_owner;
+  for (int i : order) {
+    shuffled.push_back(blobs[static_cast<std::size_t>(i)]);
+    shuffled_owner.push_back(owner[static_cast<std::size_t>(i)]);
+  }
+  const CorrespondenceResult r = match_unlabelled(rig, shuffled);
+  ASSERT_EQ(r.points.size(), 40U);
+  EXPECT_TRUE(r.unmatched.empty());
+  for (const MatchedPoint& p : r.points) {
+    // Every blob of a point belongs to the same marker, and the point is where the marker is.
+    const int m = shuffled_owner[static_cast<std::size_t>(p.blobs[0])];
+    for (int b : p.blobs) {
+      EXPECT_EQ(shuffled_owner[static_cast<std::size_t>(b)], m) << "camera " << shuffled[static_cast<std::size_t>(b)].camera;
+      if (shuffled_owner[static_cast<std::size_t>(b)] != m) {
+        const int o = shuffled_owner[static_cast<std::size_t>(b)];
+        for (std::size_t c = 0; c < rig.size(); ++c)
+          std::cout << "camera " << c << ": markers " << m << " and " << o << " are "
+                    << (project(rig[c], truth[static_cast<std::size_t>(m)]).pixel - project(rig[c], truth[static_cast<std::size_t>(o)]).pixel).norm()
+                    << " px apart\n";
+      }
+    }
+    EXPECT_LT((p.point.point_in_world - truth[static_cast<std::size_t>(m)]).norm(), 2e-3);
+    EXPECT_GE(p.point.cameras_used(), 3);
+  }
+  // A marker seen by only two cameras has no third ray to confirm it: with min_rays 3 it is
+  // refused like a ghost; with min_rays 2 it is found.
+  const Vec3 lone(0.0, 0.0, 1.2);
+  std::vector<Blob> two = {blob_at(0, project(rig[0], lone).pixel), blob_at(3, project(rig[3], lone).pixel)};
+  EXPECT_TRUE(match_unlabelled(rig, two).points.empty());
+  EXPECT_EQ(match_unlabelled(rig, two, {.min_rays = 2}).points.size(), 1U);
+}
+
+}  // namespace
+}  // namespace kinema::mocap

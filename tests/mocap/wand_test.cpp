@@ -1,0 +1,215 @@
+// Wand calibration on a synthetic 8-camera studio: the wand found among stray blobs, every
+// camera's pose recovered within 1 mm / 0.05° and the wand length within 0.1 mm at 0.2 px noise,
+// the L-frame setting the world frame; refusals of takes that cannot calibrate.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <Eigen/SVD>
+
+#include "kinema/math/axis_angle.hpp"
+#include "kinema/mocap/calibrate/wand.hpp"
+
+namespace kinema::mocap {
+namespace {
+
+using math::Vec2;
+using math::Vec3;
+
+constexpr double kDeg = M_PI / 180.0;
+
+std::vector<Camera> studio(int n) {
+  std::vector<Camera> rig;
+  for (int i = 0; i < n; ++i) {
+    Camera c;
+    c.name = "cam" + std::to_string(i + 1);
+    c.width = 1280;
+    c.height = 1024;
+    c.intrinsics = {.fx = 1000.0 + 15.0 * i, .fy = 1000.0 + 15.0 * i, .cx = 640.0 + 3.0 * i, .cy = 512.0 - 2.0 * i};
+    c.distortion = BrownConrady{.k1 = -0.08 + 0.01 * (i % 3), .k2 = 0.01};
+    const double a = 2.0 * M_PI * i / n;
+    c.cam_from_world = look_at(Vec3(4.5 * std::cos(a), 4.5 * std::sin(a), 2.2 + 0.3 * (i % 2)), Vec3(0.0, 0.0, 1.0),
+                               Vec3::UnitZ());
+    rig.push_back(c);
+  }
+  return rig;
+}
+
+struct Take {
+  std::vector<BlobFrame> frames;
+  std::vector<BlobFrame> lframe;  // 200 frames of the static L-frame
+  LFrame layout;
+};
+
+// A wand (a = 0.12 m, b = 0.24 m) waved through a 2.8 × 2.8 × 1.8 m volume; a stray reflection in
+// some views; shuffled blob order; an L-frame on the floor.
+Take film(const std::vector<Camera>& rig, const Wand& wand, int frames, double noise_px, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> noise(0.0, noise_px);
+  Take take;
+  const auto view = [&](const Camera& c, const Vec3& x, std::vector<Vec2>& out) {
+    const Projection p = project(c, x);
+    if (!p.in_front || p.pixel.x() < 0 || p.pixel.y() < 0 || p.pixel.x() > c.width - 1 || p.pixel.y() > c.height - 1) return;
+    out.push_back(p.pixel + Vec2(noise(rng), noise(rng)));
+  };
+  for (int f = 0; f < frames; ++f) {
+    const Vec3 a(1.4 * u(rng), 1.4 * u(rng), 1.1 + 0.9 * u(rng));
+    const Vec3 d = Vec3(u(rng), u(rng), u(rng)).normalized();
+    const Vec3 markers[3] = {a, a + wand.a * d, a + (wand.a + wand.b) * d};
+    BlobFrame frame(rig.size());
+    for (std::size_t c = 0; c < rig.size(); ++c) {
+      for (const Vec3& m : markers) view(rig[c], m, frame[c]);
+      if (frame[c].size() < 3) frame[c].clear();  // a partly hidden wand is not a wand
+      if ((f + static_cast<int>(c)) % 7 == 0) frame[c].push_back(Vec2(100.0 + 10.0 * static_cast<double>(c), 900.0));  // a reflection
+      std::shuffle(frame[c].begin(), frame[c].end(), rng);
+    }
+    take.frames.push_back(std::move(frame));
+  }
+  take.layout.markers_in_world = {Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.6, 0, 0), Vec3(0, 0.4, 0)};
+  for (int f = 0; f < 200; ++f) {
+    BlobFrame frame(rig.size());
+    for (std::size_t c = 0; c < rig.size(); ++c)
+      for (const Vec3& m : take.layout.markers_in_world) view(rig[c], m, frame[c]);
+    take.lframe.push_back(std::move(frame));
+  }
+  return take;
+}
+
+std::vector<Camera> nominal(const std::vector<Camera>& truth) {
+  std::vector<Camera> out = truth;
+  for (Camera& c : out) {
+    c.intrinsics.fx *= 1.03;  // the lens's nominal focal length, 3 % off
+    c.intrinsics.fy = c.intrinsics.fx;
+    c.intrinsics.cx = 639.5;
+    c.intrinsics.cy = 511.5;
+    c.distortion = BrownConrady{};
+    c.cam_from_world = {};
+  }
+  return out;
+}
+
+TEST(Wand, FindsTheWandAmongStrayBlobsAndOrdersItsEnds) {
+  const auto rig = studio(1);
+  const Wand wand{.a = 0.12, .b = 0.24};
+  const Vec3 a(0.1, -0.2, 1.1);
+  const Vec3 d = Vec3(0.3, 0.9, -0.2).normalized();
+  std::vector<Vec2> blobs = {project(rig[0], a + 0.36 * d).pixel, Vec2(50, 60), project(rig[0], a).pixel,
+                             project(rig[0], a + 0.12 * d).pixel, Vec2(1000, 20)};
+  const WandSighting s = find_wand(rig[0], blobs, wand);
+  ASSERT_TRUE(s.found);
+  EXPECT_EQ(s.abc[0], blobs[2]);
+  EXPECT_EQ(s.abc[1], blobs[3]);
+  EXPECT_EQ(s.abc[2], blobs[0]);
+  // Three blobs that are not a wand: not collinear, or evenly spaced.
+  const std::vector<Vec2> bent = {Vec2(100, 100), Vec2(150, 130), Vec2(250, 100)};
+  EXPECT_FALSE(find_wand(rig[0], bent, wand).found);
+  const std::vector<Vec2> even = {Vec2(100, 100), Vec2(200, 100), Vec2(300, 100)};
+  EXPECT_FALSE(find_wand(rig[0], even, wand).found);
+}
+
+TEST(Wand, CalibratesEightCamerasWithinAMillimetreAndTheWandWithinATenth) {
+  const auto truth = studio(8);
+  const Wand wand{.a = 0.12, .b = 0.24};
+  const Take take = film(truth, wand, 1500, 0.2, 42);
+  const auto cal = calibrate_wand(nominal(truth), take.frames, wand, {}, take.layout, take.lframe);
+  ASSERT_TRUE(cal) << cal.error().to_string();
+  EXPECT_TRUE(cal->lframe_applied);
+  EXPECT_LT(cal->lframe_rms, 1e-3);
+  EXPECT_GT(cal->frames_used, 400);
+  EXPECT_NEAR(cal->rms_px, 0.2 * std::sqrt(2.0), 0.05);
+  EXPECT_LT(std::abs(cal->wand_length_mean_error), 1e-4);
+  EXPECT_LT(cal->wand_length_rms_error, 1e-3);
+  ASSERT_EQ(cal->cameras.size(), 8U);
+  // The calibration itself, free of the gauge: the rig rigidly aligned onto the truth by its
+  // camera centres (Kabsch; the wand fixed the scale); then the L-frame's world frame as it is,
+  // limited by the L-frame's own noise.
+  std::vector<Vec3> got_centres;
+  std::vector<Vec3> true_centres;
+  for (std::size_t c = 0; c < truth.size(); ++c) {
+    got_centres.push_back(center_in_world(cal->cameras[c]));
+    true_centres.push_back(center_in_world(truth[c]));
+  }
+  Vec3 gc = Vec3::Zero();
+  Vec3 tc = Vec3::Zero();
+  for (std::size_t c = 0; c < truth.size(); ++c) {
+    gc += got_centres[c] / static_cast<double>(truth.size());
+    tc += true_centres[c] / static_cast<double>(truth.size());
+  }
+  math::Mat3 H = math::Mat3::Zero();
+  for (std::size_t c = 0; c < truth.size(); ++c) H += (got_centres[c] - gc) * (true_centres[c] - tc).transpose();
+  Eigen::JacobiSVD<math::Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  math::Mat3 D = math::Mat3::Identity();
+  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0) D(2, 2) = -1.0;
+  const math::Mat3 R = svd.matrixV() * D * svd.matrixU().transpose();
+  const math::RigidTransform true_from_got{math::Quat(R), tc - R * gc};
+  double worst_position = 0.0;
+  double worst_angle = 0.0;
+  double worst_world_position = 0.0;
+  double worst_world_angle = 0.0;
+  for (std::size_t c = 0; c < truth.size(); ++c) {
+    const Camera& got = cal->cameras[c];
+    const math::RigidTransform aligned = got.cam_from_world * true_from_got.inverse();
+    worst_position = std::max(worst_position, (true_from_got.apply(got_centres[c]) - true_centres[c]).norm());
+    worst_angle = std::max(worst_angle, aligned.rotation.angularDistance(truth[c].cam_from_world.rotation));
+    worst_world_position = std::max(worst_world_position, (got_centres[c] - true_centres[c]).norm());
+    worst_world_angle = std::max(worst_world_angle, got.cam_from_world.rotation.angularDistance(truth[c].cam_from_world.rotation));
+    EXPECT_NEAR(got.intrinsics.fx, truth[c].intrinsics.fx, 2.0) << got.name;
+    EXPECT_NEAR(std::get<BrownConrady>(got.distortion).k1, std::get<BrownConrady>(truth[c].distortion).k1, 0.01) << got.name;
+    EXPECT_LT(cal->per_camera[c].rms_px, 0.4) << got.name;
+    EXPECT_GT(cal->per_camera[c].frames, 100) << got.name;
+  }
+  std::cout << "[ kinema ] wand calibration of 8 cameras: worst centre " << worst_position * 1000.0 << " mm, worst angle "
+            << worst_angle / kDeg << " deg (rig aligned on the truth); in the L-frame's world " << worst_world_position * 1000.0
+            << " mm, " << worst_world_angle / kDeg << " deg; wand length error " << cal->wand_length_mean_error * 1000.0
+            << " mm (RMS per frame " << cal->wand_length_rms_error * 1000.0 << " mm), RMS " << cal->rms_px << " px\n";
+  EXPECT_LT(worst_position, 1e-3);
+  EXPECT_LT(worst_angle, 0.05 * kDeg);
+  EXPECT_LT(worst_world_position, 2e-3);
+  EXPECT_LT(worst_world_angle, 0.05 * kDeg);
+}
+
+TEST(Wand, WithoutAnLFrameTheWorldIsTheFirstCamera) {
+  const auto truth = studio(4);
+  const Wand wand{.a = 0.15, .b = 0.25};
+  const Take take = film(truth, wand, 200, 0.0, 3);
+  const auto cal = calibrate_wand(nominal(truth), take.frames, wand);
+  ASSERT_TRUE(cal) << cal.error().to_string();
+  EXPECT_FALSE(cal->lframe_applied);
+  EXPECT_LT(cal->cameras[0].cam_from_world.translation.norm(), 1e-12);
+  EXPECT_LT(cal->rms_px, 1e-6);
+  // Relative geometry is exact: camera 1 seen from camera 0.
+  const math::RigidTransform truth_rel = truth[1].cam_from_world * truth[0].cam_from_world.inverse();
+  const math::RigidTransform got_rel = cal->cameras[1].cam_from_world * cal->cameras[0].cam_from_world.inverse();
+  EXPECT_LT((truth_rel.translation - got_rel.translation).norm(), 1e-6);
+}
+
+TEST(Wand, RefusesTakesThatCannotCalibrate) {
+  const auto truth = studio(3);
+  const Wand wand{.a = 0.12, .b = 0.24};
+  const Take take = film(truth, wand, 100, 0.0, 5);
+  EXPECT_EQ(calibrate_wand(nominal(truth), take.frames, Wand{.a = 0.2, .b = 0.2}).error().code,
+            core::ErrorCode::kInvalidArgument);  // symmetric wand
+  const std::vector<Camera> start = nominal(truth);
+  EXPECT_FALSE(calibrate_wand(std::span(start).first(1), take.frames, wand));
+  const std::vector<BlobFrame> empty(50, BlobFrame(3));
+  const auto none = calibrate_wand(nominal(truth), empty, wand);
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().code, core::ErrorCode::kNumerical);
+  // A camera that never sees the wand with the others.
+  auto frames = take.frames;
+  for (auto& f : frames) f[2].clear();
+  const auto lonely = calibrate_wand(nominal(truth), frames, wand);
+  ASSERT_FALSE(lonely);
+  EXPECT_NE(lonely.error().message.find("cam3"), std::string::npos) << lonely.error().message;
+  // An L-frame nobody saw.
+  const std::vector<BlobFrame> unseen(3, BlobFrame(3));
+  const auto no_lframe = calibrate_wand(nominal(truth), take.frames, wand, {}, take.layout, unseen);
+  ASSERT_FALSE(no_lframe);
+  EXPECT_NE(no_lframe.error().message.find("L-frame"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace kinema::mocap
