@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <ostream>
@@ -18,6 +19,8 @@
 #include "kinema/io/rig.hpp"
 #include "kinema/io/trc.hpp"
 #include "kinema/mocap/calibrate/calibrate.hpp"
+#include "kinema/mocap/calibrate/wand.hpp"
+#include "kinema/mocap/triangulate/correspondence.hpp"
 #include "kinema/mocap/triangulate/triangulate.hpp"
 #include "rot_commands.hpp"
 
@@ -87,11 +90,6 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
     obs = io::read_observations_json(o.observations);
   }
   if (!obs) return fail(context, who, obs.error().to_string());
-  if (!obs->labelled())
-    return fail(context, who,
-                "these observations are unlabelled blobs; triangulating them needs the correspondence search "
-                "of `kinema mocap reconstruct` (not available yet)");
-
   // Observation cameras → rig cameras: by name; OpenPose directories pair with the rig's cameras
   // in sorted order (Pose2Sim's rule), since their folder names rarely match.
   std::vector<int> rig_index(obs->cameras.size(), -1);
@@ -122,6 +120,41 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
   if (!(fps > 0.0))
     return fail(context, who, "the observations give no frame rate: pass --fps");
 
+  // Unlabelled blobs: each frame's points by correspondence search, written as U1 … Un in a
+  // deterministic order (by x); identities across frames are the tracker's job, not this one's.
+  std::vector<std::vector<mocap::MatchedPoint>> unlabelled;
+  std::size_t ghosts = 0;
+  std::size_t unmatched = 0;
+  if (!obs->labelled()) {
+    mocap::CorrespondenceOptions matching;
+    matching.min_rays = o.min_cameras;
+    matching.triangulation = options;
+    if (std::isfinite(o.max_reprojection)) {
+      matching.max_reprojection_px = o.max_reprojection;
+      matching.max_epipolar_px = o.max_reprojection;
+    }
+    std::size_t most = 0;
+    std::vector<mocap::Blob> blobs;
+    for (const auto& frame : obs->frames) {
+      blobs.clear();
+      for (std::size_t c = 0; c < obs->cameras.size(); ++c)
+        for (const io::Point2d& p : frame[c])
+          if (p.present() && p.confidence >= o.min_confidence) blobs.push_back({rig_index[c], p.pixel, p.confidence});
+      mocap::CorrespondenceResult r = mocap::match_unlabelled(rig->cameras, blobs, matching);
+      std::sort(r.points.begin(), r.points.end(), [](const auto& a, const auto& b) {
+        return a.point.point_in_world.x() < b.point.point_in_world.x();
+      });
+      ghosts += static_cast<std::size_t>(r.ghosts_rejected);
+      unmatched += r.unmatched.size();
+      for (auto& m : r.points)  // `used` now names each kept ray's rig camera, for the report
+        for (std::size_t k = 0; k < m.blobs.size(); ++k)
+          m.point.used[k] = blobs[static_cast<std::size_t>(m.blobs[k])].camera;
+      most = std::max(most, r.points.size());
+      unlabelled.push_back(std::move(r.points));
+    }
+    for (std::size_t i = 0; i < most; ++i) obs->markers.push_back(fmt::format("U{}", i + 1));
+  }
+
   const std::size_t n_markers = obs->markers.size();
   const std::size_t n_frames = obs->frame_count();
   io::TrcData trc;
@@ -141,9 +174,30 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
   std::size_t too_few = 0;
   std::size_t degenerate = 0;
   std::vector<mocap::Observation> views;
+  // A reconstructed point: into the TRC and the statistics; `camera_of(k)` names the rig camera
+  // of its k-th kept observation.
+  const auto record = [&](std::size_t f, std::size_t m, const mocap::TriangulatedPoint& point, auto camera_of) {
+    math::Vec3 x = point.point_in_world;
+    if (o.y_up) x = math::Vec3(x.y(), x.z(), x.x());  // Z-up world → OpenSim's Y-up (Pose2Sim's mapping)
+    trc.positions[f * n_markers + m] = x;
+    ++marker_points[m];
+    cameras_used += point.used.size();
+    for (std::size_t k = 0; k < point.used.size(); ++k) {
+      const auto camera = static_cast<std::size_t>(camera_of(k));
+      camera_error_sum[camera] += point.reprojection_px[k];
+      ++camera_uses[camera];
+    }
+    errors.push_back(point.mean_reprojection_px);
+  };
   for (std::size_t f = 0; f < n_frames; ++f) {
     trc.frame_numbers.push_back(static_cast<int>(f) + 1);
     trc.times.push_back(static_cast<double>(f) / fps);
+    if (!unlabelled.empty()) {
+      const auto& points = unlabelled[f];
+      for (std::size_t m = 0; m < points.size(); ++m)
+        record(f, m, points[m].point, [&](std::size_t k) { return points[m].point.used[k]; });
+      continue;
+    }
     for (std::size_t m = 0; m < n_markers; ++m) {
       views.clear();
       for (std::size_t c = 0; c < obs->cameras.size(); ++c) {
@@ -160,17 +214,7 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
         ++(point.status == mocap::TriangulationStatus::kTooFewCameras ? too_few : degenerate);
         continue;
       }
-      math::Vec3 x = point.point_in_world;
-      if (o.y_up) x = math::Vec3(x.y(), x.z(), x.x());  // Z-up world → OpenSim's Y-up (Pose2Sim's mapping)
-      trc.positions[f * n_markers + m] = x;
-      ++marker_points[m];
-      cameras_used += point.used.size();
-      for (std::size_t k = 0; k < point.used.size(); ++k) {
-        const auto camera = static_cast<std::size_t>(views[static_cast<std::size_t>(point.used[k])].camera);
-        camera_error_sum[camera] += point.reprojection_px[k];
-        ++camera_uses[camera];
-      }
-      errors.push_back(point.mean_reprojection_px);
+      record(f, m, point, [&](std::size_t k) { return views[static_cast<std::size_t>(point.used[k])].camera; });
     }
   }
   if (auto written = io::write_trc(o.output, trc, {.decimals = 6}); !written)
@@ -184,6 +228,11 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
   doc["gaps"] = n_frames * n_markers - errors.size();
   doc["gaps_too_few_cameras"] = too_few;
   doc["gaps_degenerate"] = degenerate;
+  if (!unlabelled.empty()) {
+    doc["unlabelled"] = true;
+    doc["ghosts_rejected"] = ghosts;
+    doc["unmatched_blobs"] = unmatched;
+  }
   double sum = 0.0;
   for (double e : errors) sum += e;
   doc["mean_reprojection_px"] = errors.empty() ? 0.0 : sum / static_cast<double>(errors.size());
@@ -306,6 +355,117 @@ int run_calibrate_planar(const CalibrateOptions& o, const CommandContext& contex
   return kExitOk;
 }
 
+struct WandCommandOptions {
+  std::string observations;
+  std::string wand_lengths;
+  std::string lframe;
+  std::string output;
+  double rig_unit = 1.0;
+  bool fixed_intrinsics = false;
+};
+
+// Unlabelled observations → blob frames in rig camera order (cameras matched by name).
+core::Result<std::vector<mocap::BlobFrame>> blob_frames(const io::Observations2d& obs, const io::Rig& rig,
+                                                       const std::string& file) {
+  if (obs.labelled())
+    return core::make_error(core::ErrorCode::kInvalidArgument,
+                            fmt::format("{}: wand observations are unlabelled blobs (leave \"markers\" out)", file));
+  std::vector<int> index(obs.cameras.size(), -1);
+  for (std::size_t c = 0; c < obs.cameras.size(); ++c) {
+    for (std::size_t r = 0; r < rig.cameras.size(); ++r)
+      if (rig.cameras[r].name == obs.cameras[c]) index[c] = static_cast<int>(r);
+    if (index[c] < 0)
+      return core::make_error(core::ErrorCode::kInvalidArgument,
+                              fmt::format("{}: camera '{}' is not in the rig", file, obs.cameras[c]));
+  }
+  std::vector<mocap::BlobFrame> frames;
+  for (const auto& frame : obs.frames) {
+    mocap::BlobFrame f(rig.cameras.size());
+    for (std::size_t c = 0; c < obs.cameras.size(); ++c)
+      for (const io::Point2d& p : frame[c])
+        if (p.present()) f[static_cast<std::size_t>(index[c])].push_back(p.pixel);
+    frames.push_back(std::move(f));
+  }
+  return frames;
+}
+
+int run_calibrate_wand(const WandCommandOptions& o, const CommandContext& context) {
+  const char* who = "kinema mocap calibrate wand: ";
+  if (auto f = io::rig_format_of(o.output); !f || *f == io::RigFormat::kOpenCvYaml)
+    return fail(context, who, "-o must name a .json or .toml rig file");
+  mocap::Wand wand;
+  {
+    const auto comma = o.wand_lengths.find(',');
+    char* end = nullptr;
+    const std::string a = o.wand_lengths.substr(0, comma);
+    const std::string b = comma == std::string::npos ? "" : o.wand_lengths.substr(comma + 1);
+    wand.a = std::strtod(a.c_str(), &end);
+    const bool a_ok = end != a.c_str() && *end == '\0';
+    wand.b = std::strtod(b.c_str(), &end);
+    const bool b_ok = end != b.c_str() && *end == '\0';
+    if (!a_ok || !b_ok || !(wand.a > 0.0) || !(wand.b > 0.0) || !std::isfinite(wand.a) || !std::isfinite(wand.b))
+      return fail(context, who,
+                  fmt::format("--wand-lengths must be A,B: the two marker spacings in metres, got '{}'", o.wand_lengths));
+  }
+  const std::filesystem::path dir(o.observations);
+  std::filesystem::path rig_file;
+  for (const char* name : {"cameras.json", "cameras.toml"}) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(dir / name, ec)) rig_file = dir / name;
+  }
+  if (rig_file.empty())
+    return fail(context, who,
+                fmt::format("{}: no cameras.json or cameras.toml (the cameras' names, image sizes and nominal intrinsics)",
+                            dir.string()));
+  auto rig = io::read_rig(rig_file, {.length_unit_m = o.rig_unit});
+  if (!rig) return fail(context, who, rig.error().to_string());
+  auto obs = io::read_observations_json(dir / "wand.json");
+  if (!obs) return fail(context, who, obs.error().to_string());
+  auto frames = blob_frames(*obs, *rig, (dir / "wand.json").string());
+  if (!frames) return fail(context, who, frames.error().to_string());
+
+  mocap::LFrame lframe;
+  std::vector<mocap::BlobFrame> lframe_frames;
+  if (!o.lframe.empty()) {
+    auto l = io::read_lframe_json(o.lframe);
+    if (!l) return fail(context, who, l.error().to_string());
+    lframe.markers_in_world = l->markers_in_world;
+    auto lobs = io::read_observations_json(l->observations);
+    if (!lobs) return fail(context, who, lobs.error().to_string());
+    auto lf = blob_frames(*lobs, *rig, l->observations.string());
+    if (!lf) return fail(context, who, lf.error().to_string());
+    lframe_frames = std::move(*lf);
+  }
+  mocap::WandOptions options;
+  options.refine_intrinsics = !o.fixed_intrinsics;
+  auto cal = mocap::calibrate_wand(rig->cameras, *frames, wand, options, lframe, lframe_frames);
+  if (!cal) return fail(context, who, cal.error().to_string());
+  io::Rig out;
+  out.cameras = cal->cameras;
+  if (auto w = io::write_rig(o.output, out); !w) return fail(context, who, w.error().to_string());
+  nlohmann::ordered_json doc;
+  doc["output"] = o.output;
+  doc["frames"] = frames->size();
+  doc["frames_used"] = cal->frames_used;
+  doc["rms_px"] = cal->rms_px;
+  doc["cameras"] = nlohmann::ordered_json::array();
+  for (std::size_t c = 0; c < cal->cameras.size(); ++c) {
+    const math::Vec3 centre = mocap::center_in_world(cal->cameras[c]);
+    doc["cameras"].push_back({{"name", cal->cameras[c].name},
+                              {"rms_px", cal->per_camera[c].rms_px},
+                              {"frames", cal->per_camera[c].frames},
+                              {"fx", cal->cameras[c].intrinsics.fx},
+                              {"center_in_world", {centre.x(), centre.y(), centre.z()}}});
+  }
+  doc["wand_length_error_mm"] = {{"mean", cal->wand_length_mean_error * 1000.0}, {"rms", cal->wand_length_rms_error * 1000.0}};
+  doc["lframe"] = {{"applied", cal->lframe_applied}, {"rms_mm", cal->lframe_rms * 1000.0}};
+  doc["world"] = cal->lframe_applied ? "the L-frame's" : fmt::format("camera '{}'", cal->cameras[0].name);
+  doc["iterations"] = cal->iterations;
+  doc["converged"] = cal->converged;
+  context.out << doc.dump() << '\n';
+  return kExitOk;
+}
+
 void add_intrinsic_flags(CLI::App* c, CalibrateOptions& o) {
   c->add_flag("--fix-aspect", o.fix_aspect, "Hold fx / fy at 1 (OpenCV's CALIB_FIX_ASPECT_RATIO)");
   c->add_flag("--fix-principal-point", o.fix_principal_point, "Hold (cx, cy) at the image centre");
@@ -362,6 +522,18 @@ void add_mocap_commands(CLI::App& app, const CommandContext& context, std::funct
   z->add_option("-o,--output", planar->output, "Camera file: .json or .toml")->required();
   add_intrinsic_flags(z, *planar);
   z->callback([planar, context, &action] { action = [planar, context] { return run_calibrate_planar(*planar, context); }; });
+  auto wo = std::make_shared<WandCommandOptions>();
+  CLI::App* w = cal->add_subcommand(
+      "wand", "A whole rig from a waved 3-marker wand (and an L-frame for the world frame); prints a JSON summary");
+  w->add_option("--observations", wo->observations,
+                "Directory with cameras.json|.toml (names, sizes, nominal intrinsics) and wand.json (unlabelled blobs)")
+      ->required();
+  w->add_option("--wand-lengths", wo->wand_lengths, "A,B: the wand's marker spacings |AB|,|BC| in metres (unequal)")->required();
+  w->add_option("--lframe", wo->lframe, "L-frame JSON: markers_in_world and its observation file (docs/mocap.md)");
+  w->add_option("--rig-unit", wo->rig_unit, "Metres per translation unit of a TOML cameras file")->default_val(1.0);
+  w->add_flag("--fixed-intrinsics", wo->fixed_intrinsics, "Keep the cameras' intrinsics; adjust poses only");
+  w->add_option("-o,--output", wo->output, "Rig file: .json or .toml")->required();
+  w->callback([wo, context, &action] { action = [wo, context] { return run_calibrate_wand(*wo, context); }; });
 }
 
 }  // namespace kinema::cli::detail

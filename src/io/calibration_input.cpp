@@ -131,9 +131,39 @@ class CalibrationReader : public detail::JsonReader {
     }
     return out;
   }
+
+  core::Result<LFrameInput> lframe(const json& j, std::string_view file) const {
+    if (!j.is_object()) return fail("", fmt::format("expected an object, found {}", describe(j)));
+    if (auto e = only(j, "", {"markers_in_world", "observations"})) return *e;
+    for (const char* key : {"markers_in_world", "observations"})
+      if (!j.contains(key)) return fail("", fmt::format("missing field \"{}\"", key));
+    const json& m = j["markers_in_world"];
+    if (!m.is_array() || m.size() < 3 || m.size() > 8)
+      return fail("/markers_in_world", fmt::format("an L-frame has 3 to 8 markers [x, y, z], found {}", describe(m)));
+    LFrameInput out;
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      KINEMA_GET(v, vec3(m[i], fmt::format("/markers_in_world/{}", i)));
+      out.markers_in_world.push_back(*v);
+    }
+    KINEMA_GET(obs, string(j["observations"], "/observations"));
+    if (obs->empty()) return fail("/observations", "the observation file name is empty");
+    out.observations = std::filesystem::path(file).parent_path() / *obs;
+    return out;
+  }
 };
 
 }  // namespace
+
+core::Result<LFrameInput> parse_lframe_json(std::string_view text, std::string_view name) {
+  auto document = detail::parse_json_document(text, name);
+  if (!document) return document.error();
+  return CalibrationReader(text, name).lframe(*document, name);
+}
+
+core::Result<LFrameInput> read_lframe_json(const std::filesystem::path& file) {
+  KINEMA_GET(text, core::read_file(file));
+  return parse_lframe_json(*text, file.string());
+}
 
 core::Result<KnownPointsInput> parse_known_points_json(std::string_view text, std::string_view name) {
   auto document = detail::parse_json_document(text, name);

@@ -19,6 +19,7 @@
 #include "kinema/mocap/camera/camera.hpp"
 #include "kinema_test/cli_runner.hpp"
 #include "kinema_test/shared_data.hpp"
+#include "kinema_test/synthetic_studio.hpp"
 
 namespace kinema::cli {
 namespace {
@@ -200,7 +201,7 @@ TEST(MocapTriangulate, BadInputIsOneLineAndExitTwo) {
   const std::string rig_file = (dir / "rig.json").string();
   const std::vector<std::vector<std::string>> cases = {
       {"--observations", (dir / "obs.json").string(), "-o", (dir / "o.trc").string()},      // unknown camera
-      {"--observations", (dir / "blobs.json").string(), "-o", (dir / "o.trc").string()},    // unlabelled
+      {"--observations", (dir / "blobs.json").string(), "-o", (dir / "o.trc").string(), "--min-cameras", "0"},
       {"--observations", (dir / "broken.json").string(), "-o", (dir / "o.trc").string()},   // parse error
       {"--observations", (dir / "obs.json").string(), "-o", (dir / "o.csv").string()},      // extension
       {"--observations", (dir / "obs.json").string(), "-o", (dir / "o.trc").string(), "--method", "best"},
@@ -293,6 +294,80 @@ TEST(MocapCalibrate, PointsRecoversASyntheticCameraAndRefusesBadInput) {
                              (dir / "out.json").string()});
   EXPECT_NE(typo.err.find("typo.json:2:"), std::string::npos) << typo.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "out.json"));
+  std::filesystem::remove_all(dir);
+}
+
+// Blob frames → kinema's unlabelled observation JSON.
+io::Observations2d unlabelled(const std::vector<mocap::Camera>& rig, const std::vector<mocap::BlobFrame>& frames) {
+  io::Observations2d obs;
+  obs.frame_rate = 100.0;
+  for (const auto& c : rig) obs.cameras.push_back(c.name);
+  for (const auto& frame : frames) {
+    std::vector<std::vector<io::Point2d>> f(rig.size());
+    for (std::size_t c = 0; c < rig.size(); ++c)
+      for (const auto& p : frame[c]) f[c].push_back({p, 1.0});
+    obs.frames.push_back(std::move(f));
+  }
+  return obs;
+}
+
+TEST(MocapCalibrate, WandCalibratesASyntheticStudioAndSetsTheLFramesWorld) {
+  const auto truth = test::studio(6);
+  const mocap::Wand wand{.a = 0.12, .b = 0.24};
+  const test::Take take = test::film(truth, wand, 400, 0.1, 17);
+  const auto dir = scratch_dir("kinema_mocap_wand");
+  io::Rig start;
+  start.cameras = test::nominal(truth);
+  ASSERT_TRUE(io::write_rig(dir / "cameras.json", start));
+  ASSERT_TRUE(io::write_observations_json(dir / "wand.json", unlabelled(truth, take.frames)));
+  ASSERT_TRUE(io::write_observations_json(dir / "lframe_blobs.json", unlabelled(truth, take.lframe)));
+  std::ofstream(dir / "lframe.json")
+      << R"({"markers_in_world": [[0, 0, 0], [0.3, 0, 0], [0.6, 0, 0], [0, 0.4, 0]], "observations": "lframe_blobs.json"})";
+  const auto r = run_cli({"mocap", "calibrate", "wand", "--observations", dir.string(), "--wand-lengths", "0.12,0.24",
+                          "--lframe", (dir / "lframe.json").string(), "-o", (dir / "rig.toml").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  EXPECT_EQ(summary["cameras"].size(), 6U);
+  EXPECT_TRUE(summary["lframe"]["applied"].get<bool>());
+  EXPECT_LT(std::abs(summary["wand_length_error_mm"]["mean"].get<double>()), 0.1);
+  EXPECT_LT(summary["rms_px"].get<double>(), 0.3);
+  const auto rig = io::read_rig(dir / "rig.toml");
+  ASSERT_TRUE(rig) << rig.error().to_string();
+  for (std::size_t c = 0; c < truth.size(); ++c)
+    EXPECT_LT((mocap::center_in_world(rig->cameras[c]) - mocap::center_in_world(truth[c])).norm(), 0.01) << c;
+
+  // The calibrated rig triangulates an unlabelled take of 12 markers.
+  std::vector<mocap::BlobFrame> frames;
+  for (int f = 0; f < 5; ++f) {
+    mocap::BlobFrame frame(truth.size());
+    for (int m = 0; m < 12; ++m) {
+      const math::Vec3 x(-0.6 + 0.1 * m, 0.3 * std::sin(m + f), 0.5 + 0.08 * m);
+      for (std::size_t c = 0; c < truth.size(); ++c) frame[c].push_back(mocap::project(truth[c], x).pixel);
+    }
+    frames.push_back(std::move(frame));
+  }
+  ASSERT_TRUE(io::write_observations_json(dir / "markers.json", unlabelled(truth, frames)));
+  const auto t = run_cli({"mocap", "triangulate", "--cameras", (dir / "rig.toml").string(), "--observations",
+                          (dir / "markers.json").string(), "-o", (dir / "markers.trc").string()});
+  ASSERT_EQ(t.code, 0) << t.err;
+  const auto tri = nlohmann::json::parse(t.out);
+  EXPECT_EQ(tri["points"], 60);
+  EXPECT_EQ(tri["markers"], 12);
+  EXPECT_TRUE(tri["unlabelled"].get<bool>());
+  EXPECT_EQ(tri["unmatched_blobs"], 0);
+  const auto trc = io::read_trc(dir / "markers.trc");
+  ASSERT_TRUE(trc);
+  EXPECT_EQ(trc->markers.front(), "U1");
+  EXPECT_NEAR(trc->at(0, 0).x(), -0.6, 0.01);  // sorted by x
+  // A bad wand: one line, exit 2.
+  const auto bad = run_cli({"mocap", "calibrate", "wand", "--observations", dir.string(), "--wand-lengths", "0.2", "-o",
+                            (dir / "x.json").string()});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  const auto no_dir = run_cli({"mocap", "calibrate", "wand", "--observations", (dir / "nothing").string(), "--wand-lengths",
+                               "0.12,0.24", "-o", (dir / "x.json").string()});
+  EXPECT_EQ(no_dir.code, 2);
+  EXPECT_NE(no_dir.err.find("cameras.json"), std::string::npos) << no_dir.err;
   std::filesystem::remove_all(dir);
 }
 

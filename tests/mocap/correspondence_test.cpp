@@ -8,6 +8,7 @@
 #include <random>
 
 #include "kinema/mocap/triangulate/correspondence.hpp"
+#include "kinema_test/synthetic_studio.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -15,22 +16,7 @@ namespace {
 using math::Vec2;
 using math::Vec3;
 
-std::vector<Camera> studio(int n) {
-  std::vector<Camera> rig;
-  for (int i = 0; i < n; ++i) {
-    Camera c;
-    c.name = "cam" + std::to_string(i + 1);
-    c.width = 1280;
-    c.height = 1024;
-    c.intrinsics = {.fx = 1000.0 + 15.0 * i, .fy = 1000.0 + 15.0 * i, .cx = 640.0 + 3.0 * i, .cy = 512.0 - 2.0 * i};
-    c.distortion = BrownConrady{.k1 = -0.08 + 0.01 * (i % 3), .k2 = 0.01};
-    const double a = 2.0 * M_PI * i / n;
-    c.cam_from_world = look_at(Vec3(4.5 * std::cos(a), 4.5 * std::sin(a), 2.2 + 0.3 * (i % 2)), Vec3(0.0, 0.0, 1.0),
-                               Vec3::UnitZ());
-    rig.push_back(c);
-  }
-  return rig;
-}
+using test::studio;
 
 Blob blob_at(int camera, const Vec2& p) { return {camera, p, 1.0}; }
 

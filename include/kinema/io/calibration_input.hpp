@@ -13,6 +13,11 @@
 ///     or    {"points": [[x, y, z], …]}                      — any planar layout (z = 0),
 ///    "views": [{"name": "left01.jpg", "pixels": [[u, v], …]}, …]}   — one pixel per board point
 ///
+/// L-frame (the world frame of a wand calibration):
+///   {"markers_in_world": [[x, y, z], …], "observations": "lframe.json"}
+///   — the L-frame's markers in the world frame it defines (metres), and an unlabelled
+///   observation file (io/observations.hpp) of it standing still, relative to this file.
+///
 /// "camera" is optional (default "camera").
 #include <filesystem>
 #include <string>
@@ -44,6 +49,11 @@ struct PlanarViewsInput {
   std::vector<View> views{};
 };
 
+struct LFrameInput {
+  std::vector<math::Vec3> markers_in_world{};
+  std::filesystem::path observations{};  ///< Resolved against the L-frame file's directory.
+};
+
 /// Parses known-point correspondences. Fails with kParse at `name`:line:column: syntax, a missing
 /// or unknown field, a non-positive or fractional image size, a point that is not finite.
 [[nodiscard]] core::Result<KnownPointsInput> parse_known_points_json(std::string_view text,
@@ -55,5 +65,11 @@ struct PlanarViewsInput {
 [[nodiscard]] core::Result<PlanarViewsInput> parse_planar_views_json(std::string_view text,
                                                                      std::string_view name = "<views>");
 [[nodiscard]] core::Result<PlanarViewsInput> read_planar_views_json(const std::filesystem::path& file);
+
+/// Parses an L-frame file; `name`'s directory resolves the observation path. Fails with kParse
+/// (file:line:column) for a missing or unknown field, fewer than 3 or more than 8 markers, a
+/// marker that is not finite.
+[[nodiscard]] core::Result<LFrameInput> parse_lframe_json(std::string_view text, std::string_view name = "<lframe>");
+[[nodiscard]] core::Result<LFrameInput> read_lframe_json(const std::filesystem::path& file);
 
 }  // namespace kinema::io
