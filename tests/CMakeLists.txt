@@ -174,3 +174,19 @@ if(NOT KINEMA_SANITIZE)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake)
   set_tests_properties(package.find_package PROPERTIES LABELS package TIMEOUT 600)
 endif()
+
+# The OpenCV oracle: tests/oracle/opencv_capture.py (python3-opencv) writes projections, a planar
+# calibration and two-view triangulations that mocap.opencv_oracle compares with kinema's.
+if(KINEMA_SYSTEM_PYTHON)
+  add_test(NAME oracle.opencv_capture_generate
+           COMMAND ${KINEMA_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/oracle/opencv_capture.py
+                   ${PROJECT_BINARY_DIR}/oracle)
+  set_tests_properties(oracle.opencv_capture_generate PROPERTIES FIXTURES_SETUP opencv_capture SKIP_RETURN_CODE 77
+                       LABELS mocap)
+endif()
+add_executable(kinema_mocap_opencv_tests mocap/opencv_oracle_test.cpp)
+target_link_libraries(kinema_mocap_opencv_tests PRIVATE kinema::mocap_calibrate kinema::mocap_triangulate
+                                                       nlohmann_json::nlohmann_json kinema_oracle_main)
+kinema_apply_flags(kinema_mocap_opencv_tests)
+add_test(NAME mocap.opencv_oracle COMMAND kinema_mocap_opencv_tests ${PROJECT_BINARY_DIR}/oracle)
+set_tests_properties(mocap.opencv_oracle PROPERTIES FIXTURES_REQUIRED opencv_capture LABELS mocap)
