@@ -56,3 +56,11 @@ if(KINEMA_BUILD_TESTS)
     set_tests_properties(bench.geodesic_smoke PROPERTIES LABELS bench)
   endif()
 endif()
+
+# Triangulation and calibration against OpenCV (libopencv-dev: triangulatePoints, calibrateCamera).
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
+add_executable(bench_triangulate bench_triangulate.cpp)
+target_link_libraries(bench_triangulate PRIVATE kinema::mocap_triangulate kinema::mocap_calibrate benchmark::benchmark
+                                                opencv_core opencv_calib3d)
+target_include_directories(bench_triangulate SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+kinema_apply_flags(bench_triangulate)

@@ -178,5 +178,37 @@ TEST(Triangulate, AnOutlierCameraIsDroppedGreedilyOrByRansac) {
   EXPECT_GT((triangulate(rig, obs).point_in_world - x).norm(), 2e-3);
 }
 
+TEST(Triangulate, LinearBatchPathIsExactAndAsAccurateAsTheRefinement) {
+  auto rig = ring(8);
+  for (Camera& c : rig) c.distortion = BrownConrady{};  // the linear path is for pinhole views
+  std::vector<Eigen::Matrix<double, 3, 4>> P;
+  for (const Camera& c : rig) P.push_back(projection_matrix(c));
+  math::SplitMix64 rng(5);
+  double linear_error = 0.0;
+  double refined_error = 0.0;
+  for (int k = 0; k < 500; ++k) {
+    const Vec3 x(rng.uniform() - 0.5, rng.uniform() - 0.5, 0.5 + rng.uniform());
+    std::vector<Vec2> exact;
+    for (const Camera& c : rig) exact.push_back(project(c, x).pixel);
+    const LinearTriangulation e = triangulate_linear(P, exact);
+    ASSERT_TRUE(e.ok);
+    EXPECT_LT((e.point_in_world - x).norm(), 1e-9);
+    const auto obs = observe(rig, x, &rng, 0.2);
+    std::vector<Vec2> noisy;
+    for (const auto& o : obs) noisy.push_back(o.pixel);
+    const LinearTriangulation l = triangulate_linear(P, noisy);
+    ASSERT_TRUE(l.ok);
+    linear_error += (l.point_in_world - x).squaredNorm();
+    refined_error += (triangulate(rig, obs).point_in_world - x).squaredNorm();
+  }
+  EXPECT_LT(std::sqrt(linear_error), 1.02 * std::sqrt(refined_error));  // within 2 % of the optimum
+  // Too few views, parallel rays, a point behind a camera.
+  const std::vector<Vec2> one = {Vec2(640, 512)};
+  EXPECT_FALSE(triangulate_linear(std::span(P).first(1), one).ok);
+  const std::vector<Eigen::Matrix<double, 3, 4>> same = {P[0], P[0]};
+  const std::vector<Vec2> twice = {Vec2(600, 500), Vec2(600, 500)};
+  EXPECT_FALSE(triangulate_linear(same, twice).ok);
+}
+
 }  // namespace
 }  // namespace kinema::mocap

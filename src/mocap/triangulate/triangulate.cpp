@@ -270,4 +270,67 @@ TriangulatedPoint triangulate(std::span<const Camera> rig, std::span<const Obser
   return out;
 }
 
+Eigen::Matrix<double, 3, 4> projection_matrix(const Camera& camera) noexcept {
+  math::Mat3 K;
+  const Intrinsics& k = camera.intrinsics;
+  K << k.fx, k.skew, k.cx, 0.0, k.fy, k.cy, 0.0, 0.0, 1.0;
+  Eigen::Matrix<double, 3, 4> Rt;
+  Rt.leftCols<3>() = camera.cam_from_world.rotation.toRotationMatrix();
+  Rt.col(3) = camera.cam_from_world.translation;
+  return K * Rt;
+}
+
+LinearTriangulation triangulate_linear(std::span<const Eigen::Matrix<double, 3, 4>> projections,
+                                       std::span<const Vec2> pixels) noexcept {
+  const std::size_t n = std::min(projections.size(), pixels.size());
+  if (n < 2) return {};
+  // Normal equations of the stacked rows, accumulated as the 6 distinct entries of the symmetric
+  // 3 × 3 matrix and the right-hand side; solved by the adjugate (Cramer), no factorisation.
+  double x = 0.0, y = 0.0, z = 0.0;
+  for (int pass = 0; pass < 2; ++pass) {
+    double m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0, b0 = 0, b1 = 0, b2 = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double* P = projections[i].data();  // column-major: P(r, c) = P[r + 3c]
+      double w = 1.0;
+      if (pass == 1) {
+        const double depth = P[2] * x + P[5] * y + P[8] * z + P[11];
+        if (!(depth > 0.0)) return {};
+        w = 1.0 / (depth * depth);
+      }
+      for (int r = 0; r < 2; ++r) {
+        const double c = pixels[i][r];
+        const double a0 = c * P[2] - P[r];
+        const double a1 = c * P[5] - P[r + 3];
+        const double a2 = c * P[8] - P[r + 6];
+        const double a3 = c * P[11] - P[r + 9];
+        const double wa0 = w * a0, wa1 = w * a1, wa2 = w * a2;
+        m00 += wa0 * a0;
+        m01 += wa0 * a1;
+        m02 += wa0 * a2;
+        m11 += wa1 * a1;
+        m12 += wa1 * a2;
+        m22 += wa2 * a2;
+        b0 -= wa0 * a3;
+        b1 -= wa1 * a3;
+        b2 -= wa2 * a3;
+      }
+    }
+    const double c00 = m11 * m22 - m12 * m12;
+    const double c01 = m02 * m12 - m01 * m22;
+    const double c02 = m01 * m12 - m02 * m11;
+    const double det = m00 * c00 + m01 * c01 + m02 * c02;
+    const double scale = m00 * m11 * m22;  // det ≤ the product of the diagonal (Hadamard)
+    if (!(std::abs(det) > 1e-12 * scale)) return {};
+    const double c11 = m00 * m22 - m02 * m02;
+    const double c12 = m01 * m02 - m00 * m12;
+    const double c22 = m00 * m11 - m01 * m01;
+    const double inv = 1.0 / det;
+    x = (c00 * b0 + c01 * b1 + c02 * b2) * inv;
+    y = (c01 * b0 + c11 * b1 + c12 * b2) * inv;
+    z = (c02 * b0 + c12 * b1 + c22 * b2) * inv;
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) return {};
+  }
+  return {Vec3(x, y, z), true};
+}
+
 }  // namespace kinema::mocap

@@ -86,4 +86,21 @@ struct TriangulatedPoint {
 [[nodiscard]] TriangulatedPoint triangulate(std::span<const Camera> rig, std::span<const Observation> observations,
                                             const TriangulationOptions& options = {});
 
+/// The 3 × 4 projection matrix K [R | t] of a camera (pinhole part: distortion is not in it).
+[[nodiscard]] Eigen::Matrix<double, 3, 4> projection_matrix(const Camera& camera) noexcept;
+
+/// Linear triangulation for batch work, on pinhole views or pixels already undistorted: the
+/// inhomogeneous DLT — X minimising Σ ‖A_i [X; 1]‖² with the two rows A_i = [u P_i,3 − P_i,1;
+/// v P_i,3 − P_i,2] of each view — solved by 3 × 3 normal equations, then once more with each view's
+/// rows divided by its depth at the first solution (so that the residuals are pixel errors, as the
+/// reprojection error weighs them). O(N), no allocation: about 0.1 µs for 8 views
+/// (docs/PERFORMANCE.md). `ok` is false for fewer than 2 views, a singular system (parallel rays)
+/// or a point behind a view; the point is then zero.
+struct LinearTriangulation {
+  math::Vec3 point_in_world = math::Vec3::Zero();
+  bool ok = false;
+};
+[[nodiscard]] LinearTriangulation triangulate_linear(std::span<const Eigen::Matrix<double, 3, 4>> projections,
+                                                     std::span<const math::Vec2> pixels) noexcept;
+
 }  // namespace kinema::mocap
