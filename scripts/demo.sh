@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on bundled data: installs what is missing, builds Release, runs `kinema demo`, then
 # the keyframe commands on the bundled CMU walk (examples/clips/, see PROVENANCE.md there) and a
-# path (examples/paths/), the articulated figure and inverse kinematics.
+# path (examples/paths/), the articulated figure, inverse kinematics and the triangulation of a real
+# multi-camera take (examples/capture/, Pose2Sim, BSD-3).
 # Usage: scripts/demo.sh
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -39,3 +40,10 @@ echo "    pose), then the CMU figure's left hand reaching up and forward to (14,
 "$kinema" ik solve --skeleton "$root/examples/motions/cmu_walk.bvh" --root LeftArm --effector LeftHand \
   --target 14,24,-33 -o "$root/build/release/cmu_reach.bvh" | cut -c1-110
 echo "    (solved pose written to build/release/cmu_reach.bvh)"
+echo
+echo "14. Optical capture: Pose2Sim's balancing trial (examples/capture/pose2sim_balancing: 4 cameras,"
+echo "    30 frames of OpenPose keypoints, BSD-3) triangulated with its settings into OpenSim's TRC"
+"$kinema" mocap triangulate --cameras "$root/examples/capture/pose2sim_balancing/Calib_qualisys.toml" \
+  --observations "$root/examples/capture/pose2sim_balancing/pose-associated" --fps 60 --min-confidence 0.3 \
+  --max-reprojection 15 --y-up -o "$root/build/release/pose2sim_balancing.trc" | cut -c1-230
+echo "    (21 markers written to build/release/pose2sim_balancing.trc)"

@@ -485,7 +485,8 @@ void add_mocap_commands(CLI::App& app, const CommandContext& context, std::funct
   auto tri = std::make_shared<TriangulateOptions>();
   CLI::App* t = group->add_subcommand(
       "triangulate",
-      "Reconstruct labelled 2-D observations (kinema JSON, or a directory of OpenPose JSON per camera) into 3-D "
+      "Reconstruct 2-D observations (kinema JSON, labelled or unlabelled blobs, or a directory of OpenPose JSON per "
+      "camera) into 3-D "
       "markers (TRC); prints a JSON summary");
   t->add_option("--cameras", tri->cameras, "Camera rig: .json (kinema), .toml (Pose2Sim / anipose) or .yml (OpenCV)")
       ->required();
