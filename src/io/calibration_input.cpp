@@ -8,34 +8,17 @@ namespace {
 
 using detail::json;
 
-#define KINEMA_GET(var, expr) \
-  auto var = (expr);          \
-  if (!var) return var.error()
-
 class CalibrationReader : public detail::JsonReader {
  public:
   using JsonReader::JsonReader;
-
-  core::Result<int> pixels(const json& j, const std::string& p) const {
-    if (!j.is_number_integer() || j.get<std::int64_t>() <= 0 || j.get<std::int64_t>() > 1'000'000)
-      return fail(p, fmt::format("expected a positive whole number of pixels, found {}", describe(j)));
-    return static_cast<int>(j.get<std::int64_t>());
-  }
-
-  core::Result<math::Vec2> vec2(const json& j, const std::string& p) const {
-    if (!j.is_array() || j.size() != 2) return fail(p, fmt::format("expected [u, v], found {}", describe(j)));
-    KINEMA_GET(u, number(j[0], p + "/0"));
-    KINEMA_GET(v, number(j[1], p + "/1"));
-    return math::Vec2(*u, *v);
-  }
 
   // "camera", "width", "height" of either input.
   template <class Input>
   core::Result<void> header(const json& j, Input& out) const {
     for (const char* key : {"width", "height"})
       if (!j.contains(key)) return fail("", fmt::format("missing field \"{}\"", key));
-    KINEMA_GET(w, pixels(j["width"], "/width"));
-    KINEMA_GET(h, pixels(j["height"], "/height"));
+    KINEMA_GET(w, pixel_count(j["width"], "/width"));
+    KINEMA_GET(h, pixel_count(j["height"], "/height"));
     out.width = *w;
     out.height = *h;
     if (j.contains("camera")) {

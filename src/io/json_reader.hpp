@@ -15,6 +15,11 @@
 #include "kinema/io/json_location.hpp"
 #include "kinema/math/types.hpp"
 
+/// Binds `var` to a Result and returns its error from the enclosing function on failure.
+#define KINEMA_GET(var, expr) \
+  auto var = (expr);          \
+  if (!var) return var.error()
+
 namespace kinema::io::detail {
 
 using json = nlohmann::json;
@@ -82,6 +87,21 @@ class JsonReader {
       v[static_cast<Eigen::Index>(c)] = *x;
     }
     return v;
+  }
+
+  /// A positive whole number of pixels (an image size), at most 10⁶.
+  [[nodiscard]] core::Result<int> pixel_count(const json& j, const std::string& pointer) const {
+    if (!j.is_number_integer() || j.get<std::int64_t>() <= 0 || j.get<std::int64_t>() > 1'000'000)
+      return fail(pointer, fmt::format("expected a positive whole number of pixels, found {}", describe(j)));
+    return static_cast<int>(j.get<std::int64_t>());
+  }
+
+  /// [u, v] of finite numbers.
+  [[nodiscard]] core::Result<math::Vec2> vec2(const json& j, const std::string& pointer) const {
+    if (!j.is_array() || j.size() != 2) return fail(pointer, fmt::format("expected [u, v], found {}", describe(j)));
+    KINEMA_GET(u, number(j[0], pointer + "/0"));
+    KINEMA_GET(v, number(j[1], pointer + "/1"));
+    return math::Vec2(*u, *v);
   }
 
   static std::string describe(const json& j) {

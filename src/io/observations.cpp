@@ -13,10 +13,6 @@ namespace {
 using core::ErrorCode;
 using detail::json;
 
-#define KINEMA_GET(var, expr) \
-  auto var = (expr);          \
-  if (!var) return var.error()
-
 class ObservationReader : public detail::JsonReader {
  public:
   using JsonReader::JsonReader;

@@ -77,10 +77,6 @@ class PathReader : public detail::JsonReader {
   core::Result<PathSpec> spec(const json& j) const;
 };
 
-#define KINEMA_GET(var, expr) \
-  auto var = (expr);          \
-  if (!var) return var.error()
-
 core::Result<path::Curve> PathReader::curve(const json& j, const std::string& p) const {
   if (!j.is_object()) return fail(p, fmt::format("a curve is an object, found {}", describe(j)));
   KINEMA_GET(type_field, field(j, p, "type"));

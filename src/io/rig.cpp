@@ -24,10 +24,6 @@ using mocap::BrownConrady;
 using mocap::Camera;
 using mocap::Fisheye;
 
-#define KINEMA_GET(var, expr) \
-  auto var = (expr);          \
-  if (!var) return var.error()
-
 // Checks every camera and that names are unique; `where(i)` locates camera i.
 template <class Where>
 core::Result<void> check_cameras(const Rig& rig, Where where) {
@@ -51,12 +47,6 @@ class RigJsonReader : public detail::JsonReader {
  public:
   using JsonReader::JsonReader;
 
-  core::Result<int> size(const json& j, const std::string& p) const {
-    if (!j.is_number_integer() || j.get<std::int64_t>() <= 0 || j.get<std::int64_t>() > 1'000'000)
-      return fail(p, fmt::format("expected a positive whole number of pixels, found {}", describe(j)));
-    return static_cast<int>(j.get<std::int64_t>());
-  }
-
   core::Result<double> number_field(const json& object, const std::string& p, const char* key, bool required,
                                     double fallback = 0.0) const {
     if (!object.contains(key)) {
@@ -75,8 +65,8 @@ class RigJsonReader : public detail::JsonReader {
     KINEMA_GET(name, string(j["name"], p + "/name"));
     if (name->empty()) return fail(p + "/name", "a camera name must not be empty");
     c.name = *name;
-    KINEMA_GET(width, size(j["width"], p + "/width"));
-    KINEMA_GET(height, size(j["height"], p + "/height"));
+    KINEMA_GET(width, pixel_count(j["width"], p + "/width"));
+    KINEMA_GET(height, pixel_count(j["height"], p + "/height"));
     c.width = *width;
     c.height = *height;
 
