@@ -267,6 +267,59 @@ class TomlReader {
   double unit_;
 };
 
+// The deepest nesting of brackets and braces (TOML arrays and inline tables, YAML flow collections)
+// outside strings and comments, with the line of its first excess. toml11 and yaml-cpp parse
+// nesting recursively: deep input is refused before it is parsed.
+struct Nesting {
+  int depth = 0;
+  std::int64_t line = 0;
+};
+Nesting toml_nesting(std::string_view text, int limit) {
+  Nesting out;
+  int depth = 0;
+  std::int64_t line = 1;
+  char quote = 0;  // inside a '…' or "…" string (or its triple form)
+  bool triple = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') ++line;
+    if (quote != 0) {
+      if (c == '\\' && quote == '"') {
+        ++i;
+        continue;
+      }
+      if (c == quote) {
+        if (!triple) quote = 0;
+        else if (text.substr(i, 3) == std::string(3, quote)) {
+          quote = 0;
+          i += 2;
+        }
+      } else if (c == '\n' && !triple) {
+        quote = 0;  // an unterminated string: toml11 reports it
+      }
+      continue;
+    }
+    if (c == '#') {
+      while (i < text.size() && text[i] != '\n') ++i;
+      if (i < text.size()) ++line;
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      quote = c;
+      triple = text.substr(i, 3) == std::string(3, c);
+      if (triple) i += 2;
+      continue;
+    }
+    if (c == '[' || c == '{') {
+      if (++depth > out.depth) out.depth = depth;
+      if (depth > limit && out.line == 0) out.line = line;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return out;
+}
+
 std::string first_line_of_toml_error(const std::string& what) {
   std::string line = what.substr(0, what.find('\n'));
   static constexpr std::string_view kTag = "[error] ";
@@ -429,6 +482,14 @@ core::Result<Rig> parse_rig_json(std::string_view text, std::string_view name) {
 core::Result<Rig> parse_rig_toml(std::string_view text, std::string_view name, const RigReadOptions& options) {
   if (!(options.length_unit_m > 0.0) || !std::isfinite(options.length_unit_m))
     return core::make_error(ErrorCode::kInvalidArgument, "the rig length unit must be a positive number of metres");
+  static constexpr int kMaxNesting = 32;
+  if (const Nesting n = toml_nesting(text, kMaxNesting); n.depth > kMaxNesting) {
+    core::SourceLocation loc;
+    loc.file = std::string(name);
+    loc.line = n.line;
+    return core::make_error(ErrorCode::kParse,
+                            fmt::format("arrays or tables nested deeper than {} levels: this is no camera rig", kMaxNesting), loc);
+  }
   TomlValue document;
   try {
     std::istringstream stream{std::string(text)};
@@ -478,6 +539,12 @@ core::Result<Rig> parse_rig_toml(std::string_view text, std::string_view name, c
 core::Result<Rig> parse_rig_opencv_yaml(std::string_view text, std::string_view name, const RigReadOptions& options) {
   if (!(options.length_unit_m > 0.0) || !std::isfinite(options.length_unit_m))
     return core::make_error(ErrorCode::kInvalidArgument, "the rig length unit must be a positive number of metres");
+  if (const Nesting n = toml_nesting(text, 32); n.depth > 32) {  // yaml-cpp recurses too; its quoting is alike
+    core::SourceLocation loc;
+    loc.file = std::string(name);
+    loc.line = n.line;
+    return core::make_error(ErrorCode::kParse, "sequences or maps nested deeper than 32 levels: this is no calibration", loc);
+  }
   YAML::Node root;
   try {
     root = YAML::Load(without_opencv_directive(text));

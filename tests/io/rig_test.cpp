@@ -298,6 +298,10 @@ TEST(Rig, MalformedTomlFailsAtTheValue) {
     EXPECT_EQ(rig.error().to_string().find('\n'), std::string::npos) << c.what << ": one line";
   }
   EXPECT_FALSE(parse_rig_toml("[metadata]\nerror = 0.0\n", "empty.toml"));
+  // Deep nesting is refused before toml11 recurses into it (a fuzzing guard).
+  const auto deep = parse_rig_toml("[cam]\n# [[[[ in a comment\nname = \"[[[[\"\nsize = " + std::string(5000, '[') + "\n", "deep.toml");
+  ASSERT_FALSE(deep);
+  EXPECT_EQ(deep.error().location.line, 4) << deep.error().to_string();
 }
 
 TEST(Rig, MalformedYamlFailsAtTheValue) {
