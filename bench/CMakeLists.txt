@@ -64,3 +64,8 @@ target_link_libraries(bench_triangulate PRIVATE kinema::mocap_triangulate kinema
                                                 opencv_core opencv_calib3d)
 target_include_directories(bench_triangulate SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 kinema_apply_flags(bench_triangulate)
+if(KINEMA_BUILD_TESTS)
+  add_test(NAME bench.triangulate_smoke COMMAND bench_triangulate --benchmark_min_time=0.001
+                                                --benchmark_filter=BM_Kinema_Linear|BM_OpenCV_Tri)
+  set_tests_properties(bench.triangulate_smoke PROPERTIES LABELS bench)
+endif()
