@@ -6,7 +6,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
 
 #include "kinema/core/file.hpp"
@@ -145,11 +144,18 @@ TEST(Rig, Pose2SimCamerasSitWhereQualisysPutThem) {
   // The independent source: Qualisys' own file gives each camera's position in millimetres.
   const auto qca = core::read_file(calib / "Calib.qca.txt");
   ASSERT_TRUE(qca);
-  const std::regex transform(R"re(<transform [^>]* x="([^"]+)" y="([^"]+)" z="([^"]+)")re");
+  // (std::regex trips GCC 12's -Wmaybe-uninitialized under the sanitizers: plain finds.)
+  const auto attribute = [](std::string_view element, std::string_view name) {
+    const std::string key = " " + std::string(name) + "=\"";
+    const std::size_t start = element.find(key) + key.size();
+    return std::stod(std::string(element.substr(start, element.find('"', start) - start)));
+  };
   std::size_t i = 0;
-  for (auto it = std::sregex_iterator(qca->begin(), qca->end(), transform); it != std::sregex_iterator(); ++it, ++i) {
+  for (std::size_t at = qca->find("<transform "); at != std::string::npos; at = qca->find("<transform ", at + 1), ++i) {
     ASSERT_LT(i, 4U);
-    const math::Vec3 qualisys(std::stod((*it)[1]) / 1000.0, std::stod((*it)[2]) / 1000.0, std::stod((*it)[3]) / 1000.0);
+    const std::string_view element = std::string_view(*qca).substr(at, qca->find('>', at) - at);
+    const math::Vec3 qualisys(attribute(element, "x") / 1000.0, attribute(element, "y") / 1000.0,
+                              attribute(element, "z") / 1000.0);
     EXPECT_LT((mocap::center_in_world(rig->cameras[i]) - qualisys).norm(), 1e-6) << rig->cameras[i].name;
   }
   EXPECT_EQ(i, 4U);
