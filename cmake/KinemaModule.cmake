@@ -25,6 +25,13 @@ function(kinema_apply_flags target)
     target_compile_options(${target} PUBLIC -fsanitize=${KINEMA_SANITIZE} -fno-omit-frame-pointer
                                             -fno-sanitize-recover=all)
     target_link_options(${target} PUBLIC -fsanitize=${KINEMA_SANITIZE})
+    # Under AddressSanitizer Eigen switches to its own aligned allocator, while the Debian
+    # libraries built on Eigen (Ceres, KDL) use plain malloc: the same inline Eigen functions
+    # instantiated both ways free each other's blocks. ASan's malloc is 16-byte aligned on
+    # x86-64 and AArch64, as glibc's is, so tell Eigen so and keep one allocator.
+    if(KINEMA_SANITIZE MATCHES "address")
+      target_compile_definitions(${target} PUBLIC EIGEN_MALLOC_ALREADY_ALIGNED=1)
+    endif()
   endif()
 endfunction()
 

@@ -320,6 +320,31 @@ Nesting toml_nesting(std::string_view text, int limit) {
   return out;
 }
 
+// YAML also nests block collections on one line ("- - - x", "? ? x"): the longest such run of
+// indicators at a line's start, and its line.
+Nesting yaml_inline_block_nesting(std::string_view text) {
+  Nesting out;
+  std::int64_t line = 1;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    while (i < text.size() && text[i] == ' ') ++i;
+    int run = 0;
+    while (i + 1 < text.size() && (text[i] == '-' || text[i] == '?' || text[i] == ':') && text[i + 1] == ' ') {
+      ++run;
+      i += 2;
+      while (i < text.size() && text[i] == ' ') ++i;
+    }
+    if (run > out.depth) {
+      out.depth = run;
+      out.line = line;
+    }
+    while (i < text.size() && text[i] != '\n') ++i;
+    ++i;
+    ++line;
+  }
+  return out;
+}
+
 std::string first_line_of_toml_error(const std::string& what) {
   std::string line = what.substr(0, what.find('\n'));
   static constexpr std::string_view kTag = "[error] ";
@@ -539,11 +564,17 @@ core::Result<Rig> parse_rig_toml(std::string_view text, std::string_view name, c
 core::Result<Rig> parse_rig_opencv_yaml(std::string_view text, std::string_view name, const RigReadOptions& options) {
   if (!(options.length_unit_m > 0.0) || !std::isfinite(options.length_unit_m))
     return core::make_error(ErrorCode::kInvalidArgument, "the rig length unit must be a positive number of metres");
-  if (const Nesting n = toml_nesting(text, 32); n.depth > 32) {  // yaml-cpp recurses too; its quoting is alike
+  // yaml-cpp recurses too; its quoting is alike.
+  Nesting n = toml_nesting(text, 32);
+  if (const Nesting block = yaml_inline_block_nesting(text); block.depth > 16 && n.depth <= 32) {
+    n.depth = 33;
+    n.line = block.line;
+  }
+  if (n.depth > 32) {
     core::SourceLocation loc;
     loc.file = std::string(name);
     loc.line = n.line;
-    return core::make_error(ErrorCode::kParse, "sequences or maps nested deeper than 32 levels: this is no calibration", loc);
+    return core::make_error(ErrorCode::kParse, "sequences or maps nested too deep: this is no calibration", loc);
   }
   YAML::Node root;
   try {

@@ -324,6 +324,13 @@ TEST(Rig, MalformedYamlFailsAtTheValue) {
       "rational.yml");
   ASSERT_FALSE(rational);
   EXPECT_EQ(rational.error().code, core::ErrorCode::kUnsupported);
+  const auto chain = parse_rig_opencv_yaml("a: 1\nb:\n" + [] {
+    std::string s;
+    for (int i = 0; i < 2000; ++i) s += "- ";
+    return s;
+  }() + "x\n", "chain.yml");
+  ASSERT_FALSE(chain);
+  EXPECT_EQ(chain.error().location.line, 3) << chain.error().to_string();
   const auto syntax = parse_rig_opencv_yaml("a: [1, 2\nb: 3\n", "syntax.yml");
   ASSERT_FALSE(syntax);
   EXPECT_GT(syntax.error().location.line, 0);
