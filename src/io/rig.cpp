@@ -320,6 +320,57 @@ Nesting toml_nesting(std::string_view text, int limit) {
   return out;
 }
 
+// TOML is UTF-8 without control characters other than tab, LF and CR. toml11 3.7 reads past its
+// buffer on some invalid UTF-8 (found by fuzz_rig_toml), so the text is checked before it is
+// parsed. The first offending byte's line and column, or line 0 when the text is clean.
+core::SourceLocation first_invalid_toml_byte(std::string_view text, std::string_view file) {
+  std::int64_t line = 1;
+  std::int64_t column = 1;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    std::size_t length = 0;
+    std::uint32_t cp = 0;
+    if (b < 0x80) {
+      length = 1;
+      cp = b;
+    } else if ((b & 0xE0) == 0xC0) {
+      length = 2;
+      cp = b & 0x1F;
+    } else if ((b & 0xF0) == 0xE0) {
+      length = 3;
+      cp = b & 0x0F;
+    } else if ((b & 0xF8) == 0xF0) {
+      length = 4;
+      cp = b & 0x07;
+    }
+    bool ok = length > 0 && i + length <= text.size();
+    for (std::size_t k = 1; ok && k < length; ++k) {
+      const auto c = static_cast<unsigned char>(text[i + k]);
+      ok = (c & 0xC0) == 0x80;
+      cp = (cp << 6) | (c & 0x3F);
+    }
+    static constexpr std::uint32_t kMin[5] = {0, 0, 0x80, 0x800, 0x10000};
+    ok = ok && cp >= kMin[length] && cp <= 0x10FFFF && !(cp >= 0xD800 && cp <= 0xDFFF);
+    ok = ok && !((cp < 0x20 && cp != '\t' && cp != '\n' && cp != '\r') || cp == 0x7F);
+    if (!ok) {
+      core::SourceLocation loc;
+      loc.file = std::string(file);
+      loc.line = line;
+      loc.column = column;
+      return loc;
+    }
+    if (cp == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+    i += length;
+  }
+  return {};
+}
+
 // YAML also nests block collections on one line ("- - - x", "? ? x"): the longest such run of
 // indicators at a line's start, and its line.
 Nesting yaml_inline_block_nesting(std::string_view text) {
@@ -470,7 +521,7 @@ std::string toml_string(std::string_view s) {
   std::string out = "\"";
   for (char ch : s) {
     if (ch == '"' || ch == '\\') out += '\\';
-    if (static_cast<unsigned char>(ch) < 0x20) {
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F) {  // TOML forbids raw control characters
       out += fmt::format("\\u{:04X}", static_cast<unsigned>(static_cast<unsigned char>(ch)));
       continue;
     }
@@ -507,6 +558,8 @@ core::Result<Rig> parse_rig_json(std::string_view text, std::string_view name) {
 core::Result<Rig> parse_rig_toml(std::string_view text, std::string_view name, const RigReadOptions& options) {
   if (!(options.length_unit_m > 0.0) || !std::isfinite(options.length_unit_m))
     return core::make_error(ErrorCode::kInvalidArgument, "the rig length unit must be a positive number of metres");
+  if (core::SourceLocation bad = first_invalid_toml_byte(text, name); bad.line > 0)
+    return core::make_error(ErrorCode::kParse, "not UTF-8 text, or a control character: TOML forbids both", bad);
   static constexpr int kMaxNesting = 32;
   if (const Nesting n = toml_nesting(text, kMaxNesting); n.depth > kMaxNesting) {
     core::SourceLocation loc;

@@ -304,6 +304,14 @@ TEST(Rig, MalformedTomlFailsAtTheValue) {
     EXPECT_EQ(rig.error().to_string().find('\n'), std::string::npos) << c.what << ": one line";
   }
   EXPECT_FALSE(parse_rig_toml("[metadata]\nerror = 0.0\n", "empty.toml"));
+  // Invalid UTF-8 is refused before toml11 sees it (it reads past its buffer on this one, which
+  // fuzz_rig_toml found); so are control characters.
+  const auto utf8 = parse_rig_toml("[cam]\nname = 'N|\xff'N\n", "utf8.toml");
+  ASSERT_FALSE(utf8);
+  EXPECT_EQ(utf8.error().location.line, 2);
+  EXPECT_EQ(utf8.error().location.column, 11);
+  EXPECT_FALSE(parse_rig_toml("[cam]\nname = \"a\x01\"\n", "ctrl.toml"));
+  EXPECT_FALSE(parse_rig_toml("[cam]\nname = \"\xed\xa0\x80\"\n", "surrogate.toml"));
   // Deep nesting is refused before toml11 recurses into it (a fuzzing guard).
   const auto deep = parse_rig_toml("[cam]\n# [[[[ in a comment\nname = \"[[[[\"\nsize = " + std::string(5000, '[') + "\n", "deep.toml");
   ASSERT_FALSE(deep);
