@@ -93,9 +93,9 @@ struct TriangulatedPoint {
 /// inhomogeneous DLT — X minimising Σ ‖A_i [X; 1]‖² with the two rows A_i = [u P_i,3 − P_i,1;
 /// v P_i,3 − P_i,2] of each view — solved by 3 × 3 normal equations, then once more with each view's
 /// rows divided by its depth at the first solution (so that the residuals are pixel errors, as the
-/// reprojection error weighs them). O(N), no allocation: about 0.1 µs for 8 views
-/// (docs/PERFORMANCE.md). `ok` is false for fewer than 2 views, a singular system (parallel rays)
-/// or a point behind a view; the point is then zero.
+/// reprojection error weighs them). O(N), no allocation: 0.18 µs for 8 views (docs/PERFORMANCE.md).
+/// `ok` is false for fewer than 2 views, a singular system (parallel rays) or a point behind a
+/// view; the point is then zero.
 struct LinearTriangulation {
   math::Vec3 point_in_world = math::Vec3::Zero();
   bool ok = false;
