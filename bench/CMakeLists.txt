@@ -69,3 +69,15 @@ if(KINEMA_BUILD_TESTS)
                                                 --benchmark_filter=BM_Kinema_Linear|BM_OpenCV_Tri)
   set_tests_properties(bench.triangulate_smoke PROPERTIES LABELS bench)
 endif()
+
+# Marker detection against OpenCV (threshold + connectedComponentsWithStats, SimpleBlobDetector).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d)
+add_executable(bench_detect bench_detect.cpp)
+target_link_libraries(bench_detect PRIVATE kinema::mocap_detect kinema::mocap_studio benchmark::benchmark
+                                           opencv_core opencv_imgproc opencv_features2d)
+target_include_directories(bench_detect SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+kinema_apply_flags(bench_detect)
+if(KINEMA_BUILD_TESTS)
+  add_test(NAME bench.detect_smoke COMMAND bench_detect --benchmark_min_time=0.001)
+  set_tests_properties(bench.detect_smoke PROPERTIES LABELS bench)
+endif()

@@ -57,6 +57,17 @@ kinema_add_module(NAME mocap_calibrate
   DEPENDS mocap_camera mocap_triangulate
   PRIVATE_DEPENDS fmt::fmt Ceres::ceres)
 
+find_package(Threads REQUIRED)
+kinema_add_module(NAME mocap_detect
+  SOURCES mocap/detect/background.cpp mocap/detect/detect.cpp
+  DEPENDS math
+  PRIVATE_DEPENDS fmt::fmt Threads::Threads)
+
+kinema_add_module(NAME mocap_studio
+  SOURCES mocap/studio/render.cpp
+  DEPENDS skeleton mocap_camera
+  PRIVATE_DEPENDS fmt::fmt)
+
 # File formats (io sees data types only).
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(FastFloat REQUIRED)
@@ -64,22 +75,23 @@ find_package(TinyGLTF REQUIRED)
 find_package(tinyxml2 REQUIRED)
 find_package(toml11 3.7 REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
+find_package(PNG REQUIRED)
 kinema_add_module(NAME io
   SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh.cpp io/gltf.cpp io/urdf.cpp io/trc.cpp
-          io/rig.cpp io/observations.cpp io/calibration_input.cpp
+          io/rig.cpp io/observations.cpp io/calibration_input.cpp io/image.cpp
   DEPENDS curve path skeleton mocap_camera
   PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2
-                  toml11::toml11 yaml-cpp)
+                  toml11::toml11 yaml-cpp PNG::PNG)
 
 # Umbrella target: every library module an outside project may use.
 add_library(kinema_kinema INTERFACE)
 add_library(kinema::kinema ALIAS kinema_kinema)
 set_target_properties(kinema_kinema PROPERTIES EXPORT_NAME kinema)
-target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::mocap_triangulate kinema::mocap_calibrate kinema::io)
+target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::mocap_triangulate kinema::mocap_calibrate kinema::mocap_detect kinema::mocap_studio kinema::io)
 
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)
 kinema_add_module(NAME cli
   SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/ik_commands.cpp cli/mocap_commands.cpp cli/demo_command.cpp
-  DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate io
+  DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -10,11 +10,15 @@ set(allowed_ik core math skeleton ik)
 set(allowed_mocap/camera core math mocap/camera)
 set(allowed_mocap/triangulate core math mocap/camera mocap/triangulate)
 set(allowed_mocap/calibrate core math mocap/camera mocap/triangulate mocap/calibrate)
+set(allowed_mocap/detect core math mocap/detect)
+set(allowed_mocap/studio core math skeleton mocap/camera mocap/studio)
 set(allowed_io core math curve path skeleton mocap/camera io)
-set(allowed_cli core math curve path skeleton ik mocap/camera mocap/triangulate mocap/calibrate io cli)
+set(allowed_cli core math curve path skeleton ik mocap/camera mocap/triangulate mocap/calibrate mocap/detect
+                mocap/studio io cli)
 
 set(failures "")
-foreach(module core math curve path skeleton ik mocap/camera mocap/triangulate io cli)
+foreach(module core math curve path skeleton ik mocap/camera mocap/triangulate mocap/calibrate mocap/detect
+               mocap/studio io cli)
   file(GLOB_RECURSE files ${SOURCE_DIR}/include/kinema/${module}/*.hpp ${SOURCE_DIR}/src/${module}/*.cpp
                           ${SOURCE_DIR}/src/${module}/*.hpp)
   foreach(file IN LISTS files)

@@ -1,0 +1,370 @@
+#include "kinema/mocap/detect/detect.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace kinema::mocap {
+namespace {
+
+using Run = DetectScratch::Run;
+using Moments = DetectScratch::Moments;
+
+// Per-row foreground levels: one number for the whole image, or one per pixel.
+struct FixedLevel {
+  int level;
+};
+struct PixelLevels {
+  const std::uint8_t* levels;
+  int width;
+};
+
+// True when any of the 64 bytes at `pixels` exceeds its level. Saturating subtraction is zero
+// exactly where pixel ≤ level, so OR-ing four of them tests 64 bytes with one branch.
+template <class Pixel>
+inline bool any_above(const Pixel* pixels, const FixedLevel& level) noexcept {
+#if defined(__SSE2__)
+  const auto* p = reinterpret_cast<const __m128i*>(pixels);
+  __m128i any;
+  if constexpr (sizeof(Pixel) == 1) {
+    const __m128i t = _mm_set1_epi8(static_cast<char>(static_cast<std::uint8_t>(level.level)));
+    any = _mm_or_si128(_mm_or_si128(_mm_subs_epu8(_mm_loadu_si128(p), t), _mm_subs_epu8(_mm_loadu_si128(p + 1), t)),
+                       _mm_or_si128(_mm_subs_epu8(_mm_loadu_si128(p + 2), t), _mm_subs_epu8(_mm_loadu_si128(p + 3), t)));
+  } else {
+    const __m128i t = _mm_set1_epi16(static_cast<short>(static_cast<std::uint16_t>(level.level)));
+    any = _mm_or_si128(_mm_or_si128(_mm_subs_epu16(_mm_loadu_si128(p), t), _mm_subs_epu16(_mm_loadu_si128(p + 1), t)),
+                       _mm_or_si128(_mm_subs_epu16(_mm_loadu_si128(p + 2), t), _mm_subs_epu16(_mm_loadu_si128(p + 3), t)));
+  }
+  return _mm_movemask_epi8(_mm_cmpeq_epi8(any, _mm_setzero_si128())) != 0xFFFF;
+#else
+  constexpr int n = 64 / static_cast<int>(sizeof(Pixel));
+  bool any = false;
+  for (int i = 0; i < n; ++i) any |= static_cast<int>(pixels[i]) > level.level;
+  return any;
+#endif
+}
+
+inline bool any_above(const std::uint8_t* pixels, const std::uint8_t* levels) noexcept {
+#if defined(__SSE2__)
+  const auto* p = reinterpret_cast<const __m128i*>(pixels);
+  const auto* t = reinterpret_cast<const __m128i*>(levels);
+  const __m128i any = _mm_or_si128(
+      _mm_or_si128(_mm_subs_epu8(_mm_loadu_si128(p), _mm_loadu_si128(t)),
+                   _mm_subs_epu8(_mm_loadu_si128(p + 1), _mm_loadu_si128(t + 1))),
+      _mm_or_si128(_mm_subs_epu8(_mm_loadu_si128(p + 2), _mm_loadu_si128(t + 2)),
+                   _mm_subs_epu8(_mm_loadu_si128(p + 3), _mm_loadu_si128(t + 3))));
+  return _mm_movemask_epi8(_mm_cmpeq_epi8(any, _mm_setzero_si128())) != 0xFFFF;
+#else
+  bool any = false;
+  for (int i = 0; i < 64; ++i) any |= pixels[i] > levels[i];
+  return any;
+#endif
+}
+
+inline int level_at(const FixedLevel& level, int) noexcept { return level.level; }
+inline int level_at(const std::uint8_t* levels, int x) noexcept { return levels[x]; }
+
+// An open run's running sums while the scan walks a row.
+struct OpenRun {
+  int start = -1;
+  std::int64_t weight = 0, wx = 0, wxx = 0;
+  int peak = 0;
+};
+
+inline void close_run(OpenRun& open, int end, int y, std::vector<Run>& runs) {
+  runs.push_back({.y = y, .x0 = open.start, .x1 = end, .parent = static_cast<int>(runs.size()),
+                  .weight = open.weight, .wx = open.wx, .wxx = open.wxx, .peak = open.peak});
+  open = OpenRun{};
+}
+
+template <class Pixel, class Levels>
+inline void scan_pixels(const Pixel* row, const Levels& levels, int x_begin, int x_end, int y, OpenRun& open,
+                        std::vector<Run>& runs) {
+  for (int x = x_begin; x < x_end; ++x) {
+    const int value = row[x];
+    const int level = level_at(levels, x);
+    if (value > level) {
+      if (open.start < 0) open.start = x;
+      const std::int64_t w = value - level;
+      open.weight += w;
+      open.wx += w * x;
+      open.wxx += w * x * x;
+      open.peak = std::max(open.peak, value);
+    } else if (open.start >= 0) {
+      close_run(open, x - 1, y, runs);
+    }
+  }
+}
+
+// Appends row y's runs. Chunks of 64 bytes with no foreground pixel are skipped with one test.
+template <class Pixel, class Levels>
+void scan_row(const Pixel* row, const Levels& levels, int width, int y, std::vector<Run>& runs) {
+  constexpr int kChunk = 64 / static_cast<int>(sizeof(Pixel));
+  OpenRun open;
+  int x = 0;
+  for (; x + kChunk <= width; x += kChunk) {
+    bool any;
+    if constexpr (std::is_same_v<Levels, FixedLevel>)
+      any = any_above(row + x, levels);
+    else
+      any = any_above(row + x, levels + x);
+    if (!any) {
+      if (open.start >= 0) close_run(open, x - 1, y, runs);
+      continue;
+    }
+    scan_pixels(row, levels, x, x + kChunk, y, open, runs);
+  }
+  scan_pixels(row, levels, x, width, y, open, runs);
+  if (open.start >= 0) close_run(open, width - 1, y, runs);
+}
+
+inline int find_root(std::vector<Run>& runs, int i) noexcept {
+  while (runs[i].parent != i) {
+    runs[i].parent = runs[runs[i].parent].parent;  // path halving
+    i = runs[i].parent;
+  }
+  return i;
+}
+
+inline void unite(std::vector<Run>& runs, int a, int b) noexcept {
+  a = find_root(runs, a);
+  b = find_root(runs, b);
+  if (a == b) return;
+  // The earlier run stays the root, so components come out in scan order of their first pixel.
+  if (a < b)
+    runs[b].parent = a;
+  else
+    runs[a].parent = b;
+}
+
+// 8-connectivity between the previous row's runs [p, p_end) and this row's [c, c_end).
+void connect_rows(std::vector<Run>& runs, int p, int p_end, int c, int c_end) noexcept {
+  for (int j = c; j < c_end; ++j) {
+    while (p < p_end && runs[p].x1 + 1 < runs[j].x0) ++p;
+    for (int k = p; k < p_end && runs[k].x0 <= runs[j].x1 + 1; ++k) unite(runs, k, j);
+  }
+}
+
+Detection to_detection(const Moments& m, int width, int height, const DetectOptions& options) {
+  Detection d;
+  const double w = static_cast<double>(m.weight);
+  const double mx = static_cast<double>(m.wx) / w;
+  const double my = static_cast<double>(m.wy) / w;
+  d.centroid_px = math::Vec2(mx, my);
+  const double cxx = static_cast<double>(m.wxx) / w - mx * mx;
+  const double cyy = static_cast<double>(m.wyy) / w - my * my;
+  const double cxy = static_cast<double>(m.wxy) / w - mx * my;
+  const double mean = 0.5 * (cxx + cyy);
+  const double half_gap = std::sqrt(std::max(0.0, 0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
+  const double l_max = mean + half_gap;
+  const double l_min = std::max(0.0, mean - half_gap);
+  d.roundness = l_max > 0.0 ? std::sqrt(l_min / l_max) : 1.0;  // one pixel: a point, round
+  d.area_px = m.area;
+  d.radius_px = std::sqrt(static_cast<double>(m.area) / M_PI);
+  d.peak = m.peak;
+  d.merged = d.roundness < options.merged_roundness;
+  d.touches_border = m.x_min == 0 || m.y_min == 0 || m.x_max == width - 1 || m.y_max == height - 1;
+  return d;
+}
+
+// Gathers runs into components and applies the filters.
+DetectionStats finish(int width, int height, const DetectOptions& options, DetectScratch& scratch,
+                      std::vector<Detection>& detections) {
+  DetectionStats stats;
+  auto& runs = scratch.runs;
+  auto& component = scratch.component;
+  auto& blobs = scratch.blobs;
+  component.assign(runs.size(), -1);
+  blobs.clear();
+  for (int r = 0; r < static_cast<int>(runs.size()); ++r) {
+    const int root = find_root(runs, r);
+    int& index = component[root];
+    if (index < 0) {
+      if (static_cast<int>(blobs.size()) >= options.max_detections) {
+        stats.truncated = true;
+        continue;
+      }
+      index = static_cast<int>(blobs.size());
+      blobs.push_back({.x_min = runs[r].x0, .x_max = runs[r].x1, .y_min = runs[r].y, .y_max = runs[r].y});
+    }
+    const Run& run = runs[r];
+    Moments& m = blobs[index];
+    const std::int64_t y = run.y;
+    m.weight += run.weight;
+    m.wx += run.wx;
+    m.wy += run.weight * y;
+    m.wxx += run.wxx;
+    m.wyy += run.weight * y * y;
+    m.wxy += run.wx * y;
+    m.area += run.x1 - run.x0 + 1;
+    m.peak = std::max(m.peak, run.peak);
+    m.x_min = std::min(m.x_min, run.x0);
+    m.x_max = std::max(m.x_max, run.x1);
+    m.y_max = std::max(m.y_max, run.y);
+  }
+  stats.components = static_cast<int>(blobs.size());
+  detections.clear();
+  for (const Moments& m : blobs) {
+    if (m.area < options.min_area_px || m.area > options.max_area_px) {
+      ++stats.rejected_area;
+      continue;
+    }
+    if (m.peak <= options.min_peak) {
+      ++stats.rejected_peak;
+      continue;
+    }
+    Detection d = to_detection(m, width, height, options);
+    if (d.roundness < options.min_roundness) {
+      ++stats.rejected_roundness;
+      continue;
+    }
+    detections.push_back(d);
+  }
+  return stats;
+}
+
+template <class Pixel, class LevelsForRow>
+DetectionStats detect(const core::ImageView<Pixel>& image, const LevelsForRow& levels_for_row,
+                      const DetectOptions& options, DetectScratch& scratch, std::vector<Detection>& detections) {
+  auto& runs = scratch.runs;
+  runs.clear();
+  int previous_begin = 0;
+  int previous_end = 0;
+  for (int y = 0; y < image.height; ++y) {
+    const int begin = static_cast<int>(runs.size());
+    scan_row(image.row(y), levels_for_row(y), image.width, y, runs);
+    const int end = static_cast<int>(runs.size());
+    if (previous_end > previous_begin && end > begin) connect_rows(runs, previous_begin, previous_end, begin, end);
+    previous_begin = begin;
+    previous_end = end;
+  }
+  return finish(image.width, image.height, options, scratch, detections);
+}
+
+}  // namespace
+
+Subtraction prepare_subtraction(const Background& background, const DetectOptions& options) {
+  Subtraction s;
+  s.width = background.width;
+  s.height = background.height;
+  s.threshold.resize(background.level.size());
+  for (std::size_t i = 0; i < background.level.size(); ++i) {
+    double level = background.level[i] + std::max(0, options.threshold);
+    if (options.adaptive_sigmas > 0.0 && i < background.spread.size())
+      level = std::max(level, background.level[i] + options.adaptive_sigmas * background.spread[i]);
+    s.threshold[i] = static_cast<std::uint8_t>(std::clamp(std::lround(level), 0L, 255L));
+  }
+  return s;
+}
+
+DetectionStats detect_markers(const core::ImageView8& image, const DetectOptions& options, DetectScratch& scratch,
+                              std::vector<Detection>& detections, const Subtraction* subtraction) {
+  KINEMA_ASSERT(image.valid(), "detect_markers: invalid image view");
+  if (subtraction == nullptr) {
+    const FixedLevel level{std::clamp(options.threshold, 0, 255)};
+    return detect(image, [&](int) { return level; }, options, scratch, detections);
+  }
+  KINEMA_ASSERT(subtraction->width == image.width && subtraction->height == image.height &&
+                    subtraction->threshold.size() == static_cast<std::size_t>(image.width) * image.height,
+                "detect_markers: the background does not match the image size");
+  const std::uint8_t* levels = subtraction->threshold.data();
+  const auto width = static_cast<std::size_t>(image.width);
+  return detect(image, [&](int y) { return levels + width * static_cast<std::size_t>(y); }, options, scratch,
+                detections);
+}
+
+DetectionStats detect_markers(const core::ImageView16& image, const DetectOptions& options, DetectScratch& scratch,
+                              std::vector<Detection>& detections) {
+  KINEMA_ASSERT(image.valid(), "detect_markers: invalid image view");
+  const FixedLevel level{std::clamp(options.threshold, 0, 65535)};
+  return detect(image, [&](int) { return level; }, options, scratch, detections);
+}
+
+std::vector<std::vector<Detection>> detect_markers_batch(std::span<const core::ImageView8> images,
+                                                         const DetectOptions& options,
+                                                         std::span<const Subtraction* const> subtractions,
+                                                         int threads) {
+  KINEMA_ASSERT(subtractions.empty() || subtractions.size() == images.size(),
+                "detect_markers_batch: one background per image, or none");
+  std::vector<std::vector<Detection>> out(images.size());
+  int n = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  n = std::min<int>(n, static_cast<int>(images.size()));
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    DetectScratch scratch;
+    for (std::size_t i = next++; i < images.size(); i = next++)
+      (void)detect_markers(images[i], options, scratch, out[i], subtractions.empty() ? nullptr : subtractions[i]);
+  };
+  if (n <= 1) {
+    work();
+    return out;
+  }
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(n - 1));
+  for (int t = 1; t < n; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  return out;
+}
+
+std::vector<Detection> detect_markers_reference(const core::ImageView8& image, const DetectOptions& options,
+                                                const Subtraction* subtraction) {
+  KINEMA_ASSERT(image.valid(), "detect_markers_reference: invalid image view");
+  const int width = image.width;
+  const int height = image.height;
+  const auto level = [&](int x, int y) {
+    return subtraction != nullptr ? int{subtraction->threshold[static_cast<std::size_t>(y) * width + x]}
+                                  : std::clamp(options.threshold, 0, 255);
+  };
+  std::vector<char> seen(static_cast<std::size_t>(width) * height, 0);
+  std::vector<Detection> out;
+  std::vector<std::pair<int, int>> stack;
+  int components = 0;
+  for (int y0 = 0; y0 < height; ++y0) {
+    for (int x0 = 0; x0 < width; ++x0) {
+      if (seen[static_cast<std::size_t>(y0) * width + x0] || image.at(x0, y0) <= level(x0, y0)) continue;
+      if (components++ >= options.max_detections) return out;
+      Moments m{.x_min = x0, .x_max = x0, .y_min = y0, .y_max = y0};
+      stack.assign(1, {x0, y0});
+      seen[static_cast<std::size_t>(y0) * width + x0] = 1;
+      while (!stack.empty()) {
+        const auto [x, y] = stack.back();
+        stack.pop_back();
+        const std::int64_t w = image.at(x, y) - level(x, y);
+        m.weight += w;
+        m.wx += w * x;
+        m.wy += w * y;
+        m.wxx += w * x * x;
+        m.wyy += w * y * y;
+        m.wxy += w * x * y;
+        ++m.area;
+        m.peak = std::max<int>(m.peak, image.at(x, y));
+        m.x_min = std::min(m.x_min, x);
+        m.x_max = std::max(m.x_max, x);
+        m.y_min = std::min(m.y_min, y);
+        m.y_max = std::max(m.y_max, y);
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int nx = x + dx;
+            const int ny = y + dy;
+            if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
+            char& s = seen[static_cast<std::size_t>(ny) * width + nx];
+            if (s || image.at(nx, ny) <= level(nx, ny)) continue;
+            s = 1;
+            stack.emplace_back(nx, ny);
+          }
+      }
+      if (m.area < options.min_area_px || m.area > options.max_area_px || m.peak <= options.min_peak) continue;
+      Detection d = to_detection(m, width, height, options);
+      if (d.roundness >= options.min_roundness) out.push_back(d);
+    }
+  }
+  return out;
+}
+
+}  // namespace kinema::mocap
