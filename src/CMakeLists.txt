@@ -64,7 +64,7 @@ kinema_add_module(NAME mocap_detect
   PRIVATE_DEPENDS fmt::fmt Threads::Threads)
 
 kinema_add_module(NAME mocap_studio
-  SOURCES mocap/studio/render.cpp
+  SOURCES mocap/studio/render.cpp mocap/studio/rig_layout.cpp mocap/studio/marker_set.cpp mocap/studio/simulate.cpp
   DEPENDS skeleton mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
 

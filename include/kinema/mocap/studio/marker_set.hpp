@@ -1,0 +1,81 @@
+#pragma once
+/// @file
+/// Marker sets: where retro-reflective markers sit on a body. Markers are on the skin, at offsets
+/// from the joints (not on them: the lecture's point — a marker on the lateral knee moves with the
+/// shank and is 5 cm from the joint centre), some in pairs on either side of a joint (medial and
+/// lateral knee, ankle, elbow, wrist), so that the joint centre is their midpoint.
+///
+/// A marker is written against joint *roles* (pelvis, left_knee, …) that resolve to a skeleton's
+/// joint names through alias lists (CMU/cgspeed, Mixamo-like, Bandai-Namco and lower-case names),
+/// and a body frame taken from the rest pose: right (left hip → right hip), up (pelvis → head),
+/// forward = up × right. Offsets are in that frame at rest, metres.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "kinema/core/result.hpp"
+#include "kinema/math/rigid_transform.hpp"
+#include "kinema/math/types.hpp"
+#include "kinema/skeleton/skeleton.hpp"
+
+namespace kinema::mocap {
+
+/// One marker of a set, in roles.
+struct MarkerDef {
+  std::string name{};
+  std::string ride{};    ///< Role of the joint whose frame carries the marker (the bone it sits on).
+  std::string anchor{};  ///< Role of the joint it is placed from.
+  std::string toward{};  ///< Optional role: the marker starts `along` of the way anchor → toward.
+  double along = 0.0;
+  math::Vec3 offset_in_body = math::Vec3::Zero();  ///< (right, forward, up) at rest, metres.
+};
+
+/// A named set of markers and their physical size.
+struct MarkerSet {
+  std::string name{};
+  double diameter_m = 0.014;  ///< Marker ball diameter (14 mm: a common body marker).
+  std::vector<MarkerDef> markers{};
+};
+
+/// The built-in sets: "minimal" (14 markers: head, sternum, shoulders, elbows, wrists, pelvis,
+/// knees, ankles), "full" (43: Plug-in-Gait's body markers without the back of the head plus
+/// medial knee, ankle and elbow markers, so that each of those joints has a marker either side)
+/// and "plug-in-gait" (39, Vicon's Plug-in-Gait full-body layout and names). kInvalidArgument,
+/// listing the names, for any other.
+[[nodiscard]] core::Result<MarkerSet> builtin_marker_set(std::string_view name);
+
+/// The joint-name aliases a role resolves to, first match wins; empty for an unknown role.
+[[nodiscard]] std::vector<std::string_view> role_aliases(std::string_view role);
+
+/// A marker set placed on a particular skeleton: each marker's riding joint and its fixed position
+/// in that joint's frame (metres).
+struct PlacedMarker {
+  std::string name{};
+  skeleton::JointId ride{};
+  math::Vec3 offset_in_joint = math::Vec3::Zero();
+};
+
+/// A limb or trunk segment approximated by a capsule for occlusion: the bone from `joint` to
+/// `child` (both positions at any pose) and a radius in metres.
+struct BodyCapsule {
+  skeleton::JointId joint{};
+  skeleton::JointId child{};
+  double radius_m = 0.04;
+};
+
+/// Markers and body capsules for a skeleton, ready to animate.
+struct PlacedMarkerSet {
+  double diameter_m = 0.014;
+  std::vector<PlacedMarker> markers{};
+  std::vector<BodyCapsule> capsules{};
+};
+
+/// Places `set` on `skeleton` (lengths in metres, Z up, its rest pose a standing figure): resolves
+/// roles, builds the body frame from the rest pose, positions each marker and pushes it out along
+/// its offset until its ball clears every body capsule by 2 mm (markers sit on the skin). Fails
+/// with kInvalidArgument naming the marker and role when a role has no joint in the skeleton, or
+/// the rest pose gives no body frame (hips or head missing or coincident).
+[[nodiscard]] core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set, const skeleton::Skeleton& skeleton);
+
+}  // namespace kinema::mocap

@@ -1,0 +1,127 @@
+#pragma once
+/// @file
+/// The virtual capture studio: films a motion with a virtual rig. Per frame it gives the markers'
+/// world positions (with soft-tissue jitter), their projections in every camera with visibility
+/// (occluded by the body — limbs and trunk as capsules —, outside the image or behind the camera),
+/// noisy 2-D centroids as a camera's on-board blob detection would report them, and on request
+/// the grey images themselves (render.hpp). It also records the calibration takes: a wand waved
+/// through the volume and an L-frame on the floor. Deterministic for a given seed.
+///
+/// World frame: Z up, metres, seconds (docs/conventions.md).
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "kinema/core/image.hpp"
+#include "kinema/core/result.hpp"
+#include "kinema/math/types.hpp"
+#include "kinema/mocap/camera/camera.hpp"
+#include "kinema/mocap/studio/marker_set.hpp"
+#include "kinema/mocap/studio/render.hpp"
+#include "kinema/skeleton/motion.hpp"
+
+namespace kinema::mocap {
+
+/// Why a marker is or is not seen by a camera in a frame.
+enum class Visibility : std::uint8_t {
+  kVisible,
+  kOccluded,  ///< The ray to the camera passes through a body capsule.
+  kOutside,   ///< Projects outside the image (its disc not wholly inside).
+  kBehind,    ///< Behind the camera or closer than 10 cm.
+};
+
+/// How a motion file's units and axes become the studio's (metres, Z up, figure in the middle).
+struct StageOptions {
+  /// Metres per file unit; 0: guessed from the figure's standing height at its first frame
+  /// (metres, centimetres, millimetres, inches, or the CMU database's 0.056444 m unit).
+  double length_scale = 0.0;
+  bool y_up = true;    ///< The file is Y-up (BVH): turned to Z-up.
+  bool centre = true;  ///< Move the figure so its mean root position over the take is above the origin.
+};
+
+/// A motion ready for the studio, and what was done to it.
+struct StagedMotion {
+  skeleton::Motion motion;
+  double length_scale = 1.0;               ///< Metres per file unit used.
+  math::Vec3 shift = math::Vec3::Zero();   ///< Added to every world position (metres, Z up).
+};
+
+/// Scales, turns and centres a motion for filming. Fails with kInvalidArgument when the motion
+/// has no frames, when the scale is not positive and finite, or when no unit makes the figure
+/// 0.8–2.6 m tall (the scale must then be given).
+[[nodiscard]] core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion, const StageOptions& options = {});
+
+/// How the studio films.
+struct SimulateOptions {
+  double noise_px = 0.2;        ///< σ of the Gaussian noise on the 2-D centroids (pixels).
+  double skin_jitter_m = 0.002; ///< RMS soft-tissue motion of each marker relative to its bone, per axis.
+  std::uint64_t seed = 1;
+};
+
+/// One marker seen (or not) by one camera in one frame.
+struct MarkerView {
+  math::Vec2 pixel = math::Vec2::Zero();     ///< Exact projection of the marker centre (pixels).
+  math::Vec2 observed = math::Vec2::Zero();  ///< pixel + centroid noise (what blob detection reports).
+  double radius_px = 0.0;                    ///< Projected radius of the ball.
+  Visibility visibility = Visibility::kBehind;
+};
+
+/// A filmed take with its ground truth.
+struct Take {
+  std::vector<Camera> cameras{};
+  std::vector<std::string> marker_names{};
+  std::vector<std::string> joint_names{};
+  double frame_time = 1.0 / 120.0;
+  std::size_t frame_count = 0;
+  double marker_diameter_m = 0.014;
+  std::vector<math::Vec3> markers_in_world{};  ///< [frame · markers + marker]
+  std::vector<math::Vec3> joints_in_world{};   ///< [frame · joints + joint]
+  std::vector<MarkerView> views{};             ///< [(frame · cameras + camera) · markers + marker]
+
+  [[nodiscard]] const MarkerView& view(std::size_t frame, std::size_t camera, std::size_t marker) const {
+    return views[(frame * cameras.size() + camera) * marker_names.size() + marker];
+  }
+  [[nodiscard]] const math::Vec3& marker(std::size_t frame, std::size_t m) const {
+    return markers_in_world[frame * marker_names.size() + m];
+  }
+};
+
+/// Films `motion` (metres, Z up) carrying `markers` with `cameras`. Fails with kInvalidArgument
+/// when the motion has no frames, a camera is invalid (Camera::validate) or the options are
+/// negative or not finite. Cost: O(frames × (joints + cameras × markers × capsules)).
+[[nodiscard]] core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMarkerSet& markers,
+                                               const std::vector<Camera>& cameras, const SimulateOptions& options = {});
+
+/// What one camera's sensor sees in frame `frame` of `take`: the visible markers as discs,
+/// smeared by their image motion over `exposure_s` (from the neighbouring frames), on the
+/// background of `render` (its reflections included). `image` is resized to the camera's size.
+void render_take_frame(const Take& take, std::size_t frame, std::size_t camera, double exposure_s,
+                       const RenderOptions& render, std::uint64_t seed, core::Image8& image);
+
+/// A calibration wand's recording: per frame and camera, the blobs (pixels, shuffled, centroid
+/// noise added) of the wand's three markers when the camera sees all three, and the truth.
+struct WandTake {
+  std::vector<std::vector<std::vector<math::Vec2>>> blobs{};  ///< [frame][camera] → blobs
+  std::vector<std::array<math::Vec3, 3>> markers_in_world{};  ///< [frame] A, B, C
+};
+
+/// A wand with spacings a, b (metres) waved through the box centre ± half_extent in `frames`
+/// frames along a smooth path (incommensurate sinusoids), turning as it goes. `seed` picks the
+/// path and the noise.
+[[nodiscard]] WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const math::Vec3& centre,
+                                 const math::Vec3& half_extent, int frames, double noise_px, std::uint64_t seed);
+
+/// Static markers (an L-frame on the floor) filmed for `frames` frames: per frame and camera, the
+/// blobs of the markers in view, with fresh centroid noise each frame.
+[[nodiscard]] std::vector<std::vector<std::vector<math::Vec2>>> film_static(const std::vector<Camera>& cameras,
+                                                                            const std::vector<math::Vec3>& markers_in_world,
+                                                                            int frames, double noise_px,
+                                                                            std::uint64_t seed);
+
+/// The default L-frame: four markers on the floor at (0, 0), (0.3, 0), (0.6, 0) and (0, 0.4)
+/// metres, their centres at z = 0 (the world origin is the corner marker's centre).
+[[nodiscard]] std::vector<math::Vec3> default_lframe();
+
+}  // namespace kinema::mocap
