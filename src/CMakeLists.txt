@@ -78,7 +78,7 @@ find_package(yaml-cpp 0.7 REQUIRED)
 find_package(PNG REQUIRED)
 kinema_add_module(NAME io
   SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh.cpp io/gltf.cpp io/urdf.cpp io/trc.cpp
-          io/rig.cpp io/observations.cpp io/calibration_input.cpp io/image.cpp
+          io/rig.cpp io/observations.cpp io/calibration_input.cpp io/image.cpp io/take.cpp
   DEPENDS curve path skeleton mocap_camera
   PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2
                   toml11::toml11 yaml-cpp PNG::PNG)
@@ -92,6 +92,6 @@ target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)
 kinema_add_module(NAME cli
-  SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/ik_commands.cpp cli/mocap_commands.cpp cli/demo_command.cpp
+  SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/ik_commands.cpp cli/mocap_commands.cpp cli/studio_commands.cpp cli/studio_pipeline.cpp cli/demo_command.cpp
   DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)

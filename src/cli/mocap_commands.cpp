@@ -23,6 +23,7 @@
 #include "kinema/mocap/triangulate/correspondence.hpp"
 #include "kinema/mocap/triangulate/triangulate.hpp"
 #include "rot_commands.hpp"
+#include "studio_pipeline.hpp"
 
 namespace kinema::cli::detail {
 namespace {
@@ -479,7 +480,7 @@ void add_intrinsic_flags(CLI::App* c, CalibrateOptions& o) {
 }  // namespace
 
 void add_mocap_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action) {
-  CLI::App* group = app.add_subcommand("mocap", "Optical motion capture: triangulation and calibration (docs/mocap.md)");
+  CLI::App* group = app.add_subcommand("mocap", "Optical motion capture: studio simulation, marker detection, calibration, triangulation (docs/mocap.md)");
   group->require_subcommand(1);
 
   auto tri = std::make_shared<TriangulateOptions>();
@@ -535,6 +536,8 @@ void add_mocap_commands(CLI::App& app, const CommandContext& context, std::funct
   w->add_flag("--fixed-intrinsics", wo->fixed_intrinsics, "Keep the cameras' intrinsics; adjust poses only");
   w->add_option("-o,--output", wo->output, "Rig file: .json or .toml")->required();
   w->callback([wo, context, &action] { action = [wo, context] { return run_calibrate_wand(*wo, context); }; });
+
+  add_studio_commands(*group, context, action);
 }
 
 }  // namespace kinema::cli::detail

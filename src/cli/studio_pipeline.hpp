@@ -1,0 +1,47 @@
+#pragma once
+// The image side of the capture pipeline shared by `mocap detect` and `mocap reconstruct`:
+// detection over a directory of camera frames, and the reconstruct command's registration.
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <ostream>
+#include <string_view>
+
+#include "kinema/core/result.hpp"
+#include "kinema/io/observations.hpp"
+#include "kinema/mocap/detect/detect.hpp"
+#include "rot_commands.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace kinema::cli::detail {
+
+enum class BackgroundMode { kMedian, kRunning, kNone };
+
+/// "median", "running" or "none"; kInvalidArgument otherwise.
+[[nodiscard]] core::Result<BackgroundMode> background_mode(std::string_view name);
+
+struct DirectoryDetections {
+  io::Observations2d observations;  ///< Unlabelled; confidence = the blob's roundness.
+  std::size_t images = 0;
+  std::size_t detections = 0;
+  std::size_t merged = 0;
+  double detect_seconds = 0.0;      ///< Time in detection proper (not PNG decoding), all threads summed.
+};
+
+/// Detects markers in DIR/<camera>/*.png (cameras and frames in name order; every camera needs the
+/// same number of frames). Median backgrounds come from 25 frames spread over the take. Progress
+/// lines go to `progress`. Fails (kIo, kParse, kInvalidArgument) naming the file or directory.
+[[nodiscard]] core::Result<DirectoryDetections> detect_image_directory(const std::filesystem::path& dir,
+                                                                       BackgroundMode mode,
+                                                                       const mocap::DetectOptions& options, int threads,
+                                                                       std::ostream& progress);
+
+/// Registers `mocap reconstruct` under the `mocap` command.
+void add_reconstruct_command(CLI::App& mocap, const CommandContext& context, std::function<int()>& action);
+/// Registers `mocap simulate`, `mocap detect` and `mocap reconstruct`.
+void add_studio_commands(CLI::App& mocap, const CommandContext& context, std::function<int()>& action);
+
+}  // namespace kinema::cli::detail
