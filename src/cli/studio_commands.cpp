@@ -344,7 +344,24 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
     std::mutex lock;
     std::string first_error;
     const int total = static_cast<int>(take->frame_count * rig->size());
-    for (const auto& c : *rig) fs::create_directories(dir / "images" / c.name, ec);
+    for (const auto& c : *rig) {
+      fs::create_directories(dir / "images" / c.name, ec);
+      fs::create_directories(dir / "background" / c.name, ec);
+    }
+    // The empty volume first, as a studio records it before the subject walks in: the background
+    // detection subtracts.
+    constexpr int kEmptyFrames = 10;
+    parallel_for(static_cast<int>(rig->size()) * kEmptyFrames, threads, [&](int i) {
+      const std::size_t c = static_cast<std::size_t>(i) % rig->size();
+      core::Image8 image((*rig)[c].width, (*rig)[c].height);
+      mocap::RenderOptions render;
+      render.reflections = reflections[c];
+      mocap::render_markers({}, render, o.seed * 7919u + static_cast<std::uint64_t>(i), image);
+      auto w = io::write_png(dir / "background" / (*rig)[c].name / fmt::format("{:06d}.png", static_cast<std::size_t>(i) / rig->size()),
+                             image.view(), {.compression_level = 1});
+      std::lock_guard<std::mutex> guard(lock);
+      if (!w && first_error.empty()) first_error = w.error().to_string();
+    });
     const auto start = std::chrono::steady_clock::now();
     parallel_for(total, threads, [&](int i) {
       const std::size_t c = static_cast<std::size_t>(i) % rig->size();
@@ -402,6 +419,10 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
   doc["lframe_frames"] = o.lframe_frames;
   doc["files"] = {"take.json", "cameras.json", "markers.trc", "joints.json", "projections.json", "visibility.json",
                   "blobs.json", "calibration/", "scene.glb"};
+  if (o.images) {
+    doc["files"].push_back("images/");
+    doc["files"].push_back("background/");
+  }
   context.out << doc.dump() << '\n';
   return kExitOk;
 }
@@ -411,6 +432,7 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
 struct DetectCommandOptions {
   std::string images;
   std::string background = "median";
+  std::string empty_volume;
   int threshold = 40;
   int min_area = 3;
   int threads = 0;
@@ -424,7 +446,7 @@ int run_detect(const DetectCommandOptions& o, const CommandContext& context) {
   if (o.threshold < 1 || o.threshold > 254) return fail(context, who, "--threshold must be 1 … 254 grey levels");
   if (o.min_area < 1) return fail(context, who, "--min-area must be at least 1 pixel");
   mocap::DetectOptions options{.threshold = o.threshold, .min_area_px = o.min_area};
-  auto result = detect_image_directory(o.images, *mode, options, thread_count(o.threads), context.err);
+  auto result = detect_image_directory(o.images, *mode, options, thread_count(o.threads), context.err, o.empty_volume);
   if (!result) return fail(context, who, result.error().to_string());
   if (auto w = io::write_observations_json(o.output, result->observations); !w)
     return fail(context, who, w.error().to_string());
@@ -475,6 +497,8 @@ void add_studio_commands(CLI::App& mocap, const CommandContext& context, std::fu
   dc->add_option("images", d->images, "Directory with one sub-directory of PNG frames per camera")->required();
   dc->add_option("--background", d->background, "median (of 25 frames), running, or none (absolute threshold)")
       ->default_val("median");
+  dc->add_option("--empty-volume", d->empty_volume,
+                 "Directory of frames of the empty volume (DIR/<camera>/*.png) for the median background");
   dc->add_option("--threshold", d->threshold, "Grey levels above the background (absolute with none)")->default_val(40);
   dc->add_option("--min-area", d->min_area, "Smallest blob, pixels")->default_val(3);
   dc->add_option("--threads", d->threads, "Threads (0: all)")->default_val(0);

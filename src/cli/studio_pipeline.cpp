@@ -80,7 +80,7 @@ core::Result<BackgroundMode> background_mode(std::string_view name) {
 
 core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, BackgroundMode mode,
                                                          const mocap::DetectOptions& options, int threads,
-                                                         std::ostream& progress) {
+                                                         std::ostream& progress, const fs::path& empty_volume) {
   auto cameras = sorted_entries(dir, true, "");
   if (!cameras) return cameras.error();
   if (cameras->empty())
@@ -125,10 +125,19 @@ core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, Ba
     const auto& files = frames[c];
     std::unique_ptr<mocap::Subtraction> subtraction;
     if (mode == BackgroundMode::kMedian) {
-      const std::size_t n = std::min<std::size_t>(25, files.size());
+      std::vector<fs::path> source = files;
+      if (!empty_volume.empty()) {
+        auto empty = sorted_entries(empty_volume / (*cameras)[c].filename(), false, ".png");
+        if (!empty) return empty.error();
+        if (empty->empty())
+          return make_error(ErrorCode::kInvalidArgument, "no .png frames of the empty volume",
+                            {.file = (empty_volume / (*cameras)[c].filename()).string()});
+        source = std::move(*empty);
+      }
+      const std::size_t n = std::min<std::size_t>(25, source.size());
       std::vector<core::Image8> sample(n);
       parallel_for(static_cast<int>(n), threads, [&](int i) {
-        auto image = io::read_png8(files[static_cast<std::size_t>(i) * files.size() / n]);
+        auto image = io::read_png8(source[static_cast<std::size_t>(i) * source.size() / n]);
         if (!image) return fail_once(image.error());
         sample[static_cast<std::size_t>(i)] = std::move(*image);
       });
@@ -292,7 +301,9 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
   const bool images = fs::is_directory(take / "images", ec);
   if (images) {
     context.err << "kinema mocap reconstruct: detecting markers in the images\n";
-    auto detected = detect_image_directory(take / "images", *mode, {.threshold = o.threshold}, threads, context.err);
+    const fs::path empty = fs::is_directory(take / "background", ec) ? take / "background" : fs::path();
+    auto detected =
+        detect_image_directory(take / "images", *mode, {.threshold = o.threshold}, threads, context.err, empty);
     if (!detected) return fail(context, who, detected.error().to_string());
     observations = std::move(detected->observations);
     merged = detected->merged;
@@ -438,6 +449,7 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
     constexpr double kMatch = 0.01;  // metres
     std::vector<double> errors;
     std::size_t expected = 0, reconstructed = 0, ghosts = 0;
+    nlohmann::ordered_json gap_examples = nlohmann::ordered_json::array();
     for (std::size_t f = 0; f < n_frames; ++f) {
       std::vector<char> claimed(points[f].size(), 0);
       for (std::size_t m = 0; m < n_markers; ++m) {
@@ -459,6 +471,8 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
         if (best >= 0) {
           ++reconstructed;
           errors.push_back(best_d);
+        } else if (gap_examples.size() < 10) {
+          gap_examples.push_back({{"frame", f}, {"marker", truth_markers->markers[m]}, {"cameras", seen}});
         }
       }
       ghosts += static_cast<std::size_t>(std::count(claimed.begin(), claimed.end(), 0));
@@ -468,6 +482,7 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
                             {"reconstructed", reconstructed},
                             {"completeness", expected == 0 ? 0.0 : static_cast<double>(reconstructed) / static_cast<double>(expected)},
                             {"gaps", expected - reconstructed},
+                            {"gap_examples", gap_examples},
                             {"ghosts", ghosts},
                             {"ghost_rate", point_count == 0 ? 0.0 : static_cast<double>(ghosts) / static_cast<double>(point_count)},
                             {"error_mm", to_json(s, 1e3)}};

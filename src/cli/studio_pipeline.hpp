@@ -32,12 +32,15 @@ struct DirectoryDetections {
 };
 
 /// Detects markers in DIR/<camera>/*.png (cameras and frames in name order; every camera needs the
-/// same number of frames). Median backgrounds come from 25 frames spread over the take. Progress
-/// lines go to `progress`. Fails (kIo, kParse, kInvalidArgument) naming the file or directory.
+/// same number of frames). Median backgrounds come from `empty_volume`/<camera>/*.png when given
+/// (frames of the empty capture volume, as studios record before a take), else from 25 frames
+/// spread over the take itself. Progress lines go to `progress`. Fails (kIo, kParse,
+/// kInvalidArgument) naming the file or directory.
 [[nodiscard]] core::Result<DirectoryDetections> detect_image_directory(const std::filesystem::path& dir,
                                                                        BackgroundMode mode,
                                                                        const mocap::DetectOptions& options, int threads,
-                                                                       std::ostream& progress);
+                                                                       std::ostream& progress,
+                                                                       const std::filesystem::path& empty_volume = {});
 
 /// Registers `mocap reconstruct` under the `mocap` command.
 void add_reconstruct_command(CLI::App& mocap, const CommandContext& context, std::function<int()>& action);
