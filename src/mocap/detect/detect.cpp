@@ -19,9 +19,11 @@ using Moments = DetectScratch::Moments;
 struct FixedLevel {
   int level;
 };
+// Per-pixel levels of one row, and per 64-pixel chunk the lowest of them: a chunk none of whose
+// pixels exceeds its floor has no foreground, so most chunks are tested without reading the levels.
 struct PixelLevels {
   const std::uint8_t* levels;
-  int width;
+  const std::uint8_t* floors;
 };
 
 // True when any of the 64 bytes at `pixels` exceeds its level. Saturating subtraction is zero
@@ -67,7 +69,7 @@ inline bool any_above(const std::uint8_t* pixels, const std::uint8_t* levels) no
 }
 
 inline int level_at(const FixedLevel& level, int) noexcept { return level.level; }
-inline int level_at(const std::uint8_t* levels, int x) noexcept { return levels[x]; }
+inline int level_at(const PixelLevels& levels, int x) noexcept { return levels.levels[x]; }
 
 // An open run's running sums while the scan walks a row.
 struct OpenRun {
@@ -101,6 +103,48 @@ inline void scan_pixels(const Pixel* row, const Levels& levels, int x_begin, int
   }
 }
 
+#if defined(__SSE2__)
+// Bit i set where byte i of the 64 at `pixels` exceeds its level.
+inline std::uint64_t foreground_mask(const std::uint8_t* pixels, const std::uint8_t* levels, int fixed) noexcept {
+  const auto* p = reinterpret_cast<const __m128i*>(pixels);
+  const __m128i zero = _mm_setzero_si128();
+  std::uint64_t mask = 0;
+  for (int k = 0; k < 4; ++k) {
+    const __m128i t = levels != nullptr ? _mm_loadu_si128(reinterpret_cast<const __m128i*>(levels) + k)
+                                        : _mm_set1_epi8(static_cast<char>(static_cast<std::uint8_t>(fixed)));
+    const __m128i at_or_below = _mm_cmpeq_epi8(_mm_subs_epu8(_mm_loadu_si128(p + k), t), zero);
+    const auto bits = static_cast<std::uint64_t>(~_mm_movemask_epi8(at_or_below) & 0xFFFF);
+    mask |= bits << (16 * k);
+  }
+  return mask;
+}
+
+// The runs of a 64-pixel chunk from its foreground mask: only foreground pixels are visited.
+template <class Levels>
+inline void scan_mask(const std::uint8_t* row, const Levels& levels, int base, std::uint64_t mask, int y,
+                      OpenRun& open, std::vector<Run>& runs) {
+  if (open.start >= 0 && (mask & 1u) == 0) close_run(open, base - 1, y, runs);
+  while (mask != 0) {
+    const int start = __builtin_ctzll(mask);
+    const std::uint64_t rest = ~(mask >> start);  // zeros where the run continues
+    const int length = rest == 0 ? 64 - start : __builtin_ctzll(rest);
+    if (open.start < 0) open.start = base + start;
+    for (int x = base + start; x < base + start + length; ++x) {
+      const int value = row[x];
+      const std::int64_t w = value - level_at(levels, x);
+      open.weight += w;
+      open.wx += w * x;
+      open.wxx += w * x * x;
+      open.peak = std::max(open.peak, value);
+    }
+    const int end = start + length;
+    if (end >= 64) return;  // the run may go on in the next chunk
+    close_run(open, base + end - 1, y, runs);
+    mask &= ~((std::uint64_t{1} << end) - 1);
+  }
+}
+#endif
+
 // Appends row y's runs. Chunks of 64 bytes with no foreground pixel are skipped with one test.
 template <class Pixel, class Levels>
 void scan_row(const Pixel* row, const Levels& levels, int width, int y, std::vector<Run>& runs) {
@@ -112,11 +156,22 @@ void scan_row(const Pixel* row, const Levels& levels, int width, int y, std::vec
     if constexpr (std::is_same_v<Levels, FixedLevel>)
       any = any_above(row + x, levels);
     else
-      any = any_above(row + x, levels + x);
+      any = any_above(row + x, FixedLevel{levels.floors[x / kChunk]}) && any_above(row + x, levels.levels + x);
     if (!any) {
       if (open.start >= 0) close_run(open, x - 1, y, runs);
       continue;
     }
+#if defined(__SSE2__)
+    if constexpr (sizeof(Pixel) == 1) {
+      std::uint64_t mask;
+      if constexpr (std::is_same_v<Levels, FixedLevel>)
+        mask = foreground_mask(row + x, nullptr, levels.level);
+      else
+        mask = foreground_mask(row + x, levels.levels + x, 0);
+      scan_mask(row, levels, x, mask, y, open, runs);
+      continue;
+    }
+#endif
     scan_pixels(row, levels, x, x + kChunk, y, open, runs);
   }
   scan_pixels(row, levels, x, width, y, open, runs);
@@ -259,6 +314,13 @@ Subtraction prepare_subtraction(const Background& background, const DetectOption
       level = std::max(level, background.level[i] + options.adaptive_sigmas * background.spread[i]);
     s.threshold[i] = static_cast<std::uint8_t>(std::clamp(std::lround(level), 0L, 255L));
   }
+  const int chunks = s.width / 64;
+  s.chunk_floor.assign(static_cast<std::size_t>(chunks) * s.height, 0);
+  for (int y = 0; y < s.height; ++y)
+    for (int k = 0; k < chunks; ++k) {
+      const auto first = s.threshold.begin() + static_cast<std::ptrdiff_t>(y) * s.width + 64 * k;
+      s.chunk_floor[static_cast<std::size_t>(y) * chunks + k] = *std::min_element(first, first + 64);
+    }
   return s;
 }
 
@@ -272,10 +334,18 @@ DetectionStats detect_markers(const core::ImageView8& image, const DetectOptions
   KINEMA_ASSERT(subtraction->width == image.width && subtraction->height == image.height &&
                     subtraction->threshold.size() == static_cast<std::size_t>(image.width) * image.height,
                 "detect_markers: the background does not match the image size");
+  KINEMA_ASSERT(subtraction->chunk_floor.size() == static_cast<std::size_t>(image.width / 64) * image.height,
+                "detect_markers: the background was not made by prepare_subtraction");
   const std::uint8_t* levels = subtraction->threshold.data();
+  const std::uint8_t* floors = subtraction->chunk_floor.data();
   const auto width = static_cast<std::size_t>(image.width);
-  return detect(image, [&](int y) { return levels + width * static_cast<std::size_t>(y); }, options, scratch,
-                detections);
+  const auto chunks = static_cast<std::size_t>(image.width / 64);
+  return detect(
+      image,
+      [&](int y) {
+        return PixelLevels{levels + width * static_cast<std::size_t>(y), floors + chunks * static_cast<std::size_t>(y)};
+      },
+      options, scratch, detections);
 }
 
 DetectionStats detect_markers(const core::ImageView16& image, const DetectOptions& options, DetectScratch& scratch,

@@ -72,6 +72,9 @@ struct Subtraction {
   int width = 0;
   int height = 0;
   std::vector<std::uint8_t> threshold{};  ///< A pixel is foreground when > its threshold.
+  /// Per row, the lowest threshold of each whole 64-pixel chunk (width / 64 per row): lets the
+  /// detector skip a chunk after reading only the image.
+  std::vector<std::uint8_t> chunk_floor{};
 };
 
 /// Prepares `background` for `options` (threshold and adaptive_sigmas). Levels saturate at 255, so
