@@ -2,7 +2,8 @@
 # The main job on bundled data: installs what is missing, builds Release, runs `kinema demo`, then
 # the keyframe commands on the bundled CMU walk (examples/clips/, see PROVENANCE.md there) and a
 # path (examples/paths/), the articulated figure, inverse kinematics and the triangulation of a real
-# multi-camera take (examples/capture/, Pose2Sim, BSD-3).
+# multi-camera take (examples/capture/, Pose2Sim, BSD-3), and a simulated 8-camera capture of the
+# CMU walk reconstructed end to end (mocap simulate + reconstruct).
 # Usage: scripts/demo.sh
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -47,3 +48,31 @@ echo "    30 frames of OpenPose keypoints, BSD-3) triangulated with its settings
   --observations "$root/examples/capture/pose2sim_balancing/pose-associated" --fps 60 --min-confidence 0.3 \
   --max-reprojection 15 --y-up -o "$root/build/release/pose2sim_balancing.trc" | cut -c1-230
 echo "    (21 markers written to build/release/pose2sim_balancing.trc)"
+echo
+echo "15. The virtual capture studio, end to end: the CMU walk (examples/motions/cmu_walk.bvh, frames 1-120;
+    frame 0 is the file's T-pose) filmed"
+echo "    by 8 cameras (1280x1024, 120 Hz) with the 43-marker full-body set, rendered images; then the"
+echo "    take reconstructed: wand + L-frame calibration, detection, matching, triangulation"
+take="$root/build/release/studio_take"
+recon="$root/build/release/studio_reconstruction"
+rm -rf "$take" "$recon"
+"$kinema" mocap simulate --motion "$root/examples/motions/cmu_walk.bvh" --rig ring:8 --markers full --frames 1:121 \
+  --images -o "$take" >"$root/build/release/studio_simulate.json"
+"$kinema" mocap reconstruct "$take" -o "$recon" >"$root/build/release/studio_report.json"
+"$(command -pv python3)" - "$root/build/release/studio_simulate.json" "$root/build/release/studio_report.json" <<'PY'
+import json, sys
+sim = json.load(open(sys.argv[1]))
+rep = json.load(open(sys.argv[2]))
+m, d, c = rep["markers_3d"], rep["detection"], rep["calibration"]
+worst = max(cam["position_error_mm"] for cam in rep["cameras"])
+print(f"    filmed {sim['frames']} frames x {sim['cameras']} cameras, {sim['markers']} markers: "
+      f"{sim['views']['visible']} views visible, {sim['views']['occluded']} hidden by the body; {sim['images']} images")
+print(f"    calibration: {c['rms_px']:.3f} px RMS over {c['frames_used']} wand frames, cameras within {worst:.1f} mm of the truth")
+print(f"    detection: recall {100 * d['recall']:.2f} %, precision {100 * d['precision']:.2f} %, "
+      f"centroid error {d['centroid_error_px']['mean']:.3f} px, {d['detect_us_per_image']:.0f} us an image")
+print(f"    3-D markers: error {m['error_mm']['mean']:.2f} mm mean, {m['error_mm']['p95']:.2f} mm p95; "
+      f"{100 * m['completeness']:.2f} % of the markers seen by 2+ cameras reconstructed; {m['ghosts']} ghosts")
+PY
+echo "    take (ground truth, images, calibration takes, scene.glb with the figure and the cameras):"
+echo "      build/release/studio_take/   reconstruction (cameras.json, markers.trc, report.json):"
+echo "      build/release/studio_reconstruction/"

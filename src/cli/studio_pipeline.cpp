@@ -210,7 +210,8 @@ int fail(const CommandContext& context, const char* who, const std::string& mess
 
 // Observations → per-frame blobs in rig order (cameras matched by name).
 core::Result<std::vector<mocap::BlobFrame>> to_blob_frames(const io::Observations2d& obs,
-                                                           const std::vector<mocap::Camera>& rig, const std::string& file) {
+                                                           const std::vector<mocap::Camera>& rig, const std::string& file,
+                                                           double min_confidence = 0.0) {
   std::vector<int> index(obs.cameras.size(), -1);
   for (std::size_t c = 0; c < obs.cameras.size(); ++c) {
     for (std::size_t r = 0; r < rig.size(); ++r)
@@ -224,7 +225,7 @@ core::Result<std::vector<mocap::BlobFrame>> to_blob_frames(const io::Observation
     mocap::BlobFrame f(rig.size());
     for (std::size_t c = 0; c < obs.cameras.size(); ++c)
       for (const io::Point2d& p : frame[c])
-        if (p.present()) f[static_cast<std::size_t>(index[c])].push_back(p.pixel);
+        if (p.present() && p.confidence >= min_confidence) f[static_cast<std::size_t>(index[c])].push_back(p.pixel);
     frames.push_back(std::move(f));
   }
   return frames;
@@ -315,7 +316,11 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
     if (!blobs) return fail(context, who, blobs.error().to_string());
     observations = std::move(*blobs);
   }
-  auto blob_frames = to_blob_frames(observations, rig, images ? "detections" : (take / "blobs.json").string());
+  // Detected blobs flagged as merged (confidence = roundness below DetectOptions::merged_roundness)
+  // are two markers at once: their centroid is neither, so they are left out of the matching.
+  const double min_roundness = images ? mocap::DetectOptions{}.merged_roundness : 0.0;
+  auto blob_frames =
+      to_blob_frames(observations, rig, images ? "detections" : (take / "blobs.json").string(), min_roundness);
   if (!blob_frames) return fail(context, who, blob_frames.error().to_string());
 
   // 3. Correspondence and triangulation, frame by frame (frames in parallel).

@@ -32,7 +32,8 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
                                       const CorrespondenceOptions& options) {
   const auto n_cameras = rig.size();
   std::vector<std::vector<int>> by_camera(n_cameras);
-  std::vector<Vec3> bearing(blobs.size());  // undistorted normalised (x, y, 1)
+  std::vector<Vec3> bearing(blobs.size(), Vec3::Zero());  // undistorted normalised (x, y, 1)
+  std::vector<char> valid(blobs.size(), 0);                // undistortion converged
   for (std::size_t b = 0; b < blobs.size(); ++b) {
     KINEMA_ASSERT(blobs[b].camera >= 0 && static_cast<std::size_t>(blobs[b].camera) < n_cameras,
                   "a blob's camera index is outside the rig");
@@ -44,6 +45,7 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
     if (!blobs[b].pixel.allFinite() || !u.converged || !u.normalized.allFinite()) continue;
     bearing[b] = u.normalized.homogeneous();
     by_camera[static_cast<std::size_t>(blobs[b].camera)].push_back(static_cast<int>(b));
+    valid[b] = 1;
   }
 
   // Candidates from epipolar pairs.
@@ -215,6 +217,67 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
       resolve(out.points[best]);
       --k;
     }
+  }
+  // Recovery: a blob left over may be a marker seen by two cameras whose other blob was taken as
+  // a spare supporting ray by a point with rays to spare (an occluded marker's projection can land
+  // on another marker's blob). Pair it with the blob that fits it best — an unused one, or a
+  // spare ray that fits the pair at least twice as well as its point — and solve both again.
+  for (std::size_t b = 0; b < blobs.size(); ++b) used[b] = 0;
+  std::vector<int> owner(blobs.size(), -1);
+  for (std::size_t p = 0; p < out.points.size(); ++p)
+    for (int b : out.points[p].blobs) {
+      used[static_cast<std::size_t>(b)] = 1;
+      owner[static_cast<std::size_t>(b)] = static_cast<int>(p);
+    }
+  const int spare_above = std::max(options.min_rays, 3);
+  for (std::size_t u = 0; u < blobs.size(); ++u) {
+    if (used[u] || !valid[u]) continue;
+    int best = -1;
+    double best_error = options.max_reprojection_px;
+    Vec3 best_point = Vec3::Zero();
+    for (std::size_t v = 0; v < blobs.size(); ++v) {
+      if (v == u || blobs[v].camera == blobs[u].camera || !valid[v]) continue;
+      const int q = owner[v];
+      if (q >= 0 && static_cast<int>(out.points[static_cast<std::size_t>(q)].blobs.size()) <= spare_above - 1) continue;
+      const Observation pair[2] = {{blobs[u].camera, blobs[u].pixel, 1.0}, {blobs[v].camera, blobs[v].pixel, 1.0}};
+      const TriangulatedPoint t = triangulate(rig, pair, {.method = TriangulationMethod::kDlt});
+      if (t.status != TriangulationStatus::kOk) continue;
+      const double zu = rig[static_cast<std::size_t>(blobs[u].camera)].cam_from_world.apply(t.point_in_world).z();
+      const double zv = rig[static_cast<std::size_t>(blobs[v].camera)].cam_from_world.apply(t.point_in_world).z();
+      if (zu < options.min_depth || zv < options.min_depth || zu > options.max_depth || zv > options.max_depth) continue;
+      const double error = 0.5 * (t.reprojection_px[0] + t.reprojection_px[1]);
+      if (q >= 0) {
+        const Camera& cam = rig[static_cast<std::size_t>(blobs[v].camera)];
+        const double donor = (project(cam, out.points[static_cast<std::size_t>(q)].point.point_in_world).pixel -
+                              blobs[v].pixel).norm();
+        // Only a ray its point fits poorly is handed over, and only to a pair it fits far better.
+        if (!(donor > options.max_reprojection_px / 3.0 && error < 0.5 * donor)) continue;
+      } else {
+        continue;  // two blobs no point wanted were already offered as a pair above
+      }
+      if (error < best_error) {
+        best_error = error;
+        best = static_cast<int>(v);
+        best_point = t.point_in_world;
+      }
+    }
+    if (best < 0) continue;
+    MatchedPoint m;
+    m.blobs = {static_cast<int>(u), best};
+    support(best_point, m.blobs, used);
+    if (static_cast<int>(m.blobs.size()) < options.min_rays) continue;
+    const int q = owner[static_cast<std::size_t>(best)];
+    if (q >= 0) {
+      auto& donor = out.points[static_cast<std::size_t>(q)].blobs;
+      donor.erase(std::find(donor.begin(), donor.end(), best));
+      resolve(out.points[static_cast<std::size_t>(q)]);
+    }
+    resolve(m);
+    for (int b : m.blobs) {
+      used[static_cast<std::size_t>(b)] = 1;
+      owner[static_cast<std::size_t>(b)] = static_cast<int>(out.points.size());
+    }
+    out.points.push_back(std::move(m));
   }
   std::erase_if(out.points, [&](const MatchedPoint& m) {
     if (m.point.status == TriangulationStatus::kOk) return false;
