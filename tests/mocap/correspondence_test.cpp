@@ -74,5 +74,29 @@ TEST(Correspondence, ReconstructsUnlabelledMarkersAndRejectsGhosts) {
   EXPECT_EQ(match_unlabelled(rig, two, {.min_rays = 2}).points.size(), 1U);
 }
 
+TEST(Correspondence, RecoversATwoCameraMarkerWhoseBlobAnotherPointTookAsSupport) {
+  // Marker Y is seen by cameras 1–5 except camera 1, where the body hides it; marker X lies on
+  // camera 1's line of sight to Y (10 cm nearer) and is seen only by cameras 0 and 1. Y's point
+  // finds X's blob in camera 1 exactly where Y would project and takes it as a spare ray; X must
+  // get it back.
+  const auto rig = studio(8);
+  const Vec3 y(0.2, -0.1, 1.1);
+  const Vec3 eye = center_in_world(rig[1]);
+  const Vec3 x = y + 0.1 * (eye - y).normalized() + Vec3(0.0, 0.0, 0.006);
+  std::vector<Blob> blobs;
+  for (int c : {2, 3, 4, 5}) blobs.push_back(blob_at(c, project(rig[static_cast<std::size_t>(c)], y).pixel));
+  for (int c : {0, 1}) blobs.push_back(blob_at(c, project(rig[static_cast<std::size_t>(c)], x).pixel));
+  const double apart = (project(rig[1], x).pixel - project(rig[1], y).pixel).norm();
+  ASSERT_GT(apart, 1.0);
+  ASSERT_LT(apart, 1.45);
+  const CorrespondenceResult r = match_unlabelled(rig, blobs, {.min_rays = 2});
+  ASSERT_EQ(r.points.size(), 2U);
+  std::vector<Vec3> found = {r.points[0].point.point_in_world, r.points[1].point.point_in_world};
+  std::sort(found.begin(), found.end(), [&](const Vec3& a, const Vec3& b) { return (a - y).norm() < (b - y).norm(); });
+  EXPECT_LT((found[0] - y).norm(), 1e-6);
+  EXPECT_LT((found[1] - x).norm(), 1e-6);
+  EXPECT_TRUE(r.unmatched.empty());
+}
+
 }  // namespace
 }  // namespace kinema::mocap

@@ -250,7 +250,8 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
         const Camera& cam = rig[static_cast<std::size_t>(blobs[v].camera)];
         const double donor = (project(cam, out.points[static_cast<std::size_t>(q)].point.point_in_world).pixel -
                               blobs[v].pixel).norm();
-        // Only a ray its point fits poorly is handed over, and only to a pair it fits far better.
+        // Only a ray its point fits poorly (worse than a third of the tolerance) is handed over, and
+        // only to a pair it fits at least twice as well: a stray blob rarely meets both.
         if (!(donor > options.max_reprojection_px / 3.0 && error < 0.5 * donor)) continue;
       } else {
         continue;  // two blobs no point wanted were already offered as a pair above
