@@ -135,6 +135,15 @@ if(KINEMA_NODE)
                    ${PROJECT_BINARY_DIR}/oracle/gltf/walk.gltf ${PROJECT_BINARY_DIR}/oracle/gltf/walk_step.glb
                    ${PROJECT_BINARY_DIR}/oracle/gltf/walk_cubic_zup.glb ${PROJECT_BINARY_DIR}/oracle/gltf/walk_flyby_zup.gltf)
   set_tests_properties(oracle.gltf_validator PROPERTIES FIXTURES_REQUIRED gltf_samples SKIP_RETURN_CODE 77 LABELS io)
+  # The studio's scene: the filmed figure and the rig's 8 cameras as animated camera nodes.
+  add_test(NAME cli.write_studio_scene
+           COMMAND kinema mocap simulate --motion ${PROJECT_SOURCE_DIR}/examples/motions/cmu_walk.bvh --frames 1:30
+                   --wand-frames 60 --lframe-frames 2 -o ${PROJECT_BINARY_DIR}/oracle/studio_take)
+  set_tests_properties(cli.write_studio_scene PROPERTIES FIXTURES_SETUP studio_scene LABELS cli)
+  add_test(NAME oracle.gltf_validator_studio
+           COMMAND ${KINEMA_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/oracle/gltf_validate.mjs ${PROJECT_SOURCE_DIR}/.cache/npm/node_modules
+                   ${PROJECT_BINARY_DIR}/oracle/studio_take/scene.glb)
+  set_tests_properties(oracle.gltf_validator_studio PROPERTIES FIXTURES_REQUIRED studio_scene SKIP_RETURN_CODE 77 LABELS io)
 endif()
 add_test(NAME io.write_bvh_reference COMMAND kinema_io_tests --gtest_filter=BvhOracle.WritesReferenceForBlender)
 set_tests_properties(io.write_bvh_reference PROPERTIES FIXTURES_SETUP bvh_reference LABELS io)
