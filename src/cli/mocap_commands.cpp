@@ -371,23 +371,7 @@ core::Result<std::vector<mocap::BlobFrame>> blob_frames(const io::Observations2d
   if (obs.labelled())
     return core::make_error(core::ErrorCode::kInvalidArgument,
                             fmt::format("{}: wand observations are unlabelled blobs (leave \"markers\" out)", file));
-  std::vector<int> index(obs.cameras.size(), -1);
-  for (std::size_t c = 0; c < obs.cameras.size(); ++c) {
-    for (std::size_t r = 0; r < rig.cameras.size(); ++r)
-      if (rig.cameras[r].name == obs.cameras[c]) index[c] = static_cast<int>(r);
-    if (index[c] < 0)
-      return core::make_error(core::ErrorCode::kInvalidArgument,
-                              fmt::format("{}: camera '{}' is not in the rig", file, obs.cameras[c]));
-  }
-  std::vector<mocap::BlobFrame> frames;
-  for (const auto& frame : obs.frames) {
-    mocap::BlobFrame f(rig.cameras.size());
-    for (std::size_t c = 0; c < obs.cameras.size(); ++c)
-      for (const io::Point2d& p : frame[c])
-        if (p.present()) f[static_cast<std::size_t>(index[c])].push_back(p.pixel);
-    frames.push_back(std::move(f));
-  }
-  return frames;
+  return to_blob_frames(obs, rig.cameras, file);
 }
 
 int run_calibrate_wand(const WandCommandOptions& o, const CommandContext& context) {

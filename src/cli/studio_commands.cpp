@@ -49,24 +49,6 @@ int fail(const CommandContext& context, const char* who, const std::string& mess
   return kExitUsage;
 }
 
-int thread_count(int requested) {
-  if (requested > 0) return requested;
-  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
-
-// Runs body(i) for i in [0, n) on `threads` threads.
-template <class Body>
-void parallel_for(int n, int threads, Body body) {
-  std::atomic<int> next{0};
-  const auto work = [&] {
-    for (int i = next++; i < n; i = next++) body(i);
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-}
-
 // ---------------------------------------------------------------- simulate
 
 struct SimulateCommandOptions {

@@ -49,18 +49,6 @@ core::Result<std::vector<fs::path>> sorted_entries(const fs::path& dir, bool dir
   return out;
 }
 
-template <class Body>
-void parallel_for(int n, int threads, Body body) {
-  std::atomic<int> next{0};
-  const auto work = [&] {
-    for (int i = next++; i < n; i = next++) body(i);
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-}
-
 std::vector<io::Point2d> as_points(const std::vector<mocap::Detection>& detections) {
   std::vector<io::Point2d> out;
   out.reserve(detections.size());
@@ -69,6 +57,28 @@ std::vector<io::Point2d> as_points(const std::vector<mocap::Detection>& detectio
 }
 
 }  // namespace
+
+core::Result<std::vector<mocap::BlobFrame>> to_blob_frames(const io::Observations2d& obs,
+                                                           const std::vector<mocap::Camera>& rig, const std::string& file,
+                                                           double min_confidence) {
+  std::vector<int> index(obs.cameras.size(), -1);
+  for (std::size_t c = 0; c < obs.cameras.size(); ++c) {
+    for (std::size_t r = 0; r < rig.size(); ++r)
+      if (rig[r].name == obs.cameras[c]) index[c] = static_cast<int>(r);
+    if (index[c] < 0)
+      return make_error(ErrorCode::kInvalidArgument, fmt::format("camera '{}' is not in the rig", obs.cameras[c]),
+                        {.file = file});
+  }
+  std::vector<mocap::BlobFrame> frames;
+  for (const auto& frame : obs.frames) {
+    mocap::BlobFrame f(rig.size());
+    for (std::size_t c = 0; c < obs.cameras.size(); ++c)
+      for (const io::Point2d& p : frame[c])
+        if (p.present() && p.confidence >= min_confidence) f[static_cast<std::size_t>(index[c])].push_back(p.pixel);
+    frames.push_back(std::move(f));
+  }
+  return frames;
+}
 
 core::Result<BackgroundMode> background_mode(std::string_view name) {
   if (name == "median") return BackgroundMode::kMedian;
@@ -208,29 +218,6 @@ int fail(const CommandContext& context, const char* who, const std::string& mess
   return kExitUsage;
 }
 
-// Observations → per-frame blobs in rig order (cameras matched by name).
-core::Result<std::vector<mocap::BlobFrame>> to_blob_frames(const io::Observations2d& obs,
-                                                           const std::vector<mocap::Camera>& rig, const std::string& file,
-                                                           double min_confidence = 0.0) {
-  std::vector<int> index(obs.cameras.size(), -1);
-  for (std::size_t c = 0; c < obs.cameras.size(); ++c) {
-    for (std::size_t r = 0; r < rig.size(); ++r)
-      if (rig[r].name == obs.cameras[c]) index[c] = static_cast<int>(r);
-    if (index[c] < 0)
-      return make_error(ErrorCode::kInvalidArgument, fmt::format("camera '{}' is not in the take's rig", obs.cameras[c]),
-                        {.file = file});
-  }
-  std::vector<mocap::BlobFrame> frames;
-  for (const auto& frame : obs.frames) {
-    mocap::BlobFrame f(rig.size());
-    for (std::size_t c = 0; c < obs.cameras.size(); ++c)
-      for (const io::Point2d& p : frame[c])
-        if (p.present() && p.confidence >= min_confidence) f[static_cast<std::size_t>(index[c])].push_back(p.pixel);
-    frames.push_back(std::move(f));
-  }
-  return frames;
-}
-
 struct Summary {
   double mean = 0.0, p95 = 0.0, max = 0.0;
   std::size_t count = 0;
@@ -264,7 +251,7 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
   const fs::path out(o.output);
   auto manifest = io::read_take_manifest(take / "take.json");
   if (!manifest) return fail(context, who, manifest.error().to_string());
-  const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = thread_count(o.threads);
 
   // 1. Calibration from the wand and the L-frame.
   context.err << "kinema mocap reconstruct: calibrating from the wand take\n";

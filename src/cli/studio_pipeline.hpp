@@ -1,14 +1,20 @@
 #pragma once
 // The image side of the capture pipeline shared by `mocap detect` and `mocap reconstruct`:
 // detection over a directory of camera frames, and the reconstruct command's registration.
+#include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <filesystem>
 #include <functional>
 #include <ostream>
+#include <string>
 #include <string_view>
+#include <thread>
+#include <vector>
 
 #include "kinema/core/result.hpp"
 #include "kinema/io/observations.hpp"
+#include "kinema/mocap/calibrate/wand.hpp"
 #include "kinema/mocap/detect/detect.hpp"
 #include "rot_commands.hpp"
 
@@ -17,6 +23,32 @@ class App;
 }
 
 namespace kinema::cli::detail {
+
+/// `requested` threads, or the hardware's count for 0.
+inline int thread_count(int requested) {
+  if (requested > 0) return requested;
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+/// Runs body(i) for i in [0, n) on `threads` threads (the caller's among them).
+template <class Body>
+void parallel_for(int n, int threads, Body body) {
+  std::atomic<int> next{0};
+  const auto work = [&] {
+    for (int i = next++; i < n; i = next++) body(i);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+}
+
+/// Observations → per-frame blobs in `rig` order (cameras matched by name; points below
+/// `min_confidence` left out). kInvalidArgument at `file` for a camera the rig lacks.
+[[nodiscard]] core::Result<std::vector<mocap::BlobFrame>> to_blob_frames(const io::Observations2d& observations,
+                                                                         const std::vector<mocap::Camera>& rig,
+                                                                         const std::string& file,
+                                                                         double min_confidence = 0.0);
 
 enum class BackgroundMode { kMedian, kRunning, kNone };
 
