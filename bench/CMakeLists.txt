@@ -81,3 +81,13 @@ if(KINEMA_BUILD_TESTS)
   add_test(NAME bench.detect_smoke COMMAND bench_detect --benchmark_min_time=0.001)
   set_tests_properties(bench.detect_smoke PROPERTIES LABELS bench)
 endif()
+
+# The virtual studio and the reconstruction, frames per second.
+add_executable(bench_studio bench_studio.cpp)
+target_link_libraries(bench_studio PRIVATE kinema::mocap_studio kinema::mocap_triangulate kinema::io benchmark::benchmark)
+target_compile_definitions(bench_studio PRIVATE KINEMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+kinema_apply_flags(bench_studio)
+if(KINEMA_BUILD_TESTS)
+  add_test(NAME bench.studio_smoke COMMAND bench_studio --benchmark_min_time=0.001)
+  set_tests_properties(bench.studio_smoke PROPERTIES LABELS bench)
+endif()

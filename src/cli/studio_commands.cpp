@@ -22,6 +22,7 @@
 #include "kinema/io/calibration_input.hpp"
 #include "kinema/io/gltf.hpp"
 #include "kinema/io/image.hpp"
+#include "kinema/io/marker_set_json.hpp"
 #include "kinema/io/observations.hpp"
 #include "kinema/io/rig.hpp"
 #include "kinema/io/take.hpp"
@@ -65,6 +66,8 @@ struct SimulateCommandOptions {
   int wand_frames = 600;
   int lframe_frames = 200;
   int reflections = 2;
+  double marker_diameter = 0.0;
+  double skin_jitter = 0.002;
   int threads = 0;
   std::string output;
 };
@@ -138,8 +141,12 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
   if (!(o.scale >= 0.0) || !std::isfinite(o.scale)) return fail(context, who, "--scale must be a positive number of metres per unit");
   if (o.wand_frames < 50 || o.lframe_frames < 1 || o.reflections < 0)
     return fail(context, who, "--wand-frames must be at least 50, --lframe-frames at least 1, --reflections ≥ 0");
-  auto set = mocap::builtin_marker_set(o.markers);
-  if (!set) return fail(context, who, set.error().message);
+  std::error_code ec;
+  auto set = fs::is_regular_file(o.markers, ec) ? io::read_marker_set_json(o.markers) : mocap::builtin_marker_set(o.markers);
+  if (!set) return fail(context, who, set.error().to_string());
+  if (o.marker_diameter > 0.0) set->diameter_m = o.marker_diameter;
+  if (!(o.marker_diameter >= 0.0 && o.marker_diameter < 1.0) || !(o.skin_jitter >= 0.0 && o.skin_jitter < 0.1))
+    return fail(context, who, "--marker-diameter must be 0 … 1 m and --skin-jitter 0 … 0.1 m");
 
   auto file_motion = io::read_bvh(o.motion);
   if (!file_motion) return fail(context, who, file_motion.error().to_string());
@@ -166,7 +173,6 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
   spec.height = resolution->second;
   spec.fps = 1.0 / staged->motion.frame_time;
   core::Result<std::vector<mocap::Camera>> rig = core::make_error(core::ErrorCode::kInvalidArgument, "");
-  std::error_code ec;
   if (fs::is_regular_file(o.rig, ec)) {
     auto file = io::read_rig(o.rig);
     if (!file) return fail(context, who, file.error().to_string());
@@ -177,7 +183,8 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
   }
   auto placed = mocap::place_markers(*set, staged->motion.skeleton);
   if (!placed) return fail(context, who, fmt::format("{}: {}", o.motion, placed.error().message));
-  auto take = mocap::simulate_take(staged->motion, *placed, *rig, {.noise_px = o.noise, .seed = o.seed});
+  auto take = mocap::simulate_take(staged->motion, *placed, *rig,
+                                   {.noise_px = o.noise, .skin_jitter_m = o.skin_jitter, .seed = o.seed});
   if (!take) return fail(context, who, take.error().message);
 
   const fs::path dir(o.output);
@@ -456,7 +463,12 @@ void add_studio_commands(CLI::App& mocap, const CommandContext& context, std::fu
   s->add_option("--motion", so->motion, "BVH motion to film (units guessed from the figure's height, or --scale)")->required();
   s->add_option("--rig", so->rig, "ring:N, ring:N:RADIUS:HEIGHT, corners:N, or a rig file (.json, .toml, .yml)")
       ->default_val("ring:8");
-  s->add_option("--markers", so->markers, "Marker set: minimal (14), full (43) or plug-in-gait (39)")->default_val("full");
+  s->add_option("--markers", so->markers,
+                "Marker set: minimal (14), full (43), plug-in-gait (39), or a marker-set JSON file (docs/io.md)")
+      ->default_val("full");
+  s->add_option("--marker-diameter", so->marker_diameter, "Marker ball diameter, metres (default: the set's, 0.014)");
+  s->add_option("--skin-jitter", so->skin_jitter, "RMS soft-tissue motion of the markers on their bones, metres")
+      ->default_val(0.002);
   s->add_option("--resolution", so->resolution, "Camera image size WIDTHxHEIGHT")->default_val("1280x1024");
   s->add_option("--fps", so->fps, "Film at this rate (the motion is resampled); default: the motion's");
   s->add_option("--noise", so->noise, "Centroid noise of the 2-D blobs, pixels (σ)")->default_val(0.2);

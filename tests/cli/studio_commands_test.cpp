@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -119,6 +120,13 @@ TEST(MocapStudio, RefusesBadArgumentsInOneLine) {
   expect_usage({"mocap", "detect", "/nonexistent", "-o", out + "/d.json"}, "/nonexistent");
   expect_usage({"mocap", "detect", out, "--background", "mode", "-o", out + "/d.json"}, "median, running or none");
   expect_usage({"mocap", "reconstruct", "/nonexistent", "-o", out}, "/nonexistent/take.json");
+  fs::create_directories(out);
+  {
+    std::ofstream bad(fs::path(out) / "set.json");
+    bad << "{\"markers\": [\n  {\"name\": \"A\"}\n]}\n";
+  }
+  expect_usage({"mocap", "simulate", "--motion", kWalk, "--markers", (fs::path(out) / "set.json").string(), "-o", out},
+               "set.json:2:");
   EXPECT_FALSE(fs::exists(fs::path(out) / "take.json"));
 }
 

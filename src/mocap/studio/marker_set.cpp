@@ -135,12 +135,13 @@ MarkerSet minimal() {
   return set;
 }
 
+// A role through its aliases; a word that is no role is taken as a joint name (user sets).
 JointId resolve(const skeleton::Skeleton& skeleton, std::string_view role) {
   for (std::string_view name : role_aliases(role)) {
     const JointId j = skeleton.find(name);
     if (j.valid()) return j;
   }
-  return JointId::invalid();
+  return skeleton.find(role);
 }
 
 // Distance from point p to the segment a–b.
@@ -205,8 +206,9 @@ core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set, const skeleton
       const JointId j = resolve(skeleton, role);
       if (!j.valid())
         return make_error(ErrorCode::kInvalidArgument,
-                          fmt::format("marker {}: the skeleton has no joint for role '{}' (looked for {})", def.name,
-                                      role, fmt::join(role_aliases(role), ", ")));
+                          fmt::format("marker {}: the skeleton has no joint for '{}' (looked for {})", def.name, role,
+                                      role_aliases(role).empty() ? "a joint of that name"
+                                                                 : fmt::format("{}", fmt::join(role_aliases(role), ", "))));
       return j;
     };
     auto ride = need(def.ride);

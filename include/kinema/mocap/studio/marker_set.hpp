@@ -24,7 +24,8 @@ namespace kinema::mocap {
 /// One marker of a set, in roles.
 struct MarkerDef {
   std::string name{};
-  std::string ride{};    ///< Role of the joint whose frame carries the marker (the bone it sits on).
+  /// Role (or joint name) of the joint whose frame carries the marker (the bone it sits on).
+  std::string ride{};
   std::string anchor{};  ///< Role of the joint it is placed from.
   std::string toward{};  ///< Optional role: the marker starts `along` of the way anchor → toward.
   double along = 0.0;
@@ -72,7 +73,7 @@ struct PlacedMarkerSet {
 };
 
 /// Places `set` on `skeleton` (lengths in metres, Z up, its rest pose a standing figure): resolves
-/// roles, builds the body frame from the rest pose, positions each marker and pushes it out along
+/// roles (a word that is no role is taken as a joint name), builds the body frame from the rest pose, positions each marker and pushes it out along
 /// its offset until its ball clears every body capsule by 2 mm (markers sit on the skin). Fails
 /// with kInvalidArgument naming the marker and role when a role has no joint in the skeleton, or
 /// the rest pose gives no body frame (hips or head missing or coincident).
