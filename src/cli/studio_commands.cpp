@@ -425,6 +425,7 @@ struct DetectCommandOptions {
   int threshold = 40;
   int min_area = 3;
   int threads = 0;
+  bool split_merged = false;
   std::string output;
 };
 
@@ -434,7 +435,7 @@ int run_detect(const DetectCommandOptions& o, const CommandContext& context) {
   if (!mode) return fail(context, who, mode.error().message);
   if (o.threshold < 1 || o.threshold > 254) return fail(context, who, "--threshold must be 1 … 254 grey levels");
   if (o.min_area < 1) return fail(context, who, "--min-area must be at least 1 pixel");
-  mocap::DetectOptions options{.threshold = o.threshold, .min_area_px = o.min_area};
+  mocap::DetectOptions options{.threshold = o.threshold, .min_area_px = o.min_area, .split_merged = o.split_merged};
   auto result = detect_image_directory(o.images, *mode, options, thread_count(o.threads), context.err, o.empty_volume);
   if (!result) return fail(context, who, result.error().to_string());
   if (auto w = io::write_observations_json(o.output, result->observations); !w)
@@ -496,6 +497,7 @@ void add_studio_commands(CLI::App& mocap, const CommandContext& context, std::fu
   dc->add_option("--threshold", d->threshold, "Grey levels above the background (absolute with none)")->default_val(40);
   dc->add_option("--min-area", d->min_area, "Smallest blob, pixels")->default_val(3);
   dc->add_option("--threads", d->threads, "Threads (0: all)")->default_val(0);
+  dc->add_flag("--split-merged", d->split_merged, "Split blobs of two touching markers by a two-centre fit");
   dc->add_option("-o,--output", d->output, "Detections: observation JSON (confidence = blob roundness)")->required();
   dc->callback([d, context, &action] { action = [d, context] { return run_detect(*d, context); }; });
 

@@ -115,11 +115,13 @@ core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, Ba
   std::mutex lock;
   std::string first_error;
   std::atomic<std::int64_t> detect_ns{0};
-  std::atomic<std::size_t> detections{0}, merged{0};
+  std::atomic<std::size_t> detections{0}, merged{0}, split_halves{0};
   const auto record = [&](std::size_t f, std::size_t c, const std::vector<mocap::Detection>& d) {
     out.observations.frames[f][c] = as_points(d);
     detections += d.size();
+    // A merged blob is flagged once, or (split) counted by its two halves.
     merged += static_cast<std::size_t>(std::count_if(d.begin(), d.end(), [](const auto& x) { return x.merged; }));
+    split_halves += static_cast<std::size_t>(std::count_if(d.begin(), d.end(), [](const auto& x) { return x.split; }));
   };
   const auto fail_once = [&](const core::Error& e) {
     std::lock_guard<std::mutex> guard(lock);
@@ -196,7 +198,7 @@ core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, Ba
   if (!first_error.empty()) return make_error(ErrorCode::kParse, first_error);
   out.images = n_frames * n_cameras;
   out.detections = detections;
-  out.merged = merged;
+  out.merged = merged + split_halves / 2;
   out.detect_seconds = static_cast<double>(detect_ns.load()) * 1e-9;
   return out;
 }
@@ -211,6 +213,7 @@ struct ReconstructOptions {
   std::string background = "median";
   int threshold = 40;
   int threads = 0;
+  std::string merged = "split";
 };
 
 int fail(const CommandContext& context, const char* who, const std::string& message) {
@@ -245,6 +248,8 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
   auto mode = background_mode(o.background);
   if (!mode) return fail(context, who, mode.error().message);
   if (o.min_cameras < 2) return fail(context, who, "--min-cameras must be at least 2");
+  if (o.merged != "split" && o.merged != "drop")
+    return fail(context, who, fmt::format("--merged must be split or drop, not '{}'", o.merged));
   if (!(o.max_reprojection > 0.0) || !std::isfinite(o.max_reprojection))
     return fail(context, who, "--max-reprojection must be a positive number of pixels");
   const fs::path take(o.take);
@@ -290,8 +295,9 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
   if (images) {
     context.err << "kinema mocap reconstruct: detecting markers in the images\n";
     const fs::path empty = fs::is_directory(take / "background", ec) ? take / "background" : fs::path();
-    auto detected =
-        detect_image_directory(take / "images", *mode, {.threshold = o.threshold}, threads, context.err, empty);
+    auto detected = detect_image_directory(take / "images", *mode,
+                                           {.threshold = o.threshold, .split_merged = o.merged == "split"}, threads,
+                                           context.err, empty);
     if (!detected) return fail(context, who, detected.error().to_string());
     observations = std::move(detected->observations);
     merged = detected->merged;
@@ -503,6 +509,9 @@ void add_reconstruct_command(CLI::App& mocap, const CommandContext& context, std
   c->add_option("--background", r->background, "Detection background: median, running or none")->default_val("median");
   c->add_option("--threshold", r->threshold, "Detection threshold, grey levels above the background")->default_val(40);
   c->add_option("--threads", r->threads, "Threads (0: all)")->default_val(0);
+  c->add_option("--merged", r->merged,
+                "Blobs of two touching markers: split (a two-centre fit) or drop (left out of the matching)")
+      ->default_val("split");
   c->callback([r, context, &action] { action = [r, context] { return run_reconstruct(*r, context); }; });
 }
 

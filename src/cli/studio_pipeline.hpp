@@ -59,7 +59,7 @@ struct DirectoryDetections {
   io::Observations2d observations;  ///< Unlabelled; confidence = the blob's roundness.
   std::size_t images = 0;
   std::size_t detections = 0;
-  std::size_t merged = 0;
+  std::size_t merged = 0;           ///< Blobs of two touching markers (flagged, or split in two).
   double detect_seconds = 0.0;      ///< Time in detection proper (not PNG decoding), all threads summed.
 };
 

@@ -120,6 +120,7 @@ TEST(MocapStudio, RefusesBadArgumentsInOneLine) {
   expect_usage({"mocap", "detect", "/nonexistent", "-o", out + "/d.json"}, "/nonexistent");
   expect_usage({"mocap", "detect", out, "--background", "mode", "-o", out + "/d.json"}, "median, running or none");
   expect_usage({"mocap", "reconstruct", "/nonexistent", "-o", out}, "/nonexistent/take.json");
+  expect_usage({"mocap", "reconstruct", "/nonexistent", "--merged", "keep", "-o", out}, "split or drop");
   fs::create_directories(out);
   {
     std::ofstream bad(fs::path(out) / "set.json");

@@ -153,6 +153,24 @@ TEST(Detect, FlagsTwoTouchingMarkersAsMerged) {
   EXPECT_TRUE(d[0].merged);
   EXPECT_NEAR(d[0].roundness, 0.45, 0.08);  // two equal discs touching: √(1/5) for uniform discs
   EXPECT_NEAR(d[0].centroid_px.x(), 34.0, 1e-6);
+  // Split: two centroids, one at each disc (the soft edges overlap a little across the cut).
+  (void)detect_markers(image.view(), {.split_merged = true}, scratch, d);
+  ASSERT_EQ(d.size(), 2u);
+  std::sort(d.begin(), d.end(), [](const Detection& a, const Detection& b) { return a.centroid_px.x() < b.centroid_px.x(); });
+  EXPECT_NEAR(d[0].centroid_px.x(), 30.0, 0.2);
+  EXPECT_NEAR(d[1].centroid_px.x(), 38.0, 0.2);
+  EXPECT_NEAR(d[0].centroid_px.y(), 30.0, 1e-6);
+  EXPECT_TRUE(d[0].split && d[1].split);
+  EXPECT_FALSE(d[0].merged);
+  EXPECT_EQ(d[0].component, d[1].component);
+  EXPECT_GT(d[0].roundness, 0.85);
+  // A single round marker is never split.
+  core::Image8 one(64, 64);
+  const MarkerSpot spot{.centre_px = Vec2(30.3, 31.2), .radius_px = 4.0};
+  render_markers(std::span(&spot, 1), {}, 2, one);
+  (void)detect_markers(one.view(), {.split_merged = true}, scratch, d);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_FALSE(d[0].split);
 }
 
 TEST(Detect, FiltersOnAreaRoundnessAndBrightness) {

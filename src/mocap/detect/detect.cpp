@@ -264,7 +264,8 @@ DetectionStats finish(int width, int height, const DetectOptions& options, Detec
   }
   stats.components = static_cast<int>(blobs.size());
   detections.clear();
-  for (const Moments& m : blobs) {
+  for (std::size_t b = 0; b < blobs.size(); ++b) {
+    const Moments& m = blobs[b];
     if (m.area < options.min_area_px || m.area > options.max_area_px) {
       ++stats.rejected_area;
       continue;
@@ -278,9 +279,104 @@ DetectionStats finish(int width, int height, const DetectOptions& options, Detec
       ++stats.rejected_roundness;
       continue;
     }
+    d.component = static_cast<int>(b);
     detections.push_back(d);
   }
   return stats;
+}
+
+// The two-centre fit of one merged component: weighted k-means (k = 2) on its pixels, started at
+// the centroid ± one standard deviation along the major axis. Replaces `d` by one half and
+// appends the other.
+template <class Pixel, class LevelsForRow>
+void split_component(const core::ImageView<Pixel>& image, const LevelsForRow& levels_for_row,
+                     const DetectOptions& options, DetectScratch& scratch, std::size_t index,
+                     std::vector<Detection>& detections) {
+  struct Sample {
+    double x, y, w;
+    int value;
+  };
+  std::vector<Sample> samples;
+  const int component = detections[index].component;
+  for (int r = 0; r < static_cast<int>(scratch.runs.size()); ++r) {
+    if (scratch.component[find_root(scratch.runs, r)] != component) continue;
+    const auto& run = scratch.runs[r];
+    const Pixel* row = image.row(run.y);
+    const auto levels = levels_for_row(run.y);
+    for (int x = run.x0; x <= run.x1; ++x)
+      samples.push_back({static_cast<double>(x), static_cast<double>(run.y),
+                         static_cast<double>(int{row[x]} - level_at(levels, x)), int{row[x]}});
+  }
+  if (samples.size() < 2) return;
+  // Major axis of the weighted covariance.
+  double sw = 0, sx = 0, sy = 0;
+  for (const auto& p : samples) {
+    sw += p.w;
+    sx += p.w * p.x;
+    sy += p.w * p.y;
+  }
+  const double mx = sx / sw, my = sy / sw;
+  double cxx = 0, cyy = 0, cxy = 0;
+  for (const auto& p : samples) {
+    cxx += p.w * (p.x - mx) * (p.x - mx);
+    cyy += p.w * (p.y - my) * (p.y - my);
+    cxy += p.w * (p.x - mx) * (p.y - my);
+  }
+  cxx /= sw;
+  cyy /= sw;
+  cxy /= sw;
+  const double angle = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
+  const double spread = std::sqrt(std::max(0.0, 0.5 * (cxx + cyy) + std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy)));
+  math::Vec2 centre[2] = {math::Vec2(mx + spread * std::cos(angle), my + spread * std::sin(angle)),
+                          math::Vec2(mx - spread * std::cos(angle), my - spread * std::sin(angle))};
+  std::vector<int> side(samples.size(), 0);
+  for (int iteration = 0; iteration < 12; ++iteration) {
+    double w[2] = {0, 0}, x[2] = {0, 0}, y[2] = {0, 0};
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const math::Vec2 p(samples[i].x, samples[i].y);
+      side[i] = (p - centre[0]).squaredNorm() <= (p - centre[1]).squaredNorm() ? 0 : 1;
+      w[side[i]] += samples[i].w;
+      x[side[i]] += samples[i].w * samples[i].x;
+      y[side[i]] += samples[i].w * samples[i].y;
+    }
+    if (w[0] <= 0.0 || w[1] <= 0.0) return;  // not two markers after all
+    const math::Vec2 next[2] = {math::Vec2(x[0] / w[0], y[0] / w[0]), math::Vec2(x[1] / w[1], y[1] / w[1])};
+    const bool still = (next[0] - centre[0]).norm() < 1e-6 && (next[1] - centre[1]).norm() < 1e-6;
+    centre[0] = next[0];
+    centre[1] = next[1];
+    if (still) break;
+  }
+  Detection halves[2];
+  for (int h = 0; h < 2; ++h) {
+    Moments m;
+    bool first = true;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (side[i] != h) continue;
+      const auto xi = static_cast<std::int64_t>(samples[i].x);
+      const auto yi = static_cast<std::int64_t>(samples[i].y);
+      const auto wi = static_cast<std::int64_t>(samples[i].w);
+      m.weight += wi;
+      m.wx += wi * xi;
+      m.wy += wi * yi;
+      m.wxx += wi * xi * xi;
+      m.wyy += wi * yi * yi;
+      m.wxy += wi * xi * yi;
+      ++m.area;
+      m.peak = std::max(m.peak, samples[i].value);
+      m.x_min = first ? static_cast<int>(xi) : std::min(m.x_min, static_cast<int>(xi));
+      m.x_max = first ? static_cast<int>(xi) : std::max(m.x_max, static_cast<int>(xi));
+      m.y_min = first ? static_cast<int>(yi) : std::min(m.y_min, static_cast<int>(yi));
+      m.y_max = first ? static_cast<int>(yi) : std::max(m.y_max, static_cast<int>(yi));
+      first = false;
+    }
+    if (m.weight <= 0) return;
+    halves[h] = to_detection(m, image.width, image.height, options);
+    halves[h].merged = false;
+    halves[h].split = true;
+    halves[h].component = component;
+  }
+  detections[index] = halves[0];
+  detections.push_back(halves[1]);
 }
 
 template <class Pixel, class LevelsForRow>
@@ -298,7 +394,13 @@ DetectionStats detect(const core::ImageView<Pixel>& image, const LevelsForRow& l
     previous_begin = begin;
     previous_end = end;
   }
-  return finish(image.width, image.height, options, scratch, detections);
+  DetectionStats stats = finish(image.width, image.height, options, scratch, detections);
+  if (options.split_merged) {
+    const std::size_t n = detections.size();
+    for (std::size_t i = 0; i < n; ++i)
+      if (detections[i].merged) split_component(image, levels_for_row, options, scratch, i, detections);
+  }
+  return stats;
 }
 
 }  // namespace

@@ -42,6 +42,9 @@ struct DetectOptions {
   /// A frame with more components than this (a light left on, a threshold far too low) keeps only
   /// the first `max_detections` in scan order and sets DetectionStats::truncated.
   int max_detections = 4096;
+  /// Split each merged blob into two detections by a two-centre fit (weighted k-means on its
+  /// pixels, started along its major axis): two touching markers give two centroids.
+  bool split_merged = false;
 };
 
 /// One detected blob.
@@ -55,6 +58,9 @@ struct Detection {
   int peak = 0;                ///< Brightest pixel (grey level of the input).
   bool merged = false;         ///< roundness < merged_roundness: probably two markers touching.
   bool touches_border = false; ///< The blob reaches the image edge: its centroid is biased inward.
+  bool split = false;          ///< One half of a merged blob (DetectOptions::split_merged).
+  int component = -1;          ///< The connected component it came from (halves share one).
+
 };
 
 /// Counts of one frame's detection, for reports.
