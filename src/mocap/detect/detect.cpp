@@ -15,6 +15,22 @@ namespace {
 using Run = DetectScratch::Run;
 using Moments = DetectScratch::Moments;
 
+// One pixel's share of a blob's moments and bounding box (weight w = pixel − level).
+inline void add_pixel(Moments& m, int x, int y, std::int64_t w, int value) noexcept {
+  m.weight += w;
+  m.wx += w * x;
+  m.wy += w * y;
+  m.wxx += w * x * x;
+  m.wyy += w * y * y;
+  m.wxy += w * x * y;
+  ++m.area;
+  m.peak = std::max(m.peak, value);
+  m.x_min = std::min(m.x_min, x);
+  m.x_max = std::max(m.x_max, x);
+  m.y_min = std::min(m.y_min, y);
+  m.y_max = std::max(m.y_max, y);
+}
+
 // Per-row foreground levels: one number for the whole image, or one per pixel.
 struct FixedLevel {
   int level;
@@ -348,27 +364,11 @@ void split_component(const core::ImageView<Pixel>& image, const LevelsForRow& le
   }
   Detection halves[2];
   for (int h = 0; h < 2; ++h) {
-    Moments m;
-    bool first = true;
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      if (side[i] != h) continue;
-      const auto xi = static_cast<std::int64_t>(samples[i].x);
-      const auto yi = static_cast<std::int64_t>(samples[i].y);
-      const auto wi = static_cast<std::int64_t>(samples[i].w);
-      m.weight += wi;
-      m.wx += wi * xi;
-      m.wy += wi * yi;
-      m.wxx += wi * xi * xi;
-      m.wyy += wi * yi * yi;
-      m.wxy += wi * xi * yi;
-      ++m.area;
-      m.peak = std::max(m.peak, samples[i].value);
-      m.x_min = first ? static_cast<int>(xi) : std::min(m.x_min, static_cast<int>(xi));
-      m.x_max = first ? static_cast<int>(xi) : std::max(m.x_max, static_cast<int>(xi));
-      m.y_min = first ? static_cast<int>(yi) : std::min(m.y_min, static_cast<int>(yi));
-      m.y_max = first ? static_cast<int>(yi) : std::max(m.y_max, static_cast<int>(yi));
-      first = false;
-    }
+    Moments m{.x_min = image.width, .x_max = -1, .y_min = image.height, .y_max = -1};
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      if (side[i] == h)
+        add_pixel(m, static_cast<int>(samples[i].x), static_cast<int>(samples[i].y),
+                  static_cast<std::int64_t>(samples[i].w), samples[i].value);
     if (m.weight <= 0) return;
     halves[h] = to_detection(m, image.width, image.height, options);
     halves[h].merged = false;
@@ -507,19 +507,7 @@ std::vector<Detection> detect_markers_reference(const core::ImageView8& image, c
       while (!stack.empty()) {
         const auto [x, y] = stack.back();
         stack.pop_back();
-        const std::int64_t w = image.at(x, y) - level(x, y);
-        m.weight += w;
-        m.wx += w * x;
-        m.wy += w * y;
-        m.wxx += w * x * x;
-        m.wyy += w * y * y;
-        m.wxy += w * x * y;
-        ++m.area;
-        m.peak = std::max<int>(m.peak, image.at(x, y));
-        m.x_min = std::min(m.x_min, x);
-        m.x_max = std::max(m.x_max, x);
-        m.y_min = std::min(m.y_min, y);
-        m.y_max = std::max(m.y_max, y);
+        add_pixel(m, x, y, image.at(x, y) - level(x, y), image.at(x, y));
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             const int nx = x + dx;
