@@ -21,6 +21,11 @@ function(kinema_apply_flags target)
       target_compile_options(${target} PRIVATE -march=x86-64-v2)
     endif()
   endif()
+  # Fuzz builds instrument every kinema target for coverage, not only the fuzz targets: otherwise
+  # libFuzzer sees no edges inside the readers and mutates blindly.
+  if(KINEMA_BUILD_FUZZERS)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
   if(KINEMA_SANITIZE)
     target_compile_options(${target} PUBLIC -fsanitize=${KINEMA_SANITIZE} -fno-omit-frame-pointer
                                             -fno-sanitize-recover=all)

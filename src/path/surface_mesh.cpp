@@ -67,6 +67,9 @@ core::Result<SurfaceMesh> SurfaceMesh::build(TriangleMeshDesc desc) {
   Eigen::AlignedBox3d box;
   for (int v = 0; v < nv; ++v) {
     if (!m.vertices_[at(v)].allFinite()) return invalid(fmt::format("vertex {} has a non-finite coordinate", v));
+    if (!(m.vertices_[at(v)].cwiseAbs().maxCoeff() <= kMaxSurfaceCoordinate))
+      return invalid(fmt::format("vertex {} lies {:g} m from the origin, beyond the {:g} m a surface mesh may span", v,
+                                 m.vertices_[at(v)].cwiseAbs().maxCoeff(), kMaxSurfaceCoordinate));
     box.extend(m.vertices_[at(v)]);
   }
   const double min_area = 1e-14 * box.diagonal().squaredNorm();
@@ -232,7 +235,7 @@ ClosestPoint closest_point(const SurfaceMesh& mesh, const math::Vec3& x) noexcep
     const SurfacePoint p{f, b};
     const Vec3 q = position(mesh, p);
     const double d2 = (q - x).squaredNorm();
-    if (d2 < best_d2) {
+    if (d2 < best_d2 || best.point.face < 0) {
       best_d2 = d2;
       best = {p, q, 0.0};
     }

@@ -24,6 +24,17 @@ core::Error numerical(std::string message) {
 
 std::string describe(const Vec3& x) { return fmt::format("({:.6g}, {:.6g}, {:.6g})", x.x(), x.y(), x.z()); }
 
+// The path methods' end points must be finite and within the span a surface mesh may have.
+std::optional<core::Error> check_ends(const Vec3& from, const Vec3& to) {
+  for (const Vec3* x : {&from, &to}) {
+    if (!x->allFinite() || !(x->cwiseAbs().maxCoeff() <= kMaxSurfaceCoordinate))
+      return core::make_error(core::ErrorCode::kInvalidArgument,
+                              fmt::format("the {} point {} is not finite or lies beyond {:g} m from the origin",
+                                          x == &from ? "start" : "end", describe(*x), kMaxSurfaceCoordinate));
+  }
+  return std::nullopt;
+}
+
 SurfacePathPoint make_point(const SurfaceMesh& mesh, const SurfacePoint& p) {
   return {position(mesh, p), smooth_normal(mesh, p), p.face, 0.0};
 }
@@ -102,6 +113,7 @@ std::string_view to_string(SurfaceMethod method) noexcept {
 
 core::Result<SurfacePath> plane_slice_path(const SurfaceMesh& mesh, const math::Vec3& from, const math::Vec3& to,
                                            const PlaneSliceOptions& /*options*/) {
+  if (auto error = check_ends(from, to)) return *error;
   const ClosestPoint a = closest_point(mesh, from);
   const ClosestPoint b = closest_point(mesh, to);
   const int fa = a.point.face, fb = b.point.face;
@@ -274,6 +286,7 @@ core::Result<SurfacePath> valley_path(const SurfaceMesh& mesh, const math::Vec3&
                             "valley options need step ≥ 0, downhill_weight ≥ 0, a non-zero up and max_steps ≥ 1");
   const double step = options.step > 0.0 ? options.step : 0.5 * mesh.mean_edge_length();
   const Vec3 up = options.up.normalized();
+  if (auto error = check_ends(from, to)) return *error;
   const ClosestPoint a = closest_point(mesh, from);
   const ClosestPoint b = closest_point(mesh, to);
   std::vector<SurfacePathPoint> points{make_point(mesh, a.point)};
@@ -736,6 +749,7 @@ std::optional<Straightened> straighten(const SurfaceMesh& mesh, std::vector<int>
 
 core::Result<SurfacePath> geodesic_path(const SurfaceMesh& mesh, const math::Vec3& from, const math::Vec3& to,
                                         const GeodesicOptions& options) {
+  if (auto error = check_ends(from, to)) return *error;
   const ClosestPoint a = closest_point(mesh, from);
   const ClosestPoint b = closest_point(mesh, to);
   if (a.point.face == b.point.face) return finish({make_point(mesh, a.point), make_point(mesh, b.point)}, a, b);

@@ -98,6 +98,30 @@ TEST(SurfaceMesh, RejectsBrokenMeshesWithReasons) {
   bad.triangles.push_back({2, 1, 3});
   EXPECT_FALSE(SurfaceMesh::build(bad).has_value());
   EXPECT_FALSE(SurfaceMesh::build(TriangleMeshDesc{}).has_value());
+  // Coordinates whose fourth powers overflow (the point–triangle distance multiplies four lengths).
+  bad = d;
+  for (Vec3& v : bad.vertices) v *= 1e100;
+  EXPECT_NE(SurfaceMesh::build(bad).error().message.find("beyond"), std::string::npos);
+}
+
+// End points the distance arithmetic cannot handle are refused by every method (a fuzzer found
+// 1e200 snapping to no face at all, then an index of −1).
+TEST(SurfacePath, RefusesEndPointsBeyondTheSpanOfAMesh) {
+  const SurfaceMesh m = icosphere(1);
+  const Vec3 near(0, 0, 1), far(1e200, 0, 0), nan(std::nan(""), 0, 0);
+  for (const Vec3& bad : {far, nan}) {
+    for (SurfaceMethod method : {SurfaceMethod::kPlane, SurfaceMethod::kValley, SurfaceMethod::kGeodesic}) {
+      const auto p = surface_path(m, near, bad, method);
+      ASSERT_FALSE(p.has_value());
+      EXPECT_EQ(p.error().code, core::ErrorCode::kInvalidArgument);
+      EXPECT_NE(p.error().message.find("end point"), std::string::npos) << p.error().message;
+      EXPECT_FALSE(surface_path(m, bad, near, method).has_value());
+    }
+  }
+  // closest_point itself always names a face, even for a point it cannot measure.
+  EXPECT_EQ(closest_point(m, far).point.face, 0);
+  EXPECT_GE(closest_point(m, Vec3(1e12, 0, 0)).point.face, 0);
+  EXPECT_TRUE(geodesic_path(m, near, Vec3(1e12, 0, 0)).has_value());
 }
 
 TEST(SurfaceMesh, AdjacencyFansAndNormalsOnAClosedSphere) {

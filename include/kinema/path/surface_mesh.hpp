@@ -17,6 +17,11 @@
 
 namespace kinema::path {
 
+/// The largest coordinate magnitude a surface mesh or a path query point may have (m). The exact
+/// point–triangle distance multiplies four lengths; beyond ~1e77 that overflows, so positions are
+/// bounded far below it (1e12 m is seven astronomical units).
+inline constexpr double kMaxSurfaceCoordinate = 1e12;
+
 /// An editable triangle mesh: positions and vertex-index triples.
 struct TriangleMeshDesc {
   std::vector<math::Vec3> vertices;
@@ -30,8 +35,9 @@ class SurfaceMesh {
  public:
   /// Validates `desc` and builds adjacency and normals; O(F log F). Errors (kInvalidArgument) name
   /// the first offending triangle or edge: an index out of range, a degenerate triangle (area below
-  /// 1e-14 of the squared bounding-box diagonal), a non-finite position, an edge used by three or
-  /// more triangles, or two triangles that traverse an edge in the same direction.
+  /// 1e-14 of the squared bounding-box diagonal), a non-finite position or one farther than
+  /// kMaxSurfaceCoordinate from the origin on an axis, an edge used by three or more triangles, or two
+  /// triangles that traverse an edge in the same direction.
   [[nodiscard]] static core::Result<SurfaceMesh> build(TriangleMeshDesc desc);
 
   [[nodiscard]] std::span<const math::Vec3> vertices() const noexcept { return vertices_; }
@@ -92,7 +98,8 @@ struct ClosestPoint {
 };
 
 /// The point of the mesh closest to `x` (exact point–triangle distance over every face: O(F); the
-/// path methods call it twice per query). Precondition: the mesh has a face.
+/// path methods call it twice per query). Always names a face of the mesh (face 0 when `x` is not
+/// finite, with a non-finite distance). Precondition: the mesh has a face.
 [[nodiscard]] ClosestPoint closest_point(const SurfaceMesh& mesh, const math::Vec3& x) noexcept;
 
 /// A regular grid of heights z(x, y): `heights[row * columns + column]` is the height at

@@ -7,7 +7,8 @@
 /// Every method snaps `from` and `to` onto the mesh (closest point) and returns a polyline lying on
 /// the surface, with a smooth normal and the face at each point, and the arc length along it. World
 /// frame, metres. Body frames follow docs/conventions.md: +z forward (direction of travel), +y up
-/// (the surface normal), +x = y × z.
+/// (the surface normal), +x = y × z. A `from` or `to` that is not finite or lies farther than
+/// kMaxSurfaceCoordinate from the origin on an axis is refused (kInvalidArgument) by every method.
 
 #include <cstdint>
 #include <string_view>
