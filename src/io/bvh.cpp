@@ -44,6 +44,7 @@ class Cursor {
 
   bool at_end() const { return p_ >= end_; }
   const char* position() const { return p_; }
+  std::size_t remaining() const { return p_ < end_ ? static_cast<std::size_t>(end_ - p_) : 0; }
 
   // Skips spaces, tabs, CR and newlines.
   void skip_space() {
@@ -335,8 +336,10 @@ class Parser {
     if (frame_count_ > 0 && n > 0 && frame_count_ > (std::size_t{1} << 31) / n) {
       return c_.error("the motion is too large (frames × channels above 2^31)");
     }
-    motion.positions.resize(frame_count_ * n);
-    double* out = motion.positions.data();
+    // Memory follows the text, not the header's claim: every value but the last takes at least two
+    // bytes ("0 "), so a truncated or lying Frames: count allocates no more than the file can fill,
+    // and the reader then says where the frames ran out.
+    motion.positions.reserve(std::min(frame_count_ * n, c_.remaining() / 2 + 1));
     const double* factor = factors_.data();
     for (std::size_t f = 0; f < frame_count_; ++f) {
       // Blank lines between frames are tolerated.
@@ -348,6 +351,8 @@ class Parser {
       if (c_.at_end() && n > 0) {
         return c_.error(fmt::format("the file ends after {} of the {} frames that Frames: announces (truncated?)", f, frame_count_));
       }
+      motion.positions.resize((f + 1) * n);
+      double* out = motion.positions.data() + f * n;
       for (std::size_t i = 0; i < n; ++i) {
         double value = 0;
         const char* at = nullptr;
@@ -359,7 +364,6 @@ class Parser {
         }
         out[i] = value * factor[i];
       }
-      out += n;
       if (!c_.at_line_end()) {
         return c_.error(fmt::format("frame {} has more values than the {} channels the hierarchy declares", f, n));
       }

@@ -196,9 +196,11 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
   const double scale = trc_unit_scale(data.units);
   const std::size_t expected_fields = 2 + 3 * m;
   if (num_frames > 0) {
-    data.times.reserve(static_cast<std::size_t>(num_frames));
-    data.frame_numbers.reserve(static_cast<std::size_t>(num_frames));
-    data.positions.reserve(static_cast<std::size_t>(num_frames) * m);
+    // At most one frame per remaining line, whatever NumFrames claims.
+    const std::size_t frames = std::min(static_cast<std::size_t>(num_frames), lines.size() > 5 ? lines.size() - 5 : 0);
+    data.times.reserve(frames);
+    data.frame_numbers.reserve(frames);
+    data.positions.reserve(frames * m);
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t li = 5; li < lines.size(); ++li) {
