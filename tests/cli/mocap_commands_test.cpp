@@ -18,6 +18,7 @@
 #include "kinema/io/trc.hpp"
 #include "kinema/mocap/camera/camera.hpp"
 #include "kinema_test/cli_runner.hpp"
+#include "kinema_test/opencv_chessboard.hpp"
 #include "kinema_test/shared_data.hpp"
 #include "kinema_test/synthetic_studio.hpp"
 
@@ -225,16 +226,15 @@ TEST(MocapTriangulate, BadInputIsOneLineAndExitTwo) {
 
 TEST(MocapCalibrate, PlanarOnOpenCvsCornersWritesTheCameraAndMatchesOpenCv) {
   KINEMA_REQUIRE_SHARED_DATA(data);
-  const auto ref = data / "calibration/opencv_chessboard_stereo/reference";
-  std::ifstream corners_file(ref / "opencv-4.6.0_detected_corners.left.dev.json");
-  std::ifstream results_file(ref / "opencv-4.6.0_calibration_results.left.dev.json");
-  ASSERT_TRUE(corners_file && results_file);
-  const auto corners = nlohmann::json::parse(corners_file)["corners_px"];
-  const auto results = nlohmann::json::parse(results_file)["cameras"]["left"];
+  const auto chessboard = test::load_opencv_chessboard(data);
+  ASSERT_TRUE(chessboard);
+  const auto& corners = chessboard->corners;
+  const auto& results = chessboard->left;
+  using Board = test::OpenCvChessboard;
   nlohmann::json views = {{"camera", "left"},
                           {"width", 640},
                           {"height", 480},
-                          {"board", {{"columns", 9}, {"rows", 6}, {"square", 0.025}}},
+                          {"board", {{"columns", Board::kColumns}, {"rows", Board::kRows}, {"square", Board::kSquare}}},
                           {"views", nlohmann::json::array()}};
   for (const auto& image : results["images_used"]) views["views"].push_back({{"name", image}, {"pixels", corners[image.get<std::string>()]}});
   const auto dir = scratch_dir("kinema_mocap_planar");

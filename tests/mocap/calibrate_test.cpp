@@ -14,6 +14,7 @@
 
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/mocap/calibrate/calibrate.hpp"
+#include "kinema_test/opencv_chessboard.hpp"
 #include "kinema_test/shared_data.hpp"
 
 namespace kinema::mocap {
@@ -187,19 +188,15 @@ struct ChessboardData {
 };
 
 std::optional<ChessboardData> load_chessboard(const std::filesystem::path& data) {
-  const auto dir = data / "calibration/opencv_chessboard_stereo/reference";
-  std::ifstream results_file(dir / "opencv-4.6.0_calibration_results.left.dev.json");
-  std::ifstream corners_file(dir / "opencv-4.6.0_detected_corners.left.dev.json");
-  if (!results_file || !corners_file) return std::nullopt;
-  const auto results = nlohmann::json::parse(results_file);
-  const auto corners = nlohmann::json::parse(corners_file)["corners_px"];
+  const auto chessboard = test::load_opencv_chessboard(data);
+  if (!chessboard) return std::nullopt;
   ChessboardData out;
-  out.runs = results["cameras"]["left"]["runs"];
-  for (const auto& image : results["cameras"]["left"]["images_used"]) {
+  out.runs = chessboard->left["runs"];
+  for (const auto& image : chessboard->left["images_used"]) {
     PlanarView view;
-    const auto& detected = corners[image.get<std::string>()];
+    const auto& detected = chessboard->corners[image.get<std::string>()];
     for (std::size_t i = 0; i < detected.size(); ++i) {
-      view.points_in_board.emplace_back(0.025 * static_cast<double>(i % 9), 0.025 * static_cast<double>(i / 9), 0.0);
+      view.points_in_board.push_back(test::OpenCvChessboard::board_point(i));
       view.pixels.emplace_back(detected[i][0].get<double>(), detected[i][1].get<double>());
     }
     out.views.push_back(view);

@@ -12,6 +12,7 @@
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/random_rotation.hpp"
 #include "kinema/mocap/camera/camera.hpp"
+#include "kinema_test/opencv_chessboard.hpp"
 #include "kinema_test/shared_data.hpp"
 
 namespace kinema::mocap {
@@ -145,13 +146,10 @@ TEST(Camera, ValidateNamesWhatIsWrong) {
 
 TEST(CameraOracle, OpenCvsChessboardCalibrationReprojectsToItsOwnPerViewRms) {
   KINEMA_REQUIRE_SHARED_DATA(data);
-  const auto dir = data / "calibration/opencv_chessboard_stereo/reference";
-  std::ifstream results_file(dir / "opencv-4.6.0_calibration_results.left.dev.json");
-  std::ifstream corners_file(dir / "opencv-4.6.0_detected_corners.left.dev.json");
-  ASSERT_TRUE(results_file && corners_file);
-  const auto results = nlohmann::json::parse(results_file);
-  const auto corners = nlohmann::json::parse(corners_file)["corners_px"];
-  const auto& left = results["cameras"]["left"];
+  const auto chessboard = test::load_opencv_chessboard(data);
+  ASSERT_TRUE(chessboard);
+  const auto& corners = chessboard->corners;
+  const auto& left = chessboard->left;
   int runs = 0;
   for (const auto& [run_name, run] : left["runs"].items()) {
     const auto& k = run["camera_matrix"];
@@ -170,8 +168,7 @@ TEST(CameraOracle, OpenCvsChessboardCalibrationReprojectsToItsOwnPerViewRms) {
       double squared = 0.0;
       const auto& detected = corners[image];
       for (std::size_t i = 0; i < detected.size(); ++i) {
-        const Vec3 board(static_cast<double>(i % 9) * 0.025, static_cast<double>(i / 9) * 0.025, 0.0);
-        const Projection p = project(c, board);
+        const Projection p = project(c, test::OpenCvChessboard::board_point(i));
         ASSERT_TRUE(p.in_front);
         squared += (p.pixel - Vec2(detected[i][0], detected[i][1])).squaredNorm();
       }
