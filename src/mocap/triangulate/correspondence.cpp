@@ -230,6 +230,22 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
       owner[static_cast<std::size_t>(b)] = static_cast<int>(p);
     }
   const int spare_above = std::max(options.min_rays, 3);
+  // How far each owned blob lies from its point's projection: only rays their point fits poorly
+  // can be handed over, so the others are skipped before any triangulation. Cached per blob and
+  // measured again once its point has been solved again.
+  std::vector<double> donor_px(blobs.size(), 0.0);
+  std::vector<int> donor_version(blobs.size(), -1);
+  std::vector<int> point_version(out.points.size(), 0);
+  int clock = 0;  // versions are unique across points: a blob handed to a new point is measured anew
+  auto donor_of = [&](std::size_t b, std::size_t p) {
+    if (donor_version[b] != point_version[p]) {
+      const Camera& cam = rig[static_cast<std::size_t>(blobs[b].camera)];
+      donor_px[b] = (project(cam, out.points[p].point.point_in_world).pixel - blobs[b].pixel).norm();
+      donor_version[b] = point_version[p];
+    }
+    return donor_px[b];
+  };
+  const double donor_above = options.max_reprojection_px / 3.0;
   for (std::size_t u = 0; u < blobs.size(); ++u) {
     if (used[u] || !valid[u]) continue;
     int best = -1;
@@ -238,7 +254,10 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
     for (std::size_t v = 0; v < blobs.size(); ++v) {
       if (v == u || blobs[v].camera == blobs[u].camera || !valid[v]) continue;
       const int q = owner[v];
-      if (q >= 0 && static_cast<int>(out.points[static_cast<std::size_t>(q)].blobs.size()) <= spare_above - 1) continue;
+      // Two blobs no point wanted were already offered as a pair above: only owned spare rays here.
+      if (q < 0 || static_cast<int>(out.points[static_cast<std::size_t>(q)].blobs.size()) <= spare_above - 1) continue;
+      const double donor = donor_of(v, static_cast<std::size_t>(q));
+      if (!(donor > donor_above)) continue;
       const Observation pair[2] = {{blobs[u].camera, blobs[u].pixel, 1.0}, {blobs[v].camera, blobs[v].pixel, 1.0}};
       const TriangulatedPoint t = triangulate(rig, pair, {.method = TriangulationMethod::kDlt});
       if (t.status != TriangulationStatus::kOk) continue;
@@ -246,16 +265,9 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
       const double zv = rig[static_cast<std::size_t>(blobs[v].camera)].cam_from_world.apply(t.point_in_world).z();
       if (zu < options.min_depth || zv < options.min_depth || zu > options.max_depth || zv > options.max_depth) continue;
       const double error = 0.5 * (t.reprojection_px[0] + t.reprojection_px[1]);
-      if (q >= 0) {
-        const Camera& cam = rig[static_cast<std::size_t>(blobs[v].camera)];
-        const double donor = (project(cam, out.points[static_cast<std::size_t>(q)].point.point_in_world).pixel -
-                              blobs[v].pixel).norm();
-        // Only a ray its point fits poorly (worse than a third of the tolerance) is handed over, and
-        // only to a pair it fits at least twice as well: a stray blob rarely meets both.
-        if (!(donor > options.max_reprojection_px / 3.0 && error < 0.5 * donor)) continue;
-      } else {
-        continue;  // two blobs no point wanted were already offered as a pair above
-      }
+      // Only a ray its point fits poorly (worse than a third of the tolerance) is handed over, and
+      // only to a pair it fits at least twice as well: a stray blob rarely meets both.
+      if (!(error < 0.5 * donor)) continue;
       if (error < best_error) {
         best_error = error;
         best = static_cast<int>(v);
@@ -272,6 +284,7 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
       auto& donor = out.points[static_cast<std::size_t>(q)].blobs;
       donor.erase(std::find(donor.begin(), donor.end(), best));
       resolve(out.points[static_cast<std::size_t>(q)]);
+      point_version[static_cast<std::size_t>(q)] = ++clock;
     }
     resolve(m);
     for (int b : m.blobs) {
@@ -279,6 +292,7 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
       owner[static_cast<std::size_t>(b)] = static_cast<int>(out.points.size());
     }
     out.points.push_back(std::move(m));
+    point_version.push_back(++clock);
   }
   std::erase_if(out.points, [&](const MatchedPoint& m) {
     if (m.point.status == TriangulationStatus::kOk) return false;
