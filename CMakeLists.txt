@@ -18,9 +18,11 @@ endif()
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# ccache, when installed. Paths inside the source tree are hashed relative to it (base_dir) and the
+# build directory is not hashed (hash_dir), so a clone in another folder hits the cache of this one.
 find_program(KINEMA_CCACHE ccache)
 if(KINEMA_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${KINEMA_CCACHE}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CMAKE_COMMAND};-E;env;CCACHE_BASEDIR=${PROJECT_SOURCE_DIR};CCACHE_NOHASHDIR=1;${KINEMA_CCACHE}")
 endif()
 
 include(GNUInstallDirs)
@@ -31,6 +33,15 @@ find_package(fmt REQUIRED)
 
 add_subdirectory(src)
 add_subdirectory(apps/kinema)
+
+# The source and build folders, for tests and benchmarks that read the examples: one generated
+# object holds them (tests/support/kinema_test/paths.hpp), so every other object is path-free.
+if(KINEMA_BUILD_TESTS OR KINEMA_BUILD_BENCHMARKS)
+  configure_file(tests/support/paths.cpp.in ${PROJECT_BINARY_DIR}/test_support/paths.cpp @ONLY)
+  add_library(kinema_test_paths STATIC ${PROJECT_BINARY_DIR}/test_support/paths.cpp)
+  target_include_directories(kinema_test_paths PUBLIC ${PROJECT_SOURCE_DIR}/tests/support)
+  kinema_apply_flags(kinema_test_paths)
+endif()
 
 if(KINEMA_BUILD_TESTS)
   enable_testing()

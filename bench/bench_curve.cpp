@@ -65,7 +65,8 @@ void random_access(benchmark::State& state, Interpolation interpolation) {
 // A 31-joint × 3-channel clip of Bézier curves, all sampled at one time per frame.
 void clip_frame(benchmark::State& state) {
   std::vector<FCurve> curves;
-  for (int c = 0; c < 93; ++c) curves.push_back(make_curve(Interpolation::kBezier, 300, 10 + static_cast<std::uint64_t>(c)));
+  for (int c = 0; c < 93; ++c)
+    curves.push_back(make_curve(Interpolation::kBezier, 300, 10 + static_cast<std::uint64_t>(c)));
   std::vector<kinema::curve::SegmentCursor> cursors(curves.size());
   std::vector<double> out(curves.size());
   double t = 0.0;
@@ -80,7 +81,8 @@ void clip_frame(benchmark::State& state) {
 }
 
 // A typed track of `keys` keys at 30 Hz with random values (unit quaternions / normals).
-kinema::curve::Track make_track(kinema::curve::TrackType type, Interpolation interpolation, int keys, std::uint64_t seed) {
+kinema::curve::Track make_track(kinema::curve::TrackType type, Interpolation interpolation,
+                                int keys, std::uint64_t seed) {
   kinema::math::SplitMix64 rng(seed);
   kinema::curve::TrackDesc d;
   d.name = "bench." + std::to_string(seed);
@@ -93,7 +95,9 @@ kinema::curve::Track make_track(kinema::curve::TrackType type, Interpolation int
     k.interpolation = interpolation;
     if (type == kinema::curve::TrackType::kQuaternion) {
       // Mocap-like: consecutive keys a few degrees apart.
-      q = (q * kinema::math::Quat(1.0, rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05))).normalized();
+      q = (q * kinema::math::Quat(1.0, rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05),
+                                  rng.uniform(-0.05, 0.05)))
+              .normalized();
       k.value = {q.w(), q.x(), q.y(), q.z()};
     } else {
       for (std::size_t c = 0; c < width; ++c) k.value.push_back(rng.uniform(-1, 1));
@@ -103,7 +107,8 @@ kinema::curve::Track make_track(kinema::curve::TrackType type, Interpolation int
   return kinema::curve::Track::build(d).value();
 }
 
-void track_sequential(benchmark::State& state, kinema::curve::TrackType type, Interpolation interpolation) {
+void track_sequential(benchmark::State& state, kinema::curve::TrackType type,
+                      Interpolation interpolation) {
   const kinema::curve::Track track = make_track(type, interpolation, 1000, 5);
   const std::vector<double> times = sample_times(track.back_time(), 10000);
   std::vector<double> out(track.width());
@@ -117,7 +122,8 @@ void track_sequential(benchmark::State& state, kinema::curve::TrackType type, In
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(times.size()));
 }
 
-void track_random(benchmark::State& state, kinema::curve::TrackType type, Interpolation interpolation) {
+void track_random(benchmark::State& state, kinema::curve::TrackType type,
+                  Interpolation interpolation) {
   const kinema::curve::Track track = make_track(type, interpolation, 1000, 6);
   kinema::math::SplitMix64 rng(7);
   std::vector<double> times(4096);
@@ -137,8 +143,9 @@ void track_random(benchmark::State& state, kinema::curve::TrackType type, Interp
 void rotation_clip_31(benchmark::State& state) {
   kinema::curve::ClipDesc d;
   for (int j = 0; j < 31; ++j) {
-    d.tracks.push_back(make_track(kinema::curve::TrackType::kQuaternion, Interpolation::kLinear, 300,
-                                  100 + static_cast<std::uint64_t>(j)).desc());
+    d.tracks.push_back(make_track(kinema::curve::TrackType::kQuaternion, Interpolation::kLinear,
+                                  300, 100 + static_cast<std::uint64_t>(j))
+                           .desc());
     d.tracks.back().name = "joint" + std::to_string(j) + ".rotation";
   }
   const kinema::curve::Clip clip = kinema::curve::Clip::build(d).value();
@@ -163,7 +170,8 @@ void rotation_clip_31_eigen(benchmark::State& state) {
   };
   std::vector<Keys> tracks;
   for (int j = 0; j < 31; ++j) {
-    const auto track = make_track(kinema::curve::TrackType::kQuaternion, Interpolation::kLinear, 300, 100 + static_cast<std::uint64_t>(j));
+    const auto track = make_track(kinema::curve::TrackType::kQuaternion, Interpolation::kLinear,
+                                  300, 100 + static_cast<std::uint64_t>(j));
     Keys k;
     for (const auto& key : track.desc().keys) {
       k.times.push_back(key.time);
@@ -178,7 +186,11 @@ void rotation_clip_31_eigen(benchmark::State& state) {
     for (std::size_t j = 0; j < tracks.size(); ++j) {
       const Keys& k = tracks[j];
       const auto it = std::upper_bound(k.times.begin(), k.times.end(), t);
-      const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(std::max<std::ptrdiff_t>(it - k.times.begin(), 1)), k.times.size() - 1) - 1;
+      const std::size_t i =
+          std::min<std::size_t>(
+              static_cast<std::size_t>(std::max<std::ptrdiff_t>(it - k.times.begin(), 1)),
+              k.times.size() - 1) -
+          1;
       const double u = std::clamp((t - k.times[i]) / (k.times[i + 1] - k.times[i]), 0.0, 1.0);
       pose[j] = k.rotations[i].slerp(u, k.rotations[i + 1]);
     }
@@ -192,10 +204,14 @@ void rotation_clip_31_eigen(benchmark::State& state) {
 }  // namespace
 
 using kinema::curve::TrackType;
-BENCHMARK_CAPTURE(track_sequential, quaternion_slerp, TrackType::kQuaternion, Interpolation::kLinear);
-BENCHMARK_CAPTURE(track_sequential, quaternion_squad, TrackType::kQuaternion, Interpolation::kSquad);
-BENCHMARK_CAPTURE(track_sequential, quaternion_c1_spline, TrackType::kQuaternion, Interpolation::kBezier);
-BENCHMARK_CAPTURE(track_sequential, quaternion_c2_spline, TrackType::kQuaternion, Interpolation::kSpline);
+BENCHMARK_CAPTURE(track_sequential, quaternion_slerp, TrackType::kQuaternion,
+                  Interpolation::kLinear);
+BENCHMARK_CAPTURE(track_sequential, quaternion_squad, TrackType::kQuaternion,
+                  Interpolation::kSquad);
+BENCHMARK_CAPTURE(track_sequential, quaternion_c1_spline, TrackType::kQuaternion,
+                  Interpolation::kBezier);
+BENCHMARK_CAPTURE(track_sequential, quaternion_c2_spline, TrackType::kQuaternion,
+                  Interpolation::kSpline);
 BENCHMARK_CAPTURE(track_sequential, normal_cubic, TrackType::kNormal, Interpolation::kBezier);
 BENCHMARK_CAPTURE(track_sequential, vec3_bezier, TrackType::kVec3, Interpolation::kBezier);
 BENCHMARK_CAPTURE(track_sequential, vec3_catmull_rom, TrackType::kVec3, Interpolation::kCatmullRom);

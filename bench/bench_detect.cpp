@@ -8,13 +8,13 @@
 // Run: build/release/bench/bench_detect
 #include <benchmark/benchmark.h>
 
-#include <opencv2/core.hpp>
-#include <opencv2/features2d.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <cstring>
 #include <random>
 #include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "kinema/mocap/detect/detect.hpp"
 #include "kinema/mocap/studio/render.hpp"
@@ -37,13 +37,15 @@ const Frames& frames() {
   static const Frames f = [] {
     Frames out;
     std::mt19937_64 rng(8);
-    std::uniform_real_distribution<double> ux(8.0, kWidth - 9.0), uy(8.0, kHeight - 9.0), ur(2.0, 6.0);
+    std::uniform_real_distribution<double> ux(8.0, kWidth - 9.0), uy(8.0, kHeight - 9.0),
+        ur(2.0, 6.0);
     for (int i = 0; i < kFrames; ++i) {
       std::vector<mocap::MarkerSpot> spots;
       while (spots.size() < 40) {
         const mocap::MarkerSpot s{.centre_px = Vec2(ux(rng), uy(rng)), .radius_px = ur(rng)};
         bool clear = true;
-        for (const auto& o : spots) clear &= (o.centre_px - s.centre_px).norm() > o.radius_px + s.radius_px + 3.0;
+        for (const auto& o : spots)
+          clear &= (o.centre_px - s.centre_px).norm() > o.radius_px + s.radius_px + 3.0;
         if (clear) spots.push_back(s);
       }
       core::Image8 image(kWidth, kHeight);
@@ -73,7 +75,8 @@ double mean_error(const std::vector<std::vector<Vec2>>& found) {
 }
 
 cv::Mat as_mat(const core::Image8& image) {
-  return cv::Mat(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data()));
+  return cv::Mat(image.height, image.width, CV_8UC1,
+                 const_cast<std::uint8_t*>(image.pixels.data()));
 }
 
 void BM_Kinema_Detect(benchmark::State& state) {
@@ -131,7 +134,8 @@ void BM_OpenCV_ThresholdConnectedComponents(benchmark::State& state) {
   std::vector<std::vector<Vec2>> found(kFrames);
   const auto run = [&](int i) {
     cv::threshold(as_mat(frames().images[i]), binary, 40, 255, cv::THRESH_BINARY);
-    return cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S, cv::CCL_BBDT);
+    return cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S,
+                                            cv::CCL_BBDT);
   };
   for (int i = 0; i < kFrames; ++i) {
     const int n = run(i);

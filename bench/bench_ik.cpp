@@ -6,18 +6,20 @@
 // Run: build/release/bench/bench_ik
 #include <benchmark/benchmark.h>
 
-#include <kdl/chain.hpp>
-#include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/chainiksolverpos_lma.hpp>
-#include <kdl/chainiksolverpos_nr_jl.hpp>
-#include <kdl/chainiksolvervel_pinv.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <kdl/chain.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainiksolverpos_lma.hpp>
+#include <kdl/chainiksolverpos_nr_jl.hpp>
+#include <kdl/chainiksolvervel_pinv.hpp>
+
+#include "kinema_test/paths.hpp"
 
 #include "kinema/ik/solve.hpp"
 #include "kinema/ik/two_bone.hpp"
@@ -44,11 +46,11 @@ struct Robot {
   JointId root, effector;
   KDL::Chain chain;
   KDL::JntArray lower, upper, seed_kdl;
-  std::vector<double> seed;                    // kinema pose
-  std::vector<int> chain_positions;            // kinema q index of each KDL joint
-  std::vector<int> dofs;                       // kinema DOF index of each KDL joint
-  math::RigidTransform world_from_base;        // the chain's base frame (fixed: above the chain)
-  std::vector<math::RigidTransform> targets;   // world_from_effector
+  std::vector<double> seed;                   // kinema pose
+  std::vector<int> chain_positions;           // kinema q index of each KDL joint
+  std::vector<int> dofs;                      // kinema DOF index of each KDL joint
+  math::RigidTransform world_from_base;       // the chain's base frame (fixed: above the chain)
+  std::vector<math::RigidTransform> targets;  // world_from_effector
 };
 
 // The chain from `base` (exclusive: its frame is the chain's base) down to `effector`, as a KDL
@@ -69,8 +71,8 @@ Robot build(skeleton::Skeleton skeleton_in, const char* base, const char* effect
   std::vector<double> lo, hi, sample_lo, sample_hi;
   auto add = [&](JointId j, int dof_in_joint, const math::Vec3& axis, bool rotation) {
     const KDL::Vector a(axis.x(), axis.y(), axis.z());
-    r.chain.addSegment(
-        KDL::Segment(KDL::Joint(KDL::Vector::Zero(), a, rotation ? KDL::Joint::RotAxis : KDL::Joint::TransAxis)));
+    r.chain.addSegment(KDL::Segment(KDL::Joint(
+        KDL::Vector::Zero(), a, rotation ? KDL::Joint::RotAxis : KDL::Joint::TransAxis)));
     const auto& l = s.dof_limits()[static_cast<std::size_t>(s.dof_begin(j) + dof_in_joint)];
     const bool limited = std::isfinite(l.lower) && std::isfinite(l.upper);
     lo.push_back(limited ? l.lower : -2 * math::kPi);
@@ -79,7 +81,8 @@ Robot build(skeleton::Skeleton skeleton_in, const char* base, const char* effect
     sample_hi.push_back(limited ? l.upper : 0.5 * math::kPi);
     r.chain_positions.push_back(s.position_begin(j) + dof_in_joint);
     r.dofs.push_back(s.dof_begin(j) + dof_in_joint);
-    r.seed[static_cast<std::size_t>(r.chain_positions.back())] = limited ? 0.5 * (l.lower + l.upper) : 0.0;
+    r.seed[static_cast<std::size_t>(r.chain_positions.back())] =
+        limited ? 0.5 * (l.lower + l.upper) : 0.0;
   };
   for (const JointId j : path) {
     // kAfterOffset (URDF, BVH): the offset, then the joint.
@@ -90,7 +93,8 @@ Robot build(skeleton::Skeleton skeleton_in, const char* base, const char* effect
       for (const bool rotations : {false, true}) {
         for (std::size_t i = 0; i < c->channels.size(); ++i) {
           const bool is_rotation = c->channels[i].kind == skeleton::ChannelKind::kRotation;
-          if (is_rotation == rotations) add(j, static_cast<int>(i), c->channels[i].axis, is_rotation);
+          if (is_rotation == rotations)
+            add(j, static_cast<int>(i), c->channels[i].axis, is_rotation);
         }
       }
     }
@@ -122,7 +126,8 @@ Robot build(skeleton::Skeleton skeleton_in, const char* base, const char* effect
 }
 
 Robot load(const char* file, const char* root, const char* effector) {
-  const auto dir = std::filesystem::path(KINEMA_SOURCE_DIR).parent_path() / "shared/data/robots_urdf/example-robot-data";
+  const auto dir =
+      kinema::test::source_dir().parent_path() / "shared/data/robots_urdf/example-robot-data";
   auto robot = io::read_urdf(dir / file);
   if (!robot) return {};
   return build(std::move(robot->skeleton), root, effector);
@@ -130,7 +135,7 @@ Robot load(const char* file, const char* root, const char* effector) {
 
 const Robot& cmu_arm() {
   static const Robot r = [] {
-    auto motion = io::read_bvh(std::filesystem::path(KINEMA_SOURCE_DIR) / "examples/motions/cmu_walk.bvh");
+    auto motion = io::read_bvh(kinema::test::source_dir() / "examples/motions/cmu_walk.bvh");
     if (!motion) return Robot{};
     return build(std::move(motion->skeleton), "LeftShoulder", "LeftHand");
   }();
@@ -149,13 +154,15 @@ const Robot& ur5() {
 // Per-solve timing: mean from the benchmark, median and success as counters.
 void report(benchmark::State& state, std::vector<double>& times, int success, int solves) {
   if (times.empty()) return;
-  std::nth_element(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(times.size() / 2), times.end());
+  std::nth_element(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(times.size() / 2),
+                   times.end());
   state.counters["median_us"] = times[times.size() / 2] * 1e6;
   state.counters["success_pct"] = 100.0 * success / std::max(solves, 1);
 }
 
 bool close_enough(const math::RigidTransform& a, const math::RigidTransform& b) {
-  return (a.translation - b.translation).norm() <= 1e-6 && a.rotation.angularDistance(b.rotation) <= 1e-6;
+  return (a.translation - b.translation).norm() <= 1e-6 &&
+         a.rotation.angularDistance(b.rotation) <= 1e-6;
 }
 
 void BM_Kinema_Lm(benchmark::State& state, const Robot& (*robot)()) {
@@ -175,11 +182,14 @@ void BM_Kinema_Lm(benchmark::State& state, const Robot& (*robot)()) {
   for (auto _ : state) {
     const math::RigidTransform t = r.world_from_base * r.targets[k++ % r.targets.size()];
     std::copy(r.seed.begin(), r.seed.end(), q.begin());
-    const ik::IkTarget goal{.effector = r.effector, .position = t.translation, .orientation = t.rotation};
+    const ik::IkTarget goal{
+        .effector = r.effector, .position = t.translation, .orientation = t.rotation};
     const auto start = std::chrono::steady_clock::now();
     // The same DOFs as the KDL chain.
-    const ik::IkResult result = ik::solve_ik(s, std::span(&goal, 1), q, {.active_dofs = r.dofs}, &scratch);
-    times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    const ik::IkResult result =
+        ik::solve_ik(s, std::span(&goal, 1), q, {.active_dofs = r.dofs}, &scratch);
+    times.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     benchmark::DoNotOptimize(result);
     skeleton::forward_kinematics(s, q, world);
     success += close_enough(world[r.effector.index()], t) ? 1 : 0;
@@ -213,15 +223,18 @@ void BM_Kdl(benchmark::State& state, const Robot& (*robot)(), bool lma) {
     const KDL::Frame goal = kdl_frame(t);
     const auto start = std::chrono::steady_clock::now();
     const int rc = lma ? lm.CartToJnt(r.seed_kdl, goal, out) : nr.CartToJnt(r.seed_kdl, goal, out);
-    times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    times.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     benchmark::DoNotOptimize(rc);
     KDL::Frame reached;
     fk.JntToCart(out, reached);
     bool in_limits = true;
-    for (unsigned i = 0; i < n; ++i) in_limits = in_limits && out(i) >= r.lower(i) - 1e-12 && out(i) <= r.upper(i) + 1e-12;
+    for (unsigned i = 0; i < n; ++i)
+      in_limits = in_limits && out(i) >= r.lower(i) - 1e-12 && out(i) <= r.upper(i) + 1e-12;
     double x, y, z, w;
     reached.M.GetQuaternion(x, y, z, w);
-    const math::RigidTransform got{math::Quat(w, x, y, z), math::Vec3(reached.p.x(), reached.p.y(), reached.p.z())};
+    const math::RigidTransform got{math::Quat(w, x, y, z),
+                                   math::Vec3(reached.p.x(), reached.p.y(), reached.p.z())};
     success += in_limits && close_enough(got, t) ? 1 : 0;
     ++solves;
   }
@@ -229,12 +242,20 @@ void BM_Kdl(benchmark::State& state, const Robot& (*robot)(), bool lma) {
 }
 
 BENCHMARK_CAPTURE(BM_Kinema_Lm, panda, panda)->Iterations(1000)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Kdl, panda_nr_jl, panda, false)->Iterations(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Kdl, panda_nr_jl, panda, false)
+    ->Iterations(1000)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Kdl, panda_lma, panda, true)->Iterations(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Kinema_Lm, ur5, ur5)->Iterations(1000)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Kinema_Lm, cmu_left_arm, cmu_arm)->Iterations(1000)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Kdl, cmu_left_arm_nr_jl, cmu_arm, false)->Iterations(1000)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Kdl, cmu_left_arm_lma, cmu_arm, true)->Iterations(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Kinema_Lm, cmu_left_arm, cmu_arm)
+    ->Iterations(1000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Kdl, cmu_left_arm_nr_jl, cmu_arm, false)
+    ->Iterations(1000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Kdl, cmu_left_arm_lma, cmu_arm, true)
+    ->Iterations(1000)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Kdl, ur5_nr_jl, ur5, false)->Iterations(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Kdl, ur5_lma, ur5, true)->Iterations(1000)->Unit(benchmark::kMicrosecond);
 
@@ -253,7 +274,8 @@ void BM_TwoBone(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     const auto& e = cases[k++ & 255];
-    benchmark::DoNotOptimize(ik::solve_two_bone(e[0], e[1], e[2], e[3], {.pole = math::Vec3::UnitZ()}));
+    benchmark::DoNotOptimize(
+        ik::solve_two_bone(e[0], e[1], e[2], e[3], {.pole = math::Vec3::UnitZ()}));
   }
 }
 BENCHMARK(BM_TwoBone);

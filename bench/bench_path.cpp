@@ -3,13 +3,12 @@
 // types with arc length to race against in the same binary; the figures go to docs/PERFORMANCE.md.
 #include <benchmark/benchmark.h>
 
-#include "kinema/path/surface_path.hpp"
-
 #include <vector>
 
 #include "kinema/math/random_rotation.hpp"
 #include "kinema/path/arc_length.hpp"
 #include "kinema/path/frames.hpp"
+#include "kinema/path/surface_path.hpp"
 
 namespace {
 
@@ -20,13 +19,16 @@ using kinema::path::Curve;
 std::vector<Vec3> points(std::size_t n) {
   kinema::math::SplitMix64 rng(1);
   std::vector<Vec3> p;
-  for (std::size_t i = 0; i < n; ++i) p.emplace_back(static_cast<double>(i), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  for (std::size_t i = 0; i < n; ++i)
+    p.emplace_back(static_cast<double>(i), rng.uniform(-1, 1), rng.uniform(-1, 1));
   return p;
 }
 
 void evaluate(benchmark::State& state, const Curve& curve) {
   std::vector<double> u(1 << 14);
-  for (std::size_t i = 0; i < u.size(); ++i) u[i] = curve.u_min() + (curve.u_max() - curve.u_min()) * static_cast<double>(i) / static_cast<double>(u.size());
+  for (std::size_t i = 0; i < u.size(); ++i)
+    u[i] = curve.u_min() +
+           (curve.u_max() - curve.u_min()) * static_cast<double>(i) / static_cast<double>(u.size());
   for (auto _ : state) {
     for (double x : u) benchmark::DoNotOptimize(curve.evaluate(x));
   }
@@ -34,7 +36,8 @@ void evaluate(benchmark::State& state, const Curve& curve) {
 }
 
 void catmull_rom_evaluate(benchmark::State& state) {
-  evaluate(state, Curve::catmull_rom(points(100), kinema::path::CatmullRomKind::kCentripetal).value());
+  evaluate(state,
+           Curve::catmull_rom(points(100), kinema::path::CatmullRomKind::kCentripetal).value());
 }
 
 void nurbs_evaluate(benchmark::State& state) {
@@ -46,13 +49,17 @@ void nurbs_evaluate(benchmark::State& state) {
 }
 
 void arc_length_build(benchmark::State& state) {
-  const Curve c = Curve::catmull_rom(points(100), kinema::path::CatmullRomKind::kCentripetal).value();
+  const Curve c =
+      Curve::catmull_rom(points(100), kinema::path::CatmullRomKind::kCentripetal).value();
   for (auto _ : state) benchmark::DoNotOptimize(ArcLength::build(c).value().total());
   state.SetItemsProcessed(state.iterations() * 99);  // segments
 }
 
 void arc_length_inversion(benchmark::State& state) {
-  const ArcLength a = ArcLength::build(Curve::catmull_rom(points(100), kinema::path::CatmullRomKind::kCentripetal).value()).value();
+  const ArcLength a =
+      ArcLength::build(
+          Curve::catmull_rom(points(100), kinema::path::CatmullRomKind::kCentripetal).value())
+          .value();
   kinema::math::SplitMix64 rng(2);
   std::vector<double> s(4096);
   for (double& x : s) x = rng.uniform(0.0, a.total());
@@ -64,11 +71,16 @@ void arc_length_inversion(benchmark::State& state) {
 
 // Frames for 10⁶ samples of a 100-point centripetal Catmull-Rom path (issue 4's workload).
 void frames(benchmark::State& state, bool frenet) {
-  const ArcLength a = ArcLength::build(Curve::catmull_rom(points(100), kinema::path::CatmullRomKind::kCentripetal).value()).value();
+  const ArcLength a =
+      ArcLength::build(
+          Curve::catmull_rom(points(100), kinema::path::CatmullRomKind::kCentripetal).value())
+          .value();
   std::vector<double> s(1000000);
-  for (std::size_t i = 0; i < s.size(); ++i) s[i] = a.total() * static_cast<double>(i) / static_cast<double>(s.size() - 1);
+  for (std::size_t i = 0; i < s.size(); ++i)
+    s[i] = a.total() * static_cast<double>(i) / static_cast<double>(s.size() - 1);
   for (auto _ : state) {
-    const auto f = frenet ? kinema::path::frenet_frames(a, s) : kinema::path::rotation_minimising_frames(a, s);
+    const auto f =
+        frenet ? kinema::path::frenet_frames(a, s) : kinema::path::rotation_minimising_frames(a, s);
     benchmark::DoNotOptimize(f.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(s.size()));
@@ -86,10 +98,12 @@ BENCHMARK(arc_length_inversion);
 // bench_geodesic, next to CGAL.
 const kinema::path::SurfaceMesh& terrain() {
   static const kinema::path::SurfaceMesh mesh = [] {
-    kinema::path::HeightField field{.columns = 225, .rows = 225, .origin = {0, 0}, .spacing = {0.02, 0.02}};
+    kinema::path::HeightField field{
+        .columns = 225, .rows = 225, .origin = {0, 0}, .spacing = {0.02, 0.02}};
     for (int r = 0; r < field.rows; ++r)
       for (int c = 0; c < field.columns; ++c)
-        field.heights.push_back(0.2 * std::sin(0.9 * c * 0.02) * std::cos(1.3 * r * 0.02) + 0.05 * std::sin(7.0 * c * 0.02 + 3.0 * r * 0.02));
+        field.heights.push_back(0.2 * std::sin(0.9 * c * 0.02) * std::cos(1.3 * r * 0.02) +
+                                0.05 * std::sin(7.0 * c * 0.02 + 3.0 * r * 0.02));
     return kinema::path::height_field_mesh(field).value();
   }();
   return mesh;
@@ -97,7 +111,9 @@ const kinema::path::SurfaceMesh& terrain() {
 
 void plane_slice_100k_triangles(benchmark::State& state) {
   const auto& mesh = terrain();
-  for (auto _ : state) benchmark::DoNotOptimize(kinema::path::plane_slice_path(mesh, {0.1, 0.2, 0}, {4.3, 4.1, 0})->length);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        kinema::path::plane_slice_path(mesh, {0.1, 0.2, 0}, {4.3, 4.1, 0})->length);
 }
 BENCHMARK(plane_slice_100k_triangles)->Unit(benchmark::kMillisecond);
 

@@ -3,10 +3,11 @@
 // the same for every library; the reported time is per batch (divide by kBatch for one call).
 #include <benchmark/benchmark.h>
 
+#include <vector>
+
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtx/euler_angles.hpp>
-#include <vector>
 
 #include "kinema/math/euler.hpp"
 #include "kinema/math/interpolation.hpp"
@@ -64,11 +65,11 @@ void run_batch(benchmark::State& state, Kernel kernel) {
 }
 
 // The macro names each benchmark BM_<kernel>_<library>, the names docs/PERFORMANCE.md quotes.
-#define KINEMA_BENCH(name, expression)                                 \
-  void BM_##name(benchmark::State& state) {                            \
-    const Data& d = data();                                            \
-    run_batch(state, [&d](int i) { return expression; });              \
-  }                                                                    \
+#define KINEMA_BENCH(name, expression)                    \
+  void BM_##name(benchmark::State& state) {               \
+    const Data& d = data();                               \
+    run_batch(state, [&d](int i) { return expression; }); \
+  }                                                       \
   BENCHMARK(BM_##name)
 
 namespace km = kinema::math;
@@ -111,12 +112,12 @@ KINEMA_BENCH(FromMatrix_GLM, glm::quat_cast(d.gm[i]));
 
 // Euler angles: intrinsic ZYX (yaw, pitch, roll) for all three.
 KINEMA_BENCH(EulerToQuat_Kinema, km::quat_from_euler(d.euler[i], kZYX));
-KINEMA_BENCH(EulerToQuat_Eigen,
-             Quat(Eigen::AngleAxisd(d.euler[i][0], Vec3::UnitZ()) *
-                  Eigen::AngleAxisd(d.euler[i][1], Vec3::UnitY()) *
-                  Eigen::AngleAxisd(d.euler[i][2], Vec3::UnitX())));
+KINEMA_BENCH(EulerToQuat_Eigen, Quat(Eigen::AngleAxisd(d.euler[i][0], Vec3::UnitZ()) *
+                                     Eigen::AngleAxisd(d.euler[i][1], Vec3::UnitY()) *
+                                     Eigen::AngleAxisd(d.euler[i][2], Vec3::UnitX())));
 KINEMA_BENCH(EulerToQuat_GLM,
-             glm::quat_cast(glm::dmat3(glm::eulerAngleZYX(d.euler[i][0], d.euler[i][1], d.euler[i][2]))));
+             glm::quat_cast(glm::dmat3(glm::eulerAngleZYX(d.euler[i][0], d.euler[i][1],
+                                                          d.euler[i][2]))));
 
 KINEMA_BENCH(QuatToEuler_Kinema, km::euler_from_quat(d.a[i], kZYX).angles);
 KINEMA_BENCH(QuatToEuler_Eigen, Vec3(d.a[i].toRotationMatrix().eulerAngles(2, 1, 0)));

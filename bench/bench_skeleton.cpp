@@ -3,14 +3,16 @@
 // parsing throughput. Run: build/release/bench/bench_skeleton
 #include <benchmark/benchmark.h>
 
+#include <string>
+#include <vector>
+
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/tree.hpp>
 #include <kdl/treefksolverpos_recursive.hpp>
 
-#include <string>
-#include <vector>
+#include "kinema_test/paths.hpp"
 
 #include "kinema/core/file.hpp"
 #include "kinema/io/bvh.hpp"
@@ -25,7 +27,7 @@ using namespace kinema;
 
 const skeleton::Motion& cmu() {
   static const skeleton::Motion motion = [] {
-    auto m = io::read_bvh(std::string(KINEMA_SOURCE_DIR) + "/examples/motions/cmu_walk.bvh");
+    auto m = io::read_bvh(kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh");
     if (!m) std::abort();
     return std::move(*m);
   }();
@@ -53,22 +55,27 @@ KdlTree kdl_tree(const skeleton::Skeleton& s) {
     const skeleton::JointId j{static_cast<int>(k)};
     const std::string parent = s.parent(j).valid() ? out.tip[s.parent(j).index()] : "world";
     std::string last = s.name(j) + "/offset";
-    out.tree.addSegment(KDL::Segment(last, KDL::Joint(KDL::Joint::None), kdl_frame(s.joint(j).offset)), parent);
+    out.tree.addSegment(
+        KDL::Segment(last, KDL::Joint(KDL::Joint::None), kdl_frame(s.joint(j).offset)), parent);
     if (const auto* c = std::get_if<skeleton::ChannelJoint>(&s.joint(j).articulation)) {
       // Translations first, then rotations in order (kinema's BVH semantics).
       std::vector<int> order;
       for (int i = 0; i < static_cast<int>(c->channels.size()); ++i) {
-        if (c->channels[static_cast<std::size_t>(i)].kind == skeleton::ChannelKind::kTranslation) order.push_back(i);
+        if (c->channels[static_cast<std::size_t>(i)].kind == skeleton::ChannelKind::kTranslation)
+          order.push_back(i);
       }
       for (int i = 0; i < static_cast<int>(c->channels.size()); ++i) {
-        if (c->channels[static_cast<std::size_t>(i)].kind == skeleton::ChannelKind::kRotation) order.push_back(i);
+        if (c->channels[static_cast<std::size_t>(i)].kind == skeleton::ChannelKind::kRotation)
+          order.push_back(i);
       }
       for (const int i : order) {
         const auto& ch = c->channels[static_cast<std::size_t>(i)];
         const KDL::Vector axis(ch.axis.x(), ch.axis.y(), ch.axis.z());
-        const auto type = ch.kind == skeleton::ChannelKind::kRotation ? KDL::Joint::RotAxis : KDL::Joint::TransAxis;
+        const auto type = ch.kind == skeleton::ChannelKind::kRotation ? KDL::Joint::RotAxis
+                                                                      : KDL::Joint::TransAxis;
         const std::string name = s.name(j) + "/" + std::to_string(i);
-        out.tree.addSegment(KDL::Segment(name, KDL::Joint(name, KDL::Vector::Zero(), axis, type)), last);
+        out.tree.addSegment(KDL::Segment(name, KDL::Joint(name, KDL::Vector::Zero(), axis, type)),
+                            last);
         out.q_map.push_back(s.position_begin(j) + i);
         last = name;
       }
@@ -148,7 +155,8 @@ void BM_Fk31_Kdl_TreeAllSegments(benchmark::State& state) {
     const auto slash = name.rfind('/');
     const auto joint = m.skeleton.find(name.substr(0, slash));
     const int channel = std::stoi(name.substr(slash + 1));
-    q(GetTreeElementQNr(element)) = m.frame(100)[static_cast<std::size_t>(m.skeleton.position_begin(joint) + channel)];
+    q(GetTreeElementQNr(element)) =
+        m.frame(100)[static_cast<std::size_t>(m.skeleton.position_begin(joint) + channel)];
     ++n;
   }
   if (n != m.skeleton.position_count()) std::abort();
@@ -162,7 +170,9 @@ void BM_Fk31_Kdl_TreeAllSegments(benchmark::State& state) {
   skeleton::forward_kinematics(m.skeleton, m.frame(100), world);
   double worst = 0;
   for (std::size_t k = 0; k < world.size(); ++k) {
-    worst = std::max(worst, (math::Vec3(out[k].p.x(), out[k].p.y(), out[k].p.z()) - world[k].translation).norm());
+    worst = std::max(
+        worst,
+        (math::Vec3(out[k].p.x(), out[k].p.y(), out[k].p.z()) - world[k].translation).norm());
   }
   state.counters["max_position_difference"] = worst;
 }
@@ -177,8 +187,11 @@ skeleton::Skeleton arm7() {
     skeleton::JointDesc j;
     j.name = std::string("link").append(std::to_string(i + 1));
     j.parent = i == 0 ? std::string("base") : std::string("link").append(std::to_string(i));
-    j.offset.translation = math::Vec3(i % 3 == 2 ? 0.0825 : 0.0, i % 2 == 0 ? -lengths[i] : 0.0, i % 2 == 1 ? lengths[i] : 0.0);
-    j.offset.rotation = Eigen::AngleAxisd(i % 2 == 0 ? -math::kHalfPi : math::kHalfPi, math::Vec3::UnitX()) * math::Quat::Identity();
+    j.offset.translation = math::Vec3(i % 3 == 2 ? 0.0825 : 0.0, i % 2 == 0 ? -lengths[i] : 0.0,
+                                      i % 2 == 1 ? lengths[i] : 0.0);
+    j.offset.rotation =
+        Eigen::AngleAxisd(i % 2 == 0 ? -math::kHalfPi : math::kHalfPi, math::Vec3::UnitX()) *
+        math::Quat::Identity();
     j.articulation = skeleton::RevoluteJoint{math::Vec3::UnitZ()};
     d.joints.push_back(j);
   }
@@ -200,7 +213,8 @@ KDL::Chain kdl_chain(const skeleton::Skeleton& s) {
     chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), kdl_frame(s.joint(j).offset)));
     if (revolute) {
       const auto& a = std::get<skeleton::RevoluteJoint>(s.joint(j).articulation).axis;
-      chain.addSegment(KDL::Segment(KDL::Joint(KDL::Vector::Zero(), KDL::Vector(a.x(), a.y(), a.z()), KDL::Joint::RotAxis)));
+      chain.addSegment(KDL::Segment(
+          KDL::Joint(KDL::Vector::Zero(), KDL::Vector(a.x(), a.y(), a.z()), KDL::Joint::RotAxis)));
     }
   }
   return chain;
@@ -278,23 +292,28 @@ BENCHMARK(BM_Fk7_Kdl);
 
 // BVH: the bundled file's motion section repeated to about 8 MB.
 void BM_BvhParse(benchmark::State& state) {
-  auto text = core::read_file(std::string(KINEMA_SOURCE_DIR) + "/examples/motions/cmu_walk.bvh");
+  auto text =
+      core::read_file(kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh");
   if (!text) std::abort();
   const std::size_t motion_at = text->find("Frame Time:");
   const std::size_t data_at = text->find('\n', motion_at) + 1;
   const std::string header = text->substr(0, text->find("Frames:"));
   const std::string frames = text->substr(data_at);
-  const std::size_t lines = static_cast<std::size_t>(std::count(frames.begin(), frames.end(), '\n'));
+  const std::size_t lines =
+      static_cast<std::size_t>(std::count(frames.begin(), frames.end(), '\n'));
   std::string big = header;
   std::size_t repeat = 8'000'000 / frames.size() + 1;
-  big.append("Frames: ").append(std::to_string(lines * repeat)).append("\r\nFrame Time: .0083333\r\n");
+  big.append("Frames: ")
+      .append(std::to_string(lines * repeat))
+      .append("\r\nFrame Time: .0083333\r\n");
   for (std::size_t i = 0; i < repeat; ++i) big += frames;
   for (auto _ : state) {
     auto m = io::parse_bvh(big);
     if (!m) std::abort();
     benchmark::DoNotOptimize(m->positions.data());
   }
-  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(big.size() - header.size()));
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(big.size() - header.size()));
 }
 BENCHMARK(BM_BvhParse)->Unit(benchmark::kMillisecond);
 

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "kinema_test/paths.hpp"
+
 #include "kinema/io/bvh.hpp"
 #include "kinema/mocap/studio/marker_set.hpp"
 #include "kinema/mocap/studio/rig_layout.hpp"
@@ -30,7 +32,8 @@ struct Fixture {
 const Fixture& fixture() {
   static const Fixture f = [] {
     Fixture x;
-    auto motion = io::read_bvh(std::string(KINEMA_SOURCE_DIR) + "/examples/motions/cmu_walk.bvh");
+    auto motion =
+        io::read_bvh(kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh");
     x.staged = *mocap::stage_motion(*motion);
     x.rig = *mocap::ring_rig({.cameras = 8}, {}, 1);
     x.markers = *mocap::place_markers(*mocap::builtin_marker_set("full"), x.staged.motion.skeleton);
@@ -40,7 +43,8 @@ const Fixture& fixture() {
       for (std::size_t c = 0; c < x.rig.size(); ++c)
         for (std::size_t m = 0; m < x.take.marker_names.size(); ++m) {
           const auto& v = x.take.view(fr, c, m);
-          if (v.visibility == mocap::Visibility::kVisible) b.push_back({static_cast<int>(c), v.observed, 1.0});
+          if (v.visibility == mocap::Visibility::kVisible)
+            b.push_back({static_cast<int>(c), v.observed, 1.0});
         }
       x.blobs.push_back(std::move(b));
     }
@@ -56,8 +60,8 @@ void BM_SimulateTake(benchmark::State& state) {
     benchmark::DoNotOptimize(take->views.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(f.take.frame_count));
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations() * f.take.frame_count),
-                                                      benchmark::Counter::kIsRate);
+  state.counters["frames_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * f.take.frame_count), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_SimulateTake)->Unit(benchmark::kMillisecond);
 
@@ -66,13 +70,16 @@ void BM_ReconstructFrame(benchmark::State& state) {
   std::size_t i = 0;
   std::size_t points = 0;
   for (auto _ : state) {
-    auto r = mocap::match_unlabelled(f.rig, f.blobs[i], {.max_epipolar_px = 1.5, .max_reprojection_px = 1.5, .min_rays = 2});
+    auto r = mocap::match_unlabelled(
+        f.rig, f.blobs[i], {.max_epipolar_px = 1.5, .max_reprojection_px = 1.5, .min_rays = 2});
     points += r.points.size();
     benchmark::DoNotOptimize(r.points.data());
     i = (i + 1) % f.blobs.size();
   }
-  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["points_per_frame"] = static_cast<double>(points) / static_cast<double>(state.iterations());
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["points_per_frame"] =
+      static_cast<double>(points) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_ReconstructFrame)->Unit(benchmark::kMillisecond);
 

@@ -8,14 +8,13 @@
 // Run: build/release/bench/bench_triangulate
 #include <benchmark/benchmark.h>
 
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core.hpp>
-
-#include <Eigen/SVD>
-
 #include <cmath>
 #include <random>
 #include <vector>
+
+#include <Eigen/SVD>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
 
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/mocap/calibrate/calibrate.hpp"
@@ -46,7 +45,8 @@ const Scene& scene() {
       c.height = 1024;
       c.intrinsics = {.fx = 1000.0 + 10.0 * i, .fy = 1000.0 + 10.0 * i, .cx = 640.0, .cy = 512.0};
       const double a = 2.0 * M_PI * i / 8.0;
-      c.cam_from_world = mocap::look_at(Vec3(4.0 * std::cos(a), 4.0 * std::sin(a), 2.5), Vec3(0, 0, 1), Vec3::UnitZ());
+      c.cam_from_world = mocap::look_at(Vec3(4.0 * std::cos(a), 4.0 * std::sin(a), 2.5),
+                                        Vec3(0, 0, 1), Vec3::UnitZ());
       out.rig.push_back(c);
       out.P.push_back(mocap::projection_matrix(c));
     }
@@ -57,7 +57,8 @@ const Scene& scene() {
       const Vec3 x(u(rng), u(rng), 1.0 + u(rng));
       out.truth.push_back(x);
       std::vector<Vec2> px;
-      for (const auto& c : out.rig) px.push_back(mocap::project(c, x).pixel + Vec2(noise(rng), noise(rng)));
+      for (const auto& c : out.rig)
+        px.push_back(mocap::project(c, x).pixel + Vec2(noise(rng), noise(rng)));
       out.pixels.push_back(px);
     }
     return out;
@@ -74,9 +75,9 @@ const std::vector<int>& views(int n) {
 void report(benchmark::State& state, double sum_sq) {
   state.counters["rms_mm"] = std::sqrt(sum_sq / kPoints) * 1000.0;
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * kPoints);
-  state.counters["us_per_point"] = benchmark::Counter(static_cast<double>(kPoints) * static_cast<double>(state.iterations()),
-                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert,
-                                                      benchmark::Counter::kIs1000);
+  state.counters["us_per_point"] = benchmark::Counter(
+      static_cast<double>(kPoints) * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert, benchmark::Counter::kIs1000);
 }
 
 void BM_Kinema_Linear(benchmark::State& state) {
@@ -86,7 +87,9 @@ void BM_Kinema_Linear(benchmark::State& state) {
   for (int c : v) P.push_back(s.P[static_cast<std::size_t>(c)]);
   std::vector<std::vector<Vec2>> px(kPoints);
   for (int k = 0; k < kPoints; ++k)
-    for (int c : v) px[static_cast<std::size_t>(k)].push_back(s.pixels[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)]);
+    for (int c : v)
+      px[static_cast<std::size_t>(k)].push_back(
+          s.pixels[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)]);
   double sum_sq = 0.0;
   for (auto _ : state) {
     sum_sq = 0.0;
@@ -105,7 +108,9 @@ void BM_Kinema_Nonlinear(benchmark::State& state) {
   const auto& v = views(static_cast<int>(state.range(0)));
   std::vector<std::vector<mocap::Observation>> obs(kPoints);
   for (int k = 0; k < kPoints; ++k)
-    for (int c : v) obs[static_cast<std::size_t>(k)].push_back({c, s.pixels[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)], 1.0});
+    for (int c : v)
+      obs[static_cast<std::size_t>(k)].push_back(
+          {c, s.pixels[static_cast<std::size_t>(k)][static_cast<std::size_t>(c)], 1.0});
   double sum_sq = 0.0;
   for (auto _ : state) {
     sum_sq = 0.0;

@@ -20,8 +20,10 @@ using kinema::math::Vec3;
 void write_svg(FILE* f, const std::vector<Vec3>& slerp_path, const std::vector<Vec3>& euler_path,
                const Vec3& axis) {
   const double size = 300.0, radius = 120.0;
-  std::fprintf(f, "<svg xmlns='http://www.w3.org/2000/svg' width='%.0f' height='%.0f' "
-                  "font-family='sans-serif' font-size='13'>\n", 2 * size, size + 60);
+  std::fprintf(f,
+               "<svg xmlns='http://www.w3.org/2000/svg' width='%.0f' height='%.0f' "
+               "font-family='sans-serif' font-size='13'>\n",
+               2 * size, size + 60);
   std::fprintf(f, "<rect width='100%%' height='100%%' fill='white'/>\n");
   const Vec3 edge_on = axis.cross(Vec3(1, -1, 0)).normalized();  // in the plane, ⟂ axis
   const Vec3 views[2] = {Vec3(1.0, 0.35, 0.55).normalized(), (edge_on + 0.12 * axis).normalized()};
@@ -33,12 +35,17 @@ void write_svg(FILE* f, const std::vector<Vec3>& slerp_path, const std::vector<V
     const double cx = size * panel + size / 2, cy = size / 2 + 30;
     auto x_of = [&](const Vec3& p) { return cx + radius * p.dot(right); };
     auto y_of = [&](const Vec3& p) { return cy - radius * p.dot(up); };
-    std::fprintf(f, "<circle cx='%.1f' cy='%.1f' r='%.1f' fill='#f4f6f8' stroke='#9aa5b1'/>\n", cx, cy, radius);
+    std::fprintf(f, "<circle cx='%.1f' cy='%.1f' r='%.1f' fill='#f4f6f8' stroke='#9aa5b1'/>\n", cx,
+                 cy, radius);
     // The rotation axis through the sphere.
-    std::fprintf(f, "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='#7b8794' stroke-dasharray='4 3'/>\n",
-                 x_of(-1.25 * axis), y_of(-1.25 * axis), x_of(1.25 * axis), y_of(1.25 * axis));
+    std::fprintf(
+        f,
+        "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='#7b8794' stroke-dasharray='4 3'/>\n",
+        x_of(-1.25 * axis), y_of(-1.25 * axis), x_of(1.25 * axis), y_of(1.25 * axis));
     auto polyline = [&](const std::vector<Vec3>& path, const char* colour, const char* dash) {
-      std::fprintf(f, "<polyline fill='none' stroke='%s' stroke-width='2.5' stroke-dasharray='%s' points='", colour, dash);
+      std::fprintf(
+          f, "<polyline fill='none' stroke='%s' stroke-width='2.5' stroke-dasharray='%s' points='",
+          colour, dash);
       for (const Vec3& p : path) std::fprintf(f, "%.1f,%.1f ", x_of(p), y_of(p));
       std::fprintf(f, "'/>\n");
     };
@@ -47,11 +54,17 @@ void write_svg(FILE* f, const std::vector<Vec3>& slerp_path, const std::vector<V
     for (const Vec3& p : {slerp_path.front(), slerp_path.back()}) {
       std::fprintf(f, "<circle cx='%.1f' cy='%.1f' r='4' fill='#111'/>\n", x_of(p), y_of(p));
     }
-    std::fprintf(f, "<text x='%.1f' y='%.1f' text-anchor='middle' fill='#333'>%s</text>\n", cx, size + 45, titles[panel]);
+    std::fprintf(f, "<text x='%.1f' y='%.1f' text-anchor='middle' fill='#333'>%s</text>\n", cx,
+                 size + 45, titles[panel]);
   }
-  std::fprintf(f, "<text x='12' y='22' fill='#1565c0'>slerp: the x axis tip stays on its circle</text>\n");
-  std::fprintf(f, "<text x='12' y='40' fill='#c62828'>linear Euler (xyz) angles: it leaves the plane</text>\n");
-  std::fprintf(f, "<text x='%.0f' y='22' text-anchor='end' fill='#333'>120° about (1, 1, 1)</text>\n", 2 * size - 12);
+  std::fprintf(
+      f, "<text x='12' y='22' fill='#1565c0'>slerp: the x axis tip stays on its circle</text>\n");
+  std::fprintf(
+      f,
+      "<text x='12' y='40' fill='#c62828'>linear Euler (xyz) angles: it leaves the plane</text>\n");
+  std::fprintf(f,
+               "<text x='%.0f' y='22' text-anchor='end' fill='#333'>120° about (1, 1, 1)</text>\n",
+               2 * size - 12);
   std::fprintf(f, "</svg>\n");
 }
 
@@ -77,8 +90,9 @@ int main(int argc, char** argv) {
     worst_off_plane = std::fmax(worst_off_plane, std::abs(axis.dot(pe) - plane));
     worst_slerp_off_plane = std::fmax(worst_slerp_off_plane, std::abs(axis.dot(ps) - plane));
   }
-  std::printf("x-axis tip distance from the plane of rotation: Euler up to %.3f, slerp up to %.1e\n",
-              worst_off_plane, worst_slerp_off_plane);
+  std::printf(
+      "x-axis tip distance from the plane of rotation: Euler up to %.3f, slerp up to %.1e\n",
+      worst_off_plane, worst_slerp_off_plane);
   if (argc > 1) {
     const std::string file = std::string(argv[1]) + "/euler_vs_slerp.svg";
     if (FILE* f = std::fopen(file.c_str(), "w")) {

@@ -16,7 +16,8 @@ int main() {
   for (double shift : {0.0, 15.0, 45.0, 90.0}) {
     const Vec3 a(radians(40 + shift), kHalfPi, radians(10 + shift));
     const double d = angular_distance(quat_from_euler(a, xyz), reference);
-    std::printf("  a = %5.1f°, c = %5.1f°: distance to (40°, 90°, 10°) = %.1e rad\n", 40 + shift, 10 + shift, d);
+    std::printf("  a = %5.1f°, c = %5.1f°: distance to (40°, 90°, 10°) = %.1e rad\n", 40 + shift,
+                10 + shift, d);
     failures += d > 1e-12 ? 1 : 0;
   }
   const EulerAngles e = euler_from_quat(reference, xyz);
@@ -37,8 +38,9 @@ int main() {
     previous = smooth;
     previous_plain = plain;
   }
-  std::printf("largest frame-to-frame angle jump through the lock: plain %.2f rad, continuous %.2f rad\n",
-              worst_plain, worst_continuous);
+  std::printf(
+      "largest frame-to-frame angle jump through the lock: plain %.2f rad, continuous %.2f rad\n",
+      worst_plain, worst_continuous);
   failures += worst_plain > 1.0 && worst_continuous < 0.2 ? 0 : 1;
   return failures == 0 ? 0 : 1;
 }

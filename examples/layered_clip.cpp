@@ -32,7 +32,8 @@ int main(int argc, char** argv) {
   const auto stack = curve::LayerStack::build(
       {{.clip = std::make_shared<const curve::Clip>(*ball)},
        {.clip = std::make_shared<const curve::Clip>(curve::Clip::build(shake).value()),
-        .mode = curve::BlendMode::kAdd, .blend_in = 0.5}});
+        .mode = curve::BlendMode::kAdd,
+        .blend_in = 0.5}});
   if (!stack) return 1;
   const curve::Clip baked = curve::bake(*stack, {.rate = 60.0}).value();
   const double tolerance = 1e-3;  // 1 mm, and 1 mrad for rotations
@@ -40,12 +41,14 @@ int main(int argc, char** argv) {
   int failures = 0;
   std::printf("%-22s %8s %8s %12s\n", "target", "baked", "reduced", "max error");
   for (const curve::TrackReduction& t : reduced.tracks) {
-    std::printf("%-22s %8zu %8zu %12.2e\n", t.target.c_str(), t.keys_before, t.keys_after, t.max_error);
+    std::printf("%-22s %8zu %8zu %12.2e\n", t.target.c_str(), t.keys_before, t.keys_after,
+                t.max_error);
     failures += t.max_error <= tolerance * (1 + 1e-9) ? 0 : 1;
   }
   std::printf("ratio %.1f : 1\n", reduced.ratio());
   failures += reduced.ratio() > 3.0 ? 0 : 1;
-  const auto written = io::write_clip_json(out_dir / "layered_ball_reduced.json", reduced.clip.desc());
+  const auto written =
+      io::write_clip_json(out_dir / "layered_ball_reduced.json", reduced.clip.desc());
   if (!written) {
     std::fprintf(stderr, "%s\n", written.error().to_string().c_str());
     return 1;

@@ -25,7 +25,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto text_out = kinema::io::format_bvh(*motion, {.lossless = true});
   if (!text_out) __builtin_trap();
   const auto back = kinema::io::parse_bvh(*text_out);
-  if (!back || back->positions != motion->positions || back->skeleton.joint_count() != motion->skeleton.joint_count()) {
+  if (!back || back->positions != motion->positions ||
+      back->skeleton.joint_count() != motion->skeleton.joint_count()) {
     __builtin_trap();
   }
   return 0;

@@ -10,7 +10,9 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const std::string_view text(reinterpret_cast<const char*>(data) + 1, size - 1);
-  const auto located = [](const kinema::core::Error& e) { return !e.message.empty() && e.location.line >= 1; };
+  const auto located = [](const kinema::core::Error& e) {
+    return !e.message.empty() && e.location.line >= 1;
+  };
   switch (data[0] % 3) {
     case 0: {
       const auto in = kinema::io::parse_known_points_json(text, "fuzz.json");

@@ -1,5 +1,5 @@
-// Fuzzes the frame readers. Byte 0 picks the reader: even → PNG (8- then 16-bit decode of the rest),
-// odd → raw frames whose layout comes from bytes 1–4. Any input either fails with a located,
+// Fuzzes the frame readers. Byte 0 picks the reader: even → PNG (8- then 16-bit decode of the
+// rest), odd → raw frames whose layout comes from bytes 1–4. Any input either fails with a located,
 // non-empty error or decodes to an image of the size it claims, which re-encodes and decodes to
 // the same pixels.
 #include <cstdint>
@@ -15,7 +15,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!image) {
       if (image.error().message.empty() || image.error().location.byte_offset < 0) __builtin_trap();
     } else {
-      if (image->pixels.size() != static_cast<std::size_t>(image->width) * image->height) __builtin_trap();
+      if (image->pixels.size() != static_cast<std::size_t>(image->width) * image->height)
+        __builtin_trap();
       auto again = kinema::io::encode_png(image->view(), {.compression_level = 1});
       if (!again) __builtin_trap();
       auto back = kinema::io::decode_png8(*again);
@@ -26,7 +27,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   if (size < 5) return 0;
-  const kinema::io::RawFormat format{.width = data[1] % 64, .height = data[2] % 64,
+  const kinema::io::RawFormat format{.width = data[1] % 64,
+                                     .height = data[2] % 64,
                                      .bits_per_pixel = (data[3] & 1) != 0 ? 16 : 8,
                                      .stride_bytes = data[4] % 8 == 0 ? 0 : data[4],
                                      .header_bytes = static_cast<std::size_t>(data[3] >> 4),

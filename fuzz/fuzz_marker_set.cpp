@@ -13,9 +13,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   const auto back = kinema::io::parse_marker_set_json(kinema::io::format_marker_set_json(*set));
-  if (!back || back->markers.size() != set->markers.size() || back->diameter_m != set->diameter_m) __builtin_trap();
+  if (!back || back->markers.size() != set->markers.size() || back->diameter_m != set->diameter_m)
+    __builtin_trap();
   for (std::size_t i = 0; i < set->markers.size(); ++i)
-    if (back->markers[i].name != set->markers[i].name || back->markers[i].offset_in_body != set->markers[i].offset_in_body)
+    if (back->markers[i].name != set->markers[i].name ||
+        back->markers[i].offset_in_body != set->markers[i].offset_in_body)
       __builtin_trap();
   return 0;
 }

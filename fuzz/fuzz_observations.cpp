@@ -11,7 +11,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view text(reinterpret_cast<const char*>(data) + 1, size - 1);
   if (data[0] % 2 == 1) {
     const auto people = kinema::io::parse_openpose_json(text, "fuzz.json");
-    if (!people && (people.error().message.empty() || people.error().location.file.empty())) __builtin_trap();
+    if (!people && (people.error().message.empty() || people.error().location.file.empty()))
+      __builtin_trap();
     return 0;
   }
   const auto obs = kinema::io::parse_observations_json(text, "fuzz.json");
@@ -27,6 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto out = kinema::io::format_observations_json(*obs);
   if (!out) __builtin_trap();
   const auto back = kinema::io::parse_observations_json(*out);
-  if (!back || back->frames.size() != obs->frames.size() || back->markers != obs->markers) __builtin_trap();
+  if (!back || back->frames.size() != obs->frames.size() || back->markers != obs->markers)
+    __builtin_trap();
   return 0;
 }

@@ -16,7 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto frames = kinema::io::sample_frames(*spec, 16);
   if (!frames) return 0;
   for (const auto& f : *frames) {
-    if (!f.rotation.coeffs().allFinite() || std::abs(f.rotation.norm() - 1.0) > 1e-9) __builtin_trap();
+    if (!f.rotation.coeffs().allFinite() || std::abs(f.rotation.norm() - 1.0) > 1e-9)
+      __builtin_trap();
   }
   return 0;
 }

@@ -2,5 +2,7 @@
 #include "rig_fuzz.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  return kinema::fuzz::fuzz_rig(data, size, [](std::string_view text) { return kinema::io::parse_rig_opencv_yaml(text, "fuzz.yml"); });
+  return kinema::fuzz::fuzz_rig(data, size, [](std::string_view text) {
+    return kinema::io::parse_rig_opencv_yaml(text, "fuzz.yml");
+  });
 }

@@ -9,8 +9,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 2) return 0;
-  static const char* const kFormats[] = {"quat", "matrix", "axis-angle", "rotvec", "euler:xyz",
-                                         "euler:ZXZ", "euler:yzy", "euler:ZYX"};
+  static const char* const kFormats[] = {"quat",      "matrix",    "axis-angle", "rotvec",
+                                         "euler:xyz", "euler:ZXZ", "euler:yzy",  "euler:ZYX"};
   const auto format = kinema::cli::parse_rotation_format(kFormats[data[0] % 8]);
   if (!format) __builtin_trap();
   const bool degrees = (data[1] & 1) != 0;

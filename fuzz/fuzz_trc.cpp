@@ -15,14 +15,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   if (trc->positions.size() != trc->frame_count() * trc->markers.size()) __builtin_trap();
   for (const auto& p : trc->positions) {
-    if (p.allFinite() == false && !(std::isnan(p.x()) && std::isnan(p.y()) && std::isnan(p.z()))) __builtin_trap();
+    if (p.allFinite() == false && !(std::isnan(p.x()) && std::isnan(p.y()) && std::isnan(p.z())))
+      __builtin_trap();
   }
   // Marker names the writer refuses (empty after trimming cannot occur; tabs cannot) are fine to
   // skip; anything else must round-trip its layout.
   const auto out = kinema::io::format_trc(*trc, {.decimals = 17});
   if (!out) return 0;  // e.g. values too large for fixed notation are still written; rates checked
   const auto back = kinema::io::parse_trc(*out);
-  if (!back || back->markers != trc->markers || back->frame_count() != trc->frame_count()) __builtin_trap();
+  if (!back || back->markers != trc->markers || back->frame_count() != trc->frame_count())
+    __builtin_trap();
   for (std::size_t i = 0; i < trc->positions.size(); ++i) {
     if (back->positions[i].allFinite() != trc->positions[i].allFinite()) __builtin_trap();
   }

@@ -9,16 +9,13 @@ function(kinema_add_test module)
   target_link_libraries(${target} PRIVATE ${ARG_LIBS} kinema_test_support GTest::gtest GTest::gtest_main
                                           GTest::gmock)
   kinema_apply_flags(${target})
-  target_compile_definitions(${target} PRIVATE
-    KINEMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    KINEMA_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${module}."
                        PROPERTIES LABELS ${module})
 endfunction()
 
 add_library(kinema_test_support INTERFACE)
 target_include_directories(kinema_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(kinema_test_support INTERFACE kinema::math GTest::gtest)
+target_link_libraries(kinema_test_support INTERFACE kinema::math kinema_test_paths GTest::gtest)
 
 find_package(nlohmann_json REQUIRED)
 find_package(TinyGLTF REQUIRED)
@@ -91,7 +88,6 @@ target_link_libraries(kinema_oracle_main PUBLIC kinema_test_support GTest::gtest
 kinema_apply_flags(kinema_oracle_main)
 add_executable(kinema_io_dart_tests io/dart_oracle_test.cpp)
 target_link_libraries(kinema_io_dart_tests PRIVATE kinema::io nlohmann_json::nlohmann_json kinema_oracle_main)
-target_compile_definitions(kinema_io_dart_tests PRIVATE KINEMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 kinema_apply_flags(kinema_io_dart_tests)
 add_test(NAME io.dart_oracle COMMAND kinema_io_dart_tests ${PROJECT_BINARY_DIR}/oracle)
 set_tests_properties(io.dart_oracle PROPERTIES FIXTURES_REQUIRED dart_fk LABELS io)

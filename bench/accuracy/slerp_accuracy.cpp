@@ -45,24 +45,32 @@ int main(int argc, char** argv) {
   for (int i = 0; i < n; ++i) {
     for (int near = 0; near < 2; ++near) {
       const Quat a = kinema::math::random_rotation(rng);
-      Quat b = near ? kinema::math::multiply(a, kinema::math::quat_from_rotvec(
-                                                    1e-6 * kinema::math::Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1))))
+      Quat b = near ? kinema::math::multiply(
+                          a, kinema::math::quat_from_rotvec(
+                                 1e-6 * kinema::math::Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1),
+                                                           rng.uniform(-1, 1))))
                     : kinema::math::random_rotation(rng);
       if (a.coeffs().dot(b.coeffs()) < 0) b.coeffs() *= -1.0;
       const double t = rng.uniform();
       const Quat r = reference(a, b, t);
-      const glm::dquat g = glm::slerp(glm::dquat(a.w(), a.x(), a.y(), a.z()), glm::dquat(b.w(), b.x(), b.y(), b.z()), t);
+      const glm::dquat g = glm::slerp(glm::dquat(a.w(), a.x(), a.y(), a.z()),
+                                      glm::dquat(b.w(), b.x(), b.y(), b.z()), t);
       Quat batched;
-      kinema::math::slerp(std::span(&a, 1), std::span(&b, 1), std::span(&t, 1), std::span(&batched, 1));
-      const Quat results[4] = {kinema::math::slerp(a, b, t), batched, a.slerp(t, b), Quat(g.w, g.x, g.y, g.z)};
+      kinema::math::slerp(std::span(&a, 1), std::span(&b, 1), std::span(&t, 1),
+                          std::span(&batched, 1));
+      const Quat results[4] = {kinema::math::slerp(a, b, t), batched, a.slerp(t, b),
+                               Quat(g.w, g.x, g.y, g.z)};
       for (int k = 0; k < 4; ++k) {
-        worst[near][k] = std::fmax(worst[near][k], kinema::math::max_abs_difference_up_to_sign(results[k], r));
+        worst[near][k] =
+            std::fmax(worst[near][k], kinema::math::max_abs_difference_up_to_sign(results[k], r));
       }
     }
   }
   const char* names[4] = {"kinema slerp", "kinema batch slerp", "Eigen slerp", "GLM slerp"};
   std::printf("%-18s %14s %14s\n", "max |error|", "random pairs", "pairs 1e-6 apart");
-  for (int k = 0; k < 4; ++k) std::printf("%-18s %14.3g %14.3g\n", names[k], worst[0][k], worst[1][k]);
-  const bool ok = worst[0][0] <= 1e-15 && worst[1][0] <= 1e-15 && worst[0][1] <= 1e-15 && worst[1][1] <= 1e-15;
+  for (int k = 0; k < 4; ++k)
+    std::printf("%-18s %14.3g %14.3g\n", names[k], worst[0][k], worst[1][k]);
+  const bool ok =
+      worst[0][0] <= 1e-15 && worst[1][0] <= 1e-15 && worst[0][1] <= 1e-15 && worst[1][1] <= 1e-15;
   return ok ? 0 : 1;
 }

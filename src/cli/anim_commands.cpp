@@ -1,16 +1,18 @@
 // `kinema anim sample` and `kinema anim reduce`.
-#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
 #include <charconv>
 #include <memory>
 #include <ostream>
 
-#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include "rot_commands.hpp"
 
 #include "kinema/cli/app.hpp"
 #include "kinema/curve/bake.hpp"
 #include "kinema/curve/key_reduction.hpp"
 #include "kinema/io/clip_json.hpp"
-#include "rot_commands.hpp"
 
 namespace kinema::cli::detail {
 namespace {
@@ -34,9 +36,12 @@ core::Result<std::vector<double>> parse_times(std::string_view text) {
     while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
     double t = 0.0;
     const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), t);
-    if (item.empty() || ec != std::errc() || end != item.data() + item.size() || !std::isfinite(t)) {
-      return core::make_error(core::ErrorCode::kParse,
-                              fmt::format("--times: entry {} ('{}') is not a finite number of seconds", index + 1, item));
+    if (item.empty() || ec != std::errc() || end != item.data() + item.size() ||
+        !std::isfinite(t)) {
+      return core::make_error(
+          core::ErrorCode::kParse,
+          fmt::format("--times: entry {} ('{}') is not a finite number of seconds", index + 1,
+                      item));
     }
     times.push_back(t);
     ++index;
@@ -56,8 +61,8 @@ int run_sample(const SampleOptions& options, const CommandContext& context) {
   if (!options.times.empty()) {
     times = parse_times(options.times);
   } else {
-    times = curve::bake_times({.rate = options.rate, .from = options.from, .to = options.to}, clip->duration(),
-                              clip->frame_rate());
+    times = curve::bake_times({.rate = options.rate, .from = options.from, .to = options.to},
+                              clip->duration(), clip->frame_rate());
   }
   if (!times) {
     context.err << "kinema anim sample: " << times.error().message << '\n';
@@ -104,18 +109,20 @@ int run_reduce(const ReduceCommandOptions& options, const CommandContext& contex
     before += t.keys_before;
     after += t.keys_after;
     if (options.report) {
-      context.out << fmt::format("{}: {} keys -> {}, max error {:.3g}\n", t.target, t.keys_before, t.keys_after, t.max_error);
+      context.out << fmt::format("{}: {} keys -> {}, max error {:.3g}\n", t.target, t.keys_before,
+                                 t.keys_after, t.max_error);
     }
   }
-  context.out << fmt::format("{} tracks: {} keys -> {} (ratio {:.2f}); wrote {}\n", result->tracks.size(), before, after,
-                             result->ratio(), options.output);
+  context.out << fmt::format("{} tracks: {} keys -> {} (ratio {:.2f}); wrote {}\n",
+                             result->tracks.size(), before, after, result->ratio(), options.output);
   return kExitOk;
 }
 
 }  // namespace
 
 void add_anim_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action) {
-  CLI::App* anim = app.add_subcommand("anim", "Keyframe animation clips: sample and reduce (docs/clip-format.md)");
+  CLI::App* anim = app.add_subcommand(
+      "anim", "Keyframe animation clips: sample and reduce (docs/clip-format.md)");
   anim->require_subcommand(1);
 
   auto sample = std::make_shared<SampleOptions>();
@@ -125,11 +132,17 @@ void add_anim_commands(CLI::App& app, const CommandContext& context, std::functi
       "{\"t\": <seconds>, \"values\": {\"<track name>\": <number or array>, ...}} "
       "(quaternions as [w,x,y,z], transforms as [tx,ty,tz,w,x,y,z], points as [[x,y,z],...]).");
   s->add_option("clip", sample->clip, "Clip JSON file")->required();
-  auto* times = s->add_option("--times", sample->times, "Comma-separated times in seconds, e.g. 0,0.5,1");
-  auto* rate = s->add_option("--rate", sample->rate, "Sample at this rate (Hz) from --from to --to");
+  auto* times =
+      s->add_option("--times", sample->times, "Comma-separated times in seconds, e.g. 0,0.5,1");
+  auto* rate =
+      s->add_option("--rate", sample->rate, "Sample at this rate (Hz) from --from to --to");
   times->excludes(rate);
-  s->add_option("--from", sample->from, "First time (s) with --rate")->default_str("0")->needs(rate);
-  s->add_option("--to", sample->to, "Last time (s) with --rate")->default_str("the clip's duration")->needs(rate);
+  s->add_option("--from", sample->from, "First time (s) with --rate")
+      ->default_str("0")
+      ->needs(rate);
+  s->add_option("--to", sample->to, "Last time (s) with --rate")
+      ->default_str("the clip's duration")
+      ->needs(rate);
   s->callback([sample, context, &action] {
     action = [sample, context] {
       if (sample->times.empty() && !(sample->rate > 0.0)) {
@@ -147,11 +160,14 @@ void add_anim_commands(CLI::App& app, const CommandContext& context, std::functi
       "(every key and the clip's frame grid): Bézier keys for values, rotation-spline keys for "
       "rotations and normals (angles in radians). The output is written atomically.");
   r->add_option("clip", reduce->clip, "Clip JSON file")->required();
-  r->add_option("--tolerance", reduce->tolerance, "Largest error, in the values' units (and radians for rotations)")
+  r->add_option("--tolerance", reduce->tolerance,
+                "Largest error, in the values' units (and radians for rotations)")
       ->required();
   r->add_option("-o,--output", reduce->output, "Output clip JSON file")->required();
-  r->add_option("--angular-tolerance", reduce->angular_tolerance, "Largest rotation error (radians); default --tolerance");
-  r->add_option("--sample-rate", reduce->sample_rate, "Dense sample rate (Hz); default the clip's frame rate");
+  r->add_option("--angular-tolerance", reduce->angular_tolerance,
+                "Largest rotation error (radians); default --tolerance");
+  r->add_option("--sample-rate", reduce->sample_rate,
+                "Dense sample rate (Hz); default the clip's frame rate");
   r->add_flag("--report", reduce->report, "Print one line per track");
   r->callback([reduce, context, &action] {
     action = [reduce, context] { return run_reduce(*reduce, context); };

@@ -1,14 +1,16 @@
 #include "kinema/cli/app.hpp"
 
-#include <CLI/CLI.hpp>
 #include <exception>
 #include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
 
-#include "kinema/core/version.hpp"
+#include <CLI/CLI.hpp>
+
 #include "rot_commands.hpp"
+
+#include "kinema/core/version.hpp"
 
 namespace kinema::cli {
 

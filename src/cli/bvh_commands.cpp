@@ -1,5 +1,6 @@
 // `kinema bvh info`, `kinema bvh fk` and `kinema convert`.
-#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -7,15 +8,16 @@
 #include <optional>
 #include <ostream>
 
-#include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+
+#include "rot_commands.hpp"
 
 #include "kinema/cli/app.hpp"
 #include "kinema/io/bvh.hpp"
 #include "kinema/io/gltf.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/motion.hpp"
-#include "rot_commands.hpp"
 
 namespace kinema::cli::detail {
 namespace {
@@ -32,15 +34,18 @@ std::string channel_list(const skeleton::Skeleton& s, JointId j) {
 }
 
 // --positions add|replace → read options; nullopt (after a one-line error) when neither.
-std::optional<io::BvhReadOptions> read_options(const std::string& positions, const char* who, const CommandContext& context) {
+std::optional<io::BvhReadOptions> read_options(const std::string& positions, const char* who,
+                                               const CommandContext& context) {
   if (positions == "add") return io::BvhReadOptions{};
-  if (positions == "replace") return io::BvhReadOptions{.position_channels = io::BvhPositionChannels::kReplaceOffset};
+  if (positions == "replace")
+    return io::BvhReadOptions{.position_channels = io::BvhPositionChannels::kReplaceOffset};
   context.err << who << "--positions must be add or replace, got '" << positions << "'\n";
   return std::nullopt;
 }
 
 constexpr const char* kPositionsHelp =
-    "Position channels on a joint: add (to the OFFSET, as three.js reads BVH) or replace (the OFFSET, as Blender reads "
+    "Position channels on a joint: add (to the OFFSET, as three.js reads BVH) or replace (the "
+    "OFFSET, as Blender reads "
     "files with six channels on every joint)";
 
 struct InfoOptions {
@@ -70,7 +75,8 @@ int run_info(const InfoOptions& options, const CommandContext& context) {
   }
   if (motion->frame_count == 0) lo = hi = math::Vec3::Zero();
   std::size_t sites = 0;
-  for (std::size_t k = 0; k < s.joint_count(); ++k) sites += s.joint(JointId{static_cast<int>(k)}).is_site ? 1 : 0;
+  for (std::size_t k = 0; k < s.joint_count(); ++k)
+    sites += s.joint(JointId{static_cast<int>(k)}).is_site ? 1 : 0;
   if (options.json) {
     nlohmann::ordered_json doc;
     doc["file"] = options.file;
@@ -87,7 +93,8 @@ int run_info(const InfoOptions& options, const CommandContext& context) {
       const JointId j{static_cast<int>(k)};
       nlohmann::ordered_json joint;
       joint["name"] = s.name(j);
-      joint["parent"] = s.parent(j).valid() ? nlohmann::ordered_json(s.name(s.parent(j))) : nlohmann::ordered_json(nullptr);
+      joint["parent"] = s.parent(j).valid() ? nlohmann::ordered_json(s.name(s.parent(j)))
+                                            : nlohmann::ordered_json(nullptr);
       joint["end_site"] = s.joint(j).is_site;
       const auto& t = s.joint(j).offset.translation;
       joint["offset"] = {t.x(), t.y(), t.z()};
@@ -103,19 +110,22 @@ int run_info(const InfoOptions& options, const CommandContext& context) {
     context.out << doc.dump(1) << '\n';
     return kExitOk;
   }
-  context.out << fmt::format("{}: {} joints + {} end sites, {} channels, {} frames at {} s ({:.6g} fps), {:.6g} s\n", options.file,
-                             s.joint_count() - sites, sites, s.position_count(), motion->frame_count, motion->frame_time,
-                             1.0 / motion->frame_time, motion->duration());
-  context.out << fmt::format("bounding box of the joints over all frames: min ({:.6g}, {:.6g}, {:.6g}) max ({:.6g}, {:.6g}, {:.6g})\n",
-                             lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z());
+  context.out << fmt::format(
+      "{}: {} joints + {} end sites, {} channels, {} frames at {} s ({:.6g} fps), {:.6g} s\n",
+      options.file, s.joint_count() - sites, sites, s.position_count(), motion->frame_count,
+      motion->frame_time, 1.0 / motion->frame_time, motion->duration());
+  context.out << fmt::format(
+      "bounding box of the joints over all frames: min ({:.6g}, {:.6g}, {:.6g}) max ({:.6g}, "
+      "{:.6g}, {:.6g})\n",
+      lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z());
   for (std::size_t k = 0; k < s.joint_count(); ++k) {
     const JointId j{static_cast<int>(k)};
     const std::string indent(2 * static_cast<std::size_t>(s.depth(j)), ' ');
     if (s.joint(j).is_site) {
       context.out << indent << s.name(j) << " (end site)\n";
     } else {
-      context.out << indent << s.name(j) << ": " << s.dof_count(j) << " channels" << (s.dof_count(j) > 0 ? " " : "")
-                  << channel_list(s, j) << '\n';
+      context.out << indent << s.name(j) << ": " << s.dof_count(j) << " channels"
+                  << (s.dof_count(j) > 0 ? " " : "") << channel_list(s, j) << '\n';
     }
   }
   return kExitOk;
@@ -161,9 +171,10 @@ int run_fk(const FkOptions& options, const CommandContext& context) {
       } catch (const std::exception&) {
         used = 0;
       }
-      if (part.empty() || used != part.size() || f < 0 || static_cast<std::size_t>(f) >= motion->frame_count) {
-        context.err << who << "--frames: '" << part << "' is not a frame index from 0 to " << motion->frame_count - 1
-                    << " (or use all)\n";
+      if (part.empty() || used != part.size() || f < 0 ||
+          static_cast<std::size_t>(f) >= motion->frame_count) {
+        context.err << who << "--frames: '" << part << "' is not a frame index from 0 to "
+                    << motion->frame_count - 1 << " (or use all)\n";
         return kExitUsage;
       }
       frames.push_back(static_cast<std::size_t>(f));
@@ -176,7 +187,8 @@ int run_fk(const FkOptions& options, const CommandContext& context) {
     for (const std::string& name : split(options.joints)) {
       const JointId j = s.find(name);
       if (!j.valid()) {
-        context.err << who << "--joints: there is no joint '" << name << "' (End Sites are <Parent>_End)\n";
+        context.err << who << "--joints: there is no joint '" << name
+                    << "' (End Sites are <Parent>_End)\n";
         return kExitUsage;
       }
       joints.push_back(j);
@@ -190,8 +202,9 @@ int run_fk(const FkOptions& options, const CommandContext& context) {
     nlohmann::ordered_json joint_map = nlohmann::ordered_json::object();
     for (const JointId j : joints) {
       const auto& w = world[j.index()];
-      joint_map[s.name(j)] = {{"position", {w.translation.x(), w.translation.y(), w.translation.z()}},
-                              {"rotation", {w.rotation.w(), w.rotation.x(), w.rotation.y(), w.rotation.z()}}};
+      joint_map[s.name(j)] = {
+          {"position", {w.translation.x(), w.translation.y(), w.translation.z()}},
+          {"rotation", {w.rotation.w(), w.rotation.x(), w.rotation.y(), w.rotation.z()}}};
     }
     nlohmann::ordered_json frame = {{"frame", frames[i]}, {"joints", joint_map}};
     output.line(frame.dump() + (i + 1 < frames.size() ? "," : ""));
@@ -217,7 +230,8 @@ int run_convert(const ConvertOptions& options, const CommandContext& context) {
   const auto ends_with = [](const std::string& s, std::string_view suffix) {
     if (s.size() < suffix.size()) return false;
     std::string tail = s.substr(s.size() - suffix.size());
-    std::transform(tail.begin(), tail.end(), tail.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(tail.begin(), tail.end(), tail.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return tail == suffix;
   };
   if (!ends_with(options.input, ".bvh")) {
@@ -266,9 +280,11 @@ int run_convert(const ConvertOptions& options, const CommandContext& context) {
   }
   core::Result<void> written = core::ok();
   if (to_bvh) {
-    written = io::write_bvh(options.output, m, {.decimals = options.decimals, .lossless = options.lossless});
+    written = io::write_bvh(options.output, m,
+                            {.decimals = options.decimals, .lossless = options.lossless});
   } else {
-    io::GltfWriteOptions gltf{.binary = to_glb, .up = options.up == "z" ? io::GltfSourceUp::kZ : io::GltfSourceUp::kY};
+    io::GltfWriteOptions gltf{
+        .binary = to_glb, .up = options.up == "z" ? io::GltfSourceUp::kZ : io::GltfSourceUp::kY};
     if (!options.camera.empty()) {
       const auto spec = io::read_path_json(options.camera);
       if (!spec) {
@@ -288,55 +304,67 @@ int run_convert(const ConvertOptions& options, const CommandContext& context) {
     context.err << who << written.error().to_string() << '\n';
     return kExitUsage;
   }
-  context.out << fmt::format("{}: {} joints, {} frames at {:.6g} fps\n", options.output, m.skeleton.joint_count(), m.frame_count,
-                             1.0 / m.frame_time);
+  context.out << fmt::format("{}: {} joints, {} frames at {:.6g} fps\n", options.output,
+                             m.skeleton.joint_count(), m.frame_count, 1.0 / m.frame_time);
   return kExitOk;
 }
 
 }  // namespace
 
 void add_bvh_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action) {
-  CLI::App* group = app.add_subcommand("bvh", "BVH motion files: summary and forward kinematics (docs/io.md)");
+  CLI::App* group =
+      app.add_subcommand("bvh", "BVH motion files: summary and forward kinematics (docs/io.md)");
   group->require_subcommand(1);
   auto info = std::make_shared<InfoOptions>();
-  CLI::App* i = group->add_subcommand(
-      "info", "Joints, channels per joint, frames, frame time, duration and the bounding box of all joints over all frames "
-              "(file units). --json prints one JSON document.");
+  CLI::App* i = group->add_subcommand("info",
+                                      "Joints, channels per joint, frames, frame time, duration "
+                                      "and the bounding box of all joints over all frames "
+                                      "(file units). --json prints one JSON document.");
   i->add_option("file", info->file, "BVH file")->required();
   i->add_flag("--json", info->json, "Print JSON instead of text");
   i->add_option("--positions", info->positions, kPositionsHelp)->default_val("add");
-  i->callback([info, context, &action] { action = [info, context] { return run_info(*info, context); }; });
+  i->callback(
+      [info, context, &action] { action = [info, context] { return run_info(*info, context); }; });
 
   auto fk = std::make_shared<FkOptions>();
-  CLI::App* f = group->add_subcommand(
-      "fk",
-      "World position (file units) and world rotation [w,x,y,z] of every joint at the given frames, as JSON: "
-      "{\"frames\": [{\"frame\": 0, \"joints\": {\"Hips\": {\"position\": [x,y,z], \"rotation\": [w,x,y,z]}, ...}}]}. "
-      "End Sites are included as <Parent>_End.");
+  CLI::App* f = group->add_subcommand("fk",
+                                      "World position (file units) and world rotation [w,x,y,z] of "
+                                      "every joint at the given frames, as JSON: "
+                                      "{\"frames\": [{\"frame\": 0, \"joints\": {\"Hips\": "
+                                      "{\"position\": [x,y,z], \"rotation\": [w,x,y,z]}, ...}}]}. "
+                                      "End Sites are included as <Parent>_End.");
   f->add_option("file", fk->file, "BVH file")->required();
-  f->add_option("--frames", fk->frames, "Comma-separated 0-based frame indices, or all")->required();
+  f->add_option("--frames", fk->frames, "Comma-separated 0-based frame indices, or all")
+      ->required();
   f->add_option("--joints", fk->joints, "Comma-separated joint names (default: every joint)");
   f->add_option("--positions", fk->positions, kPositionsHelp)->default_val("add");
   f->callback([fk, context, &action] { action = [fk, context] { return run_fk(*fk, context); }; });
 
   auto convert = std::make_shared<ConvertOptions>();
-  CLI::App* c = app.add_subcommand(
-      "convert",
-      "Convert a BVH motion to BVH, glTF 2.0 (.gltf + .bin) or binary glTF (.glb): optional unit scaling, up-axis change "
-      "(BVH is Y-up; --up z turns +Y into +Z) and resampling with slerp. glTF output is in metres when --scale makes "
-      "file units metres (e.g. --scale 0.01 for centimetres).");
+  CLI::App* c = app.add_subcommand("convert",
+                                   "Convert a BVH motion to BVH, glTF 2.0 (.gltf + .bin) or binary "
+                                   "glTF (.glb): optional unit scaling, up-axis change "
+                                   "(BVH is Y-up; --up z turns +Y into +Z) and resampling with "
+                                   "slerp. glTF output is in metres when --scale makes "
+                                   "file units metres (e.g. --scale 0.01 for centimetres).");
   c->add_option("input", convert->input, "BVH file")->required();
   c->add_option("-o,--output", convert->output, "Output file: .bvh, .gltf or .glb")->required();
   c->add_option("--scale", convert->scale, "Multiply every length by S");
   c->add_option("--up", convert->up, "Up axis of the output: y (as BVH) or z")->default_val("y");
   c->add_option("--fps", convert->fps, "Resample to F frames per second (slerp between frames)");
-  c->add_option("--decimals", convert->decimals, "BVH output: digits after the decimal point")->default_val(6);
-  c->add_flag("--lossless", convert->lossless, "BVH output: shortest exact numbers (a lossless round trip)");
+  c->add_option("--decimals", convert->decimals, "BVH output: digits after the decimal point")
+      ->default_val(6);
+  c->add_flag("--lossless", convert->lossless,
+              "BVH output: shortest exact numbers (a lossless round trip)");
   c->add_option("--positions", convert->positions, kPositionsHelp)->default_val("add");
-  c->add_option("--camera", convert->camera,
-                "glTF output: add a camera flying this path file (docs/path-format.md; its frames: +z forward, +y up), "
-                "sampled at the motion's frame rate over the path's duration, in the output's world");
-  c->callback([convert, context, &action] { action = [convert, context] { return run_convert(*convert, context); }; });
+  c->add_option(
+      "--camera", convert->camera,
+      "glTF output: add a camera flying this path file (docs/path-format.md; its frames: +z "
+      "forward, +y up), "
+      "sampled at the motion's frame rate over the path's duration, in the output's world");
+  c->callback([convert, context, &action] {
+    action = [convert, context] { return run_convert(*convert, context); };
+  });
 }
 
 }  // namespace kinema::cli::detail

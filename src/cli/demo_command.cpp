@@ -1,11 +1,14 @@
 // `kinema demo`: the main job on bundled data. Today: a tour of the orientation chapter and the
 // start of the keyframe chapter, every number computed live by the library.
-#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
 #include <cmath>
 #include <ostream>
 #include <utility>
 
-#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include "rot_commands.hpp"
 
 #include "kinema/cli/app.hpp"
 #include "kinema/core/version.hpp"
@@ -20,7 +23,6 @@
 #include "kinema/math/rotation_average.hpp"
 #include "kinema/math/rotation_matrix.hpp"
 #include "kinema/math/rotation_spline.hpp"
-#include "rot_commands.hpp"
 
 namespace kinema::cli::detail {
 namespace {
@@ -33,8 +35,8 @@ double tidy(double v) { return std::abs(v) < 5e-5 ? 0.0 : v; }
 
 std::string q_str(const Quat& q) {
   const Quat c = math::canonical(q);
-  return fmt::format("[{:+.4f}, ({:+.4f}, {:+.4f}, {:+.4f})]", tidy(c.w()), tidy(c.x()), tidy(c.y()),
-                     tidy(c.z()));
+  return fmt::format("[{:+.4f}, ({:+.4f}, {:+.4f}, {:+.4f})]", tidy(c.w()), tidy(c.x()),
+                     tidy(c.y()), tidy(c.z()));
 }
 
 // 8. Typed tracks, layering and key reduction.
@@ -51,8 +53,10 @@ void demo_clips(std::ostream& out) {
   curve::TrackDesc colour;
   colour.name = "lamp.color";
   colour.type = curve::TrackType::kColor;
-  colour.color = {.key_encoding = curve::ColorEncoding::kSrgb, .output_encoding = curve::ColorEncoding::kSrgb};
-  colour.keys = {key(0, {0, 0, 0}, curve::Interpolation::kLinear), key(1, {1, 1, 1}, curve::Interpolation::kLinear)};
+  colour.color = {.key_encoding = curve::ColorEncoding::kSrgb,
+                  .output_encoding = curve::ColorEncoding::kSrgb};
+  colour.keys = {key(0, {0, 0, 0}, curve::Interpolation::kLinear),
+                 key(1, {1, 1, 1}, curve::Interpolation::kLinear)};
   const auto light = curve::Track::build(colour);
   colour.color.interpolate_encoded = true;
   const auto naive = curve::Track::build(colour);
@@ -60,31 +64,39 @@ void demo_clips(std::ostream& out) {
     double a[3], b[3];
     light->evaluate(0.5, a);
     naive->evaluate(0.5, b);
-    out << fmt::format("   black → white at t = 0.5: sRGB {:.3f} blending linear light, {:.3f} blending sRGB values\n",
-                       a[0], b[0]);
+    out << fmt::format(
+        "   black → white at t = 0.5: sRGB {:.3f} blending linear light, {:.3f} blending sRGB "
+        "values\n",
+        a[0], b[0]);
   }
   // Layers: a walk's arm swing with a wave layered on the arm only, fading in over 0.5 s.
   const auto arm = [&](double amplitude, double period) {
     curve::ClipDesc d;
-    d.tracks.push_back({.name = "arm.angle", .type = curve::TrackType::kScalar, .extrapolation = curve::Extrapolation::kCyclic,
+    d.tracks.push_back({.name = "arm.angle",
+                        .type = curve::TrackType::kScalar,
+                        .extrapolation = curve::Extrapolation::kCyclic,
                         .keys = {key(0, {-amplitude}, curve::Interpolation::kBezier),
                                  key(period / 2, {amplitude}, curve::Interpolation::kBezier),
                                  key(period, {-amplitude}, curve::Interpolation::kBezier)}});
-    d.tracks.push_back({.name = "hip.height", .type = curve::TrackType::kScalar,
+    d.tracks.push_back({.name = "hip.height",
+                        .type = curve::TrackType::kScalar,
                         .keys = {key(0, {0.9}, curve::Interpolation::kLinear)}});
     return std::make_shared<const curve::Clip>(curve::Clip::build(d).value());
   };
   auto stack = curve::LayerStack::build({{.clip = arm(0.4, 1.0)},
-                                         {.clip = arm(1.2, 0.4), .mode = curve::BlendMode::kReplace,
-                                          .time = {.start = 1.0}, .blend_in = 0.5, .mask = {"arm"}}});
+                                         {.clip = arm(1.2, 0.4),
+                                          .mode = curve::BlendMode::kReplace,
+                                          .time = {.start = 1.0},
+                                          .blend_in = 0.5,
+                                          .mask = {"arm"}}});
   if (stack) {
     curve::LayerScratch scratch = stack->make_scratch();
     std::vector<double> pose(stack->layout().size());
     out << "   t      arm angle (walk, then a wave fading in at 1 s)   hip height\n";
     for (double t : {0.1, 0.5, 1.2, 1.35, 1.5, 2.05}) {
       stack->evaluate(t, pose, scratch);
-      out << fmt::format("   {:.2f}   {:8.4f} rad (wave weight {:.2f})                  {:.2f} m\n", t, pose[0],
-                         stack->weight(1, t), pose[1]);
+      out << fmt::format("   {:.2f}   {:8.4f} rad (wave weight {:.2f})                  {:.2f} m\n",
+                         t, pose[0], stack->weight(1, t), pose[1]);
     }
   }
   // Key reduction of a dense 120 Hz curve.
@@ -93,22 +105,27 @@ void demo_clips(std::ostream& out) {
   curve::TrackDesc swing{.name = "arm.angle", .type = curve::TrackType::kScalar};
   for (int i = 0; i <= 480; ++i) {
     const double t = i / 120.0;
-    swing.keys.push_back(key(t, {0.4 * std::sin(2 * math::kPi * t) + 0.1 * std::sin(6 * math::kPi * t)},
-                             curve::Interpolation::kLinear));
+    swing.keys.push_back(
+        key(t, {0.4 * std::sin(2 * math::kPi * t) + 0.1 * std::sin(6 * math::kPi * t)},
+            curve::Interpolation::kLinear));
   }
   dense.tracks.push_back(swing);
   const auto dense_clip = curve::Clip::build(dense);
-  const auto reduced = dense_clip ? curve::reduce_keys(*dense_clip, {.tolerance = math::radians(0.1)})
-                                  : core::Result<curve::ReduceResult>(dense_clip.error());
+  const auto reduced = dense_clip
+                           ? curve::reduce_keys(*dense_clip, {.tolerance = math::radians(0.1)})
+                           : core::Result<curve::ReduceResult>(dense_clip.error());
   if (reduced) {
-    out << fmt::format("   a 4 s arm swing sampled at 120 Hz: {} keys → {} Bézier keys within 0.1° (worst {:.4f}°)\n",
-                       reduced->tracks[0].keys_before, reduced->tracks[0].keys_after,
-                       math::degrees(reduced->tracks[0].max_error));
+    out << fmt::format(
+        "   a 4 s arm swing sampled at 120 Hz: {} keys → {} Bézier keys within 0.1° (worst "
+        "{:.4f}°)\n",
+        reduced->tracks[0].keys_before, reduced->tracks[0].keys_after,
+        math::degrees(reduced->tracks[0].max_error));
   }
 }
 
 int run_demo(std::ostream& out) {
-  out << fmt::format("kinema {} — tour of the orientation and keyframe chapters\n\n", kVersionString);
+  out << fmt::format("kinema {} — tour of the orientation and keyframe chapters\n\n",
+                     kVersionString);
 
   // 1. Quaternions and the order of composition.
   const Quat qx = math::quat_from_axis_angle({Vec3::UnitX(), math::radians(90)});
@@ -118,8 +135,10 @@ int run_demo(std::ostream& out) {
   out << fmt::format("   qx = 90° about x = {}, qz = 90° about z = {}\n", q_str(qx), q_str(qz));
   const Vec3 a = math::rotate(qz, math::rotate(qx, v));
   const Vec3 b = math::rotate(math::multiply(qz, qx), v);
-  out << fmt::format("   Rot_qz(Rot_qx(x)) = ({:.3f}, {:.3f}, {:.3f}) = Rot_(qz qx)(x) = ({:.3f}, {:.3f}, {:.3f})\n",
-                     a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
+  out << fmt::format(
+      "   Rot_qz(Rot_qx(x)) = ({:.3f}, {:.3f}, {:.3f}) = Rot_(qz qx)(x) = ({:.3f}, {:.3f}, "
+      "{:.3f})\n",
+      a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
   const Quat non_unit(2, 1, -1, 0.5);
   const Quat id = math::multiply(non_unit, math::inverse(non_unit));
   out << fmt::format("   q q⁻¹ for non-unit q = (2, 1, -1, 0.5): {}\n\n", q_str(id));
@@ -133,32 +152,38 @@ int run_demo(std::ostream& out) {
   }
   const auto xyz = math::EulerConvention::parse("xyz").value();
   const auto ZYX = math::EulerConvention::parse("ZYX").value();
-  out << fmt::format("   fixed xyz (a, b, c) equals moving ZYX (c, b, a): angle between them {:.1e} rad\n\n",
-                     math::angular_distance(math::quat_from_euler(angles, xyz),
-                                            math::quat_from_euler(Vec3(angles[2], angles[1], angles[0]), ZYX)));
+  out << fmt::format(
+      "   fixed xyz (a, b, c) equals moving ZYX (c, b, a): angle between them {:.1e} rad\n\n",
+      math::angular_distance(math::quat_from_euler(angles, xyz),
+                             math::quat_from_euler(Vec3(angles[2], angles[1], angles[0]), ZYX)));
 
   // 3. Gimbal lock.
   out << "3. Gimbal lock: with the middle angle at 90° only a1 - a3 matters (xyz)\n";
-  const Quat l1 = math::quat_from_euler(Vec3(math::radians(50), math::kHalfPi, math::radians(20)), xyz);
-  const Quat l2 = math::quat_from_euler(Vec3(math::radians(70), math::kHalfPi, math::radians(40)), xyz);
+  const Quat l1 =
+      math::quat_from_euler(Vec3(math::radians(50), math::kHalfPi, math::radians(20)), xyz);
+  const Quat l2 =
+      math::quat_from_euler(Vec3(math::radians(70), math::kHalfPi, math::radians(40)), xyz);
   const auto e = math::euler_from_quat(l1, xyz);
   out << fmt::format("   (50°, 90°, 20°) and (70°, 90°, 40°) differ by {:.1e} rad as rotations\n",
                      math::angular_distance(l1, l2));
   out << fmt::format("   extraction: ({:.1f}°, {:.1f}°, {:.1f}°), gimbal_lock = {}\n\n",
-                     math::degrees(e.angles[0]), math::degrees(e.angles[1]), math::degrees(e.angles[2]),
-                     e.gimbal_lock);
+                     math::degrees(e.angles[0]), math::degrees(e.angles[1]),
+                     math::degrees(e.angles[2]), e.gimbal_lock);
 
   // 4. Interpolating matrices element-wise.
   out << "4. Interpolating rotation matrices element by element\n";
   const math::Mat3 r0 = math::Mat3::Identity();
-  const math::Mat3 r1 = math::matrix_from_quat(math::quat_from_axis_angle({Vec3::UnitZ(), math::radians(120)}));
+  const math::Mat3 r1 =
+      math::matrix_from_quat(math::quat_from_axis_angle({Vec3::UnitZ(), math::radians(120)}));
   const math::Mat3 half = 0.5 * (r0 + r1);
-  out << fmt::format("   halfway between 0° and 120° about z: det = {:.3f}, max |RᵀR - I| = {:.3f} (slerp: det = 1)\n\n",
-                     half.determinant(),
-                     (half.transpose() * half - math::Mat3::Identity()).cwiseAbs().maxCoeff());
+  out << fmt::format(
+      "   halfway between 0° and 120° about z: det = {:.3f}, max |RᵀR - I| = {:.3f} (slerp: det = "
+      "1)\n\n",
+      half.determinant(), (half.transpose() * half - math::Mat3::Identity()).cwiseAbs().maxCoeff());
 
   // 5. Euler interpolation leaves the great circle; slerp does not.
-  out << "5. Interpolating Euler angles vs slerp (x axis tip, 0° -> 90° about the tilted axis (1,1,1))\n";
+  out << "5. Interpolating Euler angles vs slerp (x axis tip, 0° -> 90° about the tilted axis "
+         "(1,1,1))\n";
   const Quat q0 = Quat::Identity();
   const Quat q1 = math::quat_from_axis_angle({Vec3(1, 1, 1), math::radians(90)});
   const auto c = math::EulerConvention::parse("xyz").value();
@@ -178,8 +203,9 @@ int run_demo(std::ostream& out) {
     worst_euler = std::max(worst_euler, off_axis(qe));
     worst_slerp = std::max(worst_slerp, off_axis(qs));
   }
-  out << fmt::format("   largest tilt of the rotation axis off (1,1,1): Euler {:.2f}°, slerp {:.1e}°\n\n",
-                     math::degrees(worst_euler), math::degrees(worst_slerp));
+  out << fmt::format(
+      "   largest tilt of the rotation axis off (1,1,1): Euler {:.2f}°, slerp {:.1e}°\n\n",
+      math::degrees(worst_euler), math::degrees(worst_slerp));
 
   // 6. Splines and averaging.
   out << "6. Smooth curves through keys, and averaging\n";
@@ -187,18 +213,22 @@ int run_demo(std::ostream& out) {
   const std::vector<Quat> keys{Quat::Identity(), qx, math::multiply(qz, qx), qz};
   auto spline = math::RotationSpline::build(times, keys);
   if (spline) {
-    out << fmt::format("   C² rotation spline through 4 keys: key error {:.1e} rad, q(1.75 s) = {}\n",
-                       spline->key_error(), q_str(spline->evaluate(1.75)));
+    out << fmt::format(
+        "   C² rotation spline through 4 keys: key error {:.1e} rad, q(1.75 s) = {}\n",
+        spline->key_error(), q_str(spline->evaluate(1.75)));
   }
-  const std::vector<Quat> noisy{math::quat_from_rotvec(Vec3(0.01, 0, 0)), math::quat_from_rotvec(Vec3(-0.01, 0.02, 0)),
+  const std::vector<Quat> noisy{math::quat_from_rotvec(Vec3(0.01, 0, 0)),
+                                math::quat_from_rotvec(Vec3(-0.01, 0.02, 0)),
                                 math::quat_from_rotvec(Vec3(0, -0.02, 0.01))};
   auto mean = math::average_rotations(noisy);
-  if (mean) out << fmt::format("   Markley average of three noisy identities: {}\n", q_str(mean.value()));
+  if (mean)
+    out << fmt::format("   Markley average of three noisy identities: {}\n", q_str(mean.value()));
 
   // 7. Keyframes: a bouncing value with Blender's handles.
   out << "\n7. Keyframes: a value keyed at 0, 1, 0 (s = 0, 0.5, 1), as Blender interpolates it\n";
   curve::FCurveDesc desc;
-  for (const auto& [key_time, key_value] : {std::pair{0.0, 0.0}, std::pair{0.5, 1.0}, std::pair{1.0, 0.0}}) {
+  for (const auto& [key_time, key_value] :
+       {std::pair{0.0, 0.0}, std::pair{0.5, 1.0}, std::pair{1.0, 0.0}}) {
     curve::Key key;
     key.time = key_time;
     key.value = key_value;
@@ -213,7 +243,8 @@ int run_demo(std::ostream& out) {
   if (bezier && bounce) {
     out << "   t      auto-clamped Bézier   bounce (ease out)\n";
     for (double t : {0.1, 0.25, 0.4, 0.6, 0.75, 0.9}) {
-      out << fmt::format("   {:.2f}   {:19.4f}   {:17.4f}\n", t, bezier->evaluate(t), bounce->evaluate(t));
+      out << fmt::format("   {:.2f}   {:19.4f}   {:17.4f}\n", t, bezier->evaluate(t),
+                         bounce->evaluate(t));
     }
   }
   demo_clips(out);
@@ -225,7 +256,8 @@ int run_demo(std::ostream& out) {
 }  // namespace
 
 void add_demo_command(CLI::App& app, const CommandContext& context, std::function<int()>& action) {
-  CLI::App* demo = app.add_subcommand("demo", "Run the tour on bundled data (what scripts/demo.sh runs)");
+  CLI::App* demo =
+      app.add_subcommand("demo", "Run the tour on bundled data (what scripts/demo.sh runs)");
   demo->callback([context, &action] { action = [context] { return run_demo(context.out); }; });
 }
 

@@ -1,6 +1,7 @@
 // `kinema mocap triangulate` (and, as they land, the calibration commands): optical capture from
 // the command line. docs/cli.md and docs/mocap.md describe them.
-#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -10,8 +11,11 @@
 #include <string>
 #include <vector>
 
-#include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+
+#include "rot_commands.hpp"
+#include "studio_pipeline.hpp"
 
 #include "kinema/cli/app.hpp"
 #include "kinema/io/calibration_input.hpp"
@@ -22,8 +26,6 @@
 #include "kinema/mocap/calibrate/wand.hpp"
 #include "kinema/mocap/triangulate/correspondence.hpp"
 #include "kinema/mocap/triangulate/triangulate.hpp"
-#include "rot_commands.hpp"
-#include "studio_pipeline.hpp"
 
 namespace kinema::cli::detail {
 namespace {
@@ -60,17 +62,26 @@ double median(std::vector<double> v) {
 int run_triangulate(const TriangulateOptions& o, const CommandContext& context) {
   const char* who = "kinema mocap triangulate: ";
   mocap::TriangulationOptions options;
-  if (o.method == "midpoint") options.method = mocap::TriangulationMethod::kMidpoint;
-  else if (o.method == "dlt") options.method = mocap::TriangulationMethod::kDlt;
-  else if (o.method == "nonlinear") options.method = mocap::TriangulationMethod::kNonlinear;
-  else return fail(context, who, fmt::format("--method must be midpoint, dlt or nonlinear, not '{}'", o.method));
+  if (o.method == "midpoint")
+    options.method = mocap::TriangulationMethod::kMidpoint;
+  else if (o.method == "dlt")
+    options.method = mocap::TriangulationMethod::kDlt;
+  else if (o.method == "nonlinear")
+    options.method = mocap::TriangulationMethod::kNonlinear;
+  else
+    return fail(context, who,
+                fmt::format("--method must be midpoint, dlt or nonlinear, not '{}'", o.method));
   if (o.min_cameras < 2) return fail(context, who, "--min-cameras must be at least 2");
-  if (!(o.max_reprojection > 0.0)) return fail(context, who, "--max-reprojection must be a positive number of pixels");
+  if (!(o.max_reprojection > 0.0))
+    return fail(context, who, "--max-reprojection must be a positive number of pixels");
   if (!(o.min_confidence >= 0.0) || !std::isfinite(o.min_confidence))
     return fail(context, who, "--min-confidence must be a finite number ≥ 0");
-  if (!(o.fps >= 0.0) || !std::isfinite(o.fps)) return fail(context, who, "--fps must be a positive number");
-  if (!(o.rig_unit > 0.0) || !std::isfinite(o.rig_unit)) return fail(context, who, "--rig-unit must be a positive number of metres");
-  if (std::filesystem::path(o.output).extension() != ".trc") return fail(context, who, "-o must name a .trc file");
+  if (!(o.fps >= 0.0) || !std::isfinite(o.fps))
+    return fail(context, who, "--fps must be a positive number");
+  if (!(o.rig_unit > 0.0) || !std::isfinite(o.rig_unit))
+    return fail(context, who, "--rig-unit must be a positive number of metres");
+  if (std::filesystem::path(o.output).extension() != ".trc")
+    return fail(context, who, "-o must name a .trc file");
   options.min_cameras = o.min_cameras;
   options.max_reprojection_px = o.max_reprojection;
   options.min_weight = o.min_confidence;
@@ -98,12 +109,13 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
   if (openpose) {
     if (obs->cameras.size() != rig->cameras.size())
       return fail(context, who,
-                  fmt::format("the OpenPose directory has {} camera folders and the rig {} cameras", obs->cameras.size(),
-                              rig->cameras.size()));
+                  fmt::format("the OpenPose directory has {} camera folders and the rig {} cameras",
+                              obs->cameras.size(), rig->cameras.size()));
     std::vector<int> order(rig->cameras.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
     std::sort(order.begin(), order.end(), [&](int a, int b) {
-      return rig->cameras[static_cast<std::size_t>(a)].name < rig->cameras[static_cast<std::size_t>(b)].name;
+      return rig->cameras[static_cast<std::size_t>(a)].name <
+             rig->cameras[static_cast<std::size_t>(b)].name;
     });
     for (std::size_t c = 0; c < obs->cameras.size(); ++c) rig_index[c] = order[c];
   } else {
@@ -111,15 +123,16 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
       for (std::size_t r = 0; r < rig->cameras.size(); ++r)
         if (rig->cameras[r].name == obs->cameras[c]) rig_index[c] = static_cast<int>(r);
       if (rig_index[c] < 0)
-        return fail(context, who, fmt::format("the observations' camera '{}' is not in the rig {}", obs->cameras[c], o.cameras));
+        return fail(context, who,
+                    fmt::format("the observations' camera '{}' is not in the rig {}",
+                                obs->cameras[c], o.cameras));
     }
   }
   for (std::size_t c = 0; c < obs->cameras.size(); ++c)
     pairing[obs->cameras[c]] = rig->cameras[static_cast<std::size_t>(rig_index[c])].name;
 
   const double fps = o.fps > 0.0 ? o.fps : obs->frame_rate;
-  if (!(fps > 0.0))
-    return fail(context, who, "the observations give no frame rate: pass --fps");
+  if (!(fps > 0.0)) return fail(context, who, "the observations give no frame rate: pass --fps");
 
   // Unlabelled blobs: each frame's points by correspondence search, written as U1 … Un in a
   // deterministic order (by x); identities across frames are the tracker's job, not this one's.
@@ -140,7 +153,8 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
       blobs.clear();
       for (std::size_t c = 0; c < obs->cameras.size(); ++c)
         for (const io::Point2d& p : frame[c])
-          if (p.present() && p.confidence >= o.min_confidence) blobs.push_back({rig_index[c], p.pixel, p.confidence});
+          if (p.present() && p.confidence >= o.min_confidence)
+            blobs.push_back({rig_index[c], p.pixel, p.confidence});
       mocap::CorrespondenceResult r = mocap::match_unlabelled(rig->cameras, blobs, matching);
       std::sort(r.points.begin(), r.points.end(), [](const auto& a, const auto& b) {
         return a.point.point_in_world.x() < b.point.point_in_world.x();
@@ -166,7 +180,8 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
   trc.units = "m";
   trc.source_name = std::filesystem::path(o.output).filename().string();
   trc.markers = obs->markers;
-  trc.positions.assign(n_frames * n_markers, math::Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  trc.positions.assign(n_frames * n_markers,
+                       math::Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
   std::vector<double> errors;
   std::vector<double> camera_error_sum(rig->cameras.size(), 0.0);
   std::vector<std::size_t> camera_uses(rig->cameras.size(), 0);
@@ -177,9 +192,11 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
   std::vector<mocap::Observation> views;
   // A reconstructed point: into the TRC and the statistics; `camera_of(k)` names the rig camera
   // of its k-th kept observation.
-  const auto record = [&](std::size_t f, std::size_t m, const mocap::TriangulatedPoint& point, auto camera_of) {
+  const auto record = [&](std::size_t f, std::size_t m, const mocap::TriangulatedPoint& point,
+                          auto camera_of) {
     math::Vec3 x = point.point_in_world;
-    if (o.y_up) x = math::Vec3(x.y(), x.z(), x.x());  // Z-up world → OpenSim's Y-up (Pose2Sim's mapping)
+    if (o.y_up)
+      x = math::Vec3(x.y(), x.z(), x.x());  // Z-up world → OpenSim's Y-up (Pose2Sim's mapping)
     trc.positions[f * n_markers + m] = x;
     ++marker_points[m];
     cameras_used += point.used.size();
@@ -215,7 +232,8 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
         ++(point.status == mocap::TriangulationStatus::kTooFewCameras ? too_few : degenerate);
         continue;
       }
-      record(f, m, point, [&](std::size_t k) { return views[static_cast<std::size_t>(point.used[k])].camera; });
+      record(f, m, point,
+             [&](std::size_t k) { return views[static_cast<std::size_t>(point.used[k])].camera; });
     }
   }
   if (auto written = io::write_trc(o.output, trc, {.decimals = 6}); !written)
@@ -238,14 +256,16 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
   for (double e : errors) sum += e;
   doc["mean_reprojection_px"] = errors.empty() ? 0.0 : sum / static_cast<double>(errors.size());
   doc["median_reprojection_px"] = median(errors);
-  doc["mean_cameras_used"] = errors.empty() ? 0.0 : static_cast<double>(cameras_used) / static_cast<double>(errors.size());
+  doc["mean_cameras_used"] =
+      errors.empty() ? 0.0 : static_cast<double>(cameras_used) / static_cast<double>(errors.size());
   doc["camera_pairing"] = pairing;
   nlohmann::ordered_json per_camera = nlohmann::ordered_json::array();
   for (std::size_t c = 0; c < rig->cameras.size(); ++c) {
-    per_camera.push_back({{"name", rig->cameras[c].name},
-                          {"observations_used", camera_uses[c]},
-                          {"mean_reprojection_px",
-                           camera_uses[c] == 0 ? 0.0 : camera_error_sum[c] / static_cast<double>(camera_uses[c])}});
+    per_camera.push_back(
+        {{"name", rig->cameras[c].name},
+         {"observations_used", camera_uses[c]},
+         {"mean_reprojection_px",
+          camera_uses[c] == 0 ? 0.0 : camera_error_sum[c] / static_cast<double>(camera_uses[c])}});
   }
   doc["cameras"] = per_camera;
   nlohmann::ordered_json per_marker = nlohmann::ordered_json::object();
@@ -283,11 +303,15 @@ nlohmann::ordered_json camera_json(const mocap::Camera& c, const mocap::Intrinsi
   const auto& d = std::get<mocap::BrownConrady>(c.distortion);
   nlohmann::ordered_json j;
   j["name"] = c.name;
-  j["intrinsics"] = {{"fx", c.intrinsics.fx}, {"fy", c.intrinsics.fy}, {"cx", c.intrinsics.cx},
-                     {"cy", c.intrinsics.cy}, {"skew", c.intrinsics.skew}};
+  j["intrinsics"] = {{"fx", c.intrinsics.fx},
+                     {"fy", c.intrinsics.fy},
+                     {"cx", c.intrinsics.cx},
+                     {"cy", c.intrinsics.cy},
+                     {"skew", c.intrinsics.skew}};
   j["distortion"] = {{"k1", d.k1}, {"k2", d.k2}, {"p1", d.p1}, {"p2", d.p2}, {"k3", d.k3}};
-  j["standard_deviations"] = {{"fx", s.fx}, {"fy", s.fy}, {"cx", s.cx}, {"cy", s.cy}, {"skew", s.skew},
-                              {"k1", s.k1}, {"k2", s.k2}, {"p1", s.p1}, {"p2", s.p2}, {"k3", s.k3}};
+  j["standard_deviations"] = {{"fx", s.fx},     {"fy", s.fy}, {"cx", s.cx}, {"cy", s.cy},
+                              {"skew", s.skew}, {"k1", s.k1}, {"k2", s.k2}, {"p1", s.p1},
+                              {"p2", s.p2},     {"k3", s.k3}};
   return j;
 }
 
@@ -304,17 +328,22 @@ int run_calibrate_points(const CalibrateOptions& o, const CommandContext& contex
   auto input = io::read_known_points_json(o.input);
   if (!input) return fail(context, who, input.error().to_string());
   std::vector<mocap::PointCorrespondence> points;
-  for (std::size_t i = 0; i < input->world.size(); ++i) points.push_back({input->world[i], input->pixels[i]});
-  auto cal = mocap::calibrate_from_points(points, input->width, input->height, {.flags = flags_of(o)}, input->camera);
+  for (std::size_t i = 0; i < input->world.size(); ++i)
+    points.push_back({input->world[i], input->pixels[i]});
+  auto cal = mocap::calibrate_from_points(points, input->width, input->height,
+                                          {.flags = flags_of(o)}, input->camera);
   if (!cal) return fail(context, who, fmt::format("{}: {}", o.input, cal.error().message));
-  if (auto w = write_camera(o.output, cal->camera); !w) return fail(context, who, w.error().to_string());
+  if (auto w = write_camera(o.output, cal->camera); !w)
+    return fail(context, who, w.error().to_string());
   nlohmann::ordered_json doc;
   doc["output"] = o.output;
   doc["points"] = points.size();
   doc["rms_px"] = cal->rms_px;
   doc["dlt_rms_px"] = cal->initial_rms_px;
-  doc["max_error_px"] = cal->error_px.empty() ? 0.0 : *std::max_element(cal->error_px.begin(), cal->error_px.end());
-  doc["cameras"] = nlohmann::ordered_json::array({{{"name", cal->camera.name}, {"rms_px", cal->rms_px}}});
+  doc["max_error_px"] =
+      cal->error_px.empty() ? 0.0 : *std::max_element(cal->error_px.begin(), cal->error_px.end());
+  doc["cameras"] =
+      nlohmann::ordered_json::array({{{"name", cal->camera.name}, {"rms_px", cal->rms_px}}});
   doc["camera"] = camera_json(cal->camera, cal->sigmas);
   const math::Vec3 centre = mocap::center_in_world(cal->camera);
   doc["camera"]["center_in_world"] = {centre.x(), centre.y(), centre.z()};
@@ -334,21 +363,26 @@ int run_calibrate_planar(const CalibrateOptions& o, const CommandContext& contex
   if (!input) return fail(context, who, input.error().to_string());
   std::vector<mocap::PlanarView> views;
   for (const auto& v : input->views) views.push_back({input->board, v.pixels});
-  auto cal = mocap::calibrate_planar(views, input->width, input->height, {.flags = flags_of(o)}, input->camera);
+  auto cal = mocap::calibrate_planar(views, input->width, input->height, {.flags = flags_of(o)},
+                                     input->camera);
   if (!cal) return fail(context, who, fmt::format("{}: {}", o.input, cal.error().message));
-  if (auto w = write_camera(o.output, cal->camera); !w) return fail(context, who, w.error().to_string());
+  if (auto w = write_camera(o.output, cal->camera); !w)
+    return fail(context, who, w.error().to_string());
   nlohmann::ordered_json doc;
   doc["output"] = o.output;
   doc["views"] = nlohmann::ordered_json::array();
   for (std::size_t v = 0; v < views.size(); ++v) {
     const math::RigidTransform& t = cal->cam_from_board[v];
-    doc["views"].push_back({{"name", input->views[v].name},
-                            {"rms_px", cal->view_rms_px[v]},
-                            {"cam_from_board", {{"rotation", {t.rotation.w(), t.rotation.x(), t.rotation.y(), t.rotation.z()}},
-                                                {"translation", {t.translation.x(), t.translation.y(), t.translation.z()}}}}});
+    doc["views"].push_back(
+        {{"name", input->views[v].name},
+         {"rms_px", cal->view_rms_px[v]},
+         {"cam_from_board",
+          {{"rotation", {t.rotation.w(), t.rotation.x(), t.rotation.y(), t.rotation.z()}},
+           {"translation", {t.translation.x(), t.translation.y(), t.translation.z()}}}}});
   }
   doc["rms_px"] = cal->rms_px;
-  doc["cameras"] = nlohmann::ordered_json::array({{{"name", cal->camera.name}, {"rms_px", cal->rms_px}}});
+  doc["cameras"] =
+      nlohmann::ordered_json::array({{{"name", cal->camera.name}, {"rms_px", cal->rms_px}}});
   doc["camera"] = camera_json(cal->camera, cal->sigmas);
   doc["iterations"] = cal->iterations;
   doc["converged"] = cal->converged;
@@ -366,11 +400,13 @@ struct WandCommandOptions {
 };
 
 // Unlabelled observations → blob frames in rig camera order (cameras matched by name).
-core::Result<std::vector<mocap::BlobFrame>> blob_frames(const io::Observations2d& obs, const io::Rig& rig,
-                                                       const std::string& file) {
+core::Result<std::vector<mocap::BlobFrame>> blob_frames(const io::Observations2d& obs,
+                                                        const io::Rig& rig,
+                                                        const std::string& file) {
   if (obs.labelled())
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            fmt::format("{}: wand observations are unlabelled blobs (leave \"markers\" out)", file));
+    return core::make_error(
+        core::ErrorCode::kInvalidArgument,
+        fmt::format("{}: wand observations are unlabelled blobs (leave \"markers\" out)", file));
   return to_blob_frames(obs, rig.cameras, file);
 }
 
@@ -388,9 +424,12 @@ int run_calibrate_wand(const WandCommandOptions& o, const CommandContext& contex
     const bool a_ok = end != a.c_str() && *end == '\0';
     wand.b = std::strtod(b.c_str(), &end);
     const bool b_ok = end != b.c_str() && *end == '\0';
-    if (!a_ok || !b_ok || !(wand.a > 0.0) || !(wand.b > 0.0) || !std::isfinite(wand.a) || !std::isfinite(wand.b))
-      return fail(context, who,
-                  fmt::format("--wand-lengths must be A,B: the two marker spacings in metres, got '{}'", o.wand_lengths));
+    if (!a_ok || !b_ok || !(wand.a > 0.0) || !(wand.b > 0.0) || !std::isfinite(wand.a) ||
+        !std::isfinite(wand.b))
+      return fail(
+          context, who,
+          fmt::format("--wand-lengths must be A,B: the two marker spacings in metres, got '{}'",
+                      o.wand_lengths));
   }
   const std::filesystem::path dir(o.observations);
   std::filesystem::path rig_file;
@@ -400,7 +439,8 @@ int run_calibrate_wand(const WandCommandOptions& o, const CommandContext& contex
   }
   if (rig_file.empty())
     return fail(context, who,
-                fmt::format("{}: no cameras.json or cameras.toml (the cameras' names, image sizes and nominal intrinsics)",
+                fmt::format("{}: no cameras.json or cameras.toml (the cameras' names, image sizes "
+                            "and nominal intrinsics)",
                             dir.string()));
   auto rig = io::read_rig(rig_file, {.length_unit_m = o.rig_unit});
   if (!rig) return fail(context, who, rig.error().to_string());
@@ -442,9 +482,11 @@ int run_calibrate_wand(const WandCommandOptions& o, const CommandContext& contex
                               {"fx", cal->cameras[c].intrinsics.fx},
                               {"center_in_world", {centre.x(), centre.y(), centre.z()}}});
   }
-  doc["wand_length_error_mm"] = {{"mean", cal->wand_length_mean_error * 1000.0}, {"rms", cal->wand_length_rms_error * 1000.0}};
+  doc["wand_length_error_mm"] = {{"mean", cal->wand_length_mean_error * 1000.0},
+                                 {"rms", cal->wand_length_rms_error * 1000.0}};
   doc["lframe"] = {{"applied", cal->lframe_applied}, {"rms_mm", cal->lframe_rms * 1000.0}};
-  doc["world"] = cal->lframe_applied ? "the L-frame's" : fmt::format("camera '{}'", cal->cameras[0].name);
+  doc["world"] =
+      cal->lframe_applied ? "the L-frame's" : fmt::format("camera '{}'", cal->cameras[0].name);
   doc["iterations"] = cal->iterations;
   doc["converged"] = cal->converged;
   context.out << doc.dump() << '\n';
@@ -463,22 +505,30 @@ void add_intrinsic_flags(CLI::App* c, CalibrateOptions& o) {
 
 }  // namespace
 
-void add_mocap_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action) {
-  CLI::App* group = app.add_subcommand("mocap", "Optical motion capture: studio simulation, marker detection, calibration, triangulation (docs/mocap.md)");
+void add_mocap_commands(CLI::App& app, const CommandContext& context,
+                        std::function<int()>& action) {
+  CLI::App* group = app.add_subcommand("mocap",
+                                       "Optical motion capture: studio simulation, marker "
+                                       "detection, calibration, triangulation (docs/mocap.md)");
   group->require_subcommand(1);
 
   auto tri = std::make_shared<TriangulateOptions>();
-  CLI::App* t = group->add_subcommand(
-      "triangulate",
-      "Reconstruct 2-D observations (kinema JSON, labelled or unlabelled blobs, or a directory of OpenPose JSON per "
-      "camera) into 3-D "
-      "markers (TRC); prints a JSON summary");
-  t->add_option("--cameras", tri->cameras, "Camera rig: .json (kinema), .toml (Pose2Sim / anipose) or .yml (OpenCV)")
+  CLI::App* t = group->add_subcommand("triangulate",
+                                      "Reconstruct 2-D observations (kinema JSON, labelled or "
+                                      "unlabelled blobs, or a directory of OpenPose JSON per "
+                                      "camera) into 3-D "
+                                      "markers (TRC); prints a JSON summary");
+  t->add_option("--cameras", tri->cameras,
+                "Camera rig: .json (kinema), .toml (Pose2Sim / anipose) or .yml (OpenCV)")
       ->required();
-  t->add_option("--rig-unit", tri->rig_unit, "Metres per translation unit of a TOML or YAML rig (0.001 for mm)")
+  t->add_option("--rig-unit", tri->rig_unit,
+                "Metres per translation unit of a TOML or YAML rig (0.001 for mm)")
       ->default_val(1.0);
-  t->add_option("--observations", tri->observations, "Observation JSON, or a directory of OpenPose output")->required();
-  t->add_option("--pose-model", tri->pose_model, "OpenPose keypoint model: body_25b, body_25 or coco")
+  t->add_option("--observations", tri->observations,
+                "Observation JSON, or a directory of OpenPose output")
+      ->required();
+  t->add_option("--pose-model", tri->pose_model,
+                "OpenPose keypoint model: body_25b, body_25 or coco")
       ->default_val("body_25b");
   t->add_option("--person", tri->person, "Which person of each OpenPose file")->default_val(0);
   t->add_option("--fps", tri->fps, "Frame rate (Hz), when the observations do not give one");
@@ -487,39 +537,64 @@ void add_mocap_commands(CLI::App& app, const CommandContext& context, std::funct
   t->add_option("--min-cameras", tri->min_cameras, "Fewest cameras a point needs")->default_val(2);
   t->add_option("--max-reprojection", tri->max_reprojection,
                 "Drop cameras whose reprojection error exceeds this (pixels), worst first");
-  t->add_option("--min-confidence", tri->min_confidence, "Ignore 2-D points below this confidence")->default_val(0.0);
-  t->add_flag("--ransac", tri->ransac, "Select cameras by RANSAC over pairs instead of greedy rejection");
-  t->add_flag("--y-up", tri->y_up, "Write the Z-up world as OpenSim's Y-up (x, y, z) → (y, z, x), as Pose2Sim does");
-  t->callback([tri, context, &action] { action = [tri, context] { return run_triangulate(*tri, context); }; });
+  t->add_option("--min-confidence", tri->min_confidence, "Ignore 2-D points below this confidence")
+      ->default_val(0.0);
+  t->add_flag("--ransac", tri->ransac,
+              "Select cameras by RANSAC over pairs instead of greedy rejection");
+  t->add_flag("--y-up", tri->y_up,
+              "Write the Z-up world as OpenSim's Y-up (x, y, z) → (y, z, x), as Pose2Sim does");
+  t->callback([tri, context, &action] {
+    action = [tri, context] { return run_triangulate(*tri, context); };
+  });
 
-  CLI::App* cal = group->add_subcommand("calibrate", "Calibrate cameras: from known 3-D points, a planar board, or a wand");
+  CLI::App* cal = group->add_subcommand(
+      "calibrate", "Calibrate cameras: from known 3-D points, a planar board, or a wand");
   cal->require_subcommand(1);
   auto pts = std::make_shared<CalibrateOptions>();
-  CLI::App* p = cal->add_subcommand(
-      "points", "One camera from known 3-D points: normalised DLT, RQ, Levenberg–Marquardt with distortion; prints a JSON summary");
-  p->add_option("--correspondences", pts->input, "JSON: width, height, points [{world, pixel}] (docs/mocap.md)")->required();
+  CLI::App* p = cal->add_subcommand("points",
+                                    "One camera from known 3-D points: normalised DLT, RQ, "
+                                    "Levenberg–Marquardt with distortion; prints a JSON summary");
+  p->add_option("--correspondences", pts->input,
+                "JSON: width, height, points [{world, pixel}] (docs/mocap.md)")
+      ->required();
   p->add_option("-o,--output", pts->output, "Camera file: .json or .toml")->required();
   add_intrinsic_flags(p, *pts);
-  p->callback([pts, context, &action] { action = [pts, context] { return run_calibrate_points(*pts, context); }; });
+  p->callback([pts, context, &action] {
+    action = [pts, context] { return run_calibrate_points(*pts, context); };
+  });
   auto planar = std::make_shared<CalibrateOptions>();
-  CLI::App* z = cal->add_subcommand(
-      "planar", "One camera from views of a planar board (Zhang; OpenCV's calibrateCamera); prints a JSON summary");
-  z->add_option("--views", planar->input, "JSON: width, height, board, views [{name, pixels}] (docs/mocap.md)")->required();
+  CLI::App* z = cal->add_subcommand("planar",
+                                    "One camera from views of a planar board (Zhang; OpenCV's "
+                                    "calibrateCamera); prints a JSON summary");
+  z->add_option("--views", planar->input,
+                "JSON: width, height, board, views [{name, pixels}] (docs/mocap.md)")
+      ->required();
   z->add_option("-o,--output", planar->output, "Camera file: .json or .toml")->required();
   add_intrinsic_flags(z, *planar);
-  z->callback([planar, context, &action] { action = [planar, context] { return run_calibrate_planar(*planar, context); }; });
+  z->callback([planar, context, &action] {
+    action = [planar, context] { return run_calibrate_planar(*planar, context); };
+  });
   auto wo = std::make_shared<WandCommandOptions>();
-  CLI::App* w = cal->add_subcommand(
-      "wand", "A whole rig from a waved 3-marker wand (and an L-frame for the world frame); prints a JSON summary");
+  CLI::App* w = cal->add_subcommand("wand",
+                                    "A whole rig from a waved 3-marker wand (and an L-frame for "
+                                    "the world frame); prints a JSON summary");
   w->add_option("--observations", wo->observations,
-                "Directory with cameras.json|.toml (names, sizes, nominal intrinsics) and wand.json (unlabelled blobs)")
+                "Directory with cameras.json|.toml (names, sizes, nominal intrinsics) and "
+                "wand.json (unlabelled blobs)")
       ->required();
-  w->add_option("--wand-lengths", wo->wand_lengths, "A,B: the wand's marker spacings |AB|,|BC| in metres (unequal)")->required();
-  w->add_option("--lframe", wo->lframe, "L-frame JSON: markers_in_world and its observation file (docs/mocap.md)");
-  w->add_option("--rig-unit", wo->rig_unit, "Metres per translation unit of a TOML cameras file")->default_val(1.0);
-  w->add_flag("--fixed-intrinsics", wo->fixed_intrinsics, "Keep the cameras' intrinsics; adjust poses only");
+  w->add_option("--wand-lengths", wo->wand_lengths,
+                "A,B: the wand's marker spacings |AB|,|BC| in metres (unequal)")
+      ->required();
+  w->add_option("--lframe", wo->lframe,
+                "L-frame JSON: markers_in_world and its observation file (docs/mocap.md)");
+  w->add_option("--rig-unit", wo->rig_unit, "Metres per translation unit of a TOML cameras file")
+      ->default_val(1.0);
+  w->add_flag("--fixed-intrinsics", wo->fixed_intrinsics,
+              "Keep the cameras' intrinsics; adjust poses only");
   w->add_option("-o,--output", wo->output, "Rig file: .json or .toml")->required();
-  w->callback([wo, context, &action] { action = [wo, context] { return run_calibrate_wand(*wo, context); }; });
+  w->callback([wo, context, &action] {
+    action = [wo, context] { return run_calibrate_wand(*wo, context); };
+  });
 
   add_studio_commands(*group, context, action);
 }

@@ -1,18 +1,20 @@
 // `kinema path frames` and `kinema path surface`.
-#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <optional>
 #include <ostream>
 
-#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include "rot_commands.hpp"
 
 #include "kinema/cli/app.hpp"
 #include "kinema/io/mesh.hpp"
 #include "kinema/io/path_json.hpp"
 #include "kinema/path/surface_path.hpp"
-#include "rot_commands.hpp"
 
 namespace kinema::cli::detail {
 namespace {
@@ -27,7 +29,8 @@ std::string number(double x) { return fmt::format("{}", x); }
 
 int run_frames(const FramesOptions& options, const CommandContext& context) {
   if (options.samples < 2) {
-    context.err << "kinema path frames: --samples must be at least 2, got " << options.samples << '\n';
+    context.err << "kinema path frames: --samples must be at least 2, got " << options.samples
+                << '\n';
     return kExitUsage;
   }
   const auto spec = io::read_path_json(options.path);
@@ -43,11 +46,14 @@ int run_frames(const FramesOptions& options, const CommandContext& context) {
   LineWriter output(context.out);
   for (const path::PathFrame& f : *frames) {
     std::string flags;
-    for (std::string_view name : io::frame_flag_names(f.flags)) flags += fmt::format("{}\"{}\"", flags.empty() ? "" : ",", name);
+    for (std::string_view name : io::frame_flag_names(f.flags))
+      flags += fmt::format("{}\"{}\"", flags.empty() ? "" : ",", name);
     const math::Quat& q = f.rotation;
-    output.line(fmt::format("{{\"s\": {}, \"u\": {}, \"position\": [{},{},{}], \"rotation\": [{},{},{},{}], \"flags\": [{}]}}",
-                            number(f.s), number(f.u), number(f.position.x()), number(f.position.y()), number(f.position.z()),
-                            number(q.w()), number(q.x()), number(q.y()), number(q.z()), flags));
+    output.line(fmt::format(
+        "{{\"s\": {}, \"u\": {}, \"position\": [{},{},{}], \"rotation\": [{},{},{},{}], \"flags\": "
+        "[{}]}}",
+        number(f.s), number(f.u), number(f.position.x()), number(f.position.y()),
+        number(f.position.z()), number(q.w()), number(q.x()), number(q.y()), number(q.z()), flags));
   }
   return kExitOk;
 }
@@ -68,14 +74,17 @@ std::optional<math::Vec3> parse_point(const std::string& text) {
     const std::string part = text.substr(pos, end - pos);
     char* stop = nullptr;
     const double v = std::strtod(part.c_str(), &stop);
-    if (part.empty() || stop != part.c_str() + part.size() || !std::isfinite(v)) return std::nullopt;
+    if (part.empty() || stop != part.c_str() + part.size() || !std::isfinite(v))
+      return std::nullopt;
     p[k] = v;
     pos = end + 1;
   }
   return p;
 }
 
-std::string json_vec(const math::Vec3& v) { return fmt::format("[{},{},{}]", number(v.x()), number(v.y()), number(v.z())); }
+std::string json_vec(const math::Vec3& v) {
+  return fmt::format("[{},{},{}]", number(v.x()), number(v.y()), number(v.z()));
+}
 
 int run_surface(const SurfaceOptions& options, const CommandContext& context) {
   const char* const who = "kinema path surface: ";
@@ -92,7 +101,8 @@ int run_surface(const SurfaceOptions& options, const CommandContext& context) {
   } else if (options.method == "valley") {
     method = path::SurfaceMethod::kValley;
   } else if (options.method != "geodesic") {
-    context.err << who << "--method must be plane, valley or geodesic, got '" << options.method << "'\n";
+    context.err << who << "--method must be plane, valley or geodesic, got '" << options.method
+                << "'\n";
     return kExitUsage;
   }
   const auto mesh = io::read_mesh(options.mesh);
@@ -110,47 +120,62 @@ int run_surface(const SurfaceOptions& options, const CommandContext& context) {
   for (std::size_t i = 0; i < result->points.size(); ++i) {
     const path::SurfacePathPoint& p = result->points[i];
     const math::Quat& q = rotations[i];
-    output.line(fmt::format("{{\"s\": {}, \"position\": {}, \"normal\": {}, \"rotation\": [{},{},{},{}]}}", number(p.s),
-                            json_vec(p.position), json_vec(p.normal), number(q.w()), number(q.x()), number(q.y()),
-                            number(q.z())));
+    output.line(
+        fmt::format("{{\"s\": {}, \"position\": {}, \"normal\": {}, \"rotation\": [{},{},{},{}]}}",
+                    number(p.s), json_vec(p.position), json_vec(p.normal), number(q.w()),
+                    number(q.x()), number(q.y()), number(q.z())));
   }
-  output.line(fmt::format("{{\"length\": {}, \"points\": {}, \"method\": \"{}\", \"from_snap\": {}, \"to_snap\": {}}}",
-                          number(result->length), result->points.size(), path::to_string(method),
-                          number(result->from_snap), number(result->to_snap)));
+  output.line(fmt::format(
+      "{{\"length\": {}, \"points\": {}, \"method\": \"{}\", \"from_snap\": {}, \"to_snap\": {}}}",
+      number(result->length), result->points.size(), path::to_string(method),
+      number(result->from_snap), number(result->to_snap)));
   return kExitOk;
 }
 
 }  // namespace
 
 void add_path_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action) {
-  CLI::App* group = app.add_subcommand("path", "Paths: oriented frames along curves (docs/path-format.md) and paths on surfaces");
+  CLI::App* group = app.add_subcommand(
+      "path", "Paths: oriented frames along curves (docs/path-format.md) and paths on surfaces");
   group->require_subcommand(1);
   auto frames = std::make_shared<FramesOptions>();
   CLI::App* f = group->add_subcommand(
       "frames",
-      "Sample a path file and print one JSON object per line: {\"s\": <arc length>, \"u\": <parameter>, "
-      "\"position\": [x,y,z], \"rotation\": [w,x,y,z], \"flags\": [...]} (rotation = world_from_body: "
-      "+z forward, +y up; flags: straight, curvature_jump, flip, no_tangent, view_along_up, coi_at_camera, "
+      "Sample a path file and print one JSON object per line: {\"s\": <arc length>, \"u\": "
+      "<parameter>, "
+      "\"position\": [x,y,z], \"rotation\": [w,x,y,z], \"flags\": [...]} (rotation = "
+      "world_from_body: "
+      "+z forward, +y up; flags: straight, curvature_jump, flip, no_tangent, view_along_up, "
+      "coi_at_camera, "
       "speed_limited). Samples are evenly spread in time over the file's speed profile.");
   f->add_option("path", frames->path, "Path JSON file")->required();
   f->add_option("--samples", frames->samples, "Number of frames N (≥ 2)")->default_val(100);
-  f->callback([frames, context, &action] { action = [frames, context] { return run_frames(*frames, context); }; });
+  f->callback([frames, context, &action] {
+    action = [frames, context] { return run_frames(*frames, context); };
+  });
 
   auto surface = std::make_shared<SurfaceOptions>();
   CLI::App* s = group->add_subcommand(
       "surface",
-      "A path on a triangle mesh from one point to another (both snapped onto the mesh). Prints one JSON "
-      "object per point: {\"s\": <arc length>, \"position\": [x,y,z], \"normal\": [x,y,z], \"rotation\": "
+      "A path on a triangle mesh from one point to another (both snapped onto the mesh). Prints "
+      "one JSON "
+      "object per point: {\"s\": <arc length>, \"position\": [x,y,z], \"normal\": [x,y,z], "
+      "\"rotation\": "
       "[w,x,y,z]} (rotation = world_from_body: +z along the travel, +y along the normal), then "
-      "{\"length\": <total>, \"points\": N, \"method\": ..., \"from_snap\": d, \"to_snap\": d}. Methods: plane "
-      "(the slice by the plane through both points containing their mean normal), valley (a walk towards "
-      "the end bent downhill, world +z up), geodesic (the shortest path on the mesh). Exit status 1 when "
+      "{\"length\": <total>, \"points\": N, \"method\": ..., \"from_snap\": d, \"to_snap\": d}. "
+      "Methods: plane "
+      "(the slice by the plane through both points containing their mean normal), valley (a walk "
+      "towards "
+      "the end bent downhill, world +z up), geodesic (the shortest path on the mesh). Exit status "
+      "1 when "
       "the method finds no path.");
   s->add_option("mesh", surface->mesh, "Mesh file, .obj or .ply (metres)")->required();
   s->add_option("--from", surface->from, "Start point x,y,z")->required();
   s->add_option("--to", surface->to, "End point x,y,z")->required();
   s->add_option("--method", surface->method, "plane | valley | geodesic")->default_val("geodesic");
-  s->callback([surface, context, &action] { action = [surface, context] { return run_surface(*surface, context); }; });
+  s->callback([surface, context, &action] {
+    action = [surface, context] { return run_surface(*surface, context); };
+  });
 }
 
 }  // namespace kinema::cli::detail

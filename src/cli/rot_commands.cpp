@@ -1,11 +1,12 @@
 #include "rot_commands.hpp"
 
-#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
 #include <istream>
 #include <memory>
 #include <ostream>
 
-#include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "kinema/cli/app.hpp"
 #include "kinema/cli/rotation_text.hpp"
@@ -70,7 +71,8 @@ int run_interpolate(const InterpolateOptions& options, const CommandContext& con
     return kExitUsage;
   }
   if (options.steps < 1) {
-    context.err << "kinema rot interpolate: --steps must be at least 1, got " << options.steps << '\n';
+    context.err << "kinema rot interpolate: --steps must be at least 1, got " << options.steps
+                << '\n';
     return kExitUsage;
   }
   enum class Method { kSlerp, kNlerp, kEuler } method = Method::kSlerp;
@@ -95,16 +97,22 @@ int run_interpolate(const InterpolateOptions& options, const CommandContext& con
   // Euler interpolation: linear in the angles, with the end angles chosen nearest the start so the
   // path does not wind the long way round by 2π.
   const math::Vec3 e0 = math::euler_from_quat(q0.value(), convention).angles;
-  const math::Vec3 e1 = math::closest_euler(math::euler_from_quat(q1.value(), convention).angles,
-                                            convention, e0);
+  const math::Vec3 e1 =
+      math::closest_euler(math::euler_from_quat(q1.value(), convention).angles, convention, e0);
   std::string output;
   for (int i = 0; i <= options.steps; ++i) {
     const double t = static_cast<double>(i) / options.steps;
     math::Quat q;
     switch (method) {
-      case Method::kSlerp: q = math::slerp(q0.value(), q1.value(), t); break;
-      case Method::kNlerp: q = math::nlerp(q0.value(), q1.value(), t); break;
-      case Method::kEuler: q = math::quat_from_euler((1.0 - t) * e0 + t * e1, convention); break;
+      case Method::kSlerp:
+        q = math::slerp(q0.value(), q1.value(), t);
+        break;
+      case Method::kNlerp:
+        q = math::nlerp(q0.value(), q1.value(), t);
+        break;
+      case Method::kEuler:
+        q = math::quat_from_euler((1.0 - t) * e0 + t * e1, convention);
+        break;
     }
     output += format_rotation(q, quat_format, false);
     output.push_back('\n');

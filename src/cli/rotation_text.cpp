@@ -1,10 +1,10 @@
 #include "kinema/cli/rotation_text.hpp"
 
+#include <fmt/format.h>
+
 #include <array>
 #include <charconv>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/quaternion.hpp"
@@ -18,7 +18,9 @@ using core::make_error;
 
 constexpr std::size_t kMaxNumbers = 9;
 
-bool is_space(char c) noexcept { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f'; }
+bool is_space(char c) noexcept {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\v' || c == '\f';
+}
 
 // Splits the line into at most kMaxNumbers finite doubles.
 core::Result<std::size_t> parse_numbers(std::string_view line, std::array<double, kMaxNumbers>& out,
@@ -32,8 +34,9 @@ core::Result<std::size_t> parse_numbers(std::string_view line, std::array<double
     while (j < line.size() && !is_space(line[j])) ++j;
     const std::string_view token = line.substr(i, j - i);
     if (count >= expected) {
-      return make_error(ErrorCode::kParse, fmt::format("expected {} numbers, found more (column {})",
-                                                       expected, i + 1));
+      return make_error(
+          ErrorCode::kParse,
+          fmt::format("expected {} numbers, found more (column {})", expected, i + 1));
     }
     const char* first = token.data();
     const char* last = token.data() + token.size();
@@ -42,7 +45,8 @@ core::Result<std::size_t> parse_numbers(std::string_view line, std::array<double
     const auto [ptr, ec] = std::from_chars(first, last, value);
     if (ec == std::errc::result_out_of_range) {
       return make_error(ErrorCode::kParse, fmt::format("number {} '{}' is out of the range of a "
-                                                       "double (column {})", count + 1, token, i + 1));
+                                                       "double (column {})",
+                                                       count + 1, token, i + 1));
     }
     if (ec != std::errc() || ptr != last || first == last) {
       return make_error(ErrorCode::kParse, fmt::format("field {} '{}' is not a number (column {})",
@@ -50,13 +54,15 @@ core::Result<std::size_t> parse_numbers(std::string_view line, std::array<double
     }
     if (!std::isfinite(value)) {
       return make_error(ErrorCode::kParse, fmt::format("field {} '{}' is not a finite number "
-                                                       "(column {})", count + 1, token, i + 1));
+                                                       "(column {})",
+                                                       count + 1, token, i + 1));
     }
     out[count++] = value;
     i = j;
   }
   if (count != expected) {
-    return make_error(ErrorCode::kParse, fmt::format("expected {} numbers, found {}", expected, count));
+    return make_error(ErrorCode::kParse,
+                      fmt::format("expected {} numbers, found {}", expected, count));
   }
   return count;
 }
@@ -65,11 +71,16 @@ core::Result<std::size_t> parse_numbers(std::string_view line, std::array<double
 
 std::size_t RotationFormat::count() const noexcept {
   switch (kind) {
-    case RotationKind::kQuat: return 4;
-    case RotationKind::kMatrix: return 9;
-    case RotationKind::kAxisAngle: return 4;
-    case RotationKind::kRotvec: return 3;
-    case RotationKind::kEuler: return 3;
+    case RotationKind::kQuat:
+      return 4;
+    case RotationKind::kMatrix:
+      return 9;
+    case RotationKind::kAxisAngle:
+      return 4;
+    case RotationKind::kRotvec:
+      return 3;
+    case RotationKind::kEuler:
+      return 3;
   }
   return 0;
 }
@@ -98,7 +109,8 @@ core::Result<RotationFormat> parse_rotation_format(std::string_view name) {
   return f;
 }
 
-core::Result<math::Quat> parse_rotation(std::string_view line, const RotationFormat& format, bool degrees) {
+core::Result<math::Quat> parse_rotation(std::string_view line, const RotationFormat& format,
+                                        bool degrees) {
   std::array<double, kMaxNumbers> v{};
   auto parsed = parse_numbers(line, v, format.count());
   if (!parsed) return parsed.error();

@@ -2,7 +2,8 @@
 // wand and L-frame, detect, match and triangulate, and report against the ground truth.
 #include "studio_pipeline.hpp"
 
-#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -13,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-#include <fmt/format.h>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "kinema/cli/app.hpp"
@@ -36,13 +37,17 @@ using core::make_error;
 using math::Vec2;
 using math::Vec3;
 
-core::Result<std::vector<fs::path>> sorted_entries(const fs::path& dir, bool directories, std::string_view extension) {
+core::Result<std::vector<fs::path>> sorted_entries(const fs::path& dir, bool directories,
+                                                   std::string_view extension) {
   std::error_code ec;
   std::vector<fs::path> out;
   fs::directory_iterator it(dir, ec);
-  if (ec) return make_error(ErrorCode::kIo, fmt::format("cannot list the directory: {}", ec.message()), {.file = dir.string()});
+  if (ec)
+    return make_error(ErrorCode::kIo, fmt::format("cannot list the directory: {}", ec.message()),
+                      {.file = dir.string()});
   for (const auto& entry : it) {
-    if (directories ? entry.is_directory(ec) : (entry.is_regular_file(ec) && entry.path().extension() == extension))
+    if (directories ? entry.is_directory(ec)
+                    : (entry.is_regular_file(ec) && entry.path().extension() == extension))
       out.push_back(entry.path());
   }
   std::sort(out.begin(), out.end());
@@ -52,21 +57,24 @@ core::Result<std::vector<fs::path>> sorted_entries(const fs::path& dir, bool dir
 std::vector<io::Point2d> as_points(const std::vector<mocap::Detection>& detections) {
   std::vector<io::Point2d> out;
   out.reserve(detections.size());
-  for (const auto& d : detections) out.push_back({.pixel = d.centroid_px, .confidence = d.roundness});
+  for (const auto& d : detections)
+    out.push_back({.pixel = d.centroid_px, .confidence = d.roundness});
   return out;
 }
 
 }  // namespace
 
 core::Result<std::vector<mocap::BlobFrame>> to_blob_frames(const io::Observations2d& obs,
-                                                           const std::vector<mocap::Camera>& rig, const std::string& file,
+                                                           const std::vector<mocap::Camera>& rig,
+                                                           const std::string& file,
                                                            double min_confidence) {
   std::vector<int> index(obs.cameras.size(), -1);
   for (std::size_t c = 0; c < obs.cameras.size(); ++c) {
     for (std::size_t r = 0; r < rig.size(); ++r)
       if (rig[r].name == obs.cameras[c]) index[c] = static_cast<int>(r);
     if (index[c] < 0)
-      return make_error(ErrorCode::kInvalidArgument, fmt::format("camera '{}' is not in the rig", obs.cameras[c]),
+      return make_error(ErrorCode::kInvalidArgument,
+                        fmt::format("camera '{}' is not in the rig", obs.cameras[c]),
                         {.file = file});
   }
   std::vector<mocap::BlobFrame> frames;
@@ -74,7 +82,8 @@ core::Result<std::vector<mocap::BlobFrame>> to_blob_frames(const io::Observation
     mocap::BlobFrame f(rig.size());
     for (std::size_t c = 0; c < obs.cameras.size(); ++c)
       for (const io::Point2d& p : frame[c])
-        if (p.present() && p.confidence >= min_confidence) f[static_cast<std::size_t>(index[c])].push_back(p.pixel);
+        if (p.present() && p.confidence >= min_confidence)
+          f[static_cast<std::size_t>(index[c])].push_back(p.pixel);
     frames.push_back(std::move(f));
   }
   return frames;
@@ -89,18 +98,21 @@ core::Result<BackgroundMode> background_mode(std::string_view name) {
 }
 
 core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, BackgroundMode mode,
-                                                         const mocap::DetectOptions& options, int threads,
-                                                         std::ostream& progress, const fs::path& empty_volume) {
+                                                         const mocap::DetectOptions& options,
+                                                         int threads, std::ostream& progress,
+                                                         const fs::path& empty_volume) {
   auto cameras = sorted_entries(dir, true, "");
   if (!cameras) return cameras.error();
   if (cameras->empty())
-    return make_error(ErrorCode::kInvalidArgument, "no camera sub-directories of PNG frames", {.file = dir.string()});
+    return make_error(ErrorCode::kInvalidArgument, "no camera sub-directories of PNG frames",
+                      {.file = dir.string()});
   DirectoryDetections out;
   std::vector<std::vector<fs::path>> frames;
   for (const fs::path& c : *cameras) {
     auto files = sorted_entries(c, false, ".png");
     if (!files) return files.error();
-    if (files->empty()) return make_error(ErrorCode::kInvalidArgument, "no .png frames", {.file = c.string()});
+    if (files->empty())
+      return make_error(ErrorCode::kInvalidArgument, "no .png frames", {.file = c.string()});
     if (!frames.empty() && files->size() != frames[0].size())
       return make_error(ErrorCode::kInvalidArgument,
                         fmt::format("{} frames, but camera '{}' has {}", files->size(),
@@ -120,8 +132,10 @@ core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, Ba
     out.observations.frames[f][c] = as_points(d);
     detections += d.size();
     // A merged blob is flagged once, or (split) counted by its two halves.
-    merged += static_cast<std::size_t>(std::count_if(d.begin(), d.end(), [](const auto& x) { return x.merged; }));
-    split_halves += static_cast<std::size_t>(std::count_if(d.begin(), d.end(), [](const auto& x) { return x.split; }));
+    merged += static_cast<std::size_t>(
+        std::count_if(d.begin(), d.end(), [](const auto& x) { return x.merged; }));
+    split_halves += static_cast<std::size_t>(
+        std::count_if(d.begin(), d.end(), [](const auto& x) { return x.split; }));
   };
   const auto fail_once = [&](const core::Error& e) {
     std::lock_guard<std::mutex> guard(lock);
@@ -131,7 +145,9 @@ core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, Ba
                                 std::vector<mocap::Detection>& d, const mocap::Subtraction* s) {
     const auto t0 = std::chrono::steady_clock::now();
     (void)mocap::detect_markers(image.view(), options, scratch, d, s);
-    detect_ns += std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
+    detect_ns +=
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
+            .count();
   };
   for (std::size_t c = 0; c < n_cameras; ++c) {
     const auto& files = frames[c];
@@ -157,7 +173,9 @@ core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, Ba
       std::vector<core::ImageView8> views;
       for (const auto& s : sample) views.push_back(s.view());
       auto bg = mocap::median_background(views);
-      if (!bg) return make_error(bg.error().code, bg.error().message, {.file = files[0].parent_path().string()});
+      if (!bg)
+        return make_error(bg.error().code, bg.error().message,
+                          {.file = files[0].parent_path().string()});
       subtraction = std::make_unique<mocap::Subtraction>(mocap::prepare_subtraction(*bg, options));
     }
     if (mode == BackgroundMode::kRunning) {
@@ -184,16 +202,18 @@ core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, Ba
         thread_local std::vector<mocap::Detection> d;
         auto image = io::read_png8(files[static_cast<std::size_t>(i)]);
         if (!image) return fail_once(image.error());
-        if (subtraction && (image->width != subtraction->width || image->height != subtraction->height))
-          return fail_once(make_error(ErrorCode::kInvalidArgument, "the frame's size differs from the camera's others",
+        if (subtraction &&
+            (image->width != subtraction->width || image->height != subtraction->height))
+          return fail_once(make_error(ErrorCode::kInvalidArgument,
+                                      "the frame's size differs from the camera's others",
                                       {.file = files[static_cast<std::size_t>(i)].string()}));
         timed_detect(*image, scratch, d, subtraction.get());
         record(static_cast<std::size_t>(i), c, d);
       });
     }
     if (!first_error.empty()) break;
-    progress << fmt::format("kinema mocap detect: {} ({}/{}): {} frames\n", out.observations.cameras[c], c + 1, n_cameras,
-                            files.size());
+    progress << fmt::format("kinema mocap detect: {} ({}/{}): {} frames\n",
+                            out.observations.cameras[c], c + 1, n_cameras, files.size());
   }
   if (!first_error.empty()) return make_error(ErrorCode::kParse, first_error);
   out.images = n_frames * n_cameras;
@@ -234,13 +254,15 @@ Summary summarise(std::vector<double> v) {
   double sum = 0.0;
   for (double x : v) sum += x;
   s.mean = sum / static_cast<double>(v.size());
-  s.p95 = v[std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size()))) - 1)];
+  s.p95 = v[std::min(
+      v.size() - 1, static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size()))) - 1)];
   s.max = v.back();
   return s;
 }
 
 nlohmann::ordered_json to_json(const Summary& s, double scale) {
-  return {{"mean", s.mean * scale}, {"p95", s.p95 * scale}, {"max", s.max * scale}, {"count", s.count}};
+  return {
+      {"mean", s.mean * scale}, {"p95", s.p95 * scale}, {"max", s.max * scale}, {"count", s.count}};
 }
 
 int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) {
@@ -264,26 +286,34 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
   if (!nominal) return fail(context, who, nominal.error().to_string());
   auto wand_obs = io::read_observations_json(take / "calibration/wand.json");
   if (!wand_obs) return fail(context, who, wand_obs.error().to_string());
-  auto wand_frames = to_blob_frames(*wand_obs, nominal->cameras, (take / "calibration/wand.json").string());
+  auto wand_frames =
+      to_blob_frames(*wand_obs, nominal->cameras, (take / "calibration/wand.json").string());
   if (!wand_frames) return fail(context, who, wand_frames.error().to_string());
   auto lframe_input = io::read_lframe_json(take / "calibration/lframe.json");
   if (!lframe_input) return fail(context, who, lframe_input.error().to_string());
   auto lframe_obs = io::read_observations_json(lframe_input->observations);
   if (!lframe_obs) return fail(context, who, lframe_obs.error().to_string());
-  auto lframe_frames = to_blob_frames(*lframe_obs, nominal->cameras, lframe_input->observations.string());
+  auto lframe_frames =
+      to_blob_frames(*lframe_obs, nominal->cameras, lframe_input->observations.string());
   if (!lframe_frames) return fail(context, who, lframe_frames.error().to_string());
   const auto t_calibration = std::chrono::steady_clock::now();
-  auto cal = mocap::calibrate_wand(nominal->cameras, *wand_frames, {.a = manifest->wand_a, .b = manifest->wand_b}, {},
-                                   {.markers_in_world = lframe_input->markers_in_world}, *lframe_frames);
+  auto cal = mocap::calibrate_wand(
+      nominal->cameras, *wand_frames, {.a = manifest->wand_a, .b = manifest->wand_b}, {},
+      {.markers_in_world = lframe_input->markers_in_world}, *lframe_frames);
   if (!cal) return fail(context, who, fmt::format("calibration: {}", cal.error().to_string()));
-  const double calibration_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_calibration).count();
+  const double calibration_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_calibration).count();
   std::error_code ec;
   fs::create_directories(out, ec);
-  if (ec) return fail(context, who, fmt::format("{}: cannot create the output directory: {}", out.string(), ec.message()));
+  if (ec)
+    return fail(
+        context, who,
+        fmt::format("{}: cannot create the output directory: {}", out.string(), ec.message()));
   {
     io::Rig rig;
     rig.cameras = cal->cameras;
-    if (auto w = io::write_rig(out / "cameras.json", rig); !w) return fail(context, who, w.error().to_string());
+    if (auto w = io::write_rig(out / "cameras.json", rig); !w)
+      return fail(context, who, w.error().to_string());
   }
   const std::vector<mocap::Camera>& rig = cal->cameras;
 
@@ -294,14 +324,16 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
   const bool images = fs::is_directory(take / "images", ec);
   if (images) {
     context.err << "kinema mocap reconstruct: detecting markers in the images\n";
-    const fs::path empty = fs::is_directory(take / "background", ec) ? take / "background" : fs::path();
-    auto detected = detect_image_directory(take / "images", *mode,
-                                           {.threshold = o.threshold, .split_merged = o.merged == "split"}, threads,
-                                           context.err, empty);
+    const fs::path empty =
+        fs::is_directory(take / "background", ec) ? take / "background" : fs::path();
+    auto detected = detect_image_directory(
+        take / "images", *mode, {.threshold = o.threshold, .split_merged = o.merged == "split"},
+        threads, context.err, empty);
     if (!detected) return fail(context, who, detected.error().to_string());
     observations = std::move(detected->observations);
     merged = detected->merged;
-    detect_us = detected->detect_seconds * 1e6 / static_cast<double>(std::max<std::size_t>(1, detected->images));
+    detect_us = detected->detect_seconds * 1e6 /
+                static_cast<double>(std::max<std::size_t>(1, detected->images));
     if (auto w = io::write_observations_json(out / "detections.json", observations); !w)
       return fail(context, who, w.error().to_string());
   } else {
@@ -312,8 +344,8 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
   // Detected blobs flagged as merged (confidence = roundness below DetectOptions::merged_roundness)
   // are two markers at once: their centroid is neither, so they are left out of the matching.
   const double min_roundness = images ? mocap::DetectOptions{}.merged_roundness : 0.0;
-  auto blob_frames =
-      to_blob_frames(observations, rig, images ? "detections" : (take / "blobs.json").string(), min_roundness);
+  auto blob_frames = to_blob_frames(
+      observations, rig, images ? "detections" : (take / "blobs.json").string(), min_roundness);
   if (!blob_frames) return fail(context, who, blob_frames.error().to_string());
 
   // 3. Correspondence and triangulation, frame by frame (frames in parallel).
@@ -332,12 +364,15 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
     for (std::size_t c = 0; c < frame.size(); ++c)
       for (const Vec2& p : frame[c]) blobs.push_back({static_cast<int>(c), p, 1.0});
     const mocap::CorrespondenceResult r = mocap::match_unlabelled(rig, blobs, matching);
-    for (const auto& m : r.points) points[static_cast<std::size_t>(i)].push_back(m.point.point_in_world);
-    std::sort(points[static_cast<std::size_t>(i)].begin(), points[static_cast<std::size_t>(i)].end(),
+    for (const auto& m : r.points)
+      points[static_cast<std::size_t>(i)].push_back(m.point.point_in_world);
+    std::sort(points[static_cast<std::size_t>(i)].begin(),
+              points[static_cast<std::size_t>(i)].end(),
               [](const Vec3& a, const Vec3& b) { return a.x() < b.x(); });
     ghosts_rejected[static_cast<std::size_t>(i)] = r.ghosts_rejected;
   });
-  const double match_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_match).count();
+  const double match_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_match).count();
   std::size_t most = 0;
   for (const auto& p : points) most = std::max(most, p.size());
   io::TrcData trc;
@@ -353,19 +388,25 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
     for (std::size_t m = 0; m < points[f].size(); ++m) trc.positions[f * most + m] = points[f][m];
     point_count += points[f].size();
   }
-  if (auto w = io::write_trc(out / "markers.trc", trc, {.decimals = 7}); !w) return fail(context, who, w.error().to_string());
+  if (auto w = io::write_trc(out / "markers.trc", trc, {.decimals = 7}); !w)
+    return fail(context, who, w.error().to_string());
 
   nlohmann::ordered_json report;
   report["take"] = o.take;
   report["output"] = o.output;
   report["frames"] = n_frames;
   report["source"] = images ? "images" : "blobs.json";
-  report["calibration"] = {{"rms_px", cal->rms_px}, {"frames_used", cal->frames_used},
-                           {"wand_length_error_mm", {{"mean", cal->wand_length_mean_error * 1e3}, {"rms", cal->wand_length_rms_error * 1e3}}},
-                           {"lframe_rms_mm", cal->lframe_rms * 1e3}, {"seconds", calibration_s}};
+  report["calibration"] = {
+      {"rms_px", cal->rms_px},
+      {"frames_used", cal->frames_used},
+      {"wand_length_error_mm",
+       {{"mean", cal->wand_length_mean_error * 1e3}, {"rms", cal->wand_length_rms_error * 1e3}}},
+      {"lframe_rms_mm", cal->lframe_rms * 1e3},
+      {"seconds", calibration_s}};
   report["points"] = point_count;
   report["ghosts_rejected"] = std::accumulate(ghosts_rejected.begin(), ghosts_rejected.end(), 0);
-  report["match_ms_per_frame"] = n_frames == 0 ? 0.0 : match_s * 1e3 / static_cast<double>(n_frames);
+  report["match_ms_per_frame"] =
+      n_frames == 0 ? 0.0 : match_s * 1e3 / static_cast<double>(n_frames);
   if (images) report["detection"] = {{"merged", merged}, {"detect_us_per_image", detect_us}};
 
   // 4. The report against the ground truth, when the take has it.
@@ -377,8 +418,10 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
     nlohmann::ordered_json j = {{"name", rig[c].name}, {"rms_px", cal->per_camera[c].rms_px}};
     if (truth_rig && c < truth_rig->cameras.size() && truth_rig->cameras[c].name == rig[c].name) {
       const auto& t = truth_rig->cameras[c];
-      j["position_error_mm"] = (mocap::center_in_world(t) - mocap::center_in_world(rig[c])).norm() * 1e3;
-      j["rotation_error_deg"] = t.cam_from_world.rotation.angularDistance(rig[c].cam_from_world.rotation) * 180.0 / M_PI;
+      j["position_error_mm"] =
+          (mocap::center_in_world(t) - mocap::center_in_world(rig[c])).norm() * 1e3;
+      j["rotation_error_deg"] =
+          t.cam_from_world.rotation.angularDistance(rig[c].cam_from_world.rotation) * 180.0 / M_PI;
       j["focal_error_px"] = rig[c].intrinsics.fx - t.intrinsics.fx;
     }
     cameras.push_back(j);
@@ -391,7 +434,8 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
     std::vector<int> truth_index(projections->cameras.size(), -1);
     for (std::size_t c = 0; c < projections->cameras.size(); ++c)
       for (std::size_t r = 0; r < truth_rig->cameras.size(); ++r)
-        if (truth_rig->cameras[r].name == projections->cameras[c]) truth_index[c] = static_cast<int>(r);
+        if (truth_rig->cameras[r].name == projections->cameras[c])
+          truth_index[c] = static_cast<int>(r);
     // 2-D: detections against the projections of the visible markers.
     if (images) {
       std::size_t isolated = 0, found = 0, matched_detections = 0, total_detections = 0;
@@ -399,7 +443,9 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
       for (std::size_t f = 0; f < n_frames; ++f)
         for (std::size_t c = 0; c < projections->cameras.size(); ++c) {
           std::size_t oc = 0;
-          while (oc < observations.cameras.size() && observations.cameras[oc] != projections->cameras[c]) ++oc;
+          while (oc < observations.cameras.size() &&
+                 observations.cameras[oc] != projections->cameras[c])
+            ++oc;
           if (oc == observations.cameras.size() || truth_index[c] < 0) continue;
           const auto& cam = truth_rig->cameras[static_cast<std::size_t>(truth_index[c])];
           const auto& truth = projections->frames[f][c];
@@ -408,14 +454,16 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
           for (std::size_t m = 0; m < truth.size(); ++m) {
             if (!truth[m].present()) continue;
             const Vec3 in_cam = cam.cam_from_world.apply(truth_markers->at(f, m));
-            radius[m] = cam.intrinsics.fx * 0.5 * manifest->marker_diameter_m / std::max(in_cam.z(), 1e-3);
+            radius[m] =
+                cam.intrinsics.fx * 0.5 * manifest->marker_diameter_m / std::max(in_cam.z(), 1e-3);
           }
           std::vector<char> used(found_points.size(), 0);
           for (std::size_t m = 0; m < truth.size(); ++m) {
             if (!truth[m].present()) continue;
             bool alone = true;
             for (std::size_t k = 0; k < truth.size(); ++k)
-              if (k != m && truth[k].present() && (truth[k].pixel - truth[m].pixel).norm() < radius[m] + radius[k] + 2.0)
+              if (k != m && truth[k].present() &&
+                  (truth[k].pixel - truth[m].pixel).norm() < radius[m] + radius[k] + 2.0)
                 alone = false;
             int best = -1;
             double best_d = radius[m] + 1.0;
@@ -438,9 +486,12 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
           matched_detections += static_cast<std::size_t>(std::count(used.begin(), used.end(), 1));
         }
       const Summary s = summarise(centroid_errors);
-      report["detection"]["recall"] = isolated == 0 ? 0.0 : static_cast<double>(found) / static_cast<double>(isolated);
+      report["detection"]["recall"] =
+          isolated == 0 ? 0.0 : static_cast<double>(found) / static_cast<double>(isolated);
       report["detection"]["precision"] =
-          total_detections == 0 ? 0.0 : static_cast<double>(matched_detections) / static_cast<double>(total_detections);
+          total_detections == 0
+              ? 0.0
+              : static_cast<double>(matched_detections) / static_cast<double>(total_detections);
       report["detection"]["centroid_error_px"] = to_json(s, 1.0);
     }
     // 3-D: every marker seen by ≥ 2 cameras should be reconstructed; anything else is a ghost.
@@ -452,7 +503,8 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
       std::vector<char> claimed(points[f].size(), 0);
       for (std::size_t m = 0; m < n_markers; ++m) {
         int seen = 0;
-        for (std::size_t c = 0; c < projections->cameras.size(); ++c) seen += projections->frames[f][c][m].present();
+        for (std::size_t c = 0; c < projections->cameras.size(); ++c)
+          seen += projections->frames[f][c][m].present();
         const Vec3& x = truth_markers->at(f, m);
         int best = -1;
         double best_d = kMatch;
@@ -470,49 +522,65 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
           ++reconstructed;
           errors.push_back(best_d);
         } else if (gap_examples.size() < 10) {
-          gap_examples.push_back({{"frame", f}, {"marker", truth_markers->markers[m]}, {"cameras", seen}});
+          gap_examples.push_back(
+              {{"frame", f}, {"marker", truth_markers->markers[m]}, {"cameras", seen}});
         }
       }
       ghosts += static_cast<std::size_t>(std::count(claimed.begin(), claimed.end(), 0));
     }
     const Summary s = summarise(errors);
-    report["markers_3d"] = {{"expected", expected},
-                            {"reconstructed", reconstructed},
-                            {"completeness", expected == 0 ? 0.0 : static_cast<double>(reconstructed) / static_cast<double>(expected)},
-                            {"gaps", expected - reconstructed},
-                            {"gap_examples", gap_examples},
-                            {"ghosts", ghosts},
-                            {"ghost_rate", point_count == 0 ? 0.0 : static_cast<double>(ghosts) / static_cast<double>(point_count)},
-                            {"error_mm", to_json(s, 1e3)}};
+    report["markers_3d"] = {
+        {"expected", expected},
+        {"reconstructed", reconstructed},
+        {"completeness",
+         expected == 0 ? 0.0 : static_cast<double>(reconstructed) / static_cast<double>(expected)},
+        {"gaps", expected - reconstructed},
+        {"gap_examples", gap_examples},
+        {"ghosts", ghosts},
+        {"ghost_rate",
+         point_count == 0 ? 0.0 : static_cast<double>(ghosts) / static_cast<double>(point_count)},
+        {"error_mm", to_json(s, 1e3)}};
   } else {
-    report["ground_truth"] = "not found (cameras.json, markers.trc and projections.json of a simulated take)";
+    report["ground_truth"] =
+        "not found (cameras.json, markers.trc and projections.json of a simulated take)";
   }
   const std::string text = report.dump(2) + "\n";
-  if (auto w = core::write_file_atomic(out / "report.json", text); !w) return fail(context, who, w.error().to_string());
+  if (auto w = core::write_file_atomic(out / "report.json", text); !w)
+    return fail(context, who, w.error().to_string());
   context.out << report.dump() << '\n';
   return kExitOk;
 }
 
 }  // namespace
 
-void add_reconstruct_command(CLI::App& mocap, const CommandContext& context, std::function<int()>& action) {
+void add_reconstruct_command(CLI::App& mocap, const CommandContext& context,
+                             std::function<int()>& action) {
   auto r = std::make_shared<ReconstructOptions>();
-  CLI::App* c = mocap.add_subcommand(
-      "reconstruct",
-      "The optical pipeline on a take directory: calibrate from its wand and L-frame takes, detect markers in its "
-      "images (or use its blobs), match and triangulate unlabelled markers (TRC), and report against the ground truth");
+  CLI::App* c = mocap.add_subcommand("reconstruct",
+                                     "The optical pipeline on a take directory: calibrate from its "
+                                     "wand and L-frame takes, detect markers in its "
+                                     "images (or use its blobs), match and triangulate unlabelled "
+                                     "markers (TRC), and report against the ground truth");
   c->add_option("take", r->take, "Take directory (kinema mocap simulate)")->required();
-  c->add_option("-o,--output", r->output, "Output directory: cameras.json, markers.trc, detections.json, report.json")
+  c->add_option("-o,--output", r->output,
+                "Output directory: cameras.json, markers.trc, detections.json, report.json")
       ->required();
   c->add_option("--min-cameras", r->min_cameras, "Fewest cameras a marker needs")->default_val(2);
-  c->add_option("--max-reprojection", r->max_reprojection, "Epipolar and reprojection tolerance, pixels")->default_val(1.5);
-  c->add_option("--background", r->background, "Detection background: median, running or none")->default_val("median");
-  c->add_option("--threshold", r->threshold, "Detection threshold, grey levels above the background")->default_val(40);
+  c->add_option("--max-reprojection", r->max_reprojection,
+                "Epipolar and reprojection tolerance, pixels")
+      ->default_val(1.5);
+  c->add_option("--background", r->background, "Detection background: median, running or none")
+      ->default_val("median");
+  c->add_option("--threshold", r->threshold,
+                "Detection threshold, grey levels above the background")
+      ->default_val(40);
   c->add_option("--threads", r->threads, "Threads (0: all)")->default_val(0);
-  c->add_option("--merged", r->merged,
-                "Blobs of two touching markers: split (a two-centre fit) or drop (left out of the matching)")
+  c->add_option(
+       "--merged", r->merged,
+       "Blobs of two touching markers: split (a two-centre fit) or drop (left out of the matching)")
       ->default_val("split");
-  c->callback([r, context, &action] { action = [r, context] { return run_reconstruct(*r, context); }; });
+  c->callback(
+      [r, context, &action] { action = [r, context] { return run_reconstruct(*r, context); }; });
 }
 
 }  // namespace kinema::cli::detail

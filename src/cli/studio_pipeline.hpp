@@ -12,11 +12,12 @@
 #include <thread>
 #include <vector>
 
+#include "rot_commands.hpp"
+
 #include "kinema/core/result.hpp"
 #include "kinema/io/observations.hpp"
 #include "kinema/mocap/calibrate/wand.hpp"
 #include "kinema/mocap/detect/detect.hpp"
-#include "rot_commands.hpp"
 
 namespace CLI {
 class App;
@@ -45,10 +46,9 @@ void parallel_for(int n, int threads, Body body) {
 
 /// Observations → per-frame blobs in `rig` order (cameras matched by name; points below
 /// `min_confidence` left out). kInvalidArgument at `file` for a camera the rig lacks.
-[[nodiscard]] core::Result<std::vector<mocap::BlobFrame>> to_blob_frames(const io::Observations2d& observations,
-                                                                         const std::vector<mocap::Camera>& rig,
-                                                                         const std::string& file,
-                                                                         double min_confidence = 0.0);
+[[nodiscard]] core::Result<std::vector<mocap::BlobFrame>> to_blob_frames(
+    const io::Observations2d& observations, const std::vector<mocap::Camera>& rig,
+    const std::string& file, double min_confidence = 0.0);
 
 enum class BackgroundMode { kMedian, kRunning, kNone };
 
@@ -59,8 +59,9 @@ struct DirectoryDetections {
   io::Observations2d observations;  ///< Unlabelled; confidence = the blob's roundness.
   std::size_t images = 0;
   std::size_t detections = 0;
-  std::size_t merged = 0;           ///< Blobs of two touching markers (flagged, or split in two).
-  double detect_seconds = 0.0;      ///< Time in detection proper (not PNG decoding), all threads summed.
+  std::size_t merged = 0;  ///< Blobs of two touching markers (flagged, or split in two).
+  double detect_seconds =
+      0.0;  ///< Time in detection proper (not PNG decoding), all threads summed.
 };
 
 /// Detects markers in DIR/<camera>/*.png (cameras and frames in name order; every camera needs the
@@ -68,15 +69,15 @@ struct DirectoryDetections {
 /// (frames of the empty capture volume, as studios record before a take), else from 25 frames
 /// spread over the take itself. Progress lines go to `progress`. Fails (kIo, kParse,
 /// kInvalidArgument) naming the file or directory.
-[[nodiscard]] core::Result<DirectoryDetections> detect_image_directory(const std::filesystem::path& dir,
-                                                                       BackgroundMode mode,
-                                                                       const mocap::DetectOptions& options, int threads,
-                                                                       std::ostream& progress,
-                                                                       const std::filesystem::path& empty_volume = {});
+[[nodiscard]] core::Result<DirectoryDetections> detect_image_directory(
+    const std::filesystem::path& dir, BackgroundMode mode, const mocap::DetectOptions& options,
+    int threads, std::ostream& progress, const std::filesystem::path& empty_volume = {});
 
 /// Registers `mocap reconstruct` under the `mocap` command.
-void add_reconstruct_command(CLI::App& mocap, const CommandContext& context, std::function<int()>& action);
+void add_reconstruct_command(CLI::App& mocap, const CommandContext& context,
+                             std::function<int()>& action);
 /// Registers `mocap simulate`, `mocap detect` and `mocap reconstruct`.
-void add_studio_commands(CLI::App& mocap, const CommandContext& context, std::function<int()>& action);
+void add_studio_commands(CLI::App& mocap, const CommandContext& context,
+                         std::function<int()>& action);
 
 }  // namespace kinema::cli::detail

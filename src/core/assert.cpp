@@ -8,8 +8,9 @@ namespace kinema::core {
 namespace {
 
 void default_handler(const AssertionSite& site, std::string_view message) {
-  std::fprintf(stderr, "kinema: contract violated at %s:%d in %s: (%s) %.*s\n", site.file, site.line,
-               site.function, site.condition, static_cast<int>(message.size()), message.data());
+  std::fprintf(stderr, "kinema: contract violated at %s:%d in %s: (%s) %.*s\n", site.file,
+               site.line, site.function, site.condition, static_cast<int>(message.size()),
+               message.data());
   std::abort();
 }
 

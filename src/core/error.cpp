@@ -6,12 +6,18 @@ namespace kinema::core {
 
 std::string_view to_string(ErrorCode code) noexcept {
   switch (code) {
-    case ErrorCode::kInvalidArgument: return "invalid argument";
-    case ErrorCode::kParse: return "parse error";
-    case ErrorCode::kIo: return "i/o error";
-    case ErrorCode::kOutOfRange: return "out of range";
-    case ErrorCode::kUnsupported: return "unsupported";
-    case ErrorCode::kNumerical: return "numerical failure";
+    case ErrorCode::kInvalidArgument:
+      return "invalid argument";
+    case ErrorCode::kParse:
+      return "parse error";
+    case ErrorCode::kIo:
+      return "i/o error";
+    case ErrorCode::kOutOfRange:
+      return "out of range";
+    case ErrorCode::kUnsupported:
+      return "unsupported";
+    case ErrorCode::kNumerical:
+      return "numerical failure";
   }
   return "unknown error";
 }
@@ -23,7 +29,8 @@ std::string SourceLocation::to_string() const {
     if (column > 0) out += fmt::format(":{}", column);
   }
   if (byte_offset >= 0) {
-    out += out.empty() ? fmt::format("byte {}", byte_offset) : fmt::format(": byte {}", byte_offset);
+    out +=
+        out.empty() ? fmt::format("byte {}", byte_offset) : fmt::format(": byte {}", byte_offset);
   }
   return out;
 }

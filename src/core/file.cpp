@@ -1,13 +1,13 @@
 #include "kinema/core/file.hpp"
 
+#include <fmt/format.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <random>
-
-#include <fmt/format.h>
-#include <unistd.h>
 
 namespace kinema::core {
 namespace {
@@ -42,13 +42,15 @@ Result<void> write_file_atomic(const std::filesystem::path& path, std::string_vi
   const std::filesystem::path directory = path.has_parent_path() ? path.parent_path() : ".";
   std::error_code ec;
   if (!std::filesystem::is_directory(directory, ec)) {
-    return io_error(path, fmt::format("cannot write: folder '{}' does not exist", directory.string()));
+    return io_error(path,
+                    fmt::format("cannot write: folder '{}' does not exist", directory.string()));
   }
   std::random_device entropy;
   const std::filesystem::path temporary =
       directory / fmt::format(".{}.{}-{:08x}.tmp", path.filename().string(), ::getpid(), entropy());
   std::FILE* file = std::fopen(temporary.c_str(), "wb");
-  if (file == nullptr) return io_error(path, fmt::format("cannot create a temporary file: {}", std::strerror(errno)));
+  if (file == nullptr)
+    return io_error(path, fmt::format("cannot create a temporary file: {}", std::strerror(errno)));
   const bool written = std::fwrite(contents.data(), 1, contents.size(), file) == contents.size();
   const bool flushed = std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
   const bool closed = std::fclose(file) == 0;

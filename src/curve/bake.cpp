@@ -1,16 +1,17 @@
 #include "kinema/curve/bake.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 namespace kinema::curve {
 namespace {
 
 // A track description of linear keys through `samples` (one row of `width` per time).
-TrackDesc dense_track(const PropertySlot& slot, std::span<const double> times, const std::vector<double>& samples,
-                      std::size_t stride, const ColorOptions& color) {
+TrackDesc dense_track(const PropertySlot& slot, std::span<const double> times,
+                      const std::vector<double>& samples, std::size_t stride,
+                      const ColorOptions& color) {
   TrackDesc d;
   d.name = slot.target;
   d.type = slot.type;
@@ -27,8 +28,8 @@ TrackDesc dense_track(const PropertySlot& slot, std::span<const double> times, c
 }
 
 template <class Sample>
-core::Result<Clip> bake_layout(const PropertyLayout& layout, std::span<const double> times, std::string name,
-                               double rate, double duration, Sample sample,
+core::Result<Clip> bake_layout(const PropertyLayout& layout, std::span<const double> times,
+                               std::string name, double rate, double duration, Sample sample,
                                const std::vector<ColorOptions>& colors) {
   const std::size_t stride = layout.size();
   std::vector<double> samples(times.size() * stride);
@@ -48,29 +49,35 @@ core::Result<Clip> bake_layout(const PropertyLayout& layout, std::span<const dou
 
 }  // namespace
 
-core::Result<std::vector<double>> bake_times(const BakeOptions& options, double duration, double default_rate) {
+core::Result<std::vector<double>> bake_times(const BakeOptions& options, double duration,
+                                             double default_rate) {
   if (!(options.rate >= 0.0)) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            fmt::format("bake rate {} Hz must be positive (or 0 for the clip's rate)", options.rate));
+    return core::make_error(
+        core::ErrorCode::kInvalidArgument,
+        fmt::format("bake rate {} Hz must be positive (or 0 for the clip's rate)", options.rate));
   }
   const double rate = options.rate > 0.0 ? options.rate : default_rate;
   const double to = std::isnan(options.to) ? duration : options.to;
   if (!std::isfinite(rate) || !(rate > 0.0)) {
-    return core::make_error(core::ErrorCode::kInvalidArgument, fmt::format("bake rate {} Hz must be positive", rate));
+    return core::make_error(core::ErrorCode::kInvalidArgument,
+                            fmt::format("bake rate {} Hz must be positive", rate));
   }
   if (!std::isfinite(options.from) || !std::isfinite(to) || to < options.from) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            fmt::format("bake range [{}, {}] s is empty or not finite", options.from, to));
+    return core::make_error(
+        core::ErrorCode::kInvalidArgument,
+        fmt::format("bake range [{}, {}] s is empty or not finite", options.from, to));
   }
   const double frames = std::floor((to - options.from) * rate + 1e-9);
   if (frames > 1e8) {
     return core::make_error(core::ErrorCode::kInvalidArgument,
-                            fmt::format("baking {} s at {} Hz would make {} frames (limit 10^8)", to - options.from, rate, frames));
+                            fmt::format("baking {} s at {} Hz would make {} frames (limit 10^8)",
+                                        to - options.from, rate, frames));
   }
   std::vector<double> times;
   const auto count = static_cast<std::size_t>(frames) + 1;
   times.reserve(count + 1);
-  for (std::size_t k = 0; k < count; ++k) times.push_back(options.from + static_cast<double>(k) / rate);
+  for (std::size_t k = 0; k < count; ++k)
+    times.push_back(options.from + static_cast<double>(k) / rate);
   if (to - times.back() > 1e-9 / rate) times.push_back(to);
   return times;
 }
@@ -86,8 +93,9 @@ core::Result<Clip> bake(const Clip& clip, const BakeOptions& options) {
     colors.push_back(c);
   }
   const double rate = options.rate > 0.0 ? options.rate : clip.frame_rate();
-  return bake_layout(clip.layout(), *times, clip.name(), rate, clip.duration(),
-                     [&](double t, std::span<double> v) { clip.evaluate(t, v, cursors); }, colors);
+  return bake_layout(
+      clip.layout(), *times, clip.name(), rate, clip.duration(),
+      [&](double t, std::span<double> v) { clip.evaluate(t, v, cursors); }, colors);
 }
 
 core::Result<Clip> bake(const LayerStack& stack, const BakeOptions& options) {
@@ -109,8 +117,9 @@ core::Result<Clip> bake(const LayerStack& stack, const BakeOptions& options) {
     }
   }
   const double rate = options.rate > 0.0 ? options.rate : 30.0;
-  return bake_layout(stack.layout(), *times, "baked", rate, duration,
-                     [&](double t, std::span<double> v) { stack.evaluate(t, v, scratch); }, colors);
+  return bake_layout(
+      stack.layout(), *times, "baked", rate, duration,
+      [&](double t, std::span<double> v) { stack.evaluate(t, v, scratch); }, colors);
 }
 
 }  // namespace kinema::curve

@@ -1,15 +1,16 @@
 #include "kinema/curve/clip.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 
-#include <fmt/format.h>
+#include "names.hpp"
 
 #include "kinema/math/interpolation.hpp"
 #include "kinema/math/quaternion.hpp"
 #include "kinema/math/swing_twist.hpp"
-#include "names.hpp"
 
 namespace kinema::curve {
 namespace {
@@ -36,14 +37,16 @@ Quat scaled_rotation(Quat q, double w) {
   return math::slerp(Quat::Identity(), q, w);
 }
 
-void blend_rotation(BlendMode mode, double w, std::span<const double> layer, std::span<double> lower) {
+void blend_rotation(BlendMode mode, double w, std::span<const double> layer,
+                    std::span<double> lower) {
   const Quat l = quat_of(lower);
   const Quat s = quat_of(layer);
   const Quat out = mode == BlendMode::kReplace ? math::slerp(l, s, w) : l * scaled_rotation(s, w);
   store(out.normalized(), lower);
 }
 
-void blend_normal(BlendMode mode, double w, std::span<const double> layer, std::span<double> lower) {
+void blend_normal(BlendMode mode, double w, std::span<const double> layer,
+                  std::span<double> lower) {
   const Vec3 l(lower[0], lower[1], lower[2]);
   const Vec3 s(layer[0], layer[1], layer[2]);
   Vec3 out = l;
@@ -85,8 +88,9 @@ PropertyLayout::PropertyLayout(std::vector<PropertySlot> slots) : slots_(std::mo
 }
 
 const PropertySlot* PropertyLayout::find(std::string_view target) const noexcept {
-  const auto it = std::lower_bound(by_name_.begin(), by_name_.end(), target,
-                                   [&](std::size_t i, std::string_view t) { return slots_[i].target < t; });
+  const auto it =
+      std::lower_bound(by_name_.begin(), by_name_.end(), target,
+                       [&](std::size_t i, std::string_view t) { return slots_[i].target < t; });
   if (it == by_name_.end() || slots_[*it].target != target) return nullptr;
   return &slots_[*it];
 }
@@ -105,7 +109,8 @@ core::Result<Clip> Clip::build(ClipDesc desc) {
     return invalid(desc.name.empty() ? what : fmt::format("clip '{}': {}", desc.name, what));
   };
   if (!std::isfinite(desc.duration) || desc.duration < 0.0) {
-    return clip_error(fmt::format("duration {} must be a finite number of seconds ≥ 0", desc.duration));
+    return clip_error(
+        fmt::format("duration {} must be a finite number of seconds ≥ 0", desc.duration));
   }
   if (!std::isfinite(desc.frame_rate) || !(desc.frame_rate > 0.0)) {
     return clip_error(fmt::format("frame rate {} must be positive", desc.frame_rate));
@@ -119,7 +124,8 @@ core::Result<Clip> Clip::build(ClipDesc desc) {
     const std::string& name = desc.tracks[i].name;
     if (name.empty()) return clip_error(fmt::format("track {} has no target path (name)", i));
     for (std::size_t j = 0; j < i; ++j) {
-      if (desc.tracks[j].name == name) return clip_error(fmt::format("tracks {} and {} both drive '{}'", j, i, name));
+      if (desc.tracks[j].name == name)
+        return clip_error(fmt::format("tracks {} and {} both drive '{}'", j, i, name));
     }
   }
   for (TrackDesc& t : desc.tracks) {
@@ -147,7 +153,8 @@ ClipDesc Clip::desc() const {
   return d;
 }
 
-void Clip::evaluate(double t, std::span<double> values, std::span<SegmentCursor> cursors) const noexcept {
+void Clip::evaluate(double t, std::span<double> values,
+                    std::span<SegmentCursor> cursors) const noexcept {
   const auto slots = layout_.slots();
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
     tracks_[i].evaluate(t, values.subspan(slots[i].offset, slots[i].width), cursors[i]);
@@ -164,7 +171,8 @@ void Clip::evaluate(double t, std::span<double> values) const noexcept {
 double remap_time(const TimeRemap& remap, double t, double duration) noexcept {
   const double local = remap.offset + remap.speed * (t - remap.start);
   if (remap.mode == PlaybackMode::kOnce) return local;
-  if (!(duration > 0.0) || !std::isfinite(local)) return remap.mode == PlaybackMode::kOnce ? local : 0.0;
+  if (!(duration > 0.0) || !std::isfinite(local))
+    return remap.mode == PlaybackMode::kOnce ? local : 0.0;
   switch (remap.mode) {
     case PlaybackMode::kHold:
       return std::clamp(local, 0.0, duration);
@@ -235,16 +243,22 @@ core::Result<LayerStack> LayerStack::build(std::vector<Layer> layers) {
   // Slots first (union in order of appearance), then the bindings.
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const Layer& layer = layers[l];
-    const auto where = [&](const std::string& what) { return invalid(fmt::format("layer {}: {}", l, what)); };
+    const auto where = [&](const std::string& what) {
+      return invalid(fmt::format("layer {}: {}", l, what));
+    };
     if (!layer.clip) return where("has no clip");
     if (!(layer.influence >= 0.0 && layer.influence <= 1.0)) {
       return where(fmt::format("influence {} is outside [0, 1]", layer.influence));
     }
-    for (auto [v, what] : {std::pair{layer.blend_in, "blend_in"}, std::pair{layer.blend_out, "blend_out"}}) {
-      if (!(v >= 0.0) || !std::isfinite(v)) return where(fmt::format("{} {} must be ≥ 0 seconds", what, v));
+    for (auto [v, what] :
+         {std::pair{layer.blend_in, "blend_in"}, std::pair{layer.blend_out, "blend_out"}}) {
+      if (!(v >= 0.0) || !std::isfinite(v))
+        return where(fmt::format("{} {} must be ≥ 0 seconds", what, v));
     }
-    if (!(layer.length >= 0.0)) return where(fmt::format("length {} must be ≥ 0 seconds", layer.length));
-    if (!std::isfinite(layer.time.speed) || !std::isfinite(layer.time.offset) || !std::isfinite(layer.time.start)) {
+    if (!(layer.length >= 0.0))
+      return where(fmt::format("length {} must be ≥ 0 seconds", layer.length));
+    if (!std::isfinite(layer.time.speed) || !std::isfinite(layer.time.offset) ||
+        !std::isfinite(layer.time.start)) {
       return where("start, offset and speed must be finite");
     }
     for (const Track& track : layer.clip->tracks()) {
@@ -252,9 +266,9 @@ core::Result<LayerStack> LayerStack::build(std::vector<Layer> layers) {
       if (!existing) {
         slots.push_back({track.name(), track.type(), 0, track.width()});
       } else if (slots[*existing].type != track.type() || slots[*existing].width != track.width()) {
-        return where(fmt::format("target '{}' is a {} of {} numbers here but a {} of {} below", track.name(),
-                                 to_string(track.type()), track.width(), to_string(slots[*existing].type),
-                                 slots[*existing].width));
+        return where(fmt::format("target '{}' is a {} of {} numbers here but a {} of {} below",
+                                 track.name(), to_string(track.type()), track.width(),
+                                 to_string(slots[*existing].type), slots[*existing].width));
       }
     }
   }
@@ -264,11 +278,12 @@ core::Result<LayerStack> LayerStack::build(std::vector<Layer> layers) {
     const auto tracks = layer.clip->tracks();
     for (std::size_t i = 0; i < tracks.size(); ++i) {
       const std::string& target = tracks[i].name();
-      const bool allowed = layer.mask.empty() ||
-                           std::any_of(layer.mask.begin(), layer.mask.end(), [&](const std::string& m) {
-                             return target == m || (target.size() > m.size() && target.compare(0, m.size(), m) == 0 &&
-                                                    target[m.size()] == '.');
-                           });
+      const bool allowed =
+          layer.mask.empty() ||
+          std::any_of(layer.mask.begin(), layer.mask.end(), [&](const std::string& m) {
+            return target == m || (target.size() > m.size() &&
+                                   target.compare(0, m.size(), m) == 0 && target[m.size()] == '.');
+          });
       if (allowed) bindings.push_back({i, *find_slot(target)});
       stack.max_width_ = std::max(stack.max_width_, tracks[i].width());
     }
@@ -303,7 +318,8 @@ double LayerStack::weight(std::size_t index, double t) const noexcept {
   return w;
 }
 
-void LayerStack::evaluate(double t, std::span<double> values, LayerScratch& scratch) const noexcept {
+void LayerStack::evaluate(double t, std::span<double> values,
+                          LayerScratch& scratch) const noexcept {
   layout_.write_rest(values);
   const auto slots = layout_.slots();
   for (std::size_t l = 0; l < layers_.size(); ++l) {
@@ -321,9 +337,12 @@ void LayerStack::evaluate(double t, std::span<double> values, LayerScratch& scra
   }
 }
 
-std::string_view to_string(PlaybackMode mode) noexcept { return kPlaybackNames[static_cast<std::size_t>(mode)]; }
-std::string_view to_string(BlendMode mode) noexcept { return kBlendNames[static_cast<std::size_t>(mode)]; }
-
+std::string_view to_string(PlaybackMode mode) noexcept {
+  return kPlaybackNames[static_cast<std::size_t>(mode)];
+}
+std::string_view to_string(BlendMode mode) noexcept {
+  return kBlendNames[static_cast<std::size_t>(mode)];
+}
 
 core::Result<PlaybackMode> parse_playback_mode(std::string_view name) {
   return detail::parse_name<PlaybackMode>(name, kPlaybackNames, "playback mode");

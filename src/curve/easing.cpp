@@ -1,10 +1,10 @@
 #include "kinema/curve/easing.hpp"
 
+#include <fmt/format.h>
+
 #include <array>
 #include <cmath>
 #include <numbers>
-
-#include <fmt/format.h>
 
 namespace kinema::curve {
 namespace {
@@ -45,7 +45,9 @@ double bounce_out(double t, double b, double c, double d) {
   t -= 2.625 / 2.75;
   return c * (7.5625 * t * t + 0.984375) + b;
 }
-double bounce_in(double t, double b, double c, double d) { return c - bounce_out(d - t, 0.0, c, d) + b; }
+double bounce_in(double t, double b, double c, double d) {
+  return c - bounce_out(d - t, 0.0, c, d) + b;
+}
 double bounce_in_out(double t, double b, double c, double d) {
   if (t < d / 2.0) return bounce_in(t * 2.0, 0.0, c, d) * 0.5 + b;
   return bounce_out(t * 2.0 - d, 0.0, c, d) * 0.5 + c * 0.5 + b;
@@ -101,7 +103,9 @@ double elastic_in(double t, double b, double c, double d, double amplitude, doub
   t -= 1.0;
   if (period == 0.0) period = d * 0.3;
   const ElasticSetup e = elastic_setup(t, c, d, amplitude, period);
-  return -e.f * (e.amplitude * std::pow(2.0, 10.0 * t) * std::sin((t * d - e.s) * kTwoPi / period)) + b;
+  return -e.f *
+             (e.amplitude * std::pow(2.0, 10.0 * t) * std::sin((t * d - e.s) * kTwoPi / period)) +
+         b;
 }
 double elastic_out(double t, double b, double c, double d, double amplitude, double period) {
   if (t == 0.0) return b;
@@ -110,7 +114,8 @@ double elastic_out(double t, double b, double c, double d, double amplitude, dou
   t = -t;
   if (period == 0.0) period = d * 0.3;
   const ElasticSetup e = elastic_setup(t, c, d, amplitude, period);
-  return e.f * (e.amplitude * std::pow(2.0, 10.0 * t) * std::sin((t * d - e.s) * kTwoPi / period)) + c + b;
+  return e.f * (e.amplitude * std::pow(2.0, 10.0 * t) * std::sin((t * d - e.s) * kTwoPi / period)) +
+         c + b;
 }
 double elastic_in_out(double t, double b, double c, double d, double amplitude, double period) {
   if (t == 0.0) return b;
@@ -120,14 +125,20 @@ double elastic_in_out(double t, double b, double c, double d, double amplitude, 
   if (period == 0.0) period = d * (0.3 * 1.5);
   const ElasticSetup e = elastic_setup(t, c, d, amplitude, period);
   if (t < 0.0) {
-    return -0.5 * e.f * (e.amplitude * std::pow(2.0, 10.0 * t) * std::sin((t * d - e.s) * kTwoPi / period)) + b;
+    return -0.5 * e.f *
+               (e.amplitude * std::pow(2.0, 10.0 * t) * std::sin((t * d - e.s) * kTwoPi / period)) +
+           b;
   }
   t = -t;
-  return 0.5 * e.f * (e.amplitude * std::pow(2.0, 10.0 * t) * std::sin((t * d - e.s) * kTwoPi / period)) + c + b;
+  return 0.5 * e.f *
+             (e.amplitude * std::pow(2.0, 10.0 * t) * std::sin((t * d - e.s) * kTwoPi / period)) +
+         c + b;
 }
 
 // Polynomial families: ease-in is c·u^n; ease-out mirrors it; in-out joins the halves.
-double power_in(int n, double t, double b, double c, double d) { return c * std::pow(t / d, n) + b; }
+double power_in(int n, double t, double b, double c, double d) {
+  return c * std::pow(t / d, n) + b;
+}
 double power_out(int n, double t, double b, double c, double d) {
   const double u = t / d - 1.0;
   return (n % 2 == 1) ? c * (std::pow(u, n) + 1.0) + b : -c * (std::pow(u, n) - 1.0) + b;
@@ -136,11 +147,12 @@ double power_in_out(int n, double t, double b, double c, double d) {
   double u = t / (d / 2.0);
   if (u < 1.0) return c / 2.0 * std::pow(u, n) + b;
   u -= 2.0;
-  return (n % 2 == 1) ? c / 2.0 * (std::pow(u, n) + 2.0) + b : -c / 2.0 * (std::pow(u, n) - 2.0) + b;
+  return (n % 2 == 1) ? c / 2.0 * (std::pow(u, n) + 2.0) + b
+                      : -c / 2.0 * (std::pow(u, n) - 2.0) + b;
 }
 
-constexpr std::array<std::string_view, 10> kFunctionNames{"sine", "quad",  "cubic", "quart",  "quint",
-                                                         "expo", "circ", "back",  "bounce", "elastic"};
+constexpr std::array<std::string_view, 10> kFunctionNames{
+    "sine", "quad", "cubic", "quart", "quint", "expo", "circ", "back", "bounce", "elastic"};
 constexpr std::array<std::string_view, 4> kModeNames{"auto", "ease_in", "ease_out", "ease_in_out"};
 
 }  // namespace
@@ -209,25 +221,28 @@ std::string_view to_string(EasingFunction function) noexcept {
   return kFunctionNames[static_cast<std::size_t>(function)];
 }
 
-std::string_view to_string(EasingMode mode) noexcept { return kModeNames[static_cast<std::size_t>(mode)]; }
+std::string_view to_string(EasingMode mode) noexcept {
+  return kModeNames[static_cast<std::size_t>(mode)];
+}
 
 core::Result<EasingFunction> parse_easing_function(std::string_view name) {
   for (std::size_t i = 0; i < kFunctionNames.size(); ++i) {
     if (kFunctionNames[i] == name) return static_cast<EasingFunction>(i);
   }
-  return core::make_error(core::ErrorCode::kParse,
-                          fmt::format("unknown easing '{}'; use one of sine, quad, cubic, quart, quint, "
-                                      "expo, circ, back, bounce, elastic",
-                                      name));
+  return core::make_error(
+      core::ErrorCode::kParse,
+      fmt::format("unknown easing '{}'; use one of sine, quad, cubic, quart, quint, "
+                  "expo, circ, back, bounce, elastic",
+                  name));
 }
 
 core::Result<EasingMode> parse_easing_mode(std::string_view name) {
   for (std::size_t i = 0; i < kModeNames.size(); ++i) {
     if (kModeNames[i] == name) return static_cast<EasingMode>(i);
   }
-  return core::make_error(core::ErrorCode::kParse,
-                          fmt::format("unknown easing mode '{}'; use auto, ease_in, ease_out or ease_in_out",
-                                      name));
+  return core::make_error(
+      core::ErrorCode::kParse,
+      fmt::format("unknown easing mode '{}'; use auto, ease_in, ease_out or ease_in_out", name));
 }
 
 }  // namespace kinema::curve

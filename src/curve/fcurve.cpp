@@ -1,10 +1,10 @@
 #include "kinema/curve/fcurve.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "hermite.hpp"
 #include "names.hpp"
@@ -15,15 +15,34 @@ namespace {
 
 using math::Vec2;
 
-constexpr std::array<std::string_view, 20> kInterpolationNames{
-    "constant", "linear",      "bezier",      "sine",     "quad",
-    "cubic",    "quart",       "quint",       "expo",     "circ",
-    "back",     "bounce",      "elastic",     "catmull_rom", "centripetal",
-    "cardinal", "kochanek_bartels", "hermite", "squad",   "spline"};
-constexpr std::array<std::string_view, 5> kHandleNames{"free", "aligned", "vector", "auto", "auto_clamped"};
-constexpr std::array<std::string_view, 4> kExtrapolationNames{"constant", "linear", "cyclic", "cyclic_offset"};
+constexpr std::array<std::string_view, 20> kInterpolationNames{"constant",
+                                                               "linear",
+                                                               "bezier",
+                                                               "sine",
+                                                               "quad",
+                                                               "cubic",
+                                                               "quart",
+                                                               "quint",
+                                                               "expo",
+                                                               "circ",
+                                                               "back",
+                                                               "bounce",
+                                                               "elastic",
+                                                               "catmull_rom",
+                                                               "centripetal",
+                                                               "cardinal",
+                                                               "kochanek_bartels",
+                                                               "hermite",
+                                                               "squad",
+                                                               "spline"};
+constexpr std::array<std::string_view, 5> kHandleNames{"free", "aligned", "vector", "auto",
+                                                       "auto_clamped"};
+constexpr std::array<std::string_view, 4> kExtrapolationNames{"constant", "linear", "cyclic",
+                                                              "cyclic_offset"};
 
-bool is_auto(HandleType h) noexcept { return h == HandleType::kAuto || h == HandleType::kAutoClamped; }
+bool is_auto(HandleType h) noexcept {
+  return h == HandleType::kAuto || h == HandleType::kAutoClamped;
+}
 
 using detail::repeats;
 
@@ -129,8 +148,10 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
   }
   for (std::size_t i = 0; i < desc.keys.size(); ++i) {
     const Key& k = desc.keys[i];
-    if (!std::isfinite(k.time) || !std::isfinite(k.value)) return key_error(i, "time and value must be finite");
-    if (!k.left_handle.allFinite() || !k.right_handle.allFinite()) return key_error(i, "handles must be finite");
+    if (!std::isfinite(k.time) || !std::isfinite(k.value))
+      return key_error(i, "time and value must be finite");
+    if (!k.left_handle.allFinite() || !k.right_handle.allFinite())
+      return key_error(i, "handles must be finite");
     if (!std::isfinite(k.tension) || !std::isfinite(k.continuity) || !std::isfinite(k.bias) ||
         !std::isfinite(k.tangent_in) || !std::isfinite(k.tangent_out)) {
       return key_error(i, "tension, continuity, bias and tangents must be finite");
@@ -179,8 +200,8 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
     if (i == 0 || i + 1 == n) end_locked = end_locked || locked;
     // Automatic ease in and out: the auto end keys of a held (or non-cyclic repeating) curve get
     // flat handles.
-    if ((i == 0 || i + 1 == n) && is_auto(k.left_type) && is_auto(k.right_type) && !cyclic_handles &&
-        (curve.extrapolation_ == Extrapolation::kConstant || repeating)) {
+    if ((i == 0 || i + 1 == n) && is_auto(k.left_type) && is_auto(k.right_type) &&
+        !cyclic_handles && (curve.extrapolation_ == Extrapolation::kConstant || repeating)) {
       k.left_handle.y() = k.value;
       k.right_handle.y() = k.value;
     }
@@ -188,7 +209,8 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
   // Through a cycle the first and last keys are one point: if either end was held flat at an
   // extremum, both ends are (as in Blender).
   if (cyclic_handles && end_locked) {
-    for (Key* k : {&keys.front(), &keys.back()}) k->left_handle.y() = k->right_handle.y() = k->value;
+    for (Key* k : {&keys.front(), &keys.back()})
+      k->left_handle.y() = k->right_handle.y() = k->value;
   }
   // Hermite-family segments: the tangents become the equivalent Bézier handles (a third of the
   // segment in time), which keeps time linear in the curve parameter.
@@ -201,7 +223,8 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
   for (std::size_t i = 0; i + 1 < n; ++i) {
     if (!detail::is_hermite_family(keys[i].interpolation)) continue;
     double m0 = 0.0, m1 = 0.0;
-    detail::hermite_segment_tangents(keys, values, 1, i, tangents_out, tangents_in, {&m0, 1}, {&m1, 1});
+    detail::hermite_segment_tangents(keys, values, 1, i, tangents_out, tangents_in, {&m0, 1},
+                                     {&m1, 1});
     const double third = (keys[i + 1].time - keys[i].time) / 3.0;
     keys[i].right_handle = Vec2(keys[i].time + third, keys[i].value + m0 * third);
     keys[i + 1].left_handle = Vec2(keys[i + 1].time - third, keys[i + 1].value - m1 * third);
@@ -303,7 +326,10 @@ double FCurve::evaluate_segment(std::size_t i, double t) const noexcept {
       for (int iteration = 0; iteration < 50; ++iteration) {
         const double f = ((x.c3 * u + x.c2) * u + x.c1) * u + x.c0 - t;
         if (f == 0.0) break;
-        if (f < 0.0) lo = u; else hi = u;
+        if (f < 0.0)
+          lo = u;
+        else
+          hi = u;
         const double df = (3.0 * x.c3 * u + 2.0 * x.c2) * u + x.c1;
         double next = df > 0.0 ? u - f / df : 0.5 * (lo + hi);
         if (!(next >= lo && next <= hi)) next = 0.5 * (lo + hi);
@@ -338,7 +364,9 @@ double FCurve::evaluate_segment(std::size_t i, double t) const noexcept {
 std::string_view to_string(Interpolation interpolation) noexcept {
   return kInterpolationNames[static_cast<std::size_t>(interpolation)];
 }
-std::string_view to_string(HandleType type) noexcept { return kHandleNames[static_cast<std::size_t>(type)]; }
+std::string_view to_string(HandleType type) noexcept {
+  return kHandleNames[static_cast<std::size_t>(type)];
+}
 std::string_view to_string(Extrapolation extrapolation) noexcept {
   return kExtrapolationNames[static_cast<std::size_t>(extrapolation)];
 }

@@ -7,7 +7,8 @@
 namespace kinema::curve::detail {
 namespace {
 
-double distance(std::span<const double> values, std::size_t dimension, std::size_t a, std::size_t b) {
+double distance(std::span<const double> values, std::size_t dimension, std::size_t a,
+                std::size_t b) {
   double sum = 0.0;
   for (std::size_t c = 0; c < dimension; ++c) {
     const double d = values[b * dimension + c] - values[a * dimension + c];
@@ -34,7 +35,8 @@ void key_tangent(std::span<const Key> keys, std::span<const double> values, std:
     // An end key has one neighbour: the chord slope of its only segment (scaled by the tension).
     const std::size_t a = k == 0 ? 0 : k - 1;
     const double dt = keys[a + 1].time - keys[a].time;
-    for (std::size_t c = 0; c < dimension; ++c) m[c] = (1.0 - tension) * (p(a + 1, c) - p(a, c)) / dt;
+    for (std::size_t c = 0; c < dimension; ++c)
+      m[c] = (1.0 - tension) * (p(a + 1, c) - p(a, c)) / dt;
     return;
   }
   const double dt0 = key.time - keys[k - 1].time;
@@ -57,8 +59,10 @@ void key_tangent(std::span<const Key> keys, std::span<const double> values, std:
   }
   // Kochanek–Bartels (1984) with their correction for unequal key spacing, as slopes in time;
   // tension = continuity = bias = 0 is Catmull-Rom's (p[k+1] - p[k-1]) / (t[k+1] - t[k-1]).
-  const double w0 = outgoing ? (1.0 + bias) * (1.0 + continuity) : (1.0 + bias) * (1.0 - continuity);
-  const double w1 = outgoing ? (1.0 - bias) * (1.0 - continuity) : (1.0 - bias) * (1.0 + continuity);
+  const double w0 =
+      outgoing ? (1.0 + bias) * (1.0 + continuity) : (1.0 + bias) * (1.0 - continuity);
+  const double w1 =
+      outgoing ? (1.0 - bias) * (1.0 - continuity) : (1.0 - bias) * (1.0 + continuity);
   const double scale = (1.0 - tension) / (dt0 + dt1);
   for (std::size_t c = 0; c < dimension; ++c) {
     m[c] = scale * (w0 * (p(k, c) - p(k - 1, c)) + w1 * (p(k + 1, c) - p(k, c)));

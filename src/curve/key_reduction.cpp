@@ -1,9 +1,9 @@
 #include "kinema/curve/key_reduction.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "kinema/math/types.hpp"
 
@@ -18,7 +18,9 @@ struct Samples {
   std::vector<double> times;
   std::vector<double> values;  // times.size() × width
   std::size_t width = 1;
-  [[nodiscard]] std::span<const double> row(std::size_t i) const { return {values.data() + i * width, width}; }
+  [[nodiscard]] std::span<const double> row(std::size_t i) const {
+    return {values.data() + i * width, width};
+  }
 };
 
 Samples sample_track(const Track& track, double rate) {
@@ -52,7 +54,8 @@ void solve_tridiagonal(std::vector<double> diag, std::vector<double> off, std::v
   for (std::size_t i = 1; i < n; ++i) {
     const double f = off[i - 1] / diag[i - 1];
     diag[i] -= f * off[i - 1];
-    for (std::size_t c = 0; c < columns; ++c) rhs[i * columns + c] -= f * rhs[(i - 1) * columns + c];
+    for (std::size_t c = 0; c < columns; ++c)
+      rhs[i * columns + c] -= f * rhs[(i - 1) * columns + c];
   }
   for (std::size_t i = n; i-- > 0;) {
     for (std::size_t c = 0; c < columns; ++c) {
@@ -86,7 +89,8 @@ std::vector<double> fit_tangents(const Samples& s, const std::vector<std::size_t
       diag[j + 1] += cb * cb;
       off[j] += ca * cb;
       for (std::size_t c = 0; c < w; ++c) {
-        const double r = s.values[i * w + c] - h.h00 * s.values[a * w + c] - h.h01 * s.values[b * w + c];
+        const double r =
+            s.values[i * w + c] - h.h00 * s.values[a * w + c] - h.h01 * s.values[b * w + c];
         rhs[j * w + c] += ca * r;
         rhs[(j + 1) * w + c] += cb * r;
       }
@@ -168,7 +172,8 @@ TrackDesc vector_keys(const Track& track, const Samples& s, const std::vector<st
     k.value.assign(row.begin(), row.end());
     k.interpolation = Interpolation::kBezier;
     k.left_type = k.right_type = HandleType::kAligned;
-    const double before = j > 0 ? (k.time - s.times[keys[j - 1]]) / 3.0 : (m > 1 ? (s.times[keys[1]] - k.time) / 3.0 : 1.0);
+    const double before = j > 0 ? (k.time - s.times[keys[j - 1]]) / 3.0
+                                : (m > 1 ? (s.times[keys[1]] - k.time) / 3.0 : 1.0);
     const double after = j + 1 < m ? (s.times[keys[j + 1]] - k.time) / 3.0 : before;
     k.left_handle_time = k.time - before;
     k.right_handle_time = k.time + after;
@@ -183,7 +188,8 @@ TrackDesc vector_keys(const Track& track, const Samples& s, const std::vector<st
   return d;
 }
 
-TrackDesc spherical_keys(const Track& track, const Samples& s, const std::vector<std::size_t>& keys) {
+TrackDesc spherical_keys(const Track& track, const Samples& s,
+                         const std::vector<std::size_t>& keys) {
   TrackDesc d;
   d.name = track.name();
   d.type = track.type();
@@ -222,7 +228,8 @@ Measured measure(const Track& candidate, const Samples& s, double tolerance, dou
       error = raw / angular;
     } else if (type == TrackType::kQuaternion || type == TrackType::kTransform) {
       const std::size_t o = type == TrackType::kTransform ? 3 : 0;
-      const Quat a(v[o], v[o + 1], v[o + 2], v[o + 3]), b(ref[o], ref[o + 1], ref[o + 2], ref[o + 3]);
+      const Quat a(v[o], v[o + 1], v[o + 2], v[o + 3]),
+          b(ref[o], ref[o + 1], ref[o + 2], ref[o + 3]);
       raw = a.angularDistance(b);
       error = raw / angular;
       if (o == 3) {
@@ -252,15 +259,19 @@ double ReduceResult::ratio() const noexcept {
 
 core::Result<ReduceResult> reduce_keys(const Clip& clip, const ReduceOptions& options) {
   if (!std::isfinite(options.tolerance) || !(options.tolerance > 0.0)) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            fmt::format("tolerance {} must be a positive number", options.tolerance));
+    return core::make_error(
+        core::ErrorCode::kInvalidArgument,
+        fmt::format("tolerance {} must be a positive number", options.tolerance));
   }
-  const double angular = options.angular_tolerance > 0.0 ? options.angular_tolerance : options.tolerance;
+  const double angular =
+      options.angular_tolerance > 0.0 ? options.angular_tolerance : options.tolerance;
   if (!std::isfinite(angular)) {
-    return core::make_error(core::ErrorCode::kInvalidArgument, "the angular tolerance must be finite");
+    return core::make_error(core::ErrorCode::kInvalidArgument,
+                            "the angular tolerance must be finite");
   }
   const double rate = options.sample_rate > 0.0 ? options.sample_rate : clip.frame_rate();
-  if (!std::isfinite(rate)) return core::make_error(core::ErrorCode::kInvalidArgument, "the sample rate must be finite");
+  if (!std::isfinite(rate))
+    return core::make_error(core::ErrorCode::kInvalidArgument, "the sample rate must be finite");
 
   ClipDesc out;
   out.name = clip.name();
@@ -269,36 +280,42 @@ core::Result<ReduceResult> reduce_keys(const Clip& clip, const ReduceOptions& op
   std::vector<TrackReduction> reports;
   for (const Track& track : clip.tracks()) {
     const Samples s = sample_track(track, rate);
-    const bool spherical = track.type() == TrackType::kNormal || track.type() == TrackType::kQuaternion ||
+    const bool spherical = track.type() == TrackType::kNormal ||
+                           track.type() == TrackType::kQuaternion ||
                            track.type() == TrackType::kTransform;
     const auto build_candidate = [&](const std::vector<std::size_t>& keys) {
-      TrackDesc d = spherical ? spherical_keys(track, s, keys) : vector_keys(track, s, keys, fit_tangents(s, keys));
+      TrackDesc d = spherical ? spherical_keys(track, s, keys)
+                              : vector_keys(track, s, keys, fit_tangents(s, keys));
       return Track::build(std::move(d));
     };
     bool failed = false;
     core::Error failure;
-    const std::vector<std::size_t> keys = refine(s.times.size(), [&](const std::vector<std::size_t>& k) {
-      auto candidate = build_candidate(k);
-      if (!candidate) {
-        // Cannot happen for data sampled from a valid track; keep every sample rather than lose it.
-        failed = true;
-        failure = candidate.error();
-        return std::vector<double>(s.times.size(), 0.0);
-      }
-      return measure(*candidate, s, options.tolerance, angular).normalised;
-    });
+    const std::vector<std::size_t> keys =
+        refine(s.times.size(), [&](const std::vector<std::size_t>& k) {
+          auto candidate = build_candidate(k);
+          if (!candidate) {
+            // Cannot happen for data sampled from a valid track; keep every sample rather than lose
+            // it.
+            failed = true;
+            failure = candidate.error();
+            return std::vector<double>(s.times.size(), 0.0);
+          }
+          return measure(*candidate, s, options.tolerance, angular).normalised;
+        });
     if (failed) return failure;
     auto reduced = build_candidate(keys);
     if (!reduced) return reduced.error();
     if (keys.size() >= track.times().size()) {
       // Already as sparse as it gets (e.g. easing keys, which Bézier keys only approximate):
       // keep the original, which is exact.
-      reports.push_back({track.name(), track.times().size(), track.times().size(), s.times.size(), 0.0});
+      reports.push_back(
+          {track.name(), track.times().size(), track.times().size(), s.times.size(), 0.0});
       out.tracks.push_back(track.desc());
       continue;
     }
     const Measured final_error = measure(*reduced, s, options.tolerance, angular);
-    reports.push_back({track.name(), track.times().size(), keys.size(), s.times.size(), final_error.worst});
+    reports.push_back(
+        {track.name(), track.times().size(), keys.size(), s.times.size(), final_error.worst});
     out.tracks.push_back(reduced->desc());
   }
   auto reduced_clip = Clip::build(std::move(out));

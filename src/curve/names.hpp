@@ -1,12 +1,12 @@
 #pragma once
 // Name ↔ enum lookup for the curve module's enums (internal).
 
+#include <fmt/format.h>
+
 #include <array>
 #include <cstddef>
 #include <string>
 #include <string_view>
-
-#include <fmt/format.h>
 
 #include "kinema/core/result.hpp"
 

@@ -1,21 +1,22 @@
 #include "kinema/curve/track.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
-#include <tuple>
 #include <optional>
-
-#include <fmt/format.h>
+#include <tuple>
 
 #include "hermite.hpp"
 #include "names.hpp"
+#include "segments.hpp"
+
 #include "kinema/math/detail/fast_math.hpp"
 #include "kinema/math/interpolation.hpp"
 #include "kinema/math/quaternion.hpp"
 #include "kinema/math/rotation_spline.hpp"
-#include "segments.hpp"
 
 namespace kinema::curve {
 namespace {
@@ -88,9 +89,12 @@ core::Result<std::vector<FCurve>> build_components(const std::vector<TrackKey>& 
   std::vector<double> seg_out(n * dimension, 0.0), seg_in(n * dimension, 0.0);
   for (std::size_t i = 0; i + 1 < n; ++i) {
     if (!detail::is_hermite_family(shape[i].interpolation)) continue;
-    detail::hermite_segment_tangents(shape, values, dimension, i, tangent_out, tangent_in, start, end);
-    std::copy(start.begin(), start.end(), seg_out.begin() + static_cast<std::ptrdiff_t>(i * dimension));
-    std::copy(end.begin(), end.end(), seg_in.begin() + static_cast<std::ptrdiff_t>((i + 1) * dimension));
+    detail::hermite_segment_tangents(shape, values, dimension, i, tangent_out, tangent_in, start,
+                                     end);
+    std::copy(start.begin(), start.end(),
+              seg_out.begin() + static_cast<std::ptrdiff_t>(i * dimension));
+    std::copy(end.begin(), end.end(),
+              seg_in.begin() + static_cast<std::ptrdiff_t>((i + 1) * dimension));
   }
   std::vector<FCurve> curves;
   curves.reserve(dimension);
@@ -103,16 +107,19 @@ core::Result<std::vector<FCurve>> build_components(const std::vector<TrackKey>& 
       Key& out = d.keys[i];
       out.time = k.time;
       out.value = values[i * dimension + c];
-      out.interpolation = detail::is_hermite_family(shape[i].interpolation) ? Interpolation::kHermite
-                                                                            : shape[i].interpolation;
+      out.interpolation = detail::is_hermite_family(shape[i].interpolation)
+                              ? Interpolation::kHermite
+                              : shape[i].interpolation;
       out.easing = k.easing;
       out.easing_parameters = k.easing_parameters;
       out.left_type = k.left_type;
       out.right_type = k.right_type;
       out.left_handle = math::Vec2(
-          k.left_handle_time, k.left_handle_value.empty() ? 0.0 : encode(c, k.left_handle_value[offset + c]));
+          k.left_handle_time,
+          k.left_handle_value.empty() ? 0.0 : encode(c, k.left_handle_value[offset + c]));
       out.right_handle = math::Vec2(
-          k.right_handle_time, k.right_handle_value.empty() ? 0.0 : encode(c, k.right_handle_value[offset + c]));
+          k.right_handle_time,
+          k.right_handle_value.empty() ? 0.0 : encode(c, k.right_handle_value[offset + c]));
       out.tangent_out = seg_out[i * dimension + c];
       out.tangent_in = seg_in[i * dimension + c];
     }
@@ -167,17 +174,21 @@ Vec3 normal_tangent(const std::vector<TrackKey>& keys, const std::vector<Vec3>& 
     return v - v.dot(p[k]) * p[k];  // onto the tangent plane
   }
   double tension = 0.0, continuity = 0.0, bias = 0.0;
-  if (rule == Interpolation::kCardinal || rule == Interpolation::kKochanekBartels) tension = key.tension;
+  if (rule == Interpolation::kCardinal || rule == Interpolation::kKochanekBartels)
+    tension = key.tension;
   if (rule == Interpolation::kKochanekBartels) {
     continuity = key.continuity;
     bias = key.bias;
   }
   if (k == 0) return (1.0 - tension) * sphere_log(p[0], p[1]) / (keys[1].time - keys[0].time);
-  if (k + 1 == n) return -(1.0 - tension) * sphere_log(p[k], p[k - 1]) / (key.time - keys[k - 1].time);
+  if (k + 1 == n)
+    return -(1.0 - tension) * sphere_log(p[k], p[k - 1]) / (key.time - keys[k - 1].time);
   const Vec3 d0 = -sphere_log(p[k], p[k - 1]);
   const Vec3 d1 = sphere_log(p[k], p[k + 1]);
-  const double w0 = outgoing ? (1.0 + bias) * (1.0 + continuity) : (1.0 + bias) * (1.0 - continuity);
-  const double w1 = outgoing ? (1.0 - bias) * (1.0 - continuity) : (1.0 - bias) * (1.0 + continuity);
+  const double w0 =
+      outgoing ? (1.0 + bias) * (1.0 + continuity) : (1.0 + bias) * (1.0 - continuity);
+  const double w1 =
+      outgoing ? (1.0 - bias) * (1.0 - continuity) : (1.0 - bias) * (1.0 + continuity);
   return (1.0 - tension) * (w0 * d0 + w1 * d1) / (keys[k + 1].time - keys[k - 1].time);
 }
 
@@ -219,7 +230,7 @@ SlerpSegment prepare_slerp(const Quat& a, const Quat& b, double t0, double t1) {
 struct RotationCurve {
   std::vector<Quat> keys;
   std::vector<SlerpSegment> slerp;  // per segment
-  std::vector<Quat> squad_inner;  // per key (squad segments)
+  std::vector<Quat> squad_inner;    // per key (squad segments)
   std::optional<math::RotationSpline> c1;
   std::optional<math::RotationSpline> c2;
   Vec3 rate_front = Vec3::Zero(), rate_back = Vec3::Zero();  // world angular velocity at the ends
@@ -233,7 +244,8 @@ Quat rotation_in_segment(const RotationCurve& r, const std::vector<TrackKey>& ke
     case Interpolation::kConstant:
       return r.keys[i];
     case Interpolation::kSquad:
-      return math::squad(r.keys[i], r.squad_inner[i], r.squad_inner[i + 1], r.keys[i + 1], (t - a.time) / dt);
+      return math::squad(r.keys[i], r.squad_inner[i], r.squad_inner[i + 1], r.keys[i + 1],
+                         (t - a.time) / dt);
     case Interpolation::kSpline:
       return r.c2->evaluate(t);
     case Interpolation::kLinear:
@@ -256,7 +268,9 @@ double srgb_encode(double v) noexcept {
   return std::copysign(e, v);
 }
 
-void store(const Vec3& v, std::span<double> out) noexcept { out[0] = v.x(), out[1] = v.y(), out[2] = v.z(); }
+void store(const Vec3& v, std::span<double> out) noexcept {
+  out[0] = v.x(), out[1] = v.y(), out[2] = v.z();
+}
 void store(const Quat& q, std::span<double> out) noexcept {
   out[0] = q.w(), out[1] = q.x(), out[2] = q.y(), out[3] = q.z();
 }
@@ -293,7 +307,8 @@ void Track::Impl::evaluate_normal(std::size_t i, double t, std::span<double> out
     const Vec3& p1 = nc.control[2 * i];
     const Vec3& p2 = nc.control[2 * i + 1];
     const Vec3& p3 = nc.keys[i + 1];
-    const Vec3 q0 = sphere_slerp(p0, p1, u), q1 = sphere_slerp(p1, p2, u), q2 = sphere_slerp(p2, p3, u);
+    const Vec3 q0 = sphere_slerp(p0, p1, u), q1 = sphere_slerp(p1, p2, u),
+               q2 = sphere_slerp(p2, p3, u);
     v = sphere_slerp(sphere_slerp(q0, q1, u), sphere_slerp(q1, q2, u), u);
   } else {
     const double f = slerp_fraction(a, dt, t);
@@ -354,8 +369,8 @@ void Track::Impl::evaluate_spherical(double t, std::span<double> out, SegmentCur
   const bool before = t < first;
   const std::size_t end = before ? 0 : n - 1;
   const TrackKey& end_key = keys[end];
-  if (e != Extrapolation::kLinear || (before ? end_key.interpolation : keys[n - 2].interpolation) ==
-                                         Interpolation::kConstant) {
+  if (e != Extrapolation::kLinear ||
+      (before ? end_key.interpolation : keys[n - 2].interpolation) == Interpolation::kConstant) {
     return write_key(end, identity);
   }
   const double dt = t - end_key.time;
@@ -375,62 +390,79 @@ core::Result<Track> Track::build(TrackDesc desc) {
     return out;
   };
   std::vector<TrackKey>& keys = desc.keys;
-  if (keys.empty()) return fail(core::make_error(core::ErrorCode::kInvalidArgument, "a track needs at least one key"));
+  if (keys.empty())
+    return fail(
+        core::make_error(core::ErrorCode::kInvalidArgument, "a track needs at least one key"));
   std::size_t width = fixed_width(desc.type);
   if (desc.type == TrackType::kColor) {
     width = keys.front().value.size();
     if (width != 3 && width != 4) {
-      return fail(key_error(0, fmt::format("a colour has 3 (RGB) or 4 (RGBA) components, not {}", width)));
+      return fail(
+          key_error(0, fmt::format("a colour has 3 (RGB) or 4 (RGBA) components, not {}", width)));
     }
   }
   if (desc.type == TrackType::kPoints) {
     width = keys.front().value.size();
     if (width == 0 || width % 3 != 0) {
-      return fail(key_error(0, fmt::format("a point array has 3 numbers per point; {} is not a positive multiple of 3", width)));
+      return fail(key_error(
+          0,
+          fmt::format("a point array has 3 numbers per point; {} is not a positive multiple of 3",
+                      width)));
     }
   }
   const bool spherical = desc.type == TrackType::kNormal || desc.type == TrackType::kQuaternion ||
                          desc.type == TrackType::kTransform;
-  const bool rotation_type = desc.type == TrackType::kQuaternion || desc.type == TrackType::kTransform;
+  const bool rotation_type =
+      desc.type == TrackType::kQuaternion || desc.type == TrackType::kTransform;
   for (std::size_t i = 0; i < keys.size(); ++i) {
     TrackKey& k = keys[i];
     if (!std::isfinite(k.time)) return fail(key_error(i, "time must be finite"));
     if (i > 0 && !(k.time > keys[i - 1].time)) {
-      return fail(key_error(i, fmt::format("time {} does not come after the previous key's {}", k.time, keys[i - 1].time)));
+      return fail(key_error(i, fmt::format("time {} does not come after the previous key's {}",
+                                           k.time, keys[i - 1].time)));
     }
-    const auto check = [&](const std::vector<double>& v, std::string_view what, bool optional) -> std::optional<core::Error> {
+    const auto check = [&](const std::vector<double>& v, std::string_view what,
+                           bool optional) -> std::optional<core::Error> {
       if (optional && v.empty()) return std::nullopt;
       if (v.size() != width) {
-        return key_error(i, fmt::format("{} has {} numbers; a {} track takes {}", what, v.size(), to_string(desc.type), width));
+        return key_error(i, fmt::format("{} has {} numbers; a {} track takes {}", what, v.size(),
+                                        to_string(desc.type), width));
       }
       if (!all_finite(v)) return key_error(i, fmt::format("{} must be finite", what));
       return std::nullopt;
     };
     for (auto [v, what, optional] : {std::tuple{&k.value, "the value", false},
-                                      std::tuple{&k.left_handle_value, "the left handle", true},
-                                      std::tuple{&k.right_handle_value, "the right handle", true},
-                                      std::tuple{&k.tangent_in, "tangent_in", true},
-                                      std::tuple{&k.tangent_out, "tangent_out", true}}) {
+                                     std::tuple{&k.left_handle_value, "the left handle", true},
+                                     std::tuple{&k.right_handle_value, "the right handle", true},
+                                     std::tuple{&k.tangent_in, "tangent_in", true},
+                                     std::tuple{&k.tangent_out, "tangent_out", true}}) {
       if (auto e = check(*v, what, optional)) return fail(*e);
     }
-    if (!rotation_type && (k.interpolation == Interpolation::kSquad || k.interpolation == Interpolation::kSpline)) {
-      return fail(key_error(i, fmt::format("'{}' interpolates rotations; a {} track takes bezier, catmull_rom or another interpolation",
+    if (!rotation_type &&
+        (k.interpolation == Interpolation::kSquad || k.interpolation == Interpolation::kSpline)) {
+      return fail(key_error(i, fmt::format("'{}' interpolates rotations; a {} track takes bezier, "
+                                           "catmull_rom or another interpolation",
                                            to_string(k.interpolation), to_string(desc.type))));
     }
-    const auto needs_handle = [](HandleType h) { return h == HandleType::kFree || h == HandleType::kAligned; };
+    const auto needs_handle = [](HandleType h) {
+      return h == HandleType::kFree || h == HandleType::kAligned;
+    };
     if (!spherical && k.interpolation == Interpolation::kBezier) {
       if (needs_handle(k.left_type) && k.left_handle_value.empty() && i > 0) {
-        return fail(key_error(i, fmt::format("a {} left handle needs its position (handle_left)", to_string(k.left_type))));
+        return fail(key_error(i, fmt::format("a {} left handle needs its position (handle_left)",
+                                             to_string(k.left_type))));
       }
     }
     if (!spherical && needs_handle(k.right_type) && k.right_handle_value.empty() &&
         k.interpolation == Interpolation::kBezier && i + 1 < keys.size()) {
-      return fail(key_error(i, fmt::format("a {} right handle needs its position (handle_right)", to_string(k.right_type))));
+      return fail(key_error(i, fmt::format("a {} right handle needs its position (handle_right)",
+                                           to_string(k.right_type))));
     }
   }
   if (desc.type == TrackType::kNormal && desc.extrapolation == Extrapolation::kCyclicOffset) {
-    return fail(core::make_error(core::ErrorCode::kInvalidArgument,
-                                 "a normal track repeats with 'cyclic' but has no offset per cycle; use cyclic"));
+    return fail(core::make_error(
+        core::ErrorCode::kInvalidArgument,
+        "a normal track repeats with 'cyclic' but has no offset per cycle; use cyclic"));
   }
 
   auto impl = std::make_shared<Impl>();
@@ -453,29 +485,34 @@ core::Result<Track> Track::build(TrackDesc desc) {
         nc.keys.push_back(std::abs(v.squaredNorm() - 1.0) <= 4 * kEpsilon ? v : v.normalized());
         keys[i].value = {nc.keys[i].x(), nc.keys[i].y(), nc.keys[i].z()};
         if (i > 0 && nc.keys[i].dot(nc.keys[i - 1]) < -1.0 + 1e-12) {
-          return fail(key_error(i, "this normal is opposite the previous one: no shortest arc joins them"));
+          return fail(
+              key_error(i, "this normal is opposite the previous one: no shortest arc joins them"));
         }
       }
       nc.control.assign(2 * (n > 0 ? n - 1 : 0), Vec3::Zero());
       for (std::size_t i = 0; i + 1 < n; ++i) {
         const Interpolation rule = keys[i].interpolation;
         if (!is_spherical_cubic(rule)) continue;
-        const Interpolation tangent_rule = rule == Interpolation::kBezier ? Interpolation::kCatmullRom : rule;
+        const Interpolation tangent_rule =
+            rule == Interpolation::kBezier ? Interpolation::kCatmullRom : rule;
         const double third = (keys[i + 1].time - keys[i].time) / 3.0;
-        nc.control[2 * i] = sphere_exp(nc.keys[i], normal_tangent(keys, nc.keys, i, tangent_rule, true) * third);
-        nc.control[2 * i + 1] =
-            sphere_exp(nc.keys[i + 1], -normal_tangent(keys, nc.keys, i + 1, tangent_rule, false) * third);
+        nc.control[2 * i] =
+            sphere_exp(nc.keys[i], normal_tangent(keys, nc.keys, i, tangent_rule, true) * third);
+        nc.control[2 * i + 1] = sphere_exp(
+            nc.keys[i + 1], -normal_tangent(keys, nc.keys, i + 1, tangent_rule, false) * third);
       }
       if (n >= 2) {
         const auto end_rate = [&](std::size_t a, std::size_t b, bool front) {
           const Interpolation rule = keys[a].interpolation;
           if (is_spherical_cubic(rule)) {
-            const Interpolation tangent_rule = rule == Interpolation::kBezier ? Interpolation::kCatmullRom : rule;
+            const Interpolation tangent_rule =
+                rule == Interpolation::kBezier ? Interpolation::kCatmullRom : rule;
             return normal_tangent(keys, nc.keys, front ? a : b, tangent_rule, front);
           }
           const Vec3 chord = sphere_log(nc.keys[a], nc.keys[b]) / (keys[b].time - keys[a].time);
           // The chord's rate, carried to the end key's tangent plane.
-          return front ? chord : Vec3(-sphere_log(nc.keys[b], nc.keys[a]) / (keys[b].time - keys[a].time));
+          return front ? chord
+                       : Vec3(-sphere_log(nc.keys[b], nc.keys[a]) / (keys[b].time - keys[a].time));
         };
         nc.rate_front = end_rate(0, 1, true);
         nc.rate_back = end_rate(n - 2, n - 1, false);
@@ -498,19 +535,26 @@ core::Result<Track> Track::build(TrackDesc desc) {
         keys[i].value[o + 3] = q.z();
       }
       for (std::size_t i = 0; i + 1 < n; ++i) {
-        rc.slerp.push_back(prepare_slerp(rc.keys[i], rc.keys[i + 1], keys[i].time, keys[i + 1].time));
+        rc.slerp.push_back(
+            prepare_slerp(rc.keys[i], rc.keys[i + 1], keys[i].time, keys[i + 1].time));
         rc.slerp.back().linear = keys[i].interpolation == Interpolation::kLinear;
       }
       rc.squad_inner.resize(n);
       for (std::size_t i = 0; i < n; ++i) {
-        rc.squad_inner[i] = math::squad_control(rc.keys[i > 0 ? i - 1 : i], rc.keys[i], rc.keys[i + 1 < n ? i + 1 : i]);
+        rc.squad_inner[i] = math::squad_control(rc.keys[i > 0 ? i - 1 : i], rc.keys[i],
+                                                rc.keys[i + 1 < n ? i + 1 : i]);
       }
-      const bool wants_c1 = std::any_of(keys.begin(), keys.end() - 1, [](const TrackKey& k) { return is_spherical_cubic(k.interpolation); });
-      const bool wants_c2 = std::any_of(keys.begin(), keys.end() - 1, [](const TrackKey& k) { return k.interpolation == Interpolation::kSpline; });
+      const bool wants_c1 = std::any_of(keys.begin(), keys.end() - 1, [](const TrackKey& k) {
+        return is_spherical_cubic(k.interpolation);
+      });
+      const bool wants_c2 = std::any_of(keys.begin(), keys.end() - 1, [](const TrackKey& k) {
+        return k.interpolation == Interpolation::kSpline;
+      });
       if (n >= 2 && (wants_c1 || wants_c2)) {
         std::vector<double> times(track.times_);
-        for (auto [wanted, kind, slot] : {std::tuple{wants_c1, math::RotationSplineKind::kC1Hermite, &rc.c1},
-                                          std::tuple{wants_c2, math::RotationSplineKind::kC2BSpline, &rc.c2}}) {
+        for (auto [wanted, kind, slot] :
+             {std::tuple{wants_c1, math::RotationSplineKind::kC1Hermite, &rc.c1},
+              std::tuple{wants_c2, math::RotationSplineKind::kC2BSpline, &rc.c2}}) {
           if (!wanted) continue;
           auto spline = math::RotationSpline::build(times, rc.keys, {.kind = kind});
           if (!spline) return fail(spline.error());
@@ -518,12 +562,15 @@ core::Result<Track> Track::build(TrackDesc desc) {
         }
       }
       if (n >= 2) {
-        rc.rate_front = math::angular_velocity_world(rc.keys[0], rc.keys[1], keys[1].time - keys[0].time);
-        rc.rate_back = math::angular_velocity_world(rc.keys[n - 2], rc.keys[n - 1], keys[n - 1].time - keys[n - 2].time);
+        rc.rate_front =
+            math::angular_velocity_world(rc.keys[0], rc.keys[1], keys[1].time - keys[0].time);
+        rc.rate_back = math::angular_velocity_world(rc.keys[n - 2], rc.keys[n - 1],
+                                                    keys[n - 1].time - keys[n - 2].time);
       }
       impl->rotation = std::move(rc);
       if (desc.type == TrackType::kTransform) {
-        auto curves = build_components(keys, 0, 3, desc.extrapolation, [](std::size_t, double v) { return v; });
+        auto curves = build_components(keys, 0, 3, desc.extrapolation,
+                                       [](std::size_t, double v) { return v; });
         if (!curves) return fail(curves.error());
         impl->components = std::move(*curves);
       }
@@ -558,7 +605,8 @@ core::Result<Track> Track::build(TrackDesc desc) {
       break;
     }
     default: {
-      auto curves = build_components(keys, 0, width, desc.extrapolation, [](std::size_t, double v) { return v; });
+      auto curves = build_components(keys, 0, width, desc.extrapolation,
+                                     [](std::size_t, double v) { return v; });
       if (!curves) return fail(curves.error());
       impl->components = std::move(*curves);
       break;
@@ -616,20 +664,30 @@ void Track::evaluate(double t, std::span<double> out, SegmentCursor& cursor) con
 
 std::size_t fixed_width(TrackType type) noexcept {
   switch (type) {
-    case TrackType::kScalar: return 1;
-    case TrackType::kVec2: return 2;
-    case TrackType::kVec3: return 3;
-    case TrackType::kVec4: return 4;
-    case TrackType::kNormal: return 3;
-    case TrackType::kQuaternion: return 4;
-    case TrackType::kTransform: return 7;
+    case TrackType::kScalar:
+      return 1;
+    case TrackType::kVec2:
+      return 2;
+    case TrackType::kVec3:
+      return 3;
+    case TrackType::kVec4:
+      return 4;
+    case TrackType::kNormal:
+      return 3;
+    case TrackType::kQuaternion:
+      return 4;
+    case TrackType::kTransform:
+      return 7;
     case TrackType::kColor:
-    case TrackType::kPoints: return 0;
+    case TrackType::kPoints:
+      return 0;
   }
   return 0;
 }
 
-std::string_view to_string(TrackType type) noexcept { return kTrackTypeNames[static_cast<std::size_t>(type)]; }
+std::string_view to_string(TrackType type) noexcept {
+  return kTrackTypeNames[static_cast<std::size_t>(type)];
+}
 
 core::Result<TrackType> parse_track_type(std::string_view name) {
   return detail::parse_name<TrackType>(name, kTrackTypeNames, "track type");
@@ -642,7 +700,8 @@ std::string_view to_string(ColorEncoding encoding) noexcept {
 core::Result<ColorEncoding> parse_color_encoding(std::string_view name) {
   if (name == "linear") return ColorEncoding::kLinear;
   if (name == "srgb") return ColorEncoding::kSrgb;
-  return core::make_error(core::ErrorCode::kParse, fmt::format("unknown colour encoding '{}'; use linear or srgb", name));
+  return core::make_error(core::ErrorCode::kParse,
+                          fmt::format("unknown colour encoding '{}'; use linear or srgb", name));
 }
 
 double srgb_to_linear(double encoded) noexcept { return srgb_decode(encoded); }

@@ -13,8 +13,10 @@ namespace kinema::ik::detail {
 /// forward kinematics of q (only j's parent and j are read). Exact for kAfterOffset joints that
 /// can hold the rotation (ball, free, Euler-triple channels; a revolute joint keeps the twist
 /// about its axis). Fails as joint_values_from_local_transform does.
-[[nodiscard]] core::Result<void> rotate_joint_in_world(const skeleton::Skeleton& skeleton, std::span<double> q,
+[[nodiscard]] core::Result<void> rotate_joint_in_world(const skeleton::Skeleton& skeleton,
+                                                       std::span<double> q,
                                                        std::span<const math::RigidTransform> world,
-                                                       skeleton::JointId j, const math::Quat& correction);
+                                                       skeleton::JointId j,
+                                                       const math::Quat& correction);
 
 }  // namespace kinema::ik::detail

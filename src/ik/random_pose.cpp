@@ -11,14 +11,16 @@ bool is_rotational_dof(const skeleton::Skeleton& s, int dof) {
   const auto& articulation = s.joint(j).articulation;
   if (std::holds_alternative<skeleton::PrismaticJoint>(articulation)) return false;
   if (const auto* channels = std::get_if<skeleton::ChannelJoint>(&articulation)) {
-    return channels->channels[static_cast<std::size_t>(dof - s.dof_begin(j))].kind == skeleton::ChannelKind::kRotation;
+    return channels->channels[static_cast<std::size_t>(dof - s.dof_begin(j))].kind ==
+           skeleton::ChannelKind::kRotation;
   }
   if (std::holds_alternative<skeleton::FreeJoint>(articulation)) return dof - s.dof_begin(j) >= 3;
   return true;
 }
 
-void randomise_dofs(const skeleton::Skeleton& s, std::span<const int> dofs, std::span<const double> lower,
-                    std::span<const double> upper, math::SplitMix64& rng, std::span<double> q) {
+void randomise_dofs(const skeleton::Skeleton& s, std::span<const int> dofs,
+                    std::span<const double> lower, std::span<const double> upper,
+                    math::SplitMix64& rng, std::span<double> q) {
   for (const int dof : dofs) {
     const skeleton::JointId j = s.joint_of_dof(dof);
     const auto& articulation = s.joint(j).articulation;

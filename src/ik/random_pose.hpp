@@ -16,7 +16,8 @@ namespace kinema::ik::detail {
 /// to its bounds), a ball joint (its first DOF listed) uniformly over the rotations; free joints
 /// and unlimited translations keep their values. lower and upper have dof_count() entries. The
 /// caller clamps to the limits afterwards (cones).
-void randomise_dofs(const skeleton::Skeleton& skeleton, std::span<const int> dofs, std::span<const double> lower,
-                    std::span<const double> upper, math::SplitMix64& rng, std::span<double> q);
+void randomise_dofs(const skeleton::Skeleton& skeleton, std::span<const int> dofs,
+                    std::span<const double> lower, std::span<const double> upper,
+                    math::SplitMix64& rng, std::span<double> q);
 
 }  // namespace kinema::ik::detail

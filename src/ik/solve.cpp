@@ -7,6 +7,9 @@
 
 #include <Eigen/Cholesky>
 
+#include "pose_edit.hpp"
+#include "random_pose.hpp"
+
 #include "kinema/core/assert.hpp"
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/random_rotation.hpp"
@@ -14,8 +17,6 @@
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/jacobian.hpp"
 #include "kinema/skeleton/pose.hpp"
-#include "pose_edit.hpp"
-#include "random_pose.hpp"
 
 namespace kinema::ik {
 namespace {
@@ -43,7 +44,6 @@ Harmonic point_harmonic(const Vec3& linear, const Vec3& axis, const Vec3& e) {
   return {perpendicular.squaredNorm() + e.dot(perpendicular), e.dot(linear)};
 }
 
-
 class Solver {
  public:
   Solver(const Skeleton& s, std::span<const IkTarget> targets, const IkOptions& o, IkScratch& w)
@@ -63,12 +63,14 @@ class Solver {
   }
   // Steps.
   void apply(std::span<const double> q, const Eigen::VectorXd& delta, std::span<double> out);
-  void freeze_outward(std::span<const double> q, const Eigen::VectorXd& delta, Eigen::MatrixXd& jacobian);
+  void freeze_outward(std::span<const double> q, const Eigen::VectorXd& delta,
+                      Eigen::MatrixXd& jacobian);
   void null_space_goal(std::span<const double> q, Eigen::VectorXd& z) const;
   void step_transpose(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen::VectorXd& delta);
-  void step_svd(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen::VectorXd& delta, bool damped,
-                std::span<const double> q, bool level_zero_only = false);
-  void step_sdls(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen::VectorXd& delta, std::span<const double> q);
+  void step_svd(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen::VectorXd& delta,
+                bool damped, std::span<const double> q, bool level_zero_only = false);
+  void step_sdls(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen::VectorXd& delta,
+                 std::span<const double> q);
   void clamp_norm(Eigen::VectorXd& delta) const {
     const double norm = delta.norm();
     if (norm > o_.max_step) delta *= o_.max_step / norm;
@@ -83,7 +85,8 @@ class Solver {
     double stationarity = kInf;
     int count = 0;
   };
-  std::optional<Stop> window_check(Window& window, double energy, double stationarity, double ratio) const {
+  std::optional<Stop> window_check(Window& window, double energy, double stationarity,
+                                   double ratio) const {
     if (window.count++ == 0) {
       window.energy = energy;
       window.stationarity = stationarity;
@@ -142,10 +145,13 @@ class Solver {
   // A joint whose rotation can be set whole (ball, free, three rotation channels).
   bool turns_freely(JointId j) const {
     const auto& a = s_.joint(j).articulation;
-    if (std::holds_alternative<skeleton::BallJoint>(a) || std::holds_alternative<skeleton::FreeJoint>(a)) return true;
+    if (std::holds_alternative<skeleton::BallJoint>(a) ||
+        std::holds_alternative<skeleton::FreeJoint>(a))
+      return true;
     if (const auto* c = std::get_if<skeleton::ChannelJoint>(&a)) {
       int rotations = 0;
-      for (const auto& ch : c->channels) rotations += ch.kind == skeleton::ChannelKind::kRotation ? 1 : 0;
+      for (const auto& ch : c->channels)
+        rotations += ch.kind == skeleton::ChannelKind::kRotation ? 1 : 0;
       return rotations == 3;
     }
     return false;
@@ -218,7 +224,9 @@ void Solver::prepare(std::span<const double> q) {
   for (std::size_t k = 0; k < s_.joint_count(); ++k) {
     const JointId j{static_cast<std::int32_t>(k)};
     const auto& a = s_.joint(j).articulation;
-    if (std::holds_alternative<skeleton::BallJoint>(a) || std::holds_alternative<skeleton::FreeJoint>(a)) continue;
+    if (std::holds_alternative<skeleton::BallJoint>(a) ||
+        std::holds_alternative<skeleton::FreeJoint>(a))
+      continue;
     for (int d = 0; d < s_.dof_count(j); ++d) {
       const auto dof = static_cast<std::size_t>(s_.dof_begin(j) + d);
       const int at = s_.position_begin(j) + d;
@@ -226,8 +234,10 @@ void Solver::prepare(std::span<const double> q) {
       w_.lower[dof] = limits[dof].lower;
       w_.upper[dof] = limits[dof].upper;
       if (!o_.max_change.empty()) {
-        w_.lower[dof] = std::max(w_.lower[dof], q[static_cast<std::size_t>(at)] - o_.max_change[dof]);
-        w_.upper[dof] = std::min(w_.upper[dof], q[static_cast<std::size_t>(at)] + o_.max_change[dof]);
+        w_.lower[dof] =
+            std::max(w_.lower[dof], q[static_cast<std::size_t>(at)] - o_.max_change[dof]);
+        w_.upper[dof] =
+            std::min(w_.upper[dof], q[static_cast<std::size_t>(at)] + o_.max_change[dof]);
       }
     }
   }
@@ -253,15 +263,16 @@ void Solver::prepare(std::span<const double> q) {
       row_level_.push_back(t.priority);
     }
     rows_ += (t.position ? 3 : 0) + (t.orientation ? 3 : 0);
-    row_energy_scale_.resize(static_cast<std::size_t>(rows_), strict_priorities_ ? std::pow(1e-6, t.priority) : 1.0);
+    row_energy_scale_.resize(static_cast<std::size_t>(rows_),
+                             strict_priorities_ ? std::pow(1e-6, t.priority) : 1.0);
   }
   // Attempt length: the Newton-like methods restart after 60 iterations without converging; the
   // first-order ones (transpose, CCD, FABRIK) run until they stall.
   const bool first_order = o_.method == IkMethod::kTranspose || o_.method == IkMethod::kCcd ||
                            o_.method == IkMethod::kFabrik;
   attempt_length_ = o_.iterations_per_attempt > 0 ? o_.iterations_per_attempt
-                    : first_order                ? o_.max_iterations
-                                                 : 60;
+                    : first_order                 ? o_.max_iterations
+                                                  : 60;
   w_.error.resize(rows_);
   w_.error_trial.resize(rows_);
   w_.jacobian.resize(rows_, n);
@@ -316,7 +327,8 @@ void Solver::fill_jacobian(std::span<const double> q, Eigen::MatrixXd& jacobian)
       row += 3;
     }
   }
-  for (Eigen::Index r = 0; r < rows_; ++r) jacobian.row(r) *= row_weight_[static_cast<std::size_t>(r)];
+  for (Eigen::Index r = 0; r < rows_; ++r)
+    jacobian.row(r) *= row_weight_[static_cast<std::size_t>(r)];
 }
 
 void Solver::apply(std::span<const double> q, const Eigen::VectorXd& delta, std::span<double> out) {
@@ -335,7 +347,8 @@ void Solver::clamp_box(std::span<double> q) const {
     const int at = w_.position_of_dof[static_cast<std::size_t>(dof)];
     if (at < 0) continue;
     auto& v = q[static_cast<std::size_t>(at)];
-    v = std::clamp(v, w_.lower[static_cast<std::size_t>(dof)], w_.upper[static_cast<std::size_t>(dof)]);
+    v = std::clamp(v, w_.lower[static_cast<std::size_t>(dof)],
+                   w_.upper[static_cast<std::size_t>(dof)]);
   }
 }
 
@@ -349,7 +362,8 @@ void Solver::step_one_dof(int dof, double amount) {
 
 // A DOF on a bound whose step would push it further out is frozen (its column zeroed), so the other
 // DOFs take up the motion instead of the step being clipped away.
-void Solver::freeze_outward(std::span<const double> q, const Eigen::VectorXd& delta, Eigen::MatrixXd& jacobian) {
+void Solver::freeze_outward(std::span<const double> q, const Eigen::VectorXd& delta,
+                            Eigen::MatrixXd& jacobian) {
   for (std::size_t k = 0; k < w_.dofs.size(); ++k) {
     const auto dof = static_cast<std::size_t>(w_.dofs[k]);
     const int at = w_.position_of_dof[dof];
@@ -374,7 +388,8 @@ void Solver::null_space_goal(std::span<const double> q, Eigen::VectorXd& z) cons
     if (at < 0 || w_.frozen[k]) continue;
     const double v = q[static_cast<std::size_t>(at)];
     double pull = 0.0;
-    if (o_.rest_weight > 0.0 && !o_.rest_pose.empty()) pull += o_.rest_weight * (o_.rest_pose[static_cast<std::size_t>(at)] - v);
+    if (o_.rest_weight > 0.0 && !o_.rest_pose.empty())
+      pull += o_.rest_weight * (o_.rest_pose[static_cast<std::size_t>(at)] - v);
     const double lo = s_.dof_limits()[dof].lower;
     const double hi = s_.dof_limits()[dof].upper;
     if (o_.limit_avoidance_weight > 0.0 && std::isfinite(lo) && std::isfinite(hi) && hi > lo) {
@@ -385,7 +400,8 @@ void Solver::null_space_goal(std::span<const double> q, Eigen::VectorXd& z) cons
   }
 }
 
-void Solver::step_transpose(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen::VectorXd& delta) {
+void Solver::step_transpose(const Eigen::MatrixXd& j, const Eigen::VectorXd& e,
+                            Eigen::VectorXd& delta) {
   delta.noalias() = j.transpose() * e;
   Eigen::VectorXd& jje = w_.temp;
   jje.noalias() = j * delta;
@@ -395,15 +411,17 @@ void Solver::step_transpose(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, 
 }
 
 // Pseudo-inverse (damped = false) or damped least squares, with strict priorities: level ℓ works in
-// the null space of levels < ℓ (Siciliano & Slotine 1991), then the null-space goal in what remains.
-void Solver::step_svd(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen::VectorXd& delta, bool damped,
-                      std::span<const double> q, bool level_zero_only) {
+// the null space of levels < ℓ (Siciliano & Slotine 1991), then the null-space goal in what
+// remains.
+void Solver::step_svd(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen::VectorXd& delta,
+                      bool damped, std::span<const double> q, bool level_zero_only) {
   const auto n = static_cast<Eigen::Index>(w_.dofs.size());
   delta.setZero(n);
   w_.projector.setIdentity(n, n);
   for (int level = 0; level < levels_; ++level) {
     int count = 0;
-    for (int r = 0; r < rows_; ++r) count += row_level_[static_cast<std::size_t>(r)] == level ? 1 : 0;
+    for (int r = 0; r < rows_; ++r)
+      count += row_level_[static_cast<std::size_t>(r)] == level ? 1 : 0;
     if (count == 0) continue;
     Eigen::MatrixXd& jl = w_.level_jacobian;
     Eigen::VectorXd& el = w_.level_error;
@@ -443,7 +461,9 @@ void Solver::step_svd(const Eigen::MatrixXd& j, const Eigen::VectorXd& e, Eigen:
     for (Eigen::Index i = 0; i < sigma.size(); ++i) {
       const bool kept = sigma[i] > 1e-10 * sigma_max;
       rank += kept ? 1 : 0;
-      scaled[i] = !kept ? 0.0 : damped ? sigma[i] / (sigma[i] * sigma[i] + lambda2) * ue[i] : ue[i] / sigma[i];
+      scaled[i] = !kept    ? 0.0
+                  : damped ? sigma[i] / (sigma[i] * sigma[i] + lambda2) * ue[i]
+                           : ue[i] / sigma[i];
     }
     // Each level's part is clamped on its own, so a large lower-level step cannot shrink the
     // higher level's part when the sum is clamped.
@@ -532,9 +552,15 @@ Stop Solver::attempt_jacobian(TargetError& worst, double& energy) {
     if (stationarity <= 1e-9) return Stop::kStationary;
     for (int pass = 0; pass < 3; ++pass) {
       switch (o_.method) {
-        case IkMethod::kTranspose: step_transpose(w_.jacobian, w_.error, w_.delta); break;
-        case IkMethod::kSdls: step_sdls(w_.jacobian, w_.error, w_.delta, w_.q); break;
-        default: step_svd(w_.jacobian, w_.error, w_.delta, o_.method == IkMethod::kDls, w_.q); break;
+        case IkMethod::kTranspose:
+          step_transpose(w_.jacobian, w_.error, w_.delta);
+          break;
+        case IkMethod::kSdls:
+          step_sdls(w_.jacobian, w_.error, w_.delta, w_.q);
+          break;
+        default:
+          step_svd(w_.jacobian, w_.error, w_.delta, o_.method == IkMethod::kDls, w_.q);
+          break;
       }
       const auto frozen_before = std::count(w_.frozen.begin(), w_.frozen.end(), std::uint8_t{1});
       freeze_outward(w_.q, w_.delta, w_.jacobian);
@@ -571,7 +597,9 @@ Stop Solver::attempt_jacobian(TargetError& worst, double& energy) {
       return Stop::kStuck;
     }
     // Progress is judged on the unscaled error, so a lower priority level's progress counts.
-    if (const auto stop = window_check(window, 0.5 * w_.error.squaredNorm(), stationarity, stall_ratio)) return *stop;
+    if (const auto stop =
+            window_check(window, 0.5 * w_.error.squaredNorm(), stationarity, stall_ratio))
+      return *stop;
   }
 }
 
@@ -615,7 +643,8 @@ Stop Solver::attempt_lm(TargetError& worst, double& energy) {
     w_.gradient.noalias() = w_.jacobian.transpose() * w_.error;
     const double stationarity = relative_gradient();
     if (stationarity <= 1e-9) return Stop::kStationary;
-    w_.normal.noalias() = w_.jacobian.transpose().lazyProduct(w_.jacobian);  // tiny: no GEMM blocking
+    w_.normal.noalias() =
+        w_.jacobian.transpose().lazyProduct(w_.jacobian);  // tiny: no GEMM blocking
     const double diagonal_max = w_.normal.diagonal().maxCoeff();
     if (!(diagonal_max > 0.0)) return Stop::kStuck;
     if (mu < 0.0) mu = o_.damping * diagonal_max;
@@ -629,7 +658,8 @@ Stop Solver::attempt_lm(TargetError& worst, double& energy) {
       const auto frozen_before = std::count(w_.frozen.begin(), w_.frozen.end(), std::uint8_t{1});
       freeze_outward(w_.q, w_.delta, w_.jacobian);
       if (std::count(w_.frozen.begin(), w_.frozen.end(), std::uint8_t{1}) == frozen_before) break;
-      w_.normal.noalias() = w_.jacobian.transpose().lazyProduct(w_.jacobian);  // tiny: no GEMM blocking
+      w_.normal.noalias() =
+          w_.jacobian.transpose().lazyProduct(w_.jacobian);  // tiny: no GEMM blocking
       w_.gradient.noalias() = w_.jacobian.transpose() * w_.error;
     }
     if (o_.rest_weight > 0.0 || o_.limit_avoidance_weight > 0.0) {
@@ -645,8 +675,10 @@ Stop Solver::attempt_lm(TargetError& worst, double& energy) {
     apply(w_.q, w_.delta, w_.trial);
     TargetError trial_worst;
     const double trial_energy = evaluate(w_.trial, w_.error_trial, trial_worst);
-    const double predicted = 0.5 * w_.delta.dot(mu * (w_.projector.diagonal() - w_.normal.diagonal())
-                                                         .cwiseProduct(w_.delta) + w_.gradient);
+    const double predicted =
+        0.5 *
+        w_.delta.dot(mu * (w_.projector.diagonal() - w_.normal.diagonal()).cwiseProduct(w_.delta) +
+                     w_.gradient);
     if (std::isfinite(trial_energy) && trial_energy < energy) {
       const double rho = predicted > 0.0 ? (energy - trial_energy) / predicted : 1.0;
       mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * std::min(rho, 1.0) - 1.0, 3));
@@ -689,14 +721,15 @@ Stop Solver::attempt_ccd(TargetError& worst, double& energy) {
       for (const IkTarget& t : targets_) {
         const double scale = std::pow(1e-3, t.priority);
         const math::RigidTransform& x = w_.world[t.effector.index()];
-        skeleton::jacobian(s_, w_.q, w_.world, t.effector, t.point_in_effector, std::span<const int>(&dof, 1),
-                           Eigen::Ref<skeleton::Jacobian>(column));
+        skeleton::jacobian(s_, w_.q, w_.world, t.effector, t.point_in_effector,
+                           std::span<const int>(&dof, 1), Eigen::Ref<skeleton::Jacobian>(column));
         const Vec3 linear = column.head<3>();
         const Vec3 axis = column.tail<3>();
         if (rotational) {
           if (axis.squaredNorm() < 0.25) continue;  // this DOF does not move this target
           if (t.position) {
-            const Harmonic h = point_harmonic(linear, axis, *t.position - x.apply(t.point_in_effector));
+            const Harmonic h =
+                point_harmonic(linear, axis, *t.position - x.apply(t.point_in_effector));
             a_sum += t.position_weight * scale * h.a;
             b_sum += t.position_weight * scale * h.b;
           }
@@ -723,7 +756,8 @@ Stop Solver::attempt_ccd(TargetError& worst, double& energy) {
       step_one_dof(dof, amount);
     }
     energy = evaluate(w_.q, w_.error, worst);
-    if (!(energy < sweep_start * (1.0 - 1e-12))) return within_tolerance(worst) ? Stop::kConverged : Stop::kStationary;
+    if (!(energy < sweep_start * (1.0 - 1e-12)))
+      return within_tolerance(worst) ? Stop::kConverged : Stop::kStationary;
     if (const auto stop = window_check(window, energy, stationarity(), 0.999)) return *stop;
   }
 }
@@ -748,7 +782,8 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
       }
       std::reverse(chain.begin(), chain.end());
       // With an orientation target the last movable joint ("hand") takes the orientation and its
-      // origin becomes the position goal: world_from_hand* = target · (world_from_point⁻¹ · world_from_hand).
+      // origin becomes the position goal: world_from_hand* = target · (world_from_point⁻¹ ·
+      // world_from_hand).
       std::size_t hand = chain.size();
       for (std::size_t i = chain.size(); i-- > 0;) {
         if (s_.dof_count(chain[i]) > 0) {
@@ -757,12 +792,15 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
         }
       }
       if (hand == chain.size()) continue;
-      const math::RigidTransform point_frame{w_.world[t.effector.index()].rotation,
-                                             w_.world[t.effector.index()].apply(t.point_in_effector)};
-      const math::RigidTransform point_from_hand = point_frame.inverse() * w_.world[chain[hand].index()];
+      const math::RigidTransform point_frame{
+          w_.world[t.effector.index()].rotation,
+          w_.world[t.effector.index()].apply(t.point_in_effector)};
+      const math::RigidTransform point_from_hand =
+          point_frame.inverse() * w_.world[chain[hand].index()];
       std::optional<math::RigidTransform> hand_goal;
       if (t.orientation) {
-        const math::RigidTransform goal{*t.orientation, t.position ? *t.position : point_frame.translation};
+        const math::RigidTransform goal{*t.orientation,
+                                        t.position ? *t.position : point_frame.translation};
         hand_goal = goal * point_from_hand;
       }
       if (t.position) {
@@ -770,10 +808,12 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
         // and the controlled point); the passes keep the distances between them.
         points.clear();
         const std::size_t last = hand_goal ? hand : chain.size() - 1;
-        for (std::size_t i = 0; i <= last; ++i) points.push_back(w_.world[chain[i].index()].translation);
+        for (std::size_t i = 0; i <= last; ++i)
+          points.push_back(w_.world[chain[i].index()].translation);
         if (!hand_goal) points.push_back(point_frame.translation);
         lengths.assign(points.size() - 1, 0.0);
-        for (std::size_t i = 0; i + 1 < points.size(); ++i) lengths[i] = (points[i + 1] - points[i]).norm();
+        for (std::size_t i = 0; i + 1 < points.size(); ++i)
+          lengths[i] = (points[i + 1] - points[i]).norm();
         const Vec3 base = points.front();
         points.back() = hand_goal ? hand_goal->translation : *t.position;
         for (std::size_t i = points.size() - 1; i-- > 0;) {
@@ -811,7 +851,8 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
             const Vec3 current = w_.world[next_joint.index()].apply(next_point) - origin;
             const Vec3 wanted = points[i + 1] - origin;
             if (current.norm() < 1e-12 || wanted.norm() < 1e-12) continue;
-            if (detail::rotate_joint_in_world(s_, w_.q, w_.world, j, math::rotation_between(current, wanted))) {
+            if (detail::rotate_joint_in_world(s_, w_.q, w_.world, j,
+                                              math::rotation_between(current, wanted))) {
               clamp_box(w_.q);
               skeleton::forward_kinematics(s_, w_.q, w_.world);
             }
@@ -819,8 +860,8 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
           }
           for (int d = s_.dof_begin(j); d < s_.dof_begin(j) + s_.dof_count(j); ++d) {
             Eigen::Matrix<double, 6, 1> column;
-            skeleton::jacobian(s_, w_.q, w_.world, next_joint, next_point, std::span<const int>(&d, 1),
-                               Eigen::Ref<skeleton::Jacobian>(column));
+            skeleton::jacobian(s_, w_.q, w_.world, next_joint, next_point,
+                               std::span<const int>(&d, 1), Eigen::Ref<skeleton::Jacobian>(column));
             const Vec3 linear = column.head<3>();
             const Vec3 axis = column.tail<3>();
             const Vec3 e = points[i + 1] - w_.world[next_joint.index()].apply(next_point);
@@ -838,7 +879,8 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
       }
       if (hand_goal) {
         const JointId h = chain[hand];
-        const Quat turn = (hand_goal->rotation * w_.world[h.index()].rotation.conjugate()).normalized();
+        const Quat turn =
+            (hand_goal->rotation * w_.world[h.index()].rotation.conjugate()).normalized();
         if (detail::rotate_joint_in_world(s_, w_.q, w_.world, h, turn)) {
           clamp_box(w_.q);
           skeleton::forward_kinematics(s_, w_.q, w_.world);
@@ -848,7 +890,8 @@ Stop Solver::attempt_fabrik(TargetError& worst, double& energy) {
     clamp_box(w_.q);
     energy = evaluate(w_.q, w_.error, worst);
     // A pass that no longer improves: the caller keeps the best pose seen.
-    if (!(energy < sweep_start * (1.0 - 1e-12))) return within_tolerance(worst) ? Stop::kConverged : Stop::kStationary;
+    if (!(energy < sweep_start * (1.0 - 1e-12)))
+      return within_tolerance(worst) ? Stop::kConverged : Stop::kStationary;
     if (const auto stop = window_check(window, energy, stationarity(), 0.999)) return *stop;
   }
 }
@@ -863,13 +906,16 @@ IkResult Solver::run(std::span<double> q) {
   started_ = Clock::now();
   IkResult result;
   for (const IkTarget& t : targets_) {
-    KINEMA_ASSERT(t.effector.valid() && t.effector.index() < s_.joint_count(), "solve_ik: effector out of range");
+    KINEMA_ASSERT(t.effector.valid() && t.effector.index() < s_.joint_count(),
+                  "solve_ik: effector out of range");
     KINEMA_ASSERT(std::isfinite(t.position_weight) && t.position_weight >= 0.0 &&
-                      std::isfinite(t.orientation_weight) && t.orientation_weight >= 0.0 && t.priority >= 0,
+                      std::isfinite(t.orientation_weight) && t.orientation_weight >= 0.0 &&
+                      t.priority >= 0,
                   "solve_ik: weights must be finite and non-negative, priorities non-negative");
   }
   for (const IkTarget& t : targets_) {
-    const bool bad = (t.position && !t.position->allFinite()) || (t.orientation && !t.orientation->coeffs().allFinite()) ||
+    const bool bad = (t.position && !t.position->allFinite()) ||
+                     (t.orientation && !t.orientation->coeffs().allFinite()) ||
                      !t.point_in_effector.allFinite() ||
                      (t.orientation && t.orientation->coeffs().norm() < 1e-12);
     if (bad) {
@@ -894,10 +940,18 @@ IkResult Solver::run(std::span<double> q) {
       stop = within_tolerance(worst) ? Stop::kConverged : Stop::kStuck;
     } else {
       switch (o_.method) {
-        case IkMethod::kLevenbergMarquardt: stop = attempt_lm(worst, energy); break;
-        case IkMethod::kCcd: stop = attempt_ccd(worst, energy); break;
-        case IkMethod::kFabrik: stop = attempt_fabrik(worst, energy); break;
-        default: stop = attempt_jacobian(worst, energy); break;
+        case IkMethod::kLevenbergMarquardt:
+          stop = attempt_lm(worst, energy);
+          break;
+        case IkMethod::kCcd:
+          stop = attempt_ccd(worst, energy);
+          break;
+        case IkMethod::kFabrik:
+          stop = attempt_fabrik(worst, energy);
+          break;
+        default:
+          stop = attempt_jacobian(worst, energy);
+          break;
       }
     }
     if (energy < best_energy || stop == Stop::kConverged || attempt == 0) {
@@ -943,7 +997,8 @@ IkResult solve_ik(const Skeleton& skeleton, std::span<const IkTarget> targets, s
   KINEMA_ASSERT(options.max_change.empty() || options.max_change.size() == skeleton.dof_count(),
                 "solve_ik: max_change has the wrong size");
   for (const int dof : options.active_dofs) {
-    KINEMA_ASSERT(dof >= 0 && static_cast<std::size_t>(dof) < skeleton.dof_count(), "solve_ik: active DOF out of range");
+    KINEMA_ASSERT(dof >= 0 && static_cast<std::size_t>(dof) < skeleton.dof_count(),
+                  "solve_ik: active DOF out of range");
   }
   IkScratch local;
   Solver solver(skeleton, targets, options, scratch ? *scratch : local);
@@ -951,40 +1006,54 @@ IkResult solve_ik(const Skeleton& skeleton, std::span<const IkTarget> targets, s
 }
 
 TargetError target_error(std::span<const math::RigidTransform> world, const IkTarget& target) {
-  KINEMA_ASSERT(target.effector.valid() && target.effector.index() < world.size(), "target_error: effector out of range");
+  KINEMA_ASSERT(target.effector.valid() && target.effector.index() < world.size(),
+                "target_error: effector out of range");
   const math::RigidTransform& x = world[target.effector.index()];
   TargetError e;
   if (target.position) e.position = (*target.position - x.apply(target.point_in_effector)).norm();
-  if (target.orientation) e.orientation = x.rotation.angularDistance(target.orientation->normalized());
+  if (target.orientation)
+    e.orientation = x.rotation.angularDistance(target.orientation->normalized());
   return e;
 }
 
 std::string_view to_string(IkStatus status) noexcept {
   switch (status) {
-    case IkStatus::kConverged: return "converged";
-    case IkStatus::kReachedClosest: return "reached_closest";
-    case IkStatus::kSingular: return "singular";
-    case IkStatus::kBudgetExhausted: return "budget_exhausted";
+    case IkStatus::kConverged:
+      return "converged";
+    case IkStatus::kReachedClosest:
+      return "reached_closest";
+    case IkStatus::kSingular:
+      return "singular";
+    case IkStatus::kBudgetExhausted:
+      return "budget_exhausted";
   }
   return "unknown";
 }
 
 std::string_view to_string(IkMethod method) noexcept {
   switch (method) {
-    case IkMethod::kTranspose: return "transpose";
-    case IkMethod::kPseudoInverse: return "pinv";
-    case IkMethod::kDls: return "dls";
-    case IkMethod::kSdls: return "sdls";
-    case IkMethod::kLevenbergMarquardt: return "lm";
-    case IkMethod::kCcd: return "ccd";
-    case IkMethod::kFabrik: return "fabrik";
+    case IkMethod::kTranspose:
+      return "transpose";
+    case IkMethod::kPseudoInverse:
+      return "pinv";
+    case IkMethod::kDls:
+      return "dls";
+    case IkMethod::kSdls:
+      return "sdls";
+    case IkMethod::kLevenbergMarquardt:
+      return "lm";
+    case IkMethod::kCcd:
+      return "ccd";
+    case IkMethod::kFabrik:
+      return "fabrik";
   }
   return "unknown";
 }
 
 std::optional<IkMethod> method_from_string(std::string_view name) noexcept {
-  for (const IkMethod m : {IkMethod::kTranspose, IkMethod::kPseudoInverse, IkMethod::kDls, IkMethod::kSdls,
-                           IkMethod::kLevenbergMarquardt, IkMethod::kCcd, IkMethod::kFabrik}) {
+  for (const IkMethod m :
+       {IkMethod::kTranspose, IkMethod::kPseudoInverse, IkMethod::kDls, IkMethod::kSdls,
+        IkMethod::kLevenbergMarquardt, IkMethod::kCcd, IkMethod::kFabrik}) {
     if (to_string(m) == name) return m;
   }
   return std::nullopt;

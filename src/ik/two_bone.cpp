@@ -1,10 +1,12 @@
 #include "kinema/ik/two_bone.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include <fmt/format.h>
+#include "pose_edit.hpp"
 
 #include "kinema/core/assert.hpp"
 #include "kinema/math/axis_angle.hpp"
@@ -12,7 +14,6 @@
 #include "kinema/math/swing_twist.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/pose.hpp"
-#include "pose_edit.hpp"
 
 namespace kinema::ik {
 namespace {
@@ -34,19 +35,21 @@ Vec3 perpendicular(const Vec3& v) noexcept {
 }
 
 [[gnu::always_inline]] inline Vec3 cross(const Vec3& a, const Vec3& b) noexcept {
-  return {a.y() * b.z() - a.z() * b.y(), a.z() * b.x() - a.x() * b.z(), a.x() * b.y() - a.y() * b.x()};
+  return {a.y() * b.z() - a.z() * b.y(), a.z() * b.x() - a.x() * b.z(),
+          a.x() * b.y() - a.y() * b.x()};
 }
 
 // The quaternion of the rotation F_new F_oldᵀ of two orthonormal frames given by their first two
 // axes (the third is their cross product), without forming the matrix: Shepperd's method on
 // m_ij = Σ_k new_k[i] old_k[j].
-[[gnu::always_inline]] inline Quat frame_rotation(const Vec3& new_x, const Vec3& new_y, const Vec3& old_x,
-                                                  const Vec3& old_y) noexcept {
+[[gnu::always_inline]] inline Quat frame_rotation(const Vec3& new_x, const Vec3& new_y,
+                                                  const Vec3& old_x, const Vec3& old_y) noexcept {
   const Vec3 new_z = cross(new_x, new_y);
   const Vec3 old_z = cross(old_x, old_y);
   double m[3][3];
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) m[i][j] = new_x[i] * old_x[j] + new_y[i] * old_y[j] + new_z[i] * old_z[j];
+    for (int j = 0; j < 3; ++j)
+      m[i][j] = new_x[i] * old_x[j] + new_y[i] * old_y[j] + new_z[i] * old_z[j];
   }
   // Shepperd: divide by the largest of 4w², 4x², 4y², 4z² for accuracy.
   const double trace = m[0][0] + m[1][1] + m[2][2];
@@ -78,7 +81,8 @@ Vec3 perpendicular(const Vec3& v) noexcept {
   return v + q.w() * t + cross(u, t);
 }
 
-// The smallest rotation taking unit a to unit b (math::rotation_between without its normalisations).
+// The smallest rotation taking unit a to unit b (math::rotation_between without its
+// normalisations).
 [[gnu::always_inline]] inline Quat unit_rotation_between(const Vec3& a, const Vec3& b) noexcept {
   const double d = a.dot(b);
   if (d < -1.0 + 1e-12) {
@@ -99,8 +103,8 @@ bool finite(const Vec3& v) noexcept { return v.allFinite(); }
 
 }  // namespace
 
-TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end, const Vec3& target,
-                             const TwoBoneOptions& options) noexcept {
+TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end,
+                             const Vec3& target, const TwoBoneOptions& options) noexcept {
   TwoBoneResult result;
   for (auto& s : result.solutions) {
     s.mid_position = mid;
@@ -114,8 +118,9 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
   const Vec3 to_target = target - start;
   const double raw = to_target.norm();
   if (!finite(start) || !finite(mid) || !finite(end) || !finite(target) || !finite(options.pole) ||
-      !std::isfinite(options.twist) || !std::isfinite(options.soften) || !std::isfinite(options.weight) ||
-      l1 <= 1e-12 * (1.0 + reach) || l2 <= 1e-12 * (1.0 + reach) || raw <= 1e-12 * reach) {
+      !std::isfinite(options.twist) || !std::isfinite(options.soften) ||
+      !std::isfinite(options.weight) || l1 <= 1e-12 * (1.0 + reach) ||
+      l2 <= 1e-12 * (1.0 + reach) || raw <= 1e-12 * reach) {
     result.distance = (end - target).norm();
     return result;
   }
@@ -132,11 +137,14 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
 
   // The bend plane: spanned by u and the pole's part perpendicular to u.
   Vec3 side = options.pole - options.pole.dot(u) * u;
-  if (side.squaredNorm() <= 1e-18 * (1.0 + options.pole.squaredNorm())) side = bone1 - bone1.dot(u) * u;
+  if (side.squaredNorm() <= 1e-18 * (1.0 + options.pole.squaredNorm()))
+    side = bone1 - bone1.dot(u) * u;
   const double side_norm2 = side.squaredNorm();
-  side = side_norm2 <= 1e-24 * l1 * l1 ? perpendicular(u) : Vec3(side * (1.0 / std::sqrt(side_norm2)));
+  side =
+      side_norm2 <= 1e-24 * l1 * l1 ? perpendicular(u) : Vec3(side * (1.0 / std::sqrt(side_norm2)));
   if (options.twist != 0.0) side = Quat(Eigen::AngleAxisd(options.twist, u)) * side;
-  const Vec3 normal_target = -u.cross(side);  // the plane normal bone1 × (end − start) has for solution 0
+  const Vec3 normal_target =
+      -u.cross(side);  // the plane normal bone1 × (end − start) has for solution 0
 
   const double cos_alpha = std::clamp((l1 * l1 + d * d - l2 * l2) / (2.0 * l1 * d), -1.0, 1.0);
   const double sin_alpha = std::sqrt((1.0 - cos_alpha) * (1.0 + cos_alpha));
@@ -144,13 +152,14 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
   const Vec3 old_normal_raw = old_x.cross(end - start);
   const double old_normal_norm = old_normal_raw.norm();
   const bool old_straight = old_normal_norm <= 1e-12 * l1 * reach;
-  const Vec3 old_normal = old_straight ? Vec3::Zero() : Vec3(old_normal_raw * (1.0 / old_normal_norm));
+  const Vec3 old_normal =
+      old_straight ? Vec3::Zero() : Vec3(old_normal_raw * (1.0 / old_normal_norm));
   const Vec3 wanted_end = start + d * u;
 
   // Few square roots on purpose (this runs per limb per frame): unit vectors stay unit by
-  // construction. The upper bone's corrections, unweighted. Solution 1's frame is solution 0's turned about
-  // the plane normal by 2α (bone 1 from +α to −α about the target line): the half-angle
-  // quaternion (cos α, sin α n) needs no square root.
+  // construction. The upper bone's corrections, unweighted. Solution 1's frame is solution 0's
+  // turned about the plane normal by 2α (bone 1 from +α to −α about the target line): the
+  // half-angle quaternion (cos α, sin α n) needs no square root.
   std::array<Quat, 2> upper;
   for (int s = 0; s < 2; ++s) {
     const double sign = s == 0 ? 1.0 : -1.0;
@@ -210,8 +219,9 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
     }
     const Vec3 wanted_bone2 = wanted_end - new_mid;
     // |turned| = L2 and, at full weight, |wanted| = L2 by the law of cosines: no square root.
-    const double lengths = options.weight >= 1.0 ? l2 * l2
-                                                 : std::sqrt(turned_bone2.squaredNorm() * wanted_bone2.squaredNorm());
+    const double lengths = options.weight >= 1.0
+                               ? l2 * l2
+                               : std::sqrt(turned_bone2.squaredNorm() * wanted_bone2.squaredNorm());
     const double dot = turned_bone2.dot(wanted_bone2);
     Quat r2 = Quat::Identity();
     if (dot < (-1.0 + 1e-12) * lengths) {
@@ -235,42 +245,53 @@ TwoBoneResult solve_two_bone(const Vec3& start, const Vec3& mid, const Vec3& end
 }
 
 core::Result<TwoBoneResult> solve_two_bone(const skeleton::Skeleton& skeleton, std::span<double> q,
-                                           skeleton::JointId start, skeleton::JointId mid, skeleton::JointId end,
-                                           const Vec3& target, const TwoBoneOptions& options, int bend) {
+                                           skeleton::JointId start, skeleton::JointId mid,
+                                           skeleton::JointId end, const Vec3& target,
+                                           const TwoBoneOptions& options, int bend) {
   KINEMA_ASSERT(q.size() == skeleton.position_count(), "solve_two_bone: q has the wrong size");
   for (const auto j : {start, mid, end}) {
     if (!j.valid() || j.index() >= skeleton.joint_count()) {
-      return core::make_error(core::ErrorCode::kInvalidArgument, "solve_two_bone: a joint id is out of range");
+      return core::make_error(core::ErrorCode::kInvalidArgument,
+                              "solve_two_bone: a joint id is out of range");
     }
   }
-  if (start == mid || mid == end || !skeleton.is_ancestor(start, mid) || !skeleton.is_ancestor(mid, end)) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            fmt::format("solve_two_bone: '{}', '{}', '{}' are not a chain (each joint an ancestor "
-                                        "of the next)",
-                                        skeleton.name(start), skeleton.name(mid), skeleton.name(end)));
+  if (start == mid || mid == end || !skeleton.is_ancestor(start, mid) ||
+      !skeleton.is_ancestor(mid, end)) {
+    return core::make_error(
+        core::ErrorCode::kInvalidArgument,
+        fmt::format("solve_two_bone: '{}', '{}', '{}' are not a chain (each joint an ancestor "
+                    "of the next)",
+                    skeleton.name(start), skeleton.name(mid), skeleton.name(end)));
   }
   if (bend != 0 && bend != 1) {
-    return core::make_error(core::ErrorCode::kInvalidArgument, "solve_two_bone: bend must be 0 or 1");
+    return core::make_error(core::ErrorCode::kInvalidArgument,
+                            "solve_two_bone: bend must be 0 or 1");
   }
   std::vector<math::RigidTransform> world(skeleton.joint_count());
   skeleton::forward_kinematics(skeleton, q, world);
-  const auto at = [&](skeleton::JointId j) { return world[static_cast<std::size_t>(j.index())].translation; };
+  const auto at = [&](skeleton::JointId j) {
+    return world[static_cast<std::size_t>(j.index())].translation;
+  };
   const TwoBoneResult result = solve_two_bone(at(start), at(mid), at(end), target, options);
   const TwoBoneSolution& chosen = result.solutions[static_cast<std::size_t>(bend)];
-  if (auto done = detail::rotate_joint_in_world(skeleton, q, world, start, chosen.start_correction); !done) {
+  if (auto done = detail::rotate_joint_in_world(skeleton, q, world, start, chosen.start_correction);
+      !done) {
     return done.error();
   }
   skeleton::forward_kinematics(skeleton, q, world);
-  if (auto done = detail::rotate_joint_in_world(skeleton, q, world, mid, chosen.mid_correction); !done) {
+  if (auto done = detail::rotate_joint_in_world(skeleton, q, world, mid, chosen.mid_correction);
+      !done) {
     return done.error();
   }
   return result;
 }
 
-Quat aim_correction(const math::RigidTransform& world_from_joint, const Vec3& target, const AimOptions& options) noexcept {
+Quat aim_correction(const math::RigidTransform& world_from_joint, const Vec3& target,
+                    const AimOptions& options) noexcept {
   const Vec3 origin = world_from_joint.translation;
-  if (!finite(target) || !finite(options.forward_in_joint) || !finite(options.up_in_joint) || !finite(options.up) ||
-      !finite(options.offset_in_joint) || options.forward_in_joint.norm() < 1e-12) {
+  if (!finite(target) || !finite(options.forward_in_joint) || !finite(options.up_in_joint) ||
+      !finite(options.up) || !finite(options.offset_in_joint) ||
+      options.forward_in_joint.norm() < 1e-12) {
     return Quat::Identity();
   }
   const Vec3 forward_j = options.forward_in_joint.normalized();
@@ -303,15 +324,17 @@ Quat aim_correction(const math::RigidTransform& world_from_joint, const Vec3& ta
   return weighted((rotation * world_from_joint.rotation.conjugate()).normalized(), options.weight);
 }
 
-core::Result<void> solve_aim(const skeleton::Skeleton& skeleton, std::span<double> q, skeleton::JointId j,
-                             const Vec3& target, const AimOptions& options) {
+core::Result<void> solve_aim(const skeleton::Skeleton& skeleton, std::span<double> q,
+                             skeleton::JointId j, const Vec3& target, const AimOptions& options) {
   KINEMA_ASSERT(q.size() == skeleton.position_count(), "solve_aim: q has the wrong size");
   if (!j.valid() || j.index() >= skeleton.joint_count()) {
-    return core::make_error(core::ErrorCode::kInvalidArgument, "solve_aim: the joint id is out of range");
+    return core::make_error(core::ErrorCode::kInvalidArgument,
+                            "solve_aim: the joint id is out of range");
   }
   std::vector<math::RigidTransform> world(skeleton.joint_count());
   skeleton::forward_kinematics(skeleton, q, world);
-  const Quat correction = aim_correction(world[static_cast<std::size_t>(j.index())], target, options);
+  const Quat correction =
+      aim_correction(world[static_cast<std::size_t>(j.index())], target, options);
   return detail::rotate_joint_in_world(skeleton, q, world, j, correction);
 }
 

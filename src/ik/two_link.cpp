@@ -19,14 +19,17 @@ double wrap(double angle) noexcept {
 
 math::Vec2 two_link_end(double l1, double l2, const TwoLinkAngles& angles) noexcept {
   const double a12 = angles.theta1 + angles.theta2;
-  return {l1 * std::cos(angles.theta1) + l2 * std::cos(a12), l1 * std::sin(angles.theta1) + l2 * std::sin(a12)};
+  return {l1 * std::cos(angles.theta1) + l2 * std::cos(a12),
+          l1 * std::sin(angles.theta1) + l2 * std::sin(a12)};
 }
 
-TwoLinkResult solve_two_link(double l1, double l2, const math::Vec2& target, double boundary_tolerance) {
+TwoLinkResult solve_two_link(double l1, double l2, const math::Vec2& target,
+                             double boundary_tolerance) {
   KINEMA_ASSERT(std::isfinite(l1) && std::isfinite(l2) && l1 > 0.0 && l2 > 0.0,
                 "solve_two_link: link lengths must be finite and positive");
-  KINEMA_ASSERT(target.allFinite() && std::isfinite(boundary_tolerance) && boundary_tolerance >= 0.0,
-                "solve_two_link: target and tolerance must be finite");
+  KINEMA_ASSERT(
+      target.allFinite() && std::isfinite(boundary_tolerance) && boundary_tolerance >= 0.0,
+      "solve_two_link: target and tolerance must be finite");
   TwoLinkResult result;
   const double r = target.norm();
   const double outer = l1 + l2;

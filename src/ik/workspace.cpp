@@ -4,12 +4,13 @@
 #include <cmath>
 #include <unordered_set>
 
+#include "random_pose.hpp"
+
 #include "kinema/core/assert.hpp"
 #include "kinema/ik/solve.hpp"
 #include "kinema/math/random_rotation.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/pose.hpp"
-#include "random_pose.hpp"
 
 namespace kinema::ik {
 namespace {
@@ -28,14 +29,14 @@ std::vector<Quat> default_orientations() {
           Quat(Eigen::AngleAxisd(math::kPi, Vec3::UnitX()))};
 }
 
-
 }  // namespace
 
-Workspace sample_workspace(const skeleton::Skeleton& s, std::span<const double> q, JointId root, JointId effector,
-                           const Vec3& point_in_effector, const WorkspaceOptions& options) {
+Workspace sample_workspace(const skeleton::Skeleton& s, std::span<const double> q, JointId root,
+                           JointId effector, const Vec3& point_in_effector,
+                           const WorkspaceOptions& options) {
   KINEMA_ASSERT(q.size() == s.position_count(), "sample_workspace: q has the wrong size");
-  KINEMA_ASSERT(root.valid() && effector.valid() && root.index() < s.joint_count() && effector.index() < s.joint_count() &&
-                    s.is_ancestor(root, effector),
+  KINEMA_ASSERT(root.valid() && effector.valid() && root.index() < s.joint_count() &&
+                    effector.index() < s.joint_count() && s.is_ancestor(root, effector),
                 "sample_workspace: root must be an ancestor of the effector");
   KINEMA_ASSERT(options.samples >= 1, "sample_workspace: samples must be at least 1");
   Workspace out;
@@ -69,7 +70,8 @@ Workspace sample_workspace(const skeleton::Skeleton& s, std::span<const double> 
     out.lower = out.lower.cwiseMin(p);
     out.upper = out.upper.cwiseMax(p);
   }
-  const Vec3 extent = (out.upper - out.lower).cwiseMax(Vec3::Constant(1e-9 * (1.0 + out.max_reach)));
+  const Vec3 extent =
+      (out.upper - out.lower).cwiseMax(Vec3::Constant(1e-9 * (1.0 + out.max_reach)));
   double h = options.voxel_size;
   if (!(h > 0.0)) {
     // A flat or thin workspace: size voxels from the dimensions it has.
@@ -87,7 +89,8 @@ Workspace sample_workspace(const skeleton::Skeleton& s, std::span<const double> 
   // Voxel keys: integer coordinates packed into 64 bits.
   auto key_of = [&](const Vec3& p) {
     const Eigen::Vector3i c = ((p - out.lower) / h).array().floor().cast<int>();
-    return (static_cast<std::uint64_t>(c.x() & 0x1FFFFF) << 42) | (static_cast<std::uint64_t>(c.y() & 0x1FFFFF) << 21) |
+    return (static_cast<std::uint64_t>(c.x() & 0x1FFFFF) << 42) |
+           (static_cast<std::uint64_t>(c.y() & 0x1FFFFF) << 21) |
            static_cast<std::uint64_t>(c.z() & 0x1FFFFF);
   };
   std::unordered_set<std::uint64_t> seen;
@@ -100,20 +103,25 @@ Workspace sample_workspace(const skeleton::Skeleton& s, std::span<const double> 
   const double cell_volume = h * h * h;
   out.reachable_volume = static_cast<double>(out.reachable_voxels.size()) * cell_volume;
   if (!options.dextrous) return out;
-  const std::vector<Quat> orientations = options.orientations.empty() ? default_orientations() : options.orientations;
+  const std::vector<Quat> orientations =
+      options.orientations.empty() ? default_orientations() : options.orientations;
   out.orientations = static_cast<int>(orientations.size());
   IkScratch scratch;
   std::vector<double> guess(q.begin(), q.end());
   for (const Vec3& centre : out.reachable_voxels) {
     bool every = true;
     for (const Quat& orientation : orientations) {
-      const IkTarget target{.effector = effector, .point_in_effector = point_in_effector, .position = centre,
+      const IkTarget target{.effector = effector,
+                            .point_in_effector = point_in_effector,
+                            .position = centre,
                             .orientation = orientation.normalized()};
       std::copy(q.begin(), q.end(), guess.begin());
       const IkResult result = solve_ik(s, std::span(&target, 1), guess,
-                                       {.root = root, .position_tolerance = 0.25 * h,
+                                       {.root = root,
+                                        .position_tolerance = 0.25 * h,
                                         .orientation_tolerance = options.orientation_tolerance,
-                                        .max_iterations = options.dextrous_iterations, .seed = options.seed},
+                                        .max_iterations = options.dextrous_iterations,
+                                        .seed = options.seed},
                                        &scratch);
       if (result.status != IkStatus::kConverged) {
         every = false;

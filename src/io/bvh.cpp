@@ -1,12 +1,12 @@
 #include "kinema/io/bvh.hpp"
 
+#include <fast_float/fast_float.h>
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <set>
-
-#include <fast_float/fast_float.h>
-#include <fmt/format.h>
 
 #include "kinema/core/file.hpp"
 
@@ -23,7 +23,8 @@ constexpr double kDegToRad = math::kPi / 180.0;
 // A cursor over the text that knows its line and the start of that line, for error locations.
 class Cursor {
  public:
-  Cursor(std::string_view text, std::string_view name) : begin_(text.data()), p_(text.data()), end_(text.data() + text.size()), name_(name) {
+  Cursor(std::string_view text, std::string_view name)
+      : begin_(text.data()), p_(text.data()), end_(text.data() + text.size()), name_(name) {
     line_start_ = p_;
     if (text.size() >= 3 && std::memcmp(p_, "\xEF\xBB\xBF", 3) == 0) p_ += 3;
   }
@@ -38,8 +39,9 @@ class Cursor {
       start = at;
       while (start > begin_ && start[-1] != '\n') --start;
     }
-    return core::make_error(ErrorCode::kParse, std::move(message),
-                            {std::string(name_), line, static_cast<std::int64_t>(at - start) + 1, -1});
+    return core::make_error(
+        ErrorCode::kParse, std::move(message),
+        {std::string(name_), line, static_cast<std::int64_t>(at - start) + 1, -1});
   }
 
   bool at_end() const { return p_ >= end_; }
@@ -63,7 +65,8 @@ class Cursor {
   }
   // Skips spaces, tabs and CR on the current line.
   void skip_blank() {
-    while (p_ < end_ && (*p_ == ' ' || *p_ == '\t' || *p_ == '\r' || *p_ == '\f' || *p_ == '\v')) ++p_;
+    while (p_ < end_ && (*p_ == ' ' || *p_ == '\t' || *p_ == '\r' || *p_ == '\f' || *p_ == '\v'))
+      ++p_;
   }
   // The next whitespace-delimited token (empty at the end).
   std::string_view token() {
@@ -84,12 +87,17 @@ class Cursor {
   // Parses a number at the cursor (after blanks on the same line if `same_line`, else after any
   // whitespace). Returns false with `error` set when there is none.
   bool number(double& value, const char*& at, bool same_line) {
-    if (same_line) skip_blank(); else skip_space();
+    if (same_line)
+      skip_blank();
+    else
+      skip_space();
     at = p_;
     const char* s = p_;
     if (s < end_ && *s == '+') ++s;  // fast_float does not take a leading plus
     const auto result = fast_float::from_chars(s, end_, value);
-    if (result.ec != std::errc() || (result.ptr < end_ && !is_space(*result.ptr)) || !std::isfinite(value)) return false;
+    if (result.ec != std::errc() || (result.ptr < end_ && !is_space(*result.ptr)) ||
+        !std::isfinite(value))
+      return false;
     p_ = result.ptr;
     return true;
   }
@@ -117,7 +125,9 @@ class Cursor {
     return {at, static_cast<std::size_t>(e - at)};
   }
 
-  static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
+  static bool is_space(char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
+  }
 
  private:
   const char* begin_;
@@ -140,15 +150,18 @@ bool writable_name(std::string_view name) {
 
 bool iequals(std::string_view a, std::string_view b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+           return std::tolower(static_cast<unsigned char>(x)) ==
+                  std::tolower(static_cast<unsigned char>(y));
          });
 }
 
 std::optional<Channel> channel_named(std::string_view word) {
-  static constexpr std::string_view kNames[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
+  static constexpr std::string_view kNames[] = {"Xposition", "Yposition", "Zposition",
+                                                "Xrotation", "Yrotation", "Zrotation"};
   for (int i = 0; i < 6; ++i) {
     if (iequals(word, kNames[i])) {
-      return Channel{i < 3 ? ChannelKind::kTranslation : ChannelKind::kRotation, math::Vec3::Unit(i % 3)};
+      return Channel{i < 3 ? ChannelKind::kTranslation : ChannelKind::kRotation,
+                     math::Vec3::Unit(i % 3)};
     }
   }
   return std::nullopt;
@@ -156,7 +169,8 @@ std::optional<Channel> channel_named(std::string_view word) {
 
 class Parser {
  public:
-  Parser(std::string_view text, std::string_view name, const BvhReadOptions& options) : c_(text, name), options_(options) {}
+  Parser(std::string_view text, std::string_view name, const BvhReadOptions& options)
+      : c_(text, name), options_(options) {}
 
   core::Result<skeleton::Motion> run() {
     if (!std::isfinite(options_.length_scale) || !(options_.length_scale > 0.0)) {
@@ -164,14 +178,20 @@ class Parser {
     }
     const char* at = nullptr;
     std::string_view word = next(at);
-    if (word != "HIERARCHY") return c_.error_at(at, fmt::format("expected HIERARCHY at the start of a BVH file, found {}", shown(word)));
+    if (word != "HIERARCHY")
+      return c_.error_at(
+          at, fmt::format("expected HIERARCHY at the start of a BVH file, found {}", shown(word)));
     word = next(at);
-    if (word != "ROOT") return c_.error_at(at, fmt::format("expected ROOT after HIERARCHY, found {}", shown(word)));
+    if (word != "ROOT")
+      return c_.error_at(at, fmt::format("expected ROOT after HIERARCHY, found {}", shown(word)));
     while (word == "ROOT") {
       KINEMA_TRY(joint_block(""));
       word = next(at);
     }
-    if (word != "MOTION") return c_.error_at(at, fmt::format("expected ROOT or MOTION after a root's closing brace, found {}", shown(word)));
+    if (word != "MOTION")
+      return c_.error_at(
+          at, fmt::format("expected ROOT or MOTION after a root's closing brace, found {}",
+                          shown(word)));
     KINEMA_TRY(motion_header());
     auto built = skeleton::Skeleton::build(desc_);
     if (!built) return c_.error(built.error().message);
@@ -181,7 +201,9 @@ class Parser {
   }
 
  private:
-  static std::string shown(std::string_view word) { return word.empty() ? "the end of the file" : fmt::format("'{}'", word); }
+  static std::string shown(std::string_view word) {
+    return word.empty() ? "the end of the file" : fmt::format("'{}'", word);
+  }
 
   std::string_view next(const char*& at) {
     c_.skip_space();
@@ -192,7 +214,8 @@ class Parser {
   core::Result<void> expect(std::string_view what, std::string_view context) {
     const char* at = nullptr;
     const std::string_view word = next(at);
-    if (word != what) return c_.error_at(at, fmt::format("expected '{}' {}, found {}", what, context, shown(word)));
+    if (word != what)
+      return c_.error_at(at, fmt::format("expected '{}' {}, found {}", what, context, shown(word)));
     return core::ok();
   }
 
@@ -202,7 +225,8 @@ class Parser {
     for (int i = 0; i < 3; ++i) {
       const char* at = nullptr;
       if (!c_.number(v[i], at, true)) {
-        return c_.error_at(at, fmt::format("OFFSET of joint '{}' needs three numbers; found {}", joint, c_.found_at(at)));
+        return c_.error_at(at, fmt::format("OFFSET of joint '{}' needs three numbers; found {}",
+                                           joint, c_.found_at(at)));
       }
     }
     return math::Vec3(v * options_.length_scale);
@@ -235,7 +259,8 @@ class Parser {
     }
     JointDesc joint;
     joint.name = std::string(name);
-    if (names_.count(joint.name) != 0) return c_.error_at(name_at, fmt::format("a second joint is called '{}'", joint.name));
+    if (names_.count(joint.name) != 0)
+      return c_.error_at(name_at, fmt::format("a second joint is called '{}'", joint.name));
     names_.insert(joint.name);
     joint.parent = parent;
     if (!brace_taken) KINEMA_TRY(expect("{", fmt::format("after joint '{}'", joint.name)));
@@ -248,24 +273,30 @@ class Parser {
     if (word == "CHANNELS") {
       double count = 0;
       const char* count_at = nullptr;
-      if (!c_.number(count, count_at, true) || count < 0 || count > 64 || count != std::floor(count)) {
-        return c_.error_at(count_at, fmt::format("CHANNELS of joint '{}' needs a count from 0 to 64", joint.name));
+      if (!c_.number(count, count_at, true) || count < 0 || count > 64 ||
+          count != std::floor(count)) {
+        return c_.error_at(
+            count_at, fmt::format("CHANNELS of joint '{}' needs a count from 0 to 64", joint.name));
       }
       for (int i = 0; i < static_cast<int>(count); ++i) {
         const std::string_view channel_word = next(at);
         const auto channel = channel_named(channel_word);
         if (!channel) {
-          return c_.error_at(at, fmt::format("joint '{}' declares {} channels but {} is not a channel name (Xposition … Zrotation)",
-                                             joint.name, static_cast<int>(count), shown(channel_word)));
+          return c_.error_at(at,
+                             fmt::format("joint '{}' declares {} channels but {} is not a channel "
+                                         "name (Xposition … Zrotation)",
+                                         joint.name, static_cast<int>(count), shown(channel_word)));
         }
         channels.channels.push_back(*channel);
-        factors_.push_back(channel->kind == ChannelKind::kRotation ? kDegToRad : options_.length_scale);
+        factors_.push_back(channel->kind == ChannelKind::kRotation ? kDegToRad
+                                                                   : options_.length_scale);
       }
       word = next(at);
     }
     if (options_.position_channels == BvhPositionChannels::kReplaceOffset) {
       for (const Channel& ch : channels.channels) {
-        if (ch.kind == ChannelKind::kTranslation) joint.offset.translation -= joint.offset.translation.dot(ch.axis) * ch.axis;
+        if (ch.kind == ChannelKind::kTranslation)
+          joint.offset.translation -= joint.offset.translation.dot(ch.axis) * ch.axis;
       }
     }
     joint.articulation = channels;
@@ -288,7 +319,9 @@ class Parser {
         KINEMA_TRY(expect("}", fmt::format("to close the End Site of joint '{}'", me)));
         desc_.joints.push_back(std::move(site));
       } else {
-        return c_.error_at(at, fmt::format("expected JOINT, End Site or '}}' in joint '{}', found {}", me, shown(word)));
+        return c_.error_at(
+            at, fmt::format("expected JOINT, End Site or '}}' in joint '{}', found {}", me,
+                            shown(word)));
       }
       word = next(at);
     }
@@ -298,7 +331,8 @@ class Parser {
 
   // The number after `label` ("Frames:", "Time:"), written "Frames: 12" or "Frames:12". Sets
   // `value` to −1 when it is missing or not a number; `at` to where it should be.
-  core::Result<void> labelled_number(std::string_view label, std::string_view context, double& value, const char*& at) {
+  core::Result<void> labelled_number(std::string_view label, std::string_view context,
+                                     double& value, const char*& at) {
     const char* word_at = nullptr;
     const std::string_view word = next(word_at);
     if (word.starts_with(label) && word.size() > label.size()) {
@@ -307,7 +341,8 @@ class Parser {
       if (r.ec != std::errc() || r.ptr != word.data() + word.size()) value = -1;
       return core::ok();
     }
-    if (word != label) return c_.error_at(word_at, fmt::format("expected {}, found {}", context, shown(word)));
+    if (word != label)
+      return c_.error_at(word_at, fmt::format("expected {}, found {}", context, shown(word)));
     if (!c_.number(value, at, true)) value = -1;
     return core::ok();
   }
@@ -322,7 +357,8 @@ class Parser {
     frame_count_ = static_cast<std::size_t>(frames);
     KINEMA_TRY(expect("Frame", "after the frame count"));
     const char* time_at = nullptr;
-    KINEMA_TRY(labelled_number("Time:", "'Frame Time:' after the frame count", frame_time_, time_at));
+    KINEMA_TRY(
+        labelled_number("Time:", "'Frame Time:' after the frame count", frame_time_, time_at));
     if (!(frame_time_ > 0.0) || !std::isfinite(frame_time_)) {
       return c_.error_at(time_at, "Frame Time: needs a positive number of seconds");
     }
@@ -349,7 +385,9 @@ class Parser {
         c_.next_line();
       }
       if (c_.at_end() && n > 0) {
-        return c_.error(fmt::format("the file ends after {} of the {} frames that Frames: announces (truncated?)", f, frame_count_));
+        return c_.error(fmt::format(
+            "the file ends after {} of the {} frames that Frames: announces (truncated?)", f,
+            frame_count_));
       }
       motion.positions.resize((f + 1) * n);
       double* out = motion.positions.data() + f * n;
@@ -358,20 +396,25 @@ class Parser {
         const char* at = nullptr;
         if (!c_.number(value, at, true)) {
           if (at >= c_.position() && (c_.at_end() || *at == '\n')) {
-            return c_.error_at(at, fmt::format("frame {} has {} values; the hierarchy declares {} channels", f, i, n));
+            return c_.error_at(
+                at,
+                fmt::format("frame {} has {} values; the hierarchy declares {} channels", f, i, n));
           }
-          return c_.error_at(at, fmt::format("frame {}, channel {}: {} is not a number", f, i + 1, c_.found_at(at)));
+          return c_.error_at(at, fmt::format("frame {}, channel {}: {} is not a number", f, i + 1,
+                                             c_.found_at(at)));
         }
         out[i] = value * factor[i];
       }
       if (!c_.at_line_end()) {
-        return c_.error(fmt::format("frame {} has more values than the {} channels the hierarchy declares", f, n));
+        return c_.error(fmt::format(
+            "frame {} has more values than the {} channels the hierarchy declares", f, n));
       }
       c_.next_line();
     }
     c_.skip_space();
     if (!c_.at_end()) {
-      return c_.error(fmt::format("text after the last of the {} frames that Frames: announces", frame_count_));
+      return c_.error(
+          fmt::format("text after the last of the {} frames that Frames: announces", frame_count_));
     }
     return core::ok();
   }
@@ -389,30 +432,39 @@ class Parser {
 // ---- writing
 
 struct WriteChannel {
-  int axis;         // 0, 1, 2
-  double sign;      // −1 for a negative axis
+  int axis;     // 0, 1, 2
+  double sign;  // −1 for a negative axis
   bool rotation;
 };
 
 core::Result<std::vector<WriteChannel>> write_channels(const JointDesc& joint) {
   const auto unsupported = [&](std::string why) {
-    return core::make_error(ErrorCode::kUnsupported, fmt::format("joint '{}' {}; BVH cannot store it", joint.name, why));
+    return core::make_error(ErrorCode::kUnsupported,
+                            fmt::format("joint '{}' {}; BVH cannot store it", joint.name, why));
   };
   if (!writable_name(joint.name)) {
-    return unsupported("has a name that is empty, has braces or control characters, or starts or ends with a space");
+    return unsupported(
+        "has a name that is empty, has braces or control characters, or starts or ends with a "
+        "space");
   }
   if (!joint.offset.rotation.vec().isZero(0.0)) return unsupported("has a rotated rest offset");
-  if (joint.placement != skeleton::ArticulationPlacement::kAfterOffset) return unsupported("turns about its parent's origin");
+  if (joint.placement != skeleton::ArticulationPlacement::kAfterOffset)
+    return unsupported("turns about its parent's origin");
   std::vector<Channel> channels;
-  if (const auto* c = std::get_if<skeleton::ChannelJoint>(&joint.articulation)) channels = c->channels;
-  else if (const auto* r = std::get_if<skeleton::RevoluteJoint>(&joint.articulation)) channels = {Channel::rotation(r->axis)};
-  else if (const auto* p = std::get_if<skeleton::PrismaticJoint>(&joint.articulation)) channels = {Channel::translation(p->axis)};
-  else if (!std::holds_alternative<skeleton::FixedJoint>(joint.articulation)) return unsupported("is a ball or free joint");
+  if (const auto* c = std::get_if<skeleton::ChannelJoint>(&joint.articulation))
+    channels = c->channels;
+  else if (const auto* r = std::get_if<skeleton::RevoluteJoint>(&joint.articulation))
+    channels = {Channel::rotation(r->axis)};
+  else if (const auto* p = std::get_if<skeleton::PrismaticJoint>(&joint.articulation))
+    channels = {Channel::translation(p->axis)};
+  else if (!std::holds_alternative<skeleton::FixedJoint>(joint.articulation))
+    return unsupported("is a ball or free joint");
   std::vector<WriteChannel> out;
   for (const Channel& ch : channels) {
     int axis = 0;
     ch.axis.cwiseAbs().maxCoeff(&axis);
-    if (std::abs(std::abs(ch.axis[axis]) - 1.0) > 1e-12) return unsupported("has a channel about a non-coordinate axis");
+    if (std::abs(std::abs(ch.axis[axis]) - 1.0) > 1e-12)
+      return unsupported("has a channel about a non-coordinate axis");
     out.push_back({axis, ch.axis[axis] > 0 ? 1.0 : -1.0, ch.kind == ChannelKind::kRotation});
   }
   return out;
@@ -439,8 +491,10 @@ class Writer {
 
   void number(std::string& out, double v) const {
     if (v == 0.0) v = 0.0;  // no "-0"
-    if (options_.lossless) fmt::format_to(std::back_inserter(out), "{}", v);
-    else fmt::format_to(std::back_inserter(out), "{:.{}f}", v, options_.decimals);
+    if (options_.lossless)
+      fmt::format_to(std::back_inserter(out), "{}", v);
+    else
+      fmt::format_to(std::back_inserter(out), "{:.{}f}", v, options_.decimals);
   }
 
  private:
@@ -449,17 +503,20 @@ class Writer {
 
 }  // namespace
 
-core::Result<skeleton::Motion> parse_bvh(std::string_view text, std::string_view name, const BvhReadOptions& options) {
+core::Result<skeleton::Motion> parse_bvh(std::string_view text, std::string_view name,
+                                         const BvhReadOptions& options) {
   return Parser(text, name, options).run();
 }
 
-core::Result<skeleton::Motion> read_bvh(const std::filesystem::path& file, const BvhReadOptions& options) {
+core::Result<skeleton::Motion> read_bvh(const std::filesystem::path& file,
+                                        const BvhReadOptions& options) {
   auto text = core::read_file(file);
   if (!text) return text.error();
   return parse_bvh(*text, file.string(), options);
 }
 
-core::Result<std::string> format_bvh(const skeleton::Motion& motion, const BvhWriteOptions& options) {
+core::Result<std::string> format_bvh(const skeleton::Motion& motion,
+                                     const BvhWriteOptions& options) {
   if (options.decimals < 0 || options.decimals > 17) {
     return core::make_error(ErrorCode::kInvalidArgument, "BVH decimals must be between 0 and 17");
   }
@@ -472,7 +529,8 @@ core::Result<std::string> format_bvh(const skeleton::Motion& motion, const BvhWr
   }
   const Writer w(options);
   std::string out = "HIERARCHY\n";
-  static constexpr const char* kChannelNames[2][3] = {{"Xposition", "Yposition", "Zposition"}, {"Xrotation", "Yrotation", "Zrotation"}};
+  static constexpr const char* kChannelNames[2][3] = {{"Xposition", "Yposition", "Zposition"},
+                                                      {"Xrotation", "Yrotation", "Zrotation"}};
   // Hierarchy: preorder with explicit closing braces.
   std::vector<std::size_t> open;
   const auto close_to = [&](int depth) {
@@ -490,7 +548,8 @@ core::Result<std::string> format_bvh(const skeleton::Motion& motion, const BvhWr
     if (joint.is_site) {
       out += indent + "End Site\n" + indent + "{\n" + indent + "\tOFFSET";
     } else {
-      out += indent + (s.parent(j).valid() ? "JOINT " : "ROOT ") + joint.name + "\n" + indent + "{\n" + indent + "\tOFFSET";
+      out += indent + (s.parent(j).valid() ? "JOINT " : "ROOT ") + joint.name + "\n" + indent +
+             "{\n" + indent + "\tOFFSET";
     }
     for (int i = 0; i < 3; ++i) {
       out += ' ';
@@ -499,13 +558,15 @@ core::Result<std::string> format_bvh(const skeleton::Motion& motion, const BvhWr
     out += '\n';
     if (!joint.is_site) {
       fmt::format_to(std::back_inserter(out), "{}\tCHANNELS {}", indent, channels[k].size());
-      for (const WriteChannel& c : channels[k]) fmt::format_to(std::back_inserter(out), " {}", kChannelNames[c.rotation ? 1 : 0][c.axis]);
+      for (const WriteChannel& c : channels[k])
+        fmt::format_to(std::back_inserter(out), " {}", kChannelNames[c.rotation ? 1 : 0][c.axis]);
       out += '\n';
     }
     open.push_back(k);
   }
   close_to(0);
-  fmt::format_to(std::back_inserter(out), "MOTION\nFrames: {}\nFrame Time: {}\n", motion.frame_count, motion.frame_time);
+  fmt::format_to(std::back_inserter(out), "MOTION\nFrames: {}\nFrame Time: {}\n",
+                 motion.frame_count, motion.frame_time);
   std::vector<double> sign;
   std::vector<bool> rotation;
   for (const auto& joint_channels : channels) {
@@ -529,7 +590,8 @@ core::Result<std::string> format_bvh(const skeleton::Motion& motion, const BvhWr
   return out;
 }
 
-core::Result<void> write_bvh(const std::filesystem::path& file, const skeleton::Motion& motion, const BvhWriteOptions& options) {
+core::Result<void> write_bvh(const std::filesystem::path& file, const skeleton::Motion& motion,
+                             const BvhWriteOptions& options) {
   auto text = format_bvh(motion, options);
   if (!text) return text.error();
   return core::write_file_atomic(file, *text);

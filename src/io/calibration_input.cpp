@@ -1,6 +1,7 @@
 #include "kinema/io/calibration_input.hpp"
 
 #include "json_reader.hpp"
+
 #include "kinema/core/file.hpp"
 
 namespace kinema::io {
@@ -36,11 +37,15 @@ class CalibrationReader : public detail::JsonReader {
     KINEMA_GET(h, header(j, out));
     if (!j.contains("points")) return fail("", "missing field \"points\"");
     const json& pts = j["points"];
-    if (!pts.is_array()) return fail("/points", fmt::format("expected an array of points, found {}", describe(pts)));
+    if (!pts.is_array())
+      return fail("/points", fmt::format("expected an array of points, found {}", describe(pts)));
     for (std::size_t i = 0; i < pts.size(); ++i) {
       const std::string p = fmt::format("/points/{}", i);
       const json& e = pts[i];
-      if (!e.is_object()) return fail(p, fmt::format("a point is {{\"world\": [x, y, z], \"pixel\": [u, v]}}, found {}", describe(e)));
+      if (!e.is_object())
+        return fail(p,
+                    fmt::format("a point is {{\"world\": [x, y, z], \"pixel\": [u, v]}}, found {}",
+                                describe(e)));
       if (auto err = only(e, p, {"world", "pixel"})) return *err;
       if (!e.contains("world")) return fail(p, "missing field \"world\"");
       if (!e.contains("pixel")) return fail(p, "missing field \"pixel\"");
@@ -60,11 +65,14 @@ class CalibrationReader : public detail::JsonReader {
     if (!j.contains("board")) return fail("", "missing field \"board\"");
     if (!j.contains("views")) return fail("", "missing field \"views\"");
     const json& board = j["board"];
-    if (!board.is_object()) return fail("/board", fmt::format("a board is an object, found {}", describe(board)));
+    if (!board.is_object())
+      return fail("/board", fmt::format("a board is an object, found {}", describe(board)));
     if (board.contains("points")) {
       if (auto e = only(board, "/board", {"points"})) return *e;
       const json& pts = board["points"];
-      if (!pts.is_array()) return fail("/board/points", fmt::format("expected an array of [x, y, z], found {}", describe(pts)));
+      if (!pts.is_array())
+        return fail("/board/points",
+                    fmt::format("expected an array of [x, y, z], found {}", describe(pts)));
       for (std::size_t i = 0; i < pts.size(); ++i) {
         const std::string p = fmt::format("/board/points/{}", i);
         KINEMA_GET(v, vec3(pts[i], p));
@@ -75,26 +83,33 @@ class CalibrationReader : public detail::JsonReader {
     } else {
       if (auto e = only(board, "/board", {"columns", "rows", "square"})) return *e;
       for (const char* key : {"columns", "rows", "square"})
-        if (!board.contains(key)) return fail("/board", fmt::format("missing field \"{}\" (or give \"points\")", key));
+        if (!board.contains(key))
+          return fail("/board", fmt::format("missing field \"{}\" (or give \"points\")", key));
       const json& cols = board["columns"];
       const json& rows = board["rows"];
-      if (!cols.is_number_integer() || cols.get<std::int64_t>() < 2 || cols.get<std::int64_t>() > 1000)
+      if (!cols.is_number_integer() || cols.get<std::int64_t>() < 2 ||
+          cols.get<std::int64_t>() > 1000)
         return fail("/board/columns", "columns must be a whole number from 2 to 1000");
-      if (!rows.is_number_integer() || rows.get<std::int64_t>() < 2 || rows.get<std::int64_t>() > 1000)
+      if (!rows.is_number_integer() || rows.get<std::int64_t>() < 2 ||
+          rows.get<std::int64_t>() > 1000)
         return fail("/board/rows", "rows must be a whole number from 2 to 1000");
       KINEMA_GET(square, number(board["square"], "/board/square"));
-      if (!(*square > 0.0)) return fail("/board/square", "the square size must be positive (metres)");
+      if (!(*square > 0.0))
+        return fail("/board/square", "the square size must be positive (metres)");
       const auto c = cols.get<std::int64_t>();
       const auto r = rows.get<std::int64_t>();
       for (std::int64_t i = 0; i < c * r; ++i)
-        out.board.emplace_back(static_cast<double>(i % c) * *square, static_cast<double>(i / c) * *square, 0.0);
+        out.board.emplace_back(static_cast<double>(i % c) * *square,
+                               static_cast<double>(i / c) * *square, 0.0);
     }
     const json& views = j["views"];
-    if (!views.is_array()) return fail("/views", fmt::format("expected an array of views, found {}", describe(views)));
+    if (!views.is_array())
+      return fail("/views", fmt::format("expected an array of views, found {}", describe(views)));
     for (std::size_t v = 0; v < views.size(); ++v) {
       const std::string p = fmt::format("/views/{}", v);
       const json& view = views[v];
-      if (!view.is_object()) return fail(p, fmt::format("a view is an object, found {}", describe(view)));
+      if (!view.is_object())
+        return fail(p, fmt::format("a view is an object, found {}", describe(view)));
       if (auto e = only(view, p, {"name", "pixels"})) return *e;
       PlanarViewsInput::View out_view;
       out_view.name = fmt::format("view {}", v);
@@ -105,7 +120,8 @@ class CalibrationReader : public detail::JsonReader {
       if (!view.contains("pixels")) return fail(p, "missing field \"pixels\"");
       const json& px = view["pixels"];
       if (!px.is_array() || px.size() != out.board.size())
-        return fail(p + "/pixels", fmt::format("expected {} pixels (one per board point), found {}", out.board.size(), describe(px)));
+        return fail(p + "/pixels", fmt::format("expected {} pixels (one per board point), found {}",
+                                               out.board.size(), describe(px)));
       for (std::size_t i = 0; i < px.size(); ++i) {
         KINEMA_GET(uv, vec2(px[i], fmt::format("{}/pixels/{}", p, i)));
         out_view.pixels.push_back(*uv);
@@ -122,7 +138,8 @@ class CalibrationReader : public detail::JsonReader {
       if (!j.contains(key)) return fail("", fmt::format("missing field \"{}\"", key));
     const json& m = j["markers_in_world"];
     if (!m.is_array() || m.size() < 3 || m.size() > 8)
-      return fail("/markers_in_world", fmt::format("an L-frame has 3 to 8 markers [x, y, z], found {}", describe(m)));
+      return fail("/markers_in_world",
+                  fmt::format("an L-frame has 3 to 8 markers [x, y, z], found {}", describe(m)));
     LFrameInput out;
     for (std::size_t i = 0; i < m.size(); ++i) {
       KINEMA_GET(v, vec3(m[i], fmt::format("/markers_in_world/{}", i)));
@@ -148,7 +165,8 @@ core::Result<LFrameInput> read_lframe_json(const std::filesystem::path& file) {
   return parse_lframe_json(*text, file.string());
 }
 
-core::Result<KnownPointsInput> parse_known_points_json(std::string_view text, std::string_view name) {
+core::Result<KnownPointsInput> parse_known_points_json(std::string_view text,
+                                                       std::string_view name) {
   auto document = detail::parse_json_document(text, name);
   if (!document) return document.error();
   return CalibrationReader(text, name).known(*document);
@@ -159,7 +177,8 @@ core::Result<KnownPointsInput> read_known_points_json(const std::filesystem::pat
   return parse_known_points_json(*text, file.string());
 }
 
-core::Result<PlanarViewsInput> parse_planar_views_json(std::string_view text, std::string_view name) {
+core::Result<PlanarViewsInput> parse_planar_views_json(std::string_view text,
+                                                       std::string_view name) {
   auto document = detail::parse_json_document(text, name);
   if (!document) return document.error();
   return CalibrationReader(text, name).planar(*document);

@@ -1,13 +1,14 @@
 #include "kinema/io/gltf.hpp"
 
+#include <fmt/format.h>
+#include <tiny_gltf.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
 
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <tiny_gltf.h>
 
 #include "kinema/core/file.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
@@ -24,9 +25,7 @@ constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
 // Appends typed arrays to the single buffer as 4-byte aligned buffer views with accessors.
 class Buffers {
  public:
-  explicit Buffers(tinygltf::Model& model) : model_(model) {
-    model_.buffers.emplace_back();
-  }
+  explicit Buffers(tinygltf::Model& model) : model_(model) { model_.buffers.emplace_back(); }
 
   int view(const void* bytes, std::size_t size, int target) {
     auto& data = model_.buffers[0].data;
@@ -44,8 +43,10 @@ class Buffers {
 
   // `components` floats per element: 1 scalar, 3 VEC3, 4 VEC4, 16 MAT4.
   int floats(const std::vector<float>& values, int components, bool bounds, int target = 0) {
-    const int type = components == 1 ? TINYGLTF_TYPE_SCALAR : components == 3 ? TINYGLTF_TYPE_VEC3
-                   : components == 4 ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_MAT4;
+    const int type = components == 1   ? TINYGLTF_TYPE_SCALAR
+                     : components == 3 ? TINYGLTF_TYPE_VEC3
+                     : components == 4 ? TINYGLTF_TYPE_VEC4
+                                       : TINYGLTF_TYPE_MAT4;
     tinygltf::Accessor a;
     a.bufferView = view(values.data(), values.size() * sizeof(float), target);
     a.componentType = kFloat;
@@ -76,7 +77,8 @@ class Buffers {
 
   int indices(const std::vector<std::uint32_t>& values) {
     tinygltf::Accessor a;
-    a.bufferView = view(values.data(), values.size() * sizeof(std::uint32_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    a.bufferView = view(values.data(), values.size() * sizeof(std::uint32_t),
+                        TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
     a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
     a.type = TINYGLTF_TYPE_SCALAR;
     a.count = values.size();
@@ -93,13 +95,15 @@ void push(std::vector<float>& out, const math::Vec3& v) {
 }
 
 void set_trs(tinygltf::Node& node, const math::RigidTransform& t) {
-  if (!t.translation.isZero(0.0)) node.translation = {t.translation.x(), t.translation.y(), t.translation.z()};
-  if (!t.rotation.vec().isZero(0.0)) node.rotation = {t.rotation.x(), t.rotation.y(), t.rotation.z(), t.rotation.w()};
+  if (!t.translation.isZero(0.0))
+    node.translation = {t.translation.x(), t.translation.y(), t.translation.z()};
+  if (!t.rotation.vec().isZero(0.0))
+    node.rotation = {t.rotation.x(), t.rotation.y(), t.rotation.z(), t.rotation.w()};
 }
 
 // One key track: values per key (3 or 4 floats each), laid out for the interpolation.
-std::vector<float> sampler_output(const std::vector<math::Vec4>& keys, int components, GltfInterpolation interpolation,
-                                  double dt) {
+std::vector<float> sampler_output(const std::vector<math::Vec4>& keys, int components,
+                                  GltfInterpolation interpolation, double dt) {
   std::vector<float> out;
   const std::size_t n = keys.size();
   const auto put = [&](const math::Vec4& v) {
@@ -125,27 +129,34 @@ std::vector<float> sampler_output(const std::vector<math::Vec4>& keys, int compo
 
 const char* interpolation_name(GltfInterpolation i) {
   switch (i) {
-    case GltfInterpolation::kStep: return "STEP";
-    case GltfInterpolation::kCubicSpline: return "CUBICSPLINE";
-    default: return "LINEAR";
+    case GltfInterpolation::kStep:
+      return "STEP";
+    case GltfInterpolation::kCubicSpline:
+      return "CUBICSPLINE";
+    default:
+      return "LINEAR";
   }
 }
 
 // Appends a box from `a` to `b` (world) skinned to joint `joint`.
-void add_box(const math::Vec3& a, const math::Vec3& b, double width, std::uint16_t joint, std::vector<float>& positions,
-             std::vector<float>& normals, std::vector<std::uint16_t>& joints, std::vector<float>& weights,
+void add_box(const math::Vec3& a, const math::Vec3& b, double width, std::uint16_t joint,
+             std::vector<float>& positions, std::vector<float>& normals,
+             std::vector<std::uint16_t>& joints, std::vector<float>& weights,
              std::vector<std::uint32_t>& indices) {
   const math::Vec3 axis = (b - a).normalized();
   math::Vec3 u = axis.unitOrthogonal();
   const math::Vec3 v = axis.cross(u);
   u *= 0.5 * width;
   const math::Vec3 vv = v * (0.5 * width);
-  const math::Vec3 corner[8] = {a - u - vv, a + u - vv, a + u + vv, a - u + vv, b - u - vv, b + u - vv, b + u + vv, b - u + vv};
+  const math::Vec3 corner[8] = {a - u - vv, a + u - vv, a + u + vv, a - u + vv,
+                                b - u - vv, b + u - vv, b + u + vv, b - u + vv};
   // Faces as corner quads, counter-clockwise seen from outside.
-  static constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  static constexpr int kFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                       {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
   for (const auto& face : kFaces) {
     const auto base = static_cast<std::uint32_t>(positions.size() / 3);
-    const math::Vec3 normal = (corner[face[1]] - corner[face[0]]).cross(corner[face[2]] - corner[face[0]]).normalized();
+    const math::Vec3 normal =
+        (corner[face[1]] - corner[face[0]]).cross(corner[face[2]] - corner[face[0]]).normalized();
     for (const int c : face) {
       push(positions, corner[c]);
       push(normals, normal);
@@ -158,18 +169,23 @@ void add_box(const math::Vec3& a, const math::Vec3& b, double width, std::uint16
 
 core::Result<void> check_camera(const GltfCamera& c) {
   const auto bad = [&](const std::string& why) {
-    return core::make_error(ErrorCode::kInvalidArgument, fmt::format("camera '{}' {}", c.name, why));
+    return core::make_error(ErrorCode::kInvalidArgument,
+                            fmt::format("camera '{}' {}", c.name, why));
   };
-  if (c.times.size() != c.world_from_camera.size()) return bad("has a different number of times and transforms");
+  if (c.times.size() != c.world_from_camera.size())
+    return bad("has a different number of times and transforms");
   if (c.times.empty()) return bad("has no keys");
   for (std::size_t i = 0; i < c.times.size(); ++i) {
-    if (!std::isfinite(c.times[i]) || (i > 0 && !(c.times[i] > c.times[i - 1]))) return bad("has times that do not increase");
-    if (!c.world_from_camera[i].translation.allFinite() || !c.world_from_camera[i].rotation.coeffs().allFinite()) {
+    if (!std::isfinite(c.times[i]) || (i > 0 && !(c.times[i] > c.times[i - 1])))
+      return bad("has times that do not increase");
+    if (!c.world_from_camera[i].translation.allFinite() ||
+        !c.world_from_camera[i].rotation.coeffs().allFinite()) {
       return bad("has a non-finite transform");
     }
   }
-  if (!(c.yfov > 0 && c.yfov < math::kPi) || !(c.aspect_ratio > 0) || !(c.znear > 0) || !std::isfinite(c.aspect_ratio) ||
-      !std::isfinite(c.znear) || !(c.zfar > c.znear) || !std::isfinite(c.zfar)) {
+  if (!(c.yfov > 0 && c.yfov < math::kPi) || !(c.aspect_ratio > 0) || !(c.znear > 0) ||
+      !std::isfinite(c.aspect_ratio) || !std::isfinite(c.znear) || !(c.zfar > c.znear) ||
+      !std::isfinite(c.zfar)) {
     return bad("needs a field of view in (0, π), a positive aspect ratio and 0 < znear < zfar");
   }
   return core::ok();
@@ -177,12 +193,15 @@ core::Result<void> check_camera(const GltfCamera& c) {
 
 }  // namespace
 
-core::Result<GltfCamera> camera_from_path(const PathSpec& spec, double frame_time, std::string name) {
+core::Result<GltfCamera> camera_from_path(const PathSpec& spec, double frame_time,
+                                          std::string name) {
   if (!(frame_time > 0.0) || !std::isfinite(frame_time)) {
     return core::make_error(ErrorCode::kInvalidArgument, "a camera's frame time must be positive");
   }
   const double keys = std::floor(spec.duration / frame_time + 1e-9) + 1.0;
-  if (!(keys < 1e6)) return core::make_error(ErrorCode::kInvalidArgument, "the camera path would have over a million keys");
+  if (!(keys < 1e6))
+    return core::make_error(ErrorCode::kInvalidArgument,
+                            "the camera path would have over a million keys");
   const auto n = std::max<std::size_t>(2, static_cast<std::size_t>(keys));
   auto frames = sample_frames(spec, n);
   if (!frames) return frames.error();
@@ -195,11 +214,13 @@ core::Result<GltfCamera> camera_from_path(const PathSpec& spec, double frame_tim
   return camera;
 }
 
-core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWriteOptions& options, const std::string& bin_name) {
+core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWriteOptions& options,
+                                    const std::string& bin_name) {
   for (const GltfCamera& c : options.cameras) KINEMA_TRY(check_camera(c));
   const skeleton::Skeleton& s = motion.skeleton;
   const std::size_t n = s.joint_count();
-  if (n > 65535) return core::make_error(ErrorCode::kUnsupported, "glTF export handles at most 65535 joints");
+  if (n > 65535)
+    return core::make_error(ErrorCode::kUnsupported, "glTF export handles at most 65535 joints");
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "kinema";
@@ -207,7 +228,9 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
 
   // The Z-up wrapper: +Z → +Y is −90° about x.
   const bool z_up = options.up == GltfSourceUp::kZ;
-  const math::RigidTransform wrap{z_up ? math::Quat(std::sqrt(0.5), -std::sqrt(0.5), 0, 0) : math::Quat::Identity(), math::Vec3::Zero()};
+  const math::RigidTransform wrap{
+      z_up ? math::Quat(std::sqrt(0.5), -std::sqrt(0.5), 0, 0) : math::Quat::Identity(),
+      math::Vec3::Zero()};
 
   // Joint nodes with their rest local transforms.
   const std::vector<double> rest = skeleton::rest_pose(s);
@@ -218,7 +241,8 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
     tinygltf::Node node;
     node.name = s.name(JointId{static_cast<int>(k)});
     set_trs(node, local[k]);
-    for (const JointId c : s.children(JointId{static_cast<int>(k)})) node.children.push_back(c.value());
+    for (const JointId c : s.children(JointId{static_cast<int>(k)}))
+      node.children.push_back(c.value());
     model.nodes.push_back(node);
   }
   std::vector<int> scene_roots;
@@ -272,16 +296,20 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
       const math::Vec3 b = wrap.apply(world[k].translation);
       const double length = (b - a).norm();
       if (length < 1e-6 * height) continue;
-      add_box(a, b, std::max(0.1 * length, 0.01 * height), static_cast<std::uint16_t>(p.value()), positions, normals, joints,
-              weights, indices);
+      add_box(a, b, std::max(0.1 * length, 0.01 * height), static_cast<std::uint16_t>(p.value()),
+              positions, normals, joints, weights, indices);
     }
     if (!indices.empty()) {
       tinygltf::Primitive primitive;
       primitive.mode = TINYGLTF_MODE_TRIANGLES;
-      primitive.attributes["POSITION"] = buffers.floats(positions, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
-      primitive.attributes["NORMAL"] = buffers.floats(normals, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
-      primitive.attributes["JOINTS_0"] = buffers.shorts(joints, TINYGLTF_TYPE_VEC4, TINYGLTF_TARGET_ARRAY_BUFFER);
-      primitive.attributes["WEIGHTS_0"] = buffers.floats(weights, 4, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+      primitive.attributes["POSITION"] =
+          buffers.floats(positions, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+      primitive.attributes["NORMAL"] =
+          buffers.floats(normals, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+      primitive.attributes["JOINTS_0"] =
+          buffers.shorts(joints, TINYGLTF_TYPE_VEC4, TINYGLTF_TARGET_ARRAY_BUFFER);
+      primitive.attributes["WEIGHTS_0"] =
+          buffers.floats(weights, 4, false, TINYGLTF_TARGET_ARRAY_BUFFER);
       primitive.indices = buffers.indices(indices);
       tinygltf::Material material;
       material.name = "figure";
@@ -300,7 +328,8 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
         skin.joints.push_back(static_cast<int>(k));
         const math::Mat4 m = (wrap * world[k]).inverse().matrix();
         for (int c = 0; c < 4; ++c) {
-          for (int r = 0; r < 4; ++r) inverse_bind.push_back(static_cast<float>(m(r, c)));  // column-major
+          for (int r = 0; r < 4; ++r)
+            inverse_bind.push_back(static_cast<float>(m(r, c)));  // column-major
         }
       }
       if (s.roots().size() == 1) skin.skeleton = s.roots().front().value();
@@ -318,12 +347,13 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
   // Animation of the joints.
   tinygltf::Animation animation;
   animation.name = "motion";
-  const auto add_track = [&](int node, const char* path, int input, const std::vector<math::Vec4>& keys, int components,
-                             double dt) {
+  const auto add_track = [&](int node, const char* path, int input,
+                             const std::vector<math::Vec4>& keys, int components, double dt) {
     tinygltf::AnimationSampler sampler;
     sampler.input = input;
     sampler.interpolation = interpolation_name(options.interpolation);
-    sampler.output = buffers.floats(sampler_output(keys, components, options.interpolation, dt), components, false);
+    sampler.output = buffers.floats(sampler_output(keys, components, options.interpolation, dt),
+                                    components, false);
     animation.samplers.push_back(sampler);
     tinygltf::AnimationChannel channel;
     channel.sampler = static_cast<int>(animation.samplers.size()) - 1;
@@ -333,7 +363,8 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
   };
   if (motion.frame_count > 0) {
     std::vector<float> times;
-    for (std::size_t f = 0; f < motion.frame_count; ++f) times.push_back(static_cast<float>(static_cast<double>(f) * motion.frame_time));
+    for (std::size_t f = 0; f < motion.frame_count; ++f)
+      times.push_back(static_cast<float>(static_cast<double>(f) * motion.frame_time));
     const int input = buffers.floats(times, 1, true);
     std::vector<std::vector<math::Vec4>> translation(n), rotation(n);
     std::vector<math::RigidTransform> frame_local(n);
@@ -342,7 +373,9 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
       for (std::size_t k = 0; k < n; ++k) {
         const auto& t = frame_local[k].translation;
         math::Quat q = frame_local[k].rotation.normalized();
-        if (!rotation[k].empty() && math::Vec4(q.x(), q.y(), q.z(), q.w()).dot(rotation[k].back()) < 0) q.coeffs() = -q.coeffs();
+        if (!rotation[k].empty() &&
+            math::Vec4(q.x(), q.y(), q.z(), q.w()).dot(rotation[k].back()) < 0)
+          q.coeffs() = -q.coeffs();
         translation[k].emplace_back(t.x(), t.y(), t.z(), 0.0);
         rotation[k].emplace_back(q.x(), q.y(), q.z(), q.w());
       }
@@ -351,10 +384,14 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
       const JointId j{static_cast<int>(k)};
       if (s.position_count(j) == 0) continue;
       const auto moves = [](const std::vector<math::Vec4>& keys) {
-        return std::any_of(keys.begin(), keys.end(), [&](const math::Vec4& v) { return (v - keys.front()).cwiseAbs().maxCoeff() > 0.0; });
+        return std::any_of(keys.begin(), keys.end(), [&](const math::Vec4& v) {
+          return (v - keys.front()).cwiseAbs().maxCoeff() > 0.0;
+        });
       };
-      if (moves(translation[k])) add_track(static_cast<int>(k), "translation", input, translation[k], 3, motion.frame_time);
-      if (moves(rotation[k])) add_track(static_cast<int>(k), "rotation", input, rotation[k], 4, motion.frame_time);
+      if (moves(translation[k]))
+        add_track(static_cast<int>(k), "translation", input, translation[k], 3, motion.frame_time);
+      if (moves(rotation[k]))
+        add_track(static_cast<int>(k), "rotation", input, rotation[k], 4, motion.frame_time);
     }
   }
   // Cameras: kinema looks along +z, glTF along −z: turn half a turn about y.
@@ -367,21 +404,25 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
       times.push_back(static_cast<float>(camera.times[i]));
       const auto& w = camera.world_from_camera[i];
       math::Quat q = (w.rotation.normalized() * flip).normalized();
-      if (!rotation.empty() && math::Vec4(q.x(), q.y(), q.z(), q.w()).dot(rotation.back()) < 0) q.coeffs() = -q.coeffs();
+      if (!rotation.empty() && math::Vec4(q.x(), q.y(), q.z(), q.w()).dot(rotation.back()) < 0)
+        q.coeffs() = -q.coeffs();
       translation.emplace_back(w.translation.x(), w.translation.y(), w.translation.z(), 0.0);
       rotation.emplace_back(q.x(), q.y(), q.z(), q.w());
     }
-    set_trs(model.nodes[static_cast<std::size_t>(camera_nodes[c])], {math::Quat(rotation[0][3], rotation[0][0], rotation[0][1], rotation[0][2]),
-                                                                     translation[0].head<3>()});
+    set_trs(model.nodes[static_cast<std::size_t>(camera_nodes[c])],
+            {math::Quat(rotation[0][3], rotation[0][0], rotation[0][1], rotation[0][2]),
+             translation[0].head<3>()});
     if (times.size() > 1) {
       for (std::size_t i = 1; i < times.size(); ++i) {
         if (!(times[i] > times[i - 1])) {
-          return core::make_error(ErrorCode::kInvalidArgument,
-                                  fmt::format("camera '{}' has times closer than float precision", camera.name));
+          return core::make_error(
+              ErrorCode::kInvalidArgument,
+              fmt::format("camera '{}' has times closer than float precision", camera.name));
         }
       }
       const int input = buffers.floats(times, 1, true);
-      const double dt = (camera.times.back() - camera.times.front()) / static_cast<double>(times.size() - 1);
+      const double dt =
+          (camera.times.back() - camera.times.front()) / static_cast<double>(times.size() - 1);
       add_track(camera_nodes[c], "translation", input, translation, 3, dt);
       add_track(camera_nodes[c], "rotation", input, rotation, 4, dt);
     }
@@ -418,13 +459,15 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
   }
   // tinygltf embeds buffers written to a stream as data URIs; point the buffer at the .bin instead.
   auto json = nlohmann::json::parse(stream.str(), nullptr, false);
-  if (json.is_discarded()) return core::make_error(ErrorCode::kIo, "tinygltf wrote JSON that does not parse");
+  if (json.is_discarded())
+    return core::make_error(ErrorCode::kIo, "tinygltf wrote JSON that does not parse");
   if (json.contains("buffers")) json["buffers"][0]["uri"] = bin_name;
   bytes.main = json.dump(1) + "\n";
   return bytes;
 }
 
-core::Result<void> write_gltf(const std::filesystem::path& file, const skeleton::Motion& motion, const GltfWriteOptions& options) {
+core::Result<void> write_gltf(const std::filesystem::path& file, const skeleton::Motion& motion,
+                              const GltfWriteOptions& options) {
   const std::filesystem::path bin = std::filesystem::path(file).replace_extension(".bin");
   auto bytes = format_gltf(motion, options, bin.filename().string());
   if (!bytes) return bytes.error();

@@ -1,13 +1,12 @@
 #include "kinema/io/image.hpp"
 
+#include <fmt/format.h>
 #include <png.h>
 
 #include <algorithm>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
-
-#include <fmt/format.h>
 
 #include "kinema/core/file.hpp"
 
@@ -97,7 +96,8 @@ bool decode(PngState* state, int bytes_per_pixel) {
   const int stored_bytes = sixteen ? bytes_per_pixel : 1;
   if (png_get_rowbytes(png, info) != static_cast<std::size_t>(width) * stored_bytes)
     png_error(png, "unexpected row layout after conversion to grey");
-  unsigned char* pixels = state->allocate(state->owner, static_cast<int>(width), static_cast<int>(height), stored_bytes);
+  unsigned char* pixels = state->allocate(state->owner, static_cast<int>(width),
+                                          static_cast<int>(height), stored_bytes);
   for (int pass = 0; pass < passes; ++pass)
     for (png_uint_32 y = 0; y < height; ++y)
       png_read_row(png, pixels + static_cast<std::size_t>(y) * width * stored_bytes, nullptr);
@@ -106,8 +106,8 @@ bool decode(PngState* state, int bytes_per_pixel) {
   return true;
 }
 
-bool encode(PngState* state, const unsigned char* data, int width, int height, std::ptrdiff_t stride, int depth,
-            int level) {
+bool encode(PngState* state, const unsigned char* data, int width, int height,
+            std::ptrdiff_t stride, int depth, int level) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, state, on_error, on_warning);
   if (png == nullptr) {
     std::snprintf(state->message, sizeof state->message, "libpng could not start");
@@ -126,7 +126,8 @@ bool encode(PngState* state, const unsigned char* data, int width, int height, s
   png_set_write_fn(png, state, on_write, on_flush);
   png_set_compression_level(png, level);
   png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), depth,
-               PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+               PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   if (depth == 16) {
     const unsigned probe = 1;
@@ -157,10 +158,12 @@ unsigned char* allocate_buffer(void* owner, int width, int height, int bytes_per
   return buffer->bytes.data();
 }
 
-core::Result<Buffer> decode_to_buffer(std::string_view bytes, const std::string& label, int bytes_per_pixel) {
+core::Result<Buffer> decode_to_buffer(std::string_view bytes, const std::string& label,
+                                      int bytes_per_pixel) {
   static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (bytes.size() < 8 || std::memcmp(bytes.data(), kSignature, 8) != 0)
-    return make_error(ErrorCode::kParse, "not a PNG file (no PNG signature)", {.file = label, .byte_offset = 0});
+    return make_error(ErrorCode::kParse, "not a PNG file (no PNG signature)",
+                      {.file = label, .byte_offset = 0});
   // The IHDR chunk always comes first: refuse an oversized image by its header, before libpng
   // (which reports its own limits only as "Invalid IHDR data").
   if (bytes.size() >= 24 && std::memcmp(bytes.data() + 12, "IHDR", 4) == 0) {
@@ -171,11 +174,13 @@ core::Result<Buffer> decode_to_buffer(std::string_view bytes, const std::string&
     };
     const std::uint32_t width = be32(16);
     const std::uint32_t height = be32(20);
-    if (width > static_cast<std::uint32_t>(kMaxImageSide) || height > static_cast<std::uint32_t>(kMaxImageSide))
-      return make_error(ErrorCode::kOutOfRange,
-                        fmt::format("the image is {}×{} pixels, larger than kinema reads ({} a side at most)", width,
-                                    height, kMaxImageSide),
-                        {.file = label, .byte_offset = 16});
+    if (width > static_cast<std::uint32_t>(kMaxImageSide) ||
+        height > static_cast<std::uint32_t>(kMaxImageSide))
+      return make_error(
+          ErrorCode::kOutOfRange,
+          fmt::format("the image is {}×{} pixels, larger than kinema reads ({} a side at most)",
+                      width, height, kMaxImageSide),
+          {.file = label, .byte_offset = 16});
   }
   Buffer buffer;
   PngState state;
@@ -192,26 +197,28 @@ core::Result<Buffer> decode_to_buffer(std::string_view bytes, const std::string&
 }
 
 template <class Pixel>
-core::Result<std::string> encode_view(const core::ImageView<Pixel>& image, const PngWriteOptions& options) {
+core::Result<std::string> encode_view(const core::ImageView<Pixel>& image,
+                                      const PngWriteOptions& options) {
   if (!image.valid() || image.width == 0 || image.height == 0)
     return make_error(ErrorCode::kInvalidArgument, "cannot write an empty or invalid image as PNG");
   if (image.width > kMaxImageSide || image.height > kMaxImageSide)
     return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a {}×{} image exceeds the {} pixels a side kinema writes", image.width,
-                                  image.height, kMaxImageSide));
+                      fmt::format("a {}×{} image exceeds the {} pixels a side kinema writes",
+                                  image.width, image.height, kMaxImageSide));
   std::string out;
   PngState state;
   state.output = &out;
   const int level = std::clamp(options.compression_level, 1, 9);
   if (!encode(&state, reinterpret_cast<const unsigned char*>(image.data), image.width, image.height,
               image.stride_bytes, 8 * static_cast<int>(sizeof(Pixel)), level))
-    return make_error(ErrorCode::kInvalidArgument, fmt::format("libpng could not encode the image: {}", state.message));
+    return make_error(ErrorCode::kInvalidArgument,
+                      fmt::format("libpng could not encode the image: {}", state.message));
   return out;
 }
 
 template <class Pixel>
-core::Result<void> write_view(const std::filesystem::path& path, const core::ImageView<Pixel>& image,
-                              const PngWriteOptions& options) {
+core::Result<void> write_view(const std::filesystem::path& path,
+                              const core::ImageView<Pixel>& image, const PngWriteOptions& options) {
   auto bytes = encode_view(image, options);
   if (!bytes) {
     core::Error e = bytes.error();
@@ -222,7 +229,8 @@ core::Result<void> write_view(const std::filesystem::path& path, const core::Ima
 }
 
 template <class Pixel>
-core::Result<core::Image<Pixel>> decode_raw(std::string_view bytes, const RawFormat& format, const std::string& label) {
+core::Result<core::Image<Pixel>> decode_raw(std::string_view bytes, const RawFormat& format,
+                                            const std::string& label) {
   if (auto valid = format.validate(); !valid) {
     core::Error e = valid.error();
     e.location.file = label;
@@ -230,23 +238,29 @@ core::Result<core::Image<Pixel>> decode_raw(std::string_view bytes, const RawFor
   }
   if (format.bits_per_pixel != 8 * static_cast<int>(sizeof(Pixel)))
     return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a {}-bit raw format read as {}-bit pixels", format.bits_per_pixel, 8 * sizeof(Pixel)),
+                      fmt::format("a {}-bit raw format read as {}-bit pixels",
+                                  format.bits_per_pixel, 8 * sizeof(Pixel)),
                       {.file = label});
   const std::size_t row_bytes = static_cast<std::size_t>(format.width) * sizeof(Pixel);
-  const std::size_t stride = format.stride_bytes == 0 ? row_bytes : static_cast<std::size_t>(format.stride_bytes);
-  const std::size_t expected = format.header_bytes + stride * static_cast<std::size_t>(format.height - 1) + row_bytes;
+  const std::size_t stride =
+      format.stride_bytes == 0 ? row_bytes : static_cast<std::size_t>(format.stride_bytes);
+  const std::size_t expected =
+      format.header_bytes + stride * static_cast<std::size_t>(format.height - 1) + row_bytes;
   const std::size_t padded = format.header_bytes + stride * static_cast<std::size_t>(format.height);
   if (bytes.size() < expected)
-    return make_error(ErrorCode::kParse,
-                      fmt::format("the raw frame ends after {} bytes; a {}×{} {}-bit frame needs {}", bytes.size(),
-                                  format.width, format.height, format.bits_per_pixel, expected),
-                      {.file = label, .byte_offset = static_cast<std::int64_t>(bytes.size())});
+    return make_error(
+        ErrorCode::kParse,
+        fmt::format("the raw frame ends after {} bytes; a {}×{} {}-bit frame needs {}",
+                    bytes.size(), format.width, format.height, format.bits_per_pixel, expected),
+        {.file = label, .byte_offset = static_cast<std::int64_t>(bytes.size())});
   if (bytes.size() != expected && bytes.size() != padded)
-    return make_error(ErrorCode::kParse,
-                      fmt::format("{} bytes left after the {}×{} {}-bit frame: the layout (size, depth, stride or "
-                                  "header) does not match the file",
-                                  bytes.size() - expected, format.width, format.height, format.bits_per_pixel),
-                      {.file = label, .byte_offset = static_cast<std::int64_t>(expected)});
+    return make_error(
+        ErrorCode::kParse,
+        fmt::format(
+            "{} bytes left after the {}×{} {}-bit frame: the layout (size, depth, stride or "
+            "header) does not match the file",
+            bytes.size() - expected, format.width, format.height, format.bits_per_pixel),
+        {.file = label, .byte_offset = static_cast<std::int64_t>(expected)});
   core::Image<Pixel> image(format.width, format.height);
   for (int y = 0; y < format.height; ++y) {
     const char* source = bytes.data() + format.header_bytes + stride * static_cast<std::size_t>(y);
@@ -301,10 +315,12 @@ core::Result<core::Image16> read_png16(const std::filesystem::path& path) {
   return decode_png16(*bytes, path.string());
 }
 
-core::Result<std::string> encode_png(const core::ImageView8& image, const PngWriteOptions& options) {
+core::Result<std::string> encode_png(const core::ImageView8& image,
+                                     const PngWriteOptions& options) {
   return encode_view(image, options);
 }
-core::Result<std::string> encode_png(const core::ImageView16& image, const PngWriteOptions& options) {
+core::Result<std::string> encode_png(const core::ImageView16& image,
+                                     const PngWriteOptions& options) {
   return encode_view(image, options);
 }
 core::Result<void> write_png(const std::filesystem::path& path, const core::ImageView8& image,
@@ -319,21 +335,25 @@ core::Result<void> write_png(const std::filesystem::path& path, const core::Imag
 core::Result<void> RawFormat::validate() const {
   if (width <= 0 || height <= 0 || width > kMaxImageSide || height > kMaxImageSide)
     return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a raw frame of {}×{} pixels: each side must be 1 … {}", width, height, kMaxImageSide));
+                      fmt::format("a raw frame of {}×{} pixels: each side must be 1 … {}", width,
+                                  height, kMaxImageSide));
   if (bits_per_pixel != 8 && bits_per_pixel != 16)
     return make_error(ErrorCode::kInvalidArgument,
                       fmt::format("raw frames are 8 or 16 bits a pixel, not {}", bits_per_pixel));
   const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(width) * (bits_per_pixel / 8);
   if (stride_bytes != 0 && stride_bytes < row)
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a stride of {} bytes is shorter than a row of {} bytes", stride_bytes, row));
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        fmt::format("a stride of {} bytes is shorter than a row of {} bytes", stride_bytes, row));
   return core::ok();
 }
 
-core::Result<core::Image8> decode_raw8(std::string_view bytes, const RawFormat& format, const std::string& label) {
+core::Result<core::Image8> decode_raw8(std::string_view bytes, const RawFormat& format,
+                                       const std::string& label) {
   return decode_raw<std::uint8_t>(bytes, format, label);
 }
-core::Result<core::Image16> decode_raw16(std::string_view bytes, const RawFormat& format, const std::string& label) {
+core::Result<core::Image16> decode_raw16(std::string_view bytes, const RawFormat& format,
+                                         const std::string& label) {
   return decode_raw<std::uint16_t>(bytes, format, label);
 }
 

@@ -95,7 +95,9 @@ class Locator : public nlohmann::json_sax<nlohmann::json> {
     advance();
     return true;
   }
-  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+    return false;
+  }
 
   [[nodiscard]] std::size_t best_offset() const { return best_offset_; }
   [[nodiscard]] bool found() const { return best_depth_ >= 0; }
@@ -141,7 +143,8 @@ class Locator : public nlohmann::json_sax<nlohmann::json> {
 
 }  // namespace
 
-core::SourceLocation location_of_offset(std::string_view text, std::size_t offset, std::string_view file) {
+core::SourceLocation location_of_offset(std::string_view text, std::size_t offset,
+                                        std::string_view file) {
   core::SourceLocation where;
   where.file = std::string(file);
   offset = std::min(offset, text.size());
@@ -154,7 +157,8 @@ core::SourceLocation location_of_offset(std::string_view text, std::size_t offse
   return where;
 }
 
-core::SourceLocation locate_json_pointer(std::string_view text, std::string_view pointer, std::string_view file) {
+core::SourceLocation locate_json_pointer(std::string_view text, std::string_view pointer,
+                                         std::string_view file) {
   std::size_t reached = 0;
   Locator locator(split_pointer(pointer), &reached);
   TrackingIterator first(text.data(), &reached), last(text.data() + text.size(), &reached);
@@ -166,8 +170,9 @@ core::SourceLocation locate_json_pointer(std::string_view text, std::string_view
   }
   // Step back over whitespace to the token itself.
   std::size_t offset = locator.best_offset();
-  while (offset > 0 && offset < text.size() && (text[offset] == ' ' || text[offset] == '\n' ||
-                                                 text[offset] == '\r' || text[offset] == '\t')) {
+  while (offset > 0 && offset < text.size() &&
+         (text[offset] == ' ' || text[offset] == '\n' || text[offset] == '\r' ||
+          text[offset] == '\t')) {
     --offset;
   }
   return location_of_offset(text, offset, file);
@@ -185,9 +190,11 @@ core::Result<json> parse_json_document(std::string_view text, std::string_view f
   } catch (const json::parse_error& e) {
     // nlohmann's message carries its own position prefix; keep the sentence after it.
     std::string message = e.what();
-    if (const auto at = message.find("syntax error"); at != std::string::npos) message = message.substr(at);
+    if (const auto at = message.find("syntax error"); at != std::string::npos)
+      message = message.substr(at);
     const std::size_t offset = e.byte > 0 ? e.byte - 1 : 0;
-    return core::make_error(core::ErrorCode::kParse, "not valid JSON: " + message, location_of_offset(text, offset, file));
+    return core::make_error(core::ErrorCode::kParse, "not valid JSON: " + message,
+                            location_of_offset(text, offset, file));
   } catch (const json::exception& e) {
     return core::make_error(core::ErrorCode::kParse, std::string("not valid JSON: ") + e.what(),
                             location_of_offset(text, 0, file));

@@ -1,6 +1,8 @@
 #pragma once
 // Shared pieces of the io module's JSON readers (internal): typed access with located errors.
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
@@ -8,7 +10,6 @@
 #include <string>
 #include <string_view>
 
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "kinema/core/result.hpp"
@@ -34,42 +35,49 @@ class JsonReader {
   JsonReader(std::string_view text, std::string_view file) : text_(text), file_(file) {}
 
   [[nodiscard]] core::Error fail(const std::string& pointer, const std::string& message) const {
-    return core::make_error(core::ErrorCode::kParse, fmt::format("{}: {}", pointer.empty() ? "/" : pointer, message),
+    return core::make_error(core::ErrorCode::kParse,
+                            fmt::format("{}: {}", pointer.empty() ? "/" : pointer, message),
                             locate_json_pointer(text_, pointer, file_));
   }
 
   // Rejects fields outside `known` (typos would otherwise be silently ignored).
-  [[nodiscard]] std::optional<core::Error> only(const json& object, const std::string& pointer,
-                                                std::initializer_list<std::string_view> known) const {
+  [[nodiscard]] std::optional<core::Error> only(
+      const json& object, const std::string& pointer,
+      std::initializer_list<std::string_view> known) const {
     for (const auto& [name, value] : object.items()) {
       if (std::find(known.begin(), known.end(), name) == known.end()) {
         std::string list;
         for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-        return fail(pointer + "/" + name, fmt::format("unknown field '{}'; this object takes {}", name, list));
+        return fail(pointer + "/" + name,
+                    fmt::format("unknown field '{}'; this object takes {}", name, list));
       }
     }
     return std::nullopt;
   }
 
   [[nodiscard]] core::Result<double> number(const json& j, const std::string& pointer) const {
-    if (!j.is_number()) return fail(pointer, fmt::format("expected a number, found {}", describe(j)));
+    if (!j.is_number())
+      return fail(pointer, fmt::format("expected a number, found {}", describe(j)));
     const double v = j.get<double>();
     if (!std::isfinite(v)) return fail(pointer, "the number is not finite");
     return v;
   }
 
   [[nodiscard]] core::Result<std::string> string(const json& j, const std::string& pointer) const {
-    if (!j.is_string()) return fail(pointer, fmt::format("expected a string, found {}", describe(j)));
+    if (!j.is_string())
+      return fail(pointer, fmt::format("expected a string, found {}", describe(j)));
     return j.get<std::string>();
   }
 
   [[nodiscard]] core::Result<bool> boolean(const json& j, const std::string& pointer) const {
-    if (!j.is_boolean()) return fail(pointer, fmt::format("expected true or false, found {}", describe(j)));
+    if (!j.is_boolean())
+      return fail(pointer, fmt::format("expected true or false, found {}", describe(j)));
     return j.get<bool>();
   }
 
   template <class Enum, class Parse>
-  [[nodiscard]] core::Result<Enum> enumeration(const json& j, const std::string& pointer, Parse parse) const {
+  [[nodiscard]] core::Result<Enum> enumeration(const json& j, const std::string& pointer,
+                                               Parse parse) const {
     auto s = string(j, pointer);
     if (!s) return s.error();
     auto e = parse(*s);
@@ -79,7 +87,8 @@ class JsonReader {
 
   /// [x, y, z] of finite numbers.
   [[nodiscard]] core::Result<math::Vec3> vec3(const json& j, const std::string& pointer) const {
-    if (!j.is_array() || j.size() != 3) return fail(pointer, fmt::format("expected [x, y, z], found {}", describe(j)));
+    if (!j.is_array() || j.size() != 3)
+      return fail(pointer, fmt::format("expected [x, y, z], found {}", describe(j)));
     math::Vec3 v;
     for (std::size_t c = 0; c < 3; ++c) {
       auto x = number(j[c], fmt::format("{}/{}", pointer, c));
@@ -92,13 +101,15 @@ class JsonReader {
   /// A positive whole number of pixels (an image size), at most 10⁶.
   [[nodiscard]] core::Result<int> pixel_count(const json& j, const std::string& pointer) const {
     if (!j.is_number_integer() || j.get<std::int64_t>() <= 0 || j.get<std::int64_t>() > 1'000'000)
-      return fail(pointer, fmt::format("expected a positive whole number of pixels, found {}", describe(j)));
+      return fail(pointer,
+                  fmt::format("expected a positive whole number of pixels, found {}", describe(j)));
     return static_cast<int>(j.get<std::int64_t>());
   }
 
   /// [u, v] of finite numbers.
   [[nodiscard]] core::Result<math::Vec2> vec2(const json& j, const std::string& pointer) const {
-    if (!j.is_array() || j.size() != 2) return fail(pointer, fmt::format("expected [u, v], found {}", describe(j)));
+    if (!j.is_array() || j.size() != 2)
+      return fail(pointer, fmt::format("expected [u, v], found {}", describe(j)));
     KINEMA_GET(u, number(j[0], pointer + "/0"));
     KINEMA_GET(v, number(j[1], pointer + "/1"));
     return math::Vec2(*u, *v);
@@ -106,15 +117,20 @@ class JsonReader {
 
   static std::string describe(const json& j) {
     switch (j.type()) {
-      case json::value_t::null: return "null";
-      case json::value_t::boolean: return j.get<bool>() ? "true" : "false";
-      case json::value_t::string: return fmt::format("the string \"{}\"", j.get<std::string>());
-      case json::value_t::array: return fmt::format("an array of {}", j.size());
-      case json::value_t::object: return "an object";
-      default: return "a number";
+      case json::value_t::null:
+        return "null";
+      case json::value_t::boolean:
+        return j.get<bool>() ? "true" : "false";
+      case json::value_t::string:
+        return fmt::format("the string \"{}\"", j.get<std::string>());
+      case json::value_t::array:
+        return fmt::format("an array of {}", j.size());
+      case json::value_t::object:
+        return "an object";
+      default:
+        return "a number";
     }
   }
-
 
  protected:
   std::string_view text_;

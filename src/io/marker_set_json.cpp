@@ -3,6 +3,7 @@
 #include <set>
 
 #include "json_reader.hpp"
+
 #include "kinema/core/file.hpp"
 
 namespace kinema::io {
@@ -15,7 +16,8 @@ class MarkerSetReader : public detail::JsonReader {
   using JsonReader::JsonReader;
 
   core::Result<mocap::MarkerSet> document(const json& j) const {
-    if (!j.is_object()) return fail("", fmt::format("a marker set is an object, found {}", describe(j)));
+    if (!j.is_object())
+      return fail("", fmt::format("a marker set is an object, found {}", describe(j)));
     if (auto e = only(j, "", {"name", "diameter_m", "markers"})) return *e;
     if (!j.contains("markers")) return fail("", "missing field \"markers\"");
     mocap::MarkerSet set;
@@ -25,28 +27,33 @@ class MarkerSetReader : public detail::JsonReader {
     }
     if (j.contains("diameter_m")) {
       KINEMA_GET(d, number(j["diameter_m"], "/diameter_m"));
-      if (!(*d > 0.0 && *d < 1.0)) return fail("/diameter_m", "a marker diameter is between 0 and 1 m");
+      if (!(*d > 0.0 && *d < 1.0))
+        return fail("/diameter_m", "a marker diameter is between 0 and 1 m");
       set.diameter_m = *d;
     }
     const json& markers = j["markers"];
     if (!markers.is_array() || markers.empty())
-      return fail("/markers", fmt::format("expected a non-empty array of markers, found {}", describe(markers)));
+      return fail("/markers", fmt::format("expected a non-empty array of markers, found {}",
+                                          describe(markers)));
     std::set<std::string> seen;
     for (std::size_t i = 0; i < markers.size(); ++i) {
       const std::string p = fmt::format("/markers/{}", i);
       const json& m = markers[i];
-      if (!m.is_object()) return fail(p, fmt::format("a marker is an object, found {}", describe(m)));
+      if (!m.is_object())
+        return fail(p, fmt::format("a marker is an object, found {}", describe(m)));
       if (auto e = only(m, p, {"name", "ride", "anchor", "toward", "along", "offset"})) return *e;
       for (const char* key : {"name", "ride", "anchor", "offset"})
         if (!m.contains(key)) return fail(p, fmt::format("missing field \"{}\"", key));
       mocap::MarkerDef def;
       KINEMA_GET(name, string(m["name"], p + "/name"));
       if (name->empty()) return fail(p + "/name", "a marker name must not be empty");
-      if (!seen.insert(*name).second) return fail(p + "/name", fmt::format("the marker '{}' is listed twice", *name));
+      if (!seen.insert(*name).second)
+        return fail(p + "/name", fmt::format("the marker '{}' is listed twice", *name));
       def.name = *name;
       KINEMA_GET(ride, string(m["ride"], p + "/ride"));
       KINEMA_GET(anchor, string(m["anchor"], p + "/anchor"));
-      if (ride->empty() || anchor->empty()) return fail(p, "ride and anchor name a joint role or joint");
+      if (ride->empty() || anchor->empty())
+        return fail(p, "ride and anchor name a joint role or joint");
       def.ride = *ride;
       def.anchor = *anchor;
       if (m.contains("toward")) {
@@ -55,7 +62,8 @@ class MarkerSetReader : public detail::JsonReader {
       }
       if (m.contains("along")) {
         KINEMA_GET(along, number(m["along"], p + "/along"));
-        if (*along < 0.0 || *along > 1.0) return fail(p + "/along", "along is a fraction of the way, 0 … 1");
+        if (*along < 0.0 || *along > 1.0)
+          return fail(p + "/along", "along is a fraction of the way, 0 … 1");
         def.along = *along;
       }
       KINEMA_GET(offset, vec3(m["offset"], p + "/offset"));

@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "json_reader.hpp"
+
 #include "kinema/core/file.hpp"
 
 namespace kinema::io {
@@ -22,7 +23,8 @@ class ObservationReader : public detail::JsonReader {
     Point2d out;
     if (j.is_null() || (j.is_array() && j.empty())) return out;
     if (!j.is_array() || (j.size() != 2 && j.size() != 3))
-      return fail(p, fmt::format("a point is [u, v] or [u, v, confidence] (or null), found {}", describe(j)));
+      return fail(p, fmt::format("a point is [u, v] or [u, v, confidence] (or null), found {}",
+                                 describe(j)));
     KINEMA_GET(u, number(j[0], p + "/0"));
     KINEMA_GET(v, number(j[1], p + "/1"));
     out.pixel = math::Vec2(*u, *v);
@@ -34,21 +36,27 @@ class ObservationReader : public detail::JsonReader {
     return out;
   }
 
-  core::Result<std::vector<std::string>> names(const json& j, const std::string& p, const char* what) const {
-    if (!j.is_array()) return fail(p, fmt::format("expected an array of {} names, found {}", what, describe(j)));
+  core::Result<std::vector<std::string>> names(const json& j, const std::string& p,
+                                               const char* what) const {
+    if (!j.is_array())
+      return fail(p, fmt::format("expected an array of {} names, found {}", what, describe(j)));
     std::vector<std::string> out;
     std::set<std::string> seen;
     for (std::size_t i = 0; i < j.size(); ++i) {
       KINEMA_GET(s, string(j[i], fmt::format("{}/{}", p, i)));
-      if (s->empty()) return fail(fmt::format("{}/{}", p, i), fmt::format("a {} name must not be empty", what));
-      if (!seen.insert(*s).second) return fail(fmt::format("{}/{}", p, i), fmt::format("the {} '{}' is listed twice", what, *s));
+      if (s->empty())
+        return fail(fmt::format("{}/{}", p, i), fmt::format("a {} name must not be empty", what));
+      if (!seen.insert(*s).second)
+        return fail(fmt::format("{}/{}", p, i),
+                    fmt::format("the {} '{}' is listed twice", what, *s));
       out.push_back(std::move(*s));
     }
     return out;
   }
 
   core::Result<Observations2d> document(const json& j) const {
-    if (!j.is_object()) return fail("", fmt::format("observations are an object, found {}", describe(j)));
+    if (!j.is_object())
+      return fail("", fmt::format("observations are an object, found {}", describe(j)));
     if (auto e = only(j, "", {"frame_rate", "cameras", "markers", "frames"})) return *e;
     for (const char* key : {"cameras", "frames"})
       if (!j.contains(key)) return fail("", fmt::format("missing field \"{}\"", key));
@@ -63,27 +71,35 @@ class ObservationReader : public detail::JsonReader {
     out.cameras = std::move(*cams);
     if (j.contains("markers")) {
       KINEMA_GET(markers, names(j["markers"], "/markers", "marker"));
-      if (markers->empty()) return fail("/markers", "a labelled file lists at least one marker (leave \"markers\" out for unlabelled blobs)");
+      if (markers->empty())
+        return fail("/markers",
+                    "a labelled file lists at least one marker (leave \"markers\" out for "
+                    "unlabelled blobs)");
       out.markers = std::move(*markers);
     }
     const json& frames = j["frames"];
-    if (!frames.is_array()) return fail("/frames", fmt::format("expected an array of frames, found {}", describe(frames)));
+    if (!frames.is_array())
+      return fail("/frames",
+                  fmt::format("expected an array of frames, found {}", describe(frames)));
     out.frames.reserve(frames.size());
     for (std::size_t f = 0; f < frames.size(); ++f) {
       const std::string fp = fmt::format("/frames/{}", f);
       const json& frame = frames[f];
-      if (!frame.is_object()) return fail(fp, fmt::format("a frame is an object of cameras, found {}", describe(frame)));
+      if (!frame.is_object())
+        return fail(fp, fmt::format("a frame is an object of cameras, found {}", describe(frame)));
       std::vector<std::vector<Point2d>> per_camera(out.cameras.size());
       if (out.labelled())
         for (auto& list : per_camera) list.resize(out.markers.size());
       for (const auto& [camera, points] : frame.items()) {
         const auto it = std::find(out.cameras.begin(), out.cameras.end(), camera);
         const std::string cp = fp + "/" + camera;
-        if (it == out.cameras.end()) return fail(cp, fmt::format("'{}' is not one of the listed cameras", camera));
-        if (!points.is_array()) return fail(cp, fmt::format("expected an array of points, found {}", describe(points)));
+        if (it == out.cameras.end())
+          return fail(cp, fmt::format("'{}' is not one of the listed cameras", camera));
+        if (!points.is_array())
+          return fail(cp, fmt::format("expected an array of points, found {}", describe(points)));
         if (out.labelled() && points.size() != out.markers.size())
-          return fail(cp, fmt::format("a labelled frame lists one point per marker: {}, not {}", out.markers.size(),
-                                      points.size()));
+          return fail(cp, fmt::format("a labelled frame lists one point per marker: {}, not {}",
+                                      out.markers.size(), points.size()));
         auto& list = per_camera[static_cast<std::size_t>(it - out.cameras.begin())];
         list.resize(points.size());
         for (std::size_t i = 0; i < points.size(); ++i) {
@@ -91,7 +107,9 @@ class ObservationReader : public detail::JsonReader {
           list[i] = *pt;
         }
         if (!out.labelled())
-          list.erase(std::remove_if(list.begin(), list.end(), [](const Point2d& q) { return !q.present(); }), list.end());
+          list.erase(std::remove_if(list.begin(), list.end(),
+                                    [](const Point2d& q) { return !q.present(); }),
+                     list.end());
       }
       out.frames.push_back(std::move(per_camera));
     }
@@ -107,7 +125,8 @@ core::Error io_error(const std::filesystem::path& path, const std::string& messa
 
 // The sorted entries of a directory that satisfy `keep`.
 template <class Keep>
-core::Result<std::vector<std::filesystem::path>> sorted_entries(const std::filesystem::path& dir, Keep keep) {
+core::Result<std::vector<std::filesystem::path>> sorted_entries(const std::filesystem::path& dir,
+                                                                Keep keep) {
   std::error_code ec;
   std::filesystem::directory_iterator it(dir, ec);
   if (ec) return io_error(dir, fmt::format("cannot list the directory: {}", ec.message()));
@@ -134,9 +153,12 @@ core::Result<Observations2d> read_observations_json(const std::filesystem::path&
 }
 
 core::Result<std::string> format_observations_json(const Observations2d& o) {
-  const auto invalid = [](std::string m) { return core::make_error(ErrorCode::kInvalidArgument, std::move(m)); };
+  const auto invalid = [](std::string m) {
+    return core::make_error(ErrorCode::kInvalidArgument, std::move(m));
+  };
   if (o.cameras.empty()) return invalid("observations need at least one camera");
-  if (!(o.frame_rate >= 0.0) || !std::isfinite(o.frame_rate)) return invalid("the frame rate must be finite and not negative");
+  if (!(o.frame_rate >= 0.0) || !std::isfinite(o.frame_rate))
+    return invalid("the frame rate must be finite and not negative");
   std::string out = "{\n";
   out += fmt::format("  \"frame_rate\": {},\n", o.frame_rate);
   out += fmt::format("  \"cameras\": {},\n", json(o.cameras).dump());
@@ -144,14 +166,15 @@ core::Result<std::string> format_observations_json(const Observations2d& o) {
   out += "  \"frames\": [";
   for (std::size_t f = 0; f < o.frames.size(); ++f) {
     if (o.frames[f].size() != o.cameras.size())
-      return invalid(fmt::format("frame {} has {} camera lists for {} cameras", f, o.frames[f].size(), o.cameras.size()));
+      return invalid(fmt::format("frame {} has {} camera lists for {} cameras", f,
+                                 o.frames[f].size(), o.cameras.size()));
     out += f == 0 ? "\n    {" : ",\n    {";
     bool first_camera = true;
     for (std::size_t c = 0; c < o.cameras.size(); ++c) {
       const auto& points = o.frames[f][c];
       if (o.labelled() && points.size() != o.markers.size())
-        return invalid(fmt::format("frame {}, camera '{}': {} points for {} markers", f, o.cameras[c], points.size(),
-                                   o.markers.size()));
+        return invalid(fmt::format("frame {}, camera '{}': {} points for {} markers", f,
+                                   o.cameras[c], points.size(), o.markers.size()));
       if (points.empty()) continue;
       out += fmt::format("{}{}: [", first_camera ? "" : ", ", json(o.cameras[c]).dump());
       first_camera = false;
@@ -163,7 +186,9 @@ core::Result<std::string> format_observations_json(const Observations2d& o) {
           continue;
         }
         if (!std::isfinite(p.confidence) || p.confidence < 0.0)
-          return invalid(fmt::format("frame {}, camera '{}': a confidence is not finite and non-negative", f, o.cameras[c]));
+          return invalid(
+              fmt::format("frame {}, camera '{}': a confidence is not finite and non-negative", f,
+                          o.cameras[c]));
         out += fmt::format("[{}, {}, {}]", p.pixel.x(), p.pixel.y(), p.confidence);
       }
       out += "]";
@@ -174,7 +199,8 @@ core::Result<std::string> format_observations_json(const Observations2d& o) {
   return out;
 }
 
-core::Result<void> write_observations_json(const std::filesystem::path& file, const Observations2d& observations) {
+core::Result<void> write_observations_json(const std::filesystem::path& file,
+                                           const Observations2d& observations) {
   KINEMA_GET(text, format_observations_json(observations));
   return core::write_file_atomic(file, *text);
 }
@@ -186,24 +212,30 @@ core::Result<KeypointModel> keypoint_model(std::string_view name) {
   std::vector<Entry> entries;
   if (name == "body_25b") {
     m.keypoint_count = 25;
-    entries = {{"RHip", 12},      {"RKnee", 14},  {"RAnkle", 16},    {"RBigToe", 22},   {"RSmallToe", 23}, {"RHeel", 24},
-               {"LHip", 11},      {"LKnee", 13},  {"LAnkle", 15},    {"LBigToe", 19},   {"LSmallToe", 20}, {"LHeel", 21},
-               {"Neck", 17},      {"Head", 18},   {"Nose", 0},       {"RShoulder", 6},  {"RElbow", 8},     {"RWrist", 10},
-               {"LShoulder", 5},  {"LElbow", 7},  {"LWrist", 9}};
+    entries = {{"RHip", 12},      {"RKnee", 14},   {"RAnkle", 16},    {"RBigToe", 22},
+               {"RSmallToe", 23}, {"RHeel", 24},   {"LHip", 11},      {"LKnee", 13},
+               {"LAnkle", 15},    {"LBigToe", 19}, {"LSmallToe", 20}, {"LHeel", 21},
+               {"Neck", 17},      {"Head", 18},    {"Nose", 0},       {"RShoulder", 6},
+               {"RElbow", 8},     {"RWrist", 10},  {"LShoulder", 5},  {"LElbow", 7},
+               {"LWrist", 9}};
   } else if (name == "body_25") {
     m.keypoint_count = 25;
-    entries = {{"CHip", 8},       {"RHip", 9},    {"RKnee", 10},     {"RAnkle", 11},    {"RBigToe", 22},   {"RSmallToe", 23},
-               {"RHeel", 24},     {"LHip", 12},   {"LKnee", 13},     {"LAnkle", 14},    {"LBigToe", 19},   {"LSmallToe", 20},
-               {"LHeel", 21},     {"Neck", 1},    {"Nose", 0},       {"RShoulder", 2},  {"RElbow", 3},     {"RWrist", 4},
-               {"LShoulder", 5},  {"LElbow", 6},  {"LWrist", 7}};
+    entries = {{"CHip", 8},     {"RHip", 9},       {"RKnee", 10},    {"RAnkle", 11},
+               {"RBigToe", 22}, {"RSmallToe", 23}, {"RHeel", 24},    {"LHip", 12},
+               {"LKnee", 13},   {"LAnkle", 14},    {"LBigToe", 19},  {"LSmallToe", 20},
+               {"LHeel", 21},   {"Neck", 1},       {"Nose", 0},      {"RShoulder", 2},
+               {"RElbow", 3},   {"RWrist", 4},     {"LShoulder", 5}, {"LElbow", 6},
+               {"LWrist", 7}};
   } else if (name == "coco") {
     m.keypoint_count = 18;
-    entries = {{"Nose", 0},   {"Neck", 1},   {"RShoulder", 2}, {"RElbow", 3}, {"RWrist", 4}, {"LShoulder", 5},
-               {"LElbow", 6}, {"LWrist", 7}, {"RHip", 8},      {"RKnee", 9},  {"RAnkle", 10}, {"LHip", 11},
-               {"LKnee", 12}, {"LAnkle", 13}, {"REye", 14},    {"LEye", 15},  {"REar", 16},   {"LEar", 17}};
+    entries = {{"Nose", 0},      {"Neck", 1},   {"RShoulder", 2}, {"RElbow", 3},  {"RWrist", 4},
+               {"LShoulder", 5}, {"LElbow", 6}, {"LWrist", 7},    {"RHip", 8},    {"RKnee", 9},
+               {"RAnkle", 10},   {"LHip", 11},  {"LKnee", 12},    {"LAnkle", 13}, {"REye", 14},
+               {"LEye", 15},     {"REar", 16},  {"LEar", 17}};
   } else {
-    return core::make_error(ErrorCode::kInvalidArgument,
-                            fmt::format("unknown keypoint model '{}'; kinema knows body_25b, body_25 and coco", name));
+    return core::make_error(
+        ErrorCode::kInvalidArgument,
+        fmt::format("unknown keypoint model '{}'; kinema knows body_25b, body_25 and coco", name));
   }
   for (const auto& [n, i] : entries) {
     m.marker_names.emplace_back(n);
@@ -212,7 +244,8 @@ core::Result<KeypointModel> keypoint_model(std::string_view name) {
   return m;
 }
 
-core::Result<std::vector<std::vector<Point2d>>> parse_openpose_json(std::string_view text, std::string_view name) {
+core::Result<std::vector<std::vector<Point2d>>> parse_openpose_json(std::string_view text,
+                                                                    std::string_view name) {
   auto document = detail::parse_json_document(text, name);
   if (!document) return document.error();
   const detail::JsonReader reader(text, name);
@@ -224,14 +257,18 @@ core::Result<std::vector<std::vector<Point2d>>> parse_openpose_json(std::string_
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string p = fmt::format("/people/{}", i);
     const json& person = list[i];
-    if (!person.is_object()) return reader.fail(p, fmt::format("a person is an object, found {}", detail::JsonReader::describe(person)));
-    if (!person.contains("pose_keypoints_2d")) {  // Pose2Sim writes {} for a person it could not associate
+    if (!person.is_object())
+      return reader.fail(
+          p, fmt::format("a person is an object, found {}", detail::JsonReader::describe(person)));
+    if (!person.contains(
+            "pose_keypoints_2d")) {  // Pose2Sim writes {} for a person it could not associate
       people.emplace_back();
       continue;
     }
     const json& k = person["pose_keypoints_2d"];
     if (!k.is_array() || k.size() % 3 != 0)
-      return reader.fail(p + "/pose_keypoints_2d", "pose_keypoints_2d is a flat array of x, y, likelihood triples");
+      return reader.fail(p + "/pose_keypoints_2d",
+                         "pose_keypoints_2d is a flat array of x, y, likelihood triples");
     std::vector<Point2d> points(k.size() / 3);
     for (std::size_t n = 0; n < points.size(); ++n) {
       double v[3];
@@ -240,23 +277,29 @@ core::Result<std::vector<std::vector<Point2d>>> parse_openpose_json(std::string_
         if (!x) return x.error();
         v[c] = *x;
       }
-      if (v[2] > 0.0) points[n] = {math::Vec2(v[0], v[1]), v[2]};
-      else points[n].confidence = 0.0;
+      if (v[2] > 0.0)
+        points[n] = {math::Vec2(v[0], v[1]), v[2]};
+      else
+        points[n].confidence = 0.0;
     }
     people.push_back(std::move(points));
   }
   return people;
 }
 
-core::Result<Observations2d> read_openpose_directory(const std::filesystem::path& directory, const KeypointModel& model,
+core::Result<Observations2d> read_openpose_directory(const std::filesystem::path& directory,
+                                                     const KeypointModel& model,
                                                      const OpenPoseReadOptions& options) {
-  if (options.person < 0) return core::make_error(ErrorCode::kInvalidArgument, "the person index must not be negative");
+  if (options.person < 0)
+    return core::make_error(ErrorCode::kInvalidArgument, "the person index must not be negative");
   KINEMA_GET(camera_dirs, sorted_entries(directory, [](const std::filesystem::directory_entry& e) {
                std::error_code ec;
                return e.is_directory(ec);
              }));
   if (camera_dirs->empty())
-    return io_error(directory, "no camera sub-directories (OpenPose output is one directory of JSON files per camera)");
+    return io_error(
+        directory,
+        "no camera sub-directories (OpenPose output is one directory of JSON files per camera)");
   Observations2d out;
   std::vector<std::vector<std::vector<Point2d>>> per_camera;  // [camera][frame] → markers
   for (const auto& dir : *camera_dirs) {
@@ -276,11 +319,11 @@ core::Result<Observations2d> read_openpose_directory(const std::filesystem::path
       if (static_cast<std::size_t>(options.person) < people->size()) {
         const auto& person = (*people)[static_cast<std::size_t>(options.person)];
         if (!person.empty() && person.size() != static_cast<std::size_t>(model.keypoint_count)) {
-          core::SourceLocation loc = locate_json_pointer(*text, fmt::format("/people/{}/pose_keypoints_2d", options.person),
-                                                         file.string());
+          core::SourceLocation loc = locate_json_pointer(
+              *text, fmt::format("/people/{}/pose_keypoints_2d", options.person), file.string());
           return core::make_error(ErrorCode::kParse,
-                                  fmt::format("the person has {} keypoints; the {} model has {}", person.size(),
-                                              model.name, model.keypoint_count),
+                                  fmt::format("the person has {} keypoints; the {} model has {}",
+                                              person.size(), model.name, model.keypoint_count),
                                   loc);
         }
         for (std::size_t m = 0; !person.empty() && m < markers.size(); ++m)
@@ -295,18 +338,21 @@ core::Result<Observations2d> read_openpose_directory(const std::filesystem::path
     if (per_camera[c].size() != frame_count) {
       core::SourceLocation loc;
       loc.file = (*camera_dirs)[c].string();
-      return core::make_error(ErrorCode::kInvalidArgument,
-                              fmt::format("camera '{}' has {} frames, camera '{}' has {}", out.cameras[c],
-                                          per_camera[c].size(), out.cameras.front(), frame_count),
-                              loc);
+      return core::make_error(
+          ErrorCode::kInvalidArgument,
+          fmt::format("camera '{}' has {} frames, camera '{}' has {}", out.cameras[c],
+                      per_camera[c].size(), out.cameras.front(), frame_count),
+          loc);
     }
   }
-  if (frame_count == 0) return io_error(directory, "the camera directories hold no OpenPose JSON files");
+  if (frame_count == 0)
+    return io_error(directory, "the camera directories hold no OpenPose JSON files");
   out.markers = model.marker_names;
   out.frames.resize(frame_count);
   for (std::size_t f = 0; f < frame_count; ++f) {
     out.frames[f].resize(per_camera.size());
-    for (std::size_t c = 0; c < per_camera.size(); ++c) out.frames[f][c] = std::move(per_camera[c][f]);
+    for (std::size_t c = 0; c < per_camera.size(); ++c)
+      out.frames[f][c] = std::move(per_camera[c][f]);
   }
   return out;
 }

@@ -3,6 +3,7 @@
 #include <array>
 
 #include "json_reader.hpp"
+
 #include "kinema/core/file.hpp"
 #include "kinema/io/clip_json.hpp"
 
@@ -20,7 +21,8 @@ class PathReader : public detail::JsonReader {
   template <class T, class Element>
   core::Result<std::vector<T>> array_of(const json& j, const std::string& pointer, const char* what,
                                         Element element) const {
-    if (!j.is_array()) return fail(pointer, fmt::format("expected an array of {}, found {}", what, describe(j)));
+    if (!j.is_array())
+      return fail(pointer, fmt::format("expected an array of {}, found {}", what, describe(j)));
     std::vector<T> out;
     for (std::size_t i = 0; i < j.size(); ++i) {
       auto v = element(j[i], fmt::format("{}/{}", pointer, i));
@@ -31,14 +33,19 @@ class PathReader : public detail::JsonReader {
   }
 
   core::Result<std::vector<Vec3>> points(const json& j, const std::string& pointer) const {
-    return array_of<Vec3>(j, pointer, "[x, y, z]", [this](const json& e, const std::string& p) { return vec3(e, p); });
+    return array_of<Vec3>(j, pointer, "[x, y, z]",
+                          [this](const json& e, const std::string& p) { return vec3(e, p); });
   }
 
   // A keyed track in the clip format's track form (docs/clip-format.md, "Track"; `name` optional),
   // read by the clip reader; its errors are relocated to this document's pointer.
-  core::Result<curve::Track> keyed_track(const json& j, const std::string& pointer, curve::TrackType type) const {
+  core::Result<curve::Track> keyed_track(const json& j, const std::string& pointer,
+                                         curve::TrackType type) const {
     if (!j.is_object())
-      return fail(pointer, fmt::format("a keyed track is an object in the clip format's track form, found {}", describe(j)));
+      return fail(
+          pointer,
+          fmt::format("a keyed track is an object in the clip format's track form, found {}",
+                      describe(j)));
     json wrapped = j;
     if (!wrapped.contains("name")) wrapped["name"] = "track";
     const json clip = {{"tracks", json::array({wrapped})}};
@@ -58,17 +65,20 @@ class PathReader : public detail::JsonReader {
     }
     const curve::Track& track = built->tracks()[0];
     if (track.type() != type)
-      return fail(pointer + "/type", fmt::format("this track must be of type {}, not {}", curve::to_string(type),
-                                                 curve::to_string(track.type())));
+      return fail(pointer + "/type",
+                  fmt::format("this track must be of type {}, not {}", curve::to_string(type),
+                              curve::to_string(track.type())));
     return track;
   }
 
   core::Result<std::vector<double>> numbers(const json& j, const std::string& pointer) const {
-    return array_of<double>(j, pointer, "numbers", [this](const json& e, const std::string& p) { return number(e, p); });
+    return array_of<double>(j, pointer, "numbers",
+                            [this](const json& e, const std::string& p) { return number(e, p); });
   }
 
   // A required field.
-  core::Result<const json*> field(const json& object, const std::string& pointer, const char* name) const {
+  core::Result<const json*> field(const json& object, const std::string& pointer,
+                                  const char* name) const {
     if (!object.contains(name)) return fail(pointer, fmt::format("missing field \"{}\"", name));
     return &object[name];
   }
@@ -103,10 +113,17 @@ core::Result<path::Curve> PathReader::curve(const json& j, const std::string& p)
       path::CatmullRomKind kind = path::CatmullRomKind::kCentripetal;
       if (j.contains("kind")) {
         KINEMA_GET(k, string(j["kind"], p + "/kind"));
-        if (*k == "uniform") kind = path::CatmullRomKind::kUniform;
-        else if (*k == "centripetal") kind = path::CatmullRomKind::kCentripetal;
-        else if (*k == "chordal") kind = path::CatmullRomKind::kChordal;
-        else return fail(p + "/kind", fmt::format("unknown Catmull-Rom kind '{}'; use uniform, centripetal or chordal", *k));
+        if (*k == "uniform")
+          kind = path::CatmullRomKind::kUniform;
+        else if (*k == "centripetal")
+          kind = path::CatmullRomKind::kCentripetal;
+        else if (*k == "chordal")
+          kind = path::CatmullRomKind::kChordal;
+        else
+          return fail(
+              p + "/kind",
+              fmt::format("unknown Catmull-Rom kind '{}'; use uniform, centripetal or chordal",
+                          *k));
       }
       built = path::Curve::catmull_rom(std::move(*list), kind, closed);
     }
@@ -124,12 +141,15 @@ core::Result<path::Curve> PathReader::curve(const json& j, const std::string& p)
     KINEMA_GET(weights, numbers(**weights_field, p + "/weights"));
     KINEMA_GET(knots_field, field(j, p, "knots"));
     KINEMA_GET(knots, numbers(**knots_field, p + "/knots"));
-    if (*degree != std::floor(*degree) || *degree < 1 || *degree > 7) return fail(p + "/degree", "the degree is a whole number in [1, 7]");
-    built = path::Curve::nurbs(static_cast<int>(*degree), std::move(*control), std::move(*weights), std::move(*knots));
+    if (*degree != std::floor(*degree) || *degree < 1 || *degree > 7)
+      return fail(p + "/degree", "the degree is a whole number in [1, 7]");
+    built = path::Curve::nurbs(static_cast<int>(*degree), std::move(*control), std::move(*weights),
+                               std::move(*knots));
   } else if (*type == "arc" || *type == "helix") {
     const bool helix = *type == "helix";
-    if (auto e = helix ? only(j, p, {"type", "centre", "radius", "x_axis", "y_axis", "pitch", "angle"})
-                       : only(j, p, {"type", "centre", "radius", "x_axis", "y_axis", "angle"}))
+    if (auto e =
+            helix ? only(j, p, {"type", "centre", "radius", "x_axis", "y_axis", "pitch", "angle"})
+                  : only(j, p, {"type", "centre", "radius", "x_axis", "y_axis", "angle"}))
       return *e;
     std::array<Vec3, 3> v;
     const std::array<const char*, 3> names{"centre", "x_axis", "y_axis"};
@@ -148,22 +168,30 @@ core::Result<path::Curve> PathReader::curve(const json& j, const std::string& p)
     built = helix ? path::Curve::helix(v[0], scalar[0], v[1], v[2], scalar[2], scalar[1])
                   : path::Curve::arc(v[0], scalar[0], v[1], v[2], scalar[1]);
   } else {
-    return fail(p + "/type", fmt::format("unknown curve type '{}'; use polyline, bezier, catmull_rom, hermite, bspline, nurbs, arc or helix", *type));
+    return fail(p + "/type", fmt::format("unknown curve type '{}'; use polyline, bezier, "
+                                         "catmull_rom, hermite, bspline, nurbs, arc or helix",
+                                         *type));
   }
   if (!built) return fail(p, built.error().message);
   return built;
 }
 
 core::Result<PathSpec> PathReader::spec(const json& j) const {
-  if (!j.is_object()) return fail("", fmt::format("a path is a JSON object, found {}", describe(j)));
-  if (auto e = only(j, "", {"$schema", "format", "version", "curve", "frames", "banking", "speed"})) return *e;
+  if (!j.is_object())
+    return fail("", fmt::format("a path is a JSON object, found {}", describe(j)));
+  if (auto e = only(j, "", {"$schema", "format", "version", "curve", "frames", "banking", "speed"}))
+    return *e;
   if (j.contains("format")) {
     KINEMA_GET(f, string(j["format"], "/format"));
-    if (*f != "kinema-path") return fail("/format", fmt::format("this is a '{}' file, not a kinema-path", *f));
+    if (*f != "kinema-path")
+      return fail("/format", fmt::format("this is a '{}' file, not a kinema-path", *f));
   }
   if (j.contains("version")) {
     KINEMA_GET(v, number(j["version"], "/version"));
-    if (*v != 1) return fail("/version", fmt::format("format version {} is not supported (this kinema reads version 1)", *v));
+    if (*v != 1)
+      return fail(
+          "/version",
+          fmt::format("format version {} is not supported (this kinema reads version 1)", *v));
   }
   KINEMA_GET(curve_field, field(j, "", "curve"));
   KINEMA_GET(c, curve(**curve_field, "/curve"));
@@ -179,7 +207,8 @@ core::Result<PathSpec> PathReader::spec(const json& j) const {
     if (*method == "frenet") {
       spec.method = FrameMethod::kFrenet;
       if (auto e = only(f, p, {"method", "straight_curvature", "jump_angle"})) return *e;
-      for (auto [name, slot] : {std::pair{"straight_curvature", &spec.frenet.straight_curvature}, std::pair{"jump_angle", &spec.frenet.jump_angle}}) {
+      for (auto [name, slot] : {std::pair{"straight_curvature", &spec.frenet.straight_curvature},
+                                std::pair{"jump_angle", &spec.frenet.jump_angle}}) {
         if (!f.contains(name)) continue;
         KINEMA_GET(x, number(f[name], p + "/" + name));
         *slot = *x;
@@ -197,16 +226,19 @@ core::Result<PathSpec> PathReader::spec(const json& j) const {
       }
     } else if (*method == "coi") {
       spec.method = FrameMethod::kCoi;
-      if (auto e = only(f, p, {"method", "coi", "up", "tilt", "max_angular_speed", "focal_length"})) return *e;
+      if (auto e = only(f, p, {"method", "coi", "up", "tilt", "max_angular_speed", "focal_length"}))
+        return *e;
       if (f.contains("focal_length")) {
-        KINEMA_GET(track, keyed_track(f["focal_length"], p + "/focal_length", curve::TrackType::kScalar));
+        KINEMA_GET(track,
+                   keyed_track(f["focal_length"], p + "/focal_length", curve::TrackType::kScalar));
         spec.camera.focal_length = std::move(*track);
       }
       if (f.contains("up")) {
         KINEMA_GET(up, vec3(f["up"], p + "/up"));
         spec.camera.up = *up;
       }
-      for (auto [name, slot] : {std::pair{"tilt", &spec.camera.tilt}, std::pair{"max_angular_speed", &spec.camera.max_angular_speed}}) {
+      for (auto [name, slot] : {std::pair{"tilt", &spec.camera.tilt},
+                                std::pair{"max_angular_speed", &spec.camera.max_angular_speed}}) {
         if (!f.contains(name)) continue;
         KINEMA_GET(x, number(f[name], p + "/" + name));
         *slot = *x;
@@ -237,7 +269,8 @@ core::Result<PathSpec> PathReader::spec(const json& j) const {
         path::CoiBarycentre b;
         if (coi.contains("count")) {
           KINEMA_GET(n, number(coi["count"], q + "/count"));
-          if (!(*n >= 1 && *n <= 10000) || *n != std::floor(*n)) return fail(q + "/count", "the count is a whole number in [1, 10000]");
+          if (!(*n >= 1 && *n <= 10000) || *n != std::floor(*n))
+            return fail(q + "/count", "the count is a whole number in [1, 10000]");
           b.count = static_cast<std::size_t>(*n);
         }
         if (coi.contains("spacing")) {
@@ -275,11 +308,16 @@ core::Result<PathSpec> PathReader::spec(const json& j) const {
         }
         spec.camera.target = std::move(seq);
       } else {
-        return fail(q + "/mode", fmt::format("unknown COI mode '{}'; use fixed, object, look_ahead, barycentre, curves or "
-                                             "sequence", *mode));
+        return fail(
+            q + "/mode",
+            fmt::format(
+                "unknown COI mode '{}'; use fixed, object, look_ahead, barycentre, curves or "
+                "sequence",
+                *mode));
       }
     } else {
-      return fail(p + "/method", fmt::format("unknown frame method '{}'; use frenet, rmf or coi", *method));
+      return fail(p + "/method",
+                  fmt::format("unknown frame method '{}'; use frenet, rmf or coi", *method));
     }
   }
   if (j.contains("banking")) {
@@ -287,8 +325,9 @@ core::Result<PathSpec> PathReader::spec(const json& j) const {
     if (!b.is_object()) return fail("/banking", "banking is an object");
     if (auto e = only(b, "/banking", {"gain", "limit", "smoothing", "gravity"})) return *e;
     path::BankingOptions options;
-    for (auto [name, slot] : {std::pair{"gain", &options.gain}, std::pair{"limit", &options.limit},
-                              std::pair{"smoothing", &options.smoothing}, std::pair{"gravity", &options.gravity}}) {
+    for (auto [name, slot] :
+         {std::pair{"gain", &options.gain}, std::pair{"limit", &options.limit},
+          std::pair{"smoothing", &options.smoothing}, std::pair{"gravity", &options.gravity}}) {
       if (!b.contains(name)) continue;
       KINEMA_GET(x, number(b[name], std::string("/banking/") + name));
       *slot = *x;
@@ -301,33 +340,43 @@ core::Result<PathSpec> PathReader::spec(const json& j) const {
   if (j.contains("speed")) {
     const json& s = j["speed"];
     if (!s.is_object()) return fail("/speed", "speed is an object");
-    if (auto e = only(s, "/speed", {"profile", "duration", "accelerate", "decelerate", "track", "fraction"})) return *e;
+    if (auto e = only(s, "/speed",
+                      {"profile", "duration", "accelerate", "decelerate", "track", "fraction"}))
+      return *e;
     std::string profile = "constant";
     if (s.contains("profile")) {
       KINEMA_GET(x, string(s["profile"], "/speed/profile"));
       profile = *x;
     }
     double duration = 1.0, accelerate = 0.25, decelerate = 0.25;
-    for (auto [name, slot] : {std::pair{"duration", &duration}, std::pair{"accelerate", &accelerate}, std::pair{"decelerate", &decelerate}}) {
+    for (auto [name, slot] :
+         {std::pair{"duration", &duration}, std::pair{"accelerate", &accelerate},
+          std::pair{"decelerate", &decelerate}}) {
       if (!s.contains(name)) continue;
       KINEMA_GET(x, number(s[name], std::string("/speed/") + name));
       *slot = *x;
     }
-    if (profile == "constant") spec.speed = path::ConstantSpeed{duration};
-    else if (profile == "sine") spec.speed = path::SineEaseInOut{duration};
-    else if (profile == "ramps") spec.speed = path::ConstantAccelerationRamps{duration, accelerate, decelerate};
+    if (profile == "constant")
+      spec.speed = path::ConstantSpeed{duration};
+    else if (profile == "sine")
+      spec.speed = path::SineEaseInOut{duration};
+    else if (profile == "ramps")
+      spec.speed = path::ConstantAccelerationRamps{duration, accelerate, decelerate};
     else if (profile == "keyed") {
       KINEMA_GET(track_field, field(s, "/speed", "track"));
       KINEMA_GET(track, keyed_track(**track_field, "/speed/track", curve::TrackType::kScalar));
       bool fraction = true;
       if (s.contains("fraction")) {
-        if (!s["fraction"].is_boolean()) return fail("/speed/fraction", "fraction is true or false");
+        if (!s["fraction"].is_boolean())
+          return fail("/speed/fraction", "fraction is true or false");
         fraction = s["fraction"].get<bool>();
       }
       if (!s.contains("duration")) duration = track->back_time();
       spec.speed = path::KeyedDistance{std::move(*track), fraction};
     } else {
-      return fail("/speed/profile", fmt::format("unknown speed profile '{}'; use constant, sine, ramps or keyed", profile));
+      return fail(
+          "/speed/profile",
+          fmt::format("unknown speed profile '{}'; use constant, sine, ramps or keyed", profile));
     }
     if (auto v = path::validate(spec.speed); !v) return fail("/speed", v.error().message);
     spec.duration = duration;
@@ -361,7 +410,9 @@ core::Result<std::vector<path::PathFrame>> sample_frames(const PathSpec& spec, s
   }
   const double h = 1e-4 * spec.duration;
   for (std::size_t i = 0; i < n; ++i) {
-    speeds[i] = (path::distance_at(spec.speed, times[i] + h, length) - path::distance_at(spec.speed, times[i] - h, length)) / (2 * h);
+    speeds[i] = (path::distance_at(spec.speed, times[i] + h, length) -
+                 path::distance_at(spec.speed, times[i] - h, length)) /
+                (2 * h);
   }
   std::vector<path::PathFrame> frames;
   switch (spec.method) {

@@ -1,17 +1,18 @@
 #include "kinema/io/rig.hpp"
 
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <set>
 #include <sstream>
 
-#include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
-
 #include <toml.hpp>
 
 #include "json_reader.hpp"
+
 #include "kinema/core/file.hpp"
 #include "kinema/math/axis_angle.hpp"
 
@@ -36,7 +37,8 @@ core::Result<void> check_cameras(const Rig& rig, Where where) {
       return e;
     }
     if (!names.insert(c.name).second)
-      return core::make_error(ErrorCode::kInvalidArgument, fmt::format("two cameras are named '{}'", c.name), where(i));
+      return core::make_error(ErrorCode::kInvalidArgument,
+                              fmt::format("two cameras are named '{}'", c.name), where(i));
   }
   return core::ok();
 }
@@ -47,8 +49,8 @@ class RigJsonReader : public detail::JsonReader {
  public:
   using JsonReader::JsonReader;
 
-  core::Result<double> number_field(const json& object, const std::string& p, const char* key, bool required,
-                                    double fallback = 0.0) const {
+  core::Result<double> number_field(const json& object, const std::string& p, const char* key,
+                                    bool required, double fallback = 0.0) const {
     if (!object.contains(key)) {
       if (required) return fail(p, fmt::format("missing field \"{}\"", key));
       return fallback;
@@ -58,7 +60,9 @@ class RigJsonReader : public detail::JsonReader {
 
   core::Result<Camera> camera(const json& j, const std::string& p) const {
     if (!j.is_object()) return fail(p, fmt::format("a camera is an object, found {}", describe(j)));
-    if (auto e = only(j, p, {"name", "width", "height", "intrinsics", "distortion", "cam_from_world"})) return *e;
+    if (auto e =
+            only(j, p, {"name", "width", "height", "intrinsics", "distortion", "cam_from_world"}))
+      return *e;
     Camera c;
     for (const char* key : {"name", "width", "height", "intrinsics", "cam_from_world"})
       if (!j.contains(key)) return fail(p, fmt::format("missing field \"{}\"", key));
@@ -72,7 +76,8 @@ class RigJsonReader : public detail::JsonReader {
 
     const json& in = j["intrinsics"];
     const std::string ip = p + "/intrinsics";
-    if (!in.is_object()) return fail(ip, fmt::format("intrinsics are an object, found {}", describe(in)));
+    if (!in.is_object())
+      return fail(ip, fmt::format("intrinsics are an object, found {}", describe(in)));
     if (auto e = only(in, ip, {"fx", "fy", "cx", "cy", "skew"})) return *e;
     KINEMA_GET(fx, number_field(in, ip, "fx", true));
     KINEMA_GET(fy, number_field(in, ip, "fy", true));
@@ -84,7 +89,8 @@ class RigJsonReader : public detail::JsonReader {
     if (j.contains("distortion")) {
       const json& d = j["distortion"];
       const std::string dp = p + "/distortion";
-      if (!d.is_object()) return fail(dp, fmt::format("a distortion is an object, found {}", describe(d)));
+      if (!d.is_object())
+        return fail(dp, fmt::format("a distortion is an object, found {}", describe(d)));
       if (!d.contains("model")) return fail(dp, "missing field \"model\"");
       KINEMA_GET(model, string(d["model"], dp + "/model"));
       if (*model == "brown_conrady") {
@@ -105,19 +111,23 @@ class RigJsonReader : public detail::JsonReader {
         KINEMA_GET(k4, number_field(d, dp, "k4", false));
         c.distortion = Fisheye{.k1 = *k1, .k2 = *k2, .k3 = *k3, .k4 = *k4};
       } else {
-        return fail(dp + "/model", fmt::format("unknown distortion model '{}'; use brown_conrady or fisheye", *model));
+        return fail(
+            dp + "/model",
+            fmt::format("unknown distortion model '{}'; use brown_conrady or fisheye", *model));
       }
     }
 
     const json& pose = j["cam_from_world"];
     const std::string pp = p + "/cam_from_world";
-    if (!pose.is_object()) return fail(pp, fmt::format("cam_from_world is an object, found {}", describe(pose)));
+    if (!pose.is_object())
+      return fail(pp, fmt::format("cam_from_world is an object, found {}", describe(pose)));
     if (auto e = only(pose, pp, {"rotation", "translation"})) return *e;
     if (!pose.contains("rotation")) return fail(pp, "missing field \"rotation\"");
     if (!pose.contains("translation")) return fail(pp, "missing field \"translation\"");
     const json& r = pose["rotation"];
     if (!r.is_array() || r.size() != 4)
-      return fail(pp + "/rotation", fmt::format("expected a quaternion [w, x, y, z], found {}", describe(r)));
+      return fail(pp + "/rotation",
+                  fmt::format("expected a quaternion [w, x, y, z], found {}", describe(r)));
     double q[4];
     for (std::size_t k = 0; k < 4; ++k) {
       KINEMA_GET(v, number(r[k], fmt::format("{}/rotation/{}", pp, k)));
@@ -134,12 +144,14 @@ class RigJsonReader : public detail::JsonReader {
   }
 
   core::Result<Rig> rig(const json& j) const {
-    if (!j.is_object()) return fail("", fmt::format("a rig is an object with \"cameras\", found {}", describe(j)));
+    if (!j.is_object())
+      return fail("", fmt::format("a rig is an object with \"cameras\", found {}", describe(j)));
     if (auto e = only(j, "", {"cameras", "format", "version"})) return *e;
     if (!j.contains("cameras")) return fail("", "missing field \"cameras\"");
     const json& cams = j["cameras"];
     if (!cams.is_array() || cams.empty())
-      return fail("/cameras", fmt::format("expected a non-empty array of cameras, found {}", describe(cams)));
+      return fail("/cameras",
+                  fmt::format("expected a non-empty array of cameras, found {}", describe(cams)));
     Rig out;
     for (std::size_t i = 0; i < cams.size(); ++i) {
       KINEMA_GET(c, camera(cams[i], fmt::format("/cameras/{}", i)));
@@ -173,28 +185,34 @@ class TomlReader {
     return core::make_error(ErrorCode::kParse, message, toml_location(v, file_));
   }
 
-  core::Result<const TomlValue*> field(const TomlValue& table, const std::string& camera, const char* key) const {
-    if (!table.contains(key)) return fail(table, fmt::format("camera '{}' has no \"{}\"", camera, key));
+  core::Result<const TomlValue*> field(const TomlValue& table, const std::string& camera,
+                                       const char* key) const {
+    if (!table.contains(key))
+      return fail(table, fmt::format("camera '{}' has no \"{}\"", camera, key));
     return &table.at(key);
   }
 
   core::Result<double> number(const TomlValue& v, const std::string& what) const {
     double x = 0.0;
-    if (v.is_floating()) x = v.as_floating();
-    else if (v.is_integer()) x = static_cast<double>(v.as_integer());
-    else return fail(v, fmt::format("{} must be a number", what));
+    if (v.is_floating())
+      x = v.as_floating();
+    else if (v.is_integer())
+      x = static_cast<double>(v.as_integer());
+    else
+      return fail(v, fmt::format("{} must be a number", what));
     if (!std::isfinite(x)) return fail(v, fmt::format("{} is not finite", what));
     return x;
   }
 
-  core::Result<std::vector<double>> numbers(const TomlValue& v, const std::string& what, std::size_t min_count,
-                                            std::size_t max_count) const {
+  core::Result<std::vector<double>> numbers(const TomlValue& v, const std::string& what,
+                                            std::size_t min_count, std::size_t max_count) const {
     if (!v.is_array()) return fail(v, fmt::format("{} must be an array of numbers", what));
     const auto& a = v.as_array();
     if (a.size() < min_count || a.size() > max_count)
       return fail(v, min_count == max_count
                          ? fmt::format("{} must hold {} numbers, not {}", what, min_count, a.size())
-                         : fmt::format("{} must hold {} to {} numbers, not {}", what, min_count, max_count, a.size()));
+                         : fmt::format("{} must hold {} to {} numbers, not {}", what, min_count,
+                                       max_count, a.size()));
     std::vector<double> out;
     for (const auto& e : a) {
       KINEMA_GET(x, number(e, what));
@@ -204,7 +222,8 @@ class TomlReader {
   }
 
   core::Result<Camera> camera(const std::string& key, const TomlValue& t) const {
-    if (!t.is_table()) return fail(t, fmt::format("'{}' must be a table of camera parameters", key));
+    if (!t.is_table())
+      return fail(t, fmt::format("'{}' must be a table of camera parameters", key));
     Camera c;
     c.name = key;
     if (t.contains("name")) {
@@ -214,10 +233,13 @@ class TomlReader {
       if (c.name.empty()) return fail(n, fmt::format("camera '{}': name must not be empty", key));
     }
     KINEMA_GET(size_v, field(t, key, "size"));
-    KINEMA_GET(size, numbers(**size_v, fmt::format("camera '{}': size [width, height]", key), 2, 2));
+    KINEMA_GET(size,
+               numbers(**size_v, fmt::format("camera '{}': size [width, height]", key), 2, 2));
     for (double s : *size)
       if (!(s >= 1.0 && s <= 1e6 && s == std::round(s)))
-        return fail(**size_v, fmt::format("camera '{}': size must be two positive whole numbers of pixels", key));
+        return fail(
+            **size_v,
+            fmt::format("camera '{}': size must be two positive whole numbers of pixels", key));
     c.width = static_cast<int>((*size)[0]);
     c.height = static_cast<int>((*size)[1]);
 
@@ -227,34 +249,42 @@ class TomlReader {
       return fail(kv, fmt::format("camera '{}': matrix must be 3 rows of 3 numbers", key));
     double k[3][3];
     for (int r = 0; r < 3; ++r) {
-      KINEMA_GET(row, numbers(kv.as_array()[static_cast<std::size_t>(r)], fmt::format("camera '{}': matrix row {}", key, r + 1), 3, 3));
+      KINEMA_GET(row, numbers(kv.as_array()[static_cast<std::size_t>(r)],
+                              fmt::format("camera '{}': matrix row {}", key, r + 1), 3, 3));
       for (int col = 0; col < 3; ++col) k[r][col] = (*row)[static_cast<std::size_t>(col)];
     }
     if (k[1][0] != 0.0 || k[2][0] != 0.0 || k[2][1] != 0.0 || k[2][2] != 1.0)
-      return fail(kv, fmt::format("camera '{}': matrix must be upper triangular with K[2][2] = 1", key));
+      return fail(
+          kv, fmt::format("camera '{}': matrix must be upper triangular with K[2][2] = 1", key));
     c.intrinsics = {.fx = k[0][0], .fy = k[1][1], .cx = k[0][2], .cy = k[1][2], .skew = k[0][1]};
 
     bool fisheye = false;
     if (t.contains("fisheye")) {
       const TomlValue& f = t.at("fisheye");
-      if (!f.is_boolean()) return fail(f, fmt::format("camera '{}': fisheye must be true or false", key));
+      if (!f.is_boolean())
+        return fail(f, fmt::format("camera '{}': fisheye must be true or false", key));
       fisheye = f.as_boolean();
     }
     if (t.contains("distortions")) {
       const TomlValue& dv = t.at("distortions");
-      KINEMA_GET(d, numbers(dv, fmt::format("camera '{}': distortions", key), fisheye ? 4 : 4, fisheye ? 4 : 5));
+      KINEMA_GET(d, numbers(dv, fmt::format("camera '{}': distortions", key), fisheye ? 4 : 4,
+                            fisheye ? 4 : 5));
       if (fisheye) {
         c.distortion = Fisheye{.k1 = (*d)[0], .k2 = (*d)[1], .k3 = (*d)[2], .k4 = (*d)[3]};
       } else {
-        c.distortion = BrownConrady{
-            .k1 = (*d)[0], .k2 = (*d)[1], .p1 = (*d)[2], .p2 = (*d)[3], .k3 = d->size() > 4 ? (*d)[4] : 0.0};
+        c.distortion = BrownConrady{.k1 = (*d)[0],
+                                    .k2 = (*d)[1],
+                                    .p1 = (*d)[2],
+                                    .p2 = (*d)[3],
+                                    .k3 = d->size() > 4 ? (*d)[4] : 0.0};
       }
     } else if (fisheye) {
       c.distortion = Fisheye{};
     }
 
     KINEMA_GET(r_v, field(t, key, "rotation"));
-    KINEMA_GET(r, numbers(**r_v, fmt::format("camera '{}': rotation (a Rodrigues vector)", key), 3, 3));
+    KINEMA_GET(
+        r, numbers(**r_v, fmt::format("camera '{}': rotation (a Rodrigues vector)", key), 3, 3));
     KINEMA_GET(tr_v, field(t, key, "translation"));
     KINEMA_GET(tr, numbers(**tr_v, fmt::format("camera '{}': translation", key), 3, 3));
     c.cam_from_world.rotation = math::quat_from_rotvec(math::Vec3((*r)[0], (*r)[1], (*r)[2]));
@@ -289,7 +319,8 @@ Nesting toml_nesting(std::string_view text, int limit) {
         continue;
       }
       if (c == quote) {
-        if (!triple) quote = 0;
+        if (!triple)
+          quote = 0;
         else if (text.substr(i, 3) == std::string(3, quote)) {
           quote = 0;
           i += 2;
@@ -380,7 +411,8 @@ Nesting yaml_inline_block_nesting(std::string_view text) {
   while (i < text.size()) {
     while (i < text.size() && text[i] == ' ') ++i;
     int run = 0;
-    while (i + 1 < text.size() && (text[i] == '-' || text[i] == '?' || text[i] == ':') && text[i + 1] == ' ') {
+    while (i + 1 < text.size() && (text[i] == '-' || text[i] == '?' || text[i] == ':') &&
+           text[i + 1] == ' ') {
       ++run;
       i += 2;
       while (i < text.size() && text[i] == ' ') ++i;
@@ -439,7 +471,8 @@ class YamlReader {
   }
 
   // An !!opencv-matrix (rows, cols, dt, data) as row-major numbers.
-  core::Result<std::vector<double>> matrix(const YAML::Node& n, const std::string& key, int* rows, int* cols) const {
+  core::Result<std::vector<double>> matrix(const YAML::Node& n, const std::string& key, int* rows,
+                                           int* cols) const {
     if (!n.IsMap() || !n["rows"] || !n["cols"] || !n["data"])
       return fail(n, fmt::format("'{}' must be an opencv-matrix (rows, cols, dt, data)", key));
     int r = 0;
@@ -462,7 +495,8 @@ class YamlReader {
       } catch (const YAML::Exception&) {
         return fail(e, fmt::format("'{}': data holds something that is not a number", key));
       }
-      if (!std::isfinite(v)) return fail(e, fmt::format("'{}': data holds a number that is not finite", key));
+      if (!std::isfinite(v))
+        return fail(e, fmt::format("'{}': data holds a number that is not finite", key));
       out.push_back(v);
     }
     *rows = r;
@@ -479,7 +513,8 @@ class YamlReader {
     return fail(n, fmt::format("'{}' must be a positive whole number of pixels", key));
   }
 
-  core::Result<Camera> camera(const YAML::Node& root, const char* k_key, const char* d_key, std::string name) const {
+  core::Result<Camera> camera(const YAML::Node& root, const char* k_key, const char* d_key,
+                              std::string name) const {
     Camera c;
     c.name = std::move(name);
     int rows = 0;
@@ -488,19 +523,22 @@ class YamlReader {
     if (rows != 3 || cols != 3) return fail(root[k_key], fmt::format("'{}' must be 3 × 3", k_key));
     const std::vector<double>& K = *k;
     if (K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0)
-      return fail(root[k_key], fmt::format("'{}' must be upper triangular with K[2][2] = 1", k_key));
+      return fail(root[k_key],
+                  fmt::format("'{}' must be upper triangular with K[2][2] = 1", k_key));
     c.intrinsics = {.fx = K[0], .fy = K[4], .cx = K[2], .cy = K[5], .skew = K[1]};
     if (d_key != nullptr && root[d_key]) {
       KINEMA_GET(d, matrix(root[d_key], d_key, &rows, &cols));
       if (d->size() != 4 && d->size() != 5) {
-        return core::make_error(ErrorCode::kUnsupported,
-                                fmt::format("'{}' has {} coefficients; kinema's Brown–Conrady model takes 4 or 5 "
-                                            "(k1 k2 p1 p2 [k3]), not OpenCV's rational or thin-prism terms",
-                                            d_key, d->size()),
-                                yaml_location(root[d_key].Mark(), file_));
+        return core::make_error(
+            ErrorCode::kUnsupported,
+            fmt::format("'{}' has {} coefficients; kinema's Brown–Conrady model takes 4 or 5 "
+                        "(k1 k2 p1 p2 [k3]), not OpenCV's rational or thin-prism terms",
+                        d_key, d->size()),
+            yaml_location(root[d_key].Mark(), file_));
       }
       const std::vector<double>& D = *d;
-      c.distortion = BrownConrady{.k1 = D[0], .k2 = D[1], .p1 = D[2], .p2 = D[3], .k3 = D.size() > 4 ? D[4] : 0.0};
+      c.distortion = BrownConrady{
+          .k1 = D[0], .k2 = D[1], .p1 = D[2], .p2 = D[3], .k3 = D.size() > 4 ? D[4] : 0.0};
     }
     return c;
   }
@@ -521,7 +559,8 @@ std::string toml_string(std::string_view s) {
   std::string out = "\"";
   for (char ch : s) {
     if (ch == '"' || ch == '\\') out += '\\';
-    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F) {  // TOML forbids raw control characters
+    if (static_cast<unsigned char>(ch) < 0x20 ||
+        ch == 0x7F) {  // TOML forbids raw control characters
       out += fmt::format("\\u{:04X}", static_cast<unsigned>(static_cast<unsigned char>(ch)));
       continue;
     }
@@ -531,9 +570,11 @@ std::string toml_string(std::string_view s) {
 }
 
 core::Result<void> check_for_writing(const Rig& rig) {
-  if (rig.cameras.empty()) return core::make_error(ErrorCode::kInvalidArgument, "a rig needs at least one camera");
+  if (rig.cameras.empty())
+    return core::make_error(ErrorCode::kInvalidArgument, "a rig needs at least one camera");
   for (const Camera& c : rig.cameras)
-    if (c.name.empty()) return core::make_error(ErrorCode::kInvalidArgument, "every camera of a rig needs a name");
+    if (c.name.empty())
+      return core::make_error(ErrorCode::kInvalidArgument, "every camera of a rig needs a name");
   return check_cameras(rig, [](std::size_t) { return core::SourceLocation{}; });
 }
 
@@ -541,12 +582,14 @@ core::Result<void> check_for_writing(const Rig& rig) {
 
 core::Result<RigFormat> rig_format_of(const std::filesystem::path& file) {
   std::string ext = file.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
   if (ext == ".json") return RigFormat::kJson;
   if (ext == ".toml") return RigFormat::kToml;
   if (ext == ".yml" || ext == ".yaml") return RigFormat::kOpenCvYaml;
-  return core::make_error(ErrorCode::kInvalidArgument,
-                          fmt::format("'{}': a rig file ends in .json, .toml or .yml/.yaml", file.string()));
+  return core::make_error(
+      ErrorCode::kInvalidArgument,
+      fmt::format("'{}': a rig file ends in .json, .toml or .yml/.yaml", file.string()));
 }
 
 core::Result<Rig> parse_rig_json(std::string_view text, std::string_view name) {
@@ -555,18 +598,24 @@ core::Result<Rig> parse_rig_json(std::string_view text, std::string_view name) {
   return RigJsonReader(text, name).rig(*document);
 }
 
-core::Result<Rig> parse_rig_toml(std::string_view text, std::string_view name, const RigReadOptions& options) {
+core::Result<Rig> parse_rig_toml(std::string_view text, std::string_view name,
+                                 const RigReadOptions& options) {
   if (!(options.length_unit_m > 0.0) || !std::isfinite(options.length_unit_m))
-    return core::make_error(ErrorCode::kInvalidArgument, "the rig length unit must be a positive number of metres");
+    return core::make_error(ErrorCode::kInvalidArgument,
+                            "the rig length unit must be a positive number of metres");
   if (core::SourceLocation bad = first_invalid_toml_byte(text, name); bad.line > 0)
-    return core::make_error(ErrorCode::kParse, "not UTF-8 text, or a control character: TOML forbids both", bad);
+    return core::make_error(ErrorCode::kParse,
+                            "not UTF-8 text, or a control character: TOML forbids both", bad);
   static constexpr int kMaxNesting = 32;
   if (const Nesting n = toml_nesting(text, kMaxNesting); n.depth > kMaxNesting) {
     core::SourceLocation loc;
     loc.file = std::string(name);
     loc.line = n.line;
-    return core::make_error(ErrorCode::kParse,
-                            fmt::format("arrays or tables nested deeper than {} levels: this is no camera rig", kMaxNesting), loc);
+    return core::make_error(
+        ErrorCode::kParse,
+        fmt::format("arrays or tables nested deeper than {} levels: this is no camera rig",
+                    kMaxNesting),
+        loc);
   }
   TomlValue document;
   try {
@@ -593,7 +642,8 @@ core::Result<Rig> parse_rig_toml(std::string_view text, std::string_view name, c
     return std::pair<std::uint_least32_t, std::uint_least32_t>(loc.line(), loc.column());
   };
   std::sort(tables.begin(), tables.end(), [&](const auto& a, const auto& b) {
-    return position(a.second) != position(b.second) ? position(a.second) < position(b.second) : *a.first < *b.first;
+    return position(a.second) != position(b.second) ? position(a.second) < position(b.second)
+                                                    : *a.first < *b.first;
   });
   Rig rig;
   std::vector<core::SourceLocation> where;
@@ -614,9 +664,11 @@ core::Result<Rig> parse_rig_toml(std::string_view text, std::string_view name, c
   return rig;
 }
 
-core::Result<Rig> parse_rig_opencv_yaml(std::string_view text, std::string_view name, const RigReadOptions& options) {
+core::Result<Rig> parse_rig_opencv_yaml(std::string_view text, std::string_view name,
+                                        const RigReadOptions& options) {
   if (!(options.length_unit_m > 0.0) || !std::isfinite(options.length_unit_m))
-    return core::make_error(ErrorCode::kInvalidArgument, "the rig length unit must be a positive number of metres");
+    return core::make_error(ErrorCode::kInvalidArgument,
+                            "the rig length unit must be a positive number of metres");
   // yaml-cpp recurses too; its quoting is alike.
   Nesting n = toml_nesting(text, 32);
   if (const Nesting block = yaml_inline_block_nesting(text); block.depth > 16 && n.depth <= 32) {
@@ -627,19 +679,23 @@ core::Result<Rig> parse_rig_opencv_yaml(std::string_view text, std::string_view 
     core::SourceLocation loc;
     loc.file = std::string(name);
     loc.line = n.line;
-    return core::make_error(ErrorCode::kParse, "sequences or maps nested too deep: this is no calibration", loc);
+    return core::make_error(ErrorCode::kParse,
+                            "sequences or maps nested too deep: this is no calibration", loc);
   }
   YAML::Node root;
   try {
     root = YAML::Load(without_opencv_directive(text));
   } catch (const YAML::Exception& e) {
-    return core::make_error(ErrorCode::kParse, e.msg.empty() ? "not valid YAML" : e.msg, yaml_location(e.mark, name));
+    return core::make_error(ErrorCode::kParse, e.msg.empty() ? "not valid YAML" : e.msg,
+                            yaml_location(e.mark, name));
   }
   const YamlReader reader(name);
   core::SourceLocation top;
   top.file = std::string(name);
   top.line = 1;
-  if (!root.IsMap()) return core::make_error(ErrorCode::kParse, "an OpenCV calibration file is a map of named values", top);
+  if (!root.IsMap())
+    return core::make_error(ErrorCode::kParse,
+                            "an OpenCV calibration file is a map of named values", top);
   Rig rig;
   const auto size_of = [&](Camera& c) -> core::Result<void> {
     for (const char* w : {"image_width", "imageWidth"})
@@ -654,14 +710,16 @@ core::Result<Rig> parse_rig_opencv_yaml(std::string_view text, std::string_view 
       }
     if (root["image_size"]) {
       const YAML::Node s = root["image_size"];
-      if (!s.IsSequence() || s.size() != 2) return reader.fail(s, "'image_size' must be [width, height]");
+      if (!s.IsSequence() || s.size() != 2)
+        return reader.fail(s, "'image_size' must be [width, height]");
       KINEMA_GET(w, reader.whole(s[0], "image_size"));
       KINEMA_GET(h, reader.whole(s[1], "image_size"));
       c.width = *w;
       c.height = *h;
     }
     if (c.width == 0 || c.height == 0)
-      return core::make_error(ErrorCode::kParse, "the file gives no image size (image_width and image_height)", top);
+      return core::make_error(ErrorCode::kParse,
+                              "the file gives no image size (image_width and image_height)", top);
     return core::ok();
   };
   static constexpr std::pair<const char*, const char*> kSingle[] = {
@@ -705,8 +763,9 @@ core::Result<Rig> parse_rig_opencv_yaml(std::string_view text, std::string_view 
     found = true;
   }
   if (!found)
-    return core::make_error(ErrorCode::kParse,
-                            "no camera matrix found (camera_matrix, cameraMatrix, K, or a stereo pair M1 and M2)", top);
+    return core::make_error(
+        ErrorCode::kParse,
+        "no camera matrix found (camera_matrix, cameraMatrix, K, or a stereo pair M1 and M2)", top);
   KINEMA_GET(checked, check_cameras(rig, [&](std::size_t) { return top; }));
   return rig;
 }
@@ -715,9 +774,12 @@ core::Result<Rig> read_rig(const std::filesystem::path& file, const RigReadOptio
   KINEMA_GET(format, rig_format_of(file));
   KINEMA_GET(text, core::read_file(file));
   switch (*format) {
-    case RigFormat::kJson: return parse_rig_json(*text, file.string());
-    case RigFormat::kToml: return parse_rig_toml(*text, file.string(), options);
-    case RigFormat::kOpenCvYaml: return parse_rig_opencv_yaml(*text, file.string(), options);
+    case RigFormat::kJson:
+      return parse_rig_json(*text, file.string());
+    case RigFormat::kToml:
+      return parse_rig_toml(*text, file.string(), options);
+    case RigFormat::kOpenCvYaml:
+      return parse_rig_opencv_yaml(*text, file.string(), options);
   }
   return core::make_error(ErrorCode::kInvalidArgument, "unknown rig format");
 }
@@ -733,15 +795,21 @@ core::Result<std::string> format_rig_json(const Rig& rig) {
     const mocap::Intrinsics& k = c.intrinsics;
     cam["intrinsics"] = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"skew", k.skew}};
     if (const auto* b = std::get_if<BrownConrady>(&c.distortion)) {
-      cam["distortion"] = {{"model", "brown_conrady"}, {"k1", b->k1}, {"k2", b->k2},
-                           {"p1", b->p1},              {"p2", b->p2}, {"k3", b->k3}};
+      cam["distortion"] = {{"model", "brown_conrady"},
+                           {"k1", b->k1},
+                           {"k2", b->k2},
+                           {"p1", b->p1},
+                           {"p2", b->p2},
+                           {"k3", b->k3}};
     } else {
       const auto& f = std::get<Fisheye>(c.distortion);
-      cam["distortion"] = {{"model", "fisheye"}, {"k1", f.k1}, {"k2", f.k2}, {"k3", f.k3}, {"k4", f.k4}};
+      cam["distortion"] = {
+          {"model", "fisheye"}, {"k1", f.k1}, {"k2", f.k2}, {"k3", f.k3}, {"k4", f.k4}};
     }
     const math::Quat& q = c.cam_from_world.rotation;
     const math::Vec3& t = c.cam_from_world.translation;
-    cam["cam_from_world"] = {{"rotation", {q.w(), q.x(), q.y(), q.z()}}, {"translation", {t.x(), t.y(), t.z()}}};
+    cam["cam_from_world"] = {{"rotation", {q.w(), q.x(), q.y(), q.z()}},
+                             {"translation", {t.x(), t.y(), t.z()}}};
     cams.push_back(std::move(cam));
   }
   json doc;
@@ -759,22 +827,26 @@ core::Result<std::string> format_rig_toml(const Rig& rig) {
     out += fmt::format("[{}]\n", toml_bare_key(c.name) ? c.name : toml_string(c.name));
     out += fmt::format("name = {}\n", toml_string(c.name));
     out += fmt::format("size = [ {}, {}]\n", num(c.width), num(c.height));
-    out += fmt::format("matrix = [ [ {}, {}, {}], [ 0.0, {}, {}], [ 0.0, 0.0, 1.0]]\n", num(k.fx), num(k.skew),
-                       num(k.cx), num(k.fy), num(k.cy));
+    out += fmt::format("matrix = [ [ {}, {}, {}], [ 0.0, {}, {}], [ 0.0, 0.0, 1.0]]\n", num(k.fx),
+                       num(k.skew), num(k.cx), num(k.fy), num(k.cy));
     if (const auto* b = std::get_if<BrownConrady>(&c.distortion)) {
-      if (b->k3 == 0.0) out += fmt::format("distortions = [ {}, {}, {}, {}]\n", num(b->k1), num(b->k2), num(b->p1), num(b->p2));
+      if (b->k3 == 0.0)
+        out += fmt::format("distortions = [ {}, {}, {}, {}]\n", num(b->k1), num(b->k2), num(b->p1),
+                           num(b->p2));
       else
-        out += fmt::format("distortions = [ {}, {}, {}, {}, {}]\n", num(b->k1), num(b->k2), num(b->p1), num(b->p2),
-                           num(b->k3));
+        out += fmt::format("distortions = [ {}, {}, {}, {}, {}]\n", num(b->k1), num(b->k2),
+                           num(b->p1), num(b->p2), num(b->k3));
     } else {
       const auto& f = std::get<Fisheye>(c.distortion);
-      out += fmt::format("distortions = [ {}, {}, {}, {}]\n", num(f.k1), num(f.k2), num(f.k3), num(f.k4));
+      out += fmt::format("distortions = [ {}, {}, {}, {}]\n", num(f.k1), num(f.k2), num(f.k3),
+                         num(f.k4));
     }
     const math::Vec3 r = math::rotvec_from_quat(c.cam_from_world.rotation);
     const math::Vec3& t = c.cam_from_world.translation;
     out += fmt::format("rotation = [ {}, {}, {}]\n", num(r.x()), num(r.y()), num(r.z()));
     out += fmt::format("translation = [ {}, {}, {}]\n", num(t.x()), num(t.y()), num(t.z()));
-    out += fmt::format("fisheye = {}\n\n", std::holds_alternative<Fisheye>(c.distortion) ? "true" : "false");
+    out += fmt::format("fisheye = {}\n\n",
+                       std::holds_alternative<Fisheye>(c.distortion) ? "true" : "false");
   }
   out += "[metadata]\nadjusted = false\nerror = 0.0\n";
   return out;
@@ -784,11 +856,17 @@ core::Result<void> write_rig(const std::filesystem::path& file, const Rig& rig) 
   KINEMA_GET(format, rig_format_of(file));
   core::Result<std::string> text = core::make_error(ErrorCode::kUnsupported, "");
   switch (*format) {
-    case RigFormat::kJson: text = format_rig_json(rig); break;
-    case RigFormat::kToml: text = format_rig_toml(rig); break;
+    case RigFormat::kJson:
+      text = format_rig_json(rig);
+      break;
+    case RigFormat::kToml:
+      text = format_rig_toml(rig);
+      break;
     case RigFormat::kOpenCvYaml:
-      return core::make_error(ErrorCode::kUnsupported,
-                              fmt::format("'{}': kinema reads OpenCV YAML but writes rigs as .json or .toml", file.string()));
+      return core::make_error(
+          ErrorCode::kUnsupported,
+          fmt::format("'{}': kinema reads OpenCV YAML but writes rigs as .json or .toml",
+                      file.string()));
   }
   if (!text) return text.error();
   return core::write_file_atomic(file, *text);

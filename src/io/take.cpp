@@ -1,6 +1,7 @@
 #include "kinema/io/take.hpp"
 
 #include "json_reader.hpp"
+
 #include "kinema/core/file.hpp"
 
 namespace kinema::io {
@@ -20,20 +21,26 @@ class TakeReader : public detail::JsonReader {
   }
 
   core::Result<int> count(const json& j, const std::string& p, int least) const {
-    if (!j.is_number_integer() || j.get<std::int64_t>() < least || j.get<std::int64_t>() > 100'000'000)
+    if (!j.is_number_integer() || j.get<std::int64_t>() < least ||
+        j.get<std::int64_t>() > 100'000'000)
       return fail(p, fmt::format("expected a whole number ≥ {}, found {}", least, describe(j)));
     return static_cast<int>(j.get<std::int64_t>());
   }
 
   core::Result<TakeManifest> document(const json& j) const {
-    if (!j.is_object()) return fail("", fmt::format("a take manifest is an object, found {}", describe(j)));
-    if (auto e = only(j, "", {"format", "version", "motion", "frame_rate", "frames", "first_frame", "marker_set",
-                              "marker_diameter_m", "noise_px", "seed", "images", "cameras", "wand", "lframe"}))
+    if (!j.is_object())
+      return fail("", fmt::format("a take manifest is an object, found {}", describe(j)));
+    if (auto e = only(
+            j, "",
+            {"format", "version", "motion", "frame_rate", "frames", "first_frame", "marker_set",
+             "marker_diameter_m", "noise_px", "seed", "images", "cameras", "wand", "lframe"}))
       return *e;
-    for (const char* key : {"format", "version", "frame_rate", "frames", "cameras", "wand", "lframe"})
+    for (const char* key :
+         {"format", "version", "frame_rate", "frames", "cameras", "wand", "lframe"})
       if (!j.contains(key)) return fail("", fmt::format("missing field \"{}\"", key));
     KINEMA_GET(format, string(j["format"], "/format"));
-    if (*format != "kinema-take") return fail("/format", fmt::format("expected \"kinema-take\", found \"{}\"", *format));
+    if (*format != "kinema-take")
+      return fail("/format", fmt::format("expected \"kinema-take\", found \"{}\"", *format));
     if (!j["version"].is_number_integer() || j["version"].get<std::int64_t>() != 1)
       return fail("/version", "this kinema reads take manifests of version 1");
     TakeManifest m;
@@ -63,7 +70,9 @@ class TakeReader : public detail::JsonReader {
       m.noise_px = *n;
     }
     if (j.contains("seed")) {
-      if (!j["seed"].is_number_unsigned()) return fail("/seed", fmt::format("expected a whole number ≥ 0, found {}", describe(j["seed"])));
+      if (!j["seed"].is_number_unsigned())
+        return fail("/seed",
+                    fmt::format("expected a whole number ≥ 0, found {}", describe(j["seed"])));
       m.seed = j["seed"].get<std::uint64_t>();
     }
     if (j.contains("images")) {
@@ -72,23 +81,28 @@ class TakeReader : public detail::JsonReader {
     }
     const json& cameras = j["cameras"];
     if (!cameras.is_array() || cameras.empty())
-      return fail("/cameras", fmt::format("expected a non-empty array of camera names, found {}", describe(cameras)));
+      return fail("/cameras", fmt::format("expected a non-empty array of camera names, found {}",
+                                          describe(cameras)));
     for (std::size_t i = 0; i < cameras.size(); ++i) {
       KINEMA_GET(s, string(cameras[i], fmt::format("/cameras/{}", i)));
       if (s->empty()) return fail(fmt::format("/cameras/{}", i), "a camera name must not be empty");
       m.cameras.push_back(*s);
     }
     const json& wand = j["wand"];
-    if (!wand.is_object()) return fail("/wand", fmt::format("expected {{\"a\": …, \"b\": …}}, found {}", describe(wand)));
+    if (!wand.is_object())
+      return fail("/wand",
+                  fmt::format("expected {{\"a\": …, \"b\": …}}, found {}", describe(wand)));
     if (auto e = only(wand, "/wand", {"a", "b"})) return *e;
-    if (!wand.contains("a") || !wand.contains("b")) return fail("/wand", "the wand needs both spacings \"a\" and \"b\"");
+    if (!wand.contains("a") || !wand.contains("b"))
+      return fail("/wand", "the wand needs both spacings \"a\" and \"b\"");
     KINEMA_GET(a, positive(wand["a"], "/wand/a"));
     KINEMA_GET(b, positive(wand["b"], "/wand/b"));
     m.wand_a = *a;
     m.wand_b = *b;
     const json& lframe = j["lframe"];
     if (!lframe.is_array() || lframe.size() < 3)
-      return fail("/lframe", fmt::format("expected at least 3 [x, y, z] markers, found {}", describe(lframe)));
+      return fail("/lframe",
+                  fmt::format("expected at least 3 [x, y, z] markers, found {}", describe(lframe)));
     for (std::size_t i = 0; i < lframe.size(); ++i) {
       KINEMA_GET(v, vec3(lframe[i], fmt::format("/lframe/{}", i)));
       m.lframe.push_back(*v);
@@ -110,10 +124,15 @@ core::Result<TakeManifest> read_take_manifest(const std::filesystem::path& file)
 }
 
 core::Result<std::string> format_take_manifest(const TakeManifest& m) {
-  const auto invalid = [](std::string s) { return core::make_error(ErrorCode::kInvalidArgument, std::move(s)); };
-  if (!(m.frame_rate > 0.0) || !std::isfinite(m.frame_rate)) return invalid("the frame rate must be positive");
-  if (m.frames < 1 || m.first_frame < 0) return invalid("a take has at least one frame, from frame 0 or later");
-  if (!(m.wand_a > 0.0) || !(m.wand_b > 0.0) || !std::isfinite(m.wand_a) || !std::isfinite(m.wand_b))
+  const auto invalid = [](std::string s) {
+    return core::make_error(ErrorCode::kInvalidArgument, std::move(s));
+  };
+  if (!(m.frame_rate > 0.0) || !std::isfinite(m.frame_rate))
+    return invalid("the frame rate must be positive");
+  if (m.frames < 1 || m.first_frame < 0)
+    return invalid("a take has at least one frame, from frame 0 or later");
+  if (!(m.wand_a > 0.0) || !(m.wand_b > 0.0) || !std::isfinite(m.wand_a) ||
+      !std::isfinite(m.wand_b))
     return invalid("the wand spacings must be positive");
   if (m.cameras.empty()) return invalid("a take has at least one camera");
   if (m.lframe.size() < 3) return invalid("an L-frame has at least 3 markers");
@@ -143,7 +162,8 @@ core::Result<std::string> format_take_manifest(const TakeManifest& m) {
   return j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 
-core::Result<void> write_take_manifest(const std::filesystem::path& file, const TakeManifest& manifest) {
+core::Result<void> write_take_manifest(const std::filesystem::path& file,
+                                       const TakeManifest& manifest) {
   KINEMA_GET(text, format_take_manifest(manifest));
   return core::write_file_atomic(file, *text);
 }

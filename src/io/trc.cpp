@@ -1,13 +1,13 @@
 #include "kinema/io/trc.hpp"
 
+#include <fast_float/fast_float.h>
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <limits>
 #include <optional>
-
-#include <fast_float/fast_float.h>
-#include <fmt/format.h>
 
 #include "kinema/core/file.hpp"
 
@@ -47,7 +47,8 @@ std::vector<Field> split_fields(std::string_view line) {
   std::size_t start = 0;
   for (;;) {
     const std::size_t end = line.find('\t', start);
-    std::string_view f = line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
+    std::string_view f =
+        line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
     // Tolerate spaces around values.
     while (!f.empty() && f.front() == ' ') f.remove_prefix(1);
     while (!f.empty() && f.back() == ' ') f.remove_suffix(1);
@@ -90,20 +91,24 @@ double trc_unit_scale(std::string_view units) noexcept {
 
 core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
   auto fail = [&](std::int64_t line, std::int64_t column, std::string message) {
-    return core::make_error(ErrorCode::kParse, std::move(message), core::SourceLocation{std::string(name), line, column});
+    return core::make_error(ErrorCode::kParse, std::move(message),
+                            core::SourceLocation{std::string(name), line, column});
   };
-  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF && static_cast<unsigned char>(text[1]) == 0xBB &&
-      static_cast<unsigned char>(text[2]) == 0xBF) {
+  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
+      static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF) {
     text.remove_prefix(3);
   }
   const std::vector<Line> lines = split_lines(text);
-  if (lines.empty() || blank(lines[0].text)) return fail(1, 1, "the file is empty; a TRC file starts with 'PathFileType'");
+  if (lines.empty() || blank(lines[0].text))
+    return fail(1, 1, "the file is empty; a TRC file starts with 'PathFileType'");
   TrcData data;
   // Line 1: PathFileType 4 (X/Y/Z) name
   {
     const auto f = split_fields(lines[0].text);
     if (f[0].text != "PathFileType") {
-      return fail(1, 1, fmt::format("expected 'PathFileType' to start a TRC file, found '{}'", f[0].text.substr(0, 40)));
+      return fail(1, 1,
+                  fmt::format("expected 'PathFileType' to start a TRC file, found '{}'",
+                              f[0].text.substr(0, 40)));
     }
     if (f.size() >= 4) data.source_name = std::string(f[3].text);
   }
@@ -121,7 +126,9 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
   for (std::size_t i = 0; i < keys.size(); ++i) {
     if (keys[i].text.empty()) continue;
     if (i >= values.size() || values[i].text.empty()) {
-      return fail(lines[2].number, i < values.size() ? values[i].column : static_cast<std::int64_t>(lines[2].text.size()) + 1,
+      return fail(lines[2].number,
+                  i < values.size() ? values[i].column
+                                    : static_cast<std::int64_t>(lines[2].text.size()) + 1,
                   fmt::format("no value for header field '{}'", keys[i].text));
     }
     const std::string key(keys[i].text);
@@ -129,7 +136,8 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
     if (key == "Units") {
       if (trc_unit_scale(value.text) == 0.0) {
         return fail(lines[2].number, value.column,
-                    fmt::format("unknown length unit '{}' (expected mm, cm, m, in or ft)", value.text.substr(0, 20)));
+                    fmt::format("unknown length unit '{}' (expected mm, cm, m, in or ft)",
+                                value.text.substr(0, 20)));
       }
       data.units = std::string(value.text);
       have_units = true;
@@ -138,7 +146,8 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
     const auto v = number(value.text);
     if (!v || !std::isfinite(*v)) {
       return fail(lines[2].number, value.column,
-                  fmt::format("header field '{}' must be a number, got '{}'", key, value.text.substr(0, 20)));
+                  fmt::format("header field '{}' must be a number, got '{}'", key,
+                              value.text.substr(0, 20)));
     }
     auto as_count = [&](int& out) -> bool {
       if (*v < 0 || *v > 1e9 || *v != std::floor(*v)) return false;
@@ -164,14 +173,16 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
       ok = as_count(data.orig_num_frames);
     }
     if (!ok) {
-      return fail(lines[2].number, value.column, fmt::format("header field '{}' has an impossible value {}", key, *v));
+      return fail(lines[2].number, value.column,
+                  fmt::format("header field '{}' has an impossible value {}", key, *v));
     }
   }
   if (!have_rate) return fail(lines[1].number, 1, "the header has no DataRate");
   if (!have_units) return fail(lines[1].number, 1, "the header has no Units");
   if (num_markers < 0) return fail(lines[1].number, 1, "the header has no NumMarkers");
   if (lines.size() < 5) {
-    return fail(static_cast<std::int64_t>(lines.size()) + 1, 1, "the header ends early: expected the Frame# and X1 Y1 Z1 rows");
+    return fail(static_cast<std::int64_t>(lines.size()) + 1, 1,
+                "the header ends early: expected the Frame# and X1 Y1 Z1 rows");
   }
   // Line 4: Frame# Time name (tab tab) name …
   const auto names = split_fields(lines[3].text);
@@ -183,21 +194,24 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
   }
   if (static_cast<int>(data.markers.size()) != num_markers) {
     return fail(lines[3].number, 1,
-                fmt::format("NumMarkers says {} but the name row has {} marker names", num_markers, data.markers.size()));
+                fmt::format("NumMarkers says {} but the name row has {} marker names", num_markers,
+                            data.markers.size()));
   }
   const std::size_t m = data.markers.size();
   // Line 5: the coordinate row (empty, empty, X1, Y1, Z1, …).
   if (m > 0) {
     const auto axes = split_fields(lines[4].text);
     if (axes.size() < 3 || axes[2].text != "X1") {
-      return fail(lines[4].number, 1, "expected the coordinate row '  X1  Y1  Z1 …' under the marker names");
+      return fail(lines[4].number, 1,
+                  "expected the coordinate row '  X1  Y1  Z1 …' under the marker names");
     }
   }
   const double scale = trc_unit_scale(data.units);
   const std::size_t expected_fields = 2 + 3 * m;
   if (num_frames > 0) {
     // At most one frame per remaining line, whatever NumFrames claims.
-    const std::size_t frames = std::min(static_cast<std::size_t>(num_frames), lines.size() > 5 ? lines.size() - 5 : 0);
+    const std::size_t frames =
+        std::min(static_cast<std::size_t>(num_frames), lines.size() > 5 ? lines.size() - 5 : 0);
     data.times.reserve(frames);
     data.frame_numbers.reserve(frames);
     data.positions.reserve(frames * m);
@@ -211,17 +225,20 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
     std::size_t count = f.size();
     while (count > expected_fields && f[count - 1].text.empty()) --count;
     if (count > expected_fields) {
-      return fail(line.number, f[expected_fields].column,
-                  fmt::format("a data row has {} fields, more than the {} of Frame#, Time and {} markers", count,
-                              expected_fields, m));
+      return fail(
+          line.number, f[expected_fields].column,
+          fmt::format("a data row has {} fields, more than the {} of Frame#, Time and {} markers",
+                      count, expected_fields, m));
     }
     const auto frame = number(f[0].text);
     if (!frame || *frame != std::floor(*frame) || std::abs(*frame) > 1e9) {
-      return fail(line.number, f[0].column, fmt::format("the frame number '{}' is not an integer", f[0].text.substr(0, 20)));
+      return fail(line.number, f[0].column,
+                  fmt::format("the frame number '{}' is not an integer", f[0].text.substr(0, 20)));
     }
     const auto time = count > 1 ? number(f[1].text) : std::nullopt;
     if (!time || !std::isfinite(*time)) {
-      return fail(line.number, count > 1 ? f[1].column : static_cast<std::int64_t>(line.text.size()) + 1,
+      return fail(line.number,
+                  count > 1 ? f[1].column : static_cast<std::int64_t>(line.text.size()) + 1,
                   "the time field is missing or not a number");
     }
     data.frame_numbers.push_back(static_cast<int>(*frame));
@@ -238,7 +255,8 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
         const auto v = number(f[i].text);
         if (!v || !std::isfinite(*v)) {
           return fail(line.number, f[i].column,
-                      fmt::format("marker '{}' has a value '{}' that is not a number", data.markers[k], f[i].text.substr(0, 20)));
+                      fmt::format("marker '{}' has a value '{}' that is not a number",
+                                  data.markers[k], f[i].text.substr(0, 20)));
         }
         p[static_cast<Eigen::Index>(c)] = *v * scale;
       }
@@ -255,14 +273,20 @@ core::Result<TrcData> read_trc(const std::filesystem::path& file) {
 }
 
 core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions& options) {
-  auto invalid = [](std::string message) { return core::make_error(ErrorCode::kInvalidArgument, std::move(message)); };
+  auto invalid = [](std::string message) {
+    return core::make_error(ErrorCode::kInvalidArgument, std::move(message));
+  };
   const double scale = trc_unit_scale(data.units);
   if (scale == 0.0) return invalid(fmt::format("unknown TRC unit '{}'", data.units));
-  if (!(data.data_rate > 0.0) || !std::isfinite(data.data_rate)) return invalid("the TRC data rate must be positive");
-  if (options.decimals < 0 || options.decimals > 17) return invalid("TRC decimals must be between 0 and 17");
+  if (!(data.data_rate > 0.0) || !std::isfinite(data.data_rate))
+    return invalid("the TRC data rate must be positive");
+  if (options.decimals < 0 || options.decimals > 17)
+    return invalid("TRC decimals must be between 0 and 17");
   const std::size_t m = data.markers.size();
-  if (data.frame_numbers.size() != data.times.size() || data.positions.size() != data.times.size() * m) {
-    return invalid("TRC arrays disagree: frame numbers, times and positions must cover the same frames");
+  if (data.frame_numbers.size() != data.times.size() ||
+      data.positions.size() != data.times.size() * m) {
+    return invalid(
+        "TRC arrays disagree: frame numbers, times and positions must cover the same frames");
   }
   for (const auto& name : data.markers) {
     if (name.empty() || name.find_first_of("\t\r\n") != std::string::npos) {
@@ -272,18 +296,23 @@ core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions&
   const int d = options.decimals;
   std::string out;
   out.reserve(64 + data.times.size() * (16 + m * 3 * static_cast<std::size_t>(d + 8)));
-  out += fmt::format("PathFileType\t4\t(X/Y/Z)\t{}\n", data.source_name.empty() ? "kinema" : data.source_name);
-  out += "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
+  out += fmt::format("PathFileType\t4\t(X/Y/Z)\t{}\n",
+                     data.source_name.empty() ? "kinema" : data.source_name);
+  out +=
+      "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNu"
+      "mFrames\n";
   // Rates as the common writers print them ("100.00") when two decimals hold them exactly, else
   // in the shortest form that reads back to the same double.
   auto rate = [](double r) {
     const std::string fixed = fmt::format("{:.2f}", r);
     return number(fixed) == r ? fixed : fmt::format("{}", r);
   };
-  out += fmt::format("{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\n", rate(data.data_rate),
-                     rate(data.camera_rate > 0.0 ? data.camera_rate : data.data_rate), data.times.size(), m, data.units,
-                     rate(data.orig_data_rate > 0.0 ? data.orig_data_rate : data.data_rate), data.orig_data_start_frame,
-                     data.orig_num_frames > 0 ? data.orig_num_frames : static_cast<int>(data.times.size()));
+  out += fmt::format(
+      "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\n", rate(data.data_rate),
+      rate(data.camera_rate > 0.0 ? data.camera_rate : data.data_rate), data.times.size(), m,
+      data.units, rate(data.orig_data_rate > 0.0 ? data.orig_data_rate : data.data_rate),
+      data.orig_data_start_frame,
+      data.orig_num_frames > 0 ? data.orig_num_frames : static_cast<int>(data.times.size()));
   out += "Frame#\tTime";
   for (const auto& name : data.markers) out += fmt::format("\t{}\t\t", name);
   out += "\n\t";
@@ -301,8 +330,8 @@ core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions&
       for (int c = 0; c < 3; ++c) {
         const double v = p[c] * inverse;
         if (!std::isfinite(v)) {
-          return invalid(fmt::format("marker '{}' at frame {} is too large for the unit {}", data.markers[k],
-                                     data.frame_numbers[f], data.units));
+          return invalid(fmt::format("marker '{}' at frame {} is too large for the unit {}",
+                                     data.markers[k], data.frame_numbers[f], data.units));
         }
         out += fmt::format("\t{:.{}f}", v, d);
       }
@@ -312,7 +341,8 @@ core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions&
   return out;
 }
 
-core::Result<void> write_trc(const std::filesystem::path& file, const TrcData& data, const TrcWriteOptions& options) {
+core::Result<void> write_trc(const std::filesystem::path& file, const TrcData& data,
+                             const TrcWriteOptions& options) {
   auto text = format_trc(data, options);
   if (!text) return text.error();
   return core::write_file_atomic(file, *text);

@@ -1,12 +1,12 @@
 #include "kinema/io/urdf.hpp"
 
-#include <cmath>
-#include <map>
-#include <set>
-
 #include <fast_float/fast_float.h>
 #include <fmt/format.h>
 #include <tinyxml2.h>
+
+#include <cmath>
+#include <map>
+#include <set>
 
 #include "kinema/core/file.hpp"
 #include "kinema/math/euler.hpp"
@@ -22,16 +22,18 @@ class Reader {
   explicit Reader(std::string_view name) : name_(name) {}
 
   core::Error error(const XMLElement* at, ErrorCode code, std::string message) const {
-    return core::make_error(code, std::move(message), {std::string(name_), at != nullptr ? at->GetLineNum() : 0, 0, -1});
+    return core::make_error(code, std::move(message),
+                            {std::string(name_), at != nullptr ? at->GetLineNum() : 0, 0, -1});
   }
 
   // Whitespace-separated numbers of attribute `attribute` (absent → `fallback`).
-  core::Result<std::vector<double>> numbers(const XMLElement* e, const char* attribute, std::size_t count,
-                                            std::vector<double> fallback) const {
+  core::Result<std::vector<double>> numbers(const XMLElement* e, const char* attribute,
+                                            std::size_t count, std::vector<double> fallback) const {
     const char* text = e->Attribute(attribute);
     if (text == nullptr) {
       if (fallback.empty()) {
-        return error(e, ErrorCode::kParse, fmt::format("<{}> needs the attribute {}", e->Name(), attribute));
+        return error(e, ErrorCode::kParse,
+                     fmt::format("<{}> needs the attribute {}", e->Name(), attribute));
       }
       return fallback;
     }
@@ -44,15 +46,19 @@ class Reader {
       if (*p == '+') ++p;
       double v = 0;
       const auto r = fast_float::from_chars(p, end, v);
-      if (r.ec != std::errc() || !std::isfinite(v) || (r.ptr < end && !std::isspace(static_cast<unsigned char>(*r.ptr)))) {
-        return error(e, ErrorCode::kParse, fmt::format("<{} {}=\"{}\"> is not {} finite numbers", e->Name(), attribute, text, count));
+      if (r.ec != std::errc() || !std::isfinite(v) ||
+          (r.ptr < end && !std::isspace(static_cast<unsigned char>(*r.ptr)))) {
+        return error(e, ErrorCode::kParse,
+                     fmt::format("<{} {}=\"{}\"> is not {} finite numbers", e->Name(), attribute,
+                                 text, count));
       }
       values.push_back(v);
       p = r.ptr;
     }
     if (values.size() != count) {
-      return error(e, ErrorCode::kParse, fmt::format("<{} {}=\"{}\"> needs {} numbers, found {}", e->Name(), attribute, text, count,
-                                                     values.size()));
+      return error(e, ErrorCode::kParse,
+                   fmt::format("<{} {}=\"{}\"> needs {} numbers, found {}", e->Name(), attribute,
+                               text, count, values.size()));
     }
     return values;
   }
@@ -65,9 +71,11 @@ class Reader {
     if (!xyz) return xyz.error();
     auto rpy = numbers(o, "rpy", 3, {0, 0, 0});
     if (!rpy) return rpy.error();
-    static const math::EulerConvention kRollPitchYaw = *math::EulerConvention::parse("xyz");  // fixed axes
-    return math::RigidTransform{math::quat_from_euler(math::Vec3((*rpy)[0], (*rpy)[1], (*rpy)[2]), kRollPitchYaw),
-                                math::Vec3((*xyz)[0], (*xyz)[1], (*xyz)[2])};
+    static const math::EulerConvention kRollPitchYaw =
+        *math::EulerConvention::parse("xyz");  // fixed axes
+    return math::RigidTransform{
+        math::quat_from_euler(math::Vec3((*rpy)[0], (*rpy)[1], (*rpy)[2]), kRollPitchYaw),
+        math::Vec3((*xyz)[0], (*xyz)[1], (*xyz)[2])};
   }
 
  private:
@@ -80,11 +88,14 @@ core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name)
   const Reader r(name);
   tinyxml2::XMLDocument doc;
   if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS) {
-    return core::make_error(ErrorCode::kParse, fmt::format("malformed XML: {}", doc.ErrorStr() != nullptr ? doc.ErrorStr() : "?"),
-                            {std::string(name), doc.ErrorLineNum(), 0, -1});
+    return core::make_error(
+        ErrorCode::kParse,
+        fmt::format("malformed XML: {}", doc.ErrorStr() != nullptr ? doc.ErrorStr() : "?"),
+        {std::string(name), doc.ErrorLineNum(), 0, -1});
   }
   const XMLElement* robot = doc.FirstChildElement("robot");
-  if (robot == nullptr) return r.error(doc.RootElement(), ErrorCode::kParse, "a URDF file needs a <robot> element");
+  if (robot == nullptr)
+    return r.error(doc.RootElement(), ErrorCode::kParse, "a URDF file needs a <robot> element");
   UrdfRobot out;
   if (const char* n = robot->Attribute("name")) out.name = n;
 
@@ -94,38 +105,46 @@ core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name)
   };
   std::map<std::string, Link, std::less<>> links;
   std::vector<std::string> link_order;
-  for (const XMLElement* l = robot->FirstChildElement("link"); l != nullptr; l = l->NextSiblingElement("link")) {
+  for (const XMLElement* l = robot->FirstChildElement("link"); l != nullptr;
+       l = l->NextSiblingElement("link")) {
     const char* n = l->Attribute("name");
     if (n == nullptr || *n == '\0') return r.error(l, ErrorCode::kParse, "<link> needs a name");
-    if (!links.emplace(n, Link{l, {}}).second) return r.error(l, ErrorCode::kParse, fmt::format("two links are called '{}'", n));
+    if (!links.emplace(n, Link{l, {}}).second)
+      return r.error(l, ErrorCode::kParse, fmt::format("two links are called '{}'", n));
     link_order.emplace_back(n);
   }
   if (links.empty()) return r.error(robot, ErrorCode::kParse, "the robot has no <link>");
 
   std::map<std::string, skeleton::JointDesc, std::less<>> by_child;
   std::set<std::string, std::less<>> joint_names;
-  for (const XMLElement* j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
+  for (const XMLElement* j = robot->FirstChildElement("joint"); j != nullptr;
+       j = j->NextSiblingElement("joint")) {
     const char* jn = j->Attribute("name");
     const char* type = j->Attribute("type");
     if (jn == nullptr || *jn == '\0') return r.error(j, ErrorCode::kParse, "<joint> needs a name");
-    if (!joint_names.insert(jn).second) return r.error(j, ErrorCode::kParse, fmt::format("two joints are called '{}'", jn));
-    if (type == nullptr) return r.error(j, ErrorCode::kParse, fmt::format("joint '{}' needs a type", jn));
+    if (!joint_names.insert(jn).second)
+      return r.error(j, ErrorCode::kParse, fmt::format("two joints are called '{}'", jn));
+    if (type == nullptr)
+      return r.error(j, ErrorCode::kParse, fmt::format("joint '{}' needs a type", jn));
     const XMLElement* parent = j->FirstChildElement("parent");
     const XMLElement* child = j->FirstChildElement("child");
     const char* pl = parent != nullptr ? parent->Attribute("link") : nullptr;
     const char* cl = child != nullptr ? child->Attribute("link") : nullptr;
     if (pl == nullptr || cl == nullptr) {
-      return r.error(j, ErrorCode::kParse, fmt::format("joint '{}' needs <parent link=…> and <child link=…>", jn));
+      return r.error(j, ErrorCode::kParse,
+                     fmt::format("joint '{}' needs <parent link=…> and <child link=…>", jn));
     }
     const auto pit = links.find(pl);
     const auto cit = links.find(cl);
     if (pit == links.end() || cit == links.end()) {
       return r.error(j, ErrorCode::kParse,
-                     fmt::format("joint '{}' names the undeclared link '{}'", jn, pit == links.end() ? pl : cl));
+                     fmt::format("joint '{}' names the undeclared link '{}'", jn,
+                                 pit == links.end() ? pl : cl));
     }
     if (!cit->second.parent_joint.empty()) {
-      return r.error(j, ErrorCode::kParse, fmt::format("link '{}' is the child of both '{}' and '{}'", cl,
-                                                       cit->second.parent_joint, jn));
+      return r.error(j, ErrorCode::kParse,
+                     fmt::format("link '{}' is the child of both '{}' and '{}'", cl,
+                                 cit->second.parent_joint, jn));
     }
     cit->second.parent_joint = jn;
     skeleton::JointDesc desc;
@@ -141,25 +160,33 @@ core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name)
       auto v = r.numbers(a, "xyz", 3, {1, 0, 0});
       if (!v) return v.error();
       axis = math::Vec3((*v)[0], (*v)[1], (*v)[2]);
-      if (!(axis.norm() > 1e-12)) return r.error(a, ErrorCode::kParse, fmt::format("joint '{}' has a zero axis", jn));
+      if (!(axis.norm() > 1e-12))
+        return r.error(a, ErrorCode::kParse, fmt::format("joint '{}' has a zero axis", jn));
       axis.normalize();
     }
     const XMLElement* limit = j->FirstChildElement("limit");
     if (t == "revolute" || t == "prismatic") {
-      if (t == "revolute") desc.articulation = skeleton::RevoluteJoint{axis};
-      else desc.articulation = skeleton::PrismaticJoint{axis};
+      if (t == "revolute")
+        desc.articulation = skeleton::RevoluteJoint{axis};
+      else
+        desc.articulation = skeleton::PrismaticJoint{axis};
       if (limit == nullptr) {
-        if (t == "revolute") return r.error(j, ErrorCode::kParse, fmt::format("revolute joint '{}' needs a <limit>", jn));
+        if (t == "revolute")
+          return r.error(j, ErrorCode::kParse,
+                         fmt::format("revolute joint '{}' needs a <limit>", jn));
       } else {
         auto lower = r.numbers(limit, "lower", 1, {0.0});
         if (!lower) return lower.error();
         auto upper = r.numbers(limit, "upper", 1, {0.0});
         if (!upper) return upper.error();
         if ((*lower)[0] > (*upper)[0]) {
-          return r.error(limit, ErrorCode::kParse, fmt::format("joint '{}' has lower limit {} above upper limit {}", jn, (*lower)[0], (*upper)[0]));
+          return r.error(limit, ErrorCode::kParse,
+                         fmt::format("joint '{}' has lower limit {} above upper limit {}", jn,
+                                     (*lower)[0], (*upper)[0]));
         }
         // URDF writes lower = upper = 0 for "no limit given"; keep such a joint unlimited.
-        if ((*lower)[0] != 0.0 || (*upper)[0] != 0.0) desc.limits = {skeleton::DofLimit{(*lower)[0], (*upper)[0]}};
+        if ((*lower)[0] != 0.0 || (*upper)[0] != 0.0)
+          desc.limits = {skeleton::DofLimit{(*lower)[0], (*upper)[0]}};
       }
     } else if (t == "continuous") {
       desc.articulation = skeleton::RevoluteJoint{axis};
@@ -168,9 +195,11 @@ core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name)
     } else if (t == "floating") {
       desc.articulation = skeleton::FreeJoint{};
     } else if (t == "planar") {
-      return r.error(j, ErrorCode::kUnsupported, fmt::format("joint '{}' is planar, which kinema does not model", jn));
+      return r.error(j, ErrorCode::kUnsupported,
+                     fmt::format("joint '{}' is planar, which kinema does not model", jn));
     } else {
-      return r.error(j, ErrorCode::kParse, fmt::format("joint '{}' has the unknown type '{}'", jn, t));
+      return r.error(j, ErrorCode::kParse,
+                     fmt::format("joint '{}' has the unknown type '{}'", jn, t));
     }
     by_child.emplace(cl, std::move(desc));
   }
@@ -186,7 +215,8 @@ core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name)
     }
   }
   if (roots != 1) {
-    return r.error(robot, ErrorCode::kParse, fmt::format("a URDF tree has one root link; this one has {}", roots));
+    return r.error(robot, ErrorCode::kParse,
+                   fmt::format("a URDF tree has one root link; this one has {}", roots));
   }
   auto skeleton = skeleton::Skeleton::build(desc);
   if (!skeleton) return r.error(robot, ErrorCode::kParse, skeleton.error().message);
@@ -198,7 +228,8 @@ core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name)
     if (mass == nullptr) continue;
     auto m = r.numbers(mass, "value", 1, {});
     if (!m) return m.error();
-    if ((*m)[0] < 0) return r.error(mass, ErrorCode::kParse, fmt::format("link '{}' has a negative mass", l));
+    if ((*m)[0] < 0)
+      return r.error(mass, ErrorCode::kParse, fmt::format("link '{}' has a negative mass", l));
     auto o = r.origin(inertial);
     if (!o) return o.error();
     if ((*m)[0] > 0) out.masses.push_back({out.skeleton.find(l), (*m)[0], o->translation});

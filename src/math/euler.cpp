@@ -1,8 +1,8 @@
 #include "kinema/math/euler.hpp"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 
 #include "kinema/core/assert.hpp"
 #include "kinema/math/detail/fast_math.hpp"
@@ -39,19 +39,29 @@ bool middle_is_singular(double middle, bool proper, double tolerance) noexcept {
 core::Result<EulerConvention> EulerConvention::parse(std::string_view name) {
   using core::ErrorCode;
   if (name.size() != 3) {
-    return core::make_error(ErrorCode::kParse,
-                            fmt::format("Euler sequence '{}' must have exactly three letters from xyz "
-                                        "(fixed axes) or XYZ (moving axes)",
-                                        name));
+    return core::make_error(
+        ErrorCode::kParse,
+        fmt::format("Euler sequence '{}' must have exactly three letters from xyz "
+                    "(fixed axes) or XYZ (moving axes)",
+                    name));
   }
   EulerConvention c;
   int upper = 0;
   for (std::size_t i = 0; i < 3; ++i) {
     const char ch = name[i];
     switch (ch) {
-      case 'x': case 'X': c.axes[i] = Axis::kX; break;
-      case 'y': case 'Y': c.axes[i] = Axis::kY; break;
-      case 'z': case 'Z': c.axes[i] = Axis::kZ; break;
+      case 'x':
+      case 'X':
+        c.axes[i] = Axis::kX;
+        break;
+      case 'y':
+      case 'Y':
+        c.axes[i] = Axis::kY;
+        break;
+      case 'z':
+      case 'Z':
+        c.axes[i] = Axis::kZ;
+        break;
       default:
         return core::make_error(ErrorCode::kParse,
                                 fmt::format("Euler sequence '{}' has '{}', which is not an axis "
@@ -61,10 +71,11 @@ core::Result<EulerConvention> EulerConvention::parse(std::string_view name) {
     upper += (ch >= 'A' && ch <= 'Z') ? 1 : 0;
   }
   if (upper != 0 && upper != 3) {
-    return core::make_error(ErrorCode::kParse,
-                            fmt::format("Euler sequence '{}' mixes lower case (fixed axes) and upper "
-                                        "case (moving axes)",
-                                        name));
+    return core::make_error(
+        ErrorCode::kParse,
+        fmt::format("Euler sequence '{}' mixes lower case (fixed axes) and upper "
+                    "case (moving axes)",
+                    name));
   }
   c.frame = upper == 3 ? EulerFrame::kIntrinsic : EulerFrame::kExtrinsic;
   if (!c.valid()) {
@@ -127,9 +138,15 @@ EulerAngles euler_from_quat(const Quat& q_in, const EulerConvention& convention,
   const double qi = q.vec()[i], qj = q.vec()[j], qk = q.vec()[k] * sign;
   double a, b, c, d;
   if (proper) {
-    a = w; b = qi; c = qj; d = qk;
+    a = w;
+    b = qi;
+    c = qj;
+    d = qk;
   } else {
-    a = w - qj; b = qi + qk; c = qj + w; d = qk - qi;
+    a = w - qj;
+    b = qi + qk;
+    c = qj + w;
+    d = qk - qi;
   }
   // Components of a unit quaternion: no overflow, so plain square roots instead of hypot.
   double t2 = 2.0 * detail::atan2(std::sqrt(c * c + d * d), std::sqrt(a * a + b * b));  // [0, π]

@@ -13,20 +13,15 @@ double wrap_angle(double angle) noexcept {
   return r;
 }
 
-
-
-
 Quat inverse(const Quat& q) {
   const double n2 = squared_norm(q);
   KINEMA_ASSERT(n2 > 0.0, "inverse of the zero quaternion");
   return scale(conjugate(q), 1.0 / n2);
 }
 
-
-
-
-Vec3 rotate(const Quat& q, const Vec3& v) { return multiply(multiply(q, pure(v)), inverse(q)).vec(); }
-
+Vec3 rotate(const Quat& q, const Vec3& v) {
+  return multiply(multiply(q, pure(v)), inverse(q)).vec();
+}
 
 namespace {
 // sin(x)/x, accurate for small x.
@@ -75,7 +70,8 @@ Quat canonical(const Quat& q) noexcept {
 }
 
 double angular_distance(const Quat& q, const Quat& p) noexcept {
-  // 4 atan2(‖q − p‖, ‖q + p‖) (twice the 4-D angle) is accurate for small and large angles (unlike acos of the dot).
+  // 4 atan2(‖q − p‖, ‖q + p‖) (twice the 4-D angle) is accurate for small and large angles (unlike
+  // acos of the dot).
   const double d = dot(q, p);
   const Vec4 a = q.coeffs();
   const Vec4 b = d < 0.0 ? Vec4(-p.coeffs()) : Vec4(p.coeffs());

@@ -45,7 +45,8 @@ RigidTransform interpolate(const RigidTransform& a, const RigidTransform& b, dou
   return {slerp(a.rotation, b.rotation, t), (1.0 - t) * a.translation + t * b.translation};
 }
 
-RigidTransform interpolate_screw(const RigidTransform& a, const RigidTransform& b, double t) noexcept {
+RigidTransform interpolate_screw(const RigidTransform& a, const RigidTransform& b,
+                                 double t) noexcept {
   // ScLERP: a · (a⁻¹ b)^t in dual-quaternion form, through the screw parameters of a⁻¹ b.
   const RigidTransform delta = a.inverse() * b;
   Quat r = delta.rotation;

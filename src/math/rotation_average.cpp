@@ -1,30 +1,34 @@
 #include "kinema/math/rotation_average.hpp"
 
-#include <Eigen/Eigenvalues>
+#include <fmt/format.h>
+
 #include <cmath>
 
-#include <fmt/format.h>
+#include <Eigen/Eigenvalues>
 
 #include "kinema/math/quaternion.hpp"
 
 namespace kinema::math {
 
-core::Result<Quat> average_rotations(std::span<const Quat> rotations, std::span<const double> weights) {
+core::Result<Quat> average_rotations(std::span<const Quat> rotations,
+                                     std::span<const double> weights) {
   using core::ErrorCode;
   if (rotations.empty()) {
     return core::make_error(ErrorCode::kInvalidArgument, "cannot average zero rotations");
   }
   if (!weights.empty() && weights.size() != rotations.size()) {
-    return core::make_error(ErrorCode::kInvalidArgument,
-                            fmt::format("{} weights for {} rotations", weights.size(), rotations.size()));
+    return core::make_error(
+        ErrorCode::kInvalidArgument,
+        fmt::format("{} weights for {} rotations", weights.size(), rotations.size()));
   }
   Mat4 m = Mat4::Zero();
   double total = 0.0;
   for (std::size_t i = 0; i < rotations.size(); ++i) {
     const double w = weights.empty() ? 1.0 : weights[i];
     if (!(w >= 0.0) || !std::isfinite(w)) {
-      return core::make_error(ErrorCode::kInvalidArgument,
-                              fmt::format("weight {} is {}; weights must be finite and >= 0", i, w));
+      return core::make_error(
+          ErrorCode::kInvalidArgument,
+          fmt::format("weight {} is {}; weights must be finite and >= 0", i, w));
     }
     const double n = rotations[i].coeffs().norm();
     if (!(n > 0.0) || !std::isfinite(n)) {

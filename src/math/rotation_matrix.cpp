@@ -1,7 +1,8 @@
 #include "kinema/math/rotation_matrix.hpp"
 
-#include <Eigen/SVD>
 #include <cmath>
+
+#include <Eigen/SVD>
 
 #include "kinema/math/quaternion.hpp"
 

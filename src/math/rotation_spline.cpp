@@ -1,10 +1,10 @@
 #include "kinema/math/rotation_spline.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "kinema/math/interpolation.hpp"
 #include "kinema/math/quaternion.hpp"
@@ -47,8 +47,9 @@ core::Result<RotationSpline> RotationSpline::build(std::span<const double> times
                                                    const RotationSplineOptions& options) {
   using core::ErrorCode;
   if (keys.size() < 2) {
-    return core::make_error(ErrorCode::kInvalidArgument,
-                            fmt::format("a rotation spline needs at least 2 keys, got {}", keys.size()));
+    return core::make_error(
+        ErrorCode::kInvalidArgument,
+        fmt::format("a rotation spline needs at least 2 keys, got {}", keys.size()));
   }
   if (times_s.size() != keys.size()) {
     return core::make_error(ErrorCode::kInvalidArgument,
@@ -121,7 +122,8 @@ core::Result<RotationSpline> RotationSpline::build(std::span<const double> times
       s.knots_[m] = s.times_[static_cast<std::size_t>(i)];
     }
   }
-  // Control m ↔ key m − 1; ends reflected (c₋₁ = c₀ c₁⁻¹ c₀), the rotation analogue of a natural end.
+  // Control m ↔ key m − 1; ends reflected (c₋₁ = c₀ c₁⁻¹ c₀), the rotation analogue of a natural
+  // end.
   s.control_.resize(n + 3);
   for (std::size_t i = 0; i <= n; ++i) s.control_[i + 1] = p[i];
   auto reflect_ends = [&s, n] {

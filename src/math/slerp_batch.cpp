@@ -1,17 +1,17 @@
 // Batched slerp: two pairs at a time in vector registers, one polynomial path with no table and no
 // branch, so that both lanes stay busy (one 128-bit register per value: SSE in the portable build,
-// the same with VEX encoding in the native one). The scalar kernel in interpolation.hpp reads a table
-// for its angle and sine; a table lookup cannot be vectorised without gathers, so this kernel uses
-// polynomials throughout:
-//   θ = 2·atan(s/(1+d)) with s = sin θ, d = cos θ (θ in [0, π/2] on the shortest arc), reduced about
-//   π/8: atan(z) = π/8 + atan(w), w = (z − tan π/8)/(1 + z tan π/8), |w| ≤ tan π/8, which folds into
-//   one division, w = (s − τ(1+d)) / ((1+d) + τ s);
-//   φ = tθ is reduced about π/4: φ' = 2t·atan(w) − (1 − t)·π/4 in [−π/4, π/4], and
-//   sin φ = (sin φ' + cos φ')/√2, cos φ = (cos φ' − sin φ')/√2.
+// the same with VEX encoding in the native one). The scalar kernel in interpolation.hpp reads a
+// table for its angle and sine; a table lookup cannot be vectorised without gathers, so this kernel
+// uses polynomials throughout:
+//   θ = 2·atan(s/(1+d)) with s = sin θ, d = cos θ (θ in [0, π/2] on the shortest arc), reduced
+//   about π/8: atan(z) = π/8 + atan(w), w = (z − tan π/8)/(1 + z tan π/8), |w| ≤ tan π/8, which
+//   folds into one division, w = (s − τ(1+d)) / ((1+d) + τ s); φ = tθ is reduced about π/4: φ' =
+//   2t·atan(w) − (1 − t)·π/4 in [−π/4, π/4], and sin φ = (sin φ' + cos φ')/√2, cos φ = (cos φ' −
+//   sin φ')/√2.
 // The atan polynomial is a degree-9 (in w²) Chebyshev fit, max error 8.4e-17 on |w| ≤ tan π/8;
 // sine and cosine are their Taylor series to degree 15 and 16 (truncation < 5e-17 on [−π/4, π/4]).
-// Only the absolute error of the angle matters: the result is cos φ q0 + (sin φ / sin θ)(q1 − d q0),
-// and q1 − d q0 has size sin θ, so an angle error ε moves the result by about ε.
+// Only the absolute error of the angle matters: the result is cos φ q0 + (sin φ / sin θ)(q1 − d
+// q0), and q1 − d q0 has size sin θ, so an angle error ε moves the result by about ε.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -25,8 +25,9 @@
 #include <immintrin.h>
 #endif
 
-// Four-lane vectors are passed between the (inlined, file-local) helpers; without AVX GCC warns that
-// such a value's calling convention differs between builds, which cannot matter inside one file.
+// Four-lane vectors are passed between the (inlined, file-local) helpers; without AVX GCC warns
+// that such a value's calling convention differs between builds, which cannot matter inside one
+// file.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
@@ -66,9 +67,9 @@ constexpr double kSqrtHalf = 0.70710678118654752440;
 
 // atan(w) = w + w³·A(w²), |w| ≤ tan π/8.
 constexpr std::array<double, 10> kAtan = {
-    -0.33333333333333276,  0.19999999999909562,  -0.14285714267378097, 0.11111109701714252,
-    -0.09090854319808352,  0.07691082788550109,  -0.06649872927673321, 0.05737766968731611,
-    -0.04487652900178335,  0.022805004083152957};
+    -0.33333333333333276, 0.19999999999909562, -0.14285714267378097, 0.11111109701714252,
+    -0.09090854319808352, 0.07691082788550109, -0.06649872927673321, 0.05737766968731611,
+    -0.04487652900178335, 0.022805004083152957};
 
 // Polynomials by Estrin's scheme (pairs, then pairs of pairs): the same operations as Horner's rule
 // but a dependency chain of log₂ N steps instead of N, which is what bounds this kernel.
@@ -111,15 +112,16 @@ struct Angle {
   const V raw = b.ax * b.cx + b.ay * b.cy + b.az * b.cz + b.aw * b.cw;
   const Mask sign_bit = reinterpret_cast<Mask>(raw) & Mask{INT64_MIN, INT64_MIN};
   const V d = reinterpret_cast<V>(reinterpret_cast<Mask>(raw) ^ sign_bit);  // cos θ = |raw|
-  // sin θ from cos θ: 1 − d² loses relative accuracy for small θ, but only the angle's absolute error
-  // reaches the result (see the top of the file), and that stays at the rounding level.
+  // sin θ from cos θ: 1 − d² loses relative accuracy for small θ, but only the angle's absolute
+  // error reaches the result (see the top of the file), and that stays at the rounding level.
   const V one_plus_d = 1.0 + d;
   const V one_minus_d = 1.0 - d;
-  const V s = vsqrt(select(one_minus_d > 0.0, one_minus_d, splat(0.0)) * one_plus_d);  // d may exceed 1 by an ulp
+  const V s = vsqrt(select(one_minus_d > 0.0, one_minus_d, splat(0.0)) *
+                    one_plus_d);  // d may exceed 1 by an ulp
   const Mask regular = s > 1e-300;
   const V w = (s - kTanPiOver8 * one_plus_d) / (one_plus_d + kTanPiOver8 * s);
   const V w2 = w * w;
-  const V atan_w = w + (w * w2) * atan_tail(w2);  // θ/2 − π/8
+  const V atan_w = w + (w * w2) * atan_tail(w2);                   // θ/2 − π/8
   return {.reduced = 2.0 * b.t * atan_w - (1.0 - b.t) * kPiOver4,  // tθ − π/4, θ = π/4 + 2 atan w
           .d = d,
           .inv_s = select(regular, 1.0 / select(regular, s, splat(1.0)), splat(0.0)),
@@ -128,7 +130,8 @@ struct Angle {
 }
 
 // Stage 2: cos(tθ) q0 + sin(tθ)/sin θ (±q1 − cos θ q0).
-[[gnu::always_inline]] inline void combine_stage(const Block& b, const Angle& g, V& ox, V& oy, V& oz, V& ow) {
+[[gnu::always_inline]] inline void combine_stage(const Block& b, const Angle& g, V& ox, V& oy,
+                                                 V& oz, V& ow) {
   V sin_r, cos_r;
   sincos_quarter(g.reduced, sin_r, cos_r);
   const V sin_phi = (sin_r + cos_r) * kSqrtHalf;
@@ -149,10 +152,14 @@ inline Block load_block(const Quat& a0, const Quat& a1, const Quat& c0, const Qu
   const V a1xy = load(a1.coeffs().data()), a1zw = load(a1.coeffs().data() + 2);
   const V c0xy = load(c0.coeffs().data()), c0zw = load(c0.coeffs().data() + 2);
   const V c1xy = load(c1.coeffs().data()), c1zw = load(c1.coeffs().data() + 2);
-  return {__builtin_shufflevector(a0xy, a1xy, 0, 2), __builtin_shufflevector(a0xy, a1xy, 1, 3),
-          __builtin_shufflevector(a0zw, a1zw, 0, 2), __builtin_shufflevector(a0zw, a1zw, 1, 3),
-          __builtin_shufflevector(c0xy, c1xy, 0, 2), __builtin_shufflevector(c0xy, c1xy, 1, 3),
-          __builtin_shufflevector(c0zw, c1zw, 0, 2), __builtin_shufflevector(c0zw, c1zw, 1, 3),
+  return {__builtin_shufflevector(a0xy, a1xy, 0, 2),
+          __builtin_shufflevector(a0xy, a1xy, 1, 3),
+          __builtin_shufflevector(a0zw, a1zw, 0, 2),
+          __builtin_shufflevector(a0zw, a1zw, 1, 3),
+          __builtin_shufflevector(c0xy, c1xy, 0, 2),
+          __builtin_shufflevector(c0xy, c1xy, 1, 3),
+          __builtin_shufflevector(c0zw, c1zw, 0, 2),
+          __builtin_shufflevector(c0zw, c1zw, 1, 3),
           t};
 }
 
@@ -176,7 +183,8 @@ inline bool in_unit_interval(double t) { return t >= 0.0 && t <= 1.0; }
 constexpr std::size_t kChunk = 8;
 
 template <class TimeAt>
-void slerp_many(std::span<const Quat> q0, std::span<const Quat> q1, TimeAt time_at, std::span<Quat> out) {
+void slerp_many(std::span<const Quat> q0, std::span<const Quat> q1, TimeAt time_at,
+                std::span<Quat> out) {
   const std::size_t n = q0.size();
   for (std::size_t base = 0; base < n; base += kChunk * kLanes) {
     const std::size_t blocks = std::min(kChunk, (n - base + 1) / 2);
@@ -211,12 +219,16 @@ void slerp(std::span<const Quat> q0, std::span<const Quat> q1, std::span<const d
            std::span<Quat> out) noexcept {
   KINEMA_ASSERT(q0.size() == q1.size() && q0.size() == t.size() && q0.size() == out.size(),
                 "batched slerp needs spans of one size");
-  slerp_many(q0, q1, [t](std::size_t j) { return t[j]; }, out);
+  slerp_many(
+      q0, q1, [t](std::size_t j) { return t[j]; }, out);
 }
 
-void slerp(std::span<const Quat> q0, std::span<const Quat> q1, double t, std::span<Quat> out) noexcept {
-  KINEMA_ASSERT(q0.size() == q1.size() && q0.size() == out.size(), "batched slerp needs spans of one size");
-  slerp_many(q0, q1, [t](std::size_t) { return t; }, out);
+void slerp(std::span<const Quat> q0, std::span<const Quat> q1, double t,
+           std::span<Quat> out) noexcept {
+  KINEMA_ASSERT(q0.size() == q1.size() && q0.size() == out.size(),
+                "batched slerp needs spans of one size");
+  slerp_many(
+      q0, q1, [t](std::size_t) { return t; }, out);
 }
 
 }  // namespace kinema::math

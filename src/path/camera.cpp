@@ -1,9 +1,9 @@
 #include "kinema/path/camera.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "kinema/math/interpolation.hpp"
 
@@ -32,31 +32,39 @@ Vec3 any_perpendicular(const Vec3& z) {
 }
 
 core::Result<void> check(const CameraOptions& o) {
-  if (const auto* object = std::get_if<CoiObject>(&o.target); object != nullptr && object->centre.type() != curve::TrackType::kVec3) {
+  if (const auto* object = std::get_if<CoiObject>(&o.target);
+      object != nullptr && object->centre.type() != curve::TrackType::kVec3) {
     return invalid("a moving centre of interest is a vec3 track");
   }
-  if (const auto* b = std::get_if<CoiBarycentre>(&o.target); b != nullptr && (b->count == 0 || !(b->spacing > 0.0))) {
+  if (const auto* b = std::get_if<CoiBarycentre>(&o.target);
+      b != nullptr && (b->count == 0 || !(b->spacing > 0.0))) {
     return invalid("a barycentre needs a positive count and spacing");
   }
   if (const auto* q = std::get_if<CoiSequence>(&o.target); q != nullptr) {
     if (q->points.empty() || q->switch_times.size() + 1 != q->points.size()) {
-      return invalid(fmt::format("a COI sequence of {} points needs {} switch times, not {}", q->points.size(),
-                                 q->points.empty() ? 0 : q->points.size() - 1, q->switch_times.size()));
+      return invalid(fmt::format("a COI sequence of {} points needs {} switch times, not {}",
+                                 q->points.size(), q->points.empty() ? 0 : q->points.size() - 1,
+                                 q->switch_times.size()));
     }
-    if (!std::is_sorted(q->switch_times.begin(), q->switch_times.end()) || !(q->transition >= 0.0)) {
+    if (!std::is_sorted(q->switch_times.begin(), q->switch_times.end()) ||
+        !(q->transition >= 0.0)) {
       return invalid("COI switch times must increase and the transition be ≥ 0");
     }
   }
-  if (o.focal_length && o.focal_length->type() != curve::TrackType::kScalar) return invalid("the focal length is a scalar track");
-  if (!o.up.allFinite() || o.up.norm() == 0.0) return invalid("the up vector must be finite and non-zero");
+  if (o.focal_length && o.focal_length->type() != curve::TrackType::kScalar)
+    return invalid("the focal length is a scalar track");
+  if (!o.up.allFinite() || o.up.norm() == 0.0)
+    return invalid("the up vector must be finite and non-zero");
   if (!(o.max_angular_speed > 0.0)) return invalid("the angular speed limit must be positive");
   return core::ok();
 }
 
 }  // namespace
 
-core::Result<std::vector<CameraFrame>> camera_frames(const ArcLength& path, std::span<const double> times,
-                                                     const SpeedProfile& speed, const CameraOptions& options) {
+core::Result<std::vector<CameraFrame>> camera_frames(const ArcLength& path,
+                                                     std::span<const double> times,
+                                                     const SpeedProfile& speed,
+                                                     const CameraOptions& options) {
   if (auto v = validate(speed); !v) return v.error();
   if (auto v = check(options); !v) return v.error();
   const double length = path.total();
@@ -87,7 +95,8 @@ core::Result<std::vector<CameraFrame>> camera_frames(const ArcLength& path, std:
             return point_at(path, s + target.distance);
           } else if constexpr (std::is_same_v<T, CoiBarycentre>) {
             Vec3 sum = Vec3::Zero();
-            for (std::size_t k = 1; k <= target.count; ++k) sum += point_at(path, s + static_cast<double>(k) * target.spacing);
+            for (std::size_t k = 1; k <= target.count; ++k)
+              sum += point_at(path, s + static_cast<double>(k) * target.spacing);
             return sum / static_cast<double>(target.count);
           } else if constexpr (std::is_same_v<T, CoiCurves>) {
             const double fraction = length > 0.0 ? s / length : 0.0;
@@ -116,7 +125,8 @@ core::Result<std::vector<CameraFrame>> camera_frames(const ArcLength& path, std:
     Vec3 y = up - up.dot(z) * z;
     if (!(y.norm() > 1e-9 * std::max(up.norm(), 1e-300)) || !y.allFinite()) {
       f.flags |= kFrameViewAlongUp;
-      const Vec3 previous = !out.empty() ? Vec3(out.back().frame.rotation.toRotationMatrix().col(1)) : any_perpendicular(z);
+      const Vec3 previous = !out.empty() ? Vec3(out.back().frame.rotation.toRotationMatrix().col(1))
+                                         : any_perpendicular(z);
       y = previous - previous.dot(z) * z;
       if (!(y.norm() > 1e-12)) y = any_perpendicular(z);
     }
@@ -126,7 +136,8 @@ core::Result<std::vector<CameraFrame>> camera_frames(const ArcLength& path, std:
     m.col(1) = y;
     m.col(2) = z;
     Quat q = Quat(m).normalized();
-    if (options.tilt != 0.0) q = (q * Quat(Eigen::AngleAxisd(options.tilt, Vec3::UnitZ()))).normalized();
+    if (options.tilt != 0.0)
+      q = (q * Quat(Eigen::AngleAxisd(options.tilt, Vec3::UnitZ()))).normalized();
     if (!out.empty() && std::isfinite(options.max_angular_speed)) {
       const Quat& previous = out.back().frame.rotation;
       const double angle = previous.angularDistance(q);
@@ -140,7 +151,9 @@ core::Result<std::vector<CameraFrame>> camera_frames(const ArcLength& path, std:
     if (options.focal_length) {
       options.focal_length->evaluate(c.t, {&c.focal_length, 1});
     }
-    c.horizontal_fov = c.focal_length > 0.0 ? 2.0 * std::atan(options.sensor_width / (2.0 * c.focal_length)) : math::kPi;
+    c.horizontal_fov = c.focal_length > 0.0
+                           ? 2.0 * std::atan(options.sensor_width / (2.0 * c.focal_length))
+                           : math::kPi;
     out.push_back(c);
   }
   return out;

@@ -1,10 +1,10 @@
 #include "kinema/path/curve.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
-
-#include <fmt/format.h>
 
 namespace kinema::path {
 namespace {
@@ -43,7 +43,8 @@ struct Curve::Impl {
   double u0 = 0.0, u1 = 1.0;
   std::vector<double> breaks;
   // Helix: centre, radius, the plane's axes, the axis and the rise per radian.
-  Vec3 centre = Vec3::Zero(), x_axis = Vec3::UnitX(), y_axis = Vec3::UnitY(), z_axis = Vec3::UnitZ();
+  Vec3 centre = Vec3::Zero(), x_axis = Vec3::UnitX(), y_axis = Vec3::UnitY(),
+       z_axis = Vec3::UnitZ();
   double radius = 1.0, rise = 0.0;
 
   [[nodiscard]] CurvePoint evaluate_piecewise(double u) const noexcept;
@@ -52,8 +53,8 @@ struct Curve::Impl {
     u = std::clamp(u, u0, u1);
     const double c = std::cos(u), s = std::sin(u);
     const Vec3 radial = c * x_axis + s * y_axis, tangential = -s * x_axis + c * y_axis;
-    return {centre + radius * radial + (rise * u) * z_axis, radius * tangential + rise * z_axis, -radius * radial,
-            -radius * tangential};
+    return {centre + radius * radial + (rise * u) * z_axis, radius * tangential + rise * z_axis,
+            -radius * radial, -radius * tangential};
   }
 };
 
@@ -148,11 +149,13 @@ CurvePoint Curve::Impl::evaluate_nurbs(double u) const noexcept {
   std::array<Vec4, 4> aw{};
   for (int k = 0; k <= 3; ++k) aw[k] = Vec4::Zero();
   for (int k = 0; k <= derivatives; ++k) {
-    for (int j = 0; j <= p; ++j) aw[k] += ders[k][j] * control[static_cast<std::size_t>(span - p + j)];
+    for (int j = 0; j <= p; ++j)
+      aw[k] += ders[k][j] * control[static_cast<std::size_t>(span - p + j)];
   }
   std::array<Vec3, 4> c{};
   const double w = aw[0][3];
-  constexpr std::array<std::array<double, 4>, 4> kBinomial{{{1, 0, 0, 0}, {1, 1, 0, 0}, {1, 2, 1, 0}, {1, 3, 3, 1}}};
+  constexpr std::array<std::array<double, 4>, 4> kBinomial{
+      {{1, 0, 0, 0}, {1, 1, 0, 0}, {1, 2, 1, 0}, {1, 3, 3, 1}}};
   for (int k = 0; k <= 3; ++k) {
     Vec3 v = aw[k].head<3>();
     for (int i = 1; i <= k; ++i) v -= kBinomial[k][i] * aw[i][3] * c[k - i];
@@ -173,7 +176,8 @@ core::Result<Curve> Curve::polyline(std::vector<Vec3> points) {
 
 core::Result<Curve> Curve::bezier(std::vector<Vec3> control) {
   if (control.size() < 4 || (control.size() - 1) % 3 != 0) {
-    return invalid(fmt::format("a piecewise cubic Bézier has 3n + 1 control points (n ≥ 1), not {}", control.size()));
+    return invalid(fmt::format("a piecewise cubic Bézier has 3n + 1 control points (n ≥ 1), not {}",
+                               control.size()));
   }
   if (!all_finite(control)) return invalid("Bézier control points must be finite");
   std::vector<Cubic> cubics;
@@ -190,10 +194,13 @@ core::Result<Curve> Curve::catmull_rom(std::vector<Vec3> points, CatmullRomKind 
   const std::size_t n = points.size();
   for (std::size_t i = 0; i + 1 < n + (closed ? 1 : 0); ++i) {
     if ((points[(i + 1) % n] - points[i]).norm() == 0.0) {
-      return invalid(fmt::format("points {} and {} coincide; a Catmull-Rom segment needs a direction", i, (i + 1) % n));
+      return invalid(fmt::format(
+          "points {} and {} coincide; a Catmull-Rom segment needs a direction", i, (i + 1) % n));
     }
   }
-  const double alpha = kind == CatmullRomKind::kUniform ? 0.0 : kind == CatmullRomKind::kCentripetal ? 0.5 : 1.0;
+  const double alpha = kind == CatmullRomKind::kUniform       ? 0.0
+                       : kind == CatmullRomKind::kCentripetal ? 0.5
+                                                              : 1.0;
   const auto at = [&](std::ptrdiff_t i) -> Vec3 {
     const auto count = static_cast<std::ptrdiff_t>(n);
     if (closed) return points[static_cast<std::size_t>(((i % count) + count) % count)];
@@ -207,7 +214,9 @@ core::Result<Curve> Curve::catmull_rom(std::vector<Vec3> points, CatmullRomKind 
     const auto i = static_cast<std::ptrdiff_t>(s);
     const Vec3 p0 = at(i - 1), p1 = at(i), p2 = at(i + 1), p3 = at(i + 2);
     // Barry–Goldman's derivatives at p1 and p2 for knots spaced |ΔP|^α, scaled to the segment.
-    const auto spacing = [&](const Vec3& a, const Vec3& b) { return std::max(std::pow((b - a).norm(), alpha), 1e-300); };
+    const auto spacing = [&](const Vec3& a, const Vec3& b) {
+      return std::max(std::pow((b - a).norm(), alpha), 1e-300);
+    };
     const double d0 = spacing(p0, p1), d1 = spacing(p1, p2), d2 = spacing(p2, p3);
     const Vec3 m1 = ((p1 - p0) / d0 - (p2 - p0) / (d0 + d1) + (p2 - p1) / d1) * d1;
     const Vec3 m2 = ((p2 - p1) / d1 - (p3 - p1) / (d1 + d2) + (p3 - p2) / d2) * d1;
@@ -218,10 +227,12 @@ core::Result<Curve> Curve::catmull_rom(std::vector<Vec3> points, CatmullRomKind 
 
 core::Result<Curve> Curve::hermite(std::vector<Vec3> points, std::vector<Vec3> tangents) {
   if (points.size() < 2 || points.size() != tangents.size()) {
-    return invalid(fmt::format("a Hermite curve needs ≥ 2 points and one tangent each ({} points, {} tangents)",
-                               points.size(), tangents.size()));
+    return invalid(fmt::format(
+        "a Hermite curve needs ≥ 2 points and one tangent each ({} points, {} tangents)",
+        points.size(), tangents.size()));
   }
-  if (!all_finite(points) || !all_finite(tangents)) return invalid("Hermite points and tangents must be finite");
+  if (!all_finite(points) || !all_finite(tangents))
+    return invalid("Hermite points and tangents must be finite");
   std::vector<Cubic> cubics;
   for (std::size_t i = 0; i + 1 < points.size(); ++i) {
     cubics.push_back(from_hermite(points[i], points[i + 1], tangents[i], tangents[i + 1]));
@@ -232,14 +243,15 @@ core::Result<Curve> Curve::hermite(std::vector<Vec3> points, std::vector<Vec3> t
 core::Result<Curve> Curve::bspline(std::vector<Vec3> control, bool closed) {
   const std::size_t n = control.size();
   if (n < (closed ? 3u : 4u)) {
-    return invalid(fmt::format("a {} cubic B-spline needs at least {} control points, not {}", closed ? "closed" : "open",
-                               closed ? 3 : 4, n));
+    return invalid(fmt::format("a {} cubic B-spline needs at least {} control points, not {}",
+                               closed ? "closed" : "open", closed ? 3 : 4, n));
   }
   if (!all_finite(control)) return invalid("B-spline control points must be finite");
   std::vector<Cubic> cubics;
   const std::size_t segments = closed ? n : n - 3;
   for (std::size_t s = 0; s < segments; ++s) {
-    const Vec3 &c0 = control[s % n], &c1 = control[(s + 1) % n], &c2 = control[(s + 2) % n], &c3 = control[(s + 3) % n];
+    const Vec3 &c0 = control[s % n], &c1 = control[(s + 1) % n], &c2 = control[(s + 2) % n],
+               &c3 = control[(s + 3) % n];
     cubics.push_back({(c0 + 4.0 * c1 + c2) / 6.0, (c2 - c0) / 2.0, (c0 - 2.0 * c1 + c2) / 2.0,
                       (-c0 + 3.0 * c1 - 3.0 * c2 + c3) / 6.0});
   }
@@ -248,19 +260,23 @@ core::Result<Curve> Curve::bspline(std::vector<Vec3> control, bool closed) {
 
 core::Result<Curve> Curve::nurbs(int degree, std::vector<Vec3> control, std::vector<double> weights,
                                  std::vector<double> knots) {
-  if (degree < 1 || degree > kMaxDegree) return invalid(fmt::format("NURBS degree {} is outside [1, {}]", degree, kMaxDegree));
+  if (degree < 1 || degree > kMaxDegree)
+    return invalid(fmt::format("NURBS degree {} is outside [1, {}]", degree, kMaxDegree));
   const std::size_t n = control.size();
   if (n < static_cast<std::size_t>(degree) + 1) {
-    return invalid(fmt::format("a degree-{} NURBS needs at least {} control points, not {}", degree, degree + 1, n));
+    return invalid(fmt::format("a degree-{} NURBS needs at least {} control points, not {}", degree,
+                               degree + 1, n));
   }
-  if (weights.size() != n) return invalid(fmt::format("{} weights for {} control points", weights.size(), n));
+  if (weights.size() != n)
+    return invalid(fmt::format("{} weights for {} control points", weights.size(), n));
   if (knots.size() != n + static_cast<std::size_t>(degree) + 1) {
-    return invalid(fmt::format("a degree-{} NURBS with {} control points needs {} knots, not {}", degree, n,
-                               n + static_cast<std::size_t>(degree) + 1, knots.size()));
+    return invalid(fmt::format("a degree-{} NURBS with {} control points needs {} knots, not {}",
+                               degree, n, n + static_cast<std::size_t>(degree) + 1, knots.size()));
   }
   if (!all_finite(control)) return invalid("NURBS control points must be finite");
   for (std::size_t i = 0; i < n; ++i) {
-    if (!(weights[i] > 0.0) || !std::isfinite(weights[i])) return invalid(fmt::format("weight {} must be positive", i));
+    if (!(weights[i] > 0.0) || !std::isfinite(weights[i]))
+      return invalid(fmt::format("weight {} must be positive", i));
   }
   for (std::size_t i = 0; i < knots.size(); ++i) {
     if (!std::isfinite(knots[i])) return invalid(fmt::format("knot {} is not finite", i));
@@ -280,8 +296,11 @@ core::Result<Curve> Curve::nurbs(int degree, std::vector<Vec3> control, std::vec
   for (std::size_t i = p + 1; i < n; ++i) {
     std::size_t multiplicity = 1;
     while (i + multiplicity < n && knots[i + multiplicity] == knots[i]) ++multiplicity;
-    if (multiplicity > p) return invalid(fmt::format("inner knot {} repeats {} times; at most the degree", knots[i], multiplicity));
-    if (knots[i] > u0 && knots[i] < u1 && (impl->breaks.empty() || impl->breaks.back() != knots[i])) {
+    if (multiplicity > p)
+      return invalid(fmt::format("inner knot {} repeats {} times; at most the degree", knots[i],
+                                 multiplicity));
+    if (knots[i] > u0 && knots[i] < u1 &&
+        (impl->breaks.empty() || impl->breaks.back() != knots[i])) {
       impl->breaks.push_back(knots[i]);
     }
   }
@@ -291,11 +310,13 @@ core::Result<Curve> Curve::nurbs(int degree, std::vector<Vec3> control, std::vec
   return Curve(std::move(impl));
 }
 
-core::Result<Curve> Curve::arc(const Vec3& centre, double radius, const Vec3& x_axis, const Vec3& y_axis, double angle) {
+core::Result<Curve> Curve::arc(const Vec3& centre, double radius, const Vec3& x_axis,
+                               const Vec3& y_axis, double angle) {
   if (!(radius > 0.0) || !std::isfinite(radius)) return invalid("the arc radius must be positive");
-  if (!(angle > 0.0 && angle <= math::kTwoPi + 1e-12)) return invalid("the arc angle must be in (0, 2π]");
-  if (!centre.allFinite() || std::abs(x_axis.norm() - 1.0) > 1e-9 || std::abs(y_axis.norm() - 1.0) > 1e-9 ||
-      std::abs(x_axis.dot(y_axis)) > 1e-9) {
+  if (!(angle > 0.0 && angle <= math::kTwoPi + 1e-12))
+    return invalid("the arc angle must be in (0, 2π]");
+  if (!centre.allFinite() || std::abs(x_axis.norm() - 1.0) > 1e-9 ||
+      std::abs(y_axis.norm() - 1.0) > 1e-9 || std::abs(x_axis.dot(y_axis)) > 1e-9) {
     return invalid("the arc axes must be orthogonal unit vectors and the centre finite");
   }
   // Piegl & Tiller A7.1: ≤ 90° pieces, each a quadratic with middle weight cos(Δθ/2).
@@ -311,19 +332,22 @@ core::Result<Curve> Curve::arc(const Vec3& centre, double radius, const Vec3& x_
     control.push_back(centre + radius * (std::cos(end) * x_axis + std::sin(end) * y_axis));
     weights.push_back(w);
     weights.push_back(1.0);
-    if (k + 1 < pieces) knots.insert(knots.end(), {static_cast<double>(k + 1), static_cast<double>(k + 1)});
+    if (k + 1 < pieces)
+      knots.insert(knots.end(), {static_cast<double>(k + 1), static_cast<double>(k + 1)});
   }
   knots.insert(knots.end(), 3, static_cast<double>(pieces));
   return nurbs(2, std::move(control), std::move(weights), std::move(knots));
 }
 
-core::Result<Curve> Curve::helix(const Vec3& centre, double radius, const Vec3& x_axis, const Vec3& y_axis,
-                                 double pitch, double angle) {
-  if (!(radius > 0.0) || !std::isfinite(radius)) return invalid("the helix radius must be positive");
-  if (!(angle > 0.0) || !std::isfinite(angle)) return invalid("the helix angle must be positive (radians turned)");
+core::Result<Curve> Curve::helix(const Vec3& centre, double radius, const Vec3& x_axis,
+                                 const Vec3& y_axis, double pitch, double angle) {
+  if (!(radius > 0.0) || !std::isfinite(radius))
+    return invalid("the helix radius must be positive");
+  if (!(angle > 0.0) || !std::isfinite(angle))
+    return invalid("the helix angle must be positive (radians turned)");
   if (!std::isfinite(pitch)) return invalid("the helix pitch must be finite");
-  if (!centre.allFinite() || std::abs(x_axis.norm() - 1.0) > 1e-9 || std::abs(y_axis.norm() - 1.0) > 1e-9 ||
-      std::abs(x_axis.dot(y_axis)) > 1e-9) {
+  if (!centre.allFinite() || std::abs(x_axis.norm() - 1.0) > 1e-9 ||
+      std::abs(y_axis.norm() - 1.0) > 1e-9 || std::abs(x_axis.dot(y_axis)) > 1e-9) {
     return invalid("the helix axes must be orthogonal unit vectors and the centre finite");
   }
   auto impl = std::make_shared<Impl>();
@@ -346,9 +370,12 @@ std::span<const double> Curve::breaks() const noexcept { return impl_->breaks; }
 
 CurvePoint Curve::evaluate(double u) const noexcept {
   switch (impl_->type) {
-    case CurveType::kNurbs: return impl_->evaluate_nurbs(u);
-    case CurveType::kHelix: return impl_->evaluate_helix(u);
-    default: return impl_->evaluate_piecewise(u);
+    case CurveType::kNurbs:
+      return impl_->evaluate_nurbs(u);
+    case CurveType::kHelix:
+      return impl_->evaluate_helix(u);
+    default:
+      return impl_->evaluate_piecewise(u);
   }
 }
 

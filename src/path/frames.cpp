@@ -96,7 +96,8 @@ void flag_discontinuities(std::vector<PathFrame>& frames, double jump_angle) {
   }
 }
 
-std::vector<PathFrame> to_frames(const Sampled& d, std::span<const double> s, const std::vector<Vec3>& up) {
+std::vector<PathFrame> to_frames(const Sampled& d, std::span<const double> s,
+                                 const std::vector<Vec3>& up) {
   std::vector<PathFrame> frames(s.size());
   for (std::size_t i = 0; i < s.size(); ++i) {
     PathFrame& f = frames[i];
@@ -136,7 +137,8 @@ std::vector<Vec3> double_reflection(const Sampled& d, const Vec3& r0) {
 
 }  // namespace
 
-std::vector<PathFrame> frenet_frames(const ArcLength& path, std::span<const double> s, const FrenetOptions& options) {
+std::vector<PathFrame> frenet_frames(const ArcLength& path, std::span<const double> s,
+                                     const FrenetOptions& options) {
   const Sampled d = sample(path, s);
   const std::size_t n = s.size();
   const double threshold = options.straight_curvature / std::max(path.total(), 1e-300);
@@ -152,7 +154,8 @@ std::vector<PathFrame> frenet_frames(const ArcLength& path, std::span<const doub
   const bool any = std::find(defined.begin(), defined.end(), true) != defined.end();
   if (!any) {
     // Straight everywhere: no Frenet frame at all; carry a rotation-minimising one from world up.
-    const std::vector<Vec3> r = double_reflection(d, n > 0 ? default_up(d.tangent[0]) : Vec3::UnitZ());
+    const std::vector<Vec3> r =
+        double_reflection(d, n > 0 ? default_up(d.tangent[0]) : Vec3::UnitZ());
     for (std::size_t i = 0; i < n; ++i) {
       x[i] = r[i].cross(d.tangent[i]);
       flags[i] |= kFrameStraight;
@@ -208,7 +211,8 @@ std::vector<PathFrame> rotation_minimising_frames(const ArcLength& path, std::sp
   if (options.close_twist && n > 1 && s.back() > s.front()) {
     const double left_over = angle_about(r.back(), r.front(), d.tangent.back());
     for (std::size_t i = 0; i < n; ++i) {
-      r[i] = rotate_about(r[i], d.tangent[i], left_over * (s[i] - s.front()) / (s.back() - s.front()));
+      r[i] =
+          rotate_about(r[i], d.tangent[i], left_over * (s[i] - s.front()) / (s.back() - s.front()));
     }
   }
   std::vector<PathFrame> frames = to_frames(d, s, r);
@@ -233,7 +237,9 @@ FrameQuality measure_frames(std::span<const PathFrame> frames) {
     if (ds > 0.0) {
       const double rate = step / ds;
       q.max_angular_speed = std::max(q.max_angular_speed, rate);
-      if (i >= 2) q.max_angular_acceleration = std::max(q.max_angular_acceleration, std::abs(rate - previous_rate) / ds);
+      if (i >= 2)
+        q.max_angular_acceleration =
+            std::max(q.max_angular_acceleration, std::abs(rate - previous_rate) / ds);
       previous_rate = rate;
     }
     // Twist: the part of the relative rotation about the body's forward axis.
@@ -257,7 +263,8 @@ void bank_frames(const ArcLength& path, std::span<PathFrame> frames, std::span<c
     const math::Vec3 t = p.d1 / speed;
     const math::Vec3 normal = p.d2 - p.d2.dot(t) * t;  // towards the centre of curvature
     if (!(normal.norm() > 1e-12 * p.d2.norm()) || normal.norm() == 0.0) continue;
-    const double angle = std::min(options.limit, std::atan(frames[i].curvature * speeds[i] * speeds[i] / options.gravity));
+    const double angle = std::min(
+        options.limit, std::atan(frames[i].curvature * speeds[i] * speeds[i] / options.gravity));
     // Lean the body's up (y) towards the centre: a roll about +z turns y towards −x.
     const double side = normal.dot(axis(frames[i].rotation, 0));
     roll[i] = std::clamp(-options.gain * std::copysign(angle, side), -options.limit, options.limit);
@@ -274,7 +281,9 @@ void bank_frames(const ArcLength& path, std::span<PathFrame> frames, std::span<c
     }
   }
   for (std::size_t i = 0; i < n; ++i) {
-    frames[i].rotation = (frames[i].rotation * math::Quat(Eigen::AngleAxisd(roll[i], math::Vec3::UnitZ()))).normalized();
+    frames[i].rotation =
+        (frames[i].rotation * math::Quat(Eigen::AngleAxisd(roll[i], math::Vec3::UnitZ())))
+            .normalized();
   }
 }
 

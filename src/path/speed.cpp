@@ -1,9 +1,9 @@
 #include "kinema/path/speed.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "kinema/math/types.hpp"
 
@@ -36,14 +36,18 @@ core::Result<void> validate(const SpeedProfile& profile) {
         using P = std::decay_t<decltype(p)>;
         if constexpr (std::is_same_v<P, KeyedDistance>) {
           if (p.track.type() != curve::TrackType::kScalar) {
-            return invalid(fmt::format("a distance track is scalar, not {}", curve::to_string(p.track.type())));
+            return invalid(fmt::format("a distance track is scalar, not {}",
+                                       curve::to_string(p.track.type())));
           }
           return core::ok();
         } else {
-          if (!positive(p.duration)) return invalid(fmt::format("duration {} s must be positive", p.duration));
+          if (!positive(p.duration))
+            return invalid(fmt::format("duration {} s must be positive", p.duration));
           if constexpr (std::is_same_v<P, ConstantAccelerationRamps>) {
-            if (!(p.accelerate >= 0.0) || !(p.decelerate >= 0.0) || p.accelerate + p.decelerate > p.duration) {
-              return invalid(fmt::format("ramps of {} s and {} s do not fit in {} s", p.accelerate, p.decelerate, p.duration));
+            if (!(p.accelerate >= 0.0) || !(p.decelerate >= 0.0) ||
+                p.accelerate + p.decelerate > p.duration) {
+              return invalid(fmt::format("ramps of {} s and {} s do not fit in {} s", p.accelerate,
+                                         p.decelerate, p.duration));
             }
           }
           return core::ok();
@@ -63,7 +67,8 @@ double distance_at(const SpeedProfile& profile, double t, double length) noexcep
         } else {
           const double x = std::clamp(t, 0.0, p.duration);
           if constexpr (std::is_same_v<P, ConstantSpeed>) return x / p.duration;
-          if constexpr (std::is_same_v<P, SineEaseInOut>) return 0.5 * (1.0 - std::cos(math::kPi * x / p.duration));
+          if constexpr (std::is_same_v<P, SineEaseInOut>)
+            return 0.5 * (1.0 - std::cos(math::kPi * x / p.duration));
           if constexpr (std::is_same_v<P, ConstantAccelerationRamps>) return ramps_fraction(p, x);
         }
       },

@@ -1,11 +1,11 @@
 #include "kinema/path/surface_mesh.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-
-#include <fmt/format.h>
 
 namespace kinema::path {
 namespace {
@@ -66,10 +66,12 @@ core::Result<SurfaceMesh> SurfaceMesh::build(TriangleMeshDesc desc) {
   if (nf == 0) return invalid("the mesh has no triangles");
   Eigen::AlignedBox3d box;
   for (int v = 0; v < nv; ++v) {
-    if (!m.vertices_[at(v)].allFinite()) return invalid(fmt::format("vertex {} has a non-finite coordinate", v));
+    if (!m.vertices_[at(v)].allFinite())
+      return invalid(fmt::format("vertex {} has a non-finite coordinate", v));
     if (!(m.vertices_[at(v)].cwiseAbs().maxCoeff() <= kMaxSurfaceCoordinate))
-      return invalid(fmt::format("vertex {} lies {:g} m from the origin, beyond the {:g} m a surface mesh may span", v,
-                                 m.vertices_[at(v)].cwiseAbs().maxCoeff(), kMaxSurfaceCoordinate));
+      return invalid(fmt::format(
+          "vertex {} lies {:g} m from the origin, beyond the {:g} m a surface mesh may span", v,
+          m.vertices_[at(v)].cwiseAbs().maxCoeff(), kMaxSurfaceCoordinate));
     box.extend(m.vertices_[at(v)]);
   }
   const double min_area = 1e-14 * box.diagonal().squaredNorm();
@@ -79,13 +81,15 @@ core::Result<SurfaceMesh> SurfaceMesh::build(TriangleMeshDesc desc) {
     const auto& t = m.triangles_[at(f)];
     for (int k = 0; k < 3; ++k) {
       if (t[at(k)] < 0 || t[at(k)] >= nv)
-        return invalid(fmt::format("triangle {} uses vertex {}, but the mesh has {} vertices", f, t[at(k)], nv));
+        return invalid(fmt::format("triangle {} uses vertex {}, but the mesh has {} vertices", f,
+                                   t[at(k)], nv));
     }
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
       return invalid(fmt::format("triangle {} repeats a vertex ({}, {}, {})", f, t[0], t[1], t[2]));
     const Vec3 n = (m.corner(f, 1) - m.corner(f, 0)).cross(m.corner(f, 2) - m.corner(f, 0));
     const double area = 0.5 * n.norm();
-    if (!(area > min_area)) return invalid(fmt::format("triangle {} has zero area (its corners are collinear)", f));
+    if (!(area > min_area))
+      return invalid(fmt::format("triangle {} has zero area (its corners are collinear)", f));
     m.face_areas_[at(f)] = area;
     m.face_normals_[at(f)] = n / (2.0 * area);
   }
@@ -117,13 +121,17 @@ core::Result<SurfaceMesh> SurfaceMesh::build(TriangleMeshDesc desc) {
     const auto a = static_cast<int>(half_edges[i].key >> 32);
     const auto b = static_cast<int>(half_edges[i].key & 0xffffffffu);
     if (j - i > 2)
-      return invalid(fmt::format("edge ({}, {}) is shared by {} triangles (a mesh edge may have at most two)", a, b, j - i));
+      return invalid(
+          fmt::format("edge ({}, {}) is shared by {} triangles (a mesh edge may have at most two)",
+                      a, b, j - i));
     if (j - i == 2) {
       const HalfEdge& x = half_edges[i];
       const HalfEdge& y = half_edges[i + 1];
       if (m.triangles_[at(x.face)][at(x.k)] == m.triangles_[at(y.face)][at(y.k)])
-        return invalid(fmt::format("triangles {} and {} traverse edge ({}, {}) in the same direction "
-                                   "(inconsistent orientation)", x.face, y.face, a, b));
+        return invalid(
+            fmt::format("triangles {} and {} traverse edge ({}, {}) in the same direction "
+                        "(inconsistent orientation)",
+                        x.face, y.face, a, b));
       m.neighbours_[at(x.face)][at(x.k)] = y.face;
       m.neighbours_[at(y.face)][at(y.k)] = x.face;
     }
@@ -139,7 +147,8 @@ core::Result<SurfaceMesh> SurfaceMesh::build(TriangleMeshDesc desc) {
   for (int f = 0; f < nf; ++f) {
     for (int k = 0; k < 3; ++k) {
       const int v = m.triangles_[at(f)][at(k)];
-      const double angle = corner_angle(m.corner(f, k), m.corner(f, (k + 1) % 3), m.corner(f, (k + 2) % 3));
+      const double angle =
+          corner_angle(m.corner(f, k), m.corner(f, (k + 1) % 3), m.corner(f, (k + 2) % 3));
       m.vertex_normals_[at(v)] += angle * m.face_normals_[at(f)];
       incident[at(v)].push_back(f);
     }
@@ -150,8 +159,8 @@ core::Result<SurfaceMesh> SurfaceMesh::build(TriangleMeshDesc desc) {
     Vec3& n = m.vertex_normals_[at(v)];
     const double len = n.norm();
     n = len > 0.0 ? Vec3(n / len) : Vec3::UnitZ();  // an unused vertex gets +z
-    // Order the fan counter-clockwise seen from the normal side: face f with v at corner k spans from
-    // edge k (v → next corner) to edge k + 2 (previous corner → v), so the next face is across
+    // Order the fan counter-clockwise seen from the normal side: face f with v at corner k spans
+    // from edge k (v → next corner) to edge k + 2 (previous corner → v), so the next face is across
     // edge k + 2; an open fan starts at the face whose edge k is a boundary.
     const auto& faces = incident[at(v)];
     m.fan_offsets_[at(v) + 1] = m.fan_offsets_[at(v)] + static_cast<int>(faces.size());
@@ -183,7 +192,8 @@ core::Result<SurfaceMesh> SurfaceMesh::build(TriangleMeshDesc desc) {
     }
     m.closed_fan_[at(v)] = closed && fan.size() == faces.size() ? 1 : 0;
     for (int f : faces) {
-      if (std::find(fan.begin(), fan.end(), f) == fan.end()) fan.push_back(f);  // other fans of a pinched vertex
+      if (std::find(fan.begin(), fan.end(), f) == fan.end())
+        fan.push_back(f);  // other fans of a pinched vertex
     }
     m.fan_faces_.insert(m.fan_faces_.end(), fan.begin(), fan.end());
   }
@@ -209,15 +219,16 @@ math::Vec3 position(const SurfaceMesh& mesh, const SurfacePoint& p) noexcept {
 
 math::Vec3 smooth_normal(const SurfaceMesh& mesh, const SurfacePoint& p) noexcept {
   const auto& t = mesh.triangles()[at(p.face)];
-  const Vec3 n = p.barycentric[0] * mesh.vertex_normal(t[0]) + p.barycentric[1] * mesh.vertex_normal(t[1]) +
+  const Vec3 n = p.barycentric[0] * mesh.vertex_normal(t[0]) +
+                 p.barycentric[1] * mesh.vertex_normal(t[1]) +
                  p.barycentric[2] * mesh.vertex_normal(t[2]);
   const double len = n.norm();
   return len > 1e-12 ? Vec3(n / len) : mesh.face_normal(p.face);
 }
 
 math::Vec3 barycentric(const SurfaceMesh& mesh, int f, const math::Vec3& x) noexcept {
-  // Signed sub-triangle areas over the face's (twice) area vector: no Gram-determinant cancellation,
-  // so slivers keep their accuracy.
+  // Signed sub-triangle areas over the face's (twice) area vector: no Gram-determinant
+  // cancellation, so slivers keep their accuracy.
   const Vec3& a = mesh.corner(f, 0);
   const Vec3 e1 = mesh.corner(f, 1) - a, e2 = mesh.corner(f, 2) - a, r = x - a;
   const Vec3 n = e1.cross(e2);
@@ -246,25 +257,30 @@ ClosestPoint closest_point(const SurfaceMesh& mesh, const math::Vec3& x) noexcep
 
 core::Result<SurfaceMesh> height_field_mesh(const HeightField& field) {
   if (field.columns < 2 || field.rows < 2)
-    return invalid(fmt::format("a height field needs at least 2 × 2 samples, got {} × {}", field.columns, field.rows));
+    return invalid(fmt::format("a height field needs at least 2 × 2 samples, got {} × {}",
+                               field.columns, field.rows));
   const auto count = static_cast<std::size_t>(field.columns) * static_cast<std::size_t>(field.rows);
   if (field.heights.size() != count)
-    return invalid(fmt::format("a {} × {} height field needs {} heights, got {}", field.columns, field.rows, count,
-                               field.heights.size()));
-  if (!(field.spacing.x() > 0.0 && field.spacing.y() > 0.0 && field.spacing.allFinite() && field.origin.allFinite()))
+    return invalid(fmt::format("a {} × {} height field needs {} heights, got {}", field.columns,
+                               field.rows, count, field.heights.size()));
+  if (!(field.spacing.x() > 0.0 && field.spacing.y() > 0.0 && field.spacing.allFinite() &&
+        field.origin.allFinite()))
     return invalid("height field spacing must be positive and finite");
   TriangleMeshDesc desc;
   desc.vertices.reserve(count);
   for (int r = 0; r < field.rows; ++r) {
     for (int c = 0; c < field.columns; ++c) {
       const double z = field.heights[at(r) * at(field.columns) + at(c)];
-      if (!std::isfinite(z)) return invalid(fmt::format("height at row {}, column {} is not finite", r, c));
-      desc.vertices.emplace_back(field.origin.x() + c * field.spacing.x(), field.origin.y() + r * field.spacing.y(), z);
+      if (!std::isfinite(z))
+        return invalid(fmt::format("height at row {}, column {} is not finite", r, c));
+      desc.vertices.emplace_back(field.origin.x() + c * field.spacing.x(),
+                                 field.origin.y() + r * field.spacing.y(), z);
     }
   }
   for (int r = 0; r + 1 < field.rows; ++r) {
     for (int c = 0; c + 1 < field.columns; ++c) {
-      const int v00 = r * field.columns + c, v10 = v00 + 1, v01 = v00 + field.columns, v11 = v01 + 1;
+      const int v00 = r * field.columns + c, v10 = v00 + 1, v01 = v00 + field.columns,
+                v11 = v01 + 1;
       desc.triangles.push_back({v00, v10, v11});
       desc.triangles.push_back({v00, v11, v01});
     }

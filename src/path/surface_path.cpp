@@ -1,5 +1,7 @@
 #include "kinema/path/surface_path.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -7,8 +9,6 @@
 #include <numbers>
 #include <optional>
 #include <queue>
-
-#include <fmt/format.h>
 
 namespace kinema::path {
 namespace {
@@ -22,15 +22,18 @@ core::Error numerical(std::string message) {
   return core::make_error(core::ErrorCode::kNumerical, std::move(message));
 }
 
-std::string describe(const Vec3& x) { return fmt::format("({:.6g}, {:.6g}, {:.6g})", x.x(), x.y(), x.z()); }
+std::string describe(const Vec3& x) {
+  return fmt::format("({:.6g}, {:.6g}, {:.6g})", x.x(), x.y(), x.z());
+}
 
 // The path methods' end points must be finite and within the span a surface mesh may have.
 std::optional<core::Error> check_ends(const Vec3& from, const Vec3& to) {
   for (const Vec3* x : {&from, &to}) {
     if (!x->allFinite() || !(x->cwiseAbs().maxCoeff() <= kMaxSurfaceCoordinate))
-      return core::make_error(core::ErrorCode::kInvalidArgument,
-                              fmt::format("the {} point {} is not finite or lies beyond {:g} m from the origin",
-                                          x == &from ? "start" : "end", describe(*x), kMaxSurfaceCoordinate));
+      return core::make_error(
+          core::ErrorCode::kInvalidArgument,
+          fmt::format("the {} point {} is not finite or lies beyond {:g} m from the origin",
+                      x == &from ? "start" : "end", describe(*x), kMaxSurfaceCoordinate));
   }
   return std::nullopt;
 }
@@ -40,11 +43,13 @@ SurfacePathPoint make_point(const SurfaceMesh& mesh, const SurfacePoint& p) {
 }
 
 // Cumulative arc length, total length and snap distances.
-SurfacePath finish(std::vector<SurfacePathPoint> points, const ClosestPoint& a, const ClosestPoint& b) {
+SurfacePath finish(std::vector<SurfacePathPoint> points, const ClosestPoint& a,
+                   const ClosestPoint& b) {
   SurfacePath path;
   path.points = std::move(points);
   for (std::size_t i = 1; i < path.points.size(); ++i) {
-    path.points[i].s = path.points[i - 1].s + (path.points[i].position - path.points[i - 1].position).norm();
+    path.points[i].s =
+        path.points[i - 1].s + (path.points[i].position - path.points[i - 1].position).norm();
   }
   path.length = path.points.empty() ? 0.0 : path.points.back().s;
   path.from_snap = a.distance;
@@ -55,7 +60,8 @@ SurfacePath finish(std::vector<SurfacePathPoint> points, const ClosestPoint& a, 
 // A path whose length is not finite (only degenerate input can cause one) becomes an error.
 core::Result<SurfacePath> checked(SurfacePath path) {
   if (!std::isfinite(path.length))
-    return numerical("the path's length is not finite (the mesh has degenerate triangles along it)");
+    return numerical(
+        "the path's length is not finite (the mesh has degenerate triangles along it)");
   return path;
 }
 
@@ -101,9 +107,12 @@ bool has_vertex_of(const SurfaceMesh& mesh, int f, int v) {
 
 std::string_view to_string(SurfaceMethod method) noexcept {
   switch (method) {
-    case SurfaceMethod::kPlane: return "plane";
-    case SurfaceMethod::kValley: return "valley";
-    case SurfaceMethod::kGeodesic: return "geodesic";
+    case SurfaceMethod::kPlane:
+      return "plane";
+    case SurfaceMethod::kValley:
+      return "valley";
+    case SurfaceMethod::kGeodesic:
+      return "geodesic";
   }
   return "?";
 }
@@ -111,7 +120,8 @@ std::string_view to_string(SurfaceMethod method) noexcept {
 // ---------------------------------------------------------------------------------------------
 // Plane slice
 
-core::Result<SurfacePath> plane_slice_path(const SurfaceMesh& mesh, const math::Vec3& from, const math::Vec3& to,
+core::Result<SurfacePath> plane_slice_path(const SurfaceMesh& mesh, const math::Vec3& from,
+                                           const math::Vec3& to,
                                            const PlaneSliceOptions& /*options*/) {
   if (auto error = check_ends(from, to)) return *error;
   const ClosestPoint a = closest_point(mesh, from);
@@ -124,7 +134,8 @@ core::Result<SurfacePath> plane_slice_path(const SurfaceMesh& mesh, const math::
   const Vec3 chord = b.position - a.position;
   Vec3 plane_normal = chord.cross(mean_normal);
   if (!(plane_normal.norm() > 1e-9 * chord.norm() * mean_normal.norm()))
-    return numerical("the line from start to end is parallel to the mean surface normal: no slicing plane");
+    return numerical(
+        "the line from start to end is parallel to the mean surface normal: no slicing plane");
   plane_normal.normalize();
 
   std::vector<double> dist(at(mesh.vertex_count()));
@@ -164,8 +175,10 @@ core::Result<SurfacePath> plane_slice_path(const SurfaceMesh& mesh, const math::
     }
   }
   if (exits.size() != 2)
-    return numerical(fmt::format("the start point {} lies on a vertex that the slicing plane touches without "
-                                 "crossing its face; move it slightly", describe(a.position)));
+    return numerical(
+        fmt::format("the start point {} lies on a vertex that the slicing plane touches without "
+                    "crossing its face; move it slightly",
+                    describe(a.position)));
   auto holds_end = [&](int f) { return f == fb || on_face(mesh, f, b.position, tolerance); };
   SurfacePoint start_point = a.point;
   if (start_face != fa) start_point = {start_face, barycentric(mesh, start_face, a.position)};
@@ -178,7 +191,8 @@ core::Result<SurfacePath> plane_slice_path(const SurfaceMesh& mesh, const math::
     bool reached = false;
     for (int step = 0; step <= mesh.face_count(); ++step) {
       const int g = mesh.neighbour(f, k);
-      if (g < 0 || g == start_face) break;  // left the mesh, or went round a closed slice without meeting B
+      if (g < 0 || g == start_face)
+        break;  // left the mesh, or went round a closed slice without meeting B
       SurfacePathPoint p = make_point(mesh, crossing(f, k));
       p.face = g;
       points.push_back(p);
@@ -197,23 +211,26 @@ core::Result<SurfacePath> plane_slice_path(const SurfaceMesh& mesh, const math::
     }
     if (!reached) continue;
     double length = 0.0;
-    for (std::size_t i = 1; i < points.size(); ++i) length += (points[i].position - points[i - 1].position).norm();
+    for (std::size_t i = 1; i < points.size(); ++i)
+      length += (points[i].position - points[i - 1].position).norm();
     if (length < best_length) {
       best_length = length;
       best = std::move(points);
     }
   }
   if (best.empty())
-    return numerical(fmt::format("the plane slice from {} leaves the mesh at a boundary in both directions before "
-                                 "reaching {}", describe(a.position), describe(b.position)));
+    return numerical(fmt::format(
+        "the plane slice from {} leaves the mesh at a boundary in both directions before "
+        "reaching {}",
+        describe(a.position), describe(b.position)));
   return checked(finish(std::move(best), a, b));
 }
 
 // ---------------------------------------------------------------------------------------------
 // Walking straight on the surface
 
-SurfaceWalk walk_on_surface(const SurfaceMesh& mesh, const SurfacePoint& start, const math::Vec3& direction,
-                            double distance) {
+SurfaceWalk walk_on_surface(const SurfaceMesh& mesh, const SurfacePoint& start,
+                            const math::Vec3& direction, double distance) {
   SurfaceWalk walk;
   int f = start.face;
   Vec3 weights = start.barycentric;
@@ -278,12 +295,13 @@ SurfaceWalk walk_on_surface(const SurfaceMesh& mesh, const SurfacePoint& start, 
 // ---------------------------------------------------------------------------------------------
 // Valley following
 
-core::Result<SurfacePath> valley_path(const SurfaceMesh& mesh, const math::Vec3& from, const math::Vec3& to,
-                                      const ValleyOptions& options) {
+core::Result<SurfacePath> valley_path(const SurfaceMesh& mesh, const math::Vec3& from,
+                                      const math::Vec3& to, const ValleyOptions& options) {
   if (!(options.step >= 0.0) || !(options.downhill_weight >= 0.0) || !options.up.allFinite() ||
       !(options.up.norm() > 0.0) || options.max_steps < 1)
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            "valley options need step ≥ 0, downhill_weight ≥ 0, a non-zero up and max_steps ≥ 1");
+    return core::make_error(
+        core::ErrorCode::kInvalidArgument,
+        "valley options need step ≥ 0, downhill_weight ≥ 0, a non-zero up and max_steps ≥ 1");
   const double step = options.step > 0.0 ? options.step : 0.5 * mesh.mean_edge_length();
   const Vec3 up = options.up.normalized();
   if (auto error = check_ends(from, to)) return *error;
@@ -306,17 +324,22 @@ core::Result<SurfacePath> valley_path(const SurfaceMesh& mesh, const math::Vec3&
     Vec3 heading = goal + options.downhill_weight * downhill;
     if (!(heading.norm() > 1e-12)) heading = goal.norm() > 0.0 ? goal : downhill;
     if (!(heading.norm() > 1e-12))
-      return numerical(fmt::format("the valley walk has no direction at {} (the goal is straight along the normal "
-                                   "on a level face)", describe(x)));
+      return numerical(fmt::format(
+          "the valley walk has no direction at {} (the goal is straight along the normal "
+          "on a level face)",
+          describe(x)));
     const SurfaceWalk walk = walk_on_surface(mesh, here, heading, step);
     for (const SurfacePoint& p : walk.points) points.push_back(make_point(mesh, p));
     here = walk.points.back();
     x = position(mesh, here);
     if (walk.reached_boundary)
-      return numerical(fmt::format("the valley walk reached the mesh boundary at {} after {} steps", describe(x), steps));
+      return numerical(fmt::format("the valley walk reached the mesh boundary at {} after {} steps",
+                                   describe(x), steps));
   }
-  return numerical(fmt::format("the valley walk did not reach {} in {} steps (it got to {}); raise max_steps or "
-                               "lower downhill_weight", describe(b.position), options.max_steps, describe(x)));
+  return numerical(
+      fmt::format("the valley walk did not reach {} in {} steps (it got to {}); raise max_steps or "
+                  "lower downhill_weight",
+                  describe(b.position), options.max_steps, describe(x)));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -329,7 +352,8 @@ namespace {
 // about one edge length / (k + 1) of the geodesic's length, so the corridor lies in the right
 // region of the mesh (round the right side of bumps and holes) far more often than the face graph.
 // Empty if there is no connection.
-std::vector<int> steiner_corridor(const SurfaceMesh& mesh, const ClosestPoint& a, const ClosestPoint& b, int k) {
+std::vector<int> steiner_corridor(const SurfaceMesh& mesh, const ClosestPoint& a,
+                                  const ClosestPoint& b, int k) {
   const int nf = mesh.face_count(), nv = mesh.vertex_count();
   // Edge ids: each undirected edge once, from the face with the lower index (or the only face).
   std::vector<std::array<int, 3>> edge_of(at(nf));
@@ -355,7 +379,8 @@ std::vector<int> steiner_corridor(const SurfaceMesh& mesh, const ClosestPoint& a
       if (!(g < 0 || f < g)) continue;
       for (int j = 0; j < k; ++j) {
         const double t = (j + 1.0) / (k + 1.0);
-        where[at(nv + edge_of[at(f)][at(e)] * k + j)] = (1 - t) * mesh.corner(f, e) + t * mesh.corner(f, (e + 1) % 3);
+        where[at(nv + edge_of[at(f)][at(e)] * k + j)] =
+            (1 - t) * mesh.corner(f, e) + t * mesh.corner(f, (e + 1) % 3);
       }
     }
   where[at(source)] = a.position;
@@ -371,7 +396,8 @@ std::vector<int> steiner_corridor(const SurfaceMesh& mesh, const ClosestPoint& a
     if (f == a.point.face) on_face.push_back(source);
     if (f == b.point.face) on_face.push_back(target);
   };
-  // Faces touching a node: a vertex's fan, an edge point's one or two faces, the start's or end's face.
+  // Faces touching a node: a vertex's fan, an edge point's one or two faces, the start's or end's
+  // face.
   std::vector<int> edge_face(at(edges), -1), edge_face2(at(edges), -1);
   for (int f = 0; f < nf; ++f)
     for (int e = 0; e < 3; ++e) {
@@ -437,13 +463,15 @@ std::vector<int> steiner_corridor(const SurfaceMesh& mesh, const ClosestPoint& a
       if (v < 0) return {};
       const auto fan = mesh.vertex_faces(v);
       const auto n_fan = static_cast<int>(fan.size());
-      const int i0 = static_cast<int>(std::find(fan.begin(), fan.end(), corridor.back()) - fan.begin());
+      const int i0 =
+          static_cast<int>(std::find(fan.begin(), fan.end(), corridor.back()) - fan.begin());
       const int i1 = static_cast<int>(std::find(fan.begin(), fan.end(), f) - fan.begin());
       if (i0 >= n_fan || i1 >= n_fan) return {};
       const int forward = (i1 - i0 + n_fan) % n_fan;
       const bool open = !mesh.closed_fan(v);
       const int step = open ? (i1 > i0 ? 1 : -1) : (forward <= n_fan - forward ? 1 : -1);
-      for (int j = (i0 + step + n_fan) % n_fan; j != i1; j = (j + step + n_fan) % n_fan) corridor.push_back(fan[at(j)]);
+      for (int j = (i0 + step + n_fan) % n_fan; j != i1; j = (j + step + n_fan) % n_fan)
+        corridor.push_back(fan[at(j)]);
     }
     corridor.push_back(f);
   }
@@ -452,8 +480,10 @@ std::vector<int> steiner_corridor(const SurfaceMesh& mesh, const ClosestPoint& a
   return corridor;
 }
 
-// Shortest face corridor from fa to fb through shared edges (edge-midpoint distances); empty if none.
-std::vector<int> face_corridor(const SurfaceMesh& mesh, int fa, int fb, const Vec3& pa, const Vec3& pb) {
+// Shortest face corridor from fa to fb through shared edges (edge-midpoint distances); empty if
+// none.
+std::vector<int> face_corridor(const SurfaceMesh& mesh, int fa, int fb, const Vec3& pa,
+                               const Vec3& pb) {
   const auto nf = at(mesh.face_count());
   std::vector<double> best(nf, std::numeric_limits<double>::infinity());
   std::vector<int> previous(nf, -1);
@@ -614,7 +644,6 @@ double corner_angle_at(const SurfaceMesh& mesh, int f, int v) {
   return 0.0;
 }
 
-
 }  // namespace
 
 namespace {
@@ -628,10 +657,13 @@ struct Run {
 };
 
 // The corridor with the run round v replaced by the faces round v's other side.
-std::vector<int> reroute(const SurfaceMesh& mesh, const std::vector<int>& corridor, const Run& run) {
+std::vector<int> reroute(const SurfaceMesh& mesh, const std::vector<int>& corridor,
+                         const Run& run) {
   const auto fan = mesh.vertex_faces(run.vertex);
   const auto n_fan = static_cast<int>(fan.size());
-  auto index_in_fan = [&](int f) { return static_cast<int>(std::find(fan.begin(), fan.end(), f) - fan.begin()); };
+  auto index_in_fan = [&](int f) {
+    return static_cast<int>(std::find(fan.begin(), fan.end(), f) - fan.begin());
+  };
   const int i0 = index_in_fan(corridor[run.first]);
   const int i1 = index_in_fan(corridor[run.first + 1]);
   const int i_last = index_in_fan(corridor[run.last]);
@@ -642,9 +674,11 @@ std::vector<int> reroute(const SurfaceMesh& mesh, const std::vector<int>& corrid
     if (replacement.size() > fan.size()) break;
   }
   replacement.push_back(corridor[run.last]);
-  std::vector<int> next(corridor.begin(), corridor.begin() + static_cast<std::ptrdiff_t>(run.first));
+  std::vector<int> next(corridor.begin(),
+                        corridor.begin() + static_cast<std::ptrdiff_t>(run.first));
   next.insert(next.end(), replacement.begin(), replacement.end());
-  next.insert(next.end(), corridor.begin() + static_cast<std::ptrdiff_t>(run.last) + 1, corridor.end());
+  next.insert(next.end(), corridor.begin() + static_cast<std::ptrdiff_t>(run.last) + 1,
+              corridor.end());
   return next;
 }
 
@@ -654,8 +688,9 @@ struct Straightened {
   std::vector<Run> bends;  // interior vertices the path bends round (both sides ≥ π)
 };
 
-std::optional<Straightened> straighten(const SurfaceMesh& mesh, std::vector<int> corridor, const ClosestPoint& a_in,
-                                       const ClosestPoint& b_in, int max_rounds) {
+std::optional<Straightened> straighten(const SurfaceMesh& mesh, std::vector<int> corridor,
+                                       const ClosestPoint& a_in, const ClosestPoint& b_in,
+                                       int max_rounds) {
   ClosestPoint a = a_in, b = b_in;
   a.point = {corridor.front(), barycentric(mesh, corridor.front(), a.position)};
   b.point = {corridor.back(), barycentric(mesh, corridor.back(), b.position)};
@@ -674,7 +709,8 @@ std::optional<Straightened> straighten(const SurfaceMesh& mesh, std::vector<int>
       const auto& t = mesh.triangles()[at(corridor[i])];
       // Leaving face i through edge k (corner k → k+1, the face on its left): k+1 is on the
       // traveller's left.
-      portals.push_back({u.corners[i][at((k + 1) % 3)], u.corners[i][at(k)], t[at((k + 1) % 3)], t[at(k)]});
+      portals.push_back(
+          {u.corners[i][at((k + 1) % 3)], u.corners[i][at(k)], t[at((k + 1) % 3)], t[at(k)]});
     }
     portals.push_back({end, end, -1, -1});
     const std::vector<Apex> apices = funnel(portals);
@@ -690,7 +726,8 @@ std::optional<Straightened> straighten(const SurfaceMesh& mesh, std::vector<int>
       const Vec2 in = ap.point - apices[j - 1].point, out = apices[j + 1].point - ap.point;
       const double turn = std::atan2(cross2(in, out), in.dot(out));  // > 0: turns left
       const double corridor_side = std::numbers::pi + (ap.left ? turn : -turn);
-      if (!(corridor_side > std::numbers::pi + 1e-9)) continue;  // straight through v: nothing to gain
+      if (!(corridor_side > std::numbers::pi + 1e-9))
+        continue;  // straight through v: nothing to gain
       double total = 0.0;
       for (int f : mesh.vertex_faces(v)) total += corner_angle_at(mesh, f, v);
       // The run of corridor faces around v at this portal (portal p joins faces p − 1 and p).
@@ -702,10 +739,12 @@ std::optional<Straightened> straighten(const SurfaceMesh& mesh, std::vector<int>
         bends.push_back({first, last, v});  // locally shortest here (a saddle): kept
         continue;
       }
-      if (!reroutes.empty() && first <= reroutes.back().last) continue;  // overlaps the previous one
+      if (!reroutes.empty() && first <= reroutes.back().last)
+        continue;  // overlaps the previous one
       reroutes.push_back({first, last, v});
     }
-    for (auto r = reroutes.rbegin(); r != reroutes.rend(); ++r) corridor = reroute(mesh, corridor, *r);
+    for (auto r = reroutes.rbegin(); r != reroutes.rend(); ++r)
+      corridor = reroute(mesh, corridor, *r);
     const bool rerouted = !reroutes.empty();
     if (rerouted) continue;
 
@@ -718,11 +757,12 @@ std::optional<Straightened> straighten(const SurfaceMesh& mesh, std::vector<int>
         const Vec2 e = portal.left - portal.right;
         const double denom = cross2(p1 - p0, e);
         double t = 0.0;
-        if (std::abs(denom) > 0.0) t = std::clamp(cross2(p1 - p0, p0 - portal.right) / denom, 0.0, 1.0);
+        if (std::abs(denom) > 0.0)
+          t = std::clamp(cross2(p1 - p0, p0 - portal.right) / denom, 0.0, 1.0);
         const int f = corridor[at(q) - 1];
         const int k = mesh.shared_edge(f, corridor[at(q)]);
         SurfacePoint sp{f, Vec3::Zero()};
-        sp.barycentric[k] = 1.0 - t;  // right end (corner k) …
+        sp.barycentric[k] = 1.0 - t;      // right end (corner k) …
         sp.barycentric[(k + 1) % 3] = t;  // … to left end (corner k + 1)
         SurfacePathPoint point = make_point(mesh, sp);
         point.face = corridor[at(q)];
@@ -747,12 +787,13 @@ std::optional<Straightened> straighten(const SurfaceMesh& mesh, std::vector<int>
 
 }  // namespace
 
-core::Result<SurfacePath> geodesic_path(const SurfaceMesh& mesh, const math::Vec3& from, const math::Vec3& to,
-                                        const GeodesicOptions& options) {
+core::Result<SurfacePath> geodesic_path(const SurfaceMesh& mesh, const math::Vec3& from,
+                                        const math::Vec3& to, const GeodesicOptions& options) {
   if (auto error = check_ends(from, to)) return *error;
   const ClosestPoint a = closest_point(mesh, from);
   const ClosestPoint b = closest_point(mesh, to);
-  if (a.point.face == b.point.face) return finish({make_point(mesh, a.point), make_point(mesh, b.point)}, a, b);
+  if (a.point.face == b.point.face)
+    return finish({make_point(mesh, a.point), make_point(mesh, b.point)}, a, b);
   // Two starting corridors, each straightened; the shorter result wins. The face-graph Dijkstra
   // corridor can lie on the wrong side of a bump (its midpoint metric overestimates zig-zags); the
   // plane slice's faces are a second, independent guess.
@@ -761,8 +802,8 @@ core::Result<SurfacePath> geodesic_path(const SurfaceMesh& mesh, const math::Vec
   if (auto steiner = steiner_corridor(mesh, a, b, options.steiner_points); !steiner.empty())
     corridors.push_back(std::move(steiner));
   if (corridors.front().empty())
-    return numerical(fmt::format("{} and {} lie on parts of the mesh that are not connected", describe(a.position),
-                                 describe(b.position)));
+    return numerical(fmt::format("{} and {} lie on parts of the mesh that are not connected",
+                                 describe(a.position), describe(b.position)));
   if (const auto slice = plane_slice_path(mesh, from, to)) {
     std::vector<int> faces;
     for (std::size_t i = 0; i + 1 < slice->points.size(); ++i) {
@@ -770,7 +811,8 @@ core::Result<SurfacePath> geodesic_path(const SurfaceMesh& mesh, const math::Vec
       if (faces.empty() || faces.back() != f) faces.push_back(f);
     }
     bool connected = faces.size() >= 2;
-    for (std::size_t i = 0; connected && i + 1 < faces.size(); ++i) connected = mesh.shared_edge(faces[i], faces[i + 1]) >= 0;
+    for (std::size_t i = 0; connected && i + 1 < faces.size(); ++i)
+      connected = mesh.shared_edge(faces[i], faces[i + 1]) >= 0;
     if (connected) corridors.push_back(std::move(faces));
   }
   std::optional<Straightened> best;
@@ -781,7 +823,9 @@ core::Result<SurfacePath> geodesic_path(const SurfaceMesh& mesh, const math::Vec
     rounds += s->path.iterations;
     if (!best || s->path.length < best->path.length) best = std::move(s);
   }
-  if (!best) return numerical(fmt::format("the geodesic did not settle in {} straightening rounds", options.max_rounds));
+  if (!best)
+    return numerical(
+        fmt::format("the geodesic did not settle in {} straightening rounds", options.max_rounds));
   // A path bending round a saddle vertex is locally shortest on either side of it; try the other
   // side of each such bend and keep any shorter result (a local search over those choices).
   for (int pass = 0; pass < options.max_bend_swaps; ++pass) {
@@ -802,12 +846,15 @@ core::Result<SurfacePath> geodesic_path(const SurfaceMesh& mesh, const math::Vec
   return best->path;
 }
 
-core::Result<SurfacePath> surface_path(const SurfaceMesh& mesh, const math::Vec3& from, const math::Vec3& to,
-                                       SurfaceMethod method) {
+core::Result<SurfacePath> surface_path(const SurfaceMesh& mesh, const math::Vec3& from,
+                                       const math::Vec3& to, SurfaceMethod method) {
   switch (method) {
-    case SurfaceMethod::kPlane: return plane_slice_path(mesh, from, to);
-    case SurfaceMethod::kValley: return valley_path(mesh, from, to);
-    case SurfaceMethod::kGeodesic: return geodesic_path(mesh, from, to);
+    case SurfaceMethod::kPlane:
+      return plane_slice_path(mesh, from, to);
+    case SurfaceMethod::kValley:
+      return valley_path(mesh, from, to);
+    case SurfaceMethod::kGeodesic:
+      return geodesic_path(mesh, from, to);
   }
   return core::make_error(core::ErrorCode::kInvalidArgument, "unknown surface path method");
 }
@@ -848,7 +895,8 @@ core::Result<Curve> to_curve(const SurfacePath& path) {
       points.push_back(p.position);
   }
   if (points.size() < 2)
-    return core::make_error(core::ErrorCode::kInvalidArgument, "a surface path of one point is not a curve");
+    return core::make_error(core::ErrorCode::kInvalidArgument,
+                            "a surface path of one point is not a curve");
   return Curve::polyline(std::move(points));
 }
 

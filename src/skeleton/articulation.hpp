@@ -11,11 +11,19 @@
 #include "kinema/math/rigid_transform.hpp"
 #include "kinema/skeleton/skeleton.hpp"
 
-// The hot loops (forward kinematics, Jacobians) carry KINEMA_HOT_CLONES (core/detail/hot_clones.hpp).
+// The hot loops (forward kinematics, Jacobians) carry KINEMA_HOT_CLONES
+// (core/detail/hot_clones.hpp).
 
 namespace kinema::skeleton::detail {
 
-enum Kind : std::int32_t { kFixed = 0, kRevolute = 1, kPrismatic = 2, kBall = 3, kFree = 4, kChannels = 5 };
+enum Kind : std::int32_t {
+  kFixed = 0,
+  kRevolute = 1,
+  kPrismatic = 2,
+  kBall = 3,
+  kFree = 4,
+  kChannels = 5
+};
 
 // Unit quaternion of a rotation by `angle` about the unit `axis`.
 // (Polynomial sincos from math/detail/fast_math.hpp, ≤ 4e-16: libm's calls were most of the cost
@@ -33,9 +41,12 @@ inline math::Quat times_axis_rotation(const math::Quat& q, int code, double angl
   const double s = h.sin;
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
   switch (code % 3) {
-    case 0: return {w * c - x * s, x * c + w * s, y * c + z * s, z * c - y * s};
-    case 1: return {w * c - y * s, x * c - z * s, y * c + w * s, z * c + x * s};
-    default: return {w * c - z * s, x * c + y * s, y * c - x * s, z * c + w * s};
+    case 0:
+      return {w * c - x * s, x * c + w * s, y * c + z * s, z * c - y * s};
+    case 1:
+      return {w * c - y * s, x * c - z * s, y * c + w * s, z * c + x * s};
+    default:
+      return {w * c - z * s, x * c + y * s, y * c - x * s, z * c + w * s};
   }
 }
 
@@ -53,9 +64,15 @@ inline math::RigidTransform articulation_transform(const Skeleton::Layout& L, st
                                                    const double* v) noexcept {
   math::RigidTransform a;
   switch (L.kind[k]) {
-    case kRevolute: a.rotation = axis_rotation(L.axis[k], v[0]); break;
-    case kPrismatic: a.translation = v[0] * L.axis[k]; break;
-    case kBall: a.rotation = quat_from_values(v); break;
+    case kRevolute:
+      a.rotation = axis_rotation(L.axis[k], v[0]);
+      break;
+    case kPrismatic:
+      a.translation = v[0] * L.axis[k];
+      break;
+    case kBall:
+      a.rotation = quat_from_values(v);
+      break;
     case kFree:
       a.translation = math::Vec3(v[0], v[1], v[2]);
       a.rotation = quat_from_values(v + 3);
@@ -76,15 +93,18 @@ inline math::RigidTransform articulation_transform(const Skeleton::Layout& L, st
       }
       break;
     }
-    default: break;
+    default:
+      break;
   }
   return a;
 }
 
 // c_from_a = c_from_b · b_from_a, inline and without the renormalisation RigidTransform's
 // operator* does (inputs here are unit; the error stays at rounding level along a chain).
-inline math::RigidTransform compose(const math::RigidTransform& c_from_b, const math::RigidTransform& b_from_a) noexcept {
-  return {c_from_b.rotation * b_from_a.rotation, c_from_b.rotation * b_from_a.translation + c_from_b.translation};
+inline math::RigidTransform compose(const math::RigidTransform& c_from_b,
+                                    const math::RigidTransform& b_from_a) noexcept {
+  return {c_from_b.rotation * b_from_a.rotation,
+          c_from_b.rotation * b_from_a.translation + c_from_b.translation};
 }
 
 // parent_from_joint = offset · A or A · offset. Most offsets (all of BVH's) are pure translations.
@@ -93,11 +113,14 @@ inline math::RigidTransform compose_local(const Skeleton::Layout& L, std::size_t
 
 // parent_from_joint of joint k for its values v. A revolute joint after its offset is the offset
 // turned about the axis: (O.rotation · R(axis, θ), O.translation), with no general composition.
-inline math::RigidTransform local_of(const Skeleton::Layout& L, std::size_t k, const double* v) noexcept {
+inline math::RigidTransform local_of(const Skeleton::Layout& L, std::size_t k,
+                                     const double* v) noexcept {
   if (L.kind[k] == kRevolute && L.before_offset[k] == 0) {
     const math::RigidTransform& o = L.offset[k];
     const int code = L.revolute_axis[k];
-    return {code >= 0 ? times_axis_rotation(o.rotation, code, v[0]) : o.rotation * axis_rotation(L.axis[k], v[0]), o.translation};
+    return {code >= 0 ? times_axis_rotation(o.rotation, code, v[0])
+                      : o.rotation * axis_rotation(L.axis[k], v[0]),
+            o.translation};
   }
   return compose_local(L, k, articulation_transform(L, k, v));
 }

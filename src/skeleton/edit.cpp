@@ -1,9 +1,9 @@
 #include "kinema/skeleton/edit.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/pose.hpp"
@@ -32,28 +32,35 @@ core::Result<void> invert_articulation(const JointDesc& joint, Articulation& inv
     return core::ok();
   }
   if (const auto* c = std::get_if<ChannelJoint>(&a)) {
-    const bool any_translation = std::any_of(c->channels.begin(), c->channels.end(),
-                                             [](const Channel& ch) { return ch.kind == ChannelKind::kTranslation; });
-    const bool any_rotation = std::any_of(c->channels.begin(), c->channels.end(),
-                                          [](const Channel& ch) { return ch.kind == ChannelKind::kRotation; });
+    const bool any_translation =
+        std::any_of(c->channels.begin(), c->channels.end(),
+                    [](const Channel& ch) { return ch.kind == ChannelKind::kTranslation; });
+    const bool any_rotation =
+        std::any_of(c->channels.begin(), c->channels.end(),
+                    [](const Channel& ch) { return ch.kind == ChannelKind::kRotation; });
     if (any_translation && any_rotation) {
-      return make_error(ErrorCode::kUnsupported,
-                        fmt::format("joint '{}' mixes translation and rotation channels; re-rooting through it "
-                                    "would need an articulation kinema does not have",
-                                    joint.name));
+      return make_error(
+          ErrorCode::kUnsupported,
+          fmt::format("joint '{}' mixes translation and rotation channels; re-rooting through it "
+                      "would need an articulation kinema does not have",
+                      joint.name));
     }
     ChannelJoint reversed;
-    for (auto ch = c->channels.rbegin(); ch != c->channels.rend(); ++ch) reversed.channels.push_back({ch->kind, -ch->axis});
+    for (auto ch = c->channels.rbegin(); ch != c->channels.rend(); ++ch)
+      reversed.channels.push_back({ch->kind, -ch->axis});
     inverse = std::move(reversed);
     return core::ok();
   }
-  return make_error(ErrorCode::kUnsupported,
-                    fmt::format("joint '{}' is a ball or free joint; re-rooting through it is not supported", joint.name));
+  return make_error(
+      ErrorCode::kUnsupported,
+      fmt::format("joint '{}' is a ball or free joint; re-rooting through it is not supported",
+                  joint.name));
 }
 
 std::vector<DofLimit> reversed_limits(const JointDesc& joint) {
   std::vector<DofLimit> limits = joint.limits;
-  if (std::holds_alternative<ChannelJoint>(joint.articulation)) std::reverse(limits.begin(), limits.end());
+  if (std::holds_alternative<ChannelJoint>(joint.articulation))
+    std::reverse(limits.begin(), limits.end());
   return limits;
 }
 
@@ -73,10 +80,12 @@ core::Result<SkeletonDesc> reroot(const SkeletonDesc& desc, std::string_view new
   const Skeleton& s = *built;
   const JointId target = s.find(new_root);
   if (!target.valid()) {
-    return make_error(ErrorCode::kInvalidArgument, fmt::format("there is no joint '{}' to re-root at", new_root));
+    return make_error(ErrorCode::kInvalidArgument,
+                      fmt::format("there is no joint '{}' to re-root at", new_root));
   }
   if (s.joint(target).is_site) {
-    return make_error(ErrorCode::kInvalidArgument, fmt::format("'{}' is a site and cannot be a root", new_root));
+    return make_error(ErrorCode::kInvalidArgument,
+                      fmt::format("'{}' is a site and cannot be a root", new_root));
   }
   JointId old_root = target;
   while (s.parent(old_root).valid()) old_root = s.parent(old_root);
@@ -96,8 +105,9 @@ core::Result<SkeletonDesc> reroot(const SkeletonDesc& desc, std::string_view new
     KINEMA_TRY(invert_articulation(edge, child.articulation));
     child.parent = edge.name;
     child.offset = edge.offset.inverse();
-    child.placement = edge.placement == ArticulationPlacement::kAfterOffset ? ArticulationPlacement::kBeforeOffset
-                                                                             : ArticulationPlacement::kAfterOffset;
+    child.placement = edge.placement == ArticulationPlacement::kAfterOffset
+                          ? ArticulationPlacement::kBeforeOffset
+                          : ArticulationPlacement::kAfterOffset;
     child.limits = reversed_limits(edge);
     child.cone.reset();
     child.articulation_name = edge.articulation_name;
@@ -122,12 +132,14 @@ core::Result<SkeletonDesc> extract_subtree(const SkeletonDesc& desc, std::string
   if (!built) return built.error();
   const Skeleton& s = *built;
   const JointId top = s.find(joint);
-  if (!top.valid()) return make_error(ErrorCode::kInvalidArgument, fmt::format("there is no joint '{}'", joint));
+  if (!top.valid())
+    return make_error(ErrorCode::kInvalidArgument, fmt::format("there is no joint '{}'", joint));
   const JointDesc& top_desc = s.joint(top);
   const JointId parent = s.parent(top);
   if (parent.valid() && top_desc.placement == ArticulationPlacement::kBeforeOffset) {
-    return make_error(ErrorCode::kUnsupported,
-                      fmt::format("joint '{}' turns about its parent's origin; it cannot become a root", joint));
+    return make_error(
+        ErrorCode::kUnsupported,
+        fmt::format("joint '{}' turns about its parent's origin; it cannot become a root", joint));
   }
   const std::vector<math::RigidTransform> world = rest_world(s);
   SkeletonDesc out;

@@ -13,11 +13,15 @@ using namespace detail;
 // written (the output may not alias, but the compiler cannot know), and no renormalisation.
 inline void compose(const math::RigidTransform& c_from_b, const math::RigidTransform& b_from_a,
                     math::RigidTransform& c_from_a) noexcept {
-  const double w = c_from_b.rotation.w(), x = c_from_b.rotation.x(), y = c_from_b.rotation.y(), z = c_from_b.rotation.z();
-  const double bw = b_from_a.rotation.w(), bx = b_from_a.rotation.x(), by = b_from_a.rotation.y(), bz = b_from_a.rotation.z();
-  const double vx = b_from_a.translation.x(), vy = b_from_a.translation.y(), vz = b_from_a.translation.z();
+  const double w = c_from_b.rotation.w(), x = c_from_b.rotation.x(), y = c_from_b.rotation.y(),
+               z = c_from_b.rotation.z();
+  const double bw = b_from_a.rotation.w(), bx = b_from_a.rotation.x(), by = b_from_a.rotation.y(),
+               bz = b_from_a.rotation.z();
+  const double vx = b_from_a.translation.x(), vy = b_from_a.translation.y(),
+               vz = b_from_a.translation.z();
   // v' = v + 2w (q × v) + 2 q × (q × v)
-  const double tx = 2.0 * (y * vz - z * vy), ty = 2.0 * (z * vx - x * vz), tz = 2.0 * (x * vy - y * vx);
+  const double tx = 2.0 * (y * vz - z * vy), ty = 2.0 * (z * vx - x * vz),
+               tz = 2.0 * (x * vy - y * vx);
   const double px = vx + w * tx + (y * tz - z * ty) + c_from_b.translation.x();
   const double py = vy + w * ty + (z * tx - x * tz) + c_from_b.translation.y();
   const double pz = vz + w * tz + (x * ty - y * tx) + c_from_b.translation.z();
@@ -44,9 +48,15 @@ math::Mat4 articulation_matrix(const Skeleton::Layout& L, std::size_t k, const d
     return t;
   };
   switch (L.kind[k]) {
-    case kRevolute: m = rotation(L.axis[k], v[0]); break;
-    case kPrismatic: m = translation(v[0] * L.axis[k]); break;
-    case kBall: m.topLeftCorner<3, 3>() = quat_from_values(v).toRotationMatrix(); break;
+    case kRevolute:
+      m = rotation(L.axis[k], v[0]);
+      break;
+    case kPrismatic:
+      m = translation(v[0] * L.axis[k]);
+      break;
+    case kBall:
+      m.topLeftCorner<3, 3>() = quat_from_values(v).toRotationMatrix();
+      break;
     case kFree:
       m = translation(math::Vec3(v[0], v[1], v[2]));
       m.topLeftCorner<3, 3>() = quat_from_values(v + 3).toRotationMatrix();
@@ -67,7 +77,8 @@ math::Mat4 articulation_matrix(const Skeleton::Layout& L, std::size_t k, const d
       m = translation(shift) * rotations;
       break;
     }
-    default: break;
+    default:
+      break;
   }
   return m;
 }
@@ -94,9 +105,11 @@ void local_to_world(const Skeleton& skeleton, std::span<const math::RigidTransfo
 }
 
 KINEMA_HOT_CLONES
-void forward_kinematics(const Skeleton& skeleton, std::span<const double> q, std::span<math::RigidTransform> world) {
+void forward_kinematics(const Skeleton& skeleton, std::span<const double> q,
+                        std::span<math::RigidTransform> world) {
   KINEMA_ASSERT(q.size() == skeleton.position_count(), "forward_kinematics: q has the wrong size");
-  KINEMA_ASSERT(world.size() == skeleton.joint_count(), "forward_kinematics: world has the wrong size");
+  KINEMA_ASSERT(world.size() == skeleton.joint_count(),
+                "forward_kinematics: world has the wrong size");
   const auto& L = skeleton.layout();
   const std::size_t n = world.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -111,7 +124,8 @@ void forward_kinematics(const Skeleton& skeleton, std::span<const double> q, std
   }
 }
 
-void update_subtree(const Skeleton& skeleton, JointId root, std::span<const math::RigidTransform> local,
+void update_subtree(const Skeleton& skeleton, JointId root,
+                    std::span<const math::RigidTransform> local,
                     std::span<math::RigidTransform> world) {
   KINEMA_ASSERT(local.size() == skeleton.joint_count() && world.size() == local.size(),
                 "update_subtree: spans must have joint_count() entries");
@@ -127,9 +141,12 @@ void update_subtree(const Skeleton& skeleton, JointId root, std::span<const math
   }
 }
 
-void forward_kinematics_stack(const Skeleton& skeleton, std::span<const double> q, std::span<math::Mat4> world) {
-  KINEMA_ASSERT(q.size() == skeleton.position_count(), "forward_kinematics_stack: q has the wrong size");
-  KINEMA_ASSERT(world.size() == skeleton.joint_count(), "forward_kinematics_stack: world has the wrong size");
+void forward_kinematics_stack(const Skeleton& skeleton, std::span<const double> q,
+                              std::span<math::Mat4> world) {
+  KINEMA_ASSERT(q.size() == skeleton.position_count(),
+                "forward_kinematics_stack: q has the wrong size");
+  KINEMA_ASSERT(world.size() == skeleton.joint_count(),
+                "forward_kinematics_stack: world has the wrong size");
   const auto& L = skeleton.layout();
   // The lecture's traversal: visiting a joint multiplies the current matrix by the joint's offset
   // and articulation; before descending into each child the current matrix is pushed, and popped
@@ -157,12 +174,13 @@ void forward_kinematics_stack(const Skeleton& skeleton, std::span<const double> 
       math::Mat4 offset = math::Mat4::Identity();
       offset.topLeftCorner<3, 3>() = L.offset[k].rotation.toRotationMatrix();
       offset.topRightCorner<3, 1>() = L.offset[k].translation;
-      const math::Mat4 motion = articulation_matrix(L, k, q.data() + skeleton.position_begin(v.joint));
+      const math::Mat4 motion =
+          articulation_matrix(L, k, q.data() + skeleton.position_begin(v.joint));
       current = current * (L.before_offset[k] != 0 ? motion * offset : offset * motion);
       world[k] = current;
       const auto kids = skeleton.children(v.joint);
       for (auto c = kids.rbegin(); c != kids.rend(); ++c) {
-        todo.push_back({*c, true});   // pop coming up
+        todo.push_back({*c, true});  // pop coming up
         todo.push_back({*c, false});
       }
     }

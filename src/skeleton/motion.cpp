@@ -1,10 +1,11 @@
 #include "kinema/skeleton/motion.hpp"
 
-#include <cmath>
-
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "articulation.hpp"
+
 #include "kinema/skeleton/pose.hpp"
 
 namespace kinema::skeleton {
@@ -51,7 +52,8 @@ double Motion::duration() const noexcept {
 
 core::Result<Motion> scale_lengths(const Motion& motion, double factor) {
   if (!std::isfinite(factor) || !(factor > 0.0)) {
-    return make_error(ErrorCode::kInvalidArgument, fmt::format("a length scale must be positive, not {}", factor));
+    return make_error(ErrorCode::kInvalidArgument,
+                      fmt::format("a length scale must be positive, not {}", factor));
   }
   SkeletonDesc desc = motion.skeleton.description();
   std::vector<bool> is_length(motion.skeleton.position_count(), false);
@@ -61,9 +63,11 @@ core::Result<Motion> scale_lengths(const Motion& motion, double factor) {
     const JointId j{static_cast<std::int32_t>(k)};
     const auto at = static_cast<std::size_t>(motion.skeleton.position_begin(j));
     if (std::holds_alternative<PrismaticJoint>(joint.articulation)) is_length[at] = true;
-    if (std::holds_alternative<FreeJoint>(joint.articulation)) is_length[at] = is_length[at + 1] = is_length[at + 2] = true;
+    if (std::holds_alternative<FreeJoint>(joint.articulation))
+      is_length[at] = is_length[at + 1] = is_length[at + 2] = true;
     if (const auto* c = std::get_if<ChannelJoint>(&joint.articulation)) {
-      for (std::size_t i = 0; i < c->channels.size(); ++i) is_length[at + i] = c->channels[i].kind == ChannelKind::kTranslation;
+      for (std::size_t i = 0; i < c->channels.size(); ++i)
+        is_length[at + i] = c->channels[i].kind == ChannelKind::kTranslation;
     }
     for (std::size_t d = 0; d < joint.limits.size(); ++d) {
       if (is_length[at + d]) {
@@ -106,7 +110,8 @@ Motion change_basis(const Motion& motion, const math::Quat& new_from_old) {
   for (std::size_t f = 0; f < out.frame_count; ++f) {
     std::span<double> q = out.frame(f);
     for (std::size_t k = 0; k < motion.skeleton.joint_count(); ++k) {
-      const auto at = static_cast<std::size_t>(motion.skeleton.position_begin(JointId{static_cast<std::int32_t>(k)}));
+      const auto at = static_cast<std::size_t>(
+          motion.skeleton.position_begin(JointId{static_cast<std::int32_t>(k)}));
       std::size_t rot = at;
       if (L.kind[k] == kFree) {
         const math::Vec3 t = turn(math::Vec3(q[at], q[at + 1], q[at + 2]));
@@ -129,19 +134,23 @@ Motion change_basis(const Motion& motion, const math::Quat& new_from_old) {
 
 core::Result<Motion> resample(const Motion& motion, double fps) {
   if (!std::isfinite(fps) || !(fps > 0.0)) {
-    return make_error(ErrorCode::kInvalidArgument, fmt::format("a frame rate must be positive, not {}", fps));
+    return make_error(ErrorCode::kInvalidArgument,
+                      fmt::format("a frame rate must be positive, not {}", fps));
   }
-  if (motion.frame_count == 0) return make_error(ErrorCode::kInvalidArgument, "a motion without frames cannot be resampled");
+  if (motion.frame_count == 0)
+    return make_error(ErrorCode::kInvalidArgument, "a motion without frames cannot be resampled");
   const double step = 1.0 / fps;
   const double span = motion.duration();
   const auto count = static_cast<std::size_t>(std::floor(span / step + 1e-9)) + 1;
   if (count > (std::size_t{1} << 26)) {
-    return make_error(ErrorCode::kInvalidArgument, fmt::format("resampling to {} fps would make {} frames", fps, count));
+    return make_error(ErrorCode::kInvalidArgument,
+                      fmt::format("resampling to {} fps would make {} frames", fps, count));
   }
   const std::size_t n = motion.skeleton.position_count();
   Motion out{motion.skeleton, step, count, std::vector<double>(count * n)};
   for (std::size_t i = 0; i < count; ++i) {
-    const double x = motion.frame_time > 0 ? static_cast<double>(i) * step / motion.frame_time : 0.0;
+    const double x =
+        motion.frame_time > 0 ? static_cast<double>(i) * step / motion.frame_time : 0.0;
     auto a = static_cast<std::size_t>(std::floor(x));
     double f = x - static_cast<double>(a);
     if (a + 1 >= motion.frame_count) {

@@ -1,11 +1,12 @@
 #include "kinema/skeleton/pose.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 
-#include <fmt/format.h>
-
 #include "articulation.hpp"
+
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/interpolation.hpp"
 #include "kinema/math/swing_twist.hpp"
@@ -15,7 +16,9 @@ namespace {
 
 using namespace detail;
 
-std::size_t size_of(const Skeleton& s, JointId j) { return static_cast<std::size_t>(s.position_count(j)); }
+std::size_t size_of(const Skeleton& s, JointId j) {
+  return static_cast<std::size_t>(s.position_count(j));
+}
 
 void write_quat(const math::Quat& q, double* out) {
   out[0] = q.w();
@@ -25,7 +28,8 @@ void write_quat(const math::Quat& q, double* out) {
 }
 
 // The articulation A of joint k that produces `local`.
-math::RigidTransform articulation_of(const Skeleton::Layout& L, std::size_t k, const math::RigidTransform& local) {
+math::RigidTransform articulation_of(const Skeleton::Layout& L, std::size_t k,
+                                     const math::RigidTransform& local) {
   return L.before_offset[k] != 0 ? local * L.offset[k].inverse() : L.offset[k].inverse() * local;
 }
 
@@ -40,7 +44,8 @@ struct ConeAngles {
 ConeAngles cone_angles(const double* values, const ConeLimit& cone) {
   math::SwingTwist st = math::swing_twist(quat_from_values(values), cone.twist_axis);
   if (st.swing.w() < 0) st.swing.coeffs() = -st.swing.coeffs();
-  return {st.swing, 2.0 * std::atan2(st.swing.vec().norm(), st.swing.w()), math::twist_angle(st.twist, cone.twist_axis)};
+  return {st.swing, 2.0 * std::atan2(st.swing.vec().norm(), st.swing.w()),
+          math::twist_angle(st.twist, cone.twist_axis)};
 }
 
 }  // namespace
@@ -49,33 +54,40 @@ std::vector<double> rest_pose(const Skeleton& skeleton) {
   std::vector<double> q(skeleton.position_count(), 0.0);
   const auto& L = skeleton.layout();
   for (std::size_t k = 0; k < skeleton.joint_count(); ++k) {
-    const auto at = static_cast<std::size_t>(skeleton.position_begin(JointId{static_cast<std::int32_t>(k)}));
+    const auto at =
+        static_cast<std::size_t>(skeleton.position_begin(JointId{static_cast<std::int32_t>(k)}));
     if (L.kind[k] == kBall) q[at] = 1.0;
     if (L.kind[k] == kFree) q[at + 3] = 1.0;
   }
   return q;
 }
 
-math::RigidTransform local_transform(const Skeleton& skeleton, JointId j, std::span<const double> values) {
+math::RigidTransform local_transform(const Skeleton& skeleton, JointId j,
+                                     std::span<const double> values) {
   KINEMA_ASSERT(values.size() == size_of(skeleton, j), "local_transform: wrong number of values");
   const auto& L = skeleton.layout();
   return local_of(L, j.index(), values.data());
 }
 
-void local_transforms(const Skeleton& skeleton, std::span<const double> q, std::span<math::RigidTransform> local) {
+void local_transforms(const Skeleton& skeleton, std::span<const double> q,
+                      std::span<math::RigidTransform> local) {
   KINEMA_ASSERT(q.size() == skeleton.position_count(), "local_transforms: q has the wrong size");
-  KINEMA_ASSERT(local.size() == skeleton.joint_count(), "local_transforms: output has the wrong size");
+  KINEMA_ASSERT(local.size() == skeleton.joint_count(),
+                "local_transforms: output has the wrong size");
   const auto& L = skeleton.layout();
   for (std::size_t k = 0; k < local.size(); ++k) {
-    const auto at = static_cast<std::size_t>(skeleton.position_begin(JointId{static_cast<std::int32_t>(k)}));
+    const auto at =
+        static_cast<std::size_t>(skeleton.position_begin(JointId{static_cast<std::int32_t>(k)}));
     local[k] = local_of(L, k, q.data() + at);
   }
 }
 
 core::Result<void> joint_values_from_local_transform(const Skeleton& skeleton, JointId j,
-                                                     const math::RigidTransform& local, std::span<double> values,
+                                                     const math::RigidTransform& local,
+                                                     std::span<double> values,
                                                      std::span<const double> previous) {
-  KINEMA_ASSERT(values.size() == size_of(skeleton, j), "joint_values_from_local_transform: values has the wrong size");
+  KINEMA_ASSERT(values.size() == size_of(skeleton, j),
+                "joint_values_from_local_transform: values has the wrong size");
   KINEMA_ASSERT(previous.empty() || previous.size() == values.size(),
                 "joint_values_from_local_transform: previous has the wrong size");
   const auto& L = skeleton.layout();
@@ -83,9 +95,15 @@ core::Result<void> joint_values_from_local_transform(const Skeleton& skeleton, J
   const math::RigidTransform a = articulation_of(L, k, local);
   double* v = values.data();
   switch (L.kind[k]) {
-    case kRevolute: v[0] = math::twist_angle(a.rotation, L.axis[k]); break;
-    case kPrismatic: v[0] = a.translation.dot(L.axis[k]); break;
-    case kBall: write_quat(a.rotation, v); break;
+    case kRevolute:
+      v[0] = math::twist_angle(a.rotation, L.axis[k]);
+      break;
+    case kPrismatic:
+      v[0] = a.translation.dot(L.axis[k]);
+      break;
+    case kBall:
+      write_quat(a.rotation, v);
+      break;
     case kFree:
       v[0] = a.translation.x();
       v[1] = a.translation.y();
@@ -107,44 +125,55 @@ core::Result<void> joint_values_from_local_transform(const Skeleton& skeleton, J
       if (rotations == 0) break;
       if (rotations == 1) {
         for (std::size_t c = begin; c < end; ++c) {
-          if (L.channels[c].kind == ChannelKind::kRotation) v[c - begin] = math::twist_angle(a.rotation, L.channels[c].axis);
+          if (L.channels[c].kind == ChannelKind::kRotation)
+            v[c - begin] = math::twist_angle(a.rotation, L.channels[c].axis);
         }
         break;
       }
       const auto triple = euler_triple(L, k);
       if (!triple) {
-        return core::make_error(core::ErrorCode::kUnsupported,
-                                fmt::format("joint '{}' has rotation channels that are not an Euler triple about "
-                                            "coordinate axes; its values cannot be recovered from a rotation",
-                                            skeleton.name(j)));
+        return core::make_error(
+            core::ErrorCode::kUnsupported,
+            fmt::format("joint '{}' has rotation channels that are not an Euler triple about "
+                        "coordinate axes; its values cannot be recovered from a rotation",
+                        skeleton.name(j)));
       }
       math::EulerAngles e;
       if (previous.empty()) {
         e = math::euler_from_quat(a.rotation, triple->convention);
       } else {
         math::Vec3 before;
-        for (std::size_t i = 0; i < 3; ++i) before[static_cast<Eigen::Index>(i)] = triple->sign[i] * previous[triple->channel[i]];
+        for (std::size_t i = 0; i < 3; ++i)
+          before[static_cast<Eigen::Index>(i)] = triple->sign[i] * previous[triple->channel[i]];
         e = math::euler_from_quat_continuous(a.rotation, triple->convention, before);
       }
-      for (std::size_t i = 0; i < 3; ++i) v[triple->channel[i]] = triple->sign[i] * e.angles[static_cast<Eigen::Index>(i)];
+      for (std::size_t i = 0; i < 3; ++i)
+        v[triple->channel[i]] = triple->sign[i] * e.angles[static_cast<Eigen::Index>(i)];
       break;
     }
-    default: break;
+    default:
+      break;
   }
   return core::ok();
 }
 
-core::Result<void> pose_from_local_transforms(const Skeleton& skeleton, std::span<const math::RigidTransform> local,
-                                              std::span<double> q, std::span<const double> previous) {
-  KINEMA_ASSERT(local.size() == skeleton.joint_count(), "pose_from_local_transforms: local has the wrong size");
-  KINEMA_ASSERT(q.size() == skeleton.position_count(), "pose_from_local_transforms: q has the wrong size");
-  KINEMA_ASSERT(previous.empty() || previous.size() == q.size(), "pose_from_local_transforms: previous size");
+core::Result<void> pose_from_local_transforms(const Skeleton& skeleton,
+                                              std::span<const math::RigidTransform> local,
+                                              std::span<double> q,
+                                              std::span<const double> previous) {
+  KINEMA_ASSERT(local.size() == skeleton.joint_count(),
+                "pose_from_local_transforms: local has the wrong size");
+  KINEMA_ASSERT(q.size() == skeleton.position_count(),
+                "pose_from_local_transforms: q has the wrong size");
+  KINEMA_ASSERT(previous.empty() || previous.size() == q.size(),
+                "pose_from_local_transforms: previous size");
   for (std::size_t k = 0; k < local.size(); ++k) {
     const JointId j{static_cast<std::int32_t>(k)};
     const auto at = static_cast<std::size_t>(skeleton.position_begin(j));
     const std::size_t n = size_of(skeleton, j);
-    auto done = joint_values_from_local_transform(skeleton, j, local[k], q.subspan(at, n),
-                                                  previous.empty() ? previous : previous.subspan(at, n));
+    auto done =
+        joint_values_from_local_transform(skeleton, j, local[k], q.subspan(at, n),
+                                          previous.empty() ? previous : previous.subspan(at, n));
     if (!done) return done;
   }
   return core::ok();
@@ -173,7 +202,8 @@ bool within_limits(const Skeleton& skeleton, std::span<const double> q, double t
     const auto dof = static_cast<std::size_t>(skeleton.dof_begin(j));
     for (std::size_t d = 0; d < size_of(skeleton, j); ++d) {
       const double x = q[at + d];
-      if (!(x >= limits[dof + d].lower - tolerance && x <= limits[dof + d].upper + tolerance)) return false;
+      if (!(x >= limits[dof + d].lower - tolerance && x <= limits[dof + d].upper + tolerance))
+        return false;
     }
   }
   return true;
@@ -200,7 +230,8 @@ bool clamp_to_limits(const Skeleton& skeleton, std::span<double> q) {
         const math::Vec3 axis = a.swing.vec().normalized();
         swing_q = axis_rotation(axis, cone->max_swing);
       }
-      write_quat((swing_q * axis_rotation(cone->twist_axis, clamped_twist)).normalized(), q.data() + at);
+      write_quat((swing_q * axis_rotation(cone->twist_axis, clamped_twist)).normalized(),
+                 q.data() + at);
       changed = true;
       continue;
     }
@@ -219,9 +250,10 @@ bool clamp_to_limits(const Skeleton& skeleton, std::span<double> q) {
   return changed;
 }
 
-void integrate(const Skeleton& skeleton, std::span<const double> q, std::span<const double> v, double dt,
-               std::span<double> out) {
-  KINEMA_ASSERT(q.size() == skeleton.position_count() && out.size() == q.size(), "integrate: q size");
+void integrate(const Skeleton& skeleton, std::span<const double> q, std::span<const double> v,
+               double dt, std::span<double> out) {
+  KINEMA_ASSERT(q.size() == skeleton.position_count() && out.size() == q.size(),
+                "integrate: q size");
   KINEMA_ASSERT(v.size() == skeleton.dof_count(), "integrate: v size");
   const auto& L = skeleton.layout();
   for (std::size_t k = 0; k < skeleton.joint_count(); ++k) {
@@ -232,18 +264,21 @@ void integrate(const Skeleton& skeleton, std::span<const double> q, std::span<co
       const std::size_t r = L.kind[k] == kBall ? 0 : 3;
       for (std::size_t i = 0; i < r; ++i) out[at + i] = q[at + i] + dt * v[dof + i];
       const math::Vec3 omega(v[dof + r], v[dof + r + 1], v[dof + r + 2]);
-      write_quat((quat_from_values(q.data() + at + r) * math::quat_from_rotvec(omega * dt)).normalized(),
-                 out.data() + at + r);
+      write_quat(
+          (quat_from_values(q.data() + at + r) * math::quat_from_rotvec(omega * dt)).normalized(),
+          out.data() + at + r);
       continue;
     }
-    for (std::size_t i = 0; i < size_of(skeleton, j); ++i) out[at + i] = q[at + i] + dt * v[dof + i];
+    for (std::size_t i = 0; i < size_of(skeleton, j); ++i)
+      out[at + i] = q[at + i] + dt * v[dof + i];
   }
 }
 
-void interpolate_pose(const Skeleton& skeleton, std::span<const double> a, std::span<const double> b, double t,
-                      std::span<double> out) {
-  KINEMA_ASSERT(a.size() == skeleton.position_count() && b.size() == a.size() && out.size() == a.size(),
-                "interpolate_pose: sizes");
+void interpolate_pose(const Skeleton& skeleton, std::span<const double> a,
+                      std::span<const double> b, double t, std::span<double> out) {
+  KINEMA_ASSERT(
+      a.size() == skeleton.position_count() && b.size() == a.size() && out.size() == a.size(),
+      "interpolate_pose: sizes");
   const auto& L = skeleton.layout();
   for (std::size_t k = 0; k < skeleton.joint_count(); ++k) {
     const JointId j{static_cast<std::int32_t>(k)};
@@ -262,21 +297,25 @@ void interpolate_pose(const Skeleton& skeleton, std::span<const double> a, std::
       for (std::size_t i = 0; i < n; ++i) out[at + i] = a[at + i] + t * (b[at + i] - a[at + i]);
       continue;
     }
-    // Rotation part by slerp, read back as the angles nearest the linear blend; translations linear.
+    // Rotation part by slerp, read back as the angles nearest the linear blend; translations
+    // linear.
     math::Quat qa = math::Quat::Identity();
     math::Quat qb = math::Quat::Identity();
     math::Vec3 blend;
     for (std::size_t i = 0; i < 3; ++i) {
       const std::size_t c = at + static_cast<std::size_t>(triple->channel[i]);
-      const math::Vec3 axis = L.channels[static_cast<std::size_t>(L.channel_begin[k]) + triple->channel[i]].axis;
+      const math::Vec3 axis =
+          L.channels[static_cast<std::size_t>(L.channel_begin[k]) + triple->channel[i]].axis;
       qa = qa * axis_rotation(axis, a[c]);
       qb = qb * axis_rotation(axis, b[c]);
       blend[static_cast<Eigen::Index>(i)] = triple->sign[i] * (a[c] + t * (b[c] - a[c]));
     }
     for (std::size_t i = 0; i < n; ++i) out[at + i] = a[at + i] + t * (b[at + i] - a[at + i]);
-    const math::EulerAngles e = math::euler_from_quat_continuous(math::slerp(qa, qb, t), triple->convention, blend);
+    const math::EulerAngles e =
+        math::euler_from_quat_continuous(math::slerp(qa, qb, t), triple->convention, blend);
     for (std::size_t i = 0; i < 3; ++i) {
-      out[at + static_cast<std::size_t>(triple->channel[i])] = triple->sign[i] * e.angles[static_cast<Eigen::Index>(i)];
+      out[at + static_cast<std::size_t>(triple->channel[i])] =
+          triple->sign[i] * e.angles[static_cast<Eigen::Index>(i)];
     }
   }
 }

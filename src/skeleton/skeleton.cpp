@@ -1,12 +1,12 @@
 #include "kinema/skeleton/skeleton.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <string>
 #include <type_traits>
-
-#include <fmt/format.h>
 
 namespace kinema::skeleton {
 namespace {
@@ -49,13 +49,15 @@ core::Result<void> validate_joint(const JointDesc& joint) {
   const bool ball = std::holds_alternative<BallJoint>(joint.articulation);
   const bool free = std::holds_alternative<FreeJoint>(joint.articulation);
   if (!joint.limits.empty()) {
-    if (ball || free) return bad("has per-DOF limits, which ball and free joints do not take (use a cone)");
+    if (ball || free)
+      return bad("has per-DOF limits, which ball and free joints do not take (use a cone)");
     if (static_cast<int>(joint.limits.size()) != dofs) {
       return bad(fmt::format("has {} limits for {} degrees of freedom", joint.limits.size(), dofs));
     }
     for (const DofLimit& limit : joint.limits) {
       if (std::isnan(limit.lower) || std::isnan(limit.upper) || limit.lower > limit.upper) {
-        return bad(fmt::format("has a limit [{}, {}] that is not an interval", limit.lower, limit.upper));
+        return bad(
+            fmt::format("has a limit [{}, {}] that is not an interval", limit.lower, limit.upper));
       }
     }
   }
@@ -63,8 +65,9 @@ core::Result<void> validate_joint(const JointDesc& joint) {
     if (!ball) return bad("has a cone limit but is not a ball joint");
     const ConeLimit& cone = *joint.cone;
     if (!unit_axis(cone.twist_axis)) return bad("has a cone twist axis that is not a unit vector");
-    if (!(cone.max_swing >= 0.0) || !(cone.min_twist <= cone.max_twist) || !std::isfinite(cone.max_swing) ||
-        !std::isfinite(cone.min_twist) || !std::isfinite(cone.max_twist)) {
+    if (!(cone.max_swing >= 0.0) || !(cone.min_twist <= cone.max_twist) ||
+        !std::isfinite(cone.max_swing) || !std::isfinite(cone.min_twist) ||
+        !std::isfinite(cone.max_twist)) {
       return bad("has a cone limit with a negative swing or an empty twist range");
     }
   }
@@ -81,7 +84,8 @@ int position_count(const Articulation& articulation) noexcept {
       [](const auto& a) -> int {
         using T = std::decay_t<decltype(a)>;
         if constexpr (std::is_same_v<T, FixedJoint>) return 0;
-        if constexpr (std::is_same_v<T, RevoluteJoint> || std::is_same_v<T, PrismaticJoint>) return 1;
+        if constexpr (std::is_same_v<T, RevoluteJoint> || std::is_same_v<T, PrismaticJoint>)
+          return 1;
         if constexpr (std::is_same_v<T, BallJoint>) return 4;
         if constexpr (std::is_same_v<T, FreeJoint>) return 7;
         if constexpr (std::is_same_v<T, ChannelJoint>) return static_cast<int>(a.channels.size());
@@ -105,10 +109,12 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
   for (std::size_t i = 0; i < n; ++i) {
     const JointDesc& joint = desc.joints[i];
     if (joint.name.empty()) {
-      return make_error(ErrorCode::kInvalidArgument, fmt::format("joint {} has an empty name", i + 1));
+      return make_error(ErrorCode::kInvalidArgument,
+                        fmt::format("joint {} has an empty name", i + 1));
     }
     if (!index.emplace(joint.name, i).second) {
-      return make_error(ErrorCode::kInvalidArgument, fmt::format("two joints are called '{}'", joint.name));
+      return make_error(ErrorCode::kInvalidArgument,
+                        fmt::format("two joints are called '{}'", joint.name));
     }
     KINEMA_TRY(validate_joint(joint));
   }
@@ -122,13 +128,13 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
     }
     const auto it = index.find(joint.parent);
     if (it == index.end()) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        fmt::format("{} has an unknown parent '{}'", joint_label(joint), joint.parent));
+      return make_error(ErrorCode::kInvalidArgument, fmt::format("{} has an unknown parent '{}'",
+                                                                 joint_label(joint), joint.parent));
     }
     if (desc.joints[it->second].is_site) {
       return make_error(ErrorCode::kInvalidArgument,
-                        fmt::format("{} has the site '{}' as parent; sites are leaves", joint_label(joint),
-                                    joint.parent));
+                        fmt::format("{} has the site '{}' as parent; sites are leaves",
+                                    joint_label(joint), joint.parent));
     }
     children[it->second].push_back(i);
   }
@@ -146,7 +152,8 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
   if (order.size() != n) {
     std::vector<bool> seen(n, false);
     for (const std::size_t i : order) seen[i] = true;
-    const auto lost = static_cast<std::size_t>(std::find(seen.begin(), seen.end(), false) - seen.begin());
+    const auto lost =
+        static_cast<std::size_t>(std::find(seen.begin(), seen.end(), false) - seen.begin());
     return make_error(ErrorCode::kInvalidArgument,
                       fmt::format("{} is part of a cycle of parents (no root above it)",
                                   joint_label(desc.joints[lost])));
@@ -182,17 +189,20 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
     L.kind[k] = static_cast<std::int32_t>(joint.articulation.index());
     L.offset[k] = kept.offset;
     L.before_offset[k] = joint.placement == ArticulationPlacement::kBeforeOffset ? 1 : 0;
-    L.offset_is_translation[k] = kept.offset.rotation.coeffs() == math::Quat::Identity().coeffs() ? 1 : 0;
+    L.offset_is_translation[k] =
+        kept.offset.rotation.coeffs() == math::Quat::Identity().coeffs() ? 1 : 0;
     L.channel_begin[k] = static_cast<std::int32_t>(L.channels.size());
     L.revolute_axis.push_back(-1);
     if (const auto* r = std::get_if<RevoluteJoint>(&joint.articulation)) {
       L.axis[k] = r->axis.normalized();
       for (int a = 0; a < 3; ++a) {
         if (L.axis[k] == math::Vec3::Unit(a)) L.revolute_axis.back() = static_cast<std::int8_t>(a);
-        if (L.axis[k] == -math::Vec3::Unit(a)) L.revolute_axis.back() = static_cast<std::int8_t>(a + 3);
+        if (L.axis[k] == -math::Vec3::Unit(a))
+          L.revolute_axis.back() = static_cast<std::int8_t>(a + 3);
       }
     }
-    if (const auto* p = std::get_if<PrismaticJoint>(&joint.articulation)) L.axis[k] = p->axis.normalized();
+    if (const auto* p = std::get_if<PrismaticJoint>(&joint.articulation))
+      L.axis[k] = p->axis.normalized();
     if (const auto* c = std::get_if<ChannelJoint>(&joint.articulation)) {
       for (Channel ch : c->channels) {
         ch.axis.normalize();
@@ -207,7 +217,8 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
     }
     const int dofs = skeleton::dof_count(joint.articulation);
     for (int d = 0; d < dofs; ++d) {
-      s.dof_limits_.push_back(joint.limits.empty() ? DofLimit{} : joint.limits[static_cast<std::size_t>(d)]);
+      s.dof_limits_.push_back(joint.limits.empty() ? DofLimit{}
+                                                   : joint.limits[static_cast<std::size_t>(d)]);
     }
   }
   s.position_begin_[n] = q_at;
@@ -219,9 +230,14 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
     std::vector<std::int32_t> order_by_depth(n);
     for (std::size_t k = 0; k < n; ++k) order_by_depth[k] = static_cast<std::int32_t>(k);
     std::vector<int> joint_depth(n, 0);
-    for (std::size_t k = 0; k < n; ++k) joint_depth[k] = s.parent_[k] < 0 ? 0 : joint_depth[static_cast<std::size_t>(s.parent_[k])] + 1;
+    for (std::size_t k = 0; k < n; ++k)
+      joint_depth[k] =
+          s.parent_[k] < 0 ? 0 : joint_depth[static_cast<std::size_t>(s.parent_[k])] + 1;
     std::stable_sort(order_by_depth.begin(), order_by_depth.end(),
-                     [&](std::int32_t a, std::int32_t b) { return joint_depth[static_cast<std::size_t>(a)] < joint_depth[static_cast<std::size_t>(b)]; });
+                     [&](std::int32_t a, std::int32_t b) {
+                       return joint_depth[static_cast<std::size_t>(a)] <
+                              joint_depth[static_cast<std::size_t>(b)];
+                     });
     L.breadth_first = order_by_depth;
   }
   L.position_begin = s.position_begin_;
@@ -240,7 +256,8 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
     if (k < n) open.push_back(k);
   }
   s.by_name_.reserve(n);
-  for (std::size_t k = 0; k < n; ++k) s.by_name_.emplace_back(s.desc_.joints[k].name, static_cast<std::int32_t>(k));
+  for (std::size_t k = 0; k < n; ++k)
+    s.by_name_.emplace_back(s.desc_.joints[k].name, static_cast<std::int32_t>(k));
   std::sort(s.by_name_.begin(), s.by_name_.end());
   return s;
 }
@@ -274,8 +291,9 @@ int Skeleton::depth(JointId j) const {
 }
 
 JointId Skeleton::find(std::string_view name) const {
-  const auto it = std::lower_bound(by_name_.begin(), by_name_.end(), name,
-                                   [](const auto& entry, std::string_view key) { return entry.first < key; });
+  const auto it =
+      std::lower_bound(by_name_.begin(), by_name_.end(), name,
+                       [](const auto& entry, std::string_view key) { return entry.first < key; });
   if (it == by_name_.end() || it->first != name) return JointId::invalid();
   return JointId{it->second};
 }
@@ -339,12 +357,14 @@ std::vector<JointId> Skeleton::chain(JointId from, JointId to) const {
 
 std::vector<bool> Skeleton::subtree_mask(JointId j) const {
   std::vector<bool> mask(parent_.size(), false);
-  for (std::size_t k = checked(j); k < static_cast<std::size_t>(subtree_end_[j.index()]); ++k) mask[k] = true;
+  for (std::size_t k = checked(j); k < static_cast<std::size_t>(subtree_end_[j.index()]); ++k)
+    mask[k] = true;
   return mask;
 }
 
 bool Skeleton::is_ancestor(JointId ancestor, JointId j) const {
-  return checked(ancestor) <= checked(j) && j.index() < static_cast<std::size_t>(subtree_end_[ancestor.index()]);
+  return checked(ancestor) <= checked(j) &&
+         j.index() < static_cast<std::size_t>(subtree_end_[ancestor.index()]);
 }
 
 }  // namespace kinema::skeleton

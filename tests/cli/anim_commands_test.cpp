@@ -8,8 +8,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "kinema/cli/app.hpp"
 #include "kinema_test/cli_runner.hpp"
+#include "kinema_test/paths.hpp"
+
+#include "kinema/cli/app.hpp"
 #include "kinema/io/clip_json.hpp"
 #include "kinema/math/types.hpp"
 
@@ -19,7 +21,8 @@ namespace {
 using Outcome = test::CliOutcome;
 using test::run_cli;
 
-const std::string kBall = std::string(KINEMA_SOURCE_DIR) + "/examples/clips/bouncing_ball.json";
+const std::string kBall =
+    kinema::test::source_dir().string() + "/examples/clips/bouncing_ball.json";
 
 std::vector<nlohmann::json> lines_of(const std::string& text) {
   std::vector<nlohmann::json> lines;
@@ -37,15 +40,19 @@ TEST(AnimSample, PrintsOneJsonObjectPerTime) {
   EXPECT_EQ(lines[1]["t"], 0.75);
   // Bounce easing out from 1 to 0 over 1.5 s at 0.75 s: 1 − 7.5625 (0.5 − 1.5/2.75)² − 0.75.
   const double u = 0.5 - 1.5 / 2.75;
-  EXPECT_NEAR(lines[1]["values"]["ball.height"].get<double>(), 1.0 - (7.5625 * u * u + 0.75), 1e-12);
-  EXPECT_EQ(lines[0]["values"]["ball.rotation"], (nlohmann::json{1.0, 0.0, 0.0, 0.0}));  // [w, x, y, z]
+  EXPECT_NEAR(lines[1]["values"]["ball.height"].get<double>(), 1.0 - (7.5625 * u * u + 0.75),
+              1e-12);
+  EXPECT_EQ(lines[0]["values"]["ball.rotation"],
+            (nlohmann::json{1.0, 0.0, 0.0, 0.0}));  // [w, x, y, z]
   EXPECT_EQ(lines[0]["values"]["material.base_color"], (nlohmann::json{1.0, 0.0, 0.0}));
-  EXPECT_EQ(lines[2]["values"]["ball.position"], (nlohmann::json{2.0, 0.0, 0.0}));  // held after the end
+  EXPECT_EQ(lines[2]["values"]["ball.position"],
+            (nlohmann::json{2.0, 0.0, 0.0}));  // held after the end
   // The clip's frame grid.
   const Outcome grid = run_cli({"anim", "sample", kBall, "--rate", "24"});
   ASSERT_EQ(grid.code, 0) << grid.err;
   EXPECT_EQ(lines_of(grid.out).size(), 49u);
-  const Outcome part = run_cli({"anim", "sample", kBall, "--rate", "10", "--from", "0.5", "--to", "1.05"});
+  const Outcome part =
+      run_cli({"anim", "sample", kBall, "--rate", "10", "--from", "0.5", "--to", "1.05"});
   const auto part_lines = lines_of(part.out);
   ASSERT_EQ(part_lines.size(), 7u);
   EXPECT_EQ(part_lines.back()["t"], 1.05);
@@ -86,8 +93,8 @@ TEST(AnimReduce, WritesAReducedClipWithinTolerance) {
   const auto dir = std::filesystem::temp_directory_path() / "kinema_anim_reduce_test";
   std::filesystem::create_directories(dir);
   ASSERT_TRUE(io::write_clip_json(dir / "dense.json", d));
-  const Outcome o = run_cli({"anim", "reduce", (dir / "dense.json").string(), "--tolerance", "1e-4", "-o",
-                             (dir / "reduced.json").string()});
+  const Outcome o = run_cli({"anim", "reduce", (dir / "dense.json").string(), "--tolerance", "1e-4",
+                             "-o", (dir / "reduced.json").string()});
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_NE(o.out.find("241 keys ->"), std::string::npos) << o.out;
   const auto reduced = io::read_clip_json(dir / "reduced.json").value();
@@ -107,7 +114,7 @@ namespace kinema::cli {
 namespace {
 
 TEST(PathFrames, PrintsOneFramePerLineWithTheExactKeys) {
-  const std::string file = std::string(KINEMA_SOURCE_DIR) + "/examples/paths/two_circles.json";
+  const std::string file = kinema::test::source_dir().string() + "/examples/paths/two_circles.json";
   const Outcome o = run_cli({"path", "frames", file, "--samples", "11"});
   ASSERT_EQ(o.code, 0) << o.err;
   const auto lines = lines_of(o.out);
@@ -115,7 +122,8 @@ TEST(PathFrames, PrintsOneFramePerLineWithTheExactKeys) {
   for (const auto& line : lines) {
     std::vector<std::string> keys;
     for (const auto& [k, v] : line.items()) keys.push_back(k);
-    EXPECT_EQ(keys, (std::vector<std::string>{"flags", "position", "rotation", "s", "u"}));  // nlohmann sorts
+    EXPECT_EQ(keys, (std::vector<std::string>{"flags", "position", "rotation", "s",
+                                              "u"}));  // nlohmann sorts
     EXPECT_EQ(line["rotation"].size(), 4u);
     double norm = 0;
     for (const auto& c : line["rotation"]) norm += c.get<double>() * c.get<double>();
@@ -123,8 +131,8 @@ TEST(PathFrames, PrintsOneFramePerLineWithTheExactKeys) {
   }
   EXPECT_EQ(lines[5]["flags"], (nlohmann::json{"curvature_jump", "flip"}));  // the join, halfway
   EXPECT_NEAR(lines.back()["s"].get<double>(), 5.0 * math::kPi, 1e-9);
-  for (const auto& args : std::vector<std::vector<std::string>>{{"path", "frames", file, "--samples", "1"},
-                                                                {"path", "frames", "/no/such.json"}}) {
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"path", "frames", file, "--samples", "1"}, {"path", "frames", "/no/such.json"}}) {
     const Outcome bad = run_cli(args);
     EXPECT_EQ(bad.code, kExitUsage);
     EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
@@ -134,10 +142,11 @@ TEST(PathFrames, PrintsOneFramePerLineWithTheExactKeys) {
 // On the bundled unit icosphere the three methods join (1, 0, 0) to (0, 0, 1); the geodesic is the
 // shortest and close to the great circle's π/2 (the mesh is inscribed, so slightly shorter).
 TEST(PathSurface, PrintsPointsWithNormalsAndTheTotalLength) {
-  const std::string mesh = std::string(KINEMA_SOURCE_DIR) + "/examples/meshes/icosphere.ply";
+  const std::string mesh = kinema::test::source_dir().string() + "/examples/meshes/icosphere.ply";
   double geodesic = 0.0, plane = 0.0;
   for (const char* method : {"geodesic", "plane", "valley"}) {
-    const Outcome o = run_cli({"path", "surface", mesh, "--from", "1,0,0", "--to", "0,0,1", "--method", method});
+    const Outcome o =
+        run_cli({"path", "surface", mesh, "--from", "1,0,0", "--to", "0,0,1", "--method", method});
     ASSERT_EQ(o.code, 0) << method << ": " << o.err;
     const auto lines = lines_of(o.out);
     ASSERT_GE(lines.size(), 3u);

@@ -1,5 +1,4 @@
 #include "kinema/cli/app.hpp"
-#include "kinema_test/cli_runner.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,10 +6,12 @@
 #include <string>
 #include <vector>
 
+#include "kinema_test/cli_runner.hpp"
+#include "kinema_test/matchers.hpp"
+
 #include "kinema/cli/rotation_text.hpp"
 #include "kinema/math/interpolation.hpp"
 #include "kinema/math/quaternion.hpp"
-#include "kinema_test/matchers.hpp"
 
 namespace kinema::cli {
 namespace {
@@ -18,7 +19,9 @@ namespace {
 using Outcome = test::CliOutcome;
 using test::run_cli;
 
-int count_lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+int count_lines(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
 
 TEST(App, HelpAndVersion) {
   const Outcome help = run_cli({"--help"});
@@ -32,12 +35,17 @@ TEST(App, HelpAndVersion) {
 
 TEST(App, UsageErrorsAreOneLineAndExitTwo) {
   for (const auto& args : std::vector<std::vector<std::string>>{
-           {}, {"bogus"}, {"rot"}, {"rot", "convert"}, {"rot", "convert", "--from", "quat"},
+           {},
+           {"bogus"},
+           {"rot"},
+           {"rot", "convert"},
+           {"rot", "convert", "--from", "quat"},
            {"rot", "convert", "--from", "quat", "--to", "euler:abc"},
            {"rot", "interpolate", "--from", "1 0 0 0", "--to", "0 1 0 0", "--steps", "0"},
            {"rot", "interpolate", "--from", "1 0 0", "--to", "0 1 0 0", "--steps", "3"},
            {"rot", "interpolate", "--from", "1 0 0 0", "--to", "0 1 0 0", "--steps", "x"},
-           {"rot", "interpolate", "--from", "1 0 0 0", "--to", "0 1 0 0", "--steps", "3", "--method", "cubic"}}) {
+           {"rot", "interpolate", "--from", "1 0 0 0", "--to", "0 1 0 0", "--steps", "3",
+            "--method", "cubic"}}) {
     const Outcome o = run_cli(args);
     EXPECT_EQ(o.code, 2) << ::testing::PrintToString(args);
     EXPECT_EQ(count_lines(o.err), 1) << o.err;
@@ -53,14 +61,16 @@ TEST(App, ConvertEulerToQuat) {
 }
 
 TEST(App, MalformedLineStopsTheRun) {
-  const Outcome o = run_cli({"rot", "convert", "--from", "rotvec", "--to", "quat"}, "0 0 0\n0 0\n0 0 1\n");
+  const Outcome o =
+      run_cli({"rot", "convert", "--from", "rotvec", "--to", "quat"}, "0 0 0\n0 0\n0 0 1\n");
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.out, "1 0 0 0\n");
   EXPECT_EQ(o.err, "line 2: expected 3 numbers, found 2\n");
 }
 
 TEST(App, InterpolatePrintsStepsPlusOne) {
-  const Outcome o = run_cli({"rot", "interpolate", "--from", "1 0 0 0", "--to", "0 0 1 0", "--steps", "4"});
+  const Outcome o =
+      run_cli({"rot", "interpolate", "--from", "1 0 0 0", "--to", "0 0 1 0", "--steps", "4"});
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_EQ(count_lines(o.out), 5);
   std::istringstream lines(o.out);
@@ -68,7 +78,8 @@ TEST(App, InterpolatePrintsStepsPlusOne) {
   const RotationFormat quat{};
   for (int i = 0; std::getline(lines, line); ++i) {
     const math::Quat q = parse_rotation(line, quat, false).value();
-    EXPECT_ROTATION_NEAR(q, math::slerp(math::Quat::Identity(), math::Quat(0, 0, 1, 0), i / 4.0), 3e-16);
+    EXPECT_ROTATION_NEAR(q, math::slerp(math::Quat::Identity(), math::Quat(0, 0, 1, 0), i / 4.0),
+                         3e-16);
   }
   for (const char* method : {"nlerp", "euler:xyz", "euler:ZXZ"}) {
     const Outcome m = run_cli({"rot", "interpolate", "--from", "1 0 0 0", "--to", "0.5 0.5 0.5 0.5",
@@ -77,7 +88,9 @@ TEST(App, InterpolatePrintsStepsPlusOne) {
     EXPECT_EQ(count_lines(m.out), 4);
     // Endpoints are the keys.
     const std::string last = m.out.substr(m.out.rfind('\n', m.out.size() - 2) + 1);
-    EXPECT_ROTATION_NEAR(parse_rotation(last, quat, false).value(), math::Quat(0.5, 0.5, 0.5, 0.5), 1e-14) << method;
+    EXPECT_ROTATION_NEAR(parse_rotation(last, quat, false).value(), math::Quat(0.5, 0.5, 0.5, 0.5),
+                         1e-14)
+        << method;
   }
 }
 

@@ -5,11 +5,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "kinema_test/cli_runner.hpp"
+#include "kinema_test/paths.hpp"
+
 #include "kinema/cli/app.hpp"
 #include "kinema/core/file.hpp"
 #include "kinema/io/bvh.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
-#include "kinema_test/cli_runner.hpp"
 
 namespace kinema::cli {
 namespace {
@@ -17,10 +19,10 @@ namespace {
 namespace fs = std::filesystem;
 using test::run_cli;
 
-const std::string kWalk = std::string(KINEMA_SOURCE_DIR) + "/examples/motions/cmu_walk.bvh";
+const std::string kWalk = kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh";
 
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(KINEMA_BINARY_DIR) / "test-output" / "cli-bvh";
+  const fs::path dir = kinema::test::binary_dir() / "test-output" / "cli-bvh";
   fs::create_directories(dir);
   return dir / name;
 }
@@ -30,8 +32,13 @@ int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), 
 TEST(BvhInfo, TextAndJson) {
   const auto text = run_cli({"bvh", "info", kWalk});
   ASSERT_EQ(text.code, 0) << text.err;
-  EXPECT_NE(text.out.find("31 joints + 7 end sites, 96 channels, 278 frames at 0.0083333 s (120 fps)"), std::string::npos) << text.out;
-  EXPECT_NE(text.out.find("Hips: 6 channels Xposition Yposition Zposition Zrotation Yrotation Xrotation"), std::string::npos);
+  EXPECT_NE(
+      text.out.find("31 joints + 7 end sites, 96 channels, 278 frames at 0.0083333 s (120 fps)"),
+      std::string::npos)
+      << text.out;
+  EXPECT_NE(
+      text.out.find("Hips: 6 channels Xposition Yposition Zposition Zrotation Yrotation Xrotation"),
+      std::string::npos);
   const auto json = run_cli({"bvh", "info", kWalk, "--json"});
   ASSERT_EQ(json.code, 0) << json.err;
   const auto doc = nlohmann::json::parse(json.out);
@@ -56,7 +63,8 @@ TEST(BvhInfo, TextAndJson) {
 }
 
 TEST(BvhFk, PrintsTheDocumentedJson) {
-  const auto o = run_cli({"bvh", "fk", kWalk, "--frames", "0,277", "--joints", "Hips,LeftToeBase_End"});
+  const auto o =
+      run_cli({"bvh", "fk", kWalk, "--frames", "0,277", "--joints", "Hips,LeftToeBase_End"});
   ASSERT_EQ(o.code, 0) << o.err;
   const auto doc = nlohmann::json::parse(o.out);
   ASSERT_EQ(doc["frames"].size(), 2u);
@@ -69,13 +77,15 @@ TEST(BvhFk, PrintsTheDocumentedJson) {
   std::vector<math::RigidTransform> w(motion->skeleton.joint_count());
   skeleton::forward_kinematics(motion->skeleton, motion->frame(277), w);
   const auto& expected = w[motion->skeleton.find("LeftToeBase_End").index()];
-  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(toe["position"][i].get<double>(), expected.translation[i]);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_DOUBLE_EQ(toe["position"][i].get<double>(), expected.translation[i]);
   EXPECT_DOUBLE_EQ(toe["rotation"][0].get<double>(), expected.rotation.w());
   // Root position at frame 0 is the file's first three values (the root OFFSET is zero).
   const auto& hips = doc["frames"][0]["joints"]["Hips"]["position"];
   EXPECT_DOUBLE_EQ(hips[1].get<double>(), motion->frame(0)[1]);
   // The walk's root OFFSET is zero, so replacing it changes nothing.
-  const auto replaced = run_cli({"bvh", "fk", kWalk, "--frames", "0,277", "--joints", "Hips,LeftToeBase_End", "--positions", "replace"});
+  const auto replaced = run_cli({"bvh", "fk", kWalk, "--frames", "0,277", "--joints",
+                                 "Hips,LeftToeBase_End", "--positions", "replace"});
   EXPECT_EQ(replaced.out, o.out);
   const auto all = run_cli({"bvh", "fk", kWalk, "--frames", "all"});
   ASSERT_EQ(all.code, 0);
@@ -122,7 +132,8 @@ TEST(Convert, BvhGltfGlbWithScaleUpAndFps) {
   std::vector<math::RigidTransform> a(m->skeleton.joint_count()), b(a.size());
   skeleton::forward_kinematics(m->skeleton, m->frame(10), a);
   skeleton::forward_kinematics(original->skeleton, original->frame(40), b);
-  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_LT((a[k].translation - b[k].translation).norm(), 1e-5);
+  for (std::size_t k = 0; k < a.size(); ++k)
+    EXPECT_LT((a[k].translation - b[k].translation).norm(), 1e-5);
   o = run_cli({"convert", kWalk, "-o", scratch("walk_z.bvh").string(), "--up", "z", "--lossless"});
   ASSERT_EQ(o.code, 0) << o.err;
   const auto z = io::read_bvh(scratch("walk_z.bvh"));
@@ -138,11 +149,14 @@ TEST(Convert, BvhGltfGlbWithScaleUpAndFps) {
   o = run_cli({"convert", kWalk, "-o", scratch("walk.gltf").string(), "--scale", "0.056444"});
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_TRUE(fs::exists(scratch("walk.bin")));
-  o = run_cli({"convert", kWalk, "-o", scratch("walk.glb").string(), "--scale", "0.056444", "--up", "z"});
+  o = run_cli(
+      {"convert", kWalk, "-o", scratch("walk.glb").string(), "--scale", "0.056444", "--up", "z"});
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_GT(fs::file_size(scratch("walk.glb")), 10000u);
-  const std::string flyby = std::string(KINEMA_SOURCE_DIR) + "/examples/paths/flyby_camera.json";
-  o = run_cli({"convert", kWalk, "-o", scratch("walk_cam.gltf").string(), "--scale", "0.056444", "--up", "z", "--camera", flyby});
+  const std::string flyby =
+      kinema::test::source_dir().string() + "/examples/paths/flyby_camera.json";
+  o = run_cli({"convert", kWalk, "-o", scratch("walk_cam.gltf").string(), "--scale", "0.056444",
+               "--up", "z", "--camera", flyby});
   ASSERT_EQ(o.code, 0) << o.err;
   const auto gltf = nlohmann::json::parse(*core::read_file(scratch("walk_cam.gltf")));
   ASSERT_EQ(gltf["cameras"].size(), 1u);

@@ -1,17 +1,19 @@
 // `kinema ik two-link`, `ik solve` and `ik workspace`: the exact JSON, the written files, the
 // one-line errors with exit status 2.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
 
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
+
+#include "kinema_test/cli_runner.hpp"
+#include "kinema_test/paths.hpp"
+#include "kinema_test/shared_data.hpp"
 
 #include "kinema/io/bvh.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
-#include "kinema_test/cli_runner.hpp"
-#include "kinema_test/shared_data.hpp"
 
 namespace kinema::cli {
 namespace {
@@ -38,9 +40,11 @@ TEST(IkCommands, TwoLinkPrintsTheClassBothSolutionsAndTheClosestPose) {
   EXPECT_NEAR(doc["closest"]["distance"].get<double>(), 3.5, 1e-12);
   r = run_cli({"ik", "two-link", "--l1", "1", "--l2", "0.5", "--target", "1.5,0"});
   EXPECT_EQ(nlohmann::json::parse(r.out)["class"], "boundary");
-  for (const auto& bad : {std::vector<std::string>{"ik", "two-link", "--l1", "0", "--l2", "1", "--target", "1,1"},
-                          std::vector<std::string>{"ik", "two-link", "--l1", "1", "--l2", "1", "--target", "1,x"},
-                          std::vector<std::string>{"ik", "two-link", "--l1", "1", "--l2", "1", "--target", "1,2,3"}}) {
+  for (const auto& bad :
+       {std::vector<std::string>{"ik", "two-link", "--l1", "0", "--l2", "1", "--target", "1,1"},
+        std::vector<std::string>{"ik", "two-link", "--l1", "1", "--l2", "1", "--target", "1,x"},
+        std::vector<std::string>{"ik", "two-link", "--l1", "1", "--l2", "1", "--target",
+                                 "1,2,3"}}) {
     r = run_cli(bad);
     EXPECT_EQ(r.code, 2);
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -48,16 +52,18 @@ TEST(IkCommands, TwoLinkPrintsTheClassBothSolutionsAndTheClosestPose) {
 }
 
 TEST(IkCommands, SolveMovesTheCmuArmOntoTheTargetAndWritesTheFrame) {
-  const std::string bvh = std::string(KINEMA_SOURCE_DIR) + "/examples/motions/cmu_walk.bvh";
+  const std::string bvh = kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh";
   const auto motion = io::read_bvh(bvh).value();
   std::vector<math::RigidTransform> world(motion.skeleton.joint_count());
   skeleton::forward_kinematics(motion.skeleton, motion.frame(10), world);
-  const math::Vec3 hand = world[motion.skeleton.find("LeftHand").index()].translation + math::Vec3(2, 3, 1);
+  const math::Vec3 hand =
+      world[motion.skeleton.find("LeftHand").index()].translation + math::Vec3(2, 3, 1);
   const auto out = std::filesystem::temp_directory_path() / "kinema_ik_solve_test.bvh";
   std::filesystem::remove(out);
   const std::string target = fmt::format("{},{},{}", hand.x(), hand.y(), hand.z());
-  auto r = run_cli({"ik", "solve", "--skeleton", bvh, "--frame", "10", "--root", "LeftArm", "--effector", "LeftHand",
-                    "--target", target, "--method", "dls", "-o", out.string()});
+  auto r =
+      run_cli({"ik", "solve", "--skeleton", bvh, "--frame", "10", "--root", "LeftArm", "--effector",
+               "LeftHand", "--target", target, "--method", "dls", "-o", out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto doc = nlohmann::json::parse(r.out);
   EXPECT_EQ(doc["status"], "converged");
@@ -69,14 +75,17 @@ TEST(IkCommands, SolveMovesTheCmuArmOntoTheTargetAndWritesTheFrame) {
   EXPECT_LT((world[solved.skeleton.find("LeftHand").index()].translation - hand).norm(), 1e-6);
   std::filesystem::remove(out);
   // Errors: one line, status 2, no file written.
-  for (const auto& bad : {std::vector<std::string>{"ik", "solve", "--skeleton", bvh, "--effector", "Nope", "--target", "0,0,0"},
-                          std::vector<std::string>{"ik", "solve", "--skeleton", bvh, "--effector", "LeftHand", "--target", "0,0"},
-                          std::vector<std::string>{"ik", "solve", "--skeleton", bvh, "--effector", "LeftHand", "--target",
-                                                   "0,0,0", "--method", "newton"},
-                          std::vector<std::string>{"ik", "solve", "--skeleton", bvh, "--effector", "LeftHand", "--target",
-                                                   "0,0,0", "--root", "RightArm", "-o", out.string()},
-                          std::vector<std::string>{"ik", "solve", "--skeleton", "/nonexistent.bvh", "--effector", "a",
-                                                   "--target", "0,0,0"}}) {
+  for (const auto& bad :
+       {std::vector<std::string>{"ik", "solve", "--skeleton", bvh, "--effector", "Nope", "--target",
+                                 "0,0,0"},
+        std::vector<std::string>{"ik", "solve", "--skeleton", bvh, "--effector", "LeftHand",
+                                 "--target", "0,0"},
+        std::vector<std::string>{"ik", "solve", "--skeleton", bvh, "--effector", "LeftHand",
+                                 "--target", "0,0,0", "--method", "newton"},
+        std::vector<std::string>{"ik", "solve", "--skeleton", bvh, "--effector", "LeftHand",
+                                 "--target", "0,0,0", "--root", "RightArm", "-o", out.string()},
+        std::vector<std::string>{"ik", "solve", "--skeleton", "/nonexistent.bvh", "--effector", "a",
+                                 "--target", "0,0,0"}}) {
     r = run_cli(bad);
     EXPECT_EQ(r.code, 2);
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -86,14 +95,15 @@ TEST(IkCommands, SolveMovesTheCmuArmOntoTheTargetAndWritesTheFrame) {
 
 TEST(IkCommands, SolveAndWorkspaceOnTheUr5) {
   KINEMA_REQUIRE_SHARED_DATA(data);
-  const std::string urdf = (data / "robots_urdf/example-robot-data/ur_description/urdf/ur5_robot.urdf").string();
-  auto r = run_cli({"ik", "solve", "--skeleton", urdf, "--root", "base_link", "--effector", "tool0", "--target",
-                    "0.4,0.2,0.3", "--orientation", "0,1,0,0"});
+  const std::string urdf =
+      (data / "robots_urdf/example-robot-data/ur_description/urdf/ur5_robot.urdf").string();
+  auto r = run_cli({"ik", "solve", "--skeleton", urdf, "--root", "base_link", "--effector", "tool0",
+                    "--target", "0.4,0.2,0.3", "--orientation", "0,1,0,0"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "converged");
   const auto ply = std::filesystem::temp_directory_path() / "kinema_ik_workspace_test.ply";
-  r = run_cli({"ik", "workspace", "--skeleton", urdf, "--root", "base_link", "--effector", "tool0", "--samples", "3000",
-               "-o", ply.string()});
+  r = run_cli({"ik", "workspace", "--skeleton", urdf, "--root", "base_link", "--effector", "tool0",
+               "--samples", "3000", "-o", ply.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto doc = nlohmann::json::parse(r.out);
   EXPECT_EQ(doc["samples"], 3000);
@@ -105,17 +115,18 @@ TEST(IkCommands, SolveAndWorkspaceOnTheUr5) {
   EXPECT_TRUE(std::filesystem::exists(ply));
   std::filesystem::remove(ply);
   for (const auto& bad :
-       {std::vector<std::string>{"ik", "workspace", "--skeleton", urdf, "--root", "tool0", "--effector", "base_link"},
-        std::vector<std::string>{"ik", "workspace", "--skeleton", urdf, "--root", "base_link", "--effector", "tool0",
-                                 "-o", "cloud.txt"},
-        std::vector<std::string>{"ik", "workspace", "--skeleton", urdf, "--root", "base_link", "--effector", "tool0",
-                                 "--samples", "0"},
-        std::vector<std::string>{"ik", "solve", "--skeleton", urdf, "--effector", "tool0", "--target", "0,0,0",
-                                 "--frame", "3"},
-        std::vector<std::string>{"ik", "solve", "--skeleton", urdf, "--effector", "tool0", "--target", "0,0,0",
-                                 "-o", "pose.bvh"},
-        std::vector<std::string>{"ik", "solve", "--skeleton", urdf, "--effector", "tool0", "--target", "0,0,0",
-                                 "--orientation", "0,0,0,0"}}) {
+       {std::vector<std::string>{"ik", "workspace", "--skeleton", urdf, "--root", "tool0",
+                                 "--effector", "base_link"},
+        std::vector<std::string>{"ik", "workspace", "--skeleton", urdf, "--root", "base_link",
+                                 "--effector", "tool0", "-o", "cloud.txt"},
+        std::vector<std::string>{"ik", "workspace", "--skeleton", urdf, "--root", "base_link",
+                                 "--effector", "tool0", "--samples", "0"},
+        std::vector<std::string>{"ik", "solve", "--skeleton", urdf, "--effector", "tool0",
+                                 "--target", "0,0,0", "--frame", "3"},
+        std::vector<std::string>{"ik", "solve", "--skeleton", urdf, "--effector", "tool0",
+                                 "--target", "0,0,0", "-o", "pose.bvh"},
+        std::vector<std::string>{"ik", "solve", "--skeleton", urdf, "--effector", "tool0",
+                                 "--target", "0,0,0", "--orientation", "0,0,0,0"}}) {
     r = run_cli(bad);
     EXPECT_EQ(r.code, 2) << bad[1];
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

@@ -1,6 +1,7 @@
 // `kinema mocap triangulate`: Pose2Sim's demo (its TOML rig, OpenPose keypoints and settings)
 // against Pose2Sim's own triangulation, a synthetic labelled take recovered exactly, and the
 // one-line errors with exit status 2.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,17 +11,17 @@
 #include <random>
 #include <string>
 
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
+
+#include "kinema_test/cli_runner.hpp"
+#include "kinema_test/opencv_chessboard.hpp"
+#include "kinema_test/shared_data.hpp"
+#include "kinema_test/synthetic_studio.hpp"
 
 #include "kinema/io/observations.hpp"
 #include "kinema/io/rig.hpp"
 #include "kinema/io/trc.hpp"
 #include "kinema/mocap/camera/camera.hpp"
-#include "kinema_test/cli_runner.hpp"
-#include "kinema_test/opencv_chessboard.hpp"
-#include "kinema_test/shared_data.hpp"
-#include "kinema_test/synthetic_studio.hpp"
 
 namespace kinema::cli {
 namespace {
@@ -39,15 +40,16 @@ math::Vec3 world_from_y_up(const math::Vec3& p) { return math::Vec3(p.z(), p.x()
 
 TEST(MocapTriangulate, Pose2SimDemoAgreesWithPose2SimAndReprojectsNoWorse) {
   KINEMA_REQUIRE_SHARED_DATA(data);
-  const auto trial = data / "multicam/pose2sim_demo/S00_P00_SingleParticipant/S00_P00_T01_BalancingTrial";
+  const auto trial =
+      data / "multicam/pose2sim_demo/S00_P00_SingleParticipant/S00_P00_T01_BalancingTrial";
   const auto rig_file = data / "multicam/pose2sim_demo/S00_Calibration/Calib_qualisys.toml";
   const auto dir = scratch_dir("kinema_mocap_pose2sim");
   const auto out = dir / "balancing.trc";
   // Pose2Sim's settings (its Config.toml): likelihood ≥ 0.3, 15 px, at least 2 cameras.
   const auto r = run_cli({"mocap", "triangulate", "--cameras", rig_file.string(), "--observations",
-                          (trial / "pose-associated").string(), "--pose-model", "body_25b", "--fps", "60",
-                          "--min-confidence", "0.3", "--max-reprojection", "15", "--min-cameras", "2", "--y-up", "-o",
-                          out.string()});
+                          (trial / "pose-associated").string(), "--pose-model", "body_25b", "--fps",
+                          "60", "--min-confidence", "0.3", "--max-reprojection", "15",
+                          "--min-cameras", "2", "--y-up", "-o", out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto summary = nlohmann::json::parse(r.out);
   EXPECT_EQ(summary["frames"], 100);
@@ -86,7 +88,8 @@ TEST(MocapTriangulate, Pose2SimDemoAgreesWithPose2SimAndReprojectsNoWorse) {
     report += fmt::format(" {} {:.1f}", ours->markers[m], mean * 1000.0);
   }
   std::cout << "[ kinema ] mean 3-D distance to Pose2Sim per marker (mm):" << report << "\n";
-  std::cout << "[ kinema ] over all markers: " << all / static_cast<double>(all_count) * 1000.0 << " mm\n";
+  std::cout << "[ kinema ] over all markers: " << all / static_cast<double>(all_count) * 1000.0
+            << " mm\n";
   // Same keypoints, different estimators: Pose2Sim solves a likelihood-weighted DLT in distorted
   // pixels and drops cameras while the *mean* error exceeds 15 px (searching camera subsets);
   // kinema refines the reprojection error and drops single observations above 15 px. OpenPose's
@@ -125,8 +128,8 @@ TEST(MocapTriangulate, Pose2SimDemoAgreesWithPose2SimAndReprojectsNoWorse) {
   ASSERT_GT(count, 4000U);
   ours_error /= static_cast<double>(count);
   theirs_error /= static_cast<double>(count);
-  std::cout << "[ kinema ] mean reprojection error over " << count << " kept 2-D points: kinema " << ours_error
-            << " px, Pose2Sim " << theirs_error << " px\n";
+  std::cout << "[ kinema ] mean reprojection error over " << count << " kept 2-D points: kinema "
+            << ours_error << " px, Pose2Sim " << theirs_error << " px\n";
   EXPECT_LE(ours_error, theirs_error);
   EXPECT_NEAR(summary["mean_reprojection_px"].get<double>(), ours_error, 0.5);
   std::filesystem::remove_all(dir);
@@ -143,8 +146,8 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
     c.intrinsics = {.fx = 1100.0 + 10.0 * i, .fy = 1100.0 + 10.0 * i, .cx = 639.5, .cy = 511.5};
     c.distortion = mocap::BrownConrady{.k1 = -0.05 * (i % 3), .k2 = 0.01};
     const double a = 2.0 * M_PI * i / 6.0;
-    c.cam_from_world = mocap::look_at(math::Vec3(4.0 * std::cos(a), 4.0 * std::sin(a), 2.0), math::Vec3(0, 0, 1),
-                                      math::Vec3::UnitZ());
+    c.cam_from_world = mocap::look_at(math::Vec3(4.0 * std::cos(a), 4.0 * std::sin(a), 2.0),
+                                      math::Vec3(0, 0, 1), math::Vec3::UnitZ());
     rig.cameras.push_back(c);
   }
   ASSERT_TRUE(io::write_rig(dir / "rig.json", rig));
@@ -169,8 +172,9 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
   }
   ASSERT_TRUE(io::write_observations_json(dir / "obs.json", obs));
   for (const char* method : {"nonlinear", "dlt", "midpoint"}) {
-    const auto r = run_cli({"mocap", "triangulate", "--cameras", (dir / "rig.json").string(), "--observations",
-                            (dir / "obs.json").string(), "--method", method, "-o", (dir / "out.trc").string()});
+    const auto r = run_cli({"mocap", "triangulate", "--cameras", (dir / "rig.json").string(),
+                            "--observations", (dir / "obs.json").string(), "--method", method, "-o",
+                            (dir / "out.trc").string()});
     ASSERT_EQ(r.code, 0) << r.err;
     const auto summary = nlohmann::json::parse(r.out);
     EXPECT_EQ(summary["points"], 60) << method;
@@ -180,7 +184,8 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
     ASSERT_TRUE(trc);
     EXPECT_EQ(trc->data_rate, 100.0);
     double worst = 0.0;
-    for (std::size_t i = 0; i < truth.size(); ++i) worst = std::max(worst, (trc->positions[i] - truth[i]).norm());
+    for (std::size_t i = 0; i < truth.size(); ++i)
+      worst = std::max(worst, (trc->positions[i] - truth[i]).norm());
     EXPECT_LT(worst, 1.5e-6) << method;  // the TRC's 6 decimals (µm)
   }
   std::filesystem::remove_all(dir);
@@ -196,18 +201,26 @@ TEST(MocapTriangulate, BadInputIsOneLineAndExitTwo) {
   c.intrinsics = {.fx = 10.0, .fy = 10.0, .cx = 5.0, .cy = 5.0};
   rig.cameras = {c};
   ASSERT_TRUE(io::write_rig(dir / "rig.json", rig));
-  std::ofstream(dir / "obs.json") << "{\"cameras\": [\"a\", \"zz\"], \"markers\": [\"m\"], \"frames\": []}";
-  std::ofstream(dir / "blobs.json") << "{\"frame_rate\": 10, \"cameras\": [\"a\"], \"frames\": [{\"a\": [[1, 2]]}]}";
-  std::ofstream(dir / "broken.json") << "{\"cameras\": [\"a\"],\n \"frames\": [{\"a\": [[1, \"x\"]]}]}";
+  std::ofstream(dir / "obs.json")
+      << "{\"cameras\": [\"a\", \"zz\"], \"markers\": [\"m\"], \"frames\": []}";
+  std::ofstream(dir / "blobs.json")
+      << "{\"frame_rate\": 10, \"cameras\": [\"a\"], \"frames\": [{\"a\": [[1, 2]]}]}";
+  std::ofstream(dir / "broken.json")
+      << "{\"cameras\": [\"a\"],\n \"frames\": [{\"a\": [[1, \"x\"]]}]}";
   const std::string rig_file = (dir / "rig.json").string();
   const std::vector<std::vector<std::string>> cases = {
-      {"--observations", (dir / "obs.json").string(), "-o", (dir / "o.trc").string()},      // unknown camera
-      {"--observations", (dir / "blobs.json").string(), "-o", (dir / "o.trc").string(), "--min-cameras", "0"},
-      {"--observations", (dir / "broken.json").string(), "-o", (dir / "o.trc").string()},   // parse error
-      {"--observations", (dir / "obs.json").string(), "-o", (dir / "o.csv").string()},      // extension
-      {"--observations", (dir / "obs.json").string(), "-o", (dir / "o.trc").string(), "--method", "best"},
-      {"--observations", (dir / "obs.json").string(), "-o", (dir / "o.trc").string(), "--min-cameras", "1"},
-      {"--observations", (dir / "none").string(), "-o", (dir / "o.trc").string()},          // missing file
+      {"--observations", (dir / "obs.json").string(), "-o",
+       (dir / "o.trc").string()},  // unknown camera
+      {"--observations", (dir / "blobs.json").string(), "-o", (dir / "o.trc").string(),
+       "--min-cameras", "0"},
+      {"--observations", (dir / "broken.json").string(), "-o",
+       (dir / "o.trc").string()},  // parse error
+      {"--observations", (dir / "obs.json").string(), "-o", (dir / "o.csv").string()},  // extension
+      {"--observations", (dir / "obs.json").string(), "-o", (dir / "o.trc").string(), "--method",
+       "best"},
+      {"--observations", (dir / "obs.json").string(), "-o", (dir / "o.trc").string(),
+       "--min-cameras", "1"},
+      {"--observations", (dir / "none").string(), "-o", (dir / "o.trc").string()},  // missing file
   };
   for (const auto& extra : cases) {
     std::vector<std::string> args = {"mocap", "triangulate", "--cameras", rig_file};
@@ -231,20 +244,23 @@ TEST(MocapCalibrate, PlanarOnOpenCvsCornersWritesTheCameraAndMatchesOpenCv) {
   const auto& corners = chessboard->corners;
   const auto& results = chessboard->left;
   using Board = test::OpenCvChessboard;
-  nlohmann::json views = {{"camera", "left"},
-                          {"width", 640},
-                          {"height", 480},
-                          {"board", {{"columns", Board::kColumns}, {"rows", Board::kRows}, {"square", Board::kSquare}}},
-                          {"views", nlohmann::json::array()}};
-  for (const auto& image : results["images_used"]) views["views"].push_back({{"name", image}, {"pixels", corners[image.get<std::string>()]}});
+  nlohmann::json views = {
+      {"camera", "left"},
+      {"width", 640},
+      {"height", 480},
+      {"board", {{"columns", Board::kColumns}, {"rows", Board::kRows}, {"square", Board::kSquare}}},
+      {"views", nlohmann::json::array()}};
+  for (const auto& image : results["images_used"])
+    views["views"].push_back({{"name", image}, {"pixels", corners[image.get<std::string>()]}});
   const auto dir = scratch_dir("kinema_mocap_planar");
   std::ofstream(dir / "views.json") << views.dump();
-  const auto r = run_cli({"mocap", "calibrate", "planar", "--views", (dir / "views.json").string(), "--fix-aspect", "-o",
-                          (dir / "left.toml").string()});
+  const auto r = run_cli({"mocap", "calibrate", "planar", "--views", (dir / "views.json").string(),
+                          "--fix-aspect", "-o", (dir / "left.toml").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto summary = nlohmann::json::parse(r.out);
   const auto& run = results["runs"]["fix_aspect_ratio"];
-  EXPECT_NEAR(summary["rms_px"].get<double>(), run["rms_reprojection_error_px"].get<double>(), 1e-4);
+  EXPECT_NEAR(summary["rms_px"].get<double>(), run["rms_reprojection_error_px"].get<double>(),
+              1e-4);
   EXPECT_EQ(summary["views"].size(), 13U);
   EXPECT_EQ(summary["cameras"][0]["name"], "left");
   const auto rig = io::read_rig(dir / "left.toml");
@@ -261,18 +277,21 @@ TEST(MocapCalibrate, PointsRecoversASyntheticCameraAndRefusesBadInput) {
   truth.height = 1080;
   truth.intrinsics = {.fx = 1400.0, .fy = 1400.0, .cx = 960.0, .cy = 540.0};
   truth.distortion = mocap::BrownConrady{.k1 = -0.1, .k2 = 0.02};
-  truth.cam_from_world = mocap::look_at(math::Vec3(2.0, 3.0, 1.5), math::Vec3(0.0, 0.0, 1.0), math::Vec3::UnitZ());
-  nlohmann::json input = {{"camera", "wall"}, {"width", 1920}, {"height", 1080}, {"points", nlohmann::json::array()}};
+  truth.cam_from_world =
+      mocap::look_at(math::Vec3(2.0, 3.0, 1.5), math::Vec3(0.0, 0.0, 1.0), math::Vec3::UnitZ());
+  nlohmann::json input = {
+      {"camera", "wall"}, {"width", 1920}, {"height", 1080}, {"points", nlohmann::json::array()}};
   for (int i = 0; i < 60; ++i) {
     const math::Vec3 x(-0.6 + 0.2 * (i % 7), -0.5 + 0.25 * ((i / 7) % 5), 0.4 + 0.3 * (i % 5));
     const auto p = mocap::project(truth, x);
     ASSERT_TRUE(p.in_front);
-    input["points"].push_back({{"world", {x.x(), x.y(), x.z()}}, {"pixel", {p.pixel.x(), p.pixel.y()}}});
+    input["points"].push_back(
+        {{"world", {x.x(), x.y(), x.z()}}, {"pixel", {p.pixel.x(), p.pixel.y()}}});
   }
   const auto dir = scratch_dir("kinema_mocap_points");
   std::ofstream(dir / "points.json") << input.dump();
-  const auto r = run_cli({"mocap", "calibrate", "points", "--correspondences", (dir / "points.json").string(), "-o",
-                          (dir / "wall.json").string()});
+  const auto r = run_cli({"mocap", "calibrate", "points", "--correspondences",
+                          (dir / "points.json").string(), "-o", (dir / "wall.json").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto summary = nlohmann::json::parse(r.out);
   EXPECT_LT(summary["rms_px"].get<double>(), 1e-6);
@@ -282,23 +301,25 @@ TEST(MocapCalibrate, PointsRecoversASyntheticCameraAndRefusesBadInput) {
   EXPECT_NEAR(rig->cameras[0].intrinsics.fx, 1400.0, 1e-5);
   EXPECT_EQ(rig->cameras[0].name, "wall");
   // Bad input: one line, exit 2, no file.
-  std::ofstream(dir / "few.json") << R"({"width": 10, "height": 10, "points": [{"world": [0, 0, 1], "pixel": [1, 2]}]})";
+  std::ofstream(dir / "few.json")
+      << R"({"width": 10, "height": 10, "points": [{"world": [0, 0, 1], "pixel": [1, 2]}]})";
   std::ofstream(dir / "typo.json") << "{\"width\": 10, \"height\": 10,\n \"pointz\": []}";
   for (const char* bad : {"few.json", "typo.json", "missing.json"}) {
-    const auto e = run_cli({"mocap", "calibrate", "points", "--correspondences", (dir / bad).string(), "-o",
-                            (dir / "out.json").string()});
+    const auto e = run_cli({"mocap", "calibrate", "points", "--correspondences",
+                            (dir / bad).string(), "-o", (dir / "out.json").string()});
     EXPECT_EQ(e.code, 2) << bad;
     EXPECT_EQ(std::count(e.err.begin(), e.err.end(), '\n'), 1) << e.err;
   }
-  const auto typo = run_cli({"mocap", "calibrate", "points", "--correspondences", (dir / "typo.json").string(), "-o",
-                             (dir / "out.json").string()});
+  const auto typo = run_cli({"mocap", "calibrate", "points", "--correspondences",
+                             (dir / "typo.json").string(), "-o", (dir / "out.json").string()});
   EXPECT_NE(typo.err.find("typo.json:2:"), std::string::npos) << typo.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "out.json"));
   std::filesystem::remove_all(dir);
 }
 
 // Blob frames → kinema's unlabelled observation JSON.
-io::Observations2d unlabelled(const std::vector<mocap::Camera>& rig, const std::vector<mocap::BlobFrame>& frames) {
+io::Observations2d unlabelled(const std::vector<mocap::Camera>& rig,
+                              const std::vector<mocap::BlobFrame>& frames) {
   io::Observations2d obs;
   obs.frame_rate = 100.0;
   for (const auto& c : rig) obs.cameras.push_back(c.name);
@@ -320,11 +341,13 @@ TEST(MocapCalibrate, WandCalibratesASyntheticStudioAndSetsTheLFramesWorld) {
   start.cameras = test::nominal(truth);
   ASSERT_TRUE(io::write_rig(dir / "cameras.json", start));
   ASSERT_TRUE(io::write_observations_json(dir / "wand.json", unlabelled(truth, take.frames)));
-  ASSERT_TRUE(io::write_observations_json(dir / "lframe_blobs.json", unlabelled(truth, take.lframe)));
+  ASSERT_TRUE(
+      io::write_observations_json(dir / "lframe_blobs.json", unlabelled(truth, take.lframe)));
   std::ofstream(dir / "lframe.json")
       << R"({"markers_in_world": [[0, 0, 0], [0.3, 0, 0], [0.6, 0, 0], [0, 0.4, 0]], "observations": "lframe_blobs.json"})";
-  const auto r = run_cli({"mocap", "calibrate", "wand", "--observations", dir.string(), "--wand-lengths", "0.12,0.24",
-                          "--lframe", (dir / "lframe.json").string(), "-o", (dir / "rig.toml").string()});
+  const auto r = run_cli({"mocap", "calibrate", "wand", "--observations", dir.string(),
+                          "--wand-lengths", "0.12,0.24", "--lframe", (dir / "lframe.json").string(),
+                          "-o", (dir / "rig.toml").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto summary = nlohmann::json::parse(r.out);
   EXPECT_EQ(summary["cameras"].size(), 6U);
@@ -334,7 +357,9 @@ TEST(MocapCalibrate, WandCalibratesASyntheticStudioAndSetsTheLFramesWorld) {
   const auto rig = io::read_rig(dir / "rig.toml");
   ASSERT_TRUE(rig) << rig.error().to_string();
   for (std::size_t c = 0; c < truth.size(); ++c)
-    EXPECT_LT((mocap::center_in_world(rig->cameras[c]) - mocap::center_in_world(truth[c])).norm(), 0.01) << c;
+    EXPECT_LT((mocap::center_in_world(rig->cameras[c]) - mocap::center_in_world(truth[c])).norm(),
+              0.01)
+        << c;
 
   // The calibrated rig triangulates an unlabelled take of 12 markers.
   std::vector<mocap::BlobFrame> frames;
@@ -342,13 +367,15 @@ TEST(MocapCalibrate, WandCalibratesASyntheticStudioAndSetsTheLFramesWorld) {
     mocap::BlobFrame frame(truth.size());
     for (int m = 0; m < 12; ++m) {
       const math::Vec3 x(-0.6 + 0.1 * m, 0.3 * std::sin(m + f), 0.5 + 0.08 * m);
-      for (std::size_t c = 0; c < truth.size(); ++c) frame[c].push_back(mocap::project(truth[c], x).pixel);
+      for (std::size_t c = 0; c < truth.size(); ++c)
+        frame[c].push_back(mocap::project(truth[c], x).pixel);
     }
     frames.push_back(std::move(frame));
   }
   ASSERT_TRUE(io::write_observations_json(dir / "markers.json", unlabelled(truth, frames)));
-  const auto t = run_cli({"mocap", "triangulate", "--cameras", (dir / "rig.toml").string(), "--observations",
-                          (dir / "markers.json").string(), "-o", (dir / "markers.trc").string()});
+  const auto t =
+      run_cli({"mocap", "triangulate", "--cameras", (dir / "rig.toml").string(), "--observations",
+               (dir / "markers.json").string(), "-o", (dir / "markers.trc").string()});
   ASSERT_EQ(t.code, 0) << t.err;
   const auto tri = nlohmann::json::parse(t.out);
   EXPECT_EQ(tri["points"], 60);
@@ -360,12 +387,13 @@ TEST(MocapCalibrate, WandCalibratesASyntheticStudioAndSetsTheLFramesWorld) {
   EXPECT_EQ(trc->markers.front(), "U1");
   EXPECT_NEAR(trc->at(0, 0).x(), -0.6, 0.01);  // sorted by x
   // A bad wand: one line, exit 2.
-  const auto bad = run_cli({"mocap", "calibrate", "wand", "--observations", dir.string(), "--wand-lengths", "0.2", "-o",
-                            (dir / "x.json").string()});
+  const auto bad = run_cli({"mocap", "calibrate", "wand", "--observations", dir.string(),
+                            "--wand-lengths", "0.2", "-o", (dir / "x.json").string()});
   EXPECT_EQ(bad.code, 2);
   EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
-  const auto no_dir = run_cli({"mocap", "calibrate", "wand", "--observations", (dir / "nothing").string(), "--wand-lengths",
-                               "0.12,0.24", "-o", (dir / "x.json").string()});
+  const auto no_dir =
+      run_cli({"mocap", "calibrate", "wand", "--observations", (dir / "nothing").string(),
+               "--wand-lengths", "0.12,0.24", "-o", (dir / "x.json").string()});
   EXPECT_EQ(no_dir.code, 2);
   EXPECT_NE(no_dir.err.find("cameras.json"), std::string::npos) << no_dir.err;
   std::filesystem::remove_all(dir);

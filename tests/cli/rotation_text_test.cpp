@@ -2,9 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include "kinema_test/matchers.hpp"
+
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/quaternion.hpp"
-#include "kinema_test/matchers.hpp"
 
 namespace kinema::cli {
 namespace {
@@ -24,7 +25,8 @@ TEST(RotationText, FormatsParse) {
 
 TEST(RotationText, EveryFormatRoundTrips) {
   math::SplitMix64 rng(71);
-  for (const char* name : {"quat", "matrix", "axis-angle", "rotvec", "euler:xyz", "euler:ZYX", "euler:zxz"}) {
+  for (const char* name :
+       {"quat", "matrix", "axis-angle", "rotvec", "euler:xyz", "euler:ZYX", "euler:zxz"}) {
     for (bool degrees : {false, true}) {
       for (int i = 0; i < 200; ++i) {
         const math::Quat q = math::random_rotation(rng);
@@ -50,14 +52,15 @@ TEST(RotationText, MalformedLinesSayWhy) {
     const char* line;
     const char* reason;
   };
-  for (const Case& c : {Case{"1 0 0", "expected 4 numbers, found 3"}, Case{"1 0 0 0 0", "found more"},
-                        Case{"1 0 x 0", "field 3 'x' is not a number"}, Case{"1 0 nan 0", "not a finite"},
-                        Case{"1 0 inf 0", "not a finite"}, Case{"0 0 0 0", "zero"},
-                        Case{"1,0,0,0", "not a number"}, Case{"1 0 0 1e999", "out of the range"},
-                        Case{"", "found 0"}}) {
+  for (const Case& c :
+       {Case{"1 0 0", "expected 4 numbers, found 3"}, Case{"1 0 0 0 0", "found more"},
+        Case{"1 0 x 0", "field 3 'x' is not a number"}, Case{"1 0 nan 0", "not a finite"},
+        Case{"1 0 inf 0", "not a finite"}, Case{"0 0 0 0", "zero"}, Case{"1,0,0,0", "not a number"},
+        Case{"1 0 0 1e999", "out of the range"}, Case{"", "found 0"}}) {
     auto r = parse_rotation(c.line, quat, false);
     ASSERT_FALSE(r) << c.line;
-    EXPECT_NE(r.error().message.find(c.reason), std::string::npos) << c.line << " -> " << r.error().message;
+    EXPECT_NE(r.error().message.find(c.reason), std::string::npos)
+        << c.line << " -> " << r.error().message;
   }
   auto m = parse_rotation("1 0 0 0 1 0 0 0 -1", fmt_of("matrix"), false);
   ASSERT_FALSE(m);
@@ -72,8 +75,10 @@ TEST(RotationText, MalformedLinesSayWhy) {
 TEST(RotationText, DegreesApplyToAngles) {
   auto q = parse_rotation("0 0 1 90", fmt_of("axis-angle"), true);
   ASSERT_TRUE(q);
-  EXPECT_ROTATION_NEAR(q.value(), math::quat_from_axis_angle({math::Vec3::UnitZ(), math::kHalfPi}), 1e-16);
-  EXPECT_EQ(format_rotation(q.value(), fmt_of("rotvec"), true).substr(0, 9), "0 0 89.99");  // 90 to 1 ulp
+  EXPECT_ROTATION_NEAR(q.value(), math::quat_from_axis_angle({math::Vec3::UnitZ(), math::kHalfPi}),
+                       1e-16);
+  EXPECT_EQ(format_rotation(q.value(), fmt_of("rotvec"), true).substr(0, 9),
+            "0 0 89.99");  // 90 to 1 ulp
   EXPECT_EQ(format_rotation(q.value(), fmt_of("euler:xyz"), true), "0 0 90");
 }
 

@@ -9,11 +9,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "kinema_test/cli_runner.hpp"
+#include "kinema_test/paths.hpp"
+
 #include "kinema/io/observations.hpp"
 #include "kinema/io/rig.hpp"
 #include "kinema/io/take.hpp"
 #include "kinema/io/trc.hpp"
-#include "kinema_test/cli_runner.hpp"
 
 namespace kinema::cli {
 namespace {
@@ -21,7 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 using test::run_cli;
 
-const std::string kWalk = std::string(KINEMA_SOURCE_DIR) + "/examples/motions/cmu_walk.bvh";
+const std::string kWalk = kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh";
 
 fs::path scratch_dir(const char* name) {
   const auto dir = fs::temp_directory_path() / name;
@@ -31,17 +33,18 @@ fs::path scratch_dir(const char* name) {
 
 TEST(MocapStudio, ReconstructsASimulatedWalkToASubMillimetre) {
   const fs::path take = scratch_dir("kinema_studio_walk");
-  auto sim = run_cli({"mocap", "simulate", "--motion", kWalk, "--rig", "ring:8", "--markers", "full", "--noise", "0.2",
-                      "--seed", "3", "-o", take.string()});
+  auto sim = run_cli({"mocap", "simulate", "--motion", kWalk, "--rig", "ring:8", "--markers",
+                      "full", "--noise", "0.2", "--seed", "3", "-o", take.string()});
   ASSERT_EQ(sim.code, 0) << sim.err;
   const auto summary = nlohmann::json::parse(sim.out);
   EXPECT_EQ(summary["frames"], 278);
   EXPECT_EQ(summary["markers"], 43);
   EXPECT_EQ(summary["cameras"], 8);
   EXPECT_DOUBLE_EQ(summary["length_scale"].get<double>(), 0.056444);
-  for (const char* f : {"take.json", "cameras.json", "markers.trc", "joints.json", "projections.json", "visibility.json",
-                        "blobs.json", "calibration/cameras.json", "calibration/wand.json", "calibration/lframe.json",
-                        "calibration/lframe_observations.json", "scene.glb"})
+  for (const char* f :
+       {"take.json", "cameras.json", "markers.trc", "joints.json", "projections.json",
+        "visibility.json", "blobs.json", "calibration/cameras.json", "calibration/wand.json",
+        "calibration/lframe.json", "calibration/lframe_observations.json", "scene.glb"})
     EXPECT_TRUE(fs::is_regular_file(take / f)) << f;
   auto manifest = io::read_take_manifest(take / "take.json");
   ASSERT_TRUE(manifest) << manifest.error().to_string();
@@ -60,7 +63,8 @@ TEST(MocapStudio, ReconstructsASimulatedWalkToASubMillimetre) {
   const auto report = nlohmann::json::parse(rec.out);
   EXPECT_EQ(report["source"], "blobs.json");
   EXPECT_LT(report["calibration"]["rms_px"].get<double>(), 0.3);
-  for (const auto& c : report["cameras"]) EXPECT_LT(c["position_error_mm"].get<double>(), 4.0) << c.dump();
+  for (const auto& c : report["cameras"])
+    EXPECT_LT(c["position_error_mm"].get<double>(), 4.0) << c.dump();
   const auto& m = report["markers_3d"];
   EXPECT_LE(m["error_mm"]["mean"].get<double>(), 1.0) << m.dump();
   EXPECT_GE(m["completeness"].get<double>(), 0.999) << m.dump();
@@ -76,8 +80,8 @@ TEST(MocapStudio, ReconstructsASimulatedWalkToASubMillimetre) {
 
 TEST(MocapStudio, DetectsAndReconstructsFromRenderedImages) {
   const fs::path take = scratch_dir("kinema_studio_images");
-  auto sim = run_cli({"mocap", "simulate", "--motion", kWalk, "--frames", "100:112", "--images", "--wand-frames", "400",
-                      "-o", take.string()});
+  auto sim = run_cli({"mocap", "simulate", "--motion", kWalk, "--frames", "100:112", "--images",
+                      "--wand-frames", "400", "-o", take.string()});
   ASSERT_EQ(sim.code, 0) << sim.err;
   EXPECT_TRUE(fs::is_regular_file(take / "images/cam1/000000.png"));
   EXPECT_TRUE(fs::is_regular_file(take / "images/cam8/000011.png"));
@@ -100,7 +104,8 @@ TEST(MocapStudio, DetectsAndReconstructsFromRenderedImages) {
   EXPECT_GE(d["recall"].get<double>(), 0.995) << d.dump();
   EXPECT_GE(d["precision"].get<double>(), 0.995) << d.dump();
   EXPECT_LE(d["centroid_error_px"]["mean"].get<double>(), 0.05) << d.dump();
-  EXPECT_LE(report["markers_3d"]["error_mm"]["mean"].get<double>(), 1.0) << report["markers_3d"].dump();
+  EXPECT_LE(report["markers_3d"]["error_mm"]["mean"].get<double>(), 1.0)
+      << report["markers_3d"].dump();
   EXPECT_TRUE(fs::is_regular_file(out / "detections.json"));
 }
 
@@ -112,21 +117,28 @@ TEST(MocapStudio, RefusesBadArgumentsInOneLine) {
     EXPECT_NE(r.err.find(words), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   };
-  expect_usage({"mocap", "simulate", "--motion", kWalk, "--resolution", "big", "-o", out}, "WIDTHxHEIGHT");
+  expect_usage({"mocap", "simulate", "--motion", kWalk, "--resolution", "big", "-o", out},
+               "WIDTHxHEIGHT");
   expect_usage({"mocap", "simulate", "--motion", kWalk, "--rig", "dome:3", "-o", out}, "dome:3");
-  expect_usage({"mocap", "simulate", "--motion", kWalk, "--markers", "helen-hayes", "-o", out}, "built-in sets");
-  expect_usage({"mocap", "simulate", "--motion", kWalk, "--frames", "300:400", "-o", out}, "--frames");
-  expect_usage({"mocap", "simulate", "--motion", "/nonexistent.bvh", "-o", out}, "/nonexistent.bvh");
+  expect_usage({"mocap", "simulate", "--motion", kWalk, "--markers", "helen-hayes", "-o", out},
+               "built-in sets");
+  expect_usage({"mocap", "simulate", "--motion", kWalk, "--frames", "300:400", "-o", out},
+               "--frames");
+  expect_usage({"mocap", "simulate", "--motion", "/nonexistent.bvh", "-o", out},
+               "/nonexistent.bvh");
   expect_usage({"mocap", "detect", "/nonexistent", "-o", out + "/d.json"}, "/nonexistent");
-  expect_usage({"mocap", "detect", out, "--background", "mode", "-o", out + "/d.json"}, "median, running or none");
+  expect_usage({"mocap", "detect", out, "--background", "mode", "-o", out + "/d.json"},
+               "median, running or none");
   expect_usage({"mocap", "reconstruct", "/nonexistent", "-o", out}, "/nonexistent/take.json");
-  expect_usage({"mocap", "reconstruct", "/nonexistent", "--merged", "keep", "-o", out}, "split or drop");
+  expect_usage({"mocap", "reconstruct", "/nonexistent", "--merged", "keep", "-o", out},
+               "split or drop");
   fs::create_directories(out);
   {
     std::ofstream bad(fs::path(out) / "set.json");
     bad << "{\"markers\": [\n  {\"name\": \"A\"}\n]}\n";
   }
-  expect_usage({"mocap", "simulate", "--motion", kWalk, "--markers", (fs::path(out) / "set.json").string(), "-o", out},
+  expect_usage({"mocap", "simulate", "--motion", kWalk, "--markers",
+                (fs::path(out) / "set.json").string(), "-o", out},
                "set.json:2:");
   EXPECT_FALSE(fs::exists(fs::path(out) / "take.json"));
 }

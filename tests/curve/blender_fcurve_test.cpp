@@ -6,11 +6,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <string>
 
-#include "kinema/curve/fcurve.hpp"
+#include <nlohmann/json.hpp>
+
 #include "kinema_test/oracle.hpp"
+
+#include "kinema/curve/fcurve.hpp"
 
 namespace kinema::curve {
 namespace {
@@ -24,7 +26,8 @@ FCurveDesc desc_from(const nlohmann::json& c) {
     key.value = k.at("v");
     key.interpolation = parse_interpolation(k.at("interpolation").get<std::string>()).value();
     key.easing = parse_easing_mode(k.at("easing").get<std::string>()).value();
-    key.easing_parameters = {.back = k.at("back"), .amplitude = k.at("amplitude"), .period = k.at("period")};
+    key.easing_parameters = {
+        .back = k.at("back"), .amplitude = k.at("amplitude"), .period = k.at("period")};
     key.left_type = parse_handle_type(k.at("left_type").get<std::string>()).value();
     key.right_type = parse_handle_type(k.at("right_type").get<std::string>()).value();
     key.left_handle = math::Vec2(k.at("left")[0].get<double>(), k.at("left")[1].get<double>());
@@ -61,13 +64,15 @@ TEST_F(BlenderFcurveOracle, HandlesMatch) {
       const Key& k = curve->keys()[i];
       const double bl[2] = {keys[i].at("blender_left")[0], keys[i].at("blender_left")[1]};
       const double br[2] = {keys[i].at("blender_right")[0], keys[i].at("blender_right")[1]};
-      const double e = std::max({relative(k.left_handle.x(), bl[0]), relative(k.left_handle.y(), bl[1]),
-                                 relative(k.right_handle.x(), br[0]), relative(k.right_handle.y(), br[1])});
+      const double e =
+          std::max({relative(k.left_handle.x(), bl[0]), relative(k.left_handle.y(), bl[1]),
+                    relative(k.right_handle.x(), br[0]), relative(k.right_handle.y(), br[1])});
       worst = std::max(worst, e);
-      EXPECT_LE(e, 1e-5) << "curve " << index << " key " << i << " (" << to_string(k.left_type) << "/"
-                         << to_string(k.right_type) << "): kinema left (" << k.left_handle.transpose() << ") right ("
-                         << k.right_handle.transpose() << "), Blender left (" << bl[0] << " " << bl[1] << ") right ("
-                         << br[0] << " " << br[1] << ")";
+      EXPECT_LE(e, 1e-5) << "curve " << index << " key " << i << " (" << to_string(k.left_type)
+                         << "/" << to_string(k.right_type) << "): kinema left ("
+                         << k.left_handle.transpose() << ") right (" << k.right_handle.transpose()
+                         << "), Blender left (" << bl[0] << " " << bl[1] << ") right (" << br[0]
+                         << " " << br[1] << ")";
     }
     ++index;
   }
@@ -92,8 +97,10 @@ TEST_F(BlenderFcurveOracle, ValuesMatch) {
       Key& k = with_blender_handles.keys[i];
       const auto& bk = c.at("keys")[i];
       k.left_type = k.right_type = HandleType::kFree;
-      k.left_handle = math::Vec2(bk.at("blender_left")[0].get<double>(), bk.at("blender_left")[1].get<double>());
-      k.right_handle = math::Vec2(bk.at("blender_right")[0].get<double>(), bk.at("blender_right")[1].get<double>());
+      k.left_handle = math::Vec2(bk.at("blender_left")[0].get<double>(),
+                                 bk.at("blender_left")[1].get<double>());
+      k.right_handle = math::Vec2(bk.at("blender_right")[0].get<double>(),
+                                  bk.at("blender_right")[1].get<double>());
     }
     const auto reference = FCurve::build(with_blender_handles);
     ASSERT_TRUE(reference);
@@ -116,18 +123,19 @@ TEST_F(BlenderFcurveOracle, ValuesMatch) {
       worst = std::max(worst, e / std::max(1.0, std::abs(expected)));
       worst_of_range = std::max(worst_of_range, e / scale);
       if (e > 1e-5 * std::max(1.0, std::abs(expected))) ++beyond_plain_bound;
-      EXPECT_LE(e, tolerance) << "curve " << index << " at t = " << t << ": kinema " << ours << ", Blender "
-                              << expected << " (slope " << slope << ")";
+      EXPECT_LE(e, tolerance) << "curve " << index << " at t = " << t << ": kinema " << ours
+                              << ", Blender " << expected << " (slope " << slope << ")";
       ++samples;
     }
     ++index;
   }
-  std::printf("compared %zu F-curve samples with Blender %s, worst difference %.2g relative to the value, "
-              "%.2g relative to the curve's range; %zu samples beyond 1e-5 relative, all on steep segments "
-              "within slope × float32 time resolution\n",
-              samples, data_.at("blender").get<std::string>().c_str(), worst, worst_of_range, beyond_plain_bound);
+  std::printf(
+      "compared %zu F-curve samples with Blender %s, worst difference %.2g relative to the value, "
+      "%.2g relative to the curve's range; %zu samples beyond 1e-5 relative, all on steep segments "
+      "within slope × float32 time resolution\n",
+      samples, data_.at("blender").get<std::string>().c_str(), worst, worst_of_range,
+      beyond_plain_bound);
 }
 
 }  // namespace
 }  // namespace kinema::curve
-

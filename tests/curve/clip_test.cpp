@@ -5,8 +5,9 @@
 
 #include <cmath>
 
-#include "kinema/math/interpolation.hpp"
 #include "kinema_test/matchers.hpp"
+
+#include "kinema/math/interpolation.hpp"
 
 namespace kinema::curve {
 namespace {
@@ -14,7 +15,8 @@ namespace {
 using math::Quat;
 using math::Vec3;
 
-TrackDesc linear_track(std::string name, TrackType type, std::vector<std::pair<double, std::vector<double>>> keys) {
+TrackDesc linear_track(std::string name, TrackType type,
+                       std::vector<std::pair<double, std::vector<double>>> keys) {
   TrackDesc d;
   d.name = std::move(name);
   d.type = type;
@@ -40,9 +42,11 @@ std::shared_ptr<const Clip> make_clip(std::vector<TrackDesc> tracks, double dura
 }
 
 TEST(Clip, EvaluatesEveryTrackIntoItsSlot) {
-  const auto clip = make_clip({linear_track("camera.focal_length", TrackType::kScalar, {{0, {0.035}}, {2, {0.050}}}),
-                               linear_track("LeftArm.rotation", TrackType::kQuaternion,
-                                            {{0, {1, 0, 0, 0}}, {4, quat_values(Quat(Eigen::AngleAxisd(1.0, Vec3::UnitZ())))}})});
+  const auto clip = make_clip(
+      {linear_track("camera.focal_length", TrackType::kScalar, {{0, {0.035}}, {2, {0.050}}}),
+       linear_track(
+           "LeftArm.rotation", TrackType::kQuaternion,
+           {{0, {1, 0, 0, 0}}, {4, quat_values(Quat(Eigen::AngleAxisd(1.0, Vec3::UnitZ())))}})});
   EXPECT_DOUBLE_EQ(clip->duration(), 4.0);
   ASSERT_EQ(clip->layout().size(), 5u);
   const PropertySlot* arm = clip->layout().find("LeftArm.rotation");
@@ -53,13 +57,15 @@ TEST(Clip, EvaluatesEveryTrackIntoItsSlot) {
   std::vector<SegmentCursor> cursors(clip->tracks().size());
   clip->evaluate(1.0, v, cursors);
   EXPECT_NEAR(v[0], 0.0425, 1e-15);
-  EXPECT_ROTATION_NEAR(Quat(v[1], v[2], v[3], v[4]), Quat(Eigen::AngleAxisd(0.25, Vec3::UnitZ())), 1e-14);
+  EXPECT_ROTATION_NEAR(Quat(v[1], v[2], v[3], v[4]), Quat(Eigen::AngleAxisd(0.25, Vec3::UnitZ())),
+                       1e-14);
 }
 
 TEST(Clip, RejectsDuplicateTargetsAndBadTiming) {
   ClipDesc d;
   d.name = "walk";
-  d.tracks = {linear_track("x", TrackType::kScalar, {{0, {0}}}), linear_track("x", TrackType::kScalar, {{0, {1}}})};
+  d.tracks = {linear_track("x", TrackType::kScalar, {{0, {0}}}),
+              linear_track("x", TrackType::kScalar, {{0, {1}}})};
   auto c = Clip::build(d);
   ASSERT_FALSE(c);
   EXPECT_EQ(c.error().message, "clip 'walk': tracks 0 and 1 both drive 'x'");
@@ -76,14 +82,16 @@ TEST(Clip, RejectsDuplicateTargetsAndBadTiming) {
 
 TEST(TimeRemap, ModesMapPlayingTimeToClipTime) {
   const double d = 2.0;
-  EXPECT_DOUBLE_EQ(remap_time({.start = 1.0, .offset = 0.5, .speed = 2.0}, 2.0, d), 2.5);  // once: no wrap
+  EXPECT_DOUBLE_EQ(remap_time({.start = 1.0, .offset = 0.5, .speed = 2.0}, 2.0, d),
+                   2.5);  // once: no wrap
   EXPECT_DOUBLE_EQ(remap_time({.mode = PlaybackMode::kHold}, 5.0, d), 2.0);
   EXPECT_DOUBLE_EQ(remap_time({.mode = PlaybackMode::kHold}, -1.0, d), 0.0);
   EXPECT_DOUBLE_EQ(remap_time({.mode = PlaybackMode::kLoop}, 5.5, d), 1.5);
   EXPECT_DOUBLE_EQ(remap_time({.mode = PlaybackMode::kLoop}, -0.5, d), 1.5);
   EXPECT_DOUBLE_EQ(remap_time({.mode = PlaybackMode::kPingPong}, 2.5, d), 1.5);
   EXPECT_DOUBLE_EQ(remap_time({.mode = PlaybackMode::kPingPong}, 4.25, d), 0.25);
-  EXPECT_DOUBLE_EQ(remap_time({.speed = -1.0, .mode = PlaybackMode::kLoop}, 0.5, d), 1.5);  // backwards
+  EXPECT_DOUBLE_EQ(remap_time({.speed = -1.0, .mode = PlaybackMode::kLoop}, 0.5, d),
+                   1.5);  // backwards
   EXPECT_DOUBLE_EQ(remap_time({.mode = PlaybackMode::kLoop}, 3.0, 0.0), 0.0);
 }
 
@@ -91,10 +99,13 @@ TEST(LayerStack, BlendModesFollowBlendersFormulas) {
   const auto base = make_clip({linear_track("x", TrackType::kScalar, {{0, {2}}})});
   const auto top = make_clip({linear_track("x", TrackType::kScalar, {{0, {6}}})});
   const std::vector<std::pair<BlendMode, double>> expected{
-      {BlendMode::kReplace, 2 + 0.25 * (6 - 2)}, {BlendMode::kAdd, 2 + 0.25 * 6},
-      {BlendMode::kMultiply, 2 * (0.75 + 0.25 * 6)}, {BlendMode::kCombine, 2 + 0.25 * 6}};
+      {BlendMode::kReplace, 2 + 0.25 * (6 - 2)},
+      {BlendMode::kAdd, 2 + 0.25 * 6},
+      {BlendMode::kMultiply, 2 * (0.75 + 0.25 * 6)},
+      {BlendMode::kCombine, 2 + 0.25 * 6}};
   for (auto [mode, value] : expected) {
-    const auto stack = LayerStack::build({{.clip = base}, {.clip = top, .mode = mode, .influence = 0.25}}).value();
+    const auto stack =
+        LayerStack::build({{.clip = base}, {.clip = top, .mode = mode, .influence = 0.25}}).value();
     LayerScratch scratch = stack.make_scratch();
     double v = 0;
     stack.evaluate(0.0, {&v, 1}, scratch);
@@ -105,15 +116,20 @@ TEST(LayerStack, BlendModesFollowBlendersFormulas) {
 TEST(LayerStack, RotationsSlerpOnReplaceAndComposeOnCombine) {
   const Quat a(Eigen::AngleAxisd(0.8, Vec3::UnitX()));
   const Quat b(Eigen::AngleAxisd(1.2, Vec3::UnitY()));
-  const auto lower = make_clip({linear_track("arm.rotation", TrackType::kQuaternion, {{0, quat_values(a)}})});
-  const auto upper = make_clip({linear_track("arm.rotation", TrackType::kQuaternion, {{0, quat_values(b)}})});
+  const auto lower =
+      make_clip({linear_track("arm.rotation", TrackType::kQuaternion, {{0, quat_values(a)}})});
+  const auto upper =
+      make_clip({linear_track("arm.rotation", TrackType::kQuaternion, {{0, quat_values(b)}})});
   for (BlendMode mode : {BlendMode::kReplace, BlendMode::kCombine}) {
-    const auto stack = LayerStack::build({{.clip = lower}, {.clip = upper, .mode = mode, .influence = 0.4}}).value();
+    const auto stack =
+        LayerStack::build({{.clip = lower}, {.clip = upper, .mode = mode, .influence = 0.4}})
+            .value();
     LayerScratch scratch = stack.make_scratch();
     double q[4];
     stack.evaluate(0.0, q, scratch);
-    const Quat expected = mode == BlendMode::kReplace ? math::slerp(a, b, 0.4)
-                                                       : a * Quat(Eigen::AngleAxisd(0.48, Vec3::UnitY()));
+    const Quat expected = mode == BlendMode::kReplace
+                              ? math::slerp(a, b, 0.4)
+                              : a * Quat(Eigen::AngleAxisd(0.48, Vec3::UnitY()));
     EXPECT_ROTATION_NEAR(Quat(q[0], q[1], q[2], q[3]), expected, 1e-14);
   }
 }
@@ -121,10 +137,16 @@ TEST(LayerStack, RotationsSlerpOnReplaceAndComposeOnCombine) {
 TEST(LayerStack, FadesMasksAndTimeRemapping) {
   const auto walk = make_clip({linear_track("hip.x", TrackType::kScalar, {{0, {0}}, {1, {1}}}),
                                linear_track("arm.y", TrackType::kScalar, {{0, {5}}, {1, {5}}})});
-  const auto wave = make_clip({linear_track("arm.y", TrackType::kScalar, {{0, {10}}, {1, {10}}}),
-                               linear_track("hip.x", TrackType::kScalar, {{0, {-100}}, {1, {-100}}})});
+  const auto wave =
+      make_clip({linear_track("arm.y", TrackType::kScalar, {{0, {10}}, {1, {10}}}),
+                 linear_track("hip.x", TrackType::kScalar, {{0, {-100}}, {1, {-100}}})});
   Layer base{.clip = walk, .time = {.mode = PlaybackMode::kLoop}};
-  Layer top{.clip = wave, .time = {.start = 2.0}, .length = 4.0, .blend_in = 1.0, .blend_out = 2.0, .mask = {"arm"}};
+  Layer top{.clip = wave,
+            .time = {.start = 2.0},
+            .length = 4.0,
+            .blend_in = 1.0,
+            .blend_out = 2.0,
+            .mask = {"arm"}};
   const auto stack = LayerStack::build({base, top}).value();
   LayerScratch scratch = stack.make_scratch();
   const auto at = [&](double t) {
@@ -138,7 +160,7 @@ TEST(LayerStack, FadesMasksAndTimeRemapping) {
   EXPECT_NEAR(at(2.5)[1], 5.0 + 0.5 * 5.0, 1e-12);  // halfway through the blend in
   EXPECT_NEAR(at(3.5)[1], 10.0, 1e-12);
   EXPECT_NEAR(at(5.0)[1], 5.0 + 0.5 * 5.0, 1e-12);  // halfway through the blend out
-  EXPECT_NEAR(at(6.5)[1], 5.0, 1e-12);               // after its end
+  EXPECT_NEAR(at(6.5)[1], 5.0, 1e-12);              // after its end
   EXPECT_DOUBLE_EQ(stack.weight(1, 4.0), 1.0);
 }
 
@@ -154,8 +176,9 @@ TEST(LayerStack, RejectsConflictsAndBadLayers) {
 }
 
 TEST(LayerStack, UntouchedTargetsKeepRestValues) {
-  const auto rot = make_clip({linear_track("a.rotation", TrackType::kQuaternion, {{0, {0, 1, 0, 0}}}),
-                              linear_track("a.normal", TrackType::kNormal, {{0, {1, 0, 0}}})});
+  const auto rot =
+      make_clip({linear_track("a.rotation", TrackType::kQuaternion, {{0, {0, 1, 0, 0}}}),
+                 linear_track("a.normal", TrackType::kNormal, {{0, {1, 0, 0}}})});
   const auto stack = LayerStack::build({{.clip = rot, .influence = 0.0}}).value();
   LayerScratch scratch = stack.make_scratch();
   std::vector<double> v(stack.layout().size());
@@ -177,10 +200,12 @@ TEST(BlendValue, NormalsStayUnitAndTransformsCompose) {
 }
 
 TEST(Clip, EnumNamesRoundTrip) {
-  for (PlaybackMode m : {PlaybackMode::kOnce, PlaybackMode::kHold, PlaybackMode::kLoop, PlaybackMode::kPingPong}) {
+  for (PlaybackMode m :
+       {PlaybackMode::kOnce, PlaybackMode::kHold, PlaybackMode::kLoop, PlaybackMode::kPingPong}) {
     EXPECT_EQ(parse_playback_mode(to_string(m)).value(), m);
   }
-  for (BlendMode m : {BlendMode::kReplace, BlendMode::kAdd, BlendMode::kMultiply, BlendMode::kCombine}) {
+  for (BlendMode m :
+       {BlendMode::kReplace, BlendMode::kAdd, BlendMode::kMultiply, BlendMode::kCombine}) {
     EXPECT_EQ(parse_blend_mode(to_string(m)).value(), m);
   }
   EXPECT_FALSE(parse_blend_mode("overlay"));

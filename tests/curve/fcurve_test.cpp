@@ -55,21 +55,24 @@ TEST(FCurve, AutoClampedDoesNotOvershoot) {
 
 TEST(FCurve, VectorHandlesMakeStraightSegments) {
   FCurveDesc d;
-  d.keys = {key(0, 0, Interpolation::kBezier, HandleType::kVector), key(3, 6, Interpolation::kBezier, HandleType::kVector)};
+  d.keys = {key(0, 0, Interpolation::kBezier, HandleType::kVector),
+            key(3, 6, Interpolation::kBezier, HandleType::kVector)};
   const auto c = FCurve::build(d).value();
   for (double t : {0.5, 1.0, 2.2}) EXPECT_NEAR(c.evaluate(t), 2.0 * t, 1e-12);
 }
 
 TEST(FCurve, LongFreeHandlesAreShortenedSoTimeStaysMonotonic) {
   FCurveDesc d;
-  d.keys = {key(0, 0, Interpolation::kBezier, HandleType::kFree), key(1, 1, Interpolation::kBezier, HandleType::kFree)};
+  d.keys = {key(0, 0, Interpolation::kBezier, HandleType::kFree),
+            key(1, 1, Interpolation::kBezier, HandleType::kFree)};
   d.keys[0].right_handle = {3.0, 0.0};  // three times the segment
   d.keys[1].left_handle = {-2.0, 1.0};
   const auto c = FCurve::build(d).value();
   double previous = c.evaluate(0.0);
   for (int i = 1; i <= 1000; ++i) {
     const double v = c.evaluate(i / 1000.0);
-    EXPECT_GE(v, previous - 1e-12);  // this S-curve rises monotonically once the handles are clamped
+    EXPECT_GE(v,
+              previous - 1e-12);  // this S-curve rises monotonically once the handles are clamped
     previous = v;
   }
 }
@@ -87,7 +90,8 @@ TEST(FCurve, Extrapolation) {
   EXPECT_DOUBLE_EQ(hold.evaluate(3.0), 2.0);
   // Bézier ends extrapolate along their handles.
   FCurveDesc b;
-  b.keys = {key(0, 0, Interpolation::kBezier, HandleType::kFree), key(1, 1, Interpolation::kBezier, HandleType::kFree)};
+  b.keys = {key(0, 0, Interpolation::kBezier, HandleType::kFree),
+            key(1, 1, Interpolation::kBezier, HandleType::kFree)};
   b.keys[0].left_handle = {-0.5, -1.0};
   b.keys[1].right_handle = {1.5, 1.0};
   b.extrapolation = Extrapolation::kLinear;
@@ -151,7 +155,8 @@ TEST(FCurve, CursorAndBatchSamplingAgreeWithRandomAccess) {
   FCurveDesc d;
   double t = 0.0;
   for (int i = 0; i < 50; ++i) {
-    d.keys.push_back(key(t, std::sin(0.7 * i), i % 3 == 0 ? Interpolation::kLinear : Interpolation::kBezier));
+    d.keys.push_back(
+        key(t, std::sin(0.7 * i), i % 3 == 0 ? Interpolation::kLinear : Interpolation::kBezier));
     t += 0.25 + 0.1 * (i % 4);
   }
   d.extrapolation = Extrapolation::kLinear;
@@ -177,18 +182,20 @@ namespace {
 
 TEST(FCurve, CyclicExtrapolationRepeatsTheKeyRange) {
   FCurveDesc d;
-  d.keys = {key(1, 0, Interpolation::kLinear), key(2, 1, Interpolation::kLinear), key(3, 4, Interpolation::kLinear)};
+  d.keys = {key(1, 0, Interpolation::kLinear), key(2, 1, Interpolation::kLinear),
+            key(3, 4, Interpolation::kLinear)};
   d.extrapolation = Extrapolation::kCyclic;
   const auto saw = FCurve::build(d).value();
   for (double t : {1.25, 1.5, 2.5, 2.9}) {
-    for (int cycle : {-3, -1, 1, 2, 5}) EXPECT_NEAR(saw.evaluate(t + 2.0 * cycle), saw.evaluate(t), 1e-12) << t;
+    for (int cycle : {-3, -1, 1, 2, 5})
+      EXPECT_NEAR(saw.evaluate(t + 2.0 * cycle), saw.evaluate(t), 1e-12) << t;
   }
   // With an offset each cycle adds last − first = 4: a staircase that stays continuous.
   d.extrapolation = Extrapolation::kCyclicOffset;
   const auto stairs = FCurve::build(d).value();
-  EXPECT_NEAR(stairs.evaluate(4.0), 5.0, 1e-12);   // 2.0 + one cycle: 1 + 4
+  EXPECT_NEAR(stairs.evaluate(4.0), 5.0, 1e-12);         // 2.0 + one cycle: 1 + 4
   EXPECT_NEAR(stairs.evaluate(0.0), -4.0 + 1.0, 1e-12);  // 2.0 − one cycle
-  EXPECT_NEAR(stairs.evaluate(5.0), 8.0, 1e-12);   // the last key of the next cycle
+  EXPECT_NEAR(stairs.evaluate(5.0), 8.0, 1e-12);         // the last key of the next cycle
   EXPECT_NEAR(stairs.evaluate(3.0 + 1e-9), 4.0, 1e-8);
   EXPECT_NEAR(stairs.evaluate(1.0 - 1e-9), 0.0, 1e-8);
 }
@@ -197,11 +204,13 @@ TEST(FCurve, CyclicAutoHandlesSeeTheOtherEnd) {
   // Through the cycle the first key's neighbours are the second key and the second-to-last key
   // shifted back by one period: a rising offset cycle gets a sloped (not flat) first handle.
   FCurveDesc d;
-  d.keys = {key(0, 0, Interpolation::kBezier, HandleType::kAuto), key(10, 5, Interpolation::kBezier, HandleType::kAuto),
+  d.keys = {key(0, 0, Interpolation::kBezier, HandleType::kAuto),
+            key(10, 5, Interpolation::kBezier, HandleType::kAuto),
             key(20, 10, Interpolation::kBezier, HandleType::kAuto)};
   d.extrapolation = Extrapolation::kCyclicOffset;
   const auto c = FCurve::build(d).value();
-  EXPECT_NEAR(c.keys()[0].right_handle.y() / (c.keys()[0].right_handle.x() - c.keys()[0].time), 0.5, 1e-12);
+  EXPECT_NEAR(c.keys()[0].right_handle.y() / (c.keys()[0].right_handle.x() - c.keys()[0].time), 0.5,
+              1e-12);
   d.extrapolation = Extrapolation::kConstant;
   EXPECT_EQ(FCurve::build(d).value().keys()[0].right_handle.y(), 0.0);  // held: flat
 }

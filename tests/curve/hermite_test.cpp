@@ -27,7 +27,9 @@ FCurve curve(const std::vector<double>& times, const std::vector<double>& values
   return FCurve::build(d).value();
 }
 
-double slope(const FCurve& c, double t, double h) { return (c.evaluate(t + h) - c.evaluate(t)) / h; }
+double slope(const FCurve& c, double t, double h) {
+  return (c.evaluate(t + h) - c.evaluate(t)) / h;
+}
 
 TEST(Hermite, UniformCatmullRomIsTheTextbookMatrix) {
   const std::vector<double> p{0.3, -1.2, 2.5, 0.7, 1.9};
@@ -70,8 +72,12 @@ TEST(Hermite, KochanekBartelsTangentsMatchTheirFormula) {
   const std::vector<double> t{0, 1, 2.5}, v{0, 1, 0.5};
   const FCurve c = curve(t, v, Interpolation::kKochanekBartels, tension, continuity, bias);
   const double d0 = v[1] - v[0], d1 = v[2] - v[1], span = t[2] - t[0];
-  const double out = (1 - tension) * ((1 + bias) * (1 + continuity) * d0 + (1 - bias) * (1 - continuity) * d1) / span;
-  const double in = (1 - tension) * ((1 + bias) * (1 - continuity) * d0 + (1 - bias) * (1 + continuity) * d1) / span;
+  const double out = (1 - tension) *
+                     ((1 + bias) * (1 + continuity) * d0 + (1 - bias) * (1 - continuity) * d1) /
+                     span;
+  const double in = (1 - tension) *
+                    ((1 + bias) * (1 - continuity) * d0 + (1 - bias) * (1 + continuity) * d1) /
+                    span;
   EXPECT_NEAR(slope(c, 1.0, 1e-7), out, 1e-5);
   EXPECT_NEAR(slope(c, 1.0, -1e-7), in, 1e-5);
   EXPECT_GT(std::abs(out - in), 0.1);  // continuity ≠ 0: a corner at the key
@@ -86,7 +92,8 @@ TEST(Hermite, ExplicitTangentsAreTheSlopesAtTheKeys) {
   for (auto [t, v, in, out] : {std::tuple{0.0, 1.0, 0.0, 3.0}, std::tuple{2.0, 0.0, -1.0, 4.0},
                                std::tuple{3.0, 2.0, 0.5, 0.0}}) {
     Key k;
-    k.time = t, k.value = v, k.interpolation = Interpolation::kHermite, k.tangent_in = in, k.tangent_out = out;
+    k.time = t, k.value = v, k.interpolation = Interpolation::kHermite, k.tangent_in = in,
+    k.tangent_out = out;
     d.keys.push_back(k);
   }
   const FCurve c = FCurve::build(d).value();
@@ -127,12 +134,13 @@ TEST(Hermite, CentripetalMatchesBarryGoldmanOnAVectorTrack) {
   }
   const Track track = Track::build(d).value();
   std::vector<double> knot{0.0};
-  for (std::size_t i = 1; i < p.size(); ++i) knot.push_back(knot.back() + std::sqrt((p[i] - p[i - 1]).norm()));
+  for (std::size_t i = 1; i < p.size(); ++i)
+    knot.push_back(knot.back() + std::sqrt((p[i] - p[i - 1]).norm()));
   for (std::size_t s = 1; s + 2 < p.size(); ++s) {
     for (double u : {0.0, 0.15, 0.5, 0.77, 0.99}) {
       const double tau = knot[s] + u * (knot[s + 1] - knot[s]);
-      const math::Vec2 expected = barry_goldman(p[s - 1], p[s], p[s + 1], p[s + 2], knot[s - 1], knot[s],
-                                                knot[s + 1], knot[s + 2], tau);
+      const math::Vec2 expected = barry_goldman(p[s - 1], p[s], p[s + 1], p[s + 2], knot[s - 1],
+                                                knot[s], knot[s + 1], knot[s + 2], tau);
       double out[2];
       track.evaluate(static_cast<double>(s) + u, out);
       EXPECT_NEAR(out[0], expected.x(), 1e-12);
@@ -158,9 +166,9 @@ TEST(Hermite, RotationInterpolationsAreRejectedOnScalars) {
 }
 
 TEST(Hermite, NamesRoundTrip) {
-  for (Interpolation i : {Interpolation::kCatmullRom, Interpolation::kCentripetal, Interpolation::kCardinal,
-                          Interpolation::kKochanekBartels, Interpolation::kHermite, Interpolation::kSquad,
-                          Interpolation::kSpline}) {
+  for (Interpolation i : {Interpolation::kCatmullRom, Interpolation::kCentripetal,
+                          Interpolation::kCardinal, Interpolation::kKochanekBartels,
+                          Interpolation::kHermite, Interpolation::kSquad, Interpolation::kSpline}) {
     EXPECT_EQ(parse_interpolation(to_string(i)).value(), i);
   }
 }

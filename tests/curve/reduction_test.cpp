@@ -7,11 +7,12 @@
 #include <iostream>
 #include <sstream>
 
+#include "kinema_test/matchers.hpp"
+#include "kinema_test/shared_data.hpp"
+
 #include "kinema/curve/bake.hpp"
 #include "kinema/curve/key_reduction.hpp"
 #include "kinema/math/types.hpp"
-#include "kinema_test/matchers.hpp"
-#include "kinema_test/shared_data.hpp"
 
 namespace kinema::curve {
 namespace {
@@ -72,8 +73,9 @@ TEST(Bake, ClipsAndStacksKeepTheirValuesOnFrames) {
   d.frame_rate = 24.0;
   TrackDesc bounce;
   bounce.name = "ball.z";
-  for (auto [t, v, ipo] : {std::tuple{0.0, 2.0, Interpolation::kBounce}, std::tuple{1.0, 0.0, Interpolation::kBezier},
-                           std::tuple{2.0, 1.0, Interpolation::kBezier}}) {
+  for (auto [t, v, ipo] :
+       {std::tuple{0.0, 2.0, Interpolation::kBounce}, std::tuple{1.0, 0.0, Interpolation::kBezier},
+        std::tuple{2.0, 1.0, Interpolation::kBezier}}) {
     TrackKey k;
     k.time = t, k.value = {v}, k.interpolation = ipo;
     bounce.keys.push_back(k);
@@ -95,7 +97,9 @@ TEST(Bake, ClipsAndStacksKeepTheirValuesOnFrames) {
     baked.tracks()[1].evaluate(t, b);
     EXPECT_ROTATION_NEAR(Quat(a[0], a[1], a[2], a[3]), Quat(b[0], b[1], b[2], b[3]), 1e-15);
   }
-  const auto stack = LayerStack::build({{.clip = clip}, {.clip = clip, .mode = BlendMode::kAdd, .influence = 0.5}}).value();
+  const auto stack =
+      LayerStack::build({{.clip = clip}, {.clip = clip, .mode = BlendMode::kAdd, .influence = 0.5}})
+          .value();
   const Clip flat = bake(stack, {.rate = 10.0}).value();
   LayerScratch scratch = stack.make_scratch();
   for (double t : flat.tracks()[0].times()) {
@@ -116,7 +120,8 @@ TEST(KeyReduction, SmoothDenseCurvesShrinkWithinTolerance) {
     return std::vector<double>{t, std::sin(t), 0.2 * t * t};
   }));
   d.tracks.push_back(dense("arm.rotation", TrackType::kQuaternion, 120.0, 600, [](double t) {
-    const Quat q = Quat(Eigen::AngleAxisd(std::sin(t), Vec3::UnitZ())) * Quat(Eigen::AngleAxisd(0.5 * t, Vec3::UnitX()));
+    const Quat q = Quat(Eigen::AngleAxisd(std::sin(t), Vec3::UnitZ())) *
+                   Quat(Eigen::AngleAxisd(0.5 * t, Vec3::UnitX()));
     return std::vector<double>{q.w(), q.x(), q.y(), q.z()};
   }));
   const Clip clip = Clip::build(d).value();
@@ -124,8 +129,9 @@ TEST(KeyReduction, SmoothDenseCurvesShrinkWithinTolerance) {
   const auto result = reduce_keys(clip, {.tolerance = tolerance}).value();
   // Checked independently: both clips at every original frame and half-way between frames is
   // not required (the originals are linear between frames); the frames are the dense samples.
-  const auto errors = worst_errors(clip, result.clip, std::vector<double>(clip.tracks()[0].times().begin(),
-                                                                         clip.tracks()[0].times().end()));
+  const auto errors = worst_errors(
+      clip, result.clip,
+      std::vector<double>(clip.tracks()[0].times().begin(), clip.tracks()[0].times().end()));
   for (std::size_t i = 0; i < errors.size(); ++i) {
     EXPECT_LE(errors[i], tolerance) << clip.tracks()[i].name();
     EXPECT_NEAR(result.tracks[i].max_error, errors[i], 1e-12);
@@ -137,7 +143,9 @@ TEST(KeyReduction, SmoothDenseCurvesShrinkWithinTolerance) {
 
 TEST(KeyReduction, StraightLinesNeedTwoKeys) {
   ClipDesc d;
-  d.tracks.push_back(dense("x", TrackType::kVec2, 30.0, 90, [](double t) { return std::vector<double>{3 * t, -t}; }));
+  d.tracks.push_back(dense("x", TrackType::kVec2, 30.0, 90, [](double t) {
+    return std::vector<double>{3 * t, -t};
+  }));
   const auto result = reduce_keys(Clip::build(d).value(), {.tolerance = 1e-9}).value();
   EXPECT_EQ(result.tracks[0].keys_after, 2u);
 }
@@ -153,7 +161,8 @@ Motion read_motion(const std::filesystem::path& path) {
   std::ifstream in(path);
   std::string line;
   Motion m;
-  while (std::getline(in, line) && line.rfind("MOTION", 0) != 0) {}
+  while (std::getline(in, line) && line.rfind("MOTION", 0) != 0) {
+  }
   std::getline(in, line);  // Frames:
   std::getline(in, line);  // Frame Time:
   m.frame_time = std::stod(line.substr(line.find(':') + 1));
@@ -178,33 +187,40 @@ TEST(KeyReduction, CmuChannelsStayWithinTolerance) {
   ASSERT_EQ(channels, 96u);  // 31 joints: 6 root channels + 30 × 3
   const auto column = [&](std::size_t c, double scale) {
     return [&, c, scale](double t) {
-      return std::vector<double>{scale * motion.frames[static_cast<std::size_t>(std::lround(t * rate))][c]};
+      return std::vector<double>{scale *
+                                 motion.frames[static_cast<std::size_t>(std::lround(t * rate))][c]};
     };
   };
   // Root position (CMU units) and every rotation channel (degrees → radians) as scalar curves.
   for (std::size_t c = 0; c < channels; ++c) {
-    d.tracks.push_back(dense("channel" + std::to_string(c), TrackType::kScalar, rate, motion.frames.size(), column(c, c < 3 ? 1.0 : math::kPi / 180.0)));
+    d.tracks.push_back(dense("channel" + std::to_string(c), TrackType::kScalar, rate,
+                             motion.frames.size(), column(c, c < 3 ? 1.0 : math::kPi / 180.0)));
   }
   // Joint rotations as quaternions (CHANNELS Zrotation Yrotation Xrotation: R = Rz Ry Rx).
   for (std::size_t joint = 1; joint < 32; joint += 5) {
     const std::size_t c = 3 + 3 * (joint - 1);
-    d.tracks.push_back(dense("joint" + std::to_string(joint) + ".rotation", TrackType::kQuaternion, rate,
-                             motion.frames.size(), [&, c](double t) {
-                               const auto& f = motion.frames[static_cast<std::size_t>(std::lround(t * rate))];
-                               const Quat q = Quat(Eigen::AngleAxisd(math::radians(f[c]), Vec3::UnitZ())) *
-                                              Quat(Eigen::AngleAxisd(math::radians(f[c + 1]), Vec3::UnitY())) *
-                                              Quat(Eigen::AngleAxisd(math::radians(f[c + 2]), Vec3::UnitX()));
+    d.tracks.push_back(dense("joint" + std::to_string(joint) + ".rotation", TrackType::kQuaternion,
+                             rate, motion.frames.size(), [&, c](double t) {
+                               const auto& f =
+                                   motion.frames[static_cast<std::size_t>(std::lround(t * rate))];
+                               const Quat q =
+                                   Quat(Eigen::AngleAxisd(math::radians(f[c]), Vec3::UnitZ())) *
+                                   Quat(Eigen::AngleAxisd(math::radians(f[c + 1]), Vec3::UnitY())) *
+                                   Quat(Eigen::AngleAxisd(math::radians(f[c + 2]), Vec3::UnitX()));
                                return std::vector<double>{q.w(), q.x(), q.y(), q.z()};
                              }));
   }
   const Clip clip = Clip::build(d).value();
   const double tolerance = math::radians(0.1);  // 0.1° (and 0.1 CMU units for the root position)
   const auto result = reduce_keys(clip, {.tolerance = tolerance}).value();
-  const std::vector<double> frames(clip.tracks()[0].times().begin(), clip.tracks()[0].times().end());
+  const std::vector<double> frames(clip.tracks()[0].times().begin(),
+                                   clip.tracks()[0].times().end());
   const auto errors = worst_errors(clip, result.clip, frames);
-  for (std::size_t i = 0; i < errors.size(); ++i) EXPECT_LE(errors[i], tolerance * (1 + 1e-9)) << clip.tracks()[i].name();
+  for (std::size_t i = 0; i < errors.size(); ++i)
+    EXPECT_LE(errors[i], tolerance * (1 + 1e-9)) << clip.tracks()[i].name();
   const double ratio = result.ratio();
-  std::cout << "CMU 131_01: " << clip.tracks().size() << " curves, reduction ratio " << ratio << " at 0.1°\n";
+  std::cout << "CMU 131_01: " << clip.tracks().size() << " curves, reduction ratio " << ratio
+            << " at 0.1°\n";
   EXPECT_GT(ratio, 4.0);
 }
 

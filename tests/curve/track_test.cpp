@@ -6,10 +6,11 @@
 #include <cmath>
 #include <random>
 
+#include "kinema_test/matchers.hpp"
+
 #include "kinema/math/interpolation.hpp"
 #include "kinema/math/quaternion.hpp"
 #include "kinema/math/random_rotation.hpp"
-#include "kinema_test/matchers.hpp"
 
 namespace kinema::curve {
 namespace {
@@ -25,7 +26,8 @@ TrackKey key(double t, std::vector<double> v, Interpolation ipo = Interpolation:
   return k;
 }
 
-Track build(TrackType type, std::vector<TrackKey> keys, Extrapolation e = Extrapolation::kConstant) {
+Track build(TrackType type, std::vector<TrackKey> keys,
+            Extrapolation e = Extrapolation::kConstant) {
   TrackDesc d;
   d.type = type;
   d.keys = std::move(keys);
@@ -48,7 +50,8 @@ Vec3 vec_at(const Track& track, double t) {
 }
 
 TEST(Track, VectorComponentsAreTheirOwnFCurves) {
-  const Track track = build(TrackType::kVec3, {key(0, {0, 1, 2}), key(1, {3, -1, 2}), key(2.5, {1, 0, 5})});
+  const Track track =
+      build(TrackType::kVec3, {key(0, {0, 1, 2}), key(1, {3, -1, 2}), key(2.5, {1, 0, 5})});
   for (std::size_t c = 0; c < 3; ++c) {
     FCurveDesc d;
     for (const TrackKey& k : track.desc().keys) {
@@ -84,7 +87,8 @@ TEST(Track, ColoursBlendInLinearLight) {
   Track::build(d).value().evaluate(0.5, rgb);
   EXPECT_NEAR(rgb[1], 0.5, 1e-15);
   // sRGB round trip.
-  for (double x = -0.2; x <= 1.2; x += 0.01) EXPECT_NEAR(srgb_to_linear(linear_to_srgb(x)), x, 1e-14);
+  for (double x = -0.2; x <= 1.2; x += 0.01)
+    EXPECT_NEAR(srgb_to_linear(linear_to_srgb(x)), x, 1e-14);
 }
 
 TEST(Track, ColoursStayInGamut) {
@@ -94,7 +98,8 @@ TEST(Track, ColoursStayInGamut) {
                             Interpolation::kCatmullRom, Interpolation::kLinear}) {
     std::vector<TrackKey> keys;
     for (int i = 0; i < 6; ++i) keys.push_back(key(i * 0.4, {u(rng), u(rng), u(rng), u(rng)}, ipo));
-    for (TrackKey& k : keys) k.left_type = k.right_type = HandleType::kAuto;  // overshooting handles
+    for (TrackKey& k : keys)
+      k.left_type = k.right_type = HandleType::kAuto;  // overshooting handles
     const Track track = build(TrackType::kColor, keys);
     for (double t = 0; t <= 2.0; t += 0.001) {
       double rgba[4];
@@ -110,12 +115,15 @@ TEST(Track, ColoursStayInGamut) {
 TEST(Track, NormalsStayUnitForEveryInterpolation) {
   std::mt19937 rng(11);
   std::normal_distribution<double> g;
-  for (Interpolation ipo : {Interpolation::kLinear, Interpolation::kBezier, Interpolation::kSine,
-                            Interpolation::kBack, Interpolation::kElastic, Interpolation::kCatmullRom,
-                            Interpolation::kKochanekBartels, Interpolation::kConstant}) {
+  for (Interpolation ipo :
+       {Interpolation::kLinear, Interpolation::kBezier, Interpolation::kSine, Interpolation::kBack,
+        Interpolation::kElastic, Interpolation::kCatmullRom, Interpolation::kKochanekBartels,
+        Interpolation::kConstant}) {
     std::vector<TrackKey> keys;
-    for (int i = 0; i < 7; ++i) keys.push_back(key(i * 0.3 + (i % 2) * 0.1, {g(rng), g(rng), g(rng)}, ipo));
-    for (Extrapolation e : {Extrapolation::kConstant, Extrapolation::kLinear, Extrapolation::kCyclic}) {
+    for (int i = 0; i < 7; ++i)
+      keys.push_back(key(i * 0.3 + (i % 2) * 0.1, {g(rng), g(rng), g(rng)}, ipo));
+    for (Extrapolation e :
+         {Extrapolation::kConstant, Extrapolation::kLinear, Extrapolation::kCyclic}) {
       const Track track = build(TrackType::kNormal, keys, e);
       for (double t = -1.0; t <= 3.5; t += 0.003) EXPECT_NEAR(vec_at(track, t).norm(), 1.0, 1e-12);
       for (const TrackKey& k : track.desc().keys) {
@@ -126,16 +134,19 @@ TEST(Track, NormalsStayUnitForEveryInterpolation) {
 }
 
 TEST(Track, LinearNormalsTurnAtConstantSpeedOnTheGreatCircle) {
-  const Track track = build(TrackType::kNormal, {key(0, {1, 0, 0}, Interpolation::kLinear), key(2, {0, 1, 1})});
+  const Track track =
+      build(TrackType::kNormal, {key(0, {1, 0, 0}, Interpolation::kLinear), key(2, {0, 1, 1})});
   const double total = std::acos(Vec3(1, 0, 0).dot(Vec3(0, 1, 1).normalized()));
   for (double t = 0.1; t < 2.0; t += 0.1) {
-    EXPECT_NEAR(std::acos(std::clamp(vec_at(track, t).dot(Vec3(1, 0, 0)), -1.0, 1.0)), total * t / 2.0, 1e-12);
+    EXPECT_NEAR(std::acos(std::clamp(vec_at(track, t).dot(Vec3(1, 0, 0)), -1.0, 1.0)),
+                total * t / 2.0, 1e-12);
     EXPECT_NEAR(vec_at(track, t).dot(Vec3(0, 1, -1)), 0.0, 1e-12);  // stays in the plane
   }
 }
 
 TEST(Track, SmoothNormalsHaveContinuousVelocity) {
-  const Track track = build(TrackType::kNormal, {key(0, {1, 0, 0}), key(1, {0, 1, 0}), key(2.5, {0, 0.3, 1}), key(3, {-1, 0, 0.2})});
+  const Track track = build(TrackType::kNormal, {key(0, {1, 0, 0}), key(1, {0, 1, 0}),
+                                                 key(2.5, {0, 0.3, 1}), key(3, {-1, 0, 0.2})});
   for (double k : {1.0, 2.5}) {
     const double h = 1e-6;
     const Vec3 left = (vec_at(track, k) - vec_at(track, k - h)) / h;
@@ -157,7 +168,8 @@ TEST(Track, OppositeNormalsAreRejected) {
 
 TEST(Track, SlerpQuaternionsTurnAtConstantAngularSpeed) {
   math::SplitMix64 rng(3);
-  const Quat a = math::random_rotation(rng), b = math::random_rotation(rng), c = math::random_rotation(rng);
+  const Quat a = math::random_rotation(rng), b = math::random_rotation(rng),
+             c = math::random_rotation(rng);
   // c is given with a flipped sign: the track still takes the short way.
   const Track track = build(TrackType::kQuaternion,
                             {key(0, {a.w(), a.x(), a.y(), a.z()}, Interpolation::kLinear),
@@ -180,8 +192,8 @@ TEST(Track, SlerpQuaternionsTurnAtConstantAngularSpeed) {
 TEST(Track, EveryRotationInterpolationPassesThroughItsKeysAndStaysUnit) {
   math::SplitMix64 rng(5);
   for (Interpolation ipo : {Interpolation::kLinear, Interpolation::kSquad, Interpolation::kBezier,
-                            Interpolation::kSpline, Interpolation::kCatmullRom, Interpolation::kQuad,
-                            Interpolation::kConstant}) {
+                            Interpolation::kSpline, Interpolation::kCatmullRom,
+                            Interpolation::kQuad, Interpolation::kConstant}) {
     std::vector<TrackKey> keys;
     Quat q = math::random_rotation(rng);
     for (int i = 0; i < 6; ++i) {
@@ -190,7 +202,8 @@ TEST(Track, EveryRotationInterpolationPassesThroughItsKeysAndStaysUnit) {
     }
     const Track track = build(TrackType::kQuaternion, keys, Extrapolation::kLinear);
     for (const TrackKey& k : keys) {
-      EXPECT_ROTATION_NEAR(quat_at(track, k.time), Quat(k.value[0], k.value[1], k.value[2], k.value[3]), 1e-12)
+      EXPECT_ROTATION_NEAR(quat_at(track, k.time),
+                           Quat(k.value[0], k.value[1], k.value[2], k.value[3]), 1e-12)
           << to_string(ipo);
     }
     for (double t = -0.5; t < 3.5; t += 0.01) EXPECT_NEAR(quat_at(track, t).norm(), 1.0, 1e-12);
@@ -200,9 +213,10 @@ TEST(Track, EveryRotationInterpolationPassesThroughItsKeysAndStaysUnit) {
 TEST(Track, LinearExtrapolationKeepsTurning) {
   const Quat a = Quat::Identity();
   const Quat b(Eigen::AngleAxisd(0.5, Vec3::UnitZ()));
-  const Track track = build(TrackType::kQuaternion, {key(0, {1, 0, 0, 0}, Interpolation::kLinear),
-                                                     key(1, {b.w(), b.x(), b.y(), b.z()})},
-                            Extrapolation::kLinear);
+  const Track track =
+      build(TrackType::kQuaternion,
+            {key(0, {1, 0, 0, 0}, Interpolation::kLinear), key(1, {b.w(), b.x(), b.y(), b.z()})},
+            Extrapolation::kLinear);
   EXPECT_ROTATION_NEAR(quat_at(track, 2.0), Quat(Eigen::AngleAxisd(1.0, Vec3::UnitZ())), 1e-12);
   EXPECT_ROTATION_NEAR(quat_at(track, -1.0), Quat(Eigen::AngleAxisd(-0.5, Vec3::UnitZ())), 1e-12);
   (void)a;
@@ -212,7 +226,8 @@ TEST(Track, CyclicOffsetRotationsCompoundPerCycle) {
   const Quat b(Eigen::AngleAxisd(0.3, Vec3::UnitY()));
   const Quat c(Eigen::AngleAxisd(0.7, Vec3::UnitY()));
   const Track track = build(TrackType::kQuaternion,
-                            {key(0, {1, 0, 0, 0}, Interpolation::kSquad), key(0.5, {b.w(), b.x(), b.y(), b.z()}, Interpolation::kSquad),
+                            {key(0, {1, 0, 0, 0}, Interpolation::kSquad),
+                             key(0.5, {b.w(), b.x(), b.y(), b.z()}, Interpolation::kSquad),
                              key(1, {c.w(), c.x(), c.y(), c.z()})},
                             Extrapolation::kCyclicOffset);
   for (double t : {0.1, 0.35, 0.8}) {
@@ -223,14 +238,16 @@ TEST(Track, CyclicOffsetRotationsCompoundPerCycle) {
 
 TEST(Track, TransformsInterpolateTranslationAndRotation) {
   const Quat r(Eigen::AngleAxisd(1.0, Vec3::UnitX()));
-  const Track track = build(TrackType::kTransform, {key(0, {0, 0, 0, 1, 0, 0, 0}, Interpolation::kLinear),
-                                                    key(2, {2, 4, -2, r.w(), r.x(), r.y(), r.z()})});
+  const Track track =
+      build(TrackType::kTransform, {key(0, {0, 0, 0, 1, 0, 0, 0}, Interpolation::kLinear),
+                                    key(2, {2, 4, -2, r.w(), r.x(), r.y(), r.z()})});
   double v[7];
   track.evaluate(0.5, v);
   EXPECT_NEAR(v[0], 0.5, 1e-15);
   EXPECT_NEAR(v[1], 1.0, 1e-15);
   EXPECT_NEAR(v[2], -0.5, 1e-15);
-  EXPECT_ROTATION_NEAR(Quat(v[3], v[4], v[5], v[6]), Quat(Eigen::AngleAxisd(0.25, Vec3::UnitX())), 1e-14);
+  EXPECT_ROTATION_NEAR(Quat(v[3], v[4], v[5], v[6]), Quat(Eigen::AngleAxisd(0.25, Vec3::UnitX())),
+                       1e-14);
   EXPECT_EQ(track.width(), 7u);
 }
 
@@ -257,7 +274,8 @@ TEST(Track, BadDescriptionsSayWhy) {
   d.keys = {key(0, {0, 0, 0}), key(1, {0, 0})};
   auto t = Track::build(d);
   ASSERT_FALSE(t);
-  EXPECT_EQ(t.error().message, "track 'arm.rotation': key 1: the value has 2 numbers; a vec3 track takes 3");
+  EXPECT_EQ(t.error().message,
+            "track 'arm.rotation': key 1: the value has 2 numbers; a vec3 track takes 3");
   d.keys = {key(1, {0, 0, 0}), key(1, {0, 0, 1})};
   EXPECT_FALSE(Track::build(d));
   d.keys = {key(0, {0, 0, 0}, Interpolation::kSpline), key(1, {0, 0, 1})};

@@ -1,5 +1,5 @@
-// Analytic IK: the planar two-link arm (lecture formulas, both solutions, reachability classes), the
-// 3-D two-bone limb solve and the aim constraint, each checked by forward kinematics.
+// Analytic IK: the planar two-link arm (lecture formulas, both solutions, reachability classes),
+// the 3-D two-bone limb solve and the aim constraint, each checked by forward kinematics.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -37,13 +37,15 @@ TEST(TwoLink, BothSolutionsReachTheTargetAndMirrorAboutTheLineToIt) {
     ASSERT_EQ(result.count, 2U);
     ++reachable;
     for (std::size_t k = 0; k < 2; ++k) {
-      EXPECT_LT((two_link_end(l1, l2, result.solutions[k]) - target).norm(), 1e-12 * (1.0 + l1 + l2))
+      EXPECT_LT((two_link_end(l1, l2, result.solutions[k]) - target).norm(),
+                1e-12 * (1.0 + l1 + l2))
           << "solution " << k << " l1 " << l1 << " l2 " << l2 << " target " << target.transpose();
     }
     EXPECT_GT(result.solutions[0].theta2, 0.0);
     EXPECT_NEAR(result.solutions[1].theta2, -result.solutions[0].theta2, 1e-15);
     // Mirror images: θ1 + θ1' = 2 θ_T (mod 2π).
-    const double sum = result.solutions[0].theta1 + result.solutions[1].theta1 - 2.0 * std::atan2(target.y(), target.x());
+    const double sum = result.solutions[0].theta1 + result.solutions[1].theta1 -
+                       2.0 * std::atan2(target.y(), target.x());
     EXPECT_NEAR(std::remainder(sum, 2.0 * math::kPi), 0.0, 1e-12);
     EXPECT_LT(result.closest_distance, 1e-12 * (1.0 + l1 + l2));
   }
@@ -51,7 +53,8 @@ TEST(TwoLink, BothSolutionsReachTheTargetAndMirrorAboutTheLineToIt) {
 }
 
 TEST(TwoLink, MatchesTheLectureFormulasOnceCorrected) {
-  // θ1 = θ_T − acos((L1² + X² + Y² − L2²) / (2 L1 √(X² + Y²))), θ2 = π − acos((L1² + L2² − X² − Y²) / (2 L1 L2)).
+  // θ1 = θ_T − acos((L1² + X² + Y² − L2²) / (2 L1 √(X² + Y²))), θ2 = π − acos((L1² + L2² − X² − Y²)
+  // / (2 L1 L2)).
   math::SplitMix64 rng(3);
   for (int trial = 0; trial < 1000; ++trial) {
     const double l1 = rng.uniform(0.5, 1.5);
@@ -61,7 +64,8 @@ TEST(TwoLink, MatchesTheLectureFormulasOnceCorrected) {
     const Vec2 target(r * std::cos(phi), r * std::sin(phi));
     const double r2 = target.squaredNorm();
     const double theta_t = std::atan2(target.y(), target.x());
-    const double theta1 = theta_t - std::acos((l1 * l1 + r2 - l2 * l2) / (2.0 * l1 * std::sqrt(r2)));
+    const double theta1 =
+        theta_t - std::acos((l1 * l1 + r2 - l2 * l2) / (2.0 * l1 * std::sqrt(r2)));
     const double theta2 = math::kPi - std::acos((l1 * l1 + l2 * l2 - r2) / (2.0 * l1 * l2));
     const TwoLinkResult result = solve_two_link(l1, l2, target);
     EXPECT_NEAR(std::remainder(result.solutions[0].theta1 - theta1, 2.0 * math::kPi), 0.0, 1e-9);
@@ -133,7 +137,8 @@ TEST(TwoBone, ReachesKeepsBoneLengthsAndBendsTowardsThePoleOrAway) {
     const double d = rng.uniform(std::abs(l1 - l2) + 1e-3, l1 + l2 - 1e-3);
     const Vec3 target = limb.start + d * direction;
     const Vec3 pole = math::random_rotation(rng) * Vec3::UnitX();
-    const TwoBoneResult result = solve_two_bone(limb.start, limb.mid, limb.end, target, {.pole = pole});
+    const TwoBoneResult result =
+        solve_two_bone(limb.start, limb.mid, limb.end, target, {.pole = pole});
     ASSERT_TRUE(result.reached) << trial;
     const Vec3 side = pole - pole.dot(direction) * direction;
     for (std::size_t k = 0; k < 2; ++k) {
@@ -173,8 +178,10 @@ TEST(TwoBone, AStraightLimbAndPartialWeightsTakeTheGeneralPath) {
   }
   // Half weight: the corrections are half-way slerps, so the end lies strictly between.
   const Vec3 bent(0.3, 0.2, 0.0);
-  const TwoBoneResult half = solve_two_bone(a, bent, bent + Vec3(0.2, -0.1, 0), target, {.pole = Vec3::UnitZ(), .weight = 0.5});
-  const TwoBoneResult full = solve_two_bone(a, bent, bent + Vec3(0.2, -0.1, 0), target, {.pole = Vec3::UnitZ()});
+  const TwoBoneResult half = solve_two_bone(a, bent, bent + Vec3(0.2, -0.1, 0), target,
+                                            {.pole = Vec3::UnitZ(), .weight = 0.5});
+  const TwoBoneResult full =
+      solve_two_bone(a, bent, bent + Vec3(0.2, -0.1, 0), target, {.pole = Vec3::UnitZ()});
   EXPECT_FALSE(half.reached);
   EXPECT_NEAR(half.solutions[0].start_correction.angularDistance(Quat::Identity()),
               0.5 * full.solutions[0].start_correction.angularDistance(Quat::Identity()), 1e-12);
@@ -196,14 +203,16 @@ TEST(TwoBone, UnreachableStretchesSoftIkEasesAndDegenerateInputIsHarmless) {
   const double reached = soft.solutions[0].end_position.norm();
   EXPECT_LT(reached, 0.99 * reach);
   EXPECT_GT(reached, 0.9 * reach);
-  const double expected = 0.9 * reach + 0.1 * reach * (1.0 - std::exp(-(0.09 * reach) / (0.1 * reach)));
+  const double expected =
+      0.9 * reach + 0.1 * reach * (1.0 - std::exp(-(0.09 * reach) / (0.1 * reach)));
   EXPECT_NEAR(reached, expected, 1e-12);
   // Weight 0 leaves the limb as it is.
   const TwoBoneResult none = solve_two_bone(a, b, c, Vec3(0, 0.5, 0), {.weight = 0.0});
   EXPECT_LT((none.solutions[0].end_position - c).norm(), 1e-15);
   // Zero-length bone, target on the start, NaN: identities, no NaN.
-  for (const TwoBoneResult& r : {solve_two_bone(a, a, c, Vec3(0, 0.5, 0)), solve_two_bone(a, b, c, a),
-                                 solve_two_bone(a, b, c, Vec3(std::nan(""), 0, 0))}) {
+  for (const TwoBoneResult& r :
+       {solve_two_bone(a, a, c, Vec3(0, 0.5, 0)), solve_two_bone(a, b, c, a),
+        solve_two_bone(a, b, c, Vec3(std::nan(""), 0, 0))}) {
     EXPECT_FALSE(r.reached);
     EXPECT_TRUE(r.solutions[0].start_correction.coeffs().allFinite());
     EXPECT_EQ(r.solutions[0].start_correction.w(), 1.0);
@@ -214,10 +223,15 @@ TEST(TwoBone, UnreachableStretchesSoftIkEasesAndDegenerateInputIsHarmless) {
 skeleton::Skeleton arm() {
   skeleton::SkeletonDesc desc;
   desc.joints.push_back({.name = "shoulder", .articulation = skeleton::BallJoint{}});
-  desc.joints.push_back({.name = "elbow", .parent = "shoulder",
-                         .offset = {.translation = Vec3(0.3, 0, 0)}, .articulation = skeleton::BallJoint{}});
-  desc.joints.push_back({.name = "wrist", .parent = "elbow", .offset = {.translation = Vec3(0.25, 0, 0)},
-                         .articulation = skeleton::FixedJoint{}, .is_site = true});
+  desc.joints.push_back({.name = "elbow",
+                         .parent = "shoulder",
+                         .offset = {.translation = Vec3(0.3, 0, 0)},
+                         .articulation = skeleton::BallJoint{}});
+  desc.joints.push_back({.name = "wrist",
+                         .parent = "elbow",
+                         .offset = {.translation = Vec3(0.25, 0, 0)},
+                         .articulation = skeleton::FixedJoint{},
+                         .is_site = true});
   return skeleton::Skeleton::build(desc).value();
 }
 
@@ -231,13 +245,16 @@ TEST(TwoBone, OnAPoseBothBendsPutTheWristOnTheTarget) {
     q[4] = std::cos(0.3);  // a slightly bent elbow about z
     q[7] = std::sin(0.3);
     const Vec3 target(0.2, 0.3, 0.1);
-    const auto result = solve_two_bone(s, q, shoulder, elbow, wrist, target, {.pole = Vec3(0, 0, -1)}, bend);
+    const auto result =
+        solve_two_bone(s, q, shoulder, elbow, wrist, target, {.pole = Vec3(0, 0, -1)}, bend);
     ASSERT_TRUE(result) << result.error().to_string();
     EXPECT_TRUE(result->reached);
     std::vector<math::RigidTransform> world(s.joint_count());
     skeleton::forward_kinematics(s, q, world);
     EXPECT_LT((world[wrist.index()].translation - target).norm(), 1e-12) << bend;
-    EXPECT_LT((world[elbow.index()].translation - result->solutions[static_cast<std::size_t>(bend)].mid_position).norm(),
+    EXPECT_LT((world[elbow.index()].translation -
+               result->solutions[static_cast<std::size_t>(bend)].mid_position)
+                  .norm(),
               1e-12);
   }
   std::vector<double> q = skeleton::rest_pose(s);
@@ -248,11 +265,14 @@ TEST(TwoBone, OnAPoseBothBendsPutTheWristOnTheTarget) {
 TEST(Aim, PointsTheForwardAxisAtTheTargetWithUpInPlane) {
   math::SplitMix64 rng(5);
   for (int trial = 0; trial < 2000; ++trial) {
-    const math::RigidTransform joint{math::random_rotation(rng), Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), 0)};
+    const math::RigidTransform joint{math::random_rotation(rng),
+                                     Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), 0)};
     const Vec3 target(rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-3, 3));
     const Vec3 up = Vec3::UnitY();
     const bool offset = trial % 2 == 1;
-    const AimOptions options{.forward_in_joint = Vec3::UnitZ(), .up_in_joint = Vec3::UnitY(), .up = up,
+    const AimOptions options{.forward_in_joint = Vec3::UnitZ(),
+                             .up_in_joint = Vec3::UnitY(),
+                             .up = up,
                              .offset_in_joint = offset ? Vec3(0.0, 0.05, 0.02) : Vec3::Zero()};
     const math::Quat rotation = aim_correction(joint, target, options) * joint.rotation;
     const Vec3 from = joint.translation + rotation * options.offset_in_joint;
@@ -270,8 +290,11 @@ TEST(Aim, PointsTheForwardAxisAtTheTargetWithUpInPlane) {
   ASSERT_TRUE(solve_aim(s, q, s.find("elbow"), target, {.forward_in_joint = Vec3::UnitX()}));
   std::vector<math::RigidTransform> world(s.joint_count());
   skeleton::forward_kinematics(s, q, world);
-  const Vec3 hand = world[s.find("wrist").index()].translation - world[s.find("elbow").index()].translation;
-  EXPECT_GT(hand.normalized().dot((target - world[s.find("elbow").index()].translation).normalized()), 1.0 - 1e-12);
+  const Vec3 hand =
+      world[s.find("wrist").index()].translation - world[s.find("elbow").index()].translation;
+  EXPECT_GT(
+      hand.normalized().dot((target - world[s.find("elbow").index()].translation).normalized()),
+      1.0 - 1e-12);
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // Iterative IK: every method on chains with known answers, limits, statuses, null-space goals,
 // priorities, determinism, and the round trips of the issue (10,000 seeded random in-limit poses
 // of UR5, Panda and the CMU limbs: target = FK(q), solved from a fixed mid-range seed).
+#include "kinema/ik/solve.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,7 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "kinema/ik/solve.hpp"
+#include "kinema_test/paths.hpp"
+#include "kinema_test/shared_data.hpp"
+
 #include "kinema/ik/two_bone.hpp"
 #include "kinema/ik/two_link.hpp"
 #include "kinema/ik/workspace.hpp"
@@ -20,7 +24,6 @@
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/jacobian.hpp"
 #include "kinema/skeleton/pose.hpp"
-#include "kinema_test/shared_data.hpp"
 
 namespace kinema::ik {
 namespace {
@@ -35,7 +38,8 @@ Skeleton planar_arm(const std::vector<double>& lengths, double limit = 0.0) {
   std::string parent;
   double offset = 0.0;
   for (std::size_t k = 0; k < lengths.size(); ++k) {
-    skeleton::JointDesc joint{.name = std::string("j").append(std::to_string(k)), .parent = parent,
+    skeleton::JointDesc joint{.name = std::string("j").append(std::to_string(k)),
+                              .parent = parent,
                               .offset = {.translation = Vec3(offset, 0, 0)},
                               .articulation = skeleton::RevoluteJoint{Vec3::UnitZ()}};
     if (limit > 0.0) joint.limits = {{-limit, limit}};
@@ -43,7 +47,9 @@ Skeleton planar_arm(const std::vector<double>& lengths, double limit = 0.0) {
     parent = joint.name;
     offset = lengths[k];
   }
-  desc.joints.push_back({.name = "tip", .parent = parent, .offset = {.translation = Vec3(offset, 0, 0)},
+  desc.joints.push_back({.name = "tip",
+                         .parent = parent,
+                         .offset = {.translation = Vec3(offset, 0, 0)},
                          .is_site = true});
   return Skeleton::build(desc).value();
 }
@@ -52,11 +58,18 @@ Skeleton planar_arm(const std::vector<double>& lengths, double limit = 0.0) {
 Skeleton ball_arm() {
   skeleton::SkeletonDesc desc;
   desc.joints.push_back({.name = "shoulder", .articulation = skeleton::BallJoint{}});
-  desc.joints.push_back({.name = "elbow", .parent = "shoulder", .offset = {.translation = Vec3(0.3, 0, 0)},
+  desc.joints.push_back({.name = "elbow",
+                         .parent = "shoulder",
+                         .offset = {.translation = Vec3(0.3, 0, 0)},
                          .articulation = skeleton::BallJoint{}});
-  desc.joints.push_back({.name = "wrist", .parent = "elbow", .offset = {.translation = Vec3(0.25, 0, 0)},
+  desc.joints.push_back({.name = "wrist",
+                         .parent = "elbow",
+                         .offset = {.translation = Vec3(0.25, 0, 0)},
                          .articulation = skeleton::BallJoint{}});
-  desc.joints.push_back({.name = "tip", .parent = "wrist", .offset = {.translation = Vec3(0.08, 0, 0)}, .is_site = true});
+  desc.joints.push_back({.name = "tip",
+                         .parent = "wrist",
+                         .offset = {.translation = Vec3(0.08, 0, 0)},
+                         .is_site = true});
   return Skeleton::build(desc).value();
 }
 
@@ -66,8 +79,9 @@ std::vector<math::RigidTransform> fk(const Skeleton& s, std::span<const double> 
   return world;
 }
 
-constexpr IkMethod kAllMethods[] = {IkMethod::kTranspose, IkMethod::kPseudoInverse, IkMethod::kDls, IkMethod::kSdls,
-                                    IkMethod::kLevenbergMarquardt, IkMethod::kCcd, IkMethod::kFabrik};
+constexpr IkMethod kAllMethods[] = {
+    IkMethod::kTranspose,          IkMethod::kPseudoInverse, IkMethod::kDls,   IkMethod::kSdls,
+    IkMethod::kLevenbergMarquardt, IkMethod::kCcd,           IkMethod::kFabrik};
 
 TEST(IkSolve, EveryMethodReachesPositionTargetsOfAPlanarArmAndAgreesWithTheAnalyticSolution) {
   const Skeleton s = planar_arm({0.5, 0.4});
@@ -81,7 +95,8 @@ TEST(IkSolve, EveryMethodReachesPositionTargetsOfAPlanarArmAndAgreesWithTheAnaly
       const Vec3 target(r * std::cos(phi), r * std::sin(phi), 0.0);
       std::vector<double> q = {0.3, 0.5};
       const IkTarget goal{.effector = tip, .position = target};
-      const IkResult result = solve_ik(s, std::span(&goal, 1), q, {.method = method, .max_iterations = 5000});
+      const IkResult result =
+          solve_ik(s, std::span(&goal, 1), q, {.method = method, .max_iterations = 5000});
       const double error = (fk(s, q)[tip.index()].translation - target).norm();
       EXPECT_NEAR(error, result.position_error, 1e-15);
       if (result.status != IkStatus::kConverged) continue;
@@ -91,8 +106,10 @@ TEST(IkSolve, EveryMethodReachesPositionTargetsOfAPlanarArmAndAgreesWithTheAnaly
       const TwoLinkResult analytic = solve_two_link(0.5, 0.4, target.head<2>());
       bool matches = false;
       for (std::size_t k = 0; k < analytic.count; ++k) {
-        matches = matches || (std::abs(std::remainder(q[0] - analytic.solutions[k].theta1, 2 * math::kPi)) < 1e-4 &&
-                              std::abs(std::remainder(q[1] - analytic.solutions[k].theta2, 2 * math::kPi)) < 1e-4);
+        matches =
+            matches ||
+            (std::abs(std::remainder(q[0] - analytic.solutions[k].theta1, 2 * math::kPi)) < 1e-4 &&
+             std::abs(std::remainder(q[1] - analytic.solutions[k].theta2, 2 * math::kPi)) < 1e-4);
       }
       EXPECT_TRUE(matches) << to_string(method) << " q " << q[0] << " " << q[1];
     }
@@ -116,10 +133,12 @@ TEST(IkSolve, EveryMethodSolvesASixDTargetOnABallArm) {
         truth[static_cast<std::size_t>(4 * j + 3)] = r.z();
       }
       const auto world = fk(s, truth);
-      const IkTarget goal{.effector = tip, .position = world[tip.index()].translation,
+      const IkTarget goal{.effector = tip,
+                          .position = world[tip.index()].translation,
                           .orientation = world[tip.index()].rotation};
       std::vector<double> q = skeleton::rest_pose(s);
-      const IkResult result = solve_ik(s, std::span(&goal, 1), q, {.method = method, .max_iterations = 20000});
+      const IkResult result =
+          solve_ik(s, std::span(&goal, 1), q, {.method = method, .max_iterations = 20000});
       if (result.status == IkStatus::kConverged) ++converged;
       const TargetError e = target_error(fk(s, q), goal);
       EXPECT_NEAR(e.position, result.position_error, 1e-12);
@@ -136,14 +155,17 @@ TEST(IkSolve, UnreachableTargetsEndStretchedAtTheClosestPoint) {
   for (const IkMethod method : kAllMethods) {
     std::vector<double> q = {0.3, 0.5};
     const IkTarget goal{.effector = tip, .position = target};
-    const IkResult result = solve_ik(s, std::span(&goal, 1), q, {.method = method, .max_iterations = 3000, .max_restarts = 2});
+    const IkResult result = solve_ik(s, std::span(&goal, 1), q,
+                                     {.method = method, .max_iterations = 3000, .max_restarts = 2});
     // Damped least squares slows down at the stretched (singular) pose it approaches: it may end
     // on the budget, a little short of the closest point.
     const bool slow = method == IkMethod::kDls;
-    EXPECT_TRUE(result.status == IkStatus::kReachedClosest || result.status == IkStatus::kSingular ||
+    EXPECT_TRUE(result.status == IkStatus::kReachedClosest ||
+                result.status == IkStatus::kSingular ||
                 (slow && result.status == IkStatus::kBudgetExhausted))
         << to_string(method) << " " << to_string(result.status);
-    EXPECT_NEAR(result.position_error, target.norm() - 0.9, slow ? 1e-3 : 1e-5) << to_string(method);
+    EXPECT_NEAR(result.position_error, target.norm() - 0.9, slow ? 1e-3 : 1e-5)
+        << to_string(method);
     EXPECT_TRUE(std::isfinite(q[0]) && std::isfinite(q[1]));
   }
   // A target on a joint nobody can move: nothing to solve with.
@@ -168,7 +190,8 @@ TEST(IkSolve, LimitsAlwaysHoldAndTheMaxChangeBoundsEachFrame) {
       const Vec3 target(rng.uniform(-1.3, 1.3), rng.uniform(-1.3, 1.3), 0.0);
       std::vector<double> q = {0.1, -0.2, 0.3, 0.0};
       const IkTarget goal{.effector = tip, .position = target};
-      const IkResult result = solve_ik(s, std::span(&goal, 1), q, {.method = method, .max_iterations = 2000});
+      const IkResult result =
+          solve_ik(s, std::span(&goal, 1), q, {.method = method, .max_iterations = 2000});
       EXPECT_TRUE(skeleton::within_limits(s, q, 1e-12)) << to_string(method);
       for (const double v : q) EXPECT_TRUE(std::isfinite(v));
       EXPECT_TRUE(std::isfinite(result.position_error));
@@ -190,15 +213,22 @@ TEST(IkSolve, NullSpaceGoalsMoveOnlyWhereTheTargetLeavesFreedom) {
   const JointId tip = s.find("tip");
   const IkTarget goal{.effector = tip, .position = Vec3(0.6, 0.5, 0.0)};
   const std::vector<double> rest = {0.0, 0.0, 0.0, 0.0};
-  for (const IkMethod method : {IkMethod::kPseudoInverse, IkMethod::kDls, IkMethod::kSdls, IkMethod::kLevenbergMarquardt}) {
+  for (const IkMethod method :
+       {IkMethod::kPseudoInverse, IkMethod::kDls, IkMethod::kSdls, IkMethod::kLevenbergMarquardt}) {
     std::vector<double> plain = {1.2, -1.0, 1.4, -0.3};
     std::vector<double> pulled = plain;
-    const IkResult a = solve_ik(s, std::span(&goal, 1), plain, {.method = method, .max_iterations = 200});
+    const IkResult a =
+        solve_ik(s, std::span(&goal, 1), plain, {.method = method, .max_iterations = 200});
     // Keep iterating after convergence on the null-space goal: tolerance 0 for position means the
     // solver runs its budget; use a tight tolerance and many iterations instead.
     const IkResult b = solve_ik(s, std::span(&goal, 1), pulled,
-                                {.method = method, .position_tolerance = 1e-13, .max_iterations = 400,
-                                 .iterations_per_attempt = 400, .max_restarts = 0, .rest_pose = rest, .rest_weight = 0.2});
+                                {.method = method,
+                                 .position_tolerance = 1e-13,
+                                 .max_iterations = 400,
+                                 .iterations_per_attempt = 400,
+                                 .max_restarts = 0,
+                                 .rest_pose = rest,
+                                 .rest_weight = 0.2});
     ASSERT_EQ(a.status, IkStatus::kConverged) << to_string(method);
     EXPECT_LE(b.position_error, 1e-6) << to_string(method);
     double plain_norm = 0.0;
@@ -215,11 +245,14 @@ TEST(IkSolve, StrictPrioritiesMeetTheFirstTargetExactlyWhenTheyConflict) {
   const Skeleton s = planar_arm({0.3, 0.3, 0.3, 0.3});
   const IkTarget goals[] = {
       {.effector = s.find("tip"), .position = Vec3(0.8, 0.3, 0.0), .priority = 0},
-      {.effector = s.find("j2"), .position = Vec3(-0.5, 0.5, 0.0), .priority = 1},  // cannot hold as well
+      {.effector = s.find("j2"),
+       .position = Vec3(-0.5, 0.5, 0.0),
+       .priority = 1},  // cannot hold as well
   };
   for (const IkMethod method : {IkMethod::kPseudoInverse, IkMethod::kDls}) {
     std::vector<double> q = {0.2, 0.2, 0.2, 0.2};
-    const IkResult result = solve_ik(s, goals, q, {.method = method, .max_iterations = 300, .max_restarts = 0});
+    const IkResult result =
+        solve_ik(s, goals, q, {.method = method, .max_iterations = 300, .max_restarts = 0});
     const auto world = fk(s, q);
     EXPECT_LT(target_error(world, goals[0]).position, 1e-6) << to_string(method);
     EXPECT_GT(target_error(world, goals[1]).position, 0.05);
@@ -230,14 +263,20 @@ TEST(IkSolve, StrictPrioritiesMeetTheFirstTargetExactlyWhenTheyConflict) {
 TEST(IkSolve, AWallClockBudgetEndsAnEndlessSolve) {
   // An unreachable tolerance and no iteration cap: only max_seconds can end it.
   const Skeleton s = ball_arm();
-  const IkTarget goal{.effector = s.find("tip"), .position = Vec3(0.2, 0.4, -0.1),
+  const IkTarget goal{.effector = s.find("tip"),
+                      .position = Vec3(0.2, 0.4, -0.1),
                       .orientation = math::Quat(Eigen::AngleAxisd(1.0, Vec3::UnitZ()))};
   std::vector<double> q = skeleton::rest_pose(s);
   const auto start = std::chrono::steady_clock::now();
   const IkResult result = solve_ik(s, std::span(&goal, 1), q,
-                                   {.method = IkMethod::kTranspose, .position_tolerance = 0.0, .orientation_tolerance = 0.0,
-                                    .max_iterations = 1 << 30, .max_restarts = 1 << 30, .max_seconds = 0.05});
-  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                                   {.method = IkMethod::kTranspose,
+                                    .position_tolerance = 0.0,
+                                    .orientation_tolerance = 0.0,
+                                    .max_iterations = 1 << 30,
+                                    .max_restarts = 1 << 30,
+                                    .max_seconds = 0.05});
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_LT(elapsed, 10.0);  // functional (it stopped), not a timing claim
   EXPECT_NE(result.status, IkStatus::kConverged);
   EXPECT_GT(result.iterations, 0);
@@ -262,7 +301,8 @@ TEST(IkSolve, IsDeterministicForASeedAndWarmStartsFast) {
 }
 
 TEST(IkSolve, FullBodyBothHandsAndFeetOnTheCmuSkeleton) {
-  const auto motion = io::read_bvh(std::string(KINEMA_SOURCE_DIR) + "/examples/motions/cmu_walk.bvh");
+  const auto motion =
+      io::read_bvh(kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh");
   ASSERT_TRUE(motion) << motion.error().to_string();
   const Skeleton& s = motion->skeleton;
   std::vector<double> q(motion->frame(30).begin(), motion->frame(30).end());
@@ -286,7 +326,8 @@ TEST(IkSolve, FullBodyBothHandsAndFeetOnTheCmuSkeleton) {
   // constraint), as a lower-priority orientation target.
   const auto& head = world[s.find("Head").index()];
   const Vec3 look_at = head.translation + Vec3(20, -5, 40);
-  const math::Quat turned = aim_correction(head, look_at, {.forward_in_joint = Vec3::UnitZ()}) * head.rotation;
+  const math::Quat turned =
+      aim_correction(head, look_at, {.forward_in_joint = Vec3::UnitZ()}) * head.rotation;
   IkTarget& look = goals.emplace_back();
   look.effector = s.find("Head");
   look.orientation = turned;
@@ -294,10 +335,13 @@ TEST(IkSolve, FullBodyBothHandsAndFeetOnTheCmuSkeleton) {
   for (const IkMethod method : {IkMethod::kLevenbergMarquardt, IkMethod::kDls, IkMethod::kCcd}) {
     std::vector<double> solved = q;
     const IkResult result = solve_ik(s, goals, solved,
-                                     {.method = method, .position_tolerance = 1e-4, .orientation_tolerance = 1e-4,
+                                     {.method = method,
+                                      .position_tolerance = 1e-4,
+                                      .orientation_tolerance = 1e-4,
                                       .max_iterations = 3000});
-    EXPECT_EQ(result.status, IkStatus::kConverged) << to_string(method) << " " << to_string(result.status) << " "
-                                                   << result.position_error << " " << result.orientation_error;
+    EXPECT_EQ(result.status, IkStatus::kConverged)
+        << to_string(method) << " " << to_string(result.status) << " " << result.position_error
+        << " " << result.orientation_error;
   }
 }
 
@@ -309,7 +353,8 @@ struct Chain {
   bool orientation = true;
 };
 
-double round_trip_success(const Chain& chain, int samples, IkMethod method, double* median_iterations) {
+double round_trip_success(const Chain& chain, int samples, IkMethod method,
+                          double* median_iterations) {
   const Skeleton& s = chain.skeleton;
   math::SplitMix64 rng(2026);
   IkScratch scratch;
@@ -337,14 +382,17 @@ double round_trip_success(const Chain& chain, int samples, IkMethod method, doub
       const JointId j = s.joint_of_dof(d);
       const auto at = static_cast<std::size_t>(s.position_begin(j) + d - s.dof_begin(j));
       const auto& l = limits[static_cast<std::size_t>(d)];
-      truth[at] = std::isfinite(l.lower) && std::isfinite(l.upper) ? rng.uniform(l.lower, l.upper)
-                                                                     : rng.uniform(-0.5 * math::kPi, 0.5 * math::kPi);
+      truth[at] = std::isfinite(l.lower) && std::isfinite(l.upper)
+                      ? rng.uniform(l.lower, l.upper)
+                      : rng.uniform(-0.5 * math::kPi, 0.5 * math::kPi);
     }
     skeleton::forward_kinematics(s, truth, world);
-    IkTarget goal{.effector = chain.effector, .position = world[chain.effector.index()].translation};
+    IkTarget goal{.effector = chain.effector,
+                  .position = world[chain.effector.index()].translation};
     if (chain.orientation) goal.orientation = world[chain.effector.index()].rotation;
     std::vector<double> q = seed;
-    const IkResult result = solve_ik(s, std::span(&goal, 1), q, {.method = method, .root = chain.root}, &scratch);
+    const IkResult result =
+        solve_ik(s, std::span(&goal, 1), q, {.method = method, .root = chain.root}, &scratch);
     EXPECT_TRUE(skeleton::within_limits(s, q, 1e-12));
     skeleton::forward_kinematics(s, q, world);
     const TargetError e = target_error(world, goal);
@@ -352,8 +400,9 @@ double round_trip_success(const Chain& chain, int samples, IkMethod method, doub
     EXPECT_EQ(ok, result.status == IkStatus::kConverged) << chain.name << " sample " << sample;
     success += ok ? 1 : 0;
     if (!ok && std::getenv("KINEMA_IK_DEBUG")) {
-      std::printf("  fail %d: %s it %d restarts %d pos %.3g ori %.3g\n", sample, std::string(to_string(result.status)).c_str(),
-                  result.iterations, result.restarts, e.position, e.orientation);
+      std::printf("  fail %d: %s it %d restarts %d pos %.3g ori %.3g\n", sample,
+                  std::string(to_string(result.status)).c_str(), result.iterations, result.restarts,
+                  e.position, e.orientation);
     }
     iterations.push_back(result.iterations);
   }
@@ -363,16 +412,20 @@ double round_trip_success(const Chain& chain, int samples, IkMethod method, doub
 }
 
 TEST(IkRoundTrip, TenThousandRandomPosesOfTheCmuArmsAndLegs) {
-  const auto motion = io::read_bvh(std::string(KINEMA_SOURCE_DIR) + "/examples/motions/cmu_walk.bvh");
+  const auto motion =
+      io::read_bvh(kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh");
   ASSERT_TRUE(motion) << motion.error().to_string();
   const Skeleton& s = motion->skeleton;
-  for (const auto& [root, effector] : {std::pair{"LeftArm", "LeftHand"}, std::pair{"RightArm", "RightHand"},
-                                       std::pair{"LeftUpLeg", "LeftFoot"}, std::pair{"RightUpLeg", "RightFoot"}}) {
-    const Chain chain{std::string(root).append("→").append(effector), s, s.find(root), s.find(effector)};
+  for (const auto& [root, effector] :
+       {std::pair{"LeftArm", "LeftHand"}, std::pair{"RightArm", "RightHand"},
+        std::pair{"LeftUpLeg", "LeftFoot"}, std::pair{"RightUpLeg", "RightFoot"}}) {
+    const Chain chain{std::string(root).append("→").append(effector), s, s.find(root),
+                      s.find(effector)};
     double median = 0.0;
     const double success = round_trip_success(chain, 10000, IkMethod::kLevenbergMarquardt, &median);
     EXPECT_GE(success, 0.999) << chain.name;
-    std::printf("[ round trip ] %s: %.2f %% converged, median %.0f iterations\n", chain.name.c_str(), 100 * success, median);
+    std::printf("[ round trip ] %s: %.2f %% converged, median %.0f iterations\n",
+                chain.name.c_str(), 100 * success, median);
   }
 }
 
@@ -384,12 +437,14 @@ TEST(IkRoundTrip, TenThousandRandomPosesOfUr5AndPanda) {
         std::tuple{"panda_description/urdf/panda.urdf", "panda_link0", "panda_hand_tcp"}}) {
     const auto robot = io::read_urdf(dir / file);
     ASSERT_TRUE(robot) << robot.error().to_string();
-    const Chain chain{file, robot->skeleton, robot->skeleton.find(root), robot->skeleton.find(effector)};
+    const Chain chain{file, robot->skeleton, robot->skeleton.find(root),
+                      robot->skeleton.find(effector)};
     ASSERT_TRUE(chain.effector.valid());
     double median = 0.0;
     const double success = round_trip_success(chain, 10000, IkMethod::kLevenbergMarquardt, &median);
     EXPECT_GE(success, 0.999) << chain.name;
-    std::printf("[ round trip ] %s: %.2f %% converged, median %.0f iterations\n", file, 100 * success, median);
+    std::printf("[ round trip ] %s: %.2f %% converged, median %.0f iterations\n", file,
+                100 * success, median);
   }
 }
 
@@ -398,14 +453,16 @@ TEST(IkJacobian, MatchesFiniteDifferencesOnTheRobotChains) {
   // of forward kinematics, on the URDF chains the round trips use.
   KINEMA_REQUIRE_SHARED_DATA(data);
   const auto dir = data / "robots_urdf" / "example-robot-data";
-  for (const auto& [file, effector] : {std::pair{"ur_description/urdf/ur5_robot.urdf", "tool0"},
-                                       std::pair{"panda_description/urdf/panda.urdf", "panda_hand_tcp"}}) {
+  for (const auto& [file, effector] :
+       {std::pair{"ur_description/urdf/ur5_robot.urdf", "tool0"},
+        std::pair{"panda_description/urdf/panda.urdf", "panda_hand_tcp"}}) {
     const auto robot = io::read_urdf(dir / file);
     ASSERT_TRUE(robot) << robot.error().to_string();
     const Skeleton& s = robot->skeleton;
     const JointId tool = s.find(effector);
     math::SplitMix64 rng(9);
-    std::vector<math::RigidTransform> world(s.joint_count()), plus(s.joint_count()), minus(s.joint_count());
+    std::vector<math::RigidTransform> world(s.joint_count()), plus(s.joint_count()),
+        minus(s.joint_count());
     skeleton::Jacobian j(6, static_cast<Eigen::Index>(s.dof_count()));
     for (int trial = 0; trial < 20; ++trial) {
       std::vector<double> q = skeleton::rest_pose(s);
@@ -423,7 +480,9 @@ TEST(IkJacobian, MatchesFiniteDifferencesOnTheRobotChains) {
         skeleton::forward_kinematics(s, qp, plus);
         skeleton::forward_kinematics(s, qm, minus);
         const Vec3 v = (plus[tool.index()].translation - minus[tool.index()].translation) / (2 * h);
-        const Vec3 w = math::rotvec_from_quat(plus[tool.index()].rotation * minus[tool.index()].rotation.conjugate()) / (2 * h);
+        const Vec3 w = math::rotvec_from_quat(plus[tool.index()].rotation *
+                                              minus[tool.index()].rotation.conjugate()) /
+                       (2 * h);
         const auto column = static_cast<Eigen::Index>(d);
         EXPECT_LT((j.col(column).head<3>() - v).norm(), 1e-7) << file << " dof " << d;
         EXPECT_LT((j.col(column).tail<3>() - w).norm(), 1e-7) << file << " dof " << d;
@@ -434,16 +493,19 @@ TEST(IkJacobian, MatchesFiniteDifferencesOnTheRobotChains) {
 
 TEST(IkRoundTrip, EveryMethodOnTheUr5) {
   KINEMA_REQUIRE_SHARED_DATA(data);
-  const auto robot = io::read_urdf(data / "robots_urdf/example-robot-data/ur_description/urdf/ur5_robot.urdf");
+  const auto robot =
+      io::read_urdf(data / "robots_urdf/example-robot-data/ur_description/urdf/ur5_robot.urdf");
   ASSERT_TRUE(robot) << robot.error().to_string();
-  const Chain chain{"ur5", robot->skeleton, robot->skeleton.find("base_link"), robot->skeleton.find("tool0")};
+  const Chain chain{"ur5", robot->skeleton, robot->skeleton.find("base_link"),
+                    robot->skeleton.find("tool0")};
   for (const IkMethod method : kAllMethods) {
     double median = 0.0;
     const double success = round_trip_success(chain, 200, method, &median);
     std::printf("[ round trip ] ur5 %s: %.1f %% converged, median %.0f iterations\n",
                 std::string(to_string(method)).c_str(), 100 * success, median);
     // Measured (docs/ik.md): lm and pinv ≥ 98 %, dls and sdls ≥ 85 % within the default budget;
-    // the first-order methods are slow at 1e-6 on six-dimensional targets and are not held to a rate.
+    // the first-order methods are slow at 1e-6 on six-dimensional targets and are not held to a
+    // rate.
     if (method == IkMethod::kLevenbergMarquardt || method == IkMethod::kPseudoInverse) {
       EXPECT_GE(success, 0.98) << to_string(method);
     } else if (method == IkMethod::kDls || method == IkMethod::kSdls) {
@@ -469,9 +531,14 @@ TEST(Workspace, ABallArmFillsItsSphericalShellAndAWristedArmItsDextrousShell) {
   // some orientation; the shell's volume is 4/3 π (0.5³ − 0.1³).
   skeleton::SkeletonDesc desc;
   desc.joints.push_back({.name = "shoulder", .articulation = skeleton::BallJoint{}});
-  desc.joints.push_back({.name = "elbow", .parent = "shoulder", .offset = {.translation = Vec3(0.3, 0, 0)},
+  desc.joints.push_back({.name = "elbow",
+                         .parent = "shoulder",
+                         .offset = {.translation = Vec3(0.3, 0, 0)},
                          .articulation = skeleton::BallJoint{}});
-  desc.joints.push_back({.name = "tip", .parent = "elbow", .offset = {.translation = Vec3(0.2, 0, 0)}, .is_site = true});
+  desc.joints.push_back({.name = "tip",
+                         .parent = "elbow",
+                         .offset = {.translation = Vec3(0.2, 0, 0)},
+                         .is_site = true});
   const Skeleton s = Skeleton::build(desc).value();
   const auto q = skeleton::rest_pose(s);
   const Workspace w = sample_workspace(s, q, s.find("shoulder"), s.find("tip"), Vec3::Zero(),
@@ -487,12 +554,18 @@ TEST(Workspace, ABallArmFillsItsSphericalShellAndAWristedArmItsDextrousShell) {
   // must sit at p − 0.05 R x̂ within the shell 0.1 … 0.5, for R x̂ ∈ {+x, +z, −z} (the six default
   // orientations turn x̂ only into those), so the set lies between the shells 0.15 … 0.45 and
   // 0.05 … 0.55.
-  desc.joints.back() = {.name = "wrist", .parent = "elbow", .offset = {.translation = Vec3(0.2, 0, 0)},
+  desc.joints.back() = {.name = "wrist",
+                        .parent = "elbow",
+                        .offset = {.translation = Vec3(0.2, 0, 0)},
                         .articulation = skeleton::BallJoint{}};
-  desc.joints.push_back({.name = "tip", .parent = "wrist", .offset = {.translation = Vec3(0.05, 0, 0)}, .is_site = true});
+  desc.joints.push_back({.name = "tip",
+                         .parent = "wrist",
+                         .offset = {.translation = Vec3(0.05, 0, 0)},
+                         .is_site = true});
   const Skeleton hand = Skeleton::build(desc).value();
-  const Workspace d = sample_workspace(hand, skeleton::rest_pose(hand), hand.find("shoulder"), hand.find("tip"),
-                                       Vec3::Zero(), {.samples = 20000, .voxel_size = 0.05, .dextrous_iterations = 150});
+  const Workspace d = sample_workspace(
+      hand, skeleton::rest_pose(hand), hand.find("shoulder"), hand.find("tip"), Vec3::Zero(),
+      {.samples = 20000, .voxel_size = 0.05, .dextrous_iterations = 150});
   const double inner = 4.0 / 3.0 * math::kPi * (std::pow(0.45, 3) - std::pow(0.15, 3));
   const double outer = 4.0 / 3.0 * math::kPi * (std::pow(0.55, 3) - std::pow(0.05, 3));
   EXPECT_GT(d.dextrous_volume, 0.85 * inner) << d.dextrous_volume;

@@ -10,10 +10,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "kinema_test/matchers.hpp"
+#include "kinema_test/paths.hpp"
+#include "kinema_test/shared_data.hpp"
+
 #include "kinema/core/file.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
-#include "kinema_test/matchers.hpp"
-#include "kinema_test/shared_data.hpp"
 
 namespace kinema::io {
 namespace {
@@ -86,10 +88,13 @@ TEST(Bvh, ReadsStructureChannelsAndValues) {
   EXPECT_DOUBLE_EQ(cm->skeleton.joint(JointId{1}).offset.translation.x(), 0.015);
   EXPECT_DOUBLE_EQ(cm->frame(0)[3], math::kHalfPi);
   // Position channels replacing the OFFSET: the leg's x offset goes, its y and z stay.
-  const auto replace = parse_bvh(kSmall, "small.bvh", {.position_channels = BvhPositionChannels::kReplaceOffset});
+  const auto replace =
+      parse_bvh(kSmall, "small.bvh", {.position_channels = BvhPositionChannels::kReplaceOffset});
   ASSERT_TRUE(replace.has_value());
-  EXPECT_VECTOR_NEAR(replace->skeleton.joint(JointId{1}).offset.translation, math::Vec3(0, -4, 0), 0.0);
-  EXPECT_VECTOR_NEAR(replace->skeleton.joint(JointId{0}).offset.translation, math::Vec3::Zero(), 0.0);
+  EXPECT_VECTOR_NEAR(replace->skeleton.joint(JointId{1}).offset.translation, math::Vec3(0, -4, 0),
+                     0.0);
+  EXPECT_VECTOR_NEAR(replace->skeleton.joint(JointId{0}).offset.translation, math::Vec3::Zero(),
+                     0.0);
 }
 
 struct BadCase {
@@ -110,32 +115,47 @@ std::string replaced(std::string_view text, std::string_view from, std::string_v
 
 TEST(Bvh, RejectsMalformedFilesWithLineAndColumn) {
   const std::vector<BadCase> cases = {
-      {"missing brace", replaced(kSmall, "\t\t}\n\t}\n}\n", "\t\t}\n\t}\n"), "expected JOINT, End Site or '}' in joint 'mixamorig:Hips', found 'ROOT'", 15, 1},
-      {"wrong count", replaced(kSmall, "0.25 45\n", "0.25\n"), "frame 0 has 10 values; the hierarchy declares 11", 24, 27},
-      {"too many", replaced(kSmall, "0.25 45\n", "0.25 45 7\n"), "more values than the 11 channels", 24, 31},
-      {"not a number", replaced(kSmall, "10 20 30", "10 abc 30"), "frame 0, channel 8: 'abc' is not a number", 24, 17},
+      {"missing brace", replaced(kSmall, "\t\t}\n\t}\n}\n", "\t\t}\n\t}\n"),
+       "expected JOINT, End Site or '}' in joint 'mixamorig:Hips', found 'ROOT'", 15, 1},
+      {"wrong count", replaced(kSmall, "0.25 45\n", "0.25\n"),
+       "frame 0 has 10 values; the hierarchy declares 11", 24, 27},
+      {"too many", replaced(kSmall, "0.25 45\n", "0.25 45 7\n"), "more values than the 11 channels",
+       24, 31},
+      {"not a number", replaced(kSmall, "10 20 30", "10 abc 30"),
+       "frame 0, channel 8: 'abc' is not a number", 24, 17},
       {"nan", replaced(kSmall, "10 20 30", "10 nan 30"), "'nan' is not a number", 24, 17},
-      {"truncated", std::string(kSmall.substr(0, kSmall.find("\n\n-1.5") + 1)), "ends after 1 of the 2 frames", 25, 1},
-      {"extra frame", std::string(kSmall) + "1 2 3 4 5 6 7 8 9 10 11\n", "text after the last of the 2 frames", 27, 1},
-      {"bad channel", replaced(kSmall, "Yrotation Xrotation Zrotation", "Yrotation Wrotation Zrotation"),
+      {"truncated", std::string(kSmall.substr(0, kSmall.find("\n\n-1.5") + 1)),
+       "ends after 1 of the 2 frames", 25, 1},
+      {"extra frame", std::string(kSmall) + "1 2 3 4 5 6 7 8 9 10 11\n",
+       "text after the last of the 2 frames", 27, 1},
+      {"bad channel",
+       replaced(kSmall, "Yrotation Xrotation Zrotation", "Yrotation Wrotation Zrotation"),
        "'Wrotation' is not a channel name", 9, 24},
-      {"bad offset", replaced(kSmall, "OFFSET 1.5 -4 0", "OFFSET 1.5 -4"), "OFFSET of joint 'Left Leg' needs three numbers", 8, 16},
+      {"bad offset", replaced(kSmall, "OFFSET 1.5 -4 0", "OFFSET 1.5 -4"),
+       "OFFSET of joint 'Left Leg' needs three numbers", 8, 16},
       {"no hierarchy", "MOTION\n", "expected HIERARCHY", 1, 1},
       {"empty", "", "expected HIERARCHY", 1, 1},
-      {"frame time", replaced(kSmall, "Frame Time: 0.0333333", "Frame Time: -1"), "positive number of seconds", 23, 13},
+      {"frame time", replaced(kSmall, "Frame Time: 0.0333333", "Frame Time: -1"),
+       "positive number of seconds", 23, 13},
       {"frames", replaced(kSmall, "Frames: 2", "Frames: two"), "whole number of frames", 22, 9},
       {"frames glued", replaced(kSmall, "Frames: 2", "Frames:x"), "whole number of frames", 22, 8},
-      {"no frames", replaced(kSmall, "Frames: 2", "Count: 2"), "expected 'Frames:' after MOTION, found 'Count:'", 22, 1},
-      {"no frame time", replaced(kSmall, "Frame Time:", "Frame Step:"), "expected 'Frame Time:' after the frame count, found 'Step:'", 23, 7},
-      {"duplicate", replaced(kSmall, "ROOT prop", "ROOT Left Leg"), "a second joint is called 'Left Leg'", 16, 6},
-      {"brace in a name", replaced(kSmall, "JOINT Left Leg\n\t{", "JOINT Left Leg{ {\n"), "the joint name 'Left Leg{' contains a brace", 6, 8},
-      {"stray keyword", replaced(kSmall, "\t\tEnd Site\n", "\t\tBone Site\n"), "expected JOINT, End Site or '}'", 10, 3},
+      {"no frames", replaced(kSmall, "Frames: 2", "Count: 2"),
+       "expected 'Frames:' after MOTION, found 'Count:'", 22, 1},
+      {"no frame time", replaced(kSmall, "Frame Time:", "Frame Step:"),
+       "expected 'Frame Time:' after the frame count, found 'Step:'", 23, 7},
+      {"duplicate", replaced(kSmall, "ROOT prop", "ROOT Left Leg"),
+       "a second joint is called 'Left Leg'", 16, 6},
+      {"brace in a name", replaced(kSmall, "JOINT Left Leg\n\t{", "JOINT Left Leg{ {\n"),
+       "the joint name 'Left Leg{' contains a brace", 6, 8},
+      {"stray keyword", replaced(kSmall, "\t\tEnd Site\n", "\t\tBone Site\n"),
+       "expected JOINT, End Site or '}'", 10, 3},
   };
   for (const BadCase& c : cases) {
     const auto m = parse_bvh(c.text, "bad.bvh");
     ASSERT_FALSE(m.has_value()) << c.what;
     EXPECT_EQ(m.error().code, core::ErrorCode::kParse) << c.what;
-    EXPECT_NE(m.error().message.find(c.message_part), std::string::npos) << c.what << ": " << m.error().message;
+    EXPECT_NE(m.error().message.find(c.message_part), std::string::npos)
+        << c.what << ": " << m.error().message;
     EXPECT_EQ(m.error().location.file, "bad.bvh") << c.what;
     EXPECT_EQ(m.error().location.line, c.line) << c.what << ": " << m.error().to_string();
     EXPECT_EQ(m.error().location.column, c.column) << c.what << ": " << m.error().to_string();
@@ -154,7 +174,9 @@ TEST(Bvh, EveryTruncationAndByteFlipFailsCleanly) {
       EXPECT_GE(m.error().location.line, 1);
     }
   }
-  EXPECT_GT(failures, static_cast<int>(text.size()) - 20);  // only prefixes ending inside the last frame's trailing blanks parse
+  EXPECT_GT(failures,
+            static_cast<int>(text.size()) -
+                20);  // only prefixes ending inside the last frame's trailing blanks parse
   for (std::size_t i = 0; i < text.size(); ++i) {
     for (const char g : {'{', '}', 'x', '\n', '\0'}) {
       std::string t = text;
@@ -173,7 +195,8 @@ skeleton::Motion must_parse(std::string_view text) {
   return std::move(*m);
 }
 
-void expect_same_structure(const skeleton::Skeleton& a, const skeleton::Skeleton& b, double offset_tolerance) {
+void expect_same_structure(const skeleton::Skeleton& a, const skeleton::Skeleton& b,
+                           double offset_tolerance) {
   ASSERT_EQ(a.joint_count(), b.joint_count());
   for (std::size_t k = 0; k < a.joint_count(); ++k) {
     const JointId j{static_cast<int>(k)};
@@ -181,7 +204,8 @@ void expect_same_structure(const skeleton::Skeleton& a, const skeleton::Skeleton
     EXPECT_EQ(a.parent(j), b.parent(j));
     EXPECT_EQ(a.joint(j).is_site, b.joint(j).is_site);
     EXPECT_EQ(a.joint(j).articulation, b.joint(j).articulation) << a.name(j);
-    EXPECT_LE((a.joint(j).offset.translation - b.joint(j).offset.translation).cwiseAbs().maxCoeff(), offset_tolerance);
+    EXPECT_LE((a.joint(j).offset.translation - b.joint(j).offset.translation).cwiseAbs().maxCoeff(),
+              offset_tolerance);
   }
 }
 
@@ -198,7 +222,8 @@ TEST(Bvh, WriteReadRoundTrips) {
   EXPECT_NE(six->find("CHANNELS 4 Yrotation Xrotation Zrotation Xposition"), std::string::npos);
   EXPECT_NE(six->find("\tEnd Site\n"), std::string::npos);
   const auto back6 = must_parse(*six);
-  for (std::size_t i = 0; i < m.positions.size(); ++i) EXPECT_NEAR(back6.positions[i], m.positions[i], 1e-8);
+  for (std::size_t i = 0; i < m.positions.size(); ++i)
+    EXPECT_NEAR(back6.positions[i], m.positions[i], 1e-8);
   // A joint BVH cannot hold is refused, naming it.
   skeleton::SkeletonDesc desc;
   desc.joints.push_back({.name = "ball", .articulation = skeleton::BallJoint{}});
@@ -260,17 +285,20 @@ TEST(BvhSharedData, ForwardKinematicsMatchesThreeJs) {
     for (const auto& [frame_key, frame] : ref["frames"].items()) {
       skeleton::forward_kinematics(s, m->frame(std::stoul(frame_key)), w);
       double size = 0.0;
-      for (const auto& p : frame["world_position"]) size = std::max(size, math::Vec3(p[0], p[1], p[2]).norm());
+      for (const auto& p : frame["world_position"])
+        size = std::max(size, math::Vec3(p[0], p[1], p[2]).norm());
       for (std::size_t k = 0; k < names.size(); ++k) {
         std::string name = names[k].get<std::string>();
-        if (const auto slash = name.find("/EndSite"); slash != std::string::npos) name = name.substr(0, slash) + "_End";
+        if (const auto slash = name.find("/EndSite"); slash != std::string::npos)
+          name = name.substr(0, slash) + "_End";
         const JointId j = s.find(name);
         ASSERT_TRUE(j.valid()) << name;
         const auto& p = frame["world_position"][k];
         const auto& qv = frame["world_quaternion_xyzw"][k];
         const double dp = (w[j.index()].translation - math::Vec3(p[0], p[1], p[2])).norm() / size;
         const math::Quat qr(qv[3], qv[0], qv[1], qv[2]);
-        const double dq = std::min((w[j.index()].rotation.coeffs() - qr.coeffs()).norm(), (w[j.index()].rotation.coeffs() + qr.coeffs()).norm());
+        const double dq = std::min((w[j.index()].rotation.coeffs() - qr.coeffs()).norm(),
+                                   (w[j.index()].rotation.coeffs() + qr.coeffs()).norm());
         worst = std::max({worst, dp, dq});
         EXPECT_LT(dp, 1e-6) << e.path().filename() << " frame " << frame_key << " " << name;
         EXPECT_LT(dq, 1e-6) << e.path().filename() << " frame " << frame_key << " " << name;
@@ -293,15 +321,18 @@ TEST(BvhSharedData, MatchesBvhPythonExpectations) {
     EXPECT_EQ(s.name(JointId{0}), facts["root"].get<std::string>());
     EXPECT_EQ(m->frame_count, facts["frames"].get<std::size_t>());
     for (const auto& [joint, offset] : facts["joint_offset"].items()) {
-      EXPECT_VECTOR_NEAR(s.joint(s.find(joint)).offset.translation, math::Vec3(offset[0], offset[1], offset[2]), 1e-12);
+      EXPECT_VECTOR_NEAR(s.joint(s.find(joint)).offset.translation,
+                         math::Vec3(offset[0], offset[1], offset[2]), 1e-12);
     }
     for (const auto& v : facts["frame_channel_values"]) {
       const JointId j = s.find(v["joint"].get<std::string>());
       ASSERT_TRUE(j.valid());
       bool found = false;
       for (int d = 0; d < s.dof_count(j); ++d) {
-        if (s.dof_name(s.dof_begin(j) + d) == v["joint"].get<std::string>() + "/" + v["channel"].get<std::string>()) {
-          const double value = m->frame(v["frame"].get<std::size_t>())[static_cast<std::size_t>(s.position_begin(j) + d)];
+        if (s.dof_name(s.dof_begin(j) + d) ==
+            v["joint"].get<std::string>() + "/" + v["channel"].get<std::string>()) {
+          const double value = m->frame(
+              v["frame"].get<std::size_t>())[static_cast<std::size_t>(s.position_begin(j) + d)];
           EXPECT_NEAR(value, math::radians(v["value"].get<double>()), 1e-12);
           found = true;
         }
@@ -342,11 +373,13 @@ TEST(BvhSharedData, EveryFileRoundTrips) {
 // every joint at the first, middle and last frame of the bundled walk and, where ../shared/data is
 // present, of files with other rotation orders and six channels on every joint.
 TEST(BvhOracle, WritesReferenceForBlender) {
-  std::vector<std::filesystem::path> files{std::filesystem::path(KINEMA_SOURCE_DIR) / "examples/motions/cmu_walk.bvh"};
+  std::vector<std::filesystem::path> files{kinema::test::source_dir() /
+                                           "examples/motions/cmu_walk.bvh"};
   if (const auto data = test::shared_data_dir()) {
-    files.push_back(*data / "bvh/cmu_bvh11/131_03.bvh");                           // ZYX and ZXY mixed, CRLF
-    files.push_back(*data / "bvh/bandai_namco/dataset-1_walk_normal_002.bvh");     // 6 channels per joint
-    files.push_back(*data / "bvh/misc_origins/mocapbank_test_mocapbank.bvh");      // ZXY
+    files.push_back(*data / "bvh/cmu_bvh11/131_03.bvh");  // ZYX and ZXY mixed, CRLF
+    files.push_back(*data /
+                    "bvh/bandai_namco/dataset-1_walk_normal_002.bvh");  // 6 channels per joint
+    files.push_back(*data / "bvh/misc_origins/mocapbank_test_mocapbank.bvh");  // ZXY
   }
   nlohmann::json ref;
   for (const auto& file : files) {
@@ -364,13 +397,14 @@ TEST(BvhOracle, WritesReferenceForBlender) {
         lo = std::min(lo, w[k].translation.y());
         hi = std::max(hi, w[k].translation.y());
         if (s.joint(JointId{static_cast<int>(k)}).is_site) continue;
-        joints[s.name(JointId{static_cast<int>(k)})] = {w[k].translation.x(), w[k].translation.y(), w[k].translation.z()};
+        joints[s.name(JointId{static_cast<int>(k)})] = {w[k].translation.x(), w[k].translation.y(),
+                                                        w[k].translation.z()};
       }
       positions[std::to_string(f)] = joints;
     }
     ref["files"].push_back({{"bvh", file.string()}, {"positions", positions}, {"height", hi - lo}});
   }
-  const auto dir = std::filesystem::path(KINEMA_BINARY_DIR) / "oracle";
+  const auto dir = kinema::test::binary_dir() / "oracle";
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "bvh_fk.json") << ref.dump(1);
 }

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "kinema_test/paths.hpp"
+
 #include "kinema/core/file.hpp"
 #include "kinema/math/random_rotation.hpp"
 
@@ -15,7 +17,8 @@ namespace {
 using curve::TrackType;
 
 TEST(ClipJson, ReadsTheMinimalFormOfTheIssue) {
-  const std::string text = R"({"tracks":[{"name":"x","type":"scalar","extrapolation":"constant","keys":[
+  const std::string text =
+      R"({"tracks":[{"name":"x","type":"scalar","extrapolation":"constant","keys":[
     {"t":0,"value":1,"interpolation":"bezier","easing":"auto","handle_left_type":"auto_clamped",
      "handle_right_type":"auto_clamped","handle_left":[-0.3,1],"handle_right":[0.3,1]},
     {"t":1,"value":3}]}]})";
@@ -33,7 +36,8 @@ curve::ClipDesc every_kind_of_track() {
   d.frame_rate = 24;
   d.duration = 3;
   math::SplitMix64 rng(42);
-  const auto track = [&](std::string name, TrackType type, std::size_t width, curve::Interpolation ipo) {
+  const auto track = [&](std::string name, TrackType type, std::size_t width,
+                         curve::Interpolation ipo) {
     curve::TrackDesc t;
     t.name = std::move(name);
     t.type = type;
@@ -61,16 +65,21 @@ curve::ClipDesc every_kind_of_track() {
   d.tracks.back().keys[2].easing = curve::EasingMode::kInOut;
   d.tracks.back().keys[2].easing_parameters = {.back = 2.0, .amplitude = 0.3, .period = 0.1};
   d.tracks.push_back(track("b.vec2", TrackType::kVec2, 2, curve::Interpolation::kKochanekBartels));
-  d.tracks.back().keys[1].tension = 0.3, d.tracks.back().keys[1].continuity = -0.2, d.tracks.back().keys[1].bias = 0.1;
+  d.tracks.back().keys[1].tension = 0.3, d.tracks.back().keys[1].continuity = -0.2,
+  d.tracks.back().keys[1].bias = 0.1;
   d.tracks.push_back(track("c.vec3", TrackType::kVec3, 3, curve::Interpolation::kHermite));
   d.tracks.back().keys[0].tangent_out = {1, 2, 3};
   d.tracks.back().keys[1].tangent_in = {-1, 0.5, 0};
   d.tracks.push_back(track("d.vec4", TrackType::kVec4, 4, curve::Interpolation::kCentripetal));
-  d.tracks.push_back(track("material.base_color", TrackType::kColor, 3, curve::Interpolation::kLinear));
-  d.tracks.back().color = {.key_encoding = curve::ColorEncoding::kSrgb, .output_encoding = curve::ColorEncoding::kSrgb,
-                           .interpolate_encoded = true, .clamp_to_gamut = false};
+  d.tracks.push_back(
+      track("material.base_color", TrackType::kColor, 3, curve::Interpolation::kLinear));
+  d.tracks.back().color = {.key_encoding = curve::ColorEncoding::kSrgb,
+                           .output_encoding = curve::ColorEncoding::kSrgb,
+                           .interpolate_encoded = true,
+                           .clamp_to_gamut = false};
   d.tracks.push_back(track("f.normal", TrackType::kNormal, 3, curve::Interpolation::kCatmullRom));
-  d.tracks.push_back(track("LeftArm.rotation", TrackType::kQuaternion, 4, curve::Interpolation::kSquad));
+  d.tracks.push_back(
+      track("LeftArm.rotation", TrackType::kQuaternion, 4, curve::Interpolation::kSquad));
   d.tracks.push_back(track("h.transform", TrackType::kTransform, 7, curve::Interpolation::kSpline));
   for (auto& k : d.tracks.back().keys) k.value[3] += 2.0;  // a rotation part away from zero
   d.tracks.push_back(track("path.points", TrackType::kPoints, 9, curve::Interpolation::kCardinal));
@@ -104,26 +113,37 @@ struct Case {
 
 TEST(ClipJson, ErrorsNameThePathAndLine) {
   const Case cases[] = {
-      {"{\"tracks\": [\n  {\"name\": \"x\", \"keys\": [\n    {\"t\": 0, \"value\": 1},\n    {\"t\": \"1\", \"value\": 2}]}]}",
+      {"{\"tracks\": [\n  {\"name\": \"x\", \"keys\": [\n    {\"t\": 0, \"value\": 1},\n    "
+       "{\"t\": \"1\", \"value\": 2}]}]}",
        "/tracks/0/keys/1/t: expected a number, found the string \"1\"", 4},
-      {"{\"tracks\": [\n  {\"name\": \"x\", \"keys\": [\n    {\"t\": 1, \"value\": 1},\n    {\"t\": 0.5, \"value\": 2}]}]}",
+      {"{\"tracks\": [\n  {\"name\": \"x\", \"keys\": [\n    {\"t\": 1, \"value\": 1},\n    "
+       "{\"t\": 0.5, \"value\": 2}]}]}",
        "/tracks/0/keys/1/t: time 0.5 does not come after", 4},
-      {"{\"tracks\": [{\"name\": \"x\",\n \"keys\": [{\"t\": 0, \"valu\": 1}]}]}", "unknown field 'valu'", 2},
-      {"{\"tracks\": [{\"name\": \"x\", \"type\": \"vec3\",\n \"keys\": [{\"t\": 0,\n \"value\": [1, 2]}]}]}",
+      {"{\"tracks\": [{\"name\": \"x\",\n \"keys\": [{\"t\": 0, \"valu\": 1}]}]}",
+       "unknown field 'valu'", 2},
+      {"{\"tracks\": [{\"name\": \"x\", \"type\": \"vec3\",\n \"keys\": [{\"t\": 0,\n \"value\": "
+       "[1, 2]}]}]}",
        "/tracks/0/keys/0/value: a vec3 value has 3 numbers, found 2", 3},
-      {"{\"tracks\": [{\"name\": \"x\", \"type\": \"matrix\", \"keys\": []}]}", "unknown track type 'matrix'", 1},
-      {"{\"tracks\": [\n{\"name\": \"x\", \"keys\": [{\"t\": 0, \"value\": 1, \"interpolation\": \"squad\"}]}]}",
+      {"{\"tracks\": [{\"name\": \"x\", \"type\": \"matrix\", \"keys\": []}]}",
+       "unknown track type 'matrix'", 1},
+      {"{\"tracks\": [\n{\"name\": \"x\", \"keys\": [{\"t\": 0, \"value\": 1, \"interpolation\": "
+       "\"squad\"}]}]}",
        "/tracks/0: track 'x': key 0: 'squad' interpolates rotations", 2},
-      {"{\"tracks\": [{\"name\": \"x\", \"keys\": [{\"t\": 0, \"value\": 1}]},\n {\"name\": \"x\", \"keys\": [{\"t\": 0, \"value\": 1}]}]}",
+      {"{\"tracks\": [{\"name\": \"x\", \"keys\": [{\"t\": 0, \"value\": 1}]},\n {\"name\": \"x\", "
+       "\"keys\": [{\"t\": 0, \"value\": 1}]}]}",
        "/tracks/1/name: target 'x' is already driven by track 0", 2},
-      {"{\"tracks\": [{\"name\": \"x\", \"keys\": [{\"t\": 0, \"value\": 1}]}\n\n  ", "not valid JSON", 3},
+      {"{\"tracks\": [{\"name\": \"x\", \"keys\": [{\"t\": 0, \"value\": 1}]}\n\n  ",
+       "not valid JSON", 3},
       {"[1, 2]", "/: a clip is a JSON object", 1},
       {"{\"format\": \"kinema-rig\", \"tracks\": []}", "not a kinema-clip", 1},
-      {"{\"tracks\": [{\"name\": \"n\", \"type\": \"normal\", \"keys\": [\n{\"t\": 0, \"value\": [0, 0, 0]}]}]}",
+      {"{\"tracks\": [{\"name\": \"n\", \"type\": \"normal\", \"keys\": [\n{\"t\": 0, \"value\": "
+       "[0, 0, 0]}]}]}",
        "must not be the zero vector", 1},
-      {"{\"tracks\": [{\"name\": \"p\", \"type\": \"points\", \"keys\": [{\"t\": 0, \"value\": [[0, 0]]}]}]}",
+      {"{\"tracks\": [{\"name\": \"p\", \"type\": \"points\", \"keys\": [{\"t\": 0, \"value\": "
+       "[[0, 0]]}]}]}",
        "a point is an array of 3 numbers", 1},
-      {"{\"tracks\": [{\"name\": \"x\", \"keys\": [{\"t\": 0, \"value\": 1e999}]}]}", "not valid JSON", 1},
+      {"{\"tracks\": [{\"name\": \"x\", \"keys\": [{\"t\": 0, \"value\": 1e999}]}]}",
+       "not valid JSON", 1},
   };
   for (const Case& c : cases) {
     const auto clip = build_clip_json(c.text, "bad.json");
@@ -146,7 +166,9 @@ TEST(ClipJson, FilesAreReadAndWrittenAtomically) {
   ASSERT_TRUE(back) << back.error().to_string();
   EXPECT_EQ(back->tracks().size(), desc.tracks.size());
   // Only the file itself is left (the temporary was renamed).
-  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir),
+                          std::filesystem::directory_iterator()),
+            1);
   const auto missing = read_clip_json(dir / "missing.json");
   ASSERT_FALSE(missing);
   EXPECT_EQ(missing.error().code, core::ErrorCode::kIo);
@@ -163,7 +185,8 @@ namespace {
 
 std::vector<std::filesystem::path> clip_files(const char* kind) {
   std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(KINEMA_SOURCE_DIR) / "tests/data/clips" / kind)) {
+  for (const auto& e : std::filesystem::directory_iterator(kinema::test::source_dir() /
+                                                           "tests/data/clips" / kind)) {
     files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
@@ -190,7 +213,7 @@ TEST(ClipSchema, ReaderAgreesWithTheSchemaOnTheCorpus) {
 
 // Writes a clip of every track type for the schema oracle (oracle.clip_schema validates it).
 TEST(ClipSchema, WritesASampleForTheSchemaOracle) {
-  const auto dir = std::filesystem::path(KINEMA_BINARY_DIR) / "oracle";
+  const auto dir = kinema::test::binary_dir() / "oracle";
   std::filesystem::create_directories(dir);
   const curve::ClipDesc desc = curve::Clip::build(every_kind_of_track()).value().desc();
   ASSERT_TRUE(write_clip_json(dir / "written_clip.json", desc));

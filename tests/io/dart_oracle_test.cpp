@@ -8,11 +8,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "kinema_test/oracle.hpp"
+#include "kinema_test/shared_data.hpp"
+
 #include "kinema/io/urdf.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/pose.hpp"
-#include "kinema_test/oracle.hpp"
-#include "kinema_test/shared_data.hpp"
 
 namespace kinema::io {
 namespace {
@@ -37,7 +38,8 @@ TEST(DartOracle, LinkTransformsAgreeTo1e12) {
     for (const auto& config : robot["configs"]) {
       std::vector<double> q = skeleton::rest_pose(s);
       for (int d = 0; d < static_cast<int>(s.dof_count()); ++d) {
-        q[static_cast<std::size_t>(s.position_begin(s.joint_of_dof(d)))] = config["q"].at(s.dof_name(d)).get<double>();
+        q[static_cast<std::size_t>(s.position_begin(s.joint_of_dof(d)))] =
+            config["q"].at(s.dof_name(d)).get<double>();
       }
       skeleton::forward_kinematics(s, q, world);
       const math::RigidTransform root_from_world = world[root.index()].inverse();
@@ -46,7 +48,8 @@ TEST(DartOracle, LinkTransformsAgreeTo1e12) {
         ASSERT_TRUE(j.valid()) << link;
         const math::Mat4 ours = (root_from_world * world[j.index()]).matrix();
         for (int r = 0; r < 4; ++r) {
-          for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(ours(r, c) - matrix[r][c].get<double>()));
+          for (int c = 0; c < 4; ++c)
+            worst = std::max(worst, std::abs(ours(r, c) - matrix[r][c].get<double>()));
         }
         ++transforms;
       }
@@ -54,7 +57,9 @@ TEST(DartOracle, LinkTransformsAgreeTo1e12) {
   }
   EXPECT_GT(transforms, 250);
   EXPECT_LT(worst, 1e-12);
-  std::cout << transforms << " link transforms; worst entry difference from DART (full precision): " << worst << "\n";
+  std::cout << transforms
+            << " link transforms; worst entry difference from DART (full precision): " << worst
+            << "\n";
 }
 
 }  // namespace

@@ -1,18 +1,21 @@
 // PNG and raw frames: files written by an independent encoder (tests/data/images/make_pngs.py,
 // Python's zlib), every colour type and depth, round trips, and located errors.
+#include "kinema/io/image.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <random>
 #include <string>
 
+#include "kinema_test/paths.hpp"
+
 #include "kinema/core/file.hpp"
-#include "kinema/io/image.hpp"
 
 namespace kinema::io {
 namespace {
 
-const std::filesystem::path kImages = std::filesystem::path(KINEMA_SOURCE_DIR) / "tests/data/images";
+const std::filesystem::path kImages = kinema::test::source_dir() / "tests/data/images";
 
 int grey(int x, int y) { return (x * 37 + y * 11) % 256; }
 
@@ -24,7 +27,8 @@ void expect_pattern(const core::Image8& image) {
 }
 
 TEST(Png, DecodesEveryColourTypeToTheStoredGrey) {
-  for (const char* name : {"grey8.png", "rgb8.png", "grey_alpha8.png", "palette8.png", "interlaced8.png"}) {
+  for (const char* name :
+       {"grey8.png", "rgb8.png", "grey_alpha8.png", "palette8.png", "interlaced8.png"}) {
     SCOPED_TRACE(name);
     auto image = read_png8(kImages / name);
     ASSERT_TRUE(image) << image.error().to_string();
@@ -63,7 +67,7 @@ TEST(Png, RoundTripsEightAndSixteenBitsThroughAPaddedView) {
   core::Image16 big(40, 30);
   for (auto& p : big.pixels) p = static_cast<std::uint16_t>(rng());
   const core::ImageView16 region{big.row(5) + 3, 20, 10, 40 * 2};
-  const auto path = std::filesystem::path(KINEMA_BINARY_DIR) / "image_test_region.png";
+  const auto path = kinema::test::binary_dir() / "image_test_region.png";
   ASSERT_TRUE(write_png(path, region));
   auto read = read_png16(path);
   ASSERT_TRUE(read);
@@ -106,7 +110,8 @@ TEST(Raw, DecodesPackedPaddedAndBigEndianFrames) {
     deep += static_cast<char>(i);         // high byte (big-endian)
     deep += static_cast<char>(0x10 + i);  // low byte
   }
-  auto big = decode_raw16(deep, {.width = 3, .height = 2, .bits_per_pixel = 16, .big_endian = true});
+  auto big =
+      decode_raw16(deep, {.width = 3, .height = 2, .bits_per_pixel = 16, .big_endian = true});
   ASSERT_TRUE(big);
   EXPECT_EQ(big->at(2, 1), 5 * 256 + 0x15);
   auto little = decode_raw16(deep, {.width = 3, .height = 2, .bits_per_pixel = 16});

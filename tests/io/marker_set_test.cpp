@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "kinema_test/paths.hpp"
+
 #include "kinema/io/bvh.hpp"
 #include "kinema/io/marker_set_json.hpp"
 
@@ -29,10 +31,12 @@ TEST(MarkerSetJson, BuiltInSetsRoundTrip) {
 }
 
 TEST(MarkerSetJson, ALabsSetPlacesOnTheCmuSkeleton) {
-  auto set = read_marker_set_json(std::string(KINEMA_SOURCE_DIR) + "/tests/data/fuzz/fuzz_marker_set/lab.json");
+  auto set = read_marker_set_json(kinema::test::source_dir().string() +
+                                  "/tests/data/fuzz/fuzz_marker_set/lab.json");
   ASSERT_TRUE(set) << set.error().to_string();
   EXPECT_EQ(set->diameter_m, 0.012);
-  auto motion = read_bvh(std::string(KINEMA_SOURCE_DIR) + "/examples/motions/cmu_walk.bvh", {.length_scale = 0.056444});
+  auto motion = read_bvh(kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh",
+                         {.length_scale = 0.056444});
   ASSERT_TRUE(motion);
   auto placed = mocap::place_markers(*set, motion->skeleton);
   ASSERT_TRUE(placed) << placed.error().to_string();
@@ -48,14 +52,21 @@ TEST(MarkerSetJson, RefusesMalformedSetsAtTheirLine) {
     EXPECT_EQ(r.error().location.line, line) << r.error().to_string();
     EXPECT_NE(r.error().message.find(words), std::string::npos) << r.error().to_string();
   };
-  const std::string a = R"({"name": "A", "ride": "pelvis", "anchor": "pelvis", "offset": [0, 0, 0]})";
+  const std::string a =
+      R"({"name": "A", "ride": "pelvis", "anchor": "pelvis", "offset": [0, 0, 0]})";
   expect_error("{\"markers\": [\n" + a + ",\n" + a + "\n]}", 3, "listed twice");
-  expect_error("{\"markers\": [\n{\"name\": \"A\", \"ride\": \"pelvis\", \"anchor\": \"pelvis\"}\n]}", 2, "\"offset\"");
-  expect_error("{\"markers\": [\n{\"name\": \"A\", \"ride\": \"pelvis\", \"anchor\": \"pelvis\", \"along\": 2, "
-               "\"offset\": [0, 0, 0]}\n]}",
-               2, "0 … 1");
-  expect_error("{\"markers\": [\n{\"name\": \"A\", \"ride\": \"pelvis\", \"anchor\": \"pelvis\", \"offset\": [0, 0]}\n]}", 2,
-               "[x, y, z]");
+  expect_error(
+      "{\"markers\": [\n{\"name\": \"A\", \"ride\": \"pelvis\", \"anchor\": \"pelvis\"}\n]}", 2,
+      "\"offset\"");
+  expect_error(
+      "{\"markers\": [\n{\"name\": \"A\", \"ride\": \"pelvis\", \"anchor\": \"pelvis\", \"along\": "
+      "2, "
+      "\"offset\": [0, 0, 0]}\n]}",
+      2, "0 … 1");
+  expect_error(
+      "{\"markers\": [\n{\"name\": \"A\", \"ride\": \"pelvis\", \"anchor\": \"pelvis\", "
+      "\"offset\": [0, 0]}\n]}",
+      2, "[x, y, z]");
   expect_error("{\"diameter_m\": -1,\n\"markers\": [" + a + "]}", 1, "diameter");
   expect_error("{\"markers\": []\n}", 1, "non-empty");
   expect_error("{\"markers\": [" + a + "],\n\"colour\": 1}", 2, "unknown field");

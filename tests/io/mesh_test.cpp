@@ -1,5 +1,6 @@
 #include "kinema/io/mesh.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -7,8 +8,6 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <fmt/format.h>
 
 namespace kinema::io {
 namespace {
@@ -67,11 +66,13 @@ TEST(ObjReader, NamesLineAndColumnOfBadInput) {
   }
 }
 
-std::string ply_header(const char* format, int vertices, int faces, const char* vertex_type = "float",
-                       const char* list = "uchar int") {
+std::string ply_header(const char* format, int vertices, int faces,
+                       const char* vertex_type = "float", const char* list = "uchar int") {
   return fmt::format(
-      "ply\nformat {} 1.0\ncomment made by kinema tests\nelement vertex {}\nproperty {} x\nproperty {} y\n"
-      "property {} z\nproperty uchar red\nelement face {}\nproperty list {} vertex_indices\nend_header\n",
+      "ply\nformat {} 1.0\ncomment made by kinema tests\nelement vertex {}\nproperty {} "
+      "x\nproperty {} y\n"
+      "property {} z\nproperty uchar red\nelement face {}\nproperty list {} "
+      "vertex_indices\nend_header\n",
       format, vertices, vertex_type, vertex_type, vertex_type, faces, list);
 }
 
@@ -85,11 +86,13 @@ void put(std::string& out, T value, bool big) {
 
 // The same square in all three encodings reads the same.
 TEST(PlyReader, AsciiAndBothBinaryEncodingsAgree) {
-  const std::string ascii = ply_header("ascii", 4, 1) + "0 0 0 255\n1 0 0 255\n1 1 0.5 255\n0 1 0 255\n4 0 1 2 3\n";
+  const std::string ascii =
+      ply_header("ascii", 4, 1) + "0 0 0 255\n1 0 0 255\n1 1 0.5 255\n0 1 0 255\n4 0 1 2 3\n";
   const auto a = parse_ply(ascii, "square.ply");
   ASSERT_TRUE(a.has_value()) << a.error().to_string();
   for (bool big : {false, true}) {
-    std::string bin = ply_header(big ? "binary_big_endian" : "binary_little_endian", 4, 1, "double", "uchar uint");
+    std::string bin = ply_header(big ? "binary_big_endian" : "binary_little_endian", 4, 1, "double",
+                                 "uchar uint");
     const double xyz[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0.5}, {0, 1, 0}};
     for (const auto& v : xyz) {
       for (double c : v) put(bin, c, big);
@@ -135,9 +138,11 @@ TEST(PlyReader, LocatesBadInput) {
   // The ASCII truncation names the body line; a binary one the byte offset.
   const auto ascii = parse_ply(ply_header("ascii", 3, 1) + "0 0 0 1\n1 0 zz 1\n", "bad.ply");
   EXPECT_EQ(ascii.error().location.line, 13);
-  const auto binary = parse_ply(ply_header("binary_little_endian", 3, 1) + std::string(20, '\0'), "bad.ply");
+  const auto binary =
+      parse_ply(ply_header("binary_little_endian", 3, 1) + std::string(20, '\0'), "bad.ply");
   EXPECT_EQ(binary.error().location.byte_offset,
-            static_cast<std::int64_t>(ply_header("binary_little_endian", 3, 1).size() + 17));  // vertex 1 y
+            static_cast<std::int64_t>(ply_header("binary_little_endian", 3, 1).size() +
+                                      17));  // vertex 1 y
 }
 
 TEST(MeshFile, ReadsByExtensionAndAttachesTheFileToValidationErrors) {
@@ -150,7 +155,8 @@ TEST(MeshFile, ReadsByExtensionAndAttachesTheFileToValidationErrors) {
   const auto mesh = read_mesh(write("square.OBJ", kSquareObj));
   ASSERT_TRUE(mesh.has_value()) << mesh.error().to_string();
   EXPECT_EQ(mesh->face_count(), 3);
-  const auto flipped = read_mesh(write("flip.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 3 4\n"));
+  const auto flipped =
+      read_mesh(write("flip.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 3 4\n"));
   ASSERT_FALSE(flipped.has_value());
   EXPECT_EQ(flipped.error().location.file, (dir / "flip.obj").string());
   EXPECT_NE(flipped.error().message.find("same direction"), std::string::npos);

@@ -1,12 +1,13 @@
 // 2-D observations (kinema JSON, OpenPose files and directories) and take manifests: round trips
 // and every malformed input refused at its line with a sentence.
+#include "kinema/io/observations.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 
-#include "kinema/io/observations.hpp"
 #include "kinema/io/take.hpp"
 
 namespace kinema::io {
@@ -26,7 +27,8 @@ TEST(Observations, RoundTripsLabelledAndUnlabelledFiles) {
   labelled.frame_rate = 60;
   labelled.cameras = {"c1", "c2"};
   labelled.markers = {"A", "B"};
-  labelled.frames = {{{{.pixel = math::Vec2(1.5, 2.25), .confidence = 0.5}, {}}, {{}, {.pixel = math::Vec2(3, 4)}}}};
+  labelled.frames = {{{{.pixel = math::Vec2(1.5, 2.25), .confidence = 0.5}, {}},
+                      {{}, {.pixel = math::Vec2(3, 4)}}}};
   auto text = format_observations_json(labelled);
   ASSERT_TRUE(text);
   auto back = parse_observations_json(*text);
@@ -38,7 +40,9 @@ TEST(Observations, RoundTripsLabelledAndUnlabelledFiles) {
   EXPECT_EQ(back->frames[0][1][1].pixel, math::Vec2(3, 4));
   Observations2d blobs = labelled;
   blobs.markers.clear();
-  blobs.frames = {{{{.pixel = math::Vec2(7, 8)}, {.pixel = math::Vec2(9, 10)}, {.pixel = math::Vec2(11, 12)}}, {}}};
+  blobs.frames = {
+      {{{.pixel = math::Vec2(7, 8)}, {.pixel = math::Vec2(9, 10)}, {.pixel = math::Vec2(11, 12)}},
+       {}}};
   auto blob_text = format_observations_json(blobs);
   ASSERT_TRUE(blob_text);
   auto blob_back = parse_observations_json(*blob_text);
@@ -49,19 +53,30 @@ TEST(Observations, RoundTripsLabelledAndUnlabelledFiles) {
 }
 
 TEST(Observations, RefusesMalformedFilesAtTheirLine) {
-  expect_parse_error(parse_observations_json("{\n  \"cameras\": [\"a\"],\n  \"frames\": [\n    {\"b\": []}\n  ]\n}"), 4,
-                     "not one of the listed cameras");
-  expect_parse_error(parse_observations_json("{\n  \"cameras\": [\"a\"],\n  \"markers\": [\"M\", \"N\"],\n"
-                                             "  \"frames\": [\n    {\"a\": [[1, 2]]}\n  ]\n}"),
-                     5, "one point per marker");
-  expect_parse_error(parse_observations_json("{\n  \"cameras\": [\"a\"],\n  \"frames\": [\n    {\"a\": [[1, \"x\"]]}\n  ]\n}"),
-                     4, "expected a number");
-  expect_parse_error(parse_observations_json("{\n  \"cameras\": [\"a\"],\n  \"frames\": [\n    {\"a\": [[1, 2, -1]]}\n  ]\n}"),
-                     4, "must not be negative");
-  expect_parse_error(parse_observations_json("{\n  \"cameras\": [\"a\", \"a\"],\n  \"frames\": []\n}"), 2, "listed twice");
-  expect_parse_error(parse_observations_json("{\n  \"cameras\": [\"a\"],\n  \"frame\": []\n}"), 3, "unknown field");
-  expect_parse_error(parse_observations_json("{\n  \"cameras\": [\"a\"]\n}"), 1, "missing field \"frames\"");
-  expect_parse_error(parse_observations_json("{\n  \"cameras\": [\"a\"],\n  \"frames\": [1, 2,]\n}"), 3, "");
+  expect_parse_error(parse_observations_json(
+                         "{\n  \"cameras\": [\"a\"],\n  \"frames\": [\n    {\"b\": []}\n  ]\n}"),
+                     4, "not one of the listed cameras");
+  expect_parse_error(
+      parse_observations_json("{\n  \"cameras\": [\"a\"],\n  \"markers\": [\"M\", \"N\"],\n"
+                              "  \"frames\": [\n    {\"a\": [[1, 2]]}\n  ]\n}"),
+      5, "one point per marker");
+  expect_parse_error(
+      parse_observations_json(
+          "{\n  \"cameras\": [\"a\"],\n  \"frames\": [\n    {\"a\": [[1, \"x\"]]}\n  ]\n}"),
+      4, "expected a number");
+  expect_parse_error(
+      parse_observations_json(
+          "{\n  \"cameras\": [\"a\"],\n  \"frames\": [\n    {\"a\": [[1, 2, -1]]}\n  ]\n}"),
+      4, "must not be negative");
+  expect_parse_error(
+      parse_observations_json("{\n  \"cameras\": [\"a\", \"a\"],\n  \"frames\": []\n}"), 2,
+      "listed twice");
+  expect_parse_error(parse_observations_json("{\n  \"cameras\": [\"a\"],\n  \"frame\": []\n}"), 3,
+                     "unknown field");
+  expect_parse_error(parse_observations_json("{\n  \"cameras\": [\"a\"]\n}"), 1,
+                     "missing field \"frames\"");
+  expect_parse_error(
+      parse_observations_json("{\n  \"cameras\": [\"a\"],\n  \"frames\": [1, 2,]\n}"), 3, "");
   auto missing = read_observations_json("/nonexistent/obs.json");
   ASSERT_FALSE(missing);
   EXPECT_EQ(missing.error().code, core::ErrorCode::kIo);
@@ -69,7 +84,8 @@ TEST(Observations, RefusesMalformedFilesAtTheirLine) {
 
 TEST(OpenPose, ReadsPeopleAndRefusesBrokenFilesAtTheirLine) {
   auto people = parse_openpose_json(
-      "{\"version\": 1.3, \"people\": [{\"pose_keypoints_2d\": [10, 20, 0.9, 0, 0, 0]}, {}]}", "f.json");
+      "{\"version\": 1.3, \"people\": [{\"pose_keypoints_2d\": [10, 20, 0.9, 0, 0, 0]}, {}]}",
+      "f.json");
   ASSERT_TRUE(people) << people.error().to_string();
   ASSERT_EQ(people->size(), 2u);
   EXPECT_EQ((*people)[0][0].pixel, math::Vec2(10, 20));
@@ -95,7 +111,8 @@ TEST(OpenPose, DirectoriesNeedTheSameFramesInEveryCameraAndTheModelsKeypoints) {
   std::string keypoints;
   for (int k = 0; k < 25; ++k) keypoints += (k ? ", " : "") + std::to_string(10 + k) + ", 5, 0.8";
   const std::string frame = "{\"people\": [{\"pose_keypoints_2d\": [" + keypoints + "]}]}";
-  for (const char* f : {"cam01_json/f000.json", "cam01_json/f001.json", "cam02_json/f000.json", "cam02_json/f001.json"})
+  for (const char* f : {"cam01_json/f000.json", "cam01_json/f001.json", "cam02_json/f000.json",
+                        "cam02_json/f001.json"})
     std::ofstream(dir / f) << frame;
   auto model = keypoint_model("body_25");
   ASSERT_TRUE(model);
@@ -109,11 +126,13 @@ TEST(OpenPose, DirectoriesNeedTheSameFramesInEveryCameraAndTheModelsKeypoints) {
   ASSERT_FALSE(uneven);
   EXPECT_EQ(uneven.error().code, core::ErrorCode::kInvalidArgument);
   fs::remove(dir / "cam02_json/f002.json");
-  std::ofstream(dir / "cam02_json/f001.json") << "{\"people\": [\n{\"pose_keypoints_2d\": [1, 2, 0.5]}]}";
+  std::ofstream(dir / "cam02_json/f001.json")
+      << "{\"people\": [\n{\"pose_keypoints_2d\": [1, 2, 0.5]}]}";
   auto short_person = read_openpose_directory(dir, *model);
   ASSERT_FALSE(short_person);
   EXPECT_EQ(short_person.error().code, core::ErrorCode::kParse);
-  EXPECT_NE(short_person.error().location.file.find("f001.json"), std::string::npos) << short_person.error().to_string();
+  EXPECT_NE(short_person.error().location.file.find("f001.json"), std::string::npos)
+      << short_person.error().to_string();
   EXPECT_FALSE(keypoint_model("body_135"));
   EXPECT_FALSE(read_openpose_directory(dir / "nope", *model));
 }

@@ -5,16 +5,19 @@
 
 #include <cmath>
 
+#include "kinema_test/paths.hpp"
+
 namespace kinema::io {
 namespace {
 
-const std::string kDir = std::string(KINEMA_SOURCE_DIR) + "/examples/paths/";
+const std::string kDir = kinema::test::source_dir().string() + "/examples/paths/";
 
 TEST(PathJson, ReadsTheExamples) {
   const auto two = read_path_json(kDir + "two_circles.json");
   ASSERT_TRUE(two) << two.error().to_string();
   EXPECT_EQ(two->method, FrameMethod::kFrenet);
-  EXPECT_NEAR(two->path.total(), 2 * (math::kHalfPi * 5.0), 1e-12);  // two quarter circles of radius 5
+  EXPECT_NEAR(two->path.total(), 2 * (math::kHalfPi * 5.0),
+              1e-12);  // two quarter circles of radius 5
   const auto frames = sample_frames(*two, 101).value();
   std::size_t flips = 0;
   for (const auto& f : frames) flips += (f.flags & path::kFrameFlip) != 0;
@@ -52,12 +55,15 @@ TEST(PathJson, KeyedTracksForObjectCoiFocalLengthAndSpeed) {
   bad.replace(bad.find(good_key), good_key.size(), "\"t\": 4, \"value\": [10,5]");
   const auto e = parse_path_json(bad, "keyed.json");
   ASSERT_FALSE(e.has_value());
-  EXPECT_NE(e.error().message.find("/frames/coi/track/keys/1/value"), std::string::npos) << e.error().message;
+  EXPECT_NE(e.error().message.find("/frames/coi/track/keys/1/value"), std::string::npos)
+      << e.error().message;
   EXPECT_EQ(e.error().location.line, 5);
-  const auto wrong_type = parse_path_json(R"({"curve": {"type": "polyline", "points": [[0,0,0],[1,0,0]]},
+  const auto wrong_type =
+      parse_path_json(R"({"curve": {"type": "polyline", "points": [[0,0,0],[1,0,0]]},
     "frames": {"method": "coi", "coi": {"mode": "object", "track": {"keys": [{"t": 0, "value": 1}]}}}})");
   ASSERT_FALSE(wrong_type.has_value());
-  EXPECT_NE(wrong_type.error().message.find("must be of type vec3"), std::string::npos) << wrong_type.error().message;
+  EXPECT_NE(wrong_type.error().message.find("must be of type vec3"), std::string::npos)
+      << wrong_type.error().message;
 }
 
 TEST(PathJson, EveryCurveAndMode) {
@@ -82,7 +88,8 @@ TEST(PathJson, EveryCurveAndMode) {
   };
   for (const std::string& c : curves) {
     for (const std::string& f : frames) {
-      const std::string text = R"({"curve":)" + c + R"(,"frames":)" + f + R"(,"speed":{"profile":"sine","duration":2}})";
+      const std::string text =
+          R"({"curve":)" + c + R"(,"frames":)" + f + R"(,"speed":{"profile":"sine","duration":2}})";
       const auto spec = parse_path_json(text);
       ASSERT_TRUE(spec) << spec.error().to_string() << "\n" << text;
       const auto sampled = sample_frames(*spec, 20);
@@ -95,14 +102,23 @@ TEST(PathJson, EveryCurveAndMode) {
 TEST(PathJson, ErrorsNameThePathAndLine) {
   const std::vector<std::tuple<std::string, std::string, int>> cases{
       {"{\"curve\": {\"type\": \"spiral\"}}", "/curve/type: unknown curve type 'spiral'", 1},
-      {"{\"curve\": {\"type\": \"polyline\",\n \"points\": [[0, 0, 0], [1, 0]]}}", "/curve/points/1: expected [x, y, z]", 2},
-      {"{\"curve\": {\"type\": \"polyline\", \"points\": [[0, 0, 0]]}}", "/curve: a polyline needs at least 2 points", 1},
-      {"{\"curve\": {\"type\": \"polyline\", \"points\": [[0,0,0],[1,0,0]]},\n \"frames\": {\"method\": \"spin\"}}", "unknown frame method 'spin'", 2},
-      {"{\"curve\": {\"type\": \"polyline\", \"points\": [[0,0,0],[1,0,0]]}, \"speed\": {\"profile\": \"ramps\", \"duration\": 1, \"accelerate\": 1, \"decelerate\": 1}}", "do not fit", 1},
-      {"{\"curve\": {\"type\": \"polyline\", \"points\": [[0,0,0],[1,0,0]]}, \"extra\": 1}", "unknown field 'extra'", 1},
+      {"{\"curve\": {\"type\": \"polyline\",\n \"points\": [[0, 0, 0], [1, 0]]}}",
+       "/curve/points/1: expected [x, y, z]", 2},
+      {"{\"curve\": {\"type\": \"polyline\", \"points\": [[0, 0, 0]]}}",
+       "/curve: a polyline needs at least 2 points", 1},
+      {"{\"curve\": {\"type\": \"polyline\", \"points\": [[0,0,0],[1,0,0]]},\n \"frames\": "
+       "{\"method\": \"spin\"}}",
+       "unknown frame method 'spin'", 2},
+      {"{\"curve\": {\"type\": \"polyline\", \"points\": [[0,0,0],[1,0,0]]}, \"speed\": "
+       "{\"profile\": \"ramps\", \"duration\": 1, \"accelerate\": 1, \"decelerate\": 1}}",
+       "do not fit", 1},
+      {"{\"curve\": {\"type\": \"polyline\", \"points\": [[0,0,0],[1,0,0]]}, \"extra\": 1}",
+       "unknown field 'extra'", 1},
       {"{\"curv\": 1}", "unknown field 'curv'", 1},
       {"{\"curve\": ", "not valid JSON", 1},
-      {"{\"curve\": {\"type\": \"nurbs\", \"degree\": 2.5, \"control\": [], \"weights\": [], \"knots\": []}}", "whole number", 1},
+      {"{\"curve\": {\"type\": \"nurbs\", \"degree\": 2.5, \"control\": [], \"weights\": [], "
+       "\"knots\": []}}",
+       "whole number", 1},
   };
   for (const auto& [text, message, line] : cases) {
     const auto spec = parse_path_json(text, "bad.json");
@@ -115,7 +131,8 @@ TEST(PathJson, ErrorsNameThePathAndLine) {
 }
 
 TEST(PathJson, FlagNames) {
-  EXPECT_EQ(frame_flag_names(path::kFrameFlip | path::kFrameStraight), (std::vector<std::string_view>{"straight", "flip"}));
+  EXPECT_EQ(frame_flag_names(path::kFrameFlip | path::kFrameStraight),
+            (std::vector<std::string_view>{"straight", "flip"}));
   EXPECT_TRUE(frame_flag_names(0).empty());
 }
 

@@ -1,6 +1,8 @@
 // Camera rig files: kinema's JSON and Pose2Sim's TOML round-trip exactly; Pose2Sim's demo rig
 // places its cameras where the independent Qualisys calibration says; anipose's TOML and OpenCV's
 // YAML read with the values their tools wrote; malformed files fail at the right line.
+#include "kinema/io/rig.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,10 +10,10 @@
 #include <fstream>
 #include <string>
 
-#include "kinema/core/file.hpp"
-#include "kinema/io/rig.hpp"
-#include "kinema/math/axis_angle.hpp"
 #include "kinema_test/shared_data.hpp"
+
+#include "kinema/core/file.hpp"
+#include "kinema/math/axis_angle.hpp"
 
 namespace kinema::io {
 namespace {
@@ -26,16 +28,19 @@ Rig sample_rig() {
   a.name = "cam_a";
   a.width = 1280;
   a.height = 1024;
-  a.intrinsics = {.fx = 1234.5678901234567, .fy = 1230.25, .cx = 639.5, .cy = 511.75, .skew = 0.125};
+  a.intrinsics = {
+      .fx = 1234.5678901234567, .fy = 1230.25, .cx = 639.5, .cy = 511.75, .skew = 0.125};
   a.distortion = BrownConrady{.k1 = -0.21, .k2 = 0.05, .p1 = 1e-4, .p2 = -2e-4, .k3 = 0.003};
-  a.cam_from_world = {math::quat_from_rotvec(math::Vec3(0.3, -1.2, 2.9)), math::Vec3(0.1, -0.2, 3.3)};
+  a.cam_from_world = {math::quat_from_rotvec(math::Vec3(0.3, -1.2, 2.9)),
+                      math::Vec3(0.1, -0.2, 3.3)};
   Camera b;
   b.name = "cam b";  // not a bare TOML key
   b.width = 640;
   b.height = 480;
   b.intrinsics = {.fx = 300.0, .fy = 301.0, .cx = 320.0, .cy = 240.0};
   b.distortion = Fisheye{.k1 = 0.01, .k2 = -0.002, .k3 = 3e-4, .k4 = -1e-5};
-  b.cam_from_world = {math::quat_from_rotvec(math::Vec3(-2.0, 0.5, 0.25)), math::Vec3(-1.0, 0.0, 4.0)};
+  b.cam_from_world = {math::quat_from_rotvec(math::Vec3(-2.0, 0.5, 0.25)),
+                      math::Vec3(-1.0, 0.0, 4.0)};
   Camera c;
   c.name = "cam_c";
   c.width = 100;
@@ -82,7 +87,8 @@ TEST(Rig, JsonRoundTripsExactly) {
   ASSERT_EQ(back->cameras.size(), 3U);
   for (std::size_t i = 0; i < 3; ++i) {
     expect_same_camera(rig.cameras[i], back->cameras[i], 0.0);
-    EXPECT_EQ(rig.cameras[i].cam_from_world.rotation.coeffs(), back->cameras[i].cam_from_world.rotation.coeffs());
+    EXPECT_EQ(rig.cameras[i].cam_from_world.rotation.coeffs(),
+              back->cameras[i].cam_from_world.rotation.coeffs());
   }
 }
 
@@ -151,12 +157,14 @@ TEST(Rig, Pose2SimCamerasSitWhereQualisysPutThem) {
     return std::stod(std::string(element.substr(start, element.find('"', start) - start)));
   };
   std::size_t i = 0;
-  for (std::size_t at = qca->find("<transform "); at != std::string::npos; at = qca->find("<transform ", at + 1), ++i) {
+  for (std::size_t at = qca->find("<transform "); at != std::string::npos;
+       at = qca->find("<transform ", at + 1), ++i) {
     ASSERT_LT(i, 4U);
     const std::string_view element = std::string_view(*qca).substr(at, qca->find('>', at) - at);
     const math::Vec3 qualisys(attribute(element, "x") / 1000.0, attribute(element, "y") / 1000.0,
                               attribute(element, "z") / 1000.0);
-    EXPECT_LT((mocap::center_in_world(rig->cameras[i]) - qualisys).norm(), 1e-6) << rig->cameras[i].name;
+    EXPECT_LT((mocap::center_in_world(rig->cameras[i]) - qualisys).norm(), 1e-6)
+        << rig->cameras[i].name;
   }
   EXPECT_EQ(i, 4U);
 }
@@ -187,7 +195,8 @@ TEST(Rig, ReadsAniposeTomlInItsUnits) {
 
 TEST(Rig, ReadsOpenCvCalibrationYaml) {
   KINEMA_REQUIRE_SHARED_DATA(data);
-  const auto rig = read_rig(data / "calibration/opencv_chessboard_stereo/reference/left_intrinsics.yml");
+  const auto rig =
+      read_rig(data / "calibration/opencv_chessboard_stereo/reference/left_intrinsics.yml");
   ASSERT_TRUE(rig) << rig.error().to_string();
   ASSERT_EQ(rig->cameras.size(), 1U);
   const Camera& c = rig->cameras[0];
@@ -209,10 +218,13 @@ TEST(Rig, ReadsOpenCvCalibrationYaml) {
 TEST(Rig, ReadsAnOpenCvStereoPair) {
   const std::string text =
       "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
-      "M1: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n"
+      "M1: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., "
+      "240., 0., 0., 1. ]\n"
       "D1: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ -0.1, 0.01, 0., 0., 0. ]\n"
-      "M2: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 510., 0., 321., 0., 511., 241., 0., 0., 1. ]\n"
-      "D2: !!opencv-matrix\n   rows: 1\n   cols: 4\n   dt: d\n   data: [ -0.2, 0.02, 0.001, 0.002 ]\n"
+      "M2: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 510., 0., 321., 0., 511., "
+      "241., 0., 0., 1. ]\n"
+      "D2: !!opencv-matrix\n   rows: 1\n   cols: 4\n   dt: d\n   data: [ -0.2, 0.02, 0.001, 0.002 "
+      "]\n"
       "R: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [ 0., 0.1, 0. ]\n"
       "T: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [ -60., 0., 0. ]\n";
   const auto rig = parse_rig_opencv_yaml(text, "stereo.yml", {.length_unit_m = 0.001});
@@ -237,50 +249,61 @@ TEST(Rig, MalformedJsonFailsAtTheValue) {
       {"syntax", "{\"cameras\": [\n  {\"name\": \"a\",,}]}", 2, "not valid JSON"},
       {"empty rig", "{\"cameras\": []}", 1, "non-empty"},
       {"missing intrinsics",
-       "{\"cameras\": [\n{\"name\": \"a\", \"width\": 10, \"height\": 10,\n\"cam_from_world\": {\"rotation\": [1,0,0,0], "
+       "{\"cameras\": [\n{\"name\": \"a\", \"width\": 10, \"height\": 10,\n\"cam_from_world\": "
+       "{\"rotation\": [1,0,0,0], "
        "\"translation\": [0,0,0]}}]}",
        2, "intrinsics"},
       {"unit quaternion",
-       "{\"cameras\": [{\"name\": \"a\", \"width\": 10, \"height\": 10,\n\"intrinsics\": {\"fx\": 1, \"fy\": 1, \"cx\": 0, "
+       "{\"cameras\": [{\"name\": \"a\", \"width\": 10, \"height\": 10,\n\"intrinsics\": {\"fx\": "
+       "1, \"fy\": 1, \"cx\": 0, "
        "\"cy\": 0},\n\"cam_from_world\": {\"rotation\": [2,0,0,0], \"translation\": [0,0,0]}}]}",
        3, "not unit"},
       {"negative focal",
-       "{\"cameras\": [{\"name\": \"a\", \"width\": 10, \"height\": 10,\n\"intrinsics\": {\"fx\": -1, \"fy\": 1, \"cx\": 0, "
+       "{\"cameras\": [{\"name\": \"a\", \"width\": 10, \"height\": 10,\n\"intrinsics\": {\"fx\": "
+       "-1, \"fy\": 1, \"cx\": 0, "
        "\"cy\": 0},\n\"cam_from_world\": {\"rotation\": [1,0,0,0], \"translation\": [0,0,0]}}]}",
        1, "camera 'a'"},
       {"unknown model",
-       "{\"cameras\": [{\"name\": \"a\", \"width\": 10, \"height\": 10, \"intrinsics\": {\"fx\": 1, \"fy\": 1, \"cx\": 0, "
-       "\"cy\": 0},\n\"distortion\": {\"model\": \"division\"},\n\"cam_from_world\": {\"rotation\": [1,0,0,0], "
+       "{\"cameras\": [{\"name\": \"a\", \"width\": 10, \"height\": 10, \"intrinsics\": {\"fx\": "
+       "1, \"fy\": 1, \"cx\": 0, "
+       "\"cy\": 0},\n\"distortion\": {\"model\": \"division\"},\n\"cam_from_world\": "
+       "{\"rotation\": [1,0,0,0], "
        "\"translation\": [0,0,0]}}]}",
        2, "division"},
       {"fractional width",
-       "{\"cameras\": [{\"name\": \"a\", \"width\": 10.5, \"height\": 10, \"intrinsics\": {}, \"cam_from_world\": {}}]}", 1,
-       "whole number"},
+       "{\"cameras\": [{\"name\": \"a\", \"width\": 10.5, \"height\": 10, \"intrinsics\": {}, "
+       "\"cam_from_world\": {}}]}",
+       1, "whole number"},
   };
   for (const BadInput& c : cases) {
     const auto rig = parse_rig_json(c.text, "bad.json");
     ASSERT_FALSE(rig) << c.what;
     EXPECT_EQ(rig.error().location.file, "bad.json") << c.what;
     EXPECT_EQ(rig.error().location.line, c.line) << c.what << ": " << rig.error().to_string();
-    EXPECT_NE(rig.error().to_string().find(c.says), std::string::npos) << c.what << ": " << rig.error().to_string();
+    EXPECT_NE(rig.error().to_string().find(c.says), std::string::npos)
+        << c.what << ": " << rig.error().to_string();
   }
 }
 
 TEST(Rig, MalformedTomlFailsAtTheValue) {
   const std::string good_tail =
       "matrix = [ [ 100.0, 0.0, 50.0], [ 0.0, 100.0, 50.0], [ 0.0, 0.0, 1.0]]\n"
-      "distortions = [ 0.0, 0.0, 0.0, 0.0]\nrotation = [ 0.0, 0.0, 0.0]\ntranslation = [ 0.0, 0.0, 1.0]\n";
+      "distortions = [ 0.0, 0.0, 0.0, 0.0]\nrotation = [ 0.0, 0.0, 0.0]\ntranslation = [ 0.0, 0.0, "
+      "1.0]\n";
   const std::string missing_size = "[cam_1]\nname = \"cam_1\"\n" + good_tail;
   const std::string bad_size = "[cam_1]\nsize = [ 100.5, 100.0]\n" + good_tail;
   const std::string bad_matrix =
       "[cam_1]\nsize = [ 100, 100]\nmatrix = [ [ 100.0, 0.0, 50.0], [ 0.0, 100.0, 50.0]]\n"
       "rotation = [ 0.0, 0.0, 0.0]\ntranslation = [ 0.0, 0.0, 1.0]\n";
-  const std::string bad_dist = "[cam_1]\nsize = [ 100, 100]\n" + good_tail + "[cam_2]\nsize = [ 100, 100]\n" +
-                               std::string("matrix = [ [ 100.0, 0.0, 50.0], [ 0.0, 100.0, 50.0], [ 0.0, 0.0, 1.0]]\n") +
-                               "distortions = [ 0.1, 0.2, 0.3]\n";
+  const std::string bad_dist =
+      "[cam_1]\nsize = [ 100, 100]\n" + good_tail + "[cam_2]\nsize = [ 100, 100]\n" +
+      std::string("matrix = [ [ 100.0, 0.0, 50.0], [ 0.0, 100.0, 50.0], [ 0.0, 0.0, 1.0]]\n") +
+      "distortions = [ 0.1, 0.2, 0.3]\n";
   const std::string syntax = "[cam_1]\nsize = [ 100, 100\n";
-  const std::string text_number = "[cam_1]\nsize = [ 100, 100]\n" + good_tail + "[cam_2]\nsize = [ \"a\", 100]\n";
-  const std::string duplicate = "[cam_1]\nsize = [ 100, 100]\n" + good_tail + "[cam_2]\nname = \"cam_1\"\nsize = [ 100, 100]\n" + good_tail;
+  const std::string text_number =
+      "[cam_1]\nsize = [ 100, 100]\n" + good_tail + "[cam_2]\nsize = [ \"a\", 100]\n";
+  const std::string duplicate = "[cam_1]\nsize = [ 100, 100]\n" + good_tail +
+                                "[cam_2]\nname = \"cam_1\"\nsize = [ 100, 100]\n" + good_tail;
   const struct {
     const char* what;
     const std::string& text;
@@ -300,7 +323,8 @@ TEST(Rig, MalformedTomlFailsAtTheValue) {
     ASSERT_FALSE(rig) << c.what;
     EXPECT_EQ(rig.error().location.file, "bad.toml") << c.what;
     EXPECT_EQ(rig.error().location.line, c.line) << c.what << ": " << rig.error().to_string();
-    EXPECT_NE(rig.error().to_string().find(c.says), std::string::npos) << c.what << ": " << rig.error().to_string();
+    EXPECT_NE(rig.error().to_string().find(c.says), std::string::npos)
+        << c.what << ": " << rig.error().to_string();
     EXPECT_EQ(rig.error().to_string().find('\n'), std::string::npos) << c.what << ": one line";
   }
   EXPECT_FALSE(parse_rig_toml("[metadata]\nerror = 0.0\n", "empty.toml"));
@@ -313,37 +337,47 @@ TEST(Rig, MalformedTomlFailsAtTheValue) {
   EXPECT_FALSE(parse_rig_toml("[cam]\nname = \"a\x01\"\n", "ctrl.toml"));
   EXPECT_FALSE(parse_rig_toml("[cam]\nname = \"\xed\xa0\x80\"\n", "surrogate.toml"));
   // Deep nesting is refused before toml11 recurses into it (a fuzzing guard).
-  const auto deep = parse_rig_toml("[cam]\n# [[[[ in a comment\nname = \"[[[[\"\nsize = " + std::string(5000, '[') + "\n", "deep.toml");
+  const auto deep = parse_rig_toml(
+      "[cam]\n# [[[[ in a comment\nname = \"[[[[\"\nsize = " + std::string(5000, '[') + "\n",
+      "deep.toml");
   ASSERT_FALSE(deep);
   EXPECT_EQ(deep.error().location.line, 4) << deep.error().to_string();
 }
 
 TEST(Rig, MalformedYamlFailsAtTheValue) {
   const auto rig = parse_rig_opencv_yaml(
-      "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n"
+      "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   "
+      "rows: 3\n   cols: 3\n"
       "   dt: d\n   data: [ 1., 0., 3. ]\n",
       "bad.yml");
   ASSERT_FALSE(rig);
   EXPECT_EQ(rig.error().location.line, 5) << rig.error().to_string();  // the matrix
   const auto rational = parse_rig_opencv_yaml(
-      "image_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
-      "   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\ndistortion_coefficients: !!opencv-matrix\n"
+      "image_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: "
+      "3\n   dt: d\n"
+      "   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\ndistortion_coefficients: "
+      "!!opencv-matrix\n"
       "   rows: 8\n   cols: 1\n   dt: d\n   data: [ 0., 0., 0., 0., 0., 0., 0., 0. ]\n",
       "rational.yml");
   ASSERT_FALSE(rational);
   EXPECT_EQ(rational.error().code, core::ErrorCode::kUnsupported);
-  const auto chain = parse_rig_opencv_yaml("a: 1\nb:\n" + [] {
-    std::string s;
-    for (int i = 0; i < 2000; ++i) s += "- ";
-    return s;
-  }() + "x\n", "chain.yml");
+  const auto chain = parse_rig_opencv_yaml(
+      "a: 1\nb:\n" +
+          [] {
+            std::string s;
+            for (int i = 0; i < 2000; ++i) s += "- ";
+            return s;
+          }() +
+          "x\n",
+      "chain.yml");
   ASSERT_FALSE(chain);
   EXPECT_EQ(chain.error().location.line, 3) << chain.error().to_string();
   const auto syntax = parse_rig_opencv_yaml("a: [1, 2\nb: 3\n", "syntax.yml");
   ASSERT_FALSE(syntax);
   EXPECT_GT(syntax.error().location.line, 0);
   const auto no_size = parse_rig_opencv_yaml(
-      "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n",
+      "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., "
+      "320., 0., 500., 240., 0., 0., 1. ]\n",
       "nosize.yml");
   ASSERT_FALSE(no_size);
   EXPECT_NE(no_size.error().message.find("image size"), std::string::npos);

@@ -1,12 +1,13 @@
 // TRC: BTK's expectations on its sample files, real files round-tripped, units, occlusions, and
 // every malformed input failing at the right line and column.
+#include "kinema/io/trc.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <string>
 
-#include "kinema/io/trc.hpp"
 #include "kinema_test/shared_data.hpp"
 
 namespace kinema::io {
@@ -14,7 +15,8 @@ namespace {
 
 constexpr const char* kSmall =
     "PathFileType\t4\t(X/Y/Z)\tsmall.trc\n"
-    "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n"
+    "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumF"
+    "rames\n"
     "100.00\t100.00\t3\t2\tmm\t100.00\t1\t3\n"
     "Frame#\tTime\tLASI\t\t\tRASI\t\t\n"
     "\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n"
@@ -95,7 +97,8 @@ TEST(Trc, MalformedInputFailsAtTheRightPlace) {
   };
   const std::string header =
       "PathFileType\t4\t(X/Y/Z)\tx\n"
-      "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
+      "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNu"
+      "mFrames\n";
   const std::string values = "100\t100\t1\t1\tmm\t100\t1\t1\n";
   const std::string names = "Frame#\tTime\tA\t\t\n\t\tX1\tY1\tZ1\n";
   const Case cases[] = {
@@ -165,7 +168,8 @@ TEST(TrcOracle, BtksExpectationsOnItsSampleFiles) {
   const auto gait = read_trc(dir / "Gait.trc");
   ASSERT_FALSE(gait);
   EXPECT_EQ(gait.error().location.line, 4);
-  EXPECT_NE(gait.error().message.find("NumMarkers says 66 but the name row has 33"), std::string::npos);
+  EXPECT_NE(gait.error().message.find("NumMarkers says 66 but the name row has 33"),
+            std::string::npos);
 }
 
 TEST(TrcOracle, RealFilesRoundTripAtTheirPrecision) {
@@ -179,11 +183,13 @@ TEST(TrcOracle, RealFilesRoundTripAtTheirPrecision) {
     EXPECT_EQ(back.frame_numbers, original.frame_numbers);
     std::size_t finite = 0;
     for (std::size_t i = 0; i < original.positions.size(); ++i) {
-      ASSERT_EQ(back.positions[i].allFinite(), original.positions[i].allFinite()) << file << " " << i;
+      ASSERT_EQ(back.positions[i].allFinite(), original.positions[i].allFinite())
+          << file << " " << i;
       if (!original.positions[i].allFinite()) continue;
       ++finite;
       // Five decimals of millimetres, as the files are written.
-      EXPECT_LT((back.positions[i] - original.positions[i]).cwiseAbs().maxCoeff(), 0.5e-8 + 1e-15) << file;
+      EXPECT_LT((back.positions[i] - original.positions[i]).cwiseAbs().maxCoeff(), 0.5e-8 + 1e-15)
+          << file;
     }
     EXPECT_GT(finite, 0U) << file;
   }

@@ -7,10 +7,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "kinema/skeleton/forward_kinematics.hpp"
-#include "kinema/skeleton/pose.hpp"
 #include "kinema_test/matchers.hpp"
 #include "kinema_test/shared_data.hpp"
+
+#include "kinema/skeleton/forward_kinematics.hpp"
+#include "kinema/skeleton/pose.hpp"
 
 namespace kinema::io {
 namespace {
@@ -48,7 +49,8 @@ TEST(UrdfSharedData, LinkTransformsMatchDart) {
     for (std::size_t ci = 0; ci < robot["configs"].size(); ++ci) {
       const auto& config = robot["configs"][ci];
       std::vector<double> q = skeleton::rest_pose(s);
-      for (std::size_t i = 0; i < dof_of.size(); ++i) q[static_cast<std::size_t>(dof_of[i])] = config["q"][i].get<double>();
+      for (std::size_t i = 0; i < dof_of.size(); ++i)
+        q[static_cast<std::size_t>(dof_of[i])] = config["q"][i].get<double>();
       skeleton::forward_kinematics(s, q, world);
       const math::RigidTransform root_from_world = world[root.index()].inverse();
       for (const auto& [link, matrix] : config["T_world_link"].items()) {
@@ -68,19 +70,21 @@ TEST(UrdfSharedData, LinkTransformsMatchDart) {
   EXPECT_GT(transforms, 250);
   EXPECT_LE(worst_zero, 5.0001e-11);
   EXPECT_LT(worst, 1e-9);
-  std::cout << transforms << " link transforms; worst entry difference from DART: " << worst_zero << " at q = 0, " << worst
-            << " at random q (the reference has 10 decimals)\n";
+  std::cout << transforms << " link transforms; worst entry difference from DART: " << worst_zero
+            << " at q = 0, " << worst << " at random q (the reference has 10 decimals)\n";
 }
 
 TEST(UrdfSharedData, Ur5ToolAtZero) {
   KINEMA_REQUIRE_SHARED_DATA(data);
-  const auto urdf = read_urdf(data / "robots_urdf/example-robot-data/ur_description/urdf/ur5_robot.urdf");
+  const auto urdf =
+      read_urdf(data / "robots_urdf/example-robot-data/ur_description/urdf/ur5_robot.urdf");
   ASSERT_TRUE(urdf.has_value());
   const auto& s = urdf->skeleton;
   EXPECT_EQ(s.dof_count(), 6u);
   std::vector<math::RigidTransform> world(s.joint_count());
   skeleton::forward_kinematics(s, skeleton::rest_pose(s), world);
-  const math::Vec3 tool = world[s.find("base_link").index()].inverse().apply(world[s.find("tool0").index()].translation);
+  const math::Vec3 tool = world[s.find("base_link").index()].inverse().apply(
+      world[s.find("tool0").index()].translation);
   EXPECT_VECTOR_NEAR(tool, math::Vec3(0.81725, 0.19145, -0.005491), 1e-9);
   EXPECT_FALSE(urdf->masses.empty());
   // Limits come through: ±2π on the UR5's shoulder pan.
@@ -138,18 +142,28 @@ TEST(Urdf, RejectsBrokenFilesWithTheLine) {
     std::int64_t line;
   };
   const std::vector<Case> cases = {
-      {with("<child link=\"lower\"/>", "<child link=\"elbow\"/>"), "joint 'slide' names the undeclared link 'elbow'", 12},
-      {with("type=\"prismatic\"", "type=\"screw\""), "joint 'slide' has the unknown type 'screw'", 12},
-      {with("type=\"prismatic\"", "type=\"planar\""), "joint 'slide' is planar, which kinema does not model", 12},
+      {with("<child link=\"lower\"/>", "<child link=\"elbow\"/>"),
+       "joint 'slide' names the undeclared link 'elbow'", 12},
+      {with("type=\"prismatic\"", "type=\"screw\""), "joint 'slide' has the unknown type 'screw'",
+       12},
+      {with("type=\"prismatic\"", "type=\"planar\""),
+       "joint 'slide' is planar, which kinema does not model", 12},
       {with("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>"), "joint 'slide' has a zero axis", 15},
-      {with("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0\"/>"), "<axis xyz=\"0 0\"> needs 3 numbers, found 2", 15},
-      {with("xyz=\"0 0 0.4\"", "xyz=\"0 0 x\""), "<origin xyz=\"0 0 x\"> is not 3 finite numbers", 14},
-      {with("lower=\"-1\" upper=\"1\"", "lower=\"1\" upper=\"-1\""), "joint 'shoulder' has lower limit 1 above upper limit -1", 10},
-      {with("<child link=\"lower\"/>", "<child link=\"upper\"/>"), "link 'upper' is the child of both 'shoulder' and 'slide'", 12},
-      {with("<parent link=\"upper\"/>", "<parent link=\"lower\"/>"), "joint 'lower' is part of a cycle of parents", 2},
-      {with("<link name=\"lower\"/>", "<link name=\"lower\"/><link name=\"spare\"/>"), "a URDF tree has one root link; this one has 2", 2},
+      {with("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0\"/>"),
+       "<axis xyz=\"0 0\"> needs 3 numbers, found 2", 15},
+      {with("xyz=\"0 0 0.4\"", "xyz=\"0 0 x\""), "<origin xyz=\"0 0 x\"> is not 3 finite numbers",
+       14},
+      {with("lower=\"-1\" upper=\"1\"", "lower=\"1\" upper=\"-1\""),
+       "joint 'shoulder' has lower limit 1 above upper limit -1", 10},
+      {with("<child link=\"lower\"/>", "<child link=\"upper\"/>"),
+       "link 'upper' is the child of both 'shoulder' and 'slide'", 12},
+      {with("<parent link=\"upper\"/>", "<parent link=\"lower\"/>"),
+       "joint 'lower' is part of a cycle of parents", 2},
+      {with("<link name=\"lower\"/>", "<link name=\"lower\"/><link name=\"spare\"/>"),
+       "a URDF tree has one root link; this one has 2", 2},
       {with("</robot>", ""), "malformed XML", 0},
-      {with("<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>", ""), "revolute joint 'shoulder' needs a <limit>", 6},
+      {with("<limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>", ""),
+       "revolute joint 'shoulder' needs a <limit>", 6},
   };
   for (const Case& c : cases) {
     const auto urdf = parse_urdf(c.text, "arm.urdf");

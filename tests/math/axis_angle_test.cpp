@@ -4,9 +4,10 @@
 
 #include <cmath>
 
+#include "kinema_test/matchers.hpp"
+
 #include "kinema/math/quaternion.hpp"
 #include "kinema/math/rotation_matrix.hpp"
-#include "kinema_test/matchers.hpp"
 
 namespace kinema::math {
 namespace {

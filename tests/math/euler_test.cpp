@@ -4,10 +4,11 @@
 
 #include <cmath>
 
+#include "kinema_test/matchers.hpp"
+
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/quaternion.hpp"
 #include "kinema/math/rotation_matrix.hpp"
-#include "kinema_test/matchers.hpp"
 
 namespace kinema::math {
 namespace {
@@ -49,9 +50,11 @@ TEST(Euler, ElementaryMeaning) {
   EXPECT_VECTOR_NEAR(matrix_from_euler(a, conv("xyz")), rz * ry * rx, 1e-15);
   EXPECT_VECTOR_NEAR(matrix_from_euler(a, conv("XYZ")), rx * ry * rz, 1e-15);
   // Fixed xyz (a, b, c) is moving ZYX (c, b, a).
-  EXPECT_ROTATION_NEAR(quat_from_euler(a, conv("xyz")), quat_from_euler(a.reverse(), conv("ZYX")), 1e-15);
+  EXPECT_ROTATION_NEAR(quat_from_euler(a, conv("xyz")), quat_from_euler(a.reverse(), conv("ZYX")),
+                       1e-15);
   // Eigen's AngleAxis products agree.
-  const Quat eigen = Eigen::AngleAxisd(a[0], Vec3::UnitZ()) * Eigen::AngleAxisd(a[1], Vec3::UnitX()) *
+  const Quat eigen = Eigen::AngleAxisd(a[0], Vec3::UnitZ()) *
+                     Eigen::AngleAxisd(a[1], Vec3::UnitX()) *
                      Eigen::AngleAxisd(a[2], Vec3::UnitZ());
   EXPECT_ROTATION_NEAR(quat_from_euler(a, conv("ZXZ")), eigen, 1e-15);
 }
@@ -62,7 +65,8 @@ TEST(Euler, RoundTripAll24InRange) {
     for (int i = 0; i < 2000; ++i) {
       const double lo = c.is_proper() ? 0.0 : -kHalfPi;
       // Angles are ill-conditioned near the lock (error ~ ε / distance); stay 1e-2 away here.
-      const Vec3 a(rng.uniform(-kPi, kPi), rng.uniform(lo + 1e-2, lo + kPi - 1e-2), rng.uniform(-kPi, kPi));
+      const Vec3 a(rng.uniform(-kPi, kPi), rng.uniform(lo + 1e-2, lo + kPi - 1e-2),
+                   rng.uniform(-kPi, kPi));
       const EulerAngles e = euler_from_quat(quat_from_euler(a, c), c);
       EXPECT_FALSE(e.gimbal_lock);
       EXPECT_VECTOR_NEAR(e.angles, a, 1e-12) << c.name();
@@ -97,8 +101,8 @@ TEST(Euler, ExtractionRanges) {
 TEST(Euler, GimbalLockSetsTheThirdAngleToZeroAndFlagsIt) {
   SplitMix64 rng(13);
   for (const EulerConvention& c : EulerConvention::all()) {
-    const std::array<double, 2> singular = c.is_proper() ? std::array<double, 2>{0.0, kPi}
-                                                         : std::array<double, 2>{-kHalfPi, kHalfPi};
+    const std::array<double, 2> singular =
+        c.is_proper() ? std::array<double, 2>{0.0, kPi} : std::array<double, 2>{-kHalfPi, kHalfPi};
     for (double middle : singular) {
       for (double offset : {0.0, 1e-9, -1e-9, 5e-8}) {
         const Vec3 a(rng.uniform(-3, 3), middle + offset, rng.uniform(-3, 3));
@@ -127,7 +131,9 @@ TEST(Euler, GimbalLockLosesADegreeOfFreedom) {
                          quat_from_euler(Vec3(0.3 + s, kHalfPi, 0.2 + s), c), 1e-15);
   }
   // Away from the lock, the same change is a different rotation.
-  EXPECT_GT(angular_distance(quat_from_euler(Vec3(0.3, 1.0, 0.2), c), quat_from_euler(Vec3(0.8, 1.0, 0.7), c)), 0.1);
+  EXPECT_GT(angular_distance(quat_from_euler(Vec3(0.3, 1.0, 0.2), c),
+                             quat_from_euler(Vec3(0.8, 1.0, 0.7), c)),
+            0.1);
 }
 
 TEST(Euler, ClosestEulerIsContinuousAcrossWrapAndBranches) {
@@ -138,7 +144,8 @@ TEST(Euler, ClosestEulerIsContinuousAcrossWrapAndBranches) {
     Vec3 previous = euler_from_quat(Quat::Identity(), c).angles;
     for (int i = 1; i <= 2000; ++i) {
       const double t = i * 0.005;
-      const Quat q = quat_from_rotvec(3.0 * t * axis) * quat_from_rotvec(Vec3(0.2 * std::sin(t), 0, 0));
+      const Quat q =
+          quat_from_rotvec(3.0 * t * axis) * quat_from_rotvec(Vec3(0.2 * std::sin(t), 0, 0));
       const EulerAngles e = euler_from_quat_continuous(q, c, previous);
       EXPECT_ROTATION_NEAR(quat_from_euler(e.angles, c), q, 1e-12) << c.name();
       // Away from the singularity the Euler rates are bounded: no 2π wraps, no branch flips.
@@ -155,7 +162,8 @@ TEST(Euler, ClosestEulerPicksTheNearRepresentative) {
   const EulerConvention c = conv("ZYX");
   const Vec3 previous(3.1, 0.2, -3.1);
   const Vec3 angles(-3.1, 0.2, 3.1);  // same rotation, wrapped
-  EXPECT_VECTOR_NEAR(closest_euler(angles, c, previous), Vec3(kTwoPi - 3.1, 0.2, -kTwoPi + 3.1), 1e-12);
+  EXPECT_VECTOR_NEAR(closest_euler(angles, c, previous), Vec3(kTwoPi - 3.1, 0.2, -kTwoPi + 3.1),
+                     1e-12);
   // The other branch: (a + π, π − b, c + π).
   const Vec3 other(0.5 + kPi, kPi - 0.3, 0.7 + kPi);
   EXPECT_VECTOR_NEAR(closest_euler(other, c, Vec3(0.5, 0.3, 0.7)), Vec3(0.5, 0.3, 0.7), 1e-12);

@@ -36,15 +36,19 @@ TEST(FastMath, QuarterTurnTableAndKernels) {
   double worst_table = 0.0, worst_sincos = 0.0, worst_angle = 0.0, worst_scaled = 0.0;
   for (int k = 0; k <= 64; ++k) {
     const L x = std::numbers::pi_v<L> * k / 128;
-    worst_table = std::max(worst_table, std::abs(kQuarterTurn.sin[k] - static_cast<double>(std::sin(x))));
-    worst_table = std::max(worst_table, std::abs(kQuarterTurn.cos[k] - static_cast<double>(std::cos(x))));
+    worst_table =
+        std::max(worst_table, std::abs(kQuarterTurn.sin[k] - static_cast<double>(std::sin(x))));
+    worst_table =
+        std::max(worst_table, std::abs(kQuarterTurn.cos[k] - static_cast<double>(std::cos(x))));
   }
   SplitMix64 rng(83);
   for (int i = 0; i <= 200000; ++i) {
     const double x = (std::numbers::pi / 2) * i / 200000.0;
     const SinCos sc = sincos_quarter_turn(x);
-    worst_sincos = std::max(worst_sincos, std::abs(sc.sin - static_cast<double>(std::sin(static_cast<L>(x)))));
-    worst_sincos = std::max(worst_sincos, std::abs(sc.cos - static_cast<double>(std::cos(static_cast<L>(x)))));
+    worst_sincos =
+        std::max(worst_sincos, std::abs(sc.sin - static_cast<double>(std::sin(static_cast<L>(x)))));
+    worst_sincos =
+        std::max(worst_sincos, std::abs(sc.cos - static_cast<double>(std::cos(static_cast<L>(x)))));
     // The angle of (cos x, sin x), split, and sin/cos of t times it.
     const double s = std::sin(x), d = std::cos(x);
     const L theta = std::atan2(static_cast<L>(s), static_cast<L>(d));
@@ -53,8 +57,10 @@ TEST(FastMath, QuarterTurnTableAndKernels) {
     worst_angle = std::max(worst_angle, static_cast<double>(std::abs(ours - theta)));
     const double t = rng.uniform();
     const SinCos st = sincos_of_scaled_angle(t, a);
-    worst_scaled = std::max(worst_scaled, std::abs(st.sin - static_cast<double>(std::sin(t * theta))));
-    worst_scaled = std::max(worst_scaled, std::abs(st.cos - static_cast<double>(std::cos(t * theta))));
+    worst_scaled =
+        std::max(worst_scaled, std::abs(st.sin - static_cast<double>(std::sin(t * theta))));
+    worst_scaled =
+        std::max(worst_scaled, std::abs(st.cos - static_cast<double>(std::cos(t * theta))));
   }
   EXPECT_LE(worst_table, 2.3e-16);
   EXPECT_LE(worst_sincos, 4.5e-16);
@@ -88,11 +94,13 @@ TEST(FastMath, Atan2AllQuadrantsAndSpecialValues) {
   for (int i = 0; i < 200000; ++i) {
     const double y = rng.uniform(-2, 2) * (i % 3 == 0 ? 1e-8 : 1.0);
     const double x = rng.uniform(-2, 2);
-    worst = std::max(worst, std::abs(atan2(y, x) - static_cast<double>(std::atan2(static_cast<L>(y), static_cast<L>(x)))));
+    worst = std::max(worst, std::abs(atan2(y, x) - static_cast<double>(std::atan2(
+                                                       static_cast<L>(y), static_cast<L>(x)))));
   }
   EXPECT_LE(worst, 4.5e-16);
   for (double y : {0.0, -0.0, 1.0, -1.0}) {
-    for (double x : {0.0, -0.0, 1.0, -1.0, std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}) {
+    for (double x : {0.0, -0.0, 1.0, -1.0, std::numeric_limits<double>::infinity(),
+                     -std::numeric_limits<double>::infinity()}) {
       const double ours = atan2(y, x), ref = std::atan2(y, x);
       EXPECT_NEAR(ours, ref, 2e-16) << y << ", " << x;
       EXPECT_EQ(std::signbit(ours), std::signbit(ref)) << y << ", " << x;

@@ -5,9 +5,10 @@
 #include <cmath>
 #include <vector>
 
+#include "kinema_test/matchers.hpp"
+
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/quaternion.hpp"
-#include "kinema_test/matchers.hpp"
 
 namespace kinema::math {
 namespace {
@@ -20,12 +21,14 @@ Quat reference_slerp(const Quat& q0, const Quat& q1_in, double t) {
   const L d = static_cast<L>(q0.w()) * q1.w() + static_cast<L>(q0.x()) * q1.x() +
               static_cast<L>(q0.y()) * q1.y() + static_cast<L>(q0.z()) * q1.z();
   L perp[4] = {q1.w() - d * q0.w(), q1.x() - d * q0.x(), q1.y() - d * q0.y(), q1.z() - d * q0.z()};
-  const L s = std::sqrt(perp[0] * perp[0] + perp[1] * perp[1] + perp[2] * perp[2] + perp[3] * perp[3]);
+  const L s =
+      std::sqrt(perp[0] * perp[0] + perp[1] * perp[1] + perp[2] * perp[2] + perp[3] * perp[3]);
   if (s == 0) return q0;
   const L theta = std::atan2(s, d);
   const L c = std::cos(t * theta), k = std::sin(t * theta) / s;
-  return Quat(static_cast<double>(c * q0.w() + k * perp[0]), static_cast<double>(c * q0.x() + k * perp[1]),
-              static_cast<double>(c * q0.y() + k * perp[2]), static_cast<double>(c * q0.z() + k * perp[3]));
+  return Quat(
+      static_cast<double>(c * q0.w() + k * perp[0]), static_cast<double>(c * q0.x() + k * perp[1]),
+      static_cast<double>(c * q0.y() + k * perp[2]), static_cast<double>(c * q0.z() + k * perp[3]));
 }
 
 TEST(Slerp, EndpointsAndAccuracy) {
@@ -37,7 +40,8 @@ TEST(Slerp, EndpointsAndAccuracy) {
     EXPECT_ROTATION_NEAR(slerp(a, b, 0.0), a, 1e-15);
     EXPECT_ROTATION_NEAR(slerp(a, b, 1.0), b, 2e-15);
     const double t = rng.uniform();
-    worst = std::max(worst, max_abs_difference_up_to_sign(slerp(a, b, t), reference_slerp(a, b, t)));
+    worst =
+        std::max(worst, max_abs_difference_up_to_sign(slerp(a, b, t), reference_slerp(a, b, t)));
   }
   EXPECT_LE(worst, 1e-15);
 }
@@ -65,7 +69,8 @@ TEST(Slerp, NearlyEqualAndNearlyOppositeKeys) {
   }
   // −b is the same rotation: slerp takes the short way (≤ π).
   const Quat b = quat_from_axis_angle({Vec3(0, 1, 0), 0.9});
-  EXPECT_ROTATION_NEAR(slerp(a, Quat(-b.coeffs()), 0.5), quat_from_axis_angle({Vec3(0, 1, 0), 0.6}), 1e-15);
+  EXPECT_ROTATION_NEAR(slerp(a, Quat(-b.coeffs()), 0.5), quat_from_axis_angle({Vec3(0, 1, 0), 0.6}),
+                       1e-15);
   // Nearly opposite rotations (angle ≈ π): still unit and accurate.
   const Quat c = multiply(a, quat_from_axis_angle({Vec3(1, 0, 0), kPi - 1e-9}));
   const Quat m = slerp(a, c, 0.5);
@@ -86,12 +91,25 @@ TEST(SlerpBatch, AgreesWithTheReferenceOnRandomNearlyEqualAndNearlyOppositeKeys)
     const Quat q = random_rotation(rng);
     a.push_back(q);
     switch (i % 6) {
-      case 0: b.push_back(random_rotation(rng)); break;
-      case 1: b.push_back(multiply(q, quat_from_rotvec(std::pow(10.0, -rng.uniform(1, 14)) * random_unit_vector(rng)))); break;
-      case 5: b.push_back(multiply(q, quat_from_rotvec(1e-7 * random_unit_vector(rng)))); break;
-      case 2: b.push_back(multiply(q, quat_from_rotvec((kPi - 1e-9) * random_unit_vector(rng)))); break;
-      case 3: b.push_back(Quat(-multiply(q, quat_from_rotvec(0.5 * random_unit_vector(rng))).coeffs())); break;
-      default: b.push_back(q); break;  // equal keys
+      case 0:
+        b.push_back(random_rotation(rng));
+        break;
+      case 1:
+        b.push_back(multiply(
+            q, quat_from_rotvec(std::pow(10.0, -rng.uniform(1, 14)) * random_unit_vector(rng))));
+        break;
+      case 5:
+        b.push_back(multiply(q, quat_from_rotvec(1e-7 * random_unit_vector(rng))));
+        break;
+      case 2:
+        b.push_back(multiply(q, quat_from_rotvec((kPi - 1e-9) * random_unit_vector(rng))));
+        break;
+      case 3:
+        b.push_back(Quat(-multiply(q, quat_from_rotvec(0.5 * random_unit_vector(rng))).coeffs()));
+        break;
+      default:
+        b.push_back(q);
+        break;  // equal keys
     }
     t.push_back(i % 7 == 0 ? 0.0 : i % 7 == 1 ? 1.0 : rng.uniform());
   }
@@ -99,10 +117,12 @@ TEST(SlerpBatch, AgreesWithTheReferenceOnRandomNearlyEqualAndNearlyOppositeKeys)
   slerp(a, b, t, out);
   double worst = 0.0;
   for (std::size_t i = 0; i < a.size(); ++i) {
-    worst = std::max(worst, max_abs_difference_up_to_sign(out[i], reference_slerp(a[i], b[i], t[i])));
+    worst =
+        std::max(worst, max_abs_difference_up_to_sign(out[i], reference_slerp(a[i], b[i], t[i])));
     ASSERT_NEAR(norm(out[i]), 1.0, 2e-15) << i;
     // Same hemisphere as the scalar result (sign included), not merely the same rotation.
-    ASSERT_LE((out[i].coeffs() - slerp(a[i], b[i], t[i]).coeffs()).cwiseAbs().maxCoeff(), 2e-15) << i;
+    ASSERT_LE((out[i].coeffs() - slerp(a[i], b[i], t[i]).coeffs()).cwiseAbs().maxCoeff(), 2e-15)
+        << i;
   }
   EXPECT_LE(worst, 1e-15);
 }
@@ -116,7 +136,8 @@ TEST(SlerpBatch, TailsSharedWeightAliasingAndExtrapolation) {
       b.push_back(random_rotation(rng));
     }
     slerp(a, b, 0.3, out);
-    for (std::size_t i = 0; i < n; ++i) EXPECT_ROTATION_NEAR(out[i], reference_slerp(a[i], b[i], 0.3), 1e-15);
+    for (std::size_t i = 0; i < n; ++i)
+      EXPECT_ROTATION_NEAR(out[i], reference_slerp(a[i], b[i], 0.3), 1e-15);
     std::vector<Quat> in_place = a;
     slerp(in_place, b, 0.3, in_place);  // out is q0 itself
     for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(in_place[i].coeffs(), out[i].coeffs());
@@ -129,7 +150,8 @@ TEST(SlerpBatch, TailsSharedWeightAliasingAndExtrapolation) {
   std::vector<Quat> out(5);
   slerp(qa, qb, times, out);
   for (std::size_t i = 0; i < 5; ++i)
-    EXPECT_ROTATION_NEAR(out[i], quat_from_axis_angle({Vec3(0, 0, 1), 0.2 + 0.6 * times[i]}), 1e-15) << i;
+    EXPECT_ROTATION_NEAR(out[i], quat_from_axis_angle({Vec3(0, 0, 1), 0.2 + 0.6 * times[i]}), 1e-15)
+        << i;
 }
 
 TEST(Nlerp, SamePathDifferentSpeed) {
@@ -146,7 +168,8 @@ TEST(Nlerp, SamePathDifferentSpeed) {
 
 TEST(Squad, InterpolatesKeysAndIsC1) {
   std::vector<Quat> keys{Quat::Identity(), quat_from_axis_angle({Vec3(1, 0, 0), 0.8}),
-                         quat_from_axis_angle({Vec3(1, 1, 0), 1.5}), quat_from_axis_angle({Vec3(0, 0, 1), 2.0}),
+                         quat_from_axis_angle({Vec3(1, 1, 0), 1.5}),
+                         quat_from_axis_angle({Vec3(0, 0, 1), 2.0}),
                          quat_from_axis_angle({Vec3(0, 1, 1), 0.5})};
   make_continuous(keys);
   std::vector<Quat> s(keys.size());

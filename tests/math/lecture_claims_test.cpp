@@ -3,12 +3,13 @@
 
 #include <cmath>
 
+#include "kinema_test/matchers.hpp"
+
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/euler.hpp"
 #include "kinema/math/interpolation.hpp"
 #include "kinema/math/quaternion.hpp"
 #include "kinema/math/rotation_matrix.hpp"
-#include "kinema_test/matchers.hpp"
 
 namespace kinema::math {
 namespace {
@@ -18,9 +19,11 @@ TEST(LectureClaims, LinearInterpolationOfMatricesLosesOrthonormality) {
   const Mat3 b = matrix_from_quat(quat_from_axis_angle({Vec3::UnitZ(), radians(120)}));
   const Mat3 half = 0.5 * (a + b);
   EXPECT_FALSE(is_rotation_matrix(half, 1e-3));
-  EXPECT_NEAR(half.determinant(), 0.25, 1e-14);  // cos²(60°): the object shrinks to a quarter volume
+  EXPECT_NEAR(half.determinant(), 0.25,
+              1e-14);  // cos²(60°): the object shrinks to a quarter volume
   // Slerp's halfway point is a rotation.
-  EXPECT_TRUE(is_rotation_matrix(matrix_from_quat(slerp(quat_from_matrix(a), quat_from_matrix(b), 0.5)), 1e-14));
+  EXPECT_TRUE(is_rotation_matrix(
+      matrix_from_quat(slerp(quat_from_matrix(a), quat_from_matrix(b), 0.5)), 1e-14));
   // At 180° the element-wise halfway matrix is singular.
   const Mat3 c = matrix_from_quat(quat_from_axis_angle({Vec3::UnitZ(), kPi}));
   EXPECT_NEAR((0.5 * (a + c)).determinant(), 0.0, 1e-15);
@@ -55,7 +58,8 @@ TEST(LectureClaims, GimbalLockLosesADegreeOfFreedom) {
     for (int k = 0; k < 3; ++k) {
       Vec3 d = Vec3::Zero();
       d[k] = h;
-      j.col(k) = angular_velocity_world(quat_from_euler(a - d, c), quat_from_euler(a + d, c), 2 * h);
+      j.col(k) =
+          angular_velocity_world(quat_from_euler(a - d, c), quat_from_euler(a + d, c), 2 * h);
     }
     const Eigen::JacobiSVD<Mat3> svd(j);
     const Vec3 sv = svd.singularValues();

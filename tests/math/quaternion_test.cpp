@@ -4,9 +4,10 @@
 
 #include <cmath>
 
+#include "kinema_test/matchers.hpp"
+
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/rotation_matrix.hpp"
-#include "kinema_test/matchers.hpp"
 
 namespace kinema::math {
 namespace {
@@ -49,7 +50,8 @@ TEST(Quaternion, AdditionScalingConjugateNorm) {
   EXPECT_DOUBLE_EQ(dot(q, p), -1 + 1 + 6);
   // ‖q p‖ = ‖q‖ ‖p‖ and conj(q p) = conj(p) conj(q).
   EXPECT_NEAR(norm(multiply(q, p)), norm(q) * norm(p), 1e-12);
-  EXPECT_VECTOR_NEAR(conjugate(multiply(q, p)).coeffs(), multiply(conjugate(p), conjugate(q)).coeffs(), 1e-12);
+  EXPECT_VECTOR_NEAR(conjugate(multiply(q, p)).coeffs(),
+                     multiply(conjugate(p), conjugate(q)).coeffs(), 1e-12);
   EXPECT_NEAR(norm(Quat(1e200, 1e200, 0, 0)), std::sqrt(2.0) * 1e200, 1e186);
 }
 
@@ -122,7 +124,8 @@ TEST(Quaternion, CanonicalAndDistance) {
   const Quat b = quat_from_axis_angle({Vec3(1, 2, 3), 0.3 + 1e-9});
   EXPECT_NEAR(angular_distance(a, b), 1e-9, 1e-15);
   EXPECT_NEAR(angular_distance(a, Quat(-b.coeffs())), 1e-9, 1e-15);
-  EXPECT_NEAR(angular_distance(Quat::Identity(), quat_from_axis_angle({Vec3::UnitY(), kPi})), kPi, 1e-15);
+  EXPECT_NEAR(angular_distance(Quat::Identity(), quat_from_axis_angle({Vec3::UnitY(), kPi})), kPi,
+              1e-15);
   EXPECT_TRUE(is_unit(a));
   EXPECT_FALSE(is_unit(Quat(1, 1, 0, 0)));
 }

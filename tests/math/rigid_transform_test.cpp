@@ -4,10 +4,11 @@
 
 #include <vector>
 
+#include "kinema_test/matchers.hpp"
+
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/dual_quaternion.hpp"
 #include "kinema/math/quaternion.hpp"
-#include "kinema_test/matchers.hpp"
 
 namespace kinema::math {
 namespace {

@@ -2,8 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include "kinema/math/quaternion.hpp"
 #include "kinema_test/matchers.hpp"
+
+#include "kinema/math/quaternion.hpp"
 
 namespace kinema::math {
 namespace {
@@ -19,7 +20,8 @@ TEST(RotationMatrix, QuaternionRoundTripAllBranches) {
     EXPECT_VECTOR_NEAR(m, q.toRotationMatrix(), 4e-15);
   }
   // Half-turns exercise the x, y, z branches.
-  for (const Vec3& axis : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3::UnitZ()), Vec3(Vec3(1, 1, 0).normalized())}) {
+  for (const Vec3& axis : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3::UnitZ()),
+                           Vec3(Vec3(1, 1, 0).normalized())}) {
     const Quat q(0, axis.x(), axis.y(), axis.z());
     EXPECT_ROTATION_NEAR(quat_from_matrix(matrix_from_quat(q)), q, 1e-15);
   }
@@ -27,8 +29,8 @@ TEST(RotationMatrix, QuaternionRoundTripAllBranches) {
 
 TEST(RotationMatrix, DetectsNonRotations) {
   EXPECT_TRUE(is_rotation_matrix(Mat3::Identity()));
-  EXPECT_FALSE(is_rotation_matrix(-Mat3::Identity()));            // det −1
-  EXPECT_FALSE(is_rotation_matrix(2.0 * Mat3::Identity()));       // scaled
+  EXPECT_FALSE(is_rotation_matrix(-Mat3::Identity()));       // det −1
+  EXPECT_FALSE(is_rotation_matrix(2.0 * Mat3::Identity()));  // scaled
   Mat3 nan = Mat3::Identity();
   nan(0, 1) = std::nan("");
   EXPECT_FALSE(is_rotation_matrix(nan));

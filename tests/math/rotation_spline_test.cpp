@@ -4,10 +4,11 @@
 
 #include <vector>
 
+#include "kinema_test/matchers.hpp"
+
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/interpolation.hpp"
 #include "kinema/math/quaternion.hpp"
-#include "kinema_test/matchers.hpp"
 
 namespace kinema::math {
 namespace {
@@ -26,7 +27,8 @@ Keys make_keys() {
     k.times.push_back(t);
     k.rotations.push_back(q);
     t += rng.uniform(0.3, 1.2);  // non-uniform spacing
-    q = multiply(q, quat_from_rotvec(Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1))));
+    q = multiply(
+        q, quat_from_rotvec(Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1))));
   }
   return k;
 }
@@ -83,13 +85,14 @@ TEST(RotationSpline, C2HasContinuousAngularAcceleration) {
       (s == &c2.value() ? jump_c2 : jump_c1) = std::max(s == &c2.value() ? jump_c2 : jump_c1, jump);
     }
   }
-  EXPECT_LT(jump_c2, 0.05);    // continuous up to the O(h) difference error
+  EXPECT_LT(jump_c2, 0.05);          // continuous up to the O(h) difference error
   EXPECT_GT(jump_c1, 10 * jump_c2);  // the C¹ spline really jumps: the test can tell them apart
 }
 
 TEST(RotationSpline, RejectsBadInput) {
   const std::vector<Quat> two{Quat::Identity(), Quat::Identity()};
-  EXPECT_FALSE(RotationSpline::build(std::vector<double>{0.0}, std::vector<Quat>{Quat::Identity()}));
+  EXPECT_FALSE(
+      RotationSpline::build(std::vector<double>{0.0}, std::vector<Quat>{Quat::Identity()}));
   EXPECT_FALSE(RotationSpline::build(std::vector<double>{0.0, 1.0, 2.0}, two));
   EXPECT_FALSE(RotationSpline::build(std::vector<double>{1.0, 1.0}, two));
   EXPECT_FALSE(RotationSpline::build(std::vector<double>{0.0, std::nan("")}, two));
@@ -102,8 +105,8 @@ TEST(RotationSpline, RejectsBadInput) {
 TEST(RotationSpline, TwoKeysFollowTheGreatCircle) {
   const Quat b = quat_from_axis_angle({Vec3(1, 1, 0), 1.2});
   for (auto kind : {RotationSplineKind::kC1Hermite, RotationSplineKind::kC2BSpline}) {
-    auto s = RotationSpline::build(std::vector<double>{0.0, 2.0}, std::vector<Quat>{Quat::Identity(), b},
-                                   {.kind = kind});
+    auto s = RotationSpline::build(std::vector<double>{0.0, 2.0},
+                                   std::vector<Quat>{Quat::Identity(), b}, {.kind = kind});
     ASSERT_TRUE(s);
     // Any point is a rotation about the same axis.
     const AxisAngle aa = axis_angle_from_quat(s->evaluate(0.6));

@@ -4,12 +4,13 @@
 #include <cmath>
 #include <vector>
 
+#include "kinema_test/matchers.hpp"
+
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/quaternion.hpp"
 #include "kinema/math/random_rotation.hpp"
 #include "kinema/math/rotation_average.hpp"
 #include "kinema/math/swing_twist.hpp"
-#include "kinema_test/matchers.hpp"
 
 namespace kinema::math {
 namespace {
@@ -75,7 +76,8 @@ TEST(RotationBetween, MapsFromOntoTo) {
     // Smallest rotation: its axis is perpendicular to both.
     EXPECT_NEAR(q.vec().dot(a), 0.0, 1e-14);
   }
-  for (const Vec3& a : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3::UnitZ()), Vec3(1, 1, 1)}) {
+  for (const Vec3& a :
+       {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3::UnitZ()), Vec3(1, 1, 1)}) {
     const Quat q = rotation_between(a, -a);
     EXPECT_VECTOR_NEAR(rotate(q, a), -a, 1e-14);
   }

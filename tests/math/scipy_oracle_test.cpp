@@ -1,5 +1,6 @@
-// kinema's 24 Euler conventions against scipy.spatial.transform.Rotation (tests/oracle/scipy_euler.py
-// writes the reference; ctest runs it first as a fixture). Run: kinema_math_scipy_tests ORACLE_DIR.
+// kinema's 24 Euler conventions against scipy.spatial.transform.Rotation
+// (tests/oracle/scipy_euler.py writes the reference; ctest runs it first as a fixture). Run:
+// kinema_math_scipy_tests ORACLE_DIR.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,9 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "kinema_test/oracle.hpp"
+
 #include "kinema/math/euler.hpp"
 #include "kinema/math/quaternion.hpp"
-#include "kinema_test/oracle.hpp"
 
 namespace kinema::math {
 namespace {
@@ -24,7 +26,8 @@ std::vector<double> read_f64(const std::string& path) {
   const auto bytes = static_cast<std::size_t>(in.tellg());
   in.seekg(0);
   v.resize(bytes / sizeof(double));
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(double)));
+  in.read(reinterpret_cast<char*>(v.data()),
+          static_cast<std::streamsize>(v.size() * sizeof(double)));
   return v;
 }
 
@@ -53,7 +56,8 @@ TEST_F(ScipyOracle, FromEulerMatchesScipyFor24Conventions) {
       worst = std::max(worst, max_abs_difference_up_to_sign(ours, ref));
       // euler → quat → euler → quat reproduces the rotation (gimbal neighbourhoods included).
       const EulerAngles e = euler_from_quat(ours, c);
-      worst_round_trip = std::max(worst_round_trip, max_abs_difference_up_to_sign(quat_from_euler(e.angles, c), ours));
+      worst_round_trip = std::max(
+          worst_round_trip, max_abs_difference_up_to_sign(quat_from_euler(e.angles, c), ours));
     }
     EXPECT_LE(worst, 1e-12) << c.name();
     EXPECT_LE(worst_round_trip, 2e-9) << c.name();  // ≤ the 1e-9 offset neglected at a lock
@@ -77,7 +81,8 @@ TEST_F(ScipyOracle, AsEulerMatchesScipyAwayFromGimbalLock) {
       EXPECT_LE(max_abs_difference_up_to_sign(quat_from_euler(r, c), q), 1e-9);
       const double offset = c.is_proper() ? 0.0 : kHalfPi;
       if (std::abs(std::remainder(r[1] - offset, kPi)) < 1e-3) continue;
-      for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(std::remainder(e.angles[k] - r[k], kTwoPi)));
+      for (int k = 0; k < 3; ++k)
+        worst = std::max(worst, std::abs(std::remainder(e.angles[k] - r[k], kTwoPi)));
     }
     EXPECT_LE(worst, 1e-9) << c.name();
   }
@@ -85,4 +90,3 @@ TEST_F(ScipyOracle, AsEulerMatchesScipyAwayFromGimbalLock) {
 
 }  // namespace
 }  // namespace kinema::math
-

@@ -2,7 +2,10 @@
 // points recovering a synthetic camera (exactly without noise, within its reported standard
 // deviations with noise); Zhang's planar calibration on OpenCV's own chessboard corners matching
 // OpenCV 4.6's calibrateCamera under three flag sets, and beating OpenCV's shipped result.
+#include "kinema/mocap/calibrate/calibrate.hpp"
+
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <fstream>
@@ -10,12 +13,11 @@
 #include <random>
 
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
-#include "kinema/math/axis_angle.hpp"
-#include "kinema/mocap/calibrate/calibrate.hpp"
 #include "kinema_test/opencv_chessboard.hpp"
 #include "kinema_test/shared_data.hpp"
+
+#include "kinema/math/axis_angle.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -35,7 +37,8 @@ Camera synthetic_camera() {
 }
 
 // Points filling the camera's view between 2 and 5 m, in front of it.
-std::vector<PointCorrespondence> known_points(const Camera& c, int n, double noise_px, std::uint64_t seed) {
+std::vector<PointCorrespondence> known_points(const Camera& c, int n, double noise_px,
+                                              std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::normal_distribution<double> noise(0.0, noise_px);
@@ -44,10 +47,12 @@ std::vector<PointCorrespondence> known_points(const Camera& c, int n, double noi
   while (static_cast<int>(out.size()) < n) {
     const Vec2 pixel(u(rng) * (c.width - 1), u(rng) * (c.height - 1));
     const double depth = 2.0 + 3.0 * u(rng);
-    const Vec3 ray((pixel.x() - c.intrinsics.cx) / c.intrinsics.fx, (pixel.y() - c.intrinsics.cy) / c.intrinsics.fy, 1.0);
+    const Vec3 ray((pixel.x() - c.intrinsics.cx) / c.intrinsics.fx,
+                   (pixel.y() - c.intrinsics.cy) / c.intrinsics.fy, 1.0);
     const Vec3 world = world_from_cam.apply(ray * depth);
     const Projection p = project(c, world);
-    if (!p.in_front || p.pixel.x() < 0 || p.pixel.y() < 0 || p.pixel.x() > c.width - 1 || p.pixel.y() > c.height - 1)
+    if (!p.in_front || p.pixel.x() < 0 || p.pixel.y() < 0 || p.pixel.x() > c.width - 1 ||
+        p.pixel.y() > c.height - 1)
       continue;
     out.push_back({world, p.pixel + Vec2(noise(rng), noise(rng))});
   }
@@ -92,8 +97,10 @@ TEST(Calibrate, FromKnownPointsRecoversTheCameraExactly) {
   EXPECT_NEAR(d.k1, -0.12, 1e-9);
   EXPECT_NEAR(d.k2, 0.04, 1e-8);
   EXPECT_NEAR(d.p1, 5e-4, 1e-10);
-  EXPECT_LT(cal->camera.cam_from_world.rotation.angularDistance(truth.cam_from_world.rotation), 1e-10);
-  EXPECT_LT((cal->camera.cam_from_world.translation - truth.cam_from_world.translation).norm(), 1e-9);
+  EXPECT_LT(cal->camera.cam_from_world.rotation.angularDistance(truth.cam_from_world.rotation),
+            1e-10);
+  EXPECT_LT((cal->camera.cam_from_world.translation - truth.cam_from_world.translation).norm(),
+            1e-9);
   EXPECT_EQ(cal->camera.name, "cam");
   EXPECT_EQ(cal->error_px.size(), points.size());
 }
@@ -107,7 +114,8 @@ TEST(Calibrate, FromKnownPointsWithNoiseLiesWithinItsStandardDeviations) {
   const int trials = 40;
   for (int trial = 0; trial < trials; ++trial) {
     const auto points = known_points(truth, 150, 0.2, 100 + static_cast<std::uint64_t>(trial));
-    const auto cal = calibrate_from_points(points, truth.width, truth.height, {.flags = {.fix_k3 = true}});
+    const auto cal =
+        calibrate_from_points(points, truth.width, truth.height, {.flags = {.fix_k3 = true}});
     ASSERT_TRUE(cal) << cal.error().to_string();
     EXPECT_NEAR(cal->rms_px, 0.2 * std::sqrt(2.0), 0.04);  // ‖e‖ of 2-D noise of 0.2 px per axis
     EXPECT_GT(cal->sigmas.fx, 0.0);
@@ -120,13 +128,15 @@ TEST(Calibrate, FromKnownPointsWithNoiseLiesWithinItsStandardDeviations) {
   double spread = 0.0;
   for (double e : fx_errors) spread += e * e / trials;
   spread = std::sqrt(spread);
-  EXPECT_NEAR(spread / mean_sigma_fx, 1.0, 0.35) << "spread " << spread << " px, mean σ " << mean_sigma_fx << " px";
+  EXPECT_NEAR(spread / mean_sigma_fx, 1.0, 0.35)
+      << "spread " << spread << " px, mean σ " << mean_sigma_fx << " px";
 }
 
 TEST(Calibrate, FromKnownPointsRefusesDegenerateInput) {
   const Camera truth = synthetic_camera();
   auto points = known_points(truth, 5, 0.0, 9);
-  EXPECT_EQ(calibrate_from_points(points, 1280, 1024).error().code, core::ErrorCode::kInvalidArgument);
+  EXPECT_EQ(calibrate_from_points(points, 1280, 1024).error().code,
+            core::ErrorCode::kInvalidArgument);
   // Coplanar: a wall.
   std::vector<PointCorrespondence> wall;
   for (int i = 0; i < 30; ++i) {
@@ -151,8 +161,9 @@ TEST(Calibrate, PlanarRecoversASyntheticCameraExactly) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int v = 0; v < 8; ++v) {
     // A 9 × 6 board of 30 mm squares, 0.8–1.4 m away, tilted up to ±35°.
-    const math::RigidTransform cam_from_board{math::quat_from_rotvec(Vec3(0.6 * u(rng), 0.6 * u(rng), 0.3 * u(rng))),
-                                              Vec3(-0.12 + 0.1 * u(rng), -0.075 + 0.1 * u(rng), 1.1 + 0.3 * u(rng))};
+    const math::RigidTransform cam_from_board{
+        math::quat_from_rotvec(Vec3(0.6 * u(rng), 0.6 * u(rng), 0.3 * u(rng))),
+        Vec3(-0.12 + 0.1 * u(rng), -0.075 + 0.1 * u(rng), 1.1 + 0.3 * u(rng))};
     PlanarView view;
     for (int i = 0; i < 54; ++i) {
       const Vec3 p(0.03 * (i % 9), 0.03 * (i / 9), 0.0);
@@ -177,7 +188,8 @@ TEST(Calibrate, PlanarRecoversASyntheticCameraExactly) {
   for (auto& p : bad[1].points_in_board) p.y() = 0.0;
   const auto collinear = calibrate_planar(bad, 1280, 1024);
   ASSERT_FALSE(collinear);
-  EXPECT_NE(collinear.error().message.find("view 1"), std::string::npos) << collinear.error().message;
+  EXPECT_NE(collinear.error().message.find("view 1"), std::string::npos)
+      << collinear.error().message;
 }
 
 // OpenCV's chessboard corners and calibration results (../shared/data).
@@ -205,10 +217,14 @@ std::optional<ChessboardData> load_chessboard(const std::filesystem::path& data)
   return out;
 }
 
-void expect_matches_opencv(const PlanarCalibration& cal, const nlohmann::json& run, const ChessboardData& board) {
+void expect_matches_opencv(const PlanarCalibration& cal, const nlohmann::json& run,
+                           const ChessboardData& board) {
   const auto& K = run["camera_matrix"];
   const double rms = run["rms_reprojection_error_px"];
-  EXPECT_LE(cal.rms_px, rms + 1e-5);  // the same optimum: OpenCV reports 2e-6 px less, its intrinsics agree to 1e-4 px
+  EXPECT_LE(
+      cal.rms_px,
+      rms +
+          1e-5);  // the same optimum: OpenCV reports 2e-6 px less, its intrinsics agree to 1e-4 px
   EXPECT_NEAR(cal.rms_px, rms, 1e-4);
   EXPECT_NEAR(cal.camera.intrinsics.fx, K[0][0].get<double>(), 0.3);
   EXPECT_NEAR(cal.camera.intrinsics.fy, K[1][1].get<double>(), 0.3);
@@ -220,9 +236,11 @@ void expect_matches_opencv(const PlanarCalibration& cal, const nlohmann::json& r
   EXPECT_NEAR(d.p1, dist[2].get<double>(), 1e-4);
   EXPECT_NEAR(d.p2, dist[3].get<double>(), 1e-4);
   for (std::size_t v = 0; v < board.images.size(); ++v) {
-    EXPECT_NEAR(cal.view_rms_px[v], run["per_view_rms_px"][board.images[v]].get<double>(), 2e-3) << board.images[v];
+    EXPECT_NEAR(cal.view_rms_px[v], run["per_view_rms_px"][board.images[v]].get<double>(), 2e-3)
+        << board.images[v];
     const auto& t = run["tvecs_m"][board.images[v]];
-    EXPECT_LT((cal.cam_from_board[v].translation - Vec3(t[0], t[1], t[2])).norm(), 2e-4) << board.images[v];
+    EXPECT_LT((cal.cam_from_board[v].translation - Vec3(t[0], t[1], t[2])).norm(), 2e-4)
+        << board.images[v];
   }
 }
 
@@ -232,8 +250,10 @@ TEST(Calibrate, PlanarMatchesOpenCvOnItsChessboard) {
   ASSERT_TRUE(board);
   const auto cal = calibrate_planar(board->views, 640, 480, {}, "left");
   ASSERT_TRUE(cal) << cal.error().to_string();
-  std::cout << std::setprecision(9) << "[ kinema ] chessboard RMS " << cal->rms_px << " after " << cal->iterations << " iterations (converged " << cal->converged << ")" << " px (OpenCV 0.408774), fx " << cal->camera.intrinsics.fx
-            << " fy " << cal->camera.intrinsics.fy << " cx " << cal->camera.intrinsics.cx << " cy "
+  std::cout << std::setprecision(9) << "[ kinema ] chessboard RMS " << cal->rms_px << " after "
+            << cal->iterations << " iterations (converged " << cal->converged << ")"
+            << " px (OpenCV 0.408774), fx " << cal->camera.intrinsics.fx << " fy "
+            << cal->camera.intrinsics.fy << " cx " << cal->camera.intrinsics.cx << " cy "
             << cal->camera.intrinsics.cy << ", σ(fx) " << cal->sigmas.fx << " px\n";
   expect_matches_opencv(*cal, board->runs["default_flags0"], *board);
   EXPECT_GT(cal->sigmas.fx, 0.0);
@@ -244,16 +264,20 @@ TEST(Calibrate, PlanarWithOpenCvFlagsMatchesOpenCv) {
   KINEMA_REQUIRE_SHARED_DATA(data);
   const auto board = load_chessboard(data);
   ASSERT_TRUE(board);
-  const auto aspect = calibrate_planar(board->views, 640, 480, {.flags = {.fix_aspect_ratio = true}});
+  const auto aspect =
+      calibrate_planar(board->views, 640, 480, {.flags = {.fix_aspect_ratio = true}});
   ASSERT_TRUE(aspect) << aspect.error().to_string();
   EXPECT_EQ(aspect->camera.intrinsics.fx, aspect->camera.intrinsics.fy);
   expect_matches_opencv(*aspect, board->runs["fix_aspect_ratio"], *board);
-  const auto k3 = calibrate_planar(board->views, 640, 480, {.flags = {.fix_aspect_ratio = true, .fix_k3 = true}});
+  const auto k3 = calibrate_planar(board->views, 640, 480,
+                                   {.flags = {.fix_aspect_ratio = true, .fix_k3 = true}});
   ASSERT_TRUE(k3) << k3.error().to_string();
   EXPECT_EQ(std::get<BrownConrady>(k3->camera.distortion).k3, 0.0);
-  expect_matches_opencv(*k3, board->runs["fix_aspect_ratio+fix_k3+use_lu (current calibration.cpp sample)"], *board);
+  expect_matches_opencv(
+      *k3, board->runs["fix_aspect_ratio+fix_k3+use_lu (current calibration.cpp sample)"], *board);
   // Principal point fixed at the centre, no tangential terms: the flags hold.
-  const auto fixed = calibrate_planar(board->views, 640, 480, {.flags = {.fix_principal_point = true, .zero_tangential = true}});
+  const auto fixed = calibrate_planar(
+      board->views, 640, 480, {.flags = {.fix_principal_point = true, .zero_tangential = true}});
   ASSERT_TRUE(fixed);
   EXPECT_EQ(fixed->camera.intrinsics.cx, 319.5);
   EXPECT_EQ(fixed->camera.intrinsics.cy, 239.5);
@@ -267,7 +291,8 @@ TEST(Calibrate, PlanarWithFixedAspectBeatsOpenCvsShippedCalibration) {
   ASSERT_TRUE(board);
   // OpenCV's shipped left_intrinsics.yml (fixed aspect; RMS 0.3926 px on the corners of its day):
   // its camera and per-view poses, evaluated on today's corners, against kinema's calibration.
-  const YAML::Node yml = YAML::LoadFile((data / "calibration/opencv_chessboard_stereo/reference/left_intrinsics.yml").string());
+  const YAML::Node yml = YAML::LoadFile(
+      (data / "calibration/opencv_chessboard_stereo/reference/left_intrinsics.yml").string());
   const auto K = yml["camera_matrix"]["data"].as<std::vector<double>>();
   const auto D = yml["distortion_coefficients"]["data"].as<std::vector<double>>();
   const auto E = yml["extrinsic_parameters"]["data"].as<std::vector<double>>();
@@ -283,15 +308,17 @@ TEST(Calibrate, PlanarWithFixedAspectBeatsOpenCvsShippedCalibration) {
     shipped.cam_from_world = {math::quat_from_rotvec(Vec3(E[6 * v], E[6 * v + 1], E[6 * v + 2])),
                               Vec3(E[6 * v + 3], E[6 * v + 4], E[6 * v + 5])};
     for (std::size_t i = 0; i < board->views[v].pixels.size(); ++i) {
-      sum += (project(shipped, board->views[v].points_in_board[i]).pixel - board->views[v].pixels[i]).squaredNorm();
+      sum +=
+          (project(shipped, board->views[v].points_in_board[i]).pixel - board->views[v].pixels[i])
+              .squaredNorm();
       ++n;
     }
   }
   const double shipped_rms = std::sqrt(sum / static_cast<double>(n));
   const auto cal = calibrate_planar(board->views, 640, 480, {.flags = {.fix_aspect_ratio = true}});
   ASSERT_TRUE(cal);
-  std::cout << "[ kinema ] fixed aspect: kinema " << cal->rms_px << " px; OpenCV's shipped calibration on the same corners "
-            << shipped_rms << " px\n";
+  std::cout << "[ kinema ] fixed aspect: kinema " << cal->rms_px
+            << " px; OpenCV's shipped calibration on the same corners " << shipped_rms << " px\n";
   EXPECT_LE(cal->rms_px, shipped_rms);
   EXPECT_NEAR(cal->camera.intrinsics.fx, shipped.intrinsics.fx, 0.3);
   EXPECT_NEAR(cal->camera.intrinsics.cx, shipped.intrinsics.cx, 0.3);

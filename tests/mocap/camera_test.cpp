@@ -2,6 +2,8 @@
 // central differences, field of view, frustum, validation — and OpenCV 4.6's own calibration of
 // ../shared/data/calibration/opencv_chessboard_stereo: projecting its board with its intrinsics,
 // distortion and per-view poses reproduces its per-view RMS against its detected corners.
+#include "kinema/mocap/camera/camera.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,11 +11,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "kinema/math/axis_angle.hpp"
-#include "kinema/math/random_rotation.hpp"
-#include "kinema/mocap/camera/camera.hpp"
 #include "kinema_test/opencv_chessboard.hpp"
 #include "kinema_test/shared_data.hpp"
+
+#include "kinema/math/axis_angle.hpp"
+#include "kinema/math/random_rotation.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -28,7 +30,8 @@ Camera test_camera(const Distortion& distortion) {
   c.height = 1024;
   c.intrinsics = {.fx = 1100.0, .fy = 1090.0, .cx = 650.0, .cy = 500.0, .skew = 0.7};
   c.distortion = distortion;
-  c.cam_from_world = {math::Quat(Eigen::AngleAxisd(0.3, Vec3(0.2, 1.0, -0.1).normalized())), Vec3(0.1, -0.2, 3.0)};
+  c.cam_from_world = {math::Quat(Eigen::AngleAxisd(0.3, Vec3(0.2, 1.0, -0.1).normalized())),
+                      Vec3(0.1, -0.2, 3.0)};
   return c;
 }
 
@@ -94,11 +97,13 @@ TEST(Camera, UndistortInvertsDistortAndJacobiansMatchFiniteDifferences) {
       for (int i = 0; i < 2; ++i) {
         Vec2 step = Vec2::Zero();
         step[i] = h;
-        const Vec2 numeric = (distort(lens, normalized + step) - distort(lens, normalized - step)) / (2 * h);
+        const Vec2 numeric =
+            (distort(lens, normalized + step) - distort(lens, normalized - step)) / (2 * h);
         EXPECT_LT((jacobian.col(i) - numeric).norm(), 1e-7);
       }
       // Projection Jacobians: with respect to the world point and to the camera pose.
-      const Vec3 point = c.cam_from_world.inverse().apply(Vec3(normalized.x(), normalized.y(), 1.0) * rng.uniform(1, 6));
+      const Vec3 point = c.cam_from_world.inverse().apply(
+          Vec3(normalized.x(), normalized.y(), 1.0) * rng.uniform(1, 6));
       Eigen::Matrix<double, 2, 3> d_point;
       Eigen::Matrix<double, 2, 6> d_pose;
       const Projection p = project(c, point, &d_point, &d_pose);
@@ -106,7 +111,8 @@ TEST(Camera, UndistortInvertsDistortAndJacobiansMatchFiniteDifferences) {
       for (int i = 0; i < 3; ++i) {
         Vec3 step = Vec3::Zero();
         step[i] = 1e-6;
-        const Vec2 numeric = (project(c, point + step).pixel - project(c, point - step).pixel) / 2e-6;
+        const Vec2 numeric =
+            (project(c, point + step).pixel - project(c, point - step).pixel) / 2e-6;
         EXPECT_LT((d_point.col(i) - numeric).norm(), 1e-5 * (1.0 + numeric.norm()));
       }
       for (int i = 0; i < 6; ++i) {
@@ -114,12 +120,14 @@ TEST(Camera, UndistortInvertsDistortAndJacobiansMatchFiniteDifferences) {
         xi[i] = 1e-7;
         auto moved = [&](double sign) {
           Camera m = c;
-          const math::RigidTransform delta{math::quat_from_rotvec(sign * xi.head<3>()), sign * xi.tail<3>()};
+          const math::RigidTransform delta{math::quat_from_rotvec(sign * xi.head<3>()),
+                                           sign * xi.tail<3>()};
           m.cam_from_world = delta * c.cam_from_world;
           return project(m, point).pixel;
         };
         const Vec2 numeric = (moved(1.0) - moved(-1.0)) / 2e-7;
-        EXPECT_LT((d_pose.col(i) - numeric).norm(), 1e-4 * (1.0 + numeric.norm())) << "pose column " << i;
+        EXPECT_LT((d_pose.col(i) - numeric).norm(), 1e-4 * (1.0 + numeric.norm()))
+            << "pose column " << i;
       }
     }
   }
@@ -174,12 +182,14 @@ TEST(CameraOracle, OpenCvsChessboardCalibrationReprojectsToItsOwnPerViewRms) {
       }
       // OpenCV's per-view RMS is sqrt(Σ|e|² / n) over the corners of the view, computed from
       // float32 projections (5e-5 px is float precision at these coordinates).
-      EXPECT_NEAR(std::sqrt(squared / static_cast<double>(detected.size())), rms.get<double>(), 5e-5)
+      EXPECT_NEAR(std::sqrt(squared / static_cast<double>(detected.size())), rms.get<double>(),
+                  5e-5)
           << run_name << " " << image;
       total += squared;
       count += detected.size();
     }
-    EXPECT_NEAR(std::sqrt(total / static_cast<double>(count)), run["rms_reprojection_error_px"].get<double>(), 5e-5)
+    EXPECT_NEAR(std::sqrt(total / static_cast<double>(count)),
+                run["rms_reprojection_error_px"].get<double>(), 5e-5)
         << run_name;
     ++runs;
   }

@@ -1,5 +1,7 @@
 // Unlabelled markers: 40 markers seen by 6–7 of 8 cameras, blobs shuffled, matched and
 // triangulated; a marker seen twice is a ghost unless two rays are allowed.
+#include "kinema/mocap/triangulate/correspondence.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,7 +9,6 @@
 #include <numeric>
 #include <random>
 
-#include "kinema/mocap/triangulate/correspondence.hpp"
 #include "kinema_test/synthetic_studio.hpp"
 
 namespace kinema::mocap {
@@ -54,12 +55,15 @@ TEST(Correspondence, ReconstructsUnlabelledMarkersAndRejectsGhosts) {
     // Every blob of a point belongs to the same marker, and the point is where the marker is.
     const int m = shuffled_owner[static_cast<std::size_t>(p.blobs[0])];
     for (int b : p.blobs) {
-      EXPECT_EQ(shuffled_owner[static_cast<std::size_t>(b)], m) << "camera " << shuffled[static_cast<std::size_t>(b)].camera;
+      EXPECT_EQ(shuffled_owner[static_cast<std::size_t>(b)], m)
+          << "camera " << shuffled[static_cast<std::size_t>(b)].camera;
       if (shuffled_owner[static_cast<std::size_t>(b)] != m) {
         const int o = shuffled_owner[static_cast<std::size_t>(b)];
         for (std::size_t c = 0; c < rig.size(); ++c)
           std::cout << "camera " << c << ": markers " << m << " and " << o << " are "
-                    << (project(rig[c], truth[static_cast<std::size_t>(m)]).pixel - project(rig[c], truth[static_cast<std::size_t>(o)]).pixel).norm()
+                    << (project(rig[c], truth[static_cast<std::size_t>(m)]).pixel -
+                        project(rig[c], truth[static_cast<std::size_t>(o)]).pixel)
+                           .norm()
                     << " px apart\n";
       }
     }
@@ -69,7 +73,8 @@ TEST(Correspondence, ReconstructsUnlabelledMarkersAndRejectsGhosts) {
   // A marker seen by only two cameras has no third ray to confirm it: with min_rays 3 it is
   // refused like a ghost; with min_rays 2 it is found.
   const Vec3 lone(0.0, 0.0, 1.2);
-  std::vector<Blob> two = {blob_at(0, project(rig[0], lone).pixel), blob_at(3, project(rig[3], lone).pixel)};
+  std::vector<Blob> two = {blob_at(0, project(rig[0], lone).pixel),
+                           blob_at(3, project(rig[3], lone).pixel)};
   EXPECT_TRUE(match_unlabelled(rig, two).points.empty());
   EXPECT_EQ(match_unlabelled(rig, two, {.min_rays = 2}).points.size(), 1U);
 }
@@ -84,15 +89,18 @@ TEST(Correspondence, RecoversATwoCameraMarkerWhoseBlobAnotherPointTookAsSupport)
   const Vec3 eye = center_in_world(rig[1]);
   const Vec3 x = y + 0.1 * (eye - y).normalized() + Vec3(0.0, 0.0, 0.006);
   std::vector<Blob> blobs;
-  for (int c : {2, 3, 4, 5}) blobs.push_back(blob_at(c, project(rig[static_cast<std::size_t>(c)], y).pixel));
-  for (int c : {0, 1}) blobs.push_back(blob_at(c, project(rig[static_cast<std::size_t>(c)], x).pixel));
+  for (int c : {2, 3, 4, 5})
+    blobs.push_back(blob_at(c, project(rig[static_cast<std::size_t>(c)], y).pixel));
+  for (int c : {0, 1})
+    blobs.push_back(blob_at(c, project(rig[static_cast<std::size_t>(c)], x).pixel));
   const double apart = (project(rig[1], x).pixel - project(rig[1], y).pixel).norm();
   ASSERT_GT(apart, 1.0);
   ASSERT_LT(apart, 1.45);
   const CorrespondenceResult r = match_unlabelled(rig, blobs, {.min_rays = 2});
   ASSERT_EQ(r.points.size(), 2U);
   std::vector<Vec3> found = {r.points[0].point.point_in_world, r.points[1].point.point_in_world};
-  std::sort(found.begin(), found.end(), [&](const Vec3& a, const Vec3& b) { return (a - y).norm() < (b - y).norm(); });
+  std::sort(found.begin(), found.end(),
+            [&](const Vec3& a, const Vec3& b) { return (a - y).norm() < (b - y).norm(); });
   EXPECT_LT((found[0] - y).norm(), 1e-6);
   EXPECT_LT((found[1] - x).norm(), 1e-6);
   EXPECT_TRUE(r.unmatched.empty());

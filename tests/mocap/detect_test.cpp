@@ -1,5 +1,7 @@
 // Marker detection: the fast run-based detector against the flood-fill reference, centroid accuracy
 // against rendered ground truth, filters, merged blobs, backgrounds, 16-bit frames, batches.
+#include "kinema/mocap/detect/detect.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,7 +10,6 @@
 #include <vector>
 
 #include "kinema/mocap/detect/background.hpp"
-#include "kinema/mocap/detect/detect.hpp"
 #include "kinema/mocap/studio/render.hpp"
 
 namespace kinema::mocap {
@@ -18,10 +19,11 @@ using math::Vec2;
 
 // n markers with random radii in [r_lo, r_hi] at random subpixel positions, at least `gap` px
 // apart (edge to edge) and `margin` px inside the image.
-std::vector<MarkerSpot> scatter(int n, int width, int height, double r_lo, double r_hi, double gap, std::uint64_t seed,
-                                double margin = 8.0) {
+std::vector<MarkerSpot> scatter(int n, int width, int height, double r_lo, double r_hi, double gap,
+                                std::uint64_t seed, double margin = 8.0) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> ux(margin, width - 1 - margin), uy(margin, height - 1 - margin), ur(r_lo, r_hi);
+  std::uniform_real_distribution<double> ux(margin, width - 1 - margin),
+      uy(margin, height - 1 - margin), ur(r_lo, r_hi);
   std::vector<MarkerSpot> spots;
   while (static_cast<int>(spots.size()) < n) {
     MarkerSpot s{.centre_px = Vec2(ux(rng), uy(rng)), .radius_px = ur(rng)};
@@ -77,7 +79,8 @@ TEST(Detect, MatchesTheFloodFillReferenceOnAwkwardImages) {
     // Padded copy.
     const int stride = width + 13;
     std::vector<std::uint8_t> padded(static_cast<std::size_t>(stride) * height, 255);
-    for (int y = 0; y < height; ++y) std::copy_n(image.row(y), width, padded.data() + static_cast<std::size_t>(y) * stride);
+    for (int y = 0; y < height; ++y)
+      std::copy_n(image.row(y), width, padded.data() + static_cast<std::size_t>(y) * stride);
     const core::ImageView8 view{padded.data(), width, height, stride};
     DetectOptions options{.threshold = 60, .min_area_px = 1, .min_roundness = 0.0};
     DetectScratch scratch;
@@ -156,7 +159,9 @@ TEST(Detect, FlagsTwoTouchingMarkersAsMerged) {
   // Split: two centroids, one at each disc (the soft edges overlap a little across the cut).
   (void)detect_markers(image.view(), {.split_merged = true}, scratch, d);
   ASSERT_EQ(d.size(), 2u);
-  std::sort(d.begin(), d.end(), [](const Detection& a, const Detection& b) { return a.centroid_px.x() < b.centroid_px.x(); });
+  std::sort(d.begin(), d.end(), [](const Detection& a, const Detection& b) {
+    return a.centroid_px.x() < b.centroid_px.x();
+  });
   EXPECT_NEAR(d[0].centroid_px.x(), 30.0, 0.2);
   EXPECT_NEAR(d[1].centroid_px.x(), 38.0, 0.2);
   EXPECT_NEAR(d[0].centroid_px.y(), 30.0, 1e-6);
@@ -177,15 +182,18 @@ TEST(Detect, FiltersOnAreaRoundnessAndBrightness) {
   core::Image8 image(200, 100, 0);
   // A line (a reflection off an edge), a faint blob, a single hot pixel, a good marker.
   for (int x = 10; x < 60; ++x) image.at(x, 20) = image.at(x, 21) = 200;
-  const std::vector<MarkerSpot> spots = {{.centre_px = Vec2(100.0, 50.0), .radius_px = 4.0, .brightness = 0.25},
-                                         {.centre_px = Vec2(150.0, 50.0), .radius_px = 4.0}};
+  const std::vector<MarkerSpot> spots = {
+      {.centre_px = Vec2(100.0, 50.0), .radius_px = 4.0, .brightness = 0.25},
+      {.centre_px = Vec2(150.0, 50.0), .radius_px = 4.0}};
   core::Image8 discs(200, 100);
   render_markers(spots, {.background_level = 0, .noise_sigma = 0.0}, 1, discs);
-  for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = std::max(image.pixels[i], discs.pixels[i]);
+  for (std::size_t i = 0; i < image.pixels.size(); ++i)
+    image.pixels[i] = std::max(image.pixels[i], discs.pixels[i]);
   image.at(5, 90) = 255;
   DetectScratch scratch;
   std::vector<Detection> d;
-  const DetectionStats stats = detect_markers(image.view(), {.threshold = 30, .min_peak = 100}, scratch, d);
+  const DetectionStats stats =
+      detect_markers(image.view(), {.threshold = 30, .min_peak = 100}, scratch, d);
   EXPECT_EQ(stats.components, 4);
   EXPECT_EQ(stats.rejected_area, 1);
   EXPECT_EQ(stats.rejected_roundness, 1);
@@ -207,7 +215,8 @@ TEST(Detect, FlagsBlobsAtTheBorderAndTruncatesFloodedFrames) {
   core::Image8 flood(128, 128, 0);
   for (int y = 0; y < 128; y += 2)
     for (int x = 0; x < 128; x += 2) flood.at(x, y) = 255;
-  const DetectionStats stats = detect_markers(flood.view(), {.min_area_px = 1, .max_detections = 100}, scratch, d);
+  const DetectionStats stats =
+      detect_markers(flood.view(), {.min_area_px = 1, .max_detections = 100}, scratch, d);
   EXPECT_TRUE(stats.truncated);
   EXPECT_EQ(stats.components, 100);
 }
@@ -240,7 +249,8 @@ TEST(Detect, BackgroundSubtractionIgnoresStaticReflections) {
     const auto index = match(truth[3], with);
     const auto lamps = [](const std::vector<Detection>& d) {
       return std::count_if(d.begin(), d.end(), [](const Detection& x) {
-        return (x.centroid_px - Vec2(200.0, 100.0)).norm() < 3.0 || (x.centroid_px - Vec2(50.0, 300.0)).norm() < 3.0;
+        return (x.centroid_px - Vec2(200.0, 100.0)).norm() < 3.0 ||
+               (x.centroid_px - Vec2(50.0, 300.0)).norm() < 3.0;
       });
     };
     EXPECT_EQ(lamps(without), 2);
@@ -277,7 +287,8 @@ TEST(Detect, SixteenBitFramesGiveTheSameDetections) {
   core::Image8 image(300, 200);
   render_markers(scatter(12, 300, 200, 2.0, 5.0, 3.0, 5), {}, 9, image);
   core::Image16 wide(300, 200);
-  for (std::size_t i = 0; i < image.pixels.size(); ++i) wide.pixels[i] = static_cast<std::uint16_t>(image.pixels[i] * 257);
+  for (std::size_t i = 0; i < image.pixels.size(); ++i)
+    wide.pixels[i] = static_cast<std::uint16_t>(image.pixels[i] * 257);
   DetectScratch scratch;
   std::vector<Detection> narrow, deep;
   (void)detect_markers(image.view(), {.threshold = 40}, scratch, narrow);
@@ -307,7 +318,8 @@ TEST(Detect, BatchMatchesOneFrameAtATime) {
 
 TEST(Render, IsDeterministicAndBlursAlongTheMotion) {
   core::Image8 a(120, 80), b(120, 80), c(120, 80);
-  const MarkerSpot spot{.centre_px = Vec2(60.0, 40.0), .radius_px = 3.0, .blur_px = Vec2(12.0, 0.0)};
+  const MarkerSpot spot{
+      .centre_px = Vec2(60.0, 40.0), .radius_px = 3.0, .blur_px = Vec2(12.0, 0.0)};
   render_markers(std::span(&spot, 1), {}, 4, a);
   render_markers(std::span(&spot, 1), {}, 4, b);
   render_markers(std::span(&spot, 1), {}, 5, c);

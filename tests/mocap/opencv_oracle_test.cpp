@@ -7,10 +7,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "kinema_test/oracle.hpp"
+
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/mocap/calibrate/calibrate.hpp"
 #include "kinema/mocap/triangulate/triangulate.hpp"
-#include "kinema_test/oracle.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -25,12 +26,14 @@ std::optional<nlohmann::json> reference() {
   return nlohmann::json::parse(in);
 }
 
-#define KINEMA_REQUIRE_OPENCV(var)                                                                \
-  const auto var##_optional = reference();                                                        \
+#define KINEMA_REQUIRE_OPENCV(var)                                                               \
+  const auto var##_optional = reference();                                                       \
   if (!var##_optional) GTEST_SKIP() << "no OpenCV reference (python3-opencv missing): skipping"; \
   const nlohmann::json& var = *var##_optional
 
-Vec3 vec3(const nlohmann::json& j) { return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); }
+Vec3 vec3(const nlohmann::json& j) {
+  return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+}
 Vec2 vec2(const nlohmann::json& j) { return Vec2(j[0].get<double>(), j[1].get<double>()); }
 
 TEST(OpenCvOracle, ProjectMatchesProjectPoints) {
@@ -70,7 +73,8 @@ TEST(OpenCvOracle, PlanarCalibrationMatchesCalibrateCamera) {
   EXPECT_NEAR(got->camera.intrinsics.fy, cal["K"][1][1].get<double>(), 0.05);
   EXPECT_NEAR(got->camera.intrinsics.cx, cal["K"][0][2].get<double>(), 0.05);
   EXPECT_NEAR(got->camera.intrinsics.cy, cal["K"][1][2].get<double>(), 0.05);
-  EXPECT_NEAR(std::get<BrownConrady>(got->camera.distortion).k1, cal["dist"][0].get<double>(), 1e-3);
+  EXPECT_NEAR(std::get<BrownConrady>(got->camera.distortion).k1, cal["dist"][0].get<double>(),
+              1e-3);
 }
 
 TEST(OpenCvOracle, TriangulationAgreesWithTriangulatePointsAndReprojectsNoWorse) {
@@ -82,7 +86,8 @@ TEST(OpenCvOracle, TriangulationAgreesWithTriangulatePointsAndReprojectsNoWorse)
     c.width = 1280;
     c.height = 1024;
     c.intrinsics = {.fx = t["K"][0][0], .fy = t["K"][1][1], .cx = t["K"][0][2], .cy = t["K"][1][2]};
-    c.cam_from_world = {math::quat_from_rotvec(vec3(t[i == 0 ? "rvec1" : "rvec2"])), vec3(t[i == 0 ? "t1" : "t2"])};
+    c.cam_from_world = {math::quat_from_rotvec(vec3(t[i == 0 ? "rvec1" : "rvec2"])),
+                        vec3(t[i == 0 ? "t1" : "t2"])};
   }
   double ours_error = 0.0;
   double theirs_error = 0.0;
@@ -98,16 +103,20 @@ TEST(OpenCvOracle, TriangulationAgreesWithTriangulatePointsAndReprojectsNoWorse)
     const Vec3 cv = vec3(t["opencv"][i]);
     dlt_gap = std::max(dlt_gap, (dlt.point_in_world - cv).norm());
     for (int k = 0; k < 2; ++k) {
-      ours_error += (project(rig[static_cast<std::size_t>(k)], best.point_in_world).pixel - obs[k].pixel).squaredNorm();
-      theirs_error += (project(rig[static_cast<std::size_t>(k)], cv).pixel - obs[k].pixel).squaredNorm();
+      ours_error +=
+          (project(rig[static_cast<std::size_t>(k)], best.point_in_world).pixel - obs[k].pixel)
+              .squaredNorm();
+      theirs_error +=
+          (project(rig[static_cast<std::size_t>(k)], cv).pixel - obs[k].pixel).squaredNorm();
     }
     ours_truth += (best.point_in_world - vec3(t["truth"][i])).norm() / static_cast<double>(n);
     theirs_truth += (cv - vec3(t["truth"][i])).norm() / static_cast<double>(n);
   }
-  std::cout << "[ kinema ] two-view triangulation: reprojection RMS kinema " << std::sqrt(ours_error / (2.0 * static_cast<double>(n)))
-            << " px, OpenCV " << std::sqrt(theirs_error / (2.0 * static_cast<double>(n))) << " px; mean error to the truth kinema "
-            << ours_truth * 1000.0 << " mm, OpenCV " << theirs_truth * 1000.0 << " mm; DLTs differ by ≤ " << dlt_gap * 1000.0
-            << " mm\n";
+  std::cout << "[ kinema ] two-view triangulation: reprojection RMS kinema "
+            << std::sqrt(ours_error / (2.0 * static_cast<double>(n))) << " px, OpenCV "
+            << std::sqrt(theirs_error / (2.0 * static_cast<double>(n)))
+            << " px; mean error to the truth kinema " << ours_truth * 1000.0 << " mm, OpenCV "
+            << theirs_truth * 1000.0 << " mm; DLTs differ by ≤ " << dlt_gap * 1000.0 << " mm\n";
   EXPECT_LE(ours_error, theirs_error);
   EXPECT_LT(dlt_gap, 5e-4);  // both linear: pixel rows (OpenCV) vs normalised rows (kinema)
   EXPECT_LE(ours_truth, theirs_truth * 1.01);

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <set>
 
+#include "kinema_test/paths.hpp"
+
 #include "kinema/io/bvh.hpp"
 #include "kinema/mocap/detect/detect.hpp"
 #include "kinema/mocap/studio/marker_set.hpp"
@@ -20,7 +22,7 @@ namespace {
 using math::Vec2;
 using math::Vec3;
 
-const std::string kWalk = std::string(KINEMA_SOURCE_DIR) + "/examples/motions/cmu_walk.bvh";
+const std::string kWalk = kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh";
 
 const StagedMotion& walk() {
   static const StagedMotion staged = [] {
@@ -34,7 +36,8 @@ const StagedMotion& walk() {
 }
 
 TEST(Studio, StagesTheCmuWalkInMetresZUpOnTheFloor) {
-  EXPECT_DOUBLE_EQ(walk().length_scale, 0.056444);  // the CMU database's unit, guessed from the height
+  EXPECT_DOUBLE_EQ(walk().length_scale,
+                   0.056444);  // the CMU database's unit, guessed from the height
   const auto& motion = walk().motion;
   std::vector<math::RigidTransform> world(motion.skeleton.joint_count());
   skeleton::forward_kinematics(motion.skeleton, motion.frame(0), world);
@@ -78,7 +81,8 @@ TEST(Studio, RingCamerasAimAtTheVolumeCentre) {
   }
   auto custom = rig_from_text("ring:6:3.0:2.0", {}, 3);
   ASSERT_TRUE(custom);
-  EXPECT_NEAR(std::hypot(center_in_world((*custom)[0]).x(), center_in_world((*custom)[0]).y()), 3.0, 1e-9);
+  EXPECT_NEAR(std::hypot(center_in_world((*custom)[0]).x(), center_in_world((*custom)[0]).y()), 3.0,
+              1e-9);
   for (const char* bad : {"ring", "ring:1", "ring:x", "ring:8:3", "dome:8", "ring:8.5"}) {
     auto r = rig_from_text(bad, {});
     ASSERT_FALSE(r) << bad;
@@ -194,7 +198,8 @@ TEST(Studio, DetectionFindsTheRenderedMarkersWhereTheStudioPutThem) {
         bool alone = true;
         for (std::size_t o = 0; o < take->marker_names.size(); ++o) {
           const MarkerView& w = take->view(f, c, o);
-          if (o != m && w.visibility == Visibility::kVisible && (w.pixel - v.pixel).norm() < v.radius_px + w.radius_px + 2.0)
+          if (o != m && w.visibility == Visibility::kVisible &&
+              (w.pixel - v.pixel).norm() < v.radius_px + w.radius_px + 2.0)
             alone = false;
         }
         int best = -1;
@@ -226,7 +231,8 @@ TEST(Studio, DetectionFindsTheRenderedMarkersWhereTheStudioPutThem) {
 TEST(Studio, WandAndLFrameTakesSeeWhatTheCamerasSee) {
   auto rig = ring_rig({.cameras = 6}, {}, 2);
   ASSERT_TRUE(rig);
-  const WandTake wand = film_wand(*rig, 0.12, 0.24, Vec3(0, 0, 1), Vec3(1.5, 1.5, 0.8), 300, 0.0, 9);
+  const WandTake wand =
+      film_wand(*rig, 0.12, 0.24, Vec3(0, 0, 1), Vec3(1.5, 1.5, 0.8), 300, 0.0, 9);
   ASSERT_EQ(wand.blobs.size(), 300u);
   int full_views = 0;
   for (std::size_t f = 0; f < wand.blobs.size(); ++f) {
@@ -238,7 +244,8 @@ TEST(Studio, WandAndLFrameTakesSeeWhatTheCamerasSee) {
       full_views += wand.blobs[f][c].size() == 3;
       for (const Vec2& b : wand.blobs[f][c]) {
         double nearest = 1e9;
-        for (const Vec3& x : abc) nearest = std::min(nearest, (project((*rig)[c], x).pixel - b).norm());
+        for (const Vec3& x : abc)
+          nearest = std::min(nearest, (project((*rig)[c], x).pixel - b).norm());
         EXPECT_LT(nearest, 1e-9);
       }
     }

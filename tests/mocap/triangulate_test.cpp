@@ -1,6 +1,8 @@
 // Triangulation on seeded synthetic rigs: exact recovery without noise for every method, the
 // lecture's two-ray midpoint, noise statistics, the predicted covariance against Monte Carlo
 // scatter, parallel rays reported, an outlier camera dropped (greedy and RANSAC), weights.
+#include "kinema/mocap/triangulate/triangulate.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 
 #include "kinema/math/random_rotation.hpp"
 #include "kinema/mocap/camera/camera.hpp"
-#include "kinema/mocap/triangulate/triangulate.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -27,14 +28,15 @@ std::vector<Camera> ring(int n) {
     c.height = 1024;
     c.intrinsics = {.fx = 1000.0 + 10 * i, .fy = 1000.0 + 10 * i, .cx = 640.0, .cy = 512.0};
     c.distortion = BrownConrady{-0.1, 0.02, 0.0005, -0.0003, 0.0};
-    c.cam_from_world = look_at(Vec3(4 * std::cos(a), 4 * std::sin(a), 2.5), Vec3(0, 0, 1), Vec3::UnitZ());
+    c.cam_from_world =
+        look_at(Vec3(4 * std::cos(a), 4 * std::sin(a), 2.5), Vec3(0, 0, 1), Vec3::UnitZ());
     rig.push_back(c);
   }
   return rig;
 }
 
-std::vector<Observation> observe(const std::vector<Camera>& rig, const Vec3& x, math::SplitMix64* rng = nullptr,
-                                 double noise = 0.0) {
+std::vector<Observation> observe(const std::vector<Camera>& rig, const Vec3& x,
+                                 math::SplitMix64* rng = nullptr, double noise = 0.0) {
   std::vector<Observation> obs;
   for (std::size_t i = 0; i < rig.size(); ++i) {
     const Projection p = project(rig[i], x);
@@ -79,7 +81,8 @@ TEST(Triangulate, TheLecturesMidpointOfTwoSkewRays) {
 TEST(Triangulate, EveryMethodRecoversPointsExactlyWithoutNoise) {
   const auto rig = ring(8);
   math::SplitMix64 rng(3);
-  for (const auto method : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt, TriangulationMethod::kNonlinear}) {
+  for (const auto method : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt,
+                            TriangulationMethod::kNonlinear}) {
     for (int trial = 0; trial < 200; ++trial) {
       const Vec3 x(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0, 2));
       const auto obs = observe(rig, x);
@@ -92,7 +95,8 @@ TEST(Triangulate, EveryMethodRecoversPointsExactlyWithoutNoise) {
     // Two views suffice.
     const Vec3 x(0.3, -0.2, 1.1);
     const std::vector<Camera> two(rig.begin(), rig.begin() + 2);
-    EXPECT_LT((triangulate(two, observe(two, x), {.method = method}).point_in_world - x).norm(), 1e-9);
+    EXPECT_LT((triangulate(two, observe(two, x), {.method = method}).point_in_world - x).norm(),
+              1e-9);
   }
 }
 
@@ -107,7 +111,8 @@ TEST(Triangulate, NoiseStatisticsAndThePredictedCovariance) {
   for (int trial = 0; trial < trials; ++trial) {
     const auto obs = observe(rig, x, &rng, 0.2);
     int m = 0;
-    for (const auto method : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt, TriangulationMethod::kNonlinear}) {
+    for (const auto method : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt,
+                              TriangulationMethod::kNonlinear}) {
       const TriangulatedPoint t = triangulate(rig, obs, {.method = method, .pixel_sigma = 0.2});
       ASSERT_EQ(t.status, TriangulationStatus::kOk);
       squared[m++] += (t.point_in_world - x).squaredNorm();
@@ -120,9 +125,9 @@ TEST(Triangulate, NoiseStatisticsAndThePredictedCovariance) {
   const double rms_midpoint = std::sqrt(squared[0] / trials);
   const double rms_dlt = std::sqrt(squared[1] / trials);
   const double rms_nonlinear = std::sqrt(squared[2] / trials);
-  std::printf("[ noise 0.2 px ] 3-D RMS error: midpoint %.3f mm, DLT %.3f mm, nonlinear %.3f mm\n", 1e3 * rms_midpoint,
-              1e3 * rms_dlt, 1e3 * rms_nonlinear);
-  EXPECT_LT(rms_nonlinear, 1e-3);          // sub-millimetre at 0.2 px with 8 cameras
+  std::printf("[ noise 0.2 px ] 3-D RMS error: midpoint %.3f mm, DLT %.3f mm, nonlinear %.3f mm\n",
+              1e3 * rms_midpoint, 1e3 * rms_dlt, 1e3 * rms_nonlinear);
+  EXPECT_LT(rms_nonlinear, 1e-3);            // sub-millimetre at 0.2 px with 8 cameras
   EXPECT_LE(rms_nonlinear, rms_dlt * 1.01);  // the maximum-likelihood estimate is no worse
   // Monte Carlo covariance of the nonlinear estimate against σ² (JᵀJ)⁻¹.
   Vec3 mean = Vec3::Zero();
@@ -138,7 +143,8 @@ TEST(Triangulate, ParallelRaysAndTooFewCamerasAreReportedNotReturnedAsGarbage) {
   std::vector<Camera> rig = ring(1);
   rig.push_back(rig[0]);
   const auto obs = observe(rig, Vec3(0, 0, 1));
-  for (const auto method : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt, TriangulationMethod::kNonlinear}) {
+  for (const auto method : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt,
+                            TriangulationMethod::kNonlinear}) {
     EXPECT_EQ(triangulate(rig, obs, {.method = method}).status, TriangulationStatus::kParallelRays);
   }
   const auto eight = ring(8);
@@ -146,10 +152,12 @@ TEST(Triangulate, ParallelRaysAndTooFewCamerasAreReportedNotReturnedAsGarbage) {
   one.resize(1);
   EXPECT_EQ(triangulate(eight, one).status, TriangulationStatus::kTooFewCameras);
   auto all = observe(eight, Vec3(0, 0, 1));
-  EXPECT_EQ(triangulate(eight, all, {.min_cameras = 9}).status, TriangulationStatus::kTooFewCameras);
+  EXPECT_EQ(triangulate(eight, all, {.min_cameras = 9}).status,
+            TriangulationStatus::kTooFewCameras);
   // Low-confidence observations are ignored.
   for (auto& o : all) o.weight = 0.1;
-  EXPECT_EQ(triangulate(eight, all, {.min_weight = 0.3}).status, TriangulationStatus::kTooFewCameras);
+  EXPECT_EQ(triangulate(eight, all, {.min_weight = 0.3}).status,
+            TriangulationStatus::kTooFewCameras);
 }
 
 TEST(Triangulate, AnOutlierCameraIsDroppedGreedilyOrByRansac) {
@@ -162,7 +170,8 @@ TEST(Triangulate, AnOutlierCameraIsDroppedGreedilyOrByRansac) {
       // Two cameras see a ghost 40 px away (a swapped or reflected marker).
       obs[2].pixel += Vec2(40, -25);
       obs[5].pixel += Vec2(-30, 35);
-      const TriangulatedPoint t = triangulate(rig, obs, {.max_reprojection_px = 2.0, .ransac = ransac, .seed = 7});
+      const TriangulatedPoint t =
+          triangulate(rig, obs, {.max_reprojection_px = 2.0, .ransac = ransac, .seed = 7});
       ASSERT_EQ(t.status, TriangulationStatus::kOk);
       EXPECT_EQ(t.cameras_used(), 6) << (ransac ? "ransac" : "greedy");
       EXPECT_EQ(std::count(t.used.begin(), t.used.end(), 2), 0);

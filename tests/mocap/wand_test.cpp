@@ -1,6 +1,8 @@
 // Wand calibration on a synthetic 8-camera studio: the wand found among stray blobs, every
 // camera's pose recovered within 1 mm / 0.05° and the wand length within 0.1 mm at 0.2 px noise,
 // the L-frame setting the world frame; refusals of takes that cannot calibrate.
+#include "kinema/mocap/calibrate/wand.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,9 +11,9 @@
 
 #include <Eigen/SVD>
 
-#include "kinema/math/axis_angle.hpp"
-#include "kinema/mocap/calibrate/wand.hpp"
 #include "kinema_test/synthetic_studio.hpp"
+
+#include "kinema/math/axis_angle.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -30,8 +32,9 @@ TEST(Wand, FindsTheWandAmongStrayBlobsAndOrdersItsEnds) {
   const Wand wand{.a = 0.12, .b = 0.24};
   const Vec3 a(0.1, -0.2, 1.1);
   const Vec3 d = Vec3(0.3, 0.9, -0.2).normalized();
-  std::vector<Vec2> blobs = {project(rig[0], a + 0.36 * d).pixel, Vec2(50, 60), project(rig[0], a).pixel,
-                             project(rig[0], a + 0.12 * d).pixel, Vec2(1000, 20)};
+  std::vector<Vec2> blobs = {project(rig[0], a + 0.36 * d).pixel, Vec2(50, 60),
+                             project(rig[0], a).pixel, project(rig[0], a + 0.12 * d).pixel,
+                             Vec2(1000, 20)};
   const WandSighting s = find_wand(rig[0], blobs, wand);
   ASSERT_TRUE(s.found);
   EXPECT_EQ(s.abc[0], blobs[2]);
@@ -73,7 +76,8 @@ TEST(Wand, CalibratesEightCamerasWithinAMillimetreAndTheWandWithinATenth) {
     tc += true_centres[c] / static_cast<double>(truth.size());
   }
   math::Mat3 H = math::Mat3::Zero();
-  for (std::size_t c = 0; c < truth.size(); ++c) H += (got_centres[c] - gc) * (true_centres[c] - tc).transpose();
+  for (std::size_t c = 0; c < truth.size(); ++c)
+    H += (got_centres[c] - gc) * (true_centres[c] - tc).transpose();
   Eigen::JacobiSVD<math::Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
   math::Mat3 D = math::Mat3::Identity();
   if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0) D(2, 2) = -1.0;
@@ -86,19 +90,29 @@ TEST(Wand, CalibratesEightCamerasWithinAMillimetreAndTheWandWithinATenth) {
   for (std::size_t c = 0; c < truth.size(); ++c) {
     const Camera& got = cal->cameras[c];
     const math::RigidTransform aligned = got.cam_from_world * true_from_got.inverse();
-    worst_position = std::max(worst_position, (true_from_got.apply(got_centres[c]) - true_centres[c]).norm());
-    worst_angle = std::max(worst_angle, aligned.rotation.angularDistance(truth[c].cam_from_world.rotation));
-    worst_world_position = std::max(worst_world_position, (got_centres[c] - true_centres[c]).norm());
-    worst_world_angle = std::max(worst_world_angle, got.cam_from_world.rotation.angularDistance(truth[c].cam_from_world.rotation));
+    worst_position =
+        std::max(worst_position, (true_from_got.apply(got_centres[c]) - true_centres[c]).norm());
+    worst_angle =
+        std::max(worst_angle, aligned.rotation.angularDistance(truth[c].cam_from_world.rotation));
+    worst_world_position =
+        std::max(worst_world_position, (got_centres[c] - true_centres[c]).norm());
+    worst_world_angle =
+        std::max(worst_world_angle,
+                 got.cam_from_world.rotation.angularDistance(truth[c].cam_from_world.rotation));
     EXPECT_NEAR(got.intrinsics.fx, truth[c].intrinsics.fx, 2.0) << got.name;
-    EXPECT_NEAR(std::get<BrownConrady>(got.distortion).k1, std::get<BrownConrady>(truth[c].distortion).k1, 0.01) << got.name;
+    EXPECT_NEAR(std::get<BrownConrady>(got.distortion).k1,
+                std::get<BrownConrady>(truth[c].distortion).k1, 0.01)
+        << got.name;
     EXPECT_LT(cal->per_camera[c].rms_px, 0.4) << got.name;
     EXPECT_GT(cal->per_camera[c].frames, 100) << got.name;
   }
-  std::cout << "[ kinema ] wand calibration of 8 cameras: worst centre " << worst_position * 1000.0 << " mm, worst angle "
-            << worst_angle / kDeg << " deg (rig aligned on the truth); in the L-frame's world " << worst_world_position * 1000.0
-            << " mm, " << worst_world_angle / kDeg << " deg; wand length error " << cal->wand_length_mean_error * 1000.0
-            << " mm (RMS per frame " << cal->wand_length_rms_error * 1000.0 << " mm), RMS " << cal->rms_px << " px\n";
+  std::cout << "[ kinema ] wand calibration of 8 cameras: worst centre " << worst_position * 1000.0
+            << " mm, worst angle " << worst_angle / kDeg
+            << " deg (rig aligned on the truth); in the L-frame's world "
+            << worst_world_position * 1000.0 << " mm, " << worst_world_angle / kDeg
+            << " deg; wand length error " << cal->wand_length_mean_error * 1000.0
+            << " mm (RMS per frame " << cal->wand_length_rms_error * 1000.0 << " mm), RMS "
+            << cal->rms_px << " px\n";
   EXPECT_LT(worst_position, 1e-3);
   EXPECT_LT(worst_angle, 0.05 * kDeg);
   EXPECT_LT(worst_world_position, 2e-3);
@@ -115,8 +129,10 @@ TEST(Wand, WithoutAnLFrameTheWorldIsTheFirstCamera) {
   EXPECT_LT(cal->cameras[0].cam_from_world.translation.norm(), 1e-12);
   EXPECT_LT(cal->rms_px, 1e-6);
   // Relative geometry is exact: camera 1 seen from camera 0.
-  const math::RigidTransform truth_rel = truth[1].cam_from_world * truth[0].cam_from_world.inverse();
-  const math::RigidTransform got_rel = cal->cameras[1].cam_from_world * cal->cameras[0].cam_from_world.inverse();
+  const math::RigidTransform truth_rel =
+      truth[1].cam_from_world * truth[0].cam_from_world.inverse();
+  const math::RigidTransform got_rel =
+      cal->cameras[1].cam_from_world * cal->cameras[0].cam_from_world.inverse();
   EXPECT_LT((truth_rel.translation - got_rel.translation).norm(), 1e-6);
 }
 

@@ -19,18 +19,25 @@ TEST(ArcLength, ClosedForms) {
   EXPECT_NEAR(a.total(), 17.0, 1e-13);
   EXPECT_NEAR(a.length_at(1.5), 5.0 + 6.0, 1e-13);
   // A circle (exact NURBS): 2πr.
-  const Curve circle = Curve::arc(Vec3::Zero(), 1.5, Vec3::UnitY(), Vec3::UnitZ(), math::kTwoPi).value();
+  const Curve circle =
+      Curve::arc(Vec3::Zero(), 1.5, Vec3::UnitY(), Vec3::UnitZ(), math::kTwoPi).value();
   EXPECT_NEAR(ArcLength::build(circle).value().total() / (math::kTwoPi * 1.5) - 1.0, 0.0, 1e-12);
   // The parabola (t, t², 0), t ∈ [0, 2], as a cubic Bézier: ∫√(1 + 4t²) dt.
-  const Curve parabola = Curve::bezier({{0, 0, 0}, {2.0 / 3, 0, 0}, {4.0 / 3, 4.0 / 3, 0}, {2, 4, 0}}).value();
-  const auto exact = [](double t) { return 0.5 * t * std::sqrt(1 + 4 * t * t) + 0.25 * std::asinh(2 * t); };
+  const Curve parabola =
+      Curve::bezier({{0, 0, 0}, {2.0 / 3, 0, 0}, {4.0 / 3, 4.0 / 3, 0}, {2, 4, 0}}).value();
+  const auto exact = [](double t) {
+    return 0.5 * t * std::sqrt(1 + 4 * t * t) + 0.25 * std::asinh(2 * t);
+  };
   const ArcLength p = ArcLength::build(parabola).value();
   EXPECT_NEAR(p.total() / exact(2.0) - 1.0, 0.0, 1e-12);
-  for (double u : {0.1, 0.37, 0.5, 0.9}) EXPECT_NEAR(p.length_at(u) / exact(2 * u) - 1.0, 0.0, 1e-11);
+  for (double u : {0.1, 0.37, 0.5, 0.9})
+    EXPECT_NEAR(p.length_at(u) / exact(2 * u) - 1.0, 0.0, 1e-11);
 }
 
 TEST(ArcLength, InversionRoundTripsAndSamplesAtConstantSpeed) {
-  const Curve c = Curve::catmull_rom({{0, 0, 0}, {1, 2, 0}, {3, 2, 1}, {4, 0, 1}, {6, 1, -2}}, CatmullRomKind::kCentripetal).value();
+  const Curve c = Curve::catmull_rom({{0, 0, 0}, {1, 2, 0}, {3, 2, 1}, {4, 0, 1}, {6, 1, -2}},
+                                     CatmullRomKind::kCentripetal)
+                      .value();
   const ArcLength a = ArcLength::build(c).value();
   for (double u = 0.0; u <= 4.0; u += 0.0371) EXPECT_NEAR(a.parameter_at(a.length_at(u)), u, 1e-9);
   const auto u = a.uniform_parameters(101);
@@ -50,13 +57,15 @@ TEST(ArcLength, StationaryStretchesDoNotBreakInversion) {
   const Curve c = Curve::bezier({{0, 0, 0}, {0, 0, 0}, {1, 0, 0}, {1, 0, 0}}).value();
   const ArcLength a = ArcLength::build(c).value();
   EXPECT_NEAR(a.total(), 1.0, 1e-12);
-  for (double s : {0.0, 1e-6, 0.25, 0.5, 0.999999, 1.0}) EXPECT_NEAR(a.length_at(a.parameter_at(s)), s, 1e-11);
+  for (double s : {0.0, 1e-6, 0.25, 0.5, 0.999999, 1.0})
+    EXPECT_NEAR(a.length_at(a.parameter_at(s)), s, 1e-11);
 }
 
 TEST(Speed, ProfilesStartAtRestAndArrive) {
   const double L = 10.0;
   EXPECT_NEAR(distance_at(SineEaseInOut{.duration = 4.0}, 2.0, L), 5.0, 1e-14);
-  EXPECT_NEAR(distance_at(SineEaseInOut{.duration = 4.0}, 1.0, L), L * (1 - std::cos(math::kPi / 4)) / 2, 1e-14);
+  EXPECT_NEAR(distance_at(SineEaseInOut{.duration = 4.0}, 1.0, L),
+              L * (1 - std::cos(math::kPi / 4)) / 2, 1e-14);
   const ConstantAccelerationRamps ramps{.duration = 4.0, .accelerate = 1.0, .decelerate = 2.0};
   ASSERT_TRUE(validate(ramps));
   const double v = L / (4.0 - 1.5);  // cruise speed
@@ -71,7 +80,8 @@ TEST(Speed, ProfilesStartAtRestAndArrive) {
     EXPECT_NEAR(before, after, 1e-4);
   }
   EXPECT_NEAR((distance_at(ramps, 4.0, L) - distance_at(ramps, 4.0 - 1e-6, L)) / 1e-6, 0.0, 1e-4);
-  EXPECT_FALSE(validate(ConstantAccelerationRamps{.duration = 1.0, .accelerate = 0.8, .decelerate = 0.8}));
+  EXPECT_FALSE(
+      validate(ConstantAccelerationRamps{.duration = 1.0, .accelerate = 0.8, .decelerate = 0.8}));
   EXPECT_FALSE(validate(ConstantSpeed{.duration = 0.0}));
   // A keyed distance (fraction of the path), e.g. from a clip.
   curve::TrackDesc d;

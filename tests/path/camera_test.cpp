@@ -24,7 +24,8 @@ ArcLength wiggly_path() {
 
 std::vector<double> times(double duration, std::size_t n) {
   std::vector<double> t(n);
-  for (std::size_t i = 0; i < n; ++i) t[i] = duration * static_cast<double>(i) / static_cast<double>(n - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    t[i] = duration * static_cast<double>(i) / static_cast<double>(n - 1);
   return t;
 }
 
@@ -33,10 +34,12 @@ Vec3 axis(const CameraFrame& c, int i) { return c.frame.rotation.toRotationMatri
 TEST(Camera, AimsAtAFixedPointWithWorldUp) {
   const ArcLength path = line_path();
   const Vec3 target(3, 0, 0);
-  const auto frames = camera_frames(path, times(2, 21), ConstantSpeed{.duration = 2}, {.target = CoiFixed{target}}).value();
+  const auto frames =
+      camera_frames(path, times(2, 21), ConstantSpeed{.duration = 2}, {.target = CoiFixed{target}})
+          .value();
   for (const CameraFrame& c : frames) {
     EXPECT_VECTOR_NEAR(axis(c, 2), (target - c.frame.position).normalized(), 1e-12);
-    EXPECT_GT(axis(c, 1).z(), 0.0);                            // up is up
+    EXPECT_GT(axis(c, 1).z(), 0.0);                                         // up is up
     EXPECT_NEAR(axis(c, 0).cross(axis(c, 1)).dot(axis(c, 2)), 1.0, 1e-12);  // right-handed
     EXPECT_EQ(c.frame.flags, 0u);
     EXPECT_NEAR(c.horizontal_fov, 2 * std::atan(0.036 / 0.1), 1e-12);
@@ -48,7 +51,9 @@ TEST(Camera, DegenerateAimsNeverGiveNaN) {
   const ArcLength path = line_path();
   // Passing right under the COI (view along up) and through it (COI at the camera).
   for (const Vec3& target : {Vec3(0, 0, 5), Vec3(0, 0, 1)}) {
-    const auto frames = camera_frames(path, times(2, 21), ConstantSpeed{.duration = 2}, {.target = CoiFixed{target}}).value();
+    const auto frames = camera_frames(path, times(2, 21), ConstantSpeed{.duration = 2},
+                                      {.target = CoiFixed{target}})
+                            .value();
     std::uint32_t seen = 0;
     for (const CameraFrame& c : frames) {
       EXPECT_TRUE(c.frame.rotation.coeffs().allFinite());
@@ -64,8 +69,11 @@ TEST(Camera, BarycentreLookAheadIsSmootherThanOnePoint) {
   // points averages them out.
   const ArcLength path = wiggly_path();
   const auto t = times(10, 400);
-  const auto one = camera_frames(path, t, ConstantSpeed{.duration = 10}, {.target = CoiLookAhead{1.0}}).value();
-  const auto many = camera_frames(path, t, ConstantSpeed{.duration = 10}, {.target = CoiBarycentre{.count = 8, .spacing = 0.25}}).value();
+  const auto one =
+      camera_frames(path, t, ConstantSpeed{.duration = 10}, {.target = CoiLookAhead{1.0}}).value();
+  const auto many = camera_frames(path, t, ConstantSpeed{.duration = 10},
+                                  {.target = CoiBarycentre{.count = 8, .spacing = 0.25}})
+                        .value();
   std::vector<PathFrame> a, b;
   for (const auto& c : one) a.push_back(c.frame);
   for (const auto& c : many) b.push_back(c.frame);
@@ -77,7 +85,9 @@ TEST(Camera, SeparateCoiAndUpCurves) {
   const ArcLength path = line_path();
   const ArcLength coi = ArcLength::build(Curve::polyline({{2, -5, 1}, {2, 5, 1}}).value()).value();
   const ArcLength up = ArcLength::build(Curve::polyline({{0, -5, 3}, {0, 5, 3}}).value()).value();
-  const auto frames = camera_frames(path, times(1, 11), ConstantSpeed{.duration = 1}, {.target = CoiCurves{coi, up}}).value();
+  const auto frames = camera_frames(path, times(1, 11), ConstantSpeed{.duration = 1},
+                                    {.target = CoiCurves{coi, up}})
+                          .value();
   for (const CameraFrame& c : frames) {
     EXPECT_VECTOR_NEAR(axis(c, 2), Vec3::UnitX(), 1e-12);
     EXPECT_VECTOR_NEAR(axis(c, 1), Vec3::UnitZ(), 1e-12);
@@ -86,23 +96,28 @@ TEST(Camera, SeparateCoiAndUpCurves) {
 
 TEST(Camera, SequencesEaseBetweenFixedPoints) {
   const ArcLength path = line_path();
-  const CoiSequence seq{.points = {{5, 0, 1}, {-5, 0, 1}}, .switch_times = {1.0}, .transition = 0.5};
+  const CoiSequence seq{
+      .points = {{5, 0, 1}, {-5, 0, 1}}, .switch_times = {1.0}, .transition = 0.5};
   const std::vector<double> t{0.9, 1.0, 1.25, 1.5, 2.0};
   const auto frames = camera_frames(path, t, ConstantSpeed{.duration = 2}, {.target = seq}).value();
   EXPECT_VECTOR_NEAR(frames[0].centre_of_interest, Vec3(5, 0, 1), 1e-15);
   EXPECT_VECTOR_NEAR(frames[1].centre_of_interest, Vec3(5, 0, 1), 1e-15);
   EXPECT_VECTOR_NEAR(frames[2].centre_of_interest, Vec3(0, 0, 1), 1e-12);  // sine ease: halfway
   EXPECT_VECTOR_NEAR(frames[3].centre_of_interest, Vec3(-5, 0, 1), 1e-15);
-  EXPECT_FALSE(camera_frames(path, std::vector<double>{0.0}, ConstantSpeed{}, {.target = CoiSequence{.points = {{0, 0, 0}}, .switch_times = {1.0}}}));
+  EXPECT_FALSE(
+      camera_frames(path, std::vector<double>{0.0}, ConstantSpeed{},
+                    {.target = CoiSequence{.points = {{0, 0, 0}}, .switch_times = {1.0}}}));
 }
 
 TEST(Camera, AngularSpeedLimitAndTiltAndFocalTrack) {
   // Flying close past a fixed point: unlimited, the camera whips round.
-  const ArcLength path = ArcLength::build(Curve::polyline({{-5, 0.2, 0}, {5, 0.2, 0}}).value()).value();
+  const ArcLength path =
+      ArcLength::build(Curve::polyline({{-5, 0.2, 0}, {5, 0.2, 0}}).value()).value();
   const auto t = times(2, 201);
   curve::TrackDesc focal;
   focal.keys.resize(2);
-  focal.keys[0].time = 0, focal.keys[0].value = {0.035}, focal.keys[0].interpolation = curve::Interpolation::kLinear;
+  focal.keys[0].time = 0, focal.keys[0].value = {0.035},
+  focal.keys[0].interpolation = curve::Interpolation::kLinear;
   focal.keys[1].time = 2, focal.keys[1].value = {0.085};
   CameraOptions options{.target = CoiFixed{Vec3::Zero()}};
   const auto free = camera_frames(path, t, ConstantSpeed{.duration = 2}, options).value();
@@ -114,8 +129,11 @@ TEST(Camera, AngularSpeedLimitAndTiltAndFocalTrack) {
   bool flagged = false;
   for (std::size_t i = 1; i < t.size(); ++i) {
     const double dt = t[i] - t[i - 1];
-    fastest_free = std::max(fastest_free, free[i - 1].frame.rotation.angularDistance(free[i].frame.rotation) / dt);
-    fastest_limited = std::max(fastest_limited, limited[i - 1].frame.rotation.angularDistance(limited[i].frame.rotation) / dt);
+    fastest_free = std::max(
+        fastest_free, free[i - 1].frame.rotation.angularDistance(free[i].frame.rotation) / dt);
+    fastest_limited =
+        std::max(fastest_limited,
+                 limited[i - 1].frame.rotation.angularDistance(limited[i].frame.rotation) / dt);
     flagged = flagged || (limited[i].frame.flags & kFrameSpeedLimited) != 0;
   }
   EXPECT_GT(fastest_free, 10.0);

@@ -16,7 +16,8 @@ using math::Vec3;
 
 std::vector<double> uniform_s(const ArcLength& a, std::size_t n) {
   std::vector<double> s(n);
-  for (std::size_t i = 0; i < n; ++i) s[i] = a.total() * static_cast<double>(i) / static_cast<double>(n - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    s[i] = a.total() * static_cast<double>(i) / static_cast<double>(n - 1);
   return s;
 }
 
@@ -24,24 +25,30 @@ Vec3 axis(const PathFrame& f, int i) { return f.rotation.toRotationMatrix().col(
 
 TEST(Frenet, CircleHasTheClosedFormFrame) {
   const double r = 2.0;
-  const ArcLength a = ArcLength::build(Curve::arc(Vec3::Zero(), r, Vec3::UnitX(), Vec3::UnitY(), 3.0).value()).value();
+  const ArcLength a =
+      ArcLength::build(Curve::arc(Vec3::Zero(), r, Vec3::UnitX(), Vec3::UnitY(), 3.0).value())
+          .value();
   const auto frames = frenet_frames(a, uniform_s(a, 50));
   for (const PathFrame& f : frames) {
     const double angle = f.s / r;
     const Vec3 radial(std::cos(angle), std::sin(angle), 0.0);
     EXPECT_NEAR(f.curvature, 1.0 / r, 1e-12);
-    EXPECT_VECTOR_NEAR(axis(f, 2), Vec3(-std::sin(angle), std::cos(angle), 0), 1e-12);  // z: tangent
-    EXPECT_VECTOR_NEAR(axis(f, 0), Vec3::UnitZ(), 1e-12);                             // x: binormal
-    EXPECT_VECTOR_NEAR(axis(f, 1), radial, 1e-12);                                    // y = z × x = −N
+    EXPECT_VECTOR_NEAR(axis(f, 2), Vec3(-std::sin(angle), std::cos(angle), 0),
+                       1e-12);                             // z: tangent
+    EXPECT_VECTOR_NEAR(axis(f, 0), Vec3::UnitZ(), 1e-12);  // x: binormal
+    EXPECT_VECTOR_NEAR(axis(f, 1), radial, 1e-12);         // y = z × x = −N
     EXPECT_EQ(f.flags, 0u);
   }
 }
 
 TEST(Frenet, HelixHasConstantCurvatureAndItsKnownFrame) {
   // The exact helix (a cos u, a sin u, b u): κ = a / (a² + b²), and the Frenet frame is known in
-  // closed form: T = (−a sin u, a cos u, b)/c, N = −(cos u, sin u, 0), B = (b sin u, −b cos u, a)/c.
+  // closed form: T = (−a sin u, a cos u, b)/c, N = −(cos u, sin u, 0), B = (b sin u, −b cos u,
+  // a)/c.
   const double a = 1.0, b = 0.3, c = std::sqrt(a * a + b * b);
-  const Curve helix = Curve::helix(Vec3::Zero(), a, Vec3::UnitX(), Vec3::UnitY(), 2 * std::numbers::pi * b, 10.0).value();
+  const Curve helix =
+      Curve::helix(Vec3::Zero(), a, Vec3::UnitX(), Vec3::UnitY(), 2 * std::numbers::pi * b, 10.0)
+          .value();
   const ArcLength path = ArcLength::build(helix).value();
   EXPECT_NEAR(path.total(), 10.0 * c, 1e-9 * 10.0 * c);
   const auto frames = frenet_frames(path, uniform_s(path, 200));
@@ -49,8 +56,8 @@ TEST(Frenet, HelixHasConstantCurvatureAndItsKnownFrame) {
     const double u = f.u;
     EXPECT_NEAR(f.curvature, a / (c * c), 1e-12);
     EXPECT_VECTOR_NEAR(f.position, Vec3(a * std::cos(u), a * std::sin(u), b * u), 1e-12);
-    EXPECT_VECTOR_NEAR(axis(f, 2), Vec3(-a * std::sin(u), a * std::cos(u), b) / c, 1e-12);   // T
-    EXPECT_VECTOR_NEAR(axis(f, 1), Vec3(std::cos(u), std::sin(u), 0), 1e-12);               // −N, outwards
+    EXPECT_VECTOR_NEAR(axis(f, 2), Vec3(-a * std::sin(u), a * std::cos(u), b) / c, 1e-12);  // T
+    EXPECT_VECTOR_NEAR(axis(f, 1), Vec3(std::cos(u), std::sin(u), 0), 1e-12);  // −N, outwards
     EXPECT_VECTOR_NEAR(axis(f, 0), Vec3(b * std::sin(u), -b * std::cos(u), a) / c, 1e-12);  // B
     EXPECT_EQ(f.flags, 0u);
   }
@@ -66,9 +73,10 @@ TEST(Frenet, StraightSpansAreUndefinedAndInterpolatedAboutTheTangent) {
   // A quarter circle in the xy-plane, a straight line along +y, and a quarter circle turning up
   // out of that plane: the binormal must turn by 90° about the tangent across the straight span.
   const double w = std::sqrt(0.5);
-  const Curve path = Curve::nurbs(2, {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {1, 2, 0}, {1, 3, 0}, {1, 4, 0}, {1, 4, 1}},
-                                  {1, w, 1, 1, 1, w, 1}, {0, 0, 0, 1, 1, 2, 2, 3, 3, 3})
-                         .value();
+  const Curve path =
+      Curve::nurbs(2, {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {1, 2, 0}, {1, 3, 0}, {1, 4, 0}, {1, 4, 1}},
+                   {1, w, 1, 1, 1, w, 1}, {0, 0, 0, 1, 1, 2, 2, 3, 3, 3})
+          .value();
   const ArcLength a = ArcLength::build(path).value();
   const auto frames = frenet_frames(a, uniform_s(a, 400));
   std::size_t straight = 0;
@@ -79,10 +87,15 @@ TEST(Frenet, StraightSpansAreUndefinedAndInterpolatedAboutTheTangent) {
     EXPECT_VECTOR_NEAR(axis(f, 2), Vec3::UnitY(), 1e-9);  // the shared tangent
   }
   EXPECT_GT(straight, 50u);
-  const auto first = std::find_if(frames.begin(), frames.end(), [](const PathFrame& f) { return (f.flags & kFrameStraight) != 0; });
-  const auto last = std::find_if(frames.rbegin(), frames.rend(), [](const PathFrame& f) { return (f.flags & kFrameStraight) != 0; });
-  EXPECT_VECTOR_NEAR(axis(*(first - 1), 0), Vec3::UnitZ(), 1e-9);  // before the span: the first arc's binormal
-  EXPECT_VECTOR_NEAR(axis(*(last - 1), 0), Vec3::UnitX(), 1e-9);   // after it: the second arc's
+  const auto first = std::find_if(frames.begin(), frames.end(), [](const PathFrame& f) {
+    return (f.flags & kFrameStraight) != 0;
+  });
+  const auto last = std::find_if(frames.rbegin(), frames.rend(), [](const PathFrame& f) {
+    return (f.flags & kFrameStraight) != 0;
+  });
+  EXPECT_VECTOR_NEAR(axis(*(first - 1), 0), Vec3::UnitZ(),
+                     1e-9);  // before the span: the first arc's binormal
+  EXPECT_VECTOR_NEAR(axis(*(last - 1), 0), Vec3::UnitX(), 1e-9);  // after it: the second arc's
   // Through the span the frame turns smoothly about the tangent: no sample-to-sample jump.
   const FrameQuality q = measure_frames(frames);
   EXPECT_EQ(q.flips, 0u);
@@ -93,8 +106,8 @@ TEST(Frenet, StraightSpansAreUndefinedAndInterpolatedAboutTheTangent) {
 // join, where the curvature vector reverses.
 Curve two_circles(double r) {
   const double w = std::sqrt(0.5);
-  return Curve::nurbs(2, {{0, 0, 0}, {r, 0, 0}, {r, r, 0}, {r, 2 * r, 0}, {2 * r, 2 * r, 0}}, {1, w, 1, w, 1},
-                      {0, 0, 0, 1, 1, 2, 2, 2})
+  return Curve::nurbs(2, {{0, 0, 0}, {r, 0, 0}, {r, r, 0}, {r, 2 * r, 0}, {2 * r, 2 * r, 0}},
+                      {1, w, 1, w, 1}, {0, 0, 0, 1, 1, 2, 2, 2})
       .value();
 }
 
@@ -115,8 +128,8 @@ TEST(Frenet, FlipsOnTheTwoCirclePathWhereRmfDoesNot) {
   EXPECT_NEAR(rq.twist, 0.0, 1e-9);  // a planar path: no twist at all
 }
 
-// dr/du = −(r · dt/du) t, integrated by RK4 on a fine grid that steps onto the curve's breaks (where
-// the right-hand side may jump), against double reflection at 500 samples.
+// dr/du = −(r · dt/du) t, integrated by RK4 on a fine grid that steps onto the curve's breaks
+// (where the right-hand side may jump), against double reflection at 500 samples.
 double rmf_ode_mismatch(const Curve& c) {
   const ArcLength a = ArcLength::build(c).value();
   const auto s = uniform_s(a, 500);
@@ -135,7 +148,8 @@ double rmf_ode_mismatch(const Curve& c) {
     const double inside = 1e-12;
     double u = from;
     for (int k = 0; k < steps; ++k) {
-      const double u0 = std::max(u, from + inside), u1 = std::min(u + h, to - inside), um = u + h / 2;
+      const double u0 = std::max(u, from + inside), u1 = std::min(u + h, to - inside),
+                   um = u + h / 2;
       const Vec3 k1 = derivative(u0, r), k2 = derivative(um, r + h / 2 * k1);
       const Vec3 k3 = derivative(um, r + h / 2 * k2), k4 = derivative(u1, r + h * k3);
       r += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
@@ -176,7 +190,8 @@ TEST(Rmf, CloseTwistMakesClosedPathsClose) {
   std::vector<Vec3> pts;
   for (int i = 0; i < 12; ++i) {
     const double a = i * math::kTwoPi / 12;
-    pts.emplace_back(std::cos(a), std::sin(a), 0.5 * std::sin(a) + 0.4 * std::cos(3 * a) + 0.2 * std::sin(2 * a));
+    pts.emplace_back(std::cos(a), std::sin(a),
+                     0.5 * std::sin(a) + 0.4 * std::cos(3 * a) + 0.2 * std::sin(2 * a));
   }
   const Curve loop = Curve::catmull_rom(pts, CatmullRomKind::kCentripetal, true).value();
   const ArcLength a = ArcLength::build(loop).value();
@@ -198,7 +213,10 @@ namespace {
 
 TEST(Banking, LeansIntoTheTurnByTheCoordinatedTurnAngle) {
   const double r = 10.0, v = 5.0;
-  const ArcLength a = ArcLength::build(Curve::arc(math::Vec3::Zero(), r, math::Vec3::UnitX(), math::Vec3::UnitY(), 2.0).value()).value();
+  const ArcLength a =
+      ArcLength::build(
+          Curve::arc(math::Vec3::Zero(), r, math::Vec3::UnitX(), math::Vec3::UnitY(), 2.0).value())
+          .value();
   const auto s = uniform_s(a, 30);
   const std::vector<double> speeds(s.size(), v);
   const double phi = std::atan(v * v / (r * 9.81));
@@ -209,7 +227,8 @@ TEST(Banking, LeansIntoTheTurnByTheCoordinatedTurnAngle) {
       const math::Vec3 inwards = -f.position / r;
       EXPECT_NEAR(axis(f, 1).dot(math::Vec3::UnitZ()), std::cos(phi), 1e-9);
       EXPECT_NEAR(axis(f, 1).dot(inwards), gain * std::sin(phi), 1e-9);
-      EXPECT_VECTOR_NEAR(axis(f, 2), (a.curve().evaluate(f.u).d1.normalized()), 1e-12);  // still forward
+      EXPECT_VECTOR_NEAR(axis(f, 2), (a.curve().evaluate(f.u).d1.normalized()),
+                         1e-12);  // still forward
     }
   }
   // The limit caps it; smoothing spreads the step where the turn reverses.

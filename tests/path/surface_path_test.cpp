@@ -15,23 +15,28 @@ namespace {
 using math::Vec3;
 constexpr double kPi = std::numbers::pi;
 
-// An icosphere of radius r: the icosahedron subdivided `levels` times, vertices pushed onto the sphere.
+// An icosphere of radius r: the icosahedron subdivided `levels` times, vertices pushed onto the
+// sphere.
 SurfaceMesh icosphere(int levels, double r = 1.0) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   TriangleMeshDesc d;
-  for (const Vec3& v : {Vec3(-1, t, 0), Vec3(1, t, 0), Vec3(-1, -t, 0), Vec3(1, -t, 0), Vec3(0, -1, t), Vec3(0, 1, t),
-                        Vec3(0, -1, -t), Vec3(0, 1, -t), Vec3(t, 0, -1), Vec3(t, 0, 1), Vec3(-t, 0, -1), Vec3(-t, 0, 1)})
+  for (const Vec3& v : {Vec3(-1, t, 0), Vec3(1, t, 0), Vec3(-1, -t, 0), Vec3(1, -t, 0),
+                        Vec3(0, -1, t), Vec3(0, 1, t), Vec3(0, -1, -t), Vec3(0, 1, -t),
+                        Vec3(t, 0, -1), Vec3(t, 0, 1), Vec3(-t, 0, -1), Vec3(-t, 0, 1)})
     d.vertices.push_back(v.normalized());
-  d.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8},   {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-                 {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  d.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
   for (int level = 0; level < levels; ++level) {
     std::map<std::pair<int, int>, int> midpoint;
     auto mid = [&](int a, int b) {
       const auto key = std::minmax(a, b);
       auto it = midpoint.find(key);
       if (it != midpoint.end()) return it->second;
-      d.vertices.push_back((d.vertices[static_cast<std::size_t>(a)] + d.vertices[static_cast<std::size_t>(b)]).normalized());
+      d.vertices.push_back(
+          (d.vertices[static_cast<std::size_t>(a)] + d.vertices[static_cast<std::size_t>(b)])
+              .normalized());
       const int id = static_cast<int>(d.vertices.size()) - 1;
       midpoint.emplace(key, id);
       return id;
@@ -60,7 +65,8 @@ SurfaceMesh cylinder(int sides, int rings, double r, double h) {
     }
   for (int j = 0; j < rings; ++j)
     for (int i = 0; i < sides; ++i) {
-      const int v00 = j * sides + i, v10 = j * sides + (i + 1) % sides, v01 = v00 + sides, v11 = v10 + sides;
+      const int v00 = j * sides + i, v10 = j * sides + (i + 1) % sides, v01 = v00 + sides,
+                v11 = v10 + sides;
       d.triangles.push_back({v00, v10, v11});
       d.triangles.push_back({v00, v11, v01});
     }
@@ -82,7 +88,8 @@ void expect_on_surface(const SurfaceMesh& mesh, const SurfacePath& path, double 
 }
 
 TEST(SurfaceMesh, RejectsBrokenMeshesWithReasons) {
-  TriangleMeshDesc d{{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0)}, {{0, 1, 2}, {1, 3, 2}}};
+  TriangleMeshDesc d{{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0)},
+                     {{0, 1, 2}, {1, 3, 2}}};
   ASSERT_TRUE(SurfaceMesh::build(d).has_value());
   auto bad = d;
   bad.triangles[1] = {1, 3, 9};
@@ -110,7 +117,8 @@ TEST(SurfacePath, RefusesEndPointsBeyondTheSpanOfAMesh) {
   const SurfaceMesh m = icosphere(1);
   const Vec3 near(0, 0, 1), far(1e200, 0, 0), nan(std::nan(""), 0, 0);
   for (const Vec3& bad : {far, nan}) {
-    for (SurfaceMethod method : {SurfaceMethod::kPlane, SurfaceMethod::kValley, SurfaceMethod::kGeodesic}) {
+    for (SurfaceMethod method :
+         {SurfaceMethod::kPlane, SurfaceMethod::kValley, SurfaceMethod::kGeodesic}) {
       const auto p = surface_path(m, near, bad, method);
       ASSERT_FALSE(p.has_value());
       EXPECT_EQ(p.error().code, core::ErrorCode::kInvalidArgument);
@@ -144,15 +152,21 @@ TEST(SurfaceMesh, AdjacencyFansAndNormalsOnAClosedSphere) {
 }
 
 TEST(SurfaceMesh, ClosestPointAndHeightField) {
-  HeightField field{.columns = 3, .rows = 2, .origin = {1, 2}, .spacing = {0.5, 1.0}, .heights = {0, 1, 2, 0, 1, 2}};
+  HeightField field{.columns = 3,
+                    .rows = 2,
+                    .origin = {1, 2},
+                    .spacing = {0.5, 1.0},
+                    .heights = {0, 1, 2, 0, 1, 2}};
   const SurfaceMesh m = height_field_mesh(field).value();
   EXPECT_EQ(m.face_count(), 4);
-  // The ramp z = 2 (x − 1): the foot of (1.5, 2.5, 0.5) along the normal (2, 0, −1)/√5 is (1.3, 2.5, 0.6).
+  // The ramp z = 2 (x − 1): the foot of (1.5, 2.5, 0.5) along the normal (2, 0, −1)/√5 is
+  // (1.3, 2.5, 0.6).
   const ClosestPoint c = closest_point(m, Vec3(1.5, 2.5, 0.5));
   EXPECT_NEAR((c.position - Vec3(1.3, 2.5, 0.6)).norm(), 0.0, 1e-12);
   EXPECT_NEAR(c.distance, 0.5 / std::sqrt(5.0), 1e-12);
   // Beyond the edge x = 2 the closest point is on the edge.
-  EXPECT_NEAR((closest_point(m, Vec3(3.0, 2.5, 2.0)).position - Vec3(2.0, 2.5, 2.0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((closest_point(m, Vec3(3.0, 2.5, 2.0)).position - Vec3(2.0, 2.5, 2.0)).norm(), 0.0,
+              1e-12);
   field.heights.pop_back();
   EXPECT_FALSE(height_field_mesh(field).has_value());
 }
@@ -227,19 +241,23 @@ TEST(PlaneSlicePath, CutsAPrismAlongItsPolygon) {
 // On a sphere the plane through A, B and the mean normal holds the centre: a great circle.
 TEST(PlaneSlicePath, FollowsTheGreatCircleOnASphere) {
   const SurfaceMesh m = icosphere(4, 2.0);
-  const Vec3 a = 2.0 * Vec3(0.3, -0.8, 0.5).normalized(), b = 2.0 * Vec3(-0.6, 0.2, 0.7).normalized();
+  const Vec3 a = 2.0 * Vec3(0.3, -0.8, 0.5).normalized(),
+             b = 2.0 * Vec3(-0.6, 0.2, 0.7).normalized();
   const auto path = plane_slice_path(m, a, b);
   ASSERT_TRUE(path.has_value()) << path.error().message;
   const auto& pa = path->points.front().position;
   const auto& pb = path->points.back().position;
-  const Vec3 n = (pb - pa).cross(path->points.front().normal + path->points.back().normal).normalized();
-  for (const auto& p : path->points) EXPECT_NEAR(n.dot(p.position - pa), 0.0, 1e-12);  // in the plane
-  EXPECT_NEAR(std::abs(n.dot(pa)), 0.0, 5e-3);  // and the plane nearly through the centre
+  const Vec3 n =
+      (pb - pa).cross(path->points.front().normal + path->points.back().normal).normalized();
+  for (const auto& p : path->points)
+    EXPECT_NEAR(n.dot(p.position - pa), 0.0, 1e-12);  // in the plane
+  EXPECT_NEAR(std::abs(n.dot(pa)), 0.0, 5e-3);        // and the plane nearly through the centre
   EXPECT_NEAR(path->length, 2.0 * std::acos(a.normalized().dot(b.normalized())), 1e-2);
 }
 
 // A flat 10 × 10 square with a slot cut from x = 4 to 6, y = 0 to 8: the straight slice from
-// (2, 1) to (8, 1) runs into the slot both ways; the geodesic goes round the slot's two top corners.
+// (2, 1) to (8, 1) runs into the slot both ways; the geodesic goes round the slot's two top
+// corners.
 SurfaceMesh slotted_square() {
   TriangleMeshDesc d;
   for (int y = 0; y <= 10; ++y)
@@ -274,15 +292,21 @@ TEST(GeodesicPath, BendsRoundBoundaryCornersExactly) {
   }
   EXPECT_TRUE(corner_a && corner_b);
   // Unreachable: a second, separate square.
-  TriangleMeshDesc two{{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(5, 0, 0), Vec3(6, 0, 0), Vec3(5, 1, 0)},
-                       {{0, 1, 2}, {3, 4, 5}}};
-  const auto none = geodesic_path(SurfaceMesh::build(two).value(), Vec3(0.2, 0.2, 0), Vec3(5.2, 0.2, 0));
+  TriangleMeshDesc two{
+      {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(5, 0, 0), Vec3(6, 0, 0), Vec3(5, 1, 0)},
+      {{0, 1, 2}, {3, 4, 5}}};
+  const auto none =
+      geodesic_path(SurfaceMesh::build(two).value(), Vec3(0.2, 0.2, 0), Vec3(5.2, 0.2, 0));
   ASSERT_FALSE(none.has_value());
   EXPECT_NE(none.error().message.find("not connected"), std::string::npos);
 }
 
 TEST(ValleyPath, IsTheStraightLineOnAFlatPlaneAndDescendsIntoATrough) {
-  HeightField flat{.columns = 21, .rows = 21, .origin = {0, 0}, .spacing = {0.1, 0.1}, .heights = std::vector<double>(441, 0.0)};
+  HeightField flat{.columns = 21,
+                   .rows = 21,
+                   .origin = {0, 0},
+                   .spacing = {0.1, 0.1},
+                   .heights = std::vector<double>(441, 0.0)};
   const SurfaceMesh plane = height_field_mesh(flat).value();
   const auto straight = valley_path(plane, Vec3(0.1, 0.2, 0), Vec3(1.7, 1.3, 0));
   ASSERT_TRUE(straight.has_value()) << straight.error().message;
@@ -300,7 +324,8 @@ TEST(ValleyPath, IsTheStraightLineOnAFlatPlaneAndDescendsIntoATrough) {
   double lowest = 1e9;
   for (const auto& p : valley->points) lowest = std::min(lowest, p.position.z());
   EXPECT_LT(lowest, 0.5 * 0.36);  // well below the ends' height 0.36
-  for (const auto& p : slice->points) EXPECT_NEAR(p.position.y(), 1.6, 1e-12);  // the slice stays level
+  for (const auto& p : slice->points)
+    EXPECT_NEAR(p.position.y(), 1.6, 1e-12);  // the slice stays level
   expect_on_surface(m, *valley, 1e-12);
   EXPECT_NEAR(valley->points.back().position.x(), 1.8, 1e-12);
 }
@@ -314,8 +339,8 @@ TEST(GeodesicPath, IsNoLongerThanTheOtherMethodsOnABumpyTerrain) {
       field.heights.push_back(0.2 * std::sin(2.7 * c * 0.05) * std::cos(3.1 * r * 0.05) +
                               0.05 * std::sin(11.0 * c * 0.05 + 5.0 * r * 0.05));
   const SurfaceMesh m = height_field_mesh(field).value();
-  for (const auto& [from, to] : std::vector<std::pair<Vec3, Vec3>>{{Vec3(0.1, 0.2, 0), Vec3(2.9, 2.7, 0)},
-                                                                  {Vec3(0.3, 2.8, 0), Vec3(2.6, 0.4, 0)}}) {
+  for (const auto& [from, to] : std::vector<std::pair<Vec3, Vec3>>{
+           {Vec3(0.1, 0.2, 0), Vec3(2.9, 2.7, 0)}, {Vec3(0.3, 2.8, 0), Vec3(2.6, 0.4, 0)}}) {
     const auto geodesic = geodesic_path(m, from, to);
     ASSERT_TRUE(geodesic.has_value()) << geodesic.error().message;
     expect_on_surface(m, *geodesic, 1e-12);
@@ -324,7 +349,8 @@ TEST(GeodesicPath, IsNoLongerThanTheOtherMethodsOnABumpyTerrain) {
         EXPECT_LE(geodesic->length, other->length + 1e-12);
       }
     }
-    EXPECT_GE(geodesic->length, (geodesic->points.back().position - geodesic->points.front().position).norm());
+    EXPECT_GE(geodesic->length,
+              (geodesic->points.back().position - geodesic->points.front().position).norm());
   }
 }
 

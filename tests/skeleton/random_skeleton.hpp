@@ -22,7 +22,8 @@ inline int random_int(math::SplitMix64& rng, int lo, int hi) {  // [lo, hi]
   return lo + static_cast<int>(rng.next() % static_cast<std::uint64_t>(hi - lo + 1));
 }
 
-inline skeleton::SkeletonDesc random_skeleton(std::uint64_t seed, RandomSkeletonOptions options = {}) {
+inline skeleton::SkeletonDesc random_skeleton(std::uint64_t seed,
+                                              RandomSkeletonOptions options = {}) {
   using namespace skeleton;
   math::SplitMix64 rng(seed);
   const auto u = [&](math::SplitMix64& r) { return r.uniform(-1.0, 1.0); };
@@ -36,12 +37,17 @@ inline skeleton::SkeletonDesc random_skeleton(std::uint64_t seed, RandomSkeleton
     j.offset.rotation = math::random_rotation(rng);
     const int kind = random_int(rng, 0, options.balls ? 6 : 3);
     switch (kind) {
-      case 0: j.articulation = RevoluteJoint{random_unit(rng)}; break;
-      case 1: j.articulation = PrismaticJoint{random_unit(rng)}; break;
+      case 0:
+        j.articulation = RevoluteJoint{random_unit(rng)};
+        break;
+      case 1:
+        j.articulation = PrismaticJoint{random_unit(rng)};
+        break;
       case 2: {
         ChannelJoint c;
-        c.channels = {Channel::translation(math::Vec3::UnitX()), Channel::rotation(math::Vec3::UnitZ()),
-                      Channel::rotation(-math::Vec3::UnitX()), Channel::rotation(math::Vec3::UnitY())};
+        c.channels = {
+            Channel::translation(math::Vec3::UnitX()), Channel::rotation(math::Vec3::UnitZ()),
+            Channel::rotation(-math::Vec3::UnitX()), Channel::rotation(math::Vec3::UnitY())};
         j.articulation = c;
         break;
       }
@@ -51,9 +57,15 @@ inline skeleton::SkeletonDesc random_skeleton(std::uint64_t seed, RandomSkeleton
         j.articulation = c;
         break;
       }
-      case 4: j.articulation = BallJoint{}; break;
-      case 5: j.articulation = FreeJoint{}; break;
-      default: j.articulation = FixedJoint{}; break;
+      case 4:
+        j.articulation = BallJoint{};
+        break;
+      case 5:
+        j.articulation = FreeJoint{};
+        break;
+      default:
+        j.articulation = FixedJoint{};
+        break;
     }
     if (options.before_offset && random_int(rng, 0, 3) == 0) {
       j.placement = ArticulationPlacement::kBeforeOffset;
@@ -72,8 +84,10 @@ inline std::vector<double> random_pose(const skeleton::Skeleton& s, std::uint64_
     const skeleton::JointId j{static_cast<std::int32_t>(k)};
     const auto at = static_cast<std::size_t>(s.position_begin(j));
     std::size_t r = at;
-    if (std::holds_alternative<skeleton::FreeJoint>(s.joint(j).articulation)) r = at + 3;
-    else if (!std::holds_alternative<skeleton::BallJoint>(s.joint(j).articulation)) continue;
+    if (std::holds_alternative<skeleton::FreeJoint>(s.joint(j).articulation))
+      r = at + 3;
+    else if (!std::holds_alternative<skeleton::BallJoint>(s.joint(j).articulation))
+      continue;
     const math::Quat qr = math::random_rotation(rng);
     q[r] = qr.w();
     q[r + 1] = qr.x();

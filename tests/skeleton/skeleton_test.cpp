@@ -3,16 +3,18 @@
 
 #include <gtest/gtest.h>
 
+#include "kinema_test/matchers.hpp"
+#include "random_skeleton.hpp"
+
 #include "kinema/skeleton/edit.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/pose.hpp"
-#include "kinema_test/matchers.hpp"
-#include "random_skeleton.hpp"
 
 namespace kinema::skeleton {
 namespace {
 
-JointDesc joint(std::string name, std::string parent, math::Vec3 offset, Articulation a = FixedJoint{}) {
+JointDesc joint(std::string name, std::string parent, math::Vec3 offset,
+                Articulation a = FixedJoint{}) {
   JointDesc j;
   j.name = std::move(name);
   j.parent = std::move(parent);
@@ -22,7 +24,8 @@ JointDesc joint(std::string name, std::string parent, math::Vec3 offset, Articul
 }
 
 ChannelJoint zxy() {
-  return ChannelJoint{{Channel::rotation(math::Vec3::UnitZ()), Channel::rotation(math::Vec3::UnitX()),
+  return ChannelJoint{{Channel::rotation(math::Vec3::UnitZ()),
+                       Channel::rotation(math::Vec3::UnitX()),
                        Channel::rotation(math::Vec3::UnitY())}};
 }
 
@@ -73,8 +76,10 @@ TEST(Skeleton, BuildsDepthFirstWithLayoutAndQueries) {
   EXPECT_EQ(s->dof_name(3), "elbow");
   EXPECT_EQ(s->dof_name(5), "hand/Xrotation");
   EXPECT_DOUBLE_EQ(s->bone_length(JointId{1}), 0.3);
-  EXPECT_EQ(s->chain(JointId{3}, JointId{0}), (std::vector<JointId>{JointId{3}, JointId{2}, JointId{1}, JointId{0}}));
-  EXPECT_EQ(s->chain(JointId{1}, JointId{3}), (std::vector<JointId>{JointId{1}, JointId{2}, JointId{3}}));
+  EXPECT_EQ(s->chain(JointId{3}, JointId{0}),
+            (std::vector<JointId>{JointId{3}, JointId{2}, JointId{1}, JointId{0}}));
+  EXPECT_EQ(s->chain(JointId{1}, JointId{3}),
+            (std::vector<JointId>{JointId{1}, JointId{2}, JointId{3}}));
   EXPECT_TRUE(s->chain(JointId{3}, JointId{4}).empty());
   EXPECT_EQ(s->subtree_mask(JointId{1}), (std::vector<bool>{false, true, true, true, false}));
   EXPECT_TRUE(s->is_ancestor(JointId{0}, JointId{3}));
@@ -82,7 +87,8 @@ TEST(Skeleton, BuildsDepthFirstWithLayoutAndQueries) {
   // Building the built description gives the same order.
   const auto again = Skeleton::build(s->description());
   ASSERT_TRUE(again.has_value());
-  for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(again->name(JointId{static_cast<int>(k)}), s->name(JointId{static_cast<int>(k)}));
+  for (std::size_t k = 0; k < 5; ++k)
+    EXPECT_EQ(again->name(JointId{static_cast<int>(k)}), s->name(JointId{static_cast<int>(k)}));
 }
 
 TEST(Skeleton, RejectsBrokenDescriptionsSayingWhy) {
@@ -129,21 +135,25 @@ TEST(Skeleton, RejectsBrokenDescriptionsSayingWhy) {
 }
 
 // World shape (every joint relative to `anchor`) of a pose.
-std::map<std::string, math::RigidTransform> shape(const Skeleton& s, std::span<const double> q, const std::string& anchor) {
+std::map<std::string, math::RigidTransform> shape(const Skeleton& s, std::span<const double> q,
+                                                  const std::string& anchor) {
   std::vector<math::RigidTransform> world(s.joint_count());
   forward_kinematics(s, q, world);
   const math::RigidTransform anchor_from_world = world[s.find(anchor).index()].inverse();
   std::map<std::string, math::RigidTransform> out;
-  for (std::size_t k = 0; k < world.size(); ++k) out[s.name(JointId{static_cast<int>(k)})] = anchor_from_world * world[k];
+  for (std::size_t k = 0; k < world.size(); ++k)
+    out[s.name(JointId{static_cast<int>(k)})] = anchor_from_world * world[k];
   return out;
 }
 
 TEST(Skeleton, RerootKeepsTheShapeOfAnyPose) {
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     auto desc = test::random_skeleton(seed, {.joints = 10, .balls = false});
-    // Re-rooting through a joint mixing translation and rotation channels is refused; use rotations.
+    // Re-rooting through a joint mixing translation and rotation channels is refused; use
+    // rotations.
     for (auto& j : desc.joints) {
-      if (auto* c = std::get_if<ChannelJoint>(&j.articulation)) c->channels.erase(c->channels.begin());
+      if (auto* c = std::get_if<ChannelJoint>(&j.articulation))
+        c->channels.erase(c->channels.begin());
     }
     const auto s = Skeleton::build(desc);
     ASSERT_TRUE(s.has_value());
@@ -161,7 +171,9 @@ TEST(Skeleton, RerootKeepsTheShapeOfAnyPose) {
     std::map<std::string, std::vector<double>> values;
     for (std::size_t k = 0; k < s->joint_count(); ++k) {
       const JointId j{static_cast<int>(k)};
-      values[s->name(j)] = std::vector<double>(q.begin() + s->position_begin(j), q.begin() + s->position_begin(j) + s->position_count(j));
+      values[s->name(j)] =
+          std::vector<double>(q.begin() + s->position_begin(j),
+                              q.begin() + s->position_begin(j) + s->position_count(j));
     }
     std::map<std::string, std::vector<double>> moved = values;
     for (std::size_t i = 0; i + 1 < path.size(); ++i) {
@@ -176,11 +188,13 @@ TEST(Skeleton, RerootKeepsTheShapeOfAnyPose) {
       ASSERT_EQ(static_cast<int>(v.size()), r->position_count(j)) << r->name(j);
       std::copy(v.begin(), v.end(), q2.begin() + r->position_begin(j));
     }
-    // The old root's articulation now moves the whole figure; compare shapes relative to the new root.
+    // The old root's articulation now moves the whole figure; compare shapes relative to the new
+    // root.
     auto a = shape(*s, q, new_root);
     auto b = shape(*r, q2, new_root);
     for (const auto& [name, t] : a) {
-      EXPECT_LT(math::translation_distance(t, b[name]), 1e-9) << "seed " << seed << " joint " << name;
+      EXPECT_LT(math::translation_distance(t, b[name]), 1e-9)
+          << "seed " << seed << " joint " << name;
       EXPECT_LT(math::rotation_distance(t, b[name]), 1e-9) << "seed " << seed << " joint " << name;
     }
   }
@@ -189,7 +203,7 @@ TEST(Skeleton, RerootKeepsTheShapeOfAnyPose) {
 TEST(Skeleton, RerootRefusesWhatItCannotInvert) {
   auto d = scrambled_arm();
   EXPECT_TRUE(reroot(d, "hand").has_value());  // the shoulder's ball moves to the new root
-  d.joints[1].articulation = BallJoint{};       // but a ball on the reversed path cannot be undone
+  d.joints[1].articulation = BallJoint{};      // but a ball on the reversed path cannot be undone
   auto r = reroot(d, "hand");
   ASSERT_FALSE(r.has_value());
   EXPECT_EQ(r.error().code, core::ErrorCode::kUnsupported);

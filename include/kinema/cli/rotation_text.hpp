@@ -36,12 +36,13 @@ struct RotationFormat {
 /// the offending field: wrong count, not a number, not finite, a zero quaternion or axis, a matrix
 /// that is not a rotation (‖RᵀR − I‖ > 1e-6 or det < 0). No location is attached; the caller adds
 /// the line number.
-[[nodiscard]] core::Result<math::Quat> parse_rotation(std::string_view line, const RotationFormat& format,
-                                                      bool degrees);
+[[nodiscard]] core::Result<math::Quat> parse_rotation(std::string_view line,
+                                                      const RotationFormat& format, bool degrees);
 
 /// Formats a rotation in `format`, numbers separated by one space, 17 significant digits.
 /// Quaternions are printed with w ≥ 0.
-[[nodiscard]] std::string format_rotation(const math::Quat& q, const RotationFormat& format, bool degrees);
+[[nodiscard]] std::string format_rotation(const math::Quat& q, const RotationFormat& format,
+                                          bool degrees);
 
 /// Formats numbers with 17 significant digits, separated by single spaces.
 [[nodiscard]] std::string format_numbers(std::span<const double> values);

@@ -28,11 +28,11 @@ void assertion_failed(const AssertionSite& site, std::string_view message);
 
 }  // namespace kinema::core
 
-#define KINEMA_ASSERT(cond, message)                                                        \
-  do {                                                                                      \
-    if (!(cond)) [[unlikely]] {                                                             \
-      ::kinema::core::assertion_failed({#cond, __FILE__, __LINE__, __func__}, (message));    \
-    }                                                                                       \
+#define KINEMA_ASSERT(cond, message)                                                      \
+  do {                                                                                    \
+    if (!(cond)) [[unlikely]] {                                                           \
+      ::kinema::core::assertion_failed({#cond, __FILE__, __LINE__, __func__}, (message)); \
+    }                                                                                     \
   } while (false)
 
 #ifdef NDEBUG

@@ -25,10 +25,10 @@ enum class ErrorCode : std::uint8_t {
 /// Where in an input an error was found. Every field is optional: an empty file name, a line of 0
 /// and a byte offset of -1 mean "not known".
 struct SourceLocation {
-  std::string file;              ///< File name or a label such as "<stdin>".
-  std::int64_t line = 0;         ///< 1-based line number; 0 if not applicable.
-  std::int64_t column = 0;       ///< 1-based column; 0 if not known.
-  std::int64_t byte_offset = -1; ///< 0-based byte offset in a binary input; -1 if not known.
+  std::string file;               ///< File name or a label such as "<stdin>".
+  std::int64_t line = 0;          ///< 1-based line number; 0 if not applicable.
+  std::int64_t column = 0;        ///< 1-based column; 0 if not known.
+  std::int64_t byte_offset = -1;  ///< 0-based byte offset in a binary input; -1 if not known.
 
   /// True when no field is set.
   [[nodiscard]] bool empty() const noexcept {
@@ -41,8 +41,8 @@ struct SourceLocation {
 /// A failure caused by input: a code, one human sentence and a location.
 struct Error {
   ErrorCode code = ErrorCode::kInvalidArgument;
-  std::string message;     ///< One sentence, no trailing newline, no location inside.
-  SourceLocation location; ///< Where; may be empty.
+  std::string message;      ///< One sentence, no trailing newline, no location inside.
+  SourceLocation location;  ///< Where; may be empty.
 
   /// One line: "<location>: <message>", or just the message when the location is empty.
   [[nodiscard]] std::string to_string() const;

@@ -20,6 +20,7 @@ namespace kinema::core {
 /// Writes `contents` to a temporary file beside `path` and renames it over `path` (atomic on
 /// POSIX file systems: readers see the old file or the new one, never a mix). On failure the
 /// temporary file is removed and `path` is untouched. Fails with kIo naming the path.
-[[nodiscard]] Result<void> write_file_atomic(const std::filesystem::path& path, std::string_view contents);
+[[nodiscard]] Result<void> write_file_atomic(const std::filesystem::path& path,
+                                             std::string_view contents);
 
 }  // namespace kinema::core

@@ -37,8 +37,8 @@ struct ImageView {
   [[nodiscard]] bool valid() const noexcept {
     if (width < 0 || height < 0) return false;
     if (width == 0 || height == 0) return true;
-    return data != nullptr &&
-           stride_bytes >= static_cast<std::ptrdiff_t>(width) * static_cast<std::ptrdiff_t>(sizeof(Pixel));
+    return data != nullptr && stride_bytes >= static_cast<std::ptrdiff_t>(width) *
+                                                  static_cast<std::ptrdiff_t>(sizeof(Pixel));
   }
 };
 
@@ -58,7 +58,9 @@ struct Image {
     KINEMA_ASSERT(w >= 0 && h >= 0, "negative image size");
     pixels.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), value);
   }
-  [[nodiscard]] Pixel* row(int y) noexcept { return pixels.data() + static_cast<std::size_t>(y) * width; }
+  [[nodiscard]] Pixel* row(int y) noexcept {
+    return pixels.data() + static_cast<std::size_t>(y) * width;
+  }
   [[nodiscard]] const Pixel* row(int y) const noexcept {
     return pixels.data() + static_cast<std::size_t>(y) * width;
   }
@@ -72,7 +74,8 @@ struct Image {
   }
   /// A view of the whole image, valid while this image lives and is not resized.
   [[nodiscard]] ImageView<Pixel> view() const noexcept {
-    return {pixels.data(), width, height, static_cast<std::ptrdiff_t>(width) * static_cast<std::ptrdiff_t>(sizeof(Pixel))};
+    return {pixels.data(), width, height,
+            static_cast<std::ptrdiff_t>(width) * static_cast<std::ptrdiff_t>(sizeof(Pixel))};
   }
 };
 

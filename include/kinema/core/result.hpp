@@ -40,7 +40,9 @@ class [[nodiscard]] Result {
   [[nodiscard]] const T* operator->() const { return &value(); }
 
   /// The value, or `fallback` on failure.
-  [[nodiscard]] T value_or(T fallback) const& { return has_value() ? value() : std::move(fallback); }
+  [[nodiscard]] T value_or(T fallback) const& {
+    return has_value() ? value() : std::move(fallback);
+  }
 
   /// The error. Precondition: !has_value().
   [[nodiscard]] const Error& error() const& {
@@ -51,13 +53,12 @@ class [[nodiscard]] Result {
  private:
   // The value's address; a contract violation if there is none. Should the installed handler
   // return, abort: there is no value to hand out.
-  [[nodiscard]] T* checked() {
-    return const_cast<T*>(static_cast<const Result*>(this)->checked());
-  }
+  [[nodiscard]] T* checked() { return const_cast<T*>(static_cast<const Result*>(this)->checked()); }
   [[nodiscard]] const T* checked() const {
     const T* v = std::get_if<0>(&state_);
     if (v == nullptr) [[unlikely]] {
-      KINEMA_ASSERT(v != nullptr, "Result::value() called on an error: " + error_unchecked().message);
+      KINEMA_ASSERT(v != nullptr,
+                    "Result::value() called on an error: " + error_unchecked().message);
       std::abort();
     }
     return v;
@@ -75,7 +76,8 @@ template <>
 class [[nodiscard]] Result<void> {
  public:
   Result() = default;
-  Result(Error error) : error_(std::move(error)), failed_(true) {}  // NOLINT(google-explicit-constructor)
+  Result(Error error)
+      : error_(std::move(error)), failed_(true) {}  // NOLINT(google-explicit-constructor)
 
   [[nodiscard]] bool has_value() const noexcept { return !failed_; }
   [[nodiscard]] explicit operator bool() const noexcept { return has_value(); }
@@ -95,8 +97,8 @@ class [[nodiscard]] Result<void> {
 }  // namespace kinema::core
 
 /// Evaluates a Result expression; on error returns the error from the enclosing function.
-#define KINEMA_TRY(expr)                                  \
-  do {                                                    \
-    auto&& kinema_try_result_ = (expr);                   \
+#define KINEMA_TRY(expr)                                        \
+  do {                                                          \
+    auto&& kinema_try_result_ = (expr);                         \
     if (!kinema_try_result_) return kinema_try_result_.error(); \
   } while (false)

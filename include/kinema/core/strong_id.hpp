@@ -27,7 +27,9 @@ class StrongId {
   /// The raw index. Meaningful only when valid().
   [[nodiscard]] constexpr Rep value() const noexcept { return value_; }
   /// The index as size_t, for subscripting a container. Precondition: valid().
-  [[nodiscard]] constexpr std::size_t index() const noexcept { return static_cast<std::size_t>(value_); }
+  [[nodiscard]] constexpr std::size_t index() const noexcept {
+    return static_cast<std::size_t>(value_);
+  }
   [[nodiscard]] constexpr bool valid() const noexcept { return value_ != kInvalid; }
 
   friend constexpr auto operator<=>(StrongId, StrongId) noexcept = default;

@@ -23,8 +23,8 @@ struct BakeOptions {
 /// The sample times of `options` for a source of `duration` seconds at `default_rate` fps.
 /// Fails (kInvalidArgument) on a non-positive or non-finite rate, an empty or inverted range, or
 /// more than 10⁸ samples.
-[[nodiscard]] core::Result<std::vector<double>> bake_times(const BakeOptions& options, double duration,
-                                                           double default_rate);
+[[nodiscard]] core::Result<std::vector<double>> bake_times(const BakeOptions& options,
+                                                           double duration, double default_rate);
 
 /// Resamples every track of `clip`. The result has the same targets, types and colour options,
 /// constant extrapolation, the clip's name and the new rate. Fails as bake_times does.

@@ -78,7 +78,8 @@ class Clip {
 
   /// Every track at clip time t (seconds) into `values` (layout().size() doubles), with one cursor
   /// per track (`cursors.size() == tracks().size()`; preconditions). No allocation.
-  void evaluate(double t, std::span<double> values, std::span<SegmentCursor> cursors) const noexcept;
+  void evaluate(double t, std::span<double> values,
+                std::span<SegmentCursor> cursors) const noexcept;
   /// The same without cursors (binary search per track).
   void evaluate(double t, std::span<double> values) const noexcept;
 
@@ -130,7 +131,8 @@ struct Layer {
   BlendMode mode = BlendMode::kReplace;
   double influence = 1.0;  ///< In [0, 1].
   TimeRemap time{};        ///< time.start is also where the layer begins.
-  /// Playing seconds the layer lasts from time.start (infinity: forever). Outside, it has no effect.
+  /// Playing seconds the layer lasts from time.start (infinity: forever). Outside, it has no
+  /// effect.
   double length = std::numeric_limits<double>::infinity();
   double blend_in = 0.0;   ///< Seconds over which the influence ramps up from time.start.
   double blend_out = 0.0;  ///< Seconds over which it ramps down to the end (finite length only).

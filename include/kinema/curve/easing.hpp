@@ -17,7 +17,18 @@
 namespace kinema::curve {
 
 /// The easing family of a segment.
-enum class EasingFunction { kSine, kQuad, kCubic, kQuart, kQuint, kExpo, kCirc, kBack, kBounce, kElastic };
+enum class EasingFunction {
+  kSine,
+  kQuad,
+  kCubic,
+  kQuart,
+  kQuint,
+  kExpo,
+  kCirc,
+  kBack,
+  kBounce,
+  kElastic
+};
 
 /// Which end the easing acts on. kAuto is Blender's "Automatic Easing": ease in for the
 /// standard families and ease out for the "dynamic" ones (back, bounce, elastic).

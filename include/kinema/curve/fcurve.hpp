@@ -34,10 +34,26 @@ namespace kinema::curve {
 /// kSquad and kSpline are rotation interpolations (quaternion and transform tracks only; see
 /// track.hpp): Shoemake's squad, and the C² rotation spline through the keys.
 enum class Interpolation {
-  kConstant, kLinear, kBezier,
-  kSine, kQuad, kCubic, kQuart, kQuint, kExpo, kCirc, kBack, kBounce, kElastic,
-  kCatmullRom, kCentripetal, kCardinal, kKochanekBartels, kHermite,
-  kSquad, kSpline,
+  kConstant,
+  kLinear,
+  kBezier,
+  kSine,
+  kQuad,
+  kCubic,
+  kQuart,
+  kQuint,
+  kExpo,
+  kCirc,
+  kBack,
+  kBounce,
+  kElastic,
+  kCatmullRom,
+  kCentripetal,
+  kCardinal,
+  kKochanekBartels,
+  kHermite,
+  kSquad,
+  kSpline,
 };
 
 /// Bézier handle types (Blender's names: FREE, ALIGNED, VECTOR, AUTO, AUTO_CLAMPED).
@@ -65,11 +81,11 @@ struct Key {
   HandleType right_type = HandleType::kAutoClamped;
   math::Vec2 left_handle = math::Vec2::Zero();
   math::Vec2 right_handle = math::Vec2::Zero();
-  double tension = 0.0;     ///< kCardinal, kKochanekBartels: 1 tight … 0 Catmull-Rom … −1 round.
-  double continuity = 0.0;  ///< kKochanekBartels: 0 smooth; ±1 corners.
-  double bias = 0.0;        ///< kKochanekBartels: +1 overshoot after the key, −1 before.
-  double tangent_in = 0.0;  ///< kHermite: slope arriving at the key (value per second).
-  double tangent_out = 0.0; ///< kHermite: slope leaving the key (value per second).
+  double tension = 0.0;  ///< kCardinal, kKochanekBartels: 1 tight … 0 Catmull-Rom … −1 round.
+  double continuity = 0.0;   ///< kKochanekBartels: 0 smooth; ±1 corners.
+  double bias = 0.0;         ///< kKochanekBartels: +1 overshoot after the key, −1 before.
+  double tangent_in = 0.0;   ///< kHermite: slope arriving at the key (value per second).
+  double tangent_out = 0.0;  ///< kHermite: slope leaving the key (value per second).
 };
 
 /// Editable description of a curve.

@@ -48,6 +48,7 @@ struct ReduceResult {
 
 /// Reduces every track of `clip`. Fails (kInvalidArgument) on a non-positive or non-finite
 /// tolerance or sample rate. Cost: O(samples × keys kept) per track in the worst case.
-[[nodiscard]] core::Result<ReduceResult> reduce_keys(const Clip& clip, const ReduceOptions& options = {});
+[[nodiscard]] core::Result<ReduceResult> reduce_keys(const Clip& clip,
+                                                     const ReduceOptions& options = {});
 
 }  // namespace kinema::curve

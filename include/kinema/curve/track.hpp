@@ -12,7 +12,8 @@
 /// - normal: on the unit sphere — slerp for linear and easing keys (the easing shapes the
 ///   fraction), a spherical cubic (De Casteljau with slerps, tangents from the neighbours) for
 ///   bezier and the Hermite family; always unit;
-/// - quaternion: true spherical keys — slerp (linear and easing keys), squad, the C¹ rotation spline
+/// - quaternion: true spherical keys — slerp (linear and easing keys), squad, the C¹ rotation
+/// spline
 ///   (bezier and the Hermite family) and the C² rotation spline (spline); sign-aligned keys;
 /// - transform: a translation vector track and a quaternion track with the same keys.
 /// Values are flat doubles: scalar 1, vecN N, colour 3 or 4, normal 3, quaternion 4 (w, x, y, z),
@@ -35,7 +36,17 @@
 namespace kinema::curve {
 
 /// The value type of a track.
-enum class TrackType { kScalar, kVec2, kVec3, kVec4, kColor, kNormal, kQuaternion, kTransform, kPoints };
+enum class TrackType {
+  kScalar,
+  kVec2,
+  kVec3,
+  kVec4,
+  kColor,
+  kNormal,
+  kQuaternion,
+  kTransform,
+  kPoints
+};
 
 /// How colour values enter and leave a colour track.
 enum class ColorEncoding {
@@ -65,14 +76,14 @@ struct TrackKey {
   EasingParameters easing_parameters{};
   HandleType left_type = HandleType::kAutoClamped;
   HandleType right_type = HandleType::kAutoClamped;
-  double left_handle_time = 0.0;               ///< Free / aligned handles: time (seconds).
+  double left_handle_time = 0.0;  ///< Free / aligned handles: time (seconds).
   double right_handle_time = 0.0;
-  std::vector<double> left_handle_value{};     ///< Free / aligned handles: empty or the width.
+  std::vector<double> left_handle_value{};  ///< Free / aligned handles: empty or the width.
   std::vector<double> right_handle_value{};
-  double tension = 0.0;                        ///< kCardinal, kKochanekBartels.
-  double continuity = 0.0;                     ///< kKochanekBartels.
-  double bias = 0.0;                           ///< kKochanekBartels.
-  std::vector<double> tangent_in{};            ///< kHermite: empty (zero) or the width.
+  double tension = 0.0;              ///< kCardinal, kKochanekBartels.
+  double continuity = 0.0;           ///< kKochanekBartels.
+  double bias = 0.0;                 ///< kKochanekBartels.
+  std::vector<double> tangent_in{};  ///< kHermite: empty (zero) or the width.
   std::vector<double> tangent_out{};
 };
 

@@ -51,9 +51,11 @@ enum class IkMethod { kTranspose, kPseudoInverse, kDls, kSdls, kLevenbergMarquar
 
 /// How a solve ended.
 enum class IkStatus {
-  kConverged,        ///< Every target within tolerance.
-  kReachedClosest,   ///< Stopped at a stationary point of the error above tolerance (e.g. unreachable).
-  kSingular,         ///< No step reduces the error and the Jacobian is rank-deficient (or zero: nothing moves the target).
+  kConverged,       ///< Every target within tolerance.
+  kReachedClosest,  ///< Stopped at a stationary point of the error above tolerance (e.g.
+                    ///< unreachable).
+  kSingular,  ///< No step reduces the error and the Jacobian is rank-deficient (or zero: nothing
+              ///< moves the target).
   kBudgetExhausted,  ///< Iterations or time ran out while still improving.
 };
 
@@ -129,15 +131,16 @@ struct IkScratch {
 /// dof_count(). Non-finite target values give kSingular and leave q unchanged.
 /// Cost per iteration: one forward kinematics and one Jacobian (O(joints + targets · DOFs)) plus a
 /// dense solve in the active DOFs (O(n³) for SVD-based methods).
-IkResult solve_ik(const skeleton::Skeleton& skeleton, std::span<const IkTarget> targets, std::span<double> q,
-                  const IkOptions& options = {}, IkScratch* scratch = nullptr);
+IkResult solve_ik(const skeleton::Skeleton& skeleton, std::span<const IkTarget> targets,
+                  std::span<double> q, const IkOptions& options = {}, IkScratch* scratch = nullptr);
 
 /// Position and orientation error of one target at pose world transforms `world`.
 struct TargetError {
   double position = 0.0;     ///< Metres (0 without a position target).
   double orientation = 0.0;  ///< Radians (0 without an orientation target).
 };
-[[nodiscard]] TargetError target_error(std::span<const math::RigidTransform> world, const IkTarget& target);
+[[nodiscard]] TargetError target_error(std::span<const math::RigidTransform> world,
+                                       const IkTarget& target);
 
 /// "converged", "reached_closest", "singular", "budget_exhausted".
 [[nodiscard]] std::string_view to_string(IkStatus status) noexcept;

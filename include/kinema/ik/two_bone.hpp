@@ -38,9 +38,9 @@ struct TwoBoneOptions {
 /// One bend direction's answer, in the world frame.
 struct TwoBoneSolution {
   math::Quat start_correction = math::Quat::Identity();  ///< Pre-multiplies world_from_start.
-  math::Quat mid_correction = math::Quat::Identity();    ///< Pre-multiplies world_from_mid after it.
-  math::Vec3 mid_position = math::Vec3::Zero();          ///< New mid joint (elbow) position.
-  math::Vec3 end_position = math::Vec3::Zero();          ///< New end joint (wrist) position.
+  math::Quat mid_correction = math::Quat::Identity();  ///< Pre-multiplies world_from_mid after it.
+  math::Vec3 mid_position = math::Vec3::Zero();        ///< New mid joint (elbow) position.
+  math::Vec3 end_position = math::Vec3::Zero();        ///< New end joint (wrist) position.
 };
 
 /// Both bend directions and whether the target is reached (within 1e-9 of L1 + L2 relative).
@@ -53,25 +53,27 @@ struct TwoBoneResult {
 /// The two-bone solve on world positions. Degenerate input (zero bone lengths, target on the start
 /// joint, non-finite values) returns identity corrections with reached = false; never NaN.
 /// O(1), no allocation.
-[[nodiscard]] TwoBoneResult solve_two_bone(const math::Vec3& start, const math::Vec3& mid, const math::Vec3& end,
-                                           const math::Vec3& target, const TwoBoneOptions& options = {}) noexcept;
+[[nodiscard]] TwoBoneResult solve_two_bone(const math::Vec3& start, const math::Vec3& mid,
+                                           const math::Vec3& end, const math::Vec3& target,
+                                           const TwoBoneOptions& options = {}) noexcept;
 
 /// The two-bone solve on a pose: start, mid and end are joints of one chain (mid a descendant of
 /// start, end of mid); the corrections are applied to start's and mid's rotations and q is
 /// rewritten (ball joints and channel joints with an Euler triple exactly; a revolute mid joint
 /// takes the correction's twist about its axis). `bend` picks the solution (0 towards the pole).
 /// Fails with kInvalidArgument when the joints do not form such a chain, kUnsupported when a joint
-/// cannot take a rotation (see pose_from_local_transforms). Precondition: q.size() == position_count().
-[[nodiscard]] core::Result<TwoBoneResult> solve_two_bone(const skeleton::Skeleton& skeleton, std::span<double> q,
-                                                         skeleton::JointId start, skeleton::JointId mid,
-                                                         skeleton::JointId end, const math::Vec3& target,
-                                                         const TwoBoneOptions& options = {}, int bend = 0);
+/// cannot take a rotation (see pose_from_local_transforms). Precondition: q.size() ==
+/// position_count().
+[[nodiscard]] core::Result<TwoBoneResult> solve_two_bone(
+    const skeleton::Skeleton& skeleton, std::span<double> q, skeleton::JointId start,
+    skeleton::JointId mid, skeleton::JointId end, const math::Vec3& target,
+    const TwoBoneOptions& options = {}, int bend = 0);
 
 /// Options of the aim constraint.
 struct AimOptions {
   math::Vec3 forward_in_joint = math::Vec3::UnitZ();  ///< The axis that should point at the target.
-  math::Vec3 up_in_joint = math::Vec3::UnitY();       ///< The axis kept as close as possible to `up`.
-  math::Vec3 up = math::Vec3::UnitY();                ///< World up.
+  math::Vec3 up_in_joint = math::Vec3::UnitY();  ///< The axis kept as close as possible to `up`.
+  math::Vec3 up = math::Vec3::UnitY();           ///< World up.
   /// Where the aim starts, in the joint frame (e.g. the eyes, offset from the head joint).
   math::Vec3 offset_in_joint = math::Vec3::Zero();
   double weight = 1.0;  ///< Blend between the current (0) and the aimed rotation (1).
@@ -80,8 +82,10 @@ struct AimOptions {
 /// The world rotation correction that turns a joint (world_from_joint) so that forward_in_joint,
 /// from the point offset_in_joint, points at `target` and up_in_joint lies in the plane of forward
 /// and `up`. The rotation turns about the joint origin, so with an offset the aim line is solved
-/// by a few fixed-point steps (exact for offset 0). Identity when the target sits on the aim origin.
-[[nodiscard]] math::Quat aim_correction(const math::RigidTransform& world_from_joint, const math::Vec3& target,
+/// by a few fixed-point steps (exact for offset 0). Identity when the target sits on the aim
+/// origin.
+[[nodiscard]] math::Quat aim_correction(const math::RigidTransform& world_from_joint,
+                                        const math::Vec3& target,
                                         const AimOptions& options = {}) noexcept;
 
 /// The aim constraint on a pose: turns joint `j` (ball or Euler-triple channel joint) by

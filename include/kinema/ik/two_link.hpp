@@ -1,14 +1,14 @@
 #pragma once
 /// @file
 /// Analytic inverse kinematics of the planar two-link arm, as the lecture derives it: link 1 of
-/// length L1 turns by θ1 about the origin (from the +x axis, counter-clockwise), link 2 of length L2
-/// by θ2 relative to link 1, so the end reaches
+/// length L1 turns by θ1 about the origin (from the +x axis, counter-clockwise), link 2 of length
+/// L2 by θ2 relative to link 1, so the end reaches
 ///   (X, Y) = (L1 cos θ1 + L2 cos(θ1 + θ2), L1 sin θ1 + L2 sin(θ1 + θ2)).
 /// A target at distance r = √(X² + Y²) is reachable when |L1 − L2| ≤ r ≤ L1 + L2. The law of
 /// cosines gives cos θ2 = (X² + Y² − L1² − L2²) / (2 L1 L2) (the lecture's slide writes
 /// (X² + Y²)^{1/2} here, which is wrong), and θ1 = θ_T − atan2(L2 sin θ2, L1 + L2 cos θ2) with
-/// θ_T = atan2(Y, X) (the slide's arccos loses the sign of Y). Two solutions, mirror images about the
-/// line to the target, exist strictly inside; one on either boundary circle.
+/// θ_T = atan2(Y, X) (the slide's arccos loses the sign of Y). Two solutions, mirror images about
+/// the line to the target, exist strictly inside; one on either boundary circle.
 #include <array>
 #include <cstddef>
 
@@ -32,8 +32,9 @@ struct TwoLinkAngles {
 /// The answer for one target.
 struct TwoLinkResult {
   TwoLinkClass classification = TwoLinkClass::kUnreachable;
-  /// `count` solutions: for kReachable, first θ2 > 0 (the elbow clockwise of the line to the target,
-  /// the lecture's θ2 = 180° − arccos(…) solution) then its mirror θ2 < 0; one for kBoundary.
+  /// `count` solutions: for kReachable, first θ2 > 0 (the elbow clockwise of the line to the
+  /// target, the lecture's θ2 = 180° − arccos(…) solution) then its mirror θ2 < 0; one for
+  /// kBoundary.
   std::array<TwoLinkAngles, 2> solutions{};
   std::size_t count = 0;
   /// The pose whose end is nearest the target: the first solution when one exists, else the arm

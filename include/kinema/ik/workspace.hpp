@@ -15,7 +15,7 @@
 namespace kinema::ik {
 
 struct WorkspaceOptions {
-  int samples = 20000;      ///< Random poses for the reachable workspace (≥ 1).
+  int samples = 20000;  ///< Random poses for the reachable workspace (≥ 1).
   std::uint64_t seed = 1;
   /// Edge of a voxel (skeleton units); 0 picks one so that the sampled bounding box holds about
   /// samples / 8 voxels.
@@ -35,8 +35,8 @@ struct Workspace {
   std::vector<math::Vec3> reachable_voxels;  ///< Centres of voxels holding a sample.
   std::vector<math::Vec3> dextrous_voxels;   ///< Centres reached in every orientation.
   double voxel_size = 0.0;
-  double reachable_volume = 0.0;  ///< Units³.
-  double dextrous_volume = 0.0;   ///< Units³.
+  double reachable_volume = 0.0;          ///< Units³.
+  double dextrous_volume = 0.0;           ///< Units³.
   math::Vec3 lower = math::Vec3::Zero();  ///< Bounding box of the samples.
   math::Vec3 upper = math::Vec3::Zero();
   double max_reach = 0.0;  ///< Largest distance of a sample from the root joint's origin.
@@ -49,8 +49,9 @@ struct Workspace {
 /// translations are held. Preconditions
 /// (KINEMA_ASSERT): root an ancestor of effector, q sized, samples ≥ 1. Cost: samples forward
 /// kinematics plus, for the dextrous part, up to voxels × orientations IK solves.
-[[nodiscard]] Workspace sample_workspace(const skeleton::Skeleton& skeleton, std::span<const double> q,
-                                         skeleton::JointId root, skeleton::JointId effector,
+[[nodiscard]] Workspace sample_workspace(const skeleton::Skeleton& skeleton,
+                                         std::span<const double> q, skeleton::JointId root,
+                                         skeleton::JointId effector,
                                          const math::Vec3& point_in_effector = math::Vec3::Zero(),
                                          const WorkspaceOptions& options = {});
 

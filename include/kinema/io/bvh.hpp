@@ -7,7 +7,8 @@
 /// line of values per frame). CRLF, tabs, blank lines, scientific notation, a UTF-8 byte-order mark
 /// and joint names with spaces or colons are accepted; structural faults (a missing brace, an
 /// unknown keyword or channel, a frame line with the wrong number of values, a non-number, a file
-/// that ends early or carries more frame lines than Frames says) fail with kParse at file:line:column.
+/// that ends early or carries more frame lines than Frames says) fail with kParse at
+/// file:line:column.
 ///
 /// Mapping: each ROOT/JOINT becomes a `ChannelJoint` with its OFFSET as rest translation and its
 /// channels in file order (rotation values degrees in the file, radians inside); each End Site
@@ -26,7 +27,8 @@ namespace kinema::io {
 enum class BvhPositionChannels : std::uint8_t {
   /// Local translation = OFFSET + channel values (three.js' BVHLoader). The default.
   kAddToOffset,
-  /// The channel values replace the OFFSET along their axes (Blender's importer, MotionBuilder-style
+  /// The channel values replace the OFFSET along their axes (Blender's importer,
+  /// MotionBuilder-style
   /// exports with six channels on every joint). The joint's OFFSET components along its position
   /// channels read as zero, so writing such a motion back stores OFFSET 0 there.
   kReplaceOffset,
@@ -42,11 +44,12 @@ struct BvhReadOptions {
 
 /// Parses BVH text. `name` labels error locations. Cost: linear; the MOTION section is parsed at
 /// several hundred MB/s (fast_float).
-[[nodiscard]] core::Result<skeleton::Motion> parse_bvh(std::string_view text, std::string_view name = "<bvh>",
-                                                      const BvhReadOptions& options = {});
+[[nodiscard]] core::Result<skeleton::Motion> parse_bvh(std::string_view text,
+                                                       std::string_view name = "<bvh>",
+                                                       const BvhReadOptions& options = {});
 /// Reads and parses a BVH file.
 [[nodiscard]] core::Result<skeleton::Motion> read_bvh(const std::filesystem::path& file,
-                                                     const BvhReadOptions& options = {});
+                                                      const BvhReadOptions& options = {});
 
 /// Options for writing BVH.
 struct BvhWriteOptions {
@@ -63,9 +66,11 @@ struct BvhWriteOptions {
 /// revolute/prismatic joints about a coordinate axis (one channel), fixed joints (CHANNELS 0) and
 /// sites (End Site), all with identity offset rotation and the articulation after the offset.
 /// Fails with kUnsupported naming the first joint that is not.
-[[nodiscard]] core::Result<std::string> format_bvh(const skeleton::Motion& motion, const BvhWriteOptions& options = {});
+[[nodiscard]] core::Result<std::string> format_bvh(const skeleton::Motion& motion,
+                                                   const BvhWriteOptions& options = {});
 /// format_bvh written atomically to `file` (a failure leaves no file behind).
-[[nodiscard]] core::Result<void> write_bvh(const std::filesystem::path& file, const skeleton::Motion& motion,
+[[nodiscard]] core::Result<void> write_bvh(const std::filesystem::path& file,
+                                           const skeleton::Motion& motion,
                                            const BvhWriteOptions& options = {});
 
 }  // namespace kinema::io

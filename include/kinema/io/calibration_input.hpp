@@ -56,20 +56,23 @@ struct LFrameInput {
 
 /// Parses known-point correspondences. Fails with kParse at `name`:line:column: syntax, a missing
 /// or unknown field, a non-positive or fractional image size, a point that is not finite.
-[[nodiscard]] core::Result<KnownPointsInput> parse_known_points_json(std::string_view text,
-                                                                     std::string_view name = "<points>");
-[[nodiscard]] core::Result<KnownPointsInput> read_known_points_json(const std::filesystem::path& file);
+[[nodiscard]] core::Result<KnownPointsInput> parse_known_points_json(
+    std::string_view text, std::string_view name = "<points>");
+[[nodiscard]] core::Result<KnownPointsInput> read_known_points_json(
+    const std::filesystem::path& file);
 
 /// Parses planar views. Fails like parse_known_points_json, and when a view's pixel count differs
 /// from the board's point count, a board point has z ≠ 0, or the board size is not 2 × 2 or more.
-[[nodiscard]] core::Result<PlanarViewsInput> parse_planar_views_json(std::string_view text,
-                                                                     std::string_view name = "<views>");
-[[nodiscard]] core::Result<PlanarViewsInput> read_planar_views_json(const std::filesystem::path& file);
+[[nodiscard]] core::Result<PlanarViewsInput> parse_planar_views_json(
+    std::string_view text, std::string_view name = "<views>");
+[[nodiscard]] core::Result<PlanarViewsInput> read_planar_views_json(
+    const std::filesystem::path& file);
 
 /// Parses an L-frame file; `name`'s directory resolves the observation path. Fails with kParse
 /// (file:line:column) for a missing or unknown field, fewer than 3 or more than 8 markers, a
 /// marker that is not finite.
-[[nodiscard]] core::Result<LFrameInput> parse_lframe_json(std::string_view text, std::string_view name = "<lframe>");
+[[nodiscard]] core::Result<LFrameInput> parse_lframe_json(std::string_view text,
+                                                          std::string_view name = "<lframe>");
 [[nodiscard]] core::Result<LFrameInput> read_lframe_json(const std::filesystem::path& file);
 
 }  // namespace kinema::io

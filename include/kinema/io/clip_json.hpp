@@ -25,7 +25,8 @@ namespace kinema::io {
                                                             std::string_view file = "<clip>");
 
 /// parse_clip_json, then curve::Clip::build; a build failure is located at its track.
-[[nodiscard]] core::Result<curve::Clip> build_clip_json(std::string_view text, std::string_view file = "<clip>");
+[[nodiscard]] core::Result<curve::Clip> build_clip_json(std::string_view text,
+                                                        std::string_view file = "<clip>");
 
 /// Reads and builds a clip file. Fails with kIo when the file cannot be read, else as
 /// build_clip_json.
@@ -36,7 +37,8 @@ namespace kinema::io {
 [[nodiscard]] std::string format_clip_json(const curve::ClipDesc& clip);
 
 /// Writes format_clip_json(clip) atomically (core::write_file_atomic).
-[[nodiscard]] core::Result<void> write_clip_json(const std::filesystem::path& path, const curve::ClipDesc& clip);
+[[nodiscard]] core::Result<void> write_clip_json(const std::filesystem::path& path,
+                                                 const curve::ClipDesc& clip);
 
 /// The JSON of one value of a `type` track (a number, or an array; points as [x, y, z] arrays):
 /// the form `kinema anim sample` prints and clip files hold.
@@ -44,6 +46,7 @@ namespace kinema::io {
 
 /// One line of `kinema anim sample` output (no newline): {"t": t, "values": {"<target>": value,
 /// …}} with `values` laid out by clip.layout().
-[[nodiscard]] std::string format_sample(const curve::Clip& clip, double t, std::span<const double> values);
+[[nodiscard]] std::string format_sample(const curve::Clip& clip, double t,
+                                        std::span<const double> values);
 
 }  // namespace kinema::io

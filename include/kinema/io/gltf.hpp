@@ -36,7 +36,7 @@ enum class GltfSourceUp : std::uint8_t { kY, kZ };
 /// An animated perspective camera, e.g. frames sampled from a path::CameraRig.
 struct GltfCamera {
   std::string name = "camera";
-  double yfov = 0.8;            ///< Vertical field of view, radians.
+  double yfov = 0.8;  ///< Vertical field of view, radians.
   double aspect_ratio = 16.0 / 9.0;
   double znear = 0.01;          ///< Metres.
   double zfar = 1000.0;         ///< Metres (> znear).
@@ -57,7 +57,7 @@ struct GltfWriteOptions {
   bool binary = false;  ///< .glb (one file) instead of .gltf + .bin.
   GltfInterpolation interpolation = GltfInterpolation::kLinear;
   GltfSourceUp up = GltfSourceUp::kY;
-  bool figure = true;   ///< Write the skinned box figure.
+  bool figure = true;  ///< Write the skinned box figure.
   std::vector<GltfCamera> cameras{};
 };
 
@@ -71,11 +71,13 @@ struct GltfBytes {
 /// Builds the glTF document. `bin_name` is the .bin file name the JSON refers to (ignored for glb).
 /// Fails with kInvalidArgument when a camera's times and transforms differ in count, its times do
 /// not increase or its fields are not finite and positive.
-[[nodiscard]] core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWriteOptions& options = {},
+[[nodiscard]] core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion,
+                                                  const GltfWriteOptions& options = {},
                                                   const std::string& bin_name = "scene.bin");
 /// Writes `file` (.gltf with `<stem>.bin` beside it, or .glb when options.binary), each file
 /// atomically.
-[[nodiscard]] core::Result<void> write_gltf(const std::filesystem::path& file, const skeleton::Motion& motion,
+[[nodiscard]] core::Result<void> write_gltf(const std::filesystem::path& file,
+                                            const skeleton::Motion& motion,
                                             const GltfWriteOptions& options = {});
 
 }  // namespace kinema::io

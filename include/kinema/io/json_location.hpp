@@ -14,7 +14,8 @@ namespace kinema::io {
 /// Where the value at `pointer` (e.g. "/tracks/0/keys/3/t") starts in `text`: its 1-based line
 /// and column, with `file` as given. When the pointer is absent (e.g. a missing field), its
 /// nearest existing ancestor is located. An empty location if the text is not JSON.
-[[nodiscard]] core::SourceLocation locate_json_pointer(std::string_view text, std::string_view pointer,
+[[nodiscard]] core::SourceLocation locate_json_pointer(std::string_view text,
+                                                       std::string_view pointer,
                                                        std::string_view file);
 
 /// Line and column of a byte offset (0-based) in `text`.

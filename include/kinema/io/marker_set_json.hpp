@@ -22,9 +22,10 @@ namespace kinema::io {
 /// Parses a marker set. Fails with kParse at `name`:line:column for syntax, a missing or unknown
 /// field, an empty or repeated marker name, an `along` outside [0, 1], a non-positive diameter or
 /// an offset that is not three finite numbers.
-[[nodiscard]] core::Result<mocap::MarkerSet> parse_marker_set_json(std::string_view text,
-                                                                   std::string_view name = "<marker set>");
-[[nodiscard]] core::Result<mocap::MarkerSet> read_marker_set_json(const std::filesystem::path& file);
+[[nodiscard]] core::Result<mocap::MarkerSet> parse_marker_set_json(
+    std::string_view text, std::string_view name = "<marker set>");
+[[nodiscard]] core::Result<mocap::MarkerSet> read_marker_set_json(
+    const std::filesystem::path& file);
 /// The JSON of a set (any built-in one, e.g. to start a lab's own from it).
 [[nodiscard]] std::string format_marker_set_json(const mocap::MarkerSet& set);
 

@@ -21,7 +21,8 @@ namespace kinema::io {
 /// (kParse, with `name`:line:column): a malformed number, a vertex with fewer than three
 /// coordinates, a face with fewer than three corners, an index of 0 or outside the vertices defined
 /// so far, an unknown statement.
-[[nodiscard]] core::Result<path::TriangleMeshDesc> parse_obj(std::string_view text, std::string_view name = "<obj>");
+[[nodiscard]] core::Result<path::TriangleMeshDesc> parse_obj(std::string_view text,
+                                                             std::string_view name = "<obj>");
 
 /// PLY 1.0, `ascii`, `binary_little_endian` or `binary_big_endian`: the `vertex` element's x, y, z
 /// properties (any scalar type) and the `face` element's `vertex_indices` (or `vertex_index`) list
@@ -30,10 +31,11 @@ namespace kinema::io {
 /// the byte offset — a bad magic or format line, an unknown type, counts that the file cannot hold,
 /// a missing x/y/z or face list, a truncated body, an index outside the vertices, a polygon of
 /// fewer than three corners.
-[[nodiscard]] core::Result<path::TriangleMeshDesc> parse_ply(std::string_view bytes, std::string_view name = "<ply>");
+[[nodiscard]] core::Result<path::TriangleMeshDesc> parse_ply(std::string_view bytes,
+                                                             std::string_view name = "<ply>");
 
-/// Reads `file` (.obj or .ply, by extension, case-insensitive) and builds the validated mesh. Errors:
-/// kIo (unreadable), kUnsupported (another extension), the parser's errors, and the mesh
+/// Reads `file` (.obj or .ply, by extension, case-insensitive) and builds the validated mesh.
+/// Errors: kIo (unreadable), kUnsupported (another extension), the parser's errors, and the mesh
 /// validation's (kInvalidArgument, naming the triangle) with the file name attached.
 [[nodiscard]] core::Result<path::SurfaceMesh> read_mesh(const std::filesystem::path& file);
 

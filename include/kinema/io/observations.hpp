@@ -33,9 +33,9 @@ struct Point2d {
 
 /// Observations of a take.
 struct Observations2d {
-  double frame_rate = 0.0;              ///< Frames per second; 0 when the source does not say.
-  std::vector<std::string> cameras{};   ///< Camera names (matched to a rig's by name).
-  std::vector<std::string> markers{};   ///< Marker names; empty for unlabelled observations.
+  double frame_rate = 0.0;             ///< Frames per second; 0 when the source does not say.
+  std::vector<std::string> cameras{};  ///< Camera names (matched to a rig's by name).
+  std::vector<std::string> markers{};  ///< Marker names; empty for unlabelled observations.
   /// frames[f][c]: the points camera c saw at frame f — labelled: markers.size() entries in
   /// marker order; unlabelled: the blobs, in no particular order.
   std::vector<std::vector<std::vector<Point2d>>> frames{};
@@ -47,11 +47,13 @@ struct Observations2d {
 /// Parses kinema's observation JSON. Fails with kParse at `name`:line:column: syntax, a missing or
 /// unknown field, a frame naming an unknown camera, a labelled list whose length is not the marker
 /// count, a point that is not [u, v] or [u, v, c] of finite numbers.
-[[nodiscard]] core::Result<Observations2d> parse_observations_json(std::string_view text,
-                                                                   std::string_view name = "<observations>");
-[[nodiscard]] core::Result<Observations2d> read_observations_json(const std::filesystem::path& file);
+[[nodiscard]] core::Result<Observations2d> parse_observations_json(
+    std::string_view text, std::string_view name = "<observations>");
+[[nodiscard]] core::Result<Observations2d> read_observations_json(
+    const std::filesystem::path& file);
 /// kinema's observation JSON (missing points as null, numbers shortest round-trip).
-[[nodiscard]] core::Result<std::string> format_observations_json(const Observations2d& observations);
+[[nodiscard]] core::Result<std::string> format_observations_json(
+    const Observations2d& observations);
 [[nodiscard]] core::Result<void> write_observations_json(const std::filesystem::path& file,
                                                          const Observations2d& observations);
 
@@ -82,14 +84,14 @@ struct OpenPoseReadOptions {
 /// likelihood 0 (OpenPose's "not found"), is a missing point. Fails with kIo for an unreadable
 /// directory, kParse (file:line:column) for a file that is not OpenPose JSON or whose people have
 /// the wrong keypoint count, kInvalidArgument when cameras disagree on the frame count.
-[[nodiscard]] core::Result<Observations2d> read_openpose_directory(const std::filesystem::path& directory,
-                                                                   const KeypointModel& model,
-                                                                   const OpenPoseReadOptions& options = {});
+[[nodiscard]] core::Result<Observations2d> read_openpose_directory(
+    const std::filesystem::path& directory, const KeypointModel& model,
+    const OpenPoseReadOptions& options = {});
 
 /// Parses one OpenPose JSON file: the people's pose_keypoints_2d as points (x, y, likelihood)
 /// (a person without keypoints — Pose2Sim's {} for one it could not associate — is empty),
 /// likelihood-0 keypoints missing. Fails like read_openpose_directory.
-[[nodiscard]] core::Result<std::vector<std::vector<Point2d>>> parse_openpose_json(std::string_view text,
-                                                                                  std::string_view name = "<openpose>");
+[[nodiscard]] core::Result<std::vector<std::vector<Point2d>>> parse_openpose_json(
+    std::string_view text, std::string_view name = "<openpose>");
 
 }  // namespace kinema::io

@@ -31,13 +31,15 @@ struct PathSpec {
 
 /// Parses path JSON. Fails with kParse (located) on syntax, unknown fields, wrong types and
 /// shapes, and on curves, profiles or options the path module rejects.
-[[nodiscard]] core::Result<PathSpec> parse_path_json(std::string_view text, std::string_view file = "<path>");
+[[nodiscard]] core::Result<PathSpec> parse_path_json(std::string_view text,
+                                                     std::string_view file = "<path>");
 /// Reads a path file (kIo when it cannot be read).
 [[nodiscard]] core::Result<PathSpec> read_path_json(const std::filesystem::path& file);
 
 /// The frames of a spec at n ≥ 2 times evenly spread over its duration (banking applied where
 /// asked; speeds for banking from the profile).
-[[nodiscard]] core::Result<std::vector<path::PathFrame>> sample_frames(const PathSpec& spec, std::size_t n);
+[[nodiscard]] core::Result<std::vector<path::PathFrame>> sample_frames(const PathSpec& spec,
+                                                                       std::size_t n);
 
 /// The names of the set flags: "straight", "curvature_jump", "flip", "no_tangent",
 /// "view_along_up", "coi_at_camera", "speed_limited".

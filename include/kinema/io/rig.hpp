@@ -8,7 +8,8 @@
 ///   `name`, `size` = [width, height], `matrix` (K, 3×3), `distortions` (k1 k2 p1 p2 [k3], or k1–k4
 ///   with `fisheye = true`), `rotation` (Rodrigues vector of cam_from_world) and `translation`
 ///   (cam_from_world); a `[metadata]` table is skipped;
-/// - OpenCV's FileStorage YAML calibration output (read): `camera_matrix` / `distortion_coefficients`
+/// - OpenCV's FileStorage YAML calibration output (read): `camera_matrix` /
+/// `distortion_coefficients`
 ///   / `image_width` / `image_height` as written by OpenCV's calibration sample (also `K`/`D`,
 ///   `cameraMatrix`/`distCoeffs`), or a stereo pair `M1 D1 M2 D2` with optional `R T` (the second
 ///   camera's cam_from_first).
@@ -49,21 +50,25 @@ struct RigReadOptions {
 /// Parses kinema's rig JSON. Fails with kParse at `name`:line:column (syntax, a missing or unknown
 /// field, a wrong type) or kInvalidArgument naming the camera when mocap::Camera::validate fails
 /// or two cameras share a name. An empty rig is an error.
-[[nodiscard]] core::Result<Rig> parse_rig_json(std::string_view text, std::string_view name = "<rig>");
+[[nodiscard]] core::Result<Rig> parse_rig_json(std::string_view text,
+                                               std::string_view name = "<rig>");
 
 /// Parses an OpenCV-style (Pose2Sim / anipose) TOML calibration. Fails like parse_rig_json, with
 /// the TOML value's line and column.
-[[nodiscard]] core::Result<Rig> parse_rig_toml(std::string_view text, std::string_view name = "<rig>",
+[[nodiscard]] core::Result<Rig> parse_rig_toml(std::string_view text,
+                                               std::string_view name = "<rig>",
                                                const RigReadOptions& options = {});
 
 /// Parses OpenCV FileStorage YAML (see the file comment). Fails like parse_rig_json; a file
 /// without a camera matrix (kParse) or with a model other than 4, 5 distortion coefficients
 /// (kUnsupported: OpenCV's rational and thin-prism terms) is refused.
-[[nodiscard]] core::Result<Rig> parse_rig_opencv_yaml(std::string_view text, std::string_view name = "<rig>",
+[[nodiscard]] core::Result<Rig> parse_rig_opencv_yaml(std::string_view text,
+                                                      std::string_view name = "<rig>",
                                                       const RigReadOptions& options = {});
 
 /// Reads a rig file in the format its extension names.
-[[nodiscard]] core::Result<Rig> read_rig(const std::filesystem::path& file, const RigReadOptions& options = {});
+[[nodiscard]] core::Result<Rig> read_rig(const std::filesystem::path& file,
+                                         const RigReadOptions& options = {});
 
 /// kinema's rig JSON. Fails (kInvalidArgument) when a camera does not validate.
 [[nodiscard]] core::Result<std::string> format_rig_json(const Rig& rig);

@@ -21,27 +21,29 @@ namespace kinema::io {
 
 /// What a take directory holds.
 struct TakeManifest {
-  std::string motion{};          ///< The source motion's file name (informational).
-  double frame_rate = 0.0;       ///< Frames per second (> 0).
-  int frames = 0;                ///< Frames filmed (≥ 1).
-  int first_frame = 0;           ///< The source motion's frame filmed first.
+  std::string motion{};     ///< The source motion's file name (informational).
+  double frame_rate = 0.0;  ///< Frames per second (> 0).
+  int frames = 0;           ///< Frames filmed (≥ 1).
+  int first_frame = 0;      ///< The source motion's frame filmed first.
   std::string marker_set{};
   double marker_diameter_m = 0.014;
-  double noise_px = 0.0;         ///< σ of the 2-D centroid noise in blobs.json (pixels).
+  double noise_px = 0.0;  ///< σ of the 2-D centroid noise in blobs.json (pixels).
   std::uint64_t seed = 1;
-  bool images = false;           ///< images/<camera>/<frame>.png were rendered.
+  bool images = false;  ///< images/<camera>/<frame>.png were rendered.
   std::vector<std::string> cameras{};
-  double wand_a = 0.0;           ///< Wand spacings |AB|, |BC| (metres).
+  double wand_a = 0.0;  ///< Wand spacings |AB|, |BC| (metres).
   double wand_b = 0.0;
   std::vector<math::Vec3> lframe{};  ///< L-frame markers in the world (metres).
 };
 
 /// Parses take.json. Fails with kParse at `name`:line:column for syntax, a missing or unknown
 /// field, a wrong type, a non-positive rate, frame count or wand spacing, or an unknown format.
-[[nodiscard]] core::Result<TakeManifest> parse_take_manifest(std::string_view text, std::string_view name = "<take>");
+[[nodiscard]] core::Result<TakeManifest> parse_take_manifest(std::string_view text,
+                                                             std::string_view name = "<take>");
 [[nodiscard]] core::Result<TakeManifest> read_take_manifest(const std::filesystem::path& file);
 /// Formats take.json; kInvalidArgument for values the reader would refuse.
 [[nodiscard]] core::Result<std::string> format_take_manifest(const TakeManifest& manifest);
-[[nodiscard]] core::Result<void> write_take_manifest(const std::filesystem::path& file, const TakeManifest& manifest);
+[[nodiscard]] core::Result<void> write_take_manifest(const std::filesystem::path& file,
+                                                     const TakeManifest& manifest);
 
 }  // namespace kinema::io

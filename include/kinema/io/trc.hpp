@@ -25,7 +25,7 @@ struct TrcData {
   double orig_data_rate = 0.0;
   int orig_data_start_frame = 1;
   int orig_num_frames = 0;
-  std::string source_name{};           ///< The PathFileType line's last field (a file name or tool).
+  std::string source_name{};  ///< The PathFileType line's last field (a file name or tool).
   std::vector<std::string> markers{};  ///< Marker names, in column order.
   std::vector<int> frame_numbers{};    ///< Per frame, from the Frame# column.
   std::vector<double> times{};         ///< Per frame, seconds.
@@ -39,10 +39,13 @@ struct TrcData {
     return positions[frame * markers.size() + marker];
   }
   /// The first frame number (the Frame# of row 0; 1 when empty).
-  [[nodiscard]] int first_frame() const noexcept { return frame_numbers.empty() ? 1 : frame_numbers.front(); }
+  [[nodiscard]] int first_frame() const noexcept {
+    return frame_numbers.empty() ? 1 : frame_numbers.front();
+  }
 };
 
-/// Metres per file unit for a TRC unit name (mm, cm, m, in, ft; case-insensitive), or 0 when unknown.
+/// Metres per file unit for a TRC unit name (mm, cm, m, in, ft; case-insensitive), or 0 when
+/// unknown.
 [[nodiscard]] double trc_unit_scale(std::string_view units) noexcept;
 
 /// Parses TRC text. Tolerant: CRLF, trailing tabs, blank lines, a data row with trailing empty
@@ -50,7 +53,8 @@ struct TrcData {
 /// Fails with kParse at `name`:line:column, one sentence: an empty or truncated header, a header
 /// value that is not a number, an unknown unit, a marker count that disagrees with the name row,
 /// a data row with too many fields or a field that is not a number.
-[[nodiscard]] core::Result<TrcData> parse_trc(std::string_view text, std::string_view name = "<trc>");
+[[nodiscard]] core::Result<TrcData> parse_trc(std::string_view text,
+                                              std::string_view name = "<trc>");
 /// Reads and parses a TRC file.
 [[nodiscard]] core::Result<TrcData> read_trc(const std::filesystem::path& file);
 
@@ -60,7 +64,8 @@ struct TrcWriteOptions {
 
 /// Formats TRC text (in `data.units`). Fails with kInvalidArgument for an unknown unit, a
 /// non-positive rate, mismatched array sizes, a marker name with a tab or newline, or bad decimals.
-[[nodiscard]] core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions& options = {});
+[[nodiscard]] core::Result<std::string> format_trc(const TrcData& data,
+                                                   const TrcWriteOptions& options = {});
 /// Writes a TRC file atomically (temporary file, then rename).
 [[nodiscard]] core::Result<void> write_trc(const std::filesystem::path& file, const TrcData& data,
                                            const TrcWriteOptions& options = {});

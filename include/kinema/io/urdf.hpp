@@ -6,8 +6,9 @@
 /// transmissions and Gazebo tags are ignored. <mimic> is read as an independent DOF (as DART does).
 ///
 /// Mapping: every link becomes a skeleton joint named after the link, whose articulation is the
-/// URDF joint that has the link as child (`articulation_name` = the URDF joint's name; the root link
-/// is fixed at the origin). DOFs follow the depth-first order of links, children in file order.
+/// URDF joint that has the link as child (`articulation_name` = the URDF joint's name; the root
+/// link is fixed at the origin). DOFs follow the depth-first order of links, children in file
+/// order.
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -31,7 +32,8 @@ struct UrdfRobot {
 /// attribute value, a joint whose parent or child link is undeclared, a link that is the child of
 /// two joints, more or fewer than one root link, a zero axis, a revolute joint without limits or
 /// lower > upper; kUnsupported for planar joints.
-[[nodiscard]] core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name = "<urdf>");
+[[nodiscard]] core::Result<UrdfRobot> parse_urdf(std::string_view text,
+                                                 std::string_view name = "<urdf>");
 /// Reads and parses a URDF file.
 [[nodiscard]] core::Result<UrdfRobot> read_urdf(const std::filesystem::path& file);
 

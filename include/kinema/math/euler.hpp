@@ -90,7 +90,8 @@ struct EulerOptions {
 
 /// Extraction followed by closest_euler: angles of q nearest to the previous frame's angles.
 /// The returned triple is outside the documented ranges whenever continuity requires it.
-[[nodiscard]] EulerAngles euler_from_quat_continuous(const Quat& q, const EulerConvention& convention,
+[[nodiscard]] EulerAngles euler_from_quat_continuous(const Quat& q,
+                                                     const EulerConvention& convention,
                                                      const Vec3& previous,
                                                      const EulerOptions& options = {});
 

@@ -26,20 +26,23 @@ namespace detail {
 /// Spherical linear interpolation (Shoemake 1985) along the shortest arc, constant angular speed.
 /// Computed as cos(tθ) q0 + sin(tθ) q⊥ (q⊥ the unit part of q1 orthogonal to q0), with
 /// sin²θ = ‖q1 − q0‖²‖q1 + q0‖²/4 and table-driven trigonometry (docs/math.md): accurate for
-/// nearly equal keys (no acos) and for nearly opposite ones. Inline; no allocation. Error ≤ 1e-15 per component for t in [0, 1], the keys exactly at t = 0 and 1
-/// (±q1); t outside [0, 1] extrapolates (libm trigonometry).
+/// nearly equal keys (no acos) and for nearly opposite ones. Inline; no allocation. Error ≤ 1e-15
+/// per component for t in [0, 1], the keys exactly at t = 0 and 1 (±q1); t outside [0, 1]
+/// extrapolates (libm trigonometry).
 [[nodiscard]] inline Quat slerp(const Quat& q0, const Quat& q1, double t) noexcept;
 
 /// Batched slerp: out[i] = slerp(q0[i], q1[i], t[i]) for every i, two pairs per vector register (a
 /// polynomial kernel, no table; src/math/slerp_batch.cpp). The pose-blending hot path: about 2× the
-/// scalar call's speed per pair (docs/PERFORMANCE.md); results agree with it to ~1e-16, not bitwise. Same contract and accuracy
-/// as the scalar slerp (≤ 1e-15 per component for unit keys, t in [0, 1]); a t outside [0, 1]
-/// extrapolates on the scalar path. The four spans must have one size (asserted); `out` may be
-/// `q0` or `q1` itself, but must not overlap them otherwise. No allocation.
+/// scalar call's speed per pair (docs/PERFORMANCE.md); results agree with it to ~1e-16, not
+/// bitwise. Same contract and accuracy as the scalar slerp (≤ 1e-15 per component for unit keys, t
+/// in [0, 1]); a t outside [0, 1] extrapolates on the scalar path. The four spans must have one
+/// size (asserted); `out` may be `q0` or `q1` itself, but must not overlap them otherwise. No
+/// allocation.
 void slerp(std::span<const Quat> q0, std::span<const Quat> q1, std::span<const double> t,
            std::span<Quat> out) noexcept;
 /// Batched slerp with one t for every pair (blending two poses with one weight).
-void slerp(std::span<const Quat> q0, std::span<const Quat> q1, double t, std::span<Quat> out) noexcept;
+void slerp(std::span<const Quat> q0, std::span<const Quat> q1, double t,
+           std::span<Quat> out) noexcept;
 
 /// Slerp without the shortest-arc flip: interpolates on the great circle from q0 to q1 as given
 /// (turns by more than π when q0·q1 < 0). For nearly opposite q0, q1 the plane is undefined and a
@@ -53,7 +56,8 @@ void slerp(std::span<const Quat> q0, std::span<const Quat> q1, double t, std::sp
 /// Inner control point at key q_i from its neighbours:
 /// s_i = q_i exp(−(log(q_i⁻¹ q_{i+1}) + log(q_i⁻¹ q_{i−1})) / 4). Neighbours are sign-aligned to
 /// q_i first. Gives a C¹ curve through uniformly spaced keys.
-[[nodiscard]] Quat squad_control(const Quat& previous, const Quat& current, const Quat& next) noexcept;
+[[nodiscard]] Quat squad_control(const Quat& previous, const Quat& current,
+                                 const Quat& next) noexcept;
 
 /// Flips signs in place so that consecutive quaternions have non-negative dot products (each key
 /// then lies on the shortest arc from its predecessor).
@@ -65,8 +69,8 @@ void make_continuous(std::span<Quat> keys) noexcept;
 /// The same velocity in the body frame of q0: ω_body = 2 log(q0⁻¹ q1) / dt = q0⁻¹ ω_world q0.
 [[nodiscard]] Vec3 angular_velocity_body(const Quat& q0, const Quat& q1, double dt);
 /// Integrates a constant world-frame angular velocity for dt seconds: exp(ω dt / 2) q.
-[[nodiscard]] Quat integrate_angular_velocity_world(const Quat& q, const Vec3& omega, double dt) noexcept;
-
+[[nodiscard]] Quat integrate_angular_velocity_world(const Quat& q, const Vec3& omega,
+                                                    double dt) noexcept;
 
 // ---------------------------------------------------------------------------------------------
 // Inline definitions (hot paths).
@@ -84,9 +88,11 @@ inline Quat slerp_kernel(const Quat& q0, const Quat& q1, double t) noexcept {
   const double d = std::abs(raw);  // cos θ
   const double s_squared = 0.25 * (c - a).squaredNorm() * (c + a).squaredNorm();
   const double s = std::sqrt(s_squared);  // sin θ
-  if (!(s > 1e-300)) [[unlikely]] return q0;
+  if (!(s > 1e-300)) [[unlikely]]
+    return q0;
   const double sign = std::copysign(1.0, raw);
-  if (t == 1.0) [[unlikely]] return Quat(sign * c);  // exact end key
+  if (t == 1.0) [[unlikely]]
+    return Quat(sign * c);  // exact end key
   const double inv_s = 1.0 / s;
   const SinCos p = sincos_of_scaled_angle(t, split_angle_of_unit(s, d, s_squared));
   const double beta = p.sin * inv_s;
@@ -105,9 +111,9 @@ inline Quat nlerp(const Quat& q0, const Quat& q1, double t) noexcept {
 }
 
 inline Quat slerp(const Quat& q0, const Quat& q1, double t) noexcept {
-  if (!(t >= 0.0 && t <= 1.0)) [[unlikely]] return detail::slerp_extrapolate(q0, q1, t);
+  if (!(t >= 0.0 && t <= 1.0)) [[unlikely]]
+    return detail::slerp_extrapolate(q0, q1, t);
   return detail::slerp_kernel(q0, q1, t);
 }
-
 
 }  // namespace kinema::math

@@ -4,9 +4,9 @@
 ///
 /// A quaternion q = [s, v] has scalar part s = w and vector part v = (x, y, z). The product is
 ///   [s1, v1][s2, v2] = [s1 s2 − v1·v2,  s1 v2 + s2 v1 + v1 × v2]
-/// (the same as Eigen's `operator*`). A unit quaternion q rotates a vector v (as the pure quaternion
-/// [0, v]) by v' = q v q⁻¹. Chaining: Rot_q(Rot_p(v)) = Rot_{q p}(v) — the rotation applied first
-/// stands on the *right*, exactly like matrices acting on column vectors.
+/// (the same as Eigen's `operator*`). A unit quaternion q rotates a vector v (as the pure
+/// quaternion [0, v]) by v' = q v q⁻¹. Chaining: Rot_q(Rot_p(v)) = Rot_{q p}(v) — the rotation
+/// applied first stands on the *right*, exactly like matrices acting on column vectors.
 ///
 /// Functions here accept any quaternion unless they say "unit"; those that divide by the norm
 /// require a non-zero quaternion (a broken contract trips KINEMA_ASSERT).
@@ -19,7 +19,9 @@
 namespace kinema::math {
 
 /// q + p, component-wise (Eigen has no quaternion addition).
-[[nodiscard]] inline Quat add(const Quat& q, const Quat& p) noexcept { return Quat(q.coeffs() + p.coeffs()); }
+[[nodiscard]] inline Quat add(const Quat& q, const Quat& p) noexcept {
+  return Quat(q.coeffs() + p.coeffs());
+}
 /// q − p, component-wise.
 [[nodiscard]] inline Quat subtract(const Quat& q, const Quat& p) noexcept {
   return Quat(q.coeffs() - p.coeffs());
@@ -27,18 +29,23 @@ namespace kinema::math {
 /// s q, component-wise scaling by a real number.
 [[nodiscard]] inline Quat scale(const Quat& q, double s) noexcept { return Quat(q.coeffs() * s); }
 /// Four-dimensional dot product w1 w2 + v1·v2. For unit q, p: cos of half the angle between them.
-[[nodiscard]] inline double dot(const Quat& q, const Quat& p) noexcept { return q.coeffs().dot(p.coeffs()); }
+[[nodiscard]] inline double dot(const Quat& q, const Quat& p) noexcept {
+  return q.coeffs().dot(p.coeffs());
+}
 /// The Hamilton product q p = [s1 s2 − v1·v2, s1 v2 + s2 v1 + v1 × v2]. Evaluated by Eigen's
 /// vectorised product; tests/math/quaternion_test.cpp checks it against the formula written out.
 [[nodiscard]] inline Quat multiply(const Quat& q, const Quat& p) noexcept { return q * p; }
 /// Conjugate q̄ = [s, −v].
 [[nodiscard]] inline Quat conjugate(const Quat& q) noexcept { return q.conjugate(); }
 /// Squared norm s² + v·v.
-[[nodiscard]] inline double squared_norm(const Quat& q) noexcept { return q.coeffs().squaredNorm(); }
+[[nodiscard]] inline double squared_norm(const Quat& q) noexcept {
+  return q.coeffs().squaredNorm();
+}
 /// Norm ‖q‖ = sqrt(s² + v·v), without overflow or underflow for extreme components.
 [[nodiscard]] inline double norm(const Quat& q) noexcept {
   const double n2 = squared_norm(q);
-  if (n2 > 1e-290 && n2 < 1e290) [[likely]] return std::sqrt(n2);
+  if (n2 > 1e-290 && n2 < 1e290) [[likely]]
+    return std::sqrt(n2);
   return q.coeffs().stableNorm();
 }
 /// Inverse of any non-zero quaternion: q⁻¹ = q̄ / ‖q‖². Precondition: q ≠ 0.

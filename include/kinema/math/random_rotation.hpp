@@ -25,7 +25,8 @@ class SplitMix64 {
   std::uint64_t state_;
 };
 
-/// Shoemake's map from three uniforms u1, u2, u3 in [0, 1) to a uniformly distributed unit quaternion.
+/// Shoemake's map from three uniforms u1, u2, u3 in [0, 1) to a uniformly distributed unit
+/// quaternion.
 [[nodiscard]] Quat quat_from_uniforms(double u1, double u2, double u3) noexcept;
 /// A uniformly distributed random unit quaternion.
 [[nodiscard]] Quat random_rotation(SplitMix64& rng) noexcept;

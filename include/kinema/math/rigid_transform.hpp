@@ -45,6 +45,7 @@ struct RigidTransform {
 /// Largest of the rotation angle (radians) and translation distance (metres) between a and b —
 /// handy in tests.
 [[nodiscard]] double rotation_distance(const RigidTransform& a, const RigidTransform& b) noexcept;
-[[nodiscard]] double translation_distance(const RigidTransform& a, const RigidTransform& b) noexcept;
+[[nodiscard]] double translation_distance(const RigidTransform& a,
+                                          const RigidTransform& b) noexcept;
 
 }  // namespace kinema::math

@@ -26,12 +26,12 @@ namespace kinema::math {
 /// Cheaper repair for a slightly drifted matrix: Gram–Schmidt on the columns x, y, then z = x × y.
 [[nodiscard]] Mat3 orthonormalize_gram_schmidt(const Mat3& m) noexcept;
 
-
 // ---------------------------------------------------------------------------------------------
 // Inline definitions (hot paths).
 
 inline Mat3 matrix_from_quat(const Quat& q) noexcept {
-  KINEMA_DEBUG_ASSERT(std::abs(q.coeffs().squaredNorm() - 1.0) < 1e-6, "matrix_from_quat needs a unit quaternion");
+  KINEMA_DEBUG_ASSERT(std::abs(q.coeffs().squaredNorm() - 1.0) < 1e-6,
+                      "matrix_from_quat needs a unit quaternion");
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
   const double tx = 2.0 * x, ty = 2.0 * y, tz = 2.0 * z;
   const double xx = tx * x, yy = ty * y, zz = tz * z;
@@ -68,7 +68,8 @@ inline Quat quat_from_matrix(const Mat3& m) noexcept {
     r = 1.0 + d2 - d0 - d1;
     z = r, x = m(0, 2) + m(2, 0), y = m(1, 2) + m(2, 1), w = m(1, 0) - m(0, 1);
   }
-  if (!(r > 0.0) || !(r < 1e300)) [[unlikely]] return Quat::Identity();  // not a rotation
+  if (!(r > 0.0) || !(r < 1e300)) [[unlikely]]
+    return Quat::Identity();                              // not a rotation
   const double k = std::copysign(0.5 / std::sqrt(r), w);  // and w ≥ 0
   return {w * k, x * k, y * k, z * k};
 }

@@ -24,8 +24,9 @@ enum class RotationSplineKind { kC1Hermite, kC2BSpline };
 
 struct RotationSplineOptions {
   RotationSplineKind kind = RotationSplineKind::kC2BSpline;
-  int max_iterations = 200;   ///< kC2BSpline: fixed-point iterations for interpolation.
-  double tolerance = 1e-14;   ///< kC2BSpline: stop when every key is matched within this angle (rad).
+  int max_iterations = 200;  ///< kC2BSpline: fixed-point iterations for interpolation.
+  double tolerance =
+      1e-14;  ///< kC2BSpline: stop when every key is matched within this angle (rad).
 };
 
 /// An immutable rotation curve. Evaluate with evaluate(); outside [front time, back time] the end
@@ -36,9 +37,9 @@ class RotationSpline {
   /// not finite and strictly increasing, or a key is zero/non-finite; (kNumerical) when the C²
   /// interpolation does not converge (keys more than ~π apart within one interval).
   /// Keys are normalised and sign-aligned first.
-  [[nodiscard]] static core::Result<RotationSpline> build(std::span<const double> times_s,
-                                                          std::span<const Quat> keys,
-                                                          const RotationSplineOptions& options = {});
+  [[nodiscard]] static core::Result<RotationSpline> build(
+      std::span<const double> times_s, std::span<const Quat> keys,
+      const RotationSplineOptions& options = {});
 
   /// Orientation at time t (seconds). Cost O(log keys).
   [[nodiscard]] Quat evaluate(double t) const noexcept;
@@ -56,10 +57,10 @@ class RotationSpline {
   [[nodiscard]] Quat evaluate_bspline(std::size_t segment, double t) const noexcept;
 
   RotationSplineKind kind_ = RotationSplineKind::kC2BSpline;
-  std::vector<double> times_;   // key times
-  std::vector<double> knots_;   // kC2BSpline: padded knot vector
-  std::vector<Quat> control_;   // Hermite: 3 per segment + 1; B-spline: keys + 2
-  std::vector<Vec3> omega_;     // per-segment/control log differences (vector part)
+  std::vector<double> times_;  // key times
+  std::vector<double> knots_;  // kC2BSpline: padded knot vector
+  std::vector<Quat> control_;  // Hermite: 3 per segment + 1; B-spline: keys + 2
+  std::vector<Vec3> omega_;    // per-segment/control log differences (vector part)
   double key_error_ = 0.0;
 };
 

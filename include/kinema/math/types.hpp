@@ -4,9 +4,10 @@
 /// Conventions (docs/conventions.md): right-handed frames, column vectors, Hamilton quaternions
 /// stored as Eigen::Quaterniond (its constructor takes w, x, y, z; `coeffs()` is x, y, z, w).
 
+#include <numbers>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <numbers>
 
 namespace kinema::math {
 

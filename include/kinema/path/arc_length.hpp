@@ -27,7 +27,8 @@ class ArcLength {
   /// (kNumerical) when an interval still disagrees after max_depth bisections, or the table would
   /// pass 65,536 intervals (a speed that is not smooth inside a piece, or extreme NURBS weights).
   /// Cost: a few hundred curve evaluations per smooth piece; bounded by the interval cap.
-  [[nodiscard]] static core::Result<ArcLength> build(const Curve& curve, const ArcLengthOptions& options = {});
+  [[nodiscard]] static core::Result<ArcLength> build(const Curve& curve,
+                                                     const ArcLengthOptions& options = {});
 
   [[nodiscard]] const Curve& curve() const noexcept { return curve_; }
   /// Total length (curve units).

@@ -24,7 +24,8 @@ struct CoiFixed {
 struct CoiObject {
   curve::Track centre;
 };
-/// (c) The point `distance` further along the path, P(s + δs) (past the end: along the end tangent).
+/// (c) The point `distance` further along the path, P(s + δs) (past the end: along the end
+/// tangent).
 struct CoiLookAhead {
   double distance = 1.0;
 };
@@ -47,7 +48,8 @@ struct CoiSequence {
   double transition = 1.0;
 };
 
-using CoiTarget = std::variant<CoiFixed, CoiObject, CoiLookAhead, CoiBarycentre, CoiCurves, CoiSequence>;
+using CoiTarget =
+    std::variant<CoiFixed, CoiObject, CoiLookAhead, CoiBarycentre, CoiCurves, CoiSequence>;
 
 struct CameraOptions {
   CoiTarget target = CoiFixed{};
@@ -57,15 +59,15 @@ struct CameraOptions {
   /// the fly-near effect). Infinity: no limit.
   double max_angular_speed = std::numeric_limits<double>::infinity();
   std::optional<curve::Track> focal_length{};  ///< Scalar track (metres); 0.050 when absent.
-  double sensor_width = 0.036;                  ///< Metres (full frame), for the field of view.
+  double sensor_width = 0.036;                 ///< Metres (full frame), for the field of view.
 };
 
 struct CameraFrame {
   double t = 0.0;  ///< Seconds.
   PathFrame frame;
   math::Vec3 centre_of_interest = math::Vec3::Zero();
-  double focal_length = 0.05;     ///< Metres.
-  double horizontal_fov = 0.0;    ///< Radians: 2 atan(sensor_width / (2 focal_length)).
+  double focal_length = 0.05;   ///< Metres.
+  double horizontal_fov = 0.0;  ///< Radians: 2 atan(sensor_width / (2 focal_length)).
 };
 
 /// Camera frames at `times` (increasing, seconds): the camera moves along `path` by `speed`
@@ -74,7 +76,8 @@ struct CameraFrame {
 /// at the camera keeps the previous view (the first frame looks along the path); both are flagged.
 /// Fails (kInvalidArgument) on a bad speed profile, a non-vec3 object track, a non-scalar focal
 /// track, a sequence whose times do not match its points, or a non-positive count or spacing.
-[[nodiscard]] core::Result<std::vector<CameraFrame>> camera_frames(const ArcLength& path, std::span<const double> times,
+[[nodiscard]] core::Result<std::vector<CameraFrame>> camera_frames(const ArcLength& path,
+                                                                   std::span<const double> times,
                                                                    const SpeedProfile& speed,
                                                                    const CameraOptions& options);
 

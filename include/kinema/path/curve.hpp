@@ -48,31 +48,36 @@ class Curve {
   /// Catmull-Rom through `points` (≥ 2). Open curves get end tangents by reflecting the second
   /// point (P₋₁ = 2P₀ − P₁); closed ones wrap around (the last segment joins the last point to the
   /// first). Consecutive equal points are rejected (no direction).
-  [[nodiscard]] static core::Result<Curve> catmull_rom(std::vector<math::Vec3> points, CatmullRomKind kind,
-                                                       bool closed = false);
+  [[nodiscard]] static core::Result<Curve> catmull_rom(std::vector<math::Vec3> points,
+                                                       CatmullRomKind kind, bool closed = false);
   /// Cubic Hermite through `points` with the given tangents (dP/du per segment, same count, ≥ 2).
-  [[nodiscard]] static core::Result<Curve> hermite(std::vector<math::Vec3> points, std::vector<math::Vec3> tangents);
+  [[nodiscard]] static core::Result<Curve> hermite(std::vector<math::Vec3> points,
+                                                   std::vector<math::Vec3> tangents);
   /// Uniform cubic B-spline with control polygon `control` (≥ 4 open; ≥ 3 closed, wrapping).
   /// Approximates its control points; C² everywhere. Domain [0, segments].
-  [[nodiscard]] static core::Result<Curve> bspline(std::vector<math::Vec3> control, bool closed = false);
+  [[nodiscard]] static core::Result<Curve> bspline(std::vector<math::Vec3> control,
+                                                   bool closed = false);
   /// NURBS of `degree` ≥ 1 with `control` points, positive `weights` (same count) and a
   /// non-decreasing knot vector of control.size() + degree + 1 values whose inner multiplicities
   /// are ≤ degree. Evaluated by Piegl & Tiller's basis-derivative algorithm (A2.3) and the rational
   /// quotient rule (A4.2).
-  [[nodiscard]] static core::Result<Curve> nurbs(int degree, std::vector<math::Vec3> control, std::vector<double> weights,
+  [[nodiscard]] static core::Result<Curve> nurbs(int degree, std::vector<math::Vec3> control,
+                                                 std::vector<double> weights,
                                                  std::vector<double> knots);
   /// An exact circular arc as a quadratic NURBS: centre, radius, the plane's two unit axes
   /// (x_axis ⟂ y_axis; the arc starts at centre + radius·x_axis and turns towards y_axis) and the
   /// swept angle in (0, 2π] (radians), in ≤ 90° pieces.
-  [[nodiscard]] static core::Result<Curve> arc(const math::Vec3& centre, double radius, const math::Vec3& x_axis,
-                                               const math::Vec3& y_axis, double angle);
+  [[nodiscard]] static core::Result<Curve> arc(const math::Vec3& centre, double radius,
+                                               const math::Vec3& x_axis, const math::Vec3& y_axis,
+                                               double angle);
 
   /// A circular helix, exactly: P(u) = centre + radius (cos u · x_axis + sin u · y_axis)
   /// + (pitch / 2π) u · (x_axis × y_axis) for u ∈ [0, angle] (radians turned; pitch = rise per
-  /// full turn, metres, any sign, 0 for a circle). Curvature r / (r² + c²) and torsion c / (r² + c²)
-  /// with c = pitch / 2π, both constant. Errors: radius ≤ 0, angle ≤ 0, axes not orthonormal.
-  [[nodiscard]] static core::Result<Curve> helix(const math::Vec3& centre, double radius, const math::Vec3& x_axis,
-                                                 const math::Vec3& y_axis, double pitch, double angle);
+  /// full turn, metres, any sign, 0 for a circle). Curvature r / (r² + c²) and torsion c / (r² +
+  /// c²) with c = pitch / 2π, both constant. Errors: radius ≤ 0, angle ≤ 0, axes not orthonormal.
+  [[nodiscard]] static core::Result<Curve> helix(const math::Vec3& centre, double radius,
+                                                 const math::Vec3& x_axis, const math::Vec3& y_axis,
+                                                 double pitch, double angle);
 
   [[nodiscard]] CurveType type() const noexcept;
   [[nodiscard]] double u_min() const noexcept;

@@ -18,13 +18,15 @@ namespace kinema::path {
 
 /// What a frame's diagnostics found (bit flags).
 enum FrameFlag : std::uint32_t {
-  kFrameStraight = 1u << 0,        ///< Curvature ≈ 0: the Frenet frame is undefined here; interpolated.
-  kFrameCurvatureJump = 1u << 1,   ///< The frame jumps here (a curvature discontinuity or inflection).
-  kFrameFlip = 1u << 2,            ///< The normal turned by more than 90° since the previous sample.
-  kFrameNoTangent = 1u << 3,       ///< P′ = 0: the previous tangent was kept.
-  kFrameViewAlongUp = 1u << 4,     ///< Camera: the view was parallel to up; the previous up was kept.
-  kFrameCoiAtCamera = 1u << 5,     ///< Camera: the centre of interest was at the camera; the previous view was kept.
-  kFrameSpeedLimited = 1u << 6,    ///< Camera: the turn was slowed to the angular speed limit.
+  kFrameStraight = 1u << 0,  ///< Curvature ≈ 0: the Frenet frame is undefined here; interpolated.
+  kFrameCurvatureJump =
+      1u << 1,                  ///< The frame jumps here (a curvature discontinuity or inflection).
+  kFrameFlip = 1u << 2,         ///< The normal turned by more than 90° since the previous sample.
+  kFrameNoTangent = 1u << 3,    ///< P′ = 0: the previous tangent was kept.
+  kFrameViewAlongUp = 1u << 4,  ///< Camera: the view was parallel to up; the previous up was kept.
+  kFrameCoiAtCamera =
+      1u << 5,  ///< Camera: the centre of interest was at the camera; the previous view was kept.
+  kFrameSpeedLimited = 1u << 6,  ///< Camera: the turn was slowed to the angular speed limit.
 };
 
 /// One oriented sample of a path.
@@ -65,16 +67,17 @@ struct RmfOptions {
 /// Rotation-minimising frames at the arc lengths `s` by the double-reflection method (Wang,
 /// Jüttler, Zheng & Liu 2008, "Computation of rotation minimizing frames"); fourth-order accurate
 /// in the sample spacing. Cost O(samples).
-[[nodiscard]] std::vector<PathFrame> rotation_minimising_frames(const ArcLength& path, std::span<const double> s,
+[[nodiscard]] std::vector<PathFrame> rotation_minimising_frames(const ArcLength& path,
+                                                                std::span<const double> s,
                                                                 const RmfOptions& options = {});
 
 /// Quality of a frame sequence (tests, benchmarks and users compare methods with it).
 struct FrameQuality {
-  double max_angular_step = 0.0;       ///< Largest rotation between consecutive frames (radians).
-  double max_angular_speed = 0.0;      ///< … per unit arc length (radians / curve unit).
+  double max_angular_step = 0.0;   ///< Largest rotation between consecutive frames (radians).
+  double max_angular_speed = 0.0;  ///< … per unit arc length (radians / curve unit).
   double max_angular_acceleration = 0.0;  ///< Largest change of that rate per unit arc length.
-  double twist = 0.0;                  ///< Accumulated rotation about the tangent (radians, signed).
-  std::size_t flips = 0;               ///< Samples flagged kFrameFlip.
+  double twist = 0.0;     ///< Accumulated rotation about the tangent (radians, signed).
+  std::size_t flips = 0;  ///< Samples flagged kFrameFlip.
   std::vector<double> flip_positions;  ///< Their arc lengths.
 };
 
@@ -87,10 +90,11 @@ namespace kinema::path {
 /// Banking: roll each frame about its forward axis into the turn, by the angle a coordinated turn
 /// takes, φ = gain · atan(κ v² / g), limited to ±limit and smoothed along the path.
 struct BankingOptions {
-  double gain = 1.0;                   ///< 1: lean into the turn as a banked aircraft; < 0: outwards.
+  double gain = 1.0;  ///< 1: lean into the turn as a banked aircraft; < 0: outwards.
   double limit = math::radians(45.0);  ///< Largest roll (radians).
-  double smoothing = 0.0;              ///< Length constant (curve units) of a zero-phase exponential filter; 0: none.
-  double gravity = 9.81;               ///< g (curve units / s²).
+  double smoothing =
+      0.0;  ///< Length constant (curve units) of a zero-phase exponential filter; 0: none.
+  double gravity = 9.81;  ///< g (curve units / s²).
 };
 
 /// Rolls `frames` (of `path`) in place; `speeds` (curve units / s, one per frame) give v. A frame

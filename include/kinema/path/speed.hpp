@@ -40,7 +40,8 @@ struct KeyedDistance {
   bool fraction = true;
 };
 
-using SpeedProfile = std::variant<ConstantSpeed, SineEaseInOut, ConstantAccelerationRamps, KeyedDistance>;
+using SpeedProfile =
+    std::variant<ConstantSpeed, SineEaseInOut, ConstantAccelerationRamps, KeyedDistance>;
 
 /// Checks a profile: positive finite durations, ramps within the duration, a scalar track.
 [[nodiscard]] core::Result<void> validate(const SpeedProfile& profile);

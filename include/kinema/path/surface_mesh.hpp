@@ -1,8 +1,8 @@
 #pragma once
 /// @file
-/// Triangle meshes for paths on surfaces: an editable description, the validated immutable mesh with
-/// adjacency and normals, points on the surface (face + barycentric weights), closest-point queries,
-/// and height fields turned into meshes.
+/// Triangle meshes for paths on surfaces: an editable description, the validated immutable mesh
+/// with adjacency and normals, points on the surface (face + barycentric weights), closest-point
+/// queries, and height fields turned into meshes.
 ///
 /// Frames and units: vertex positions are in the world frame, in metres (the readers in
 /// kinema/io/mesh.hpp convert at the file boundary). Triangles are counter-clockwise seen from the
@@ -36,33 +36,46 @@ class SurfaceMesh {
   /// Validates `desc` and builds adjacency and normals; O(F log F). Errors (kInvalidArgument) name
   /// the first offending triangle or edge: an index out of range, a degenerate triangle (area below
   /// 1e-14 of the squared bounding-box diagonal), a non-finite position or one farther than
-  /// kMaxSurfaceCoordinate from the origin on an axis, an edge used by three or more triangles, or two
-  /// triangles that traverse an edge in the same direction.
+  /// kMaxSurfaceCoordinate from the origin on an axis, an edge used by three or more triangles, or
+  /// two triangles that traverse an edge in the same direction.
   [[nodiscard]] static core::Result<SurfaceMesh> build(TriangleMeshDesc desc);
 
   [[nodiscard]] std::span<const math::Vec3> vertices() const noexcept { return vertices_; }
-  [[nodiscard]] std::span<const std::array<int, 3>> triangles() const noexcept { return triangles_; }
+  [[nodiscard]] std::span<const std::array<int, 3>> triangles() const noexcept {
+    return triangles_;
+  }
   [[nodiscard]] int vertex_count() const noexcept { return static_cast<int>(vertices_.size()); }
   [[nodiscard]] int face_count() const noexcept { return static_cast<int>(triangles_.size()); }
   /// The face across edge k of face f (edge k joins corners k and k+1 mod 3), or −1 at a boundary.
-  [[nodiscard]] int neighbour(int f, int k) const noexcept { return neighbours_[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)]; }
+  [[nodiscard]] int neighbour(int f, int k) const noexcept {
+    return neighbours_[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)];
+  }
   /// Which edge of face `g` is the edge it shares with `f` (−1 when they share none).
   [[nodiscard]] int shared_edge(int g, int f) const noexcept;
   /// Unit normal of face f (right-hand rule on its corner order).
-  [[nodiscard]] const math::Vec3& face_normal(int f) const noexcept { return face_normals_[static_cast<std::size_t>(f)]; }
+  [[nodiscard]] const math::Vec3& face_normal(int f) const noexcept {
+    return face_normals_[static_cast<std::size_t>(f)];
+  }
   /// Area of face f (m²).
-  [[nodiscard]] double face_area(int f) const noexcept { return face_areas_[static_cast<std::size_t>(f)]; }
+  [[nodiscard]] double face_area(int f) const noexcept {
+    return face_areas_[static_cast<std::size_t>(f)];
+  }
   /// Unit vertex normal: the corner-angle-weighted mean of the incident face normals.
-  [[nodiscard]] const math::Vec3& vertex_normal(int v) const noexcept { return vertex_normals_[static_cast<std::size_t>(v)]; }
+  [[nodiscard]] const math::Vec3& vertex_normal(int v) const noexcept {
+    return vertex_normals_[static_cast<std::size_t>(v)];
+  }
   /// Faces around vertex v in counter-clockwise order (seen from the normal side), starting after a
   /// boundary edge when v is on the boundary; `closed_fan(v)` says whether the fan goes all round.
   [[nodiscard]] std::span<const int> vertex_faces(int v) const noexcept;
-  [[nodiscard]] bool closed_fan(int v) const noexcept { return closed_fan_[static_cast<std::size_t>(v)] != 0; }
+  [[nodiscard]] bool closed_fan(int v) const noexcept {
+    return closed_fan_[static_cast<std::size_t>(v)] != 0;
+  }
   /// Mean edge length (m), the mesh's natural step size.
   [[nodiscard]] double mean_edge_length() const noexcept { return mean_edge_length_; }
   /// Corner position: vertex `k` (0..2) of face f.
   [[nodiscard]] const math::Vec3& corner(int f, int k) const noexcept {
-    return vertices_[static_cast<std::size_t>(triangles_[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)])];
+    return vertices_[static_cast<std::size_t>(
+        triangles_[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)])];
   }
 
  private:
@@ -72,7 +85,8 @@ class SurfaceMesh {
   std::vector<math::Vec3> face_normals_;
   std::vector<double> face_areas_;
   std::vector<math::Vec3> vertex_normals_;
-  std::vector<int> fan_offsets_;  // vertex_faces(v) = fan_faces_[fan_offsets_[v] .. fan_offsets_[v+1])
+  std::vector<int>
+      fan_offsets_;  // vertex_faces(v) = fan_faces_[fan_offsets_[v] .. fan_offsets_[v+1])
   std::vector<int> fan_faces_;
   std::vector<char> closed_fan_;
   double mean_edge_length_ = 0.0;

@@ -25,8 +25,8 @@ namespace kinema::path {
 struct SurfacePathPoint {
   math::Vec3 position = math::Vec3::Zero();
   math::Vec3 normal = math::Vec3::UnitZ();  ///< Smooth unit surface normal there.
-  int face = -1;                            ///< A face containing the point (the one the path leaves by).
-  double s = 0.0;                           ///< Arc length from the start (m).
+  int face = -1;   ///< A face containing the point (the one the path leaves by).
+  double s = 0.0;  ///< Arc length from the start (m).
 };
 
 enum class SurfaceMethod : std::uint8_t {
@@ -54,16 +54,18 @@ struct PlaneSliceOptions {};
 /// both). Cost O(F). Errors (kNumerical): the line AB is parallel to the mean normal; the slice
 /// leaves the mesh at a boundary in both directions before reaching B; A lies on a vertex that the
 /// plane touches without crossing a face (move A slightly).
-[[nodiscard]] core::Result<SurfacePath> plane_slice_path(const SurfaceMesh& mesh, const math::Vec3& from,
-                                                          const math::Vec3& to, const PlaneSliceOptions& options = {});
+[[nodiscard]] core::Result<SurfacePath> plane_slice_path(const SurfaceMesh& mesh,
+                                                         const math::Vec3& from,
+                                                         const math::Vec3& to,
+                                                         const PlaneSliceOptions& options = {});
 
 struct ValleyOptions {
   /// Step length along the surface (m); 0 takes half the mean edge length.
   double step = 0.0;
-  /// Weight of the downhill direction against the direction to the goal (≥ 0). At each step the walk
-  /// heads along g + k·D in the tangent plane: g the unit direction to the goal, D the downhill
-  /// vector −(up − (up·n) n) (length sin of the slope). k < 1 keeps every step heading towards the
-  /// goal; larger k follows valleys more closely and may circle.
+  /// Weight of the downhill direction against the direction to the goal (≥ 0). At each step the
+  /// walk heads along g + k·D in the tangent plane: g the unit direction to the goal, D the
+  /// downhill vector −(up − (up·n) n) (length sin of the slope). k < 1 keeps every step heading
+  /// towards the goal; larger k follows valleys more closely and may circle.
   double downhill_weight = 0.8;
   /// World up: what "downhill" means.
   math::Vec3 up = math::Vec3::UnitZ();
@@ -74,9 +76,11 @@ struct ValleyOptions {
 /// Greedy valley following: walks straight on the surface (unfolding across edges) in steps, each
 /// step heading towards the goal and bent downhill by the steepest-descent direction; ends with a
 /// straight piece to B once B is within one step. Errors: kNumerical when the walk reaches a
-/// boundary or runs out of steps (the message says where it got to); kInvalidArgument for bad options.
+/// boundary or runs out of steps (the message says where it got to); kInvalidArgument for bad
+/// options.
 [[nodiscard]] core::Result<SurfacePath> valley_path(const SurfaceMesh& mesh, const math::Vec3& from,
-                                                     const math::Vec3& to, const ValleyOptions& options = {});
+                                                    const math::Vec3& to,
+                                                    const ValleyOptions& options = {});
 
 struct GeodesicOptions {
   /// Straightening rounds (each: unfold the face corridor, shortest path through it, reroute round
@@ -90,27 +94,31 @@ struct GeodesicOptions {
 };
 
 /// The shortest path on the mesh between the snapped points: a corridor of faces from a shortest
-/// path in the face-adjacency graph (Dijkstra, edge-midpoint distances), then repeated straightening:
-/// the corridor is unfolded into the plane, the shortest path through it found by the funnel
-/// algorithm (exact), and wherever that path bends round a vertex on the side where the angle is
-/// less than π the corridor is rerouted round the vertex's other side. The result is a locally
-/// shortest polyhedral geodesic (straight when unfolded, bending only at vertices where both sides
-/// measure at least π). Errors (kNumerical): the two points lie on disconnected pieces of the mesh,
-/// or the rounds run out.
-[[nodiscard]] core::Result<SurfacePath> geodesic_path(const SurfaceMesh& mesh, const math::Vec3& from,
-                                                       const math::Vec3& to, const GeodesicOptions& options = {});
+/// path in the face-adjacency graph (Dijkstra, edge-midpoint distances), then repeated
+/// straightening: the corridor is unfolded into the plane, the shortest path through it found by
+/// the funnel algorithm (exact), and wherever that path bends round a vertex on the side where the
+/// angle is less than π the corridor is rerouted round the vertex's other side. The result is a
+/// locally shortest polyhedral geodesic (straight when unfolded, bending only at vertices where
+/// both sides measure at least π). Errors (kNumerical): the two points lie on disconnected pieces
+/// of the mesh, or the rounds run out.
+[[nodiscard]] core::Result<SurfacePath> geodesic_path(const SurfaceMesh& mesh,
+                                                      const math::Vec3& from, const math::Vec3& to,
+                                                      const GeodesicOptions& options = {});
 
 /// Runs the chosen method with default options.
-[[nodiscard]] core::Result<SurfacePath> surface_path(const SurfaceMesh& mesh, const math::Vec3& from,
-                                                      const math::Vec3& to, SurfaceMethod method);
+[[nodiscard]] core::Result<SurfacePath> surface_path(const SurfaceMesh& mesh,
+                                                     const math::Vec3& from, const math::Vec3& to,
+                                                     SurfaceMethod method);
 
 /// Walks straight on the surface from `start` along `direction` (projected into the start face's
 /// plane) for `distance` metres, unfolding the direction across each edge it crosses (a straightest
-/// geodesic). Returns the points where it crosses edges and the end point; stops early at a boundary
+/// geodesic). Returns the points where it crosses edges and the end point; stops early at a
+/// boundary
 /// (`reached_boundary`).
 struct SurfaceWalk {
   std::vector<SurfacePoint> points;  ///< Edge crossings, then the end point.
-  math::Vec3 direction = math::Vec3::Zero();  ///< Unit direction of travel at the end, in the end face's plane.
+  math::Vec3 direction =
+      math::Vec3::Zero();  ///< Unit direction of travel at the end, in the end face's plane.
   double travelled = 0.0;
   bool reached_boundary = false;
 };
@@ -118,8 +126,8 @@ struct SurfaceWalk {
                                           const math::Vec3& direction, double distance);
 
 /// world_from_body rotations for an object moving along the path: body +y along the surface normal,
-/// +z along the direction of travel (projected perpendicular to the normal), +x = y × z. At the last
-/// point the previous direction of travel is kept.
+/// +z along the direction of travel (projected perpendicular to the normal), +x = y × z. At the
+/// last point the previous direction of travel is kept.
 [[nodiscard]] std::vector<math::Quat> surface_path_rotations(const SurfacePath& path);
 
 /// The path as a polyline curve (its arc length is the path's), for the frame and camera tools.

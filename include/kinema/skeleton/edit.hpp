@@ -18,11 +18,13 @@ namespace kinema::skeleton {
 /// Fails with kInvalidArgument when `new_root` is unknown or a site, and with kUnsupported when a
 /// reversed joint is a ball or free joint or mixes translation and rotation channels (their
 /// inverse is not an articulation of the same kind).
-[[nodiscard]] core::Result<SkeletonDesc> reroot(const SkeletonDesc& desc, std::string_view new_root);
+[[nodiscard]] core::Result<SkeletonDesc> reroot(const SkeletonDesc& desc,
+                                                std::string_view new_root);
 
 /// The subtree rooted at `joint` as a skeleton of its own: `joint` becomes a root whose offset is
 /// its rest placement relative to the old world (rest pose of the removed ancestors). Fails with
 /// kInvalidArgument when the joint is unknown or the description does not build.
-[[nodiscard]] core::Result<SkeletonDesc> extract_subtree(const SkeletonDesc& desc, std::string_view joint);
+[[nodiscard]] core::Result<SkeletonDesc> extract_subtree(const SkeletonDesc& desc,
+                                                         std::string_view joint);
 
 }  // namespace kinema::skeleton

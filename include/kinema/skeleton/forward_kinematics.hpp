@@ -30,7 +30,8 @@ void forward_kinematics(const Skeleton& skeleton, std::span<const double> q,
 /// Recomputes world_from_joint for the subtree of `root` only (root included) from `local`,
 /// reading the parent's entry of `world` as it is: after editing the local transforms of a
 /// subtree this costs O(subtree size).
-void update_subtree(const Skeleton& skeleton, JointId root, std::span<const math::RigidTransform> local,
+void update_subtree(const Skeleton& skeleton, JointId root,
+                    std::span<const math::RigidTransform> local,
                     std::span<math::RigidTransform> world);
 
 /// The reference: the lecture's matrix-stack traversal. Same preconditions as forward_kinematics.

@@ -24,14 +24,15 @@ using Jacobian = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 /// world transforms `world` come from forward_kinematics(q). `out` must be 6 × dof_count(); it is
 /// overwritten. O(depth of j), no allocation.
 void jacobian(const Skeleton& skeleton, std::span<const double> q,
-              std::span<const math::RigidTransform> world, JointId j, const math::Vec3& point_in_joint,
-              Eigen::Ref<Jacobian> out);
+              std::span<const math::RigidTransform> world, JointId j,
+              const math::Vec3& point_in_joint, Eigen::Ref<Jacobian> out);
 
 /// The columns for a subset of DOFs only: column k of `out` is DOF dofs[k] (indices into the DOF
 /// layout, each in [0, dof_count())). `out` must be 6 × dofs.size().
 void jacobian(const Skeleton& skeleton, std::span<const double> q,
-              std::span<const math::RigidTransform> world, JointId j, const math::Vec3& point_in_joint,
-              std::span<const int> dofs, Eigen::Ref<Jacobian> out);
+              std::span<const math::RigidTransform> world, JointId j,
+              const math::Vec3& point_in_joint, std::span<const int> dofs,
+              Eigen::Ref<Jacobian> out);
 
 /// Mass of one segment: `mass` kilograms at `center_in_joint` in joint `joint`'s frame.
 struct SegmentMass {

@@ -35,7 +35,9 @@ struct Channel {
   ChannelKind kind = ChannelKind::kRotation;
   math::Vec3 axis = math::Vec3::UnitZ();
 
-  [[nodiscard]] static Channel rotation(const math::Vec3& axis) { return {ChannelKind::kRotation, axis}; }
+  [[nodiscard]] static Channel rotation(const math::Vec3& axis) {
+    return {ChannelKind::kRotation, axis};
+  }
   [[nodiscard]] static Channel translation(const math::Vec3& axis) {
     return {ChannelKind::kTranslation, axis};
   }

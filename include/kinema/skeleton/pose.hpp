@@ -12,7 +12,8 @@
 
 namespace kinema::skeleton {
 
-/// The rest pose: zeros, with identity quaternions for ball and free joints. position_count() values.
+/// The rest pose: zeros, with identity quaternions for ball and free joints. position_count()
+/// values.
 [[nodiscard]] std::vector<double> rest_pose(const Skeleton& skeleton);
 
 /// parent_from_joint of every joint for pose q. Quaternions in q need not be normalised (they are
@@ -35,18 +36,16 @@ void local_transforms(const Skeleton& skeleton, std::span<const double> q,
 /// of the translation on their axes (exact for orthonormal axes).
 /// Preconditions: local.size() == joint_count(), q.size() == position_count(), previous empty or
 /// position_count().
-[[nodiscard]] core::Result<void> pose_from_local_transforms(const Skeleton& skeleton,
-                                                            std::span<const math::RigidTransform> local,
-                                                            std::span<double> q,
-                                                            std::span<const double> previous = {});
+[[nodiscard]] core::Result<void> pose_from_local_transforms(
+    const Skeleton& skeleton, std::span<const math::RigidTransform> local, std::span<double> q,
+    std::span<const double> previous = {});
 
 /// pose_from_local_transforms for one joint: its values (position_count(j) entries) for the local
 /// transform parent_from_joint `local`; `previous`, when not empty, is the joint's previous values
 /// (continuity of Euler triples). Same failures as pose_from_local_transforms, for this joint only.
-[[nodiscard]] core::Result<void> joint_values_from_local_transform(const Skeleton& skeleton, JointId j,
-                                                                   const math::RigidTransform& local,
-                                                                   std::span<double> values,
-                                                                   std::span<const double> previous = {});
+[[nodiscard]] core::Result<void> joint_values_from_local_transform(
+    const Skeleton& skeleton, JointId j, const math::RigidTransform& local,
+    std::span<double> values, std::span<const double> previous = {});
 
 /// True when every limited DOF of q is within its bounds (inclusive, plus `tolerance`) and every
 /// ball joint inside its cone.
@@ -65,7 +64,7 @@ void integrate(const Skeleton& skeleton, std::span<const double> q, std::span<co
 /// Interpolates two poses at t ∈ [0, 1]: scalar values linearly, ball and free rotations by slerp,
 /// and channel joints whose rotation channels form an Euler triple by slerp of their rotation
 /// converted back to the angles nearest the linear blend (so no 2π jumps). out may alias a or b.
-void interpolate_pose(const Skeleton& skeleton, std::span<const double> a, std::span<const double> b,
-                      double t, std::span<double> out);
+void interpolate_pose(const Skeleton& skeleton, std::span<const double> a,
+                      std::span<const double> b, double t, std::span<double> out);
 
 }  // namespace kinema::skeleton

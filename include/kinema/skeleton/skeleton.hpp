@@ -24,7 +24,7 @@ namespace kinema::skeleton {
 
 /// One joint of a description.
 struct JointDesc {
-  std::string name{};  ///< Unique, non-empty.
+  std::string name{};    ///< Unique, non-empty.
   std::string parent{};  ///< Name of the parent joint; empty for a root.
   /// parent_from_joint at rest, before (kAfterOffset) or after (kBeforeOffset) the articulation.
   /// Translation in metres (or file units), in the parent frame.
@@ -114,13 +114,13 @@ class Skeleton {
 
   /// Internal layout used by the kinematics (flat per-joint arrays; see src/skeleton/).
   struct Layout {
-    std::vector<std::int32_t> kind;            ///< Articulation variant index.
-    std::vector<math::RigidTransform> offset;  ///< Rest offsets.
-    std::vector<math::Vec3> axis;              ///< Revolute/prismatic axis.
-    std::vector<std::uint8_t> before_offset;   ///< Placement == kBeforeOffset.
+    std::vector<std::int32_t> kind;                   ///< Articulation variant index.
+    std::vector<math::RigidTransform> offset;         ///< Rest offsets.
+    std::vector<math::Vec3> axis;                     ///< Revolute/prismatic axis.
+    std::vector<std::uint8_t> before_offset;          ///< Placement == kBeforeOffset.
     std::vector<std::uint8_t> offset_is_translation;  ///< Offset rotation is exactly the identity.
-    std::vector<std::int32_t> channel_begin;   ///< Into `channels`; joint_count()+1 entries.
-    std::vector<Channel> channels;             ///< All channel joints' channels, in joint order.
+    std::vector<std::int32_t> channel_begin;          ///< Into `channels`; joint_count()+1 entries.
+    std::vector<Channel> channels;  ///< All channel joints' channels, in joint order.
     /// Per channel: 0, 1, 2 for +x, +y, +z; 3, 4, 5 for −x, −y, −z; −1 for another axis.
     std::vector<std::int8_t> channel_axis;
     std::vector<std::int8_t> revolute_axis;    ///< Per joint, the same code for a revolute axis.

@@ -1,17 +1,19 @@
 #include "kinema/mocap/calibrate/calibrate.hpp"
 
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <memory>
 
-#include <ceres/ceres.h>
-#include <fmt/format.h>
 #include <Eigen/Dense>
 
-#include "kinema/math/axis_angle.hpp"
 #include "blocks.hpp"
 #include "reprojection_cost.hpp"
+
+#include "kinema/math/axis_angle.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -22,13 +24,18 @@ using math::Vec2;
 using math::Vec3;
 using Mat34 = Eigen::Matrix<double, 3, 4>;
 
-core::Error numerical(std::string message) { return core::make_error(ErrorCode::kNumerical, std::move(message)); }
-core::Error invalid(std::string message) { return core::make_error(ErrorCode::kInvalidArgument, std::move(message)); }
+core::Error numerical(std::string message) {
+  return core::make_error(ErrorCode::kNumerical, std::move(message));
+}
+core::Error invalid(std::string message) {
+  return core::make_error(ErrorCode::kInvalidArgument, std::move(message));
+}
 
 // Hartley's normalisation: a similarity taking the points' centroid to the origin and their mean
 // distance from it to sqrt(dimension).
 template <int N>
-Eigen::Matrix<double, N + 1, N + 1> normalising_similarity(const std::vector<Eigen::Matrix<double, N, 1>>& points) {
+Eigen::Matrix<double, N + 1, N + 1> normalising_similarity(
+    const std::vector<Eigen::Matrix<double, N, 1>>& points) {
   Eigen::Matrix<double, N, 1> centroid = Eigen::Matrix<double, N, 1>::Zero();
   for (const auto& p : points) centroid += p;
   centroid /= static_cast<double>(points.size());
@@ -63,7 +70,8 @@ struct Refined {
 };
 
 // Refines `blocks` over the views' correspondences (view v uses poses[v]); fills sigmas.
-core::Result<Refined> refine(Blocks& blocks, const std::vector<std::vector<PointCorrespondence>>& views,
+core::Result<Refined> refine(Blocks& blocks,
+                             const std::vector<std::vector<PointCorrespondence>>& views,
                              const IntrinsicFlags& flags, double aspect, int max_iterations) {
   ceres::Problem::Options problem_options;
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
@@ -73,7 +81,8 @@ core::Result<Refined> refine(Blocks& blocks, const std::vector<std::vector<Point
     for (const PointCorrespondence& c : views[v]) {
       auto* cost = new ceres::AutoDiffCostFunction<detail::ReprojectionCost, 2, 5, 5, 6>(
           new detail::ReprojectionCost(c.point_in_world, c.pixel, aspect));
-      problem.AddResidualBlock(cost, nullptr, blocks.intrinsics.data(), blocks.distortion.data(), blocks.poses[v].data());
+      problem.AddResidualBlock(cost, nullptr, blocks.intrinsics.data(), blocks.distortion.data(),
+                               blocks.poses[v].data());
       residuals += 2;
     }
   }
@@ -81,13 +90,16 @@ core::Result<Refined> refine(Blocks& blocks, const std::vector<std::vector<Point
   const std::vector<int> fixed_distortion = detail::fixed_distortion(flags);
   if (!fixed_intrinsics.empty())
     problem.SetManifold(blocks.intrinsics.data(), new ceres::SubsetManifold(5, fixed_intrinsics));
-  if (fixed_distortion.size() == 5) problem.SetParameterBlockConstant(blocks.distortion.data());
+  if (fixed_distortion.size() == 5)
+    problem.SetParameterBlockConstant(blocks.distortion.data());
   else if (!fixed_distortion.empty())
     problem.SetManifold(blocks.distortion.data(), new ceres::SubsetManifold(5, fixed_distortion));
-  const std::size_t free_parameters = (5 - fixed_intrinsics.size()) + (5 - fixed_distortion.size()) + 6 * views.size();
+  const std::size_t free_parameters =
+      (5 - fixed_intrinsics.size()) + (5 - fixed_distortion.size()) + 6 * views.size();
   if (residuals < free_parameters)
-    return invalid(fmt::format("{} pixel coordinates cannot fix {} free parameters: give more points", residuals,
-                               free_parameters));
+    return invalid(
+        fmt::format("{} pixel coordinates cannot fix {} free parameters: give more points",
+                    residuals, free_parameters));
 
   ceres::Solver::Options options;
   options.linear_solver_type = views.size() > 1 ? ceres::DENSE_SCHUR : ceres::DENSE_QR;
@@ -99,9 +111,11 @@ core::Result<Refined> refine(Blocks& blocks, const std::vector<std::vector<Point
   options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
-  if (!summary.IsSolutionUsable()) return numerical(fmt::format("the calibration refinement failed: {}", summary.message));
+  if (!summary.IsSolutionUsable())
+    return numerical(fmt::format("the calibration refinement failed: {}", summary.message));
   for (double v : blocks.intrinsics)
-    if (!std::isfinite(v)) return numerical("the calibration refinement diverged (non-finite intrinsics)");
+    if (!std::isfinite(v))
+      return numerical("the calibration refinement diverged (non-finite intrinsics)");
 
   Refined out;
   const double sum_squares = 2.0 * summary.final_cost;
@@ -114,17 +128,21 @@ core::Result<Refined> refine(Blocks& blocks, const std::vector<std::vector<Point
   const double sigma2 = dof > 0.0 ? sum_squares / dof : 0.0;
   ceres::Covariance::Options covariance_options;
   covariance_options.algorithm_type = ceres::DENSE_SVD;
-  covariance_options.null_space_rank = -1;  // pseudo-inverse: weakly constrained directions stay finite
+  covariance_options.null_space_rank =
+      -1;  // pseudo-inverse: weakly constrained directions stay finite
   covariance_options.num_threads = 1;
   ceres::Covariance covariance(covariance_options);
-  std::vector<std::pair<const double*, const double*>> wanted = {{blocks.intrinsics.data(), blocks.intrinsics.data()}};
+  std::vector<std::pair<const double*, const double*>> wanted = {
+      {blocks.intrinsics.data(), blocks.intrinsics.data()}};
   const bool distortion_free = fixed_distortion.size() < 5;
   if (distortion_free) wanted.emplace_back(blocks.distortion.data(), blocks.distortion.data());
   for (auto& p : blocks.poses) wanted.emplace_back(p.data(), p.data());
   if (covariance.Compute(wanted, &problem)) {
     double ci[25];
     covariance.GetCovarianceBlock(blocks.intrinsics.data(), blocks.intrinsics.data(), ci);
-    const auto sd = [&](const double* c, int n, int i) { return std::sqrt(std::max(0.0, sigma2 * c[i * n + i])); };
+    const auto sd = [&](const double* c, int n, int i) {
+      return std::sqrt(std::max(0.0, sigma2 * c[i * n + i]));
+    };
     out.sigmas.fx = sd(ci, 5, 0);
     out.sigmas.fy = aspect > 0.0 ? out.sigmas.fx / aspect : sd(ci, 5, 1);
     out.sigmas.cx = sd(ci, 5, 2);
@@ -158,7 +176,11 @@ Camera camera_from_blocks(const Blocks& b, double aspect, int width, int height,
   c.width = width;
   c.height = height;
   const double fy = aspect > 0.0 ? b.intrinsics[0] / aspect : b.intrinsics[1];
-  c.intrinsics = {.fx = b.intrinsics[0], .fy = fy, .cx = b.intrinsics[2], .cy = b.intrinsics[3], .skew = b.intrinsics[4]};
+  c.intrinsics = {.fx = b.intrinsics[0],
+                  .fy = fy,
+                  .cx = b.intrinsics[2],
+                  .cy = b.intrinsics[3],
+                  .skew = b.intrinsics[4]};
   c.distortion = BrownConrady{.k1 = b.distortion[0],
                               .k2 = b.distortion[1],
                               .p1 = b.distortion[2],
@@ -168,7 +190,8 @@ Camera camera_from_blocks(const Blocks& b, double aspect, int width, int height,
 }
 
 // Initial intrinsics/distortion blocks and the aspect ratio to hold (0: free), from the options.
-void apply_flags_to_initial(Blocks& b, const CalibrationOptions& options, int width, int height, double* aspect) {
+void apply_flags_to_initial(Blocks& b, const CalibrationOptions& options, int width, int height,
+                            double* aspect) {
   const IntrinsicFlags& f = options.flags;
   if (options.use_initial) {
     const Intrinsics& k = options.initial.intrinsics;
@@ -200,7 +223,8 @@ void apply_flags_to_initial(Blocks& b, const CalibrationOptions& options, int wi
 }
 
 core::Result<void> check_size(int width, int height) {
-  if (width <= 0 || height <= 0) return invalid(fmt::format("the image size {}x{} is not positive", width, height));
+  if (width <= 0 || height <= 0)
+    return invalid(fmt::format("the image size {}x{} is not positive", width, height));
   return core::ok();
 }
 
@@ -211,14 +235,16 @@ core::Result<void> check_initial(const CalibrationOptions& options) {
   if (c.width <= 0) c.width = 1;
   if (c.height <= 0) c.height = 1;
   if (auto v = c.validate(); !v) return v.error();
-  if (!std::holds_alternative<BrownConrady>(c.distortion)) return invalid("calibration estimates Brown–Conrady lenses only");
+  if (!std::holds_alternative<BrownConrady>(c.distortion))
+    return invalid("calibration estimates Brown–Conrady lenses only");
   return core::ok();
 }
 
 std::vector<double> errors_px(const Camera& camera, std::span<const PointCorrespondence> points) {
   std::vector<double> out;
   out.reserve(points.size());
-  for (const auto& c : points) out.push_back((project(camera, c.point_in_world).pixel - c.pixel).norm());
+  for (const auto& c : points)
+    out.push_back((project(camera, c.point_in_world).pixel - c.pixel).norm());
   return out;
 }
 
@@ -233,11 +259,13 @@ double rms_of(const std::vector<double>& e) {
 // ---------------------------------------------------------------- known points
 
 core::Result<Mat34> projection_dlt(std::span<const PointCorrespondence> points) {
-  if (points.size() < 6) return invalid(fmt::format("the DLT needs at least 6 points, got {}", points.size()));
+  if (points.size() < 6)
+    return invalid(fmt::format("the DLT needs at least 6 points, got {}", points.size()));
   std::vector<Vec3> world;
   std::vector<Vec2> image;
   for (const auto& c : points) {
-    if (!c.point_in_world.allFinite() || !c.pixel.allFinite()) return invalid("a correspondence is not finite");
+    if (!c.point_in_world.allFinite() || !c.pixel.allFinite())
+      return invalid("a correspondence is not finite");
     world.push_back(c.point_in_world);
     image.push_back(c.pixel);
   }
@@ -249,7 +277,9 @@ core::Result<Mat34> projection_dlt(std::span<const PointCorrespondence> points) 
   for (const auto& p : world) scatter += (p - centroid) * (p - centroid).transpose();
   const Eigen::SelfAdjointEigenSolver<Mat3> spread(scatter);
   if (!(spread.eigenvalues()(0) > 1e-12 * spread.eigenvalues()(2)))
-    return numerical("the known points are coplanar (or collinear): the DLT needs points spanning 3-D — use planar calibration");
+    return numerical(
+        "the known points are coplanar (or collinear): the DLT needs points spanning 3-D — use "
+        "planar calibration");
   const Eigen::Matrix4d T3 = normalising_similarity<3>(world);
   const Mat3 T2 = normalising_similarity<2>(image);
   Eigen::MatrixXd A(2 * points.size(), 12);
@@ -265,7 +295,8 @@ core::Result<Mat34> projection_dlt(std::span<const PointCorrespondence> points) 
   Mat34 Pn;
   Pn << p.segment<4>(0).transpose(), p.segment<4>(4).transpose(), p.segment<4>(8).transpose();
   Mat34 P = T2.inverse() * Pn * T3;
-  if (!P.allFinite() || P.norm() == 0.0) return numerical("the DLT produced no finite projection matrix");
+  if (!P.allFinite() || P.norm() == 0.0)
+    return numerical("the DLT produced no finite projection matrix");
   P /= P.norm();
   if (P.leftCols<3>().determinant() < 0.0) P = -P;
   return P;
@@ -273,7 +304,8 @@ core::Result<Mat34> projection_dlt(std::span<const PointCorrespondence> points) 
 
 core::Result<DecomposedProjection> decompose_projection(const Mat34& projection) {
   const Mat3 M = projection.leftCols<3>();
-  if (!M.allFinite() || !(std::abs(M.determinant()) > 1e-300)) return numerical("the projection matrix's 3 × 3 block is singular");
+  if (!M.allFinite() || !(std::abs(M.determinant()) > 1e-300))
+    return numerical("the projection matrix's 3 × 3 block is singular");
   // RQ from QR: with J the row reversal, (J M)ᵀ = Q' R' gives M = (J R'ᵀ J)(J Q'ᵀ).
   Mat3 J = Mat3::Zero();
   J(0, 2) = J(1, 1) = J(2, 0) = 1.0;
@@ -299,12 +331,15 @@ core::Result<DecomposedProjection> decompose_projection(const Mat34& projection)
   DecomposedProjection out;
   out.intrinsics = {.fx = K(0, 0), .fy = K(1, 1), .cx = K(0, 2), .cy = K(1, 2), .skew = K(0, 1)};
   out.cam_from_world = {math::Quat(nearest_rotation(R)).normalized(), t};
-  if (!out.cam_from_world.translation.allFinite()) return numerical("the projection matrix does not decompose");
+  if (!out.cam_from_world.translation.allFinite())
+    return numerical("the projection matrix does not decompose");
   return out;
 }
 
-core::Result<PointCalibration> calibrate_from_points(std::span<const PointCorrespondence> points, int width, int height,
-                                                     const CalibrationOptions& options, std::string name) {
+core::Result<PointCalibration> calibrate_from_points(std::span<const PointCorrespondence> points,
+                                                     int width, int height,
+                                                     const CalibrationOptions& options,
+                                                     std::string name) {
   if (auto s = check_size(width, height); !s) return s.error();
   if (auto s = check_initial(options); !s) return s.error();
   auto P = projection_dlt(points);
@@ -323,7 +358,8 @@ core::Result<PointCalibration> calibrate_from_points(std::span<const PointCorres
   }
   for (const auto& c : points)
     if (!(decomposed->cam_from_world.apply(c.point_in_world).z() > 0.0))
-      return numerical("a known point lies behind the camera the DLT found: check the correspondences");
+      return numerical(
+          "a known point lies behind the camera the DLT found: check the correspondences");
 
   Blocks blocks;
   const Intrinsics& k = decomposed->intrinsics;
@@ -337,7 +373,8 @@ core::Result<PointCalibration> calibrate_from_points(std::span<const PointCorres
 
   out.camera = camera_from_blocks(blocks, aspect, width, height, std::move(name));
   out.camera.cam_from_world = pose_from_block(blocks.poses[0]);
-  if (auto v = out.camera.validate(); !v) return numerical(fmt::format("the refined camera is not valid: {}", v.error().message));
+  if (auto v = out.camera.validate(); !v)
+    return numerical(fmt::format("the refined camera is not valid: {}", v.error().message));
   out.error_px = errors_px(out.camera, points);
   out.rms_px = rms_of(out.error_px);
   out.sigmas = refined->sigmas;
@@ -351,15 +388,21 @@ core::Result<PointCalibration> calibrate_from_points(std::span<const PointCorres
 
 // ---------------------------------------------------------------- planar (Zhang)
 
-core::Result<Mat3> planar_homography(std::span<const Vec3> points_in_board, std::span<const Vec2> pixels) {
-  if (points_in_board.size() != pixels.size()) return invalid("a view needs one pixel per board point");
-  if (points_in_board.size() < 4) return invalid(fmt::format("a homography needs at least 4 points, got {}", points_in_board.size()));
+core::Result<Mat3> planar_homography(std::span<const Vec3> points_in_board,
+                                     std::span<const Vec2> pixels) {
+  if (points_in_board.size() != pixels.size())
+    return invalid("a view needs one pixel per board point");
+  if (points_in_board.size() < 4)
+    return invalid(
+        fmt::format("a homography needs at least 4 points, got {}", points_in_board.size()));
   std::vector<Vec2> board;
   std::vector<Vec2> image(pixels.begin(), pixels.end());
   for (std::size_t i = 0; i < points_in_board.size(); ++i) {
     const Vec3& p = points_in_board[i];
-    if (!p.allFinite() || !pixels[i].allFinite()) return invalid("a board point or pixel is not finite");
-    if (std::abs(p.z()) > 1e-9) return invalid("planar calibration needs board points with z = 0 (the board frame)");
+    if (!p.allFinite() || !pixels[i].allFinite())
+      return invalid("a board point or pixel is not finite");
+    if (std::abs(p.z()) > 1e-9)
+      return invalid("planar calibration needs board points with z = 0 (the board frame)");
     board.push_back(p.head<2>());
   }
   const Mat3 Tb = normalising_similarity<2>(board);
@@ -379,7 +422,8 @@ core::Result<Mat3> planar_homography(std::span<const Vec3> points_in_board, std:
   Mat3 Hn;
   Hn << h.segment<3>(0).transpose(), h.segment<3>(3).transpose(), h.segment<3>(6).transpose();
   Mat3 H = Ti.inverse() * Hn * Tb;
-  if (!H.allFinite() || std::abs(H(2, 2)) < 1e-300) return numerical("the view's homography is degenerate");
+  if (!H.allFinite() || std::abs(H(2, 2)) < 1e-300)
+    return numerical("the view's homography is degenerate");
   H /= H(2, 2);
   // Gauss–Newton on the pixel error over the 8 entries other than H(2,2) = 1.
   for (int iteration = 0; iteration < 10; ++iteration) {
@@ -388,7 +432,8 @@ core::Result<Mat3> planar_homography(std::span<const Vec3> points_in_board, std:
     for (std::size_t i = 0; i < board.size(); ++i) {
       const Vec3 X = board[i].homogeneous();
       const Vec3 q = H * X;
-      if (std::abs(q.z()) < 1e-12) return numerical("a board point maps to infinity: the view is degenerate");
+      if (std::abs(q.z()) < 1e-12)
+        return numerical("a board point maps to infinity: the view is degenerate");
       const double w = 1.0 / q.z();
       const Vec2 e(q.x() * w - image[i].x(), q.y() * w - image[i].y());
       Eigen::Matrix<double, 2, 8> J = Eigen::Matrix<double, 2, 8>::Zero();
@@ -407,11 +452,13 @@ core::Result<Mat3> planar_homography(std::span<const Vec3> points_in_board, std:
   return H;
 }
 
-core::Result<PlanarCalibration> calibrate_planar(std::span<const PlanarView> views, int width, int height,
-                                                 const CalibrationOptions& options, std::string name) {
+core::Result<PlanarCalibration> calibrate_planar(std::span<const PlanarView> views, int width,
+                                                 int height, const CalibrationOptions& options,
+                                                 std::string name) {
   if (auto s = check_size(width, height); !s) return s.error();
   if (auto s = check_initial(options); !s) return s.error();
-  if (views.size() < 2) return invalid(fmt::format("planar calibration needs at least 2 views, got {}", views.size()));
+  if (views.size() < 2)
+    return invalid(fmt::format("planar calibration needs at least 2 views, got {}", views.size()));
   std::vector<Mat3> homographies;
   for (std::size_t v = 0; v < views.size(); ++v) {
     auto H = planar_homography(views[v].points_in_board, views[v].pixels);
@@ -442,7 +489,8 @@ core::Result<PlanarCalibration> calibrate_planar(std::span<const PlanarView> vie
     Eigen::MatrixXd V(2 * homographies.size() + 1, 6);
     for (std::size_t i = 0; i < homographies.size(); ++i) {
       V.row(static_cast<Eigen::Index>(2 * i)) = v_row(homographies[i], 0, 1);
-      V.row(static_cast<Eigen::Index>(2 * i + 1)) = v_row(homographies[i], 0, 0) - v_row(homographies[i], 1, 1);
+      V.row(static_cast<Eigen::Index>(2 * i + 1)) =
+          v_row(homographies[i], 0, 0) - v_row(homographies[i], 1, 1);
     }
     V.row(V.rows() - 1) << 0, 1e3 * V.norm(), 0, 0, 0, 0;  // B12 = 0: zero skew
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(V, Eigen::ComputeFullV);
@@ -461,8 +509,9 @@ core::Result<PlanarCalibration> calibrate_planar(std::span<const PlanarView> vie
         const double gamma = -B12 * alpha2 * beta / lambda;
         const double u0 = gamma * v0 / beta - B13 * alpha2 / lambda;
         blocks.intrinsics = {alpha, beta, u0, v0, 0.0};
-        have_intrinsics = std::isfinite(alpha) && std::isfinite(beta) && std::isfinite(u0) && std::isfinite(v0) &&
-                          u0 > -width && u0 < 2.0 * width && v0 > -height && v0 < 2.0 * height;
+        have_intrinsics = std::isfinite(alpha) && std::isfinite(beta) && std::isfinite(u0) &&
+                          std::isfinite(v0) && u0 > -width && u0 < 2.0 * width && v0 > -height &&
+                          v0 < 2.0 * height;
       }
     }
   }
@@ -493,7 +542,9 @@ core::Result<PlanarCalibration> calibrate_planar(std::span<const PlanarView> vie
       ab = A.colPivHouseholderQr().solve(rhs);
     }
     if (!(ab.x() > 0.0) || !(ab.y() > 0.0))
-      return numerical("the views do not determine the focal length (boards parallel to the image?): add tilted views");
+      return numerical(
+          "the views do not determine the focal length (boards parallel to the image?): add tilted "
+          "views");
     blocks.intrinsics = {1.0 / std::sqrt(ab.x()), 1.0 / std::sqrt(ab.y()), cx, cy, 0.0};
   }
   double aspect = 0.0;
@@ -502,7 +553,8 @@ core::Result<PlanarCalibration> calibrate_planar(std::span<const PlanarView> vie
   // Each view's pose from its homography: [r1 r2 t] ~ K⁻¹ H.
   Mat3 K;
   K << blocks.intrinsics[0], blocks.intrinsics[4], blocks.intrinsics[2], 0.0,
-      aspect > 0.0 ? blocks.intrinsics[0] / aspect : blocks.intrinsics[1], blocks.intrinsics[3], 0.0, 0.0, 1.0;
+      aspect > 0.0 ? blocks.intrinsics[0] / aspect : blocks.intrinsics[1], blocks.intrinsics[3],
+      0.0, 0.0, 1.0;
   const Mat3 K_inv = K.inverse();
   std::vector<std::vector<PointCorrespondence>> correspondences(views.size());
   for (std::size_t v = 0; v < views.size(); ++v) {
@@ -515,7 +567,8 @@ core::Result<PlanarCalibration> calibrate_planar(std::span<const PlanarView> vie
     R.col(0) = M.col(0) * scale;
     R.col(1) = M.col(1) * scale;
     R.col(2) = R.col(0).cross(R.col(1));
-    const math::RigidTransform pose{math::Quat(nearest_rotation(R)).normalized(), Vec3(M.col(2) * scale)};
+    const math::RigidTransform pose{math::Quat(nearest_rotation(R)).normalized(),
+                                    Vec3(M.col(2) * scale)};
     blocks.poses.push_back(pose_block(pose));
     for (std::size_t i = 0; i < views[v].pixels.size(); ++i)
       correspondences[v].push_back({views[v].points_in_board[i], views[v].pixels[i]});
@@ -525,7 +578,8 @@ core::Result<PlanarCalibration> calibrate_planar(std::span<const PlanarView> vie
 
   PlanarCalibration out;
   out.camera = camera_from_blocks(blocks, aspect, width, height, std::move(name));
-  if (auto v = out.camera.validate(); !v) return numerical(fmt::format("the refined camera is not valid: {}", v.error().message));
+  if (auto v = out.camera.validate(); !v)
+    return numerical(fmt::format("the refined camera is not valid: {}", v.error().message));
   double sum = 0.0;
   std::size_t n = 0;
   for (std::size_t v = 0; v < views.size(); ++v) {

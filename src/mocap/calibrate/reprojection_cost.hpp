@@ -14,7 +14,8 @@ namespace kinema::mocap::detail {
 // The pixel of a world point: Brown–Conrady projection with the blocks above. fy = fx / aspect
 // when aspect > 0 (held aspect ratio). False when the point is not in front of the camera.
 template <class T>
-bool project_brown(const T* intrinsics, const T* distortion, const T* pose, const T* world, double aspect, T* pixel) {
+bool project_brown(const T* intrinsics, const T* distortion, const T* pose, const T* world,
+                   double aspect, T* pixel) {
   T cam[3];
   ceres::AngleAxisRotatePoint(pose, world, cam);
   cam[0] += pose[3];
@@ -48,7 +49,8 @@ struct ReprojectionCost {
   bool operator()(const T* intrinsics, const T* distortion, const T* pose, T* residual) const {
     const T world[3] = {T(point_.x()), T(point_.y()), T(point_.z())};
     T pixel[2];
-    if (!project_brown(intrinsics, distortion, pose, world, aspect_, pixel)) return false;  // reject the step
+    if (!project_brown(intrinsics, distortion, pose, world, aspect_, pixel))
+      return false;  // reject the step
     residual[0] = pixel[0] - T(pixel_.x());
     residual[1] = pixel[1] - T(pixel_.y());
     return true;
@@ -62,11 +64,12 @@ struct ReprojectionCost {
 
 // A wand marker at `offset` metres along the wand from its end A: world = A + offset · d.
 struct WandMarkerCost {
-  WandMarkerCost(double offset, const math::Vec2& pixel, double aspect) : offset_(offset), pixel_(pixel), aspect_(aspect) {}
+  WandMarkerCost(double offset, const math::Vec2& pixel, double aspect)
+      : offset_(offset), pixel_(pixel), aspect_(aspect) {}
 
   template <class T>
-  bool operator()(const T* intrinsics, const T* distortion, const T* pose, const T* end_a, const T* direction,
-                  T* residual) const {
+  bool operator()(const T* intrinsics, const T* distortion, const T* pose, const T* end_a,
+                  const T* direction, T* residual) const {
     const T world[3] = {end_a[0] + T(offset_) * direction[0], end_a[1] + T(offset_) * direction[1],
                         end_a[2] + T(offset_) * direction[2]};
     T pixel[2];

@@ -1,16 +1,18 @@
 #include "kinema/mocap/calibrate/wand.hpp"
 
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <random>
 
-#include <ceres/ceres.h>
-#include <fmt/format.h>
 #include <Eigen/Dense>
 
 #include "blocks.hpp"
 #include "reprojection_cost.hpp"
+
 #include "kinema/mocap/triangulate/triangulate.hpp"
 
 namespace kinema::mocap {
@@ -21,8 +23,12 @@ using math::Mat3;
 using math::Vec2;
 using math::Vec3;
 
-core::Error numerical(std::string m) { return core::make_error(ErrorCode::kNumerical, std::move(m)); }
-core::Error invalid(std::string m) { return core::make_error(ErrorCode::kInvalidArgument, std::move(m)); }
+core::Error numerical(std::string m) {
+  return core::make_error(ErrorCode::kNumerical, std::move(m));
+}
+core::Error invalid(std::string m) {
+  return core::make_error(ErrorCode::kInvalidArgument, std::move(m));
+}
 
 // Undistorted normalised coordinates of a pixel (nullopt-like: NaN when undistortion fails).
 Vec2 normalised(const Camera& c, const Vec2& pixel) {
@@ -37,13 +43,14 @@ Vec2 normalised(const Camera& c, const Vec2& pixel) {
 // ---------------------------------------------------------------- essential matrix
 
 // Linear 8-point estimate (Hartley-normalised bearings), projected onto the essential manifold.
-Mat3 essential_8point(const std::vector<Vec2>& x1, const std::vector<Vec2>& x2, const std::vector<int>& idx) {
+Mat3 essential_8point(const std::vector<Vec2>& x1, const std::vector<Vec2>& x2,
+                      const std::vector<int>& idx) {
   Eigen::MatrixXd A(static_cast<Eigen::Index>(idx.size()), 9);
   for (std::size_t r = 0; r < idx.size(); ++r) {
     const Vec2& a = x1[static_cast<std::size_t>(idx[r])];
     const Vec2& b = x2[static_cast<std::size_t>(idx[r])];
-    A.row(static_cast<Eigen::Index>(r)) << b.x() * a.x(), b.x() * a.y(), b.x(), b.y() * a.x(), b.y() * a.y(), b.y(),
-        a.x(), a.y(), 1.0;
+    A.row(static_cast<Eigen::Index>(r)) << b.x() * a.x(), b.x() * a.y(), b.x(), b.y() * a.x(),
+        b.y() * a.y(), b.y(), a.x(), a.y(), 1.0;
   }
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
   const Eigen::VectorXd e = svd.matrixV().col(8);
@@ -64,7 +71,8 @@ double sampson(const Mat3& E, const Vec2& a, const Vec2& b) {
 }
 
 // Relative pose cam2_from_cam1 (unit baseline) from E, by cheirality over the points.
-math::RigidTransform pose_from_essential(const Mat3& E, const std::vector<Vec2>& x1, const std::vector<Vec2>& x2,
+math::RigidTransform pose_from_essential(const Mat3& E, const std::vector<Vec2>& x1,
+                                         const std::vector<Vec2>& x2,
                                          const std::vector<int>& inliers) {
   Eigen::JacobiSVD<Mat3> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Mat3 U = svd.matrixU();
@@ -158,10 +166,11 @@ ceres::Solver::Options solver_options(int max_iterations, bool large) {
   o.gradient_tolerance = 1e-12;
   o.parameter_tolerance = 1e-12;
   if (large) {
-    o.linear_solver_type = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
-                                   ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)
-                               ? ceres::SPARSE_SCHUR
-                               : ceres::DENSE_SCHUR;
+    o.linear_solver_type =
+        ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
+                ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)
+            ? ceres::SPARSE_SCHUR
+            : ceres::DENSE_SCHUR;
   } else {
     o.linear_solver_type = ceres::DENSE_QR;
   }
@@ -169,7 +178,8 @@ ceres::Solver::Options solver_options(int max_iterations, bool large) {
 }
 
 // The pose of camera c from 3-D points it sees (resection), with its intrinsics held.
-core::Result<math::RigidTransform> resect(const Camera& c, const std::vector<PointCorrespondence>& points) {
+core::Result<math::RigidTransform> resect(const Camera& c,
+                                          const std::vector<PointCorrespondence>& points) {
   auto P = projection_dlt(points);
   if (!P) return P.error();
   auto d = decompose_projection(*P);
@@ -180,7 +190,8 @@ core::Result<math::RigidTransform> resect(const Camera& c, const std::vector<Poi
   for (const auto& p : points) {
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<detail::ReprojectionCost, 2, 5, 5, 6>(
                                  new detail::ReprojectionCost(p.point_in_world, p.pixel, 0.0)),
-                             new ceres::HuberLoss(2.0), b.intrinsics.data(), b.distortion.data(), b.pose.data());
+                             new ceres::HuberLoss(2.0), b.intrinsics.data(), b.distortion.data(),
+                             b.pose.data());
   }
   problem.SetParameterBlockConstant(b.intrinsics.data());
   problem.SetParameterBlockConstant(b.distortion.data());
@@ -192,7 +203,8 @@ core::Result<math::RigidTransform> resect(const Camera& c, const std::vector<Poi
 
 }  // namespace
 
-WandSighting find_wand(const Camera& camera, std::span<const Vec2> blobs, const Wand& wand, const WandOptions& options) {
+WandSighting find_wand(const Camera& camera, std::span<const Vec2> blobs, const Wand& wand,
+                       const WandOptions& options) {
   WandSighting out;
   if (blobs.size() < 3 || blobs.size() > 40 || !(wand.a > 0.0) || !(wand.b > 0.0)) return out;
   // Ideal (undistorted) pixels for the geometric tests.
@@ -237,7 +249,8 @@ WandSighting find_wand(const Camera& camera, std::span<const Vec2> blobs, const 
   return out;
 }
 
-core::Result<RigAlignment> align_to_lframe(std::span<Camera> rig, const LFrame& lframe, std::span<const BlobFrame> frames,
+core::Result<RigAlignment> align_to_lframe(std::span<Camera> rig, const LFrame& lframe,
+                                           std::span<const BlobFrame> frames,
                                            const CorrespondenceOptions& matching) {
   const auto& layout = lframe.markers_in_world;
   if (layout.size() < 3 || layout.size() > 8) return invalid("an L-frame has 3 to 8 markers");
@@ -249,7 +262,8 @@ core::Result<RigAlignment> align_to_lframe(std::span<Camera> rig, const LFrame& 
   std::vector<Vec3> identified;  // the markers as first identified
   double best_found = std::numeric_limits<double>::infinity();
   for (const BlobFrame& frame : frames) {
-    if (frame.size() != rig.size()) return invalid("each L-frame frame needs one blob list per camera");
+    if (frame.size() != rig.size())
+      return invalid("each L-frame frame needs one blob list per camera");
     std::vector<Blob> blobs;
     for (std::size_t c = 0; c < frame.size(); ++c)
       for (const Vec2& p : frame[c]) blobs.push_back({static_cast<int>(c), p, 1.0});
@@ -308,41 +322,48 @@ core::Result<RigAlignment> align_to_lframe(std::span<Camera> rig, const LFrame& 
     }
   }
   if (identified.empty())
-    return numerical(std::isfinite(best_found)
-                         ? fmt::format("no reconstructed points match the L-frame's distances (best RMS {:.1f} mm)",
-                                       best_found * 1000.0)
-                         : fmt::format("the L-frame's {} markers were not all reconstructed in any frame", n));
+    return numerical(
+        std::isfinite(best_found)
+            ? fmt::format(
+                  "no reconstructed points match the L-frame's distances (best RMS {:.1f} mm)",
+                  best_found * 1000.0)
+            : fmt::format("the L-frame's {} markers were not all reconstructed in any frame", n));
   std::vector<Vec3> measured;
   for (std::size_t i = 0; i < n; ++i) measured.push_back(sum[i] / count[i]);
   RigAlignment out;
   out.new_from_old = kabsch(measured, layout);
   double residual = 0.0;
-  for (std::size_t i = 0; i < n; ++i) residual += (out.new_from_old.apply(measured[i]) - layout[i]).squaredNorm();
+  for (std::size_t i = 0; i < n; ++i)
+    residual += (out.new_from_old.apply(measured[i]) - layout[i]).squaredNorm();
   out.rms = std::sqrt(residual / static_cast<double>(n));
   const math::RigidTransform old_from_new = out.new_from_old.inverse();
   for (Camera& c : rig) c.cam_from_world = c.cam_from_world * old_from_new;
   return out;
 }
 
-core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, std::span<const BlobFrame> frames,
-                                             const Wand& wand, const WandOptions& options, const LFrame& lframe,
+core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial,
+                                             std::span<const BlobFrame> frames, const Wand& wand,
+                                             const WandOptions& options, const LFrame& lframe,
                                              std::span<const BlobFrame> lframe_frames) {
   const std::size_t n_cameras = initial.size();
   if (n_cameras < 2) return invalid("wand calibration needs at least 2 cameras");
   if (!(wand.a > 0.0) || !(wand.b > 0.0) || !std::isfinite(wand.a) || !std::isfinite(wand.b))
     return invalid("the wand lengths must be positive");
   if (std::abs(wand.a - wand.b) < 0.05 * std::max(wand.a, wand.b))
-    return invalid("the wand's two spacings must differ by at least 5 % so that its ends can be told apart");
+    return invalid(
+        "the wand's two spacings must differ by at least 5 % so that its ends can be told apart");
   if (options.min_cameras_per_frame < 2) return invalid("min_cameras_per_frame must be at least 2");
   std::vector<Camera> rig(initial.begin(), initial.end());
   for (Camera& c : rig) {
     c.cam_from_world = {};
-    if (!std::holds_alternative<BrownConrady>(c.distortion)) return invalid("wand calibration estimates Brown–Conrady lenses only");
+    if (!std::holds_alternative<BrownConrady>(c.distortion))
+      return invalid("wand calibration estimates Brown–Conrady lenses only");
     if (auto v = c.validate(); !v) return v.error();
   }
   for (std::size_t f = 0; f < frames.size(); ++f)
     if (frames[f].size() != n_cameras)
-      return invalid(fmt::format("frame {} has blobs for {} cameras, the rig has {}", f, frames[f].size(), n_cameras));
+      return invalid(fmt::format("frame {} has blobs for {} cameras, the rig has {}", f,
+                                 frames[f].size(), n_cameras));
 
   // 1. The wand in every view.
   std::vector<std::vector<WandSighting>> seen;
@@ -355,7 +376,9 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, st
     }
     if (count >= options.min_cameras_per_frame) seen.push_back(std::move(row));
   }
-  if (seen.size() < 10) return numerical(fmt::format("the wand was found in only {} frames (at least 10 needed)", seen.size()));
+  if (seen.size() < 10)
+    return numerical(
+        fmt::format("the wand was found in only {} frames (at least 10 needed)", seen.size()));
 
   // 2. The best-connected pair.
   std::size_t pi = 0;
@@ -395,20 +418,23 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, st
   for (int trial = 0; trial < options.ransac_trials && x1.size() >= 8; ++trial) {
     std::vector<int> sample = all;
     for (int k = 0; k < 8; ++k) {
-      std::uniform_int_distribution<std::size_t> pick(static_cast<std::size_t>(k), sample.size() - 1);
+      std::uniform_int_distribution<std::size_t> pick(static_cast<std::size_t>(k),
+                                                      sample.size() - 1);
       std::swap(sample[static_cast<std::size_t>(k)], sample[pick(rng)]);
     }
     sample.resize(8);
     const Mat3 E = essential_8point(x1, x2, sample);
     std::vector<int> inliers;
     for (int i : all)
-      if (sampson(E, x1[static_cast<std::size_t>(i)], x2[static_cast<std::size_t>(i)]) < threshold * threshold)
+      if (sampson(E, x1[static_cast<std::size_t>(i)], x2[static_cast<std::size_t>(i)]) <
+          threshold * threshold)
         inliers.push_back(i);
     if (inliers.size() > best_inliers.size()) best_inliers = std::move(inliers);
   }
   if (best_inliers.size() < 12)
-    return numerical(fmt::format("cameras '{}' and '{}': no consistent epipolar geometry from their common wand frames",
-                                 rig[pi].name, rig[pj].name));
+    return numerical(fmt::format(
+        "cameras '{}' and '{}': no consistent epipolar geometry from their common wand frames",
+        rig[pi].name, rig[pj].name));
   const Mat3 E = essential_8point(x1, x2, best_inliers);
   const math::RigidTransform j_from_i = pose_from_essential(E, x1, x2, best_inliers);
   rig[pi].cam_from_world = {};
@@ -422,7 +448,8 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, st
       bool ok = true;
       for (int e = 0; e < 2; ++e) {
         const std::size_t m = e == 0 ? 0 : 2;
-        const Observation o[2] = {{static_cast<int>(pi), seen[f][pi].abc[m], 1.0}, {static_cast<int>(pj), seen[f][pj].abc[m], 1.0}};
+        const Observation o[2] = {{static_cast<int>(pi), seen[f][pi].abc[m], 1.0},
+                                  {static_cast<int>(pj), seen[f][pj].abc[m], 1.0}};
         const TriangulatedPoint t = triangulate(rig, o, {.method = TriangulationMethod::kDlt});
         ok = ok && t.status == TriangulationStatus::kOk;
         ends[e] = t.point_in_world;
@@ -430,7 +457,9 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, st
       if (ok) lengths.push_back((ends[1] - ends[0]).norm());
     }
     if (lengths.empty()) return numerical("the first camera pair triangulates no wand");
-    std::nth_element(lengths.begin(), lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2), lengths.end());
+    std::nth_element(lengths.begin(),
+                     lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2),
+                     lengths.end());
     const double scale = (wand.a + wand.b) / lengths[lengths.size() / 2];
     rig[pj].cam_from_world.translation *= scale;
   }
@@ -451,8 +480,10 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, st
           for (std::size_t k = 0; k < n_cameras; ++k)
             if (placed[k] && row[k].found) obs.push_back({static_cast<int>(k), row[k].abc[m], 1.0});
           if (obs.size() < 2) continue;
-          const TriangulatedPoint t = triangulate(rig, obs, {.method = TriangulationMethod::kDlt, .max_reprojection_px = 5.0});
-          if (t.status == TriangulationStatus::kOk) points.push_back({t.point_in_world, row[c].abc[m]});
+          const TriangulatedPoint t = triangulate(
+              rig, obs, {.method = TriangulationMethod::kDlt, .max_reprojection_px = 5.0});
+          if (t.status == TriangulationStatus::kOk)
+            points.push_back({t.point_in_world, row[c].abc[m]});
         }
       }
       if (points.size() > best_points.size()) {
@@ -464,7 +495,8 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, st
       std::string missing;
       for (std::size_t c = 0; c < n_cameras; ++c)
         if (!placed[c]) missing += (missing.empty() ? "'" : ", '") + rig[c].name + "'";
-      return numerical(fmt::format("camera {} never sees the wand together with two placed cameras", missing));
+      return numerical(
+          fmt::format("camera {} never sees the wand together with two placed cameras", missing));
     }
     auto pose = resect(rig[best_camera], best_points);
     if (!pose) {
@@ -497,7 +529,8 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, st
     for (int e = 0; e < 2 && ok; ++e) {
       std::vector<Observation> obs;
       for (std::size_t k = 0; k < n_cameras; ++k)
-        if (seen[f][k].found) obs.push_back({static_cast<int>(k), seen[f][k].abc[e == 0 ? 0 : 2], 1.0});
+        if (seen[f][k].found)
+          obs.push_back({static_cast<int>(k), seen[f][k].abc[e == 0 ? 0 : 2], 1.0});
       const TriangulatedPoint t = triangulate(rig, obs, {.method = TriangulationMethod::kDlt});
       ok = t.status == TriangulationStatus::kOk;
       ends[e] = t.point_in_world;
@@ -518,16 +551,19 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, st
       if (!s.found) continue;
       ++frames_seen[c];
       for (int m = 0; m < 3; ++m) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<detail::WandMarkerCost, 2, 5, 5, 6, 3, 3>(
-                                     new detail::WandMarkerCost(offsets[m], s.abc[static_cast<std::size_t>(m)], aspect[c])),
-                                 new ceres::HuberLoss(2.0), cams[c].intrinsics.data(), cams[c].distortion.data(),
-                                 cams[c].pose.data(), w.a.data(), w.d.data());
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<detail::WandMarkerCost, 2, 5, 5, 6, 3, 3>(
+                new detail::WandMarkerCost(offsets[m], s.abc[static_cast<std::size_t>(m)],
+                                           aspect[c])),
+            new ceres::HuberLoss(2.0), cams[c].intrinsics.data(), cams[c].distortion.data(),
+            cams[c].pose.data(), w.a.data(), w.d.data());
         ++observations[c];
       }
     }
     problem.SetManifold(w.d.data(), new ceres::SphereManifold<3>());
   }
-  const std::vector<int> fixed_k = detail::fixed_intrinsics(options.flags, options.flags.fix_aspect_ratio);
+  const std::vector<int> fixed_k =
+      detail::fixed_intrinsics(options.flags, options.flags.fix_aspect_ratio);
   const std::vector<int> fixed_d = detail::fixed_distortion(options.flags);
   for (std::size_t c = 0; c < n_cameras; ++c) {
     if (observations[c] == 0) continue;
@@ -535,20 +571,26 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, st
       problem.SetParameterBlockConstant(cams[c].intrinsics.data());
       problem.SetParameterBlockConstant(cams[c].distortion.data());
     } else {
-      if (!fixed_k.empty()) problem.SetManifold(cams[c].intrinsics.data(), new ceres::SubsetManifold(5, fixed_k));
-      if (fixed_d.size() == 5) problem.SetParameterBlockConstant(cams[c].distortion.data());
-      else if (!fixed_d.empty()) problem.SetManifold(cams[c].distortion.data(), new ceres::SubsetManifold(5, fixed_d));
+      if (!fixed_k.empty())
+        problem.SetManifold(cams[c].intrinsics.data(), new ceres::SubsetManifold(5, fixed_k));
+      if (fixed_d.size() == 5)
+        problem.SetParameterBlockConstant(cams[c].distortion.data());
+      else if (!fixed_d.empty())
+        problem.SetManifold(cams[c].distortion.data(), new ceres::SubsetManifold(5, fixed_d));
     }
   }
-  problem.SetParameterBlockConstant(cams[pi].pose.data());  // the gauge: the first pair's first camera
+  problem.SetParameterBlockConstant(
+      cams[pi].pose.data());  // the gauge: the first pair's first camera
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options(options.max_iterations, true), &problem, &summary);
-  if (!summary.IsSolutionUsable()) return numerical(fmt::format("the bundle adjustment failed: {}", summary.message));
+  if (!summary.IsSolutionUsable())
+    return numerical(fmt::format("the bundle adjustment failed: {}", summary.message));
 
   WandCalibration out;
   for (std::size_t c = 0; c < n_cameras; ++c) {
     apply_blocks(cams[c], aspect[c], rig[c]);
-    if (auto v = rig[c].validate(); !v) return numerical(fmt::format("the adjusted camera is not valid: {}", v.error().message));
+    if (auto v = rig[c].validate(); !v)
+      return numerical(fmt::format("the adjusted camera is not valid: {}", v.error().message));
   }
   // World = the first camera's frame (rig order).
   const math::RigidTransform old_from_new = rig[0].cam_from_world.inverse();
@@ -566,7 +608,8 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, st
       if (!s.found) continue;
       for (int m = 0; m < 3; ++m) {
         const Vec3 world = old_from_new.inverse().apply(a + offsets[m] * d);
-        const double e2 = (project(rig[c], world).pixel - s.abc[static_cast<std::size_t>(m)]).squaredNorm();
+        const double e2 =
+            (project(rig[c], world).pixel - s.abc[static_cast<std::size_t>(m)]).squaredNorm();
         out.per_camera[c].rms_px += e2;
         total += e2;
         ++total_n;
@@ -576,7 +619,8 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, st
   for (std::size_t c = 0; c < n_cameras; ++c) {
     out.per_camera[c].observations = observations[c];
     out.per_camera[c].frames = frames_seen[c];
-    out.per_camera[c].rms_px = observations[c] > 0 ? std::sqrt(out.per_camera[c].rms_px / observations[c]) : 0.0;
+    out.per_camera[c].rms_px =
+        observations[c] > 0 ? std::sqrt(out.per_camera[c].rms_px / observations[c]) : 0.0;
   }
   out.rms_px = total_n > 0 ? std::sqrt(total / total_n) : 0.0;
   out.frames_used = static_cast<int>(wands.size());
@@ -589,7 +633,8 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial, st
     for (int e = 0; e < 2 && ok; ++e) {
       std::vector<Observation> obs;
       for (std::size_t k = 0; k < n_cameras; ++k)
-        if (seen[w.row][k].found) obs.push_back({static_cast<int>(k), seen[w.row][k].abc[e == 0 ? 0 : 2], 1.0});
+        if (seen[w.row][k].found)
+          obs.push_back({static_cast<int>(k), seen[w.row][k].abc[e == 0 ? 0 : 2], 1.0});
       const TriangulatedPoint t = triangulate(rig, obs);
       ok = t.status == TriangulationStatus::kOk;
       ends[e] = t.point_in_world;

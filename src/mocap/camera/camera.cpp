@@ -1,8 +1,8 @@
 #include "kinema/mocap/camera/camera.hpp"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 
 #include "kinema/math/axis_angle.hpp"
 
@@ -15,8 +15,9 @@ using math::Vec3;
 bool finite(double v) noexcept { return std::isfinite(v); }
 
 core::Error invalid(const Camera& camera, const std::string& what) {
-  return core::make_error(core::ErrorCode::kInvalidArgument,
-                          fmt::format("camera '{}': {}", camera.name.empty() ? "<unnamed>" : camera.name, what));
+  return core::make_error(
+      core::ErrorCode::kInvalidArgument,
+      fmt::format("camera '{}': {}", camera.name.empty() ? "<unnamed>" : camera.name, what));
 }
 
 Vec2 distort_brown(const BrownConrady& d, const Vec2& p, Eigen::Matrix2d* jacobian) noexcept {
@@ -40,15 +41,16 @@ Vec2 distort_brown(const BrownConrady& d, const Vec2& p, Eigen::Matrix2d* jacobi
 double fisheye_theta_d(const Fisheye& d, double theta, double* derivative) noexcept {
   const double t2 = theta * theta;
   const double poly = 1.0 + t2 * (d.k1 + t2 * (d.k2 + t2 * (d.k3 + t2 * d.k4)));
-  if (derivative) *derivative = 1.0 + t2 * (3.0 * d.k1 + t2 * (5.0 * d.k2 + t2 * (7.0 * d.k3 + t2 * 9.0 * d.k4)));
+  if (derivative)
+    *derivative = 1.0 + t2 * (3.0 * d.k1 + t2 * (5.0 * d.k2 + t2 * (7.0 * d.k3 + t2 * 9.0 * d.k4)));
   return theta * poly;
 }
 
 Vec2 distort_fisheye(const Fisheye& d, const Vec2& p, Eigen::Matrix2d* jacobian) noexcept {
   const double r2 = p.squaredNorm();
   const double r = std::sqrt(r2);
-  double s = 1.0;              // θ_d / r
-  double ds_over_r = 0.0;      // (ds/dr) / r
+  double s = 1.0;          // θ_d / r
+  double ds_over_r = 0.0;  // (ds/dr) / r
   if (r < 1e-5) {
     // Series about r = 0: θ = r − r³/3 + …, so s = 1 + (k1 − 1/3) r² + O(r⁴).
     s = 1.0 + (d.k1 - 1.0 / 3.0) * r2;
@@ -68,12 +70,15 @@ Vec2 distort_fisheye(const Fisheye& d, const Vec2& p, Eigen::Matrix2d* jacobian)
 }  // namespace
 
 core::Result<void> Camera::validate() const {
-  if (width <= 0 || height <= 0) return invalid(*this, fmt::format("image size {}x{} is not positive", width, height));
+  if (width <= 0 || height <= 0)
+    return invalid(*this, fmt::format("image size {}x{} is not positive", width, height));
   const Intrinsics& k = intrinsics;
   if (!finite(k.fx) || !finite(k.fy) || k.fx <= 0.0 || k.fy <= 0.0) {
-    return invalid(*this, fmt::format("focal lengths fx = {}, fy = {} must be finite and positive", k.fx, k.fy));
+    return invalid(*this, fmt::format("focal lengths fx = {}, fy = {} must be finite and positive",
+                                      k.fx, k.fy));
   }
-  if (!finite(k.cx) || !finite(k.cy) || !finite(k.skew)) return invalid(*this, "principal point and skew must be finite");
+  if (!finite(k.cx) || !finite(k.cy) || !finite(k.skew))
+    return invalid(*this, "principal point and skew must be finite");
   const bool coefficients_finite = std::visit(
       [](const auto& d) {
         if constexpr (std::is_same_v<std::decay_t<decltype(d)>, BrownConrady>) {
@@ -104,10 +109,14 @@ math::RigidTransform look_at(const Vec3& eye, const Vec3& target, const Vec3& up
   return {rotation.normalized(), -(rotation.normalized() * eye)};
 }
 
-Vec3 center_in_world(const Camera& camera) noexcept { return camera.cam_from_world.inverse().translation; }
+Vec3 center_in_world(const Camera& camera) noexcept {
+  return camera.cam_from_world.inverse().translation;
+}
 
-Vec2 distort(const Distortion& distortion, const Vec2& normalized, Eigen::Matrix2d* jacobian) noexcept {
-  if (const auto* b = std::get_if<BrownConrady>(&distortion)) return distort_brown(*b, normalized, jacobian);
+Vec2 distort(const Distortion& distortion, const Vec2& normalized,
+             Eigen::Matrix2d* jacobian) noexcept {
+  if (const auto* b = std::get_if<BrownConrady>(&distortion))
+    return distort_brown(*b, normalized, jacobian);
   return distort_fisheye(std::get<Fisheye>(distortion), normalized, jacobian);
 }
 
@@ -156,7 +165,8 @@ Undistorted undistort(const Distortion& distortion, const Vec2& distorted) noexc
   return out;
 }
 
-Projection project(const Camera& camera, const Vec3& point_in_world, Eigen::Matrix<double, 2, 3>* d_pixel_d_point,
+Projection project(const Camera& camera, const Vec3& point_in_world,
+                   Eigen::Matrix<double, 2, 3>* d_pixel_d_point,
                    Eigen::Matrix<double, 2, 6>* d_pixel_d_pose) noexcept {
   Projection out;
   const Vec3 p = camera.cam_from_world.apply(point_in_world);
@@ -173,14 +183,18 @@ Projection project(const Camera& camera, const Vec3& point_in_world, Eigen::Matr
   const Vec2 normalized(p.x() * inv_z, p.y() * inv_z);
   Eigen::Matrix2d d_distorted;
   const Vec2 distorted = distort(camera.distortion, normalized, &d_distorted);
-  out.pixel = Vec2(k.fx * distorted.x() + k.skew * distorted.y() + k.cx, k.fy * distorted.y() + k.cy);
+  out.pixel =
+      Vec2(k.fx * distorted.x() + k.skew * distorted.y() + k.cx, k.fy * distorted.y() + k.cy);
   if (d_pixel_d_point || d_pixel_d_pose) {
     Eigen::Matrix2d d_pixel_d_distorted;
     d_pixel_d_distorted << k.fx, k.skew, 0.0, k.fy;
     Eigen::Matrix<double, 2, 3> d_normalized_d_camera;
-    d_normalized_d_camera << inv_z, 0.0, -normalized.x() * inv_z, 0.0, inv_z, -normalized.y() * inv_z;
-    const Eigen::Matrix<double, 2, 3> d_pixel_d_camera = d_pixel_d_distorted * d_distorted * d_normalized_d_camera;
-    if (d_pixel_d_point) *d_pixel_d_point = d_pixel_d_camera * camera.cam_from_world.rotation.toRotationMatrix();
+    d_normalized_d_camera << inv_z, 0.0, -normalized.x() * inv_z, 0.0, inv_z,
+        -normalized.y() * inv_z;
+    const Eigen::Matrix<double, 2, 3> d_pixel_d_camera =
+        d_pixel_d_distorted * d_distorted * d_normalized_d_camera;
+    if (d_pixel_d_point)
+      *d_pixel_d_point = d_pixel_d_camera * camera.cam_from_world.rotation.toRotationMatrix();
     if (d_pixel_d_pose) {
       // p ← exp(ω) p + δt: ∂p/∂ω = −[p]×, ∂p/∂δt = I.
       d_pixel_d_pose->leftCols<3>() = -d_pixel_d_camera * math::skew(p);
@@ -198,7 +212,8 @@ Ray unproject(const Camera& camera, const Vec2& pixel) noexcept {
   const math::RigidTransform world_from_cam = camera.cam_from_world.inverse();
   Ray ray;
   ray.origin_in_world = world_from_cam.translation;
-  ray.direction_in_world = world_from_cam.apply_vector(Vec3(u.normalized.x(), u.normalized.y(), 1.0).normalized());
+  ray.direction_in_world =
+      world_from_cam.apply_vector(Vec3(u.normalized.x(), u.normalized.y(), 1.0).normalized());
   ray.converged = u.converged;
   return ray;
 }
@@ -237,7 +252,8 @@ std::array<HalfSpace, 4> frustum(const Camera& camera) noexcept {
   return planes;
 }
 
-bool in_frustum(const Camera& camera, const Vec3& point_in_world, double near, double far) noexcept {
+bool in_frustum(const Camera& camera, const Vec3& point_in_world, double near,
+                double far) noexcept {
   const double z = camera.cam_from_world.apply(point_in_world).z();
   if (!(z > 0.0) || z < near || z > far) return false;
   for (const HalfSpace& plane : frustum(camera)) {

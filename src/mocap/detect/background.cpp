@@ -1,9 +1,9 @@
 #include "kinema/mocap/detect/background.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 namespace kinema::mocap {
 
@@ -11,16 +11,18 @@ using core::ErrorCode;
 using core::make_error;
 
 core::Result<Background> median_background(std::span<const core::ImageView8> frames) {
-  if (frames.empty()) return make_error(ErrorCode::kInvalidArgument, "a median background needs at least one frame");
+  if (frames.empty())
+    return make_error(ErrorCode::kInvalidArgument, "a median background needs at least one frame");
   const int width = frames[0].width;
   const int height = frames[0].height;
   for (std::size_t f = 0; f < frames.size(); ++f) {
     if (!frames[f].valid())
-      return make_error(ErrorCode::kInvalidArgument, fmt::format("background frame {} is not a valid image view", f));
+      return make_error(ErrorCode::kInvalidArgument,
+                        fmt::format("background frame {} is not a valid image view", f));
     if (frames[f].width != width || frames[f].height != height)
       return make_error(ErrorCode::kInvalidArgument,
-                        fmt::format("background frame {} is {}×{}, the first is {}×{}", f, frames[f].width,
-                                    frames[f].height, width, height));
+                        fmt::format("background frame {} is {}×{}, the first is {}×{}", f,
+                                    frames[f].width, frames[f].height, width, height));
   }
   Background bg;
   bg.width = width;
@@ -36,11 +38,13 @@ core::Result<Background> median_background(std::span<const core::ImageView8> fra
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       for (std::size_t f = 0; f < frames.size(); ++f) values[f] = frames[f].row(y)[x];
-      std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid), values.end());
+      std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid),
+                       values.end());
       const std::uint8_t median = values[mid];
       for (std::size_t f = 0; f < frames.size(); ++f)
         deviations[f] = static_cast<std::uint8_t>(std::abs(int{values[f]} - int{median}));
-      std::nth_element(deviations.begin(), deviations.begin() + static_cast<std::ptrdiff_t>(mid), deviations.end());
+      std::nth_element(deviations.begin(), deviations.begin() + static_cast<std::ptrdiff_t>(mid),
+                       deviations.end());
       const std::size_t i = static_cast<std::size_t>(y) * width + x;
       bg.level[i] = median;
       bg.spread[i] = 1.4826f * static_cast<float>(deviations[mid]);
@@ -49,21 +53,26 @@ core::Result<Background> median_background(std::span<const core::ImageView8> fra
   return bg;
 }
 
-core::Result<void> RunningBackground::update(const core::ImageView8& frame, double rate, double exclude_sigmas) {
-  if (!frame.valid()) return make_error(ErrorCode::kInvalidArgument, "the background frame is not a valid image view");
+core::Result<void> RunningBackground::update(const core::ImageView8& frame, double rate,
+                                             double exclude_sigmas) {
+  if (!frame.valid())
+    return make_error(ErrorCode::kInvalidArgument,
+                      "the background frame is not a valid image view");
   if (!(rate > 0.0 && rate <= 1.0))
-    return make_error(ErrorCode::kInvalidArgument, fmt::format("a background rate of {} is outside (0, 1]", rate));
+    return make_error(ErrorCode::kInvalidArgument,
+                      fmt::format("a background rate of {} is outside (0, 1]", rate));
   if (frames > 0 && (frame.width != width || frame.height != height))
     return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a {}×{} frame cannot update a {}×{} background", frame.width, frame.height, width,
-                                  height));
+                      fmt::format("a {}×{} frame cannot update a {}×{} background", frame.width,
+                                  frame.height, width, height));
   if (frames == 0) {
     width = frame.width;
     height = frame.height;
     mean.resize(static_cast<std::size_t>(width) * height);
     variance.assign(mean.size(), 0.0f);
     for (int y = 0; y < height; ++y)
-      for (int x = 0; x < width; ++x) mean[static_cast<std::size_t>(y) * width + x] = frame.row(y)[x];
+      for (int x = 0; x < width; ++x)
+        mean[static_cast<std::size_t>(y) * width + x] = frame.row(y)[x];
     frames = 1;
     return core::ok();
   }

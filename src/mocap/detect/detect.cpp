@@ -51,12 +51,16 @@ inline bool any_above(const Pixel* pixels, const FixedLevel& level) noexcept {
   __m128i any;
   if constexpr (sizeof(Pixel) == 1) {
     const __m128i t = _mm_set1_epi8(static_cast<char>(static_cast<std::uint8_t>(level.level)));
-    any = _mm_or_si128(_mm_or_si128(_mm_subs_epu8(_mm_loadu_si128(p), t), _mm_subs_epu8(_mm_loadu_si128(p + 1), t)),
-                       _mm_or_si128(_mm_subs_epu8(_mm_loadu_si128(p + 2), t), _mm_subs_epu8(_mm_loadu_si128(p + 3), t)));
+    any = _mm_or_si128(_mm_or_si128(_mm_subs_epu8(_mm_loadu_si128(p), t),
+                                    _mm_subs_epu8(_mm_loadu_si128(p + 1), t)),
+                       _mm_or_si128(_mm_subs_epu8(_mm_loadu_si128(p + 2), t),
+                                    _mm_subs_epu8(_mm_loadu_si128(p + 3), t)));
   } else {
     const __m128i t = _mm_set1_epi16(static_cast<short>(static_cast<std::uint16_t>(level.level)));
-    any = _mm_or_si128(_mm_or_si128(_mm_subs_epu16(_mm_loadu_si128(p), t), _mm_subs_epu16(_mm_loadu_si128(p + 1), t)),
-                       _mm_or_si128(_mm_subs_epu16(_mm_loadu_si128(p + 2), t), _mm_subs_epu16(_mm_loadu_si128(p + 3), t)));
+    any = _mm_or_si128(_mm_or_si128(_mm_subs_epu16(_mm_loadu_si128(p), t),
+                                    _mm_subs_epu16(_mm_loadu_si128(p + 1), t)),
+                       _mm_or_si128(_mm_subs_epu16(_mm_loadu_si128(p + 2), t),
+                                    _mm_subs_epu16(_mm_loadu_si128(p + 3), t)));
   }
   return _mm_movemask_epi8(_mm_cmpeq_epi8(any, _mm_setzero_si128())) != 0xFFFF;
 #else
@@ -71,11 +75,11 @@ inline bool any_above(const std::uint8_t* pixels, const std::uint8_t* levels) no
 #if defined(__SSE2__)
   const auto* p = reinterpret_cast<const __m128i*>(pixels);
   const auto* t = reinterpret_cast<const __m128i*>(levels);
-  const __m128i any = _mm_or_si128(
-      _mm_or_si128(_mm_subs_epu8(_mm_loadu_si128(p), _mm_loadu_si128(t)),
-                   _mm_subs_epu8(_mm_loadu_si128(p + 1), _mm_loadu_si128(t + 1))),
-      _mm_or_si128(_mm_subs_epu8(_mm_loadu_si128(p + 2), _mm_loadu_si128(t + 2)),
-                   _mm_subs_epu8(_mm_loadu_si128(p + 3), _mm_loadu_si128(t + 3))));
+  const __m128i any =
+      _mm_or_si128(_mm_or_si128(_mm_subs_epu8(_mm_loadu_si128(p), _mm_loadu_si128(t)),
+                                _mm_subs_epu8(_mm_loadu_si128(p + 1), _mm_loadu_si128(t + 1))),
+                   _mm_or_si128(_mm_subs_epu8(_mm_loadu_si128(p + 2), _mm_loadu_si128(t + 2)),
+                                _mm_subs_epu8(_mm_loadu_si128(p + 3), _mm_loadu_si128(t + 3))));
   return _mm_movemask_epi8(_mm_cmpeq_epi8(any, _mm_setzero_si128())) != 0xFFFF;
 #else
   bool any = false;
@@ -95,14 +99,20 @@ struct OpenRun {
 };
 
 inline void close_run(OpenRun& open, int end, int y, std::vector<Run>& runs) {
-  runs.push_back({.y = y, .x0 = open.start, .x1 = end, .parent = static_cast<int>(runs.size()),
-                  .weight = open.weight, .wx = open.wx, .wxx = open.wxx, .peak = open.peak});
+  runs.push_back({.y = y,
+                  .x0 = open.start,
+                  .x1 = end,
+                  .parent = static_cast<int>(runs.size()),
+                  .weight = open.weight,
+                  .wx = open.wx,
+                  .wxx = open.wxx,
+                  .peak = open.peak});
   open = OpenRun{};
 }
 
 template <class Pixel, class Levels>
-inline void scan_pixels(const Pixel* row, const Levels& levels, int x_begin, int x_end, int y, OpenRun& open,
-                        std::vector<Run>& runs) {
+inline void scan_pixels(const Pixel* row, const Levels& levels, int x_begin, int x_end, int y,
+                        OpenRun& open, std::vector<Run>& runs) {
   for (int x = x_begin; x < x_end; ++x) {
     const int value = row[x];
     const int level = level_at(levels, x);
@@ -121,13 +131,15 @@ inline void scan_pixels(const Pixel* row, const Levels& levels, int x_begin, int
 
 #if defined(__SSE2__)
 // Bit i set where byte i of the 64 at `pixels` exceeds its level.
-inline std::uint64_t foreground_mask(const std::uint8_t* pixels, const std::uint8_t* levels, int fixed) noexcept {
+inline std::uint64_t foreground_mask(const std::uint8_t* pixels, const std::uint8_t* levels,
+                                     int fixed) noexcept {
   const auto* p = reinterpret_cast<const __m128i*>(pixels);
   const __m128i zero = _mm_setzero_si128();
   std::uint64_t mask = 0;
   for (int k = 0; k < 4; ++k) {
-    const __m128i t = levels != nullptr ? _mm_loadu_si128(reinterpret_cast<const __m128i*>(levels) + k)
-                                        : _mm_set1_epi8(static_cast<char>(static_cast<std::uint8_t>(fixed)));
+    const __m128i t = levels != nullptr
+                          ? _mm_loadu_si128(reinterpret_cast<const __m128i*>(levels) + k)
+                          : _mm_set1_epi8(static_cast<char>(static_cast<std::uint8_t>(fixed)));
     const __m128i at_or_below = _mm_cmpeq_epi8(_mm_subs_epu8(_mm_loadu_si128(p + k), t), zero);
     const auto bits = static_cast<std::uint64_t>(~_mm_movemask_epi8(at_or_below) & 0xFFFF);
     mask |= bits << (16 * k);
@@ -137,8 +149,8 @@ inline std::uint64_t foreground_mask(const std::uint8_t* pixels, const std::uint
 
 // The runs of a 64-pixel chunk from its foreground mask: only foreground pixels are visited.
 template <class Levels>
-inline void scan_mask(const std::uint8_t* row, const Levels& levels, int base, std::uint64_t mask, int y,
-                      OpenRun& open, std::vector<Run>& runs) {
+inline void scan_mask(const std::uint8_t* row, const Levels& levels, int base, std::uint64_t mask,
+                      int y, OpenRun& open, std::vector<Run>& runs) {
   if (open.start >= 0 && (mask & 1u) == 0) close_run(open, base - 1, y, runs);
   while (mask != 0) {
     const int start = __builtin_ctzll(mask);
@@ -172,7 +184,8 @@ void scan_row(const Pixel* row, const Levels& levels, int width, int y, std::vec
     if constexpr (std::is_same_v<Levels, FixedLevel>)
       any = any_above(row + x, levels);
     else
-      any = any_above(row + x, FixedLevel{levels.floors[x / kChunk]}) && any_above(row + x, levels.levels + x);
+      any = any_above(row + x, FixedLevel{levels.floors[x / kChunk]}) &&
+            any_above(row + x, levels.levels + x);
     if (!any) {
       if (open.start >= 0) close_run(open, x - 1, y, runs);
       continue;
@@ -261,7 +274,8 @@ DetectionStats finish(int width, int height, const DetectOptions& options, Detec
         continue;
       }
       index = static_cast<int>(blobs.size());
-      blobs.push_back({.x_min = runs[r].x0, .x_max = runs[r].x1, .y_min = runs[r].y, .y_max = runs[r].y});
+      blobs.push_back(
+          {.x_min = runs[r].x0, .x_max = runs[r].x1, .y_min = runs[r].y, .y_max = runs[r].y});
     }
     const Run& run = runs[r];
     Moments& m = blobs[index];
@@ -342,7 +356,8 @@ void split_component(const core::ImageView<Pixel>& image, const LevelsForRow& le
   cyy /= sw;
   cxy /= sw;
   const double angle = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
-  const double spread = std::sqrt(std::max(0.0, 0.5 * (cxx + cyy) + std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy)));
+  const double spread = std::sqrt(
+      std::max(0.0, 0.5 * (cxx + cyy) + std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy)));
   math::Vec2 centre[2] = {math::Vec2(mx + spread * std::cos(angle), my + spread * std::sin(angle)),
                           math::Vec2(mx - spread * std::cos(angle), my - spread * std::sin(angle))};
   std::vector<int> side(samples.size(), 0);
@@ -356,7 +371,8 @@ void split_component(const core::ImageView<Pixel>& image, const LevelsForRow& le
       y[side[i]] += samples[i].w * samples[i].y;
     }
     if (w[0] <= 0.0 || w[1] <= 0.0) return;  // not two markers after all
-    const math::Vec2 next[2] = {math::Vec2(x[0] / w[0], y[0] / w[0]), math::Vec2(x[1] / w[1], y[1] / w[1])};
+    const math::Vec2 next[2] = {math::Vec2(x[0] / w[0], y[0] / w[0]),
+                                math::Vec2(x[1] / w[1], y[1] / w[1])};
     const bool still = (next[0] - centre[0]).norm() < 1e-6 && (next[1] - centre[1]).norm() < 1e-6;
     centre[0] = next[0];
     centre[1] = next[1];
@@ -381,7 +397,8 @@ void split_component(const core::ImageView<Pixel>& image, const LevelsForRow& le
 
 template <class Pixel, class LevelsForRow>
 DetectionStats detect(const core::ImageView<Pixel>& image, const LevelsForRow& levels_for_row,
-                      const DetectOptions& options, DetectScratch& scratch, std::vector<Detection>& detections) {
+                      const DetectOptions& options, DetectScratch& scratch,
+                      std::vector<Detection>& detections) {
   auto& runs = scratch.runs;
   runs.clear();
   int previous_begin = 0;
@@ -390,7 +407,8 @@ DetectionStats detect(const core::ImageView<Pixel>& image, const LevelsForRow& l
     const int begin = static_cast<int>(runs.size());
     scan_row(image.row(y), levels_for_row(y), image.width, y, runs);
     const int end = static_cast<int>(runs.size());
-    if (previous_end > previous_begin && end > begin) connect_rows(runs, previous_begin, previous_end, begin, end);
+    if (previous_end > previous_begin && end > begin)
+      connect_rows(runs, previous_begin, previous_end, begin, end);
     previous_begin = begin;
     previous_end = end;
   }
@@ -398,7 +416,8 @@ DetectionStats detect(const core::ImageView<Pixel>& image, const LevelsForRow& l
   if (options.split_merged) {
     const std::size_t n = detections.size();
     for (std::size_t i = 0; i < n; ++i)
-      if (detections[i].merged) split_component(image, levels_for_row, options, scratch, i, detections);
+      if (detections[i].merged)
+        split_component(image, levels_for_row, options, scratch, i, detections);
   }
   return stats;
 }
@@ -421,23 +440,28 @@ Subtraction prepare_subtraction(const Background& background, const DetectOption
   for (int y = 0; y < s.height; ++y)
     for (int k = 0; k < chunks; ++k) {
       const auto first = s.threshold.begin() + static_cast<std::ptrdiff_t>(y) * s.width + 64 * k;
-      s.chunk_floor[static_cast<std::size_t>(y) * chunks + k] = *std::min_element(first, first + 64);
+      s.chunk_floor[static_cast<std::size_t>(y) * chunks + k] =
+          *std::min_element(first, first + 64);
     }
   return s;
 }
 
-DetectionStats detect_markers(const core::ImageView8& image, const DetectOptions& options, DetectScratch& scratch,
-                              std::vector<Detection>& detections, const Subtraction* subtraction) {
+DetectionStats detect_markers(const core::ImageView8& image, const DetectOptions& options,
+                              DetectScratch& scratch, std::vector<Detection>& detections,
+                              const Subtraction* subtraction) {
   KINEMA_ASSERT(image.valid(), "detect_markers: invalid image view");
   if (subtraction == nullptr) {
     const FixedLevel level{std::clamp(options.threshold, 0, 255)};
-    return detect(image, [&](int) { return level; }, options, scratch, detections);
+    return detect(
+        image, [&](int) { return level; }, options, scratch, detections);
   }
-  KINEMA_ASSERT(subtraction->width == image.width && subtraction->height == image.height &&
-                    subtraction->threshold.size() == static_cast<std::size_t>(image.width) * image.height,
-                "detect_markers: the background does not match the image size");
-  KINEMA_ASSERT(subtraction->chunk_floor.size() == static_cast<std::size_t>(image.width / 64) * image.height,
-                "detect_markers: the background was not made by prepare_subtraction");
+  KINEMA_ASSERT(
+      subtraction->width == image.width && subtraction->height == image.height &&
+          subtraction->threshold.size() == static_cast<std::size_t>(image.width) * image.height,
+      "detect_markers: the background does not match the image size");
+  KINEMA_ASSERT(
+      subtraction->chunk_floor.size() == static_cast<std::size_t>(image.width / 64) * image.height,
+      "detect_markers: the background was not made by prepare_subtraction");
   const std::uint8_t* levels = subtraction->threshold.data();
   const std::uint8_t* floors = subtraction->chunk_floor.data();
   const auto width = static_cast<std::size_t>(image.width);
@@ -445,32 +469,35 @@ DetectionStats detect_markers(const core::ImageView8& image, const DetectOptions
   return detect(
       image,
       [&](int y) {
-        return PixelLevels{levels + width * static_cast<std::size_t>(y), floors + chunks * static_cast<std::size_t>(y)};
+        return PixelLevels{levels + width * static_cast<std::size_t>(y),
+                           floors + chunks * static_cast<std::size_t>(y)};
       },
       options, scratch, detections);
 }
 
-DetectionStats detect_markers(const core::ImageView16& image, const DetectOptions& options, DetectScratch& scratch,
-                              std::vector<Detection>& detections) {
+DetectionStats detect_markers(const core::ImageView16& image, const DetectOptions& options,
+                              DetectScratch& scratch, std::vector<Detection>& detections) {
   KINEMA_ASSERT(image.valid(), "detect_markers: invalid image view");
   const FixedLevel level{std::clamp(options.threshold, 0, 65535)};
-  return detect(image, [&](int) { return level; }, options, scratch, detections);
+  return detect(
+      image, [&](int) { return level; }, options, scratch, detections);
 }
 
-std::vector<std::vector<Detection>> detect_markers_batch(std::span<const core::ImageView8> images,
-                                                         const DetectOptions& options,
-                                                         std::span<const Subtraction* const> subtractions,
-                                                         int threads) {
+std::vector<std::vector<Detection>> detect_markers_batch(
+    std::span<const core::ImageView8> images, const DetectOptions& options,
+    std::span<const Subtraction* const> subtractions, int threads) {
   KINEMA_ASSERT(subtractions.empty() || subtractions.size() == images.size(),
                 "detect_markers_batch: one background per image, or none");
   std::vector<std::vector<Detection>> out(images.size());
-  int n = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int n =
+      threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   n = std::min<int>(n, static_cast<int>(images.size()));
   std::atomic<std::size_t> next{0};
   const auto work = [&] {
     DetectScratch scratch;
     for (std::size_t i = next++; i < images.size(); i = next++)
-      (void)detect_markers(images[i], options, scratch, out[i], subtractions.empty() ? nullptr : subtractions[i]);
+      (void)detect_markers(images[i], options, scratch, out[i],
+                           subtractions.empty() ? nullptr : subtractions[i]);
   };
   if (n <= 1) {
     work();
@@ -484,14 +511,16 @@ std::vector<std::vector<Detection>> detect_markers_batch(std::span<const core::I
   return out;
 }
 
-std::vector<Detection> detect_markers_reference(const core::ImageView8& image, const DetectOptions& options,
+std::vector<Detection> detect_markers_reference(const core::ImageView8& image,
+                                                const DetectOptions& options,
                                                 const Subtraction* subtraction) {
   KINEMA_ASSERT(image.valid(), "detect_markers_reference: invalid image view");
   const int width = image.width;
   const int height = image.height;
   const auto level = [&](int x, int y) {
-    return subtraction != nullptr ? int{subtraction->threshold[static_cast<std::size_t>(y) * width + x]}
-                                  : std::clamp(options.threshold, 0, 255);
+    return subtraction != nullptr
+               ? int{subtraction->threshold[static_cast<std::size_t>(y) * width + x]}
+               : std::clamp(options.threshold, 0, 255);
   };
   std::vector<char> seen(static_cast<std::size_t>(width) * height, 0);
   std::vector<Detection> out;
@@ -499,7 +528,8 @@ std::vector<Detection> detect_markers_reference(const core::ImageView8& image, c
   int components = 0;
   for (int y0 = 0; y0 < height; ++y0) {
     for (int x0 = 0; x0 < width; ++x0) {
-      if (seen[static_cast<std::size_t>(y0) * width + x0] || image.at(x0, y0) <= level(x0, y0)) continue;
+      if (seen[static_cast<std::size_t>(y0) * width + x0] || image.at(x0, y0) <= level(x0, y0))
+        continue;
       if (components++ >= options.max_detections) return out;
       Moments m{.x_min = x0, .x_max = x0, .y_min = y0, .y_max = y0};
       stack.assign(1, {x0, y0});
@@ -519,7 +549,9 @@ std::vector<Detection> detect_markers_reference(const core::ImageView8& image, c
             stack.emplace_back(nx, ny);
           }
       }
-      if (m.area < options.min_area_px || m.area > options.max_area_px || m.peak <= options.min_peak) continue;
+      if (m.area < options.min_area_px || m.area > options.max_area_px ||
+          m.peak <= options.min_peak)
+        continue;
       Detection d = to_detection(m, width, height, options);
       if (d.roundness >= options.min_roundness) out.push_back(d);
     }

@@ -1,14 +1,15 @@
 #include "kinema/mocap/studio/marker_set.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 
-#include <fmt/format.h>
+#include "segment.hpp"
 
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/pose.hpp"
-#include "segment.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -36,16 +37,19 @@ const std::vector<RoleAliases>& roles() {
       {"left_shoulder", {"LeftArm", "LeftUpperArm", "lShldr", "l_shoulder", "LeftUpArm"}},
       {"left_elbow", {"LeftForeArm", "LeftElbow", "lForeArm", "l_elbow", "LeftLowerArm"}},
       {"left_wrist", {"LeftHand", "LeftWrist", "lHand", "l_wrist"}},
-      {"left_finger", {"LeftHandIndex1", "LeftFingerBase", "LeftHand_End", "lHand_End", "LeftHandMiddle1"}},
+      {"left_finger",
+       {"LeftHandIndex1", "LeftFingerBase", "LeftHand_End", "lHand_End", "LeftHandMiddle1"}},
       {"left_hip", {"LeftUpLeg", "LeftHip", "lThigh", "LeftThigh", "l_hip", "LeftUpperLeg"}},
       {"left_knee", {"LeftLeg", "LeftKnee", "lShin", "LeftShin", "l_knee", "LeftLowerLeg"}},
       {"left_ankle", {"LeftFoot", "LeftAnkle", "lFoot", "l_ankle"}},
       {"left_toe", {"LeftToeBase", "LeftToe", "lToe", "LeftFoot_End", "l_toe"}},
-      {"right_clavicle", {"RightShoulder", "RightCollar", "rCollar", "RightClavicle", "r_clavicle"}},
+      {"right_clavicle",
+       {"RightShoulder", "RightCollar", "rCollar", "RightClavicle", "r_clavicle"}},
       {"right_shoulder", {"RightArm", "RightUpperArm", "rShldr", "r_shoulder", "RightUpArm"}},
       {"right_elbow", {"RightForeArm", "RightElbow", "rForeArm", "r_elbow", "RightLowerArm"}},
       {"right_wrist", {"RightHand", "RightWrist", "rHand", "r_wrist"}},
-      {"right_finger", {"RightHandIndex1", "RightFingerBase", "RightHand_End", "rHand_End", "RightHandMiddle1"}},
+      {"right_finger",
+       {"RightHandIndex1", "RightFingerBase", "RightHand_End", "rHand_End", "RightHandMiddle1"}},
       {"right_hip", {"RightUpLeg", "RightHip", "rThigh", "RightThigh", "r_hip", "RightUpperLeg"}},
       {"right_knee", {"RightLeg", "RightKnee", "rShin", "RightShin", "r_knee", "RightLowerLeg"}},
       {"right_ankle", {"RightFoot", "RightAnkle", "rFoot", "r_ankle"}},
@@ -59,10 +63,14 @@ void limb_markers(std::vector<MarkerDef>& out, bool left, bool medial_pairs) {
   const std::string p = left ? "L" : "R";
   const std::string side = left ? "left_" : "right_";
   const double s = left ? -1.0 : 1.0;
-  const auto add = [&](const char* name, const char* ride, const char* anchor, const char* toward, double along,
-                       Vec3 offset) {
-    out.push_back({.name = p + name, .ride = side + ride, .anchor = side + anchor,
-                   .toward = toward[0] != '\0' ? side + toward : std::string(), .along = along, .offset_in_body = offset});
+  const auto add = [&](const char* name, const char* ride, const char* anchor, const char* toward,
+                       double along, Vec3 offset) {
+    out.push_back({.name = p + name,
+                   .ride = side + ride,
+                   .anchor = side + anchor,
+                   .toward = toward[0] != '\0' ? side + toward : std::string(),
+                   .along = along,
+                   .offset_in_body = offset});
   };
   // Arm (rest pose: arms out sideways, palms down).
   add("SHO", "clavicle", "shoulder", "", 0.0, Vec3(0.0, 0.0, 0.05));
@@ -88,9 +96,14 @@ MarkerSet plug_in_gait(bool full) {
   MarkerSet set;
   set.name = full ? "full" : "plug-in-gait";
   auto& m = set.markers;
-  const auto add = [&](const char* name, const char* ride, const char* anchor, const char* toward, double along,
-                       Vec3 offset) {
-    m.push_back({.name = name, .ride = ride, .anchor = anchor, .toward = toward, .along = along, .offset_in_body = offset});
+  const auto add = [&](const char* name, const char* ride, const char* anchor, const char* toward,
+                       double along, Vec3 offset) {
+    m.push_back({.name = name,
+                 .ride = ride,
+                 .anchor = anchor,
+                 .toward = toward,
+                 .along = along,
+                 .offset_in_body = offset});
   };
   add("LFHD", "head", "head", "head_top", 0.5, Vec3(-0.06, 0.08, 0.0));
   add("RFHD", "head", "head", "head_top", 0.5, Vec3(0.06, 0.08, 0.0));
@@ -164,13 +177,15 @@ core::Result<MarkerSet> builtin_marker_set(std::string_view name) {
   if (name == "minimal") return minimal();
   if (name == "full") return plug_in_gait(true);
   if (name == "plug-in-gait" || name == "pig") return plug_in_gait(false);
-  return make_error(ErrorCode::kInvalidArgument,
-                    fmt::format("unknown marker set '{}': the built-in sets are minimal (14), full (43), "
-                                "plug-in-gait (39)",
-                                name));
+  return make_error(
+      ErrorCode::kInvalidArgument,
+      fmt::format("unknown marker set '{}': the built-in sets are minimal (14), full (43), "
+                  "plug-in-gait (39)",
+                  name));
 }
 
-core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set, const skeleton::Skeleton& skeleton) {
+core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
+                                            const skeleton::Skeleton& skeleton) {
   const std::size_t n = skeleton.joint_count();
   std::vector<math::RigidTransform> rest(n);
   const std::vector<double> q = skeleton::rest_pose(skeleton);
@@ -182,13 +197,15 @@ core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set, const skeleton
   const JointId right_hip = resolve(skeleton, "right_hip");
   const JointId head = resolve(skeleton, "head");
   if (!pelvis.valid() || !left_hip.valid() || !right_hip.valid() || !head.valid())
-    return make_error(ErrorCode::kInvalidArgument,
-                      "the skeleton has no pelvis, hips or head under a known name (e.g. Hips, LeftUpLeg, "
-                      "RightUpLeg, Head): the body frame of the marker set cannot be found");
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        "the skeleton has no pelvis, hips or head under a known name (e.g. Hips, LeftUpLeg, "
+        "RightUpLeg, Head): the body frame of the marker set cannot be found");
   Vec3 right = position(right_hip) - position(left_hip);
   Vec3 up = position(head) - position(pelvis);
   if (right.norm() < 1e-3 || up.norm() < 1e-3)
-    return make_error(ErrorCode::kInvalidArgument, "the rest pose's hips or head coincide: no body frame");
+    return make_error(ErrorCode::kInvalidArgument,
+                      "the rest pose's hips or head coincide: no body frame");
   up.normalize();
   right = (right - right.dot(up) * up).normalized();
   const Vec3 forward = up.cross(right);
@@ -205,10 +222,13 @@ core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set, const skeleton
     const auto need = [&](const std::string& role) -> core::Result<JointId> {
       const JointId j = resolve(skeleton, role);
       if (!j.valid())
-        return make_error(ErrorCode::kInvalidArgument,
-                          fmt::format("marker {}: the skeleton has no joint for '{}' (looked for {})", def.name, role,
-                                      role_aliases(role).empty() ? "a joint of that name"
-                                                                 : fmt::format("{}", fmt::join(role_aliases(role), ", "))));
+        return make_error(
+            ErrorCode::kInvalidArgument,
+            fmt::format("marker {}: the skeleton has no joint for '{}' (looked for {})", def.name,
+                        role,
+                        role_aliases(role).empty()
+                            ? "a joint of that name"
+                            : fmt::format("{}", fmt::join(role_aliases(role), ", "))));
       return j;
     };
     auto ride = need(def.ride);
@@ -228,11 +248,14 @@ core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set, const skeleton
     for (int step = 0; step < 200; ++step) {
       bool inside = false;
       for (const BodyCapsule& c : placed.capsules)
-        inside |= distance_to_segment(p, position(c.joint), position(c.child)) < c.radius_m + clearance;
+        inside |=
+            distance_to_segment(p, position(c.joint), position(c.child)) < c.radius_m + clearance;
       if (!inside) break;
       p += 0.002 * direction;
     }
-    placed.markers.push_back({.name = def.name, .ride = *ride, .offset_in_joint = rest[ride->index()].inverse().apply(p)});
+    placed.markers.push_back({.name = def.name,
+                              .ride = *ride,
+                              .offset_in_joint = rest[ride->index()].inverse().apply(p)});
   }
   return placed;
 }

@@ -31,19 +31,22 @@ std::array<float, 4096> noise_table(std::uint64_t seed) {
   return table;
 }
 
-void add_disc(const MarkerSpot& spot, const RenderOptions& options, std::vector<float>& light, int width,
-              int height) {
+void add_disc(const MarkerSpot& spot, const RenderOptions& options, std::vector<float>& light,
+              int width, int height) {
   const int samples = spot.blur_px.squaredNorm() > 0.0 ? std::max(1, options.blur_samples) : 1;
   const double reach = spot.radius_px + 0.5 * options.edge_px + 1.0;
-  const math::Vec2 lo = spot.centre_px - 0.5 * spot.blur_px.cwiseAbs() - math::Vec2::Constant(reach);
-  const math::Vec2 hi = spot.centre_px + 0.5 * spot.blur_px.cwiseAbs() + math::Vec2::Constant(reach);
+  const math::Vec2 lo =
+      spot.centre_px - 0.5 * spot.blur_px.cwiseAbs() - math::Vec2::Constant(reach);
+  const math::Vec2 hi =
+      spot.centre_px + 0.5 * spot.blur_px.cwiseAbs() + math::Vec2::Constant(reach);
   if (!(lo.allFinite() && hi.allFinite())) return;
   const int x0 = static_cast<int>(std::max(0.0, std::floor(lo.x())));
   const int y0 = static_cast<int>(std::max(0.0, std::floor(lo.y())));
   const int x1 = static_cast<int>(std::min<double>(width - 1, std::ceil(hi.x())));
   const int y1 = static_cast<int>(std::min<double>(height - 1, std::ceil(hi.y())));
   if (x0 > x1 || y0 > y1) return;
-  const double scale = std::clamp(spot.brightness, 0.0, 1.0) * (options.peak - options.background_level) / samples;
+  const double scale =
+      std::clamp(spot.brightness, 0.0, 1.0) * (options.peak - options.background_level) / samples;
   for (int s = 0; s < samples; ++s) {
     // Samples at the centres of equal sub-intervals of the exposure: symmetric about mid-exposure.
     const double t = samples == 1 ? 0.0 : (s + 0.5) / samples - 0.5;
@@ -59,7 +62,8 @@ void add_disc(const MarkerSpot& spot, const RenderOptions& options, std::vector<
           for (double sx : {-1.0 / 3.0, 0.0, 1.0 / 3.0}) {
             const double ex = dx + sx;
             const double ey = dy + sy;
-            coverage += disc_coverage(std::sqrt(ex * ex + ey * ey), spot.radius_px, options.edge_px);
+            coverage +=
+                disc_coverage(std::sqrt(ex * ex + ey * ey), spot.radius_px, options.edge_px);
           }
         if (coverage > 0.0) row[x] += static_cast<float>(scale * coverage / 9.0);
       }
@@ -75,8 +79,8 @@ double disc_coverage(double d, double radius_px, double edge_px) noexcept {
   return t * t * (3.0 - 2.0 * t);
 }
 
-void render_markers(std::span<const MarkerSpot> markers, const RenderOptions& options, std::uint64_t seed,
-                    core::Image8& image) {
+void render_markers(std::span<const MarkerSpot> markers, const RenderOptions& options,
+                    std::uint64_t seed, core::Image8& image) {
   const int width = image.width;
   const int height = image.height;
   std::vector<float> light(static_cast<std::size_t>(width) * height, 0.0f);

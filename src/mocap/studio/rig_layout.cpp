@@ -1,10 +1,10 @@
 #include "kinema/mocap/studio/rig_layout.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <random>
 #include <string>
-
-#include <fmt/format.h>
 
 namespace kinema::mocap {
 namespace {
@@ -14,20 +14,26 @@ using core::make_error;
 
 core::Result<void> check_spec(const CameraSpec& spec) {
   if (spec.width <= 0 || spec.height <= 0)
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a {}×{} camera image: both sides must be positive", spec.width, spec.height));
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        fmt::format("a {}×{} camera image: both sides must be positive", spec.width, spec.height));
   if (!(spec.horizontal_fov > 0.0 && spec.horizontal_fov < 3.1))
     return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a horizontal field of view of {} rad is outside (0, 3.1)", spec.horizontal_fov));
-  if (!(spec.fps > 0.0) || !(spec.exposure_s >= 0.0) || !std::isfinite(spec.fps) || !std::isfinite(spec.exposure_s))
-    return make_error(ErrorCode::kInvalidArgument, "frame rate and exposure must be finite, the rate positive");
+                      fmt::format("a horizontal field of view of {} rad is outside (0, 3.1)",
+                                  spec.horizontal_fov));
+  if (!(spec.fps > 0.0) || !(spec.exposure_s >= 0.0) || !std::isfinite(spec.fps) ||
+      !std::isfinite(spec.exposure_s))
+    return make_error(ErrorCode::kInvalidArgument,
+                      "frame rate and exposure must be finite, the rate positive");
   return core::ok();
 }
 
 // A camera of the rig at `eye`: nominal intrinsics spread by the seeded manufacturing tolerances.
-Camera place(const CameraSpec& spec, int index, const math::Vec3& eye, const math::Vec3& target, std::mt19937_64& rng) {
+Camera place(const CameraSpec& spec, int index, const math::Vec3& eye, const math::Vec3& target,
+             std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::uniform_real_distribution<double> k1(std::min(spec.k1_min, spec.k1_max), std::max(spec.k1_min, spec.k1_max));
+  std::uniform_real_distribution<double> k1(std::min(spec.k1_min, spec.k1_max),
+                                            std::max(spec.k1_min, spec.k1_max));
   Camera c = nominal_camera(spec);
   c.name = fmt::format("cam{}", index + 1);
   const double f = c.intrinsics.fx * (1.0 + spec.focal_spread * u(rng));
@@ -52,12 +58,15 @@ Camera nominal_camera(const CameraSpec& spec) {
   return c;
 }
 
-core::Result<std::vector<Camera>> ring_rig(const RingLayout& layout, const CameraSpec& spec, std::uint64_t seed) {
+core::Result<std::vector<Camera>> ring_rig(const RingLayout& layout, const CameraSpec& spec,
+                                           std::uint64_t seed) {
   if (auto ok = check_spec(spec); !ok) return ok.error();
   if (layout.cameras < 2 || !(layout.radius_m > 0.0) || !(layout.height_m > 0.0))
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a ring of {} cameras, radius {} m, height {} m: at least 2 cameras, positive sizes",
-                                  layout.cameras, layout.radius_m, layout.height_m));
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        fmt::format(
+            "a ring of {} cameras, radius {} m, height {} m: at least 2 cameras, positive sizes",
+            layout.cameras, layout.radius_m, layout.height_m));
   std::mt19937_64 rng(seed);
   std::vector<Camera> rig;
   for (int i = 0; i < layout.cameras; ++i) {
@@ -69,12 +78,16 @@ core::Result<std::vector<Camera>> ring_rig(const RingLayout& layout, const Camer
   return rig;
 }
 
-core::Result<std::vector<Camera>> ceiling_rig(const CeilingLayout& layout, const CameraSpec& spec, std::uint64_t seed) {
+core::Result<std::vector<Camera>> ceiling_rig(const CeilingLayout& layout, const CameraSpec& spec,
+                                              std::uint64_t seed) {
   if (auto ok = check_spec(spec); !ok) return ok.error();
-  if (layout.cameras < 2 || !(layout.half_length_m > 0.0) || !(layout.half_width_m > 0.0) || !(layout.height_m > 0.0))
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("{} ceiling cameras in a {} × {} m room at {} m: at least 2 cameras, positive sizes",
-                                  layout.cameras, 2 * layout.half_length_m, 2 * layout.half_width_m, layout.height_m));
+  if (layout.cameras < 2 || !(layout.half_length_m > 0.0) || !(layout.half_width_m > 0.0) ||
+      !(layout.height_m > 0.0))
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        fmt::format(
+            "{} ceiling cameras in a {} × {} m room at {} m: at least 2 cameras, positive sizes",
+            layout.cameras, 2 * layout.half_length_m, 2 * layout.half_width_m, layout.height_m));
   // Walk the rectangle's perimeter from a corner; corners first when there are 4 or 8.
   const double lx = layout.half_length_m;
   const double ly = layout.half_width_m;
@@ -110,11 +123,14 @@ core::Result<std::vector<Camera>> ceiling_rig(const CeilingLayout& layout, const
   return rig;
 }
 
-core::Result<std::vector<Camera>> rig_from_text(std::string_view text, const CameraSpec& spec, std::uint64_t seed) {
+core::Result<std::vector<Camera>> rig_from_text(std::string_view text, const CameraSpec& spec,
+                                                std::uint64_t seed) {
   const auto bad = [&] {
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("'{}' is not a rig layout: use ring:N, ring:N:RADIUS:HEIGHT, corners:N or ceiling:N",
-                                  text));
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        fmt::format(
+            "'{}' is not a rig layout: use ring:N, ring:N:RADIUS:HEIGHT, corners:N or ceiling:N",
+            text));
   };
   std::vector<std::string> parts;
   std::string part;
@@ -131,10 +147,12 @@ core::Result<std::vector<Camera>> rig_from_text(std::string_view text, const Cam
   for (std::size_t i = 1; i < parts.size(); ++i) {
     char* end = nullptr;
     const double v = std::strtod(parts[i].c_str(), &end);
-    if (parts[i].empty() || end != parts[i].c_str() + parts[i].size() || !std::isfinite(v)) return bad();
+    if (parts[i].empty() || end != parts[i].c_str() + parts[i].size() || !std::isfinite(v))
+      return bad();
     numbers.push_back(v);
   }
-  if (numbers.empty() || numbers[0] != std::floor(numbers[0]) || numbers[0] < 2 || numbers[0] > 256) return bad();
+  if (numbers.empty() || numbers[0] != std::floor(numbers[0]) || numbers[0] < 2 || numbers[0] > 256)
+    return bad();
   const int n = static_cast<int>(numbers[0]);
   if (parts[0] == "ring" && (numbers.size() == 1 || numbers.size() == 3)) {
     RingLayout layout{.cameras = n};

@@ -19,14 +19,15 @@ inline double segment_radius(std::string_view name) {
   if (has("Toe") || has("toe")) return 0.025;
   if (has("Foot") || has("Ankle") || has("foot")) return 0.035;
   if (has("Leg") || has("Shin") || has("Knee") || has("shin")) return 0.045;
-  if (has("Hand") || has("Wrist") || has("Finger") || has("Thumb") || has("Index") || has("hand")) return 0.025;
+  if (has("Hand") || has("Wrist") || has("Finger") || has("Thumb") || has("Index") || has("hand"))
+    return 0.025;
   if (has("ForeArm") || has("Elbow") || has("LowerArm") || has("forearm")) return 0.032;
   if (has("Arm") || has("Shldr") || has("arm")) return 0.04;
   if (has("Head") || has("head")) return 0.09;
   if (has("Neck") || has("neck")) return 0.045;
   if (has("Shoulder") || has("Collar") || has("Clavicle")) return 0.045;
-  if (has("Spine") || has("Back") || has("Chest") || has("Hips") || has("Hip") || has("Pelvis") || has("pelvis") ||
-      has("abdomen") || has("root"))
+  if (has("Spine") || has("Back") || has("Chest") || has("Hips") || has("Hip") || has("Pelvis") ||
+      has("pelvis") || has("abdomen") || has("root"))
     return 0.1;
   return 0.04;
 }
@@ -40,14 +41,16 @@ inline std::vector<BodyCapsule> body_capsules(const skeleton::Skeleton& skeleton
     const skeleton::JointId parent = skeleton.parent(child);
     if (!parent.valid()) continue;
     if ((rest[i].translation - rest[parent.index()].translation).norm() < 0.02) continue;
-    capsules.push_back({.joint = parent, .child = child, .radius_m = segment_radius(skeleton.name(parent))});
+    capsules.push_back(
+        {.joint = parent, .child = child, .radius_m = segment_radius(skeleton.name(parent))});
   }
   return capsules;
 }
 
 // Smallest distance between the segments p0–p1 and q0–q1 (Ericson, Real-Time Collision
 // Detection, 5.1.9), robust to degenerate segments.
-inline double segment_distance(const math::Vec3& p0, const math::Vec3& p1, const math::Vec3& q0, const math::Vec3& q1) {
+inline double segment_distance(const math::Vec3& p0, const math::Vec3& p1, const math::Vec3& q0,
+                               const math::Vec3& q1) {
   const math::Vec3 d1 = p1 - p0;
   const math::Vec3 d2 = q1 - q0;
   const math::Vec3 r = p0 - q0;

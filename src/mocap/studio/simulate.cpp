@@ -1,14 +1,15 @@
 #include "kinema/mocap/studio/simulate.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 
-#include <fmt/format.h>
+#include "segment.hpp"
 
 #include "kinema/skeleton/forward_kinematics.hpp"
-#include "segment.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -23,7 +24,8 @@ using math::Vec3;
 struct Jitter {
   std::vector<std::array<double, 9>> frequency, phase;
   double amplitude = 0.0;
-  Jitter(std::size_t markers, double rms, std::mt19937_64& rng) : frequency(markers), phase(markers) {
+  Jitter(std::size_t markers, double rms, std::mt19937_64& rng)
+      : frequency(markers), phase(markers) {
     std::uniform_real_distribution<double> f(0.5, 3.0), p(0.0, 2.0 * M_PI);
     for (std::size_t m = 0; m < markers; ++m)
       for (int k = 0; k < 9; ++k) {
@@ -48,11 +50,14 @@ double mean_focal(const Camera& c) { return 0.5 * (c.intrinsics.fx + c.intrinsic
 
 }  // namespace
 
-core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion, const StageOptions& options) {
-  if (motion.frame_count == 0) return make_error(ErrorCode::kInvalidArgument, "the motion has no frames to film");
+core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion,
+                                        const StageOptions& options) {
+  if (motion.frame_count == 0)
+    return make_error(ErrorCode::kInvalidArgument, "the motion has no frames to film");
   if (options.length_scale < 0.0 || !std::isfinite(options.length_scale))
     return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a length scale of {} metres per unit: it must be positive", options.length_scale));
+                      fmt::format("a length scale of {} metres per unit: it must be positive",
+                                  options.length_scale));
   const skeleton::Skeleton& sk = motion.skeleton;
   std::vector<math::RigidTransform> world(sk.joint_count());
   skeleton::forward_kinematics(sk, motion.frame(0), world);
@@ -74,16 +79,19 @@ core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion, const St
       }
     }
     if (scale == 0.0)
-      return make_error(ErrorCode::kInvalidArgument,
-                        fmt::format("the figure is {:.4g} file units tall in its first frame; no usual unit makes that "
-                                    "a person: give the length scale (metres per unit)",
-                                    height));
+      return make_error(
+          ErrorCode::kInvalidArgument,
+          fmt::format(
+              "the figure is {:.4g} file units tall in its first frame; no usual unit makes that "
+              "a person: give the length scale (metres per unit)",
+              height));
   }
   StagedMotion staged;
   staged.length_scale = scale;
   auto scaled = skeleton::scale_lengths(motion, scale);
   if (!scaled) return scaled.error();
-  staged.motion = options.y_up ? skeleton::change_basis(*scaled, skeleton::y_up_to_z_up()) : std::move(*scaled);
+  staged.motion =
+      options.y_up ? skeleton::change_basis(*scaled, skeleton::y_up_to_z_up()) : std::move(*scaled);
   if (options.centre) {
     const skeleton::Skeleton& s2 = staged.motion.skeleton;
     Vec3 mean = Vec3::Zero();
@@ -108,14 +116,18 @@ core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion, const St
 }
 
 core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMarkerSet& markers,
-                                 const std::vector<Camera>& cameras, const SimulateOptions& options) {
-  if (motion.frame_count == 0) return make_error(ErrorCode::kInvalidArgument, "the motion has no frames to film");
-  if (!(options.noise_px >= 0.0) || !(options.skin_jitter_m >= 0.0) || !std::isfinite(options.noise_px) ||
-      !std::isfinite(options.skin_jitter_m))
-    return make_error(ErrorCode::kInvalidArgument, "centroid noise and skin jitter must be finite and ≥ 0");
+                                 const std::vector<Camera>& cameras,
+                                 const SimulateOptions& options) {
+  if (motion.frame_count == 0)
+    return make_error(ErrorCode::kInvalidArgument, "the motion has no frames to film");
+  if (!(options.noise_px >= 0.0) || !(options.skin_jitter_m >= 0.0) ||
+      !std::isfinite(options.noise_px) || !std::isfinite(options.skin_jitter_m))
+    return make_error(ErrorCode::kInvalidArgument,
+                      "centroid noise and skin jitter must be finite and ≥ 0");
   for (const Camera& c : cameras)
     if (auto valid = c.validate(); !valid)
-      return make_error(ErrorCode::kInvalidArgument, fmt::format("camera {}: {}", c.name, valid.error().message));
+      return make_error(ErrorCode::kInvalidArgument,
+                        fmt::format("camera {}: {}", c.name, valid.error().message));
   const skeleton::Skeleton& sk = motion.skeleton;
   const std::size_t joints = sk.joint_count();
   const std::size_t m_count = markers.markers.size();
@@ -126,7 +138,8 @@ core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMar
   take.marker_diameter_m = markers.diameter_m;
   for (const auto& m : markers.markers) take.marker_names.push_back(m.name);
   for (std::size_t j = 0; j < joints; ++j)
-    take.joint_names.push_back(sk.name(skeleton::JointId(static_cast<skeleton::JointId::rep_type>(j))));
+    take.joint_names.push_back(
+        sk.name(skeleton::JointId(static_cast<skeleton::JointId::rep_type>(j))));
   take.markers_in_world.resize(motion.frame_count * m_count);
   take.joints_in_world.resize(motion.frame_count * joints);
   take.views.resize(motion.frame_count * cameras.size() * m_count);
@@ -140,11 +153,13 @@ core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMar
   std::vector<math::RigidTransform> world(joints);
   for (std::size_t f = 0; f < motion.frame_count; ++f) {
     skeleton::forward_kinematics(sk, motion.frame(f), world);
-    for (std::size_t j = 0; j < joints; ++j) take.joints_in_world[f * joints + j] = world[j].translation;
+    for (std::size_t j = 0; j < joints; ++j)
+      take.joints_in_world[f * joints + j] = world[j].translation;
     const double t = static_cast<double>(f) * motion.frame_time;
     for (std::size_t m = 0; m < m_count; ++m) {
       const PlacedMarker& pm = markers.markers[m];
-      take.markers_in_world[f * m_count + m] = world[pm.ride.index()].apply(pm.offset_in_joint) + jitter.at(m, t);
+      take.markers_in_world[f * m_count + m] =
+          world[pm.ride.index()].apply(pm.offset_in_joint) + jitter.at(m, t);
     }
     for (std::size_t c = 0; c < cameras.size(); ++c) {
       const Camera& cam = cameras[c];
@@ -187,9 +202,11 @@ core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMar
 
 void render_take_frame(const Take& take, std::size_t frame, std::size_t camera, double exposure_s,
                        const RenderOptions& render, std::uint64_t seed, core::Image8& image) {
-  KINEMA_ASSERT(frame < take.frame_count && camera < take.cameras.size(), "render_take_frame: no such frame or camera");
+  KINEMA_ASSERT(frame < take.frame_count && camera < take.cameras.size(),
+                "render_take_frame: no such frame or camera");
   const Camera& cam = take.cameras[camera];
-  if (image.width != cam.width || image.height != cam.height) image = core::Image8(cam.width, cam.height);
+  if (image.width != cam.width || image.height != cam.height)
+    image = core::Image8(cam.width, cam.height);
   std::vector<MarkerSpot> spots;
   const std::size_t before = frame > 0 ? frame - 1 : frame;
   const std::size_t after = frame + 1 < take.frame_count ? frame + 1 : frame;
@@ -206,11 +223,13 @@ void render_take_frame(const Take& take, std::size_t frame, std::size_t camera, 
     }
     spots.push_back({.centre_px = v.pixel, .radius_px = v.radius_px, .blur_px = blur});
   }
-  render_markers(spots, render, seed ^ (0x9E3779B97F4A7C15ull * (frame * take.cameras.size() + camera + 1)), image);
+  render_markers(spots, render,
+                 seed ^ (0x9E3779B97F4A7C15ull * (frame * take.cameras.size() + camera + 1)),
+                 image);
 }
 
-WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const Vec3& centre, const Vec3& half_extent,
-                   int frames, double noise_px, std::uint64_t seed) {
+WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const Vec3& centre,
+                   const Vec3& half_extent, int frames, double noise_px, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI);
   std::normal_distribution<double> noise(0.0, std::max(0.0, noise_px));
@@ -221,9 +240,12 @@ WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const
   WandTake take;
   for (int f = 0; f < frames; ++f) {
     const double s = frames > 1 ? static_cast<double>(f) / (frames - 1) : 0.0;
-    const Vec3 mid = centre + Vec3(half_extent.x() * std::sin(wx * s + p[0]), half_extent.y() * std::sin(wy * s + p[1]),
+    const Vec3 mid = centre + Vec3(half_extent.x() * std::sin(wx * s + p[0]),
+                                   half_extent.y() * std::sin(wy * s + p[1]),
                                    half_extent.z() * std::sin(wz * s + p[2]));
-    const Vec3 d = Vec3(std::sin(ux * s + p[3]), std::cos(uy * s + p[4]), 0.8 * std::sin(uz * s + p[5])).normalized();
+    const Vec3 d =
+        Vec3(std::sin(ux * s + p[3]), std::cos(uy * s + p[4]), 0.8 * std::sin(uz * s + p[5]))
+            .normalized();
     const double half = 0.5 * (a + b);
     const std::array<Vec3, 3> abc = {mid - half * d, mid + (a - half) * d, mid + half * d};
     take.markers_in_world.push_back(abc);
@@ -231,8 +253,8 @@ WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const
     for (std::size_t c = 0; c < cameras.size(); ++c) {
       for (const Vec3& x : abc) {
         const Projection pr = project(cameras[c], x);
-        if (!pr.in_front || pr.pixel.x() < 0 || pr.pixel.y() < 0 || pr.pixel.x() > cameras[c].width - 1 ||
-            pr.pixel.y() > cameras[c].height - 1)
+        if (!pr.in_front || pr.pixel.x() < 0 || pr.pixel.y() < 0 ||
+            pr.pixel.x() > cameras[c].width - 1 || pr.pixel.y() > cameras[c].height - 1)
           continue;
         frame[c].push_back(pr.pixel + Vec2(noise(rng), noise(rng)));
       }
@@ -245,8 +267,9 @@ WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const
 }
 
 std::vector<std::vector<std::vector<Vec2>>> film_static(const std::vector<Camera>& cameras,
-                                                        const std::vector<Vec3>& markers_in_world, int frames,
-                                                        double noise_px, std::uint64_t seed) {
+                                                        const std::vector<Vec3>& markers_in_world,
+                                                        int frames, double noise_px,
+                                                        std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, std::max(0.0, noise_px));
   std::vector<std::vector<std::vector<Vec2>>> out;
@@ -255,8 +278,8 @@ std::vector<std::vector<std::vector<Vec2>>> film_static(const std::vector<Camera
     for (std::size_t c = 0; c < cameras.size(); ++c)
       for (const Vec3& x : markers_in_world) {
         const Projection pr = project(cameras[c], x);
-        if (!pr.in_front || pr.pixel.x() < 0 || pr.pixel.y() < 0 || pr.pixel.x() > cameras[c].width - 1 ||
-            pr.pixel.y() > cameras[c].height - 1)
+        if (!pr.in_front || pr.pixel.x() < 0 || pr.pixel.y() < 0 ||
+            pr.pixel.x() > cameras[c].width - 1 || pr.pixel.y() > cameras[c].height - 1)
           continue;
         frame[c].push_back(pr.pixel + Vec2(noise(rng), noise(rng)));
       }

@@ -33,7 +33,7 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
   const auto n_cameras = rig.size();
   std::vector<std::vector<int>> by_camera(n_cameras);
   std::vector<Vec3> bearing(blobs.size(), Vec3::Zero());  // undistorted normalised (x, y, 1)
-  std::vector<char> valid(blobs.size(), 0);                // undistortion converged
+  std::vector<char> valid(blobs.size(), 0);               // undistortion converged
   for (std::size_t b = 0; b < blobs.size(); ++b) {
     KINEMA_ASSERT(blobs[b].camera >= 0 && static_cast<std::size_t>(blobs[b].camera) < n_cameras,
                   "a blob's camera index is outside the rig");
@@ -66,16 +66,19 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
           const Vec3 line_i = E.transpose() * xb;
           const double ni = line_i.head<2>().norm();
           if (!(ni > 0.0)) continue;
-          const double d = 0.5 * (std::abs(line_j.dot(xb)) / nj * fj +
-                                  std::abs(line_i.dot(bearing[static_cast<std::size_t>(a)])) / ni * fi);
+          const double d =
+              0.5 * (std::abs(line_j.dot(xb)) / nj * fj +
+                     std::abs(line_i.dot(bearing[static_cast<std::size_t>(a)])) / ni * fi);
           if (d > options.max_epipolar_px) continue;
-          const Observation pair[2] = {{static_cast<int>(i), blobs[static_cast<std::size_t>(a)].pixel, 1.0},
-                                       {static_cast<int>(j), blobs[static_cast<std::size_t>(b)].pixel, 1.0}};
+          const Observation pair[2] = {
+              {static_cast<int>(i), blobs[static_cast<std::size_t>(a)].pixel, 1.0},
+              {static_cast<int>(j), blobs[static_cast<std::size_t>(b)].pixel, 1.0}};
           const TriangulatedPoint p = triangulate(rig, pair, {.method = TriangulationMethod::kDlt});
           if (p.status != TriangulationStatus::kOk) continue;
           const double zi = rig[i].cam_from_world.apply(p.point_in_world).z();
           const double zj = rig[j].cam_from_world.apply(p.point_in_world).z();
-          if (zi < options.min_depth || zj < options.min_depth || zi > options.max_depth || zj > options.max_depth)
+          if (zi < options.min_depth || zj < options.min_depth || zi > options.max_depth ||
+              zj > options.max_depth)
             continue;
           Candidate c;
           c.point = p.point_in_world;
@@ -120,16 +123,18 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
   };
   const std::vector<char> none_used(blobs.size(), 0);
   for (Candidate& c : candidates) c.error = support(c.point, c.blobs, none_used);
-  std::stable_sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
-    if (a.blobs.size() != b.blobs.size()) return a.blobs.size() > b.blobs.size();
-    return a.error < b.error;
-  });
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& a, const Candidate& b) {
+                     if (a.blobs.size() != b.blobs.size()) return a.blobs.size() > b.blobs.size();
+                     return a.error < b.error;
+                   });
 
   CorrespondenceResult out;
   std::vector<char> used(blobs.size(), 0);
   std::vector<Observation> views;
   for (const Candidate& c : candidates) {
-    if (used[static_cast<std::size_t>(c.blobs[0])] || used[static_cast<std::size_t>(c.blobs[1])]) continue;
+    if (used[static_cast<std::size_t>(c.blobs[0])] || used[static_cast<std::size_t>(c.blobs[1])])
+      continue;
     std::vector<int> chosen = {c.blobs[0], c.blobs[1]};
     support(c.point, chosen, used);
     if (static_cast<int>(chosen.size()) < options.min_rays) {
@@ -183,8 +188,9 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
   const auto camera_of = [&](int b) { return blobs[static_cast<std::size_t>(b)].camera; };
   const auto resolve = [&](MatchedPoint& m) {
     views.clear();
-    for (int b : m.blobs) views.push_back({camera_of(b), blobs[static_cast<std::size_t>(b)].pixel,
-                                           blobs[static_cast<std::size_t>(b)].weight});
+    for (int b : m.blobs)
+      views.push_back({camera_of(b), blobs[static_cast<std::size_t>(b)].pixel,
+                       blobs[static_cast<std::size_t>(b)].weight});
     TriangulationOptions t = options.triangulation;
     t.min_cameras = std::max(t.min_cameras, options.min_rays);
     m.point = triangulate(rig, views, t);
@@ -196,13 +202,15 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
       const int b = out.points[p].blobs[k];
       const Blob& blob = blobs[static_cast<std::size_t>(b)];
       const Camera& cam = rig[static_cast<std::size_t>(blob.camera)];
-      const double own = (project(cam, out.points[p].point.point_in_world).pixel - blob.pixel).norm();
+      const double own =
+          (project(cam, out.points[p].point.point_in_world).pixel - blob.pixel).norm();
       std::size_t best = p;
       double best_d = own;
       for (std::size_t q = 0; q < out.points.size(); ++q) {
         if (q == p) continue;
         const auto& qb = out.points[q].blobs;
-        if (std::any_of(qb.begin(), qb.end(), [&](int x) { return camera_of(x) == blob.camera; })) continue;
+        if (std::any_of(qb.begin(), qb.end(), [&](int x) { return camera_of(x) == blob.camera; }))
+          continue;
         const Projection pr = project(cam, out.points[q].point.point_in_world);
         const double d = (pr.pixel - blob.pixel).norm();
         if (pr.in_front && d < best_d) {
@@ -236,11 +244,13 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
   std::vector<double> donor_px(blobs.size(), 0.0);
   std::vector<int> donor_version(blobs.size(), -1);
   std::vector<int> point_version(out.points.size(), 0);
-  int clock = 0;  // versions are unique across points: a blob handed to a new point is measured anew
+  int clock =
+      0;  // versions are unique across points: a blob handed to a new point is measured anew
   auto donor_of = [&](std::size_t b, std::size_t p) {
     if (donor_version[b] != point_version[p]) {
       const Camera& cam = rig[static_cast<std::size_t>(blobs[b].camera)];
-      donor_px[b] = (project(cam, out.points[p].point.point_in_world).pixel - blobs[b].pixel).norm();
+      donor_px[b] =
+          (project(cam, out.points[p].point.point_in_world).pixel - blobs[b].pixel).norm();
       donor_version[b] = point_version[p];
     }
     return donor_px[b];
@@ -255,15 +265,22 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
       if (v == u || blobs[v].camera == blobs[u].camera || !valid[v]) continue;
       const int q = owner[v];
       // Two blobs no point wanted were already offered as a pair above: only owned spare rays here.
-      if (q < 0 || static_cast<int>(out.points[static_cast<std::size_t>(q)].blobs.size()) <= spare_above - 1) continue;
+      if (q < 0 ||
+          static_cast<int>(out.points[static_cast<std::size_t>(q)].blobs.size()) <= spare_above - 1)
+        continue;
       const double donor = donor_of(v, static_cast<std::size_t>(q));
       if (!(donor > donor_above)) continue;
-      const Observation pair[2] = {{blobs[u].camera, blobs[u].pixel, 1.0}, {blobs[v].camera, blobs[v].pixel, 1.0}};
+      const Observation pair[2] = {{blobs[u].camera, blobs[u].pixel, 1.0},
+                                   {blobs[v].camera, blobs[v].pixel, 1.0}};
       const TriangulatedPoint t = triangulate(rig, pair, {.method = TriangulationMethod::kDlt});
       if (t.status != TriangulationStatus::kOk) continue;
-      const double zu = rig[static_cast<std::size_t>(blobs[u].camera)].cam_from_world.apply(t.point_in_world).z();
-      const double zv = rig[static_cast<std::size_t>(blobs[v].camera)].cam_from_world.apply(t.point_in_world).z();
-      if (zu < options.min_depth || zv < options.min_depth || zu > options.max_depth || zv > options.max_depth) continue;
+      const double zu =
+          rig[static_cast<std::size_t>(blobs[u].camera)].cam_from_world.apply(t.point_in_world).z();
+      const double zv =
+          rig[static_cast<std::size_t>(blobs[v].camera)].cam_from_world.apply(t.point_in_world).z();
+      if (zu < options.min_depth || zv < options.min_depth || zu > options.max_depth ||
+          zv > options.max_depth)
+        continue;
       const double error = 0.5 * (t.reprojection_px[0] + t.reprojection_px[1]);
       // Only a ray its point fits poorly (worse than a third of the tolerance) is handed over, and
       // only to a pair it fits at least twice as well: a stray blob rarely meets both.

@@ -24,7 +24,8 @@ bool rays_parallel(const Vec3& a, const Vec3& b, double angle) noexcept {
 bool all_parallel(std::span<const Ray> rays, double angle) noexcept {
   for (std::size_t i = 0; i < rays.size(); ++i) {
     for (std::size_t j = i + 1; j < rays.size(); ++j) {
-      if (!rays_parallel(rays[i].direction_in_world, rays[j].direction_in_world, angle)) return false;
+      if (!rays_parallel(rays[i].direction_in_world, rays[j].direction_in_world, angle))
+        return false;
     }
   }
   return true;
@@ -51,7 +52,8 @@ Fit fit_midpoint(std::span<const Ray> rays, std::span<const double> weights) {
   return fit;
 }
 
-Fit fit_dlt(std::span<const Camera> rig, std::span<const Observation> obs, std::span<const int> use) {
+Fit fit_dlt(std::span<const Camera> rig, std::span<const Observation> obs,
+            std::span<const int> use) {
   Eigen::MatrixXd a(2 * static_cast<Eigen::Index>(use.size()), 4);
   Eigen::Index row = 0;
   for (const int k : use) {
@@ -80,7 +82,8 @@ Fit fit_dlt(std::span<const Camera> rig, std::span<const Observation> obs, std::
 }
 
 // Gauss–Newton on Σ w |π(X) − u|² with backtracking; returns the refined point.
-Vec3 refine(std::span<const Camera> rig, std::span<const Observation> obs, std::span<const int> use, Vec3 x) {
+Vec3 refine(std::span<const Camera> rig, std::span<const Observation> obs, std::span<const int> use,
+            Vec3 x) {
   auto cost = [&](const Vec3& p) {
     double total = 0.0;
     for (const int k : use) {
@@ -122,8 +125,8 @@ Vec3 refine(std::span<const Camera> rig, std::span<const Observation> obs, std::
 }
 
 // Fits the observations `use` with the chosen method; false for parallel rays.
-Fit fit_with(std::span<const Camera> rig, std::span<const Observation> obs, std::span<const int> use,
-             const TriangulationOptions& options) {
+Fit fit_with(std::span<const Camera> rig, std::span<const Observation> obs,
+             std::span<const int> use, const TriangulationOptions& options) {
   std::vector<Ray> rays;
   std::vector<double> weights;
   rays.reserve(use.size());
@@ -136,7 +139,8 @@ Fit fit_with(std::span<const Camera> rig, std::span<const Observation> obs, std:
   if (options.method == TriangulationMethod::kMidpoint) return fit_midpoint(rays, weights);
   Fit fit = fit_dlt(rig, obs, use);
   if (!fit.ok) fit = fit_midpoint(rays, weights);
-  if (fit.ok && options.method == TriangulationMethod::kNonlinear) fit.point = refine(rig, obs, use, fit.point);
+  if (fit.ok && options.method == TriangulationMethod::kNonlinear)
+    fit.point = refine(rig, obs, use, fit.point);
   return fit;
 }
 
@@ -147,7 +151,8 @@ int distinct_cameras(std::span<const Observation> obs, std::span<const int> use)
   return static_cast<int>(std::unique(cameras.begin(), cameras.end()) - cameras.begin());
 }
 
-double reprojection(const Camera& camera, const Observation& o, const Vec3& x, bool* in_front = nullptr) {
+double reprojection(const Camera& camera, const Observation& o, const Vec3& x,
+                    bool* in_front = nullptr) {
   const Projection p = project(camera, x);
   if (in_front) *in_front = p.in_front;
   return p.in_front ? (p.pixel - o.pixel).norm() : std::numeric_limits<double>::infinity();
@@ -179,7 +184,8 @@ RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle) noexce
   return out;
 }
 
-TriangulatedPoint triangulate(std::span<const Camera> rig, std::span<const Observation> observations,
+TriangulatedPoint triangulate(std::span<const Camera> rig,
+                              std::span<const Observation> observations,
                               const TriangulationOptions& options) {
   for (const Observation& o : observations) {
     KINEMA_ASSERT(o.camera >= 0 && static_cast<std::size_t>(o.camera) < rig.size(),
@@ -189,7 +195,8 @@ TriangulatedPoint triangulate(std::span<const Camera> rig, std::span<const Obser
   std::vector<int> use;
   for (std::size_t k = 0; k < observations.size(); ++k) {
     const Observation& o = observations[k];
-    if (o.pixel.allFinite() && std::isfinite(o.weight) && o.weight > 0.0 && o.weight >= options.min_weight) {
+    if (o.pixel.allFinite() && std::isfinite(o.weight) && o.weight > 0.0 &&
+        o.weight >= options.min_weight) {
       use.push_back(static_cast<int>(k));
     }
   }
@@ -203,16 +210,20 @@ TriangulatedPoint triangulate(std::span<const Camera> rig, std::span<const Obser
     for (int trial = 0; trial < options.ransac_trials; ++trial) {
       const int i = use[static_cast<std::size_t>(rng.next() % use.size())];
       const int j = use[static_cast<std::size_t>(rng.next() % use.size())];
-      if (i == j || observations[static_cast<std::size_t>(i)].camera == observations[static_cast<std::size_t>(j)].camera) {
+      if (i == j || observations[static_cast<std::size_t>(i)].camera ==
+                        observations[static_cast<std::size_t>(j)].camera) {
         continue;
       }
       const int pair[2] = {i, j};
-      const Fit fit = fit_with(rig, observations, pair, {.method = TriangulationMethod::kDlt, .parallel_angle = options.parallel_angle});
+      const Fit fit =
+          fit_with(rig, observations, pair,
+                   {.method = TriangulationMethod::kDlt, .parallel_angle = options.parallel_angle});
       if (!fit.ok) continue;
       std::vector<int> inliers;
       for (const int k : use) {
         const Observation& o = observations[static_cast<std::size_t>(k)];
-        if (reprojection(rig[static_cast<std::size_t>(o.camera)], o, fit.point) <= options.max_reprojection_px) {
+        if (reprojection(rig[static_cast<std::size_t>(o.camera)], o, fit.point) <=
+            options.max_reprojection_px) {
           inliers.push_back(k);
         }
       }
@@ -254,7 +265,8 @@ TriangulatedPoint triangulate(std::span<const Camera> rig, std::span<const Obser
       return out;
     }
   }
-  out.mean_reprojection_px = std::accumulate(errors.begin(), errors.end(), 0.0) / static_cast<double>(errors.size());
+  out.mean_reprojection_px =
+      std::accumulate(errors.begin(), errors.end(), 0.0) / static_cast<double>(errors.size());
   math::Mat3 h = math::Mat3::Zero();
   for (const int k : use) {
     const Observation& o = observations[static_cast<std::size_t>(k)];

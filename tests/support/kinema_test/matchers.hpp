@@ -27,14 +27,15 @@ template <class A, class B>
                                        const A& a, const B& b, double tolerance) {
   const double d = (a - b).cwiseAbs().maxCoeff();
   if (d <= tolerance) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << a_expr << " = [" << a.transpose() << "] and " << b_expr
-                                       << " = [" << b.transpose() << "] differ by " << d << " > "
-                                       << tolerance;
+  return ::testing::AssertionFailure()
+         << a_expr << " = [" << a.transpose() << "] and " << b_expr << " = [" << b.transpose()
+         << "] differ by " << d << " > " << tolerance;
 }
 
 }  // namespace kinema::test
 
 /// Quaternions equal up to sign, component-wise within tol.
-#define EXPECT_ROTATION_NEAR(a, b, tol) EXPECT_PRED_FORMAT3(::kinema::test::rotation_near, a, b, tol)
+#define EXPECT_ROTATION_NEAR(a, b, tol) \
+  EXPECT_PRED_FORMAT3(::kinema::test::rotation_near, a, b, tol)
 /// Eigen vectors/matrices equal component-wise within tol.
 #define EXPECT_VECTOR_NEAR(a, b, tol) EXPECT_PRED_FORMAT3(::kinema::test::vector_near, a, b, tol)

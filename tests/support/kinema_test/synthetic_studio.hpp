@@ -12,14 +12,14 @@
 
 namespace kinema::test {
 
+using math::Vec2;
+using math::Vec3;
 using mocap::BlobFrame;
 using mocap::BrownConrady;
 using mocap::Camera;
 using mocap::LFrame;
 using mocap::Projection;
 using mocap::Wand;
-using math::Vec2;
-using math::Vec3;
 
 /// n cameras on a 4.5 m ring, 2.2–2.5 m high, aimed at (0, 0, 1); 1280 × 1024, mild distortion.
 inline std::vector<Camera> studio(int n) {
@@ -29,11 +29,15 @@ inline std::vector<Camera> studio(int n) {
     c.name = "cam" + std::to_string(i + 1);
     c.width = 1280;
     c.height = 1024;
-    c.intrinsics = {.fx = 1000.0 + 15.0 * i, .fy = 1000.0 + 15.0 * i, .cx = 640.0 + 3.0 * i, .cy = 512.0 - 2.0 * i};
+    c.intrinsics = {.fx = 1000.0 + 15.0 * i,
+                    .fy = 1000.0 + 15.0 * i,
+                    .cx = 640.0 + 3.0 * i,
+                    .cy = 512.0 - 2.0 * i};
     c.distortion = BrownConrady{.k1 = -0.08 + 0.01 * (i % 3), .k2 = 0.01};
     const double a = 2.0 * M_PI * i / n;
-    c.cam_from_world = mocap::look_at(Vec3(4.5 * std::cos(a), 4.5 * std::sin(a), 2.2 + 0.3 * (i % 2)), Vec3(0.0, 0.0, 1.0),
-                               Vec3::UnitZ());
+    c.cam_from_world =
+        mocap::look_at(Vec3(4.5 * std::cos(a), 4.5 * std::sin(a), 2.2 + 0.3 * (i % 2)),
+                       Vec3(0.0, 0.0, 1.0), Vec3::UnitZ());
     rig.push_back(c);
   }
   return rig;
@@ -47,14 +51,17 @@ struct Take {
 
 // A wand (a = 0.12 m, b = 0.24 m) waved through a 2.8 × 2.8 × 1.8 m volume; a stray reflection in
 // some views; shuffled blob order; an L-frame on the floor.
-inline Take film(const std::vector<Camera>& rig, const Wand& wand, int frames, double noise_px, std::uint64_t seed) {
+inline Take film(const std::vector<Camera>& rig, const Wand& wand, int frames, double noise_px,
+                 std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::normal_distribution<double> noise(0.0, noise_px);
   Take take;
   const auto view = [&](const Camera& c, const Vec3& x, std::vector<Vec2>& out) {
     const Projection p = project(c, x);
-    if (!p.in_front || p.pixel.x() < 0 || p.pixel.y() < 0 || p.pixel.x() > c.width - 1 || p.pixel.y() > c.height - 1) return;
+    if (!p.in_front || p.pixel.x() < 0 || p.pixel.y() < 0 || p.pixel.x() > c.width - 1 ||
+        p.pixel.y() > c.height - 1)
+      return;
     out.push_back(p.pixel + Vec2(noise(rng), noise(rng)));
   };
   for (int f = 0; f < frames; ++f) {
@@ -65,7 +72,8 @@ inline Take film(const std::vector<Camera>& rig, const Wand& wand, int frames, d
     for (std::size_t c = 0; c < rig.size(); ++c) {
       for (const Vec3& m : markers) view(rig[c], m, frame[c]);
       if (frame[c].size() < 3) frame[c].clear();  // a partly hidden wand is not a wand
-      if ((f + static_cast<int>(c)) % 7 == 0) frame[c].push_back(Vec2(100.0 + 10.0 * static_cast<double>(c), 900.0));  // a reflection
+      if ((f + static_cast<int>(c)) % 7 == 0)
+        frame[c].push_back(Vec2(100.0 + 10.0 * static_cast<double>(c), 900.0));  // a reflection
       std::shuffle(frame[c].begin(), frame[c].end(), rng);
     }
     take.frames.push_back(std::move(frame));

@@ -6,8 +6,8 @@
 /// where the CPU has them (about 20 % on forward kinematics here). GCC only, and not under the
 /// sanitizers or when the whole build already targets AVX2. Not part of the public API.
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
-    !defined(__AVX2__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__) && !defined(__AVX2__)
 #define KINEMA_HOT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define KINEMA_HOT_CLONES

@@ -6,8 +6,9 @@
 /// Why: glibc's sin, cos and atan2 handle every argument (huge ones, errno) and cost 15–40 ns;
 /// rotation code only needs moderate arguments. These reduce the range, then evaluate Taylor
 /// polynomials whose term counts are chosen for ≤ 1 ulp-level truncation; branch-free where the
-/// branch would be unpredictable. Measured against long double libm in tests/math/fast_math_test.cpp:
-/// sincos ≤ 4.5e-16 absolute for |x| ≤ 1e5 (libm beyond), atan2 ≤ 4.5e-16.
+/// branch would be unpredictable. Measured against long double libm in
+/// tests/math/fast_math_test.cpp: sincos ≤ 4.5e-16 absolute for |x| ≤ 1e5 (libm beyond), atan2
+/// ≤ 4.5e-16.
 
 #include <algorithm>
 #include <array>
@@ -27,7 +28,8 @@ struct AtanCoefficients {
   // atan z = z Σ atan[n] z^{2n}.
   std::array<double, kTerms> atan{};
   constexpr AtanCoefficients() {
-    for (int n = 0; n < kTerms; ++n) atan[n] = ((n % 2 == 0) ? 1.0 : -1.0) / static_cast<double>(2 * n + 1);
+    for (int n = 0; n < kTerms; ++n)
+      atan[n] = ((n % 2 == 0) ? 1.0 : -1.0) / static_cast<double>(2 * n + 1);
   }
 };
 
@@ -38,7 +40,7 @@ template <int kTerms = 7>
 [[nodiscard]] inline double atan_ratio(double num, double den) noexcept {
   static constexpr AtanCoefficients<kTerms> kC{};
   static constexpr std::array<double, 8> kAtanCentre{
-      0.0624188099959573484747, 0.18534794999569476488, 0.302884868374971405567,
+      0.0624188099959573484747, 0.18534794999569476488,  0.302884868374971405567,
       0.412410441597387306893,  0.512389460310737706651, 0.602287346134964181668,
       0.682316554874748078252,  0.75315128096219438955};
   int k = 0;
@@ -68,7 +70,6 @@ template <int kTerms = 7>
   a = std::signbit(x) ? std::numbers::pi - a : a;
   return std::copysign(a, y);
 }
-
 
 // ---------------------------------------------------------------------------------------------
 // Table-driven kernels for angles in [0, π/2] (slerp). Short polynomials around the nearest of
@@ -165,7 +166,8 @@ struct SplitAngle {
   // everything is min/max and arithmetic rather than branches.
   const double v = std::min(s_squared, d * d);  // sin² of the angle folded into [0, π/4]
   const int swap = s_squared > d * d ? 1 : 0;
-  const int bin = std::min(static_cast<int>(v * AngleIndexBySinSquared::kBins), AngleIndexBySinSquared::kBins / 2);
+  const int bin = std::min(static_cast<int>(v * AngleIndexBySinSquared::kBins),
+                           AngleIndexBySinSquared::kBins / 2);
   const int k = kAngleIndex.index[static_cast<std::size_t>(bin)];
   const double m = std::min(s, d);
   const double big = std::max(s, d);
@@ -173,8 +175,8 @@ struct SplitAngle {
                    big * kQuarterTurn.sin[static_cast<std::size_t>(k)];  // sin δ
   const double u2 = u * u;
   const double u4 = u2 * u2;
-  const double delta =
-      u * ((1.0 + u2 * (1.0 / 6.0)) + u4 * (((3.0 / 40.0) + u2 * (5.0 / 112.0)) + u4 * (35.0 / 1152.0)));
+  const double delta = u * ((1.0 + u2 * (1.0 / 6.0)) +
+                            u4 * (((3.0 / 40.0) + u2 * (5.0 / 112.0)) + u4 * (35.0 / 1152.0)));
   // θ = π/2 − φ when swapped: (64 − k)·π/128 − δ.
   return {k + swap * (64 - 2 * k), delta * (1.0 - 2.0 * swap)};
 }
@@ -184,13 +186,14 @@ struct SplitAngle {
 [[nodiscard]] inline SinCos sincos_of_scaled_angle(double t, SplitAngle angle) noexcept {
   const double tk = t * angle.k;
   const int k2 = static_cast<int>(tk + 0.5);
-  const double g = tk - k2;                                   // [−½, ½]
+  const double g = tk - k2;                                        // [−½, ½]
   const double r = (g * kStepHi + t * angle.delta) + g * kStepLo;  // |r| ≤ 0.04
   const double r2 = r * r;
   const double r4 = r2 * r2;
   // |r| ≤ 0.04: sin to r⁷ and cos to r⁸ leave < 1e-18.
   const double sin_r = r - r * ((r2 * (1.0 / 6.0) - r4 * (1.0 / 120.0)) + r4 * r2 * (1.0 / 5040.0));
-  const double cos_r = (1.0 - r2 * 0.5) + r4 * (((1.0 / 24.0) - r2 * (1.0 / 720.0)) + r4 * (1.0 / 40320.0));
+  const double cos_r =
+      (1.0 - r2 * 0.5) + r4 * (((1.0 / 24.0) - r2 * (1.0 / 720.0)) + r4 * (1.0 / 40320.0));
   const double s = kQuarterTurn.sin[static_cast<std::size_t>(k2)];
   const double c = kQuarterTurn.cos[static_cast<std::size_t>(k2)];
   return {s * cos_r + c * sin_r, c * cos_r - s * sin_r};

@@ -36,13 +36,15 @@ struct PointCorrespondence {
 
 /// Which intrinsic parameters the refinement may change (OpenCV's CALIB_* flags).
 struct IntrinsicFlags {
-  bool fix_aspect_ratio = false;     ///< fx / fy held at the initial ratio (1 without a guess): CALIB_FIX_ASPECT_RATIO.
-  bool fix_principal_point = false;  ///< (cx, cy) held at the initial value (the image centre): CALIB_FIX_PRINCIPAL_POINT.
-  bool zero_tangential = false;      ///< p1 = p2 = 0: CALIB_ZERO_TANGENT_DIST.
-  bool fix_k1 = false;               ///< k1 held (0 without a guess): CALIB_FIX_K1.
-  bool fix_k2 = false;               ///< CALIB_FIX_K2.
-  bool fix_k3 = false;               ///< CALIB_FIX_K3.
-  bool estimate_skew = false;        ///< Skew is 0 unless this is set (OpenCV never estimates it).
+  bool fix_aspect_ratio =
+      false;  ///< fx / fy held at the initial ratio (1 without a guess): CALIB_FIX_ASPECT_RATIO.
+  bool fix_principal_point =
+      false;  ///< (cx, cy) held at the initial value (the image centre): CALIB_FIX_PRINCIPAL_POINT.
+  bool zero_tangential = false;  ///< p1 = p2 = 0: CALIB_ZERO_TANGENT_DIST.
+  bool fix_k1 = false;           ///< k1 held (0 without a guess): CALIB_FIX_K1.
+  bool fix_k2 = false;           ///< CALIB_FIX_K2.
+  bool fix_k3 = false;           ///< CALIB_FIX_K3.
+  bool estimate_skew = false;    ///< Skew is 0 unless this is set (OpenCV never estimates it).
 };
 
 struct CalibrationOptions {
@@ -76,13 +78,14 @@ struct PointCalibration {
 /// Calibrates one camera of image size width × height from at least 6 known, non-coplanar points
 /// (the DLT's minimum; more give the refinement its redundancy: at least as many residuals as
 /// free parameters are required). The camera is named `name`.
-[[nodiscard]] core::Result<PointCalibration> calibrate_from_points(std::span<const PointCorrespondence> points,
-                                                                  int width, int height, const CalibrationOptions& options = {},
-                                                                  std::string name = "camera");
+[[nodiscard]] core::Result<PointCalibration> calibrate_from_points(
+    std::span<const PointCorrespondence> points, int width, int height,
+    const CalibrationOptions& options = {}, std::string name = "camera");
 
 /// The 3 × 4 projection matrix of the normalised DLT (Hartley & Zisserman alg. 7.1), scaled to
 /// ‖P‖ = 1 with the points in front (positive depth). kNumerical for coplanar or collinear points.
-[[nodiscard]] core::Result<Eigen::Matrix<double, 3, 4>> projection_dlt(std::span<const PointCorrespondence> points);
+[[nodiscard]] core::Result<Eigen::Matrix<double, 3, 4>> projection_dlt(
+    std::span<const PointCorrespondence> points);
 
 /// K, R, t of a finite projection matrix P ~ K [R | t] (RQ decomposition; K with positive
 /// diagonal and K(2,2) = 1, R a rotation). kNumerical when the left 3 × 3 block is singular.
@@ -90,7 +93,8 @@ struct DecomposedProjection {
   Intrinsics intrinsics{};
   math::RigidTransform cam_from_world{};
 };
-[[nodiscard]] core::Result<DecomposedProjection> decompose_projection(const Eigen::Matrix<double, 3, 4>& projection);
+[[nodiscard]] core::Result<DecomposedProjection> decompose_projection(
+    const Eigen::Matrix<double, 3, 4>& projection);
 
 /// One view of a planar target: the board's points (metres, board frame: z = 0 plane) and their
 /// pixels, in the same order.
@@ -101,7 +105,7 @@ struct PlanarView {
 
 /// A calibrated camera from planar views (Zhang).
 struct PlanarCalibration {
-  Camera camera{};                                  ///< cam_from_world is the identity.
+  Camera camera{};                                   ///< cam_from_world is the identity.
   std::vector<math::RigidTransform> cam_from_board;  ///< Per view.
   std::vector<double> view_rms_px;                   ///< Per view.
   double rms_px = 0.0;
@@ -112,14 +116,14 @@ struct PlanarCalibration {
 
 /// The homography taking board (x, y) to pixels, H ~ K [r1 r2 t], by the normalised DLT over ≥ 4
 /// points, refined by Gauss–Newton on the pixel error. kNumerical when the points are collinear.
-[[nodiscard]] core::Result<math::Mat3> planar_homography(std::span<const math::Vec3> points_in_board,
-                                                         std::span<const math::Vec2> pixels);
+[[nodiscard]] core::Result<math::Mat3> planar_homography(
+    std::span<const math::Vec3> points_in_board, std::span<const math::Vec2> pixels);
 
 /// Calibrates from ≥ 2 views (3 for a free principal point without fixed aspect, as Zhang needs)
 /// of a planar target, each with ≥ 4 points whose z is 0 (|z| ≤ 1e-9 m), the same number of
 /// pixels. The camera is named `name`.
-[[nodiscard]] core::Result<PlanarCalibration> calibrate_planar(std::span<const PlanarView> views, int width, int height,
-                                                               const CalibrationOptions& options = {},
-                                                               std::string name = "camera");
+[[nodiscard]] core::Result<PlanarCalibration> calibrate_planar(
+    std::span<const PlanarView> views, int width, int height,
+    const CalibrationOptions& options = {}, std::string name = "camera");
 
 }  // namespace kinema::mocap

@@ -65,22 +65,22 @@ struct LFrame {
 };
 
 struct WandCameraReport {
-  double rms_px = 0.0;      ///< Over this camera's wand observations after adjustment.
-  int observations = 0;     ///< Wand markers it saw (3 per frame it saw the wand in).
+  double rms_px = 0.0;   ///< Over this camera's wand observations after adjustment.
+  int observations = 0;  ///< Wand markers it saw (3 per frame it saw the wand in).
   int frames = 0;
 };
 
 struct WandCalibration {
   std::vector<Camera> cameras;  ///< The rig: intrinsics, distortion, cam_from_world.
   std::vector<WandCameraReport> per_camera;
-  double rms_px = 0.0;          ///< Over all wand observations.
-  int frames_used = 0;          ///< Frames with the wand found in ≥ min_cameras_per_frame cameras.
+  double rms_px = 0.0;  ///< Over all wand observations.
+  int frames_used = 0;  ///< Frames with the wand found in ≥ min_cameras_per_frame cameras.
   /// The wand re-measured by triangulating its markers with the final rig (independently of the
   /// adjustment's exact lengths): mean and RMS of |AC| − (a + b), metres.
   double wand_length_mean_error = 0.0;
   double wand_length_rms_error = 0.0;
   bool lframe_applied = false;
-  double lframe_rms = 0.0;      ///< Residual of the L-frame fit (metres).
+  double lframe_rms = 0.0;  ///< Residual of the L-frame fit (metres).
   int iterations = 0;
   bool converged = false;
 };
@@ -91,8 +91,8 @@ struct WandSighting {
   bool found = false;
   std::array<math::Vec2, 3> abc{};  ///< Pixels of A, B, C.
 };
-[[nodiscard]] WandSighting find_wand(const Camera& camera, std::span<const math::Vec2> blobs, const Wand& wand,
-                                     const WandOptions& options = {});
+[[nodiscard]] WandSighting find_wand(const Camera& camera, std::span<const math::Vec2> blobs,
+                                     const Wand& wand, const WandOptions& options = {});
 
 /// Calibrates the rig from a wand take. `initial` gives each camera's name, image size and
 /// approximate intrinsics and distortion (a lens's nominal focal length will do); its poses are
@@ -101,10 +101,10 @@ struct WandSighting {
 /// over them: the frame's accuracy grows with their number).
 /// Fails with kInvalidArgument (bad wand, sizes that disagree) or kNumerical (a camera never
 /// connected to the others through common wand frames, a degenerate pair, an L-frame not found).
-[[nodiscard]] core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial,
-                                                           std::span<const BlobFrame> frames, const Wand& wand,
-                                                           const WandOptions& options = {}, const LFrame& lframe = {},
-                                                           std::span<const BlobFrame> lframe_frames = {});
+[[nodiscard]] core::Result<WandCalibration> calibrate_wand(
+    std::span<const Camera> initial, std::span<const BlobFrame> frames, const Wand& wand,
+    const WandOptions& options = {}, const LFrame& lframe = {},
+    std::span<const BlobFrame> lframe_frames = {});
 
 /// Moves a rig so that the static L-frame, seen in `frames`, lands on its layout: its markers are
 /// matched across cameras in every frame (correspondence), identified by their distances in the
@@ -114,8 +114,8 @@ struct RigAlignment {
   math::RigidTransform new_from_old{};
   double rms = 0.0;
 };
-[[nodiscard]] core::Result<RigAlignment> align_to_lframe(std::span<Camera> rig, const LFrame& lframe,
-                                                         std::span<const BlobFrame> frames,
-                                                         const CorrespondenceOptions& matching = {.min_rays = 2});
+[[nodiscard]] core::Result<RigAlignment> align_to_lframe(
+    std::span<Camera> rig, const LFrame& lframe, std::span<const BlobFrame> frames,
+    const CorrespondenceOptions& matching = {.min_rays = 2});
 
 }  // namespace kinema::mocap

@@ -93,7 +93,8 @@ struct Undistorted {
   math::Vec2 normalized = math::Vec2::Zero();
   bool converged = false;
 };
-[[nodiscard]] Undistorted undistort(const Distortion& distortion, const math::Vec2& distorted) noexcept;
+[[nodiscard]] Undistorted undistort(const Distortion& distortion,
+                                    const math::Vec2& distorted) noexcept;
 
 /// A projected point: the pixel, and whether the point lies in front of the camera (Z > 0; the
 /// pixel is meaningless but finite otherwise).
@@ -140,7 +141,8 @@ struct HalfSpace {
 
 /// True when the world point is in front of the camera, inside the frustum's side planes and at a
 /// depth Z in [near, far] (metres).
-[[nodiscard]] bool in_frustum(const Camera& camera, const math::Vec3& point_in_world, double near = 0.0,
+[[nodiscard]] bool in_frustum(const Camera& camera, const math::Vec3& point_in_world,
+                              double near = 0.0,
                               double far = std::numeric_limits<double>::infinity()) noexcept;
 
 }  // namespace kinema::mocap

@@ -39,9 +39,9 @@ struct RunningBackground {
   int frames = 0;
 
   /// Blends `frame` in with weight `rate` (0 < rate ≤ 1; about 2 / (frames remembered)). Pixels
-  /// brighter than mean + `exclude_sigmas` σ (a marker passing) update the variance only, so markers
-  /// do not bleed into the background. Fails with kInvalidArgument for an invalid view, a size
-  /// other than the first frame's, or a rate outside (0, 1].
+  /// brighter than mean + `exclude_sigmas` σ (a marker passing) update the variance only, so
+  /// markers do not bleed into the background. Fails with kInvalidArgument for an invalid view, a
+  /// size other than the first frame's, or a rate outside (0, 1].
   [[nodiscard]] core::Result<void> update(const core::ImageView8& frame, double rate = 0.05,
                                           double exclude_sigmas = 4.0);
   /// The current model as a Background (levels rounded to grey levels).

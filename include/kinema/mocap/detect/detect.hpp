@@ -53,23 +53,22 @@ struct Detection {
   /// √(area / π): the radius of a disc of the thresholded area (a soft edge makes it larger than
   /// the marker's half-intensity radius, by about half the edge width at a low threshold).
   double radius_px = 0.0;
-  int area_px = 0;             ///< Number of pixels above threshold.
-  double roundness = 0.0;      ///< √(λ_min / λ_max) of the weighted second moments, in [0, 1].
-  int peak = 0;                ///< Brightest pixel (grey level of the input).
-  bool merged = false;         ///< roundness < merged_roundness: probably two markers touching.
-  bool touches_border = false; ///< The blob reaches the image edge: its centroid is biased inward.
-  bool split = false;          ///< One half of a merged blob (DetectOptions::split_merged).
-  int component = -1;          ///< The connected component it came from (halves share one).
-
+  int area_px = 0;              ///< Number of pixels above threshold.
+  double roundness = 0.0;       ///< √(λ_min / λ_max) of the weighted second moments, in [0, 1].
+  int peak = 0;                 ///< Brightest pixel (grey level of the input).
+  bool merged = false;          ///< roundness < merged_roundness: probably two markers touching.
+  bool touches_border = false;  ///< The blob reaches the image edge: its centroid is biased inward.
+  bool split = false;           ///< One half of a merged blob (DetectOptions::split_merged).
+  int component = -1;           ///< The connected component it came from (halves share one).
 };
 
 /// Counts of one frame's detection, for reports.
 struct DetectionStats {
-  int components = 0;       ///< Connected components found.
+  int components = 0;  ///< Connected components found.
   int rejected_area = 0;
   int rejected_roundness = 0;
   int rejected_peak = 0;
-  bool truncated = false;   ///< More than max_detections components.
+  bool truncated = false;  ///< More than max_detections components.
 };
 
 /// A background prepared for detection: per-pixel threshold levels (background + threshold, or
@@ -85,7 +84,8 @@ struct Subtraction {
 
 /// Prepares `background` for `options` (threshold and adaptive_sigmas). Levels saturate at 255, so
 /// a pixel whose background is that bright never becomes foreground.
-[[nodiscard]] Subtraction prepare_subtraction(const Background& background, const DetectOptions& options);
+[[nodiscard]] Subtraction prepare_subtraction(const Background& background,
+                                              const DetectOptions& options);
 
 /// Caller-owned memory reused across frames (no allocation once warm).
 struct DetectScratch {
@@ -111,12 +111,13 @@ struct DetectScratch {
 /// centroids, then the filters. `detections` is cleared and refilled in scan order of each blob's
 /// first pixel. Preconditions (broken contract otherwise): `image.valid()`, and `subtraction`, when
 /// given, has the image's size. O(pixels / 64 + marker pixels); no allocation once scratch is warm.
-DetectionStats detect_markers(const core::ImageView8& image, const DetectOptions& options, DetectScratch& scratch,
-                              std::vector<Detection>& detections, const Subtraction* subtraction = nullptr);
+DetectionStats detect_markers(const core::ImageView8& image, const DetectOptions& options,
+                              DetectScratch& scratch, std::vector<Detection>& detections,
+                              const Subtraction* subtraction = nullptr);
 
 /// The same for 16-bit frames, with an absolute threshold (no background subtraction).
-DetectionStats detect_markers(const core::ImageView16& image, const DetectOptions& options, DetectScratch& scratch,
-                              std::vector<Detection>& detections);
+DetectionStats detect_markers(const core::ImageView16& image, const DetectOptions& options,
+                              DetectScratch& scratch, std::vector<Detection>& detections);
 
 /// Detects markers in many frames on `threads` threads (0: the hardware's count), each with its
 /// own scratch. `subtractions`, when not empty, gives each frame's background (entries may be
@@ -127,7 +128,8 @@ DetectionStats detect_markers(const core::ImageView16& image, const DetectOption
 
 /// The straightforward reference detector (per-pixel flood fill), for tests: same results as
 /// detect_markers up to the order of detections. Slow; allocates.
-[[nodiscard]] std::vector<Detection> detect_markers_reference(const core::ImageView8& image, const DetectOptions& options,
-                                                              const Subtraction* subtraction = nullptr);
+[[nodiscard]] std::vector<Detection> detect_markers_reference(
+    const core::ImageView8& image, const DetectOptions& options,
+    const Subtraction* subtraction = nullptr);
 
 }  // namespace kinema::mocap

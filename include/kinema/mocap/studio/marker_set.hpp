@@ -73,10 +73,12 @@ struct PlacedMarkerSet {
 };
 
 /// Places `set` on `skeleton` (lengths in metres, Z up, its rest pose a standing figure): resolves
-/// roles (a word that is no role is taken as a joint name), builds the body frame from the rest pose, positions each marker and pushes it out along
-/// its offset until its ball clears every body capsule by 2 mm (markers sit on the skin). Fails
-/// with kInvalidArgument naming the marker and role when a role has no joint in the skeleton, or
-/// the rest pose gives no body frame (hips or head missing or coincident).
-[[nodiscard]] core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set, const skeleton::Skeleton& skeleton);
+/// roles (a word that is no role is taken as a joint name), builds the body frame from the rest
+/// pose, positions each marker and pushes it out along its offset until its ball clears every body
+/// capsule by 2 mm (markers sit on the skin). Fails with kInvalidArgument naming the marker and
+/// role when a role has no joint in the skeleton, or the rest pose gives no body frame (hips or
+/// head missing or coincident).
+[[nodiscard]] core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
+                                                          const skeleton::Skeleton& skeleton);
 
 }  // namespace kinema::mocap

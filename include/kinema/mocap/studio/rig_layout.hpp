@@ -37,8 +37,8 @@ struct CameraSpec {
 /// Where the cameras go.
 struct RingLayout {
   int cameras = 8;
-  double radius_m = 4.5;      ///< Horizontal distance from the volume's vertical axis.
-  double height_m = 2.4;      ///< Mounting height; alternate cameras are `height_step_m` higher.
+  double radius_m = 4.5;  ///< Horizontal distance from the volume's vertical axis.
+  double height_m = 2.4;  ///< Mounting height; alternate cameras are `height_step_m` higher.
   double height_step_m = 0.3;
   math::Vec3 target{0.0, 0.0, 1.0};  ///< Every camera looks at this point (volume centre).
 };
@@ -55,15 +55,18 @@ struct CeilingLayout {
 
 /// A ring of cameras named cam1…camN, spread by `seed` (see CameraSpec). Fails with
 /// kInvalidArgument for fewer than 2 cameras or a non-positive radius, height or image size.
-[[nodiscard]] core::Result<std::vector<Camera>> ring_rig(const RingLayout& layout, const CameraSpec& spec,
+[[nodiscard]] core::Result<std::vector<Camera>> ring_rig(const RingLayout& layout,
+                                                         const CameraSpec& spec,
                                                          std::uint64_t seed = 1);
 /// Ceiling-mounted cameras; errors as ring_rig.
-[[nodiscard]] core::Result<std::vector<Camera>> ceiling_rig(const CeilingLayout& layout, const CameraSpec& spec,
+[[nodiscard]] core::Result<std::vector<Camera>> ceiling_rig(const CeilingLayout& layout,
+                                                            const CameraSpec& spec,
                                                             std::uint64_t seed = 1);
 
 /// A layout from its command-line spelling: "ring:N", "ring:N:RADIUS:HEIGHT" (metres) or
 /// "corners:N" / "ceiling:N". Fails with kInvalidArgument, quoting the text, otherwise.
-[[nodiscard]] core::Result<std::vector<Camera>> rig_from_text(std::string_view text, const CameraSpec& spec,
+[[nodiscard]] core::Result<std::vector<Camera>> rig_from_text(std::string_view text,
+                                                              const CameraSpec& spec,
                                                               std::uint64_t seed = 1);
 
 }  // namespace kinema::mocap

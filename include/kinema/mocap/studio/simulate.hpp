@@ -37,34 +37,38 @@ struct StageOptions {
   /// Metres per file unit; 0: guessed from the figure's standing height at its first frame
   /// (metres, centimetres, millimetres, inches, or the CMU database's 0.056444 m unit).
   double length_scale = 0.0;
-  bool y_up = true;    ///< The file is Y-up (BVH): turned to Z-up.
-  bool centre = true;  ///< Move the figure so its mean root position over the take is above the origin.
+  bool y_up = true;  ///< The file is Y-up (BVH): turned to Z-up.
+  bool centre =
+      true;  ///< Move the figure so its mean root position over the take is above the origin.
 };
 
 /// A motion ready for the studio, and what was done to it.
 struct StagedMotion {
   skeleton::Motion motion;
-  double length_scale = 1.0;               ///< Metres per file unit used.
-  math::Vec3 shift = math::Vec3::Zero();   ///< Added to every world position (metres, Z up).
+  double length_scale = 1.0;              ///< Metres per file unit used.
+  math::Vec3 shift = math::Vec3::Zero();  ///< Added to every world position (metres, Z up).
 };
 
 /// Scales, turns and centres a motion for filming. Fails with kInvalidArgument when the motion
 /// has no frames, when the scale is not positive and finite, or when no unit makes the figure
 /// 0.8–2.6 m tall (the scale must then be given).
-[[nodiscard]] core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion, const StageOptions& options = {});
+[[nodiscard]] core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion,
+                                                      const StageOptions& options = {});
 
 /// How the studio films.
 struct SimulateOptions {
-  double noise_px = 0.2;        ///< σ of the Gaussian noise on the 2-D centroids (pixels).
-  double skin_jitter_m = 0.002; ///< RMS soft-tissue motion of each marker relative to its bone, per axis.
+  double noise_px = 0.2;  ///< σ of the Gaussian noise on the 2-D centroids (pixels).
+  double skin_jitter_m =
+      0.002;  ///< RMS soft-tissue motion of each marker relative to its bone, per axis.
   std::uint64_t seed = 1;
 };
 
 /// One marker seen (or not) by one camera in one frame.
 struct MarkerView {
-  math::Vec2 pixel = math::Vec2::Zero();     ///< Exact projection of the marker centre (pixels).
-  math::Vec2 observed = math::Vec2::Zero();  ///< pixel + centroid noise (what blob detection reports).
-  double radius_px = 0.0;                    ///< Projected radius of the ball.
+  math::Vec2 pixel = math::Vec2::Zero();  ///< Exact projection of the marker centre (pixels).
+  math::Vec2 observed =
+      math::Vec2::Zero();  ///< pixel + centroid noise (what blob detection reports).
+  double radius_px = 0.0;  ///< Projected radius of the ball.
   Visibility visibility = Visibility::kBehind;
 };
 
@@ -78,9 +82,10 @@ struct Take {
   double marker_diameter_m = 0.014;
   std::vector<math::Vec3> markers_in_world{};  ///< [frame · markers + marker]
   std::vector<math::Vec3> joints_in_world{};   ///< [frame · joints + joint]
-  std::vector<MarkerView> views{};             ///< [(frame · cameras + camera) · markers + marker]
+  std::vector<MarkerView> views{};  ///< [(frame · cameras + camera) · markers + marker]
 
-  [[nodiscard]] const MarkerView& view(std::size_t frame, std::size_t camera, std::size_t marker) const {
+  [[nodiscard]] const MarkerView& view(std::size_t frame, std::size_t camera,
+                                       std::size_t marker) const {
     return views[(frame * cameras.size() + camera) * marker_names.size() + marker];
   }
   [[nodiscard]] const math::Vec3& marker(std::size_t frame, std::size_t m) const {
@@ -91,8 +96,10 @@ struct Take {
 /// Films `motion` (metres, Z up) carrying `markers` with `cameras`. Fails with kInvalidArgument
 /// when the motion has no frames, a camera is invalid (Camera::validate) or the options are
 /// negative or not finite. Cost: O(frames × (joints + cameras × markers × capsules)).
-[[nodiscard]] core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMarkerSet& markers,
-                                               const std::vector<Camera>& cameras, const SimulateOptions& options = {});
+[[nodiscard]] core::Result<Take> simulate_take(const skeleton::Motion& motion,
+                                               const PlacedMarkerSet& markers,
+                                               const std::vector<Camera>& cameras,
+                                               const SimulateOptions& options = {});
 
 /// What one camera's sensor sees in frame `frame` of `take`: the visible markers as discs,
 /// smeared by their image motion over `exposure_s` (from the neighbouring frames), on the
@@ -110,15 +117,15 @@ struct WandTake {
 /// A wand with spacings a, b (metres) waved through the box centre ± half_extent in `frames`
 /// frames along a smooth path (incommensurate sinusoids), turning as it goes. `seed` picks the
 /// path and the noise.
-[[nodiscard]] WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const math::Vec3& centre,
-                                 const math::Vec3& half_extent, int frames, double noise_px, std::uint64_t seed);
+[[nodiscard]] WandTake film_wand(const std::vector<Camera>& cameras, double a, double b,
+                                 const math::Vec3& centre, const math::Vec3& half_extent,
+                                 int frames, double noise_px, std::uint64_t seed);
 
 /// Static markers (an L-frame on the floor) filmed for `frames` frames: per frame and camera, the
 /// blobs of the markers in view, with fresh centroid noise each frame.
-[[nodiscard]] std::vector<std::vector<std::vector<math::Vec2>>> film_static(const std::vector<Camera>& cameras,
-                                                                            const std::vector<math::Vec3>& markers_in_world,
-                                                                            int frames, double noise_px,
-                                                                            std::uint64_t seed);
+[[nodiscard]] std::vector<std::vector<std::vector<math::Vec2>>> film_static(
+    const std::vector<Camera>& cameras, const std::vector<math::Vec3>& markers_in_world, int frames,
+    double noise_px, std::uint64_t seed);
 
 /// The default L-frame: four markers on the floor at (0, 0), (0.3, 0), (0.6, 0) and (0, 0.4)
 /// metres, their centres at z = 0 (the world origin is the corner marker's centre).

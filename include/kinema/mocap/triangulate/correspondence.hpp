@@ -54,7 +54,8 @@ struct CorrespondenceResult {
 
 /// Reconstructs the 3-D points behind unlabelled blobs (preconditions, KINEMA_ASSERT: every
 /// blob's camera index is in range). Deterministic: ties break by blob order.
-[[nodiscard]] CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<const Blob> blobs,
+[[nodiscard]] CorrespondenceResult match_unlabelled(std::span<const Camera> rig,
+                                                    std::span<const Blob> blobs,
                                                     const CorrespondenceOptions& options = {});
 
 }  // namespace kinema::mocap

@@ -26,7 +26,8 @@ struct RayPair {
   double t = 0.0;    ///< Parameter along ray b.
   bool parallel = false;
 };
-[[nodiscard]] RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle = 1e-6) noexcept;
+[[nodiscard]] RayPair closest_points(const Ray& a, const Ray& b,
+                                     double parallel_angle = 1e-6) noexcept;
 
 /// One 2-D observation of a point: which camera (index into the rig) and where (pixels), with a
 /// confidence weight (OpenPose likelihood, blob quality; weights the least squares).
@@ -37,7 +38,8 @@ struct Observation {
 };
 
 enum class TriangulationMethod {
-  kMidpoint,   ///< Least-squares point nearest all rays (two rays: the common perpendicular's midpoint).
+  kMidpoint,   ///< Least-squares point nearest all rays (two rays: the common perpendicular's
+               ///< midpoint).
   kDlt,        ///< Linear DLT on undistorted normalised coordinates (Hartley & Zisserman §12.2).
   kNonlinear,  ///< DLT, then Gauss–Newton on the weighted reprojection error in pixels.
 };
@@ -71,8 +73,8 @@ struct TriangulationOptions {
 struct TriangulatedPoint {
   math::Vec3 point_in_world = math::Vec3::Zero();
   TriangulationStatus status = TriangulationStatus::kTooFewCameras;
-  std::vector<int> used;                 ///< Indices into the observations that were kept.
-  std::vector<double> reprojection_px;   ///< Per kept observation, pixels.
+  std::vector<int> used;                ///< Indices into the observations that were kept.
+  std::vector<double> reprojection_px;  ///< Per kept observation, pixels.
   double mean_reprojection_px = 0.0;
   /// Covariance of the point (m²): pixel_sigma² (JᵀWJ)⁻¹ of the reprojection model at the
   /// solution; zero when not kOk.
@@ -83,7 +85,8 @@ struct TriangulatedPoint {
 /// Triangulates one point from its observations in the cameras `rig` (preconditions,
 /// KINEMA_ASSERT: every observation's camera index is in range). Never NaN: a failure is a status.
 /// Cost: O(N) for the midpoint, an SVD of 2N × 4 for DLT, a few 3×3 solves for the refinement.
-[[nodiscard]] TriangulatedPoint triangulate(std::span<const Camera> rig, std::span<const Observation> observations,
+[[nodiscard]] TriangulatedPoint triangulate(std::span<const Camera> rig,
+                                            std::span<const Observation> observations,
                                             const TriangulationOptions& options = {});
 
 /// The 3 × 4 projection matrix K [R | t] of a camera (pinhole part: distortion is not in it).
@@ -91,16 +94,17 @@ struct TriangulatedPoint {
 
 /// Linear triangulation for batch work, on pinhole views or pixels already undistorted: the
 /// inhomogeneous DLT — X minimising Σ ‖A_i [X; 1]‖² with the two rows A_i = [u P_i,3 − P_i,1;
-/// v P_i,3 − P_i,2] of each view — solved by 3 × 3 normal equations, then once more with each view's
-/// rows divided by its depth at the first solution (so that the residuals are pixel errors, as the
-/// reprojection error weighs them). O(N), no allocation: 0.18 µs for 8 views (docs/PERFORMANCE.md).
-/// `ok` is false for fewer than 2 views, a singular system (parallel rays) or a point behind a
-/// view; the point is then zero.
+/// v P_i,3 − P_i,2] of each view — solved by 3 × 3 normal equations, then once more with each
+/// view's rows divided by its depth at the first solution (so that the residuals are pixel errors,
+/// as the reprojection error weighs them). O(N), no allocation: 0.18 µs for 8 views
+/// (docs/PERFORMANCE.md). `ok` is false for fewer than 2 views, a singular system (parallel rays)
+/// or a point behind a view; the point is then zero.
 struct LinearTriangulation {
   math::Vec3 point_in_world = math::Vec3::Zero();
   bool ok = false;
 };
-[[nodiscard]] LinearTriangulation triangulate_linear(std::span<const Eigen::Matrix<double, 3, 4>> projections,
-                                                     std::span<const math::Vec2> pixels) noexcept;
+[[nodiscard]] LinearTriangulation triangulate_linear(
+    std::span<const Eigen::Matrix<double, 3, 4>> projections,
+    std::span<const math::Vec2> pixels) noexcept;
 
 }  // namespace kinema::mocap
