@@ -2,8 +2,10 @@
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in
                ${PROJECT_BINARY_DIR}/include/kinema/core/version.hpp @ONLY)
 
+find_package(Threads REQUIRED)
 kinema_add_module(NAME core
   SOURCES core/error.cpp core/assert.cpp core/file.cpp
+  DEPENDS Threads::Threads
   PRIVATE_DEPENDS fmt::fmt)
 
 kinema_add_module(NAME math
@@ -57,7 +59,6 @@ kinema_add_module(NAME mocap_calibrate
   DEPENDS mocap_camera mocap_triangulate
   PRIVATE_DEPENDS fmt::fmt Ceres::ceres)
 
-find_package(Threads REQUIRED)
 kinema_add_module(NAME mocap_detect
   SOURCES mocap/detect/background.cpp mocap/detect/detect.cpp
   DEPENDS math

@@ -19,7 +19,7 @@ target_link_libraries(kinema_test_support INTERFACE kinema::math kinema_test_pat
 
 find_package(nlohmann_json REQUIRED)
 find_package(TinyGLTF REQUIRED)
-kinema_add_test(core SOURCES core/result_test.cpp core/strong_id_test.cpp core/assert_test.cpp
+kinema_add_test(core SOURCES core/result_test.cpp core/strong_id_test.cpp core/assert_test.cpp core/parallel_test.cpp
                 LIBS kinema::core)
 kinema_add_test(math
   SOURCES math/quaternion_test.cpp math/euler_test.cpp math/axis_angle_test.cpp

@@ -44,4 +44,16 @@ Error make_error(ErrorCode code, std::string message, SourceLocation location) {
   return Error{code, std::move(message), std::move(location)};
 }
 
+Error invalid_argument(std::string message, SourceLocation location) {
+  return make_error(ErrorCode::kInvalidArgument, std::move(message), std::move(location));
+}
+
+Error numerical_error(std::string message, SourceLocation location) {
+  return make_error(ErrorCode::kNumerical, std::move(message), std::move(location));
+}
+
+Error parse_error(std::string message, SourceLocation location) {
+  return make_error(ErrorCode::kParse, std::move(message), std::move(location));
+}
+
 }  // namespace kinema::core

@@ -50,5 +50,11 @@ struct Error {
 
 /// Builds an Error; the usual way to fail inside a function returning `Result<T>`.
 [[nodiscard]] Error make_error(ErrorCode code, std::string message, SourceLocation location = {});
+/// make_error(kInvalidArgument, …): a value the caller gave that the function refuses.
+[[nodiscard]] Error invalid_argument(std::string message, SourceLocation location = {});
+/// make_error(kNumerical, …): a computation that could not produce a trustworthy result.
+[[nodiscard]] Error numerical_error(std::string message, SourceLocation location = {});
+/// make_error(kParse, …): text or bytes that do not follow their format.
+[[nodiscard]] Error parse_error(std::string message, SourceLocation location = {});
 
 }  // namespace kinema::core
