@@ -8,9 +8,11 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
+# Only what building and running kinema needs: no test oracle or benchmark peer (scripts/test.sh
+# installs those).
 "$root/scripts/install-deps.sh"
 jobs="$(nproc 2>/dev/null || echo 2)"
-cmake --preset release >/dev/null
+cmake --preset release -DKINEMA_BUILD_TESTS=OFF -DKINEMA_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build --preset release -j "$jobs" --target kinema >/dev/null
 kinema="$root/build/release/apps/kinema/kinema"
 "$kinema" demo

@@ -1,9 +1,21 @@
 #!/usr/bin/env bash
-# Installs the Debian packages listed in scripts/deps-debian.txt that are missing. Idempotent and
-# quick when everything is present (no apt call at all). Needs root (or sudo) only when installing.
+# Installs the Debian packages of scripts/deps-debian.txt that are missing: its [build] and
+# [libraries] sections (what building and running kinema needs), and with --tests its [tests]
+# section too (test oracles, benchmark peers, clang). Idempotent and quick when everything is
+# present (no apt call at all). Needs root (or sudo) only when installing.
+# Usage: scripts/install-deps.sh [--tests]
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-mapfile -t wanted < <(sed -e 's/#.*//' -e 's/[[:space:]]//g' "$here/deps-debian.txt" | grep -v '^$')
+sections="build libraries"
+case "${1:-}" in
+  --tests) sections="build libraries tests" ;;
+  "") ;;
+  *) echo "usage: scripts/install-deps.sh [--tests]" >&2; exit 2 ;;
+esac
+mapfile -t wanted < <(awk -v want=" $sections " '
+  { sub(/#.*/, ""); gsub(/[[:space:]]/, "") }
+  /^\[.*\]$/ { section = substr($0, 2, length($0) - 2); next }
+  $0 != "" && index(want, " " section " ") { print }' "$here/deps-debian.txt")
 missing=()
 for pkg in "${wanted[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'install ok installed'; then

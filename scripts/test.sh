@@ -1,58 +1,96 @@
 #!/usr/bin/env bash
-# Builds and runs every test: first a Release build (warnings as errors), then the same suite
-# under AddressSanitizer + UndefinedBehaviorSanitizer in a second build tree. Installs what is
-# missing first. Non-zero exit on any failure. Usage: scripts/test.sh
+# Builds and runs every test; docs/testing.md says what runs where, and why:
+#  1. installs what is missing: Debian packages with the test oracles (scripts/install-deps.sh
+#     --tests) and the npm oracles (scripts/install-npm.sh);
+#  2. checks that the tree is formatted (clang-format-14, scripts/check-format.sh);
+#  3. Release (g++, warnings as errors): the whole suite with every oracle, the examples and the
+#     benchmarks' smoke runs;
+#  4. asan-ubsan (clang, AddressSanitizer + UndefinedBehaviorSanitizer, the libraries instrumented
+#     for libFuzzer): the suite again, its heaviest end-to-end tests in a reduced size, every fuzz
+#     seed replayed;
+#  5. libFuzzer on every target, two at a time within a fixed budget (scripts/fuzz.sh).
+# Ends with a table of where the time went (also when a stage fails). Non-zero exit on any failure.
+# Environment: KINEMA_FUZZ_BUDGET (seconds of fuzzing in all, default 240), KINEMA_FUZZ_SEED.
+# Usage: scripts/test.sh
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-"$root/scripts/install-deps.sh"
-"$root/scripts/install-npm.sh"
-
 jobs="$(nproc 2>/dev/null || echo 2)"
 export CTEST_OUTPUT_ON_FAILURE=1
 # Tests that read ../shared/data skip with a message where it is absent.
 
-run_suite() {
+stage_names=()
+stage_seconds=()
+current=""
+begin() {
+  current="$1"
+  stage_start=$SECONDS
+  echo "=== kinema: $1"
+}
+end() {
+  stage_names+=("$current")
+  stage_seconds+=($((SECONDS - stage_start)))
+  current=""
+}
+report() {
+  local rc=$?
+  if [ -n "$current" ]; then
+    stage_names+=("$current (FAILED)")
+    stage_seconds+=($((SECONDS - stage_start)))
+  fi
+  echo "=== kinema: where the time went"
+  printf '  %-44s %8s %8s\n' stage seconds minutes
+  for i in "${!stage_names[@]}"; do
+    printf '  %-44s %8d %8.1f\n' "${stage_names[$i]}" "${stage_seconds[$i]}" \
+      "$(awk "BEGIN { print ${stage_seconds[$i]} / 60 }")"
+  done
+  printf '  %-44s %8d %8.1f\n' total "$SECONDS" "$(awk "BEGIN { print $SECONDS / 60 }")"
+  if command -v ccache >/dev/null 2>&1; then
+    echo "  ccache: $(ccache --print-stats 2>/dev/null | awk -F'\t' '
+      $1 == "direct_cache_hit" || $1 == "preprocessed_cache_hit" { hit += $2 }
+      $1 == "cache_miss" { miss = $2 } END { printf "%d hits, %d misses since the last zeroing", hit, miss }')"
+  fi
+  if [ "$rc" -eq 0 ]; then echo "=== kinema: all suites passed"; else echo "=== kinema: FAILED (exit $rc)"; fi
+}
+trap report EXIT
+
+configure() {
   local preset="$1"
-  echo "=== kinema: configure + build ($preset)"
-  cmake --preset "$preset" -DKINEMA_WERROR=ON >/dev/null
-  cmake --build --preset "$preset" -j "$jobs"
-  echo "=== kinema: test ($preset)"
-  ctest --preset "$preset" -j "$jobs"
+  shift
+  mkdir -p build
+  if ! cmake --preset "$preset" -DKINEMA_WERROR=ON "$@" >"build/configure-$preset.log" 2>&1; then
+    cat "build/configure-$preset.log"
+    return 1
+  fi
 }
 
-run_suite release
-ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1" \
-UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-  run_suite asan-ubsan
-# Fuzz smoke: every libFuzzer target (clang, ASan + UBSan) runs for a short while on a scratch copy
-# of its seed corpus. A crash fails the script, leaves the reproducer in build/fuzz/findings/ and
-# prints it in base64 (a CI log is then enough to replay it). The seed is fixed, so that a run can be
-# repeated; KINEMA_FUZZ_SEED=0 lets libFuzzer pick one.
-fuzz_seconds="${KINEMA_FUZZ_SECONDS:-30}"
-fuzz_seed="${KINEMA_FUZZ_SEED:-1}"
-echo "=== kinema: fuzz (${fuzz_seconds} s per target, seed ${fuzz_seed})"
-cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j "$jobs"
-for target in build/fuzz/fuzz/fuzz_*; do
-  [ -f "$target" ] && [ -x "$target" ] || continue
-  name="$(basename "$target")"
-  corpus="build/fuzz/corpus/$name"
-  findings="build/fuzz/findings/$name"
-  mkdir -p "$corpus" "$findings"
-  cp -n tests/data/fuzz/"$name"/* "$corpus"/ 2>/dev/null || true
-  "$target" "$corpus" -max_total_time="$fuzz_seconds" -max_len=4096 -print_final_stats=0 -seed="$fuzz_seed" \
-      -artifact_prefix="$findings/" >"build/fuzz/$name.log" 2>&1 || {
-    tail -40 "build/fuzz/$name.log"
-    for unit in "$findings"/*; do
-      [ -f "$unit" ] || continue
-      echo "--- $unit (base64):"
-      base64 -w 0 "$unit"
-      echo
-    done
-    echo "kinema: fuzz target $name failed; reproducer in $findings/" >&2
-    exit 1
-  }
-  echo "$name: $(ls "$corpus" | wc -l) corpus entries, no crash"
-done
-echo "=== kinema: all suites passed"
+begin "install (Debian packages, npm oracles)"
+"$root/scripts/install-deps.sh" --tests
+"$root/scripts/install-npm.sh"
+end
+
+begin "format check (clang-format-14)"
+"$root/scripts/check-format.sh"
+end
+
+begin "release: configure + build"
+configure release -DKINEMA_BUILD_TESTS=ON -DKINEMA_BUILD_BENCHMARKS=ON -DKINEMA_BUILD_EXAMPLES=ON
+cmake --build --preset release -j "$jobs"
+end
+
+begin "release: tests"
+ctest --preset release -j "$jobs" --timeout 900 --no-tests=error
+end
+
+begin "asan-ubsan: configure + build"
+configure asan-ubsan
+cmake --build --preset asan-ubsan -j "$jobs"
+end
+
+begin "asan-ubsan: tests (reduced end-to-end)"
+ctest --preset asan-ubsan -j "$jobs" --timeout 900 --no-tests=error
+end
+
+begin "fuzzing (${KINEMA_FUZZ_BUDGET:-240} s budget, 2 at a time)"
+"$root/scripts/fuzz.sh" build/asan-ubsan
+end
