@@ -52,26 +52,22 @@ core::Result<Clip> bake_layout(const PropertyLayout& layout, std::span<const dou
 core::Result<std::vector<double>> bake_times(const BakeOptions& options, double duration,
                                              double default_rate) {
   if (!(options.rate >= 0.0)) {
-    return core::make_error(
-        core::ErrorCode::kInvalidArgument,
+    return core::invalid_argument(
         fmt::format("bake rate {} Hz must be positive (or 0 for the clip's rate)", options.rate));
   }
   const double rate = options.rate > 0.0 ? options.rate : default_rate;
   const double to = std::isnan(options.to) ? duration : options.to;
   if (!std::isfinite(rate) || !(rate > 0.0)) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            fmt::format("bake rate {} Hz must be positive", rate));
+    return core::invalid_argument(fmt::format("bake rate {} Hz must be positive", rate));
   }
   if (!std::isfinite(options.from) || !std::isfinite(to) || to < options.from) {
-    return core::make_error(
-        core::ErrorCode::kInvalidArgument,
+    return core::invalid_argument(
         fmt::format("bake range [{}, {}] s is empty or not finite", options.from, to));
   }
   const double frames = std::floor((to - options.from) * rate + 1e-9);
   if (frames > 1e8) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            fmt::format("baking {} s at {} Hz would make {} frames (limit 10^8)",
-                                        to - options.from, rate, frames));
+    return core::invalid_argument(fmt::format(
+        "baking {} s at {} Hz would make {} frames (limit 10^8)", to - options.from, rate, frames));
   }
   std::vector<double> times;
   const auto count = static_cast<std::size_t>(frames) + 1;

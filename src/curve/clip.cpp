@@ -21,10 +21,6 @@ using math::Vec3;
 constexpr std::array<std::string_view, 4> kPlaybackNames{"once", "hold", "loop", "ping_pong"};
 constexpr std::array<std::string_view, 4> kBlendNames{"replace", "add", "multiply", "combine"};
 
-core::Error invalid(std::string message) {
-  return core::make_error(core::ErrorCode::kInvalidArgument, std::move(message));
-}
-
 Quat quat_of(std::span<const double> v) { return {v[0], v[1], v[2], v[3]}; }
 void store(const Quat& q, std::span<double> v) {
   v[0] = q.w(), v[1] = q.x(), v[2] = q.y(), v[3] = q.z();
@@ -106,7 +102,8 @@ void PropertyLayout::write_rest(std::span<double> values) const noexcept {
 
 core::Result<Clip> Clip::build(ClipDesc desc) {
   const auto clip_error = [&](const std::string& what) {
-    return invalid(desc.name.empty() ? what : fmt::format("clip '{}': {}", desc.name, what));
+    return core::invalid_argument(
+        desc.name.empty() ? what : fmt::format("clip '{}': {}", desc.name, what));
   };
   if (!std::isfinite(desc.duration) || desc.duration < 0.0) {
     return clip_error(
@@ -244,7 +241,7 @@ core::Result<LayerStack> LayerStack::build(std::vector<Layer> layers) {
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const Layer& layer = layers[l];
     const auto where = [&](const std::string& what) {
-      return invalid(fmt::format("layer {}: {}", l, what));
+      return core::invalid_argument(fmt::format("layer {}: {}", l, what));
     };
     if (!layer.clip) return where("has no clip");
     if (!(layer.influence >= 0.0 && layer.influence <= 1.0)) {

@@ -4,12 +4,13 @@
 
 #include <array>
 #include <cmath>
-#include <numbers>
+
+#include "kinema/math/types.hpp"
 
 namespace kinema::curve {
 namespace {
 
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
+using math::kTwoPi;
 // Exponential easing starts at 2^-10, not 0; Blender rescales so the segment meets its keys.
 constexpr double kPowMin = 0.0009765625;
 constexpr double kPowScale = 1.0 / (1.0 - kPowMin);
@@ -173,9 +174,9 @@ double ease(EasingFunction function, EasingMode mode, double t, double b, double
                                                      : 5;
   switch (function) {
     case EasingFunction::kSine:
-      if (mode == EasingMode::kIn) return -c * std::cos(t / d * (std::numbers::pi / 2.0)) + c + b;
-      if (mode == EasingMode::kOut) return c * std::sin(t / d * (std::numbers::pi / 2.0)) + b;
-      return -c / 2.0 * (std::cos(std::numbers::pi * t / d) - 1.0) + b;
+      if (mode == EasingMode::kIn) return -c * std::cos(t / d * math::kHalfPi) + c + b;
+      if (mode == EasingMode::kOut) return c * std::sin(t / d * math::kHalfPi) + b;
+      return -c / 2.0 * (std::cos(math::kPi * t / d) - 1.0) + b;
     case EasingFunction::kQuad:
     case EasingFunction::kCubic:
     case EasingFunction::kQuart:
@@ -229,8 +230,7 @@ core::Result<EasingFunction> parse_easing_function(std::string_view name) {
   for (std::size_t i = 0; i < kFunctionNames.size(); ++i) {
     if (kFunctionNames[i] == name) return static_cast<EasingFunction>(i);
   }
-  return core::make_error(
-      core::ErrorCode::kParse,
+  return core::parse_error(
       fmt::format("unknown easing '{}'; use one of sine, quad, cubic, quart, quint, "
                   "expo, circ, back, bounce, elastic",
                   name));
@@ -240,8 +240,7 @@ core::Result<EasingMode> parse_easing_mode(std::string_view name) {
   for (std::size_t i = 0; i < kModeNames.size(); ++i) {
     if (kModeNames[i] == name) return static_cast<EasingMode>(i);
   }
-  return core::make_error(
-      core::ErrorCode::kParse,
+  return core::parse_error(
       fmt::format("unknown easing mode '{}'; use auto, ease_in, ease_out or ease_in_out", name));
 }
 

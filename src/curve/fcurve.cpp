@@ -137,14 +137,14 @@ std::array<double, 4> power_form(double p0, double p1, double p2, double p3) noe
 }
 
 core::Error key_error(std::size_t i, const std::string& what) {
-  return core::make_error(core::ErrorCode::kInvalidArgument, fmt::format("key {}: {}", i, what));
+  return core::invalid_argument(fmt::format("key {}: {}", i, what));
 }
 
 }  // namespace
 
 core::Result<FCurve> FCurve::build(FCurveDesc desc) {
   if (desc.keys.empty()) {
-    return core::make_error(core::ErrorCode::kInvalidArgument, "an F-curve needs at least one key");
+    return core::invalid_argument("an F-curve needs at least one key");
   }
   for (std::size_t i = 0; i < desc.keys.size(); ++i) {
     const Key& k = desc.keys[i];

@@ -259,19 +259,16 @@ double ReduceResult::ratio() const noexcept {
 
 core::Result<ReduceResult> reduce_keys(const Clip& clip, const ReduceOptions& options) {
   if (!std::isfinite(options.tolerance) || !(options.tolerance > 0.0)) {
-    return core::make_error(
-        core::ErrorCode::kInvalidArgument,
+    return core::invalid_argument(
         fmt::format("tolerance {} must be a positive number", options.tolerance));
   }
   const double angular =
       options.angular_tolerance > 0.0 ? options.angular_tolerance : options.tolerance;
   if (!std::isfinite(angular)) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            "the angular tolerance must be finite");
+    return core::invalid_argument("the angular tolerance must be finite");
   }
   const double rate = options.sample_rate > 0.0 ? options.sample_rate : clip.frame_rate();
-  if (!std::isfinite(rate))
-    return core::make_error(core::ErrorCode::kInvalidArgument, "the sample rate must be finite");
+  if (!std::isfinite(rate)) return core::invalid_argument("the sample rate must be finite");
 
   ClipDesc out;
   out.name = clip.name();

@@ -21,8 +21,7 @@ core::Result<Enum> parse_name(std::string_view name, const std::array<std::strin
   }
   std::string accepted;
   for (std::size_t i = 0; i < N; ++i) accepted += (i > 0 ? ", " : "") + std::string(names[i]);
-  return core::make_error(core::ErrorCode::kParse,
-                          fmt::format("unknown {} '{}'; use one of {}", what, name, accepted));
+  return core::parse_error(fmt::format("unknown {} '{}'; use one of {}", what, name, accepted));
 }
 
 }  // namespace kinema::curve::detail

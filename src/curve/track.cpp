@@ -30,7 +30,7 @@ constexpr std::array<std::string_view, 9> kTrackTypeNames{
     "scalar", "vec2", "vec3", "vec4", "color", "normal", "quaternion", "transform", "points"};
 
 core::Error key_error(std::size_t i, const std::string& what) {
-  return core::make_error(core::ErrorCode::kInvalidArgument, fmt::format("key {}: {}", i, what));
+  return core::invalid_argument(fmt::format("key {}: {}", i, what));
 }
 
 bool is_easing(Interpolation i) noexcept {
@@ -390,9 +390,7 @@ core::Result<Track> Track::build(TrackDesc desc) {
     return out;
   };
   std::vector<TrackKey>& keys = desc.keys;
-  if (keys.empty())
-    return fail(
-        core::make_error(core::ErrorCode::kInvalidArgument, "a track needs at least one key"));
+  if (keys.empty()) return fail(core::invalid_argument("a track needs at least one key"));
   std::size_t width = fixed_width(desc.type);
   if (desc.type == TrackType::kColor) {
     width = keys.front().value.size();
@@ -460,8 +458,7 @@ core::Result<Track> Track::build(TrackDesc desc) {
     }
   }
   if (desc.type == TrackType::kNormal && desc.extrapolation == Extrapolation::kCyclicOffset) {
-    return fail(core::make_error(
-        core::ErrorCode::kInvalidArgument,
+    return fail(core::invalid_argument(
         "a normal track repeats with 'cyclic' but has no offset per cycle; use cyclic"));
   }
 
@@ -700,8 +697,7 @@ std::string_view to_string(ColorEncoding encoding) noexcept {
 core::Result<ColorEncoding> parse_color_encoding(std::string_view name) {
   if (name == "linear") return ColorEncoding::kLinear;
   if (name == "srgb") return ColorEncoding::kSrgb;
-  return core::make_error(core::ErrorCode::kParse,
-                          fmt::format("unknown colour encoding '{}'; use linear or srgb", name));
+  return core::parse_error(fmt::format("unknown colour encoding '{}'; use linear or srgb", name));
 }
 
 double srgb_to_linear(double encoded) noexcept { return srgb_decode(encoded); }

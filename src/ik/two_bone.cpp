@@ -251,21 +251,18 @@ core::Result<TwoBoneResult> solve_two_bone(const skeleton::Skeleton& skeleton, s
   KINEMA_ASSERT(q.size() == skeleton.position_count(), "solve_two_bone: q has the wrong size");
   for (const auto j : {start, mid, end}) {
     if (!j.valid() || j.index() >= skeleton.joint_count()) {
-      return core::make_error(core::ErrorCode::kInvalidArgument,
-                              "solve_two_bone: a joint id is out of range");
+      return core::invalid_argument("solve_two_bone: a joint id is out of range");
     }
   }
   if (start == mid || mid == end || !skeleton.is_ancestor(start, mid) ||
       !skeleton.is_ancestor(mid, end)) {
-    return core::make_error(
-        core::ErrorCode::kInvalidArgument,
+    return core::invalid_argument(
         fmt::format("solve_two_bone: '{}', '{}', '{}' are not a chain (each joint an ancestor "
                     "of the next)",
                     skeleton.name(start), skeleton.name(mid), skeleton.name(end)));
   }
   if (bend != 0 && bend != 1) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            "solve_two_bone: bend must be 0 or 1");
+    return core::invalid_argument("solve_two_bone: bend must be 0 or 1");
   }
   std::vector<math::RigidTransform> world(skeleton.joint_count());
   skeleton::forward_kinematics(skeleton, q, world);
@@ -328,8 +325,7 @@ core::Result<void> solve_aim(const skeleton::Skeleton& skeleton, std::span<doubl
                              skeleton::JointId j, const Vec3& target, const AimOptions& options) {
   KINEMA_ASSERT(q.size() == skeleton.position_count(), "solve_aim: q has the wrong size");
   if (!j.valid() || j.index() >= skeleton.joint_count()) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            "solve_aim: the joint id is out of range");
+    return core::invalid_argument("solve_aim: the joint id is out of range");
   }
   std::vector<math::RigidTransform> world(skeleton.joint_count());
   skeleton::forward_kinematics(skeleton, q, world);

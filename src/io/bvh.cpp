@@ -18,7 +18,10 @@ using skeleton::Channel;
 using skeleton::ChannelKind;
 using skeleton::JointDesc;
 
-constexpr double kDegToRad = math::kPi / 180.0;
+// Degrees are written as radians / kDegToRad rather than math::degrees(radians): a division and
+// a multiplication by the reciprocal can differ in the last bit, and written files stay as they
+// were.
+constexpr double kDegToRad = math::radians(1.0);
 
 // A cursor over the text that knows its line and the start of that line, for error locations.
 class Cursor {
@@ -39,9 +42,8 @@ class Cursor {
       start = at;
       while (start > begin_ && start[-1] != '\n') --start;
     }
-    return core::make_error(
-        ErrorCode::kParse, std::move(message),
-        {std::string(name_), line, static_cast<std::int64_t>(at - start) + 1, -1});
+    return core::parse_error(std::move(message), {std::string(name_), line,
+                                                  static_cast<std::int64_t>(at - start) + 1, -1});
   }
 
   bool at_end() const { return p_ >= end_; }
@@ -174,7 +176,7 @@ class Parser {
 
   core::Result<skeleton::Motion> run() {
     if (!std::isfinite(options_.length_scale) || !(options_.length_scale > 0.0)) {
-      return core::make_error(ErrorCode::kInvalidArgument, "the BVH length scale must be positive");
+      return core::invalid_argument("the BVH length scale must be positive");
     }
     const char* at = nullptr;
     std::string_view word = next(at);
@@ -518,7 +520,7 @@ core::Result<skeleton::Motion> read_bvh(const std::filesystem::path& file,
 core::Result<std::string> format_bvh(const skeleton::Motion& motion,
                                      const BvhWriteOptions& options) {
   if (options.decimals < 0 || options.decimals > 17) {
-    return core::make_error(ErrorCode::kInvalidArgument, "BVH decimals must be between 0 and 17");
+    return core::invalid_argument("BVH decimals must be between 0 and 17");
   }
   const skeleton::Skeleton& s = motion.skeleton;
   std::vector<std::vector<WriteChannel>> channels(s.joint_count());

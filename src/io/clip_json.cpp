@@ -322,9 +322,8 @@ core::Result<curve::Clip> build_clip_json(std::string_view text, std::string_vie
     auto track = curve::Track::build(again->tracks[i]);
     if (!track) {
       const std::string pointer = fmt::format("/tracks/{}", i);
-      return core::make_error(core::ErrorCode::kParse,
-                              fmt::format("{}: {}", pointer, track.error().message),
-                              locate_json_pointer(text, pointer, file));
+      return core::parse_error(fmt::format("{}: {}", pointer, track.error().message),
+                               locate_json_pointer(text, pointer, file));
     }
   }
   core::Error e = clip.error();

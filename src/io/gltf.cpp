@@ -169,8 +169,7 @@ void add_box(const math::Vec3& a, const math::Vec3& b, double width, std::uint16
 
 core::Result<void> check_camera(const GltfCamera& c) {
   const auto bad = [&](const std::string& why) {
-    return core::make_error(ErrorCode::kInvalidArgument,
-                            fmt::format("camera '{}' {}", c.name, why));
+    return core::invalid_argument(fmt::format("camera '{}' {}", c.name, why));
   };
   if (c.times.size() != c.world_from_camera.size())
     return bad("has a different number of times and transforms");
@@ -196,12 +195,11 @@ core::Result<void> check_camera(const GltfCamera& c) {
 core::Result<GltfCamera> camera_from_path(const PathSpec& spec, double frame_time,
                                           std::string name) {
   if (!(frame_time > 0.0) || !std::isfinite(frame_time)) {
-    return core::make_error(ErrorCode::kInvalidArgument, "a camera's frame time must be positive");
+    return core::invalid_argument("a camera's frame time must be positive");
   }
   const double keys = std::floor(spec.duration / frame_time + 1e-9) + 1.0;
   if (!(keys < 1e6))
-    return core::make_error(ErrorCode::kInvalidArgument,
-                            "the camera path would have over a million keys");
+    return core::invalid_argument("the camera path would have over a million keys");
   const auto n = std::max<std::size_t>(2, static_cast<std::size_t>(keys));
   auto frames = sample_frames(spec, n);
   if (!frames) return frames.error();
@@ -415,8 +413,7 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
     if (times.size() > 1) {
       for (std::size_t i = 1; i < times.size(); ++i) {
         if (!(times[i] > times[i - 1])) {
-          return core::make_error(
-              ErrorCode::kInvalidArgument,
+          return core::invalid_argument(
               fmt::format("camera '{}' has times closer than float precision", camera.name));
         }
       }

@@ -193,11 +193,10 @@ core::Result<json> parse_json_document(std::string_view text, std::string_view f
     if (const auto at = message.find("syntax error"); at != std::string::npos)
       message = message.substr(at);
     const std::size_t offset = e.byte > 0 ? e.byte - 1 : 0;
-    return core::make_error(core::ErrorCode::kParse, "not valid JSON: " + message,
-                            location_of_offset(text, offset, file));
+    return core::parse_error("not valid JSON: " + message, location_of_offset(text, offset, file));
   } catch (const json::exception& e) {
-    return core::make_error(core::ErrorCode::kParse, std::string("not valid JSON: ") + e.what(),
-                            location_of_offset(text, 0, file));
+    return core::parse_error(std::string("not valid JSON: ") + e.what(),
+                             location_of_offset(text, 0, file));
   }
 }
 

@@ -27,14 +27,14 @@ core::Error parse_error(std::string_view name, std::int64_t line, std::int64_t c
   where.file = std::string(name);
   where.line = line;
   where.column = column;
-  return core::make_error(core::ErrorCode::kParse, std::move(message), where);
+  return core::parse_error(std::move(message), where);
 }
 
 core::Error byte_error(std::string_view name, std::int64_t offset, std::string message) {
   core::SourceLocation where;
   where.file = std::string(name);
   where.byte_offset = offset;
-  return core::make_error(core::ErrorCode::kParse, std::move(message), where);
+  return core::parse_error(std::move(message), where);
 }
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }

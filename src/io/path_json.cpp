@@ -91,7 +91,7 @@ core::Result<path::Curve> PathReader::curve(const json& j, const std::string& p)
   if (!j.is_object()) return fail(p, fmt::format("a curve is an object, found {}", describe(j)));
   KINEMA_GET(type_field, field(j, p, "type"));
   KINEMA_GET(type, string(**type_field, p + "/type"));
-  core::Result<path::Curve> built = core::make_error(core::ErrorCode::kParse, "");
+  core::Result<path::Curve> built = core::parse_error("");
   const auto pts = [&](const char* name) -> core::Result<std::vector<Vec3>> {
     auto f = field(j, p, name);
     if (!f) return f.error();
@@ -401,7 +401,7 @@ core::Result<PathSpec> read_path_json(const std::filesystem::path& file) {
 }
 
 core::Result<std::vector<path::PathFrame>> sample_frames(const PathSpec& spec, std::size_t n) {
-  if (n < 2) return core::make_error(core::ErrorCode::kInvalidArgument, "at least 2 samples");
+  if (n < 2) return core::invalid_argument("at least 2 samples");
   std::vector<double> times(n), s(n), speeds(n);
   const double length = spec.path.total();
   for (std::size_t i = 0; i < n; ++i) {

@@ -88,8 +88,7 @@ core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name)
   const Reader r(name);
   tinyxml2::XMLDocument doc;
   if (doc.Parse(text.data(), text.size()) != tinyxml2::XML_SUCCESS) {
-    return core::make_error(
-        ErrorCode::kParse,
+    return core::parse_error(
         fmt::format("malformed XML: {}", doc.ErrorStr() != nullptr ? doc.ErrorStr() : "?"),
         {std::string(name), doc.ErrorLineNum(), 0, -1});
   }

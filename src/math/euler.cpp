@@ -37,10 +37,8 @@ bool middle_is_singular(double middle, bool proper, double tolerance) noexcept {
 }  // namespace
 
 core::Result<EulerConvention> EulerConvention::parse(std::string_view name) {
-  using core::ErrorCode;
   if (name.size() != 3) {
-    return core::make_error(
-        ErrorCode::kParse,
+    return core::parse_error(
         fmt::format("Euler sequence '{}' must have exactly three letters from xyz "
                     "(fixed axes) or XYZ (moving axes)",
                     name));
@@ -63,26 +61,25 @@ core::Result<EulerConvention> EulerConvention::parse(std::string_view name) {
         c.axes[i] = Axis::kZ;
         break;
       default:
-        return core::make_error(ErrorCode::kParse,
-                                fmt::format("Euler sequence '{}' has '{}', which is not an axis "
-                                            "(x, y, z)",
-                                            name, ch));
+        return core::parse_error(
+            fmt::format("Euler sequence '{}' has '{}', which is not an axis "
+                        "(x, y, z)",
+                        name, ch));
     }
     upper += (ch >= 'A' && ch <= 'Z') ? 1 : 0;
   }
   if (upper != 0 && upper != 3) {
-    return core::make_error(
-        ErrorCode::kParse,
+    return core::parse_error(
         fmt::format("Euler sequence '{}' mixes lower case (fixed axes) and upper "
                     "case (moving axes)",
                     name));
   }
   c.frame = upper == 3 ? EulerFrame::kIntrinsic : EulerFrame::kExtrinsic;
   if (!c.valid()) {
-    return core::make_error(ErrorCode::kParse,
-                            fmt::format("Euler sequence '{}' repeats an axis in consecutive "
-                                        "rotations, which loses a degree of freedom",
-                                        name));
+    return core::parse_error(
+        fmt::format("Euler sequence '{}' repeats an axis in consecutive "
+                    "rotations, which loses a degree of freedom",
+                    name));
   }
   return c;
 }

@@ -45,27 +45,23 @@ std::array<double, 4> basis(const std::vector<double>& knots, std::size_t span, 
 core::Result<RotationSpline> RotationSpline::build(std::span<const double> times_s,
                                                    std::span<const Quat> keys,
                                                    const RotationSplineOptions& options) {
-  using core::ErrorCode;
   if (keys.size() < 2) {
-    return core::make_error(
-        ErrorCode::kInvalidArgument,
+    return core::invalid_argument(
         fmt::format("a rotation spline needs at least 2 keys, got {}", keys.size()));
   }
   if (times_s.size() != keys.size()) {
-    return core::make_error(ErrorCode::kInvalidArgument,
-                            fmt::format("{} times for {} keys", times_s.size(), keys.size()));
+    return core::invalid_argument(fmt::format("{} times for {} keys", times_s.size(), keys.size()));
   }
   for (std::size_t i = 0; i < keys.size(); ++i) {
     if (!std::isfinite(times_s[i]) || (i > 0 && !(times_s[i] > times_s[i - 1]))) {
-      return core::make_error(ErrorCode::kInvalidArgument,
-                              fmt::format("key times must be finite and strictly increasing "
-                                          "(key {} at {} s)",
-                                          i, times_s[i]));
+      return core::invalid_argument(
+          fmt::format("key times must be finite and strictly increasing "
+                      "(key {} at {} s)",
+                      i, times_s[i]));
     }
     const double n = keys[i].coeffs().norm();
     if (!(n > 0.0) || !std::isfinite(n)) {
-      return core::make_error(ErrorCode::kInvalidArgument,
-                              fmt::format("key {} is not a valid rotation (norm {})", i, n));
+      return core::invalid_argument(fmt::format("key {} is not a valid rotation (norm {})", i, n));
     }
   }
   RotationSpline s;
@@ -161,10 +157,10 @@ core::Result<RotationSpline> RotationSpline::build(std::span<const double> times
     s.key_error_ = std::max(s.key_error_, angular_distance(s.evaluate(s.times_[i]), p[i]));
   }
   if (!(s.key_error_ <= std::max(1e-9, options.tolerance))) {
-    return core::make_error(ErrorCode::kNumerical,
-                            fmt::format("the C2 rotation spline did not converge (key error {:.3g} "
-                                        "rad); keys may be too far apart",
-                                        s.key_error_));
+    return core::numerical_error(
+        fmt::format("the C2 rotation spline did not converge (key error {:.3g} "
+                    "rad); keys may be too far apart",
+                    s.key_error_));
   }
   return s;
 }

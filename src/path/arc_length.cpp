@@ -29,8 +29,7 @@ double ArcLength::integrate(double a, double b) const noexcept {
 
 core::Result<ArcLength> ArcLength::build(const Curve& curve, const ArcLengthOptions& options) {
   if (!(options.tolerance >= 1e-15 && options.tolerance < 1.0)) {
-    return core::make_error(
-        core::ErrorCode::kInvalidArgument,
+    return core::invalid_argument(
         fmt::format("arc-length tolerance {} is outside [1e-15, 1)", options.tolerance));
   }
   ArcLength table(curve);
@@ -82,8 +81,7 @@ core::Result<ArcLength> ArcLength::build(const Curve& curve, const ArcLengthOpti
     }
   }
   if (exhausted) {
-    return core::make_error(
-        core::ErrorCode::kNumerical,
+    return core::numerical_error(
         fmt::format("arc length did not reach relative accuracy {} within {} bisections "
                     "and 65536 intervals",
                     options.tolerance, options.max_depth));

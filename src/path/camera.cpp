@@ -13,10 +13,6 @@ namespace {
 using math::Quat;
 using math::Vec3;
 
-core::Error invalid(std::string message) {
-  return core::make_error(core::ErrorCode::kInvalidArgument, std::move(message));
-}
-
 // P at arc length s, continued along the end tangents outside [0, L].
 Vec3 point_at(const ArcLength& path, double s) {
   const double length = path.total();
@@ -34,28 +30,29 @@ Vec3 any_perpendicular(const Vec3& z) {
 core::Result<void> check(const CameraOptions& o) {
   if (const auto* object = std::get_if<CoiObject>(&o.target);
       object != nullptr && object->centre.type() != curve::TrackType::kVec3) {
-    return invalid("a moving centre of interest is a vec3 track");
+    return core::invalid_argument("a moving centre of interest is a vec3 track");
   }
   if (const auto* b = std::get_if<CoiBarycentre>(&o.target);
       b != nullptr && (b->count == 0 || !(b->spacing > 0.0))) {
-    return invalid("a barycentre needs a positive count and spacing");
+    return core::invalid_argument("a barycentre needs a positive count and spacing");
   }
   if (const auto* q = std::get_if<CoiSequence>(&o.target); q != nullptr) {
     if (q->points.empty() || q->switch_times.size() + 1 != q->points.size()) {
-      return invalid(fmt::format("a COI sequence of {} points needs {} switch times, not {}",
-                                 q->points.size(), q->points.empty() ? 0 : q->points.size() - 1,
-                                 q->switch_times.size()));
+      return core::invalid_argument(
+          fmt::format("a COI sequence of {} points needs {} switch times, not {}", q->points.size(),
+                      q->points.empty() ? 0 : q->points.size() - 1, q->switch_times.size()));
     }
     if (!std::is_sorted(q->switch_times.begin(), q->switch_times.end()) ||
         !(q->transition >= 0.0)) {
-      return invalid("COI switch times must increase and the transition be ≥ 0");
+      return core::invalid_argument("COI switch times must increase and the transition be ≥ 0");
     }
   }
   if (o.focal_length && o.focal_length->type() != curve::TrackType::kScalar)
-    return invalid("the focal length is a scalar track");
+    return core::invalid_argument("the focal length is a scalar track");
   if (!o.up.allFinite() || o.up.norm() == 0.0)
-    return invalid("the up vector must be finite and non-zero");
-  if (!(o.max_angular_speed > 0.0)) return invalid("the angular speed limit must be positive");
+    return core::invalid_argument("the up vector must be finite and non-zero");
+  if (!(o.max_angular_speed > 0.0))
+    return core::invalid_argument("the angular speed limit must be positive");
   return core::ok();
 }
 

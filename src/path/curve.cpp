@@ -14,10 +14,6 @@ using math::Vec4;
 
 constexpr int kMaxDegree = 7;
 
-core::Error invalid(std::string message) {
-  return core::make_error(core::ErrorCode::kInvalidArgument, std::move(message));
-}
-
 // One cubic segment in power form over local t ∈ [0, 1]: a + b t + c t² + d t³.
 struct Cubic {
   Vec3 a, b, c, d;
@@ -165,8 +161,8 @@ CurvePoint Curve::Impl::evaluate_nurbs(double u) const noexcept {
 }
 
 core::Result<Curve> Curve::polyline(std::vector<Vec3> points) {
-  if (points.size() < 2) return invalid("a polyline needs at least 2 points");
-  if (!all_finite(points)) return invalid("polyline points must be finite");
+  if (points.size() < 2) return core::invalid_argument("a polyline needs at least 2 points");
+  if (!all_finite(points)) return core::invalid_argument("polyline points must be finite");
   std::vector<Cubic> cubics;
   for (std::size_t i = 0; i + 1 < points.size(); ++i) {
     cubics.push_back({points[i], points[i + 1] - points[i], Vec3::Zero(), Vec3::Zero()});
@@ -176,10 +172,10 @@ core::Result<Curve> Curve::polyline(std::vector<Vec3> points) {
 
 core::Result<Curve> Curve::bezier(std::vector<Vec3> control) {
   if (control.size() < 4 || (control.size() - 1) % 3 != 0) {
-    return invalid(fmt::format("a piecewise cubic Bézier has 3n + 1 control points (n ≥ 1), not {}",
-                               control.size()));
+    return core::invalid_argument(fmt::format(
+        "a piecewise cubic Bézier has 3n + 1 control points (n ≥ 1), not {}", control.size()));
   }
-  if (!all_finite(control)) return invalid("Bézier control points must be finite");
+  if (!all_finite(control)) return core::invalid_argument("Bézier control points must be finite");
   std::vector<Cubic> cubics;
   for (std::size_t i = 0; i + 3 < control.size(); i += 3) {
     const Vec3 &p0 = control[i], &c1 = control[i + 1], &c2 = control[i + 2], &p1 = control[i + 3];
@@ -189,12 +185,13 @@ core::Result<Curve> Curve::bezier(std::vector<Vec3> control) {
 }
 
 core::Result<Curve> Curve::catmull_rom(std::vector<Vec3> points, CatmullRomKind kind, bool closed) {
-  if (points.size() < 2) return invalid("a Catmull-Rom curve needs at least 2 points");
-  if (!all_finite(points)) return invalid("Catmull-Rom points must be finite");
+  if (points.size() < 2)
+    return core::invalid_argument("a Catmull-Rom curve needs at least 2 points");
+  if (!all_finite(points)) return core::invalid_argument("Catmull-Rom points must be finite");
   const std::size_t n = points.size();
   for (std::size_t i = 0; i + 1 < n + (closed ? 1 : 0); ++i) {
     if ((points[(i + 1) % n] - points[i]).norm() == 0.0) {
-      return invalid(fmt::format(
+      return core::invalid_argument(fmt::format(
           "points {} and {} coincide; a Catmull-Rom segment needs a direction", i, (i + 1) % n));
     }
   }
@@ -227,12 +224,12 @@ core::Result<Curve> Curve::catmull_rom(std::vector<Vec3> points, CatmullRomKind 
 
 core::Result<Curve> Curve::hermite(std::vector<Vec3> points, std::vector<Vec3> tangents) {
   if (points.size() < 2 || points.size() != tangents.size()) {
-    return invalid(fmt::format(
+    return core::invalid_argument(fmt::format(
         "a Hermite curve needs ≥ 2 points and one tangent each ({} points, {} tangents)",
         points.size(), tangents.size()));
   }
   if (!all_finite(points) || !all_finite(tangents))
-    return invalid("Hermite points and tangents must be finite");
+    return core::invalid_argument("Hermite points and tangents must be finite");
   std::vector<Cubic> cubics;
   for (std::size_t i = 0; i + 1 < points.size(); ++i) {
     cubics.push_back(from_hermite(points[i], points[i + 1], tangents[i], tangents[i + 1]));
@@ -243,10 +240,11 @@ core::Result<Curve> Curve::hermite(std::vector<Vec3> points, std::vector<Vec3> t
 core::Result<Curve> Curve::bspline(std::vector<Vec3> control, bool closed) {
   const std::size_t n = control.size();
   if (n < (closed ? 3u : 4u)) {
-    return invalid(fmt::format("a {} cubic B-spline needs at least {} control points, not {}",
-                               closed ? "closed" : "open", closed ? 3 : 4, n));
+    return core::invalid_argument(
+        fmt::format("a {} cubic B-spline needs at least {} control points, not {}",
+                    closed ? "closed" : "open", closed ? 3 : 4, n));
   }
-  if (!all_finite(control)) return invalid("B-spline control points must be finite");
+  if (!all_finite(control)) return core::invalid_argument("B-spline control points must be finite");
   std::vector<Cubic> cubics;
   const std::size_t segments = closed ? n : n - 3;
   for (std::size_t s = 0; s < segments; ++s) {
@@ -261,30 +259,36 @@ core::Result<Curve> Curve::bspline(std::vector<Vec3> control, bool closed) {
 core::Result<Curve> Curve::nurbs(int degree, std::vector<Vec3> control, std::vector<double> weights,
                                  std::vector<double> knots) {
   if (degree < 1 || degree > kMaxDegree)
-    return invalid(fmt::format("NURBS degree {} is outside [1, {}]", degree, kMaxDegree));
+    return core::invalid_argument(
+        fmt::format("NURBS degree {} is outside [1, {}]", degree, kMaxDegree));
   const std::size_t n = control.size();
   if (n < static_cast<std::size_t>(degree) + 1) {
-    return invalid(fmt::format("a degree-{} NURBS needs at least {} control points, not {}", degree,
-                               degree + 1, n));
+    return core::invalid_argument(fmt::format(
+        "a degree-{} NURBS needs at least {} control points, not {}", degree, degree + 1, n));
   }
   if (weights.size() != n)
-    return invalid(fmt::format("{} weights for {} control points", weights.size(), n));
+    return core::invalid_argument(
+        fmt::format("{} weights for {} control points", weights.size(), n));
   if (knots.size() != n + static_cast<std::size_t>(degree) + 1) {
-    return invalid(fmt::format("a degree-{} NURBS with {} control points needs {} knots, not {}",
-                               degree, n, n + static_cast<std::size_t>(degree) + 1, knots.size()));
+    return core::invalid_argument(
+        fmt::format("a degree-{} NURBS with {} control points needs {} knots, not {}", degree, n,
+                    n + static_cast<std::size_t>(degree) + 1, knots.size()));
   }
-  if (!all_finite(control)) return invalid("NURBS control points must be finite");
+  if (!all_finite(control)) return core::invalid_argument("NURBS control points must be finite");
   for (std::size_t i = 0; i < n; ++i) {
     if (!(weights[i] > 0.0) || !std::isfinite(weights[i]))
-      return invalid(fmt::format("weight {} must be positive", i));
+      return core::invalid_argument(fmt::format("weight {} must be positive", i));
   }
   for (std::size_t i = 0; i < knots.size(); ++i) {
-    if (!std::isfinite(knots[i])) return invalid(fmt::format("knot {} is not finite", i));
-    if (i > 0 && knots[i] < knots[i - 1]) return invalid(fmt::format("knot {} decreases", i));
+    if (!std::isfinite(knots[i]))
+      return core::invalid_argument(fmt::format("knot {} is not finite", i));
+    if (i > 0 && knots[i] < knots[i - 1])
+      return core::invalid_argument(fmt::format("knot {} decreases", i));
   }
   const auto p = static_cast<std::size_t>(degree);
   const double u0 = knots[p], u1 = knots[n];
-  if (!(u1 > u0)) return invalid("the knot domain [knots[degree], knots[count]] is empty");
+  if (!(u1 > u0))
+    return core::invalid_argument("the knot domain [knots[degree], knots[count]] is empty");
   auto impl = std::make_shared<Impl>();
   impl->type = CurveType::kNurbs;
   impl->degree = degree;
@@ -297,8 +301,8 @@ core::Result<Curve> Curve::nurbs(int degree, std::vector<Vec3> control, std::vec
     std::size_t multiplicity = 1;
     while (i + multiplicity < n && knots[i + multiplicity] == knots[i]) ++multiplicity;
     if (multiplicity > p)
-      return invalid(fmt::format("inner knot {} repeats {} times; at most the degree", knots[i],
-                                 multiplicity));
+      return core::invalid_argument(fmt::format(
+          "inner knot {} repeats {} times; at most the degree", knots[i], multiplicity));
     if (knots[i] > u0 && knots[i] < u1 &&
         (impl->breaks.empty() || impl->breaks.back() != knots[i])) {
       impl->breaks.push_back(knots[i]);
@@ -312,12 +316,14 @@ core::Result<Curve> Curve::nurbs(int degree, std::vector<Vec3> control, std::vec
 
 core::Result<Curve> Curve::arc(const Vec3& centre, double radius, const Vec3& x_axis,
                                const Vec3& y_axis, double angle) {
-  if (!(radius > 0.0) || !std::isfinite(radius)) return invalid("the arc radius must be positive");
+  if (!(radius > 0.0) || !std::isfinite(radius))
+    return core::invalid_argument("the arc radius must be positive");
   if (!(angle > 0.0 && angle <= math::kTwoPi + 1e-12))
-    return invalid("the arc angle must be in (0, 2π]");
+    return core::invalid_argument("the arc angle must be in (0, 2π]");
   if (!centre.allFinite() || std::abs(x_axis.norm() - 1.0) > 1e-9 ||
       std::abs(y_axis.norm() - 1.0) > 1e-9 || std::abs(x_axis.dot(y_axis)) > 1e-9) {
-    return invalid("the arc axes must be orthogonal unit vectors and the centre finite");
+    return core::invalid_argument(
+        "the arc axes must be orthogonal unit vectors and the centre finite");
   }
   // Piegl & Tiller A7.1: ≤ 90° pieces, each a quadratic with middle weight cos(Δθ/2).
   const int pieces = std::max(1, static_cast<int>(std::ceil(angle / math::kHalfPi - 1e-12)));
@@ -342,13 +348,14 @@ core::Result<Curve> Curve::arc(const Vec3& centre, double radius, const Vec3& x_
 core::Result<Curve> Curve::helix(const Vec3& centre, double radius, const Vec3& x_axis,
                                  const Vec3& y_axis, double pitch, double angle) {
   if (!(radius > 0.0) || !std::isfinite(radius))
-    return invalid("the helix radius must be positive");
+    return core::invalid_argument("the helix radius must be positive");
   if (!(angle > 0.0) || !std::isfinite(angle))
-    return invalid("the helix angle must be positive (radians turned)");
-  if (!std::isfinite(pitch)) return invalid("the helix pitch must be finite");
+    return core::invalid_argument("the helix angle must be positive (radians turned)");
+  if (!std::isfinite(pitch)) return core::invalid_argument("the helix pitch must be finite");
   if (!centre.allFinite() || std::abs(x_axis.norm() - 1.0) > 1e-9 ||
       std::abs(y_axis.norm() - 1.0) > 1e-9 || std::abs(x_axis.dot(y_axis)) > 1e-9) {
-    return invalid("the helix axes must be orthogonal unit vectors and the centre finite");
+    return core::invalid_argument(
+        "the helix axes must be orthogonal unit vectors and the centre finite");
   }
   auto impl = std::make_shared<Impl>();
   impl->type = CurveType::kHelix;

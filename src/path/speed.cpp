@@ -10,10 +10,6 @@
 namespace kinema::path {
 namespace {
 
-core::Error invalid(std::string message) {
-  return core::make_error(core::ErrorCode::kInvalidArgument, std::move(message));
-}
-
 bool positive(double x) { return x > 0.0 && std::isfinite(x); }
 
 // Trapezoid with acceleration a over [0, ta], cruise v, deceleration over [T − td, T]; fraction
@@ -36,18 +32,19 @@ core::Result<void> validate(const SpeedProfile& profile) {
         using P = std::decay_t<decltype(p)>;
         if constexpr (std::is_same_v<P, KeyedDistance>) {
           if (p.track.type() != curve::TrackType::kScalar) {
-            return invalid(fmt::format("a distance track is scalar, not {}",
-                                       curve::to_string(p.track.type())));
+            return core::invalid_argument(fmt::format("a distance track is scalar, not {}",
+                                                      curve::to_string(p.track.type())));
           }
           return core::ok();
         } else {
           if (!positive(p.duration))
-            return invalid(fmt::format("duration {} s must be positive", p.duration));
+            return core::invalid_argument(
+                fmt::format("duration {} s must be positive", p.duration));
           if constexpr (std::is_same_v<P, ConstantAccelerationRamps>) {
             if (!(p.accelerate >= 0.0) || !(p.decelerate >= 0.0) ||
                 p.accelerate + p.decelerate > p.duration) {
-              return invalid(fmt::format("ramps of {} s and {} s do not fit in {} s", p.accelerate,
-                                         p.decelerate, p.duration));
+              return core::invalid_argument(fmt::format("ramps of {} s and {} s do not fit in {} s",
+                                                        p.accelerate, p.decelerate, p.duration));
             }
           }
           return core::ok();

@@ -12,10 +12,6 @@ namespace {
 
 using math::Vec3;
 
-core::Error invalid(std::string message) {
-  return core::make_error(core::ErrorCode::kInvalidArgument, std::move(message));
-}
-
 std::size_t at(int i) { return static_cast<std::size_t>(i); }
 
 double corner_angle(const Vec3& at_corner, const Vec3& a, const Vec3& b) {
@@ -63,13 +59,13 @@ core::Result<SurfaceMesh> SurfaceMesh::build(TriangleMeshDesc desc) {
   m.triangles_ = std::move(desc.triangles);
   const int nv = m.vertex_count();
   const int nf = m.face_count();
-  if (nf == 0) return invalid("the mesh has no triangles");
+  if (nf == 0) return core::invalid_argument("the mesh has no triangles");
   Eigen::AlignedBox3d box;
   for (int v = 0; v < nv; ++v) {
     if (!m.vertices_[at(v)].allFinite())
-      return invalid(fmt::format("vertex {} has a non-finite coordinate", v));
+      return core::invalid_argument(fmt::format("vertex {} has a non-finite coordinate", v));
     if (!(m.vertices_[at(v)].cwiseAbs().maxCoeff() <= kMaxSurfaceCoordinate))
-      return invalid(fmt::format(
+      return core::invalid_argument(fmt::format(
           "vertex {} lies {:g} m from the origin, beyond the {:g} m a surface mesh may span", v,
           m.vertices_[at(v)].cwiseAbs().maxCoeff(), kMaxSurfaceCoordinate));
     box.extend(m.vertices_[at(v)]);
@@ -81,15 +77,17 @@ core::Result<SurfaceMesh> SurfaceMesh::build(TriangleMeshDesc desc) {
     const auto& t = m.triangles_[at(f)];
     for (int k = 0; k < 3; ++k) {
       if (t[at(k)] < 0 || t[at(k)] >= nv)
-        return invalid(fmt::format("triangle {} uses vertex {}, but the mesh has {} vertices", f,
-                                   t[at(k)], nv));
+        return core::invalid_argument(fmt::format(
+            "triangle {} uses vertex {}, but the mesh has {} vertices", f, t[at(k)], nv));
     }
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
-      return invalid(fmt::format("triangle {} repeats a vertex ({}, {}, {})", f, t[0], t[1], t[2]));
+      return core::invalid_argument(
+          fmt::format("triangle {} repeats a vertex ({}, {}, {})", f, t[0], t[1], t[2]));
     const Vec3 n = (m.corner(f, 1) - m.corner(f, 0)).cross(m.corner(f, 2) - m.corner(f, 0));
     const double area = 0.5 * n.norm();
     if (!(area > min_area))
-      return invalid(fmt::format("triangle {} has zero area (its corners are collinear)", f));
+      return core::invalid_argument(
+          fmt::format("triangle {} has zero area (its corners are collinear)", f));
     m.face_areas_[at(f)] = area;
     m.face_normals_[at(f)] = n / (2.0 * area);
   }
@@ -121,14 +119,14 @@ core::Result<SurfaceMesh> SurfaceMesh::build(TriangleMeshDesc desc) {
     const auto a = static_cast<int>(half_edges[i].key >> 32);
     const auto b = static_cast<int>(half_edges[i].key & 0xffffffffu);
     if (j - i > 2)
-      return invalid(
+      return core::invalid_argument(
           fmt::format("edge ({}, {}) is shared by {} triangles (a mesh edge may have at most two)",
                       a, b, j - i));
     if (j - i == 2) {
       const HalfEdge& x = half_edges[i];
       const HalfEdge& y = half_edges[i + 1];
       if (m.triangles_[at(x.face)][at(x.k)] == m.triangles_[at(y.face)][at(y.k)])
-        return invalid(
+        return core::invalid_argument(
             fmt::format("triangles {} and {} traverse edge ({}, {}) in the same direction "
                         "(inconsistent orientation)",
                         x.face, y.face, a, b));
@@ -257,22 +255,24 @@ ClosestPoint closest_point(const SurfaceMesh& mesh, const math::Vec3& x) noexcep
 
 core::Result<SurfaceMesh> height_field_mesh(const HeightField& field) {
   if (field.columns < 2 || field.rows < 2)
-    return invalid(fmt::format("a height field needs at least 2 × 2 samples, got {} × {}",
-                               field.columns, field.rows));
+    return core::invalid_argument(fmt::format(
+        "a height field needs at least 2 × 2 samples, got {} × {}", field.columns, field.rows));
   const auto count = static_cast<std::size_t>(field.columns) * static_cast<std::size_t>(field.rows);
   if (field.heights.size() != count)
-    return invalid(fmt::format("a {} × {} height field needs {} heights, got {}", field.columns,
-                               field.rows, count, field.heights.size()));
+    return core::invalid_argument(fmt::format("a {} × {} height field needs {} heights, got {}",
+                                              field.columns, field.rows, count,
+                                              field.heights.size()));
   if (!(field.spacing.x() > 0.0 && field.spacing.y() > 0.0 && field.spacing.allFinite() &&
         field.origin.allFinite()))
-    return invalid("height field spacing must be positive and finite");
+    return core::invalid_argument("height field spacing must be positive and finite");
   TriangleMeshDesc desc;
   desc.vertices.reserve(count);
   for (int r = 0; r < field.rows; ++r) {
     for (int c = 0; c < field.columns; ++c) {
       const double z = field.heights[at(r) * at(field.columns) + at(c)];
       if (!std::isfinite(z))
-        return invalid(fmt::format("height at row {}, column {} is not finite", r, c));
+        return core::invalid_argument(
+            fmt::format("height at row {}, column {} is not finite", r, c));
       desc.vertices.emplace_back(field.origin.x() + c * field.spacing.x(),
                                  field.origin.y() + r * field.spacing.y(), z);
     }

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <numbers>
 #include <optional>
 #include <queue>
 
@@ -18,10 +17,6 @@ using math::Vec3;
 
 std::size_t at(int i) { return static_cast<std::size_t>(i); }
 
-core::Error numerical(std::string message) {
-  return core::make_error(core::ErrorCode::kNumerical, std::move(message));
-}
-
 std::string describe(const Vec3& x) {
   return fmt::format("({:.6g}, {:.6g}, {:.6g})", x.x(), x.y(), x.z());
 }
@@ -30,8 +25,7 @@ std::string describe(const Vec3& x) {
 std::optional<core::Error> check_ends(const Vec3& from, const Vec3& to) {
   for (const Vec3* x : {&from, &to}) {
     if (!x->allFinite() || !(x->cwiseAbs().maxCoeff() <= kMaxSurfaceCoordinate))
-      return core::make_error(
-          core::ErrorCode::kInvalidArgument,
+      return core::invalid_argument(
           fmt::format("the {} point {} is not finite or lies beyond {:g} m from the origin",
                       x == &from ? "start" : "end", describe(*x), kMaxSurfaceCoordinate));
   }
@@ -60,7 +54,7 @@ SurfacePath finish(std::vector<SurfacePathPoint> points, const ClosestPoint& a,
 // A path whose length is not finite (only degenerate input can cause one) becomes an error.
 core::Result<SurfacePath> checked(SurfacePath path) {
   if (!std::isfinite(path.length))
-    return numerical(
+    return core::numerical_error(
         "the path's length is not finite (the mesh has degenerate triangles along it)");
   return path;
 }
@@ -134,7 +128,7 @@ core::Result<SurfacePath> plane_slice_path(const SurfaceMesh& mesh, const math::
   const Vec3 chord = b.position - a.position;
   Vec3 plane_normal = chord.cross(mean_normal);
   if (!(plane_normal.norm() > 1e-9 * chord.norm() * mean_normal.norm()))
-    return numerical(
+    return core::numerical_error(
         "the line from start to end is parallel to the mean surface normal: no slicing plane");
   plane_normal.normalize();
 
@@ -175,7 +169,7 @@ core::Result<SurfacePath> plane_slice_path(const SurfaceMesh& mesh, const math::
     }
   }
   if (exits.size() != 2)
-    return numerical(
+    return core::numerical_error(
         fmt::format("the start point {} lies on a vertex that the slicing plane touches without "
                     "crossing its face; move it slightly",
                     describe(a.position)));
@@ -219,7 +213,7 @@ core::Result<SurfacePath> plane_slice_path(const SurfaceMesh& mesh, const math::
     }
   }
   if (best.empty())
-    return numerical(fmt::format(
+    return core::numerical_error(fmt::format(
         "the plane slice from {} leaves the mesh at a boundary in both directions before "
         "reaching {}",
         describe(a.position), describe(b.position)));
@@ -299,8 +293,7 @@ core::Result<SurfacePath> valley_path(const SurfaceMesh& mesh, const math::Vec3&
                                       const math::Vec3& to, const ValleyOptions& options) {
   if (!(options.step >= 0.0) || !(options.downhill_weight >= 0.0) || !options.up.allFinite() ||
       !(options.up.norm() > 0.0) || options.max_steps < 1)
-    return core::make_error(
-        core::ErrorCode::kInvalidArgument,
+    return core::invalid_argument(
         "valley options need step ≥ 0, downhill_weight ≥ 0, a non-zero up and max_steps ≥ 1");
   const double step = options.step > 0.0 ? options.step : 0.5 * mesh.mean_edge_length();
   const Vec3 up = options.up.normalized();
@@ -324,7 +317,7 @@ core::Result<SurfacePath> valley_path(const SurfaceMesh& mesh, const math::Vec3&
     Vec3 heading = goal + options.downhill_weight * downhill;
     if (!(heading.norm() > 1e-12)) heading = goal.norm() > 0.0 ? goal : downhill;
     if (!(heading.norm() > 1e-12))
-      return numerical(fmt::format(
+      return core::numerical_error(fmt::format(
           "the valley walk has no direction at {} (the goal is straight along the normal "
           "on a level face)",
           describe(x)));
@@ -333,10 +326,10 @@ core::Result<SurfacePath> valley_path(const SurfaceMesh& mesh, const math::Vec3&
     here = walk.points.back();
     x = position(mesh, here);
     if (walk.reached_boundary)
-      return numerical(fmt::format("the valley walk reached the mesh boundary at {} after {} steps",
-                                   describe(x), steps));
+      return core::numerical_error(fmt::format(
+          "the valley walk reached the mesh boundary at {} after {} steps", describe(x), steps));
   }
-  return numerical(
+  return core::numerical_error(
       fmt::format("the valley walk did not reach {} in {} steps (it got to {}); raise max_steps or "
                   "lower downhill_weight",
                   describe(b.position), options.max_steps, describe(x)));
@@ -725,9 +718,8 @@ std::optional<Straightened> straighten(const SurfaceMesh& mesh, std::vector<int>
       if (v < 0 || !mesh.closed_fan(v)) continue;
       const Vec2 in = ap.point - apices[j - 1].point, out = apices[j + 1].point - ap.point;
       const double turn = std::atan2(cross2(in, out), in.dot(out));  // > 0: turns left
-      const double corridor_side = std::numbers::pi + (ap.left ? turn : -turn);
-      if (!(corridor_side > std::numbers::pi + 1e-9))
-        continue;  // straight through v: nothing to gain
+      const double corridor_side = math::kPi + (ap.left ? turn : -turn);
+      if (!(corridor_side > math::kPi + 1e-9)) continue;  // straight through v: nothing to gain
       double total = 0.0;
       for (int f : mesh.vertex_faces(v)) total += corner_angle_at(mesh, f, v);
       // The run of corridor faces around v at this portal (portal p joins faces p − 1 and p).
@@ -735,7 +727,7 @@ std::optional<Straightened> straighten(const SurfaceMesh& mesh, std::vector<int>
       std::size_t first = p - 1, last = p;
       while (first > 0 && has_vertex_of(mesh, corridor[first - 1], v)) --first;
       while (last + 1 < m && has_vertex_of(mesh, corridor[last + 1], v)) ++last;
-      if (!(total - corridor_side < std::numbers::pi - 1e-9)) {
+      if (!(total - corridor_side < math::kPi - 1e-9)) {
         bends.push_back({first, last, v});  // locally shortest here (a saddle): kept
         continue;
       }
@@ -802,8 +794,9 @@ core::Result<SurfacePath> geodesic_path(const SurfaceMesh& mesh, const math::Vec
   if (auto steiner = steiner_corridor(mesh, a, b, options.steiner_points); !steiner.empty())
     corridors.push_back(std::move(steiner));
   if (corridors.front().empty())
-    return numerical(fmt::format("{} and {} lie on parts of the mesh that are not connected",
-                                 describe(a.position), describe(b.position)));
+    return core::numerical_error(
+        fmt::format("{} and {} lie on parts of the mesh that are not connected",
+                    describe(a.position), describe(b.position)));
   if (const auto slice = plane_slice_path(mesh, from, to)) {
     std::vector<int> faces;
     for (std::size_t i = 0; i + 1 < slice->points.size(); ++i) {
@@ -824,7 +817,7 @@ core::Result<SurfacePath> geodesic_path(const SurfaceMesh& mesh, const math::Vec
     if (!best || s->path.length < best->path.length) best = std::move(s);
   }
   if (!best)
-    return numerical(
+    return core::numerical_error(
         fmt::format("the geodesic did not settle in {} straightening rounds", options.max_rounds));
   // A path bending round a saddle vertex is locally shortest on either side of it; try the other
   // side of each such bend and keep any shorter result (a local search over those choices).
@@ -856,7 +849,7 @@ core::Result<SurfacePath> surface_path(const SurfaceMesh& mesh, const math::Vec3
     case SurfaceMethod::kGeodesic:
       return geodesic_path(mesh, from, to);
   }
-  return core::make_error(core::ErrorCode::kInvalidArgument, "unknown surface path method");
+  return core::invalid_argument("unknown surface path method");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -895,8 +888,7 @@ core::Result<Curve> to_curve(const SurfacePath& path) {
       points.push_back(p.position);
   }
   if (points.size() < 2)
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            "a surface path of one point is not a curve");
+    return core::invalid_argument("a surface path of one point is not a curve");
   return Curve::polyline(std::move(points));
 }
 

@@ -80,12 +80,10 @@ core::Result<SkeletonDesc> reroot(const SkeletonDesc& desc, std::string_view new
   const Skeleton& s = *built;
   const JointId target = s.find(new_root);
   if (!target.valid()) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("there is no joint '{}' to re-root at", new_root));
+    return core::invalid_argument(fmt::format("there is no joint '{}' to re-root at", new_root));
   }
   if (s.joint(target).is_site) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("'{}' is a site and cannot be a root", new_root));
+    return core::invalid_argument(fmt::format("'{}' is a site and cannot be a root", new_root));
   }
   JointId old_root = target;
   while (s.parent(old_root).valid()) old_root = s.parent(old_root);
@@ -132,8 +130,7 @@ core::Result<SkeletonDesc> extract_subtree(const SkeletonDesc& desc, std::string
   if (!built) return built.error();
   const Skeleton& s = *built;
   const JointId top = s.find(joint);
-  if (!top.valid())
-    return make_error(ErrorCode::kInvalidArgument, fmt::format("there is no joint '{}'", joint));
+  if (!top.valid()) return core::invalid_argument(fmt::format("there is no joint '{}'", joint));
   const JointDesc& top_desc = s.joint(top);
   const JointId parent = s.parent(top);
   if (parent.valid() && top_desc.placement == ArticulationPlacement::kBeforeOffset) {

@@ -159,12 +159,11 @@ core::Result<math::Vec3> center_of_mass(const Skeleton& skeleton,
   for (std::size_t i = 0; i < segments.size(); ++i) {
     const SegmentMass& s = segments[i];
     if (!s.joint.valid() || s.joint.index() >= skeleton.joint_count()) {
-      return core::make_error(core::ErrorCode::kInvalidArgument,
-                              fmt::format("segment {} names no joint of the skeleton", i + 1));
+      return core::invalid_argument(
+          fmt::format("segment {} names no joint of the skeleton", i + 1));
     }
     if (!std::isfinite(s.mass) || s.mass < 0.0 || !s.center_in_joint.allFinite()) {
-      return core::make_error(
-          core::ErrorCode::kInvalidArgument,
+      return core::invalid_argument(
           fmt::format("segment {} (joint '{}') has a negative or non-finite mass or centre", i + 1,
                       skeleton.name(s.joint)));
     }
@@ -172,8 +171,7 @@ core::Result<math::Vec3> center_of_mass(const Skeleton& skeleton,
     moment += s.mass * world[s.joint.index()].apply(s.center_in_joint);
   }
   if (!(total > 0.0)) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            "the segments' total mass is not positive");
+    return core::invalid_argument("the segments' total mass is not positive");
   }
   return math::Vec3(moment / total);
 }

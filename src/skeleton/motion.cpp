@@ -11,8 +11,6 @@
 namespace kinema::skeleton {
 namespace {
 
-using core::ErrorCode;
-using core::make_error;
 using namespace detail;
 
 // Entry i of a rotation matrix snapped to 0 or ±1 when within 1e-12, so axis-aligned basis changes
@@ -52,8 +50,7 @@ double Motion::duration() const noexcept {
 
 core::Result<Motion> scale_lengths(const Motion& motion, double factor) {
   if (!std::isfinite(factor) || !(factor > 0.0)) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a length scale must be positive, not {}", factor));
+    return core::invalid_argument(fmt::format("a length scale must be positive, not {}", factor));
   }
   SkeletonDesc desc = motion.skeleton.description();
   std::vector<bool> is_length(motion.skeleton.position_count(), false);
@@ -134,17 +131,16 @@ Motion change_basis(const Motion& motion, const math::Quat& new_from_old) {
 
 core::Result<Motion> resample(const Motion& motion, double fps) {
   if (!std::isfinite(fps) || !(fps > 0.0)) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a frame rate must be positive, not {}", fps));
+    return core::invalid_argument(fmt::format("a frame rate must be positive, not {}", fps));
   }
   if (motion.frame_count == 0)
-    return make_error(ErrorCode::kInvalidArgument, "a motion without frames cannot be resampled");
+    return core::invalid_argument("a motion without frames cannot be resampled");
   const double step = 1.0 / fps;
   const double span = motion.duration();
   const auto count = static_cast<std::size_t>(std::floor(span / step + 1e-9)) + 1;
   if (count > (std::size_t{1} << 26)) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("resampling to {} fps would make {} frames", fps, count));
+    return core::invalid_argument(
+        fmt::format("resampling to {} fps would make {} frames", fps, count));
   }
   const std::size_t n = motion.skeleton.position_count();
   Motion out{motion.skeleton, step, count, std::vector<double>(count * n)};

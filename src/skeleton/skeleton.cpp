@@ -11,9 +11,6 @@
 namespace kinema::skeleton {
 namespace {
 
-using core::ErrorCode;
-using core::make_error;
-
 constexpr double kUnitTolerance = 1e-9;
 
 bool unit_axis(const math::Vec3& axis) {
@@ -25,7 +22,7 @@ std::string joint_label(const JointDesc& joint) { return fmt::format("joint '{}'
 // Checks one joint's own data (not its place in the tree).
 core::Result<void> validate_joint(const JointDesc& joint) {
   const auto bad = [&](const std::string& why) {
-    return make_error(ErrorCode::kInvalidArgument, fmt::format("{} {}", joint_label(joint), why));
+    return core::invalid_argument(fmt::format("{} {}", joint_label(joint), why));
   };
   if (!joint.offset.translation.allFinite()) return bad("has a non-finite offset translation");
   if (!joint.offset.rotation.coeffs().allFinite() ||
@@ -101,20 +98,18 @@ int dof_count(const Articulation& articulation) noexcept {
 
 core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
   const std::size_t n = desc.joints.size();
-  if (n == 0) return make_error(ErrorCode::kInvalidArgument, "a skeleton needs at least one joint");
+  if (n == 0) return core::invalid_argument("a skeleton needs at least one joint");
   if (n > static_cast<std::size_t>(1) << 24) {
-    return make_error(ErrorCode::kInvalidArgument, "a skeleton may have at most 16777216 joints");
+    return core::invalid_argument("a skeleton may have at most 16777216 joints");
   }
   std::map<std::string, std::size_t, std::less<>> index;
   for (std::size_t i = 0; i < n; ++i) {
     const JointDesc& joint = desc.joints[i];
     if (joint.name.empty()) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        fmt::format("joint {} has an empty name", i + 1));
+      return core::invalid_argument(fmt::format("joint {} has an empty name", i + 1));
     }
     if (!index.emplace(joint.name, i).second) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        fmt::format("two joints are called '{}'", joint.name));
+      return core::invalid_argument(fmt::format("two joints are called '{}'", joint.name));
     }
     KINEMA_TRY(validate_joint(joint));
   }
@@ -128,13 +123,12 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
     }
     const auto it = index.find(joint.parent);
     if (it == index.end()) {
-      return make_error(ErrorCode::kInvalidArgument, fmt::format("{} has an unknown parent '{}'",
-                                                                 joint_label(joint), joint.parent));
+      return core::invalid_argument(
+          fmt::format("{} has an unknown parent '{}'", joint_label(joint), joint.parent));
     }
     if (desc.joints[it->second].is_site) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        fmt::format("{} has the site '{}' as parent; sites are leaves",
-                                    joint_label(joint), joint.parent));
+      return core::invalid_argument(fmt::format("{} has the site '{}' as parent; sites are leaves",
+                                                joint_label(joint), joint.parent));
     }
     children[it->second].push_back(i);
   }
@@ -154,9 +148,8 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
     for (const std::size_t i : order) seen[i] = true;
     const auto lost =
         static_cast<std::size_t>(std::find(seen.begin(), seen.end(), false) - seen.begin());
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("{} is part of a cycle of parents (no root above it)",
-                                  joint_label(desc.joints[lost])));
+    return core::invalid_argument(fmt::format("{} is part of a cycle of parents (no root above it)",
+                                              joint_label(desc.joints[lost])));
   }
   std::vector<std::int32_t> built_index(n);
   for (std::size_t k = 0; k < n; ++k) built_index[order[k]] = static_cast<std::int32_t>(k);

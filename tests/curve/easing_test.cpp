@@ -3,7 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
+
+#include "kinema/math/types.hpp"
 
 namespace kinema::curve {
 namespace {
@@ -33,7 +34,7 @@ TEST(Easing, ClosedForms) {
   EXPECT_NEAR(ease(EasingFunction::kCubic, EasingMode::kIn, u, 0, 1, 1), u * u * u, 1e-15);
   EXPECT_NEAR(ease(EasingFunction::kQuint, EasingMode::kIn, u, 0, 1, 1), std::pow(u, 5), 1e-15);
   EXPECT_NEAR(ease(EasingFunction::kSine, EasingMode::kInOut, u, 0, 1, 1),
-              0.5 - 0.5 * std::cos(std::numbers::pi * u), 1e-15);
+              0.5 - 0.5 * std::cos(math::kPi * u), 1e-15);
   EXPECT_NEAR(ease(EasingFunction::kCirc, EasingMode::kIn, u, 0, 1, 1), 1 - std::sqrt(1 - u * u),
               1e-15);
   for (EasingFunction f : {EasingFunction::kSine, EasingFunction::kQuad, EasingFunction::kCubic,

@@ -10,7 +10,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 
 #include "kinema/math/random_rotation.hpp"
 #include "kinema/path/surface_path.hpp"
@@ -41,7 +40,7 @@ SurfaceMesh torus(int around, int tube, double big, double small) {
   TriangleMeshDesc d;
   for (int j = 0; j < tube; ++j)
     for (int i = 0; i < around; ++i) {
-      const double u = 2 * std::numbers::pi * i / around, w = 2 * std::numbers::pi * j / tube;
+      const double u = 2 * math::kPi * i / around, w = 2 * math::kPi * j / tube;
       d.vertices.emplace_back((big + small * std::cos(w)) * std::cos(u),
                               (big + small * std::cos(w)) * std::sin(u), small * std::sin(w));
     }

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 
 #include "kinema_test/matchers.hpp"
 
@@ -47,8 +46,7 @@ TEST(Frenet, HelixHasConstantCurvatureAndItsKnownFrame) {
   // a)/c.
   const double a = 1.0, b = 0.3, c = std::sqrt(a * a + b * b);
   const Curve helix =
-      Curve::helix(Vec3::Zero(), a, Vec3::UnitX(), Vec3::UnitY(), 2 * std::numbers::pi * b, 10.0)
-          .value();
+      Curve::helix(Vec3::Zero(), a, Vec3::UnitX(), Vec3::UnitY(), 2 * math::kPi * b, 10.0).value();
   const ArcLength path = ArcLength::build(helix).value();
   EXPECT_NEAR(path.total(), 10.0 * c, 1e-9 * 10.0 * c);
   const auto frames = frenet_frames(path, uniform_s(path, 200));

@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <map>
-#include <numbers>
 
 #include "kinema/path/arc_length.hpp"
 #include "kinema/path/surface_mesh.hpp"
@@ -12,8 +11,8 @@
 namespace kinema::path {
 namespace {
 
+using math::kPi;
 using math::Vec3;
-constexpr double kPi = std::numbers::pi;
 
 // An icosphere of radius r: the icosahedron subdivided `levels` times, vertices pushed onto the
 // sphere.
