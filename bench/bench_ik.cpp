@@ -172,7 +172,7 @@ void BM_Kinema_Lm(benchmark::State& state, const Robot& (*robot)()) {
     return;
   }
   const auto& s = r.skeleton;
-  ik::IkScratch scratch;
+  ik::IkScratch scratch = ik::make_ik_scratch(s);
   std::vector<double> q(r.seed.size());
   std::vector<math::RigidTransform> world(s.joint_count());
   std::vector<double> times;
@@ -187,7 +187,7 @@ void BM_Kinema_Lm(benchmark::State& state, const Robot& (*robot)()) {
     const auto start = std::chrono::steady_clock::now();
     // The same DOFs as the KDL chain.
     const ik::IkResult result =
-        ik::solve_ik(s, std::span(&goal, 1), q, {.active_dofs = r.dofs}, &scratch);
+        ik::solve_ik(s, std::span(&goal, 1), q, {.active_dofs = r.dofs}, scratch);
     times.push_back(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     benchmark::DoNotOptimize(result);

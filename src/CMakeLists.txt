@@ -34,7 +34,8 @@ kinema_add_module(NAME skeleton
   PRIVATE_DEPENDS fmt::fmt)
 
 kinema_add_module(NAME ik
-  SOURCES ik/two_link.cpp ik/two_bone.cpp ik/pose_edit.cpp ik/solve.cpp ik/workspace.cpp ik/random_pose.cpp
+  SOURCES ik/two_link.cpp ik/two_bone.cpp ik/pose_edit.cpp ik/solve.cpp ik/jacobian_steps.cpp ik/ccd.cpp
+          ik/fabrik.cpp ik/workspace.cpp ik/random_pose.cpp
   DEPENDS skeleton
   PRIVATE_DEPENDS fmt::fmt)
 # The two-bone solve is a per-limb, per-frame kernel of square roots: without errno, sqrt is one

@@ -190,7 +190,7 @@ struct SolveOptions {
 
 int run_solve(const SolveOptions& o, const CommandContext& context) {
   const char* who = "kinema ik solve: ";
-  const auto method = ik::method_from_string(o.method);
+  const auto method = ik::parse_ik_method(o.method);
   if (!method)
     return fail(
         context, who,
@@ -246,8 +246,8 @@ int run_solve(const SolveOptions& o, const CommandContext& context) {
   nlohmann::ordered_json doc;
   doc["status"] = std::string(ik::to_string(result.status));
   doc["iterations"] = result.iterations;
-  doc["position_error"] = result.position_error;
-  doc["orientation_error"] = result.orientation_error;
+  doc["position_error"] = result.position_error_m;
+  doc["orientation_error"] = result.orientation_error_rad;
   doc["q"] = q;
   if (!o.output.empty()) {
     core::Result<void> written = core::ok();

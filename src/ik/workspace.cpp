@@ -106,7 +106,7 @@ Workspace sample_workspace(const skeleton::Skeleton& s, std::span<const double> 
   const std::vector<Quat> orientations =
       options.orientations.empty() ? default_orientations() : options.orientations;
   out.orientations = static_cast<int>(orientations.size());
-  IkScratch scratch;
+  IkScratch scratch = make_ik_scratch(s);
   std::vector<double> guess(q.begin(), q.end());
   for (const Vec3& centre : out.reachable_voxels) {
     bool every = true;
@@ -116,13 +116,14 @@ Workspace sample_workspace(const skeleton::Skeleton& s, std::span<const double> 
                             .position = centre,
                             .orientation = orientation.normalized()};
       std::copy(q.begin(), q.end(), guess.begin());
-      const IkResult result = solve_ik(s, std::span(&target, 1), guess,
-                                       {.root = root,
-                                        .position_tolerance = 0.25 * h,
-                                        .orientation_tolerance = options.orientation_tolerance,
-                                        .max_iterations = options.dextrous_iterations,
-                                        .seed = options.seed},
-                                       &scratch);
+      const IkResult result =
+          solve_ik(s, std::span(&target, 1), guess,
+                   {.root = root,
+                    .position_tolerance_m = 0.25 * h,
+                    .orientation_tolerance_rad = options.orientation_tolerance_rad,
+                    .max_iterations = options.dextrous_iterations,
+                    .seed = options.seed},
+                   scratch);
       if (result.status != IkStatus::kConverged) {
         every = false;
         break;

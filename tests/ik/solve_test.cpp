@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "kinema_test/allocations.hpp"
 #include "kinema_test/paths.hpp"
 #include "kinema_test/shared_data.hpp"
 
@@ -24,6 +25,8 @@
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/jacobian.hpp"
 #include "kinema/skeleton/pose.hpp"
+
+KINEMA_TEST_COUNT_MALLOC()
 
 namespace kinema::ik {
 namespace {
@@ -98,10 +101,10 @@ TEST(IkSolve, EveryMethodReachesPositionTargetsOfAPlanarArmAndAgreesWithTheAnaly
       const IkResult result =
           solve_ik(s, std::span(&goal, 1), q, {.method = method, .max_iterations = 5000});
       const double error = (fk(s, q)[tip.index()].translation - target).norm();
-      EXPECT_NEAR(error, result.position_error, 1e-15);
+      EXPECT_NEAR(error, result.position_error_m, 1e-15);
       if (result.status != IkStatus::kConverged) continue;
       ++converged;
-      EXPECT_LE(result.position_error, 1e-6) << to_string(method);
+      EXPECT_LE(result.position_error_m, 1e-6) << to_string(method);
       // The analytic answer: one of the two solutions (θ2 sign), angles equal mod 2π.
       const TwoLinkResult analytic = solve_two_link(0.5, 0.4, target.head<2>());
       bool matches = false;
@@ -141,8 +144,8 @@ TEST(IkSolve, EveryMethodSolvesASixDTargetOnABallArm) {
           solve_ik(s, std::span(&goal, 1), q, {.method = method, .max_iterations = 20000});
       if (result.status == IkStatus::kConverged) ++converged;
       const TargetError e = target_error(fk(s, q), goal);
-      EXPECT_NEAR(e.position, result.position_error, 1e-12);
-      EXPECT_NEAR(e.orientation, result.orientation_error, 1e-9);
+      EXPECT_NEAR(e.position_m, result.position_error_m, 1e-12);
+      EXPECT_NEAR(e.orientation_rad, result.orientation_error_rad, 1e-9);
     }
     EXPECT_GE(converged, method == IkMethod::kTranspose ? 20 : 29) << to_string(method);
   }
@@ -164,7 +167,7 @@ TEST(IkSolve, UnreachableTargetsEndStretchedAtTheClosestPoint) {
                 result.status == IkStatus::kSingular ||
                 (slow && result.status == IkStatus::kBudgetExhausted))
         << to_string(method) << " " << to_string(result.status);
-    EXPECT_NEAR(result.position_error, target.norm() - 0.9, slow ? 1e-3 : 1e-5)
+    EXPECT_NEAR(result.position_error_m, target.norm() - 0.9, slow ? 1e-3 : 1e-5)
         << to_string(method);
     EXPECT_TRUE(std::isfinite(q[0]) && std::isfinite(q[1]));
   }
@@ -194,7 +197,7 @@ TEST(IkSolve, LimitsAlwaysHoldAndTheMaxChangeBoundsEachFrame) {
           solve_ik(s, std::span(&goal, 1), q, {.method = method, .max_iterations = 2000});
       EXPECT_TRUE(skeleton::within_limits(s, q, 1e-12)) << to_string(method);
       for (const double v : q) EXPECT_TRUE(std::isfinite(v));
-      EXPECT_TRUE(std::isfinite(result.position_error));
+      EXPECT_TRUE(std::isfinite(result.position_error_m));
     }
   }
   // Animation: each DOF moves at most 0.05 from the previous frame.
@@ -223,14 +226,14 @@ TEST(IkSolve, NullSpaceGoalsMoveOnlyWhereTheTargetLeavesFreedom) {
     // solver runs its budget; use a tight tolerance and many iterations instead.
     const IkResult b = solve_ik(s, std::span(&goal, 1), pulled,
                                 {.method = method,
-                                 .position_tolerance = 1e-13,
+                                 .position_tolerance_m = 1e-13,
                                  .max_iterations = 400,
                                  .iterations_per_attempt = 400,
                                  .max_restarts = 0,
                                  .rest_pose = rest,
                                  .rest_weight = 0.2});
     ASSERT_EQ(a.status, IkStatus::kConverged) << to_string(method);
-    EXPECT_LE(b.position_error, 1e-6) << to_string(method);
+    EXPECT_LE(b.position_error_m, 1e-6) << to_string(method);
     double plain_norm = 0.0;
     double pulled_norm = 0.0;
     for (std::size_t k = 0; k < 4; ++k) {
@@ -254,8 +257,8 @@ TEST(IkSolve, StrictPrioritiesMeetTheFirstTargetExactlyWhenTheyConflict) {
     const IkResult result =
         solve_ik(s, goals, q, {.method = method, .max_iterations = 300, .max_restarts = 0});
     const auto world = fk(s, q);
-    EXPECT_LT(target_error(world, goals[0]).position, 1e-6) << to_string(method);
-    EXPECT_GT(target_error(world, goals[1]).position, 0.05);
+    EXPECT_LT(target_error(world, goals[0]).position_m, 1e-6) << to_string(method);
+    EXPECT_GT(target_error(world, goals[1]).position_m, 0.05);
     EXPECT_NE(result.status, IkStatus::kConverged);
   }
 }
@@ -270,8 +273,8 @@ TEST(IkSolve, AWallClockBudgetEndsAnEndlessSolve) {
   const auto start = std::chrono::steady_clock::now();
   const IkResult result = solve_ik(s, std::span(&goal, 1), q,
                                    {.method = IkMethod::kTranspose,
-                                    .position_tolerance = 0.0,
-                                    .orientation_tolerance = 0.0,
+                                    .position_tolerance_m = 0.0,
+                                    .orientation_tolerance_rad = 0.0,
                                     .max_iterations = 1 << 30,
                                     .max_restarts = 1 << 30,
                                     .max_seconds = 0.05});
@@ -336,12 +339,12 @@ TEST(IkSolve, FullBodyBothHandsAndFeetOnTheCmuSkeleton) {
     std::vector<double> solved = q;
     const IkResult result = solve_ik(s, goals, solved,
                                      {.method = method,
-                                      .position_tolerance = 1e-4,
-                                      .orientation_tolerance = 1e-4,
+                                      .position_tolerance_m = 1e-4,
+                                      .orientation_tolerance_rad = 1e-4,
                                       .max_iterations = 3000});
     EXPECT_EQ(result.status, IkStatus::kConverged)
-        << to_string(method) << " " << to_string(result.status) << " " << result.position_error
-        << " " << result.orientation_error;
+        << to_string(method) << " " << to_string(result.status) << " " << result.position_error_m
+        << " " << result.orientation_error_rad;
   }
 }
 
@@ -357,7 +360,7 @@ double round_trip_success(const Chain& chain, int samples, IkMethod method,
                           double* median_iterations) {
   const Skeleton& s = chain.skeleton;
   math::SplitMix64 rng(2026);
-  IkScratch scratch;
+  IkScratch scratch = make_ik_scratch(s);
   // The movable DOFs: root → effector.
   std::vector<int> dofs;
   for (JointId j = chain.effector; j.valid(); j = s.parent(j)) {
@@ -392,17 +395,17 @@ double round_trip_success(const Chain& chain, int samples, IkMethod method,
     if (chain.orientation) goal.orientation = world[chain.effector.index()].rotation;
     std::vector<double> q = seed;
     const IkResult result =
-        solve_ik(s, std::span(&goal, 1), q, {.method = method, .root = chain.root}, &scratch);
+        solve_ik(s, std::span(&goal, 1), q, {.method = method, .root = chain.root}, scratch);
     EXPECT_TRUE(skeleton::within_limits(s, q, 1e-12));
     skeleton::forward_kinematics(s, q, world);
     const TargetError e = target_error(world, goal);
-    const bool ok = e.position <= 1e-6 && e.orientation <= 1e-6;
+    const bool ok = e.position_m <= 1e-6 && e.orientation_rad <= 1e-6;
     EXPECT_EQ(ok, result.status == IkStatus::kConverged) << chain.name << " sample " << sample;
     success += ok ? 1 : 0;
     if (!ok && std::getenv("KINEMA_IK_DEBUG")) {
       std::printf("  fail %d: %s it %d restarts %d pos %.3g ori %.3g\n", sample,
                   std::string(to_string(result.status)).c_str(), result.iterations, result.restarts,
-                  e.position, e.orientation);
+                  e.position_m, e.orientation_rad);
     }
     iterations.push_back(result.iterations);
   }
@@ -514,9 +517,107 @@ TEST(IkRoundTrip, EveryMethodOnTheUr5) {
   }
 }
 
+// The scratch of make_ik_scratch: reusing one across solves changes no result, the second solve
+// of a layout allocates nothing, and a scratch of another skeleton is refused.
+TEST(IkScratch, AReusedScratchGivesTheResultsOfFreshOnesAndAllocatesNothingAfterTheFirstSolve) {
+  const Skeleton s = planar_arm({0.5, 0.4, 0.3, 0.2}, 2.5);
+  const JointId tip = s.find("tip");
+  IkScratch reused = make_ik_scratch(s);
+  for (const IkMethod method : kAllMethods) {
+    for (const Vec3& target : {Vec3(0.6, 0.5, 0.0), Vec3(-0.3, 0.7, 0.0), Vec3(2.0, 0.0, 0.0)}) {
+      const IkTarget goal{.effector = tip, .position = target};
+      const IkOptions options{.method = method, .max_iterations = 300};
+      std::vector<double> a = skeleton::rest_pose(s), b = a;
+      const IkResult fresh = solve_ik(s, std::span(&goal, 1), a, options);
+      const IkResult again = solve_ik(s, std::span(&goal, 1), b, options, reused);
+      EXPECT_EQ(a, b) << to_string(method);
+      EXPECT_EQ(fresh.status, again.status) << to_string(method);
+      EXPECT_EQ(fresh.iterations, again.iterations) << to_string(method);
+      EXPECT_EQ(fresh.position_error_m, again.position_error_m) << to_string(method);
+    }
+  }
+  if (!KINEMA_TEST_CAN_COUNT_MALLOC) GTEST_SKIP() << "malloc cannot be counted in this build";
+  // Levenberg–Marquardt on a 6-D target of the CMU left arm, as bench_ik runs it: the first solve
+  // sizes the scratch.
+  const auto motion =
+      io::read_bvh(kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh");
+  ASSERT_TRUE(motion) << motion.error().to_string();
+  const Skeleton& body = motion->skeleton;
+  const JointId hand = body.find("LeftHand");
+  const IkOptions options{.root = body.find("LeftShoulder")};
+  std::vector<double> q(motion->frame(10).begin(), motion->frame(10).end());
+  std::vector<math::RigidTransform> world(body.joint_count());
+  skeleton::forward_kinematics(body, q, world);
+  const IkTarget goal{.effector = hand,
+                      .position = world[hand.index()].translation,
+                      .orientation = world[hand.index()].rotation};
+  const std::vector<double> seed(motion->frame(0).begin(), motion->frame(0).end());
+  IkScratch scratch = make_ik_scratch(body);
+  q = seed;
+  IkResult first;
+  const std::size_t sizing = kinema::test::count_mallocs(
+      [&] { first = solve_ik(body, std::span(&goal, 1), q, options, scratch); });
+  ASSERT_EQ(first.status, IkStatus::kConverged);
+  EXPECT_GT(sizing, 0u);  // the count is live: the first solve sizes the buffers
+  IkResult second;
+  q = seed;
+  const std::size_t mallocs = kinema::test::count_mallocs(
+      [&] { second = solve_ik(body, std::span(&goal, 1), q, options, scratch); });
+  EXPECT_EQ(mallocs, 0u);
+  EXPECT_EQ(second.iterations, first.iterations);
+}
+
+TEST(IkScratch, AScratchOfAnotherSkeletonTripsTheContract) {
+  const Skeleton small = planar_arm({0.5, 0.4});
+  const Skeleton large = planar_arm({0.5, 0.4, 0.3});
+  IkScratch scratch = make_ik_scratch(small);
+  std::vector<double> q = skeleton::rest_pose(large);
+  const IkTarget goal{.effector = large.find("tip"), .position = Vec3(0.5, 0.5, 0.0)};
+  const auto previous =
+      core::set_assertion_handler([](const core::AssertionSite&, std::string_view message) {
+        throw std::runtime_error(std::string(message));
+      });
+  EXPECT_THROW((void)solve_ik(large, std::span(&goal, 1), q, {}, scratch), std::runtime_error);
+  core::set_assertion_handler(previous);
+}
+
+TEST(IkOptions, ValidateAcceptsTheDefaultsAndNamesTheFieldItRefuses) {
+  const Skeleton s = planar_arm({0.5, 0.4});
+  EXPECT_TRUE(IkOptions{}.validate(s));
+  const std::vector<double> short_pose(1, 0.0);
+  const std::vector<double> negative(s.dof_count(), -0.1);
+  const std::vector<int> far_dof{7};
+  const std::pair<IkOptions, const char*> cases[] = {
+      {{.position_tolerance_m = -1.0}, "position_tolerance_m"},
+      {{.orientation_tolerance_rad = std::nan("")}, "orientation_tolerance_rad"},
+      {{.max_iterations = -1}, "max_iterations"},
+      {{.max_restarts = -2}, "max_restarts"},
+      {{.max_seconds = -1.0}, "max_seconds"},
+      {{.max_step = 0.0}, "max_step"},
+      {{.damping = std::numeric_limits<double>::infinity()}, "damping"},
+      {{.rest_weight = -1.0}, "rest_weight"},
+      {{.active_dofs = far_dof}, "active_dofs"},
+      {{.rest_pose = short_pose}, "rest_pose"},
+      {{.max_change = negative}, "max_change"},
+  };
+  for (const auto& [options, field] : cases) {
+    const auto valid = options.validate(s);
+    ASSERT_FALSE(valid) << field;
+    EXPECT_EQ(valid.error().code, core::ErrorCode::kInvalidArgument);
+    EXPECT_NE(valid.error().message.find(field), std::string::npos) << valid.error().message;
+  }
+}
+
 TEST(IkNames, RoundTrip) {
-  for (const IkMethod m : kAllMethods) EXPECT_EQ(method_from_string(to_string(m)), m);
-  EXPECT_FALSE(method_from_string("newton"));
+  for (const IkMethod m : kAllMethods) EXPECT_EQ(parse_ik_method(to_string(m)).value(), m);
+  const auto unknown = parse_ik_method("newton");
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error().code, core::ErrorCode::kParse);
+  EXPECT_NE(unknown.error().message.find("pinv"), std::string::npos) << unknown.error().message;
+  for (const IkStatus status : {IkStatus::kConverged, IkStatus::kReachedClosest,
+                                IkStatus::kSingular, IkStatus::kBudgetExhausted})
+    EXPECT_EQ(parse_ik_status(to_string(status)).value(), status);
+  EXPECT_FALSE(parse_ik_status("done"));
   EXPECT_EQ(to_string(IkStatus::kReachedClosest), "reached_closest");
 }
 

@@ -16,17 +16,13 @@
 /// Joint limits always hold: each step is limit-aware (a DOF on a bound that the step would push
 /// past is frozen and the step re-solved) and the pose is clamped after it. Every solve is
 /// deterministic for a given seed, never returns NaN, and reports how it ended.
-#include <chrono>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string_view>
-#include <vector>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
-#include <Eigen/SVD>
-
+#include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
 #include "kinema/skeleton/skeleton.hpp"
 
@@ -59,7 +55,8 @@ enum class IkStatus {
   kBudgetExhausted,  ///< Iterations or time ran out while still improving.
 };
 
-/// Options of a solve; every field has a default.
+/// Options of a solve; every field has a default. validate() says whether a set of options fits
+/// a skeleton; solve_ik takes that as a precondition.
 struct IkOptions {
   IkMethod method = IkMethod::kLevenbergMarquardt;
   /// When valid, only joints on the path from `root` (included) to each effector move (nothing
@@ -68,31 +65,37 @@ struct IkOptions {
   skeleton::JointId root{};
   /// Explicit movable DOFs (velocity indices); when not empty it replaces `root`.
   std::span<const int> active_dofs{};
-  double position_tolerance = 1e-6;     ///< Metres.
-  double orientation_tolerance = 1e-6;  ///< Radians.
-  int max_iterations = 1000;            ///< Over all restarts.
+  double position_tolerance_m = 1e-6;       ///< Metres (skeleton units), ≥ 0.
+  double orientation_tolerance_rad = 1e-6;  ///< Radians, ≥ 0.
+  int max_iterations = 1000;                ///< Over all restarts, ≥ 0.
   /// Iterations before an attempt that has not converged restarts from a random pose; 0 picks
   /// 60 for pinv, dls, sdls and lm and no cap for transpose, ccd and fabrik (which restart only
   /// when they stall: less than 0.1 % progress in 10 iterations).
   int iterations_per_attempt = 0;
-  int max_restarts = 40;
+  int max_restarts = 40;  ///< ≥ 0.
   /// Wall-clock budget in seconds (0: none).
   double max_seconds = 0.0;
   std::uint64_t seed = 1;
-  /// Largest step norm per iteration (radians/metres) for pinv, dls, transpose and the
+  /// Largest step norm per iteration (radians/metres, > 0) for pinv, dls, transpose and the
   /// γ_max of sdls.
   double max_step = 0.7853981633974483;
-  /// Base damping of dls (λ) and the starting λ of Levenberg–Marquardt (relative).
+  /// Base damping of dls (λ) and the starting λ of Levenberg–Marquardt (relative, ≥ 0).
   double damping = 1e-3;
   /// Null-space goals (pinv, dls, sdls, lm): pull towards `rest_pose` (position_count() values)
   /// and away from the middle-out of the limits; moves only where the targets leave freedom.
   std::span<const double> rest_pose{};
-  double rest_weight = 0.0;
-  double limit_avoidance_weight = 0.0;
-  /// Animation: when not empty (dof_count() entries, radians/metres), each scalar DOF stays within
-  /// ± max_change of the start pose (a joint velocity bound of max_change per frame). Ball and
-  /// free joints are not bounded by it.
+  double rest_weight = 0.0;             ///< ≥ 0.
+  double limit_avoidance_weight = 0.0;  ///< ≥ 0.
+  /// Animation: when not empty (dof_count() entries, radians/metres, each ≥ 0), each scalar DOF
+  /// stays within ± max_change of the start pose (a joint velocity bound of max_change per frame).
+  /// Ball and free joints are not bounded by it.
   std::span<const double> max_change{};
+
+  /// Checks the options against `skeleton`: finite, non-negative tolerances, weights, damping and
+  /// time budget; a positive finite max_step; non-negative iteration and restart counts;
+  /// active_dofs within dof_count(); rest_pose empty or position_count() finite values;
+  /// max_change empty or dof_count() values ≥ 0. Fails with kInvalidArgument naming the field.
+  [[nodiscard]] core::Result<void> validate(const skeleton::Skeleton& skeleton) const;
 };
 
 /// The outcome of a solve.
@@ -100,53 +103,71 @@ struct IkResult {
   IkStatus status = IkStatus::kBudgetExhausted;
   int iterations = 0;  ///< Over all attempts.
   int restarts = 0;
-  double position_error = 0.0;     ///< Largest over the targets, metres.
-  double orientation_error = 0.0;  ///< Largest over the targets, radians.
+  double position_error_m = 0.0;       ///< Largest over the targets, metres (skeleton units).
+  double orientation_error_rad = 0.0;  ///< Largest over the targets, radians.
   /// The target Jacobian is rank-deficient at the final pose (tested for unconverged solves;
   /// false for converged ones).
   bool singular = false;
 };
 
-/// Memory of a solve, sized on first use and reused: passing the same scratch to successive
-/// solves of the same skeleton and target layout makes their iterations allocation-free (one
+namespace detail {
+struct IkBuffers;  // src/ik/solver.hpp
+}  // namespace detail
+
+/// The memory of iterative solves on one skeleton (the convention of docs/architecture.md, "API
+/// shape": opaque, sized from the model, made by make_ik_scratch). Reusing it across solves of
+/// that skeleton with the same target layout (the count of position and orientation targets and
+/// the movable DOFs) makes every iteration and every solve after the first allocation-free (one
 /// priority level; FABRIK's per-attempt chain buffers and strict multi-level SVDs of different
-/// sizes still allocate).
-struct IkScratch {
-  std::vector<math::RigidTransform> world;
-  std::vector<double> q, best, trial, start, step, lower, upper;
-  std::vector<int> dofs, position_of_dof;
-  std::vector<std::uint8_t> frozen;
-  Eigen::MatrixXd jacobian, jacobian_trial, normal, projector, work;
-  Eigen::VectorXd error, error_trial, weights, delta, gradient, rhs;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> block;
-  Eigen::MatrixXd level_jacobian, projected;
-  Eigen::VectorXd level_error, u_error, scaled, part, goal, temp, candidate, alternative;
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd;
-  Eigen::LLT<Eigen::MatrixXd> llt;
+/// sizes still allocate). Move-only; one scratch per thread.
+class IkScratch {
+ public:
+  IkScratch(IkScratch&&) noexcept;
+  IkScratch& operator=(IkScratch&&) noexcept;
+  IkScratch(const IkScratch&) = delete;
+  IkScratch& operator=(const IkScratch&) = delete;
+  ~IkScratch();
+
+ private:
+  explicit IkScratch(std::unique_ptr<detail::IkBuffers> buffers) noexcept;
+  friend IkScratch make_ik_scratch(const skeleton::Skeleton& skeleton);
+  friend IkResult solve_ik(const skeleton::Skeleton& skeleton, std::span<const IkTarget> targets,
+                           std::span<double> q, const IkOptions& options, IkScratch& scratch);
+  std::unique_ptr<detail::IkBuffers> buffers_;
 };
+
+/// A scratch for solves on `skeleton`: its per-joint and per-DOF buffers allocated now, the
+/// Jacobian-sized ones on the first solve of a target layout. Cost: O(joints + DOFs) memory.
+[[nodiscard]] IkScratch make_ik_scratch(const skeleton::Skeleton& skeleton);
 
 /// Solves for q (in: the start pose, also the warm start in animation; out: the best pose found,
 /// within limits). Preconditions (KINEMA_ASSERT): q.size() == position_count(), every effector a
-/// valid joint, weights finite and ≥ 0, rest_pose empty or position_count(), max_change empty or
-/// dof_count(). Non-finite target values give kSingular and leave q unchanged.
+/// valid joint, weights finite and ≥ 0, options.validate(skeleton) succeeds, `scratch` made by
+/// make_ik_scratch for this skeleton (or one with the same joint, value and DOF counts).
+/// Non-finite target values give kSingular and leave q unchanged.
 /// Cost per iteration: one forward kinematics and one Jacobian (O(joints + targets · DOFs)) plus a
 /// dense solve in the active DOFs (O(n³) for SVD-based methods).
 IkResult solve_ik(const skeleton::Skeleton& skeleton, std::span<const IkTarget> targets,
-                  std::span<double> q, const IkOptions& options = {}, IkScratch* scratch = nullptr);
+                  std::span<double> q, const IkOptions& options, IkScratch& scratch);
+/// The same with a scratch of its own (allocates on every call: pass a scratch in loops).
+IkResult solve_ik(const skeleton::Skeleton& skeleton, std::span<const IkTarget> targets,
+                  std::span<double> q, const IkOptions& options = {});
 
 /// Position and orientation error of one target at pose world transforms `world`.
 struct TargetError {
-  double position = 0.0;     ///< Metres (0 without a position target).
-  double orientation = 0.0;  ///< Radians (0 without an orientation target).
+  double position_m = 0.0;       ///< Metres (0 without a position target).
+  double orientation_rad = 0.0;  ///< Radians (0 without an orientation target).
 };
 [[nodiscard]] TargetError target_error(std::span<const math::RigidTransform> world,
                                        const IkTarget& target);
 
 /// "converged", "reached_closest", "singular", "budget_exhausted".
 [[nodiscard]] std::string_view to_string(IkStatus status) noexcept;
+/// The inverse of to_string(IkStatus); fails with kParse listing the names.
+[[nodiscard]] core::Result<IkStatus> parse_ik_status(std::string_view name);
 /// "transpose", "pinv", "dls", "sdls", "lm", "ccd", "fabrik".
 [[nodiscard]] std::string_view to_string(IkMethod method) noexcept;
-/// The inverse of to_string(IkMethod); nullopt for another name.
-[[nodiscard]] std::optional<IkMethod> method_from_string(std::string_view name) noexcept;
+/// The inverse of to_string(IkMethod); fails with kParse listing the names.
+[[nodiscard]] core::Result<IkMethod> parse_ik_method(std::string_view name);
 
 }  // namespace kinema::ik

@@ -27,7 +27,7 @@ struct WorkspaceOptions {
   /// Iteration budget of each dextrous IK check (Levenberg–Marquardt with restarts).
   int dextrous_iterations = 200;
   /// Position and orientation tolerance of a dextrous check: a quarter voxel and 1e-3 rad.
-  double orientation_tolerance = 1e-3;
+  double orientation_tolerance_rad = 1e-3;
 };
 
 struct Workspace {
