@@ -149,11 +149,11 @@ void rotation_clip_31(benchmark::State& state) {
     d.tracks.back().name = "joint" + std::to_string(j) + ".rotation";
   }
   const kinema::curve::Clip clip = kinema::curve::Clip::build(d).value();
-  std::vector<kinema::curve::SegmentCursor> cursors(clip.tracks().size());
+  kinema::curve::ClipScratch scratch = kinema::curve::make_clip_scratch(clip);
   std::vector<double> pose(clip.layout().size());
   double t = 0.0;
   for (auto _ : state) {
-    clip.evaluate(t, pose, cursors);
+    clip.evaluate(t, pose, scratch);
     benchmark::DoNotOptimize(pose.data());
     t += 1.0 / 120.0;
     if (t > clip.duration()) t = 0.0;

@@ -69,10 +69,10 @@ int run_sample(const SampleOptions& options, const CommandContext& context) {
     return kExitUsage;
   }
   std::vector<double> values(clip->layout().size());
-  std::vector<curve::SegmentCursor> cursors(clip->tracks().size());
+  curve::ClipScratch scratch = curve::make_clip_scratch(*clip);
   LineWriter output(context.out);
   for (double t : *times) {
-    clip->evaluate(t, values, cursors);
+    clip->evaluate(t, values, scratch);
     output.line(io::format_sample(*clip, t, values));
   }
   return kExitOk;

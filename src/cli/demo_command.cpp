@@ -90,7 +90,7 @@ void demo_clips(std::ostream& out) {
                                           .blend_in = 0.5,
                                           .mask = {"arm"}}});
   if (stack) {
-    curve::LayerScratch scratch = stack->make_scratch();
+    curve::LayerScratch scratch = curve::make_layer_scratch(*stack);
     std::vector<double> pose(stack->layout().size());
     out << "   t      arm angle (walk, then a wave fading in at 1 s)   hip height\n";
     for (double t : {0.1, 0.5, 1.2, 1.35, 1.5, 2.05}) {

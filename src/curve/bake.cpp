@@ -81,7 +81,7 @@ core::Result<std::vector<double>> bake_times(const BakeOptions& options, double 
 core::Result<Clip> bake(const Clip& clip, const BakeOptions& options) {
   auto times = bake_times(options, clip.duration(), clip.frame_rate());
   if (!times) return times.error();
-  std::vector<SegmentCursor> cursors(clip.tracks().size());
+  ClipScratch scratch = make_clip_scratch(clip);
   std::vector<ColorOptions> colors;
   for (const Track& t : clip.tracks()) {
     ColorOptions c = t.desc().color;
@@ -91,7 +91,7 @@ core::Result<Clip> bake(const Clip& clip, const BakeOptions& options) {
   const double rate = options.rate > 0.0 ? options.rate : clip.frame_rate();
   return bake_layout(
       clip.layout(), *times, clip.name(), rate, clip.duration(),
-      [&](double t, std::span<double> v) { clip.evaluate(t, v, cursors); }, colors);
+      [&](double t, std::span<double> v) { clip.evaluate(t, v, scratch); }, colors);
 }
 
 core::Result<Clip> bake(const LayerStack& stack, const BakeOptions& options) {
@@ -99,7 +99,7 @@ core::Result<Clip> bake(const LayerStack& stack, const BakeOptions& options) {
   for (const Layer& l : stack.layers()) duration = std::max(duration, l.clip->duration());
   auto times = bake_times(options, duration, 30.0);
   if (!times) return times.error();
-  LayerScratch scratch = stack.make_scratch();
+  LayerScratch scratch = make_layer_scratch(stack);
   std::vector<ColorOptions> colors(stack.layout().slots().size());
   for (std::size_t s = 0; s < colors.size(); ++s) {
     const PropertySlot& slot = stack.layout().slots()[s];

@@ -8,6 +8,7 @@
 
 #include "names.hpp"
 
+#include "kinema/core/assert.hpp"
 #include "kinema/math/interpolation.hpp"
 #include "kinema/math/quaternion.hpp"
 #include "kinema/math/swing_twist.hpp"
@@ -150,11 +151,19 @@ ClipDesc Clip::desc() const {
   return d;
 }
 
-void Clip::evaluate(double t, std::span<double> values,
-                    std::span<SegmentCursor> cursors) const noexcept {
+ClipScratch make_clip_scratch(const Clip& clip) {
+  ClipScratch scratch;
+  scratch.cursors_.resize(clip.tracks().size());
+  return scratch;
+}
+
+void Clip::evaluate(double t, std::span<double> values, ClipScratch& scratch) const noexcept {
+  const bool fits = scratch.cursors_.size() == tracks_.size();
+  KINEMA_ASSERT(fits, "Clip::evaluate: the scratch was made for another clip");
+  if (!fits) return;  // under a handler that returns: nothing is written
   const auto slots = layout_.slots();
   for (std::size_t i = 0; i < tracks_.size(); ++i) {
-    tracks_[i].evaluate(t, values.subspan(slots[i].offset, slots[i].width), cursors[i]);
+    tracks_[i].evaluate(t, values.subspan(slots[i].offset, slots[i].width), scratch.cursors_[i]);
   }
 }
 
@@ -288,17 +297,16 @@ core::Result<LayerStack> LayerStack::build(std::vector<Layer> layers) {
     stack.cursor_base_.push_back(cursors);
     cursors += tracks.size();
   }
+  stack.cursor_count_ = cursors;
   stack.layers_ = std::move(layers);
   stack.layout_ = PropertyLayout(std::move(slots));
   return stack;
 }
 
-LayerScratch LayerStack::make_scratch() const {
+LayerScratch make_layer_scratch(const LayerStack& stack) {
   LayerScratch s;
-  s.value.resize(max_width_);
-  std::size_t total = 0;
-  for (const Layer& l : layers_) total += l.clip->tracks().size();
-  s.cursors.resize(total);
+  s.value_.resize(stack.max_width_);
+  s.cursors_.resize(stack.cursor_count_);
   return s;
 }
 
@@ -317,6 +325,9 @@ double LayerStack::weight(std::size_t index, double t) const noexcept {
 
 void LayerStack::evaluate(double t, std::span<double> values,
                           LayerScratch& scratch) const noexcept {
+  const bool fits = scratch.value_.size() == max_width_ && scratch.cursors_.size() == cursor_count_;
+  KINEMA_ASSERT(fits, "LayerStack::evaluate: the scratch was made for another stack");
+  if (!fits) return;  // under a handler that returns: nothing is written
   layout_.write_rest(values);
   const auto slots = layout_.slots();
   for (std::size_t l = 0; l < layers_.size(); ++l) {
@@ -327,8 +338,8 @@ void LayerStack::evaluate(double t, std::span<double> values,
     const auto tracks = layer.clip->tracks();
     for (const Binding& b : bindings_[l]) {
       const PropertySlot& slot = slots[b.slot];
-      const std::span<double> value(scratch.value.data(), slot.width);
-      tracks[b.track].evaluate(clip_time, value, scratch.cursors[cursor_base_[l] + b.track]);
+      const std::span<double> value(scratch.value_.data(), slot.width);
+      tracks[b.track].evaluate(clip_time, value, scratch.cursors_[cursor_base_[l] + b.track]);
       blend_value(slot.type, layer.mode, w, value, values.subspan(slot.offset, slot.width));
     }
   }

@@ -3,11 +3,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "kinema_test/allocations.hpp"
 #include "kinema_test/matchers.hpp"
 
+#include "kinema/core/assert.hpp"
 #include "kinema/math/interpolation.hpp"
+
+KINEMA_TEST_COUNT_MALLOC()
 
 namespace kinema::curve {
 namespace {
@@ -54,8 +59,8 @@ TEST(Clip, EvaluatesEveryTrackIntoItsSlot) {
   EXPECT_EQ(arm->offset, 1u);
   EXPECT_EQ(clip->layout().find("LeftArm"), nullptr);
   std::vector<double> v(clip->layout().size());
-  std::vector<SegmentCursor> cursors(clip->tracks().size());
-  clip->evaluate(1.0, v, cursors);
+  ClipScratch scratch = make_clip_scratch(*clip);
+  clip->evaluate(1.0, v, scratch);
   EXPECT_NEAR(v[0], 0.0425, 1e-15);
   EXPECT_ROTATION_NEAR(Quat(v[1], v[2], v[3], v[4]), Quat(Eigen::AngleAxisd(0.25, Vec3::UnitZ())),
                        1e-14);
@@ -106,7 +111,7 @@ TEST(LayerStack, BlendModesFollowBlendersFormulas) {
   for (auto [mode, value] : expected) {
     const auto stack =
         LayerStack::build({{.clip = base}, {.clip = top, .mode = mode, .influence = 0.25}}).value();
-    LayerScratch scratch = stack.make_scratch();
+    LayerScratch scratch = make_layer_scratch(stack);
     double v = 0;
     stack.evaluate(0.0, {&v, 1}, scratch);
     EXPECT_DOUBLE_EQ(v, value) << to_string(mode);
@@ -124,7 +129,7 @@ TEST(LayerStack, RotationsSlerpOnReplaceAndComposeOnCombine) {
     const auto stack =
         LayerStack::build({{.clip = lower}, {.clip = upper, .mode = mode, .influence = 0.4}})
             .value();
-    LayerScratch scratch = stack.make_scratch();
+    LayerScratch scratch = make_layer_scratch(stack);
     double q[4];
     stack.evaluate(0.0, q, scratch);
     const Quat expected = mode == BlendMode::kReplace
@@ -148,7 +153,7 @@ TEST(LayerStack, FadesMasksAndTimeRemapping) {
             .blend_out = 2.0,
             .mask = {"arm"}};
   const auto stack = LayerStack::build({base, top}).value();
-  LayerScratch scratch = stack.make_scratch();
+  LayerScratch scratch = make_layer_scratch(stack);
   const auto at = [&](double t) {
     std::vector<double> v(stack.layout().size());
     stack.evaluate(t, v, scratch);
@@ -180,10 +185,55 @@ TEST(LayerStack, UntouchedTargetsKeepRestValues) {
       make_clip({linear_track("a.rotation", TrackType::kQuaternion, {{0, {0, 1, 0, 0}}}),
                  linear_track("a.normal", TrackType::kNormal, {{0, {1, 0, 0}}})});
   const auto stack = LayerStack::build({{.clip = rot, .influence = 0.0}}).value();
-  LayerScratch scratch = stack.make_scratch();
+  LayerScratch scratch = make_layer_scratch(stack);
   std::vector<double> v(stack.layout().size());
   stack.evaluate(0.0, v, scratch);
   EXPECT_EQ(v, (std::vector<double>{1, 0, 0, 0, 0, 0, 1}));
+}
+
+// The scratches of make_clip_scratch and make_layer_scratch: the same values as the searches
+// without one, no allocation while sampling, and a scratch of another model refused.
+TEST(Scratch, ClipAndLayerScratchesSampleWithoutAllocatingAndRefuseAnotherModel) {
+  const auto walk = make_clip(
+      {linear_track("hip.x", TrackType::kScalar, {{0, {0}}, {1, {1}}, {2, {0}}, {3, {2}}}),
+       linear_track("arm.rotation", TrackType::kQuaternion,
+                    {{0, {1, 0, 0, 0}},
+                     {1.5, quat_values(Quat(Eigen::AngleAxisd(1.0, Vec3::UnitZ())))},
+                     {3, {1, 0, 0, 0}}})});
+  const auto stack = LayerStack::build({{.clip = walk, .time = {.mode = PlaybackMode::kLoop}},
+                                        {.clip = walk, .mode = BlendMode::kAdd, .influence = 0.5}})
+                         .value();
+  ClipScratch clip_scratch = make_clip_scratch(*walk);
+  LayerScratch layer_scratch = make_layer_scratch(stack);
+  std::vector<double> with(walk->layout().size()), without(walk->layout().size());
+  std::vector<double> blended(stack.layout().size());
+  std::size_t mallocs = 0;
+  for (int frame = 0; frame < 200; ++frame) {
+    const double t = frame / 60.0;
+    mallocs += kinema::test::count_mallocs([&] {
+      walk->evaluate(t, with, clip_scratch);
+      stack.evaluate(t, blended, layer_scratch);
+    });
+    walk->evaluate(t, without);
+    EXPECT_EQ(with, without) << t;
+  }
+  EXPECT_EQ(mallocs, 0u);
+
+  // A scratch of another model trips the contract (here a recording handler: nothing written).
+  const auto other = make_clip({linear_track("x", TrackType::kScalar, {{0, {0}}})});
+  const auto other_stack = LayerStack::build({{.clip = other}}).value();
+  ClipScratch wrong_clip = make_clip_scratch(*other);
+  LayerScratch wrong_stack = make_layer_scratch(other_stack);
+  static int assertions = 0;
+  assertions = 0;
+  const auto previous = core::set_assertion_handler(
+      [](const core::AssertionSite&, std::string_view) { ++assertions; });
+  std::fill(with.begin(), with.end(), -7.0);
+  walk->evaluate(0.5, with, wrong_clip);
+  stack.evaluate(0.5, blended, wrong_stack);
+  core::set_assertion_handler(previous);
+  EXPECT_EQ(assertions, 2);
+  EXPECT_EQ(with, std::vector<double>(with.size(), -7.0));
 }
 
 TEST(BlendValue, NormalsStayUnitAndTransformsCompose) {

@@ -101,7 +101,7 @@ TEST(Bake, ClipsAndStacksKeepTheirValuesOnFrames) {
       LayerStack::build({{.clip = clip}, {.clip = clip, .mode = BlendMode::kAdd, .influence = 0.5}})
           .value();
   const Clip flat = bake(stack, {.rate = 10.0}).value();
-  LayerScratch scratch = stack.make_scratch();
+  LayerScratch scratch = make_layer_scratch(stack);
   for (double t : flat.tracks()[0].times()) {
     std::vector<double> expected(stack.layout().size()), got(stack.layout().size());
     stack.evaluate(t, expected, scratch);

@@ -60,6 +60,20 @@ struct ClipDesc {
   std::vector<TrackDesc> tracks{};
 };
 
+class Clip;
+
+/// Per-caller memory of Clip::evaluate: one segment cursor per track, so that sampling at
+/// increasing times costs O(1) per track (the scratch convention of docs/architecture.md, "API
+/// shape": opaque, sized from the model by make_clip_scratch). Reuse it every frame; one per
+/// thread.
+class ClipScratch {
+ private:
+  friend class Clip;
+  friend ClipScratch make_clip_scratch(const Clip& clip);
+  ClipScratch() = default;
+  std::vector<SegmentCursor> cursors_;
+};
+
 /// A validated, immutable clip.
 class Clip {
  public:
@@ -76,11 +90,12 @@ class Clip {
   /// The description it was built from (what write_clip_json writes).
   [[nodiscard]] ClipDesc desc() const;
 
-  /// Every track at clip time t (seconds) into `values` (layout().size() doubles), with one cursor
-  /// per track (`cursors.size() == tracks().size()`; preconditions). No allocation.
-  void evaluate(double t, std::span<double> values,
-                std::span<SegmentCursor> cursors) const noexcept;
-  /// The same without cursors (binary search per track).
+  /// Every track at clip time t (seconds) into `values` (layout().size() doubles; precondition),
+  /// resuming each track's key search where `scratch` left it. Precondition (KINEMA_ASSERT):
+  /// `scratch` made by make_clip_scratch for this clip (or one with as many tracks). No
+  /// allocation.
+  void evaluate(double t, std::span<double> values, ClipScratch& scratch) const noexcept;
+  /// The same without a scratch (binary search per track).
   void evaluate(double t, std::span<double> values) const noexcept;
 
  private:
@@ -141,10 +156,21 @@ struct Layer {
   std::vector<std::string> mask{};
 };
 
-/// Per-caller memory for LayerStack::evaluate (sized by make_scratch; reuse it every frame).
-struct LayerScratch {
-  std::vector<double> value;
-  std::vector<SegmentCursor> cursors;
+/// The scratch for evaluating `clip` (its tracks' cursors). Cost: one small allocation.
+[[nodiscard]] ClipScratch make_clip_scratch(const Clip& clip);
+
+class LayerStack;
+
+/// Per-caller memory of LayerStack::evaluate: one layer value and a cursor per track of every
+/// layer (the scratch convention of docs/architecture.md, "API shape"). Made by
+/// make_layer_scratch(stack); reuse it every frame; one per thread.
+class LayerScratch {
+ private:
+  friend class LayerStack;
+  friend LayerScratch make_layer_scratch(const LayerStack& stack);
+  LayerScratch() = default;
+  std::vector<double> value_;
+  std::vector<SegmentCursor> cursors_;
 };
 
 /// A validated stack of layers, bottom first.
@@ -158,16 +184,16 @@ class LayerStack {
   /// Union of every layer's targets, in order of first appearance.
   [[nodiscard]] const PropertyLayout& layout() const noexcept { return layout_; }
   [[nodiscard]] std::span<const Layer> layers() const noexcept { return layers_; }
-  [[nodiscard]] LayerScratch make_scratch() const;
 
   /// The blended value of every target at playing time t (seconds) into `values`
-  /// (layout().size()), starting from the rest values. No allocation with a scratch from
-  /// make_scratch().
+  /// (layout().size()), starting from the rest values. Precondition (KINEMA_ASSERT): `scratch`
+  /// made by make_layer_scratch for this stack. No allocation.
   void evaluate(double t, std::span<double> values, LayerScratch& scratch) const noexcept;
   /// Influence of layer i at time t (influence × fades; 0 outside the layer).
   [[nodiscard]] double weight(std::size_t layer, double t) const noexcept;
 
  private:
+  friend LayerScratch make_layer_scratch(const LayerStack& stack);
   LayerStack() = default;
   struct Binding {
     std::size_t track;  // index in the layer's clip
@@ -177,8 +203,12 @@ class LayerStack {
   std::vector<std::vector<Binding>> bindings_;  // per layer, masked
   std::vector<std::size_t> cursor_base_;        // per layer: first cursor in the scratch
   PropertyLayout layout_;
-  std::size_t max_width_ = 0;
+  std::size_t max_width_ = 0;     // the widest track: the scratch's layer value
+  std::size_t cursor_count_ = 0;  // tracks over all layers: the scratch's cursors
 };
+
+/// The scratch for evaluating `stack`, sized from it. Cost: two small allocations.
+[[nodiscard]] LayerScratch make_layer_scratch(const LayerStack& stack);
 
 /// Blends `layer` into `lower` (both `type`-valued, `lower.size()` doubles) with weight w by
 /// `mode` (see BlendMode). The primitive LayerStack uses, public for callers with their own
