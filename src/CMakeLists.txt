@@ -24,6 +24,8 @@ kinema_add_module(NAME curve
 
 kinema_add_module(NAME path
   SOURCES path/curve.cpp path/arc_length.cpp path/speed.cpp path/frames.cpp path/camera.cpp path/surface_mesh.cpp path/surface_path.cpp
+          path/surface_detail.cpp path/plane_slice.cpp path/surface_walk.cpp path/geodesic_corridor.cpp
+          path/geodesic.cpp
   DEPENDS curve
   PRIVATE_DEPENDS fmt::fmt)
 

@@ -95,16 +95,13 @@ int run_surface(const SurfaceOptions& options, const CommandContext& context) {
                 << (from ? options.to : options.from) << "'\n";
     return kExitUsage;
   }
-  path::SurfaceMethod method = path::SurfaceMethod::kGeodesic;
-  if (options.method == "plane") {
-    method = path::SurfaceMethod::kPlane;
-  } else if (options.method == "valley") {
-    method = path::SurfaceMethod::kValley;
-  } else if (options.method != "geodesic") {
+  const auto parsed = path::parse_surface_method(options.method);
+  if (!parsed) {
     context.err << who << "--method must be plane, valley or geodesic, got '" << options.method
                 << "'\n";
     return kExitUsage;
   }
+  const path::SurfaceMethod method = *parsed;
   const auto mesh = io::read_mesh(options.mesh);
   if (!mesh) {
     context.err << who << mesh.error().to_string() << '\n';

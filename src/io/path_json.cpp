@@ -231,14 +231,15 @@ core::Result<PathSpec> PathReader::spec(const json& j) const {
       if (f.contains("focal_length")) {
         KINEMA_GET(track,
                    keyed_track(f["focal_length"], p + "/focal_length", curve::TrackType::kScalar));
-        spec.camera.focal_length = std::move(*track);
+        spec.camera.focal_length_m = std::move(*track);
       }
       if (f.contains("up")) {
         KINEMA_GET(up, vec3(f["up"], p + "/up"));
         spec.camera.up = *up;
       }
-      for (auto [name, slot] : {std::pair{"tilt", &spec.camera.tilt},
-                                std::pair{"max_angular_speed", &spec.camera.max_angular_speed}}) {
+      for (auto [name, slot] :
+           {std::pair{"tilt", &spec.camera.tilt_rad},
+            std::pair{"max_angular_speed", &spec.camera.max_angular_speed_rad_s}}) {
         if (!f.contains(name)) continue;
         KINEMA_GET(x, number(f[name], p + "/" + name));
         *slot = *x;
@@ -304,7 +305,7 @@ core::Result<PathSpec> PathReader::spec(const json& j) const {
         }
         if (coi.contains("transition")) {
           KINEMA_GET(x, number(coi["transition"], q + "/transition"));
-          seq.transition = *x;
+          seq.transition_s = *x;
         }
         spec.camera.target = std::move(seq);
       } else {
@@ -326,15 +327,13 @@ core::Result<PathSpec> PathReader::spec(const json& j) const {
     if (auto e = only(b, "/banking", {"gain", "limit", "smoothing", "gravity"})) return *e;
     path::BankingOptions options;
     for (auto [name, slot] :
-         {std::pair{"gain", &options.gain}, std::pair{"limit", &options.limit},
+         {std::pair{"gain", &options.gain}, std::pair{"limit", &options.limit_rad},
           std::pair{"smoothing", &options.smoothing}, std::pair{"gravity", &options.gravity}}) {
       if (!b.contains(name)) continue;
       KINEMA_GET(x, number(b[name], std::string("/banking/") + name));
       *slot = *x;
     }
-    if (!(options.gravity > 0.0) || !(options.limit >= 0.0) || !(options.smoothing >= 0.0)) {
-      return fail("/banking", "gravity must be positive, limit and smoothing ≥ 0");
-    }
+    if (auto v = options.validate(); !v) return fail("/banking", v.error().message);
     spec.banking = options;
   }
   if (j.contains("speed")) {

@@ -27,7 +27,10 @@ Vec3 any_perpendicular(const Vec3& z) {
   return (helper - helper.dot(z) * z).normalized();
 }
 
-core::Result<void> check(const CameraOptions& o) {
+}  // namespace
+
+core::Result<void> CameraOptions::validate() const {
+  const CameraOptions& o = *this;
   if (const auto* object = std::get_if<CoiObject>(&o.target);
       object != nullptr && object->centre.type() != curve::TrackType::kVec3) {
     return core::invalid_argument("a moving centre of interest is a vec3 track");
@@ -43,27 +46,25 @@ core::Result<void> check(const CameraOptions& o) {
                       q->points.empty() ? 0 : q->points.size() - 1, q->switch_times.size()));
     }
     if (!std::is_sorted(q->switch_times.begin(), q->switch_times.end()) ||
-        !(q->transition >= 0.0)) {
+        !(q->transition_s >= 0.0)) {
       return core::invalid_argument("COI switch times must increase and the transition be ≥ 0");
     }
   }
-  if (o.focal_length && o.focal_length->type() != curve::TrackType::kScalar)
+  if (o.focal_length_m && o.focal_length_m->type() != curve::TrackType::kScalar)
     return core::invalid_argument("the focal length is a scalar track");
   if (!o.up.allFinite() || o.up.norm() == 0.0)
     return core::invalid_argument("the up vector must be finite and non-zero");
-  if (!(o.max_angular_speed > 0.0))
+  if (!(o.max_angular_speed_rad_s > 0.0))
     return core::invalid_argument("the angular speed limit must be positive");
   return core::ok();
 }
-
-}  // namespace
 
 core::Result<std::vector<CameraFrame>> camera_frames(const ArcLength& path,
                                                      std::span<const double> times,
                                                      const SpeedProfile& speed,
                                                      const CameraOptions& options) {
   if (auto v = validate(speed); !v) return v.error();
-  if (auto v = check(options); !v) return v.error();
+  if (auto v = options.validate(); !v) return v.error();
   const double length = path.total();
   std::vector<CameraFrame> out;
   out.reserve(times.size());
@@ -104,8 +105,8 @@ core::Result<std::vector<CameraFrame>> camera_frames(const ArcLength& path,
             while (k < target.switch_times.size() && c.t >= target.switch_times[k]) ++k;
             if (k == 0) return target.points[0];
             const double into = c.t - target.switch_times[k - 1];
-            if (target.transition <= 0.0 || into >= target.transition) return target.points[k];
-            const double e = 0.5 * (1.0 - std::cos(math::kPi * into / target.transition));
+            if (target.transition_s <= 0.0 || into >= target.transition_s) return target.points[k];
+            const double e = 0.5 * (1.0 - std::cos(math::kPi * into / target.transition_s));
             return Vec3(target.points[k - 1] + e * (target.points[k] - target.points[k - 1]));
           }
         },
@@ -133,24 +134,24 @@ core::Result<std::vector<CameraFrame>> camera_frames(const ArcLength& path,
     m.col(1) = y;
     m.col(2) = z;
     Quat q = Quat(m).normalized();
-    if (options.tilt != 0.0)
-      q = (q * Quat(Eigen::AngleAxisd(options.tilt, Vec3::UnitZ()))).normalized();
-    if (!out.empty() && std::isfinite(options.max_angular_speed)) {
+    if (options.tilt_rad != 0.0)
+      q = (q * Quat(Eigen::AngleAxisd(options.tilt_rad, Vec3::UnitZ()))).normalized();
+    if (!out.empty() && std::isfinite(options.max_angular_speed_rad_s)) {
       const Quat& previous = out.back().frame.rotation;
       const double angle = previous.angularDistance(q);
-      const double allowed = options.max_angular_speed * std::max(0.0, c.t - out.back().t);
+      const double allowed = options.max_angular_speed_rad_s * std::max(0.0, c.t - out.back().t);
       if (angle > allowed) {
         q = math::slerp(previous, q, allowed / angle);
         f.flags |= kFrameSpeedLimited;
       }
     }
     f.rotation = q;
-    if (options.focal_length) {
-      options.focal_length->evaluate(c.t, {&c.focal_length, 1});
+    if (options.focal_length_m) {
+      options.focal_length_m->evaluate(c.t, {&c.focal_length_m, 1});
     }
-    c.horizontal_fov = c.focal_length > 0.0
-                           ? 2.0 * std::atan(options.sensor_width / (2.0 * c.focal_length))
-                           : math::kPi;
+    c.horizontal_fov_rad = c.focal_length_m > 0.0
+                               ? 2.0 * std::atan(options.sensor_width_m / (2.0 * c.focal_length_m))
+                               : math::kPi;
     out.push_back(c);
   }
   return out;

@@ -252,6 +252,12 @@ FrameQuality measure_frames(std::span<const PathFrame> frames) {
 
 namespace kinema::path {
 
+core::Result<void> BankingOptions::validate() const {
+  if (!(gravity > 0.0) || !(limit_rad >= 0.0) || !(smoothing >= 0.0))
+    return core::invalid_argument("gravity must be positive, limit and smoothing ≥ 0");
+  return core::ok();
+}
+
 void bank_frames(const ArcLength& path, std::span<PathFrame> frames, std::span<const double> speeds,
                  const BankingOptions& options) {
   const std::size_t n = std::min(frames.size(), speeds.size());
@@ -263,11 +269,12 @@ void bank_frames(const ArcLength& path, std::span<PathFrame> frames, std::span<c
     const math::Vec3 t = p.d1 / speed;
     const math::Vec3 normal = p.d2 - p.d2.dot(t) * t;  // towards the centre of curvature
     if (!(normal.norm() > 1e-12 * p.d2.norm()) || normal.norm() == 0.0) continue;
-    const double angle = std::min(
-        options.limit, std::atan(frames[i].curvature * speeds[i] * speeds[i] / options.gravity));
+    const double angle = std::min(options.limit_rad, std::atan(frames[i].curvature * speeds[i] *
+                                                               speeds[i] / options.gravity));
     // Lean the body's up (y) towards the centre: a roll about +z turns y towards −x.
     const double side = normal.dot(axis(frames[i].rotation, 0));
-    roll[i] = std::clamp(-options.gain * std::copysign(angle, side), -options.limit, options.limit);
+    roll[i] = std::clamp(-options.gain * std::copysign(angle, side), -options.limit_rad,
+                         options.limit_rad);
   }
   if (options.smoothing > 0.0 && n > 1) {
     // Forward then backward exponential filter over arc length: smooth without lag.

@@ -42,7 +42,7 @@ TEST(PathJson, KeyedTracksForObjectCoiFocalLengthAndSpeed) {
   ASSERT_TRUE(spec.has_value()) << spec.error().to_string();
   EXPECT_DOUBLE_EQ(spec->duration, 4.0);  // the speed track's last key
   ASSERT_TRUE(std::holds_alternative<path::CoiObject>(spec->camera.target));
-  ASSERT_TRUE(spec->camera.focal_length.has_value());
+  ASSERT_TRUE(spec->camera.focal_length_m.has_value());
   ASSERT_TRUE(std::holds_alternative<path::KeyedDistance>(spec->speed));
   // The camera keeps pace with the object beside it: at every sample it looks along +y.
   const auto frames = sample_frames(*spec, 9).value();

@@ -31,6 +31,27 @@ std::vector<double> times(double duration, std::size_t n) {
 
 Vec3 axis(const CameraFrame& c, int i) { return c.frame.rotation.toRotationMatrix().col(i); }
 
+TEST(Camera, OptionsValidateAndCameraFramesRefuseWhatValidateRefuses) {
+  EXPECT_TRUE(CameraOptions{}.validate());
+  const std::vector<CameraOptions> bad{
+      {.target = CoiBarycentre{.count = 0}},
+      {.target = CoiBarycentre{.spacing = 0.0}},
+      {.target = CoiSequence{.points = {{0, 0, 0}, {1, 0, 0}}}},
+      {.target = CoiSequence{.points = {{0, 0, 0}}, .transition_s = -1.0}},
+      {.up = Vec3::Zero()},
+      {.max_angular_speed_rad_s = 0.0},
+  };
+  const ArcLength path = line_path();
+  for (const CameraOptions& options : bad) {
+    const auto valid = options.validate();
+    ASSERT_FALSE(valid);
+    EXPECT_EQ(valid.error().code, core::ErrorCode::kInvalidArgument);
+    const auto frames = camera_frames(path, times(1.0, 3), ConstantSpeed{}, options);
+    ASSERT_FALSE(frames);
+    EXPECT_EQ(frames.error().message, valid.error().message);
+  }
+}
+
 TEST(Camera, AimsAtAFixedPointWithWorldUp) {
   const ArcLength path = line_path();
   const Vec3 target(3, 0, 0);
@@ -42,7 +63,7 @@ TEST(Camera, AimsAtAFixedPointWithWorldUp) {
     EXPECT_GT(axis(c, 1).z(), 0.0);                                         // up is up
     EXPECT_NEAR(axis(c, 0).cross(axis(c, 1)).dot(axis(c, 2)), 1.0, 1e-12);  // right-handed
     EXPECT_EQ(c.frame.flags, 0u);
-    EXPECT_NEAR(c.horizontal_fov, 2 * std::atan(0.036 / 0.1), 1e-12);
+    EXPECT_NEAR(c.horizontal_fov_rad, 2 * std::atan(0.036 / 0.1), 1e-12);
   }
   EXPECT_VECTOR_NEAR(frames.back().frame.position, Vec3(0, 5, 1), 1e-12);
 }
@@ -97,7 +118,7 @@ TEST(Camera, SeparateCoiAndUpCurves) {
 TEST(Camera, SequencesEaseBetweenFixedPoints) {
   const ArcLength path = line_path();
   const CoiSequence seq{
-      .points = {{5, 0, 1}, {-5, 0, 1}}, .switch_times = {1.0}, .transition = 0.5};
+      .points = {{5, 0, 1}, {-5, 0, 1}}, .switch_times = {1.0}, .transition_s = 0.5};
   const std::vector<double> t{0.9, 1.0, 1.25, 1.5, 2.0};
   const auto frames = camera_frames(path, t, ConstantSpeed{.duration = 2}, {.target = seq}).value();
   EXPECT_VECTOR_NEAR(frames[0].centre_of_interest, Vec3(5, 0, 1), 1e-15);
@@ -121,9 +142,9 @@ TEST(Camera, AngularSpeedLimitAndTiltAndFocalTrack) {
   focal.keys[1].time = 2, focal.keys[1].value = {0.085};
   CameraOptions options{.target = CoiFixed{Vec3::Zero()}};
   const auto free = camera_frames(path, t, ConstantSpeed{.duration = 2}, options).value();
-  options.max_angular_speed = 2.0;
-  options.tilt = 0.1;
-  options.focal_length = curve::Track::build(focal).value();
+  options.max_angular_speed_rad_s = 2.0;
+  options.tilt_rad = 0.1;
+  options.focal_length_m = curve::Track::build(focal).value();
   const auto limited = camera_frames(path, t, ConstantSpeed{.duration = 2}, options).value();
   double fastest_free = 0.0, fastest_limited = 0.0;
   bool flagged = false;
@@ -139,7 +160,7 @@ TEST(Camera, AngularSpeedLimitAndTiltAndFocalTrack) {
   EXPECT_GT(fastest_free, 10.0);
   EXPECT_LE(fastest_limited, 2.0 + 1e-9);
   EXPECT_TRUE(flagged);
-  EXPECT_NEAR(limited[100].focal_length, 0.06, 1e-12);
+  EXPECT_NEAR(limited[100].focal_length_m, 0.06, 1e-12);
   // Tilt: the first frame (not yet limited) is the untilted one rolled by 0.1 about the view.
   EXPECT_NEAR(free[0].frame.rotation.angularDistance(limited[0].frame.rotation), 0.1, 1e-12);
 }

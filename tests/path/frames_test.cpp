@@ -229,9 +229,13 @@ TEST(Banking, LeansIntoTheTurnByTheCoordinatedTurnAngle) {
                          1e-12);  // still forward
     }
   }
+  EXPECT_TRUE(BankingOptions{}.validate());
+  EXPECT_FALSE((BankingOptions{.gravity = 0.0}).validate());
+  EXPECT_FALSE((BankingOptions{.limit_rad = -0.1}).validate());
+  EXPECT_FALSE((BankingOptions{.smoothing = -1.0}).validate());
   // The limit caps it; smoothing spreads the step where the turn reverses.
   auto capped = rotation_minimising_frames(a, s, {.initial_up = math::Vec3::UnitZ()});
-  bank_frames(a, capped, std::vector<double>(s.size(), 100.0), {.limit = 0.2});
+  bank_frames(a, capped, std::vector<double>(s.size(), 100.0), {.limit_rad = 0.2});
   EXPECT_NEAR(std::acos(axis(capped[5], 1).dot(math::Vec3::UnitZ())), 0.2, 1e-9);
   const ArcLength s_path = ArcLength::build(two_circles(5.0)).value();
   const auto ss = uniform_s(s_path, 200);

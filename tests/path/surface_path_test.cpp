@@ -131,6 +131,37 @@ TEST(SurfacePath, RefusesEndPointsBeyondTheSpanOfAMesh) {
   EXPECT_TRUE(geodesic_path(m, near, Vec3(1e12, 0, 0)).has_value());
 }
 
+TEST(SurfacePath, OptionsValidateTheirRangesAndTheMethodsRefuseWhatTheyRefuse) {
+  EXPECT_TRUE(ValleyOptions{}.validate());
+  EXPECT_TRUE(GeodesicOptions{}.validate());
+  const SurfaceMesh m = icosphere(1);
+  const Vec3 a(0, 0, 1), b(1, 0, 0);
+  for (const ValleyOptions& bad :
+       {ValleyOptions{.step_m = -1.0}, ValleyOptions{.downhill_weight = -0.1},
+        ValleyOptions{.up = Vec3::Zero()}, ValleyOptions{.max_steps = 0}}) {
+    ASSERT_FALSE(bad.validate());
+    EXPECT_EQ(bad.validate().error().code, core::ErrorCode::kInvalidArgument);
+    EXPECT_FALSE(valley_path(m, a, b, bad));
+  }
+  for (const GeodesicOptions& bad :
+       {GeodesicOptions{.max_rounds = -1}, GeodesicOptions{.max_bend_swaps = -1},
+        GeodesicOptions{.steiner_points = 0}}) {
+    ASSERT_FALSE(bad.validate());
+    const auto p = geodesic_path(m, a, b, bad);
+    ASSERT_FALSE(p);
+    EXPECT_EQ(p.error().code, core::ErrorCode::kInvalidArgument);
+  }
+}
+
+TEST(SurfacePath, MethodNamesRoundTrip) {
+  for (SurfaceMethod method :
+       {SurfaceMethod::kPlane, SurfaceMethod::kValley, SurfaceMethod::kGeodesic})
+    EXPECT_EQ(parse_surface_method(to_string(method)).value(), method);
+  const auto unknown = parse_surface_method("straight");
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error().code, core::ErrorCode::kParse);
+}
+
 TEST(SurfaceMesh, AdjacencyFansAndNormalsOnAClosedSphere) {
   const SurfaceMesh m = icosphere(2);
   for (int f = 0; f < m.face_count(); ++f) {

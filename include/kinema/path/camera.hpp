@@ -41,11 +41,11 @@ struct CoiCurves {
   std::optional<ArcLength> up{};
 };
 /// (f) Fixed COIs in turn: points[k] from switch_times[k−1] (or the start); each switch eases
-/// (sine in-out) from the previous COI over `transition` seconds.
+/// (sine in-out) from the previous COI over `transition_s` seconds.
 struct CoiSequence {
   std::vector<math::Vec3> points{};
   std::vector<double> switch_times{};  ///< points.size() − 1 increasing times (seconds)
-  double transition = 1.0;
+  double transition_s = 1.0;           ///< ≥ 0.
 };
 
 using CoiTarget =
@@ -54,28 +54,34 @@ using CoiTarget =
 struct CameraOptions {
   CoiTarget target = CoiFixed{};
   math::Vec3 up = math::Vec3::UnitZ();  ///< World up by default, or any user up vector.
-  double tilt = 0.0;                    ///< Roll about the view axis after aiming (radians).
-  /// Largest turn rate (rad/s); the camera lags behind its aim where it would turn faster (tames
-  /// the fly-near effect). Infinity: no limit.
-  double max_angular_speed = std::numeric_limits<double>::infinity();
-  std::optional<curve::Track> focal_length{};  ///< Scalar track (metres); 0.050 when absent.
-  double sensor_width = 0.036;                 ///< Metres (full frame), for the field of view.
+  double tilt_rad = 0.0;                ///< Roll about the view axis after aiming (radians).
+  /// Largest turn rate (rad/s, > 0); the camera lags behind its aim where it would turn faster
+  /// (tames the fly-near effect). Infinity: no limit.
+  double max_angular_speed_rad_s = std::numeric_limits<double>::infinity();
+  std::optional<curve::Track> focal_length_m{};  ///< Scalar track (metres); 0.050 when absent.
+  double sensor_width_m = 0.036;                 ///< Metres (full frame), for the field of view.
+
+  /// Checks the options: a vec3 object track, a positive barycentre count and spacing, a sequence
+  /// with one switch time fewer than points, increasing, and a transition ≥ 0, a scalar focal
+  /// length track, a finite non-zero up and a positive angular speed limit. Fails with
+  /// kInvalidArgument saying which.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 struct CameraFrame {
   double t = 0.0;  ///< Seconds.
   PathFrame frame;
   math::Vec3 centre_of_interest = math::Vec3::Zero();
-  double focal_length = 0.05;   ///< Metres.
-  double horizontal_fov = 0.0;  ///< Radians: 2 atan(sensor_width / (2 focal_length)).
+  double focal_length_m = 0.05;     ///< Metres.
+  double horizontal_fov_rad = 0.0;  ///< Radians: 2 atan(sensor_width / (2 focal_length)).
 };
 
 /// Camera frames at `times` (increasing, seconds): the camera moves along `path` by `speed`
 /// (arc length s(t)) and looks at the centre of interest. Degenerate cases never give NaN: a view
 /// parallel to up keeps the previous frame's up (the first frame takes any perpendicular), a COI
 /// at the camera keeps the previous view (the first frame looks along the path); both are flagged.
-/// Fails (kInvalidArgument) on a bad speed profile, a non-vec3 object track, a non-scalar focal
-/// track, a sequence whose times do not match its points, or a non-positive count or spacing.
+/// Fails (kInvalidArgument) on a bad speed profile (validate(speed)) or options
+/// (options.validate()).
 [[nodiscard]] core::Result<std::vector<CameraFrame>> camera_frames(const ArcLength& path,
                                                                    std::span<const double> times,
                                                                    const SpeedProfile& speed,

@@ -91,14 +91,18 @@ namespace kinema::path {
 /// takes, φ = gain · atan(κ v² / g), limited to ±limit and smoothed along the path.
 struct BankingOptions {
   double gain = 1.0;  ///< 1: lean into the turn as a banked aircraft; < 0: outwards.
-  double limit = math::radians(45.0);  ///< Largest roll (radians).
-  double smoothing =
-      0.0;  ///< Length constant (curve units) of a zero-phase exponential filter; 0: none.
-  double gravity = 9.81;  ///< g (curve units / s²).
+  double limit_rad = math::radians(45.0);  ///< Largest roll (radians, ≥ 0).
+  /// Length constant (curve units, ≥ 0) of a zero-phase exponential filter; 0: none.
+  double smoothing = 0.0;
+  double gravity = 9.81;  ///< g (curve units / s², > 0).
+
+  /// Checks gravity > 0 and limit_rad, smoothing ≥ 0; fails with kInvalidArgument.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// Rolls `frames` (of `path`) in place; `speeds` (curve units / s, one per frame) give v. A frame
-/// with no defined curvature direction is not rolled. Preconditions: sizes match.
+/// with no defined curvature direction is not rolled. Preconditions: sizes match. The options are
+/// used as given; BankingOptions::validate says whether they make sense (readers call it).
 void bank_frames(const ArcLength& path, std::span<PathFrame> frames, std::span<const double> speeds,
                  const BankingOptions& options = {});
 

@@ -37,6 +37,8 @@ enum class SurfaceMethod : std::uint8_t {
 
 /// "plane", "valley", "geodesic".
 [[nodiscard]] std::string_view to_string(SurfaceMethod method) noexcept;
+/// The inverse of to_string(SurfaceMethod); fails with kParse listing the names.
+[[nodiscard]] core::Result<SurfaceMethod> parse_surface_method(std::string_view name);
 
 struct SurfacePath {
   std::vector<SurfacePathPoint> points;  ///< From the (snapped) start to the (snapped) end.
@@ -60,8 +62,8 @@ struct PlaneSliceOptions {};
                                                          const PlaneSliceOptions& options = {});
 
 struct ValleyOptions {
-  /// Step length along the surface (m); 0 takes half the mean edge length.
-  double step = 0.0;
+  /// Step length along the surface (m, ≥ 0); 0 takes half the mean edge length.
+  double step_m = 0.0;
   /// Weight of the downhill direction against the direction to the goal (≥ 0). At each step the
   /// walk heads along g + k·D in the tangent plane: g the unit direction to the goal, D the
   /// downhill vector −(up − (up·n) n) (length sin of the slope). k < 1 keeps every step heading
@@ -69,15 +71,19 @@ struct ValleyOptions {
   double downhill_weight = 0.8;
   /// World up: what "downhill" means.
   math::Vec3 up = math::Vec3::UnitZ();
-  /// Steps before giving up.
+  /// Steps before giving up (≥ 1).
   int max_steps = 100000;
+
+  /// Checks step_m ≥ 0, downhill_weight ≥ 0, a finite non-zero up and max_steps ≥ 1; fails with
+  /// kInvalidArgument.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// Greedy valley following: walks straight on the surface (unfolding across edges) in steps, each
 /// step heading towards the goal and bent downhill by the steepest-descent direction; ends with a
 /// straight piece to B once B is within one step. Errors: kNumerical when the walk reaches a
-/// boundary or runs out of steps (the message says where it got to); kInvalidArgument for bad
-/// options.
+/// boundary or runs out of steps (the message says where it got to); kInvalidArgument for
+/// options that options.validate() refuses.
 [[nodiscard]] core::Result<SurfacePath> valley_path(const SurfaceMesh& mesh, const math::Vec3& from,
                                                     const math::Vec3& to,
                                                     const ValleyOptions& options = {});
@@ -91,6 +97,10 @@ struct GeodesicOptions {
   int max_bend_swaps = 64;
   /// Points inside each edge for the Steiner-graph search that seeds one of the corridors (≥ 1).
   int steiner_points = 3;
+
+  /// Checks max_rounds ≥ 0, max_bend_swaps ≥ 0 and steiner_points ≥ 1; fails with
+  /// kInvalidArgument.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// The shortest path on the mesh between the snapped points: a corridor of faces from a shortest
@@ -100,7 +110,8 @@ struct GeodesicOptions {
 /// angle is less than π the corridor is rerouted round the vertex's other side. The result is a
 /// locally shortest polyhedral geodesic (straight when unfolded, bending only at vertices where
 /// both sides measure at least π). Errors (kNumerical): the two points lie on disconnected pieces
-/// of the mesh, or the rounds run out.
+/// of the mesh, or the rounds run out; kInvalidArgument for options that options.validate()
+/// refuses.
 [[nodiscard]] core::Result<SurfacePath> geodesic_path(const SurfaceMesh& mesh,
                                                       const math::Vec3& from, const math::Vec3& to,
                                                       const GeodesicOptions& options = {});
