@@ -127,7 +127,7 @@ class Track {
   /// Value at time t starting the key search at `cursor` (updated): O(1) for sequential times.
   void evaluate(double t, std::span<double> out, SegmentCursor& cursor) const noexcept;
 
-  struct Impl;  // defined in track.cpp
+  struct Impl;  // defined in src/curve/track_impl.hpp
 
  private:
   Track() = default;
