@@ -96,13 +96,18 @@ int dof_count(const Articulation& articulation) noexcept {
   return position_count(articulation);
 }
 
-core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
+namespace {
+
+using NameIndex = std::map<std::string, std::size_t, std::less<>>;
+
+// Joint names to description indices, after checking each joint's own data.
+core::Result<NameIndex> index_joints(const SkeletonDesc& desc) {
   const std::size_t n = desc.joints.size();
   if (n == 0) return core::invalid_argument("a skeleton needs at least one joint");
   if (n > static_cast<std::size_t>(1) << 24) {
     return core::invalid_argument("a skeleton may have at most 16777216 joints");
   }
-  std::map<std::string, std::size_t, std::less<>> index;
+  NameIndex index;
   for (std::size_t i = 0; i < n; ++i) {
     const JointDesc& joint = desc.joints[i];
     if (joint.name.empty()) {
@@ -113,6 +118,14 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
     }
     KINEMA_TRY(validate_joint(joint));
   }
+  return index;
+}
+
+// The description indices in depth-first preorder, roots and children in description order;
+// fails on an unknown parent, a site as parent, or a cycle of parents.
+core::Result<std::vector<std::size_t>> depth_first_order(const SkeletonDesc& desc,
+                                                         const NameIndex& index) {
+  const std::size_t n = desc.joints.size();
   std::vector<std::vector<std::size_t>> children(n);
   std::vector<std::size_t> roots;
   for (std::size_t i = 0; i < n; ++i) {
@@ -132,7 +145,6 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
     }
     children[it->second].push_back(i);
   }
-  // Depth-first preorder, children in description order.
   std::vector<std::size_t> order;
   order.reserve(n);
   std::vector<std::size_t> stack;
@@ -151,13 +163,95 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
     return core::invalid_argument(fmt::format("{} is part of a cycle of parents (no root above it)",
                                               joint_label(desc.joints[lost])));
   }
+  return order;
+}
+
+// 0, 1, 2 for +x, +y, +z; 3, 4, 5 for −x, −y, −z; −1 for another axis.
+std::int8_t axis_code(const math::Vec3& axis) {
+  std::int8_t code = -1;
+  for (int a = 0; a < 3; ++a) {
+    if (axis == math::Vec3::Unit(a)) code = static_cast<std::int8_t>(a);
+    if (axis == -math::Vec3::Unit(a)) code = static_cast<std::int8_t>(a + 3);
+  }
+  return code;
+}
+
+// Joint k's entries of the kinematics layout (its offset, `kept`, already normalised).
+void lay_out_joint(const JointDesc& joint, const math::RigidTransform& kept, std::size_t k,
+                   Skeleton::Layout& L) {
+  L.kind[k] = static_cast<std::int32_t>(joint.articulation.index());
+  L.offset[k] = kept;
+  L.before_offset[k] = joint.placement == ArticulationPlacement::kBeforeOffset ? 1 : 0;
+  L.offset_is_translation[k] = kept.rotation.coeffs() == math::Quat::Identity().coeffs() ? 1 : 0;
+  L.channel_begin[k] = static_cast<std::int32_t>(L.channels.size());
+  L.revolute_axis.push_back(-1);
+  if (const auto* r = std::get_if<RevoluteJoint>(&joint.articulation)) {
+    L.axis[k] = r->axis.normalized();
+    L.revolute_axis.back() = axis_code(L.axis[k]);
+  }
+  if (const auto* p = std::get_if<PrismaticJoint>(&joint.articulation))
+    L.axis[k] = p->axis.normalized();
+  if (const auto* c = std::get_if<ChannelJoint>(&joint.articulation)) {
+    for (Channel ch : c->channels) {
+      ch.axis.normalize();
+      L.channels.push_back(ch);
+      L.channel_axis.push_back(axis_code(ch.axis));
+    }
+  }
+}
+
+// Depth of each joint (0 for a root); `parent` in preorder (parents first).
+std::vector<int> depths(const std::vector<std::int32_t>& parent) {
+  std::vector<int> depth(parent.size(), 0);
+  for (std::size_t k = 0; k < parent.size(); ++k)
+    depth[k] = parent[k] < 0 ? 0 : depth[static_cast<std::size_t>(parent[k])] + 1;
+  return depth;
+}
+
+// Joints by depth, stable: all roots, then all their children, … (Layout::breadth_first).
+std::vector<std::int32_t> breadth_first_order(const std::vector<std::int32_t>& parent) {
+  const std::size_t n = parent.size();
+  std::vector<std::int32_t> order_by_depth(n);
+  for (std::size_t k = 0; k < n; ++k) order_by_depth[k] = static_cast<std::int32_t>(k);
+  const std::vector<int> joint_depth = depths(parent);
+  std::stable_sort(
+      order_by_depth.begin(), order_by_depth.end(), [&](std::int32_t a, std::int32_t b) {
+        return joint_depth[static_cast<std::size_t>(a)] < joint_depth[static_cast<std::size_t>(b)];
+      });
+  return order_by_depth;
+}
+
+// Subtree ends: in preorder, a subtree ends where the next joint of lower or equal depth starts.
+std::vector<std::int32_t> subtree_ends(const std::vector<std::int32_t>& parent) {
+  const std::size_t n = parent.size();
+  std::vector<std::int32_t> end(n);
+  const std::vector<int> depth = depths(parent);
+  std::vector<std::size_t> open;
+  for (std::size_t k = 0; k <= n; ++k) {
+    const int d = k < n ? depth[k] : -1;
+    while (!open.empty() && depth[open.back()] >= d) {
+      end[open.back()] = static_cast<std::int32_t>(k);
+      open.pop_back();
+    }
+    if (k < n) open.push_back(k);
+  }
+  return end;
+}
+
+}  // namespace
+
+core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
+  const auto index = index_joints(desc);
+  if (!index) return index.error();
+  const auto order = depth_first_order(desc, *index);
+  if (!order) return order.error();
+  const std::size_t n = desc.joints.size();
   std::vector<std::int32_t> built_index(n);
-  for (std::size_t k = 0; k < n; ++k) built_index[order[k]] = static_cast<std::int32_t>(k);
+  for (std::size_t k = 0; k < n; ++k) built_index[(*order)[k]] = static_cast<std::int32_t>(k);
 
   Skeleton s;
   s.desc_.joints.reserve(n);
   s.parent_.resize(n);
-  s.subtree_end_.resize(n);
   s.position_begin_.resize(n + 1);
   s.dof_begin_.resize(n + 1);
   Layout& L = s.layout_;
@@ -170,44 +264,16 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
   int q_at = 0;
   int v_at = 0;
   for (std::size_t k = 0; k < n; ++k) {
-    const JointDesc& joint = desc.joints[order[k]];
+    const JointDesc& joint = desc.joints[(*order)[k]];
     s.desc_.joints.push_back(joint);
     JointDesc& kept = s.desc_.joints.back();
     kept.offset.rotation.normalize();
-    s.parent_[k] = joint.parent.empty() ? -1 : built_index[index.find(joint.parent)->second];
+    s.parent_[k] = joint.parent.empty() ? -1 : built_index[index->find(joint.parent)->second];
     s.position_begin_[k] = q_at;
     s.dof_begin_[k] = v_at;
     q_at += skeleton::position_count(joint.articulation);
     v_at += skeleton::dof_count(joint.articulation);
-    L.kind[k] = static_cast<std::int32_t>(joint.articulation.index());
-    L.offset[k] = kept.offset;
-    L.before_offset[k] = joint.placement == ArticulationPlacement::kBeforeOffset ? 1 : 0;
-    L.offset_is_translation[k] =
-        kept.offset.rotation.coeffs() == math::Quat::Identity().coeffs() ? 1 : 0;
-    L.channel_begin[k] = static_cast<std::int32_t>(L.channels.size());
-    L.revolute_axis.push_back(-1);
-    if (const auto* r = std::get_if<RevoluteJoint>(&joint.articulation)) {
-      L.axis[k] = r->axis.normalized();
-      for (int a = 0; a < 3; ++a) {
-        if (L.axis[k] == math::Vec3::Unit(a)) L.revolute_axis.back() = static_cast<std::int8_t>(a);
-        if (L.axis[k] == -math::Vec3::Unit(a))
-          L.revolute_axis.back() = static_cast<std::int8_t>(a + 3);
-      }
-    }
-    if (const auto* p = std::get_if<PrismaticJoint>(&joint.articulation))
-      L.axis[k] = p->axis.normalized();
-    if (const auto* c = std::get_if<ChannelJoint>(&joint.articulation)) {
-      for (Channel ch : c->channels) {
-        ch.axis.normalize();
-        L.channels.push_back(ch);
-        std::int8_t code = -1;
-        for (int a = 0; a < 3; ++a) {
-          if (ch.axis == math::Vec3::Unit(a)) code = static_cast<std::int8_t>(a);
-          if (ch.axis == -math::Vec3::Unit(a)) code = static_cast<std::int8_t>(a + 3);
-        }
-        L.channel_axis.push_back(code);
-      }
-    }
+    lay_out_joint(joint, kept.offset, k, L);
     const int dofs = skeleton::dof_count(joint.articulation);
     for (int d = 0; d < dofs; ++d) {
       s.dof_limits_.push_back(joint.limits.empty() ? DofLimit{}
@@ -218,36 +284,11 @@ core::Result<Skeleton> Skeleton::build(const SkeletonDesc& desc) {
   s.dof_begin_[n] = v_at;
   L.channel_begin[n] = static_cast<std::int32_t>(L.channels.size());
   L.parent = s.parent_;
-  L.breadth_first.resize(n);
-  {
-    std::vector<std::int32_t> order_by_depth(n);
-    for (std::size_t k = 0; k < n; ++k) order_by_depth[k] = static_cast<std::int32_t>(k);
-    std::vector<int> joint_depth(n, 0);
-    for (std::size_t k = 0; k < n; ++k)
-      joint_depth[k] =
-          s.parent_[k] < 0 ? 0 : joint_depth[static_cast<std::size_t>(s.parent_[k])] + 1;
-    std::stable_sort(order_by_depth.begin(), order_by_depth.end(),
-                     [&](std::int32_t a, std::int32_t b) {
-                       return joint_depth[static_cast<std::size_t>(a)] <
-                              joint_depth[static_cast<std::size_t>(b)];
-                     });
-    L.breadth_first = order_by_depth;
-  }
+  L.breadth_first = breadth_first_order(s.parent_);
   L.position_begin = s.position_begin_;
   s.position_count_ = static_cast<std::size_t>(q_at);
   s.dof_count_ = static_cast<std::size_t>(v_at);
-  // Subtree ends: in preorder, a subtree ends where the next joint of lower or equal depth starts.
-  std::vector<int> depth(n, 0);
-  for (std::size_t k = 0; k < n; ++k) depth[k] = s.parent_[k] < 0 ? 0 : depth[s.parent_[k]] + 1;
-  std::vector<std::size_t> open;
-  for (std::size_t k = 0; k <= n; ++k) {
-    const int d = k < n ? depth[k] : -1;
-    while (!open.empty() && depth[open.back()] >= d) {
-      s.subtree_end_[open.back()] = static_cast<std::int32_t>(k);
-      open.pop_back();
-    }
-    if (k < n) open.push_back(k);
-  }
+  s.subtree_end_ = subtree_ends(s.parent_);
   s.by_name_.reserve(n);
   for (std::size_t k = 0; k < n; ++k)
     s.by_name_.emplace_back(s.desc_.joints[k].name, static_cast<std::int32_t>(k));
