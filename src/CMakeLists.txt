@@ -81,7 +81,7 @@ find_package(toml11 3.7 REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(PNG REQUIRED)
 kinema_add_module(NAME io
-  SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh.cpp io/gltf.cpp io/urdf.cpp io/trc.cpp
+  SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh_read.cpp io/bvh_write.cpp io/gltf.cpp io/urdf.cpp io/trc.cpp
           io/rig.cpp io/observations.cpp io/calibration_input.cpp io/image.cpp io/take.cpp io/marker_set_json.cpp
   DEPENDS curve path skeleton mocap_camera mocap_studio
   PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2

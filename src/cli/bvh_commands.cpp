@@ -36,9 +36,8 @@ std::string channel_list(const skeleton::Skeleton& s, JointId j) {
 // --positions add|replace → read options; nullopt (after a one-line error) when neither.
 std::optional<io::BvhReadOptions> read_options(const std::string& positions, const char* who,
                                                const CommandContext& context) {
-  if (positions == "add") return io::BvhReadOptions{};
-  if (positions == "replace")
-    return io::BvhReadOptions{.position_channels = io::BvhPositionChannels::kReplaceOffset};
+  if (const auto mode = io::parse_bvh_position_channels(positions))
+    return io::BvhReadOptions{.position_channels = *mode};
   context.err << who << "--positions must be add or replace, got '" << positions << "'\n";
   return std::nullopt;
 }

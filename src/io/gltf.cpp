@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
+#include <span>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -127,17 +129,6 @@ std::vector<float> sampler_output(const std::vector<math::Vec4>& keys, int compo
   return out;
 }
 
-const char* interpolation_name(GltfInterpolation i) {
-  switch (i) {
-    case GltfInterpolation::kStep:
-      return "STEP";
-    case GltfInterpolation::kCubicSpline:
-      return "CUBICSPLINE";
-    default:
-      return "LINEAR";
-  }
-}
-
 // Appends a box from `a` to `b` (world) skinned to joint `joint`.
 void add_box(const math::Vec3& a, const math::Vec3& b, double width, std::uint16_t joint,
              std::vector<float>& positions, std::vector<float>& normals,
@@ -212,44 +203,60 @@ core::Result<GltfCamera> camera_from_path(const PathSpec& spec, double frame_tim
   return camera;
 }
 
-core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWriteOptions& options,
-                                    const std::string& bin_name) {
-  for (const GltfCamera& c : options.cameras) KINEMA_TRY(check_camera(c));
-  const skeleton::Skeleton& s = motion.skeleton;
-  const std::size_t n = s.joint_count();
-  if (n > 65535)
-    return core::make_error(ErrorCode::kUnsupported, "glTF export handles at most 65535 joints");
+namespace {
+
+// The glTF document under construction: the model and its one buffer.
+struct Document {
   tinygltf::Model model;
-  model.asset.version = "2.0";
-  model.asset.generator = "kinema";
-  Buffers buffers(model);
+  Buffers buffers{model};
 
-  // The Z-up wrapper: +Z → +Y is −90° about x.
-  const bool z_up = options.up == GltfSourceUp::kZ;
-  const math::RigidTransform wrap{
-      z_up ? math::Quat(std::sqrt(0.5), -std::sqrt(0.5), 0, 0) : math::Quat::Identity(),
-      math::Vec3::Zero()};
+  Document() {
+    model.asset.version = "2.0";
+    model.asset.generator = "kinema";
+  }
+  Document(const Document&) = delete;
+  Document& operator=(const Document&) = delete;
 
-  // Joint nodes with their rest local transforms.
-  const std::vector<double> rest = skeleton::rest_pose(s);
-  std::vector<math::RigidTransform> local(n), world(n);
-  skeleton::local_transforms(s, rest, local);
-  skeleton::local_to_world(s, local, world);
-  for (std::size_t k = 0; k < n; ++k) {
+  int add_node(tinygltf::Node node) {
+    model.nodes.push_back(std::move(node));
+    return static_cast<int>(model.nodes.size()) - 1;
+  }
+};
+
+// What the export refuses before writing anything: bad cameras, more joints than the figure's
+// 16-bit joint indices hold, camera times that float32 keys cannot keep apart.
+core::Result<void> check_export(const skeleton::Motion& motion, const GltfWriteOptions& options) {
+  for (const GltfCamera& c : options.cameras) KINEMA_TRY(check_camera(c));
+  if (motion.skeleton.joint_count() > 65535)
+    return core::make_error(ErrorCode::kUnsupported, "glTF export handles at most 65535 joints");
+  for (const GltfCamera& camera : options.cameras) {
+    for (std::size_t i = 1; i < camera.times.size(); ++i) {
+      if (!(static_cast<float>(camera.times[i]) > static_cast<float>(camera.times[i - 1]))) {
+        return core::invalid_argument(
+            fmt::format("camera '{}' has times closer than float precision", camera.name));
+      }
+    }
+  }
+  return core::ok();
+}
+
+// One node per joint with its rest local transform, children in the skeleton's order.
+void add_joint_nodes(Document& doc, const skeleton::Skeleton& s,
+                     std::span<const math::RigidTransform> local) {
+  for (std::size_t k = 0; k < s.joint_count(); ++k) {
     tinygltf::Node node;
     node.name = s.name(JointId{static_cast<int>(k)});
     set_trs(node, local[k]);
     for (const JointId c : s.children(JointId{static_cast<int>(k)}))
       node.children.push_back(c.value());
-    model.nodes.push_back(node);
+    doc.add_node(std::move(node));
   }
-  std::vector<int> scene_roots;
-  std::vector<int> top;  // nodes under the wrapper (or at the scene root)
-  for (const JointId r : s.roots()) top.push_back(r.value());
+}
 
-  // Cameras.
-  std::vector<int> camera_nodes;
-  for (const GltfCamera& c : options.cameras) {
+// A perspective camera and its node per camera; the nodes' indices.
+std::vector<int> add_camera_nodes(Document& doc, std::span<const GltfCamera> cameras) {
+  std::vector<int> nodes;
+  for (const GltfCamera& c : cameras) {
     tinygltf::Camera camera;
     camera.type = "perspective";
     camera.name = c.name;
@@ -257,144 +264,167 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
     camera.perspective.aspectRatio = c.aspect_ratio;
     camera.perspective.znear = c.znear;
     camera.perspective.zfar = c.zfar;
-    model.cameras.push_back(camera);
+    doc.model.cameras.push_back(camera);
     tinygltf::Node node;
     node.name = c.name;
-    node.camera = static_cast<int>(model.cameras.size()) - 1;
-    model.nodes.push_back(node);
-    camera_nodes.push_back(static_cast<int>(model.nodes.size()) - 1);
-    top.push_back(camera_nodes.back());
+    node.camera = static_cast<int>(doc.model.cameras.size()) - 1;
+    nodes.push_back(doc.add_node(std::move(node)));
   }
-  if (z_up) {
-    tinygltf::Node node;
-    node.name = "z_up_to_y_up";
-    set_trs(node, wrap);
-    node.children = top;
-    model.nodes.push_back(node);
-    scene_roots.push_back(static_cast<int>(model.nodes.size()) - 1);
-  } else {
-    scene_roots = top;
+  return nodes;
+}
+
+// The skinned box figure along the bones (world = the rest pose's world transforms, before the
+// Z-up `wrap`); its node's index, or nullopt when there is no bone to draw.
+std::optional<int> add_figure(Document& doc, const skeleton::Skeleton& s,
+                              std::span<const math::RigidTransform> world,
+                              const math::RigidTransform& wrap) {
+  const std::size_t n = s.joint_count();
+  math::Vec3 lo = world[0].translation, hi = world[0].translation;
+  for (const auto& w : world) {
+    lo = lo.cwiseMin(w.translation);
+    hi = hi.cwiseMax(w.translation);
+  }
+  const double height = std::max((hi - lo).maxCoeff(), 1e-6);
+  std::vector<float> positions, normals, weights;
+  std::vector<std::uint16_t> joints;
+  std::vector<std::uint32_t> indices;
+  for (std::size_t k = 0; k < n; ++k) {
+    const JointId p = s.parent(JointId{static_cast<int>(k)});
+    if (!p.valid()) continue;
+    const math::Vec3 a = wrap.apply(world[p.index()].translation);
+    const math::Vec3 b = wrap.apply(world[k].translation);
+    const double length = (b - a).norm();
+    if (length < 1e-6 * height) continue;
+    add_box(a, b, std::max(0.1 * length, 0.01 * height), static_cast<std::uint16_t>(p.value()),
+            positions, normals, joints, weights, indices);
+  }
+  if (indices.empty()) return std::nullopt;
+  Buffers& buffers = doc.buffers;
+  tinygltf::Primitive primitive;
+  primitive.mode = TINYGLTF_MODE_TRIANGLES;
+  primitive.attributes["POSITION"] =
+      buffers.floats(positions, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+  primitive.attributes["NORMAL"] = buffers.floats(normals, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+  primitive.attributes["JOINTS_0"] =
+      buffers.shorts(joints, TINYGLTF_TYPE_VEC4, TINYGLTF_TARGET_ARRAY_BUFFER);
+  primitive.attributes["WEIGHTS_0"] =
+      buffers.floats(weights, 4, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+  primitive.indices = buffers.indices(indices);
+  tinygltf::Material material;
+  material.name = "figure";
+  material.pbrMetallicRoughness.baseColorFactor = {0.8, 0.55, 0.3, 1.0};
+  material.pbrMetallicRoughness.metallicFactor = 0.0;
+  doc.model.materials.push_back(material);
+  primitive.material = 0;
+  tinygltf::Mesh mesh;
+  mesh.name = "figure";
+  mesh.primitives.push_back(primitive);
+  doc.model.meshes.push_back(mesh);
+  tinygltf::Skin skin;
+  skin.name = "skeleton";
+  std::vector<float> inverse_bind;
+  for (std::size_t k = 0; k < n; ++k) {
+    skin.joints.push_back(static_cast<int>(k));
+    const math::Mat4 m = (wrap * world[k]).inverse().matrix();
+    for (int c = 0; c < 4; ++c) {
+      for (int r = 0; r < 4; ++r)
+        inverse_bind.push_back(static_cast<float>(m(r, c)));  // column-major
+    }
+  }
+  if (s.roots().size() == 1) skin.skeleton = s.roots().front().value();
+  skin.inverseBindMatrices = buffers.floats(inverse_bind, 16, false);
+  doc.model.skins.push_back(skin);
+  tinygltf::Node node;
+  node.name = "figure";
+  node.mesh = 0;
+  node.skin = 0;
+  return doc.add_node(std::move(node));
+}
+
+// The one animation: a sampler and a channel per animated property.
+class AnimationWriter {
+ public:
+  AnimationWriter(Document& doc, GltfInterpolation interpolation)
+      : doc_(doc), interpolation_(interpolation) {
+    animation_.name = "motion";
   }
 
-  // The skinned figure.
-  if (options.figure && n > 0) {
-    math::Vec3 lo = world[0].translation, hi = world[0].translation;
-    for (const auto& w : world) {
-      lo = lo.cwiseMin(w.translation);
-      hi = hi.cwiseMax(w.translation);
-    }
-    const double height = std::max((hi - lo).maxCoeff(), 1e-6);
-    std::vector<float> positions, normals, weights;
-    std::vector<std::uint16_t> joints;
-    std::vector<std::uint32_t> indices;
-    for (std::size_t k = 0; k < n; ++k) {
-      const JointId p = s.parent(JointId{static_cast<int>(k)});
-      if (!p.valid()) continue;
-      const math::Vec3 a = wrap.apply(world[p.index()].translation);
-      const math::Vec3 b = wrap.apply(world[k].translation);
-      const double length = (b - a).norm();
-      if (length < 1e-6 * height) continue;
-      add_box(a, b, std::max(0.1 * length, 0.01 * height), static_cast<std::uint16_t>(p.value()),
-              positions, normals, joints, weights, indices);
-    }
-    if (!indices.empty()) {
-      tinygltf::Primitive primitive;
-      primitive.mode = TINYGLTF_MODE_TRIANGLES;
-      primitive.attributes["POSITION"] =
-          buffers.floats(positions, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
-      primitive.attributes["NORMAL"] =
-          buffers.floats(normals, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
-      primitive.attributes["JOINTS_0"] =
-          buffers.shorts(joints, TINYGLTF_TYPE_VEC4, TINYGLTF_TARGET_ARRAY_BUFFER);
-      primitive.attributes["WEIGHTS_0"] =
-          buffers.floats(weights, 4, false, TINYGLTF_TARGET_ARRAY_BUFFER);
-      primitive.indices = buffers.indices(indices);
-      tinygltf::Material material;
-      material.name = "figure";
-      material.pbrMetallicRoughness.baseColorFactor = {0.8, 0.55, 0.3, 1.0};
-      material.pbrMetallicRoughness.metallicFactor = 0.0;
-      model.materials.push_back(material);
-      primitive.material = 0;
-      tinygltf::Mesh mesh;
-      mesh.name = "figure";
-      mesh.primitives.push_back(primitive);
-      model.meshes.push_back(mesh);
-      tinygltf::Skin skin;
-      skin.name = "skeleton";
-      std::vector<float> inverse_bind;
-      for (std::size_t k = 0; k < n; ++k) {
-        skin.joints.push_back(static_cast<int>(k));
-        const math::Mat4 m = (wrap * world[k]).inverse().matrix();
-        for (int c = 0; c < 4; ++c) {
-          for (int r = 0; r < 4; ++r)
-            inverse_bind.push_back(static_cast<float>(m(r, c)));  // column-major
-        }
-      }
-      if (s.roots().size() == 1) skin.skeleton = s.roots().front().value();
-      skin.inverseBindMatrices = buffers.floats(inverse_bind, 16, false);
-      model.skins.push_back(skin);
-      tinygltf::Node node;
-      node.name = "figure";
-      node.mesh = 0;
-      node.skin = 0;
-      model.nodes.push_back(node);
-      scene_roots.push_back(static_cast<int>(model.nodes.size()) - 1);
-    }
-  }
+  // Key times (seconds) as the float input accessor.
+  int input(const std::vector<float>& times) { return doc_.buffers.floats(times, 1, true); }
 
-  // Animation of the joints.
-  tinygltf::Animation animation;
-  animation.name = "motion";
-  const auto add_track = [&](int node, const char* path, int input,
-                             const std::vector<math::Vec4>& keys, int components, double dt) {
+  // `keys` (3 or 4 components used) of node's `path` at the times of `input`, dt apart on average.
+  void add_track(int node, const char* path, int input, const std::vector<math::Vec4>& keys,
+                 int components, double dt) {
     tinygltf::AnimationSampler sampler;
     sampler.input = input;
-    sampler.interpolation = interpolation_name(options.interpolation);
-    sampler.output = buffers.floats(sampler_output(keys, components, options.interpolation, dt),
-                                    components, false);
-    animation.samplers.push_back(sampler);
+    sampler.interpolation = std::string(to_string(interpolation_));
+    sampler.output = doc_.buffers.floats(sampler_output(keys, components, interpolation_, dt),
+                                         components, false);
+    animation_.samplers.push_back(sampler);
     tinygltf::AnimationChannel channel;
-    channel.sampler = static_cast<int>(animation.samplers.size()) - 1;
+    channel.sampler = static_cast<int>(animation_.samplers.size()) - 1;
     channel.target_node = node;
     channel.target_path = path;
-    animation.channels.push_back(channel);
-  };
-  if (motion.frame_count > 0) {
-    std::vector<float> times;
-    for (std::size_t f = 0; f < motion.frame_count; ++f)
-      times.push_back(static_cast<float>(static_cast<double>(f) * motion.frame_time));
-    const int input = buffers.floats(times, 1, true);
-    std::vector<std::vector<math::Vec4>> translation(n), rotation(n);
-    std::vector<math::RigidTransform> frame_local(n);
-    for (std::size_t f = 0; f < motion.frame_count; ++f) {
-      skeleton::local_transforms(s, motion.frame(f), frame_local);
-      for (std::size_t k = 0; k < n; ++k) {
-        const auto& t = frame_local[k].translation;
-        math::Quat q = frame_local[k].rotation.normalized();
-        if (!rotation[k].empty() &&
-            math::Vec4(q.x(), q.y(), q.z(), q.w()).dot(rotation[k].back()) < 0)
-          q.coeffs() = -q.coeffs();
-        translation[k].emplace_back(t.x(), t.y(), t.z(), 0.0);
-        rotation[k].emplace_back(q.x(), q.y(), q.z(), q.w());
-      }
-    }
+    animation_.channels.push_back(channel);
+  }
+
+  // Adds the animation to the model unless nothing moves.
+  void finish() {
+    if (!animation_.channels.empty()) doc_.model.animations.push_back(animation_);
+  }
+
+ private:
+  Document& doc_;
+  GltfInterpolation interpolation_;
+  tinygltf::Animation animation_;
+};
+
+// Every articulated joint's translation and rotation that moves, at the motion's frame times.
+void add_joint_animation(AnimationWriter& animation, const skeleton::Motion& motion) {
+  if (motion.frame_count == 0) return;
+  const skeleton::Skeleton& s = motion.skeleton;
+  const std::size_t n = s.joint_count();
+  std::vector<float> times;
+  for (std::size_t f = 0; f < motion.frame_count; ++f)
+    times.push_back(static_cast<float>(static_cast<double>(f) * motion.frame_time));
+  const int input = animation.input(times);
+  std::vector<std::vector<math::Vec4>> translation(n), rotation(n);
+  std::vector<math::RigidTransform> frame_local(n);
+  for (std::size_t f = 0; f < motion.frame_count; ++f) {
+    skeleton::local_transforms(s, motion.frame(f), frame_local);
     for (std::size_t k = 0; k < n; ++k) {
-      const JointId j{static_cast<int>(k)};
-      if (s.position_count(j) == 0) continue;
-      const auto moves = [](const std::vector<math::Vec4>& keys) {
-        return std::any_of(keys.begin(), keys.end(), [&](const math::Vec4& v) {
-          return (v - keys.front()).cwiseAbs().maxCoeff() > 0.0;
-        });
-      };
-      if (moves(translation[k]))
-        add_track(static_cast<int>(k), "translation", input, translation[k], 3, motion.frame_time);
-      if (moves(rotation[k]))
-        add_track(static_cast<int>(k), "rotation", input, rotation[k], 4, motion.frame_time);
+      const auto& t = frame_local[k].translation;
+      math::Quat q = frame_local[k].rotation.normalized();
+      if (!rotation[k].empty() &&
+          math::Vec4(q.x(), q.y(), q.z(), q.w()).dot(rotation[k].back()) < 0)
+        q.coeffs() = -q.coeffs();
+      translation[k].emplace_back(t.x(), t.y(), t.z(), 0.0);
+      rotation[k].emplace_back(q.x(), q.y(), q.z(), q.w());
     }
   }
-  // Cameras: kinema looks along +z, glTF along −z: turn half a turn about y.
-  for (std::size_t c = 0; c < options.cameras.size(); ++c) {
-    const GltfCamera& camera = options.cameras[c];
+  for (std::size_t k = 0; k < n; ++k) {
+    const JointId j{static_cast<int>(k)};
+    if (s.position_count(j) == 0) continue;
+    const auto moves = [](const std::vector<math::Vec4>& keys) {
+      return std::any_of(keys.begin(), keys.end(), [&](const math::Vec4& v) {
+        return (v - keys.front()).cwiseAbs().maxCoeff() > 0.0;
+      });
+    };
+    if (moves(translation[k]))
+      animation.add_track(static_cast<int>(k), "translation", input, translation[k], 3,
+                          motion.frame_time);
+    if (moves(rotation[k]))
+      animation.add_track(static_cast<int>(k), "rotation", input, rotation[k], 4,
+                          motion.frame_time);
+  }
+}
+
+// Each camera's first pose on its node and, with more than one key, its animation. kinema looks
+// along +z, glTF along −z: the rotation turns half a turn about y.
+void add_camera_animation(Document& doc, AnimationWriter& animation,
+                          std::span<const GltfCamera> cameras, std::span<const int> nodes) {
+  for (std::size_t c = 0; c < cameras.size(); ++c) {
+    const GltfCamera& camera = cameras[c];
     std::vector<float> times;
     std::vector<math::Vec4> translation, rotation;
     const math::Quat flip(0, 0, 1, 0);
@@ -407,40 +437,31 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
       translation.emplace_back(w.translation.x(), w.translation.y(), w.translation.z(), 0.0);
       rotation.emplace_back(q.x(), q.y(), q.z(), q.w());
     }
-    set_trs(model.nodes[static_cast<std::size_t>(camera_nodes[c])],
+    set_trs(doc.model.nodes[static_cast<std::size_t>(nodes[c])],
             {math::Quat(rotation[0][3], rotation[0][0], rotation[0][1], rotation[0][2]),
              translation[0].head<3>()});
     if (times.size() > 1) {
-      for (std::size_t i = 1; i < times.size(); ++i) {
-        if (!(times[i] > times[i - 1])) {
-          return core::invalid_argument(
-              fmt::format("camera '{}' has times closer than float precision", camera.name));
-        }
-      }
-      const int input = buffers.floats(times, 1, true);
+      const int input = animation.input(times);
       const double dt =
           (camera.times.back() - camera.times.front()) / static_cast<double>(times.size() - 1);
-      add_track(camera_nodes[c], "translation", input, translation, 3, dt);
-      add_track(camera_nodes[c], "rotation", input, rotation, 4, dt);
+      animation.add_track(nodes[c], "translation", input, translation, 3, dt);
+      animation.add_track(nodes[c], "rotation", input, rotation, 4, dt);
     }
   }
-  if (!animation.channels.empty()) model.animations.push_back(animation);
+}
+
+// The .glb, or the .gltf JSON (its buffer pointed at `bin_name`) and the .bin.
+core::Result<GltfBytes> serialise(tinygltf::Model& model, bool binary,
+                                  const std::string& bin_name) {
   if (model.buffers[0].data.empty()) {
     model.buffers.clear();
-  } else if (!options.binary) {
+  } else if (!binary) {
     model.buffers[0].uri.clear();
   }
-
-  tinygltf::Scene scene;
-  scene.name = "kinema";
-  scene.nodes = scene_roots;
-  model.scenes.push_back(scene);
-  model.defaultScene = 0;
-
   tinygltf::TinyGLTF writer;
   std::ostringstream stream;
   GltfBytes bytes;
-  if (options.binary) {
+  if (binary) {
     if (!writer.WriteGltfSceneToStream(&model, stream, false, true)) {
       return core::make_error(ErrorCode::kIo, "tinygltf could not write the binary glTF");
     }
@@ -461,6 +482,81 @@ core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWr
   if (json.contains("buffers")) json["buffers"][0]["uri"] = bin_name;
   bytes.main = json.dump(1) + "\n";
   return bytes;
+}
+
+}  // namespace
+
+std::string_view to_string(GltfInterpolation interpolation) noexcept {
+  switch (interpolation) {
+    case GltfInterpolation::kStep:
+      return "STEP";
+    case GltfInterpolation::kCubicSpline:
+      return "CUBICSPLINE";
+    default:
+      return "LINEAR";
+  }
+}
+
+core::Result<GltfInterpolation> parse_gltf_interpolation(std::string_view name) {
+  for (const GltfInterpolation i :
+       {GltfInterpolation::kLinear, GltfInterpolation::kStep, GltfInterpolation::kCubicSpline}) {
+    if (to_string(i) == name) return i;
+  }
+  return core::parse_error(
+      fmt::format("unknown glTF interpolation '{}'; use one of LINEAR, STEP, CUBICSPLINE", name));
+}
+
+std::string_view to_string(GltfSourceUp up) noexcept { return up == GltfSourceUp::kZ ? "z" : "y"; }
+
+core::Result<GltfSourceUp> parse_gltf_source_up(std::string_view name) {
+  if (name == "y") return GltfSourceUp::kY;
+  if (name == "z") return GltfSourceUp::kZ;
+  return core::parse_error(fmt::format("unknown up axis '{}'; use one of y, z", name));
+}
+
+core::Result<GltfBytes> format_gltf(const skeleton::Motion& motion, const GltfWriteOptions& options,
+                                    const std::string& bin_name) {
+  KINEMA_TRY(check_export(motion, options));
+  const skeleton::Skeleton& s = motion.skeleton;
+  const std::size_t n = s.joint_count();
+  Document doc;
+  // The Z-up wrapper: +Z → +Y is −90° about x.
+  const bool z_up = options.up == GltfSourceUp::kZ;
+  const math::RigidTransform wrap{
+      z_up ? math::Quat(std::sqrt(0.5), -std::sqrt(0.5), 0, 0) : math::Quat::Identity(),
+      math::Vec3::Zero()};
+  const std::vector<double> rest = skeleton::rest_pose(s);
+  std::vector<math::RigidTransform> local(n), world(n);
+  skeleton::local_transforms(s, rest, local);
+  skeleton::local_to_world(s, local, world);
+  add_joint_nodes(doc, s, local);
+  std::vector<int> top;  // nodes under the wrapper (or at the scene root)
+  for (const JointId r : s.roots()) top.push_back(r.value());
+  const std::vector<int> camera_nodes = add_camera_nodes(doc, options.cameras);
+  top.insert(top.end(), camera_nodes.begin(), camera_nodes.end());
+  std::vector<int> scene_roots;
+  if (z_up) {
+    tinygltf::Node node;
+    node.name = "z_up_to_y_up";
+    set_trs(node, wrap);
+    node.children = top;
+    scene_roots.push_back(doc.add_node(std::move(node)));
+  } else {
+    scene_roots = top;
+  }
+  if (options.figure && n > 0) {
+    if (const auto figure = add_figure(doc, s, world, wrap)) scene_roots.push_back(*figure);
+  }
+  AnimationWriter animation(doc, options.interpolation);
+  add_joint_animation(animation, motion);
+  add_camera_animation(doc, animation, options.cameras, camera_nodes);
+  animation.finish();
+  tinygltf::Scene scene;
+  scene.name = "kinema";
+  scene.nodes = scene_roots;
+  doc.model.scenes.push_back(scene);
+  doc.model.defaultScene = 0;
+  return serialise(doc.model, options.binary, bin_name);
 }
 
 core::Result<void> write_gltf(const std::filesystem::path& file, const skeleton::Motion& motion,

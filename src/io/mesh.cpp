@@ -338,11 +338,18 @@ class PlyBody {
   std::string_view name_;
 };
 
-}  // namespace
-
-core::Result<path::TriangleMeshDesc> parse_ply(std::string_view bytes, std::string_view name) {
-  // Header: text lines up to "end_header".
+// The header: the elements with their properties, the body's format and where the body starts.
+struct PlyHeader {
   std::vector<PlyElement> elements;
+  PlyFormat format = PlyFormat::kAscii;
+  std::size_t body_start = 0;    // byte offset
+  std::int64_t line_number = 0;  // of end_header, where checks of the header's claims point
+};
+
+// Text lines up to "end_header".
+core::Result<PlyHeader> read_ply_header(std::string_view bytes, std::string_view name) {
+  PlyHeader header;
+  std::vector<PlyElement>& elements = header.elements;
   std::optional<PlyFormat> format;
   std::size_t pos = 0;
   std::int64_t line_number = 0;
@@ -412,32 +419,101 @@ core::Result<path::TriangleMeshDesc> parse_ply(std::string_view bytes, std::stri
   }
   if (!ended) return parse_error(name, line_number, 0, "the PLY header has no 'end_header'");
   if (!format) return parse_error(name, line_number, 0, "the PLY header has no format line");
+  header.format = *format;
+  header.body_start = std::min(pos, bytes.size());
+  header.line_number = line_number;
+  return header;
+}
 
+// Which properties of an element hold x, y, z and the face's vertex list (−1: none).
+struct PlyColumns {
+  std::array<int, 3> xyz = {-1, -1, -1};
+  int list_index = -1;
+};
+
+PlyColumns ply_columns(const PlyElement& element) {
+  PlyColumns columns;
+  for (std::size_t k = 0; k < element.properties.size(); ++k) {
+    const PlyProperty& p = element.properties[k];
+    if (!p.list && (p.name == "x" || p.name == "y" || p.name == "z"))
+      columns.xyz[static_cast<std::size_t>(p.name[0] - 'x')] = static_cast<int>(k);
+    if (p.list && (p.name == "vertex_indices" || p.name == "vertex_index"))
+      columns.list_index = static_cast<int>(k);
+  }
+  return columns;
+}
+
+// One element's entries from the body: vertices appended to the mesh, faces fanned into its
+// triangles, every other property read past.
+core::Result<void> read_ply_entries(PlyBody& body, const PlyElement& element,
+                                    const PlyColumns& columns, bool is_vertex, bool is_face,
+                                    path::TriangleMeshDesc& mesh) {
+  std::vector<int> polygon;
+  for (std::uint64_t i = 0; i < element.count; ++i) {
+    Vec3 p = Vec3::Zero();
+    for (std::size_t k = 0; k < element.properties.size(); ++k) {
+      const PlyProperty& prop = element.properties[k];
+      if (prop.list) {
+        auto n = body.next(prop.count_type);
+        if (!n) return n.error();
+        if (*n < 0 || *n > static_cast<double>(body.remaining()))
+          return is_face ? body.error_here(fmt::format(
+                               "a list of {} entries cannot fit in the rest of the file", *n))
+                         : body.error_here("a list length is out of range");
+        const bool wanted = is_face && static_cast<int>(k) == columns.list_index;
+        if (wanted && *n < 3)
+          return body.error_here(
+              fmt::format("face {} has {} corners; a face needs at least 3", i, *n));
+        polygon.clear();
+        for (std::int64_t j = 0; j < static_cast<std::int64_t>(*n); ++j) {
+          auto v = body.next(prop.type);
+          if (!v) return v.error();
+          if (wanted) {
+            if (!is_integer(prop.type) || *v < 0 || *v >= static_cast<double>(mesh.vertices.size()))
+              return body.error_here(
+                  fmt::format("face {} uses vertex {}, but there are {} vertices", i, *v,
+                              mesh.vertices.size()));
+            polygon.push_back(static_cast<int>(*v));
+          }
+        }
+        if (wanted) add_fan(mesh.triangles, polygon);
+      } else {
+        auto v = body.next(prop.type);
+        if (!v) return v.error();
+        if (is_vertex) {
+          for (int c = 0; c < 3; ++c)
+            if (columns.xyz[static_cast<std::size_t>(c)] == static_cast<int>(k)) p[c] = *v;
+        }
+      }
+    }
+    if (is_vertex) mesh.vertices.push_back(p);
+  }
+  return core::ok();
+}
+
+}  // namespace
+
+core::Result<path::TriangleMeshDesc> parse_ply(std::string_view bytes, std::string_view name) {
+  auto header = read_ply_header(bytes, name);
+  if (!header) return header.error();
+  const std::int64_t line_number = header->line_number;
   // Where x, y, z and the face list are; counts the body cannot hold are refused before allocating.
-  const std::size_t body_bytes = bytes.size() - std::min(pos, bytes.size());
+  const std::size_t body_bytes = bytes.size() - header->body_start;
   path::TriangleMeshDesc mesh;
-  PlyBody body(bytes, std::min(pos, bytes.size()), line_number + 1, *format, name);
+  PlyBody body(bytes, header->body_start, line_number + 1, header->format, name);
   bool have_vertices = false, have_faces = false;
-  for (const PlyElement& element : elements) {
+  for (const PlyElement& element : header->elements) {
     // Each instance needs at least one byte (binary) or two characters (ASCII "0 ").
     if (element.count > body_bytes)
       return parse_error(
           name, line_number, 0,
           fmt::format("element '{}' claims {} entries, more than the file's {} body bytes can hold",
                       element.name, element.count, body_bytes));
-    std::array<int, 3> xyz = {-1, -1, -1};
-    int list_index = -1;
-    for (std::size_t k = 0; k < element.properties.size(); ++k) {
-      const PlyProperty& p = element.properties[k];
-      if (!p.list && (p.name == "x" || p.name == "y" || p.name == "z"))
-        xyz[static_cast<std::size_t>(p.name[0] - 'x')] = static_cast<int>(k);
-      if (p.list && (p.name == "vertex_indices" || p.name == "vertex_index"))
-        list_index = static_cast<int>(k);
-    }
+    const PlyColumns columns = ply_columns(element);
     const bool is_vertex = element.name == "vertex";
     const bool is_face = element.name == "face";
     if (is_vertex) {
-      if (xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0)
+      if (columns.xyz[0] < 0 || columns.xyz[1] < 0 || columns.xyz[2] < 0)
         return parse_error(name, line_number, 0, "the vertex element lacks an x, y or z property");
       if (element.count > static_cast<std::uint64_t>(INT32_MAX))
         return parse_error(name, line_number, 0, "too many vertices");
@@ -445,51 +521,11 @@ core::Result<path::TriangleMeshDesc> parse_ply(std::string_view bytes, std::stri
       have_vertices = true;
     }
     if (is_face) {
-      if (list_index < 0)
+      if (columns.list_index < 0)
         return parse_error(name, line_number, 0, "the face element lacks a vertex_indices list");
       have_faces = true;
     }
-    std::vector<int> polygon;
-    for (std::uint64_t i = 0; i < element.count; ++i) {
-      Vec3 p = Vec3::Zero();
-      for (std::size_t k = 0; k < element.properties.size(); ++k) {
-        const PlyProperty& prop = element.properties[k];
-        if (prop.list) {
-          auto n = body.next(prop.count_type);
-          if (!n) return n.error();
-          if (*n < 0 || *n > static_cast<double>(body.remaining()))
-            return is_face ? body.error_here(fmt::format(
-                                 "a list of {} entries cannot fit in the rest of the file", *n))
-                           : body.error_here("a list length is out of range");
-          const bool wanted = is_face && static_cast<int>(k) == list_index;
-          if (wanted && *n < 3)
-            return body.error_here(
-                fmt::format("face {} has {} corners; a face needs at least 3", i, *n));
-          polygon.clear();
-          for (std::int64_t j = 0; j < static_cast<std::int64_t>(*n); ++j) {
-            auto v = body.next(prop.type);
-            if (!v) return v.error();
-            if (wanted) {
-              if (!is_integer(prop.type) || *v < 0 ||
-                  *v >= static_cast<double>(mesh.vertices.size()))
-                return body.error_here(
-                    fmt::format("face {} uses vertex {}, but there are {} vertices", i, *v,
-                                mesh.vertices.size()));
-              polygon.push_back(static_cast<int>(*v));
-            }
-          }
-          if (wanted) add_fan(mesh.triangles, polygon);
-        } else {
-          auto v = body.next(prop.type);
-          if (!v) return v.error();
-          if (is_vertex) {
-            for (int c = 0; c < 3; ++c)
-              if (xyz[static_cast<std::size_t>(c)] == static_cast<int>(k)) p[c] = *v;
-          }
-        }
-      }
-      if (is_vertex) mesh.vertices.push_back(p);
-    }
+    KINEMA_TRY(read_ply_entries(body, element, columns, is_vertex, is_face, mesh));
   }
   if (!have_vertices)
     return parse_error(name, line_number, 0, "the PLY file has no vertex element");

@@ -85,6 +85,12 @@ class PathReader : public detail::JsonReader {
 
   core::Result<path::Curve> curve(const json& j, const std::string& p) const;
   core::Result<PathSpec> spec(const json& j) const;
+
+ private:
+  core::Result<path::CoiTarget> coi(const json& f, const std::string& p) const;
+  core::Result<void> frames(const json& f, PathSpec& spec) const;
+  core::Result<path::BankingOptions> banking(const json& b) const;
+  core::Result<void> speed(const json& s, PathSpec& spec) const;
 };
 
 core::Result<path::Curve> PathReader::curve(const json& j, const std::string& p) const {
@@ -113,17 +119,13 @@ core::Result<path::Curve> PathReader::curve(const json& j, const std::string& p)
       path::CatmullRomKind kind = path::CatmullRomKind::kCentripetal;
       if (j.contains("kind")) {
         KINEMA_GET(k, string(j["kind"], p + "/kind"));
-        if (*k == "uniform")
-          kind = path::CatmullRomKind::kUniform;
-        else if (*k == "centripetal")
-          kind = path::CatmullRomKind::kCentripetal;
-        else if (*k == "chordal")
-          kind = path::CatmullRomKind::kChordal;
-        else
+        const auto parsed = path::parse_catmull_rom_kind(*k);
+        if (!parsed)
           return fail(
               p + "/kind",
               fmt::format("unknown Catmull-Rom kind '{}'; use uniform, centripetal or chordal",
                           *k));
+        kind = *parsed;
       }
       built = path::Curve::catmull_rom(std::move(*list), kind, closed);
     }
@@ -198,189 +200,203 @@ core::Result<PathSpec> PathReader::spec(const json& j) const {
   auto table = path::ArcLength::build(*c);
   if (!table) return fail("/curve", table.error().message);
   PathSpec spec{.path = std::move(*table)};
-  if (j.contains("frames")) {
-    const json& f = j["frames"];
-    const std::string p = "/frames";
-    if (!f.is_object()) return fail(p, "frames is an object");
-    KINEMA_GET(method_field, field(f, p, "method"));
-    KINEMA_GET(method, string(**method_field, p + "/method"));
-    if (*method == "frenet") {
-      spec.method = FrameMethod::kFrenet;
-      if (auto e = only(f, p, {"method", "straight_curvature", "jump_angle"})) return *e;
-      for (auto [name, slot] : {std::pair{"straight_curvature", &spec.frenet.straight_curvature},
-                                std::pair{"jump_angle", &spec.frenet.jump_angle}}) {
-        if (!f.contains(name)) continue;
-        KINEMA_GET(x, number(f[name], p + "/" + name));
-        *slot = *x;
-      }
-    } else if (*method == "rmf") {
-      spec.method = FrameMethod::kRmf;
-      if (auto e = only(f, p, {"method", "initial_up", "close_twist"})) return *e;
-      if (f.contains("initial_up")) {
-        KINEMA_GET(up, vec3(f["initial_up"], p + "/initial_up"));
-        spec.rmf.initial_up = *up;
-      }
-      if (f.contains("close_twist")) {
-        KINEMA_GET(b, boolean(f["close_twist"], p + "/close_twist"));
-        spec.rmf.close_twist = *b;
-      }
-    } else if (*method == "coi") {
-      spec.method = FrameMethod::kCoi;
-      if (auto e = only(f, p, {"method", "coi", "up", "tilt", "max_angular_speed", "focal_length"}))
-        return *e;
-      if (f.contains("focal_length")) {
-        KINEMA_GET(track,
-                   keyed_track(f["focal_length"], p + "/focal_length", curve::TrackType::kScalar));
-        spec.camera.focal_length_m = std::move(*track);
-      }
-      if (f.contains("up")) {
-        KINEMA_GET(up, vec3(f["up"], p + "/up"));
-        spec.camera.up = *up;
-      }
-      for (auto [name, slot] :
-           {std::pair{"tilt", &spec.camera.tilt_rad},
-            std::pair{"max_angular_speed", &spec.camera.max_angular_speed_rad_s}}) {
-        if (!f.contains(name)) continue;
-        KINEMA_GET(x, number(f[name], p + "/" + name));
-        *slot = *x;
-      }
-      KINEMA_GET(coi_field, field(f, p, "coi"));
-      const json& coi = **coi_field;
-      const std::string q = p + "/coi";
-      if (!coi.is_object()) return fail(q, "coi is an object");
-      KINEMA_GET(mode_field, field(coi, q, "mode"));
-      KINEMA_GET(mode, string(**mode_field, q + "/mode"));
-      if (*mode == "object") {
-        if (auto e = only(coi, q, {"mode", "track"})) return *e;
-        KINEMA_GET(track_field, field(coi, q, "track"));
-        KINEMA_GET(track, keyed_track(**track_field, q + "/track", curve::TrackType::kVec3));
-        spec.camera.target = path::CoiObject{std::move(*track)};
-      } else if (*mode == "fixed") {
-        if (auto e = only(coi, q, {"mode", "point"})) return *e;
-        KINEMA_GET(pf, field(coi, q, "point"));
-        KINEMA_GET(point, vec3(**pf, q + "/point"));
-        spec.camera.target = path::CoiFixed{*point};
-      } else if (*mode == "look_ahead") {
-        if (auto e = only(coi, q, {"mode", "distance"})) return *e;
-        KINEMA_GET(df, field(coi, q, "distance"));
-        KINEMA_GET(d, number(**df, q + "/distance"));
-        spec.camera.target = path::CoiLookAhead{*d};
-      } else if (*mode == "barycentre") {
-        if (auto e = only(coi, q, {"mode", "count", "spacing"})) return *e;
-        path::CoiBarycentre b;
-        if (coi.contains("count")) {
-          KINEMA_GET(n, number(coi["count"], q + "/count"));
-          if (!(*n >= 1 && *n <= 10000) || *n != std::floor(*n))
-            return fail(q + "/count", "the count is a whole number in [1, 10000]");
-          b.count = static_cast<std::size_t>(*n);
-        }
-        if (coi.contains("spacing")) {
-          KINEMA_GET(x, number(coi["spacing"], q + "/spacing"));
-          b.spacing = *x;
-        }
-        spec.camera.target = b;
-      } else if (*mode == "curves") {
-        if (auto e = only(coi, q, {"mode", "coi", "up"})) return *e;
-        KINEMA_GET(cf, field(coi, q, "coi"));
-        KINEMA_GET(coi_curve, curve(**cf, q + "/coi"));
-        auto coi_table = path::ArcLength::build(*coi_curve);
-        if (!coi_table) return fail(q + "/coi", coi_table.error().message);
-        path::CoiCurves curves{std::move(*coi_table)};
-        if (coi.contains("up")) {
-          KINEMA_GET(up_curve, curve(coi["up"], q + "/up"));
-          auto up_table = path::ArcLength::build(*up_curve);
-          if (!up_table) return fail(q + "/up", up_table.error().message);
-          curves.up = std::move(*up_table);
-        }
-        spec.camera.target = std::move(curves);
-      } else if (*mode == "sequence") {
-        if (auto e = only(coi, q, {"mode", "points", "switch_times", "transition"})) return *e;
-        path::CoiSequence seq;
-        KINEMA_GET(pf, field(coi, q, "points"));
-        KINEMA_GET(list, points(**pf, q + "/points"));
-        seq.points = std::move(*list);
-        if (coi.contains("switch_times")) {
-          KINEMA_GET(t, numbers(coi["switch_times"], q + "/switch_times"));
-          seq.switch_times = std::move(*t);
-        }
-        if (coi.contains("transition")) {
-          KINEMA_GET(x, number(coi["transition"], q + "/transition"));
-          seq.transition_s = *x;
-        }
-        spec.camera.target = std::move(seq);
-      } else {
-        return fail(
-            q + "/mode",
-            fmt::format(
-                "unknown COI mode '{}'; use fixed, object, look_ahead, barycentre, curves or "
-                "sequence",
-                *mode));
-      }
-    } else {
-      return fail(p + "/method",
-                  fmt::format("unknown frame method '{}'; use frenet, rmf or coi", *method));
-    }
-  }
+  if (j.contains("frames")) KINEMA_TRY(frames(j["frames"], spec));
   if (j.contains("banking")) {
-    const json& b = j["banking"];
-    if (!b.is_object()) return fail("/banking", "banking is an object");
-    if (auto e = only(b, "/banking", {"gain", "limit", "smoothing", "gravity"})) return *e;
-    path::BankingOptions options;
-    for (auto [name, slot] :
-         {std::pair{"gain", &options.gain}, std::pair{"limit", &options.limit_rad},
-          std::pair{"smoothing", &options.smoothing}, std::pair{"gravity", &options.gravity}}) {
-      if (!b.contains(name)) continue;
-      KINEMA_GET(x, number(b[name], std::string("/banking/") + name));
-      *slot = *x;
-    }
-    if (auto v = options.validate(); !v) return fail("/banking", v.error().message);
-    spec.banking = options;
+    KINEMA_GET(options, banking(j["banking"]));
+    spec.banking = *options;
   }
-  if (j.contains("speed")) {
-    const json& s = j["speed"];
-    if (!s.is_object()) return fail("/speed", "speed is an object");
-    if (auto e = only(s, "/speed",
-                      {"profile", "duration", "accelerate", "decelerate", "track", "fraction"}))
-      return *e;
-    std::string profile = "constant";
-    if (s.contains("profile")) {
-      KINEMA_GET(x, string(s["profile"], "/speed/profile"));
-      profile = *x;
-    }
-    double duration = 1.0, accelerate = 0.25, decelerate = 0.25;
-    for (auto [name, slot] :
-         {std::pair{"duration", &duration}, std::pair{"accelerate", &accelerate},
-          std::pair{"decelerate", &decelerate}}) {
-      if (!s.contains(name)) continue;
-      KINEMA_GET(x, number(s[name], std::string("/speed/") + name));
-      *slot = *x;
-    }
-    if (profile == "constant")
-      spec.speed = path::ConstantSpeed{duration};
-    else if (profile == "sine")
-      spec.speed = path::SineEaseInOut{duration};
-    else if (profile == "ramps")
-      spec.speed = path::ConstantAccelerationRamps{duration, accelerate, decelerate};
-    else if (profile == "keyed") {
-      KINEMA_GET(track_field, field(s, "/speed", "track"));
-      KINEMA_GET(track, keyed_track(**track_field, "/speed/track", curve::TrackType::kScalar));
-      bool fraction = true;
-      if (s.contains("fraction")) {
-        if (!s["fraction"].is_boolean())
-          return fail("/speed/fraction", "fraction is true or false");
-        fraction = s["fraction"].get<bool>();
-      }
-      if (!s.contains("duration")) duration = track->back_time();
-      spec.speed = path::KeyedDistance{std::move(*track), fraction};
-    } else {
-      return fail(
-          "/speed/profile",
-          fmt::format("unknown speed profile '{}'; use constant, sine, ramps or keyed", profile));
-    }
-    if (auto v = path::validate(spec.speed); !v) return fail("/speed", v.error().message);
-    spec.duration = duration;
-  }
+  if (j.contains("speed")) KINEMA_TRY(speed(j["speed"], spec));
   return spec;
+}
+
+// The centre of interest of a "coi" frames object `f` (at pointer p).
+core::Result<path::CoiTarget> PathReader::coi(const json& f, const std::string& p) const {
+  KINEMA_GET(coi_field, field(f, p, "coi"));
+  const json& coi = **coi_field;
+  const std::string q = p + "/coi";
+  if (!coi.is_object()) return fail(q, "coi is an object");
+  KINEMA_GET(mode_field, field(coi, q, "mode"));
+  KINEMA_GET(mode, string(**mode_field, q + "/mode"));
+  if (*mode == "object") {
+    if (auto e = only(coi, q, {"mode", "track"})) return *e;
+    KINEMA_GET(track_field, field(coi, q, "track"));
+    KINEMA_GET(track, keyed_track(**track_field, q + "/track", curve::TrackType::kVec3));
+    return path::CoiTarget{path::CoiObject{std::move(*track)}};
+  } else if (*mode == "fixed") {
+    if (auto e = only(coi, q, {"mode", "point"})) return *e;
+    KINEMA_GET(pf, field(coi, q, "point"));
+    KINEMA_GET(point, vec3(**pf, q + "/point"));
+    return path::CoiTarget{path::CoiFixed{*point}};
+  } else if (*mode == "look_ahead") {
+    if (auto e = only(coi, q, {"mode", "distance"})) return *e;
+    KINEMA_GET(df, field(coi, q, "distance"));
+    KINEMA_GET(d, number(**df, q + "/distance"));
+    return path::CoiTarget{path::CoiLookAhead{*d}};
+  } else if (*mode == "barycentre") {
+    if (auto e = only(coi, q, {"mode", "count", "spacing"})) return *e;
+    path::CoiBarycentre b;
+    if (coi.contains("count")) {
+      KINEMA_GET(n, number(coi["count"], q + "/count"));
+      if (!(*n >= 1 && *n <= 10000) || *n != std::floor(*n))
+        return fail(q + "/count", "the count is a whole number in [1, 10000]");
+      b.count = static_cast<std::size_t>(*n);
+    }
+    if (coi.contains("spacing")) {
+      KINEMA_GET(x, number(coi["spacing"], q + "/spacing"));
+      b.spacing = *x;
+    }
+    return path::CoiTarget{b};
+  } else if (*mode == "curves") {
+    if (auto e = only(coi, q, {"mode", "coi", "up"})) return *e;
+    KINEMA_GET(cf, field(coi, q, "coi"));
+    KINEMA_GET(coi_curve, curve(**cf, q + "/coi"));
+    auto coi_table = path::ArcLength::build(*coi_curve);
+    if (!coi_table) return fail(q + "/coi", coi_table.error().message);
+    path::CoiCurves curves{std::move(*coi_table)};
+    if (coi.contains("up")) {
+      KINEMA_GET(up_curve, curve(coi["up"], q + "/up"));
+      auto up_table = path::ArcLength::build(*up_curve);
+      if (!up_table) return fail(q + "/up", up_table.error().message);
+      curves.up = std::move(*up_table);
+    }
+    return path::CoiTarget{std::move(curves)};
+  } else if (*mode == "sequence") {
+    if (auto e = only(coi, q, {"mode", "points", "switch_times", "transition"})) return *e;
+    path::CoiSequence seq;
+    KINEMA_GET(pf, field(coi, q, "points"));
+    KINEMA_GET(list, points(**pf, q + "/points"));
+    seq.points = std::move(*list);
+    if (coi.contains("switch_times")) {
+      KINEMA_GET(t, numbers(coi["switch_times"], q + "/switch_times"));
+      seq.switch_times = std::move(*t);
+    }
+    if (coi.contains("transition")) {
+      KINEMA_GET(x, number(coi["transition"], q + "/transition"));
+      seq.transition_s = *x;
+    }
+    return path::CoiTarget{std::move(seq)};
+  } else {
+    return fail(
+        q + "/mode",
+        fmt::format("unknown COI mode '{}'; use fixed, object, look_ahead, barycentre, curves or "
+                    "sequence",
+                    *mode));
+  }
+}
+
+// The "frames" object: the method and its options.
+core::Result<void> PathReader::frames(const json& f, PathSpec& spec) const {
+  const std::string p = "/frames";
+  if (!f.is_object()) return fail(p, "frames is an object");
+  KINEMA_GET(method_field, field(f, p, "method"));
+  KINEMA_GET(method_name, string(**method_field, p + "/method"));
+  const auto method = parse_frame_method(*method_name);
+  if (!method) {
+    return fail(p + "/method",
+                fmt::format("unknown frame method '{}'; use frenet, rmf or coi", *method_name));
+  }
+  spec.method = *method;
+  if (*method == FrameMethod::kFrenet) {
+    if (auto e = only(f, p, {"method", "straight_curvature", "jump_angle"})) return *e;
+    for (auto [name, slot] : {std::pair{"straight_curvature", &spec.frenet.straight_curvature},
+                              std::pair{"jump_angle", &spec.frenet.jump_angle}}) {
+      if (!f.contains(name)) continue;
+      KINEMA_GET(x, number(f[name], p + "/" + name));
+      *slot = *x;
+    }
+  } else if (*method == FrameMethod::kRmf) {
+    if (auto e = only(f, p, {"method", "initial_up", "close_twist"})) return *e;
+    if (f.contains("initial_up")) {
+      KINEMA_GET(up, vec3(f["initial_up"], p + "/initial_up"));
+      spec.rmf.initial_up = *up;
+    }
+    if (f.contains("close_twist")) {
+      KINEMA_GET(b, boolean(f["close_twist"], p + "/close_twist"));
+      spec.rmf.close_twist = *b;
+    }
+  } else {
+    if (auto e = only(f, p, {"method", "coi", "up", "tilt", "max_angular_speed", "focal_length"}))
+      return *e;
+    if (f.contains("focal_length")) {
+      KINEMA_GET(track,
+                 keyed_track(f["focal_length"], p + "/focal_length", curve::TrackType::kScalar));
+      spec.camera.focal_length_m = std::move(*track);
+    }
+    if (f.contains("up")) {
+      KINEMA_GET(up, vec3(f["up"], p + "/up"));
+      spec.camera.up = *up;
+    }
+    for (auto [name, slot] :
+         {std::pair{"tilt", &spec.camera.tilt_rad},
+          std::pair{"max_angular_speed", &spec.camera.max_angular_speed_rad_s}}) {
+      if (!f.contains(name)) continue;
+      KINEMA_GET(x, number(f[name], p + "/" + name));
+      *slot = *x;
+    }
+    KINEMA_GET(target, coi(f, p));
+    spec.camera.target = std::move(*target);
+  }
+  return core::ok();
+}
+
+// The "banking" object.
+core::Result<path::BankingOptions> PathReader::banking(const json& b) const {
+  if (!b.is_object()) return fail("/banking", "banking is an object");
+  if (auto e = only(b, "/banking", {"gain", "limit", "smoothing", "gravity"})) return *e;
+  path::BankingOptions options;
+  for (auto [name, slot] :
+       {std::pair{"gain", &options.gain}, std::pair{"limit", &options.limit_rad},
+        std::pair{"smoothing", &options.smoothing}, std::pair{"gravity", &options.gravity}}) {
+    if (!b.contains(name)) continue;
+    KINEMA_GET(x, number(b[name], std::string("/banking/") + name));
+    *slot = *x;
+  }
+  if (auto v = options.validate(); !v) return fail("/banking", v.error().message);
+  return options;
+}
+
+// The "speed" object: the profile and the duration it spans.
+core::Result<void> PathReader::speed(const json& s, PathSpec& spec) const {
+  if (!s.is_object()) return fail("/speed", "speed is an object");
+  if (auto e = only(s, "/speed",
+                    {"profile", "duration", "accelerate", "decelerate", "track", "fraction"}))
+    return *e;
+  std::string profile = "constant";
+  if (s.contains("profile")) {
+    KINEMA_GET(x, string(s["profile"], "/speed/profile"));
+    profile = *x;
+  }
+  double duration = 1.0, accelerate = 0.25, decelerate = 0.25;
+  for (auto [name, slot] : {std::pair{"duration", &duration}, std::pair{"accelerate", &accelerate},
+                            std::pair{"decelerate", &decelerate}}) {
+    if (!s.contains(name)) continue;
+    KINEMA_GET(x, number(s[name], std::string("/speed/") + name));
+    *slot = *x;
+  }
+  if (profile == "constant")
+    spec.speed = path::ConstantSpeed{duration};
+  else if (profile == "sine")
+    spec.speed = path::SineEaseInOut{duration};
+  else if (profile == "ramps")
+    spec.speed = path::ConstantAccelerationRamps{duration, accelerate, decelerate};
+  else if (profile == "keyed") {
+    KINEMA_GET(track_field, field(s, "/speed", "track"));
+    KINEMA_GET(track, keyed_track(**track_field, "/speed/track", curve::TrackType::kScalar));
+    bool fraction = true;
+    if (s.contains("fraction")) {
+      if (!s["fraction"].is_boolean()) return fail("/speed/fraction", "fraction is true or false");
+      fraction = s["fraction"].get<bool>();
+    }
+    if (!s.contains("duration")) duration = track->back_time();
+    spec.speed = path::KeyedDistance{std::move(*track), fraction};
+  } else {
+    return fail(
+        "/speed/profile",
+        fmt::format("unknown speed profile '{}'; use constant, sine, ramps or keyed", profile));
+  }
+  if (auto v = path::validate(spec.speed); !v) return fail("/speed", v.error().message);
+  spec.duration = duration;
+  return core::ok();
 }
 
 #undef KINEMA_GET
@@ -430,6 +446,26 @@ core::Result<std::vector<path::PathFrame>> sample_frames(const PathSpec& spec, s
   }
   if (spec.banking) path::bank_frames(spec.path, frames, speeds, *spec.banking);
   return frames;
+}
+
+std::string_view to_string(FrameMethod method) noexcept {
+  switch (method) {
+    case FrameMethod::kFrenet:
+      return "frenet";
+    case FrameMethod::kRmf:
+      return "rmf";
+    case FrameMethod::kCoi:
+      return "coi";
+  }
+  return "?";
+}
+
+core::Result<FrameMethod> parse_frame_method(std::string_view name) {
+  for (const FrameMethod m : {FrameMethod::kFrenet, FrameMethod::kRmf, FrameMethod::kCoi}) {
+    if (to_string(m) == name) return m;
+  }
+  return core::parse_error(
+      fmt::format("unknown frame method '{}'; use one of frenet, rmf, coi", name));
 }
 
 std::vector<std::string_view> frame_flag_names(std::uint32_t flags) {

@@ -82,6 +82,146 @@ class Reader {
   std::string_view name_;
 };
 
+// The declared links by name, with the joint that names each as its child, and their order.
+struct Link {
+  const XMLElement* element;
+  std::string parent_joint;  // empty until a joint names it as child
+};
+struct Links {
+  std::map<std::string, Link, std::less<>> by_name;
+  std::vector<std::string> order;
+};
+
+core::Result<Links> read_links(const Reader& r, const XMLElement* robot) {
+  Links links;
+  for (const XMLElement* l = robot->FirstChildElement("link"); l != nullptr;
+       l = l->NextSiblingElement("link")) {
+    const char* n = l->Attribute("name");
+    if (n == nullptr || *n == '\0') return r.error(l, ErrorCode::kParse, "<link> needs a name");
+    if (!links.by_name.emplace(n, Link{l, {}}).second)
+      return r.error(l, ErrorCode::kParse, fmt::format("two links are called '{}'", n));
+    links.order.emplace_back(n);
+  }
+  if (links.by_name.empty()) return r.error(robot, ErrorCode::kParse, "the robot has no <link>");
+  return links;
+}
+
+// The articulation of joint `jn` of URDF type `t` about `axis`, and its limits from <limit>.
+core::Result<void> read_articulation(const Reader& r, const XMLElement* j, const char* jn,
+                                     std::string_view t, const math::Vec3& axis,
+                                     skeleton::JointDesc& desc) {
+  const XMLElement* limit = j->FirstChildElement("limit");
+  if (t == "revolute" || t == "prismatic") {
+    if (t == "revolute")
+      desc.articulation = skeleton::RevoluteJoint{axis};
+    else
+      desc.articulation = skeleton::PrismaticJoint{axis};
+    if (limit == nullptr) {
+      if (t == "revolute")
+        return r.error(j, ErrorCode::kParse,
+                       fmt::format("revolute joint '{}' needs a <limit>", jn));
+    } else {
+      auto lower = r.numbers(limit, "lower", 1, {0.0});
+      if (!lower) return lower.error();
+      auto upper = r.numbers(limit, "upper", 1, {0.0});
+      if (!upper) return upper.error();
+      if ((*lower)[0] > (*upper)[0]) {
+        return r.error(limit, ErrorCode::kParse,
+                       fmt::format("joint '{}' has lower limit {} above upper limit {}", jn,
+                                   (*lower)[0], (*upper)[0]));
+      }
+      // URDF writes lower = upper = 0 for "no limit given"; keep such a joint unlimited.
+      if ((*lower)[0] != 0.0 || (*upper)[0] != 0.0)
+        desc.limits = {skeleton::DofLimit{(*lower)[0], (*upper)[0]}};
+    }
+  } else if (t == "continuous") {
+    desc.articulation = skeleton::RevoluteJoint{axis};
+  } else if (t == "fixed") {
+    desc.articulation = skeleton::FixedJoint{};
+  } else if (t == "floating") {
+    desc.articulation = skeleton::FreeJoint{};
+  } else if (t == "planar") {
+    return r.error(j, ErrorCode::kUnsupported,
+                   fmt::format("joint '{}' is planar, which kinema does not model", jn));
+  } else {
+    return r.error(j, ErrorCode::kParse,
+                   fmt::format("joint '{}' has the unknown type '{}'", jn, t));
+  }
+  return core::ok();
+}
+
+// One <joint>: the skeleton joint of its child link (marked as having a parent in `links`).
+core::Result<skeleton::JointDesc> read_joint(const Reader& r, const XMLElement* j, Links& links,
+                                             std::set<std::string, std::less<>>& joint_names) {
+  const char* jn = j->Attribute("name");
+  const char* type = j->Attribute("type");
+  if (jn == nullptr || *jn == '\0') return r.error(j, ErrorCode::kParse, "<joint> needs a name");
+  if (!joint_names.insert(jn).second)
+    return r.error(j, ErrorCode::kParse, fmt::format("two joints are called '{}'", jn));
+  if (type == nullptr)
+    return r.error(j, ErrorCode::kParse, fmt::format("joint '{}' needs a type", jn));
+  const XMLElement* parent = j->FirstChildElement("parent");
+  const XMLElement* child = j->FirstChildElement("child");
+  const char* pl = parent != nullptr ? parent->Attribute("link") : nullptr;
+  const char* cl = child != nullptr ? child->Attribute("link") : nullptr;
+  if (pl == nullptr || cl == nullptr) {
+    return r.error(j, ErrorCode::kParse,
+                   fmt::format("joint '{}' needs <parent link=…> and <child link=…>", jn));
+  }
+  const auto pit = links.by_name.find(pl);
+  const auto cit = links.by_name.find(cl);
+  if (pit == links.by_name.end() || cit == links.by_name.end()) {
+    return r.error(j, ErrorCode::kParse,
+                   fmt::format("joint '{}' names the undeclared link '{}'", jn,
+                               pit == links.by_name.end() ? pl : cl));
+  }
+  if (!cit->second.parent_joint.empty()) {
+    return r.error(j, ErrorCode::kParse,
+                   fmt::format("link '{}' is the child of both '{}' and '{}'", cl,
+                               cit->second.parent_joint, jn));
+  }
+  cit->second.parent_joint = jn;
+  skeleton::JointDesc desc;
+  desc.name = cl;
+  desc.parent = pl;
+  desc.articulation_name = jn;
+  auto offset = r.origin(j);
+  if (!offset) return offset.error();
+  desc.offset = *offset;
+  math::Vec3 axis = math::Vec3::UnitX();
+  if (const XMLElement* a = j->FirstChildElement("axis")) {
+    auto v = r.numbers(a, "xyz", 3, {1, 0, 0});
+    if (!v) return v.error();
+    axis = math::Vec3((*v)[0], (*v)[1], (*v)[2]);
+    if (!(axis.norm() > 1e-12))
+      return r.error(a, ErrorCode::kParse, fmt::format("joint '{}' has a zero axis", jn));
+    axis.normalize();
+  }
+  KINEMA_TRY(read_articulation(r, j, jn, type, axis, desc));
+  return desc;
+}
+
+// Links with a positive <inertial> mass.
+core::Result<std::vector<skeleton::SegmentMass>> read_masses(const Reader& r, const Links& links,
+                                                             const skeleton::Skeleton& skeleton) {
+  std::vector<skeleton::SegmentMass> masses;
+  for (const std::string& l : links.order) {
+    const XMLElement* inertial =
+        links.by_name.find(l)->second.element->FirstChildElement("inertial");
+    if (inertial == nullptr) continue;
+    const XMLElement* mass = inertial->FirstChildElement("mass");
+    if (mass == nullptr) continue;
+    auto m = r.numbers(mass, "value", 1, {});
+    if (!m) return m.error();
+    if ((*m)[0] < 0)
+      return r.error(mass, ErrorCode::kParse, fmt::format("link '{}' has a negative mass", l));
+    auto o = r.origin(inertial);
+    if (!o) return o.error();
+    if ((*m)[0] > 0) masses.push_back({skeleton.find(l), (*m)[0], o->translation});
+  }
+  return masses;
+}
+
 }  // namespace
 
 core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name) {
@@ -97,114 +237,21 @@ core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name)
     return r.error(doc.RootElement(), ErrorCode::kParse, "a URDF file needs a <robot> element");
   UrdfRobot out;
   if (const char* n = robot->Attribute("name")) out.name = n;
-
-  struct Link {
-    const XMLElement* element;
-    std::string parent_joint;  // empty until a joint names it as child
-  };
-  std::map<std::string, Link, std::less<>> links;
-  std::vector<std::string> link_order;
-  for (const XMLElement* l = robot->FirstChildElement("link"); l != nullptr;
-       l = l->NextSiblingElement("link")) {
-    const char* n = l->Attribute("name");
-    if (n == nullptr || *n == '\0') return r.error(l, ErrorCode::kParse, "<link> needs a name");
-    if (!links.emplace(n, Link{l, {}}).second)
-      return r.error(l, ErrorCode::kParse, fmt::format("two links are called '{}'", n));
-    link_order.emplace_back(n);
-  }
-  if (links.empty()) return r.error(robot, ErrorCode::kParse, "the robot has no <link>");
-
+  auto links = read_links(r, robot);
+  if (!links) return links.error();
   std::map<std::string, skeleton::JointDesc, std::less<>> by_child;
   std::set<std::string, std::less<>> joint_names;
   for (const XMLElement* j = robot->FirstChildElement("joint"); j != nullptr;
        j = j->NextSiblingElement("joint")) {
-    const char* jn = j->Attribute("name");
-    const char* type = j->Attribute("type");
-    if (jn == nullptr || *jn == '\0') return r.error(j, ErrorCode::kParse, "<joint> needs a name");
-    if (!joint_names.insert(jn).second)
-      return r.error(j, ErrorCode::kParse, fmt::format("two joints are called '{}'", jn));
-    if (type == nullptr)
-      return r.error(j, ErrorCode::kParse, fmt::format("joint '{}' needs a type", jn));
-    const XMLElement* parent = j->FirstChildElement("parent");
-    const XMLElement* child = j->FirstChildElement("child");
-    const char* pl = parent != nullptr ? parent->Attribute("link") : nullptr;
-    const char* cl = child != nullptr ? child->Attribute("link") : nullptr;
-    if (pl == nullptr || cl == nullptr) {
-      return r.error(j, ErrorCode::kParse,
-                     fmt::format("joint '{}' needs <parent link=…> and <child link=…>", jn));
-    }
-    const auto pit = links.find(pl);
-    const auto cit = links.find(cl);
-    if (pit == links.end() || cit == links.end()) {
-      return r.error(j, ErrorCode::kParse,
-                     fmt::format("joint '{}' names the undeclared link '{}'", jn,
-                                 pit == links.end() ? pl : cl));
-    }
-    if (!cit->second.parent_joint.empty()) {
-      return r.error(j, ErrorCode::kParse,
-                     fmt::format("link '{}' is the child of both '{}' and '{}'", cl,
-                                 cit->second.parent_joint, jn));
-    }
-    cit->second.parent_joint = jn;
-    skeleton::JointDesc desc;
-    desc.name = cl;
-    desc.parent = pl;
-    desc.articulation_name = jn;
-    auto offset = r.origin(j);
-    if (!offset) return offset.error();
-    desc.offset = *offset;
-    const std::string_view t = type;
-    math::Vec3 axis = math::Vec3::UnitX();
-    if (const XMLElement* a = j->FirstChildElement("axis")) {
-      auto v = r.numbers(a, "xyz", 3, {1, 0, 0});
-      if (!v) return v.error();
-      axis = math::Vec3((*v)[0], (*v)[1], (*v)[2]);
-      if (!(axis.norm() > 1e-12))
-        return r.error(a, ErrorCode::kParse, fmt::format("joint '{}' has a zero axis", jn));
-      axis.normalize();
-    }
-    const XMLElement* limit = j->FirstChildElement("limit");
-    if (t == "revolute" || t == "prismatic") {
-      if (t == "revolute")
-        desc.articulation = skeleton::RevoluteJoint{axis};
-      else
-        desc.articulation = skeleton::PrismaticJoint{axis};
-      if (limit == nullptr) {
-        if (t == "revolute")
-          return r.error(j, ErrorCode::kParse,
-                         fmt::format("revolute joint '{}' needs a <limit>", jn));
-      } else {
-        auto lower = r.numbers(limit, "lower", 1, {0.0});
-        if (!lower) return lower.error();
-        auto upper = r.numbers(limit, "upper", 1, {0.0});
-        if (!upper) return upper.error();
-        if ((*lower)[0] > (*upper)[0]) {
-          return r.error(limit, ErrorCode::kParse,
-                         fmt::format("joint '{}' has lower limit {} above upper limit {}", jn,
-                                     (*lower)[0], (*upper)[0]));
-        }
-        // URDF writes lower = upper = 0 for "no limit given"; keep such a joint unlimited.
-        if ((*lower)[0] != 0.0 || (*upper)[0] != 0.0)
-          desc.limits = {skeleton::DofLimit{(*lower)[0], (*upper)[0]}};
-      }
-    } else if (t == "continuous") {
-      desc.articulation = skeleton::RevoluteJoint{axis};
-    } else if (t == "fixed") {
-      desc.articulation = skeleton::FixedJoint{};
-    } else if (t == "floating") {
-      desc.articulation = skeleton::FreeJoint{};
-    } else if (t == "planar") {
-      return r.error(j, ErrorCode::kUnsupported,
-                     fmt::format("joint '{}' is planar, which kinema does not model", jn));
-    } else {
-      return r.error(j, ErrorCode::kParse,
-                     fmt::format("joint '{}' has the unknown type '{}'", jn, t));
-    }
-    by_child.emplace(cl, std::move(desc));
+    auto joint = read_joint(r, j, *links, joint_names);
+    if (!joint) return joint.error();
+    std::string child = joint->name;
+    by_child.emplace(std::move(child), std::move(*joint));
   }
+  // The skeleton: links in declaration order, each root link a joint without parent.
   skeleton::SkeletonDesc desc;
   int roots = 0;
-  for (const std::string& l : link_order) {
+  for (const std::string& l : links->order) {
     const auto it = by_child.find(l);
     if (it != by_child.end()) {
       desc.joints.push_back(it->second);
@@ -220,19 +267,9 @@ core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name)
   auto skeleton = skeleton::Skeleton::build(desc);
   if (!skeleton) return r.error(robot, ErrorCode::kParse, skeleton.error().message);
   out.skeleton = std::move(*skeleton);
-  for (const std::string& l : link_order) {
-    const XMLElement* inertial = links.find(l)->second.element->FirstChildElement("inertial");
-    if (inertial == nullptr) continue;
-    const XMLElement* mass = inertial->FirstChildElement("mass");
-    if (mass == nullptr) continue;
-    auto m = r.numbers(mass, "value", 1, {});
-    if (!m) return m.error();
-    if ((*m)[0] < 0)
-      return r.error(mass, ErrorCode::kParse, fmt::format("link '{}' has a negative mass", l));
-    auto o = r.origin(inertial);
-    if (!o) return o.error();
-    if ((*m)[0] > 0) out.masses.push_back({out.skeleton.find(l), (*m)[0], o->translation});
-  }
+  auto masses = read_masses(r, *links, out.skeleton);
+  if (!masses) return masses.error();
+  out.masses = std::move(*masses);
   return out;
 }
 

@@ -160,6 +160,27 @@ CurvePoint Curve::Impl::evaluate_nurbs(double u) const noexcept {
   return {c[0], c[1], c[2], c[3]};
 }
 
+std::string_view to_string(CatmullRomKind kind) noexcept {
+  switch (kind) {
+    case CatmullRomKind::kUniform:
+      return "uniform";
+    case CatmullRomKind::kCentripetal:
+      return "centripetal";
+    case CatmullRomKind::kChordal:
+      return "chordal";
+  }
+  return "?";
+}
+
+core::Result<CatmullRomKind> parse_catmull_rom_kind(std::string_view name) {
+  for (const CatmullRomKind k :
+       {CatmullRomKind::kUniform, CatmullRomKind::kCentripetal, CatmullRomKind::kChordal}) {
+    if (to_string(k) == name) return k;
+  }
+  return core::parse_error(
+      fmt::format("unknown Catmull-Rom kind '{}'; use one of uniform, centripetal, chordal", name));
+}
+
 core::Result<Curve> Curve::polyline(std::vector<Vec3> points) {
   if (points.size() < 2) return core::invalid_argument("a polyline needs at least 2 points");
   if (!all_finite(points)) return core::invalid_argument("polyline points must be finite");

@@ -34,12 +34,20 @@ enum class BvhPositionChannels : std::uint8_t {
   kReplaceOffset,
 };
 
+/// "add", "replace" (the names `kinema bvh … --positions` takes).
+[[nodiscard]] std::string_view to_string(BvhPositionChannels mode) noexcept;
+/// The inverse of to_string(BvhPositionChannels); fails with kParse listing the names.
+[[nodiscard]] core::Result<BvhPositionChannels> parse_bvh_position_channels(std::string_view name);
+
 /// Options for reading BVH.
 struct BvhReadOptions {
   /// Multiplies every offset and translation channel value (e.g. 0.01 for a file in centimetres,
   /// to get metres). Must be finite and positive.
   double length_scale = 1.0;
   BvhPositionChannels position_channels = BvhPositionChannels::kAddToOffset;
+
+  /// Checks a finite, positive length_scale; fails with kInvalidArgument (what parse_bvh returns).
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// Parses BVH text. `name` labels error locations. Cost: linear; the MOTION section is parsed at
@@ -53,12 +61,15 @@ struct BvhReadOptions {
 
 /// Options for writing BVH.
 struct BvhWriteOptions {
-  /// Digits after the decimal point for offsets and values.
+  /// Digits after the decimal point for offsets and values, in [0, 17].
   int decimals = 6;
   /// Write every number in the shortest form that reads back to exactly the same double (degrees
   /// chosen so that the reader's degree → radian conversion restores the stored radians): a
   /// write → read round trip is then lossless. Overrides `decimals`.
   bool lossless = false;
+
+  /// Checks decimals in [0, 17]; fails with kInvalidArgument (what format_bvh returns).
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// BVH text for a motion. Every joint must be representable: channel joints whose axes are

@@ -14,6 +14,7 @@
 /// +Z to +Y. Accessors are float32 (glTF's type), so values round to ~1e-7 relative.
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "kinema/core/result.hpp"
@@ -32,6 +33,15 @@ enum class GltfInterpolation : std::uint8_t {
 
 /// Which axis is up in the motion being written.
 enum class GltfSourceUp : std::uint8_t { kY, kZ };
+
+/// glTF's sampler names: "LINEAR", "STEP", "CUBICSPLINE".
+[[nodiscard]] std::string_view to_string(GltfInterpolation interpolation) noexcept;
+/// The inverse of to_string(GltfInterpolation); fails with kParse listing the names.
+[[nodiscard]] core::Result<GltfInterpolation> parse_gltf_interpolation(std::string_view name);
+/// "y", "z".
+[[nodiscard]] std::string_view to_string(GltfSourceUp up) noexcept;
+/// The inverse of to_string(GltfSourceUp); fails with kParse listing the names.
+[[nodiscard]] core::Result<GltfSourceUp> parse_gltf_source_up(std::string_view name);
 
 /// An animated perspective camera, e.g. frames sampled from a path::CameraRig.
 struct GltfCamera {

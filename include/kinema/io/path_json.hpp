@@ -15,7 +15,13 @@
 
 namespace kinema::io {
 
+/// How a path file orients its frames (its "frames"/"method" field).
 enum class FrameMethod { kFrenet, kRmf, kCoi };
+
+/// The file's names: "frenet", "rmf", "coi".
+[[nodiscard]] std::string_view to_string(FrameMethod method) noexcept;
+/// The inverse of to_string(FrameMethod); fails with kParse listing the names.
+[[nodiscard]] core::Result<FrameMethod> parse_frame_method(std::string_view name);
 
 /// A parsed path file. The curve is built and its arc-length table made.
 struct PathSpec {

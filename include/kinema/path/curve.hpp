@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <memory>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "kinema/core/result.hpp"
@@ -33,6 +34,11 @@ enum class CatmullRomKind {
   kCentripetal,  ///< α = ½: no cusps or self-intersections within a segment.
   kChordal,      ///< α = 1: knot spacing = chord length.
 };
+
+/// "uniform", "centripetal", "chordal" (the path file's names).
+[[nodiscard]] std::string_view to_string(CatmullRomKind kind) noexcept;
+/// The inverse of to_string(CatmullRomKind); fails with kParse listing the names.
+[[nodiscard]] core::Result<CatmullRomKind> parse_catmull_rom_kind(std::string_view name);
 
 /// What a curve was made from.
 enum class CurveType { kPolyline, kBezier, kCatmullRom, kHermite, kBSpline, kNurbs, kHelix };
