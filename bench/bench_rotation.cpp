@@ -54,7 +54,7 @@ const Data& data() {
   return d;
 }
 
-const kinema::math::EulerConvention kZYX = kinema::math::EulerConvention::parse("ZYX").value();
+const kinema::math::EulerConvention kZYX = kinema::math::parse_euler_convention("ZYX").value();
 
 // Runs `kernel(i)` on every input of the batch; the result goes through DoNotOptimize.
 template <class Kernel>

@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
   const Vec3 axis = Vec3(1, 1, 1).normalized();
   const Quat q0 = Quat::Identity();
   const Quat q1(Eigen::AngleAxisd(radians(120), axis));
-  const EulerConvention c = EulerConvention::parse("xyz").value();
+  const EulerConvention c = parse_euler_convention("xyz").value();
   const Vec3 e0 = euler_from_quat(q0, c).angles;
   const Vec3 e1 = closest_euler(euler_from_quat(q1, c).angles, c, e0);
   std::vector<Vec3> slerp_path, euler_path;

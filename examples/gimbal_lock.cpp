@@ -9,7 +9,7 @@
 
 int main() {
   using namespace kinema::math;
-  const EulerConvention xyz = EulerConvention::parse("xyz").value();
+  const EulerConvention xyz = parse_euler_convention("xyz").value();
   int failures = 0;
   std::printf("(a, 90°, c) as rotations, all equal when a - c is fixed:\n");
   const Quat reference = quat_from_euler(Vec3(radians(40), kHalfPi, radians(10)), xyz);

@@ -147,11 +147,11 @@ int run_demo(std::ostream& out) {
   const Vec3 angles(math::radians(30), math::radians(45), math::radians(60));
   out << "2. Fixed angles vs Euler angles: the same three numbers (30°, 45°, 60°)\n";
   for (const char* name : {"xyz", "XYZ", "zyx", "ZXZ"}) {
-    const auto c = math::EulerConvention::parse(name).value();
+    const auto c = math::parse_euler_convention(name).value();
     out << fmt::format("   {} -> {}\n", name, q_str(math::quat_from_euler(angles, c)));
   }
-  const auto xyz = math::EulerConvention::parse("xyz").value();
-  const auto ZYX = math::EulerConvention::parse("ZYX").value();
+  const auto xyz = math::parse_euler_convention("xyz").value();
+  const auto ZYX = math::parse_euler_convention("ZYX").value();
   out << fmt::format(
       "   fixed xyz (a, b, c) equals moving ZYX (c, b, a): angle between them {:.1e} rad\n\n",
       math::angular_distance(math::quat_from_euler(angles, xyz),
@@ -186,7 +186,7 @@ int run_demo(std::ostream& out) {
          "(1,1,1))\n";
   const Quat q0 = Quat::Identity();
   const Quat q1 = math::quat_from_axis_angle({Vec3(1, 1, 1), math::radians(90)});
-  const auto c = math::EulerConvention::parse("xyz").value();
+  const auto c = math::parse_euler_convention("xyz").value();
   const Vec3 e0 = math::euler_from_quat(q0, c).angles;
   const Vec3 e1 = math::euler_from_quat(q1, c).angles;
   const Vec3 axis = Vec3(1, 1, 1).normalized();

@@ -82,7 +82,7 @@ int run_interpolate(const InterpolateOptions& options, const CommandContext& con
   } else if (options.method == "nlerp") {
     method = Method::kNlerp;
   } else if (options.method.starts_with("euler:")) {
-    auto c = math::EulerConvention::parse(std::string_view(options.method).substr(6));
+    auto c = math::parse_euler_convention(std::string_view(options.method).substr(6));
     if (!c) {
       context.err << "kinema rot interpolate: --method: " << c.error().message << '\n';
       return kExitUsage;

@@ -96,7 +96,7 @@ core::Result<RotationFormat> parse_rotation_format(std::string_view name) {
   } else if (name == "rotvec") {
     f.kind = RotationKind::kRotvec;
   } else if (name.starts_with("euler:")) {
-    auto convention = math::EulerConvention::parse(name.substr(6));
+    auto convention = math::parse_euler_convention(name.substr(6));
     if (!convention) return convention.error();
     f.kind = RotationKind::kEuler;
     f.euler = convention.value();

@@ -72,7 +72,7 @@ class Reader {
     auto rpy = numbers(o, "rpy", 3, {0, 0, 0});
     if (!rpy) return rpy.error();
     static const math::EulerConvention kRollPitchYaw =
-        *math::EulerConvention::parse("xyz");  // fixed axes
+        *math::parse_euler_convention("xyz");  // fixed axes
     return math::RigidTransform{
         math::quat_from_euler(math::Vec3((*rpy)[0], (*rpy)[1], (*rpy)[2]), kRollPitchYaw),
         math::Vec3((*xyz)[0], (*xyz)[1], (*xyz)[2])};

@@ -36,7 +36,7 @@ bool middle_is_singular(double middle, bool proper, double tolerance) noexcept {
 
 }  // namespace
 
-core::Result<EulerConvention> EulerConvention::parse(std::string_view name) {
+core::Result<EulerConvention> parse_euler_convention(std::string_view name) {
   if (name.size() != 3) {
     return core::parse_error(
         fmt::format("Euler sequence '{}' must have exactly three letters from xyz "
@@ -84,9 +84,10 @@ core::Result<EulerConvention> EulerConvention::parse(std::string_view name) {
   return c;
 }
 
-std::string EulerConvention::name() const {
-  const char* letters = frame == EulerFrame::kExtrinsic ? "xyz" : "XYZ";
-  return {letters[index_of(axes[0])], letters[index_of(axes[1])], letters[index_of(axes[2])]};
+std::string to_string(const EulerConvention& convention) {
+  const char* letters = convention.frame == EulerFrame::kExtrinsic ? "xyz" : "XYZ";
+  return {letters[index_of(convention.axes[0])], letters[index_of(convention.axes[1])],
+          letters[index_of(convention.axes[2])]};
 }
 
 std::array<EulerConvention, 24> EulerConvention::all() {

@@ -17,7 +17,7 @@ TEST(RotationText, FormatsParse) {
   EXPECT_EQ(fmt_of("matrix").count(), 9U);
   EXPECT_EQ(fmt_of("axis-angle").count(), 4U);
   EXPECT_EQ(fmt_of("rotvec").count(), 3U);
-  EXPECT_EQ(fmt_of("euler:ZXZ").euler.name(), "ZXZ");
+  EXPECT_EQ(math::to_string(fmt_of("euler:ZXZ").euler), "ZXZ");
   for (const char* bad : {"", "quaternion", "euler:", "euler:xx", "euler:xyzz", "Quat"}) {
     EXPECT_FALSE(parse_rotation_format(bad)) << bad;
   }

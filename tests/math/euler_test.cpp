@@ -13,15 +13,15 @@
 namespace kinema::math {
 namespace {
 
-EulerConvention conv(const char* name) { return EulerConvention::parse(name).value(); }
+EulerConvention conv(const char* name) { return parse_euler_convention(name).value(); }
 
 TEST(EulerConvention, ParsesAll24AndRoundTripsNames) {
   const auto all = EulerConvention::all();
   int proper = 0;
   for (const EulerConvention& c : all) {
     EXPECT_TRUE(c.valid());
-    const auto parsed = EulerConvention::parse(c.name());
-    ASSERT_TRUE(parsed) << c.name();
+    const auto parsed = parse_euler_convention(to_string(c));
+    ASSERT_TRUE(parsed) << to_string(c);
     EXPECT_EQ(parsed.value(), c);
     proper += c.is_proper() ? 1 : 0;
   }
@@ -32,13 +32,13 @@ TEST(EulerConvention, ParsesAll24AndRoundTripsNames) {
 
 TEST(EulerConvention, RejectsBadNamesWithReasons) {
   for (const char* bad : {"", "xy", "xyzx", "xxy", "xyy", "xYz", "abc", "x y"}) {
-    const auto r = EulerConvention::parse(bad);
+    const auto r = parse_euler_convention(bad);
     ASSERT_FALSE(r) << bad;
     EXPECT_EQ(r.error().code, core::ErrorCode::kParse);
     EXPECT_FALSE(r.error().message.empty());
   }
-  EXPECT_NE(EulerConvention::parse("xYz").error().message.find("mixes"), std::string::npos);
-  EXPECT_NE(EulerConvention::parse("xxz").error().message.find("repeats"), std::string::npos);
+  EXPECT_NE(parse_euler_convention("xYz").error().message.find("mixes"), std::string::npos);
+  EXPECT_NE(parse_euler_convention("xxz").error().message.find("repeats"), std::string::npos);
 }
 
 TEST(Euler, ElementaryMeaning) {
@@ -69,9 +69,9 @@ TEST(Euler, RoundTripAll24InRange) {
                    rng.uniform(-kPi, kPi));
       const EulerAngles e = euler_from_quat(quat_from_euler(a, c), c);
       EXPECT_FALSE(e.gimbal_lock);
-      EXPECT_VECTOR_NEAR(e.angles, a, 1e-12) << c.name();
+      EXPECT_VECTOR_NEAR(e.angles, a, 1e-12) << to_string(c);
       const EulerAngles m = euler_from_matrix(matrix_from_euler(a, c), c);
-      EXPECT_VECTOR_NEAR(m.angles, a, 1e-12) << c.name();
+      EXPECT_VECTOR_NEAR(m.angles, a, 1e-12) << to_string(c);
     }
   }
 }
@@ -93,7 +93,7 @@ TEST(Euler, ExtractionRanges) {
         EXPECT_GE(e.angles[1], -kHalfPi);
         EXPECT_LE(e.angles[1], kHalfPi);
       }
-      EXPECT_ROTATION_NEAR(quat_from_euler(e.angles, c), q, 1e-14) << c.name();
+      EXPECT_ROTATION_NEAR(quat_from_euler(e.angles, c), q, 1e-14) << to_string(c);
     }
   }
 }
@@ -108,16 +108,16 @@ TEST(Euler, GimbalLockSetsTheThirdAngleToZeroAndFlagsIt) {
         const Vec3 a(rng.uniform(-3, 3), middle + offset, rng.uniform(-3, 3));
         const Quat q = quat_from_euler(a, c);
         const EulerAngles e = euler_from_quat(q, c);
-        EXPECT_TRUE(e.gimbal_lock) << c.name() << " middle " << middle + offset;
-        EXPECT_EQ(e.angles[2], 0.0) << c.name();
+        EXPECT_TRUE(e.gimbal_lock) << to_string(c) << " middle " << middle + offset;
+        EXPECT_EQ(e.angles[2], 0.0) << to_string(c);
         // The rotation is reproduced to the size of the neglected offset.
         EXPECT_LE(angular_distance(quat_from_euler(e.angles, c), q), 2.0 * std::abs(offset) + 1e-14)
-            << c.name();
+            << to_string(c);
       }
       // Just outside the tolerance: not locked, and exact.
       const Vec3 a(0.4, middle + (middle > 0 || !c.is_proper() ? -1e-6 : 1e-6), -0.9);
       const EulerAngles e = euler_from_quat(quat_from_euler(a, c), c);
-      EXPECT_FALSE(e.gimbal_lock) << c.name();
+      EXPECT_FALSE(e.gimbal_lock) << to_string(c);
       EXPECT_ROTATION_NEAR(quat_from_euler(e.angles, c), quat_from_euler(a, c), 1e-15);
     }
   }
@@ -147,11 +147,12 @@ TEST(Euler, ClosestEulerIsContinuousAcrossWrapAndBranches) {
       const Quat q =
           quat_from_rotvec(3.0 * t * axis) * quat_from_rotvec(Vec3(0.2 * std::sin(t), 0, 0));
       const EulerAngles e = euler_from_quat_continuous(q, c, previous);
-      EXPECT_ROTATION_NEAR(quat_from_euler(e.angles, c), q, 1e-12) << c.name();
+      EXPECT_ROTATION_NEAR(quat_from_euler(e.angles, c), q, 1e-12) << to_string(c);
       // Away from the singularity the Euler rates are bounded: no 2π wraps, no branch flips.
       const double offset = c.is_proper() ? 0.0 : kHalfPi;
       if (std::abs(std::remainder(e.angles[1] - offset, kPi)) > 0.3) {
-        EXPECT_LT((e.angles - previous).cwiseAbs().maxCoeff(), 0.2) << c.name() << " step " << i;
+        EXPECT_LT((e.angles - previous).cwiseAbs().maxCoeff(), 0.2)
+            << to_string(c) << " step " << i;
       }
       previous = e.angles;
     }

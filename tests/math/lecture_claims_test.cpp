@@ -33,7 +33,7 @@ TEST(LectureClaims, EulerInterpolationLeavesTheGreatCircle) {
   const Quat q0 = Quat::Identity();
   const Quat q1 = quat_from_axis_angle({Vec3(1, 1, 1), radians(90)});
   const Vec3 axis = Vec3(1, 1, 1).normalized();
-  const EulerConvention c = EulerConvention::parse("xyz").value();
+  const EulerConvention c = parse_euler_convention("xyz").value();
   const Vec3 e0 = euler_from_quat(q0, c).angles;
   const Vec3 e1 = euler_from_quat(q1, c).angles;
   double worst_euler = 0.0, worst_slerp = 0.0;
@@ -51,7 +51,7 @@ TEST(LectureClaims, EulerInterpolationLeavesTheGreatCircle) {
 TEST(LectureClaims, GimbalLockLosesADegreeOfFreedom) {
   // The Jacobian of R(a1, a2, a3) with respect to the angles has rank 2 at a2 = 90° (xyz) and 3
   // elsewhere: measure the smallest singular value of the angular-velocity map.
-  const EulerConvention c = EulerConvention::parse("xyz").value();
+  const EulerConvention c = parse_euler_convention("xyz").value();
   auto smallest_singular_value = [&](const Vec3& a) {
     Mat3 j = Mat3::Zero();
     const double h = 1e-6;

@@ -43,9 +43,9 @@ class ScipyOracle : public ::testing::Test {
 TEST_F(ScipyOracle, FromEulerMatchesScipyFor24Conventions) {
   std::size_t total = 0;
   for (const EulerConvention& c : EulerConvention::all()) {
-    const auto angles = read_f64(test::oracle_dir() + "/" + c.name() + ".angles.f64");
-    const auto quats = read_f64(test::oracle_dir() + "/" + c.name() + ".quat.f64");
-    ASSERT_EQ(angles.size() / 3, quats.size() / 4) << c.name();
+    const auto angles = read_f64(test::oracle_dir() + "/" + to_string(c) + ".angles.f64");
+    const auto quats = read_f64(test::oracle_dir() + "/" + to_string(c) + ".quat.f64");
+    ASSERT_EQ(angles.size() / 3, quats.size() / 4) << to_string(c);
     ASSERT_GE(angles.size() / 3, 100000U);
     double worst = 0.0;
     double worst_round_trip = 0.0;
@@ -59,8 +59,8 @@ TEST_F(ScipyOracle, FromEulerMatchesScipyFor24Conventions) {
       worst_round_trip = std::max(
           worst_round_trip, max_abs_difference_up_to_sign(quat_from_euler(e.angles, c), ours));
     }
-    EXPECT_LE(worst, 1e-12) << c.name();
-    EXPECT_LE(worst_round_trip, 2e-9) << c.name();  // ≤ the 1e-9 offset neglected at a lock
+    EXPECT_LE(worst, 1e-12) << to_string(c);
+    EXPECT_LE(worst_round_trip, 2e-9) << to_string(c);  // ≤ the 1e-9 offset neglected at a lock
     total += angles.size() / 3;
   }
   std::printf("compared %zu angle triples over 24 conventions with scipy\n", total);
@@ -69,7 +69,7 @@ TEST_F(ScipyOracle, FromEulerMatchesScipyFor24Conventions) {
 TEST_F(ScipyOracle, AsEulerMatchesScipyAwayFromGimbalLock) {
   const auto quats = read_f64(test::oracle_dir() + "/quats.f64");
   for (const EulerConvention& c : EulerConvention::all()) {
-    const auto ref = read_f64(test::oracle_dir() + "/" + c.name() + ".euler.f64");
+    const auto ref = read_f64(test::oracle_dir() + "/" + to_string(c) + ".euler.f64");
     ASSERT_EQ(ref.size() / 3, quats.size() / 4);
     double worst = 0.0;
     for (std::size_t i = 0; i < quats.size() / 4; ++i) {
@@ -84,7 +84,7 @@ TEST_F(ScipyOracle, AsEulerMatchesScipyAwayFromGimbalLock) {
       for (int k = 0; k < 3; ++k)
         worst = std::max(worst, std::abs(std::remainder(e.angles[k] - r[k], kTwoPi)));
     }
-    EXPECT_LE(worst, 1e-9) << c.name();
+    EXPECT_LE(worst, 1e-9) << to_string(c);
   }
 }
 

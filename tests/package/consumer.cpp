@@ -7,7 +7,7 @@
 #include "kinema/math/quaternion.hpp"
 
 int main() {
-  const auto convention = kinema::math::EulerConvention::parse("ZYX");
+  const auto convention = kinema::math::parse_euler_convention("ZYX");
   if (!convention) return 1;
   const kinema::math::Quat q = kinema::math::quat_from_euler({0.1, 0.2, 0.3}, convention.value());
   const auto back = kinema::math::euler_from_quat(q, convention.value());

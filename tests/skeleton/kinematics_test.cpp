@@ -146,7 +146,7 @@ TEST(Pose, BvhChannelOrderIsIntrinsic) {
   const Skeleton s = built(d);
   const std::vector<double> q{0.3, -0.7, 1.2};
   const auto w = fk(s, q);
-  const auto convention = math::EulerConvention::parse("ZXY");
+  const auto convention = math::parse_euler_convention("ZXY");
   ASSERT_TRUE(convention.has_value());
   EXPECT_ROTATION_NEAR(w[0].rotation,
                        math::quat_from_euler(math::Vec3(0.3, -0.7, 1.2), *convention), 1e-15);

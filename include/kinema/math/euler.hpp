@@ -40,11 +40,6 @@ struct EulerConvention {
   std::array<Axis, 3> axes{Axis::kX, Axis::kY, Axis::kZ};
   EulerFrame frame = EulerFrame::kExtrinsic;
 
-  /// Parses scipy-style names: three letters from xyz (extrinsic) or XYZ (intrinsic), not mixed,
-  /// consecutive letters different. Fails with kParse and a sentence saying why.
-  [[nodiscard]] static core::Result<EulerConvention> parse(std::string_view name);
-  /// The scipy-style name, e.g. "zyx" or "ZXZ".
-  [[nodiscard]] std::string name() const;
   /// True for proper Euler sequences (first axis = third axis, e.g. zxz).
   [[nodiscard]] bool is_proper() const noexcept { return axes[0] == axes[2]; }
   /// True for the 24 valid conventions.
@@ -54,6 +49,12 @@ struct EulerConvention {
 
   friend bool operator==(const EulerConvention&, const EulerConvention&) = default;
 };
+
+/// Parses scipy-style names: three letters from xyz (extrinsic) or XYZ (intrinsic), not mixed,
+/// consecutive letters different. Fails with kParse and a sentence saying why.
+[[nodiscard]] core::Result<EulerConvention> parse_euler_convention(std::string_view name);
+/// The scipy-style name, e.g. "zyx" or "ZXZ" (a std::string: the name is composed, not stored).
+[[nodiscard]] std::string to_string(const EulerConvention& convention);
 
 /// Angles extracted from a rotation.
 struct EulerAngles {
