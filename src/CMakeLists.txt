@@ -17,13 +17,15 @@ kinema_add_module(NAME math
   PRIVATE_DEPENDS fmt::fmt)
 
 kinema_add_module(NAME curve
-  SOURCES curve/easing.cpp curve/fcurve.cpp curve/hermite.cpp curve/track.cpp curve/clip.cpp
-          curve/bake.cpp curve/key_reduction.cpp
+  SOURCES curve/easing.cpp curve/fcurve.cpp curve/hermite.cpp curve/track.cpp curve/track_build.cpp
+          curve/clip.cpp curve/bake.cpp curve/key_reduction.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 
 kinema_add_module(NAME path
   SOURCES path/curve.cpp path/arc_length.cpp path/speed.cpp path/frames.cpp path/camera.cpp path/surface_mesh.cpp path/surface_path.cpp
+          path/surface_detail.cpp path/plane_slice.cpp path/surface_walk.cpp path/geodesic_corridor.cpp
+          path/geodesic.cpp
   DEPENDS curve
   PRIVATE_DEPENDS fmt::fmt)
 
@@ -34,7 +36,8 @@ kinema_add_module(NAME skeleton
   PRIVATE_DEPENDS fmt::fmt)
 
 kinema_add_module(NAME ik
-  SOURCES ik/two_link.cpp ik/two_bone.cpp ik/pose_edit.cpp ik/solve.cpp ik/workspace.cpp ik/random_pose.cpp
+  SOURCES ik/two_link.cpp ik/two_bone.cpp ik/pose_edit.cpp ik/solve.cpp ik/jacobian_steps.cpp ik/ccd.cpp
+          ik/fabrik.cpp ik/workspace.cpp ik/random_pose.cpp
   DEPENDS skeleton
   PRIVATE_DEPENDS fmt::fmt)
 # The two-bone solve is a per-limb, per-frame kernel of square roots: without errno, sqrt is one
@@ -78,7 +81,7 @@ find_package(toml11 3.7 REQUIRED)
 find_package(yaml-cpp 0.7 REQUIRED)
 find_package(PNG REQUIRED)
 kinema_add_module(NAME io
-  SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh.cpp io/gltf.cpp io/urdf.cpp io/trc.cpp
+  SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh_read.cpp io/bvh_write.cpp io/gltf.cpp io/urdf.cpp io/trc.cpp
           io/rig.cpp io/observations.cpp io/calibration_input.cpp io/image.cpp io/take.cpp io/marker_set_json.cpp
   DEPENDS curve path skeleton mocap_camera mocap_studio
   PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2

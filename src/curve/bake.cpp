@@ -52,26 +52,22 @@ core::Result<Clip> bake_layout(const PropertyLayout& layout, std::span<const dou
 core::Result<std::vector<double>> bake_times(const BakeOptions& options, double duration,
                                              double default_rate) {
   if (!(options.rate >= 0.0)) {
-    return core::make_error(
-        core::ErrorCode::kInvalidArgument,
+    return core::invalid_argument(
         fmt::format("bake rate {} Hz must be positive (or 0 for the clip's rate)", options.rate));
   }
   const double rate = options.rate > 0.0 ? options.rate : default_rate;
   const double to = std::isnan(options.to) ? duration : options.to;
   if (!std::isfinite(rate) || !(rate > 0.0)) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            fmt::format("bake rate {} Hz must be positive", rate));
+    return core::invalid_argument(fmt::format("bake rate {} Hz must be positive", rate));
   }
   if (!std::isfinite(options.from) || !std::isfinite(to) || to < options.from) {
-    return core::make_error(
-        core::ErrorCode::kInvalidArgument,
+    return core::invalid_argument(
         fmt::format("bake range [{}, {}] s is empty or not finite", options.from, to));
   }
   const double frames = std::floor((to - options.from) * rate + 1e-9);
   if (frames > 1e8) {
-    return core::make_error(core::ErrorCode::kInvalidArgument,
-                            fmt::format("baking {} s at {} Hz would make {} frames (limit 10^8)",
-                                        to - options.from, rate, frames));
+    return core::invalid_argument(fmt::format(
+        "baking {} s at {} Hz would make {} frames (limit 10^8)", to - options.from, rate, frames));
   }
   std::vector<double> times;
   const auto count = static_cast<std::size_t>(frames) + 1;
@@ -85,7 +81,7 @@ core::Result<std::vector<double>> bake_times(const BakeOptions& options, double 
 core::Result<Clip> bake(const Clip& clip, const BakeOptions& options) {
   auto times = bake_times(options, clip.duration(), clip.frame_rate());
   if (!times) return times.error();
-  std::vector<SegmentCursor> cursors(clip.tracks().size());
+  ClipScratch scratch = make_clip_scratch(clip);
   std::vector<ColorOptions> colors;
   for (const Track& t : clip.tracks()) {
     ColorOptions c = t.desc().color;
@@ -95,7 +91,7 @@ core::Result<Clip> bake(const Clip& clip, const BakeOptions& options) {
   const double rate = options.rate > 0.0 ? options.rate : clip.frame_rate();
   return bake_layout(
       clip.layout(), *times, clip.name(), rate, clip.duration(),
-      [&](double t, std::span<double> v) { clip.evaluate(t, v, cursors); }, colors);
+      [&](double t, std::span<double> v) { clip.evaluate(t, v, scratch); }, colors);
 }
 
 core::Result<Clip> bake(const LayerStack& stack, const BakeOptions& options) {
@@ -103,7 +99,7 @@ core::Result<Clip> bake(const LayerStack& stack, const BakeOptions& options) {
   for (const Layer& l : stack.layers()) duration = std::max(duration, l.clip->duration());
   auto times = bake_times(options, duration, 30.0);
   if (!times) return times.error();
-  LayerScratch scratch = stack.make_scratch();
+  LayerScratch scratch = make_layer_scratch(stack);
   std::vector<ColorOptions> colors(stack.layout().slots().size());
   for (std::size_t s = 0; s < colors.size(); ++s) {
     const PropertySlot& slot = stack.layout().slots()[s];

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 
 #include "kinema_test/matchers.hpp"
 
@@ -47,8 +46,7 @@ TEST(Frenet, HelixHasConstantCurvatureAndItsKnownFrame) {
   // a)/c.
   const double a = 1.0, b = 0.3, c = std::sqrt(a * a + b * b);
   const Curve helix =
-      Curve::helix(Vec3::Zero(), a, Vec3::UnitX(), Vec3::UnitY(), 2 * std::numbers::pi * b, 10.0)
-          .value();
+      Curve::helix(Vec3::Zero(), a, Vec3::UnitX(), Vec3::UnitY(), 2 * math::kPi * b, 10.0).value();
   const ArcLength path = ArcLength::build(helix).value();
   EXPECT_NEAR(path.total(), 10.0 * c, 1e-9 * 10.0 * c);
   const auto frames = frenet_frames(path, uniform_s(path, 200));
@@ -231,9 +229,13 @@ TEST(Banking, LeansIntoTheTurnByTheCoordinatedTurnAngle) {
                          1e-12);  // still forward
     }
   }
+  EXPECT_TRUE(BankingOptions{}.validate());
+  EXPECT_FALSE((BankingOptions{.gravity = 0.0}).validate());
+  EXPECT_FALSE((BankingOptions{.limit_rad = -0.1}).validate());
+  EXPECT_FALSE((BankingOptions{.smoothing = -1.0}).validate());
   // The limit caps it; smoothing spreads the step where the turn reverses.
   auto capped = rotation_minimising_frames(a, s, {.initial_up = math::Vec3::UnitZ()});
-  bank_frames(a, capped, std::vector<double>(s.size(), 100.0), {.limit = 0.2});
+  bank_frames(a, capped, std::vector<double>(s.size(), 100.0), {.limit_rad = 0.2});
   EXPECT_NEAR(std::acos(axis(capped[5], 1).dot(math::Vec3::UnitZ())), 0.2, 1e-9);
   const ArcLength s_path = ArcLength::build(two_circles(5.0)).value();
   const auto ss = uniform_s(s_path, 200);

@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <map>
-#include <numbers>
 
 #include "kinema/path/arc_length.hpp"
 #include "kinema/path/surface_mesh.hpp"
@@ -12,8 +11,8 @@
 namespace kinema::path {
 namespace {
 
+using math::kPi;
 using math::Vec3;
-constexpr double kPi = std::numbers::pi;
 
 // An icosphere of radius r: the icosahedron subdivided `levels` times, vertices pushed onto the
 // sphere.
@@ -130,6 +129,37 @@ TEST(SurfacePath, RefusesEndPointsBeyondTheSpanOfAMesh) {
   EXPECT_EQ(closest_point(m, far).point.face, 0);
   EXPECT_GE(closest_point(m, Vec3(1e12, 0, 0)).point.face, 0);
   EXPECT_TRUE(geodesic_path(m, near, Vec3(1e12, 0, 0)).has_value());
+}
+
+TEST(SurfacePath, OptionsValidateTheirRangesAndTheMethodsRefuseWhatTheyRefuse) {
+  EXPECT_TRUE(ValleyOptions{}.validate());
+  EXPECT_TRUE(GeodesicOptions{}.validate());
+  const SurfaceMesh m = icosphere(1);
+  const Vec3 a(0, 0, 1), b(1, 0, 0);
+  for (const ValleyOptions& bad :
+       {ValleyOptions{.step_m = -1.0}, ValleyOptions{.downhill_weight = -0.1},
+        ValleyOptions{.up = Vec3::Zero()}, ValleyOptions{.max_steps = 0}}) {
+    ASSERT_FALSE(bad.validate());
+    EXPECT_EQ(bad.validate().error().code, core::ErrorCode::kInvalidArgument);
+    EXPECT_FALSE(valley_path(m, a, b, bad));
+  }
+  for (const GeodesicOptions& bad :
+       {GeodesicOptions{.max_rounds = -1}, GeodesicOptions{.max_bend_swaps = -1},
+        GeodesicOptions{.steiner_points = 0}}) {
+    ASSERT_FALSE(bad.validate());
+    const auto p = geodesic_path(m, a, b, bad);
+    ASSERT_FALSE(p);
+    EXPECT_EQ(p.error().code, core::ErrorCode::kInvalidArgument);
+  }
+}
+
+TEST(SurfacePath, MethodNamesRoundTrip) {
+  for (SurfaceMethod method :
+       {SurfaceMethod::kPlane, SurfaceMethod::kValley, SurfaceMethod::kGeodesic})
+    EXPECT_EQ(parse_surface_method(to_string(method)).value(), method);
+  const auto unknown = parse_surface_method("straight");
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error().code, core::ErrorCode::kParse);
 }
 
 TEST(SurfaceMesh, AdjacencyFansAndNormalsOnAClosedSphere) {
