@@ -167,6 +167,8 @@ double Solver::evaluate(std::span<const double> q, Eigen::VectorXd& error, Targe
 }
 
 void Solver::fill_jacobian(std::span<const double> q, Eigen::MatrixXd& jacobian) {
+  // No active DOF: nothing to fill (and an empty matrix has no data to take rows of).
+  if (jacobian.cols() == 0) return;
   Eigen::Index row = 0;
   for (const IkTarget& t : targets_) {
     skeleton::jacobian(s_, q, w_.world, t.effector, t.point_in_effector, w_.dofs, w_.block);

@@ -33,7 +33,10 @@ inline skeleton::SkeletonDesc random_skeleton(std::uint64_t seed,
     // (std::string("j").append: GCC 12 at -O3 warns falsely on "j" + std::string, bug 105329.)
     j.name = std::string("j").append(std::to_string(i));
     if (i > 0) j.parent = std::string("j").append(std::to_string(random_int(rng, 0, i - 1)));
-    j.offset.translation = math::Vec3(u(rng), u(rng), u(rng));
+    // Drawn z, y, x: the order g++ evaluated Vec3(u(rng), u(rng), u(rng)) in (an unspecified
+    // order, left to right in clang), so that a seed gives the same skeleton on every compiler.
+    const double z = u(rng), y = u(rng), x = u(rng);
+    j.offset.translation = math::Vec3(x, y, z);
     j.offset.rotation = math::random_rotation(rng);
     const int kind = random_int(rng, 0, options.balls ? 6 : 3);
     switch (kind) {

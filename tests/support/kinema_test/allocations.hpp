@@ -8,7 +8,19 @@
 
 #include <cstddef>
 
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+// g++ says a sanitizer is on with __SANITIZE_ADDRESS__ / __SANITIZE_THREAD__, clang 14 only
+// through __has_feature.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+#define KINEMA_TEST_SANITIZED 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define KINEMA_TEST_SANITIZED 1
+#endif
+
+#if defined(__GLIBC__) && !defined(KINEMA_TEST_SANITIZED)
 #define KINEMA_TEST_CAN_COUNT_MALLOC 1
 #else
 #define KINEMA_TEST_CAN_COUNT_MALLOC 0
