@@ -26,7 +26,7 @@ struct Fixture {
   std::vector<mocap::Camera> rig;
   mocap::PlacedMarkerSet markers;
   mocap::Take take;
-  std::vector<std::vector<mocap::Blob>> blobs;  // per frame
+  std::vector<mocap::ObservationFrame> blobs;  // per frame
 };
 
 const Fixture& fixture() {
@@ -39,7 +39,7 @@ const Fixture& fixture() {
     x.markers = *mocap::place_markers(*mocap::builtin_marker_set("full"), x.staged.motion.skeleton);
     x.take = *mocap::simulate_take(x.staged.motion, x.markers, x.rig, {.noise_px = 0.2});
     for (std::size_t fr = 0; fr < x.take.frame_count; ++fr) {
-      std::vector<mocap::Blob> b;
+      mocap::ObservationFrame b;
       for (std::size_t c = 0; c < x.rig.size(); ++c)
         for (std::size_t m = 0; m < x.take.marker_names.size(); ++m) {
           const auto& v = x.take.view(fr, c, m);

@@ -1,6 +1,6 @@
 // Fuzzes the 2-D observation readers. Byte 0 selects the format — even: kinema's observation
 // JSON, odd: one OpenPose file — the rest is the text. Any bytes either fail with a located,
-// non-empty error, or give observations of consistent shape that write and read back.
+// non-empty error, or give observations that validate and write and read back.
 #include <cstdint>
 #include <string_view>
 
@@ -20,15 +20,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (obs.error().message.empty() || obs.error().location.line < 1) __builtin_trap();
     return 0;
   }
-  for (const auto& frame : obs->frames) {
-    if (frame.size() != obs->cameras.size()) __builtin_trap();
-    for (const auto& points : frame)
-      if (obs->labelled() && points.size() != obs->markers.size()) __builtin_trap();
-  }
+  if (!obs->validate()) __builtin_trap();
   const auto out = kinema::io::format_observations_json(*obs);
   if (!out) __builtin_trap();
   const auto back = kinema::io::parse_observations_json(*out);
   if (!back || back->frames.size() != obs->frames.size() || back->markers != obs->markers)
     __builtin_trap();
+  for (std::size_t f = 0; f < obs->frames.size(); ++f)
+    if (back->frames[f].size() != obs->frames[f].size()) __builtin_trap();
   return 0;
 }

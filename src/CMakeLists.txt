@@ -45,7 +45,7 @@ endif()
 
 # Optical capture (mocap/…): the camera model first.
 kinema_add_module(NAME mocap_camera
-  SOURCES mocap/camera/camera.cpp
+  SOURCES mocap/camera/camera.cpp mocap/camera/observation.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 
@@ -61,7 +61,7 @@ kinema_add_module(NAME mocap_calibrate
 
 kinema_add_module(NAME mocap_detect
   SOURCES mocap/detect/background.cpp mocap/detect/detect.cpp
-  DEPENDS math
+  DEPENDS mocap_camera
   PRIVATE_DEPENDS fmt::fmt Threads::Threads)
 
 kinema_add_module(NAME mocap_studio

@@ -44,7 +44,7 @@ kinema_add_test(skeleton SOURCES skeleton/skeleton_test.cpp skeleton/kinematics_
                 LIBS kinema::skeleton)
 kinema_add_test(ik SOURCES ik/analytic_test.cpp ik/solve_test.cpp
                 LIBS kinema::ik kinema::io)
-kinema_add_test(mocap_camera SOURCES mocap/camera_test.cpp
+kinema_add_test(mocap_camera SOURCES mocap/camera_test.cpp mocap/observation_test.cpp
                 LIBS kinema::mocap_camera nlohmann_json::nlohmann_json)
 kinema_add_test(mocap_triangulate SOURCES mocap/triangulate_test.cpp mocap/correspondence_test.cpp LIBS kinema::mocap_triangulate)
 kinema_add_test(mocap_calibrate SOURCES mocap/calibrate_test.cpp mocap/wand_test.cpp

@@ -91,7 +91,7 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
   if (!rig) return fail(context, who, rig.error().to_string());
 
   // Observations: a directory of OpenPose output, or kinema's JSON.
-  core::Result<io::Observations2d> obs = core::make_error(core::ErrorCode::kInvalidArgument, "");
+  core::Result<mocap::TakeObservations> obs = core::invalid_argument("");
   std::error_code ec;
   const bool openpose = std::filesystem::is_directory(o.observations, ec);
   if (openpose) {
@@ -104,32 +104,22 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
   if (!obs) return fail(context, who, obs.error().to_string());
   // Observation cameras → rig cameras: by name; OpenPose directories pair with the rig's cameras
   // in sorted order (Pose2Sim's rule), since their folder names rarely match.
-  std::vector<int> rig_index(obs->cameras.size(), -1);
-  nlohmann::ordered_json pairing = nlohmann::ordered_json::object();
+  const std::vector<std::string> file_cameras = obs->cameras;
   if (openpose) {
     if (obs->cameras.size() != rig->cameras.size())
       return fail(context, who,
                   fmt::format("the OpenPose directory has {} camera folders and the rig {} cameras",
                               obs->cameras.size(), rig->cameras.size()));
-    std::vector<int> order(rig->cameras.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    std::sort(order.begin(), order.end(), [&](int a, int b) {
-      return rig->cameras[static_cast<std::size_t>(a)].name <
-             rig->cameras[static_cast<std::size_t>(b)].name;
-    });
-    for (std::size_t c = 0; c < obs->cameras.size(); ++c) rig_index[c] = order[c];
-  } else {
-    for (std::size_t c = 0; c < obs->cameras.size(); ++c) {
-      for (std::size_t r = 0; r < rig->cameras.size(); ++r)
-        if (rig->cameras[r].name == obs->cameras[c]) rig_index[c] = static_cast<int>(r);
-      if (rig_index[c] < 0)
-        return fail(context, who,
-                    fmt::format("the observations' camera '{}' is not in the rig {}",
-                                obs->cameras[c], o.cameras));
-    }
+    std::vector<std::string> sorted;
+    for (const auto& c : rig->cameras) sorted.push_back(c.name);
+    std::sort(sorted.begin(), sorted.end());
+    obs->cameras = sorted;
   }
-  for (std::size_t c = 0; c < obs->cameras.size(); ++c)
-    pairing[obs->cameras[c]] = rig->cameras[static_cast<std::size_t>(rig_index[c])].name;
+  auto in_rig = mocap::to_rig_order(*obs, rig->cameras, {.file = o.observations});
+  if (!in_rig) return fail(context, who, in_rig.error().to_string());
+  nlohmann::ordered_json pairing = nlohmann::ordered_json::object();
+  for (std::size_t c = 0; c < file_cameras.size(); ++c) pairing[file_cameras[c]] = obs->cameras[c];
+  obs = std::move(*in_rig);
 
   const double fps = o.fps > 0.0 ? o.fps : obs->frame_rate;
   if (!(fps > 0.0)) return fail(context, who, "the observations give no frame rate: pass --fps");
@@ -148,13 +138,11 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
       matching.max_epipolar_px = o.max_reprojection;
     }
     std::size_t most = 0;
-    std::vector<mocap::Blob> blobs;
+    std::vector<mocap::Observation> blobs;
     for (const auto& frame : obs->frames) {
       blobs.clear();
-      for (std::size_t c = 0; c < obs->cameras.size(); ++c)
-        for (const io::Point2d& p : frame[c])
-          if (p.present() && p.confidence >= o.min_confidence)
-            blobs.push_back({rig_index[c], p.pixel, p.confidence});
+      for (const mocap::Observation& p : frame)
+        if (p.weight >= o.min_confidence) blobs.push_back(p);
       mocap::CorrespondenceResult r = mocap::match_unlabelled(rig->cameras, blobs, matching);
       std::sort(r.points.begin(), r.points.end(), [](const auto& a, const auto& b) {
         return a.point.point_in_world.x() < b.point.point_in_world.x();
@@ -189,7 +177,7 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
   std::size_t cameras_used = 0;
   std::size_t too_few = 0;
   std::size_t degenerate = 0;
-  std::vector<mocap::Observation> views;
+  std::vector<std::vector<mocap::Observation>> by_marker(n_markers);
   // A reconstructed point: into the TRC and the statistics; `camera_of(k)` names the rig camera
   // of its k-th kept observation.
   const auto record = [&](std::size_t f, std::size_t m, const mocap::TriangulatedPoint& point,
@@ -216,13 +204,11 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
         record(f, m, points[m].point, [&](std::size_t k) { return points[m].point.used[k]; });
       continue;
     }
+    for (auto& v : by_marker) v.clear();
+    for (const mocap::Observation& p : obs->frames[f])
+      if (p.weight >= o.min_confidence) by_marker[static_cast<std::size_t>(p.marker)].push_back(p);
     for (std::size_t m = 0; m < n_markers; ++m) {
-      views.clear();
-      for (std::size_t c = 0; c < obs->cameras.size(); ++c) {
-        const io::Point2d& p = obs->frames[f][c][m];
-        if (!p.present() || p.confidence < o.min_confidence) continue;
-        views.push_back({.camera = rig_index[c], .pixel = p.pixel, .weight = p.confidence});
-      }
+      const std::vector<mocap::Observation>& views = by_marker[m];
       if (views.size() < static_cast<std::size_t>(o.min_cameras)) {
         ++too_few;
         continue;
@@ -399,15 +385,14 @@ struct WandCommandOptions {
   bool fixed_intrinsics = false;
 };
 
-// Unlabelled observations → blob frames in rig camera order (cameras matched by name).
-core::Result<std::vector<mocap::BlobFrame>> blob_frames(const io::Observations2d& obs,
-                                                        const io::Rig& rig,
-                                                        const std::string& file) {
+// Unlabelled observations in rig camera order (cameras matched by name).
+core::Result<mocap::TakeObservations> blob_frames(const mocap::TakeObservations& obs,
+                                                  const io::Rig& rig, const std::string& file) {
   if (obs.labelled())
     return core::make_error(
         core::ErrorCode::kInvalidArgument,
         fmt::format("{}: wand observations are unlabelled blobs (leave \"markers\" out)", file));
-  return to_blob_frames(obs, rig.cameras, file);
+  return mocap::to_rig_order(obs, rig.cameras, {.file = file});
 }
 
 int run_calibrate_wand(const WandCommandOptions& o, const CommandContext& context) {
@@ -450,7 +435,7 @@ int run_calibrate_wand(const WandCommandOptions& o, const CommandContext& contex
   if (!frames) return fail(context, who, frames.error().to_string());
 
   mocap::LFrame lframe;
-  std::vector<mocap::BlobFrame> lframe_frames;
+  std::vector<mocap::ObservationFrame> lframe_frames;
   if (!o.lframe.empty()) {
     auto l = io::read_lframe_json(o.lframe);
     if (!l) return fail(context, who, l.error().to_string());
@@ -459,18 +444,19 @@ int run_calibrate_wand(const WandCommandOptions& o, const CommandContext& contex
     if (!lobs) return fail(context, who, lobs.error().to_string());
     auto lf = blob_frames(*lobs, *rig, l->observations.string());
     if (!lf) return fail(context, who, lf.error().to_string());
-    lframe_frames = std::move(*lf);
+    lframe_frames = std::move(lf->frames);
   }
   mocap::WandOptions options;
   options.refine_intrinsics = !o.fixed_intrinsics;
-  auto cal = mocap::calibrate_wand(rig->cameras, *frames, wand, options, lframe, lframe_frames);
+  auto cal =
+      mocap::calibrate_wand(rig->cameras, frames->frames, wand, options, lframe, lframe_frames);
   if (!cal) return fail(context, who, cal.error().to_string());
   io::Rig out;
   out.cameras = cal->cameras;
   if (auto w = io::write_rig(o.output, out); !w) return fail(context, who, w.error().to_string());
   nlohmann::ordered_json doc;
   doc["output"] = o.output;
-  doc["frames"] = frames->size();
+  doc["frames"] = frames->frame_count();
   doc["frames_used"] = cal->frames_used;
   doc["rms_px"] = cal->rms_px;
   doc["cameras"] = nlohmann::ordered_json::array();

@@ -120,21 +120,6 @@ core::Result<std::pair<std::size_t, std::size_t>> parse_frames(const std::string
                                              static_cast<std::size_t>(last));
 }
 
-io::Observations2d blob_observations(const std::vector<mocap::Camera>& rig,
-                                     const std::vector<std::vector<std::vector<Vec2>>>& frames,
-                                     double fps) {
-  io::Observations2d obs;
-  obs.frame_rate = fps;
-  for (const auto& c : rig) obs.cameras.push_back(c.name);
-  for (const auto& frame : frames) {
-    std::vector<std::vector<io::Point2d>> f(rig.size());
-    for (std::size_t c = 0; c < rig.size(); ++c)
-      for (const Vec2& p : frame[c]) f[c].push_back({.pixel = p});
-    obs.frames.push_back(std::move(f));
-  }
-  return obs;
-}
-
 // kinema's camera convention for glTF (+z forward, +y up) from OpenCV's (+z forward, +y down).
 math::RigidTransform gltf_world_from_camera(const mocap::Camera& c) {
   const math::RigidTransform world_from_cv = c.cam_from_world.inverse();
@@ -253,7 +238,7 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
     if (error = write(core::write_file_atomic(dir / "joints.json", joints)); !error.empty())
       return fail(context, who, error);
   }
-  io::Observations2d projections;
+  mocap::TakeObservations projections;
   projections.frame_rate = fps;
   projections.markers = take->marker_names;
   for (const auto& c : *rig) projections.cameras.push_back(c.name);
@@ -272,32 +257,36 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
           uy(20.0, (*rig)[c].height - 21.0), ur(2.0, 4.0);
       reflections[c].push_back({.centre_px = Vec2(ux(rng), uy(rng)), .radius_px = ur(rng)});
     }
-  std::vector<std::vector<std::vector<Vec2>>> blob_frames;
+  mocap::TakeObservations blob_observations;
+  blob_observations.frame_rate = fps;
+  blob_observations.cameras = projections.cameras;
   std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<Vec2> blobs;
   for (std::size_t f = 0; f < take->frame_count; ++f) {
-    std::vector<std::vector<io::Point2d>> exact(rig->size());
-    std::vector<std::vector<Vec2>> blobs(rig->size());
+    mocap::ObservationFrame exact;
+    mocap::ObservationFrame sent;
     visibility += f == 0 ? "\n    {" : ",\n    {";
     for (std::size_t c = 0; c < rig->size(); ++c) {
       std::string codes;
+      blobs.clear();
       for (std::size_t m = 0; m < take->marker_names.size(); ++m) {
         const mocap::MarkerView& v = take->view(f, c, m);
-        io::Point2d p;
         if (v.visibility == mocap::Visibility::kVisible) {
-          p.pixel = v.pixel;
-          blobs[c].push_back(v.observed);
+          exact.push_back(
+              {.camera = static_cast<int>(c), .pixel = v.pixel, .marker = static_cast<int>(m)});
+          blobs.push_back(v.observed);
         }
-        exact[c].push_back(p);
         codes += "voxb"[static_cast<int>(v.visibility)];
       }
       for (const auto& r : reflections[c])
-        blobs[c].push_back(r.centre_px + o.noise * Vec2(noise(rng), noise(rng)));
-      std::shuffle(blobs[c].begin(), blobs[c].end(), rng);
+        blobs.push_back(r.centre_px + o.noise * Vec2(noise(rng), noise(rng)));
+      std::shuffle(blobs.begin(), blobs.end(), rng);
+      for (const Vec2& b : blobs) sent.push_back({.camera = static_cast<int>(c), .pixel = b});
       visibility += fmt::format("{}\"{}\": \"{}\"", c == 0 ? "" : ", ", (*rig)[c].name, codes);
     }
     visibility += "}";
     projections.frames.push_back(std::move(exact));
-    blob_frames.push_back(std::move(blobs));
+    blob_observations.frames.push_back(std::move(sent));
   }
   visibility += "\n  ]\n}\n";
   if (error = write(io::write_observations_json(dir / "projections.json", projections));
@@ -305,8 +294,7 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
     return fail(context, who, error);
   if (error = write(core::write_file_atomic(dir / "visibility.json", visibility)); !error.empty())
     return fail(context, who, error);
-  if (error = write(io::write_observations_json(dir / "blobs.json",
-                                                blob_observations(*rig, blob_frames, fps)));
+  if (error = write(io::write_observations_json(dir / "blobs.json", blob_observations));
       !error.empty())
     return fail(context, who, error);
 
@@ -328,19 +316,19 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
   }
   constexpr double kWandA = 0.12;
   constexpr double kWandB = 0.24;
-  const mocap::WandTake wand =
-      mocap::film_wand(*rig, kWandA, kWandB, Vec3(0.0, 0.0, 1.0), Vec3(1.6, 1.6, 0.8),
-                       o.wand_frames, o.noise, o.seed + 1);
+  mocap::WandTake wand = mocap::film_wand(*rig, kWandA, kWandB, Vec3(0.0, 0.0, 1.0),
+                                          Vec3(1.6, 1.6, 0.8), o.wand_frames, o.noise, o.seed + 1);
+  wand.observations.frame_rate = fps;
   const std::vector<Vec3> lframe = mocap::default_lframe();
-  const auto lframe_blobs = mocap::film_static(*rig, lframe, o.lframe_frames, o.noise, o.seed + 2);
+  auto lframe_blobs = mocap::film_static(*rig, lframe, o.lframe_frames, o.noise, o.seed + 2);
+  lframe_blobs.frame_rate = fps;
   if (error = write(io::write_rig(dir / "calibration/cameras.json", nominal)); !error.empty())
     return fail(context, who, error);
-  if (error = write(io::write_observations_json(dir / "calibration/wand.json",
-                                                blob_observations(*rig, wand.blobs, fps)));
+  if (error = write(io::write_observations_json(dir / "calibration/wand.json", wand.observations));
       !error.empty())
     return fail(context, who, error);
-  if (error = write(io::write_observations_json(dir / "calibration/lframe_observations.json",
-                                                blob_observations(*rig, lframe_blobs, fps)));
+  if (error = write(
+          io::write_observations_json(dir / "calibration/lframe_observations.json", lframe_blobs));
       !error.empty())
     return fail(context, who, error);
   {

@@ -21,6 +21,7 @@
 #include "kinema/core/file.hpp"
 #include "kinema/io/calibration_input.hpp"
 #include "kinema/io/image.hpp"
+#include "kinema/io/observations.hpp"
 #include "kinema/io/rig.hpp"
 #include "kinema/io/take.hpp"
 #include "kinema/io/trc.hpp"
@@ -54,40 +55,7 @@ core::Result<std::vector<fs::path>> sorted_entries(const fs::path& dir, bool dir
   return out;
 }
 
-std::vector<io::Point2d> as_points(const std::vector<mocap::Detection>& detections) {
-  std::vector<io::Point2d> out;
-  out.reserve(detections.size());
-  for (const auto& d : detections)
-    out.push_back({.pixel = d.centroid_px, .confidence = d.roundness});
-  return out;
-}
-
 }  // namespace
-
-core::Result<std::vector<mocap::BlobFrame>> to_blob_frames(const io::Observations2d& obs,
-                                                           const std::vector<mocap::Camera>& rig,
-                                                           const std::string& file,
-                                                           double min_confidence) {
-  std::vector<int> index(obs.cameras.size(), -1);
-  for (std::size_t c = 0; c < obs.cameras.size(); ++c) {
-    for (std::size_t r = 0; r < rig.size(); ++r)
-      if (rig[r].name == obs.cameras[c]) index[c] = static_cast<int>(r);
-    if (index[c] < 0)
-      return make_error(ErrorCode::kInvalidArgument,
-                        fmt::format("camera '{}' is not in the rig", obs.cameras[c]),
-                        {.file = file});
-  }
-  std::vector<mocap::BlobFrame> frames;
-  for (const auto& frame : obs.frames) {
-    mocap::BlobFrame f(rig.size());
-    for (std::size_t c = 0; c < obs.cameras.size(); ++c)
-      for (const io::Point2d& p : frame[c])
-        if (p.present() && p.confidence >= min_confidence)
-          f[static_cast<std::size_t>(index[c])].push_back(p.pixel);
-    frames.push_back(std::move(f));
-  }
-  return frames;
-}
 
 core::Result<BackgroundMode> background_mode(std::string_view name) {
   if (name == "median") return BackgroundMode::kMedian;
@@ -123,13 +91,15 @@ core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, Ba
   }
   const std::size_t n_frames = frames[0].size();
   const std::size_t n_cameras = frames.size();
-  out.observations.frames.assign(n_frames, std::vector<std::vector<io::Point2d>>(n_cameras));
+  // Per frame and camera while the threads detect; joined camera by camera at the end.
+  std::vector<std::vector<std::vector<mocap::Detection>>> found(
+      n_frames, std::vector<std::vector<mocap::Detection>>(n_cameras));
   std::mutex lock;
   std::string first_error;
   std::atomic<std::int64_t> detect_ns{0};
   std::atomic<std::size_t> detections{0}, merged{0}, split_halves{0};
   const auto record = [&](std::size_t f, std::size_t c, const std::vector<mocap::Detection>& d) {
-    out.observations.frames[f][c] = as_points(d);
+    found[f][c] = d;
     detections += d.size();
     // A merged blob is flagged once, or (split) counted by its two halves.
     merged += static_cast<std::size_t>(
@@ -216,6 +186,10 @@ core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, Ba
                             out.observations.cameras[c], c + 1, n_cameras, files.size());
   }
   if (!first_error.empty()) return make_error(ErrorCode::kParse, first_error);
+  out.observations.frames.resize(n_frames);
+  for (std::size_t f = 0; f < n_frames; ++f)
+    for (std::size_t c = 0; c < n_cameras; ++c)
+      mocap::append_observations(found[f][c], static_cast<int>(c), out.observations.frames[f]);
   out.images = n_frames * n_cameras;
   out.detections = detections;
   out.merged = merged + split_halves / 2;
@@ -286,20 +260,20 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
   if (!nominal) return fail(context, who, nominal.error().to_string());
   auto wand_obs = io::read_observations_json(take / "calibration/wand.json");
   if (!wand_obs) return fail(context, who, wand_obs.error().to_string());
-  auto wand_frames =
-      to_blob_frames(*wand_obs, nominal->cameras, (take / "calibration/wand.json").string());
+  auto wand_frames = mocap::to_rig_order(*wand_obs, nominal->cameras,
+                                         {.file = (take / "calibration/wand.json").string()});
   if (!wand_frames) return fail(context, who, wand_frames.error().to_string());
   auto lframe_input = io::read_lframe_json(take / "calibration/lframe.json");
   if (!lframe_input) return fail(context, who, lframe_input.error().to_string());
   auto lframe_obs = io::read_observations_json(lframe_input->observations);
   if (!lframe_obs) return fail(context, who, lframe_obs.error().to_string());
-  auto lframe_frames =
-      to_blob_frames(*lframe_obs, nominal->cameras, lframe_input->observations.string());
+  auto lframe_frames = mocap::to_rig_order(*lframe_obs, nominal->cameras,
+                                           {.file = lframe_input->observations.string()});
   if (!lframe_frames) return fail(context, who, lframe_frames.error().to_string());
   const auto t_calibration = std::chrono::steady_clock::now();
   auto cal = mocap::calibrate_wand(
-      nominal->cameras, *wand_frames, {.a = manifest->wand_a, .b = manifest->wand_b}, {},
-      {.markers_in_world = lframe_input->markers_in_world}, *lframe_frames);
+      nominal->cameras, wand_frames->frames, {.a = manifest->wand_a, .b = manifest->wand_b}, {},
+      {.markers_in_world = lframe_input->markers_in_world}, lframe_frames->frames);
   if (!cal) return fail(context, who, fmt::format("calibration: {}", cal.error().to_string()));
   const double calibration_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_calibration).count();
@@ -318,7 +292,7 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
   const std::vector<mocap::Camera>& rig = cal->cameras;
 
   // 2. 2-D markers: detected in the images when the take has them, else the cameras' blobs.
-  io::Observations2d observations;
+  mocap::TakeObservations observations;
   std::size_t merged = 0;
   double detect_us = 0.0;
   const bool images = fs::is_directory(take / "images", ec);
@@ -341,12 +315,16 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
     if (!blobs) return fail(context, who, blobs.error().to_string());
     observations = std::move(*blobs);
   }
-  // Detected blobs flagged as merged (confidence = roundness below DetectOptions::merged_roundness)
+  // Detected blobs flagged as merged (weight = roundness below DetectOptions::merged_roundness)
   // are two markers at once: their centroid is neither, so they are left out of the matching.
   const double min_roundness = images ? mocap::DetectOptions{}.merged_roundness : 0.0;
-  auto blob_frames = to_blob_frames(
-      observations, rig, images ? "detections" : (take / "blobs.json").string(), min_roundness);
+  auto blob_frames = mocap::to_rig_order(
+      observations, rig, {.file = images ? "detections" : (take / "blobs.json").string()});
   if (!blob_frames) return fail(context, who, blob_frames.error().to_string());
+  for (auto& frame : blob_frames->frames) {
+    std::erase_if(frame, [&](const mocap::Observation& b) { return b.weight < min_roundness; });
+    for (auto& b : frame) b.weight = 1.0;
+  }
 
   // 3. Correspondence and triangulation, frame by frame (frames in parallel).
   context.err << "kinema mocap reconstruct: matching and triangulating\n";
@@ -354,15 +332,12 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
   matching.min_rays = o.min_cameras;
   matching.max_epipolar_px = o.max_reprojection;
   matching.max_reprojection_px = o.max_reprojection;
-  const std::size_t n_frames = blob_frames->size();
+  const std::size_t n_frames = blob_frames->frames.size();
   std::vector<std::vector<Vec3>> points(n_frames);
   std::vector<int> ghosts_rejected(n_frames, 0);
   const auto t_match = std::chrono::steady_clock::now();
   parallel_for(static_cast<int>(n_frames), threads, [&](int i) {
-    std::vector<mocap::Blob> blobs;
-    const auto& frame = (*blob_frames)[static_cast<std::size_t>(i)];
-    for (std::size_t c = 0; c < frame.size(); ++c)
-      for (const Vec2& p : frame[c]) blobs.push_back({static_cast<int>(c), p, 1.0});
+    const auto& blobs = blob_frames->frames[static_cast<std::size_t>(i)];
     const mocap::CorrespondenceResult r = mocap::match_unlabelled(rig, blobs, matching);
     for (const auto& m : r.points)
       points[static_cast<std::size_t>(i)].push_back(m.point.point_in_world);
@@ -431,44 +406,45 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
       truth_markers->frame_count() == n_frames && projections->frame_count() == n_frames &&
       truth_markers->markers.size() == projections->markers.size()) {
     const std::size_t n_markers = truth_markers->markers.size();
-    std::vector<int> truth_index(projections->cameras.size(), -1);
-    for (std::size_t c = 0; c < projections->cameras.size(); ++c)
-      for (std::size_t r = 0; r < truth_rig->cameras.size(); ++r)
-        if (truth_rig->cameras[r].name == projections->cameras[c])
-          truth_index[c] = static_cast<int>(r);
+    const std::vector<mocap::Camera>& truth_cameras = truth_rig->cameras;
+    auto truth_2d = mocap::to_rig_order(*projections, truth_cameras);
+    auto found_2d = mocap::to_rig_order(observations, truth_cameras);
+    // The true projections of frame f in camera c, one per marker (NaN: not visible).
+    const auto truth_pixels = [&](std::size_t f, int c) {
+      std::vector<Vec2> pixels(n_markers, Vec2::Constant(std::numeric_limits<double>::quiet_NaN()));
+      for (const mocap::Observation& t : truth_2d->frames[f])
+        if (t.camera == c) pixels[static_cast<std::size_t>(t.marker)] = t.pixel;
+      return pixels;
+    };
     // 2-D: detections against the projections of the visible markers.
-    if (images) {
+    if (images && truth_2d && found_2d) {
       std::size_t isolated = 0, found = 0, matched_detections = 0, total_detections = 0;
       std::vector<double> centroid_errors;
       for (std::size_t f = 0; f < n_frames; ++f)
-        for (std::size_t c = 0; c < projections->cameras.size(); ++c) {
-          std::size_t oc = 0;
-          while (oc < observations.cameras.size() &&
-                 observations.cameras[oc] != projections->cameras[c])
-            ++oc;
-          if (oc == observations.cameras.size() || truth_index[c] < 0) continue;
-          const auto& cam = truth_rig->cameras[static_cast<std::size_t>(truth_index[c])];
-          const auto& truth = projections->frames[f][c];
-          const auto& found_points = observations.frames[f][oc];
+        for (std::size_t c = 0; c < truth_cameras.size(); ++c) {
+          const auto& cam = truth_cameras[c];
+          const std::vector<Vec2> truth = truth_pixels(f, static_cast<int>(c));
+          const std::vector<Vec2> found_points =
+              mocap::camera_pixels(found_2d->frames[f], static_cast<int>(c));
           std::vector<double> radius(truth.size(), 0.0);
           for (std::size_t m = 0; m < truth.size(); ++m) {
-            if (!truth[m].present()) continue;
+            if (!truth[m].allFinite()) continue;
             const Vec3 in_cam = cam.cam_from_world.apply(truth_markers->at(f, m));
             radius[m] =
                 cam.intrinsics.fx * 0.5 * manifest->marker_diameter_m / std::max(in_cam.z(), 1e-3);
           }
           std::vector<char> used(found_points.size(), 0);
           for (std::size_t m = 0; m < truth.size(); ++m) {
-            if (!truth[m].present()) continue;
+            if (!truth[m].allFinite()) continue;
             bool alone = true;
             for (std::size_t k = 0; k < truth.size(); ++k)
-              if (k != m && truth[k].present() &&
-                  (truth[k].pixel - truth[m].pixel).norm() < radius[m] + radius[k] + 2.0)
+              if (k != m && truth[k].allFinite() &&
+                  (truth[k] - truth[m]).norm() < radius[m] + radius[k] + 2.0)
                 alone = false;
             int best = -1;
             double best_d = radius[m] + 1.0;
             for (std::size_t d = 0; d < found_points.size(); ++d) {
-              const double e = (found_points[d].pixel - truth[m].pixel).norm();
+              const double e = (found_points[d] - truth[m]).norm();
               if (e < best_d) {
                 best_d = e;
                 best = static_cast<int>(d);
@@ -503,8 +479,8 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
       std::vector<char> claimed(points[f].size(), 0);
       for (std::size_t m = 0; m < n_markers; ++m) {
         int seen = 0;
-        for (std::size_t c = 0; c < projections->cameras.size(); ++c)
-          seen += projections->frames[f][c][m].present();
+        for (const mocap::Observation& t : projections->frames[f])
+          seen += t.marker == static_cast<int>(m);
         const Vec3& x = truth_markers->at(f, m);
         int best = -1;
         double best_d = kMatch;

@@ -15,8 +15,7 @@
 #include "rot_commands.hpp"
 
 #include "kinema/core/result.hpp"
-#include "kinema/io/observations.hpp"
-#include "kinema/mocap/calibrate/wand.hpp"
+#include "kinema/mocap/camera/observation.hpp"
 #include "kinema/mocap/detect/detect.hpp"
 
 namespace CLI {
@@ -44,19 +43,13 @@ void parallel_for(int n, int threads, Body body) {
   for (auto& t : pool) t.join();
 }
 
-/// Observations → per-frame blobs in `rig` order (cameras matched by name; points below
-/// `min_confidence` left out). kInvalidArgument at `file` for a camera the rig lacks.
-[[nodiscard]] core::Result<std::vector<mocap::BlobFrame>> to_blob_frames(
-    const io::Observations2d& observations, const std::vector<mocap::Camera>& rig,
-    const std::string& file, double min_confidence = 0.0);
-
 enum class BackgroundMode { kMedian, kRunning, kNone };
 
 /// "median", "running" or "none"; kInvalidArgument otherwise.
 [[nodiscard]] core::Result<BackgroundMode> background_mode(std::string_view name);
 
 struct DirectoryDetections {
-  io::Observations2d observations;  ///< Unlabelled; confidence = the blob's roundness.
+  mocap::TakeObservations observations;  ///< Unlabelled; weight = the blob's roundness.
   std::size_t images = 0;
   std::size_t detections = 0;
   std::size_t merged = 0;  ///< Blobs of two touching markers (flagged, or split in two).

@@ -1,6 +1,7 @@
 #include "kinema/io/observations.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <set>
 #include <system_error>
 
@@ -18,22 +19,22 @@ class ObservationReader : public detail::JsonReader {
  public:
   using JsonReader::JsonReader;
 
-  // [u, v] or [u, v, c]; null or [] is a missing point.
-  core::Result<Point2d> point(const json& j, const std::string& p) const {
-    Point2d out;
-    if (j.is_null() || (j.is_array() && j.empty())) return out;
+  // [u, v] or [u, v, c] → an observation of `camera`; null or [] → nothing (not seen).
+  core::Result<std::optional<mocap::Observation>> point(const json& j, const std::string& p,
+                                                        int camera, int marker) const {
+    if (j.is_null() || (j.is_array() && j.empty())) return std::optional<mocap::Observation>();
     if (!j.is_array() || (j.size() != 2 && j.size() != 3))
       return fail(p, fmt::format("a point is [u, v] or [u, v, confidence] (or null), found {}",
                                  describe(j)));
     KINEMA_GET(u, number(j[0], p + "/0"));
     KINEMA_GET(v, number(j[1], p + "/1"));
-    out.pixel = math::Vec2(*u, *v);
+    mocap::Observation out{.camera = camera, .pixel = math::Vec2(*u, *v), .marker = marker};
     if (j.size() == 3) {
       KINEMA_GET(c, number(j[2], p + "/2"));
       if (*c < 0.0) return fail(p + "/2", "a confidence must not be negative");
-      out.confidence = *c;
+      out.weight = *c;
     }
-    return out;
+    return std::optional<mocap::Observation>(out);
   }
 
   core::Result<std::vector<std::string>> names(const json& j, const std::string& p,
@@ -54,13 +55,13 @@ class ObservationReader : public detail::JsonReader {
     return out;
   }
 
-  core::Result<Observations2d> document(const json& j) const {
+  core::Result<mocap::TakeObservations> document(const json& j) const {
     if (!j.is_object())
       return fail("", fmt::format("observations are an object, found {}", describe(j)));
     if (auto e = only(j, "", {"frame_rate", "cameras", "markers", "frames"})) return *e;
     for (const char* key : {"cameras", "frames"})
       if (!j.contains(key)) return fail("", fmt::format("missing field \"{}\"", key));
-    Observations2d out;
+    mocap::TakeObservations out;
     if (j.contains("frame_rate")) {
       KINEMA_GET(rate, number(j["frame_rate"], "/frame_rate"));
       if (*rate < 0.0) return fail("/frame_rate", "the frame rate must not be negative");
@@ -82,14 +83,13 @@ class ObservationReader : public detail::JsonReader {
       return fail("/frames",
                   fmt::format("expected an array of frames, found {}", describe(frames)));
     out.frames.reserve(frames.size());
+    std::vector<mocap::ObservationFrame> per_camera(out.cameras.size());
     for (std::size_t f = 0; f < frames.size(); ++f) {
       const std::string fp = fmt::format("/frames/{}", f);
       const json& frame = frames[f];
       if (!frame.is_object())
         return fail(fp, fmt::format("a frame is an object of cameras, found {}", describe(frame)));
-      std::vector<std::vector<Point2d>> per_camera(out.cameras.size());
-      if (out.labelled())
-        for (auto& list : per_camera) list.resize(out.markers.size());
+      for (auto& list : per_camera) list.clear();
       for (const auto& [camera, points] : frame.items()) {
         const auto it = std::find(out.cameras.begin(), out.cameras.end(), camera);
         const std::string cp = fp + "/" + camera;
@@ -100,18 +100,18 @@ class ObservationReader : public detail::JsonReader {
         if (out.labelled() && points.size() != out.markers.size())
           return fail(cp, fmt::format("a labelled frame lists one point per marker: {}, not {}",
                                       out.markers.size(), points.size()));
-        auto& list = per_camera[static_cast<std::size_t>(it - out.cameras.begin())];
-        list.resize(points.size());
+        const auto c = static_cast<int>(it - out.cameras.begin());
+        auto& list = per_camera[static_cast<std::size_t>(c)];
         for (std::size_t i = 0; i < points.size(); ++i) {
-          KINEMA_GET(pt, point(points[i], fmt::format("{}/{}", cp, i)));
-          list[i] = *pt;
+          const int marker = out.labelled() ? static_cast<int>(i) : mocap::kUnlabelled;
+          KINEMA_GET(pt, point(points[i], fmt::format("{}/{}", cp, i), c, marker));
+          if (*pt) list.push_back(**pt);
         }
-        if (!out.labelled())
-          list.erase(std::remove_if(list.begin(), list.end(),
-                                    [](const Point2d& q) { return !q.present(); }),
-                     list.end());
       }
-      out.frames.push_back(std::move(per_camera));
+      // Camera by camera, in camera order (a file may list them in any order).
+      mocap::ObservationFrame joined;
+      for (const auto& list : per_camera) joined.insert(joined.end(), list.begin(), list.end());
+      out.frames.push_back(std::move(joined));
     }
     return out;
   }
@@ -141,57 +141,49 @@ core::Result<std::vector<std::filesystem::path>> sorted_entries(const std::files
 
 }  // namespace
 
-core::Result<Observations2d> parse_observations_json(std::string_view text, std::string_view name) {
+core::Result<mocap::TakeObservations> parse_observations_json(std::string_view text,
+                                                              std::string_view name) {
   auto document = detail::parse_json_document(text, name);
   if (!document) return document.error();
   return ObservationReader(text, name).document(*document);
 }
 
-core::Result<Observations2d> read_observations_json(const std::filesystem::path& file) {
+core::Result<mocap::TakeObservations> read_observations_json(const std::filesystem::path& file) {
   KINEMA_GET(text, core::read_file(file));
   return parse_observations_json(*text, file.string());
 }
 
-core::Result<std::string> format_observations_json(const Observations2d& o) {
-  const auto invalid = [](std::string m) {
-    return core::make_error(ErrorCode::kInvalidArgument, std::move(m));
+core::Result<std::string> format_observations_json(const mocap::TakeObservations& o) {
+  if (o.cameras.empty()) return core::invalid_argument("observations need at least one camera");
+  KINEMA_TRY(o.validate());
+  const auto point = [](const mocap::Observation& p) {
+    return fmt::format("[{}, {}, {}]", p.pixel.x(), p.pixel.y(), p.weight);
   };
-  if (o.cameras.empty()) return invalid("observations need at least one camera");
-  if (!(o.frame_rate >= 0.0) || !std::isfinite(o.frame_rate))
-    return invalid("the frame rate must be finite and not negative");
   std::string out = "{\n";
   out += fmt::format("  \"frame_rate\": {},\n", o.frame_rate);
   out += fmt::format("  \"cameras\": {},\n", json(o.cameras).dump());
   if (o.labelled()) out += fmt::format("  \"markers\": {},\n", json(o.markers).dump());
   out += "  \"frames\": [";
+  std::vector<std::string> slots;
   for (std::size_t f = 0; f < o.frames.size(); ++f) {
-    if (o.frames[f].size() != o.cameras.size())
-      return invalid(fmt::format("frame {} has {} camera lists for {} cameras", f,
-                                 o.frames[f].size(), o.cameras.size()));
     out += f == 0 ? "\n    {" : ",\n    {";
     bool first_camera = true;
     for (std::size_t c = 0; c < o.cameras.size(); ++c) {
-      const auto& points = o.frames[f][c];
-      if (o.labelled() && points.size() != o.markers.size())
-        return invalid(fmt::format("frame {}, camera '{}': {} points for {} markers", f,
-                                   o.cameras[c], points.size(), o.markers.size()));
-      if (points.empty()) continue;
-      out += fmt::format("{}{}: [", first_camera ? "" : ", ", json(o.cameras[c]).dump());
-      first_camera = false;
-      for (std::size_t i = 0; i < points.size(); ++i) {
-        const Point2d& p = points[i];
-        if (i > 0) out += ", ";
-        if (!p.present()) {
-          out += "null";
-          continue;
-        }
-        if (!std::isfinite(p.confidence) || p.confidence < 0.0)
-          return invalid(
-              fmt::format("frame {}, camera '{}': a confidence is not finite and non-negative", f,
-                          o.cameras[c]));
-        out += fmt::format("[{}, {}, {}]", p.pixel.x(), p.pixel.y(), p.confidence);
+      std::string points;
+      if (o.labelled()) {
+        slots.assign(o.markers.size(), "null");
+        for (const mocap::Observation& p : o.frames[f])
+          if (static_cast<std::size_t>(p.camera) == c)
+            slots[static_cast<std::size_t>(p.marker)] = point(p);
+        for (std::size_t m = 0; m < slots.size(); ++m) points += (m ? ", " : "") + slots[m];
+      } else {
+        for (const mocap::Observation& p : o.frames[f])
+          if (static_cast<std::size_t>(p.camera) == c)
+            points += (points.empty() ? "" : ", ") + point(p);
+        if (points.empty()) continue;
       }
-      out += "]";
+      out += fmt::format("{}{}: [{}]", first_camera ? "" : ", ", json(o.cameras[c]).dump(), points);
+      first_camera = false;
     }
     out += "}";
   }
@@ -200,7 +192,7 @@ core::Result<std::string> format_observations_json(const Observations2d& o) {
 }
 
 core::Result<void> write_observations_json(const std::filesystem::path& file,
-                                           const Observations2d& observations) {
+                                           const mocap::TakeObservations& observations) {
   KINEMA_GET(text, format_observations_json(observations));
   return core::write_file_atomic(file, *text);
 }
@@ -244,15 +236,15 @@ core::Result<KeypointModel> keypoint_model(std::string_view name) {
   return m;
 }
 
-core::Result<std::vector<std::vector<Point2d>>> parse_openpose_json(std::string_view text,
-                                                                    std::string_view name) {
+core::Result<std::vector<OpenPosePerson>> parse_openpose_json(std::string_view text,
+                                                              std::string_view name) {
   auto document = detail::parse_json_document(text, name);
   if (!document) return document.error();
   const detail::JsonReader reader(text, name);
   const json& j = *document;
   if (!j.is_object() || !j.contains("people") || !j["people"].is_array())
     return reader.fail("", "an OpenPose file is an object with a \"people\" array");
-  std::vector<std::vector<Point2d>> people;
+  std::vector<OpenPosePerson> people;
   const json& list = j["people"];
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string p = fmt::format("/people/{}", i);
@@ -260,36 +252,36 @@ core::Result<std::vector<std::vector<Point2d>>> parse_openpose_json(std::string_
     if (!person.is_object())
       return reader.fail(
           p, fmt::format("a person is an object, found {}", detail::JsonReader::describe(person)));
-    if (!person.contains(
-            "pose_keypoints_2d")) {  // Pose2Sim writes {} for a person it could not associate
-      people.emplace_back();
+    OpenPosePerson out;
+    if (!person.contains("pose_keypoints_2d")) {  // Pose2Sim writes {} for a person it could not
+      people.push_back(std::move(out));           // associate
       continue;
     }
     const json& k = person["pose_keypoints_2d"];
-    if (!k.is_array() || k.size() % 3 != 0)
+    if (!k.is_array() || k.size() % 3 != 0 || k.size() / 3 > 100'000)
       return reader.fail(p + "/pose_keypoints_2d",
                          "pose_keypoints_2d is a flat array of x, y, likelihood triples");
-    std::vector<Point2d> points(k.size() / 3);
-    for (std::size_t n = 0; n < points.size(); ++n) {
+    out.keypoint_count = static_cast<int>(k.size() / 3);
+    for (int n = 0; n < out.keypoint_count; ++n) {
       double v[3];
       for (std::size_t c = 0; c < 3; ++c) {
-        auto x = reader.number(k[3 * n + c], fmt::format("{}/pose_keypoints_2d/{}", p, 3 * n + c));
+        const std::size_t at = 3 * static_cast<std::size_t>(n) + c;
+        auto x = reader.number(k[at], fmt::format("{}/pose_keypoints_2d/{}", p, at));
         if (!x) return x.error();
         v[c] = *x;
       }
       if (v[2] > 0.0)
-        points[n] = {math::Vec2(v[0], v[1]), v[2]};
-      else
-        points[n].confidence = 0.0;
+        out.keypoints.push_back(
+            {.camera = 0, .pixel = math::Vec2(v[0], v[1]), .weight = v[2], .marker = n});
     }
-    people.push_back(std::move(points));
+    people.push_back(std::move(out));
   }
   return people;
 }
 
-core::Result<Observations2d> read_openpose_directory(const std::filesystem::path& directory,
-                                                     const KeypointModel& model,
-                                                     const OpenPoseReadOptions& options) {
+core::Result<mocap::TakeObservations> read_openpose_directory(
+    const std::filesystem::path& directory, const KeypointModel& model,
+    const OpenPoseReadOptions& options) {
   if (options.person < 0)
     return core::make_error(ErrorCode::kInvalidArgument, "the person index must not be negative");
   KINEMA_GET(camera_dirs, sorted_entries(directory, [](const std::filesystem::directory_entry& e) {
@@ -300,34 +292,49 @@ core::Result<Observations2d> read_openpose_directory(const std::filesystem::path
     return io_error(
         directory,
         "no camera sub-directories (OpenPose output is one directory of JSON files per camera)");
-  Observations2d out;
-  std::vector<std::vector<std::vector<Point2d>>> per_camera;  // [camera][frame] → markers
+  mocap::TakeObservations out;
+  // The model's marker of each keypoint index (kUnlabelled for keypoints it does not use).
+  std::vector<int> marker_of(static_cast<std::size_t>(std::max(0, model.keypoint_count)),
+                             mocap::kUnlabelled);
+  for (std::size_t m = 0; m < model.keypoint_index.size(); ++m) {
+    const int k = model.keypoint_index[m];
+    if (k >= 0 && static_cast<std::size_t>(k) < marker_of.size())
+      marker_of[static_cast<std::size_t>(k)] = static_cast<int>(m);
+  }
+  std::vector<std::vector<mocap::ObservationFrame>> per_camera;  // [camera][frame]
   for (const auto& dir : *camera_dirs) {
     std::string camera = dir.filename().string();
     if (camera.size() > 5 && camera.ends_with("_json")) camera.resize(camera.size() - 5);
+    const auto c = static_cast<int>(out.cameras.size());
     out.cameras.push_back(camera);
     KINEMA_GET(files, sorted_entries(dir, [](const std::filesystem::directory_entry& e) {
                  std::error_code ec;
                  return e.is_regular_file(ec) && e.path().extension() == ".json";
                }));
-    std::vector<std::vector<Point2d>> frames;
+    std::vector<mocap::ObservationFrame> frames;
     for (const auto& file : *files) {
       KINEMA_GET(text, core::read_file(file));
       KINEMA_GET(people, parse_openpose_json(*text, file.string()));
-      std::vector<Point2d> markers(model.marker_names.size());
-      for (auto& m : markers) m.confidence = 0.0;
+      mocap::ObservationFrame markers;
       if (static_cast<std::size_t>(options.person) < people->size()) {
         const auto& person = (*people)[static_cast<std::size_t>(options.person)];
-        if (!person.empty() && person.size() != static_cast<std::size_t>(model.keypoint_count)) {
+        if (person.keypoint_count != 0 && person.keypoint_count != model.keypoint_count) {
           core::SourceLocation loc = locate_json_pointer(
               *text, fmt::format("/people/{}/pose_keypoints_2d", options.person), file.string());
-          return core::make_error(ErrorCode::kParse,
-                                  fmt::format("the person has {} keypoints; the {} model has {}",
-                                              person.size(), model.name, model.keypoint_count),
-                                  loc);
+          return core::make_error(
+              ErrorCode::kParse,
+              fmt::format("the person has {} keypoints; the {} model has {}", person.keypoint_count,
+                          model.name, model.keypoint_count),
+              loc);
         }
-        for (std::size_t m = 0; !person.empty() && m < markers.size(); ++m)
-          markers[m] = person[static_cast<std::size_t>(model.keypoint_index[m])];
+        for (const mocap::Observation& k : person.keypoints) {
+          const int m = marker_of[static_cast<std::size_t>(k.marker)];
+          if (m != mocap::kUnlabelled)
+            markers.push_back({.camera = c, .pixel = k.pixel, .weight = k.weight, .marker = m});
+        }
+        // In marker order, as kinema's files list them.
+        std::sort(markers.begin(), markers.end(),
+                  [](const auto& a, const auto& b) { return a.marker < b.marker; });
       }
       frames.push_back(std::move(markers));
     }
@@ -349,11 +356,9 @@ core::Result<Observations2d> read_openpose_directory(const std::filesystem::path
     return io_error(directory, "the camera directories hold no OpenPose JSON files");
   out.markers = model.marker_names;
   out.frames.resize(frame_count);
-  for (std::size_t f = 0; f < frame_count; ++f) {
-    out.frames[f].resize(per_camera.size());
+  for (std::size_t f = 0; f < frame_count; ++f)
     for (std::size_t c = 0; c < per_camera.size(); ++c)
-      out.frames[f][c] = std::move(per_camera[c][f]);
-  }
+      out.frames[f].insert(out.frames[f].end(), per_camera[c][f].begin(), per_camera[c][f].end());
   return out;
 }
 

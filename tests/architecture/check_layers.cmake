@@ -10,7 +10,7 @@ set(allowed_ik core math skeleton ik)
 set(allowed_mocap/camera core math mocap/camera)
 set(allowed_mocap/triangulate core math mocap/camera mocap/triangulate)
 set(allowed_mocap/calibrate core math mocap/camera mocap/triangulate mocap/calibrate)
-set(allowed_mocap/detect core math mocap/detect)
+set(allowed_mocap/detect core math mocap/camera mocap/detect)
 set(allowed_mocap/studio core math skeleton mocap/camera mocap/studio)
 set(allowed_io core math curve path skeleton mocap/camera mocap/studio io)
 set(allowed_cli core math curve path skeleton ik mocap/camera mocap/triangulate mocap/calibrate mocap/detect

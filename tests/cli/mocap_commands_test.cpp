@@ -114,13 +114,13 @@ TEST(MocapTriangulate, Pose2SimDemoAgreesWithPose2SimAndReprojectsNoWorse) {
       if (!ours->at(f, m).allFinite() || !theirs->at(f, m).allFinite()) continue;
       const math::Vec3 a = world_from_y_up(ours->at(f, m));
       const math::Vec3 b = world_from_y_up(theirs->at(f, m));
-      for (std::size_t c = 0; c < obs->cameras.size(); ++c) {
-        const io::Point2d& p = obs->frames[f][c][m];
-        if (!p.present() || p.confidence < 0.3) continue;
-        const double ea = (mocap::project(rig->cameras[c], a).pixel - p.pixel).norm();
+      for (const mocap::Observation& p : obs->frames[f]) {
+        if (p.marker != static_cast<int>(m) || p.weight < 0.3) continue;
+        const auto& camera = rig->cameras[static_cast<std::size_t>(p.camera)];
+        const double ea = (mocap::project(camera, a).pixel - p.pixel).norm();
         if (ea > 15.0) continue;
         ours_error += ea;
-        theirs_error += (mocap::project(rig->cameras[c], b).pixel - p.pixel).norm();
+        theirs_error += (mocap::project(camera, b).pixel - p.pixel).norm();
         ++count;
       }
     }
@@ -151,7 +151,7 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
     rig.cameras.push_back(c);
   }
   ASSERT_TRUE(io::write_rig(dir / "rig.json", rig));
-  io::Observations2d obs;
+  mocap::TakeObservations obs;
   obs.frame_rate = 100.0;
   for (const auto& c : rig.cameras) obs.cameras.push_back(c.name);
   obs.markers = {"A", "B", "C"};
@@ -159,13 +159,16 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
   std::uniform_real_distribution<double> u(-0.5, 0.5);
   std::vector<math::Vec3> truth;
   for (int f = 0; f < 20; ++f) {
-    std::vector<std::vector<io::Point2d>> frame(rig.cameras.size(), std::vector<io::Point2d>(3));
+    mocap::ObservationFrame frame;
     for (int m = 0; m < 3; ++m) {
       const math::Vec3 x(u(rng), u(rng), 1.0 + u(rng));
       truth.push_back(x);
       for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
         if ((f + m + static_cast<int>(c)) % 4 == 0) continue;  // occluded in some views
-        frame[c][static_cast<std::size_t>(m)] = {mocap::project(rig.cameras[c], x).pixel, 0.9};
+        frame.push_back({.camera = static_cast<int>(c),
+                         .pixel = mocap::project(rig.cameras[c], x).pixel,
+                         .weight = 0.9,
+                         .marker = m});
       }
     }
     obs.frames.push_back(std::move(frame));
@@ -317,18 +320,13 @@ TEST(MocapCalibrate, PointsRecoversASyntheticCameraAndRefusesBadInput) {
   std::filesystem::remove_all(dir);
 }
 
-// Blob frames → kinema's unlabelled observation JSON.
-io::Observations2d unlabelled(const std::vector<mocap::Camera>& rig,
-                              const std::vector<mocap::BlobFrame>& frames) {
-  io::Observations2d obs;
+// Blob frames of `rig` → unlabelled observations at 100 Hz, for kinema's observation JSON.
+mocap::TakeObservations unlabelled(const std::vector<mocap::Camera>& rig,
+                                   const std::vector<mocap::ObservationFrame>& frames) {
+  mocap::TakeObservations obs;
   obs.frame_rate = 100.0;
   for (const auto& c : rig) obs.cameras.push_back(c.name);
-  for (const auto& frame : frames) {
-    std::vector<std::vector<io::Point2d>> f(rig.size());
-    for (std::size_t c = 0; c < rig.size(); ++c)
-      for (const auto& p : frame[c]) f[c].push_back({p, 1.0});
-    obs.frames.push_back(std::move(f));
-  }
+  obs.frames = frames;
   return obs;
 }
 
@@ -362,14 +360,15 @@ TEST(MocapCalibrate, WandCalibratesASyntheticStudioAndSetsTheLFramesWorld) {
         << c;
 
   // The calibrated rig triangulates an unlabelled take of 12 markers.
-  std::vector<mocap::BlobFrame> frames;
+  std::vector<mocap::ObservationFrame> frames;
   for (int f = 0; f < 5; ++f) {
-    mocap::BlobFrame frame(truth.size());
-    for (int m = 0; m < 12; ++m) {
-      const math::Vec3 x(-0.6 + 0.1 * m, 0.3 * std::sin(m + f), 0.5 + 0.08 * m);
-      for (std::size_t c = 0; c < truth.size(); ++c)
-        frame[c].push_back(mocap::project(truth[c], x).pixel);
-    }
+    mocap::ObservationFrame frame;
+    for (std::size_t c = 0; c < truth.size(); ++c)
+      for (int m = 0; m < 12; ++m) {
+        const math::Vec3 x(-0.6 + 0.1 * m, 0.3 * std::sin(m + f), 0.5 + 0.08 * m);
+        frame.push_back(
+            {.camera = static_cast<int>(c), .pixel = mocap::project(truth[c], x).pixel});
+      }
     frames.push_back(std::move(frame));
   }
   ASSERT_TRUE(io::write_observations_json(dir / "markers.json", unlabelled(truth, frames)));

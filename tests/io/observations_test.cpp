@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string>
 
 #include "kinema/io/take.hpp"
@@ -15,7 +16,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void expect_parse_error(const core::Result<Observations2d>& r, int line, const std::string& words) {
+void expect_parse_error(const core::Result<mocap::TakeObservations>& r, int line,
+                        const std::string& words) {
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, core::ErrorCode::kParse);
   EXPECT_EQ(r.error().location.line, line) << r.error().to_string();
@@ -23,33 +25,59 @@ void expect_parse_error(const core::Result<Observations2d>& r, int line, const s
 }
 
 TEST(Observations, RoundTripsLabelledAndUnlabelledFiles) {
-  Observations2d labelled;
+  mocap::TakeObservations labelled;
   labelled.frame_rate = 60;
   labelled.cameras = {"c1", "c2"};
   labelled.markers = {"A", "B"};
-  labelled.frames = {{{{.pixel = math::Vec2(1.5, 2.25), .confidence = 0.5}, {}},
-                      {{}, {.pixel = math::Vec2(3, 4)}}}};
+  // Camera c1 sees A, camera c2 sees B (given out of camera order: the reader restores it).
+  labelled.frames = {{{.camera = 1, .pixel = math::Vec2(3, 4), .marker = 1},
+                      {.camera = 0, .pixel = math::Vec2(1.5, 2.25), .weight = 0.5, .marker = 0}}};
   auto text = format_observations_json(labelled);
-  ASSERT_TRUE(text);
+  ASSERT_TRUE(text) << text.error().to_string();
+  EXPECT_NE(text->find("\"c1\": [[1.5, 2.25, 0.5], null]"), std::string::npos) << *text;
   auto back = parse_observations_json(*text);
   ASSERT_TRUE(back) << back.error().to_string();
   EXPECT_EQ(back->markers, labelled.markers);
-  EXPECT_EQ(back->frames[0][0][0].pixel, math::Vec2(1.5, 2.25));
-  EXPECT_EQ(back->frames[0][0][0].confidence, 0.5);
-  EXPECT_FALSE(back->frames[0][0][1].present());
-  EXPECT_EQ(back->frames[0][1][1].pixel, math::Vec2(3, 4));
-  Observations2d blobs = labelled;
+  ASSERT_EQ(back->frames[0].size(), 2u);
+  const mocap::Observation& a = back->frames[0][0];
+  EXPECT_EQ(a.camera, 0);
+  EXPECT_EQ(a.marker, 0);
+  EXPECT_EQ(a.pixel, math::Vec2(1.5, 2.25));
+  EXPECT_EQ(a.weight, 0.5);
+  const mocap::Observation& b = back->frames[0][1];
+  EXPECT_EQ(b.camera, 1);
+  EXPECT_EQ(b.marker, 1);
+  EXPECT_EQ(b.pixel, math::Vec2(3, 4));
+  EXPECT_EQ(b.weight, 1.0);
+  mocap::TakeObservations blobs = labelled;
   blobs.markers.clear();
   blobs.frames = {
-      {{{.pixel = math::Vec2(7, 8)}, {.pixel = math::Vec2(9, 10)}, {.pixel = math::Vec2(11, 12)}},
-       {}}};
+      {{.pixel = math::Vec2(7, 8)}, {.pixel = math::Vec2(9, 10)}, {.pixel = math::Vec2(11, 12)}}};
   auto blob_text = format_observations_json(blobs);
   ASSERT_TRUE(blob_text);
   auto blob_back = parse_observations_json(*blob_text);
   ASSERT_TRUE(blob_back);
   EXPECT_FALSE(blob_back->labelled());
-  EXPECT_EQ(blob_back->frames[0][0].size(), 3u);
-  EXPECT_TRUE(blob_back->frames[0][1].empty());
+  ASSERT_EQ(blob_back->frames[0].size(), 3u);
+  EXPECT_EQ(blob_back->frames[0][2].pixel, math::Vec2(11, 12));
+  EXPECT_EQ(mocap::camera_pixels(blob_back->frames[0], 1).size(), 0u);
+  // What the writer refuses (TakeObservations::validate): a label among blobs, a camera out of
+  // range, one marker twice in one camera, a pixel that is not finite.
+  mocap::TakeObservations bad = blobs;
+  bad.frames[0][0].marker = 0;
+  EXPECT_FALSE(format_observations_json(bad));
+  bad = blobs;
+  bad.frames[0][0].camera = 2;
+  EXPECT_FALSE(format_observations_json(bad));
+  bad = labelled;
+  bad.frames[0][1].camera = 1;
+  bad.frames[0][1].marker = 1;
+  EXPECT_FALSE(format_observations_json(bad));
+  bad = blobs;
+  bad.frames[0][1].pixel.x() = std::numeric_limits<double>::quiet_NaN();
+  const auto refused = format_observations_json(bad);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("not finite"), std::string::npos);
 }
 
 TEST(Observations, RefusesMalformedFilesAtTheirLine) {
@@ -88,9 +116,13 @@ TEST(OpenPose, ReadsPeopleAndRefusesBrokenFilesAtTheirLine) {
       "f.json");
   ASSERT_TRUE(people) << people.error().to_string();
   ASSERT_EQ(people->size(), 2u);
-  EXPECT_EQ((*people)[0][0].pixel, math::Vec2(10, 20));
-  EXPECT_FALSE((*people)[0][1].present());  // likelihood 0: not found
-  EXPECT_TRUE((*people)[1].empty());
+  EXPECT_EQ((*people)[0].keypoint_count, 2);
+  ASSERT_EQ((*people)[0].keypoints.size(), 1u);  // the second has likelihood 0: not found
+  EXPECT_EQ((*people)[0].keypoints[0].pixel, math::Vec2(10, 20));
+  EXPECT_EQ((*people)[0].keypoints[0].weight, 0.9);
+  EXPECT_EQ((*people)[0].keypoints[0].marker, 0);
+  EXPECT_EQ((*people)[1].keypoint_count, 0);
+  EXPECT_TRUE((*people)[1].keypoints.empty());
   auto no_people = parse_openpose_json("{\n  \"version\": 1.3\n}", "f.json");
   ASSERT_FALSE(no_people);
   EXPECT_NE(no_people.error().message.find("\"people\" array"), std::string::npos);
@@ -121,6 +153,14 @@ TEST(OpenPose, DirectoriesNeedTheSameFramesInEveryCameraAndTheModelsKeypoints) {
   EXPECT_EQ(obs->cameras, (std::vector<std::string>{"cam01", "cam02"}));
   EXPECT_EQ(obs->frame_count(), 2u);
   EXPECT_EQ(obs->markers.size(), model->marker_names.size());
+  ASSERT_TRUE(obs->validate());
+  // Every keypoint the model names, in both cameras, marker by marker: "CHip" is keypoint 8, at
+  // x = 10 + 8.
+  ASSERT_EQ(obs->frames[0].size(), 2 * model->marker_names.size());
+  EXPECT_EQ(obs->frames[0][0].marker, 0);
+  EXPECT_EQ(obs->frames[0][0].pixel, math::Vec2(18, 5));
+  EXPECT_EQ(obs->frames[0][0].weight, 0.8);
+  EXPECT_EQ(obs->frames[0].back().camera, 1);
   std::ofstream(dir / "cam02_json/f002.json") << frame;
   auto uneven = read_openpose_directory(dir, *model);
   ASSERT_FALSE(uneven);

@@ -19,7 +19,7 @@ using math::Vec3;
 
 using test::studio;
 
-Blob blob_at(int camera, const Vec2& p) { return {camera, p, 1.0}; }
+Observation blob_at(int camera, const Vec2& p) { return {camera, p, 1.0}; }
 
 TEST(Correspondence, ReconstructsUnlabelledMarkersAndRejectsGhosts) {
   const auto rig = studio(8);
@@ -27,7 +27,7 @@ TEST(Correspondence, ReconstructsUnlabelledMarkersAndRejectsGhosts) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::normal_distribution<double> noise(0.0, 0.2);
   std::vector<Vec3> truth;
-  std::vector<Blob> blobs;
+  std::vector<Observation> blobs;
   std::vector<int> owner;
   for (int m = 0; m < 40; ++m) {
     const Vec3 x(0.8 * u(rng), 0.8 * u(rng), 1.0 + 0.7 * u(rng));
@@ -42,7 +42,7 @@ TEST(Correspondence, ReconstructsUnlabelledMarkersAndRejectsGhosts) {
   std::vector<int> order(blobs.size());
   std::iota(order.begin(), order.end(), 0);
   std::shuffle(order.begin(), order.end(), rng);
-  std::vector<Blob> shuffled;
+  std::vector<Observation> shuffled;
   std::vector<int> shuffled_owner;
   for (int i : order) {
     shuffled.push_back(blobs[static_cast<std::size_t>(i)]);
@@ -73,8 +73,8 @@ TEST(Correspondence, ReconstructsUnlabelledMarkersAndRejectsGhosts) {
   // A marker seen by only two cameras has no third ray to confirm it: with min_rays 3 it is
   // refused like a ghost; with min_rays 2 it is found.
   const Vec3 lone(0.0, 0.0, 1.2);
-  std::vector<Blob> two = {blob_at(0, project(rig[0], lone).pixel),
-                           blob_at(3, project(rig[3], lone).pixel)};
+  std::vector<Observation> two = {blob_at(0, project(rig[0], lone).pixel),
+                                  blob_at(3, project(rig[3], lone).pixel)};
   EXPECT_TRUE(match_unlabelled(rig, two).points.empty());
   EXPECT_EQ(match_unlabelled(rig, two, {.min_rays = 2}).points.size(), 1U);
 }
@@ -88,7 +88,7 @@ TEST(Correspondence, RecoversATwoCameraMarkerWhoseBlobAnotherPointTookAsSupport)
   const Vec3 y(0.2, -0.1, 1.1);
   const Vec3 eye = center_in_world(rig[1]);
   const Vec3 x = y + 0.1 * (eye - y).normalized() + Vec3(0.0, 0.0, 0.006);
-  std::vector<Blob> blobs;
+  std::vector<Observation> blobs;
   for (int c : {2, 3, 4, 5})
     blobs.push_back(blob_at(c, project(rig[static_cast<std::size_t>(c)], y).pixel));
   for (int c : {0, 1})

@@ -233,16 +233,22 @@ TEST(Studio, WandAndLFrameTakesSeeWhatTheCamerasSee) {
   ASSERT_TRUE(rig);
   const WandTake wand =
       film_wand(*rig, 0.12, 0.24, Vec3(0, 0, 1), Vec3(1.5, 1.5, 0.8), 300, 0.0, 9);
-  ASSERT_EQ(wand.blobs.size(), 300u);
+  ASSERT_EQ(wand.observations.frame_count(), 300u);
+  ASSERT_EQ(wand.observations.cameras.size(), rig->size());
+  EXPECT_EQ(wand.observations.cameras[0], (*rig)[0].name);
+  ASSERT_TRUE(wand.observations.validate());
+  EXPECT_FALSE(wand.observations.labelled());
   int full_views = 0;
-  for (std::size_t f = 0; f < wand.blobs.size(); ++f) {
+  for (std::size_t f = 0; f < wand.observations.frame_count(); ++f) {
     const auto& abc = wand.markers_in_world[f];
     EXPECT_NEAR((abc[1] - abc[0]).norm(), 0.12, 1e-12);
     EXPECT_NEAR((abc[2] - abc[1]).norm(), 0.24, 1e-12);
     for (std::size_t c = 0; c < rig->size(); ++c) {
-      ASSERT_TRUE(wand.blobs[f][c].empty() || wand.blobs[f][c].size() == 3);
-      full_views += wand.blobs[f][c].size() == 3;
-      for (const Vec2& b : wand.blobs[f][c]) {
+      const std::vector<Vec2> blobs =
+          camera_pixels(wand.observations.frames[f], static_cast<int>(c));
+      ASSERT_TRUE(blobs.empty() || blobs.size() == 3);
+      full_views += blobs.size() == 3;
+      for (const Vec2& b : blobs) {
         double nearest = 1e9;
         for (const Vec3& x : abc)
           nearest = std::min(nearest, (project((*rig)[c], x).pixel - b).norm());
@@ -252,9 +258,10 @@ TEST(Studio, WandAndLFrameTakesSeeWhatTheCamerasSee) {
   }
   EXPECT_GT(full_views, 300 * 6 * 0.8);
   const auto lframe = film_static(*rig, default_lframe(), 5, 0.1, 3);
-  ASSERT_EQ(lframe.size(), 5u);
-  for (const auto& frame : lframe)
-    for (const auto& blobs : frame) EXPECT_EQ(blobs.size(), 4u);
+  ASSERT_EQ(lframe.frame_count(), 5u);
+  for (const auto& frame : lframe.frames)
+    for (std::size_t c = 0; c < rig->size(); ++c)
+      EXPECT_EQ(camera_pixels(frame, static_cast<int>(c)).size(), 4u);
 }
 
 }  // namespace

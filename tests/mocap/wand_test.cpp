@@ -144,18 +144,18 @@ TEST(Wand, RefusesTakesThatCannotCalibrate) {
             core::ErrorCode::kInvalidArgument);  // symmetric wand
   const std::vector<Camera> start = nominal(truth);
   EXPECT_FALSE(calibrate_wand(std::span(start).first(1), take.frames, wand));
-  const std::vector<BlobFrame> empty(50, BlobFrame(3));
+  const std::vector<ObservationFrame> empty(50);
   const auto none = calibrate_wand(nominal(truth), empty, wand);
   ASSERT_FALSE(none);
   EXPECT_EQ(none.error().code, core::ErrorCode::kNumerical);
   // A camera that never sees the wand with the others.
   auto frames = take.frames;
-  for (auto& f : frames) f[2].clear();
+  for (auto& f : frames) std::erase_if(f, [](const Observation& o) { return o.camera == 2; });
   const auto lonely = calibrate_wand(nominal(truth), frames, wand);
   ASSERT_FALSE(lonely);
   EXPECT_NE(lonely.error().message.find("cam3"), std::string::npos) << lonely.error().message;
   // An L-frame nobody saw.
-  const std::vector<BlobFrame> unseen(3, BlobFrame(3));
+  const std::vector<ObservationFrame> unseen(3);
   const auto no_lframe = calibrate_wand(nominal(truth), take.frames, wand, {}, take.layout, unseen);
   ASSERT_FALSE(no_lframe);
   EXPECT_NE(no_lframe.error().message.find("L-frame"), std::string::npos);

@@ -1,18 +1,21 @@
 #pragma once
 /// @file
-/// 2-D observations of a capture — what the cameras saw, per frame and camera — read from
-/// kinema's observation JSON or from a directory of OpenPose JSON files per camera (the layout
-/// of Pose2Sim's projects), ready for mocap::triangulate.
+/// 2-D observations of a capture — what the cameras saw, per frame and camera
+/// (mocap::TakeObservations, mocap/camera/observation.hpp) — read from kinema's observation JSON
+/// or from a directory of OpenPose JSON files per camera (the layout of Pose2Sim's projects), and
+/// written as kinema's observation JSON.
 ///
 /// Pixels as in mocap/camera/camera.hpp (origin at the centre of the top-left pixel; OpenPose
-/// and OpenCV agree). A missing point has a NaN pixel.
+/// and OpenCV agree). A point that was not seen is no observation.
 ///
 /// kinema's observation JSON (docs/mocap.md, "Observation files"):
 ///   {"frame_rate": 60, "cameras": ["cam_01", …], "markers": ["RHip", …],
 ///    "frames": [{"cam_01": [[u, v, confidence], null, …], …}, …]}
 /// With "markers" each camera's list has one entry per marker (null or [] when unseen): labelled
-/// points. Without it a camera's list holds any number of blobs: unlabelled points. A confidence
-/// may be left out ([u, v]) and is then 1. A camera absent from a frame saw nothing.
+/// points (observations with their marker's index as label). Without it a camera's list holds any
+/// number of blobs: unlabelled points. A confidence (the observation's weight) may be left out
+/// ([u, v]) and is then 1. A camera absent from a frame saw nothing. Schema:
+/// docs/observations.schema.json.
 #include <filesystem>
 #include <limits>
 #include <string>
@@ -21,41 +24,26 @@
 
 #include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
+#include "kinema/mocap/camera/observation.hpp"
 
 namespace kinema::io {
-
-/// One 2-D point: a pixel (NaN when missing) and a confidence (OpenPose likelihood, blob quality).
-struct Point2d {
-  math::Vec2 pixel = math::Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
-  double confidence = 1.0;
-  [[nodiscard]] bool present() const noexcept { return pixel.allFinite(); }
-};
-
-/// Observations of a take.
-struct Observations2d {
-  double frame_rate = 0.0;             ///< Frames per second; 0 when the source does not say.
-  std::vector<std::string> cameras{};  ///< Camera names (matched to a rig's by name).
-  std::vector<std::string> markers{};  ///< Marker names; empty for unlabelled observations.
-  /// frames[f][c]: the points camera c saw at frame f — labelled: markers.size() entries in
-  /// marker order; unlabelled: the blobs, in no particular order.
-  std::vector<std::vector<std::vector<Point2d>>> frames{};
-
-  [[nodiscard]] bool labelled() const noexcept { return !markers.empty(); }
-  [[nodiscard]] std::size_t frame_count() const noexcept { return frames.size(); }
-};
 
 /// Parses kinema's observation JSON. Fails with kParse at `name`:line:column: syntax, a missing or
 /// unknown field, a frame naming an unknown camera, a labelled list whose length is not the marker
 /// count, a point that is not [u, v] or [u, v, c] of finite numbers.
-[[nodiscard]] core::Result<Observations2d> parse_observations_json(
+/// Frames hold each camera's observations camera by camera, in the file's order.
+[[nodiscard]] core::Result<mocap::TakeObservations> parse_observations_json(
     std::string_view text, std::string_view name = "<observations>");
-[[nodiscard]] core::Result<Observations2d> read_observations_json(
+[[nodiscard]] core::Result<mocap::TakeObservations> read_observations_json(
     const std::filesystem::path& file);
-/// kinema's observation JSON (missing points as null, numbers shortest round-trip).
+/// kinema's observation JSON: labelled files list every camera with one entry per marker (null
+/// where unseen); unlabelled files list the cameras that saw something. Numbers shortest
+/// round-trip. Fails with kInvalidArgument when mocap::TakeObservations::validate does.
 [[nodiscard]] core::Result<std::string> format_observations_json(
-    const Observations2d& observations);
-[[nodiscard]] core::Result<void> write_observations_json(const std::filesystem::path& file,
-                                                         const Observations2d& observations);
+    const mocap::TakeObservations& observations);
+/// Writes format_observations_json atomically.
+[[nodiscard]] core::Result<void> write_observations_json(
+    const std::filesystem::path& file, const mocap::TakeObservations& observations);
 
 /// The keypoints of an OpenPose model written as markers: names, and each one's index in the
 /// model's pose_keypoints_2d.
@@ -84,14 +72,22 @@ struct OpenPoseReadOptions {
 /// likelihood 0 (OpenPose's "not found"), is a missing point. Fails with kIo for an unreadable
 /// directory, kParse (file:line:column) for a file that is not OpenPose JSON or whose people have
 /// the wrong keypoint count, kInvalidArgument when cameras disagree on the frame count.
-[[nodiscard]] core::Result<Observations2d> read_openpose_directory(
+[[nodiscard]] core::Result<mocap::TakeObservations> read_openpose_directory(
     const std::filesystem::path& directory, const KeypointModel& model,
     const OpenPoseReadOptions& options = {});
 
-/// Parses one OpenPose JSON file: the people's pose_keypoints_2d as points (x, y, likelihood)
-/// (a person without keypoints — Pose2Sim's {} for one it could not associate — is empty),
-/// likelihood-0 keypoints missing. Fails like read_openpose_directory.
-[[nodiscard]] core::Result<std::vector<std::vector<Point2d>>> parse_openpose_json(
+/// One person of an OpenPose file.
+struct OpenPosePerson {
+  /// Keypoints the file gives the person (0 for Pose2Sim's {}, a person it could not associate).
+  int keypoint_count = 0;
+  /// The keypoints found (likelihood > 0) as observations of camera 0 labelled by their keypoint
+  /// index, the likelihood as weight; likelihood-0 keypoints (OpenPose's "not found") are left out.
+  std::vector<mocap::Observation> keypoints{};
+};
+
+/// Parses one OpenPose JSON file: its people's pose_keypoints_2d (x, y, likelihood triples).
+/// Fails like read_openpose_directory.
+[[nodiscard]] core::Result<std::vector<OpenPosePerson>> parse_openpose_json(
     std::string_view text, std::string_view name = "<openpose>");
 
 }  // namespace kinema::io

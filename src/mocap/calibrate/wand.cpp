@@ -250,7 +250,7 @@ WandSighting find_wand(const Camera& camera, std::span<const Vec2> blobs, const 
 }
 
 core::Result<RigAlignment> align_to_lframe(std::span<Camera> rig, const LFrame& lframe,
-                                           std::span<const BlobFrame> frames,
+                                           std::span<const ObservationFrame> frames,
                                            const CorrespondenceOptions& matching) {
   const auto& layout = lframe.markers_in_world;
   if (layout.size() < 3 || layout.size() > 8) return invalid("an L-frame has 3 to 8 markers");
@@ -261,12 +261,15 @@ core::Result<RigAlignment> align_to_lframe(std::span<Camera> rig, const LFrame& 
   std::vector<int> count(n, 0);
   std::vector<Vec3> identified;  // the markers as first identified
   double best_found = std::numeric_limits<double>::infinity();
-  for (const BlobFrame& frame : frames) {
-    if (frame.size() != rig.size())
-      return invalid("each L-frame frame needs one blob list per camera");
-    std::vector<Blob> blobs;
-    for (std::size_t c = 0; c < frame.size(); ++c)
-      for (const Vec2& p : frame[c]) blobs.push_back({static_cast<int>(c), p, 1.0});
+  std::vector<Observation> blobs;
+  for (const ObservationFrame& frame : frames) {
+    blobs.clear();
+    for (const Observation& o : frame) {
+      if (o.camera < 0 || static_cast<std::size_t>(o.camera) >= rig.size())
+        return invalid(fmt::format("an L-frame blob's camera {} is not one of the rig's {}",
+                                   o.camera, rig.size()));
+      blobs.push_back({.camera = o.camera, .pixel = o.pixel});  // weights and labels ignored
+    }
     const CorrespondenceResult matched = match_unlabelled(rig, blobs, matching);
     std::vector<Vec3> points;
     for (const auto& m : matched.points) points.push_back(m.point.point_in_world);
@@ -342,9 +345,10 @@ core::Result<RigAlignment> align_to_lframe(std::span<Camera> rig, const LFrame& 
 }
 
 core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial,
-                                             std::span<const BlobFrame> frames, const Wand& wand,
-                                             const WandOptions& options, const LFrame& lframe,
-                                             std::span<const BlobFrame> lframe_frames) {
+                                             std::span<const ObservationFrame> frames,
+                                             const Wand& wand, const WandOptions& options,
+                                             const LFrame& lframe,
+                                             std::span<const ObservationFrame> lframe_frames) {
   const std::size_t n_cameras = initial.size();
   if (n_cameras < 2) return invalid("wand calibration needs at least 2 cameras");
   if (!(wand.a > 0.0) || !(wand.b > 0.0) || !std::isfinite(wand.a) || !std::isfinite(wand.b))
@@ -361,17 +365,22 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial,
     if (auto v = c.validate(); !v) return v.error();
   }
   for (std::size_t f = 0; f < frames.size(); ++f)
-    if (frames[f].size() != n_cameras)
-      return invalid(fmt::format("frame {} has blobs for {} cameras, the rig has {}", f,
-                                 frames[f].size(), n_cameras));
+    for (const Observation& o : frames[f])
+      if (o.camera < 0 || static_cast<std::size_t>(o.camera) >= n_cameras)
+        return invalid(fmt::format("frame {} has a blob of camera {}; the rig has {} cameras", f,
+                                   o.camera, n_cameras));
 
   // 1. The wand in every view.
   std::vector<std::vector<WandSighting>> seen;
-  for (const BlobFrame& frame : frames) {
+  std::vector<std::vector<Vec2>> pixels(n_cameras);
+  for (const ObservationFrame& frame : frames) {
+    for (auto& p : pixels) p.clear();
+    for (const Observation& o : frame)
+      pixels[static_cast<std::size_t>(o.camera)].push_back(o.pixel);
     std::vector<WandSighting> row(n_cameras);
     int count = 0;
     for (std::size_t c = 0; c < n_cameras; ++c) {
-      row[c] = find_wand(rig[c], frame[c], wand, options);
+      row[c] = find_wand(rig[c], pixels[c], wand, options);
       count += row[c].found ? 1 : 0;
     }
     if (count >= options.min_cameras_per_frame) seen.push_back(std::move(row));

@@ -559,4 +559,11 @@ std::vector<Detection> detect_markers_reference(const core::ImageView8& image,
   return out;
 }
 
+void append_observations(std::span<const Detection> detections, int camera,
+                         ObservationFrame& frame) {
+  frame.reserve(frame.size() + detections.size());
+  for (const Detection& d : detections)
+    frame.push_back({.camera = camera, .pixel = d.centroid_px, .weight = d.roundness});
+}
+
 }  // namespace kinema::mocap

@@ -26,7 +26,7 @@ struct Jitter {
   double amplitude = 0.0;
   Jitter(std::size_t markers, double rms, std::mt19937_64& rng)
       : frequency(markers), phase(markers) {
-    std::uniform_real_distribution<double> f(0.5, 3.0), p(0.0, 2.0 * M_PI);
+    std::uniform_real_distribution<double> f(0.5, 3.0), p(0.0, 2.0 * math::kPi);
     for (std::size_t m = 0; m < markers; ++m)
       for (int k = 0; k < 9; ++k) {
         frequency[m][k] = f(rng);
@@ -40,13 +40,20 @@ struct Jitter {
     for (int axis = 0; axis < 3; ++axis)
       for (int k = 0; k < 3; ++k) {
         const int i = 3 * axis + k;
-        d[axis] += amplitude * std::sin(2.0 * M_PI * frequency[m][i] * t + phase[m][i]);
+        d[axis] += amplitude * std::sin(2.0 * math::kPi * frequency[m][i] * t + phase[m][i]);
       }
     return d;
   }
 };
 
 double mean_focal(const Camera& c) { return 0.5 * (c.intrinsics.fx + c.intrinsics.fy); }
+
+// Unlabelled observations of `cameras` (names in rig order), no frames yet.
+TakeObservations unlabelled_observations_of(const std::vector<Camera>& cameras) {
+  TakeObservations out;
+  for (const Camera& c : cameras) out.cameras.push_back(c.name);
+  return out;
+}
 
 }  // namespace
 
@@ -231,13 +238,14 @@ void render_take_frame(const Take& take, std::size_t frame, std::size_t camera, 
 WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const Vec3& centre,
                    const Vec3& half_extent, int frames, double noise_px, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI);
+  std::uniform_real_distribution<double> phase(0.0, 2.0 * math::kPi);
   std::normal_distribution<double> noise(0.0, std::max(0.0, noise_px));
   // Incommensurate frequencies (cycles over the take) so the path fills the box.
-  const double wx = 2.0 * M_PI * 3.1, wy = 2.0 * M_PI * 4.3, wz = 2.0 * M_PI * 5.7;
-  const double ux = 2.0 * M_PI * 7.9, uy = 2.0 * M_PI * 6.1, uz = 2.0 * M_PI * 9.7;
+  const double wx = 2.0 * math::kPi * 3.1, wy = 2.0 * math::kPi * 4.3, wz = 2.0 * math::kPi * 5.7;
+  const double ux = 2.0 * math::kPi * 7.9, uy = 2.0 * math::kPi * 6.1, uz = 2.0 * math::kPi * 9.7;
   const double p[6] = {phase(rng), phase(rng), phase(rng), phase(rng), phase(rng), phase(rng)};
   WandTake take;
+  take.observations = unlabelled_observations_of(cameras);
   for (int f = 0; f < frames; ++f) {
     const double s = frames > 1 ? static_cast<double>(f) / (frames - 1) : 0.0;
     const Vec3 mid = centre + Vec3(half_extent.x() * std::sin(wx * s + p[0]),
@@ -249,41 +257,45 @@ WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const
     const double half = 0.5 * (a + b);
     const std::array<Vec3, 3> abc = {mid - half * d, mid + (a - half) * d, mid + half * d};
     take.markers_in_world.push_back(abc);
-    std::vector<std::vector<Vec2>> frame(cameras.size());
+    ObservationFrame frame;
+    std::vector<Vec2> blobs;
     for (std::size_t c = 0; c < cameras.size(); ++c) {
+      blobs.clear();
       for (const Vec3& x : abc) {
         const Projection pr = project(cameras[c], x);
         if (!pr.in_front || pr.pixel.x() < 0 || pr.pixel.y() < 0 ||
             pr.pixel.x() > cameras[c].width - 1 || pr.pixel.y() > cameras[c].height - 1)
           continue;
-        frame[c].push_back(pr.pixel + Vec2(noise(rng), noise(rng)));
+        blobs.push_back(pr.pixel + Vec2(noise(rng), noise(rng)));
       }
-      if (frame[c].size() < 3) frame[c].clear();  // a partly seen wand is no wand
-      std::shuffle(frame[c].begin(), frame[c].end(), rng);
+      if (blobs.size() < 3) blobs.clear();  // a partly seen wand is no wand
+      std::shuffle(blobs.begin(), blobs.end(), rng);
+      for (const Vec2& blob : blobs)
+        frame.push_back({.camera = static_cast<int>(c), .pixel = blob});
     }
-    take.blobs.push_back(std::move(frame));
+    take.observations.frames.push_back(std::move(frame));
   }
   return take;
 }
 
-std::vector<std::vector<std::vector<Vec2>>> film_static(const std::vector<Camera>& cameras,
-                                                        const std::vector<Vec3>& markers_in_world,
-                                                        int frames, double noise_px,
-                                                        std::uint64_t seed) {
+TakeObservations film_static(const std::vector<Camera>& cameras,
+                             const std::vector<Vec3>& markers_in_world, int frames, double noise_px,
+                             std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, std::max(0.0, noise_px));
-  std::vector<std::vector<std::vector<Vec2>>> out;
+  TakeObservations out = unlabelled_observations_of(cameras);
   for (int f = 0; f < frames; ++f) {
-    std::vector<std::vector<Vec2>> frame(cameras.size());
+    ObservationFrame frame;
     for (std::size_t c = 0; c < cameras.size(); ++c)
       for (const Vec3& x : markers_in_world) {
         const Projection pr = project(cameras[c], x);
         if (!pr.in_front || pr.pixel.x() < 0 || pr.pixel.y() < 0 ||
             pr.pixel.x() > cameras[c].width - 1 || pr.pixel.y() > cameras[c].height - 1)
           continue;
-        frame[c].push_back(pr.pixel + Vec2(noise(rng), noise(rng)));
+        frame.push_back(
+            {.camera = static_cast<int>(c), .pixel = pr.pixel + Vec2(noise(rng), noise(rng))});
       }
-    out.push_back(std::move(frame));
+    out.frames.push_back(std::move(frame));
   }
   return out;
 }

@@ -28,7 +28,8 @@ struct Candidate {
 
 }  // namespace
 
-CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<const Blob> blobs,
+CorrespondenceResult match_unlabelled(std::span<const Camera> rig,
+                                      std::span<const Observation> blobs,
                                       const CorrespondenceOptions& options) {
   const auto n_cameras = rig.size();
   std::vector<std::vector<int>> by_camera(n_cameras);
@@ -143,7 +144,7 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
     }
     views.clear();
     for (int b : chosen) {
-      const Blob& blob = blobs[static_cast<std::size_t>(b)];
+      const Observation& blob = blobs[static_cast<std::size_t>(b)];
       views.push_back({blob.camera, blob.pixel, blob.weight});
     }
     TriangulationOptions t = options.triangulation;
@@ -159,7 +160,7 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
       if (again != chosen && static_cast<int>(again.size()) >= options.min_rays) {
         views.clear();
         for (int b : again) {
-          const Blob& blob = blobs[static_cast<std::size_t>(b)];
+          const Observation& blob = blobs[static_cast<std::size_t>(b)];
           views.push_back({blob.camera, blob.pixel, blob.weight});
         }
         TriangulatedPoint second = triangulate(rig, views, t);
@@ -200,7 +201,7 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
   for (std::size_t p = 0; p < out.points.size(); ++p) {
     for (std::size_t k = 0; k < out.points[p].blobs.size(); ++k) {
       const int b = out.points[p].blobs[k];
-      const Blob& blob = blobs[static_cast<std::size_t>(b)];
+      const Observation& blob = blobs[static_cast<std::size_t>(b)];
       const Camera& cam = rig[static_cast<std::size_t>(blob.camera)];
       const double own =
           (project(cam, out.points[p].point.point_in_world).pixel - blob.pixel).norm();

@@ -14,10 +14,11 @@ namespace kinema::test {
 
 using math::Vec2;
 using math::Vec3;
-using mocap::BlobFrame;
 using mocap::BrownConrady;
 using mocap::Camera;
 using mocap::LFrame;
+using mocap::Observation;
+using mocap::ObservationFrame;
 using mocap::Projection;
 using mocap::Wand;
 
@@ -34,7 +35,7 @@ inline std::vector<Camera> studio(int n) {
                     .cx = 640.0 + 3.0 * i,
                     .cy = 512.0 - 2.0 * i};
     c.distortion = BrownConrady{.k1 = -0.08 + 0.01 * (i % 3), .k2 = 0.01};
-    const double a = 2.0 * M_PI * i / n;
+    const double a = 2.0 * math::kPi * i / n;
     c.cam_from_world =
         mocap::look_at(Vec3(4.5 * std::cos(a), 4.5 * std::sin(a), 2.2 + 0.3 * (i % 2)),
                        Vec3(0.0, 0.0, 1.0), Vec3::UnitZ());
@@ -44,8 +45,8 @@ inline std::vector<Camera> studio(int n) {
 }
 
 struct Take {
-  std::vector<BlobFrame> frames;
-  std::vector<BlobFrame> lframe;  // 200 frames of the static L-frame
+  std::vector<ObservationFrame> frames;  // unlabelled blobs, camera by camera
+  std::vector<ObservationFrame> lframe;  // 200 frames of the static L-frame
   LFrame layout;
 };
 
@@ -68,21 +69,28 @@ inline Take film(const std::vector<Camera>& rig, const Wand& wand, int frames, d
     const Vec3 a(1.4 * u(rng), 1.4 * u(rng), 1.1 + 0.9 * u(rng));
     const Vec3 d = Vec3(u(rng), u(rng), u(rng)).normalized();
     const Vec3 markers[3] = {a, a + wand.a * d, a + (wand.a + wand.b) * d};
-    BlobFrame frame(rig.size());
+    ObservationFrame frame;
+    std::vector<Vec2> blobs;
     for (std::size_t c = 0; c < rig.size(); ++c) {
-      for (const Vec3& m : markers) view(rig[c], m, frame[c]);
-      if (frame[c].size() < 3) frame[c].clear();  // a partly hidden wand is not a wand
+      blobs.clear();
+      for (const Vec3& m : markers) view(rig[c], m, blobs);
+      if (blobs.size() < 3) blobs.clear();  // a partly hidden wand is not a wand
       if ((f + static_cast<int>(c)) % 7 == 0)
-        frame[c].push_back(Vec2(100.0 + 10.0 * static_cast<double>(c), 900.0));  // a reflection
-      std::shuffle(frame[c].begin(), frame[c].end(), rng);
+        blobs.push_back(Vec2(100.0 + 10.0 * static_cast<double>(c), 900.0));  // a reflection
+      std::shuffle(blobs.begin(), blobs.end(), rng);
+      for (const Vec2& b : blobs) frame.push_back({.camera = static_cast<int>(c), .pixel = b});
     }
     take.frames.push_back(std::move(frame));
   }
   take.layout.markers_in_world = {Vec3(0, 0, 0), Vec3(0.3, 0, 0), Vec3(0.6, 0, 0), Vec3(0, 0.4, 0)};
   for (int f = 0; f < 200; ++f) {
-    BlobFrame frame(rig.size());
-    for (std::size_t c = 0; c < rig.size(); ++c)
-      for (const Vec3& m : take.layout.markers_in_world) view(rig[c], m, frame[c]);
+    ObservationFrame frame;
+    std::vector<Vec2> blobs;
+    for (std::size_t c = 0; c < rig.size(); ++c) {
+      blobs.clear();
+      for (const Vec3& m : take.layout.markers_in_world) view(rig[c], m, blobs);
+      for (const Vec2& b : blobs) frame.push_back({.camera = static_cast<int>(c), .pixel = b});
+    }
     take.lframe.push_back(std::move(frame));
   }
   return take;

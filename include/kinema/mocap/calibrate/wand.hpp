@@ -26,12 +26,10 @@
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/calibrate/calibrate.hpp"
 #include "kinema/mocap/camera/camera.hpp"
+#include "kinema/mocap/camera/observation.hpp"
 #include "kinema/mocap/triangulate/correspondence.hpp"
 
 namespace kinema::mocap {
-
-/// The blobs every camera saw in one frame: blobs[c] for camera c (pixels).
-using BlobFrame = std::vector<std::vector<math::Vec2>>;
 
 struct Wand {
   double a = 0.0;  ///< |AB| (metres): A is one end, B the middle marker.
@@ -96,15 +94,18 @@ struct WandSighting {
 
 /// Calibrates the rig from a wand take. `initial` gives each camera's name, image size and
 /// approximate intrinsics and distortion (a lens's nominal focal length will do); its poses are
-/// ignored. `frames[f][c]` are camera c's blobs in frame f. `lframe`/`lframe_frames` (optional:
+/// ignored. `frames[f]` are the unlabelled blobs every camera saw in frame f, their `camera` an
+/// index into `initial` (mocap/camera/observation.hpp; weights and labels are ignored).
+/// `lframe`/`lframe_frames` (optional:
 /// empty markers) set the world frame from frames of the static L-frame (its markers averaged
 /// over them: the frame's accuracy grows with their number).
-/// Fails with kInvalidArgument (bad wand, sizes that disagree) or kNumerical (a camera never
-/// connected to the others through common wand frames, a degenerate pair, an L-frame not found).
+/// Fails with kInvalidArgument (bad wand, a blob's camera out of range) or kNumerical (a camera
+/// never connected to the others through common wand frames, a degenerate pair, an L-frame not
+/// found).
 [[nodiscard]] core::Result<WandCalibration> calibrate_wand(
-    std::span<const Camera> initial, std::span<const BlobFrame> frames, const Wand& wand,
+    std::span<const Camera> initial, std::span<const ObservationFrame> frames, const Wand& wand,
     const WandOptions& options = {}, const LFrame& lframe = {},
-    std::span<const BlobFrame> lframe_frames = {});
+    std::span<const ObservationFrame> lframe_frames = {});
 
 /// Moves a rig so that the static L-frame, seen in `frames`, lands on its layout: its markers are
 /// matched across cameras in every frame (correspondence), identified by their distances in the
@@ -115,7 +116,7 @@ struct RigAlignment {
   double rms = 0.0;
 };
 [[nodiscard]] core::Result<RigAlignment> align_to_lframe(
-    std::span<Camera> rig, const LFrame& lframe, std::span<const BlobFrame> frames,
+    std::span<Camera> rig, const LFrame& lframe, std::span<const ObservationFrame> frames,
     const CorrespondenceOptions& matching = {.min_rays = 2});
 
 }  // namespace kinema::mocap

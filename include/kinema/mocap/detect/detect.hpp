@@ -15,6 +15,7 @@
 #include "kinema/core/image.hpp"
 #include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
+#include "kinema/mocap/camera/observation.hpp"
 #include "kinema/mocap/detect/background.hpp"
 
 namespace kinema::mocap {
@@ -61,6 +62,13 @@ struct Detection {
   bool split = false;           ///< One half of a merged blob (DetectOptions::split_merged).
   int component = -1;           ///< The connected component it came from (halves share one).
 };
+
+/// Appends one camera's detections to `frame` as unlabelled observations of camera `camera`: the
+/// centroid is the pixel and the roundness the weight (a merged blob scores below
+/// DetectOptions::merged_roundness). The one conversion from the detector's measurements to the
+/// observations every later stage reads. O(detections).
+void append_observations(std::span<const Detection> detections, int camera,
+                         ObservationFrame& frame);
 
 /// Counts of one frame's detection, for reports.
 struct DetectionStats {

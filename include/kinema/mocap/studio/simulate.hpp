@@ -18,6 +18,7 @@
 #include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/camera/camera.hpp"
+#include "kinema/mocap/camera/observation.hpp"
 #include "kinema/mocap/studio/marker_set.hpp"
 #include "kinema/mocap/studio/render.hpp"
 #include "kinema/skeleton/motion.hpp"
@@ -107,10 +108,11 @@ struct Take {
 void render_take_frame(const Take& take, std::size_t frame, std::size_t camera, double exposure_s,
                        const RenderOptions& render, std::uint64_t seed, core::Image8& image);
 
-/// A calibration wand's recording: per frame and camera, the blobs (pixels, shuffled, centroid
-/// noise added) of the wand's three markers when the camera sees all three, and the truth.
+/// A calibration wand's recording: per frame, each camera's blobs (pixels, shuffled, centroid
+/// noise added) of the wand's three markers when the camera sees all three — unlabelled
+/// observations of the cameras (frame rate 0: the caller knows it) —, and the truth.
 struct WandTake {
-  std::vector<std::vector<std::vector<math::Vec2>>> blobs{};  ///< [frame][camera] → blobs
+  TakeObservations observations{};
   std::vector<std::array<math::Vec3, 3>> markers_in_world{};  ///< [frame] A, B, C
 };
 
@@ -122,10 +124,11 @@ struct WandTake {
                                  int frames, double noise_px, std::uint64_t seed);
 
 /// Static markers (an L-frame on the floor) filmed for `frames` frames: per frame and camera, the
-/// blobs of the markers in view, with fresh centroid noise each frame.
-[[nodiscard]] std::vector<std::vector<std::vector<math::Vec2>>> film_static(
-    const std::vector<Camera>& cameras, const std::vector<math::Vec3>& markers_in_world, int frames,
-    double noise_px, std::uint64_t seed);
+/// blobs of the markers in view (unlabelled observations, frame rate 0), with fresh centroid noise
+/// each frame.
+[[nodiscard]] TakeObservations film_static(const std::vector<Camera>& cameras,
+                                           const std::vector<math::Vec3>& markers_in_world,
+                                           int frames, double noise_px, std::uint64_t seed);
 
 /// The default L-frame: four markers on the floor at (0, 0), (0.3, 0), (0.6, 0) and (0, 0.4)
 /// metres, their centres at z = 0 (the world origin is the corner marker's centre).

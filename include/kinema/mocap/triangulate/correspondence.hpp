@@ -15,16 +15,10 @@
 
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/camera/camera.hpp"
+#include "kinema/mocap/camera/observation.hpp"
 #include "kinema/mocap/triangulate/triangulate.hpp"
 
 namespace kinema::mocap {
-
-/// One unlabelled blob: which camera saw it, where, and its weight (confidence).
-struct Blob {
-  int camera = 0;
-  math::Vec2 pixel = math::Vec2::Zero();
-  double weight = 1.0;
-};
 
 struct CorrespondenceOptions {
   /// Largest epipolar distance (pixels) of a blob pair, and largest reprojection error of a
@@ -52,10 +46,11 @@ struct CorrespondenceResult {
   int ghosts_rejected = 0;     ///< Candidates left with fewer than min_rays rays.
 };
 
-/// Reconstructs the 3-D points behind unlabelled blobs (preconditions, KINEMA_ASSERT: every
-/// blob's camera index is in range). Deterministic: ties break by blob order.
+/// Reconstructs the 3-D points behind unlabelled blobs: one frame's observations of every camera
+/// (their marker labels are ignored; their weights weight the final triangulation). Preconditions
+/// (KINEMA_ASSERT): every blob's camera index is in range. Deterministic: ties break by blob order.
 [[nodiscard]] CorrespondenceResult match_unlabelled(std::span<const Camera> rig,
-                                                    std::span<const Blob> blobs,
+                                                    std::span<const Observation> blobs,
                                                     const CorrespondenceOptions& options = {});
 
 }  // namespace kinema::mocap

@@ -13,6 +13,7 @@
 
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/camera/camera.hpp"
+#include "kinema/mocap/camera/observation.hpp"
 
 namespace kinema::mocap {
 
@@ -28,14 +29,6 @@ struct RayPair {
 };
 [[nodiscard]] RayPair closest_points(const Ray& a, const Ray& b,
                                      double parallel_angle = 1e-6) noexcept;
-
-/// One 2-D observation of a point: which camera (index into the rig) and where (pixels), with a
-/// confidence weight (OpenPose likelihood, blob quality; weights the least squares).
-struct Observation {
-  int camera = 0;
-  math::Vec2 pixel = math::Vec2::Zero();
-  double weight = 1.0;
-};
 
 enum class TriangulationMethod {
   kMidpoint,   ///< Least-squares point nearest all rays (two rays: the common perpendicular's
@@ -82,7 +75,8 @@ struct TriangulatedPoint {
   [[nodiscard]] int cameras_used() const noexcept { return static_cast<int>(used.size()); }
 };
 
-/// Triangulates one point from its observations in the cameras `rig` (preconditions,
+/// Triangulates one point from its observations (mocap/camera/observation.hpp; their `camera`
+/// indexes `rig`, their marker label is ignored) in the cameras `rig` (preconditions,
 /// KINEMA_ASSERT: every observation's camera index is in range). Never NaN: a failure is a status.
 /// Cost: O(N) for the midpoint, an SVD of 2N × 4 for DLT, a few 3×3 solves for the refinement.
 [[nodiscard]] TriangulatedPoint triangulate(std::span<const Camera> rig,
