@@ -13,8 +13,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (trc.error().message.empty() || trc.error().location.line < 1) __builtin_trap();
     return 0;
   }
-  if (trc->positions.size() != trc->frame_count() * trc->markers.size()) __builtin_trap();
-  for (const auto& p : trc->positions) {
+  if (trc->trajectories.positions.size() !=
+      trc->trajectories.frame_count() * trc->trajectories.markers.size())
+    __builtin_trap();
+  for (const auto& p : trc->trajectories.positions) {
     if (p.allFinite() == false && !(std::isnan(p.x()) && std::isnan(p.y()) && std::isnan(p.z())))
       __builtin_trap();
   }
@@ -23,10 +25,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto out = kinema::io::format_trc(*trc, {.decimals = 17});
   if (!out) return 0;  // e.g. values too large for fixed notation are still written; rates checked
   const auto back = kinema::io::parse_trc(*out);
-  if (!back || back->markers != trc->markers || back->frame_count() != trc->frame_count())
+  if (!back || back->trajectories.markers != trc->trajectories.markers ||
+      back->trajectories.frame_count() != trc->trajectories.frame_count())
     __builtin_trap();
-  for (std::size_t i = 0; i < trc->positions.size(); ++i) {
-    if (back->positions[i].allFinite() != trc->positions[i].allFinite()) __builtin_trap();
+  for (std::size_t i = 0; i < trc->trajectories.positions.size(); ++i) {
+    if (back->trajectories.positions[i].allFinite() != trc->trajectories.positions[i].allFinite())
+      __builtin_trap();
   }
   return 0;
 }

@@ -160,16 +160,7 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
 
   const std::size_t n_markers = obs->markers.size();
   const std::size_t n_frames = obs->frame_count();
-  io::TrcData trc;
-  trc.data_rate = fps;
-  trc.camera_rate = fps;
-  trc.orig_data_rate = fps;
-  trc.orig_num_frames = static_cast<int>(n_frames);
-  trc.units = "m";
-  trc.source_name = std::filesystem::path(o.output).filename().string();
-  trc.markers = obs->markers;
-  trc.positions.assign(n_frames * n_markers,
-                       math::Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  mocap::MarkerTrajectories trc = mocap::make_trajectories(obs->markers, n_frames, fps);
   std::vector<double> errors;
   std::vector<double> camera_error_sum(rig->cameras.size(), 0.0);
   std::vector<std::size_t> camera_uses(rig->cameras.size(), 0);
@@ -196,8 +187,6 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
     errors.push_back(point.mean_reprojection_px);
   };
   for (std::size_t f = 0; f < n_frames; ++f) {
-    trc.frame_numbers.push_back(static_cast<int>(f) + 1);
-    trc.times.push_back(static_cast<double>(f) / fps);
     if (!unlabelled.empty()) {
       const auto& points = unlabelled[f];
       for (std::size_t m = 0; m < points.size(); ++m)
@@ -302,7 +291,7 @@ nlohmann::ordered_json camera_json(const mocap::Camera& c, const mocap::Intrinsi
 }
 
 core::Result<void> write_camera(const std::string& output, const mocap::Camera& camera) {
-  io::Rig rig;
+  mocap::Rig rig;
   rig.cameras = {camera};
   return io::write_rig(output, rig);
 }
@@ -387,7 +376,7 @@ struct WandCommandOptions {
 
 // Unlabelled observations in rig camera order (cameras matched by name).
 core::Result<mocap::TakeObservations> blob_frames(const mocap::TakeObservations& obs,
-                                                  const io::Rig& rig, const std::string& file) {
+                                                  const mocap::Rig& rig, const std::string& file) {
   if (obs.labelled())
     return core::make_error(
         core::ErrorCode::kInvalidArgument,
@@ -451,7 +440,7 @@ int run_calibrate_wand(const WandCommandOptions& o, const CommandContext& contex
   auto cal =
       mocap::calibrate_wand(rig->cameras, frames->frames, wand, options, lframe, lframe_frames);
   if (!cal) return fail(context, who, cal.error().to_string());
-  io::Rig out;
+  mocap::Rig out;
   out.cameras = cal->cameras;
   if (auto w = io::write_rig(o.output, out); !w) return fail(context, who, w.error().to_string());
   nlohmann::ordered_json doc;

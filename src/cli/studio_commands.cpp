@@ -204,20 +204,13 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
   std::string error;
 
   // Ground truth: the rig, 3-D markers, joints, projections with visibility.
-  io::Rig truth_rig;
+  mocap::Rig truth_rig;
   truth_rig.cameras = *rig;
   if (error = write(io::write_rig(dir / "cameras.json", truth_rig)); !error.empty())
     return fail(context, who, error);
-  io::TrcData trc;
-  trc.data_rate = trc.camera_rate = trc.orig_data_rate = fps;
-  trc.orig_num_frames = static_cast<int>(take->frame_count);
-  trc.source_name = "markers.trc";
-  trc.markers = take->marker_names;
+  mocap::MarkerTrajectories trc =
+      mocap::make_trajectories(take->marker_names, take->frame_count, fps);
   trc.positions = take->markers_in_world;
-  for (std::size_t f = 0; f < take->frame_count; ++f) {
-    trc.frame_numbers.push_back(static_cast<int>(f) + 1);
-    trc.times.push_back(static_cast<double>(f) * take->frame_time);
-  }
   if (error = write(io::write_trc(dir / "markers.trc", trc, {.decimals = 7})); !error.empty())
     return fail(context, who, error);
   {
@@ -300,7 +293,7 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
 
   // Calibration takes: nominal intrinsics (a lens data sheet), a wand waved, an L-frame on the
   // floor.
-  io::Rig nominal;
+  mocap::Rig nominal;
   for (const auto& c : *rig) {
     mocap::CameraSpec s = spec;
     s.width = c.width;

@@ -284,7 +284,7 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
         context, who,
         fmt::format("{}: cannot create the output directory: {}", out.string(), ec.message()));
   {
-    io::Rig rig;
+    mocap::Rig rig;
     rig.cameras = cal->cameras;
     if (auto w = io::write_rig(out / "cameras.json", rig); !w)
       return fail(context, who, w.error().to_string());
@@ -350,17 +350,12 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_match).count();
   std::size_t most = 0;
   for (const auto& p : points) most = std::max(most, p.size());
-  io::TrcData trc;
-  trc.data_rate = trc.camera_rate = trc.orig_data_rate = manifest->frame_rate;
-  trc.orig_num_frames = static_cast<int>(n_frames);
-  trc.source_name = "markers.trc";
-  for (std::size_t i = 0; i < most; ++i) trc.markers.push_back(fmt::format("U{}", i + 1));
-  trc.positions.assign(n_frames * most, Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < most; ++i) names.push_back(fmt::format("U{}", i + 1));
+  mocap::MarkerTrajectories trc = mocap::make_trajectories(names, n_frames, manifest->frame_rate);
   std::size_t point_count = 0;
   for (std::size_t f = 0; f < n_frames; ++f) {
-    trc.frame_numbers.push_back(static_cast<int>(f) + 1);
-    trc.times.push_back(static_cast<double>(f) / manifest->frame_rate);
-    for (std::size_t m = 0; m < points[f].size(); ++m) trc.positions[f * most + m] = points[f][m];
+    for (std::size_t m = 0; m < points[f].size(); ++m) trc.at(f, m) = points[f][m];
     point_count += points[f].size();
   }
   if (auto w = io::write_trc(out / "markers.trc", trc, {.decimals = 7}); !w)
@@ -403,9 +398,10 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
   }
   report["cameras"] = cameras;
   if (truth_rig && truth_markers && projections && projections->labelled() &&
-      truth_markers->frame_count() == n_frames && projections->frame_count() == n_frames &&
-      truth_markers->markers.size() == projections->markers.size()) {
-    const std::size_t n_markers = truth_markers->markers.size();
+      truth_markers->trajectories.frame_count() == n_frames &&
+      projections->frame_count() == n_frames &&
+      truth_markers->trajectories.markers.size() == projections->markers.size()) {
+    const std::size_t n_markers = truth_markers->trajectories.markers.size();
     const std::vector<mocap::Camera>& truth_cameras = truth_rig->cameras;
     auto truth_2d = mocap::to_rig_order(*projections, truth_cameras);
     auto found_2d = mocap::to_rig_order(observations, truth_cameras);
@@ -429,7 +425,7 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
           std::vector<double> radius(truth.size(), 0.0);
           for (std::size_t m = 0; m < truth.size(); ++m) {
             if (!truth[m].allFinite()) continue;
-            const Vec3 in_cam = cam.cam_from_world.apply(truth_markers->at(f, m));
+            const Vec3 in_cam = cam.cam_from_world.apply(truth_markers->trajectories.at(f, m));
             radius[m] =
                 cam.intrinsics.fx * 0.5 * manifest->marker_diameter_m / std::max(in_cam.z(), 1e-3);
           }
@@ -481,7 +477,7 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
         int seen = 0;
         for (const mocap::Observation& t : projections->frames[f])
           seen += t.marker == static_cast<int>(m);
-        const Vec3& x = truth_markers->at(f, m);
+        const Vec3& x = truth_markers->trajectories.at(f, m);
         int best = -1;
         double best_d = kMatch;
         for (std::size_t p = 0; p < points[f].size(); ++p) {
@@ -498,8 +494,9 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
           ++reconstructed;
           errors.push_back(best_d);
         } else if (gap_examples.size() < 10) {
-          gap_examples.push_back(
-              {{"frame", f}, {"marker", truth_markers->markers[m]}, {"cameras", seen}});
+          gap_examples.push_back({{"frame", f},
+                                  {"marker", truth_markers->trajectories.markers[m]},
+                                  {"cameras", seen}});
         }
       }
       ghosts += static_cast<std::size_t>(std::count(claimed.begin(), claimed.end(), 0));

@@ -5,6 +5,7 @@
 #include <set>
 #include <system_error>
 
+#include "directory.hpp"
 #include "json_reader.hpp"
 
 #include "kinema/core/file.hpp"
@@ -116,28 +117,6 @@ class ObservationReader : public detail::JsonReader {
     return out;
   }
 };
-
-core::Error io_error(const std::filesystem::path& path, const std::string& message) {
-  core::SourceLocation loc;
-  loc.file = path.string();
-  return core::make_error(ErrorCode::kIo, message, loc);
-}
-
-// The sorted entries of a directory that satisfy `keep`.
-template <class Keep>
-core::Result<std::vector<std::filesystem::path>> sorted_entries(const std::filesystem::path& dir,
-                                                                Keep keep) {
-  std::error_code ec;
-  std::filesystem::directory_iterator it(dir, ec);
-  if (ec) return io_error(dir, fmt::format("cannot list the directory: {}", ec.message()));
-  std::vector<std::filesystem::path> out;
-  for (; it != std::filesystem::directory_iterator(); it.increment(ec)) {
-    if (ec) return io_error(dir, fmt::format("cannot list the directory: {}", ec.message()));
-    if (keep(*it)) out.push_back(it->path());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 }  // namespace
 
@@ -284,12 +263,9 @@ core::Result<mocap::TakeObservations> read_openpose_directory(
     const OpenPoseReadOptions& options) {
   if (options.person < 0)
     return core::make_error(ErrorCode::kInvalidArgument, "the person index must not be negative");
-  KINEMA_GET(camera_dirs, sorted_entries(directory, [](const std::filesystem::directory_entry& e) {
-               std::error_code ec;
-               return e.is_directory(ec);
-             }));
+  KINEMA_GET(camera_dirs, detail::sorted_directories(directory));
   if (camera_dirs->empty())
-    return io_error(
+    return detail::io_error(
         directory,
         "no camera sub-directories (OpenPose output is one directory of JSON files per camera)");
   mocap::TakeObservations out;
@@ -307,10 +283,7 @@ core::Result<mocap::TakeObservations> read_openpose_directory(
     if (camera.size() > 5 && camera.ends_with("_json")) camera.resize(camera.size() - 5);
     const auto c = static_cast<int>(out.cameras.size());
     out.cameras.push_back(camera);
-    KINEMA_GET(files, sorted_entries(dir, [](const std::filesystem::directory_entry& e) {
-                 std::error_code ec;
-                 return e.is_regular_file(ec) && e.path().extension() == ".json";
-               }));
+    KINEMA_GET(files, detail::sorted_files(dir, ".json"));
     std::vector<mocap::ObservationFrame> frames;
     for (const auto& file : *files) {
       KINEMA_GET(text, core::read_file(file));
@@ -353,7 +326,7 @@ core::Result<mocap::TakeObservations> read_openpose_directory(
     }
   }
   if (frame_count == 0)
-    return io_error(directory, "the camera directories hold no OpenPose JSON files");
+    return detail::io_error(directory, "the camera directories hold no OpenPose JSON files");
   out.markers = model.marker_names;
   out.frames.resize(frame_count);
   for (std::size_t f = 0; f < frame_count; ++f)

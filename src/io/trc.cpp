@@ -156,7 +156,7 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
     };
     bool ok = true;
     if (key == "DataRate") {
-      data.data_rate = *v;
+      data.trajectories.frame_rate = *v;
       have_rate = true;
       ok = *v > 0.0;
     } else if (key == "CameraRate") {
@@ -190,14 +190,14 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
     return fail(lines[3].number, 1, "expected the 'Frame#  Time  <marker names>' row");
   }
   for (std::size_t i = 2; i < names.size(); ++i) {
-    if (!names[i].text.empty()) data.markers.emplace_back(names[i].text);
+    if (!names[i].text.empty()) data.trajectories.markers.emplace_back(names[i].text);
   }
-  if (static_cast<int>(data.markers.size()) != num_markers) {
+  if (static_cast<int>(data.trajectories.markers.size()) != num_markers) {
     return fail(lines[3].number, 1,
                 fmt::format("NumMarkers says {} but the name row has {} marker names", num_markers,
-                            data.markers.size()));
+                            data.trajectories.markers.size()));
   }
-  const std::size_t m = data.markers.size();
+  const std::size_t m = data.trajectories.markers.size();
   // Line 5: the coordinate row (empty, empty, X1, Y1, Z1, …).
   if (m > 0) {
     const auto axes = split_fields(lines[4].text);
@@ -212,9 +212,9 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
     // At most one frame per remaining line, whatever NumFrames claims.
     const std::size_t frames =
         std::min(static_cast<std::size_t>(num_frames), lines.size() > 5 ? lines.size() - 5 : 0);
-    data.times.reserve(frames);
+    data.trajectories.times.reserve(frames);
     data.frame_numbers.reserve(frames);
-    data.positions.reserve(frames * m);
+    data.trajectories.positions.reserve(frames * m);
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t li = 5; li < lines.size(); ++li) {
@@ -242,7 +242,7 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
                   "the time field is missing or not a number");
     }
     data.frame_numbers.push_back(static_cast<int>(*frame));
-    data.times.push_back(*time);
+    data.trajectories.times.push_back(*time);
     for (std::size_t k = 0; k < m; ++k) {
       math::Vec3 p;
       bool missing = false;
@@ -256,11 +256,11 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
         if (!v || !std::isfinite(*v)) {
           return fail(line.number, f[i].column,
                       fmt::format("marker '{}' has a value '{}' that is not a number",
-                                  data.markers[k], f[i].text.substr(0, 20)));
+                                  data.trajectories.markers[k], f[i].text.substr(0, 20)));
         }
         p[static_cast<Eigen::Index>(c)] = *v * scale;
       }
-      data.positions.push_back(missing ? math::Vec3::Constant(nan) : p);
+      data.trajectories.positions.push_back(missing ? math::Vec3::Constant(nan) : p);
     }
   }
   return data;
@@ -278,24 +278,24 @@ core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions&
   };
   const double scale = trc_unit_scale(data.units);
   if (scale == 0.0) return invalid(fmt::format("unknown TRC unit '{}'", data.units));
-  if (!(data.data_rate > 0.0) || !std::isfinite(data.data_rate))
+  if (!(data.trajectories.frame_rate > 0.0) || !std::isfinite(data.trajectories.frame_rate))
     return invalid("the TRC data rate must be positive");
   if (options.decimals < 0 || options.decimals > 17)
     return invalid("TRC decimals must be between 0 and 17");
-  const std::size_t m = data.markers.size();
-  if (data.frame_numbers.size() != data.times.size() ||
-      data.positions.size() != data.times.size() * m) {
+  const std::size_t m = data.trajectories.markers.size();
+  if (data.frame_numbers.size() != data.trajectories.times.size() ||
+      data.trajectories.positions.size() != data.trajectories.times.size() * m) {
     return invalid(
         "TRC arrays disagree: frame numbers, times and positions must cover the same frames");
   }
-  for (const auto& name : data.markers) {
+  for (const auto& name : data.trajectories.markers) {
     if (name.empty() || name.find_first_of("\t\r\n") != std::string::npos) {
       return invalid(fmt::format("marker name '{}' is empty or holds a tab or newline", name));
     }
   }
   const int d = options.decimals;
   std::string out;
-  out.reserve(64 + data.times.size() * (16 + m * 3 * static_cast<std::size_t>(d + 8)));
+  out.reserve(64 + data.trajectories.times.size() * (16 + m * 3 * static_cast<std::size_t>(d + 8)));
   out += fmt::format("PathFileType\t4\t(X/Y/Z)\t{}\n",
                      data.source_name.empty() ? "kinema" : data.source_name);
   out +=
@@ -308,21 +308,24 @@ core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions&
     return number(fixed) == r ? fixed : fmt::format("{}", r);
   };
   out += fmt::format(
-      "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\n", rate(data.data_rate),
-      rate(data.camera_rate > 0.0 ? data.camera_rate : data.data_rate), data.times.size(), m,
-      data.units, rate(data.orig_data_rate > 0.0 ? data.orig_data_rate : data.data_rate),
+      "{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\n", rate(data.trajectories.frame_rate),
+      rate(data.camera_rate > 0.0 ? data.camera_rate : data.trajectories.frame_rate),
+      data.trajectories.times.size(), m, data.units,
+      rate(data.orig_data_rate > 0.0 ? data.orig_data_rate : data.trajectories.frame_rate),
       data.orig_data_start_frame,
-      data.orig_num_frames > 0 ? data.orig_num_frames : static_cast<int>(data.times.size()));
+      data.orig_num_frames > 0 ? data.orig_num_frames
+                               : static_cast<int>(data.trajectories.times.size()));
   out += "Frame#\tTime";
-  for (const auto& name : data.markers) out += fmt::format("\t{}\t\t", name);
+  for (const auto& name : data.trajectories.markers) out += fmt::format("\t{}\t\t", name);
   out += "\n\t";
   for (std::size_t k = 1; k <= m; ++k) out += fmt::format("\tX{0}\tY{0}\tZ{0}", k);
   out += "\n\n";
   const double inverse = 1.0 / scale;
-  for (std::size_t f = 0; f < data.times.size(); ++f) {
-    out += fmt::format("{}\t{:.{}f}", data.frame_numbers[f], data.times[f], std::max(d, 5));
+  for (std::size_t f = 0; f < data.trajectories.times.size(); ++f) {
+    out += fmt::format("{}\t{:.{}f}", data.frame_numbers[f], data.trajectories.times[f],
+                       std::max(d, 5));
     for (std::size_t k = 0; k < m; ++k) {
-      const math::Vec3& p = data.positions[f * m + k];
+      const math::Vec3& p = data.trajectories.positions[f * m + k];
       if (!p.allFinite()) {
         out += "\t\t\t";
         continue;
@@ -331,7 +334,8 @@ core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions&
         const double v = p[c] * inverse;
         if (!std::isfinite(v)) {
           return invalid(fmt::format("marker '{}' at frame {} is too large for the unit {}",
-                                     data.markers[k], data.frame_numbers[f], data.units));
+                                     data.trajectories.markers[k], data.frame_numbers[f],
+                                     data.units));
         }
         out += fmt::format("\t{:.{}f}", v, d);
       }
@@ -346,6 +350,26 @@ core::Result<void> write_trc(const std::filesystem::path& file, const TrcData& d
   auto text = format_trc(data, options);
   if (!text) return text.error();
   return core::write_file_atomic(file, *text);
+}
+
+TrcData trc_of(mocap::MarkerTrajectories trajectories, std::string source_name) {
+  TrcData data;
+  const auto frames = trajectories.frame_count();
+  data.camera_rate = trajectories.frame_rate;
+  data.orig_data_rate = trajectories.frame_rate;
+  data.orig_num_frames = static_cast<int>(frames);
+  data.source_name = std::move(source_name);
+  data.frame_numbers.resize(frames);
+  for (std::size_t f = 0; f < frames; ++f) data.frame_numbers[f] = static_cast<int>(f) + 1;
+  data.trajectories = std::move(trajectories);
+  return data;
+}
+
+core::Result<void> write_trc(const std::filesystem::path& file,
+                             const mocap::MarkerTrajectories& trajectories,
+                             const TrcWriteOptions& options) {
+  KINEMA_TRY(trajectories.validate());
+  return write_trc(file, trc_of(trajectories, file.filename().string()), options);
 }
 
 }  // namespace kinema::io

@@ -61,8 +61,8 @@ TEST(MocapTriangulate, Pose2SimDemoAgreesWithPose2SimAndReprojectsNoWorse) {
   ASSERT_TRUE(ours) << ours.error().to_string();
   const auto theirs = io::read_trc(trial / "pose-3d/S00_P00_T01_BalancingTrial_0-100.trc");
   ASSERT_TRUE(theirs) << theirs.error().to_string();
-  ASSERT_EQ(ours->markers, theirs->markers);
-  ASSERT_EQ(ours->frame_count(), theirs->frame_count());
+  ASSERT_EQ(ours->trajectories.markers, theirs->trajectories.markers);
+  ASSERT_EQ(ours->trajectories.frame_count(), theirs->trajectories.frame_count());
 
   // Mean 3-D distance per marker where both reconstructed the point (Pose2Sim fills its gaps by
   // cubic interpolation; kinema leaves them empty).
@@ -70,22 +70,22 @@ TEST(MocapTriangulate, Pose2SimDemoAgreesWithPose2SimAndReprojectsNoWorse) {
   double all = 0.0;
   std::size_t all_count = 0;
   std::string report;
-  for (std::size_t m = 0; m < ours->markers.size(); ++m) {
+  for (std::size_t m = 0; m < ours->trajectories.markers.size(); ++m) {
     double sum = 0.0;
     std::size_t n = 0;
-    for (std::size_t f = 0; f < ours->frame_count(); ++f) {
-      const math::Vec3& a = ours->at(f, m);
-      const math::Vec3& b = theirs->at(f, m);
+    for (std::size_t f = 0; f < ours->trajectories.frame_count(); ++f) {
+      const math::Vec3& a = ours->trajectories.at(f, m);
+      const math::Vec3& b = theirs->trajectories.at(f, m);
       if (!a.allFinite() || !b.allFinite()) continue;
       sum += (a - b).norm();
       ++n;
     }
-    ASSERT_GT(n, 80U) << ours->markers[m];
+    ASSERT_GT(n, 80U) << ours->trajectories.markers[m];
     const double mean = sum / static_cast<double>(n);
     worst_marker = std::max(worst_marker, mean);
     all += sum;
     all_count += n;
-    report += fmt::format(" {} {:.1f}", ours->markers[m], mean * 1000.0);
+    report += fmt::format(" {} {:.1f}", ours->trajectories.markers[m], mean * 1000.0);
   }
   std::cout << "[ kinema ] mean 3-D distance to Pose2Sim per marker (mm):" << report << "\n";
   std::cout << "[ kinema ] over all markers: " << all / static_cast<double>(all_count) * 1000.0
@@ -109,11 +109,12 @@ TEST(MocapTriangulate, Pose2SimDemoAgreesWithPose2SimAndReprojectsNoWorse) {
   double ours_error = 0.0;
   double theirs_error = 0.0;
   std::size_t count = 0;
-  for (std::size_t f = 0; f < ours->frame_count(); ++f) {
-    for (std::size_t m = 0; m < ours->markers.size(); ++m) {
-      if (!ours->at(f, m).allFinite() || !theirs->at(f, m).allFinite()) continue;
-      const math::Vec3 a = world_from_y_up(ours->at(f, m));
-      const math::Vec3 b = world_from_y_up(theirs->at(f, m));
+  for (std::size_t f = 0; f < ours->trajectories.frame_count(); ++f) {
+    for (std::size_t m = 0; m < ours->trajectories.markers.size(); ++m) {
+      if (!ours->trajectories.at(f, m).allFinite() || !theirs->trajectories.at(f, m).allFinite())
+        continue;
+      const math::Vec3 a = world_from_y_up(ours->trajectories.at(f, m));
+      const math::Vec3 b = world_from_y_up(theirs->trajectories.at(f, m));
       for (const mocap::Observation& p : obs->frames[f]) {
         if (p.marker != static_cast<int>(m) || p.weight < 0.3) continue;
         const auto& camera = rig->cameras[static_cast<std::size_t>(p.camera)];
@@ -137,7 +138,7 @@ TEST(MocapTriangulate, Pose2SimDemoAgreesWithPose2SimAndReprojectsNoWorse) {
 
 TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
   const auto dir = scratch_dir("kinema_mocap_synthetic");
-  io::Rig rig;
+  mocap::Rig rig;
   for (int i = 0; i < 6; ++i) {
     mocap::Camera c;
     c.name = fmt::format("c{}", i);
@@ -185,10 +186,10 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
     EXPECT_LT(summary["mean_reprojection_px"].get<double>(), 1e-6) << method;
     const auto trc = io::read_trc(dir / "out.trc");
     ASSERT_TRUE(trc);
-    EXPECT_EQ(trc->data_rate, 100.0);
+    EXPECT_EQ(trc->trajectories.frame_rate, 100.0);
     double worst = 0.0;
     for (std::size_t i = 0; i < truth.size(); ++i)
-      worst = std::max(worst, (trc->positions[i] - truth[i]).norm());
+      worst = std::max(worst, (trc->trajectories.positions[i] - truth[i]).norm());
     EXPECT_LT(worst, 1.5e-6) << method;  // the TRC's 6 decimals (µm)
   }
   std::filesystem::remove_all(dir);
@@ -196,7 +197,7 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
 
 TEST(MocapTriangulate, BadInputIsOneLineAndExitTwo) {
   const auto dir = scratch_dir("kinema_mocap_bad");
-  io::Rig rig;
+  mocap::Rig rig;
   mocap::Camera c;
   c.name = "a";
   c.width = 10;
@@ -335,7 +336,7 @@ TEST(MocapCalibrate, WandCalibratesASyntheticStudioAndSetsTheLFramesWorld) {
   const mocap::Wand wand{.a = 0.12, .b = 0.24};
   const test::Take take = test::film(truth, wand, 400, 0.1, 17);
   const auto dir = scratch_dir("kinema_mocap_wand");
-  io::Rig start;
+  mocap::Rig start;
   start.cameras = test::nominal(truth);
   ASSERT_TRUE(io::write_rig(dir / "cameras.json", start));
   ASSERT_TRUE(io::write_observations_json(dir / "wand.json", unlabelled(truth, take.frames)));
@@ -383,8 +384,8 @@ TEST(MocapCalibrate, WandCalibratesASyntheticStudioAndSetsTheLFramesWorld) {
   EXPECT_EQ(tri["unmatched_blobs"], 0);
   const auto trc = io::read_trc(dir / "markers.trc");
   ASSERT_TRUE(trc);
-  EXPECT_EQ(trc->markers.front(), "U1");
-  EXPECT_NEAR(trc->at(0, 0).x(), -0.6, 0.01);  // sorted by x
+  EXPECT_EQ(trc->trajectories.markers.front(), "U1");
+  EXPECT_NEAR(trc->trajectories.at(0, 0).x(), -0.6, 0.01);  // sorted by x
   // A bad wand: one line, exit 2.
   const auto bad = run_cli({"mocap", "calibrate", "wand", "--observations", dir.string(),
                             "--wand-lengths", "0.2", "-o", (dir / "x.json").string()});

@@ -52,7 +52,7 @@ TEST(MocapStudio, ReconstructsASimulatedWalkToASubMillimetre) {
   EXPECT_EQ(manifest->cameras.size(), 8u);
   auto truth = io::read_trc(take / "markers.trc");
   ASSERT_TRUE(truth);
-  EXPECT_EQ(truth->markers.size(), 43u);
+  EXPECT_EQ(truth->trajectories.markers.size(), 43u);
   auto projections = io::read_observations_json(take / "projections.json");
   ASSERT_TRUE(projections);
   EXPECT_TRUE(projections->labelled());
@@ -75,7 +75,7 @@ TEST(MocapStudio, ReconstructsASimulatedWalkToASubMillimetre) {
   EXPECT_EQ(rig->cameras.size(), 8u);
   auto points = io::read_trc(out / "markers.trc");
   ASSERT_TRUE(points);
-  EXPECT_EQ(points->frame_count(), 278u);
+  EXPECT_EQ(points->trajectories.frame_count(), 278u);
 }
 
 TEST(MocapStudio, DetectsAndReconstructsFromRenderedImages) {

@@ -21,6 +21,7 @@ namespace {
 using mocap::BrownConrady;
 using mocap::Camera;
 using mocap::Fisheye;
+using mocap::Rig;
 
 Rig sample_rig() {
   Rig rig;

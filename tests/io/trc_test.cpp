@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "kinema_test/shared_data.hpp"
 
@@ -28,16 +29,16 @@ constexpr const char* kSmall =
 TEST(Trc, ReadsMarkersUnitsAndOcclusions) {
   const auto data = parse_trc(kSmall, "small.trc");
   ASSERT_TRUE(data) << data.error().to_string();
-  EXPECT_EQ(data->data_rate, 100.0);
+  EXPECT_EQ(data->trajectories.frame_rate, 100.0);
   EXPECT_EQ(data->units, "mm");
-  ASSERT_EQ(data->markers.size(), 2U);
-  EXPECT_EQ(data->markers[1], "RASI");
-  ASSERT_EQ(data->frame_count(), 3U);
+  ASSERT_EQ(data->trajectories.markers.size(), 2U);
+  EXPECT_EQ(data->trajectories.markers[1], "RASI");
+  ASSERT_EQ(data->trajectories.frame_count(), 3U);
   EXPECT_EQ(data->first_frame(), 1);
-  EXPECT_NEAR(data->at(0, 0).x(), 0.0015, 1e-18);  // metres inside
-  EXPECT_NEAR(data->at(2, 1).z(), 0.032, 1e-18);
-  EXPECT_TRUE(std::isnan(data->at(1, 0).x()));
-  EXPECT_NEAR(data->times[2], 0.02, 1e-18);
+  EXPECT_NEAR(data->trajectories.at(0, 0).x(), 0.0015, 1e-18);  // metres inside
+  EXPECT_NEAR(data->trajectories.at(2, 1).z(), 0.032, 1e-18);
+  EXPECT_TRUE(std::isnan(data->trajectories.at(1, 0).x()));
+  EXPECT_NEAR(data->trajectories.times[2], 0.02, 1e-18);
   // CRLF reads the same.
   std::string crlf;
   for (const char c : std::string(kSmall)) {
@@ -46,8 +47,8 @@ TEST(Trc, ReadsMarkersUnitsAndOcclusions) {
   }
   const auto same = parse_trc(crlf);
   ASSERT_TRUE(same) << same.error().to_string();
-  EXPECT_EQ(same->positions.size(), data->positions.size());
-  EXPECT_EQ(same->at(2, 1), data->at(2, 1));
+  EXPECT_EQ(same->trajectories.positions.size(), data->trajectories.positions.size());
+  EXPECT_EQ(same->trajectories.at(2, 1), data->trajectories.at(2, 1));
 }
 
 TEST(Trc, WritesAndReadsBack) {
@@ -56,37 +57,66 @@ TEST(Trc, WritesAndReadsBack) {
   ASSERT_TRUE(text) << text.error().to_string();
   const auto back = parse_trc(*text);
   ASSERT_TRUE(back) << back.error().to_string();
-  EXPECT_EQ(back->markers, data.markers);
+  EXPECT_EQ(back->trajectories.markers, data.trajectories.markers);
   EXPECT_EQ(back->frame_numbers, data.frame_numbers);
-  for (std::size_t i = 0; i < data.positions.size(); ++i) {
-    if (!data.positions[i].allFinite()) {
-      EXPECT_FALSE(back->positions[i].allFinite());
+  for (std::size_t i = 0; i < data.trajectories.positions.size(); ++i) {
+    if (!data.trajectories.positions[i].allFinite()) {
+      EXPECT_FALSE(back->trajectories.positions[i].allFinite());
       continue;
     }
-    EXPECT_LT((back->positions[i] - data.positions[i]).norm(), 1e-12);
+    EXPECT_LT((back->trajectories.positions[i] - data.trajectories.positions[i]).norm(), 1e-12);
   }
   // Another unit: the same metres.
   TrcData metres = data;
   metres.units = "m";
   const auto in_m = parse_trc(format_trc(metres, {.decimals = 9}).value()).value();
-  EXPECT_NEAR(in_m.at(0, 0).x(), 0.0015, 1e-12);
+  EXPECT_NEAR(in_m.trajectories.at(0, 0).x(), 0.0015, 1e-12);
   // Invalid data is refused, atomically: no file appears.
   TrcData bad = data;
   bad.units = "furlong";
   EXPECT_FALSE(format_trc(bad));
   bad = data;
-  bad.markers[0] = "has\ttab";
+  bad.trajectories.markers[0] = "has\ttab";
   EXPECT_FALSE(format_trc(bad));
   bad = data;
-  bad.positions.pop_back();
+  bad.trajectories.positions.pop_back();
   EXPECT_FALSE(format_trc(bad));
   const auto file = std::filesystem::temp_directory_path() / "kinema_trc_bad.trc";
   std::filesystem::remove(file);
   EXPECT_FALSE(write_trc(file, bad));
   EXPECT_FALSE(std::filesystem::exists(file));
   ASSERT_TRUE(write_trc(file, data));
-  EXPECT_EQ(read_trc(file)->markers, data.markers);
+  EXPECT_EQ(read_trc(file)->trajectories.markers, data.trajectories.markers);
   std::filesystem::remove(file);
+}
+
+TEST(Trc, WritesMarkerTrajectoriesWithKinemasHeader) {
+  mocap::MarkerTrajectories t = mocap::make_trajectories({"U1", "U2"}, 3, 120.0);
+  EXPECT_EQ(t.times[2], 2.0 / 120.0);
+  EXPECT_FALSE(t.at(1, 1).allFinite());  // not seen until set
+  t.at(0, 0) = math::Vec3(0.1, 0.2, 0.3);
+  t.at(2, 1) = math::Vec3(-1.25, 0.5, 2.0);
+  ASSERT_TRUE(t.validate());
+  const auto file = std::filesystem::temp_directory_path() / "kinema_trc_trajectories.trc";
+  ASSERT_TRUE(write_trc(file, t, {.decimals = 7}));
+  const auto back = read_trc(file);
+  ASSERT_TRUE(back) << back.error().to_string();
+  EXPECT_EQ(back->source_name, "kinema_trc_trajectories.trc");
+  EXPECT_EQ(back->frame_numbers, (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(back->camera_rate, 120.0);
+  EXPECT_EQ(back->orig_num_frames, 3);
+  EXPECT_EQ(back->trajectories.frame_rate, 120.0);
+  EXPECT_EQ(back->trajectories.markers, t.markers);
+  EXPECT_EQ(back->trajectories.at(0, 0), t.at(0, 0));
+  EXPECT_EQ(back->trajectories.at(2, 1), t.at(2, 1));
+  EXPECT_FALSE(back->trajectories.at(1, 0).allFinite());
+  // Trajectories that do not validate are refused, and no file appears.
+  std::filesystem::remove(file);
+  t.markers[1] = "U1";
+  const auto twice = write_trc(file, t);
+  ASSERT_FALSE(twice);
+  EXPECT_NE(twice.error().message.find("listed twice"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(file));
 }
 
 TEST(Trc, MalformedInputFailsAtTheRightPlace) {
@@ -141,21 +171,21 @@ TEST(TrcOracle, BtksExpectationsOnItsSampleFiles) {
   const auto t = read_trc(dir / "MOTEK" / "T.trc");
   ASSERT_TRUE(t) << t.error().to_string();
   EXPECT_EQ(t->first_frame(), 1);
-  EXPECT_EQ(t->data_rate, 30.0);
-  EXPECT_EQ(t->markers.size(), 41U);
-  EXPECT_EQ(t->frame_count(), 89U);
+  EXPECT_EQ(t->trajectories.frame_rate, 30.0);
+  EXPECT_EQ(t->trajectories.markers.size(), 41U);
+  EXPECT_EQ(t->trajectories.frame_count(), 89U);
   EXPECT_EQ(t->units, "mm");
-  EXPECT_NEAR(t->at(3, 1).x(), -171.03949e-3, 1e-9);
-  EXPECT_EQ(t->markers[1], "LBHD");
+  EXPECT_NEAR(t->trajectories.at(3, 1).x(), -171.03949e-3, 1e-9);
+  EXPECT_EQ(t->trajectories.markers[1], "LBHD");
   // KneeWithOcclusion.
   const auto knee = read_trc(dir / "Knee.trc");
   ASSERT_TRUE(knee) << knee.error().to_string();
   EXPECT_EQ(knee->first_frame(), 1);
-  EXPECT_EQ(knee->data_rate, 200.0);
-  EXPECT_EQ(knee->markers.size(), 71U);
-  EXPECT_EQ(knee->frame_count(), 200U);
-  EXPECT_NEAR(knee->at(83, 1).x(), 301.65476e-3, 1e-9);
-  EXPECT_FALSE(knee->at(82, 70).allFinite());  // BTK: residual −1 (occluded)
+  EXPECT_EQ(knee->trajectories.frame_rate, 200.0);
+  EXPECT_EQ(knee->trajectories.markers.size(), 71U);
+  EXPECT_EQ(knee->trajectories.frame_count(), 200U);
+  EXPECT_NEAR(knee->trajectories.at(83, 1).x(), 301.65476e-3, 1e-9);
+  EXPECT_FALSE(knee->trajectories.at(82, 70).allFinite());  // BTK: residual −1 (occluded)
   // TruncatedFile: BTK only requires no exception; here a located error.
   const auto truncated = read_trc(dir / "Truncated.trc");
   ASSERT_FALSE(truncated);
@@ -178,17 +208,21 @@ TEST(TrcOracle, RealFilesRoundTripAtTheirPrecision) {
   for (const char* file : {"Knee.trc", "MOTEK/T.trc"}) {
     const auto original = read_trc(dir / file).value();
     const auto back = parse_trc(format_trc(original).value()).value();
-    ASSERT_EQ(back.positions.size(), original.positions.size()) << file;
-    EXPECT_EQ(back.markers, original.markers);
+    ASSERT_EQ(back.trajectories.positions.size(), original.trajectories.positions.size()) << file;
+    EXPECT_EQ(back.trajectories.markers, original.trajectories.markers);
     EXPECT_EQ(back.frame_numbers, original.frame_numbers);
     std::size_t finite = 0;
-    for (std::size_t i = 0; i < original.positions.size(); ++i) {
-      ASSERT_EQ(back.positions[i].allFinite(), original.positions[i].allFinite())
+    for (std::size_t i = 0; i < original.trajectories.positions.size(); ++i) {
+      ASSERT_EQ(back.trajectories.positions[i].allFinite(),
+                original.trajectories.positions[i].allFinite())
           << file << " " << i;
-      if (!original.positions[i].allFinite()) continue;
+      if (!original.trajectories.positions[i].allFinite()) continue;
       ++finite;
       // Five decimals of millimetres, as the files are written.
-      EXPECT_LT((back.positions[i] - original.positions[i]).cwiseAbs().maxCoeff(), 0.5e-8 + 1e-15)
+      EXPECT_LT((back.trajectories.positions[i] - original.trajectories.positions[i])
+                    .cwiseAbs()
+                    .maxCoeff(),
+                0.5e-8 + 1e-15)
           << file;
     }
     EXPECT_GT(finite, 0U) << file;

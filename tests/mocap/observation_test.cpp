@@ -1,4 +1,5 @@
-// The observation type's containers: validation, the one camera-name lookup, rig order.
+// The capture data types of mocap/camera: observations (validation, the one camera-name lookup,
+// rig order), rigs and marker trajectories.
 #include "kinema/mocap/camera/observation.hpp"
 
 #include <gtest/gtest.h>
@@ -6,6 +7,9 @@
 #include <limits>
 #include <string>
 #include <vector>
+
+#include "kinema/mocap/camera/marker_trajectories.hpp"
+#include "kinema/mocap/camera/rig.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -91,6 +95,48 @@ TEST(Observations, ValidateNamesWhatIsWrong) {
   bad.markers.clear();
   refused(bad, "labelled observation among unlabelled");
   EXPECT_EQ(camera_pixels(obs.frames[0], 0), (std::vector<math::Vec2>{{1, 2}, {5, 6}}));
+}
+
+TEST(Rig, ValidateNamesTheCameraAndRefusesRepeatedNames) {
+  Rig rig;
+  EXPECT_FALSE(rig.validate());  // no camera
+  Camera c;
+  c.width = 640;
+  c.height = 480;
+  c.intrinsics = {.fx = 500, .fy = 500, .cx = 320, .cy = 240};
+  rig.cameras = {c};
+  EXPECT_FALSE(rig.validate());  // no name
+  rig.cameras[0].name = "a";
+  EXPECT_TRUE(rig.validate());
+  rig.cameras.push_back(rig.cameras[0]);
+  const auto twice = rig.validate();
+  ASSERT_FALSE(twice);
+  EXPECT_NE(twice.error().message.find("two cameras are named 'a'"), std::string::npos);
+  rig.cameras[1].name = "b";
+  rig.cameras[1].intrinsics.fx = -1.0;
+  const auto focal = rig.validate();
+  ASSERT_FALSE(focal);
+  EXPECT_NE(focal.error().message.find("'b'"), std::string::npos) << focal.error().message;
+}
+
+TEST(MarkerTrajectories, MadeEmptyAndValidated) {
+  MarkerTrajectories t = make_trajectories({"A", "B"}, 4, 50.0);
+  ASSERT_TRUE(t.validate());
+  EXPECT_EQ(t.frame_count(), 4u);
+  EXPECT_DOUBLE_EQ(t.times[3], 0.06);
+  EXPECT_EQ(t.positions.size(), 8u);
+  t.at(3, 1) = math::Vec3(1, 2, 3);
+  EXPECT_EQ(t.positions[7], math::Vec3(1, 2, 3));
+  EXPECT_FALSE(t.at(3, 0).allFinite());
+  MarkerTrajectories bad = t;
+  bad.positions.pop_back();
+  EXPECT_FALSE(bad.validate());
+  bad = t;
+  bad.frame_rate = 0.0;
+  EXPECT_FALSE(bad.validate());
+  bad = t;
+  bad.markers[1] = "A";
+  EXPECT_FALSE(bad.validate());
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// Camera rig files: the calibrated cameras of one capture, all in one world frame, in one file.
+/// Camera rig files: the calibrated cameras of one capture (mocap::Rig, mocap/camera/rig.hpp), all
+/// in one world frame, in one file.
 ///
 /// Three formats (docs/mocap.md, "Rig files"):
 /// - kinema's JSON (read and written): every field of mocap::Camera, quaternions [w, x, y, z];
@@ -23,15 +24,9 @@
 #include <vector>
 
 #include "kinema/core/result.hpp"
-#include "kinema/mocap/camera/camera.hpp"
+#include "kinema/mocap/camera/rig.hpp"
 
 namespace kinema::io {
-
-/// The cameras of one capture, in one world frame (metres). Order is the file's; an index into
-/// `cameras` is the camera index of mocap::Observation.
-struct Rig {
-  std::vector<mocap::Camera> cameras{};
-};
 
 enum class RigFormat {
   kJson,        ///< .json
@@ -50,34 +45,34 @@ struct RigReadOptions {
 /// Parses kinema's rig JSON. Fails with kParse at `name`:line:column (syntax, a missing or unknown
 /// field, a wrong type) or kInvalidArgument naming the camera when mocap::Camera::validate fails
 /// or two cameras share a name. An empty rig is an error.
-[[nodiscard]] core::Result<Rig> parse_rig_json(std::string_view text,
-                                               std::string_view name = "<rig>");
+[[nodiscard]] core::Result<mocap::Rig> parse_rig_json(std::string_view text,
+                                                      std::string_view name = "<rig>");
 
 /// Parses an OpenCV-style (Pose2Sim / anipose) TOML calibration. Fails like parse_rig_json, with
 /// the TOML value's line and column.
-[[nodiscard]] core::Result<Rig> parse_rig_toml(std::string_view text,
-                                               std::string_view name = "<rig>",
-                                               const RigReadOptions& options = {});
+[[nodiscard]] core::Result<mocap::Rig> parse_rig_toml(std::string_view text,
+                                                      std::string_view name = "<rig>",
+                                                      const RigReadOptions& options = {});
 
 /// Parses OpenCV FileStorage YAML (see the file comment). Fails like parse_rig_json; a file
 /// without a camera matrix (kParse) or with a model other than 4, 5 distortion coefficients
 /// (kUnsupported: OpenCV's rational and thin-prism terms) is refused.
-[[nodiscard]] core::Result<Rig> parse_rig_opencv_yaml(std::string_view text,
-                                                      std::string_view name = "<rig>",
-                                                      const RigReadOptions& options = {});
+[[nodiscard]] core::Result<mocap::Rig> parse_rig_opencv_yaml(std::string_view text,
+                                                             std::string_view name = "<rig>",
+                                                             const RigReadOptions& options = {});
 
 /// Reads a rig file in the format its extension names.
-[[nodiscard]] core::Result<Rig> read_rig(const std::filesystem::path& file,
-                                         const RigReadOptions& options = {});
+[[nodiscard]] core::Result<mocap::Rig> read_rig(const std::filesystem::path& file,
+                                                const RigReadOptions& options = {});
 
-/// kinema's rig JSON. Fails (kInvalidArgument) when a camera does not validate.
-[[nodiscard]] core::Result<std::string> format_rig_json(const Rig& rig);
+/// kinema's rig JSON. Fails (kInvalidArgument) when mocap::Rig::validate does.
+[[nodiscard]] core::Result<std::string> format_rig_json(const mocap::Rig& rig);
 /// Pose2Sim-style TOML, metres, numbers to 17 significant digits; a Brown–Conrady camera writes
 /// 4 distortions when k3 = 0 (Pose2Sim's form), else 5; skew goes into K[0][1] (OpenCV's
-/// projectPoints ignores it). Fails (kInvalidArgument) when a camera does not validate or its name
-/// is empty or not unique.
-[[nodiscard]] core::Result<std::string> format_rig_toml(const Rig& rig);
+/// projectPoints ignores it). Fails (kInvalidArgument) when mocap::Rig::validate does.
+[[nodiscard]] core::Result<std::string> format_rig_toml(const mocap::Rig& rig);
 /// Writes JSON or TOML (by extension) atomically; YAML is refused (kUnsupported).
-[[nodiscard]] core::Result<void> write_rig(const std::filesystem::path& file, const Rig& rig);
+[[nodiscard]] core::Result<void> write_rig(const std::filesystem::path& file,
+                                           const mocap::Rig& rig);
 
 }  // namespace kinema::io

@@ -5,8 +5,8 @@
 /// row, an X1 Y1 Z1 … row, then one tab-separated row per frame (frame number, time, x y z per
 /// marker). Empty fields (and "NaN") are occluded samples.
 ///
-/// Units: positions are metres inside; the file's unit (mm, cm, m, in, ft — case-insensitive) is
-/// converted at the boundary and remembered for writing back.
+/// Units: positions are metres inside (mocap::MarkerTrajectories); the file's unit (mm, cm, m, in,
+/// ft — case-insensitive) is converted at the boundary and remembered for writing back.
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -14,30 +14,22 @@
 
 #include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
+#include "kinema/mocap/camera/marker_trajectories.hpp"
 
 namespace kinema::io {
 
-/// The contents of a TRC file.
+/// The contents of a TRC file: the trajectories (metres; DataRate is their frame rate) and the
+/// rest of its header, kept to write the file back as it was.
 struct TrcData {
-  double data_rate = 0.0;    ///< Frames per second (> 0).
-  double camera_rate = 0.0;  ///< As in the header (informational).
-  std::string units = "m";   ///< The file's length unit, as written there ("mm", "m", …).
+  mocap::MarkerTrajectories trajectories{};  ///< Names, DataRate, times and positions (metres).
+  double camera_rate = 0.0;                  ///< As in the header (informational).
+  std::string units = "m";  ///< The file's length unit, as written there ("mm", "m", …).
   double orig_data_rate = 0.0;
   int orig_data_start_frame = 1;
   int orig_num_frames = 0;
-  std::string source_name{};  ///< The PathFileType line's last field (a file name or tool).
-  std::vector<std::string> markers{};  ///< Marker names, in column order.
-  std::vector<int> frame_numbers{};    ///< Per frame, from the Frame# column.
-  std::vector<double> times{};         ///< Per frame, seconds.
-  /// Frame-major positions in metres: frame f, marker m at [f · markers.size() + m]; NaN where
-  /// the marker is occluded.
-  std::vector<math::Vec3> positions{};
+  std::string source_name{};         ///< The PathFileType line's last field (a file name or tool).
+  std::vector<int> frame_numbers{};  ///< Per frame, from the Frame# column.
 
-  [[nodiscard]] std::size_t frame_count() const noexcept { return times.size(); }
-  /// Position of marker m at frame f. Precondition: in range.
-  [[nodiscard]] const math::Vec3& at(std::size_t frame, std::size_t marker) const {
-    return positions[frame * markers.size() + marker];
-  }
   /// The first frame number (the Frame# of row 0; 1 when empty).
   [[nodiscard]] int first_frame() const noexcept {
     return frame_numbers.empty() ? 1 : frame_numbers.front();
@@ -68,6 +60,16 @@ struct TrcWriteOptions {
                                                    const TrcWriteOptions& options = {});
 /// Writes a TRC file atomically (temporary file, then rename).
 [[nodiscard]] core::Result<void> write_trc(const std::filesystem::path& file, const TrcData& data,
+                                           const TrcWriteOptions& options = {});
+
+/// The TRC header kinema writes for trajectories: every rate their frame rate, frames numbered
+/// from 1, metres, `source_name` on the PathFileType line.
+[[nodiscard]] TrcData trc_of(mocap::MarkerTrajectories trajectories, std::string source_name);
+
+/// Writes trajectories as a TRC file (trc_of with the file's name as source) atomically. Fails
+/// with kInvalidArgument when MarkerTrajectories::validate or format_trc does.
+[[nodiscard]] core::Result<void> write_trc(const std::filesystem::path& file,
+                                           const mocap::MarkerTrajectories& trajectories,
                                            const TrcWriteOptions& options = {});
 
 }  // namespace kinema::io
