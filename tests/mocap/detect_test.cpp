@@ -336,5 +336,37 @@ TEST(Render, IsDeterministicAndBlursAlongTheMotion) {
   EXPECT_DOUBLE_EQ(disc_coverage(3.6, 3.0, 1.0), 0.0);
 }
 
+TEST(Detect, OptionsValidate) {
+  EXPECT_TRUE(DetectOptions{}.validate());
+  const auto refused = [](const DetectOptions& o, const char* words) {
+    const auto r = o.validate();
+    ASSERT_FALSE(r) << words;
+    EXPECT_NE(r.error().message.find(words), std::string::npos) << r.error().message;
+  };
+  refused({.threshold = 0}, "threshold");
+  refused({.adaptive_sigmas = -1.0}, "adaptive_sigmas");
+  refused({.min_area_px = 0}, "area");
+  refused({.min_area_px = 50, .max_area_px = 10}, "area");
+  refused({.min_roundness = 1.5}, "roundness");
+  refused({.max_detections = 0}, "max_detections");
+}
+
+TEST(Detect, DetectionsBecomeObservationsWithTheirRoundnessAsWeight) {
+  std::vector<Detection> d(2);
+  d[0].centroid_px = Vec2(10.5, 20.25);
+  d[0].roundness = 0.9;
+  d[1].centroid_px = Vec2(3, 4);
+  d[1].roundness = 0.4;
+  d[1].merged = true;
+  ObservationFrame frame = {{.camera = 0, .pixel = Vec2(1, 1)}};
+  append_observations(d, 2, frame);
+  ASSERT_EQ(frame.size(), 3u);
+  EXPECT_EQ(frame[1].camera, 2);
+  EXPECT_EQ(frame[1].pixel, d[0].centroid_px);
+  EXPECT_EQ(frame[1].weight, 0.9);
+  EXPECT_FALSE(frame[1].labelled());
+  EXPECT_EQ(frame[2].weight, 0.4);
+}
+
 }  // namespace
 }  // namespace kinema::mocap

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
+#include <string>
 
 #include "kinema_test/paths.hpp"
 
@@ -262,6 +264,20 @@ TEST(Studio, WandAndLFrameTakesSeeWhatTheCamerasSee) {
   for (const auto& frame : lframe.frames)
     for (std::size_t c = 0; c < rig->size(); ++c)
       EXPECT_EQ(camera_pixels(frame, static_cast<int>(c)).size(), 4u);
+}
+
+TEST(Studio, OptionsValidate) {
+  EXPECT_TRUE(SimulateOptions{}.validate());
+  EXPECT_FALSE(SimulateOptions{.noise_px = -0.1}.validate());
+  EXPECT_FALSE(SimulateOptions{.noise_px = std::numeric_limits<double>::infinity()}.validate());
+  EXPECT_FALSE(SimulateOptions{.skin_jitter_m = 0.2}.validate());
+  EXPECT_TRUE(StageOptions{}.validate());
+  EXPECT_FALSE(StageOptions{.length_scale = -1.0}.validate());
+  EXPECT_TRUE(CameraSpec{}.validate());
+  EXPECT_FALSE(CameraSpec{.width = 0}.validate());
+  EXPECT_FALSE(CameraSpec{.horizontal_fov = 3.5}.validate());
+  EXPECT_FALSE(CameraSpec{.fps = 0.0}.validate());
+  EXPECT_FALSE(CameraSpec{.focal_spread = -0.1}.validate());
 }
 
 }  // namespace

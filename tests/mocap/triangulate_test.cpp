@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include "kinema/math/random_rotation.hpp"
@@ -217,6 +219,32 @@ TEST(Triangulate, LinearBatchPathIsExactAndAsAccurateAsTheRefinement) {
   const std::vector<Eigen::Matrix<double, 3, 4>> same = {P[0], P[0]};
   const std::vector<Vec2> twice = {Vec2(600, 500), Vec2(600, 500)};
   EXPECT_FALSE(triangulate_linear(same, twice).ok);
+}
+
+TEST(Triangulate, MethodsHaveNamesAndOptionsValidate) {
+  for (const TriangulationMethod m : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt,
+                                      TriangulationMethod::kNonlinear}) {
+    const auto back = parse_triangulation_method(to_string(m));
+    ASSERT_TRUE(back) << to_string(m);
+    EXPECT_EQ(*back, m);
+  }
+  EXPECT_EQ(to_string(TriangulationMethod::kDlt), "dlt");
+  const auto best = parse_triangulation_method("best");
+  ASSERT_FALSE(best);
+  EXPECT_NE(best.error().message.find("midpoint, dlt or nonlinear"), std::string::npos);
+  EXPECT_TRUE(TriangulationOptions{}.validate());
+  EXPECT_TRUE(TriangulationOptions{.max_reprojection_px = 15.0}.validate());
+  const auto refused = [](const TriangulationOptions& o, const char* field) {
+    const auto r = o.validate();
+    ASSERT_FALSE(r) << field;
+    EXPECT_NE(r.error().message.find(field), std::string::npos) << r.error().message;
+  };
+  refused({.min_cameras = 1}, "min_cameras");
+  refused({.max_reprojection_px = 0.0}, "max_reprojection_px");
+  refused({.max_reprojection_px = std::numeric_limits<double>::quiet_NaN()}, "max_reprojection_px");
+  refused({.min_weight = -0.1}, "min_weight");
+  refused({.ransac_trials = 0}, "ransac_trials");
+  refused({.pixel_sigma = 0.0}, "pixel_sigma");
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "kinema/mocap/detect/detect.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -423,6 +425,24 @@ DetectionStats detect(const core::ImageView<Pixel>& image, const LevelsForRow& l
 }
 
 }  // namespace
+
+core::Result<void> DetectOptions::validate() const {
+  if (threshold < 1 || threshold > 65534)
+    return core::invalid_argument(
+        fmt::format("threshold must be 1 … 65534 grey levels, not {}", threshold));
+  if (!(adaptive_sigmas >= 0.0) || !std::isfinite(adaptive_sigmas))
+    return core::invalid_argument("adaptive_sigmas must be a finite number ≥ 0");
+  if (min_area_px < 1 || max_area_px < min_area_px)
+    return core::invalid_argument(
+        fmt::format("the blob area range must be 1 ≤ min_area_px ≤ max_area_px, not {} … {}",
+                    min_area_px, max_area_px));
+  if (!(min_roundness >= 0.0 && min_roundness <= 1.0) ||
+      !(merged_roundness >= 0.0 && merged_roundness <= 1.0))
+    return core::invalid_argument("min_roundness and merged_roundness must be in [0, 1]");
+  if (min_peak < 0) return core::invalid_argument("min_peak must not be negative");
+  if (max_detections < 1) return core::invalid_argument("max_detections must be at least 1");
+  return core::ok();
+}
 
 Subtraction prepare_subtraction(const Background& background, const DetectOptions& options) {
   Subtraction s;

@@ -12,22 +12,6 @@ namespace {
 using core::ErrorCode;
 using core::make_error;
 
-core::Result<void> check_spec(const CameraSpec& spec) {
-  if (spec.width <= 0 || spec.height <= 0)
-    return make_error(
-        ErrorCode::kInvalidArgument,
-        fmt::format("a {}×{} camera image: both sides must be positive", spec.width, spec.height));
-  if (!(spec.horizontal_fov > 0.0 && spec.horizontal_fov < 3.1))
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a horizontal field of view of {} rad is outside (0, 3.1)",
-                                  spec.horizontal_fov));
-  if (!(spec.fps > 0.0) || !(spec.exposure_s >= 0.0) || !std::isfinite(spec.fps) ||
-      !std::isfinite(spec.exposure_s))
-    return make_error(ErrorCode::kInvalidArgument,
-                      "frame rate and exposure must be finite, the rate positive");
-  return core::ok();
-}
-
 // A camera of the rig at `eye`: nominal intrinsics spread by the seeded manufacturing tolerances.
 Camera place(const CameraSpec& spec, int index, const math::Vec3& eye, const math::Vec3& target,
              std::mt19937_64& rng) {
@@ -48,6 +32,25 @@ Camera place(const CameraSpec& spec, int index, const math::Vec3& eye, const mat
 
 }  // namespace
 
+core::Result<void> CameraSpec::validate() const {
+  if (width <= 0 || height <= 0)
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        fmt::format("a {}×{} camera image: both sides must be positive", width, height));
+  if (!(horizontal_fov > 0.0 && horizontal_fov < 3.1))
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        fmt::format("a horizontal field of view of {} rad is outside (0, 3.1)", horizontal_fov));
+  if (!(fps > 0.0) || !(exposure_s >= 0.0) || !std::isfinite(fps) || !std::isfinite(exposure_s))
+    return make_error(ErrorCode::kInvalidArgument,
+                      "frame rate and exposure must be finite, the rate positive");
+  if (!(focal_spread >= 0.0 && focal_spread < 0.5) || !(principal_spread_px >= 0.0) ||
+      !std::isfinite(principal_spread_px) || !std::isfinite(k1_min) || !std::isfinite(k1_max))
+    return make_error(ErrorCode::kInvalidArgument,
+                      "the manufacturing spreads must be finite, ≥ 0 and the focal spread < 50 %");
+  return core::ok();
+}
+
 Camera nominal_camera(const CameraSpec& spec) {
   Camera c;
   c.width = spec.width;
@@ -60,7 +63,7 @@ Camera nominal_camera(const CameraSpec& spec) {
 
 core::Result<std::vector<Camera>> ring_rig(const RingLayout& layout, const CameraSpec& spec,
                                            std::uint64_t seed) {
-  if (auto ok = check_spec(spec); !ok) return ok.error();
+  if (auto ok = spec.validate(); !ok) return ok.error();
   if (layout.cameras < 2 || !(layout.radius_m > 0.0) || !(layout.height_m > 0.0))
     return make_error(
         ErrorCode::kInvalidArgument,
@@ -80,7 +83,7 @@ core::Result<std::vector<Camera>> ring_rig(const RingLayout& layout, const Camer
 
 core::Result<std::vector<Camera>> ceiling_rig(const CeilingLayout& layout, const CameraSpec& spec,
                                               std::uint64_t seed) {
-  if (auto ok = check_spec(spec); !ok) return ok.error();
+  if (auto ok = spec.validate(); !ok) return ok.error();
   if (layout.cameras < 2 || !(layout.half_length_m > 0.0) || !(layout.half_width_m > 0.0) ||
       !(layout.height_m > 0.0))
     return make_error(

@@ -57,14 +57,28 @@ TakeObservations unlabelled_observations_of(const std::vector<Camera>& cameras) 
 
 }  // namespace
 
+core::Result<void> StageOptions::validate() const {
+  if (length_scale < 0.0 || !std::isfinite(length_scale))
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        fmt::format("a length scale of {} metres per unit: it must be positive", length_scale));
+  return core::ok();
+}
+
+core::Result<void> SimulateOptions::validate() const {
+  if (!(noise_px >= 0.0) || !std::isfinite(noise_px))
+    return make_error(ErrorCode::kInvalidArgument,
+                      "the centroid noise must be a finite number of pixels ≥ 0");
+  if (!(skin_jitter_m >= 0.0 && skin_jitter_m < 0.1))
+    return make_error(ErrorCode::kInvalidArgument, "the skin jitter must be 0 … 0.1 m");
+  return core::ok();
+}
+
 core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion,
                                         const StageOptions& options) {
   if (motion.frame_count == 0)
     return make_error(ErrorCode::kInvalidArgument, "the motion has no frames to film");
-  if (options.length_scale < 0.0 || !std::isfinite(options.length_scale))
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a length scale of {} metres per unit: it must be positive",
-                                  options.length_scale));
+  KINEMA_TRY(options.validate());
   const skeleton::Skeleton& sk = motion.skeleton;
   std::vector<math::RigidTransform> world(sk.joint_count());
   skeleton::forward_kinematics(sk, motion.frame(0), world);
@@ -127,10 +141,7 @@ core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMar
                                  const SimulateOptions& options) {
   if (motion.frame_count == 0)
     return make_error(ErrorCode::kInvalidArgument, "the motion has no frames to film");
-  if (!(options.noise_px >= 0.0) || !(options.skin_jitter_m >= 0.0) ||
-      !std::isfinite(options.noise_px) || !std::isfinite(options.skin_jitter_m))
-    return make_error(ErrorCode::kInvalidArgument,
-                      "centroid noise and skin jitter must be finite and ≥ 0");
+  KINEMA_TRY(options.validate());
   for (const Camera& c : cameras)
     if (auto valid = c.validate(); !valid)
       return make_error(ErrorCode::kInvalidArgument,

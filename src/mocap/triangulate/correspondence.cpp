@@ -1,5 +1,7 @@
 #include "kinema/mocap/triangulate/correspondence.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -27,6 +29,19 @@ struct Candidate {
 };
 
 }  // namespace
+
+core::Result<void> CorrespondenceOptions::validate() const {
+  if (!(max_epipolar_px > 0.0) || !std::isfinite(max_epipolar_px))
+    return core::invalid_argument("max_epipolar_px must be a positive number of pixels");
+  if (!(max_reprojection_px > 0.0) || !std::isfinite(max_reprojection_px))
+    return core::invalid_argument("max_reprojection_px must be a positive number of pixels");
+  if (min_rays < 2)
+    return core::invalid_argument(
+        fmt::format("min_rays must be at least 2 (two cameras), not {}", min_rays));
+  if (!(min_depth >= 0.0) || !(max_depth > min_depth) || !std::isfinite(max_depth))
+    return core::invalid_argument("the depth range must be 0 ≤ min_depth < max_depth (metres)");
+  return triangulation.validate();
+}
 
 CorrespondenceResult match_unlabelled(std::span<const Camera> rig,
                                       std::span<const Observation> blobs,

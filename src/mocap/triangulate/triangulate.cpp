@@ -1,5 +1,7 @@
 #include "kinema/mocap/triangulate/triangulate.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -159,6 +161,42 @@ double reprojection(const Camera& camera, const Observation& o, const Vec3& x,
 }
 
 }  // namespace
+
+std::string_view to_string(TriangulationMethod method) noexcept {
+  switch (method) {
+    case TriangulationMethod::kMidpoint:
+      return "midpoint";
+    case TriangulationMethod::kDlt:
+      return "dlt";
+    case TriangulationMethod::kNonlinear:
+      return "nonlinear";
+  }
+  return "unknown";
+}
+
+core::Result<TriangulationMethod> parse_triangulation_method(std::string_view name) {
+  for (const TriangulationMethod m :
+       {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt, TriangulationMethod::kNonlinear})
+    if (name == to_string(m)) return m;
+  return core::invalid_argument(
+      fmt::format("the triangulation method is midpoint, dlt or nonlinear, not '{}'", name));
+}
+
+core::Result<void> TriangulationOptions::validate() const {
+  if (min_cameras < 2)
+    return core::invalid_argument(
+        fmt::format("min_cameras must be at least 2 (two rays), not {}", min_cameras));
+  if (!(max_reprojection_px > 0.0))
+    return core::invalid_argument("max_reprojection_px must be a positive number of pixels");
+  if (!(min_weight >= 0.0) || !std::isfinite(min_weight))
+    return core::invalid_argument("min_weight must be a finite number ≥ 0");
+  if (ransac_trials < 1) return core::invalid_argument("ransac_trials must be at least 1");
+  if (!(parallel_angle >= 0.0) || !std::isfinite(parallel_angle))
+    return core::invalid_argument("parallel_angle must be a finite angle ≥ 0");
+  if (!(pixel_sigma > 0.0) || !std::isfinite(pixel_sigma))
+    return core::invalid_argument("pixel_sigma must be a positive number of pixels");
+  return core::ok();
+}
 
 RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle) noexcept {
   RayPair out;

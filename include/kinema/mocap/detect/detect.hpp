@@ -46,6 +46,11 @@ struct DetectOptions {
   /// Split each merged blob into two detections by a two-centre fit (weighted k-means on its
   /// pixels, started along its major axis): two touching markers give two centroids.
   bool split_merged = false;
+
+  /// Fails with kInvalidArgument, naming the field, when threshold is outside 1 … 65534,
+  /// adaptive_sigmas is negative or not finite, the area range is not 1 ≤ min ≤ max, a roundness
+  /// is outside [0, 1], min_peak is negative or max_detections < 1.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// One detected blob.

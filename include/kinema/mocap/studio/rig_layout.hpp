@@ -28,6 +28,11 @@ struct CameraSpec {
   double principal_spread_px = 4.0;
   double k1_min = -0.06;
   double k1_max = -0.02;
+
+  /// Fails with kInvalidArgument, saying which, for a non-positive image size, a field of view
+  /// outside (0, 3.1) rad, a rate that is not positive or an exposure that is negative (or either
+  /// not finite), or spreads that are negative or not finite (focal spread below 50 %).
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// The intrinsics a lens's data sheet gives: fx = fy from the field of view, the principal point at

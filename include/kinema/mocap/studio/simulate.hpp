@@ -41,6 +41,9 @@ struct StageOptions {
   bool y_up = true;  ///< The file is Y-up (BVH): turned to Z-up.
   bool centre =
       true;  ///< Move the figure so its mean root position over the take is above the origin.
+
+  /// Fails with kInvalidArgument when length_scale is negative or not finite.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// A motion ready for the studio, and what was done to it.
@@ -62,6 +65,10 @@ struct SimulateOptions {
   double skin_jitter_m =
       0.002;  ///< RMS soft-tissue motion of each marker relative to its bone, per axis.
   std::uint64_t seed = 1;
+
+  /// Fails with kInvalidArgument when noise_px is negative or not finite, or skin_jitter_m is
+  /// outside [0, 0.1) metres.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// One marker seen (or not) by one camera in one frame.

@@ -13,6 +13,7 @@
 #include <span>
 #include <vector>
 
+#include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/camera/camera.hpp"
 #include "kinema/mocap/camera/observation.hpp"
@@ -32,6 +33,11 @@ struct CorrespondenceOptions {
   double max_depth = 100.0;
   /// Options of the final triangulation of each point (its method, weights, covariance).
   TriangulationOptions triangulation{};
+
+  /// Fails with kInvalidArgument, naming the field, when a pixel tolerance is not positive and
+  /// finite, min_rays < 2, the depth range is not 0 ≤ min_depth < max_depth, or
+  /// `triangulation` does not validate.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// One reconstructed unlabelled point.

@@ -6,11 +6,14 @@
 /// cameras (greedy or RANSAC, never all subsets). World frame, metres; pixels as in
 /// mocap/camera/camera.hpp.
 #include <cstdint>
+#include <limits>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/camera/camera.hpp"
 #include "kinema/mocap/camera/observation.hpp"
@@ -37,6 +40,11 @@ enum class TriangulationMethod {
   kNonlinear,  ///< DLT, then Gauss–Newton on the weighted reprojection error in pixels.
 };
 
+/// A method's name as the command line and files spell it: "midpoint", "dlt", "nonlinear".
+[[nodiscard]] std::string_view to_string(TriangulationMethod method) noexcept;
+/// The method spelled `name` (as to_string writes it). kInvalidArgument naming the three otherwise.
+[[nodiscard]] core::Result<TriangulationMethod> parse_triangulation_method(std::string_view name);
+
 enum class TriangulationStatus {
   kOk,
   kTooFewCameras,  ///< Fewer than `min_cameras` usable observations (after rejection).
@@ -61,6 +69,12 @@ struct TriangulationOptions {
   double parallel_angle = 1e-6;
   /// 1-σ pixel noise for the covariance.
   double pixel_sigma = 1.0;
+
+  /// Fails with kInvalidArgument, naming the field, when min_cameras < 2, max_reprojection_px is
+  /// not positive (infinity is allowed: no rejection), min_weight is negative or not finite,
+  /// ransac_trials < 1, parallel_angle is negative or not finite, or pixel_sigma is not positive
+  /// and finite.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 struct TriangulatedPoint {
