@@ -71,6 +71,14 @@ kinema_add_module(NAME mocap_studio
   DEPENDS skeleton mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
 
+# The capture pipeline as a library: detection over frame sources, reconstruction, evaluation,
+# take triangulation and the simulated capture session (track and fit join it later).
+kinema_add_module(NAME mocap_pipeline
+  SOURCES mocap/pipeline/detect_frames.cpp mocap/pipeline/reconstruct.cpp mocap/pipeline/evaluate.cpp
+          mocap/pipeline/triangulate_take.cpp mocap/pipeline/simulate_capture.cpp
+  DEPENDS mocap_camera mocap_triangulate mocap_calibrate mocap_detect mocap_studio
+  PRIVATE_DEPENDS fmt::fmt Threads::Threads)
+
 # File formats (io sees data types only).
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(FastFloat REQUIRED)
@@ -90,7 +98,7 @@ kinema_add_module(NAME io
 add_library(kinema_kinema INTERFACE)
 add_library(kinema::kinema ALIAS kinema_kinema)
 set_target_properties(kinema_kinema PROPERTIES EXPORT_NAME kinema)
-target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::mocap_triangulate kinema::mocap_calibrate kinema::mocap_detect kinema::mocap_studio kinema::io)
+target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::mocap_triangulate kinema::mocap_calibrate kinema::mocap_detect kinema::mocap_studio kinema::mocap_pipeline kinema::io)
 
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)

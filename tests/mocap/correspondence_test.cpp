@@ -111,7 +111,7 @@ TEST(Correspondence, OptionsValidate) {
   EXPECT_FALSE(CorrespondenceOptions{.max_epipolar_px = 0.0}.validate());
   EXPECT_FALSE(CorrespondenceOptions{.max_reprojection_px = -1.0}.validate());
   EXPECT_FALSE(CorrespondenceOptions{.min_rays = 1}.validate());
-  EXPECT_FALSE((CorrespondenceOptions{.min_depth = 2.0, .max_depth = 1.0}.validate()));
+  EXPECT_FALSE((CorrespondenceOptions{.min_depth_m = 2.0, .max_depth_m = 1.0}.validate()));
   const auto inner = CorrespondenceOptions{.triangulation = {.min_cameras = 0}}.validate();
   ASSERT_FALSE(inner);
   EXPECT_NE(inner.error().message.find("min_cameras"), std::string::npos);

@@ -72,12 +72,12 @@ TEST(Triangulate, TheLecturesMidpointOfTwoSkewRays) {
   const RayPair p = closest_points(a, b);
   EXPECT_FALSE(p.parallel);
   EXPECT_LT((p.midpoint - Vec3(0, 0, 0.5)).norm(), 1e-15);
-  EXPECT_NEAR(p.gap, 1.0, 1e-15);
+  EXPECT_NEAR(p.gap_m, 1.0, 1e-15);
   EXPECT_NEAR(p.s, 3.0, 1e-15);
   EXPECT_NEAR(p.t, 2.0, 1e-15);
   const RayPair parallel = closest_points(a, Ray{Vec3(0, 1, 0), Vec3::UnitX(), true});
   EXPECT_TRUE(parallel.parallel);
-  EXPECT_NEAR(parallel.gap, 1.0, 1e-15);
+  EXPECT_NEAR(parallel.gap_m, 1.0, 1e-15);
 }
 
 TEST(Triangulate, EveryMethodRecoversPointsExactlyWithoutNoise) {

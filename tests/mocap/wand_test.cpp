@@ -54,11 +54,11 @@ TEST(Wand, CalibratesEightCamerasWithinAMillimetreAndTheWandWithinATenth) {
   const auto cal = calibrate_wand(nominal(truth), take.frames, wand, {}, take.layout, take.lframe);
   ASSERT_TRUE(cal) << cal.error().to_string();
   EXPECT_TRUE(cal->lframe_applied);
-  EXPECT_LT(cal->lframe_rms, 1e-3);
+  EXPECT_LT(cal->lframe_rms_m, 1e-3);
   EXPECT_GT(cal->frames_used, 400);
   EXPECT_NEAR(cal->rms_px, 0.2 * std::sqrt(2.0), 0.05);
-  EXPECT_LT(std::abs(cal->wand_length_mean_error), 1e-4);
-  EXPECT_LT(cal->wand_length_rms_error, 1e-3);
+  EXPECT_LT(std::abs(cal->wand_length_mean_error_m), 1e-4);
+  EXPECT_LT(cal->wand_length_rms_error_m, 1e-3);
   ASSERT_EQ(cal->cameras.size(), 8U);
   // The calibration itself, free of the gauge: the rig rigidly aligned onto the truth by its
   // camera centres (Kabsch; the wand fixed the scale); then the L-frame's world frame as it is,
@@ -110,8 +110,8 @@ TEST(Wand, CalibratesEightCamerasWithinAMillimetreAndTheWandWithinATenth) {
             << " mm, worst angle " << worst_angle / kDeg
             << " deg (rig aligned on the truth); in the L-frame's world "
             << worst_world_position * 1000.0 << " mm, " << worst_world_angle / kDeg
-            << " deg; wand length error " << cal->wand_length_mean_error * 1000.0
-            << " mm (RMS per frame " << cal->wand_length_rms_error * 1000.0 << " mm), RMS "
+            << " deg; wand length error " << cal->wand_length_mean_error_m * 1000.0
+            << " mm (RMS per frame " << cal->wand_length_rms_error_m * 1000.0 << " mm), RMS "
             << cal->rms_px << " px\n";
   EXPECT_LT(worst_position, 1e-3);
   EXPECT_LT(worst_angle, 0.05 * kDeg);

@@ -338,7 +338,7 @@ core::Result<RigAlignment> align_to_lframe(std::span<Camera> rig, const LFrame& 
   double residual = 0.0;
   for (std::size_t i = 0; i < n; ++i)
     residual += (out.new_from_old.apply(measured[i]) - layout[i]).squaredNorm();
-  out.rms = std::sqrt(residual / static_cast<double>(n));
+  out.rms_m = std::sqrt(residual / static_cast<double>(n));
   const math::RigidTransform old_from_new = out.new_from_old.inverse();
   for (Camera& c : rig) c.cam_from_world = c.cam_from_world * old_from_new;
   return out;
@@ -655,8 +655,8 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial,
     ++count;
   }
   if (count > 0) {
-    out.wand_length_mean_error = sum / count;
-    out.wand_length_rms_error = std::sqrt(sum2 / count);
+    out.wand_length_mean_error_m = sum / count;
+    out.wand_length_rms_error_m = std::sqrt(sum2 / count);
   }
 
   // 5. The L-frame.
@@ -664,7 +664,7 @@ core::Result<WandCalibration> calibrate_wand(std::span<const Camera> initial,
     auto aligned = align_to_lframe(rig, lframe, lframe_frames);
     if (!aligned) return aligned.error();
     out.lframe_applied = true;
-    out.lframe_rms = aligned->rms;
+    out.lframe_rms_m = aligned->rms_m;
   }
   out.cameras = std::move(rig);
   out.iterations = static_cast<int>(summary.iterations.size());

@@ -61,6 +61,36 @@ Camera nominal_camera(const CameraSpec& spec) {
   return c;
 }
 
+std::vector<Camera> nominal_rig(std::span<const Camera> rig, const CameraSpec& spec,
+                                bool keep_focal_lengths) {
+  std::vector<Camera> out;
+  out.reserve(rig.size());
+  for (const Camera& c : rig) {
+    CameraSpec sized = spec;
+    sized.width = c.width;
+    sized.height = c.height;
+    Camera n = nominal_camera(sized);
+    if (keep_focal_lengths)
+      n.intrinsics = {.fx = c.intrinsics.fx,
+                      .fy = c.intrinsics.fy,
+                      .cx = 0.5 * (c.width - 1),
+                      .cy = 0.5 * (c.height - 1)};
+    n.name = c.name;
+    out.push_back(std::move(n));
+  }
+  return out;
+}
+
+math::RigidTransform world_from_viewer_camera(const Camera& camera) noexcept {
+  const math::RigidTransform world_from_opencv = camera.cam_from_world.inverse();
+  return world_from_opencv *
+         math::RigidTransform{math::Quat(0.0, 0.0, 0.0, 1.0), math::Vec3::Zero()};
+}
+
+double pinhole_vertical_fov(const Camera& camera) noexcept {
+  return 2.0 * std::atan(0.5 * camera.height / camera.intrinsics.fy);
+}
+
 core::Result<std::vector<Camera>> ring_rig(const RingLayout& layout, const CameraSpec& spec,
                                            std::uint64_t seed) {
   if (auto ok = spec.validate(); !ok) return ok.error();

@@ -9,6 +9,7 @@
 
 #include "segment.hpp"
 
+#include "kinema/core/assert.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 
 namespace kinema::mocap {
@@ -56,6 +57,20 @@ TakeObservations unlabelled_observations_of(const std::vector<Camera>& cameras) 
 }
 
 }  // namespace
+
+core::Result<skeleton::Motion> select_frames(const skeleton::Motion& motion, std::size_t first,
+                                             std::size_t end) {
+  if (!(first < end && end <= motion.frame_count))
+    return make_error(ErrorCode::kInvalidArgument,
+                      fmt::format("frames {} to {} (excluded) are not within the motion's {}",
+                                  first, end, motion.frame_count));
+  skeleton::Motion out = motion;
+  const std::size_t n = motion.skeleton.position_count();
+  out.positions.assign(motion.positions.begin() + static_cast<std::ptrdiff_t>(first * n),
+                       motion.positions.begin() + static_cast<std::ptrdiff_t>(end * n));
+  out.frame_count = end - first;
+  return out;
+}
 
 core::Result<void> StageOptions::validate() const {
   if (length_scale < 0.0 || !std::isfinite(length_scale))
@@ -244,6 +259,57 @@ void render_take_frame(const Take& take, std::size_t frame, std::size_t camera, 
   render_markers(spots, render,
                  seed ^ (0x9E3779B97F4A7C15ull * (frame * take.cameras.size() + camera + 1)),
                  image);
+}
+
+OnCameraBlobs on_camera_blobs(const Take& take, int reflections_per_camera, double noise_px,
+                              std::uint64_t seed) {
+  KINEMA_ASSERT(reflections_per_camera >= 0, "a negative number of reflections");
+  const std::size_t n_cameras = take.cameras.size();
+  OnCameraBlobs out;
+  std::mt19937_64 rng(seed ^ 0x5EF1EC7ull);
+  out.reflections.resize(n_cameras);
+  for (std::size_t c = 0; c < n_cameras; ++c)
+    for (int r = 0; r < reflections_per_camera; ++r) {
+      std::uniform_real_distribution<double> ux(20.0, take.cameras[c].width - 21.0),
+          uy(20.0, take.cameras[c].height - 21.0), ur(2.0, 4.0);
+      out.reflections[c].push_back({.centre_px = Vec2(ux(rng), uy(rng)), .radius_px = ur(rng)});
+    }
+  out.blobs = unlabelled_observations_of(take.cameras);
+  out.blobs.frame_rate = 1.0 / take.frame_time;
+  out.blobs.frames.resize(take.frame_count);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<Vec2> blobs;
+  for (std::size_t f = 0; f < take.frame_count; ++f) {
+    ObservationFrame& sent = out.blobs.frames[f];
+    for (std::size_t c = 0; c < n_cameras; ++c) {
+      blobs.clear();
+      for (std::size_t m = 0; m < take.marker_names.size(); ++m) {
+        const MarkerView& v = take.view(f, c, m);
+        if (v.visibility == Visibility::kVisible) blobs.push_back(v.observed);
+      }
+      for (const MarkerSpot& r : out.reflections[c])
+        blobs.push_back(r.centre_px + noise_px * Vec2(noise(rng), noise(rng)));
+      std::shuffle(blobs.begin(), blobs.end(), rng);
+      for (const Vec2& b : blobs) sent.push_back({.camera = static_cast<int>(c), .pixel = b});
+    }
+  }
+  return out;
+}
+
+TakeObservations visible_projections(const Take& take) {
+  TakeObservations out = unlabelled_observations_of(take.cameras);
+  out.frame_rate = 1.0 / take.frame_time;
+  out.markers = take.marker_names;
+  out.frames.resize(take.frame_count);
+  for (std::size_t f = 0; f < take.frame_count; ++f)
+    for (std::size_t c = 0; c < take.cameras.size(); ++c)
+      for (std::size_t m = 0; m < take.marker_names.size(); ++m) {
+        const MarkerView& v = take.view(f, c, m);
+        if (v.visibility == Visibility::kVisible)
+          out.frames[f].push_back(
+              {.camera = static_cast<int>(c), .pixel = v.pixel, .marker = static_cast<int>(m)});
+      }
+  return out;
 }
 
 WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const Vec3& centre,

@@ -38,8 +38,8 @@ core::Result<void> CorrespondenceOptions::validate() const {
   if (min_rays < 2)
     return core::invalid_argument(
         fmt::format("min_rays must be at least 2 (two cameras), not {}", min_rays));
-  if (!(min_depth >= 0.0) || !(max_depth > min_depth) || !std::isfinite(max_depth))
-    return core::invalid_argument("the depth range must be 0 ≤ min_depth < max_depth (metres)");
+  if (!(min_depth_m >= 0.0) || !(max_depth_m > min_depth_m) || !std::isfinite(max_depth_m))
+    return core::invalid_argument("the depth range must be 0 ≤ min_depth_m < max_depth_m (metres)");
   return triangulation.validate();
 }
 
@@ -93,8 +93,8 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig,
           if (p.status != TriangulationStatus::kOk) continue;
           const double zi = rig[i].cam_from_world.apply(p.point_in_world).z();
           const double zj = rig[j].cam_from_world.apply(p.point_in_world).z();
-          if (zi < options.min_depth || zj < options.min_depth || zi > options.max_depth ||
-              zj > options.max_depth)
+          if (zi < options.min_depth_m || zj < options.min_depth_m || zi > options.max_depth_m ||
+              zj > options.max_depth_m)
             continue;
           Candidate c;
           c.point = p.point_in_world;
@@ -294,8 +294,8 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig,
           rig[static_cast<std::size_t>(blobs[u].camera)].cam_from_world.apply(t.point_in_world).z();
       const double zv =
           rig[static_cast<std::size_t>(blobs[v].camera)].cam_from_world.apply(t.point_in_world).z();
-      if (zu < options.min_depth || zv < options.min_depth || zu > options.max_depth ||
-          zv > options.max_depth)
+      if (zu < options.min_depth_m || zv < options.min_depth_m || zu > options.max_depth_m ||
+          zv > options.max_depth_m)
         continue;
       const double error = 0.5 * (t.reprojection_px[0] + t.reprojection_px[1]);
       // Only a ray its point fits poorly (worse than a third of the tolerance) is handed over, and

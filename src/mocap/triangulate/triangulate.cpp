@@ -208,7 +208,7 @@ RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle) noexce
   if (rays_parallel(da.normalized(), db.normalized(), parallel_angle) || !(denominator > 0.0)) {
     out.parallel = true;
     out.midpoint = 0.5 * (a.origin_in_world + b.origin_in_world);
-    out.gap = (w0 - w0.dot(da.normalized()) * da.normalized()).norm();
+    out.gap_m = (w0 - w0.dot(da.normalized()) * da.normalized()).norm();
     return out;
   }
   const double d = da.dot(w0);
@@ -218,7 +218,7 @@ RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle) noexce
   const Vec3 pa = a.origin_in_world + out.s * da;
   const Vec3 pb = b.origin_in_world + out.t * db;
   out.midpoint = 0.5 * (pa + pb);
-  out.gap = (pa - pb).norm();
+  out.gap_m = (pa - pb).norm();
   return out;
 }
 

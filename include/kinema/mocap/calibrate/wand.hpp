@@ -75,10 +75,10 @@ struct WandCalibration {
   int frames_used = 0;  ///< Frames with the wand found in ≥ min_cameras_per_frame cameras.
   /// The wand re-measured by triangulating its markers with the final rig (independently of the
   /// adjustment's exact lengths): mean and RMS of |AC| − (a + b), metres.
-  double wand_length_mean_error = 0.0;
-  double wand_length_rms_error = 0.0;
+  double wand_length_mean_error_m = 0.0;
+  double wand_length_rms_error_m = 0.0;
   bool lframe_applied = false;
-  double lframe_rms = 0.0;  ///< Residual of the L-frame fit (metres).
+  double lframe_rms_m = 0.0;  ///< Residual of the L-frame fit (metres).
   int iterations = 0;
   bool converged = false;
 };
@@ -113,7 +113,7 @@ struct WandSighting {
 /// transform applied (new_world_from_old_world) and the fit's RMS residual (metres).
 struct RigAlignment {
   math::RigidTransform new_from_old{};
-  double rms = 0.0;
+  double rms_m = 0.0;  ///< RMS residual of the fit (metres).
 };
 [[nodiscard]] core::Result<RigAlignment> align_to_lframe(
     std::span<Camera> rig, const LFrame& lframe, std::span<const ObservationFrame> frames,

@@ -5,10 +5,12 @@
 /// its resolution, lens, frame rate and exposure. World frame: Z up, metres (docs/conventions.md).
 
 #include <cstdint>
+#include <span>
 #include <string_view>
 #include <vector>
 
 #include "kinema/core/result.hpp"
+#include "kinema/math/rigid_transform.hpp"
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/camera/camera.hpp"
 
@@ -67,6 +69,22 @@ struct CeilingLayout {
 [[nodiscard]] core::Result<std::vector<Camera>> ceiling_rig(const CeilingLayout& layout,
                                                             const CameraSpec& spec,
                                                             std::uint64_t seed = 1);
+
+/// The rig a calibration starts from: for every camera of `rig`, its lens's data sheet
+/// (nominal_camera of `spec` at the camera's image size), named after it, no pose. With
+/// `keep_focal_lengths` the focal lengths are the rig's own and the principal point the image
+/// centre (a rig file: its lenses are not the spec's field of view).
+[[nodiscard]] std::vector<Camera> nominal_rig(std::span<const Camera> rig, const CameraSpec& spec,
+                                              bool keep_focal_lengths = false);
+
+/// A capture camera's pose in a viewer's convention — a path camera's frame (docs/conventions.md:
+/// +z the view, +y up), which io's glTF cameras take: world_from_camera of the OpenCV frame turned
+/// by π about its z axis.
+[[nodiscard]] math::RigidTransform world_from_viewer_camera(const Camera& camera) noexcept;
+
+/// The vertical angle of view of the pinhole (radians): 2 atan(height / (2 fy)), distortion
+/// ignored — a viewer's camera.
+[[nodiscard]] double pinhole_vertical_fov(const Camera& camera) noexcept;
 
 /// A layout from its command-line spelling: "ring:N", "ring:N:RADIUS:HEIGHT" (metres) or
 /// "corners:N" / "ceiling:N". Fails with kInvalidArgument, quoting the text, otherwise.

@@ -53,6 +53,11 @@ struct StagedMotion {
   math::Vec3 shift = math::Vec3::Zero();  ///< Added to every world position (metres, Z up).
 };
 
+/// Frames [first, end) of `motion` — the part of a recording to film. Fails with kInvalidArgument
+/// (quoting the motion's frame count) unless first < end ≤ frame_count.
+[[nodiscard]] core::Result<skeleton::Motion> select_frames(const skeleton::Motion& motion,
+                                                           std::size_t first, std::size_t end);
+
 /// Scales, turns and centres a motion for filming. Fails with kInvalidArgument when the motion
 /// has no frames, when the scale is not positive and finite, or when no unit makes the figure
 /// 0.8–2.6 m tall (the scale must then be given).
@@ -114,6 +119,33 @@ struct Take {
 /// background of `render` (its reflections included). `image` is resized to the camera's size.
 void render_take_frame(const Take& take, std::size_t frame, std::size_t camera, double exposure_s,
                        const RenderOptions& render, std::uint64_t seed, core::Image8& image);
+
+/// What on-camera centroiding sends for a filmed take, and the static reflections in it.
+struct OnCameraBlobs {
+  /// Per camera, the bright spots fixed in its image (lamps, shiny fittings; 2–4 px): render them
+  /// into the camera's images (RenderOptions::reflections) to film the same scene.
+  std::vector<std::vector<MarkerSpot>> reflections{};
+  /// Per frame and camera, unlabelled and shuffled: the visible markers' noisy centroids
+  /// (MarkerView::observed) and the reflections with fresh centroid noise; the take's frame rate.
+  TakeObservations blobs{};
+};
+
+/// The blobs of `take` with `reflections_per_camera` static reflections per camera, placed at
+/// random 20 px or more inside each image, their centroid noise σ = `noise_px` (pixels).
+/// Deterministic for `seed`. Precondition: reflections_per_camera ≥ 0.
+[[nodiscard]] OnCameraBlobs on_camera_blobs(const Take& take, int reflections_per_camera,
+                                            double noise_px, std::uint64_t seed);
+
+/// The exact projections of the markers visible in each frame and camera: labelled observations
+/// (their `marker` indexes the take's marker names), camera by camera, at the take's frame rate.
+[[nodiscard]] TakeObservations visible_projections(const Take& take);
+
+/// The studio's calibration wand: |AB| = 0.12 m, |BC| = 0.24 m (unequal, so that its ends are told
+/// apart), waved through the box kWandCentre ± kWandHalfExtent (metres, Z up).
+inline constexpr double kWandA_m = 0.12;
+inline constexpr double kWandB_m = 0.24;
+inline const math::Vec3 kWandCentre{0.0, 0.0, 1.0};
+inline const math::Vec3 kWandHalfExtent{1.6, 1.6, 0.8};
 
 /// A calibration wand's recording: per frame, each camera's blobs (pixels, shuffled, centroid
 /// noise added) of the wand's three markers when the camera sees all three — unlabelled

@@ -29,13 +29,13 @@ struct CorrespondenceOptions {
   /// Fewest cameras a point must be seen by; points with fewer rays are rejected as ghosts.
   int min_rays = 3;
   /// Depth range in front of both cameras (metres) for a candidate pair.
-  double min_depth = 0.05;
-  double max_depth = 100.0;
+  double min_depth_m = 0.05;
+  double max_depth_m = 100.0;
   /// Options of the final triangulation of each point (its method, weights, covariance).
   TriangulationOptions triangulation{};
 
   /// Fails with kInvalidArgument, naming the field, when a pixel tolerance is not positive and
-  /// finite, min_rays < 2, the depth range is not 0 ≤ min_depth < max_depth, or
+  /// finite, min_rays < 2, the depth range is not 0 ≤ min_depth_m < max_depth_m, or
   /// `triangulation` does not validate.
   [[nodiscard]] core::Result<void> validate() const;
 };

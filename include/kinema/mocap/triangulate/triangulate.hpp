@@ -25,7 +25,7 @@ namespace kinema::mocap {
 /// other (then nothing else is meaningful: the point would be at infinity or anywhere on a line).
 struct RayPair {
   math::Vec3 midpoint = math::Vec3::Zero();
-  double gap = 0.0;  ///< Length of the common perpendicular (metres): 0 when the rays meet.
+  double gap_m = 0.0;  ///< Length of the common perpendicular (metres): 0 when the rays meet.
   double s = 0.0;    ///< Parameter along ray a (metres from its origin, unit directions).
   double t = 0.0;    ///< Parameter along ray b.
   bool parallel = false;
