@@ -26,8 +26,8 @@ namespace kinema::mocap {
 struct RayPair {
   math::Vec3 midpoint = math::Vec3::Zero();
   double gap_m = 0.0;  ///< Length of the common perpendicular (metres): 0 when the rays meet.
-  double s = 0.0;    ///< Parameter along ray a (metres from its origin, unit directions).
-  double t = 0.0;    ///< Parameter along ray b.
+  double s = 0.0;      ///< Parameter along ray a (metres from its origin, unit directions).
+  double t = 0.0;      ///< Parameter along ray b.
   bool parallel = false;
 };
 [[nodiscard]] RayPair closest_points(const Ray& a, const Ray& b,
