@@ -89,8 +89,8 @@ find_package(yaml-cpp 0.7 REQUIRED)
 find_package(PNG REQUIRED)
 kinema_add_module(NAME io
   SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh.cpp io/gltf.cpp io/urdf.cpp io/trc.cpp
-          io/rig.cpp io/rig_json.cpp io/rig_toml.cpp io/rig_yaml.cpp io/rig_text.cpp io/observations.cpp io/calibration_input.cpp io/image.cpp io/take.cpp io/marker_set_json.cpp
-  DEPENDS curve path skeleton mocap_camera mocap_studio
+          io/rig.cpp io/rig_json.cpp io/rig_toml.cpp io/rig_yaml.cpp io/rig_text.cpp io/observations.cpp io/calibration_input.cpp io/image.cpp io/take.cpp io/take_files.cpp io/take_directory.cpp io/frame_sources.cpp io/marker_set_json.cpp
+  DEPENDS curve path skeleton mocap_camera mocap_studio mocap_pipeline
   PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2
                   toml11::toml11 yaml-cpp PNG::PNG)
 
@@ -103,6 +103,8 @@ target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)
 kinema_add_module(NAME cli
-  SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/ik_commands.cpp cli/mocap_commands.cpp cli/studio_commands.cpp cli/studio_pipeline.cpp cli/demo_command.cpp
-  DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio io
+  SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/ik_commands.cpp cli/command_support.cpp cli/mocap_commands.cpp cli/calibrate_commands.cpp
+          cli/simulate_command.cpp cli/capture_commands.cpp cli/demo_command.cpp
+  DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio
+          mocap_pipeline io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)

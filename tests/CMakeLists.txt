@@ -52,7 +52,7 @@ kinema_add_test(mocap_calibrate SOURCES mocap/calibrate_test.cpp mocap/wand_test
 kinema_add_test(mocap_detect SOURCES mocap/detect_test.cpp LIBS kinema::mocap_detect kinema::mocap_studio)
 kinema_add_test(mocap_studio SOURCES mocap/studio_test.cpp LIBS kinema::mocap_studio kinema::mocap_detect kinema::io)
 kinema_add_test(mocap_pipeline SOURCES mocap/pipeline_test.cpp LIBS kinema::mocap_pipeline kinema::io)
-kinema_add_test(io SOURCES io/clip_json_test.cpp io/path_json_test.cpp io/mesh_test.cpp io/bvh_test.cpp io/gltf_test.cpp io/urdf_test.cpp io/trc_test.cpp io/rig_test.cpp io/image_test.cpp io/observations_test.cpp io/marker_set_test.cpp
+kinema_add_test(io SOURCES io/clip_json_test.cpp io/path_json_test.cpp io/mesh_test.cpp io/bvh_test.cpp io/gltf_test.cpp io/urdf_test.cpp io/trc_test.cpp io/rig_test.cpp io/image_test.cpp io/observations_test.cpp io/take_test.cpp io/marker_set_test.cpp
                 LIBS kinema::io fmt::fmt nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
 kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp cli/anim_commands_test.cpp cli/bvh_commands_test.cpp cli/ik_commands_test.cpp cli/mocap_commands_test.cpp cli/studio_commands_test.cpp
                 LIBS kinema::cli kinema::io nlohmann_json::nlohmann_json fmt::fmt)
@@ -83,6 +83,26 @@ if(KINEMA_SYSTEM_PYTHON)
            COMMAND ${KINEMA_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/oracle/clip_schema.py ${PROJECT_SOURCE_DIR}
                    ${PROJECT_BINARY_DIR}/oracle)
   set_tests_properties(oracle.clip_schema PROPERTIES FIXTURES_REQUIRED written_clip SKIP_RETURN_CODE 77 LABELS io)
+endif()
+# The take directory's schema oracle: docs/{take,rig,observations,lframe,joints,visibility,report}
+# .schema.json, checked by python3-jsonschema against a take (with images) and a reconstruction of it
+# that kinema wrote.
+add_test(NAME cli.write_take_sample
+         COMMAND kinema mocap simulate --motion ${PROJECT_SOURCE_DIR}/examples/motions/cmu_walk.bvh
+                 --frames 100:102 --images --wand-frames 100 --lframe-frames 5
+                 -o ${PROJECT_BINARY_DIR}/oracle/take_sample)
+set_tests_properties(cli.write_take_sample PROPERTIES FIXTURES_SETUP take_sample LABELS cli)
+add_test(NAME cli.write_reconstruction_sample
+         COMMAND kinema mocap reconstruct ${PROJECT_BINARY_DIR}/oracle/take_sample
+                 -o ${PROJECT_BINARY_DIR}/oracle/take_sample_out)
+set_tests_properties(cli.write_reconstruction_sample PROPERTIES FIXTURES_REQUIRED take_sample
+                     FIXTURES_SETUP reconstruction_sample LABELS cli)
+if(KINEMA_SYSTEM_PYTHON)
+  add_test(NAME oracle.take_schema
+           COMMAND ${KINEMA_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/oracle/take_schema.py ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/oracle/take_sample ${PROJECT_BINARY_DIR}/oracle/take_sample_out)
+  set_tests_properties(oracle.take_schema PROPERTIES FIXTURES_REQUIRED "take_sample;reconstruction_sample"
+                       SKIP_RETURN_CODE 77 LABELS io)
 endif()
 add_library(kinema_oracle_main STATIC support/oracle_main.cpp)
 target_link_libraries(kinema_oracle_main PUBLIC kinema_test_support GTest::gtest)

@@ -1,12 +1,12 @@
 // `kinema anim sample` and `kinema anim reduce`.
 #include <fmt/format.h>
 
-#include <charconv>
 #include <memory>
 #include <ostream>
 
 #include <CLI/CLI.hpp>
 
+#include "command_support.hpp"
 #include "rot_commands.hpp"
 
 #include "kinema/cli/app.hpp"
@@ -25,32 +25,6 @@ struct SampleOptions {
   double to = std::numeric_limits<double>::quiet_NaN();
 };
 
-// "0,0.5,1.25" → times; a bad entry is reported by position.
-core::Result<std::vector<double>> parse_times(std::string_view text) {
-  std::vector<double> times;
-  std::size_t index = 0;
-  while (true) {
-    const std::size_t comma = text.find(',');
-    std::string_view item = text.substr(0, comma);
-    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
-    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
-    double t = 0.0;
-    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), t);
-    if (item.empty() || ec != std::errc() || end != item.data() + item.size() ||
-        !std::isfinite(t)) {
-      return core::make_error(
-          core::ErrorCode::kParse,
-          fmt::format("--times: entry {} ('{}') is not a finite number of seconds", index + 1,
-                      item));
-    }
-    times.push_back(t);
-    ++index;
-    if (comma == std::string_view::npos) break;
-    text.remove_prefix(comma + 1);
-  }
-  return times;
-}
-
 int run_sample(const SampleOptions& options, const CommandContext& context) {
   const auto clip = io::read_clip_json(options.clip);
   if (!clip) {
@@ -59,7 +33,10 @@ int run_sample(const SampleOptions& options, const CommandContext& context) {
   }
   core::Result<std::vector<double>> times = std::vector<double>{};
   if (!options.times.empty()) {
-    times = parse_times(options.times);
+    times = parse_number_list(options.times);
+    if (!times)
+      return fail(context, "kinema anim sample: ",
+                  fmt::format("--times: {} of seconds", times.error().message));
   } else {
     times = curve::bake_times({.rate = options.rate, .from = options.from, .to = options.to},
                               clip->duration(), clip->frame_rate());

@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "command_support.hpp"
 #include "rot_commands.hpp"
 
 #include "kinema/cli/app.hpp"
@@ -234,48 +235,33 @@ int run_convert(const ConvertOptions& options, const CommandContext& context) {
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return tail == suffix;
   };
-  if (!ends_with(options.input, ".bvh")) {
-    context.err << who << "the input must be a .bvh file, got '" << options.input << "'\n";
-    return kExitUsage;
-  }
+  if (!ends_with(options.input, ".bvh"))
+    return fail(context, who,
+                fmt::format("the input must be a .bvh file, got '{}'", options.input));
   const bool to_bvh = ends_with(options.output, ".bvh");
   const bool to_gltf = ends_with(options.output, ".gltf");
   const bool to_glb = ends_with(options.output, ".glb");
-  if (!to_bvh && !to_gltf && !to_glb) {
-    context.err << who << "-o must end in .bvh, .gltf or .glb, got '" << options.output << "'\n";
-    return kExitUsage;
-  }
-  if (!options.camera.empty() && to_bvh) {
-    context.err << who << "--camera needs a .gltf or .glb output\n";
-    return kExitUsage;
-  }
-  if (options.up != "y" && options.up != "z") {
-    context.err << who << "--up must be y or z, got '" << options.up << "'\n";
-    return kExitUsage;
-  }
+  if (!to_bvh && !to_gltf && !to_glb)
+    return fail(context, who,
+                fmt::format("-o must end in .bvh, .gltf or .glb, got '{}'", options.output));
+  if (!options.camera.empty() && to_bvh)
+    return fail(context, who, "--camera needs a .gltf or .glb output");
+  if (options.up != "y" && options.up != "z")
+    return fail(context, who, fmt::format("--up must be y or z, got '{}'", options.up));
   const auto read = read_options(options.positions, who, context);
   if (!read) return kExitUsage;
   auto motion = io::read_bvh(options.input, *read);
-  if (!motion) {
-    context.err << who << motion.error().to_string() << '\n';
-    return kExitUsage;
-  }
+  if (!motion) return fail(context, who, motion.error());
   skeleton::Motion m = std::move(*motion);
   if (options.scale) {
     auto scaled = skeleton::scale_lengths(m, *options.scale);
-    if (!scaled) {
-      context.err << who << "--scale: " << scaled.error().message << '\n';
-      return kExitUsage;
-    }
+    if (!scaled) return fail(context, who, "--scale: " + scaled.error().message);
     m = std::move(*scaled);
   }
   if (options.up == "z") m = skeleton::change_basis(m, skeleton::y_up_to_z_up());
   if (options.fps) {
     auto resampled = skeleton::resample(m, *options.fps);
-    if (!resampled) {
-      context.err << who << "--fps: " << resampled.error().message << '\n';
-      return kExitUsage;
-    }
+    if (!resampled) return fail(context, who, "--fps: " + resampled.error().message);
     m = std::move(*resampled);
   }
   core::Result<void> written = core::ok();
@@ -287,23 +273,14 @@ int run_convert(const ConvertOptions& options, const CommandContext& context) {
         .binary = to_glb, .up = options.up == "z" ? io::GltfSourceUp::kZ : io::GltfSourceUp::kY};
     if (!options.camera.empty()) {
       const auto spec = io::read_path_json(options.camera);
-      if (!spec) {
-        context.err << who << spec.error().to_string() << '\n';
-        return kExitUsage;
-      }
+      if (!spec) return fail(context, who, spec.error());
       auto camera = io::camera_from_path(*spec, m.frame_time, "path_camera");
-      if (!camera) {
-        context.err << who << "--camera: " << camera.error().message << '\n';
-        return kExitUsage;
-      }
+      if (!camera) return fail(context, who, "--camera: " + camera.error().message);
       gltf.cameras.push_back(std::move(*camera));
     }
     written = io::write_gltf(options.output, m, gltf);
   }
-  if (!written) {
-    context.err << who << written.error().to_string() << '\n';
-    return kExitUsage;
-  }
+  if (!written) return fail(context, who, written.error());
   context.out << fmt::format("{}: {} joints, {} frames at {:.6g} fps\n", options.output,
                              m.skeleton.joint_count(), m.frame_count, 1.0 / m.frame_time);
   return kExitOk;

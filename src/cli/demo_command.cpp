@@ -123,11 +123,8 @@ void demo_clips(std::ostream& out) {
   }
 }
 
-int run_demo(std::ostream& out) {
-  out << fmt::format("kinema {} — tour of the orientation and keyframe chapters\n\n",
-                     kVersionString);
-
-  // 1. Quaternions and the order of composition.
+// 1. Quaternions and the order of composition.
+void demo_quaternions(std::ostream& out) {
   const Quat qx = math::quat_from_axis_angle({Vec3::UnitX(), math::radians(90)});
   const Quat qz = math::quat_from_axis_angle({Vec3::UnitZ(), math::radians(90)});
   const Vec3 v(1, 0, 0);
@@ -142,8 +139,10 @@ int run_demo(std::ostream& out) {
   const Quat non_unit(2, 1, -1, 0.5);
   const Quat id = math::multiply(non_unit, math::inverse(non_unit));
   out << fmt::format("   q q⁻¹ for non-unit q = (2, 1, -1, 0.5): {}\n\n", q_str(id));
+}
 
-  // 2. Euler conventions.
+// 2–3. Euler conventions and gimbal lock.
+void demo_euler(std::ostream& out) {
   const Vec3 angles(math::radians(30), math::radians(45), math::radians(60));
   out << "2. Fixed angles vs Euler angles: the same three numbers (30°, 45°, 60°)\n";
   for (const char* name : {"xyz", "XYZ", "zyx", "ZXZ"}) {
@@ -169,8 +168,10 @@ int run_demo(std::ostream& out) {
   out << fmt::format("   extraction: ({:.1f}°, {:.1f}°, {:.1f}°), gimbal_lock = {}\n\n",
                      math::degrees(e.angles[0]), math::degrees(e.angles[1]),
                      math::degrees(e.angles[2]), e.gimbal_lock);
+}
 
-  // 4. Interpolating matrices element-wise.
+// 4–5. Interpolating matrices and Euler angles, against slerp.
+void demo_interpolation(std::ostream& out) {
   out << "4. Interpolating rotation matrices element by element\n";
   const math::Mat3 r0 = math::Mat3::Identity();
   const math::Mat3 r1 =
@@ -206,8 +207,12 @@ int run_demo(std::ostream& out) {
   out << fmt::format(
       "   largest tilt of the rotation axis off (1,1,1): Euler {:.2f}°, slerp {:.1e}°\n\n",
       math::degrees(worst_euler), math::degrees(worst_slerp));
+}
 
-  // 6. Splines and averaging.
+// 6. Splines and averaging.
+void demo_splines(std::ostream& out) {
+  const Quat qx = math::quat_from_axis_angle({Vec3::UnitX(), math::radians(90)});
+  const Quat qz = math::quat_from_axis_angle({Vec3::UnitZ(), math::radians(90)});
   out << "6. Smooth curves through keys, and averaging\n";
   const std::vector<double> times{0.0, 1.0, 2.5, 3.0};
   const std::vector<Quat> keys{Quat::Identity(), qx, math::multiply(qz, qx), qz};
@@ -223,8 +228,10 @@ int run_demo(std::ostream& out) {
   auto mean = math::average_rotations(noisy);
   if (mean)
     out << fmt::format("   Markley average of three noisy identities: {}\n", q_str(mean.value()));
+}
 
-  // 7. Keyframes: a bouncing value with Blender's handles.
+// 7. Keyframes: a bouncing value with Blender's handles.
+void demo_keyframes(std::ostream& out) {
   out << "\n7. Keyframes: a value keyed at 0, 1, 0 (s = 0, 0.5, 1), as Blender interpolates it\n";
   curve::FCurveDesc desc;
   for (const auto& [key_time, key_value] :
@@ -247,6 +254,16 @@ int run_demo(std::ostream& out) {
                          bounce->evaluate(t));
     }
   }
+}
+
+int run_demo(std::ostream& out) {
+  out << fmt::format("kinema {} — tour of the orientation and keyframe chapters\n\n",
+                     kVersionString);
+  demo_quaternions(out);
+  demo_euler(out);
+  demo_interpolation(out);
+  demo_splines(out);
+  demo_keyframes(out);
   demo_clips(out);
   out << "\nTry: echo '30 45 60' | kinema rot convert --from euler:xyz --to quat --degrees\n";
   out << "     kinema anim sample examples/clips/bouncing_ball.json --rate 4\n";

@@ -1,7 +1,6 @@
 // `kinema ik two-link`, `kinema ik solve` and `kinema ik workspace`.
 #include <fmt/format.h>
 
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -13,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "command_support.hpp"
 #include "rot_commands.hpp"
 
 #include "kinema/cli/app.hpp"
@@ -29,32 +29,6 @@ namespace kinema::cli::detail {
 namespace {
 
 using skeleton::JointId;
-
-// "a,b,c" → exactly `count` finite numbers, or nullopt.
-std::optional<std::vector<double>> parse_list(const std::string& text, std::size_t count) {
-  std::vector<double> values;
-  const char* p = text.data();
-  const char* end = text.data() + text.size();
-  while (p <= end) {
-    while (p < end && *p == ' ') ++p;
-    double v = 0.0;
-    const auto [next, ec] = std::from_chars(p, end, v);
-    if (ec != std::errc{} || !std::isfinite(v)) return std::nullopt;
-    values.push_back(v);
-    p = next;
-    while (p < end && *p == ' ') ++p;
-    if (p == end) break;
-    if (*p != ',') return std::nullopt;
-    ++p;
-  }
-  if (values.size() != count) return std::nullopt;
-  return values;
-}
-
-int fail(const CommandContext& context, const char* who, const std::string& message) {
-  context.err << who << message << '\n';
-  return kExitUsage;
-}
 
 const char* class_name(ik::TwoLinkClass c) {
   switch (c) {
@@ -79,10 +53,8 @@ int run_two_link(const TwoLinkOptions& o, const CommandContext& context) {
   if (!std::isfinite(o.l1) || !std::isfinite(o.l2) || o.l1 <= 0.0 || o.l2 <= 0.0) {
     return fail(context, who, "--l1 and --l2 must be finite and positive");
   }
-  const auto target = parse_list(o.target, 2);
-  if (!target)
-    return fail(context, who,
-                fmt::format("--target must be X,Y (two finite numbers), got '{}'", o.target));
+  const auto target = parse_numbers(o.target, 2, "--target must be X,Y (two finite numbers)");
+  if (!target) return fail(context, who, target.error());
   const ik::TwoLinkResult r =
       ik::solve_two_link(o.l1, o.l2, math::Vec2((*target)[0], (*target)[1]));
   nlohmann::ordered_json doc;
@@ -196,17 +168,13 @@ int run_solve(const SolveOptions& o, const CommandContext& context) {
         context, who,
         fmt::format("--method must be dls, sdls, lm, ccd, fabrik, pinv or transpose, got '{}'",
                     o.method));
-  const auto target = parse_list(o.target, 3);
-  if (!target)
-    return fail(context, who,
-                fmt::format("--target must be X,Y,Z (three finite numbers), got '{}'", o.target));
+  const auto target = parse_point(o.target, "--target must be X,Y,Z (three finite numbers)");
+  if (!target) return fail(context, who, target.error());
   std::optional<math::Quat> orientation;
   if (!o.orientation.empty()) {
-    const auto wxyz = parse_list(o.orientation, 4);
-    if (!wxyz)
-      return fail(context, who,
-                  fmt::format("--orientation must be W,X,Y,Z (four finite numbers), got '{}'",
-                              o.orientation));
+    const auto wxyz =
+        parse_numbers(o.orientation, 4, "--orientation must be W,X,Y,Z (four finite numbers)");
+    if (!wxyz) return fail(context, who, wxyz.error());
     const math::Quat quat((*wxyz)[0], (*wxyz)[1], (*wxyz)[2], (*wxyz)[3]);
     if (quat.norm() < 1e-9)
       return fail(context, who, "--orientation must not be the zero quaternion");
@@ -237,9 +205,7 @@ int run_solve(const SolveOptions& o, const CommandContext& context) {
     }
     root = *r;
   }
-  const ik::IkTarget goal{.effector = *effector,
-                          .position = math::Vec3((*target)[0], (*target)[1], (*target)[2]),
-                          .orientation = orientation};
+  const ik::IkTarget goal{.effector = *effector, .position = *target, .orientation = orientation};
   std::vector<double>& q = loaded->motion.positions;
   const ik::IkResult result =
       ik::solve_ik(s, std::span(&goal, 1), q, {.method = *method, .root = root, .seed = o.seed});

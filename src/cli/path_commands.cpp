@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "command_support.hpp"
 #include "rot_commands.hpp"
 
 #include "kinema/cli/app.hpp"
@@ -64,37 +65,16 @@ struct SurfaceOptions {
   std::string method = "geodesic";
 };
 
-// "x,y,z" → a point; nullopt when it is not three finite numbers separated by commas.
-std::optional<math::Vec3> parse_point(const std::string& text) {
-  math::Vec3 p;
-  std::size_t pos = 0;
-  for (int k = 0; k < 3; ++k) {
-    const std::size_t end = k < 2 ? text.find(',', pos) : text.size();
-    if (end == std::string::npos) return std::nullopt;
-    const std::string part = text.substr(pos, end - pos);
-    char* stop = nullptr;
-    const double v = std::strtod(part.c_str(), &stop);
-    if (part.empty() || stop != part.c_str() + part.size() || !std::isfinite(v))
-      return std::nullopt;
-    p[k] = v;
-    pos = end + 1;
-  }
-  return p;
-}
-
 std::string json_vec(const math::Vec3& v) {
   return fmt::format("[{},{},{}]", number(v.x()), number(v.y()), number(v.z()));
 }
 
 int run_surface(const SurfaceOptions& options, const CommandContext& context) {
   const char* const who = "kinema path surface: ";
-  const auto from = parse_point(options.from);
-  const auto to = parse_point(options.to);
-  if (!from || !to) {
-    context.err << who << "--" << (from ? "to" : "from") << " must be three numbers x,y,z, got '"
-                << (from ? options.to : options.from) << "'\n";
-    return kExitUsage;
-  }
+  const auto from = parse_point(options.from, "--from must be three numbers x,y,z");
+  if (!from) return fail(context, who, from.error());
+  const auto to = parse_point(options.to, "--to must be three numbers x,y,z");
+  if (!to) return fail(context, who, to.error());
   path::SurfaceMethod method = path::SurfaceMethod::kGeodesic;
   if (options.method == "plane") {
     method = path::SurfaceMethod::kPlane;

@@ -189,4 +189,24 @@ core::Result<PlanarViewsInput> read_planar_views_json(const std::filesystem::pat
   return parse_planar_views_json(*text, file.string());
 }
 
+core::Result<std::string> format_lframe_json(const LFrameInput& lframe) {
+  if (lframe.markers_in_world.size() < 3 || lframe.markers_in_world.size() > 8)
+    return core::invalid_argument("an L-frame has 3 to 8 markers");
+  if (lframe.observations.empty())
+    return core::invalid_argument("an L-frame file names its observation file");
+  nlohmann::ordered_json j;
+  j["markers_in_world"] = nlohmann::ordered_json::array();
+  for (const math::Vec3& p : lframe.markers_in_world) {
+    if (!p.allFinite()) return core::invalid_argument("an L-frame marker is not finite");
+    j["markers_in_world"].push_back({p.x(), p.y(), p.z()});
+  }
+  j["observations"] = lframe.observations.generic_string();
+  return j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
+}
+
+core::Result<void> write_lframe_json(const std::filesystem::path& file, const LFrameInput& lframe) {
+  KINEMA_GET(text, format_lframe_json(lframe));
+  return core::write_file_atomic(file, *text);
+}
+
 }  // namespace kinema::io

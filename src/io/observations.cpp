@@ -176,6 +176,15 @@ core::Result<void> write_observations_json(const std::filesystem::path& file,
   return core::write_file_atomic(file, *text);
 }
 
+core::Result<mocap::TakeObservations> read_blobs_json(const std::filesystem::path& file,
+                                                      std::span<const mocap::Camera> rig) {
+  KINEMA_GET(obs, read_observations_json(file));
+  if (obs->labelled())
+    return core::invalid_argument(
+        "blobs are unlabelled observations (leave \"markers\" out)", {.file = file.string()});
+  return mocap::to_rig_order(*obs, rig, {.file = file.string()});
+}
+
 core::Result<KeypointModel> keypoint_model(std::string_view name) {
   KeypointModel m;
   m.name = std::string(name);

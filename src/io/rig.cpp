@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 
 #include "json_reader.hpp"
 
@@ -14,6 +15,12 @@ namespace kinema::io {
 
 using core::ErrorCode;
 using mocap::Rig;
+
+core::Result<void> RigReadOptions::validate() const {
+  if (!(length_unit_m > 0.0) || !std::isfinite(length_unit_m))
+    return core::invalid_argument("the rig length unit must be a positive number of metres");
+  return core::ok();
+}
 
 core::Result<RigFormat> rig_format_of(const std::filesystem::path& file) {
   std::string ext = file.extension().string();

@@ -190,9 +190,7 @@ std::string toml_string(std::string_view s) {
 
 core::Result<Rig> parse_rig_toml(std::string_view text, std::string_view name,
                                  const RigReadOptions& options) {
-  if (!(options.length_unit_m > 0.0) || !std::isfinite(options.length_unit_m))
-    return core::make_error(ErrorCode::kInvalidArgument,
-                            "the rig length unit must be a positive number of metres");
+  KINEMA_TRY(options.validate());
   if (core::SourceLocation bad = detail::first_invalid_text_byte(text, name); bad.line > 0)
     return core::make_error(ErrorCode::kParse,
                             "not UTF-8 text, or a control character: TOML forbids both", bad);

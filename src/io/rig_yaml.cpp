@@ -129,9 +129,7 @@ class YamlReader {
 
 core::Result<Rig> parse_rig_opencv_yaml(std::string_view text, std::string_view name,
                                         const RigReadOptions& options) {
-  if (!(options.length_unit_m > 0.0) || !std::isfinite(options.length_unit_m))
-    return core::make_error(ErrorCode::kInvalidArgument,
-                            "the rig length unit must be a positive number of metres");
+  KINEMA_TRY(options.validate());
   // yaml-cpp recurses too; its quoting is alike.
   detail::Nesting n = detail::bracket_nesting(text, 32);
   if (const detail::Nesting block = detail::yaml_inline_block_nesting(text);

@@ -74,5 +74,11 @@ struct LFrameInput {
 [[nodiscard]] core::Result<LFrameInput> parse_lframe_json(std::string_view text,
                                                           std::string_view name = "<lframe>");
 [[nodiscard]] core::Result<LFrameInput> read_lframe_json(const std::filesystem::path& file);
+/// An L-frame file: the markers and the observation path as given (relative to the file's
+/// directory). Fails with kInvalidArgument for what parse_lframe_json refuses.
+[[nodiscard]] core::Result<std::string> format_lframe_json(const LFrameInput& lframe);
+/// Writes format_lframe_json atomically.
+[[nodiscard]] core::Result<void> write_lframe_json(const std::filesystem::path& file,
+                                                   const LFrameInput& lframe);
 
 }  // namespace kinema::io

@@ -17,6 +17,7 @@
 /// ([u, v]) and is then 1. A camera absent from a frame saw nothing. Schema:
 /// docs/observations.schema.json.
 #include <filesystem>
+#include <span>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -44,6 +45,12 @@ namespace kinema::io {
 /// Writes format_observations_json atomically.
 [[nodiscard]] core::Result<void> write_observations_json(
     const std::filesystem::path& file, const mocap::TakeObservations& observations);
+
+/// Reads unlabelled observations (blobs: the wand's, the L-frame's, what cameras sent) of cameras
+/// of `rig`, put in rig order (mocap::to_rig_order). Fails like read_observations_json, or with
+/// kInvalidArgument located at the file when it is labelled or names a camera the rig lacks.
+[[nodiscard]] core::Result<mocap::TakeObservations> read_blobs_json(
+    const std::filesystem::path& file, std::span<const mocap::Camera> rig);
 
 /// The keypoints of an OpenPose model written as markers: names, and each one's index in the
 /// model's pose_keypoints_2d.

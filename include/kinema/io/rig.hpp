@@ -40,6 +40,9 @@ enum class RigFormat {
 struct RigReadOptions {
   /// Metres per translation unit in TOML and YAML files (1 for Pose2Sim, 0.001 for millimetres).
   double length_unit_m = 1.0;
+
+  /// Fails with kInvalidArgument when length_unit_m is not positive and finite.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// Parses kinema's rig JSON. Fails with kParse at `name`:line:column (syntax, a missing or unknown

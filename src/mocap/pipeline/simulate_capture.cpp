@@ -130,6 +130,8 @@ core::Result<SimulatedCapture> simulate_capture(const skeleton::Motion& motion,
   truth.rig = rig;
   truth.markers = make_trajectories(take.marker_names, take.frame_count, fps);
   truth.markers.positions = take.markers_in_world;
+  truth.joints = make_trajectories(take.joint_names, take.frame_count, fps);
+  truth.joints.positions = take.joints_in_world;
   truth.projections = visible_projections(take);
   truth.marker_diameter_m = take.marker_diameter_m;
   return out;

@@ -37,6 +37,7 @@ struct CaptureTake {
 struct GroundTruth {
   std::vector<Camera> rig{};         ///< The true cameras.
   MarkerTrajectories markers{};      ///< The true 3-D markers per frame.
+  MarkerTrajectories joints{};       ///< The true joint centres per frame (a skeleton's).
   TakeObservations projections{};    ///< Labelled exact projections of the visible markers.
   double marker_diameter_m = 0.014;  ///< For the detection report's isolated-marker test.
 };

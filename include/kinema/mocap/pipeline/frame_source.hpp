@@ -38,7 +38,8 @@ class FrameSource {
 };
 
 /// Progress lines of a long pipeline step (one sentence each, no newline), e.g. for a command's
-/// stderr. May be empty: nothing is reported. Called from the calling thread only.
+/// stderr. May be empty: nothing is reported. Calls never overlap (the pipeline calls it from one
+/// thread at a time).
 using Progress = std::function<void(std::string_view message)>;
 
 }  // namespace kinema::mocap

@@ -1,0 +1,49 @@
+#pragma once
+// What every command shares (internal to the cli library): the one-line failure, and the parsers
+// of list-like arguments ("a,b,c", "x,y,z", "WIDTHxHEIGHT", "A:B"), each returning a Result whose
+// message is ready for stderr.
+#include <cstddef>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "rot_commands.hpp"
+
+#include "kinema/core/error.hpp"
+#include "kinema/core/result.hpp"
+#include "kinema/math/types.hpp"
+
+namespace kinema::cli::detail {
+
+/// Writes `who` (e.g. "kinema mocap simulate: ") and `message` as one line on the error stream
+/// and returns kExitUsage.
+int fail(const CommandContext& context, std::string_view who, std::string_view message);
+/// The same with an error's "<location>: <message>".
+int fail(const CommandContext& context, std::string_view who, const core::Error& error);
+
+/// Comma-separated finite numbers ("0, 0.5,1.25"; spaces around an entry allowed). Fails with
+/// kInvalidArgument "entry N ('x') is not a finite number" for the first bad entry.
+[[nodiscard]] core::Result<std::vector<double>> parse_number_list(std::string_view text);
+
+/// Exactly `count` comma-separated finite numbers. Fails with kInvalidArgument "<usage>, got
+/// '<text>'" otherwise (usage: "--target must be X,Y (two finite numbers)").
+[[nodiscard]] core::Result<std::vector<double>> parse_numbers(std::string_view text,
+                                                              std::size_t count,
+                                                              std::string_view usage);
+
+/// "x,y,z" → a point; fails like parse_numbers.
+[[nodiscard]] core::Result<math::Vec3> parse_point(std::string_view text, std::string_view usage);
+
+/// "WIDTHxHEIGHT" in whole pixels, each side in [min_side, max_side]. Fails with
+/// kInvalidArgument "<flag> must be WIDTHxHEIGHT in pixels (e.g. 1280x1024), not '<text>'".
+[[nodiscard]] core::Result<std::pair<int, int>> parse_resolution(std::string_view text,
+                                                                 std::string_view flag,
+                                                                 int min_side, int max_side);
+
+/// "A:B" → frames [A, B) of `count` (A left out: 0; B left out: count; the empty text: all).
+/// Fails with kInvalidArgument "<flag> must be A:B, frames A (included) to B (excluded) of the
+/// <count> in the motion, not '<text>'".
+[[nodiscard]] core::Result<std::pair<std::size_t, std::size_t>> parse_frame_range(
+    std::string_view text, std::size_t count, std::string_view flag);
+
+}  // namespace kinema::cli::detail

@@ -1,0 +1,24 @@
+#pragma once
+// Registration of the `kinema mocap …` commands (internal to the cli library): one function per
+// file, called by add_mocap_commands (mocap_commands.cpp).
+#include <functional>
+
+#include "rot_commands.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace kinema::cli::detail {
+
+/// `mocap calibrate points | planar | wand` (calibrate_commands.cpp).
+void add_calibrate_commands(CLI::App& mocap, const CommandContext& context,
+                            std::function<int()>& action);
+/// `mocap simulate` (simulate_command.cpp).
+void add_simulate_command(CLI::App& mocap, const CommandContext& context,
+                          std::function<int()>& action);
+/// `mocap detect` and `mocap reconstruct` (capture_commands.cpp).
+void add_capture_commands(CLI::App& mocap, const CommandContext& context,
+                          std::function<int()>& action);
+
+}  // namespace kinema::cli::detail
