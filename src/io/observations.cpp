@@ -180,8 +180,8 @@ core::Result<mocap::TakeObservations> read_blobs_json(const std::filesystem::pat
                                                       std::span<const mocap::Camera> rig) {
   KINEMA_GET(obs, read_observations_json(file));
   if (obs->labelled())
-    return core::invalid_argument(
-        "blobs are unlabelled observations (leave \"markers\" out)", {.file = file.string()});
+    return core::invalid_argument("blobs are unlabelled observations (leave \"markers\" out)",
+                                  {.file = file.string()});
   return mocap::to_rig_order(*obs, rig, {.file = file.string()});
 }
 

@@ -17,8 +17,8 @@
 /// ([u, v]) and is then 1. A camera absent from a frame saw nothing. Schema:
 /// docs/observations.schema.json.
 #include <filesystem>
-#include <span>
 #include <limits>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
