@@ -16,7 +16,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!out) __builtin_trap();
   const auto back = kinema::io::parse_take_manifest(*out);
   if (!back || back->frames != take->frames || back->cameras.size() != take->cameras.size() ||
-      back->lframe.size() != take->lframe.size() || back->wand_a != take->wand_a ||
+      back->lframe.size() != take->lframe.size() || back->wand_a_m != take->wand_a_m ||
       back->seed != take->seed)
     __builtin_trap();
   return 0;

@@ -172,7 +172,7 @@ std::string format_numbers(std::span<const double> values) {
 
 std::string format_rotation(const math::Quat& q_in, const RotationFormat& format, bool degrees) {
   const math::Quat q = math::canonical(q_in.normalized());
-  const double to_unit = degrees ? 180.0 / math::kPi : 1.0;
+  const double to_unit = degrees ? math::degrees(1.0) : 1.0;
   switch (format.kind) {
     case RotationKind::kQuat: {
       const std::array<double, 4> v{q.w(), q.x(), q.y(), q.z()};

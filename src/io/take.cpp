@@ -97,8 +97,8 @@ class TakeReader : public detail::JsonReader {
       return fail("/wand", "the wand needs both spacings \"a\" and \"b\"");
     KINEMA_GET(a, positive(wand["a"], "/wand/a"));
     KINEMA_GET(b, positive(wand["b"], "/wand/b"));
-    m.wand_a = *a;
-    m.wand_b = *b;
+    m.wand_a_m = *a;
+    m.wand_b_m = *b;
     const json& lframe = j["lframe"];
     if (!lframe.is_array() || lframe.size() < 3)
       return fail("/lframe",
@@ -131,8 +131,8 @@ core::Result<std::string> format_take_manifest(const TakeManifest& m) {
     return invalid("the frame rate must be positive");
   if (m.frames < 1 || m.first_frame < 0)
     return invalid("a take has at least one frame, from frame 0 or later");
-  if (!(m.wand_a > 0.0) || !(m.wand_b > 0.0) || !std::isfinite(m.wand_a) ||
-      !std::isfinite(m.wand_b))
+  if (!(m.wand_a_m > 0.0) || !(m.wand_b_m > 0.0) || !std::isfinite(m.wand_a_m) ||
+      !std::isfinite(m.wand_b_m))
     return invalid("the wand spacings must be positive");
   if (m.cameras.empty()) return invalid("a take has at least one camera");
   if (m.lframe.size() < 3) return invalid("an L-frame has at least 3 markers");
@@ -151,7 +151,7 @@ core::Result<std::string> format_take_manifest(const TakeManifest& m) {
   j["seed"] = m.seed;
   j["images"] = m.images;
   j["cameras"] = m.cameras;
-  j["wand"] = {{"a", m.wand_a}, {"b", m.wand_b}};
+  j["wand"] = {{"a", m.wand_a_m}, {"b", m.wand_b_m}};
   j["lframe"] = nlohmann::ordered_json::array();
   for (const auto& p : m.lframe) {
     if (!p.allFinite()) return invalid("an L-frame marker is not finite");

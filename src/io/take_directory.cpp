@@ -95,8 +95,8 @@ TakeManifest manifest_of(const TakeDirectory& take) {
                                              : capture.blobs.frame_count());
   m.cameras.clear();
   for (const mocap::Camera& c : capture.nominal_rig) m.cameras.push_back(c.name);
-  m.wand_a = capture.wand.a;
-  m.wand_b = capture.wand.b;
+  m.wand_a_m = capture.wand.a;
+  m.wand_b_m = capture.wand.b;
   m.lframe = capture.lframe.markers_in_world;
   m.images = capture.images != nullptr;
   return m;
@@ -129,7 +129,7 @@ core::Result<TakeDirectory> read_take(const fs::path& dir) {
   take.manifest = std::move(*manifest);
   mocap::CaptureTake& capture = take.capture;
   capture.frame_rate = take.manifest.frame_rate;
-  capture.wand = {.a = take.manifest.wand_a, .b = take.manifest.wand_b};
+  capture.wand = {.a = take.manifest.wand_a_m, .b = take.manifest.wand_b_m};
   KINEMA_GET(nominal, read_rig(paths.nominal_rig()));
   KINEMA_GET(wand, read_blobs_json(paths.wand(), nominal->cameras));
   capture.wand_observations = std::move(*wand);

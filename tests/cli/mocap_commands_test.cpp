@@ -146,7 +146,7 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
     c.height = 1024;
     c.intrinsics = {.fx = 1100.0 + 10.0 * i, .fy = 1100.0 + 10.0 * i, .cx = 639.5, .cy = 511.5};
     c.distortion = mocap::BrownConrady{.k1 = -0.05 * (i % 3), .k2 = 0.01};
-    const double a = 2.0 * M_PI * i / 6.0;
+    const double a = 2.0 * math::kPi * i / 6.0;
     c.cam_from_world = mocap::look_at(math::Vec3(4.0 * std::cos(a), 4.0 * std::sin(a), 2.0),
                                       math::Vec3(0, 0, 1), math::Vec3::UnitZ());
     rig.cameras.push_back(c);

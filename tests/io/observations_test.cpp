@@ -187,8 +187,8 @@ TEST(TakeManifest, RoundTripsAndRefusesBadFieldsAtTheirLine) {
   m.seed = 7;
   m.images = true;
   m.cameras = {"cam1", "cam2"};
-  m.wand_a = 0.12;
-  m.wand_b = 0.24;
+  m.wand_a_m = 0.12;
+  m.wand_b_m = 0.24;
   m.lframe = {math::Vec3(0, 0, 0), math::Vec3(0.3, 0, 0), math::Vec3(0, 0.4, 0)};
   auto text = format_take_manifest(m);
   ASSERT_TRUE(text);
@@ -222,7 +222,7 @@ TEST(TakeManifest, RoundTripsAndRefusesBadFieldsAtTheirLine) {
   auto empty = parse_take_manifest("[]", "take.json");
   ASSERT_FALSE(empty);
   EXPECT_NE(empty.error().message.find("an object"), std::string::npos);
-  m.wand_b = -1;
+  m.wand_b_m = -1;
   EXPECT_FALSE(format_take_manifest(m));
 }
 

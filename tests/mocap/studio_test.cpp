@@ -70,7 +70,7 @@ TEST(Studio, RingCamerasAimAtTheVolumeCentre) {
     EXPECT_NEAR(p.pixel.x(), 639.5, 8.0);
     EXPECT_NEAR(p.pixel.y(), 511.5, 8.0);
     EXPECT_NEAR(std::hypot(center_in_world(c).x(), center_in_world(c).y()), 4.5, 1e-9);
-    EXPECT_NEAR(c.intrinsics.fx, 640.0 / std::tan(M_PI / 6.0), 12.0);
+    EXPECT_NEAR(c.intrinsics.fx, 640.0 / std::tan(math::kPi / 6.0), 12.0);
   }
   EXPECT_EQ(names.size(), 8u);
   auto corners = rig_from_text("corners:4", {}, 3);

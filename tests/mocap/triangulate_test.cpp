@@ -115,7 +115,7 @@ TEST(Triangulate, NoiseStatisticsAndThePredictedCovariance) {
     int m = 0;
     for (const auto method : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt,
                               TriangulationMethod::kNonlinear}) {
-      const TriangulatedPoint t = triangulate(rig, obs, {.method = method, .pixel_sigma = 0.2});
+      const TriangulatedPoint t = triangulate(rig, obs, {.method = method, .pixel_sigma_px = 0.2});
       ASSERT_EQ(t.status, TriangulationStatus::kOk);
       squared[m++] += (t.point_in_world - x).squaredNorm();
       if (method == TriangulationMethod::kNonlinear) {
@@ -244,7 +244,7 @@ TEST(Triangulate, MethodsHaveNamesAndOptionsValidate) {
   refused({.max_reprojection_px = std::numeric_limits<double>::quiet_NaN()}, "max_reprojection_px");
   refused({.min_weight = -0.1}, "min_weight");
   refused({.ransac_trials = 0}, "ransac_trials");
-  refused({.pixel_sigma = 0.0}, "pixel_sigma");
+  refused({.pixel_sigma_px = 0.0}, "pixel_sigma_px");
 }
 
 }  // namespace

@@ -21,7 +21,7 @@ namespace {
 using math::Vec2;
 using math::Vec3;
 
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = math::radians(1.0);
 using test::film;
 using test::nominal;
 using test::studio;

@@ -43,8 +43,8 @@ struct TakeManifest {
   std::uint64_t seed = 1;
   bool images = false;  ///< images/<camera>/<frame>.png were rendered.
   std::vector<std::string> cameras{};
-  double wand_a = 0.0;  ///< Wand spacings |AB|, |BC| (metres).
-  double wand_b = 0.0;
+  double wand_a_m = 0.0;  ///< Wand spacings |AB|, |BC| (metres).
+  double wand_b_m = 0.0;
   std::vector<math::Vec3> lframe{};  ///< L-frame markers in the world (metres).
 };
 

@@ -251,7 +251,7 @@ Detection to_detection(const Moments& m, int width, int height, const DetectOpti
   const double l_min = std::max(0.0, mean - half_gap);
   d.roundness = l_max > 0.0 ? std::sqrt(l_min / l_max) : 1.0;  // one pixel: a point, round
   d.area_px = m.area;
-  d.radius_px = std::sqrt(static_cast<double>(m.area) / M_PI);
+  d.radius_px = std::sqrt(static_cast<double>(m.area) / math::kPi);
   d.peak = m.peak;
   d.merged = d.roundness < options.merged_roundness;
   d.touches_border = m.x_min == 0 || m.y_min == 0 || m.x_max == width - 1 || m.y_max == height - 1;

@@ -97,7 +97,7 @@ core::Result<void> CaptureSimulationOptions::validate() const {
 
 core::Result<SimulatedCapture> simulate_capture(const skeleton::Motion& motion,
                                                 const PlacedMarkerSet& markers,
-                                                const std::vector<Camera>& rig,
+                                                std::span<const Camera> rig,
                                                 const CaptureSimulationOptions& options) {
   KINEMA_TRY(options.validate());
   auto filmed = simulate_take(motion, markers, rig, options.film);
@@ -127,7 +127,7 @@ core::Result<SimulatedCapture> simulate_capture(const skeleton::Motion& motion,
   capture.lframe_observations.frame_rate = fps;
 
   GroundTruth& truth = out.truth;
-  truth.rig = rig;
+  truth.rig.assign(rig.begin(), rig.end());
   truth.markers = make_trajectories(take.marker_names, take.frame_count, fps);
   truth.markers.positions = take.markers_in_world;
   truth.joints = make_trajectories(take.joint_names, take.frame_count, fps);

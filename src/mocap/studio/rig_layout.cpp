@@ -103,7 +103,7 @@ core::Result<std::vector<Camera>> ring_rig(const RingLayout& layout, const Camer
   std::mt19937_64 rng(seed);
   std::vector<Camera> rig;
   for (int i = 0; i < layout.cameras; ++i) {
-    const double a = 2.0 * M_PI * i / layout.cameras;
+    const double a = 2.0 * math::kPi * i / layout.cameras;
     const math::Vec3 eye(layout.radius_m * std::cos(a), layout.radius_m * std::sin(a),
                          layout.height_m + (i % 2 == 1 ? layout.height_step_m : 0.0));
     rig.push_back(place(spec, i, eye, layout.target, rng));

@@ -50,7 +50,7 @@ struct Jitter {
 double mean_focal(const Camera& c) { return 0.5 * (c.intrinsics.fx + c.intrinsics.fy); }
 
 // Unlabelled observations of `cameras` (names in rig order), no frames yet.
-TakeObservations unlabelled_observations_of(const std::vector<Camera>& cameras) {
+TakeObservations unlabelled_observations_of(std::span<const Camera> cameras) {
   TakeObservations out;
   for (const Camera& c : cameras) out.cameras.push_back(c.name);
   return out;
@@ -152,8 +152,7 @@ core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion,
 }
 
 core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMarkerSet& markers,
-                                 const std::vector<Camera>& cameras,
-                                 const SimulateOptions& options) {
+                                 std::span<const Camera> cameras, const SimulateOptions& options) {
   if (motion.frame_count == 0)
     return make_error(ErrorCode::kInvalidArgument, "the motion has no frames to film");
   KINEMA_TRY(options.validate());
@@ -165,7 +164,7 @@ core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMar
   const std::size_t joints = sk.joint_count();
   const std::size_t m_count = markers.markers.size();
   Take take;
-  take.cameras = cameras;
+  take.cameras.assign(cameras.begin(), cameras.end());
   take.frame_time = motion.frame_time;
   take.frame_count = motion.frame_count;
   take.marker_diameter_m = markers.diameter_m;
@@ -312,7 +311,7 @@ TakeObservations visible_projections(const Take& take) {
   return out;
 }
 
-WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const Vec3& centre,
+WandTake film_wand(std::span<const Camera> cameras, double a, double b, const Vec3& centre,
                    const Vec3& half_extent, int frames, double noise_px, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> phase(0.0, 2.0 * math::kPi);
@@ -355,8 +354,8 @@ WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const
   return take;
 }
 
-TakeObservations film_static(const std::vector<Camera>& cameras,
-                             const std::vector<Vec3>& markers_in_world, int frames, double noise_px,
+TakeObservations film_static(std::span<const Camera> cameras,
+                             std::span<const Vec3> markers_in_world, int frames, double noise_px,
                              std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, std::max(0.0, noise_px));

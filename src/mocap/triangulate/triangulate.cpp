@@ -137,7 +137,7 @@ Fit fit_with(std::span<const Camera> rig, std::span<const Observation> obs,
     rays.push_back(unproject(rig[static_cast<std::size_t>(o.camera)], o.pixel));
     weights.push_back(o.weight);
   }
-  if (all_parallel(rays, options.parallel_angle)) return {};
+  if (all_parallel(rays, options.parallel_angle_rad)) return {};
   if (options.method == TriangulationMethod::kMidpoint) return fit_midpoint(rays, weights);
   Fit fit = fit_dlt(rig, obs, use);
   if (!fit.ok) fit = fit_midpoint(rays, weights);
@@ -191,10 +191,10 @@ core::Result<void> TriangulationOptions::validate() const {
   if (!(min_weight >= 0.0) || !std::isfinite(min_weight))
     return core::invalid_argument("min_weight must be a finite number ≥ 0");
   if (ransac_trials < 1) return core::invalid_argument("ransac_trials must be at least 1");
-  if (!(parallel_angle >= 0.0) || !std::isfinite(parallel_angle))
-    return core::invalid_argument("parallel_angle must be a finite angle ≥ 0");
-  if (!(pixel_sigma > 0.0) || !std::isfinite(pixel_sigma))
-    return core::invalid_argument("pixel_sigma must be a positive number of pixels");
+  if (!(parallel_angle_rad >= 0.0) || !std::isfinite(parallel_angle_rad))
+    return core::invalid_argument("parallel_angle_rad must be a finite angle ≥ 0");
+  if (!(pixel_sigma_px > 0.0) || !std::isfinite(pixel_sigma_px))
+    return core::invalid_argument("pixel_sigma_px must be a positive number of pixels");
   return core::ok();
 }
 
@@ -253,9 +253,9 @@ TriangulatedPoint triangulate(std::span<const Camera> rig,
         continue;
       }
       const int pair[2] = {i, j};
-      const Fit fit =
-          fit_with(rig, observations, pair,
-                   {.method = TriangulationMethod::kDlt, .parallel_angle = options.parallel_angle});
+      const Fit fit = fit_with(
+          rig, observations, pair,
+          {.method = TriangulationMethod::kDlt, .parallel_angle_rad = options.parallel_angle_rad});
       if (!fit.ok) continue;
       std::vector<int> inliers;
       for (const int k : use) {
@@ -314,7 +314,8 @@ TriangulatedPoint triangulate(std::span<const Camera> rig,
   }
   const Eigen::LDLT<math::Mat3> ldlt(h);
   if (ldlt.info() == Eigen::Success) {
-    out.covariance = options.pixel_sigma * options.pixel_sigma * ldlt.solve(math::Mat3::Identity());
+    out.covariance =
+        options.pixel_sigma_px * options.pixel_sigma_px * ldlt.solve(math::Mat3::Identity());
   }
   out.status = TriangulationStatus::kOk;
   return out;

@@ -63,8 +63,11 @@ struct Reconstruction {
   std::vector<int> ghosts_rejected{};  ///< Per frame: candidates with too few rays.
   double match_seconds = 0.0;          ///< Wall time of matching and triangulation.
 
+  /// The calibrated rig (world frame: the L-frame's, or the first camera's).
   [[nodiscard]] const std::vector<Camera>& rig() const noexcept { return calibration.cameras; }
+  /// Frames reconstructed.
   [[nodiscard]] std::size_t frame_count() const noexcept { return points.size(); }
+  /// Points over all frames.
   [[nodiscard]] std::size_t point_count() const noexcept;
 };
 

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "kinema/core/result.hpp"
@@ -55,7 +56,7 @@ struct SimulatedCapture {
 /// records the calibration takes with the same cameras. Fails with kInvalidArgument for bad
 /// options, an invalid camera or a motion without frames (simulate_take's refusals).
 [[nodiscard]] core::Result<SimulatedCapture> simulate_capture(
-    const skeleton::Motion& motion, const PlacedMarkerSet& markers, const std::vector<Camera>& rig,
+    const skeleton::Motion& motion, const PlacedMarkerSet& markers, std::span<const Camera> rig,
     const CaptureSimulationOptions& options = {});
 
 /// The cameras' frames of the take, rendered on request (mocap::render_take_frame with each

@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -111,7 +112,7 @@ struct Take {
 /// negative or not finite. Cost: O(frames × (joints + cameras × markers × capsules)).
 [[nodiscard]] core::Result<Take> simulate_take(const skeleton::Motion& motion,
                                                const PlacedMarkerSet& markers,
-                                               const std::vector<Camera>& cameras,
+                                               std::span<const Camera> cameras,
                                                const SimulateOptions& options = {});
 
 /// What one camera's sensor sees in frame `frame` of `take`: the visible markers as discs,
@@ -158,16 +159,16 @@ struct WandTake {
 /// A wand with spacings a, b (metres) waved through the box centre ± half_extent in `frames`
 /// frames along a smooth path (incommensurate sinusoids), turning as it goes. `seed` picks the
 /// path and the noise.
-[[nodiscard]] WandTake film_wand(const std::vector<Camera>& cameras, double a, double b,
+[[nodiscard]] WandTake film_wand(std::span<const Camera> cameras, double a, double b,
                                  const math::Vec3& centre, const math::Vec3& half_extent,
                                  int frames, double noise_px, std::uint64_t seed);
 
 /// Static markers (an L-frame on the floor) filmed for `frames` frames: per frame and camera, the
 /// blobs of the markers in view (unlabelled observations, frame rate 0), with fresh centroid noise
 /// each frame.
-[[nodiscard]] TakeObservations film_static(const std::vector<Camera>& cameras,
-                                           const std::vector<math::Vec3>& markers_in_world,
-                                           int frames, double noise_px, std::uint64_t seed);
+[[nodiscard]] TakeObservations film_static(std::span<const Camera> cameras,
+                                           std::span<const math::Vec3> markers_in_world, int frames,
+                                           double noise_px, std::uint64_t seed);
 
 /// The default L-frame: four markers on the floor at (0, 0), (0.3, 0), (0.6, 0) and (0, 0.4)
 /// metres, their centres at z = 0 (the world origin is the corner marker's centre).

@@ -66,14 +66,14 @@ struct TriangulationOptions {
   int ransac_trials = 64;
   std::uint64_t seed = 1;
   /// Rays closer than this angle (radians) count as parallel.
-  double parallel_angle = 1e-6;
+  double parallel_angle_rad = 1e-6;
   /// 1-σ pixel noise for the covariance.
-  double pixel_sigma = 1.0;
+  double pixel_sigma_px = 1.0;
 
   /// Fails with kInvalidArgument, naming the field, when min_cameras < 2, max_reprojection_px is
   /// not positive (infinity is allowed: no rejection), min_weight is negative or not finite,
-  /// ransac_trials < 1, parallel_angle is negative or not finite, or pixel_sigma is not positive
-  /// and finite.
+  /// ransac_trials < 1, parallel_angle_rad is negative or not finite, or pixel_sigma_px is not
+  /// positive and finite.
   [[nodiscard]] core::Result<void> validate() const;
 };
 
@@ -83,7 +83,7 @@ struct TriangulatedPoint {
   std::vector<int> used;                ///< Indices into the observations that were kept.
   std::vector<double> reprojection_px;  ///< Per kept observation, pixels.
   double mean_reprojection_px = 0.0;
-  /// Covariance of the point (m²): pixel_sigma² (JᵀWJ)⁻¹ of the reprojection model at the
+  /// Covariance of the point (m²): pixel_sigma_px² (JᵀWJ)⁻¹ of the reprojection model at the
   /// solution; zero when not kOk.
   math::Mat3 covariance = math::Mat3::Zero();
   [[nodiscard]] int cameras_used() const noexcept { return static_cast<int>(used.size()); }
