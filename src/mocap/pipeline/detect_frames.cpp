@@ -85,10 +85,10 @@ core::Result<BackgroundMode> parse_background_mode(std::string_view name) {
 }
 
 core::Result<void> FrameDetectionOptions::validate() const {
-  KINEMA_TRY(detect.validate());
-  if (detect.threshold > 254)
+  if (detect.threshold < 1 || detect.threshold > 254)
     return core::invalid_argument(fmt::format(
         "threshold must be 1 … 254 grey levels (8-bit frames), not {}", detect.threshold));
+  KINEMA_TRY(detect.validate());
   if (median_frames < 1) return core::invalid_argument("median_frames must be at least 1");
   if (!(running_rate > 0.0 && running_rate <= 1.0))
     return core::invalid_argument("running_rate must be in (0, 1]");

@@ -38,8 +38,8 @@ struct FrameDetectionOptions {
   int running_warmup_frames = 8;  ///< At least one frame is always learnt first.
   int threads = 0;                ///< 0: the hardware's count.
 
-  /// Fails with kInvalidArgument, naming the field, when `detect` does not validate, its threshold
-  /// is above 254 (8-bit frames), median_frames < 1, running_rate is outside (0, 1],
+  /// Fails with kInvalidArgument, naming the field, when the threshold is outside 1 … 254 (8-bit
+  /// frames), `detect` does not validate, median_frames < 1, running_rate is outside (0, 1],
   /// running_warmup_frames < 0 or threads < 0.
   [[nodiscard]] core::Result<void> validate() const;
 };
