@@ -48,13 +48,15 @@ endif()
 
 # Optical capture (mocap/…): the camera model first.
 kinema_add_module(NAME mocap_camera
-  SOURCES mocap/camera/camera.cpp
+  SOURCES mocap/camera/camera.cpp mocap/camera/observation.cpp mocap/camera/rig.cpp
+          mocap/camera/marker_trajectories.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 
 kinema_add_module(NAME mocap_triangulate
   SOURCES mocap/triangulate/triangulate.cpp mocap/triangulate/correspondence.cpp
-  DEPENDS mocap_camera)
+  DEPENDS mocap_camera
+  PRIVATE_DEPENDS fmt::fmt)
 
 find_package(Ceres 2.1 REQUIRED)
 kinema_add_module(NAME mocap_calibrate
@@ -64,13 +66,21 @@ kinema_add_module(NAME mocap_calibrate
 
 kinema_add_module(NAME mocap_detect
   SOURCES mocap/detect/background.cpp mocap/detect/detect.cpp
-  DEPENDS math
+  DEPENDS mocap_camera
   PRIVATE_DEPENDS fmt::fmt Threads::Threads)
 
 kinema_add_module(NAME mocap_studio
   SOURCES mocap/studio/render.cpp mocap/studio/rig_layout.cpp mocap/studio/marker_set.cpp mocap/studio/simulate.cpp
   DEPENDS skeleton mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
+
+# The capture pipeline as a library: detection over frame sources, reconstruction, evaluation,
+# take triangulation and the simulated capture session (track and fit join it later).
+kinema_add_module(NAME mocap_pipeline
+  SOURCES mocap/pipeline/detect_frames.cpp mocap/pipeline/reconstruct.cpp mocap/pipeline/evaluate.cpp
+          mocap/pipeline/triangulate_take.cpp mocap/pipeline/simulate_capture.cpp
+  DEPENDS mocap_camera mocap_triangulate mocap_calibrate mocap_detect mocap_studio
+  PRIVATE_DEPENDS fmt::fmt Threads::Threads)
 
 # File formats (io sees data types only).
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -82,8 +92,8 @@ find_package(yaml-cpp 0.7 REQUIRED)
 find_package(PNG REQUIRED)
 kinema_add_module(NAME io
   SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh_read.cpp io/bvh_write.cpp io/gltf.cpp io/urdf.cpp io/trc.cpp
-          io/rig.cpp io/observations.cpp io/calibration_input.cpp io/image.cpp io/take.cpp io/marker_set_json.cpp
-  DEPENDS curve path skeleton mocap_camera mocap_studio
+          io/rig.cpp io/rig_json.cpp io/rig_toml.cpp io/rig_yaml.cpp io/rig_text.cpp io/observations.cpp io/calibration_input.cpp io/image.cpp io/take.cpp io/take_files.cpp io/take_directory.cpp io/frame_sources.cpp io/marker_set_json.cpp
+  DEPENDS curve path skeleton mocap_camera mocap_studio mocap_pipeline
   PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2
                   toml11::toml11 yaml-cpp PNG::PNG)
 
@@ -91,11 +101,13 @@ kinema_add_module(NAME io
 add_library(kinema_kinema INTERFACE)
 add_library(kinema::kinema ALIAS kinema_kinema)
 set_target_properties(kinema_kinema PROPERTIES EXPORT_NAME kinema)
-target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::mocap_triangulate kinema::mocap_calibrate kinema::mocap_detect kinema::mocap_studio kinema::io)
+target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::mocap_triangulate kinema::mocap_calibrate kinema::mocap_detect kinema::mocap_studio kinema::mocap_pipeline kinema::io)
 
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)
 kinema_add_module(NAME cli
-  SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/ik_commands.cpp cli/mocap_commands.cpp cli/studio_commands.cpp cli/studio_pipeline.cpp cli/demo_command.cpp
-  DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio io
+  SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/ik_commands.cpp cli/command_support.cpp cli/mocap_commands.cpp cli/calibrate_commands.cpp
+          cli/simulate_command.cpp cli/capture_commands.cpp cli/demo_command.cpp
+  DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio
+          mocap_pipeline io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)

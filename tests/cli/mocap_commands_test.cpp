@@ -61,8 +61,8 @@ TEST(MocapTriangulate, Pose2SimDemoAgreesWithPose2SimAndReprojectsNoWorse) {
   ASSERT_TRUE(ours) << ours.error().to_string();
   const auto theirs = io::read_trc(trial / "pose-3d/S00_P00_T01_BalancingTrial_0-100.trc");
   ASSERT_TRUE(theirs) << theirs.error().to_string();
-  ASSERT_EQ(ours->markers, theirs->markers);
-  ASSERT_EQ(ours->frame_count(), theirs->frame_count());
+  ASSERT_EQ(ours->trajectories.markers, theirs->trajectories.markers);
+  ASSERT_EQ(ours->trajectories.frame_count(), theirs->trajectories.frame_count());
 
   // Mean 3-D distance per marker where both reconstructed the point (Pose2Sim fills its gaps by
   // cubic interpolation; kinema leaves them empty).
@@ -70,22 +70,22 @@ TEST(MocapTriangulate, Pose2SimDemoAgreesWithPose2SimAndReprojectsNoWorse) {
   double all = 0.0;
   std::size_t all_count = 0;
   std::string report;
-  for (std::size_t m = 0; m < ours->markers.size(); ++m) {
+  for (std::size_t m = 0; m < ours->trajectories.markers.size(); ++m) {
     double sum = 0.0;
     std::size_t n = 0;
-    for (std::size_t f = 0; f < ours->frame_count(); ++f) {
-      const math::Vec3& a = ours->at(f, m);
-      const math::Vec3& b = theirs->at(f, m);
+    for (std::size_t f = 0; f < ours->trajectories.frame_count(); ++f) {
+      const math::Vec3& a = ours->trajectories.at(f, m);
+      const math::Vec3& b = theirs->trajectories.at(f, m);
       if (!a.allFinite() || !b.allFinite()) continue;
       sum += (a - b).norm();
       ++n;
     }
-    ASSERT_GT(n, 80U) << ours->markers[m];
+    ASSERT_GT(n, 80U) << ours->trajectories.markers[m];
     const double mean = sum / static_cast<double>(n);
     worst_marker = std::max(worst_marker, mean);
     all += sum;
     all_count += n;
-    report += fmt::format(" {} {:.1f}", ours->markers[m], mean * 1000.0);
+    report += fmt::format(" {} {:.1f}", ours->trajectories.markers[m], mean * 1000.0);
   }
   std::cout << "[ kinema ] mean 3-D distance to Pose2Sim per marker (mm):" << report << "\n";
   std::cout << "[ kinema ] over all markers: " << all / static_cast<double>(all_count) * 1000.0
@@ -109,18 +109,19 @@ TEST(MocapTriangulate, Pose2SimDemoAgreesWithPose2SimAndReprojectsNoWorse) {
   double ours_error = 0.0;
   double theirs_error = 0.0;
   std::size_t count = 0;
-  for (std::size_t f = 0; f < ours->frame_count(); ++f) {
-    for (std::size_t m = 0; m < ours->markers.size(); ++m) {
-      if (!ours->at(f, m).allFinite() || !theirs->at(f, m).allFinite()) continue;
-      const math::Vec3 a = world_from_y_up(ours->at(f, m));
-      const math::Vec3 b = world_from_y_up(theirs->at(f, m));
-      for (std::size_t c = 0; c < obs->cameras.size(); ++c) {
-        const io::Point2d& p = obs->frames[f][c][m];
-        if (!p.present() || p.confidence < 0.3) continue;
-        const double ea = (mocap::project(rig->cameras[c], a).pixel - p.pixel).norm();
+  for (std::size_t f = 0; f < ours->trajectories.frame_count(); ++f) {
+    for (std::size_t m = 0; m < ours->trajectories.markers.size(); ++m) {
+      if (!ours->trajectories.at(f, m).allFinite() || !theirs->trajectories.at(f, m).allFinite())
+        continue;
+      const math::Vec3 a = world_from_y_up(ours->trajectories.at(f, m));
+      const math::Vec3 b = world_from_y_up(theirs->trajectories.at(f, m));
+      for (const mocap::Observation& p : obs->frames[f]) {
+        if (p.marker != static_cast<int>(m) || p.weight < 0.3) continue;
+        const auto& camera = rig->cameras[static_cast<std::size_t>(p.camera)];
+        const double ea = (mocap::project(camera, a).pixel - p.pixel).norm();
         if (ea > 15.0) continue;
         ours_error += ea;
-        theirs_error += (mocap::project(rig->cameras[c], b).pixel - p.pixel).norm();
+        theirs_error += (mocap::project(camera, b).pixel - p.pixel).norm();
         ++count;
       }
     }
@@ -137,7 +138,7 @@ TEST(MocapTriangulate, Pose2SimDemoAgreesWithPose2SimAndReprojectsNoWorse) {
 
 TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
   const auto dir = scratch_dir("kinema_mocap_synthetic");
-  io::Rig rig;
+  mocap::Rig rig;
   for (int i = 0; i < 6; ++i) {
     mocap::Camera c;
     c.name = fmt::format("c{}", i);
@@ -145,13 +146,13 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
     c.height = 1024;
     c.intrinsics = {.fx = 1100.0 + 10.0 * i, .fy = 1100.0 + 10.0 * i, .cx = 639.5, .cy = 511.5};
     c.distortion = mocap::BrownConrady{.k1 = -0.05 * (i % 3), .k2 = 0.01};
-    const double a = 2.0 * M_PI * i / 6.0;
+    const double a = 2.0 * math::kPi * i / 6.0;
     c.cam_from_world = mocap::look_at(math::Vec3(4.0 * std::cos(a), 4.0 * std::sin(a), 2.0),
                                       math::Vec3(0, 0, 1), math::Vec3::UnitZ());
     rig.cameras.push_back(c);
   }
   ASSERT_TRUE(io::write_rig(dir / "rig.json", rig));
-  io::Observations2d obs;
+  mocap::TakeObservations obs;
   obs.frame_rate = 100.0;
   for (const auto& c : rig.cameras) obs.cameras.push_back(c.name);
   obs.markers = {"A", "B", "C"};
@@ -159,13 +160,16 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
   std::uniform_real_distribution<double> u(-0.5, 0.5);
   std::vector<math::Vec3> truth;
   for (int f = 0; f < 20; ++f) {
-    std::vector<std::vector<io::Point2d>> frame(rig.cameras.size(), std::vector<io::Point2d>(3));
+    mocap::ObservationFrame frame;
     for (int m = 0; m < 3; ++m) {
       const math::Vec3 x(u(rng), u(rng), 1.0 + u(rng));
       truth.push_back(x);
       for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
         if ((f + m + static_cast<int>(c)) % 4 == 0) continue;  // occluded in some views
-        frame[c][static_cast<std::size_t>(m)] = {mocap::project(rig.cameras[c], x).pixel, 0.9};
+        frame.push_back({.camera = static_cast<int>(c),
+                         .pixel = mocap::project(rig.cameras[c], x).pixel,
+                         .weight = 0.9,
+                         .marker = m});
       }
     }
     obs.frames.push_back(std::move(frame));
@@ -182,10 +186,10 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
     EXPECT_LT(summary["mean_reprojection_px"].get<double>(), 1e-6) << method;
     const auto trc = io::read_trc(dir / "out.trc");
     ASSERT_TRUE(trc);
-    EXPECT_EQ(trc->data_rate, 100.0);
+    EXPECT_EQ(trc->trajectories.frame_rate, 100.0);
     double worst = 0.0;
     for (std::size_t i = 0; i < truth.size(); ++i)
-      worst = std::max(worst, (trc->positions[i] - truth[i]).norm());
+      worst = std::max(worst, (trc->trajectories.positions[i] - truth[i]).norm());
     EXPECT_LT(worst, 1.5e-6) << method;  // the TRC's 6 decimals (µm)
   }
   std::filesystem::remove_all(dir);
@@ -193,7 +197,7 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
 
 TEST(MocapTriangulate, BadInputIsOneLineAndExitTwo) {
   const auto dir = scratch_dir("kinema_mocap_bad");
-  io::Rig rig;
+  mocap::Rig rig;
   mocap::Camera c;
   c.name = "a";
   c.width = 10;
@@ -317,18 +321,13 @@ TEST(MocapCalibrate, PointsRecoversASyntheticCameraAndRefusesBadInput) {
   std::filesystem::remove_all(dir);
 }
 
-// Blob frames → kinema's unlabelled observation JSON.
-io::Observations2d unlabelled(const std::vector<mocap::Camera>& rig,
-                              const std::vector<mocap::BlobFrame>& frames) {
-  io::Observations2d obs;
+// Blob frames of `rig` → unlabelled observations at 100 Hz, for kinema's observation JSON.
+mocap::TakeObservations unlabelled(const std::vector<mocap::Camera>& rig,
+                                   const std::vector<mocap::ObservationFrame>& frames) {
+  mocap::TakeObservations obs;
   obs.frame_rate = 100.0;
   for (const auto& c : rig) obs.cameras.push_back(c.name);
-  for (const auto& frame : frames) {
-    std::vector<std::vector<io::Point2d>> f(rig.size());
-    for (std::size_t c = 0; c < rig.size(); ++c)
-      for (const auto& p : frame[c]) f[c].push_back({p, 1.0});
-    obs.frames.push_back(std::move(f));
-  }
+  obs.frames = frames;
   return obs;
 }
 
@@ -337,7 +336,7 @@ TEST(MocapCalibrate, WandCalibratesASyntheticStudioAndSetsTheLFramesWorld) {
   const mocap::Wand wand{.a = 0.12, .b = 0.24};
   const test::Take take = test::film(truth, wand, 400, 0.1, 17);
   const auto dir = scratch_dir("kinema_mocap_wand");
-  io::Rig start;
+  mocap::Rig start;
   start.cameras = test::nominal(truth);
   ASSERT_TRUE(io::write_rig(dir / "cameras.json", start));
   ASSERT_TRUE(io::write_observations_json(dir / "wand.json", unlabelled(truth, take.frames)));
@@ -362,14 +361,15 @@ TEST(MocapCalibrate, WandCalibratesASyntheticStudioAndSetsTheLFramesWorld) {
         << c;
 
   // The calibrated rig triangulates an unlabelled take of 12 markers.
-  std::vector<mocap::BlobFrame> frames;
+  std::vector<mocap::ObservationFrame> frames;
   for (int f = 0; f < 5; ++f) {
-    mocap::BlobFrame frame(truth.size());
-    for (int m = 0; m < 12; ++m) {
-      const math::Vec3 x(-0.6 + 0.1 * m, 0.3 * std::sin(m + f), 0.5 + 0.08 * m);
-      for (std::size_t c = 0; c < truth.size(); ++c)
-        frame[c].push_back(mocap::project(truth[c], x).pixel);
-    }
+    mocap::ObservationFrame frame;
+    for (std::size_t c = 0; c < truth.size(); ++c)
+      for (int m = 0; m < 12; ++m) {
+        const math::Vec3 x(-0.6 + 0.1 * m, 0.3 * std::sin(m + f), 0.5 + 0.08 * m);
+        frame.push_back(
+            {.camera = static_cast<int>(c), .pixel = mocap::project(truth[c], x).pixel});
+      }
     frames.push_back(std::move(frame));
   }
   ASSERT_TRUE(io::write_observations_json(dir / "markers.json", unlabelled(truth, frames)));
@@ -384,8 +384,8 @@ TEST(MocapCalibrate, WandCalibratesASyntheticStudioAndSetsTheLFramesWorld) {
   EXPECT_EQ(tri["unmatched_blobs"], 0);
   const auto trc = io::read_trc(dir / "markers.trc");
   ASSERT_TRUE(trc);
-  EXPECT_EQ(trc->markers.front(), "U1");
-  EXPECT_NEAR(trc->at(0, 0).x(), -0.6, 0.01);  // sorted by x
+  EXPECT_EQ(trc->trajectories.markers.front(), "U1");
+  EXPECT_NEAR(trc->trajectories.at(0, 0).x(), -0.6, 0.01);  // sorted by x
   // A bad wand: one line, exit 2.
   const auto bad = run_cli({"mocap", "calibrate", "wand", "--observations", dir.string(),
                             "--wand-lengths", "0.2", "-o", (dir / "x.json").string()});

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include "kinema/math/random_rotation.hpp"
@@ -70,12 +72,12 @@ TEST(Triangulate, TheLecturesMidpointOfTwoSkewRays) {
   const RayPair p = closest_points(a, b);
   EXPECT_FALSE(p.parallel);
   EXPECT_LT((p.midpoint - Vec3(0, 0, 0.5)).norm(), 1e-15);
-  EXPECT_NEAR(p.gap, 1.0, 1e-15);
+  EXPECT_NEAR(p.gap_m, 1.0, 1e-15);
   EXPECT_NEAR(p.s, 3.0, 1e-15);
   EXPECT_NEAR(p.t, 2.0, 1e-15);
   const RayPair parallel = closest_points(a, Ray{Vec3(0, 1, 0), Vec3::UnitX(), true});
   EXPECT_TRUE(parallel.parallel);
-  EXPECT_NEAR(parallel.gap, 1.0, 1e-15);
+  EXPECT_NEAR(parallel.gap_m, 1.0, 1e-15);
 }
 
 TEST(Triangulate, EveryMethodRecoversPointsExactlyWithoutNoise) {
@@ -113,7 +115,7 @@ TEST(Triangulate, NoiseStatisticsAndThePredictedCovariance) {
     int m = 0;
     for (const auto method : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt,
                               TriangulationMethod::kNonlinear}) {
-      const TriangulatedPoint t = triangulate(rig, obs, {.method = method, .pixel_sigma = 0.2});
+      const TriangulatedPoint t = triangulate(rig, obs, {.method = method, .pixel_sigma_px = 0.2});
       ASSERT_EQ(t.status, TriangulationStatus::kOk);
       squared[m++] += (t.point_in_world - x).squaredNorm();
       if (method == TriangulationMethod::kNonlinear) {
@@ -217,6 +219,32 @@ TEST(Triangulate, LinearBatchPathIsExactAndAsAccurateAsTheRefinement) {
   const std::vector<Eigen::Matrix<double, 3, 4>> same = {P[0], P[0]};
   const std::vector<Vec2> twice = {Vec2(600, 500), Vec2(600, 500)};
   EXPECT_FALSE(triangulate_linear(same, twice).ok);
+}
+
+TEST(Triangulate, MethodsHaveNamesAndOptionsValidate) {
+  for (const TriangulationMethod m : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt,
+                                      TriangulationMethod::kNonlinear}) {
+    const auto back = parse_triangulation_method(to_string(m));
+    ASSERT_TRUE(back) << to_string(m);
+    EXPECT_EQ(*back, m);
+  }
+  EXPECT_EQ(to_string(TriangulationMethod::kDlt), "dlt");
+  const auto best = parse_triangulation_method("best");
+  ASSERT_FALSE(best);
+  EXPECT_NE(best.error().message.find("midpoint, dlt or nonlinear"), std::string::npos);
+  EXPECT_TRUE(TriangulationOptions{}.validate());
+  EXPECT_TRUE(TriangulationOptions{.max_reprojection_px = 15.0}.validate());
+  const auto refused = [](const TriangulationOptions& o, const char* field) {
+    const auto r = o.validate();
+    ASSERT_FALSE(r) << field;
+    EXPECT_NE(r.error().message.find(field), std::string::npos) << r.error().message;
+  };
+  refused({.min_cameras = 1}, "min_cameras");
+  refused({.max_reprojection_px = 0.0}, "max_reprojection_px");
+  refused({.max_reprojection_px = std::numeric_limits<double>::quiet_NaN()}, "max_reprojection_px");
+  refused({.min_weight = -0.1}, "min_weight");
+  refused({.ransac_trials = 0}, "ransac_trials");
+  refused({.pixel_sigma_px = 0.0}, "pixel_sigma_px");
 }
 
 }  // namespace

@@ -21,7 +21,7 @@ namespace {
 using math::Vec2;
 using math::Vec3;
 
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = math::radians(1.0);
 using test::film;
 using test::nominal;
 using test::studio;
@@ -54,11 +54,11 @@ TEST(Wand, CalibratesEightCamerasWithinAMillimetreAndTheWandWithinATenth) {
   const auto cal = calibrate_wand(nominal(truth), take.frames, wand, {}, take.layout, take.lframe);
   ASSERT_TRUE(cal) << cal.error().to_string();
   EXPECT_TRUE(cal->lframe_applied);
-  EXPECT_LT(cal->lframe_rms, 1e-3);
+  EXPECT_LT(cal->lframe_rms_m, 1e-3);
   EXPECT_GT(cal->frames_used, 400);
   EXPECT_NEAR(cal->rms_px, 0.2 * std::sqrt(2.0), 0.05);
-  EXPECT_LT(std::abs(cal->wand_length_mean_error), 1e-4);
-  EXPECT_LT(cal->wand_length_rms_error, 1e-3);
+  EXPECT_LT(std::abs(cal->wand_length_mean_error_m), 1e-4);
+  EXPECT_LT(cal->wand_length_rms_error_m, 1e-3);
   ASSERT_EQ(cal->cameras.size(), 8U);
   // The calibration itself, free of the gauge: the rig rigidly aligned onto the truth by its
   // camera centres (Kabsch; the wand fixed the scale); then the L-frame's world frame as it is,
@@ -110,8 +110,8 @@ TEST(Wand, CalibratesEightCamerasWithinAMillimetreAndTheWandWithinATenth) {
             << " mm, worst angle " << worst_angle / kDeg
             << " deg (rig aligned on the truth); in the L-frame's world "
             << worst_world_position * 1000.0 << " mm, " << worst_world_angle / kDeg
-            << " deg; wand length error " << cal->wand_length_mean_error * 1000.0
-            << " mm (RMS per frame " << cal->wand_length_rms_error * 1000.0 << " mm), RMS "
+            << " deg; wand length error " << cal->wand_length_mean_error_m * 1000.0
+            << " mm (RMS per frame " << cal->wand_length_rms_error_m * 1000.0 << " mm), RMS "
             << cal->rms_px << " px\n";
   EXPECT_LT(worst_position, 1e-3);
   EXPECT_LT(worst_angle, 0.05 * kDeg);
@@ -144,18 +144,18 @@ TEST(Wand, RefusesTakesThatCannotCalibrate) {
             core::ErrorCode::kInvalidArgument);  // symmetric wand
   const std::vector<Camera> start = nominal(truth);
   EXPECT_FALSE(calibrate_wand(std::span(start).first(1), take.frames, wand));
-  const std::vector<BlobFrame> empty(50, BlobFrame(3));
+  const std::vector<ObservationFrame> empty(50);
   const auto none = calibrate_wand(nominal(truth), empty, wand);
   ASSERT_FALSE(none);
   EXPECT_EQ(none.error().code, core::ErrorCode::kNumerical);
   // A camera that never sees the wand with the others.
   auto frames = take.frames;
-  for (auto& f : frames) f[2].clear();
+  for (auto& f : frames) std::erase_if(f, [](const Observation& o) { return o.camera == 2; });
   const auto lonely = calibrate_wand(nominal(truth), frames, wand);
   ASSERT_FALSE(lonely);
   EXPECT_NE(lonely.error().message.find("cam3"), std::string::npos) << lonely.error().message;
   // An L-frame nobody saw.
-  const std::vector<BlobFrame> unseen(3, BlobFrame(3));
+  const std::vector<ObservationFrame> unseen(3);
   const auto no_lframe = calibrate_wand(nominal(truth), take.frames, wand, {}, take.layout, unseen);
   ASSERT_FALSE(no_lframe);
   EXPECT_NE(no_lframe.error().message.find("L-frame"), std::string::npos);

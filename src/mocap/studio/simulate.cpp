@@ -9,6 +9,7 @@
 
 #include "segment.hpp"
 
+#include "kinema/core/assert.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 
 namespace kinema::mocap {
@@ -26,7 +27,7 @@ struct Jitter {
   double amplitude = 0.0;
   Jitter(std::size_t markers, double rms, std::mt19937_64& rng)
       : frequency(markers), phase(markers) {
-    std::uniform_real_distribution<double> f(0.5, 3.0), p(0.0, 2.0 * M_PI);
+    std::uniform_real_distribution<double> f(0.5, 3.0), p(0.0, 2.0 * math::kPi);
     for (std::size_t m = 0; m < markers; ++m)
       for (int k = 0; k < 9; ++k) {
         frequency[m][k] = f(rng);
@@ -40,7 +41,7 @@ struct Jitter {
     for (int axis = 0; axis < 3; ++axis)
       for (int k = 0; k < 3; ++k) {
         const int i = 3 * axis + k;
-        d[axis] += amplitude * std::sin(2.0 * M_PI * frequency[m][i] * t + phase[m][i]);
+        d[axis] += amplitude * std::sin(2.0 * math::kPi * frequency[m][i] * t + phase[m][i]);
       }
     return d;
   }
@@ -48,16 +49,51 @@ struct Jitter {
 
 double mean_focal(const Camera& c) { return 0.5 * (c.intrinsics.fx + c.intrinsics.fy); }
 
+// Unlabelled observations of `cameras` (names in rig order), no frames yet.
+TakeObservations unlabelled_observations_of(std::span<const Camera> cameras) {
+  TakeObservations out;
+  for (const Camera& c : cameras) out.cameras.push_back(c.name);
+  return out;
+}
+
 }  // namespace
+
+core::Result<skeleton::Motion> select_frames(const skeleton::Motion& motion, std::size_t first,
+                                             std::size_t end) {
+  if (!(first < end && end <= motion.frame_count))
+    return make_error(ErrorCode::kInvalidArgument,
+                      fmt::format("frames {} to {} (excluded) are not within the motion's {}",
+                                  first, end, motion.frame_count));
+  skeleton::Motion out = motion;
+  const std::size_t n = motion.skeleton.position_count();
+  out.positions.assign(motion.positions.begin() + static_cast<std::ptrdiff_t>(first * n),
+                       motion.positions.begin() + static_cast<std::ptrdiff_t>(end * n));
+  out.frame_count = end - first;
+  return out;
+}
+
+core::Result<void> StageOptions::validate() const {
+  if (length_scale < 0.0 || !std::isfinite(length_scale))
+    return make_error(
+        ErrorCode::kInvalidArgument,
+        fmt::format("a length scale of {} metres per unit: it must be positive", length_scale));
+  return core::ok();
+}
+
+core::Result<void> SimulateOptions::validate() const {
+  if (!(noise_px >= 0.0) || !std::isfinite(noise_px))
+    return make_error(ErrorCode::kInvalidArgument,
+                      "the centroid noise must be a finite number of pixels ≥ 0");
+  if (!(skin_jitter_m >= 0.0 && skin_jitter_m < 0.1))
+    return make_error(ErrorCode::kInvalidArgument, "the skin jitter must be 0 … 0.1 m");
+  return core::ok();
+}
 
 core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion,
                                         const StageOptions& options) {
   if (motion.frame_count == 0)
     return make_error(ErrorCode::kInvalidArgument, "the motion has no frames to film");
-  if (options.length_scale < 0.0 || !std::isfinite(options.length_scale))
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a length scale of {} metres per unit: it must be positive",
-                                  options.length_scale));
+  KINEMA_TRY(options.validate());
   const skeleton::Skeleton& sk = motion.skeleton;
   std::vector<math::RigidTransform> world(sk.joint_count());
   skeleton::forward_kinematics(sk, motion.frame(0), world);
@@ -116,14 +152,10 @@ core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion,
 }
 
 core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMarkerSet& markers,
-                                 const std::vector<Camera>& cameras,
-                                 const SimulateOptions& options) {
+                                 std::span<const Camera> cameras, const SimulateOptions& options) {
   if (motion.frame_count == 0)
     return make_error(ErrorCode::kInvalidArgument, "the motion has no frames to film");
-  if (!(options.noise_px >= 0.0) || !(options.skin_jitter_m >= 0.0) ||
-      !std::isfinite(options.noise_px) || !std::isfinite(options.skin_jitter_m))
-    return make_error(ErrorCode::kInvalidArgument,
-                      "centroid noise and skin jitter must be finite and ≥ 0");
+  KINEMA_TRY(options.validate());
   for (const Camera& c : cameras)
     if (auto valid = c.validate(); !valid)
       return make_error(ErrorCode::kInvalidArgument,
@@ -132,7 +164,7 @@ core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMar
   const std::size_t joints = sk.joint_count();
   const std::size_t m_count = markers.markers.size();
   Take take;
-  take.cameras = cameras;
+  take.cameras.assign(cameras.begin(), cameras.end());
   take.frame_time = motion.frame_time;
   take.frame_count = motion.frame_count;
   take.marker_diameter_m = markers.diameter_m;
@@ -228,16 +260,68 @@ void render_take_frame(const Take& take, std::size_t frame, std::size_t camera, 
                  image);
 }
 
-WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const Vec3& centre,
+OnCameraBlobs on_camera_blobs(const Take& take, int reflections_per_camera, double noise_px,
+                              std::uint64_t seed) {
+  KINEMA_ASSERT(reflections_per_camera >= 0, "a negative number of reflections");
+  const std::size_t n_cameras = take.cameras.size();
+  OnCameraBlobs out;
+  std::mt19937_64 rng(seed ^ 0x5EF1EC7ull);
+  out.reflections.resize(n_cameras);
+  for (std::size_t c = 0; c < n_cameras; ++c)
+    for (int r = 0; r < reflections_per_camera; ++r) {
+      std::uniform_real_distribution<double> ux(20.0, take.cameras[c].width - 21.0),
+          uy(20.0, take.cameras[c].height - 21.0), ur(2.0, 4.0);
+      out.reflections[c].push_back({.centre_px = Vec2(ux(rng), uy(rng)), .radius_px = ur(rng)});
+    }
+  out.blobs = unlabelled_observations_of(take.cameras);
+  out.blobs.frame_rate = 1.0 / take.frame_time;
+  out.blobs.frames.resize(take.frame_count);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<Vec2> blobs;
+  for (std::size_t f = 0; f < take.frame_count; ++f) {
+    ObservationFrame& sent = out.blobs.frames[f];
+    for (std::size_t c = 0; c < n_cameras; ++c) {
+      blobs.clear();
+      for (std::size_t m = 0; m < take.marker_names.size(); ++m) {
+        const MarkerView& v = take.view(f, c, m);
+        if (v.visibility == Visibility::kVisible) blobs.push_back(v.observed);
+      }
+      for (const MarkerSpot& r : out.reflections[c])
+        blobs.push_back(r.centre_px + noise_px * Vec2(noise(rng), noise(rng)));
+      std::shuffle(blobs.begin(), blobs.end(), rng);
+      for (const Vec2& b : blobs) sent.push_back({.camera = static_cast<int>(c), .pixel = b});
+    }
+  }
+  return out;
+}
+
+TakeObservations visible_projections(const Take& take) {
+  TakeObservations out = unlabelled_observations_of(take.cameras);
+  out.frame_rate = 1.0 / take.frame_time;
+  out.markers = take.marker_names;
+  out.frames.resize(take.frame_count);
+  for (std::size_t f = 0; f < take.frame_count; ++f)
+    for (std::size_t c = 0; c < take.cameras.size(); ++c)
+      for (std::size_t m = 0; m < take.marker_names.size(); ++m) {
+        const MarkerView& v = take.view(f, c, m);
+        if (v.visibility == Visibility::kVisible)
+          out.frames[f].push_back(
+              {.camera = static_cast<int>(c), .pixel = v.pixel, .marker = static_cast<int>(m)});
+      }
+  return out;
+}
+
+WandTake film_wand(std::span<const Camera> cameras, double a, double b, const Vec3& centre,
                    const Vec3& half_extent, int frames, double noise_px, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI);
+  std::uniform_real_distribution<double> phase(0.0, 2.0 * math::kPi);
   std::normal_distribution<double> noise(0.0, std::max(0.0, noise_px));
   // Incommensurate frequencies (cycles over the take) so the path fills the box.
-  const double wx = 2.0 * M_PI * 3.1, wy = 2.0 * M_PI * 4.3, wz = 2.0 * M_PI * 5.7;
-  const double ux = 2.0 * M_PI * 7.9, uy = 2.0 * M_PI * 6.1, uz = 2.0 * M_PI * 9.7;
+  const double wx = 2.0 * math::kPi * 3.1, wy = 2.0 * math::kPi * 4.3, wz = 2.0 * math::kPi * 5.7;
+  const double ux = 2.0 * math::kPi * 7.9, uy = 2.0 * math::kPi * 6.1, uz = 2.0 * math::kPi * 9.7;
   const double p[6] = {phase(rng), phase(rng), phase(rng), phase(rng), phase(rng), phase(rng)};
   WandTake take;
+  take.observations = unlabelled_observations_of(cameras);
   for (int f = 0; f < frames; ++f) {
     const double s = frames > 1 ? static_cast<double>(f) / (frames - 1) : 0.0;
     const Vec3 mid = centre + Vec3(half_extent.x() * std::sin(wx * s + p[0]),
@@ -249,41 +333,45 @@ WandTake film_wand(const std::vector<Camera>& cameras, double a, double b, const
     const double half = 0.5 * (a + b);
     const std::array<Vec3, 3> abc = {mid - half * d, mid + (a - half) * d, mid + half * d};
     take.markers_in_world.push_back(abc);
-    std::vector<std::vector<Vec2>> frame(cameras.size());
+    ObservationFrame frame;
+    std::vector<Vec2> blobs;
     for (std::size_t c = 0; c < cameras.size(); ++c) {
+      blobs.clear();
       for (const Vec3& x : abc) {
         const Projection pr = project(cameras[c], x);
         if (!pr.in_front || pr.pixel.x() < 0 || pr.pixel.y() < 0 ||
             pr.pixel.x() > cameras[c].width - 1 || pr.pixel.y() > cameras[c].height - 1)
           continue;
-        frame[c].push_back(pr.pixel + Vec2(noise(rng), noise(rng)));
+        blobs.push_back(pr.pixel + Vec2(noise(rng), noise(rng)));
       }
-      if (frame[c].size() < 3) frame[c].clear();  // a partly seen wand is no wand
-      std::shuffle(frame[c].begin(), frame[c].end(), rng);
+      if (blobs.size() < 3) blobs.clear();  // a partly seen wand is no wand
+      std::shuffle(blobs.begin(), blobs.end(), rng);
+      for (const Vec2& blob : blobs)
+        frame.push_back({.camera = static_cast<int>(c), .pixel = blob});
     }
-    take.blobs.push_back(std::move(frame));
+    take.observations.frames.push_back(std::move(frame));
   }
   return take;
 }
 
-std::vector<std::vector<std::vector<Vec2>>> film_static(const std::vector<Camera>& cameras,
-                                                        const std::vector<Vec3>& markers_in_world,
-                                                        int frames, double noise_px,
-                                                        std::uint64_t seed) {
+TakeObservations film_static(std::span<const Camera> cameras,
+                             std::span<const Vec3> markers_in_world, int frames, double noise_px,
+                             std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> noise(0.0, std::max(0.0, noise_px));
-  std::vector<std::vector<std::vector<Vec2>>> out;
+  TakeObservations out = unlabelled_observations_of(cameras);
   for (int f = 0; f < frames; ++f) {
-    std::vector<std::vector<Vec2>> frame(cameras.size());
+    ObservationFrame frame;
     for (std::size_t c = 0; c < cameras.size(); ++c)
       for (const Vec3& x : markers_in_world) {
         const Projection pr = project(cameras[c], x);
         if (!pr.in_front || pr.pixel.x() < 0 || pr.pixel.y() < 0 ||
             pr.pixel.x() > cameras[c].width - 1 || pr.pixel.y() > cameras[c].height - 1)
           continue;
-        frame[c].push_back(pr.pixel + Vec2(noise(rng), noise(rng)));
+        frame.push_back(
+            {.camera = static_cast<int>(c), .pixel = pr.pixel + Vec2(noise(rng), noise(rng))});
       }
-    out.push_back(std::move(frame));
+    out.frames.push_back(std::move(frame));
   }
   return out;
 }

@@ -1,5 +1,7 @@
 #include "kinema/mocap/triangulate/correspondence.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -28,7 +30,21 @@ struct Candidate {
 
 }  // namespace
 
-CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<const Blob> blobs,
+core::Result<void> CorrespondenceOptions::validate() const {
+  if (!(max_epipolar_px > 0.0) || !std::isfinite(max_epipolar_px))
+    return core::invalid_argument("max_epipolar_px must be a positive number of pixels");
+  if (!(max_reprojection_px > 0.0) || !std::isfinite(max_reprojection_px))
+    return core::invalid_argument("max_reprojection_px must be a positive number of pixels");
+  if (min_rays < 2)
+    return core::invalid_argument(
+        fmt::format("min_rays must be at least 2 (two cameras), not {}", min_rays));
+  if (!(min_depth_m >= 0.0) || !(max_depth_m > min_depth_m) || !std::isfinite(max_depth_m))
+    return core::invalid_argument("the depth range must be 0 ≤ min_depth_m < max_depth_m (metres)");
+  return triangulation.validate();
+}
+
+CorrespondenceResult match_unlabelled(std::span<const Camera> rig,
+                                      std::span<const Observation> blobs,
                                       const CorrespondenceOptions& options) {
   const auto n_cameras = rig.size();
   std::vector<std::vector<int>> by_camera(n_cameras);
@@ -77,8 +93,8 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
           if (p.status != TriangulationStatus::kOk) continue;
           const double zi = rig[i].cam_from_world.apply(p.point_in_world).z();
           const double zj = rig[j].cam_from_world.apply(p.point_in_world).z();
-          if (zi < options.min_depth || zj < options.min_depth || zi > options.max_depth ||
-              zj > options.max_depth)
+          if (zi < options.min_depth_m || zj < options.min_depth_m || zi > options.max_depth_m ||
+              zj > options.max_depth_m)
             continue;
           Candidate c;
           c.point = p.point_in_world;
@@ -143,7 +159,7 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
     }
     views.clear();
     for (int b : chosen) {
-      const Blob& blob = blobs[static_cast<std::size_t>(b)];
+      const Observation& blob = blobs[static_cast<std::size_t>(b)];
       views.push_back({blob.camera, blob.pixel, blob.weight});
     }
     TriangulationOptions t = options.triangulation;
@@ -159,7 +175,7 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
       if (again != chosen && static_cast<int>(again.size()) >= options.min_rays) {
         views.clear();
         for (int b : again) {
-          const Blob& blob = blobs[static_cast<std::size_t>(b)];
+          const Observation& blob = blobs[static_cast<std::size_t>(b)];
           views.push_back({blob.camera, blob.pixel, blob.weight});
         }
         TriangulatedPoint second = triangulate(rig, views, t);
@@ -200,7 +216,7 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
   for (std::size_t p = 0; p < out.points.size(); ++p) {
     for (std::size_t k = 0; k < out.points[p].blobs.size(); ++k) {
       const int b = out.points[p].blobs[k];
-      const Blob& blob = blobs[static_cast<std::size_t>(b)];
+      const Observation& blob = blobs[static_cast<std::size_t>(b)];
       const Camera& cam = rig[static_cast<std::size_t>(blob.camera)];
       const double own =
           (project(cam, out.points[p].point.point_in_world).pixel - blob.pixel).norm();
@@ -278,8 +294,8 @@ CorrespondenceResult match_unlabelled(std::span<const Camera> rig, std::span<con
           rig[static_cast<std::size_t>(blobs[u].camera)].cam_from_world.apply(t.point_in_world).z();
       const double zv =
           rig[static_cast<std::size_t>(blobs[v].camera)].cam_from_world.apply(t.point_in_world).z();
-      if (zu < options.min_depth || zv < options.min_depth || zu > options.max_depth ||
-          zv > options.max_depth)
+      if (zu < options.min_depth_m || zv < options.min_depth_m || zu > options.max_depth_m ||
+          zv > options.max_depth_m)
         continue;
       const double error = 0.5 * (t.reprojection_px[0] + t.reprojection_px[1]);
       // Only a ray its point fits poorly (worse than a third of the tolerance) is handed over, and

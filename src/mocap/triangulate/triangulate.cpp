@@ -1,5 +1,7 @@
 #include "kinema/mocap/triangulate/triangulate.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -135,7 +137,7 @@ Fit fit_with(std::span<const Camera> rig, std::span<const Observation> obs,
     rays.push_back(unproject(rig[static_cast<std::size_t>(o.camera)], o.pixel));
     weights.push_back(o.weight);
   }
-  if (all_parallel(rays, options.parallel_angle)) return {};
+  if (all_parallel(rays, options.parallel_angle_rad)) return {};
   if (options.method == TriangulationMethod::kMidpoint) return fit_midpoint(rays, weights);
   Fit fit = fit_dlt(rig, obs, use);
   if (!fit.ok) fit = fit_midpoint(rays, weights);
@@ -160,6 +162,42 @@ double reprojection(const Camera& camera, const Observation& o, const Vec3& x,
 
 }  // namespace
 
+std::string_view to_string(TriangulationMethod method) noexcept {
+  switch (method) {
+    case TriangulationMethod::kMidpoint:
+      return "midpoint";
+    case TriangulationMethod::kDlt:
+      return "dlt";
+    case TriangulationMethod::kNonlinear:
+      return "nonlinear";
+  }
+  return "unknown";
+}
+
+core::Result<TriangulationMethod> parse_triangulation_method(std::string_view name) {
+  for (const TriangulationMethod m :
+       {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt, TriangulationMethod::kNonlinear})
+    if (name == to_string(m)) return m;
+  return core::invalid_argument(
+      fmt::format("the triangulation method is midpoint, dlt or nonlinear, not '{}'", name));
+}
+
+core::Result<void> TriangulationOptions::validate() const {
+  if (min_cameras < 2)
+    return core::invalid_argument(
+        fmt::format("min_cameras must be at least 2 (two rays), not {}", min_cameras));
+  if (!(max_reprojection_px > 0.0))
+    return core::invalid_argument("max_reprojection_px must be a positive number of pixels");
+  if (!(min_weight >= 0.0) || !std::isfinite(min_weight))
+    return core::invalid_argument("min_weight must be a finite number ≥ 0");
+  if (ransac_trials < 1) return core::invalid_argument("ransac_trials must be at least 1");
+  if (!(parallel_angle_rad >= 0.0) || !std::isfinite(parallel_angle_rad))
+    return core::invalid_argument("parallel_angle_rad must be a finite angle ≥ 0");
+  if (!(pixel_sigma_px > 0.0) || !std::isfinite(pixel_sigma_px))
+    return core::invalid_argument("pixel_sigma_px must be a positive number of pixels");
+  return core::ok();
+}
+
 RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle) noexcept {
   RayPair out;
   const Vec3& da = a.direction_in_world;
@@ -170,7 +208,7 @@ RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle) noexce
   if (rays_parallel(da.normalized(), db.normalized(), parallel_angle) || !(denominator > 0.0)) {
     out.parallel = true;
     out.midpoint = 0.5 * (a.origin_in_world + b.origin_in_world);
-    out.gap = (w0 - w0.dot(da.normalized()) * da.normalized()).norm();
+    out.gap_m = (w0 - w0.dot(da.normalized()) * da.normalized()).norm();
     return out;
   }
   const double d = da.dot(w0);
@@ -180,7 +218,7 @@ RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle) noexce
   const Vec3 pa = a.origin_in_world + out.s * da;
   const Vec3 pb = b.origin_in_world + out.t * db;
   out.midpoint = 0.5 * (pa + pb);
-  out.gap = (pa - pb).norm();
+  out.gap_m = (pa - pb).norm();
   return out;
 }
 
@@ -215,9 +253,9 @@ TriangulatedPoint triangulate(std::span<const Camera> rig,
         continue;
       }
       const int pair[2] = {i, j};
-      const Fit fit =
-          fit_with(rig, observations, pair,
-                   {.method = TriangulationMethod::kDlt, .parallel_angle = options.parallel_angle});
+      const Fit fit = fit_with(
+          rig, observations, pair,
+          {.method = TriangulationMethod::kDlt, .parallel_angle_rad = options.parallel_angle_rad});
       if (!fit.ok) continue;
       std::vector<int> inliers;
       for (const int k : use) {
@@ -276,7 +314,8 @@ TriangulatedPoint triangulate(std::span<const Camera> rig,
   }
   const Eigen::LDLT<math::Mat3> ldlt(h);
   if (ldlt.info() == Eigen::Success) {
-    out.covariance = options.pixel_sigma * options.pixel_sigma * ldlt.solve(math::Mat3::Identity());
+    out.covariance =
+        options.pixel_sigma_px * options.pixel_sigma_px * ldlt.solve(math::Mat3::Identity());
   }
   out.status = TriangulationStatus::kOk;
   return out;

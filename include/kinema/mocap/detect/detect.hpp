@@ -15,6 +15,7 @@
 #include "kinema/core/image.hpp"
 #include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
+#include "kinema/mocap/camera/observation.hpp"
 #include "kinema/mocap/detect/background.hpp"
 
 namespace kinema::mocap {
@@ -45,6 +46,11 @@ struct DetectOptions {
   /// Split each merged blob into two detections by a two-centre fit (weighted k-means on its
   /// pixels, started along its major axis): two touching markers give two centroids.
   bool split_merged = false;
+
+  /// Fails with kInvalidArgument, naming the field, when threshold is outside 1 … 65534,
+  /// adaptive_sigmas is negative or not finite, the area range is not 1 ≤ min ≤ max, a roundness
+  /// is outside [0, 1], min_peak is negative or max_detections < 1.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// One detected blob.
@@ -61,6 +67,13 @@ struct Detection {
   bool split = false;           ///< One half of a merged blob (DetectOptions::split_merged).
   int component = -1;           ///< The connected component it came from (halves share one).
 };
+
+/// Appends one camera's detections to `frame` as unlabelled observations of camera `camera`: the
+/// centroid is the pixel and the roundness the weight (a merged blob scores below
+/// DetectOptions::merged_roundness). The one conversion from the detector's measurements to the
+/// observations every later stage reads. O(detections).
+void append_observations(std::span<const Detection> detections, int camera,
+                         ObservationFrame& frame);
 
 /// Counts of one frame's detection, for reports.
 struct DetectionStats {

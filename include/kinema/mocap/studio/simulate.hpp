@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/camera/camera.hpp"
+#include "kinema/mocap/camera/observation.hpp"
 #include "kinema/mocap/studio/marker_set.hpp"
 #include "kinema/mocap/studio/render.hpp"
 #include "kinema/skeleton/motion.hpp"
@@ -40,6 +42,9 @@ struct StageOptions {
   bool y_up = true;  ///< The file is Y-up (BVH): turned to Z-up.
   bool centre =
       true;  ///< Move the figure so its mean root position over the take is above the origin.
+
+  /// Fails with kInvalidArgument when length_scale is negative or not finite.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// A motion ready for the studio, and what was done to it.
@@ -48,6 +53,11 @@ struct StagedMotion {
   double length_scale = 1.0;              ///< Metres per file unit used.
   math::Vec3 shift = math::Vec3::Zero();  ///< Added to every world position (metres, Z up).
 };
+
+/// Frames [first, end) of `motion` — the part of a recording to film. Fails with kInvalidArgument
+/// (quoting the motion's frame count) unless first < end ≤ frame_count.
+[[nodiscard]] core::Result<skeleton::Motion> select_frames(const skeleton::Motion& motion,
+                                                           std::size_t first, std::size_t end);
 
 /// Scales, turns and centres a motion for filming. Fails with kInvalidArgument when the motion
 /// has no frames, when the scale is not positive and finite, or when no unit makes the figure
@@ -61,6 +71,10 @@ struct SimulateOptions {
   double skin_jitter_m =
       0.002;  ///< RMS soft-tissue motion of each marker relative to its bone, per axis.
   std::uint64_t seed = 1;
+
+  /// Fails with kInvalidArgument when noise_px is negative or not finite, or skin_jitter_m is
+  /// outside [0, 0.1) metres.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// One marker seen (or not) by one camera in one frame.
@@ -98,7 +112,7 @@ struct Take {
 /// negative or not finite. Cost: O(frames × (joints + cameras × markers × capsules)).
 [[nodiscard]] core::Result<Take> simulate_take(const skeleton::Motion& motion,
                                                const PlacedMarkerSet& markers,
-                                               const std::vector<Camera>& cameras,
+                                               std::span<const Camera> cameras,
                                                const SimulateOptions& options = {});
 
 /// What one camera's sensor sees in frame `frame` of `take`: the visible markers as discs,
@@ -107,25 +121,54 @@ struct Take {
 void render_take_frame(const Take& take, std::size_t frame, std::size_t camera, double exposure_s,
                        const RenderOptions& render, std::uint64_t seed, core::Image8& image);
 
-/// A calibration wand's recording: per frame and camera, the blobs (pixels, shuffled, centroid
-/// noise added) of the wand's three markers when the camera sees all three, and the truth.
+/// What on-camera centroiding sends for a filmed take, and the static reflections in it.
+struct OnCameraBlobs {
+  /// Per camera, the bright spots fixed in its image (lamps, shiny fittings; 2–4 px): render them
+  /// into the camera's images (RenderOptions::reflections) to film the same scene.
+  std::vector<std::vector<MarkerSpot>> reflections{};
+  /// Per frame and camera, unlabelled and shuffled: the visible markers' noisy centroids
+  /// (MarkerView::observed) and the reflections with fresh centroid noise; the take's frame rate.
+  TakeObservations blobs{};
+};
+
+/// The blobs of `take` with `reflections_per_camera` static reflections per camera, placed at
+/// random 20 px or more inside each image, their centroid noise σ = `noise_px` (pixels).
+/// Deterministic for `seed`. Precondition: reflections_per_camera ≥ 0.
+[[nodiscard]] OnCameraBlobs on_camera_blobs(const Take& take, int reflections_per_camera,
+                                            double noise_px, std::uint64_t seed);
+
+/// The exact projections of the markers visible in each frame and camera: labelled observations
+/// (their `marker` indexes the take's marker names), camera by camera, at the take's frame rate.
+[[nodiscard]] TakeObservations visible_projections(const Take& take);
+
+/// The studio's calibration wand: |AB| = 0.12 m, |BC| = 0.24 m (unequal, so that its ends are told
+/// apart), waved through the box kWandCentre ± kWandHalfExtent (metres, Z up).
+inline constexpr double kWandA_m = 0.12;
+inline constexpr double kWandB_m = 0.24;
+inline const math::Vec3 kWandCentre{0.0, 0.0, 1.0};
+inline const math::Vec3 kWandHalfExtent{1.6, 1.6, 0.8};
+
+/// A calibration wand's recording: per frame, each camera's blobs (pixels, shuffled, centroid
+/// noise added) of the wand's three markers when the camera sees all three — unlabelled
+/// observations of the cameras (frame rate 0: the caller knows it) —, and the truth.
 struct WandTake {
-  std::vector<std::vector<std::vector<math::Vec2>>> blobs{};  ///< [frame][camera] → blobs
+  TakeObservations observations{};
   std::vector<std::array<math::Vec3, 3>> markers_in_world{};  ///< [frame] A, B, C
 };
 
 /// A wand with spacings a, b (metres) waved through the box centre ± half_extent in `frames`
 /// frames along a smooth path (incommensurate sinusoids), turning as it goes. `seed` picks the
 /// path and the noise.
-[[nodiscard]] WandTake film_wand(const std::vector<Camera>& cameras, double a, double b,
+[[nodiscard]] WandTake film_wand(std::span<const Camera> cameras, double a, double b,
                                  const math::Vec3& centre, const math::Vec3& half_extent,
                                  int frames, double noise_px, std::uint64_t seed);
 
 /// Static markers (an L-frame on the floor) filmed for `frames` frames: per frame and camera, the
-/// blobs of the markers in view, with fresh centroid noise each frame.
-[[nodiscard]] std::vector<std::vector<std::vector<math::Vec2>>> film_static(
-    const std::vector<Camera>& cameras, const std::vector<math::Vec3>& markers_in_world, int frames,
-    double noise_px, std::uint64_t seed);
+/// blobs of the markers in view (unlabelled observations, frame rate 0), with fresh centroid noise
+/// each frame.
+[[nodiscard]] TakeObservations film_static(std::span<const Camera> cameras,
+                                           std::span<const math::Vec3> markers_in_world, int frames,
+                                           double noise_px, std::uint64_t seed);
 
 /// The default L-frame: four markers on the floor at (0, 0), (0.3, 0), (0.6, 0) and (0, 0.4)
 /// metres, their centres at z = 0 (the world origin is the corner marker's centre).

@@ -13,18 +13,13 @@
 #include <span>
 #include <vector>
 
+#include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/camera/camera.hpp"
+#include "kinema/mocap/camera/observation.hpp"
 #include "kinema/mocap/triangulate/triangulate.hpp"
 
 namespace kinema::mocap {
-
-/// One unlabelled blob: which camera saw it, where, and its weight (confidence).
-struct Blob {
-  int camera = 0;
-  math::Vec2 pixel = math::Vec2::Zero();
-  double weight = 1.0;
-};
 
 struct CorrespondenceOptions {
   /// Largest epipolar distance (pixels) of a blob pair, and largest reprojection error of a
@@ -34,10 +29,15 @@ struct CorrespondenceOptions {
   /// Fewest cameras a point must be seen by; points with fewer rays are rejected as ghosts.
   int min_rays = 3;
   /// Depth range in front of both cameras (metres) for a candidate pair.
-  double min_depth = 0.05;
-  double max_depth = 100.0;
+  double min_depth_m = 0.05;
+  double max_depth_m = 100.0;
   /// Options of the final triangulation of each point (its method, weights, covariance).
   TriangulationOptions triangulation{};
+
+  /// Fails with kInvalidArgument, naming the field, when a pixel tolerance is not positive and
+  /// finite, min_rays < 2, the depth range is not 0 ≤ min_depth_m < max_depth_m, or
+  /// `triangulation` does not validate.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// One reconstructed unlabelled point.
@@ -52,10 +52,11 @@ struct CorrespondenceResult {
   int ghosts_rejected = 0;     ///< Candidates left with fewer than min_rays rays.
 };
 
-/// Reconstructs the 3-D points behind unlabelled blobs (preconditions, KINEMA_ASSERT: every
-/// blob's camera index is in range). Deterministic: ties break by blob order.
+/// Reconstructs the 3-D points behind unlabelled blobs: one frame's observations of every camera
+/// (their marker labels are ignored; their weights weight the final triangulation). Preconditions
+/// (KINEMA_ASSERT): every blob's camera index is in range. Deterministic: ties break by blob order.
 [[nodiscard]] CorrespondenceResult match_unlabelled(std::span<const Camera> rig,
-                                                    std::span<const Blob> blobs,
+                                                    std::span<const Observation> blobs,
                                                     const CorrespondenceOptions& options = {});
 
 }  // namespace kinema::mocap

@@ -6,13 +6,17 @@
 /// cameras (greedy or RANSAC, never all subsets). World frame, metres; pixels as in
 /// mocap/camera/camera.hpp.
 #include <cstdint>
+#include <limits>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/camera/camera.hpp"
+#include "kinema/mocap/camera/observation.hpp"
 
 namespace kinema::mocap {
 
@@ -21,21 +25,13 @@ namespace kinema::mocap {
 /// other (then nothing else is meaningful: the point would be at infinity or anywhere on a line).
 struct RayPair {
   math::Vec3 midpoint = math::Vec3::Zero();
-  double gap = 0.0;  ///< Length of the common perpendicular (metres): 0 when the rays meet.
-  double s = 0.0;    ///< Parameter along ray a (metres from its origin, unit directions).
-  double t = 0.0;    ///< Parameter along ray b.
+  double gap_m = 0.0;  ///< Length of the common perpendicular (metres): 0 when the rays meet.
+  double s = 0.0;      ///< Parameter along ray a (metres from its origin, unit directions).
+  double t = 0.0;      ///< Parameter along ray b.
   bool parallel = false;
 };
 [[nodiscard]] RayPair closest_points(const Ray& a, const Ray& b,
                                      double parallel_angle = 1e-6) noexcept;
-
-/// One 2-D observation of a point: which camera (index into the rig) and where (pixels), with a
-/// confidence weight (OpenPose likelihood, blob quality; weights the least squares).
-struct Observation {
-  int camera = 0;
-  math::Vec2 pixel = math::Vec2::Zero();
-  double weight = 1.0;
-};
 
 enum class TriangulationMethod {
   kMidpoint,   ///< Least-squares point nearest all rays (two rays: the common perpendicular's
@@ -43,6 +39,11 @@ enum class TriangulationMethod {
   kDlt,        ///< Linear DLT on undistorted normalised coordinates (Hartley & Zisserman §12.2).
   kNonlinear,  ///< DLT, then Gauss–Newton on the weighted reprojection error in pixels.
 };
+
+/// A method's name as the command line and files spell it: "midpoint", "dlt", "nonlinear".
+[[nodiscard]] std::string_view to_string(TriangulationMethod method) noexcept;
+/// The method spelled `name` (as to_string writes it). kInvalidArgument naming the three otherwise.
+[[nodiscard]] core::Result<TriangulationMethod> parse_triangulation_method(std::string_view name);
 
 enum class TriangulationStatus {
   kOk,
@@ -65,9 +66,15 @@ struct TriangulationOptions {
   int ransac_trials = 64;
   std::uint64_t seed = 1;
   /// Rays closer than this angle (radians) count as parallel.
-  double parallel_angle = 1e-6;
+  double parallel_angle_rad = 1e-6;
   /// 1-σ pixel noise for the covariance.
-  double pixel_sigma = 1.0;
+  double pixel_sigma_px = 1.0;
+
+  /// Fails with kInvalidArgument, naming the field, when min_cameras < 2, max_reprojection_px is
+  /// not positive (infinity is allowed: no rejection), min_weight is negative or not finite,
+  /// ransac_trials < 1, parallel_angle_rad is negative or not finite, or pixel_sigma_px is not
+  /// positive and finite.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 struct TriangulatedPoint {
@@ -76,13 +83,14 @@ struct TriangulatedPoint {
   std::vector<int> used;                ///< Indices into the observations that were kept.
   std::vector<double> reprojection_px;  ///< Per kept observation, pixels.
   double mean_reprojection_px = 0.0;
-  /// Covariance of the point (m²): pixel_sigma² (JᵀWJ)⁻¹ of the reprojection model at the
+  /// Covariance of the point (m²): pixel_sigma_px² (JᵀWJ)⁻¹ of the reprojection model at the
   /// solution; zero when not kOk.
   math::Mat3 covariance = math::Mat3::Zero();
   [[nodiscard]] int cameras_used() const noexcept { return static_cast<int>(used.size()); }
 };
 
-/// Triangulates one point from its observations in the cameras `rig` (preconditions,
+/// Triangulates one point from its observations (mocap/camera/observation.hpp; their `camera`
+/// indexes `rig`, their marker label is ignored) in the cameras `rig` (preconditions,
 /// KINEMA_ASSERT: every observation's camera index is in range). Never NaN: a failure is a status.
 /// Cost: O(N) for the midpoint, an SVD of 2N × 4 for DLT, a few 3×3 solves for the refinement.
 [[nodiscard]] TriangulatedPoint triangulate(std::span<const Camera> rig,
