@@ -39,7 +39,7 @@ def tour_blocks(readme):
             command = line[2:]
             while command.endswith("\\"):
                 i += 1
-                command = command[:-1] + "\n" + lines[i]
+                command = command + "\n" + lines[i]
             commands.append((number, command, []))
         elif commands:
             commands[-1][2].append(line)
