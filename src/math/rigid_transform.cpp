@@ -1,5 +1,10 @@
 #include "kinema/math/rigid_transform.hpp"
 
+#include <cmath>
+
+#include <Eigen/SVD>
+
+#include "kinema/core/assert.hpp"
 #include "kinema/math/dual_quaternion.hpp"
 #include "kinema/math/interpolation.hpp"
 #include "kinema/math/quaternion.hpp"
@@ -76,6 +81,38 @@ double rotation_distance(const RigidTransform& a, const RigidTransform& b) noexc
 
 double translation_distance(const RigidTransform& a, const RigidTransform& b) noexcept {
   return (a.translation - b.translation).norm();
+}
+
+RigidFit fit_rigid_transform(std::span<const Vec3> points_in_a, std::span<const Vec3> points_in_b) {
+  KINEMA_ASSERT(points_in_a.size() == points_in_b.size(),
+                "fit_rigid_transform: the two point sets differ in size");
+  RigidFit fit;
+  const std::size_t n = points_in_a.size();
+  if (n == 0) return fit;
+  Vec3 centroid_a = Vec3::Zero();
+  Vec3 centroid_b = Vec3::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    centroid_a += points_in_a[i];
+    centroid_b += points_in_b[i];
+  }
+  centroid_a /= static_cast<double>(n);
+  centroid_b /= static_cast<double>(n);
+  Mat3 h = Mat3::Zero();
+  for (std::size_t i = 0; i < n; ++i)
+    h += (points_in_a[i] - centroid_a) * (points_in_b[i] - centroid_b).transpose();
+  const Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  // A mirrored set would be fitted best by a reflection: flip the least significant axis instead.
+  Mat3 d = Mat3::Identity();
+  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0) d(2, 2) = -1.0;
+  const Mat3 r = svd.matrixV() * d * svd.matrixU().transpose();
+  fit.b_from_a = {Quat(r).normalized(), centroid_b - r * centroid_a};
+  double residual = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    residual += (fit.b_from_a.apply(points_in_a[i]) - points_in_b[i]).squaredNorm();
+  fit.rms_m = std::sqrt(residual / static_cast<double>(n));
+  const auto& s = svd.singularValues();
+  fit.degenerate = n < 3 || !(s(1) > 1e-12 * s(0));
+  return fit;
 }
 
 }  // namespace kinema::math

@@ -5,6 +5,8 @@
 ///   p_in_b = b_from_a.apply(p_in_a) = R p_in_a + t,
 /// and names cancel when composing: c_from_a = c_from_b * b_from_a.
 
+#include <span>
+
 #include "kinema/math/types.hpp"
 
 namespace kinema::math {
@@ -47,5 +49,28 @@ struct RigidTransform {
 [[nodiscard]] double rotation_distance(const RigidTransform& a, const RigidTransform& b) noexcept;
 [[nodiscard]] double translation_distance(const RigidTransform& a,
                                           const RigidTransform& b) noexcept;
+
+/// The outcome of fit_rigid_transform.
+struct RigidFit {
+  /// The proper rigid motion minimising Σ ‖b_from_a.apply(p_in_a[i]) − p_in_b[i]‖².
+  RigidTransform b_from_a{};
+  /// RMS of the residuals ‖b_from_a.apply(p_in_a[i]) − p_in_b[i]‖ at the fit (metres, or the
+  /// points' unit); 0 for no points.
+  double rms_m = 0.0;
+  /// Fewer than 3 points, or points (nearly) collinear or coincident: the rotation about their
+  /// line is not determined. `b_from_a` is still a proper motion that fits them as well as any.
+  bool degenerate = true;
+};
+
+/// The least-squares rigid motion taking points in frame a onto the same points in frame b
+/// (point i of one span is point i of the other): the centroids matched, the rotation from the SVD
+/// H = U Σ Vᵀ of the cross-covariance H = Σ (p_a − c_a)(p_b − c_b)ᵀ as R = V diag(1, 1, det(V Uᵀ))
+/// Uᵀ — Kabsch 1976 ("A solution for the best rotation to relate two sets of vectors"), with the
+/// sign correction of Umeyama 1991 so that a mirrored point set still gives a proper rotation
+/// (det R = +1), never a reflection. Precondition (KINEMA_ASSERT): the spans have the same size.
+/// Never fails: an empty input gives the identity, degenerate geometry sets `degenerate`.
+/// Cost: O(n) plus one 3 × 3 SVD; no allocation.
+[[nodiscard]] RigidFit fit_rigid_transform(std::span<const Vec3> points_in_a,
+                                           std::span<const Vec3> points_in_b);
 
 }  // namespace kinema::math
