@@ -45,7 +45,7 @@ endif()
 
 # Optical capture (mocap/…): the camera model first.
 kinema_add_module(NAME mocap_camera
-  SOURCES mocap/camera/camera.cpp mocap/camera/observation.cpp
+  SOURCES mocap/camera/camera.cpp mocap/camera/observation.cpp mocap/camera/ransac.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -16,6 +17,7 @@
 
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/random_rotation.hpp"
+#include "kinema/mocap/camera/ransac.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -150,6 +152,38 @@ TEST(Camera, ValidateNamesWhatIsWrong) {
   EXPECT_FALSE(c.validate());
   // Undistorting garbage does not crash and says it did not converge.
   EXPECT_FALSE(undistort(BrownConrady{}, Vec2(std::nan(""), 0)).converged);
+}
+
+TEST(Camera, NormalizedFromPixelInvertsTheIntrinsicsAndTheLens) {
+  math::SplitMix64 rng(17);
+  for (const Distortion& lens : kLenses) {
+    const Camera c = test_camera(lens);
+    for (int i = 0; i < 200; ++i) {
+      const Vec3 p_in_cam(rng.uniform(-0.6, 0.6), rng.uniform(-0.5, 0.5), rng.uniform(1.0, 4.0));
+      const Vec3 p_in_world = c.cam_from_world.inverse().apply(p_in_cam);
+      const Undistorted n = normalized_from_pixel(c, project(c, p_in_world).pixel);
+      ASSERT_TRUE(n.converged);
+      EXPECT_LT((n.normalized - p_in_cam.head<2>() / p_in_cam.z()).norm(), 1e-12);
+    }
+    const Undistorted bad =
+        normalized_from_pixel(c, Vec2(std::numeric_limits<double>::quiet_NaN(), 3.0));
+    EXPECT_FALSE(bad.converged);
+    EXPECT_TRUE(bad.normalized.allFinite());
+  }
+}
+
+TEST(Ransac, ValidateNamesTheField) {
+  EXPECT_TRUE(RansacOptions{}.validate());
+  const auto no_trials = RansacOptions{.trials = 0}.validate();
+  ASSERT_FALSE(no_trials);
+  EXPECT_NE(no_trials.error().message.find("trials"), std::string::npos);
+  for (const double t : {0.0, -1.0, std::numeric_limits<double>::infinity(),
+                         std::numeric_limits<double>::quiet_NaN()}) {
+    const auto bad = RansacOptions{.threshold_px = t}.validate();
+    ASSERT_FALSE(bad);
+    EXPECT_EQ(bad.error().code, core::ErrorCode::kInvalidArgument);
+    EXPECT_NE(bad.error().message.find("threshold_px"), std::string::npos);
+  }
 }
 
 TEST(CameraOracle, OpenCvsChessboardCalibrationReprojectsToItsOwnPerViewRms) {

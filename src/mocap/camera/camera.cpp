@@ -14,9 +14,9 @@ using math::Vec3;
 
 bool finite(double v) noexcept { return std::isfinite(v); }
 
+// A refusal of `camera`, named in the message.
 core::Error invalid(const Camera& camera, const std::string& what) {
-  return core::make_error(
-      core::ErrorCode::kInvalidArgument,
+  return core::invalid_argument(
       fmt::format("camera '{}': {}", camera.name.empty() ? "<unnamed>" : camera.name, what));
 }
 
@@ -204,11 +204,15 @@ Projection project(const Camera& camera, const Vec3& point_in_world,
   return out;
 }
 
-Ray unproject(const Camera& camera, const Vec2& pixel) noexcept {
+Undistorted normalized_from_pixel(const Camera& camera, const Vec2& pixel) noexcept {
   const Intrinsics& k = camera.intrinsics;
   const double yd = (pixel.y() - k.cy) / k.fy;
   const double xd = (pixel.x() - k.cx - k.skew * yd) / k.fx;
-  const Undistorted u = undistort(camera.distortion, Vec2(xd, yd));
+  return undistort(camera.distortion, Vec2(xd, yd));
+}
+
+Ray unproject(const Camera& camera, const Vec2& pixel) noexcept {
+  const Undistorted u = normalized_from_pixel(camera, pixel);
   const math::RigidTransform world_from_cam = camera.cam_from_world.inverse();
   Ray ray;
   ray.origin_in_world = world_from_cam.translation;

@@ -96,6 +96,14 @@ struct Undistorted {
 [[nodiscard]] Undistorted undistort(const Distortion& distortion,
                                     const math::Vec2& distorted) noexcept;
 
+/// The undistorted normalised coordinates (x, y) = (X/Z, Y/Z) of the camera-frame ray through a
+/// pixel: the intrinsics inverted (y_d = (v − cy) / fy, x_d = (u − cx − skew y_d) / fx), then
+/// `undistort`. The one pixel → normalised conversion of kinema (unproject, DLT triangulation,
+/// epipolar matching and wand detection use it). `converged` as undistort's; false for a
+/// non-finite pixel. O(1), no allocation.
+[[nodiscard]] Undistorted normalized_from_pixel(const Camera& camera,
+                                                const math::Vec2& pixel) noexcept;
+
 /// A projected point: the pixel, and whether the point lies in front of the camera (Z > 0; the
 /// pixel is meaningless but finite otherwise).
 struct Projection {
