@@ -85,7 +85,10 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
   options.min_cameras = o.min_cameras;
   options.max_reprojection_px = o.max_reprojection;
   options.min_weight = o.min_confidence;
-  options.ransac = o.ransac;
+  if (o.ransac && std::isfinite(o.max_reprojection)) {
+    options.selection = mocap::RobustSelection::kRansac;
+    options.ransac.threshold_px = o.max_reprojection;
+  }
 
   auto rig = io::read_rig(o.cameras, {.length_unit_m = o.rig_unit});
   if (!rig) return fail(context, who, rig.error().to_string());

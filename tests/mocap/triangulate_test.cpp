@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "kinema/math/random_rotation.hpp"
@@ -70,12 +71,12 @@ TEST(Triangulate, TheLecturesMidpointOfTwoSkewRays) {
   const RayPair p = closest_points(a, b);
   EXPECT_FALSE(p.parallel);
   EXPECT_LT((p.midpoint - Vec3(0, 0, 0.5)).norm(), 1e-15);
-  EXPECT_NEAR(p.gap, 1.0, 1e-15);
+  EXPECT_NEAR(p.gap_m, 1.0, 1e-15);
   EXPECT_NEAR(p.s, 3.0, 1e-15);
   EXPECT_NEAR(p.t, 2.0, 1e-15);
   const RayPair parallel = closest_points(a, Ray{Vec3(0, 1, 0), Vec3::UnitX(), true});
   EXPECT_TRUE(parallel.parallel);
-  EXPECT_NEAR(parallel.gap, 1.0, 1e-15);
+  EXPECT_NEAR(parallel.gap_m, 1.0, 1e-15);
 }
 
 TEST(Triangulate, EveryMethodRecoversPointsExactlyWithoutNoise) {
@@ -113,7 +114,7 @@ TEST(Triangulate, NoiseStatisticsAndThePredictedCovariance) {
     int m = 0;
     for (const auto method : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt,
                               TriangulationMethod::kNonlinear}) {
-      const TriangulatedPoint t = triangulate(rig, obs, {.method = method, .pixel_sigma = 0.2});
+      const TriangulatedPoint t = triangulate(rig, obs, {.method = method, .pixel_sigma_px = 0.2});
       ASSERT_EQ(t.status, TriangulationStatus::kOk);
       squared[m++] += (t.point_in_world - x).squaredNorm();
       if (method == TriangulationMethod::kNonlinear) {
@@ -171,7 +172,10 @@ TEST(Triangulate, AnOutlierCameraIsDroppedGreedilyOrByRansac) {
       obs[2].pixel += Vec2(40, -25);
       obs[5].pixel += Vec2(-30, 35);
       const TriangulatedPoint t =
-          triangulate(rig, obs, {.max_reprojection_px = 2.0, .ransac = ransac, .seed = 7});
+          triangulate(rig, obs,
+                      {.max_reprojection_px = 2.0,
+                       .selection = ransac ? RobustSelection::kRansac : RobustSelection::kGreedy,
+                       .ransac = {.trials = 64, .threshold_px = 2.0, .seed = 7}});
       ASSERT_EQ(t.status, TriangulationStatus::kOk);
       EXPECT_EQ(t.cameras_used(), 6) << (ransac ? "ransac" : "greedy");
       EXPECT_EQ(std::count(t.used.begin(), t.used.end(), 2), 0);
@@ -185,6 +189,42 @@ TEST(Triangulate, AnOutlierCameraIsDroppedGreedilyOrByRansac) {
   auto obs = observe(rig, x);
   obs[2].pixel += Vec2(40, -25);
   EXPECT_GT((triangulate(rig, obs).point_in_world - x).norm(), 2e-3);
+}
+
+TEST(Triangulate, EnumsRoundTripThroughTheirNames) {
+  for (const auto m :
+       {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt, TriangulationMethod::kNonlinear})
+    EXPECT_EQ(*parse_triangulation_method(to_string(m)), m);
+  EXPECT_EQ(to_string(TriangulationMethod::kDlt), "dlt");
+  for (const auto s : {TriangulationStatus::kOk, TriangulationStatus::kTooFewCameras,
+                       TriangulationStatus::kParallelRays, TriangulationStatus::kBehindCamera})
+    EXPECT_EQ(*parse_triangulation_status(to_string(s)), s);
+  for (const auto r : {RobustSelection::kGreedy, RobustSelection::kRansac})
+    EXPECT_EQ(*parse_robust_selection(to_string(r)), r);
+  const auto bad = parse_triangulation_method("svd");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, core::ErrorCode::kParse);
+  EXPECT_NE(bad.error().message.find("midpoint, dlt, nonlinear"), std::string::npos)
+      << bad.error().message;
+  EXPECT_FALSE(parse_robust_selection("Ransac"));
+  EXPECT_FALSE(parse_triangulation_status(""));
+}
+
+TEST(Triangulate, OptionsValidateNamesTheField) {
+  EXPECT_TRUE(TriangulationOptions{}.validate());
+  const auto names = [](const TriangulationOptions& o) {
+    const auto v = o.validate();
+    return v ? std::string() : v.error().message;
+  };
+  EXPECT_NE(names({.min_cameras = 1}).find("min_cameras"), std::string::npos);
+  EXPECT_NE(names({.max_reprojection_px = 0.0}).find("max_reprojection_px"), std::string::npos);
+  EXPECT_NE(names({.min_weight = -1.0}).find("min_weight"), std::string::npos);
+  EXPECT_NE(names({.parallel_angle_rad = 2.0}).find("parallel_angle_rad"), std::string::npos);
+  EXPECT_NE(names({.pixel_sigma_px = std::nan("")}).find("pixel_sigma_px"), std::string::npos);
+  // The RANSAC options count only when RANSAC selects.
+  EXPECT_TRUE(TriangulationOptions{.ransac = {.trials = 0}}.validate());
+  EXPECT_NE(names({.selection = RobustSelection::kRansac, .ransac = {.trials = 0}}).find("trials"),
+            std::string::npos);
 }
 
 TEST(Triangulate, LinearBatchPathIsExactAndAsAccurateAsTheRefinement) {

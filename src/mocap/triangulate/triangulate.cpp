@@ -1,8 +1,12 @@
 #include "kinema/mocap/triangulate/triangulate.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
+#include <string>
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
@@ -59,10 +63,7 @@ Fit fit_dlt(std::span<const Camera> rig, std::span<const Observation> obs,
   for (const int k : use) {
     const Observation& o = obs[static_cast<std::size_t>(k)];
     const Camera& c = rig[static_cast<std::size_t>(o.camera)];
-    const Intrinsics& in = c.intrinsics;
-    const double yd = (o.pixel.y() - in.cy) / in.fy;
-    const double xd = (o.pixel.x() - in.cx - in.skew * yd) / in.fx;
-    const Vec2 x = undistort(c.distortion, Vec2(xd, yd)).normalized;
+    const Vec2 x = normalized_from_pixel(c, o.pixel).normalized;
     Eigen::Matrix<double, 3, 4> p;
     p.leftCols<3>() = c.cam_from_world.rotation.toRotationMatrix();
     p.col(3) = c.cam_from_world.translation;
@@ -135,7 +136,7 @@ Fit fit_with(std::span<const Camera> rig, std::span<const Observation> obs,
     rays.push_back(unproject(rig[static_cast<std::size_t>(o.camera)], o.pixel));
     weights.push_back(o.weight);
   }
-  if (all_parallel(rays, options.parallel_angle)) return {};
+  if (all_parallel(rays, options.parallel_angle_rad)) return {};
   if (options.method == TriangulationMethod::kMidpoint) return fit_midpoint(rays, weights);
   Fit fit = fit_dlt(rig, obs, use);
   if (!fit.ok) fit = fit_midpoint(rays, weights);
@@ -158,19 +159,139 @@ double reprojection(const Camera& camera, const Observation& o, const Vec3& x,
   return p.in_front ? (p.pixel - o.pixel).norm() : std::numeric_limits<double>::infinity();
 }
 
+// The largest consensus of RANSAC over pairs of observations from different cameras (inlier:
+// reprojection within ransac.threshold_px of the pair's DLT point); `use` itself when no
+// consensus reaches min_cameras cameras.
+std::vector<int> ransac_consensus(std::span<const Camera> rig, std::span<const Observation> obs,
+                                  std::vector<int> use, const TriangulationOptions& options) {
+  math::SplitMix64 rng(options.ransac.seed);
+  std::vector<int> best;
+  for (int trial = 0; trial < options.ransac.trials; ++trial) {
+    const int i = use[static_cast<std::size_t>(rng.next() % use.size())];
+    const int j = use[static_cast<std::size_t>(rng.next() % use.size())];
+    if (i == j ||
+        obs[static_cast<std::size_t>(i)].camera == obs[static_cast<std::size_t>(j)].camera)
+      continue;
+    const int pair[2] = {i, j};
+    const Fit fit = fit_with(
+        rig, obs, pair,
+        {.method = TriangulationMethod::kDlt, .parallel_angle_rad = options.parallel_angle_rad});
+    if (!fit.ok) continue;
+    std::vector<int> inliers;
+    for (const int k : use) {
+      const Observation& o = obs[static_cast<std::size_t>(k)];
+      if (reprojection(rig[static_cast<std::size_t>(o.camera)], o, fit.point) <=
+          options.ransac.threshold_px)
+        inliers.push_back(k);
+    }
+    if (inliers.size() > best.size()) best = std::move(inliers);
+  }
+  if (distinct_cameras(obs, best) >= options.min_cameras) return best;
+  return use;
+}
+
+// The enum value whose to_string is `name`, or a parse error listing the names.
+template <class Enum, std::size_t N>
+core::Result<Enum> parse_enum(std::string_view name, const std::array<Enum, N>& values,
+                              std::string_view what) {
+  std::string accepted;
+  for (const Enum v : values) {
+    if (to_string(v) == name) return v;
+    accepted += (accepted.empty() ? "" : ", ") + std::string(to_string(v));
+  }
+  return core::parse_error(fmt::format("unknown {} '{}'; use one of {}", what, name, accepted));
+}
+
+constexpr std::array kMethods = {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt,
+                                 TriangulationMethod::kNonlinear};
+constexpr std::array kStatuses = {TriangulationStatus::kOk, TriangulationStatus::kTooFewCameras,
+                                  TriangulationStatus::kParallelRays,
+                                  TriangulationStatus::kBehindCamera};
+constexpr std::array kSelections = {RobustSelection::kGreedy, RobustSelection::kRansac};
+
 }  // namespace
 
-RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle) noexcept {
+std::string_view to_string(TriangulationMethod method) noexcept {
+  switch (method) {
+    case TriangulationMethod::kMidpoint:
+      return "midpoint";
+    case TriangulationMethod::kDlt:
+      return "dlt";
+    case TriangulationMethod::kNonlinear:
+      return "nonlinear";
+  }
+  return "unknown";
+}
+
+core::Result<TriangulationMethod> parse_triangulation_method(std::string_view name) {
+  return parse_enum(name, kMethods, "triangulation method");
+}
+
+std::string_view to_string(TriangulationStatus status) noexcept {
+  switch (status) {
+    case TriangulationStatus::kOk:
+      return "ok";
+    case TriangulationStatus::kTooFewCameras:
+      return "too_few_cameras";
+    case TriangulationStatus::kParallelRays:
+      return "parallel_rays";
+    case TriangulationStatus::kBehindCamera:
+      return "behind_camera";
+  }
+  return "unknown";
+}
+
+core::Result<TriangulationStatus> parse_triangulation_status(std::string_view name) {
+  return parse_enum(name, kStatuses, "triangulation status");
+}
+
+std::string_view to_string(RobustSelection selection) noexcept {
+  switch (selection) {
+    case RobustSelection::kGreedy:
+      return "greedy";
+    case RobustSelection::kRansac:
+      return "ransac";
+  }
+  return "unknown";
+}
+
+core::Result<RobustSelection> parse_robust_selection(std::string_view name) {
+  return parse_enum(name, kSelections, "robust selection");
+}
+
+core::Result<void> TriangulationOptions::validate() const {
+  const auto bad = [](std::string_view field, const std::string& what) {
+    return core::invalid_argument(fmt::format("triangulation options: {} {}", field, what));
+  };
+  if (std::find(kMethods.begin(), kMethods.end(), method) == kMethods.end())
+    return bad("method", "is not a TriangulationMethod");
+  if (std::find(kSelections.begin(), kSelections.end(), selection) == kSelections.end())
+    return bad("selection", "is not a RobustSelection");
+  if (min_cameras < 2) return bad("min_cameras", fmt::format("{} must be ≥ 2", min_cameras));
+  if (!(max_reprojection_px > 0.0))
+    return bad("max_reprojection_px",
+               fmt::format("{} must be > 0 pixels (infinite: no rejection)", max_reprojection_px));
+  if (!(min_weight >= 0.0) || !std::isfinite(min_weight))
+    return bad("min_weight", fmt::format("{} must be finite and ≥ 0", min_weight));
+  if (!(parallel_angle_rad >= 0.0) || !(parallel_angle_rad < math::kHalfPi))
+    return bad("parallel_angle_rad", fmt::format("{} must be in [0, π/2)", parallel_angle_rad));
+  if (!(pixel_sigma_px >= 0.0) || !std::isfinite(pixel_sigma_px))
+    return bad("pixel_sigma_px", fmt::format("{} must be finite and ≥ 0", pixel_sigma_px));
+  if (selection == RobustSelection::kRansac) KINEMA_TRY(ransac.validate());
+  return core::ok();
+}
+
+RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle_rad) noexcept {
   RayPair out;
   const Vec3& da = a.direction_in_world;
   const Vec3& db = b.direction_in_world;
   const Vec3 w0 = a.origin_in_world - b.origin_in_world;
   const double dot = da.dot(db);
   const double denominator = da.squaredNorm() * db.squaredNorm() - dot * dot;
-  if (rays_parallel(da.normalized(), db.normalized(), parallel_angle) || !(denominator > 0.0)) {
+  if (rays_parallel(da.normalized(), db.normalized(), parallel_angle_rad) || !(denominator > 0.0)) {
     out.parallel = true;
     out.midpoint = 0.5 * (a.origin_in_world + b.origin_in_world);
-    out.gap = (w0 - w0.dot(da.normalized()) * da.normalized()).norm();
+    out.gap_m = (w0 - w0.dot(da.normalized()) * da.normalized()).norm();
     return out;
   }
   const double d = da.dot(w0);
@@ -180,7 +301,7 @@ RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle) noexce
   const Vec3 pa = a.origin_in_world + out.s * da;
   const Vec3 pb = b.origin_in_world + out.t * db;
   out.midpoint = 0.5 * (pa + pb);
-  out.gap = (pa - pb).norm();
+  out.gap_m = (pa - pb).norm();
   return out;
 }
 
@@ -191,6 +312,8 @@ TriangulatedPoint triangulate(std::span<const Camera> rig,
     KINEMA_ASSERT(o.camera >= 0 && static_cast<std::size_t>(o.camera) < rig.size(),
                   "triangulate: observation camera index out of range");
   }
+  const core::Result<void> valid = options.validate();
+  KINEMA_ASSERT(valid.has_value(), valid.error().message);
   TriangulatedPoint out;
   std::vector<int> use;
   for (std::size_t k = 0; k < observations.size(); ++k) {
@@ -200,37 +323,11 @@ TriangulatedPoint triangulate(std::span<const Camera> rig,
       use.push_back(static_cast<int>(k));
     }
   }
-  const int min_cameras = std::max(options.min_cameras, 2);
+  const int min_cameras = options.min_cameras;
   if (distinct_cameras(observations, use) < min_cameras) return out;
 
-  if (options.ransac && std::isfinite(options.max_reprojection_px) && use.size() > 2) {
-    // RANSAC over pairs of observations from different cameras; the consensus set wins.
-    math::SplitMix64 rng(options.seed);
-    std::vector<int> best;
-    for (int trial = 0; trial < options.ransac_trials; ++trial) {
-      const int i = use[static_cast<std::size_t>(rng.next() % use.size())];
-      const int j = use[static_cast<std::size_t>(rng.next() % use.size())];
-      if (i == j || observations[static_cast<std::size_t>(i)].camera ==
-                        observations[static_cast<std::size_t>(j)].camera) {
-        continue;
-      }
-      const int pair[2] = {i, j};
-      const Fit fit =
-          fit_with(rig, observations, pair,
-                   {.method = TriangulationMethod::kDlt, .parallel_angle = options.parallel_angle});
-      if (!fit.ok) continue;
-      std::vector<int> inliers;
-      for (const int k : use) {
-        const Observation& o = observations[static_cast<std::size_t>(k)];
-        if (reprojection(rig[static_cast<std::size_t>(o.camera)], o, fit.point) <=
-            options.max_reprojection_px) {
-          inliers.push_back(k);
-        }
-      }
-      if (inliers.size() > best.size()) best = std::move(inliers);
-    }
-    if (distinct_cameras(observations, best) >= min_cameras) use = std::move(best);
-  }
+  if (options.selection == RobustSelection::kRansac && use.size() > 2)
+    use = ransac_consensus(rig, observations, std::move(use), options);
 
   // Fit, then drop the worst observation while any exceeds the threshold (greedy).
   Fit fit;
@@ -276,7 +373,8 @@ TriangulatedPoint triangulate(std::span<const Camera> rig,
   }
   const Eigen::LDLT<math::Mat3> ldlt(h);
   if (ldlt.info() == Eigen::Success) {
-    out.covariance = options.pixel_sigma * options.pixel_sigma * ldlt.solve(math::Mat3::Identity());
+    out.covariance =
+        options.pixel_sigma_px * options.pixel_sigma_px * ldlt.solve(math::Mat3::Identity());
   }
   out.status = TriangulationStatus::kOk;
   return out;

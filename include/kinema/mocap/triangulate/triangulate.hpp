@@ -5,30 +5,34 @@
 /// over N views, nonlinear refinement of the reprojection error, and robust selection of the
 /// cameras (greedy or RANSAC, never all subsets). World frame, metres; pixels as in
 /// mocap/camera/camera.hpp.
-#include <cstdint>
+#include <limits>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/camera/camera.hpp"
 #include "kinema/mocap/camera/observation.hpp"
+#include "kinema/mocap/camera/ransac.hpp"
 
 namespace kinema::mocap {
 
 /// The closest points of two rays o_a + s d_a and o_b + t d_b: the lecture's midpoint of their
-/// common perpendicular. `parallel` when the rays' directions are within `parallel_angle` of each
-/// other (then nothing else is meaningful: the point would be at infinity or anywhere on a line).
+/// common perpendicular. `parallel` when the rays' directions are within `parallel_angle_rad` of
+/// each other (then nothing else is meaningful: the point would be at infinity or anywhere on a
+/// line).
 struct RayPair {
-  math::Vec3 midpoint = math::Vec3::Zero();
-  double gap = 0.0;  ///< Length of the common perpendicular (metres): 0 when the rays meet.
-  double s = 0.0;    ///< Parameter along ray a (metres from its origin, unit directions).
-  double t = 0.0;    ///< Parameter along ray b.
+  math::Vec3 midpoint = math::Vec3::Zero();  ///< World frame, metres.
+  double gap_m = 0.0;  ///< Length of the common perpendicular (metres): 0 when the rays meet.
+  double s = 0.0;      ///< Parameter along ray a (metres from its origin, unit directions).
+  double t = 0.0;      ///< Parameter along ray b.
   bool parallel = false;
 };
 [[nodiscard]] RayPair closest_points(const Ray& a, const Ray& b,
-                                     double parallel_angle = 1e-6) noexcept;
+                                     double parallel_angle_rad = 1e-6) noexcept;
 
 enum class TriangulationMethod {
   kMidpoint,   ///< Least-squares point nearest all rays (two rays: the common perpendicular's
@@ -37,6 +41,11 @@ enum class TriangulationMethod {
   kNonlinear,  ///< DLT, then Gauss–Newton on the weighted reprojection error in pixels.
 };
 
+/// "midpoint", "dlt" or "nonlinear" (the names files and the command line use).
+[[nodiscard]] std::string_view to_string(TriangulationMethod method) noexcept;
+/// The method of that name (to_string's); a kParse error listing the names otherwise.
+[[nodiscard]] core::Result<TriangulationMethod> parse_triangulation_method(std::string_view name);
+
 enum class TriangulationStatus {
   kOk,
   kTooFewCameras,  ///< Fewer than `min_cameras` usable observations (after rejection).
@@ -44,23 +53,47 @@ enum class TriangulationStatus {
   kBehindCamera,   ///< The solution lies behind a camera that sees it.
 };
 
+/// "ok", "too_few_cameras", "parallel_rays" or "behind_camera".
+[[nodiscard]] std::string_view to_string(TriangulationStatus status) noexcept;
+/// The status of that name (to_string's); a kParse error listing the names otherwise.
+[[nodiscard]] core::Result<TriangulationStatus> parse_triangulation_status(std::string_view name);
+
+/// How triangulate chooses the observations it keeps when some disagree (a ghost, a swapped
+/// marker). Neither searches all camera subsets (Pose2Sim's search stalls at 16 cameras).
+enum class RobustSelection {
+  /// Fit all, then drop the worst observation while any reprojects further than
+  /// max_reprojection_px, fitting again after each.
+  kGreedy,
+  /// First the largest consensus of a seeded RANSAC over pairs of cameras (inlier: reprojection
+  /// error ≤ ransac.threshold_px), then the greedy loop on it.
+  kRansac,
+};
+
+/// "greedy" or "ransac".
+[[nodiscard]] std::string_view to_string(RobustSelection selection) noexcept;
+/// The selection of that name (to_string's); a kParse error listing the names otherwise.
+[[nodiscard]] core::Result<RobustSelection> parse_robust_selection(std::string_view name);
+
 struct TriangulationOptions {
   TriangulationMethod method = TriangulationMethod::kNonlinear;
-  int min_cameras = 2;
-  /// Observations whose reprojection error exceeds this (pixels) are dropped, worst first,
-  /// re-triangulating after each, while at least min_cameras remain (greedy).
+  int min_cameras = 2;  ///< Fewest distinct cameras a point needs (≥ 2).
+  /// Observations whose reprojection error exceeds this (pixels, > 0; infinite: none) are
+  /// dropped, worst first, re-triangulating after each, while at least min_cameras remain.
   double max_reprojection_px = std::numeric_limits<double>::infinity();
-  /// Observations with a weight below this are ignored.
+  /// Observations with a weight below this (finite, ≥ 0) are ignored.
   double min_weight = 0.0;
-  /// Instead of the greedy loop: RANSAC over camera pairs (seeded) with the reprojection threshold
-  /// as the inlier test, then a final fit on the largest consensus set.
-  bool ransac = false;
-  int ransac_trials = 64;
-  std::uint64_t seed = 1;
-  /// Rays closer than this angle (radians) count as parallel.
-  double parallel_angle = 1e-6;
-  /// 1-σ pixel noise for the covariance.
-  double pixel_sigma = 1.0;
+  RobustSelection selection = RobustSelection::kGreedy;
+  /// The RANSAC of RobustSelection::kRansac: trials (camera pairs drawn), the inlier threshold
+  /// (reprojection error, pixels) and the seed.
+  RansacOptions ransac{.trials = 64, .threshold_px = 2.0, .seed = 1};
+  /// Rays closer than this angle (radians, in [0, π/2)) count as parallel.
+  double parallel_angle_rad = 1e-6;
+  /// 1-σ pixel noise for the covariance (pixels, finite, ≥ 0).
+  double pixel_sigma_px = 1.0;
+
+  /// kInvalidArgument naming the first field out of its range above (the RANSAC options only
+  /// with RobustSelection::kRansac).
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 struct TriangulatedPoint {
@@ -69,16 +102,17 @@ struct TriangulatedPoint {
   std::vector<int> used;                ///< Indices into the observations that were kept.
   std::vector<double> reprojection_px;  ///< Per kept observation, pixels.
   double mean_reprojection_px = 0.0;
-  /// Covariance of the point (m²): pixel_sigma² (JᵀWJ)⁻¹ of the reprojection model at the
+  /// Covariance of the point (m²): pixel_sigma_px² (JᵀWJ)⁻¹ of the reprojection model at the
   /// solution; zero when not kOk.
   math::Mat3 covariance = math::Mat3::Zero();
   [[nodiscard]] int cameras_used() const noexcept { return static_cast<int>(used.size()); }
 };
 
 /// Triangulates one point from its observations (mocap/camera/observation.hpp; their `camera`
-/// indexes `rig`, their marker label is ignored) in the cameras `rig` (preconditions,
-/// KINEMA_ASSERT: every observation's camera index is in range). Never NaN: a failure is a status.
-/// Cost: O(N) for the midpoint, an SVD of 2N × 4 for DLT, a few 3×3 solves for the refinement.
+/// indexes `rig`, their marker label is ignored) in the cameras `rig`. Preconditions
+/// (KINEMA_ASSERT): every observation's camera index is in range, options.validate() succeeds.
+/// Never NaN: a failure is a status. Cost: O(N) for the midpoint, an SVD of 2N × 4 for DLT, a few
+/// 3×3 solves for the refinement; RANSAC adds `ransac.trials` two-view fits of O(N) each.
 [[nodiscard]] TriangulatedPoint triangulate(std::span<const Camera> rig,
                                             std::span<const Observation> observations,
                                             const TriangulationOptions& options = {});
