@@ -1,18 +1,28 @@
 #pragma once
 /// @file
 /// Unlabelled markers: per-camera 2-D blobs with no identities → 3-D points, as optical capture
-/// systems reconstruct them. For every pair of cameras, blobs are paired along epipolar lines
-/// (symmetric point-to-line distance in pixels, distortion removed) and each pair triangulated;
-/// each candidate gathers the blobs of the other cameras that reproject near it; candidates are
-/// accepted greedily, most-supported first, each blob used once; every accepted point is
-/// re-triangulated from all its rays. Points seen by fewer than `min_rays` cameras are ghosts
-/// (the phantom intersections of rays of different markers) and are rejected.
+/// systems reconstruct them, in named steps (src/mocap/triangulate/correspondence.cpp):
+///  1. candidate pairs: for every pair of cameras, blobs paired along epipolar lines (symmetric
+///     point-to-line distance in pixels, distortion removed), each pair triangulated, its depth in
+///     range;
+///  2. support: each candidate gathers the nearest blob of every other camera that reprojects
+///     within the tolerance; candidates ranked most-supported first, then by error;
+///  3. growing points: candidates accepted in that order, each blob used once, re-triangulated
+///     from all their rays and their support chosen again around the refined point;
+///  4. hand-over: a blob goes to the point that reprojects nearest it (two markers nearly merged
+///     in one view);
+///  5. recovery: a blob left over pairs with a spare ray of a point with rays to spare when that
+///     ray fits the pair at least twice as well (an occluded marker's projection on another's
+///     blob);
+///  6. ghost rejection: points seen by fewer than `min_rays` cameras are ghosts (the phantom
+///     intersections of rays of different markers) and are rejected and counted.
 ///
 /// World frame, metres; pixels as in mocap/camera/camera.hpp. Cost: O(C² B²) candidate pairs for
 /// C cameras of B blobs each, then O(candidates · C · B) support tests.
 #include <span>
 #include <vector>
 
+#include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/camera/camera.hpp"
 #include "kinema/mocap/camera/observation.hpp"
@@ -21,17 +31,21 @@
 namespace kinema::mocap {
 
 struct CorrespondenceOptions {
-  /// Largest epipolar distance (pixels) of a blob pair, and largest reprojection error of a
-  /// supporting blob.
+  /// Largest epipolar distance (pixels, > 0) of a blob pair, and largest reprojection error
+  /// (pixels, > 0) of a supporting blob.
   double max_epipolar_px = 2.0;
   double max_reprojection_px = 2.0;
-  /// Fewest cameras a point must be seen by; points with fewer rays are rejected as ghosts.
+  /// Fewest cameras a point must be seen by (≥ 2); points with fewer rays are rejected as ghosts.
   int min_rays = 3;
-  /// Depth range in front of both cameras (metres) for a candidate pair.
-  double min_depth = 0.05;
-  double max_depth = 100.0;
+  /// Depth range in front of both cameras (metres; 0 ≤ min < max) for a candidate pair.
+  double min_depth_m = 0.05;
+  double max_depth_m = 100.0;
   /// Options of the final triangulation of each point (its method, weights, covariance).
   TriangulationOptions triangulation{};
+
+  /// kInvalidArgument naming the first field out of its range above (the triangulation's
+  /// included).
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// One reconstructed unlabelled point.
@@ -48,7 +62,8 @@ struct CorrespondenceResult {
 
 /// Reconstructs the 3-D points behind unlabelled blobs: one frame's observations of every camera
 /// (their marker labels are ignored; their weights weight the final triangulation). Preconditions
-/// (KINEMA_ASSERT): every blob's camera index is in range. Deterministic: ties break by blob order.
+/// (KINEMA_ASSERT): every blob's camera index is in range, options.validate() succeeds.
+/// Deterministic: ties break by blob order.
 [[nodiscard]] CorrespondenceResult match_unlabelled(std::span<const Camera> rig,
                                                     std::span<const Observation> blobs,
                                                     const CorrespondenceOptions& options = {});
