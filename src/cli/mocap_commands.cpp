@@ -336,8 +336,8 @@ int run_calibrate_points(const CalibrateOptions& o, const CommandContext& contex
   doc["camera"] = camera_json(cal->camera, cal->sigmas);
   const math::Vec3 centre = mocap::center_in_world(cal->camera);
   doc["camera"]["center_in_world"] = {centre.x(), centre.y(), centre.z()};
-  doc["camera"]["sigma_rotation_rad"] = cal->sigma_rotation;
-  doc["camera"]["sigma_translation_m"] = cal->sigma_translation;
+  doc["camera"]["sigma_rotation_rad"] = cal->sigma_rotation_rad;
+  doc["camera"]["sigma_translation_m"] = cal->sigma_translation_m;
   doc["iterations"] = cal->iterations;
   doc["converged"] = cal->converged;
   context.out << doc.dump() << '\n';

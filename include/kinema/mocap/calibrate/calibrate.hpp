@@ -53,7 +53,12 @@ struct CalibrationOptions {
   /// instead of the closed form. The image size is always the one given.
   bool use_initial = false;
   Camera initial{};
-  int max_iterations = 200;
+  int max_iterations = 200;  ///< Of the refinement (≥ 1).
+
+  /// kInvalidArgument when max_iterations < 1, or (with use_initial) the initial camera's
+  /// intrinsics or distortion are not valid (its image size is not used) or its lens is not
+  /// Brown–Conrady.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// Standard deviations of the intrinsic parameters (0 for a fixed one), in their units.
@@ -69,15 +74,17 @@ struct PointCalibration {
   double initial_rms_px = 0.0;   ///< Of the linear (DLT) estimate, distortion 0.
   std::vector<double> error_px;  ///< Per correspondence, ‖e‖ in pixels.
   IntrinsicSigmas sigmas{};
-  double sigma_rotation = 0.0;     ///< RMS of the rotation-vector standard deviations (radians).
-  double sigma_translation = 0.0;  ///< RMS of the translation standard deviations (metres).
+  double sigma_rotation_rad = 0.0;   ///< RMS of the rotation-vector standard deviations.
+  double sigma_translation_m = 0.0;  ///< RMS of the translation standard deviations.
   int iterations = 0;
   bool converged = false;
 };
 
 /// Calibrates one camera of image size width × height from at least 6 known, non-coplanar points
 /// (the DLT's minimum; more give the refinement its redundancy: at least as many residuals as
-/// free parameters are required). The camera is named `name`.
+/// free parameters are required). The camera is named `name`. Fails (kInvalidArgument) for a
+/// non-positive image size or options that do not validate, and as projection_dlt and the
+/// refinement do.
 [[nodiscard]] core::Result<PointCalibration> calibrate_from_points(
     std::span<const PointCorrespondence> points, int width, int height,
     const CalibrationOptions& options = {}, std::string name = "camera");
