@@ -56,7 +56,8 @@ kinema_add_module(NAME mocap_triangulate
 find_package(Ceres 2.1 REQUIRED)
 kinema_add_module(NAME mocap_calibrate
   SOURCES mocap/calibrate/calibrate.cpp mocap/calibrate/planar.cpp mocap/calibrate/refinement.cpp
-          mocap/calibrate/wand.cpp
+          mocap/calibrate/wand.cpp mocap/calibrate/wand_detect.cpp mocap/calibrate/wand_initialise.cpp
+          mocap/calibrate/wand_adjust.cpp mocap/calibrate/lframe.cpp
   DEPENDS mocap_camera mocap_triangulate
   PRIVATE_DEPENDS fmt::fmt Ceres::ceres)
 

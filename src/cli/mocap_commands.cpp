@@ -471,9 +471,9 @@ int run_calibrate_wand(const WandCommandOptions& o, const CommandContext& contex
                               {"fx", cal->cameras[c].intrinsics.fx},
                               {"center_in_world", {centre.x(), centre.y(), centre.z()}}});
   }
-  doc["wand_length_error_mm"] = {{"mean", cal->wand_length_mean_error * 1000.0},
-                                 {"rms", cal->wand_length_rms_error * 1000.0}};
-  doc["lframe"] = {{"applied", cal->lframe_applied}, {"rms_mm", cal->lframe_rms * 1000.0}};
+  doc["wand_length_error_mm"] = {{"mean", cal->wand_length_mean_error_m * 1000.0},
+                                 {"rms", cal->wand_length_rms_error_m * 1000.0}};
+  doc["lframe"] = {{"applied", cal->lframe_applied}, {"rms_mm", cal->lframe_rms_m * 1000.0}};
   doc["world"] =
       cal->lframe_applied ? "the L-frame's" : fmt::format("camera '{}'", cal->cameras[0].name);
   doc["iterations"] = cal->iterations;

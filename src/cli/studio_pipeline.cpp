@@ -371,13 +371,13 @@ int run_reconstruct(const ReconstructOptions& o, const CommandContext& context) 
   report["output"] = o.output;
   report["frames"] = n_frames;
   report["source"] = images ? "images" : "blobs.json";
-  report["calibration"] = {
-      {"rms_px", cal->rms_px},
-      {"frames_used", cal->frames_used},
-      {"wand_length_error_mm",
-       {{"mean", cal->wand_length_mean_error * 1e3}, {"rms", cal->wand_length_rms_error * 1e3}}},
-      {"lframe_rms_mm", cal->lframe_rms * 1e3},
-      {"seconds", calibration_s}};
+  report["calibration"] = {{"rms_px", cal->rms_px},
+                           {"frames_used", cal->frames_used},
+                           {"wand_length_error_mm",
+                            {{"mean", cal->wand_length_mean_error_m * 1e3},
+                             {"rms", cal->wand_length_rms_error_m * 1e3}}},
+                           {"lframe_rms_mm", cal->lframe_rms_m * 1e3},
+                           {"seconds", calibration_s}};
   report["points"] = point_count;
   report["ghosts_rejected"] = std::accumulate(ghosts_rejected.begin(), ghosts_rejected.end(), 0);
   report["match_ms_per_frame"] =

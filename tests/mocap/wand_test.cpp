@@ -9,11 +9,10 @@
 #include <cmath>
 #include <random>
 
-#include <Eigen/SVD>
-
 #include "kinema_test/synthetic_studio.hpp"
 
 #include "kinema/math/axis_angle.hpp"
+#include "kinema/math/rigid_transform.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -21,7 +20,6 @@ namespace {
 using math::Vec2;
 using math::Vec3;
 
-constexpr double kDeg = M_PI / 180.0;
 using test::film;
 using test::nominal;
 using test::studio;
@@ -54,11 +52,11 @@ TEST(Wand, CalibratesEightCamerasWithinAMillimetreAndTheWandWithinATenth) {
   const auto cal = calibrate_wand(nominal(truth), take.frames, wand, {}, take.layout, take.lframe);
   ASSERT_TRUE(cal) << cal.error().to_string();
   EXPECT_TRUE(cal->lframe_applied);
-  EXPECT_LT(cal->lframe_rms, 1e-3);
+  EXPECT_LT(cal->lframe_rms_m, 1e-3);
   EXPECT_GT(cal->frames_used, 400);
   EXPECT_NEAR(cal->rms_px, 0.2 * std::sqrt(2.0), 0.05);
-  EXPECT_LT(std::abs(cal->wand_length_mean_error), 1e-4);
-  EXPECT_LT(cal->wand_length_rms_error, 1e-3);
+  EXPECT_LT(std::abs(cal->wand_length_mean_error_m), 1e-4);
+  EXPECT_LT(cal->wand_length_rms_error_m, 1e-3);
   ASSERT_EQ(cal->cameras.size(), 8U);
   // The calibration itself, free of the gauge: the rig rigidly aligned onto the truth by its
   // camera centres (Kabsch; the wand fixed the scale); then the L-frame's world frame as it is,
@@ -69,20 +67,8 @@ TEST(Wand, CalibratesEightCamerasWithinAMillimetreAndTheWandWithinATenth) {
     got_centres.push_back(center_in_world(cal->cameras[c]));
     true_centres.push_back(center_in_world(truth[c]));
   }
-  Vec3 gc = Vec3::Zero();
-  Vec3 tc = Vec3::Zero();
-  for (std::size_t c = 0; c < truth.size(); ++c) {
-    gc += got_centres[c] / static_cast<double>(truth.size());
-    tc += true_centres[c] / static_cast<double>(truth.size());
-  }
-  math::Mat3 H = math::Mat3::Zero();
-  for (std::size_t c = 0; c < truth.size(); ++c)
-    H += (got_centres[c] - gc) * (true_centres[c] - tc).transpose();
-  Eigen::JacobiSVD<math::Mat3> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  math::Mat3 D = math::Mat3::Identity();
-  if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0) D(2, 2) = -1.0;
-  const math::Mat3 R = svd.matrixV() * D * svd.matrixU().transpose();
-  const math::RigidTransform true_from_got{math::Quat(R), tc - R * gc};
+  const math::RigidTransform true_from_got =
+      math::fit_rigid_transform(got_centres, true_centres).b_from_a;
   double worst_position = 0.0;
   double worst_angle = 0.0;
   double worst_world_position = 0.0;
@@ -107,16 +93,16 @@ TEST(Wand, CalibratesEightCamerasWithinAMillimetreAndTheWandWithinATenth) {
     EXPECT_GT(cal->per_camera[c].frames, 100) << got.name;
   }
   std::cout << "[ kinema ] wand calibration of 8 cameras: worst centre " << worst_position * 1000.0
-            << " mm, worst angle " << worst_angle / kDeg
+            << " mm, worst angle " << math::degrees(worst_angle)
             << " deg (rig aligned on the truth); in the L-frame's world "
-            << worst_world_position * 1000.0 << " mm, " << worst_world_angle / kDeg
-            << " deg; wand length error " << cal->wand_length_mean_error * 1000.0
-            << " mm (RMS per frame " << cal->wand_length_rms_error * 1000.0 << " mm), RMS "
+            << worst_world_position * 1000.0 << " mm, " << math::degrees(worst_world_angle)
+            << " deg; wand length error " << cal->wand_length_mean_error_m * 1000.0
+            << " mm (RMS per frame " << cal->wand_length_rms_error_m * 1000.0 << " mm), RMS "
             << cal->rms_px << " px\n";
   EXPECT_LT(worst_position, 1e-3);
-  EXPECT_LT(worst_angle, 0.05 * kDeg);
+  EXPECT_LT(worst_angle, math::radians(0.05));
   EXPECT_LT(worst_world_position, 2e-3);
-  EXPECT_LT(worst_world_angle, 0.05 * kDeg);
+  EXPECT_LT(worst_world_angle, math::radians(0.05));
 }
 
 TEST(Wand, WithoutAnLFrameTheWorldIsTheFirstCamera) {
@@ -159,6 +145,30 @@ TEST(Wand, RefusesTakesThatCannotCalibrate) {
   const auto no_lframe = calibrate_wand(nominal(truth), take.frames, wand, {}, take.layout, unseen);
   ASSERT_FALSE(no_lframe);
   EXPECT_NE(no_lframe.error().message.find("L-frame"), std::string::npos);
+  // Options out of range are refused, naming the field.
+  const auto bad_options =
+      calibrate_wand(nominal(truth), take.frames, wand, {.collinearity_px = 0});
+  ASSERT_FALSE(bad_options);
+  EXPECT_EQ(bad_options.error().code, core::ErrorCode::kInvalidArgument);
+  EXPECT_NE(bad_options.error().message.find("collinearity_px"), std::string::npos);
+  std::vector<Camera> rig = nominal(truth);
+  const auto bad_matching = align_to_lframe(rig, take.layout, take.lframe, {.min_rays = 1});
+  ASSERT_FALSE(bad_matching);
+  EXPECT_NE(bad_matching.error().message.find("min_rays"), std::string::npos);
+}
+
+TEST(Wand, OptionsValidateNamesTheField) {
+  EXPECT_TRUE(WandOptions{}.validate());
+  const auto names = [](const WandOptions& o) {
+    const auto v = o.validate();
+    return v ? std::string() : v.error().message;
+  };
+  EXPECT_NE(names({.ratio_tolerance = -0.1}).find("ratio_tolerance"), std::string::npos);
+  EXPECT_NE(names({.ransac = {.trials = 0}}).find("trials"), std::string::npos);
+  EXPECT_NE(names({.ransac = {.threshold_px = std::nan("")}}).find("threshold_px"),
+            std::string::npos);
+  EXPECT_NE(names({.min_cameras_per_frame = 1}).find("min_cameras_per_frame"), std::string::npos);
+  EXPECT_NE(names({.max_iterations = 0}).find("max_iterations"), std::string::npos);
 }
 
 }  // namespace
