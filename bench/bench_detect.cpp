@@ -80,7 +80,7 @@ cv::Mat as_mat(const core::Image8& image) {
 }
 
 void BM_Kinema_Detect(benchmark::State& state) {
-  mocap::DetectScratch scratch;
+  mocap::DetectScratch scratch = mocap::make_detect_scratch(kWidth, kHeight);
   std::vector<mocap::Detection> d;
   std::vector<std::vector<Vec2>> found(kFrames);
   for (int i = 0; i < kFrames; ++i) {
@@ -106,7 +106,7 @@ void BM_Kinema_DetectWithBackground(benchmark::State& state) {
   bg.spread.assign(bg.level.size(), 2.0f);
   const mocap::DetectOptions options{.threshold = 24};
   const mocap::Subtraction subtraction = mocap::prepare_subtraction(bg, options);
-  mocap::DetectScratch scratch;
+  mocap::DetectScratch scratch = mocap::make_detect_scratch(kWidth, kHeight, options);
   std::vector<mocap::Detection> d;
   int i = 0;
   for (auto _ : state) {

@@ -62,7 +62,7 @@ kinema_add_module(NAME mocap_calibrate
   PRIVATE_DEPENDS fmt::fmt Ceres::ceres)
 
 kinema_add_module(NAME mocap_detect
-  SOURCES mocap/detect/background.cpp mocap/detect/detect.cpp
+  SOURCES mocap/detect/background.cpp mocap/detect/detect.cpp mocap/detect/detect_reference.cpp
   DEPENDS mocap_camera
   PRIVATE_DEPENDS fmt::fmt Threads::Threads)
 

@@ -69,6 +69,7 @@ core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, Ba
                                                          const mocap::DetectOptions& options,
                                                          int threads, std::ostream& progress,
                                                          const fs::path& empty_volume) {
+  if (auto valid = options.validate(); !valid) return valid.error();
   auto cameras = sorted_entries(dir, true, "");
   if (!cameras) return cameras.error();
   if (cameras->empty())
@@ -151,7 +152,7 @@ core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, Ba
     if (mode == BackgroundMode::kRunning) {
       // Sequential by nature: each frame is detected against the background learnt so far.
       mocap::RunningBackground running;
-      mocap::DetectScratch scratch;
+      mocap::DetectScratch scratch = mocap::make_detect_scratch(0, 0, options);
       std::vector<mocap::Detection> d;
       for (std::size_t f = 0; f < files.size(); ++f) {
         auto image = io::read_png8(files[f]);
@@ -168,10 +169,11 @@ core::Result<DirectoryDetections> detect_image_directory(const fs::path& dir, Ba
       }
     } else {
       parallel_for(static_cast<int>(files.size()), threads, [&](int i) {
-        thread_local mocap::DetectScratch scratch;
         thread_local std::vector<mocap::Detection> d;
         auto image = io::read_png8(files[static_cast<std::size_t>(i)]);
         if (!image) return fail_once(image.error());
+        thread_local mocap::DetectScratch scratch =
+            mocap::make_detect_scratch(image->width, image->height, options);
         if (subtraction &&
             (image->width != subtraction->width || image->height != subtraction->height))
           return fail_once(make_error(ErrorCode::kInvalidArgument,

@@ -7,10 +7,15 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
+
+#include "kinema_test/allocations.hpp"
 
 #include "kinema/mocap/detect/background.hpp"
 #include "kinema/mocap/studio/render.hpp"
+
+KINEMA_TEST_COUNT_MALLOC()
 
 namespace kinema::mocap {
 namespace {
@@ -83,7 +88,7 @@ TEST(Detect, MatchesTheFloodFillReferenceOnAwkwardImages) {
       std::copy_n(image.row(y), width, padded.data() + static_cast<std::size_t>(y) * stride);
     const core::ImageView8 view{padded.data(), width, height, stride};
     DetectOptions options{.threshold = 60, .min_area_px = 1, .min_roundness = 0.0};
-    DetectScratch scratch;
+    DetectScratch scratch = make_detect_scratch(width, height, options);
     std::vector<Detection> fast;
     const DetectionStats stats = detect_markers(view, options, scratch, fast);
     const auto reference = detect_markers_reference(image.view(), options);
@@ -97,7 +102,7 @@ TEST(Detect, FindsEveryMarkerWithCentroidsWithinFiveHundredthsOfAPixel) {
   // 40 markers of 2–6 px radius on a 1280×1024 frame, sensor noise σ = 2 grey levels, 20 frames.
   int truth = 0, found = 0, extra = 0;
   double error_sum = 0.0, error_max = 0.0;
-  DetectScratch scratch;
+  DetectScratch scratch = make_detect_scratch(1280, 1024);
   std::vector<Detection> detections;
   core::Image8 image(1280, 1024);
   for (int frame = 0; frame < 20; ++frame) {
@@ -134,7 +139,7 @@ TEST(Detect, CentroidOfASharpDiscIsItsCentreWithoutNoise) {
   for (double dx : {0.0, 0.25, 0.5, 0.73}) {
     const MarkerSpot spot{.centre_px = Vec2(30.0 + dx, 31.0 - 0.4 * dx), .radius_px = 4.0};
     render_markers(std::span(&spot, 1), {.noise_sigma = 0.0}, 1, image);
-    DetectScratch scratch;
+    DetectScratch scratch = make_detect_scratch(64, 64);
     std::vector<Detection> d;
     (void)detect_markers(image.view(), {}, scratch, d);
     ASSERT_EQ(d.size(), 1u);
@@ -149,7 +154,7 @@ TEST(Detect, FlagsTwoTouchingMarkersAsMerged) {
   const std::vector<MarkerSpot> spots = {{.centre_px = Vec2(30.0, 30.0), .radius_px = 4.0},
                                          {.centre_px = Vec2(38.0, 30.0), .radius_px = 4.0}};
   render_markers(spots, {.noise_sigma = 0.0}, 1, image);
-  DetectScratch scratch;
+  DetectScratch scratch = make_detect_scratch(80, 60);
   std::vector<Detection> d;
   (void)detect_markers(image.view(), {}, scratch, d);
   ASSERT_EQ(d.size(), 1u);
@@ -178,6 +183,61 @@ TEST(Detect, FlagsTwoTouchingMarkersAsMerged) {
   EXPECT_FALSE(d[0].split);
 }
 
+TEST(Detect, AWarmScratchDetectsWithoutAllocating) {
+  // Markers, touching pairs (split) and a background: after one frame the scratch and the
+  // detections have their room, and the next frames allocate nothing.
+  constexpr int kWidth = 640, kHeight = 480;
+  auto spots = scatter(30, kWidth, kHeight, 2.0, 6.0, 3.0, 77);
+  for (int k = 0; k < 6; ++k)
+    spots.push_back({.centre_px = spots[static_cast<std::size_t>(k)].centre_px +
+                                  Vec2(1.6 * spots[static_cast<std::size_t>(k)].radius_px, 0.5),
+                     .radius_px = spots[static_cast<std::size_t>(k)].radius_px});
+  core::Image8 image(kWidth, kHeight);
+  render_markers(spots, {}, 5, image);
+  Background bg;
+  bg.width = kWidth;
+  bg.height = kHeight;
+  bg.level.assign(static_cast<std::size_t>(kWidth) * kHeight, 16);
+  bg.spread.assign(bg.level.size(), 2.0f);
+  const DetectOptions options{.threshold = 30, .split_merged = true};
+  const Subtraction subtraction = prepare_subtraction(bg, options);
+  DetectScratch scratch = make_detect_scratch(kWidth, kHeight, options);
+  std::vector<Detection> d;
+  (void)detect_markers(image.view(), options, scratch, d, &subtraction);
+  ASSERT_GT(std::count_if(d.begin(), d.end(), [](const Detection& x) { return x.split; }), 0);
+  const std::size_t allocations = test::count_mallocs([&] {
+    for (int repeat = 0; repeat < 3; ++repeat) {
+      (void)detect_markers(image.view(), options, scratch, d, &subtraction);
+      (void)detect_markers(image.view(), options, scratch, d);
+    }
+  });
+  if (!KINEMA_TEST_CAN_COUNT_MALLOC) GTEST_SKIP() << "malloc cannot be counted here";
+  EXPECT_EQ(allocations, 0u);
+  // A moved scratch keeps its memory; any frame size works.
+  DetectScratch moved = std::move(scratch);
+  core::Image8 large(1000, 700);
+  render_markers(scatter(20, 1000, 700, 2.0, 5.0, 3.0, 78), {}, 6, large);
+  (void)detect_markers(large.view(), {}, moved, d);
+  EXPECT_EQ(d.size(), 20u);
+}
+
+TEST(Detect, OptionsValidateNamesTheField) {
+  EXPECT_TRUE(DetectOptions{}.validate());
+  const auto names = [](const DetectOptions& o) {
+    const auto v = o.validate();
+    return v ? std::string() : v.error().message;
+  };
+  EXPECT_NE(names({.threshold = -1}).find("threshold"), std::string::npos);
+  EXPECT_NE(names({.threshold = 70000}).find("threshold"), std::string::npos);
+  EXPECT_NE(names({.adaptive_sigmas = -2.0}).find("adaptive_sigmas"), std::string::npos);
+  EXPECT_NE(names({.min_area_px = 10, .max_area_px = 5}).find("max_area_px"), std::string::npos);
+  EXPECT_NE(names({.min_roundness = 1.5}).find("min_roundness"), std::string::npos);
+  EXPECT_NE(names({.merged_roundness = -0.1}).find("merged_roundness"), std::string::npos);
+  EXPECT_NE(names({.min_peak = -3}).find("min_peak"), std::string::npos);
+  EXPECT_NE(names({.max_detections = -1}).find("max_detections"), std::string::npos);
+  EXPECT_TRUE(DetectOptions{.threshold = 40 * 257}.validate());  // 16-bit levels are fine
+}
+
 TEST(Detect, FiltersOnAreaRoundnessAndBrightness) {
   core::Image8 image(200, 100, 0);
   // A line (a reflection off an edge), a faint blob, a single hot pixel, a good marker.
@@ -190,7 +250,7 @@ TEST(Detect, FiltersOnAreaRoundnessAndBrightness) {
   for (std::size_t i = 0; i < image.pixels.size(); ++i)
     image.pixels[i] = std::max(image.pixels[i], discs.pixels[i]);
   image.at(5, 90) = 255;
-  DetectScratch scratch;
+  DetectScratch scratch = make_detect_scratch(200, 100);
   std::vector<Detection> d;
   const DetectionStats stats =
       detect_markers(image.view(), {.threshold = 30, .min_peak = 100}, scratch, d);
@@ -206,7 +266,7 @@ TEST(Detect, FlagsBlobsAtTheBorderAndTruncatesFloodedFrames) {
   core::Image8 image(100, 100, 0);
   const MarkerSpot spot{.centre_px = Vec2(1.0, 50.0), .radius_px = 4.0};
   render_markers(std::span(&spot, 1), {.background_level = 0, .noise_sigma = 0.0}, 1, image);
-  DetectScratch scratch;
+  DetectScratch scratch = make_detect_scratch(100, 100);
   std::vector<Detection> d;
   (void)detect_markers(image.view(), {}, scratch, d);
   ASSERT_EQ(d.size(), 1u);
@@ -242,7 +302,7 @@ TEST(Detect, BackgroundSubtractionIgnoresStaticReflections) {
   for (double sigmas : {0.0, 8.0}) {
     const DetectOptions detect_options{.threshold = 40, .adaptive_sigmas = sigmas};
     const Subtraction subtraction = prepare_subtraction(*bg, detect_options);
-    DetectScratch scratch;
+    DetectScratch scratch = make_detect_scratch(320, 400, detect_options);
     std::vector<Detection> with, without;
     (void)detect_markers(views[3], detect_options, scratch, with, &subtraction);
     (void)detect_markers(views[3], detect_options, scratch, without);
@@ -289,7 +349,7 @@ TEST(Detect, SixteenBitFramesGiveTheSameDetections) {
   core::Image16 wide(300, 200);
   for (std::size_t i = 0; i < image.pixels.size(); ++i)
     wide.pixels[i] = static_cast<std::uint16_t>(image.pixels[i] * 257);
-  DetectScratch scratch;
+  DetectScratch scratch = make_detect_scratch(300, 200);
   std::vector<Detection> narrow, deep;
   (void)detect_markers(image.view(), {.threshold = 40}, scratch, narrow);
   (void)detect_markers(wide.view(), {.threshold = 40 * 257}, scratch, deep);
@@ -308,7 +368,7 @@ TEST(Detect, BatchMatchesOneFrameAtATime) {
   for (const auto& f : frames) views.push_back(f.view());
   const auto batch = detect_markers_batch(views, {}, {}, 3);
   ASSERT_EQ(batch.size(), frames.size());
-  DetectScratch scratch;
+  DetectScratch scratch = make_detect_scratch(256, 256);
   std::vector<Detection> one;
   for (std::size_t f = 0; f < frames.size(); ++f) {
     (void)detect_markers(views[f], {}, scratch, one);
@@ -325,7 +385,7 @@ TEST(Render, IsDeterministicAndBlursAlongTheMotion) {
   render_markers(std::span(&spot, 1), {}, 5, c);
   EXPECT_EQ(a.pixels, b.pixels);
   EXPECT_NE(a.pixels, c.pixels);
-  DetectScratch scratch;
+  DetectScratch scratch = make_detect_scratch(120, 80);
   std::vector<Detection> d;
   (void)detect_markers(a.view(), {.threshold = 25}, scratch, d);
   ASSERT_EQ(d.size(), 1u);

@@ -182,7 +182,7 @@ TEST(Studio, DetectionFindsTheRenderedMarkersWhereTheStudioPutThem) {
   auto take = simulate_take(walk().motion, *placed, *rig, {.seed = 5});
   ASSERT_TRUE(take);
   core::Image8 image;
-  DetectScratch scratch;
+  DetectScratch scratch = make_detect_scratch(rig->front().width, rig->front().height);
   std::vector<Detection> found;
   int truth = 0, hit = 0, extra = 0;
   double error = 0.0;

@@ -7,22 +7,18 @@
 
 namespace kinema::mocap {
 
-using core::ErrorCode;
-using core::make_error;
-
 core::Result<Background> median_background(std::span<const core::ImageView8> frames) {
-  if (frames.empty())
-    return make_error(ErrorCode::kInvalidArgument, "a median background needs at least one frame");
+  if (frames.empty()) return core::invalid_argument("a median background needs at least one frame");
   const int width = frames[0].width;
   const int height = frames[0].height;
   for (std::size_t f = 0; f < frames.size(); ++f) {
     if (!frames[f].valid())
-      return make_error(ErrorCode::kInvalidArgument,
-                        fmt::format("background frame {} is not a valid image view", f));
+      return core::invalid_argument(
+          fmt::format("background frame {} is not a valid image view", f));
     if (frames[f].width != width || frames[f].height != height)
-      return make_error(ErrorCode::kInvalidArgument,
-                        fmt::format("background frame {} is {}×{}, the first is {}×{}", f,
-                                    frames[f].width, frames[f].height, width, height));
+      return core::invalid_argument(fmt::format("background frame {} is {}×{}, the first is {}×{}",
+                                                f, frames[f].width, frames[f].height, width,
+                                                height));
   }
   Background bg;
   bg.width = width;
@@ -56,15 +52,12 @@ core::Result<Background> median_background(std::span<const core::ImageView8> fra
 core::Result<void> RunningBackground::update(const core::ImageView8& frame, double rate,
                                              double exclude_sigmas) {
   if (!frame.valid())
-    return make_error(ErrorCode::kInvalidArgument,
-                      "the background frame is not a valid image view");
+    return core::invalid_argument("the background frame is not a valid image view");
   if (!(rate > 0.0 && rate <= 1.0))
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a background rate of {} is outside (0, 1]", rate));
+    return core::invalid_argument(fmt::format("a background rate of {} is outside (0, 1]", rate));
   if (frames > 0 && (frame.width != width || frame.height != height))
-    return make_error(ErrorCode::kInvalidArgument,
-                      fmt::format("a {}×{} frame cannot update a {}×{} background", frame.width,
-                                  frame.height, width, height));
+    return core::invalid_argument(fmt::format("a {}×{} frame cannot update a {}×{} background",
+                                              frame.width, frame.height, width, height));
   if (frames == 0) {
     width = frame.width;
     height = frame.height;

@@ -1,35 +1,65 @@
 #include "kinema/mocap/detect/detect.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <thread>
+#include <string>
+
+#include "blob_moments.hpp"
+
+#include "kinema/core/parallel.hpp"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
 namespace kinema::mocap {
+namespace detail {
+
+// A run of foreground pixels in one row, with its running sums; `parent` links it into the
+// union-find forest of its component.
+struct Run {
+  int y = 0;
+  int x0 = 0;
+  int x1 = 0;  // inclusive
+  int parent = 0;
+  std::int64_t weight = 0, wx = 0, wxx = 0;
+  int peak = 0;
+};
+
+// One pixel of a merged component, for the two-centre split.
+struct Sample {
+  double x, y, w;
+  int value;
+};
+
+// What a DetectScratch holds.
+struct DetectBuffers {
+  std::vector<Run> runs;
+  std::vector<int> component;  // per run: its component's index in `blobs`, or −1
+  std::vector<Moments> blobs;
+  std::vector<Sample> samples;  // the split's pixels
+  std::vector<int> side;        // the split's assignment of each sample
+};
+
+DetectBuffers& buffers_of(DetectScratch& scratch) {
+  KINEMA_ASSERT(scratch.buffers_ != nullptr,
+                "detect_markers: the scratch was moved from (make one with make_detect_scratch)");
+  return *scratch.buffers_;
+}
+
+}  // namespace detail
+
 namespace {
 
-using Run = DetectScratch::Run;
-using Moments = DetectScratch::Moments;
-
-// One pixel's share of a blob's moments and bounding box (weight w = pixel − level).
-inline void add_pixel(Moments& m, int x, int y, std::int64_t w, int value) noexcept {
-  m.weight += w;
-  m.wx += w * x;
-  m.wy += w * y;
-  m.wxx += w * x * x;
-  m.wyy += w * y * y;
-  m.wxy += w * x * y;
-  ++m.area;
-  m.peak = std::max(m.peak, value);
-  m.x_min = std::min(m.x_min, x);
-  m.x_max = std::max(m.x_max, x);
-  m.y_min = std::min(m.y_min, y);
-  m.y_max = std::max(m.y_max, y);
-}
+using detail::add_pixel;
+using detail::DetectBuffers;
+using detail::Moments;
+using detail::Run;
+using detail::Sample;
+using detail::to_detection;
 
 // Per-row foreground levels: one number for the whole image, or one per pixel.
 struct FixedLevel {
@@ -234,30 +264,8 @@ void connect_rows(std::vector<Run>& runs, int p, int p_end, int c, int c_end) no
   }
 }
 
-Detection to_detection(const Moments& m, int width, int height, const DetectOptions& options) {
-  Detection d;
-  const double w = static_cast<double>(m.weight);
-  const double mx = static_cast<double>(m.wx) / w;
-  const double my = static_cast<double>(m.wy) / w;
-  d.centroid_px = math::Vec2(mx, my);
-  const double cxx = static_cast<double>(m.wxx) / w - mx * mx;
-  const double cyy = static_cast<double>(m.wyy) / w - my * my;
-  const double cxy = static_cast<double>(m.wxy) / w - mx * my;
-  const double mean = 0.5 * (cxx + cyy);
-  const double half_gap = std::sqrt(std::max(0.0, 0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy));
-  const double l_max = mean + half_gap;
-  const double l_min = std::max(0.0, mean - half_gap);
-  d.roundness = l_max > 0.0 ? std::sqrt(l_min / l_max) : 1.0;  // one pixel: a point, round
-  d.area_px = m.area;
-  d.radius_px = std::sqrt(static_cast<double>(m.area) / M_PI);
-  d.peak = m.peak;
-  d.merged = d.roundness < options.merged_roundness;
-  d.touches_border = m.x_min == 0 || m.y_min == 0 || m.x_max == width - 1 || m.y_max == height - 1;
-  return d;
-}
-
 // Gathers runs into components and applies the filters.
-DetectionStats finish(int width, int height, const DetectOptions& options, DetectScratch& scratch,
+DetectionStats finish(int width, int height, const DetectOptions& options, DetectBuffers& scratch,
                       std::vector<Detection>& detections) {
   DetectionStats stats;
   auto& runs = scratch.runs;
@@ -320,13 +328,10 @@ DetectionStats finish(int width, int height, const DetectOptions& options, Detec
 // appends the other.
 template <class Pixel, class LevelsForRow>
 void split_component(const core::ImageView<Pixel>& image, const LevelsForRow& levels_for_row,
-                     const DetectOptions& options, DetectScratch& scratch, std::size_t index,
+                     const DetectOptions& options, DetectBuffers& scratch, std::size_t index,
                      std::vector<Detection>& detections) {
-  struct Sample {
-    double x, y, w;
-    int value;
-  };
-  std::vector<Sample> samples;
+  std::vector<Sample>& samples = scratch.samples;
+  samples.clear();
   const int component = detections[index].component;
   for (int r = 0; r < static_cast<int>(scratch.runs.size()); ++r) {
     if (scratch.component[find_root(scratch.runs, r)] != component) continue;
@@ -360,7 +365,8 @@ void split_component(const core::ImageView<Pixel>& image, const LevelsForRow& le
       std::max(0.0, 0.5 * (cxx + cyy) + std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy)));
   math::Vec2 centre[2] = {math::Vec2(mx + spread * std::cos(angle), my + spread * std::sin(angle)),
                           math::Vec2(mx - spread * std::cos(angle), my - spread * std::sin(angle))};
-  std::vector<int> side(samples.size(), 0);
+  std::vector<int>& side = scratch.side;
+  side.assign(samples.size(), 0);
   for (int iteration = 0; iteration < 12; ++iteration) {
     double w[2] = {0, 0}, x[2] = {0, 0}, y[2] = {0, 0};
     for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -397,7 +403,7 @@ void split_component(const core::ImageView<Pixel>& image, const LevelsForRow& le
 
 template <class Pixel, class LevelsForRow>
 DetectionStats detect(const core::ImageView<Pixel>& image, const LevelsForRow& levels_for_row,
-                      const DetectOptions& options, DetectScratch& scratch,
+                      const DetectOptions& options, DetectBuffers& scratch,
                       std::vector<Detection>& detections) {
   auto& runs = scratch.runs;
   runs.clear();
@@ -422,15 +428,69 @@ DetectionStats detect(const core::ImageView<Pixel>& image, const LevelsForRow& l
   return stats;
 }
 
+// The buffers of a scratch, after the checks every entry point makes.
+DetectBuffers& checked_buffers(const DetectOptions& options, DetectScratch& scratch) {
+  const core::Result<void> valid = options.validate();
+  KINEMA_ASSERT(valid.has_value(), valid.error().message);
+  return detail::buffers_of(scratch);
+}
+
 }  // namespace
 
+core::Result<void> DetectOptions::validate() const {
+  const auto bad = [](std::string_view field, const std::string& what) {
+    return core::invalid_argument(fmt::format("detect options: {} {}", field, what));
+  };
+  if (threshold < 0 || threshold > 65535)
+    return bad("threshold", fmt::format("{} must be in [0, 65535] grey levels", threshold));
+  if (!(adaptive_sigmas >= 0.0) || !std::isfinite(adaptive_sigmas))
+    return bad("adaptive_sigmas", fmt::format("{} must be finite and ≥ 0", adaptive_sigmas));
+  if (min_area_px < 0) return bad("min_area_px", fmt::format("{} must be ≥ 0", min_area_px));
+  if (max_area_px < min_area_px)
+    return bad("max_area_px",
+               fmt::format("{} must be ≥ min_area_px ({})", max_area_px, min_area_px));
+  if (!(min_roundness >= 0.0 && min_roundness <= 1.0))
+    return bad("min_roundness", fmt::format("{} must be in [0, 1]", min_roundness));
+  if (!(merged_roundness >= 0.0 && merged_roundness <= 1.0))
+    return bad("merged_roundness", fmt::format("{} must be in [0, 1]", merged_roundness));
+  if (min_peak < 0 || min_peak > 65535)
+    return bad("min_peak", fmt::format("{} must be in [0, 65535] grey levels", min_peak));
+  if (max_detections < 0)
+    return bad("max_detections", fmt::format("{} must be ≥ 0", max_detections));
+  return core::ok();
+}
+
+DetectScratch::DetectScratch(std::unique_ptr<detail::DetectBuffers> buffers) noexcept
+    : buffers_(std::move(buffers)) {}
+DetectScratch::DetectScratch(DetectScratch&&) noexcept = default;
+DetectScratch& DetectScratch::operator=(DetectScratch&&) noexcept = default;
+DetectScratch::~DetectScratch() = default;
+
+DetectScratch make_detect_scratch(int width, int height, const DetectOptions& options) {
+  KINEMA_ASSERT(width >= 0 && height >= 0, "make_detect_scratch: negative image size");
+  auto buffers = std::make_unique<detail::DetectBuffers>();
+  // A frame of markers has a run per marker row: a few per image row leaves room for a busy
+  // frame; the components are capped by max_detections.
+  const auto runs = static_cast<std::size_t>(4 * height + 64);
+  buffers->runs.reserve(runs);
+  buffers->component.reserve(runs);
+  buffers->blobs.reserve(
+      std::min(runs, static_cast<std::size_t>(std::max(0, options.max_detections))));
+  const auto samples = static_cast<std::size_t>(std::clamp(width, 0, 1024));
+  buffers->samples.reserve(samples);
+  buffers->side.reserve(samples);
+  return DetectScratch(std::move(buffers));
+}
+
 Subtraction prepare_subtraction(const Background& background, const DetectOptions& options) {
+  const core::Result<void> valid = options.validate();
+  KINEMA_ASSERT(valid.has_value(), valid.error().message);
   Subtraction s;
   s.width = background.width;
   s.height = background.height;
   s.threshold.resize(background.level.size());
   for (std::size_t i = 0; i < background.level.size(); ++i) {
-    double level = background.level[i] + std::max(0, options.threshold);
+    double level = background.level[i] + options.threshold;
     if (options.adaptive_sigmas > 0.0 && i < background.spread.size())
       level = std::max(level, background.level[i] + options.adaptive_sigmas * background.spread[i]);
     s.threshold[i] = static_cast<std::uint8_t>(std::clamp(std::lround(level), 0L, 255L));
@@ -450,10 +510,11 @@ DetectionStats detect_markers(const core::ImageView8& image, const DetectOptions
                               DetectScratch& scratch, std::vector<Detection>& detections,
                               const Subtraction* subtraction) {
   KINEMA_ASSERT(image.valid(), "detect_markers: invalid image view");
+  DetectBuffers& buffers = checked_buffers(options, scratch);
   if (subtraction == nullptr) {
-    const FixedLevel level{std::clamp(options.threshold, 0, 255)};
+    const FixedLevel level{std::min(options.threshold, 255)};  // 8 bits saturate
     return detect(
-        image, [&](int) { return level; }, options, scratch, detections);
+        image, [&](int) { return level; }, options, buffers, detections);
   }
   KINEMA_ASSERT(
       subtraction->width == image.width && subtraction->height == image.height &&
@@ -472,15 +533,16 @@ DetectionStats detect_markers(const core::ImageView8& image, const DetectOptions
         return PixelLevels{levels + width * static_cast<std::size_t>(y),
                            floors + chunks * static_cast<std::size_t>(y)};
       },
-      options, scratch, detections);
+      options, buffers, detections);
 }
 
 DetectionStats detect_markers(const core::ImageView16& image, const DetectOptions& options,
                               DetectScratch& scratch, std::vector<Detection>& detections) {
   KINEMA_ASSERT(image.valid(), "detect_markers: invalid image view");
-  const FixedLevel level{std::clamp(options.threshold, 0, 65535)};
+  DetectBuffers& buffers = checked_buffers(options, scratch);
+  const FixedLevel level{options.threshold};
   return detect(
-      image, [&](int) { return level; }, options, scratch, detections);
+      image, [&](int) { return level; }, options, buffers, detections);
 }
 
 std::vector<std::vector<Detection>> detect_markers_batch(
@@ -489,73 +551,17 @@ std::vector<std::vector<Detection>> detect_markers_batch(
   KINEMA_ASSERT(subtractions.empty() || subtractions.size() == images.size(),
                 "detect_markers_batch: one background per image, or none");
   std::vector<std::vector<Detection>> out(images.size());
-  int n =
-      threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  n = std::min<int>(n, static_cast<int>(images.size()));
+  if (images.empty()) return out;
+  // One worker per thread, each with its own scratch, taking frames one at a time.
+  const std::size_t workers =
+      std::min<std::size_t>(static_cast<std::size_t>(core::thread_count(threads)), images.size());
   std::atomic<std::size_t> next{0};
-  const auto work = [&] {
-    DetectScratch scratch;
+  core::parallel_for(workers, static_cast<int>(workers), [&](std::size_t) {
+    DetectScratch scratch = make_detect_scratch(images[0].width, images[0].height, options);
     for (std::size_t i = next++; i < images.size(); i = next++)
       (void)detect_markers(images[i], options, scratch, out[i],
                            subtractions.empty() ? nullptr : subtractions[i]);
-  };
-  if (n <= 1) {
-    work();
-    return out;
-  }
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(n - 1));
-  for (int t = 1; t < n; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  return out;
-}
-
-std::vector<Detection> detect_markers_reference(const core::ImageView8& image,
-                                                const DetectOptions& options,
-                                                const Subtraction* subtraction) {
-  KINEMA_ASSERT(image.valid(), "detect_markers_reference: invalid image view");
-  const int width = image.width;
-  const int height = image.height;
-  const auto level = [&](int x, int y) {
-    return subtraction != nullptr
-               ? int{subtraction->threshold[static_cast<std::size_t>(y) * width + x]}
-               : std::clamp(options.threshold, 0, 255);
-  };
-  std::vector<char> seen(static_cast<std::size_t>(width) * height, 0);
-  std::vector<Detection> out;
-  std::vector<std::pair<int, int>> stack;
-  int components = 0;
-  for (int y0 = 0; y0 < height; ++y0) {
-    for (int x0 = 0; x0 < width; ++x0) {
-      if (seen[static_cast<std::size_t>(y0) * width + x0] || image.at(x0, y0) <= level(x0, y0))
-        continue;
-      if (components++ >= options.max_detections) return out;
-      Moments m{.x_min = x0, .x_max = x0, .y_min = y0, .y_max = y0};
-      stack.assign(1, {x0, y0});
-      seen[static_cast<std::size_t>(y0) * width + x0] = 1;
-      while (!stack.empty()) {
-        const auto [x, y] = stack.back();
-        stack.pop_back();
-        add_pixel(m, x, y, image.at(x, y) - level(x, y), image.at(x, y));
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int nx = x + dx;
-            const int ny = y + dy;
-            if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
-            char& s = seen[static_cast<std::size_t>(ny) * width + nx];
-            if (s || image.at(nx, ny) <= level(nx, ny)) continue;
-            s = 1;
-            stack.emplace_back(nx, ny);
-          }
-      }
-      if (m.area < options.min_area_px || m.area > options.max_area_px ||
-          m.peak <= options.min_peak)
-        continue;
-      Detection d = to_detection(m, width, height, options);
-      if (d.roundness >= options.min_roundness) out.push_back(d);
-    }
-  }
+  });
   return out;
 }
 

@@ -9,6 +9,7 @@
 /// the cost is close to one read of the image plus work proportional to the marker pixels.
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -46,6 +47,12 @@ struct DetectOptions {
   /// Split each merged blob into two detections by a two-centre fit (weighted k-means on its
   /// pixels, started along its major axis): two touching markers give two centroids.
   bool split_merged = false;
+
+  /// kInvalidArgument naming the first field out of range: threshold and min_peak outside
+  /// [0, 65535] (16-bit grey; an 8-bit frame saturates at 255), adaptive_sigmas not finite and
+  /// ≥ 0, min_area_px < 0 or max_area_px < min_area_px, a roundness outside [0, 1],
+  /// max_detections < 0.
+  [[nodiscard]] core::Result<void> validate() const;
 };
 
 /// One detected blob.
@@ -91,34 +98,51 @@ struct Subtraction {
 };
 
 /// Prepares `background` for `options` (threshold and adaptive_sigmas). Levels saturate at 255, so
-/// a pixel whose background is that bright never becomes foreground.
+/// a pixel whose background is that bright never becomes foreground. Precondition
+/// (KINEMA_ASSERT): options.validate() succeeds.
 [[nodiscard]] Subtraction prepare_subtraction(const Background& background,
                                               const DetectOptions& options);
 
-/// Caller-owned memory reused across frames (no allocation once warm).
-struct DetectScratch {
-  struct Run {
-    int y = 0;
-    int x0 = 0;
-    int x1 = 0;  ///< Inclusive.
-    int parent = 0;
-    std::int64_t weight = 0, wx = 0, wxx = 0;
-    int peak = 0;
-  };
-  struct Moments {
-    std::int64_t weight = 0, wx = 0, wy = 0, wxx = 0, wyy = 0, wxy = 0;
-    int area = 0, peak = 0, x_min = 0, x_max = 0, y_min = 0, y_max = 0;
-  };
-  std::vector<Run> runs{};
-  std::vector<int> component{};  ///< Per run: its component's index in `blobs`, or −1.
-  std::vector<Moments> blobs{};
+class DetectScratch;
+namespace detail {
+struct DetectBuffers;  // src/mocap/detect/detect.cpp
+[[nodiscard]] DetectBuffers& buffers_of(DetectScratch& scratch);
+}  // namespace detail
+
+/// The memory of detect_markers for one camera's frames (the scratch convention of
+/// docs/architecture.md, "API shape": opaque, sized up front, made by make_detect_scratch): the
+/// row runs, their components and the two-centre split's pixels. Reusing it frame after frame
+/// makes detection allocation-free once it has seen a frame's worth of runs. Move-only; one per
+/// thread.
+class DetectScratch {
+ public:
+  DetectScratch(DetectScratch&&) noexcept;
+  DetectScratch& operator=(DetectScratch&&) noexcept;
+  DetectScratch(const DetectScratch&) = delete;
+  DetectScratch& operator=(const DetectScratch&) = delete;
+  ~DetectScratch();
+
+ private:
+  explicit DetectScratch(std::unique_ptr<detail::DetectBuffers> buffers) noexcept;
+  friend DetectScratch make_detect_scratch(int width, int height, const DetectOptions& options);
+  friend detail::DetectBuffers& detail::buffers_of(DetectScratch& scratch);
+  std::unique_ptr<detail::DetectBuffers> buffers_;
 };
+
+/// A scratch for frames of width × height pixels detected with `options`: room for a few runs
+/// per row and for up to options.max_detections components, reserved now. Any other frame size
+/// works too (a larger or busier frame grows it once). Precondition (KINEMA_ASSERT): width and
+/// height ≥ 0. Cost: O(height + max_detections) memory.
+[[nodiscard]] DetectScratch make_detect_scratch(int width, int height,
+                                                const DetectOptions& options = {});
 
 /// Detects markers in an 8-bit frame: foreground where pixel > threshold (absolute, or per pixel
 /// from `subtraction` when given), 8-connected components, weights pixel − threshold level,
 /// centroids, then the filters. `detections` is cleared and refilled in scan order of each blob's
-/// first pixel. Preconditions (broken contract otherwise): `image.valid()`, and `subtraction`, when
-/// given, has the image's size. O(pixels / 64 + marker pixels); no allocation once scratch is warm.
+/// first pixel. Preconditions (KINEMA_ASSERT; broken contract otherwise): `image.valid()`,
+/// options.validate() succeeds, `scratch` was made by make_detect_scratch (not moved from), and
+/// `subtraction`, when given, has the image's size. O(pixels / 64 + marker pixels); no allocation
+/// once the scratch is warm.
 DetectionStats detect_markers(const core::ImageView8& image, const DetectOptions& options,
                               DetectScratch& scratch, std::vector<Detection>& detections,
                               const Subtraction* subtraction = nullptr);
@@ -127,9 +151,10 @@ DetectionStats detect_markers(const core::ImageView8& image, const DetectOptions
 DetectionStats detect_markers(const core::ImageView16& image, const DetectOptions& options,
                               DetectScratch& scratch, std::vector<Detection>& detections);
 
-/// Detects markers in many frames on `threads` threads (0: the hardware's count), each with its
-/// own scratch. `subtractions`, when not empty, gives each frame's background (entries may be
-/// null). Results are in the order of `images`, identical to detecting one frame at a time.
+/// Detects markers in many frames on `threads` threads (0: the hardware's count;
+/// core::parallel_for), each with its own scratch. `subtractions`, when not empty, gives each
+/// frame's background (entries may be null). Results are in the order of `images`, identical to
+/// detecting one frame at a time.
 [[nodiscard]] std::vector<std::vector<Detection>> detect_markers_batch(
     std::span<const core::ImageView8> images, const DetectOptions& options,
     std::span<const Subtraction* const> subtractions = {}, int threads = 0);
