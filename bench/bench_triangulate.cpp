@@ -44,7 +44,7 @@ const Scene& scene() {
       c.width = 1280;
       c.height = 1024;
       c.intrinsics = {.fx = 1000.0 + 10.0 * i, .fy = 1000.0 + 10.0 * i, .cx = 640.0, .cy = 512.0};
-      const double a = 2.0 * M_PI * i / 8.0;
+      const double a = 2.0 * math::kPi * i / 8.0;
       c.cam_from_world = mocap::look_at(Vec3(4.0 * std::cos(a), 4.0 * std::sin(a), 2.5),
                                         Vec3(0, 0, 1), Vec3::UnitZ());
       out.rig.push_back(c);
