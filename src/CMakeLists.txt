@@ -51,7 +51,8 @@ kinema_add_module(NAME mocap_camera
 
 kinema_add_module(NAME mocap_triangulate
   SOURCES mocap/triangulate/triangulate.cpp mocap/triangulate/correspondence.cpp
-  DEPENDS mocap_camera)
+  DEPENDS mocap_camera
+  PRIVATE_DEPENDS fmt::fmt)
 
 find_package(Ceres 2.1 REQUIRED)
 kinema_add_module(NAME mocap_calibrate

@@ -7,6 +7,8 @@
 #include <numeric>
 #include <string>
 
+#include "triangulate_valid.hpp"
+
 #include "kinema/core/assert.hpp"
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/rigid_transform.hpp"
@@ -95,7 +97,8 @@ std::vector<Candidate> candidate_pairs(const Frame& frame) {
           if (d > frame.options.max_epipolar_px) continue;
           const Observation pair[2] = {{static_cast<int>(i), frame.blob(a).pixel, 1.0},
                                        {static_cast<int>(j), frame.blob(b).pixel, 1.0}};
-          const TriangulatedPoint p = triangulate(rig, pair, {.method = TriangulationMethod::kDlt});
+          const TriangulatedPoint p =
+              detail::triangulate_valid(rig, pair, {.method = TriangulationMethod::kDlt});
           if (p.status != TriangulationStatus::kOk) continue;
           if (!frame.depth_in_range(p.point_in_world, static_cast<int>(i), static_cast<int>(j)))
             continue;
@@ -166,7 +169,7 @@ TriangulatedPoint solve(Frame& frame, const std::vector<int>& chosen,
     const Observation& blob = frame.blob(b);
     frame.views.push_back({blob.camera, blob.pixel, blob.weight});
   }
-  return triangulate(frame.rig, frame.views, options);
+  return detail::triangulate_valid(frame.rig, frame.views, options);
 }
 
 // A point solved again from all its blobs (after one was added or taken away); every blob kept as
@@ -314,7 +317,8 @@ void recover_two_camera_markers(Frame& frame, std::vector<char>& used, Correspon
       if (!(donor > donor_above)) continue;
       const Observation pair[2] = {{blobs[u].camera, blobs[u].pixel, 1.0},
                                    {blobs[v].camera, blobs[v].pixel, 1.0}};
-      const TriangulatedPoint t = triangulate(rig, pair, {.method = TriangulationMethod::kDlt});
+      const TriangulatedPoint t =
+          detail::triangulate_valid(rig, pair, {.method = TriangulationMethod::kDlt});
       if (t.status != TriangulationStatus::kOk) continue;
       if (!frame.depth_in_range(t.point_in_world, blobs[u].camera, blobs[v].camera)) continue;
       const double error = 0.5 * (t.reprojection_px[0] + t.reprojection_px[1]);

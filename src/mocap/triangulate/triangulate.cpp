@@ -11,6 +11,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 
+#include "triangulate_valid.hpp"
+
 #include "kinema/core/assert.hpp"
 #include "kinema/math/random_rotation.hpp"
 
@@ -308,12 +310,20 @@ RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle_rad) no
 TriangulatedPoint triangulate(std::span<const Camera> rig,
                               std::span<const Observation> observations,
                               const TriangulationOptions& options) {
+  const core::Result<void> valid = options.validate();
+  KINEMA_ASSERT(valid.has_value(), valid.error().message);
+  return detail::triangulate_valid(rig, observations, options);
+}
+
+namespace detail {
+
+TriangulatedPoint triangulate_valid(std::span<const Camera> rig,
+                                    std::span<const Observation> observations,
+                                    const TriangulationOptions& options) {
   for (const Observation& o : observations) {
     KINEMA_ASSERT(o.camera >= 0 && static_cast<std::size_t>(o.camera) < rig.size(),
                   "triangulate: observation camera index out of range");
   }
-  const core::Result<void> valid = options.validate();
-  KINEMA_ASSERT(valid.has_value(), valid.error().message);
   TriangulatedPoint out;
   std::vector<int> use;
   for (std::size_t k = 0; k < observations.size(); ++k) {
@@ -379,6 +389,8 @@ TriangulatedPoint triangulate(std::span<const Camera> rig,
   out.status = TriangulationStatus::kOk;
   return out;
 }
+
+}  // namespace detail
 
 Eigen::Matrix<double, 3, 4> projection_matrix(const Camera& camera) noexcept {
   math::Mat3 K;
