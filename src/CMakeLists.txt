@@ -48,7 +48,7 @@ endif()
 
 # Optical capture (mocap/…): the camera model first.
 kinema_add_module(NAME mocap_camera
-  SOURCES mocap/camera/camera.cpp mocap/camera/observation.cpp mocap/camera/rig.cpp
+  SOURCES mocap/camera/camera.cpp mocap/camera/observation.cpp mocap/camera/ransac.cpp mocap/camera/rig.cpp
           mocap/camera/marker_trajectories.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
@@ -60,12 +60,14 @@ kinema_add_module(NAME mocap_triangulate
 
 find_package(Ceres 2.1 REQUIRED)
 kinema_add_module(NAME mocap_calibrate
-  SOURCES mocap/calibrate/calibrate.cpp mocap/calibrate/wand.cpp
+  SOURCES mocap/calibrate/calibrate.cpp mocap/calibrate/planar.cpp mocap/calibrate/refinement.cpp
+          mocap/calibrate/wand.cpp mocap/calibrate/wand_detect.cpp mocap/calibrate/wand_initialise.cpp
+          mocap/calibrate/wand_adjust.cpp mocap/calibrate/lframe.cpp
   DEPENDS mocap_camera mocap_triangulate
   PRIVATE_DEPENDS fmt::fmt Ceres::ceres)
 
 kinema_add_module(NAME mocap_detect
-  SOURCES mocap/detect/background.cpp mocap/detect/detect.cpp
+  SOURCES mocap/detect/background.cpp mocap/detect/detect.cpp mocap/detect/detect_reference.cpp
   DEPENDS mocap_camera
   PRIVATE_DEPENDS fmt::fmt Threads::Threads)
 

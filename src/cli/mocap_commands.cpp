@@ -109,13 +109,17 @@ int run_triangulate(const TriangulateOptions& o, const CommandContext& context) 
   const char* who = "kinema mocap triangulate: ";
   auto method = mocap::parse_triangulation_method(o.method);
   if (!method) return fail(context, who, "--method: " + method.error().message);
-  const mocap::TakeTriangulationOptions options{
+  mocap::TakeTriangulationOptions options{
       .triangulation = {.method = *method,
                         .min_cameras = o.min_cameras,
                         .max_reprojection_px = o.max_reprojection,
-                        .min_weight = o.min_confidence,
-                        .ransac = o.ransac},
+                        .min_weight = o.min_confidence},
       .frame_rate = o.fps};
+  // --ransac: camera-pair RANSAC whose inlier test is the reprojection tolerance.
+  if (o.ransac && std::isfinite(o.max_reprojection)) {
+    options.triangulation.selection = mocap::RobustSelection::kRansac;
+    options.triangulation.ransac.threshold_px = o.max_reprojection;
+  }
   if (auto valid = options.validate(); !valid) return fail(context, who, valid.error());
   const io::RigReadOptions rig_options{.length_unit_m = o.rig_unit};
   if (auto valid = rig_options.validate(); !valid) return fail(context, who, valid.error());

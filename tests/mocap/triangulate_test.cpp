@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -173,7 +172,10 @@ TEST(Triangulate, AnOutlierCameraIsDroppedGreedilyOrByRansac) {
       obs[2].pixel += Vec2(40, -25);
       obs[5].pixel += Vec2(-30, 35);
       const TriangulatedPoint t =
-          triangulate(rig, obs, {.max_reprojection_px = 2.0, .ransac = ransac, .seed = 7});
+          triangulate(rig, obs,
+                      {.max_reprojection_px = 2.0,
+                       .selection = ransac ? RobustSelection::kRansac : RobustSelection::kGreedy,
+                       .ransac = {.trials = 64, .threshold_px = 2.0, .seed = 7}});
       ASSERT_EQ(t.status, TriangulationStatus::kOk);
       EXPECT_EQ(t.cameras_used(), 6) << (ransac ? "ransac" : "greedy");
       EXPECT_EQ(std::count(t.used.begin(), t.used.end(), 2), 0);
@@ -187,6 +189,45 @@ TEST(Triangulate, AnOutlierCameraIsDroppedGreedilyOrByRansac) {
   auto obs = observe(rig, x);
   obs[2].pixel += Vec2(40, -25);
   EXPECT_GT((triangulate(rig, obs).point_in_world - x).norm(), 2e-3);
+}
+
+TEST(Triangulate, EnumsRoundTripThroughTheirNames) {
+  for (const auto m :
+       {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt, TriangulationMethod::kNonlinear})
+    EXPECT_EQ(*parse_triangulation_method(to_string(m)), m);
+  EXPECT_EQ(to_string(TriangulationMethod::kDlt), "dlt");
+  for (const auto s : {TriangulationStatus::kOk, TriangulationStatus::kTooFewCameras,
+                       TriangulationStatus::kParallelRays, TriangulationStatus::kBehindCamera})
+    EXPECT_EQ(*parse_triangulation_status(to_string(s)), s);
+  for (const auto r : {RobustSelection::kGreedy, RobustSelection::kRansac})
+    EXPECT_EQ(*parse_robust_selection(to_string(r)), r);
+  const auto bad = parse_triangulation_method("svd");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, core::ErrorCode::kParse);
+  EXPECT_NE(bad.error().message.find("midpoint, dlt, nonlinear"), std::string::npos)
+      << bad.error().message;
+  EXPECT_FALSE(parse_robust_selection("Ransac"));
+  EXPECT_FALSE(parse_triangulation_status(""));
+}
+
+TEST(Triangulate, OptionsValidateNamesTheField) {
+  EXPECT_TRUE(TriangulationOptions{}.validate());
+  const auto names = [](const TriangulationOptions& o) {
+    const auto v = o.validate();
+    return v ? std::string() : v.error().message;
+  };
+  EXPECT_NE(names({.min_cameras = 1}).find("min_cameras"), std::string::npos);
+  EXPECT_NE(names({.max_reprojection_px = 0.0}).find("max_reprojection_px"), std::string::npos);
+  EXPECT_NE(names({.max_reprojection_px = std::nan("")}).find("max_reprojection_px"),
+            std::string::npos);
+  EXPECT_TRUE(TriangulationOptions{.max_reprojection_px = 15.0}.validate());
+  EXPECT_NE(names({.min_weight = -1.0}).find("min_weight"), std::string::npos);
+  EXPECT_NE(names({.parallel_angle_rad = 2.0}).find("parallel_angle_rad"), std::string::npos);
+  EXPECT_NE(names({.pixel_sigma_px = std::nan("")}).find("pixel_sigma_px"), std::string::npos);
+  // The RANSAC options count only when RANSAC selects.
+  EXPECT_TRUE(TriangulationOptions{.ransac = {.trials = 0}}.validate());
+  EXPECT_NE(names({.selection = RobustSelection::kRansac, .ransac = {.trials = 0}}).find("trials"),
+            std::string::npos);
 }
 
 TEST(Triangulate, LinearBatchPathIsExactAndAsAccurateAsTheRefinement) {
@@ -219,32 +260,6 @@ TEST(Triangulate, LinearBatchPathIsExactAndAsAccurateAsTheRefinement) {
   const std::vector<Eigen::Matrix<double, 3, 4>> same = {P[0], P[0]};
   const std::vector<Vec2> twice = {Vec2(600, 500), Vec2(600, 500)};
   EXPECT_FALSE(triangulate_linear(same, twice).ok);
-}
-
-TEST(Triangulate, MethodsHaveNamesAndOptionsValidate) {
-  for (const TriangulationMethod m : {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt,
-                                      TriangulationMethod::kNonlinear}) {
-    const auto back = parse_triangulation_method(to_string(m));
-    ASSERT_TRUE(back) << to_string(m);
-    EXPECT_EQ(*back, m);
-  }
-  EXPECT_EQ(to_string(TriangulationMethod::kDlt), "dlt");
-  const auto best = parse_triangulation_method("best");
-  ASSERT_FALSE(best);
-  EXPECT_NE(best.error().message.find("midpoint, dlt or nonlinear"), std::string::npos);
-  EXPECT_TRUE(TriangulationOptions{}.validate());
-  EXPECT_TRUE(TriangulationOptions{.max_reprojection_px = 15.0}.validate());
-  const auto refused = [](const TriangulationOptions& o, const char* field) {
-    const auto r = o.validate();
-    ASSERT_FALSE(r) << field;
-    EXPECT_NE(r.error().message.find(field), std::string::npos) << r.error().message;
-  };
-  refused({.min_cameras = 1}, "min_cameras");
-  refused({.max_reprojection_px = 0.0}, "max_reprojection_px");
-  refused({.max_reprojection_px = std::numeric_limits<double>::quiet_NaN()}, "max_reprojection_px");
-  refused({.min_weight = -0.1}, "min_weight");
-  refused({.ransac_trials = 0}, "ransac_trials");
-  refused({.pixel_sigma_px = 0.0}, "pixel_sigma_px");
 }
 
 }  // namespace

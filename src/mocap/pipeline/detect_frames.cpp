@@ -159,16 +159,17 @@ core::Result<FrameDetections> detect_frames(const FrameSource& frames,
     if (options.background == BackgroundMode::kRunning) {
       // Sequential by nature: each frame is detected against the background learnt so far.
       RunningBackground running;
-      DetectScratch scratch;
+      std::optional<DetectScratch> scratch;
       std::vector<Detection> d;
       core::Image8 image;
       for (std::size_t f = 0; f < n_frames; ++f) {
         KINEMA_TRY(frames.read(c, f, image));
+        if (!scratch) scratch = make_detect_scratch(image.width, image.height, options.detect);
         if (running.frames > 0 && running.frames >= options.running_warmup_frames) {
           const Subtraction s = prepare_subtraction(running.background(), options.detect);
-          timed_detect(image, scratch, d, &s);
+          timed_detect(image, *scratch, d, &s);
         } else {
-          timed_detect(image, scratch, d, nullptr);
+          timed_detect(image, *scratch, d, nullptr);
         }
         record(f, c, d);
         if (auto u = running.update(image.view(), options.running_rate); !u)
@@ -177,16 +178,18 @@ core::Result<FrameDetections> detect_frames(const FrameSource& frames,
     } else {
       const Subtraction* levels = subtraction ? &*subtraction : nullptr;
       core::parallel_for(n_frames, options.threads, [&](std::size_t f) {
-        thread_local DetectScratch scratch;
+        // One scratch per thread, sized by the first frame it detects in (it grows if needed).
+        thread_local std::optional<DetectScratch> scratch;
         thread_local std::vector<Detection> d;
         thread_local core::Image8 image;
         if (auto r = frames.read(c, f, image); !r) return error.set(r.error());
+        if (!scratch) scratch = make_detect_scratch(image.width, image.height, options.detect);
         if (levels != nullptr && (image.width != levels->width || image.height != levels->height))
           return error.set(core::invalid_argument(
               fmt::format("frame {} is {}×{}, the camera's background {}×{}", f, image.width,
                           image.height, levels->width, levels->height),
               {.file = frames.describe(c)}));
-        timed_detect(image, scratch, d, levels);
+        timed_detect(image, *scratch, d, levels);
         record(f, c, d);
       });
     }

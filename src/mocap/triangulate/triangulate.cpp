@@ -3,11 +3,15 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
+#include <string>
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
+
+#include "triangulate_valid.hpp"
 
 #include "kinema/core/assert.hpp"
 #include "kinema/math/random_rotation.hpp"
@@ -61,10 +65,7 @@ Fit fit_dlt(std::span<const Camera> rig, std::span<const Observation> obs,
   for (const int k : use) {
     const Observation& o = obs[static_cast<std::size_t>(k)];
     const Camera& c = rig[static_cast<std::size_t>(o.camera)];
-    const Intrinsics& in = c.intrinsics;
-    const double yd = (o.pixel.y() - in.cy) / in.fy;
-    const double xd = (o.pixel.x() - in.cx - in.skew * yd) / in.fx;
-    const Vec2 x = undistort(c.distortion, Vec2(xd, yd)).normalized;
+    const Vec2 x = normalized_from_pixel(c, o.pixel).normalized;
     Eigen::Matrix<double, 3, 4> p;
     p.leftCols<3>() = c.cam_from_world.rotation.toRotationMatrix();
     p.col(3) = c.cam_from_world.translation;
@@ -160,6 +161,56 @@ double reprojection(const Camera& camera, const Observation& o, const Vec3& x,
   return p.in_front ? (p.pixel - o.pixel).norm() : std::numeric_limits<double>::infinity();
 }
 
+// The largest consensus of RANSAC over pairs of observations from different cameras (inlier:
+// reprojection within ransac.threshold_px of the pair's DLT point); `use` itself when no
+// consensus reaches min_cameras cameras.
+std::vector<int> ransac_consensus(std::span<const Camera> rig, std::span<const Observation> obs,
+                                  std::vector<int> use, const TriangulationOptions& options) {
+  math::SplitMix64 rng(options.ransac.seed);
+  std::vector<int> best;
+  for (int trial = 0; trial < options.ransac.trials; ++trial) {
+    const int i = use[static_cast<std::size_t>(rng.next() % use.size())];
+    const int j = use[static_cast<std::size_t>(rng.next() % use.size())];
+    if (i == j ||
+        obs[static_cast<std::size_t>(i)].camera == obs[static_cast<std::size_t>(j)].camera)
+      continue;
+    const int pair[2] = {i, j};
+    const Fit fit = fit_with(
+        rig, obs, pair,
+        {.method = TriangulationMethod::kDlt, .parallel_angle_rad = options.parallel_angle_rad});
+    if (!fit.ok) continue;
+    std::vector<int> inliers;
+    for (const int k : use) {
+      const Observation& o = obs[static_cast<std::size_t>(k)];
+      if (reprojection(rig[static_cast<std::size_t>(o.camera)], o, fit.point) <=
+          options.ransac.threshold_px)
+        inliers.push_back(k);
+    }
+    if (inliers.size() > best.size()) best = std::move(inliers);
+  }
+  if (distinct_cameras(obs, best) >= options.min_cameras) return best;
+  return use;
+}
+
+// The enum value whose to_string is `name`, or a parse error listing the names.
+template <class Enum, std::size_t N>
+core::Result<Enum> parse_enum(std::string_view name, const std::array<Enum, N>& values,
+                              std::string_view what) {
+  std::string accepted;
+  for (const Enum v : values) {
+    if (to_string(v) == name) return v;
+    accepted += (accepted.empty() ? "" : ", ") + std::string(to_string(v));
+  }
+  return core::parse_error(fmt::format("unknown {} '{}'; use one of {}", what, name, accepted));
+}
+
+constexpr std::array kMethods = {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt,
+                                 TriangulationMethod::kNonlinear};
+constexpr std::array kStatuses = {TriangulationStatus::kOk, TriangulationStatus::kTooFewCameras,
+                                  TriangulationStatus::kParallelRays,
+                                  TriangulationStatus::kBehindCamera};
+constexpr std::array kSelections = {RobustSelection::kGreedy, RobustSelection::kRansac};
+
 }  // namespace
 
 std::string_view to_string(TriangulationMethod method) noexcept {
@@ -175,37 +226,71 @@ std::string_view to_string(TriangulationMethod method) noexcept {
 }
 
 core::Result<TriangulationMethod> parse_triangulation_method(std::string_view name) {
-  for (const TriangulationMethod m :
-       {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt, TriangulationMethod::kNonlinear})
-    if (name == to_string(m)) return m;
-  return core::invalid_argument(
-      fmt::format("the triangulation method is midpoint, dlt or nonlinear, not '{}'", name));
+  return parse_enum(name, kMethods, "triangulation method");
+}
+
+std::string_view to_string(TriangulationStatus status) noexcept {
+  switch (status) {
+    case TriangulationStatus::kOk:
+      return "ok";
+    case TriangulationStatus::kTooFewCameras:
+      return "too_few_cameras";
+    case TriangulationStatus::kParallelRays:
+      return "parallel_rays";
+    case TriangulationStatus::kBehindCamera:
+      return "behind_camera";
+  }
+  return "unknown";
+}
+
+core::Result<TriangulationStatus> parse_triangulation_status(std::string_view name) {
+  return parse_enum(name, kStatuses, "triangulation status");
+}
+
+std::string_view to_string(RobustSelection selection) noexcept {
+  switch (selection) {
+    case RobustSelection::kGreedy:
+      return "greedy";
+    case RobustSelection::kRansac:
+      return "ransac";
+  }
+  return "unknown";
+}
+
+core::Result<RobustSelection> parse_robust_selection(std::string_view name) {
+  return parse_enum(name, kSelections, "robust selection");
 }
 
 core::Result<void> TriangulationOptions::validate() const {
-  if (min_cameras < 2)
-    return core::invalid_argument(
-        fmt::format("min_cameras must be at least 2 (two rays), not {}", min_cameras));
+  const auto bad = [](std::string_view field, const std::string& what) {
+    return core::invalid_argument(fmt::format("triangulation options: {} {}", field, what));
+  };
+  if (std::find(kMethods.begin(), kMethods.end(), method) == kMethods.end())
+    return bad("method", "is not a TriangulationMethod");
+  if (std::find(kSelections.begin(), kSelections.end(), selection) == kSelections.end())
+    return bad("selection", "is not a RobustSelection");
+  if (min_cameras < 2) return bad("min_cameras", fmt::format("{} must be ≥ 2", min_cameras));
   if (!(max_reprojection_px > 0.0))
-    return core::invalid_argument("max_reprojection_px must be a positive number of pixels");
+    return bad("max_reprojection_px",
+               fmt::format("{} must be > 0 pixels (infinite: no rejection)", max_reprojection_px));
   if (!(min_weight >= 0.0) || !std::isfinite(min_weight))
-    return core::invalid_argument("min_weight must be a finite number ≥ 0");
-  if (ransac_trials < 1) return core::invalid_argument("ransac_trials must be at least 1");
-  if (!(parallel_angle_rad >= 0.0) || !std::isfinite(parallel_angle_rad))
-    return core::invalid_argument("parallel_angle_rad must be a finite angle ≥ 0");
-  if (!(pixel_sigma_px > 0.0) || !std::isfinite(pixel_sigma_px))
-    return core::invalid_argument("pixel_sigma_px must be a positive number of pixels");
+    return bad("min_weight", fmt::format("{} must be finite and ≥ 0", min_weight));
+  if (!(parallel_angle_rad >= 0.0) || !(parallel_angle_rad < math::kHalfPi))
+    return bad("parallel_angle_rad", fmt::format("{} must be in [0, π/2)", parallel_angle_rad));
+  if (!(pixel_sigma_px >= 0.0) || !std::isfinite(pixel_sigma_px))
+    return bad("pixel_sigma_px", fmt::format("{} must be finite and ≥ 0", pixel_sigma_px));
+  if (selection == RobustSelection::kRansac) KINEMA_TRY(ransac.validate());
   return core::ok();
 }
 
-RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle) noexcept {
+RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle_rad) noexcept {
   RayPair out;
   const Vec3& da = a.direction_in_world;
   const Vec3& db = b.direction_in_world;
   const Vec3 w0 = a.origin_in_world - b.origin_in_world;
   const double dot = da.dot(db);
   const double denominator = da.squaredNorm() * db.squaredNorm() - dot * dot;
-  if (rays_parallel(da.normalized(), db.normalized(), parallel_angle) || !(denominator > 0.0)) {
+  if (rays_parallel(da.normalized(), db.normalized(), parallel_angle_rad) || !(denominator > 0.0)) {
     out.parallel = true;
     out.midpoint = 0.5 * (a.origin_in_world + b.origin_in_world);
     out.gap_m = (w0 - w0.dot(da.normalized()) * da.normalized()).norm();
@@ -225,6 +310,16 @@ RayPair closest_points(const Ray& a, const Ray& b, double parallel_angle) noexce
 TriangulatedPoint triangulate(std::span<const Camera> rig,
                               std::span<const Observation> observations,
                               const TriangulationOptions& options) {
+  const core::Result<void> valid = options.validate();
+  KINEMA_ASSERT(valid.has_value(), valid.error().message);
+  return detail::triangulate_valid(rig, observations, options);
+}
+
+namespace detail {
+
+TriangulatedPoint triangulate_valid(std::span<const Camera> rig,
+                                    std::span<const Observation> observations,
+                                    const TriangulationOptions& options) {
   for (const Observation& o : observations) {
     KINEMA_ASSERT(o.camera >= 0 && static_cast<std::size_t>(o.camera) < rig.size(),
                   "triangulate: observation camera index out of range");
@@ -238,37 +333,11 @@ TriangulatedPoint triangulate(std::span<const Camera> rig,
       use.push_back(static_cast<int>(k));
     }
   }
-  const int min_cameras = std::max(options.min_cameras, 2);
+  const int min_cameras = options.min_cameras;
   if (distinct_cameras(observations, use) < min_cameras) return out;
 
-  if (options.ransac && std::isfinite(options.max_reprojection_px) && use.size() > 2) {
-    // RANSAC over pairs of observations from different cameras; the consensus set wins.
-    math::SplitMix64 rng(options.seed);
-    std::vector<int> best;
-    for (int trial = 0; trial < options.ransac_trials; ++trial) {
-      const int i = use[static_cast<std::size_t>(rng.next() % use.size())];
-      const int j = use[static_cast<std::size_t>(rng.next() % use.size())];
-      if (i == j || observations[static_cast<std::size_t>(i)].camera ==
-                        observations[static_cast<std::size_t>(j)].camera) {
-        continue;
-      }
-      const int pair[2] = {i, j};
-      const Fit fit = fit_with(
-          rig, observations, pair,
-          {.method = TriangulationMethod::kDlt, .parallel_angle_rad = options.parallel_angle_rad});
-      if (!fit.ok) continue;
-      std::vector<int> inliers;
-      for (const int k : use) {
-        const Observation& o = observations[static_cast<std::size_t>(k)];
-        if (reprojection(rig[static_cast<std::size_t>(o.camera)], o, fit.point) <=
-            options.max_reprojection_px) {
-          inliers.push_back(k);
-        }
-      }
-      if (inliers.size() > best.size()) best = std::move(inliers);
-    }
-    if (distinct_cameras(observations, best) >= min_cameras) use = std::move(best);
-  }
+  if (options.selection == RobustSelection::kRansac && use.size() > 2)
+    use = ransac_consensus(rig, observations, std::move(use), options);
 
   // Fit, then drop the worst observation while any exceeds the threshold (greedy).
   Fit fit;
@@ -320,6 +389,8 @@ TriangulatedPoint triangulate(std::span<const Camera> rig,
   out.status = TriangulationStatus::kOk;
   return out;
 }
+
+}  // namespace detail
 
 Eigen::Matrix<double, 3, 4> projection_matrix(const Camera& camera) noexcept {
   math::Mat3 K;
