@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "kinema_test/cli_runner.hpp"
+#include "kinema_test/draw.hpp"
 #include "kinema_test/opencv_chessboard.hpp"
 #include "kinema_test/shared_data.hpp"
 #include "kinema_test/synthetic_studio.hpp"
@@ -162,7 +163,8 @@ TEST(MocapTriangulate, RecoversASyntheticLabelledTakeExactly) {
   for (int f = 0; f < 20; ++f) {
     mocap::ObservationFrame frame;
     for (int m = 0; m < 3; ++m) {
-      const math::Vec3 x(u(rng), u(rng), 1.0 + u(rng));
+      const math::Vec3 r = kinema::test::draw_vec3(u, rng);
+      const math::Vec3 x(r.x(), r.y(), 1.0 + r.z());
       truth.push_back(x);
       for (std::size_t c = 0; c < rig.cameras.size(); ++c) {
         if ((f + m + static_cast<int>(c)) % 4 == 0) continue;  // occluded in some views

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "kinema_test/draw.hpp"
 #include "kinema_test/opencv_chessboard.hpp"
 #include "kinema_test/shared_data.hpp"
 
@@ -45,7 +46,8 @@ std::vector<PointCorrespondence> known_points(const Camera& c, int n, double noi
   std::vector<PointCorrespondence> out;
   const math::RigidTransform world_from_cam = c.cam_from_world.inverse();
   while (static_cast<int>(out.size()) < n) {
-    const Vec2 pixel(u(rng) * (c.width - 1), u(rng) * (c.height - 1));
+    const Vec2 r = kinema::test::draw_vec2(u, rng);
+    const Vec2 pixel(r.x() * (c.width - 1), r.y() * (c.height - 1));
     const double depth = 2.0 + 3.0 * u(rng);
     const Vec3 ray((pixel.x() - c.intrinsics.cx) / c.intrinsics.fx,
                    (pixel.y() - c.intrinsics.cy) / c.intrinsics.fy, 1.0);
@@ -54,7 +56,7 @@ std::vector<PointCorrespondence> known_points(const Camera& c, int n, double noi
     if (!p.in_front || p.pixel.x() < 0 || p.pixel.y() < 0 || p.pixel.x() > c.width - 1 ||
         p.pixel.y() > c.height - 1)
       continue;
-    out.push_back({world, p.pixel + Vec2(noise(rng), noise(rng))});
+    out.push_back({world, p.pixel + kinema::test::draw_vec2(noise, rng)});
   }
   return out;
 }
@@ -161,9 +163,11 @@ TEST(Calibrate, PlanarRecoversASyntheticCameraExactly) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int v = 0; v < 8; ++v) {
     // A 9 × 6 board of 30 mm squares, 0.8–1.4 m away, tilted up to ±35°.
+    const Vec3 w = kinema::test::draw_vec3(u, rng);
+    const Vec3 t = kinema::test::draw_vec3(u, rng);
     const math::RigidTransform cam_from_board{
-        math::quat_from_rotvec(Vec3(0.6 * u(rng), 0.6 * u(rng), 0.3 * u(rng))),
-        Vec3(-0.12 + 0.1 * u(rng), -0.075 + 0.1 * u(rng), 1.1 + 0.3 * u(rng))};
+        math::quat_from_rotvec(Vec3(0.6 * w.x(), 0.6 * w.y(), 0.3 * w.z())),
+        Vec3(-0.12 + 0.1 * t.x(), -0.075 + 0.1 * t.y(), 1.1 + 0.3 * t.z())};
     PlanarView view;
     for (int i = 0; i < 54; ++i) {
       const Vec3 p(0.03 * (i % 9), 0.03 * (i / 9), 0.0);

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <random>
 
+#include "kinema_test/draw.hpp"
 #include "kinema_test/synthetic_studio.hpp"
 
 namespace kinema::mocap {
@@ -30,12 +31,13 @@ TEST(Correspondence, ReconstructsUnlabelledMarkersAndRejectsGhosts) {
   std::vector<Observation> blobs;
   std::vector<int> owner;
   for (int m = 0; m < 40; ++m) {
-    const Vec3 x(0.8 * u(rng), 0.8 * u(rng), 1.0 + 0.7 * u(rng));
+    const Vec3 r = kinema::test::draw_vec3(u, rng);
+    const Vec3 x(0.8 * r.x(), 0.8 * r.y(), 1.0 + 0.7 * r.z());
     truth.push_back(x);
     for (std::size_t c = 0; c < rig.size(); ++c) {
       if ((m + static_cast<int>(c)) % 5 == 0) continue;  // occluded
       const Projection p = project(rig[c], x);
-      blobs.push_back(blob_at(static_cast<int>(c), p.pixel + Vec2(noise(rng), noise(rng))));
+      blobs.push_back(blob_at(static_cast<int>(c), p.pixel + kinema::test::draw_vec2(noise, rng)));
       owner.push_back(m);
     }
   }

@@ -19,6 +19,7 @@
 #include <string_view>
 #include <vector>
 
+#include "kinema_test/draw.hpp"
 #include "kinema_test/paths.hpp"
 
 #include "kinema/io/bvh.hpp"
@@ -278,7 +279,8 @@ TEST(PipelineTriangulate, ALabelledTakeIsRecoveredExactlyAndBlobsAreMatched) {
   for (int f = 0; f < 10; ++f) {
     ObservationFrame frame, unlabelled;
     for (int m = 0; m < 3; ++m) {
-      const Vec3 x(0.4 * m - 0.4 + 0.1 * u(rng), u(rng), 1.0 + u(rng));
+      const Vec3 r = kinema::test::draw_vec3(u, rng);
+      const Vec3 x(0.4 * m - 0.4 + 0.1 * r.x(), r.y(), 1.0 + r.z());
       truth.push_back(x);
       for (std::size_t c = 0; c < rig->size(); ++c) {
         const int index = static_cast<int>(rig->size() - 1 - c);

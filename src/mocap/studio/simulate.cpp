@@ -7,6 +7,7 @@
 #include <limits>
 #include <random>
 
+#include "draw.hpp"
 #include "segment.hpp"
 
 #include "kinema/core/assert.hpp"
@@ -201,7 +202,7 @@ core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMar
         const Vec3 in_cam = cam.cam_from_world.apply(x);
         const Projection p = project(cam, x);
         v.pixel = p.pixel;
-        v.observed = p.pixel + options.noise_px * Vec2(noise(rng), noise(rng));
+        v.observed = p.pixel + options.noise_px * detail::draw_vec2(noise, rng);
         if (in_cam.z() < 0.1) {
           v.visibility = Visibility::kBehind;
           continue;
@@ -271,7 +272,8 @@ OnCameraBlobs on_camera_blobs(const Take& take, int reflections_per_camera, doub
     for (int r = 0; r < reflections_per_camera; ++r) {
       std::uniform_real_distribution<double> ux(20.0, take.cameras[c].width - 21.0),
           uy(20.0, take.cameras[c].height - 21.0), ur(2.0, 4.0);
-      out.reflections[c].push_back({.centre_px = Vec2(ux(rng), uy(rng)), .radius_px = ur(rng)});
+      out.reflections[c].push_back(
+          {.centre_px = detail::draw_vec2(ux, uy, rng), .radius_px = ur(rng)});
     }
   out.blobs = unlabelled_observations_of(take.cameras);
   out.blobs.frame_rate = 1.0 / take.frame_time;
@@ -287,7 +289,7 @@ OnCameraBlobs on_camera_blobs(const Take& take, int reflections_per_camera, doub
         if (v.visibility == Visibility::kVisible) blobs.push_back(v.observed);
       }
       for (const MarkerSpot& r : out.reflections[c])
-        blobs.push_back(r.centre_px + noise_px * Vec2(noise(rng), noise(rng)));
+        blobs.push_back(r.centre_px + noise_px * detail::draw_vec2(noise, rng));
       std::shuffle(blobs.begin(), blobs.end(), rng);
       for (const Vec2& b : blobs) sent.push_back({.camera = static_cast<int>(c), .pixel = b});
     }
@@ -342,7 +344,7 @@ WandTake film_wand(std::span<const Camera> cameras, double a, double b, const Ve
         if (!pr.in_front || pr.pixel.x() < 0 || pr.pixel.y() < 0 ||
             pr.pixel.x() > cameras[c].width - 1 || pr.pixel.y() > cameras[c].height - 1)
           continue;
-        blobs.push_back(pr.pixel + Vec2(noise(rng), noise(rng)));
+        blobs.push_back(pr.pixel + detail::draw_vec2(noise, rng));
       }
       if (blobs.size() < 3) blobs.clear();  // a partly seen wand is no wand
       std::shuffle(blobs.begin(), blobs.end(), rng);
@@ -369,7 +371,7 @@ TakeObservations film_static(std::span<const Camera> cameras,
             pr.pixel.x() > cameras[c].width - 1 || pr.pixel.y() > cameras[c].height - 1)
           continue;
         frame.push_back(
-            {.camera = static_cast<int>(c), .pixel = pr.pixel + Vec2(noise(rng), noise(rng))});
+            {.camera = static_cast<int>(c), .pixel = pr.pixel + detail::draw_vec2(noise, rng)});
       }
     out.frames.push_back(std::move(frame));
   }

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "kinema_test/draw.hpp"
+
 #include "kinema/mocap/calibrate/wand.hpp"
 #include "kinema/mocap/camera/camera.hpp"
 
@@ -63,11 +65,12 @@ inline Take film(const std::vector<Camera>& rig, const Wand& wand, int frames, d
     if (!p.in_front || p.pixel.x() < 0 || p.pixel.y() < 0 || p.pixel.x() > c.width - 1 ||
         p.pixel.y() > c.height - 1)
       return;
-    out.push_back(p.pixel + Vec2(noise(rng), noise(rng)));
+    out.push_back(p.pixel + kinema::test::draw_vec2(noise, rng));
   };
   for (int f = 0; f < frames; ++f) {
-    const Vec3 a(1.4 * u(rng), 1.4 * u(rng), 1.1 + 0.9 * u(rng));
-    const Vec3 d = Vec3(u(rng), u(rng), u(rng)).normalized();
+    const Vec3 r = kinema::test::draw_vec3(u, rng);
+    const Vec3 a(1.4 * r.x(), 1.4 * r.y(), 1.1 + 0.9 * r.z());
+    const Vec3 d = kinema::test::draw_vec3(u, rng).normalized();
     const Vec3 markers[3] = {a, a + wand.a * d, a + (wand.a + wand.b) * d};
     ObservationFrame frame;
     std::vector<Vec2> blobs;
