@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "kinema_test/matchers.hpp"
+#include "kinema_test/reduced.hpp"
 #include "kinema_test/shared_data.hpp"
 
 #include "kinema/curve/bake.hpp"
@@ -191,8 +192,10 @@ TEST(KeyReduction, CmuChannelsStayWithinTolerance) {
                                  motion.frames[static_cast<std::size_t>(std::lround(t * rate))][c]};
     };
   };
-  // Root position (CMU units) and every rotation channel (degrees → radians) as scalar curves.
-  for (std::size_t c = 0; c < channels; ++c) {
+  // Root position (CMU units) and every rotation channel (degrees → radians) as scalar curves
+  // (every fourth under the sanitizers: the same claims on a quarter of the channels).
+  const std::size_t stride = kinema::test::test_size<std::size_t>(1, 4);
+  for (std::size_t c = 0; c < channels; c += stride) {
     d.tracks.push_back(dense("channel" + std::to_string(c), TrackType::kScalar, rate,
                              motion.frames.size(), column(c, c < 3 ? 1.0 : math::kPi / 180.0)));
   }

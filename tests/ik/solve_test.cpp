@@ -13,6 +13,7 @@
 
 #include "kinema_test/allocations.hpp"
 #include "kinema_test/paths.hpp"
+#include "kinema_test/reduced.hpp"
 #include "kinema_test/shared_data.hpp"
 
 #include "kinema/ik/two_bone.hpp"
@@ -425,7 +426,9 @@ TEST(IkRoundTrip, TenThousandRandomPosesOfTheCmuArmsAndLegs) {
     const Chain chain{std::string(root).append("→").append(effector), s, s.find(root),
                       s.find(effector)};
     double median = 0.0;
-    const double success = round_trip_success(chain, 10000, IkMethod::kLevenbergMarquardt, &median);
+    // 10 000 poses (2 000 under the sanitizers: the same claim on the first of them).
+    const double success = round_trip_success(chain, kinema::test::test_size(10000, 2000),
+                                              IkMethod::kLevenbergMarquardt, &median);
     EXPECT_GE(success, 0.999) << chain.name;
     std::printf("[ round trip ] %s: %.2f %% converged, median %.0f iterations\n",
                 chain.name.c_str(), 100 * success, median);
@@ -444,7 +447,9 @@ TEST(IkRoundTrip, TenThousandRandomPosesOfUr5AndPanda) {
                       robot->skeleton.find(effector)};
     ASSERT_TRUE(chain.effector.valid());
     double median = 0.0;
-    const double success = round_trip_success(chain, 10000, IkMethod::kLevenbergMarquardt, &median);
+    // 10 000 poses (2 000 under the sanitizers: the same claim on the first of them).
+    const double success = round_trip_success(chain, kinema::test::test_size(10000, 2000),
+                                              IkMethod::kLevenbergMarquardt, &median);
     EXPECT_GE(success, 0.999) << chain.name;
     std::printf("[ round trip ] %s: %.2f %% converged, median %.0f iterations\n", file,
                 100 * success, median);
@@ -503,7 +508,8 @@ TEST(IkRoundTrip, EveryMethodOnTheUr5) {
                     robot->skeleton.find("tool0")};
   for (const IkMethod method : kAllMethods) {
     double median = 0.0;
-    const double success = round_trip_success(chain, 200, method, &median);
+    const double success =
+        round_trip_success(chain, kinema::test::test_size(200, 100), method, &median);
     std::printf("[ round trip ] ur5 %s: %.1f %% converged, median %.0f iterations\n",
                 std::string(to_string(method)).c_str(), 100 * success, median);
     // Measured (docs/ik.md): lm and pinv ≥ 98 %, dls and sdls ≥ 85 % within the default budget;

@@ -54,7 +54,7 @@ struct Fisheye {
   double k4 = 0.0;
 };
 
-/// A lens model: a closed set (std::variant, STYLE principle 10).
+/// A lens model: a closed set (std::variant: docs/architecture.md, "API shape").
 using Distortion = std::variant<BrownConrady, Fisheye>;
 
 /// One calibrated camera.

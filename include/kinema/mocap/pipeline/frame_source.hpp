@@ -4,7 +4,7 @@
 /// of PNG files or raw sensor dumps — io/frame_sources.hpp —, frames rendered by the virtual
 /// studio — mocap/pipeline/simulate_capture.hpp —, a live camera) and the detection that reads
 /// them (mocap/pipeline/detect_frames.hpp). A virtual interface: frame sources are plug-ins
-/// (STYLE principle 10), each owning what it needs.
+/// (a plug-in seam: docs/architecture.md, "API shape"), each owning what it needs.
 #include <cstddef>
 #include <functional>
 #include <string>
