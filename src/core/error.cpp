@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "kinema/core/enum_names.hpp"
+
 namespace kinema::core {
 
 std::string_view to_string(ErrorCode code) noexcept {
@@ -54,6 +56,16 @@ Error numerical_error(std::string message, SourceLocation location) {
 
 Error parse_error(std::string message, SourceLocation location) {
   return make_error(ErrorCode::kParse, std::move(message), std::move(location));
+}
+
+Error unknown_name_error(std::string_view what, std::string_view name,
+                         std::span<const std::string_view> names) {
+  std::string accepted;
+  for (const std::string_view n : names) {
+    if (!accepted.empty()) accepted += ", ";
+    accepted += n;
+  }
+  return parse_error(fmt::format("unknown {} '{}'; use one of {}", what, name, accepted));
 }
 
 }  // namespace kinema::core

@@ -13,6 +13,7 @@
 #include "solver.hpp"
 
 #include "kinema/core/assert.hpp"
+#include "kinema/core/enum_names.hpp"
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/jacobian.hpp"
@@ -322,17 +323,7 @@ constexpr std::array<IkMethod, 7> kMethods{
 constexpr std::array<IkStatus, 4> kStatuses{IkStatus::kConverged, IkStatus::kReachedClosest,
                                             IkStatus::kSingular, IkStatus::kBudgetExhausted};
 
-// The enum value whose to_string is `name`, or a parse error listing the names.
-template <class Enum, std::size_t N>
-core::Result<Enum> parse_enum(std::string_view name, const std::array<Enum, N>& values,
-                              std::string_view what) {
-  std::string accepted;
-  for (const Enum v : values) {
-    if (to_string(v) == name) return v;
-    accepted += (accepted.empty() ? "" : ", ") + std::string(to_string(v));
-  }
-  return core::parse_error(fmt::format("unknown {} '{}'; use one of {}", what, name, accepted));
-}
+using core::parse_enum;
 
 bool finite_non_negative(double x) { return std::isfinite(x) && x >= 0.0; }
 

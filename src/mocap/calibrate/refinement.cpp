@@ -112,22 +112,26 @@ core::Result<Refined> refine(Blocks& blocks,
   return out;
 }
 
+void set_lens_from_blocks(const std::array<double, 5>& intrinsics,
+                          const std::array<double, 5>& distortion, double aspect, Camera& camera) {
+  camera.intrinsics = {.fx = intrinsics[0],
+                       .fy = aspect > 0.0 ? intrinsics[0] / aspect : intrinsics[1],
+                       .cx = intrinsics[2],
+                       .cy = intrinsics[3],
+                       .skew = intrinsics[4]};
+  camera.distortion = BrownConrady{.k1 = distortion[0],
+                                   .k2 = distortion[1],
+                                   .p1 = distortion[2],
+                                   .p2 = distortion[3],
+                                   .k3 = distortion[4]};
+}
+
 Camera camera_from_blocks(const Blocks& b, double aspect, int width, int height, std::string name) {
   Camera c;
   c.name = std::move(name);
   c.width = width;
   c.height = height;
-  const double fy = aspect > 0.0 ? b.intrinsics[0] / aspect : b.intrinsics[1];
-  c.intrinsics = {.fx = b.intrinsics[0],
-                  .fy = fy,
-                  .cx = b.intrinsics[2],
-                  .cy = b.intrinsics[3],
-                  .skew = b.intrinsics[4]};
-  c.distortion = BrownConrady{.k1 = b.distortion[0],
-                              .k2 = b.distortion[1],
-                              .p1 = b.distortion[2],
-                              .p2 = b.distortion[3],
-                              .k3 = b.distortion[4]};
+  set_lens_from_blocks(b.intrinsics, b.distortion, aspect, c);
   return c;
 }
 

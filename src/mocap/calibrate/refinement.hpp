@@ -61,6 +61,11 @@ core::Result<Refined> refine(Blocks& blocks,
 // The camera of the blocks' intrinsics and distortion (cam_from_world the identity).
 Camera camera_from_blocks(const Blocks& b, double aspect, int width, int height, std::string name);
 
+// Sets camera's intrinsics (fx fy cx cy skew) and Brown–Conrady distortion (k1 k2 p1 p2 k3) from
+// parameter blocks; with a held aspect ratio (aspect > 0) fy is fx / aspect.
+void set_lens_from_blocks(const std::array<double, 5>& intrinsics,
+                          const std::array<double, 5>& distortion, double aspect, Camera& camera);
+
 // Applies the options to the initial intrinsic and distortion blocks (the initial camera when
 // use_initial; the flags' fixed values otherwise) and returns the aspect ratio to hold (0: free).
 double apply_flags_to_initial(Blocks& b, const CalibrationOptions& options, int width, int height);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "blocks.hpp"
+#include "refinement.hpp"
 #include "reprojection_cost.hpp"
 #include "wand_steps.hpp"
 
@@ -25,16 +26,7 @@ CameraBlocks blocks_of(const Camera& c) {
 }
 
 void apply_blocks(const CameraBlocks& b, double aspect, Camera& c) {
-  c.intrinsics = {.fx = b.intrinsics[0],
-                  .fy = aspect > 0.0 ? b.intrinsics[0] / aspect : b.intrinsics[1],
-                  .cx = b.intrinsics[2],
-                  .cy = b.intrinsics[3],
-                  .skew = b.intrinsics[4]};
-  c.distortion = BrownConrady{.k1 = b.distortion[0],
-                              .k2 = b.distortion[1],
-                              .p1 = b.distortion[2],
-                              .p2 = b.distortion[3],
-                              .k3 = b.distortion[4]};
+  set_lens_from_blocks(b.intrinsics, b.distortion, aspect, c);
   c.cam_from_world = detail::pose_from_block(b.pose);
 }
 

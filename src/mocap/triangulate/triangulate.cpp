@@ -14,6 +14,7 @@
 #include "triangulate_valid.hpp"
 
 #include "kinema/core/assert.hpp"
+#include "kinema/core/enum_names.hpp"
 #include "kinema/math/random_rotation.hpp"
 
 namespace kinema::mocap {
@@ -192,17 +193,7 @@ std::vector<int> ransac_consensus(std::span<const Camera> rig, std::span<const O
   return use;
 }
 
-// The enum value whose to_string is `name`, or a parse error listing the names.
-template <class Enum, std::size_t N>
-core::Result<Enum> parse_enum(std::string_view name, const std::array<Enum, N>& values,
-                              std::string_view what) {
-  std::string accepted;
-  for (const Enum v : values) {
-    if (to_string(v) == name) return v;
-    accepted += (accepted.empty() ? "" : ", ") + std::string(to_string(v));
-  }
-  return core::parse_error(fmt::format("unknown {} '{}'; use one of {}", what, name, accepted));
-}
+using core::parse_enum;
 
 constexpr std::array kMethods = {TriangulationMethod::kMidpoint, TriangulationMethod::kDlt,
                                  TriangulationMethod::kNonlinear};
