@@ -114,7 +114,7 @@ core::Result<math::Quat> parse_rotation(std::string_view line, const RotationFor
   std::array<double, kMaxNumbers> v{};
   auto parsed = parse_numbers(line, v, format.count());
   if (!parsed) return parsed.error();
-  const double angle_unit = degrees ? math::kPi / 180.0 : 1.0;
+  const double angle_unit = degrees ? math::radians(1.0) : 1.0;
   switch (format.kind) {
     case RotationKind::kQuat: {
       const math::Quat q(v[0], v[1], v[2], v[3]);

@@ -197,7 +197,7 @@ TEST(KeyReduction, CmuChannelsStayWithinTolerance) {
   const std::size_t stride = kinema::test::test_size<std::size_t>(1, 4);
   for (std::size_t c = 0; c < channels; c += stride) {
     d.tracks.push_back(dense("channel" + std::to_string(c), TrackType::kScalar, rate,
-                             motion.frames.size(), column(c, c < 3 ? 1.0 : math::kPi / 180.0)));
+                             motion.frames.size(), column(c, c < 3 ? 1.0 : math::radians(1.0))));
   }
   // Joint rotations as quaternions (CHANNELS Zrotation Yrotation Xrotation: R = Rz Ry Rx).
   for (std::size_t joint = 1; joint < 32; joint += 5) {
