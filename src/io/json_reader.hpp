@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -67,6 +68,26 @@ class JsonReader {
     if (!j.is_string())
       return fail(pointer, fmt::format("expected a string, found {}", describe(j)));
     return j.get<std::string>();
+  }
+
+  /// A list of distinct, non-empty names (cameras, markers, joints: `what` says which).
+  [[nodiscard]] core::Result<std::vector<std::string>> names(const json& j,
+                                                             const std::string& pointer,
+                                                             std::string_view what) const {
+    if (!j.is_array())
+      return fail(pointer,
+                  fmt::format("expected an array of {} names, found {}", what, describe(j)));
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      const std::string at = fmt::format("{}/{}", pointer, i);
+      auto s = string(j[i], at);
+      if (!s) return s.error();
+      if (s->empty()) return fail(at, fmt::format("a {} name must not be empty", what));
+      if (std::find(out.begin(), out.end(), *s) != out.end())
+        return fail(at, fmt::format("the {} '{}' is listed twice", what, *s));
+      out.push_back(std::move(*s));
+    }
+    return out;
   }
 
   [[nodiscard]] core::Result<bool> boolean(const json& j, const std::string& pointer) const {

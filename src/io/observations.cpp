@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <optional>
-#include <set>
 #include <system_error>
 
 #include "directory.hpp"
@@ -36,24 +35,6 @@ class ObservationReader : public detail::JsonReader {
       out.weight = *c;
     }
     return std::optional<mocap::Observation>(out);
-  }
-
-  core::Result<std::vector<std::string>> names(const json& j, const std::string& p,
-                                               const char* what) const {
-    if (!j.is_array())
-      return fail(p, fmt::format("expected an array of {} names, found {}", what, describe(j)));
-    std::vector<std::string> out;
-    std::set<std::string> seen;
-    for (std::size_t i = 0; i < j.size(); ++i) {
-      KINEMA_GET(s, string(j[i], fmt::format("{}/{}", p, i)));
-      if (s->empty())
-        return fail(fmt::format("{}/{}", p, i), fmt::format("a {} name must not be empty", what));
-      if (!seen.insert(*s).second)
-        return fail(fmt::format("{}/{}", p, i),
-                    fmt::format("the {} '{}' is listed twice", what, *s));
-      out.push_back(std::move(*s));
-    }
-    return out;
   }
 
   core::Result<mocap::TakeObservations> document(const json& j) const {

@@ -20,18 +20,6 @@ class TakeFileReader : public detail::JsonReader {
  public:
   using JsonReader::JsonReader;
 
-  core::Result<std::vector<std::string>> names(const json& j, const std::string& p) const {
-    if (!j.is_array())
-      return fail(p, fmt::format("expected an array of names, found {}", describe(j)));
-    std::vector<std::string> out;
-    for (std::size_t i = 0; i < j.size(); ++i) {
-      KINEMA_GET(s, string(j[i], fmt::format("{}/{}", p, i)));
-      if (s->empty()) return fail(fmt::format("{}/{}", p, i), "a name must not be empty");
-      out.push_back(std::move(*s));
-    }
-    return out;
-  }
-
   core::Result<mocap::MarkerTrajectories> joints(const json& j) const {
     if (!j.is_object())
       return fail("", fmt::format("joints.json is an object, found {}", describe(j)));
@@ -40,7 +28,7 @@ class TakeFileReader : public detail::JsonReader {
       if (!j.contains(key)) return fail("", fmt::format("missing field \"{}\"", key));
     KINEMA_GET(rate, number(j["frame_rate"], "/frame_rate"));
     if (!(*rate > 0.0)) return fail("/frame_rate", "the frame rate must be positive");
-    KINEMA_GET(names_, names(j["joints"], "/joints"));
+    KINEMA_GET(names_, names(j["joints"], "/joints", "joint"));
     const json& frames = j["frames"];
     if (!frames.is_array())
       return fail("/frames",
@@ -68,8 +56,8 @@ class TakeFileReader : public detail::JsonReader {
       if (!j.contains(key)) return fail("", fmt::format("missing field \"{}\"", key));
     if (j.contains("codes")) KINEMA_TRY(string(j["codes"], "/codes"));
     VisibilityTable out;
-    KINEMA_GET(cameras, names(j["cameras"], "/cameras"));
-    KINEMA_GET(markers, names(j["markers"], "/markers"));
+    KINEMA_GET(cameras, names(j["cameras"], "/cameras", "camera"));
+    KINEMA_GET(markers, names(j["markers"], "/markers", "marker"));
     out.cameras = std::move(*cameras);
     out.markers = std::move(*markers);
     const json& frames = j["frames"];

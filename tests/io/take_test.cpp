@@ -167,6 +167,16 @@ TEST(TakeDirectory, JointsAndVisibilityFilesRoundTripAndAreRefusedAtTheirLine) {
                                 "\"frames\": [{\"a\": \"v\"}]}")
               .error(),
           2, "one code per marker");
+  // Found by fuzzing: a camera listed twice let a frame name an unknown one (and wrote a file
+  // with a key twice).
+  refused(parse_visibility_json("{\"cameras\": [\"c2\",\n \"c2\"], \"markers\": [\"m\"],\n"
+                                "\"frames\": [{\"c0\": \"v\", \"c2\": \"o\"}]}")
+              .error(),
+          2, "listed twice");
+  refused(parse_joints_json("{\"frame_rate\": 100, \"joints\": [\"hip\",\n \"hip\"],\n"
+                            "\"frames\": []}")
+              .error(),
+          2, "listed twice");
   refused(parse_joints_json("{\"frame_rate\": 100, \"joints\": [\"hip\"],\n"
                             "\"frames\": [[[0, 0]]]}")
               .error(),
