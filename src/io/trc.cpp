@@ -14,8 +14,6 @@
 namespace kinema::io {
 namespace {
 
-using core::ErrorCode;
-
 struct Line {
   std::string_view text;
   std::int64_t number = 0;  // 1-based
@@ -89,63 +87,133 @@ double trc_unit_scale(std::string_view units) noexcept {
   return 0.0;
 }
 
-core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
-  auto fail = [&](std::int64_t line, std::int64_t column, std::string message) {
-    return core::make_error(ErrorCode::kParse, std::move(message),
-                            core::SourceLocation{std::string(name), line, column});
-  };
-  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
-      static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF) {
-    text.remove_prefix(3);
-  }
-  const std::vector<Line> lines = split_lines(text);
-  if (lines.empty() || blank(lines[0].text))
-    return fail(1, 1, "the file is empty; a TRC file starts with 'PathFileType'");
-  TrcData data;
+namespace {
+
+// The counts the header declares; the rows must agree with them.
+struct TrcCounts {
+  int frames = -1;
+  int markers = -1;
+};
+
+// parse_trc's steps over the file's lines, each failing at the line and column it stops on.
+class TrcReader {
+ public:
+  TrcReader(std::vector<Line> lines, std::string_view name)
+      : lines_(std::move(lines)), name_(name) {}
+
   // Line 1: PathFileType 4 (X/Y/Z) name
-  {
-    const auto f = split_fields(lines[0].text);
+  core::Result<void> path_file_type(TrcData& data) const {
+    if (lines_.empty() || blank(lines_[0].text))
+      return fail(1, 1, "the file is empty; a TRC file starts with 'PathFileType'");
+    const auto f = split_fields(lines_[0].text);
     if (f[0].text != "PathFileType") {
       return fail(1, 1,
                   fmt::format("expected 'PathFileType' to start a TRC file, found '{}'",
                               f[0].text.substr(0, 40)));
     }
     if (f.size() >= 4) data.source_name = std::string(f[3].text);
+    return core::ok();
   }
-  if (lines.size() < 3) {
-    return fail(static_cast<std::int64_t>(lines.size()) + 1, 1,
-                "the header ends early: expected the DataRate … names line and its values");
-  }
+
   // Lines 2–3: the header names and their values, matched by name.
-  const auto keys = split_fields(lines[1].text);
-  const auto values = split_fields(lines[2].text);
-  int num_frames = -1;
-  int num_markers = -1;
-  bool have_rate = false;
-  bool have_units = false;
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    if (keys[i].text.empty()) continue;
-    if (i >= values.size() || values[i].text.empty()) {
-      return fail(lines[2].number,
-                  i < values.size() ? values[i].column
-                                    : static_cast<std::int64_t>(lines[2].text.size()) + 1,
-                  fmt::format("no value for header field '{}'", keys[i].text));
+  core::Result<TrcCounts> header(TrcData& data) const {
+    if (lines_.size() < 3) {
+      return fail(static_cast<std::int64_t>(lines_.size()) + 1, 1,
+                  "the header ends early: expected the DataRate … names line and its values");
     }
-    const std::string key(keys[i].text);
-    const Field& value = values[i];
-    if (key == "Units") {
-      if (trc_unit_scale(value.text) == 0.0) {
-        return fail(lines[2].number, value.column,
-                    fmt::format("unknown length unit '{}' (expected mm, cm, m, in or ft)",
-                                value.text.substr(0, 20)));
+    const auto keys = split_fields(lines_[1].text);
+    const auto values = split_fields(lines_[2].text);
+    TrcCounts counts;
+    bool have_rate = false;
+    bool have_units = false;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i].text.empty()) continue;
+      if (i >= values.size() || values[i].text.empty()) {
+        return fail(lines_[2].number,
+                    i < values.size() ? values[i].column
+                                      : static_cast<std::int64_t>(lines_[2].text.size()) + 1,
+                    fmt::format("no value for header field '{}'", keys[i].text));
       }
-      data.units = std::string(value.text);
-      have_units = true;
-      continue;
+      const std::string key(keys[i].text);
+      const Field& value = values[i];
+      if (key == "Units") {
+        if (trc_unit_scale(value.text) == 0.0) {
+          return fail(lines_[2].number, value.column,
+                      fmt::format("unknown length unit '{}' (expected mm, cm, m, in or ft)",
+                                  value.text.substr(0, 20)));
+        }
+        data.units = std::string(value.text);
+        have_units = true;
+        continue;
+      }
+      if (auto r = header_number(key, value, data, counts, have_rate); !r) return r.error();
     }
+    if (!have_rate) return fail(lines_[1].number, 1, "the header has no DataRate");
+    if (!have_units) return fail(lines_[1].number, 1, "the header has no Units");
+    if (counts.markers < 0) return fail(lines_[1].number, 1, "the header has no NumMarkers");
+    return counts;
+  }
+
+  // Line 4: Frame# Time name (tab tab) name …; line 5: the coordinate row (X1 Y1 Z1 …).
+  core::Result<void> marker_names(TrcData& data, int declared) const {
+    if (lines_.size() < 5) {
+      return fail(static_cast<std::int64_t>(lines_.size()) + 1, 1,
+                  "the header ends early: expected the Frame# and X1 Y1 Z1 rows");
+    }
+    const auto names = split_fields(lines_[3].text);
+    if (names.size() < 2 || names[0].text != "Frame#") {
+      return fail(lines_[3].number, 1, "expected the 'Frame#  Time  <marker names>' row");
+    }
+    for (std::size_t i = 2; i < names.size(); ++i) {
+      if (!names[i].text.empty()) data.trajectories.markers.emplace_back(names[i].text);
+    }
+    if (static_cast<int>(data.trajectories.markers.size()) != declared) {
+      return fail(lines_[3].number, 1,
+                  fmt::format("NumMarkers says {} but the name row has {} marker names", declared,
+                              data.trajectories.markers.size()));
+    }
+    if (!data.trajectories.markers.empty()) {
+      const auto axes = split_fields(lines_[4].text);
+      if (axes.size() < 3 || axes[2].text != "X1") {
+        return fail(lines_[4].number, 1,
+                    "expected the coordinate row '  X1  Y1  Z1 …' under the marker names");
+      }
+    }
+    return core::ok();
+  }
+
+  // Lines 6…: Frame# Time X1 Y1 Z1 …, lengths in the header's unit (→ metres); blank lines and
+  // empty or NaN coordinates (a marker not seen) allowed.
+  core::Result<void> rows(TrcData& data, int declared_frames) const {
+    const std::size_t m = data.trajectories.markers.size();
+    if (declared_frames > 0) {
+      // At most one frame per remaining line, whatever NumFrames claims.
+      const std::size_t frames = std::min(static_cast<std::size_t>(declared_frames),
+                                          lines_.size() > 5 ? lines_.size() - 5 : 0);
+      data.trajectories.times.reserve(frames);
+      data.frame_numbers.reserve(frames);
+      data.trajectories.positions.reserve(frames * m);
+    }
+    const double scale = trc_unit_scale(data.units);
+    for (std::size_t li = 5; li < lines_.size(); ++li) {
+      if (blank(lines_[li].text)) continue;
+      if (auto r = row(lines_[li], scale, data); !r) return r.error();
+    }
+    return core::ok();
+  }
+
+ private:
+  core::Error fail(std::int64_t line, std::int64_t column, std::string message) const {
+    return core::parse_error(std::move(message),
+                             core::SourceLocation{std::string(name_), line, column});
+  }
+
+  // A numeric header field: the rate, the counts and the original take's figures.
+  core::Result<void> header_number(const std::string& key, const Field& value, TrcData& data,
+                                   TrcCounts& counts, bool& have_rate) const {
     const auto v = number(value.text);
     if (!v || !std::isfinite(*v)) {
-      return fail(lines[2].number, value.column,
+      return fail(lines_[2].number, value.column,
                   fmt::format("header field '{}' must be a number, got '{}'", key,
                               value.text.substr(0, 20)));
     }
@@ -162,9 +230,9 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
     } else if (key == "CameraRate") {
       data.camera_rate = *v;
     } else if (key == "NumFrames") {
-      ok = as_count(num_frames);
+      ok = as_count(counts.frames);
     } else if (key == "NumMarkers") {
-      ok = as_count(num_markers);
+      ok = as_count(counts.markers);
     } else if (key == "OrigDataRate") {
       data.orig_data_rate = *v;
     } else if (key == "OrigDataStartFrame") {
@@ -173,53 +241,16 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
       ok = as_count(data.orig_num_frames);
     }
     if (!ok) {
-      return fail(lines[2].number, value.column,
+      return fail(lines_[2].number, value.column,
                   fmt::format("header field '{}' has an impossible value {}", key, *v));
     }
+    return core::ok();
   }
-  if (!have_rate) return fail(lines[1].number, 1, "the header has no DataRate");
-  if (!have_units) return fail(lines[1].number, 1, "the header has no Units");
-  if (num_markers < 0) return fail(lines[1].number, 1, "the header has no NumMarkers");
-  if (lines.size() < 5) {
-    return fail(static_cast<std::int64_t>(lines.size()) + 1, 1,
-                "the header ends early: expected the Frame# and X1 Y1 Z1 rows");
-  }
-  // Line 4: Frame# Time name (tab tab) name …
-  const auto names = split_fields(lines[3].text);
-  if (names.size() < 2 || names[0].text != "Frame#") {
-    return fail(lines[3].number, 1, "expected the 'Frame#  Time  <marker names>' row");
-  }
-  for (std::size_t i = 2; i < names.size(); ++i) {
-    if (!names[i].text.empty()) data.trajectories.markers.emplace_back(names[i].text);
-  }
-  if (static_cast<int>(data.trajectories.markers.size()) != num_markers) {
-    return fail(lines[3].number, 1,
-                fmt::format("NumMarkers says {} but the name row has {} marker names", num_markers,
-                            data.trajectories.markers.size()));
-  }
-  const std::size_t m = data.trajectories.markers.size();
-  // Line 5: the coordinate row (empty, empty, X1, Y1, Z1, …).
-  if (m > 0) {
-    const auto axes = split_fields(lines[4].text);
-    if (axes.size() < 3 || axes[2].text != "X1") {
-      return fail(lines[4].number, 1,
-                  "expected the coordinate row '  X1  Y1  Z1 …' under the marker names");
-    }
-  }
-  const double scale = trc_unit_scale(data.units);
-  const std::size_t expected_fields = 2 + 3 * m;
-  if (num_frames > 0) {
-    // At most one frame per remaining line, whatever NumFrames claims.
-    const std::size_t frames =
-        std::min(static_cast<std::size_t>(num_frames), lines.size() > 5 ? lines.size() - 5 : 0);
-    data.trajectories.times.reserve(frames);
-    data.frame_numbers.reserve(frames);
-    data.trajectories.positions.reserve(frames * m);
-  }
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (std::size_t li = 5; li < lines.size(); ++li) {
-    const Line& line = lines[li];
-    if (blank(line.text)) continue;
+
+  // One data row: its frame number, time and every marker's point (NaN where not seen).
+  core::Result<void> row(const Line& line, double scale, TrcData& data) const {
+    const std::size_t m = data.trajectories.markers.size();
+    const std::size_t expected_fields = 2 + 3 * m;
     const auto f = split_fields(line.text);
     // Trailing empty fields beyond the expected count are tolerated; anything else is an error.
     std::size_t count = f.size();
@@ -243,6 +274,7 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
     }
     data.frame_numbers.push_back(static_cast<int>(*frame));
     data.trajectories.times.push_back(*time);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
     for (std::size_t k = 0; k < m; ++k) {
       math::Vec3 p;
       bool missing = false;
@@ -262,7 +294,27 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
       }
       data.trajectories.positions.push_back(missing ? math::Vec3::Constant(nan) : p);
     }
+    return core::ok();
   }
+
+  std::vector<Line> lines_;
+  std::string_view name_;
+};
+
+}  // namespace
+
+core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
+  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
+      static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF) {
+    text.remove_prefix(3);  // a UTF-8 byte-order mark
+  }
+  const TrcReader reader(split_lines(text), name);
+  TrcData data;
+  KINEMA_TRY(reader.path_file_type(data));
+  auto counts = reader.header(data);
+  if (!counts) return counts.error();
+  KINEMA_TRY(reader.marker_names(data, counts->markers));
+  KINEMA_TRY(reader.rows(data, counts->frames));
   return data;
 }
 
@@ -273,9 +325,7 @@ core::Result<TrcData> read_trc(const std::filesystem::path& file) {
 }
 
 core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions& options) {
-  auto invalid = [](std::string message) {
-    return core::make_error(ErrorCode::kInvalidArgument, std::move(message));
-  };
+  auto invalid = [](std::string message) { return core::invalid_argument(std::move(message)); };
   const double scale = trc_unit_scale(data.units);
   if (scale == 0.0) return invalid(fmt::format("unknown TRC unit '{}'", data.units));
   if (!(data.trajectories.frame_rate > 0.0) || !std::isfinite(data.trajectories.frame_rate))
