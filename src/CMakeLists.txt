@@ -17,7 +17,7 @@ kinema_add_module(NAME math
   PRIVATE_DEPENDS fmt::fmt)
 
 kinema_add_module(NAME curve
-  SOURCES curve/easing.cpp curve/fcurve.cpp curve/hermite.cpp curve/track.cpp curve/track_build.cpp
+  SOURCES curve/easing.cpp curve/fcurve.cpp curve/smoothing.cpp curve/hermite.cpp curve/track.cpp curve/track_build.cpp
           curve/clip.cpp curve/bake.cpp curve/key_reduction.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)

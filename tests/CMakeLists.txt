@@ -28,7 +28,7 @@ kinema_add_test(math
           math/lecture_claims_test.cpp
   LIBS kinema::math)
 kinema_add_test(curve
-  SOURCES curve/easing_test.cpp curve/fcurve_test.cpp curve/hermite_test.cpp curve/track_test.cpp
+  SOURCES curve/easing_test.cpp curve/fcurve_test.cpp curve/smoothing_test.cpp curve/hermite_test.cpp curve/track_test.cpp
           curve/clip_test.cpp curve/reduction_test.cpp
   LIBS kinema::curve)
 kinema_add_test(path SOURCES path/curve_test.cpp path/arc_length_test.cpp path/frames_test.cpp path/camera_test.cpp path/surface_path_test.cpp

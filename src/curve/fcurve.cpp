@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <vector>
 
 #include "hermite.hpp"
 #include "names.hpp"
 #include "segments.hpp"
+#include "smoothing.hpp"
 
 namespace kinema::curve {
 namespace {
@@ -39,6 +41,7 @@ constexpr std::array<std::string_view, 5> kHandleNames{"free", "aligned", "vecto
                                                        "auto_clamped"};
 constexpr std::array<std::string_view, 4> kExtrapolationNames{"constant", "linear", "cyclic",
                                                               "cyclic_offset"};
+constexpr std::array<std::string_view, 2> kAutoSmoothingNames{"none", "continuous_acceleration"};
 
 bool is_auto(HandleType h) noexcept {
   return h == HandleType::kAuto || h == HandleType::kAutoClamped;
@@ -49,8 +52,10 @@ using detail::repeats;
 // Auto, vector and aligned handles of key `k` from its neighbours (Blender's handle calculation
 // for F-curves: handle lengths measured along time, the 2.5614 smoothing factor, a 5:1 limit on the
 // ratio of the neighbouring intervals, and auto-clamped handles kept flat at extrema and inside the
-// neighbours' values). Returns true when an auto-clamped handle was flattened at an extremum.
-bool compute_handles(Key& key, const Key* prev, const Key* next) {
+// neighbours' values). With continuous-acceleration smoothing the auto handles are instead a third
+// of their interval long in time, without the 5:1 limit (the second pass then sets their
+// heights). Returns true when an auto-clamped handle was flattened at an extremum.
+bool compute_handles(Key& key, const Key* prev, const Key* next, bool smoothing) {
   bool locked = false;
   const Vec2 p2(key.time, key.value);
   Vec2 p1 = prev != nullptr ? Vec2(prev->time, prev->value) : Vec2::Zero();
@@ -65,12 +70,16 @@ bool compute_handles(Key& key, const Key* prev, const Key* next) {
   Vec2& right = key.right_handle;
   if (is_auto(key.left_type) || is_auto(key.right_type)) {
     const Vec2 tvec = dvec_b / len_b + dvec_a / len_a;
-    const double len = tvec.x() * 2.5614;
+    // tvec.x() is 2 when both intervals are non-empty: a length of 6 makes each auto handle a
+    // third of its interval.
+    const double len = smoothing ? 6.0 : tvec.x() * 2.5614;
     if (len != 0.0) {
       bool left_violate = false;
       bool right_violate = false;
-      len_a = std::min(len_a, 5.0 * len_b);
-      len_b = std::min(len_b, 5.0 * len_a);
+      if (!smoothing) {
+        len_a = std::min(len_a, 5.0 * len_b);
+        len_b = std::min(len_b, 5.0 * len_a);
+      }
       // Auto-clamped handles look at the neighbours' values: at an extremum they lie flat,
       // elsewhere they may not pass a neighbour's value.
       const bool clamp = prev != nullptr && next != nullptr;
@@ -168,6 +177,8 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
   }
   FCurve curve;
   curve.extrapolation_ = desc.extrapolation;
+  curve.auto_smoothing_ = desc.auto_smoothing;
+  const bool smoothing = desc.auto_smoothing == AutoSmoothing::kContinuousAcceleration;
   curve.keys_ = std::move(desc.keys);
   std::vector<Key>& keys = curve.keys_;
   const std::size_t n = keys.size();
@@ -188,7 +199,8 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
     after_last.time += shift_time;
     after_last.value += shift_value;
   }
-  bool end_locked = false;
+  // held[i]: the first pass fixed key i's auto handles flat (the smoothing pass leaves them).
+  std::vector<bool> held(n, false);
   for (std::size_t i = 0; i < n; ++i) {
     Key& k = keys[i];
     // Handles stay on their side of the key in time.
@@ -196,21 +208,25 @@ core::Result<FCurve> FCurve::build(FCurveDesc desc) {
     k.right_handle.x() = std::max(k.right_handle.x(), k.time);
     const Key* prev = i > 0 ? &keys[i - 1] : (cyclic_handles ? &before_first : nullptr);
     const Key* next = i + 1 < n ? &keys[i + 1] : (cyclic_handles ? &after_last : nullptr);
-    const bool locked = compute_handles(k, prev, next);
-    if (i == 0 || i + 1 == n) end_locked = end_locked || locked;
+    held[i] = compute_handles(k, prev, next, smoothing);
     // Automatic ease in and out: the auto end keys of a held (or non-cyclic repeating) curve get
     // flat handles.
     if ((i == 0 || i + 1 == n) && is_auto(k.left_type) && is_auto(k.right_type) &&
         !cyclic_handles && (curve.extrapolation_ == Extrapolation::kConstant || repeating)) {
       k.left_handle.y() = k.value;
       k.right_handle.y() = k.value;
+      held[i] = true;
     }
   }
   // Through a cycle the first and last keys are one point: if either end was held flat at an
   // extremum, both ends are (as in Blender).
-  if (cyclic_handles && end_locked) {
+  if (cyclic_handles && (held.front() || held.back())) {
     for (Key* k : {&keys.front(), &keys.back()})
       k->left_handle.y() = k->right_handle.y() = k->value;
+    held.front() = held.back() = true;
+  }
+  if (smoothing && n >= 2) {
+    detail::smooth_auto_handles(keys, held, cyclic_handles);
   }
   // Hermite-family segments: the tangents become the equivalent Bézier handles (a third of the
   // segment in time), which keeps time linear in the curve parameter.
@@ -370,6 +386,9 @@ std::string_view to_string(HandleType type) noexcept {
 std::string_view to_string(Extrapolation extrapolation) noexcept {
   return kExtrapolationNames[static_cast<std::size_t>(extrapolation)];
 }
+std::string_view to_string(AutoSmoothing smoothing) noexcept {
+  return kAutoSmoothingNames[static_cast<std::size_t>(smoothing)];
+}
 
 using detail::parse_name;
 
@@ -381,6 +400,9 @@ core::Result<HandleType> parse_handle_type(std::string_view name) {
 }
 core::Result<Extrapolation> parse_extrapolation(std::string_view name) {
   return parse_name<Extrapolation>(name, kExtrapolationNames, "extrapolation");
+}
+core::Result<AutoSmoothing> parse_auto_smoothing(std::string_view name) {
+  return parse_name<AutoSmoothing>(name, kAutoSmoothingNames, "auto_smoothing");
 }
 
 }  // namespace kinema::curve

@@ -156,6 +156,7 @@ TrackDesc vector_keys(const Track& track, const Samples& s, const std::vector<st
   d.name = track.name();
   d.type = track.type();
   d.extrapolation = track.extrapolation();
+  d.auto_smoothing = track.desc().auto_smoothing;  // no effect on the aligned keys written here
   d.color = track.desc().color;
   if (d.type == TrackType::kColor) {
     // The samples are in the output encoding; the fit is in that space.

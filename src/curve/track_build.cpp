@@ -47,12 +47,13 @@ bool all_finite(std::span<const double> v) {
 // ---- Per-component F-curves (scalar, vectors, points, colour, transform translation) ----------
 
 // Builds one F-curve per component c in [offset, offset + dimension) of the keys' values, with
-// `encode` applied to each value (colour decoding). Hermite-family tangents are computed over the
-// whole vector and handed to the components as explicit Hermite tangents.
+// `encode` applied to each value (colour decoding) and the track's extrapolation and smoothing.
+// Hermite-family tangents are computed over the whole vector and handed to the components as
+// explicit Hermite tangents.
 template <class Encode>
 core::Result<std::vector<FCurve>> build_components(const std::vector<TrackKey>& keys,
                                                    std::size_t offset, std::size_t dimension,
-                                                   Extrapolation extrapolation, Encode encode) {
+                                                   const TrackDesc& desc, Encode encode) {
   const std::size_t n = keys.size();
   std::vector<double> values(n * dimension), tangent_in(n * dimension, 0.0),
       tangent_out(n * dimension, 0.0);
@@ -91,7 +92,8 @@ core::Result<std::vector<FCurve>> build_components(const std::vector<TrackKey>& 
   curves.reserve(dimension);
   for (std::size_t c = 0; c < dimension; ++c) {
     FCurveDesc d;
-    d.extrapolation = extrapolation;
+    d.extrapolation = desc.extrapolation;
+    d.auto_smoothing = desc.auto_smoothing;
     d.keys.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const TrackKey& k = keys[i];
@@ -249,6 +251,13 @@ core::Result<void> check_keys(const TrackDesc& desc, std::size_t width) {
                                       to_string(k.right_type)));
     }
   }
+  if ((desc.type == TrackType::kNormal || desc.type == TrackType::kQuaternion) &&
+      desc.auto_smoothing != AutoSmoothing::kNone) {
+    return core::invalid_argument(fmt::format(
+        "auto_smoothing '{}' applies to curves with Bézier handles; a {} track interpolates on "
+        "the sphere without them (leave it 'none')",
+        to_string(desc.auto_smoothing), to_string(desc.type)));
+  }
   if (desc.type == TrackType::kNormal && desc.extrapolation == Extrapolation::kCyclicOffset) {
     return core::invalid_argument(
         "a normal track repeats with 'cyclic' but has no offset per cycle; use cyclic");
@@ -359,8 +368,9 @@ core::Result<RotationCurve> build_rotation_curve(std::vector<TrackKey>& keys, st
 
 // Colour: per-component curves in the interpolation space, the output conversion and the gamut
 // clamp, into `impl`.
-core::Result<void> build_color(const std::vector<TrackKey>& keys, const ColorOptions& options,
-                               std::size_t width, Extrapolation extrapolation, Track::Impl& impl) {
+core::Result<void> build_color(const TrackDesc& desc, std::size_t width, Track::Impl& impl) {
+  const std::vector<TrackKey>& keys = desc.keys;
+  const ColorOptions& options = desc.color;
   const bool space_encoded = options.interpolate_encoded;
   const bool keys_encoded = options.key_encoding == ColorEncoding::kSrgb;
   const auto to_space = [&](std::size_t c, double v) {
@@ -370,7 +380,7 @@ core::Result<void> build_color(const std::vector<TrackKey>& keys, const ColorOpt
   const bool out_encoded = options.output_encoding == ColorEncoding::kSrgb;
   impl.decode_output = space_encoded && !out_encoded;
   impl.encode_output = !space_encoded && out_encoded;
-  auto curves = build_components(keys, 0, width, extrapolation, to_space);
+  auto curves = build_components(keys, 0, width, desc, to_space);
   if (!curves) return curves.error();
   impl.components = std::move(*curves);
   if (options.clamp_to_gamut) {
@@ -424,18 +434,17 @@ core::Result<Track> Track::build(TrackDesc desc) {
       if (!rotation) return fail(rotation.error());
       impl->rotation = std::move(*rotation);
       if (transform) {
-        auto curves = build_components(keys, 0, 3, desc.extrapolation, identity);
+        auto curves = build_components(keys, 0, 3, desc, identity);
         if (!curves) return fail(curves.error());
         impl->components = std::move(*curves);
       }
       break;
     }
     case TrackType::kColor:
-      if (auto built = build_color(keys, desc.color, *width, desc.extrapolation, *impl); !built)
-        return fail(built.error());
+      if (auto built = build_color(desc, *width, *impl); !built) return fail(built.error());
       break;
     default: {
-      auto curves = build_components(keys, 0, *width, desc.extrapolation, identity);
+      auto curves = build_components(keys, 0, *width, desc, identity);
       if (!curves) return fail(curves.error());
       impl->components = std::move(*curves);
       break;

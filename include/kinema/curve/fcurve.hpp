@@ -3,8 +3,8 @@
 /// A scalar animation curve with Blender's keyframe model (an "F-curve"): keys with per-key
 /// interpolation to the next key (constant, linear, Bézier, or one of the easing families), Bézier
 /// handles of types free / aligned / vector / auto / auto-clamped computed as Blender 3.4 computes
-/// them, and constant or linear extrapolation. Checked against Blender 3.4 by
-/// tests/oracle/blender_fcurve.py.
+/// them (in either of its auto-handle smoothing modes), and constant, linear or repeating
+/// extrapolation. Checked against Blender 3.4 by tests/oracle/blender_fcurve.py.
 ///
 /// Description → built model: fill an `FCurveDesc`, `FCurve::build` validates it once and computes
 /// the handles; evaluation then never fails. Times in seconds, values in the property's unit.
@@ -67,6 +67,23 @@ enum class Extrapolation {
   kCyclicOffset,  ///< Repeat, each cycle shifted by last − first value ("Repeat with Offset").
 };
 
+/// How auto and auto-clamped handles are computed: Blender's per-curve "Auto Handle Smoothing".
+enum class AutoSmoothing {
+  /// Each key's handles from its two neighbours alone (Blender's 'NONE'; its only mode before 2.8).
+  kNone,
+  /// Blender's 'CONT_ACCEL', the default of curves created in Blender 2.8 and later: the handle
+  /// heights of each run of keys with free-moving auto handles are solved together (a tridiagonal
+  /// system) so that the second derivative is continuous through the run's interior keys, within
+  /// the auto-clamped limits. A run ends at any key that is not auto on both sides or whose auto
+  /// handles are held flat (an auto-clamped extremum, an end key eased by constant
+  /// extrapolation); at a run's end a vector handle, or a free auto handle at an end of the curve,
+  /// is solved with it (zero acceleration there), any other end handle stays and sets the
+  /// boundary. The auto handles take a third of their interval in time, so time is linear in the
+  /// curve parameter and an all-auto run is a C² cubic spline (natural at free ends, periodic when
+  /// the curve repeats and every key is auto). See docs/curve.md.
+  kContinuousAcceleration,
+};
+
 /// One key. Handles are (time, value) points; free and aligned handles are inputs, the others are
 /// computed by FCurve::build. An aligned handle is re-pointed away from the other handle, keeping
 /// its length, unless the other one is free (then both stay as given, as in Blender); of two
@@ -92,6 +109,7 @@ struct Key {
 struct FCurveDesc {
   std::vector<Key> keys;
   Extrapolation extrapolation = Extrapolation::kConstant;
+  AutoSmoothing auto_smoothing = AutoSmoothing::kNone;
 };
 
 /// Remembers the segment of the last evaluation, so that sampling at increasing (or slowly
@@ -121,6 +139,7 @@ class FCurve {
   /// The keys with their final handles.
   [[nodiscard]] std::span<const Key> keys() const noexcept { return keys_; }
   [[nodiscard]] Extrapolation extrapolation() const noexcept { return extrapolation_; }
+  [[nodiscard]] AutoSmoothing auto_smoothing() const noexcept { return auto_smoothing_; }
 
  private:
   // Per segment: the Bézier time and value cubics in power form, c0 + c1 u + c2 u² + c3 u³
@@ -143,6 +162,7 @@ class FCurve {
   std::vector<double> times_;      // keys_[i].time, contiguous for the search
   std::vector<Segment> segments_;  // one per key interval (used by Bézier segments)
   Extrapolation extrapolation_ = Extrapolation::kConstant;
+  AutoSmoothing auto_smoothing_ = AutoSmoothing::kNone;
 };
 
 /// Names as in Blender's Python API, lower case: "constant", "linear", "bezier", "sine", …, then
@@ -155,5 +175,8 @@ class FCurve {
 /// "constant", "linear", "cyclic", "cyclic_offset".
 [[nodiscard]] std::string_view to_string(Extrapolation extrapolation) noexcept;
 [[nodiscard]] core::Result<Extrapolation> parse_extrapolation(std::string_view name);
+/// "none", "continuous_acceleration".
+[[nodiscard]] std::string_view to_string(AutoSmoothing smoothing) noexcept;
+[[nodiscard]] core::Result<AutoSmoothing> parse_auto_smoothing(std::string_view name);
 
 }  // namespace kinema::curve

@@ -92,6 +92,10 @@ struct TrackDesc {
   std::string name{};  ///< Target path, e.g. "LeftArm.rotation" (see clip.hpp).
   TrackType type = TrackType::kScalar;
   Extrapolation extrapolation = Extrapolation::kConstant;
+  /// How auto handles are computed (fcurve.hpp). Applies to the per-component curves (scalar,
+  /// vectors, colour, points, a transform's translation); normal and quaternion tracks, which
+  /// interpolate on the sphere without handles, take only kNone.
+  AutoSmoothing auto_smoothing = AutoSmoothing::kNone;
   std::vector<TrackKey> keys{};
   ColorOptions color{};  ///< kColor only.
 };
@@ -106,7 +110,8 @@ class Track {
   /// quaternion is zero; two consecutive normals are opposite (no shortest arc); an interpolation
   /// does not apply to the type (squad or spline on a non-rotation); repeating extrapolation is
   /// asked of a normal, quaternion or transform track (only constant and linear extrapolation
-  /// apply to those; linear continues the end segment's rate).
+  /// apply to those; linear continues the end segment's rate); auto smoothing is asked of a normal
+  /// or quaternion track.
   [[nodiscard]] static core::Result<Track> build(TrackDesc desc);
 
   /// Number of doubles a value occupies.
