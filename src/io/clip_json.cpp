@@ -164,7 +164,9 @@ core::Result<curve::TrackKey> Reader::key(const json& j, const std::string& poin
 core::Result<curve::TrackDesc> Reader::track(const json& j, const std::string& pointer) const {
   if (!j.is_object())
     return fail(pointer, fmt::format("a track is an object, found {}", describe(j)));
-  if (auto e = only(j, pointer, {"name", "type", "extrapolation", "color", "keys"})) return *e;
+  if (auto e =
+          only(j, pointer, {"name", "type", "extrapolation", "auto_smoothing", "color", "keys"}))
+    return *e;
   curve::TrackDesc d;
   if (!j.contains("name"))
     return fail(pointer, "a track needs its target path \"name\" (e.g. \"LeftArm.rotation\")");
@@ -182,6 +184,18 @@ core::Result<curve::TrackDesc> Reader::track(const json& j, const std::string& p
                                                curve::parse_extrapolation);
     if (!e) return e.error();
     d.extrapolation = *e;
+  }
+  if (j.contains("auto_smoothing")) {
+    const std::string p = pointer + "/auto_smoothing";
+    auto e = enumeration<curve::AutoSmoothing>(j["auto_smoothing"], p, curve::parse_auto_smoothing);
+    if (!e) return e.error();
+    if (*e != curve::AutoSmoothing::kNone &&
+        (d.type == TrackType::kNormal || d.type == TrackType::kQuaternion)) {
+      return fail(p, fmt::format("a {} track interpolates on the sphere without Bézier handles; "
+                                 "auto_smoothing applies to the other types",
+                                 curve::to_string(d.type)));
+    }
+    d.auto_smoothing = *e;
   }
   if (j.contains("color")) {
     const std::string p = pointer + "/color";
@@ -367,6 +381,8 @@ std::string format_clip_json(const curve::ClipDesc& clip) {
     head["type"] = curve::to_string(t.type);
     if (t.extrapolation != curve::Extrapolation::kConstant)
       head["extrapolation"] = curve::to_string(t.extrapolation);
+    if (t.auto_smoothing != curve::AutoSmoothing::kNone)
+      head["auto_smoothing"] = curve::to_string(t.auto_smoothing);
     if (t.type == TrackType::kColor) {
       const curve::ColorOptions defaults{};
       nlohmann::ordered_json c = nlohmann::ordered_json::object();

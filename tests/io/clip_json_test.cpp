@@ -3,12 +3,17 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <utility>
 
 #include "kinema_test/paths.hpp"
 
 #include "kinema/core/file.hpp"
+#include "kinema/curve/fcurve.hpp"
 #include "kinema/math/random_rotation.hpp"
 
 namespace kinema::io {
@@ -56,6 +61,7 @@ curve::ClipDesc every_kind_of_track() {
   };
   d.tracks.push_back(track("a.scalar", TrackType::kScalar, 1, curve::Interpolation::kBezier));
   d.tracks.back().extrapolation = curve::Extrapolation::kCyclicOffset;
+  d.tracks.back().auto_smoothing = curve::AutoSmoothing::kContinuousAcceleration;
   d.tracks.back().keys[1].left_type = d.tracks.back().keys[1].right_type = curve::HandleType::kFree;
   d.tracks.back().keys[1].left_handle_time = d.tracks.back().keys[1].time - 0.1;
   d.tracks.back().keys[1].left_handle_value = {0.25};
@@ -82,6 +88,7 @@ curve::ClipDesc every_kind_of_track() {
       track("LeftArm.rotation", TrackType::kQuaternion, 4, curve::Interpolation::kSquad));
   d.tracks.push_back(track("h.transform", TrackType::kTransform, 7, curve::Interpolation::kSpline));
   for (auto& k : d.tracks.back().keys) k.value[3] += 2.0;  // a rotation part away from zero
+  d.tracks.back().auto_smoothing = curve::AutoSmoothing::kContinuousAcceleration;
   d.tracks.push_back(track("path.points", TrackType::kPoints, 9, curve::Interpolation::kCardinal));
   return d;
 }
@@ -144,6 +151,13 @@ TEST(ClipJson, ErrorsNameThePathAndLine) {
        "a point is an array of 3 numbers", 1},
       {"{\"tracks\": [{\"name\": \"x\", \"keys\": [{\"t\": 0, \"value\": 1e999}]}]}",
        "not valid JSON", 1},
+      {"{\"tracks\": [{\"name\": \"x\",\n \"auto_smoothing\": \"CONT_ACCEL\", \"keys\": []}]}",
+       "/tracks/0/auto_smoothing: unknown auto_smoothing 'CONT_ACCEL'; use one of none, "
+       "continuous_acceleration",
+       2},
+      {"{\"tracks\": [{\"name\": \"q\", \"type\": \"quaternion\",\n\"auto_smoothing\": "
+       "\"continuous_acceleration\", \"keys\": [{\"t\": 0, \"value\": [1, 0, 0, 0]}]}]}",
+       "/tracks/0/auto_smoothing: a quaternion track interpolates on the sphere", 2},
   };
   for (const Case& c : cases) {
     const auto clip = build_clip_json(c.text, "bad.json");
@@ -154,6 +168,46 @@ TEST(ClipJson, ErrorsNameThePathAndLine) {
     EXPECT_EQ(clip.error().location.line, c.line) << clip.error().to_string();
     EXPECT_EQ(clip.error().to_string().find('\n'), std::string::npos);
   }
+}
+
+// "auto_smoothing" reaches the curves: the same keys read with continuous_acceleration evaluate
+// as an F-curve built directly with that mode, and differ from the default ("none") between keys.
+TEST(ClipJson, AutoSmoothingSelectsBlendersMode) {
+  const std::string keys =
+      R"("keys": [{"t": 0, "value": 0, "handle_left_type": "auto", "handle_right_type": "auto"},
+                  {"t": 1, "value": 3, "handle_left_type": "auto", "handle_right_type": "auto"},
+                  {"t": 4, "value": -1, "handle_left_type": "auto", "handle_right_type": "auto"},
+                  {"t": 4.5, "value": 2, "handle_left_type": "auto", "handle_right_type": "auto"}])";
+  const auto read = [&](const std::string& field) {
+    return build_clip_json(
+        R"({"tracks": [{"name": "x", "extrapolation": "linear", )" + field + keys + "}]}",
+        "smoothing.json");
+  };
+  const auto smoothed = read(R"("auto_smoothing": "continuous_acceleration", )");
+  const auto plain = read("");
+  ASSERT_TRUE(smoothed) << smoothed.error().to_string();
+  ASSERT_TRUE(plain) << plain.error().to_string();
+  EXPECT_EQ(smoothed->tracks()[0].desc().auto_smoothing,
+            curve::AutoSmoothing::kContinuousAcceleration);
+  EXPECT_EQ(plain->tracks()[0].desc().auto_smoothing, curve::AutoSmoothing::kNone);
+  curve::FCurveDesc direct;
+  direct.extrapolation = curve::Extrapolation::kLinear;
+  direct.auto_smoothing = curve::AutoSmoothing::kContinuousAcceleration;
+  for (auto [t, v] :
+       {std::pair{0.0, 0.0}, std::pair{1.0, 3.0}, std::pair{4.0, -1.0}, std::pair{4.5, 2.0}}) {
+    curve::Key k;
+    k.time = t, k.value = v, k.left_type = k.right_type = curve::HandleType::kAuto;
+    direct.keys.push_back(k);
+  }
+  const curve::FCurve reference = curve::FCurve::build(direct).value();
+  double a = 0.0, b = 0.0, largest_difference = 0.0;
+  for (double t = -0.5; t <= 5.0; t += 0.01) {
+    smoothed->tracks()[0].evaluate(t, {&a, 1});
+    plain->tracks()[0].evaluate(t, {&b, 1});
+    EXPECT_EQ(a, reference.evaluate(t)) << "t = " << t;
+    largest_difference = std::max(largest_difference, std::abs(a - b));
+  }
+  EXPECT_GT(largest_difference, 0.1);
 }
 
 TEST(ClipJson, FilesAreReadAndWrittenAtomically) {
