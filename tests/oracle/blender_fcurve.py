@@ -1,11 +1,15 @@
 """Blender 3.4 reference for kinema's F-curves (curve.blender_fcurve_oracle).
 
 Run: blender -b --factory-startup --python tests/oracle/blender_fcurve.py -- OUT_DIR
-Writes OUT_DIR/blender_fcurve.json: seeded random F-curves (2–8 keys; every interpolation, handle
-type and extrapolation mode; free and aligned handles of random length, some longer than their
-segment; a third repeat with the Cycles modifier) as given to Blender, the handles Blender computed, and fcurve.evaluate() at 1000 times per
-curve from before the first to after the last key. Times are frames (kinema treats them as seconds;
-the model is unit-free). Exits 77 (ctest skip) when not run inside Blender.
+Writes OUT_DIR/blender_fcurve.json: seeded random F-curves in both of Blender's auto-handle
+smoothing modes — 300 with auto_smoothing 'NONE' (2–8 keys) and 300 with 'CONT_ACCEL' (2–12 keys,
+Blender's default for new curves; auto and auto-clamped handles weighted up so that long runs form,
+vector, free and aligned keys cutting them) — with every interpolation, handle type and
+extrapolation mode; free and aligned handles of random length, some longer than their segment; a
+third repeat with the Cycles modifier. Each curve as given to Blender, the handles Blender computed,
+and fcurve.evaluate() at 1000 times per curve from before the first to after the last key. Times
+are frames (kinema treats them as seconds; the model is unit-free). Exits 77 (ctest skip) when not
+run inside Blender.
 """
 import json
 import os
@@ -15,28 +19,28 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from blender_common import f32, output_dir, require_blender  # noqa: E402
 
-bpy = require_blender("blender fcurve oracle")
-out_dir = output_dir()
-rng = random.Random(20261214)
-action = bpy.data.actions.new("kinema_fcurve_oracle")
 interpolations = ["BEZIER"] * 8 + ["CONSTANT", "LINEAR", "SINE", "QUAD", "CUBIC", "QUART", "QUINT",
                                    "EXPO", "CIRC", "BACK", "BOUNCE", "ELASTIC"]
 handle_types = ["FREE", "ALIGNED", "VECTOR", "AUTO", "AUTO_CLAMPED", "AUTO_CLAMPED", "AUTO"]
-curves = []
-for index in range(300):
-    n = rng.randint(2, 8)
+# Smoothing acts on runs of auto keys: mostly auto, the other types cutting the runs.
+smooth_handle_types = ["AUTO"] * 4 + ["AUTO_CLAMPED"] * 4 + ["VECTOR", "FREE", "ALIGNED"]
+
+
+def random_curve(rng, index, smoothing, max_keys, types):
+    """One random F-curve made in Blender: its keys as given, Blender's handles and samples."""
+    n = rng.randint(2, max_keys)
     times = [rng.uniform(-30, 30)]
     for _ in range(n - 1):
         times.append(times[-1] + rng.choice([1.0, rng.uniform(0.5, 20)]))
     values = [rng.choice([rng.uniform(-10, 10), 0.0, 1.0]) for _ in range(n)]
-    fc = action.fcurves.new("location", index=index)
-    fc.auto_smoothing = "NONE"
+    fc = action.fcurves.new("location" if smoothing == "NONE" else "scale", index=index)
+    fc.auto_smoothing = smoothing
     fc.extrapolation = rng.choice(["CONSTANT", "LINEAR"])
     for t, v in zip(times, values):
         fc.keyframe_points.insert(t, v)
     given = []
     same_type = rng.random() < 0.5  # many curves use one handle type throughout, as animators do
-    common = rng.choice(handle_types)
+    common = rng.choice(types)
     for i, k in enumerate(fc.keyframe_points):
         k.select_control_point = k.select_left_handle = k.select_right_handle = False
         k.interpolation = rng.choice(interpolations)
@@ -44,8 +48,8 @@ for index in range(300):
         k.back = rng.uniform(0, 3)
         k.amplitude = rng.uniform(0, 6)
         k.period = rng.uniform(0.5, 10)
-        k.handle_left_type = common if same_type else rng.choice(handle_types)
-        k.handle_right_type = common if same_type else rng.choice(handle_types)
+        k.handle_left_type = common if same_type else rng.choice(types)
+        k.handle_right_type = common if same_type else rng.choice(types)
         gap_l = (k.co[0] - fc.keyframe_points[i - 1].co[0]) if i > 0 else 5.0
         gap_r = (fc.keyframe_points[i + 1].co[0] - k.co[0]) if i + 1 < n else 5.0
         k.handle_left = (k.co[0] - rng.uniform(0.05, 1.3) * gap_l, k.co[1] + rng.uniform(-5, 5))
@@ -82,7 +86,18 @@ for index in range(300):
         samples.append([t, fc.evaluate(t)])
     for kt in key_times:
         samples.append([kt, fc.evaluate(kt)])
-    curves.append({"extrapolation": extrapolation, "keys": given, "samples": samples})
+    return {"extrapolation": extrapolation,
+            "auto_smoothing": "none" if smoothing == "NONE" else "continuous_acceleration",
+            "keys": given, "samples": samples}
+
+
+bpy = require_blender("blender fcurve oracle")
+out_dir = output_dir()
+action = bpy.data.actions.new("kinema_fcurve_oracle")
+rng = random.Random(20261214)  # the 'NONE' set is the one of earlier versions of this script
+curves = [random_curve(rng, index, "NONE", 8, handle_types) for index in range(300)]
+rng = random.Random(20261218)
+curves += [random_curve(rng, index, "CONT_ACCEL", 12, smooth_handle_types) for index in range(300)]
 with open(os.path.join(out_dir, "blender_fcurve.json"), "w") as f:
     json.dump({"blender": bpy.app.version_string, "curves": curves}, f)
 print(f"wrote {len(curves)} F-curves from Blender {bpy.app.version_string}")
