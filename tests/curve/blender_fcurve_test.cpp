@@ -126,7 +126,7 @@ TEST_F(BlenderFcurveOracle, HandlesMatch) {
     EXPECT_LE(mode.beyond_plain_bound, mode.samples / 100) << to_string(m);
     std::printf(
         "auto_smoothing %s: %zu keys' handles of %d curves, worst relative difference %.2g; %zu "
-        "beyond 1e-5, within the allowance for Blender's float32 handle times\n",
+        "beyond 1e-5, each checked against the allowance for Blender's float32 handle times\n",
         std::string(to_string(m)).c_str(), mode.samples, mode.curves, mode.worst,
         mode.beyond_plain_bound);
   }
@@ -215,8 +215,9 @@ TEST_F(BlenderFcurveOracle, ValuesMatch) {
     std::printf(
         "auto_smoothing %s: compared %zu F-curve samples of %d curves with Blender %s, worst "
         "difference %.2g relative to the value, %.2g relative to the curve's range; %zu samples "
-        "beyond 1e-5 relative, all within Blender's float32 allowance (steep segments: slope × "
-        "time resolution; large handles: the value cubic's rounding). In the other mode the "
+        "beyond 1e-5 relative, each checked against Blender's float32 allowance (steep "
+        "segments: slope × time resolution; large handles: the value cubic's rounding). In the "
+        "other mode the "
         "same keys are up to %.2g of the curve's range away\n",
         std::string(to_string(m)).c_str(), mode.samples, mode.curves,
         data_.at("blender").get<std::string>().c_str(), mode.worst, mode.worst_of_range,
