@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "kinema/core/file.hpp"
@@ -150,6 +151,32 @@ core::Result<void> read_articulation(const Reader& r, const XMLElement* j, const
   return core::ok();
 }
 
+// The unit axis of a movable joint of type `t` (absent: x, URDF's default). urdfdom reads an
+// <axis> without xyz as zero, and no movable joint has a direction then. A fixed or floating
+// joint's axis is never read, as urdfdom does not read it: files that write "0 0 0" there load.
+core::Result<math::Vec3> read_axis(const Reader& r, const XMLElement* j, const char* jn,
+                                   std::string_view t) {
+  const XMLElement* a = j->FirstChildElement("axis");
+  if (a == nullptr) return math::Vec3(math::Vec3::UnitX());
+  if (a->Attribute("xyz") == nullptr) {
+    return r.error(a, ErrorCode::kParse,
+                   fmt::format("joint '{}' ({}) has an <axis> without xyz, which urdfdom reads "
+                               "as a zero axis; a {} joint needs a direction",
+                               jn, t, t));
+  }
+  auto v = r.numbers(a, "xyz", 3, {});
+  if (!v) return v.error();
+  math::Vec3 axis((*v)[0], (*v)[1], (*v)[2]);
+  if (!(axis.norm() > 1e-12)) {
+    return r.error(a, ErrorCode::kParse,
+                   fmt::format("joint '{}' ({}) has a zero axis; a revolute, continuous or "
+                               "prismatic joint needs a direction (only fixed and floating "
+                               "joints may have none)",
+                               jn, t));
+  }
+  return math::Vec3(axis.normalized());
+}
+
 // One <joint>: the skeleton joint of its child link (marked as having a parent in `links`).
 core::Result<skeleton::JointDesc> read_joint(const Reader& r, const XMLElement* j, Links& links,
                                              std::set<std::string, std::less<>>& joint_names) {
@@ -188,17 +215,32 @@ core::Result<skeleton::JointDesc> read_joint(const Reader& r, const XMLElement* 
   auto offset = r.origin(j);
   if (!offset) return offset.error();
   desc.offset = *offset;
+  const std::string_view t = type;
   math::Vec3 axis = math::Vec3::UnitX();
-  if (const XMLElement* a = j->FirstChildElement("axis")) {
-    auto v = r.numbers(a, "xyz", 3, {1, 0, 0});
-    if (!v) return v.error();
-    axis = math::Vec3((*v)[0], (*v)[1], (*v)[2]);
-    if (!(axis.norm() > 1e-12))
-      return r.error(a, ErrorCode::kParse, fmt::format("joint '{}' has a zero axis", jn));
-    axis.normalize();
+  if (t == "revolute" || t == "continuous" || t == "prismatic") {
+    auto a = read_axis(r, j, jn, t);
+    if (!a) return a.error();
+    axis = *a;
   }
-  KINEMA_TRY(read_articulation(r, j, jn, type, axis, desc));
+  KINEMA_TRY(read_articulation(r, j, jn, t, axis, desc));
   return desc;
+}
+
+// The <mimic> of joint element `j`, when it has one; urdfdom refuses one without `joint`.
+core::Result<std::optional<UrdfMimic>> read_mimic(const Reader& r, const XMLElement* j) {
+  const XMLElement* m = j->FirstChildElement("mimic");
+  if (m == nullptr) return std::optional<UrdfMimic>{};
+  const char* jn = j->Attribute("name");
+  const char* mimicked = m->Attribute("joint");
+  if (mimicked == nullptr || *mimicked == '\0') {
+    return r.error(m, ErrorCode::kParse,
+                   fmt::format("joint '{}' has a <mimic> that names no joint", jn));
+  }
+  auto multiplier = r.numbers(m, "multiplier", 1, {1.0});
+  if (!multiplier) return multiplier.error();
+  auto offset = r.numbers(m, "offset", 1, {0.0});
+  if (!offset) return offset.error();
+  return std::optional<UrdfMimic>{UrdfMimic{jn, mimicked, (*multiplier)[0], (*offset)[0]}};
 }
 
 // Links with a positive <inertial> mass.
@@ -245,6 +287,9 @@ core::Result<UrdfRobot> parse_urdf(std::string_view text, std::string_view name)
        j = j->NextSiblingElement("joint")) {
     auto joint = read_joint(r, j, *links, joint_names);
     if (!joint) return joint.error();
+    auto mimic = read_mimic(r, j);
+    if (!mimic) return mimic.error();
+    if (*mimic) out.mimics.push_back(std::move(**mimic));
     std::string child = joint->name;
     by_child.emplace(std::move(child), std::move(*joint));
   }

@@ -1,15 +1,23 @@
-// URDF: DART's link transforms on real robots, the UR5 tool position, and clear errors.
+// URDF: DART's link transforms on real robots, the UR5 tool position, clear errors, the axes
+// urdfdom ignores, mimics, and the synthetic files of tests/data/urdf.
 #include "kinema/io/urdf.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <regex>
+#include <variant>
 
 #include <nlohmann/json.hpp>
 
 #include "kinema_test/matchers.hpp"
+#include "kinema_test/paths.hpp"
 #include "kinema_test/shared_data.hpp"
 
+#include "kinema/core/file.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/pose.hpp"
 
@@ -148,7 +156,15 @@ TEST(Urdf, RejectsBrokenFilesWithTheLine) {
        12},
       {with("type=\"prismatic\"", "type=\"planar\""),
        "joint 'slide' is planar, which kinema does not model", 12},
-      {with("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>"), "joint 'slide' has a zero axis", 15},
+      {with("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>"),
+       "joint 'slide' (prismatic) has a zero axis", 15},
+      {with("<axis xyz=\"0 0 1\"/>", "<axis/>"),
+       "joint 'slide' (prismatic) has an <axis> without xyz", 15},
+      {with("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 1\"/><mimic multiplier=\"2\"/>"),
+       "joint 'slide' has a <mimic> that names no joint", 15},
+      {with("<axis xyz=\"0 0 1\"/>",
+            "<axis xyz=\"0 0 1\"/><mimic joint=\"shoulder\" offset=\"x\"/>"),
+       "<mimic offset=\"x\"> is not 1 finite numbers", 15},
       {with("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0\"/>"),
        "<axis xyz=\"0 0\"> needs 3 numbers, found 2", 15},
       {with("xyz=\"0 0 0.4\"", "xyz=\"0 0 x\""), "<origin xyz=\"0 0 x\"> is not 3 finite numbers",
@@ -173,6 +189,137 @@ TEST(Urdf, RejectsBrokenFilesWithTheLine) {
       EXPECT_EQ(urdf.error().location.line, c.line) << urdf.error().to_string();
     }
     EXPECT_EQ(urdf.error().location.file, "arm.urdf");
+  }
+}
+
+// The fixed and floating joints' axes are not read (urdfdom does not read them): "0 0 0", a
+// malformed one or none all load; a movable joint's axis must be a direction.
+TEST(Urdf, IgnoresTheAxisOfFixedAndFloatingJoints) {
+  for (const char* axis :
+       {"<axis xyz=\"0 0 0\"/>", "<axis xyz=\"0 0\"/>", "<axis/>", "<axis xyz=\"nan 1 2\"/>", ""}) {
+    for (const char* type : {"fixed", "floating"}) {
+      const std::string text = fmt::format(
+          R"(<robot name="r"><link name="a"/><link name="b"/>
+<joint name="j" type="{}"><parent link="a"/><child link="b"/><origin xyz="1 2 3"/>{}</joint></robot>)",
+          type, axis);
+      const auto urdf = parse_urdf(text, "r.urdf");
+      ASSERT_TRUE(urdf.has_value()) << type << " " << axis << ": " << urdf.error().to_string();
+      const auto& b = urdf->skeleton.joint(urdf->skeleton.find("b"));
+      EXPECT_EQ(b.offset.translation, math::Vec3(1, 2, 3));
+      EXPECT_EQ(std::string(type) == "fixed",
+                std::holds_alternative<skeleton::FixedJoint>(b.articulation));
+      EXPECT_EQ(std::string(type) == "floating",
+                std::holds_alternative<skeleton::FreeJoint>(b.articulation));
+    }
+  }
+  // Movable joints: no <axis> is x (the URDF default); zero, xyz-less or malformed is refused.
+  for (const char* type : {"revolute", "continuous", "prismatic"}) {
+    const std::string limit =
+        std::string(type) == "continuous" ? "" : R"(<limit lower="-1" upper="1"/>)";
+    auto robot = [&](const std::string& axis) {
+      return parse_urdf(fmt::format(R"(<robot name="r"><link name="a"/><link name="b"/>
+<joint name="j" type="{}"><parent link="a"/><child link="b"/>{}{}</joint></robot>)",
+                                    type, axis, limit),
+                        "r.urdf");
+    };
+    const auto none = robot("");
+    ASSERT_TRUE(none.has_value()) << none.error().to_string();
+    const auto& articulation = none->skeleton.joint(none->skeleton.find("b")).articulation;
+    const math::Vec3 axis = std::string(type) == "prismatic"
+                                ? std::get<skeleton::PrismaticJoint>(articulation).axis
+                                : std::get<skeleton::RevoluteJoint>(articulation).axis;
+    EXPECT_EQ(axis, math::Vec3::UnitX()) << type;
+    for (const char* bad :
+         {"<axis xyz=\"0 0 0\"/>", "<axis xyz=\"0 0 1e-13\"/>", "<axis/>", "<axis xyz=\"0 0\"/>"}) {
+      const auto refused = robot(bad);
+      ASSERT_FALSE(refused.has_value()) << type << " " << bad;
+      EXPECT_EQ(refused.error().location.line, 2) << refused.error().to_string();
+    }
+    const auto zero = robot("<axis xyz=\"0 0 0\"/>");
+    EXPECT_NE(zero.error().message.find(fmt::format("joint 'j' ({}) has a zero axis", type)),
+              std::string::npos)
+        << zero.error().message;
+  }
+}
+
+// tests/data/urdf: each synthetic file is read or refused as its "expect:" comment says (the
+// same files io.urdfdom_oracle gives urdfdom), and what the readable ones hold.
+TEST(Urdf, SyntheticFilesMeetTheirExpectations) {
+  const auto dir = test::source_dir() / "tests" / "data" / "urdf";
+  const std::regex expect_line(R"re(<!-- expect: ([a-z-]+)(?: "([^"]*)")? -->)re");
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".urdf") continue;
+    ++files;
+    const auto text = core::read_file(entry.path());
+    ASSERT_TRUE(text);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(*text, m, expect_line)) << entry.path();
+    const bool readable = m[1] == "both" || m[1] == "urdfdom-refuses";
+    const auto urdf = read_urdf(entry.path());
+    ASSERT_EQ(urdf.has_value(), readable)
+        << entry.path() << ": " << (urdf ? "read" : urdf.error().to_string());
+    if (!urdf) {
+      EXPECT_NE(urdf.error().message.find(m[2].str()), std::string::npos) << urdf.error().message;
+    }
+  }
+  EXPECT_EQ(files, 13);
+
+  // The ignored elements: the transmission's <joint> is no robot joint, <gazebo> no link.
+  const auto ignored = read_urdf(dir / "ignored_elements.urdf").value();
+  EXPECT_EQ(ignored.skeleton.joint_count(), 4U);
+  EXPECT_EQ(ignored.skeleton.dof_count(), 3U);
+  EXPECT_EQ(ignored.skeleton.dof_name(0), "lift");
+  ASSERT_EQ(ignored.masses.size(), 1U);
+  EXPECT_EQ(ignored.masses[0].mass, 2.25);
+  EXPECT_EQ(ignored.masses[0].center_in_joint, math::Vec3(0, 0, 0.2));
+  ASSERT_EQ(ignored.mimics.size(), 1U);
+  EXPECT_EQ(ignored.mimics[0].joint, "finger_b_slide");
+  EXPECT_EQ(ignored.mimics[0].mimicked, "finger_a_slide");
+  EXPECT_EQ(ignored.mimics[0].multiplier, 1.0);
+  EXPECT_EQ(ignored.mimics[0].offset, 0.0);
+  // The continuous joint's <limit effort velocity> sets no position limit.
+  EXPECT_TRUE(std::isinf(ignored.skeleton.dof_limits()[0].upper));
+
+  // Mimics in file order, as written (even of a joint the file lacks).
+  const auto mimic = read_urdf(dir / "mimic.urdf").value();
+  ASSERT_EQ(mimic.mimics.size(), 2U);
+  EXPECT_EQ(mimic.mimics[0].joint, "right_knuckle");
+  EXPECT_EQ(mimic.mimics[0].multiplier, -1.0);
+  EXPECT_EQ(mimic.mimics[0].offset, 0.01);
+  EXPECT_EQ(mimic.mimics[1].mimicked, "no_such_joint");
+  EXPECT_EQ(mimic.mimics[1].multiplier, 0.5);
+  EXPECT_EQ(mimic.skeleton.dof_count(), 3U);  // a mimic stays an independent DOF
+
+  // Fixed joints with zero axes keep their origins: the tool 0.3 m along the upper link.
+  const auto fixed = read_urdf(dir / "fixed_zero_axis.urdf").value();
+  EXPECT_EQ(fixed.skeleton.dof_count(), 1U);
+  const auto& tool = fixed.skeleton.joint(fixed.skeleton.find("tool"));
+  EXPECT_EQ(tool.offset.translation, math::Vec3(0, 0, 0.3));
+  EXPECT_TRUE(std::holds_alternative<skeleton::FixedJoint>(tool.articulation));
+  // The shoulder's axis (0 1 1) normalised.
+  const auto& shoulder = fixed.skeleton.joint(fixed.skeleton.find("upper"));
+  EXPECT_VECTOR_NEAR(std::get<skeleton::RevoluteJoint>(shoulder.articulation).axis,
+                     math::Vec3(0, 1, 1).normalized(), 1e-16);
+
+  // A prismatic joint without <limit> (urdfdom refuses it) is unlimited.
+  const auto lenient = read_urdf(dir / "limit_without_effort.urdf").value();
+  EXPECT_EQ(lenient.skeleton.dof_limits()[0].lower, -2.0);
+  EXPECT_TRUE(std::isinf(lenient.skeleton.dof_limits()[1].upper));
+}
+
+TEST(UrdfSharedData, PandaRecordsItsFingerMimic) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const auto panda =
+      read_urdf(data / "robots_urdf/example-robot-data/panda_description/urdf/panda.urdf");
+  ASSERT_TRUE(panda.has_value()) << panda.error().to_string();
+  ASSERT_EQ(panda->mimics.size(), 1U);
+  EXPECT_EQ(panda->mimics[0].joint, "panda_finger_joint2");
+  EXPECT_EQ(panda->mimics[0].mimicked, "panda_finger_joint1");
+  EXPECT_EQ(panda->mimics[0].multiplier, 1.0);
+  for (const char* file : {"ur_description/urdf/ur5_robot.urdf",
+                           "double_pendulum_description/urdf/double_pendulum.urdf"}) {
+    EXPECT_TRUE(read_urdf(data / "robots_urdf/example-robot-data" / file)->mimics.empty()) << file;
   }
 }
 
