@@ -58,6 +58,28 @@ target_link_libraries(kinema_io_dart_tests PRIVATE kinema::io nlohmann_json::nlo
 kinema_apply_flags(kinema_io_dart_tests)
 add_test(NAME io.dart_oracle COMMAND kinema_io_dart_tests ${PROJECT_BINARY_DIR}/oracle)
 set_tests_properties(io.dart_oracle PROPERTIES FIXTURES_REQUIRED dart_fk LABELS io)
+# The urdfdom oracle: tests/oracle/urdfdom_tree.py runs Debian's check_urdf (liburdfdom-tools) and
+# tests/oracle/urdfdom_model.cpp (built against liburdfdom-dev where it is installed) over every
+# URDF of ../shared/data and tests/data/urdf; io.urdfdom_oracle holds kinema's trees to theirs.
+find_package(urdfdom CONFIG QUIET)
+set(KINEMA_URDFDOM_MODEL "")
+if(TARGET urdfdom::urdfdom_model)
+  add_executable(kinema_urdfdom_model oracle/urdfdom_model.cpp)
+  target_link_libraries(kinema_urdfdom_model PRIVATE urdfdom::urdfdom_model nlohmann_json::nlohmann_json)
+  set(KINEMA_URDFDOM_MODEL $<TARGET_FILE:kinema_urdfdom_model>)
+endif()
+if(KINEMA_SYSTEM_PYTHON)
+  add_test(NAME oracle.urdfdom_tree_generate
+           COMMAND ${KINEMA_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/oracle/urdfdom_tree.py ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_SOURCE_DIR}/../shared/data ${PROJECT_BINARY_DIR}/oracle "${KINEMA_URDFDOM_MODEL}")
+  set_tests_properties(oracle.urdfdom_tree_generate PROPERTIES FIXTURES_SETUP urdfdom_tree SKIP_RETURN_CODE 77
+                       LABELS io)
+endif()
+add_executable(kinema_io_urdfdom_tests io/urdfdom_oracle_test.cpp)
+target_link_libraries(kinema_io_urdfdom_tests PRIVATE kinema::io nlohmann_json::nlohmann_json kinema_oracle_main)
+kinema_apply_flags(kinema_io_urdfdom_tests)
+add_test(NAME io.urdfdom_oracle COMMAND kinema_io_urdfdom_tests ${PROJECT_BINARY_DIR}/oracle)
+set_tests_properties(io.urdfdom_oracle PROPERTIES FIXTURES_REQUIRED urdfdom_tree LABELS io)
 add_executable(kinema_math_scipy_tests math/scipy_oracle_test.cpp)
 target_link_libraries(kinema_math_scipy_tests PRIVATE kinema::math kinema_oracle_main)
 kinema_apply_flags(kinema_math_scipy_tests)
