@@ -8,6 +8,8 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <set>
+#include <utility>
 
 #include "kinema/core/file.hpp"
 
@@ -155,7 +157,7 @@ class TrcReader {
   }
 
   // Line 4: Frame# Time name (tab tab) name …; line 5: the coordinate row (X1 Y1 Z1 …).
-  core::Result<void> marker_names(TrcData& data, int declared) const {
+  core::Result<void> marker_names(TrcData& data, int declared, bool tolerant) const {
     if (lines_.size() < 5) {
       return fail(static_cast<std::int64_t>(lines_.size()) + 1, 1,
                   "the header ends early: expected the Frame# and X1 Y1 Z1 rows");
@@ -167,12 +169,16 @@ class TrcReader {
     for (std::size_t i = 2; i < names.size(); ++i) {
       if (!names[i].text.empty()) data.trajectories.markers.emplace_back(names[i].text);
     }
-    if (static_cast<int>(data.trajectories.markers.size()) != declared) {
+    const std::size_t named = data.trajectories.markers.size();
+    if (tolerant) {
+      name_extra_columns(data, declared);
+    } else if (static_cast<int>(named) != declared) {
       return fail(lines_[3].number, 1,
-                  fmt::format("NumMarkers says {} but the name row has {} marker names", declared,
-                              data.trajectories.markers.size()));
+                  fmt::format("NumMarkers says {} but the name row has {} marker names (a "
+                              "tolerant read takes such files)",
+                              declared, named));
     }
-    if (!data.trajectories.markers.empty()) {
+    if (named > 0) {
       const auto axes = split_fields(lines_[4].text);
       if (axes.size() < 3 || axes[2].text != "X1") {
         return fail(lines_[4].number, 1,
@@ -203,6 +209,52 @@ class TrcReader {
   }
 
  private:
+  // The widest data row: how many markers' columns it carries (a partial x y z group counts),
+  // and its line.
+  std::pair<std::size_t, std::int64_t> widest_row() const {
+    std::pair<std::size_t, std::int64_t> widest{0, 0};
+    for (std::size_t li = 5; li < lines_.size(); ++li) {
+      if (blank(lines_[li].text)) continue;
+      const auto f = split_fields(lines_[li].text);
+      std::size_t count = f.size();
+      while (count > 2 && f[count - 1].text.empty()) --count;
+      const std::size_t markers = count > 2 ? (count - 2 + 2) / 3 : 0;
+      if (markers > widest.first) widest = {markers, lines_[li].number};
+    }
+    return widest;
+  }
+
+  // Tolerant reading: markers for the columns beyond the named ones (unnamed_<k>, k the column
+  // group), and a warning whenever the header's count, the names and the columns disagree.
+  void name_extra_columns(TrcData& data, int declared) const {
+    auto& markers = data.trajectories.markers;
+    const std::size_t named = markers.size();
+    const auto [widest, widest_line] = widest_row();
+    const std::size_t count = std::max(named, widest);
+    if (count == named && static_cast<int>(named) == declared) return;
+    const std::string where = fmt::format("{}:{}", name_, lines_[3].number);
+    if (count == named) {
+      data.warnings.push_back(fmt::format(
+          "{}: NumMarkers says {} but the name row names {} markers and no data row carries more "
+          "columns: read {} markers",
+          where, declared, named, named));
+      return;
+    }
+    std::set<std::string, std::less<>> taken(markers.begin(), markers.end());
+    for (std::size_t k = named + 1; k <= count; ++k) {
+      std::string candidate = fmt::format("unnamed_{}", k);
+      for (int suffix = 2; taken.count(candidate) > 0; ++suffix)
+        candidate = fmt::format("unnamed_{}_{}", k, suffix);
+      taken.insert(candidate);
+      markers.push_back(std::move(candidate));
+    }
+    data.warnings.push_back(fmt::format(
+        "{}: NumMarkers says {}, the name row names {} markers and data rows (first at line {}) "
+        "carry {} markers' columns: read {} markers, the {} without a name as {} … {}",
+        where, declared, named, widest_line, widest, count, count - named, markers[named],
+        markers.back()));
+  }
+
   core::Error fail(std::int64_t line, std::int64_t column, std::string message) const {
     return core::parse_error(std::move(message),
                              core::SourceLocation{std::string(name_), line, column});
@@ -258,7 +310,8 @@ class TrcReader {
     if (count > expected_fields) {
       return fail(
           line.number, f[expected_fields].column,
-          fmt::format("a data row has {} fields, more than the {} of Frame#, Time and {} markers",
+          fmt::format("a data row has {} fields, more than the {} of Frame#, Time and {} markers "
+                      "(a tolerant read names the extra columns)",
                       count, expected_fields, m));
     }
     const auto frame = number(f[0].text);
@@ -303,7 +356,8 @@ class TrcReader {
 
 }  // namespace
 
-core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
+core::Result<TrcData> parse_trc(std::string_view text, std::string_view name,
+                                const TrcReadOptions& options) {
   if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
       static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF) {
     text.remove_prefix(3);  // a UTF-8 byte-order mark
@@ -313,15 +367,15 @@ core::Result<TrcData> parse_trc(std::string_view text, std::string_view name) {
   KINEMA_TRY(reader.path_file_type(data));
   auto counts = reader.header(data);
   if (!counts) return counts.error();
-  KINEMA_TRY(reader.marker_names(data, counts->markers));
+  KINEMA_TRY(reader.marker_names(data, counts->markers, options.tolerant));
   KINEMA_TRY(reader.rows(data, counts->frames));
   return data;
 }
 
-core::Result<TrcData> read_trc(const std::filesystem::path& file) {
+core::Result<TrcData> read_trc(const std::filesystem::path& file, const TrcReadOptions& options) {
   auto text = core::read_file(file);
   if (!text) return text.error();
-  return parse_trc(*text, file.string());
+  return parse_trc(*text, file.string(), options);
 }
 
 core::Result<std::string> format_trc(const TrcData& data, const TrcWriteOptions& options) {

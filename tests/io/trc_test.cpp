@@ -2,14 +2,19 @@
 // every malformed input failing at the right line and column.
 #include "kinema/io/trc.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "kinema_test/shared_data.hpp"
+
+#include "kinema/core/file.hpp"
 
 namespace kinema::io {
 namespace {
@@ -194,12 +199,203 @@ TEST(TrcOracle, BtksExpectationsOnItsSampleFiles) {
   ASSERT_FALSE(empty);
   EXPECT_EQ(empty.error().location.line, 1);
   // Gait.trc is inconsistent (not in BTK's tests): its header says 66 markers, its name row
-  // names 33 and its data rows carry up to 105 markers' columns. Refused, at the name row.
+  // names 33 and its data rows carry up to 105 markers' columns. Refused by a strict read, at
+  // the name row (GaitReadTolerantNamesTheExtraColumns reads it tolerant).
   const auto gait = read_trc(dir / "Gait.trc");
   ASSERT_FALSE(gait);
   EXPECT_EQ(gait.error().location.line, 4);
   EXPECT_NE(gait.error().message.find("NumMarkers says 66 but the name row has 33"),
             std::string::npos);
+}
+
+// A naive reading of a TRC data section, independent of parse_trc: every non-blank line after
+// the five header lines split at tabs, field k ≥ 2 giving marker (k − 2) / 3, axis (k − 2) % 3
+// in the file's unit; absent or empty fields stay NaN.
+struct NaiveRows {
+  std::vector<std::vector<double>> values;  // per row, 3 per marker column group
+  std::size_t widest = 0;                   // marker column groups of the widest row
+};
+NaiveRows naive_rows(const std::string& text) {
+  NaiveRows out;
+  std::vector<std::string> lines;
+  std::string line;
+  for (const char c : text) {
+    if (c == '\n') {
+      lines.push_back(line);
+      line.clear();
+    } else if (c != '\r') {
+      line += c;
+    }
+  }
+  if (!line.empty()) lines.push_back(line);
+  for (std::size_t i = 5; i < lines.size(); ++i) {
+    if (lines[i].find_first_not_of(" \t") == std::string::npos) continue;
+    std::vector<std::string> fields(1);
+    for (const char c : lines[i]) {
+      if (c == '\t') {
+        fields.emplace_back();
+      } else {
+        fields.back() += c;
+      }
+    }
+    while (fields.size() > 2 && fields.back().empty()) fields.pop_back();
+    std::vector<double> row;
+    for (std::size_t k = 2; k < fields.size(); ++k)
+      row.push_back(fields[k].empty() ? std::nan("") : std::stod(fields[k]));
+    out.widest = std::max(out.widest, (row.size() + 2) / 3);
+    out.values.push_back(std::move(row));
+  }
+  return out;
+}
+
+// Every marker of `data` against the naive reading (metres = file unit · scale): the same value,
+// or NaN for the whole marker where any of its fields is empty or absent. Returns the number of
+// finite points compared.
+std::size_t expect_matches_naive(const TrcData& data, const NaiveRows& naive, double scale) {
+  EXPECT_EQ(data.trajectories.frame_count(), naive.values.size());
+  if (data.trajectories.frame_count() != naive.values.size()) return 0;
+  const std::size_t m = data.trajectories.markers.size();
+  std::size_t finite = 0;
+  for (std::size_t f = 0; f < naive.values.size(); ++f) {
+    for (std::size_t k = 0; k < m; ++k) {
+      bool missing = false;
+      math::Vec3 expected;
+      for (std::size_t c = 0; c < 3; ++c) {
+        const std::size_t i = 3 * k + c;
+        if (i >= naive.values[f].size() || std::isnan(naive.values[f][i])) {
+          missing = true;
+        } else {
+          expected[static_cast<Eigen::Index>(c)] = naive.values[f][i] * scale;
+        }
+      }
+      const math::Vec3& got = data.trajectories.at(f, k);
+      if (missing) {
+        EXPECT_FALSE(got.allFinite()) << "frame " << f << " marker " << k;
+        continue;
+      }
+      ++finite;
+      EXPECT_EQ(got, expected) << "frame " << f << " marker " << k;
+    }
+  }
+  return finite;
+}
+
+TEST(TrcOracle, GaitReadTolerantNamesTheExtraColumns) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const auto file = data / "trc" / "btk_trc_samples" / "Gait.trc";
+  const auto gait = read_trc(file, {.tolerant = true});
+  ASSERT_TRUE(gait) << gait.error().to_string();
+  // 33 names, rows up to 105 markers' columns (line 127 the first), 66 announced.
+  const auto& markers = gait->trajectories.markers;
+  ASSERT_EQ(markers.size(), 105U);
+  EXPECT_EQ(markers[0], "R.Shoulder");
+  EXPECT_EQ(markers[32], "PX");
+  EXPECT_EQ(markers[33], "unnamed_34");
+  EXPECT_EQ(markers[104], "unnamed_105");
+  EXPECT_EQ(gait->trajectories.frame_count(), 487U);
+  EXPECT_EQ(gait->trajectories.frame_rate, 100.0);
+  EXPECT_EQ(gait->frame_numbers.back(), 487);
+  ASSERT_EQ(gait->warnings.size(), 1U);
+  const std::string& warning = gait->warnings[0];
+  EXPECT_EQ(warning.rfind(file.string() + ":4: ", 0), 0U) << warning;
+  for (const char* words :
+       {"NumMarkers says 66", "names 33 markers", "line 127", "carry 105 markers' columns",
+        "read 105 markers", "72 without a name as unnamed_34 … unnamed_105"}) {
+    EXPECT_NE(warning.find(words), std::string::npos) << words << " in: " << warning;
+  }
+  // Row 1 holds only markers 67 and 68 (beyond even the announced 66): 4012.05127 … mm.
+  EXPECT_NEAR(gait->trajectories.at(0, 66).x(), 4.01205127, 1e-15);
+  EXPECT_NEAR(gait->trajectories.at(0, 67).z(), 0.75808044, 1e-15);
+  EXPECT_FALSE(gait->trajectories.at(0, 0).allFinite());
+  // Every value against a naive reading of the same text.
+  const auto text = core::read_file(file);
+  ASSERT_TRUE(text);
+  const NaiveRows naive = naive_rows(*text);
+  EXPECT_EQ(naive.widest, 105U);
+  EXPECT_EQ(expect_matches_naive(*gait, naive, 1e-3), 12120U);  // finite points
+  // Written back, it is a consistent file that a strict read takes, with the same markers.
+  const auto back = parse_trc(format_trc(*gait).value(), "gait_fixed.trc");
+  ASSERT_TRUE(back) << back.error().to_string();
+  EXPECT_EQ(back->trajectories.markers, markers);
+  EXPECT_TRUE(back->warnings.empty());
+  EXPECT_TRUE(gait->trajectories.validate());
+  // The consistent real files read the same either way, without warnings.
+  for (const char* name : {"Knee.trc", "MOTEK/T.trc"}) {
+    const auto strict = read_trc(data / "trc" / "btk_trc_samples" / name).value();
+    const auto tolerant = read_trc(data / "trc" / "btk_trc_samples" / name, {.tolerant = true});
+    ASSERT_TRUE(tolerant) << tolerant.error().to_string();
+    EXPECT_TRUE(tolerant->warnings.empty()) << name;
+    EXPECT_EQ(tolerant->trajectories.markers, strict.trajectories.markers) << name;
+    ASSERT_EQ(tolerant->trajectories.positions.size(), strict.trajectories.positions.size());
+    for (std::size_t i = 0; i < strict.trajectories.positions.size(); ++i) {
+      const auto& a = strict.trajectories.positions[i];
+      const auto& b = tolerant->trajectories.positions[i];
+      EXPECT_TRUE(a.allFinite() ? a == b : !b.allFinite()) << name << " " << i;
+    }
+  }
+}
+
+// Synthetic files whose three counts (NumMarkers, names, columns of the widest row) disagree in
+// every way: strict refuses each disagreement at its line; tolerant reads max(names, columns)
+// markers with the values a naive reading gives, warning exactly when the counts disagree.
+TEST(Trc, TolerantReadOfRandomCountDisagreements) {
+  std::mt19937 rng(18);
+  int disagreeing = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int declared = std::uniform_int_distribution<int>(0, 6)(rng);
+    const int named = std::uniform_int_distribution<int>(0, 6)(rng);
+    const int frames = std::uniform_int_distribution<int>(1, 5)(rng);
+    std::string text =
+        "PathFileType\t4\t(X/Y/Z)\tsynthetic.trc\n"
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n";
+    text += fmt::format("60\t60\t{}\t{}\tcm\nFrame#\tTime", frames, declared);
+    // A name row where some markers are named "unnamed_<k>" already, to force the suffix.
+    std::vector<std::string> names;
+    for (int k = 0; k < named; ++k) {
+      names.push_back(trial % 7 == 0 ? fmt::format("unnamed_{}", named + 1 + k)
+                                     : fmt::format("M{}", k));
+      text += "\t" + names.back() + "\t\t";
+    }
+    text += "\n\t";
+    for (int k = 1; k <= std::max(named, 1); ++k) text += fmt::format("\tX{0}\tY{0}\tZ{0}", k);
+    text += "\n\n";
+    int widest = 0;
+    for (int f = 0; f < frames; ++f) {
+      // Fields beyond the names: whole or partial column groups, empty ones, trailing tabs.
+      const int fields = std::uniform_int_distribution<int>(0, 3 * 8)(rng);
+      text += fmt::format("{}\t{:.3f}", f + 1, f / 60.0);
+      int last = 0;
+      for (int i = 0; i < fields; ++i) {
+        const bool empty = std::uniform_int_distribution<int>(0, 4)(rng) == 0;
+        text += empty ? std::string("\t")
+                      : fmt::format("\t{}", std::uniform_int_distribution<int>(-999, 999)(rng));
+        if (!empty) last = i + 1;
+      }
+      if (trial % 3 == 0) text += "\t\t";
+      widest = std::max(widest, (last + 2) / 3);
+      text += "\n";
+    }
+    const bool agree = declared == named && widest <= named;
+    const auto strict = parse_trc(text, "synthetic.trc");
+    const auto tolerant = parse_trc(text, "synthetic.trc", {.tolerant = true});
+    ASSERT_TRUE(tolerant) << tolerant.error().to_string() << "\n" << text;
+    const std::size_t count = static_cast<std::size_t>(std::max(named, widest));
+    ASSERT_EQ(tolerant->trajectories.markers.size(), count) << text;
+    EXPECT_TRUE(tolerant->trajectories.validate()) << text;  // unique names
+    for (int k = 0; k < named; ++k) EXPECT_EQ(tolerant->trajectories.markers[k], names[k]);
+    EXPECT_EQ(tolerant->warnings.size(), agree ? 0U : 1U) << text;
+    expect_matches_naive(*tolerant, naive_rows(text), 1e-2);
+    if (agree) {
+      ASSERT_TRUE(strict) << strict.error().to_string();
+      EXPECT_EQ(strict->trajectories.markers, tolerant->trajectories.markers);
+    } else {
+      ++disagreeing;
+      ASSERT_FALSE(strict) << text;
+      EXPECT_NE(strict.error().message.find("tolerant"), std::string::npos);
+      EXPECT_GE(strict.error().location.line, 4);
+    }
+  }
+  EXPECT_GT(disagreeing, 200);
 }
 
 TEST(TrcOracle, RealFilesRoundTripAtTheirPrecision) {

@@ -29,6 +29,9 @@ struct TrcData {
   int orig_num_frames = 0;
   std::string source_name{};         ///< The PathFileType line's last field (a file name or tool).
   std::vector<int> frame_numbers{};  ///< Per frame, from the Frame# column.
+  /// What a tolerant read overlooked, one sentence each starting with file:line (empty after a
+  /// strict read, and never written back).
+  std::vector<std::string> warnings{};
 
   /// The first frame number (the Frame# of row 0; 1 when empty).
   [[nodiscard]] int first_frame() const noexcept {
@@ -40,15 +43,29 @@ struct TrcData {
 /// unknown.
 [[nodiscard]] double trc_unit_scale(std::string_view units) noexcept;
 
-/// Parses TRC text. Tolerant: CRLF, trailing tabs, blank lines, a data row with trailing empty
-/// fields, fewer rows than NumFrames (the rows present are kept; the count is the rows read).
-/// Fails with kParse at `name`:line:column, one sentence: an empty or truncated header, a header
-/// value that is not a number, an unknown unit, a marker count that disagrees with the name row,
-/// a data row with too many fields or a field that is not a number.
+/// How strictly parse_trc holds the header's marker count to the columns.
+struct TrcReadOptions {
+  /// false (the default): NumMarkers, the name row and every data row must agree. true: for
+  /// exports whose counts disagree (Motion Analysis files announcing more markers than they name,
+  /// rows carrying more markers' columns than either): the markers are the named ones plus as many
+  /// as the widest data row carries, those without a name called `unnamed_<k>` (k their 1-based
+  /// column group, as in Xk Yk Zk; `_2`, `_3` … appended should a name be taken); the header's
+  /// count is then informational, and TrcData::warnings says what was overlooked.
+  bool tolerant = false;
+};
+
+/// Parses TRC text. Always accepted: CRLF, trailing tabs, blank lines, a data row with trailing
+/// empty fields, fewer rows than NumFrames (the rows present are kept; the count is the rows
+/// read). Fails with kParse at `name`:line:column, one sentence: an empty or truncated header, a
+/// header value that is not a number, an unknown unit, a field that is not a number, and (unless
+/// `options.tolerant`) a marker count that disagrees with the name row or a data row with more
+/// fields than the markers named. Cost: one pass over the text (two when tolerant).
 [[nodiscard]] core::Result<TrcData> parse_trc(std::string_view text,
-                                              std::string_view name = "<trc>");
-/// Reads and parses a TRC file.
-[[nodiscard]] core::Result<TrcData> read_trc(const std::filesystem::path& file);
+                                              std::string_view name = "<trc>",
+                                              const TrcReadOptions& options = {});
+/// Reads and parses a TRC file (see parse_trc).
+[[nodiscard]] core::Result<TrcData> read_trc(const std::filesystem::path& file,
+                                             const TrcReadOptions& options = {});
 
 struct TrcWriteOptions {
   int decimals = 5;  ///< Digits after the decimal point (0–17), in the file's unit.
