@@ -56,6 +56,8 @@ void add_bvh_commands(CLI::App& app, const CommandContext& context, std::functio
 void add_ik_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 /// Registers `mocap triangulate` (and the calibration commands).
 void add_mocap_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
+/// Registers `trc info` and `trc convert` (trc_commands.cpp).
+void add_trc_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 /// Registers `demo`.
 void add_demo_command(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 
