@@ -1,0 +1,326 @@
+// Reading C3D, continued: what the parameters say about the data (labels, units, rates, analog
+// scaling, events, force platforms), the frame count, and the data section itself.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include "c3d_bytes.hpp"
+#include "c3d_detail.hpp"
+#include "kinema/io/c3d.hpp"
+
+namespace kinema::io {
+namespace detail {
+namespace {
+
+// The strings of GROUP:NAME, NAME2, NAME3 … concatenated (how files hold more than 255 labels),
+// cut or padded with "" to `count`.
+std::vector<std::string> strings_of(const C3dFile& f, std::string_view group,
+                                    std::string_view name, std::size_t count) {
+  std::vector<std::string> out;
+  for (int k = 1; out.size() < count; ++k) {
+    const std::string n = k == 1 ? std::string(name) : fmt::format("{}{}", name, k);
+    const C3dParameter* p = f.find(group, n);
+    if (p == nullptr || p->type != C3dType::kChar) break;
+    for (auto& s : p->strings()) out.push_back(std::move(s));
+  }
+  out.resize(count);
+  return out;
+}
+
+// The numbers of GROUP:NAME, NAME2 … concatenated, cut or padded with `fill` to `count`.
+std::vector<double> numbers_of(const C3dFile& f, std::string_view group, std::string_view name,
+                               std::size_t count, double fill) {
+  std::vector<double> out;
+  for (int k = 1; out.size() < count; ++k) {
+    const std::string n = k == 1 ? std::string(name) : fmt::format("{}{}", name, k);
+    const C3dParameter* p = f.find(group, n);
+    if (p == nullptr || p->type == C3dType::kChar) break;
+    out.insert(out.end(), p->numbers.begin(), p->numbers.end());
+  }
+  out.resize(count, fill);
+  return out;
+}
+
+double first_number(const C3dFile& f, std::string_view group, std::string_view name,
+                    double fallback) {
+  const C3dParameter* p = f.find(group, name);
+  return p != nullptr && !p->numbers.empty() && std::isfinite(p->numbers[0]) ? p->numbers[0]
+                                                                             : fallback;
+}
+
+// The EVENT group (or EVENTS, as BKIN writes it) wins over the header's table.
+void read_events(C3dFile& f, const C3dHeader& h) {
+  std::string_view group = f.find("EVENT", "USED") != nullptr ? "EVENT" : "EVENTS";
+  const C3dParameter* used = f.find(group, "USED");
+  const std::size_t n = used != nullptr ? static_cast<std::size_t>(used->count_value()) : 0;
+  const C3dParameter* times = f.find(group, "TIMES");
+  if (n == 0 || times == nullptr || times->numbers.size() < 2 * n) {
+    f.events = h.events;
+    return;
+  }
+  const auto labels = strings_of(f, group, "LABELS", n);
+  const auto contexts = strings_of(f, group, "CONTEXTS", n);
+  const auto descriptions = strings_of(f, group, "DESCRIPTIONS", n);
+  for (std::size_t i = 0; i < n; ++i)
+    f.events.push_back({.label = labels[i],
+                        .context = contexts[i],
+                        .description = descriptions[i],
+                        .time_s = 60.0 * times->numbers[2 * i] + times->numbers[2 * i + 1]});
+}
+
+void read_force_platforms(C3dFile& f) {
+  const C3dParameter* used = f.find("FORCE_PLATFORM", "USED");
+  const std::size_t n = used != nullptr ? static_cast<std::size_t>(used->count_value()) : 0;
+  if (n == 0 || n > 255) return;
+  const C3dParameter* type = f.find("FORCE_PLATFORM", "TYPE");
+  const C3dParameter* corners = f.find("FORCE_PLATFORM", "CORNERS");
+  const C3dParameter* origin = f.find("FORCE_PLATFORM", "ORIGIN");
+  const C3dParameter* channel = f.find("FORCE_PLATFORM", "CHANNEL");
+  const C3dParameter* cal = f.find("FORCE_PLATFORM", "CAL_MATRIX");
+  const auto at = [](const C3dParameter* p, std::size_t i) {
+    return p != nullptr && i < p->numbers.size() ? p->numbers[i] : 0.0;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    C3dForcePlatform fp;
+    fp.type = static_cast<int>(type != nullptr ? type->count_value(i) : 0);
+    for (std::size_t c = 0; c < 4; ++c)
+      for (std::size_t k = 0; k < 3; ++k) fp.corners[c][k] = at(corners, k + 3 * (c + 4 * i));
+    for (std::size_t k = 0; k < 3; ++k) fp.origin[k] = at(origin, k + 3 * i);
+    if (channel != nullptr && !channel->dimensions.empty()) {
+      const auto per = static_cast<std::size_t>(channel->dimensions[0]);
+      for (std::size_t k = 0; k < per && (k + per * i) < channel->numbers.size(); ++k)
+        fp.channels.push_back(static_cast<int>(channel->count_value(k + per * i)));
+    }
+    if (cal != nullptr && cal->dimensions.size() >= 2 && (fp.type == 3 || fp.type == 4)) {
+      const auto a = static_cast<std::size_t>(cal->dimensions[0]);
+      const auto b = static_cast<std::size_t>(cal->dimensions[1]);
+      if ((i + 1) * a * b <= cal->numbers.size()) {
+        fp.calibration.assign(cal->numbers.begin() + static_cast<std::ptrdiff_t>(i * a * b),
+                              cal->numbers.begin() + static_cast<std::ptrdiff_t>((i + 1) * a * b));
+        fp.calibration_stride = static_cast<int>(a);
+      }
+    }
+    f.force_platforms.push_back(std::move(fp));
+  }
+}
+
+}  // namespace
+
+core::Result<void> derive_metadata(C3dFile& f, C3dHeader& h, std::string_view name) {
+  f.storage = h.scale < 0.0f ? C3dStorage::kFloat : C3dStorage::kInteger;
+  f.point_scale = static_cast<double>(h.scale);
+  f.first_frame = static_cast<int>(h.first_frame);
+  f.max_interpolation_gap = h.max_gap;
+  f.point_rate_hz = std::isfinite(h.rate) && h.rate > 0.0f
+                        ? static_cast<double>(h.rate)
+                        : first_number(f, "POINT", "RATE", 0.0);
+  f.point_labels = strings_of(f, "POINT", "LABELS", h.points);
+  f.point_descriptions = strings_of(f, "POINT", "DESCRIPTIONS", h.points);
+  const auto units = strings_of(f, "POINT", "UNITS", 1);
+  f.point_units = units[0].empty() ? "mm" : units[0];
+
+  const std::size_t spf = h.analog_samples_per_frame;
+  std::size_t channels = 0;
+  if (spf > 0) {
+    if (h.analog_values_per_frame % spf != 0)
+      return c3d_error(name, 4,
+                       fmt::format("the header's {} analog values per frame are not a multiple of "
+                                   "its {} analog samples per frame",
+                                   h.analog_values_per_frame, spf));
+    channels = h.analog_values_per_frame / spf;
+  }
+  f.analog_samples_per_frame = static_cast<int>(spf);
+  f.analog_labels = strings_of(f, "ANALOG", "LABELS", channels);
+  f.analog_descriptions = strings_of(f, "ANALOG", "DESCRIPTIONS", channels);
+  f.analog_units = strings_of(f, "ANALOG", "UNITS", channels);
+  const double analog_rate = first_number(f, "ANALOG", "RATE", 0.0);
+  f.analog_rate_hz = analog_rate > 0.0 ? analog_rate : f.point_rate_hz * static_cast<double>(spf);
+  const auto format = strings_of(f, "ANALOG", "FORMAT", 1);
+  h.analog_unsigned = format[0].starts_with("UNSIGNED");
+  h.analog_scale = numbers_of(f, "ANALOG", "SCALE", channels, 1.0);
+  // OFFSET is taken as its magnitude, as ezc3d does: writers store an unsigned 32,768 as the
+  // int16 −32,768 (also in files that declare SIGNED).
+  h.analog_offset = numbers_of(f, "ANALOG", "OFFSET", channels, 0.0);
+  for (double& o : h.analog_offset) o = std::abs(o);
+  h.analog_gen_scale = first_number(f, "ANALOG", "GEN_SCALE", 1.0);
+
+  read_events(f, h);
+  read_force_platforms(f);
+  return core::ok();
+}
+
+namespace {
+
+struct Layout {
+  const std::uint8_t* data = nullptr;
+  std::size_t frames = 0;
+  std::size_t points = 0;
+  std::size_t channels = 0;
+  std::size_t samples_per_frame = 0;
+};
+
+template <C3dProcessor P, C3dStorage S>
+void decode(const Layout& l, const C3dHeader& h, C3dFile& f) {
+  constexpr bool kFloat = S == C3dStorage::kFloat;
+  constexpr std::size_t kValue = kFloat ? 4 : 2;
+  const double scale = kFloat ? 1.0 : static_cast<double>(h.scale);
+  const double residual_scale = std::abs(static_cast<double>(h.scale));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t analog_values = l.channels * l.samples_per_frame;
+  const std::uint8_t* q = l.data;
+  double* analog = f.analog.data();
+  math::Vec3* point = f.points.data();
+  float* residual = f.residuals.data();
+  std::uint8_t* mask = f.camera_masks.data();
+  for (std::size_t frame = 0; frame < l.frames; ++frame) {
+    for (std::size_t p = 0; p < l.points; ++p, q += 4 * kValue) {
+      double x = 0.0;
+      double y = 0.0;
+      double z = 0.0;
+      int word = -1;
+      if constexpr (kFloat) {
+        x = load_f32<P>(q);
+        y = load_f32<P>(q + 4);
+        z = load_f32<P>(q + 8);
+        const float w = load_f32<P>(q + 12);
+        // The fourth float holds the integer word: camera mask (high byte), residual (low).
+        if (!std::signbit(w) && !std::isnan(w)) word = w >= 32767.0f ? 32767 : static_cast<int>(w);
+      } else {
+        x = load_i16<P>(q) * scale;
+        y = load_i16<P>(q + 2) * scale;
+        z = load_i16<P>(q + 4) * scale;
+        word = load_i16<P>(q + 6);
+      }
+      const bool valid = word >= 0 && !std::isnan(x) && !std::isnan(y) && !std::isnan(z);
+      *point++ = valid ? math::Vec3(x, y, z) : math::Vec3(nan, nan, nan);
+      *residual++ = valid ? static_cast<float>((word & 0xff) * residual_scale) : -1.0f;
+      *mask++ = valid ? static_cast<std::uint8_t>((word >> 8) & 0x7f) : 0;
+    }
+    for (std::size_t i = 0; i < analog_values; ++i, q += kValue) {
+      const std::size_t c = i % l.channels;
+      double raw = 0.0;
+      if constexpr (kFloat)
+        raw = load_f32<P>(q);
+      else
+        raw = h.analog_unsigned ? static_cast<double>(load_u16<P>(q))
+                                : static_cast<double>(load_i16<P>(q));
+      *analog++ = (raw - h.analog_offset[c]) * h.analog_scale[c] * h.analog_gen_scale;
+    }
+  }
+}
+
+template <C3dProcessor P>
+void decode_storage(const Layout& l, const C3dHeader& h, C3dFile& f) {
+  if (f.storage == C3dStorage::kFloat)
+    decode<P, C3dStorage::kFloat>(l, h, f);
+  else
+    decode<P, C3dStorage::kInteger>(l, h, f);
+}
+
+// The 32-bit frame number of TRIAL:ACTUAL_START_FIELD / ACTUAL_END_FIELD (two 16-bit words, the
+// low one first), or 0.
+std::size_t trial_field(const C3dFile& f, std::string_view name) {
+  const C3dParameter* p = f.find("TRIAL", name);
+  if (p == nullptr || p->type != C3dType::kInt16 || p->numbers.size() < 2) return 0;
+  return static_cast<std::size_t>(p->count_value(0)) +
+         65536 * static_cast<std::size_t>(p->count_value(1));
+}
+
+}  // namespace
+
+core::Result<void> read_c3d_data(C3dFile& f, const C3dHeader& h,
+                                 std::span<const std::uint8_t> bytes, std::string_view name,
+                                 const C3dReadOptions& options) {
+  std::size_t block = h.data_block;
+  if (block == 0)
+    if (const C3dParameter* p = f.find("POINT", "DATA_START"))
+      block = static_cast<std::size_t>(p->count_value());
+  if (block == 0) return c3d_error(name, 16, "the header and POINT:DATA_START name data block 0");
+  const std::size_t start = (block - 1) * kC3dBlock;
+  if (start > bytes.size())
+    return c3d_error(name, 16,
+                     fmt::format("the data section starts at block {} (byte {}), past the end of "
+                                 "the file ({} bytes)",
+                                 block, start, bytes.size()));
+  Layout l{.data = bytes.data() + start,
+           .points = h.points,
+           .channels = f.analog_count(),
+           .samples_per_frame = h.analog_samples_per_frame};
+  const std::size_t values = 4 * l.points + l.channels * l.samples_per_frame;
+  const std::size_t frame_bytes = values * (f.storage == C3dStorage::kFloat ? 4 : 2);
+  const std::size_t available = frame_bytes == 0 ? 0 : (bytes.size() - start) / frame_bytes;
+
+  // The frame count: the header's (16 bits), unless TRIAL holds the 32-bit range, or the header
+  // count wrapped and POINT:FRAMES (or the data) holds more.
+  std::size_t frames =
+      h.last_frame >= h.first_frame && h.first_frame > 0 ? h.last_frame - h.first_frame + 1 : 0;
+  const std::size_t trial_start = trial_field(f, "ACTUAL_START_FIELD");
+  const std::size_t trial_end = trial_field(f, "ACTUAL_END_FIELD");
+  if (trial_start > 0 && trial_end >= trial_start) {
+    frames = trial_end - trial_start + 1;
+    f.first_frame = static_cast<int>(std::min<std::size_t>(trial_start, 1u << 30));
+  } else if (const C3dParameter* p = f.find("POINT", "FRAMES"); p != nullptr) {
+    const auto announced = static_cast<std::size_t>(p->count_value());
+    if (announced > frames && announced <= available) frames = announced;
+  }
+  if (frame_bytes == 0) {
+    f.frame_count = frames;
+    return core::ok();
+  }
+  if (frames > options.max_values / values)
+    return c3d_error(name, 0,
+                     fmt::format("{} frames of {} values exceed the reader's limit of {} values",
+                                 frames, values, options.max_values));
+  if (frames > available)
+    return c3d_error(name, start + available * frame_bytes,
+                     fmt::format("the data section holds {} complete frames of {} bytes; the file "
+                                 "announces {}",
+                                 available, frame_bytes, frames));
+  l.frames = frames;
+  f.frame_count = frames;
+  f.points.resize(frames * l.points);
+  f.residuals.resize(frames * l.points);
+  f.camera_masks.resize(frames * l.points);
+  f.analog.resize(frames * l.channels * l.samples_per_frame);
+  switch (f.processor) {
+    case C3dProcessor::kIntel:
+      decode_storage<C3dProcessor::kIntel>(l, h, f);
+      break;
+    case C3dProcessor::kDec:
+      decode_storage<C3dProcessor::kDec>(l, h, f);
+      break;
+    case C3dProcessor::kMips:
+      decode_storage<C3dProcessor::kMips>(l, h, f);
+      break;
+  }
+  return core::ok();
+}
+
+}  // namespace detail
+
+core::Result<mocap::MarkerTrajectories> trajectories_of(const C3dFile& file) {
+  const double metres = c3d_unit_scale(file.point_units);
+  if (metres == 0.0)
+    return core::invalid_argument(
+        fmt::format("unknown C3D point unit '{}' (mm, cm, m, in, ft)", file.point_units));
+  if (!(file.point_rate_hz > 0.0) || !std::isfinite(file.point_rate_hz))
+    return core::invalid_argument(
+        fmt::format("the C3D point rate {} Hz is not positive", file.point_rate_hz));
+  std::vector<std::string> names;
+  std::unordered_map<std::string, int> seen;
+  for (std::size_t i = 0; i < file.point_count(); ++i) {
+    std::string n = file.point_labels[i].empty() ? fmt::format("point{}", i + 1)
+                                                 : file.point_labels[i];
+    const int k = ++seen[n];
+    if (k > 1) n = fmt::format("{}_{}", n, k);
+    names.push_back(std::move(n));
+  }
+  auto t = mocap::make_trajectories(std::move(names), file.frame_count, file.point_rate_hz);
+  for (std::size_t i = 0; i < file.points.size(); ++i) t.positions[i] = file.points[i] * metres;
+  return t;
+}
+
+}  // namespace kinema::io

@@ -1,0 +1,54 @@
+#pragma once
+// Private to io: the pieces of the C3D reader shared between its files.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "kinema/core/error.hpp"
+#include "kinema/core/result.hpp"
+#include "kinema/io/c3d.hpp"
+
+namespace kinema::io {
+
+/// The header block's fields, as stored (the data layout follows them).
+struct C3dHeader {
+  std::size_t parameter_block = 0;
+  std::size_t points = 0;
+  std::size_t analog_values_per_frame = 0;  // channels × samples per frame
+  std::size_t first_frame = 0;              // 1-based
+  std::size_t last_frame = 0;
+  int max_gap = 0;
+  float scale = 0.0f;
+  std::size_t data_block = 0;
+  std::size_t analog_samples_per_frame = 0;
+  float rate = 0.0f;
+  std::vector<C3dEvent> events;
+  // Derived from the parameters (derive_metadata) for decoding the analog samples.
+  std::vector<double> analog_scale;   // per channel (SCALE, SCALE2 …; 1 where absent)
+  std::vector<double> analog_offset;  // per channel (OFFSET, OFFSET2 …; 0 where absent)
+  double analog_gen_scale = 1.0;      // GEN_SCALE
+  bool analog_unsigned = false;       // ANALOG:FORMAT "UNSIGNED"
+};
+
+namespace detail {
+
+/// `s` without trailing blanks and NULs.
+[[nodiscard]] std::string trim_c3d_text(std::string_view s);
+/// kParse at `name`, byte `offset`.
+[[nodiscard]] core::Error c3d_error(std::string_view name, std::size_t offset,
+                                    std::string message);
+/// Labels, units, rates, analog scaling, events and force platforms from the header and the
+/// parameters.
+[[nodiscard]] core::Result<void> derive_metadata(C3dFile& file, C3dHeader& header,
+                                                 std::string_view name);
+/// The frame count and the data section's points and analog samples.
+[[nodiscard]] core::Result<void> read_c3d_data(C3dFile& file, const C3dHeader& header,
+                                               std::span<const std::uint8_t> bytes,
+                                               std::string_view name,
+                                               const C3dReadOptions& options);
+
+}  // namespace detail
+}  // namespace kinema::io

@@ -1,0 +1,314 @@
+// C3D reading against two peer readers on real files of ../shared/data/c3d: ezc3d 1.5.9's
+// summary of every file it reads (header, parameters, valid-sample counts and sums, first
+// values), BTK's asserted values (residuals, events, files ezc3d rejects), and the six sample01
+// variants (Intel, DEC, MIPS × integer, float), which must read identically.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "kinema/core/file.hpp"
+#include "kinema/io/c3d.hpp"
+#include "kinema_test/shared_data.hpp"
+
+namespace {
+
+using kinema::io::C3dFile;
+using kinema::io::C3dProcessor;
+using kinema::io::C3dStorage;
+using nlohmann::json;
+
+std::vector<json> ezc3d_summary(const std::filesystem::path& data) {
+  std::ifstream in(data / "c3d/reference/ezc3d-1.5.9_summary.dev.jsonl");
+  std::vector<json> rows;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty()) continue;
+    json j = json::parse(line);
+    if (j.contains("file")) rows.push_back(std::move(j));
+  }
+  return rows;
+}
+
+C3dFile read_or_fail(const std::filesystem::path& path) {
+  auto f = kinema::io::read_c3d(path);
+  EXPECT_TRUE(f.has_value()) << path << ": " << (f ? "" : f.error().to_string());
+  return f ? std::move(*f) : C3dFile{};
+}
+
+void expect_near_relative(double actual, double expected, double tolerance, const char* what,
+                          const std::string& file) {
+  EXPECT_NEAR(actual, expected, tolerance * std::max(1.0, std::abs(expected)))
+      << what << " of " << file;
+}
+
+// ezc3d's strings are the parameter's strings with trailing blanks removed.
+void expect_parameter(const C3dFile& f, const std::string& key, const json& expected,
+                      const std::string& file) {
+  const auto colon = key.find(':');
+  const auto* p = f.find(key.substr(0, colon), key.substr(colon + 1));
+  if (expected.is_null()) {  // ezc3d's names are case-sensitive (kinema's find is not)
+    EXPECT_TRUE(p == nullptr || p->group + ":" + p->name != key) << key << " in " << file;
+    return;
+  }
+  // ezc3d adds the mandatory parameters a file lacks, with empty or default values.
+  if (p == nullptr && (expected.empty() || expected == json::array({0}) ||
+                       expected == json::array({-1}) || expected == json::array({1}) ||
+                       key == "POINT:FRAMES" ||
+                       (key == "POINT:RATE" && expected[0] == f.point_rate_hz)))
+    return;
+  ASSERT_NE(p, nullptr) << key << " in " << file;
+  if (p->type == kinema::io::C3dType::kChar) {
+    std::vector<std::string> want;
+    for (const auto& s : expected) {
+      std::string v = s.get<std::string>();
+      while (!v.empty() && v.back() == ' ') v.pop_back();
+      want.push_back(v);
+    }
+    // ezc3d's summary lists 64 of Qualisys.c3d's 69 analog labels: compare what it lists.
+    auto got = p->strings();
+    if (got.size() > want.size() && want.size() == 64) got.resize(64);
+    EXPECT_EQ(got, want) << key << " in " << file;
+  } else {
+    ASSERT_EQ(p->numbers.size(), expected.size()) << key << " in " << file;
+    for (std::size_t i = 0; i < p->numbers.size(); ++i)
+      expect_near_relative(p->numbers[i], expected[i].get<double>(), 1e-9, key.c_str(), file);
+  }
+}
+
+TEST(C3d, ReadsEveryFileEzc3dReadsWithTheSameHeaderParametersAndSums) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  int files = 0;
+  for (const json& row : ezc3d_summary(data)) {
+    const std::string name = row["file"].get<std::string>();
+    if (!row["error"].is_null()) continue;
+    // ezc3d reads no points from a file without parameters; BTK's values are checked below.
+    if (name == "c3d_org_samples/sample20/phasespace_sample.c3d") continue;
+    SCOPED_TRACE(name);
+    if (!std::filesystem::exists(data / "c3d" / name)) {
+      // The summary names one file that the data folder does not hold (a non-ASCII name).
+      std::cout << "[ NOTE     ] not in ../shared/data: " << name << '\n';
+      continue;
+    }
+    const C3dFile f = read_or_fail(data / "c3d" / name);
+    ++files;
+    const json& h = row["header"];
+    EXPECT_EQ(std::string(to_string(f.processor)),
+              row["processor"].get<std::string>() == "INTEL" ? "intel" : "dec");
+    EXPECT_EQ(f.point_count(), h["nb3dPoints"].get<std::size_t>());
+    EXPECT_EQ(f.first_frame, h["firstFrame"].get<int>() + 1);
+    EXPECT_EQ(f.frame_count, h["nbFrames"].get<std::size_t>());
+    expect_near_relative(f.point_rate_hz, h["frameRate"].get<double>(), 1e-7, "rate", name);
+    expect_near_relative(f.point_scale, h["scaleFactor"].get<double>(), 1e-7, "scale", name);
+    EXPECT_EQ(f.storage == C3dStorage::kFloat ? "float" : "int", h["storage"].get<std::string>());
+    EXPECT_EQ(f.analog_count(), h["nbAnalogs"].get<std::size_t>());
+    EXPECT_EQ(f.analog_samples_per_frame, h["nbAnalogByFrame"].get<int>());
+    EXPECT_EQ(f.max_interpolation_gap, h["nbMaxInterpGap"].get<int>());
+    for (const auto& [key, value] : row["params"].items()) expect_parameter(f, key, value, name);
+
+    std::vector<std::string> groups;
+    for (const auto& g : f.groups) groups.push_back(g.name);
+    std::size_t named = 0;
+    for (const auto& g : row["groups"]) {
+      const auto n = g.get<std::string>();
+      const bool found = std::find(groups.begin(), groups.end(), n) != groups.end();
+      // ezc3d adds the mandatory groups (POINT, ANALOG, FORCE_PLATFORM) a file lacks.
+      if (n.empty() || (!found && (n == "POINT" || n == "ANALOG" || n == "FORCE_PLATFORM")))
+        continue;
+      ++named;
+      EXPECT_TRUE(found) << n;
+    }
+    // ezc3d names an undeclared group ""; kinema keeps it as GROUP<id>, with a warning.
+    const auto undeclared = std::count_if(groups.begin(), groups.end(), [](const std::string& g) {
+      return g.starts_with("GROUP");
+    });
+    EXPECT_EQ(groups.size() - static_cast<std::size_t>(undeclared), named);
+
+    const json& d = row["data"];
+    std::size_t valid = 0;
+    double sum = 0.0;
+    for (const auto& p : f.points)
+      if (!std::isnan(p.x())) {
+        ++valid;
+        sum += p.x() + p.y() + p.z();
+      }
+    EXPECT_EQ(f.points.size(), d["pointSamples"].get<std::size_t>());
+    EXPECT_EQ(valid, d["validPointSamples"].get<std::size_t>());
+    expect_near_relative(sum, d["sumValidXYZ"].get<double>(), 1e-6, "sum of x+y+z", name);
+    double analog = 0.0;
+    for (double a : f.analog) analog += a;
+    expect_near_relative(analog, d["sumAnalog"].get<double>(), 1e-6, "sum of analog", name);
+    const json& first = d["firstPoints"];
+    for (std::size_t i = 0; i < first.size(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        if (first[i][k].is_null()) {
+          EXPECT_TRUE(std::isnan(f.point(0, i)[k]));
+        } else {
+          expect_near_relative(f.point(0, i)[k], first[i][k].get<double>(), 1e-7, "first point",
+                               name);
+        }
+      }
+    const json& first_analog = d["firstAnalog"];
+    for (std::size_t i = 0; i < first_analog.size() && i < f.analog.size(); ++i)
+      expect_near_relative(f.analog[i], first_analog[i].get<double>(), 1e-6, "first analog",
+                           name);
+    // ezc3d reports the header's events; kinema's come from the EVENT group where it has them.
+    if (row["params"]["EVENT:USED"].is_null()) {
+      ASSERT_EQ(f.events.size(), h["nbEvents"].get<std::size_t>());
+    } else {
+      EXPECT_EQ(f.events.size(), row["params"]["EVENT:USED"][0].get<std::size_t>());
+      continue;
+    }
+    for (std::size_t i = 0; i < f.events.size(); ++i) {
+      std::string label = h["events"][i]["label"].get<std::string>();
+      while (!label.empty() && label.back() == ' ') label.pop_back();
+      EXPECT_EQ(f.events[i].label, label);
+      EXPECT_NEAR(f.events[i].time_s, h["events"][i]["time"].get<double>(), 1e-6);
+    }
+  }
+  EXPECT_GE(files, 24);
+}
+
+// BTK's assertions on sample01 hold for all six variants, MIPS included (which ezc3d refuses);
+// the six read identically (the floats to float precision).
+TEST(C3d, TheSixSample01VariantsReadIdenticallyWithBtksValues) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const auto dir = data / "c3d/c3d_org_samples/sample01";
+  const C3dFile reference = read_or_fail(dir / "Eb015pi.c3d");
+  const std::map<std::string, std::pair<C3dProcessor, C3dStorage>> variants{
+      {"Eb015pi.c3d", {C3dProcessor::kIntel, C3dStorage::kInteger}},
+      {"Eb015pr.c3d", {C3dProcessor::kIntel, C3dStorage::kFloat}},
+      {"Eb015vi.c3d", {C3dProcessor::kDec, C3dStorage::kInteger}},
+      {"Eb015vr.c3d", {C3dProcessor::kDec, C3dStorage::kFloat}},
+      {"Eb015si.c3d", {C3dProcessor::kMips, C3dStorage::kInteger}},
+      {"Eb015sr.c3d", {C3dProcessor::kMips, C3dStorage::kFloat}}};
+  for (const auto& [file, kind] : variants) {
+    SCOPED_TRACE(file);
+    const C3dFile f = read_or_fail(dir / file);
+    EXPECT_EQ(f.processor, kind.first);
+    EXPECT_EQ(f.storage, kind.second);
+    EXPECT_EQ(f.point_count(), 26u);
+    EXPECT_EQ(f.analog_count(), 16u);
+    EXPECT_EQ(f.frame_count, 450u);
+    EXPECT_EQ(f.max_interpolation_gap, 10);
+    EXPECT_DOUBLE_EQ(f.point_rate_hz, 50.0);
+    EXPECT_DOUBLE_EQ(f.analog_rate_hz, 200.0);
+    EXPECT_EQ(f.point_labels[0], "RFT1");
+    EXPECT_EQ(f.point_descriptions[9], "DISTAL FOOT");
+    EXPECT_EQ(f.analog_labels[15], "CH16");
+    EXPECT_EQ(f.analog_descriptions[2], "FORCE Z-COMP 1");
+    EXPECT_NEAR(f.point(8, 0).x(), 250.4166, 1e-4);
+    EXPECT_NEAR(f.point(16, 17).x(), 285.0, 1e-4);
+    EXPECT_NEAR(f.point(16, 17).y(), 222.4166, 1e-4);
+    EXPECT_NEAR(f.point(16, 17).z(), 564.4166, 1e-4);
+    EXPECT_NEAR(f.residuals[0 * 26 + 0], 1.3333, 1e-4);
+    EXPECT_NEAR(f.residuals[20 * 26 + 14], 1.91667, 1e-4);
+    EXPECT_NEAR(f.analog[0 * 16 + 0], -26.6599, 1e-3);
+    EXPECT_NEAR(f.analog[1 * 16 + 0], -25.8, 1e-4);
+    EXPECT_NEAR(std::abs(f.point_scale), 0.08333, 1e-4);
+    ASSERT_EQ(f.events.size(), 3u);
+    EXPECT_EQ(f.events[0].label, "RIC");
+    EXPECT_NEAR(f.events[0].time_s, 2.72, 1e-4);
+    EXPECT_EQ(f.events[1].label, "RHS");
+    EXPECT_NEAR(f.events[1].time_s, 5.40, 1e-4);
+    EXPECT_EQ(f.events[2].label, "RTO");
+    EXPECT_NEAR(f.events[2].time_s, 7.32, 1e-4);
+    ASSERT_EQ(f.points.size(), reference.points.size());
+    for (std::size_t i = 0; i < f.points.size(); ++i) {
+      ASSERT_EQ(std::isnan(f.points[i].x()), std::isnan(reference.points[i].x())) << i;
+      if (!std::isnan(f.points[i].x())) {
+        ASSERT_LT((f.points[i] - reference.points[i]).norm(), 1e-3) << i;
+      }
+      ASSERT_NEAR(f.residuals[i], reference.residuals[i], 1e-5) << i;
+      ASSERT_EQ(f.camera_masks[i], reference.camera_masks[i]) << i;
+    }
+    ASSERT_EQ(f.analog.size(), reference.analog.size());
+    for (std::size_t i = 0; i < f.analog.size(); ++i)
+      ASSERT_NEAR(f.analog[i], reference.analog[i], 1e-3 * std::max(1.0, std::abs(f.analog[i])))
+          << i;
+  }
+}
+
+// Files ezc3d refuses, read as BTK reads them.
+TEST(C3d, ReadsWhatEzc3dRefusesAsBtkDoes) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const auto c3d = data / "c3d";
+  {
+    // ANALOG:OFFSET stored as floats, odd rates.
+    const C3dFile f = read_or_fail(c3d / "c3d_org_samples/sample13/Dance.c3d");
+    EXPECT_NEAR(f.point_rate_hz, 65.05, 0.01);
+    EXPECT_EQ(f.point_count(), 40u);
+    EXPECT_EQ(f.frame_count, 499u);
+    EXPECT_NEAR(f.analog_rate_hz, 65.05, 0.01);
+    EXPECT_EQ(f.analog_count(), 8u);
+    EXPECT_EQ(f.find("ANALOG", "OFFSET")->type, kinema::io::C3dType::kFloat);
+  }
+  {
+    // Events in the EVENT group, with descriptions; data not padded to a whole block.
+    const C3dFile f = read_or_fail(c3d / "c3d_org_samples/sample22/BKINtechnologies.c3d");
+    ASSERT_GE(f.events.size(), 2u);
+    EXPECT_EQ(f.events[0].label, "STAY_CENTRE");
+    EXPECT_NEAR(f.events[0].time_s, 0.0, 1e-4);
+    EXPECT_EQ(f.events[0].description, "subject must wait at centre starting now");
+    EXPECT_EQ(f.events[1].label, "TARGET_ON");
+    EXPECT_NEAR(f.events[1].time_s, 1.6140, 1e-4);
+    EXPECT_EQ(f.events[1].description,
+              "Target light ON, start waiting for subject to leave centre target");
+  }
+  {
+    // A parameter entry whose offset leaves out its description's length byte.
+    const C3dFile f = read_or_fail(c3d / "btk_others/badParameterOffset.c3d");
+    EXPECT_TRUE(f.events.empty());
+    EXPECT_EQ(f.point_count(), 41u);
+    EXPECT_EQ(f.analog_count(), 0u);
+    EXPECT_EQ(f.first_frame, 1);
+    EXPECT_EQ(f.first_frame + static_cast<int>(f.frame_count) - 1, 111);
+    EXPECT_DOUBLE_EQ(f.point_rate_hz, 250.0);
+    // The file holds "Point    1"; the staged BTK expectation has its blanks collapsed.
+    EXPECT_EQ(f.point_labels[0], "Point    1");
+    EXPECT_EQ(f.point_labels[40], "Point   41");
+    EXPECT_NEAR(f.point(0, 0).x(), 168.093002, 1e-5);
+    EXPECT_NEAR(f.point(10, 29).y(), 731.903015, 1e-5);
+    // BTK reports an invalid sample as 0 (with residual −1); kinema as NaN.
+    EXPECT_TRUE(std::isnan(f.point(110, 40).z()));
+    EXPECT_EQ(f.residuals[110 * 41 + 40], -1.0f);
+    ASSERT_EQ(f.warnings.size(), 1u);
+    EXPECT_NE(f.warnings[0].find("UNITS"), std::string::npos) << f.warnings[0];
+  }
+  {
+    // PhaseSpace: no parameters at all.
+    const C3dFile f = read_or_fail(c3d / "c3d_org_samples/sample20/phasespace_sample.c3d");
+    EXPECT_DOUBLE_EQ(f.point_rate_hz, 30.0);
+    EXPECT_EQ(f.point_count(), 40u);
+    EXPECT_EQ(f.frame_count, 701u);
+    EXPECT_EQ(f.analog_count(), 0u);
+  }
+}
+
+TEST(C3d, RefusesAnEmptyFileWithOneLine) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  auto f = kinema::io::read_c3d(data / "c3d/btk_others/Empty.c3d");
+  ASSERT_FALSE(f.has_value());
+  EXPECT_EQ(f.error().code, kinema::core::ErrorCode::kParse);
+  EXPECT_NE(f.error().to_string().find("a C3D file starts with a 512-byte header"),
+            std::string::npos)
+      << f.error().to_string();
+}
+
+TEST(C3d, TrajectoriesAreInMetresWithUniqueNames) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const C3dFile f = read_or_fail(data / "c3d/c3d_org_samples/sample01/Eb015pi.c3d");
+  auto t = kinema::io::trajectories_of(f);
+  ASSERT_TRUE(t.has_value()) << t.error().to_string();
+  ASSERT_TRUE(t->validate().has_value());
+  EXPECT_EQ(t->markers.size(), 26u);
+  EXPECT_EQ(t->frame_count(), 450u);
+  EXPECT_DOUBLE_EQ(t->frame_rate, 50.0);
+  EXPECT_NEAR(t->at(8, 0).x(), 0.2504166, 1e-7);
+  EXPECT_NEAR(t->times[10], 0.2, 1e-12);
+}
+
+}  // namespace
