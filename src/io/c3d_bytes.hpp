@@ -45,10 +45,9 @@ inline float load_f32(const std::uint8_t* p) noexcept {
     c = {p[2], p[3], p[0], p[1]};
     if ((c[3] & 0x7f) == 0 && (c[2] & 0x80) == 0) return 0.0f;
   }
-  const std::uint32_t bits = static_cast<std::uint32_t>(c[0]) |
-                             (static_cast<std::uint32_t>(c[1]) << 8) |
-                             (static_cast<std::uint32_t>(c[2]) << 16) |
-                             (static_cast<std::uint32_t>(c[3]) << 24);
+  const std::uint32_t bits =
+      static_cast<std::uint32_t>(c[0]) | (static_cast<std::uint32_t>(c[1]) << 8) |
+      (static_cast<std::uint32_t>(c[2]) << 16) | (static_cast<std::uint32_t>(c[3]) << 24);
   const float value = std::bit_cast<float>(bits);
   if constexpr (P == C3dProcessor::kDec) return value * 0.25f;
   return value;

@@ -9,16 +9,16 @@
 
 #include "c3d_bytes.hpp"
 #include "c3d_detail.hpp"
+
 #include "kinema/io/c3d.hpp"
 
 namespace kinema::io {
 namespace detail {
-namespace {
 
 // The strings of GROUP:NAME, NAME2, NAME3 … concatenated (how files hold more than 255 labels),
 // cut or padded with "" to `count`.
-std::vector<std::string> strings_of(const C3dFile& f, std::string_view group,
-                                    std::string_view name, std::size_t count) {
+std::vector<std::string> strings_of(const C3dFile& f, std::string_view group, std::string_view name,
+                                    std::size_t count) {
   std::vector<std::string> out;
   for (int k = 1; out.size() < count; ++k) {
     const std::string n = k == 1 ? std::string(name) : fmt::format("{}{}", name, k);
@@ -43,6 +43,23 @@ std::vector<double> numbers_of(const C3dFile& f, std::string_view group, std::st
   out.resize(count, fill);
   return out;
 }
+
+C3dAnalogScaling analog_scaling_of(const C3dFile& f, std::size_t channels) {
+  C3dAnalogScaling s;
+  s.scale = numbers_of(f, "ANALOG", "SCALE", channels, 1.0);
+  // OFFSET is taken as its magnitude, as ezc3d does: writers store an unsigned 32,768 as the
+  // int16 −32,768 (also in files that declare SIGNED).
+  s.offset = numbers_of(f, "ANALOG", "OFFSET", channels, 0.0);
+  for (double& o : s.offset) o = std::abs(o);
+  const C3dParameter* gen = f.find("ANALOG", "GEN_SCALE");
+  s.gen_scale = gen != nullptr && !gen->numbers.empty() && std::isfinite(gen->numbers[0])
+                    ? gen->numbers[0]
+                    : 1.0;
+  s.unsigned_samples = strings_of(f, "ANALOG", "FORMAT", 1)[0].starts_with("UNSIGNED");
+  return s;
+}
+
+namespace {
 
 double first_number(const C3dFile& f, std::string_view group, std::string_view name,
                     double fallback) {
@@ -114,9 +131,8 @@ core::Result<void> derive_metadata(C3dFile& f, C3dHeader& h, std::string_view na
   f.point_scale = static_cast<double>(h.scale);
   f.first_frame = static_cast<int>(h.first_frame);
   f.max_interpolation_gap = h.max_gap;
-  f.point_rate_hz = std::isfinite(h.rate) && h.rate > 0.0f
-                        ? static_cast<double>(h.rate)
-                        : first_number(f, "POINT", "RATE", 0.0);
+  f.point_rate_hz = std::isfinite(h.rate) && h.rate > 0.0f ? static_cast<double>(h.rate)
+                                                           : first_number(f, "POINT", "RATE", 0.0);
   f.point_labels = strings_of(f, "POINT", "LABELS", h.points);
   f.point_descriptions = strings_of(f, "POINT", "DESCRIPTIONS", h.points);
   const auto units = strings_of(f, "POINT", "UNITS", 1);
@@ -138,14 +154,7 @@ core::Result<void> derive_metadata(C3dFile& f, C3dHeader& h, std::string_view na
   f.analog_units = strings_of(f, "ANALOG", "UNITS", channels);
   const double analog_rate = first_number(f, "ANALOG", "RATE", 0.0);
   f.analog_rate_hz = analog_rate > 0.0 ? analog_rate : f.point_rate_hz * static_cast<double>(spf);
-  const auto format = strings_of(f, "ANALOG", "FORMAT", 1);
-  h.analog_unsigned = format[0].starts_with("UNSIGNED");
-  h.analog_scale = numbers_of(f, "ANALOG", "SCALE", channels, 1.0);
-  // OFFSET is taken as its magnitude, as ezc3d does: writers store an unsigned 32,768 as the
-  // int16 −32,768 (also in files that declare SIGNED).
-  h.analog_offset = numbers_of(f, "ANALOG", "OFFSET", channels, 0.0);
-  for (double& o : h.analog_offset) o = std::abs(o);
-  h.analog_gen_scale = first_number(f, "ANALOG", "GEN_SCALE", 1.0);
+  h.analog = analog_scaling_of(f, channels);
 
   read_events(f, h);
   read_force_platforms(f);
@@ -205,9 +214,9 @@ void decode(const Layout& l, const C3dHeader& h, C3dFile& f) {
       if constexpr (kFloat)
         raw = load_f32<P>(q);
       else
-        raw = h.analog_unsigned ? static_cast<double>(load_u16<P>(q))
-                                : static_cast<double>(load_i16<P>(q));
-      *analog++ = (raw - h.analog_offset[c]) * h.analog_scale[c] * h.analog_gen_scale;
+        raw = h.analog.unsigned_samples ? static_cast<double>(load_u16<P>(q))
+                                        : static_cast<double>(load_i16<P>(q));
+      *analog++ = (raw - h.analog.offset[c]) * h.analog.scale[c] * h.analog.gen_scale;
     }
   }
 }
@@ -262,7 +271,9 @@ core::Result<void> read_c3d_data(C3dFile& f, const C3dHeader& h,
   if (trial_start > 0 && trial_end >= trial_start) {
     frames = trial_end - trial_start + 1;
     f.first_frame = static_cast<int>(std::min<std::size_t>(trial_start, 1u << 30));
-  } else if (const C3dParameter* p = f.find("POINT", "FRAMES"); p != nullptr) {
+  } else if (const C3dParameter* p = f.find("POINT", "FRAMES");
+             p != nullptr && h.last_frame == 65535) {
+    // The header's 16-bit last frame is capped: POINT:FRAMES (a float in some writers) says more.
     const auto announced = static_cast<std::size_t>(p->count_value());
     if (announced > frames && announced <= available) frames = announced;
   }
@@ -312,8 +323,8 @@ core::Result<mocap::MarkerTrajectories> trajectories_of(const C3dFile& file) {
   std::vector<std::string> names;
   std::unordered_map<std::string, int> seen;
   for (std::size_t i = 0; i < file.point_count(); ++i) {
-    std::string n = file.point_labels[i].empty() ? fmt::format("point{}", i + 1)
-                                                 : file.point_labels[i];
+    std::string n =
+        file.point_labels[i].empty() ? fmt::format("point{}", i + 1) : file.point_labels[i];
     const int k = ++seen[n];
     if (k > 1) n = fmt::format("{}_{}", n, k);
     names.push_back(std::move(n));

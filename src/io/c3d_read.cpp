@@ -12,6 +12,7 @@
 
 #include "c3d_bytes.hpp"
 #include "c3d_detail.hpp"
+
 #include "kinema/core/enum_names.hpp"
 #include "kinema/core/file.hpp"
 #include "kinema/io/c3d.hpp"
@@ -114,9 +115,8 @@ std::string trim_c3d_text(std::string_view s) {
 }
 
 core::Error c3d_error(std::string_view name, std::size_t offset, std::string message) {
-  return core::parse_error(std::move(message),
-                           {.file = std::string(name),
-                            .byte_offset = static_cast<std::int64_t>(offset)});
+  return core::parse_error(std::move(message), {.file = std::string(name),
+                                                .byte_offset = static_cast<std::int64_t>(offset)});
 }
 
 }  // namespace detail
@@ -200,8 +200,7 @@ void read_header(Reader& r) {
 // ------------------------------------------------------------------------ the parameter section
 
 // Reads one parameter's type, dimensions and values from `at`, inside [at, end).
-core::Result<void> read_values(Reader& r, std::size_t at, std::size_t end,
-                               C3dParameter& p) {
+core::Result<void> read_values(Reader& r, std::size_t at, std::size_t end, C3dParameter& p) {
   const C3dBytes& in = r.in;
   const auto where = [&](std::size_t o, std::string what) {
     return c3d_error(r.name, o, fmt::format("parameter {}:{}: {}", p.group, p.name, what));
@@ -223,8 +222,9 @@ core::Result<void> read_values(Reader& r, std::size_t at, std::size_t end,
   if (count > (end - data) / size) {
     const std::size_t file_end = in.bytes.size();
     if (count > (file_end - data) / size)
-      return where(data, fmt::format("{} values of {} bytes run past the end of the file ({} bytes)",
-                                     count, size, file_end));
+      return where(
+          data, fmt::format("{} values of {} bytes run past the end of the file ({} bytes)", count,
+                            size, file_end));
     r.file.warnings.push_back(fmt::format(
         "byte {}: parameter {}: {} values of {} bytes run past its entry's end at byte {}; read "
         "from the bytes that follow",
@@ -270,9 +270,9 @@ core::Result<void> read_parameters(Reader& r) {
     const std::size_t field = o + 2 + length;
     const int next = in.i16(field);
     if (next < 0)
-      return c3d_error(r.name, field,
-                       fmt::format("entry '{}' points {} bytes back to its next entry",
-                                   entry_name, -next));
+      return c3d_error(
+          r.name, field,
+          fmt::format("entry '{}' points {} bytes back to its next entry", entry_name, -next));
     const std::size_t end = next == 0 ? file_end : field + static_cast<std::size_t>(next);
     if (end > file_end)
       return c3d_error(r.name, field,
@@ -310,9 +310,8 @@ core::Result<void> read_parameters(Reader& r) {
     p.group = known ? g->name : fmt::format("GROUP{}", id);
     if (!known) {
       r.file.groups.push_back({.id = id, .name = p.group});
-      r.file.warnings.push_back(
-          fmt::format("the file does not declare group {}; its parameters are kept under {}", id,
-                      p.group));
+      r.file.warnings.push_back(fmt::format(
+          "the file does not declare group {}; its parameters are kept under {}", id, p.group));
     }
     r.file.parameters.push_back(std::move(p));
   }

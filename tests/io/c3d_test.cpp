@@ -2,18 +2,22 @@
 // summary of every file it reads (header, parameters, valid-sample counts and sums, first
 // values), BTK's asserted values (residuals, events, files ezc3d rejects), and the six sample01
 // variants (Intel, DEC, MIPS × integer, float), which must read identically.
+#include "kinema/io/c3d.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
-#include "kinema/core/file.hpp"
-#include "kinema/io/c3d.hpp"
+#include <nlohmann/json.hpp>
+
 #include "kinema_test/shared_data.hpp"
+
+#include "kinema/core/file.hpp"
 
 namespace {
 
@@ -55,10 +59,10 @@ void expect_parameter(const C3dFile& f, const std::string& key, const json& expe
     return;
   }
   // ezc3d adds the mandatory parameters a file lacks, with empty or default values.
-  if (p == nullptr && (expected.empty() || expected == json::array({0}) ||
-                       expected == json::array({-1}) || expected == json::array({1}) ||
-                       key == "POINT:FRAMES" ||
-                       (key == "POINT:RATE" && expected[0] == f.point_rate_hz)))
+  if (p == nullptr &&
+      (expected.empty() || expected == json::array({0}) || expected == json::array({-1}) ||
+       expected == json::array({1}) || key == "POINT:FRAMES" ||
+       (key == "POINT:RATE" && expected[0] == f.point_rate_hz)))
     return;
   ASSERT_NE(p, nullptr) << key << " in " << file;
   if (p->type == kinema::io::C3dType::kChar) {
@@ -122,9 +126,8 @@ TEST(C3d, ReadsEveryFileEzc3dReadsWithTheSameHeaderParametersAndSums) {
       EXPECT_TRUE(found) << n;
     }
     // ezc3d names an undeclared group ""; kinema keeps it as GROUP<id>, with a warning.
-    const auto undeclared = std::count_if(groups.begin(), groups.end(), [](const std::string& g) {
-      return g.starts_with("GROUP");
-    });
+    const auto undeclared = std::count_if(
+        groups.begin(), groups.end(), [](const std::string& g) { return g.starts_with("GROUP"); });
     EXPECT_EQ(groups.size() - static_cast<std::size_t>(undeclared), named);
 
     const json& d = row["data"];
@@ -153,8 +156,7 @@ TEST(C3d, ReadsEveryFileEzc3dReadsWithTheSameHeaderParametersAndSums) {
       }
     const json& first_analog = d["firstAnalog"];
     for (std::size_t i = 0; i < first_analog.size() && i < f.analog.size(); ++i)
-      expect_near_relative(f.analog[i], first_analog[i].get<double>(), 1e-6, "first analog",
-                           name);
+      expect_near_relative(f.analog[i], first_analog[i].get<double>(), 1e-6, "first analog", name);
     // ezc3d reports the header's events; kinema's come from the EVENT group where it has them.
     if (row["params"]["EVENT:USED"].is_null()) {
       ASSERT_EQ(f.events.size(), h["nbEvents"].get<std::size_t>());
@@ -309,6 +311,119 @@ TEST(C3d, TrajectoriesAreInMetresWithUniqueNames) {
   EXPECT_DOUBLE_EQ(t->frame_rate, 50.0);
   EXPECT_NEAR(t->at(8, 0).x(), 0.2504166, 1e-7);
   EXPECT_NEAR(t->times[10], 0.2, 1e-12);
+}
+
+}  // namespace
+
+namespace {
+
+std::vector<std::filesystem::path> every_c3d(const std::filesystem::path& data) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(data / "c3d")) {
+    auto ext = e.path().extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (e.is_regular_file() && ext == ".c3d") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+C3dFile reread(const C3dFile& f, C3dStorage storage) {
+  auto bytes = kinema::io::format_c3d(f, {.storage = storage});
+  EXPECT_TRUE(bytes.has_value()) << (bytes ? "" : bytes.error().to_string());
+  if (!bytes) return {};
+  auto back = kinema::io::parse_c3d(
+      std::span(reinterpret_cast<const std::uint8_t*>(bytes->data()), bytes->size()), "<written>");
+  EXPECT_TRUE(back.has_value()) << (back ? "" : back.error().to_string());
+  return back ? std::move(*back) : C3dFile{};
+}
+
+// Every parameter of `a` is in `b` with the same type, dimensions, values and flags (but
+// POINT:DATA_START, which says where the data now start); what `b` adds is a mandatory
+// parameter that `a` lacked.
+void expect_same_parameters(const C3dFile& a, const C3dFile& b) {
+  for (const auto& p : a.parameters) {
+    SCOPED_TRACE(p.group + ":" + p.name);
+    const auto* q = b.find(p.group, p.name);
+    ASSERT_NE(q, nullptr);
+    EXPECT_EQ(p.group, q->group);
+    EXPECT_EQ(p.name, q->name);
+    EXPECT_EQ(p.type, q->type);
+    EXPECT_EQ(p.dimensions, q->dimensions);
+    EXPECT_EQ(p.locked, q->locked);
+    EXPECT_EQ(p.description, q->description);
+    EXPECT_EQ(p.chars, q->chars);
+    if (p.group == "POINT" && p.name == "DATA_START") continue;
+    // POINT:FRAMES says the frame count (Dance.c3d announces 500 frames and holds 499).
+    if (p.group == "POINT" && p.name == "FRAMES") {
+      EXPECT_EQ(q->count_value(), static_cast<std::int64_t>(b.frame_count));
+      continue;
+    }
+    EXPECT_EQ(p.numbers, q->numbers);
+  }
+  static const std::set<std::string> mandatory{
+      "POINT:USED",         "POINT:SCALE",   "POINT:RATE",          "POINT:DATA_START",
+      "POINT:FRAMES",       "POINT:LABELS",  "POINT:DESCRIPTIONS",  "POINT:UNITS",
+      "ANALOG:USED",        "ANALOG:RATE",   "ANALOG:GEN_SCALE",    "ANALOG:SCALE",
+      "ANALOG:OFFSET",      "ANALOG:LABELS", "ANALOG:DESCRIPTIONS", "ANALOG:UNITS",
+      "FORCE_PLATFORM:USED"};
+  for (const auto& q : b.parameters) {
+    if (a.find(q.group, q.name) == nullptr) {
+      EXPECT_TRUE(mandatory.contains(q.group + ":" + q.name)) << q.group << ":" << q.name;
+    }
+  }
+  for (const auto& g : a.groups) {
+    const auto h = std::find_if(b.groups.begin(), b.groups.end(),
+                                [&](const kinema::io::C3dGroup& x) { return x.name == g.name; });
+    ASSERT_NE(h, b.groups.end()) << g.name;
+    EXPECT_EQ(g.id, h->id);
+    EXPECT_EQ(g.description, h->description);
+  }
+}
+
+void expect_same_data(const C3dFile& a, const C3dFile& b, double relative) {
+  EXPECT_EQ(a.frame_count, b.frame_count);
+  EXPECT_EQ(a.first_frame, b.first_frame);
+  EXPECT_EQ(a.point_labels, b.point_labels);
+  EXPECT_EQ(a.analog_labels, b.analog_labels);
+  EXPECT_EQ(a.point_units, b.point_units);
+  EXPECT_DOUBLE_EQ(a.point_rate_hz, b.point_rate_hz);
+  EXPECT_DOUBLE_EQ(a.analog_rate_hz, b.analog_rate_hz);
+  EXPECT_EQ(a.events.size(), b.events.size());
+  ASSERT_EQ(a.points.size(), b.points.size());
+  for (std::size_t i = 0; i < a.points.size(); ++i) {
+    ASSERT_EQ(a.points[i].hasNaN(), b.points[i].hasNaN()) << i;
+    if (a.points[i].hasNaN()) continue;
+    ASSERT_LE((a.points[i] - b.points[i]).cwiseAbs().maxCoeff(),
+              relative * std::max(1.0, a.points[i].cwiseAbs().maxCoeff()))
+        << i;
+    ASSERT_EQ(a.camera_masks[i], b.camera_masks[i]) << i;
+    ASSERT_NEAR(a.residuals[i], b.residuals[i], 1e-5 + relative * a.residuals[i]) << i;
+  }
+  ASSERT_EQ(a.analog.size(), b.analog.size());
+  for (std::size_t i = 0; i < a.analog.size(); ++i)
+    ASSERT_NEAR(a.analog[i], b.analog[i], relative * std::max(1.0, std::abs(a.analog[i]))) << i;
+}
+
+// Every readable file of ../shared/data/c3d written in its own storage reads back with the same
+// parameters and data; written as float, integer files keep their data to float precision.
+TEST(C3d, EveryReadableFileRoundTripsThroughTheWriter) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  int round_trips = 0;
+  for (const auto& path : every_c3d(data)) {
+    auto f = kinema::io::read_c3d(path);
+    if (!f) continue;
+    SCOPED_TRACE(path.string());
+    const C3dFile same = reread(*f, f->storage);
+    expect_same_parameters(*f, same);
+    expect_same_data(*f, same, f->storage == C3dStorage::kFloat ? 0.0 : 1e-12);
+    if (f->storage == C3dStorage::kInteger) {
+      const C3dFile as_float = reread(*f, C3dStorage::kFloat);
+      expect_same_data(*f, as_float, 1e-6);
+    }
+    ++round_trips;
+  }
+  EXPECT_GE(round_trips, 32);
 }
 
 }  // namespace

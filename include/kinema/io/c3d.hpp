@@ -93,14 +93,14 @@ struct C3dEvent {
   std::string label{};        ///< E.g. "Foot Strike" (trailing blanks removed).
   std::string context{};      ///< E.g. "Left"; empty from the header.
   std::string description{};  ///< May be empty.
-  double time_s = 0.0;        ///< Seconds from the start of the trial (EVENT:TIMES minutes · 60 + s).
+  double time_s = 0.0;  ///< Seconds from the start of the trial (EVENT:TIMES minutes · 60 + s).
   std::uint8_t display_flag = 0;  ///< The header's display-flag byte as stored; 0 from EVENT.
 };
 
 /// A force platform of FORCE_PLATFORM (types 1–4; other types keep their channels only).
 struct C3dForcePlatform {
-  int type = 0;                          ///< 1, 2, 3 or 4 (FORCE_PLATFORM:TYPE).
-  std::array<math::Vec3, 4> corners{};   ///< Lab frame, the file's point unit (CORNERS).
+  int type = 0;                            ///< 1, 2, 3 or 4 (FORCE_PLATFORM:TYPE).
+  std::array<math::Vec3, 4> corners{};     ///< Lab frame, the file's point unit (CORNERS).
   math::Vec3 origin = math::Vec3::Zero();  ///< Sensor origin in the plate's frame (ORIGIN).
   std::vector<int> channels{};  ///< 1-based analog channel numbers (CHANNEL: 6 or 8 of them).
   /// This platform's CAL_MATRIX values in file order (CAL_MATRIX is dimensioned (a, b, platforms),
@@ -113,8 +113,8 @@ struct C3dForcePlatform {
 struct C3dFile {
   C3dProcessor processor = C3dProcessor::kIntel;  ///< The file's byte order (written: Intel).
   C3dStorage storage = C3dStorage::kFloat;        ///< The file's storage.
-  double point_scale = -1.0;   ///< The header's scale factor (negative for float storage).
-  int first_frame = 1;         ///< 1-based number of the first frame (header, or TRIAL).
+  double point_scale = -1.0;      ///< The header's scale factor (negative for float storage).
+  int first_frame = 1;            ///< 1-based number of the first frame (header, or TRIAL).
   int max_interpolation_gap = 0;  ///< Header word 6 (frames).
   double point_rate_hz = 0.0;     ///< Frames per second (the header's rate).
 
@@ -133,9 +133,9 @@ struct C3dFile {
   /// Same layout: the camera contribution mask (bit i: camera i + 1 saw the point), 0 if invalid.
   std::vector<std::uint8_t> camera_masks{};
 
-  double analog_rate_hz = 0.0;    ///< Samples per second per channel.
-  int analog_samples_per_frame = 0;  ///< Analog samples per point frame (header word 10).
-  std::vector<std::string> analog_labels{};        ///< analog_count() names.
+  double analog_rate_hz = 0.0;               ///< Samples per second per channel.
+  int analog_samples_per_frame = 0;          ///< Analog samples per point frame (header word 10).
+  std::vector<std::string> analog_labels{};  ///< analog_count() names.
   std::vector<std::string> analog_descriptions{};  ///< Same length.
   std::vector<std::string> analog_units{};         ///< Same length ("" where absent).
   /// Sample-major values after (raw − OFFSET) · SCALE · GEN_SCALE: analog sample s (counted from
@@ -192,5 +192,34 @@ struct C3dReadOptions {
 /// one gets a suffix "_2", "_3" …, so every file converts. Fails with kInvalidArgument for an
 /// unknown POINT:UNITS or a rate that is not positive and finite.
 [[nodiscard]] core::Result<mocap::MarkerTrajectories> trajectories_of(const C3dFile& file);
+
+struct C3dWriteOptions {
+  /// Float (the default) or 16-bit integers. Integer points use the file's scale when it is
+  /// positive, else max |coordinate| / 32,000; integer analog samples use SCALE and OFFSET.
+  C3dStorage storage = C3dStorage::kFloat;
+};
+
+/// The bytes of an Intel C3D file holding `file`. Every parameter of `file.parameters` is kept;
+/// those that describe the data (POINT:USED, SCALE, RATE, DATA_START, FRAMES, LABELS, UNITS …,
+/// ANALOG:USED, RATE, LABELS, SCALE, OFFSET, GEN_SCALE …) are set from the fields where they
+/// disagree with them (and added where absent), so reading the result gives back `file`'s data,
+/// and a file read and written keeps its parameters. More than 65,535 frames are announced in
+/// TRIAL:ACTUAL_START_FIELD / ACTUAL_END_FIELD; events that the header's table cannot hold (more
+/// than 18, labels over 4 characters, contexts or descriptions) in an EVENT group. Fails with
+/// kInvalidArgument, naming what, for arrays whose sizes disagree with the counts, a point
+/// outside the 16-bit range of integer storage, an analog channel whose SCALE · GEN_SCALE is 0,
+/// or a parameter or parameter section too large for the format (an entry over 32,767 bytes,
+/// more than 255 blocks).
+[[nodiscard]] core::Result<std::string> format_c3d(const C3dFile& file,
+                                                   const C3dWriteOptions& options = {});
+/// Writes format_c3d's bytes atomically (a temporary file, then a rename).
+[[nodiscard]] core::Result<void> write_c3d(const std::filesystem::path& path, const C3dFile& file,
+                                           const C3dWriteOptions& options = {});
+
+/// A C3D file holding marker trajectories (metres) in `units` (mm by default, as C3D files
+/// usually are): labels from the marker names, NaN samples invalid, no analog channels.
+/// Precondition: c3d_unit_scale(units) > 0.
+[[nodiscard]] C3dFile c3d_of(const mocap::MarkerTrajectories& trajectories,
+                             std::string_view units = "mm");
 
 }  // namespace kinema::io
