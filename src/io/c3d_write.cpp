@@ -9,6 +9,7 @@
 
 #include "c3d_bytes.hpp"
 #include "c3d_detail.hpp"
+
 #include "kinema/core/file.hpp"
 #include "kinema/io/c3d.hpp"
 
@@ -62,7 +63,8 @@ struct Parameters {
     return std::string(name);
   }
   C3dParameter& add(std::string_view group_name, std::string_view name, C3dType type) {
-    meta.parameters.push_back({.group = group(group_name), .name = std::string(name), .type = type});
+    meta.parameters.push_back(
+        {.group = group(group_name), .name = std::string(name), .type = type});
     return meta.parameters.back();
   }
   // One number: kept where it already holds `v`, set in place where it holds another, added
@@ -226,8 +228,8 @@ core::Result<void> write_parameter(Out& out, const C3dParameter& p, int group_id
   body.u8(static_cast<unsigned>(p.dimensions.size()));
   for (int d : p.dimensions) {
     if (d < 0 || d > 255)
-      return invalid(fmt::format("parameter {}:{}: a dimension of {} (C3D allows 0–255)", p.group,
-                                 p.name, d));
+      return invalid(
+          fmt::format("parameter {}:{}: a dimension of {} (C3D allows 0–255)", p.group, p.name, d));
     body.u8(static_cast<unsigned>(d));
   }
   const std::size_t count = p.count();
@@ -252,8 +254,8 @@ core::Result<void> write_parameter(Out& out, const C3dParameter& p, int group_id
   body.u8(static_cast<unsigned>(description.size()));
   body.text(description);
   if (body.bytes.size() + 2 > 32767)
-    return invalid(fmt::format("parameter {}:{} takes {} bytes; a C3D entry holds 32,767",
-                               p.group, p.name, body.bytes.size() + 2));
+    return invalid(fmt::format("parameter {}:{} takes {} bytes; a C3D entry holds 32,767", p.group,
+                               p.name, body.bytes.size() + 2));
   out.i16(static_cast<int>(body.bytes.size() + 2));
   out.text(body.bytes);
   return core::ok();
@@ -277,8 +279,8 @@ core::Result<std::string> parameter_section(const Parameters& p, std::size_t dat
     const auto g = std::find_if(p.meta.groups.begin(), p.meta.groups.end(),
                                 [&](const C3dGroup& x) { return x.name == q.group; });
     if (g == p.meta.groups.end())
-      return invalid(fmt::format("parameter {}:{} names a group the file does not hold", q.group,
-                                 q.name));
+      return invalid(
+          fmt::format("parameter {}:{} names a group the file does not hold", q.group, q.name));
     if (&q != data_start) {
       if (auto w = write_parameter(out, q, g->id); !w) return w.error();
       continue;
@@ -305,8 +307,8 @@ void write_header(Out& out, const C3dFile& f, double scale, std::size_t data_blo
   h.u8(2);
   h.u8(detail::kC3dKey);
   h.u16(static_cast<unsigned>(f.point_count()));
-  h.u16(static_cast<unsigned>(f.analog_count() * static_cast<std::size_t>(
-                                                     f.analog_samples_per_frame)));
+  h.u16(static_cast<unsigned>(f.analog_count() *
+                              static_cast<std::size_t>(f.analog_samples_per_frame)));
   const auto first = static_cast<std::size_t>(std::clamp(f.first_frame, 1, 65535));
   h.u16(static_cast<unsigned>(first));
   h.u16(static_cast<unsigned>(std::min<std::size_t>(first + f.frame_count - 1, 65535)));
@@ -337,19 +339,19 @@ core::Result<void> check_sizes(const C3dFile& f) {
   const std::size_t samples = f.frame_count * f.point_count();
   if (f.points.size() != samples || f.residuals.size() != samples ||
       f.camera_masks.size() != samples)
-    return invalid(fmt::format("a C3D file of {} frames × {} points needs {} points, residuals "
-                               "and camera masks; it holds {}, {} and {}",
-                               f.frame_count, f.point_count(), samples, f.points.size(),
-                               f.residuals.size(), f.camera_masks.size()));
+    return invalid(
+        fmt::format("a C3D file of {} frames × {} points needs {} points, residuals "
+                    "and camera masks; it holds {}, {} and {}",
+                    f.frame_count, f.point_count(), samples, f.points.size(), f.residuals.size(),
+                    f.camera_masks.size()));
   if (f.analog_samples_per_frame < 0 ||
-      f.analog.size() != f.frame_count * f.analog_count() *
-                             static_cast<std::size_t>(f.analog_samples_per_frame))
+      f.analog.size() !=
+          f.frame_count * f.analog_count() * static_cast<std::size_t>(f.analog_samples_per_frame))
     return invalid(fmt::format("{} analog values do not fill {} frames × {} samples × {} channels",
                                f.analog.size(), f.frame_count, f.analog_samples_per_frame,
                                f.analog_count()));
   if (f.point_descriptions.size() != f.point_count() ||
-      f.analog_descriptions.size() != f.analog_count() ||
-      f.analog_units.size() != f.analog_count())
+      f.analog_descriptions.size() != f.analog_count() || f.analog_units.size() != f.analog_count())
     return invalid("C3D point and analog descriptions and units must have one entry per label");
   if (!(f.point_rate_hz > 0.0) || !std::isfinite(f.point_rate_hz))
     return invalid(fmt::format("the C3D point rate {} Hz is not positive", f.point_rate_hz));
@@ -367,7 +369,8 @@ double integer_scale(const C3dFile& f) {
 core::Result<void> write_data(Out& out, const C3dFile& f, double scale, bool integer,
                               const C3dAnalogScaling& analog) {
   const std::size_t points = f.point_count();
-  const std::size_t values = f.analog_count() * static_cast<std::size_t>(f.analog_samples_per_frame);
+  const std::size_t values =
+      f.analog_count() * static_cast<std::size_t>(f.analog_samples_per_frame);
   const double residual_unit = std::abs(scale);
   for (std::size_t frame = 0; frame < f.frame_count; ++frame) {
     for (std::size_t i = 0; i < points; ++i) {
@@ -375,16 +378,18 @@ core::Result<void> write_data(Out& out, const C3dFile& f, double scale, bool int
       const math::Vec3& p = f.points[k];
       const bool valid = !p.hasNaN() && f.residuals[k] >= 0.0f;
       const int residual =
-          valid ? static_cast<int>(std::clamp(std::round(f.residuals[k] / residual_unit), 0.0, 255.0))
-                : 0;
+          valid
+              ? static_cast<int>(std::clamp(std::round(f.residuals[k] / residual_unit), 0.0, 255.0))
+              : 0;
       const int word = valid ? ((f.camera_masks[k] & 0x7f) << 8) | residual : -1;
       if (integer) {
         for (int a = 0; a < 3; ++a) {
           const double v = valid ? std::round(p[a] / scale) : 0.0;
           if (std::abs(v) > 32767.0)
-            return invalid(fmt::format("point {} at frame {} ({}) is outside the 16-bit range of "
-                                       "integer C3D at scale {}; write float",
-                                       i, frame, p[a], scale));
+            return invalid(
+                fmt::format("point {} at frame {} ({}) is outside the 16-bit range of "
+                            "integer C3D at scale {}; write float",
+                            i, frame, p[a], scale));
           out.i16(static_cast<int>(v));
         }
         out.i16(word);
@@ -418,10 +423,10 @@ core::Result<std::string> format_c3d(const C3dFile& file, const C3dWriteOptions&
   if (auto s = check_sizes(file); !s) return s.error();
   const bool integer = options.storage == C3dStorage::kInteger;
   const double scale =
-      integer ? integer_scale(file)
-              : -std::abs(file.point_scale != 0.0 && std::isfinite(file.point_scale)
-                              ? file.point_scale
-                              : 1.0);
+      integer
+          ? integer_scale(file)
+          : -std::abs(file.point_scale != 0.0 && std::isfinite(file.point_scale) ? file.point_scale
+                                                                                 : 1.0);
   const Parameters parameters = parameters_for(file, scale);
   const auto analog = detail::analog_scaling_of(parameters.meta, file.analog_count());
   for (std::size_t c = 0; c < file.analog_count(); ++c)

@@ -4,6 +4,7 @@
 // variants (Intel, DEC, MIPS × integer, float), which must read identically.
 #include "kinema/io/c3d.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,6 +19,7 @@
 #include "kinema_test/shared_data.hpp"
 
 #include "kinema/core/file.hpp"
+#include "kinema/io/trc.hpp"
 
 namespace {
 
@@ -424,6 +426,146 @@ TEST(C3d, EveryReadableFileRoundTripsThroughTheWriter) {
     ++round_trips;
   }
   EXPECT_GE(round_trips, 32);
+}
+
+}  // namespace
+
+namespace {
+
+kinema::mocap::MarkerTrajectories synthetic_markers(std::size_t markers, std::size_t frames) {
+  std::vector<std::string> names;
+  for (std::size_t m = 0; m < markers; ++m) names.push_back(fmt::format("M{}", m));
+  auto t = kinema::mocap::make_trajectories(names, frames, 100.0);
+  for (std::size_t f = 0; f < frames; ++f)
+    for (std::size_t m = 0; m < markers; ++m)
+      if ((f + m) % 17 != 0)
+        t.at(f, m) = kinema::math::Vec3(0.001 * static_cast<double>(m),
+                                        std::sin(0.01 * static_cast<double>(f)),
+                                        1.0 + 0.0001 * static_cast<double>(f % 1000));
+  return t;
+}
+
+std::span<const std::uint8_t> as_bytes(const std::string& s) {
+  return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
+}
+
+TEST(C3d, MoreThan255PointsAnd65535FramesRoundTrip) {
+  for (const auto& [markers, frames] : {std::pair<std::size_t, std::size_t>{300, 3},
+                                        std::pair<std::size_t, std::size_t>{2, 70000}}) {
+    const auto t = synthetic_markers(markers, frames);
+    C3dFile f = kinema::io::c3d_of(t);
+    f.first_frame = 7;
+    const auto bytes = kinema::io::format_c3d(f);
+    ASSERT_TRUE(bytes.has_value()) << bytes.error().to_string();
+    auto back = kinema::io::parse_c3d(as_bytes(*bytes));
+    ASSERT_TRUE(back.has_value()) << back.error().to_string();
+    EXPECT_EQ(back->point_count(), markers);
+    EXPECT_EQ(back->frame_count, frames);
+    EXPECT_EQ(back->first_frame, 7);
+    EXPECT_EQ(back->point_labels.back(), fmt::format("M{}", markers - 1));
+    EXPECT_EQ(back->find("POINT", "LABELS2") != nullptr, markers > 255);
+    EXPECT_EQ(back->find("TRIAL", "ACTUAL_END_FIELD") != nullptr, frames > 65535);
+    auto again = kinema::io::trajectories_of(*back);
+    ASSERT_TRUE(again.has_value());
+    for (std::size_t i = 0; i < t.positions.size(); ++i) {
+      ASSERT_EQ(t.positions[i].hasNaN(), again->positions[i].hasNaN()) << i;
+      if (!t.positions[i].hasNaN()) {
+        ASSERT_LT((t.positions[i] - again->positions[i]).norm(), 1e-7) << i;  // float mm
+      }
+    }
+  }
+}
+
+TEST(C3d, IntegerStorageRoundTripsWithinHalfAScaleStep) {
+  const auto t = synthetic_markers(5, 40);
+  C3dFile f = kinema::io::c3d_of(t);
+  const auto bytes = kinema::io::format_c3d(f, {.storage = C3dStorage::kInteger});
+  ASSERT_TRUE(bytes.has_value()) << bytes.error().to_string();
+  auto back = kinema::io::parse_c3d(as_bytes(*bytes));
+  ASSERT_TRUE(back.has_value()) << back.error().to_string();
+  EXPECT_EQ(back->storage, C3dStorage::kInteger);
+  ASSERT_GT(back->point_scale, 0.0);
+  for (std::size_t i = 0; i < f.points.size(); ++i) {
+    ASSERT_EQ(f.points[i].hasNaN(), back->points[i].hasNaN()) << i;
+    if (!f.points[i].hasNaN()) {
+      ASSERT_LE((f.points[i] - back->points[i]).cwiseAbs().maxCoeff(),
+                0.5 * back->point_scale * (1 + 1e-6));
+    }
+  }
+}
+
+TEST(C3d, EventsTheHeaderCannotHoldGoToAnEventGroup) {
+  C3dFile f = kinema::io::c3d_of(synthetic_markers(2, 10));
+  f.events = {{.label = "Foot Strike", .context = "Left", .time_s = 61.25},
+              {.label = "RHS", .time_s = 0.5}};
+  auto back = kinema::io::parse_c3d(as_bytes(*kinema::io::format_c3d(f)));
+  ASSERT_TRUE(back.has_value()) << back.error().to_string();
+  ASSERT_EQ(back->events.size(), 2u);
+  EXPECT_EQ(back->events[0].label, "Foot Strike");
+  EXPECT_EQ(back->events[0].context, "Left");
+  EXPECT_NEAR(back->events[0].time_s, 61.25, 1e-5);
+  EXPECT_NEAR(back->events[1].time_s, 0.5, 1e-6);
+}
+
+// A damaged file is refused in one sentence naming the byte where it went wrong.
+TEST(C3d, DamagedFilesAreRefusedNamingTheByte) {
+  const std::string good = *kinema::io::format_c3d(kinema::io::c3d_of(synthetic_markers(3, 20)));
+  ASSERT_TRUE(kinema::io::parse_c3d(as_bytes(good)).has_value());
+  const auto message = [](const std::string& bytes) {
+    auto r = kinema::io::parse_c3d(as_bytes(bytes), "take.c3d");
+    return r ? std::string("read") : r.error().to_string();
+  };
+  EXPECT_EQ(message(good.substr(0, 100)),
+            "take.c3d: byte 0: the file has 100 bytes; a C3D file starts with a 512-byte header");
+  std::string key = good;
+  key[1] = 0;
+  EXPECT_EQ(message(key), "take.c3d: byte 1: byte 1 is 0, not 80: this is not a C3D file");
+  std::string processor = good;
+  processor[512 + 3] = 99;
+  EXPECT_EQ(message(processor),
+            "take.c3d: byte 515: unknown processor type 99 (84 is Intel, 85 DEC, 86 MIPS)");
+  std::string block = good;
+  block[0] = 100;
+  EXPECT_EQ(message(block),
+            fmt::format("take.c3d: byte 0: the parameter section starts at block 100 (byte "
+                        "50688), past the end of the file ({} bytes)",
+                        good.size()));
+  // The first group entry's offset to the next one, pointed past the end of the file.
+  std::string offset = good;
+  const std::size_t name_length = static_cast<unsigned char>(good[516]);
+  offset[516 + 2 + name_length] = '\xff';
+  offset[516 + 3 + name_length] = '\x7f';
+  EXPECT_NE(message(offset).find("says its next entry is at byte"), std::string::npos)
+      << message(offset);
+  const std::string truncated = good.substr(0, good.size() - 512);
+  EXPECT_NE(message(truncated).find("complete frames of 48 bytes; the file announces 20"),
+            std::string::npos)
+      << message(truncated);
+  EXPECT_NE(kinema::io::parse_c3d(as_bytes(good), "x", {.max_values = 10})
+                .error()
+                .to_string()
+                .find("exceed the reader's limit of 10 values"),
+            std::string::npos);
+}
+
+TEST(C3d, TrcAndC3dConvertBothWays) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  auto trc = kinema::io::read_trc(data / "opensim/gait2354_subject01_walk/subject01_walk1.trc");
+  if (!trc) GTEST_SKIP() << trc.error().to_string();
+  const C3dFile c3d = kinema::io::c3d_of(trc->trajectories, trc->units);
+  auto back = kinema::io::parse_c3d(as_bytes(*kinema::io::format_c3d(c3d)));
+  ASSERT_TRUE(back.has_value());
+  auto t = kinema::io::trajectories_of(*back);
+  ASSERT_TRUE(t.has_value());
+  EXPECT_EQ(t->markers, trc->trajectories.markers);
+  ASSERT_EQ(t->positions.size(), trc->trajectories.positions.size());
+  for (std::size_t i = 0; i < t->positions.size(); ++i) {
+    const auto& a = trc->trajectories.positions[i];
+    ASSERT_EQ(a.hasNaN(), t->positions[i].hasNaN());
+    if (!a.hasNaN()) {
+      ASSERT_LT((a - t->positions[i]).norm(), 1e-6);
+    }
+  }
 }
 
 }  // namespace
