@@ -26,6 +26,7 @@ int run(std::span<const std::string> args, std::istream& in, std::ostream& out, 
     detail::add_anim_commands(app, context, action);
     detail::add_path_commands(app, context, action);
     detail::add_bvh_commands(app, context, action);
+    detail::add_c3d_commands(app, context, action);
     detail::add_ik_commands(app, context, action);
     detail::add_mocap_commands(app, context, action);
     detail::add_demo_command(app, context, action);

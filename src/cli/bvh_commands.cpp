@@ -223,6 +223,7 @@ struct ConvertOptions {
   bool lossless = false;
   std::string positions = "add";
   std::string camera;
+  bool integer = false;
 };
 
 int run_convert(const ConvertOptions& options, const CommandContext& context) {
@@ -234,9 +235,16 @@ int run_convert(const ConvertOptions& options, const CommandContext& context) {
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return tail == suffix;
   };
+  if (is_marker_file(options.input)) {
+    if (options.scale || options.fps || options.up != "y" || !options.camera.empty())
+      return fail(context, who, "--scale, --fps, --up and --camera apply to BVH input");
+    return run_marker_convert(options.input, options.output, options.integer, context);
+  }
   if (!ends_with(options.input, ".bvh"))
-    return fail(context, who,
-                fmt::format("the input must be a .bvh file, got '{}'", options.input));
+    return fail(
+        context, who,
+        fmt::format("the input must be a .bvh, .c3d or .trc file, got '{}'", options.input));
+  if (options.integer) return fail(context, who, "--integer applies to C3D output");
   const bool to_bvh = ends_with(options.output, ".bvh");
   const bool to_gltf = ends_with(options.output, ".gltf");
   const bool to_glb = ends_with(options.output, ".glb");
@@ -322,9 +330,14 @@ void add_bvh_commands(CLI::App& app, const CommandContext& context, std::functio
                                    "glTF (.glb): optional unit scaling, up-axis change "
                                    "(BVH is Y-up; --up z turns +Y into +Z) and resampling with "
                                    "slerp. glTF output is in metres when --scale makes "
-                                   "file units metres (e.g. --scale 0.01 for centimetres).");
-  c->add_option("input", convert->input, "BVH file")->required();
-  c->add_option("-o,--output", convert->output, "Output file: .bvh, .gltf or .glb")->required();
+                                   "file units metres (e.g. --scale 0.01 for centimetres). "
+                                   "Marker files convert between C3D and TRC (.c3d or .trc in "
+                                   "and out; TRC in the C3D's unit, invalid samples empty).");
+  c->add_option("input", convert->input, "BVH, C3D or TRC file")->required();
+  c->add_option("-o,--output", convert->output,
+                "Output file: .bvh, .gltf or .glb (BVH input); .c3d or .trc (marker input)")
+      ->required();
+  c->add_flag("--integer", convert->integer, "C3D output: 16-bit integer storage (default: float)");
   c->add_option("--scale", convert->scale, "Multiply every length by S");
   c->add_option("--up", convert->up, "Up axis of the output: y (as BVH) or z")->default_val("y");
   c->add_option("--fps", convert->fps, "Resample to F frames per second (slerp between frames)");

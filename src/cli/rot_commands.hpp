@@ -56,6 +56,14 @@ void add_bvh_commands(CLI::App& app, const CommandContext& context, std::functio
 void add_ik_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 /// Registers `mocap triangulate` (and the calibration commands).
 void add_mocap_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
+/// Registers `c3d info` and `c3d analog`.
+void add_c3d_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
+/// True for a path ending in .c3d or .trc (any case): marker trajectories, not a BVH motion.
+bool is_marker_file(std::string_view path);
+/// `kinema convert` for marker files: C3D or TRC in, C3D (float, or integer when `integer`) or
+/// TRC out (in the input's unit).
+int run_marker_convert(const std::string& input, const std::string& output, bool integer,
+                       const CommandContext& context);
 /// Registers `demo`.
 void add_demo_command(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 

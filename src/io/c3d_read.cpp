@@ -142,7 +142,7 @@ core::Result<C3dProcessor> processor_of(std::span<const std::uint8_t> bytes,
                                  bytes.size()));
   if (bytes[1] != detail::kC3dKey)
     return c3d_error(name, 1,
-                     fmt::format("byte 1 is {}, not 80: this is not a C3D file", bytes[1]));
+                     fmt::format("not a C3D file: its second byte is {}, not 80", bytes[1]));
   if (bytes[0] == 0) return c3d_error(name, 0, "the header names parameter block 0");
   const std::size_t start = (static_cast<std::size_t>(bytes[0]) - 1) * kC3dBlock;
   if (start + 4 > bytes.size())

@@ -57,9 +57,11 @@ struct Parameters {
   std::string group(std::string_view name) {
     for (const auto& g : meta.groups)
       if (g.name == name) return g.name;
-    int id = 1;
-    for (const auto& g : meta.groups) id = std::max(id, g.id + 1);
-    meta.groups.push_back({.id = id, .name = std::string(name)});
+    int id = 1;  // the smallest free group number (1–127; 0 when all are taken, refused later)
+    while (id <= 127 && std::any_of(meta.groups.begin(), meta.groups.end(),
+                                    [id](const C3dGroup& g) { return g.id == id; }))
+      ++id;
+    meta.groups.push_back({.id = id > 127 ? 0 : id, .name = std::string(name)});
     return std::string(name);
   }
   C3dParameter& add(std::string_view group_name, std::string_view name, C3dType type) {
@@ -268,6 +270,9 @@ core::Result<std::string> parameter_section(const Parameters& p, std::size_t dat
   out.u8(0);  // the block count, set below
   out.u8(detail::kC3dIntelCode);
   for (const auto& g : p.meta.groups) {
+    if (g.id < 1 || g.id > 127)
+      return invalid(
+          fmt::format("group {} has the number {}; C3D numbers groups 1–127", g.name, g.id));
     if (auto n = write_entry_name(out, g.name, g.locked, -g.id); !n) return n.error();
     const std::string description = g.description.substr(0, 255);
     out.i16(static_cast<int>(3 + description.size()));
@@ -358,12 +363,16 @@ core::Result<void> check_sizes(const C3dFile& f) {
   return core::ok();
 }
 
+// The scale as the file stores it (a float), so that quantising with it is what readers undo.
 double integer_scale(const C3dFile& f) {
-  if (f.point_scale > 0.0) return f.point_scale;
-  double largest = 0.0;
-  for (const auto& p : f.points)
-    if (!std::isnan(p.x())) largest = std::max(largest, p.cwiseAbs().maxCoeff());
-  return std::max(largest / 32000.0, 1e-6);
+  double scale = f.point_scale;
+  if (!(scale > 0.0)) {
+    double largest = 0.0;
+    for (const auto& p : f.points)
+      if (!std::isnan(p.x())) largest = std::max(largest, p.cwiseAbs().maxCoeff());
+    scale = std::max(largest / 32000.0, 1e-6);
+  }
+  return static_cast<double>(static_cast<float>(scale));
 }
 
 core::Result<void> write_data(Out& out, const C3dFile& f, double scale, bool integer,
@@ -372,6 +381,7 @@ core::Result<void> write_data(Out& out, const C3dFile& f, double scale, bool int
   const std::size_t values =
       f.analog_count() * static_cast<std::size_t>(f.analog_samples_per_frame);
   const double residual_unit = std::abs(scale);
+  if (points == 0 && values == 0) return core::ok();  // frames without data
   for (std::size_t frame = 0; frame < f.frame_count; ++frame) {
     for (std::size_t i = 0; i < points; ++i) {
       const std::size_t k = frame * points + i;

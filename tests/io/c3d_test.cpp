@@ -519,7 +519,7 @@ TEST(C3d, DamagedFilesAreRefusedNamingTheByte) {
             "take.c3d: byte 0: the file has 100 bytes; a C3D file starts with a 512-byte header");
   std::string key = good;
   key[1] = 0;
-  EXPECT_EQ(message(key), "take.c3d: byte 1: byte 1 is 0, not 80: this is not a C3D file");
+  EXPECT_EQ(message(key), "take.c3d: byte 1: not a C3D file: its second byte is 0, not 80");
   std::string processor = good;
   processor[512 + 3] = 99;
   EXPECT_EQ(message(processor),
