@@ -31,7 +31,8 @@ kinema_add_module(NAME path
 
 kinema_add_module(NAME skeleton
   SOURCES skeleton/skeleton.cpp skeleton/pose.cpp skeleton/forward_kinematics.cpp skeleton/jacobian.cpp
-          skeleton/edit.cpp skeleton/motion.cpp
+          skeleton/edit.cpp skeleton/motion.cpp skeleton/humanoid.cpp skeleton/humanoid_names.cpp
+          skeleton/humanoid_structure.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 

@@ -44,8 +44,8 @@ elseif(CGAL_FOUND)
 else()
   message(STATUS "kinema: CGAL not found; the geodesic-vs-CGAL test is not built (apt install libcgal-dev)")
 endif()
-kinema_add_test(skeleton SOURCES skeleton/skeleton_test.cpp skeleton/kinematics_test.cpp
-                LIBS kinema::skeleton)
+kinema_add_test(skeleton SOURCES skeleton/skeleton_test.cpp skeleton/kinematics_test.cpp skeleton/humanoid_test.cpp
+                LIBS kinema::skeleton kinema::io fmt::fmt)
 kinema_add_test(ik SOURCES ik/analytic_test.cpp ik/solve_test.cpp
                 LIBS kinema::ik kinema::io)
 kinema_add_test(mocap_camera SOURCES mocap/camera_test.cpp mocap/observation_test.cpp
