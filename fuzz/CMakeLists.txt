@@ -3,7 +3,7 @@
 # otherwise they link a small driver that replays the files given on the command line. Either way
 # ctest replays the seed corpus (tests/data/fuzz/<target>/) once; scripts/fuzz.sh then fuzzes.
 set(targets fuzz_rotation_line fuzz_clip_json fuzz_path_json fuzz_mesh_obj fuzz_mesh_ply fuzz_bvh fuzz_urdf fuzz_trc
-    fuzz_rig_json fuzz_rig_toml fuzz_rig_yaml fuzz_observations fuzz_calibration_input fuzz_image fuzz_take fuzz_take_files fuzz_marker_set)
+    fuzz_rig_json fuzz_rig_toml fuzz_rig_yaml fuzz_observations fuzz_calibration_input fuzz_image fuzz_take fuzz_take_files fuzz_marker_set fuzz_roles)
 foreach(target IN LISTS targets)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE kinema::cli kinema::io)
