@@ -9,7 +9,8 @@
 ///                 "along": 0.5, "offset": [-0.08, 0, 0]}]}
 ///
 /// `ride`, `anchor` and `toward` are joint roles (pelvis, left_knee, …; docs/mocap.md) or joint
-/// names of the skeleton; `offset` is (right, forward, up) in the rest pose's body frame, metres.
+/// names of the skeleton; `offset` is (right, forward, up) in the placement pose's body frame,
+/// metres.
 #include <filesystem>
 #include <string>
 #include <string_view>

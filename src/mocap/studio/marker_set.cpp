@@ -4,11 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 #include "segment.hpp"
 
+#include "kinema/core/assert.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
+#include "kinema/skeleton/humanoid.hpp"
 #include "kinema/skeleton/pose.hpp"
 
 namespace kinema::mocap {
@@ -18,45 +19,6 @@ using core::ErrorCode;
 using core::make_error;
 using math::Vec3;
 using skeleton::JointId;
-
-struct RoleAliases {
-  std::string_view role;
-  std::vector<std::string_view> names;
-};
-
-// Joint names per role, most specific first. CMU/cgspeed names lead (the bundled motions).
-const std::vector<RoleAliases>& roles() {
-  static const std::vector<RoleAliases> table = {
-      {"pelvis", {"Hips", "hip", "Hip", "pelvis", "Pelvis", "root", "Root"}},
-      {"spine", {"Spine", "LowerBack", "abdomen", "Abdomen", "spine", "Spine0"}},
-      {"chest", {"Spine1", "Spine2", "Chest", "chest", "thorax", "Thorax", "UpperBack"}},
-      {"neck", {"Neck", "neck", "Neck1"}},
-      {"head", {"Head", "head"}},
-      {"head_top", {"Head_End", "head_End", "HeadTop_End", "Head_end", "HeadEnd"}},
-      {"left_clavicle", {"LeftShoulder", "LeftCollar", "lCollar", "LeftClavicle", "l_clavicle"}},
-      {"left_shoulder", {"LeftArm", "LeftUpperArm", "lShldr", "l_shoulder", "LeftUpArm"}},
-      {"left_elbow", {"LeftForeArm", "LeftElbow", "lForeArm", "l_elbow", "LeftLowerArm"}},
-      {"left_wrist", {"LeftHand", "LeftWrist", "lHand", "l_wrist"}},
-      {"left_finger",
-       {"LeftHandIndex1", "LeftFingerBase", "LeftHand_End", "lHand_End", "LeftHandMiddle1"}},
-      {"left_hip", {"LeftUpLeg", "LeftHip", "lThigh", "LeftThigh", "l_hip", "LeftUpperLeg"}},
-      {"left_knee", {"LeftLeg", "LeftKnee", "lShin", "LeftShin", "l_knee", "LeftLowerLeg"}},
-      {"left_ankle", {"LeftFoot", "LeftAnkle", "lFoot", "l_ankle"}},
-      {"left_toe", {"LeftToeBase", "LeftToe", "lToe", "LeftFoot_End", "l_toe"}},
-      {"right_clavicle",
-       {"RightShoulder", "RightCollar", "rCollar", "RightClavicle", "r_clavicle"}},
-      {"right_shoulder", {"RightArm", "RightUpperArm", "rShldr", "r_shoulder", "RightUpArm"}},
-      {"right_elbow", {"RightForeArm", "RightElbow", "rForeArm", "r_elbow", "RightLowerArm"}},
-      {"right_wrist", {"RightHand", "RightWrist", "rHand", "r_wrist"}},
-      {"right_finger",
-       {"RightHandIndex1", "RightFingerBase", "RightHand_End", "rHand_End", "RightHandMiddle1"}},
-      {"right_hip", {"RightUpLeg", "RightHip", "rThigh", "RightThigh", "r_hip", "RightUpperLeg"}},
-      {"right_knee", {"RightLeg", "RightKnee", "rShin", "RightShin", "r_knee", "RightLowerLeg"}},
-      {"right_ankle", {"RightFoot", "RightAnkle", "rFoot", "r_ankle"}},
-      {"right_toe", {"RightToeBase", "RightToe", "rToe", "RightFoot_End", "r_toe"}},
-  };
-  return table;
-}
 
 // One side's markers; `s` is −1 for the left (toward −right), +1 for the right.
 void limb_markers(std::vector<MarkerDef>& out, bool left, bool medial_pairs) {
@@ -148,13 +110,27 @@ MarkerSet minimal() {
   return set;
 }
 
-// A role through its aliases; a word that is no role is taken as a joint name (user sets).
-JointId resolve(const skeleton::Skeleton& skeleton, std::string_view role) {
-  for (std::string_view name : role_aliases(role)) {
-    const JointId j = skeleton.find(name);
-    if (j.valid()) return j;
+// A role's joint, or the joint of that name (a word that is no role); an error naming the marker
+// and what it needs the joint for (`use`: "rides", "is placed from", "is placed toward").
+core::Result<JointId> resolve(const skeleton::Skeleton& skeleton,
+                              const skeleton::HumanoidMap& roles, const std::string& word,
+                              const std::string& marker, std::string_view use) {
+  if (const auto role = skeleton::parse_humanoid_role(word)) {
+    const JointId j = roles[*role];
+    if (!j.valid())
+      return make_error(ErrorCode::kInvalidArgument,
+                        fmt::format("marker {} {} the role {}, which this skeleton lacks (no "
+                                    "joint found for it; a role file can name one)",
+                                    marker, use, word));
+    return j;
   }
-  return skeleton.find(role);
+  const JointId j = skeleton.find(word);
+  if (!j.valid())
+    return make_error(ErrorCode::kInvalidArgument,
+                      fmt::format("marker {} {} '{}', neither a joint role (pelvis, left_knee, "
+                                  "…) nor a joint of the skeleton",
+                                  marker, use, word));
+  return j;
 }
 
 // Distance from point p to the segment a–b.
@@ -166,12 +142,6 @@ double distance_to_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
 }
 
 }  // namespace
-
-std::vector<std::string_view> role_aliases(std::string_view role) {
-  for (const auto& r : roles())
-    if (r.role == role) return r.names;
-  return {};
-}
 
 core::Result<MarkerSet> builtin_marker_set(std::string_view name) {
   if (name == "minimal") return minimal();
@@ -185,27 +155,29 @@ core::Result<MarkerSet> builtin_marker_set(std::string_view name) {
 }
 
 core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
-                                            const skeleton::Skeleton& skeleton) {
-  const std::size_t n = skeleton.joint_count();
-  std::vector<math::RigidTransform> rest(n);
-  const std::vector<double> q = skeleton::rest_pose(skeleton);
-  skeleton::forward_kinematics(skeleton, q, rest);
+                                            const skeleton::Skeleton& skeleton,
+                                            const skeleton::HumanoidMap& roles,
+                                            std::span<const double> pose) {
+  using skeleton::HumanoidRole;
+  KINEMA_ASSERT(pose.size() == skeleton.position_count(),
+                "place_markers: the pose does not fit the skeleton");
+  std::vector<math::RigidTransform> rest(skeleton.joint_count());
+  skeleton::forward_kinematics(skeleton, pose, rest);
   const auto position = [&](JointId j) { return rest[j.index()].translation; };
 
-  const JointId pelvis = resolve(skeleton, "pelvis");
-  const JointId left_hip = resolve(skeleton, "left_hip");
-  const JointId right_hip = resolve(skeleton, "right_hip");
-  const JointId head = resolve(skeleton, "head");
+  const JointId pelvis = roles[HumanoidRole::kPelvis];
+  const JointId left_hip = roles[HumanoidRole::kLeftHip];
+  const JointId right_hip = roles[HumanoidRole::kRightHip];
+  const JointId head = roles[HumanoidRole::kHead];
   if (!pelvis.valid() || !left_hip.valid() || !right_hip.valid() || !head.valid())
-    return make_error(
-        ErrorCode::kInvalidArgument,
-        "the skeleton has no pelvis, hips or head under a known name (e.g. Hips, LeftUpLeg, "
-        "RightUpLeg, Head): the body frame of the marker set cannot be found");
+    return make_error(ErrorCode::kInvalidArgument,
+                      "the role map has no pelvis, hips or head: the body frame of the marker set "
+                      "cannot be found");
   Vec3 right = position(right_hip) - position(left_hip);
   Vec3 up = position(head) - position(pelvis);
   if (right.norm() < 1e-3 || up.norm() < 1e-3)
     return make_error(ErrorCode::kInvalidArgument,
-                      "the rest pose's hips or head coincide: no body frame");
+                      "the placement pose's hips or head coincide: no body frame");
   up.normalize();
   right = (right - right.dot(up) * up).normalized();
   const Vec3 forward = up.cross(right);
@@ -216,28 +188,16 @@ core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
 
   PlacedMarkerSet placed;
   placed.diameter_m = set.diameter_m;
-  placed.capsules = detail::body_capsules(skeleton, rest);
+  placed.capsules = detail::body_capsules(skeleton, rest, roles);
   const double clearance = 0.5 * set.diameter_m + 0.002;
   for (const MarkerDef& def : set.markers) {
-    const auto need = [&](const std::string& role) -> core::Result<JointId> {
-      const JointId j = resolve(skeleton, role);
-      if (!j.valid())
-        return make_error(
-            ErrorCode::kInvalidArgument,
-            fmt::format("marker {}: the skeleton has no joint for '{}' (looked for {})", def.name,
-                        role,
-                        role_aliases(role).empty()
-                            ? "a joint of that name"
-                            : fmt::format("{}", fmt::join(role_aliases(role), ", "))));
-      return j;
-    };
-    auto ride = need(def.ride);
+    auto ride = resolve(skeleton, roles, def.ride, def.name, "rides");
     if (!ride) return ride.error();
-    auto anchor = need(def.anchor);
+    auto anchor = resolve(skeleton, roles, def.anchor, def.name, "is placed from");
     if (!anchor) return anchor.error();
     Vec3 base = position(*anchor);
     if (!def.toward.empty()) {
-      auto toward = need(def.toward);
+      auto toward = resolve(skeleton, roles, def.toward, def.name, "is placed toward");
       if (!toward) return toward.error();
       base += def.along * (position(*toward) - base);
     }
@@ -258,6 +218,21 @@ core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
                               .offset_in_joint = rest[ride->index()].inverse().apply(p)});
   }
   return placed;
+}
+
+core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
+                                            const skeleton::Skeleton& skeleton) {
+  const std::vector<double> rest = skeleton::rest_pose(skeleton);
+  auto roles = skeleton::map_humanoid(skeleton, skeleton::joint_positions(skeleton, rest));
+  if (!roles) return roles.error();
+  return place_markers(set, skeleton, *roles, rest);
+}
+
+core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set, const skeleton::Motion& motion,
+                                            const skeleton::RoleOverrides& overrides) {
+  auto roles = skeleton::map_humanoid(motion, overrides);
+  if (!roles) return roles.error();
+  return place_markers(set, motion.skeleton, *roles, skeleton::standing_pose(motion, *roles));
 }
 
 }  // namespace kinema::mocap

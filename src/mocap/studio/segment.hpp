@@ -2,47 +2,73 @@
 // Body capsules (limbs and trunk for occlusion) and the segment distances they need.
 #include <algorithm>
 #include <span>
-#include <string_view>
 #include <vector>
 
 #include "kinema/math/rigid_transform.hpp"
 #include "kinema/mocap/studio/marker_set.hpp"
+#include "kinema/skeleton/humanoid.hpp"
 #include "kinema/skeleton/skeleton.hpp"
 
 namespace kinema::mocap::detail {
 
-// Radius of the body part a bone belongs to, from its joint's name (the joint whose frame the bone
-// moves with): adult proportions, metres. Checked most specific first ("ForeArm" before "Arm").
-inline double segment_radius(std::string_view name) {
-  const auto has = [&](std::string_view part) { return name.find(part) != std::string_view::npos; };
-  if (has("UpLeg") || has("Thigh") || has("thigh") || has("UpperLeg")) return 0.065;
-  if (has("Toe") || has("toe")) return 0.025;
-  if (has("Foot") || has("Ankle") || has("foot")) return 0.035;
-  if (has("Leg") || has("Shin") || has("Knee") || has("shin")) return 0.045;
-  if (has("Hand") || has("Wrist") || has("Finger") || has("Thumb") || has("Index") || has("hand"))
-    return 0.025;
-  if (has("ForeArm") || has("Elbow") || has("LowerArm") || has("forearm")) return 0.032;
-  if (has("Arm") || has("Shldr") || has("arm")) return 0.04;
-  if (has("Head") || has("head")) return 0.09;
-  if (has("Neck") || has("neck")) return 0.045;
-  if (has("Shoulder") || has("Collar") || has("Clavicle")) return 0.045;
-  if (has("Spine") || has("Back") || has("Chest") || has("Hips") || has("Hip") || has("Pelvis") ||
-      has("pelvis") || has("abdomen") || has("root"))
-    return 0.1;
-  return 0.04;
+// Radius of the body part a role's segment is (adult proportions, metres).
+inline double role_radius(skeleton::HumanoidRole role) {
+  using R = skeleton::HumanoidRole;
+  switch (role) {
+    case R::kPelvis:
+    case R::kSpine:
+    case R::kChest:
+      return 0.1;
+    case R::kNeck:
+    case R::kLeftClavicle:
+    case R::kRightClavicle:
+    case R::kLeftKnee:
+    case R::kRightKnee:
+      return 0.045;
+    case R::kHead:
+    case R::kHeadTop:
+      return 0.09;
+    case R::kLeftShoulder:
+    case R::kRightShoulder:
+      return 0.04;
+    case R::kLeftElbow:
+    case R::kRightElbow:
+      return 0.032;
+    case R::kLeftHip:
+    case R::kRightHip:
+      return 0.065;
+    case R::kLeftAnkle:
+    case R::kRightAnkle:
+      return 0.035;
+    default:
+      return 0.025;  // wrists, fingers, toes
+  }
 }
 
-// One capsule per bone longer than 2 cm, radius by segment_radius of the bone's parent joint.
+// One capsule per bone longer than 2 cm, its radius that of the segment its parent joint belongs
+// to: the nearest role at or above the joint (CMU's LHipJoint bone is inside the pelvis, a
+// finger's knuckle inside the hand). Bones above the pelvis (a ground root) carry none; joints
+// outside every role's segment get 4 cm.
 inline std::vector<BodyCapsule> body_capsules(const skeleton::Skeleton& skeleton,
-                                              std::span<const math::RigidTransform> rest) {
+                                              std::span<const math::RigidTransform> pose,
+                                              const skeleton::HumanoidMap& roles) {
+  const skeleton::JointId pelvis = roles[skeleton::HumanoidRole::kPelvis];
   std::vector<BodyCapsule> capsules;
   for (std::size_t i = 0; i < skeleton.joint_count(); ++i) {
     const skeleton::JointId child(static_cast<skeleton::JointId::rep_type>(i));
     const skeleton::JointId parent = skeleton.parent(child);
     if (!parent.valid()) continue;
-    if ((rest[i].translation - rest[parent.index()].translation).norm() < 0.02) continue;
-    capsules.push_back(
-        {.joint = parent, .child = child, .radius_m = segment_radius(skeleton.name(parent))});
+    if (pelvis.valid() && skeleton.is_ancestor(child, pelvis)) continue;
+    if ((pose[i].translation - pose[parent.index()].translation).norm() < 0.02) continue;
+    double radius = 0.04;
+    if (pelvis.valid() && skeleton.is_ancestor(parent, pelvis)) radius = 0.1;
+    for (skeleton::JointId j = parent; j.valid(); j = skeleton.parent(j)) {
+      if (const auto role = roles.role_of(j)) {
+        radius = role_radius(*role);
+        break;
+      }
+    }
+    capsules.push_back({.joint = parent, .child = child, .radius_m = radius});
   }
   return capsules;
 }

@@ -131,10 +131,14 @@ core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion,
       options.y_up ? skeleton::change_basis(*scaled, skeleton::y_up_to_z_up()) : std::move(*scaled);
   if (options.centre) {
     const skeleton::Skeleton& s2 = staged.motion.skeleton;
+    // The body's root: the first joint that branches (a ground root such as Bandai Namco's
+    // joint_Root stays at the origin while the hips walk away).
+    skeleton::JointId body(0);
+    for (auto c = s2.children(body); c.size() == 1; c = s2.children(body)) body = c.front();
     Vec3 mean = Vec3::Zero();
     for (std::size_t f = 0; f < staged.motion.frame_count; ++f) {
       skeleton::forward_kinematics(s2, staged.motion.frame(f), world);
-      mean += world[0].translation;
+      mean += world[body.index()].translation;
     }
     mean /= static_cast<double>(staged.motion.frame_count);
     // Lowest point over the first frame onto the floor (z = 0): feet on the ground.

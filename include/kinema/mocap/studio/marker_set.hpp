@@ -5,11 +5,12 @@
 /// shank and is 5 cm from the joint centre), some in pairs on either side of a joint (medial and
 /// lateral knee, ankle, elbow, wrist), so that the joint centre is their midpoint.
 ///
-/// A marker is written against joint *roles* (pelvis, left_knee, …) that resolve to a skeleton's
-/// joint names through alias lists (CMU/cgspeed, Mixamo-like, Bandai-Namco and lower-case names),
-/// and a body frame taken from the rest pose: right (left hip → right hip), up (pelvis → head),
-/// forward = up × right. Offsets are in that frame at rest, metres.
+/// A marker is written against joint *roles* (pelvis, left_knee, …: skeleton/humanoid.hpp), so a
+/// set places on any humanoid skeleton whatever its naming scheme (a word that is no role is taken
+/// as a joint name), and a body frame taken from the placement pose: right (left hip → right hip),
+/// up (pelvis → head), forward = up × right. Offsets are in that frame, metres.
 
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -17,6 +18,8 @@
 #include "kinema/core/result.hpp"
 #include "kinema/math/rigid_transform.hpp"
 #include "kinema/math/types.hpp"
+#include "kinema/skeleton/humanoid.hpp"
+#include "kinema/skeleton/motion.hpp"
 #include "kinema/skeleton/skeleton.hpp"
 
 namespace kinema::mocap {
@@ -46,9 +49,6 @@ struct MarkerSet {
 /// listing the names, for any other.
 [[nodiscard]] core::Result<MarkerSet> builtin_marker_set(std::string_view name);
 
-/// The joint-name aliases a role resolves to, first match wins; empty for an unknown role.
-[[nodiscard]] std::vector<std::string_view> role_aliases(std::string_view role);
-
 /// A marker set placed on a particular skeleton: each marker's riding joint and its fixed position
 /// in that joint's frame (metres).
 struct PlacedMarker {
@@ -72,13 +72,30 @@ struct PlacedMarkerSet {
   std::vector<BodyCapsule> capsules{};
 };
 
-/// Places `set` on `skeleton` (lengths in metres, Z up, its rest pose a standing figure): resolves
-/// roles (a word that is no role is taken as a joint name), builds the body frame from the rest
-/// pose, positions each marker and pushes it out along its offset until its ball clears every body
-/// capsule by 2 mm (markers sit on the skin). Fails with kInvalidArgument naming the marker and
-/// role when a role has no joint in the skeleton, or the rest pose gives no body frame (hips or
-/// head missing or coincident).
+/// Places `set` on `skeleton` (lengths in metres) at pose `pose` (one where the figure stands:
+/// skeleton::standing_pose): resolves each marker's roles through `roles` (a word that is no role
+/// is taken as a joint name), builds the body frame from the pose, positions each marker and
+/// pushes it out along its offset until its ball clears every body capsule by 2 mm (markers sit on
+/// the skin). Capsules are sized by the role of the segment a bone belongs to; bones above the
+/// pelvis (a ground root such as Character Creator's RL_BoneRoot) carry none. Fails with
+/// kInvalidArgument naming the marker and the role when the role is absent from this skeleton (or
+/// a joint name is unknown), or when the pose gives no body frame (hips or head coincident).
+/// Precondition: `pose` has skeleton.position_count() values.
+[[nodiscard]] core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
+                                                          const skeleton::Skeleton& skeleton,
+                                                          const skeleton::HumanoidMap& roles,
+                                                          std::span<const double> pose);
+
+/// place_markers with the roles mapped at the rest pose and the markers placed there (a skeleton
+/// whose rest pose is a standing figure, e.g. the CMU skeletons). Fails as map_humanoid and
+/// place_markers do.
 [[nodiscard]] core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
                                                           const skeleton::Skeleton& skeleton);
+
+/// place_markers on a motion (metres): the roles mapped at its first frame with `overrides`
+/// (skeleton::map_humanoid), the markers placed at skeleton::standing_pose. Fails as those do.
+[[nodiscard]] core::Result<PlacedMarkerSet> place_markers(
+    const MarkerSet& set, const skeleton::Motion& motion,
+    const skeleton::RoleOverrides& overrides = {});
 
 }  // namespace kinema::mocap

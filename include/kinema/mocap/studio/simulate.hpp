@@ -40,8 +40,9 @@ struct StageOptions {
   /// (metres, centimetres, millimetres, inches, or the CMU database's 0.056444 m unit).
   double length_scale = 0.0;
   bool y_up = true;  ///< The file is Y-up (BVH): turned to Z-up.
-  bool centre =
-      true;  ///< Move the figure so its mean root position over the take is above the origin.
+  /// Move the figure so that the mean position of its body's root (the first joint that
+  /// branches: the hips, not a ground root above them) over the take is above the origin.
+  bool centre = true;
 
   /// Fails with kInvalidArgument when length_scale is negative or not finite.
   [[nodiscard]] core::Result<void> validate() const;
