@@ -58,7 +58,7 @@ kinema_add_test(mocap_studio SOURCES mocap/studio_test.cpp mocap/studio_roles_te
 kinema_add_test(mocap_pipeline SOURCES mocap/pipeline_test.cpp LIBS kinema::mocap_pipeline kinema::io)
 kinema_add_test(io SOURCES io/clip_json_test.cpp io/path_json_test.cpp io/mesh_test.cpp io/bvh_test.cpp io/gltf_test.cpp io/urdf_test.cpp io/trc_test.cpp io/rig_test.cpp io/image_test.cpp io/observations_test.cpp io/take_test.cpp io/marker_set_test.cpp io/humanoid_roles_test.cpp
                 LIBS kinema::io fmt::fmt nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
-kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp cli/anim_commands_test.cpp cli/bvh_commands_test.cpp cli/ik_commands_test.cpp cli/mocap_commands_test.cpp cli/studio_commands_test.cpp
+kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp cli/anim_commands_test.cpp cli/bvh_commands_test.cpp cli/ik_commands_test.cpp cli/mocap_commands_test.cpp cli/studio_commands_test.cpp cli/roles_command_test.cpp
                 LIBS kinema::cli kinema::io nlohmann_json::nlohmann_json fmt::fmt)
 
 # Debian's Python, where the oracles' packages live (not whichever python3 is first on PATH).

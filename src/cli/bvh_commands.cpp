@@ -288,8 +288,8 @@ int run_convert(const ConvertOptions& options, const CommandContext& context) {
 }  // namespace
 
 void add_bvh_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action) {
-  CLI::App* group =
-      app.add_subcommand("bvh", "BVH motion files: summary and forward kinematics (docs/io.md)");
+  CLI::App* group = app.add_subcommand(
+      "bvh", "BVH motion files: summary, forward kinematics and humanoid roles (docs/io.md)");
   group->require_subcommand(1);
   auto info = std::make_shared<InfoOptions>();
   CLI::App* i = group->add_subcommand("info",
@@ -315,6 +315,7 @@ void add_bvh_commands(CLI::App& app, const CommandContext& context, std::functio
   f->add_option("--joints", fk->joints, "Comma-separated joint names (default: every joint)");
   f->add_option("--positions", fk->positions, kPositionsHelp)->default_val("add");
   f->callback([fk, context, &action] { action = [fk, context] { return run_fk(*fk, context); }; });
+  add_bvh_roles_command(*group, context, action);
 
   auto convert = std::make_shared<ConvertOptions>();
   CLI::App* c = app.add_subcommand("convert",

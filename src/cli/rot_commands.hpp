@@ -50,8 +50,11 @@ void add_rot_commands(CLI::App& app, const CommandContext& context, std::functio
 void add_anim_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 /// Registers `path frames`.
 void add_path_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
-/// Registers `bvh info`, `bvh fk` and `convert`.
+/// Registers `bvh info`, `bvh fk`, `bvh roles` and `convert`.
 void add_bvh_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
+/// Registers `roles` under the `bvh` group (roles_command.cpp).
+void add_bvh_roles_command(CLI::App& bvh, const CommandContext& context,
+                           std::function<int()>& action);
 /// Registers `ik two-link`, `ik solve` and `ik workspace`.
 void add_ik_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 /// Registers `mocap triangulate` (and the calibration commands).

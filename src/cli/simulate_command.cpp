@@ -17,6 +17,7 @@
 
 #include "kinema/cli/app.hpp"
 #include "kinema/io/bvh.hpp"
+#include "kinema/io/humanoid_roles_json.hpp"
 #include "kinema/io/image.hpp"
 #include "kinema/io/marker_set_json.hpp"
 #include "kinema/io/rig.hpp"
@@ -47,6 +48,8 @@ struct SimulateCommandOptions {
   double marker_diameter = 0.0;
   double skin_jitter = 0.002;
   int threads = 0;
+  std::string roles;
+  std::string positions = "add";
   std::string output;
 };
 
@@ -58,7 +61,9 @@ bool is_file(const std::string& path) {
 // The motion's chosen frames, resampled, staged (metres, Z up, centred); `first` receives the
 // first frame filmed.
 core::Result<mocap::StagedMotion> load_motion(const SimulateCommandOptions& o, std::size_t& first) {
-  auto file = io::read_bvh(o.motion);
+  auto mode = io::parse_bvh_position_channels(o.positions);
+  if (!mode) return core::invalid_argument("--positions: " + mode.error().message);
+  auto file = io::read_bvh(o.motion, {.position_channels = *mode});
   if (!file) return file.error();
   auto range = parse_frame_range(o.frames, file->frame_count, "--frames");
   if (!range) return range.error();
@@ -150,7 +155,13 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
   options.lens.fps = 1.0 / staged->motion.frame_time;
   auto rig = load_rig(o, options.lens);
   if (!rig) return fail(context, who, rig.error());
-  auto placed = mocap::place_markers(*set, staged->motion.skeleton);
+  skeleton::RoleOverrides overrides;
+  if (!o.roles.empty()) {
+    auto read = io::read_role_overrides_json(o.roles);
+    if (!read) return fail(context, who, read.error());
+    overrides = std::move(*read);
+  }
+  auto placed = mocap::place_markers(*set, staged->motion, overrides);
   if (!placed) return fail(context, who, o.motion + ": " + placed.error().message);
   auto sim = mocap::simulate_capture(staged->motion, *placed, *rig, options);
   if (!sim) return fail(context, who, sim.error().message);
@@ -220,6 +231,13 @@ void add_simulate_command(CLI::App& mocap, const CommandContext& context,
       ->default_val(200);
   s->add_option("--reflections", so->reflections, "Static reflections per camera")->default_val(2);
   s->add_option("--threads", so->threads, "Threads for rendering (0: all)")->default_val(0);
+  s->add_option("--roles", so->roles,
+                "Role file (JSON role → joint name) for a skeleton whose roles are not found "
+                "(kinema bvh roles)");
+  s->add_option("--positions", so->positions,
+                "BVH position channels: add (to the OFFSET) or replace (the OFFSET, as in files "
+                "with six channels on every joint, e.g. Bandai Namco's)")
+      ->default_val("add");
   s->add_option("-o,--output", so->output, "Take directory to write")->required();
   s->callback(
       [so, context, &action] { action = [so, context] { return run_simulate(*so, context); }; });
