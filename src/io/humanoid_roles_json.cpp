@@ -90,7 +90,8 @@ std::string format_humanoid_map_json(const skeleton::HumanoidMap& map,
 
 std::string format_role_overrides_json(const skeleton::RoleOverrides& overrides) {
   std::array<std::optional<std::optional<std::string>>, skeleton::kHumanoidRoleCount> last{};
-  for (const auto& [role, joint] : overrides.roles) last[static_cast<std::size_t>(role)].emplace(joint);
+  for (const auto& [role, joint] : overrides.roles)
+    last[static_cast<std::size_t>(role)].emplace(joint);
   nlohmann::ordered_json doc = nlohmann::ordered_json::object();
   for (HumanoidRole r : skeleton::humanoid_roles()) {
     const auto& entry = last[static_cast<std::size_t>(r)];
