@@ -1,6 +1,7 @@
 // The studio's marker sets are written against humanoid roles: they place on every humanoid BVH of
-// ../shared/data whatever its naming scheme (and on the bundled CMU walk renamed to nonsense),
-// and the studio films each; a marker riding a role the skeleton lacks is refused, naming both.
+// ../shared/data whatever its naming scheme (and on the bundled CMU walk renamed to nonsense,
+// namespaced, in other units), and the studio films each; a marker riding a role the skeleton lacks
+// is refused, naming both.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -78,21 +79,37 @@ TEST(StudioRoles, FilmsEveryHumanoidOfTheSharedData) {
   EXPECT_EQ(filmed, 20);
 }
 
-TEST(StudioRoles, FilmsTheWalkRenamedToNonsense) {
-  auto motion = io::read_bvh(kWalk);
-  ASSERT_TRUE(motion);
-  skeleton::SkeletonDesc desc = motion->skeleton.description();
-  const auto rename = [](const std::string& n) {
-    return n.empty() ? n : "bone" + std::to_string(std::hash<std::string>{}(n) % 100000);
-  };
+// The bundled walk with its joints renamed by `rename` (same layout, same pose vector).
+skeleton::Motion renamed(skeleton::Motion motion,
+                         const std::function<std::string(const std::string&)>& rename) {
+  skeleton::SkeletonDesc desc = motion.skeleton.description();
   for (auto& j : desc.joints) {
     j.name = rename(j.name);
-    j.parent = rename(j.parent);
+    if (!j.parent.empty()) j.parent = rename(j.parent);
   }
-  auto renamed = skeleton::Skeleton::build(desc);
-  ASSERT_TRUE(renamed);
-  motion->skeleton = *renamed;  // same layout, same pose vector
-  expect_films(*motion, "cmu_walk, renamed");
+  auto built = skeleton::Skeleton::build(desc);
+  EXPECT_TRUE(built) << built.error().to_string();
+  motion.skeleton = *built;
+  return motion;
+}
+
+TEST(StudioRoles, FilmsTheWalkRenamedNamespacedAndInOtherUnits) {
+  auto motion = io::read_bvh(kWalk);
+  ASSERT_TRUE(motion);
+  expect_films(renamed(*motion,
+                       [](const std::string& n) {
+                         return "bone" + std::to_string(std::hash<std::string>{}(n) % 100000);
+                       }),
+               "cmu_walk, renamed to nonsense");
+  expect_films(renamed(*motion, [](const std::string& n) { return "mixamorig:" + n; }),
+               "cmu_walk, namespaced");
+  // The CMU unit is 0.056444 m: the same walk in centimetres, millimetres and inches.
+  for (const auto& [unit, metres] : std::vector<std::pair<std::string, double>>{
+           {"cm", 0.01}, {"mm", 0.001}, {"inches", 0.0254}}) {
+    auto scaled = skeleton::scale_lengths(*motion, 0.056444 / metres);
+    ASSERT_TRUE(scaled);
+    expect_films(*scaled, "cmu_walk in " + unit);
+  }
 }
 
 TEST(StudioRoles, AMarkerOnAnAbsentRoleIsRefusedNamingBoth) {
