@@ -122,7 +122,7 @@ struct RoleOverrides {
 /// the geometry. Fails with kInvalidArgument when the positions do not match the skeleton or all
 /// coincide, when an override names an unknown joint or makes a required role absent, and when a
 /// required role is found neither by name nor by structure (the message names the roles missing
-/// and why). Cost: O(n log n) in the joint count.
+/// and why). Cost: about the joint count times the tree depth (microseconds for 100 joints).
 [[nodiscard]] core::Result<HumanoidMap> map_humanoid(const Skeleton& skeleton,
                                                      std::span<const math::Vec3> joint_positions,
                                                      const RoleOverrides& overrides = {});
