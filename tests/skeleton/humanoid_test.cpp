@@ -218,7 +218,10 @@ TEST(Humanoid, NamingSchemesMapByName) {
                                     {R::kLeftAnkle, "CC_Base_L_Foot"},
                                     {R::kLeftToe, "CC_Base_L_ToeBase"}})},
   };
-  for (const auto& [what, names] : schemes) {
+  for (const auto& entry : schemes) {
+    // Named, not structured bindings: clang 14 lets no lambda capture those.
+    const std::string& what = entry.first;
+    const Names& names = entry.second;
     const auto name = [&](HumanoidRole r) { return names.at(r); };
     // Twist bones beside the thigh and the forearm: named, so passed over.
     const bool cc = what == "Character Creator";
