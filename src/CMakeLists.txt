@@ -31,7 +31,8 @@ kinema_add_module(NAME path
 
 kinema_add_module(NAME skeleton
   SOURCES skeleton/skeleton.cpp skeleton/pose.cpp skeleton/forward_kinematics.cpp skeleton/jacobian.cpp
-          skeleton/edit.cpp skeleton/motion.cpp
+          skeleton/edit.cpp skeleton/motion.cpp skeleton/humanoid.cpp skeleton/humanoid_names.cpp
+          skeleton/humanoid_structure.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 
@@ -94,7 +95,7 @@ find_package(yaml-cpp 0.7 REQUIRED)
 find_package(PNG REQUIRED)
 kinema_add_module(NAME io
   SOURCES io/json_location.cpp io/clip_json.cpp io/path_json.cpp io/mesh.cpp io/bvh_read.cpp io/bvh_write.cpp io/gltf.cpp io/urdf.cpp io/trc.cpp
-          io/rig.cpp io/rig_json.cpp io/rig_toml.cpp io/rig_yaml.cpp io/rig_text.cpp io/observations.cpp io/openpose.cpp io/deeplabcut.cpp io/calibration_input.cpp io/image.cpp io/take.cpp io/take_files.cpp io/take_directory.cpp io/frame_sources.cpp io/marker_set_json.cpp
+          io/rig.cpp io/rig_json.cpp io/rig_toml.cpp io/rig_yaml.cpp io/rig_text.cpp io/observations.cpp io/openpose.cpp io/deeplabcut.cpp io/calibration_input.cpp io/image.cpp io/take.cpp io/take_files.cpp io/take_directory.cpp io/frame_sources.cpp io/marker_set_json.cpp io/humanoid_roles_json.cpp
           io/c3d_read.cpp io/c3d_data.cpp io/c3d_write.cpp
   DEPENDS curve path skeleton mocap_camera mocap_studio mocap_pipeline
   PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2
@@ -110,7 +111,7 @@ target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::
 find_package(CLI11 REQUIRED)
 kinema_add_module(NAME cli
   SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/ik_commands.cpp cli/command_support.cpp cli/mocap_commands.cpp cli/calibrate_commands.cpp cli/c3d_commands.cpp
-          cli/simulate_command.cpp cli/capture_commands.cpp cli/demo_command.cpp cli/trc_commands.cpp
+          cli/simulate_command.cpp cli/capture_commands.cpp cli/demo_command.cpp cli/trc_commands.cpp cli/roles_command.cpp
   DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio
           mocap_pipeline io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)
