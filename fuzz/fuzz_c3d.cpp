@@ -24,8 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const auto back = kinema::io::parse_c3d(
       std::span(reinterpret_cast<const std::uint8_t*>(bytes->data()), bytes->size()), "back.c3d");
-  if (!back || back->frame_count != c3d->frame_count ||
-      back->point_count() != c3d->point_count() || back->analog_count() != c3d->analog_count())
+  if (!back || back->frame_count != c3d->frame_count || back->point_count() != c3d->point_count() ||
+      back->analog_count() != c3d->analog_count())
     __builtin_trap();
   return 0;
 }

@@ -11,7 +11,7 @@ if [ -z "$formatter" ]; then
   exit 1
 fi
 if git rev-parse --is-inside-work-tree >/dev/null 2>&1; then
-  mapfile -t files < <(git ls-files '*.cpp' '*.hpp' '*.h' '*.cpp.in' | while read -r f; do [ -f "$f" ] && echo "$f"; done)
+  mapfile -t files < <(git ls-files --cached --others --exclude-standard '*.cpp' '*.hpp' '*.h' '*.cpp.in' | while read -r f; do [ -f "$f" ] && echo "$f"; done)
 else
   mapfile -t files < <(find apps bench examples fuzz include src tests \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' -o -name '*.cpp.in' \) -type f)
 fi

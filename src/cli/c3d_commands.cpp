@@ -68,11 +68,13 @@ json info_json(const io::C3dFile& f) {
                    {"units", f.analog_units}};
   doc["events"] = json::array();
   for (const auto& e : f.events)
-    doc["events"].push_back({{"label", e.label}, {"time", number(e.time_s)}, {"context", e.context}});
+    doc["events"].push_back(
+        {{"label", e.label}, {"time", number(e.time_s)}, {"context", e.context}});
   doc["force_platforms"] = json::array();
   for (const auto& fp : f.force_platforms) {
     json corners = json::array();
-    for (const auto& c : fp.corners) corners.push_back({number(c.x()), number(c.y()), number(c.z())});
+    for (const auto& c : fp.corners)
+      corners.push_back({number(c.x()), number(c.y()), number(c.z())});
     doc["force_platforms"].push_back(
         {{"type", fp.type},
          {"corners", corners},
@@ -131,8 +133,8 @@ int run_analog(const AnalogOptions& o, const CommandContext& context) {
   std::string csv;
   for (std::size_t c = 0; c < f->analog_count(); ++c)
     csv += (c == 0 ? "" : ",") + csv_field(f->analog_labels[c].empty()
-                                                ? fmt::format("channel{}", c + 1)
-                                                : f->analog_labels[c]);
+                                               ? fmt::format("channel{}", c + 1)
+                                               : f->analog_labels[c]);
   csv += '\n';
   const std::size_t samples = f->analog.size() / f->analog_count();
   for (std::size_t s = 0; s < samples; ++s) {
@@ -179,8 +181,7 @@ int run_marker_convert(const std::string& input, const std::string& output, bool
   core::Result<void> written = core::ok();
   if (is_c3d(output)) {
     written = io::write_c3d(
-        output, c3d,
-        {.storage = integer ? io::C3dStorage::kInteger : io::C3dStorage::kFloat});
+        output, c3d, {.storage = integer ? io::C3dStorage::kInteger : io::C3dStorage::kFloat});
   } else {
     if (integer) return fail(context, who, "--integer applies to C3D output");
     auto t = io::trajectories_of(c3d);

@@ -144,8 +144,8 @@ core::Result<Header> read_header(const CsvReader& csv, const DeepLabCutReadOptio
   const bool multi = named(1, "individuals");
   const std::size_t parts_row = multi ? 2 : 1;
   if (!named(0, "scorer") || !named(parts_row, "bodyparts") || !named(parts_row + 1, "coords")) {
-    const std::size_t bad = !named(0, "scorer") ? 0 : (!named(parts_row, "bodyparts") ? parts_row
-                                                                                      : parts_row + 1);
+    const std::size_t bad =
+        !named(0, "scorer") ? 0 : (!named(parts_row, "bodyparts") ? parts_row : parts_row + 1);
     return csv.fail(bad < rows.size() ? rows[bad].line : csv.end_line(), 1, usage);
   }
   const Row& coords = rows[parts_row + 1];
@@ -164,8 +164,9 @@ core::Result<Header> read_header(const CsvReader& csv, const DeepLabCutReadOptio
   for (std::size_t c = first; c < out.cells;) {
     const std::string who = multi ? rows[1].cells[c].text : std::string();
     const std::string& part = rows[parts_row].cells[c].text;
-    if (part.empty()) return csv.fail(rows[parts_row].line, rows[parts_row].cells[c].column,
-                                      "a bodypart name is empty");
+    if (part.empty())
+      return csv.fail(rows[parts_row].line, rows[parts_row].cells[c].column,
+                      "a bodypart name is empty");
     if (std::find(seen.begin(), seen.end(), std::pair(who, part)) != seen.end())
       return csv.fail(rows[parts_row].line, rows[parts_row].cells[c].column,
                       fmt::format("bodypart '{}' is listed twice", part));
@@ -231,9 +232,9 @@ core::Result<mocap::TakeObservations> parse_deeplabcut_csv(std::string_view text
   for (std::size_t i = header->rows; i < csv.size(); ++i) {
     KINEMA_GET(row, csv.row(i));
     if (row->cells.size() != header->cells)
-      return csv.fail(row->line, 1,
-                      fmt::format("a row has {} cells; the header has {}", row->cells.size(),
-                                  header->cells));
+      return csv.fail(
+          row->line, 1,
+          fmt::format("a row has {} cells; the header has {}", row->cells.size(), header->cells));
     mocap::ObservationFrame frame;
     for (std::size_t m = 0; m < header->bodyparts.size(); ++m) {
       const Bodypart& b = header->bodyparts[m];
@@ -291,10 +292,10 @@ core::Result<mocap::TakeObservations> read_deeplabcut_directory(
       marker_of.push_back(static_cast<int>(it - out.markers.begin()));
     }
     if (one->frames.size() != out.frames.size())
-      return core::invalid_argument(fmt::format("camera '{}' has {} frames, camera '{}' has {}",
-                                                one->cameras.front(), one->frames.size(),
-                                                out.cameras.front(), out.frames.size()),
-                                    at);
+      return core::invalid_argument(
+          fmt::format("camera '{}' has {} frames, camera '{}' has {}", one->cameras.front(),
+                      one->frames.size(), out.cameras.front(), out.frames.size()),
+          at);
     const auto c = static_cast<int>(out.cameras.size());
     out.cameras.push_back(one->cameras.front());
     for (std::size_t f = 0; f < one->frames.size(); ++f) {

@@ -38,21 +38,23 @@ std::string camera_of(const std::filesystem::path& dir) {
 // "the person has 15 keypoints; the body_25b model has 25" at the person's keypoint array.
 core::Error count_mismatch(const std::string& text, const std::filesystem::path& file, int person,
                            int count, const KeypointModel& model) {
-  const core::SourceLocation loc = locate_json_pointer(
-      text, fmt::format("/people/{}/pose_keypoints_2d", person), file.string());
+  const core::SourceLocation loc =
+      locate_json_pointer(text, fmt::format("/people/{}/pose_keypoints_2d", person), file.string());
   const std::string expected =
       model.name == "names" ? fmt::format("{} keypoint names were given", model.keypoint_count)
-                            : fmt::format("the {} model has {} (the automatic model reads any "
-                                          "count)",
-                                          model.name, model.keypoint_count);
+                            : fmt::format(
+                                  "the {} model has {} (the automatic model reads any "
+                                  "count)",
+                                  model.name, model.keypoint_count);
   return core::make_error(ErrorCode::kParse,
                           fmt::format("the person has {} keypoints; {}", count, expected), loc);
 }
 
 // One camera's frames: the person's keypoints of each file as markers of camera `c`.
-core::Result<std::vector<mocap::ObservationFrame>> read_camera(
-    const std::filesystem::path& dir, int c, const KeypointModel& model,
-    const std::vector<int>& marker_of, const OpenPoseReadOptions& options) {
+core::Result<std::vector<mocap::ObservationFrame>> read_camera(const std::filesystem::path& dir,
+                                                               int c, const KeypointModel& model,
+                                                               const std::vector<int>& marker_of,
+                                                               const OpenPoseReadOptions& options) {
   KINEMA_GET(files, detail::sorted_files(dir, ".json"));
   std::vector<mocap::ObservationFrame> frames;
   frames.reserve(files->size());
@@ -130,11 +132,10 @@ core::Result<KeypointModel> named_keypoint_model(std::vector<std::string> names)
   if (names.empty()) return core::invalid_argument("the list of keypoint names is empty");
   for (std::size_t i = 0; i < names.size(); ++i) {
     const std::string& n = names[i];
-    if (n.empty())
-      return core::invalid_argument(fmt::format("keypoint name {} is empty", i + 1));
+    if (n.empty()) return core::invalid_argument(fmt::format("keypoint name {} is empty", i + 1));
     if (n.find_first_of("\t\n\r,") != std::string::npos)
-      return core::invalid_argument(fmt::format(
-          "keypoint name {} ('{}') holds a tab, newline or comma", i + 1, n));
+      return core::invalid_argument(
+          fmt::format("keypoint name {} ('{}') holds a tab, newline or comma", i + 1, n));
     if (std::find(names.begin(), names.begin() + static_cast<std::ptrdiff_t>(i), n) !=
         names.begin() + static_cast<std::ptrdiff_t>(i))
       return core::invalid_argument(fmt::format("keypoint name '{}' is listed twice", n));

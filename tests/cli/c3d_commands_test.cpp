@@ -2,13 +2,15 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+
 #include <nlohmann/json.hpp>
+
+#include "kinema_test/cli_runner.hpp"
+#include "kinema_test/shared_data.hpp"
 
 #include "kinema/core/file.hpp"
 #include "kinema/io/c3d.hpp"
 #include "kinema/io/trc.hpp"
-#include "kinema_test/cli_runner.hpp"
-#include "kinema_test/shared_data.hpp"
 
 namespace {
 
@@ -17,8 +19,8 @@ using nlohmann::json;
 
 TEST(C3dCommands, InfoJsonHasTheDocumentedKeys) {
   KINEMA_REQUIRE_SHARED_DATA(data);
-  const auto r = run_cli({"c3d", "info", "--json",
-                          (data / "c3d/c3d_org_samples/sample01/Eb015vr.c3d").string()});
+  const auto r = run_cli(
+      {"c3d", "info", "--json", (data / "c3d/c3d_org_samples/sample01/Eb015vr.c3d").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const json doc = json::parse(r.out);
   EXPECT_EQ(doc["processor"], "dec");
@@ -51,9 +53,9 @@ TEST(C3dCommands, InfoJsonHasTheDocumentedKeys) {
 TEST(C3dCommands, AnalogCsvHasTheLabelsThenOneRowPerSample) {
   KINEMA_REQUIRE_SHARED_DATA(data);
   const auto out = std::filesystem::path(testing::TempDir()) / "eb015pi_analog.csv";
-  const auto r = run_cli({"c3d", "analog",
-                          (data / "c3d/c3d_org_samples/sample01/Eb015pi.c3d").string(), "-o",
-                          out.string()});
+  const auto r =
+      run_cli({"c3d", "analog", (data / "c3d/c3d_org_samples/sample01/Eb015pi.c3d").string(), "-o",
+               out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto text = kinema::core::read_file(out);
   ASSERT_TRUE(text.has_value());

@@ -55,8 +55,7 @@ void write_openpose(const fs::path& dir, const mocap::TakeObservations& obs,
           flat[3 * k + 2] = p.weight;
         }
       }
-      const nlohmann::json file = {{"version", 1.3},
-                                   {"people", {{{"pose_keypoints_2d", flat}}}}};
+      const nlohmann::json file = {{"version", 1.3}, {"people", {{{"pose_keypoints_2d", flat}}}}};
       std::ofstream(dir / (obs.cameras[c] + "_json") / fmt::format("frame.{:05}.json", f))
           << file.dump();
     }
@@ -101,10 +100,10 @@ struct Outcome {
 
 // Runs the command with `args` after the observations, writing `out`; fails the test on error.
 Outcome triangulate(const fs::path& rig, const fs::path& observations, const fs::path& out,
-                std::vector<std::string> args = {}) {
-  std::vector<std::string> all = {"mocap",          "triangulate",        "--cameras",
-                                  rig.string(),     "--observations",     observations.string(),
-                                  "-o",             out.string()};
+                    std::vector<std::string> args = {}) {
+  std::vector<std::string> all = {"mocap",      "triangulate",    "--cameras",
+                                  rig.string(), "--observations", observations.string(),
+                                  "-o",         out.string()};
   all.insert(all.end(), args.begin(), args.end());
   const auto r = run_cli(all);
   EXPECT_EQ(r.code, 0) << r.err;
@@ -140,9 +139,10 @@ struct Pose2Sim {
 
 Pose2Sim pose2sim(const fs::path& data) {
   const auto root = data / "multicam/pose2sim_demo";
-  Pose2Sim p{.rig = root / "S00_Calibration/Calib_qualisys.toml",
-             .openpose = root / "S00_P00_SingleParticipant/S00_P00_T01_BalancingTrial/pose-associated",
-             .obs = {}};
+  Pose2Sim p{
+      .rig = root / "S00_Calibration/Calib_qualisys.toml",
+      .openpose = root / "S00_P00_SingleParticipant/S00_P00_T01_BalancingTrial/pose-associated",
+      .obs = {}};
   auto obs = io::read_openpose_directory(p.openpose, *io::keypoint_model("body_25b"));
   EXPECT_TRUE(obs) << obs.error().to_string();
   if (obs) p.obs = std::move(*obs);
@@ -154,8 +154,8 @@ TEST(TriangulateAnyModel, Pose2SimsKeypointsAs15KeypointsAndAsDeepLabCutGiveTheS
   const Pose2Sim demo = pose2sim(data);
   ASSERT_EQ(demo.obs.markers.size(), 21u);
   const auto dir = scratch_dir("kinema_any_model");
-  const std::vector<std::string> settings = {"--fps", "60", "--min-confidence", "0.3",
-                                             "--max-reprojection", "15"};
+  const std::vector<std::string> settings = {
+      "--fps", "60", "--min-confidence", "0.3", "--max-reprojection", "15"};
   // The real directory, its model chosen automatically (25 keypoints: body_25b).
   const Outcome real = triangulate(demo.rig, demo.openpose, dir / "real.trc", settings);
   EXPECT_EQ(real.summary["keypoint_model"], "body_25b");
@@ -181,7 +181,8 @@ TEST(TriangulateAnyModel, Pose2SimsKeypointsAs15KeypointsAndAsDeepLabCutGiveTheS
     for (std::size_t k = 0; k < 15; ++k) names << demo.obs.markers[k] << "\n";
   }
   std::vector<std::string> named_args = settings;
-  named_args.insert(named_args.end(), {"--keypoint-names", fmt::format("@{}", (dir / "names.txt").string())});
+  named_args.insert(named_args.end(),
+                    {"--keypoint-names", fmt::format("@{}", (dir / "names.txt").string())});
   const Outcome named = triangulate(demo.rig, dir / "openpose15", dir / "named.trc", named_args);
   EXPECT_EQ(std::vector<std::string>(named.trc.trajectories.markers),
             std::vector<std::string>(demo.obs.markers.begin(), demo.obs.markers.begin() + 15));
@@ -245,8 +246,8 @@ std::pair<double, double> distance_to_pose2sim(const Outcome& run, const io::Trc
 TEST(TriangulateRobust, AMiscalibratedCameraInPose2SimsRigIsNamedAndLeftOut) {
   KINEMA_REQUIRE_SHARED_DATA(data);
   const Pose2Sim demo = pose2sim(data);
-  const auto theirs = io::read_trc(demo.openpose.parent_path() /
-                                   "pose-3d/S00_P00_T01_BalancingTrial_0-100.trc");
+  const auto theirs =
+      io::read_trc(demo.openpose.parent_path() / "pose-3d/S00_P00_T01_BalancingTrial_0-100.trc");
   ASSERT_TRUE(theirs) << theirs.error().to_string();
   const auto dir = scratch_dir("kinema_robust_real");
   // cam_02 turned by 3° (about 88 px at its 1674 px focal length).
@@ -391,7 +392,7 @@ TEST(TriangulateRobust, ASyntheticMiscalibratedCameraIsWarnedOfOnStderr) {
   for (mocap::Camera& c : s.rig.cameras) c.cam_from_world.translation *= 1000.0;
   ASSERT_TRUE(io::write_rig(dir / "rig_mm.toml", s.rig));
   const Outcome r = triangulate(dir / "rig_mm.toml", dir / "dlc", dir / "out.trc",
-                            {"--fps", "30", "--rig-unit", "0.001"});
+                                {"--fps", "30", "--rig-unit", "0.001"});
   EXPECT_EQ(r.summary["trc_unit"], "m");
   ASSERT_EQ(r.summary["warnings"].size(), 1u) << r.summary.dump();
   EXPECT_NE(r.err.find("kinema mocap triangulate: warning: camera c3: median "), std::string::npos)
@@ -438,8 +439,10 @@ TEST(TriangulateAnyModel, BadKeypointOptionsAreOneLineAndExitTwo) {
       {{op, "--max-reprojection", "none", "--ransac"}, "--ransac needs a reprojection threshold"},
   };
   for (const auto& [extra, words] : cases) {
-    std::vector<std::string> args = {"mocap", "triangulate", "--cameras", (dir / "rig.json").string(),
-                                     "--fps", "30", "-o", (dir / "o.trc").string(), "--observations"};
+    std::vector<std::string> args = {
+        "mocap",         "triangulate", "--cameras", (dir / "rig.json").string(),
+        "--fps",         "30",          "-o",        (dir / "o.trc").string(),
+        "--observations"};
     args.insert(args.end(), extra.begin(), extra.end());
     const auto r = run_cli(args);
     EXPECT_EQ(r.code, 2) << words;

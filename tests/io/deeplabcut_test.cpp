@@ -43,7 +43,8 @@ TEST(DeepLabCut, ReadsBodypartsInColumnOrderWithTheLikelihoodAsWeight) {
   EXPECT_EQ(obs->frames[2][0].marker, 1);
   // CRLF line ends, quoted cells and a trailing blank line read the same.
   std::string crlf;
-  for (const char c : std::string(kSingle)) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  for (const char c : std::string(kSingle))
+    crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
   crlf.replace(crlf.find("bodyparts,snout"), 15, "bodyparts,\"snout\"");
   crlf += "\r\n";
   const auto same = parse_deeplabcut_csv(crlf, "top");
@@ -133,9 +134,10 @@ TEST(DeepLabCut, DirectoriesMatchBodypartsByNameAndNeedEqualFrames) {
   fs::create_directories(dir);
   std::ofstream(dir / "cam_a.csv") << kSingle;
   // cam_b lists the tail first.
-  std::ofstream(dir / "cam_b.csv") << "scorer,s,s,s,s,s,s\nbodyparts,tail,tail,tail,snout,snout,snout\n"
-                                      "coords,x,y,likelihood,x,y,likelihood\n"
-                                      "0,1,2,0.5,3,4,0.6\n1,1,2,0.5,3,4,0.6\n2,1,2,0.5,3,4,0.6\n";
+  std::ofstream(dir / "cam_b.csv")
+      << "scorer,s,s,s,s,s,s\nbodyparts,tail,tail,tail,snout,snout,snout\n"
+         "coords,x,y,likelihood,x,y,likelihood\n"
+         "0,1,2,0.5,3,4,0.6\n1,1,2,0.5,3,4,0.6\n2,1,2,0.5,3,4,0.6\n";
   std::ofstream(dir / "notes.txt") << "not a camera";
   EXPECT_TRUE(is_deeplabcut_directory(dir));
   const auto obs = read_deeplabcut_directory(dir);
@@ -150,7 +152,8 @@ TEST(DeepLabCut, DirectoriesMatchBodypartsByNameAndNeedEqualFrames) {
   EXPECT_EQ(b_snout.pixel, math::Vec2(3, 4));
   EXPECT_EQ(obs->frames[0][3].pixel, math::Vec2(1, 2));
   // Another bodypart, or a frame fewer: refused at that file.
-  std::ofstream(dir / "cam_c.csv") << "scorer,s,s\nbodyparts,ear,ear\ncoords,x,y\n0,1,2\n1,1,2\n2,1,2\n";
+  std::ofstream(dir / "cam_c.csv")
+      << "scorer,s,s\nbodyparts,ear,ear\ncoords,x,y\n0,1,2\n1,1,2\n2,1,2\n";
   const auto other = read_deeplabcut_directory(dir);
   ASSERT_FALSE(other);
   EXPECT_NE(other.error().location.file.find("cam_c.csv"), std::string::npos);

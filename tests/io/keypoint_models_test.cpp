@@ -23,8 +23,8 @@ std::string openpose_file(int count, double shift, const std::vector<int>& unsee
   std::string keypoints;
   for (int k = 0; k < count; ++k) {
     const bool seen = std::find(unseen.begin(), unseen.end(), k) == unseen.end();
-    keypoints += fmt::format("{}{}, {}, {}", k ? ", " : "", 10.0 * k + shift, 2.0 * k,
-                             seen ? 0.5 : 0.0);
+    keypoints +=
+        fmt::format("{}{}, {}, {}", k ? ", " : "", 10.0 * k + shift, 2.0 * k, seen ? 0.5 : 0.0);
   }
   return fmt::format(R"({{"version": 1.3, "people": [{{"pose_keypoints_2d": [{}]}}]}})", keypoints);
 }

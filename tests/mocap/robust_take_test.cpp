@@ -130,8 +130,8 @@ TEST(RobustTake, TheAutomaticThresholdLeavesOutAMiscalibratedCameraAndNamesIt) {
   ASSERT_EQ(fixed->warnings.size(), 1u);
   EXPECT_NE(fixed->warnings[0].find("cam3"), std::string::npos);
   // RANSAC over pairs, its inlier threshold the automatic one: the same verdict.
-  const auto ransac =
-      triangulate_take(rig, s.observations, {.triangulation = {.selection = RobustSelection::kRansac}});
+  const auto ransac = triangulate_take(rig, s.observations,
+                                       {.triangulation = {.selection = RobustSelection::kRansac}});
   ASSERT_TRUE(ransac) << ransac.error().to_string();
   EXPECT_LT(mean_error(*ransac, s.points), 1.1 * e_oracle);
   EXPECT_EQ(ransac->warnings.size(), 1u);

@@ -43,8 +43,8 @@ double robust_threshold_px(std::span<const double> residuals_px,
   KINEMA_ASSERT(valid.has_value(), valid.error().message);
   if (residuals_px.empty()) return std::numeric_limits<double>::infinity();
   std::vector<double> v(residuals_px.begin(), residuals_px.end());
-  const auto at = v.begin() + static_cast<std::ptrdiff_t>(options.quantile *
-                                                          static_cast<double>(v.size() - 1));
+  const auto at =
+      v.begin() + static_cast<std::ptrdiff_t>(options.quantile * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), at, v.end());
   if (!std::isfinite(*at)) return std::numeric_limits<double>::infinity();
   return std::max(options.min_threshold_px, options.factor * *at);

@@ -5,10 +5,10 @@
 /// a floor. For isotropic Gaussian pixel noise σ the errors follow a Rayleigh distribution whose
 /// first quartile is σ √(−2 ln 0.75) = 0.7585 σ, so the bound is 3.17 σ and keeps 99.35 % of them
 /// — what median + 3 scaled MADs gives — but it stands up to three quarters of outliers (a
-/// quantile's breakdown point), where the median and the MAD give way at half and drift well before:
-/// with one camera's calibration off and keypoints that often disagree, a quarter of a take's
-/// observations may be all that agree. Users rarely know in advance how well their keypoints agree
-/// or that a camera is off; this bound follows the data.
+/// quantile's breakdown point), where the median and the MAD give way at half and drift well
+/// before: with one camera's calibration off and keypoints that often disagree, a quarter of a
+/// take's observations may be all that agree. Users rarely know in advance how well their keypoints
+/// agree or that a camera is off; this bound follows the data.
 #include <span>
 
 #include "kinema/core/result.hpp"
