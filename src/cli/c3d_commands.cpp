@@ -23,34 +23,31 @@ using nlohmann::json;
 
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
+// `items` cut into lists of n (the innermost dimension first).
+std::vector<json> grouped(const std::vector<json>& items, std::size_t n) {
+  std::vector<json> out;
+  for (std::size_t i = 0; n > 0 && i + n <= items.size(); i += n)
+    out.emplace_back(std::vector<json>(items.begin() + static_cast<std::ptrdiff_t>(i),
+                                       items.begin() + static_cast<std::ptrdiff_t>(i + n)));
+  return out;
+}
+
 // A parameter's values nested by its dimensions (the first innermost, as it varies fastest);
 // CHAR parameters as strings (their first dimension is the string length).
 json values_of(const io::C3dParameter& p) {
-  if (p.type == io::C3dType::kChar) {
+  const bool chars = p.type == io::C3dType::kChar;
+  std::vector<json> items;
+  if (chars) {
     const auto strings = p.strings();
     if (p.dimensions.size() <= 1) return strings.empty() ? json("") : json(strings.front());
-    std::vector<json> items(strings.begin(), strings.end());
-    for (std::size_t d = p.dimensions.size() - 1; d >= 2; --d) {
-      const auto n = static_cast<std::size_t>(p.dimensions[d - 1]);
-      std::vector<json> grouped;
-      for (std::size_t i = 0; n > 0 && i < items.size(); i += n)
-        grouped.emplace_back(std::vector<json>(items.begin() + static_cast<std::ptrdiff_t>(i),
-                                               items.begin() + static_cast<std::ptrdiff_t>(i + n)));
-      items = std::move(grouped);
-    }
-    return items;
+    items.assign(strings.begin(), strings.end());
+  } else {
+    if (p.dimensions.empty()) return p.numbers.empty() ? json(nullptr) : number(p.numbers[0]);
+    for (double v : p.numbers) items.push_back(number(v));
   }
-  if (p.dimensions.empty()) return p.numbers.empty() ? json(nullptr) : number(p.numbers[0]);
-  std::vector<json> items;
-  for (double v : p.numbers) items.push_back(number(v));
-  for (std::size_t d = 0; d + 1 < p.dimensions.size(); ++d) {
-    const auto n = static_cast<std::size_t>(p.dimensions[d]);
-    std::vector<json> grouped;
-    for (std::size_t i = 0; n > 0 && i < items.size(); i += n)
-      grouped.emplace_back(std::vector<json>(items.begin() + static_cast<std::ptrdiff_t>(i),
-                                             items.begin() + static_cast<std::ptrdiff_t>(i + n)));
-    items = std::move(grouped);
-  }
+  // Numbers nest by every dimension but the last; strings by those after the string length.
+  for (std::size_t d = chars ? 1 : 0; d + 1 < p.dimensions.size(); ++d)
+    items = grouped(items, static_cast<std::size_t>(p.dimensions[d]));
   return items;
 }
 

@@ -16,6 +16,7 @@
 
 #include "directory.hpp"
 #include "json_reader.hpp"  // KINEMA_GET
+#include "text_lines.hpp"
 
 #include "kinema/core/file.hpp"
 
@@ -73,16 +74,7 @@ std::optional<std::vector<Cell>> split_cells(std::string_view line) {
 class CsvReader {
  public:
   CsvReader(std::string_view text, std::string_view name) : name_(name) {
-    std::int64_t number = 1;
-    std::size_t start = 0;
-    while (start < text.size()) {
-      std::size_t end = text.find('\n', start);
-      if (end == std::string_view::npos) end = text.size();
-      std::string_view line = text.substr(start, end - start);
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      lines_.emplace_back(line, number++);
-      start = end + 1;
-    }
+    for (const auto& line : detail::split_lines(text)) lines_.emplace_back(line.text, line.number);
     // Trailing blank lines are not rows.
     while (!lines_.empty() && lines_.back().first.find_first_not_of(" \t") == std::string::npos)
       lines_.pop_back();

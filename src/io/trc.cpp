@@ -11,31 +11,15 @@
 #include <set>
 #include <utility>
 
+#include "text_lines.hpp"
+
 #include "kinema/core/file.hpp"
 
 namespace kinema::io {
 namespace {
 
-struct Line {
-  std::string_view text;
-  std::int64_t number = 0;  // 1-based
-};
-
-// Splits into lines (LF or CRLF), keeping numbers; the last line may lack a newline.
-std::vector<Line> split_lines(std::string_view text) {
-  std::vector<Line> lines;
-  std::int64_t number = 1;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(start, end - start);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    lines.push_back({line, number++});
-    start = end + 1;
-  }
-  return lines;
-}
+using Line = detail::TextLine;
+using detail::split_lines;
 
 // Tab-separated fields with their 1-based columns; trailing empty fields are kept.
 struct Field {
