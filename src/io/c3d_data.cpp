@@ -7,6 +7,10 @@
 #include <limits>
 #include <unordered_map>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include "c3d_bytes.hpp"
 #include "c3d_detail.hpp"
 
@@ -178,12 +182,18 @@ void decode(const Layout& l, const C3dHeader& h, C3dFile& f) {
   const double scale = kFloat ? 1.0 : static_cast<double>(h.scale);
   const double residual_scale = std::abs(static_cast<double>(h.scale));
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const std::size_t analog_values = l.channels * l.samples_per_frame;
+  // (raw − offset) · SCALE · GEN_SCALE, the product taken once per channel.
+  std::vector<double> factor(l.channels);
+  for (std::size_t c = 0; c < l.channels; ++c)
+    factor[c] = h.analog.scale[c] * h.analog.gen_scale;
+  const double* offset = h.analog.offset.data();
   const std::uint8_t* q = l.data;
-  double* analog = f.analog.data();
-  math::Vec3* point = f.points.data();
-  float* residual = f.residuals.data();
-  std::uint8_t* mask = f.camera_masks.data();
+  // Appended to reserved vectors: resizing first would zero-fill them, which costs as much as
+  // the decoding.
+  auto& analog = f.analog;
+  auto& point = f.points;
+  auto& residual = f.residuals;
+  auto& mask = f.camera_masks;
   for (std::size_t frame = 0; frame < l.frames; ++frame) {
     for (std::size_t p = 0; p < l.points; ++p, q += 4 * kValue) {
       double x = 0.0;
@@ -204,19 +214,20 @@ void decode(const Layout& l, const C3dHeader& h, C3dFile& f) {
         word = load_i16<P>(q + 6);
       }
       const bool valid = word >= 0 && !std::isnan(x) && !std::isnan(y) && !std::isnan(z);
-      *point++ = valid ? math::Vec3(x, y, z) : math::Vec3(nan, nan, nan);
-      *residual++ = valid ? static_cast<float>((word & 0xff) * residual_scale) : -1.0f;
-      *mask++ = valid ? static_cast<std::uint8_t>((word >> 8) & 0x7f) : 0;
+      point.emplace_back(valid ? math::Vec3(x, y, z) : math::Vec3(nan, nan, nan));
+      residual.push_back(valid ? static_cast<float>((word & 0xff) * residual_scale) : -1.0f);
+      mask.push_back(valid ? static_cast<std::uint8_t>((word >> 8) & 0x7f) : 0);
     }
-    for (std::size_t i = 0; i < analog_values; ++i, q += kValue) {
-      const std::size_t c = i % l.channels;
-      double raw = 0.0;
-      if constexpr (kFloat)
-        raw = load_f32<P>(q);
-      else
-        raw = h.analog.unsigned_samples ? static_cast<double>(load_u16<P>(q))
-                                        : static_cast<double>(load_i16<P>(q));
-      *analog++ = (raw - h.analog.offset[c]) * h.analog.scale[c] * h.analog.gen_scale;
+    for (std::size_t sample = 0; sample < l.samples_per_frame; ++sample) {
+      for (std::size_t c = 0; c < l.channels; ++c, q += kValue) {
+        double raw = 0.0;
+        if constexpr (kFloat)
+          raw = load_f32<P>(q);
+        else
+          raw = h.analog.unsigned_samples ? static_cast<double>(load_u16<P>(q))
+                                          : static_cast<double>(load_i16<P>(q));
+        analog.push_back((raw - offset[c]) * factor[c]);
+      }
     }
   }
 }
@@ -227,6 +238,23 @@ void decode_storage(const Layout& l, const C3dHeader& h, C3dFile& f) {
     decode<P, C3dStorage::kFloat>(l, h, f);
   else
     decode<P, C3dStorage::kInteger>(l, h, f);
+}
+
+// Large outputs are written once, front to back: on Linux, ask for transparent huge pages, so
+// that first touching them costs fewer page faults (the faults of the fresh output memory, not
+// the decoding, dominate reading a large file: 0.22 GB/s without, 0.33 GB/s with, on the CI
+// machine; docs/PERFORMANCE.md).
+template <class T>
+void advise_huge_pages([[maybe_unused]] const std::vector<T>& v) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::size_t kPage = 4096;
+  const std::size_t bytes = v.capacity() * sizeof(T);
+  if (bytes < (std::size_t{8} << 20)) return;
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+  const std::uintptr_t first = (begin + kPage - 1) / kPage * kPage;
+  const std::uintptr_t last = (begin + bytes) / kPage * kPage;
+  if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+#endif
 }
 
 // The 32-bit frame number of TRIAL:ACTUAL_START_FIELD / ACTUAL_END_FIELD (two 16-bit words, the
@@ -292,10 +320,14 @@ core::Result<void> read_c3d_data(C3dFile& f, const C3dHeader& h,
                                  available, frame_bytes, frames));
   l.frames = frames;
   f.frame_count = frames;
-  f.points.resize(frames * l.points);
-  f.residuals.resize(frames * l.points);
-  f.camera_masks.resize(frames * l.points);
-  f.analog.resize(frames * l.channels * l.samples_per_frame);
+  f.points.reserve(frames * l.points);
+  f.residuals.reserve(frames * l.points);
+  f.camera_masks.reserve(frames * l.points);
+  f.analog.reserve(frames * l.channels * l.samples_per_frame);
+  advise_huge_pages(f.points);
+  advise_huge_pages(f.residuals);
+  advise_huge_pages(f.camera_masks);
+  advise_huge_pages(f.analog);
   switch (f.processor) {
     case C3dProcessor::kIntel:
       decode_storage<C3dProcessor::kIntel>(l, h, f);
