@@ -71,8 +71,8 @@ void BM_FirstTouch_OutputMemory(benchmark::State& state) {
   const std::string& bytes = file_of_megabytes(state.range(0));
   const auto f = kinema::io::parse_c3d(
       std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
-  const std::size_t output = f->points.size() * (sizeof(kinema::math::Vec3) + 5) +
-                             f->analog.size() * sizeof(double);
+  const std::size_t output =
+      f->points.size() * (sizeof(kinema::math::Vec3) + 5) + f->analog.size() * sizeof(double);
   for (auto _ : state) {
     std::vector<double> memory;
     memory.reserve(output / sizeof(double));

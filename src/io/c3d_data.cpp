@@ -184,8 +184,7 @@ void decode(const Layout& l, const C3dHeader& h, C3dFile& f) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   // (raw − offset) · SCALE · GEN_SCALE, the product taken once per channel.
   std::vector<double> factor(l.channels);
-  for (std::size_t c = 0; c < l.channels; ++c)
-    factor[c] = h.analog.scale[c] * h.analog.gen_scale;
+  for (std::size_t c = 0; c < l.channels; ++c) factor[c] = h.analog.scale[c] * h.analog.gen_scale;
   const double* offset = h.analog.offset.data();
   const std::uint8_t* q = l.data;
   // Appended to reserved vectors: resizing first would zero-fill them, which costs as much as
