@@ -228,26 +228,20 @@ struct ConvertOptions {
 
 int run_convert(const ConvertOptions& options, const CommandContext& context) {
   const char* const who = "kinema convert: ";
-  const auto ends_with = [](const std::string& s, std::string_view suffix) {
-    if (s.size() < suffix.size()) return false;
-    std::string tail = s.substr(s.size() - suffix.size());
-    std::transform(tail.begin(), tail.end(), tail.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return tail == suffix;
-  };
   if (is_marker_file(options.input)) {
     if (options.scale || options.fps || options.up != "y" || !options.camera.empty())
       return fail(context, who, "--scale, --fps, --up and --camera apply to BVH input");
     return run_marker_convert(options.input, options.output, options.integer, context);
   }
-  if (!ends_with(options.input, ".bvh"))
+  if (lower_extension(options.input) != ".bvh")
     return fail(
         context, who,
         fmt::format("the input must be a .bvh, .c3d or .trc file, got '{}'", options.input));
   if (options.integer) return fail(context, who, "--integer applies to C3D output");
-  const bool to_bvh = ends_with(options.output, ".bvh");
-  const bool to_gltf = ends_with(options.output, ".gltf");
-  const bool to_glb = ends_with(options.output, ".glb");
+  const std::string out_ext = lower_extension(options.output);
+  const bool to_bvh = out_ext == ".bvh";
+  const bool to_gltf = out_ext == ".gltf";
+  const bool to_glb = out_ext == ".glb";
   if (!to_bvh && !to_gltf && !to_glb)
     return fail(context, who,
                 fmt::format("-o must end in .bvh, .gltf or .glb, got '{}'", options.output));

@@ -148,19 +148,14 @@ int run_analog(const AnalogOptions& o, const CommandContext& context) {
 }  // namespace
 
 bool is_marker_file(std::string_view path) {
-  const auto dot = path.rfind('.');
-  if (dot == std::string_view::npos) return false;
-  std::string ext(path.substr(dot));
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lower_extension(path);
   return ext == ".c3d" || ext == ".trc";
 }
 
 int run_marker_convert(const std::string& input, const std::string& output, bool integer,
                        const CommandContext& context) {
   const char* const who = "kinema convert: ";
-  const auto is_c3d = [](std::string_view p) {
-    return is_marker_file(p) && (p.ends_with(".c3d") || p.ends_with(".C3D"));
-  };
+  const auto is_c3d = [](std::string_view p) { return lower_extension(p) == ".c3d"; };
   if (!is_marker_file(output))
     return fail(context, who,
                 fmt::format("marker input converts to .c3d or .trc, not '{}'", output));

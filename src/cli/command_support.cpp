@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <optional>
@@ -97,6 +98,15 @@ core::Result<std::pair<std::size_t, std::size_t>> parse_frame_range(std::string_
                     "not '{}'",
                     flag, count, text));
   return std::pair(*first, *last);
+}
+
+std::string lower_extension(std::string_view path) {
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.rfind('.');
+  if (dot == std::string_view::npos || (slash != std::string_view::npos && dot < slash)) return "";
+  std::string ext(path.substr(dot));
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
 }
 
 }  // namespace kinema::cli::detail

@@ -3,6 +3,7 @@
 // of list-like arguments ("a,b,c", "x,y,z", "WIDTHxHEIGHT", "A:B"), each returning a Result whose
 // message is ready for stderr.
 #include <cstddef>
+#include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -20,6 +21,9 @@ namespace kinema::cli::detail {
 int fail(const CommandContext& context, std::string_view who, std::string_view message);
 /// The same with an error's "<location>: <message>".
 int fail(const CommandContext& context, std::string_view who, const core::Error& error);
+
+/// The extension of a path, lower-case with its dot (".c3d" for "Walk.C3D"; "" when none).
+[[nodiscard]] std::string lower_extension(std::string_view path);
 
 /// Comma-separated finite numbers ("0, 0.5,1.25"; spaces around an entry allowed). Fails with
 /// kInvalidArgument "entry N ('x') is not a finite number" for the first bad entry.
