@@ -77,12 +77,18 @@ kinema_add_module(NAME mocap_studio
   DEPENDS skeleton mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
 
+# Tracking, labelling, gap filling and filtering of marker trajectories.
+kinema_add_module(NAME mocap_track
+  SOURCES mocap/track/runs.cpp mocap/track/label_template.cpp
+  DEPENDS skeleton mocap_camera
+  PRIVATE_DEPENDS fmt::fmt)
+
 # The capture pipeline as a library: detection over frame sources, reconstruction, evaluation,
 # take triangulation and the simulated capture session (track and fit join it later).
 kinema_add_module(NAME mocap_pipeline
   SOURCES mocap/pipeline/detect_frames.cpp mocap/pipeline/reconstruct.cpp mocap/pipeline/evaluate.cpp
           mocap/pipeline/triangulate_take.cpp mocap/pipeline/simulate_capture.cpp
-  DEPENDS mocap_camera mocap_triangulate mocap_calibrate mocap_detect mocap_studio
+  DEPENDS mocap_camera mocap_triangulate mocap_calibrate mocap_detect mocap_studio mocap_track
   PRIVATE_DEPENDS fmt::fmt Threads::Threads)
 
 # File formats (io sees data types only).
@@ -105,7 +111,7 @@ kinema_add_module(NAME io
 add_library(kinema_kinema INTERFACE)
 add_library(kinema::kinema ALIAS kinema_kinema)
 set_target_properties(kinema_kinema PROPERTIES EXPORT_NAME kinema)
-target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::mocap_triangulate kinema::mocap_calibrate kinema::mocap_detect kinema::mocap_studio kinema::mocap_pipeline kinema::io)
+target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::mocap_triangulate kinema::mocap_calibrate kinema::mocap_detect kinema::mocap_studio kinema::mocap_track kinema::mocap_pipeline kinema::io)
 
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)
@@ -113,5 +119,5 @@ kinema_add_module(NAME cli
   SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/ik_commands.cpp cli/command_support.cpp cli/mocap_commands.cpp cli/calibrate_commands.cpp cli/c3d_commands.cpp
           cli/simulate_command.cpp cli/capture_commands.cpp cli/demo_command.cpp cli/trc_commands.cpp cli/roles_command.cpp
   DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio
-          mocap_pipeline io
+          mocap_track mocap_pipeline io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)
