@@ -1,16 +1,25 @@
-// C3D reading speed: parse_c3d on an in-memory Intel float file (50 markers, 16 analog channels at
-// 10 samples per frame, as a force-plate lab records), in bytes per second, beside a memcpy of the
-// same bytes (the floor any reader pays to touch them). Arg: the file's size in MB (8 for the
-// smoke run; 300 for the figure in docs/PERFORMANCE.md).
+// C3D reading speed on an Intel float file (50 markers, 16 analog channels at 10 samples per
+// frame, as a force-plate lab records), in bytes of file per second: the memory-mapped reader
+// (map_c3d, then every point and analog value decoded block by block into buffers allocated once),
+// the owning readers (read_c3d from the file, parse_c3d of bytes in memory), beside a memcpy of
+// the same bytes (the floor any reader pays to touch them) and first touching the memory that the
+// owning reader fills. The file is written once to the temporary folder, so the page cache is warm.
+// Arg: the file's size in MB (8 for the smoke run; 300 for the figure in docs/PERFORMANCE.md).
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
+#include "kinema/core/file.hpp"
 #include "kinema/io/c3d.hpp"
+#include "kinema/io/c3d_mapped.hpp"
 
 namespace {
 
@@ -41,6 +50,70 @@ const std::string& file_of_megabytes(std::int64_t megabytes) {
   return bytes;
 }
 
+// The same bytes as a file in the temporary folder (written once per size).
+const std::filesystem::path& path_of_megabytes(std::int64_t megabytes) {
+  static std::map<std::int64_t, std::filesystem::path> cache;
+  auto& path = cache[megabytes];
+  if (!path.empty()) return path;
+  path =
+      std::filesystem::temp_directory_path() / fmt::format("kinema_bench_c3d_{}mb.c3d", megabytes);
+  if (!kinema::core::write_file_atomic(path, file_of_megabytes(megabytes)).has_value())
+    std::abort();
+  return path;
+}
+
+// Frames decoded per call: the buffers (about 0.6 MB here) stay in cache from block to block.
+constexpr std::size_t kBlockFrames = 256;
+
+// map_c3d (open, mmap, the parameter section) and every point (positions, residuals, camera
+// masks) and analog value decoded in blocks of kBlockFrames into buffers allocated once, outside
+// the timed loop: what a consumer that streams a file pays.
+void BM_Kinema_MappedDecodeC3d(benchmark::State& state) {
+  const auto& path = path_of_megabytes(state.range(0));
+  const auto bytes = std::filesystem::file_size(path);
+  auto probe = kinema::io::map_c3d(path);
+  if (!probe) std::abort();
+  const auto& f = probe->file();
+  const std::size_t points = kBlockFrames * f.point_count();
+  const std::size_t analog =
+      kBlockFrames * f.analog_count() * static_cast<std::size_t>(f.analog_samples_per_frame);
+  std::vector<kinema::math::Vec3> positions(points);
+  std::vector<float> residuals(points);
+  std::vector<std::uint8_t> masks(points);
+  std::vector<double> values(analog);
+  for (auto _ : state) {
+    auto mapped = kinema::io::map_c3d(path);
+    const std::size_t frames = mapped->frame_count();
+    for (std::size_t first = 0; first < frames; first += kBlockFrames) {
+      const std::size_t n = std::min(kBlockFrames, frames - first);
+      const std::size_t per_frame_analog = analog / kBlockFrames;
+      kinema::io::decode_c3d_frames(*mapped, first, n,
+                                    {.points = std::span(positions).first(n * f.point_count()),
+                                     .residuals = std::span(residuals).first(n * f.point_count()),
+                                     .camera_masks = std::span(masks).first(n * f.point_count()),
+                                     .analog = std::span(values).first(n * per_frame_analog)});
+      benchmark::DoNotOptimize(positions.data());
+      benchmark::DoNotOptimize(values.data());
+      benchmark::ClobberMemory();
+    }
+  }
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(bytes));
+}
+BENCHMARK(BM_Kinema_MappedDecodeC3d)->Arg(8)->Arg(300)->Unit(benchmark::kMillisecond);
+
+// read_c3d: the owning reader from the file (mapped, then decoded into a fresh C3dFile).
+void BM_Kinema_ReadC3d(benchmark::State& state) {
+  const auto& path = path_of_megabytes(state.range(0));
+  const auto bytes = std::filesystem::file_size(path);
+  for (auto _ : state) {
+    auto f = kinema::io::read_c3d(path);
+    benchmark::DoNotOptimize(f);
+  }
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(bytes));
+}
+BENCHMARK(BM_Kinema_ReadC3d)->Arg(8)->Arg(300)->Unit(benchmark::kMillisecond);
+
+// parse_c3d of the bytes already in memory (the owning reader without the file).
 void BM_Kinema_ParseC3d(benchmark::State& state) {
   const std::string& bytes = file_of_megabytes(state.range(0));
   const std::span data(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());

@@ -1,5 +1,6 @@
 // Fuzzes the C3D reader: any bytes either fail with a located, non-empty error, or give a file
-// that the writer writes (or refuses with a sentence) and that reads back with the same counts.
+// whose arrays (points, analog values, ROTATION transforms) match its counts, that the writer
+// writes (or refuses with a sentence) and that reads back with the same counts.
 #include <cstdint>
 #include <span>
 
@@ -14,7 +15,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   if (c3d->points.size() != c3d->frame_count * c3d->point_count() ||
       c3d->analog.size() != c3d->frame_count * c3d->analog_count() *
-                                static_cast<std::size_t>(c3d->analog_samples_per_frame))
+                                static_cast<std::size_t>(c3d->analog_samples_per_frame) ||
+      c3d->rotations.transforms.size() != c3d->frame_count *
+                                              static_cast<std::size_t>(c3d->rotations.ratio) *
+                                              c3d->rotations.count() ||
+      c3d->rotations.reliabilities.size() != c3d->rotations.transforms.size())
     __builtin_trap();
   if (c3d->frame_count > 100000) return 0;  // frames without data: nothing more to check
   const auto bytes = kinema::io::format_c3d(*c3d);
@@ -25,7 +30,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto back = kinema::io::parse_c3d(
       std::span(reinterpret_cast<const std::uint8_t*>(bytes->data()), bytes->size()), "back.c3d");
   if (!back || back->frame_count != c3d->frame_count || back->point_count() != c3d->point_count() ||
-      back->analog_count() != c3d->analog_count())
+      back->analog_count() != c3d->analog_count() ||
+      back->rotations.transforms.size() != c3d->rotations.transforms.size())
     __builtin_trap();
   return 0;
 }

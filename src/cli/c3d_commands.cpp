@@ -78,6 +78,9 @@ json info_json(const io::C3dFile& f) {
          {"origin", {number(fp.origin.x()), number(fp.origin.y()), number(fp.origin.z())}},
          {"channels", fp.channels}});
   }
+  doc["rotations"] = {{"count", f.rotations.count()},
+                      {"rate", number(f.rotations.rate_hz)},
+                      {"labels", f.rotations.labels}};
   json parameters = json::object();
   for (const auto& p : f.parameters) parameters[p.group + ":" + p.name] = values_of(p);
   doc["parameters"] = std::move(parameters);
@@ -102,11 +105,11 @@ int run_info(const InfoOptions& o, const CommandContext& context) {
   context.out << fmt::format(
       "{}: {} processor, {} storage\npoints: {} × {} frames from frame {} at {:.6g} Hz, in {}\n"
       "analog: {} channels at {:.6g} Hz ({} samples per frame)\nevents: {}\nforce platforms: {}\n"
-      "parameters: {} in {} groups\n",
+      "rotations: {} rigid bodies at {:.6g} Hz\nparameters: {} in {} groups\n",
       o.file, to_string(f->processor), to_string(f->storage), f->point_count(), f->frame_count,
       f->first_frame, f->point_rate_hz, f->point_units, f->analog_count(), f->analog_rate_hz,
       f->analog_samples_per_frame, f->events.size(), f->force_platforms.size(),
-      f->parameters.size(), f->groups.size());
+      f->rotations.count(), f->rotations.rate_hz, f->parameters.size(), f->groups.size());
   return kExitOk;
 }
 
@@ -197,8 +200,9 @@ void add_c3d_commands(CLI::App& app, const CommandContext& context, std::functio
   CLI::App* i = group->add_subcommand(
       "info",
       "Processor, storage, points (count, frames, first frame, rate, unit, labels), analog "
-      "channels, events (seconds), force platforms and every parameter. --json prints one JSON "
-      "document; what the reader tolerated is printed on stderr.");
+      "channels, events (seconds), force platforms, ROTATION rigid bodies (count, rate, labels) "
+      "and every parameter. --json prints one JSON document; what the reader tolerated is "
+      "printed on stderr.");
   i->add_option("file", info->file, "C3D file")->required();
   i->add_flag("--json", info->json, "Print JSON instead of text");
   i->callback(

@@ -12,6 +12,7 @@
 #endif
 
 #include "c3d_bytes.hpp"
+#include "c3d_decode.hpp"
 #include "c3d_detail.hpp"
 
 #include "kinema/io/c3d.hpp"
@@ -167,78 +168,6 @@ core::Result<void> derive_metadata(C3dFile& f, C3dHeader& h, std::string_view na
 
 namespace {
 
-struct Layout {
-  const std::uint8_t* data = nullptr;
-  std::size_t frames = 0;
-  std::size_t points = 0;
-  std::size_t channels = 0;
-  std::size_t samples_per_frame = 0;
-};
-
-template <C3dProcessor P, C3dStorage S>
-void decode(const Layout& l, const C3dHeader& h, C3dFile& f) {
-  constexpr bool kFloat = S == C3dStorage::kFloat;
-  constexpr std::size_t kValue = kFloat ? 4 : 2;
-  const double scale = kFloat ? 1.0 : static_cast<double>(h.scale);
-  const double residual_scale = std::abs(static_cast<double>(h.scale));
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  // (raw − offset) · SCALE · GEN_SCALE, the product taken once per channel.
-  std::vector<double> factor(l.channels);
-  for (std::size_t c = 0; c < l.channels; ++c) factor[c] = h.analog.scale[c] * h.analog.gen_scale;
-  const double* offset = h.analog.offset.data();
-  const std::uint8_t* q = l.data;
-  // Appended to reserved vectors: resizing first would zero-fill them, which costs as much as
-  // the decoding.
-  auto& analog = f.analog;
-  auto& point = f.points;
-  auto& residual = f.residuals;
-  auto& mask = f.camera_masks;
-  for (std::size_t frame = 0; frame < l.frames; ++frame) {
-    for (std::size_t p = 0; p < l.points; ++p, q += 4 * kValue) {
-      double x = 0.0;
-      double y = 0.0;
-      double z = 0.0;
-      int word = -1;
-      if constexpr (kFloat) {
-        x = load_f32<P>(q);
-        y = load_f32<P>(q + 4);
-        z = load_f32<P>(q + 8);
-        const float w = load_f32<P>(q + 12);
-        // The fourth float holds the integer word: camera mask (high byte), residual (low).
-        if (!std::signbit(w) && !std::isnan(w)) word = w >= 32767.0f ? 32767 : static_cast<int>(w);
-      } else {
-        x = load_i16<P>(q) * scale;
-        y = load_i16<P>(q + 2) * scale;
-        z = load_i16<P>(q + 4) * scale;
-        word = load_i16<P>(q + 6);
-      }
-      const bool valid = word >= 0 && !std::isnan(x) && !std::isnan(y) && !std::isnan(z);
-      point.emplace_back(valid ? math::Vec3(x, y, z) : math::Vec3(nan, nan, nan));
-      residual.push_back(valid ? static_cast<float>((word & 0xff) * residual_scale) : -1.0f);
-      mask.push_back(valid ? static_cast<std::uint8_t>((word >> 8) & 0x7f) : 0);
-    }
-    for (std::size_t sample = 0; sample < l.samples_per_frame; ++sample) {
-      for (std::size_t c = 0; c < l.channels; ++c, q += kValue) {
-        double raw = 0.0;
-        if constexpr (kFloat)
-          raw = load_f32<P>(q);
-        else
-          raw = h.analog.unsigned_samples ? static_cast<double>(load_u16<P>(q))
-                                          : static_cast<double>(load_i16<P>(q));
-        analog.push_back((raw - offset[c]) * factor[c]);
-      }
-    }
-  }
-}
-
-template <C3dProcessor P>
-void decode_storage(const Layout& l, const C3dHeader& h, C3dFile& f) {
-  if (f.storage == C3dStorage::kFloat)
-    decode<P, C3dStorage::kFloat>(l, h, f);
-  else
-    decode<P, C3dStorage::kInteger>(l, h, f);
-}
-
 // Large outputs are written once, front to back: on Linux, ask for transparent huge pages, so
 // that first touching them costs fewer page faults (the faults of the fresh output memory, not
 // the decoding, dominate reading a large file: 0.22 GB/s without, 0.33 GB/s with, on the CI
@@ -265,11 +194,66 @@ std::size_t trial_field(const C3dFile& f, std::string_view name) {
          65536 * static_cast<std::size_t>(p->count_value(1));
 }
 
+// The ROTATION group: USED bodies from block DATA_START, RATIO samples per frame (or RATE / the
+// point rate), checked against the file's size and the value limit (`used` values so far).
+core::Result<void> rotation_layout(C3dFile& f, const C3dHeader& h, std::size_t size,
+                                   std::string_view name, std::size_t used,
+                                   const C3dReadOptions& options, C3dDataLayout& l) {
+  const C3dParameter* count = f.find("ROTATION", "USED");
+  const std::size_t n = count != nullptr ? static_cast<std::size_t>(count->count_value()) : 0;
+  if (n == 0) return core::ok();
+  // The parameter section's first byte: parameters carry no offset of their own.
+  const std::size_t section = (h.parameter_block - 1) * kC3dBlock;
+  const C3dParameter* data_start = f.find("ROTATION", "DATA_START");
+  const std::size_t block =
+      data_start != nullptr ? static_cast<std::size_t>(data_start->count_value()) : 0;
+  if (block == 0)
+    return c3d_error(name, section,
+                     fmt::format("ROTATION:USED is {} but ROTATION:DATA_START is absent or 0", n));
+  std::size_t ratio = 0;
+  if (const C3dParameter* r = f.find("ROTATION", "RATIO"); r != nullptr)
+    ratio = static_cast<std::size_t>(r->count_value());
+  const double rate = first_number(f, "ROTATION", "RATE", 0.0);
+  if (ratio == 0 && rate > 0.0 && f.point_rate_hz > 0.0 && rate / f.point_rate_hz <= 65535.0)
+    ratio = static_cast<std::size_t>(std::lround(rate / f.point_rate_hz));
+  if (ratio == 0)
+    return c3d_error(name, section,
+                     "ROTATION:USED is positive but neither ROTATION:RATIO nor a ROTATION:RATE "
+                     "of at least the point rate gives its samples per frame");
+  const std::size_t per_frame = ratio * n * 17;
+  if (l.frames > (options.max_values - std::min(used, options.max_values)) / per_frame)
+    return c3d_error(name, 0,
+                     fmt::format("{} frames of {} rotation values and {} other values exceed "
+                                 "the reader's limit of {} values",
+                                 l.frames, per_frame, used, options.max_values));
+  const std::size_t start = (block - 1) * kC3dBlock;
+  const std::size_t frame_bytes = per_frame * 4;
+  const std::size_t available = start > size ? 0 : (size - start) / frame_bytes;
+  if (start > size)
+    return c3d_error(name, section,
+                     fmt::format("the ROTATION data start at block {} (byte {}), past the end of "
+                                 "the file ({} bytes)",
+                                 block, start, size));
+  if (l.frames > available)
+    return c3d_error(name, start + available * frame_bytes,
+                     fmt::format("the ROTATION data section holds {} complete frames of {} bytes; "
+                                 "the file announces {}",
+                                 available, frame_bytes, l.frames));
+  l.rotation_start = start;
+  l.rotations = n;
+  l.rotation_ratio = ratio;
+  f.rotations.labels = strings_of(f, "ROTATION", "LABELS", n);
+  f.rotations.descriptions = strings_of(f, "ROTATION", "DESCRIPTIONS", n);
+  f.rotations.ratio = static_cast<int>(ratio);
+  f.rotations.rate_hz = rate > 0.0 ? rate : static_cast<double>(ratio) * f.point_rate_hz;
+  return core::ok();
+}
+
 }  // namespace
 
-core::Result<void> read_c3d_data(C3dFile& f, const C3dHeader& h,
-                                 std::span<const std::uint8_t> bytes, std::string_view name,
-                                 const C3dReadOptions& options) {
+core::Result<C3dDataLayout> c3d_data_layout(C3dFile& f, const C3dHeader& h,
+                                            std::span<const std::uint8_t> bytes,
+                                            std::string_view name, const C3dReadOptions& options) {
   std::size_t block = h.data_block;
   if (block == 0)
     if (const C3dParameter* p = f.find("POINT", "DATA_START"))
@@ -281,13 +265,15 @@ core::Result<void> read_c3d_data(C3dFile& f, const C3dHeader& h,
                      fmt::format("the data section starts at block {} (byte {}), past the end of "
                                  "the file ({} bytes)",
                                  block, start, bytes.size()));
-  Layout l{.data = bytes.data() + start,
-           .points = h.points,
-           .channels = f.analog_count(),
-           .samples_per_frame = h.analog_samples_per_frame};
+  C3dDataLayout l{.processor = f.processor,
+                  .storage = f.storage,
+                  .start = start,
+                  .points = h.points,
+                  .channels = f.analog_count(),
+                  .samples_per_frame = h.analog_samples_per_frame};
   const std::size_t values = 4 * l.points + l.channels * l.samples_per_frame;
-  const std::size_t frame_bytes = values * (f.storage == C3dStorage::kFloat ? 4 : 2);
-  const std::size_t available = frame_bytes == 0 ? 0 : (bytes.size() - start) / frame_bytes;
+  l.frame_bytes = values * (f.storage == C3dStorage::kFloat ? 4 : 2);
+  const std::size_t available = l.frame_bytes == 0 ? 0 : (bytes.size() - start) / l.frame_bytes;
 
   // The frame count: the header's (16 bits), unless TRIAL holds the 32-bit range, or the header
   // count wrapped and POINT:FRAMES (or the data) holds more.
@@ -304,41 +290,71 @@ core::Result<void> read_c3d_data(C3dFile& f, const C3dHeader& h,
     const auto announced = static_cast<std::size_t>(p->count_value());
     if (announced > frames && announced <= available) frames = announced;
   }
-  if (frame_bytes == 0) {
-    f.frame_count = frames;
-    return core::ok();
-  }
-  if (frames > options.max_values / values)
-    return c3d_error(name, 0,
-                     fmt::format("{} frames of {} values exceed the reader's limit of {} values",
-                                 frames, values, options.max_values));
-  if (frames > available)
-    return c3d_error(name, start + available * frame_bytes,
-                     fmt::format("the data section holds {} complete frames of {} bytes; the file "
-                                 "announces {}",
-                                 available, frame_bytes, frames));
   l.frames = frames;
   f.frame_count = frames;
-  f.points.reserve(frames * l.points);
-  f.residuals.reserve(frames * l.points);
-  f.camera_masks.reserve(frames * l.points);
-  f.analog.reserve(frames * l.channels * l.samples_per_frame);
+  if (l.frame_bytes != 0) {
+    if (frames > options.max_values / values)
+      return c3d_error(name, 0,
+                       fmt::format("{} frames of {} values exceed the reader's limit of {} values",
+                                   frames, values, options.max_values));
+    if (frames > available)
+      return c3d_error(name, start + available * l.frame_bytes,
+                       fmt::format("the data section holds {} complete frames of {} bytes; the "
+                                   "file announces {}",
+                                   available, l.frame_bytes, frames));
+  }
+  if (auto r = rotation_layout(f, h, bytes.size(), name, l.frame_bytes == 0 ? 0 : frames * values,
+                               options, l);
+      !r)
+    return r.error();
+  l.scale = f.storage == C3dStorage::kFloat ? 1.0 : static_cast<double>(h.scale);
+  l.residual_scale = std::abs(static_cast<double>(h.scale));
+  // (raw − offset) · SCALE · GEN_SCALE, the product taken once per channel.
+  l.factor.resize(l.channels);
+  for (std::size_t c = 0; c < l.channels; ++c) l.factor[c] = h.analog.scale[c] * h.analog.gen_scale;
+  l.offset = h.analog.offset;
+  l.offset.resize(l.channels);
+  l.unsigned_samples = h.analog.unsigned_samples;
+  return l;
+}
+
+void read_c3d_data(C3dFile& f, const C3dDataLayout& l, std::span<const std::uint8_t> bytes) {
+  const std::size_t samples = l.frames * l.rotation_ratio;
+  f.rotations.transforms.reserve(samples * l.rotations);
+  f.rotations.reliabilities.reserve(samples * l.rotations);
+  if (l.rotations > 0) {
+    dispatch_c3d(l, [&]<C3dProcessor P, C3dStorage>() {
+      decode_c3d_rotations<P>(l, bytes, 0, samples, 1.0, [&](const math::Mat4& m, float r) {
+        f.rotations.transforms.push_back(m);
+        f.rotations.reliabilities.push_back(r);
+      });
+    });
+  }
+  if (l.frame_bytes == 0) return;
+  f.points.reserve(l.frames * l.points);
+  f.residuals.reserve(l.frames * l.points);
+  f.camera_masks.reserve(l.frames * l.points);
+  f.analog.reserve(l.frames * l.channels * l.samples_per_frame);
   advise_huge_pages(f.points);
   advise_huge_pages(f.residuals);
   advise_huge_pages(f.camera_masks);
   advise_huge_pages(f.analog);
-  switch (f.processor) {
-    case C3dProcessor::kIntel:
-      decode_storage<C3dProcessor::kIntel>(l, h, f);
-      break;
-    case C3dProcessor::kDec:
-      decode_storage<C3dProcessor::kDec>(l, h, f);
-      break;
-    case C3dProcessor::kMips:
-      decode_storage<C3dProcessor::kMips>(l, h, f);
-      break;
-  }
-  return core::ok();
+  // Appended to reserved vectors: resizing first would zero-fill them, which costs as much as
+  // the decoding.
+  auto& point = f.points;
+  auto& residual = f.residuals;
+  auto& mask = f.camera_masks;
+  auto& analog = f.analog;
+  dispatch_c3d(l, [&]<C3dProcessor P, C3dStorage S>() {
+    decode_c3d_kernel<P, S, true, true>(
+        l, bytes.data() + l.start, l.frames, 1.0,
+        [&](const math::Vec3& p, float r, std::uint8_t m) {
+          point.push_back(p);
+          residual.push_back(r);
+          mask.push_back(m);
+        },
+        [&](double a) { analog.push_back(a); });
+  });
 }
 
 }  // namespace detail

@@ -56,11 +56,5 @@ namespace detail {
 /// parameters.
 [[nodiscard]] core::Result<void> derive_metadata(C3dFile& file, C3dHeader& header,
                                                  std::string_view name);
-/// The frame count and the data section's points and analog samples.
-[[nodiscard]] core::Result<void> read_c3d_data(C3dFile& file, const C3dHeader& header,
-                                               std::span<const std::uint8_t> bytes,
-                                               std::string_view name,
-                                               const C3dReadOptions& options);
-
 }  // namespace detail
 }  // namespace kinema::io

@@ -11,10 +11,10 @@
 #include <optional>
 
 #include "c3d_bytes.hpp"
+#include "c3d_decode.hpp"
 #include "c3d_detail.hpp"
 
 #include "kinema/core/enum_names.hpp"
-#include "kinema/core/file.hpp"
 #include "kinema/io/c3d.hpp"
 
 namespace kinema::io {
@@ -320,25 +320,33 @@ core::Result<void> read_parameters(Reader& r) {
 
 }  // namespace
 
-core::Result<C3dFile> parse_c3d(std::span<const std::uint8_t> bytes, std::string_view name,
-                                const C3dReadOptions& options) {
+namespace detail {
+
+core::Result<C3dDataLayout> parse_c3d_metadata(std::span<const std::uint8_t> bytes,
+                                               std::string_view name, const C3dReadOptions& options,
+                                               C3dFile& file) {
   auto processor = processor_of(bytes, name);
   if (!processor) return processor.error();
   Reader r{.name = name, .in = {.bytes = bytes, .processor = *processor}, .file = {}, .header = {}};
   r.file.processor = *processor;
   read_header(r);
   if (auto p = read_parameters(r); !p) return p.error();
-  if (auto m = detail::derive_metadata(r.file, r.header, name); !m) return m.error();
-  if (auto d = detail::read_c3d_data(r.file, r.header, r.in.bytes, name, options); !d)
-    return d.error();
-  return std::move(r.file);
+  if (auto m = derive_metadata(r.file, r.header, name); !m) return m.error();
+  auto layout = c3d_data_layout(r.file, r.header, bytes, name, options);
+  if (!layout) return layout.error();
+  file = std::move(r.file);
+  return layout;
 }
 
-core::Result<C3dFile> read_c3d(const std::filesystem::path& file, const C3dReadOptions& options) {
-  auto bytes = core::read_file(file);
-  if (!bytes) return bytes.error();
-  return parse_c3d(std::span(reinterpret_cast<const std::uint8_t*>(bytes->data()), bytes->size()),
-                   file.string(), options);
+}  // namespace detail
+
+core::Result<C3dFile> parse_c3d(std::span<const std::uint8_t> bytes, std::string_view name,
+                                const C3dReadOptions& options) {
+  C3dFile file;
+  auto layout = detail::parse_c3d_metadata(bytes, name, options, file);
+  if (!layout) return layout.error();
+  detail::read_c3d_data(file, *layout, bytes);
+  return file;
 }
 
 }  // namespace kinema::io

@@ -187,6 +187,18 @@ Parameters parameters_for(const C3dFile& f, double scale) {
     p.numbers("TRIAL", "ACTUAL_START_FIELD", C3dType::kInt16, words(first));
     p.numbers("TRIAL", "ACTUAL_END_FIELD", C3dType::kInt16, words(last));
   }
+  // The ROTATION group describes the rotation section (its DATA_START is set once the data
+  // section's size is known); a group whose bodies were removed says 0.
+  const C3dRotations& rotations = f.rotations;
+  if (rotations.count() > 0 || p.find("ROTATION", "USED") != nullptr)
+    p.number("ROTATION", "USED", C3dType::kInt16, static_cast<double>(rotations.count()));
+  if (rotations.count() > 0) {
+    p.number("ROTATION", "DATA_START", C3dType::kInt16, 0.0);
+    p.number("ROTATION", "RATIO", C3dType::kInt16, static_cast<double>(rotations.ratio));
+    p.number("ROTATION", "RATE", C3dType::kFloat, rotations.rate_hz);
+    p.strings("ROTATION", "LABELS", rotations.labels);
+    p.strings("ROTATION", "DESCRIPTIONS", rotations.descriptions);
+  }
   if (!events_fit_the_header(f) && p.find("EVENT", "USED") == nullptr &&
       p.find("EVENTS", "USED") == nullptr) {
     std::vector<std::string> labels, contexts, descriptions;
@@ -263,7 +275,8 @@ core::Result<void> write_parameter(Out& out, const C3dParameter& p, int group_id
   return core::ok();
 }
 
-core::Result<std::string> parameter_section(const Parameters& p, std::size_t data_block) {
+core::Result<std::string> parameter_section(const Parameters& p, std::size_t data_block,
+                                            std::size_t rotation_block) {
   Out out;
   out.u8(1);
   out.u8(detail::kC3dKey);
@@ -280,18 +293,21 @@ core::Result<std::string> parameter_section(const Parameters& p, std::size_t dat
     out.text(description);
   }
   const C3dParameter* data_start = p.meta.find("POINT", "DATA_START");
+  const C3dParameter* rotation_start = p.meta.find("ROTATION", "DATA_START");
   for (const auto& q : p.meta.parameters) {
     const auto g = std::find_if(p.meta.groups.begin(), p.meta.groups.end(),
                                 [&](const C3dGroup& x) { return x.name == q.group; });
     if (g == p.meta.groups.end())
       return invalid(
           fmt::format("parameter {}:{} names a group the file does not hold", q.group, q.name));
-    if (&q != data_start) {
+    // ROTATION:DATA_START is kept as it is in a file without rotations (rotation_block 0).
+    if (&q != data_start && (&q != rotation_start || rotation_block == 0 || q.numbers.empty())) {
       if (auto w = write_parameter(out, q, g->id); !w) return w.error();
       continue;
     }
     C3dParameter copy = q;
-    copy.numbers[0] = static_cast<double>(int16_of(static_cast<double>(data_block)));
+    const std::size_t block = &q == data_start ? data_block : rotation_block;
+    copy.numbers[0] = static_cast<double>(int16_of(static_cast<double>(block)));
     if (auto w = write_parameter(out, copy, g->id); !w) return w.error();
   }
   out.u8(0);  // the end: a zero name length
@@ -360,6 +376,19 @@ core::Result<void> check_sizes(const C3dFile& f) {
     return invalid("C3D point and analog descriptions and units must have one entry per label");
   if (!(f.point_rate_hz > 0.0) || !std::isfinite(f.point_rate_hz))
     return invalid(fmt::format("the C3D point rate {} Hz is not positive", f.point_rate_hz));
+  const C3dRotations& r = f.rotations;
+  if (r.count() > 0) {
+    if (r.ratio < 1 || r.ratio > 32767)
+      return invalid(fmt::format("C3D rotations need 1–32,767 samples per frame, not {}", r.ratio));
+    const std::size_t n = f.frame_count * static_cast<std::size_t>(r.ratio) * r.count();
+    if (r.transforms.size() != n || r.reliabilities.size() != n ||
+        r.descriptions.size() != r.count())
+      return invalid(
+          fmt::format("C3D rotations of {} frames × {} samples × {} bodies need {} transforms and "
+                      "reliabilities and one description per label; they hold {}, {} and {}",
+                      f.frame_count, r.ratio, r.count(), n, r.transforms.size(),
+                      r.reliabilities.size(), r.descriptions.size()));
+  }
   return core::ok();
 }
 
@@ -427,6 +456,25 @@ core::Result<void> write_data(Out& out, const C3dFile& f, double scale, bool int
   return core::ok();
 }
 
+// The bytes the data section takes (whole blocks): frames × their points and analog values.
+std::size_t data_bytes(const C3dFile& f, bool integer) {
+  const std::size_t values =
+      4 * f.point_count() + f.analog_count() * static_cast<std::size_t>(f.analog_samples_per_frame);
+  const std::size_t bytes = f.frame_count * values * (integer ? 2 : 4);
+  return (bytes + kC3dBlock - 1) / kC3dBlock * kC3dBlock;
+}
+
+// The ROTATION section: per sample and body the 16 values column by column, then the
+// reliability, as floats.
+void write_rotations(Out& out, const C3dRotations& r) {
+  for (std::size_t i = 0; i < r.transforms.size(); ++i) {
+    for (int c = 0; c < 4; ++c)
+      for (int row = 0; row < 4; ++row) out.f32(static_cast<float>(r.transforms[i](row, c)));
+    out.f32(r.reliabilities[i]);
+  }
+  out.pad_to_block();
+}
+
 }  // namespace
 
 core::Result<std::string> format_c3d(const C3dFile& file, const C3dWriteOptions& options) {
@@ -443,15 +491,25 @@ core::Result<std::string> format_c3d(const C3dFile& file, const C3dWriteOptions&
     if (analog.scale[c] * analog.gen_scale == 0.0 || !std::isfinite(analog.scale[c]))
       return invalid(fmt::format("analog channel {} ('{}') has a SCALE · GEN_SCALE of 0", c + 1,
                                  file.analog_labels[c]));
-  auto section = parameter_section(parameters, 0);
+  auto section = parameter_section(parameters, 0, 0);
   if (!section) return section.error();
   const std::size_t data_block = 2 + section->size() / kC3dBlock;
-  section = parameter_section(parameters, data_block);
+  const std::size_t rotation_block =
+      file.rotations.count() > 0 ? data_block + data_bytes(file, integer) / kC3dBlock : 0;
+  section = parameter_section(parameters, data_block, rotation_block);
   if (!section) return section.error();
   Out out;
   write_header(out, file, scale, data_block);
   out.text(*section);
   if (auto d = write_data(out, file, scale, integer, analog); !d) return d.error();
+  if (file.rotations.count() > 0) {
+    if (rotation_block > 65535)
+      return invalid(
+          fmt::format("the rotations would start at block {}; C3D's 16-bit "
+                      "ROTATION:DATA_START reaches block 65,535",
+                      rotation_block));
+    write_rotations(out, file.rotations);
+  }
   return std::move(out.bytes);
 }
 

@@ -50,6 +50,30 @@ TEST(C3dCommands, InfoJsonHasTheDocumentedKeys) {
   EXPECT_EQ(doc["parameters"]["FORCE_PLATFORM:CORNERS"][0][0].size(), 3u);
 }
 
+// The ROTATION group of Theia3D's example (ezc3d's test file): 21 bodies at 85 Hz; the labels as
+// Kinetics Toolkit's test lists them.
+TEST(C3dCommands, InfoJsonHasTheRotations) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  auto r = run_cli(
+      {"c3d", "info", "--json", (data / "c3d/ezc3d_testfiles/C3DRotationExample.c3d").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json doc = json::parse(r.out);
+  EXPECT_EQ(doc["rotations"]["count"], 21);
+  EXPECT_EQ(doc["rotations"]["rate"], 85.0);
+  ASSERT_EQ(doc["rotations"]["labels"].size(), 21u);
+  EXPECT_EQ(doc["rotations"]["labels"][0], "worldbody_4X4");
+  EXPECT_EQ(doc["rotations"]["labels"][11], "l_clavicle_4X4");
+  EXPECT_EQ(doc["rotations"]["labels"][20], "head_4X4");
+  EXPECT_EQ(doc["points"]["frames"], 340);
+  // A file without a ROTATION group: the key is there, with no bodies.
+  r = run_cli(
+      {"c3d", "info", "--json", (data / "c3d/c3d_org_samples/sample01/Eb015pi.c3d").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json plain = json::parse(r.out);
+  EXPECT_EQ(plain["rotations"]["count"], 0);
+  EXPECT_TRUE(plain["rotations"]["labels"].empty());
+}
+
 TEST(C3dCommands, AnalogCsvHasTheLabelsThenOneRowPerSample) {
   KINEMA_REQUIRE_SHARED_DATA(data);
   const auto out = std::filesystem::path(testing::TempDir()) / "eb015pi_analog.csv";

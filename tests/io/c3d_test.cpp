@@ -341,7 +341,8 @@ C3dFile reread(const C3dFile& f, C3dStorage storage) {
 }
 
 // Every parameter of `a` is in `b` with the same type, dimensions, values and flags (but
-// POINT:DATA_START, which says where the data now start); what `b` adds is a mandatory
+// POINT:DATA_START and ROTATION:DATA_START, which say where the data now start); what `b` adds
+// is a mandatory
 // parameter that `a` lacked.
 void expect_same_parameters(const C3dFile& a, const C3dFile& b) {
   for (const auto& p : a.parameters) {
@@ -355,7 +356,7 @@ void expect_same_parameters(const C3dFile& a, const C3dFile& b) {
     EXPECT_EQ(p.locked, q->locked);
     EXPECT_EQ(p.description, q->description);
     EXPECT_EQ(p.chars, q->chars);
-    if (p.group == "POINT" && p.name == "DATA_START") continue;
+    if (p.name == "DATA_START" && (p.group == "POINT" || p.group == "ROTATION")) continue;
     // POINT:FRAMES says the frame count (Dance.c3d announces 500 frames and holds 499).
     if (p.group == "POINT" && p.name == "FRAMES") {
       EXPECT_EQ(q->count_value(), static_cast<std::int64_t>(b.frame_count));
@@ -392,6 +393,14 @@ void expect_same_data(const C3dFile& a, const C3dFile& b, double relative) {
   EXPECT_DOUBLE_EQ(a.point_rate_hz, b.point_rate_hz);
   EXPECT_DOUBLE_EQ(a.analog_rate_hz, b.analog_rate_hz);
   EXPECT_EQ(a.events.size(), b.events.size());
+  EXPECT_EQ(a.rotations.labels, b.rotations.labels);
+  EXPECT_EQ(a.rotations.reliabilities, b.rotations.reliabilities);
+  ASSERT_EQ(a.rotations.transforms.size(), b.rotations.transforms.size());
+  for (std::size_t i = 0; i < a.rotations.transforms.size(); ++i) {
+    ASSERT_TRUE(a.rotations.transforms[i].cwiseEqual(b.rotations.transforms[i]).all() ||
+                a.rotations.transforms[i].hasNaN())
+        << i;
+  }
   ASSERT_EQ(a.points.size(), b.points.size());
   for (std::size_t i = 0; i < a.points.size(); ++i) {
     ASSERT_EQ(a.points[i].hasNaN(), b.points[i].hasNaN()) << i;

@@ -109,6 +109,32 @@ struct C3dForcePlatform {
   int calibration_stride = 0;  ///< CAL_MATRIX's first dimension.
 };
 
+/// The ROTATION group's data: rigid bodies' 4×4 homogeneous transforms, as markerless systems
+/// (Theia3D) and ezc3d store them beside the points. Per rotation sample and body, the file holds
+/// 16 floats in column-major order and a reliability, in its processor's float format (also in
+/// integer-storage files), from block ROTATION:DATA_START on.
+struct C3dRotations {
+  std::vector<std::string> labels{};        ///< count() names (ROTATION:LABELS, LABELS2 …).
+  std::vector<std::string> descriptions{};  ///< Same length; "" where absent.
+  /// Rotation samples per point frame (ROTATION:RATIO, else ROTATION:RATE / the point rate).
+  int ratio = 1;
+  double rate_hz = 0.0;  ///< Samples per second (ROTATION:RATE, else ratio · the point rate).
+  /// Sample-major transforms exactly as stored, translation in POINT:UNITS (lab from body, column
+  /// vectors): sample s (counted from the first frame, frame_count · ratio in all), body b at
+  /// [s · count() + b]. An invalid sample keeps what the file holds (NaN, as Theia3D writes).
+  std::vector<math::Mat4> transforms{};
+  /// Same layout: the reliability as stored; a sample is valid when it is ≥ 0 (−1: the body was
+  /// not tracked; NaN is read as invalid).
+  std::vector<float> reliabilities{};
+
+  /// The number of rigid bodies (ROTATION:USED).
+  [[nodiscard]] std::size_t count() const noexcept { return labels.size(); }
+  /// Whether sample s of body b is valid. Precondition: in range.
+  [[nodiscard]] bool valid(std::size_t sample, std::size_t body) const {
+    return reliabilities[sample * count() + body] >= 0.0f;
+  }
+};
+
 /// The contents of a C3D file.
 struct C3dFile {
   C3dProcessor processor = C3dProcessor::kIntel;  ///< The file's byte order (written: Intel).
@@ -145,6 +171,8 @@ struct C3dFile {
 
   std::vector<C3dEvent> events{};
   std::vector<C3dForcePlatform> force_platforms{};
+  /// The ROTATION group's transforms; count() is 0 for a file without one.
+  C3dRotations rotations{};
   /// What the reader tolerated, one sentence each with its byte offset (e.g. a parameter whose
   /// values run past its entry's offset, read from the bytes that follow as BTK reads them).
   std::vector<std::string> warnings{};
@@ -163,7 +191,8 @@ struct C3dFile {
 
 /// Limits that keep a damaged or hostile file from allocating without bound.
 struct C3dReadOptions {
-  /// The most point and analog values a file may hold (frames × (4 · points + analog values)).
+  /// The most point, analog and rotation values a file may hold (frames × (4 · points + analog
+  /// values) + rotation samples × 17 · rotations).
   std::size_t max_values = std::size_t{1} << 31;
 };
 
@@ -171,15 +200,17 @@ struct C3dReadOptions {
 /// sentence, for: a file shorter than its header, a header or parameter section that points
 /// outside the file, an unknown processor code, a parameter whose values run past its entry or
 /// the file, a parameter with an unknown type, counts that disagree (an analog value count that
-/// is not a multiple of the samples per frame), a data section shorter than its frames, or more
-/// values than `options.max_values`. Tolerated, with a line in C3dFile::warnings: a parameter
-/// whose values run past its entry's offset but not past the file (read from the bytes that
-/// follow, as BTK does), a parameter of a group the file does not declare (kept under
+/// is not a multiple of the samples per frame), a data section (or a ROTATION data section)
+/// shorter than its frames, a ROTATION group whose USED is positive without a DATA_START or a
+/// ratio, or more values than `options.max_values`. Tolerated, with a line in C3dFile::warnings: a
+/// parameter whose values run past its entry's offset but not past the file (read from the bytes
+/// that follow, as BTK does), a parameter of a group the file does not declare (kept under
 /// "GROUP<id>"). A description that runs past its entry is read as empty.
 [[nodiscard]] core::Result<C3dFile> parse_c3d(std::span<const std::uint8_t> bytes,
                                               std::string_view name = "<c3d>",
                                               const C3dReadOptions& options = {});
-/// Reads and parses a C3D file (kIo when it cannot be read).
+/// Reads and parses a C3D file (kIo naming the file when it cannot be read). A regular file is
+/// memory-mapped (map_c3d) rather than copied; the result equals parse_c3d of its bytes.
 [[nodiscard]] core::Result<C3dFile> read_c3d(const std::filesystem::path& file,
                                              const C3dReadOptions& options = {});
 
@@ -209,7 +240,10 @@ struct C3dWriteOptions {
 /// kInvalidArgument, naming what, for arrays whose sizes disagree with the counts, a point
 /// outside the 16-bit range of integer storage, an analog channel whose SCALE · GEN_SCALE is 0,
 /// or a parameter or parameter section too large for the format (an entry over 32,767 bytes,
-/// more than 255 blocks).
+/// more than 255 blocks), or rotation transforms and reliabilities whose sizes disagree with
+/// frame_count · ratio · count(). Rotations go in a section of their own after the data
+/// (ROTATION:USED, RATIO, RATE, LABELS, DESCRIPTIONS and DATA_START set from `file.rotations`),
+/// always as Intel floats.
 [[nodiscard]] core::Result<std::string> format_c3d(const C3dFile& file,
                                                    const C3dWriteOptions& options = {});
 /// Writes format_c3d's bytes atomically (a temporary file, then a rename).
