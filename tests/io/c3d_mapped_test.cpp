@@ -6,11 +6,14 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "kinema_test/shared_data.hpp"
@@ -215,6 +218,31 @@ TEST(C3dMapped, IoFailuresNameTheFile) {
   EXPECT_EQ(
       e.error().to_string(),
       empty.string() + ": byte 0: the file has 0 bytes; a C3D file starts with a 512-byte header");
+}
+
+// A file that cannot be mapped (a pipe) is read into memory instead, with the same result.
+TEST(C3dMapped, APipeIsReadInsteadOfMapped) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const auto source = data / "c3d/c3d_org_samples/sample01/Eb015vr.c3d";  // DEC, float
+  const auto bytes = kinema::core::read_file(source);
+  ASSERT_TRUE(bytes.has_value());
+  const auto fifo = std::filesystem::path(testing::TempDir()) / "c3d_mapped_test.fifo";
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::thread writer([&] {
+    std::ofstream out(fifo, std::ios::binary);
+    out.write(bytes->data(), static_cast<std::streamsize>(bytes->size()));
+  });
+  auto mapped = kinema::io::map_c3d(fifo);
+  writer.join();
+  std::filesystem::remove(fifo);
+  ASSERT_TRUE(mapped.has_value()) << mapped.error().to_string();
+  EXPECT_EQ(mapped->bytes().size(), bytes->size());
+  const auto parsed = kinema::io::parse_c3d(as_bytes(*bytes));
+  ASSERT_TRUE(parsed.has_value());
+  const Decoded d = decode_in_blocks(*mapped, 100, 1.0);
+  EXPECT_TRUE(same_bits(parsed->points, std::span<const Vec3>(d.points)));
+  EXPECT_TRUE(same_bits(parsed->analog, std::span<const double>(d.analog)));
 }
 
 }  // namespace
