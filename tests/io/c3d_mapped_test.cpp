@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "c3d_test_files.hpp"
 #include "kinema_test/shared_data.hpp"
 
 #include "kinema/core/assert.hpp"
@@ -29,16 +30,7 @@ using kinema::io::C3dStorage;
 using kinema::math::Mat4;
 using kinema::math::Vec3;
 
-std::vector<std::filesystem::path> every_c3d(const std::filesystem::path& data) {
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(data / "c3d")) {
-    auto ext = e.path().extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (e.is_regular_file() && ext == ".c3d") files.push_back(e.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
+using kinema::test::every_c3d;
 
 std::span<const std::uint8_t> as_bytes(const std::string& s) {
   return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
@@ -420,6 +412,142 @@ TEST(C3dRotations, SyntheticRotationsRoundTripInBothStorages) {
       EXPECT_EQ(Mat4(block[i]).topLeftCorner(3, 3), stored.topLeftCorner(3, 3)) << i;
       EXPECT_EQ(Mat4(block[i]).col(3).head(3), stored.col(3).head(3) * 1e-3) << i;
     }
+  }
+}
+
+// A minimal C3D file built byte by byte in any processor's convention: no points or analog
+// channels, `frames` frames at 60 Hz, and a ROTATION group of `bodies` bodies (RATIO 1) whose
+// section holds `values` (17 per sample and body) from block 3.
+std::string rotation_file(kinema::io::C3dProcessor processor, std::size_t frames,
+                          std::size_t bodies, const std::vector<float>& values) {
+  using kinema::io::C3dProcessor;
+  const bool big = processor == C3dProcessor::kMips;
+  std::string out;
+  const auto u8 = [&](int v) { out.push_back(static_cast<char>(v & 0xff)); };
+  const auto i16 = [&](int v) {
+    const auto w = static_cast<std::uint16_t>(v);
+    if (big) {
+      u8(w >> 8);
+      u8(w);
+    } else {
+      u8(w);
+      u8(w >> 8);
+    }
+  };
+  const auto f32 = [&](float v) {
+    if (processor == C3dProcessor::kDec) v *= 4.0f;  // VAX F: a quarter of the IEEE reading
+    std::uint32_t b = 0;
+    std::memcpy(&b, &v, 4);
+    const std::uint8_t le[4] = {static_cast<std::uint8_t>(b), static_cast<std::uint8_t>(b >> 8),
+                                static_cast<std::uint8_t>(b >> 16),
+                                static_cast<std::uint8_t>(b >> 24)};
+    if (processor == C3dProcessor::kIntel) {
+      for (int k : {0, 1, 2, 3}) u8(le[k]);
+    } else if (processor == C3dProcessor::kMips) {
+      for (int k : {3, 2, 1, 0}) u8(le[k]);
+    } else {
+      for (int k : {2, 3, 0, 1}) u8(le[k]);  // the 16-bit halves swapped
+    }
+  };
+  const auto pad = [&] { out.resize((out.size() + 511) / 512 * 512, '\0'); };
+  // Header: parameter block 2, no points or analog, frames 1…frames, scale −1, data block 3.
+  u8(2);
+  u8(0x50);
+  i16(0);
+  i16(0);
+  i16(1);
+  i16(static_cast<int>(frames));
+  i16(0);
+  f32(-1.0f);
+  i16(3);
+  i16(0);
+  f32(60.0f);
+  pad();
+  // Parameters: ROTATION (group 1) with USED, RATIO, DATA_START and LABELS.
+  u8(1);
+  u8(0x50);
+  u8(1);  // one block of parameters
+  u8(processor == C3dProcessor::kIntel ? 84 : processor == C3dProcessor::kDec ? 85 : 86);
+  const auto entry = [&](const std::string& name, int id, const std::string& body) {
+    u8(static_cast<int>(name.size()));
+    u8(id);
+    out += name;
+    i16(static_cast<int>(body.size() + 2));
+    out += body;
+  };
+  std::string group;
+  group.push_back('\0');  // no description
+  entry("ROTATION", -1, group);
+  const auto int_parameter = [&](const std::string& name, int v) {
+    std::string saved;
+    std::swap(saved, out);
+    u8(2);  // int16
+    u8(0);  // scalar
+    i16(v);
+    u8(0);  // no description
+    std::string body;
+    std::swap(body, out);
+    out = std::move(saved);
+    entry(name, 1, body);
+  };
+  int_parameter("USED", static_cast<int>(bodies));
+  int_parameter("RATIO", 1);
+  int_parameter("DATA_START", 3);
+  std::string labels;
+  labels += static_cast<char>(-1);  // char
+  labels += static_cast<char>(2);
+  labels += static_cast<char>(4);
+  labels += static_cast<char>(bodies);
+  for (std::size_t b = 0; b < bodies; ++b) labels += fmt::format("RB{:02}", b);
+  labels.push_back('\0');
+  entry("LABELS", 1, labels);
+  u8(0);
+  u8(0);
+  pad();
+  for (float v : values) f32(v);
+  pad();
+  return out;
+}
+
+// The same rotations stored by Intel, DEC and MIPS processors read identically, through
+// parse_c3d and the mapped reader.
+TEST(C3dRotations, IntelDecAndMipsSectionsReadIdentically) {
+  using kinema::io::C3dProcessor;
+  const std::size_t frames = 9, bodies = 2;
+  std::vector<float> values;
+  for (std::size_t i = 0; i < frames * bodies; ++i) {
+    for (int k = 0; k < 16; ++k)  // column-major: element (k % 4, k / 4)
+      values.push_back(k % 5 == 0 ? 1.0f : 0.25f * static_cast<float>(k) - static_cast<float>(i));
+    values.push_back(i % 4 == 3 ? -1.0f : 0.5f);
+  }
+  for (const auto processor : {C3dProcessor::kIntel, C3dProcessor::kDec, C3dProcessor::kMips}) {
+    SCOPED_TRACE(std::string(kinema::io::to_string(processor)));
+    const std::string bytes = rotation_file(processor, frames, bodies, values);
+    const auto f = kinema::io::parse_c3d(as_bytes(bytes), "built.c3d");
+    ASSERT_TRUE(f.has_value()) << f.error().to_string();
+    EXPECT_EQ(f->processor, processor);
+    EXPECT_EQ(f->frame_count, frames);
+    ASSERT_EQ(f->rotations.count(), bodies);
+    EXPECT_EQ(f->rotations.labels[1], "RB01");
+    EXPECT_DOUBLE_EQ(f->rotations.rate_hz, 60.0);
+    ASSERT_EQ(f->rotations.transforms.size(), frames * bodies);
+    for (std::size_t i = 0; i < frames * bodies; ++i) {
+      for (int k = 0; k < 16; ++k) {
+        ASSERT_EQ(f->rotations.transforms[i](k % 4, k / 4),
+                  values[17 * i + static_cast<std::size_t>(k)])
+            << i << " " << k;
+      }
+      ASSERT_EQ(f->rotations.reliabilities[i], values[17 * i + 16]) << i;
+      ASSERT_EQ(f->rotations.valid(i / bodies, i % bodies), i % 4 != 3) << i;
+    }
+    const auto path = std::filesystem::path(testing::TempDir()) /
+                      fmt::format("built_{}.c3d", kinema::io::to_string(processor));
+    ASSERT_TRUE(kinema::core::write_file_atomic(path, bytes).has_value());
+    auto mapped = kinema::io::map_c3d(path);
+    ASSERT_TRUE(mapped.has_value()) << mapped.error().to_string();
+    const Decoded d = decode_in_blocks(*mapped, 4, 1.0);
+    EXPECT_TRUE(same_bits(f->rotations.transforms, std::span<const Mat4>(d.rotations)));
+    EXPECT_TRUE(same_bits(f->rotations.reliabilities, std::span<const float>(d.reliabilities)));
   }
 }
 

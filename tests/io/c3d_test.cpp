@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "c3d_test_files.hpp"
 #include "kinema_test/shared_data.hpp"
 
 #include "kinema/core/file.hpp"
@@ -319,16 +320,7 @@ TEST(C3d, TrajectoriesAreInMetresWithUniqueNames) {
 
 namespace {
 
-std::vector<std::filesystem::path> every_c3d(const std::filesystem::path& data) {
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(data / "c3d")) {
-    auto ext = e.path().extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (e.is_regular_file() && ext == ".c3d") files.push_back(e.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
+using kinema::test::every_c3d;
 
 C3dFile reread(const C3dFile& f, C3dStorage storage) {
   auto bytes = kinema::io::format_c3d(f, {.storage = storage});
