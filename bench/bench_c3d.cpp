@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -100,6 +101,44 @@ void BM_Kinema_MappedDecodeC3d(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(bytes));
 }
 BENCHMARK(BM_Kinema_MappedDecodeC3d)->Arg(8)->Arg(300)->Unit(benchmark::kMillisecond);
+
+// map_c3d and the whole file decoded in one call into fresh, uninitialised buffers (allocated in
+// the timed loop, first touched by the decoding), on state.range(1) threads: what a consumer that
+// wants all of a file in memory pays, and what a second thread buys it. Real time (wall clock),
+// since two threads' CPU time adds up.
+void BM_Kinema_MappedWholeFileC3d(benchmark::State& state) {
+  const auto& path = path_of_megabytes(state.range(0));
+  const auto bytes = std::filesystem::file_size(path);
+  const int threads = static_cast<int>(state.range(1));
+  for (auto _ : state) {
+    auto mapped = kinema::io::map_c3d(path);
+    const auto& f = mapped->file();
+    const std::size_t frames = mapped->frame_count();
+    const std::size_t points = frames * f.point_count();
+    const std::size_t analog =
+        frames * f.analog_count() * static_cast<std::size_t>(f.analog_samples_per_frame);
+    const std::unique_ptr<kinema::math::Vec3[]> positions(new kinema::math::Vec3[points]);
+    const std::unique_ptr<float[]> residuals(new float[points]);
+    const std::unique_ptr<std::uint8_t[]> masks(new std::uint8_t[points]);
+    const std::unique_ptr<double[]> values(new double[analog]);
+    kinema::io::decode_c3d_frames(*mapped, 0, frames,
+                                  {.points = std::span(positions.get(), points),
+                                   .residuals = std::span(residuals.get(), points),
+                                   .camera_masks = std::span(masks.get(), points),
+                                   .analog = std::span(values.get(), analog)},
+                                  {.threads = threads});
+    benchmark::DoNotOptimize(positions.get());
+    benchmark::DoNotOptimize(values.get());
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(bytes));
+}
+BENCHMARK(BM_Kinema_MappedWholeFileC3d)
+    ->Args({8, 1})
+    ->Args({300, 1})
+    ->Args({300, 2})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // read_c3d: the owning reader from the file (mapped, then decoded into a fresh C3dFile).
 void BM_Kinema_ReadC3d(benchmark::State& state) {

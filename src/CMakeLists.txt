@@ -106,6 +106,7 @@ kinema_add_module(NAME io
           io/c3d_mapped.cpp
   DEPENDS curve path skeleton mocap_camera mocap_studio mocap_pipeline
   PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2
+                  Threads::Threads
                   toml11::toml11 yaml-cpp PNG::PNG)
 
 # Umbrella target: every library module an outside project may use.

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <string>
@@ -21,6 +22,7 @@
 
 #include "kinema/core/assert.hpp"
 #include "kinema/core/file.hpp"
+#include "kinema/core/parallel.hpp"
 
 namespace kinema::io {
 namespace {
@@ -148,25 +150,13 @@ core::Result<C3dFile> read_c3d(const std::filesystem::path& file, const C3dReadO
   return out;
 }
 
-void decode_c3d_frames(const C3dMapped& mapped, std::size_t first_frame, std::size_t frames,
-                       const C3dFrameBuffers& out, const C3dDecodeOptions& options) {
-  const auto& impl = mapped_impl(mapped);
+namespace {
+
+// Decodes frames [first_frame, first_frame + frames) into `out` (sizes checked by the caller).
+void decode_range(const C3dMapped::Impl& impl, std::size_t first_frame, std::size_t frames,
+                  const C3dFrameBuffers& out, double point_scale) {
   const detail::C3dDataLayout& l = impl.layout;
-  const bool in_file = first_frame <= l.frames && frames <= l.frames - first_frame;
-  KINEMA_ASSERT(in_file, "decode_c3d_frames: the frames lie outside the file");
-  if (!in_file) return;  // a handler that returns: nothing is written
-  const std::size_t points = frames * l.points;
-  const std::size_t analog = frames * l.channels * l.samples_per_frame;
-  const std::size_t rotations = frames * l.rotation_ratio * l.rotations;
-  const auto fits = [](std::size_t size, std::size_t need) { return size == 0 || size == need; };
-  const bool sized = fits(out.points.size(), points) && fits(out.residuals.size(), points) &&
-                     fits(out.camera_masks.size(), points) && fits(out.analog.size(), analog) &&
-                     fits(out.rotations.size(), rotations) &&
-                     fits(out.rotation_reliabilities.size(), rotations);
-  KINEMA_ASSERT(sized, "decode_c3d_frames: a buffer's size is not the block's count of samples");
-  if (!sized) return;
   const auto bytes = impl.bytes.bytes();
-  const double point_scale = options.point_scale;
   const bool want_points =
       !out.points.empty() || !out.residuals.empty() || !out.camera_masks.empty();
   const bool want_analog = !out.analog.empty();
@@ -203,6 +193,58 @@ void decode_c3d_frames(const C3dMapped& mapped, std::size_t first_frame, std::si
                                       });
     });
   }
+}
+
+// The part of `s` that holds frames [first, first + n) at `per_frame` values per frame (empty
+// stays empty: a skipped output).
+template <class T>
+std::span<T> frames_of(std::span<T> s, std::size_t first, std::size_t n, std::size_t per_frame) {
+  return s.empty() ? s : s.subspan(first * per_frame, n * per_frame);
+}
+
+}  // namespace
+
+void decode_c3d_frames(const C3dMapped& mapped, std::size_t first_frame, std::size_t frames,
+                       const C3dFrameBuffers& out, const C3dDecodeOptions& options) {
+  const auto& impl = mapped_impl(mapped);
+  const detail::C3dDataLayout& l = impl.layout;
+  const bool in_file = first_frame <= l.frames && frames <= l.frames - first_frame;
+  KINEMA_ASSERT(in_file, "decode_c3d_frames: the frames lie outside the file");
+  if (!in_file) return;  // a handler that returns: nothing is written
+  const std::size_t points = frames * l.points;
+  const std::size_t analog = frames * l.channels * l.samples_per_frame;
+  const std::size_t rotations = frames * l.rotation_ratio * l.rotations;
+  const auto fits = [](std::size_t size, std::size_t need) { return size == 0 || size == need; };
+  const bool sized = fits(out.points.size(), points) && fits(out.residuals.size(), points) &&
+                     fits(out.camera_masks.size(), points) && fits(out.analog.size(), analog) &&
+                     fits(out.rotations.size(), rotations) &&
+                     fits(out.rotation_reliabilities.size(), rotations);
+  KINEMA_ASSERT(sized, "decode_c3d_frames: a buffer's size is not the block's count of samples");
+  if (!sized) return;
+  // Contiguous ranges of frames, one per thread (each at least kMinFrames, so that a small
+  // block is not split).
+  constexpr std::size_t kMinFrames = 512;
+  const std::size_t parts = std::clamp<std::size_t>(
+      frames / kMinFrames, 1, static_cast<std::size_t>(core::thread_count(options.threads)));
+  if (parts == 1) {
+    decode_range(impl, first_frame, frames, out, options.point_scale);
+    return;
+  }
+  const std::size_t analog_per_frame = l.channels * l.samples_per_frame;
+  const std::size_t rotations_per_frame = l.rotation_ratio * l.rotations;
+  core::parallel_for(parts, static_cast<int>(parts), [&](std::size_t part) {
+    const std::size_t begin = frames * part / parts;
+    const std::size_t n = frames * (part + 1) / parts - begin;
+    const C3dFrameBuffers slice{
+        .points = frames_of(out.points, begin, n, l.points),
+        .residuals = frames_of(out.residuals, begin, n, l.points),
+        .camera_masks = frames_of(out.camera_masks, begin, n, l.points),
+        .analog = frames_of(out.analog, begin, n, analog_per_frame),
+        .rotations = frames_of(out.rotations, begin, n, rotations_per_frame),
+        .rotation_reliabilities =
+            frames_of(out.rotation_reliabilities, begin, n, rotations_per_frame)};
+    decode_range(impl, first_frame + begin, n, slice, options.point_scale);
+  });
 }
 
 }  // namespace kinema::io

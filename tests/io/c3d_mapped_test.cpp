@@ -52,7 +52,8 @@ struct Decoded {
   std::vector<float> reliabilities;
 };
 
-Decoded decode_in_blocks(const kinema::io::C3dMapped& m, std::size_t block, double point_scale) {
+Decoded decode_in_blocks(const kinema::io::C3dMapped& m, std::size_t block, double point_scale,
+                         int threads = 1) {
   const C3dFile& f = m.file();
   const std::size_t per_frame_analog =
       f.analog_count() * static_cast<std::size_t>(f.analog_samples_per_frame);
@@ -76,7 +77,7 @@ Decoded decode_in_blocks(const kinema::io::C3dMapped& m, std::size_t block, doub
                                    .analog = std::span(analog).first(na),
                                    .rotations = std::span(rotations).first(nr),
                                    .rotation_reliabilities = std::span(reliabilities).first(nr)},
-                                  {.point_scale = point_scale});
+                                  {.point_scale = point_scale, .threads = threads});
     all.points.insert(all.points.end(), points.begin(), points.begin() + static_cast<long>(np));
     all.residuals.insert(all.residuals.end(), residuals.begin(),
                          residuals.begin() + static_cast<long>(np));
@@ -92,11 +93,12 @@ Decoded decode_in_blocks(const kinema::io::C3dMapped& m, std::size_t block, doub
 
 // Every file: map_c3d refuses what parse_c3d refuses, with the same sentence; otherwise the
 // metadata agree, and decoding in blocks of 7 frames (block boundaries inside the file, a short
-// last block) gives parse_c3d's arrays bit for bit; read_c3d (mapped) equals parse_c3d of the
-// bytes; and with a point scale of metres, the points equal trajectories_of's.
+// last block), and the whole file on two threads, give parse_c3d's arrays bit for bit; read_c3d
+// (mapped) equals parse_c3d of the bytes; and with a point scale of metres, the points equal
+// trajectories_of's.
 TEST(C3dMapped, DecodesEveryFileExactlyAsParseC3d) {
   KINEMA_REQUIRE_SHARED_DATA(data);
-  int compared = 0, refused = 0;
+  int compared = 0, refused = 0, threaded = 0;
   for (const auto& path : every_c3d(data)) {
     SCOPED_TRACE(path.string());
     const auto bytes = kinema::core::read_file(path);
@@ -140,6 +142,15 @@ TEST(C3dMapped, DecodesEveryFileExactlyAsParseC3d) {
     EXPECT_TRUE(same_bits(p.analog, std::span<const double>(read->analog)));
     EXPECT_EQ(read->parameters.size(), p.parameters.size());
 
+    // The whole file in one call on two threads (ranges of at least 512 frames each).
+    const Decoded whole =
+        decode_in_blocks(*mapped, std::max<std::size_t>(1, p.frame_count), 1.0, 2);
+    EXPECT_TRUE(same_bits(p.points, std::span<const Vec3>(whole.points)));
+    EXPECT_TRUE(same_bits(p.camera_masks, std::span<const std::uint8_t>(whole.masks)));
+    EXPECT_TRUE(same_bits(p.analog, std::span<const double>(whole.analog)));
+    EXPECT_TRUE(same_bits(p.rotations.transforms, std::span<const Mat4>(whole.rotations)));
+    if (p.frame_count >= 1024) ++threaded;
+
     const double metres = kinema::io::c3d_unit_scale(p.point_units);
     if (auto t = kinema::io::trajectories_of(p); t.has_value()) {
       const Decoded si = decode_in_blocks(*mapped, 64, metres);
@@ -148,7 +159,8 @@ TEST(C3dMapped, DecodesEveryFileExactlyAsParseC3d) {
     ++compared;
   }
   EXPECT_GE(compared, 32);
-  EXPECT_GE(refused, 1);  // btk_others/Empty.c3d
+  EXPECT_GE(refused, 1);   // btk_others/Empty.c3d
+  EXPECT_GE(threaded, 4);  // files long enough to be split between the two threads
 }
 
 TEST(C3dMapped, SkippedOutputsAreNotWrittenAndOthersStillAgree) {

@@ -78,12 +78,17 @@ struct C3dDecodeOptions {
   /// (POINT:UNITS); c3d_unit_scale(file().point_units) gives metres. With 1, the values equal
   /// parse_c3d's bit for bit.
   double point_scale = 1.0;
+  /// Threads that decode contiguous ranges of at least 512 frames each (the caller's among
+  /// them; 0: one per core). Worth it where the buffers are fresh memory, whose first touch
+  /// (page faults) then runs in parallel, or for a whole file on an idle machine.
+  int threads = 1;
 };
 
 /// Decodes frames [first_frame, first_frame + frames) (0-based) of `mapped` into `out`.
 /// Preconditions (KINEMA_ASSERT): the range lies within frame_count(), and each non-empty span of
 /// `out` has exactly the size its comment gives. Never fails otherwise: map_c3d checked the data
-/// section. Allocates nothing; cost: reading the block's bytes once.
+/// section. Allocates nothing (with `options.threads` > 1: starts threads, core::parallel_for);
+/// cost: reading the block's bytes once.
 void decode_c3d_frames(const C3dMapped& mapped, std::size_t first_frame, std::size_t frames,
                        const C3dFrameBuffers& out, const C3dDecodeOptions& options = {});
 
