@@ -52,6 +52,8 @@ struct Decoded {
   std::vector<float> reliabilities;
 };
 
+C3dFile synthetic_rotations(std::size_t frames, int ratio);
+
 Decoded decode_in_blocks(const kinema::io::C3dMapped& m, std::size_t block, double point_scale,
                          int threads = 1) {
   const C3dFile& f = m.file();
@@ -222,6 +224,29 @@ TEST(C3dMapped, IoFailuresNameTheFile) {
   EXPECT_EQ(
       e.error().to_string(),
       empty.string() + ": byte 0: the file has 0 bytes; a C3D file starts with a 512-byte header");
+}
+
+// Damaged files: map_c3d refuses each with parse_c3d's sentence and byte offset.
+TEST(C3dMapped, RefusesDamagedFilesWithParseC3dsSentences) {
+  kinema::io::C3dFile f = synthetic_rotations(20, 1);
+  const std::string good = *kinema::io::format_c3d(f);
+  std::vector<std::string> damaged{
+      good.substr(0, 100),          good, good, good, good.substr(0, good.size() - 1024),
+      good.substr(0, 2 * 512 + 100)};
+  damaged[1][1] = 0;         // not a C3D file
+  damaged[2][512 + 3] = 99;  // an unknown processor
+  damaged[3][0] = 100;       // parameters past the end
+  const auto path = std::filesystem::path(testing::TempDir()) / "damaged.c3d";
+  for (std::size_t i = 0; i < damaged.size(); ++i) {
+    SCOPED_TRACE(i);
+    ASSERT_TRUE(kinema::core::write_file_atomic(path, damaged[i]).has_value());
+    const auto parsed = kinema::io::parse_c3d(as_bytes(damaged[i]), path.string());
+    ASSERT_FALSE(parsed.has_value());
+    const auto mapped = kinema::io::map_c3d(path);
+    ASSERT_FALSE(mapped.has_value());
+    EXPECT_EQ(mapped.error().to_string(), parsed.error().to_string());
+    EXPECT_EQ(mapped.error().code, kinema::core::ErrorCode::kParse);
+  }
 }
 
 // A file that cannot be mapped (a pipe) is read into memory instead, with the same result.
