@@ -3,9 +3,9 @@
 // (map_c3d, then every point and analog value decoded block by block into buffers allocated once;
 // or the whole file at once into fresh buffers, on one or two threads), the owning readers
 // (read_c3d from the file, parse_c3d of bytes in memory), beside a memcpy of the same bytes (the
-// floor any reader pays to touch them) and first touching the memory that the owning reader fills.
-// The file is written once to the temporary folder, so the page cache is warm. Arg: the file's size
-// in MB (8 for the smoke run; 300 for the figure in docs/PERFORMANCE.md).
+// floor any reader pays to touch them) and first touching the memory that the owning reader
+// fills. The file is written once to the temporary folder, so the page cache is warm.
+// Arg: the file's size in MB (8 for the smoke run; 300 for the figure in docs/PERFORMANCE.md).
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
