@@ -52,10 +52,22 @@ const std::string& file_of_megabytes(std::int64_t megabytes) {
   return bytes;
 }
 
+// The files written for a run, removed when the program ends.
+struct TemporaryFiles {
+  std::map<std::int64_t, std::filesystem::path> paths;
+  TemporaryFiles() = default;
+  TemporaryFiles(const TemporaryFiles&) = delete;
+  TemporaryFiles& operator=(const TemporaryFiles&) = delete;
+  ~TemporaryFiles() {
+    std::error_code ignored;
+    for (const auto& [size, path] : paths) std::filesystem::remove(path, ignored);
+  }
+};
+
 // The same bytes as a file in the temporary folder (written once per size).
 const std::filesystem::path& path_of_megabytes(std::int64_t megabytes) {
-  static std::map<std::int64_t, std::filesystem::path> cache;
-  auto& path = cache[megabytes];
+  static TemporaryFiles files;
+  auto& path = files.paths[megabytes];
   if (!path.empty()) return path;
   path =
       std::filesystem::temp_directory_path() / fmt::format("kinema_bench_c3d_{}mb.c3d", megabytes);
