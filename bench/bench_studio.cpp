@@ -12,10 +12,10 @@
 #include "kinema_test/paths.hpp"
 
 #include "kinema/io/bvh.hpp"
-#include "kinema/mocap/studio/marker_set.hpp"
 #include "kinema/mocap/studio/rig_layout.hpp"
 #include "kinema/mocap/studio/simulate.hpp"
 #include "kinema/mocap/triangulate/correspondence.hpp"
+#include "kinema/skeleton/marker_set.hpp"
 
 namespace {
 
@@ -24,7 +24,7 @@ using namespace kinema;
 struct Fixture {
   mocap::StagedMotion staged;
   std::vector<mocap::Camera> rig;
-  mocap::PlacedMarkerSet markers;
+  skeleton::PlacedMarkerSet markers;
   mocap::Take take;
   std::vector<mocap::ObservationFrame> blobs;  // per frame
 };
@@ -36,7 +36,8 @@ const Fixture& fixture() {
         io::read_bvh(kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh");
     x.staged = *mocap::stage_motion(*motion);
     x.rig = *mocap::ring_rig({.cameras = 8}, {}, 1);
-    x.markers = *mocap::place_markers(*mocap::builtin_marker_set("full"), x.staged.motion.skeleton);
+    x.markers =
+        *skeleton::place_markers(*skeleton::builtin_marker_set("full"), x.staged.motion.skeleton);
     x.take = *mocap::simulate_take(x.staged.motion, x.markers, x.rig, {.noise_px = 0.2});
     for (std::size_t fr = 0; fr < x.take.frame_count; ++fr) {
       mocap::ObservationFrame b;

@@ -33,6 +33,7 @@ kinema_add_module(NAME skeleton
   SOURCES skeleton/skeleton.cpp skeleton/pose.cpp skeleton/forward_kinematics.cpp skeleton/jacobian.cpp
           skeleton/edit.cpp skeleton/motion.cpp skeleton/humanoid.cpp skeleton/humanoid_names.cpp
           skeleton/humanoid_structure.cpp
+          skeleton/marker_set.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 
@@ -73,7 +74,7 @@ kinema_add_module(NAME mocap_detect
   PRIVATE_DEPENDS fmt::fmt Threads::Threads)
 
 kinema_add_module(NAME mocap_studio
-  SOURCES mocap/studio/render.cpp mocap/studio/rig_layout.cpp mocap/studio/marker_set.cpp mocap/studio/simulate.cpp
+  SOURCES mocap/studio/render.cpp mocap/studio/rig_layout.cpp mocap/studio/simulate.cpp
   DEPENDS skeleton mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
 

@@ -23,8 +23,8 @@
 #include "kinema/io/rig.hpp"
 #include "kinema/io/take.hpp"
 #include "kinema/mocap/pipeline/simulate_capture.hpp"
-#include "kinema/mocap/studio/marker_set.hpp"
 #include "kinema/mocap/studio/rig_layout.hpp"
+#include "kinema/skeleton/marker_set.hpp"
 
 namespace kinema::cli::detail {
 namespace {
@@ -146,7 +146,7 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
   if (auto valid = mocap::StageOptions{.length_scale = o.scale}.validate(); !valid)
     return fail(context, who, "--scale: " + valid.error().message);
   auto set = is_file(o.markers) ? io::read_marker_set_json(o.markers)
-                                : mocap::builtin_marker_set(o.markers);
+                                : skeleton::builtin_marker_set(o.markers);
   if (!set) return fail(context, who, set.error());
   if (o.marker_diameter > 0.0) set->diameter_m = o.marker_diameter;
   std::size_t first = 0;
@@ -161,7 +161,7 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
     if (!read) return fail(context, who, read.error());
     overrides = std::move(*read);
   }
-  auto placed = mocap::place_markers(*set, staged->motion, overrides);
+  auto placed = skeleton::place_markers(*set, staged->motion, overrides);
   if (!placed) return fail(context, who, o.motion + ": " + placed.error().message);
   auto sim = mocap::simulate_capture(staged->motion, *placed, *rig, options);
   if (!sim) return fail(context, who, sim.error().message);

@@ -15,12 +15,12 @@ class MarkerSetReader : public detail::JsonReader {
  public:
   using JsonReader::JsonReader;
 
-  core::Result<mocap::MarkerSet> document(const json& j) const {
+  core::Result<skeleton::MarkerSet> document(const json& j) const {
     if (!j.is_object())
       return fail("", fmt::format("a marker set is an object, found {}", describe(j)));
     if (auto e = only(j, "", {"name", "diameter_m", "markers"})) return *e;
     if (!j.contains("markers")) return fail("", "missing field \"markers\"");
-    mocap::MarkerSet set;
+    skeleton::MarkerSet set;
     if (j.contains("name")) {
       KINEMA_GET(n, string(j["name"], "/name"));
       set.name = *n;
@@ -44,7 +44,7 @@ class MarkerSetReader : public detail::JsonReader {
       if (auto e = only(m, p, {"name", "ride", "anchor", "toward", "along", "offset"})) return *e;
       for (const char* key : {"name", "ride", "anchor", "offset"})
         if (!m.contains(key)) return fail(p, fmt::format("missing field \"{}\"", key));
-      mocap::MarkerDef def;
+      skeleton::MarkerDef def;
       KINEMA_GET(name, string(m["name"], p + "/name"));
       if (name->empty()) return fail(p + "/name", "a marker name must not be empty");
       if (!seen.insert(*name).second)
@@ -76,17 +76,18 @@ class MarkerSetReader : public detail::JsonReader {
 
 }  // namespace
 
-core::Result<mocap::MarkerSet> parse_marker_set_json(std::string_view text, std::string_view name) {
+core::Result<skeleton::MarkerSet> parse_marker_set_json(std::string_view text,
+                                                        std::string_view name) {
   KINEMA_GET(document, detail::parse_json_document(text, name));
   return MarkerSetReader(text, name).document(*document);
 }
 
-core::Result<mocap::MarkerSet> read_marker_set_json(const std::filesystem::path& file) {
+core::Result<skeleton::MarkerSet> read_marker_set_json(const std::filesystem::path& file) {
   KINEMA_GET(text, core::read_file(file));
   return parse_marker_set_json(*text, file.string());
 }
 
-std::string format_marker_set_json(const mocap::MarkerSet& set) {
+std::string format_marker_set_json(const skeleton::MarkerSet& set) {
   nlohmann::ordered_json j;
   j["name"] = set.name;
   j["diameter_m"] = set.diameter_m;

@@ -14,7 +14,7 @@ namespace {
 
 TEST(MarkerSetJson, BuiltInSetsRoundTrip) {
   for (const char* name : {"minimal", "full", "plug-in-gait"}) {
-    auto set = mocap::builtin_marker_set(name);
+    auto set = skeleton::builtin_marker_set(name);
     ASSERT_TRUE(set);
     auto back = parse_marker_set_json(format_marker_set_json(*set), name);
     ASSERT_TRUE(back) << back.error().to_string();
@@ -38,7 +38,7 @@ TEST(MarkerSetJson, ALabsSetPlacesOnTheCmuSkeleton) {
   auto motion = read_bvh(kinema::test::source_dir().string() + "/examples/motions/cmu_walk.bvh",
                          {.length_scale = 0.056444});
   ASSERT_TRUE(motion);
-  auto placed = mocap::place_markers(*set, motion->skeleton);
+  auto placed = skeleton::place_markers(*set, motion->skeleton);
   ASSERT_TRUE(placed) << placed.error().to_string();
   EXPECT_EQ(placed->markers.size(), 3u);
   EXPECT_EQ(motion->skeleton.name(placed->markers[2].ride), "Head");  // a joint name, not a role

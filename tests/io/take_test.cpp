@@ -41,7 +41,7 @@ mocap::SimulatedCapture small_session() {
   const mocap::CameraSpec lens{.width = 320, .height = 256};
   auto rig = mocap::ring_rig({.cameras = 4}, lens, 2);
   auto placed =
-      mocap::place_markers(*mocap::builtin_marker_set("minimal"), staged->motion.skeleton);
+      skeleton::place_markers(*skeleton::builtin_marker_set("minimal"), staged->motion.skeleton);
   auto sim = mocap::simulate_capture(staged->motion, *placed, *rig,
                                      {.wand_frames = 60, .lframe_frames = 3, .lens = lens});
   EXPECT_TRUE(sim) << sim.error().to_string();

@@ -57,9 +57,9 @@ skeleton::Motion walk(std::size_t first, std::size_t end) {
 SimulatedCapture film(const skeleton::Motion& motion, int wand_frames, std::uint64_t seed) {
   auto rig = ring_rig({.cameras = 8}, {}, seed);
   EXPECT_TRUE(rig);
-  auto set = builtin_marker_set("full");
+  auto set = skeleton::builtin_marker_set("full");
   EXPECT_TRUE(set);
-  auto placed = place_markers(*set, motion.skeleton);
+  auto placed = skeleton::place_markers(*set, motion.skeleton);
   EXPECT_TRUE(placed) << placed.error().to_string();
   auto capture = simulate_capture(motion, *placed, *rig,
                                   {.film = {.noise_px = 0.2, .seed = seed},

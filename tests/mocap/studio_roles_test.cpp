@@ -14,11 +14,11 @@
 #include "kinema_test/shared_data.hpp"
 
 #include "kinema/io/bvh.hpp"
-#include "kinema/mocap/studio/marker_set.hpp"
 #include "kinema/mocap/studio/rig_layout.hpp"
 #include "kinema/mocap/studio/simulate.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/humanoid.hpp"
+#include "kinema/skeleton/marker_set.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -34,7 +34,7 @@ void expect_films(const skeleton::Motion& motion, const std::string& what) {
   ASSERT_TRUE(frames) << what;
   auto staged = stage_motion(*frames);
   ASSERT_TRUE(staged) << what << ": " << staged.error().to_string();
-  auto placed = place_markers(*builtin_marker_set("full"), staged->motion);
+  auto placed = skeleton::place_markers(*skeleton::builtin_marker_set("full"), staged->motion);
   ASSERT_TRUE(placed) << what << ": " << placed.error().to_string();
   ASSERT_EQ(placed->markers.size(), 43u) << what;
   static const auto rig = ring_rig({.cameras = 8}, {}, 3);
@@ -118,15 +118,15 @@ TEST(StudioRoles, AMarkerOnAnAbsentRoleIsRefusedNamingBoth) {
   auto staged = stage_motion(*motion);
   ASSERT_TRUE(staged);
   using R = skeleton::HumanoidRole;
-  auto refused = place_markers(*builtin_marker_set("full"), staged->motion,
-                               {.roles = {{R::kLeftFinger, std::nullopt}}});
+  auto refused = skeleton::place_markers(*skeleton::builtin_marker_set("full"), staged->motion,
+                                         {.roles = {{R::kLeftFinger, std::nullopt}}});
   ASSERT_FALSE(refused);
   EXPECT_NE(refused.error().message.find("marker LFIN"), std::string::npos)
       << refused.error().message;
   EXPECT_NE(refused.error().message.find("left_finger"), std::string::npos);
   // The minimal set needs no finger: it places.
-  EXPECT_TRUE(place_markers(*builtin_marker_set("minimal"), staged->motion,
-                            {.roles = {{R::kLeftFinger, std::nullopt}}}));
+  EXPECT_TRUE(skeleton::place_markers(*skeleton::builtin_marker_set("minimal"), staged->motion,
+                                      {.roles = {{R::kLeftFinger, std::nullopt}}}));
 }
 
 }  // namespace

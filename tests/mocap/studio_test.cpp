@@ -12,10 +12,10 @@
 
 #include "kinema/io/bvh.hpp"
 #include "kinema/mocap/detect/detect.hpp"
-#include "kinema/mocap/studio/marker_set.hpp"
 #include "kinema/mocap/studio/rig_layout.hpp"
 #include "kinema/mocap/studio/simulate.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
+#include "kinema/skeleton/marker_set.hpp"
 #include "kinema/skeleton/pose.hpp"
 
 namespace kinema::mocap {
@@ -95,15 +95,15 @@ TEST(Studio, RingCamerasAimAtTheVolumeCentre) {
 TEST(Studio, MarkerSetsSitOnTheSkinNotOnTheJoints) {
   for (const auto& [name, count] : std::vector<std::pair<std::string, std::size_t>>{
            {"minimal", 14}, {"full", 43}, {"plug-in-gait", 39}}) {
-    auto set = builtin_marker_set(name);
+    auto set = skeleton::builtin_marker_set(name);
     ASSERT_TRUE(set) << name;
     EXPECT_EQ(set->markers.size(), count) << name;
-    auto placed = place_markers(*set, walk().motion.skeleton);
+    auto placed = skeleton::place_markers(*set, walk().motion.skeleton);
     ASSERT_TRUE(placed) << placed.error().to_string();
     const auto& sk = walk().motion.skeleton;
     std::vector<math::RigidTransform> rest(sk.joint_count());
     skeleton::forward_kinematics(sk, skeleton::rest_pose(sk), rest);
-    for (const PlacedMarker& m : placed->markers) {
+    for (const skeleton::PlacedMarker& m : placed->markers) {
       const Vec3 p = rest[m.ride.index()].apply(m.offset_in_joint);
       double nearest = 1e9;
       for (const auto& w : rest) nearest = std::min(nearest, (w.translation - p).norm());
@@ -112,7 +112,8 @@ TEST(Studio, MarkerSetsSitOnTheSkinNotOnTheJoints) {
     }
   }
   // Medial and lateral knee markers straddle the knee: their midpoint is near the joint centre.
-  auto full = place_markers(*builtin_marker_set("full"), walk().motion.skeleton);
+  auto full =
+      skeleton::place_markers(*skeleton::builtin_marker_set("full"), walk().motion.skeleton);
   ASSERT_TRUE(full);
   const auto& sk = walk().motion.skeleton;
   std::vector<math::RigidTransform> world(sk.joint_count());
@@ -126,11 +127,11 @@ TEST(Studio, MarkerSetsSitOnTheSkinNotOnTheJoints) {
   const Vec3 knee = world[sk.find("LeftLeg").index()].translation;
   EXPECT_LT((0.5 * (at("LKNE") + at("LKNM")) - knee).norm(), 0.015);
   EXPECT_GT((at("LKNE") - at("LKNM")).norm(), 0.1);
-  auto unknown = builtin_marker_set("helen-hayes");
+  auto unknown = skeleton::builtin_marker_set("helen-hayes");
   ASSERT_FALSE(unknown);
   EXPECT_NE(unknown.error().message.find("minimal"), std::string::npos);
-  MarkerSet odd{.markers = {{.name = "TAIL", .ride = "tail", .anchor = "tail"}}};
-  auto refused = place_markers(odd, sk);
+  skeleton::MarkerSet odd{.markers = {{.name = "TAIL", .ride = "tail", .anchor = "tail"}}};
+  auto refused = skeleton::place_markers(odd, sk);
   ASSERT_FALSE(refused);
   EXPECT_NE(refused.error().message.find("marker TAIL"), std::string::npos);
 }
@@ -138,7 +139,8 @@ TEST(Studio, MarkerSetsSitOnTheSkinNotOnTheJoints) {
 TEST(Studio, FilmsTheWalkWithBodyOcclusion) {
   auto rig = ring_rig({.cameras = 8}, {}, 3);
   ASSERT_TRUE(rig);
-  auto placed = place_markers(*builtin_marker_set("full"), walk().motion.skeleton);
+  auto placed =
+      skeleton::place_markers(*skeleton::builtin_marker_set("full"), walk().motion.skeleton);
   ASSERT_TRUE(placed);
   auto take = simulate_take(walk().motion, *placed, *rig, {.noise_px = 0.2, .seed = 5});
   ASSERT_TRUE(take) << take.error().to_string();
@@ -179,7 +181,8 @@ TEST(Studio, FilmsTheWalkWithBodyOcclusion) {
 TEST(Studio, DetectionFindsTheRenderedMarkersWhereTheStudioPutThem) {
   auto rig = ring_rig({.cameras = 8}, {}, 3);
   ASSERT_TRUE(rig);
-  auto placed = place_markers(*builtin_marker_set("full"), walk().motion.skeleton);
+  auto placed =
+      skeleton::place_markers(*skeleton::builtin_marker_set("full"), walk().motion.skeleton);
   ASSERT_TRUE(placed);
   auto take = simulate_take(walk().motion, *placed, *rig, {.seed = 5});
   ASSERT_TRUE(take);

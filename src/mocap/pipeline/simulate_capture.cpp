@@ -96,7 +96,7 @@ core::Result<void> CaptureSimulationOptions::validate() const {
 }
 
 core::Result<SimulatedCapture> simulate_capture(const skeleton::Motion& motion,
-                                                const PlacedMarkerSet& markers,
+                                                const skeleton::PlacedMarkerSet& markers,
                                                 std::span<const Camera> rig,
                                                 const CaptureSimulationOptions& options) {
   KINEMA_TRY(options.validate());

@@ -156,7 +156,8 @@ core::Result<StagedMotion> stage_motion(const skeleton::Motion& motion,
   return staged;
 }
 
-core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMarkerSet& markers,
+core::Result<Take> simulate_take(const skeleton::Motion& motion,
+                                 const skeleton::PlacedMarkerSet& markers,
                                  std::span<const Camera> cameras, const SimulateOptions& options) {
   if (motion.frame_count == 0)
     return make_error(ErrorCode::kInvalidArgument, "the motion has no frames to film");
@@ -194,7 +195,7 @@ core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMar
       take.joints_in_world[f * joints + j] = world[j].translation;
     const double t = static_cast<double>(f) * motion.frame_time;
     for (std::size_t m = 0; m < m_count; ++m) {
-      const PlacedMarker& pm = markers.markers[m];
+      const skeleton::PlacedMarker& pm = markers.markers[m];
       take.markers_in_world[f * m_count + m] =
           world[pm.ride.index()].apply(pm.offset_in_joint) + jitter.at(m, t);
     }
@@ -222,7 +223,7 @@ core::Result<Take> simulate_take(const skeleton::Motion& motion, const PlacedMar
         const Vec3 to_marker = x - centres[c];
         const Vec3 end = x - ball * to_marker.normalized();
         bool hidden = false;
-        for (const BodyCapsule& capsule : markers.capsules) {
+        for (const skeleton::BodyCapsule& capsule : markers.capsules) {
           const Vec3& a = world[capsule.joint.index()].translation;
           const Vec3& b = world[capsule.child.index()].translation;
           if (detail::segment_distance(centres[c], end, a, b) < capsule.radius_m) {

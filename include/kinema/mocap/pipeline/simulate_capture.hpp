@@ -16,10 +16,10 @@
 #include "kinema/mocap/camera/camera.hpp"
 #include "kinema/mocap/pipeline/capture.hpp"
 #include "kinema/mocap/pipeline/frame_source.hpp"
-#include "kinema/mocap/studio/marker_set.hpp"
 #include "kinema/mocap/studio/render.hpp"
 #include "kinema/mocap/studio/rig_layout.hpp"
 #include "kinema/mocap/studio/simulate.hpp"
+#include "kinema/skeleton/marker_set.hpp"
 #include "kinema/skeleton/motion.hpp"
 
 namespace kinema::mocap {
@@ -56,8 +56,8 @@ struct SimulatedCapture {
 /// records the calibration takes with the same cameras. Fails with kInvalidArgument for bad
 /// options, an invalid camera or a motion without frames (simulate_take's refusals).
 [[nodiscard]] core::Result<SimulatedCapture> simulate_capture(
-    const skeleton::Motion& motion, const PlacedMarkerSet& markers, std::span<const Camera> rig,
-    const CaptureSimulationOptions& options = {});
+    const skeleton::Motion& motion, const skeleton::PlacedMarkerSet& markers,
+    std::span<const Camera> rig, const CaptureSimulationOptions& options = {});
 
 /// The cameras' frames of the take, rendered on request (mocap::render_take_frame with each
 /// camera's reflections, exposure and seed of `capture`): a frame source owning a copy of what it

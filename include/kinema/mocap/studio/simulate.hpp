@@ -20,8 +20,8 @@
 #include "kinema/math/types.hpp"
 #include "kinema/mocap/camera/camera.hpp"
 #include "kinema/mocap/camera/observation.hpp"
-#include "kinema/mocap/studio/marker_set.hpp"
 #include "kinema/mocap/studio/render.hpp"
+#include "kinema/skeleton/marker_set.hpp"
 #include "kinema/skeleton/motion.hpp"
 
 namespace kinema::mocap {
@@ -112,7 +112,7 @@ struct Take {
 /// when the motion has no frames, a camera is invalid (Camera::validate) or the options are
 /// negative or not finite. Cost: O(frames × (joints + cameras × markers × capsules)).
 [[nodiscard]] core::Result<Take> simulate_take(const skeleton::Motion& motion,
-                                               const PlacedMarkerSet& markers,
+                                               const skeleton::PlacedMarkerSet& markers,
                                                std::span<const Camera> cameras,
                                                const SimulateOptions& options = {});
 

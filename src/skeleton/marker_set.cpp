@@ -1,24 +1,21 @@
-#include "kinema/mocap/studio/marker_set.hpp"
+#include "kinema/skeleton/marker_set.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "segment.hpp"
-
 #include "kinema/core/assert.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/humanoid.hpp"
 #include "kinema/skeleton/pose.hpp"
 
-namespace kinema::mocap {
+namespace kinema::skeleton {
 namespace {
 
 using core::ErrorCode;
 using core::make_error;
 using math::Vec3;
-using skeleton::JointId;
 
 // One side's markers; `s` is −1 for the left (toward −right), +1 for the right.
 void limb_markers(std::vector<MarkerDef>& out, bool left, bool medial_pairs) {
@@ -112,10 +109,10 @@ MarkerSet minimal() {
 
 // A role's joint, or the joint of that name (a word that is no role); an error naming the marker
 // and what it needs the joint for (`use`: "rides", "is placed from", "is placed toward").
-core::Result<JointId> resolve(const skeleton::Skeleton& skeleton,
-                              const skeleton::HumanoidMap& roles, const std::string& word,
-                              const std::string& marker, std::string_view use) {
-  if (const auto role = skeleton::parse_humanoid_role(word)) {
+core::Result<JointId> resolve(const Skeleton& skeleton, const HumanoidMap& roles,
+                              const std::string& word, const std::string& marker,
+                              std::string_view use) {
+  if (const auto role = parse_humanoid_role(word)) {
     const JointId j = roles[*role];
     if (!j.valid())
       return make_error(ErrorCode::kInvalidArgument,
@@ -131,6 +128,68 @@ core::Result<JointId> resolve(const skeleton::Skeleton& skeleton,
                                   "…) nor a joint of the skeleton",
                                   marker, use, word));
   return j;
+}
+
+// Radius of the body part a role's segment is (adult proportions, metres).
+double role_radius(HumanoidRole role) {
+  using R = HumanoidRole;
+  switch (role) {
+    case R::kPelvis:
+    case R::kSpine:
+    case R::kChest:
+      return 0.1;
+    case R::kNeck:
+    case R::kLeftClavicle:
+    case R::kRightClavicle:
+    case R::kLeftKnee:
+    case R::kRightKnee:
+      return 0.045;
+    case R::kHead:
+    case R::kHeadTop:
+      return 0.09;
+    case R::kLeftShoulder:
+    case R::kRightShoulder:
+      return 0.04;
+    case R::kLeftElbow:
+    case R::kRightElbow:
+      return 0.032;
+    case R::kLeftHip:
+    case R::kRightHip:
+      return 0.065;
+    case R::kLeftAnkle:
+    case R::kRightAnkle:
+      return 0.035;
+    default:
+      return 0.025;  // wrists, fingers, toes
+  }
+}
+
+// One capsule per bone longer than 2 cm, its radius that of the segment its parent joint belongs
+// to: the nearest role at or above the joint (CMU's LHipJoint bone is inside the pelvis, a
+// finger's knuckle inside the hand). Bones above the pelvis (a ground root) carry none; joints
+// outside every role's segment get 4 cm.
+std::vector<BodyCapsule> body_capsules(const Skeleton& skeleton,
+                                       std::span<const math::RigidTransform> pose,
+                                       const HumanoidMap& roles) {
+  const JointId pelvis = roles[HumanoidRole::kPelvis];
+  std::vector<BodyCapsule> capsules;
+  for (std::size_t i = 0; i < skeleton.joint_count(); ++i) {
+    const JointId child(static_cast<JointId::rep_type>(i));
+    const JointId parent = skeleton.parent(child);
+    if (!parent.valid()) continue;
+    if (pelvis.valid() && skeleton.is_ancestor(child, pelvis)) continue;
+    if ((pose[i].translation - pose[parent.index()].translation).norm() < 0.02) continue;
+    double radius = 0.04;
+    if (pelvis.valid() && skeleton.is_ancestor(parent, pelvis)) radius = 0.1;
+    for (JointId j = parent; j.valid(); j = skeleton.parent(j)) {
+      if (const auto role = roles.role_of(j)) {
+        radius = role_radius(*role);
+        break;
+      }
+    }
+    capsules.push_back({.joint = parent, .child = child, .radius_m = radius});
+  }
+  return capsules;
 }
 
 // Distance from point p to the segment a–b.
@@ -154,15 +213,13 @@ core::Result<MarkerSet> builtin_marker_set(std::string_view name) {
                   name));
 }
 
-core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
-                                            const skeleton::Skeleton& skeleton,
-                                            const skeleton::HumanoidMap& roles,
+core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set, const Skeleton& skeleton,
+                                            const HumanoidMap& roles,
                                             std::span<const double> pose) {
-  using skeleton::HumanoidRole;
   KINEMA_ASSERT(pose.size() == skeleton.position_count(),
                 "place_markers: the pose does not fit the skeleton");
   std::vector<math::RigidTransform> rest(skeleton.joint_count());
-  skeleton::forward_kinematics(skeleton, pose, rest);
+  forward_kinematics(skeleton, pose, rest);
   const auto position = [&](JointId j) { return rest[j.index()].translation; };
 
   const JointId pelvis = roles[HumanoidRole::kPelvis];
@@ -188,7 +245,7 @@ core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
 
   PlacedMarkerSet placed;
   placed.diameter_m = set.diameter_m;
-  placed.capsules = detail::body_capsules(skeleton, rest, roles);
+  placed.capsules = body_capsules(skeleton, rest, roles);
   const double clearance = 0.5 * set.diameter_m + 0.002;
   for (const MarkerDef& def : set.markers) {
     auto ride = resolve(skeleton, roles, def.ride, def.name, "rides");
@@ -220,19 +277,18 @@ core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
   return placed;
 }
 
-core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
-                                            const skeleton::Skeleton& skeleton) {
-  const std::vector<double> rest = skeleton::rest_pose(skeleton);
-  auto roles = skeleton::map_humanoid(skeleton, skeleton::joint_positions(skeleton, rest));
+core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set, const Skeleton& skeleton) {
+  const std::vector<double> rest = rest_pose(skeleton);
+  auto roles = map_humanoid(skeleton, joint_positions(skeleton, rest));
   if (!roles) return roles.error();
   return place_markers(set, skeleton, *roles, rest);
 }
 
-core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set, const skeleton::Motion& motion,
-                                            const skeleton::RoleOverrides& overrides) {
-  auto roles = skeleton::map_humanoid(motion, overrides);
+core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set, const Motion& motion,
+                                            const RoleOverrides& overrides) {
+  auto roles = map_humanoid(motion, overrides);
   if (!roles) return roles.error();
-  return place_markers(set, motion.skeleton, *roles, skeleton::standing_pose(motion, *roles));
+  return place_markers(set, motion.skeleton, *roles, standing_pose(motion, *roles));
 }
 
-}  // namespace kinema::mocap
+}  // namespace kinema::skeleton

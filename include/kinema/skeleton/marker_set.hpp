@@ -22,7 +22,7 @@
 #include "kinema/skeleton/motion.hpp"
 #include "kinema/skeleton/skeleton.hpp"
 
-namespace kinema::mocap {
+namespace kinema::skeleton {
 
 /// One marker of a set, in roles.
 struct MarkerDef {
@@ -53,15 +53,15 @@ struct MarkerSet {
 /// in that joint's frame (metres).
 struct PlacedMarker {
   std::string name{};
-  skeleton::JointId ride{};
+  JointId ride{};
   math::Vec3 offset_in_joint = math::Vec3::Zero();
 };
 
 /// A limb or trunk segment approximated by a capsule for occlusion: the bone from `joint` to
 /// `child` (both positions at any pose) and a radius in metres.
 struct BodyCapsule {
-  skeleton::JointId joint{};
-  skeleton::JointId child{};
+  JointId joint{};
+  JointId child{};
   double radius_m = 0.04;
 };
 
@@ -73,7 +73,7 @@ struct PlacedMarkerSet {
 };
 
 /// Places `set` on `skeleton` (lengths in metres) at pose `pose` (one where the figure stands:
-/// skeleton::standing_pose): resolves each marker's roles through `roles` (a word that is no role
+/// standing_pose): resolves each marker's roles through `roles` (a word that is no role
 /// is taken as a joint name), builds the body frame from the pose, positions each marker and
 /// pushes it out along its offset until its ball clears every body capsule by 2 mm (markers sit on
 /// the skin). Capsules are sized by the role of the segment a bone belongs to; bones above the
@@ -82,20 +82,20 @@ struct PlacedMarkerSet {
 /// a joint name is unknown), or when the pose gives no body frame (hips or head coincident).
 /// Precondition: `pose` has skeleton.position_count() values.
 [[nodiscard]] core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
-                                                          const skeleton::Skeleton& skeleton,
-                                                          const skeleton::HumanoidMap& roles,
+                                                          const Skeleton& skeleton,
+                                                          const HumanoidMap& roles,
                                                           std::span<const double> pose);
 
 /// place_markers with the roles mapped at the rest pose and the markers placed there (a skeleton
 /// whose rest pose is a standing figure, e.g. the CMU skeletons). Fails as map_humanoid and
 /// place_markers do.
 [[nodiscard]] core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
-                                                          const skeleton::Skeleton& skeleton);
+                                                          const Skeleton& skeleton);
 
 /// place_markers on a motion (metres): the roles mapped at its first frame with `overrides`
-/// (skeleton::map_humanoid), the markers placed at skeleton::standing_pose. Fails as those do.
-[[nodiscard]] core::Result<PlacedMarkerSet> place_markers(
-    const MarkerSet& set, const skeleton::Motion& motion,
-    const skeleton::RoleOverrides& overrides = {});
+/// (map_humanoid), the markers placed at standing_pose. Fails as those do.
+[[nodiscard]] core::Result<PlacedMarkerSet> place_markers(const MarkerSet& set,
+                                                          const Motion& motion,
+                                                          const RoleOverrides& overrides = {});
 
-}  // namespace kinema::mocap
+}  // namespace kinema::skeleton
