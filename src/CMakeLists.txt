@@ -33,7 +33,7 @@ kinema_add_module(NAME skeleton
   SOURCES skeleton/skeleton.cpp skeleton/pose.cpp skeleton/forward_kinematics.cpp skeleton/jacobian.cpp
           skeleton/edit.cpp skeleton/motion.cpp skeleton/humanoid.cpp skeleton/humanoid_names.cpp
           skeleton/humanoid_structure.cpp
-          skeleton/marker_set.cpp
+          skeleton/marker_set.cpp skeleton/generic_humanoid.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 
@@ -81,6 +81,7 @@ kinema_add_module(NAME mocap_studio
 # Tracking, labelling, gap filling and filtering of marker trajectories.
 kinema_add_module(NAME mocap_track
   SOURCES mocap/track/runs.cpp mocap/track/label_template.cpp
+          mocap/track/marker_set_labelling.cpp
   DEPENDS skeleton mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
 

@@ -1,0 +1,933 @@
+#include "kinema/mocap/track/marker_set_labelling.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <variant>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "kinema/core/assert.hpp"
+#include "kinema/math/axis_angle.hpp"
+#include "kinema/math/rigid_transform.hpp"
+#include "kinema/mocap/track/runs.hpp"
+#include "kinema/skeleton/forward_kinematics.hpp"
+#include "kinema/skeleton/generic_humanoid.hpp"
+#include "kinema/skeleton/jacobian.hpp"
+#include "kinema/skeleton/pose.hpp"
+
+namespace kinema::mocap {
+namespace {
+
+using math::Quat;
+using math::RigidTransform;
+using math::Vec3;
+using skeleton::JointId;
+
+// A cost that no assignment takes while a finite alternative exists (gates are under a metre).
+constexpr double kForbidden = 1e6;
+
+// Minimum-cost assignment of each of `rows` rows to a distinct column of a rows × cols cost
+// matrix (rows ≤ cols): the shortest-augmenting-path form of the Hungarian method with row and
+// column potentials, O(rows² · cols).
+std::vector<int> solve_assignment(const std::vector<double>& cost, int rows, int cols) {
+  KINEMA_ASSERT(rows <= cols, "solve_assignment: more rows than columns");
+  std::vector<double> u(static_cast<std::size_t>(rows) + 1, 0.0);
+  std::vector<double> v(static_cast<std::size_t>(cols) + 1, 0.0);
+  std::vector<int> row_of_col(static_cast<std::size_t>(cols) + 1, 0);  // 1-based rows, 0: none
+  std::vector<int> way(static_cast<std::size_t>(cols) + 1, 0);
+  std::vector<double> min_slack(static_cast<std::size_t>(cols) + 1);
+  std::vector<char> used(static_cast<std::size_t>(cols) + 1);
+  const auto at = [](auto& vec, int i) -> auto& { return vec[static_cast<std::size_t>(i)]; };
+  for (int i = 1; i <= rows; ++i) {
+    at(row_of_col, 0) = i;
+    int col = 0;
+    std::fill(min_slack.begin(), min_slack.end(), std::numeric_limits<double>::infinity());
+    std::fill(used.begin(), used.end(), 0);
+    do {
+      at(used, col) = 1;
+      const int row = at(row_of_col, col);
+      double delta = std::numeric_limits<double>::infinity();
+      int next = 0;
+      for (int j = 1; j <= cols; ++j) {
+        if (at(used, j)) continue;
+        const double slack =
+            cost[static_cast<std::size_t>(row - 1) * static_cast<std::size_t>(cols) +
+                 static_cast<std::size_t>(j - 1)] -
+            at(u, row) - at(v, j);
+        if (slack < at(min_slack, j)) {
+          at(min_slack, j) = slack;
+          at(way, j) = col;
+        }
+        if (at(min_slack, j) < delta) {
+          delta = at(min_slack, j);
+          next = j;
+        }
+      }
+      for (int j = 0; j <= cols; ++j) {
+        if (at(used, j)) {
+          at(u, at(row_of_col, j)) += delta;
+          at(v, j) -= delta;
+        } else {
+          at(min_slack, j) -= delta;
+        }
+      }
+      col = next;
+    } while (at(row_of_col, col) != 0);
+    do {
+      const int previous = at(way, col);
+      at(row_of_col, col) = at(row_of_col, previous);
+      col = previous;
+    } while (col != 0);
+  }
+  std::vector<int> col_of_row(static_cast<std::size_t>(rows), -1);
+  for (int j = 1; j <= cols; ++j)
+    if (at(row_of_col, j) != 0) col_of_row[static_cast<std::size_t>(at(row_of_col, j) - 1)] = j - 1;
+  return col_of_row;
+}
+
+// Markers → points with an outlier cost: each marker takes a point within `gate` at its squared
+// distance or stays missing at gate²; a point left over is a ghost (free).
+struct Assignment {
+  std::vector<int> point_of_marker;  // into `points`, −1: missing
+  double cost = 0.0;
+  std::size_t assigned = 0;
+};
+
+// Squared distance with the component along `axis` (unit, or zero: none) weighted by
+// kAlongWeight: a marker placed part of the way along a bone may sit anywhere along it.
+constexpr double kAlongWeight = 0.25;
+double weighted_d2(const Vec3& r, const Vec3& axis) {
+  const double along = r.dot(axis);
+  return r.squaredNorm() - (1.0 - kAlongWeight * kAlongWeight) * along * along;
+}
+
+Assignment assign(std::span<const Vec3> predicted, std::span<const Vec3> axes,
+                  std::span<const Vec3> points, double gate) {
+  const int n = static_cast<int>(predicted.size());
+  const int m = static_cast<int>(points.size());
+  const int cols = m + n;
+  const double gate2 = gate * gate;
+  std::vector<double> cost(static_cast<std::size_t>(n) * static_cast<std::size_t>(cols),
+                           kForbidden);
+  for (int i = 0; i < n; ++i) {
+    double* row = &cost[static_cast<std::size_t>(i) * static_cast<std::size_t>(cols)];
+    for (int j = 0; j < m; ++j) {
+      const double d2 =
+          weighted_d2(predicted[static_cast<std::size_t>(i)] - points[static_cast<std::size_t>(j)],
+                      axes[static_cast<std::size_t>(i)]);
+      if (d2 < gate2) row[j] = d2;
+    }
+    row[m + i] = gate2;
+  }
+  const std::vector<int> col = solve_assignment(cost, n, cols);
+  Assignment out;
+  out.point_of_marker.assign(static_cast<std::size_t>(n), -1);
+  for (int i = 0; i < n; ++i) {
+    const int j = col[static_cast<std::size_t>(i)];
+    if (j >= 0 && j < m) {
+      out.point_of_marker[static_cast<std::size_t>(i)] = j;
+      out.cost +=
+          weighted_d2(predicted[static_cast<std::size_t>(i)] - points[static_cast<std::size_t>(j)],
+                      axes[static_cast<std::size_t>(i)]);
+      ++out.assigned;
+    } else {
+      out.cost += gate2;
+    }
+  }
+  return out;
+}
+
+// The model's body frame (columns right, forward, up) at a pose: right = left hip → right hip,
+// up = pelvis → head.
+math::Mat3 body_frame(const skeleton::HumanoidMap& roles, std::span<const RigidTransform> world) {
+  using skeleton::HumanoidRole;
+  const auto at = [&](HumanoidRole r) { return world[roles[r].index()].translation; };
+  Vec3 up = at(HumanoidRole::kHead) - at(HumanoidRole::kPelvis);
+  Vec3 right = at(HumanoidRole::kRightHip) - at(HumanoidRole::kLeftHip);
+  up.normalize();
+  right = (right - right.dot(up) * up).normalized();
+  math::Mat3 frame;
+  frame.col(0) = right;
+  frame.col(1) = up.cross(right);
+  frame.col(2) = up;
+  return frame;
+}
+
+// What a fit moves: the pose vector and the uniform scale about the root joint's origin.
+struct State {
+  std::vector<double> q;
+  double scale = 1.0;
+};
+
+// Everything a fit of one model reuses.
+class Fitter {
+ public:
+  Fitter(const MarkerSetModel& model, const MarkerSetLabellingOptions& options)
+      : model_(model),
+        options_(options),
+        sk_(model.skeleton),
+        world_(sk_.joint_count()),
+        predicted_(model.markers.markers.size()),
+        axes_(model.markers.markers.size(), Vec3::Zero()),
+        jacobian_(6, static_cast<Eigen::Index>(sk_.dof_count())),
+        root_jacobian_(6, static_cast<Eigen::Index>(sk_.dof_count())) {
+    root_ = model.roles[skeleton::HumanoidRole::kPelvis];
+    while (sk_.parent(root_).valid()) root_ = sk_.parent(root_);
+    // The prior: each rotational DOF of a non-root joint toward the standing pose.
+    prior_.assign(sk_.dof_count(), 0);
+    for (std::size_t j = 0; j < sk_.joint_count(); ++j) {
+      const JointId id(static_cast<JointId::rep_type>(j));
+      if (!sk_.parent(id).valid()) continue;
+      const auto& art = sk_.joint(id).articulation;
+      const int begin = sk_.dof_begin(id);
+      if (std::holds_alternative<skeleton::BallJoint>(art) ||
+          std::holds_alternative<skeleton::RevoluteJoint>(art)) {
+        for (int d = 0; d < sk_.dof_count(id); ++d) prior_[static_cast<std::size_t>(begin + d)] = 1;
+      } else if (const auto* channels = std::get_if<skeleton::ChannelJoint>(&art)) {
+        for (std::size_t c = 0; c < channels->channels.size(); ++c)
+          if (channels->channels[c].kind == skeleton::ChannelKind::kRotation)
+            prior_[static_cast<std::size_t>(begin) + c] = 1;
+      }
+    }
+  }
+
+  [[nodiscard]] const skeleton::Skeleton& skeleton() const { return sk_; }
+  [[nodiscard]] JointId root() const { return root_; }
+
+  // Marker positions of a state into predicted_ (and world_), and each sliding marker's bone
+  // direction into axes_.
+  std::span<const Vec3> predict(const State& s) {
+    skeleton::forward_kinematics(sk_, s.q, world_);
+    const Vec3 t = world_[root_.index()].translation;
+    for (std::size_t i = 0; i < predicted_.size(); ++i) {
+      const skeleton::PlacedMarker& pm = model_.markers.markers[i];
+      predicted_[i] = t + s.scale * (world_[pm.ride.index()].apply(pm.offset_in_joint) - t);
+      axes_[i].setZero();
+      if (i < model_.slides.size() && model_.slides[i].from.valid() &&
+          model_.slides[i].to.valid()) {
+        const Vec3 d = world_[model_.slides[i].to.index()].translation -
+                       world_[model_.slides[i].from.index()].translation;
+        if (d.norm() > 1e-9) axes_[i] = d.normalized();
+      }
+    }
+    return predicted_;
+  }
+  [[nodiscard]] std::span<const Vec3> axes() const { return axes_; }
+  [[nodiscard]] std::span<const RigidTransform> world() const { return world_; }
+
+  // The prior's residual of a state: per prior DOF, its angle from the standing pose.
+  void prior_residual(const State& s, Eigen::VectorXd& phi) const {
+    phi.setZero(static_cast<Eigen::Index>(sk_.dof_count()));
+    for (std::size_t j = 0; j < sk_.joint_count(); ++j) {
+      const JointId id(static_cast<JointId::rep_type>(j));
+      if (!sk_.parent(id).valid()) continue;
+      const int pb = sk_.position_begin(id);
+      const int db = sk_.dof_begin(id);
+      const auto& art = sk_.joint(id).articulation;
+      if (std::holds_alternative<skeleton::BallJoint>(art)) {
+        const auto v = [&](const std::vector<double>& q, int k) {
+          return q[static_cast<std::size_t>(pb + k)];
+        };
+        const Quat now(v(s.q, 0), v(s.q, 1), v(s.q, 2), v(s.q, 3));
+        const Quat rest(v(model_.standing_pose, 0), v(model_.standing_pose, 1),
+                        v(model_.standing_pose, 2), v(model_.standing_pose, 3));
+        const Vec3 r = math::rotvec_from_quat(rest.normalized().conjugate() * now.normalized());
+        phi.segment<3>(db) = r;
+      } else {
+        for (int d = 0; d < sk_.dof_count(id); ++d)
+          if (prior_[static_cast<std::size_t>(db + d)])
+            phi[db + d] = s.q[static_cast<std::size_t>(pb + d)] -
+                          model_.standing_pose[static_cast<std::size_t>(pb + d)];
+      }
+    }
+  }
+
+  // Σ ‖predicted − point‖² over assigned markers plus the prior.
+  double objective(const State& s, std::span<const int> point_of_marker,
+                   std::span<const Vec3> points) {
+    predict(s);
+    double e = 0.0;
+    for (std::size_t i = 0; i < predicted_.size(); ++i)
+      if (point_of_marker[i] >= 0)
+        e += weighted_d2(predicted_[i] - points[static_cast<std::size_t>(point_of_marker[i])],
+                         axes_[i]);
+    Eigen::VectorXd phi;
+    prior_residual(s, phi);
+    const double w = options_.pose_prior_m_per_rad;
+    for (Eigen::Index k = 0; k < phi.size(); ++k)
+      if (prior_[static_cast<std::size_t>(k)]) e += w * w * phi[k] * phi[k];
+    return e;
+  }
+
+  // Levenberg–Marquardt steps on the assigned markers.
+  void fit_pose(State& s, std::span<const int> point_of_marker, std::span<const Vec3> points,
+                int iterations) {
+    const auto dofs = static_cast<Eigen::Index>(sk_.dof_count());
+    const Eigen::Index unknowns = dofs + (model_.scalable ? 1 : 0);
+    const double w2 = options_.pose_prior_m_per_rad * options_.pose_prior_m_per_rad;
+    double energy = objective(s, point_of_marker, points);
+    for (int it = 0; it < iterations; ++it) {
+      predict(s);
+      const Vec3 t = world_[root_.index()].translation;
+      skeleton::jacobian(sk_, s.q, world_, root_, Vec3::Zero(), root_jacobian_);
+      Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(unknowns, unknowns);
+      Eigen::VectorXd jtr = Eigen::VectorXd::Zero(unknowns);
+      Eigen::MatrixXd jm(3, unknowns);
+      for (std::size_t i = 0; i < predicted_.size(); ++i) {
+        if (point_of_marker[i] < 0) continue;
+        const skeleton::PlacedMarker& pm = model_.markers.markers[i];
+        skeleton::jacobian(sk_, s.q, world_, pm.ride, pm.offset_in_joint, jacobian_);
+        jm.leftCols(dofs) =
+            s.scale * jacobian_.topRows<3>() + (1.0 - s.scale) * root_jacobian_.topRows<3>();
+        if (model_.scalable) jm.col(dofs) = world_[pm.ride.index()].apply(pm.offset_in_joint) - t;
+        Vec3 r = predicted_[i] - points[static_cast<std::size_t>(point_of_marker[i])];
+        // The weighted residual P r, P = I − (1 − w) a aᵀ (the bone direction held fixed).
+        const Vec3& a = axes_[i];
+        if (a.squaredNorm() > 0.0) {
+          const Eigen::RowVectorXd along = a.transpose() * jm;
+          jm -= (1.0 - kAlongWeight) * a * along;
+          r -= (1.0 - kAlongWeight) * a.dot(r) * a;
+        }
+        jtj.noalias() += jm.transpose() * jm;
+        jtr.noalias() += jm.transpose() * r;
+      }
+      Eigen::VectorXd phi;
+      prior_residual(s, phi);
+      for (Eigen::Index k = 0; k < dofs; ++k) {
+        if (!prior_[static_cast<std::size_t>(k)]) continue;
+        jtj(k, k) += w2;
+        jtr[k] += w2 * phi[k];
+      }
+      bool improved = false;
+      for (int attempt = 0; attempt < 6 && !improved; ++attempt) {
+        Eigen::MatrixXd a = jtj;
+        for (Eigen::Index k = 0; k < unknowns; ++k) a(k, k) += lambda_ * a(k, k) + 1e-9;
+        const Eigen::VectorXd step = a.ldlt().solve(-jtr);
+        if (!step.allFinite()) break;
+        State trial{.q = std::vector<double>(s.q.size()), .scale = s.scale};
+        skeleton::integrate(sk_, s.q, std::span<const double>(step.data(), sk_.dof_count()), 1.0,
+                            trial.q);
+        if (model_.scalable) trial.scale = std::clamp(s.scale + step[dofs], 0.5, 2.0);
+        const double e = objective(trial, point_of_marker, points);
+        if (e < energy) {
+          s = std::move(trial);
+          energy = e;
+          lambda_ = std::max(lambda_ / 3.0, 1e-6);
+          improved = true;
+        } else {
+          lambda_ *= 4.0;
+        }
+      }
+      if (!improved) break;
+    }
+  }
+
+  void reset_damping() { lambda_ = 1e-3; }
+
+ private:
+  const MarkerSetModel& model_;
+  const MarkerSetLabellingOptions& options_;
+  const skeleton::Skeleton& sk_;
+  JointId root_{};
+  std::vector<RigidTransform> world_;
+  std::vector<Vec3> predicted_;
+  std::vector<Vec3> axes_;
+  skeleton::Jacobian jacobian_;
+  skeleton::Jacobian root_jacobian_;
+  std::vector<char> prior_;
+  double lambda_ = 1e-3;
+};
+
+// The state with the whole body moved by `world_new_from_old` (about the world origin).
+State moved(const skeleton::Skeleton& sk, JointId root, const State& s,
+            const RigidTransform& world_new_from_old) {
+  State out = s;
+  const int pb = sk.position_begin(root);
+  const int pc = sk.position_count(root);
+  std::span<const double> values(s.q.data() + pb, static_cast<std::size_t>(pc));
+  const RigidTransform local = skeleton::local_transform(sk, root, values);
+  std::span<double> target(out.q.data() + pb, static_cast<std::size_t>(pc));
+  if (auto ok = skeleton::joint_values_from_local_transform(sk, root, world_new_from_old * local,
+                                                            target, values);
+      !ok)
+    return s;
+  return out;
+}
+
+// The state with each upper arm swung `angle` radians down toward −up (about the shoulder).
+State arms_lowered(const skeleton::Skeleton& sk, const skeleton::HumanoidMap& roles, const State& s,
+                   const Vec3& up, double angle) {
+  using skeleton::HumanoidRole;
+  State out = s;
+  std::vector<RigidTransform> world(sk.joint_count());
+  for (const auto& [shoulder, elbow] :
+       {std::pair{HumanoidRole::kLeftShoulder, HumanoidRole::kLeftElbow},
+        std::pair{HumanoidRole::kRightShoulder, HumanoidRole::kRightElbow}}) {
+    skeleton::forward_kinematics(sk, out.q, world);
+    const JointId j = roles[shoulder];
+    const JointId e = roles[elbow];
+    if (!j.valid() || !e.valid() || !sk.parent(j).valid()) continue;
+    const Vec3 d = (world[e.index()].translation - world[j.index()].translation).normalized();
+    Vec3 horizontal = d - d.dot(up) * up;
+    if (horizontal.norm() < 1e-6) continue;
+    horizontal.normalize();
+    const double current = std::asin(std::clamp(d.dot(up), -1.0, 1.0));
+    const double target = current - angle;
+    const Vec3 to = std::cos(target) * horizontal + std::sin(target) * up;
+    const Quat turn = Quat::FromTwoVectors(d, to);
+    const int pb = sk.position_begin(j);
+    const int pc = sk.position_count(j);
+    std::span<const double> values(s.q.data() + pb, static_cast<std::size_t>(pc));
+    RigidTransform local = skeleton::local_transform(sk, j, values);
+    const Quat parent_rotation = world[sk.parent(j).index()].rotation;
+    local.rotation = (parent_rotation.conjugate() * turn * world[j.index()].rotation).normalized();
+    // kAfterOffset: local = offset · A; the offset's translation stays where it is.
+    std::vector<double> fresh(static_cast<std::size_t>(pc));
+    if (skeleton::joint_values_from_local_transform(sk, j, local, fresh, values))
+      std::copy(fresh.begin(), fresh.end(), out.q.begin() + pb);
+  }
+  return out;
+}
+
+struct RigidCandidate {
+  RigidTransform world_from_model{};
+  double score = 0.0;
+};
+
+// Trimmed ICP of the standing model's markers (`model_points`, already scaled) onto the points
+// from one starting transform; nearest neighbours, Kabsch on the pairs inside a shrinking gate.
+RigidCandidate rigid_icp(std::span<const Vec3> model_points, std::span<const Vec3> points,
+                         RigidTransform start) {
+  std::vector<Vec3> a;
+  std::vector<Vec3> b;
+  RigidTransform t = start;
+  const auto nearest = [&](const Vec3& p, double& d2) {
+    int best = -1;
+    d2 = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < points.size(); ++j) {
+      const double e = (points[j] - p).squaredNorm();
+      if (e < d2) {
+        d2 = e;
+        best = static_cast<int>(j);
+      }
+    }
+    return best;
+  };
+  constexpr int kIterations = 10;
+  for (int it = 0; it < kIterations; ++it) {
+    const double gate = 0.35 * std::pow(0.12 / 0.35, it / double(kIterations - 1));
+    a.clear();
+    b.clear();
+    for (const Vec3& m : model_points) {
+      double d2 = 0.0;
+      const Vec3 p = t.apply(m);
+      const int j = nearest(p, d2);
+      if (j >= 0 && d2 < gate * gate) {
+        a.push_back(m);
+        b.push_back(points[static_cast<std::size_t>(j)]);
+      }
+    }
+    if (a.size() < 3) break;
+    t = math::fit_rigid_transform(a, b).b_from_a;
+  }
+  RigidCandidate out{.world_from_model = t, .score = 0.0};
+  constexpr double kTrim = 0.1;
+  for (const Vec3& m : model_points) {
+    double d2 = 0.0;
+    nearest(t.apply(m), d2);
+    out.score += std::min(d2, kTrim * kTrim);
+  }
+  return out;
+}
+
+// The coordinate-wise median of points.
+Vec3 median_point(std::span<const Vec3> points) {
+  Vec3 out = Vec3::Zero();
+  std::vector<double> v(points.size());
+  for (int axis = 0; axis < 3; ++axis) {
+    for (std::size_t i = 0; i < points.size(); ++i) v[i] = points[i][axis];
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    out[axis] = v[v.size() / 2];
+  }
+  return out;
+}
+
+// Extent of points along a direction, from the 5th to the 95th percentile.
+double extent_along(std::span<const Vec3> points, const Vec3& direction, double* low = nullptr) {
+  std::vector<double> h;
+  h.reserve(points.size());
+  for (const Vec3& p : points) h.push_back(p.dot(direction));
+  std::sort(h.begin(), h.end());
+  const auto pick = [&](double f) {
+    return h[static_cast<std::size_t>(std::lround(f * static_cast<double>(h.size() - 1)))];
+  };
+  if (low != nullptr) *low = pick(0.0);
+  return pick(0.95) - pick(0.05);
+}
+
+}  // namespace
+
+core::Result<void> MarkerSetLabellingOptions::validate() const {
+  if (!up.allFinite() || std::abs(up.norm() - 1.0) > 1e-6)
+    return core::invalid_argument("marker-set labelling: `up` must be a unit vector");
+  if (heading_steps < 1 || refined_headings < 1 || alternations < 1 || pose_iterations < 1)
+    return core::invalid_argument(
+        "marker-set labelling: heading_steps, refined_headings, alternations and "
+        "pose_iterations must be at least 1");
+  if (!(std::isfinite(initial_gate_m) && initial_gate_m > 0.0))
+    return core::invalid_argument(
+        "marker-set labelling: initial_gate_m must be positive and finite");
+  if (!(std::isfinite(max_distance_m) && max_distance_m > 0.0))
+    return core::invalid_argument(
+        "marker-set labelling: max_distance_m must be positive and finite");
+  if (max_distance_m > initial_gate_m)
+    return core::invalid_argument(
+        "marker-set labelling: max_distance_m must not exceed initial_gate_m");
+  if (!(std::isfinite(pose_prior_m_per_rad) && pose_prior_m_per_rad >= 0.0))
+    return core::invalid_argument(
+        "marker-set labelling: pose_prior_m_per_rad must be finite and not negative");
+  if (facing && !facing->allFinite())
+    return core::invalid_argument("marker-set labelling: `facing` must be finite");
+  return core::ok();
+}
+
+core::Result<void> TakeLabellingOptions::validate() const {
+  KINEMA_TRY(frame.validate());
+  if (candidates == 0)
+    return core::invalid_argument("take labelling: candidates must be at least 1");
+  return core::ok();
+}
+
+namespace {
+
+// Per marker of `set`, the bone it is placed along (anchor → toward), when it is.
+std::vector<MarkerSlide> slides_of(const skeleton::MarkerSet& set,
+                                   const skeleton::Skeleton& skeleton,
+                                   const skeleton::HumanoidMap& roles) {
+  const auto joint = [&](const std::string& word) {
+    if (const auto role = skeleton::parse_humanoid_role(word)) return roles[*role];
+    return skeleton.find(word);
+  };
+  std::vector<MarkerSlide> out;
+  for (const skeleton::MarkerDef& def : set.markers) {
+    MarkerSlide slide;
+    if (!def.toward.empty() && def.along > 0.0) {
+      slide.from = joint(def.anchor);
+      slide.to = joint(def.toward);
+    }
+    out.push_back(slide);
+  }
+  return out;
+}
+
+}  // namespace
+
+core::Result<MarkerSetModel> make_marker_set_model(const skeleton::MarkerSet& set,
+                                                   double height_m) {
+  auto body = skeleton::generic_humanoid(height_m);
+  if (!body) return body.error();
+  std::vector<double> pose = skeleton::rest_pose(body->skeleton);
+  auto placed = skeleton::place_markers(set, body->skeleton, body->roles, pose);
+  if (!placed) return placed.error();
+  std::vector<MarkerSlide> slides = slides_of(set, body->skeleton, body->roles);
+  return MarkerSetModel{.skeleton = std::move(body->skeleton),
+                        .roles = body->roles,
+                        .standing_pose = std::move(pose),
+                        .markers = std::move(*placed),
+                        .slides = std::move(slides),
+                        .scalable = true};
+}
+
+core::Result<MarkerSetModel> make_marker_set_model(const skeleton::MarkerSet& set,
+                                                   const skeleton::Skeleton& skeleton,
+                                                   const skeleton::HumanoidMap& roles,
+                                                   std::span<const double> pose) {
+  auto placed = skeleton::place_markers(set, skeleton, roles, pose);
+  if (!placed) return placed.error();
+  return MarkerSetModel{.skeleton = skeleton,
+                        .roles = roles,
+                        .standing_pose = std::vector<double>(pose.begin(), pose.end()),
+                        .markers = std::move(*placed),
+                        .slides = slides_of(set, skeleton, roles),
+                        .scalable = false};
+}
+
+core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
+                                         std::span<const Vec3> input_points,
+                                         const MarkerSetLabellingOptions& options) {
+  KINEMA_TRY(options.validate());
+  const std::size_t n = model.markers.markers.size();
+  FrameLabelling out;
+  out.labels.labels.reserve(n);
+  for (const auto& m : model.markers.markers) out.labels.labels.push_back(m.name);
+  out.labels.positions.assign(n, Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  out.marker_of_point.assign(input_points.size(), -1);
+  out.point_of_marker.assign(n, -1);
+
+  std::vector<Vec3> points;
+  std::vector<std::size_t> input_of;
+  for (std::size_t j = 0; j < input_points.size(); ++j)
+    if (input_points[j].allFinite()) {
+      points.push_back(input_points[j]);
+      input_of.push_back(j);
+    }
+  if (points.size() < 3 || n == 0) return out;
+
+  Fitter fitter(model, options);
+  const skeleton::Skeleton& sk = fitter.skeleton();
+  const JointId root = fitter.root();
+  State standing{.q = model.standing_pose, .scale = 1.0};
+  (void)fitter.predict(standing);
+  const math::Mat3 model_frame = body_frame(model.roles, fitter.world());
+
+  // The body's points: those within 1.2 m across the ground of the points' median, so that a
+  // far calibration object or a reflection on the floor sets neither the height nor the start.
+  const Vec3 data_centre = median_point(points);
+  std::vector<Vec3> body_points;
+  for (const Vec3& p : points) {
+    Vec3 d = p - data_centre;
+    d -= d.dot(options.up) * options.up;
+    if (d.norm() < 1.2) body_points.push_back(p);
+  }
+  if (body_points.size() < 3) body_points = points;
+  // Height: the points' extent along up against the standing model's markers' extent; the
+  // search tries it and ±10 % (ghosts and a bent figure shift the extent), the fit refines it.
+  const std::span<const Vec3> standing_markers = fitter.predict(standing);
+  const std::vector<Vec3> unscaled(standing_markers.begin(), standing_markers.end());
+  const Vec3 model_up = model_frame.col(2);
+  const double data_extent = extent_along(body_points, options.up);
+  const double model_extent = extent_along(unscaled, model_up);
+  double nominal = model.scale;
+  if (model.scalable && model_extent > 1e-3 && data_extent > 1e-3)
+    nominal = std::clamp(data_extent / model_extent, 0.5, 2.0);
+  std::vector<double> scales = {nominal};
+  if (model.scalable) scales = {0.9 * nominal, nominal, 1.1 * nominal};
+  const Vec3 root_at = fitter.world()[root.index()].translation;
+
+  // Ground axes of the data.
+  const Vec3 e1 = options.up.unitOrthogonal();
+  const Vec3 e2 = options.up.cross(e1);
+  const auto start_at = [&](double heading, const Vec3& model_centre) {
+    const Vec3 forward = std::cos(heading) * e1 + std::sin(heading) * e2;
+    math::Mat3 data_frame;
+    data_frame.col(0) = forward.cross(options.up);
+    data_frame.col(1) = forward;
+    data_frame.col(2) = options.up;
+    RigidTransform t;
+    t.rotation = Quat(data_frame * model_frame.transpose()).normalized();
+    t.translation = data_centre - t.rotation * model_centre;
+    return t;
+  };
+  // The arms-down start only matters when the set has markers on the arms.
+  bool arm_markers = false;
+  for (const auto role :
+       {skeleton::HumanoidRole::kLeftShoulder, skeleton::HumanoidRole::kRightShoulder}) {
+    const JointId shoulder = model.roles[role];
+    if (!shoulder.valid()) continue;
+    for (const auto& m : model.markers.markers) arm_markers |= sk.is_ancestor(shoulder, m.ride);
+  }
+  std::vector<double> arm_angles = {0.0};
+  if (arm_markers) arm_angles.push_back(1.2);
+
+  struct Start {
+    RigidCandidate rigid;
+    double scale = 1.0;
+    double arm_angle = 0.0;
+  };
+  std::vector<Start> rigid;
+  std::vector<std::vector<Vec3>> scaled_points;
+  for (const double arm_angle : arm_angles) {
+    State posed = arm_angle > 0.0
+                      ? arms_lowered(sk, model.roles, standing, model_frame.col(2), arm_angle)
+                      : standing;
+    const std::span<const Vec3> posed_markers = fitter.predict(posed);
+    const std::vector<Vec3> unscaled_posed(posed_markers.begin(), posed_markers.end());
+    for (const double scale : scales) {
+      std::vector<Vec3> model_points = unscaled_posed;
+      for (Vec3& p : model_points) p = root_at + scale * (p - root_at);
+      const Vec3 model_centre = median_point(model_points);
+      for (int k = 0; k < options.heading_steps; ++k)
+        rigid.push_back({.rigid = rigid_icp(
+                             model_points, body_points,
+                             start_at(2.0 * math::kPi * k / options.heading_steps, model_centre)),
+                         .scale = scale,
+                         .arm_angle = arm_angle});
+      if (options.facing && scale == nominal) {
+        const Vec3 f = *options.facing - options.facing->dot(options.up) * options.up;
+        if (f.norm() > 1e-9) {
+          Start hinted{.rigid = rigid_icp(model_points, body_points,
+                                          start_at(std::atan2(f.dot(e2), f.dot(e1)), model_centre)),
+                       .scale = scale,
+                       .arm_angle = arm_angle};
+          hinted.rigid.score = -1.0;  // always fitted
+          rigid.push_back(hinted);
+        }
+      }
+    }
+  }
+  std::sort(rigid.begin(), rigid.end(),
+            [](const Start& a, const Start& b) { return a.rigid.score < b.rigid.score; });
+  const auto heading_of = [&](const RigidTransform& t) {
+    const Vec3 f = t.rotation * model_frame.col(1);
+    return std::atan2(f.dot(e2), f.dot(e1));
+  };
+  std::vector<Start> chosen;
+  for (const Start& c : rigid) {
+    if (static_cast<int>(chosen.size()) >= options.refined_headings + (options.facing ? 1 : 0))
+      break;
+    bool distinct = true;
+    for (const Start& o : chosen) {
+      double d =
+          std::abs(heading_of(c.rigid.world_from_model) - heading_of(o.rigid.world_from_model));
+      d = std::min(d, 2.0 * math::kPi - d);
+      distinct &= d > 0.35;
+    }
+    if (distinct) chosen.push_back(c);
+  }
+  // Full fits from each rigid start, arms out and arms down.
+  State best;
+  Assignment best_assignment;
+  double best_cost = std::numeric_limits<double>::infinity();
+  const double final_gate = options.max_distance_m;
+  for (const Start& c : chosen) {
+    for (const double arm_angle : arm_angles) {
+      State start = standing;
+      start.scale = c.scale;
+      if (arm_angle > 0.0)
+        start = arms_lowered(sk, model.roles, start, model_frame.col(2), arm_angle);
+      State s = moved(sk, root, start, c.rigid.world_from_model);
+      fitter.reset_damping();
+      Assignment a;
+      for (int round = 0; round < options.alternations; ++round) {
+        const double f = options.alternations > 1
+                             ? static_cast<double>(round) / (options.alternations - 1)
+                             : 1.0;
+        const double gate =
+            options.initial_gate_m * std::pow(final_gate / options.initial_gate_m, f);
+        {
+          const std::span<const Vec3> predicted_now = fitter.predict(s);
+          a = assign(predicted_now, fitter.axes(), points, gate);
+        }
+        if (a.assigned < 3) break;
+        fitter.fit_pose(s, a.point_of_marker, points, options.pose_iterations);
+      }
+      {
+        const std::span<const Vec3> predicted_now = fitter.predict(s);
+        a = assign(predicted_now, fitter.axes(), points, final_gate);
+      }
+      if (a.cost < best_cost) {
+        best_cost = a.cost;
+        best = s;
+        best_assignment = a;
+      }
+    }
+  }
+  if (best.q.empty()) return out;
+
+  const std::span<const Vec3> predicted = fitter.predict(best);
+  double sum2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int j = best_assignment.point_of_marker[i];
+    if (j < 0) continue;
+    out.point_of_marker[i] = static_cast<int>(input_of[static_cast<std::size_t>(j)]);
+    out.marker_of_point[input_of[static_cast<std::size_t>(j)]] = static_cast<int>(i);
+    out.labels.positions[i] = points[static_cast<std::size_t>(j)];
+    sum2 += weighted_d2(predicted[i] - points[static_cast<std::size_t>(j)], fitter.axes()[i]);
+  }
+  out.model_markers_in_world.assign(predicted.begin(), predicted.end());
+  out.assigned = best_assignment.assigned;
+  out.rms_m = out.assigned > 0 ? std::sqrt(sum2 / static_cast<double>(out.assigned)) : 0.0;
+  out.scale = best.scale;
+  out.pose = best.q;
+  out.cost = best_cost;
+  const Vec3 t = fitter.world()[root.index()].translation;
+  out.joints_in_world.reserve(sk.joint_count());
+  for (const RigidTransform& w : fitter.world())
+    out.joints_in_world.push_back(t + best.scale * (w.translation - t));
+  return out;
+}
+
+MarkerSetModel calibrate_model(const MarkerSetModel& model, const FrameLabelling& labelling) {
+  MarkerSetModel out = model;
+  const skeleton::Skeleton& sk = model.skeleton;
+  if (labelling.pose.size() != sk.position_count() ||
+      labelling.labels.positions.size() != model.markers.markers.size())
+    return out;
+  std::vector<RigidTransform> world(sk.joint_count());
+  skeleton::forward_kinematics(sk, labelling.pose, world);
+  JointId root = model.roles[skeleton::HumanoidRole::kPelvis];
+  while (sk.parent(root).valid()) root = sk.parent(root);
+  const Vec3 t = world[root.index()].translation;
+  const double s = labelling.scale;
+  for (std::size_t i = 0; i < out.markers.markers.size(); ++i) {
+    const Vec3& p = labelling.labels.positions[i];
+    if (!p.allFinite()) continue;
+    skeleton::PlacedMarker& m = out.markers.markers[i];
+    // p = t + s (W o − t)  ⇒  o = W⁻¹ ((p − t) / s + t).
+    m.offset_in_joint = world[m.ride.index()].inverse().apply((p - t) / s + t);
+  }
+  out.scale = s;
+  out.scalable = false;
+  out.slides.clear();  // the offsets are now the subject's own: no sliding along bones
+  return out;
+}
+
+core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
+                                       const MarkerTrajectories& points,
+                                       const TakeLabellingOptions& options) {
+  KINEMA_TRY(options.validate());
+  KINEMA_TRY(points.validate());
+  const std::size_t frames = points.frame_count();
+  const std::size_t columns = points.markers.size();
+  const std::size_t n = model.markers.markers.size();
+  std::vector<std::size_t> count(frames, 0);
+  std::size_t most = 0;
+  for (std::size_t f = 0; f < frames; ++f) {
+    for (std::size_t c = 0; c < columns; ++c) count[f] += is_valid_sample(points.at(f, c)) ? 1 : 0;
+    most = std::max(most, count[f]);
+  }
+  if (most < 3)
+    return core::invalid_argument(fmt::format(
+        "no frame of the take holds 3 points (the most is {}): nothing to label", most));
+  const std::size_t wanted = std::min(most, n);
+  std::vector<std::size_t> eligible;
+  for (std::size_t f = 0; f < frames; ++f)
+    if (count[f] >= wanted) eligible.push_back(f);
+
+  TakeLabelling out;
+  const std::size_t k = std::min(options.candidates, eligible.size());
+  for (std::size_t i = 0; i < k; ++i) {
+    const std::size_t pick =
+        k == 1 ? eligible.size() / 2
+               : static_cast<std::size_t>(
+                     std::lround(static_cast<double>(i) * static_cast<double>(eligible.size() - 1) /
+                                 static_cast<double>(k - 1)));
+    if (out.candidate_frames.empty() || out.candidate_frames.back() != eligible[pick])
+      out.candidate_frames.push_back(eligible[pick]);
+  }
+
+  const auto centroid = [&](std::size_t f, Vec3& c) {
+    c.setZero();
+    std::size_t seen = 0;
+    for (std::size_t m = 0; m < columns; ++m)
+      if (is_valid_sample(points.at(f, m))) {
+        c += points.at(f, m);
+        ++seen;
+      }
+    if (seen > 0) c /= static_cast<double>(seen);
+    return seen > 0;
+  };
+
+  std::vector<FrameLabelling> labelled;
+  std::vector<std::vector<Vec3>> clouds;
+  std::vector<MarkerSetLabellingOptions> frame_options_of;
+  for (const std::size_t f : out.candidate_frames) {
+    std::vector<Vec3> cloud;
+    for (std::size_t m = 0; m < columns; ++m) cloud.push_back(points.at(f, m));
+    MarkerSetLabellingOptions frame_options = options.frame;
+    if (options.motion_frames > 0 && !frame_options.facing) {
+      const std::size_t a = f >= options.motion_frames ? f - options.motion_frames : 0;
+      const std::size_t b = std::min(frames - 1, f + options.motion_frames);
+      Vec3 ca;
+      Vec3 cb;
+      if (b > a && centroid(a, ca) && centroid(b, cb)) {
+        Vec3 v = (cb - ca) * points.frame_rate / static_cast<double>(b - a);
+        v -= v.dot(frame_options.up) * frame_options.up;
+        if (v.norm() > 0.2) frame_options.facing = v;
+      }
+    }
+    auto r = label_frame(model, cloud, frame_options);
+    if (!r) return r.error();
+    labelled.push_back(std::move(*r));
+    clouds.push_back(std::move(cloud));
+    frame_options_of.push_back(frame_options);
+  }
+
+  // Consistency: distances between markers riding one joint, against the candidates' median.
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      if (model.markers.markers[i].ride == model.markers.markers[j].ride) pairs.emplace_back(i, j);
+  const std::size_t c = labelled.size();
+  std::vector<double> sum2(c, 0.0);
+  std::vector<std::size_t> used(c, 0);
+  for (const auto& [i, j] : pairs) {
+    std::vector<double> d(c, std::numeric_limits<double>::quiet_NaN());
+    std::vector<double> seen;
+    for (std::size_t k2 = 0; k2 < c; ++k2) {
+      const Vec3& a = labelled[k2].labels.positions[i];
+      const Vec3& b = labelled[k2].labels.positions[j];
+      if (a.allFinite() && b.allFinite()) {
+        d[k2] = (a - b).norm();
+        seen.push_back(d[k2]);
+      }
+    }
+    if (seen.size() < 2) continue;
+    std::nth_element(seen.begin(), seen.begin() + static_cast<std::ptrdiff_t>(seen.size() / 2),
+                     seen.end());
+    const double median = seen[seen.size() / 2];
+    for (std::size_t k2 = 0; k2 < c; ++k2)
+      if (std::isfinite(d[k2])) {
+        sum2[k2] += (d[k2] - median) * (d[k2] - median);
+        ++used[k2];
+      }
+  }
+  out.inconsistency_m.resize(c);
+  std::size_t best_assigned = 0;
+  for (std::size_t k2 = 0; k2 < c; ++k2) {
+    out.inconsistency_m[k2] =
+        used[k2] > 0 ? std::sqrt(sum2[k2] / static_cast<double>(used[k2])) : 0.0;
+    best_assigned = std::max(best_assigned, labelled[k2].assigned);
+  }
+  // The candidates by that score, among those with the most markers assigned.
+  std::vector<std::size_t> order;
+  for (std::size_t k2 = 0; k2 < c; ++k2)
+    if (labelled[k2].assigned == best_assigned) order.push_back(k2);
+  const auto score = [&](std::size_t k2) { return out.inconsistency_m[k2] + labelled[k2].rms_m; };
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return score(a) < score(b); });
+  // Cross-validation: the subject's own marker offsets from each of the best candidates, then
+  // the other candidates labelled with that calibrated body; the calibration that explains the
+  // others best (lowest median cost) is right, and its best-explained other frame seeds the take.
+  std::size_t best = order.front();
+  FrameLabelling best_labelling = labelled[best];
+  if (c > 1 && options.calibration_candidates > 0) {
+    double best_explained = std::numeric_limits<double>::infinity();
+    for (std::size_t r = 0; r < std::min(order.size(), options.calibration_candidates); ++r) {
+      const MarkerSetModel calibrated = calibrate_model(model, labelled[order[r]]);
+      std::vector<double> costs;
+      std::size_t seed = order[r];
+      FrameLabelling seed_labelling = labelled[order[r]];
+      double seed_cost = std::numeric_limits<double>::infinity();
+      for (std::size_t k2 = 0; k2 < c; ++k2) {
+        if (k2 == order[r]) continue;
+        auto again = label_frame(calibrated, clouds[k2], frame_options_of[k2]);
+        if (!again) return again.error();
+        costs.push_back(again->cost);
+        if (again->assigned >= best_assigned && again->cost < seed_cost) {
+          seed_cost = again->cost;
+          seed = k2;
+          seed_labelling = std::move(*again);
+        }
+      }
+      std::nth_element(costs.begin(), costs.begin() + static_cast<std::ptrdiff_t>(costs.size() / 2),
+                       costs.end());
+      const double explained = costs[costs.size() / 2];
+      if (explained < best_explained) {
+        best_explained = explained;
+        best = seed;
+        best_labelling = std::move(seed_labelling);
+      }
+    }
+  }
+  out.frame = out.candidate_frames[best];
+  out.labelling = std::move(best_labelling);
+  return out;
+}
+
+}  // namespace kinema::mocap
