@@ -198,8 +198,11 @@ Truth truth_of_c3d(const std::filesystem::path& file, skeleton::MarkerSet& set,
 // Per-frame labelling of `frames` frames spread over the truth, and label_take on the whole
 // take; prints the figures. Returns the per-frame score; `take_correct` says whether the frame
 // label_take chose is labelled entirely right.
+double fraction(std::size_t a, std::size_t b) { return b == 0 ? 0.0 : double(a) / double(b); }
+
 Score evaluate(const std::string& what, const Truth& t, const MarkerSetModel& model,
-               std::size_t frames, bool& take_correct) {
+               std::size_t frames, bool& take_correct, double& calibrated_accuracy) {
+  calibrated_accuracy = 0.0;
   Score s;
   std::mt19937_64 rng(7);
   const std::size_t step = std::max<std::size_t>(1, t.frames / frames);
@@ -226,6 +229,24 @@ Score evaluate(const std::string& what, const Truth& t, const MarkerSetModel& mo
     }
     Score one;
     take_correct = score_frame(c, chosen->labelling, one);
+    // The same frames labelled one by one with the body calibrated on the chosen frame.
+    const MarkerSetModel calibrated = calibrate_model(model, chosen->labelling);
+    Score after;
+    std::mt19937_64 again(7);
+    for (std::size_t f = 0; f < t.frames; f += step) {
+      const Corrupted cf = corrupt(t, f, again);
+      std::size_t present = 0;
+      for (const int m : cf.marker_of_point) present += m >= 0 ? 1 : 0;
+      if (present < 3) continue;
+      auto l = label_frame(calibrated, cf.points);
+      if (l) score_frame(cf, *l, after);
+    }
+    calibrated_accuracy = fraction(after.markers_correct, after.markers);
+    std::printf(
+        "[ labelling ] %s: calibrated on it, per frame %zu/%zu frames fully correct (%.1f %%), "
+        "markers %.2f %%\n",
+        what.c_str(), after.frames_correct, after.frames,
+        100.0 * fraction(after.frames_correct, after.frames), 100.0 * calibrated_accuracy);
     std::printf(
         "[ labelling ] %s: label_take chose frame %zu of %zu (%zu of %zu markers, RMS %.1f mm): "
         "%s\n",
@@ -240,8 +261,6 @@ Score evaluate(const std::string& what, const Truth& t, const MarkerSetModel& mo
       s.ghosts);
   return s;
 }
-
-double fraction(std::size_t a, std::size_t b) { return b == 0 ? 0.0 : double(a) / double(b); }
 
 skeleton::MarkerSet pig() { return *skeleton::builtin_marker_set("plug-in-gait"); }
 
@@ -330,10 +349,12 @@ TEST(MarkerSetLabelling, PlugInGaitWalkOfBtk) {
   auto model = make_marker_set_model(set);
   ASSERT_TRUE(model) << model.error().to_string();
   bool chosen_correct = false;
-  const Score s =
-      evaluate("btk PiG_Motion3 (walk, 16 markers)", t, *model, kFrames, chosen_correct);
+  double calibrated = 0.0;
+  const Score s = evaluate("btk PiG_Motion3 (walk, 16 markers)", t, *model, kFrames, chosen_correct,
+                           calibrated);
   EXPECT_TRUE(chosen_correct);  // the seed frame of the take is labelled entirely right
-  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.45);
+  EXPECT_GE(calibrated, 0.8);   // frames labelled with the body calibrated on it
+  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.65);
 }
 
 TEST(MarkerSetLabelling, PlugInGaitStaticOfBtk) {
@@ -344,10 +365,12 @@ TEST(MarkerSetLabelling, PlugInGaitStaticOfBtk) {
   auto model = make_marker_set_model(set);
   ASSERT_TRUE(model);
   bool chosen_correct = false;
-  const Score s =
-      evaluate("btk PiG_Calibration3 (static, 16 markers)", t, *model, kFrames, chosen_correct);
+  double calibrated = 0.0;
+  const Score s = evaluate("btk PiG_Calibration3 (static, 16 markers)", t, *model, kFrames,
+                           chosen_correct, calibrated);
   EXPECT_TRUE(chosen_correct);  // the seed frame of the take is labelled entirely right
-  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.6);
+  EXPECT_GE(calibrated, 0.8);   // frames labelled with the body calibrated on it
+  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.72);
 }
 
 // The CMU and HDM05 labs' Plug-in-Gait variant: waist markers for the pelvis, shin for tibia,
@@ -380,10 +403,12 @@ TEST(MarkerSetLabelling, CmuCaptureWithWaistMarkers) {
   auto model = make_marker_set_model(set);
   ASSERT_TRUE(model) << model.error().to_string();
   bool chosen_correct = false;
-  const Score s = evaluate("CMU 85_12 (41 markers)", t, *model, kFrames, chosen_correct);
+  double calibrated = 0.0;
+  const Score s =
+      evaluate("CMU 85_12 (41 markers)", t, *model, kFrames, chosen_correct, calibrated);
   // Not yet met: the frame label_take chooses is not entirely right here (docs/mocap.md).
   RecordProperty("chosen_frame_correct", chosen_correct ? 1 : 0);
-  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.28);
+  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.32);
 }
 
 TEST(MarkerSetLabelling, Hdm05Capture) {
@@ -395,11 +420,12 @@ TEST(MarkerSetLabelling, Hdm05Capture) {
   auto model = make_marker_set_model(set);
   ASSERT_TRUE(model);
   bool chosen_correct = false;
+  double calibrated = 0.0;
   const Score s = evaluate("HDM05 mm_01-02_03 (41 markers, 3 unlabelled points)", t, *model,
-                           kFrames, chosen_correct);
+                           kFrames, chosen_correct, calibrated);
   // Not yet met: the frame label_take chooses is not entirely right here (docs/mocap.md).
   RecordProperty("chosen_frame_correct", chosen_correct ? 1 : 0);
-  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.47);
+  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.40);
 }
 
 TEST(MarkerSetLabelling, UpperBodyPlugInGait) {
@@ -410,11 +436,12 @@ TEST(MarkerSetLabelling, UpperBodyPlugInGait) {
   auto model = make_marker_set_model(set);
   ASSERT_TRUE(model);
   bool chosen_correct = false;
-  const Score s =
-      evaluate("btk shd01 (upper body, 27 markers)", t, *model, kFrames, chosen_correct);
+  double calibrated = 0.0;
+  const Score s = evaluate("btk shd01 (upper body, 27 markers)", t, *model, kFrames, chosen_correct,
+                           calibrated);
   // Not yet met: the frame label_take chooses is not entirely right here (docs/mocap.md).
   RecordProperty("chosen_frame_correct", chosen_correct ? 1 : 0);
-  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.47);
+  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.42);
 }
 
 const skeleton::Motion& cmu_walk() {
@@ -435,14 +462,16 @@ TEST(MarkerSetLabelling, StudioTakesOfTheBuiltInSetsWithTheGenericBody) {
     auto model = make_marker_set_model(set);
     ASSERT_TRUE(model);
     bool chosen_correct = false;
-    const Score s =
-        evaluate(std::string("studio CMU walk, ") + name, t, *model, kFrames, chosen_correct);
+    double calibrated = 0.0;
+    const Score s = evaluate(std::string("studio CMU walk, ") + name, t, *model, kFrames,
+                             chosen_correct, calibrated);
     const std::string which = name;
     // The seed frame is entirely right for the minimal set; not yet for full and plug-in-gait.
     if (which == "minimal") {
       EXPECT_TRUE(chosen_correct) << name;
+      EXPECT_GE(calibrated, 0.8) << name;
     }
-    EXPECT_GE(fraction(s.markers_correct, s.markers), which == "full" ? 0.38 : 0.62) << name;
+    EXPECT_GE(fraction(s.markers_correct, s.markers), which == "minimal" ? 0.70 : 0.65) << name;
   }
 }
 

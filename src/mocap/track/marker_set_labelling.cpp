@@ -394,6 +394,32 @@ State arms_lowered(const skeleton::Skeleton& sk, const skeleton::HumanoidMap& ro
   return out;
 }
 
+// The state with the legs in a stride: the left hip flexed by `angle` radians about the body's
+// right axis `right` (world), the right hip extended as much.
+State striding(const skeleton::Skeleton& sk, const skeleton::HumanoidMap& roles, const State& s,
+               const Vec3& right, double angle) {
+  using skeleton::HumanoidRole;
+  State out = s;
+  std::vector<RigidTransform> world(sk.joint_count());
+  for (const auto& [hip, sign] :
+       {std::pair{HumanoidRole::kLeftHip, 1.0}, std::pair{HumanoidRole::kRightHip, -1.0}}) {
+    const JointId j = roles[hip];
+    if (!j.valid() || !sk.parent(j).valid()) continue;
+    skeleton::forward_kinematics(sk, out.q, world);
+    const Quat turn(Eigen::AngleAxisd(sign * angle, right));
+    const int pb = sk.position_begin(j);
+    const int pc = sk.position_count(j);
+    std::span<const double> values(out.q.data() + pb, static_cast<std::size_t>(pc));
+    RigidTransform local = skeleton::local_transform(sk, j, values);
+    const Quat parent_rotation = world[sk.parent(j).index()].rotation;
+    local.rotation = (parent_rotation.conjugate() * turn * world[j.index()].rotation).normalized();
+    std::vector<double> fresh(static_cast<std::size_t>(pc));
+    if (skeleton::joint_values_from_local_transform(sk, j, local, fresh, values))
+      std::copy(fresh.begin(), fresh.end(), out.q.begin() + pb);
+  }
+  return out;
+}
+
 struct RigidCandidate {
   RigidTransform world_from_model{};
   double score = 0.0;
@@ -500,6 +526,8 @@ core::Result<void> TakeLabellingOptions::validate() const {
   KINEMA_TRY(frame.validate());
   if (candidates == 0)
     return core::invalid_argument("take labelling: candidates must be at least 1");
+  if (!(std::isfinite(smoothness_m) && smoothness_m >= 0.0))
+    return core::invalid_argument("take labelling: smoothness_m must be finite and not negative");
   return core::ok();
 }
 
@@ -633,6 +661,15 @@ core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
   }
   std::vector<double> arm_angles = {0.0};
   if (arm_markers) arm_angles.push_back(1.2);
+  // Likewise the strides, for markers on the legs.
+  bool leg_markers = false;
+  for (const auto role : {skeleton::HumanoidRole::kLeftHip, skeleton::HumanoidRole::kRightHip}) {
+    const JointId hip = model.roles[role];
+    if (!hip.valid()) continue;
+    for (const auto& m : model.markers.markers) leg_markers |= sk.is_ancestor(hip, m.ride);
+  }
+  std::vector<double> strides = {0.0};
+  if (leg_markers) strides = {0.0, 0.35, -0.35};
 
   struct Start {
     RigidCandidate rigid;
@@ -696,34 +733,37 @@ core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
   const double final_gate = options.max_distance_m;
   for (const Start& c : chosen) {
     for (const double arm_angle : arm_angles) {
-      State start = standing;
-      start.scale = c.scale;
-      if (arm_angle > 0.0)
-        start = arms_lowered(sk, model.roles, start, model_frame.col(2), arm_angle);
-      State s = moved(sk, root, start, c.rigid.world_from_model);
-      fitter.reset_damping();
-      Assignment a;
-      for (int round = 0; round < options.alternations; ++round) {
-        const double f = options.alternations > 1
-                             ? static_cast<double>(round) / (options.alternations - 1)
-                             : 1.0;
-        const double gate =
-            options.initial_gate_m * std::pow(final_gate / options.initial_gate_m, f);
+      for (const double stride : strides) {
+        State start = standing;
+        start.scale = c.scale;
+        if (arm_angle > 0.0)
+          start = arms_lowered(sk, model.roles, start, model_frame.col(2), arm_angle);
+        if (stride != 0.0) start = striding(sk, model.roles, start, model_frame.col(0), stride);
+        State s = moved(sk, root, start, c.rigid.world_from_model);
+        fitter.reset_damping();
+        Assignment a;
+        for (int round = 0; round < options.alternations; ++round) {
+          const double f = options.alternations > 1
+                               ? static_cast<double>(round) / (options.alternations - 1)
+                               : 1.0;
+          const double gate =
+              options.initial_gate_m * std::pow(final_gate / options.initial_gate_m, f);
+          {
+            const std::span<const Vec3> predicted_now = fitter.predict(s);
+            a = assign(predicted_now, fitter.axes(), points, gate);
+          }
+          if (a.assigned < 3) break;
+          fitter.fit_pose(s, a.point_of_marker, points, options.pose_iterations);
+        }
         {
           const std::span<const Vec3> predicted_now = fitter.predict(s);
-          a = assign(predicted_now, fitter.axes(), points, gate);
+          a = assign(predicted_now, fitter.axes(), points, final_gate);
         }
-        if (a.assigned < 3) break;
-        fitter.fit_pose(s, a.point_of_marker, points, options.pose_iterations);
-      }
-      {
-        const std::span<const Vec3> predicted_now = fitter.predict(s);
-        a = assign(predicted_now, fitter.axes(), points, final_gate);
-      }
-      if (a.cost < best_cost) {
-        best_cost = a.cost;
-        best = s;
-        best_assignment = a;
+        if (a.cost < best_cost) {
+          best_cost = a.cost;
+          best = s;
+          best_assignment = a;
+        }
       }
     }
   }
@@ -797,7 +837,11 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
   const std::size_t wanted = std::min(most, n);
   std::vector<std::size_t> eligible;
   for (std::size_t f = 0; f < frames; ++f)
-    if (count[f] >= wanted) eligible.push_back(f);
+    if (count[f] >= wanted && (options.smoothness_m <= 0.0 || (f > 0 && f + 1 < frames)))
+      eligible.push_back(f);
+  if (eligible.empty())
+    for (std::size_t f = 0; f < frames; ++f)
+      if (count[f] >= wanted) eligible.push_back(f);
 
   TakeLabelling out;
   const std::size_t k = std::min(options.candidates, eligible.size());
@@ -826,9 +870,30 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
   std::vector<FrameLabelling> labelled;
   std::vector<std::vector<Vec3>> clouds;
   std::vector<MarkerSetLabellingOptions> frame_options_of;
+  // A point that does not continue smoothly through the neighbouring frames (some point of f − 1
+  // and some of f + 1 whose midpoint is within `smoothness_m` of it) is a transient ghost.
+  const auto smooth = [&](std::size_t f, const Vec3& p) {
+    if (options.smoothness_m <= 0.0 || f == 0 || f + 1 >= frames) return true;
+    constexpr double kReach = 0.2;  // metres a marker may move in one frame
+    for (std::size_t a = 0; a < columns; ++a) {
+      const Vec3& before = points.at(f - 1, a);
+      if (!is_valid_sample(before) || (before - p).norm() > kReach) continue;
+      for (std::size_t b = 0; b < columns; ++b) {
+        const Vec3& after = points.at(f + 1, b);
+        if (is_valid_sample(after) && (0.5 * (before + after) - p).norm() < options.smoothness_m)
+          return true;
+      }
+    }
+    return false;
+  };
   for (const std::size_t f : out.candidate_frames) {
     std::vector<Vec3> cloud;
-    for (std::size_t m = 0; m < columns; ++m) cloud.push_back(points.at(f, m));
+    for (std::size_t m = 0; m < columns; ++m) {
+      const Vec3& p = points.at(f, m);
+      cloud.push_back(is_valid_sample(p) && smooth(f, p)
+                          ? p
+                          : Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+    }
     MarkerSetLabellingOptions frame_options = options.frame;
     if (options.motion_frames > 0 && !frame_options.facing) {
       const std::size_t a = f >= options.motion_frames ? f - options.motion_frames : 0;

@@ -79,7 +79,7 @@ struct MarkerSetModel {
 struct MarkerSetLabellingOptions {
   math::Vec3 up = math::Vec3::UnitZ();  ///< The points' up direction (unit vector).
   int heading_steps = 24;               ///< Headings tried, evenly over 360°.
-  int refined_headings = 6;             ///< How many of the best headings get the full fit.
+  int refined_headings = 3;             ///< How many of the best headings get the full fit.
   /// A heading the subject is known to face (e.g. its direction of motion; world frame, any
   /// length, projected on the ground): always among the fully fitted ones.
   std::optional<math::Vec3> facing{};
@@ -87,8 +87,8 @@ struct MarkerSetLabellingOptions {
   /// Final gate: a marker farther than this from every point of the fitted model stays
   /// unassigned (missing) and a point farther than this from every marker is a ghost (metres).
   double max_distance_m = 0.12;
-  int alternations = 20;              ///< Assignment / pose-fit rounds per starting pose.
-  int pose_iterations = 8;            ///< Levenberg–Marquardt steps per round.
+  int alternations = 12;              ///< Assignment / pose-fit rounds per starting pose.
+  int pose_iterations = 5;            ///< Levenberg–Marquardt steps per round.
   double pose_prior_m_per_rad = 0.1;  ///< Weight of the prior toward the standing pose.
 
   /// kInvalidArgument naming the field when `up` is not a unit vector, a count is below 1, a gate
@@ -144,8 +144,13 @@ struct TakeLabellingOptions {
   /// How many of the best candidates are cross-validated by calibration (0: none, the best
   /// candidate's labels are taken as they are).
   std::size_t calibration_candidates = 3;
+  /// A candidate frame's point is kept only when some point of the previous frame and some of
+  /// the next have their midpoint within this distance of it (metres; markers move smoothly,
+  /// ghosts flicker). 0: every point is kept.
+  double smoothness_m = 0.015;
 
-  /// As MarkerSetLabellingOptions::validate, and kInvalidArgument when candidates is 0.
+  /// As MarkerSetLabellingOptions::validate, and kInvalidArgument when candidates is 0 or
+  /// smoothness_m is negative or not finite.
   [[nodiscard]] core::Result<void> validate() const;
 };
 
