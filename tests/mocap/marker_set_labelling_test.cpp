@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -187,8 +188,12 @@ Truth truth_of_c3d(const std::filesystem::path& file, skeleton::MarkerSet& set,
   t.markers.resize(t.frames * t.names.size());
   t.extra.resize(t.frames);
   for (std::size_t f = 0; f < t.frames; ++f) {
-    for (std::size_t m = 0; m < t.names.size(); ++m)
-      t.markers[f * t.names.size() + m] = traj->at(f, static_cast<std::size_t>(column[m]));
+    for (std::size_t m = 0; m < t.names.size(); ++m) {
+      // Some files write a marker they lost as (0, 0, 0) with a valid residual: a gap.
+      const Vec3& p = traj->at(f, static_cast<std::size_t>(column[m]));
+      t.markers[f * t.names.size() + m] =
+          p == Vec3::Zero() ? Vec3::Constant(std::numeric_limits<double>::quiet_NaN()) : p;
+    }
     for (const std::size_t c : extras)
       if (is_valid_sample(traj->at(f, c))) t.extra[f].push_back(traj->at(f, c));
   }
@@ -371,6 +376,38 @@ TEST(MarkerSetLabelling, PlugInGaitStaticOfBtk) {
   EXPECT_TRUE(chosen_correct);  // the seed frame of the take is labelled entirely right
   EXPECT_GE(calibrated, 0.8);   // frames labelled with the body calibrated on it
   EXPECT_GE(fraction(s.markers_correct, s.markers), 0.72);
+}
+
+TEST(MarkerSetLabelling, FullBodyPlugInGaitWithMedialMarkers) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  // Plug-in-Gait with the medial knee and ankle markers (the `full` set's), named as this lab
+  // names them, and a sacrum marker: a lab's own set. This file's upper-body markers are all
+  // (0, 0, 0) (gaps), so only the pelvis and legs are seen.
+  skeleton::MarkerSet set = vicon_pig();
+  const std::map<std::string, std::string> medial = {
+      {"LKNM", "LKNEin"}, {"RKNM", "RKNEin"}, {"LMED", "LANKin"}, {"RMED", "RANKin"}};
+  for (const auto& def : skeleton::builtin_marker_set("full")->markers)
+    if (const auto it = medial.find(def.name); it != medial.end()) {
+      skeleton::MarkerDef d = def;
+      d.name = it->second;
+      set.markers.push_back(d);
+    }
+  set.markers.push_back({.name = "SACR",
+                         .ride = "pelvis",
+                         .anchor = "pelvis",
+                         .toward = "",
+                         .along = 0.0,
+                         .offset_in_body = Vec3(0.0, -0.12, 0.07)});
+  const Truth t = truth_of_c3d(data / "c3d/btk_others/FunctionalStatic.c3d", set);
+  ASSERT_EQ(t.names.size(), 44u);
+  auto model = make_marker_set_model(set);
+  ASSERT_TRUE(model) << model.error().to_string();
+  bool chosen_correct = false;
+  double calibrated = 0.0;
+  const Score s = evaluate("btk FunctionalStatic (PiG + medial + SACR, legs seen)", t, *model,
+                           kFrames, chosen_correct, calibrated);
+  RecordProperty("chosen_frame_correct", chosen_correct ? 1 : 0);
+  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.06);  // far from good: see docs/mocap.md
 }
 
 // The CMU and HDM05 labs' Plug-in-Gait variant: waist markers for the pelvis, shin for tibia,
