@@ -386,7 +386,8 @@ TEST(MarkerSetLabelling, FullBodyPlugInGaitWithMedialMarkers) {
   skeleton::MarkerSet set = vicon_pig();
   const std::map<std::string, std::string> medial = {
       {"LKNM", "LKNEin"}, {"RKNM", "RKNEin"}, {"LMED", "LANKin"}, {"RMED", "RANKin"}};
-  for (const auto& def : skeleton::builtin_marker_set("full")->markers)
+  const skeleton::MarkerSet full = *skeleton::builtin_marker_set("full");
+  for (const auto& def : full.markers)
     if (const auto it = medial.find(def.name); it != medial.end()) {
       skeleton::MarkerDef d = def;
       d.name = it->second;
