@@ -23,6 +23,7 @@
 #include "kinema/io/c3d.hpp"
 #include "kinema/mocap/studio/simulate.hpp"
 #include "kinema/mocap/track/runs.hpp"
+#include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/generic_humanoid.hpp"
 #include "kinema/skeleton/marker_set.hpp"
 #include "kinema/skeleton/pose.hpp"
@@ -313,6 +314,11 @@ TEST(MarkerSetLabelling, RefusesBadOptions) {
   auto none = label_take(*model, empty);
   ASSERT_FALSE(none);
   EXPECT_NE(none.error().message.find("no frame"), std::string::npos);
+  MarkerTrajectories two = make_trajectories({"U1", "U2", "U3"}, 3, 100.0);
+  EXPECT_FALSE(label_take(*model, two, {.candidates = 0}));
+  EXPECT_FALSE(label_take(*model, two, {.smoothness_m = -1.0}));
+  // Another model's result leaves the model as it is.
+  EXPECT_TRUE(calibrate_model(*model, FrameLabelling{}).scalable);
   // Too few points is an answer, not an error.
   auto few = label_frame(*model, std::vector<Vec3>{Vec3::Zero(), Vec3::UnitX()});
   ASSERT_TRUE(few);
@@ -480,6 +486,38 @@ TEST(MarkerSetLabelling, UpperBodyPlugInGait) {
   // Not yet met: the frame label_take chooses is not entirely right here (docs/mocap.md).
   RecordProperty("chosen_frame_correct", chosen_correct ? 1 : 0);
   EXPECT_GE(fraction(s.markers_correct, s.markers), 0.42);
+}
+
+const skeleton::Motion& cmu_walk();
+
+TEST(MarkerSetLabelling, CalibrationPutsEachMarkerOnItsPoint) {
+  // The oracle: forward kinematics of the calibrated model at the fitted pose and scale puts
+  // every assigned marker exactly on its point; missing markers keep the model's offset.
+  const skeleton::MarkerSet set = *skeleton::builtin_marker_set("minimal");
+  const Truth t = truth_of_studio(cmu_walk(), set);
+  auto model = make_marker_set_model(set);
+  ASSERT_TRUE(model);
+  std::vector<Vec3> points(t.markers.begin(),
+                           t.markers.begin() + static_cast<std::ptrdiff_t>(t.names.size()));
+  points[3] = Vec3::Constant(std::nan(""));  // one marker unseen
+  auto l = label_frame(*model, points);
+  ASSERT_TRUE(l);
+  ASSERT_GE(l->assigned, 10u);
+  const MarkerSetModel calibrated = calibrate_model(*model, *l);
+  EXPECT_FALSE(calibrated.scalable);
+  EXPECT_DOUBLE_EQ(calibrated.scale, l->scale);
+  std::vector<math::RigidTransform> world(calibrated.skeleton.joint_count());
+  skeleton::forward_kinematics(calibrated.skeleton, l->pose, world);
+  const Vec3 root = world[calibrated.roles[skeleton::HumanoidRole::kPelvis].index()].translation;
+  for (std::size_t i = 0; i < calibrated.markers.markers.size(); ++i) {
+    const auto& m = calibrated.markers.markers[i];
+    const Vec3 at = root + l->scale * (world[m.ride.index()].apply(m.offset_in_joint) - root);
+    if (l->point_of_marker[i] >= 0) {
+      EXPECT_LT((at - l->labels.positions[i]).norm(), 1e-9) << m.name;
+    } else {
+      EXPECT_LT((m.offset_in_joint - model->markers.markers[i].offset_in_joint).norm(), 1e-15);
+    }
+  }
 }
 
 const skeleton::Motion& cmu_walk() {

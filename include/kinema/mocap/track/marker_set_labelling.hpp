@@ -8,20 +8,22 @@
 /// The body model is a skeleton with the set placed on it: the generic humanoid
 /// (skeleton/generic_humanoid.hpp), scaled to the points, or the caller's skeleton. Fitting a
 /// frame:
-/// 1. initial alignment: the model's height from the cloud's extent along `up`; the heading by
-///    search (rigid trimmed ICP of the standing model from `heading_steps` headings, plus the
-///    direction of motion when the caller knows it);
-/// 2. from the best headings, each with the arms out and the arms down, alternate a global
+/// 1. initial alignment: the model's height from the cloud's extent along `up` (tried at ±10 %);
+///    the heading by search (rigid trimmed ICP of the standing model, arms out and down, from
+///    `heading_steps` headings, plus the direction of motion when the caller knows it);
+/// 2. from the best headings, each with the arms out and down and the legs together and in a
+///    stride either way (walking frames otherwise fall into a mirrored fit), alternate a global
 ///    assignment of markers to points (Hungarian, Kuhn 1955 / Munkres 1957, with an outlier cost:
 ///    a marker may stay unassigned — missing — and a point may stay unassigned — a ghost) and a
 ///    pose fit (Levenberg–Marquardt over the root, every joint's rotation and, for the generic
-///    body, its scale, with skeleton/jacobian.hpp's Jacobians and a weak prior toward the standing
-///    pose), the gate shrinking from `initial_gate_m` to `max_distance_m`;
+///    body, its scale, with skeleton/jacobian.hpp's Jacobians and a prior toward the standing pose
+///    of `pose_prior_m_per_rad`), the gate shrinking from `initial_gate_m` to `max_distance_m`;
 /// 3. the fit with the lowest cost wins. Left and right come from the body model itself: its
 ///    left markers ride its left limbs, so a mirrored fit costs more (front and back markers
 ///    disagree) and loses.
-/// Cost: tens of milliseconds per frame for 40 markers (it allocates; it is meant for the few
-/// frames that seed a take's labels, not for every frame).
+/// Cost: 20–100 ms per frame for 16–43 markers on a 2-core VM (it allocates; it is meant for the
+/// frames that seed a take's labels, not for every frame). Accuracy: docs/mocap.md (far from
+/// per-frame perfect; the best frame of a take is right on 3 of 9 test takes).
 #include <cstddef>
 #include <optional>
 #include <span>
