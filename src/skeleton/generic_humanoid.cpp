@@ -36,8 +36,10 @@ core::Result<GenericHumanoid> generic_humanoid(double height_m) {
   };
   std::vector<Joint> joints = {
       {"pelvis", "", Vec3(0.0, 0.0, kHip), false},
-      {"spine", "pelvis", Vec3(0.0, 0.0, 0.600), false},
-      {"chest", "spine", Vec3(0.0, 0.0, 0.720), false},
+      // The trunk joints have no landmark in Winter's table: placed so that the sets' T10 and
+      // sternum markers sit where real captures have them.
+      {"spine", "pelvis", Vec3(0.0, 0.0, 0.630), false},
+      {"chest", "spine", Vec3(0.0, 0.0, 0.760), false},
       {"neck", "chest", Vec3(0.0, 0.0, 0.818), false},
       {"head", "neck", Vec3(0.0, 0.0, 0.870), false},
       {"head_top", "head", Vec3(0.0, 0.0, 1.0), true},

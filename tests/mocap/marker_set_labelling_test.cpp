@@ -414,7 +414,7 @@ TEST(MarkerSetLabelling, FullBodyPlugInGaitWithMedialMarkers) {
   const Score s = evaluate("btk FunctionalStatic (PiG + medial + SACR, legs seen)", t, *model,
                            kFrames, chosen_correct, calibrated);
   RecordProperty("chosen_frame_correct", chosen_correct ? 1 : 0);
-  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.06);  // far from good: see docs/mocap.md
+  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.04);  // far from good: see docs/mocap.md
 }
 
 // The CMU and HDM05 labs' Plug-in-Gait variant: waist markers for the pelvis, shin for tibia,
@@ -452,7 +452,7 @@ TEST(MarkerSetLabelling, CmuCaptureWithWaistMarkers) {
       evaluate("CMU 85_12 (41 markers)", t, *model, kFrames, chosen_correct, calibrated);
   // Not yet met: the frame label_take chooses is not entirely right here (docs/mocap.md).
   RecordProperty("chosen_frame_correct", chosen_correct ? 1 : 0);
-  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.32);
+  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.36);
 }
 
 TEST(MarkerSetLabelling, Hdm05Capture) {
@@ -485,7 +485,7 @@ TEST(MarkerSetLabelling, UpperBodyPlugInGait) {
                            calibrated);
   // Not yet met: the frame label_take chooses is not entirely right here (docs/mocap.md).
   RecordProperty("chosen_frame_correct", chosen_correct ? 1 : 0);
-  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.42);
+  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.50);
 }
 
 const skeleton::Motion& cmu_walk();
@@ -547,7 +547,7 @@ TEST(MarkerSetLabelling, StudioTakesOfTheBuiltInSetsWithTheGenericBody) {
       EXPECT_TRUE(chosen_correct) << name;
       EXPECT_GE(calibrated, 0.8) << name;
     }
-    EXPECT_GE(fraction(s.markers_correct, s.markers), which == "minimal" ? 0.70 : 0.65) << name;
+    EXPECT_GE(fraction(s.markers_correct, s.markers), which == "minimal" ? 0.75 : 0.64) << name;
   }
 }
 

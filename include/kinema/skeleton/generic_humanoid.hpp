@@ -10,7 +10,9 @@
 /// knee 0.285 H, ankle 0.039 H, shoulder 0.818 H, chin 0.870 H; upper arm 0.186 H, forearm
 /// 0.146 H, hand 0.108 H, foot length 0.152 H, shoulder width 0.259 H. Joint centres lie inside
 /// those landmarks (the shoulder joint 0.1 H from the midline, 1.8 % of H below the acromion; the
-/// hip joints 0.051 H either side, as a pelvis of width 0.191 H holds them).
+/// hip joints 0.051 H either side, as a pelvis of width 0.191 H holds them). The trunk joints
+/// (spine 0.63 H, chest 0.76 H), which the table does not give, are placed so that the marker
+/// sets' back and sternum markers sit where real captures have them.
 #include "kinema/core/result.hpp"
 #include "kinema/skeleton/humanoid.hpp"
 #include "kinema/skeleton/skeleton.hpp"
