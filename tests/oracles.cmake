@@ -158,3 +158,21 @@ target_link_libraries(kinema_mocap_opencv_tests PRIVATE kinema::mocap_calibrate 
 kinema_apply_flags(kinema_mocap_opencv_tests)
 add_test(NAME mocap.opencv_oracle COMMAND kinema_mocap_opencv_tests ${PROJECT_BINARY_DIR}/oracle)
 set_tests_properties(mocap.opencv_oracle PROPERTIES FIXTURES_REQUIRED opencv_capture LABELS mocap)
+
+# The scipy filter oracle: tests/oracle/scipy_filter.py writes filtfilt(butter(...)) over several
+# orders, cut-offs, rates and run lengths (padlen edge cases included) and make_smoothing_spline
+# fits (given λ and GCV) that mocap_track.scipy_filter_oracle holds kinema's filters to.
+if(KINEMA_SYSTEM_PYTHON)
+  add_test(NAME oracle.scipy_filter_generate
+           COMMAND ${KINEMA_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/oracle/scipy_filter.py
+                   ${PROJECT_BINARY_DIR}/oracle)
+  set_tests_properties(oracle.scipy_filter_generate PROPERTIES FIXTURES_SETUP scipy_filter
+                       SKIP_RETURN_CODE 77 LABELS mocap_track)
+endif()
+add_executable(kinema_mocap_track_scipy_tests mocap/track_filter_scipy_test.cpp)
+target_link_libraries(kinema_mocap_track_scipy_tests PRIVATE kinema::mocap_track
+                                                            nlohmann_json::nlohmann_json kinema_oracle_main)
+kinema_apply_flags(kinema_mocap_track_scipy_tests)
+add_test(NAME mocap_track.scipy_filter_oracle COMMAND kinema_mocap_track_scipy_tests ${PROJECT_BINARY_DIR}/oracle)
+set_tests_properties(mocap_track.scipy_filter_oracle PROPERTIES FIXTURES_REQUIRED scipy_filter
+                     LABELS mocap_track)

@@ -20,5 +20,8 @@ void add_simulate_command(CLI::App& mocap, const CommandContext& context,
 /// `mocap detect` and `mocap reconstruct` (capture_commands.cpp).
 void add_capture_commands(CLI::App& mocap, const CommandContext& context,
                           std::function<int()>& action);
+/// `mocap fill` and `mocap filter` (fill_filter_commands.cpp).
+void add_fill_filter_commands(CLI::App& mocap, const CommandContext& context,
+                              std::function<int()>& action);
 
 }  // namespace kinema::cli::detail

@@ -1,0 +1,117 @@
+#pragma once
+/// @file
+/// Gap filling of marker trajectories: a gap (frames where a marker is not seen, between two runs
+/// where it is) is bridged from the marker's own samples either side (linear, cubic spline), from
+/// the shape of another marker (pattern), from markers of the same segment (rigid body) or from the
+/// correlations between all markers (PCA, Gløersen & Federolf 2016); `auto` picks per gap. Every
+/// method reads only samples that were seen (never another fill), so the result does not depend on
+/// the order of the gaps; none extrapolates past the ends of a marker's data unless asked.
+///
+/// Units: metres and seconds (times of the trajectories). Batch routines: they allocate.
+#include <array>
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "kinema/core/result.hpp"
+#include "kinema/mocap/camera/marker_trajectories.hpp"
+#include "kinema/mocap/track/runs.hpp"
+
+namespace kinema::mocap {
+
+/// How a gap is filled.
+enum class FillMethod {
+  kAuto,     ///< Per gap, by its length and the donors at hand (see FillOptions).
+  kLinear,   ///< Straight line between the samples either side.
+  kSpline,   ///< Interpolating cubic spline through the valid samples either side.
+  kPattern,  ///< The donor marker's path, offset by a linear blend of the offsets at the ends.
+  kRigid,    ///< Markers of the same segment: a least-squares rigid motion per frame.
+  kPca,      ///< Principal components of all markers seen through the gap (Gløersen & Federolf).
+  kNone,     ///< (Reported only) left unfilled.
+};
+
+/// "auto", "linear", "spline", "pattern", "rigid", "pca" (and "none").
+[[nodiscard]] std::string_view to_string(FillMethod method) noexcept;
+/// The method of a name of to_string (not "none"). Fails with kInvalidArgument naming the choices.
+[[nodiscard]] core::Result<FillMethod> parse_fill_method(std::string_view name);
+
+/// Options of fill_gaps.
+struct FillOptions {
+  FillMethod method = FillMethod::kAuto;
+  /// Longest gap filled, in frames; 0: any length. Longer gaps stay gaps (reported).
+  std::size_t max_gap = 0;
+  /// Also fill gaps at the start or end of the take (no sample on one side), with the donor
+  /// methods only (pattern, rigid, pca: the offset of the one side held); linear and spline
+  /// never extrapolate.
+  bool extrapolate = false;
+  /// The spline runs through at most this many valid samples on each side…
+  std::size_t spline_context = 8;
+  /// …and needs at least this many on each side (fewer: the spline method does not apply).
+  std::size_t spline_min_context = 2;
+  /// Markers a rigid fill uses (≥ 3), those whose distance to the gap's marker varies least.
+  std::size_t rigid_markers = 3;
+  /// A marker is on the gap marker's segment when the standard deviation of their distance over
+  /// the take is at most this (metres).
+  double rigid_max_distance_sd = 0.005;
+  /// Frames each side of the gap whose samples train the PCA (0: the whole take).
+  std::size_t pca_window = 0;
+  /// Fewest frames where the gap marker and the PCA's donors are all seen (else fewer donors).
+  std::size_t pca_min_frames = 20;
+  /// Fraction of the (weighted, normalised) variance the kept principal components explain.
+  double pca_variance = 0.999;
+  /// Gløersen & Federolf's distance weighting: a donor at mean distance d from the gap's marker
+  /// weighs exp(−(d / (pca_weight_distance))²)… relative to the nearest donor (metres).
+  double pca_weight_distance = 0.5;
+  /// PCA in a frame that moves with the gap marker's neighbourhood (the rigid motion of the
+  /// pca_align_markers donors most rigidly coupled to it), so that the components model posture
+  /// rather than the body's turning; false: world coordinates, as Gløersen & Federolf.
+  bool pca_local_frame = true;
+  /// Average the distance-weighted model with an unweighted one keeping pca_ensemble_variance of
+  /// the variance (false: the weighted model alone).
+  bool pca_ensemble = true;
+  double pca_ensemble_variance = 0.9999;
+  std::size_t pca_align_markers = 4;
+  /// auto: gaps of at most this many frames are interpolated (spline, else linear); longer ones
+  /// use the first method that applies of pca, rigid, pattern, spline, linear.
+  std::size_t auto_interpolation_max_gap = 2;
+  /// auto, longer gaps: try each method that applies on stretches of the marker's own samples
+  /// beside the gap (hidden as a gap of the same length, one before and one after); a method
+  /// later in the order replaces the choice only when its error there is below
+  /// auto_validation_margin times the choice's. false: the first method that applies.
+  bool auto_validate = false;
+  double auto_validation_margin = 0.5;
+
+  /// kInvalidArgument, saying which, for rigid_markers < 3, a non-positive distance or weight,
+  /// pca_variance outside (0, 1], spline_min_context 0 or above spline_context, or method kNone.
+  [[nodiscard]] core::Result<void> validate() const;
+};
+
+/// What became of one gap.
+struct GapFill {
+  std::size_t marker = 0;
+  Gap gap{};
+  FillMethod method = FillMethod::kNone;  ///< The method that filled it (kNone: unfilled).
+  std::string reason{};                   ///< Why it stayed a gap (empty when filled).
+  std::vector<std::size_t> donors{};      ///< Markers the fill used (pattern, rigid, pca).
+  [[nodiscard]] bool filled() const noexcept { return method != FillMethod::kNone; }
+};
+
+/// Every gap of every marker, marker by marker in frame order.
+struct FillReport {
+  std::vector<GapFill> gaps{};
+  [[nodiscard]] std::size_t filled_count() const noexcept;
+  /// Gaps filled by `method`.
+  [[nodiscard]] std::size_t count(FillMethod method) const noexcept;
+};
+
+/// Fills the gaps of `trajectories` in place with `options.method` (auto: see FillOptions) and
+/// says what filled each. A gap that the method cannot fill (too long, at an end without
+/// `extrapolate`, too few samples either side, no donor seen through the gap…) stays NaN and its
+/// reason is reported. Fails with kInvalidArgument when the trajectories or the options are
+/// invalid. Cost: O(frames · markers) per gapped marker plus, per gap, O(frames · donors²) for
+/// PCA.
+[[nodiscard]] core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories,
+                                                 const FillOptions& options = {});
+
+}  // namespace kinema::mocap

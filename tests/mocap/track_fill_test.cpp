@@ -1,0 +1,219 @@
+// Gap filling on synthetic takes whose truth each method reproduces exactly (a line for linear, a
+// rigid body for rigid, a constant offset for pattern, a low-rank motion for PCA), the rules
+// (no extrapolation unless asked, --max-gap, donors seen through the gap) and the report.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+#include "kinema/math/rotation_matrix.hpp"
+#include "kinema/mocap/track/fill.hpp"
+
+namespace kinema::mocap {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+const math::Vec3 kMissing(kNaN, kNaN, kNaN);
+
+// Four markers of one rigid body turning and moving over 120 frames at 60 Hz, plus a fifth
+// marker far away on another path.
+MarkerTrajectories rigid_take() {
+  MarkerTrajectories t = make_trajectories({"A", "B", "C", "D", "E"}, 120, 60.0);
+  const std::vector<math::Vec3> body{{0.1, 0, 0}, {0, 0.12, 0}, {0, 0, 0.09}, {0.05, 0.05, 0.05}};
+  for (std::size_t f = 0; f < 120; ++f) {
+    const double s = static_cast<double>(f) / 60.0;
+    const Eigen::AngleAxisd turn(1.3 * s + 0.4 * std::sin(5 * s),
+                                 math::Vec3(0.3, 0.5, 0.8).normalized());
+    const math::Vec3 origin(0.8 * s, 0.2 * std::sin(4 * s), 1.0 + 0.05 * s * s);
+    for (std::size_t m = 0; m < 4; ++m) t.at(f, m) = origin + turn * body[m];
+    t.at(f, 4) = math::Vec3(2.0 + std::cos(2 * s), 3.0 * s, 0.5);
+  }
+  return t;
+}
+
+double max_error(const MarkerTrajectories& a, const MarkerTrajectories& b, std::size_t marker,
+                 std::size_t first, std::size_t end) {
+  double worst = 0.0;
+  for (std::size_t f = first; f < end; ++f)
+    worst = std::max(worst, (a.at(f, marker) - b.at(f, marker)).norm());
+  return worst;
+}
+
+void punch(MarkerTrajectories& t, std::size_t marker, std::size_t first, std::size_t end) {
+  for (std::size_t f = first; f < end; ++f) t.at(f, marker) = kMissing;
+}
+
+TEST(FillMethod, NamesRoundTrip) {
+  for (FillMethod m : {FillMethod::kAuto, FillMethod::kLinear, FillMethod::kSpline,
+                       FillMethod::kPattern, FillMethod::kRigid, FillMethod::kPca}) {
+    const auto parsed = parse_fill_method(to_string(m));
+    ASSERT_TRUE(parsed);
+    EXPECT_EQ(*parsed, m);
+  }
+  const auto bad = parse_fill_method("cubic");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().message,
+            "unknown fill method 'cubic' (auto, linear, spline, pattern, rigid or pca)");
+}
+
+TEST(Fill, LinearIsExactOnAStraightPathAndSplineOnAnyPathOfSlowCurvature) {
+  MarkerTrajectories t = make_trajectories({"A"}, 60, 60.0);
+  for (std::size_t f = 0; f < 60; ++f) {
+    const double s = static_cast<double>(f) / 60.0;
+    t.at(f, 0) = math::Vec3(0.5 + 1.2 * s, -0.3 * s, 1.0);
+  }
+  const MarkerTrajectories truth = t;
+  punch(t, 0, 20, 31);
+  MarkerTrajectories lin = t;
+  const auto report = fill_gaps(lin, {.method = FillMethod::kLinear});
+  ASSERT_TRUE(report);
+  ASSERT_EQ(report->gaps.size(), 1U);
+  EXPECT_EQ(report->gaps[0].method, FillMethod::kLinear);
+  EXPECT_EQ(report->gaps[0].gap.frames, (FrameRange{20, 31}));
+  EXPECT_LT(max_error(lin, truth, 0, 20, 31), 1e-12);
+  // A natural cubic spline reproduces a straight line too.
+  MarkerTrajectories spl = t;
+  ASSERT_TRUE(fill_gaps(spl, {.method = FillMethod::kSpline}));
+  EXPECT_LT(max_error(spl, truth, 0, 20, 31), 1e-12);
+  // On a sinusoid the spline follows the curve far better than a chord does.
+  for (std::size_t f = 0; f < 60; ++f) {
+    const double s = static_cast<double>(f) / 60.0;
+    t.at(f, 0) = math::Vec3(std::sin(2 * std::numbers::pi * s), 0, 0);
+  }
+  const MarkerTrajectories wave = t;
+  punch(t, 0, 10, 16);
+  MarkerTrajectories a = t;
+  MarkerTrajectories b = t;
+  ASSERT_TRUE(fill_gaps(a, {.method = FillMethod::kSpline}));
+  ASSERT_TRUE(fill_gaps(b, {.method = FillMethod::kLinear}));
+  EXPECT_LT(max_error(a, wave, 0, 10, 16), 0.05 * max_error(b, wave, 0, 10, 16));
+}
+
+TEST(Fill, RigidIsExactOnARigidBody) {
+  const MarkerTrajectories truth = rigid_take();
+  MarkerTrajectories t = truth;
+  punch(t, 3, 30, 75);
+  const auto report = fill_gaps(t, {.method = FillMethod::kRigid});
+  ASSERT_TRUE(report);
+  ASSERT_EQ(report->gaps.size(), 1U);
+  EXPECT_EQ(report->gaps[0].method, FillMethod::kRigid);
+  EXPECT_EQ(report->gaps[0].donors.size(), 3U);
+  for (std::size_t d : report->gaps[0].donors) EXPECT_LT(d, 3U);  // not the far marker E
+  EXPECT_LT(max_error(t, truth, 3, 30, 75), 1e-9);
+}
+
+TEST(Fill, RigidNeedsThreeMarkersOfTheSegment) {
+  MarkerTrajectories t = rigid_take();
+  punch(t, 3, 30, 75);
+  punch(t, 2, 50, 52);  // C missing inside the gap: only A and B are seen through it
+  const auto report = fill_gaps(t, {.method = FillMethod::kRigid});
+  ASSERT_TRUE(report);
+  const GapFill& d = report->gaps[0].marker == 3 ? report->gaps[0] : report->gaps[1];
+  EXPECT_FALSE(d.filled());
+  EXPECT_NE(d.reason.find("rigid: 2 marker(s) of the same segment"), std::string::npos) << d.reason;
+  EXPECT_TRUE(std::isnan(t.at(40, 3).x()));
+}
+
+TEST(Fill, PatternIsExactForAConstantOffset) {
+  MarkerTrajectories t = rigid_take();
+  for (std::size_t f = 0; f < 120; ++f) t.at(f, 1) = t.at(f, 4) + math::Vec3(0.1, -0.2, 0.3);
+  const MarkerTrajectories truth = t;
+  punch(t, 1, 10, 100);
+  const auto report = fill_gaps(t, {.method = FillMethod::kPattern});
+  ASSERT_TRUE(report);
+  EXPECT_EQ(report->gaps[0].donors, std::vector<std::size_t>{4});
+  EXPECT_LT(max_error(t, truth, 1, 10, 100), 1e-12);
+}
+
+TEST(Fill, PcaIsExactOnALowRankMotion) {
+  // Every coordinate a fixed mix of two signals: two components hold the whole motion.
+  MarkerTrajectories t = make_trajectories({"A", "B", "C", "D"}, 200, 60.0);
+  for (std::size_t f = 0; f < 200; ++f) {
+    const double s = static_cast<double>(f) / 60.0;
+    const double u = std::sin(2.1 * s);
+    const double v = std::cos(0.7 * s) + 0.3 * s;
+    for (std::size_t m = 0; m < 4; ++m) {
+      const double k = static_cast<double>(m + 1);
+      t.at(f, m) = math::Vec3(k * u + v, 0.5 * u - k * v, 0.2 * k + u * v * 0.0 + 0.1 * u);
+    }
+  }
+  const MarkerTrajectories truth = t;
+  punch(t, 2, 50, 140);
+  const auto report = fill_gaps(t, {.method = FillMethod::kPca});
+  ASSERT_TRUE(report);
+  EXPECT_EQ(report->gaps[0].method, FillMethod::kPca);
+  EXPECT_EQ(report->gaps[0].donors.size(), 3U);
+  EXPECT_LT(max_error(t, truth, 2, 50, 140), 1e-8);
+}
+
+TEST(Fill, NeverExtrapolatesUnlessAskedAndHonoursMaxGap) {
+  const MarkerTrajectories truth = rigid_take();
+  MarkerTrajectories t = truth;
+  punch(t, 0, 0, 10);     // at the start
+  punch(t, 1, 110, 120);  // at the end
+  punch(t, 2, 40, 60);    // 20 frames inside
+  punch(t, 3, 40, 45);    // 5 frames inside
+  MarkerTrajectories a = t;
+  const auto report = fill_gaps(a, {.method = FillMethod::kAuto, .max_gap = 10});
+  ASSERT_TRUE(report);
+  ASSERT_EQ(report->gaps.size(), 4U);
+  EXPECT_FALSE(report->gaps[0].filled());
+  EXPECT_EQ(report->gaps[0].reason, "before the marker's first sample (no extrapolation)");
+  EXPECT_FALSE(report->gaps[1].filled());
+  EXPECT_EQ(report->gaps[1].reason, "after the marker's last sample (no extrapolation)");
+  EXPECT_FALSE(report->gaps[2].filled());
+  EXPECT_EQ(report->gaps[2].reason, "20 frames: longer than the longest gap filled (10 frames)");
+  EXPECT_TRUE(report->gaps[3].filled());
+  EXPECT_EQ(report->filled_count(), 1U);
+  EXPECT_TRUE(std::isnan(a.at(5, 0).x()));
+  EXPECT_TRUE(std::isnan(a.at(115, 1).x()));
+  // Asked to extrapolate, the donor methods fill the ends (rigid: exact on a rigid body). The
+  // inner gaps of C and D overlap, so each has only two markers of the body seen through it.
+  MarkerTrajectories b = t;
+  const auto ext = fill_gaps(b, {.method = FillMethod::kRigid, .extrapolate = true});
+  ASSERT_TRUE(ext);
+  EXPECT_TRUE(ext->gaps[0].filled());
+  EXPECT_TRUE(ext->gaps[1].filled());
+  EXPECT_FALSE(ext->gaps[2].filled());
+  EXPECT_FALSE(ext->gaps[3].filled());
+  EXPECT_LT(max_error(b, truth, 0, 0, 10), 1e-9);
+  EXPECT_LT(max_error(b, truth, 1, 110, 120), 1e-9);
+  // Linear never extrapolates.
+  MarkerTrajectories c = t;
+  const auto lin = fill_gaps(c, {.method = FillMethod::kLinear, .extrapolate = true});
+  ASSERT_TRUE(lin);
+  EXPECT_EQ(lin->gaps[0].reason, "linear: linear interpolation does not extrapolate");
+}
+
+TEST(Fill, AutoInterpolatesShortGapsAndUsesDonorsForLongOnes) {
+  const MarkerTrajectories truth = rigid_take();
+  MarkerTrajectories t = truth;
+  punch(t, 0, 20, 22);
+  punch(t, 1, 40, 80);
+  const auto report = fill_gaps(t);
+  ASSERT_TRUE(report);
+  EXPECT_EQ(report->gaps[0].method, FillMethod::kSpline);
+  EXPECT_EQ(report->gaps[1].method, FillMethod::kPca);
+  EXPECT_EQ(report->count(FillMethod::kSpline), 1U);
+  EXPECT_LT(max_error(t, truth, 1, 40, 80), 1e-3);
+}
+
+TEST(Fill, NeverSeenMarkersAndBadOptions) {
+  MarkerTrajectories t = rigid_take();
+  punch(t, 4, 0, 120);
+  const auto report = fill_gaps(t);
+  ASSERT_TRUE(report);
+  ASSERT_EQ(report->gaps.size(), 1U);
+  EXPECT_EQ(report->gaps[0].reason, "the marker is never seen");
+  EXPECT_FALSE(fill_gaps(t, {.rigid_markers = 2}));
+  EXPECT_FALSE(fill_gaps(t, {.pca_variance = 0.0}));
+  EXPECT_FALSE(fill_gaps(t, {.method = FillMethod::kNone}));
+  MarkerTrajectories broken = t;
+  broken.positions.pop_back();
+  EXPECT_FALSE(fill_gaps(broken));
+}
+
+}  // namespace
+}  // namespace kinema::mocap
