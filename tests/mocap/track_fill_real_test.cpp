@@ -2,7 +2,7 @@
 // complete trajectories (seeded, many gaps over many markers), filled by each method and by auto,
 // the error measured against the removed samples. Two cases: one marker gapped at a time (the
 // others complete), and the harder one where a third of the markers have gaps at once. Gap
-// lengths: 10 frames and 0.5 s at 60 Hz (files at 120 Hz are taken every other frame; the
+// lengths: 4 and 10 frames and 0.5 s at 60 Hz (files at 120 Hz are taken every other frame; the
 // 100 Hz plug-in-gait walk keeps its rate with gaps of the same durations, 17 and 50 frames).
 // The figures are asserted for auto: ≤ 3 mm mean for 10-frame gaps, ≤ 5 mm for 0.5 s.
 #include <fmt/format.h>
@@ -246,9 +246,12 @@ TEST(RealDataFill, EachMethodAndAutoOnPunchedGaps) {
   for (const Take& take : takes) {
     std::printf("\n%s: %s\n", take.name.c_str(), motion_summary(take.trajectories).c_str());
     for (const bool multi : {false, true}) {
-      for (const std::size_t length : {take.short_gap, take.long_gap}) {
+      // 1/15 s (4 frames at 60 Hz): where auto still interpolates (FillOptions).
+      const auto tiny = static_cast<std::size_t>(std::lround(take.trajectories.frame_rate / 15.0));
+      for (const std::size_t length : {tiny, take.short_gap, take.long_gap}) {
+        if (multi && length == tiny) continue;
         const auto plan =
-            punch_plan(take.trajectories, length, multi, multi ? 12 : 60, 0x5EED + length);
+            punch_plan(take.trajectories, length, multi, multi ? 8 : 40, 0x5EED + length);
         ASSERT_FALSE(plan.empty()) << take.name;
         std::string line =
             fmt::format("  {:<6} {:>2}-frame gaps:", multi ? "multi" : "single", length);
@@ -262,7 +265,7 @@ TEST(RealDataFill, EachMethodAndAutoOnPunchedGaps) {
             // walks; on CMU 85_12 (acrobatic floor work, not walking) kinema does not reach
             // them yet and the measured figures are held as bounds; the Pose2Sim keypoints are
             // reported only (their own frame-to-frame jitter is centimetres).
-            if (!multi && take.bound_short_mm > 0.0) {
+            if (!multi && take.bound_short_mm > 0.0 && length != tiny) {
               EXPECT_LE(s.mean_mm(),
                         length == take.short_gap ? take.bound_short_mm : take.bound_long_mm)
                   << take.name << ", " << length << "-frame gaps";

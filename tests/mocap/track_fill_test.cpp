@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -200,6 +201,51 @@ TEST(Fill, AutoInterpolatesShortGapsAndUsesDonorsForLongOnes) {
   EXPECT_LT(max_error(t, truth, 1, 40, 80), 1e-3);
 }
 
+TEST(Fill, AutoSwitchesAtTheInterpolationDuration) {
+  const MarkerTrajectories truth = rigid_take();
+  MarkerTrajectories t = truth;
+  punch(t, 0, 20, 24);  // 4 frames at 60 Hz: 0.067 s, interpolated
+  punch(t, 1, 40, 45);  // 5 frames: 0.083 s, donors
+  const auto report = fill_gaps(t);
+  ASSERT_TRUE(report);
+  EXPECT_EQ(report->gaps[0].method, FillMethod::kSpline);
+  EXPECT_EQ(report->gaps[1].method, FillMethod::kPca);
+  MarkerTrajectories u = truth;
+  punch(u, 1, 40, 45);
+  const auto longer = fill_gaps(u, {.auto_interpolation_max_seconds = 0.1});
+  ASSERT_TRUE(longer);
+  EXPECT_EQ(longer->gaps[0].method, FillMethod::kSpline);
+}
+
+TEST(Fill, AutoValidationPrefersWhatWorksBesideTheGap) {
+  // Marker A moves smoothly on its own; the others jitter at random, unrelated to it: the
+  // principal components predict A badly, the spline well, and the stretches beside the gap
+  // show it.
+  MarkerTrajectories t = make_trajectories({"A", "B", "C", "D"}, 200, 60.0);
+  std::uint64_t state = 12345;
+  const auto noise = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11U) / 9007199254740992.0 - 0.5;
+  };
+  for (std::size_t f = 0; f < 200; ++f) {
+    const double s = static_cast<double>(f) / 60.0;
+    t.at(f, 0) = math::Vec3(std::sin(s), std::cos(0.7 * s), 0.2 * s);
+    for (std::size_t m = 1; m < 4; ++m)
+      t.at(f, m) =
+          math::Vec3(noise(), noise(), noise()) + math::Vec3(2.0 * static_cast<double>(m), 0, 0);
+  }
+  const MarkerTrajectories truth = t;
+  punch(t, 0, 90, 102);
+  MarkerTrajectories plain = t;
+  const auto first = fill_gaps(plain, {.auto_validate = false});
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->gaps[0].method, FillMethod::kPca);
+  const auto validated = fill_gaps(t, {.auto_validate = true});
+  ASSERT_TRUE(validated);
+  EXPECT_EQ(validated->gaps[0].method, FillMethod::kSpline);
+  EXPECT_LT(max_error(t, truth, 0, 90, 102), 0.2 * max_error(plain, truth, 0, 90, 102));
+}
+
 TEST(Fill, NeverSeenMarkersAndBadOptions) {
   MarkerTrajectories t = rigid_take();
   punch(t, 4, 0, 120);
@@ -210,6 +256,9 @@ TEST(Fill, NeverSeenMarkersAndBadOptions) {
   EXPECT_FALSE(fill_gaps(t, {.rigid_markers = 2}));
   EXPECT_FALSE(fill_gaps(t, {.pca_variance = 0.0}));
   EXPECT_FALSE(fill_gaps(t, {.method = FillMethod::kNone}));
+  EXPECT_FALSE(fill_gaps(t, {.spline_context = 2, .spline_min_context = 3}));
+  EXPECT_FALSE(fill_gaps(t, {.pca_ensemble_variance = 1.5}));
+  EXPECT_FALSE(fill_gaps(t, {.auto_interpolation_max_seconds = -1.0}));
   MarkerTrajectories broken = t;
   broken.positions.pop_back();
   EXPECT_FALSE(fill_gaps(broken));

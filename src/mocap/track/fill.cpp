@@ -61,6 +61,13 @@ core::Result<void> FillOptions::validate() const {
         fmt::format("spline_min_context must be 1 to spline_context ({}), not {}", spline_context,
                     spline_min_context));
   if (pca_min_frames < 2) return core::invalid_argument("pca_min_frames must be at least 2");
+  if (!(pca_ensemble_variance > 0.0 && pca_ensemble_variance <= 1.0))
+    return core::invalid_argument(
+        fmt::format("pca_ensemble_variance must be in (0, 1], not {}", pca_ensemble_variance));
+  if (!(auto_interpolation_max_seconds >= 0.0 && std::isfinite(auto_interpolation_max_seconds)))
+    return core::invalid_argument("auto_interpolation_max_seconds must be non-negative");
+  if (!(auto_validation_margin > 0.0 && std::isfinite(auto_validation_margin)))
+    return core::invalid_argument("auto_validation_margin must be positive");
   return core::ok();
 }
 
@@ -392,6 +399,7 @@ std::string fill_pca_once(const Source& s, const Job& j, const std::vector<Coupl
     row_of(f, local_from_world(f), r);
     x.row(i) = r.transpose();
   }
+  const Eigen::Index used_rows = x.rows();
   const Eigen::RowVectorXd mean = x.colwise().mean();
   x.rowwise() -= mean;
   x = x * weight.asDiagonal();
@@ -405,7 +413,7 @@ std::string fill_pca_once(const Source& s, const Job& j, const std::vector<Coupl
   double explained = 0.0;
   // At most a quarter as many components as training frames: on a short take the regression
   // would otherwise fit the noise of its few frames.
-  const Eigen::Index most = std::max<Eigen::Index>(1, std::min<Eigen::Index>(3 * k, rows / 4));
+  const Eigen::Index most = std::max<Eigen::Index>(1, std::min<Eigen::Index>(3 * k, used_rows / 4));
   while (kept < most && explained < variance * total) explained += values(kept++);
   kept = std::max<Eigen::Index>(kept, 1);
   const Eigen::MatrixXd basis_donors = vectors.topLeftCorner(3 * k, kept);
@@ -525,7 +533,8 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
       } else {
         std::vector<FillMethod> order;
         const bool choose = options.method == FillMethod::kAuto &&
-                            gap.frames.size() > options.auto_interpolation_max_gap;
+                            static_cast<double>(gap.frames.size()) >
+                                options.auto_interpolation_max_seconds * original.frame_rate + 1e-9;
         if (options.method != FillMethod::kAuto) {
           order = {options.method};
         } else if (!choose) {

@@ -60,21 +60,24 @@ struct FillOptions {
   std::size_t pca_min_frames = 20;
   /// Fraction of the (weighted, normalised) variance the kept principal components explain.
   double pca_variance = 0.999;
-  /// Gløersen & Federolf's distance weighting: a donor at mean distance d from the gap's marker
-  /// weighs exp(−(d / (pca_weight_distance))²)… relative to the nearest donor (metres).
+  /// Gløersen & Federolf's distance weighting: a donor whose mean distance from the gap's
+  /// marker exceeds the nearest donor's by e weighs exp(−(e / pca_weight_distance)²) (metres).
   double pca_weight_distance = 0.5;
   /// PCA in a frame that moves with the gap marker's neighbourhood (the rigid motion of the
-  /// pca_align_markers donors most rigidly coupled to it), so that the components model posture
-  /// rather than the body's turning; false: world coordinates, as Gløersen & Federolf.
+  /// pca_align_markers donors most rigidly coupled to it; a fourth or later only while nearly as
+  /// rigidly coupled as the third), so that the components model posture rather than the body's
+  /// turning; false: world coordinates, as Gløersen & Federolf.
   bool pca_local_frame = true;
+  std::size_t pca_align_markers = 3;
   /// Average the distance-weighted model with an unweighted one keeping pca_ensemble_variance of
   /// the variance (false: the weighted model alone).
   bool pca_ensemble = true;
   double pca_ensemble_variance = 0.9999;
-  std::size_t pca_align_markers = 4;
-  /// auto: gaps of at most this many frames are interpolated (spline, else linear); longer ones
-  /// use the first method that applies of pca, rigid, pattern, spline, linear.
-  std::size_t auto_interpolation_max_gap = 2;
+  /// auto: gaps of at most this duration (seconds: 4 frames at 60 Hz, 7 at 100 Hz) are
+  /// interpolated (spline, else linear; measured better than PCA up to 4 frames at 60 Hz on
+  /// every real capture of docs/mocap.md); longer ones use the first method that applies of pca,
+  /// rigid, spline, pattern, linear.
+  double auto_interpolation_max_seconds = 0.07;
   /// auto, longer gaps: try each method that applies on stretches of the marker's own samples
   /// beside the gap (hidden as a gap of the same length, one before and one after); a method
   /// later in the order replaces the choice only when its error there is below
@@ -83,7 +86,8 @@ struct FillOptions {
   double auto_validation_margin = 0.5;
 
   /// kInvalidArgument, saying which, for rigid_markers < 3, a non-positive distance or weight,
-  /// pca_variance outside (0, 1], spline_min_context 0 or above spline_context, or method kNone.
+  /// pca_variance or pca_ensemble_variance outside (0, 1], spline_min_context 0 or above
+  /// spline_context, pca_min_frames < 2, a negative duration or margin, or method kNone.
   [[nodiscard]] core::Result<void> validate() const;
 };
 
