@@ -361,7 +361,7 @@ core::Result<SmoothingSpline> smoothing_spline(std::span<const double> x, std::s
           const double v = gcv_of(std::pow(10.0, l));
           return std::isfinite(v) ? v : std::numeric_limits<double>::infinity();
         },
-        -8.0, 14.0, 0.25, 1e-7);
+        -8.0, 14.0, 0.5, 1e-7);
     lam_u = std::pow(10.0, log_lam);
     out.gcv = gcv_of(lam_u);
   }
@@ -387,13 +387,17 @@ struct Filtered {
   std::size_t counted = 0;
 };
 
-Filtered kalman_forward(const ConstantVelocityModel& m, std::span<const double> y) {
+// The forward pass; `keep` false: the likelihood sums only (no per-sample storage).
+Filtered kalman_forward(const ConstantVelocityModel& m, std::span<const double> y,
+                        bool keep = true) {
   const std::size_t n = y.size();
   Filtered f;
-  f.mean.resize(n);
-  f.cov.resize(n);
-  f.mean_pred.resize(n);
-  f.cov_pred.resize(n);
+  if (keep) {
+    f.mean.resize(n);
+    f.cov.resize(n);
+    f.mean_pred.resize(n);
+    f.cov_pred.resize(n);
+  }
   const double dt = m.dt;
   const double q = m.process_noise;
   const double q00 = q * dt * dt * dt / 3.0;
@@ -409,8 +413,10 @@ Filtered kalman_forward(const ConstantVelocityModel& m, std::span<const double> 
       x = xp;
       p = pp;
     }
-    f.mean_pred[k] = x;
-    f.cov_pred[k] = p;
+    if (keep) {
+      f.mean_pred[k] = x;
+      f.cov_pred[k] = p;
+    }
     const double s = p[0] + m.measurement_noise;
     const double e = y[k] - x[0];
     const double k0 = p[0] / s;
@@ -422,8 +428,10 @@ Filtered kalman_forward(const ConstantVelocityModel& m, std::span<const double> 
       f.sum_e2_over_s += e * e / s;
       ++f.counted;
     }
-    f.mean[k] = x;
-    f.cov[k] = p;
+    if (keep) {
+      f.mean[k] = x;
+      f.cov[k] = p;
+    }
   }
   return f;
 }
@@ -532,7 +540,7 @@ core::Result<KalmanSmoothed> kalman_smooth(std::span<const double> y, double dt,
       const double sd = 10.0 * (spread + std::sqrt(r_prior)) / std::sqrt(r_prior);
       m.initial_position_variance = sd * sd;
       m.initial_velocity_variance = sd * sd / (dt * dt);
-      return kalman_forward(m, y);
+      return kalman_forward(m, y, false);
     };
     // A first estimate of r from the second differences (an upper bound: they hold motion too).
     double r_guess = 0.0;
@@ -550,7 +558,7 @@ core::Result<KalmanSmoothed> kalman_smooth(std::span<const double> y, double dt,
                                 f.sum_e2_over_s / rr);
       return std::isfinite(nll) ? nll : std::numeric_limits<double>::infinity();
     };
-    const double best = grid_then_golden(negative_log_likelihood, -12.0, 8.0, 0.25, 1e-5);
+    const double best = grid_then_golden(negative_log_likelihood, -12.0, 8.0, 0.5, 1e-5);
     const double rho = std::pow(10.0, best) / dt3;
     const Filtered f = run(rho, r_guess);
     r = r_for(rho, f);

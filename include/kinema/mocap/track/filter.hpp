@@ -68,7 +68,7 @@ struct SmoothingSpline {
 /// interior knots solve the pentadiagonal (R + λ Qᵀ W⁻¹ Q) γ = Qᵀ y (banded LDLᵀ), then
 /// f = y − λ W⁻¹ Q γ. With `lambda` nullopt λ minimises the generalised cross-validation score
 /// V(λ) = n · Σ wᵢ (yᵢ − fᵢ)² / (n − tr A(λ))² (Craven & Wahba 1979), tr A from the central band
-/// of the inverse (Hutchinson & de Hoog 1985), searched over log λ (a grid of 10^(1/4) steps over
+/// of the inverse (Hutchinson & de Hoog 1985), searched over log λ (a grid of 10^(1/2) steps over
 /// 10⁻⁸ … 10¹⁴ · spacing³, then golden-section refinement). The objective is scipy's
 /// `make_smoothing_spline(x, y, w, lam)`. `weights` empty means all 1. Written from the
 /// mathematics (Woltring's GCVSPL, whose licence forbids commercial use, is not its source).
