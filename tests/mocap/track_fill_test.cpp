@@ -92,6 +92,35 @@ TEST(Fill, LinearIsExactOnAStraightPathAndSplineOnAnyPathOfSlowCurvature) {
   EXPECT_LT(max_error(a, wave, 0, 10, 16), 0.05 * max_error(b, wave, 0, 10, 16));
 }
 
+TEST(Fill, TheQuinticSplineReproducesAQuadraticPath) {
+  // A quadratic has zero third and fourth derivatives: it is its own natural quintic spline
+  // (interpolation is unique), but not its own natural cubic (whose second derivative must vanish
+  // at the ends).
+  MarkerTrajectories t = make_trajectories({"A"}, 60, 60.0);
+  for (std::size_t f = 0; f < 60; ++f) {
+    const double s = static_cast<double>(f) / 60.0;
+    t.at(f, 0) = math::Vec3(0.5 + 1.2 * s - 2.0 * s * s, 3.0 * s * s, 1.0);
+  }
+  const MarkerTrajectories truth = t;
+  punch(t, 0, 20, 31);
+  MarkerTrajectories quintic = t;
+  const auto report = fill_gaps(quintic, {.method = FillMethod::kSpline, .spline_degree = 5});
+  ASSERT_TRUE(report);
+  EXPECT_EQ(report->gaps[0].method, FillMethod::kSpline);
+  EXPECT_LT(max_error(quintic, truth, 0, 20, 31), 1e-9);
+  MarkerTrajectories cubic = t;
+  ASSERT_TRUE(fill_gaps(cubic, {.method = FillMethod::kSpline}));
+  EXPECT_GT(max_error(cubic, truth, 0, 20, 31), 1e-7);
+  // A quintic needs three samples each side.
+  MarkerTrajectories edge = truth;
+  punch(edge, 0, 2, 10);
+  const auto near_start = fill_gaps(edge, {.method = FillMethod::kSpline, .spline_degree = 5});
+  ASSERT_TRUE(near_start);
+  EXPECT_EQ(near_start->gaps[0].reason,
+            "spline: the spline needs 3 seen frames each side (2 before, 8 after)");
+  EXPECT_FALSE(fill_gaps(edge, {.spline_degree = 4}));
+}
+
 TEST(Fill, RigidIsExactOnARigidBody) {
   const MarkerTrajectories truth = rigid_take();
   MarkerTrajectories t = truth;

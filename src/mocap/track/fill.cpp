@@ -61,6 +61,9 @@ core::Result<void> FillOptions::validate() const {
         fmt::format("spline_min_context must be 1 to spline_context ({}), not {}", spline_context,
                     spline_min_context));
   if (pca_min_frames < 2) return core::invalid_argument("pca_min_frames must be at least 2");
+  if (spline_degree != 3 && spline_degree != 5)
+    return core::invalid_argument(
+        fmt::format("spline_degree must be 3 (cubic) or 5 (quintic), not {}", spline_degree));
   if (!(pca_ensemble_variance > 0.0 && pca_ensemble_variance <= 1.0))
     return core::invalid_argument(
         fmt::format("pca_ensemble_variance must be in (0, 1], not {}", pca_ensemble_variance));
@@ -205,6 +208,58 @@ void natural_spline(const std::vector<double>& x, const std::vector<double>& y,
   }
 }
 
+// Natural quintic spline through (x, y) (third and fourth derivatives 0 at the ends; C⁴ at the
+// knots), evaluated at xs: per interval a quintic in u = (t − xᵢ) / hᵢ, all coefficients from one
+// dense solve (a fill's spline runs through at most 2 · spline_context samples).
+void natural_quintic(const std::vector<double>& x, const std::vector<double>& y,
+                     const std::vector<double>& xs, std::vector<double>& ys) {
+  const std::size_t n = x.size();
+  const std::size_t intervals = n - 1;
+  const auto size = static_cast<Eigen::Index>(6 * intervals);
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(size, size);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(size);
+  // d^j/du^j of u^k at u = 1: k! / (k − j)!; at u = 0: j! when k = j.
+  const auto falling = [](int k, int j) {
+    double v = 1.0;
+    for (int i = 0; i < j; ++i) v *= k - i;
+    return v;
+  };
+  Eigen::Index row = 0;
+  const auto col = [](std::size_t interval, int k) {
+    return static_cast<Eigen::Index>(6 * interval) + k;
+  };
+  for (std::size_t i = 0; i < intervals; ++i) {
+    a(row, col(i, 0)) = 1.0;
+    b(row++) = y[i];
+    for (int k = 0; k < 6; ++k) a(row, col(i, k)) = 1.0;
+    b(row++) = y[i + 1];
+  }
+  for (std::size_t i = 0; i + 1 < intervals; ++i) {
+    const double h0 = x[i + 1] - x[i];
+    const double h1 = x[i + 2] - x[i + 1];
+    for (int j = 1; j <= 4; ++j) {
+      for (int k = j; k < 6; ++k) a(row, col(i, k)) = falling(k, j) / std::pow(h0, j);
+      a(row, col(i + 1, j)) = -falling(j, j) / std::pow(h1, j);
+      ++row;
+    }
+  }
+  for (int j = 3; j <= 4; ++j) {
+    a(row++, col(0, j)) = 1.0;
+    for (int k = j; k < 6; ++k) a(row, col(intervals - 1, k)) = falling(k, j);
+    ++row;
+  }
+  const Eigen::VectorXd c = a.partialPivLu().solve(b);
+  ys.resize(xs.size());
+  for (std::size_t q = 0; q < xs.size(); ++q) {
+    std::size_t i = 0;
+    while (i + 2 < n && xs[q] > x[i + 1]) ++i;
+    const double u = (xs[q] - x[i]) / (x[i + 1] - x[i]);
+    double v = 0.0;
+    for (int k = 5; k >= 0; --k) v = v * u + c(col(i, k));
+    ys[q] = v;
+  }
+}
+
 std::string fill_spline(const Source& s, const Job& j, const FillOptions& o, Fill& out) {
   if (!j.has_before || !j.has_after) return "the spline does not extrapolate";
   std::vector<std::size_t> frames;
@@ -217,9 +272,11 @@ std::string fill_spline(const Source& s, const Job& j, const FillOptions& o, Fil
        f < s.frames && frames.size() - before < o.spline_context && s.ok(f, j.marker); ++f)
     frames.push_back(f);
   const std::size_t after = frames.size() - before;
-  if (before < o.spline_min_context || after < o.spline_min_context)
-    return fmt::format("the spline needs {} seen frames each side ({} before, {} after)",
-                       o.spline_min_context, before, after);
+  const std::size_t needed =
+      std::max<std::size_t>(o.spline_min_context, o.spline_degree == 5 ? 3 : 1);
+  if (before < needed || after < needed)
+    return fmt::format("the spline needs {} seen frames each side ({} before, {} after)", needed,
+                       before, after);
   std::vector<double> x;
   std::vector<double> xs;
   for (std::size_t f : frames) x.push_back(s.t.times[f]);
@@ -228,7 +285,11 @@ std::string fill_spline(const Source& s, const Job& j, const FillOptions& o, Fil
   std::vector<double> ys;
   for (int axis = 0; axis < 3; ++axis) {
     for (std::size_t k = 0; k < frames.size(); ++k) y[k] = s.at(frames[k], j.marker)(axis);
-    natural_spline(x, y, xs, ys);
+    if (o.spline_degree == 5) {
+      natural_quintic(x, y, xs, ys);
+    } else {
+      natural_spline(x, y, xs, ys);
+    }
     for (std::size_t k = 0; k < xs.size(); ++k) out[k](axis) = ys[k];
   }
   return {};

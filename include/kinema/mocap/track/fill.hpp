@@ -24,7 +24,7 @@ namespace kinema::mocap {
 enum class FillMethod {
   kAuto,     ///< Per gap, by its length and the donors at hand (see FillOptions).
   kLinear,   ///< Straight line between the samples either side.
-  kSpline,   ///< Interpolating cubic spline through the valid samples either side.
+  kSpline,   ///< Interpolating cubic (or quintic) spline through the samples either side.
   kPattern,  ///< The donor marker's path, offset by a linear blend of the offsets at the ends.
   kRigid,    ///< Markers of the same segment: a least-squares rigid motion per frame.
   kPca,      ///< Principal components of all markers seen through the gap (Gløersen & Federolf).
@@ -47,8 +47,12 @@ struct FillOptions {
   bool extrapolate = false;
   /// The spline runs through at most this many valid samples on each side…
   std::size_t spline_context = 8;
-  /// …and needs at least this many on each side (fewer: the spline method does not apply).
+  /// …and needs at least this many on each side (fewer: the spline method does not apply; a
+  /// quintic needs 3 at least).
   std::size_t spline_min_context = 2;
+  /// 3: natural cubic spline; 5: natural quintic (C⁴; third and fourth derivatives zero at the
+  /// ends of its samples), as Woltring's interpolating splines of odd degree.
+  int spline_degree = 3;
   /// Markers a rigid fill uses (≥ 3), those whose distance to the gap's marker varies least.
   std::size_t rigid_markers = 3;
   /// A marker is on the gap marker's segment when the standard deviation of their distance over
@@ -87,7 +91,8 @@ struct FillOptions {
 
   /// kInvalidArgument, saying which, for rigid_markers < 3, a non-positive distance or weight,
   /// pca_variance or pca_ensemble_variance outside (0, 1], spline_min_context 0 or above
-  /// spline_context, pca_min_frames < 2, a negative duration or margin, or method kNone.
+  /// spline_context, spline_degree not 3 or 5, pca_min_frames < 2, a negative duration or
+  /// margin, or method kNone.
   [[nodiscard]] core::Result<void> validate() const;
 };
 
