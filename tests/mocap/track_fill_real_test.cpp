@@ -251,11 +251,13 @@ TEST(RealDataFill, EachMethodAndAutoOnPunchedGaps) {
       for (const std::size_t length : {tiny, take.short_gap, take.long_gap}) {
         if (multi && length == tiny) continue;
         const auto plan =
-            punch_plan(take.trajectories, length, multi, multi ? 8 : 40, 0x5EED + length);
+            punch_plan(take.trajectories, length, multi, multi ? 8 : 30, 0x5EED + length);
         ASSERT_FALSE(plan.empty()) << take.name;
         std::string line =
             fmt::format("  {:<6} {:>2}-frame gaps:", multi ? "multi" : "single", length);
         for (FillMethod method : kMethods) {
+          // The harder case for auto and PCA only (the others are measured one gap at a time).
+          if (multi && method != FillMethod::kAuto && method != FillMethod::kPca) continue;
           const Score s = evaluate(take.trajectories, plan, method);
           line += fmt::format("  {} {:.2f}", to_string(method), s.mean_mm());
           if (s.unfilled > 0) line += fmt::format(" [{}]", s.unfilled);

@@ -238,7 +238,9 @@ TEST(Fill, AutoSwitchesAtTheInterpolationDuration) {
   const auto report = fill_gaps(t);
   ASSERT_TRUE(report);
   EXPECT_EQ(report->gaps[0].method, FillMethod::kSpline);
-  EXPECT_EQ(report->gaps[1].method, FillMethod::kPca);
+  // A donor method (PCA first; the rigid fill, exact here, where it validates clearly better).
+  EXPECT_TRUE(report->gaps[1].method == FillMethod::kPca ||
+              report->gaps[1].method == FillMethod::kRigid);
   MarkerTrajectories u = truth;
   punch(u, 1, 40, 45);
   const auto longer = fill_gaps(u, {.auto_interpolation_max_seconds = 0.1});

@@ -71,6 +71,8 @@ core::Result<void> FillOptions::validate() const {
     return core::invalid_argument("auto_interpolation_max_seconds must be non-negative");
   if (!(auto_validation_margin > 0.0 && std::isfinite(auto_validation_margin)))
     return core::invalid_argument("auto_validation_margin must be positive");
+  if (!(auto_rigid_max_distance_sd > 0.0 && std::isfinite(auto_rigid_max_distance_sd)))
+    return core::invalid_argument("auto_rigid_max_distance_sd must be positive");
   return core::ok();
 }
 
@@ -402,6 +404,14 @@ std::string fill_pca_once(const Source& s, const Job& j, const std::vector<Coupl
   if (chosen.empty())
     return fmt::format("fewer than {} frames where the marker and a donor are both seen",
                        o.pca_min_frames);
+  // Evenly spaced training frames beyond pca_max_frames: the covariance needs no more, and its
+  // cost grows with them.
+  if (o.pca_max_frames > 0 && train.size() > o.pca_max_frames) {
+    std::vector<std::size_t> spaced;
+    for (std::size_t i = 0; i < o.pca_max_frames; ++i)
+      spaced.push_back(train[i * train.size() / o.pca_max_frames]);
+    train.swap(spaced);
+  }
   const auto k = static_cast<Eigen::Index>(chosen.size());
   const Eigen::Index cols = 3 * k + 3;
   const auto rows = static_cast<Eigen::Index>(train.size());
@@ -542,12 +552,14 @@ std::string fill_with(FillMethod method, const Source& s, const Job& j,
 double validation_error(FillMethod method, Source& s, const Job& j,
                         const std::vector<Coupling>& coupling, const FillOptions& o) {
   const std::size_t length = j.size();
-  const std::size_t offset = 2;
   std::vector<std::pair<std::size_t, std::size_t>> windows;
-  if (j.has_before && j.first >= length + offset + 2)
-    windows.emplace_back(j.first - 1 - offset - length, j.first - 1 - offset);
-  if (j.has_after && j.end + 1 + offset + length + 1 <= s.frames)
-    windows.emplace_back(j.end + 1 + offset, j.end + 1 + offset + length);
+  for (std::size_t w = 0; w < o.auto_validation_windows; ++w) {
+    const std::size_t offset = 2 + w * (length + 2);
+    if (j.has_before && j.first >= length + offset + 2)
+      windows.emplace_back(j.first - 1 - offset - length, j.first - 1 - offset);
+    if (j.has_after && j.end + 1 + offset + length + 1 <= s.frames)
+      windows.emplace_back(j.end + 1 + offset, j.end + 1 + offset + length);
+  }
   double sum = 0.0;
   std::size_t n = 0;
   Fill out(length);
@@ -604,13 +616,15 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
           order = {FillMethod::kPca, FillMethod::kRigid, FillMethod::kSpline, FillMethod::kPattern,
                    FillMethod::kLinear};
         }
+        FillOptions used_options = options;
+        if (choose) used_options.rigid_max_distance_sd = options.auto_rigid_max_distance_sd;
         Fill out(job.size());
         Fill candidate(job.size());
         std::vector<std::string> reasons;
         double best_error = std::numeric_limits<double>::infinity();
         for (FillMethod method : order) {
           std::vector<std::size_t> used;
-          std::string why = fill_with(method, s, job, coupling, options, candidate, used);
+          std::string why = fill_with(method, s, job, coupling, used_options, candidate, used);
           if (!why.empty()) {
             reasons.push_back(fmt::format("{}: {}", to_string(method), why));
             continue;
@@ -619,7 +633,7 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
           // (the first that applies when none could be tried there).
           double error = 0.0;
           if (choose && options.auto_validate) {
-            error = validation_error(method, s, job, coupling, options);
+            error = validation_error(method, s, job, coupling, used_options);
             if (!std::isfinite(error)) error = std::numeric_limits<double>::max();
           }
           // A later method must beat the earlier choice clearly: the two stretches tried are a

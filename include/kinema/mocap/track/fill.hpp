@@ -62,6 +62,8 @@ struct FillOptions {
   std::size_t pca_window = 0;
   /// Fewest frames where the gap marker and the PCA's donors are all seen (else fewer donors).
   std::size_t pca_min_frames = 20;
+  /// Most training frames (evenly spaced among those available); 0: all.
+  std::size_t pca_max_frames = 1000;
   /// Fraction of the (weighted, normalised) variance the kept principal components explain.
   double pca_variance = 0.999;
   /// Gløersen & Federolf's distance weighting: a donor whose mean distance from the gap's
@@ -79,15 +81,22 @@ struct FillOptions {
   double pca_ensemble_variance = 0.9999;
   /// auto: gaps of at most this duration (seconds: 4 frames at 60 Hz, 7 at 100 Hz) are
   /// interpolated (spline, else linear; measured better than PCA up to 4 frames at 60 Hz on
-  /// every real capture of docs/mocap.md); longer ones use the first method that applies of pca,
-  /// rigid, spline, pattern, linear.
+  /// every real capture of docs/mocap.md); longer ones by pca, rigid, spline, pattern or linear:
+  /// the first that applies, replaced by a later one that validates clearly better (below).
   double auto_interpolation_max_seconds = 0.07;
   /// auto, longer gaps: try each method that applies on stretches of the marker's own samples
-  /// beside the gap (hidden as a gap of the same length, one before and one after); a method
-  /// later in the order replaces the choice only when its error there is below
+  /// beside the gap, hidden as a gap of the same length (auto_validation_windows on each side);
+  /// a method later in the order replaces the choice only when its mean error there is below
   /// auto_validation_margin times the choice's. false: the first method that applies.
-  bool auto_validate = false;
-  double auto_validation_margin = 0.5;
+  bool auto_validate = true;
+  double auto_validation_margin = 0.8;
+  /// Stretches hidden on each side of the gap for the validation (one after another, 2 frames
+  /// apart; a stretch where the marker is not seen throughout is skipped).
+  std::size_t auto_validation_windows = 2;
+  /// auto's rigid candidate: the markers whose distance to the gap's marker varies least, up to
+  /// this standard deviation (metres) — looser than rigid_max_distance_sd, as the validation
+  /// decides whether they are rigid enough.
+  double auto_rigid_max_distance_sd = 0.05;
 
   /// kInvalidArgument, saying which, for rigid_markers < 3, a non-positive distance or weight,
   /// pca_variance or pca_ensemble_variance outside (0, 1], spline_min_context 0 or above
