@@ -189,9 +189,10 @@ void add_fill_filter_commands(CLI::App& mocap, const CommandContext& context,
   f->add_option("input", fill->input, "Marker file (.trc or .c3d)")->required();
   f->add_option("-o,--output", fill->output, "Output marker file (.trc or .c3d)")->required();
   f->add_option("--method", fill->method,
-                "auto (per gap: short gaps by spline, longer ones by PCA over the markers seen "
-                "through the gap, else rigid, pattern, spline), linear, spline, pattern, rigid "
-                "or pca")
+                "auto (per gap: up to 0.07 s by spline; longer ones by PCA over the markers seen "
+                "through the gap, or rigid, spline, pattern, linear where one of them does "
+                "clearly better on the marker's own samples beside the gap), linear, spline, "
+                "pattern, rigid or pca")
       ->default_val("auto");
   f->add_option("--max-gap", fill->max_gap, "Longest gap filled, in frames (0: any)")
       ->default_val(0);

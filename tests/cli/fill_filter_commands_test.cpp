@@ -65,7 +65,9 @@ TEST(FillCommand, FillsATrcAndSaysHow) {
   const auto doc = nlohmann::json::parse(r.out);
   EXPECT_EQ(doc["gaps"], 1);
   EXPECT_EQ(doc["filled"], 1);
-  EXPECT_EQ(doc["by_method"]["pca"], 1);
+  // auto: on a rigid body the rigid fill validates better than PCA beside the gap, and is exact
+  // (to the file's 5 decimals of a mm).
+  EXPECT_EQ(doc["by_method"]["rigid"], 1);
   EXPECT_EQ(doc["by_method"]["linear"], 0);
   EXPECT_TRUE(doc["unfilled"].empty());
   const auto filled = io::read_trc(out);
@@ -73,16 +75,14 @@ TEST(FillCommand, FillsATrcAndSaysHow) {
   EXPECT_EQ(filled->units, "mm");
   const mocap::MarkerTrajectories truth = body_take();
   for (std::size_t f = 40; f < 60; ++f)
-    EXPECT_LT((filled->trajectories.at(f, 3) - truth.at(f, 3)).norm(), 0.002) << f;
-  // --method rigid is exact on a rigid body (to the file's 5 decimals of a mm).
-  const auto rigid =
-      run_cli({"mocap", "fill", in.string(), "-o", out.string(), "--method", "rigid"});
-  ASSERT_EQ(rigid.code, 0) << rigid.err;
-  EXPECT_EQ(nlohmann::json::parse(rigid.out)["by_method"]["rigid"], 1);
-  const auto exact = io::read_trc(out);
-  ASSERT_TRUE(exact);
+    EXPECT_LT((filled->trajectories.at(f, 3) - truth.at(f, 3)).norm(), 1e-7) << f;
+  const auto pca = run_cli({"mocap", "fill", in.string(), "-o", out.string(), "--method", "pca"});
+  ASSERT_EQ(pca.code, 0) << pca.err;
+  EXPECT_EQ(nlohmann::json::parse(pca.out)["by_method"]["pca"], 1);
+  const auto by_pca = io::read_trc(out);
+  ASSERT_TRUE(by_pca);
   for (std::size_t f = 40; f < 60; ++f)
-    EXPECT_LT((exact->trajectories.at(f, 3) - truth.at(f, 3)).norm(), 1e-7) << f;
+    EXPECT_LT((by_pca->trajectories.at(f, 3) - truth.at(f, 3)).norm(), 0.002) << f;
 }
 
 TEST(FillCommand, MaxGapLeavesLongGapsAndSaysWhy) {

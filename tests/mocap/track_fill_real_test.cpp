@@ -128,10 +128,10 @@ std::vector<Take> real_takes(const std::filesystem::path& data) {
     takes.push_back({std::move(name), std::move(part), frames_of(1.0 / 6.0), frames_of(0.5),
                      bound_short, bound_long});
   };
-  // The figures (3 mm, 5 mm) on the walks.
+  // The bounds asserted for auto, one marker gapped at a time (mm; 0: reported only).
   add("OpenSim gait2354 walk (TRC, 60 Hz)", "opensim/gait2354_subject01_walk/subject01_walk1.trc",
       false, 3.0, 5.0);
-  add("CMU 85_12 (C3D, 120 -> 60 Hz)", "c3d/cmu_mocaprecovery/85_12.c3d", true, 4.2, 7.6);
+  add("CMU 85_12 (C3D, 120 -> 60 Hz)", "c3d/cmu_mocaprecovery/85_12.c3d", true, 3.0, 7.2);
   add("HDM05 mm_01-02_03 (C3D, 120 -> 60 Hz)", "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d",
       true, 3.0, 5.0);
   add("plug-in-gait walk PiG_Motion3 (C3D, 100 Hz)", "c3d/btk_pig/PiG_Motion3_FF.c3d", false, 3.0,
@@ -263,10 +263,10 @@ TEST(RealDataFill, EachMethodAndAutoOnPunchedGaps) {
           if (s.unfilled > 0) line += fmt::format(" [{}]", s.unfilled);
           if (method == FillMethod::kAuto) {
             EXPECT_EQ(s.unfilled, 0U) << take.name << ", " << length << " frames";
-            // One marker gapped at a time (the others complete): the figures on the
-            // walks; on CMU 85_12 (acrobatic floor work, not walking) kinema does not reach
-            // them yet and the measured figures are held as bounds; the Pose2Sim keypoints are
-            // reported only (their own frame-to-frame jitter is centimetres).
+            // One marker gapped at a time (the others complete): the figures (3 mm for
+            // 1/6 s, 5 mm for 0.5 s); on CMU 85_12 (floor work and jumps, not walking) kinema
+            // reaches the first but not the second, held as a bound at the measured 6.6 mm; the
+            // Pose2Sim keypoints are reported only (their own jitter is centimetres).
             if (!multi && take.bound_short_mm > 0.0 && length != tiny) {
               EXPECT_LE(s.mean_mm(),
                         length == take.short_gap ? take.bound_short_mm : take.bound_long_mm)
