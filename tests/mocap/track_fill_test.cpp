@@ -176,6 +176,16 @@ TEST(Fill, PcaIsExactOnALowRankMotion) {
   EXPECT_EQ(report->gaps[0].method, FillMethod::kPca);
   EXPECT_EQ(report->gaps[0].donors.size(), 3U);
   EXPECT_LT(max_error(t, truth, 2, 50, 140), 1e-8);
+  // So in world coordinates (Gløersen & Federolf's own), with one model, and trained on a
+  // window of 30 frames each side.
+  for (const FillOptions& o : {FillOptions{.method = FillMethod::kPca, .pca_local_frame = false},
+                               FillOptions{.method = FillMethod::kPca, .pca_ensemble = false},
+                               FillOptions{.method = FillMethod::kPca, .pca_window = 30}}) {
+    MarkerTrajectories u = truth;
+    punch(u, 2, 50, 140);
+    ASSERT_TRUE(fill_gaps(u, o));
+    EXPECT_LT(max_error(u, truth, 2, 50, 140), 1e-8);
+  }
 }
 
 TEST(Fill, NeverExtrapolatesUnlessAskedAndHonoursMaxGap) {

@@ -1,14 +1,13 @@
 #pragma once
 /// @file
 /// Gap filling of marker trajectories: a gap (frames where a marker is not seen, between two runs
-/// where it is) is bridged from the marker's own samples either side (linear, cubic spline), from
+/// where it is) is bridged from the marker's own samples either side (linear, spline), from
 /// the shape of another marker (pattern), from markers of the same segment (rigid body) or from the
 /// correlations between all markers (PCA, Gløersen & Federolf 2016); `auto` picks per gap. Every
 /// method reads only samples that were seen (never another fill), so the result does not depend on
 /// the order of the gaps; none extrapolates past the ends of a marker's data unless asked.
 ///
 /// Units: metres and seconds (times of the trajectories). Batch routines: they allocate.
-#include <array>
 #include <cstddef>
 #include <string>
 #include <string_view>
@@ -127,8 +126,9 @@ struct FillReport {
 /// says what filled each. A gap that the method cannot fill (too long, at an end without
 /// `extrapolate`, too few samples either side, no donor seen through the gap…) stays NaN and its
 /// reason is reported. Fails with kInvalidArgument when the trajectories or the options are
-/// invalid. Cost: O(frames · markers) per gapped marker plus, per gap, O(frames · donors²) for
-/// PCA.
+/// invalid. Cost: O(frames · markers) per gapped marker plus, per gap, O(f · donors²) for PCA
+/// (f ≤ pca_max_frames training frames, two models); auto's validation repeats the fills on
+/// four stretches beside a long gap (about 5× the cost).
 [[nodiscard]] core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories,
                                                  const FillOptions& options = {});
 
