@@ -304,6 +304,27 @@ TEST(TrajectoryFilters, EachRunApartGapsKeptShortRunsReported) {
   EXPECT_EQ(kalman->filtered_count(), 4U);
   EXPECT_TRUE(std::isnan(k.at(31, 0).x()));
 
+  // A marker standing still, and one moving in a straight line at constant speed, come out as
+  // they went in (no noise to find: the estimates hit their floors without failing).
+  MarkerTrajectories still = make_trajectories({"S", "L"}, 50, 60.0);
+  for (std::size_t f = 0; f < 50; ++f) {
+    still.at(f, 0) = math::Vec3(0.1, 0.2, 0.3);
+    still.at(f, 1) = math::Vec3(0.01 * static_cast<double>(f), 1.0, -0.02 * static_cast<double>(f));
+  }
+  for (int which = 0; which < 3; ++which) {
+    MarkerTrajectories u = still;
+    const auto r = which == 0   ? lowpass_filter(u)
+                   : which == 1 ? gcv_spline_filter(u)
+                                : kalman_filter(u);
+    ASSERT_TRUE(r) << which;
+    EXPECT_EQ(r->filtered_count(), 2U);
+    for (std::size_t i = 0; i < u.positions.size(); ++i) {
+      // filtfilt keeps a line only away from its padded ends (its start-up assumes a step).
+      if (which == 0 && i % 2 == 1) continue;
+      EXPECT_LT((u.positions[i] - still.positions[i]).norm(), 1e-9) << which << " " << i;
+    }
+  }
+
   MarkerTrajectories bad = gapped_take();
   EXPECT_FALSE(lowpass_filter(bad, {.cutoff_hz = 30.0}));
   EXPECT_FALSE(lowpass_filter(bad, {.order = 0}));

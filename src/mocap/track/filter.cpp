@@ -469,6 +469,14 @@ KalmanSmoothed rts_smooth(const ConstantVelocityModel& model, std::span<const do
     const double pf10 = p[1] + dt * p[2];  // (P Fᵀ)(1,0)
     const double pf11 = p[2];              // (P Fᵀ)(1,1)
     const double det = pp[0] * pp[2] - pp[1] * pp[1];
+    if (!(det > 0.0)) {
+      // A prediction covariance rounded to singular (noise at its floor): keep the filtered
+      // state, which is then as certain as the smoothed one.
+      xs = f.mean[k];
+      out.positions[k] = xs[0];
+      out.velocities[k] = xs[1];
+      continue;
+    }
     const double i00 = pp[2] / det;
     const double i01 = -pp[1] / det;
     const double i11 = pp[0] / det;
@@ -523,7 +531,10 @@ core::Result<KalmanSmoothed> kalman_smooth(std::span<const double> y, double dt,
       return core::invalid_argument(fmt::format("sample {} is not finite", i));
   double q = options.process_noise;
   double r = options.measurement_noise;
-  constexpr double kMinVariance = 1e-24;
+  // The floor of an estimated r: noise-free data (a still or uniformly moving marker) would take
+  // it to 0; a billionth of the run's extent keeps the recursions well conditioned.
+  const double floor_sd = 1e-9 * std::max(spread_of(y), 1e-3);
+  const double kMinVariance = floor_sd * floor_sd;
   if (q == 0.0 || r == 0.0) {
     // The filter run with r = 1 and q = ρ: scaling both noises (and the prior, which
     // kalman_model_of ties to r) by r leaves the innovations and scales their variances by r.
