@@ -124,8 +124,10 @@ struct KalmanOptions {
 /// noise of `options`, an unknown one chosen to maximise the likelihood of the innovations of
 /// samples 2 … n−1 (both unknown: the likelihood is maximised over q / r, r in closed form, by a
 /// log grid and golden-section refinement), and the weak prior x_0 ~ N((y_0, (y_1 − y_0) / dt),
-/// diag(s², (s / dt)²)) with s = 10 · (max |y − y_0| + √r). Fails with kInvalidArgument for fewer
-/// than 3 samples, a non-finite sample, dt ≤ 0 or bad options.
+/// diag(s², (s / dt)²)) with s = 10 · (max |y − y_0| + √r). An estimated r is at least
+/// (10⁻⁹ · max(max |y − y_0|, 1 mm))², so that noise-free samples (a still marker) keep the
+/// recursions well conditioned. Fails with kInvalidArgument for fewer than 3 samples, a
+/// non-finite sample, dt ≤ 0 or bad options.
 [[nodiscard]] core::Result<KalmanSmoothed> kalman_smooth(std::span<const double> y, double dt,
                                                          const KalmanOptions& options = {});
 
