@@ -636,7 +636,7 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
             error = validation_error(method, s, job, coupling, used_options);
             if (!std::isfinite(error)) error = std::numeric_limits<double>::max();
           }
-          // A later method must beat the earlier choice clearly: the two stretches tried are a
+          // A later method must beat the earlier choice clearly: the four stretches tried are a
           // small sample, and on the real captures measured a close call was noise.
           if (!entry.filled() || error < options.auto_validation_margin * best_error) {
             best_error = error;
