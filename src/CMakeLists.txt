@@ -80,6 +80,7 @@ kinema_add_module(NAME mocap_studio
 # Tracking, labelling, gap filling and filtering of marker trajectories.
 kinema_add_module(NAME mocap_track
   SOURCES mocap/track/runs.cpp mocap/track/label_template.cpp
+          mocap/track/assignment.cpp mocap/track/pieces.cpp mocap/track/track.cpp mocap/track/label.cpp
   DEPENDS skeleton mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
 

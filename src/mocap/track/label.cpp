@@ -1,0 +1,324 @@
+#include "kinema/mocap/track/label.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <numbers>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "assignment.hpp"
+#include "pieces.hpp"
+
+#include "kinema/math/rigid_transform.hpp"
+#include "kinema/mocap/track/runs.hpp"
+
+namespace kinema::mocap {
+
+core::Result<void> LabelOptions::validate() const {
+  if (seed_stride < 1)
+    return core::invalid_argument("LabelOptions::seed_stride must be at least 1");
+  if (!(seed_accept_m > 0.0) || !std::isfinite(seed_accept_m))
+    return core::invalid_argument("LabelOptions::seed_accept_m must be positive and finite");
+  if (!(seed_majority > 0.5 && seed_majority <= 1.0))
+    return core::invalid_argument("LabelOptions::seed_majority must be in (0.5, 1]");
+  if (min_piece < 1) return core::invalid_argument("LabelOptions::min_piece must be at least 1");
+  return core::ok();
+}
+
+namespace {
+
+constexpr double kBig = 1e6;
+
+struct Aligner {
+  std::vector<math::Vec3> model;         // template positions (finite ones)
+  std::vector<std::size_t> model_label;  // their labels
+  math::Vec3 model_centroid = math::Vec3::Zero();
+  math::Vec3 up = math::Vec3::UnitZ();  // the template's longest axis
+  std::vector<math::Vec3> data;
+  std::vector<std::uint32_t> data_piece;
+  // ICP buffers
+  std::vector<std::pair<double, std::size_t>> nearest;  // per model point: distance, data index
+  std::vector<math::Vec3> from, to;
+  std::vector<double> order;
+
+  // Nearest data point of each model point under `t`.
+  void match(const math::RigidTransform& t) {
+    nearest.resize(model.size());
+    for (std::size_t i = 0; i < model.size(); ++i) {
+      const math::Vec3 p = t.apply(model[i]);
+      double best = std::numeric_limits<double>::infinity();
+      std::size_t arg = 0;
+      for (std::size_t j = 0; j < data.size(); ++j) {
+        const double d = (data[j] - p).squaredNorm();
+        if (d < best) {
+          best = d;
+          arg = j;
+        }
+      }
+      nearest[i] = {std::sqrt(best), arg};
+    }
+  }
+
+  // Trimmed ICP from `t`; returns the number of model points within `accept` at the end.
+  std::size_t icp(math::RigidTransform& t, double accept, int iterations) {
+    for (int it = 0; it < iterations; ++it) {
+      match(t);
+      order.clear();
+      for (const auto& n : nearest) order.push_back(n.first);
+      std::sort(order.begin(), order.end());
+      const double cut = order[std::min(order.size() - 1, (order.size() * 7) / 10)];
+      from.clear();
+      to.clear();
+      for (std::size_t i = 0; i < model.size(); ++i) {
+        if (nearest[i].first > cut) continue;
+        from.push_back(model[i]);
+        to.push_back(data[nearest[i].second]);
+      }
+      if (from.size() < 3) break;
+      const math::RigidFit fit = math::fit_rigid_transform(from, to);
+      const double change = math::translation_distance(fit.b_from_a, t);
+      t = fit.b_from_a;
+      if (change < 1e-5 && it > 2) break;
+    }
+    match(t);
+    std::size_t close = 0;
+    for (const auto& n : nearest) close += n.first < accept ? 1 : 0;
+    return close;
+  }
+
+  math::RigidTransform search(double accept, std::size_t& close) {
+    math::Vec3 centroid = math::Vec3::Zero();
+    for (const auto& d : data) centroid += d;
+    centroid /= static_cast<double>(data.size());
+    math::RigidTransform best;
+    close = 0;
+    constexpr int kTurns = 12;
+    for (int k = 0; k < kTurns; ++k) {
+      math::RigidTransform t;
+      t.rotation = math::Quat(Eigen::AngleAxisd(2.0 * std::numbers::pi * k / kTurns, up));
+      t.translation = centroid - t.rotation * model_centroid;
+      const std::size_t c = icp(t, accept, 30);
+      if (c > close) {
+        close = c;
+        best = t;
+      }
+    }
+    return best;
+  }
+};
+
+}  // namespace
+
+core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
+                                        const LabelTemplate& label_template,
+                                        const LabelOptions& options) {
+  if (auto ok = options.validate(); !ok) return ok.error();
+  if (auto ok = tracked.validate(); !ok) return ok.error();
+  if (auto ok = label_template.validate(); !ok) return ok.error();
+  const std::size_t frames = tracked.frame_count();
+  const std::size_t columns = tracked.markers.size();
+  const std::size_t L = label_template.labels.size();
+
+  // Pieces: the runs of every column.
+  detail::PieceSet set;
+  set.frames = frames;
+  std::size_t input_points = 0;
+  for (std::size_t c = 0; c < columns; ++c) {
+    for (const FrameRange& run : valid_runs(tracked, c)) {
+      detail::Piece p;
+      p.first = run.first;
+      p.end = run.end;
+      p.offset = set.positions.size();
+      p.group = static_cast<std::int32_t>(c);
+      for (std::size_t f = run.first; f < run.end; ++f) {
+        set.positions.push_back(tracked.at(f, c));
+        set.sources.push_back(f * columns + c);
+      }
+      input_points += run.size();
+      set.pieces.push_back(p);
+    }
+  }
+  LabelResult result;
+  result.pieces = set.pieces.size();
+
+  // Seeds: votes of the whole-body template alignment.
+  Aligner aligner;
+  for (std::size_t a = 0; a < L; ++a) {
+    if (!is_valid_sample(label_template.positions[a])) continue;
+    aligner.model.push_back(label_template.positions[a]);
+    aligner.model_label.push_back(a);
+    aligner.model_centroid += label_template.positions[a];
+  }
+  aligner.model_centroid /= static_cast<double>(aligner.model.size());
+  {
+    math::Mat3 cov = math::Mat3::Zero();
+    for (const auto& p : aligner.model)
+      cov += (p - aligner.model_centroid) * (p - aligner.model_centroid).transpose();
+    Eigen::SelfAdjointEigenSolver<math::Mat3> eig(cov);
+    aligner.up = eig.eigenvectors().col(2);
+  }
+  const detail::FrameIndex index = detail::index_frames(set);
+  std::vector<std::uint32_t> votes(set.pieces.size() * L, 0);
+  std::vector<std::uint32_t> vote_total(set.pieces.size(), 0);
+  math::RigidTransform alignment;
+  bool aligned = false;
+  std::vector<double> cost;
+  std::vector<std::size_t> column_of_row;
+  detail::AssignmentBuffers buffers;
+  const std::size_t n_model = aligner.model.size();
+  std::size_t best_frame = 0;
+  std::size_t best_matches = 0;
+  math::RigidTransform best_alignment;
+  for (std::size_t f = 0; f < frames; f += options.seed_stride) {
+    aligner.data.clear();
+    aligner.data_piece.clear();
+    for (std::size_t e = index.frame_start[f]; e < index.frame_start[f + 1]; ++e) {
+      const std::uint32_t piece = index.entries[e];
+      aligner.data.push_back(set.at(set.pieces[piece], f));
+      aligner.data_piece.push_back(piece);
+    }
+    if (aligner.data.size() < 3) continue;
+    std::size_t close = 0;
+    if (aligned) close = aligner.icp(alignment, options.seed_accept_m, 15);
+    if (!aligned || 2 * close < std::min(n_model, aligner.data.size())) {
+      alignment = aligner.search(options.seed_accept_m, close);
+      aligned = 2 * close >= std::min(n_model, aligner.data.size());
+      if (!aligned) continue;
+    }
+    // One-to-one matching of the aligned template and the frame's points.
+    const std::size_t nd = aligner.data.size();
+    const std::size_t n = std::max(n_model, nd);
+    cost.assign(n * n, kBig);
+    for (std::size_t i = 0; i < n_model; ++i) {
+      const math::Vec3 p = alignment.apply(aligner.model[i]);
+      for (std::size_t j = 0; j < nd; ++j) {
+        const double d = (aligner.data[j] - p).norm();
+        if (d < 3.0 * options.seed_accept_m) cost[i * n + j] = d * d;
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j)
+        if (i >= n_model || j >= nd)
+          cost[i * n + j] = 9.0 * options.seed_accept_m * options.seed_accept_m;
+    column_of_row.resize(n);
+    detail::solve_assignment(cost, n, column_of_row, buffers);
+    std::size_t matches = 0;
+    for (std::size_t i = 0; i < n_model; ++i) {
+      const std::size_t j = column_of_row[i];
+      if (j >= nd || cost[i * n + j] >= options.seed_accept_m * options.seed_accept_m) continue;
+      ++matches;
+    }
+    if (matches > best_matches) {
+      best_matches = matches;
+      best_frame = f;
+      best_alignment = alignment;
+      std::fill(votes.begin(), votes.end(), 0U);
+      std::fill(vote_total.begin(), vote_total.end(), 0U);
+      for (std::size_t i = 0; i < n_model; ++i) {
+        const std::size_t j = column_of_row[i];
+        if (j >= nd || cost[i * n + j] >= options.seed_accept_m * options.seed_accept_m) continue;
+        const std::uint32_t piece = aligner.data_piece[j];
+        ++votes[piece * L + aligner.model_label[i]];
+        ++vote_total[piece];
+      }
+    }
+  }
+  {
+    struct Seed {
+      std::uint32_t votes;
+      std::uint32_t piece;
+      std::uint32_t label;
+    };
+    std::vector<Seed> seeds;
+    for (std::size_t i = 0; i < set.pieces.size(); ++i) {
+      if (vote_total[i] == 0) continue;
+      std::size_t best = 0;
+      for (std::size_t a = 1; a < L; ++a)
+        if (votes[i * L + a] > votes[i * L + best]) best = a;
+      if (votes[i * L + best] < options.seed_majority * vote_total[i]) continue;
+      seeds.push_back(
+          {votes[i * L + best], static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(best)});
+    }
+    std::sort(seeds.begin(), seeds.end(),
+              [](const Seed& x, const Seed& y) { return x.votes > y.votes; });
+    std::vector<std::int32_t> taken(frames * L, -1);
+    for (const Seed& s : seeds) {
+      detail::Piece& p = set.pieces[s.piece];
+      bool free = true;
+      for (std::size_t f = p.first; f < p.end && free; ++f) free = taken[f * L + s.label] < 0;
+      if (!free) continue;
+      p.label = static_cast<std::int32_t>(s.label);
+      for (std::size_t f = p.first; f < p.end; ++f) taken[f * L + s.label] = 0;
+    }
+  }
+  if (std::getenv("KDEBUG")) {
+    std::size_t seeded = 0, seeded_samples = 0;
+    for (auto& p : set.pieces)
+      if (p.label >= 0) {
+        ++seeded;
+        seeded_samples += p.size();
+      }
+    std::fprintf(stderr, "seeded %zu of %zu pieces, %zu samples of %zu\n", seeded,
+                 set.pieces.size(), seeded_samples, input_points);
+  }
+  // Carry the seed frame's labels along the trajectories and across their gaps.
+  std::vector<math::Vec3> seed_positions(
+      L, math::Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  for (std::size_t i = 0; i < n_model; ++i)
+    seed_positions[aligner.model_label[i]] = best_alignment.apply(aligner.model[i]);
+  (void)detail::label_online(set, L, best_frame, seed_positions, {});
+  if (std::getenv("KDEBUG")) {
+    std::size_t seeded = 0, seeded_samples = 0;
+    for (auto& p : set.pieces)
+      if (p.label >= 0) {
+        ++seeded;
+        seeded_samples += p.size();
+      }
+    std::fprintf(
+        stderr,
+        "seed frame %zu (%zu matches); after online %zu of %zu pieces, %zu samples of %zu\n",
+        best_frame, best_matches, seeded, set.pieces.size(), seeded_samples, input_points);
+  }
+  for (detail::Piece& p : set.pieces)
+    if (p.size() < options.min_piece) p.label = -1;
+
+  // Output: the template's names, then one T column per input column with unlabelled pieces.
+  std::vector<std::int32_t> unnamed_of(columns, -1);
+  std::vector<std::string> names = label_template.labels;
+  std::vector<std::size_t> label_samples(L, 0);
+  for (const detail::Piece& p : set.pieces) {
+    if (p.label >= 0) {
+      label_samples[static_cast<std::size_t>(p.label)] += p.size();
+      continue;
+    }
+    auto& u = unnamed_of[static_cast<std::size_t>(p.group)];
+    if (u < 0) {
+      u = static_cast<std::int32_t>(names.size());
+      names.push_back(fmt::format("T{}", names.size() - L + 1));
+    }
+  }
+  // A template name may already be taken by a T… name: keep the template's, rename ours.
+  MarkerTrajectories out = make_trajectories(names, frames, tracked.frame_rate);
+  out.times = tracked.times;
+  std::size_t named_points = 0;
+  for (const detail::Piece& p : set.pieces) {
+    const std::size_t c =
+        p.label >= 0 ? static_cast<std::size_t>(p.label)
+                     : static_cast<std::size_t>(unnamed_of[static_cast<std::size_t>(p.group)]);
+    for (std::size_t f = p.first; f < p.end; ++f) out.at(f, c) = set.at(p, f);
+    if (p.label >= 0) named_points += p.size();
+  }
+  for (std::size_t a = 0; a < L; ++a) result.labelled += label_samples[a] > 0 ? 1 : 0;
+  result.unnamed = names.size() - L;
+  result.unlabelled_points = input_points - named_points;
+  result.trajectories = std::move(out);
+  return result;
+}
+
+}  // namespace kinema::mocap

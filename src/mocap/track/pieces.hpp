@@ -1,0 +1,101 @@
+#pragma once
+// Pieces of trajectories and their labelling by rigid-cluster geometry, shared by tracking
+// (re-identification, swap repair) and template labelling. Private to mocap/track.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "kinema/math/types.hpp"
+
+namespace kinema::mocap::detail {
+
+/// Consecutive frames [first, end) of one marker as the tracker followed it, without a break;
+/// positions at offset … offset + size − 1 of PieceSet::positions.
+struct Piece {
+  std::size_t first = 0;
+  std::size_t end = 0;
+  std::size_t offset = 0;
+  std::int32_t label = -1;  ///< −1: none.
+  std::int32_t group = -1;  ///< The trajectory (tracker column) it came from.
+  [[nodiscard]] std::size_t size() const noexcept { return end - first; }
+};
+
+struct PieceSet {
+  std::size_t frames = 0;
+  std::vector<Piece> pieces{};
+  std::vector<math::Vec3> positions{};  ///< Metres, pieces' samples in frame order.
+  std::vector<std::size_t> sources{};   ///< Per sample: its index in the input's positions.
+  [[nodiscard]] const math::Vec3& at(const Piece& p, std::size_t frame) const {
+    return positions[p.offset + (frame - p.first)];
+  }
+};
+
+struct GeometryOptions {
+  std::size_t max_partners = 6;        ///< Rigid partners kept per label (smallest spread first).
+  std::size_t min_common = 20;         ///< Frames two labels must share to judge their rigidity.
+  double max_partner_spread_m = 0.02;  ///< A pair whose distance spreads more is not rigid.
+  double spread_floor_m = 0.0015;      ///< Smallest spread a pair's distance is judged by.
+  double accept_threshold = 3.0;       ///< A piece takes a label whose median residual is below.
+  double split_threshold = 8.0;        ///< A labelled sample whose residual exceeds is split away.
+  double tolerance_3d_factor = 4.0;    ///< 3-D tolerance = factor × a label's median error …
+  double tolerance_3d_floor_m = 0.01;  ///< … at least this …
+  double tolerance_3d_ceiling_m = 0.03;  ///< … at most this.
+  std::size_t rounds = 60;
+  std::size_t sample_frames = 48;  ///< Frames of a piece sampled to score a candidate label.
+};
+
+struct GeometryStats {
+  std::size_t splits = 0;  ///< Stretches of labelled pieces split away as inconsistent.
+  std::size_t rounds = 0;
+};
+
+/// Relabels `set`'s pieces (their labels on entry are the seed) with labels 0 … label_count − 1
+/// so that each label's piece at a frame lies where the label's rigid partners (labels whose
+/// distance to it spreads little over the labelled frames) put it: a rigid fit of the partners'
+/// reference positions predicts the label's position, or, with fewer than three partners, their
+/// distances do. Pieces are split where their labelled samples leave that prediction (swaps,
+/// captured ghosts). A piece no geometry speaks for keeps its seed label.
+GeometryStats relabel_by_geometry(PieceSet& set, std::size_t label_count,
+                                  const GeometryOptions& options);
+
+/// Pieces of `set` present at each frame: indices in [frame_start[f], frame_start[f + 1]) of
+/// `entries`.
+struct FrameIndex {
+  std::vector<std::size_t> frame_start{};
+  std::vector<std::uint32_t> entries{};
+};
+[[nodiscard]] FrameIndex index_frames(const PieceSet& set);
+
+}  // namespace kinema::mocap::detail
+
+namespace kinema::mocap::detail {
+
+struct OnlineOptions {
+  double gate_m = 0.02;  ///< A returning marker may start this far from its prediction …
+  double gate_per_frame_m = 0.0005;  ///< … plus this per frame it was unseen …
+  double max_gate_m = 0.035;         ///< … at most this, and never past half the nearest other's.
+  double loose_gate_m = 0.08;        ///< Gate of a prediction without three rigid partners …
+  double max_distance_residual = 6.0;     ///< Near a prediction: not against partners' distances.
+  double strong_distance_residual = 2.5;  ///< Within the loose gate: partners' distances agree.
+  /// Frames two labels must be seen together before their distance's spread counts (a still
+  /// moment makes any pair look rigid).
+  std::size_t min_common = 150;
+  std::size_t neighbours = 4;     ///< Labelled markers whose rigid motion carries a prediction.
+  double rigid_spread_m = 0.01;   ///< Labels whose distance spreads less are preferred for it.
+  std::size_t max_gap = 1000000;  ///< Labels unseen longer are not resumed.
+  bool create_labels = false;     ///< An unmatched piece of `min_new` samples starts a label.
+  std::size_t min_new = 1;
+};
+
+/// Carries labels from `seed_frame` forward and backward in time: a labelled piece keeps its
+/// label while it lasts; a piece that starts (in the direction of the pass) takes a free label
+/// whose predicted position it starts near: the label's last position moved by the rigid fit of
+/// its nearest labelled neighbours between the label's last frame and now (Kuhn–Munkres over
+/// starting pieces and free labels). `seed_positions[a]` (NaN: none) is where label a is at the
+/// seed frame when no piece holds it there. Returns the labels' count (it grows when
+/// `create_labels`).
+std::size_t label_online(PieceSet& set, std::size_t label_count, std::size_t seed_frame,
+                         const std::vector<math::Vec3>& seed_positions,
+                         const OnlineOptions& options);
+
+}  // namespace kinema::mocap::detail
