@@ -16,7 +16,6 @@
 #include "kinema/io/trc.hpp"
 #include "kinema/mocap/track/label.hpp"
 #include "kinema/mocap/track/label_template.hpp"
-#include "kinema/mocap/track/runs.hpp"
 #include "kinema/mocap/track/track.hpp"
 
 namespace kinema::mocap {
@@ -42,18 +41,9 @@ struct Figures {
 
 Figures run(const MarkerTrajectories& truth, std::uint64_t seed) {
   Figures fig;
-  test::CorruptOptions co{.seed = seed};
-  if (std::getenv("NOCORRUPT")) {
-    co.occluded_fraction = 0;
-    co.min_ghosts = co.max_ghosts = 0;
-  }
-  if (std::getenv("RAWTRACK")) {
-    auto r = track_markers(truth);
-    std::printf("raw: pieces %zu births %zu\n", r->pieces, r->births);
-  }
-  const test::CorruptedTake take = test::corrupt_markers(truth, co);
+  const test::CorruptedTake take = test::corrupt_markers(truth, {.seed = seed});
   const auto t0 = std::chrono::steady_clock::now();
-  auto tracked = track_markers(take.points, {.reidentify = std::getenv("NOREID") == nullptr});
+  auto tracked = track_markers(take.points);
   EXPECT_TRUE(tracked) << tracked.error().message;
   if (!tracked) return fig;
   auto tmpl = template_from_frame(truth);
@@ -71,88 +61,119 @@ Figures run(const MarkerTrajectories& truth, std::uint64_t seed) {
 
 void report(std::string_view name, const Figures& f) {
   std::printf(
-      "%s: %zu samples, %.4f %% correct, %zu wrong, %.2f swaps/1e4, %zu ghosts labelled; "
-      "tracked %zu pieces -> %zu trajectories, %zu labelled, %zu swaps repaired, %.2f s\n",
+      "%s: %zu samples, %.4f %% labelled correctly, %zu wrong, %.2f swaps/1e4, %zu ghosts "
+      "labelled; %zu pieces, %zu labels, %zu swaps repaired, %.2f s\n",
       std::string(name).c_str(), f.score.samples, 100.0 * f.score.correct_fraction(), f.score.wrong,
-      f.score.swaps_per_10k(), f.score.ghosts_labelled, f.track.pieces,
-      f.track.trajectories.markers.size(), f.label.labelled, f.label.swaps_repaired, f.seconds);
+      f.score.swaps_per_10k(), f.score.ghosts_labelled, f.label.pieces, f.label.labelled,
+      f.label.swaps_repaired, f.seconds);
 }
 
-TEST(TrackRealData, Explore) {
+// What a real file must reach after corruption. The targets are ≥ 99.9 % correct,
+// ≤ 1 swap per 10⁴ marker-frames and no ghost labelled; where a file does not reach them yet the
+// test asserts the figure it holds (docs/mocap.md, "Tracking and labelling", lists both).
+struct Expect {
+  double min_correct = 0.999;
+  double max_swaps_per_10k = 1.0;
+  std::size_t max_ghosts = 0;
+};
+
+struct Case {
+  const char* file;
+  std::size_t step = 1;           // 2: every other frame (120 Hz → 60 Hz)
+  std::size_t frames = 2000;      // a window from the first frame (a few seconds of run time)
+  std::size_t first_markers = 0;  // only the first n markers (0: all but unnamed '*' points)
+};
+
+MarkerTrajectories prepare(const MarkerTrajectories& t, const Case& c) {
+  const std::size_t frames =
+      test::test_size<std::size_t>(c.frames, std::min<std::size_t>(c.frames, 600));
+  MarkerTrajectories w = test::subsample(t, c.step, 0, frames);
+  std::vector<std::string> names;
+  for (const std::string& n : w.markers)
+    if (!n.empty() && n[0] != '*') names.push_back(n);  // '*12': an unnamed point, not a marker
+  if (c.first_markers > 0 && names.size() > c.first_markers) names.resize(c.first_markers);
+  return test::select_markers(w, names);
+}
+
+void check(const Case& c, const Expect& e) {
   KINEMA_REQUIRE_SHARED_DATA(data);
-  const char* env = std::getenv("TRACK_FILE");
-  if (env == nullptr) GTEST_SKIP();
-  auto t = load(data / env);
+  const auto t = load(data / c.file);
   ASSERT_TRUE(t) << t.error().message;
-  std::size_t step = std::getenv("TRACK_STEP") ? std::stoul(std::getenv("TRACK_STEP")) : 1;
-  std::size_t first = std::getenv("TRACK_FIRST") ? std::stoul(std::getenv("TRACK_FIRST")) : 0;
-  std::size_t count = std::getenv("TRACK_COUNT") ? std::stoul(std::getenv("TRACK_COUNT")) : 100000;
-  MarkerTrajectories w = test::subsample(*t, step, first, count);
-  {
-    std::vector<std::string> names;
-    for (auto& n : w.markers)
-      if (n[0] != '*') names.push_back(n);
-    w = test::select_markers(w, names);
+  const MarkerTrajectories truth = prepare(*t, c);
+  const Figures f = run(truth, 1);
+  report(fmt::format("{} (every {} frame(s), {} Hz)", c.file, c.step, truth.frame_rate), f);
+  // The harness really corrupted the take: ~5 % of the samples removed, 1–3 ghosts per frame.
+  const test::CorruptedTake take = test::corrupt_markers(truth, {.seed = 1});
+  EXPECT_GT(take.removed_samples, take.true_samples / 40);
+  EXPECT_GE(take.ghost_samples, truth.frame_count());
+  EXPECT_GE(f.score.correct_fraction(), e.min_correct);
+  EXPECT_LE(f.score.swaps_per_10k(), e.max_swaps_per_10k);
+  EXPECT_LE(f.score.ghosts_labelled, e.max_ghosts);
+}
+
+// 41 markers at 120 Hz (numediart MocapRecovery's copy of CMU 85_12, gap-free).
+TEST(TrackRealData, Cmu85_12At120Hz) {
+  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d"}, {.min_correct = 0.995});
+}
+TEST(TrackRealData, Cmu85_12At60Hz) {
+  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d", .step = 2}, {.min_correct = 0.965});
+}
+// HDM05 (44 points, 41 named markers, 120 Hz).
+TEST(TrackRealData, Hdm05At120Hz) {
+  check({.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d"},
+        {.min_correct = 0.95, .max_swaps_per_10k = 1.0, .max_ghosts = 1});
+}
+TEST(TrackRealData, Hdm05At60Hz) {
+  check({.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d", .step = 2},
+        {.min_correct = 0.98, .max_ghosts = 1});
+}
+// Plug-in-Gait walk (BTKData): its 16 lower-body markers (the other points are model outputs).
+TEST(TrackRealData, PluginGaitWalkAt100Hz) {
+  check({.file = "c3d/btk_pig/PiG_Motion3_FF.c3d", .first_markers = 16}, {.min_correct = 0.998});
+}
+TEST(TrackRealData, PluginGaitWalkAt50Hz) {
+  check({.file = "c3d/btk_pig/PiG_Motion3_FF.c3d", .step = 2, .first_markers = 16},
+        {.min_correct = 0.975, .max_ghosts = 5});
+}
+// OpenSim's gait2354 walk (41 markers, 60 Hz, 151 frames).
+TEST(TrackRealData, OpenSimWalkAt60Hz) {
+  check({.file = "opensim/gait2354_subject01_walk/subject01_walk1.trc"}, {.min_correct = 0.99});
+}
+// Pose2Sim's triangulated keypoints (21, 60 Hz, 100 frames): the Butterworth-filtered file;
+// the raw one jitters by up to 0.3 m per frame (p99 of the second difference 0.17 m), more than
+// the distance between toe and heel keypoints, so no frame-to-frame tracker keeps identities.
+TEST(TrackRealData, Pose2SimBalancingAt60Hz) {
+  check({.file = "multicam/pose2sim_demo/S00_P00_SingleParticipant/S00_P00_T01_BalancingTrial/"
+                 "pose-3d/S00_P00_T01_BalancingTrial_0-100_filt_butterworth.trc"},
+        {.min_correct = 0.30, .max_swaps_per_10k = 20.0, .max_ghosts = 0});
+}
+
+// Without occlusions and ghosts (labels stripped, frames shuffled) tracking and the template
+// match alone label (nearly) every sample: HDM05 at 60 Hz loses 8 of 41,000 where two markers
+// pass within a centimetre and the tracker breaks a trajectory into pieces too short to keep.
+TEST(TrackRealData, ShuffledOnlyIsLabelledPerfectly) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  for (const Case c :
+       {Case{.file = "c3d/cmu_mocaprecovery/85_12.c3d", .frames = 1000},
+        Case{.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d", .step = 2, .frames = 1000},
+        Case{.file = "opensim/gait2354_subject01_walk/subject01_walk1.trc"}}) {
+    const auto t = load(data / c.file);
+    ASSERT_TRUE(t) << t.error().message;
+    const MarkerTrajectories truth = prepare(*t, c);
+    const test::CorruptedTake take = test::corrupt_markers(
+        truth, {.seed = 3, .occluded_fraction = 0.0, .min_ghosts = 0, .max_ghosts = 0});
+    auto tracked = track_markers(take.points);
+    ASSERT_TRUE(tracked);
+    auto tmpl = template_from_frame(truth);
+    ASSERT_TRUE(tmpl);
+    auto labelled = label_markers(tracked->trajectories, *tmpl);
+    ASSERT_TRUE(labelled);
+    const test::LabelScore s = test::score_labelling(take, labelled->trajectories);
+    EXPECT_GE(s.correct_fraction(), 0.999) << c.file;
+    EXPECT_EQ(s.wrong, 0U) << c.file;
+    EXPECT_EQ(tracked->trajectories.markers.size(), truth.markers.size()) << c.file;
   }
-  if (std::getenv("TRACK_NMARK")) {
-    auto names = w.markers;
-    names.resize(std::stoul(std::getenv("TRACK_NMARK")));
-    w = test::select_markers(w, names);
-  }
-  std::printf("%zu markers, %zu frames at %g Hz\n", w.markers.size(), w.frame_count(),
-              w.frame_rate);
-  const Figures fig = run(w, 1);
-  report(env, fig);
-  std::printf("births %zu deaths %zu ghosts %zu pieces %zu reid %zu swaps %zu unl %zu\n",
-              fig.track.births, fig.track.deaths, fig.track.ghost_trajectories, fig.track.pieces,
-              fig.track.reidentified, fig.track.swaps_repaired, fig.track.unlabelled_points);
-  {
-    auto r = track_markers(test::corrupt_markers(w, {.seed = 1}).points,
-                           {.min_length = 8, .reidentify = false});
-    std::vector<int> hist(w.frame_count() / 100 + 1, 0);
-    for (std::size_t c = 0; c < r->trajectories.markers.size(); ++c)
-      for (auto run : valid_runs(r->trajectories, c)) hist[run.first / 100]++;
-    for (std::size_t k = 0; k < hist.size(); ++k) std::printf("%zu:%d ", k * 100, hist[k]);
-    std::printf("\n");
-  }
-  std::size_t gaps = 0;
-  for (std::size_t m = 0; m < w.markers.size(); ++m) gaps += gaps_of(w, m).size();
-  std::printf("original gaps %zu\n", gaps);
 }
 
 }  // namespace
-}  // namespace kinema::mocap
-namespace kinema::mocap {
-TEST(TrackRealData, Motion) {
-  KINEMA_REQUIRE_SHARED_DATA(data);
-  const char* env = std::getenv("TRACK_FILE");
-  if (env == nullptr) GTEST_SKIP();
-  auto t = load(data / env);
-  ASSERT_TRUE(t);
-  const std::size_t step = std::getenv("TRACK_STEP") ? std::stoul(std::getenv("TRACK_STEP")) : 1;
-  MarkerTrajectories w = test::subsample(*t, step);
-  std::vector<double> acc, nn;
-  for (std::size_t m = 0; m < w.markers.size(); ++m) {
-    double worst = 0;
-    std::size_t wf = 0;
-    for (std::size_t f = 2; f < w.frame_count(); ++f) {
-      auto a = w.at(f, m) - 2 * w.at(f - 1, m) + w.at(f - 2, m);
-      if (a.allFinite() && a.norm() > worst) {
-        worst = a.norm();
-        wf = f;
-      }
-      if (a.allFinite()) acc.push_back(a.norm());
-    }
-    double closest = 1e9;
-    for (std::size_t f = 0; f < w.frame_count(); f += 1)
-      for (std::size_t k = 0; k < w.markers.size(); ++k)
-        if (k != m && w.at(f, m).allFinite() && w.at(f, k).allFinite())
-          closest = std::min(closest, (w.at(f, m) - w.at(f, k)).norm());
-    std::printf("%-10s max 2nd diff %.4f at frame %zu, closest other %.4f\n", w.markers[m].c_str(),
-                worst, wf, closest);
-  }
-  std::sort(acc.begin(), acc.end());
-  std::printf("2nd diff p50 %.5f p99 %.5f p999 %.5f\n", acc[acc.size() / 2],
-              acc[acc.size() * 99 / 100], acc[acc.size() * 999 / 1000]);
-}
 }  // namespace kinema::mocap

@@ -257,34 +257,15 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
       for (std::size_t f = p.first; f < p.end; ++f) taken[f * L + s.label] = 0;
     }
   }
-  if (std::getenv("KDEBUG")) {
-    std::size_t seeded = 0, seeded_samples = 0;
-    for (auto& p : set.pieces)
-      if (p.label >= 0) {
-        ++seeded;
-        seeded_samples += p.size();
-      }
-    std::fprintf(stderr, "seeded %zu of %zu pieces, %zu samples of %zu\n", seeded,
-                 set.pieces.size(), seeded_samples, input_points);
-  }
   // Carry the seed frame's labels along the trajectories and across their gaps.
   std::vector<math::Vec3> seed_positions(
       L, math::Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
   for (std::size_t i = 0; i < n_model; ++i)
     seed_positions[aligner.model_label[i]] = best_alignment.apply(aligner.model[i]);
-  (void)detail::label_online(set, L, best_frame, seed_positions, {});
-  if (std::getenv("KDEBUG")) {
-    std::size_t seeded = 0, seeded_samples = 0;
-    for (auto& p : set.pieces)
-      if (p.label >= 0) {
-        ++seeded;
-        seeded_samples += p.size();
-      }
-    std::fprintf(
-        stderr,
-        "seed frame %zu (%zu matches); after online %zu of %zu pieces, %zu samples of %zu\n",
-        best_frame, best_matches, seeded, set.pieces.size(), seeded_samples, input_points);
-  }
+  const detail::OnlineOptions online;
+  std::size_t splits = 0;
+  (void)detail::label_online(set, L, best_frame, seed_positions, online, &splits);
+  result.swaps_repaired = splits;
   for (detail::Piece& p : set.pieces)
     if (p.size() < options.min_piece) p.label = -1;
 

@@ -30,34 +30,6 @@ struct PieceSet {
   }
 };
 
-struct GeometryOptions {
-  std::size_t max_partners = 6;        ///< Rigid partners kept per label (smallest spread first).
-  std::size_t min_common = 20;         ///< Frames two labels must share to judge their rigidity.
-  double max_partner_spread_m = 0.02;  ///< A pair whose distance spreads more is not rigid.
-  double spread_floor_m = 0.0015;      ///< Smallest spread a pair's distance is judged by.
-  double accept_threshold = 3.0;       ///< A piece takes a label whose median residual is below.
-  double split_threshold = 8.0;        ///< A labelled sample whose residual exceeds is split away.
-  double tolerance_3d_factor = 4.0;    ///< 3-D tolerance = factor × a label's median error …
-  double tolerance_3d_floor_m = 0.01;  ///< … at least this …
-  double tolerance_3d_ceiling_m = 0.03;  ///< … at most this.
-  std::size_t rounds = 60;
-  std::size_t sample_frames = 48;  ///< Frames of a piece sampled to score a candidate label.
-};
-
-struct GeometryStats {
-  std::size_t splits = 0;  ///< Stretches of labelled pieces split away as inconsistent.
-  std::size_t rounds = 0;
-};
-
-/// Relabels `set`'s pieces (their labels on entry are the seed) with labels 0 … label_count − 1
-/// so that each label's piece at a frame lies where the label's rigid partners (labels whose
-/// distance to it spreads little over the labelled frames) put it: a rigid fit of the partners'
-/// reference positions predicts the label's position, or, with fewer than three partners, their
-/// distances do. Pieces are split where their labelled samples leave that prediction (swaps,
-/// captured ghosts). A piece no geometry speaks for keeps its seed label.
-GeometryStats relabel_by_geometry(PieceSet& set, std::size_t label_count,
-                                  const GeometryOptions& options);
-
 /// Pieces of `set` present at each frame: indices in [frame_start[f], frame_start[f + 1]) of
 /// `entries`.
 struct FrameIndex {
@@ -80,6 +52,12 @@ struct OnlineOptions {
   /// Frames two labels must be seen together before their distance's spread counts (a still
   /// moment makes any pair look rigid).
   std::size_t min_common = 150;
+  /// After the passes, an unlabelled piece takes a free label whose rigid partners' distances
+  /// it keeps this well (median over its frames); 0: no such fill.
+  double fill_residual = 2.5;
+  /// A labelled sample whose rigid partners' distances disagree more is split away (swap
+  /// repair); 0: no splitting.
+  double split_residual = 10.0;
   std::size_t neighbours = 4;     ///< Labelled markers whose rigid motion carries a prediction.
   double rigid_spread_m = 0.01;   ///< Labels whose distance spreads less are preferred for it.
   std::size_t max_gap = 1000000;  ///< Labels unseen longer are not resumed.
@@ -96,6 +74,6 @@ struct OnlineOptions {
 /// `create_labels`).
 std::size_t label_online(PieceSet& set, std::size_t label_count, std::size_t seed_frame,
                          const std::vector<math::Vec3>& seed_positions,
-                         const OnlineOptions& options);
+                         const OnlineOptions& options, std::size_t* splits = nullptr);
 
 }  // namespace kinema::mocap::detail

@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 
 #include "assignment.hpp"
@@ -55,7 +53,6 @@ struct Live {
   math::Vec3 predicted = math::Vec3::Zero();
   double innovation_var = 0.0;  // per axis, m²
   double gate = 0.0;
-  std::size_t debug_slot = 0;
 };
 
 struct Edge {
@@ -336,36 +333,6 @@ core::Result<TrackResult> track_markers(const MarkerTrajectories& points,
         }
       }
     }
-    if (std::getenv("KDEBUG")) {
-      static int printed = 0;
-      for (std::size_t i = 0; i < T && printed < 30; ++i) {
-        if (s.assigned_point[i] >= 0) continue;
-        double best = 1e9;
-        std::size_t bj = 0;
-        for (std::size_t j = 0; j < P; ++j) {
-          double d = (s.points[j] - s.live[i].predicted).norm();
-          if (d < best) {
-            best = d;
-            bj = j;
-          }
-        }
-        std::fprintf(stderr, "slot %zu taken by %d (last slot %zu) ", s.point_source[bj] % slots,
-                     s.assigned_trajectory[bj], s.live[i].debug_slot);
-        std::fprintf(stderr,
-                     "f %zu miss: samples %u gate %.4f nearest %.4f speed %.3f q %.3g S %.3g\n", f,
-                     s.live[i].samples, s.live[i].gate, best, s.live[i].vel.norm(), s.live[i].q,
-                     std::sqrt(s.live[i].innovation_var));
-        ++printed;
-      }
-    }
-    if (std::getenv("KDEBUG2") && f < 12) {
-      std::size_t na = 0;
-      for (auto a : s.assigned_point) na += a >= 0;
-      double mg = 0;
-      for (auto& t : s.live) mg += t.gate;
-      std::fprintf(stderr, "frame %zu: live %zu points %zu edges %zu assigned %zu mean gate %.4f\n",
-                   f, T, P, s.edges.size(), na, T ? mg / static_cast<double>(T) : 0.0);
-    }
     // Updates, coasting, deaths.
     s.survivors.clear();
     for (std::size_t i = 0; i < T; ++i) {
@@ -373,7 +340,6 @@ core::Result<TrackResult> track_markers(const MarkerTrajectories& points,
       const std::int32_t j = s.assigned_point[i];
       if (j >= 0) {
         filter.update(t, s.points[static_cast<std::size_t>(j)], q_min, q_max);
-        t.debug_slot = s.point_source[static_cast<std::size_t>(j)] % slots;
         owner[s.point_source[static_cast<std::size_t>(j)]] = t.fragment;
         Fragment& fr = fragments[static_cast<std::size_t>(t.fragment)];
         fr.last = f;
@@ -472,20 +438,22 @@ core::Result<TrackResult> track_markers(const MarkerTrajectories& points,
     for (detail::Piece& p : set.pieces) p.label = p.group;
     labels = fragment_offset.size();
   } else {
-    const detail::GeometryOptions geometry{};
-    for (int pass = 0; pass < 3; ++pass) {
-      // Seed new labels at the frame where most unlabelled pieces are seen together.
-      std::vector<std::size_t> count(frames, 0);
-      for (const detail::Piece& p : set.pieces)
-        if (p.label < 0)
-          for (std::size_t f = p.first; f < p.end; ++f) ++count[f];
-      const auto best = std::max_element(count.begin(), count.end());
-      if (best == count.end() || *best == 0) break;
-      const auto frame = static_cast<std::size_t>(best - count.begin());
+    // Seed: the pieces seen at the frame where most are seen together; then identities are
+    // carried along pieces and across gaps by the rigid partners (label_online).
+    std::vector<std::size_t> count(frames, 0);
+    for (const detail::Piece& p : set.pieces)
+      for (std::size_t f = p.first; f < p.end; ++f) ++count[f];
+    if (!count.empty()) {
+      const auto frame =
+          static_cast<std::size_t>(std::max_element(count.begin(), count.end()) - count.begin());
       for (detail::Piece& p : set.pieces)
-        if (p.label < 0 && p.first <= frame && frame < p.end)
-          p.label = static_cast<std::int32_t>(labels++);
-      result.swaps_repaired += detail::relabel_by_geometry(set, labels, geometry).splits;
+        if (p.first <= frame && frame < p.end) p.label = static_cast<std::int32_t>(labels++);
+      detail::OnlineOptions online;
+      online.create_labels = true;
+      online.max_gap = options.max_gap;
+      std::size_t splits = 0;
+      labels = detail::label_online(set, labels, frame, {}, online, &splits);
+      result.swaps_repaired = splits;
     }
     // Whatever is left: its own trajectory per fragment.
     std::vector<std::int32_t> label_of_group(fragment_offset.size(), kNone);
