@@ -119,6 +119,7 @@ find_package(CLI11 REQUIRED)
 kinema_add_module(NAME cli
   SOURCES cli/app.cpp cli/rotation_text.cpp cli/rot_commands.cpp cli/anim_commands.cpp cli/path_commands.cpp cli/bvh_commands.cpp cli/ik_commands.cpp cli/command_support.cpp cli/mocap_commands.cpp cli/calibrate_commands.cpp cli/c3d_commands.cpp
           cli/simulate_command.cpp cli/capture_commands.cpp cli/demo_command.cpp cli/trc_commands.cpp cli/roles_command.cpp
+          cli/track_command.cpp
   DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio
           mocap_track mocap_pipeline io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -302,6 +302,7 @@ void add_mocap_commands(CLI::App& app, const CommandContext& context,
   add_calibrate_commands(*group, context, action);
   add_simulate_command(*group, context, action);
   add_capture_commands(*group, context, action);
+  add_track_command(*group, context, action);
 }
 
 }  // namespace kinema::cli::detail

@@ -21,4 +21,8 @@ void add_simulate_command(CLI::App& mocap, const CommandContext& context,
 void add_capture_commands(CLI::App& mocap, const CommandContext& context,
                           std::function<int()>& action);
 
+/// `mocap track` (track_command.cpp).
+void add_track_command(CLI::App& mocap, const CommandContext& context,
+                       std::function<int()>& action);
+
 }  // namespace kinema::cli::detail

@@ -1,11 +1,131 @@
+// Tracking and labelling on synthetic takes (rigid bodies on smooth paths), where every sample's
+// truth is known: options, failures, ghosts, gaps, and the template labelling end to end.
 #include "kinema/mocap/track/track.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
+#include "kinema_test/corrupt_markers.hpp"
+
+#include "kinema/mocap/track/label.hpp"
+#include "kinema/mocap/track/label_template.hpp"
+
 namespace kinema::mocap {
 namespace {
 
-TEST(Track, OptionsValidate) { EXPECT_TRUE(TrackOptions{}.validate()); }
+TEST(Track, OptionsValidateNameTheField) {
+  EXPECT_TRUE(TrackOptions{}.validate());
+  const auto bad = TrackOptions{.neighbour_fraction = 0.7}.validate();
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("neighbour_fraction"), std::string::npos);
+  EXPECT_FALSE((TrackOptions{.max_gap = 0}.validate()));
+  EXPECT_FALSE((TrackOptions{.min_gate_m = 0.05, .max_gate_m = 0.01}.validate()));
+  EXPECT_TRUE(LabelOptions{}.validate());
+  EXPECT_FALSE((LabelOptions{.seed_majority = 0.4}.validate()));
+}
+
+TEST(Track, BadInputIsRefusedNotCrashed) {
+  MarkerTrajectories t = make_trajectories({"U1", "U2"}, 3, 100.0);
+  t.positions.pop_back();
+  const auto r = track_markers(t);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, core::ErrorCode::kInvalidArgument);
+  const MarkerTrajectories empty = make_trajectories({"U1"}, 0, 100.0);
+  const auto e = track_markers(empty);
+  ASSERT_TRUE(e) << e.error().message;
+  EXPECT_TRUE(e->trajectories.markers.empty());
+  LabelTemplate two{{"A", "B"}, {math::Vec3::Zero(), math::Vec3::UnitX()}};
+  const auto l = label_markers(make_trajectories({"T1"}, 2, 100.0), two);
+  ASSERT_FALSE(l);
+  EXPECT_NE(l.error().message.find("at least 3"), std::string::npos);
+}
+
+// Shuffled frames of a clean take: one trajectory per marker, every sample kept, none mixed.
+TEST(Track, ShuffledCleanTakeGivesOneTrajectoryPerMarker) {
+  const MarkerTrajectories truth = test::rigid_bodies_take(5, 400, 100.0);
+  const test::CorruptedTake take = test::corrupt_markers(
+      truth, {.seed = 2, .occluded_fraction = 0.0, .min_ghosts = 0, .max_ghosts = 0});
+  for (const MotionModel model :
+       {MotionModel::kConstantVelocity, MotionModel::kConstantAcceleration}) {
+    const auto r = track_markers(take.points, {.model = model});
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->trajectories.markers.size(), truth.markers.size());
+    EXPECT_EQ(r->births, truth.markers.size());
+    EXPECT_EQ(r->unlabelled_points, 0U);
+    EXPECT_EQ(r->trajectories.markers.front(), "T1");
+    // Each T column follows exactly one true marker.
+    for (std::size_t c = 0; c < r->trajectories.markers.size(); ++c) {
+      int marker = -1;
+      for (std::size_t f = 0; f < truth.frame_count(); ++f) {
+        const math::Vec3& p = r->trajectories.at(f, c);
+        ASSERT_TRUE(p.allFinite());
+        int here = -1;
+        for (std::size_t m = 0; m < truth.markers.size(); ++m)
+          if (truth.at(f, m) == p) here = static_cast<int>(m);
+        if (marker < 0) marker = here;
+        ASSERT_EQ(here, marker) << "T" << c + 1 << " changed marker at frame " << f;
+      }
+    }
+  }
+}
+
+// Ghosts living at most 10 frames are left out; short occlusions are bridged.
+TEST(Track, GhostsLeftOutAndGapsBridged) {
+  const MarkerTrajectories truth = test::rigid_bodies_take(4, 600, 100.0);
+  const test::CorruptedTake take = test::corrupt_markers(truth, {.seed = 4, .max_occlusion = 30});
+  const auto r = track_markers(take.points, {.max_gap = 40});
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_GT(r->ghost_trajectories, 0U);
+  // Every ghost sample is left out of the reported trajectories.
+  std::size_t ghosts_reported = 0;
+  for (std::size_t f = 0; f < truth.frame_count(); ++f)
+    for (std::size_t c = 0; c < r->trajectories.markers.size(); ++c) {
+      const math::Vec3& p = r->trajectories.at(f, c);
+      if (!p.allFinite()) continue;
+      for (std::size_t k = 0; k < take.points.markers.size(); ++k)
+        if (take.points.at(f, k) == p &&
+            take.truth[f * take.points.markers.size() + k] == test::kGhost)
+          ++ghosts_reported;
+    }
+  // A ghost that appears where an occluded marker's trajectory expects it can be taken up for a
+  // frame or two before the marker returns (15 of ~1,200 ghost samples here).
+  EXPECT_LE(ghosts_reported, take.ghost_samples / 50);
+  EXPECT_GT(r->reidentified, 0U);
+  EXPECT_LT(r->trajectories.markers.size(), 2 * truth.markers.size());
+}
+
+// Template labelling end to end on the synthetic take (the harness of the real-data tests).
+// Without occlusions every sample is labelled right; with them (5–60 frames, 5 % of samples) it
+// reaches 80 % and mislabels 902 samples of 4-marker bodies that spin at up to 2 rad/s: a
+// known weakness (docs/mocap.md), asserted at what holds so that a regression shows.
+TEST(Label, SyntheticTakeLabelledFromItsFirstFrame) {
+  const MarkerTrajectories truth = test::rigid_bodies_take(6, 800, 100.0);
+  const test::CorruptedTake take = test::corrupt_markers(truth, {.seed = 9});
+  const auto tracked = track_markers(take.points);
+  ASSERT_TRUE(tracked) << tracked.error().message;
+  const auto tmpl = template_from_frame(truth, 0);
+  ASSERT_TRUE(tmpl) << tmpl.error().message;
+  const auto labelled = label_markers(tracked->trajectories, *tmpl);
+  ASSERT_TRUE(labelled) << labelled.error().message;
+  // The template's names first, in its order.
+  for (std::size_t k = 0; k < truth.markers.size(); ++k)
+    EXPECT_EQ(labelled->trajectories.markers[k], truth.markers[k]);
+  const test::LabelScore s = test::score_labelling(take, labelled->trajectories);
+  EXPECT_EQ(s.ghosts_labelled, 0U);
+  EXPECT_GE(s.correct_fraction(), 0.79);
+  EXPECT_LE(s.wrong, 1000U);
+  // Clean (shuffled only): all of it.
+  const test::CorruptedTake clean = test::corrupt_markers(
+      truth, {.seed = 9, .occluded_fraction = 0.0, .min_ghosts = 0, .max_ghosts = 0});
+  const auto clean_tracked = track_markers(clean.points);
+  ASSERT_TRUE(clean_tracked);
+  const auto clean_labelled = label_markers(clean_tracked->trajectories, *tmpl);
+  ASSERT_TRUE(clean_labelled);
+  const test::LabelScore c = test::score_labelling(clean, clean_labelled->trajectories);
+  EXPECT_EQ(c.correct, c.samples);
+}
 
 }  // namespace
 }  // namespace kinema::mocap

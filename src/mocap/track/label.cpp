@@ -260,8 +260,37 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
   // Carry the seed frame's labels along the trajectories and across their gaps.
   std::vector<math::Vec3> seed_positions(
       L, math::Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
-  for (std::size_t i = 0; i < n_model; ++i)
-    seed_positions[aligner.model_label[i]] = best_alignment.apply(aligner.model[i]);
+  // A label unseen at the seed frame starts where its template neighbours that are seen there
+  // put it (a local rigid fit: the whole-body alignment is only as good as the pose's likeness).
+  {
+    std::vector<const math::Vec3*> seen_at_seed(L, nullptr);
+    for (const detail::Piece& p : set.pieces)
+      if (p.label >= 0 && p.first <= best_frame && best_frame < p.end)
+        seen_at_seed[static_cast<std::size_t>(p.label)] = &set.at(p, best_frame);
+    std::vector<std::pair<double, std::size_t>> near;
+    std::vector<math::Vec3> from, to;
+    for (std::size_t i = 0; i < n_model; ++i) {
+      const std::size_t a = aligner.model_label[i];
+      if (seen_at_seed[a] != nullptr) continue;
+      near.clear();
+      for (std::size_t k = 0; k < n_model; ++k) {
+        const std::size_t b = aligner.model_label[k];
+        if (seen_at_seed[b] != nullptr)
+          near.emplace_back((aligner.model[k] - aligner.model[i]).squaredNorm(), k);
+      }
+      std::sort(near.begin(), near.end());
+      from.clear();
+      to.clear();
+      for (std::size_t k = 0; k < std::min<std::size_t>(4, near.size()); ++k) {
+        from.push_back(aligner.model[near[k].second]);
+        to.push_back(*seen_at_seed[aligner.model_label[near[k].second]]);
+      }
+      const math::RigidFit fit = math::fit_rigid_transform(from, to);
+      seed_positions[a] = from.size() >= 3 && !fit.degenerate
+                              ? fit.b_from_a.apply(aligner.model[i])
+                              : best_alignment.apply(aligner.model[i]);
+    }
+  }
   const detail::OnlineOptions online;
   std::size_t splits = 0;
   (void)detail::label_online(set, L, best_frame, seed_positions, online, &splits);

@@ -6,12 +6,16 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <random>
 #include <string>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "kinema/mocap/camera/marker_trajectories.hpp"
 
@@ -45,6 +49,48 @@ struct CorruptedTake {
 };
 
 inline bool finite3(const math::Vec3& p) { return p.allFinite(); }
+
+/// A synthetic labelled take: `bodies` rigid bodies of four markers each (C<b>_<k>, 4–12 cm
+/// apart, no two distances alike), each turning and travelling on its own smooth path through a 2 m
+/// volume, `frames` frames at `rate` Hz (seeded).
+inline mocap::MarkerTrajectories rigid_bodies_take(std::size_t bodies, std::size_t frames,
+                                                   double rate, std::uint64_t seed = 7) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<std::string> names;
+  std::vector<std::array<math::Vec3, 4>> shapes(bodies);
+  std::vector<math::Vec3> centre(bodies), axis(bodies), drift(bodies);
+  std::vector<double> spin(bodies);
+  for (std::size_t b = 0; b < bodies; ++b) {
+    // Four points 4–12 cm apart whose six distances differ by 1 cm or more (real marker sets
+    // are placed asymmetrically: a symmetric body has no identity to find).
+    for (int attempt = 0; attempt < 10000; ++attempt) {
+      for (auto& p : shapes[b]) p = math::Vec3(u(rng), u(rng), u(rng)) * 0.06;
+      std::vector<double> d;
+      for (std::size_t i = 0; i < 4; ++i)
+        for (std::size_t j = i + 1; j < 4; ++j) d.push_back((shapes[b][i] - shapes[b][j]).norm());
+      std::sort(d.begin(), d.end());
+      bool ok = d.front() >= 0.04;
+      for (std::size_t i = 1; i < d.size(); ++i) ok = ok && d[i] - d[i - 1] >= 0.01;
+      if (ok) break;
+    }
+    for (std::size_t k = 0; k < 4; ++k) names.push_back(fmt::format("C{}_{}", b + 1, k + 1));
+    centre[b] = math::Vec3(static_cast<double>(b) * 0.4 - 1.0, 0.3 * u(rng), 1.0 + 0.5 * u(rng));
+    axis[b] = math::Vec3(u(rng), u(rng), u(rng)).normalized();
+    drift[b] = math::Vec3(u(rng), u(rng), 0.3 * u(rng)) * 0.6;  // m/s
+    spin[b] = 2.0 * u(rng);                                     // rad/s
+  }
+  mocap::MarkerTrajectories t = mocap::make_trajectories(names, frames, rate);
+  for (std::size_t f = 0; f < frames; ++f) {
+    const double time = static_cast<double>(f) / rate;
+    for (std::size_t b = 0; b < bodies; ++b) {
+      const Eigen::AngleAxisd turn(spin[b] * time, axis[b]);
+      const math::Vec3 c = centre[b] + drift[b] * std::sin(time);
+      for (std::size_t k = 0; k < 4; ++k) t.at(f, b * 4 + k) = c + turn * shapes[b][k];
+    }
+  }
+  return t;
+}
 
 /// Every `step`-th frame of `t` starting at `first`, at most `count` frames (rate divided by step).
 inline mocap::MarkerTrajectories subsample(

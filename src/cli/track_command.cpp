@@ -1,0 +1,130 @@
+// `kinema mocap track`: unlabelled marker points (TRC or C3D) → trajectories, optionally named
+// from a labelled template frame; a JSON summary on stdout.
+#include <fmt/format.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "command_support.hpp"
+#include "mocap_commands.hpp"
+
+#include "kinema/cli/app.hpp"
+#include "kinema/io/c3d.hpp"
+#include "kinema/io/trc.hpp"
+#include "kinema/mocap/track/label.hpp"
+#include "kinema/mocap/track/label_template.hpp"
+#include "kinema/mocap/track/track.hpp"
+
+namespace kinema::cli::detail {
+namespace {
+
+constexpr std::string_view kWho = "kinema mocap track: ";
+
+struct TrackCommandOptions {
+  std::string input;
+  std::string output;
+  std::string template_file;
+  std::optional<std::size_t> template_frame;
+  std::size_t max_gap = mocap::TrackOptions{}.max_gap;
+};
+
+struct Markers {
+  mocap::MarkerTrajectories trajectories;
+  std::string units;  // the file's length unit, kept for the output
+};
+
+// Marker trajectories of a .trc or .c3d file (metres inside), with the file's unit.
+core::Result<Markers> read_markers(const std::string& path, const CommandContext& context) {
+  const std::string ext = lower_extension(path);
+  if (ext == ".trc") {
+    auto trc = io::read_trc(path);
+    if (!trc) return trc.error();
+    return Markers{std::move(trc->trajectories), trc->units};
+  }
+  if (ext == ".c3d") {
+    auto c3d = io::read_c3d(path);
+    if (!c3d) return c3d.error();
+    for (const auto& w : c3d->warnings) context.err << kWho << path << ": " << w << '\n';
+    auto t = io::trajectories_of(*c3d);
+    if (!t) return t.error();
+    return Markers{std::move(*t), c3d->point_units};
+  }
+  return core::invalid_argument(
+      fmt::format("'{}' is not a marker file: the input and the template are .trc or .c3d", path));
+}
+
+int run_track(const TrackCommandOptions& o, const CommandContext& context) {
+  if (lower_extension(o.output) != ".trc")
+    return fail(context, kWho, fmt::format("the output is a .trc file, not '{}'", o.output));
+  if (o.template_frame && o.template_file.empty())
+    return fail(context, kWho, "--template-frame needs --template");
+  auto input = read_markers(o.input, context);
+  if (!input) return fail(context, kWho, input.error());
+  std::optional<mocap::LabelTemplate> label_template;
+  if (!o.template_file.empty()) {
+    auto labelled = read_markers(o.template_file, context);
+    if (!labelled) return fail(context, kWho, labelled.error());
+    auto t = mocap::template_from_frame(labelled->trajectories, o.template_frame);
+    if (!t) return fail(context, kWho, fmt::format("{}: {}", o.template_file, t.error().message));
+    label_template = std::move(*t);
+  }
+  auto tracked = mocap::track_markers(input->trajectories, {.max_gap = o.max_gap});
+  if (!tracked) return fail(context, kWho, tracked.error());
+  mocap::MarkerTrajectories out = std::move(tracked->trajectories);
+  std::size_t labelled_count = 0;
+  std::size_t swaps = tracked->swaps_repaired;
+  std::size_t unlabelled = tracked->unlabelled_points;
+  if (label_template) {
+    auto named = mocap::label_markers(out, *label_template);
+    if (!named) return fail(context, kWho, named.error());
+    labelled_count = named->labelled;
+    swaps += named->swaps_repaired;
+    unlabelled = tracked->unlabelled_points + named->unlabelled_points;
+    out = std::move(named->trajectories);
+  }
+  io::TrcData trc = io::trc_of(std::move(out), o.input);
+  if (io::trc_unit_scale(input->units) > 0.0) trc.units = input->units;
+  if (auto written = io::write_trc(o.output, trc); !written)
+    return fail(context, kWho, written.error());
+  nlohmann::ordered_json summary;
+  summary["frames"] = tracked->frames;
+  summary["trajectories"] = trc.trajectories.markers.size();
+  summary["labelled"] = labelled_count;
+  summary["swaps_repaired"] = swaps;
+  summary["unlabelled_points"] = unlabelled;
+  context.out << summary.dump() << '\n';
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_track_command(CLI::App& mocap, const CommandContext& context,
+                       std::function<int()>& action) {
+  auto o = std::make_shared<TrackCommandOptions>();
+  CLI::App* t = mocap.add_subcommand(
+      "track",
+      "Link unlabelled marker points (each frame's points of a .trc or .c3d file, columns without "
+      "identity) into trajectories T1…Tk, ghosts left out; with --template, name them after a "
+      "labelled frame of the same subject (the template's names in its order, then T1… for the "
+      "rest). Gaps stay empty. Prints a JSON summary {frames, trajectories, labelled, "
+      "swaps_repaired, unlabelled_points} (docs/mocap.md, \"Tracking and labelling\")");
+  t->add_option("input", o->input, "Points to track: .trc or .c3d")->required();
+  t->add_option("-o,--output", o->output, "Output TRC file (the input's unit; written atomically)")
+      ->required();
+  t->add_option("--template", o->template_file,
+                "Labelled .trc or .c3d of the same subject (a static trial or any labelled take)");
+  t->add_option("--template-frame", o->template_frame,
+                "0-based frame of the template file to match (default: the first frame where all "
+                "its markers are seen)");
+  t->add_option("--max-gap", o->max_gap,
+                "Occlusion timeout in frames: a marker unseen longer is not resumed")
+      ->default_val(mocap::TrackOptions{}.max_gap)
+      ->check(CLI::PositiveNumber);
+  t->callback([o, context, &action] { action = [o, context] { return run_track(*o, context); }; });
+}
+
+}  // namespace kinema::cli::detail

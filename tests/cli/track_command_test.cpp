@@ -1,0 +1,122 @@
+// `kinema mocap track`, in process: a synthetic take of rigid bodies written labelled, stripped
+// and shuffled into U1…Un, tracked and named from its labelled first frame; the errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "kinema_test/cli_runner.hpp"
+#include "kinema_test/corrupt_markers.hpp"
+#include "kinema_test/paths.hpp"
+
+#include "kinema/io/trc.hpp"
+
+namespace kinema::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_cli;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = kinema::test::binary_dir() / "test-output" / "cli-track";
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+struct Files {
+  fs::path labelled, points;
+  mocap::MarkerTrajectories truth;
+  test::CorruptedTake take;
+};
+
+Files write_take() {
+  Files f;
+  f.truth = test::rigid_bodies_take(4, 300, 100.0);
+  f.take =
+      test::corrupt_markers(f.truth, {.seed = 5, .occluded_fraction = 0.03, .max_occlusion = 20});
+  f.labelled = scratch("labelled.trc");
+  f.points = scratch("points.trc");
+  io::TrcData labelled = io::trc_of(f.truth, "labelled");
+  labelled.units = "mm";
+  EXPECT_TRUE(io::write_trc(f.labelled, labelled, {.decimals = 9}));
+  io::TrcData points = io::trc_of(f.take.points, "points");
+  points.units = "mm";
+  EXPECT_TRUE(io::write_trc(f.points, points, {.decimals = 9}));
+  return f;
+}
+
+TEST(TrackCommand, TracksAndNamesFromATemplate) {
+  const Files f = write_take();
+  const fs::path out = scratch("tracked.trc");
+  const auto r = run_cli({"mocap", "track", f.points.string(), "-o", out.string(), "--template",
+                          f.labelled.string(), "--max-gap", "30"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["frames"], 300);
+  EXPECT_GE(doc["labelled"].get<int>(), 15);  // all 16 but one (see tests/mocap/track_test.cpp)
+  EXPECT_GE(doc["trajectories"].get<int>(), 16);
+  EXPECT_GE(doc["unlabelled_points"].get<std::size_t>(), f.take.ghost_samples / 2);
+  EXPECT_TRUE(doc.contains("swaps_repaired"));
+  // The output: the template's names first, in its order, in the input's unit.
+  const auto written = io::read_trc(out);
+  ASSERT_TRUE(written) << written.error().message;
+  EXPECT_EQ(written->units, "mm");
+  const auto& names = written->trajectories.markers;
+  ASSERT_GE(names.size(), 16U);
+  for (std::size_t k = 0; k < 16; ++k) EXPECT_EQ(names[k], f.truth.markers[k]);
+  // Named samples where the truth has that marker (the file's 9 decimals of mm), and others.
+  std::size_t right = 0;
+  std::size_t wrong = 0;
+  for (std::size_t fr = 0; fr < 300; ++fr) {
+    for (std::size_t k = 0; k < 16; ++k) {
+      const math::Vec3& p = written->trajectories.at(fr, k);
+      if (!p.allFinite()) continue;
+      ++((p - f.truth.at(fr, k)).norm() < 1e-6 ? right : wrong);
+    }
+  }
+  // What holds on this small take (the library's figures: docs/mocap.md).
+  EXPECT_GE(static_cast<double>(right), 0.65 * static_cast<double>(f.take.true_samples));
+  EXPECT_LE(wrong, right / 10);
+}
+
+TEST(TrackCommand, WithoutTemplateWritesUnnamedTrajectories) {
+  const Files f = write_take();
+  const fs::path out = scratch("unnamed.trc");
+  const auto r = run_cli({"mocap", "track", f.points.string(), "-o", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["labelled"], 0);
+  const auto written = io::read_trc(out);
+  ASSERT_TRUE(written);
+  ASSERT_FALSE(written->trajectories.markers.empty());
+  EXPECT_EQ(written->trajectories.markers[0], "T1");
+  EXPECT_EQ(doc["trajectories"], written->trajectories.markers.size());
+}
+
+TEST(TrackCommand, ErrorsAreOneLineAndExitTwo) {
+  const Files f = write_take();
+  const fs::path out = scratch("never.trc");
+  fs::remove(out);
+  auto expect_error = [&](const std::vector<std::string>& args, const std::string& needle) {
+    const auto r = run_cli(args);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  };
+  expect_error({"mocap", "track", "missing.trc", "-o", out.string()}, "kinema mocap track: ");
+  expect_error({"mocap", "track", f.points.string(), "-o", scratch("x.csv").string()},
+               "the output is a .trc file");
+  expect_error({"mocap", "track", f.points.string(), "-o", out.string(), "--template",
+                f.labelled.string(), "--template-frame", "5000"},
+               "template frame 5000 is out of range");
+  expect_error({"mocap", "track", f.points.string(), "-o", out.string(), "--template-frame", "3"},
+               "--template-frame needs --template");
+  expect_error({"mocap", "track", f.points.string(), "-o", out.string(), "--template",
+                scratch("t.json").string()},
+               "is not a marker file");
+}
+
+}  // namespace
+}  // namespace kinema::cli
