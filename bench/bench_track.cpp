@@ -31,7 +31,8 @@ const MarkerTrajectories& take_of(std::size_t frames) {
   std::vector<double> spin(kBodies);
   for (auto& o : offset) o = Vec3(u(rng), u(rng), u(rng)) * 0.08;
   for (std::size_t b = 0; b < kBodies; ++b) {
-    centre[b] = Vec3(0.5 * static_cast<double>(b % 4) - 0.75, 0.6 * static_cast<double>(b / 4) - 0.6, 1.0);
+    centre[b] =
+        Vec3(0.5 * static_cast<double>(b % 4) - 0.75, 0.6 * static_cast<double>(b / 4) - 0.6, 1.0);
     drift[b] = Vec3(u(rng), u(rng), 0.2 * u(rng)) * 0.5;
     axis[b] = Vec3(u(rng), u(rng), u(rng)).normalized();
     spin[b] = 2.0 * u(rng);

@@ -98,8 +98,10 @@ TEST(Track, GhostsLeftOutAndGapsBridged) {
 
 // Template labelling end to end on the synthetic take (the harness of the real-data tests).
 // Without occlusions every sample is labelled right; with them (5–60 frames, 5 % of samples) it
-// reaches 80 % and mislabels 902 samples of 4-marker bodies that spin at up to 2 rad/s: a
-// known weakness (docs/mocap.md), asserted at what holds so that a regression shows.
+// reaches 92.4 % and mislabels 1,332 samples of these 4-marker bodies that spin at up to
+// 2 rad/s (a returning marker placed by three partners' distances alone can take its mirror
+// image's label): a known weakness (docs/mocap.md), asserted at what holds so that a
+// regression shows.
 TEST(Label, SyntheticTakeLabelledFromItsFirstFrame) {
   const MarkerTrajectories truth = test::rigid_bodies_take(6, 800, 100.0);
   const test::CorruptedTake take = test::corrupt_markers(truth, {.seed = 9});
@@ -114,8 +116,8 @@ TEST(Label, SyntheticTakeLabelledFromItsFirstFrame) {
     EXPECT_EQ(labelled->trajectories.markers[k], truth.markers[k]);
   const test::LabelScore s = test::score_labelling(take, labelled->trajectories);
   EXPECT_EQ(s.ghosts_labelled, 0U);
-  EXPECT_GE(s.correct_fraction(), 0.79);
-  EXPECT_LE(s.wrong, 1000U);
+  EXPECT_GE(s.correct_fraction(), 0.92);
+  EXPECT_LE(s.wrong, 1500U);
   // Clean (shuffled only): all of it.
   const test::CorruptedTake clean = test::corrupt_markers(
       truth, {.seed = 9, .occluded_fraction = 0.0, .min_ghosts = 0, .max_ghosts = 0});

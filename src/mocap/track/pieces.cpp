@@ -47,19 +47,21 @@ struct Online {
   PieceSet& set;
   std::size_t labels;
   const OnlineOptions& o;
-  std::vector<std::int32_t> holder;  // frames × labels (grows with labels)
+  std::size_t stride;                // label columns reserved (≥ labels)
+  std::vector<std::int32_t> holder;  // frames × stride
   std::vector<std::size_t> last_frame;
   std::vector<math::Vec3> last_pos;
   std::vector<char> known;
   // Per label pair: Σ d, Σ d², count over the frames both are held (their rigidity so far).
   std::vector<double> sum_d, sum_d2;
   std::vector<std::uint32_t> count;
+  std::vector<math::Vec3> reference;  // every label's position at the seed frame (NaN: unknown)
 
   void hold(std::size_t piece, std::size_t label, bool accumulate = true) {
     Piece& p = set.pieces[piece];
     p.label = static_cast<std::int32_t>(label);
     for (std::size_t f = p.first; f < p.end; ++f) {
-      holder[f * labels + label] = static_cast<std::int32_t>(piece);
+      holder[f * stride + label] = static_cast<std::int32_t>(piece);
       if (!accumulate || sum_d.empty()) continue;
       const math::Vec3& x = set.at(p, f);
       for (std::size_t b = 0; b < labels; ++b) {
@@ -71,16 +73,16 @@ struct Online {
     }
   }
   void add_pair(std::size_t a, std::size_t b, double d) {
-    for (const std::size_t k : {a * labels + b, b * labels + a}) {
+    for (const std::size_t k : {a * stride + b, b * stride + a}) {
       sum_d[k] += d;
       sum_d2[k] += d * d;
       ++count[k];
     }
   }
   void compute_stats() {
-    sum_d.assign(labels * labels, 0.0);
-    sum_d2.assign(labels * labels, 0.0);
-    count.assign(labels * labels, 0);
+    sum_d.assign(stride * stride, 0.0);
+    sum_d2.assign(stride * stride, 0.0);
+    count.assign(stride * stride, 0);
     for (std::size_t f = 0; f < set.frames; ++f)
       for (std::size_t a = 0; a < labels; ++a) {
         const math::Vec3* p = at(f, a);
@@ -90,7 +92,7 @@ struct Online {
       }
   }
   double spread(std::size_t a, std::size_t b) const {
-    const std::size_t k = a * labels + b;
+    const std::size_t k = a * stride + b;
     // A short take cannot wait for min_common frames.
     const std::size_t needed = std::min(o.min_common, std::max<std::size_t>(20, set.frames / 4));
     if (count.empty() || count[k] < needed) return std::numeric_limits<double>::infinity();
@@ -99,23 +101,30 @@ struct Online {
     return std::sqrt(std::max(0.0, sum_d2[k] / n - mean * mean));
   }
   const math::Vec3* at(std::size_t frame, std::size_t label) const {
-    const std::int32_t h = holder[frame * labels + label];
+    const std::int32_t h = holder[frame * stride + label];
     return h < 0 ? nullptr : &set.at(set.pieces[static_cast<std::size_t>(h)], frame);
   }
-  void add_label() {
-    std::vector<std::int32_t> grown(set.frames * (labels + 1), kNone);
+  // Columns are reserved up front (`stride`), so a new label costs nothing; running out (splits
+  // made more pieces than reserved) doubles them.
+  void restride(std::size_t wider) {
+    std::vector<std::int32_t> h(set.frames * wider, kNone);
     for (std::size_t f = 0; f < set.frames; ++f)
-      for (std::size_t a = 0; a < labels; ++a) grown[f * (labels + 1) + a] = holder[f * labels + a];
-    holder = std::move(grown);
-    auto grow = [&](auto& v) {
-      std::remove_reference_t<decltype(v)> g((labels + 1) * (labels + 1), 0);
-      for (std::size_t a = 0; a < labels; ++a)
-        for (std::size_t b = 0; b < labels; ++b) g[a * (labels + 1) + b] = v[a * labels + b];
+      for (std::size_t a = 0; a < labels; ++a) h[f * wider + a] = holder[f * stride + a];
+    holder = std::move(h);
+    auto widen = [&](auto& v) {
+      std::remove_reference_t<decltype(v)> g(wider * wider, 0);
+      if (!v.empty())
+        for (std::size_t a = 0; a < labels; ++a)
+          for (std::size_t b = 0; b < labels; ++b) g[a * wider + b] = v[a * stride + b];
       v = std::move(g);
     };
-    grow(sum_d);
-    grow(sum_d2);
-    grow(count);
+    widen(sum_d);
+    widen(sum_d2);
+    widen(count);
+    stride = wider;
+  }
+  void add_label() {
+    if (labels == stride) restride(2 * stride + 1);
     ++labels;
     last_frame.push_back(0);
     last_pos.push_back(math::Vec3::Zero());
@@ -123,7 +132,7 @@ struct Online {
   }
 
   double mean(std::size_t a, std::size_t b) const {
-    const std::size_t k = a * labels + b;
+    const std::size_t k = a * stride + b;
     return count[k] == 0 ? 0.0 : sum_d[k] / count[k];
   }
   // The upper median, over a's rigid partners seen at `frame`, of |distance − usual| / spread;
@@ -132,13 +141,19 @@ struct Online {
                            std::size_t* seen = nullptr) const {
     std::array<double, 64> dev{};
     std::size_t n = 0;
-    for (std::size_t b = 0; b < labels && n < dev.size(); ++b) {
-      if (b == a) continue;
-      const double s = spread(a, b);
-      if (!(s <= o.rigid_spread_m)) continue;
-      const math::Vec3* q = at(frame, b);
-      if (q == nullptr) continue;
-      dev[n++] = std::abs((x - *q).norm() - mean(a, b)) / std::max(s, 0.002);
+    // Rigid partners first; a label with fewer than two of them seen (a marker on a joint, like
+    // a knee) is judged by its looser partners too, each in units of its own spread.
+    for (const double limit : {o.rigid_spread_m, o.loose_spread_m}) {
+      n = 0;
+      for (std::size_t b = 0; b < labels && n < dev.size(); ++b) {
+        if (b == a) continue;
+        const double s = spread(a, b);
+        if (!(s <= limit)) continue;
+        const math::Vec3* q = at(frame, b);
+        if (q == nullptr) continue;
+        dev[n++] = std::abs((x - *q).norm() - mean(a, b)) / std::max(s, 0.002);
+      }
+      if (n >= 2) break;
     }
     if (seen != nullptr) *seen = n;
     if (n == 0) return -1.0;
@@ -202,7 +217,7 @@ struct Online {
       const std::size_t samples = std::min<std::size_t>(24, p.size());
       for (std::size_t a = 0; a < labels; ++a) {
         bool free = true;
-        for (std::size_t f = p.first; f < p.end && free; ++f) free = holder[f * labels + a] < 0;
+        for (std::size_t f = p.first; f < p.end && free; ++f) free = holder[f * stride + a] < 0;
         if (!free) continue;
         scores.clear();
         for (std::size_t k = 0; k < samples; ++k) {
@@ -225,12 +240,80 @@ struct Online {
       const Piece& p = set.pieces[c.piece];
       if (p.label >= 0) continue;
       bool free = true;
-      for (std::size_t f = p.first; f < p.end && free; ++f) free = holder[f * labels + c.label] < 0;
+      for (std::size_t f = p.first; f < p.end && free; ++f) free = holder[f * stride + c.label] < 0;
       if (!free) continue;
       hold(c.piece, c.label);
       any = true;
     }
     return any;
+  }
+
+  // A long piece still unlabelled (ghosts are short) takes a label that is free over all of it
+  // and whose least-spread partners it keeps roughly at their usual distances (mean deviation
+  // over its frames ≤ `exclusion_m`): the marker of a label lost long ago, found by elimination.
+  void fill_by_exclusion() {
+    struct Option {
+      double cost;
+      std::uint32_t piece;
+      std::uint32_t label;
+    };
+    std::vector<Option> options;
+    std::vector<double> scores;
+    std::vector<std::pair<double, std::size_t>> partners;
+    for (std::size_t i = 0; i < set.pieces.size(); ++i) {
+      const Piece& p = set.pieces[i];
+      if (p.label >= 0 || p.size() < o.exclusion_min_piece) continue;
+      const std::size_t samples = std::min<std::size_t>(24, p.size());
+      for (std::size_t a = 0; a < labels; ++a) {
+        bool free = true;
+        for (std::size_t f = p.first; f < p.end && free; ++f) free = holder[f * stride + a] < 0;
+        if (!free) continue;
+        // Partners by spread; a label never followed long enough has none, and then its
+        // nearest labels at the seed frame stand in, at their distances there.
+        partners.clear();
+        bool by_reference = false;
+        for (std::size_t b = 0; b < labels; ++b) {
+          const double sp = b == a ? std::numeric_limits<double>::infinity() : spread(a, b);
+          if (std::isfinite(sp)) partners.emplace_back(sp, b);
+        }
+        if (partners.size() < 3 && a < reference.size() && reference[a].allFinite()) {
+          partners.clear();
+          by_reference = true;
+          for (std::size_t b = 0; b < reference.size(); ++b)
+            if (b != a && reference[b].allFinite())
+              partners.emplace_back((reference[b] - reference[a]).norm(), b);
+        }
+        if (partners.size() < 3) continue;
+        std::sort(partners.begin(), partners.end());
+        scores.clear();
+        for (std::size_t k = 0; k < samples; ++k) {
+          const std::size_t f = p.first + (samples == 1 ? 0 : k * (p.size() - 1) / (samples - 1));
+          double sum = 0.0;
+          std::size_t n = 0;
+          for (std::size_t q = 0; q < partners.size() && n < 4; ++q) {
+            const math::Vec3* x = at(f, partners[q].second);
+            if (x == nullptr) continue;
+            const double usual = by_reference ? partners[q].first : mean(a, partners[q].second);
+            sum += std::abs((set.at(p, f) - *x).norm() - usual);
+            ++n;
+          }
+          if (n >= 3) scores.push_back(sum / static_cast<double>(n));
+        }
+        if (scores.size() < samples / 2) continue;
+        const double cost = median_of(scores);
+        if (cost <= o.exclusion_m)
+          options.push_back({cost, static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(a)});
+      }
+    }
+    std::sort(options.begin(), options.end(),
+              [](const Option& x, const Option& y) { return x.cost < y.cost; });
+    for (const Option& c : options) {
+      const Piece& p = set.pieces[c.piece];
+      if (p.label >= 0) continue;
+      bool free = true;
+      for (std::size_t f = p.first; f < p.end && free; ++f) free = holder[f * stride + c.label] < 0;
+      if (free) hold(c.piece, c.label);
+    }
   }
 
   // Swap repair: a labelled piece whose distances to its label's rigid partners jump is cut at
@@ -254,7 +337,7 @@ struct Online {
         }
       }
       if (bad_count == 0) continue;
-      for (std::size_t f = p.first; f < p.end; ++f) holder[f * labels + a] = kNone;
+      for (std::size_t f = p.first; f < p.end; ++f) holder[f * stride + a] = kNone;
       std::size_t start = 0;
       bool first_piece = true;
       for (std::size_t k = 1; k <= p.size(); ++k) {
@@ -294,6 +377,7 @@ struct Online {
     std::vector<math::Vec3> predicted;
     std::vector<char> rigid_prediction_of;
     std::vector<double> cost;
+    std::vector<std::size_t> cut_at;
     std::vector<std::size_t> column_of_row;
     AssignmentBuffers buffers;
     const std::ptrdiff_t step = forward ? 1 : -1;
@@ -336,6 +420,7 @@ struct Online {
       const std::size_t n = ns + nf;
       constexpr double kForbidden = 1e6;
       cost.assign(n * n, kForbidden);
+      cut_at.assign(n * n, 0);
       for (std::size_t j = 0; j < nf; ++j) {
         const std::size_t a = free[j];
         const std::size_t gap = forward ? frame - last_frame[a] : last_frame[a] - frame;
@@ -359,15 +444,40 @@ struct Online {
           // Very near the prediction, only a clear disagreement of the distances vetoes.
           const bool near_ok = (d < tight && r <= o.max_distance_residual) ||
                                (d < 0.5 * tight && r <= 2.5 * o.max_distance_residual);
-          const bool shape_ok =
-              d < loose && seen >= 2 && r >= 0.0 && r <= o.strong_distance_residual;
-          if (!near_ok && !shape_ok) continue;
+          // Three or more rigid partners' distances pin a position (up to a mirror image)
+          // wherever a poor prediction put it; two only near it.
+          const bool shape_ok = r >= 0.0 && r <= o.strong_distance_residual &&
+                                (seen >= 3 || (seen == 2 && d < loose));
+          // A short piece (a ghost's length) needs to start right at the prediction.
+          const bool short_piece = p.size() < o.short_piece;
+          if (short_piece ? !(near_ok && d < 0.5 * tight) : (!near_ok && !shape_ok)) continue;
           const double gate = near_ok ? tight : std::max(loose, d + 1e-9);
-          bool stays_free = true;
-          for (std::size_t g = p.first; g < p.end && stays_free; ++g)
-            stays_free = holder[g * labels + a] < 0;
+          // The label must be free over the piece up to now and from now on as far as it
+          // goes; where another piece holds it further on, this piece is cut there.
+          bool free_so_far = true;
+          std::size_t cut = forward ? p.end : p.first;
+          if (forward) {
+            for (std::size_t g = p.first; g <= frame && free_so_far; ++g)
+              free_so_far = holder[g * stride + a] < 0;
+            for (std::size_t g = frame + 1; g < p.end; ++g)
+              if (holder[g * stride + a] >= 0) {
+                cut = g;
+                break;
+              }
+          } else {
+            for (std::size_t g = frame; g < p.end && free_so_far; ++g)
+              free_so_far = holder[g * stride + a] < 0;
+            for (std::size_t g = frame; g-- > p.first;)
+              if (holder[g * stride + a] >= 0) {
+                cut = g + 1;
+                break;
+              }
+          }
+          if (!free_so_far) continue;
+          const bool whole = forward ? cut == p.end : cut == p.first;
           const double rr = std::max(r, 0.0) / o.max_distance_residual;
-          if (stays_free) cost[i * n + j] = 0.5 * (d / gate) * (d / gate) + 0.5 * rr * rr;
+          cost[i * n + j] = 0.5 * (d / gate) * (d / gate) + 0.5 * rr * rr + (whole ? 0.0 : 0.05);
+          cut_at[i * n + j] = cut;
         }
       }
       for (std::size_t i = 0; i < ns; ++i) cost[i * n + nf + i] = 1.0;
@@ -380,6 +490,22 @@ struct Online {
       for (std::size_t i = 0; i < ns; ++i) {
         const std::size_t j = column_of_row[i];
         if (j < nf && cost[i * n + j] < kForbidden) {
+          // Cut where another piece holds the label; the rest stays unlabelled.
+          const std::size_t cut = cut_at[i * n + j];
+          Piece& p = set.pieces[starting[i]];
+          if (forward && cut < p.end) {
+            Piece rest = p;
+            rest.first = cut;
+            rest.offset = p.offset + (cut - p.first);
+            p.end = cut;
+            set.pieces.push_back(rest);
+          } else if (!forward && cut > p.first) {
+            Piece rest = p;
+            rest.end = cut;
+            p.offset += cut - p.first;
+            p.first = cut;
+            set.pieces.push_back(rest);
+          }
           hold(starting[i], free[j]);
         } else if (o.create_labels && set.pieces[starting[i]].size() >= o.min_new) {
           add_label();
@@ -398,14 +524,22 @@ std::size_t label_online(PieceSet& set, std::size_t label_count, std::size_t see
                          const OnlineOptions& options, std::size_t* splits) {
   std::size_t ignored = 0;
   if (splits == nullptr) splits = &ignored;
-  Online on{set, label_count, options, {}, {}, {}, {}, {}, {}, {}};
-  on.holder.assign(set.frames * label_count, kNone);
+  const std::size_t stride = label_count + (options.create_labels ? set.pieces.size() + 1 : 0);
+  Online on{set, label_count, options, stride, {}, {}, {}, {}, {}, {}, {}, {}};
+  on.holder.assign(set.frames * stride, kNone);
   on.last_frame.assign(label_count, seed_frame);
   on.last_pos.assign(label_count, math::Vec3::Zero());
   on.known.assign(label_count, 0);
   for (std::size_t i = 0; i < set.pieces.size(); ++i)
     if (set.pieces[i].label >= 0) on.hold(i, static_cast<std::size_t>(set.pieces[i].label), false);
   on.compute_stats();
+  on.reference.assign(label_count, math::Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  for (std::size_t a = 0; a < label_count; ++a) {
+    if (const math::Vec3* p = on.at(seed_frame, a))
+      on.reference[a] = *p;
+    else if (a < seed_positions.size())
+      on.reference[a] = seed_positions[a];
+  }
   auto reset = [&] {
     for (std::size_t a = 0; a < on.labels; ++a) {
       on.known[a] = 0;
@@ -424,6 +558,7 @@ std::size_t label_online(PieceSet& set, std::size_t label_count, std::size_t see
     on.compute_stats();
     if (options.split_residual > 0.0) *splits += on.split_inconsistent();
     if (options.fill_residual > 0.0) on.fill_by_shape();
+    if (options.exclusion_m > 0.0) on.fill_by_exclusion();
   }
   return on.labels;
 }

@@ -58,8 +58,17 @@ struct OnlineOptions {
   /// A labelled sample whose rigid partners' distances disagree more is split away (swap
   /// repair); 0: no splitting.
   double split_residual = 10.0;
-  std::size_t neighbours = 4;     ///< Labelled markers whose rigid motion carries a prediction.
-  double rigid_spread_m = 0.01;   ///< Labels whose distance spreads less are preferred for it.
+  /// Then a piece of `exclusion_min_piece` frames or more still unlabelled takes a free label
+  /// whose four least-spread partners it keeps within this mean distance deviation (metres);
+  /// 0: no such fill.
+  double exclusion_m = 0.08;
+  std::size_t exclusion_min_piece = 30;
+  /// Pieces shorter than this are taken only right at a prediction (ghosts are short-lived).
+  std::size_t short_piece = 12;
+  std::size_t neighbours = 4;  ///< Labelled markers whose rigid motion carries a prediction.
+  double rigid_spread_m = 0.01;
+  double loose_spread_m = 0.02;  ///< … and, for a label with too few of those, this.   ///< Labels
+                                 ///< whose distance spreads less are preferred for it.
   std::size_t max_gap = 1000000;  ///< Labels unseen longer are not resumed.
   bool create_labels = false;     ///< An unmatched piece of `min_new` samples starts a label.
   std::size_t min_new = 1;
