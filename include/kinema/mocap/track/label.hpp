@@ -4,18 +4,22 @@
 /// subject (mocap::LabelTemplate: a static trial, any labelled frame of a TRC or C3D file, or the
 /// frame a marker set's body model produced).
 ///
-/// The tracked trajectories are cut into pieces (their runs without a break). Seeds: at every
+/// The tracked trajectories are cut into pieces (their runs without a break). Seed: at every
 /// `seed_stride`-th frame the template is aligned rigidly to the frame's points (iterative closest
 /// points with a trimmed Kabsch fit, started from the previous frame's alignment or, when that
-/// fails, from turns about the template's longest axis), template markers and points are matched
-/// by minimum total distance (Kuhn–Munkres), and each match closer than `seed_accept_m` is a vote
-/// for that label on that piece; a piece takes the label most of its votes name. Whole-body
-/// alignment is only right where the pose resembles the template's, so the seeds are then
-/// carried and corrected by the rigid structure the data shows: labels whose distance spreads
-/// little over the labelled frames are partners (one segment), a rigid fit of a label's partners
-/// predicts where it is at every frame, and every piece takes the label whose prediction it
-/// follows (conflicts resolved by cost), so labels are carried along trajectories and found again
-/// after gaps. Labelled pieces that leave their prediction are split there (swap repair).
+/// fails, from turns about the template's longest axis) and template markers and points are
+/// matched by minimum total distance (Kuhn–Munkres); the frame with the most matches closer than
+/// `seed_accept_m` labels the pieces seen there (a template marker unseen there starts where a
+/// rigid fit of its nearest seen template neighbours puts it). Whole-body alignment is only right
+/// where the pose resembles the template's, so the labels are then carried by the rigid structure
+/// the data shows: labels whose distance spreads little over the frames labelled so far are
+/// partners (one segment). Passes forward and backward in time from the seed keep a label on its
+/// piece while it lasts and give a piece that appears (after an occlusion, a break) the free
+/// label whose partners' rigid motion predicts it there, or whose partners' distances it keeps;
+/// labelled samples that leave their partners' distances are cut away (swap repair), and pieces
+/// still unlabelled take, by their distances over many frames and then by elimination, a label
+/// free over all of them. docs/mocap.md "Tracking and labelling" has the details and the
+/// figures on real takes.
 #include <cstddef>
 
 #include "kinema/core/result.hpp"

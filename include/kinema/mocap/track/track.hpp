@@ -13,9 +13,10 @@
 /// gated pairs). Unmatched points start trajectories; a trajectory unseen for more than `max_gap`
 /// frames dies. After the frame loop the pieces of the trajectories (their runs without a break)
 /// are re-identified by rigid-cluster geometry: markers on one segment keep their distances, so a
-/// returning marker is resumed where its cluster puts it, and a piece whose distances to its
-/// cluster jump (a swap, a captured ghost) is split at the jump and rejoined where the cluster
-/// agrees. Short-lived trajectories (ghosts) are not reported.
+/// returning marker is resumed where its cluster's rigid motion puts it, and a piece whose
+/// distances to its cluster jump (a swap, a captured ghost) is cut at the jump and the rest
+/// rejoined where the cluster agrees (as label_markers does, label.hpp). Short-lived trajectories
+/// (ghosts: fewer than `min_length` samples) are not reported.
 #include <cstddef>
 #include <memory>
 
