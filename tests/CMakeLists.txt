@@ -57,8 +57,10 @@ kinema_add_test(mocap_detect SOURCES mocap/detect_test.cpp LIBS kinema::mocap_de
 kinema_add_test(mocap_studio SOURCES mocap/studio_test.cpp mocap/studio_roles_test.cpp LIBS kinema::mocap_studio kinema::mocap_detect kinema::io)
 kinema_add_test(mocap_track SOURCES mocap/track_runs_test.cpp
                 mocap/track_test.cpp mocap/track_real_data_test.cpp
+                mocap/track_studio_test.cpp
                 LIBS kinema::mocap_track
-                kinema::io fmt::fmt)
+                kinema::io fmt::fmt
+                kinema::mocap_pipeline)
 kinema_add_test(mocap_pipeline SOURCES mocap/pipeline_test.cpp mocap/robust_take_test.cpp LIBS kinema::mocap_pipeline kinema::io)
 kinema_add_test(io SOURCES io/clip_json_test.cpp io/path_json_test.cpp io/mesh_test.cpp io/bvh_test.cpp io/gltf_test.cpp io/urdf_test.cpp io/trc_test.cpp io/rig_test.cpp io/image_test.cpp io/observations_test.cpp io/keypoint_models_test.cpp io/deeplabcut_test.cpp io/take_test.cpp io/marker_set_test.cpp io/c3d_test.cpp io/humanoid_roles_test.cpp
                 LIBS kinema::io fmt::fmt nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)

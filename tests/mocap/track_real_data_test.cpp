@@ -9,7 +9,6 @@
 #include <string>
 
 #include "kinema_test/corrupt_markers.hpp"
-#include "kinema_test/reduced.hpp"
 #include "kinema_test/shared_data.hpp"
 
 #include "kinema/io/c3d.hpp"
@@ -85,8 +84,11 @@ struct Case {
 };
 
 MarkerTrajectories prepare(const MarkerTrajectories& t, const Case& c) {
-  const std::size_t frames =
-      test::test_size<std::size_t>(c.frames, std::min<std::size_t>(c.frames, 600));
+  // The same window under the sanitizers: the figures depend on the window (HDM05 at 120 Hz
+  // holds the targets over these 2,000 frames, 99.87 % with 3 ghosts labelled over the first
+  // 600), and a reduced run must not check a weaker claim (about 1 s each in Release).
+  const std::size_t frames = c.frames;
+
   MarkerTrajectories w = test::subsample(t, c.step, 0, frames);
   std::vector<std::string> names;
   for (const std::string& n : w.markers)
