@@ -2,6 +2,7 @@
 // and shuffled into U1…Un, tracked and named from its labelled first frame; the errors.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -9,7 +10,9 @@
 #include "kinema_test/cli_runner.hpp"
 #include "kinema_test/corrupt_markers.hpp"
 #include "kinema_test/paths.hpp"
+#include "kinema_test/shared_data.hpp"
 
+#include "kinema/io/c3d.hpp"
 #include "kinema/io/trc.hpp"
 
 namespace kinema::cli {
@@ -116,6 +119,52 @@ TEST(TrackCommand, ErrorsAreOneLineAndExitTwo) {
   expect_error({"mocap", "track", f.points.string(), "-o", out.string(), "--template",
                 scratch("t.json").string()},
                "is not a marker file");
+}
+
+}  // namespace
+}  // namespace kinema::cli
+
+namespace kinema::cli {
+namespace {
+
+// A real C3D end to end: CMU 85_12 (41 markers, 4,499 frames at 120 Hz, gap-free) read as
+// unlabelled points and named from its own first frame: no sample under another marker's name,
+// and all but 81 of 184,459 back under their own (where two markers pass within 5 mm the tracker
+// breaks them into pieces: the rest are in T columns or left out as too short).
+TEST(TrackCommand, RealC3dNamedFromItsOwnFirstFrame) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const fs::path input = data / "c3d/cmu_mocaprecovery/85_12.c3d";
+  const fs::path out = scratch("85_12_tracked.trc");
+  const auto r = run_cli({"mocap", "track", input.string(), "-o", out.string(), "--template",
+                          input.string(), "--template-frame", "0"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["frames"], 4499);
+  EXPECT_EQ(doc["labelled"], 41);
+  EXPECT_GE(doc["trajectories"].get<int>(), 41);
+  const auto original = io::read_c3d(input);
+  ASSERT_TRUE(original);
+  const auto truth = io::trajectories_of(*original);
+  ASSERT_TRUE(truth);
+  const auto written = io::read_trc(out);
+  ASSERT_TRUE(written) << written.error().message;
+  EXPECT_EQ(written->units, original->point_units);
+  const auto& names = written->trajectories.markers;
+  ASSERT_GE(names.size(), 41U);
+  std::size_t same = 0;
+  std::size_t other = 0;
+  for (std::size_t f = 0; f < 4499; ++f) {
+    for (std::size_t m = 0; m < 41; ++m) {
+      EXPECT_EQ(names[m], truth->markers[m]);
+      const math::Vec3& p = written->trajectories.at(f, m);
+      if (!p.allFinite()) continue;
+      ++((p - truth->at(f, m)).norm() < 1e-6 ? same : other);
+    }
+  }
+  std::printf("85_12 through the CLI: %zu of %zu samples under their own name, %zu under another\n",
+              same, truth->positions.size(), other);
+  EXPECT_EQ(other, 0U);
+  EXPECT_GE(static_cast<double>(same), 0.995 * static_cast<double>(truth->positions.size()));
 }
 
 }  // namespace
