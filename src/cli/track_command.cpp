@@ -72,7 +72,10 @@ int run_track(const TrackCommandOptions& o, const CommandContext& context) {
     if (!t) return fail(context, kWho, fmt::format("{}: {}", o.template_file, t.error().message));
     label_template = std::move(*t);
   }
-  auto tracked = mocap::track_markers(input->trajectories, {.max_gap = o.max_gap});
+  // With a template the labeller judges the short pieces too (min_trajectory = min_length).
+  mocap::TrackOptions track_options{.max_gap = o.max_gap};
+  if (label_template) track_options.min_trajectory = track_options.min_length;
+  auto tracked = mocap::track_markers(input->trajectories, track_options);
   if (!tracked) return fail(context, kWho, tracked.error());
   mocap::MarkerTrajectories out = std::move(tracked->trajectories);
   std::size_t labelled_count = 0;

@@ -42,7 +42,7 @@ Figures run(const MarkerTrajectories& truth, std::uint64_t seed) {
   Figures fig;
   const test::CorruptedTake take = test::corrupt_markers(truth, {.seed = seed});
   const auto t0 = std::chrono::steady_clock::now();
-  auto tracked = track_markers(take.points);
+  auto tracked = track_markers(take.points, {.min_trajectory = TrackOptions{}.min_length});
   EXPECT_TRUE(tracked) << tracked.error().message;
   if (!tracked) return fig;
   auto tmpl = template_from_frame(truth);
@@ -84,9 +84,8 @@ struct Case {
 };
 
 MarkerTrajectories prepare(const MarkerTrajectories& t, const Case& c) {
-  // The same window under the sanitizers: the figures depend on the window (HDM05 at 120 Hz
-  // holds the targets over these 2,000 frames, 99.87 % with 3 ghosts labelled over the first
-  // 600), and a reduced run must not check a weaker claim (about 1 s each in Release).
+  // The same window under the sanitizers: the figures depend on the window, and a reduced run
+  // must not check a weaker claim (about 1 s each in Release).
   const std::size_t frames = c.frames;
 
   MarkerTrajectories w = test::subsample(t, c.step, 0, frames);
@@ -118,29 +117,31 @@ TEST(TrackRealData, Cmu85_12At120Hz) {
   check({.file = "c3d/cmu_mocaprecovery/85_12.c3d"}, {.min_correct = 0.998});  // 99.89 %
 }
 TEST(TrackRealData, Cmu85_12At60Hz) {
-  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d", .step = 2}, {.min_correct = 0.99});  // 99.31 %
+  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d", .step = 2}, {.min_correct = 0.99});  // 99.32 %
 }
 // HDM05 (44 points, 41 named markers, 120 Hz).
 TEST(TrackRealData, Hdm05At120Hz) {
-  check({.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d"}, {});  // 99.965 %: the targets
+  check({.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d"}, {});  // 99.995 %: the targets
+}
+TEST(TrackRealData, Hdm05At120HzFirst600Frames) {
+  check({.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d", .frames = 600}, {});
 }
 TEST(TrackRealData, Hdm05At60Hz) {
   check({.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d", .step = 2},
-        {.min_correct = 0.998});  // 99.86 %
+        {.min_correct = 0.998});  // 99.89 %
 }
 // Plug-in-Gait walk (BTKData): its 16 lower-body markers (the other points are model outputs).
 TEST(TrackRealData, PluginGaitWalkAt100Hz) {
-  check({.file = "c3d/btk_pig/PiG_Motion3_FF.c3d", .first_markers = 16},
-        {.min_correct = 0.998});  // 99.81 %
+  check({.file = "c3d/btk_pig/PiG_Motion3_FF.c3d", .first_markers = 16}, {});  // 99.93 %
 }
 TEST(TrackRealData, PluginGaitWalkAt50Hz) {
   check({.file = "c3d/btk_pig/PiG_Motion3_FF.c3d", .step = 2, .first_markers = 16},
-        {.min_correct = 0.96});  // 96.53 % (147 frames: one lost piece weighs)
+        {.min_correct = 0.97});  // 97.43 % (147 frames: one lost piece weighs)
 }
 // OpenSim's gait2354 walk (41 markers, 60 Hz, 151 frames).
 TEST(TrackRealData, OpenSimWalkAt60Hz) {
   check({.file = "opensim/gait2354_subject01_walk/subject01_walk1.trc"},
-        {.min_correct = 0.985});  // 98.68 % (151 frames)
+        {.min_correct = 0.99});  // 99.30 % (151 frames)
 }
 // Pose2Sim's triangulated keypoints (21, 60 Hz, 100 frames): the Butterworth-filtered file;
 // the raw one jitters by up to 0.3 m per frame (p99 of the second difference 0.17 m), more than
@@ -148,7 +149,7 @@ TEST(TrackRealData, OpenSimWalkAt60Hz) {
 TEST(TrackRealData, Pose2SimBalancingAt60Hz) {
   check({.file = "multicam/pose2sim_demo/S00_P00_SingleParticipant/S00_P00_T01_BalancingTrial/"
                  "pose-3d/S00_P00_T01_BalancingTrial_0-100_filt_butterworth.trc"},
-        {.min_correct = 0.55, .max_swaps_per_10k = 40.0, .max_ghosts = 0});  // 58.4 %, 33.6
+        {.min_correct = 0.65, .max_swaps_per_10k = 40.0, .max_ghosts = 0});  // 69.7 %, 33.6
 }
 
 // Without occlusions and ghosts (labels stripped, frames shuffled) tracking and the template
@@ -165,7 +166,7 @@ TEST(TrackRealData, ShuffledOnlyIsLabelledPerfectly) {
     const MarkerTrajectories truth = prepare(*t, c);
     const test::CorruptedTake take = test::corrupt_markers(
         truth, {.seed = 3, .occluded_fraction = 0.0, .min_ghosts = 0, .max_ghosts = 0});
-    auto tracked = track_markers(take.points);
+    auto tracked = track_markers(take.points, {.min_trajectory = TrackOptions{}.min_length});
     ASSERT_TRUE(tracked);
     auto tmpl = template_from_frame(truth);
     ASSERT_TRUE(tmpl);

@@ -48,7 +48,7 @@ TEST(TrackStudio, ReconstructedWalkIsTrackedAndLabelled) {
   auto r = reconstruct(capture->capture);
   ASSERT_TRUE(r) << r.error().to_string();
   const MarkerTrajectories& truth = capture->truth.markers;
-  auto tracked = track_markers(r->markers);
+  auto tracked = track_markers(r->markers, {.min_trajectory = TrackOptions{}.min_length});
   ASSERT_TRUE(tracked) << tracked.error().message;
   auto tmpl = template_from_frame(truth);
   ASSERT_TRUE(tmpl) << tmpl.error().message;

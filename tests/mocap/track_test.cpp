@@ -105,7 +105,7 @@ TEST(Track, GhostsLeftOutAndGapsBridged) {
 TEST(Label, SyntheticTakeLabelledFromItsFirstFrame) {
   const MarkerTrajectories truth = test::rigid_bodies_take(6, 800, 100.0);
   const test::CorruptedTake take = test::corrupt_markers(truth, {.seed = 9});
-  const auto tracked = track_markers(take.points);
+  const auto tracked = track_markers(take.points, {.min_trajectory = TrackOptions{}.min_length});
   ASSERT_TRUE(tracked) << tracked.error().message;
   const auto tmpl = template_from_frame(truth, 0);
   ASSERT_TRUE(tmpl) << tmpl.error().message;
@@ -121,7 +121,8 @@ TEST(Label, SyntheticTakeLabelledFromItsFirstFrame) {
   // Clean (shuffled only): all of it.
   const test::CorruptedTake clean = test::corrupt_markers(
       truth, {.seed = 9, .occluded_fraction = 0.0, .min_ghosts = 0, .max_ghosts = 0});
-  const auto clean_tracked = track_markers(clean.points);
+  const auto clean_tracked =
+      track_markers(clean.points, {.min_trajectory = TrackOptions{}.min_length});
   ASSERT_TRUE(clean_tracked);
   const auto clean_labelled = label_markers(clean_tracked->trajectories, *tmpl);
   ASSERT_TRUE(clean_labelled);

@@ -213,7 +213,7 @@ struct Online {
     std::vector<double> scores;
     for (std::size_t i = 0; i < set.pieces.size(); ++i) {
       const Piece& p = set.pieces[i];
-      if (p.label >= 0 || p.size() < o.min_new) continue;
+      if (p.label >= 0 || p.size() < std::max(o.min_new, o.short_piece)) continue;
       const std::size_t samples = std::min<std::size_t>(24, p.size());
       for (std::size_t a = 0; a < labels; ++a) {
         bool free = true;
@@ -450,7 +450,9 @@ struct Online {
                                 (seen >= 3 || (seen == 2 && d < loose));
           // A short piece (a ghost's length) needs to start right at the prediction.
           const bool short_piece = p.size() < o.short_piece;
-          if (short_piece ? !(near_ok && d < 0.5 * tight) : (!near_ok && !shape_ok)) continue;
+          const bool short_ok =
+              d < 0.5 * tight && seen >= 2 && r >= 0.0 && r <= o.strong_distance_residual;
+          if (short_piece ? !short_ok : (!near_ok && !shape_ok)) continue;
           const double gate = near_ok ? tight : std::max(loose, d + 1e-9);
           // The label must be free over the piece up to now and from now on as far as it
           // goes; where another piece holds it further on, this piece is cut there.

@@ -20,6 +20,7 @@ core::Result<void> TrackOptions::validate() const {
   };
   if (max_gap < 1) return bad("max_gap", "at least 1 frame");
   if (min_length < 1) return bad("min_length", "at least 1 frame");
+  if (min_trajectory < min_length) return bad("min_trajectory", "at least min_length");
   if (!(measurement_noise_m > 0.0) || !std::isfinite(measurement_noise_m))
     return bad("measurement_noise_m", "positive and finite");
   if (!(gate_sigmas > 0.0) || !std::isfinite(gate_sigmas))
@@ -467,10 +468,19 @@ core::Result<TrackResult> track_markers(const MarkerTrajectories& points,
   // Columns in order of first appearance.
   std::vector<std::size_t> first_seen(labels, frames);
   std::vector<std::size_t> piece_count(labels, 0);
+  std::vector<std::size_t> sample_count(labels, 0);
   for (const detail::Piece& p : set.pieces) {
     const auto l = static_cast<std::size_t>(p.label);
     first_seen[l] = std::min(first_seen[l], p.first);
     ++piece_count[l];
+    sample_count[l] += p.size();
+  }
+  // Identities too short to be a marker are ghosts: not reported.
+  for (std::size_t l = 0; l < labels; ++l) {
+    if (piece_count[l] > 0 && sample_count[l] < options.min_trajectory) {
+      piece_count[l] = 0;
+      ++result.ghost_trajectories;
+    }
   }
   std::vector<std::size_t> order(labels);
   for (std::size_t l = 0; l < labels; ++l) order[l] = l;
@@ -488,6 +498,7 @@ core::Result<TrackResult> track_markers(const MarkerTrajectories& points,
   out.times = points.times;
   std::size_t reported = 0;
   for (const detail::Piece& p : set.pieces) {
+    if (piece_count[static_cast<std::size_t>(p.label)] == 0) continue;
     const std::size_t c = column_of[static_cast<std::size_t>(p.label)];
     for (std::size_t f = p.first; f < p.end; ++f) out.at(f, c) = set.at(p, f);
     reported += p.size();

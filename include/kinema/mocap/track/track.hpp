@@ -37,8 +37,14 @@ struct TrackOptions {
   /// Occlusion timeout: a trajectory unseen for more than this many frames dies (its marker
   /// may still be re-identified by its cluster later). ≥ 1.
   std::size_t max_gap = 60;
-  /// Trajectories with fewer samples are ghosts (reflections, noise) and are not reported. ≥ 1.
-  std::size_t min_length = 12;
+  /// A trajectory of the frame loop with fewer samples is a ghost (a reflection, noise) and is
+  /// dropped before re-identification. ≥ 1.
+  std::size_t min_length = 4;
+  /// A reported trajectory (after re-identification) with fewer samples is a ghost too
+  /// (≥ min_length). To label the result afterwards (label_markers), pass min_length here, so
+  /// that the labeller sees the short pieces of true markers: it takes a short piece only right
+  /// at a marker's predicted place.
+  std::size_t min_trajectory = 12;
   double measurement_noise_m = 0.001;  ///< Standard deviation of a point's position (> 0).
   double gate_sigmas = 4.5;            ///< Gate = this many innovation deviations … (> 0)
   double speed_gate_fraction = 0.5;  ///< … plus this share of the per-frame displacement (≥ 0)
