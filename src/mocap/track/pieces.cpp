@@ -48,6 +48,7 @@ struct Online {
   std::size_t labels;
   const OnlineOptions& o;
   std::size_t stride;                // label columns reserved (≥ labels)
+  std::size_t stats_step;            // the pair statistics sample every this-many-th frame
   std::vector<std::int32_t> holder;  // frames × stride
   std::vector<std::size_t> last_frame;
   std::vector<math::Vec3> last_pos;
@@ -62,7 +63,7 @@ struct Online {
     p.label = static_cast<std::int32_t>(label);
     for (std::size_t f = p.first; f < p.end; ++f) {
       holder[f * stride + label] = static_cast<std::int32_t>(piece);
-      if (!accumulate || sum_d.empty()) continue;
+      if (!accumulate || sum_d.empty() || f % stats_step != 0) continue;
       const math::Vec3& x = set.at(p, f);
       for (std::size_t b = 0; b < labels; ++b) {
         if (b == label) continue;
@@ -83,7 +84,7 @@ struct Online {
     sum_d.assign(stride * stride, 0.0);
     sum_d2.assign(stride * stride, 0.0);
     count.assign(stride * stride, 0);
-    for (std::size_t f = 0; f < set.frames; ++f)
+    for (std::size_t f = 0; f < set.frames; f += stats_step)
       for (std::size_t a = 0; a < labels; ++a) {
         const math::Vec3* p = at(f, a);
         if (p == nullptr) continue;
@@ -95,7 +96,8 @@ struct Online {
     const std::size_t k = a * stride + b;
     // A short take cannot wait for min_common frames.
     const std::size_t needed = std::min(o.min_common, std::max<std::size_t>(20, set.frames / 4));
-    if (count.empty() || count[k] < needed) return std::numeric_limits<double>::infinity();
+    if (count.empty() || count[k] * stats_step < needed)
+      return std::numeric_limits<double>::infinity();
     const double n = count[k];
     const double mean = sum_d[k] / n;
     return std::sqrt(std::max(0.0, sum_d2[k] / n - mean * mean));
@@ -527,7 +529,10 @@ std::size_t label_online(PieceSet& set, std::size_t label_count, std::size_t see
   std::size_t ignored = 0;
   if (splits == nullptr) splits = &ignored;
   const std::size_t stride = label_count + (options.create_labels ? set.pieces.size() + 1 : 0);
-  Online on{set, label_count, options, stride, {}, {}, {}, {}, {}, {}, {}, {}};
+  // Pair statistics over at most ~1,500 frames of a long take (they describe rigidity, which
+  // needs many poses, not every frame).
+  const std::size_t stats_step = std::max<std::size_t>(1, set.frames / 1500);
+  Online on{set, label_count, options, stride, stats_step, {}, {}, {}, {}, {}, {}, {}, {}};
   on.holder.assign(set.frames * stride, kNone);
   on.last_frame.assign(label_count, seed_frame);
   on.last_pos.assign(label_count, math::Vec3::Zero());
