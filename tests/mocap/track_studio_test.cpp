@@ -14,12 +14,12 @@
 #include "kinema/io/bvh.hpp"
 #include "kinema/mocap/pipeline/reconstruct.hpp"
 #include "kinema/mocap/pipeline/simulate_capture.hpp"
-#include "kinema/mocap/studio/marker_set.hpp"
 #include "kinema/mocap/studio/rig_layout.hpp"
 #include "kinema/mocap/studio/simulate.hpp"
 #include "kinema/mocap/track/label.hpp"
 #include "kinema/mocap/track/label_template.hpp"
 #include "kinema/mocap/track/track.hpp"
+#include "kinema/skeleton/marker_set.hpp"
 
 namespace kinema::mocap {
 namespace {
@@ -36,9 +36,9 @@ TEST(TrackStudio, ReconstructedWalkIsTrackedAndLabelled) {
   const skeleton::Motion& motion = staged->motion;
   auto rig = ring_rig({.cameras = 8}, {}, 3);
   ASSERT_TRUE(rig);
-  auto set = builtin_marker_set("full");
+  auto set = skeleton::builtin_marker_set("full");
   ASSERT_TRUE(set);
-  auto placed = place_markers(*set, motion.skeleton);
+  auto placed = skeleton::place_markers(*set, motion.skeleton);
   ASSERT_TRUE(placed) << placed.error().to_string();
   auto capture = simulate_capture(motion, *placed, *rig,
                                   {.film = {.noise_px = 0.2, .seed = 3},
