@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "kinema_test/reduced.hpp"
 #include "kinema_test/shared_data.hpp"
 
 #include "kinema/io/c3d.hpp"
@@ -258,6 +259,9 @@ TEST(RealDataFill, EachMethodAndAutoOnPunchedGaps) {
         for (FillMethod method : kMethods) {
           // The harder case for auto and PCA only (the others are measured one gap at a time).
           if (multi && method != FillMethod::kAuto && method != FillMethod::kPca) continue;
+          // Under the sanitizers (KINEMA_TEST_REDUCED) only what is asserted: auto, one marker
+          // gapped at a time, on the same gaps.
+          if (kinema::test::reduced() && (multi || method != FillMethod::kAuto)) continue;
           const Score s = evaluate(take.trajectories, plan, method);
           line += fmt::format("  {} {:.2f}", to_string(method), s.mean_mm());
           if (s.unfilled > 0) line += fmt::format(" [{}]", s.unfilled);
