@@ -54,7 +54,8 @@ echo
 echo "15. The virtual capture studio, end to end: the CMU walk (examples/motions/cmu_walk.bvh, frames 1-120;
     frame 0 is the file's T-pose) filmed"
 echo "    by 8 cameras (1280x1024, 120 Hz) with the 43-marker full-body set, rendered images; then the"
-echo "    take reconstructed: wand + L-frame calibration, detection, matching, triangulation"
+echo "    take reconstructed: wand + L-frame calibration, detection, matching, triangulation, tracking,"
+echo "    labelling from the marker set and gap filling"
 take="$root/build/release/studio_take"
 recon="$root/build/release/studio_reconstruction"
 rm -rf "$take" "$recon"
@@ -74,7 +75,14 @@ print(f"    detection: recall {100 * d['recall']:.2f} %, precision {100 * d['pre
       f"centroid error {d['centroid_error_px']['mean']:.3f} px, {d['detect_us_per_image']:.0f} us an image")
 print(f"    3-D markers: error {m['error_mm']['mean']:.2f} mm mean, {m['error_mm']['p95']:.2f} mm p95; "
       f"{100 * m['completeness']:.2f} % of the markers seen by 2+ cameras reconstructed; {m['ghosts']} ghosts")
+t = rep.get("tracking")
+if t:
+    print(f"    tracking: {t['named']} of {sim['markers']} markers named from the marker set (no template), "
+          f"{100 * t['label_accuracy']:.1f} % of the samples under their true name, "
+          f"{t['gaps_filled']} of {t['gaps']} gaps filled, {t['seconds']:.1f} s")
+else:
+    print(f"    tracking: not run ({rep.get('tracking_error', 'no marker set')})")
 PY
 echo "    take (ground truth, images, calibration takes, scene.glb with the figure and the cameras):"
-echo "      build/release/studio_take/   reconstruction (cameras.json, markers.trc, report.json):"
+echo "      build/release/studio_take/   reconstruction (cameras.json, markers.trc named and filled, points.trc, report.json):"
 echo "      build/release/studio_reconstruction/"

@@ -90,6 +90,8 @@ struct ReconstructCommandOptions {
   int threshold = 40;
   int threads = 0;
   std::string merged = "split";
+  std::string marker_set;  // empty: the take's (take.json)
+  bool no_track = false;
 };
 
 int run_reconstruct(const ReconstructCommandOptions& o, const CommandContext& context) {
@@ -98,7 +100,7 @@ int run_reconstruct(const ReconstructCommandOptions& o, const CommandContext& co
   if (!mode) return fail(context, who, "--background: " + mode.error().message);
   auto merged = mocap::parse_merged_blobs(o.merged);
   if (!merged) return fail(context, who, "--merged: " + merged.error().message);
-  const mocap::ReconstructOptions options{
+  mocap::ReconstructOptions options{
       .min_cameras = o.min_cameras,
       .max_reprojection_px = o.max_reprojection,
       .merged = *merged,
@@ -107,6 +109,12 @@ int run_reconstruct(const ReconstructCommandOptions& o, const CommandContext& co
   if (auto valid = options.validate(); !valid) return fail(context, who, valid.error());
   auto take = io::read_take(o.take);
   if (!take) return fail(context, who, take.error());
+  const std::string set_name = o.marker_set.empty() ? take->manifest.marker_set : o.marker_set;
+  if (!o.no_track && !set_name.empty()) {
+    auto set = marker_set_of(set_name);
+    if (!set) return fail(context, who, "--marker-set: " + set.error().message);
+    options.marker_set = std::move(*set);
+  }
   auto reconstruction = mocap::reconstruct(take->capture, options, progress_to(context, who));
   if (!reconstruction) return fail(context, who, reconstruction.error());
   mocap::Report report = mocap::evaluate(*reconstruction, take->truth);
@@ -158,8 +166,10 @@ void add_capture_commands(CLI::App& mocap, const CommandContext& context,
                                      "images (or use its blobs), match and triangulate unlabelled "
                                      "markers (TRC), and report against the ground truth");
   c->add_option("take", r->take, "Take directory (kinema mocap simulate)")->required();
-  c->add_option("-o,--output", r->output,
-                "Output directory: cameras.json, markers.trc, detections.json, report.json")
+  c->add_option(
+       "-o,--output", r->output,
+       "Output directory: cameras.json, markers.trc (the marker set's names, gaps filled), "
+       "points.trc (unlabelled), detections.json, report.json")
       ->required();
   c->add_option("--min-cameras", r->min_cameras, "Fewest cameras a marker needs")->default_val(2);
   c->add_option("--max-reprojection", r->max_reprojection,
@@ -175,6 +185,11 @@ void add_capture_commands(CLI::App& mocap, const CommandContext& context,
        "--merged", r->merged,
        "Blobs of two touching markers: split (a two-centre fit) or drop (left out of the matching)")
       ->default_val("split");
+  c->add_option("--marker-set", r->marker_set,
+                "Marker set the subject wears (a built-in name or a marker-set JSON file) for "
+                "tracking, labelling and gap filling; default: the take's (take.json)");
+  c->add_flag("--no-track", r->no_track,
+              "Leave the points unlabelled (markers.trc: U1…Un), no tracking or filling");
   c->callback(
       [r, context, &action] { action = [r, context] { return run_reconstruct(*r, context); }; });
 }

@@ -5,11 +5,13 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <ostream>
 #include <string>
 
 #include "kinema/cli/app.hpp"
+#include "kinema/io/marker_set_json.hpp"
 
 namespace kinema::cli::detail {
 namespace {
@@ -107,6 +109,13 @@ std::string lower_extension(std::string_view path) {
   std::string ext(path.substr(dot));
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext;
+}
+
+core::Result<skeleton::MarkerSet> marker_set_of(const std::string& name_or_file) {
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(name_or_file, ec))
+    return io::read_marker_set_json(name_or_file);
+  return skeleton::builtin_marker_set(name_or_file);
 }
 
 }  // namespace kinema::cli::detail

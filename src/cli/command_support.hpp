@@ -13,6 +13,7 @@
 #include "kinema/core/error.hpp"
 #include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
+#include "kinema/skeleton/marker_set.hpp"
 
 namespace kinema::cli::detail {
 
@@ -24,6 +25,11 @@ int fail(const CommandContext& context, std::string_view who, const core::Error&
 
 /// The extension of a path, lower-case with its dot (".c3d" for "Walk.C3D"; "" when none).
 [[nodiscard]] std::string lower_extension(std::string_view path);
+
+/// The marker set `name_or_file` names: a marker-set JSON file when such a file exists
+/// (io/marker_set_json.hpp), else a built-in set's name (skeleton::builtin_marker_set). Fails as
+/// those do.
+[[nodiscard]] core::Result<skeleton::MarkerSet> marker_set_of(const std::string& name_or_file);
 
 /// Comma-separated finite numbers ("0, 0.5,1.25"; spaces around an entry allowed). Fails with
 /// kInvalidArgument "entry N ('x') is not a finite number" for the first bad entry.

@@ -145,8 +145,7 @@ int run_simulate(const SimulateCommandOptions& o, const CommandContext& context)
   if (auto valid = options.validate(); !valid) return fail(context, who, valid.error());
   if (auto valid = mocap::StageOptions{.length_scale = o.scale}.validate(); !valid)
     return fail(context, who, "--scale: " + valid.error().message);
-  auto set = is_file(o.markers) ? io::read_marker_set_json(o.markers)
-                                : skeleton::builtin_marker_set(o.markers);
+  auto set = marker_set_of(o.markers);
   if (!set) return fail(context, who, set.error());
   if (o.marker_diameter > 0.0) set->diameter_m = o.marker_diameter;
   std::size_t first = 0;

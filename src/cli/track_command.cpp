@@ -17,6 +17,7 @@
 #include "kinema/io/trc.hpp"
 #include "kinema/mocap/track/label.hpp"
 #include "kinema/mocap/track/label_template.hpp"
+#include "kinema/mocap/track/marker_set_labelling.hpp"
 #include "kinema/mocap/track/track.hpp"
 
 namespace kinema::cli::detail {
@@ -29,6 +30,7 @@ struct TrackCommandOptions {
   std::string output;
   std::string template_file;
   std::optional<std::size_t> template_frame;
+  std::string marker_set;
   std::size_t max_gap = mocap::TrackOptions{}.max_gap;
 };
 
@@ -64,7 +66,19 @@ int run_track(const TrackCommandOptions& o, const CommandContext& context) {
     return fail(context, kWho, "--template-frame needs --template");
   auto input = read_markers(o.input, context);
   if (!input) return fail(context, kWho, input.error());
+  if (!o.marker_set.empty() && !o.template_file.empty())
+    return fail(context, kWho, "--marker-set and --template exclude each other: give one");
   std::optional<mocap::LabelTemplate> label_template;
+  if (!o.marker_set.empty()) {
+    // No template: the set's body model (the generic humanoid) fitted to the take's best frames.
+    auto set = marker_set_of(o.marker_set);
+    if (!set) return fail(context, kWho, "--marker-set: " + set.error().message);
+    auto model = mocap::make_marker_set_model(*set);
+    if (!model) return fail(context, kWho, "--marker-set: " + model.error().message);
+    auto seed = mocap::label_take(*model, input->trajectories);
+    if (!seed) return fail(context, kWho, seed.error());
+    label_template = std::move(seed->labelling.labels);
+  }
   if (!o.template_file.empty()) {
     auto labelled = read_markers(o.template_file, context);
     if (!labelled) return fail(context, kWho, labelled.error());
@@ -123,6 +137,10 @@ void add_track_command(CLI::App& mocap, const CommandContext& context,
   t->add_option("--template-frame", o->template_frame,
                 "0-based frame of the template file to match (default: the first frame where all "
                 "its markers are seen)");
+  t->add_option("--marker-set", o->marker_set,
+                "Without a template: name the trajectories with this marker set (a built-in name: "
+                "minimal, full, plug-in-gait, or a marker-set JSON file), its body model fitted "
+                "to the take's best frames");
   t->add_option("--max-gap", o->max_gap,
                 "Occlusion timeout in frames: a marker unseen longer is not resumed")
       ->default_val(mocap::TrackOptions{}.max_gap)

@@ -267,6 +267,26 @@ std::string format_report_json(const mocap::Report& r, const ReconstructionFiles
   } else {
     report["ground_truth"] = r.ground_truth;
   }
+  if (r.tracking) {
+    const mocap::TrackingEvaluation& t = *r.tracking;
+    json j = {{"trajectories", t.trajectories},
+              {"named", t.named},
+              {"seed_frame", t.seed_frame},
+              {"swaps_repaired", t.swaps_repaired},
+              {"unlabelled_points", t.unlabelled_points},
+              {"gaps", t.gaps},
+              {"gaps_filled", t.gaps_filled},
+              {"seconds", t.seconds}};
+    if (t.compared) {
+      j["label_accuracy"] = t.label_accuracy;
+      j["samples"] = t.samples;
+      j["correct"] = t.correct;
+      j["wrong"] = t.wrong;
+    }
+    report["tracking"] = j;
+  } else if (!r.tracking_error.empty()) {
+    report["tracking_error"] = r.tracking_error;
+  }
   return report.dump(indent, ' ', false, json::error_handler_t::replace);
 }
 
@@ -283,7 +303,13 @@ core::Result<void> write_reconstruction(const fs::path& dir,
   if (reconstruction.detections)
     KINEMA_TRY(
         write_observations_json(dir / "detections.json", reconstruction.detections->observations));
-  KINEMA_TRY(write_trc(dir / "markers.trc", reconstruction.markers, {.decimals = 7}));
+  if (reconstruction.tracked) {
+    // markers.trc: the set's names, gaps filled; points.trc: the unlabelled points as matched.
+    KINEMA_TRY(write_trc(dir / "markers.trc", reconstruction.tracked->filled, {.decimals = 7}));
+    KINEMA_TRY(write_trc(dir / "points.trc", reconstruction.markers, {.decimals = 7}));
+  } else {
+    KINEMA_TRY(write_trc(dir / "markers.trc", reconstruction.markers, {.decimals = 7}));
+  }
   return core::write_file_atomic(dir / "report.json", format_report_json(report, files) + "\n");
 }
 

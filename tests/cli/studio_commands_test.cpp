@@ -17,6 +17,7 @@
 #include "kinema/io/rig.hpp"
 #include "kinema/io/take.hpp"
 #include "kinema/io/trc.hpp"
+#include "kinema/skeleton/marker_set.hpp"
 
 namespace kinema::cli {
 namespace {
@@ -87,11 +88,42 @@ TEST(MocapStudio, SimulatesATakeAndReconstructsItsBlobs) {
   auto rig = io::read_rig(out / "cameras.json");
   ASSERT_TRUE(rig);
   EXPECT_EQ(rig->cameras.size(), 8u);
-  auto points = io::read_trc(out / "markers.trc");
+  // The take names its marker set ("full"): markers.trc has the set's names, points.trc the
+  // unlabelled points; the report's tracking block judges the names against the truth.
+  auto markers = io::read_trc(out / "markers.trc");
+  ASSERT_TRUE(markers);
+  EXPECT_EQ(markers->trajectories.frame_count(), 20u);
+  auto set = skeleton::builtin_marker_set("full");
+  ASSERT_TRUE(set);
+  ASSERT_GE(markers->trajectories.markers.size(), set->markers.size());
+  for (std::size_t i = 0; i < set->markers.size(); ++i)
+    EXPECT_EQ(markers->trajectories.markers[i], set->markers[i].name);
+  auto points = io::read_trc(out / "points.trc");
   ASSERT_TRUE(points);
-  EXPECT_EQ(points->trajectories.frame_count(), 20u);
   EXPECT_EQ(points->trajectories.markers.front(), "U1");
+  const auto& t = report["tracking"];
+  ASSERT_TRUE(t.is_object()) << rec.out;
+  EXPECT_GE(t["named"].get<int>(), 38) << t.dump();
+  EXPECT_GE(t["label_accuracy"].get<double>(), 0.8) << t.dump();
+  EXPECT_GT(t["samples"].get<int>(), 20 * 38) << t.dump();
+  EXPECT_EQ(written["tracking"]["correct"], t["correct"]);
   EXPECT_FALSE(fs::exists(out / "detections.json"));
+
+  // --no-track: the unlabelled points only, no tracking block.
+  const fs::path plain = scratch_dir("kinema_studio_walk_plain");
+  auto untracked =
+      run_cli({"mocap", "reconstruct", take.string(), "-o", plain.string(), "--no-track"});
+  ASSERT_EQ(untracked.code, 0) << untracked.err;
+  EXPECT_FALSE(nlohmann::json::parse(untracked.out).contains("tracking"));
+  auto unlabelled = io::read_trc(plain / "markers.trc");
+  ASSERT_TRUE(unlabelled);
+  EXPECT_EQ(unlabelled->trajectories.markers.front(), "U1");
+  EXPECT_FALSE(fs::exists(plain / "points.trc"));
+  // An unknown marker set is refused in one line.
+  auto bad = run_cli(
+      {"mocap", "reconstruct", take.string(), "-o", plain.string(), "--marker-set", "nonesuch"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--marker-set"), std::string::npos) << bad.err;
 }
 
 TEST(MocapStudio, DetectsAndReconstructsFromRenderedImages) {

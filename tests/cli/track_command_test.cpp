@@ -2,6 +2,7 @@
 // and shuffled into U1…Un, tracked and named from its labelled first frame; the errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -12,8 +13,11 @@
 #include "kinema_test/paths.hpp"
 #include "kinema_test/shared_data.hpp"
 
+#include "kinema/core/file.hpp"
 #include "kinema/io/c3d.hpp"
+#include "kinema/io/marker_set_json.hpp"
 #include "kinema/io/trc.hpp"
+#include "kinema/skeleton/marker_set.hpp"
 
 namespace kinema::cli {
 namespace {
@@ -165,6 +169,75 @@ TEST(TrackCommand, RealC3dNamedFromItsOwnFirstFrame) {
               same, truth->positions.size(), other);
   EXPECT_EQ(other, 0U);
   EXPECT_GE(static_cast<double>(same), 0.995 * static_cast<double>(truth->positions.size()));
+}
+
+// Without a template: the names come from a marker set, the plug-in-gait markers the capture has
+// (a marker-set file), fitted to the take (BTK's walk, its 16 lower-body markers stripped of their
+// names and shuffled, with ghosts and gaps).
+TEST(TrackCommand, NamesFromAMarkerSetWithoutATemplate) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  auto c3d = io::read_c3d(data / "c3d/btk_pig/PiG_Motion3_FF.c3d");
+  ASSERT_TRUE(c3d) << c3d.error().to_string();
+  auto all = io::trajectories_of(*c3d);
+  ASSERT_TRUE(all);
+  // The file's first 16 points are the markers (the rest are model outputs).
+  mocap::MarkerTrajectories truth = mocap::make_trajectories(
+      std::vector<std::string>(all->markers.begin(), all->markers.begin() + 16), all->frame_count(),
+      all->frame_rate);
+  truth.times = all->times;
+  for (std::size_t f = 0; f < all->frame_count(); ++f)
+    for (std::size_t m = 0; m < 16; ++m) truth.at(f, m) = all->at(f, m);
+  const test::CorruptedTake take = test::corrupt_markers(truth, {.seed = 3});
+  const fs::path points = scratch("pig_points.trc");
+  ASSERT_TRUE(io::write_trc(points, io::trc_of(take.points, "points"), {.decimals = 9}));
+  // The lab's protocol: the plug-in-gait markers this capture has, as a marker-set file.
+  auto set = skeleton::builtin_marker_set("plug-in-gait");
+  ASSERT_TRUE(set);
+  std::vector<skeleton::MarkerDef> kept;
+  for (const skeleton::MarkerDef& def : set->markers)
+    if (std::find(truth.markers.begin(), truth.markers.end(), def.name) != truth.markers.end())
+      kept.push_back(def);
+  ASSERT_EQ(kept.size(), 16U);
+  set->markers = kept;
+  const fs::path set_file = scratch("pig_lower_body.json");
+  ASSERT_TRUE(core::write_file_atomic(set_file, io::format_marker_set_json(*set)));
+  const fs::path out = scratch("pig_named.trc");
+  const auto r = run_cli(
+      {"mocap", "track", points.string(), "-o", out.string(), "--marker-set", set_file.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto written = io::read_trc(out);
+  ASSERT_TRUE(written) << written.error().message;
+  std::size_t right = 0;
+  std::size_t wrong = 0;
+  for (std::size_t m = 0; m < 16; ++m) {
+    const auto& names = written->trajectories.markers;
+    const auto it = std::find(names.begin(), names.end(), truth.markers[m]);
+    ASSERT_NE(it, names.end()) << truth.markers[m];
+    const auto column = static_cast<std::size_t>(it - names.begin());
+    for (std::size_t f = 0; f < truth.frame_count(); ++f) {
+      const math::Vec3& p = written->trajectories.at(f, column);
+      if (!p.allFinite()) continue;
+      ++((p - truth.at(f, m)).norm() < 1e-4 ? right : wrong);  // the output's decimals (metres)
+    }
+  }
+  std::printf(
+      "PiG walk named from its plug-in-gait markers: %zu samples under their own name, %zu "
+      "under another (of %zu true samples)\n",
+      right, wrong, take.true_samples);
+  // Measured: 3,170 of 4,086 under their own name (77.6 %), 431 under another. Far from what a
+  // template gives (TracksAndNamesFromATemplate, and docs/mocap.md): the seed fit of the generic
+  // body names some markers wrongly, and the tracker carries the names faithfully.
+  EXPECT_GE(static_cast<double>(right), 0.75 * static_cast<double>(take.true_samples));
+  EXPECT_LE(static_cast<double>(wrong), 0.12 * static_cast<double>(take.true_samples));
+  // A template and a marker set exclude each other.
+  const auto both = run_cli({"mocap", "track", points.string(), "-o", out.string(), "--template",
+                             points.string(), "--marker-set", "full"});
+  EXPECT_EQ(both.code, 2);
+  EXPECT_NE(both.err.find("exclude each other"), std::string::npos) << both.err;
+  const auto unknown =
+      run_cli({"mocap", "track", points.string(), "-o", out.string(), "--marker-set", "nonesuch"});
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.err.find("--marker-set"), std::string::npos) << unknown.err;
 }
 
 }  // namespace

@@ -106,6 +106,60 @@ TEST(PipelineWalk, BlobsOfTheWalkReconstructToASubMillimetre) {
   EXPECT_EQ(report.points, r->point_count());
 }
 
+// The second half of the pipeline on the same walk: the reconstructed points tracked, named with
+// the take's marker set (fitted on the generic humanoid: no template, no truth) and filled, then
+// judged by name against the true markers.
+TEST(PipelineWalk, PointsAreTrackedNamedAndFilledFromTheMarkerSet) {
+  const skeleton::Motion motion = reduced() ? walk(120, 200) : walk(0, 0);
+  const SimulatedCapture sim = film(motion, 300, 5);
+  auto set = skeleton::builtin_marker_set("full");
+  ASSERT_TRUE(set);
+  std::vector<std::string> lines;
+  auto r = reconstruct(sim.capture, {.marker_set = *set},
+                       [&](std::string_view m) { lines.emplace_back(m); });
+  ASSERT_TRUE(r) << r.error().to_string();
+  EXPECT_EQ(lines.back(), "tracking, labelling and filling the markers");
+  ASSERT_TRUE(r->tracked) << r->tracking_error;
+  const TrackedTake& t = *r->tracked;
+  // The set's names first, in the set's order, then T1…; the filled copy keeps them.
+  ASSERT_GE(t.labelled.markers.size(), set->markers.size());
+  for (std::size_t m = 0; m < set->markers.size(); ++m)
+    EXPECT_EQ(t.labelled.markers[m], set->markers[m].name);
+  EXPECT_EQ(t.filled.markers, t.labelled.markers);
+  EXPECT_EQ(t.filled.frame_count(), motion.frame_count);
+  const Report report = evaluate(*r, sim.truth);
+  ASSERT_TRUE(report.tracking);
+  const TrackingEvaluation& e = *report.tracking;
+  ASSERT_TRUE(e.compared);
+  std::cout << "[ kinema ] tracked " << report.frames << " frames: " << e.named << " of "
+            << set->markers.size() << " names given, seed frame " << e.seed_frame
+            << ", label accuracy " << 100.0 * e.label_accuracy << " % (" << e.correct << " of "
+            << e.samples << ", " << e.wrong << " wrong), " << e.swaps_repaired
+            << " swaps repaired, " << e.unlabelled_points << " points unlabelled, " << e.gaps_filled
+            << " of " << e.gaps << " gaps filled, " << e.seconds << " s\n";
+  EXPECT_GT(e.samples, 40u * motion.frame_count);
+  // Measured: 85.5 % over the whole walk (1,110 of 11,846 samples under a wrong name), 90.4 % over
+  // frames 120-200. Not yet the 99.9 %: the seed frame's labels come from the generic
+  // humanoid fitted to the studio's full set, and some of its 43 markers are named wrongly there
+  // (docs/mocap.md, "Labelling from a marker set"); the tracker then carries them faithfully.
+  EXPECT_GE(e.named, 40u);
+  EXPECT_GE(e.label_accuracy, 0.85);
+  EXPECT_LE(static_cast<double>(e.wrong), 0.1 * static_cast<double>(e.samples));
+  // A filled sample is never where a reconstructed one was: the fill only bridges gaps.
+  for (std::size_t f = 0; f < t.labelled.frame_count(); ++f)
+    for (std::size_t m = 0; m < set->markers.size(); ++m)
+      if (t.labelled.at(f, m).allFinite()) {
+        EXPECT_EQ(t.filled.at(f, m), t.labelled.at(f, m));
+      }
+  // Evaluation against itself: the truth named by itself is all correct.
+  Reconstruction perfect = *r;
+  perfect.tracked->labelled = sim.truth.markers;
+  const Report self = evaluate(perfect, sim.truth);
+  ASSERT_TRUE(self.tracking);
+  EXPECT_EQ(self.tracking->correct, self.tracking->samples);
+  EXPECT_EQ(self.tracking->wrong, 0u);
+}
+
 TEST(PipelineWalk, RenderedImagesAreDetectedWithinFiveHundredthsOfAPixel) {
   const skeleton::Motion motion = walk(100, reduced() ? 106 : 112);
   SimulatedCapture sim = film(motion, reduced() ? 300 : 400, 1);

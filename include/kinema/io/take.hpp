@@ -136,14 +136,16 @@ struct ReconstructionFiles {
 
 /// report.json text: `{"take", "output", "frames", "source", "calibration", "points",
 /// "ghosts_rejected", "match_ms_per_frame", "detection", "cameras", "markers_3d" |
-/// "ground_truth"}` (docs/report.schema.json; lengths in millimetres, angles in degrees as the
-/// keys say). `indent` < 0: one line.
+/// "ground_truth", "tracking" | "tracking_error"}` (docs/report.schema.json; lengths in
+/// millimetres, angles in degrees as the keys say). `indent` < 0: one line.
 [[nodiscard]] std::string format_report_json(const mocap::Report& report,
                                              const ReconstructionFiles& files, int indent = 2);
 
 /// Writes a reconstruction into `dir` (created if needed): cameras.json (the calibrated rig),
-/// markers.trc (U1 … Un, 7 decimals), detections.json (the detections, when detected in frames)
-/// and report.json. Every file atomically. Fails with kIo or the writers' kInvalidArgument.
+/// markers.trc (7 decimals: the marker set's names, then T1…, gaps filled, when the reconstruction
+/// was tracked; else the unlabelled points U1 … Un), points.trc (U1 … Un, when tracked),
+/// detections.json (the detections, when detected in frames) and report.json. Every file
+/// atomically. Fails with kIo or the writers' kInvalidArgument.
 [[nodiscard]] core::Result<void> write_reconstruction(const std::filesystem::path& dir,
                                                       const mocap::Reconstruction& reconstruction,
                                                       const mocap::Report& report,

@@ -176,6 +176,52 @@ ErrorSummary summarise_errors(std::span<const double> errors) {
   return s;
 }
 
+namespace {
+
+TrackingEvaluation evaluate_tracking(const Reconstruction& r, const GroundTruth& truth) {
+  const TrackedTake& t = *r.tracked;
+  TrackingEvaluation out;
+  out.trajectories = t.trajectories;
+  out.named = t.named;
+  out.seed_frame = t.seed_frame;
+  out.swaps_repaired = t.swaps_repaired;
+  out.unlabelled_points = t.unlabelled_points;
+  out.gaps = t.fill.gaps.size();
+  out.gaps_filled = t.fill.filled_count();
+  out.seconds = t.seconds;
+  const MarkerTrajectories& truth_markers = truth.markers;
+  const MarkerTrajectories& labelled = t.labelled;
+  if (truth_markers.frame_count() != labelled.frame_count() ||
+      r.points.size() != labelled.frame_count())
+    return out;
+  constexpr double kNear = 0.01;
+  for (std::size_t tm = 0; tm < truth_markers.markers.size(); ++tm) {
+    const auto it =
+        std::find(labelled.markers.begin(), labelled.markers.end(), truth_markers.markers[tm]);
+    if (it == labelled.markers.end()) continue;
+    out.compared = true;
+    const auto column = static_cast<std::size_t>(it - labelled.markers.begin());
+    for (std::size_t f = 0; f < labelled.frame_count(); ++f) {
+      const Vec3& truth_p = truth_markers.at(f, tm);
+      if (!truth_p.allFinite()) continue;
+      const Vec3& named_p = labelled.at(f, column);
+      const bool named_valid = named_p.allFinite();
+      if (named_valid && (named_p - truth_p).norm() > kNear) ++out.wrong;
+      bool reconstructed = false;
+      for (const Vec3& p : r.points[f])
+        reconstructed = reconstructed || (p - truth_p).norm() <= kNear;
+      if (!reconstructed) continue;
+      ++out.samples;
+      if (named_valid && (named_p - truth_p).norm() <= kNear) ++out.correct;
+    }
+  }
+  out.label_accuracy =
+      out.samples == 0 ? 0.0 : static_cast<double>(out.correct) / static_cast<double>(out.samples);
+  return out;
+}
+
+}  // namespace
+
 Report evaluate(const Reconstruction& r, const GroundTruth& truth) {
   Report out;
   const WandCalibration& cal = r.calibration;
@@ -204,6 +250,8 @@ Report evaluate(const Reconstruction& r, const GroundTruth& truth) {
     out.detection = d;
   }
   if (out.ground_truth.empty()) out.markers_3d = evaluate_markers(r, truth);
+  if (r.tracked) out.tracking = evaluate_tracking(r, truth);
+  out.tracking_error = r.tracking_error;
   return out;
 }
 

@@ -41,6 +41,8 @@ core::Result<void> ReconstructOptions::validate() const {
   if (!(max_reprojection_px > 0.0) || !std::isfinite(max_reprojection_px))
     return core::invalid_argument("max_reprojection_px must be a positive number of pixels");
   if (threads < 0) return core::invalid_argument("threads must not be negative");
+  if (marker_set)
+    if (auto ok = tracking.validate(); !ok) return ok.error();
   return detection.validate();
 }
 
@@ -132,6 +134,19 @@ core::Result<Reconstruction> reconstruct(const CaptureTake& take, const Reconstr
   out.markers = make_trajectories(std::move(names), n_frames, take.frame_rate);
   for (std::size_t f = 0; f < n_frames; ++f)
     for (std::size_t m = 0; m < out.points[f].size(); ++m) out.markers.at(f, m) = out.points[f][m];
+
+  // 4. Identities, names and gaps: the take's marker set on the generic humanoid.
+  if (options.marker_set) {
+    report(progress, "tracking, labelling and filling the markers");
+    auto model = make_marker_set_model(*options.marker_set);
+    if (!model) {
+      out.tracking_error = model.error().message;
+    } else if (auto tracked = track_take(out.markers, *model, options.tracking); !tracked) {
+      out.tracking_error = tracked.error().message;
+    } else {
+      out.tracked = std::move(*tracked);
+    }
+  }
   return out;
 }
 

@@ -66,6 +66,27 @@ struct MarkerEvaluation {
   ErrorSummary error_m{};                  ///< 3-D error of the reconstructed (metres).
 };
 
+/// The tracking, labelling and filling of a reconstruction (Reconstruction::tracked).
+struct TrackingEvaluation {
+  std::size_t trajectories = 0;       ///< Columns written (the set's names, then T1…).
+  std::size_t named = 0;              ///< Set names that received samples.
+  std::size_t seed_frame = 0;         ///< The frame whose fitted labels seeded the take.
+  std::size_t swaps_repaired = 0;     ///< Tracker and labeller cuts where rigid partners broke.
+  std::size_t unlabelled_points = 0;  ///< Reconstructed points in no named column.
+  std::size_t gaps = 0;               ///< Gaps of the named markers.
+  std::size_t gaps_filled = 0;
+  double seconds = 0.0;  ///< Wall time of tracking, labelling and filling.
+  /// Against the true markers (by name; absent when the truth has none or names none of them).
+  bool compared = false;
+  /// True marker-frames that were reconstructed (a point within 1 cm of the true marker).
+  std::size_t samples = 0;
+  std::size_t correct = 0;  ///< Of those, the column of the marker's name within 1 cm of it.
+  /// Samples of a named column (before filling) farther than 1 cm from that marker's truth: a
+  /// point given the wrong name.
+  std::size_t wrong = 0;
+  double label_accuracy = 0.0;  ///< correct / samples.
+};
+
 /// The whole report.
 struct Report {
   std::size_t frames = 0;
@@ -82,15 +103,19 @@ struct Report {
   std::vector<CameraEvaluation> cameras{};
   std::optional<DetectionEvaluation> detection{};  ///< When detected in frames.
   std::optional<MarkerEvaluation> markers_3d{};    ///< When the truth has markers to compare.
+  std::optional<TrackingEvaluation> tracking{};    ///< When the reconstruction was tracked.
+  std::string tracking_error{};  ///< Why a tracking that was asked for did not run.
   /// Why markers_3d is absent (empty when present).
   std::string ground_truth{};
 };
 
 /// Judges `reconstruction` against `truth`. Cameras are compared by name; the detection by camera
 /// name and frame; the 3-D markers frame by frame, each marker with the nearest point within
-/// 1 cm. The 2-D and 3-D comparisons need the truth's rig, markers and labelled projections with
-/// the reconstruction's frame count and the same markers; otherwise `ground_truth` says what is
-/// missing. Never fails. Cost: O(frames × markers × points + frames × cameras × markers²).
+/// 1 cm; the tracking (when the reconstruction has one) by marker name, against the true
+/// markers that were reconstructed. The 2-D and 3-D comparisons need the truth's rig, markers and
+/// labelled projections with the reconstruction's frame count and the same markers; otherwise
+/// `ground_truth` says what is missing. Never fails. Cost: O(frames × markers × points + frames ×
+/// cameras × markers²).
 [[nodiscard]] Report evaluate(const Reconstruction& reconstruction, const GroundTruth& truth);
 
 }  // namespace kinema::mocap

@@ -16,6 +16,8 @@
 #include "kinema/mocap/camera/marker_trajectories.hpp"
 #include "kinema/mocap/pipeline/capture.hpp"
 #include "kinema/mocap/pipeline/detect_frames.hpp"
+#include "kinema/mocap/pipeline/track_take.hpp"
+#include "kinema/skeleton/marker_set.hpp"
 
 namespace kinema::mocap {
 
@@ -42,9 +44,15 @@ struct ReconstructOptions {
   FrameDetectionOptions detection{};
   WandOptions wand{};
   int threads = 0;  ///< Frames matched in parallel (and detected); 0: the hardware's count.
+  /// The marker set the subject wears: when set, the reconstructed points are tracked, named with
+  /// its markers (fitted on the generic humanoid: no template needed) and their gaps filled
+  /// (track_take), into Reconstruction::tracked.
+  std::optional<skeleton::MarkerSet> marker_set{};
+  TrackTakeOptions tracking{};  ///< How, when marker_set is set.
 
   /// Fails with kInvalidArgument, naming the field, when min_cameras < 2, max_reprojection_px is
-  /// not positive and finite, `detection` does not validate or threads < 0.
+  /// not positive and finite, `detection` or (with a marker set) `tracking` does not validate, or
+  /// threads < 0.
   [[nodiscard]] core::Result<void> validate() const;
 };
 
@@ -62,6 +70,11 @@ struct Reconstruction {
   MarkerTrajectories markers{};
   std::vector<int> ghosts_rejected{};  ///< Per frame: candidates with too few rays.
   double match_seconds = 0.0;          ///< Wall time of matching and triangulation.
+  /// The points tracked, named with the marker set and filled (with
+  /// ReconstructOptions::marker_set).
+  std::optional<TrackedTake> tracked{};
+  /// Why `tracked` is absent although a marker set was given (e.g. no frame with three points).
+  std::string tracking_error{};
 
   /// The calibrated rig (world frame: the L-frame's, or the first camera's).
   [[nodiscard]] const std::vector<Camera>& rig() const noexcept { return calibration.cameras; }
@@ -75,10 +88,12 @@ struct Reconstruction {
 /// then detect_frames on `take.images` when set (against `take.empty_volume`) or the blobs, then
 /// match_unlabelled per frame (min_rays = min_cameras, both tolerances max_reprojection_px). Blobs
 /// whose weight (roundness) is below DetectOptions::merged_roundness are left out when detected.
-/// Progress: one line per step. Fails with kInvalidArgument for bad options or a take whose
-/// observations name cameras the rig lacks or has no frame rate, with the calibration's error
-/// (prefixed "calibration: "), or with the frame source's. Cost: the calibration's (seconds), then
-/// ~5 ms per frame of 8 cameras and 40 markers.
+/// With a marker set, then track_take on the points (the set on skeleton::generic_humanoid; a
+/// failure there leaves `tracked` empty and says why in `tracking_error`, it does not fail the
+/// reconstruction). Progress: one line per step. Fails with kInvalidArgument for bad options or a
+/// take whose observations name cameras the rig lacks or has no frame rate, with the calibration's
+/// error (prefixed "calibration: "), or with the frame source's. Cost: the calibration's (seconds),
+/// then ~5 ms per frame of 8 cameras and 40 markers.
 [[nodiscard]] core::Result<Reconstruction> reconstruct(const CaptureTake& take,
                                                        const ReconstructOptions& options = {},
                                                        const Progress& progress = {});
