@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "kinema_test/paths.hpp"
+#include "kinema_test/reduced.hpp"
 #include "kinema_test/shared_data.hpp"
 
 #include "kinema/io/bvh.hpp"
@@ -27,6 +28,15 @@
 #include "kinema/skeleton/generic_humanoid.hpp"
 #include "kinema/skeleton/marker_set.hpp"
 #include "kinema/skeleton/pose.hpp"
+
+// The heaviest real-data fits (a minute each under the sanitizers) run in Release only; under
+// KINEMA_TEST_REDUCED the same code runs here on the BTK walk and the synthetic cases.
+#define KINEMA_RELEASE_ONLY()                                                               \
+  do {                                                                                      \
+    if (::kinema::test::reduced())                                                          \
+      GTEST_SKIP() << "runs in Release only (a minute under the sanitizers); the BTK walk " \
+                      "covers this code here";                                              \
+  } while (false)
 
 namespace kinema::mocap {
 namespace {
@@ -369,6 +379,7 @@ TEST(MarkerSetLabelling, PlugInGaitWalkOfBtk) {
 }
 
 TEST(MarkerSetLabelling, PlugInGaitStaticOfBtk) {
+  KINEMA_RELEASE_ONLY();
   KINEMA_REQUIRE_SHARED_DATA(data);
   skeleton::MarkerSet set = pig();
   const Truth t = truth_of_c3d(data / "c3d/btk_pig/PiG_Calibration3_FF.c3d", set);
@@ -385,6 +396,7 @@ TEST(MarkerSetLabelling, PlugInGaitStaticOfBtk) {
 }
 
 TEST(MarkerSetLabelling, FullBodyPlugInGaitWithMedialMarkers) {
+  KINEMA_RELEASE_ONLY();
   KINEMA_REQUIRE_SHARED_DATA(data);
   // Plug-in-Gait with the medial knee and ankle markers (the `full` set's), named as this lab
   // names them, and a sacrum marker: a lab's own set. This file's upper-body markers are all
@@ -440,6 +452,7 @@ const std::map<std::string, std::string> kCmuNames = {
     {"LTIB", "LSHN"}, {"RTIB", "RSHN"}, {"RBAK", "RBAC"}};
 
 TEST(MarkerSetLabelling, CmuCaptureWithWaistMarkers) {
+  KINEMA_RELEASE_ONLY();
   KINEMA_REQUIRE_SHARED_DATA(data);
   skeleton::MarkerSet set = cmu_variant();
   const Truth t = truth_of_c3d(data / "c3d/cmu_mocaprecovery/85_12.c3d", set, kCmuNames);
@@ -456,6 +469,7 @@ TEST(MarkerSetLabelling, CmuCaptureWithWaistMarkers) {
 }
 
 TEST(MarkerSetLabelling, Hdm05Capture) {
+  KINEMA_RELEASE_ONLY();
   KINEMA_REQUIRE_SHARED_DATA(data);
   skeleton::MarkerSet set = cmu_variant();
   const Truth t =
@@ -473,6 +487,7 @@ TEST(MarkerSetLabelling, Hdm05Capture) {
 }
 
 TEST(MarkerSetLabelling, UpperBodyPlugInGait) {
+  KINEMA_RELEASE_ONLY();
   KINEMA_REQUIRE_SHARED_DATA(data);
   skeleton::MarkerSet set = vicon_pig();
   const Truth t = truth_of_c3d(data / "c3d/btk_others/shd01.c3d", set);
@@ -532,6 +547,7 @@ const skeleton::Motion& cmu_walk() {
 }
 
 TEST(MarkerSetLabelling, StudioTakesOfTheBuiltInSetsWithTheGenericBody) {
+  KINEMA_RELEASE_ONLY();
   for (const char* name : {"full", "minimal", "plug-in-gait"}) {
     const skeleton::MarkerSet set = *skeleton::builtin_marker_set(name);
     const Truth t = truth_of_studio(cmu_walk(), set);
