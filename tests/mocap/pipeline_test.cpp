@@ -110,6 +110,9 @@ TEST(PipelineWalk, BlobsOfTheWalkReconstructToASubMillimetre) {
 // the take's marker set (fitted on the generic humanoid: no template, no truth) and filled, then
 // judged by name against the true markers.
 TEST(PipelineWalk, PointsAreTrackedNamedAndFilledFromTheMarkerSet) {
+  if (reduced())
+    GTEST_SKIP() << "runs in Release only (four minutes under the sanitizers); the same steps run "
+                    "there through `mocap reconstruct` (cli.MocapStudio)";
   const skeleton::Motion motion = reduced() ? walk(120, 200) : walk(0, 0);
   const SimulatedCapture sim = film(motion, 300, 5);
   auto set = skeleton::builtin_marker_set("full");

@@ -244,7 +244,11 @@ TEST(RealDataFill, EachMethodAndAutoOnPunchedGaps) {
   std::printf(
       "Gap filling on real captures: mean error (mm) at the removed samples "
       "[unfilled samples]\n");
-  for (const Take& take : takes) {
+  // Under the sanitizers (KINEMA_TEST_REDUCED) the first take only (the OpenSim walk), with the
+  // same gaps and bounds: the five take three minutes there.
+  const std::size_t n_takes = kinema::test::reduced() ? 1 : takes.size();
+  for (std::size_t k = 0; k < n_takes; ++k) {
+    const Take& take = takes[k];
     std::printf("\n%s: %s\n", take.name.c_str(), motion_summary(take.trajectories).c_str());
     for (const bool multi : {false, true}) {
       // 1/15 s (4 frames at 60 Hz): where auto still interpolates (FillOptions).
