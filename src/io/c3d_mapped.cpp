@@ -82,13 +82,34 @@ class FileBytes {
       out.size_ = size;
       return out;
     }
+    if (S_ISREG(st.st_mode)) {  // an empty file: no bytes, nothing to map
+      ::close(fd);
+      return out;
+    }
+    // A pipe or a device: read from the descriptor already open (closing and opening again would
+    // leave a writer on a pipe without a reader for a moment: SIGPIPE on its side).
+    std::string owned;
+    char buffer[1 << 16];
+    for (;;) {
+      const ssize_t n = ::read(fd, buffer, sizeof buffer);
+      if (n == 0) break;
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        const int saved = errno;
+        ::close(fd);
+        return io_error(path, fmt::format("cannot read: {}", std::strerror(saved)));
+      }
+      owned.append(buffer, static_cast<std::size_t>(n));
+    }
     ::close(fd);
-    if (S_ISREG(st.st_mode)) return out;  // an empty file: no bytes, nothing to map
-#endif
+    out.owned_ = std::move(owned);
+    return out;
+#else
     auto bytes = core::read_file(path);
     if (!bytes) return bytes.error();
     out.owned_ = std::move(*bytes);
     return out;
+#endif
   }
 
   [[nodiscard]] std::span<const std::uint8_t> bytes() const noexcept {
