@@ -359,6 +359,24 @@ State moved(const skeleton::Skeleton& sk, JointId root, const State& s,
   return out;
 }
 
+// Turns joint j by the world rotation `turn` (its children follow): its local rotation becomes
+// parent⁻¹ · turn · world rotation, written into `out` from the values `q` holds (kAfterOffset:
+// local = offset · A; the offset's translation stays where it is). `world`: FK of `q`. A joint
+// whose values cannot express the turn is left as it is.
+void turn_in_world(const skeleton::Skeleton& sk, JointId j, std::span<const RigidTransform> world,
+                   const Quat& turn, std::span<const double> q, std::span<double> out) {
+  const int pb = sk.position_begin(j);
+  const int pc = sk.position_count(j);
+  const std::span<const double> values =
+      q.subspan(static_cast<std::size_t>(pb), static_cast<std::size_t>(pc));
+  RigidTransform local = skeleton::local_transform(sk, j, values);
+  const Quat parent_rotation = world[sk.parent(j).index()].rotation;
+  local.rotation = (parent_rotation.conjugate() * turn * world[j.index()].rotation).normalized();
+  std::vector<double> fresh(static_cast<std::size_t>(pc));
+  if (skeleton::joint_values_from_local_transform(sk, j, local, fresh, values))
+    std::copy(fresh.begin(), fresh.end(), out.begin() + pb);
+}
+
 // The state with each upper arm swung `angle` radians down toward −up (about the shoulder).
 State arms_lowered(const skeleton::Skeleton& sk, const skeleton::HumanoidMap& roles, const State& s,
                    const Vec3& up, double angle) {
@@ -380,16 +398,7 @@ State arms_lowered(const skeleton::Skeleton& sk, const skeleton::HumanoidMap& ro
     const double target = current - angle;
     const Vec3 to = std::cos(target) * horizontal + std::sin(target) * up;
     const Quat turn = Quat::FromTwoVectors(d, to);
-    const int pb = sk.position_begin(j);
-    const int pc = sk.position_count(j);
-    std::span<const double> values(s.q.data() + pb, static_cast<std::size_t>(pc));
-    RigidTransform local = skeleton::local_transform(sk, j, values);
-    const Quat parent_rotation = world[sk.parent(j).index()].rotation;
-    local.rotation = (parent_rotation.conjugate() * turn * world[j.index()].rotation).normalized();
-    // kAfterOffset: local = offset · A; the offset's translation stays where it is.
-    std::vector<double> fresh(static_cast<std::size_t>(pc));
-    if (skeleton::joint_values_from_local_transform(sk, j, local, fresh, values))
-      std::copy(fresh.begin(), fresh.end(), out.q.begin() + pb);
+    turn_in_world(sk, j, world, turn, s.q, out.q);
   }
   return out;
 }
@@ -407,15 +416,7 @@ State striding(const skeleton::Skeleton& sk, const skeleton::HumanoidMap& roles,
     if (!j.valid() || !sk.parent(j).valid()) continue;
     skeleton::forward_kinematics(sk, out.q, world);
     const Quat turn(Eigen::AngleAxisd(sign * angle, right));
-    const int pb = sk.position_begin(j);
-    const int pc = sk.position_count(j);
-    std::span<const double> values(out.q.data() + pb, static_cast<std::size_t>(pc));
-    RigidTransform local = skeleton::local_transform(sk, j, values);
-    const Quat parent_rotation = world[sk.parent(j).index()].rotation;
-    local.rotation = (parent_rotation.conjugate() * turn * world[j.index()].rotation).normalized();
-    std::vector<double> fresh(static_cast<std::size_t>(pc));
-    if (skeleton::joint_values_from_local_transform(sk, j, local, fresh, values))
-      std::copy(fresh.begin(), fresh.end(), out.q.begin() + pb);
+    turn_in_world(sk, j, world, turn, out.q, out.q);
   }
   return out;
 }
