@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command_support.hpp"
+#include "marker_file.hpp"
 #include "mocap_commands.hpp"
 #include "rot_commands.hpp"
 
@@ -24,68 +25,6 @@ namespace kinema::cli::detail {
 namespace {
 
 using nlohmann::ordered_json;
-
-// A marker file as read: its trajectories (metres) and what writing it back needs.
-struct MarkerFile {
-  bool c3d = false;
-  io::TrcData trc{};   // when !c3d (trajectories live in trc.trajectories)
-  io::C3dFile file{};  // when c3d
-  mocap::MarkerTrajectories c3d_trajectories{};
-  [[nodiscard]] mocap::MarkerTrajectories& trajectories() {
-    return c3d ? c3d_trajectories : trc.trajectories;
-  }
-  [[nodiscard]] std::string units() const { return c3d ? file.point_units : trc.units; }
-};
-
-core::Result<MarkerFile> read_marker_file(const std::string& path, std::string_view who,
-                                          const CommandContext& context) {
-  MarkerFile m;
-  if (lower_extension(path) == ".c3d") {
-    auto f = io::read_c3d(path);
-    if (!f) return f.error();
-    for (const auto& w : f->warnings) context.err << who << path << ": " << w << '\n';
-    auto t = io::trajectories_of(*f);
-    if (!t) return t.error();
-    m.c3d = true;
-    m.file = std::move(*f);
-    m.c3d_trajectories = std::move(*t);
-    return m;
-  }
-  if (lower_extension(path) != ".trc")
-    return core::invalid_argument(fmt::format("'{}' is not a .trc or .c3d file", path));
-  auto trc = io::read_trc(path);
-  if (!trc) return trc.error();
-  m.trc = std::move(*trc);
-  return m;
-}
-
-// Writes the (changed) trajectories of `m` to `path` as TRC or C3D, in the input's unit; a C3D
-// input keeps its parameters, analog channels and events, its filled samples get residual 0.
-core::Result<void> write_marker_file(MarkerFile& m, const std::string& input,
-                                     const std::string& path) {
-  const std::string ext = lower_extension(path);
-  if (ext != ".trc" && ext != ".c3d")
-    return core::invalid_argument(
-        fmt::format("the output must be a .trc or .c3d file, not '{}'", path));
-  if (ext == ".c3d") {
-    if (!m.c3d) return io::write_c3d(path, io::c3d_of(m.trc.trajectories, m.trc.units));
-    const mocap::MarkerTrajectories& t = m.c3d_trajectories;
-    const double scale = io::c3d_unit_scale(m.file.point_units);
-    for (std::size_t i = 0; i < t.positions.size(); ++i) {
-      const bool was_valid = m.file.points[i].allFinite();
-      m.file.points[i] = t.positions[i] / scale;
-      if (!was_valid && t.positions[i].allFinite()) {
-        m.file.residuals[i] = 0.0F;
-        m.file.camera_masks[i] = 0;
-      }
-    }
-    return io::write_c3d(path, m.file);
-  }
-  if (!m.c3d) return io::write_trc(path, m.trc);
-  io::TrcData trc = io::trc_of(m.c3d_trajectories, input);
-  if (io::trc_unit_scale(m.file.point_units) > 0.0) trc.units = m.file.point_units;
-  return io::write_trc(path, trc);
-}
 
 struct FillCommandOptions {
   std::string input;

@@ -10,10 +10,10 @@
 #include <nlohmann/json.hpp>
 
 #include "command_support.hpp"
+#include "marker_file.hpp"
 #include "mocap_commands.hpp"
 
 #include "kinema/cli/app.hpp"
-#include "kinema/io/c3d.hpp"
 #include "kinema/io/trc.hpp"
 #include "kinema/mocap/track/label.hpp"
 #include "kinema/mocap/track/label_template.hpp"
@@ -34,37 +34,12 @@ struct TrackCommandOptions {
   std::size_t max_gap = mocap::TrackOptions{}.max_gap;
 };
 
-struct Markers {
-  mocap::MarkerTrajectories trajectories;
-  std::string units;  // the file's length unit, kept for the output
-};
-
-// Marker trajectories of a .trc or .c3d file (metres inside), with the file's unit.
-core::Result<Markers> read_markers(const std::string& path, const CommandContext& context) {
-  const std::string ext = lower_extension(path);
-  if (ext == ".trc") {
-    auto trc = io::read_trc(path);
-    if (!trc) return trc.error();
-    return Markers{std::move(trc->trajectories), trc->units};
-  }
-  if (ext == ".c3d") {
-    auto c3d = io::read_c3d(path);
-    if (!c3d) return c3d.error();
-    for (const auto& w : c3d->warnings) context.err << kWho << path << ": " << w << '\n';
-    auto t = io::trajectories_of(*c3d);
-    if (!t) return t.error();
-    return Markers{std::move(*t), c3d->point_units};
-  }
-  return core::invalid_argument(
-      fmt::format("'{}' is not a marker file: the input and the template are .trc or .c3d", path));
-}
-
 int run_track(const TrackCommandOptions& o, const CommandContext& context) {
   if (lower_extension(o.output) != ".trc")
     return fail(context, kWho, fmt::format("the output is a .trc file, not '{}'", o.output));
   if (o.template_frame && o.template_file.empty())
     return fail(context, kWho, "--template-frame needs --template");
-  auto input = read_markers(o.input, context);
+  auto input = read_marker_file(o.input, kWho, context);
   if (!input) return fail(context, kWho, input.error());
   if (!o.marker_set.empty() && !o.template_file.empty())
     return fail(context, kWho, "--marker-set and --template exclude each other: give one");
@@ -75,21 +50,21 @@ int run_track(const TrackCommandOptions& o, const CommandContext& context) {
     if (!set) return fail(context, kWho, "--marker-set: " + set.error().message);
     auto model = mocap::make_marker_set_model(*set);
     if (!model) return fail(context, kWho, "--marker-set: " + model.error().message);
-    auto seed = mocap::label_take(*model, input->trajectories);
+    auto seed = mocap::label_take(*model, input->trajectories());
     if (!seed) return fail(context, kWho, seed.error());
     label_template = std::move(seed->labelling.labels);
   }
   if (!o.template_file.empty()) {
-    auto labelled = read_markers(o.template_file, context);
+    auto labelled = read_marker_file(o.template_file, kWho, context);
     if (!labelled) return fail(context, kWho, labelled.error());
-    auto t = mocap::template_from_frame(labelled->trajectories, o.template_frame);
+    auto t = mocap::template_from_frame(labelled->trajectories(), o.template_frame);
     if (!t) return fail(context, kWho, fmt::format("{}: {}", o.template_file, t.error().message));
     label_template = std::move(*t);
   }
   // With a template the labeller judges the short pieces too (min_trajectory = min_length).
   mocap::TrackOptions track_options{.max_gap = o.max_gap};
   if (label_template) track_options.min_trajectory = track_options.min_length;
-  auto tracked = mocap::track_markers(input->trajectories, track_options);
+  auto tracked = mocap::track_markers(input->trajectories(), track_options);
   if (!tracked) return fail(context, kWho, tracked.error());
   mocap::MarkerTrajectories out = std::move(tracked->trajectories);
   std::size_t labelled_count = 0;
@@ -104,7 +79,7 @@ int run_track(const TrackCommandOptions& o, const CommandContext& context) {
     out = std::move(named->trajectories);
   }
   io::TrcData trc = io::trc_of(std::move(out), o.input);
-  if (io::trc_unit_scale(input->units) > 0.0) trc.units = input->units;
+  if (io::trc_unit_scale(input->units()) > 0.0) trc.units = input->units();
   if (auto written = io::write_trc(o.output, trc); !written)
     return fail(context, kWho, written.error());
   nlohmann::ordered_json summary;

@@ -122,7 +122,7 @@ TEST(TrackCommand, ErrorsAreOneLineAndExitTwo) {
                "--template-frame needs --template");
   expect_error({"mocap", "track", f.points.string(), "-o", out.string(), "--template",
                 scratch("t.json").string()},
-               "is not a marker file");
+               "is not a .trc or .c3d file");
 }
 
 }  // namespace
