@@ -359,7 +359,8 @@ void read_c3d_data(C3dFile& f, const C3dDataLayout& l, std::span<const std::uint
 
 }  // namespace detail
 
-core::Result<mocap::MarkerTrajectories> trajectories_of(const C3dFile& file) {
+core::Result<mocap::MarkerTrajectories> trajectories_of(const C3dFile& file,
+                                                        const C3dTrajectoryOptions& options) {
   const double metres = c3d_unit_scale(file.point_units);
   if (metres == 0.0)
     return core::invalid_argument(
@@ -377,7 +378,12 @@ core::Result<mocap::MarkerTrajectories> trajectories_of(const C3dFile& file) {
     names.push_back(std::move(n));
   }
   auto t = mocap::make_trajectories(std::move(names), file.frame_count, file.point_rate_hz);
-  for (std::size_t i = 0; i < file.points.size(); ++i) t.positions[i] = file.points[i] * metres;
+  for (std::size_t i = 0; i < file.points.size(); ++i) {
+    const bool lost = options.origin_is_gap && file.points[i] == math::Vec3::Zero();
+    t.positions[i] =
+        lost ? math::Vec3(math::Vec3::Constant(std::numeric_limits<double>::quiet_NaN()))
+             : math::Vec3(file.points[i] * metres);
+  }
   return t;
 }
 

@@ -97,7 +97,7 @@ Decoded decode_in_blocks(const kinema::io::C3dMapped& m, std::size_t block, doub
 // metadata agree, and decoding in blocks of 7 frames (block boundaries inside the file, a short
 // last block), and the whole file on two threads, give parse_c3d's arrays bit for bit; read_c3d
 // (mapped) equals parse_c3d of the bytes; and with a point scale of metres, the points equal
-// trajectories_of's.
+// trajectories_of's (points at the origin kept).
 TEST(C3dMapped, DecodesEveryFileExactlyAsParseC3d) {
   KINEMA_REQUIRE_SHARED_DATA(data);
   int compared = 0, refused = 0, threaded = 0;
@@ -154,7 +154,7 @@ TEST(C3dMapped, DecodesEveryFileExactlyAsParseC3d) {
     if (p.frame_count >= 1024) ++threaded;
 
     const double metres = kinema::io::c3d_unit_scale(p.point_units);
-    if (auto t = kinema::io::trajectories_of(p); t.has_value()) {
+    if (auto t = kinema::io::trajectories_of(p, {.origin_is_gap = false}); t.has_value()) {
       const Decoded si = decode_in_blocks(*mapped, 64, metres);
       EXPECT_TRUE(same_bits(t->positions, std::span<const Vec3>(si.points)));
     }

@@ -316,6 +316,32 @@ TEST(C3d, TrajectoriesAreInMetresWithUniqueNames) {
   EXPECT_NEAR(t->times[10], 0.2, 1e-12);
 }
 
+// BTK's FunctionalStatic.c3d (Vicon) writes the upper-body markers it never saw as (0, 0, 0)
+// with a valid residual: C3dFile keeps them as stored (ezc3d counts them valid), the
+// trajectories read them as gaps unless asked not to.
+TEST(C3d, PointsAtTheOriginAreGapsInTrajectories) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const C3dFile f = read_or_fail(data / "c3d/btk_others/FunctionalStatic.c3d");
+  std::size_t zeros = 0;
+  std::size_t valid = 0;
+  for (const auto& p : f.points) {
+    if (!p.allFinite()) continue;
+    ++valid;
+    if (p == kinema::math::Vec3::Zero()) ++zeros;
+  }
+  ASSERT_GT(zeros, f.frame_count);  // whole markers lost, not one sample
+  auto gaps = kinema::io::trajectories_of(f);
+  auto kept = kinema::io::trajectories_of(f, {.origin_is_gap = false});
+  ASSERT_TRUE(gaps.has_value() && kept.has_value());
+  const auto count_valid = [](const kinema::mocap::MarkerTrajectories& t) {
+    std::size_t n = 0;
+    for (const auto& p : t.positions) n += p.allFinite() ? 1U : 0U;
+    return n;
+  };
+  EXPECT_EQ(count_valid(*kept), valid);
+  EXPECT_EQ(count_valid(*gaps), valid - zeros);
+}
+
 }  // namespace
 
 namespace {

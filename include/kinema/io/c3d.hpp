@@ -218,11 +218,22 @@ struct C3dReadOptions {
 /// an empty string is the format's default, mm), or 0 when unknown.
 [[nodiscard]] double c3d_unit_scale(std::string_view units) noexcept;
 
-/// The points as marker trajectories in metres (NaN where invalid), times from the first frame
-/// (frame i at i / point_rate_hz). An empty label becomes "point<N>" (N 1-based) and a repeated
-/// one gets a suffix "_2", "_3" …, so every file converts. Fails with kInvalidArgument for an
-/// unknown POINT:UNITS or a rate that is not positive and finite.
-[[nodiscard]] core::Result<mocap::MarkerTrajectories> trajectories_of(const C3dFile& file);
+/// How `trajectories_of` reads the points.
+struct C3dTrajectoryOptions {
+  /// A point at exactly (0, 0, 0) with a valid residual is a gap: several systems (Vicon Nexus
+  /// among them, e.g. BTK's FunctionalStatic.c3d) write a marker they lost that way instead of
+  /// a negative residual. No measured marker lands on the origin to the last bit. false keeps it.
+  bool origin_is_gap = true;
+};
+
+/// The points as marker trajectories in metres (NaN where invalid, and at the origin unless
+/// `options.origin_is_gap` is false), times from the first frame (frame i at i / point_rate_hz).
+/// An empty label becomes "point<N>" (N 1-based) and a repeated one gets a suffix "_2", "_3" …,
+/// so every file converts. C3dFile itself keeps such points as stored (valid-sample counts as
+/// ezc3d reports them). Fails with kInvalidArgument for an unknown POINT:UNITS or a rate that is
+/// not positive and finite.
+[[nodiscard]] core::Result<mocap::MarkerTrajectories> trajectories_of(
+    const C3dFile& file, const C3dTrajectoryOptions& options = {});
 
 struct C3dWriteOptions {
   /// Float (the default) or 16-bit integers. Integer points use the file's scale when it is
