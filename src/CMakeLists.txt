@@ -34,6 +34,7 @@ kinema_add_module(NAME skeleton
           skeleton/edit.cpp skeleton/motion.cpp skeleton/humanoid.cpp skeleton/humanoid_names.cpp
           skeleton/humanoid_structure.cpp
           skeleton/marker_set.cpp skeleton/generic_humanoid.cpp
+          skeleton/osim_function.cpp skeleton/osim_model.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 
@@ -109,6 +110,7 @@ kinema_add_module(NAME io
           io/rig.cpp io/rig_json.cpp io/rig_toml.cpp io/rig_yaml.cpp io/rig_text.cpp io/observations.cpp io/openpose.cpp io/deeplabcut.cpp io/calibration_input.cpp io/image.cpp io/take.cpp io/take_files.cpp io/take_directory.cpp io/frame_sources.cpp io/marker_set_json.cpp io/humanoid_roles_json.cpp
           io/c3d_read.cpp io/c3d_data.cpp io/c3d_write.cpp
           io/c3d_mapped.cpp
+          io/osim.cpp io/sto.cpp
   DEPENDS curve path skeleton mocap_camera mocap_studio mocap_pipeline
   PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2
                   Threads::Threads

@@ -45,6 +45,7 @@ else()
   message(STATUS "kinema: CGAL not found; the geodesic-vs-CGAL test is not built (apt install libcgal-dev)")
 endif()
 kinema_add_test(skeleton SOURCES skeleton/skeleton_test.cpp skeleton/kinematics_test.cpp skeleton/humanoid_test.cpp
+                skeleton/osim_model_test.cpp
                 LIBS kinema::skeleton kinema::io fmt::fmt)
 kinema_add_test(ik SOURCES ik/analytic_test.cpp ik/solve_test.cpp
                 LIBS kinema::ik kinema::io)
