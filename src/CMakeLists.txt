@@ -129,6 +129,7 @@ kinema_add_module(NAME cli
           cli/simulate_command.cpp cli/capture_commands.cpp cli/demo_command.cpp cli/trc_commands.cpp cli/roles_command.cpp
           cli/fill_filter_commands.cpp
           cli/track_command.cpp
+          cli/osim_command.cpp
   DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio
           mocap_track mocap_pipeline io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)

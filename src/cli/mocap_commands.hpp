@@ -28,4 +28,7 @@ void add_fill_filter_commands(CLI::App& mocap, const CommandContext& context,
 void add_track_command(CLI::App& mocap, const CommandContext& context,
                        std::function<int()>& action);
 
+/// `osim info` (osim_command.cpp): a top-level group, registered by kinema::cli::run.
+void add_osim_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
+
 }  // namespace kinema::cli::detail

@@ -237,10 +237,8 @@ TEST(Osim, BrokenFilesFailWithTheLineAndTheElement) {
        "<independent_coordinate_names>", core::ErrorCode::kUnsupported,
        "<CoordinateCouplerConstraint name=\"patella_follows_knee\"> couples 2 independent "
        "coordinates; kinema reads one"},
-      {"<reverse>", "<reverse>", "", core::ErrorCode::kParse, ""},  // placeholder, skipped below
   };
   for (const Broken& c : cases) {
-    if (std::string(c.from) == "<reverse>") continue;
     const std::string text = replaced(good, c.from, c.to);
     auto m = parse_osim(text, "leg.osim");
     ASSERT_FALSE(m) << c.to;
