@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <random>
 #include <string>
 #include <variant>
 #include <vector>
@@ -182,6 +183,50 @@ TEST(Osim, TestModelForwardKinematicsMatchesMatricesComposedByHand) {
   const math::Vec3 p_tray = p_hand + r_forearm * math::Vec3(0.02, -0.01, 0);
   EXPECT_VECTOR_NEAR(markers[5], p_tray + r_tray * math::Vec3(0.01, 0.02, 0.03), 1e-14);
   EXPECT_VECTOR_NEAR(markers[0], p_pelvis + r_pelvis * math::Vec3(0.02, 0.05, 0.12), 1e-14);
+}
+
+// Every marker's analytic Jacobian against central differences of FK at coordinates q.
+void expect_marker_jacobians_match_differences(const skeleton::OsimModel& model,
+                                               std::vector<double> q, double tolerance) {
+  const std::size_t n = model.coordinates().size();
+  std::vector<math::RigidTransform> bodies(model.bodies().size());
+  std::vector<math::Vec3> plus(model.markers().size());
+  std::vector<math::Vec3> minus(model.markers().size());
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> numeric(
+      model.markers().size(),
+      Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, static_cast<Eigen::Index>(n)));
+  const double h = 1e-6;
+  for (std::size_t c = 0; c < n; ++c) {
+    const double keep = q[c];
+    q[c] = keep + h;
+    skeleton::osim_forward_kinematics(model, q, bodies);
+    skeleton::osim_marker_positions(model, bodies, plus);
+    q[c] = keep - h;
+    skeleton::osim_forward_kinematics(model, q, bodies);
+    skeleton::osim_marker_positions(model, bodies, minus);
+    q[c] = keep;
+    for (std::size_t m = 0; m < plus.size(); ++m)
+      numeric[m].col(static_cast<Eigen::Index>(c)) = (plus[m] - minus[m]) / (2 * h);
+  }
+  skeleton::osim_forward_kinematics(model, q, bodies);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> analytic(3, static_cast<Eigen::Index>(n));
+  for (std::size_t m = 0; m < model.markers().size(); ++m) {
+    skeleton::osim_marker_jacobian(model, q, bodies, m, analytic);
+    EXPECT_VECTOR_NEAR(analytic, numeric[m], tolerance) << model.markers()[m].name;
+  }
+}
+
+TEST(Osim, MarkerJacobiansMatchFiniteDifferences) {
+  auto model = read_osim(test_model_path());
+  ASSERT_TRUE(model);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.9, 0.9);
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<double> q(model->coordinates().size());
+    for (double& v : q) v = u(rng);
+    q[model->find_coordinate("knee_angle").index()] = -1.9 + 2.0 * (u(rng) + 0.9) / 1.8;
+    expect_marker_jacobians_match_differences(*model, q, 2e-9);
+  }
 }
 
 // Each broken variant of the test model fails with this message at this line.
@@ -502,6 +547,16 @@ TEST(OsimSharedData, OpenSimIkCoordinatesPutTheModelMarkersOnTheMeasuredOnes) {
     ASSERT_LT(m, model->markers().size()) << name;
     std::printf("[ osim ] %-10s RMS %.1f mm\n", name, 1e3 * e.marker_rms(m));
     EXPECT_LT(e.marker_rms(m), 0.01) << name;
+  }
+
+  // The markers' Jacobians (knee splines included) against differences at three frames of the walk.
+  for (std::size_t row : {std::size_t{0}, std::size_t{36}, std::size_t{72}}) {
+    const std::size_t n = model->coordinates().size();
+    expect_marker_jacobians_match_differences(
+        *model,
+        std::vector<double>(motion.q.begin() + static_cast<std::ptrdiff_t>(row * n),
+                            motion.q.begin() + static_cast<std::ptrdiff_t>((row + 1) * n)),
+        2e-9);
   }
 
   // The test can fail: the same coordinates left in degrees, or the generic (unscaled) model's

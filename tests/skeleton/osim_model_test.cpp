@@ -208,6 +208,30 @@ TEST(OsimModel, ForwardKinematicsMatchesTheClosedForm) {
   EXPECT_TRUE(bodies[0].translation.isZero());
 }
 
+TEST(OsimModel, PointJacobianIsTheClosedFormForAPin) {
+  // Point on b: only the pin and j1's coordinates move it; the pin column is z_G × (p − pin
+  // origin).
+  auto model = OsimModel::build(two_body_chain());
+  ASSERT_TRUE(model);
+  const std::vector<double> q = {0.4, -0.7, 0.25, 0.12, 1.1};
+  std::vector<math::RigidTransform> bodies(3);
+  osim_forward_kinematics(*model, q, bodies);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> jacobian(3, 5);
+  osim_marker_jacobian(*model, q, bodies, 0, jacobian);
+  const math::RigidTransform ground_from_a_end = bodies[1] * model->frames()[4].body_from_frame;
+  const math::Vec3 axis = ground_from_a_end.rotation * math::Vec3::UnitZ();
+  const math::Vec3 tip = bodies[2].apply(math::Vec3(0.0, -0.3, 0.02));
+  EXPECT_VECTOR_NEAR(jacobian.col(4), axis.cross(tip - ground_from_a_end.translation), 1e-14);
+  // The slide along F's y (F = the tilted ground offset).
+  const math::Vec3 slide = model->frames()[3].body_from_frame.rotation * math::Vec3::UnitY();
+  EXPECT_VECTOR_NEAR(jacobian.col(3), slide, 1e-14);
+  // A point on a does not move with the pin.
+  osim_point_jacobian(*model, q, bodies, OsimBodyId{1}, math::Vec3(0.1, 0.0, 0.0), jacobian);
+  EXPECT_TRUE(jacobian.col(4).isZero());
+  EXPECT_EQ(model->parent_joint(OsimBodyId{0}), 2U);
+  EXPECT_EQ(model->parent_joint(OsimBodyId{2}), 1U);
+}
+
 TEST(OsimModel, CouplersDriveTheDependentCoordinate) {
   OsimModelDesc d = two_body_chain();
   d.couplers = {{"pin_follows_r1",

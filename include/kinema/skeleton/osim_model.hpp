@@ -181,8 +181,12 @@ class OsimModel {
   /// Every coordinate's default value (radians, metres), couplers applied.
   [[nodiscard]] std::vector<double> default_coordinates() const;
 
+  /// The index in joints() of the joint whose child is body b, or joints().size() for the ground.
+  [[nodiscard]] std::size_t parent_joint(OsimBodyId b) const { return parent_joint_[b.index()]; }
+
  private:
   OsimModelDesc desc_;
+  std::vector<std::size_t> parent_joint_;
 };
 
 /// X_FM of `joint` for coordinate values q (the model's coordinate vector): the child frame M in
@@ -205,6 +209,25 @@ void osim_forward_kinematics(const OsimModel& model, std::span<const double> q,
 void osim_marker_positions(const OsimModel& model,
                            std::span<const math::RigidTransform> ground_from_body,
                            std::span<math::Vec3> marker_in_ground);
+
+/// ∂p/∂q of a point fixed in body `body` (point_in_body, metres), p its position in ground, at
+/// coordinates q whose body transforms `ground_from_body` osim_forward_kinematics computed: a
+/// 3 × coordinates() matrix, column c the partial derivative by q[c] (metres per radian or per
+/// metre), zero for coordinates not on the body's path to the ground. Analytic, through the
+/// functions' derivatives (a spline-driven knee translation included): for a coordinate of joint j,
+/// ∂p/∂q = R_GF (ω × (p_F − p_FM) + v) with ω = Σ fᵢ'(q) R(a₁, f₁)…R(aᵢ₋₁, fᵢ₋₁) aᵢ over the
+/// rotation axes it drives and v = Σ fᵢ'(q) aᵢ over the translation axes, all in F. Couplers are
+/// not folded in (partial derivatives; a coupled coordinate's column is its own). Preconditions
+/// (KINEMA_ASSERT): spans sized to the model, jacobian 3 × coordinates(). No allocation.
+void osim_point_jacobian(const OsimModel& model, std::span<const double> q,
+                         std::span<const math::RigidTransform> ground_from_body, OsimBodyId body,
+                         const math::Vec3& point_in_body,
+                         Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobian);
+
+/// osim_point_jacobian of marker m (index into markers()).
+void osim_marker_jacobian(const OsimModel& model, std::span<const double> q,
+                          std::span<const math::RigidTransform> ground_from_body, std::size_t m,
+                          Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobian);
 
 /// Sets each enforced coupler's dependent coordinate from its independent one, in coupler order.
 /// Precondition: q has coordinates().size() entries.
