@@ -536,17 +536,24 @@ core::Result<void> read_spatial_transform(const Reader& r, const XMLElement* joi
   return core::ok();
 }
 
-// A CustomJoint coordinate's motion type: that of the axis it drives through a slope-1 line.
+// A CustomJoint coordinate's motion type, as OpenSim 4 decides it: an axis it drives through a
+// LinearFunction of slope ±1 (not wrapped in a multiplier) makes it rotational (rotation1–3) or
+// translational (translation1–3), the last such axis deciding; any other function makes it coupled
+// unless a pure axis already decided.
 skeleton::OsimMotionType custom_motion_type(const skeleton::OsimJoint& j, OsimCoordinateId c) {
+  std::optional<skeleton::OsimMotionType> type;
   for (std::size_t a = 0; a < 6; ++a) {
     if (j.transform[a].coordinate != c) continue;
     const auto* line = std::get_if<skeleton::OsimLinear>(&j.transform[a].function.shape);
-    if (line != nullptr && line->slope * j.transform[a].function.scale == 1.0) {
-      return a < 3 ? skeleton::OsimMotionType::kRotational
-                   : skeleton::OsimMotionType::kTranslational;
+    if (line != nullptr && !j.transform[a].function.multiplier &&
+        (line->slope == 1.0 || line->slope == -1.0)) {
+      type =
+          a < 3 ? skeleton::OsimMotionType::kRotational : skeleton::OsimMotionType::kTranslational;
+    } else if (!type) {
+      type = skeleton::OsimMotionType::kCoupled;
     }
   }
-  return skeleton::OsimMotionType::kCoupled;
+  return type.value_or(skeleton::OsimMotionType::kCoupled);
 }
 
 // The spatial transform of a joint type other than CustomJoint; `count` coordinates expected.

@@ -570,3 +570,64 @@ TEST(OsimSharedData, OpenSimIkCoordinatesPutTheModelMarkersOnTheMeasuredOnes) {
 
 }  // namespace
 }  // namespace kinema::io
+
+namespace kinema::io {
+namespace {
+
+// Pose2Sim's demo (../shared/data/multicam/pose2sim_demo): a 4.x full-body model of OpenPose
+// keypoints with 20 coordinate couplers, pin, universal and weld joints, and OpenSim's IK of a
+// balancing trial from triangulated keypoints.
+TEST(OsimSharedData, Pose2SimModelAndItsIkResult) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const auto dir = data / "multicam" / "pose2sim_demo";
+  const auto ik = dir / "reference_extra" / "opensim_ik_df99cfc";
+  auto generic = read_osim(ik / "Model_Pose2Sim_Body25b.osim");
+  ASSERT_TRUE(generic) << generic.error().to_string();
+  auto model = read_osim(ik / "Model_Pose2Sim_body25b_scaled.osim");
+  ASSERT_TRUE(model) << model.error().to_string();
+  EXPECT_EQ(model->bodies().size(), 31U);
+  EXPECT_EQ(model->joints().size(), 30U);
+  EXPECT_EQ(model->coordinates().size(), 62U);
+  EXPECT_EQ(model->couplers().size(), 20U);
+  EXPECT_EQ(model->markers().size(), 21U);
+  // OpenSim 4's motion types: the left hip's axes driven by slope −1 lines are rotational, the
+  // knees' "beta" coordinates (they drive only splines) coupled — and OpenSim's .mot writes those
+  // in radians although inDegrees=yes: knee_angle_r_beta equals knee_angle_r in radians.
+  const auto type = [&](const char* n) {
+    return model->coordinates()[model->find_coordinate(n).index()].motion_type;
+  };
+  EXPECT_EQ(type("hip_adduction_l"), OsimMotionType::kRotational);
+  EXPECT_EQ(type("knee_angle_r_beta"), OsimMotionType::kCoupled);
+  auto table = read_sto(ik / "S00_P00_T01_BalancingTrial_filt_butterworth_0-100_body25b.mot");
+  ASSERT_TRUE(table) << table.error().to_string();
+  const auto knee = *table->column("knee_angle_r");
+  const auto beta = *table->column("knee_angle_r_beta");
+  for (std::size_t row = 0; row < table->rows(); row += 9)
+    EXPECT_NEAR(math::radians(table->at(row, knee)), table->at(row, beta), 1e-6) << row;
+
+  auto trc = read_trc(dir / "S00_P00_SingleParticipant" / "S00_P00_T01_BalancingTrial" / "pose-3d" /
+                      "S00_P00_T01_BalancingTrial_0-100_filt_butterworth.trc");
+  ASSERT_TRUE(trc) << trc.error().to_string();
+  const OsimMotion motion = osim_motion_from_table(*model, *table);
+  EXPECT_TRUE(motion.missing.empty());
+  const MarkerErrors e = marker_errors(*model, motion, *trc);
+  std::printf(
+      "[ osim ] Pose2Sim balancing, %zu frames: keypoint RMS mean %.2f mm, worst frame "
+      "%.2f mm, largest %.2f mm\n",
+      e.frames, 1e3 * e.mean_rms, 1e3 * e.max_rms, 1e3 * e.max);
+  EXPECT_EQ(e.frames, 100U);
+  // Triangulated OpenPose keypoints fit loosely (47 mm RMS; hips and heels 2–3 cm, the head's
+  // keypoints, weighted 0.1, 8–9 cm): the README warns to check these residuals before trusting
+  // the reference strictly. Its body-kinematics CSV is not used: its pelvis differs from the .mot's
+  // own pelvis translation by (6, 4, 17) mm, so it comes from another solve or frame.
+  EXPECT_LT(e.mean_rms, 0.06);
+  EXPECT_LT(e.max, 0.15);
+  expect_marker_jacobians_match_differences(
+      *model,
+      std::vector<double>(motion.q.begin(), motion.q.begin() + static_cast<std::ptrdiff_t>(
+                                                                   model->coordinates().size())),
+      2e-9);
+}
+
+}  // namespace
+}  // namespace kinema::io

@@ -16,8 +16,9 @@
 ///
 /// Functions: a TransformAxis without a function gets OpenSim's default: the identity line when
 /// it names one coordinate, the constant 0 when it names none. A Coordinate's motion type is that
-/// of the axis it drives through a slope-1 LinearFunction (rotation or translation), else coupled
-/// (as OpenSim's CustomJoint decides it); fixed by the type for the other joints.
+/// of the axis it drives through a LinearFunction of slope ±1 (rotation or translation; the last
+/// such axis decides), else coupled (as OpenSim 4's CustomJoint decides it); fixed by the type for
+/// the other joints. Coordinates keep the file's order.
 #include <filesystem>
 #include <string>
 #include <string_view>
