@@ -328,6 +328,46 @@ TEST(Osim, EveryTruncationOfTheTestModelFailsCleanlyOrReads) {
   }
 }
 
+TEST(Osim, RandomEditsOfTheTestModelFailCleanlyOrGiveFiniteKinematics) {
+  // A small in-process fuzz: bytes replaced, inserted or deleted at seeded random places.
+  const std::string good = test_model_text();
+  std::mt19937 rng(2024);
+  const std::string alphabet = "<>/=\" 0123456789.-+eE_abcxyzXYZ\n";
+  int read = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string text = good;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t at = rng() % text.size();
+      const char c = alphabet[rng() % alphabet.size()];
+      switch (rng() % 3) {
+        case 0:
+          text[at] = c;
+          break;
+        case 1:
+          text.insert(text.begin() + static_cast<std::ptrdiff_t>(at), c);
+          break;
+        default:
+          text.erase(at, 1 + rng() % 8);
+          break;
+      }
+    }
+    auto m = parse_osim(text, "edit.osim");
+    if (!m) {
+      EXPECT_FALSE(m.error().message.empty());
+      continue;
+    }
+    ++read;
+    const std::vector<double> q = m->default_coordinates();
+    std::vector<math::RigidTransform> bodies(m->bodies().size());
+    skeleton::osim_forward_kinematics(*m, q, bodies);
+    std::vector<math::Vec3> markers(m->markers().size());
+    skeleton::osim_marker_positions(*m, bodies, markers);
+    for (const math::Vec3& p : markers) EXPECT_TRUE(p.allFinite());
+  }
+  EXPECT_GT(read, 100);  // many edits land in comments, names or numbers and still read
+}
+
 TEST(Sto, ReadsHeaderLabelsAndRows) {
   auto t = read_sto(test::source_dir() / "tests" / "data" / "osim" / "coordinates.mot");
   ASSERT_TRUE(t) << t.error().to_string();
