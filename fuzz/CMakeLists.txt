@@ -4,7 +4,7 @@
 # ctest replays the seed corpus (tests/data/fuzz/<target>/) once; scripts/fuzz.sh then fuzzes.
 set(targets fuzz_c3d fuzz_rotation_line fuzz_clip_json fuzz_path_json fuzz_mesh_obj fuzz_mesh_ply fuzz_bvh fuzz_urdf fuzz_trc
     fuzz_rig_json fuzz_rig_toml fuzz_rig_yaml fuzz_observations fuzz_deeplabcut fuzz_calibration_input fuzz_image fuzz_take fuzz_take_files fuzz_marker_set fuzz_roles)
-list(APPEND targets fuzz_osim fuzz_sto)
+list(APPEND targets fuzz_osim fuzz_sto fuzz_osim_setup)
 foreach(target IN LISTS targets)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE kinema::cli kinema::io)

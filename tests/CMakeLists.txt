@@ -70,6 +70,7 @@ kinema_add_test(mocap_pipeline SOURCES mocap/pipeline_test.cpp mocap/robust_take
 kinema_add_test(io SOURCES io/clip_json_test.cpp io/path_json_test.cpp io/mesh_test.cpp io/bvh_test.cpp io/gltf_test.cpp io/urdf_test.cpp io/trc_test.cpp io/rig_test.cpp io/image_test.cpp io/observations_test.cpp io/keypoint_models_test.cpp io/deeplabcut_test.cpp io/take_test.cpp io/marker_set_test.cpp io/c3d_test.cpp io/humanoid_roles_test.cpp
                 io/c3d_mapped_test.cpp
                 io/osim_test.cpp
+                io/osim_setup_test.cpp
                 LIBS kinema::io fmt::fmt nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
 kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp cli/anim_commands_test.cpp cli/bvh_commands_test.cpp cli/ik_commands_test.cpp cli/mocap_commands_test.cpp cli/triangulate_command_test.cpp cli/studio_commands_test.cpp cli/trc_commands_test.cpp cli/c3d_commands_test.cpp cli/roles_command_test.cpp
                 cli/fill_filter_commands_test.cpp

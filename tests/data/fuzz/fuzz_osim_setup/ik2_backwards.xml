@@ -1,0 +1,1 @@
+0<OpenSimDocument Version="20201"><IKTool name="o"><IKTaskSet file="tasks.xml"/><IKTrialSet><objects><IKTrial name="t"><marker_file>w.trc</marker_file><time_range>1 0</time_range></IKTrial></objects></IKTrialSet></IKTool></OpenSimDocument>
