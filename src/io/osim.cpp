@@ -170,40 +170,45 @@ core::Result<void> resolve_frames(const Reader& r, std::vector<FrameDef>& defs, 
                      fmt::format("two frames have the path '{}'", defs[i].path));
     }
   }
-  std::vector<int> state(defs.size(), 0);  // 0 new, 1 in progress, 2 done
-  std::function<core::Result<OsimFrameId>(std::size_t)> resolve =
-      [&](std::size_t i) -> core::Result<OsimFrameId> {
-    if (state[i] == 2) return p.frame_by_path.find(defs[i].path)->second;
-    if (state[i] == 1) {
-      return r.error(defs[i].element, ErrorCode::kParse,
-                     fmt::format("frame '{}' is its own parent through a loop of offset frames",
-                                 defs[i].path));
+  std::vector<int> state(defs.size(), 0);  // 0 new, 1 on the current chain, 2 added
+  // Iterative (a file may chain many frames): follow each definition's parents up to a known
+  // frame, then add the chain back down.
+  std::vector<std::size_t> chain;
+  for (std::size_t start = 0; start < defs.size(); ++start) {
+    if (state[start] == 2) continue;
+    chain.clear();
+    std::size_t i = start;
+    OsimFrameId base;
+    while (true) {
+      if (state[i] == 1) {
+        return r.error(defs[i].element, ErrorCode::kParse,
+                       fmt::format("frame '{}' is its own parent through a loop of offset frames",
+                                   defs[i].path));
+      }
+      state[i] = 1;
+      chain.push_back(i);
+      if (auto it = p.frame_by_path.find(defs[i].parent_path); it != p.frame_by_path.end()) {
+        base = it->second;
+        break;
+      }
+      const auto d = def_by_path.find(defs[i].parent_path);
+      if (d == def_by_path.end()) {
+        return r.error(defs[i].element, ErrorCode::kParse,
+                       fmt::format("{}: its socket_parent '{}' names no frame",
+                                   describe(defs[i].element), defs[i].parent_path));
+      }
+      i = d->second;
     }
-    state[i] = 1;
-    OsimFrameId parent;
-    if (auto it = p.frame_by_path.find(defs[i].parent_path); it != p.frame_by_path.end()) {
-      parent = it->second;
-    } else if (auto d = def_by_path.find(defs[i].parent_path); d != def_by_path.end()) {
-      auto resolved = resolve(d->second);
-      if (!resolved) return resolved.error();
-      parent = *resolved;
-    } else {
-      return r.error(defs[i].element, ErrorCode::kParse,
-                     fmt::format("{}: its socket_parent '{}' names no frame",
-                                 describe(defs[i].element), defs[i].parent_path));
+    for (auto k = chain.rbegin(); k != chain.rend(); ++k) {
+      const FrameDef& def = defs[*k];
+      const skeleton::OsimFrame& pf = p.desc.frames[base.index()];
+      skeleton::OsimFrame frame{def.name, def.path, pf.body,
+                                pf.body_from_frame * def.parent_from_frame};
+      base = OsimFrameId{static_cast<std::int32_t>(p.desc.frames.size())};
+      p.desc.frames.push_back(std::move(frame));
+      p.frame_by_path.emplace(def.path, base);
+      state[*k] = 2;
     }
-    const skeleton::OsimFrame& pf = p.desc.frames[parent.index()];
-    skeleton::OsimFrame frame{defs[i].name, defs[i].path, pf.body,
-                              pf.body_from_frame * defs[i].parent_from_frame};
-    const OsimFrameId id{static_cast<std::int32_t>(p.desc.frames.size())};
-    p.desc.frames.push_back(std::move(frame));
-    p.frame_by_path.emplace(defs[i].path, id);
-    state[i] = 2;
-    return id;
-  };
-  for (std::size_t i = 0; i < defs.size(); ++i) {
-    auto id = resolve(i);
-    if (!id) return id.error();
   }
   return core::ok();
 }

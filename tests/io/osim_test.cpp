@@ -318,6 +318,33 @@ TEST(Osim, BrokenFilesFailWithTheLineAndTheElement) {
             "loop of offset frames");
 }
 
+TEST(Osim, LongChainsOfOffsetFramesCompose) {
+  // 5000 offset frames, each 1 mm along x of the one before, declared last first.
+  std::string frames;
+  for (int k = 4999; k >= 0; --k) {
+    frames += fmt::format(
+        "<PhysicalOffsetFrame name=\"f{}\"><socket_parent>{}</socket_parent><translation>0.001 0 "
+        "0</translation></PhysicalOffsetFrame>\n",
+        k, k == 0 ? std::string("/ground") : fmt::format("../f{}", k - 1));
+  }
+  const std::string text = fmt::format(
+      "<OpenSimDocument Version=\"40000\"><Model name=\"chain\"><BodySet><objects><Body "
+      "name=\"b\"><mass>1</mass></Body></objects></BodySet><JointSet><objects><WeldJoint "
+      "name=\"w\"><socket_parent_frame>f4999</socket_parent_frame><socket_child_frame>/bodyset/b"
+      "</socket_child_frame><frames>\n{}</frames></WeldJoint></objects></"
+      "JointSet><MarkerSet><objects>"
+      "<Marker name=\"m\"><socket_parent_frame>/bodyset/b</socket_parent_frame><location>0 1 0"
+      "</location></Marker></objects></MarkerSet></Model></OpenSimDocument>",
+      frames);
+  auto m = parse_osim(text, "chain.osim");
+  ASSERT_TRUE(m) << m.error().to_string();
+  std::vector<math::RigidTransform> bodies(m->bodies().size());
+  skeleton::osim_forward_kinematics(*m, m->default_coordinates(), bodies);
+  std::vector<math::Vec3> markers(1);
+  skeleton::osim_marker_positions(*m, bodies, markers);
+  EXPECT_VECTOR_NEAR(markers[0], math::Vec3(5.0, 1.0, 0.0), 1e-9);
+}
+
 TEST(Osim, EveryTruncationOfTheTestModelFailsCleanlyOrReads) {
   const std::string good = test_model_text();
   for (std::size_t n = 0; n < good.size(); n += 97) {
