@@ -111,3 +111,13 @@ if(KINEMA_BUILD_TESTS)
   add_test(NAME bench.studio_smoke COMMAND bench_studio --benchmark_min_time=0.001)
   set_tests_properties(bench.studio_smoke PROPERTIES LABELS bench)
 endif()
+
+# OpenSim models: FK with markers, analytic marker Jacobians against central differences.
+add_executable(bench_osim bench_osim.cpp)
+target_link_libraries(bench_osim PRIVATE kinema::skeleton kinema::io benchmark::benchmark)
+target_link_libraries(bench_osim PRIVATE kinema_test_paths)
+kinema_apply_flags(bench_osim)
+if(KINEMA_BUILD_TESTS)
+  add_test(NAME bench.osim_smoke COMMAND bench_osim --benchmark_min_time=0.001)
+  set_tests_properties(bench.osim_smoke PROPERTIES LABELS bench)
+endif()

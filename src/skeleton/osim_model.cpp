@@ -311,6 +311,61 @@ void osim_marker_positions(const OsimModel& model,
   }
 }
 
+namespace {
+
+// Joint j's coordinates' motions at q (see OsimCoordinateMotion), written through `write`.
+template <class Write>
+void joint_motions(const OsimModel& model, std::size_t j, std::span<const double> q,
+                   std::span<const math::RigidTransform> ground_from_body, Write&& write) {
+  const OsimJoint& joint = model.joints()[j];
+  const OsimFrame& parent = model.frames()[joint.parent_frame.index()];
+  const math::RigidTransform ground_from_f =
+      ground_from_body[parent.body.index()] * parent.body_from_frame;
+  double s[6];
+  double slope[6];
+  for (std::size_t a = 0; a < 6; ++a) {
+    const OsimTransformAxis& axis = joint.transform[a];
+    const double x = axis.coordinate.valid() ? q[axis.coordinate.index()] : 0.0;
+    s[a] = value(axis.function, x);
+    slope[a] = axis.coordinate.valid() ? derivative(axis.function, x) : 0.0;
+  }
+  const math::Vec3 origin_m_in_f = s[3] * joint.transform[3].axis + s[4] * joint.transform[4].axis +
+                                   s[5] * joint.transform[5].axis;
+  // The rotation axes as the rotations before them have turned them: a1, R1 a2, R1 R2 a3.
+  const math::Quat r1(Eigen::AngleAxisd(s[0], joint.transform[0].axis));
+  const math::Quat r12 = r1 * math::Quat(Eigen::AngleAxisd(s[1], joint.transform[1].axis));
+  const std::array<math::Vec3, 3> moved = {joint.transform[0].axis, r1 * joint.transform[1].axis,
+                                           r12 * joint.transform[2].axis};
+  const math::Vec3 origin = ground_from_f.apply(origin_m_in_f);
+  for (OsimCoordinateId c : joint.coordinates) {
+    math::Vec3 omega = math::Vec3::Zero();
+    math::Vec3 velocity = math::Vec3::Zero();
+    for (std::size_t a = 0; a < 3; ++a) {
+      if (joint.transform[a].coordinate == c) omega += slope[a] * moved[a];
+      if (joint.transform[a + 3].coordinate == c)
+        velocity += slope[a + 3] * joint.transform[a + 3].axis;
+    }
+    write(c, OsimCoordinateMotion{ground_from_f.rotation * omega, origin,
+                                  ground_from_f.rotation * velocity});
+  }
+}
+
+}  // namespace
+
+void osim_coordinate_motions(const OsimModel& model, std::span<const double> q,
+                             std::span<const math::RigidTransform> ground_from_body,
+                             std::span<OsimCoordinateMotion> motions) {
+  KINEMA_ASSERT(q.size() == model.coordinates().size() &&
+                    ground_from_body.size() == model.bodies().size() &&
+                    motions.size() == model.coordinates().size(),
+                "osim_coordinate_motions: spans sized to the model");
+  for (std::size_t j = 0; j < model.joints().size(); ++j) {
+    joint_motions(
+        model, j, q, ground_from_body,
+        [&](OsimCoordinateId c, const OsimCoordinateMotion& m) { motions[c.index()] = m; });
+  }
+}
+
 void osim_point_jacobian(const OsimModel& model, std::span<const double> q,
                          std::span<const math::RigidTransform> ground_from_body, OsimBodyId body,
                          const math::Vec3& point_in_body,
@@ -321,42 +376,35 @@ void osim_point_jacobian(const OsimModel& model, std::span<const double> q,
                 "osim_point_jacobian: spans and matrix sized to the model");
   jacobian.setZero();
   const math::Vec3 p = ground_from_body[body.index()].apply(point_in_body);
-  const auto frames = model.frames();
+  for (std::size_t j = model.parent_joint(body); j < model.joints().size();) {
+    joint_motions(model, j, q, ground_from_body,
+                  [&](OsimCoordinateId c, const OsimCoordinateMotion& m) {
+                    jacobian.col(static_cast<Eigen::Index>(c.index())) +=
+                        m.omega.cross(p - m.origin) + m.velocity;
+                  });
+    j = model.parent_joint(model.frames()[model.joints()[j].parent_frame.index()].body);
+  }
+}
+
+void osim_point_jacobian(const OsimModel& model,
+                         std::span<const math::RigidTransform> ground_from_body,
+                         std::span<const OsimCoordinateMotion> motions, OsimBodyId body,
+                         const math::Vec3& point_in_body,
+                         Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobian) {
+  KINEMA_ASSERT(motions.size() == model.coordinates().size() &&
+                    ground_from_body.size() == model.bodies().size() &&
+                    static_cast<std::size_t>(jacobian.cols()) == model.coordinates().size(),
+                "osim_point_jacobian: spans and matrix sized to the model");
+  jacobian.setZero();
+  const math::Vec3 p = ground_from_body[body.index()].apply(point_in_body);
   for (std::size_t j = model.parent_joint(body); j < model.joints().size();) {
     const OsimJoint& joint = model.joints()[j];
-    const OsimFrame& parent = frames[joint.parent_frame.index()];
-    const math::RigidTransform ground_from_f =
-        ground_from_body[parent.body.index()] * parent.body_from_frame;
-    const math::Vec3 p_in_f = ground_from_f.inverse().apply(p);
-    double s[6];
-    double slope[6];
-    for (std::size_t a = 0; a < 6; ++a) {
-      const OsimTransformAxis& axis = joint.transform[a];
-      const double x = axis.coordinate.valid() ? q[axis.coordinate.index()] : 0.0;
-      s[a] = value(axis.function, x);
-      slope[a] = axis.coordinate.valid() ? derivative(axis.function, x) : 0.0;
-    }
-    const math::Vec3 origin_m_in_f = s[3] * joint.transform[3].axis +
-                                     s[4] * joint.transform[4].axis +
-                                     s[5] * joint.transform[5].axis;
-    // The rotation axes as they stand after the rotations before them: R1 a1 = a1, R1 a2, R1 R2 a3.
-    const math::Quat r1(Eigen::AngleAxisd(s[0], joint.transform[0].axis));
-    const math::Quat r12 = r1 * math::Quat(Eigen::AngleAxisd(s[1], joint.transform[1].axis));
-    const std::array<math::Vec3, 3> moved = {joint.transform[0].axis, r1 * joint.transform[1].axis,
-                                             r12 * joint.transform[2].axis};
-    const math::Vec3 arm = p_in_f - origin_m_in_f;
     for (OsimCoordinateId c : joint.coordinates) {
-      math::Vec3 omega = math::Vec3::Zero();
-      math::Vec3 velocity = math::Vec3::Zero();
-      for (std::size_t a = 0; a < 3; ++a) {
-        if (joint.transform[a].coordinate == c) omega += slope[a] * moved[a];
-        if (joint.transform[a + 3].coordinate == c)
-          velocity += slope[a + 3] * joint.transform[a + 3].axis;
-      }
+      const OsimCoordinateMotion& m = motions[c.index()];
       jacobian.col(static_cast<Eigen::Index>(c.index())) +=
-          ground_from_f.rotation * (omega.cross(arm) + velocity);
+          m.omega.cross(p - m.origin) + m.velocity;
     }
-    j = model.parent_joint(parent.body);
+    j = model.parent_joint(model.frames()[joint.parent_frame.index()].body);
   }
 }
 
@@ -366,6 +414,16 @@ void osim_marker_jacobian(const OsimModel& model, std::span<const double> q,
   const OsimMarker& marker = model.markers()[m];
   const OsimFrame& frame = model.frames()[marker.frame.index()];
   osim_point_jacobian(model, q, ground_from_body, frame.body,
+                      frame.body_from_frame.apply(marker.location), jacobian);
+}
+
+void osim_marker_jacobian(const OsimModel& model,
+                          std::span<const math::RigidTransform> ground_from_body,
+                          std::span<const OsimCoordinateMotion> motions, std::size_t m,
+                          Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobian) {
+  const OsimMarker& marker = model.markers()[m];
+  const OsimFrame& frame = model.frames()[marker.frame.index()];
+  osim_point_jacobian(model, ground_from_body, motions, frame.body,
                       frame.body_from_frame.apply(marker.location), jacobian);
 }
 

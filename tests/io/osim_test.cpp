@@ -210,9 +210,15 @@ void expect_marker_jacobians_match_differences(const skeleton::OsimModel& model,
   }
   skeleton::osim_forward_kinematics(model, q, bodies);
   Eigen::Matrix<double, 3, Eigen::Dynamic> analytic(3, static_cast<Eigen::Index>(n));
+  Eigen::Matrix<double, 3, Eigen::Dynamic> fast(3, static_cast<Eigen::Index>(n));
+  std::vector<skeleton::OsimCoordinateMotion> motions(n);
+  skeleton::osim_coordinate_motions(model, q, bodies, motions);
   for (std::size_t m = 0; m < model.markers().size(); ++m) {
     skeleton::osim_marker_jacobian(model, q, bodies, m, analytic);
     EXPECT_VECTOR_NEAR(analytic, numeric[m], tolerance) << model.markers()[m].name;
+    // From the coordinate motions computed once: the same matrix.
+    skeleton::osim_marker_jacobian(model, bodies, motions, m, fast);
+    EXPECT_VECTOR_NEAR(fast, analytic, 1e-15) << model.markers()[m].name;
   }
 }
 

@@ -229,6 +229,35 @@ void osim_marker_jacobian(const OsimModel& model, std::span<const double> q,
                           std::span<const math::RigidTransform> ground_from_body, std::size_t m,
                           Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobian);
 
+/// How coordinate c moves the points that ride on its joint's child side, in ground, at one q:
+/// ∂p/∂q[c] = omega × (p − origin) + velocity for every such point p (omega in rad per unit of
+/// q[c], origin the child frame M's origin in ground, metres; velocity per unit of q[c]).
+struct OsimCoordinateMotion {
+  math::Vec3 omega = math::Vec3::Zero();
+  math::Vec3 origin = math::Vec3::Zero();
+  math::Vec3 velocity = math::Vec3::Zero();
+};
+
+/// Every coordinate's OsimCoordinateMotion at q (bodies from osim_forward_kinematics at the same
+/// q): computed once per q, it makes each point's Jacobian a cross product per coordinate on its
+/// path (the fast path of marker IK). Preconditions: spans sized to the model (motions: one per
+/// coordinate). No allocation.
+void osim_coordinate_motions(const OsimModel& model, std::span<const double> q,
+                             std::span<const math::RigidTransform> ground_from_body,
+                             std::span<OsimCoordinateMotion> motions);
+
+/// osim_point_jacobian from precomputed coordinate motions (the same matrix).
+void osim_point_jacobian(const OsimModel& model,
+                         std::span<const math::RigidTransform> ground_from_body,
+                         std::span<const OsimCoordinateMotion> motions, OsimBodyId body,
+                         const math::Vec3& point_in_body,
+                         Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobian);
+/// osim_marker_jacobian from precomputed coordinate motions.
+void osim_marker_jacobian(const OsimModel& model,
+                          std::span<const math::RigidTransform> ground_from_body,
+                          std::span<const OsimCoordinateMotion> motions, std::size_t m,
+                          Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobian);
+
 /// Sets each enforced coupler's dependent coordinate from its independent one, in coupler order.
 /// Precondition: q has coordinates().size() entries.
 void apply_osim_couplers(const OsimModel& model, std::span<double> q) noexcept;
