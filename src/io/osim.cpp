@@ -34,6 +34,7 @@ using skeleton::OsimFrameId;
 using skeleton::OsimFunction;
 using tinyxml2::XMLElement;
 
+constexpr int kFirstVersion3 = 30000;
 constexpr int kFirstVersion4 = 40000;
 
 // A PhysicalOffsetFrame before resolution onto its body.
@@ -61,6 +62,19 @@ class Reader : public detail::XmlReader {
         math::Vec3((*t)[0], (*t)[1], (*t)[2])};
   }
 
+  // A 3.x joint's frame: location `where` and body-fixed X-Y-Z `how` of the joint element.
+  core::Result<math::RigidTransform> offset_3x(const XMLElement* e, const char* where,
+                                               const char* how) const {
+    auto t = child_numbers(e, where, 3, {0, 0, 0});
+    if (!t) return t.error();
+    auto o = child_numbers(e, how, 3, {0, 0, 0});
+    if (!o) return o.error();
+    static const math::EulerConvention kBodyXyz = *math::parse_euler_convention("XYZ");
+    return math::RigidTransform{
+        math::quat_from_euler(math::Vec3((*o)[0], (*o)[1], (*o)[2]), kBodyXyz),
+        math::Vec3((*t)[0], (*t)[1], (*t)[2])};
+  }
+
   core::Result<OsimFunction> function(const XMLElement* e, std::string_view context,
                                       int depth = 0) const;
 };
@@ -75,12 +89,24 @@ bool is_function_tag(std::string_view t) {
 }
 
 // The first child element of `parent` that is a function.
+// OpenSim 3.x wraps a TransformAxis' function in a <function> element.
 const XMLElement* function_child(const XMLElement* parent) {
   for (const XMLElement* c = parent->FirstChildElement(); c != nullptr;
        c = c->NextSiblingElement()) {
     if (is_function_tag(c->Name())) return c;
   }
+  if (const XMLElement* wrapper = parent->FirstChildElement("function")) {
+    for (const XMLElement* c = wrapper->FirstChildElement(); c != nullptr;
+         c = c->NextSiblingElement()) {
+      if (is_function_tag(c->Name())) return c;
+    }
+  }
   return nullptr;
+}
+
+std::string text_of_child(const XMLElement* parent, const char* tag) {
+  const XMLElement* e = parent->FirstChildElement(tag);
+  return e != nullptr ? text_of(e) : std::string();
 }
 
 core::Result<OsimFunction> Reader::function(const XMLElement* e, std::string_view context,
@@ -272,12 +298,22 @@ core::Result<void> read_bodies(const Reader& r, const XMLElement* model, Parsed&
     }
     auto n = r.name_of(b);
     if (!n) return n.error();
+    if (*n == p.desc.bodies[0].name) continue;  // 3.x: the ground is a body of the set
     auto mass = r.child_number(b, "mass", 0.0);
     if (!mass) return mass.error();
     auto com = r.child_numbers(b, "mass_center", 3, {0, 0, 0});
     if (!com) return com.error();
     auto inertia = r.child_numbers(b, "inertia", 6, {0, 0, 0, 0, 0, 0});
     if (!inertia) return inertia.error();
+    if (b->FirstChildElement("inertia") == nullptr) {  // 3.x: inertia_xx … inertia_yz
+      static constexpr std::array<const char*, 6> kTags = {
+          "inertia_xx", "inertia_yy", "inertia_zz", "inertia_xy", "inertia_xz", "inertia_yz"};
+      for (std::size_t k = 0; k < 6; ++k) {
+        auto v = r.child_number(b, kTags[k], 0.0);
+        if (!v) return v.error();
+        (*inertia)[k] = *v;
+      }
+    }
     const auto& i = *inertia;
     math::Mat3 tensor;
     tensor << i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2];
@@ -312,6 +348,10 @@ core::Result<std::vector<OsimCoordinateId>> read_coordinates(const Reader& r,
                                                              std::vector<bool>& motion_given) {
   std::vector<OsimCoordinateId> ids;
   const XMLElement* list = joint->FirstChildElement("coordinates");
+  if (list == nullptr) {  // OpenSim 3.x: <CoordinateSet><objects>
+    const XMLElement* set = joint->FirstChildElement("CoordinateSet");
+    list = set != nullptr ? set->FirstChildElement("objects") : nullptr;
+  }
   if (list == nullptr) return ids;
   for (const XMLElement* c = list->FirstChildElement("Coordinate"); c != nullptr;
        c = c->NextSiblingElement("Coordinate")) {
@@ -473,6 +513,77 @@ std::optional<StandardJoint> standard_joint(std::string_view tag) {
   return std::nullopt;
 }
 
+// One joint element (any type) between two frames already known.
+core::Result<void> read_joint(const Reader& r, const XMLElement* je, OsimFrameId parent_frame,
+                              OsimFrameId child_frame, Parsed& p) {
+  const std::string_view tag = je->Name();
+  const std::string name = *r.name_of(je);
+  const bool custom = tag == "CustomJoint";
+  const auto standard = standard_joint(tag);
+  if (!custom && !standard) {
+    return r.error(je, ErrorCode::kUnsupported,
+                   fmt::format("{}: kinema reads CustomJoint, PinJoint, SliderJoint, "
+                               "UniversalJoint, PlanarJoint, BallJoint, GimbalJoint, FreeJoint "
+                               "and WeldJoint, not {}",
+                               describe(je), tag));
+  }
+  auto reverse = r.child_bool(je, "reverse", false);
+  if (!reverse) return reverse.error();
+  if (*reverse) {
+    return r.error(je, ErrorCode::kUnsupported,
+                   fmt::format("{} is reversed (<reverse>true</reverse>), which kinema does not "
+                               "model",
+                               describe(je)));
+  }
+  skeleton::OsimJoint j;
+  j.name = name;
+  j.type = custom ? skeleton::OsimJointType::kCustom : standard->type;
+  j.parent_frame = parent_frame;
+  j.child_frame = child_frame;
+  std::vector<bool> motion_given;
+  auto coordinates = read_coordinates(r, je, p, motion_given);
+  if (!coordinates) return coordinates.error();
+  j.coordinates = *coordinates;
+  if (custom) {
+    KINEMA_TRY(read_spatial_transform(r, je, name, p, j));
+    for (OsimCoordinateId c : j.coordinates) {
+      const bool used =
+          std::any_of(j.transform.begin(), j.transform.end(),
+                      [c](const skeleton::OsimTransformAxis& a) { return a.coordinate == c; });
+      if (!used) {
+        return r.error(je, ErrorCode::kParse,
+                       fmt::format("coordinate '{}' of joint '{}' drives none of its "
+                                   "TransformAxis",
+                                   p.desc.coordinates[c.index()].name, name));
+      }
+    }
+    for (std::size_t i = 0; i < j.coordinates.size(); ++i) {
+      if (!motion_given[i]) {
+        p.desc.coordinates[j.coordinates[i].index()].motion_type =
+            custom_motion_type(j, j.coordinates[i]);
+      }
+    }
+  } else {
+    if (j.coordinates.size() != standard->count) {
+      return r.error(
+          je, ErrorCode::kParse,
+          fmt::format("{} needs {} coordinate{}, it declares {}", describe(je), standard->count,
+                      standard->count == 1 ? "" : "s", j.coordinates.size()));
+    }
+    for (std::size_t a = 0; a < 6; ++a) j.transform[a].axis = standard->axes[a];
+    for (std::size_t i = 0; i < standard->count; ++i) {
+      const auto slot = static_cast<std::size_t>(standard->slot[i]);
+      j.transform[slot].coordinate = j.coordinates[i];
+      j.transform[slot].function = OsimFunction{skeleton::OsimLinear{}};
+      p.desc.coordinates[j.coordinates[i].index()].motion_type =
+          slot < 3 ? skeleton::OsimMotionType::kRotational
+                   : skeleton::OsimMotionType::kTranslational;
+    }
+  }
+  p.desc.joints.push_back(std::move(j));
+  return core::ok();
+}
+
 core::Result<void> read_joints(const Reader& r, const XMLElement* model, Parsed& p) {
   const XMLElement* set = model->FirstChildElement("JointSet");
   const XMLElement* objects = set != nullptr ? set->FirstChildElement("objects") : nullptr;
@@ -488,76 +599,54 @@ core::Result<void> read_joints(const Reader& r, const XMLElement* model, Parsed&
   KINEMA_TRY(resolve_frames(r, defs, p));
   for (const XMLElement* je = objects->FirstChildElement(); je != nullptr;
        je = je->NextSiblingElement()) {
-    const std::string_view tag = je->Name();
-    const std::string name = *r.name_of(je);
-    const std::string path = "/jointset/" + name;
-    const bool custom = tag == "CustomJoint";
-    const auto standard = standard_joint(tag);
-    if (!custom && !standard) {
-      return r.error(je, ErrorCode::kUnsupported,
-                     fmt::format("{}: kinema reads CustomJoint, PinJoint, SliderJoint, "
-                                 "UniversalJoint, PlanarJoint, BallJoint, GimbalJoint, FreeJoint "
-                                 "and WeldJoint, not {}",
-                                 describe(je), tag));
-    }
-    auto reverse = r.child_bool(je, "reverse", false);
-    if (!reverse) return reverse.error();
-    if (*reverse) {
-      return r.error(je, ErrorCode::kUnsupported,
-                     fmt::format("{} is reversed (<reverse>true</reverse>), which kinema does not "
-                                 "model",
-                                 describe(je)));
-    }
-    skeleton::OsimJoint j;
-    j.name = name;
-    j.type = custom ? skeleton::OsimJointType::kCustom : standard->type;
+    const std::string path = "/jointset/" + *r.name_of(je);
     auto pf = socket_frame(r, p, je, "socket_parent_frame", path);
     if (!pf) return pf.error();
     auto cf = socket_frame(r, p, je, "socket_child_frame", path);
     if (!cf) return cf.error();
-    j.parent_frame = *pf;
-    j.child_frame = *cf;
-    std::vector<bool> motion_given;
-    auto coordinates = read_coordinates(r, je, p, motion_given);
-    if (!coordinates) return coordinates.error();
-    j.coordinates = *coordinates;
-    if (custom) {
-      KINEMA_TRY(read_spatial_transform(r, je, name, p, j));
-      for (OsimCoordinateId c : j.coordinates) {
-        const bool used =
-            std::any_of(j.transform.begin(), j.transform.end(),
-                        [c](const skeleton::OsimTransformAxis& a) { return a.coordinate == c; });
-        if (!used) {
-          return r.error(je, ErrorCode::kParse,
-                         fmt::format("coordinate '{}' of joint '{}' drives none of its "
-                                     "TransformAxis",
-                                     p.desc.coordinates[c.index()].name, name));
-        }
-      }
-      for (std::size_t i = 0; i < j.coordinates.size(); ++i) {
-        if (!motion_given[i]) {
-          p.desc.coordinates[j.coordinates[i].index()].motion_type =
-              custom_motion_type(j, j.coordinates[i]);
-        }
-      }
-    } else {
-      if (j.coordinates.size() != standard->count) {
-        return r.error(
-            je, ErrorCode::kParse,
-            fmt::format("{} needs {} coordinate{}, it declares {}", describe(je), standard->count,
-                        standard->count == 1 ? "" : "s", j.coordinates.size()));
-      }
-      for (std::size_t a = 0; a < 6; ++a) j.transform[a].axis = standard->axes[a];
-      for (std::size_t i = 0; i < standard->count; ++i) {
-        const auto slot = static_cast<std::size_t>(standard->slot[i]);
-        j.transform[slot].coordinate = j.coordinates[i];
-        j.transform[slot].function = OsimFunction{skeleton::OsimLinear{}};
-        p.desc.coordinates[j.coordinates[i].index()].motion_type =
-            slot < 3 ? skeleton::OsimMotionType::kRotational
-                     : skeleton::OsimMotionType::kTranslational;
-      }
+    KINEMA_TRY(read_joint(r, je, *pf, *cf, p));
+  }
+  return core::ok();
+}
+
+// OpenSim 3.x: each body holds the joint to its parent (<Joint><CustomJoint …>), with
+// parent_body, location_in_parent and orientation_in_parent for the frame on the parent and
+// location and orientation for the frame on the body.
+core::Result<void> read_joints_in_bodies(const Reader& r, const XMLElement* model, Parsed& p) {
+  const XMLElement* set = model->FirstChildElement("BodySet");
+  const XMLElement* objects = set != nullptr ? set->FirstChildElement("objects") : nullptr;
+  if (objects == nullptr) return core::ok();
+  for (const XMLElement* b = objects->FirstChildElement("Body"); b != nullptr;
+       b = b->NextSiblingElement("Body")) {
+    const XMLElement* holder = b->FirstChildElement("Joint");
+    const XMLElement* je = holder != nullptr ? holder->FirstChildElement() : nullptr;
+    if (je == nullptr) continue;
+    auto name = r.name_of(je);
+    if (!name) return name.error();
+    const std::string parent_body = text_of_child(je, "parent_body");
+    const auto parent = p.frame_by_path.find(
+        parent_body == p.desc.bodies[0].name ? "/" + parent_body : "/bodyset/" + parent_body);
+    if (parent_body.empty() || parent == p.frame_by_path.end()) {
+      return r.error(je, ErrorCode::kParse,
+                     fmt::format("<parent_body> of {} is '{}', which is no body of the model",
+                                 describe(je), parent_body));
     }
-    p.desc.joints.push_back(std::move(j));
+    const auto child = p.frame_by_path.find("/bodyset/" + *r.name_of(b));
+    auto in_parent = r.offset_3x(je, "location_in_parent", "orientation_in_parent");
+    if (!in_parent) return in_parent.error();
+    auto in_child = r.offset_3x(je, "location", "orientation");
+    if (!in_child) return in_child.error();
+    const std::string path = "/jointset/" + *name;
+    const auto add = [&](const char* suffix, OsimFrameId on, const math::RigidTransform& t) {
+      const skeleton::OsimFrame& base = p.desc.frames[on.index()];
+      const OsimFrameId id{static_cast<std::int32_t>(p.desc.frames.size())};
+      p.desc.frames.push_back({*name + suffix, path + "/" + *name + suffix, base.body, t});
+      p.frame_by_path.emplace(path + "/" + *name + suffix, id);
+      return id;
+    };
+    const OsimFrameId pf = add("_parent", parent->second, *in_parent);
+    const OsimFrameId cf = add("_child", child->second, *in_child);
+    KINEMA_TRY(read_joint(r, je, pf, cf, p));
   }
   return core::ok();
 }
@@ -574,7 +663,9 @@ core::Result<void> read_couplers(const Reader& r, const XMLElement* model, Parse
     k.name = *n;
     auto enforced = r.child_bool(c, "isEnforced", true);
     if (!enforced) return enforced.error();
-    k.enforced = *enforced;
+    auto disabled = r.child_bool(c, "isDisabled", false);  // 3.x
+    if (!disabled) return disabled.error();
+    k.enforced = *enforced && !*disabled;
     auto scale = r.child_number(c, "scale_factor", 1.0);
     if (!scale) return scale.error();
     k.scale_factor = *scale;
@@ -627,7 +718,20 @@ core::Result<void> read_markers(const Reader& r, const XMLElement* model, Parsed
        m = m->NextSiblingElement("Marker")) {
     auto n = r.name_of(m);
     if (!n) return n.error();
-    auto frame = socket_frame(r, p, m, "socket_parent_frame", "/markerset/" + *n);
+    core::Result<OsimFrameId> frame = OsimFrameId{};
+    if (const XMLElement* body = m->FirstChildElement("body");
+        body != nullptr && m->FirstChildElement("socket_parent_frame") == nullptr) {
+      const std::string b = text_of(body);  // 3.x
+      const auto it = p.frame_by_path.find(b == p.desc.bodies[0].name ? "/" + b : "/bodyset/" + b);
+      if (it == p.frame_by_path.end()) {
+        return r.error(
+            body, ErrorCode::kParse,
+            fmt::format("<body> of {} is '{}', which is no body of the model", describe(m), b));
+      }
+      frame = it->second;
+    } else {
+      frame = socket_frame(r, p, m, "socket_parent_frame", "/markerset/" + *n);
+    }
     if (!frame) return frame.error();
     auto location = r.child_numbers(m, "location", 3, {0, 0, 0});
     if (!location) return location.error();
@@ -652,14 +756,15 @@ core::Result<skeleton::OsimModel> parse_osim(std::string_view text, std::string_
   const XMLElement* root = doc.RootElement();
   if (root == nullptr) return core::parse_error("the file has no XML element", {std::string(name)});
   const XMLElement* model = root;
+  int version = kFirstVersion4;
   if (std::strcmp(root->Name(), "OpenSimDocument") == 0) {
-    const int version = root->IntAttribute("Version", 0);
-    if (version < kFirstVersion4) {
+    version = root->IntAttribute("Version", 0);
+    if (version < kFirstVersion3) {
       return r.error(
           root, ErrorCode::kUnsupported,
           fmt::format("<OpenSimDocument Version=\"{}\"> is an OpenSim format before "
-                      "4.0; kinema reads 4.x models (Version 40000 and later): open and "
-                      "save the model in OpenSim 4 to convert it",
+                      "3.0; kinema reads 3.x and 4.x models (Version 30000 and later): open "
+                      "and save the model in OpenSim 4 to convert it",
                       root->Attribute("Version") != nullptr ? root->Attribute("Version") : ""));
     }
     model = root->FirstChildElement("Model");
@@ -676,7 +781,11 @@ core::Result<skeleton::OsimModel> parse_osim(std::string_view text, std::string_
   if (!gravity) return gravity.error();
   p.desc.gravity = math::Vec3((*gravity)[0], (*gravity)[1], (*gravity)[2]);
   KINEMA_TRY(read_bodies(r, model, p));
-  KINEMA_TRY(read_joints(r, model, p));
+  if (version < kFirstVersion4) {
+    KINEMA_TRY(read_joints_in_bodies(r, model, p));
+  } else {
+    KINEMA_TRY(read_joints(r, model, p));
+  }
   KINEMA_TRY(read_couplers(r, model, p));
   KINEMA_TRY(read_markers(r, model, p));
   auto built = skeleton::OsimModel::build(std::move(p.desc));

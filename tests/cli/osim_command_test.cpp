@@ -86,14 +86,14 @@ TEST(OsimCommand, ABrokenModelIsOneLineOnStderr) {
   const fs::path file = dir / "old.osim";
   ASSERT_TRUE(core::write_file_atomic(
       file,
-      "<?xml version=\"1.0\"?>\n<OpenSimDocument Version=\"30000\">\n<Model/>\n"
+      "<?xml version=\"1.0\"?>\n<OpenSimDocument Version=\"20302\">\n<Model/>\n"
       "</OpenSimDocument>\n"));
   const auto r = run_cli({"osim", "info", file.string()});
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "kinema osim info: " + file.string() +
-                       ":2: <OpenSimDocument Version=\"30000\"> is an OpenSim format before 4.0; "
-                       "kinema reads 4.x models (Version 40000 and later): open and save the "
-                       "model in OpenSim 4 to convert it\n");
+                       ":2: <OpenSimDocument Version=\"20302\"> is an OpenSim format before 3.0; "
+                       "kinema reads 3.x and 4.x models (Version 30000 and later): open and save "
+                       "the model in OpenSim 4 to convert it\n");
   EXPECT_TRUE(r.out.empty());
   const auto missing = run_cli({"osim", "info"});
   EXPECT_EQ(missing.code, 2);

@@ -247,9 +247,10 @@ struct Broken {
 TEST(Osim, BrokenFilesFailWithTheLineAndTheElement) {
   const std::string good = test_model_text();
   const std::vector<Broken> cases = {
-      {"Version=\"40000\"", "Version=\"30000\"", "<OpenSimDocument", core::ErrorCode::kUnsupported,
-       "<OpenSimDocument Version=\"30000\"> is an OpenSim format before 4.0; kinema reads 4.x "
-       "models (Version 40000 and later): open and save the model in OpenSim 4 to convert it"},
+      {"Version=\"40000\"", "Version=\"20302\"", "<OpenSimDocument", core::ErrorCode::kUnsupported,
+       "<OpenSimDocument Version=\"20302\"> is an OpenSim format before 3.0; kinema reads 3.x "
+       "and 4.x models (Version 30000 and later): open and save the model in OpenSim 4 to "
+       "convert it"},
       {"<PinJoint name=\"patella_pin\">", "<EllipsoidJoint name=\"patella_pin\">",
        "<EllipsoidJoint", core::ErrorCode::kParse, ""},  // malformed: end tag no longer matches
       {"<socket_child_frame>/bodyset/forearm</socket_child_frame>",
@@ -349,6 +350,46 @@ TEST(Osim, LongChainsOfOffsetFramesCompose) {
   std::vector<math::Vec3> markers(1);
   skeleton::osim_marker_positions(*m, bodies, markers);
   EXPECT_VECTOR_NEAR(markers[0], math::Vec3(5.0, 1.0, 0.0), 1e-9);
+}
+
+TEST(Osim, TheSameLegInTheVersion3LayoutGivesTheSameKinematics) {
+  auto v4 = read_osim(test_model_path());
+  auto v3 = read_osim(test::source_dir() / "tests" / "data" / "osim" / "test_leg_v3.osim");
+  ASSERT_TRUE(v4);
+  ASSERT_TRUE(v3) << v3.error().to_string();
+  EXPECT_EQ(v3->bodies().size(), 7U);
+  EXPECT_EQ(v3->joints().size(), 6U);
+  ASSERT_EQ(v3->couplers().size(), 1U);
+  EXPECT_TRUE(v3->couplers()[0].enforced);
+  const auto& pelvis = v3->bodies()[v3->find_body("pelvis").index()];
+  EXPECT_DOUBLE_EQ(pelvis.inertia(0, 1), 0.01);
+  EXPECT_DOUBLE_EQ(pelvis.inertia(2, 1), 0.03);
+  EXPECT_EQ(
+      skeleton::osim_function_name(v3->joints()[v3->find_joint("knee")].transform[3].function),
+      "SimmSpline");
+  // The same coordinates by name, the same markers.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.8, 0.8);
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<double> q4 = v4->default_coordinates();
+    for (double& v : q4) v = u(rng);
+    skeleton::apply_osim_couplers(*v4, q4);
+    std::vector<double> q3(v3->coordinates().size());
+    for (std::size_t c = 0; c < q3.size(); ++c)
+      q3[c] = q4[v4->find_coordinate(v3->coordinates()[c].name).index()];
+    std::vector<math::RigidTransform> b4(v4->bodies().size());
+    std::vector<math::RigidTransform> b3(v3->bodies().size());
+    skeleton::osim_forward_kinematics(*v4, q4, b4);
+    skeleton::osim_forward_kinematics(*v3, q3, b3);
+    std::vector<math::Vec3> m4(v4->markers().size());
+    std::vector<math::Vec3> m3(v3->markers().size());
+    skeleton::osim_marker_positions(*v4, b4, m4);
+    skeleton::osim_marker_positions(*v3, b3, m3);
+    for (std::size_t m = 0; m < m3.size(); ++m) {
+      EXPECT_VECTOR_NEAR(m3[m], m4[v4->find_marker(v3->markers()[m].name)], 1e-14)
+          << v3->markers()[m].name;
+    }
+  }
 }
 
 TEST(Osim, EveryTruncationOfTheTestModelFailsCleanlyOrReads) {

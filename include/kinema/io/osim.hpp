@@ -1,14 +1,21 @@
 #pragma once
 /// @file
-/// OpenSim model files (.osim, XML, format 4.x: `<OpenSimDocument Version="40000">` and later)
-/// into `skeleton::OsimModel`: the Ground, the BodySet (mass, mass_center, inertia
-/// [Ixx Iyy Izz Ixy Ixz Iyz]), the JointSet (CustomJoint with its SpatialTransform; PinJoint,
-/// SliderJoint, UniversalJoint, PlanarJoint, BallJoint, GimbalJoint, FreeJoint, WeldJoint), each
-/// joint's coordinates (default_value, range, clamped, locked, prescribed) and its frames
-/// (PhysicalOffsetFrame: socket_parent, translation, orientation as body-fixed X-Y-Z angles),
-/// CoordinateCouplerConstraints of the ConstraintSet, and the MarkerSet (socket_parent_frame,
-/// location, fixed). Everything else (forces, muscles, geometry, wrap objects, probes, other
-/// constraint types) is ignored.
+/// OpenSim model files (.osim, XML, format 4.x: `<OpenSimDocument Version="40000">` and later,
+/// and the 3.x layout, Version 30000–39999) into `skeleton::OsimModel`: the Ground, the BodySet
+/// (mass, mass_center, inertia [Ixx Iyy Izz Ixy Ixz Iyz]), the JointSet (CustomJoint with its
+/// SpatialTransform; PinJoint, SliderJoint, UniversalJoint, PlanarJoint, BallJoint, GimbalJoint,
+/// FreeJoint, WeldJoint), each joint's coordinates (default_value, range, clamped, locked,
+/// prescribed) and its frames (PhysicalOffsetFrame: socket_parent, translation, orientation as
+/// body-fixed X-Y-Z angles), CoordinateCouplerConstraints of the ConstraintSet, and the MarkerSet
+/// (socket_parent_frame, location, fixed). Everything else (forces, muscles, geometry, wrap
+/// objects, probes, other constraint types) is ignored.
+///
+/// The 3.x layout: the ground is a Body of the BodySet; each Body holds the joint to its parent in
+/// `<Joint>` (parent_body; location_in_parent and orientation_in_parent for the frame on the
+/// parent, location and orientation for the frame on the body, both body-fixed X-Y-Z), its
+/// coordinates in a CoordinateSet (with motion_type), functions wrapped in `<function>`,
+/// inertia_xx … inertia_yz, markers by `<body>`, couplers with isDisabled. Read into the same
+/// model (the joint frames named "<joint>_parent" and "<joint>_child").
 ///
 /// Socket paths are OpenSim component paths, absolute ("/bodyset/pelvis", "/ground",
 /// "/jointset/hip_r/pelvis_offset") or relative to the component holding the socket (a joint's
@@ -36,7 +43,7 @@ namespace kinema::io {
 /// other in a loop), a TransformAxis named other than rotation1–3 / translation1–3, a coordinate
 /// that an axis or a coupler names but no joint declares, a function with bad knots, and every
 /// refusal of skeleton::OsimModel::build (its message, at the <Model> line); kUnsupported for a
-/// format before 4.0 (Version < 40000), a joint type outside the list, a reversed joint, a
+/// format before 3.0 (Version < 30000), a joint type outside the list, a reversed joint, a
 /// TransformAxis driven by several coordinates, and a function type outside the list (GCVSpline,
 /// StepFunction, Sine, …).
 [[nodiscard]] core::Result<skeleton::OsimModel> parse_osim(std::string_view text,
