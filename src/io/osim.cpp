@@ -9,7 +9,6 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
-#include <functional>
 #include <map>
 #include <optional>
 #include <span>
@@ -79,27 +78,17 @@ class Reader : public detail::XmlReader {
                                       int depth = 0) const;
 };
 
-bool is_function_tag(std::string_view t) {
-  return t == "Constant" || t == "LinearFunction" || t == "MultiplierFunction" ||
-         t == "SimmSpline" || t == "NaturalCubicSpline" || t == "PiecewiseLinearFunction" ||
-         t == "PolynomialFunction" || t == "GCVSpline" || t == "StepFunction" || t == "Sine" ||
-         t == "PiecewiseConstantFunction" || t == "MultivariatePolynomialFunction" ||
-         t == "ExpressionBasedFunction" || t == "FunctionBasedBushingForce" || t == "SimmSpline_" ||
-         t == "XYFunctionInterface";
-}
-
-// The first child element of `parent` that is a function.
-// OpenSim 3.x wraps a TransformAxis' function in a <function> element.
-const XMLElement* function_child(const XMLElement* parent) {
+// The function element among `parent`'s children: the first child that is not one of the
+// `properties` (a TransformAxis' <coordinates> and <axis>), looking inside OpenSim 3.x's
+// <function> wrapper. An unknown function type is found too, and refused by Reader::function.
+const XMLElement* function_child(const XMLElement* parent,
+                                 std::initializer_list<std::string_view> properties = {}) {
   for (const XMLElement* c = parent->FirstChildElement(); c != nullptr;
        c = c->NextSiblingElement()) {
-    if (is_function_tag(c->Name())) return c;
-  }
-  if (const XMLElement* wrapper = parent->FirstChildElement("function")) {
-    for (const XMLElement* c = wrapper->FirstChildElement(); c != nullptr;
-         c = c->NextSiblingElement()) {
-      if (is_function_tag(c->Name())) return c;
-    }
+    const std::string_view tag = c->Name();
+    if (std::find(properties.begin(), properties.end(), tag) != properties.end()) continue;
+    if (tag == "function") return function_child(c);
+    return c;
   }
   return nullptr;
 }
@@ -452,7 +441,7 @@ core::Result<void> read_spatial_transform(const Reader& r, const XMLElement* joi
       }
       axis.coordinate = it->second;
     }
-    if (const XMLElement* fe = function_child(a)) {
+    if (const XMLElement* fe = function_child(a, {"coordinates", "axis"})) {
       auto f = r.function(fe, context);
       if (!f) return f.error();
       axis.function = std::move(*f);
