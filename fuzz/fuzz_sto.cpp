@@ -1,5 +1,6 @@
 // Fuzzes the .sto/.mot reader: any bytes either fail with a non-empty error, or give a table whose
-// values fill whole rows of its labels.
+// values fill whole rows of its labels and which, written (when it can be), reads back with as many
+// rows and labels.
 #include <cstdint>
 #include <string_view>
 
@@ -14,5 +15,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   if (table->labels.empty() && !table->values.empty()) __builtin_trap();
   if (!table->labels.empty() && table->values.size() % table->labels.size() != 0) __builtin_trap();
+  const auto text = kinema::io::format_sto(*table);
+  if (!text) return 0;
+  const auto back = kinema::io::parse_sto(*text, "fuzz_back.sto");
+  if (!back || back->labels != table->labels || back->rows() != table->rows()) __builtin_trap();
   return 0;
 }

@@ -192,4 +192,59 @@ core::Result<StoTable> read_sto(const std::filesystem::path& file) {
   return parse_sto(*text, file.string());
 }
 
+core::Result<std::string> format_sto(const StoTable& table, const StoWriteOptions& options) {
+  if (options.decimals < 0 || options.decimals > 17)
+    return core::invalid_argument(
+        fmt::format("decimals must be 0 to 17, not {}", options.decimals));
+  if (table.labels.empty()) return core::invalid_argument("a table needs column labels");
+  if (table.values.size() % table.labels.size() != 0) {
+    return core::invalid_argument(fmt::format("{} values do not fill rows of {} columns",
+                                              table.values.size(), table.labels.size()));
+  }
+  const auto bad = [](std::string_view text) {
+    return text.find_first_of("\t\r\n") != std::string_view::npos;
+  };
+  for (const std::string& l : table.labels) {
+    if (l.empty() || bad(l) || l.find(' ') != std::string::npos)
+      return core::invalid_argument(
+          fmt::format("the label '{}' is empty or holds a tab, space "
+                      "or newline",
+                      l));
+  }
+  if (bad(table.name)) return core::invalid_argument("the table's name holds a tab or newline");
+  std::string out = (table.name.empty() ? std::string("table") : table.name) + "\n";
+  out += fmt::format("version=1\nnRows={}\nnColumns={}\ninDegrees={}\n", table.rows(),
+                     table.labels.size(), table.in_degrees ? "yes" : "no");
+  for (const auto& [key, value] : table.header) {
+    if (key == "version" || key == "nRows" || key == "nColumns" || key == "inDegrees") continue;
+    if (bad(key) || bad(value) || key == "endheader" || key.find('=') != std::string::npos) {
+      return core::invalid_argument(
+          fmt::format("the header line '{}={}' cannot be written", key, value));
+    }
+    out += fmt::format("{}={}\n", key, value);
+  }
+  out += "endheader\n";
+  for (std::size_t c = 0; c < table.labels.size(); ++c) {
+    if (c > 0) out += '\t';
+    out += table.labels[c];
+  }
+  out += '\n';
+  for (std::size_t r = 0; r < table.rows(); ++r) {
+    for (std::size_t c = 0; c < table.labels.size(); ++c) {
+      if (c > 0) out += '\t';
+      const double v = table.at(r, c);
+      out += std::isfinite(v) ? fmt::format("{:.{}f}", v, options.decimals) : std::string("NaN");
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+core::Result<void> write_sto(const std::filesystem::path& file, const StoTable& table,
+                             const StoWriteOptions& options) {
+  auto text = format_sto(table, options);
+  if (!text) return text.error();
+  return core::write_file_atomic(file, *text);
+}
+
 }  // namespace kinema::io

@@ -457,6 +457,36 @@ TEST(Sto, ReadsHeaderLabelsAndRows) {
   EXPECT_FALSE(t->column("nope"));
 }
 
+TEST(Sto, WrittenTablesReadBack) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  auto t = read_sto(data / "opensim" / "gait2354_subject01_walk" / "reference" /
+                    "subject01_walk1_ik.mot");
+  ASSERT_TRUE(t) << t.error().to_string();
+  auto text = format_sto(*t);
+  ASSERT_TRUE(text) << text.error().message;
+  auto back = parse_sto(*text, "back.mot");
+  ASSERT_TRUE(back) << back.error().to_string();
+  EXPECT_EQ(back->name, t->name);
+  EXPECT_EQ(back->in_degrees, t->in_degrees);
+  EXPECT_EQ(back->labels, t->labels);
+  ASSERT_EQ(back->values.size(), t->values.size());
+  // The file prints 8 decimals; so does the writer: the numbers come back exactly.
+  for (std::size_t i = 0; i < t->values.size(); ++i) EXPECT_EQ(back->values[i], t->values[i]) << i;
+  EXPECT_EQ(back->header_value("nRows"), "73");
+  // NaN survives; bad tables are refused.
+  StoTable small{"x", {}, false, {"time", "a"}, {0.0, NAN}};
+  auto nan_text = format_sto(small, {.decimals = 3});
+  ASSERT_TRUE(nan_text);
+  EXPECT_EQ(*nan_text,
+            "x\nversion=1\nnRows=1\nnColumns=2\ninDegrees=no\nendheader\ntime\ta\n"
+            "0.000\tNaN\n");
+  EXPECT_TRUE(std::isnan(parse_sto(*nan_text)->at(0, 1)));
+  small.values.push_back(1.0);
+  auto ragged = format_sto(small);
+  ASSERT_FALSE(ragged);
+  EXPECT_EQ(ragged.error().message, "3 values do not fill rows of 2 columns");
+}
+
 TEST(Sto, BrokenTablesFailWithTheLine) {
   const auto error = [](const std::string& text) {
     auto t = parse_sto(text, "t.mot");

@@ -51,4 +51,21 @@ struct StoTable {
 /// Reads and parses a .sto or .mot file.
 [[nodiscard]] core::Result<StoTable> read_sto(const std::filesystem::path& file);
 
+/// How format_sto writes numbers.
+struct StoWriteOptions {
+  int decimals = 8;  ///< Digits after the decimal point (0–17), as OpenSim writes 8.
+};
+
+/// Formats a table as OpenSim writes one: the name line (`table.name`, "table" when empty),
+/// `version=1`, `nRows`, `nColumns` and `inDegrees` from the table itself, the other header lines
+/// as they are, `endheader`, the tab-separated labels and rows. parse_sto reads it back to the
+/// written precision. Fails with kInvalidArgument for no labels, values that are not whole rows,
+/// a label or header line with a tab or newline, a header key equal to "endheader", or decimals
+/// outside 0–17.
+[[nodiscard]] core::Result<std::string> format_sto(const StoTable& table,
+                                                   const StoWriteOptions& options = {});
+/// Writes a .sto/.mot file atomically (see format_sto).
+[[nodiscard]] core::Result<void> write_sto(const std::filesystem::path& file, const StoTable& table,
+                                           const StoWriteOptions& options = {});
+
 }  // namespace kinema::io
