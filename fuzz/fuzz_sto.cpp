@@ -15,9 +15,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   if (table->labels.empty() && !table->values.empty()) __builtin_trap();
   if (!table->labels.empty() && table->values.size() % table->labels.size() != 0) __builtin_trap();
-  const auto text = kinema::io::format_sto(*table);
-  if (!text) return 0;
-  const auto back = kinema::io::parse_sto(*text, "fuzz_back.sto");
+  const auto written = kinema::io::format_sto(*table);
+  if (!written) return 0;
+  const auto back = kinema::io::parse_sto(*written, "fuzz_back.sto");
   if (!back || back->labels != table->labels || back->rows() != table->rows()) __builtin_trap();
   return 0;
 }
