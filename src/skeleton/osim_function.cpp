@@ -148,7 +148,7 @@ core::Result<OsimSpline> make_osim_spline(std::vector<double> x, std::vector<dou
     rhs[0] = h[0] * h[0] * third_first;
     rhs[n - 1] = -h[n - 2] * h[n - 2] * third_last;
   }
-  // Tridiagonal elimination without pivoting (the system FMM solve the same way).
+  // Tridiagonal elimination without pivoting, as FMM solve this system.
   for (std::size_t i = 1; i < n; ++i) {
     const double m = lower[i] / diag[i - 1];
     diag[i] -= m * upper[i - 1];
