@@ -45,6 +45,7 @@ else()
   message(STATUS "kinema: CGAL not found; the geodesic-vs-CGAL test is not built (apt install libcgal-dev)")
 endif()
 kinema_add_test(skeleton SOURCES skeleton/skeleton_test.cpp skeleton/kinematics_test.cpp skeleton/humanoid_test.cpp
+                skeleton/osim_model_test.cpp
                 LIBS kinema::skeleton kinema::io fmt::fmt)
 kinema_add_test(ik SOURCES ik/analytic_test.cpp ik/solve_test.cpp
                 LIBS kinema::ik kinema::io)
@@ -68,9 +69,12 @@ kinema_add_test(mocap_track_fill SOURCES mocap/track_fill_test.cpp mocap/track_f
 kinema_add_test(mocap_pipeline SOURCES mocap/pipeline_test.cpp mocap/robust_take_test.cpp LIBS kinema::mocap_pipeline kinema::io)
 kinema_add_test(io SOURCES io/clip_json_test.cpp io/path_json_test.cpp io/mesh_test.cpp io/bvh_test.cpp io/gltf_test.cpp io/urdf_test.cpp io/trc_test.cpp io/rig_test.cpp io/image_test.cpp io/observations_test.cpp io/keypoint_models_test.cpp io/deeplabcut_test.cpp io/take_test.cpp io/marker_set_test.cpp io/c3d_test.cpp io/humanoid_roles_test.cpp
                 io/c3d_mapped_test.cpp
+                io/osim_test.cpp
+                io/osim_setup_test.cpp
                 LIBS kinema::io fmt::fmt nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
 kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp cli/anim_commands_test.cpp cli/bvh_commands_test.cpp cli/ik_commands_test.cpp cli/mocap_commands_test.cpp cli/triangulate_command_test.cpp cli/studio_commands_test.cpp cli/trc_commands_test.cpp cli/c3d_commands_test.cpp cli/roles_command_test.cpp
                 cli/fill_filter_commands_test.cpp
+                cli/osim_command_test.cpp
                 cli/track_command_test.cpp
                 LIBS kinema::cli kinema::io nlohmann_json::nlohmann_json fmt::fmt)
 
