@@ -4,6 +4,7 @@
 // the studio's): every figure below is checked against it.
 #include "kinema/mocap/track/marker_set_labelling.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -220,6 +221,7 @@ Score evaluate(const std::string& what, const Truth& t, const MarkerSetModel& mo
                std::size_t frames, bool& take_correct, double& calibrated_accuracy) {
   calibrated_accuracy = 0.0;
   Score s;
+  std::map<std::pair<std::string, std::string>, int> wrong;
   std::mt19937_64 rng(7);
   const std::size_t step = std::max<std::size_t>(1, t.frames / frames);
   for (std::size_t f = 0; f < t.frames; f += step) {
@@ -231,6 +233,23 @@ Score evaluate(const std::string& what, const Truth& t, const MarkerSetModel& mo
     EXPECT_TRUE(l) << l.error().to_string();
     if (!l) continue;
     score_frame(c, *l, s);
+    for (std::size_t i = 0; i < c.points.size(); ++i)
+      if (c.marker_of_point[i] >= 0 && l->marker_of_point[i] != c.marker_of_point[i]) {
+        const int got = l->marker_of_point[i];
+        ++wrong[{t.names[static_cast<std::size_t>(c.marker_of_point[i])],
+                 got < 0 ? std::string("ghost") : t.names[static_cast<std::size_t>(got)]}];
+      }
+  }
+  // The commonest mistakes per frame (the truth's name → the label's), to see what limits it.
+  {
+    std::vector<std::pair<int, std::string>> worst;
+    for (const auto& [pair, count] : wrong)
+      worst.emplace_back(-count, pair.first + "→" + pair.second);
+    std::sort(worst.begin(), worst.end());
+    std::string line;
+    for (std::size_t i = 0; i < std::min<std::size_t>(8, worst.size()); ++i)
+      line += fmt::format(" {} ×{}", worst[i].second, -worst[i].first);
+    std::printf("[ labelling ] %s: commonest per-frame mistakes:%s\n", what.c_str(), line.c_str());
   }
   std::vector<std::vector<int>> truth;
   const MarkerTrajectories take = unlabelled_take(t, 11, truth);
@@ -245,6 +264,15 @@ Score evaluate(const std::string& what, const Truth& t, const MarkerSetModel& mo
     }
     Score one;
     take_correct = score_frame(c, chosen->labelling, one);
+    // What is wrong, when something is: the truth's name → the label's.
+    const auto name_of = [&](int m) {
+      return m < 0 ? std::string("ghost") : t.names[static_cast<std::size_t>(m)];
+    };
+    for (std::size_t i = 0; i < c.points.size(); ++i)
+      if (chosen->labelling.marker_of_point[i] != c.marker_of_point[i])
+        std::printf("[ labelling ] %s: frame %zu: %s labelled %s\n", what.c_str(), chosen->frame,
+                    name_of(c.marker_of_point[i]).c_str(),
+                    name_of(chosen->labelling.marker_of_point[i]).c_str());
     // The same frames labelled one by one with the body calibrated on the chosen frame.
     const MarkerSetModel calibrated = calibrate_model(model, chosen->labelling);
     Score after;

@@ -11,10 +11,13 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "assignment.hpp"
+
 #include "kinema/core/assert.hpp"
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/rigid_transform.hpp"
 #include "kinema/mocap/track/runs.hpp"
+#include "kinema/mocap/track/track.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/generic_humanoid.hpp"
 #include "kinema/skeleton/jacobian.hpp"
@@ -32,61 +35,19 @@ using skeleton::JointId;
 constexpr double kForbidden = 1e6;
 
 // Minimum-cost assignment of each of `rows` rows to a distinct column of a rows × cols cost
-// matrix (rows ≤ cols): the shortest-augmenting-path form of the Hungarian method with row and
-// column potentials, O(rows² · cols).
+// matrix (rows ≤ cols): the tracker's Kuhn–Munkres (assignment.hpp, square) on the matrix padded
+// with cols − rows rows of zeros.
 std::vector<int> solve_assignment(const std::vector<double>& cost, int rows, int cols) {
   KINEMA_ASSERT(rows <= cols, "solve_assignment: more rows than columns");
-  std::vector<double> u(static_cast<std::size_t>(rows) + 1, 0.0);
-  std::vector<double> v(static_cast<std::size_t>(cols) + 1, 0.0);
-  std::vector<int> row_of_col(static_cast<std::size_t>(cols) + 1, 0);  // 1-based rows, 0: none
-  std::vector<int> way(static_cast<std::size_t>(cols) + 1, 0);
-  std::vector<double> min_slack(static_cast<std::size_t>(cols) + 1);
-  std::vector<char> used(static_cast<std::size_t>(cols) + 1);
-  const auto at = [](auto& vec, int i) -> auto& { return vec[static_cast<std::size_t>(i)]; };
-  for (int i = 1; i <= rows; ++i) {
-    at(row_of_col, 0) = i;
-    int col = 0;
-    std::fill(min_slack.begin(), min_slack.end(), std::numeric_limits<double>::infinity());
-    std::fill(used.begin(), used.end(), 0);
-    do {
-      at(used, col) = 1;
-      const int row = at(row_of_col, col);
-      double delta = std::numeric_limits<double>::infinity();
-      int next = 0;
-      for (int j = 1; j <= cols; ++j) {
-        if (at(used, j)) continue;
-        const double slack =
-            cost[static_cast<std::size_t>(row - 1) * static_cast<std::size_t>(cols) +
-                 static_cast<std::size_t>(j - 1)] -
-            at(u, row) - at(v, j);
-        if (slack < at(min_slack, j)) {
-          at(min_slack, j) = slack;
-          at(way, j) = col;
-        }
-        if (at(min_slack, j) < delta) {
-          delta = at(min_slack, j);
-          next = j;
-        }
-      }
-      for (int j = 0; j <= cols; ++j) {
-        if (at(used, j)) {
-          at(u, at(row_of_col, j)) += delta;
-          at(v, j) -= delta;
-        } else {
-          at(min_slack, j) -= delta;
-        }
-      }
-      col = next;
-    } while (at(row_of_col, col) != 0);
-    do {
-      const int previous = at(way, col);
-      at(row_of_col, col) = at(row_of_col, previous);
-      col = previous;
-    } while (col != 0);
-  }
-  std::vector<int> col_of_row(static_cast<std::size_t>(rows), -1);
-  for (int j = 1; j <= cols; ++j)
-    if (at(row_of_col, j) != 0) col_of_row[static_cast<std::size_t>(at(row_of_col, j) - 1)] = j - 1;
+  const auto r = static_cast<std::size_t>(rows);
+  const auto c = static_cast<std::size_t>(cols);
+  std::vector<double> square(c * c, 0.0);
+  std::copy(cost.begin(), cost.begin() + static_cast<std::ptrdiff_t>(r * c), square.begin());
+  std::vector<std::size_t> column_of_row(c);
+  detail::AssignmentBuffers buffers;
+  detail::solve_assignment(square, c, column_of_row, buffers);
+  std::vector<int> col_of_row(r, -1);
+  for (std::size_t i = 0; i < r; ++i) col_of_row[i] = static_cast<int>(column_of_row[i]);
   return col_of_row;
 }
 
@@ -887,7 +848,8 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
     }
     return false;
   };
-  for (const std::size_t f : out.candidate_frames) {
+  // A frame's cloud (transient points removed) and its options (the facing hint).
+  const auto prepare = [&](std::size_t f) {
     std::vector<Vec3> cloud;
     for (std::size_t m = 0; m < columns; ++m) {
       const Vec3& p = points.at(f, m);
@@ -907,6 +869,10 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
         if (v.norm() > 0.2) frame_options.facing = v;
       }
     }
+    return std::pair{std::move(cloud), frame_options};
+  };
+  for (const std::size_t f : out.candidate_frames) {
+    auto [cloud, frame_options] = prepare(f);
     auto r = label_frame(model, cloud, frame_options);
     if (!r) return r.error();
     labelled.push_back(std::move(*r));
@@ -962,6 +928,7 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
   // others best (lowest median cost) is right, and its best-explained other frame seeds the take.
   std::size_t best = order.front();
   FrameLabelling best_labelling = labelled[best];
+  MarkerSetModel best_model = calibrate_model(model, best_labelling);
   if (c > 1 && options.calibration_candidates > 0) {
     double best_explained = std::numeric_limits<double>::infinity();
     for (std::size_t r = 0; r < std::min(order.size(), options.calibration_candidates); ++r) {
@@ -988,11 +955,124 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
         best_explained = explained;
         best = seed;
         best_labelling = std::move(seed_labelling);
+        best_model = calibrated;
       }
     }
   }
   out.frame = out.candidate_frames[best];
   out.labelling = std::move(best_labelling);
+  if (options.vote_frames == 0) return out;
+
+  // The vote: the take tracked, many frames labelled by the winning calibration, and each
+  // trajectory's name the one most of its labelled frames give it (one name per trajectory at
+  // the frame returned: a global assignment over that frame's trajectories).
+  TrackOptions track_options;
+  track_options.min_trajectory = track_options.min_length;
+  auto tracked = track_markers(points, track_options);
+  if (!tracked) return out;  // the single frame's labels stand
+  const MarkerTrajectories& traj = tracked->trajectories;
+  const std::size_t tracks = traj.markers.size();
+  if (tracks == 0) return out;
+  // Per frame and input column: its trajectory (positions are the input's, unchanged), or −1.
+  const auto trajectory_of_columns = [&](std::size_t f) {
+    std::vector<int> of(columns, -1);
+    for (std::size_t t = 0; t < tracks; ++t) {
+      const Vec3& p = traj.at(f, t);
+      if (!is_valid_sample(p)) continue;
+      for (std::size_t col = 0; col < columns; ++col)
+        if (of[col] < 0 && points.at(f, col) == p) {
+          of[col] = static_cast<int>(t);
+          break;
+        }
+    }
+    return of;
+  };
+  std::vector<std::size_t> voters;
+  {
+    std::vector<std::size_t> usable;
+    for (std::size_t f = 1; f + 1 < frames; ++f)
+      if (count[f] >= std::max<std::size_t>(3, (3 * wanted) / 4)) usable.push_back(f);
+    const std::size_t v = std::min(options.vote_frames, usable.size());
+    for (std::size_t i = 0; i < v; ++i) {
+      const std::size_t pick =
+          v == 1 ? usable.size() / 2
+                 : static_cast<std::size_t>(
+                       std::lround(static_cast<double>(i) * static_cast<double>(usable.size() - 1) /
+                                   static_cast<double>(v - 1)));
+      if (voters.empty() || voters.back() != usable[pick]) voters.push_back(usable[pick]);
+    }
+  }
+  if (voters.empty()) return out;
+  std::vector<double> votes(tracks * n, 0.0);
+  std::vector<double> seen(tracks, 0.0);
+  std::vector<FrameLabelling> voter_labels;
+  std::vector<std::vector<int>> voter_tracks;
+  for (const std::size_t f : voters) {
+    auto [cloud, frame_options] = prepare(f);
+    auto r = label_frame(best_model, cloud, frame_options);
+    if (!r) return r.error();
+    std::vector<int> of = trajectory_of_columns(f);
+    for (std::size_t col = 0; col < columns; ++col) {
+      if (of[col] < 0) continue;
+      const auto t = static_cast<std::size_t>(of[col]);
+      seen[t] += 1.0;
+      if (r->marker_of_point[col] >= 0)
+        votes[t * n + static_cast<std::size_t>(r->marker_of_point[col])] += 1.0;
+    }
+    voter_labels.push_back(std::move(*r));
+    voter_tracks.push_back(std::move(of));
+  }
+  // Per voter frame, the names its trajectories win; the frame whose names are the most
+  // certain (most markers named, then the least doubt) is returned.
+  constexpr double kUnnamed = 0.0;
+  detail::AssignmentBuffers buffers;
+  double best_certainty = -std::numeric_limits<double>::infinity();
+  for (std::size_t k2 = 0; k2 < voters.size(); ++k2) {
+    const std::size_t f = voters[k2];
+    const std::vector<int>& of = voter_tracks[k2];
+    std::vector<std::size_t> rows;  // input columns in a trajectory
+    for (std::size_t col = 0; col < columns; ++col)
+      if (of[col] >= 0) rows.push_back(col);
+    const std::size_t size = rows.size() + n;
+    std::vector<double> cost(size * size, kUnnamed);
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      const auto t = static_cast<std::size_t>(of[rows[r]]);
+      for (std::size_t m = 0; m < n; ++m) {
+        const double share = votes[t * n + m] / std::max(1.0, seen[t]);
+        cost[r * size + m] = share > 0.3 ? -votes[t * n + m] : kForbidden;
+      }
+    }
+    std::vector<std::size_t> column_of_row(size);
+    detail::solve_assignment(cost, size, column_of_row, buffers);
+    FrameLabelling l = voter_labels[k2];
+    l.marker_of_point.assign(columns, -1);
+    l.point_of_marker.assign(n, -1);
+    l.labels.positions.assign(n, Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+    l.assigned = 0;
+    double certainty = 0.0;
+    std::size_t doubtful = 0;
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+      const auto t = static_cast<std::size_t>(of[rows[r]]);
+      const std::size_t m = column_of_row[r];
+      if (m >= n || cost[r * size + m] >= 0.0) {
+        // A trajectory left unnamed that had votes is a doubt.
+        doubtful += seen[t] >= 3.0 ? 1 : 0;
+        continue;
+      }
+      l.marker_of_point[rows[r]] = static_cast<int>(m);
+      l.point_of_marker[m] = static_cast<int>(rows[r]);
+      l.labels.positions[m] = points.at(f, rows[r]);
+      ++l.assigned;
+      certainty += votes[t * n + m] / std::max(1.0, seen[t]);
+    }
+    const double rank = static_cast<double>(l.assigned) +
+                        certainty / (static_cast<double>(n) + 1.0) - static_cast<double>(doubtful);
+    if (rank > best_certainty) {
+      best_certainty = rank;
+      out.frame = f;
+      out.labelling = std::move(l);
+    }
+  }
   return out;
 }
 

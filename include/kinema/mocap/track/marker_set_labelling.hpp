@@ -150,6 +150,10 @@ struct TakeLabellingOptions {
   /// the next have their midpoint within this distance of it (metres; markers move smoothly,
   /// ghosts flicker). 0: every point is kept.
   double smoothness_m = 0.015;
+  /// Frames (spread over the take) labelled by the winning calibration for the vote: the take is
+  /// tracked (track_markers) and each trajectory is named by most of its labelled frames.
+  /// 0: no vote (the cross-validated frame's own labels are returned).
+  std::size_t vote_frames = 40;
 
   /// As MarkerSetLabellingOptions::validate, and kInvalidArgument when candidates is 0 or
   /// smoothness_m is negative or not finite.
