@@ -224,11 +224,13 @@ TEST(TrackCommand, NamesFromAMarkerSetWithoutATemplate) {
       "PiG walk named from its plug-in-gait markers: %zu samples under their own name, %zu "
       "under another (of %zu true samples)\n",
       right, wrong, take.true_samples);
-  // Measured: 3,170 of 4,086 under their own name (77.6 %), 431 under another. Far from what a
-  // template gives (TracksAndNamesFromATemplate, and docs/mocap.md): the seed fit of the generic
-  // body names some markers wrongly, and the tracker carries the names faithfully.
-  EXPECT_GE(static_cast<double>(right), 0.75 * static_cast<double>(take.true_samples));
-  EXPECT_LE(static_cast<double>(wrong), 0.12 * static_cast<double>(take.true_samples));
+  // Measured: 3,889 of 4,086 under their own name (95.2 %), 192 under another (77.6 % and 431
+  // before label_take's vote). The seed frame is entirely right on this walk corrupted the same way
+  // (MarkerSetLabelling.PlugInGaitWalkWithGhostsThatFollowMarkers); what is wrong comes from
+  // carrying its names along the take (label_markers), still short of a template's figures
+  // (TracksAndNamesFromATemplate, docs/mocap.md).
+  EXPECT_GE(static_cast<double>(right), 0.95 * static_cast<double>(take.true_samples));
+  EXPECT_LE(static_cast<double>(wrong), 0.05 * static_cast<double>(take.true_samples));
   // A template and a marker set exclude each other.
   const auto both = run_cli({"mocap", "track", points.string(), "-o", out.string(), "--template",
                              points.string(), "--marker-set", "full"});

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "kinema_test/corrupt_markers.hpp"
 #include "kinema_test/paths.hpp"
 #include "kinema_test/reduced.hpp"
 #include "kinema_test/shared_data.hpp"
@@ -218,7 +219,8 @@ Truth truth_of_c3d(const std::filesystem::path& file, skeleton::MarkerSet& set,
 double fraction(std::size_t a, std::size_t b) { return b == 0 ? 0.0 : double(a) / double(b); }
 
 Score evaluate(const std::string& what, const Truth& t, const MarkerSetModel& model,
-               std::size_t frames, bool& take_correct, double& calibrated_accuracy) {
+               std::size_t frames, bool& take_correct, double& calibrated_accuracy,
+               std::size_t* chosen_wrong = nullptr) {
   calibrated_accuracy = 0.0;
   Score s;
   std::map<std::pair<std::string, std::string>, int> wrong;
@@ -268,11 +270,14 @@ Score evaluate(const std::string& what, const Truth& t, const MarkerSetModel& mo
     const auto name_of = [&](int m) {
       return m < 0 ? std::string("ghost") : t.names[static_cast<std::size_t>(m)];
     };
+    if (chosen_wrong != nullptr) *chosen_wrong = 0;
     for (std::size_t i = 0; i < c.points.size(); ++i)
-      if (chosen->labelling.marker_of_point[i] != c.marker_of_point[i])
+      if (chosen->labelling.marker_of_point[i] != c.marker_of_point[i]) {
+        if (chosen_wrong != nullptr) ++*chosen_wrong;
         std::printf("[ labelling ] %s: frame %zu: %s labelled %s\n", what.c_str(), chosen->frame,
                     name_of(c.marker_of_point[i]).c_str(),
                     name_of(chosen->labelling.marker_of_point[i]).c_str());
+      }
     // The same frames labelled one by one with the body calibrated on the chosen frame.
     const MarkerSetModel calibrated = calibrate_model(model, chosen->labelling);
     Score after;
@@ -406,6 +411,47 @@ TEST(MarkerSetLabelling, PlugInGaitWalkOfBtk) {
   EXPECT_GE(fraction(s.markers_correct, s.markers), 0.65);
 }
 
+// The walk with the tracking tests' corruption (occlusions of 5–60 frames, ghosts that follow a
+// marker for up to 10 frames: trajectories of their own): the frame label_take returns is still
+// entirely right, with and without the vote (the `mocap track --marker-set` case).
+TEST(MarkerSetLabelling, PlugInGaitWalkWithGhostsThatFollowMarkers) {
+  KINEMA_RELEASE_ONLY();
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  skeleton::MarkerSet set = pig();
+  const Truth t = truth_of_c3d(data / "c3d/btk_pig/PiG_Motion3_FF.c3d", set);
+  ASSERT_EQ(t.names.size(), 16u);
+  MarkerTrajectories labelled = make_trajectories(t.names, t.frames, t.frame_rate);
+  labelled.positions = t.markers;
+  const test::CorruptedTake take = test::corrupt_markers(labelled, {.seed = 3});
+  auto model = make_marker_set_model(set);
+  ASSERT_TRUE(model);
+  const std::size_t slots = take.points.markers.size();
+  for (const std::size_t votes : {std::size_t{40}, std::size_t{0}}) {
+    auto chosen = label_take(*model, take.points, {.vote_frames = votes});
+    ASSERT_TRUE(chosen) << chosen.error().to_string();
+    std::size_t wrong = 0;
+    std::size_t named = 0;
+    for (std::size_t k = 0; k < slots; ++k) {
+      const int truth = take.truth[chosen->frame * slots + k];
+      if (truth == test::kEmpty) continue;
+      const int got = chosen->labelling.marker_of_point[k];
+      if (got != (truth == test::kGhost ? -1 : truth)) {
+        ++wrong;
+        std::printf("[ labelling ] btk walk, following ghosts: %s labelled %s\n",
+                    truth < 0 ? "ghost" : t.names[static_cast<std::size_t>(truth)].c_str(),
+                    got < 0 ? "ghost" : t.names[static_cast<std::size_t>(got)].c_str());
+      }
+      named += got >= 0 ? 1 : 0;
+    }
+    std::printf(
+        "[ labelling ] btk walk, following ghosts, vote of %zu frames: frame %zu, %zu named, "
+        "%zu wrong\n",
+        votes, chosen->frame, named, wrong);
+    EXPECT_EQ(wrong, 0u) << votes;
+    EXPECT_GE(named, 15u) << votes;
+  }
+}
+
 TEST(MarkerSetLabelling, PlugInGaitStaticOfBtk) {
   KINEMA_RELEASE_ONLY();
   KINEMA_REQUIRE_SHARED_DATA(data);
@@ -451,9 +497,11 @@ TEST(MarkerSetLabelling, FullBodyPlugInGaitWithMedialMarkers) {
   ASSERT_TRUE(model) << model.error().to_string();
   bool chosen_correct = false;
   double calibrated = 0.0;
+  std::size_t wrong = 0;
   const Score s = evaluate("btk FunctionalStatic (PiG + medial + SACR, legs seen)", t, *model,
-                           kFrames, chosen_correct, calibrated);
+                           kFrames, chosen_correct, calibrated, &wrong);
   RecordProperty("chosen_frame_correct", chosen_correct ? 1 : 0);
+  EXPECT_LE(wrong, 9u);  // points of the chosen frame labelled wrongly (16 before the vote)
   EXPECT_GE(fraction(s.markers_correct, s.markers), 0.04);  // far from good: see docs/mocap.md
 }
 
@@ -489,10 +537,12 @@ TEST(MarkerSetLabelling, CmuCaptureWithWaistMarkers) {
   ASSERT_TRUE(model) << model.error().to_string();
   bool chosen_correct = false;
   double calibrated = 0.0;
+  std::size_t wrong = 0;
   const Score s =
-      evaluate("CMU 85_12 (41 markers)", t, *model, kFrames, chosen_correct, calibrated);
+      evaluate("CMU 85_12 (41 markers)", t, *model, kFrames, chosen_correct, calibrated, &wrong);
   // Not yet met: the frame label_take chooses is not entirely right here (docs/mocap.md).
   RecordProperty("chosen_frame_correct", chosen_correct ? 1 : 0);
+  EXPECT_LE(wrong, 8u);  // points of the chosen frame labelled wrongly (8 before the vote)
   EXPECT_GE(fraction(s.markers_correct, s.markers), 0.36);
 }
 
@@ -507,10 +557,12 @@ TEST(MarkerSetLabelling, Hdm05Capture) {
   ASSERT_TRUE(model);
   bool chosen_correct = false;
   double calibrated = 0.0;
+  std::size_t wrong = 0;
   const Score s = evaluate("HDM05 mm_01-02_03 (41 markers, 3 unlabelled points)", t, *model,
-                           kFrames, chosen_correct, calibrated);
+                           kFrames, chosen_correct, calibrated, &wrong);
   // Not yet met: the frame label_take chooses is not entirely right here (docs/mocap.md).
   RecordProperty("chosen_frame_correct", chosen_correct ? 1 : 0);
+  EXPECT_LE(wrong, 10u);  // points of the chosen frame labelled wrongly (10 before the vote)
   EXPECT_GE(fraction(s.markers_correct, s.markers), 0.40);
 }
 
@@ -526,9 +578,12 @@ TEST(MarkerSetLabelling, UpperBodyPlugInGait) {
   double calibrated = 0.0;
   const Score s = evaluate("btk shd01 (upper body, 27 markers)", t, *model, kFrames, chosen_correct,
                            calibrated);
-  // Not yet met: the frame label_take chooses is not entirely right here (docs/mocap.md).
-  RecordProperty("chosen_frame_correct", chosen_correct ? 1 : 0);
-  EXPECT_GE(fraction(s.markers_correct, s.markers), 0.50);
+  // The head is turned 60° from the trunk over the whole take: right since the fit restarts
+  // with the head turned (docs/mocap.md).
+  EXPECT_TRUE(chosen_correct);
+  EXPECT_GE(calibrated, 0.88);  // frames labelled with the body calibrated on it (90.2 %)
+  EXPECT_GE(fraction(s.markers_correct, s.markers),
+            0.62);  // 64.1 % (57.1 % with the head straight)
 }
 
 const skeleton::Motion& cmu_walk();
@@ -583,13 +638,17 @@ TEST(MarkerSetLabelling, StudioTakesOfTheBuiltInSetsWithTheGenericBody) {
     ASSERT_TRUE(model);
     bool chosen_correct = false;
     double calibrated = 0.0;
+    std::size_t wrong = 0;
     const Score s = evaluate(std::string("studio CMU walk, ") + name, t, *model, kFrames,
-                             chosen_correct, calibrated);
+                             chosen_correct, calibrated, &wrong);
     const std::string which = name;
-    // The seed frame is entirely right for the minimal set; not yet for full and plug-in-gait.
+    // The seed frame is entirely right for the minimal set; not yet for full and plug-in-gait
+    // (CLAV, STRN, C7, T10: the studio's CMU skeletons put STRN above CLAV, docs/mocap.md).
     if (which == "minimal") {
       EXPECT_TRUE(chosen_correct) << name;
       EXPECT_GE(calibrated, 0.8) << name;
+    } else {
+      EXPECT_LE(wrong, which == "full" ? 4u : 6u) << name;  // 5 and 7 before the vote
     }
     EXPECT_GE(fraction(s.markers_correct, s.markers), which == "minimal" ? 0.75 : 0.64) << name;
   }

@@ -141,13 +141,14 @@ TEST(PipelineWalk, PointsAreTrackedNamedAndFilledFromTheMarkerSet) {
             << " swaps repaired, " << e.unlabelled_points << " points unlabelled, " << e.gaps_filled
             << " of " << e.gaps << " gaps filled, " << e.seconds << " s\n";
   EXPECT_GT(e.samples, 40u * motion.frame_count);
-  // Measured: 85.5 % over the whole walk (1,110 of 11,846 samples under a wrong name), 90.4 % over
-  // frames 120-200. Not yet the 99.9 %: the seed frame's labels come from the generic
-  // humanoid fitted to the studio's full set, and some of its 43 markers are named wrongly there
+  // Measured: 90.2 % over the whole walk (834 of 11,846 samples under a wrong name; 85.5 % and
+  // 1,110 before label_take's vote). Not yet the 99.9 %: the seed frame's labels come
+  // from the generic humanoid fitted to the studio's full set, and four of its 43 markers (CLAV,
+  // STRN, C7, T10: the studio's CMU skeleton puts STRN above CLAV) are named wrongly there
   // (docs/mocap.md, "Labelling from a marker set"); the tracker then carries them faithfully.
   EXPECT_GE(e.named, 40u);
-  EXPECT_GE(e.label_accuracy, 0.85);
-  EXPECT_LE(static_cast<double>(e.wrong), 0.1 * static_cast<double>(e.samples));
+  EXPECT_GE(e.label_accuracy, 0.90);
+  EXPECT_LE(static_cast<double>(e.wrong), 0.075 * static_cast<double>(e.samples));
   // A filled sample is never where a reconstructed one was: the fill only bridges gaps.
   for (std::size_t f = 0; f < t.labelled.frame_count(); ++f)
     for (std::size_t m = 0; m < set->markers.size(); ++m)

@@ -33,6 +33,8 @@ using skeleton::JointId;
 
 // A cost that no assignment takes while a finite alternative exists (gates are under a metre).
 constexpr double kForbidden = 1e6;
+// Assignment / pose-fit rounds of a restart with the head turned (at the final gate).
+constexpr int kHeadRounds = 4;
 
 // Minimum-cost assignment of each of `rows` rows to a distinct column of a rows × cols cost
 // matrix (rows ≤ cols): the tracker's Kuhn–Munkres (assignment.hpp, square) on the matrix padded
@@ -731,6 +733,40 @@ core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
   }
   if (best.q.empty()) return out;
 
+  // The head turned: a subject may look far to one side (60° and more) for a whole take, and a
+  // fit started with the head straight falls into a labelling of the head markers turned by a
+  // quarter (each named after its neighbour, about as close). The best fit is restarted with its
+  // head turned about the body's up by ±35° and ±70°; the lower cost wins.
+  if (const JointId head = model.roles[skeleton::HumanoidRole::kHead];
+      head.valid() && sk.parent(head).valid()) {
+    std::size_t head_markers = 0;
+    for (const auto& m : model.markers.markers)
+      head_markers += m.ride == head || sk.is_ancestor(head, m.ride) ? 1 : 0;
+    if (head_markers >= 3) {
+      const State straight = best;
+      for (const double angle : {-1.2, -0.6, 0.6, 1.2}) {
+        (void)fitter.predict(straight);
+        const Vec3 body_up = body_frame(model.roles, fitter.world()).col(2);
+        State s = straight;
+        turn_in_world(sk, head, fitter.world(), Quat(Eigen::AngleAxisd(angle, body_up)), straight.q,
+                      s.q);
+        fitter.reset_damping();
+        Assignment a;
+        for (int round = 0; round < kHeadRounds; ++round) {
+          a = assign(fitter.predict(s), fitter.axes(), points, final_gate);
+          if (a.assigned < 3) break;
+          fitter.fit_pose(s, a.point_of_marker, points, options.pose_iterations);
+        }
+        a = assign(fitter.predict(s), fitter.axes(), points, final_gate);
+        if (a.cost < best_cost) {
+          best_cost = a.cost;
+          best = s;
+          best_assignment = a;
+        }
+      }
+    }
+  }
+
   const std::span<const Vec3> predicted = fitter.predict(best);
   double sum2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -987,10 +1023,19 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
     }
     return of;
   };
+  // The voting frames: 10 per second of the take around the cross-validated frame, so that
+  // most trajectories span many of them (spread over a long take, a trajectory broken by
+  // occlusions would be seen by one or two).
   std::vector<std::size_t> voters;
   {
+    const double rate = points.frame_rate > 0.0 ? points.frame_rate : 100.0;
+    const auto step = static_cast<std::size_t>(std::max(1.0, std::round(rate / 10.0)));
+    const std::size_t span = options.vote_frames * step;
+    std::size_t lo = out.frame > span / 2 ? out.frame - span / 2 : 0;
+    const std::size_t hi = std::min(frames - 1, lo + span);
+    lo = hi > span ? std::min(lo, hi - span) : 0;
     std::vector<std::size_t> usable;
-    for (std::size_t f = 1; f + 1 < frames; ++f)
+    for (std::size_t f = std::max<std::size_t>(lo, 1); f + 1 < frames && f <= hi; ++f)
       if (count[f] >= std::max<std::size_t>(3, (3 * wanted) / 4)) usable.push_back(f);
     const std::size_t v = std::min(options.vote_frames, usable.size());
     for (std::size_t i = 0; i < v; ++i) {
@@ -1039,7 +1084,8 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
       const auto t = static_cast<std::size_t>(of[rows[r]]);
       for (std::size_t m = 0; m < n; ++m) {
         const double share = votes[t * n + m] / std::max(1.0, seen[t]);
-        cost[r * size + m] = share > 0.3 ? -votes[t * n + m] : kForbidden;
+        cost[r * size + m] =
+            share > 0.2 && votes[t * n + m] >= 2.0 ? -votes[t * n + m] : kForbidden;
       }
     }
     std::vector<std::size_t> column_of_row(size);

@@ -18,12 +18,14 @@
 ///    pose fit (Levenberg–Marquardt over the root, every joint's rotation and, for the generic
 ///    body, its scale, with skeleton/jacobian.hpp's Jacobians and a prior toward the standing pose
 ///    of `pose_prior_m_per_rad`), the gate shrinking from `initial_gate_m` to `max_distance_m`;
-/// 3. the fit with the lowest cost wins. Left and right come from the body model itself: its
+/// 3. the fit with the lowest cost wins, then is restarted with the head turned ±35° and ±70°
+///    about the body's up (a subject looking far to one side otherwise gets its four head markers
+///    named after their neighbours). Left and right come from the body model itself: its
 ///    left markers ride its left limbs, so a mirrored fit costs more (front and back markers
 ///    disagree) and loses.
 /// Cost: 20–100 ms per frame for 16–43 markers on a 2-core VM (it allocates; it is meant for the
 /// frames that seed a take's labels, not for every frame). Accuracy: docs/mocap.md (far from
-/// per-frame perfect; the best frame of a take is right on 3 of 9 test takes).
+/// per-frame perfect; the frame label_take returns is right on 4 of 9 test takes).
 #include <cstddef>
 #include <optional>
 #include <span>
@@ -150,9 +152,10 @@ struct TakeLabellingOptions {
   /// the next have their midpoint within this distance of it (metres; markers move smoothly,
   /// ghosts flicker). 0: every point is kept.
   double smoothness_m = 0.015;
-  /// Frames (spread over the take) labelled by the winning calibration for the vote: the take is
-  /// tracked (track_markers) and each trajectory is named by most of its labelled frames.
-  /// 0: no vote (the cross-validated frame's own labels are returned).
+  /// Frames (spread over the take, those with at least ¾ of the most points) labelled by the
+  /// winning calibration for the vote: the take is tracked (track_markers) and each trajectory
+  /// is named by most of its labelled frames. 0: no vote (the cross-validated frame's own labels
+  /// are returned, as before the vote existed).
   std::size_t vote_frames = 40;
 
   /// As MarkerSetLabellingOptions::validate, and kInvalidArgument when candidates is 0 or
@@ -162,8 +165,11 @@ struct TakeLabellingOptions {
 
 /// The labelling chosen for a take.
 struct TakeLabelling {
-  std::size_t frame = 0;                        ///< The frame whose labels seed the take.
-  FrameLabelling labelling{};                   ///< Its labels (a template for tracking).
+  std::size_t frame = 0;  ///< The frame whose labels seed the take.
+  /// Its labels (a template for tracking). After a vote, the assignment (marker_of_point,
+  /// point_of_marker, labels, assigned) is the vote's; rms_m, scale, pose, joints, model
+  /// markers and cost stay those of that frame's fit by the winning calibration.
+  FrameLabelling labelling{};
   std::vector<std::size_t> candidate_frames{};  ///< The frames fitted, in frame order.
   /// Per candidate: RMS deviation (metres) of its distances between markers riding the same
   /// joint from the candidates' median (how much it disagrees with the others).
@@ -177,8 +183,17 @@ struct TakeLabelling {
 /// one segment agree) plus the fit's RMS. Then cross-validates the best few: the model calibrated
 /// on each (calibrate_model) labels the other candidates; the calibration under which the others
 /// fit best (lowest median cost) wins, and the frame it labels best (of those with the most
-/// markers) is returned, labelled by that calibrated model. Fails with kInvalidArgument for invalid
-/// options or trajectories (MarkerTrajectories::validate), and when no frame holds 3 points.
+/// markers) is labelled by that calibrated model. Then the vote (`vote_frames` > 0): the take is
+/// tracked (track_markers, min_trajectory = min_length), `vote_frames` frames spread over it are
+/// labelled by the winning calibration, each trajectory counts the names its points get; at each
+/// voting frame the trajectories seen there take names by a global assignment maximising their
+/// votes (a name needs 2 votes and over a fifth of the trajectory's labelled frames; a point in no
+/// trajectory or without such a name stays unlabelled), and the frame whose names are the most
+/// certain (most named, fewest well-seen trajectories left unnamed, then the largest vote shares)
+/// is returned; if tracking fails, the cross-validated frame stands. Fails with kInvalidArgument
+/// for invalid options or trajectories (MarkerTrajectories::validate), and when no frame holds 3
+/// points. Cost: (candidates · (1 + calibration_candidates) + vote_frames) frame fits plus one
+/// tracking of the take: 5–50 s for the test takes on a 2-core VM.
 [[nodiscard]] core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
                                                      const MarkerTrajectories& points,
                                                      const TakeLabellingOptions& options = {});
