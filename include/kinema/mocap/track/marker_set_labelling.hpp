@@ -152,10 +152,10 @@ struct TakeLabellingOptions {
   /// the next have their midpoint within this distance of it (metres; markers move smoothly,
   /// ghosts flicker). 0: every point is kept.
   double smoothness_m = 0.015;
-  /// Frames (spread over the take, those with at least ¾ of the most points) labelled by the
-  /// winning calibration for the vote: the take is tracked (track_markers) and each trajectory
-  /// is named by most of its labelled frames. 0: no vote (the cross-validated frame's own labels
-  /// are returned, as before the vote existed).
+  /// Frames (10 per second of the take around the cross-validated frame, those with at least ¾
+  /// of the most points) labelled by the winning calibration for the vote: the take is tracked
+  /// (track_markers) and each trajectory is named by most of its labelled frames. 0: no vote (the
+  /// cross-validated frame's own labels are returned, as before the vote existed).
   std::size_t vote_frames = 40;
 
   /// As MarkerSetLabellingOptions::validate, and kInvalidArgument when candidates is 0 or
@@ -184,16 +184,16 @@ struct TakeLabelling {
 /// on each (calibrate_model) labels the other candidates; the calibration under which the others
 /// fit best (lowest median cost) wins, and the frame it labels best (of those with the most
 /// markers) is labelled by that calibrated model. Then the vote (`vote_frames` > 0): the take is
-/// tracked (track_markers, min_trajectory = min_length), `vote_frames` frames spread over it are
-/// labelled by the winning calibration, each trajectory counts the names its points get; at each
-/// voting frame the trajectories seen there take names by a global assignment maximising their
-/// votes (a name needs 2 votes and over a fifth of the trajectory's labelled frames; a point in no
-/// trajectory or without such a name stays unlabelled), and the frame whose names are the most
-/// certain (most named, fewest well-seen trajectories left unnamed, then the largest vote shares)
-/// is returned; if tracking fails, the cross-validated frame stands. Fails with kInvalidArgument
-/// for invalid options or trajectories (MarkerTrajectories::validate), and when no frame holds 3
-/// points. Cost: (candidates · (1 + calibration_candidates) + vote_frames) frame fits plus one
-/// tracking of the take: 5–50 s for the test takes on a 2-core VM.
+/// tracked (track_markers, min_trajectory = min_length), `vote_frames` frames around that frame
+/// (10 per second) are labelled by the winning calibration, each trajectory counts the names its
+/// points get; at each voting frame the trajectories seen there take names by a global assignment
+/// maximising their votes (a name needs 2 votes and over a fifth of the trajectory's labelled
+/// frames; a point in no trajectory or without such a name stays unlabelled), and the frame whose
+/// names are the most certain (most named, fewest well-seen trajectories left unnamed, then the
+/// largest vote shares) is returned; if tracking fails, the cross-validated frame stands. Fails
+/// with kInvalidArgument for invalid options or trajectories (MarkerTrajectories::validate), and
+/// when no frame holds 3 points. Cost: (candidates · (1 + calibration_candidates) + vote_frames)
+/// frame fits plus one tracking of the take: 5–50 s for the test takes on a 2-core VM.
 [[nodiscard]] core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
                                                      const MarkerTrajectories& points,
                                                      const TakeLabellingOptions& options = {});
