@@ -42,7 +42,7 @@ Figures run(const MarkerTrajectories& truth, std::uint64_t seed) {
   Figures fig;
   const test::CorruptedTake take = test::corrupt_markers(truth, {.seed = seed});
   const auto t0 = std::chrono::steady_clock::now();
-  auto tracked = track_markers(take.points, {.min_trajectory = TrackOptions{}.min_length});
+  auto tracked = track_markers(take.points, {.min_trajectory = 1});
   EXPECT_TRUE(tracked) << tracked.error().message;
   if (!tracked) return fig;
   auto tmpl = template_from_frame(truth);
@@ -114,34 +114,34 @@ void check(const Case& c, const Expect& e) {
 
 // 41 markers at 120 Hz (numediart MocapRecovery's copy of CMU 85_12, gap-free).
 TEST(TrackRealData, Cmu85_12At120Hz) {
-  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d"}, {.min_correct = 0.998});  // 99.89 %
+  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d"}, {});  // 99.98 %: the targets
 }
 TEST(TrackRealData, Cmu85_12At60Hz) {
-  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d", .step = 2}, {.min_correct = 0.99});  // 99.32 %
+  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d", .step = 2}, {.min_correct = 0.997});  // 99.72 %
 }
 // HDM05 (44 points, 41 named markers, 120 Hz).
 TEST(TrackRealData, Hdm05At120Hz) {
-  check({.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d"}, {});  // 99.995 %: the targets
+  check({.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d"}, {});  // 100 %: the targets
 }
 TEST(TrackRealData, Hdm05At120HzFirst600Frames) {
   check({.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d", .frames = 600}, {});
 }
 TEST(TrackRealData, Hdm05At60Hz) {
   check({.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d", .step = 2},
-        {.min_correct = 0.998});  // 99.89 %
+        {});  // 99.99 %: the targets
 }
 // Plug-in-Gait walk (BTKData): its 16 lower-body markers (the other points are model outputs).
 TEST(TrackRealData, PluginGaitWalkAt100Hz) {
-  check({.file = "c3d/btk_pig/PiG_Motion3_FF.c3d", .first_markers = 16}, {});  // 99.93 %
+  check({.file = "c3d/btk_pig/PiG_Motion3_FF.c3d", .first_markers = 16}, {});  // 100 %
 }
 TEST(TrackRealData, PluginGaitWalkAt50Hz) {
   check({.file = "c3d/btk_pig/PiG_Motion3_FF.c3d", .step = 2, .first_markers = 16},
-        {.min_correct = 0.97});  // 97.43 % (147 frames: one lost piece weighs)
+        {.min_correct = 0.992});  // 99.26 % (147 frames: one lost piece weighs)
 }
 // OpenSim's gait2354 walk (41 markers, 60 Hz, 151 frames).
 TEST(TrackRealData, OpenSimWalkAt60Hz) {
   check({.file = "opensim/gait2354_subject01_walk/subject01_walk1.trc"},
-        {.min_correct = 0.99});  // 99.30 % (151 frames)
+        {.min_correct = 0.997});  // 99.75 % (151 frames)
 }
 // Pose2Sim's triangulated keypoints (21, 60 Hz, 100 frames): the Butterworth-filtered file;
 // the raw one jitters by up to 0.3 m per frame (p99 of the second difference 0.17 m), more than
@@ -149,7 +149,7 @@ TEST(TrackRealData, OpenSimWalkAt60Hz) {
 TEST(TrackRealData, Pose2SimBalancingAt60Hz) {
   check({.file = "multicam/pose2sim_demo/S00_P00_SingleParticipant/S00_P00_T01_BalancingTrial/"
                  "pose-3d/S00_P00_T01_BalancingTrial_0-100_filt_butterworth.trc"},
-        {.min_correct = 0.65, .max_swaps_per_10k = 40.0, .max_ghosts = 0});  // 69.7 %, 33.6
+        {.min_correct = 0.70, .max_swaps_per_10k = 40.0, .max_ghosts = 0});  // 70.1 %, 33.6
 }
 
 // Without occlusions and ghosts (labels stripped, frames shuffled) tracking and the template

@@ -48,7 +48,7 @@ TEST(TrackStudio, ReconstructedWalkIsTrackedAndLabelled) {
   auto r = reconstruct(capture->capture);
   ASSERT_TRUE(r) << r.error().to_string();
   const MarkerTrajectories& truth = capture->truth.markers;
-  auto tracked = track_markers(r->markers, {.min_trajectory = TrackOptions{}.min_length});
+  auto tracked = track_markers(r->markers, {.min_trajectory = 1});
   ASSERT_TRUE(tracked) << tracked.error().message;
   auto tmpl = template_from_frame(truth);
   ASSERT_TRUE(tmpl) << tmpl.error().message;
@@ -84,10 +84,10 @@ TEST(TrackStudio, ReconstructedWalkIsTrackedAndLabelled) {
       "%zu ghosts (%zu labelled)\n",
       r->markers.frame_count(), samples, 100.0 * fraction, wrong, ghosts, ghosts_labelled);
   EXPECT_GT(samples, 40U * r->markers.frame_count());
-  // The target is 99.9 % with no wrong sample; this take holds 95.6 % with 219 wrong
+  // The target is 99.9 % with no wrong sample; this take holds 95.8 % with 219 wrong
   // (277 frames; docs/mocap.md "Tracking and labelling"): asserted at what holds.
-  EXPECT_GE(fraction, test::reduced() ? 0.9 : 0.955);
-  EXPECT_LE(wrong, 250U);
+  EXPECT_GE(fraction, test::reduced() ? 0.9 : 0.957);
+  EXPECT_LE(wrong, 220U);
   EXPECT_EQ(ghosts_labelled, 0U);
 }
 

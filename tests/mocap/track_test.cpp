@@ -42,6 +42,32 @@ TEST(Track, BadInputIsRefusedNotCrashed) {
   EXPECT_NE(l.error().message.find("at least 3"), std::string::npos);
 }
 
+// A flicker of fewer than min_length samples is a ghost by default; with min_trajectory = 1
+// (for a labeller to judge) it is reported as a trajectory of its own, never joined to another,
+// and the marker's trajectory is the same either way.
+TEST(Track, ShortFragmentsAreKeptOnlyWhenAsked) {
+  MarkerTrajectories t = make_trajectories({"U1", "U2"}, 40, 100.0);
+  for (std::size_t f = 0; f < 40; ++f) t.at(f, 0) = math::Vec3(0.01 * static_cast<double>(f), 0, 1);
+  t.at(20, 1) = math::Vec3(0.2, 0.5, 1.0);  // two frames of a point half a metre away
+  t.at(21, 1) = math::Vec3(0.21, 0.5, 1.0);
+  const auto dropped = track_markers(t);
+  ASSERT_TRUE(dropped) << dropped.error().message;
+  EXPECT_EQ(dropped->trajectories.markers.size(), 1U);
+  EXPECT_EQ(dropped->unlabelled_points, 2U);
+  EXPECT_EQ(dropped->ghost_trajectories, 1U);
+  const auto kept = track_markers(t, {.min_trajectory = 1});
+  ASSERT_TRUE(kept) << kept.error().message;
+  ASSERT_EQ(kept->trajectories.markers.size(), 2U);
+  EXPECT_EQ(kept->unlabelled_points, 0U);
+  EXPECT_EQ(kept->ghost_trajectories, 0U);
+  for (std::size_t f = 0; f < 40; ++f) {
+    EXPECT_EQ(kept->trajectories.at(f, 0), t.at(f, 0));
+    const bool flicker = f == 20 || f == 21;
+    EXPECT_EQ(kept->trajectories.at(f, 1).allFinite(), flicker) << f;
+  }
+  EXPECT_FALSE((TrackOptions{.min_trajectory = 0}.validate()));
+}
+
 // Shuffled frames of a clean take: one trajectory per marker, every sample kept, none mixed.
 TEST(Track, ShuffledCleanTakeGivesOneTrajectoryPerMarker) {
   const MarkerTrajectories truth = test::rigid_bodies_take(5, 400, 100.0);

@@ -291,7 +291,8 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
                               : best_alignment.apply(aligner.model[i]);
     }
   }
-  const detail::OnlineOptions online;
+  detail::OnlineOptions online;
+  online.geometry_gate_m = 0.015;
   std::size_t splits = 0;
   (void)detail::label_online(set, L, best_frame, seed_positions, online, &splits);
   result.swaps_repaired = splits;

@@ -365,6 +365,171 @@ struct Online {
     return splits;
   }
 
+  // Where label a is at `frame` by its rigid partners seen there: the Kabsch fit of up to four
+  // least-spread partners between the nearest frame (either side, within `geometry_search`)
+  // where a and three or more of them are seen, and now, applied to a's position then. False
+  // when no such frame is found or the partners do not move rigidly (fit RMS over 5 mm).
+  bool predict_by_partners(std::size_t a, std::size_t frame, math::Vec3& out,
+                           std::vector<std::pair<double, std::size_t>>& partners) const {
+    partners.clear();
+    for (std::size_t b = 0; b < labels; ++b) {
+      if (b == a || at(frame, b) == nullptr) continue;
+      const double s = spread(a, b);
+      if (s <= o.geometry_spread_m) partners.emplace_back(s, b);
+    }
+    if (partners.size() < 3) return false;
+    std::sort(partners.begin(), partners.end());
+    std::array<math::Vec3, 6> from{};
+    std::array<math::Vec3, 6> to{};
+    for (std::size_t step = 1; step <= o.geometry_search; ++step) {
+      for (const int side : {-1, 1}) {
+        if (side < 0 ? step > frame : frame + step >= set.frames) continue;
+        const std::size_t r = side < 0 ? frame - step : frame + step;
+        const math::Vec3* then = at(r, a);
+        if (then == nullptr) continue;
+        std::size_t n = 0;
+        for (std::size_t k = 0; k < partners.size() && n < from.size(); ++k) {
+          const math::Vec3* q = at(r, partners[k].second);
+          if (q == nullptr) continue;
+          from[n] = *q;
+          to[n] = *at(frame, partners[k].second);
+          ++n;
+        }
+        if (n < 3) continue;
+        // The partner that moved least rigidly with the others is left out while more than
+        // three remain and the fit is poor.
+        for (;;) {
+          const math::RigidFit fit =
+              math::fit_rigid_transform(std::span(from.data(), n), std::span(to.data(), n));
+          if (fit.degenerate) return false;
+          if (fit.rms_m <= o.geometry_rms_m) {
+            out = fit.b_from_a.apply(*then);
+            return true;
+          }
+          if (n == 3) return false;
+          std::size_t worst = 0;
+          double worst_d = -1.0;
+          for (std::size_t k = 0; k < n; ++k) {
+            const double d = (fit.b_from_a.apply(from[k]) - to[k]).squaredNorm();
+            if (d > worst_d) {
+              worst_d = d;
+              worst = k;
+            }
+          }
+          --n;
+          std::swap(from[worst], from[n]);
+          std::swap(to[worst], to[n]);
+        }
+      }
+    }
+    return false;
+  }
+
+  // Final pass: at every frame, every label missing there is predicted by its rigid partners
+  // (predict_by_partners), and an unlabelled sample takes it when each is the other's nearest,
+  // within `geometry_gate_m`, with no other candidate on either side within
+  // `geometry_unique_m`, and the sample keeps the label's partners' distances. Pieces are cut
+  // around the samples taken. Returns the samples labelled.
+  std::size_t relabel_by_geometry() {
+    const FrameIndex index = index_frames(set);
+    struct Decision {
+      std::uint32_t piece;
+      std::uint32_t frame;
+      std::uint32_t label;
+    };
+    std::vector<Decision> decisions;
+    std::vector<std::pair<double, std::size_t>> partners;
+    std::vector<std::uint32_t> candidates;
+    std::vector<math::Vec3> predicted;
+    std::vector<std::size_t> predicted_label;
+    for (std::size_t f = 0; f < set.frames; ++f) {
+      candidates.clear();
+      for (std::size_t e = index.frame_start[f]; e < index.frame_start[f + 1]; ++e)
+        if (set.pieces[index.entries[e]].label < 0) candidates.push_back(index.entries[e]);
+      if (candidates.empty()) continue;
+      predicted.clear();
+      predicted_label.clear();
+      for (std::size_t a = 0; a < labels; ++a) {
+        if (at(f, a) != nullptr) continue;
+        math::Vec3 x;
+        if (!predict_by_partners(a, f, x, partners)) continue;
+        predicted.push_back(x);
+        predicted_label.push_back(a);
+      }
+      if (predicted.empty()) continue;
+      auto nearest = [](std::size_t n, const auto& distance, double& d1, double& d2) {
+        std::size_t arg = 0;
+        d1 = d2 = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < n; ++k) {
+          const double d = distance(k);
+          if (d < d1) {
+            d2 = d1;
+            d1 = d;
+            arg = k;
+          } else if (d < d2) {
+            d2 = d;
+          }
+        }
+        return arg;
+      };
+      for (std::size_t j = 0; j < predicted.size(); ++j) {
+        double d1 = 0.0;
+        double d2 = 0.0;
+        const std::size_t i = nearest(
+            candidates.size(),
+            [&](std::size_t k) {
+              return (set.at(set.pieces[candidates[k]], f) - predicted[j]).norm();
+            },
+            d1, d2);
+        if (!(d1 < o.geometry_gate_m) || d2 < o.geometry_unique_m) continue;
+        const math::Vec3& x = set.at(set.pieces[candidates[i]], f);
+        double e1 = 0.0;
+        double e2 = 0.0;
+        const std::size_t back = nearest(
+            predicted.size(), [&](std::size_t k) { return (x - predicted[k]).norm(); }, e1, e2);
+        if (back != j || e2 < o.geometry_unique_m) continue;
+        std::size_t seen = 0;
+        const double r = distance_residual(predicted_label[j], f, x, &seen);
+        if (seen < 2 || r < 0.0 || r > o.strong_distance_residual) continue;
+        decisions.push_back({candidates[i], static_cast<std::uint32_t>(f),
+                             static_cast<std::uint32_t>(predicted_label[j])});
+      }
+    }
+    std::sort(decisions.begin(), decisions.end(), [](const Decision& x, const Decision& y) {
+      return x.piece != y.piece ? x.piece < y.piece : x.frame < y.frame;
+    });
+    std::vector<std::int32_t> label_at;
+    for (std::size_t d = 0; d < decisions.size();) {
+      const std::uint32_t piece = decisions[d].piece;
+      const Piece p = set.pieces[piece];
+      label_at.assign(p.size(), kNone);
+      for (; d < decisions.size() && decisions[d].piece == piece; ++d)
+        label_at[decisions[d].frame - p.first] = static_cast<std::int32_t>(decisions[d].label);
+      // Runs of one decision (none included) become pieces; the first keeps the index.
+      std::size_t start = 0;
+      bool first_run = true;
+      for (std::size_t k = 1; k <= p.size(); ++k) {
+        if (k < p.size() && label_at[k] == label_at[start]) continue;
+        Piece q = p;
+        q.first = p.first + start;
+        q.end = p.first + k;
+        q.offset = p.offset + start;
+        q.label = kNone;
+        std::size_t at_index = piece;
+        if (first_run) {
+          set.pieces[piece] = q;
+          first_run = false;
+        } else {
+          at_index = set.pieces.size();
+          set.pieces.push_back(q);
+        }
+        if (label_at[start] >= 0) hold(at_index, static_cast<std::size_t>(label_at[start]), false);
+        start = k;
+      }
+    }
+    return decisions.size();
+  }
+
   void pass(std::size_t seed, bool forward) {
     // Labels' last sightings at the seed.
     for (std::size_t a = 0; a < labels; ++a) {
@@ -567,6 +732,9 @@ std::size_t label_online(PieceSet& set, std::size_t label_count, std::size_t see
     if (options.fill_residual > 0.0) on.fill_by_shape();
     if (options.exclusion_m > 0.0) on.fill_by_exclusion();
   }
+  if (options.geometry_gate_m > 0.0)
+    for (int repeat = 0; repeat < 2; ++repeat)
+      if (on.relabel_by_geometry() == 0) break;
   return on.labels;
 }
 

@@ -69,8 +69,17 @@ struct OnlineOptions {
   double rigid_spread_m = 0.01;
   double loose_spread_m = 0.02;  ///< … and, for a label with too few of those, this.   ///< Labels
                                  ///< whose distance spreads less are preferred for it.
-  std::size_t max_gap = 1000000;  ///< Labels unseen longer are not resumed.
-  bool create_labels = false;     ///< An unmatched piece of `min_new` samples starts a label.
+  /// Finally, a sample still unlabelled takes a label missing at its frame when it lies within
+  /// this of where the label's rigid partners seen there put it (Kabsch from the nearest frame,
+  /// within `geometry_search`, where the label and they are seen), each is the other's nearest,
+  /// and nothing else lies within `geometry_unique_m` of either; 0: no such pass.
+  double geometry_gate_m = 0.0;
+  double geometry_unique_m = 0.03;
+  std::size_t geometry_search = 400;
+  double geometry_rms_m = 0.008;    ///< The partners' fit must be this good …
+  double geometry_spread_m = 0.03;  ///< … and their distances to the label spread less.
+  std::size_t max_gap = 1000000;    ///< Labels unseen longer are not resumed.
+  bool create_labels = false;       ///< An unmatched piece of `min_new` samples starts a label.
   std::size_t min_new = 1;
 };
 

@@ -20,7 +20,7 @@ core::Result<void> TrackOptions::validate() const {
   };
   if (max_gap < 1) return bad("max_gap", "at least 1 frame");
   if (min_length < 1) return bad("min_length", "at least 1 frame");
-  if (min_trajectory < min_length) return bad("min_trajectory", "at least min_length");
+  if (min_trajectory < 1) return bad("min_trajectory", "at least 1 sample");
   if (!(measurement_noise_m > 0.0) || !std::isfinite(measurement_noise_m))
     return bad("measurement_noise_m", "positive and finite");
   if (!(gate_sigmas > 0.0) || !std::isfinite(gate_sigmas))
@@ -389,13 +389,15 @@ core::Result<TrackResult> track_markers(const MarkerTrajectories& points,
   // Pieces: each kept fragment's runs, samples contiguous in frame order.
   std::vector<std::int32_t> kept_index(fragments.size(), kNone);
   std::vector<std::size_t> fragment_offset;
+  std::vector<std::size_t> fragment_samples;  // per kept fragment
   std::size_t total = 0;
   for (std::size_t i = 0; i < fragments.size(); ++i) {
-    if (fragments[i].samples < options.min_length) {
+    if (fragments[i].samples < std::min(options.min_length, options.min_trajectory)) {
       ++result.ghost_trajectories;
       continue;
     }
     kept_index[i] = static_cast<std::int32_t>(fragment_offset.size());
+    fragment_samples.push_back(fragments[i].samples);
     fragment_offset.push_back(total);
     total += fragments[i].samples;
   }
@@ -433,9 +435,21 @@ core::Result<TrackResult> track_markers(const MarkerTrajectories& points,
   }
   result.pieces = set.pieces.size();
 
-  // Identities: each fragment its own, or re-identified by cluster geometry.
+  // Identities: each fragment its own, or re-identified by cluster geometry. Fragments shorter
+  // than min_length (kept only when min_trajectory allows them, for a labeller to judge) keep
+  // their own identity: re-identification never joins them.
+  std::vector<detail::Piece> short_pieces;
+  if (options.min_trajectory < options.min_length) {
+    std::vector<detail::Piece> long_pieces;
+    for (const detail::Piece& p : set.pieces) {
+      const std::size_t samples = fragment_samples[static_cast<std::size_t>(p.group)];
+      (samples < options.min_length ? short_pieces : long_pieces).push_back(p);
+    }
+    set.pieces = std::move(long_pieces);
+  }
   std::size_t labels = 0;
   if (!options.reidentify) {
+    set.pieces.insert(set.pieces.end(), short_pieces.begin(), short_pieces.end());
     for (detail::Piece& p : set.pieces) p.label = p.group;
     labels = fragment_offset.size();
   } else {
@@ -456,6 +470,7 @@ core::Result<TrackResult> track_markers(const MarkerTrajectories& points,
       labels = detail::label_online(set, labels, frame, {}, online, &splits);
       result.swaps_repaired = splits;
     }
+    set.pieces.insert(set.pieces.end(), short_pieces.begin(), short_pieces.end());
     // Whatever is left: its own trajectory per fragment.
     std::vector<std::int32_t> label_of_group(fragment_offset.size(), kNone);
     for (detail::Piece& p : set.pieces) {
