@@ -141,6 +141,7 @@ struct Online {
   // negative when no rigid partner is seen.
   double distance_residual(std::size_t a, std::size_t frame, const math::Vec3& x,
                            std::size_t* seen = nullptr) const {
+    if (cached) return cached_residual(a, frame, x, seen);
     std::array<double, 64> dev{};
     std::size_t n = 0;
     // Rigid partners first; a label with fewer than two of them seen (a marker on a joint, like
@@ -154,6 +155,58 @@ struct Online {
         const math::Vec3* q = at(frame, b);
         if (q == nullptr) continue;
         dev[n++] = std::abs((x - *q).norm() - mean(a, b)) / std::max(s, 0.002);
+      }
+      if (n >= 2) break;
+    }
+    if (seen != nullptr) *seen = n;
+    if (n == 0) return -1.0;
+    const auto mid = dev.begin() + static_cast<std::ptrdiff_t>(n / 2);
+    std::nth_element(dev.begin(), mid, dev.begin() + static_cast<std::ptrdiff_t>(n));
+    return *mid;
+  }
+
+  // The pair statistics' partners, frozen: while they do not change (between compute_stats and
+  // the next hold that accumulates), distance_residual reads each label's partners from here
+  // instead of scanning every label (the same result, in the same order).
+  struct Partner {
+    std::uint32_t label;
+    double mean;
+    double scale;  // max(spread, 2 mm)
+    bool rigid;
+  };
+  std::vector<Partner> partner_list;
+  std::vector<std::size_t> partner_start;  // per label, into partner_list; labels + 1
+  bool cached = false;
+
+  void freeze_partners() {
+    partner_list.clear();
+    partner_start.assign(labels + 1, 0);
+    for (std::size_t a = 0; a < labels; ++a) {
+      partner_start[a] = partner_list.size();
+      for (std::size_t b = 0; b < labels; ++b) {
+        if (b == a) continue;
+        const double s = spread(a, b);
+        if (!(s <= o.loose_spread_m)) continue;
+        partner_list.push_back(
+            {static_cast<std::uint32_t>(b), mean(a, b), std::max(s, 0.002), s <= o.rigid_spread_m});
+      }
+    }
+    partner_start[labels] = partner_list.size();
+    cached = true;
+  }
+
+  double cached_residual(std::size_t a, std::size_t frame, const math::Vec3& x,
+                         std::size_t* seen) const {
+    std::array<double, 64> dev{};
+    std::size_t n = 0;
+    for (const bool rigid_only : {true, false}) {
+      n = 0;
+      for (std::size_t k = partner_start[a]; k < partner_start[a + 1] && n < dev.size(); ++k) {
+        const Partner& q = partner_list[k];
+        if (rigid_only && !q.rigid) continue;
+        const math::Vec3* y = at(frame, q.label);
+        if (y == nullptr) continue;
+        dev[n++] = std::abs((x - *y).norm() - q.mean) / q.scale;
       }
       if (n >= 2) break;
     }
@@ -213,6 +266,7 @@ struct Online {
     };
     std::vector<ShapeCandidate> candidates;
     std::vector<double> scores;
+    freeze_partners();  // until the first hold below
     for (std::size_t i = 0; i < set.pieces.size(); ++i) {
       const Piece& p = set.pieces[i];
       if (p.label >= 0 || p.size() < std::max(o.min_new, o.short_piece)) continue;
@@ -235,6 +289,7 @@ struct Online {
               {cost, static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(a)});
       }
     }
+    cached = false;
     std::sort(candidates.begin(), candidates.end(),
               [](const ShapeCandidate& x, const ShapeCandidate& y) { return x.cost < y.cost; });
     bool any = false;
@@ -321,6 +376,7 @@ struct Online {
   // Swap repair: a labelled piece whose distances to its label's rigid partners jump is cut at
   // the jump; the stretches that disagree lose the label (and may take another later).
   std::size_t split_inconsistent() {
+    freeze_partners();  // its holds do not accumulate
     std::size_t splits = 0;
     const std::size_t count_before = set.pieces.size();
     std::vector<char> bad;
@@ -362,6 +418,7 @@ struct Online {
       }
       splits += bad[0] == 0 || bad_count < p.size() ? 1 : 0;
     }
+    cached = false;
     return splits;
   }
 
@@ -442,6 +499,7 @@ struct Online {
     std::vector<std::uint32_t> candidates;
     std::vector<math::Vec3> predicted;
     std::vector<std::size_t> predicted_label;
+    freeze_partners();  // the decisions hold nothing until they are all made
     for (std::size_t f = 0; f < set.frames; ++f) {
       candidates.clear();
       for (std::size_t e = index.frame_start[f]; e < index.frame_start[f + 1]; ++e)
@@ -495,6 +553,7 @@ struct Online {
                              static_cast<std::uint32_t>(predicted_label[j])});
       }
     }
+    cached = false;
     std::sort(decisions.begin(), decisions.end(), [](const Decision& x, const Decision& y) {
       return x.piece != y.piece ? x.piece < y.piece : x.frame < y.frame;
     });
@@ -697,7 +756,8 @@ std::size_t label_online(PieceSet& set, std::size_t label_count, std::size_t see
   // Pair statistics over at most ~1,500 frames of a long take (they describe rigidity, which
   // needs many poses, not every frame).
   const std::size_t stats_step = std::max<std::size_t>(1, set.frames / 1500);
-  Online on{set, label_count, options, stride, stats_step, {}, {}, {}, {}, {}, {}, {}, {}};
+  Online on{set, label_count, options, stride, stats_step, {}, {}, {},
+            {},  {},          {},      {},     {},         {}, {}, false};
   on.holder.assign(set.frames * stride, kNone);
   on.last_frame.assign(label_count, seed_frame);
   on.last_pos.assign(label_count, math::Vec3::Zero());

@@ -40,10 +40,11 @@ struct TrackOptions {
   /// A trajectory of the frame loop with fewer samples is a ghost (a reflection, noise) and is
   /// dropped before re-identification. ≥ 1.
   std::size_t min_length = 4;
-  /// A reported trajectory (after re-identification) with fewer samples is a ghost too
-  /// (≥ min_length). To label the result afterwards (label_markers), pass min_length here, so
-  /// that the labeller sees the short pieces of true markers: it takes a short piece only right
-  /// at a marker's predicted place.
+  /// A reported trajectory (after re-identification) with fewer samples is a ghost too (≥ 1).
+  /// Below min_length, the frame loop's fragments of min_trajectory … min_length − 1 samples are
+  /// reported as well, each as a trajectory of its own (re-identification never joins them). To
+  /// label the result afterwards (label_markers), pass 1 here, so that the labeller sees every
+  /// sample: it takes a short piece only where the marker's rigid partners put it.
   std::size_t min_trajectory = 12;
   double measurement_noise_m = 0.001;  ///< Standard deviation of a point's position (> 0).
   double gate_sigmas = 4.5;            ///< Gate = this many innovation deviations … (> 0)
