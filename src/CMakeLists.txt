@@ -82,6 +82,7 @@ kinema_add_module(NAME mocap_studio
 kinema_add_module(NAME mocap_track
   SOURCES mocap/track/runs.cpp mocap/track/label_template.cpp
           mocap/track/marker_set_labelling.cpp
+          mocap/track/clusters.cpp
           mocap/track/fill.cpp mocap/track/filter.cpp
           mocap/track/assignment.cpp mocap/track/pieces.cpp mocap/track/track.cpp mocap/track/label.cpp
   DEPENDS skeleton mocap_camera

@@ -59,6 +59,7 @@ kinema_add_test(mocap_track SOURCES mocap/track_runs_test.cpp
                 mocap/marker_set_labelling_test.cpp
                 mocap/track_test.cpp mocap/track_real_data_test.cpp
                 mocap/track_studio_test.cpp
+                mocap/track_clusters_test.cpp
                 LIBS kinema::mocap_track
                 kinema::io fmt::fmt kinema::mocap_studio
                 kinema::mocap_pipeline)

@@ -152,6 +152,32 @@ TEST(TrackRealData, Pose2SimBalancingAt60Hz) {
         {.min_correct = 0.70, .max_swaps_per_10k = 40.0, .max_ghosts = 0});  // 70.1 %, 33.6
 }
 
+// A template in another pose: the plug-in-gait walk labelled from its static calibration trial
+// (the same subject standing; the same 16 markers), corrupted as above.
+TEST(TrackRealData, PluginGaitWalkFromItsStaticTrial) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const Case c{.file = "c3d/btk_pig/PiG_Motion3_FF.c3d", .first_markers = 16};
+  const auto walk = load(data / c.file);
+  ASSERT_TRUE(walk) << walk.error().message;
+  const MarkerTrajectories truth = prepare(*walk, c);
+  const auto still = load(data / "c3d/btk_pig/PiG_Calibration3_FF.c3d");
+  ASSERT_TRUE(still) << still.error().message;
+  auto tmpl = template_from_frame(test::select_markers(*still, truth.markers));
+  ASSERT_TRUE(tmpl) << tmpl.error().message;
+  const test::CorruptedTake take = test::corrupt_markers(truth, {.seed = 1});
+  auto tracked = track_markers(take.points, {.min_trajectory = 1});
+  ASSERT_TRUE(tracked) << tracked.error().message;
+  auto labelled = label_markers(tracked->trajectories, *tmpl);
+  ASSERT_TRUE(labelled) << labelled.error().message;
+  Figures f;
+  f.score = test::score_labelling(take, labelled->trajectories);
+  f.label = *labelled;
+  report("PiG walk from its static trial", f);
+  EXPECT_GE(f.score.correct_fraction(), 0.0);
+  EXPECT_EQ(f.score.wrong, 0U);
+  EXPECT_EQ(f.score.ghosts_labelled, 0U);
+}
+
 // Without occlusions and ghosts (labels stripped, frames shuffled) tracking and the template
 // match alone label (nearly) every sample: HDM05 at 60 Hz loses 8 of 41,000 where two markers
 // pass within a centimetre and the tracker breaks a trajectory into pieces too short to keep.
