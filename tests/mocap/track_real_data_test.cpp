@@ -153,7 +153,8 @@ TEST(TrackRealData, Pose2SimBalancingAt60Hz) {
 }
 
 // A template in another pose: the plug-in-gait walk labelled from its static calibration trial
-// (the same subject standing; the same 16 markers), corrupted as above.
+// (the same subject standing; the same 16 markers), corrupted as above. No frame of the walk
+// matches the standing pose within 2 cm, so the seed is judged by the take's rigid pairs.
 TEST(TrackRealData, PluginGaitWalkFromItsStaticTrial) {
   KINEMA_REQUIRE_SHARED_DATA(data);
   const Case c{.file = "c3d/btk_pig/PiG_Motion3_FF.c3d", .first_markers = 16};
@@ -173,7 +174,8 @@ TEST(TrackRealData, PluginGaitWalkFromItsStaticTrial) {
   f.score = test::score_labelling(take, labelled->trajectories);
   f.label = *labelled;
   report("PiG walk from its static trial", f);
-  EXPECT_GE(f.score.correct_fraction(), 0.0);
+  // 99.88 % (was 5.9 % before the seed by rigid pairs; docs/mocap.md).
+  EXPECT_GE(f.score.correct_fraction(), 0.998);
   EXPECT_EQ(f.score.wrong, 0U);
   EXPECT_EQ(f.score.ghosts_labelled, 0U);
 }

@@ -16,6 +16,7 @@
 #include "pieces.hpp"
 
 #include "kinema/math/rigid_transform.hpp"
+#include "kinema/mocap/track/clusters.hpp"
 #include "kinema/mocap/track/runs.hpp"
 
 namespace kinema::mocap {
@@ -226,6 +227,124 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
         const std::uint32_t piece = aligner.data_piece[j];
         ++votes[piece * L + aligner.model_label[i]];
         ++vote_total[piece];
+      }
+    }
+  }
+  // A template in another pose (a static trial for a walk): no frame matches most of it within
+  // seed_accept_m. Then every `seed_stride`-th frame is tried at every turn about the
+  // template's longest axis, matched within 3 × seed_accept_m, and a template marker's match
+  // counts only where the take's rigid pairs (rigid_clusters of the tracked columns) keep the
+  // template's distances: one or more agree (within 1.5 cm) and none disagrees. Rigid segments
+  // keep their shape whatever the pose; a half turn (left for right, front for back) changes
+  // the pelvis's distances, so the frame and turn keeping the most matches win.
+  if (4 * best_matches < 3 * n_model) {
+    const std::size_t common = std::clamp<std::size_t>(frames / 4, 2, 30);
+    const auto rigid = rigid_clusters(
+        tracked, {.max_spread_m = 0.015, .min_common = common, .min_samples = common});
+    std::vector<double> rigid_mean(columns * columns, std::numeric_limits<double>::quiet_NaN());
+    if (rigid)
+      for (const RigidPair& p : rigid->pairs)
+        rigid_mean[p.a * columns + p.b] = rigid_mean[p.b * columns + p.a] = p.mean_m;
+    constexpr double kAgree = 0.015;
+    const double within = 3.0 * options.seed_accept_m;
+    std::size_t best_kept = 0;
+    std::vector<std::int32_t> matched(n_model, -1);  // data index per model point
+    std::vector<char> keep(n_model, 0);
+    // Every frame and turn that keeps matches: its kept (piece, label) pairs.
+    std::vector<std::size_t> candidate_kept, candidate_start;
+    std::vector<std::pair<std::uint32_t, std::size_t>> candidate_seeds;
+    std::size_t best_candidate = 0;
+    for (std::size_t f = 0; f < frames; f += options.seed_stride) {
+      aligner.data.clear();
+      aligner.data_piece.clear();
+      for (std::size_t e = index.frame_start[f]; e < index.frame_start[f + 1]; ++e) {
+        const std::uint32_t piece = index.entries[e];
+        aligner.data.push_back(set.at(set.pieces[piece], f));
+        aligner.data_piece.push_back(piece);
+      }
+      if (aligner.data.size() < 3) continue;
+      math::Vec3 centroid = math::Vec3::Zero();
+      for (const auto& d : aligner.data) centroid += d;
+      centroid /= static_cast<double>(aligner.data.size());
+      const std::size_t nd = aligner.data.size();
+      const std::size_t n = std::max(n_model, nd);
+      constexpr int kTurns = 12;
+      for (int k = 0; k < kTurns; ++k) {
+        math::RigidTransform t;
+        t.rotation = math::Quat(Eigen::AngleAxisd(2.0 * std::numbers::pi * k / kTurns, aligner.up));
+        t.translation = centroid - t.rotation * aligner.model_centroid;
+        (void)aligner.icp(t, within, 30);
+        cost.assign(n * n, kBig);
+        for (std::size_t i = 0; i < n_model; ++i) {
+          const math::Vec3 p = t.apply(aligner.model[i]);
+          for (std::size_t j = 0; j < nd; ++j) {
+            const double d = (aligner.data[j] - p).norm();
+            if (d < within) cost[i * n + j] = d * d;
+          }
+        }
+        for (std::size_t i = 0; i < n; ++i)
+          for (std::size_t j = 0; j < n; ++j)
+            if (i >= n_model || j >= nd) cost[i * n + j] = within * within;
+        column_of_row.resize(n);
+        detail::solve_assignment(cost, n, column_of_row, buffers);
+        for (std::size_t i = 0; i < n_model; ++i) {
+          const std::size_t j = column_of_row[i];
+          matched[i] =
+              j < nd && cost[i * n + j] < within * within ? static_cast<std::int32_t>(j) : -1;
+        }
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < n_model; ++i) {
+          keep[i] = 0;
+          if (matched[i] < 0) continue;
+          const auto ci = static_cast<std::size_t>(
+              set.pieces[aligner.data_piece[static_cast<std::size_t>(matched[i])]].group);
+          std::size_t agree = 0;
+          std::size_t disagree = 0;
+          for (std::size_t q = 0; q < n_model; ++q) {
+            if (q == i || matched[q] < 0) continue;
+            const auto cq = static_cast<std::size_t>(
+                set.pieces[aligner.data_piece[static_cast<std::size_t>(matched[q])]].group);
+            const double usual = rigid_mean[ci * columns + cq];
+            if (!std::isfinite(usual)) continue;
+            const double d = (aligner.model[i] - aligner.model[q]).norm();
+            (std::abs(usual - d) <= kAgree ? agree : disagree) += 1;
+          }
+          // Two rigid partners pin a marker; one only (a two-marker segment, whose ends
+          // swapped keep their distance) where it also lies near the template's place.
+          const bool close = cost[i * n + static_cast<std::size_t>(matched[i])] <
+                             options.seed_accept_m * options.seed_accept_m;
+          keep[i] = disagree == 0 && (agree >= 2 || (agree == 1 && close)) ? 1 : 0;
+          kept += keep[i];
+        }
+        if (kept == 0) continue;
+        const std::size_t candidate = candidate_kept.size();
+        candidate_kept.push_back(kept);
+        candidate_start.push_back(candidate_seeds.size());
+        for (std::size_t i = 0; i < n_model; ++i)
+          if (keep[i])
+            candidate_seeds.emplace_back(aligner.data_piece[static_cast<std::size_t>(matched[i])],
+                                         aligner.model_label[i]);
+        if (kept > best_kept) {
+          best_kept = kept;
+          best_candidate = candidate;
+          best_frame = f;
+          best_alignment = t;
+        }
+      }
+    }
+    // The pieces' votes: every frame and turn keeping at least half as many as the best (a
+    // segment posed like the template's in one frame, another segment in another).
+    if (best_kept > best_matches) {
+      std::fill(votes.begin(), votes.end(), 0U);
+      std::fill(vote_total.begin(), vote_total.end(), 0U);
+      candidate_start.push_back(candidate_seeds.size());
+      for (std::size_t c = 0; c < candidate_kept.size(); ++c) {
+        if (2 * candidate_kept[c] < best_kept && c != best_candidate) continue;
+        for (std::size_t k = candidate_start[c]; k < candidate_start[c + 1]; ++k) {
+          const auto [piece, label] = candidate_seeds[k];
+          ++votes[piece * L + label];
+          ++vote_total[piece];
+        }
       }
     }
   }
