@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "kinema_test/corrupt_markers.hpp"
@@ -141,6 +142,8 @@ TEST(Label, SyntheticTakeLabelledFromItsFirstFrame) {
   for (std::size_t k = 0; k < truth.markers.size(); ++k)
     EXPECT_EQ(labelled->trajectories.markers[k], truth.markers[k]);
   const test::LabelScore s = test::score_labelling(take, labelled->trajectories);
+  std::printf("synthetic spinning bodies: %.2f %% labelled correctly, %zu wrong\n",
+              100.0 * s.correct_fraction(), s.wrong);
   EXPECT_EQ(s.ghosts_labelled, 0U);
   // 92.4 % with g++ (Release), 90.4 % with clang under the sanitizers: near-tied costs of the
   // mirror-image cases resolve differently with another compiler's rounding.

@@ -18,7 +18,12 @@
 /// label whose partners' rigid motion predicts it there, or whose partners' distances it keeps;
 /// labelled samples that leave their partners' distances are cut away (swap repair), and pieces
 /// still unlabelled take, by their distances over many frames and then by elimination, a label
-/// free over all of them. docs/mocap.md "Tracking and labelling" has the details and the
+/// free over all of them. Last, a label missing at a frame is predicted from its rigid partners
+/// seen there (Kabsch from the nearest frame where it and they are seen) and takes an unlabelled
+/// sample right there when both are each other's only near candidate. A template in another
+/// pose (a static trial for a walk), which no frame matches as a whole, is seeded by the take's
+/// rigid pairs instead (rigid_clusters, clusters.hpp): a match counts where the pairs keep the
+/// template's distances. docs/mocap.md "Tracking and labelling" has the details and the
 /// figures on real takes.
 #include <cstddef>
 
