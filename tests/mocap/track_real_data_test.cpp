@@ -149,7 +149,7 @@ TEST(TrackRealData, OpenSimWalkAt60Hz) {
 TEST(TrackRealData, Pose2SimBalancingAt60Hz) {
   check({.file = "multicam/pose2sim_demo/S00_P00_SingleParticipant/S00_P00_T01_BalancingTrial/"
                  "pose-3d/S00_P00_T01_BalancingTrial_0-100_filt_butterworth.trc"},
-        {.min_correct = 0.70, .max_swaps_per_10k = 40.0, .max_ghosts = 0});  // 70.1 %, 33.6
+        {.min_correct = 0.68, .max_swaps_per_10k = 27.0, .max_ghosts = 0});  // 68.3 %, 26.9
 }
 
 // A template in another pose: the plug-in-gait walk labelled from its static calibration trial

@@ -125,7 +125,7 @@ TEST(Track, GhostsLeftOutAndGapsBridged) {
 
 // Template labelling end to end on the synthetic take (the harness of the real-data tests).
 // Without occlusions every sample is labelled right; with them (5–60 frames, 5 % of samples) it
-// reaches 92.4 % and mislabels 1,332 samples of these 4-marker bodies that spin at up to
+// reaches 91.7 % and mislabels 1,446 samples of these 4-marker bodies that spin at up to
 // 2 rad/s (a returning marker placed by three partners' distances alone can take its mirror
 // image's label): a known weakness (docs/mocap.md), asserted at what holds so that a
 // regression shows.
@@ -145,7 +145,8 @@ TEST(Label, SyntheticTakeLabelledFromItsFirstFrame) {
   std::printf("synthetic spinning bodies: %.2f %% labelled correctly, %zu wrong\n",
               100.0 * s.correct_fraction(), s.wrong);
   EXPECT_EQ(s.ghosts_labelled, 0U);
-  // 92.4 % with g++ (Release), 90.4 % with clang under the sanitizers: near-tied costs of the
+  // 91.7 % with g++ (Release; 92.4 % before the stale-seed rule), 90.4 % with clang under the
+  // sanitizers before it (not re-measured): near-tied costs of the
   // mirror-image cases resolve differently with another compiler's rounding.
   EXPECT_GE(s.correct_fraction(), 0.90);
   EXPECT_LE(s.wrong, 1500U);

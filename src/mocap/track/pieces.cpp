@@ -50,6 +50,7 @@ struct Online {
   std::size_t stride;                // label columns reserved (≥ labels)
   std::size_t stats_step;            // the pair statistics sample every this-many-th frame
   std::vector<std::int32_t> holder;  // frames × stride
+  std::vector<std::size_t> held;     // per label: samples held (stretches cut away subtracted)
   std::vector<std::size_t> last_frame;
   std::vector<math::Vec3> last_pos;
   std::vector<char> known;
@@ -61,6 +62,7 @@ struct Online {
   void hold(std::size_t piece, std::size_t label, bool accumulate = true) {
     Piece& p = set.pieces[piece];
     p.label = static_cast<std::int32_t>(label);
+    held[label] += p.size();
     for (std::size_t f = p.first; f < p.end; ++f) {
       holder[f * stride + label] = static_cast<std::int32_t>(piece);
       if (!accumulate || sum_d.empty() || f % stats_step != 0) continue;
@@ -129,6 +131,7 @@ struct Online {
     if (labels == stride) restride(2 * stride + 1);
     ++labels;
     last_frame.push_back(0);
+    held.push_back(0);
     last_pos.push_back(math::Vec3::Zero());
     known.push_back(0);
   }
@@ -396,6 +399,7 @@ struct Online {
       }
       if (bad_count == 0) continue;
       for (std::size_t f = p.first; f < p.end; ++f) holder[f * stride + a] = kNone;
+      held[a] -= p.size();
       std::size_t start = 0;
       bool first_piece = true;
       for (std::size_t k = 1; k <= p.size(); ++k) {
@@ -668,8 +672,13 @@ struct Online {
           std::size_t seen = 0;
           const double r = distance_residual(a, frame, set.at(p, frame), &seen);
           // Very near the prediction, only a clear disagreement of the distances vetoes.
-          const bool near_ok = (d < tight && r <= o.max_distance_residual) ||
-                               (d < 0.5 * tight && r <= 2.5 * o.max_distance_residual);
+          // A label held for less than a ghost's length (a seed on a piece of a frame or two),
+          // unseen for longer than an occlusion, is predicted by neighbours that need not move
+          // with it: its prediction has drifted, and nearness to it is no evidence.
+          const bool sure =
+              rigid_prediction_of[j] != 0 || gap <= o.stale_gap || held[a] >= o.short_piece;
+          const bool near_ok = sure && ((d < tight && r <= o.max_distance_residual) ||
+                                        (d < 0.5 * tight && r <= 2.5 * o.max_distance_residual));
           // Three or more rigid partners' distances pin a position (up to a mirror image)
           // wherever a poor prediction put it; two only near it.
           const bool shape_ok = r >= 0.0 && r <= o.strong_distance_residual &&
@@ -756,9 +765,10 @@ std::size_t label_online(PieceSet& set, std::size_t label_count, std::size_t see
   // Pair statistics over at most ~1,500 frames of a long take (they describe rigidity, which
   // needs many poses, not every frame).
   const std::size_t stats_step = std::max<std::size_t>(1, set.frames / 1500);
-  Online on{set, label_count, options, stride, stats_step, {}, {}, {},
+  Online on{set, label_count, options, stride, stats_step, {}, {}, {},   {},
             {},  {},          {},      {},     {},         {}, {}, false};
   on.holder.assign(set.frames * stride, kNone);
+  on.held.assign(label_count, 0);
   on.last_frame.assign(label_count, seed_frame);
   on.last_pos.assign(label_count, math::Vec3::Zero());
   on.known.assign(label_count, 0);

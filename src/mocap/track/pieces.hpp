@@ -78,8 +78,11 @@ struct OnlineOptions {
   std::size_t geometry_search = 400;
   double geometry_rms_m = 0.008;    ///< The partners' fit must be this good …
   double geometry_spread_m = 0.03;  ///< … and their distances to the label spread less.
-  std::size_t max_gap = 1000000;    ///< Labels unseen longer are not resumed.
-  bool create_labels = false;       ///< An unmatched piece of `min_new` samples starts a label.
+  /// A label held for fewer than `short_piece` samples, unseen for longer than this, is not
+  /// taken by nearness to its prediction alone.
+  std::size_t stale_gap = 60;
+  std::size_t max_gap = 1000000;  ///< Labels unseen longer are not resumed.
+  bool create_labels = false;     ///< An unmatched piece of `min_new` samples starts a label.
   std::size_t min_new = 1;
 };
 
