@@ -84,9 +84,9 @@ TEST(TrackStudio, ReconstructedWalkIsTrackedAndLabelled) {
       "%zu ghosts (%zu labelled)\n",
       r->markers.frame_count(), samples, 100.0 * fraction, wrong, ghosts, ghosts_labelled);
   EXPECT_GT(samples, 40U * r->markers.frame_count());
-  // The target is 99.9 % with no wrong sample; this take holds 97.6 % with none wrong
-  // (277 frames; docs/mocap.md "Tracking and labelling"): asserted at what holds.
-  EXPECT_GE(fraction, test::reduced() ? 0.9 : 0.976);
+  // The target: 99.9 % with no wrong sample (99.92 %, 277 frames; docs/mocap.md
+  // "Tracking and labelling").
+  EXPECT_GE(fraction, test::reduced() ? 0.9 : 0.999);
   EXPECT_LE(wrong, test::reduced() ? 250U : 0U);
   EXPECT_EQ(ghosts_labelled, 0U);
 }

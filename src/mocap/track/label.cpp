@@ -114,6 +114,88 @@ struct Aligner {
   }
 };
 
+// A long piece still unlabelled (a marker whose label was never followed long enough to have
+// partners of its own) takes the one label free over all of it whose template distances to the
+// labels its rigid partners in the take carry (rigid_clusters of the tracked columns) agree:
+// two or more within 1.5 cm and none off by more; no other free label may qualify.
+void label_by_template_pairs(const MarkerTrajectories& tracked, const LabelTemplate& tmpl,
+                             detail::PieceSet& set) {
+  constexpr std::size_t kMinPiece = 30;
+  constexpr double kAgree = 0.015;
+  const std::size_t frames = set.frames;
+  const std::size_t columns = tracked.markers.size();
+  const std::size_t L = tmpl.labels.size();
+  const auto rigid = rigid_clusters(
+      tracked, {.max_spread_m = kAgree, .min_common = kMinPiece, .min_samples = kMinPiece});
+  if (!rigid || rigid->pairs.empty()) return;
+  std::vector<std::vector<std::pair<std::size_t, double>>> partners_of(columns);
+  for (const RigidPair& p : rigid->pairs) {
+    partners_of[p.a].emplace_back(p.b, p.mean_m);
+    partners_of[p.b].emplace_back(p.a, p.mean_m);
+  }
+  std::vector<std::vector<std::uint32_t>> pieces_of(columns);
+  std::vector<std::int32_t> held(frames * L, -1);
+  std::vector<std::uint32_t> order;
+  for (std::size_t i = 0; i < set.pieces.size(); ++i) {
+    const detail::Piece& p = set.pieces[i];
+    pieces_of[static_cast<std::size_t>(p.group)].push_back(static_cast<std::uint32_t>(i));
+    if (p.label >= 0)
+      for (std::size_t f = p.first; f < p.end; ++f)
+        held[f * L + static_cast<std::size_t>(p.label)] = static_cast<std::int32_t>(i);
+    else if (p.size() >= kMinPiece)
+      order.push_back(static_cast<std::uint32_t>(i));
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+    return set.pieces[x].size() > set.pieces[y].size();
+  });
+  std::vector<std::pair<std::size_t, double>> known;  // partner's label, mean distance
+  for (const std::uint32_t i : order) {
+    detail::Piece& p = set.pieces[i];
+    // The label each rigid partner carries over this piece's frames (one label only).
+    known.clear();
+    for (const auto& [d, mean] : partners_of[static_cast<std::size_t>(p.group)]) {
+      std::int32_t label = -1;
+      std::size_t overlap = 0;
+      bool mixed = false;
+      for (const std::uint32_t k : pieces_of[d]) {
+        const detail::Piece& q = set.pieces[k];
+        const std::size_t from = std::max(p.first, q.first);
+        const std::size_t to = std::min(p.end, q.end);
+        if (q.label < 0 || to <= from) continue;
+        if (label >= 0 && label != q.label) mixed = true;
+        label = q.label;
+        overlap += to - from;
+      }
+      if (!mixed && label >= 0 && overlap >= kMinPiece / 3)
+        known.emplace_back(static_cast<std::size_t>(label), mean);
+    }
+    if (known.size() < 2) continue;
+    std::size_t qualified = 0;
+    std::size_t chosen = 0;
+    for (std::size_t a = 0; a < L && qualified < 2; ++a) {
+      if (!is_valid_sample(tmpl.positions[a])) continue;
+      bool free = true;
+      for (std::size_t f = p.first; f < p.end && free; ++f) free = held[f * L + a] < 0;
+      if (!free) continue;
+      std::size_t agree = 0;
+      std::size_t disagree = 0;
+      for (const auto& [b, mean] : known) {
+        if (b == a || !is_valid_sample(tmpl.positions[b])) continue;
+        const double d = (tmpl.positions[a] - tmpl.positions[b]).norm();
+        (std::abs(d - mean) <= kAgree ? agree : disagree) += 1;
+      }
+      if (agree >= 2 && disagree == 0) {
+        ++qualified;
+        chosen = a;
+      }
+    }
+    if (qualified != 1) continue;
+    p.label = static_cast<std::int32_t>(chosen);
+    for (std::size_t f = p.first; f < p.end; ++f)
+      held[f * L + chosen] = static_cast<std::int32_t>(i);
+  }
+}
+
 }  // namespace
 
 core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
@@ -415,6 +497,7 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
   std::size_t splits = 0;
   (void)detail::label_online(set, L, best_frame, seed_positions, online, &splits);
   result.swaps_repaired = splits;
+  label_by_template_pairs(tracked, label_template, set);
   for (detail::Piece& p : set.pieces)
     if (p.size() < options.min_piece) p.label = -1;
 
