@@ -16,7 +16,8 @@
 /// returning marker is resumed where its cluster's rigid motion puts it, and a piece whose
 /// distances to its cluster jump (a swap, a captured ghost) is cut at the jump and the rest
 /// rejoined where the cluster agrees (as label_markers does, label.hpp). Short-lived trajectories
-/// (ghosts: fewer than `min_length` samples) are not reported.
+/// (ghosts: fewer than `min_length` samples) are not reported, unless `min_trajectory` asks for
+/// them (for a labeller to judge).
 #include <cstddef>
 #include <memory>
 
