@@ -128,7 +128,7 @@ TEST(TrackRealData, Hdm05At120HzFirst600Frames) {
 }
 TEST(TrackRealData, Hdm05At60Hz) {
   check({.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d", .step = 2},
-        {});  // 99.99 %: the targets
+        {});  // 99.997 %: the targets
 }
 // Plug-in-Gait walk (BTKData): its 16 lower-body markers (the other points are model outputs).
 TEST(TrackRealData, PluginGaitWalkAt100Hz) {
@@ -136,7 +136,7 @@ TEST(TrackRealData, PluginGaitWalkAt100Hz) {
 }
 TEST(TrackRealData, PluginGaitWalkAt50Hz) {
   check({.file = "c3d/btk_pig/PiG_Motion3_FF.c3d", .step = 2, .first_markers = 16},
-        {.min_correct = 0.99});  // 99.26 % (147 frames: one lost piece weighs)
+        {.min_correct = 0.99});  // 99.32 % (147 frames: one lost piece weighs)
 }
 // OpenSim's gait2354 walk (41 markers, 60 Hz, 151 frames).
 TEST(TrackRealData, OpenSimWalkAt60Hz) {

@@ -76,7 +76,7 @@ struct OnlineOptions {
   double geometry_gate_m = 0.0;
   double geometry_unique_m = 0.03;
   std::size_t geometry_search = 400;
-  double geometry_rms_m = 0.008;    ///< The partners' fit must be this good …
+  double geometry_rms_m = 0.010;    ///< The partners' fit must be this good …
   double geometry_spread_m = 0.03;  ///< … and their distances to the label spread less.
   /// A label held for fewer than `short_piece` samples, unseen for longer than this, is not
   /// taken by nearness to its prediction alone.
