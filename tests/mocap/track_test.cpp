@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "kinema_test/corrupt_markers.hpp"
@@ -40,6 +41,32 @@ TEST(Track, BadInputIsRefusedNotCrashed) {
   const auto l = label_markers(make_trajectories({"T1"}, 2, 100.0), two);
   ASSERT_FALSE(l);
   EXPECT_NE(l.error().message.find("at least 3"), std::string::npos);
+}
+
+// A flicker of fewer than min_length samples is a ghost by default; with min_trajectory = 1
+// (for a labeller to judge) it is reported as a trajectory of its own, never joined to another,
+// and the marker's trajectory is the same either way.
+TEST(Track, ShortFragmentsAreKeptOnlyWhenAsked) {
+  MarkerTrajectories t = make_trajectories({"U1", "U2"}, 40, 100.0);
+  for (std::size_t f = 0; f < 40; ++f) t.at(f, 0) = math::Vec3(0.01 * static_cast<double>(f), 0, 1);
+  t.at(20, 1) = math::Vec3(0.2, 0.5, 1.0);  // two frames of a point half a metre away
+  t.at(21, 1) = math::Vec3(0.21, 0.5, 1.0);
+  const auto dropped = track_markers(t);
+  ASSERT_TRUE(dropped) << dropped.error().message;
+  EXPECT_EQ(dropped->trajectories.markers.size(), 1U);
+  EXPECT_EQ(dropped->unlabelled_points, 2U);
+  EXPECT_EQ(dropped->ghost_trajectories, 1U);
+  const auto kept = track_markers(t, {.min_trajectory = 1});
+  ASSERT_TRUE(kept) << kept.error().message;
+  ASSERT_EQ(kept->trajectories.markers.size(), 2U);
+  EXPECT_EQ(kept->unlabelled_points, 0U);
+  EXPECT_EQ(kept->ghost_trajectories, 0U);
+  for (std::size_t f = 0; f < 40; ++f) {
+    EXPECT_EQ(kept->trajectories.at(f, 0), t.at(f, 0));
+    const bool flicker = f == 20 || f == 21;
+    EXPECT_EQ(kept->trajectories.at(f, 1).allFinite(), flicker) << f;
+  }
+  EXPECT_FALSE((TrackOptions{.min_trajectory = 0}.validate()));
 }
 
 // Shuffled frames of a clean take: one trajectory per marker, every sample kept, none mixed.
@@ -98,7 +125,7 @@ TEST(Track, GhostsLeftOutAndGapsBridged) {
 
 // Template labelling end to end on the synthetic take (the harness of the real-data tests).
 // Without occlusions every sample is labelled right; with them (5–60 frames, 5 % of samples) it
-// reaches 92.4 % and mislabels 1,332 samples of these 4-marker bodies that spin at up to
+// reaches 91.7 % and mislabels 1,446 samples of these 4-marker bodies that spin at up to
 // 2 rad/s (a returning marker placed by three partners' distances alone can take its mirror
 // image's label): a known weakness (docs/mocap.md), asserted at what holds so that a
 // regression shows.
@@ -115,8 +142,11 @@ TEST(Label, SyntheticTakeLabelledFromItsFirstFrame) {
   for (std::size_t k = 0; k < truth.markers.size(); ++k)
     EXPECT_EQ(labelled->trajectories.markers[k], truth.markers[k]);
   const test::LabelScore s = test::score_labelling(take, labelled->trajectories);
+  std::printf("synthetic spinning bodies: %.2f %% labelled correctly, %zu wrong\n",
+              100.0 * s.correct_fraction(), s.wrong);
   EXPECT_EQ(s.ghosts_labelled, 0U);
-  // 92.4 % with g++ (Release), 90.4 % with clang under the sanitizers: near-tied costs of the
+  // 91.7 % with g++ (Release; 92.4 % before the stale-seed rule), 90.4 % with clang under the
+  // sanitizers before it (not re-measured): near-tied costs of the
   // mirror-image cases resolve differently with another compiler's rounding.
   EXPECT_GE(s.correct_fraction(), 0.90);
   EXPECT_LE(s.wrong, 1500U);

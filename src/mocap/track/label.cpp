@@ -16,6 +16,7 @@
 #include "pieces.hpp"
 
 #include "kinema/math/rigid_transform.hpp"
+#include "kinema/mocap/track/clusters.hpp"
 #include "kinema/mocap/track/runs.hpp"
 
 namespace kinema::mocap {
@@ -112,6 +113,88 @@ struct Aligner {
     return best;
   }
 };
+
+// A long piece still unlabelled (a marker whose label was never followed long enough to have
+// partners of its own) takes the one label free over all of it whose template distances to the
+// labels its rigid partners in the take carry (rigid_clusters of the tracked columns) agree:
+// two or more within 1.5 cm and none off by more; no other free label may qualify.
+void label_by_template_pairs(const MarkerTrajectories& tracked, const LabelTemplate& tmpl,
+                             detail::PieceSet& set) {
+  constexpr std::size_t kMinPiece = 30;
+  constexpr double kAgree = 0.015;
+  const std::size_t frames = set.frames;
+  const std::size_t columns = tracked.markers.size();
+  const std::size_t L = tmpl.labels.size();
+  const auto rigid = rigid_clusters(
+      tracked, {.max_spread_m = kAgree, .min_common = kMinPiece, .min_samples = kMinPiece});
+  if (!rigid || rigid->pairs.empty()) return;
+  std::vector<std::vector<std::pair<std::size_t, double>>> partners_of(columns);
+  for (const RigidPair& p : rigid->pairs) {
+    partners_of[p.a].emplace_back(p.b, p.mean_m);
+    partners_of[p.b].emplace_back(p.a, p.mean_m);
+  }
+  std::vector<std::vector<std::uint32_t>> pieces_of(columns);
+  std::vector<std::int32_t> held(frames * L, -1);
+  std::vector<std::uint32_t> order;
+  for (std::size_t i = 0; i < set.pieces.size(); ++i) {
+    const detail::Piece& p = set.pieces[i];
+    pieces_of[static_cast<std::size_t>(p.group)].push_back(static_cast<std::uint32_t>(i));
+    if (p.label >= 0)
+      for (std::size_t f = p.first; f < p.end; ++f)
+        held[f * L + static_cast<std::size_t>(p.label)] = static_cast<std::int32_t>(i);
+    else if (p.size() >= kMinPiece)
+      order.push_back(static_cast<std::uint32_t>(i));
+  }
+  std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+    return set.pieces[x].size() > set.pieces[y].size();
+  });
+  std::vector<std::pair<std::size_t, double>> known;  // partner's label, mean distance
+  for (const std::uint32_t i : order) {
+    detail::Piece& p = set.pieces[i];
+    // The label each rigid partner carries over this piece's frames (one label only).
+    known.clear();
+    for (const auto& [d, mean] : partners_of[static_cast<std::size_t>(p.group)]) {
+      std::int32_t label = -1;
+      std::size_t overlap = 0;
+      bool mixed = false;
+      for (const std::uint32_t k : pieces_of[d]) {
+        const detail::Piece& q = set.pieces[k];
+        const std::size_t from = std::max(p.first, q.first);
+        const std::size_t to = std::min(p.end, q.end);
+        if (q.label < 0 || to <= from) continue;
+        if (label >= 0 && label != q.label) mixed = true;
+        label = q.label;
+        overlap += to - from;
+      }
+      if (!mixed && label >= 0 && overlap >= kMinPiece / 3)
+        known.emplace_back(static_cast<std::size_t>(label), mean);
+    }
+    if (known.size() < 2) continue;
+    std::size_t qualified = 0;
+    std::size_t chosen = 0;
+    for (std::size_t a = 0; a < L && qualified < 2; ++a) {
+      if (!is_valid_sample(tmpl.positions[a])) continue;
+      bool free = true;
+      for (std::size_t f = p.first; f < p.end && free; ++f) free = held[f * L + a] < 0;
+      if (!free) continue;
+      std::size_t agree = 0;
+      std::size_t disagree = 0;
+      for (const auto& [b, mean] : known) {
+        if (b == a || !is_valid_sample(tmpl.positions[b])) continue;
+        const double d = (tmpl.positions[a] - tmpl.positions[b]).norm();
+        (std::abs(d - mean) <= kAgree ? agree : disagree) += 1;
+      }
+      if (agree >= 2 && disagree == 0) {
+        ++qualified;
+        chosen = a;
+      }
+    }
+    if (qualified != 1) continue;
+    p.label = static_cast<std::int32_t>(chosen);
+    for (std::size_t f = p.first; f < p.end; ++f)
+      held[f * L + chosen] = static_cast<std::int32_t>(i);
+  }
+}
 
 }  // namespace
 
@@ -229,6 +312,124 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
       }
     }
   }
+  // A template in another pose (a static trial for a walk): no frame matches most of it within
+  // seed_accept_m. Then every `seed_stride`-th frame is tried at every turn about the
+  // template's longest axis, matched within 3 × seed_accept_m, and a template marker's match
+  // counts only where the take's rigid pairs (rigid_clusters of the tracked columns) keep the
+  // template's distances: one or more agree (within 1.5 cm) and none disagrees. Rigid segments
+  // keep their shape whatever the pose; a half turn (left for right, front for back) changes
+  // the pelvis's distances, so the frame and turn keeping the most matches win.
+  if (4 * best_matches < 3 * n_model) {
+    const std::size_t common = std::clamp<std::size_t>(frames / 4, 2, 30);
+    const auto rigid = rigid_clusters(
+        tracked, {.max_spread_m = 0.015, .min_common = common, .min_samples = common});
+    std::vector<double> rigid_mean(columns * columns, std::numeric_limits<double>::quiet_NaN());
+    if (rigid)
+      for (const RigidPair& p : rigid->pairs)
+        rigid_mean[p.a * columns + p.b] = rigid_mean[p.b * columns + p.a] = p.mean_m;
+    constexpr double kAgree = 0.015;
+    const double within = 3.0 * options.seed_accept_m;
+    std::size_t best_kept = 0;
+    std::vector<std::int32_t> matched(n_model, -1);  // data index per model point
+    std::vector<char> keep(n_model, 0);
+    // Every frame and turn that keeps matches: its kept (piece, label) pairs.
+    std::vector<std::size_t> candidate_kept, candidate_start;
+    std::vector<std::pair<std::uint32_t, std::size_t>> candidate_seeds;
+    std::size_t best_candidate = 0;
+    for (std::size_t f = 0; f < frames; f += options.seed_stride) {
+      aligner.data.clear();
+      aligner.data_piece.clear();
+      for (std::size_t e = index.frame_start[f]; e < index.frame_start[f + 1]; ++e) {
+        const std::uint32_t piece = index.entries[e];
+        aligner.data.push_back(set.at(set.pieces[piece], f));
+        aligner.data_piece.push_back(piece);
+      }
+      if (aligner.data.size() < 3) continue;
+      math::Vec3 centroid = math::Vec3::Zero();
+      for (const auto& d : aligner.data) centroid += d;
+      centroid /= static_cast<double>(aligner.data.size());
+      const std::size_t nd = aligner.data.size();
+      const std::size_t n = std::max(n_model, nd);
+      constexpr int kTurns = 12;
+      for (int k = 0; k < kTurns; ++k) {
+        math::RigidTransform t;
+        t.rotation = math::Quat(Eigen::AngleAxisd(2.0 * std::numbers::pi * k / kTurns, aligner.up));
+        t.translation = centroid - t.rotation * aligner.model_centroid;
+        (void)aligner.icp(t, within, 30);
+        cost.assign(n * n, kBig);
+        for (std::size_t i = 0; i < n_model; ++i) {
+          const math::Vec3 p = t.apply(aligner.model[i]);
+          for (std::size_t j = 0; j < nd; ++j) {
+            const double d = (aligner.data[j] - p).norm();
+            if (d < within) cost[i * n + j] = d * d;
+          }
+        }
+        for (std::size_t i = 0; i < n; ++i)
+          for (std::size_t j = 0; j < n; ++j)
+            if (i >= n_model || j >= nd) cost[i * n + j] = within * within;
+        column_of_row.resize(n);
+        detail::solve_assignment(cost, n, column_of_row, buffers);
+        for (std::size_t i = 0; i < n_model; ++i) {
+          const std::size_t j = column_of_row[i];
+          matched[i] =
+              j < nd && cost[i * n + j] < within * within ? static_cast<std::int32_t>(j) : -1;
+        }
+        std::size_t kept = 0;
+        for (std::size_t i = 0; i < n_model; ++i) {
+          keep[i] = 0;
+          if (matched[i] < 0) continue;
+          const auto ci = static_cast<std::size_t>(
+              set.pieces[aligner.data_piece[static_cast<std::size_t>(matched[i])]].group);
+          std::size_t agree = 0;
+          std::size_t disagree = 0;
+          for (std::size_t q = 0; q < n_model; ++q) {
+            if (q == i || matched[q] < 0) continue;
+            const auto cq = static_cast<std::size_t>(
+                set.pieces[aligner.data_piece[static_cast<std::size_t>(matched[q])]].group);
+            const double usual = rigid_mean[ci * columns + cq];
+            if (!std::isfinite(usual)) continue;
+            const double d = (aligner.model[i] - aligner.model[q]).norm();
+            (std::abs(usual - d) <= kAgree ? agree : disagree) += 1;
+          }
+          // Two rigid partners pin a marker; one only (a two-marker segment, whose ends
+          // swapped keep their distance) where it also lies near the template's place.
+          const bool close = cost[i * n + static_cast<std::size_t>(matched[i])] <
+                             options.seed_accept_m * options.seed_accept_m;
+          keep[i] = disagree == 0 && (agree >= 2 || (agree == 1 && close)) ? 1 : 0;
+          kept += keep[i];
+        }
+        if (kept == 0) continue;
+        const std::size_t candidate = candidate_kept.size();
+        candidate_kept.push_back(kept);
+        candidate_start.push_back(candidate_seeds.size());
+        for (std::size_t i = 0; i < n_model; ++i)
+          if (keep[i])
+            candidate_seeds.emplace_back(aligner.data_piece[static_cast<std::size_t>(matched[i])],
+                                         aligner.model_label[i]);
+        if (kept > best_kept) {
+          best_kept = kept;
+          best_candidate = candidate;
+          best_frame = f;
+          best_alignment = t;
+        }
+      }
+    }
+    // The pieces' votes: every frame and turn keeping at least half as many as the best (a
+    // segment posed like the template's in one frame, another segment in another).
+    if (best_kept > best_matches) {
+      std::fill(votes.begin(), votes.end(), 0U);
+      std::fill(vote_total.begin(), vote_total.end(), 0U);
+      candidate_start.push_back(candidate_seeds.size());
+      for (std::size_t c = 0; c < candidate_kept.size(); ++c) {
+        if (2 * candidate_kept[c] < best_kept && c != best_candidate) continue;
+        for (std::size_t k = candidate_start[c]; k < candidate_start[c + 1]; ++k) {
+          const auto [piece, label] = candidate_seeds[k];
+          ++votes[piece * L + label];
+          ++vote_total[piece];
+        }
+      }
+    }
+  }
   {
     struct Seed {
       std::uint32_t votes;
@@ -291,10 +492,12 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
                               : best_alignment.apply(aligner.model[i]);
     }
   }
-  const detail::OnlineOptions online;
+  detail::OnlineOptions online;
+  online.geometry_gate_m = 0.015;
   std::size_t splits = 0;
   (void)detail::label_online(set, L, best_frame, seed_positions, online, &splits);
   result.swaps_repaired = splits;
+  label_by_template_pairs(tracked, label_template, set);
   for (detail::Piece& p : set.pieces)
     if (p.size() < options.min_piece) p.label = -1;
 

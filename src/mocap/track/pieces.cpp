@@ -50,6 +50,7 @@ struct Online {
   std::size_t stride;                // label columns reserved (≥ labels)
   std::size_t stats_step;            // the pair statistics sample every this-many-th frame
   std::vector<std::int32_t> holder;  // frames × stride
+  std::vector<std::size_t> held;     // per label: samples held (stretches cut away subtracted)
   std::vector<std::size_t> last_frame;
   std::vector<math::Vec3> last_pos;
   std::vector<char> known;
@@ -61,6 +62,7 @@ struct Online {
   void hold(std::size_t piece, std::size_t label, bool accumulate = true) {
     Piece& p = set.pieces[piece];
     p.label = static_cast<std::int32_t>(label);
+    held[label] += p.size();
     for (std::size_t f = p.first; f < p.end; ++f) {
       holder[f * stride + label] = static_cast<std::int32_t>(piece);
       if (!accumulate || sum_d.empty() || f % stats_step != 0) continue;
@@ -129,6 +131,7 @@ struct Online {
     if (labels == stride) restride(2 * stride + 1);
     ++labels;
     last_frame.push_back(0);
+    held.push_back(0);
     last_pos.push_back(math::Vec3::Zero());
     known.push_back(0);
   }
@@ -141,6 +144,7 @@ struct Online {
   // negative when no rigid partner is seen.
   double distance_residual(std::size_t a, std::size_t frame, const math::Vec3& x,
                            std::size_t* seen = nullptr) const {
+    if (cached) return cached_residual(a, frame, x, seen);
     std::array<double, 64> dev{};
     std::size_t n = 0;
     // Rigid partners first; a label with fewer than two of them seen (a marker on a joint, like
@@ -154,6 +158,58 @@ struct Online {
         const math::Vec3* q = at(frame, b);
         if (q == nullptr) continue;
         dev[n++] = std::abs((x - *q).norm() - mean(a, b)) / std::max(s, 0.002);
+      }
+      if (n >= 2) break;
+    }
+    if (seen != nullptr) *seen = n;
+    if (n == 0) return -1.0;
+    const auto mid = dev.begin() + static_cast<std::ptrdiff_t>(n / 2);
+    std::nth_element(dev.begin(), mid, dev.begin() + static_cast<std::ptrdiff_t>(n));
+    return *mid;
+  }
+
+  // The pair statistics' partners, frozen: while they do not change (between compute_stats and
+  // the next hold that accumulates), distance_residual reads each label's partners from here
+  // instead of scanning every label (the same result, in the same order).
+  struct Partner {
+    std::uint32_t label;
+    double mean;
+    double scale;  // max(spread, 2 mm)
+    bool rigid;
+  };
+  std::vector<Partner> partner_list;
+  std::vector<std::size_t> partner_start;  // per label, into partner_list; labels + 1
+  bool cached = false;
+
+  void freeze_partners() {
+    partner_list.clear();
+    partner_start.assign(labels + 1, 0);
+    for (std::size_t a = 0; a < labels; ++a) {
+      partner_start[a] = partner_list.size();
+      for (std::size_t b = 0; b < labels; ++b) {
+        if (b == a) continue;
+        const double s = spread(a, b);
+        if (!(s <= o.loose_spread_m)) continue;
+        partner_list.push_back(
+            {static_cast<std::uint32_t>(b), mean(a, b), std::max(s, 0.002), s <= o.rigid_spread_m});
+      }
+    }
+    partner_start[labels] = partner_list.size();
+    cached = true;
+  }
+
+  double cached_residual(std::size_t a, std::size_t frame, const math::Vec3& x,
+                         std::size_t* seen) const {
+    std::array<double, 64> dev{};
+    std::size_t n = 0;
+    for (const bool rigid_only : {true, false}) {
+      n = 0;
+      for (std::size_t k = partner_start[a]; k < partner_start[a + 1] && n < dev.size(); ++k) {
+        const Partner& q = partner_list[k];
+        if (rigid_only && !q.rigid) continue;
+        const math::Vec3* y = at(frame, q.label);
+        if (y == nullptr) continue;
+        dev[n++] = std::abs((x - *y).norm() - q.mean) / q.scale;
       }
       if (n >= 2) break;
     }
@@ -213,6 +269,7 @@ struct Online {
     };
     std::vector<ShapeCandidate> candidates;
     std::vector<double> scores;
+    freeze_partners();  // until the first hold below
     for (std::size_t i = 0; i < set.pieces.size(); ++i) {
       const Piece& p = set.pieces[i];
       if (p.label >= 0 || p.size() < std::max(o.min_new, o.short_piece)) continue;
@@ -235,6 +292,7 @@ struct Online {
               {cost, static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(a)});
       }
     }
+    cached = false;
     std::sort(candidates.begin(), candidates.end(),
               [](const ShapeCandidate& x, const ShapeCandidate& y) { return x.cost < y.cost; });
     bool any = false;
@@ -321,6 +379,7 @@ struct Online {
   // Swap repair: a labelled piece whose distances to its label's rigid partners jump is cut at
   // the jump; the stretches that disagree lose the label (and may take another later).
   std::size_t split_inconsistent() {
+    freeze_partners();  // its holds do not accumulate
     std::size_t splits = 0;
     const std::size_t count_before = set.pieces.size();
     std::vector<char> bad;
@@ -340,6 +399,7 @@ struct Online {
       }
       if (bad_count == 0) continue;
       for (std::size_t f = p.first; f < p.end; ++f) holder[f * stride + a] = kNone;
+      held[a] -= p.size();
       std::size_t start = 0;
       bool first_piece = true;
       for (std::size_t k = 1; k <= p.size(); ++k) {
@@ -362,7 +422,175 @@ struct Online {
       }
       splits += bad[0] == 0 || bad_count < p.size() ? 1 : 0;
     }
+    cached = false;
     return splits;
+  }
+
+  // Where label a is at `frame` by its rigid partners seen there: the Kabsch fit of up to four
+  // least-spread partners between the nearest frame (either side, within `geometry_search`)
+  // where a and three or more of them are seen, and now, applied to a's position then. False
+  // when no such frame is found or the partners do not move rigidly (fit RMS over 5 mm).
+  bool predict_by_partners(std::size_t a, std::size_t frame, math::Vec3& out,
+                           std::vector<std::pair<double, std::size_t>>& partners) const {
+    partners.clear();
+    for (std::size_t b = 0; b < labels; ++b) {
+      if (b == a || at(frame, b) == nullptr) continue;
+      const double s = spread(a, b);
+      if (s <= o.geometry_spread_m) partners.emplace_back(s, b);
+    }
+    if (partners.size() < 3) return false;
+    std::sort(partners.begin(), partners.end());
+    std::array<math::Vec3, 6> from{};
+    std::array<math::Vec3, 6> to{};
+    for (std::size_t step = 1; step <= o.geometry_search; ++step) {
+      for (const int side : {-1, 1}) {
+        if (side < 0 ? step > frame : frame + step >= set.frames) continue;
+        const std::size_t r = side < 0 ? frame - step : frame + step;
+        const math::Vec3* then = at(r, a);
+        if (then == nullptr) continue;
+        std::size_t n = 0;
+        for (std::size_t k = 0; k < partners.size() && n < from.size(); ++k) {
+          const math::Vec3* q = at(r, partners[k].second);
+          if (q == nullptr) continue;
+          from[n] = *q;
+          to[n] = *at(frame, partners[k].second);
+          ++n;
+        }
+        if (n < 3) continue;
+        // The partner that moved least rigidly with the others is left out while more than
+        // three remain and the fit is poor.
+        for (;;) {
+          const math::RigidFit fit =
+              math::fit_rigid_transform(std::span(from.data(), n), std::span(to.data(), n));
+          if (fit.degenerate) return false;
+          if (fit.rms_m <= o.geometry_rms_m) {
+            out = fit.b_from_a.apply(*then);
+            return true;
+          }
+          if (n == 3) return false;
+          std::size_t worst = 0;
+          double worst_d = -1.0;
+          for (std::size_t k = 0; k < n; ++k) {
+            const double d = (fit.b_from_a.apply(from[k]) - to[k]).squaredNorm();
+            if (d > worst_d) {
+              worst_d = d;
+              worst = k;
+            }
+          }
+          --n;
+          std::swap(from[worst], from[n]);
+          std::swap(to[worst], to[n]);
+        }
+      }
+    }
+    return false;
+  }
+
+  // Final pass: at every frame, every label missing there is predicted by its rigid partners
+  // (predict_by_partners), and an unlabelled sample takes it when each is the other's nearest,
+  // within `geometry_gate_m`, with no other candidate on either side within
+  // `geometry_unique_m`, and the sample keeps the label's partners' distances. Pieces are cut
+  // around the samples taken. Returns the samples labelled.
+  std::size_t relabel_by_geometry() {
+    const FrameIndex index = index_frames(set);
+    struct Decision {
+      std::uint32_t piece;
+      std::uint32_t frame;
+      std::uint32_t label;
+    };
+    std::vector<Decision> decisions;
+    std::vector<std::pair<double, std::size_t>> partners;
+    std::vector<std::uint32_t> candidates;
+    std::vector<math::Vec3> predicted;
+    std::vector<std::size_t> predicted_label;
+    freeze_partners();  // the decisions hold nothing until they are all made
+    for (std::size_t f = 0; f < set.frames; ++f) {
+      candidates.clear();
+      for (std::size_t e = index.frame_start[f]; e < index.frame_start[f + 1]; ++e)
+        if (set.pieces[index.entries[e]].label < 0) candidates.push_back(index.entries[e]);
+      if (candidates.empty()) continue;
+      predicted.clear();
+      predicted_label.clear();
+      for (std::size_t a = 0; a < labels; ++a) {
+        if (at(f, a) != nullptr) continue;
+        math::Vec3 x;
+        if (!predict_by_partners(a, f, x, partners)) continue;
+        predicted.push_back(x);
+        predicted_label.push_back(a);
+      }
+      if (predicted.empty()) continue;
+      auto nearest = [](std::size_t n, const auto& distance, double& d1, double& d2) {
+        std::size_t arg = 0;
+        d1 = d2 = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < n; ++k) {
+          const double d = distance(k);
+          if (d < d1) {
+            d2 = d1;
+            d1 = d;
+            arg = k;
+          } else if (d < d2) {
+            d2 = d;
+          }
+        }
+        return arg;
+      };
+      for (std::size_t j = 0; j < predicted.size(); ++j) {
+        double d1 = 0.0;
+        double d2 = 0.0;
+        const std::size_t i = nearest(
+            candidates.size(),
+            [&](std::size_t k) {
+              return (set.at(set.pieces[candidates[k]], f) - predicted[j]).norm();
+            },
+            d1, d2);
+        if (!(d1 < o.geometry_gate_m) || d2 < o.geometry_unique_m) continue;
+        const math::Vec3& x = set.at(set.pieces[candidates[i]], f);
+        double e1 = 0.0;
+        double e2 = 0.0;
+        const std::size_t back = nearest(
+            predicted.size(), [&](std::size_t k) { return (x - predicted[k]).norm(); }, e1, e2);
+        if (back != j || e2 < o.geometry_unique_m) continue;
+        std::size_t seen = 0;
+        const double r = distance_residual(predicted_label[j], f, x, &seen);
+        if (seen < 2 || r < 0.0 || r > o.strong_distance_residual) continue;
+        decisions.push_back({candidates[i], static_cast<std::uint32_t>(f),
+                             static_cast<std::uint32_t>(predicted_label[j])});
+      }
+    }
+    cached = false;
+    std::sort(decisions.begin(), decisions.end(), [](const Decision& x, const Decision& y) {
+      return x.piece != y.piece ? x.piece < y.piece : x.frame < y.frame;
+    });
+    std::vector<std::int32_t> label_at;
+    for (std::size_t d = 0; d < decisions.size();) {
+      const std::uint32_t piece = decisions[d].piece;
+      const Piece p = set.pieces[piece];
+      label_at.assign(p.size(), kNone);
+      for (; d < decisions.size() && decisions[d].piece == piece; ++d)
+        label_at[decisions[d].frame - p.first] = static_cast<std::int32_t>(decisions[d].label);
+      // Runs of one decision (none included) become pieces; the first keeps the index.
+      std::size_t start = 0;
+      bool first_run = true;
+      for (std::size_t k = 1; k <= p.size(); ++k) {
+        if (k < p.size() && label_at[k] == label_at[start]) continue;
+        Piece q = p;
+        q.first = p.first + start;
+        q.end = p.first + k;
+        q.offset = p.offset + start;
+        q.label = kNone;
+        std::size_t at_index = piece;
+        if (first_run) {
+          set.pieces[piece] = q;
+          first_run = false;
+        } else {
+          at_index = set.pieces.size();
+          set.pieces.push_back(q);
+        }
+        if (label_at[start] >= 0) hold(at_index, static_cast<std::size_t>(label_at[start]), false);
+        start = k;
+      }
+    }
+    return decisions.size();
   }
 
   void pass(std::size_t seed, bool forward) {
@@ -444,8 +672,13 @@ struct Online {
           std::size_t seen = 0;
           const double r = distance_residual(a, frame, set.at(p, frame), &seen);
           // Very near the prediction, only a clear disagreement of the distances vetoes.
-          const bool near_ok = (d < tight && r <= o.max_distance_residual) ||
-                               (d < 0.5 * tight && r <= 2.5 * o.max_distance_residual);
+          // A label held for less than a ghost's length (a seed on a piece of a frame or two),
+          // unseen for longer than an occlusion, is predicted by neighbours that need not move
+          // with it: its prediction has drifted, and nearness to it is no evidence.
+          const bool sure =
+              rigid_prediction_of[j] != 0 || gap <= o.stale_gap || held[a] >= o.short_piece;
+          const bool near_ok = sure && ((d < tight && r <= o.max_distance_residual) ||
+                                        (d < 0.5 * tight && r <= 2.5 * o.max_distance_residual));
           // Three or more rigid partners' distances pin a position (up to a mirror image)
           // wherever a poor prediction put it; two only near it.
           const bool shape_ok = r >= 0.0 && r <= o.strong_distance_residual &&
@@ -532,8 +765,10 @@ std::size_t label_online(PieceSet& set, std::size_t label_count, std::size_t see
   // Pair statistics over at most ~1,500 frames of a long take (they describe rigidity, which
   // needs many poses, not every frame).
   const std::size_t stats_step = std::max<std::size_t>(1, set.frames / 1500);
-  Online on{set, label_count, options, stride, stats_step, {}, {}, {}, {}, {}, {}, {}, {}};
+  Online on{set, label_count, options, stride, stats_step, {}, {}, {},   {},
+            {},  {},          {},      {},     {},         {}, {}, false};
   on.holder.assign(set.frames * stride, kNone);
+  on.held.assign(label_count, 0);
   on.last_frame.assign(label_count, seed_frame);
   on.last_pos.assign(label_count, math::Vec3::Zero());
   on.known.assign(label_count, 0);
@@ -567,6 +802,9 @@ std::size_t label_online(PieceSet& set, std::size_t label_count, std::size_t see
     if (options.fill_residual > 0.0) on.fill_by_shape();
     if (options.exclusion_m > 0.0) on.fill_by_exclusion();
   }
+  if (options.geometry_gate_m > 0.0)
+    for (int repeat = 0; repeat < 2; ++repeat)
+      if (on.relabel_by_geometry() == 0) break;
   return on.labels;
 }
 
