@@ -61,9 +61,10 @@ int run_track(const TrackCommandOptions& o, const CommandContext& context) {
     if (!t) return fail(context, kWho, fmt::format("{}: {}", o.template_file, t.error().message));
     label_template = std::move(*t);
   }
-  // With a template the labeller judges the short pieces too (min_trajectory = min_length).
+  // With a template the labeller judges every fragment too (min_trajectory = 1); those no name
+  // takes are left out below min_length samples (ghost flicker).
   mocap::TrackOptions track_options{.max_gap = o.max_gap};
-  if (label_template) track_options.min_trajectory = track_options.min_length;
+  if (label_template) track_options.min_trajectory = 1;
   auto tracked = mocap::track_markers(input->trajectories(), track_options);
   if (!tracked) return fail(context, kWho, tracked.error());
   mocap::MarkerTrajectories out = std::move(tracked->trajectories);
@@ -71,7 +72,8 @@ int run_track(const TrackCommandOptions& o, const CommandContext& context) {
   std::size_t swaps = tracked->swaps_repaired;
   std::size_t unlabelled = tracked->unlabelled_points;
   if (label_template) {
-    auto named = mocap::label_markers(out, *label_template);
+    auto named = mocap::label_markers(out, *label_template,
+                                      {.min_unnamed = mocap::TrackOptions{}.min_length});
     if (!named) return fail(context, kWho, named.error());
     labelled_count = named->labelled;
     swaps += named->swaps_repaired;

@@ -162,5 +162,40 @@ TEST(Label, SyntheticTakeLabelledFromItsFirstFrame) {
   EXPECT_EQ(c.correct, c.samples);
 }
 
+// Every fragment reported (min_trajectory = 1) for the labeller, then those no label takes left
+// out below min_unnamed samples: fewer T columns, the same named samples, their points counted
+// as unlabelled.
+TEST(Label, ShortUnnamedFragmentsAreLeftOutWhenAsked) {
+  const MarkerTrajectories truth = test::rigid_bodies_take(3, 400, 100.0);
+  const test::CorruptedTake take = test::corrupt_markers(truth, {.seed = 5});
+  const auto tracked = track_markers(take.points, {.min_trajectory = 1});
+  ASSERT_TRUE(tracked) << tracked.error().message;
+  const auto tmpl = template_from_frame(truth, 0);
+  ASSERT_TRUE(tmpl);
+  const auto all = label_markers(tracked->trajectories, *tmpl);
+  const auto kept = label_markers(tracked->trajectories, *tmpl, {.min_unnamed = 4});
+  ASSERT_TRUE(all && kept);
+  const auto count_short = [&](const LabelResult& r) {
+    std::size_t n = 0;
+    for (std::size_t c = truth.markers.size(); c < r.trajectories.markers.size(); ++c) {
+      std::size_t valid = 0;
+      for (std::size_t f = 0; f < r.trajectories.frame_count(); ++f)
+        valid += r.trajectories.at(f, c).allFinite() ? 1U : 0U;
+      n += valid < 4 ? 1U : 0U;
+    }
+    return n;
+  };
+  EXPECT_GT(count_short(*all), 0U);  // the ghosts' flicker is there to leave out
+  EXPECT_EQ(count_short(*kept), 0U);
+  EXPECT_LT(kept->unnamed, all->unnamed);
+  EXPECT_EQ(kept->unnamed + count_short(*all), all->unnamed);
+  EXPECT_EQ(kept->unlabelled_points, all->unlabelled_points);
+  const test::LabelScore a = test::score_labelling(take, all->trajectories);
+  const test::LabelScore k = test::score_labelling(take, kept->trajectories);
+  EXPECT_EQ(a.correct, k.correct);
+  EXPECT_EQ(a.wrong, k.wrong);
+  EXPECT_FALSE(label_markers(tracked->trajectories, *tmpl, {.min_unnamed = 0}));
+}
+
 }  // namespace
 }  // namespace kinema::mocap

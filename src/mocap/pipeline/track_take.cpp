@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <utility>
 #include <vector>
@@ -36,14 +37,17 @@ core::Result<TrackedTake> track_take(const MarkerTrajectories& points, const Mar
   auto seed = label_take(model, points, options.labelling);
   if (!seed) return prefixed("labelling", seed.error());
 
-  // 2. Trajectories; the labeller judges the short pieces too (min_trajectory = min_length).
+  // 2. Trajectories; the labeller judges every fragment too (min_trajectory = 1), and those no
+  //    name takes are left out below min_length samples (ghost flicker).
   TrackOptions track_options = options.track;
-  track_options.min_trajectory = track_options.min_length;
+  track_options.min_trajectory = 1;
   auto tracked = track_markers(points, track_options);
   if (!tracked) return prefixed("tracking", tracked.error());
 
   // 3. The seed frame's names carried along the trajectories.
-  auto named = label_markers(tracked->trajectories, seed->labelling.labels, options.label);
+  LabelOptions label_options = options.label;
+  label_options.min_unnamed = std::max(label_options.min_unnamed, track_options.min_length);
+  auto named = label_markers(tracked->trajectories, seed->labelling.labels, label_options);
   if (!named) return prefixed("labelling", named.error());
 
   TrackedTake out;

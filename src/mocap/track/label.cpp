@@ -29,6 +29,8 @@ core::Result<void> LabelOptions::validate() const {
   if (!(seed_majority > 0.5 && seed_majority <= 1.0))
     return core::invalid_argument("LabelOptions::seed_majority must be in (0.5, 1]");
   if (min_piece < 1) return core::invalid_argument("LabelOptions::min_piece must be at least 1");
+  if (min_unnamed < 1)
+    return core::invalid_argument("LabelOptions::min_unnamed must be at least 1");
   return core::ok();
 }
 
@@ -501,15 +503,20 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
   for (detail::Piece& p : set.pieces)
     if (p.size() < options.min_piece) p.label = -1;
 
-  // Output: the template's names, then one T column per input column with unlabelled pieces.
+  // Output: the template's names, then one T column per input column with unlabelled pieces
+  // (of min_unnamed samples or more in all).
   std::vector<std::int32_t> unnamed_of(columns, -1);
   std::vector<std::string> names = label_template.labels;
   std::vector<std::size_t> label_samples(L, 0);
+  std::vector<std::size_t> unnamed_samples(columns, 0);
+  for (const detail::Piece& p : set.pieces)
+    if (p.label < 0) unnamed_samples[static_cast<std::size_t>(p.group)] += p.size();
   for (const detail::Piece& p : set.pieces) {
     if (p.label >= 0) {
       label_samples[static_cast<std::size_t>(p.label)] += p.size();
       continue;
     }
+    if (unnamed_samples[static_cast<std::size_t>(p.group)] < options.min_unnamed) continue;
     auto& u = unnamed_of[static_cast<std::size_t>(p.group)];
     if (u < 0) {
       u = static_cast<std::int32_t>(names.size());
@@ -521,6 +528,7 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
   out.times = tracked.times;
   std::size_t named_points = 0;
   for (const detail::Piece& p : set.pieces) {
+    if (p.label < 0 && unnamed_of[static_cast<std::size_t>(p.group)] < 0) continue;  // left out
     const std::size_t c =
         p.label >= 0 ? static_cast<std::size_t>(p.label)
                      : static_cast<std::size_t>(unnamed_of[static_cast<std::size_t>(p.group)]);

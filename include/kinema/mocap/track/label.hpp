@@ -41,6 +41,11 @@ struct LabelOptions {
   double seed_majority = 0.6;
   /// Pieces shorter than this are never labelled (ghost flicker; ≥ 1).
   std::size_t min_piece = 1;
+  /// An input trajectory whose unlabelled samples are fewer than this in all gets no T column
+  /// (its points count in unlabelled_points): with a tracker that reports every fragment
+  /// (TrackOptions::min_trajectory = 1, so that the labeller sees them), the fragments no label
+  /// takes are ghost flicker (≥ 1; 1 keeps every one).
+  std::size_t min_unnamed = 1;
 
   /// kInvalidArgument naming the field when a value is out of its range.
   [[nodiscard]] core::Result<void> validate() const;
@@ -49,8 +54,8 @@ struct LabelOptions {
 /// The outcome of label_markers.
 struct LabelResult {
   /// The template's names in its order, then T1 … for trajectories it does not name (pieces of
-  /// one input trajectory that found no label stay together); NaN in gaps. Positions are the
-  /// input's, unchanged.
+  /// one input trajectory that found no label stay together; see min_unnamed); NaN in gaps.
+  /// Positions are the input's, unchanged.
   MarkerTrajectories trajectories{};
   std::size_t labelled = 0;           ///< Template labels that received samples.
   std::size_t unnamed = 0;            ///< T columns.
