@@ -1,8 +1,10 @@
 // Gap filling on synthetic takes whose truth each method reproduces exactly (a line for linear, a
 // rigid body for rigid, a constant offset for pattern, a low-rank motion for PCA), the rules
-// (no extrapolation unless asked, --max-gap, donors seen through the gap) and the report.
+// (no extrapolation unless asked, --max-gap, donors seen through the gap), the choice of a rigid
+// fill's markers, auto's validation and blend, and the report.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -146,6 +148,54 @@ TEST(Fill, RigidNeedsThreeMarkersOfTheSegment) {
   EXPECT_TRUE(std::isnan(t.at(40, 3).x()));
 }
 
+// A small portable generator of noise in [−0.5, 0.5).
+struct Noise {
+  std::uint64_t state;
+  double operator()() {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11U) / 9007199254740992.0 - 0.5;
+  }
+};
+
+TEST(Fill, RigidTakesThreeMarkersThatFixTheRotation) {
+  // A forearm: the gap's marker W sits 5 cm off the line of three markers (elbow, forearm,
+  // wrist) whose distances to it vary least (0.3 mm of noise); a fourth, on the hand, is off
+  // that line but noisier (1 mm). The three on the line leave the turn about it to their noise,
+  // which the 5 cm lever carries to W; the best placed three (rigid_candidates = 4) do not.
+  MarkerTrajectories t = make_trajectories({"W", "E", "F", "R", "H"}, 240, 60.0);
+  const std::vector<math::Vec3> body{
+      {0.25, 0.05, 0.0}, {0, 0, 0}, {0.12, 0.002, 0}, {0.25, -0.001, 0.001}, {0.32, 0.0, 0.05}};
+  Noise noise{2024};
+  for (std::size_t f = 0; f < 240; ++f) {
+    const double s = static_cast<double>(f) / 60.0;
+    const Eigen::AngleAxisd turn(0.9 * s + 0.5 * std::sin(3 * s),
+                                 math::Vec3(1.0, 0.3, 0.2).normalized());
+    const math::Vec3 origin(0.5 * s, 0.1 * std::sin(2 * s), 1.0);
+    for (std::size_t m = 0; m < 5; ++m) {
+      const double sd = m == 0 ? 0.0 : m == 4 ? 0.002 : 0.0006;
+      t.at(f, m) = origin + turn * body[m] + sd * math::Vec3(noise(), noise(), noise());
+    }
+  }
+  const MarkerTrajectories truth = t;
+  punch(t, 0, 100, 140);
+  MarkerTrajectories line = t;
+  const auto on_line = fill_gaps(line, {.method = FillMethod::kRigid, .rigid_candidates = 3});
+  const auto placed = fill_gaps(t, {.method = FillMethod::kRigid});
+  ASSERT_TRUE(on_line);
+  ASSERT_TRUE(placed);
+  std::vector<std::size_t> three = on_line->gaps[0].donors;
+  std::sort(three.begin(), three.end());
+  EXPECT_EQ(three, (std::vector<std::size_t>{1, 2, 3}));
+  ASSERT_EQ(placed->gaps[0].donors.size(), 3U);
+  EXPECT_NE(std::find(placed->gaps[0].donors.begin(), placed->gaps[0].donors.end(), 4U),
+            placed->gaps[0].donors.end());
+  const double err_line = max_error(line, truth, 0, 100, 140);
+  const double err_placed = max_error(t, truth, 0, 100, 140);
+  EXPECT_LT(err_placed, 0.5 * err_line) << err_placed << " m against " << err_line << " m";
+  EXPECT_LT(err_placed, 0.005);
+  EXPECT_FALSE(fill_gaps(t, {.rigid_candidates = 2}));
+}
+
 TEST(Fill, PatternIsExactForAConstantOffset) {
   MarkerTrajectories t = rigid_take();
   for (std::size_t f = 0; f < 120; ++f) t.at(f, 1) = t.at(f, 4) + math::Vec3(0.1, -0.2, 0.3);
@@ -285,6 +335,55 @@ TEST(Fill, AutoValidationPrefersWhatWorksBesideTheGap) {
   ASSERT_TRUE(validated);
   EXPECT_EQ(validated->gaps[0].method, FillMethod::kSpline);
   EXPECT_LT(max_error(t, truth, 0, 90, 102), 0.2 * max_error(plain, truth, 0, 90, 102));
+}
+
+TEST(Fill, AutoBlendsTheTwoFillsThatValidateBest) {
+  // A rigid body whose markers each wobble on their own (4 mm, smoothly): no method is exact,
+  // their errors differ, and a blend of two does better on the stretches beside the gap than
+  // either.
+  MarkerTrajectories t = rigid_take();
+  for (std::size_t f = 0; f < 120; ++f) {
+    const double s = static_cast<double>(f) / 60.0;
+    for (std::size_t m = 0; m < 4; ++m) {
+      const double k = static_cast<double>(m);
+      t.at(f, m) +=
+          0.004 * math::Vec3(std::sin(7 * s + k), std::cos(5 * s + 2 * k), std::sin(3 * s + 3 * k));
+    }
+  }
+  const MarkerTrajectories truth = t;
+  punch(t, 3, 50, 70);
+  MarkerTrajectories blended = t;
+  const auto report = fill_gaps(blended);
+  ASSERT_TRUE(report);
+  const GapFill& g = report->gaps[0];
+  ASSERT_NE(g.blended_with, FillMethod::kNone);
+  EXPECT_NE(g.blended_with, g.method);
+  EXPECT_GE(g.weight, 0.0);
+  EXPECT_LT(g.weight, 1.0);
+  // The blend is the two methods' own fills (auto's rigid candidate with its looser segment
+  // test), weighted as reported.
+  const FillOptions own{.rigid_max_distance_sd = FillOptions{}.auto_rigid_max_distance_sd};
+  MarkerTrajectories a = t;
+  MarkerTrajectories b = t;
+  FillOptions oa = own;
+  oa.method = g.method;
+  FillOptions ob = own;
+  ob.method = g.blended_with;
+  ASSERT_TRUE(fill_gaps(a, oa));
+  ASSERT_TRUE(fill_gaps(b, ob));
+  for (std::size_t f = 50; f < 70; ++f) {
+    const math::Vec3 expected = g.weight * a.at(f, 3) + (1.0 - g.weight) * b.at(f, 3);
+    EXPECT_LT((blended.at(f, 3) - expected).norm(), 1e-12) << f;
+  }
+  // Without the blend: the choice alone, with weight 1.
+  MarkerTrajectories single = t;
+  const auto alone = fill_gaps(single, {.auto_blend = false});
+  ASSERT_TRUE(alone);
+  EXPECT_EQ(alone->gaps[0].blended_with, FillMethod::kNone);
+  EXPECT_EQ(alone->gaps[0].weight, 1.0);
+  // Here (spline and rigid, 0.8 : 0.2) it also does better on the gap itself: 1.71 mm at worst
+  // against 1.85.
+  EXPECT_LT(max_error(blended, truth, 3, 50, 70), max_error(single, truth, 3, 50, 70));
 }
 
 TEST(Fill, NeverSeenMarkersAndBadOptions) {

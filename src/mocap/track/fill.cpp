@@ -71,6 +71,9 @@ core::Result<void> FillOptions::validate() const {
     return core::invalid_argument("auto_interpolation_max_seconds must be non-negative");
   if (!(auto_validation_margin > 0.0 && std::isfinite(auto_validation_margin)))
     return core::invalid_argument("auto_validation_margin must be positive");
+  if (rigid_candidates < 3)
+    return core::invalid_argument(
+        fmt::format("rigid_candidates must be at least 3, not {}", rigid_candidates));
   if (!(auto_rigid_max_distance_sd > 0.0 && std::isfinite(auto_rigid_max_distance_sd)))
     return core::invalid_argument("auto_rigid_max_distance_sd must be positive");
   return core::ok();
@@ -326,6 +329,49 @@ std::string fill_pattern(const Source& s, const Job& j, const std::vector<Coupli
   return {};
 }
 
+// Of the first `pool` of `candidates` (sorted by their coupling's s.d.), the three whose rigid
+// motion carries the marker best: the least predicted error at the marker (position at `ref`),
+// the rms of their distance s.d. times (1 + lever / spread), the lever the marker's distance
+// from their centroid and the spread their rms distance from their best-fit line: three nearly
+// collinear markers leave the rotation about their line to noise, which the lever magnifies.
+std::vector<std::size_t> best_placed_three(const Source& s, std::size_t ref, std::size_t marker,
+                                           const std::vector<std::size_t>& candidates,
+                                           const std::vector<Coupling>& coupling,
+                                           std::size_t pool) {
+  const std::size_t n = std::min(pool, candidates.size());
+  std::vector<std::size_t> out(
+      candidates.begin(),
+      candidates.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(3, n)));
+  double best = std::numeric_limits<double>::infinity();
+  const Vec3& p = s.at(ref, marker);
+  for (std::size_t i0 = 0; i0 < n; ++i0) {
+    for (std::size_t i1 = i0 + 1; i1 < n; ++i1) {
+      for (std::size_t i2 = i1 + 1; i2 < n; ++i2) {
+        const std::size_t three[3] = {candidates[i0], candidates[i1], candidates[i2]};
+        Vec3 centroid = Vec3::Zero();
+        for (std::size_t d : three) centroid += s.at(ref, d);
+        centroid /= 3.0;
+        Eigen::Matrix3d centred;
+        double sd2 = 0.0;
+        for (int q = 0; q < 3; ++q) {
+          centred.row(q) = (s.at(ref, three[q]) - centroid).transpose();
+          sd2 += coupling[three[q]].sd * coupling[three[q]].sd;
+        }
+        // The second singular value: the spread across the best-fit line (√3 · rms distance).
+        const double spread =
+            Eigen::JacobiSVD<Eigen::Matrix3d>(centred).singularValues()(1) / std::sqrt(3.0);
+        const double error =
+            std::sqrt(sd2 / 3.0) * (1.0 + (p - centroid).norm() / std::max(spread, 1e-9));
+        if (error < best) {
+          best = error;
+          out.assign(three, three + 3);
+        }
+      }
+    }
+  }
+  return out;
+}
+
 std::string fill_rigid(const Source& s, const Job& j, const std::vector<Coupling>& coupling,
                        const FillOptions& o, Fill& out, std::vector<std::size_t>& used) {
   std::vector<std::size_t> candidates;
@@ -340,6 +386,8 @@ std::string fill_rigid(const Source& s, const Job& j, const std::vector<Coupling
         "a rigid fill needs 3",
         candidates.size(), o.rigid_max_distance_sd * 1000.0);
   const std::size_t ref = j.has_before ? j.first - 1 : j.end;
+  if (o.rigid_markers == 3 && o.rigid_candidates > 3)
+    candidates = best_placed_three(s, ref, j.marker, candidates, coupling, o.rigid_candidates);
   std::vector<std::size_t> chosen;
   std::vector<Vec3> a;
   std::vector<Vec3> b;
@@ -496,13 +544,20 @@ std::string fill_pca_once(const Source& s, const Job& j, const std::vector<Coupl
     const Eigen::VectorXd z =
         ((r.transpose() - mean).transpose().array() * weight.array()).matrix();
     const Eigen::VectorXd scores = solver.solve(z.head(3 * k));
-    const Eigen::Vector3d p = basis_marker * scores + mean.tail<3>().transpose();
-    return local.inverse().apply(Vec3(p));
+    return Vec3(basis_marker * scores + mean.tail<3>().transpose());
   };
-  for (std::size_t f = j.first; f < j.end; ++f) out[f - j.first] = predict(f);
-  const Vec3 at_before = j.has_before ? predict(j.first - 1) : Vec3::Zero();
-  const Vec3 at_after = j.has_after ? predict(j.end) : Vec3::Zero();
-  correct_ends(s, j, at_before, at_after, out);
+  // The prediction's error at the frames either side, in the local frame (where the model's
+  // error follows the segment as it turns), blended across the gap and subtracted there.
+  const auto local_error = [&](std::size_t f) {
+    return Vec3(predict(f) - local_from_world(f).apply(s.at(f, j.marker)));
+  };
+  const Vec3 e0 = j.has_before ? local_error(j.first - 1) : Vec3::Zero();
+  const Vec3 e1 = j.has_after ? local_error(j.end) : Vec3::Zero();
+  for (std::size_t f = j.first; f < j.end; ++f) {
+    const double u = blend(s, j, f);
+    const Vec3 e = !j.has_after ? e0 : !j.has_before ? e1 : Vec3((1.0 - u) * e0 + u * e1);
+    out[f - j.first] = local_from_world(f).inverse().apply(Vec3(predict(f) - e));
+  }
   used = chosen;
   return {};
 }
@@ -546,11 +601,13 @@ std::string fill_with(FillMethod method, const Source& s, const Job& j,
   return "no method";
 }
 
-// Mean error (metres) of `method` on stretches of the marker's own samples beside the gap,
-// hidden as if they were a gap of the same length (one before it, one after it where the
-// marker is seen long enough); NaN when no stretch can be hidden or the method fails on them.
-double validation_error(FillMethod method, Source& s, const Job& j,
-                        const std::vector<Coupling>& coupling, const FillOptions& o) {
+// The fills of `method` on stretches of the marker's own samples beside the gap, hidden as if
+// they were a gap of the same length (auto_validation_windows before it and after it, where the
+// marker is seen long enough), in `fills`, and the samples hidden in `truth`; false when the
+// method fails on one of them.
+bool validation_fills(FillMethod method, Source& s, const Job& j,
+                      const std::vector<Coupling>& coupling, const FillOptions& o, Fill& fills,
+                      Fill& truth) {
   const std::size_t length = j.size();
   std::vector<std::pair<std::size_t, std::size_t>> windows;
   for (std::size_t w = 0; w < o.auto_validation_windows; ++w) {
@@ -560,8 +617,8 @@ double validation_error(FillMethod method, Source& s, const Job& j,
     if (j.has_after && j.end + 1 + offset + length + 1 <= s.frames)
       windows.emplace_back(j.end + 1 + offset, j.end + 1 + offset + length);
   }
-  double sum = 0.0;
-  std::size_t n = 0;
+  fills.clear();
+  truth.clear();
   Fill out(length);
   for (const auto& [first, end] : windows) {
     if (!s.seen_through(j.marker, first - 1, end + 1)) continue;
@@ -570,12 +627,32 @@ double validation_error(FillMethod method, Source& s, const Job& j,
     const std::string why =
         fill_with(method, s, Job{j.marker, first, end, true, true}, coupling, o, out, used);
     for (std::size_t f = first; f < end; ++f) s.seen[f * s.markers + j.marker] = 1;
-    if (!why.empty()) return std::numeric_limits<double>::quiet_NaN();
-    for (std::size_t f = first; f < end; ++f) sum += (out[f - first] - s.at(f, j.marker)).norm();
-    n += length;
+    if (!why.empty()) return false;
+    for (std::size_t f = first; f < end; ++f) {
+      fills.push_back(out[f - first]);
+      truth.push_back(s.at(f, j.marker));
+    }
   }
-  return n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
+  return true;
 }
+
+// Mean distance (metres) between the fills and the truth, `weight` · a + (1 − weight) · b.
+double blend_error(const Fill& a, const Fill& b, double weight, const Fill& truth) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    sum += (weight * a[i] + (1.0 - weight) * b[i] - truth[i]).norm();
+  return truth.empty() ? std::numeric_limits<double>::quiet_NaN()
+                       : sum / static_cast<double>(truth.size());
+}
+
+// A method's fill of the gap and of the validation stretches.
+struct Candidate {
+  FillMethod method = FillMethod::kNone;
+  double error = std::numeric_limits<double>::max();  // on the stretches (max: not validated)
+  Fill fill{};
+  Fill stretches{};
+  std::vector<std::size_t> donors{};
+};
 
 }  // namespace
 
@@ -593,7 +670,7 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
     if (gaps.empty()) continue;
     const std::vector<Coupling> coupling = couplings_of(s, m);
     for (const Gap& gap : gaps) {
-      GapFill entry{m, gap, FillMethod::kNone, {}, {}};
+      GapFill entry{.marker = m, .gap = gap};
       const Job job{m, gap.frames.first, gap.frames.end, !gap.at_start, !gap.at_end};
       if (gap.at_start && gap.at_end) {
         entry.reason = "the marker is never seen";
@@ -618,35 +695,78 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
         }
         FillOptions used_options = options;
         if (choose) used_options.rigid_max_distance_sd = options.auto_rigid_max_distance_sd;
-        Fill out(job.size());
-        Fill candidate(job.size());
+        std::vector<Candidate> candidates;
+        Fill truth;  // the samples hidden by the validation
         std::vector<std::string> reasons;
-        double best_error = std::numeric_limits<double>::infinity();
+        std::size_t chosen = 0;
+        const std::size_t all_stretches = 2 * options.auto_validation_windows * job.size();
         for (FillMethod method : order) {
-          std::vector<std::size_t> used;
-          std::string why = fill_with(method, s, job, coupling, used_options, candidate, used);
+          Candidate c{method, 0.0, Fill(job.size()), {}, {}};
+          std::string why = fill_with(method, s, job, coupling, used_options, c.fill, c.donors);
           if (!why.empty()) {
             reasons.push_back(fmt::format("{}: {}", to_string(method), why));
             continue;
           }
           // auto, long gap: the method that did best on the marker's own samples beside the gap
-          // (the first that applies when none could be tried there).
-          double error = 0.0;
+          // (the first that applies when none could be tried there, or too few stretches).
           if (choose && options.auto_validate) {
-            error = validation_error(method, s, job, coupling, used_options);
-            if (!std::isfinite(error)) error = std::numeric_limits<double>::max();
+            Fill hidden;
+            c.error = std::numeric_limits<double>::max();
+            if (validation_fills(method, s, job, coupling, used_options, c.stretches, hidden) &&
+                hidden.size() >= options.auto_validation_min_stretches * job.size() &&
+                !hidden.empty()) {
+              c.error = blend_error(c.stretches, c.stretches, 1.0, hidden);
+              if (truth.empty()) truth = hidden;
+            }
+            if (!std::isfinite(c.error)) c.error = std::numeric_limits<double>::max();
           }
+          candidates.push_back(std::move(c));
           // A later method must beat the earlier choice clearly: the four stretches tried are a
           // small sample, and on the real captures measured a close call was noise.
-          if (!entry.filled() || error < options.auto_validation_margin * best_error) {
-            best_error = error;
-            entry.method = method;
-            entry.donors = std::move(used);
-            out.swap(candidate);
-          }
+          if (candidates.size() > 1 &&
+              candidates.back().error < options.auto_validation_margin * candidates[chosen].error)
+            chosen = candidates.size() - 1;
           if (!choose || !options.auto_validate) break;
         }
-        if (entry.filled()) {
+        if (!candidates.empty()) {
+          Candidate& pick = candidates[chosen];
+          entry.method = pick.method;
+          Fill out = pick.fill;
+          entry.donors = pick.donors;
+          // The blend of the two that validated best on every stretch, when it does better there
+          // than the choice.
+          std::vector<const Candidate*> full;
+          for (const Candidate& c : candidates)
+            if (c.error < std::numeric_limits<double>::max() &&
+                c.stretches.size() == all_stretches && truth.size() == all_stretches)
+              full.push_back(&c);
+          std::sort(full.begin(), full.end(),
+                    [](const Candidate* x, const Candidate* y) { return x->error < y->error; });
+          if (choose && options.auto_validate && options.auto_blend && full.size() >= 2) {
+            const Candidate& a = *full[0];
+            const Candidate& b = *full[1];
+            double best_weight = 1.0;
+            double best_error = a.error;
+            for (int tenths = 0; tenths < 10; ++tenths) {
+              const double w = 0.1 * tenths;
+              const double e = blend_error(a.stretches, b.stretches, w, truth);
+              if (e < best_error) {
+                best_error = e;
+                best_weight = w;
+              }
+            }
+            if (best_weight < 1.0 && best_error < pick.error) {
+              for (std::size_t i = 0; i < out.size(); ++i)
+                out[i] = best_weight * a.fill[i] + (1.0 - best_weight) * b.fill[i];
+              entry.method = a.method;
+              entry.blended_with = b.method;
+              entry.weight = best_weight;
+              entry.donors = a.donors;
+              for (std::size_t d : b.donors)
+                if (std::find(entry.donors.begin(), entry.donors.end(), d) == entry.donors.end())
+                  entry.donors.push_back(d);
+            }
+          }
           for (std::size_t f = job.first; f < job.end; ++f)
             trajectories.at(f, m) = out[f - job.first];
         }

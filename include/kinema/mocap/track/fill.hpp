@@ -54,6 +54,13 @@ struct FillOptions {
   int spline_degree = 3;
   /// Markers a rigid fill uses (≥ 3), those whose distance to the gap's marker varies least.
   std::size_t rigid_markers = 3;
+  /// With rigid_markers = 3: the three are the best placed of the rigid_candidates markers whose
+  /// distance to the gap's marker varies least — the least predicted error at the marker, their
+  /// distance s.d. (rms) times (1 + lever / spread), the lever the marker's distance from their
+  /// centroid and the spread their rms distance from their best-fit line, so that three nearly
+  /// collinear markers (elbow, forearm, wrist) do not leave the rotation about their line to
+  /// noise. 3: the three that vary least, whatever their placing.
+  std::size_t rigid_candidates = 4;
   /// A marker is on the gap marker's segment when the standard deviation of their distance over
   /// the take is at most this (metres).
   double rigid_max_distance_sd = 0.005;
@@ -89,6 +96,15 @@ struct FillOptions {
   /// auto_validation_margin times the choice's. false: the first method that applies.
   bool auto_validate = true;
   double auto_validation_margin = 0.8;
+  /// A later method replaces the first only when the validation hid at least this many
+  /// stretches (fewer: a short take, where one stretch decides by chance).
+  std::size_t auto_validation_min_stretches = 3;
+  /// auto, longer gaps: the fill is then the blend w·A + (1 − w)·B of the two methods that
+  /// validated best, w on a grid of tenths chosen on the validation stretches, when the blend
+  /// does better there than A alone and all 2 · auto_validation_windows stretches were hidden
+  /// (their errors are partly independent: on CMU 85_12's 0.5 s gaps PCA and rigid blended
+  /// beat the better of the two). false: the choice alone.
+  bool auto_blend = true;
   /// Stretches hidden on each side of the gap for the validation (one after another, 2 frames
   /// apart; a stretch where the marker is not seen throughout is skipped).
   std::size_t auto_validation_windows = 2;
@@ -99,8 +115,8 @@ struct FillOptions {
 
   /// kInvalidArgument, saying which, for rigid_markers < 3, a non-positive distance or weight,
   /// pca_variance or pca_ensemble_variance outside (0, 1], spline_min_context 0 or above
-  /// spline_context, spline_degree not 3 or 5, pca_min_frames < 2, a negative duration or
-  /// margin, or method kNone.
+  /// spline_context, spline_degree not 3 or 5, pca_min_frames < 2, rigid_candidates < 3, a
+  /// negative duration or margin, or method kNone.
   [[nodiscard]] core::Result<void> validate() const;
 };
 
@@ -109,8 +125,13 @@ struct GapFill {
   std::size_t marker = 0;
   Gap gap{};
   FillMethod method = FillMethod::kNone;  ///< The method that filled it (kNone: unfilled).
-  std::string reason{};                   ///< Why it stayed a gap (empty when filled).
-  std::vector<std::size_t> donors{};      ///< Markers the fill used (pattern, rigid, pca).
+  /// auto's blend (FillOptions::auto_blend): the fill is weight · method's fill + (1 − weight) ·
+  /// blended_with's fill; kNone and weight 1: method's fill alone.
+  FillMethod blended_with = FillMethod::kNone;
+  double weight = 1.0;
+  std::string reason{};  ///< Why it stayed a gap (empty when filled).
+  std::vector<std::size_t>
+      donors{};  ///< Markers the fill used (pattern, rigid, pca; both blended).
   [[nodiscard]] bool filled() const noexcept { return method != FillMethod::kNone; }
 };
 
@@ -128,7 +149,7 @@ struct FillReport {
 /// reason is reported. Fails with kInvalidArgument when the trajectories or the options are
 /// invalid. Cost: O(frames · markers) per gapped marker plus, per gap, O(f · donors²) for PCA
 /// (f ≤ pca_max_frames training frames, two models); auto's validation repeats the fills on
-/// four stretches beside a long gap (about 5× the cost).
+/// four stretches beside a long gap (about 5× the cost; the blend adds nothing noticeable).
 [[nodiscard]] core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories,
                                                  const FillOptions& options = {});
 
