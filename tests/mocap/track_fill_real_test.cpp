@@ -132,7 +132,7 @@ std::vector<Take> real_takes(const std::filesystem::path& data) {
   // The bounds asserted for auto, one marker gapped at a time (mm; 0: reported only).
   add("OpenSim gait2354 walk (TRC, 60 Hz)", "opensim/gait2354_subject01_walk/subject01_walk1.trc",
       false, 3.0, 5.0);
-  add("CMU 85_12 (C3D, 120 -> 60 Hz)", "c3d/cmu_mocaprecovery/85_12.c3d", true, 3.0, 7.2);
+  add("CMU 85_12 (C3D, 120 -> 60 Hz)", "c3d/cmu_mocaprecovery/85_12.c3d", true, 3.0, 6.0);
   add("HDM05 mm_01-02_03 (C3D, 120 -> 60 Hz)", "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d",
       true, 3.0, 5.0);
   add("plug-in-gait walk PiG_Motion3 (C3D, 100 Hz)", "c3d/btk_pig/PiG_Motion3_FF.c3d", false, 3.0,
@@ -273,8 +273,8 @@ TEST(RealDataFill, EachMethodAndAutoOnPunchedGaps) {
             EXPECT_EQ(s.unfilled, 0U) << take.name << ", " << length << " frames";
             // One marker gapped at a time (the others complete): the figures (3 mm for
             // 1/6 s, 5 mm for 0.5 s); on CMU 85_12 (floor work and jumps, not walking) kinema
-            // reaches the first but not the second, held as a bound at the measured 6.6 mm; the
-            // Pose2Sim keypoints are reported only (their own jitter is centimetres).
+            // reaches the first but not the second, held as a bound above the measured 5.6 mm;
+            // the Pose2Sim keypoints are reported only (their own jitter is centimetres).
             if (!multi && take.bound_short_mm > 0.0 && length != tiny) {
               EXPECT_LE(s.mean_mm(),
                         length == take.short_gap ? take.bound_short_mm : take.bound_long_mm)

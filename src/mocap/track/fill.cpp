@@ -329,11 +329,31 @@ std::string fill_pattern(const Source& s, const Job& j, const std::vector<Coupli
   return {};
 }
 
-// Of the first `pool` of `candidates` (sorted by their coupling's s.d.), the three whose rigid
-// motion carries the marker best: the least predicted error at the marker (position at `ref`),
+// The predicted error at the marker (position at `ref`) of a rigid fill from three markers:
 // the rms of their distance s.d. times (1 + lever / spread), the lever the marker's distance
-// from their centroid and the spread their rms distance from their best-fit line: three nearly
-// collinear markers leave the rotation about their line to noise, which the lever magnifies.
+// from their centroid and the spread their rms distance from their best-fit line — three
+// nearly collinear markers leave the rotation about their line to noise, which the lever
+// magnifies.
+double placement_error(const Source& s, std::size_t ref, std::size_t marker,
+                       const std::size_t (&three)[3], const std::vector<Coupling>& coupling) {
+  Vec3 centroid = Vec3::Zero();
+  for (std::size_t d : three) centroid += s.at(ref, d);
+  centroid /= 3.0;
+  Eigen::Matrix3d centred;
+  double sd2 = 0.0;
+  for (int q = 0; q < 3; ++q) {
+    centred.row(q) = (s.at(ref, three[q]) - centroid).transpose();
+    sd2 += coupling[three[q]].sd * coupling[three[q]].sd;
+  }
+  // The second singular value: the spread across the best-fit line (√3 · rms distance).
+  const double spread =
+      Eigen::JacobiSVD<Eigen::Matrix3d>(centred).singularValues()(1) / std::sqrt(3.0);
+  return std::sqrt(sd2 / 3.0) *
+         (1.0 + (s.at(ref, marker) - centroid).norm() / std::max(spread, 1e-9));
+}
+
+// Of the first `pool` of `candidates` (sorted by their coupling's s.d.), the three of least
+// placement_error.
 std::vector<std::size_t> best_placed_three(const Source& s, std::size_t ref, std::size_t marker,
                                            const std::vector<std::size_t>& candidates,
                                            const std::vector<Coupling>& coupling,
@@ -343,25 +363,11 @@ std::vector<std::size_t> best_placed_three(const Source& s, std::size_t ref, std
       candidates.begin(),
       candidates.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(3, n)));
   double best = std::numeric_limits<double>::infinity();
-  const Vec3& p = s.at(ref, marker);
   for (std::size_t i0 = 0; i0 < n; ++i0) {
     for (std::size_t i1 = i0 + 1; i1 < n; ++i1) {
       for (std::size_t i2 = i1 + 1; i2 < n; ++i2) {
         const std::size_t three[3] = {candidates[i0], candidates[i1], candidates[i2]};
-        Vec3 centroid = Vec3::Zero();
-        for (std::size_t d : three) centroid += s.at(ref, d);
-        centroid /= 3.0;
-        Eigen::Matrix3d centred;
-        double sd2 = 0.0;
-        for (int q = 0; q < 3; ++q) {
-          centred.row(q) = (s.at(ref, three[q]) - centroid).transpose();
-          sd2 += coupling[three[q]].sd * coupling[three[q]].sd;
-        }
-        // The second singular value: the spread across the best-fit line (√3 · rms distance).
-        const double spread =
-            Eigen::JacobiSVD<Eigen::Matrix3d>(centred).singularValues()(1) / std::sqrt(3.0);
-        const double error =
-            std::sqrt(sd2 / 3.0) * (1.0 + (p - centroid).norm() / std::max(spread, 1e-9));
+        const double error = placement_error(s, ref, marker, three, coupling);
         if (error < best) {
           best = error;
           out.assign(three, three + 3);
