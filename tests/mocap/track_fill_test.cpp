@@ -238,6 +238,39 @@ TEST(Fill, PcaIsExactOnALowRankMotion) {
   }
 }
 
+TEST(Fill, PcaContinuesItsErrorAcrossAShortGap) {
+  // The low-rank motion of PcaIsExactOnALowRankMotion plus, on the gapped marker, a smooth
+  // drift that no donor carries: PCA's error is that drift, which a spline through the error
+  // beside the gap follows and a linear blend between its two ends does not.
+  MarkerTrajectories t = make_trajectories({"A", "B", "C", "D"}, 200, 60.0);
+  for (std::size_t f = 0; f < 200; ++f) {
+    const double s = static_cast<double>(f) / 60.0;
+    const double u = std::sin(2.1 * s);
+    const double v = std::cos(0.7 * s) + 0.3 * s;
+    for (std::size_t m = 0; m < 4; ++m) {
+      const double k = static_cast<double>(m + 1);
+      t.at(f, m) = math::Vec3(k * u + v, 0.5 * u - k * v, 0.2 * k + 0.1 * u);
+    }
+    t.at(f, 2) += 0.03 * math::Vec3(std::sin(9.0 * s), std::cos(7.0 * s), 0.0);
+  }
+  const MarkerTrajectories truth = t;
+  punch(t, 2, 90, 102);
+  MarkerTrajectories blended = t;
+  ASSERT_TRUE(fill_gaps(blended, {.method = FillMethod::kPca}));
+  MarkerTrajectories continued = t;
+  ASSERT_TRUE(
+      fill_gaps(continued, {.method = FillMethod::kPca, .pca_continue_error_max_seconds = 0.2}));
+  const double err_blended = max_error(blended, truth, 2, 90, 102);
+  const double err_continued = max_error(continued, truth, 2, 90, 102);
+  EXPECT_LT(err_continued, 0.2 * err_blended) << err_continued << " m against " << err_blended;
+  // Longer than the duration: blended as before.
+  MarkerTrajectories longer = t;
+  ASSERT_TRUE(
+      fill_gaps(longer, {.method = FillMethod::kPca, .pca_continue_error_max_seconds = 0.1}));
+  EXPECT_EQ(max_error(longer, blended, 2, 90, 102), 0.0);
+  EXPECT_FALSE(fill_gaps(t, {.pca_continue_error_max_seconds = -1.0}));
+}
+
 TEST(Fill, NeverExtrapolatesUnlessAskedAndHonoursMaxGap) {
   const MarkerTrajectories truth = rigid_take();
   MarkerTrajectories t = truth;

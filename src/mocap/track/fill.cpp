@@ -69,6 +69,10 @@ core::Result<void> FillOptions::validate() const {
         fmt::format("pca_ensemble_variance must be in (0, 1], not {}", pca_ensemble_variance));
   if (!(auto_interpolation_max_seconds >= 0.0 && std::isfinite(auto_interpolation_max_seconds)))
     return core::invalid_argument("auto_interpolation_max_seconds must be non-negative");
+  if (!(pca_continue_error_max_seconds >= 0.0 && std::isfinite(pca_continue_error_max_seconds)) ||
+      !(auto_pca_continue_error_max_seconds >= 0.0 &&
+        std::isfinite(auto_pca_continue_error_max_seconds)))
+    return core::invalid_argument("the PCA error continuation durations must be non-negative");
   if (!(auto_validation_margin > 0.0 && std::isfinite(auto_validation_margin)))
     return core::invalid_argument("auto_validation_margin must be positive");
   if (rigid_candidates < 3)
@@ -559,9 +563,50 @@ std::string fill_pca_once(const Source& s, const Job& j, const std::vector<Coupl
   };
   const Vec3 e0 = j.has_before ? local_error(j.first - 1) : Vec3::Zero();
   const Vec3 e1 = j.has_after ? local_error(j.end) : Vec3::Zero();
+  Fill continued;
+  const double duration = static_cast<double>(j.size()) / s.t.frame_rate;
+  if (j.has_before && j.has_after && duration <= o.pca_continue_error_max_seconds + 1e-9) {
+    // A short gap: the error continued across it by a natural cubic spline through its values
+    // at up to spline_context frames each side (where the marker and the donors are seen).
+    const auto usable = [&](std::size_t f) {
+      if (!s.ok(f, j.marker)) return false;
+      for (std::size_t d : chosen)
+        if (!s.ok(f, d)) return false;
+      return true;
+    };
+    std::vector<std::size_t> frames;
+    for (std::size_t f = j.first; f > 0 && frames.size() < o.spline_context && usable(f - 1); --f)
+      frames.push_back(f - 1);
+    const std::size_t before = frames.size();
+    std::reverse(frames.begin(), frames.end());
+    for (std::size_t f = j.end;
+         f < s.frames && frames.size() - before < o.spline_context && usable(f); ++f)
+      frames.push_back(f);
+    if (before >= 2 && frames.size() - before >= 2) {
+      std::vector<double> times;
+      std::vector<double> xs;
+      std::vector<Vec3> errors;
+      for (std::size_t f : frames) {
+        times.push_back(s.t.times[f]);
+        errors.push_back(local_error(f));
+      }
+      for (std::size_t f = j.first; f < j.end; ++f) xs.push_back(s.t.times[f]);
+      std::vector<double> y(frames.size());
+      std::vector<double> ys;
+      continued.assign(j.size(), Vec3::Zero());
+      for (int axis = 0; axis < 3; ++axis) {
+        for (std::size_t i = 0; i < frames.size(); ++i) y[i] = errors[i](axis);
+        natural_spline(times, y, xs, ys);
+        for (std::size_t i = 0; i < xs.size(); ++i) continued[i](axis) = ys[i];
+      }
+    }
+  }
   for (std::size_t f = j.first; f < j.end; ++f) {
     const double u = blend(s, j, f);
-    const Vec3 e = !j.has_after ? e0 : !j.has_before ? e1 : Vec3((1.0 - u) * e0 + u * e1);
+    const Vec3 e = !continued.empty() ? continued[f - j.first]
+                   : !j.has_after     ? e0
+                   : !j.has_before    ? e1
+                                      : Vec3((1.0 - u) * e0 + u * e1);
     out[f - j.first] = local_from_world(f).inverse().apply(Vec3(predict(f) - e));
   }
   used = chosen;
@@ -706,9 +751,23 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
         std::vector<std::string> reasons;
         std::size_t chosen = 0;
         const std::size_t all_stretches = 2 * options.auto_validation_windows * job.size();
+        // auto, long gap up to auto_pca_continue_error_max_seconds: PCA twice, its error
+        // beside the gap blended linearly and continued by a spline.
+        std::vector<std::pair<FillMethod, FillOptions>> variants;
+        const double duration = static_cast<double>(job.size()) / original.frame_rate;
         for (FillMethod method : order) {
+          variants.emplace_back(method, used_options);
+          if (method == FillMethod::kPca && choose && options.auto_validate &&
+              duration <= options.auto_pca_continue_error_max_seconds + 1e-9 &&
+              duration > options.pca_continue_error_max_seconds + 1e-9) {
+            variants.emplace_back(method, used_options);
+            variants.back().second.pca_continue_error_max_seconds =
+                options.auto_pca_continue_error_max_seconds;
+          }
+        }
+        for (const auto& [method, method_options] : variants) {
           Candidate c{method, 0.0, Fill(job.size()), {}, {}};
-          std::string why = fill_with(method, s, job, coupling, used_options, c.fill, c.donors);
+          std::string why = fill_with(method, s, job, coupling, method_options, c.fill, c.donors);
           if (!why.empty()) {
             reasons.push_back(fmt::format("{}: {}", to_string(method), why));
             continue;
@@ -718,7 +777,7 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
           if (choose && options.auto_validate) {
             Fill hidden;
             c.error = std::numeric_limits<double>::max();
-            if (validation_fills(method, s, job, coupling, used_options, c.stretches, hidden) &&
+            if (validation_fills(method, s, job, coupling, method_options, c.stretches, hidden) &&
                 hidden.size() >= options.auto_validation_min_stretches * job.size() &&
                 !hidden.empty()) {
               c.error = blend_error(c.stretches, c.stretches, 1.0, hidden);

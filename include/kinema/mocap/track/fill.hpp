@@ -85,7 +85,13 @@ struct FillOptions {
   /// the variance (false: the weighted model alone).
   bool pca_ensemble = true;
   double pca_ensemble_variance = 0.9999;
-  /// auto: gaps of at most this duration (seconds: 4 frames at 60 Hz, 7 at 100 Hz) are
+  /// Gaps of at most this duration (seconds; 0: none): the PCA prediction's error beside the gap
+  /// is continued across it by a natural cubic spline through its values at up to
+  /// spline_context frames each side (where the marker and the donors are seen), rather than
+  /// blended linearly between the two frames next to it — on a short gap the error's drift
+  /// carries on; on a long one it does not, and on slow or noisy takes it overshoots.
+  double pca_continue_error_max_seconds =
+      0.0;  /// auto: gaps of at most this duration (seconds: 4 frames at 60 Hz, 7 at 100 Hz) are
   /// interpolated (spline, else linear; measured better than PCA up to 4 frames at 60 Hz on
   /// every real capture of docs/mocap.md); longer ones by pca, rigid, spline, pattern or linear:
   /// the first that applies, replaced by a later one that validates clearly better (below).
@@ -105,6 +111,10 @@ struct FillOptions {
   /// (their errors are partly independent: on CMU 85_12's 0.5 s gaps PCA and rigid blended
   /// beat the better of the two). false: the choice alone.
   bool auto_blend = true;
+  /// auto, gaps of at most this duration longer than auto_interpolation_max_seconds (seconds:
+  /// 12 frames at 60 Hz): PCA is tried twice, its error blended linearly and continued
+  /// (pca_continue_error_max_seconds), and the validation and blend choose.
+  double auto_pca_continue_error_max_seconds = 0.2;
   /// Stretches hidden on each side of the gap for the validation (one after another, 2 frames
   /// apart; a stretch where the marker is not seen throughout is skipped).
   std::size_t auto_validation_windows = 2;
