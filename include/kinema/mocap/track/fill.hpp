@@ -159,7 +159,9 @@ struct FillReport {
 /// reason is reported. Fails with kInvalidArgument when the trajectories or the options are
 /// invalid. Cost: O(frames · markers) per gapped marker plus, per gap, O(f · donors²) for PCA
 /// (f ≤ pca_max_frames training frames, two models); auto's validation repeats the fills on
-/// four stretches beside a long gap (about 5× the cost; the blend adds nothing noticeable).
+/// four stretches beside a long gap (about 5× the cost; 10× on gaps up to
+/// auto_pca_continue_error_max_seconds, where PCA is tried twice; the blend adds nothing
+/// noticeable).
 [[nodiscard]] core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories,
                                                  const FillOptions& options = {});
 
