@@ -90,8 +90,8 @@ struct FillOptions {
   /// spline_context frames each side (where the marker and the donors are seen), rather than
   /// blended linearly between the two frames next to it — on a short gap the error's drift
   /// carries on; on a long one it does not, and on slow or noisy takes it overshoots.
-  double pca_continue_error_max_seconds =
-      0.0;  /// auto: gaps of at most this duration (seconds: 4 frames at 60 Hz, 7 at 100 Hz) are
+  double pca_continue_error_max_seconds = 0.0;
+  /// auto: gaps of at most this duration (seconds: 4 frames at 60 Hz, 7 at 100 Hz) are
   /// interpolated (spline, else linear; measured better than PCA up to 4 frames at 60 Hz on
   /// every real capture of docs/mocap.md); longer ones by pca, rigid, spline, pattern or linear:
   /// the first that applies, replaced by a later one that validates clearly better (below).
@@ -140,8 +140,8 @@ struct GapFill {
   FillMethod blended_with = FillMethod::kNone;
   double weight = 1.0;
   std::string reason{};  ///< Why it stayed a gap (empty when filled).
-  std::vector<std::size_t>
-      donors{};  ///< Markers the fill used (pattern, rigid, pca; both blended).
+  /// Markers the fill used (pattern, rigid, pca; those of both when blended).
+  std::vector<std::size_t> donors{};
   [[nodiscard]] bool filled() const noexcept { return method != FillMethod::kNone; }
 };
 
