@@ -433,9 +433,11 @@ std::string fill_rigid(const Source& s, const Job& j, const std::vector<Coupling
   return {};
 }
 
+// `continued` (optional): also the fill with the error continued (as if the gap were shorter
+// than pca_continue_error_max_seconds), from the same model.
 std::string fill_pca_once(const Source& s, const Job& j, const std::vector<Coupling>& coupling,
                           const FillOptions& o, double variance, double weight_distance, Fill& out,
-                          std::vector<std::size_t>& used) {
+                          std::vector<std::size_t>& used, Fill* continued_out) {
   std::vector<std::size_t> candidates;
   for (std::size_t d : donors_through(s, j))
     if (coupling[d].frames >= 2) candidates.push_back(d);
@@ -565,7 +567,8 @@ std::string fill_pca_once(const Source& s, const Job& j, const std::vector<Coupl
   const Vec3 e1 = j.has_after ? local_error(j.end) : Vec3::Zero();
   Fill continued;
   const double duration = static_cast<double>(j.size()) / s.t.frame_rate;
-  if (j.has_before && j.has_after && duration <= o.pca_continue_error_max_seconds + 1e-9) {
+  const bool continue_here = duration <= o.pca_continue_error_max_seconds + 1e-9;
+  if (j.has_before && j.has_after && (continue_here || continued_out != nullptr)) {
     // A short gap: the error continued across it by a natural cubic spline through its values
     // at up to spline_context frames each side (where the marker and the donors are seen).
     const auto usable = [&](std::size_t f) {
@@ -603,11 +606,13 @@ std::string fill_pca_once(const Source& s, const Job& j, const std::vector<Coupl
   }
   for (std::size_t f = j.first; f < j.end; ++f) {
     const double u = blend(s, j, f);
-    const Vec3 e = !continued.empty() ? continued[f - j.first]
-                   : !j.has_after     ? e0
-                   : !j.has_before    ? e1
-                                      : Vec3((1.0 - u) * e0 + u * e1);
-    out[f - j.first] = local_from_world(f).inverse().apply(Vec3(predict(f) - e));
+    const Vec3 linear = !j.has_after ? e0 : !j.has_before ? e1 : Vec3((1.0 - u) * e0 + u * e1);
+    const Vec3 spline = continued.empty() ? linear : continued[f - j.first];
+    const math::RigidTransform world_from_local = local_from_world(f).inverse();
+    const Vec3 p = predict(f);
+    out[f - j.first] = world_from_local.apply(Vec3(p - (continue_here ? spline : linear)));
+    if (continued_out != nullptr)
+      (*continued_out)[f - j.first] = world_from_local.apply(Vec3(p - spline));
   }
   used = chosen;
   return {};
@@ -617,23 +622,30 @@ std::string fill_pca_once(const Source& s, const Job& j, const std::vector<Coupl
 // components: their errors are partly independent, and the average beat either on every real
 // capture measured (docs/mocap.md).
 std::string fill_pca(const Source& s, const Job& j, const std::vector<Coupling>& coupling,
-                     const FillOptions& o, Fill& out, std::vector<std::size_t>& used) {
+                     const FillOptions& o, Fill& out, std::vector<std::size_t>& used,
+                     Fill* continued) {
   std::string why =
-      fill_pca_once(s, j, coupling, o, o.pca_variance, o.pca_weight_distance, out, used);
+      fill_pca_once(s, j, coupling, o, o.pca_variance, o.pca_weight_distance, out, used, continued);
   if (!why.empty() || !o.pca_ensemble) return why;
   Fill second(out.size());
+  Fill second_continued(continued != nullptr ? out.size() : 0);
   std::vector<std::size_t> used_second;
   if (!fill_pca_once(s, j, coupling, o, o.pca_ensemble_variance,
-                     std::numeric_limits<double>::infinity(), second, used_second)
+                     std::numeric_limits<double>::infinity(), second, used_second,
+                     continued != nullptr ? &second_continued : nullptr)
            .empty())
     return {};
   for (std::size_t i = 0; i < out.size(); ++i) out[i] = 0.5 * (out[i] + second[i]);
+  if (continued != nullptr)
+    for (std::size_t i = 0; i < out.size(); ++i)
+      (*continued)[i] = 0.5 * ((*continued)[i] + second_continued[i]);
   return {};
 }
 
+// `continued` (optional, PCA only): also PCA's fill with its error continued.
 std::string fill_with(FillMethod method, const Source& s, const Job& j,
                       const std::vector<Coupling>& coupling, const FillOptions& o, Fill& out,
-                      std::vector<std::size_t>& used) {
+                      std::vector<std::size_t>& used, Fill* continued = nullptr) {
   switch (method) {
     case FillMethod::kLinear:
       return fill_linear(s, j, out);
@@ -644,7 +656,7 @@ std::string fill_with(FillMethod method, const Source& s, const Job& j,
     case FillMethod::kRigid:
       return fill_rigid(s, j, coupling, o, out, used);
     case FillMethod::kPca:
-      return fill_pca(s, j, coupling, o, out, used);
+      return fill_pca(s, j, coupling, o, out, used, continued);
     case FillMethod::kAuto:
     case FillMethod::kNone:
       break;
@@ -655,10 +667,11 @@ std::string fill_with(FillMethod method, const Source& s, const Job& j,
 // The fills of `method` on stretches of the marker's own samples beside the gap, hidden as if
 // they were a gap of the same length (auto_validation_windows before it and after it, where the
 // marker is seen long enough), in `fills`, and the samples hidden in `truth`; false when the
-// method fails on one of them.
+// method fails on one of them. `continued` (optional, PCA only): PCA's fills with the error
+// continued.
 bool validation_fills(FillMethod method, Source& s, const Job& j,
                       const std::vector<Coupling>& coupling, const FillOptions& o, Fill& fills,
-                      Fill& truth) {
+                      Fill& truth, Fill* continued = nullptr) {
   const std::size_t length = j.size();
   std::vector<std::pair<std::size_t, std::size_t>> windows;
   for (std::size_t w = 0; w < o.auto_validation_windows; ++w) {
@@ -670,18 +683,21 @@ bool validation_fills(FillMethod method, Source& s, const Job& j,
   }
   fills.clear();
   truth.clear();
+  if (continued != nullptr) continued->clear();
   Fill out(length);
+  Fill out_continued(continued != nullptr ? length : 0);
   for (const auto& [first, end] : windows) {
     if (!s.seen_through(j.marker, first - 1, end + 1)) continue;
     for (std::size_t f = first; f < end; ++f) s.seen[f * s.markers + j.marker] = 0;
     std::vector<std::size_t> used;
-    const std::string why =
-        fill_with(method, s, Job{j.marker, first, end, true, true}, coupling, o, out, used);
+    const std::string why = fill_with(method, s, Job{j.marker, first, end, true, true}, coupling, o,
+                                      out, used, continued != nullptr ? &out_continued : nullptr);
     for (std::size_t f = first; f < end; ++f) s.seen[f * s.markers + j.marker] = 1;
     if (!why.empty()) return false;
     for (std::size_t f = first; f < end; ++f) {
       fills.push_back(out[f - first]);
       truth.push_back(s.at(f, j.marker));
+      if (continued != nullptr) continued->push_back(out_continued[f - first]);
     }
   }
   return true;
@@ -752,22 +768,25 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
         std::size_t chosen = 0;
         const std::size_t all_stretches = 2 * options.auto_validation_windows * job.size();
         // auto, long gap up to auto_pca_continue_error_max_seconds: PCA twice, its error
-        // beside the gap blended linearly and continued by a spline.
-        std::vector<std::pair<FillMethod, FillOptions>> variants;
+        // beside the gap blended linearly and continued by a spline (one model for both).
         const double duration = static_cast<double>(job.size()) / original.frame_rate;
+        const bool pca_twice = choose && options.auto_validate &&
+                               duration <= options.auto_pca_continue_error_max_seconds + 1e-9 &&
+                               duration > options.pca_continue_error_max_seconds + 1e-9;
+        // A later method must beat the earlier choice clearly: the four stretches tried are a
+        // small sample, and on the real captures measured a close call was noise.
+        const auto consider = [&](Candidate&& c) {
+          candidates.push_back(std::move(c));
+          if (candidates.size() > 1 &&
+              candidates.back().error < options.auto_validation_margin * candidates[chosen].error)
+            chosen = candidates.size() - 1;
+        };
         for (FillMethod method : order) {
-          variants.emplace_back(method, used_options);
-          if (method == FillMethod::kPca && choose && options.auto_validate &&
-              duration <= options.auto_pca_continue_error_max_seconds + 1e-9 &&
-              duration > options.pca_continue_error_max_seconds + 1e-9) {
-            variants.emplace_back(method, used_options);
-            variants.back().second.pca_continue_error_max_seconds =
-                options.auto_pca_continue_error_max_seconds;
-          }
-        }
-        for (const auto& [method, method_options] : variants) {
+          const bool twice = pca_twice && method == FillMethod::kPca;
           Candidate c{method, 0.0, Fill(job.size()), {}, {}};
-          std::string why = fill_with(method, s, job, coupling, method_options, c.fill, c.donors);
+          Candidate continued{method, 0.0, Fill(twice ? job.size() : 0), {}, {}};
+          std::string why = fill_with(method, s, job, coupling, used_options, c.fill, c.donors,
+                                      twice ? &continued.fill : nullptr);
           if (!why.empty()) {
             reasons.push_back(fmt::format("{}: {}", to_string(method), why));
             continue;
@@ -777,20 +796,24 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
           if (choose && options.auto_validate) {
             Fill hidden;
             c.error = std::numeric_limits<double>::max();
-            if (validation_fills(method, s, job, coupling, method_options, c.stretches, hidden) &&
+            continued.error = c.error;
+            if (validation_fills(method, s, job, coupling, used_options, c.stretches, hidden,
+                                 twice ? &continued.stretches : nullptr) &&
                 hidden.size() >= options.auto_validation_min_stretches * job.size() &&
                 !hidden.empty()) {
               c.error = blend_error(c.stretches, c.stretches, 1.0, hidden);
+              if (twice)
+                continued.error =
+                    blend_error(continued.stretches, continued.stretches, 1.0, hidden);
               if (truth.empty()) truth = hidden;
             }
             if (!std::isfinite(c.error)) c.error = std::numeric_limits<double>::max();
+            if (!std::isfinite(continued.error))
+              continued.error = std::numeric_limits<double>::max();
           }
-          candidates.push_back(std::move(c));
-          // A later method must beat the earlier choice clearly: the four stretches tried are a
-          // small sample, and on the real captures measured a close call was noise.
-          if (candidates.size() > 1 &&
-              candidates.back().error < options.auto_validation_margin * candidates[chosen].error)
-            chosen = candidates.size() - 1;
+          if (twice) continued.donors = c.donors;
+          consider(std::move(c));
+          if (twice) consider(std::move(continued));
           if (!choose || !options.auto_validate) break;
         }
         if (!candidates.empty()) {

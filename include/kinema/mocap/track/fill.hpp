@@ -112,8 +112,8 @@ struct FillOptions {
   /// beat the better of the two). false: the choice alone.
   bool auto_blend = true;
   /// auto, gaps of at most this duration longer than auto_interpolation_max_seconds (seconds:
-  /// 12 frames at 60 Hz): PCA is tried twice, its error blended linearly and continued
-  /// (pca_continue_error_max_seconds), and the validation and blend choose.
+  /// 12 frames at 60 Hz): PCA is tried twice from one model, its error blended linearly and
+  /// continued (pca_continue_error_max_seconds), and the validation and blend choose.
   double auto_pca_continue_error_max_seconds = 0.2;
   /// Stretches hidden on each side of the gap for the validation (one after another, 2 frames
   /// apart; a stretch where the marker is not seen throughout is skipped).
@@ -159,9 +159,8 @@ struct FillReport {
 /// reason is reported. Fails with kInvalidArgument when the trajectories or the options are
 /// invalid. Cost: O(frames · markers) per gapped marker plus, per gap, O(f · donors²) for PCA
 /// (f ≤ pca_max_frames training frames, two models); auto's validation repeats the fills on
-/// four stretches beside a long gap (about 5× the cost; 10× on gaps up to
-/// auto_pca_continue_error_max_seconds, where PCA is tried twice; the blend adds nothing
-/// noticeable).
+/// four stretches beside a long gap (about 5× the cost; PCA's second fill on short gaps shares
+/// its model, and the blend adds nothing noticeable).
 [[nodiscard]] core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories,
                                                  const FillOptions& options = {});
 
