@@ -828,8 +828,9 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
             if (c.error < std::numeric_limits<double>::max() &&
                 c.stretches.size() == all_stretches && truth.size() == all_stretches)
               full.push_back(&c);
-          std::sort(full.begin(), full.end(),
-                    [](const Candidate* x, const Candidate* y) { return x->error < y->error; });
+          std::stable_sort(full.begin(), full.end(), [](const Candidate* x, const Candidate* y) {
+            return x->error < y->error;
+          });
           if (choose && options.auto_validate && options.auto_blend && full.size() >= 2) {
             const Candidate& a = *full[0];
             const Candidate& b = *full[1];

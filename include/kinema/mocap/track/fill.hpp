@@ -136,7 +136,8 @@ struct GapFill {
   Gap gap{};
   FillMethod method = FillMethod::kNone;  ///< The method that filled it (kNone: unfilled).
   /// auto's blend (FillOptions::auto_blend): the fill is weight · method's fill + (1 − weight) ·
-  /// blended_with's fill; kNone and weight 1: method's fill alone.
+  /// blended_with's fill; kNone and weight 1: method's fill alone. pca with pca: its two fills
+  /// of a short gap (FillOptions::auto_pca_continue_error_max_seconds).
   FillMethod blended_with = FillMethod::kNone;
   double weight = 1.0;
   std::string reason{};  ///< Why it stayed a gap (empty when filled).
