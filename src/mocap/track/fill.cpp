@@ -69,8 +69,15 @@ core::Result<void> FillOptions::validate() const {
         fmt::format("pca_ensemble_variance must be in (0, 1], not {}", pca_ensemble_variance));
   if (!(auto_interpolation_max_seconds >= 0.0 && std::isfinite(auto_interpolation_max_seconds)))
     return core::invalid_argument("auto_interpolation_max_seconds must be non-negative");
+  if (!(pca_continue_error_max_seconds >= 0.0 && std::isfinite(pca_continue_error_max_seconds)) ||
+      !(auto_pca_continue_error_max_seconds >= 0.0 &&
+        std::isfinite(auto_pca_continue_error_max_seconds)))
+    return core::invalid_argument("the PCA error continuation durations must be non-negative");
   if (!(auto_validation_margin > 0.0 && std::isfinite(auto_validation_margin)))
     return core::invalid_argument("auto_validation_margin must be positive");
+  if (rigid_candidates < 3)
+    return core::invalid_argument(
+        fmt::format("rigid_candidates must be at least 3, not {}", rigid_candidates));
   if (!(auto_rigid_max_distance_sd > 0.0 && std::isfinite(auto_rigid_max_distance_sd)))
     return core::invalid_argument("auto_rigid_max_distance_sd must be positive");
   return core::ok();
@@ -326,6 +333,55 @@ std::string fill_pattern(const Source& s, const Job& j, const std::vector<Coupli
   return {};
 }
 
+// The predicted error at the marker (position at `ref`) of a rigid fill from three markers:
+// the rms of their distance s.d. times (1 + lever / spread), the lever the marker's distance
+// from their centroid and the spread their rms distance from their best-fit line — three
+// nearly collinear markers leave the rotation about their line to noise, which the lever
+// magnifies.
+double placement_error(const Source& s, std::size_t ref, std::size_t marker,
+                       const std::size_t (&three)[3], const std::vector<Coupling>& coupling) {
+  Vec3 centroid = Vec3::Zero();
+  for (std::size_t d : three) centroid += s.at(ref, d);
+  centroid /= 3.0;
+  Eigen::Matrix3d centred;
+  double sd2 = 0.0;
+  for (int q = 0; q < 3; ++q) {
+    centred.row(q) = (s.at(ref, three[q]) - centroid).transpose();
+    sd2 += coupling[three[q]].sd * coupling[three[q]].sd;
+  }
+  // The second singular value: the spread across the best-fit line (√3 · rms distance).
+  const double spread =
+      Eigen::JacobiSVD<Eigen::Matrix3d>(centred).singularValues()(1) / std::sqrt(3.0);
+  return std::sqrt(sd2 / 3.0) *
+         (1.0 + (s.at(ref, marker) - centroid).norm() / std::max(spread, 1e-9));
+}
+
+// Of the first `pool` of `candidates` (sorted by their coupling's s.d.), the three of least
+// placement_error.
+std::vector<std::size_t> best_placed_three(const Source& s, std::size_t ref, std::size_t marker,
+                                           const std::vector<std::size_t>& candidates,
+                                           const std::vector<Coupling>& coupling,
+                                           std::size_t pool) {
+  const std::size_t n = std::min(pool, candidates.size());
+  std::vector<std::size_t> out(
+      candidates.begin(),
+      candidates.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(3, n)));
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i0 = 0; i0 < n; ++i0) {
+    for (std::size_t i1 = i0 + 1; i1 < n; ++i1) {
+      for (std::size_t i2 = i1 + 1; i2 < n; ++i2) {
+        const std::size_t three[3] = {candidates[i0], candidates[i1], candidates[i2]};
+        const double error = placement_error(s, ref, marker, three, coupling);
+        if (error < best) {
+          best = error;
+          out.assign(three, three + 3);
+        }
+      }
+    }
+  }
+  return out;
+}
+
 std::string fill_rigid(const Source& s, const Job& j, const std::vector<Coupling>& coupling,
                        const FillOptions& o, Fill& out, std::vector<std::size_t>& used) {
   std::vector<std::size_t> candidates;
@@ -340,6 +396,8 @@ std::string fill_rigid(const Source& s, const Job& j, const std::vector<Coupling
         "a rigid fill needs 3",
         candidates.size(), o.rigid_max_distance_sd * 1000.0);
   const std::size_t ref = j.has_before ? j.first - 1 : j.end;
+  if (o.rigid_markers == 3 && o.rigid_candidates > 3)
+    candidates = best_placed_three(s, ref, j.marker, candidates, coupling, o.rigid_candidates);
   std::vector<std::size_t> chosen;
   std::vector<Vec3> a;
   std::vector<Vec3> b;
@@ -375,9 +433,11 @@ std::string fill_rigid(const Source& s, const Job& j, const std::vector<Coupling
   return {};
 }
 
+// `continued` (optional): also the fill with the error continued (as if the gap were shorter
+// than pca_continue_error_max_seconds), from the same model.
 std::string fill_pca_once(const Source& s, const Job& j, const std::vector<Coupling>& coupling,
                           const FillOptions& o, double variance, double weight_distance, Fill& out,
-                          std::vector<std::size_t>& used) {
+                          std::vector<std::size_t>& used, Fill* continued_out) {
   std::vector<std::size_t> candidates;
   for (std::size_t d : donors_through(s, j))
     if (coupling[d].frames >= 2) candidates.push_back(d);
@@ -496,13 +556,64 @@ std::string fill_pca_once(const Source& s, const Job& j, const std::vector<Coupl
     const Eigen::VectorXd z =
         ((r.transpose() - mean).transpose().array() * weight.array()).matrix();
     const Eigen::VectorXd scores = solver.solve(z.head(3 * k));
-    const Eigen::Vector3d p = basis_marker * scores + mean.tail<3>().transpose();
-    return local.inverse().apply(Vec3(p));
+    return Vec3(basis_marker * scores + mean.tail<3>().transpose());
   };
-  for (std::size_t f = j.first; f < j.end; ++f) out[f - j.first] = predict(f);
-  const Vec3 at_before = j.has_before ? predict(j.first - 1) : Vec3::Zero();
-  const Vec3 at_after = j.has_after ? predict(j.end) : Vec3::Zero();
-  correct_ends(s, j, at_before, at_after, out);
+  // The prediction's error at the frames either side, in the local frame (where the model's
+  // error follows the segment as it turns), blended across the gap and subtracted there.
+  const auto local_error = [&](std::size_t f) {
+    return Vec3(predict(f) - local_from_world(f).apply(s.at(f, j.marker)));
+  };
+  const Vec3 e0 = j.has_before ? local_error(j.first - 1) : Vec3::Zero();
+  const Vec3 e1 = j.has_after ? local_error(j.end) : Vec3::Zero();
+  Fill continued;
+  const double duration = static_cast<double>(j.size()) / s.t.frame_rate;
+  const bool continue_here = duration <= o.pca_continue_error_max_seconds + 1e-9;
+  if (j.has_before && j.has_after && (continue_here || continued_out != nullptr)) {
+    // A short gap: the error continued across it by a natural cubic spline through its values
+    // at up to spline_context frames each side (where the marker and the donors are seen).
+    const auto usable = [&](std::size_t f) {
+      if (!s.ok(f, j.marker)) return false;
+      for (std::size_t d : chosen)
+        if (!s.ok(f, d)) return false;
+      return true;
+    };
+    std::vector<std::size_t> frames;
+    for (std::size_t f = j.first; f > 0 && frames.size() < o.spline_context && usable(f - 1); --f)
+      frames.push_back(f - 1);
+    const std::size_t before = frames.size();
+    std::reverse(frames.begin(), frames.end());
+    for (std::size_t f = j.end;
+         f < s.frames && frames.size() - before < o.spline_context && usable(f); ++f)
+      frames.push_back(f);
+    if (before >= 2 && frames.size() - before >= 2) {
+      std::vector<double> times;
+      std::vector<double> xs;
+      std::vector<Vec3> errors;
+      for (std::size_t f : frames) {
+        times.push_back(s.t.times[f]);
+        errors.push_back(local_error(f));
+      }
+      for (std::size_t f = j.first; f < j.end; ++f) xs.push_back(s.t.times[f]);
+      std::vector<double> y(frames.size());
+      std::vector<double> ys;
+      continued.assign(j.size(), Vec3::Zero());
+      for (int axis = 0; axis < 3; ++axis) {
+        for (std::size_t i = 0; i < frames.size(); ++i) y[i] = errors[i](axis);
+        natural_spline(times, y, xs, ys);
+        for (std::size_t i = 0; i < xs.size(); ++i) continued[i](axis) = ys[i];
+      }
+    }
+  }
+  for (std::size_t f = j.first; f < j.end; ++f) {
+    const double u = blend(s, j, f);
+    const Vec3 linear = !j.has_after ? e0 : !j.has_before ? e1 : Vec3((1.0 - u) * e0 + u * e1);
+    const Vec3 spline = continued.empty() ? linear : continued[f - j.first];
+    const math::RigidTransform world_from_local = local_from_world(f).inverse();
+    const Vec3 p = predict(f);
+    out[f - j.first] = world_from_local.apply(Vec3(p - (continue_here ? spline : linear)));
+    if (continued_out != nullptr)
+      (*continued_out)[f - j.first] = world_from_local.apply(Vec3(p - spline));
+  }
   used = chosen;
   return {};
 }
@@ -511,23 +622,30 @@ std::string fill_pca_once(const Source& s, const Job& j, const std::vector<Coupl
 // components: their errors are partly independent, and the average beat either on every real
 // capture measured (docs/mocap.md).
 std::string fill_pca(const Source& s, const Job& j, const std::vector<Coupling>& coupling,
-                     const FillOptions& o, Fill& out, std::vector<std::size_t>& used) {
+                     const FillOptions& o, Fill& out, std::vector<std::size_t>& used,
+                     Fill* continued) {
   std::string why =
-      fill_pca_once(s, j, coupling, o, o.pca_variance, o.pca_weight_distance, out, used);
+      fill_pca_once(s, j, coupling, o, o.pca_variance, o.pca_weight_distance, out, used, continued);
   if (!why.empty() || !o.pca_ensemble) return why;
   Fill second(out.size());
+  Fill second_continued(continued != nullptr ? out.size() : 0);
   std::vector<std::size_t> used_second;
   if (!fill_pca_once(s, j, coupling, o, o.pca_ensemble_variance,
-                     std::numeric_limits<double>::infinity(), second, used_second)
+                     std::numeric_limits<double>::infinity(), second, used_second,
+                     continued != nullptr ? &second_continued : nullptr)
            .empty())
     return {};
   for (std::size_t i = 0; i < out.size(); ++i) out[i] = 0.5 * (out[i] + second[i]);
+  if (continued != nullptr)
+    for (std::size_t i = 0; i < out.size(); ++i)
+      (*continued)[i] = 0.5 * ((*continued)[i] + second_continued[i]);
   return {};
 }
 
+// `continued` (optional, PCA only): also PCA's fill with its error continued.
 std::string fill_with(FillMethod method, const Source& s, const Job& j,
                       const std::vector<Coupling>& coupling, const FillOptions& o, Fill& out,
-                      std::vector<std::size_t>& used) {
+                      std::vector<std::size_t>& used, Fill* continued = nullptr) {
   switch (method) {
     case FillMethod::kLinear:
       return fill_linear(s, j, out);
@@ -538,7 +656,7 @@ std::string fill_with(FillMethod method, const Source& s, const Job& j,
     case FillMethod::kRigid:
       return fill_rigid(s, j, coupling, o, out, used);
     case FillMethod::kPca:
-      return fill_pca(s, j, coupling, o, out, used);
+      return fill_pca(s, j, coupling, o, out, used, continued);
     case FillMethod::kAuto:
     case FillMethod::kNone:
       break;
@@ -546,11 +664,14 @@ std::string fill_with(FillMethod method, const Source& s, const Job& j,
   return "no method";
 }
 
-// Mean error (metres) of `method` on stretches of the marker's own samples beside the gap,
-// hidden as if they were a gap of the same length (one before it, one after it where the
-// marker is seen long enough); NaN when no stretch can be hidden or the method fails on them.
-double validation_error(FillMethod method, Source& s, const Job& j,
-                        const std::vector<Coupling>& coupling, const FillOptions& o) {
+// The fills of `method` on stretches of the marker's own samples beside the gap, hidden as if
+// they were a gap of the same length (auto_validation_windows before it and after it, where the
+// marker is seen long enough), in `fills`, and the samples hidden in `truth`; false when the
+// method fails on one of them. `continued` (optional, PCA only): PCA's fills with the error
+// continued.
+bool validation_fills(FillMethod method, Source& s, const Job& j,
+                      const std::vector<Coupling>& coupling, const FillOptions& o, Fill& fills,
+                      Fill& truth, Fill* continued = nullptr) {
   const std::size_t length = j.size();
   std::vector<std::pair<std::size_t, std::size_t>> windows;
   for (std::size_t w = 0; w < o.auto_validation_windows; ++w) {
@@ -560,22 +681,45 @@ double validation_error(FillMethod method, Source& s, const Job& j,
     if (j.has_after && j.end + 1 + offset + length + 1 <= s.frames)
       windows.emplace_back(j.end + 1 + offset, j.end + 1 + offset + length);
   }
-  double sum = 0.0;
-  std::size_t n = 0;
+  fills.clear();
+  truth.clear();
+  if (continued != nullptr) continued->clear();
   Fill out(length);
+  Fill out_continued(continued != nullptr ? length : 0);
   for (const auto& [first, end] : windows) {
     if (!s.seen_through(j.marker, first - 1, end + 1)) continue;
     for (std::size_t f = first; f < end; ++f) s.seen[f * s.markers + j.marker] = 0;
     std::vector<std::size_t> used;
-    const std::string why =
-        fill_with(method, s, Job{j.marker, first, end, true, true}, coupling, o, out, used);
+    const std::string why = fill_with(method, s, Job{j.marker, first, end, true, true}, coupling, o,
+                                      out, used, continued != nullptr ? &out_continued : nullptr);
     for (std::size_t f = first; f < end; ++f) s.seen[f * s.markers + j.marker] = 1;
-    if (!why.empty()) return std::numeric_limits<double>::quiet_NaN();
-    for (std::size_t f = first; f < end; ++f) sum += (out[f - first] - s.at(f, j.marker)).norm();
-    n += length;
+    if (!why.empty()) return false;
+    for (std::size_t f = first; f < end; ++f) {
+      fills.push_back(out[f - first]);
+      truth.push_back(s.at(f, j.marker));
+      if (continued != nullptr) continued->push_back(out_continued[f - first]);
+    }
   }
-  return n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
+  return true;
 }
+
+// Mean distance (metres) between the fills and the truth, `weight` · a + (1 − weight) · b.
+double blend_error(const Fill& a, const Fill& b, double weight, const Fill& truth) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    sum += (weight * a[i] + (1.0 - weight) * b[i] - truth[i]).norm();
+  return truth.empty() ? std::numeric_limits<double>::quiet_NaN()
+                       : sum / static_cast<double>(truth.size());
+}
+
+// A method's fill of the gap and of the validation stretches.
+struct Candidate {
+  FillMethod method = FillMethod::kNone;
+  double error = std::numeric_limits<double>::max();  // on the stretches (max: not validated)
+  Fill fill{};
+  Fill stretches{};
+  std::vector<std::size_t> donors{};
+};
 
 }  // namespace
 
@@ -593,7 +737,7 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
     if (gaps.empty()) continue;
     const std::vector<Coupling> coupling = couplings_of(s, m);
     for (const Gap& gap : gaps) {
-      GapFill entry{m, gap, FillMethod::kNone, {}, {}};
+      GapFill entry{.marker = m, .gap = gap};
       const Job job{m, gap.frames.first, gap.frames.end, !gap.at_start, !gap.at_end};
       if (gap.at_start && gap.at_end) {
         entry.reason = "the marker is never seen";
@@ -618,35 +762,100 @@ core::Result<FillReport> fill_gaps(MarkerTrajectories& trajectories, const FillO
         }
         FillOptions used_options = options;
         if (choose) used_options.rigid_max_distance_sd = options.auto_rigid_max_distance_sd;
-        Fill out(job.size());
-        Fill candidate(job.size());
+        std::vector<Candidate> candidates;
+        Fill truth;  // the samples hidden by the validation
         std::vector<std::string> reasons;
-        double best_error = std::numeric_limits<double>::infinity();
+        std::size_t chosen = 0;
+        const std::size_t all_stretches = 2 * options.auto_validation_windows * job.size();
+        // auto, long gap up to auto_pca_continue_error_max_seconds: PCA twice, its error
+        // beside the gap blended linearly and continued by a spline (one model for both).
+        const double duration = static_cast<double>(job.size()) / original.frame_rate;
+        const bool pca_twice = choose && options.auto_validate &&
+                               duration <= options.auto_pca_continue_error_max_seconds + 1e-9 &&
+                               duration > options.pca_continue_error_max_seconds + 1e-9;
+        // A later method must beat the earlier choice clearly: the four stretches tried are a
+        // small sample, and on the real captures measured a close call was noise.
+        const auto consider = [&](Candidate&& c) {
+          candidates.push_back(std::move(c));
+          if (candidates.size() > 1 &&
+              candidates.back().error < options.auto_validation_margin * candidates[chosen].error)
+            chosen = candidates.size() - 1;
+        };
         for (FillMethod method : order) {
-          std::vector<std::size_t> used;
-          std::string why = fill_with(method, s, job, coupling, used_options, candidate, used);
+          const bool twice = pca_twice && method == FillMethod::kPca;
+          Candidate c{method, 0.0, Fill(job.size()), {}, {}};
+          Candidate continued{method, 0.0, Fill(twice ? job.size() : 0), {}, {}};
+          std::string why = fill_with(method, s, job, coupling, used_options, c.fill, c.donors,
+                                      twice ? &continued.fill : nullptr);
           if (!why.empty()) {
             reasons.push_back(fmt::format("{}: {}", to_string(method), why));
             continue;
           }
           // auto, long gap: the method that did best on the marker's own samples beside the gap
-          // (the first that applies when none could be tried there).
-          double error = 0.0;
+          // (the first that applies when none could be tried there, or too few stretches).
           if (choose && options.auto_validate) {
-            error = validation_error(method, s, job, coupling, used_options);
-            if (!std::isfinite(error)) error = std::numeric_limits<double>::max();
+            Fill hidden;
+            c.error = std::numeric_limits<double>::max();
+            continued.error = c.error;
+            if (validation_fills(method, s, job, coupling, used_options, c.stretches, hidden,
+                                 twice ? &continued.stretches : nullptr) &&
+                hidden.size() >= options.auto_validation_min_stretches * job.size() &&
+                !hidden.empty()) {
+              c.error = blend_error(c.stretches, c.stretches, 1.0, hidden);
+              if (twice)
+                continued.error =
+                    blend_error(continued.stretches, continued.stretches, 1.0, hidden);
+              if (truth.empty()) truth = hidden;
+            }
+            if (!std::isfinite(c.error)) c.error = std::numeric_limits<double>::max();
+            if (!std::isfinite(continued.error))
+              continued.error = std::numeric_limits<double>::max();
           }
-          // A later method must beat the earlier choice clearly: the four stretches tried are a
-          // small sample, and on the real captures measured a close call was noise.
-          if (!entry.filled() || error < options.auto_validation_margin * best_error) {
-            best_error = error;
-            entry.method = method;
-            entry.donors = std::move(used);
-            out.swap(candidate);
-          }
+          if (twice) continued.donors = c.donors;
+          consider(std::move(c));
+          if (twice) consider(std::move(continued));
           if (!choose || !options.auto_validate) break;
         }
-        if (entry.filled()) {
+        if (!candidates.empty()) {
+          Candidate& pick = candidates[chosen];
+          entry.method = pick.method;
+          Fill out = pick.fill;
+          entry.donors = pick.donors;
+          // The blend of the two that validated best on every stretch, when it does better there
+          // than the choice.
+          std::vector<const Candidate*> full;
+          for (const Candidate& c : candidates)
+            if (c.error < std::numeric_limits<double>::max() &&
+                c.stretches.size() == all_stretches && truth.size() == all_stretches)
+              full.push_back(&c);
+          std::stable_sort(full.begin(), full.end(), [](const Candidate* x, const Candidate* y) {
+            return x->error < y->error;
+          });
+          if (choose && options.auto_validate && options.auto_blend && full.size() >= 2) {
+            const Candidate& a = *full[0];
+            const Candidate& b = *full[1];
+            double best_weight = 1.0;
+            double best_error = a.error;
+            for (int tenths = 0; tenths < 10; ++tenths) {
+              const double w = 0.1 * tenths;
+              const double e = blend_error(a.stretches, b.stretches, w, truth);
+              if (e < best_error) {
+                best_error = e;
+                best_weight = w;
+              }
+            }
+            if (best_weight < 1.0 && best_error < pick.error) {
+              for (std::size_t i = 0; i < out.size(); ++i)
+                out[i] = best_weight * a.fill[i] + (1.0 - best_weight) * b.fill[i];
+              entry.method = a.method;
+              entry.blended_with = b.method;
+              entry.weight = best_weight;
+              entry.donors = a.donors;
+              for (std::size_t d : b.donors)
+                if (std::find(entry.donors.begin(), entry.donors.end(), d) == entry.donors.end())
+                  entry.donors.push_back(d);
+            }
+          }
           for (std::size_t f = job.first; f < job.end; ++f)
             trajectories.at(f, m) = out[f - job.first];
         }
