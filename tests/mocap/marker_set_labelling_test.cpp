@@ -404,8 +404,10 @@ TEST(MarkerSetLabelling, PlugInGaitWalkOfBtk) {
   ASSERT_TRUE(model) << model.error().to_string();
   bool chosen_correct = false;
   double calibrated = 0.0;
-  const Score s = evaluate("btk PiG_Motion3 (walk, 16 markers)", t, *model, kFrames, chosen_correct,
-                           calibrated);
+  // Under the sanitizers (35× slower here) a third of the frames one by one; label_take whole.
+  const std::size_t frames = test::reduced() ? kFrames / 3 : kFrames;
+  const Score s =
+      evaluate("btk PiG_Motion3 (walk, 16 markers)", t, *model, frames, chosen_correct, calibrated);
   EXPECT_TRUE(chosen_correct);  // the seed frame of the take is labelled entirely right
   EXPECT_GE(calibrated, 0.8);   // frames labelled with the body calibrated on it
   EXPECT_GE(fraction(s.markers_correct, s.markers), 0.65);
