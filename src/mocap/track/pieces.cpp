@@ -43,6 +43,33 @@ FrameIndex index_frames(const PieceSet& set) {
 namespace kinema::mocap::detail {
 namespace {
 
+// Cuts piece `index` of `set` into its runs of equal `value_at` (one value per sample): the
+// first run keeps the index, the others are appended, all unlabelled; `on_run(piece, value)` is
+// called for each. `value_at` must not alias set.pieces.
+template <class Value, class OnRun>
+void split_into_runs(PieceSet& set, std::size_t index, const std::vector<Value>& value_at,
+                     OnRun&& on_run) {
+  const Piece p = set.pieces[index];  // a copy: push_back may move the pieces
+  std::size_t start = 0;
+  for (std::size_t k = 1; k <= p.size(); ++k) {
+    if (k < p.size() && value_at[k] == value_at[start]) continue;
+    Piece q = p;
+    q.first = p.first + start;
+    q.end = p.first + k;
+    q.offset = p.offset + start;
+    q.label = kNone;
+    std::size_t at = index;
+    if (start > 0) {
+      at = set.pieces.size();
+      set.pieces.push_back(q);
+    } else {
+      set.pieces[index] = q;
+    }
+    on_run(at, value_at[start]);
+    start = k;
+  }
+}
+
 struct Online {
   PieceSet& set;
   std::size_t labels;
@@ -400,26 +427,9 @@ struct Online {
       if (bad_count == 0) continue;
       for (std::size_t f = p.first; f < p.end; ++f) holder[f * stride + a] = kNone;
       held[a] -= p.size();
-      std::size_t start = 0;
-      bool first_piece = true;
-      for (std::size_t k = 1; k <= p.size(); ++k) {
-        if (k < p.size() && bad[k] == bad[start]) continue;
-        Piece q = p;
-        q.first = p.first + start;
-        q.end = p.first + k;
-        q.offset = p.offset + start;
-        q.label = kNone;
-        std::size_t index = i;
-        if (first_piece) {
-          set.pieces[i] = q;
-          first_piece = false;
-        } else {
-          index = set.pieces.size();
-          set.pieces.push_back(q);
-        }
-        if (!bad[start]) hold(index, a, false);
-        start = k;
-      }
+      split_into_runs(set, i, bad, [&](std::size_t piece, char is_bad) {
+        if (!is_bad) hold(piece, a, false);
+      });
       splits += bad[0] == 0 || bad_count < p.size() ? 1 : 0;
     }
     cached = false;
@@ -569,26 +579,9 @@ struct Online {
       for (; d < decisions.size() && decisions[d].piece == piece; ++d)
         label_at[decisions[d].frame - p.first] = static_cast<std::int32_t>(decisions[d].label);
       // Runs of one decision (none included) become pieces; the first keeps the index.
-      std::size_t start = 0;
-      bool first_run = true;
-      for (std::size_t k = 1; k <= p.size(); ++k) {
-        if (k < p.size() && label_at[k] == label_at[start]) continue;
-        Piece q = p;
-        q.first = p.first + start;
-        q.end = p.first + k;
-        q.offset = p.offset + start;
-        q.label = kNone;
-        std::size_t at_index = piece;
-        if (first_run) {
-          set.pieces[piece] = q;
-          first_run = false;
-        } else {
-          at_index = set.pieces.size();
-          set.pieces.push_back(q);
-        }
-        if (label_at[start] >= 0) hold(at_index, static_cast<std::size_t>(label_at[start]), false);
-        start = k;
-      }
+      split_into_runs(set, piece, label_at, [&](std::size_t at, std::int32_t label) {
+        if (label >= 0) hold(at, static_cast<std::size_t>(label), false);
+      });
     }
     return decisions.size();
   }
