@@ -55,6 +55,10 @@ int run_fill(const FillCommandOptions& o, const CommandContext& context) {
         mocap::FillMethod::kRigid, mocap::FillMethod::kPca})
     by_method[std::string(mocap::to_string(m))] = report->count(m);
   doc["by_method"] = by_method;
+  std::size_t blended = 0;  // gaps whose fill mixes two methods' (counted above by the first)
+  for (const mocap::GapFill& g : report->gaps)
+    blended += g.filled() && g.blended_with != mocap::FillMethod::kNone ? 1U : 0U;
+  doc["blended"] = blended;
   ordered_json unfilled = ordered_json::array();
   for (const mocap::GapFill& g : report->gaps) {
     if (g.filled()) continue;
@@ -124,7 +128,7 @@ void add_fill_filter_commands(CLI::App& mocap, const CommandContext& context,
   CLI::App* f = mocap.add_subcommand(
       "fill",
       "Fill the gaps of marker trajectories (TRC or C3D in; TRC or C3D out by extension, in the "
-      "input's unit); prints a JSON summary {gaps, filled, by_method, unfilled}");
+      "input's unit); prints a JSON summary {gaps, filled, by_method, blended, unfilled}");
   f->add_option("input", fill->input, "Marker file (.trc or .c3d)")->required();
   f->add_option("-o,--output", fill->output, "Output marker file (.trc or .c3d)")->required();
   f->add_option("--method", fill->method,

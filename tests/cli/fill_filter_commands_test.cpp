@@ -207,6 +207,18 @@ TEST(FillCommand, FillsTheRealGapsOfAPlugInGaitWalk) {
   const auto doc = nlohmann::json::parse(r.out);
   EXPECT_GT(doc["gaps"].get<int>(), 0);
   EXPECT_GT(doc["filled"].get<int>(), 0);
+  // `blended` counts the gaps the library's report says auto mixed from two methods.
+  auto original_points = io::read_c3d(in);
+  ASSERT_TRUE(original_points);
+  auto t = io::trajectories_of(*original_points);
+  ASSERT_TRUE(t);
+  const auto report = mocap::fill_gaps(*t, {.max_gap = 30});
+  ASSERT_TRUE(report);
+  std::size_t blended = 0;
+  for (const mocap::GapFill& g : report->gaps)
+    blended += g.filled() && g.blended_with != mocap::FillMethod::kNone ? 1U : 0U;
+  EXPECT_EQ(doc["blended"].get<std::size_t>(), blended);
+  EXPECT_EQ(doc["filled"].get<std::size_t>(), report->filled_count());
   const auto filled = io::read_c3d(out);
   ASSERT_TRUE(filled) << filled.error().message;
   const auto original = io::read_c3d(in);
