@@ -89,8 +89,15 @@ kinema_add_module(NAME mocap_track
   DEPENDS skeleton mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
 
+# Fitting a skeleton to markers (subject calibration, marker inverse kinematics with the floor).
+kinema_add_module(NAME fit
+  SOURCES fit/marker_data.cpp
+  DEPENDS skeleton ik mocap_camera
+  PRIVATE_DEPENDS fmt::fmt)
+
 # The capture pipeline as a library: detection over frame sources, reconstruction, evaluation,
-# take triangulation and the simulated capture session (track and fit join it later).
+# take triangulation and the simulated capture session (fit joins it later).
+
 kinema_add_module(NAME mocap_pipeline
   SOURCES mocap/pipeline/detect_frames.cpp mocap/pipeline/reconstruct.cpp mocap/pipeline/evaluate.cpp
           mocap/pipeline/triangulate_take.cpp mocap/pipeline/simulate_capture.cpp
@@ -122,7 +129,7 @@ kinema_add_module(NAME io
 add_library(kinema_kinema INTERFACE)
 add_library(kinema::kinema ALIAS kinema_kinema)
 set_target_properties(kinema_kinema PROPERTIES EXPORT_NAME kinema)
-target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::mocap_triangulate kinema::mocap_calibrate kinema::mocap_detect kinema::mocap_studio kinema::mocap_track kinema::mocap_pipeline kinema::io)
+target_link_libraries(kinema_kinema INTERFACE kinema::core kinema::math kinema::curve kinema::path kinema::skeleton kinema::ik kinema::mocap_camera kinema::mocap_triangulate kinema::mocap_calibrate kinema::mocap_detect kinema::mocap_studio kinema::mocap_track kinema::fit kinema::mocap_pipeline kinema::io)
 
 # The command-line commands, as a tested library (not installed: the kinema program is).
 find_package(CLI11 REQUIRED)
@@ -134,5 +141,5 @@ kinema_add_module(NAME cli
           cli/marker_file.cpp
           cli/osim_command.cpp
   DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio
-          mocap_track mocap_pipeline io
+          mocap_track fit mocap_pipeline io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -13,14 +13,15 @@ set(allowed_mocap/calibrate core math mocap/camera mocap/triangulate mocap/calib
 set(allowed_mocap/detect core math mocap/camera mocap/detect)
 set(allowed_mocap/studio core math skeleton mocap/camera mocap/studio)
 set(allowed_mocap/track core math skeleton mocap/camera mocap/track)
-set(allowed_mocap/pipeline core math skeleton mocap/camera mocap/triangulate mocap/calibrate mocap/detect
+set(allowed_fit core math skeleton ik mocap/camera fit)
+set(allowed_mocap/pipeline core math skeleton ik mocap/camera fit mocap/triangulate mocap/calibrate mocap/detect
                            mocap/studio mocap/track mocap/pipeline)
-set(allowed_io core math curve path skeleton mocap/camera mocap/studio mocap/track mocap/pipeline io)
-set(allowed_cli core math curve path skeleton ik mocap/camera mocap/triangulate mocap/calibrate mocap/detect
+set(allowed_io core math curve path skeleton ik mocap/camera fit mocap/studio mocap/track mocap/pipeline io)
+set(allowed_cli core math curve path skeleton ik fit mocap/camera mocap/triangulate mocap/calibrate mocap/detect
                 mocap/studio mocap/track mocap/pipeline io cli)
 
 set(failures "")
-foreach(module core math curve path skeleton ik mocap/camera mocap/triangulate mocap/calibrate mocap/detect
+foreach(module core math curve path skeleton ik fit mocap/camera mocap/triangulate mocap/calibrate mocap/detect
                mocap/studio mocap/track mocap/pipeline io cli)
   file(GLOB_RECURSE files ${SOURCE_DIR}/include/kinema/${module}/*.hpp ${SOURCE_DIR}/src/${module}/*.cpp
                           ${SOURCE_DIR}/src/${module}/*.hpp)
