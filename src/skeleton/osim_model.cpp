@@ -350,6 +350,32 @@ void joint_motions(const OsimModel& model, std::size_t j, std::span<const double
   }
 }
 
+// The Jacobian of a point of `body` from the motions of the coordinates on its path to the
+// ground: `motions_of(j, add)` calls add(c, motion) for each coordinate c of joint j.
+template <class MotionsOf>
+void point_jacobian_along_path(const OsimModel& model,
+                               std::span<const math::RigidTransform> ground_from_body,
+                               OsimBodyId body, const math::Vec3& point_in_body,
+                               Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobian,
+                               MotionsOf&& motions_of) {
+  jacobian.setZero();
+  const math::Vec3 p = ground_from_body[body.index()].apply(point_in_body);
+  const auto add = [&](OsimCoordinateId c, const OsimCoordinateMotion& m) {
+    jacobian.col(static_cast<Eigen::Index>(c.index())) += m.omega.cross(p - m.origin) + m.velocity;
+  };
+  for (std::size_t j = model.parent_joint(body); j < model.joints().size();) {
+    motions_of(j, add);
+    j = model.parent_joint(model.frames()[model.joints()[j].parent_frame.index()].body);
+  }
+}
+
+// A marker as a point of its body: (body, location in the body frame).
+std::pair<OsimBodyId, math::Vec3> marker_in_body(const OsimModel& model, std::size_t m) {
+  const OsimMarker& marker = model.markers()[m];
+  const OsimFrame& frame = model.frames()[marker.frame.index()];
+  return {frame.body, frame.body_from_frame.apply(marker.location)};
+}
+
 }  // namespace
 
 void osim_coordinate_motions(const OsimModel& model, std::span<const double> q,
@@ -374,16 +400,9 @@ void osim_point_jacobian(const OsimModel& model, std::span<const double> q,
                     ground_from_body.size() == model.bodies().size() &&
                     static_cast<std::size_t>(jacobian.cols()) == model.coordinates().size(),
                 "osim_point_jacobian: spans and matrix sized to the model");
-  jacobian.setZero();
-  const math::Vec3 p = ground_from_body[body.index()].apply(point_in_body);
-  for (std::size_t j = model.parent_joint(body); j < model.joints().size();) {
-    joint_motions(model, j, q, ground_from_body,
-                  [&](OsimCoordinateId c, const OsimCoordinateMotion& m) {
-                    jacobian.col(static_cast<Eigen::Index>(c.index())) +=
-                        m.omega.cross(p - m.origin) + m.velocity;
-                  });
-    j = model.parent_joint(model.frames()[model.joints()[j].parent_frame.index()].body);
-  }
+  point_jacobian_along_path(
+      model, ground_from_body, body, point_in_body, jacobian,
+      [&](std::size_t j, auto&& add) { joint_motions(model, j, q, ground_from_body, add); });
 }
 
 void osim_point_jacobian(const OsimModel& model,
@@ -395,36 +414,26 @@ void osim_point_jacobian(const OsimModel& model,
                     ground_from_body.size() == model.bodies().size() &&
                     static_cast<std::size_t>(jacobian.cols()) == model.coordinates().size(),
                 "osim_point_jacobian: spans and matrix sized to the model");
-  jacobian.setZero();
-  const math::Vec3 p = ground_from_body[body.index()].apply(point_in_body);
-  for (std::size_t j = model.parent_joint(body); j < model.joints().size();) {
-    const OsimJoint& joint = model.joints()[j];
-    for (OsimCoordinateId c : joint.coordinates) {
-      const OsimCoordinateMotion& m = motions[c.index()];
-      jacobian.col(static_cast<Eigen::Index>(c.index())) +=
-          m.omega.cross(p - m.origin) + m.velocity;
-    }
-    j = model.parent_joint(model.frames()[joint.parent_frame.index()].body);
-  }
+  point_jacobian_along_path(model, ground_from_body, body, point_in_body, jacobian,
+                            [&](std::size_t j, auto&& add) {
+                              for (OsimCoordinateId c : model.joints()[j].coordinates)
+                                add(c, motions[c.index()]);
+                            });
 }
 
 void osim_marker_jacobian(const OsimModel& model, std::span<const double> q,
                           std::span<const math::RigidTransform> ground_from_body, std::size_t m,
                           Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobian) {
-  const OsimMarker& marker = model.markers()[m];
-  const OsimFrame& frame = model.frames()[marker.frame.index()];
-  osim_point_jacobian(model, q, ground_from_body, frame.body,
-                      frame.body_from_frame.apply(marker.location), jacobian);
+  const auto [body, point] = marker_in_body(model, m);
+  osim_point_jacobian(model, q, ground_from_body, body, point, jacobian);
 }
 
 void osim_marker_jacobian(const OsimModel& model,
                           std::span<const math::RigidTransform> ground_from_body,
                           std::span<const OsimCoordinateMotion> motions, std::size_t m,
                           Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobian) {
-  const OsimMarker& marker = model.markers()[m];
-  const OsimFrame& frame = model.frames()[marker.frame.index()];
-  osim_point_jacobian(model, ground_from_body, motions, frame.body,
-                      frame.body_from_frame.apply(marker.location), jacobian);
+  const auto [body, point] = marker_in_body(model, m);
+  osim_point_jacobian(model, ground_from_body, motions, body, point, jacobian);
 }
 
 void apply_osim_couplers(const OsimModel& model, std::span<double> q) noexcept {
