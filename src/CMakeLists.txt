@@ -35,6 +35,7 @@ kinema_add_module(NAME skeleton
           skeleton/humanoid_structure.cpp
           skeleton/marker_set.cpp skeleton/generic_humanoid.cpp
           skeleton/osim_function.cpp skeleton/osim_model.cpp
+          skeleton/osim_from_skeleton.cpp
   DEPENDS math
   PRIVATE_DEPENDS fmt::fmt)
 

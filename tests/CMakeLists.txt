@@ -46,6 +46,7 @@ else()
 endif()
 kinema_add_test(skeleton SOURCES skeleton/skeleton_test.cpp skeleton/kinematics_test.cpp skeleton/humanoid_test.cpp
                 skeleton/osim_model_test.cpp
+                skeleton/osim_from_skeleton_test.cpp
                 LIBS kinema::skeleton kinema::io fmt::fmt)
 kinema_add_test(ik SOURCES ik/analytic_test.cpp ik/solve_test.cpp
                 LIBS kinema::ik kinema::io)
