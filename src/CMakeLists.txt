@@ -94,6 +94,7 @@ kinema_add_module(NAME mocap_track
 kinema_add_module(NAME fit
   SOURCES fit/marker_data.cpp
           fit/functional_joint.cpp
+          fit/skeleton_calibration.cpp
   DEPENDS skeleton ik mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
 
