@@ -121,6 +121,7 @@ kinema_add_module(NAME io
           io/c3d_mapped.cpp
           io/osim.cpp io/sto.cpp
           io/osim_setup.cpp
+          io/osim_write.cpp
   DEPENDS curve path skeleton mocap_camera mocap_studio mocap_pipeline
   PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2
                   Threads::Threads

@@ -10,8 +10,10 @@
 
 #include "kinema_test/shared_data.hpp"
 
+#include "kinema/core/file.hpp"
 #include "kinema/io/osim.hpp"
 #include "kinema/io/osim_setup.hpp"
+#include "kinema/io/osim_write.hpp"
 #include "kinema/io/trc.hpp"
 
 namespace kinema::fit {
@@ -514,6 +516,47 @@ TEST(ScaleOpenSim, Subject01ScaledModelEqualsOpenSims) {
   for (std::size_t m = 0; m < a.size(); ++m) {
     EXPECT_LT((a[m] - b[ref.find_marker(scaled->markers()[m].name)]).norm(), 2e-6)
         << scaled->markers()[m].name;
+  }
+}
+
+// The scaled model written into the generic model's document (with the marker set's markers
+// added) reads back as the library's scaled model.
+TEST(ScaleOpenSim, Subject01ScaledModelWrittenReadsBackTheSame) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  auto s = load_subject01(data);
+  ASSERT_TRUE(s);
+  const auto f = compute_scale_factors(s->generic, s->trial, s->options);
+  ASSERT_TRUE(f);
+  const auto scaled = scale_model(s->generic, f->factors, s->options);
+  ASSERT_TRUE(scaled);
+  const auto text =
+      core::read_file(data / "opensim" / "gait2354_subject01_walk" / "gait2354_simbody.osim");
+  ASSERT_TRUE(text);
+  const auto out = io::format_osim(*text, *scaled);
+  ASSERT_TRUE(out) << out.error().to_string();
+  const auto back = io::parse_osim(*out);
+  ASSERT_TRUE(back) << back.error().to_string();
+  ASSERT_EQ(back->markers().size(), scaled->markers().size());
+  for (std::size_t b = 0; b < scaled->bodies().size(); ++b) {
+    EXPECT_EQ(back->bodies()[b].mass, scaled->bodies()[b].mass);
+    EXPECT_EQ(back->bodies()[b].mass_center, scaled->bodies()[b].mass_center);
+    EXPECT_EQ(back->bodies()[b].inertia, scaled->bodies()[b].inertia);
+  }
+  for (const auto& m : scaled->markers()) {
+    const auto& n = back->markers()[back->find_marker(m.name)];
+    EXPECT_EQ(n.location, m.location) << m.name;
+    EXPECT_EQ(back->frames()[n.frame.index()].path, scaled->frames()[m.frame.index()].path);
+  }
+  for (std::size_t j = 0; j < scaled->joints().size(); ++j) {
+    for (std::size_t i = 3; i < 6; ++i) {
+      EXPECT_EQ(back->joints()[j].transform[i].function.scale,
+                scaled->joints()[j].transform[i].function.scale);
+    }
+  }
+  const auto a = markers_at(*scaled, scaled->default_coordinates());
+  const auto b = markers_at(*back, back->default_coordinates());
+  for (std::size_t m = 0; m < a.size(); ++m) {
+    EXPECT_LT((a[m] - b[back->find_marker(scaled->markers()[m].name)]).norm(), 1e-15);
   }
 }
 
