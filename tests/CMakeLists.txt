@@ -81,6 +81,7 @@ kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp cli/anim
                 cli/fill_filter_commands_test.cpp
                 cli/osim_command_test.cpp
                 cli/track_command_test.cpp
+                cli/fit_scale_command_test.cpp
                 LIBS kinema::cli kinema::io nlohmann_json::nlohmann_json fmt::fmt)
 
 # Debian's Python, where the oracles' packages live (not whichever python3 is first on PATH).

@@ -31,4 +31,10 @@ void add_track_command(CLI::App& mocap, const CommandContext& context,
 /// `osim info` (osim_command.cpp): a top-level group, registered by kinema::cli::run.
 void add_osim_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 
+/// `fit` with `fit scale` (fit_scale_command.cpp): a top-level group, registered by
+/// kinema::cli::run; add_fit_scale_command registers `scale` under an existing `fit` group.
+void add_fit_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
+void add_fit_scale_command(CLI::App& fit, const CommandContext& context,
+                           std::function<int()>& action);
+
 }  // namespace kinema::cli::detail

@@ -1,0 +1,165 @@
+// `kinema fit scale`, in process: manual scales of a setup on the test leg (no static trial
+// needed), one-line errors with no output left behind, and (with ../shared/data) OpenSim's
+// subject01 Scale setup: the files it names, the scaled model equal to OpenSim's, the JSON report.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "kinema_test/cli_runner.hpp"
+#include "kinema_test/paths.hpp"
+#include "kinema_test/shared_data.hpp"
+
+#include "kinema/core/file.hpp"
+#include "kinema/io/osim.hpp"
+
+namespace kinema::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_cli;
+
+fs::path scratch() {
+  const fs::path dir = test::binary_dir() / "fit_scale_command_test";
+  fs::create_directories(dir);
+  return dir;
+}
+
+fs::path test_model() { return test::source_dir() / "tests" / "data" / "osim" / "test_leg.osim"; }
+
+// A 4.x Scale setup with manual scales only (no measurements: no static trial needed).
+fs::path manual_setup(const std::string& name, const std::string& placer_apply) {
+  const fs::path file = scratch() / name;
+  const std::string text = fmt::format(
+      "<OpenSimDocument Version=\"40000\"><ScaleTool name=\"s\"><mass>-1</mass>"
+      "<GenericModelMaker><model_file>{}</model_file></GenericModelMaker>"
+      "<ModelScaler><apply>true</apply><scaling_order>manualScale</scaling_order>"
+      "<ScaleSet><objects><Scale><scales>2 3 4</scales><segment>pelvis</segment>"
+      "<apply>true</apply></Scale><Scale><scales>5 5 5</scales><segment>thigh</segment>"
+      "<apply>false</apply></Scale></objects></ScaleSet>"
+      "<preserve_mass_distribution>true</preserve_mass_distribution></ModelScaler>"
+      "<MarkerPlacer><apply>{}</apply></MarkerPlacer></ScaleTool></OpenSimDocument>",
+      test_model().string(), placer_apply);
+  EXPECT_TRUE(core::write_file_atomic(file, text));
+  return file;
+}
+
+TEST(FitScaleCommand, ManualScalesOfASetupScaleTheModel) {
+  const fs::path setup = manual_setup("manual.xml", "false");
+  const fs::path out = scratch() / "manual.osim";
+  fs::remove(out);
+  const auto r = run_cli({"fit", "scale", "--setup", setup.string(), "-o", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  EXPECT_NE(r.out.find("  pelvis       2.000000 3.000000 4.000000"), std::string::npos) << r.out;
+  const auto generic = io::read_osim(test_model());
+  const auto scaled = io::read_osim(out);
+  ASSERT_TRUE(generic);
+  ASSERT_TRUE(scaled) << scaled.error().to_string();
+  const auto& a = generic->bodies()[generic->find_body("pelvis").index()];
+  const auto& b = scaled->bodies()[scaled->find_body("pelvis").index()];
+  EXPECT_EQ(b.mass_center, a.mass_center.cwiseProduct(math::Vec3(2.0, 3.0, 4.0)));
+  EXPECT_EQ(b.mass, a.mass);  // preserved distribution, no subject mass
+  const auto& thigh = scaled->bodies()[scaled->find_body("thigh").index()];
+  EXPECT_EQ(thigh.mass_center, generic->bodies()[generic->find_body("thigh").index()].mass_center);
+  const auto& pelv = scaled->markers()[scaled->find_marker("PELV")];
+  EXPECT_EQ(pelv.location, generic->markers()[generic->find_marker("PELV")].location.cwiseProduct(
+                               math::Vec3(2.0, 3.0, 4.0)));
+  // --mass distributes a subject mass over the bodies.
+  const auto heavy = run_cli(
+      {"fit", "scale", "--setup", setup.string(), "--mass", "47.2", "-o", out.string(), "--json"});
+  ASSERT_EQ(heavy.code, 0) << heavy.err;
+  const auto doc = nlohmann::json::parse(heavy.out);
+  EXPECT_NEAR(doc["mass_kg"].get<double>(), 47.2, 1e-12);
+  EXPECT_EQ(doc["marker_placement"], "not asked");
+}
+
+TEST(FitScaleCommand, ErrorsAreOneLineAndLeaveNoOutput) {
+  const fs::path setup = manual_setup("manual_errors.xml", "true");
+  const fs::path out = scratch() / "never.osim";
+  fs::remove(out);
+  const auto no_setup = run_cli({"fit", "scale", "-o", out.string()});
+  EXPECT_EQ(no_setup.code, 2);
+  const auto bad_ext =
+      run_cli({"fit", "scale", "--setup", setup.string(), "-o", (scratch() / "x.txt").string()});
+  EXPECT_EQ(bad_ext.code, 2);
+  EXPECT_EQ(bad_ext.err.find('\n'), bad_ext.err.size() - 1) << bad_ext.err;
+  EXPECT_NE(bad_ext.err.find("-o must name a .osim"), std::string::npos) << bad_ext.err;
+  const auto bad_model = run_cli({"fit", "scale", "--setup", setup.string(), "--model",
+                                  (scratch() / "absent.osim").string(), "-o", out.string()});
+  EXPECT_EQ(bad_model.code, 2);
+  EXPECT_EQ(bad_model.err.find('\n'), bad_model.err.size() - 1) << bad_model.err;
+  const auto bad_mass =
+      run_cli({"fit", "scale", "--setup", setup.string(), "--mass", "-3", "-o", out.string()});
+  EXPECT_EQ(bad_mass.code, 2);
+  EXPECT_FALSE(fs::exists(out));
+  const auto bad_setup =
+      run_cli({"fit", "scale", "--setup", test_model().string(), "-o", out.string()});
+  EXPECT_EQ(bad_setup.code, 2);
+  EXPECT_FALSE(fs::exists(out));
+  // The setup asks for marker placement: the command says that it does not place markers.
+  const auto placed = run_cli({"fit", "scale", "--setup", setup.string(), "-o", out.string()});
+  ASSERT_EQ(placed.code, 0) << placed.err;
+  EXPECT_NE(placed.err.find("MarkerPlacer is not run"), std::string::npos) << placed.err;
+}
+
+// OpenSim's example: every file from the setup (relative to its folder); the model written equals
+// OpenSim's scaled-only model, and the JSON report carries OpenSim's factors.
+TEST(FitScaleCommandSharedData, Subject01SetupGivesOpenSimsScaledModel) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const fs::path dir = data / "opensim" / "gait2354_subject01_walk";
+  const fs::path out = scratch() / "subject01_scaled.osim";
+  const fs::path report = scratch() / "subject01_scale.json";
+  fs::remove(out);
+  const auto r = run_cli({"fit", "scale", "--setup", (dir / "subject01_Setup_Scale.xml").string(),
+                          "-o", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: measurement 'thigh': the model has no body 'patella_r'"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("MarkerPlacer is not run"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("  measurement pelvis       1.024577 (1 pairs)"), std::string::npos)
+      << r.out;
+  const auto scaled = io::read_osim(out);
+  const auto reference = io::read_osim(dir / "reference" / "subject01_scaledOnly.osim");
+  ASSERT_TRUE(scaled) << scaled.error().to_string();
+  ASSERT_TRUE(reference);
+  ASSERT_EQ(scaled->markers().size(), reference->markers().size());
+  EXPECT_EQ(scaled->name(), "subject01");  // the ScaleTool's name, as OpenSim names it
+  double total = 0.0;
+  for (const auto& b : scaled->bodies()) {
+    const auto& ref = reference->bodies()[reference->find_body(b.name).index()];
+    EXPECT_NEAR(b.mass, ref.mass, 1e-12 * ref.mass) << b.name;
+    total += b.mass;
+  }
+  EXPECT_NEAR(total, 72.6, 1e-12);
+  for (const auto& m : scaled->markers()) {
+    const auto& ref = reference->markers()[reference->find_marker(m.name)];
+    EXPECT_LT((m.location - ref.location).norm(), 1e-6) << m.name;
+  }
+  const auto j =
+      run_cli({"fit", "scale", "--setup", (dir / "subject01_Setup_Scale.xml").string(), "--static",
+               (dir / "subject01_static.trc").string(), "-o", report.string()});
+  ASSERT_EQ(j.code, 0) << j.err;
+  const auto text = core::read_file(report);
+  ASSERT_TRUE(text);
+  const auto doc = nlohmann::json::parse(*text);
+  ASSERT_EQ(doc["measurements"].size(), 5U);
+  EXPECT_EQ(doc["measurements"][1]["name"], "pelvis");
+  EXPECT_NEAR(doc["measurements"][1]["factor"].get<double>(), 1.02457703783319, 1e-13);
+  EXPECT_EQ(doc["measurements"][1]["pairs"][0]["frames"], 61);
+  bool talus = false;
+  for (const auto& b : doc["bodies"]) {
+    if (b["name"] != "talus_r") continue;
+    talus = true;
+    EXPECT_NEAR(b["factors"][1].get<double>(), 1.11397807405311, 1e-13);
+  }
+  EXPECT_TRUE(talus);
+  EXPECT_NEAR(doc["mass_kg"].get<double>(), 72.6, 1e-12);
+}
+
+}  // namespace
+}  // namespace kinema::cli
