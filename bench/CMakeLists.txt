@@ -121,3 +121,13 @@ if(KINEMA_BUILD_TESTS)
   add_test(NAME bench.osim_smoke COMMAND bench_osim --benchmark_min_time=0.001)
   set_tests_properties(bench.osim_smoke PROPERTIES LABELS bench)
 endif()
+
+# Subject scaling (OpenSim's ModelScaler) and the .osim writer, next to parsing the same model.
+add_executable(bench_fit_scale bench_fit_scale.cpp)
+target_link_libraries(bench_fit_scale PRIVATE kinema::fit kinema::io benchmark::benchmark)
+target_link_libraries(bench_fit_scale PRIVATE kinema_test_paths)
+kinema_apply_flags(bench_fit_scale)
+if(KINEMA_BUILD_TESTS)
+  add_test(NAME bench.fit_scale_smoke COMMAND bench_fit_scale --benchmark_min_time=0.001)
+  set_tests_properties(bench.fit_scale_smoke PROPERTIES LABELS bench)
+endif()
