@@ -128,8 +128,9 @@ nlohmann::ordered_json report_json(const FitScaleOptions& o, const fit::ScaleOpt
 int run_fit_scale(FitScaleOptions o, const CommandContext& context) {
   if (o.setup.empty()) {
     return fail(context, kWho,
-                "--setup is needed: the measurements, manual scales, scaling order and mass come "
-                "from an OpenSim Scale setup (Setup_Scale.xml)");
+                "give --setup: an OpenSim model is scaled by the measurements, manual scales, "
+                "scaling order and mass of a Scale setup (Setup_Scale.xml); scaling kinema "
+                "skeletons (BVH with a marker set) is not there yet");
   }
   const auto setup = io::read_osim_scale_setup(o.setup);
   if (!setup) return fail(context, kWho, setup.error());
@@ -250,8 +251,9 @@ void add_fit_scale_command(CLI::App& fit, const CommandContext& context,
       "masses and inertias (preserve_mass_distribution, subject mass). Marker placement (the "
       "MarkerPlacer) is not run: it follows when `kinema fit ik` lands, and the command says so "
       "when the setup asks for it. Muscle paths, wrap objects and geometry are written unscaled");
-  s->add_option("--setup", o->setup, "OpenSim Scale setup (Setup_Scale.xml, 2.x-4.x); needed")
-      ->required();
+  s->add_option("--setup", o->setup,
+                "OpenSim Scale setup (Setup_Scale.xml, 2.x-4.x): its measurements, manual scales, "
+                "scaling order, time range and mass; needed for an .osim model");
   s->add_option("--model", o->model,
                 "Generic model (.osim 4.x); default: the setup's model_file (relative to the "
                 "setup's folder)");

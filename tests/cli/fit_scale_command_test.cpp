@@ -81,8 +81,11 @@ TEST(FitScaleCommand, ErrorsAreOneLineAndLeaveNoOutput) {
   const fs::path setup = manual_setup("manual_errors.xml", "true");
   const fs::path out = scratch() / "never.osim";
   fs::remove(out);
-  const auto no_setup = run_cli({"fit", "scale", "-o", out.string()});
+  const auto no_setup =
+      run_cli({"fit", "scale", "--model", test_model().string(), "-o", out.string()});
   EXPECT_EQ(no_setup.code, 2);
+  EXPECT_NE(no_setup.err.find("give --setup"), std::string::npos) << no_setup.err;
+  EXPECT_EQ(no_setup.err.find('\n'), no_setup.err.size() - 1) << no_setup.err;
   const auto bad_ext =
       run_cli({"fit", "scale", "--setup", setup.string(), "-o", (scratch() / "x.txt").string()});
   EXPECT_EQ(bad_ext.code, 2);

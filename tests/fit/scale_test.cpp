@@ -165,7 +165,6 @@ TEST(ScaleFactors, TheExperimentalDistanceIsTheMeanOfEachFramesDistanceOverOpenS
   ASSERT_EQ(f->measurements.size(), 1U);
   EXPECT_EQ(f->measurements[0].pairs[0].frames, 4U);
   EXPECT_NEAR(f->measurements[0].factor, std::hypot(length, d) / length, 1e-14);
-  (void)along;
 }
 
 TEST(ScaleFactors, AMeasurementWithAMissingMarkerIsReportedAndNotUsed) {
