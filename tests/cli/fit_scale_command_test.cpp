@@ -162,6 +162,22 @@ TEST(FitScaleCommandSharedData, Subject01SetupGivesOpenSimsScaledModel) {
   }
   EXPECT_TRUE(talus);
   EXPECT_NEAR(doc["mass_kg"].get<double>(), 72.6, 1e-12);
+  // The same static trial as a C3D (float, mm): the same factors (to the float's precision).
+  const fs::path c3d = scratch() / "subject01_static.c3d";
+  const auto converted =
+      run_cli({"convert", (dir / "subject01_static.trc").string(), "-o", c3d.string()});
+  ASSERT_EQ(converted.code, 0) << converted.err;
+  const auto c = run_cli({"fit", "scale", "--setup", (dir / "subject01_Setup_Scale.xml").string(),
+                          "--static", c3d.string(), "-o", report.string(), "--json"});
+  ASSERT_EQ(c.code, 0) << c.err;
+  const auto from_c3d = nlohmann::json::parse(c.out);
+  ASSERT_EQ(from_c3d["measurements"].size(), 5U);
+  for (std::size_t m = 0; m < 5; ++m) {
+    EXPECT_NEAR(from_c3d["measurements"][m]["factor"].get<double>(),
+                doc["measurements"][m]["factor"].get<double>(), 1e-6)
+        << m;
+  }
+  EXPECT_EQ(from_c3d["static"], c3d.string());
 }
 
 }  // namespace
