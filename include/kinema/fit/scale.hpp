@@ -101,8 +101,9 @@ struct MeasuredPair {
 /// A measurement's outcome.
 struct MeasurementResult {
   std::string name{};
-  bool used = false;    ///< False: the factor was not applied (see reason).
-  double factor = 1.0;  ///< Mean of experimental / model distance over the pairs.
+  bool used = false;  ///< False: the factor was not applied (see reason).
+  /// Mean of experimental / model distance over the pairs; NaN when not used.
+  double factor = 1.0;
   std::vector<MeasuredPair> pairs{};
   std::string reason{};  ///< Why it was not used; empty when used.
 };
@@ -114,7 +115,8 @@ struct ScaleFactors {
   std::vector<MeasurementResult> measurements{};  ///< Those run, in the options' order.
   std::vector<std::string> warnings{};  ///< Bodies named by measurements or manual scales the
                                         ///< model lacks, measurements not used.
-  std::size_t first_frame = 0;          ///< The frames of the range: [first_frame, end_frame].
+  /// The frames measured (when measurements ran): first_frame to last_frame, both included.
+  std::size_t first_frame = 0;
   std::size_t last_frame = 0;
 };
 
