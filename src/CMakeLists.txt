@@ -95,6 +95,7 @@ kinema_add_module(NAME fit
   SOURCES fit/marker_data.cpp
           fit/functional_joint.cpp
           fit/skeleton_calibration.cpp
+          fit/scale.cpp
   DEPENDS skeleton ik mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
 
@@ -123,6 +124,7 @@ kinema_add_module(NAME io
           io/c3d_mapped.cpp
           io/osim.cpp io/sto.cpp
           io/osim_setup.cpp
+          io/osim_write.cpp
   DEPENDS curve path skeleton mocap_camera mocap_studio mocap_pipeline
   PRIVATE_DEPENDS fmt::fmt nlohmann_json::nlohmann_json FastFloat::fast_float TinyGLTF::TinyGLTF tinyxml2::tinyxml2
                   Threads::Threads
@@ -143,6 +145,7 @@ kinema_add_module(NAME cli
           cli/track_command.cpp
           cli/marker_file.cpp
           cli/osim_command.cpp
+          cli/fit_scale_command.cpp
   DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio
           mocap_track fit mocap_pipeline io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)
