@@ -2,6 +2,7 @@
 // and a static trial: per-body factors from marker-pair measurements and manual scales, the scaled
 // model written into the generic model's .osim document, or the factors as JSON (fit/scale.hpp,
 // io/osim_write.hpp; docs/cli.md, docs/fit.md). Marker placement (the MarkerPlacer) is not run.
+// A kinema skeleton (BVH) with a marker set is calibrated instead (fit/skeleton_calibration.hpp).
 #include <fmt/format.h>
 
 #include <cmath>
@@ -22,9 +23,16 @@
 #include "kinema/cli/app.hpp"
 #include "kinema/core/file.hpp"
 #include "kinema/fit/scale.hpp"
+#include "kinema/fit/skeleton_calibration.hpp"
+#include "kinema/io/bvh.hpp"
+#include "kinema/io/marker_set_json.hpp"
 #include "kinema/io/osim.hpp"
 #include "kinema/io/osim_setup.hpp"
 #include "kinema/io/osim_write.hpp"
+#include "kinema/skeleton/humanoid.hpp"
+#include "kinema/skeleton/marker_set.hpp"
+#include "kinema/skeleton/motion.hpp"
+#include "kinema/skeleton/pose.hpp"
 
 namespace kinema::cli::detail {
 namespace {
@@ -33,6 +41,7 @@ constexpr std::string_view kWho = "kinema fit scale: ";
 
 struct FitScaleOptions {
   std::string model;
+  std::string model_unit = "auto";
   std::string static_trial;
   std::string setup;
   std::string marker_set;
@@ -125,12 +134,132 @@ nlohmann::ordered_json report_json(const FitScaleOptions& o, const fit::ScaleOpt
   return doc;
 }
 
+// Metres per unit of a BVH figure: given, or the unit in which its rest pose stands 0.8–2.6 m
+// tall (its joints' largest extent), trying m, cm, mm, the CMU database's unit (0.0254 / 0.45 m:
+// its BVH conversions are in inches over 0.45) and inches — the studio's staging order.
+core::Result<double> figure_unit(const skeleton::Motion& motion, const std::string& unit) {
+  if (unit == "m") return 1.0;
+  if (unit == "cm") return 0.01;
+  if (unit == "mm") return 0.001;
+  if (unit == "in") return 0.0254;
+  if (unit == "cmu") return 0.0254 / 0.45;
+  if (unit != "auto") {
+    return core::invalid_argument(
+        fmt::format("--model-unit must be auto, m, cm, mm, in or cmu, not '{}'", unit));
+  }
+  const auto joints =
+      skeleton::joint_positions(motion.skeleton, skeleton::rest_pose(motion.skeleton));
+  math::Vec3 lo = joints.front();
+  math::Vec3 hi = joints.front();
+  for (const auto& p : joints) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double extent = (hi - lo).maxCoeff();
+  for (const double scale : {1.0, 0.01, 0.001, 0.0254 / 0.45, 0.0254}) {
+    if (extent * scale >= 0.8 && extent * scale <= 2.6) return scale;
+  }
+  return core::invalid_argument(fmt::format(
+      "no unit (m, cm, mm, cmu, in) makes the figure 0.8–2.6 m tall (its extent is {:.4g} file "
+      "units): give --model-unit",
+      extent));
+}
+
+// `fit scale` of a kinema skeleton (BVH) with a marker set: bone lengths and marker offsets from
+// the static trial (fit/skeleton_calibration.hpp).
+int run_fit_scale_skeleton(const FitScaleOptions& o, const CommandContext& context) {
+  if (o.static_trial.empty()) return fail(context, kWho, "give --static: the static trial");
+  if (o.marker_set.empty()) {
+    return fail(context, kWho,
+                "give --marker-set: a built-in set (minimal, full, plug-in-gait) or a marker set "
+                "JSON file, which says where the markers sit on the skeleton");
+  }
+  const std::string extension = lower_extension(o.output);
+  if (extension != ".bvh" && extension != ".json") {
+    return fail(context, kWho,
+                fmt::format("-o must name a .bvh (the calibrated skeleton, posed as in the static "
+                            "trial's frames used) or .json (bone scales and marker offsets) file, "
+                            "not '{}'",
+                            o.output));
+  }
+  auto file = io::read_bvh(o.model);
+  if (!file) return fail(context, kWho, file.error());
+  const auto unit = figure_unit(*file, o.model_unit);
+  if (!unit) return fail(context, kWho, unit.error());
+  auto motion = skeleton::scale_lengths(*file, *unit);
+  if (!motion) return fail(context, kWho, motion.error());
+  auto set = lower_extension(o.marker_set) == ".json" ? io::read_marker_set_json(o.marker_set)
+                                                      : skeleton::builtin_marker_set(o.marker_set);
+  if (!set) return fail(context, kWho, set.error());
+  auto placed = skeleton::place_markers(*set, *motion);
+  if (!placed) return fail(context, kWho, placed.error());
+  auto roles = skeleton::map_humanoid(*motion);
+  if (!roles) return fail(context, kWho, roles.error());
+  auto trial = read_marker_file(o.static_trial, kWho, context);
+  if (!trial) return fail(context, kWho, trial.error());
+  fit::SkeletonCalibrationOptions options;
+  options.locked_joints = fit::pelvis_internal_joints(motion->skeleton, *roles);
+  const auto cal =
+      fit::calibrate_skeleton(motion->skeleton, placed->markers, trial->trajectories(), options);
+  if (!cal) return fail(context, kWho, cal.error());
+
+  const skeleton::Skeleton& s = cal->skeleton;
+  nlohmann::ordered_json bones = nlohmann::ordered_json::array();
+  for (std::size_t j = 0; j < s.joint_count(); ++j) {
+    const skeleton::JointId id{static_cast<std::int32_t>(j)};
+    if (!s.parent(id).valid()) continue;
+    bones.push_back(
+        {{"joint", s.name(id)}, {"scale", cal->bone_scales[j]}, {"length_m", s.bone_length(id)}});
+  }
+  nlohmann::ordered_json markers = nlohmann::ordered_json::array();
+  for (const auto& m : cal->markers) {
+    markers.push_back({{"name", m.name},
+                       {"joint", s.name(m.ride)},
+                       {"offset_in_joint_m", vec_json(m.offset_in_joint)}});
+  }
+  nlohmann::ordered_json report{{"model", o.model},
+                                {"static", o.static_trial},
+                                {"marker_set", o.marker_set},
+                                {"model_unit_m", *unit},
+                                {"matched_markers", cal->matched_markers},
+                                {"frames", cal->frames},
+                                {"marker_rms_m", cal->rms_m},
+                                {"common_scale", cal->common_scale},
+                                {"locked_joints", options.locked_joints},
+                                {"bones", bones},
+                                {"markers", markers}};
+  if (extension == ".json") {
+    const auto written = core::write_file_atomic(o.output, report.dump(1) + "\n");
+    if (!written) return fail(context, kWho, written.error());
+  } else {
+    skeleton::Motion fitted{s, 1.0 / trial->trajectories().frame_rate, cal->poses.size(), {}};
+    for (const auto& pose : cal->poses)
+      fitted.positions.insert(fitted.positions.end(), pose.begin(), pose.end());
+    auto in_file_unit = skeleton::scale_lengths(fitted, 1.0 / *unit);
+    if (!in_file_unit) return fail(context, kWho, in_file_unit.error());
+    const auto written = io::write_bvh(o.output, *in_file_unit);
+    if (!written) return fail(context, kWho, written.error());
+  }
+  if (o.json) {
+    context.out << report.dump(1) << '\n';
+    return kExitOk;
+  }
+  context.out << fmt::format(
+      "{}: calibrated on {} ({} markers matched, {} frames): marker RMS {:.2f} mm, common scale "
+      "{:.4f}\n",
+      o.model, o.static_trial, cal->matched_markers, cal->frames.size(), 1e3 * cal->rms_m,
+      cal->common_scale);
+  context.out << fmt::format("wrote {}\n", o.output);
+  return kExitOk;
+}
+
 int run_fit_scale(FitScaleOptions o, const CommandContext& context) {
+  if (lower_extension(o.model) == ".bvh") return run_fit_scale_skeleton(o, context);
   if (o.setup.empty()) {
     return fail(context, kWho,
                 "give --setup: an OpenSim model is scaled by the measurements, manual scales, "
-                "scaling order and mass of a Scale setup (Setup_Scale.xml); scaling kinema "
-                "skeletons (BVH with a marker set) is not there yet");
+                "scaling order and mass of a Scale setup (Setup_Scale.xml); a kinema skeleton "
+                "(--model FIGURE.bvh) is calibrated with --marker-set instead");
   }
   const auto setup = io::read_osim_scale_setup(o.setup);
   if (!setup) return fail(context, kWho, setup.error());
@@ -250,21 +379,34 @@ void add_fit_scale_command(CLI::App& fit, const CommandContext& context,
       "its scaling order; then frames, markers, mass centres, the joints' translation functions, "
       "masses and inertias (preserve_mass_distribution, subject mass). Marker placement (the "
       "MarkerPlacer) is not run: it follows when `kinema fit ik` lands, and the command says so "
-      "when the setup asks for it. Muscle paths, wrap objects and geometry are written unscaled");
+      "when the setup asks for it. Muscle paths, wrap objects and geometry are written unscaled. "
+      "A kinema skeleton (--model FIGURE.bvh) with --marker-set is calibrated instead: its bone "
+      "lengths (left and right alike), its markers' offsets and the trial frames' poses in one "
+      "least-squares fit, written as a BVH (the calibrated figure in the static frames' poses, "
+      "in the file's unit) or JSON");
   s->add_option("--setup", o->setup,
                 "OpenSim Scale setup (Setup_Scale.xml, 2.x-4.x): its measurements, manual scales, "
                 "scaling order, time range and mass; needed for an .osim model");
   s->add_option("--model", o->model,
-                "Generic model (.osim 4.x); default: the setup's model_file (relative to the "
-                "setup's folder)");
+                "Generic model (.osim 4.x; default: the setup's model_file, relative to the "
+                "setup's folder), or a kinema skeleton (.bvh: a standing rest pose)");
+  s->add_option("--model-unit", o->model_unit,
+                "Length unit of a .bvh model: auto (the unit in which it stands 0.8-2.6 m "
+                "tall), m, cm, mm, in or cmu (the CMU database's 0.0254/0.45 m)")
+      ->default_val("auto");
   s->add_option("--static", o->static_trial,
                 "Static trial (.trc or .c3d); default: the ModelScaler's marker_file");
   s->add_option("--marker-set", o->marker_set,
-                "Marker set file put on the model first; default: the setup's marker_set_file");
+                "Marker set file put on the .osim model first (default: the setup's "
+                "marker_set_file); for a .bvh model: a built-in set (minimal, full, plug-in-gait) "
+                "or a marker set JSON");
   s->add_option("--mass", o->mass, "Subject mass in kg (overrides the setup's <mass>)");
   s->add_option("-o,--output", o->output,
                 "SCALED.osim: the scaled model (the generic model's document with the scaled "
-                "values, written atomically); or FACTORS.json: the report below")
+                "values, written atomically); or FACTORS.json: the report below; for a .bvh "
+                "model SCALED.bvh or CALIBRATION.json (model, static, marker_set, model_unit_m, "
+                "matched_markers, frames, marker_rms_m, common_scale, locked_joints, bones "
+                "[{joint, scale, length_m}], markers [{name, joint, offset_in_joint_m}])")
       ->required();
   s->add_flag("--json", o->json,
               "Print one JSON document: model, static, setup, marker_set, frames [first, last], "
@@ -276,7 +418,8 @@ void add_fit_scale_command(CLI::App& fit, const CommandContext& context,
 }
 
 void add_fit_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action) {
-  CLI::App* fit = app.add_subcommand("fit", "Fitting OpenSim models to marker data");
+  CLI::App* fit =
+      app.add_subcommand("fit", "Fitting skeletons (OpenSim models, kinema skeletons) to markers");
   fit->require_subcommand(1);
   add_fit_scale_command(*fit, context, action);
 }

@@ -182,3 +182,95 @@ TEST(FitScaleCommandSharedData, Subject01SetupGivesOpenSimsScaledModel) {
 
 }  // namespace
 }  // namespace kinema::cli
+
+#include "kinema/io/bvh.hpp"
+#include "kinema/io/trc.hpp"
+#include "kinema/skeleton/forward_kinematics.hpp"
+#include "kinema/skeleton/marker_set.hpp"
+#include "kinema/skeleton/motion.hpp"
+
+namespace kinema::cli {
+namespace {
+
+// A kinema skeleton: the bundled CMU walk (its file's unit and axes) calibrated to a static trial
+// of a subject 6 % larger, the trial a TRC in millimetres of the subject's placed markers (in
+// metres, turned and moved: the calibration finds the root itself).
+TEST(FitScaleCommand, CalibratesABvhSkeletonFromAStaticTrial) {
+  const fs::path bvh = test::source_dir() / "examples/motions/cmu_walk.bvh";
+  auto file = io::read_bvh(bvh);
+  ASSERT_TRUE(file);
+  // The file's unit: CMU's (0.0254 / 0.45 m), found by auto.
+  auto metres = skeleton::scale_lengths(*file, 0.0254 / 0.45);
+  ASSERT_TRUE(metres);
+  skeleton::SkeletonDesc desc = metres->skeleton.description();
+  for (auto& j : desc.joints) j.offset.translation *= 1.06;
+  auto subject = skeleton::Skeleton::build(desc);
+  ASSERT_TRUE(subject);
+  auto placed = skeleton::place_markers(*skeleton::builtin_marker_set("full"), *subject);
+  ASSERT_TRUE(placed) << placed.error().to_string();
+  std::vector<std::string> names;
+  for (const auto& m : placed->markers) names.push_back(m.name);
+  const std::size_t frames = 20;  // a short trial keeps the test quick under the sanitizers
+  mocap::MarkerTrajectories markers = mocap::make_trajectories(names, frames, 120.0);
+  const math::RigidTransform lab{math::Quat(Eigen::AngleAxisd(1.2, math::Vec3::UnitZ())) *
+                                     math::Quat(Eigen::AngleAxisd(1.5707963, math::Vec3::UnitX())),
+                                 math::Vec3(1.0, -2.0, 0.5)};
+  std::vector<math::RigidTransform> world(subject->joint_count());
+  for (std::size_t f = 0; f < frames; ++f) {
+    skeleton::forward_kinematics(*subject, metres->frame(f * 6), world);
+    for (std::size_t m = 0; m < names.size(); ++m) {
+      markers.at(f, m) = lab.apply(
+          world[placed->markers[m].ride.index()].apply(placed->markers[m].offset_in_joint));
+    }
+  }
+  const fs::path trial = scratch() / "subject_static.trc";
+  io::TrcData trc = io::trc_of(std::move(markers), "subject_static.trc");
+  trc.units = "mm";
+  const auto wrote = io::write_trc(trial, trc);
+  ASSERT_TRUE(wrote) << wrote.error().to_string();
+  const fs::path out = scratch() / "calibration.json";
+  fs::remove(out);
+  const auto r = run_cli({"fit", "scale", "--model", bvh.string(), "--static", trial.string(),
+                          "--marker-set", "full", "-o", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("43 markers matched"), std::string::npos) << r.out;
+  const auto text = core::read_file(out);
+  ASSERT_TRUE(text);
+  const auto doc = nlohmann::json::parse(*text);
+  EXPECT_NEAR(doc["model_unit_m"].get<double>(), 0.0254 / 0.45, 1e-12);
+  EXPECT_LT(doc["marker_rms_m"].get<double>(), 0.002);
+  // The leg and arm bones come out 6 % longer than the generic figure's (within 1 %).
+  for (const auto& b : doc["bones"]) {
+    const std::string joint = b["joint"];
+    if (joint == "LeftLeg" || joint == "RightFoot" || joint == "LeftForeArm" ||
+        joint == "RightHand") {
+      EXPECT_NEAR(b["scale"].get<double>(), 1.06, 0.01) << joint;
+    }
+  }
+  EXPECT_EQ(doc["locked_joints"], (nlohmann::json{"LHipJoint", "RHipJoint"}));
+  // As a BVH: the calibrated figure in the file's unit.
+  const fs::path out_bvh = scratch() / "calibrated.bvh";
+  const auto b = run_cli({"fit", "scale", "--model", bvh.string(), "--static", trial.string(),
+                          "--marker-set", "full", "-o", out_bvh.string()});
+  ASSERT_EQ(b.code, 0) << b.err;
+  auto back = io::read_bvh(out_bvh);
+  ASSERT_TRUE(back) << back.error().to_string();
+  const auto leg = back->skeleton.find("LeftLeg");
+  ASSERT_TRUE(leg.valid());
+  EXPECT_NEAR(
+      back->skeleton.bone_length(leg) / file->skeleton.bone_length(file->skeleton.find("LeftLeg")),
+      1.06, 0.01);
+  // Errors: no marker set, a wrong output extension — one line, exit 2, nothing written.
+  const auto no_set = run_cli(
+      {"fit", "scale", "--model", bvh.string(), "--static", trial.string(), "-o", out.string()});
+  EXPECT_EQ(no_set.code, 2);
+  EXPECT_NE(no_set.err.find("--marker-set"), std::string::npos);
+  const fs::path bad = scratch() / "calibration.osim";
+  const auto wrong = run_cli({"fit", "scale", "--model", bvh.string(), "--static", trial.string(),
+                              "--marker-set", "full", "-o", bad.string()});
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_FALSE(fs::exists(bad));
+}
+
+}  // namespace
+}  // namespace kinema::cli
