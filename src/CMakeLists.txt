@@ -92,6 +92,7 @@ kinema_add_module(NAME mocap_track
 # Fitting a skeleton to markers (subject calibration, marker inverse kinematics with the floor).
 kinema_add_module(NAME fit
   SOURCES fit/marker_data.cpp
+          fit/marker_ik.cpp
   DEPENDS skeleton ik mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
 
