@@ -141,6 +141,7 @@ kinema_add_module(NAME cli
           cli/track_command.cpp
           cli/marker_file.cpp
           cli/osim_command.cpp
+          cli/fit_commands.cpp
   DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio
           mocap_track fit mocap_pipeline io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)

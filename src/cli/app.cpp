@@ -32,6 +32,7 @@ int run(std::span<const std::string> args, std::istream& in, std::ostream& out, 
     detail::add_mocap_commands(app, context, action);
     detail::add_trc_commands(app, context, action);
     detail::add_osim_commands(app, context, action);
+    detail::add_fit_commands(app, context, action);
     detail::add_demo_command(app, context, action);
 
     std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 wants them reversed

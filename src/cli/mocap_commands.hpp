@@ -30,5 +30,7 @@ void add_track_command(CLI::App& mocap, const CommandContext& context,
 
 /// `osim info` (osim_command.cpp): a top-level group, registered by kinema::cli::run.
 void add_osim_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
+/// `fit ik` (fit_commands.cpp): in the top-level `fit` group, which it makes when absent.
+void add_fit_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action);
 
 }  // namespace kinema::cli::detail

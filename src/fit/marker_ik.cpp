@@ -33,6 +33,7 @@ struct MarkerIkBuffers {
   std::vector<double> q_trial{};
   std::vector<double> q_start{};
   Eigen::Matrix<double, 3, Eigen::Dynamic> point_jacobian{};
+  Eigen::RowVectorXd normal_jacobian{};    // nᵀ ∂p/∂q of a contact
   Eigen::MatrixXd coordinate_from_free{};  // E = ∂q/∂z (coordinates × free)
   Eigen::MatrixXd hessian_full{};          // Σ w JᵀJ (+ coordinate tasks), coordinates²
   Eigen::VectorXd gradient_full{};         // Σ w Jᵀ r
@@ -209,8 +210,8 @@ void linearise(const skeleton::OsimModel& model, std::span<const math::Vec3> mea
       skeleton::osim_point_jacobian(model, b.ground_from_body, b.motions, contact.body,
                                     contact.point_in_body, b.point_jacobian);
       const auto r = static_cast<Eigen::Index>(b.row_count);
-      b.rows.row(r).noalias() =
-          (f.normal.transpose() * b.point_jacobian).lazyProduct(b.coordinate_from_free);
+      b.normal_jacobian.noalias() = f.normal.transpose() * b.point_jacobian;
+      b.rows.row(r).noalias() = b.normal_jacobian * b.coordinate_from_free;
       b.rhs(r) = f.height - f.normal.dot(p);
       b.row_is_floor[b.row_count++] = 1;
     }
@@ -402,6 +403,7 @@ MarkerIkScratch make_marker_ik_scratch(const skeleton::OsimModel& model,
   const auto ni = static_cast<Eigen::Index>(n);
   const auto k = static_cast<Eigen::Index>(b->free_coordinates.size());
   b->point_jacobian.setZero(3, ni);
+  b->normal_jacobian.setZero(ni);
   b->coordinate_from_free.setZero(ni, k);
   b->hessian_full.setZero(ni, ni);
   b->gradient_full.setZero(ni);

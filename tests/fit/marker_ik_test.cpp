@@ -10,6 +10,10 @@
 
 #include <Eigen/Dense>
 
+#include "kinema_test/allocations.hpp"
+
+KINEMA_TEST_COUNT_MALLOC()
+
 namespace kinema::fit {
 namespace {
 
@@ -465,6 +469,29 @@ TEST(MarkerIk, TheRestartGuardResolvesAFrameWhoseErrorJumpsAndKeepsTheBetter) {
   EXPECT_EQ(unguarded->restarts, 0U);
   EXPECT_NEAR(take->reports[1].objective, unguarded->reports[1].objective, 1e-12);
   EXPECT_GT(take->reports[1].objective, 1e-3);
+}
+
+TEST(MarkerIk, AFrameSolveWithAReusedScratchAllocatesNothing) {
+  if (!KINEMA_TEST_CAN_COUNT_MALLOC) GTEST_SKIP() << "malloc counting is unavailable here";
+  const Leg leg = make_leg();
+  std::vector<math::Vec3> measured = markers_at(leg.model, stride_pose(leg));
+  for (std::size_t m = 11; m < 16; ++m) measured[m].y() -= 0.01;
+  double lowest = 1e9;
+  for (std::size_t m = 11; m < 16; ++m) lowest = std::min(lowest, measured[m].y());
+  MarkerIkOptions options;
+  options.floor = FloorPlane{.normal = math::Vec3::UnitY(),
+                             .height = lowest + 0.012,
+                             .contacts = default_floor_contacts(leg.model)};
+  options.coordinate_tasks.push_back(
+      {.coordinate = OsimCoordinateId(static_cast<int>(leg.ankle)), .weight = 0.1, .target = 0.0});
+  MarkerIkScratch scratch = make_marker_ik_scratch(leg.model, options);
+  std::vector<double> q = leg.model.default_coordinates();
+  MarkerIkFrame r;
+  const std::size_t mallocs = kinema::test::count_mallocs(
+      [&] { r = solve_marker_ik_frame(leg.model, measured, q, options, scratch); });
+  EXPECT_EQ(mallocs, 0U);
+  EXPECT_GE(r.floor_active, 1U);  // the active set did work
+  EXPECT_GT(r.iterations, 2);
 }
 
 TEST(MarkerIk, OptionsThatDoNotValidateSayWhich) {
