@@ -35,12 +35,17 @@ struct MarkerIkBuffers {
   Eigen::Matrix<double, 3, Eigen::Dynamic> point_jacobian{};
   Eigen::RowVectorXd normal_jacobian{};    // nᵀ ∂p/∂q of a contact
   Eigen::MatrixXd coordinate_from_free{};  // E = ∂q/∂z (coordinates × free)
-  Eigen::MatrixXd hessian_full{};          // Σ w JᵀJ (+ coordinate tasks), coordinates²
-  Eigen::VectorXd gradient_full{};         // Σ w Jᵀ r
-  Eigen::MatrixXd jte{};                   // scratch: Hn E
-  Eigen::MatrixXd gauss_newton{};          // Eᵀ Hn E, free²
-  Eigen::VectorXd gradient{};              // Eᵀ gn
-  Eigen::MatrixXd hessian{};               // damped
+  Eigen::MatrixXd hessian_full{};          // Σ w JᵀJ (+ coordinate tasks), lower triangle
+  bool identity_map = false;               // every coordinate free: E = I
+  // Per marker m, the coordinates on its path to the ground:
+  // path_coordinates[path_begin[m] .. path_begin[m + 1]).
+  std::vector<std::size_t> path_coordinates{};
+  std::vector<std::size_t> path_begin{};
+  Eigen::VectorXd gradient_full{};  // Σ w Jᵀ r
+  Eigen::MatrixXd jte{};            // scratch: Hn E
+  Eigen::MatrixXd gauss_newton{};   // Eᵀ Hn E, free²
+  Eigen::VectorXd gradient{};       // Eᵀ gn
+  Eigen::MatrixXd hessian{};        // damped
   Eigen::LLT<Eigen::MatrixXd> llt{};
   // Constraint rows a·δ ≥ b (bounds of clamped coordinates, floor contacts).
   Eigen::MatrixXd rows{};  // max rows × free
@@ -176,17 +181,33 @@ void linearise(const skeleton::OsimModel& model, std::span<const math::Vec3> mea
     if (w <= 0.0 || !measured[m].allFinite()) continue;
     skeleton::osim_marker_jacobian(model, b.ground_from_body, b.motions, m, b.point_jacobian);
     const math::Vec3 r = measured[m] - b.model_markers[m];
-    b.hessian_full.noalias() += w * b.point_jacobian.transpose().lazyProduct(b.point_jacobian);
-    b.gradient_full.noalias() += w * b.point_jacobian.transpose() * r;
+    // Only the coordinates on the marker's path to the ground have non-zero columns.
+    const std::size_t begin = b.path_begin[m];
+    const std::size_t end = b.path_begin[m + 1];
+    for (std::size_t i = begin; i < end; ++i) {
+      const auto ci = static_cast<Eigen::Index>(b.path_coordinates[i]);
+      const math::Vec3 ji = b.point_jacobian.col(ci);
+      b.gradient_full(ci) += w * ji.dot(r);
+      for (std::size_t j = begin; j <= i; ++j) {
+        const auto cj = static_cast<Eigen::Index>(b.path_coordinates[j]);
+        b.hessian_full(std::max(ci, cj), std::min(ci, cj)) += w * ji.dot(b.point_jacobian.col(cj));
+      }
+    }
   }
   for (const IkCoordinateTask& t : options.coordinate_tasks) {
     const auto c = static_cast<Eigen::Index>(t.coordinate.index());
     b.hessian_full(c, c) += t.weight;
     b.gradient_full(c) += t.weight * (t.target - q[t.coordinate.index()]);
   }
-  b.jte.noalias() = b.hessian_full.lazyProduct(b.coordinate_from_free);
-  b.gauss_newton.noalias() = b.coordinate_from_free.transpose().lazyProduct(b.jte);
-  b.gradient.noalias() = b.coordinate_from_free.transpose() * b.gradient_full;
+  if (b.identity_map) {
+    b.gauss_newton = b.hessian_full;  // lower triangle (all LLT reads)
+    b.gradient = b.gradient_full;
+  } else {
+    b.hessian_full.triangularView<Eigen::StrictlyUpper>() = b.hessian_full.transpose();
+    b.jte.noalias() = b.hessian_full * b.coordinate_from_free;
+    b.gauss_newton.noalias() = b.coordinate_from_free.transpose() * b.jte;
+    b.gradient.noalias() = b.coordinate_from_free.transpose() * b.gradient_full;
+  }
 
   // Constraint rows: clamped coordinates (free or coupled) within range, contacts on the floor.
   b.row_count = 0;
@@ -211,7 +232,11 @@ void linearise(const skeleton::OsimModel& model, std::span<const math::Vec3> mea
                                     contact.point_in_body, b.point_jacobian);
       const auto r = static_cast<Eigen::Index>(b.row_count);
       b.normal_jacobian.noalias() = f.normal.transpose() * b.point_jacobian;
-      b.rows.row(r).noalias() = b.normal_jacobian * b.coordinate_from_free;
+      if (b.identity_map) {
+        b.rows.row(r) = b.normal_jacobian;
+      } else {
+        b.rows.row(r).noalias() = b.normal_jacobian * b.coordinate_from_free;
+      }
       b.rhs(r) = f.height - f.normal.dot(p);
       b.row_is_floor[b.row_count++] = 1;
     }
@@ -361,6 +386,9 @@ core::Result<void> MarkerIkOptions::validate(const skeleton::OsimModel& model) c
   if (!std::isfinite(step_tolerance) || step_tolerance <= 0.0) {
     return core::invalid_argument("marker IK: step_tolerance must be finite and positive");
   }
+  if (!std::isfinite(objective_tolerance) || objective_tolerance <= 0.0) {
+    return core::invalid_argument("marker IK: objective_tolerance must be finite and positive");
+  }
   if (!std::isfinite(restart_ratio) || restart_ratio < 1.0 || !std::isfinite(restart_floor) ||
       restart_floor < 0.0) {
     return core::invalid_argument(
@@ -392,6 +420,25 @@ MarkerIkScratch make_marker_ik_scratch(const skeleton::OsimModel& model,
     if (model.coordinates()[c].locked || dependent[c] != 0) continue;
     b->free_of_coordinate[c] = static_cast<int>(b->free_coordinates.size());
     b->free_coordinates.push_back(c);
+  }
+  b->identity_map = b->free_coordinates.size() == n;
+  b->path_begin.push_back(0);
+  for (const skeleton::OsimMarker& marker : model.markers()) {
+    std::vector<std::uint8_t> on_path(n, 0);
+    skeleton::OsimBodyId body = model.frames()[marker.frame.index()].body;
+    for (std::size_t j = model.parent_joint(body); j < model.joints().size();
+         j = model.parent_joint(body)) {
+      const skeleton::OsimJoint& joint = model.joints()[j];
+      for (const skeleton::OsimCoordinateId c : joint.coordinates) on_path[c.index()] = 1;
+      for (const skeleton::OsimTransformAxis& a : joint.transform) {
+        if (a.coordinate.valid()) on_path[a.coordinate.index()] = 1;
+      }
+      body = model.frames()[joint.parent_frame.index()].body;
+    }
+    for (std::size_t c = 0; c < n; ++c) {
+      if (on_path[c] != 0) b->path_coordinates.push_back(c);
+    }
+    b->path_begin.push_back(b->path_coordinates.size());
   }
   b->weights = options.marker_weights.empty() ? std::vector<double>(b->markers, 1.0)
                                               : options.marker_weights;
@@ -463,6 +510,8 @@ MarkerIkFrame solve_marker_ik_frame(const skeleton::OsimModel& model,
     linearise(model, markers_in_ground, q, options, b);
     bool accepted = false;
     double step = 0.0;
+    double decrease = 0.0;
+    double merit_before = 0.0;
     while (!accepted) {
       b.hessian = b.gauss_newton;
       for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(k); ++i) {
@@ -494,6 +543,8 @@ MarkerIkFrame solve_marker_ik_frame(const skeleton::OsimModel& model,
       const double merit = current.objective + penalty * current.violation;
       if (merit_trial <= merit * (1.0 + 1e-15) || step < options.step_tolerance) {
         accepted = true;
+        decrease = merit - merit_trial;
+        merit_before = merit;
         std::copy(b.q_trial.begin(), b.q_trial.end(), q.begin());
         current = trial;
         lambda = std::max(lambda / 3.0, 1e-9);
@@ -507,7 +558,9 @@ MarkerIkFrame solve_marker_ik_frame(const skeleton::OsimModel& model,
       report.converged = true;
       break;
     }
-    if (step < options.step_tolerance) {
+    if (step < options.step_tolerance ||
+        (decrease >= 0.0 && decrease <= options.objective_tolerance * merit_before &&
+         current.violation == 0.0)) {
       report.converged = true;
       break;
     }

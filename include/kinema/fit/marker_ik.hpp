@@ -55,8 +55,11 @@ struct MarkerIkOptions {
   std::vector<IkCoordinateTask> coordinate_tasks{};
   std::optional<FloorPlane> floor{};
   int max_iterations = 100;  ///< Levenberg–Marquardt iterations per frame (> 0).
-  /// Convergence: the step's largest change of a coordinate (radians or metres) below this.
-  double step_tolerance = 1e-9;
+  /// Convergence: the step's largest change of a coordinate (radians or metres) below this, or
+  /// an accepted step that lowers the objective by less than objective_tolerance times it (with
+  /// every contact on or above the floor).
+  double step_tolerance = 1e-7;
+  double objective_tolerance = 1e-9;
   /// Restart guard of a take: a warm-started frame whose objective exceeds `restart_ratio` times
   /// the previous frame's (and `restart_floor`) is solved again from the default pose; the better
   /// of the two is kept. ≥ 1.
@@ -67,7 +70,7 @@ struct MarkerIkOptions {
   /// marker, a weight negative or not finite, a coordinate task on a coordinate the model lacks or
   /// with a negative or non-finite weight or target, a floor normal not unit (within 1e-6) or a
   /// height not finite, a contact on a body the model lacks or a point not finite, iterations not
-  /// positive, tolerances or the restart settings out of range.
+  /// positive, tolerances not finite and positive, or the restart settings out of range.
   [[nodiscard]] core::Result<void> validate(const skeleton::OsimModel& model) const;
 };
 
