@@ -130,8 +130,11 @@ int run_fit_ik(const FitIkOptions& o, const CommandContext& context) {
       floor_note = "none (the model has no foot marker)";
     } else if (first < end) {
       auto plane = fit::fit_floor(*model, trajectories, first, end, up);
-      if (!plane) return fail(context, kWho, plane.error());
-      options.floor = std::move(*plane);
+      if (plane) {
+        options.floor = std::move(*plane);
+      } else {
+        floor_note = "none (no foot marker seen in the first second)";
+      }
     }
   } else if (o.floor != "none") {
     double height = 0.0;

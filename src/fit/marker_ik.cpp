@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string_view>
 
@@ -394,6 +395,9 @@ core::Result<void> MarkerIkOptions::validate(const skeleton::OsimModel& model) c
     return core::invalid_argument(
         "marker IK: restart_ratio must be finite and ≥ 1, restart_floor finite and ≥ 0");
   }
+  if (!std::isfinite(acceleration_weight) || acceleration_weight < 0.0) {
+    return core::invalid_argument("marker IK: acceleration_weight must be finite and ≥ 0");
+  }
   return core::ok();
 }
 
@@ -690,7 +694,21 @@ core::Result<MarkerIkTake> solve_marker_ik(const skeleton::OsimModel& model,
   }
   const std::size_t n = model.coordinates().size();
   const std::size_t markers = names.size();
-  MarkerIkScratch scratch = make_marker_ik_scratch(model, options);
+  // The smoothing terms are coordinate tasks whose targets follow the take (2 q_{t−1} − q_{t−2}).
+  MarkerIkOptions frame_options = options;
+  const std::size_t own_tasks = options.coordinate_tasks.size();
+  if (options.acceleration_weight > 0.0) {
+    std::vector<std::uint8_t> dependent(n, 0);
+    for (const skeleton::OsimCoupler& c : model.couplers()) {
+      if (c.enforced) dependent[c.dependent.index()] = 1;
+    }
+    for (std::size_t c = 0; c < n; ++c) {
+      if (model.coordinates()[c].locked || dependent[c] != 0) continue;
+      frame_options.coordinate_tasks.push_back(
+          {.coordinate = skeleton::OsimCoordinateId(static_cast<int>(c)), .weight = 0.0});
+    }
+  }
+  MarkerIkScratch scratch = make_marker_ik_scratch(model, frame_options);
   std::vector<math::Vec3> measured(markers);
   const std::vector<double> defaults = model.default_coordinates();
   std::vector<double> q = defaults;
@@ -706,11 +724,20 @@ core::Result<MarkerIkTake> solve_marker_ik(const skeleton::OsimModel& model,
       measured[m] = column < 0 ? math::Vec3::Constant(std::numeric_limits<double>::quiet_NaN())
                                : trajectories.at(take.frames[i], static_cast<std::size_t>(column));
     }
-    MarkerIkFrame report = solve_marker_ik_frame(model, measured, q, options, scratch);
+    if (i >= 2) {
+      for (std::size_t t = own_tasks; t < frame_options.coordinate_tasks.size(); ++t) {
+        IkCoordinateTask& task = frame_options.coordinate_tasks[t];
+        const std::size_t c = task.coordinate.index();
+        task.weight = options.acceleration_weight;
+        task.target = 2.0 * take.q[(i - 1) * n + c] - take.q[(i - 2) * n + c];
+      }
+    }
+    MarkerIkFrame report = solve_marker_ik_frame(model, measured, q, frame_options, scratch);
     if (previous >= 0.0 && report.objective > options.restart_floor &&
         report.objective > options.restart_ratio * previous) {
       q_restart = defaults;
-      MarkerIkFrame again = solve_marker_ik_frame(model, measured, q_restart, options, scratch);
+      MarkerIkFrame again =
+          solve_marker_ik_frame(model, measured, q_restart, frame_options, scratch);
       if (again.objective + again.floor_violation * 1e3 <
           report.objective + report.floor_violation * 1e3) {
         report = again;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <string>
@@ -469,6 +470,62 @@ TEST(MarkerIk, TheRestartGuardResolvesAFrameWhoseErrorJumpsAndKeepsTheBetter) {
   EXPECT_EQ(unguarded->restarts, 0U);
   EXPECT_NEAR(take->reports[1].objective, unguarded->reports[1].objective, 1e-12);
   EXPECT_GT(take->reports[1].objective, 1e-3);
+}
+
+// Smoothing: a smooth motion seen through 4 mm marker noise. A small acceleration penalty brings
+// the coordinates closer to the truth than the frame-by-frame solve; with weight 0 it changes
+// nothing; a heavy one rings.
+TEST(MarkerIk, TheAccelerationPenaltySmoothsANoisyTake) {
+  const Leg leg = make_leg();
+  mocap::MarkerTrajectories t;
+  t.frame_rate = 100.0;
+  for (const skeleton::OsimMarker& m : leg.model.markers()) t.markers.push_back(m.name);
+  std::vector<std::vector<double>> truths;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.004);
+  for (int f = 0; f < 60; ++f) {
+    std::vector<double> q = stride_pose(leg);
+    const double s = 2.0 * M_PI * 1.0 * f / t.frame_rate;  // 1 Hz
+    q[3] += 0.012 * f;                                     // walking 1.2 m/s
+    q[6] = 0.35 * std::sin(s);
+    q[leg.knee] = -0.6 + 0.4 * std::sin(s + 1.0);
+    q[leg.ankle] = 0.15 * std::sin(s + 2.0);
+    skeleton::apply_osim_couplers(leg.model, q);
+    truths.push_back(q);
+    t.times.push_back(f / t.frame_rate);
+    for (const math::Vec3& p : markers_at(leg.model, q)) {
+      t.positions.push_back(p + math::Vec3(noise(rng), noise(rng), noise(rng)));
+    }
+  }
+  const auto error = [&](const MarkerIkTake& take) {
+    const std::size_t n = leg.model.coordinates().size();
+    double sq = 0.0;
+    for (std::size_t i = 0; i < take.frames.size(); ++i) {
+      for (const std::size_t c : {std::size_t{6}, leg.knee, leg.ankle}) {
+        sq += std::pow(take.q[i * n + c] - truths[i][c], 2);
+      }
+    }
+    return std::sqrt(sq / (3.0 * static_cast<double>(take.frames.size())));
+  };
+  auto plain = solve_marker_ik(leg.model, t, {});
+  auto zero = solve_marker_ik(leg.model, t, {.acceleration_weight = 0.0});
+  auto smooth = solve_marker_ik(leg.model, t, {.acceleration_weight = 0.01});
+  ASSERT_TRUE(plain && zero && smooth);
+  EXPECT_EQ(plain->q, zero->q);
+  const double e_plain = error(*plain);
+  const double e_smooth = error(*smooth);
+  std::printf(
+      "[ fit ik ] noisy take: joint angle RMS error %.3f deg frame by frame, %.3f deg "
+      "smoothed\n",
+      e_plain * 180.0 / M_PI, e_smooth * 180.0 / M_PI);
+  EXPECT_LT(e_smooth, 0.9 * e_plain);  // 0.97° → 0.79°
+  // A weak, causal smoother: too heavy a weight makes the recursion ring (1.7° at 0.1).
+  auto heavy = solve_marker_ik(leg.model, t, {.acceleration_weight = 0.1});
+  ASSERT_TRUE(heavy);
+  EXPECT_GT(error(*heavy), e_plain);
+  MarkerIkOptions bad;
+  bad.acceleration_weight = -1.0;
+  EXPECT_FALSE(bad.validate(leg.model));
 }
 
 TEST(MarkerIk, AFrameSolveWithAReusedScratchAllocatesNothing) {

@@ -65,12 +65,18 @@ struct MarkerIkOptions {
   /// of the two is kept. ≥ 1.
   double restart_ratio = 4.0;
   double restart_floor = 1e-4;  ///< Objective below which no restart is tried (≥ 0).
+  /// Temporal smoothing of a take (solve_marker_ik only; ≥ 0, 0: off): from its third frame on,
+  /// every free coordinate adds acceleration_weight · (q_t − 2 q_{t−1} + q_{t−2})² to the frame's
+  /// objective, the second difference over the window of the frame and the two solved before it
+  /// (per radian² or metre²; causal, so it lags a fast motion slightly).
+  double acceleration_weight = 0.0;
 
   /// Fails with kInvalidArgument naming the field: marker_weights neither empty nor one per model
   /// marker, a weight negative or not finite, a coordinate task on a coordinate the model lacks or
   /// with a negative or non-finite weight or target, a floor normal not unit (within 1e-6) or a
   /// height not finite, a contact on a body the model lacks or a point not finite, iterations not
-  /// positive, tolerances not finite and positive, or the restart settings out of range.
+  /// positive, tolerances not finite and positive, the restart settings out of range, or an
+  /// acceleration_weight negative or not finite.
   [[nodiscard]] core::Result<void> validate(const skeleton::OsimModel& model) const;
 };
 
