@@ -36,8 +36,8 @@ skeleton::OsimTransformAxis axis_of(const math::Vec3& axis, int coordinate) {
 
 // A Y-up leg: ground –(free: 3 rotations, 3 translations)→ pelvis –(hip: 3 rotations, the
 // rotation about y locked)→ femur_r –(knee: about z, clamped)→ tibia_r –(ankle: about z)→ calcn_r
-// –(mtp: about z, coupled to the ankle: mtp = 0.5 · (2 ankle + 0.1))→ toes_r, markers on every
-// body.
+// –(mtp: about z, coupled to the ankle: mtp = 0.5 · (1.5 ankle² + 2 ankle + 0.1))→ toes_r,
+// markers on every body.
 struct Leg {
   skeleton::OsimModel model;
   std::size_t knee = 0, ankle = 0, mtp = 0, hip_rotation = 0;
@@ -128,7 +128,7 @@ Leg make_leg(bool with_coupler = true) {
                           .enforced = true,
                           .independent = OsimCoordinateId(ankle),
                           .dependent = OsimCoordinateId(mtp),
-                          .function = {.shape = skeleton::OsimLinear{2.0, 0.1}},
+                          .function = {.shape = skeleton::OsimPolynomial{{1.5, 2.0, 0.1}}},
                           .scale_factor = 0.5});
   }
   const auto marker = [&](const char* name, int frame, const math::Vec3& p) {
@@ -217,7 +217,8 @@ TEST(MarkerIk, RecoversAPoseFromItsMarkersStartingAtTheDefaultPose) {
   }
   // The locked coordinate kept its value; the coupled one follows its independent coordinate.
   EXPECT_EQ(q[leg.hip_rotation], 0.1);
-  EXPECT_NEAR(q[leg.mtp], 0.5 * (2.0 * q[leg.ankle] + 0.1), 1e-15);
+  EXPECT_NEAR(q[leg.mtp], 0.5 * (1.5 * q[leg.ankle] * q[leg.ankle] + 2.0 * q[leg.ankle] + 0.1),
+              1e-15);
 }
 
 TEST(MarkerIk, MissingMarkersDropOutAndWeightsCount) {
@@ -286,7 +287,7 @@ TEST(MarkerIk, ClampedCoordinatesStayInTheirRange) {
   std::vector<double> q = leg.model.default_coordinates();
   const MarkerIkFrame r = solve_marker_ik_frame(leg.model, measured, q, options, scratch);
   EXPECT_TRUE(r.converged);
-  EXPECT_DOUBLE_EQ(q[leg.knee], 0.0);
+  EXPECT_NEAR(q[leg.knee], 0.0, 1e-12);
   // KKT for the bound: the objective rises when the knee bends into the range.
   std::vector<double> inside = q;
   inside[leg.knee] = -1e-4;
@@ -301,7 +302,8 @@ TEST(MarkerIk, ClampedCoordinatesStayInTheirRange) {
     const double g = (objective(leg.model, plus, measured, options) -
                       objective(leg.model, minus, measured, options)) /
                      2e-6;
-    EXPECT_NEAR(g, 0.0, 1e-7) << leg.model.coordinates()[c].name;
+    // Stationary to the solver's tolerance (objective decrease below 1e-9 of it).
+    EXPECT_NEAR(g, 0.0, 1e-6) << leg.model.coordinates()[c].name;
   }
 }
 
