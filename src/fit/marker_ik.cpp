@@ -125,7 +125,7 @@ struct Evaluation {
   double max_violation = 0.0;
 };
 
-Evaluation evaluate(const skeleton::OsimModel& /*model*/, std::span<const math::Vec3> measured,
+Evaluation evaluate(const skeleton::OsimModel& model, std::span<const math::Vec3> measured,
                     std::span<const double> q, const MarkerIkOptions& options,
                     const MarkerIkBuffers& b) {
   Evaluation e;
@@ -148,6 +148,14 @@ Evaluation evaluate(const skeleton::OsimModel& /*model*/, std::span<const math::
         e.max_violation = std::max(e.max_violation, depth);
       }
     }
+  }
+  // A clamped coordinate that a coupler drives leaves its range between linearisations (free ones
+  // are clamped exactly): it counts in the merit like a contact below the floor.
+  const auto coordinates = model.coordinates();
+  for (std::size_t c = 0; c < coordinates.size(); ++c) {
+    if (!coordinates[c].clamped || coordinates[c].locked || b.free_of_coordinate[c] >= 0) continue;
+    e.violation +=
+        std::max({coordinates[c].range.lower - q[c], q[c] - coordinates[c].range.upper, 0.0});
   }
   return e;
 }

@@ -43,7 +43,7 @@ struct Leg {
   std::size_t knee = 0, ankle = 0, mtp = 0, hip_rotation = 0;
 };
 
-Leg make_leg(bool with_coupler = true) {
+Leg make_leg(double mtp_upper = std::numeric_limits<double>::infinity()) {
   skeleton::OsimModelDesc d;
   d.name = "leg";
   for (const char* name : {"ground", "pelvis", "femur_r", "tibia_r", "calcn_r", "toes_r"}) {
@@ -121,9 +121,10 @@ Leg make_leg(bool with_coupler = true) {
   pin("knee_r", knee_parent, 3, knee);
   const int ankle = coordinate("ankle_angle_r", 3, -0.7, 0.5, false, false, 0.0);
   pin("ankle_r", ankle_parent, 4, ankle);
-  const int mtp = coordinate("mtp_angle_r", 4, -1.0, 1.0, false, false, 0.05);
+  const int mtp = coordinate("mtp_angle_r", 4, -1.0, std::min(1.0, mtp_upper),
+                             std::isfinite(mtp_upper), false, 0.05);
   pin("mtp_r", mtp_parent, 5, mtp);
-  if (with_coupler) {
+  {
     d.couplers.push_back({.name = "mtp_follows_ankle",
                           .enforced = true,
                           .independent = OsimCoordinateId(ankle),
@@ -305,6 +306,26 @@ TEST(MarkerIk, ClampedCoordinatesStayInTheirRange) {
     // Stationary to the solver's tolerance (objective decrease below 1e-9 of it).
     EXPECT_NEAR(g, 0.0, 1e-6) << leg.model.coordinates()[c].name;
   }
+}
+
+// A clamped coordinate that a coupler drives: its range binds the independent coordinate through
+// the coupler's function (a general constraint row, not a bound).
+TEST(MarkerIk, AClampedCoupledCoordinateLimitsItsIndependentOne) {
+  const Leg leg = make_leg(0.3);
+  std::vector<double> truth = stride_pose(leg);
+  truth[leg.ankle] = 0.4;  // mtp would be 0.5 (1.5 · 0.16 + 0.8 + 0.1) = 0.57 > 0.3
+  skeleton::apply_osim_couplers(leg.model, truth);
+  const std::vector<math::Vec3> measured = markers_at(leg.model, truth);
+  const MarkerIkOptions options;
+  MarkerIkScratch scratch = make_marker_ik_scratch(leg.model, options);
+  std::vector<double> q = leg.model.default_coordinates();
+  const MarkerIkFrame r = solve_marker_ik_frame(leg.model, measured, q, options, scratch);
+  EXPECT_TRUE(r.converged);
+  EXPECT_LE(q[leg.mtp], 0.3 + 1e-9);
+  EXPECT_NEAR(q[leg.mtp], 0.3, 1e-6);  // active: the markers pull the ankle further
+  // 1.5 a² + 2 a + 0.1 = 0.6: the ankle at the root.
+  EXPECT_NEAR(q[leg.ankle], (-2.0 + std::sqrt(7.0)) / 3.0, 1e-5);
+  EXPECT_GT(r.objective, 1e-6);
 }
 
 // The floor: a frame whose foot markers noise pushes below the floor. The fitted contacts sit on
