@@ -96,6 +96,7 @@ kinema_add_module(NAME fit
           fit/functional_joint.cpp
           fit/skeleton_calibration.cpp
           fit/scale.cpp
+          fit/marker_ik.cpp
   DEPENDS skeleton ik mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
 
@@ -146,6 +147,7 @@ kinema_add_module(NAME cli
           cli/marker_file.cpp
           cli/osim_command.cpp
           cli/fit_scale_command.cpp
+          cli/fit_commands.cpp
   DEPENDS math curve path skeleton ik mocap_triangulate mocap_calibrate mocap_detect mocap_studio
           mocap_track fit mocap_pipeline io
   PRIVATE_DEPENDS fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)

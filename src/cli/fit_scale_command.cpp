@@ -417,11 +417,4 @@ void add_fit_scale_command(CLI::App& fit, const CommandContext& context,
       [o, context, &action] { action = [o, context] { return run_fit_scale(*o, context); }; });
 }
 
-void add_fit_commands(CLI::App& app, const CommandContext& context, std::function<int()>& action) {
-  CLI::App* fit =
-      app.add_subcommand("fit", "Fitting skeletons (OpenSim models, kinema skeletons) to markers");
-  fit->require_subcommand(1);
-  add_fit_scale_command(*fit, context, action);
-}
-
 }  // namespace kinema::cli::detail
