@@ -107,7 +107,8 @@ kinema_add_module(NAME mocap_pipeline
   SOURCES mocap/pipeline/detect_frames.cpp mocap/pipeline/reconstruct.cpp mocap/pipeline/evaluate.cpp
           mocap/pipeline/triangulate_take.cpp mocap/pipeline/simulate_capture.cpp
           mocap/pipeline/track_take.cpp
-  DEPENDS mocap_camera mocap_triangulate mocap_calibrate mocap_detect mocap_studio mocap_track
+          mocap/pipeline/solve_take.cpp
+  DEPENDS mocap_camera mocap_triangulate mocap_calibrate mocap_detect mocap_studio mocap_track fit
   PRIVATE_DEPENDS fmt::fmt Threads::Threads)
 
 # File formats (io sees data types only).

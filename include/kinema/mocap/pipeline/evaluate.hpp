@@ -88,6 +88,15 @@ struct TrackingEvaluation {
 };
 
 /// The whole report.
+/// A fitted skeleton against the truth (mocap/pipeline/solve_take.hpp, evaluate_skeleton).
+struct SkeletonEvaluation {
+  std::size_t joints = 0;  ///< Joints compared (named by both).
+  ErrorSummary joint_position_m{};    ///< Per joint and frame: MPJPE (metres).
+  ErrorSummary bone_direction_rad{};  ///< Per bone and frame: angle to the true bone (radians).
+  ErrorSummary bone_length_m{};       ///< Per bone: |fitted − true| length (metres).
+  double floor_penetration_m = 0.0;   ///< Deepest contact marker below the floor (≥ 0).
+};
+
 struct Report {
   std::size_t frames = 0;
   bool from_images = false;  ///< Detected in frames (else the take's blobs).
@@ -104,6 +113,7 @@ struct Report {
   std::optional<DetectionEvaluation> detection{};  ///< When detected in frames.
   std::optional<MarkerEvaluation> markers_3d{};    ///< When the truth has markers to compare.
   std::optional<TrackingEvaluation> tracking{};    ///< When the reconstruction was tracked.
+  std::optional<SkeletonEvaluation> skeleton{};    ///< When a skeleton was fitted (mocap solve).
   std::string tracking_error{};  ///< Why a tracking that was asked for did not run.
   /// Why markers_3d is absent (empty when present).
   std::string ground_truth{};
