@@ -403,6 +403,9 @@ core::Result<void> MarkerIkOptions::validate(const skeleton::OsimModel& model) c
     return core::invalid_argument(
         "marker IK: restart_ratio must be finite and ≥ 1, restart_floor finite and ≥ 0");
   }
+  if (restart_window < 1) {
+    return core::invalid_argument("marker IK: restart_window must be at least 1 frame");
+  }
   if (!std::isfinite(acceleration_weight) || acceleration_weight < 0.0) {
     return core::invalid_argument("marker IK: acceleration_weight must be finite and ≥ 0");
   }
@@ -725,7 +728,9 @@ core::Result<MarkerIkTake> solve_marker_ik(const skeleton::OsimModel& model,
   take.model_markers.resize(take.frames.size() * markers);
   take.reports.resize(take.frames.size());
   std::vector<math::RigidTransform> bodies(model.bodies().size());
-  double previous = -1.0;
+  // The restart guard's reference: the lowest objective of the last restart_window frames (a
+  // jump, or a slow drift into a worse basin, both raise the objective above it).
+  std::vector<double> recent(static_cast<std::size_t>(options.restart_window), -1.0);
   for (std::size_t i = 0; i < take.frames.size(); ++i) {
     for (std::size_t m = 0; m < markers; ++m) {
       const int column = match.column_of_model[m];
@@ -741,8 +746,12 @@ core::Result<MarkerIkTake> solve_marker_ik(const skeleton::OsimModel& model,
       }
     }
     MarkerIkFrame report = solve_marker_ik_frame(model, measured, q, frame_options, scratch);
-    if (previous >= 0.0 && report.objective > options.restart_floor &&
-        report.objective > options.restart_ratio * previous) {
+    double reference = -1.0;
+    for (const double r : recent) {
+      if (r >= 0.0 && (reference < 0.0 || r < reference)) reference = r;
+    }
+    if (reference >= 0.0 && report.objective > options.restart_floor &&
+        report.objective > options.restart_ratio * reference) {
       q_restart = defaults;
       MarkerIkFrame again =
           solve_marker_ik_frame(model, measured, q_restart, frame_options, scratch);
@@ -754,7 +763,7 @@ core::Result<MarkerIkTake> solve_marker_ik(const skeleton::OsimModel& model,
       report.restarted = true;
       ++take.restarts;
     }
-    previous = report.objective;
+    recent[i % recent.size()] = report.objective;
     take.reports[i] = report;
     std::copy(q.begin(), q.end(), take.q.begin() + static_cast<std::ptrdiff_t>(i * n));
     skeleton::osim_forward_kinematics(model, q, bodies);

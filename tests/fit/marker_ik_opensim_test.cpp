@@ -20,6 +20,7 @@
 #include "kinema/io/sto.hpp"
 #include "kinema/io/trc.hpp"
 #include "kinema/math/types.hpp"
+#include "kinema/skeleton/osim_function.hpp"
 
 namespace kinema::fit {
 namespace {
@@ -158,6 +159,84 @@ TEST(MarkerIkOpenSim, Gait2354WalkMatchesOpenSimsIk) {
   // tests/io/osim_test.cpp); kinema's optimum is at most as bad in the weighted objective.
   EXPECT_LT(mean_rms, 0.025);
   EXPECT_LT(worst_max, 0.09);
+}
+
+// Pose2Sim's demo (../shared/data/multicam/pose2sim_demo, BSD-3): a 4.x full-body model of
+// OpenPose keypoints with 20 enforced couplers, 10 locked and 24 clamped coordinates, and
+// OpenSim's IK of a balancing trial from triangulated keypoints (its setup's weights and range).
+TEST(MarkerIkOpenSim, Pose2SimBalancingWithCouplersLocksAndClamps) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const auto dir = data / "multicam" / "pose2sim_demo";
+  const auto ik = dir / "reference_extra" / "opensim_ik_df99cfc";
+  auto setup = io::read_osim_ik_setup(ik / "IK_Setup_Pose2Sim_Body25b.xml");
+  ASSERT_TRUE(setup) << setup.error().to_string();
+  auto model = io::read_osim(ik / "Model_Pose2Sim_body25b_scaled.osim");
+  ASSERT_TRUE(model) << model.error().to_string();
+  auto trc = io::read_trc(dir / "S00_P00_SingleParticipant" / "S00_P00_T01_BalancingTrial" /
+                          "pose-3d" / "S00_P00_T01_BalancingTrial_0-100_filt_butterworth.trc");
+  ASSERT_TRUE(trc) << trc.error().to_string();
+  auto table = io::read_sto(ik / "S00_P00_T01_BalancingTrial_filt_butterworth_0-100_body25b.mot");
+  ASSERT_TRUE(table) << table.error().to_string();
+  const io::OsimMotion opensim = io::osim_motion_from_table(*model, *table);
+  const MarkerIkOptions options = options_from(*model, *setup);
+  auto take = solve_marker_ik(*model, trc->trajectories, options, setup->time_range);
+  ASSERT_TRUE(take) << take.error().to_string();
+  ASSERT_EQ(take->times.size(), opensim.times.size());
+  const std::size_t n = model->coordinates().size();
+  std::vector<std::string> names;
+  for (const skeleton::OsimMarker& m : model->markers()) names.push_back(m.name);
+  const MarkerCorrespondence match = match_markers(names, trc->trajectories.markers);
+  std::vector<math::Vec3> measured(names.size());
+  double worst_ratio = 0.0;
+  double best_ratio = 1e300;
+  std::size_t converged = 0;
+  int most_iterations = 0;
+  for (std::size_t i = 0; i < take->times.size(); ++i) {
+    for (std::size_t m = 0; m < names.size(); ++m) {
+      const int col = match.column_of_model[m];
+      measured[m] = col < 0 ? math::Vec3::Constant(NAN)
+                            : trc->trajectories.at(take->frames[i], static_cast<std::size_t>(col));
+    }
+    const double f_kinema =
+        objective(*model, std::span<const double>(take->q.data() + i * n, n), measured, options);
+    const double f_opensim =
+        objective(*model, std::span<const double>(opensim.q.data() + i * n, n), measured, options);
+    worst_ratio = std::max(worst_ratio, f_kinema / f_opensim);
+    best_ratio = std::min(best_ratio, f_kinema / f_opensim);
+    converged += take->reports[i].converged ? 1 : 0;
+    most_iterations = std::max(most_iterations, take->reports[i].iterations);
+    EXPECT_LE(f_kinema, f_opensim * 1.001) << "frame " << i;
+    // Locks, clamps and couplers hold.
+    for (std::size_t c = 0; c < n; ++c) {
+      const auto& coord = model->coordinates()[c];
+      const double v = take->q[i * n + c];
+      if (coord.locked) {
+        EXPECT_EQ(v, coord.default_value) << coord.name;
+      }
+      if (coord.clamped) {
+        EXPECT_GE(v, coord.range.lower - 1e-9) << coord.name;
+        EXPECT_LE(v, coord.range.upper + 1e-9) << coord.name;
+      }
+    }
+    for (const skeleton::OsimCoupler& k : model->couplers()) {
+      EXPECT_NEAR(
+          take->q[i * n + k.dependent.index()],
+          k.scale_factor * skeleton::value(k.function, take->q[i * n + k.independent.index()]),
+          1e-12)
+          << k.name;
+    }
+  }
+  std::printf(
+      "[ fit ik ] Pose2Sim balancing, %zu frames: objective / OpenSim's %.4f to %.4f; %zu "
+      "converged (most iterations %d), restarts %zu\n",
+      take->times.size(), best_ratio, worst_ratio, converged, most_iterations, take->restarts);
+  // kinema's objective is lower than OpenSim's on every frame (by 20–44 %), every lock, clamp and
+  // coupler held. Warm-started with a guard that compares only with the previous frame, the last
+  // ten frames drift into a worse basin (up to 1.8 × OpenSim's objective); the guard's window of
+  // ten frames restarts twice and keeps them below.
+  EXPECT_LT(worst_ratio, 1.0);
+  EXPECT_GE(converged, 90U);
+  EXPECT_LE(take->restarts, 10U);
 }
 
 }  // namespace

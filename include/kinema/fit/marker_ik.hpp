@@ -61,9 +61,11 @@ struct MarkerIkOptions {
   double step_tolerance = 1e-7;
   double objective_tolerance = 1e-9;
   /// Restart guard of a take: a warm-started frame whose objective exceeds `restart_ratio` times
-  /// the previous frame's (and `restart_floor`) is solved again from the default pose; the better
-  /// of the two is kept. ≥ 1.
-  double restart_ratio = 4.0;
+  /// the lowest objective of the `restart_window` frames before it (and `restart_floor`) is
+  /// solved again from the default pose; the better of the two is kept. ≥ 1. The window catches
+  /// a slow drift into a worse basin as well as a jump.
+  double restart_ratio = 1.5;
+  int restart_window = 10;      ///< Frames (≥ 1).
   double restart_floor = 1e-4;  ///< Objective below which no restart is tried (≥ 0).
   /// Temporal smoothing of a take (solve_marker_ik only; ≥ 0, 0: off): from its third frame on,
   /// every free coordinate adds acceleration_weight · (q_t − 2 q_{t−1} + q_{t−2})² to the frame's
@@ -75,8 +77,8 @@ struct MarkerIkOptions {
   /// marker, a weight negative or not finite, a coordinate task on a coordinate the model lacks or
   /// with a negative or non-finite weight or target, a floor normal not unit (within 1e-6) or a
   /// height not finite, a contact on a body the model lacks or a point not finite, iterations not
-  /// positive, tolerances not finite and positive, the restart settings out of range, or an
-  /// acceleration_weight negative or not finite.
+  /// positive, tolerances not finite and positive, the restart settings out of range (ratio < 1,
+  /// floor < 0, window < 1), or an acceleration_weight negative or not finite.
   [[nodiscard]] core::Result<void> validate(const skeleton::OsimModel& model) const;
 };
 
