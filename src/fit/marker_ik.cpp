@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <string_view>
 
 #include <Eigen/Cholesky>
@@ -667,6 +668,82 @@ core::Result<FloorPlane> fit_floor(const skeleton::OsimModel& model,
   return plane;
 }
 
+namespace {
+
+// The start of a take's first frame and of every restart: the default pose turned to face the
+// markers. The root joint's rotation whose axis is closest to the model's up (the heading, e.g.
+// pelvis_rotation) is tried at eight angles; for each, the root joint alone (the model with every
+// other coordinate locked at its default) is fitted, and the best root kept. A start facing away
+// from the markers otherwise ends in a local minimum (a walk turned by π fits 67× worse).
+struct RootStart {
+  std::optional<skeleton::OsimModel> root_only{};
+  std::size_t heading = 0;  // coordinate index; root_only is empty without one
+  std::optional<MarkerIkScratch> scratch{};
+  MarkerIkOptions options{};
+};
+
+RootStart make_root_start(const skeleton::OsimModel& model, const MarkerIkOptions& options) {
+  RootStart r;
+  if (model.joints().empty()) return r;
+  const skeleton::OsimJoint& root = model.joints()[0];
+  if (model.frames()[root.parent_frame.index()].body.index() != 0) return r;
+  const math::Vec3 up = model_up(model);
+  double best = 0.5;  // within 60° of the vertical
+  bool found = false;
+  for (std::size_t a = 0; a < 3; ++a) {
+    const skeleton::OsimTransformAxis& axis = root.transform[a];
+    if (!axis.coordinate.valid()) continue;
+    const skeleton::OsimCoordinate& c = model.coordinates()[axis.coordinate.index()];
+    if (c.locked || c.motion_type != skeleton::OsimMotionType::kRotational) continue;
+    const double alignment = std::abs(axis.axis.dot(up));
+    if (alignment > best) {
+      best = alignment;
+      r.heading = axis.coordinate.index();
+      found = true;
+    }
+  }
+  if (!found) return r;
+  skeleton::OsimModelDesc desc = model.description();
+  std::vector<std::uint8_t> in_root(desc.coordinates.size(), 0);
+  for (const skeleton::OsimCoordinateId c : root.coordinates) in_root[c.index()] = 1;
+  for (std::size_t c = 0; c < desc.coordinates.size(); ++c) {
+    if (in_root[c] == 0) desc.coordinates[c].locked = true;
+    desc.coordinates[c].clamped = false;  // the pre-fit is only a start
+  }
+  auto built = skeleton::OsimModel::build(std::move(desc));
+  if (!built) return r;
+  r.root_only = std::move(*built);
+  r.options = options;
+  r.options.floor.reset();
+  r.options.coordinate_tasks.clear();
+  r.options.max_iterations = 30;
+  r.options.objective_tolerance = 1e-6;
+  r.scratch = make_marker_ik_scratch(*r.root_only, r.options);
+  return r;
+}
+
+// Writes the start into q (the default pose, its root fitted); q keeps the defaults without a
+// heading coordinate.
+void root_start(const skeleton::OsimModel& model, std::span<const math::Vec3> measured,
+                RootStart& r, std::span<double> q, std::vector<double>& trial) {
+  const std::vector<double> defaults = model.default_coordinates();
+  std::copy(defaults.begin(), defaults.end(), q.begin());
+  if (!r.root_only) return;
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 8; ++k) {
+    std::copy(defaults.begin(), defaults.end(), trial.begin());
+    trial[r.heading] += k * std::numbers::pi / 4.0;
+    const MarkerIkFrame f =
+        solve_marker_ik_frame(*r.root_only, measured, trial, r.options, *r.scratch);
+    if (f.objective < best) {
+      best = f.objective;
+      std::copy(trial.begin(), trial.end(), q.begin());
+    }
+  }
+}
+
+}  // namespace
+
 core::Result<MarkerIkTake> solve_marker_ik(const skeleton::OsimModel& model,
                                            const mocap::MarkerTrajectories& trajectories,
                                            const MarkerIkOptions& options,
@@ -724,6 +801,8 @@ core::Result<MarkerIkTake> solve_marker_ik(const skeleton::OsimModel& model,
   const std::vector<double> defaults = model.default_coordinates();
   std::vector<double> q = defaults;
   std::vector<double> q_restart(n);
+  std::vector<double> q_trial(n);
+  RootStart start = make_root_start(model, frame_options);
   take.q.resize(take.frames.size() * n);
   take.model_markers.resize(take.frames.size() * markers);
   take.reports.resize(take.frames.size());
@@ -745,6 +824,7 @@ core::Result<MarkerIkTake> solve_marker_ik(const skeleton::OsimModel& model,
         task.target = 2.0 * take.q[(i - 1) * n + c] - take.q[(i - 2) * n + c];
       }
     }
+    if (i == 0) root_start(model, measured, start, q, q_trial);
     MarkerIkFrame report = solve_marker_ik_frame(model, measured, q, frame_options, scratch);
     double reference = -1.0;
     for (const double r : recent) {
@@ -752,7 +832,7 @@ core::Result<MarkerIkTake> solve_marker_ik(const skeleton::OsimModel& model,
     }
     if (reference >= 0.0 && report.objective > options.restart_floor &&
         report.objective > options.restart_ratio * reference) {
-      q_restart = defaults;
+      root_start(model, measured, start, q_restart, q_trial);
       MarkerIkFrame again =
           solve_marker_ik_frame(model, measured, q_restart, frame_options, scratch);
       if (again.objective + again.floor_violation * 1e3 <
