@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -32,6 +33,7 @@ struct Walk {
   fit::MarkerIkOptions options{};
   std::vector<std::vector<math::Vec3>> frames{};  // per frame, per model marker (NaN: none)
   std::vector<double> start{};                    // frame 0 solved: the warm start of each pass
+  mocap::MarkerTrajectories trajectories{};       // the whole trial (for the take benchmark)
 };
 
 const Walk* walk() {
@@ -72,6 +74,7 @@ const Walk* walk() {
       }
       out.frames.push_back(std::move(x));
     }
+    out.trajectories = trc->trajectories;
     // Frame 0 solved once from the default pose: the warm start every iteration begins from.
     out.start = m.default_coordinates();
     auto scratch = fit::make_marker_ik_scratch(m, out.options);
@@ -126,6 +129,28 @@ void BM_FitIkWalkKinema(benchmark::State& state) { solve_take_kinema(state, fals
 BENCHMARK(BM_FitIkWalkKinema)->Unit(benchmark::kMillisecond);
 void BM_FitIkWalkKinemaFloor(benchmark::State& state) { solve_take_kinema(state, true); }
 BENCHMARK(BM_FitIkWalkKinemaFloor)->Unit(benchmark::kMillisecond);
+
+// The whole take through solve_marker_ik: column matching, the first frame's root start (eight
+// headings), the restart guard (5 restarts on this walk) and the outputs' buffers.
+void BM_FitIkWalkTakeKinema(benchmark::State& state) {
+  const Walk* w = walk();
+  if (w == nullptr) {
+    state.SkipWithError("../shared/data/opensim is absent");
+    return;
+  }
+  double restarts = 0.0;
+  for (auto _ : state) {
+    auto take = fit::solve_marker_ik(w->model, w->trajectories, w->options, std::pair{0.4, 1.6});
+    if (!take) std::abort();
+    restarts = static_cast<double>(take->restarts);
+    benchmark::DoNotOptimize(take->q.data());
+  }
+  state.counters["time_per_frame"] =
+      benchmark::Counter(static_cast<double>(w->frames.size() * state.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["restarts"] = restarts;
+}
+BENCHMARK(BM_FitIkWalkTakeKinema)->Unit(benchmark::kMillisecond);
 
 // Every seen marker's weighted residual √w (x − x̂(q)) in one block, with the analytic Jacobian
 // −√w ∂x̂/∂q over all coordinates: one FK and one pass of coordinate motions per evaluation, as

@@ -832,7 +832,14 @@ core::Result<MarkerIkTake> solve_marker_ik(const skeleton::OsimModel& model,
     }
     if (reference >= 0.0 && report.objective > options.restart_floor &&
         report.objective > options.restart_ratio * reference) {
-      root_start(model, measured, start, q_restart, q_trial);
+      // The limbs from the default pose, the root joint where the previous frame had it (the
+      // heading search is for the first frame: a take does not turn around between frames).
+      q_restart = defaults;
+      if (!model.joints().empty()) {
+        for (const skeleton::OsimCoordinateId c : model.joints()[0].coordinates) {
+          q_restart[c.index()] = take.q[(i - 1) * n + c.index()];
+        }
+      }
       MarkerIkFrame again =
           solve_marker_ik_frame(model, measured, q_restart, frame_options, scratch);
       if (again.objective + again.floor_violation * 1e3 <
