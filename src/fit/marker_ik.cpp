@@ -670,7 +670,7 @@ core::Result<FloorPlane> fit_floor(const skeleton::OsimModel& model,
 
 namespace {
 
-// The start of a take's first frame and of every restart: the default pose turned to face the
+// The start of a take's first frame: the default pose turned to face the
 // markers. The root joint's rotation whose axis is closest to the model's up (the heading, e.g.
 // pelvis_rotation) is tried at eight angles; for each, the root joint alone (the model with every
 // other coordinate locked at its default) is fitted, and the best root kept. A start facing away

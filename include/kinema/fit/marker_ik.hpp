@@ -11,7 +11,7 @@
 /// (skeleton's osim_coordinate_motions); each step is a small convex QP (the damped Gauss–Newton
 /// model under the linearised floor and the bounds) solved by an active set, so the floor is a
 /// constraint inside the solve, not a clamp afterwards. A take is solved warm-started frame after
-/// frame, with a restart from a start turned to face the markers when a frame's error jumps.
+/// frame, the first from a start turned to face the markers, with a restart when the error jumps.
 /// Ground frame of the model, metres, radians, seconds.
 #include <cstddef>
 #include <memory>
@@ -62,7 +62,8 @@ struct MarkerIkOptions {
   double objective_tolerance = 1e-9;
   /// Restart guard of a take: a warm-started frame whose objective exceeds `restart_ratio` times
   /// the lowest objective of the `restart_window` frames before it (and `restart_floor`) is
-  /// solved again from the root start (see solve_marker_ik); the better of the two is kept. ≥ 1.
+  /// solved again from the default pose with the root joint's coordinates of the previous frame;
+  /// the better of the two is kept. ≥ 1.
   /// The window catches a slow drift into a worse basin as well as a jump.
   double restart_ratio = 1.5;
   int restart_window = 10;      ///< Frames (≥ 1).
@@ -91,7 +92,7 @@ struct MarkerIkFrame {
   std::size_t markers_used = 0;  ///< Weighted markers seen in the frame.
   int iterations = 0;
   bool converged = false;        ///< The step fell below step_tolerance within max_iterations.
-  bool restarted = false;        ///< The restart guard re-solved it from the root start.
+  bool restarted = false;        ///< The restart guard re-solved it (see restart_ratio).
   std::size_t floor_active = 0;  ///< Contacts on the floor (within 1e-6 m) at the solution.
   double floor_violation = 0.0;  ///< Largest depth of a contact below the floor (m), ≥ 0.
 };
