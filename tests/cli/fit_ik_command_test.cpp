@@ -1,6 +1,7 @@
 // `kinema fit ik`, in process: the test leg's markers (kinema's FK of known coordinates) fitted
 // back, the files read back against the library's solve, one-line errors for bad input, and (with
 // ../shared/data) OpenSim's gait2354 walk driven by its own Setup_IK.xml.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -177,6 +178,68 @@ TEST(FitIkCommand, BadInputIsOneLineAndExitTwo) {
                            good_trc.string(), "-o", out.string(), "--floor", "low"}),
                   "--floor must be auto, none or a height");
   EXPECT_FALSE(fs::exists(out));  // nothing written on failure
+  fs::remove_all(dir);
+}
+
+// A setup written here: its files relative to its folder, its weights, its time range, and a
+// coordinate task whose values come from a file (refused: fit ik does not read one).
+TEST(FitIkCommand, ASetupGivesFilesWeightsAndTimeRange) {
+  auto model = io::read_osim(test_model());
+  ASSERT_TRUE(model);
+  const fs::path dir = fs::temp_directory_path() / "kinema_fit_ik_setup_test";
+  fs::create_directories(dir);
+  ASSERT_TRUE(io::write_trc(dir / "leg.trc", leg_take(*model)));
+  const auto setup_text = [&](const std::string& value_type) {
+    return fmt::format(
+        "<?xml version=\"1.0\"?>\n<OpenSimDocument Version=\"40000\">\n"
+        "<InverseKinematicsTool name=\"leg\">\n<model_file>{}</model_file>\n"
+        "<marker_file>leg.trc</marker_file>\n<time_range>0.04 0.1</time_range>\n"
+        "<output_motion_file>leg_ik.mot</output_motion_file>\n<IKTaskSet><objects>\n"
+        "<IKMarkerTask name=\"PELV\"><apply>true</apply><weight>10</weight></IKMarkerTask>\n"
+        "<IKMarkerTask name=\"THIGH\"><weight>1</weight></IKMarkerTask>\n"
+        "<IKMarkerTask name=\"SHANK\"><weight>1</weight></IKMarkerTask>\n"
+        "<IKMarkerTask name=\"TOE\"><apply>false</apply><weight>1</weight></IKMarkerTask>\n"
+        "<IKCoordinateTask name=\"hip_flexion\"><weight>1</weight>"
+        "<value_type>{}</value_type><value>0.2</value></IKCoordinateTask>\n"
+        "</objects></IKTaskSet>\n</InverseKinematicsTool>\n</OpenSimDocument>\n",
+        test_model().string(), value_type);
+  };
+  const fs::path setup = dir / "Setup_IK.xml";
+  ASSERT_TRUE(core::write_file_atomic(setup, setup_text("manual_value")));
+  const auto r = run_cli({"fit", "ik", "--setup", setup.string(), "--floor", "none", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["frames"], 4);  // 0.04, 0.06, 0.08, 0.10 s at 50 Hz
+  EXPECT_EQ(doc["output"], (dir / "leg_ik.mot").string());
+  auto table = io::read_sto(dir / "leg_ik.mot");
+  ASSERT_TRUE(table) << table.error().to_string();
+  ASSERT_EQ(table->rows(), 4U);
+  EXPECT_NEAR(table->at(0, 0), 0.04, 1e-9);
+  // The library with the setup's weights (3 markers; TOE not applied) and task agrees.
+  fit::MarkerIkOptions o;
+  o.marker_weights.assign(model->markers().size(), 0.0);
+  o.marker_weights[model->find_marker("PELV")] = 10.0;
+  o.marker_weights[model->find_marker("THIGH")] = 1.0;
+  o.marker_weights[model->find_marker("SHANK")] = 1.0;
+  o.coordinate_tasks.push_back(
+      {.coordinate = model->find_coordinate("hip_flexion"), .weight = 1.0, .target = 0.2});
+  auto read_back = io::read_trc(dir / "leg.trc");
+  ASSERT_TRUE(read_back);
+  auto library = fit::solve_marker_ik(*model, read_back->trajectories, o, std::pair{0.04, 0.1});
+  ASSERT_TRUE(library);
+  const io::OsimMotion motion = io::osim_motion_from_table(*model, *table);
+  const std::size_t n = model->coordinates().size();
+  for (std::size_t i = 0; i < motion.q.size(); ++i) {
+    EXPECT_NEAR(motion.q[i], library->q[i], 1e-8) << model->coordinates()[i % n].name;
+  }
+  // from_file: one line, exit 2.
+  ASSERT_TRUE(core::write_file_atomic(setup, setup_text("from_file")));
+  const auto bad =
+      run_cli({"fit", "ik", "--setup", setup.string(), "-o", (dir / "other.mot").string()});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("from_file"), std::string::npos) << bad.err;
+  EXPECT_EQ(bad.err.find('\n'), bad.err.size() - 1) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "other.mot"));
   fs::remove_all(dir);
 }
 
