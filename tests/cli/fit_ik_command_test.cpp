@@ -17,6 +17,7 @@
 
 #include "kinema/core/file.hpp"
 #include "kinema/fit/marker_ik.hpp"
+#include "kinema/io/c3d.hpp"
 #include "kinema/io/osim.hpp"
 #include "kinema/io/sto.hpp"
 #include "kinema/io/trc.hpp"
@@ -134,6 +135,34 @@ TEST(FitIkCommand, TheMotReadBackAgreesWithTheLibrary) {
   EXPECT_EQ(doc["floor"]["contacts"], 1);  // TOE, on the toes body
   EXPECT_LT(doc["floor"]["max_penetration_m"].get<double>(), 1e-6);
   EXPECT_LT(doc["marker_rms_m"]["max"].get<double>(), 2e-5);
+  fs::remove_all(dir);
+}
+
+// The same take as a C3D (millimetres, float samples): the same coordinates as from the library
+// on the C3D's own numbers.
+TEST(FitIkCommand, AC3dTrialFitsLikeTheLibrary) {
+  auto model = io::read_osim(test_model());
+  ASSERT_TRUE(model);
+  const fs::path dir = fs::temp_directory_path() / "kinema_fit_ik_c3d_test";
+  fs::create_directories(dir);
+  const fs::path c3d = dir / "leg.c3d";
+  ASSERT_TRUE(io::write_c3d(c3d, io::c3d_of(leg_take(*model))));
+  const fs::path mot = dir / "leg.mot";
+  const auto r = run_cli({"fit", "ik", "--model", test_model().string(), "--trial", c3d.string(),
+                          "-o", mot.string(), "--floor", "none"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto file = io::read_c3d(c3d);
+  ASSERT_TRUE(file) << file.error().to_string();
+  auto trajectories = io::trajectories_of(*file);
+  ASSERT_TRUE(trajectories) << trajectories.error().to_string();
+  auto library = fit::solve_marker_ik(*model, *trajectories, {});
+  ASSERT_TRUE(library);
+  auto table = io::read_sto(mot);
+  ASSERT_TRUE(table);
+  const io::OsimMotion motion = io::osim_motion_from_table(*model, *table);
+  ASSERT_EQ(motion.q.size(), library->q.size());
+  for (std::size_t i = 0; i < motion.q.size(); ++i) EXPECT_NEAR(motion.q[i], library->q[i], 1e-8);
+  for (const fit::MarkerIkFrame& f : library->reports) EXPECT_LT(f.max_error, 1e-4);
   fs::remove_all(dir);
 }
 
