@@ -42,11 +42,14 @@ Filmed film(const skeleton::Motion& generic, std::size_t frames, double noise_m)
   for (auto& j : desc.joints) j.offset.translation *= subject_factor(j.name);
   auto figure = skeleton::Skeleton::build(desc);
   EXPECT_TRUE(figure);
-  Filmed out{skeleton::Motion{*figure, generic.frame_time, frames,
+  Filmed out{skeleton::Motion{*figure,
+                              generic.frame_time,
+                              frames,
                               {generic.positions.begin(),
                                generic.positions.begin() +
                                    static_cast<std::ptrdiff_t>(frames * figure->position_count())}},
-             {}, {}};
+             {},
+             {}};
   auto placed = skeleton::place_markers(*skeleton::builtin_marker_set("full"), *figure);
   EXPECT_TRUE(placed);
   std::vector<std::string> names;
@@ -69,7 +72,8 @@ Filmed film(const skeleton::Motion& generic, std::size_t frames, double noise_m)
       out.markers.at(f, m) =
           world[placed->markers[m].ride.index()].apply(placed->markers[m].offset_in_joint) + n;
     }
-    for (std::size_t j = 0; j < figure->joint_count(); ++j) out.joints.at(f, j) = world[j].translation;
+    for (std::size_t j = 0; j < figure->joint_count(); ++j)
+      out.joints.at(f, j) = world[j].translation;
   }
   return out;
 }
@@ -82,7 +86,8 @@ TEST(SolveMarkers, FitsTheStudioWalkFromTheGenericFigure) {
   const skeleton::Motion& generic = staged->motion;
   const std::size_t frames = kinema::test::reduced() ? 150 : generic.frame_count;
   const Filmed filmed = film(generic, frames, 0.002);
-  auto solved = solve_markers(filmed.markers, generic.skeleton, *skeleton::builtin_marker_set("full"));
+  auto solved =
+      solve_markers(filmed.markers, generic.skeleton, *skeleton::builtin_marker_set("full"));
   ASSERT_TRUE(solved) << solved.error().to_string();
   EXPECT_EQ(solved->motion.frame_count, frames);
   const auto e = evaluate_skeleton(*solved, filmed.joints);
@@ -96,8 +101,14 @@ TEST(SolveMarkers, FitsTheStudioWalkFromTheGenericFigure) {
       e->bone_direction_rad.mean * 180 / 3.14159265, e->bone_direction_rad.p95 * 180 / 3.14159265,
       1e3 * e->bone_length_m.mean, 1e3 * e->bone_length_m.max, 1e3 * e->floor_penetration_m,
       solved->contact_markers.size(), solved->floor_height_m);
+  // Measured: marker RMS 2.7 mm, MPJPE 5.7 mm (hips, knees, ankles, shoulders, elbows, wrists
+  // 1.5–4.6 mm; the head 11, the finger role 22–28: no marker on them), bones 1.8 mm, 5.7°.
   EXPECT_LT(solved->marker_rms_m, 0.004);
+  EXPECT_LT(e->joint_position_m.mean, 0.007);
+  EXPECT_LT(e->bone_length_m.mean, 0.0025);
+  EXPECT_LT(e->bone_direction_rad.mean, 7.0 * 3.14159265 / 180);
   EXPECT_LT(e->floor_penetration_m, 0.001);
+  EXPECT_EQ(e->joints, 24U);
 }
 
 }  // namespace

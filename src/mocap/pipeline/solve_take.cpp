@@ -46,6 +46,9 @@ core::Result<void> SolveOptions::validate() const {
     return core::invalid_argument("SolveOptions::floor_height_m must be finite");
   }
   if (ik_iterations < 1) return core::invalid_argument("SolveOptions::ik_iterations must be ≥ 1");
+  if (!(rest_weight >= 0.0) || !std::isfinite(rest_weight)) {
+    return core::invalid_argument("SolveOptions::rest_weight must be zero or positive and finite");
+  }
   return calibration.validate();
 }
 
@@ -71,18 +74,25 @@ core::Result<SolvedMotion> solve_markers(const MarkerTrajectories& markers,
   for (const std::string& j : fit::pelvis_internal_joints(figure, *roles)) {
     calibration_options.locked_joints.push_back(j);
   }
-  auto calibration = fit::calibrate_skeleton(figure, placed->markers,
-                                             first_frames(markers, calibration_frames),
-                                             calibration_options);
+  auto calibration = fit::calibrate_skeleton(
+      figure, placed->markers, first_frames(markers, calibration_frames), calibration_options);
   if (!calibration) return calibration.error();
 
   // The calibrated figure as a model; its markers in the set's order.
-  auto model = skeleton::osim_model_of(calibration->skeleton, calibration->markers,
-                                       math::Vec3::UnitZ());
+  auto model =
+      skeleton::osim_model_of(calibration->skeleton, calibration->markers, math::Vec3::UnitZ());
   if (!model) return model.error();
-  SolvedMotion out{skeleton::Motion{calibration->skeleton, 1.0 / markers.frame_rate,
-                                    markers.frame_count(), {}},
-                   calibration->markers, *calibration, std::nullopt, 0.0, {}, {}, 0.0, 0, 0.0};
+  SolvedMotion out{
+      skeleton::Motion{calibration->skeleton, 1.0 / markers.frame_rate, markers.frame_count(), {}},
+      calibration->markers,
+      *calibration,
+      std::nullopt,
+      0.0,
+      {},
+      {},
+      0.0,
+      0,
+      0.0};
 
   // Contacts: the markers riding the ankles and toes (heel, ankle, toe markers).
   fit::MarkerIkOptions ik;
@@ -100,6 +110,24 @@ core::Result<SolvedMotion> solve_markers(const MarkerTrajectories& markers,
     auto locked = skeleton::OsimModel::build(std::move(desc));
     if (!locked) return locked.error();
     model->model = std::move(*locked);
+  }
+  // A weak pull of every non-root rotation toward the rest pose: it decides only what the
+  // markers leave free (a middle spine joint between the pelvis and chest clusters, the neck
+  // chain under the head markers, fingers), as the calibration's priors do for the bones.
+  if (options.rest_weight > 0.0) {
+    for (std::size_t j = 0; j < calibration->skeleton.joint_count(); ++j) {
+      const JointId id{static_cast<std::int32_t>(j)};
+      if (!calibration->skeleton.parent(id).valid()) continue;
+      for (std::size_t k = 0; k < model->coordinate_count[j]; ++k) {
+        const skeleton::OsimCoordinateId c{
+            static_cast<std::int32_t>(model->first_coordinate[j] + k)};
+        if (model->model.coordinates()[c.index()].motion_type !=
+            skeleton::OsimMotionType::kRotational) {
+          continue;
+        }
+        ik.coordinate_tasks.push_back({c, options.rest_weight, 0.0});
+      }
+    }
   }
   if (options.floor != SolveOptions::Floor::kNone) {
     std::vector<JointId> feet;
@@ -143,8 +171,8 @@ core::Result<SolvedMotion> solve_markers(const MarkerTrajectories& markers,
   out.motion.positions.assign(markers.frame_count() * np, 0.0);
   std::vector<double> pose(np);
   for (std::size_t k = 0; k < take->frames.size(); ++k) {
-    skeleton::pose_of_osim_coordinates(
-        *model, calibration->skeleton, std::span<const double>(take->q).subspan(k * nq, nq), pose);
+    skeleton::pose_of_osim_coordinates(*model, calibration->skeleton,
+                                       std::span<const double>(take->q).subspan(k * nq, nq), pose);
     std::copy(pose.begin(), pose.end(),
               out.motion.positions.begin() + static_cast<std::ptrdiff_t>(take->frames[k] * np));
   }
@@ -157,8 +185,7 @@ core::Result<SolvedMotion> solve_markers(const MarkerTrajectories& markers,
   out.frames = take->reports;
   out.restarts = take->restarts;
   out.marker_rms_m = seen > 0 ? std::sqrt(sum_sq / static_cast<double>(seen)) : 0.0;
-  out.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
 

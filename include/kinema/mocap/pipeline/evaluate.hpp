@@ -90,7 +90,7 @@ struct TrackingEvaluation {
 /// The whole report.
 /// A fitted skeleton against the truth (mocap/pipeline/solve_take.hpp, evaluate_skeleton).
 struct SkeletonEvaluation {
-  std::size_t joints = 0;  ///< Joints compared (named by both).
+  std::size_t joints = 0;             ///< Joints compared (named by both).
   ErrorSummary joint_position_m{};    ///< Per joint and frame: MPJPE (metres).
   ErrorSummary bone_direction_rad{};  ///< Per bone and frame: angle to the true bone (radians).
   ErrorSummary bone_length_m{};       ///< Per bone: |fitted − true| length (metres).

@@ -31,6 +31,10 @@ struct SolveOptions {
   enum class Floor : std::uint8_t { kAuto, kHeight, kNone };
   Floor floor = Floor::kAuto;
   double floor_height_m = 0.0;  ///< World z of the floor plane for kHeight.
+  /// Weight of a coordinate task pulling every non-root rotation toward the rest pose (per
+  /// radian², against the markers' per metre²; ≥ 0, 0: off): it decides what the markers leave
+  /// free (a middle spine joint, the neck chain, fingers) and barely moves the rest.
+  double rest_weight = 1e-5;
   /// Levenberg–Marquardt iterations per frame of the marker IK (> 0).
   int ik_iterations = 100;
 
@@ -40,7 +44,7 @@ struct SolveOptions {
 
 /// A fitted take.
 struct SolvedMotion {
-  skeleton::Motion motion;                      ///< The calibrated figure, one pose per frame.
+  skeleton::Motion motion;                        ///< The calibrated figure, one pose per frame.
   std::vector<skeleton::PlacedMarker> markers{};  ///< The calibrated markers on it.
   fit::SkeletonCalibration calibration;
   std::optional<fit::FloorPlane> floor{};  ///< The floor the feet were kept on (contacts: markers).
@@ -72,7 +76,7 @@ struct SolvedMotion {
 /// is the joint angle error as bone directions; each role bone's length against the true joint
 /// centres' median distance; and how far the contact markers went below the floor. Absent
 /// (nullopt) when the roles do not map, fewer than three joints match or the frame counts differ.
-[[nodiscard]] std::optional<SkeletonEvaluation> evaluate_skeleton(const SolvedMotion& solved,
-                                                                  const MarkerTrajectories& true_joints);
+[[nodiscard]] std::optional<SkeletonEvaluation> evaluate_skeleton(
+    const SolvedMotion& solved, const MarkerTrajectories& true_joints);
 
 }  // namespace kinema::mocap
