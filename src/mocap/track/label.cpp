@@ -50,6 +50,19 @@ struct Aligner {
   std::vector<math::Vec3> from, to;
   std::vector<double> order;
 
+  // The points of the pieces seen at frame `f` become the data (with their pieces); returns
+  // how many there are. Both seeds (the template's pose and another pose) align to these.
+  std::size_t gather(const detail::PieceSet& set, const detail::FrameIndex& index, std::size_t f) {
+    data.clear();
+    data_piece.clear();
+    for (std::size_t e = index.frame_start[f]; e < index.frame_start[f + 1]; ++e) {
+      const std::uint32_t piece = index.entries[e];
+      data.push_back(set.at(set.pieces[piece], f));
+      data_piece.push_back(piece);
+    }
+    return data.size();
+  }
+
   // Nearest data point of each model point under `t`.
   void match(const math::RigidTransform& t) {
     nearest.resize(model.size());
@@ -261,14 +274,7 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
   std::size_t best_matches = 0;
   math::RigidTransform best_alignment;
   for (std::size_t f = 0; f < frames; f += options.seed_stride) {
-    aligner.data.clear();
-    aligner.data_piece.clear();
-    for (std::size_t e = index.frame_start[f]; e < index.frame_start[f + 1]; ++e) {
-      const std::uint32_t piece = index.entries[e];
-      aligner.data.push_back(set.at(set.pieces[piece], f));
-      aligner.data_piece.push_back(piece);
-    }
-    if (aligner.data.size() < 3) continue;
+    if (aligner.gather(set, index, f) < 3) continue;
     std::size_t close = 0;
     if (aligned) close = aligner.icp(alignment, options.seed_accept_m, 15);
     if (!aligned || 2 * close < std::min(n_model, aligner.data.size())) {
@@ -339,14 +345,7 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
     std::vector<std::pair<std::uint32_t, std::size_t>> candidate_seeds;
     std::size_t best_candidate = 0;
     for (std::size_t f = 0; f < frames; f += options.seed_stride) {
-      aligner.data.clear();
-      aligner.data_piece.clear();
-      for (std::size_t e = index.frame_start[f]; e < index.frame_start[f + 1]; ++e) {
-        const std::uint32_t piece = index.entries[e];
-        aligner.data.push_back(set.at(set.pieces[piece], f));
-        aligner.data_piece.push_back(piece);
-      }
-      if (aligner.data.size() < 3) continue;
+      if (aligner.gather(set, index, f) < 3) continue;
       math::Vec3 centroid = math::Vec3::Zero();
       for (const auto& d : aligner.data) centroid += d;
       centroid /= static_cast<double>(aligner.data.size());
