@@ -117,7 +117,7 @@ TEST(TrackRealData, Cmu85_12At120Hz) {
   check({.file = "c3d/cmu_mocaprecovery/85_12.c3d"}, {});  // 99.98 %: the targets
 }
 TEST(TrackRealData, Cmu85_12At60Hz) {
-  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d", .step = 2}, {.min_correct = 0.997});  // 99.72 %
+  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d", .step = 2}, {.min_correct = 0.998});  // 99.85 %
 }
 // HDM05 (44 points, 41 named markers, 120 Hz).
 TEST(TrackRealData, Hdm05At120Hz) {
@@ -136,12 +136,12 @@ TEST(TrackRealData, PluginGaitWalkAt100Hz) {
 }
 TEST(TrackRealData, PluginGaitWalkAt50Hz) {
   check({.file = "c3d/btk_pig/PiG_Motion3_FF.c3d", .step = 2, .first_markers = 16},
-        {.min_correct = 0.99});  // 99.32 % (147 frames: one lost piece weighs)
+        {});  // 100 % (147 frames: one lost piece would weigh 0.5 %)
 }
 // OpenSim's gait2354 walk (41 markers, 60 Hz, 151 frames).
 TEST(TrackRealData, OpenSimWalkAt60Hz) {
   check({.file = "opensim/gait2354_subject01_walk/subject01_walk1.trc"},
-        {.min_correct = 0.996});  // 99.75 % (151 frames)
+        {});  // 99.94 % (151 frames)
 }
 // Pose2Sim's triangulated keypoints (21, 60 Hz, 100 frames): the Butterworth-filtered file;
 // the raw one jitters by up to 0.3 m per frame (p99 of the second difference 0.17 m), more than

@@ -495,6 +495,9 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
   }
   detail::OnlineOptions online;
   online.geometry_gate_m = 0.015;
+  online.geometry_refine_m = 0.06;
+  online.geometry_extend = true;
+  online.geometry_rounds = 10;
   std::size_t splits = 0;
   (void)detail::label_online(set, L, best_frame, seed_positions, online, &splits);
   result.swaps_repaired = splits;

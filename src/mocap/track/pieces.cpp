@@ -436,10 +436,13 @@ struct Online {
     return splits;
   }
 
-  // Where label a is at `frame` by its rigid partners seen there: the Kabsch fit of up to four
+  // Where label a is at `frame` by its rigid partners seen there: the Kabsch fit of up to six
   // least-spread partners between the nearest frame (either side, within `geometry_search`)
-  // where a and three or more of them are seen, and now, applied to a's position then. False
-  // when no such frame is found or the partners do not move rigidly (fit RMS over 5 mm).
+  // where a and three or more of them are seen, and now, applied to a's position then. The
+  // partners of spread ≤ `rigid_spread_m` are fitted alone first (a leg marker of 3 cm spread
+  // beside three pelvis markers of 2 mm would spoil the pelvis's fit), then all up to
+  // `geometry_spread_m`. False when no such frame is found or the partners do not move rigidly
+  // (fit RMS over `geometry_rms_m` with the least rigid ones dropped down to three).
   bool predict_by_partners(std::size_t a, std::size_t frame, math::Vec3& out,
                            std::vector<std::pair<double, std::size_t>>& partners) const {
     partners.clear();
@@ -458,60 +461,107 @@ struct Online {
         const std::size_t r = side < 0 ? frame - step : frame + step;
         const math::Vec3* then = at(r, a);
         if (then == nullptr) continue;
-        std::size_t n = 0;
-        for (std::size_t k = 0; k < partners.size() && n < from.size(); ++k) {
-          const math::Vec3* q = at(r, partners[k].second);
-          if (q == nullptr) continue;
-          from[n] = *q;
-          to[n] = *at(frame, partners[k].second);
-          ++n;
-        }
-        if (n < 3) continue;
-        // The partner that moved least rigidly with the others is left out while more than
-        // three remain and the fit is poor.
-        for (;;) {
-          const math::RigidFit fit =
-              math::fit_rigid_transform(std::span(from.data(), n), std::span(to.data(), n));
-          if (fit.degenerate) return false;
-          if (fit.rms_m <= o.geometry_rms_m) {
-            out = fit.b_from_a.apply(*then);
-            return true;
+        // The partners of rigid spread first (they fit best), then all of them.
+        bool fitted = false;
+        for (const double limit : {o.rigid_spread_m, o.geometry_spread_m}) {
+          std::size_t n = 0;
+          for (std::size_t k = 0; k < partners.size() && n < from.size(); ++k) {
+            if (partners[k].first > limit) break;
+            const math::Vec3* q = at(r, partners[k].second);
+            if (q == nullptr) continue;
+            from[n] = *q;
+            to[n] = *at(frame, partners[k].second);
+            ++n;
           }
-          if (n == 3) return false;
-          std::size_t worst = 0;
-          double worst_d = -1.0;
-          for (std::size_t k = 0; k < n; ++k) {
-            const double d = (fit.b_from_a.apply(from[k]) - to[k]).squaredNorm();
-            if (d > worst_d) {
-              worst_d = d;
-              worst = k;
+          if (n < 3) continue;
+          fitted = true;
+          // The partner that moved least rigidly with the others is left out while more than
+          // three remain and the fit is poor.
+          for (;;) {
+            const math::RigidFit fit =
+                math::fit_rigid_transform(std::span(from.data(), n), std::span(to.data(), n));
+            if (fit.degenerate) break;
+            if (fit.rms_m <= o.geometry_rms_m) {
+              out = fit.b_from_a.apply(*then);
+              return true;
             }
+            if (n == 3) break;
+            std::size_t worst = 0;
+            double worst_d = -1.0;
+            for (std::size_t k = 0; k < n; ++k) {
+              const double d = (fit.b_from_a.apply(from[k]) - to[k]).squaredNorm();
+              if (d > worst_d) {
+                worst_d = d;
+                worst = k;
+              }
+            }
+            --n;
+            std::swap(from[worst], from[n]);
+            std::swap(to[worst], to[n]);
           }
-          --n;
-          std::swap(from[worst], from[n]);
-          std::swap(to[worst], to[n]);
         }
+        if (fitted) return false;
       }
     }
     return false;
   }
 
+  // `x` moved (Gauss–Newton, damped) to where label a's distances to its rigid partners seen at
+  // `frame` are kept best, each in units of its spread; false (x unchanged) with fewer than
+  // `geometry_shape_partners` of them or a move of `geometry_refine_m` or more. Distances pin a
+  // point along the partners' directions only: across them the damping leaves x where it was.
+  bool refine_by_distances(std::size_t a, std::size_t frame, math::Vec3& x) const {
+    std::array<const math::Vec3*, 64> y{};
+    std::array<double, 64> mean{}, w{};
+    std::size_t n = 0;
+    for (std::size_t k = partner_start[a]; k < partner_start[a + 1] && n < y.size(); ++k) {
+      const Partner& q = partner_list[k];
+      if (!q.rigid) continue;
+      const math::Vec3* p = at(frame, q.label);
+      if (p == nullptr) continue;
+      y[n] = p;
+      mean[n] = q.mean;
+      w[n] = 1.0 / (q.scale * q.scale);
+      ++n;
+    }
+    if (n < o.geometry_shape_partners) return false;
+    math::Vec3 z = x;
+    for (int it = 0; it < 8; ++it) {
+      math::Mat3 h = math::Mat3::Zero();
+      math::Vec3 g = math::Vec3::Zero();
+      double wsum = 0.0;
+      for (std::size_t k = 0; k < n; ++k) {
+        const math::Vec3 d = z - *y[k];
+        const double len = d.norm();
+        if (len < 1e-6) continue;
+        const math::Vec3 u = d / len;
+        h += w[k] * u * u.transpose();
+        g += w[k] * (len - mean[k]) * u;
+        wsum += w[k];
+      }
+      h += 0.05 * wsum * math::Mat3::Identity();
+      const math::Vec3 step = h.ldlt().solve(-g);
+      z += step;
+      if (step.norm() < 1e-5) break;
+    }
+    if (!z.allFinite() || !((z - x).norm() < o.geometry_refine_m)) return false;
+    x = z;
+    return true;
+  }
+
   // Final pass: at every frame, every label missing there is predicted by its rigid partners
   // (predict_by_partners), and an unlabelled sample takes it when each is the other's nearest,
   // within `geometry_gate_m`, with no other candidate on either side within
-  // `geometry_unique_m`, and the sample keeps the label's partners' distances. Pieces are cut
-  // around the samples taken. Returns the samples labelled.
+  // `geometry_unique_m`, and the sample keeps the label's partners' distances. Where that fails,
+  // the same is tried once more with the predictions moved to keep the partners' distances
+  // (refine_by_distances; the others' unmoved where they cannot be). Pieces are cut around the
+  // samples taken. Returns the samples labelled.
   std::size_t relabel_by_geometry() {
     const FrameIndex index = index_frames(set);
-    struct Decision {
-      std::uint32_t piece;
-      std::uint32_t frame;
-      std::uint32_t label;
-    };
     std::vector<Decision> decisions;
     std::vector<std::pair<double, std::size_t>> partners;
     std::vector<std::uint32_t> candidates;
-    std::vector<math::Vec3> predicted;
+    std::vector<math::Vec3> predicted, refined;
     std::vector<std::size_t> predicted_label;
     freeze_partners();  // the decisions hold nothing until they are all made
     for (std::size_t f = 0; f < set.frames; ++f) {
@@ -520,12 +570,16 @@ struct Online {
         if (set.pieces[index.entries[e]].label < 0) candidates.push_back(index.entries[e]);
       if (candidates.empty()) continue;
       predicted.clear();
+      refined.clear();
       predicted_label.clear();
       for (std::size_t a = 0; a < labels; ++a) {
         if (at(f, a) != nullptr) continue;
         math::Vec3 x;
         if (!predict_by_partners(a, f, x, partners)) continue;
         predicted.push_back(x);
+        if (!(o.geometry_refine_m > 0.0) || !refine_by_distances(a, f, x))
+          x = math::Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+        refined.push_back(x);
         predicted_label.push_back(a);
       }
       if (predicted.empty()) continue;
@@ -544,33 +598,147 @@ struct Online {
         }
         return arg;
       };
+      // The predictions, or (second try) the refined ones where there are.
+      auto where = [&](std::size_t k, bool second) -> const math::Vec3& {
+        return second && refined[k].allFinite() ? refined[k] : predicted[k];
+      };
       for (std::size_t j = 0; j < predicted.size(); ++j) {
-        double d1 = 0.0;
-        double d2 = 0.0;
-        const std::size_t i = nearest(
-            candidates.size(),
-            [&](std::size_t k) {
-              return (set.at(set.pieces[candidates[k]], f) - predicted[j]).norm();
-            },
-            d1, d2);
-        if (!(d1 < o.geometry_gate_m) || d2 < o.geometry_unique_m) continue;
-        const math::Vec3& x = set.at(set.pieces[candidates[i]], f);
-        double e1 = 0.0;
-        double e2 = 0.0;
-        const std::size_t back = nearest(
-            predicted.size(), [&](std::size_t k) { return (x - predicted[k]).norm(); }, e1, e2);
-        if (back != j || e2 < o.geometry_unique_m) continue;
-        std::size_t seen = 0;
-        const double r = distance_residual(predicted_label[j], f, x, &seen);
-        if (seen < 2 || r < 0.0 || r > o.strong_distance_residual) continue;
-        decisions.push_back({candidates[i], static_cast<std::uint32_t>(f),
-                             static_cast<std::uint32_t>(predicted_label[j])});
+        for (const bool second : {false, true}) {
+          if (second && !refined[j].allFinite()) break;
+          const math::Vec3& to = where(j, second);
+          double d1 = 0.0;
+          double d2 = 0.0;
+          const std::size_t i = nearest(
+              candidates.size(),
+              [&](std::size_t k) { return (set.at(set.pieces[candidates[k]], f) - to).norm(); }, d1,
+              d2);
+          const math::Vec3& x = set.at(set.pieces[candidates[i]], f);
+          if (!(d1 < o.geometry_gate_m) || d2 < o.geometry_unique_m) continue;
+          double e1 = 0.0;
+          double e2 = 0.0;
+          const std::size_t back = nearest(
+              predicted.size(), [&](std::size_t k) { return (x - where(k, second)).norm(); }, e1,
+              e2);
+          if (back != j || e2 < o.geometry_unique_m) continue;
+          std::size_t seen = 0;
+          const double r = distance_residual(predicted_label[j], f, x, &seen);
+          if (seen < 2 || r < 0.0 || r > o.strong_distance_residual) continue;
+          decisions.push_back({candidates[i], static_cast<std::uint32_t>(f),
+                               static_cast<std::uint32_t>(predicted_label[j])});
+          break;
+        }
       }
     }
     cached = false;
+    return apply_decisions(decisions);
+  }
+
+  // Continues every label from its ends along its own track: at a frame where it is missing
+  // next to two (or one) held frames, the unlabelled sample within `geometry_gate_m` of its
+  // constant-velocity extrapolation, with no other within `geometry_unique_m`, takes it when it
+  // keeps the label's partners' distances; the walk goes on from the sample taken. Returns the
+  // samples labelled.
+  std::size_t extend_by_track() {
+    const FrameIndex index = index_frames(set);
+    std::vector<Decision> decisions;
+    freeze_partners();
+    for (std::size_t a = 0; a < labels; ++a) {
+      for (const int dir : {1, -1}) {
+        // The last two positions along the walk (held or taken).
+        math::Vec3 x1 = math::Vec3::Zero();
+        math::Vec3 x2 = math::Vec3::Zero();
+        int have = 0;
+        for (std::size_t k = 0; k < set.frames; ++k) {
+          const std::size_t f = dir > 0 ? k : set.frames - 1 - k;
+          if (const math::Vec3* p = at(f, a)) {
+            x2 = x1;
+            x1 = *p;
+            have = std::min(have + 1, 2);
+            continue;
+          }
+          if (have == 0) continue;
+          const math::Vec3 pred = have == 2 ? (2.0 * x1 - x2).eval() : x1;
+          double d1 = std::numeric_limits<double>::infinity();
+          double d2 = d1;
+          std::uint32_t arg = 0;
+          for (std::size_t e = index.frame_start[f]; e < index.frame_start[f + 1]; ++e) {
+            const std::uint32_t piece = index.entries[e];
+            const double d = (set.at(set.pieces[piece], f) - pred).norm();
+            if (set.pieces[piece].label >= 0) {
+              d2 = std::min(d2, d);  // a labelled point this near: not unique
+              continue;
+            }
+            if (d < d1) {
+              d2 = d1;
+              d1 = d;
+              arg = piece;
+            } else if (d < d2) {
+              d2 = d;
+            }
+          }
+          std::size_t seen = 0;
+          const math::Vec3* x = d1 < o.geometry_gate_m ? &set.at(set.pieces[arg], f) : nullptr;
+          const double r = x != nullptr ? distance_residual(a, f, *x, &seen) : -1.0;
+          if (x == nullptr || d2 < o.geometry_unique_m || seen < 2 || r < 0.0 ||
+              r > o.strong_distance_residual) {
+            have = 0;
+            continue;
+          }
+          decisions.push_back({arg, static_cast<std::uint32_t>(f), static_cast<std::uint32_t>(a)});
+          x2 = x1;
+          x1 = *x;
+          have = std::min(have + 1, 2);
+        }
+      }
+    }
+    cached = false;
+    // A sample both walks of one label took is one decision; where they took different samples
+    // at a frame, neither is kept.
+    std::sort(decisions.begin(), decisions.end(), [](const Decision& x, const Decision& y) {
+      return x.label != y.label ? x.label < y.label
+                                : (x.frame != y.frame ? x.frame < y.frame : x.piece < y.piece);
+    });
+    decisions.erase(std::unique(decisions.begin(), decisions.end(),
+                                [](const Decision& x, const Decision& y) {
+                                  return x.piece == y.piece && x.frame == y.frame &&
+                                         x.label == y.label;
+                                }),
+                    decisions.end());
+    std::size_t kept = 0;
+    for (std::size_t d = 0; d < decisions.size();) {
+      std::size_t e = d + 1;
+      while (e < decisions.size() && decisions[e].label == decisions[d].label &&
+             decisions[e].frame == decisions[d].frame)
+        ++e;
+      if (e == d + 1) decisions[kept++] = decisions[d];
+      d = e;
+    }
+    decisions.resize(kept);
+    return apply_decisions(decisions);
+  }
+
+  struct Decision {
+    std::uint32_t piece;
+    std::uint32_t frame;
+    std::uint32_t label;
+  };
+  // Cuts the pieces around the samples decided and holds them (a sample two labels chose takes
+  // neither); returns the samples labelled.
+  std::size_t apply_decisions(std::vector<Decision>& decisions) {
     std::sort(decisions.begin(), decisions.end(), [](const Decision& x, const Decision& y) {
       return x.piece != y.piece ? x.piece < y.piece : x.frame < y.frame;
     });
+    // A sample two labels chose takes neither.
+    std::size_t kept = 0;
+    for (std::size_t d = 0; d < decisions.size();) {
+      std::size_t e = d + 1;
+      while (e < decisions.size() && decisions[e].piece == decisions[d].piece &&
+             decisions[e].frame == decisions[d].frame)
+        ++e;
+      if (e == d + 1) decisions[kept++] = decisions[d];
+      d = e;
+    }
+    decisions.resize(kept);
     std::vector<std::int32_t> label_at;
     for (std::size_t d = 0; d < decisions.size();) {
       const std::uint32_t piece = decisions[d].piece;
@@ -796,8 +964,11 @@ std::size_t label_online(PieceSet& set, std::size_t label_count, std::size_t see
     if (options.exclusion_m > 0.0) on.fill_by_exclusion();
   }
   if (options.geometry_gate_m > 0.0)
-    for (int repeat = 0; repeat < 2; ++repeat)
-      if (on.relabel_by_geometry() == 0) break;
+    for (std::size_t repeat = 0; repeat < options.geometry_rounds; ++repeat) {
+      std::size_t taken = on.relabel_by_geometry();
+      if (options.geometry_extend) taken += on.extend_by_track();
+      if (taken == 0) break;
+    }
   return on.labels;
 }
 

@@ -78,6 +78,15 @@ struct OnlineOptions {
   std::size_t geometry_search = 400;
   double geometry_rms_m = 0.010;    ///< The partners' fit must be this good …
   double geometry_spread_m = 0.03;  ///< … and their distances to the label spread less.
+  /// Where the prediction misses, it is moved (damped Gauss–Newton) to where the label's
+  /// distances to `geometry_shape_partners` or more rigid partners seen there are kept best, by
+  /// less than this, and tried again; 0: never.
+  double geometry_refine_m = 0.0;
+  std::size_t geometry_shape_partners = 4;
+  /// Each round, labels are also continued along their own tracks (constant velocity, the same
+  /// gates) from their ends.
+  bool geometry_extend = false;
+  std::size_t geometry_rounds = 2;  ///< The pass repeats (newly labelled samples help) this often.
   /// A label held for fewer than `short_piece` samples, unseen for longer than this, is not
   /// taken by nearness to its prediction alone.
   std::size_t stale_gap = 60;
