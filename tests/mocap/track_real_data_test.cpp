@@ -114,10 +114,11 @@ void check(const Case& c, const Expect& e) {
 
 // 41 markers at 120 Hz (numediart MocapRecovery's copy of CMU 85_12, gap-free).
 TEST(TrackRealData, Cmu85_12At120Hz) {
-  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d"}, {});  // 99.98 %: the targets
+  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d"}, {});  // 99.99 %: the targets
 }
 TEST(TrackRealData, Cmu85_12At60Hz) {
-  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d", .step = 2}, {.min_correct = 0.998});  // 99.85 %
+  check({.file = "c3d/cmu_mocaprecovery/85_12.c3d", .step = 2},
+        {.min_correct = 0.998});  // 99.895 %
 }
 // HDM05 (44 points, 41 named markers, 120 Hz).
 TEST(TrackRealData, Hdm05At120Hz) {
@@ -128,7 +129,7 @@ TEST(TrackRealData, Hdm05At120HzFirst600Frames) {
 }
 TEST(TrackRealData, Hdm05At60Hz) {
   check({.file = "c3d/hdm05_mocaprecovery/HDM_mm_01-02_03_120.c3d", .step = 2},
-        {});  // 99.997 %: the targets
+        {});  // 100 %: the targets
 }
 // Plug-in-Gait walk (BTKData): its 16 lower-body markers (the other points are model outputs).
 TEST(TrackRealData, PluginGaitWalkAt100Hz) {
@@ -140,8 +141,7 @@ TEST(TrackRealData, PluginGaitWalkAt50Hz) {
 }
 // OpenSim's gait2354 walk (41 markers, 60 Hz, 151 frames).
 TEST(TrackRealData, OpenSimWalkAt60Hz) {
-  check({.file = "opensim/gait2354_subject01_walk/subject01_walk1.trc"},
-        {});  // 99.94 % (151 frames)
+  check({.file = "opensim/gait2354_subject01_walk/subject01_walk1.trc"}, {});  // 100 % (151 frames)
 }
 // Pose2Sim's triangulated keypoints (21, 60 Hz, 100 frames): the Butterworth-filtered file;
 // the raw one jitters by up to 0.3 m per frame (p99 of the second difference 0.17 m), more than

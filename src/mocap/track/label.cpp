@@ -496,6 +496,7 @@ core::Result<LabelResult> label_markers(const MarkerTrajectories& tracked,
   detail::OnlineOptions online;
   online.geometry_gate_m = 0.015;
   online.geometry_refine_m = 0.06;
+  online.geometry_shape_partners = 6;
   online.geometry_extend = true;
   online.geometry_rounds = 10;
   std::size_t splits = 0;

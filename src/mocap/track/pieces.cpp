@@ -633,11 +633,13 @@ struct Online {
     return apply_decisions(decisions);
   }
 
-  // Continues every label from its ends along its own track: at a frame where it is missing
-  // next to two (or one) held frames, the unlabelled sample within `geometry_gate_m` of its
-  // constant-velocity extrapolation, with no other within `geometry_unique_m`, takes it when it
-  // keeps the label's partners' distances; the walk goes on from the sample taken. Returns the
-  // samples labelled.
+  // Continues every label from its ends along its own track, forward and backward: at a frame
+  // where it is missing next to two (or one) held frames, the unlabelled sample nearest its
+  // constant-velocity extrapolation takes it when it lies within `geometry_gate_m` (plus
+  // `extend_gate_per_step` times the last step, at most `extend_max_gate_m`), no other point
+  // lies within `geometry_unique_m`, and its distances to the label's partners do not
+  // contradict (two or more seen, median within `max_distance_residual` spreads); the walk goes
+  // on from the sample taken. Returns the samples labelled.
   std::size_t extend_by_track() {
     const FrameIndex index = index_frames(set);
     std::vector<Decision> decisions;
@@ -677,10 +679,14 @@ struct Online {
             }
           }
           std::size_t seen = 0;
-          const math::Vec3* x = d1 < o.geometry_gate_m ? &set.at(set.pieces[arg], f) : nullptr;
+          // A fast marker's extrapolation misses by more: the gate grows with its step.
+          const double step = have == 2 ? (x1 - x2).norm() : 0.0;
+          const double gate =
+              std::min(o.geometry_gate_m + o.extend_gate_per_step * step, o.extend_max_gate_m);
+          const math::Vec3* x = d1 < gate ? &set.at(set.pieces[arg], f) : nullptr;
           const double r = x != nullptr ? distance_residual(a, f, *x, &seen) : -1.0;
           if (x == nullptr || d2 < o.geometry_unique_m || seen < 2 || r < 0.0 ||
-              r > o.strong_distance_residual) {
+              r > o.max_distance_residual) {
             have = 0;
             continue;
           }

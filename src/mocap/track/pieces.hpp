@@ -83,9 +83,13 @@ struct OnlineOptions {
   /// less than this, and tried again; 0: never.
   double geometry_refine_m = 0.0;
   std::size_t geometry_shape_partners = 4;
-  /// Each round, labels are also continued along their own tracks (constant velocity, the same
-  /// gates) from their ends.
+  /// Each round, labels are also continued along their own tracks from their ends (constant
+  /// velocity; a sample within `geometry_gate_m` plus this share of the last step, at most
+  /// `extend_max_gate_m`, unique within `geometry_unique_m`, not against the partners'
+  /// distances).
   bool geometry_extend = false;
+  double extend_gate_per_step = 0.2;
+  double extend_max_gate_m = 0.025;
   std::size_t geometry_rounds = 2;  ///< The pass repeats (newly labelled samples help) this often.
   /// A label held for fewer than `short_piece` samples, unseen for longer than this, is not
   /// taken by nearness to its prediction alone.
