@@ -82,7 +82,7 @@ struct OnlineOptions {
   /// distances to `geometry_shape_partners` or more rigid partners seen there are kept best, by
   /// less than this, and tried again; 0: never.
   double geometry_refine_m = 0.0;
-  std::size_t geometry_shape_partners = 4;
+  std::size_t geometry_shape_partners = 6;  ///< Five let ghosts in on another corruption seed.
   /// Each round, labels are also continued along their own tracks from their ends (constant
   /// velocity; a sample within `geometry_gate_m` plus this share of the last step, at most
   /// `extend_max_gate_m`, unique within `geometry_unique_m`, not against the partners'
