@@ -4,7 +4,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -14,12 +18,18 @@
 #include "mocap_commands.hpp"
 
 #include "kinema/cli/app.hpp"
+#include "kinema/io/bvh.hpp"
 #include "kinema/io/frame_sources.hpp"
 #include "kinema/io/observations.hpp"
 #include "kinema/io/take.hpp"
 #include "kinema/mocap/pipeline/detect_frames.hpp"
 #include "kinema/mocap/pipeline/evaluate.hpp"
 #include "kinema/mocap/pipeline/reconstruct.hpp"
+#include "kinema/mocap/pipeline/solve_take.hpp"
+#include "kinema/skeleton/generic_humanoid.hpp"
+#include "kinema/skeleton/humanoid.hpp"
+#include "kinema/skeleton/motion.hpp"
+#include "kinema/skeleton/pose.hpp"
 
 namespace kinema::cli::detail {
 namespace {
@@ -92,10 +102,82 @@ struct ReconstructCommandOptions {
   std::string merged = "split";
   std::string marker_set;  // empty: the take's (take.json)
   bool no_track = false;
+  // mocap solve
+  bool solve = false;
+  std::string skeleton;  // empty: the generic humanoid
+  std::string skeleton_unit = "auto";
+  double calibration_seconds = 1.0;
+  std::string floor = "auto";
 };
 
+// The figure to fit: a BVH (lengths to metres by --skeleton-unit) or the generic humanoid.
+core::Result<skeleton::Skeleton> figure_of(const ReconstructCommandOptions& o) {
+  if (o.skeleton.empty()) {
+    auto generic = skeleton::generic_humanoid(1.75);
+    if (!generic) return generic.error();
+    return generic->skeleton;
+  }
+  auto file = io::read_bvh(o.skeleton);
+  if (!file) return file.error();
+  double unit = 0.0;
+  if (o.skeleton_unit == "auto") {
+    // The unit in which the rest pose stands 0.8–2.6 m tall (as the studio stages motions).
+    const auto joints =
+        skeleton::joint_positions(file->skeleton, skeleton::rest_pose(file->skeleton));
+    math::Vec3 lo = joints.front();
+    math::Vec3 hi = joints.front();
+    for (const auto& p : joints) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const double extent = (hi - lo).maxCoeff();
+    for (const double u : {1.0, 0.01, 0.001, 0.0254 / 0.45, 0.0254}) {
+      if (unit == 0.0 && extent * u >= 0.8 && extent * u <= 2.6) unit = u;
+    }
+    if (unit == 0.0) {
+      return core::invalid_argument(fmt::format(
+          "{}: no unit makes the figure 0.8–2.6 m tall: give --skeleton-unit", o.skeleton));
+    }
+  } else if (o.skeleton_unit == "m") {
+    unit = 1.0;
+  } else if (o.skeleton_unit == "cm") {
+    unit = 0.01;
+  } else if (o.skeleton_unit == "mm") {
+    unit = 0.001;
+  } else if (o.skeleton_unit == "in") {
+    unit = 0.0254;
+  } else {
+    return core::invalid_argument(
+        fmt::format("--skeleton-unit must be auto, m, cm, mm or in, not '{}'", o.skeleton_unit));
+  }
+  auto metres = skeleton::scale_lengths(*file, unit);
+  if (!metres) return metres.error();
+  return metres->skeleton;
+}
+
 int run_reconstruct(const ReconstructCommandOptions& o, const CommandContext& context) {
-  const char* who = "kinema mocap reconstruct: ";
+  const char* who = o.solve ? "kinema mocap solve: " : "kinema mocap reconstruct: ";
+  mocap::SolveOptions solve_options{.calibration_seconds = o.calibration_seconds};
+  if (o.floor == "none") {
+    solve_options.floor = mocap::SolveOptions::Floor::kNone;
+  } else if (o.floor != "auto") {
+    char* end = nullptr;
+    const double height = std::strtod(o.floor.c_str(), &end);
+    if (end == o.floor.c_str() || *end != '\0' || !std::isfinite(height)) {
+      return fail(context, who, "--floor must be auto, none or a height in metres");
+    }
+    solve_options.floor = mocap::SolveOptions::Floor::kHeight;
+    solve_options.floor_height_m = height;
+  }
+  if (o.solve) {
+    if (auto valid = solve_options.validate(); !valid) return fail(context, who, valid.error());
+  }
+  std::optional<skeleton::Skeleton> figure;
+  if (o.solve) {
+    auto f = figure_of(o);
+    if (!f) return fail(context, who, f.error());
+    figure = std::move(*f);
+  }
   auto mode = mocap::parse_background_mode(o.background);
   if (!mode) return fail(context, who, "--background: " + mode.error().message);
   auto merged = mocap::parse_merged_blobs(o.merged);
@@ -110,6 +192,11 @@ int run_reconstruct(const ReconstructCommandOptions& o, const CommandContext& co
   auto take = io::read_take(o.take);
   if (!take) return fail(context, who, take.error());
   const std::string set_name = o.marker_set.empty() ? take->manifest.marker_set : o.marker_set;
+  if (o.solve && set_name.empty()) {
+    return fail(context, who,
+                "the take names no marker set (take.json) and --marker-set was not given: the "
+                "skeleton is fitted to the set's markers");
+  }
   if (!o.no_track && !set_name.empty()) {
     auto set = marker_set_of(set_name);
     if (!set) return fail(context, who, "--marker-set: " + set.error().message);
@@ -121,9 +208,29 @@ int run_reconstruct(const ReconstructCommandOptions& o, const CommandContext& co
   if (!report.markers_3d && take->truth.markers.markers.empty())
     report.ground_truth =
         "not found (cameras.json, markers.trc and projections.json of a simulated take)";
+  std::optional<mocap::SolvedMotion> solved;
+  if (o.solve) {
+    if (!reconstruction->tracked) {
+      return fail(context, who,
+                  fmt::format("the markers could not be tracked and named, so no skeleton can be "
+                              "fitted: {}",
+                              reconstruction->tracking_error));
+    }
+    auto fitted = mocap::solve_markers(reconstruction->tracked->filled, *figure,
+                                       *options.marker_set, solve_options);
+    if (!fitted) return fail(context, who, fitted.error());
+    solved = std::move(*fitted);
+    if (!take->truth.joints.markers.empty()) {
+      report.skeleton = mocap::evaluate_skeleton(*solved, take->truth.joints);
+    }
+  }
   const io::ReconstructionFiles files{.take = o.take, .output = o.output};
   if (auto w = io::write_reconstruction(o.output, *reconstruction, report, files); !w)
     return fail(context, who, w.error());
+  if (solved) {
+    const std::filesystem::path bvh = std::filesystem::path(o.output) / "skeleton.bvh";
+    if (auto w = io::write_bvh(bvh, solved->motion); !w) return fail(context, who, w.error());
+  }
   context.out << io::format_report_json(report, files, -1) << '\n';
   return kExitOk;
 }
@@ -192,6 +299,46 @@ void add_capture_commands(CLI::App& mocap, const CommandContext& context,
               "Leave the points unlabelled (markers.trc: U1…Un), no tracking or filling");
   c->callback(
       [r, context, &action] { action = [r, context] { return run_reconstruct(*r, context); }; });
+
+  auto sv = std::make_shared<ReconstructCommandOptions>();
+  sv->solve = true;
+  CLI::App* so = mocap.add_subcommand(
+      "solve",
+      "The main job, images to a moving skeleton: everything reconstruct does (calibrate, "
+      "detect, match and triangulate, track, label with the take's marker set, fill), then the "
+      "subject calibrated from the first second (bone lengths and marker offsets from the data) "
+      "and every frame fitted by marker inverse kinematics with the feet kept on the floor; "
+      "writes reconstruct's files plus skeleton.bvh (metres, the world's Z up) and the report's "
+      "skeleton section against the truth");
+  so->add_option("take", sv->take, "Take directory (kinema mocap simulate)")->required();
+  so->add_option("-o,--output", sv->output,
+                 "Output directory: skeleton.bvh, markers.trc, points.trc, cameras.json, "
+                 "detections.json, report.json")
+      ->required();
+  so->add_option("--skeleton", sv->skeleton,
+                 "Figure to fit (a BVH standing at rest; its proportions are only the start: the "
+                 "bones come from the data); default: kinema's generic humanoid");
+  so->add_option("--skeleton-unit", sv->skeleton_unit,
+                 "Length unit of --skeleton: auto (the unit in which it stands 0.8-2.6 m tall) or "
+                 "a length unit (m, cm, mm, in)")
+      ->default_val("auto");
+  so->add_option("--calibration-seconds", sv->calibration_seconds,
+                 "The first seconds that calibrate the subject")
+      ->default_val(1.0);
+  so->add_option("--floor", sv->floor,
+                 "auto (under the lowest foot marker of the calibration seconds), none, or the "
+                 "floor's height (metres, world z)")
+      ->default_val("auto");
+  so->add_option("--min-cameras", sv->min_cameras, "Fewest cameras a marker needs")->default_val(2);
+  so->add_option("--max-reprojection", sv->max_reprojection,
+                 "Epipolar and reprojection tolerance, pixels")
+      ->default_val(1.5);
+  so->add_option("--threads", sv->threads, "Threads (0: all)")->default_val(0);
+  so->add_option("--marker-set", sv->marker_set,
+                 "Marker set the subject wears (a built-in name or a marker-set JSON file); "
+                 "default: the take's (take.json)");
+  so->callback(
+      [sv, context, &action] { action = [sv, context] { return run_reconstruct(*sv, context); }; });
 }
 
 }  // namespace kinema::cli::detail

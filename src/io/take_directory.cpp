@@ -287,6 +287,22 @@ std::string format_report_json(const mocap::Report& r, const ReconstructionFiles
   } else if (!r.tracking_error.empty()) {
     report["tracking_error"] = r.tracking_error;
   }
+  if (r.skeleton) {
+    const mocap::SkeletonEvaluation& k = *r.skeleton;
+    constexpr double kDegrees = 180.0 / 3.14159265358979323846;
+    report["skeleton"] = {
+        {"joints", k.joints},
+        {"mpjpe_mm",
+         {{"mean", 1e3 * k.joint_position_m.mean},
+          {"p95", 1e3 * k.joint_position_m.p95},
+          {"max", 1e3 * k.joint_position_m.max}}},
+        {"joint_angle_error_deg",
+         {{"mean", kDegrees * k.bone_direction_rad.mean},
+          {"p95", kDegrees * k.bone_direction_rad.p95}}},
+        {"bone_length_error_mm",
+         {{"mean", 1e3 * k.bone_length_m.mean}, {"max", 1e3 * k.bone_length_m.max}}},
+        {"floor_penetration_mm", {{"max", 1e3 * k.floor_penetration_m}}}};
+  }
   return report.dump(indent, ' ', false, json::error_handler_t::replace);
 }
 

@@ -46,6 +46,9 @@ core::Result<void> SolveOptions::validate() const {
     return core::invalid_argument("SolveOptions::floor_height_m must be finite");
   }
   if (ik_iterations < 1) return core::invalid_argument("SolveOptions::ik_iterations must be ≥ 1");
+  if (!(outlier_m >= 0.0) || !std::isfinite(outlier_m)) {
+    return core::invalid_argument("SolveOptions::outlier_m must be zero or positive and finite");
+  }
   if (!(rest_weight >= 0.0) || !std::isfinite(rest_weight)) {
     return core::invalid_argument("SolveOptions::rest_weight must be zero or positive and finite");
   }
@@ -91,6 +94,7 @@ core::Result<SolvedMotion> solve_markers(const MarkerTrajectories& markers,
       {},
       {},
       0.0,
+      0,
       0,
       0.0};
 
@@ -166,6 +170,33 @@ core::Result<SolvedMotion> solve_markers(const MarkerTrajectories& markers,
   }
   auto take = fit::solve_marker_ik(model->model, markers, ik);
   if (!take) return take.error();
+  // Markers the labelling got wrong (or a ghost named) pull the pose away: samples further than
+  // outlier_m from where the first solve puts their marker are dropped and the take solved again.
+  if (options.outlier_m > 0.0) {
+    std::vector<std::string> names;
+    for (const auto& m : model->model.markers()) names.push_back(m.name);
+    const fit::MarkerCorrespondence match = fit::match_markers(names, markers.markers);
+    MarkerTrajectories kept = markers;
+    std::size_t dropped = 0;
+    const std::size_t n_model = model->model.markers().size();
+    for (std::size_t k = 0; k < take->frames.size(); ++k) {
+      for (std::size_t m = 0; m < n_model; ++m) {
+        if (match.column_of_model[m] < 0) continue;
+        math::Vec3& x =
+            kept.at(take->frames[k], static_cast<std::size_t>(match.column_of_model[m]));
+        if (x.allFinite() &&
+            (x - take->model_markers[k * n_model + m]).norm() > options.outlier_m) {
+          x = math::Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+          ++dropped;
+        }
+      }
+    }
+    out.outliers = dropped;
+    if (dropped > 0) {
+      take = fit::solve_marker_ik(model->model, kept, ik);
+      if (!take) return take.error();
+    }
+  }
   const std::size_t nq = model->model.coordinates().size();
   const std::size_t np = calibration->skeleton.position_count();
   out.motion.positions.assign(markers.frame_count() * np, 0.0);

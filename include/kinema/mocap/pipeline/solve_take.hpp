@@ -35,6 +35,9 @@ struct SolveOptions {
   /// radian², against the markers' per metre²; ≥ 0, 0: off): it decides what the markers leave
   /// free (a middle spine joint, the neck chain, fingers) and barely moves the rest.
   double rest_weight = 1e-5;
+  /// Marker samples further than this from the first solve's marker are dropped and the take
+  /// solved again (a mislabelled marker or a named ghost; metres, ≥ 0, 0: off).
+  double outlier_m = 0.03;
   /// Levenberg–Marquardt iterations per frame of the marker IK (> 0).
   int ik_iterations = 100;
 
@@ -53,7 +56,8 @@ struct SolvedMotion {
   std::vector<fit::MarkerIkFrame> frames{};    ///< Per frame, the IK's report.
   double marker_rms_m = 0.0;                   ///< Over every frame and seen marker.
   std::size_t restarts = 0;
-  double seconds = 0.0;  ///< Wall time.
+  std::size_t outliers = 0;  ///< Marker samples dropped as outliers (SolveOptions::outlier_m).
+  double seconds = 0.0;      ///< Wall time.
 };
 
 /// Fits `figure` (lengths in metres, standing at rest; its proportions only a start: the bones
