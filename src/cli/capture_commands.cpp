@@ -117,42 +117,9 @@ core::Result<skeleton::Skeleton> figure_of(const ReconstructCommandOptions& o) {
     if (!generic) return generic.error();
     return generic->skeleton;
   }
-  auto file = io::read_bvh(o.skeleton);
-  if (!file) return file.error();
-  double unit = 0.0;
-  if (o.skeleton_unit == "auto") {
-    // The unit in which the rest pose stands 0.8–2.6 m tall (as the studio stages motions).
-    const auto joints =
-        skeleton::joint_positions(file->skeleton, skeleton::rest_pose(file->skeleton));
-    math::Vec3 lo = joints.front();
-    math::Vec3 hi = joints.front();
-    for (const auto& p : joints) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-    const double extent = (hi - lo).maxCoeff();
-    for (const double u : {1.0, 0.01, 0.001, 0.0254 / 0.45, 0.0254}) {
-      if (unit == 0.0 && extent * u >= 0.8 && extent * u <= 2.6) unit = u;
-    }
-    if (unit == 0.0) {
-      return core::invalid_argument(fmt::format(
-          "{}: no unit makes the figure 0.8–2.6 m tall: give --skeleton-unit", o.skeleton));
-    }
-  } else if (o.skeleton_unit == "m") {
-    unit = 1.0;
-  } else if (o.skeleton_unit == "cm") {
-    unit = 0.01;
-  } else if (o.skeleton_unit == "mm") {
-    unit = 0.001;
-  } else if (o.skeleton_unit == "in") {
-    unit = 0.0254;
-  } else {
-    return core::invalid_argument(
-        fmt::format("--skeleton-unit must be auto, m, cm, mm or in, not '{}'", o.skeleton_unit));
-  }
-  auto metres = skeleton::scale_lengths(*file, unit);
-  if (!metres) return metres.error();
-  return metres->skeleton;
+  auto figure = read_figure(o.skeleton, o.skeleton_unit, "--skeleton-unit");
+  if (!figure) return figure.error();
+  return figure->motion.skeleton;
 }
 
 int run_reconstruct(const ReconstructCommandOptions& o, const CommandContext& context) {

@@ -11,7 +11,10 @@
 #include <string>
 
 #include "kinema/cli/app.hpp"
+#include "kinema/io/bvh.hpp"
 #include "kinema/io/marker_set_json.hpp"
+#include "kinema/skeleton/humanoid.hpp"
+#include "kinema/skeleton/pose.hpp"
 
 namespace kinema::cli::detail {
 namespace {
@@ -116,6 +119,49 @@ core::Result<skeleton::MarkerSet> marker_set_of(const std::string& name_or_file)
   if (std::filesystem::is_regular_file(name_or_file, ec))
     return io::read_marker_set_json(name_or_file);
   return skeleton::builtin_marker_set(name_or_file);
+}
+
+core::Result<FigureFile> read_figure(const std::string& file, const std::string& unit,
+                                     std::string_view option) {
+  auto motion = io::read_bvh(file);
+  if (!motion) return motion.error();
+  double scale = 0.0;
+  if (unit == "m") {
+    scale = 1.0;
+  } else if (unit == "cm") {
+    scale = 0.01;
+  } else if (unit == "mm") {
+    scale = 0.001;
+  } else if (unit == "in") {
+    scale = 0.0254;
+  } else if (unit == "cmu") {
+    scale = 0.0254 / 0.45;
+  } else if (unit == "auto") {
+    const auto joints =
+        skeleton::joint_positions(motion->skeleton, skeleton::rest_pose(motion->skeleton));
+    math::Vec3 lo = joints.front();
+    math::Vec3 hi = joints.front();
+    for (const auto& p : joints) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const double extent = (hi - lo).maxCoeff();
+    for (const double u : {1.0, 0.01, 0.001, 0.0254 / 0.45, 0.0254}) {
+      if (scale == 0.0 && extent * u >= 0.8 && extent * u <= 2.6) scale = u;
+    }
+    if (scale == 0.0) {
+      return core::invalid_argument(fmt::format(
+          "{}: no unit (m, cm, mm, cmu, in) makes the figure 0.8–2.6 m tall (its extent is "
+          "{:.4g} file units): give {}",
+          file, extent, option));
+    }
+  } else {
+    return core::invalid_argument(
+        fmt::format("{} must be auto, m, cm, mm, in or cmu, not '{}'", option, unit));
+  }
+  auto metres = skeleton::scale_lengths(*motion, scale);
+  if (!metres) return metres.error();
+  return FigureFile{std::move(*metres), scale};
 }
 
 }  // namespace kinema::cli::detail

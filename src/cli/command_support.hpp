@@ -14,6 +14,7 @@
 #include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
 #include "kinema/skeleton/marker_set.hpp"
+#include "kinema/skeleton/motion.hpp"
 
 namespace kinema::cli::detail {
 
@@ -30,6 +31,18 @@ int fail(const CommandContext& context, std::string_view who, const core::Error&
 /// (io/marker_set_json.hpp), else a built-in set's name (skeleton::builtin_marker_set). Fails as
 /// those do.
 [[nodiscard]] core::Result<skeleton::MarkerSet> marker_set_of(const std::string& name_or_file);
+
+/// A BVH figure to fit, in metres: the file read and its lengths scaled by `unit` — "m", "cm",
+/// "mm", "in", "cmu" (the CMU database's 0.0254 / 0.45 m) or "auto", the first of m, cm, mm, cmu,
+/// in in which its rest pose stands 0.8–2.6 m tall (the studio's staging rule). Also returns the
+/// metres per file unit. Fails as read_bvh does, and with kInvalidArgument naming `option` for an
+/// unknown unit or a figure no unit makes a person.
+struct FigureFile {
+  skeleton::Motion motion;
+  double unit_m = 1.0;
+};
+[[nodiscard]] core::Result<FigureFile> read_figure(const std::string& file, const std::string& unit,
+                                                   std::string_view option);
 
 /// Comma-separated finite numbers ("0, 0.5,1.25"; spaces around an entry allowed). Fails with
 /// kInvalidArgument "entry N ('x') is not a finite number" for the first bad entry.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -25,9 +26,11 @@
 
 #include "kinema/cli/app.hpp"
 #include "kinema/fit/marker_ik.hpp"
+#include "kinema/io/bvh.hpp"
 #include "kinema/io/osim.hpp"
 #include "kinema/io/osim_setup.hpp"
 #include "kinema/io/sto.hpp"
+#include "kinema/mocap/pipeline/solve_take.hpp"
 #include "kinema/skeleton/osim_model.hpp"
 
 namespace kinema::cli::detail {
@@ -42,7 +45,94 @@ struct FitIkOptions {
   std::string marker_locations;
   std::string floor = "auto";
   bool json = false;
+  // A kinema skeleton (.bvh) with a marker set.
+  std::string model_unit = "auto";
+  std::string marker_set;
+  double calibration_seconds = 1.0;
 };
+
+// `fit ik` of a kinema skeleton (BVH) with a marker set: the subject calibrated on the trial's
+// first seconds, every frame fitted with the floor (mocap::solve_markers); the fitted figure as
+// a BVH (metres, the trial's axes; the floor normal is its z).
+int run_fit_ik_skeleton(const FitIkOptions& o, const CommandContext& context) {
+  constexpr std::string_view kWho = "kinema fit ik: ";
+  if (o.marker_set.empty()) {
+    return fail(context, kWho,
+                "give --marker-set for a .bvh model: a built-in set (minimal, full, plug-in-gait) "
+                "or a marker set JSON file, which says where the markers sit on the figure");
+  }
+  if (o.trial.empty()) return fail(context, kWho, "give --trial: the marker trial");
+  if (lower_extension(o.output) != ".bvh") {
+    return fail(context, kWho,
+                fmt::format("-o must name a .bvh file for a .bvh model, not '{}'", o.output));
+  }
+  if (!o.setup.empty() || !o.errors.empty() || !o.marker_locations.empty()) {
+    return fail(context, kWho,
+                "--setup, --errors and --marker-locations are for .osim models (OpenSim's files)");
+  }
+  mocap::SolveOptions options{.calibration_seconds = o.calibration_seconds};
+  if (o.floor == "none") {
+    options.floor = mocap::SolveOptions::Floor::kNone;
+  } else if (o.floor != "auto") {
+    char* end = nullptr;
+    const double height = std::strtod(o.floor.c_str(), &end);
+    if (end == o.floor.c_str() || *end != '\0' || !std::isfinite(height)) {
+      return fail(context, kWho, "--floor must be auto, none or a height in metres");
+    }
+    options.floor = mocap::SolveOptions::Floor::kHeight;
+    options.floor_height_m = height;
+  }
+  if (auto valid = options.validate(); !valid) return fail(context, kWho, valid.error());
+  auto figure = read_figure(o.model, o.model_unit, "--model-unit");
+  if (!figure) return fail(context, kWho, figure.error());
+  auto set = marker_set_of(o.marker_set);
+  if (!set) return fail(context, kWho, set.error());
+  auto markers = read_marker_file(o.trial, kWho, context);
+  if (!markers) return fail(context, kWho, markers.error());
+  auto solved =
+      mocap::solve_markers(markers->trajectories(), figure->motion.skeleton, *set, options);
+  if (!solved) return fail(context, kWho, solved.error());
+  if (auto w = io::write_bvh(o.output, solved->motion); !w) return fail(context, kWho, w.error());
+  double worst = 0.0;
+  double penetration = 0.0;
+  std::size_t converged = 0;
+  for (const auto& f : solved->frames) {
+    worst = std::max(worst, f.max_error);
+    penetration = std::max(penetration, f.floor_violation);
+    converged += f.converged ? 1 : 0;
+  }
+  nlohmann::ordered_json summary{
+      {"model", o.model},
+      {"trial", o.trial},
+      {"marker_set", o.marker_set},
+      {"output", o.output},
+      {"frames", solved->frames.size()},
+      {"converged_frames", converged},
+      {"restarts", solved->restarts},
+      {"outliers", solved->outliers},
+      {"markers_matched", solved->calibration.matched_markers},
+      {"calibration_rms_m", solved->calibration.rms_m},
+      {"marker_rms_m", solved->marker_rms_m},
+      {"marker_error_max_m", worst},
+      {"floor", solved->floor ? nlohmann::ordered_json{{"height_m", solved->floor_height_m},
+                                                       {"contacts", solved->contact_markers},
+                                                       {"max_penetration_m", penetration}}
+                              : nlohmann::ordered_json(nullptr)}};
+  if (o.json) {
+    context.out << summary.dump(1) << '\n';
+    return kExitOk;
+  }
+  context.out << fmt::format(
+      "{}: {} frames fitted on {} ({} markers matched): marker RMS {:.1f} mm (largest {:.1f} mm), "
+      "{} outlier samples dropped; floor {}\n",
+      o.trial, solved->frames.size(), o.model, solved->calibration.matched_markers,
+      1e3 * solved->marker_rms_m, 1e3 * worst, solved->outliers,
+      solved->floor ? fmt::format("at z = {:.4f} m, feet at most {:.2f} mm below",
+                                  solved->floor_height_m, 1e3 * penetration)
+                    : std::string("none"));
+  context.out << fmt::format("wrote {}\n", o.output);
+  return kExitOk;
+}
 
 // The setup's IKTaskSet as solver options: marker weights by name (markers without a task weigh
 // 0, as OpenSim leaves them out), coordinate tasks with their default or manual targets.
@@ -79,6 +169,7 @@ std::string resolved(const std::string& cli, const std::string& setup_file,
 }
 
 int run_fit_ik(const FitIkOptions& o, const CommandContext& context) {
+  if (lower_extension(o.model) == ".bvh") return run_fit_ik_skeleton(o, context);
   constexpr std::string_view kWho = "kinema fit ik: ";
   std::optional<io::OsimIkSetup> setup;
   if (!o.setup.empty()) {
@@ -288,7 +379,19 @@ void add_fit_commands(CLI::App& app, const CommandContext& context, std::functio
       "marker and coordinate-task error, with locks, clamps, couplers and the floor as "
       "constraints; writes OpenSim's .mot (degrees) and optionally the marker errors and the "
       "model's marker locations (.sto)");
-  ik->add_option("--model", o->model, ".osim model (overrides the setup's model_file)");
+  ik->add_option("--model", o->model,
+                 ".osim model (overrides the setup's model_file), or a kinema skeleton (.bvh, "
+                 "standing at rest) with --marker-set: then the subject is calibrated on the "
+                 "trial's first seconds and -o names the fitted figure's .bvh");
+  ik->add_option("--model-unit", o->model_unit,
+                 "Length unit of a .bvh model: auto, m, cm, mm, in or cmu")
+      ->default_val("auto");
+  ik->add_option("--marker-set", o->marker_set,
+                 "For a .bvh model: a built-in set (minimal, full, plug-in-gait) or a marker set "
+                 "JSON file");
+  ik->add_option("--calibration-seconds", o->calibration_seconds,
+                 "For a .bvh model: the trial's first seconds that calibrate the subject")
+      ->default_val(1.0);
   ik->add_option("--trial", o->trial,
                  "Marker trial, .trc or .c3d (overrides the setup's marker_file)");
   ik->add_option("--setup", o->setup,

@@ -134,37 +134,6 @@ nlohmann::ordered_json report_json(const FitScaleOptions& o, const fit::ScaleOpt
   return doc;
 }
 
-// Metres per unit of a BVH figure: given, or the unit in which its rest pose stands 0.8–2.6 m
-// tall (its joints' largest extent), trying m, cm, mm, the CMU database's unit (0.0254 / 0.45 m:
-// its BVH conversions are in inches over 0.45) and inches — the studio's staging order.
-core::Result<double> figure_unit(const skeleton::Motion& motion, const std::string& unit) {
-  if (unit == "m") return 1.0;
-  if (unit == "cm") return 0.01;
-  if (unit == "mm") return 0.001;
-  if (unit == "in") return 0.0254;
-  if (unit == "cmu") return 0.0254 / 0.45;
-  if (unit != "auto") {
-    return core::invalid_argument(
-        fmt::format("--model-unit must be auto, m, cm, mm, in or cmu, not '{}'", unit));
-  }
-  const auto joints =
-      skeleton::joint_positions(motion.skeleton, skeleton::rest_pose(motion.skeleton));
-  math::Vec3 lo = joints.front();
-  math::Vec3 hi = joints.front();
-  for (const auto& p : joints) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const double extent = (hi - lo).maxCoeff();
-  for (const double scale : {1.0, 0.01, 0.001, 0.0254 / 0.45, 0.0254}) {
-    if (extent * scale >= 0.8 && extent * scale <= 2.6) return scale;
-  }
-  return core::invalid_argument(fmt::format(
-      "no unit (m, cm, mm, cmu, in) makes the figure 0.8–2.6 m tall (its extent is {:.4g} file "
-      "units): give --model-unit",
-      extent));
-}
-
 // `fit scale` of a kinema skeleton (BVH) with a marker set: bone lengths and marker offsets from
 // the static trial (fit/skeleton_calibration.hpp).
 int run_fit_scale_skeleton(const FitScaleOptions& o, const CommandContext& context) {
@@ -182,14 +151,11 @@ int run_fit_scale_skeleton(const FitScaleOptions& o, const CommandContext& conte
                             "not '{}'",
                             o.output));
   }
-  auto file = io::read_bvh(o.model);
-  if (!file) return fail(context, kWho, file.error());
-  const auto unit = figure_unit(*file, o.model_unit);
-  if (!unit) return fail(context, kWho, unit.error());
-  auto motion = skeleton::scale_lengths(*file, *unit);
-  if (!motion) return fail(context, kWho, motion.error());
-  auto set = lower_extension(o.marker_set) == ".json" ? io::read_marker_set_json(o.marker_set)
-                                                      : skeleton::builtin_marker_set(o.marker_set);
+  auto figure = read_figure(o.model, o.model_unit, "--model-unit");
+  if (!figure) return fail(context, kWho, figure.error());
+  const auto unit = std::optional<double>(figure->unit_m);
+  const skeleton::Motion* motion = &figure->motion;
+  auto set = marker_set_of(o.marker_set);
   if (!set) return fail(context, kWho, set.error());
   auto placed = skeleton::place_markers(*set, *motion);
   if (!placed) return fail(context, kWho, placed.error());
