@@ -97,6 +97,7 @@ kinema_add_module(NAME fit
           fit/skeleton_calibration.cpp
           fit/scale.cpp
           fit/marker_ik.cpp
+          fit/marker_placer.cpp
   DEPENDS skeleton ik mocap_camera
   PRIVATE_DEPENDS fmt::fmt)
 

@@ -74,6 +74,7 @@ kinema_add_test(fit SOURCES fit/marker_data_test.cpp
                 fit/scale_test.cpp
                 fit/marker_ik_test.cpp
                 fit/marker_ik_opensim_test.cpp
+                fit/marker_placer_test.cpp
                 LIBS kinema::fit kinema::io kinema::mocap_studio)
 kinema_add_test(mocap_pipeline SOURCES mocap/pipeline_test.cpp mocap/robust_take_test.cpp LIBS kinema::mocap_pipeline kinema::io)
 kinema_add_test(io SOURCES io/clip_json_test.cpp io/path_json_test.cpp io/mesh_test.cpp io/bvh_test.cpp io/gltf_test.cpp io/urdf_test.cpp io/trc_test.cpp io/rig_test.cpp io/image_test.cpp io/observations_test.cpp io/keypoint_models_test.cpp io/deeplabcut_test.cpp io/take_test.cpp io/marker_set_test.cpp io/c3d_test.cpp io/humanoid_roles_test.cpp
