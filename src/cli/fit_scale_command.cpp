@@ -1,7 +1,8 @@
 // `kinema fit scale`: OpenSim's Scale tool's model scaling (the ModelScaler) from a Scale setup
 // and a static trial: per-body factors from marker-pair measurements and manual scales, the scaled
 // model written into the generic model's .osim document, or the factors as JSON (fit/scale.hpp,
-// io/osim_write.hpp; docs/cli.md, docs/fit.md). Marker placement (the MarkerPlacer) is not run.
+// io/osim_write.hpp; docs/cli.md, docs/fit.md), then, when the setup's MarkerPlacer applies, the
+// markers placed on the static pose (fit/marker_placer.hpp) and that pose written as a .mot.
 // A kinema skeleton (BVH) with a marker set is calibrated instead (fit/skeleton_calibration.hpp).
 #include <fmt/format.h>
 
@@ -22,6 +23,7 @@
 
 #include "kinema/cli/app.hpp"
 #include "kinema/core/file.hpp"
+#include "kinema/fit/marker_placer.hpp"
 #include "kinema/fit/scale.hpp"
 #include "kinema/fit/skeleton_calibration.hpp"
 #include "kinema/io/bvh.hpp"
@@ -29,6 +31,8 @@
 #include "kinema/io/osim.hpp"
 #include "kinema/io/osim_setup.hpp"
 #include "kinema/io/osim_write.hpp"
+#include "kinema/io/sto.hpp"
+#include "kinema/math/types.hpp"
 #include "kinema/skeleton/humanoid.hpp"
 #include "kinema/skeleton/marker_set.hpp"
 #include "kinema/skeleton/motion.hpp"
@@ -46,9 +50,87 @@ struct FitScaleOptions {
   std::string setup;
   std::string marker_set;
   std::string output;
+  std::string static_pose;
   std::optional<double> mass;
+  bool no_placement = false;
   bool json = false;
 };
+
+// The MarkerPlacer of the setup as fit's options: its IKTaskSet's marker weights by name (markers
+// without a task weigh 0, as OpenSim leaves them out of the IK), its coordinate tasks with their
+// default (the scaled model's) or manual targets, its time range and movement limit.
+core::Result<fit::MarkerPlacementOptions> placement_options_of(const io::OsimScaleSetup& setup,
+                                                               const skeleton::OsimModel& model) {
+  fit::MarkerPlacementOptions o;
+  o.time_range = setup.placer_time_range;
+  o.max_marker_movement = setup.max_marker_movement;
+  o.ik.marker_weights.assign(model.markers().size(), 0.0);
+  for (const io::OsimMarkerTask& t : setup.placer_tasks.markers) {
+    const std::size_t m = model.find_marker(t.name);
+    if (t.apply && m < model.markers().size()) o.ik.marker_weights[m] = t.weight;
+  }
+  for (const io::OsimCoordinateTask& t : setup.placer_tasks.coordinates) {
+    const skeleton::OsimCoordinateId c = model.find_coordinate(t.name);
+    if (!t.apply || !c.valid() || t.weight <= 0.0) continue;
+    if (t.target == io::OsimCoordinateTarget::kFromFile) {
+      return core::invalid_argument(fmt::format(
+          "the MarkerPlacer's coordinate task of {} takes its value from the coordinate_file "
+          "(value_type from_file), which fit scale does not read; use default_value or "
+          "manual_value, or --no-placement",
+          t.name));
+    }
+    const double target = t.target == io::OsimCoordinateTarget::kManualValue
+                              ? t.value
+                              : model.coordinates()[c.index()].default_value;
+    o.ik.coordinate_tasks.push_back({.coordinate = c, .weight = t.weight, .target = target});
+  }
+  return o;
+}
+
+// What the placement did, for the JSON report.
+nlohmann::ordered_json placement_json(const fit::MarkerPlacement& p,
+                                      const mocap::MarkerTrajectories& trial,
+                                      const std::string& static_file,
+                                      const std::string& pose_file) {
+  nlohmann::ordered_json markers = nlohmann::ordered_json::array();
+  for (const auto& m : p.markers) {
+    markers.push_back({{"name", m.name},
+                       {"outcome", std::string(fit::to_string(m.outcome))},
+                       {"movement_m", m.movement}});
+  }
+  return {{"static", static_file},
+          {"frames", {p.first_frame, p.last_frame}},
+          {"frame_times_s", {trial.times[p.first_frame], trial.times[p.last_frame]}},
+          {"markers_moved", p.moved},
+          {"mean_movement_m", p.mean_movement},
+          {"max_movement_m", p.max_movement},
+          {"ik_rms_m", p.ik.rms_error},
+          {"ik_max_m", p.ik.max_error},
+          {"ik_markers", p.ik.markers_used},
+          {"ik_converged", p.ik.converged},
+          {"static_pose",
+           pose_file.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(pose_file)},
+          {"markers", markers},
+          {"warnings", p.warnings}};
+}
+
+// The static pose as a one-row .mot (degrees for rotational coordinates, as `fit ik` writes).
+io::StoTable static_pose_table(const skeleton::OsimModel& model, const fit::MarkerPlacement& p) {
+  io::StoTable t;
+  t.name = "static pose";
+  t.in_degrees = true;
+  t.header = {{"DataType", "double"}};
+  t.labels.push_back("time");
+  t.values.push_back(p.time);
+  for (std::size_t c = 0; c < model.coordinates().size(); ++c) {
+    const auto& coordinate = model.coordinates()[c];
+    t.labels.push_back(coordinate.name);
+    t.values.push_back(coordinate.motion_type == skeleton::OsimMotionType::kRotational
+                           ? math::degrees(p.q[c])
+                           : p.q[c]);
+  }
+  return t;
+}
 
 // The Scale setup's ModelScaler as fit's options.
 fit::ScaleOptions options_of(const io::OsimScaleSetup& setup) {
@@ -85,7 +167,8 @@ nlohmann::ordered_json vec_json(const math::Vec3& v) { return {v.x(), v.y(), v.z
 
 nlohmann::ordered_json report_json(const FitScaleOptions& o, const fit::ScaleOptions& options,
                                    const fit::ScaleFactors& f, const skeleton::OsimModel& scaled,
-                                   const mocap::MarkerTrajectories& trial, bool placement_asked) {
+                                   const mocap::MarkerTrajectories& trial,
+                                   nlohmann::ordered_json placement) {
   nlohmann::ordered_json doc;
   doc["model"] = o.model;
   doc["static"] = o.static_trial;
@@ -128,9 +211,7 @@ nlohmann::ordered_json report_json(const FitScaleOptions& o, const fit::ScaleOpt
   doc["bodies"] = bodies;
   doc["mass_kg"] = total;
   doc["warnings"] = f.warnings;
-  doc["marker_placement"] = placement_asked ? "not run (the setup asks for it): kinema fit scale "
-                                              "applies the ModelScaler only"
-                                            : "not asked";
+  doc["marker_placement"] = std::move(placement);
   return doc;
 }
 
@@ -272,6 +353,7 @@ int run_fit_scale(FitScaleOptions o, const CommandContext& context) {
   const auto from_setup = [&](std::string& given, const std::string& written) {
     if (given.empty()) given = io::osim_setup_path(o.setup, written).string();
   };
+  const std::string static_given = o.static_trial;  // the command line's, before the setup's
   from_setup(o.model, setup->model_file);
   from_setup(o.marker_set, setup->marker_set_file);
   from_setup(o.static_trial, setup->scaler_marker_file);
@@ -326,19 +408,55 @@ int run_fit_scale(FitScaleOptions o, const CommandContext& context) {
   }
 
   for (const auto& w : factors->warnings) context.err << kWho << "warning: " << w << '\n';
-  const bool placement = setup->placer_apply;
-  if (placement) {
-    context.err << kWho
-                << "note: the setup's MarkerPlacer is not run (marker placement needs marker IK, "
-                   "which comes with `kinema fit ik`): the model written is scaled, its markers "
-                   "not placed\n";
+
+  // The MarkerPlacer: the scaled model posed on the static trial, its markers moved there.
+  nlohmann::ordered_json placement_report = "not asked";
+  std::optional<fit::MarkerPlacement> placement;
+  std::string pose_file;
+  if (setup->placer_apply && o.no_placement) {
+    placement_report = "skipped (--no-placement)";
+  } else if (setup->placer_apply) {
+    std::string placer_static = static_given;
+    from_setup(placer_static, setup->placer_marker_file);
+    if (placer_static.empty()) placer_static = o.static_trial;
+    if (placer_static.empty()) {
+      return fail(context, kWho,
+                  "the setup's MarkerPlacer applies but names no static trial: give --static, the "
+                  "MarkerPlacer's <marker_file>, or --no-placement");
+    }
+    auto placer_options = placement_options_of(*setup, *scaled);
+    if (!placer_options) return fail(context, kWho, placer_options.error());
+    mocap::MarkerTrajectories placer_trial;
+    if (measuring && placer_static == o.static_trial) {
+      placer_trial = trial;
+    } else {
+      auto file = read_marker_file(placer_static, kWho, context);
+      if (!file) return fail(context, kWho, file.error());
+      placer_trial = std::move(file->trajectories());
+    }
+    auto placed = fit::place_model_markers(*scaled, placer_trial, *placer_options);
+    if (!placed) {
+      return fail(context, kWho, fmt::format("marker placement: {}", placed.error().to_string()));
+    }
+    pose_file = o.static_pose;
+    from_setup(pose_file, setup->placer_output_motion_file);
+    for (const auto& w : placed->warnings) {
+      context.err << kWho << "warning: marker placement: " << w << '\n';
+    }
+    placement_report = placement_json(*placed, placer_trial, placer_static, pose_file);
+    placement = std::move(*placed);
   }
-  const auto report = report_json(o, options, *factors, *scaled, trial, placement);
+  const skeleton::OsimModel& result = placement ? placement->model : *scaled;
+  const auto report = report_json(o, options, *factors, result, trial, placement_report);
   if (extension == ".json") {
     const auto written = core::write_file_atomic(o.output, report.dump(1) + "\n");
     if (!written) return fail(context, kWho, written.error());
   } else {
-    const auto written = io::write_osim(o.output, o.model, *scaled);
+    const auto written = io::write_osim(o.output, o.model, result);
+    if (!written) return fail(context, kWho, written.error());
+  }
+  if (placement && !pose_file.empty()) {
+    const auto written = io::write_sto(pose_file, static_pose_table(result, *placement));
     if (!written) return fail(context, kWho, written.error());
   }
   if (o.json) {
@@ -362,7 +480,16 @@ int run_fit_scale(FitScaleOptions o, const CommandContext& context) {
                                s.x(), s.y(), s.z(), scaled->bodies()[b].mass);
     total += scaled->bodies()[b].mass;
   }
+  if (placement) {
+    context.out << fmt::format(
+        "placed {} markers on frames {}..{} (mean move {:.2f} mm, max {:.2f} mm); static-pose IK "
+        "RMS {:.2f} mm, max {:.2f} mm\n",
+        placement->moved, placement->first_frame, placement->last_frame,
+        1e3 * placement->mean_movement, 1e3 * placement->max_movement,
+        1e3 * placement->ik.rms_error, 1e3 * placement->ik.max_error);
+  }
   context.out << fmt::format("wrote {} ({:.4f} kg)\n", o.output, total);
+  if (placement && !pose_file.empty()) context.out << fmt::format("wrote {}\n", pose_file);
   return kExitOk;
 }
 
@@ -377,9 +504,12 @@ void add_fit_scale_command(CLI::App& fit, const CommandContext& context,
       "factors from the setup's marker-pair measurements on a static trial (mean per-frame "
       "distance over the time range against the model's default pose) and its manual scales, in "
       "its scaling order; then frames, markers, mass centres, the joints' translation functions, "
-      "masses and inertias (preserve_mass_distribution, subject mass). Marker placement (the "
-      "MarkerPlacer) is not run: it follows when `kinema fit ik` lands, and the command says so "
-      "when the setup asks for it. Muscle paths, wrap objects and geometry are written unscaled. "
+      "masses and inertias (preserve_mass_distribution, subject mass). Then, when the setup's "
+      "MarkerPlacer applies, marker placement as OpenSim's: the static trial averaged over its "
+      "time range, the scaled model posed there by marker IK (its IKTaskSet's marker weights and "
+      "coordinate tasks), and every marker not marked fixed moved onto its measured position in "
+      "its body; the static pose is written as a .mot. Muscle paths, wrap objects and geometry "
+      "are written unscaled. "
       "A kinema skeleton (--model FIGURE.bvh) with --marker-set is calibrated instead: its bone "
       "lengths (left and right alike), its markers' offsets and the trial frames' poses in one "
       "least-squares fit, written as a BVH (the calibrated figure in the static frames' poses, "
@@ -395,15 +525,23 @@ void add_fit_scale_command(CLI::App& fit, const CommandContext& context,
                 "tall), m, cm, mm, in or cmu (the CMU database's 0.0254/0.45 m)")
       ->default_val("auto");
   s->add_option("--static", o->static_trial,
-                "Static trial (.trc or .c3d); default: the ModelScaler's marker_file");
+                "Static trial (.trc or .c3d) of the scaling and the placement; default: the "
+                "ModelScaler's marker_file and the MarkerPlacer's marker_file");
   s->add_option("--marker-set", o->marker_set,
                 "Marker set file put on the .osim model first (default: the setup's "
                 "marker_set_file); for a .bvh model: a built-in set (minimal, full, plug-in-gait) "
                 "or a marker set JSON");
   s->add_option("--mass", o->mass, "Subject mass in kg (overrides the setup's <mass>)");
+  s->add_option("--static-pose", o->static_pose,
+                "OUT.mot: the static pose the marker placement solved (one row, degrees for "
+                "rotations; default: the MarkerPlacer's output_motion_file, relative to the "
+                "setup's folder; none when neither names one)");
+  s->add_flag("--no-placement", o->no_placement,
+              "Do not run the setup's MarkerPlacer: the model written is scaled only");
   s->add_option("-o,--output", o->output,
-                "SCALED.osim: the scaled model (the generic model's document with the scaled "
-                "values, written atomically); or FACTORS.json: the report below; for a .bvh "
+                "SCALED.osim: the scaled model, its markers placed when the setup's "
+                "MarkerPlacer applies (the generic model's document with the new values, written "
+                "atomically); or FACTORS.json: the report below; for a .bvh "
                 "model SCALED.bvh or CALIBRATION.json (model, static, marker_set, model_unit_m, "
                 "matched_markers, frames, marker_rms_m, common_scale, locked_joints, bones "
                 "[{joint, scale, length_m}], markers [{name, joint, offset_in_joint_m}])")
@@ -412,7 +550,10 @@ void add_fit_scale_command(CLI::App& fit, const CommandContext& context,
               "Print one JSON document: model, static, setup, marker_set, frames [first, last], "
               "frame_times_s, subject_mass_kg, preserve_mass_distribution, measurements [{name, "
               "used, factor, reason, pairs [{markers, model_m, experimental_m, frames}]}], bodies "
-              "[{name, factors [x, y, z], mass_kg}], mass_kg, warnings, marker_placement");
+              "[{name, factors [x, y, z], mass_kg}], mass_kg, warnings, marker_placement (\"not "
+              "asked\", \"skipped (--no-placement)\", or {static, frames, frame_times_s, "
+              "markers_moved, mean_movement_m, max_movement_m, ik_rms_m, ik_max_m, ik_markers, "
+              "ik_converged, static_pose, markers [{name, outcome, movement_m}], warnings})");
   s->callback(
       [o, context, &action] { action = [o, context] { return run_fit_scale(*o, context); }; });
 }

@@ -1,11 +1,14 @@
 // `kinema fit scale`, in process: manual scales of a setup on the test leg (no static trial
 // needed), one-line errors with no output left behind, and (with ../shared/data) OpenSim's
-// subject01 Scale setup: the files it names, the scaled model equal to OpenSim's, the JSON report.
+// subject01 Scale setup: the files it names, the scaled model equal to OpenSim's, the JSON report,
+// and the marker placement (the placed model and its static pose, checked through the files).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -15,6 +18,10 @@
 
 #include "kinema/core/file.hpp"
 #include "kinema/io/osim.hpp"
+#include "kinema/io/sto.hpp"
+#include "kinema/io/trc.hpp"
+#include "kinema/math/rigid_transform.hpp"
+#include "kinema/skeleton/osim_model.hpp"
 
 namespace kinema::cli {
 namespace {
@@ -103,10 +110,17 @@ TEST(FitScaleCommand, ErrorsAreOneLineAndLeaveNoOutput) {
       run_cli({"fit", "scale", "--setup", test_model().string(), "-o", out.string()});
   EXPECT_EQ(bad_setup.code, 2);
   EXPECT_FALSE(fs::exists(out));
-  // The setup asks for marker placement: the command says that it does not place markers.
+  // The setup asks for marker placement but names no static trial: refused, unless skipped.
   const auto placed = run_cli({"fit", "scale", "--setup", setup.string(), "-o", out.string()});
-  ASSERT_EQ(placed.code, 0) << placed.err;
-  EXPECT_NE(placed.err.find("MarkerPlacer is not run"), std::string::npos) << placed.err;
+  EXPECT_EQ(placed.code, 2);
+  EXPECT_EQ(placed.err.find('\n'), placed.err.size() - 1) << placed.err;
+  EXPECT_NE(placed.err.find("names no static trial"), std::string::npos) << placed.err;
+  EXPECT_FALSE(fs::exists(out));
+  const auto skipped = run_cli(
+      {"fit", "scale", "--setup", setup.string(), "--no-placement", "-o", out.string(), "--json"});
+  ASSERT_EQ(skipped.code, 0) << skipped.err;
+  EXPECT_EQ(nlohmann::json::parse(skipped.out)["marker_placement"], "skipped (--no-placement)");
+  EXPECT_TRUE(fs::exists(out));
 }
 
 // OpenSim's example: every file from the setup (relative to its folder); the model written equals
@@ -118,12 +132,11 @@ TEST(FitScaleCommandSharedData, Subject01SetupGivesOpenSimsScaledModel) {
   const fs::path report = scratch() / "subject01_scale.json";
   fs::remove(out);
   const auto r = run_cli({"fit", "scale", "--setup", (dir / "subject01_Setup_Scale.xml").string(),
-                          "-o", out.string()});
+                          "--no-placement", "-o", out.string()});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: measurement 'thigh': the model has no body 'patella_r'"),
             std::string::npos)
       << r.err;
-  EXPECT_NE(r.err.find("MarkerPlacer is not run"), std::string::npos) << r.err;
   EXPECT_NE(r.out.find("  measurement pelvis       1.024577 (1 pairs)"), std::string::npos)
       << r.out;
   const auto scaled = io::read_osim(out);
@@ -145,7 +158,7 @@ TEST(FitScaleCommandSharedData, Subject01SetupGivesOpenSimsScaledModel) {
   }
   const auto j =
       run_cli({"fit", "scale", "--setup", (dir / "subject01_Setup_Scale.xml").string(), "--static",
-               (dir / "subject01_static.trc").string(), "-o", report.string()});
+               (dir / "subject01_static.trc").string(), "--no-placement", "-o", report.string()});
   ASSERT_EQ(j.code, 0) << j.err;
   const auto text = core::read_file(report);
   ASSERT_TRUE(text);
@@ -167,8 +180,9 @@ TEST(FitScaleCommandSharedData, Subject01SetupGivesOpenSimsScaledModel) {
   const auto converted =
       run_cli({"convert", (dir / "subject01_static.trc").string(), "-o", c3d.string()});
   ASSERT_EQ(converted.code, 0) << converted.err;
-  const auto c = run_cli({"fit", "scale", "--setup", (dir / "subject01_Setup_Scale.xml").string(),
-                          "--static", c3d.string(), "-o", report.string(), "--json"});
+  const auto c =
+      run_cli({"fit", "scale", "--setup", (dir / "subject01_Setup_Scale.xml").string(), "--static",
+               c3d.string(), "--no-placement", "-o", report.string(), "--json"});
   ASSERT_EQ(c.code, 0) << c.err;
   const auto from_c3d = nlohmann::json::parse(c.out);
   ASSERT_EQ(from_c3d["measurements"].size(), 5U);
@@ -178,6 +192,76 @@ TEST(FitScaleCommandSharedData, Subject01SetupGivesOpenSimsScaledModel) {
         << m;
   }
   EXPECT_EQ(from_c3d["static"], c3d.string());
+}
+
+// The setup's MarkerPlacer: the placed model and the static pose written (--static-pose over the
+// setup's output_motion_file) must put every placed marker on the static trial's mean over
+// OpenSim's frames of the placer's time range (1.0-1.01 s: frames 60 and 61), read back from the
+// files; bodies stay as scaled; the pelvis stands where OpenSim's static pose puts it.
+TEST(FitScaleCommandSharedData, Subject01SetupPlacesTheMarkers) {
+  KINEMA_REQUIRE_SHARED_DATA(data);
+  const fs::path dir = data / "opensim" / "gait2354_subject01_walk";
+  const fs::path out = scratch() / "subject01_placed.osim";
+  const fs::path pose_file = scratch() / "subject01_static_pose.mot";
+  fs::remove(out);
+  fs::remove(pose_file);
+  const auto r = run_cli({"fit", "scale", "--setup", (dir / "subject01_Setup_Scale.xml").string(),
+                          "-o", out.string(), "--static-pose", pose_file.string(), "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  const auto& placement = doc["marker_placement"];
+  ASSERT_TRUE(placement.is_object()) << placement.dump();
+  EXPECT_EQ(placement["markers_moved"], 39);
+  EXPECT_EQ(placement["frames"][0], 60);
+  EXPECT_EQ(placement["frames"][1], 61);
+  EXPECT_EQ(placement["ik_converged"], true);
+  EXPECT_EQ(placement["static_pose"], pose_file.string());
+  EXPECT_GT(placement["ik_rms_m"].get<double>(), 0.0);
+  ASSERT_EQ(placement["markers"].size(), 39U);
+  EXPECT_EQ(placement["markers"][0]["outcome"], "moved");
+
+  const auto placed = io::read_osim(out);
+  ASSERT_TRUE(placed) << placed.error().to_string();
+  const auto scaled_only = io::read_osim(dir / "reference" / "subject01_scaledOnly.osim");
+  ASSERT_TRUE(scaled_only);
+  for (const auto& b : placed->bodies()) {
+    const auto& ref = scaled_only->bodies()[scaled_only->find_body(b.name).index()];
+    EXPECT_NEAR(b.mass, ref.mass, 1e-12 * ref.mass) << b.name;
+    EXPECT_LT((b.mass_center - ref.mass_center).norm(), 1e-6) << b.name;  // its printed digits
+  }
+  const auto table = io::read_sto(pose_file);
+  ASSERT_TRUE(table) << table.error().to_string();
+  ASSERT_EQ(table->rows(), 1U);
+  EXPECT_TRUE(table->in_degrees);
+  EXPECT_DOUBLE_EQ(table->at(0, 0), 1.0);
+  const io::OsimMotion motion = io::osim_motion_from_table(*placed, *table);
+  EXPECT_TRUE(motion.missing.empty());
+  std::vector<math::RigidTransform> bodies(placed->bodies().size());
+  skeleton::osim_forward_kinematics(*placed, motion.q, bodies);
+  std::vector<math::Vec3> at_pose(placed->markers().size());
+  skeleton::osim_marker_positions(*placed, bodies, at_pose);
+  const auto trc = io::read_trc(dir / "subject01_static.trc");
+  ASSERT_TRUE(trc);
+  const auto& t = trc->trajectories;
+  double worst = 0.0;
+  for (std::size_t m = 0; m < placed->markers().size(); ++m) {
+    const auto& names = t.markers;
+    const auto column = std::find(names.begin(), names.end(), placed->markers()[m].name);
+    ASSERT_NE(column, names.end()) << placed->markers()[m].name;
+    const auto c = static_cast<std::size_t>(column - names.begin());
+    const math::Vec3 mean = 0.5 * (t.at(60, c) + t.at(61, c));
+    worst = std::max(worst, (at_pose[m] - mean).norm());
+  }
+  // The .mot keeps 8 significant digits: ~1e-6 rad on a 1 m lever.
+  EXPECT_LT(worst, 2e-5);
+  const auto opensim = io::read_sto(dir / "reference" / "subject01_static_output.mot");
+  ASSERT_TRUE(opensim);
+  for (const char* name : {"pelvis_tx", "pelvis_ty", "pelvis_tz"}) {
+    const auto c = placed->find_coordinate(name);
+    const auto column = opensim->column(name);
+    ASSERT_TRUE(column) << name;
+    EXPECT_NEAR(motion.q[c.index()], opensim->at(0, *column), 1.5e-3) << name;
+  }
 }
 
 }  // namespace
