@@ -21,6 +21,7 @@
 #include "kinema/io/sto.hpp"
 #include "kinema/io/trc.hpp"
 #include "kinema/math/rigid_transform.hpp"
+#include "kinema/mocap/camera/marker_trajectories.hpp"
 #include "kinema/skeleton/osim_model.hpp"
 
 namespace kinema::cli {
@@ -192,6 +193,92 @@ TEST(FitScaleCommandSharedData, Subject01SetupGivesOpenSimsScaledModel) {
         << m;
   }
   EXPECT_EQ(from_c3d["static"], c3d.string());
+}
+
+// The MarkerPlacer on the test leg, every file relative to the setup: a static trial of the
+// leg's markers at its default pose, ANKLE (on an offset frame, left out of the IK) measured 2.3 cm
+// away, PELV (fixed) measured elsewhere too, HAND not in the trial. The default pose fits the
+// weighted markers exactly, so it is the static pose; ANKLE moves onto its measurement, PELV and
+// HAND stay; the pose goes to the setup's output_motion_file unless --static-pose says otherwise.
+TEST(FitScaleCommand, PlacesMarkersWithFilesRelativeToTheSetup) {
+  const fs::path dir = scratch() / "placer_relative";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto generic = io::read_osim(test_model());
+  ASSERT_TRUE(generic) << generic.error().to_string();
+  std::vector<double> q = generic->default_coordinates();
+  skeleton::apply_osim_couplers(*generic, q);
+  std::vector<math::RigidTransform> bodies(generic->bodies().size());
+  skeleton::osim_forward_kinematics(*generic, q, bodies);
+  std::vector<math::Vec3> at_default(generic->markers().size());
+  skeleton::osim_marker_positions(*generic, bodies, at_default);
+  const std::vector<std::string> names = {"PELV", "THIGH", "SHANK", "ANKLE", "TOE"};
+  const math::Vec3 ankle_offset(0.01, -0.02, 0.005);
+  mocap::MarkerTrajectories trial = mocap::make_trajectories(names, 3, 100.0);
+  for (std::size_t f = 0; f < 3; ++f) {
+    for (std::size_t m = 0; m < names.size(); ++m) {
+      trial.at(f, m) = at_default[generic->find_marker(names[m])];
+    }
+    trial.at(f, 0) += math::Vec3(0.03, 0.0, 0.0);
+    trial.at(f, 3) += ankle_offset;
+  }
+  ASSERT_TRUE(io::write_trc(dir / "static.trc", trial, {.decimals = 12}));
+  const fs::path setup = dir / "setup.xml";
+  ASSERT_TRUE(core::write_file_atomic(
+      setup, fmt::format(
+                 "<OpenSimDocument Version=\"40000\"><ScaleTool name=\"s\"><mass>-1</mass>"
+                 "<GenericModelMaker><model_file>{}</model_file></GenericModelMaker>"
+                 "<ModelScaler><apply>true</apply><scaling_order>manualScale</scaling_order>"
+                 "<ScaleSet><objects><Scale><scales>1 1 1</scales><segment>pelvis</segment>"
+                 "<apply>true</apply></Scale></objects></ScaleSet>"
+                 "<preserve_mass_distribution>true</preserve_mass_distribution></ModelScaler>"
+                 "<MarkerPlacer><apply>true</apply><IKTaskSet><objects>"
+                 "<IKMarkerTask name=\"THIGH\"><apply>true</apply><weight>1</weight></IKMarkerTask>"
+                 "<IKMarkerTask name=\"SHANK\"><apply>true</apply><weight>1</weight></IKMarkerTask>"
+                 "<IKMarkerTask name=\"TOE\"><apply>true</apply><weight>1</weight></IKMarkerTask>"
+                 "</objects></IKTaskSet><marker_file>static.trc</marker_file>"
+                 "<time_range>0 0.02</time_range><output_motion_file>pose.mot</output_motion_file>"
+                 "</MarkerPlacer></ScaleTool></OpenSimDocument>",
+                 test_model().string())));
+  const fs::path out = dir / "placed.osim";
+  const auto r = run_cli({"fit", "scale", "--setup", setup.string(), "-o", out.string(), "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  const auto& placement = doc["marker_placement"];
+  ASSERT_TRUE(placement.is_object()) << placement.dump();
+  EXPECT_EQ(placement["static"], (dir / "static.trc").string());
+  EXPECT_EQ(placement["static_pose"], (dir / "pose.mot").string());
+  EXPECT_EQ(placement["markers_moved"], 4);
+  EXPECT_EQ(placement["frames"][0], 0);
+  EXPECT_EQ(placement["frames"][1], 2);
+  EXPECT_LT(placement["ik_rms_m"].get<double>(), 1e-6);
+  const auto& markers = placement["markers"];
+  ASSERT_EQ(markers.size(), generic->markers().size());
+  EXPECT_EQ(markers[generic->find_marker("PELV")]["outcome"], "fixed");
+  EXPECT_EQ(markers[generic->find_marker("HAND")]["outcome"], "no data");
+  EXPECT_EQ(markers[generic->find_marker("ANKLE")]["outcome"], "moved");
+  EXPECT_NEAR(markers[generic->find_marker("ANKLE")]["movement_m"].get<double>(),
+              ankle_offset.norm(), 1e-6);
+  EXPECT_TRUE(fs::exists(dir / "pose.mot"));
+
+  const auto placed = io::read_osim(out);
+  ASSERT_TRUE(placed) << placed.error().to_string();
+  std::vector<math::Vec3> placed_at_default(placed->markers().size());
+  skeleton::osim_marker_positions(*placed, bodies, placed_at_default);
+  const std::size_t ankle = placed->find_marker("ANKLE");
+  EXPECT_LT((placed_at_default[ankle] - (at_default[ankle] + ankle_offset)).norm(), 1e-6);
+  for (const char* name : {"PELV", "HAND", "THIGH", "SHANK", "TOE"}) {
+    const std::size_t m = placed->find_marker(name);
+    EXPECT_LT((placed->markers()[m].location - generic->markers()[m].location).norm(), 1e-9)
+        << name;
+  }
+  // --static-pose wins over the setup's output_motion_file.
+  const fs::path other = dir / "other.mot";
+  const auto o = run_cli({"fit", "scale", "--setup", setup.string(), "-o", out.string(),
+                          "--static-pose", other.string()});
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_TRUE(fs::exists(other));
+  EXPECT_NE(o.out.find("placed 4 markers on frames 0..2"), std::string::npos) << o.out;
 }
 
 // The setup's MarkerPlacer: the placed model and the static pose written (--static-pose over the
