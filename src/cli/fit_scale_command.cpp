@@ -56,11 +56,41 @@ struct FitScaleOptions {
   bool json = false;
 };
 
+// A from_file task's target: the coordinate file's column at `time` (linear between rows, the
+// first or last row outside them; OpenSim fits a GCV spline), radians when the file is in degrees
+// and the coordinate rotational.
+core::Result<double> coordinate_from_file(const io::StoTable& table, const std::string& file,
+                                          const skeleton::OsimCoordinate& coordinate, double time) {
+  const auto column = table.column(coordinate.name);
+  const auto time_column = table.column("time");
+  if (!column || !time_column || table.rows() == 0) {
+    return core::invalid_argument(
+        fmt::format("the MarkerPlacer's coordinate_file {} has no time or no {} column", file,
+                    coordinate.name));
+  }
+  std::size_t row = 0;
+  while (row + 1 < table.rows() && table.at(row + 1, *time_column) <= time) ++row;
+  double value = table.at(row, *column);
+  if (row + 1 < table.rows() && table.at(row, *time_column) < time) {
+    const double t0 = table.at(row, *time_column);
+    const double t1 = table.at(row + 1, *time_column);
+    const double u = t1 > t0 ? (time - t0) / (t1 - t0) : 0.0;
+    value += u * (table.at(row + 1, *column) - value);
+  }
+  if (table.in_degrees && coordinate.motion_type == skeleton::OsimMotionType::kRotational) {
+    value = math::radians(value);
+  }
+  return value;
+}
+
 // The MarkerPlacer of the setup as fit's options: its IKTaskSet's marker weights by name (markers
 // without a task weigh 0, as OpenSim leaves them out of the IK), its coordinate tasks with their
-// default (the scaled model's) or manual targets, its time range and movement limit.
-core::Result<fit::MarkerPlacementOptions> placement_options_of(const io::OsimScaleSetup& setup,
-                                                               const skeleton::OsimModel& model) {
+// default (the scaled model's), manual or from_file (`coordinates`, at the range's start) targets,
+// its time range and movement limit.
+core::Result<fit::MarkerPlacementOptions> placement_options_of(
+    const io::OsimScaleSetup& setup, const skeleton::OsimModel& model,
+    const std::optional<io::StoTable>& coordinates, const std::string& coordinate_file,
+    double start_time) {
   fit::MarkerPlacementOptions o;
   o.time_range = setup.placer_time_range;
   o.max_marker_movement = setup.max_marker_movement;
@@ -72,16 +102,21 @@ core::Result<fit::MarkerPlacementOptions> placement_options_of(const io::OsimSca
   for (const io::OsimCoordinateTask& t : setup.placer_tasks.coordinates) {
     const skeleton::OsimCoordinateId c = model.find_coordinate(t.name);
     if (!t.apply || !c.valid() || t.weight <= 0.0) continue;
+    double target = t.target == io::OsimCoordinateTarget::kManualValue
+                        ? t.value
+                        : model.coordinates()[c.index()].default_value;
     if (t.target == io::OsimCoordinateTarget::kFromFile) {
-      return core::invalid_argument(fmt::format(
-          "the MarkerPlacer's coordinate task of {} takes its value from the coordinate_file "
-          "(value_type from_file), which fit scale does not read; use default_value or "
-          "manual_value, or --no-placement",
-          t.name));
+      if (!coordinates) {
+        return core::invalid_argument(fmt::format(
+            "the MarkerPlacer's coordinate task of {} takes its value from a file (value_type "
+            "from_file) but the MarkerPlacer names no coordinate_file",
+            t.name));
+      }
+      auto value = coordinate_from_file(*coordinates, coordinate_file,
+                                        model.coordinates()[c.index()], start_time);
+      if (!value) return value.error();
+      target = *value;
     }
-    const double target = t.target == io::OsimCoordinateTarget::kManualValue
-                              ? t.value
-                              : model.coordinates()[c.index()].default_value;
     o.ik.coordinate_tasks.push_back({.coordinate = c, .weight = t.weight, .target = target});
   }
   return o;
@@ -424,8 +459,6 @@ int run_fit_scale(FitScaleOptions o, const CommandContext& context) {
                   "the setup's MarkerPlacer applies but names no static trial: give --static, the "
                   "MarkerPlacer's <marker_file>, or --no-placement");
     }
-    auto placer_options = placement_options_of(*setup, *scaled);
-    if (!placer_options) return fail(context, kWho, placer_options.error());
     mocap::MarkerTrajectories placer_trial;
     if (measuring && placer_static == o.static_trial) {
       placer_trial = trial;
@@ -434,6 +467,23 @@ int run_fit_scale(FitScaleOptions o, const CommandContext& context) {
       if (!file) return fail(context, kWho, file.error());
       placer_trial = std::move(file->trajectories());
     }
+    std::string coordinate_file;
+    from_setup(coordinate_file, setup->placer_coordinate_file);
+    std::optional<io::StoTable> coordinates;
+    if (!coordinate_file.empty()) {
+      auto table = io::read_sto(coordinate_file);
+      if (!table) return fail(context, kWho, table.error());
+      coordinates = std::move(*table);
+    }
+    // OpenSim samples the coordinate file at the range's start, clipped to the trial.
+    double start_time = setup->placer_time_range ? setup->placer_time_range->first : 0.0;
+    if (!placer_trial.times.empty() &&
+        (!setup->placer_time_range || start_time < placer_trial.times.front())) {
+      start_time = placer_trial.times.front();
+    }
+    auto placer_options =
+        placement_options_of(*setup, *scaled, coordinates, coordinate_file, start_time);
+    if (!placer_options) return fail(context, kWho, placer_options.error());
     auto placed = fit::place_model_markers(*scaled, placer_trial, *placer_options);
     if (!placed) {
       return fail(context, kWho, fmt::format("marker placement: {}", placed.error().to_string()));

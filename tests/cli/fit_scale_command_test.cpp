@@ -279,6 +279,42 @@ TEST(FitScaleCommand, PlacesMarkersWithFilesRelativeToTheSetup) {
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_TRUE(fs::exists(other));
   EXPECT_NE(o.out.find("placed 4 markers on frames 0..2"), std::string::npos) << o.out;
+
+  // A from_file coordinate task: the knee held (weight 1e6) at the coordinate file's value at the
+  // range's start, 0 s, halfway between its rows at -0.01 s (-20 deg) and 0.01 s (-40 deg).
+  ASSERT_TRUE(core::write_file_atomic(
+      dir / "coords.mot",
+      "Coordinates\nversion=1\nnRows=2\nnColumns=2\ninDegrees=yes\nendheader\n"
+      "time\tknee_angle\n-0.01\t-20\n0.01\t-40\n"));
+  auto text = core::read_file(setup);
+  ASSERT_TRUE(text);
+  std::string with_file = *text;
+  const std::string tasks_end = "</objects></IKTaskSet>";
+  with_file.replace(with_file.find(tasks_end), tasks_end.size(),
+                    "<IKCoordinateTask name=\"knee_angle\"><apply>true</apply><weight>1e6</weight>"
+                    "<value_type>from_file</value_type></IKCoordinateTask></objects></IKTaskSet>"
+                    "<coordinate_file>coords.mot</coordinate_file>");
+  const fs::path setup_file = dir / "setup_from_file.xml";
+  ASSERT_TRUE(core::write_file_atomic(setup_file, with_file));
+  const fs::path knee_pose = dir / "knee.mot";
+  const auto k = run_cli({"fit", "scale", "--setup", setup_file.string(), "-o", out.string(),
+                          "--static-pose", knee_pose.string()});
+  ASSERT_EQ(k.code, 0) << k.err;
+  const auto table = io::read_sto(knee_pose);
+  ASSERT_TRUE(table) << table.error().to_string();
+  const auto knee = table->column("knee_angle");
+  ASSERT_TRUE(knee);
+  EXPECT_NEAR(table->at(0, *knee), -30.0, 1e-3);
+  // Without the coordinate_file the task cannot be resolved: one line, exit 2.
+  const std::string no_file_text = with_file.substr(0, with_file.find("<coordinate_file>")) +
+                                   with_file.substr(with_file.find("</coordinate_file>") + 18);
+  const fs::path no_file = dir / "setup_no_file.xml";
+  ASSERT_TRUE(core::write_file_atomic(no_file, no_file_text));
+  const auto n = run_cli({"fit", "scale", "--setup", no_file.string(), "-o", out.string(),
+                          "--static-pose", knee_pose.string()});
+  EXPECT_EQ(n.code, 2);
+  EXPECT_NE(n.err.find("names no coordinate_file"), std::string::npos) << n.err;
+  EXPECT_EQ(n.err.find('\n'), n.err.size() - 1) << n.err;
 }
 
 // The setup's MarkerPlacer: the placed model and the static pose written (--static-pose over the
