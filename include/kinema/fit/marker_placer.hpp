@@ -17,7 +17,8 @@
 /// - The move: each model marker that is not fixed, has a data column (match_markers) and is seen
 ///   in the range gets the location p_frame = ground_from_frame(q)⁻¹ · x̄ (x̄ its mean in ground),
 ///   so at the static pose it coincides with the measurement. Markers without weight in the IK are
-///   moved too (as OpenSim). Fixed, unmatched and unseen markers keep their location.
+///   moved too (as OpenSim). Fixed, unmatched and unseen markers keep their location (OpenSim
+///   deletes the model markers its trial lacks; kinema keeps them).
 /// Ground frame of the model, metres, radians, seconds.
 #include <cstddef>
 #include <cstdint>
