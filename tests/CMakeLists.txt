@@ -74,6 +74,7 @@ kinema_add_test(fit SOURCES fit/marker_data_test.cpp
                 fit/scale_test.cpp
                 fit/marker_ik_test.cpp
                 fit/marker_ik_opensim_test.cpp
+                fit/marker_placer_test.cpp
                 LIBS kinema::fit kinema::io kinema::mocap_studio)
 kinema_add_test(mocap_pipeline SOURCES mocap/pipeline_test.cpp mocap/robust_take_test.cpp
                 mocap/solve_take_test.cpp
