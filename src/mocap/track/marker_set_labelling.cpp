@@ -36,22 +36,72 @@ constexpr double kForbidden = 1e6;
 // Assignment / pose-fit rounds of a restart with the head turned (at the final gate).
 constexpr int kHeadRounds = 4;
 
-// Minimum-cost assignment of each of `rows` rows to a distinct column of a rows × cols cost
-// matrix (rows ≤ cols): the tracker's Kuhn–Munkres (assignment.hpp, square) on the matrix padded
-// with cols − rows rows of zeros.
-std::vector<int> solve_assignment(const std::vector<double>& cost, int rows, int cols) {
-  KINEMA_ASSERT(rows <= cols, "solve_assignment: more rows than columns");
-  const auto r = static_cast<std::size_t>(rows);
-  const auto c = static_cast<std::size_t>(cols);
-  std::vector<double> square(c * c, 0.0);
-  std::copy(cost.begin(), cost.begin() + static_cast<std::ptrdiff_t>(r * c), square.begin());
-  std::vector<std::size_t> column_of_row(c);
-  detail::AssignmentBuffers buffers;
-  detail::solve_assignment(square, c, column_of_row, buffers);
-  std::vector<int> col_of_row(r, -1);
-  for (std::size_t i = 0; i < r; ++i) col_of_row[i] = static_cast<int>(column_of_row[i]);
-  return col_of_row;
-}
+// Minimum-cost assignment of each of `rows` rows to a distinct column of a row-major rows × cols
+// cost matrix (rows ≤ cols, finite entries): Kuhn–Munkres with potentials and shortest augmenting
+// paths over the rectangular matrix itself, O(rows² · cols) — the tracker's square solver
+// (assignment.hpp) on the matrix padded with zero rows gives the same optimum at O(cols³), five
+// times the work for a frame's 43 markers and ~50 points. Writes each row's column to `col_of_row`.
+struct RectangularAssignment {
+  std::vector<double> u, v, min_slack;
+  std::vector<int> row_of_column, way;
+  std::vector<char> used;
+
+  void solve(std::span<const double> cost, int rows, int cols, std::span<int> col_of_row) {
+    KINEMA_ASSERT(rows <= cols, "solve_assignment: more rows than columns");
+    constexpr double kInf = std::numeric_limits<double>::max();
+    const auto nc = static_cast<std::size_t>(cols) + 1;
+    // 1-based: column 0 is the virtual column each augmenting path starts from.
+    u.assign(static_cast<std::size_t>(rows) + 1, 0.0);
+    v.assign(nc, 0.0);
+    row_of_column.assign(nc, 0);
+    way.assign(nc, 0);
+    min_slack.resize(nc);
+    used.resize(nc);
+    for (int i = 1; i <= rows; ++i) {
+      row_of_column[0] = i;
+      std::size_t j0 = 0;
+      std::fill(min_slack.begin(), min_slack.end(), kInf);
+      std::fill(used.begin(), used.end(), 0);
+      do {
+        used[j0] = 1;
+        const auto i0 = static_cast<std::size_t>(row_of_column[j0]);
+        const double* row = &cost[(i0 - 1) * static_cast<std::size_t>(cols)];
+        double delta = kInf;
+        std::size_t j1 = 0;
+        for (std::size_t j = 1; j < nc; ++j) {
+          if (used[j]) continue;
+          const double slack = row[j - 1] - u[i0] - v[j];
+          if (slack < min_slack[j]) {
+            min_slack[j] = slack;
+            way[j] = static_cast<int>(j0);
+          }
+          if (min_slack[j] < delta) {
+            delta = min_slack[j];
+            j1 = j;
+          }
+        }
+        for (std::size_t j = 0; j < nc; ++j) {
+          if (used[j]) {
+            u[static_cast<std::size_t>(row_of_column[j])] += delta;
+            v[j] -= delta;
+          } else {
+            min_slack[j] -= delta;
+          }
+        }
+        j0 = j1;
+      } while (row_of_column[j0] != 0);
+      do {
+        const auto j1 = static_cast<std::size_t>(way[j0]);
+        row_of_column[j0] = row_of_column[j1];
+        j0 = j1;
+      } while (j0 != 0);
+    }
+    std::fill(col_of_row.begin(), col_of_row.end(), -1);
+    for (std::size_t j = 1; j < nc; ++j)
+      if (row_of_column[j] > 0)
+        col_of_row[static_cast<std::size_t>(row_of_column[j] - 1)] = static_cast<int>(j - 1);
+  }
+};
 
 // Markers → points with an outlier cost: each marker takes a point within `gate` at its squared
 // distance or stays missing at gate²; a point left over is a ghost (free).
@@ -69,14 +119,21 @@ double weighted_d2(const Vec3& r, const Vec3& axis) {
   return r.squaredNorm() - (1.0 - kAlongWeight * kAlongWeight) * along * along;
 }
 
+// Reused by every assignment of a fit (no allocation once grown).
+struct AssignScratch {
+  std::vector<double> cost;
+  std::vector<int> col;
+  RectangularAssignment solver;
+};
+
 Assignment assign(std::span<const Vec3> predicted, std::span<const Vec3> axes,
-                  std::span<const Vec3> points, double gate) {
+                  std::span<const Vec3> points, double gate, AssignScratch& scratch) {
   const int n = static_cast<int>(predicted.size());
   const int m = static_cast<int>(points.size());
   const int cols = m + n;
   const double gate2 = gate * gate;
-  std::vector<double> cost(static_cast<std::size_t>(n) * static_cast<std::size_t>(cols),
-                           kForbidden);
+  std::vector<double>& cost = scratch.cost;
+  cost.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(cols), kForbidden);
   for (int i = 0; i < n; ++i) {
     double* row = &cost[static_cast<std::size_t>(i) * static_cast<std::size_t>(cols)];
     for (int j = 0; j < m; ++j) {
@@ -87,7 +144,9 @@ Assignment assign(std::span<const Vec3> predicted, std::span<const Vec3> axes,
     }
     row[m + i] = gate2;
   }
-  const std::vector<int> col = solve_assignment(cost, n, cols);
+  scratch.col.resize(static_cast<std::size_t>(n));
+  scratch.solver.solve(cost, n, cols, scratch.col);
+  const std::vector<int>& col = scratch.col;
   Assignment out;
   out.point_of_marker.assign(static_cast<std::size_t>(n), -1);
   for (int i = 0; i < n; ++i) {
@@ -138,9 +197,19 @@ class Fitter {
         predicted_(model.markers.markers.size()),
         axes_(model.markers.markers.size(), Vec3::Zero()),
         jacobian_(6, static_cast<Eigen::Index>(sk_.dof_count())),
-        root_jacobian_(6, static_cast<Eigen::Index>(sk_.dof_count())) {
+        root_jacobian_(6, static_cast<Eigen::Index>(sk_.dof_count())),
+        jm_(3, static_cast<Eigen::Index>(sk_.dof_count()) + 1) {
     root_ = model.roles[skeleton::HumanoidRole::kPelvis];
     while (sk_.parent(root_).valid()) root_ = sk_.parent(root_);
+    // Per marker, the DOFs that move it (its joint's and its ancestors', ascending): the other
+    // columns of its Jacobian are zero, so the normal equations skip them.
+    marker_dofs_.resize(model.markers.markers.size());
+    for (std::size_t i = 0; i < marker_dofs_.size(); ++i) {
+      std::vector<int>& dofs = marker_dofs_[i];
+      for (JointId j = model.markers.markers[i].ride; j.valid(); j = sk_.parent(j))
+        for (int d = 0; d < sk_.dof_count(j); ++d) dofs.push_back(sk_.dof_begin(j) + d);
+      std::sort(dofs.begin(), dofs.end());
+    }
     // The prior: each rotational DOF of a non-root joint toward the standing pose.
     prior_.assign(sk_.dof_count(), 0);
     for (std::size_t j = 0; j < sk_.joint_count(); ++j) {
@@ -240,14 +309,21 @@ class Fitter {
       skeleton::jacobian(sk_, s.q, world_, root_, Vec3::Zero(), root_jacobian_);
       Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(unknowns, unknowns);
       Eigen::VectorXd jtr = Eigen::VectorXd::Zero(unknowns);
-      Eigen::MatrixXd jm(3, unknowns);
       for (std::size_t i = 0; i < predicted_.size(); ++i) {
         if (point_of_marker[i] < 0) continue;
         const skeleton::PlacedMarker& pm = model_.markers.markers[i];
-        skeleton::jacobian(sk_, s.q, world_, pm.ride, pm.offset_in_joint, jacobian_);
-        jm.leftCols(dofs) =
-            s.scale * jacobian_.topRows<3>() + (1.0 - s.scale) * root_jacobian_.topRows<3>();
-        if (model_.scalable) jm.col(dofs) = world_[pm.ride.index()].apply(pm.offset_in_joint) - t;
+        // The marker's Jacobian on its own DOFs only (then the scale's column, when scalable).
+        const std::vector<int>& mine = marker_dofs_[i];
+        const auto k = static_cast<Eigen::Index>(mine.size());
+        const Eigen::Index width = k + (model_.scalable ? 1 : 0);
+        auto sub = jacobian_.leftCols(k);
+        skeleton::jacobian(sk_, s.q, world_, pm.ride, pm.offset_in_joint, mine, sub);
+        auto jm = jm_.leftCols(width);
+        for (Eigen::Index c = 0; c < k; ++c)
+          jm.col(c) =
+              s.scale * sub.col(c).head<3>() +
+              (1.0 - s.scale) * root_jacobian_.col(mine[static_cast<std::size_t>(c)]).head<3>();
+        if (model_.scalable) jm.col(k) = world_[pm.ride.index()].apply(pm.offset_in_joint) - t;
         Vec3 r = predicted_[i] - points[static_cast<std::size_t>(point_of_marker[i])];
         // The weighted residual P r, P = I − (1 − w) a aᵀ (the bone direction held fixed).
         const Vec3& a = axes_[i];
@@ -256,8 +332,14 @@ class Fitter {
           jm -= (1.0 - kAlongWeight) * a * along;
           r -= (1.0 - kAlongWeight) * a.dot(r) * a;
         }
-        jtj.noalias() += jm.transpose() * jm;
-        jtr.noalias() += jm.transpose() * r;
+        const auto column = [&](Eigen::Index c) {
+          return c < k ? static_cast<Eigen::Index>(mine[static_cast<std::size_t>(c)]) : dofs;
+        };
+        for (Eigen::Index c = 0; c < width; ++c) {
+          const Eigen::Index cc = column(c);
+          for (Eigen::Index d = 0; d < width; ++d) jtj(cc, column(d)) += jm.col(c).dot(jm.col(d));
+          jtr[cc] += jm.col(c).dot(r);
+        }
       }
       Eigen::VectorXd phi;
       prior_residual(s, phi);
@@ -291,6 +373,7 @@ class Fitter {
   }
 
   void reset_damping() { lambda_ = 1e-3; }
+  AssignScratch& scratch() { return scratch_; }
 
  private:
   const MarkerSetModel& model_;
@@ -302,6 +385,9 @@ class Fitter {
   std::vector<Vec3> axes_;
   skeleton::Jacobian jacobian_;
   skeleton::Jacobian root_jacobian_;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> jm_;
+  std::vector<std::vector<int>> marker_dofs_;
+  AssignScratch scratch_;
   std::vector<char> prior_;
   double lambda_ = 1e-3;
 };
@@ -714,14 +800,14 @@ core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
               options.initial_gate_m * std::pow(final_gate / options.initial_gate_m, f);
           {
             const std::span<const Vec3> predicted_now = fitter.predict(s);
-            a = assign(predicted_now, fitter.axes(), points, gate);
+            a = assign(predicted_now, fitter.axes(), points, gate, fitter.scratch());
           }
           if (a.assigned < 3) break;
           fitter.fit_pose(s, a.point_of_marker, points, options.pose_iterations);
         }
         {
           const std::span<const Vec3> predicted_now = fitter.predict(s);
-          a = assign(predicted_now, fitter.axes(), points, final_gate);
+          a = assign(predicted_now, fitter.axes(), points, final_gate, fitter.scratch());
         }
         if (a.cost < best_cost) {
           best_cost = a.cost;
@@ -753,11 +839,11 @@ core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
         fitter.reset_damping();
         Assignment a;
         for (int round = 0; round < kHeadRounds; ++round) {
-          a = assign(fitter.predict(s), fitter.axes(), points, final_gate);
+          a = assign(fitter.predict(s), fitter.axes(), points, final_gate, fitter.scratch());
           if (a.assigned < 3) break;
           fitter.fit_pose(s, a.point_of_marker, points, options.pose_iterations);
         }
-        a = assign(fitter.predict(s), fitter.axes(), points, final_gate);
+        a = assign(fitter.predict(s), fitter.axes(), points, final_gate, fitter.scratch());
         if (a.cost < best_cost) {
           best_cost = a.cost;
           best = s;
