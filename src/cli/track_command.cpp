@@ -43,17 +43,16 @@ int run_track(const TrackCommandOptions& o, const CommandContext& context) {
   if (!input) return fail(context, kWho, input.error());
   if (!o.marker_set.empty() && !o.template_file.empty())
     return fail(context, kWho, "--marker-set and --template exclude each other: give one");
-  std::optional<mocap::LabelTemplate> label_template;
+  std::optional<mocap::MarkerSetModel> model;
   if (!o.marker_set.empty()) {
     // No template: the set's body model (the generic humanoid) fitted to the take's best frames.
     auto set = marker_set_of(o.marker_set);
     if (!set) return fail(context, kWho, "--marker-set: " + set.error().message);
-    auto model = mocap::make_marker_set_model(*set);
-    if (!model) return fail(context, kWho, "--marker-set: " + model.error().message);
-    auto seed = mocap::label_take(*model, input->trajectories());
-    if (!seed) return fail(context, kWho, seed.error());
-    label_template = std::move(seed->labelling.labels);
+    auto made = mocap::make_marker_set_model(*set);
+    if (!made) return fail(context, kWho, "--marker-set: " + made.error().message);
+    model = std::move(*made);
   }
+  std::optional<mocap::LabelTemplate> label_template;
   if (!o.template_file.empty()) {
     auto labelled = read_marker_file(o.template_file, kWho, context);
     if (!labelled) return fail(context, kWho, labelled.error());
@@ -61,12 +60,18 @@ int run_track(const TrackCommandOptions& o, const CommandContext& context) {
     if (!t) return fail(context, kWho, fmt::format("{}: {}", o.template_file, t.error().message));
     label_template = std::move(*t);
   }
-  // With a template the labeller judges every fragment too (min_trajectory = 1); those no name
-  // takes are left out below min_length samples (ghost flicker).
+  // With a template or a marker set the labeller judges every fragment too (min_trajectory = 1);
+  // those no name takes are left out below min_length samples (ghost flicker). The take is
+  // tracked once: label_take's vote runs over the same trajectories.
   mocap::TrackOptions track_options{.max_gap = o.max_gap};
-  if (label_template) track_options.min_trajectory = 1;
+  if (label_template || model) track_options.min_trajectory = 1;
   auto tracked = mocap::track_markers(input->trajectories(), track_options);
   if (!tracked) return fail(context, kWho, tracked.error());
+  if (model) {
+    auto seed = mocap::label_take(*model, input->trajectories(), tracked->trajectories);
+    if (!seed) return fail(context, kWho, seed.error());
+    label_template = std::move(seed->labelling.labels);
+  }
   mocap::MarkerTrajectories out = std::move(tracked->trajectories);
   std::size_t labelled_count = 0;
   std::size_t swaps = tracked->swaps_repaired;

@@ -33,16 +33,18 @@ core::Result<TrackedTake> track_take(const MarkerTrajectories& points, const Mar
   if (auto ok = options.validate(); !ok) return ok.error();
   if (auto ok = points.validate(); !ok) return ok.error();
 
-  // 1. The seed: the set's body model fitted to the take's best frames.
-  auto seed = label_take(model, points, options.labelling);
-  if (!seed) return prefixed("labelling", seed.error());
-
-  // 2. Trajectories; the labeller judges every fragment too (min_trajectory = 1), and those no
-  //    name takes are left out below min_length samples (ghost flicker).
+  // 1. Trajectories, tracked once for the whole step; the labeller judges every fragment too
+  //    (min_trajectory = 1), and those no name takes are left out below min_length samples
+  //    (ghost flicker).
   TrackOptions track_options = options.track;
   track_options.min_trajectory = 1;
   auto tracked = track_markers(points, track_options);
   if (!tracked) return prefixed("tracking", tracked.error());
+
+  // 2. The seed: the set's body model fitted to the take's best frames, its vote over these
+  //    trajectories (the fragments under vote_min_samples samples do not vote).
+  auto seed = label_take(model, points, tracked->trajectories, options.labelling);
+  if (!seed) return prefixed("labelling", seed.error());
 
   // 3. The seed frame's names carried along the trajectories.
   LabelOptions label_options = options.label;

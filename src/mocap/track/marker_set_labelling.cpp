@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <variant>
 
 #include <Eigen/Cholesky>
@@ -198,7 +199,7 @@ class Fitter {
         axes_(model.markers.markers.size(), Vec3::Zero()),
         jacobian_(6, static_cast<Eigen::Index>(sk_.dof_count())),
         root_jacobian_(6, static_cast<Eigen::Index>(sk_.dof_count())),
-        jm_(3, static_cast<Eigen::Index>(sk_.dof_count()) + 1) {
+        jm_(3, static_cast<Eigen::Index>(sk_.dof_count()) + (model.scalable ? 1 : 0)) {
     root_ = model.roles[skeleton::HumanoidRole::kPelvis];
     while (sk_.parent(root_).valid()) root_ = sk_.parent(root_);
     // Per marker, the DOFs that move it (its joint's and its ancestors', ascending): the other
@@ -309,21 +310,14 @@ class Fitter {
       skeleton::jacobian(sk_, s.q, world_, root_, Vec3::Zero(), root_jacobian_);
       Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(unknowns, unknowns);
       Eigen::VectorXd jtr = Eigen::VectorXd::Zero(unknowns);
+      Eigen::MatrixXd& jm = jm_;
       for (std::size_t i = 0; i < predicted_.size(); ++i) {
         if (point_of_marker[i] < 0) continue;
         const skeleton::PlacedMarker& pm = model_.markers.markers[i];
-        // The marker's Jacobian on its own DOFs only (then the scale's column, when scalable).
-        const std::vector<int>& mine = marker_dofs_[i];
-        const auto k = static_cast<Eigen::Index>(mine.size());
-        const Eigen::Index width = k + (model_.scalable ? 1 : 0);
-        auto sub = jacobian_.leftCols(k);
-        skeleton::jacobian(sk_, s.q, world_, pm.ride, pm.offset_in_joint, mine, sub);
-        auto jm = jm_.leftCols(width);
-        for (Eigen::Index c = 0; c < k; ++c)
-          jm.col(c) =
-              s.scale * sub.col(c).head<3>() +
-              (1.0 - s.scale) * root_jacobian_.col(mine[static_cast<std::size_t>(c)]).head<3>();
-        if (model_.scalable) jm.col(k) = world_[pm.ride.index()].apply(pm.offset_in_joint) - t;
+        skeleton::jacobian(sk_, s.q, world_, pm.ride, pm.offset_in_joint, jacobian_);
+        jm.leftCols(dofs) =
+            s.scale * jacobian_.topRows<3>() + (1.0 - s.scale) * root_jacobian_.topRows<3>();
+        if (model_.scalable) jm.col(dofs) = world_[pm.ride.index()].apply(pm.offset_in_joint) - t;
         Vec3 r = predicted_[i] - points[static_cast<std::size_t>(point_of_marker[i])];
         // The weighted residual P r, P = I − (1 − w) a aᵀ (the bone direction held fixed).
         const Vec3& a = axes_[i];
@@ -332,14 +326,25 @@ class Fitter {
           jm -= (1.0 - kAlongWeight) * a * along;
           r -= (1.0 - kAlongWeight) * a.dot(r) * a;
         }
-        const auto column = [&](Eigen::Index c) {
-          return c < k ? static_cast<Eigen::Index>(mine[static_cast<std::size_t>(c)]) : dofs;
+        // jᵀj over the marker's own DOFs (and the scale): its other columns are zero. The sum
+        // runs over the three rows in order, as the dense product does, so the fit is the same
+        // to the last bit.
+        const std::vector<int>& mine = marker_dofs_[i];
+        const std::size_t k = mine.size() + (model_.scalable ? 1 : 0);
+        const auto column = [&](std::size_t c) {
+          return c < mine.size() ? static_cast<Eigen::Index>(mine[c]) : dofs;
         };
-        for (Eigen::Index c = 0; c < width; ++c) {
+        for (std::size_t c = 0; c < k; ++c) {
           const Eigen::Index cc = column(c);
-          for (Eigen::Index d = 0; d < width; ++d) jtj(cc, column(d)) += jm.col(c).dot(jm.col(d));
-          jtr[cc] += jm.col(c).dot(r);
+          for (std::size_t d = 0; d < k; ++d) {
+            const Eigen::Index dd = column(d);
+            double acc = jm(0, cc) * jm(0, dd);
+            acc += jm(1, cc) * jm(1, dd);
+            acc += jm(2, cc) * jm(2, dd);
+            jtj(cc, dd) += acc;
+          }
         }
+        jtr.noalias() += jm.transpose() * r;
       }
       Eigen::VectorXd phi;
       prior_residual(s, phi);
@@ -385,7 +390,7 @@ class Fitter {
   std::vector<Vec3> axes_;
   skeleton::Jacobian jacobian_;
   skeleton::Jacobian root_jacobian_;
-  Eigen::Matrix<double, 3, Eigen::Dynamic> jm_;
+  Eigen::MatrixXd jm_;
   std::vector<std::vector<int>> marker_dofs_;
   AssignScratch scratch_;
   std::vector<char> prior_;
@@ -659,6 +664,28 @@ core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
   Fitter fitter(model, options);
   const skeleton::Skeleton& sk = fitter.skeleton();
   const JointId root = fitter.root();
+  State best;
+  Assignment best_assignment;
+  double best_cost = std::numeric_limits<double>::infinity();
+  const double final_gate = options.max_distance_m;
+  // Alternations of assignment and pose fit from `s`, the gate shrinking to the final one; the
+  // final gate's assignment in `a`.
+  const auto alternate = [&](State& s, Assignment& a) {
+    fitter.reset_damping();
+    for (int round = 0; round < options.alternations; ++round) {
+      const double f =
+          options.alternations > 1 ? static_cast<double>(round) / (options.alternations - 1) : 1.0;
+      const double gate = options.initial_gate_m * std::pow(final_gate / options.initial_gate_m, f);
+      {
+        const std::span<const Vec3> predicted_now = fitter.predict(s);
+        a = assign(predicted_now, fitter.axes(), points, gate, fitter.scratch());
+      }
+      if (a.assigned < 3) break;
+      fitter.fit_pose(s, a.point_of_marker, points, options.pose_iterations);
+    }
+    const std::span<const Vec3> predicted_now = fitter.predict(s);
+    a = assign(predicted_now, fitter.axes(), points, final_gate, fitter.scratch());
+  };
   State standing{.q = model.standing_pose, .scale = 1.0};
   (void)fitter.predict(standing);
   const math::Mat3 model_frame = body_frame(model.roles, fitter.world());
@@ -777,10 +804,6 @@ core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
     if (distinct) chosen.push_back(c);
   }
   // Full fits from each rigid start, arms out and arms down.
-  State best;
-  Assignment best_assignment;
-  double best_cost = std::numeric_limits<double>::infinity();
-  const double final_gate = options.max_distance_m;
   for (const Start& c : chosen) {
     for (const double arm_angle : arm_angles) {
       for (const double stride : strides) {
@@ -790,25 +813,8 @@ core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
           start = arms_lowered(sk, model.roles, start, model_frame.col(2), arm_angle);
         if (stride != 0.0) start = striding(sk, model.roles, start, model_frame.col(0), stride);
         State s = moved(sk, root, start, c.rigid.world_from_model);
-        fitter.reset_damping();
         Assignment a;
-        for (int round = 0; round < options.alternations; ++round) {
-          const double f = options.alternations > 1
-                               ? static_cast<double>(round) / (options.alternations - 1)
-                               : 1.0;
-          const double gate =
-              options.initial_gate_m * std::pow(final_gate / options.initial_gate_m, f);
-          {
-            const std::span<const Vec3> predicted_now = fitter.predict(s);
-            a = assign(predicted_now, fitter.axes(), points, gate, fitter.scratch());
-          }
-          if (a.assigned < 3) break;
-          fitter.fit_pose(s, a.point_of_marker, points, options.pose_iterations);
-        }
-        {
-          const std::span<const Vec3> predicted_now = fitter.predict(s);
-          a = assign(predicted_now, fitter.axes(), points, final_gate, fitter.scratch());
-        }
+        alternate(s, a);
         if (a.cost < best_cost) {
           best_cost = a.cost;
           best = s;
@@ -901,11 +907,24 @@ MarkerSetModel calibrate_model(const MarkerSetModel& model, const FrameLabelling
   return out;
 }
 
-core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
-                                       const MarkerTrajectories& points,
-                                       const TakeLabellingOptions& options) {
+namespace {
+
+// label_take on `points`, the vote over `tracked` (track_markers' trajectories of them) or, when
+// null, over its own tracking of them.
+core::Result<TakeLabelling> label_take_impl(const MarkerSetModel& model,
+                                            const MarkerTrajectories& points,
+                                            const MarkerTrajectories* tracked_points,
+                                            const TakeLabellingOptions& options) {
   KINEMA_TRY(options.validate());
   KINEMA_TRY(points.validate());
+  if (tracked_points != nullptr) {
+    KINEMA_TRY(tracked_points->validate());
+    if (tracked_points->frame_count() != points.frame_count())
+      return core::invalid_argument(fmt::format(
+          "take labelling: the tracked trajectories have {} frames, the points {}: they must be "
+          "track_markers' result on these points",
+          tracked_points->frame_count(), points.frame_count()));
+  }
   const std::size_t frames = points.frame_count();
   const std::size_t columns = points.markers.size();
   const std::size_t n = model.markers.markers.size();
@@ -1051,13 +1070,15 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
   std::size_t best = order.front();
   FrameLabelling best_labelling = labelled[best];
   MarkerSetModel best_model = calibrate_model(model, best_labelling);
+  // Per candidate, its fit by the winning calibration (the vote reuses them).
+  std::vector<std::optional<FrameLabelling>> best_fits(c);
   if (c > 1 && options.calibration_candidates > 0) {
     double best_explained = std::numeric_limits<double>::infinity();
     for (std::size_t r = 0; r < std::min(order.size(), options.calibration_candidates); ++r) {
       const MarkerSetModel calibrated = calibrate_model(model, labelled[order[r]]);
       std::vector<double> costs;
+      std::vector<std::optional<FrameLabelling>> fits(c);
       std::size_t seed = order[r];
-      FrameLabelling seed_labelling = labelled[order[r]];
       double seed_cost = std::numeric_limits<double>::infinity();
       for (std::size_t k2 = 0; k2 < c; ++k2) {
         if (k2 == order[r]) continue;
@@ -1067,8 +1088,8 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
         if (again->assigned >= best_assigned && again->cost < seed_cost) {
           seed_cost = again->cost;
           seed = k2;
-          seed_labelling = std::move(*again);
         }
+        fits[k2] = std::move(*again);
       }
       std::nth_element(costs.begin(), costs.begin() + static_cast<std::ptrdiff_t>(costs.size() / 2),
                        costs.end());
@@ -1076,8 +1097,9 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
       if (explained < best_explained) {
         best_explained = explained;
         best = seed;
-        best_labelling = std::move(seed_labelling);
+        best_labelling = seed == order[r] ? labelled[order[r]] : *fits[seed];
         best_model = calibrated;
+        best_fits = std::move(fits);
       }
     }
   }
@@ -1088,19 +1110,32 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
   // The vote: the take tracked, many frames labelled by the winning calibration, and each
   // trajectory's name the one most of its labelled frames give it (one name per trajectory at
   // the frame returned: a global assignment over that frame's trajectories).
-  TrackOptions track_options;
-  track_options.min_trajectory = track_options.min_length;
-  auto tracked = track_markers(points, track_options);
-  if (!tracked) return out;  // the single frame's labels stand
-  const MarkerTrajectories& traj = tracked->trajectories;
+  std::optional<TrackResult> own_tracking;
+  if (tracked_points == nullptr) {
+    TrackOptions track_options;
+    track_options.min_trajectory = track_options.min_length;
+    auto tracked = track_markers(points, track_options);
+    if (!tracked) return out;  // the single frame's labels stand
+    own_tracking = std::move(*tracked);
+    tracked_points = &own_tracking->trajectories;
+  }
+  const MarkerTrajectories& traj = *tracked_points;
   const std::size_t tracks = traj.markers.size();
   if (tracks == 0) return out;
+  // The trajectories that vote: those of vote_min_samples samples or more (shorter fragments,
+  // reported when the caller tracked with a small min_trajectory, are ghost flicker).
+  std::vector<char> voting(tracks, 0);
+  for (std::size_t t = 0; t < tracks; ++t) {
+    std::size_t samples = 0;
+    for (std::size_t f = 0; f < frames; ++f) samples += is_valid_sample(traj.at(f, t)) ? 1 : 0;
+    voting[t] = samples >= options.vote_min_samples ? 1 : 0;
+  }
   // Per frame and input column: its trajectory (positions are the input's, unchanged), or −1.
   const auto trajectory_of_columns = [&](std::size_t f) {
     std::vector<int> of(columns, -1);
     for (std::size_t t = 0; t < tracks; ++t) {
       const Vec3& p = traj.at(f, t);
-      if (!is_valid_sample(p)) continue;
+      if (!voting[t] || !is_valid_sample(p)) continue;
       for (std::size_t col = 0; col < columns; ++col)
         if (of[col] < 0 && points.at(f, col) == p) {
           of[col] = static_cast<int>(t);
@@ -1136,21 +1171,35 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
   if (voters.empty()) return out;
   std::vector<double> votes(tracks * n, 0.0);
   std::vector<double> seen(tracks, 0.0);
+  // Each voting frame labelled by the winning calibration: its fit from the cross-validation
+  // when it was a candidate (the same fit: the same model, cloud and options), else fitted now.
   std::vector<FrameLabelling> voter_labels;
-  std::vector<std::vector<int>> voter_tracks;
+  voter_labels.reserve(voters.size());
   for (const std::size_t f : voters) {
+    const auto candidate = std::find(out.candidate_frames.begin(), out.candidate_frames.end(), f);
+    if (candidate != out.candidate_frames.end()) {
+      const auto at = static_cast<std::size_t>(candidate - out.candidate_frames.begin());
+      if (best_fits[at]) {
+        voter_labels.push_back(*best_fits[at]);
+        continue;
+      }
+    }
     auto [cloud, frame_options] = prepare(f);
     auto r = label_frame(best_model, cloud, frame_options);
     if (!r) return r.error();
-    std::vector<int> of = trajectory_of_columns(f);
+    voter_labels.push_back(std::move(*r));
+  }
+  std::vector<std::vector<int>> voter_tracks;
+  for (std::size_t k2 = 0; k2 < voters.size(); ++k2) {
+    const FrameLabelling& r = voter_labels[k2];
+    std::vector<int> of = trajectory_of_columns(voters[k2]);
     for (std::size_t col = 0; col < columns; ++col) {
       if (of[col] < 0) continue;
       const auto t = static_cast<std::size_t>(of[col]);
       seen[t] += 1.0;
-      if (r->marker_of_point[col] >= 0)
-        votes[t * n + static_cast<std::size_t>(r->marker_of_point[col])] += 1.0;
+      if (r.marker_of_point[col] >= 0)
+        votes[t * n + static_cast<std::size_t>(r.marker_of_point[col])] += 1.0;
     }
-    voter_labels.push_back(std::move(*r));
     voter_tracks.push_back(std::move(of));
   }
   // Per voter frame, the names its trajectories win; the frame whose names are the most
@@ -1206,6 +1255,21 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
     }
   }
   return out;
+}
+
+}  // namespace
+
+core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
+                                       const MarkerTrajectories& points,
+                                       const TakeLabellingOptions& options) {
+  return label_take_impl(model, points, nullptr, options);
+}
+
+core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
+                                       const MarkerTrajectories& points,
+                                       const MarkerTrajectories& tracked,
+                                       const TakeLabellingOptions& options) {
+  return label_take_impl(model, points, &tracked, options);
 }
 
 }  // namespace kinema::mocap

@@ -157,6 +157,10 @@ struct TakeLabellingOptions {
   /// (track_markers) and each trajectory is named by most of its labelled frames. 0: no vote (the
   /// cross-validated frame's own labels are returned, as before the vote existed).
   std::size_t vote_frames = 40;
+  /// A trajectory votes when it has at least this many samples (TrackOptions::min_length's
+  /// default): shorter ones, which a caller's tracking with a small min_trajectory reports, are
+  /// ghost flicker.
+  std::size_t vote_min_samples = 4;
 
   /// As MarkerSetLabellingOptions::validate, and kInvalidArgument when candidates is 0 or
   /// smoothness_m is negative or not finite.
@@ -196,6 +200,18 @@ struct TakeLabelling {
 /// frame fits plus one tracking of the take: 5–50 s for the test takes on a 2-core VM.
 [[nodiscard]] core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
                                                      const MarkerTrajectories& points,
+                                                     const TakeLabellingOptions& options = {});
+
+/// label_take with the vote over the caller's tracking of the same points: `tracked` is
+/// track_markers' result on `points` (every position one of the points', unchanged; any
+/// TrackOptions, e.g. min_trajectory = 1 for label_markers), so that a pipeline tracks the take
+/// once. Trajectories of fewer than `vote_min_samples` samples do not vote. Tracked with
+/// TrackOptions{} (any min_trajectory), the result equals label_take(model, points, options)'s.
+/// Fails as label_take does, and with kInvalidArgument when `tracked` is invalid or its frame
+/// count is not the points'.
+[[nodiscard]] core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
+                                                     const MarkerTrajectories& points,
+                                                     const MarkerTrajectories& tracked,
                                                      const TakeLabellingOptions& options = {});
 
 }  // namespace kinema::mocap
