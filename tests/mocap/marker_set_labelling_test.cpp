@@ -26,6 +26,7 @@
 #include "kinema/io/c3d.hpp"
 #include "kinema/mocap/studio/simulate.hpp"
 #include "kinema/mocap/track/runs.hpp"
+#include "kinema/mocap/track/track.hpp"
 #include "kinema/skeleton/forward_kinematics.hpp"
 #include "kinema/skeleton/generic_humanoid.hpp"
 #include "kinema/skeleton/marker_set.hpp"
@@ -360,6 +361,11 @@ TEST(MarkerSetLabelling, RefusesBadOptions) {
   MarkerTrajectories two = make_trajectories({"U1", "U2", "U3"}, 3, 100.0);
   EXPECT_FALSE(label_take(*model, two, {.candidates = 0}));
   EXPECT_FALSE(label_take(*model, two, {.smoothness_m = -1.0}));
+  // A tracking of another take (another frame count) is refused before any fit.
+  auto other = label_take(*model, two, make_trajectories({"T1"}, 4, 100.0));
+  ASSERT_FALSE(other);
+  EXPECT_NE(other.error().message.find("4 frames, the points 3"), std::string::npos)
+      << other.error().message;
   // Another model's result leaves the model as it is.
   EXPECT_TRUE(calibrate_model(*model, FrameLabelling{}).scalable);
   // Too few points is an answer, not an error.
@@ -629,6 +635,36 @@ const skeleton::Motion& cmu_walk() {
     return staged->motion;
   }();
   return motion;
+}
+
+// The vote over the caller's tracking (the pipeline's: min_trajectory = 1, every ghost fragment
+// reported) gives what label_take's own tracking (min_trajectory = min_length) gives: the
+// fragments under vote_min_samples do not vote.
+TEST(MarkerSetLabelling, VotesOverTheCallersTrackingAsOverItsOwn) {
+  KINEMA_RELEASE_ONLY();
+  const skeleton::MarkerSet set = *skeleton::builtin_marker_set("minimal");
+  const Truth t = truth_of_studio(cmu_walk(), set);
+  std::vector<std::vector<int>> truth;
+  const MarkerTrajectories take = unlabelled_take(t, 11, truth);
+  auto model = make_marker_set_model(set);
+  ASSERT_TRUE(model);
+  TrackOptions every;
+  every.min_trajectory = 1;
+  auto tracked = track_markers(take, every);
+  ASSERT_TRUE(tracked) << tracked.error().to_string();
+  TrackOptions own;
+  own.min_trajectory = own.min_length;
+  auto long_only = track_markers(take, own);
+  ASSERT_TRUE(long_only);
+  // The ghosts' fragments are there: the filter has something to leave out.
+  EXPECT_GT(tracked->trajectories.markers.size(), long_only->trajectories.markers.size());
+  auto alone = label_take(*model, take);
+  ASSERT_TRUE(alone) << alone.error().to_string();
+  auto given = label_take(*model, take, tracked->trajectories);
+  ASSERT_TRUE(given) << given.error().to_string();
+  EXPECT_EQ(given->frame, alone->frame);
+  EXPECT_EQ(given->labelling.marker_of_point, alone->labelling.marker_of_point);
+  EXPECT_EQ(given->labelling.assigned, alone->labelling.assigned);
 }
 
 TEST(MarkerSetLabelling, StudioTakesOfTheBuiltInSetsWithTheGenericBody) {
