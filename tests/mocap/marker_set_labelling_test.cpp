@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <limits>
 #include <map>
 #include <random>
@@ -227,12 +228,17 @@ Score evaluate(const std::string& what, const Truth& t, const MarkerSetModel& mo
   std::map<std::pair<std::string, std::string>, int> wrong;
   std::mt19937_64 rng(7);
   const std::size_t step = std::max<std::size_t>(1, t.frames / frames);
+  double fit_seconds = 0.0;
+  std::size_t fits = 0;
   for (std::size_t f = 0; f < t.frames; f += step) {
     const Corrupted c = corrupt(t, f, rng);
     std::size_t present = 0;
     for (const int m : c.marker_of_point) present += m >= 0 ? 1 : 0;
     if (present < 3) continue;
+    const std::clock_t fit_start = std::clock();  // CPU time: the VM's cores are shared
     auto l = label_frame(model, c.points);
+    fit_seconds += static_cast<double>(std::clock() - fit_start) / CLOCKS_PER_SEC;
+    ++fits;
     EXPECT_TRUE(l) << l.error().to_string();
     if (!l) continue;
     score_frame(c, *l, s);
@@ -254,9 +260,15 @@ Score evaluate(const std::string& what, const Truth& t, const MarkerSetModel& mo
       line += fmt::format(" {} ×{}", worst[i].second, -worst[i].first);
     std::printf("[ labelling ] %s: commonest per-frame mistakes:%s\n", what.c_str(), line.c_str());
   }
+  std::printf("[ labelling ] %s: label_frame %.1f ms of CPU per frame (%zu frames, %zu markers)\n",
+              what.c_str(), fits > 0 ? 1e3 * fit_seconds / static_cast<double>(fits) : 0.0, fits,
+              t.names.size());
   std::vector<std::vector<int>> truth;
   const MarkerTrajectories take = unlabelled_take(t, 11, truth);
+  const std::clock_t take_start = std::clock();
   auto chosen = label_take(model, take);
+  std::printf("[ labelling ] %s: label_take %.2f s of CPU\n", what.c_str(),
+              static_cast<double>(std::clock() - take_start) / CLOCKS_PER_SEC);
   EXPECT_TRUE(chosen) << chosen.error().to_string();
   take_correct = false;
   if (chosen) {

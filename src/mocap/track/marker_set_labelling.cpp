@@ -1080,17 +1080,26 @@ core::Result<TakeLabelling> label_take_impl(const MarkerSetModel& model,
       std::vector<std::optional<FrameLabelling>> fits(c);
       std::size_t seed = order[r];
       double seed_cost = std::numeric_limits<double>::infinity();
-      for (std::size_t k2 = 0; k2 < c; ++k2) {
+      // The median of the c − 1 costs is the ((c − 1) / 2 + 1)-th smallest: once more than
+      // (c − 1) / 2 of them reach the best median so far, this calibration cannot win and its
+      // other fits are skipped (the winner's are all made, the vote reuses them).
+      const std::size_t lose_at = (c - 1) - (c - 1) / 2;
+      std::size_t not_better = 0;
+      bool lost = false;
+      for (std::size_t k2 = 0; k2 < c && !lost; ++k2) {
         if (k2 == order[r]) continue;
         auto again = label_frame(calibrated, clouds[k2], frame_options_of[k2]);
         if (!again) return again.error();
         costs.push_back(again->cost);
+        not_better += again->cost >= best_explained ? 1 : 0;
+        lost = not_better >= lose_at;
         if (again->assigned >= best_assigned && again->cost < seed_cost) {
           seed_cost = again->cost;
           seed = k2;
         }
         fits[k2] = std::move(*again);
       }
+      if (lost) continue;
       std::nth_element(costs.begin(), costs.begin() + static_cast<std::ptrdiff_t>(costs.size() / 2),
                        costs.end());
       const double explained = costs[costs.size() / 2];

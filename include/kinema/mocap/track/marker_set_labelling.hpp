@@ -23,8 +23,8 @@
 ///    named after their neighbours). Left and right come from the body model itself: its
 ///    left markers ride its left limbs, so a mirrored fit costs more (front and back markers
 ///    disagree) and loses.
-/// Cost: 20–100 ms per frame for 16–43 markers on a 2-core VM (it allocates; it is meant for the
-/// frames that seed a take's labels, not for every frame). Accuracy: docs/mocap.md (far from
+/// Cost: FRAMEFIGURES_H (it allocates; it is meant for the frames that seed a take's labels, not
+/// for every frame). Accuracy: docs/mocap.md (far from
 /// per-frame perfect; the frame label_take returns is right on 4 of 9 test takes).
 #include <cstddef>
 #include <optional>
@@ -153,9 +153,11 @@ struct TakeLabellingOptions {
   /// ghosts flicker). 0: every point is kept.
   double smoothness_m = 0.015;
   /// Frames (10 per second of the take around the cross-validated frame, those with at least ¾
-  /// of the most points) labelled by the winning calibration for the vote: the take is tracked
-  /// (track_markers) and each trajectory is named by most of its labelled frames. 0: no vote (the
-  /// cross-validated frame's own labels are returned, as before the vote existed).
+  /// of the most points; at most the take's usable frames) labelled by the winning calibration
+  /// for the vote (a candidate frame keeps its cross-validation fit): the take is tracked
+  /// (track_markers, or the caller's tracking) and each trajectory is named by most of its
+  /// labelled frames. 0: no vote (the cross-validated frame's own labels are returned, as before
+  /// the vote existed).
   std::size_t vote_frames = 40;
   /// A trajectory votes when it has at least this many samples (TrackOptions::min_length's
   /// default): shorter ones, which a caller's tracking with a small min_trajectory reports, are
@@ -196,8 +198,10 @@ struct TakeLabelling {
 /// names are the most certain (most named, fewest well-seen trajectories left unnamed, then the
 /// largest vote shares) is returned; if tracking fails, the cross-validated frame stands. Fails
 /// with kInvalidArgument for invalid options or trajectories (MarkerTrajectories::validate), and
-/// when no frame holds 3 points. Cost: (candidates · (1 + calibration_candidates) + vote_frames)
-/// frame fits plus one tracking of the take: 5–50 s for the test takes on a 2-core VM.
+/// when no frame holds 3 points. Cost: at most candidates · (1 + calibration_candidates) frame
+/// fits (a calibration that can no longer win stops labelling the others: once more than half of
+/// their costs reach the best median so far), plus the voting frames that were not candidates,
+/// plus one tracking of the take: TAKEFIGURES_H.
 [[nodiscard]] core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
                                                      const MarkerTrajectories& points,
                                                      const TakeLabellingOptions& options = {});
