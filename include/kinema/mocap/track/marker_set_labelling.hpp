@@ -23,8 +23,8 @@
 ///    named after their neighbours). Left and right come from the body model itself: its
 ///    left markers ride its left limbs, so a mirrored fit costs more (front and back markers
 ///    disagree) and loses.
-/// Cost: FRAMEFIGURES_H (it allocates; it is meant for the frames that seed a take's labels, not
-/// for every frame). Accuracy: docs/mocap.md (far from
+/// Cost: 15–65 ms of CPU per frame for 16–44 markers on a 2-core VM (it allocates; it is meant for
+/// the frames that seed a take's labels, not for every frame). Accuracy: docs/mocap.md (far from
 /// per-frame perfect; the frame label_take returns is right on 4 of 9 test takes).
 #include <cstddef>
 #include <optional>
@@ -201,7 +201,8 @@ struct TakeLabelling {
 /// when no frame holds 3 points. Cost: at most candidates · (1 + calibration_candidates) frame
 /// fits (a calibration that can no longer win stops labelling the others: once more than half of
 /// their costs reach the best median so far), plus the voting frames that were not candidates,
-/// plus one tracking of the take: TAKEFIGURES_H.
+/// plus one tracking of the take (none for the overload below): 1–4.5 s of CPU for the test
+/// takes of docs/mocap.md, 9–13 s for takes of 4,000 frames.
 [[nodiscard]] core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
                                                      const MarkerTrajectories& points,
                                                      const TakeLabellingOptions& options = {});
