@@ -40,8 +40,9 @@ constexpr int kHeadRounds = 4;
 // Minimum-cost assignment of each of `rows` rows to a distinct column of a row-major rows × cols
 // cost matrix (rows ≤ cols, finite entries): Kuhn–Munkres with potentials and shortest augmenting
 // paths over the rectangular matrix itself, O(rows² · cols) — the tracker's square solver
-// (assignment.hpp) on the matrix padded with zero rows gives the same optimum at O(cols³), five
-// times the work for a frame's 43 markers and ~50 points. Writes each row's column to `col_of_row`.
+// (assignment.hpp) on the matrix padded with zero rows gives the same optimum (the same
+// assignment but for exact ties) at O(cols³), five times the work for a frame's 43 markers and
+// ~50 points. Writes each row's column to `col_of_row`.
 struct RectangularAssignment {
   std::vector<double> u, v, min_slack;
   std::vector<int> row_of_column, way;

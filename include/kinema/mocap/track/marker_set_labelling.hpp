@@ -191,7 +191,8 @@ struct TakeLabelling {
 /// fit best (lowest median cost) wins, and the frame it labels best (of those with the most
 /// markers) is labelled by that calibrated model. Then the vote (`vote_frames` > 0): the take is
 /// tracked (track_markers, min_trajectory = min_length), `vote_frames` frames around that frame
-/// (10 per second) are labelled by the winning calibration, each trajectory counts the names its
+/// (10 per second) are labelled by the winning calibration (a candidate frame keeps its fit from
+/// the cross-validation), each trajectory counts the names its
 /// points get; at each voting frame the trajectories seen there take names by a global assignment
 /// maximising their votes (a name needs 2 votes and over a fifth of the trajectory's labelled
 /// frames; a point in no trajectory or without such a name stays unlabelled), and the frame whose
@@ -211,7 +212,8 @@ struct TakeLabelling {
 /// track_markers' result on `points` (every position one of the points', unchanged; any
 /// TrackOptions, e.g. min_trajectory = 1 for label_markers), so that a pipeline tracks the take
 /// once. Trajectories of fewer than `vote_min_samples` samples do not vote. Tracked with
-/// TrackOptions{} (any min_trajectory), the result equals label_take(model, points, options)'s.
+/// TrackOptions{} but for a min_trajectory ≤ min_length (1, as label_markers wants), the result
+/// equals label_take(model, points, options)'s.
 /// Fails as label_take does, and with kInvalidArgument when `tracked` is invalid or its frame
 /// count is not the points'.
 [[nodiscard]] core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
