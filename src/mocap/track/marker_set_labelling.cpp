@@ -15,6 +15,7 @@
 #include "assignment.hpp"
 
 #include "kinema/core/assert.hpp"
+#include "kinema/core/parallel.hpp"
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/rigid_transform.hpp"
 #include "kinema/mocap/track/runs.hpp"
@@ -910,6 +911,26 @@ MarkerSetModel calibrate_model(const MarkerSetModel& model, const FrameLabelling
 
 namespace {
 
+// label_frame of `model` on each cloud of `jobs` (cloud, options), `threads` at a time: the
+// fits are independent, so the results do not depend on the thread count. Fails as label_frame
+// does (the first failing job's error).
+core::Result<std::vector<FrameLabelling>> label_frames(
+    const MarkerSetModel& model,
+    std::span<const std::pair<const std::vector<Vec3>*, const MarkerSetLabellingOptions*>> jobs,
+    int threads) {
+  std::vector<std::optional<core::Result<FrameLabelling>>> results(jobs.size());
+  core::parallel_for(jobs.size(), threads, [&](std::size_t i) {
+    results[i] = label_frame(model, *jobs[i].first, *jobs[i].second);
+  });
+  std::vector<FrameLabelling> out;
+  out.reserve(jobs.size());
+  for (auto& r : results) {
+    if (!*r) return r->error();
+    out.push_back(std::move(**r));
+  }
+  return out;
+}
+
 // label_take on `points`, the vote over `tracked` (track_markers' trajectories of them) or, when
 // null, over its own tracking of them.
 core::Result<TakeLabelling> label_take_impl(const MarkerSetModel& model,
@@ -1013,13 +1034,19 @@ core::Result<TakeLabelling> label_take_impl(const MarkerSetModel& model,
     }
     return std::pair{std::move(cloud), frame_options};
   };
+  using Job = std::pair<const std::vector<Vec3>*, const MarkerSetLabellingOptions*>;
   for (const std::size_t f : out.candidate_frames) {
     auto [cloud, frame_options] = prepare(f);
-    auto r = label_frame(model, cloud, frame_options);
-    if (!r) return r.error();
-    labelled.push_back(std::move(*r));
     clouds.push_back(std::move(cloud));
     frame_options_of.push_back(frame_options);
+  }
+  {
+    std::vector<Job> jobs;
+    for (std::size_t k2 = 0; k2 < clouds.size(); ++k2)
+      jobs.emplace_back(&clouds[k2], &frame_options_of[k2]);
+    auto fitted = label_frames(model, jobs, options.threads);
+    if (!fitted) return fitted.error();
+    labelled = std::move(*fitted);
   }
 
   // Consistency: distances between markers riding one joint, against the candidates' median.
@@ -1084,21 +1111,32 @@ core::Result<TakeLabelling> label_take_impl(const MarkerSetModel& model,
       // The median of the c − 1 costs is the ((c − 1) / 2 + 1)-th smallest: once more than
       // (c − 1) / 2 of them reach the best median so far, this calibration cannot win and its
       // other fits are skipped (the winner's are all made, the vote reuses them).
+      // Fitted a batch of `threads` frames at a time, taken in frame order.
       const std::size_t lose_at = (c - 1) - (c - 1) / 2;
       std::size_t not_better = 0;
       bool lost = false;
-      for (std::size_t k2 = 0; k2 < c && !lost; ++k2) {
-        if (k2 == order[r]) continue;
-        auto again = label_frame(calibrated, clouds[k2], frame_options_of[k2]);
-        if (!again) return again.error();
-        costs.push_back(again->cost);
-        not_better += again->cost >= best_explained ? 1 : 0;
-        lost = not_better >= lose_at;
-        if (again->assigned >= best_assigned && again->cost < seed_cost) {
-          seed_cost = again->cost;
-          seed = k2;
+      std::vector<std::size_t> others;
+      for (std::size_t k2 = 0; k2 < c; ++k2)
+        if (k2 != order[r]) others.push_back(k2);
+      const auto batch = static_cast<std::size_t>(core::thread_count(options.threads));
+      for (std::size_t b = 0; b < others.size() && !lost; b += batch) {
+        std::vector<Job> jobs;
+        for (std::size_t i = b; i < std::min(others.size(), b + batch); ++i)
+          jobs.emplace_back(&clouds[others[i]], &frame_options_of[others[i]]);
+        auto fitted = label_frames(calibrated, jobs, options.threads);
+        if (!fitted) return fitted.error();
+        for (std::size_t i = 0; i < jobs.size() && !lost; ++i) {
+          const std::size_t k2 = others[b + i];
+          FrameLabelling& again = (*fitted)[i];
+          costs.push_back(again.cost);
+          not_better += again.cost >= best_explained ? 1 : 0;
+          lost = not_better >= lose_at;
+          if (again.assigned >= best_assigned && again.cost < seed_cost) {
+            seed_cost = again.cost;
+            seed = k2;
+          }
+          fits[k2] = std::move(again);
         }
-        fits[k2] = std::move(*again);
       }
       if (lost) continue;
       std::nth_element(costs.begin(), costs.begin() + static_cast<std::ptrdiff_t>(costs.size() / 2),
@@ -1183,21 +1221,33 @@ core::Result<TakeLabelling> label_take_impl(const MarkerSetModel& model,
   std::vector<double> seen(tracks, 0.0);
   // Each voting frame labelled by the winning calibration: its fit from the cross-validation
   // when it was a candidate (the same fit: the same model, cloud and options), else fitted now.
-  std::vector<FrameLabelling> voter_labels;
-  voter_labels.reserve(voters.size());
-  for (const std::size_t f : voters) {
-    const auto candidate = std::find(out.candidate_frames.begin(), out.candidate_frames.end(), f);
-    if (candidate != out.candidate_frames.end()) {
-      const auto at = static_cast<std::size_t>(candidate - out.candidate_frames.begin());
-      if (best_fits[at]) {
-        voter_labels.push_back(*best_fits[at]);
-        continue;
+  std::vector<FrameLabelling> voter_labels(voters.size());
+  {
+    std::vector<std::size_t> to_fit;
+    std::vector<std::vector<Vec3>> voter_clouds;
+    std::vector<MarkerSetLabellingOptions> voter_options;
+    for (std::size_t k2 = 0; k2 < voters.size(); ++k2) {
+      const std::size_t f = voters[k2];
+      const auto candidate = std::find(out.candidate_frames.begin(), out.candidate_frames.end(), f);
+      if (candidate != out.candidate_frames.end()) {
+        const auto at = static_cast<std::size_t>(candidate - out.candidate_frames.begin());
+        if (best_fits[at]) {
+          voter_labels[k2] = *best_fits[at];
+          continue;
+        }
       }
+      auto [cloud, frame_options] = prepare(f);
+      to_fit.push_back(k2);
+      voter_clouds.push_back(std::move(cloud));
+      voter_options.push_back(frame_options);
     }
-    auto [cloud, frame_options] = prepare(f);
-    auto r = label_frame(best_model, cloud, frame_options);
-    if (!r) return r.error();
-    voter_labels.push_back(std::move(*r));
+    std::vector<Job> jobs;
+    for (std::size_t i = 0; i < to_fit.size(); ++i)
+      jobs.emplace_back(&voter_clouds[i], &voter_options[i]);
+    auto fitted = label_frames(best_model, jobs, options.threads);
+    if (!fitted) return fitted.error();
+    for (std::size_t i = 0; i < to_fit.size(); ++i)
+      voter_labels[to_fit[i]] = std::move((*fitted)[i]);
   }
   std::vector<std::vector<int>> voter_tracks;
   for (std::size_t k2 = 0; k2 < voters.size(); ++k2) {

@@ -163,6 +163,9 @@ struct TakeLabellingOptions {
   /// default): shorter ones, which a caller's tracking with a small min_trajectory reports, are
   /// ghost flicker.
   std::size_t vote_min_samples = 4;
+  /// Frames fitted at the same time (candidates, cross-validation, vote; core::parallel_for);
+  /// 0: the hardware's count. The labels do not depend on it.
+  int threads = 0;
 
   /// As MarkerSetLabellingOptions::validate, and kInvalidArgument when candidates is 0 or
   /// smoothness_m is negative or not finite.
