@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <variant>
 
 #include <Eigen/Cholesky>
@@ -14,6 +15,7 @@
 #include "assignment.hpp"
 
 #include "kinema/core/assert.hpp"
+#include "kinema/core/parallel.hpp"
 #include "kinema/math/axis_angle.hpp"
 #include "kinema/math/rigid_transform.hpp"
 #include "kinema/mocap/track/runs.hpp"
@@ -36,22 +38,73 @@ constexpr double kForbidden = 1e6;
 // Assignment / pose-fit rounds of a restart with the head turned (at the final gate).
 constexpr int kHeadRounds = 4;
 
-// Minimum-cost assignment of each of `rows` rows to a distinct column of a rows × cols cost
-// matrix (rows ≤ cols): the tracker's Kuhn–Munkres (assignment.hpp, square) on the matrix padded
-// with cols − rows rows of zeros.
-std::vector<int> solve_assignment(const std::vector<double>& cost, int rows, int cols) {
-  KINEMA_ASSERT(rows <= cols, "solve_assignment: more rows than columns");
-  const auto r = static_cast<std::size_t>(rows);
-  const auto c = static_cast<std::size_t>(cols);
-  std::vector<double> square(c * c, 0.0);
-  std::copy(cost.begin(), cost.begin() + static_cast<std::ptrdiff_t>(r * c), square.begin());
-  std::vector<std::size_t> column_of_row(c);
-  detail::AssignmentBuffers buffers;
-  detail::solve_assignment(square, c, column_of_row, buffers);
-  std::vector<int> col_of_row(r, -1);
-  for (std::size_t i = 0; i < r; ++i) col_of_row[i] = static_cast<int>(column_of_row[i]);
-  return col_of_row;
-}
+// Minimum-cost assignment of each of `rows` rows to a distinct column of a row-major rows × cols
+// cost matrix (rows ≤ cols, finite entries): Kuhn–Munkres with potentials and shortest augmenting
+// paths over the rectangular matrix itself, O(rows² · cols) — the tracker's square solver
+// (assignment.hpp) on the matrix padded with zero rows gives the same optimum (the same
+// assignment but for exact ties) at O(cols³), five times the work for a frame's 43 markers and
+// ~50 points. Writes each row's column to `col_of_row`.
+struct RectangularAssignment {
+  std::vector<double> u, v, min_slack;
+  std::vector<int> row_of_column, way;
+  std::vector<char> used;
+
+  void solve(std::span<const double> cost, int rows, int cols, std::span<int> col_of_row) {
+    KINEMA_ASSERT(rows <= cols, "solve_assignment: more rows than columns");
+    constexpr double kInf = std::numeric_limits<double>::max();
+    const auto nc = static_cast<std::size_t>(cols) + 1;
+    // 1-based: column 0 is the virtual column each augmenting path starts from.
+    u.assign(static_cast<std::size_t>(rows) + 1, 0.0);
+    v.assign(nc, 0.0);
+    row_of_column.assign(nc, 0);
+    way.assign(nc, 0);
+    min_slack.resize(nc);
+    used.resize(nc);
+    for (int i = 1; i <= rows; ++i) {
+      row_of_column[0] = i;
+      std::size_t j0 = 0;
+      std::fill(min_slack.begin(), min_slack.end(), kInf);
+      std::fill(used.begin(), used.end(), 0);
+      do {
+        used[j0] = 1;
+        const auto i0 = static_cast<std::size_t>(row_of_column[j0]);
+        const double* row = &cost[(i0 - 1) * static_cast<std::size_t>(cols)];
+        double delta = kInf;
+        std::size_t j1 = 0;
+        for (std::size_t j = 1; j < nc; ++j) {
+          if (used[j]) continue;
+          const double slack = row[j - 1] - u[i0] - v[j];
+          if (slack < min_slack[j]) {
+            min_slack[j] = slack;
+            way[j] = static_cast<int>(j0);
+          }
+          if (min_slack[j] < delta) {
+            delta = min_slack[j];
+            j1 = j;
+          }
+        }
+        for (std::size_t j = 0; j < nc; ++j) {
+          if (used[j]) {
+            u[static_cast<std::size_t>(row_of_column[j])] += delta;
+            v[j] -= delta;
+          } else {
+            min_slack[j] -= delta;
+          }
+        }
+        j0 = j1;
+      } while (row_of_column[j0] != 0);
+      do {
+        const auto j1 = static_cast<std::size_t>(way[j0]);
+        row_of_column[j0] = row_of_column[j1];
+        j0 = j1;
+      } while (j0 != 0);
+    }
+    std::fill(col_of_row.begin(), col_of_row.end(), -1);
+    for (std::size_t j = 1; j < nc; ++j)
+      if (row_of_column[j] > 0)
+        col_of_row[static_cast<std::size_t>(row_of_column[j] - 1)] = static_cast<int>(j - 1);
+  }
+};
 
 // Markers → points with an outlier cost: each marker takes a point within `gate` at its squared
 // distance or stays missing at gate²; a point left over is a ghost (free).
@@ -69,14 +122,21 @@ double weighted_d2(const Vec3& r, const Vec3& axis) {
   return r.squaredNorm() - (1.0 - kAlongWeight * kAlongWeight) * along * along;
 }
 
+// Reused by every assignment of a fit (no allocation once grown).
+struct AssignScratch {
+  std::vector<double> cost;
+  std::vector<int> col;
+  RectangularAssignment solver;
+};
+
 Assignment assign(std::span<const Vec3> predicted, std::span<const Vec3> axes,
-                  std::span<const Vec3> points, double gate) {
+                  std::span<const Vec3> points, double gate, AssignScratch& scratch) {
   const int n = static_cast<int>(predicted.size());
   const int m = static_cast<int>(points.size());
   const int cols = m + n;
   const double gate2 = gate * gate;
-  std::vector<double> cost(static_cast<std::size_t>(n) * static_cast<std::size_t>(cols),
-                           kForbidden);
+  std::vector<double>& cost = scratch.cost;
+  cost.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(cols), kForbidden);
   for (int i = 0; i < n; ++i) {
     double* row = &cost[static_cast<std::size_t>(i) * static_cast<std::size_t>(cols)];
     for (int j = 0; j < m; ++j) {
@@ -87,7 +147,9 @@ Assignment assign(std::span<const Vec3> predicted, std::span<const Vec3> axes,
     }
     row[m + i] = gate2;
   }
-  const std::vector<int> col = solve_assignment(cost, n, cols);
+  scratch.col.resize(static_cast<std::size_t>(n));
+  scratch.solver.solve(cost, n, cols, scratch.col);
+  const std::vector<int>& col = scratch.col;
   Assignment out;
   out.point_of_marker.assign(static_cast<std::size_t>(n), -1);
   for (int i = 0; i < n; ++i) {
@@ -138,9 +200,19 @@ class Fitter {
         predicted_(model.markers.markers.size()),
         axes_(model.markers.markers.size(), Vec3::Zero()),
         jacobian_(6, static_cast<Eigen::Index>(sk_.dof_count())),
-        root_jacobian_(6, static_cast<Eigen::Index>(sk_.dof_count())) {
+        root_jacobian_(6, static_cast<Eigen::Index>(sk_.dof_count())),
+        jm_(3, static_cast<Eigen::Index>(sk_.dof_count()) + (model.scalable ? 1 : 0)) {
     root_ = model.roles[skeleton::HumanoidRole::kPelvis];
     while (sk_.parent(root_).valid()) root_ = sk_.parent(root_);
+    // Per marker, the DOFs that move it (its joint's and its ancestors', ascending): the other
+    // columns of its Jacobian are zero, so the normal equations skip them.
+    marker_dofs_.resize(model.markers.markers.size());
+    for (std::size_t i = 0; i < marker_dofs_.size(); ++i) {
+      std::vector<int>& dofs = marker_dofs_[i];
+      for (JointId j = model.markers.markers[i].ride; j.valid(); j = sk_.parent(j))
+        for (int d = 0; d < sk_.dof_count(j); ++d) dofs.push_back(sk_.dof_begin(j) + d);
+      std::sort(dofs.begin(), dofs.end());
+    }
     // The prior: each rotational DOF of a non-root joint toward the standing pose.
     prior_.assign(sk_.dof_count(), 0);
     for (std::size_t j = 0; j < sk_.joint_count(); ++j) {
@@ -240,7 +312,7 @@ class Fitter {
       skeleton::jacobian(sk_, s.q, world_, root_, Vec3::Zero(), root_jacobian_);
       Eigen::MatrixXd jtj = Eigen::MatrixXd::Zero(unknowns, unknowns);
       Eigen::VectorXd jtr = Eigen::VectorXd::Zero(unknowns);
-      Eigen::MatrixXd jm(3, unknowns);
+      Eigen::MatrixXd& jm = jm_;
       for (std::size_t i = 0; i < predicted_.size(); ++i) {
         if (point_of_marker[i] < 0) continue;
         const skeleton::PlacedMarker& pm = model_.markers.markers[i];
@@ -256,7 +328,24 @@ class Fitter {
           jm -= (1.0 - kAlongWeight) * a * along;
           r -= (1.0 - kAlongWeight) * a.dot(r) * a;
         }
-        jtj.noalias() += jm.transpose() * jm;
+        // jᵀj over the marker's own DOFs (and the scale): its other columns are zero. The sum
+        // runs over the three rows in order, as the dense product does, so the fit is the same
+        // to the last bit.
+        const std::vector<int>& mine = marker_dofs_[i];
+        const std::size_t k = mine.size() + (model_.scalable ? 1 : 0);
+        const auto column = [&](std::size_t c) {
+          return c < mine.size() ? static_cast<Eigen::Index>(mine[c]) : dofs;
+        };
+        for (std::size_t c = 0; c < k; ++c) {
+          const Eigen::Index cc = column(c);
+          for (std::size_t d = 0; d < k; ++d) {
+            const Eigen::Index dd = column(d);
+            double acc = jm(0, cc) * jm(0, dd);
+            acc += jm(1, cc) * jm(1, dd);
+            acc += jm(2, cc) * jm(2, dd);
+            jtj(cc, dd) += acc;
+          }
+        }
         jtr.noalias() += jm.transpose() * r;
       }
       Eigen::VectorXd phi;
@@ -291,6 +380,7 @@ class Fitter {
   }
 
   void reset_damping() { lambda_ = 1e-3; }
+  AssignScratch& scratch() { return scratch_; }
 
  private:
   const MarkerSetModel& model_;
@@ -302,6 +392,9 @@ class Fitter {
   std::vector<Vec3> axes_;
   skeleton::Jacobian jacobian_;
   skeleton::Jacobian root_jacobian_;
+  Eigen::MatrixXd jm_;
+  std::vector<std::vector<int>> marker_dofs_;
+  AssignScratch scratch_;
   std::vector<char> prior_;
   double lambda_ = 1e-3;
 };
@@ -573,6 +666,28 @@ core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
   Fitter fitter(model, options);
   const skeleton::Skeleton& sk = fitter.skeleton();
   const JointId root = fitter.root();
+  State best;
+  Assignment best_assignment;
+  double best_cost = std::numeric_limits<double>::infinity();
+  const double final_gate = options.max_distance_m;
+  // Alternations of assignment and pose fit from `s`, the gate shrinking to the final one; the
+  // final gate's assignment in `a`.
+  const auto alternate = [&](State& s, Assignment& a) {
+    fitter.reset_damping();
+    for (int round = 0; round < options.alternations; ++round) {
+      const double f =
+          options.alternations > 1 ? static_cast<double>(round) / (options.alternations - 1) : 1.0;
+      const double gate = options.initial_gate_m * std::pow(final_gate / options.initial_gate_m, f);
+      {
+        const std::span<const Vec3> predicted_now = fitter.predict(s);
+        a = assign(predicted_now, fitter.axes(), points, gate, fitter.scratch());
+      }
+      if (a.assigned < 3) break;
+      fitter.fit_pose(s, a.point_of_marker, points, options.pose_iterations);
+    }
+    const std::span<const Vec3> predicted_now = fitter.predict(s);
+    a = assign(predicted_now, fitter.axes(), points, final_gate, fitter.scratch());
+  };
   State standing{.q = model.standing_pose, .scale = 1.0};
   (void)fitter.predict(standing);
   const math::Mat3 model_frame = body_frame(model.roles, fitter.world());
@@ -691,10 +806,6 @@ core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
     if (distinct) chosen.push_back(c);
   }
   // Full fits from each rigid start, arms out and arms down.
-  State best;
-  Assignment best_assignment;
-  double best_cost = std::numeric_limits<double>::infinity();
-  const double final_gate = options.max_distance_m;
   for (const Start& c : chosen) {
     for (const double arm_angle : arm_angles) {
       for (const double stride : strides) {
@@ -704,25 +815,8 @@ core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
           start = arms_lowered(sk, model.roles, start, model_frame.col(2), arm_angle);
         if (stride != 0.0) start = striding(sk, model.roles, start, model_frame.col(0), stride);
         State s = moved(sk, root, start, c.rigid.world_from_model);
-        fitter.reset_damping();
         Assignment a;
-        for (int round = 0; round < options.alternations; ++round) {
-          const double f = options.alternations > 1
-                               ? static_cast<double>(round) / (options.alternations - 1)
-                               : 1.0;
-          const double gate =
-              options.initial_gate_m * std::pow(final_gate / options.initial_gate_m, f);
-          {
-            const std::span<const Vec3> predicted_now = fitter.predict(s);
-            a = assign(predicted_now, fitter.axes(), points, gate);
-          }
-          if (a.assigned < 3) break;
-          fitter.fit_pose(s, a.point_of_marker, points, options.pose_iterations);
-        }
-        {
-          const std::span<const Vec3> predicted_now = fitter.predict(s);
-          a = assign(predicted_now, fitter.axes(), points, final_gate);
-        }
+        alternate(s, a);
         if (a.cost < best_cost) {
           best_cost = a.cost;
           best = s;
@@ -753,11 +847,11 @@ core::Result<FrameLabelling> label_frame(const MarkerSetModel& model,
         fitter.reset_damping();
         Assignment a;
         for (int round = 0; round < kHeadRounds; ++round) {
-          a = assign(fitter.predict(s), fitter.axes(), points, final_gate);
+          a = assign(fitter.predict(s), fitter.axes(), points, final_gate, fitter.scratch());
           if (a.assigned < 3) break;
           fitter.fit_pose(s, a.point_of_marker, points, options.pose_iterations);
         }
-        a = assign(fitter.predict(s), fitter.axes(), points, final_gate);
+        a = assign(fitter.predict(s), fitter.axes(), points, final_gate, fitter.scratch());
         if (a.cost < best_cost) {
           best_cost = a.cost;
           best = s;
@@ -815,11 +909,44 @@ MarkerSetModel calibrate_model(const MarkerSetModel& model, const FrameLabelling
   return out;
 }
 
-core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
-                                       const MarkerTrajectories& points,
-                                       const TakeLabellingOptions& options) {
+namespace {
+
+// label_frame of `model` on each cloud of `jobs` (cloud, options), `threads` at a time: the
+// fits are independent, so the results do not depend on the thread count. Fails as label_frame
+// does (the first failing job's error).
+core::Result<std::vector<FrameLabelling>> label_frames(
+    const MarkerSetModel& model,
+    std::span<const std::pair<const std::vector<Vec3>*, const MarkerSetLabellingOptions*>> jobs,
+    int threads) {
+  std::vector<std::optional<core::Result<FrameLabelling>>> results(jobs.size());
+  core::parallel_for(jobs.size(), threads, [&](std::size_t i) {
+    results[i] = label_frame(model, *jobs[i].first, *jobs[i].second);
+  });
+  std::vector<FrameLabelling> out;
+  out.reserve(jobs.size());
+  for (auto& r : results) {
+    if (!*r) return r->error();
+    out.push_back(std::move(**r));
+  }
+  return out;
+}
+
+// label_take on `points`, the vote over `tracked` (track_markers' trajectories of them) or, when
+// null, over its own tracking of them.
+core::Result<TakeLabelling> label_take_impl(const MarkerSetModel& model,
+                                            const MarkerTrajectories& points,
+                                            const MarkerTrajectories* tracked_points,
+                                            const TakeLabellingOptions& options) {
   KINEMA_TRY(options.validate());
   KINEMA_TRY(points.validate());
+  if (tracked_points != nullptr) {
+    KINEMA_TRY(tracked_points->validate());
+    if (tracked_points->frame_count() != points.frame_count())
+      return core::invalid_argument(fmt::format(
+          "take labelling: the tracked trajectories have {} frames, the points {}: they must be "
+          "track_markers' result on these points",
+          tracked_points->frame_count(), points.frame_count()));
+  }
   const std::size_t frames = points.frame_count();
   const std::size_t columns = points.markers.size();
   const std::size_t n = model.markers.markers.size();
@@ -907,13 +1034,19 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
     }
     return std::pair{std::move(cloud), frame_options};
   };
+  using Job = std::pair<const std::vector<Vec3>*, const MarkerSetLabellingOptions*>;
   for (const std::size_t f : out.candidate_frames) {
     auto [cloud, frame_options] = prepare(f);
-    auto r = label_frame(model, cloud, frame_options);
-    if (!r) return r.error();
-    labelled.push_back(std::move(*r));
     clouds.push_back(std::move(cloud));
     frame_options_of.push_back(frame_options);
+  }
+  {
+    std::vector<Job> jobs;
+    for (std::size_t k2 = 0; k2 < clouds.size(); ++k2)
+      jobs.emplace_back(&clouds[k2], &frame_options_of[k2]);
+    auto fitted = label_frames(model, jobs, options.threads);
+    if (!fitted) return fitted.error();
+    labelled = std::move(*fitted);
   }
 
   // Consistency: distances between markers riding one joint, against the candidates' median.
@@ -965,33 +1098,56 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
   std::size_t best = order.front();
   FrameLabelling best_labelling = labelled[best];
   MarkerSetModel best_model = calibrate_model(model, best_labelling);
+  // Per candidate, its fit by the winning calibration (the vote reuses them).
+  std::vector<std::optional<FrameLabelling>> best_fits(c);
   if (c > 1 && options.calibration_candidates > 0) {
     double best_explained = std::numeric_limits<double>::infinity();
     for (std::size_t r = 0; r < std::min(order.size(), options.calibration_candidates); ++r) {
       const MarkerSetModel calibrated = calibrate_model(model, labelled[order[r]]);
       std::vector<double> costs;
+      std::vector<std::optional<FrameLabelling>> fits(c);
       std::size_t seed = order[r];
-      FrameLabelling seed_labelling = labelled[order[r]];
       double seed_cost = std::numeric_limits<double>::infinity();
-      for (std::size_t k2 = 0; k2 < c; ++k2) {
-        if (k2 == order[r]) continue;
-        auto again = label_frame(calibrated, clouds[k2], frame_options_of[k2]);
-        if (!again) return again.error();
-        costs.push_back(again->cost);
-        if (again->assigned >= best_assigned && again->cost < seed_cost) {
-          seed_cost = again->cost;
-          seed = k2;
-          seed_labelling = std::move(*again);
+      // The median of the c − 1 costs is the ((c − 1) / 2 + 1)-th smallest: once more than
+      // (c − 1) / 2 of them reach the best median so far, this calibration cannot win and its
+      // other fits are skipped (the winner's are all made, the vote reuses them).
+      // Fitted a batch of `threads` frames at a time, taken in frame order.
+      const std::size_t lose_at = (c - 1) - (c - 1) / 2;
+      std::size_t not_better = 0;
+      bool lost = false;
+      std::vector<std::size_t> others;
+      for (std::size_t k2 = 0; k2 < c; ++k2)
+        if (k2 != order[r]) others.push_back(k2);
+      const auto batch = static_cast<std::size_t>(core::thread_count(options.threads));
+      for (std::size_t b = 0; b < others.size() && !lost; b += batch) {
+        std::vector<Job> jobs;
+        for (std::size_t i = b; i < std::min(others.size(), b + batch); ++i)
+          jobs.emplace_back(&clouds[others[i]], &frame_options_of[others[i]]);
+        auto fitted = label_frames(calibrated, jobs, options.threads);
+        if (!fitted) return fitted.error();
+        for (std::size_t i = 0; i < jobs.size() && !lost; ++i) {
+          const std::size_t k2 = others[b + i];
+          FrameLabelling& again = (*fitted)[i];
+          costs.push_back(again.cost);
+          not_better += again.cost >= best_explained ? 1 : 0;
+          lost = not_better >= lose_at;
+          if (again.assigned >= best_assigned && again.cost < seed_cost) {
+            seed_cost = again.cost;
+            seed = k2;
+          }
+          fits[k2] = std::move(again);
         }
       }
+      if (lost) continue;
       std::nth_element(costs.begin(), costs.begin() + static_cast<std::ptrdiff_t>(costs.size() / 2),
                        costs.end());
       const double explained = costs[costs.size() / 2];
       if (explained < best_explained) {
         best_explained = explained;
         best = seed;
-        best_labelling = std::move(seed_labelling);
+        best_labelling = seed == order[r] ? labelled[order[r]] : *fits[seed];
         best_model = calibrated;
+        best_fits = std::move(fits);
       }
     }
   }
@@ -1002,19 +1158,32 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
   // The vote: the take tracked, many frames labelled by the winning calibration, and each
   // trajectory's name the one most of its labelled frames give it (one name per trajectory at
   // the frame returned: a global assignment over that frame's trajectories).
-  TrackOptions track_options;
-  track_options.min_trajectory = track_options.min_length;
-  auto tracked = track_markers(points, track_options);
-  if (!tracked) return out;  // the single frame's labels stand
-  const MarkerTrajectories& traj = tracked->trajectories;
+  std::optional<TrackResult> own_tracking;
+  if (tracked_points == nullptr) {
+    TrackOptions track_options;
+    track_options.min_trajectory = track_options.min_length;
+    auto tracked = track_markers(points, track_options);
+    if (!tracked) return out;  // the single frame's labels stand
+    own_tracking = std::move(*tracked);
+    tracked_points = &own_tracking->trajectories;
+  }
+  const MarkerTrajectories& traj = *tracked_points;
   const std::size_t tracks = traj.markers.size();
   if (tracks == 0) return out;
+  // The trajectories that vote: those of vote_min_samples samples or more (shorter fragments,
+  // reported when the caller tracked with a small min_trajectory, are ghost flicker).
+  std::vector<char> voting(tracks, 0);
+  for (std::size_t t = 0; t < tracks; ++t) {
+    std::size_t samples = 0;
+    for (std::size_t f = 0; f < frames; ++f) samples += is_valid_sample(traj.at(f, t)) ? 1 : 0;
+    voting[t] = samples >= options.vote_min_samples ? 1 : 0;
+  }
   // Per frame and input column: its trajectory (positions are the input's, unchanged), or −1.
   const auto trajectory_of_columns = [&](std::size_t f) {
     std::vector<int> of(columns, -1);
     for (std::size_t t = 0; t < tracks; ++t) {
       const Vec3& p = traj.at(f, t);
-      if (!is_valid_sample(p)) continue;
+      if (!voting[t] || !is_valid_sample(p)) continue;
       for (std::size_t col = 0; col < columns; ++col)
         if (of[col] < 0 && points.at(f, col) == p) {
           of[col] = static_cast<int>(t);
@@ -1050,21 +1219,47 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
   if (voters.empty()) return out;
   std::vector<double> votes(tracks * n, 0.0);
   std::vector<double> seen(tracks, 0.0);
-  std::vector<FrameLabelling> voter_labels;
+  // Each voting frame labelled by the winning calibration: its fit from the cross-validation
+  // when it was a candidate (the same fit: the same model, cloud and options), else fitted now.
+  std::vector<FrameLabelling> voter_labels(voters.size());
+  {
+    std::vector<std::size_t> to_fit;
+    std::vector<std::vector<Vec3>> voter_clouds;
+    std::vector<MarkerSetLabellingOptions> voter_options;
+    for (std::size_t k2 = 0; k2 < voters.size(); ++k2) {
+      const std::size_t f = voters[k2];
+      const auto candidate = std::find(out.candidate_frames.begin(), out.candidate_frames.end(), f);
+      if (candidate != out.candidate_frames.end()) {
+        const auto at = static_cast<std::size_t>(candidate - out.candidate_frames.begin());
+        if (best_fits[at]) {
+          voter_labels[k2] = *best_fits[at];
+          continue;
+        }
+      }
+      auto [cloud, frame_options] = prepare(f);
+      to_fit.push_back(k2);
+      voter_clouds.push_back(std::move(cloud));
+      voter_options.push_back(frame_options);
+    }
+    std::vector<Job> jobs;
+    for (std::size_t i = 0; i < to_fit.size(); ++i)
+      jobs.emplace_back(&voter_clouds[i], &voter_options[i]);
+    auto fitted = label_frames(best_model, jobs, options.threads);
+    if (!fitted) return fitted.error();
+    for (std::size_t i = 0; i < to_fit.size(); ++i)
+      voter_labels[to_fit[i]] = std::move((*fitted)[i]);
+  }
   std::vector<std::vector<int>> voter_tracks;
-  for (const std::size_t f : voters) {
-    auto [cloud, frame_options] = prepare(f);
-    auto r = label_frame(best_model, cloud, frame_options);
-    if (!r) return r.error();
-    std::vector<int> of = trajectory_of_columns(f);
+  for (std::size_t k2 = 0; k2 < voters.size(); ++k2) {
+    const FrameLabelling& r = voter_labels[k2];
+    std::vector<int> of = trajectory_of_columns(voters[k2]);
     for (std::size_t col = 0; col < columns; ++col) {
       if (of[col] < 0) continue;
       const auto t = static_cast<std::size_t>(of[col]);
       seen[t] += 1.0;
-      if (r->marker_of_point[col] >= 0)
-        votes[t * n + static_cast<std::size_t>(r->marker_of_point[col])] += 1.0;
+      if (r.marker_of_point[col] >= 0)
+        votes[t * n + static_cast<std::size_t>(r.marker_of_point[col])] += 1.0;
     }
-    voter_labels.push_back(std::move(*r));
     voter_tracks.push_back(std::move(of));
   }
   // Per voter frame, the names its trajectories win; the frame whose names are the most
@@ -1120,6 +1315,21 @@ core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
     }
   }
   return out;
+}
+
+}  // namespace
+
+core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
+                                       const MarkerTrajectories& points,
+                                       const TakeLabellingOptions& options) {
+  return label_take_impl(model, points, nullptr, options);
+}
+
+core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
+                                       const MarkerTrajectories& points,
+                                       const MarkerTrajectories& tracked,
+                                       const TakeLabellingOptions& options) {
+  return label_take_impl(model, points, &tracked, options);
 }
 
 }  // namespace kinema::mocap

@@ -23,8 +23,8 @@
 ///    named after their neighbours). Left and right come from the body model itself: its
 ///    left markers ride its left limbs, so a mirrored fit costs more (front and back markers
 ///    disagree) and loses.
-/// Cost: 20–100 ms per frame for 16–43 markers on a 2-core VM (it allocates; it is meant for the
-/// frames that seed a take's labels, not for every frame). Accuracy: docs/mocap.md (far from
+/// Cost: 15–65 ms of CPU per frame for 16–44 markers on a 2-core VM (it allocates; it is meant for
+/// the frames that seed a take's labels, not for every frame). Accuracy: docs/mocap.md (far from
 /// per-frame perfect; the frame label_take returns is right on 4 of 9 test takes).
 #include <cstddef>
 #include <optional>
@@ -153,10 +153,19 @@ struct TakeLabellingOptions {
   /// ghosts flicker). 0: every point is kept.
   double smoothness_m = 0.015;
   /// Frames (10 per second of the take around the cross-validated frame, those with at least ¾
-  /// of the most points) labelled by the winning calibration for the vote: the take is tracked
-  /// (track_markers) and each trajectory is named by most of its labelled frames. 0: no vote (the
-  /// cross-validated frame's own labels are returned, as before the vote existed).
+  /// of the most points; at most the take's usable frames) labelled by the winning calibration
+  /// for the vote (a candidate frame keeps its cross-validation fit): the take is tracked
+  /// (track_markers, or the caller's tracking) and each trajectory is named by most of its
+  /// labelled frames. 0: no vote (the cross-validated frame's own labels are returned, as before
+  /// the vote existed).
   std::size_t vote_frames = 40;
+  /// A trajectory votes when it has at least this many samples (TrackOptions::min_length's
+  /// default): shorter ones, which a caller's tracking with a small min_trajectory reports, are
+  /// ghost flicker.
+  std::size_t vote_min_samples = 4;
+  /// Frames fitted at the same time (candidates, cross-validation, vote; core::parallel_for);
+  /// 0: the hardware's count. The labels do not depend on it.
+  int threads = 0;
 
   /// As MarkerSetLabellingOptions::validate, and kInvalidArgument when candidates is 0 or
   /// smoothness_m is negative or not finite.
@@ -185,17 +194,34 @@ struct TakeLabelling {
 /// fit best (lowest median cost) wins, and the frame it labels best (of those with the most
 /// markers) is labelled by that calibrated model. Then the vote (`vote_frames` > 0): the take is
 /// tracked (track_markers, min_trajectory = min_length), `vote_frames` frames around that frame
-/// (10 per second) are labelled by the winning calibration, each trajectory counts the names its
+/// (10 per second) are labelled by the winning calibration (a candidate frame keeps its fit from
+/// the cross-validation), each trajectory counts the names its
 /// points get; at each voting frame the trajectories seen there take names by a global assignment
 /// maximising their votes (a name needs 2 votes and over a fifth of the trajectory's labelled
 /// frames; a point in no trajectory or without such a name stays unlabelled), and the frame whose
 /// names are the most certain (most named, fewest well-seen trajectories left unnamed, then the
 /// largest vote shares) is returned; if tracking fails, the cross-validated frame stands. Fails
 /// with kInvalidArgument for invalid options or trajectories (MarkerTrajectories::validate), and
-/// when no frame holds 3 points. Cost: (candidates · (1 + calibration_candidates) + vote_frames)
-/// frame fits plus one tracking of the take: 5–50 s for the test takes on a 2-core VM.
+/// when no frame holds 3 points. Cost: at most candidates · (1 + calibration_candidates) frame
+/// fits (a calibration that can no longer win stops labelling the others: once more than half of
+/// their costs reach the best median so far), plus the voting frames that were not candidates,
+/// plus one tracking of the take (none for the overload below): 1–4.5 s of CPU for the test
+/// takes of docs/mocap.md, 9–13 s for takes of 4,000 frames.
 [[nodiscard]] core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
                                                      const MarkerTrajectories& points,
+                                                     const TakeLabellingOptions& options = {});
+
+/// label_take with the vote over the caller's tracking of the same points: `tracked` is
+/// track_markers' result on `points` (every position one of the points', unchanged; any
+/// TrackOptions, e.g. min_trajectory = 1 for label_markers), so that a pipeline tracks the take
+/// once. Trajectories of fewer than `vote_min_samples` samples do not vote. Tracked with
+/// TrackOptions{} but for a min_trajectory ≤ min_length (1, as label_markers wants), the result
+/// equals label_take(model, points, options)'s.
+/// Fails as label_take does, and with kInvalidArgument when `tracked` is invalid or its frame
+/// count is not the points'.
+[[nodiscard]] core::Result<TakeLabelling> label_take(const MarkerSetModel& model,
+                                                     const MarkerTrajectories& points,
+                                                     const MarkerTrajectories& tracked,
                                                      const TakeLabellingOptions& options = {});
 
 }  // namespace kinema::mocap
