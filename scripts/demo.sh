@@ -3,7 +3,8 @@
 # the keyframe commands on the bundled CMU walk (examples/clips/, see PROVENANCE.md there) and a
 # path (examples/paths/), the articulated figure, inverse kinematics and the triangulation of a real
 # multi-camera take (examples/capture/, Pose2Sim, BSD-3), and a simulated 8-camera capture of the
-# CMU walk reconstructed end to end (mocap simulate + reconstruct).
+# CMU walk solved end to end to a moving skeleton (mocap simulate + solve), and a real plug-in-gait
+# C3D walk (examples/capture/btk_pig/, BTKData, BSD-3) fitted with the CMU figure (fit ik).
 # Usage: scripts/demo.sh
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -55,13 +56,14 @@ echo "15. The virtual capture studio, end to end: the CMU walk (examples/motions
     frame 0 is the file's T-pose) filmed"
 echo "    by 8 cameras (1280x1024, 120 Hz) with the 43-marker full-body set, rendered images; then the"
 echo "    take reconstructed: wand + L-frame calibration, detection, matching, triangulation, tracking,"
-echo "    labelling from the marker set and gap filling"
+echo "    labelling from the marker set, gap filling, the subject calibrated and the skeleton fitted"
 take="$root/build/release/studio_take"
 recon="$root/build/release/studio_reconstruction"
 rm -rf "$take" "$recon"
 "$kinema" mocap simulate --motion "$root/examples/motions/cmu_walk.bvh" --rig ring:8 --markers full --frames 1:121 \
   --images -o "$take" >"$root/build/release/studio_simulate.json"
-"$kinema" mocap reconstruct "$take" -o "$recon" >"$root/build/release/studio_report.json"
+"$kinema" mocap solve "$take" --skeleton "$root/examples/motions/cmu_walk.bvh" -o "$recon" \
+  >"$root/build/release/studio_report.json"
 "$(command -pv python3)" - "$root/build/release/studio_simulate.json" "$root/build/release/studio_report.json" <<'PY'
 import json, sys
 sim = json.load(open(sys.argv[1]))
@@ -82,7 +84,18 @@ if t:
           f"{t['gaps_filled']} of {t['gaps']} gaps filled, {t['seconds']:.1f} s")
 else:
     print(f"    tracking: not run ({rep.get('tracking_error', 'no marker set')})")
+k = rep.get("skeleton")
+if k:
+    print(f"    skeleton (calibrated on the first second, marker IK with the floor): joints "
+          f"{k['mpjpe_mm']['mean']:.1f} mm from the truth on average ({k['joints']} role joints), "
+          f"bones {k['bone_length_error_mm']['mean']:.1f} mm, bone directions "
+          f"{k['joint_angle_error_deg']['mean']:.1f} deg, feet at most "
+          f"{k['floor_penetration_mm']['max']:.2f} mm under the floor")
 PY
 echo "    take (ground truth, images, calibration takes, scene.glb with the figure and the cameras):"
-echo "      build/release/studio_take/   reconstruction (cameras.json, markers.trc named and filled, points.trc, report.json):"
+echo "      build/release/studio_take/   solved (skeleton.bvh, cameras.json, markers.trc named and filled, points.trc, report.json):"
 echo "      build/release/studio_reconstruction/"
+echo "  A real plug-in-gait walk (BTKData, Vicon C3D) fitted with the CMU figure:"
+"$kinema" fit ik --model "$root/examples/motions/cmu_walk.bvh" --marker-set plug-in-gait \
+  --trial "$root/examples/capture/btk_pig/PiG_Motion3_FF.c3d" -o "$root/build/release/pig_walk.bvh" | sed 's/^/    /'
+echo "      build/release/pig_walk.bvh"

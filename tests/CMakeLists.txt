@@ -87,6 +87,7 @@ kinema_add_test(io SOURCES io/clip_json_test.cpp io/path_json_test.cpp io/mesh_t
                 LIBS kinema::io fmt::fmt nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
 kinema_add_test(cli SOURCES cli/rotation_text_test.cpp cli/app_test.cpp cli/anim_commands_test.cpp cli/bvh_commands_test.cpp cli/ik_commands_test.cpp cli/mocap_commands_test.cpp cli/triangulate_command_test.cpp cli/studio_commands_test.cpp cli/trc_commands_test.cpp cli/c3d_commands_test.cpp cli/roles_command_test.cpp
                 cli/solve_command_test.cpp
+                cli/fit_ik_skeleton_test.cpp
                 cli/fill_filter_commands_test.cpp
                 cli/osim_command_test.cpp
                 cli/fit_ik_command_test.cpp
