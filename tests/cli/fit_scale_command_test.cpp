@@ -14,6 +14,7 @@
 
 #include "kinema_test/cli_runner.hpp"
 #include "kinema_test/paths.hpp"
+#include "kinema_test/reduced.hpp"
 #include "kinema_test/shared_data.hpp"
 
 #include "kinema/core/file.hpp"
@@ -455,7 +456,8 @@ TEST(FitScaleCommand, CalibratesABvhSkeletonFromAStaticTrial) {
     }
   }
   EXPECT_EQ(doc["locked_joints"], (nlohmann::json{"LHipJoint", "RHipJoint"}));
-  // As a BVH: the calibrated figure in the file's unit.
+  // As a BVH: the calibrated figure in the file's unit (Release only: a second calibration).
+  if (kinema::test::reduced()) return;
   const fs::path out_bvh = scratch() / "calibrated.bvh";
   const auto b = run_cli({"fit", "scale", "--model", bvh.string(), "--static", trial.string(),
                           "--marker-set", "full", "-o", out_bvh.string()});

@@ -84,7 +84,8 @@ TEST(SolveMarkers, FitsTheStudioWalkFromTheGenericFigure) {
   auto staged = stage_motion(*file);
   ASSERT_TRUE(staged);
   const skeleton::Motion& generic = staged->motion;
-  const std::size_t frames = kinema::test::reduced() ? 150 : generic.frame_count;
+  // Under the sanitizers (KINEMA_TEST_REDUCED) the first 60 frames, with the same bounds.
+  const std::size_t frames = kinema::test::reduced() ? 60 : generic.frame_count;
   const Filmed filmed = film(generic, frames, 0.002);
   auto solved =
       solve_markers(filmed.markers, generic.skeleton, *skeleton::builtin_marker_set("full"));
@@ -101,8 +102,9 @@ TEST(SolveMarkers, FitsTheStudioWalkFromTheGenericFigure) {
       e->bone_direction_rad.mean * 180 / 3.14159265, e->bone_direction_rad.p95 * 180 / 3.14159265,
       1e3 * e->bone_length_m.mean, 1e3 * e->bone_length_m.max, 1e3 * e->floor_penetration_m,
       solved->contact_markers.size(), solved->floor_height_m);
-  // Measured: marker RMS 2.7 mm, MPJPE 5.7 mm (hips, knees, ankles, shoulders, elbows, wrists
-  // 1.5–4.6 mm; the head 11, the finger role 22–28: no marker on them), bones 1.8 mm, 5.7°.
+  // Measured: marker RMS 2.9 mm, MPJPE 6.1 mm (hips, knees, ankles, shoulders, elbows, wrists
+  // 1.5–4.6 mm; the head 11, the finger role 22–28: no marker on them), bones 1.8 mm, 5.5°;
+  // the first 60 frames (the sanitizers' run) 6.8 mm, 6.5°.
   EXPECT_LT(solved->marker_rms_m, 0.004);
   EXPECT_LT(e->joint_position_m.mean, 0.007);
   EXPECT_LT(e->bone_length_m.mean, 0.0025);

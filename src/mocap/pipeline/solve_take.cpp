@@ -101,9 +101,17 @@ core::Result<SolvedMotion> solve_markers(const MarkerTrajectories& markers,
   // Contacts: the markers riding the ankles and toes (heel, ankle, toe markers).
   fit::MarkerIkOptions ik;
   ik.max_iterations = options.ik_iterations;
-  // Locked joints stay at rest in the IK too: their coordinates are locked at 0.
+  // Locked joints stay at rest in the IK too: their coordinates are locked at 0. The model's
+  // default pose — where the IK starts its first frame and its restarts — is the calibration's
+  // fitted first frame, not the figure's rest pose.
   {
     skeleton::OsimModelDesc desc = model->model.description();
+    std::vector<double> first_pose(desc.coordinates.size(), 0.0);
+    skeleton::osim_coordinates_of_pose(*model, calibration->skeleton, calibration->poses.front(),
+                                       {}, first_pose);
+    for (std::size_t c = 0; c < desc.coordinates.size(); ++c) {
+      if (!desc.coordinates[c].locked) desc.coordinates[c].default_value = first_pose[c];
+    }
     for (const std::string& name : calibration_options.locked_joints) {
       const JointId j = calibration->skeleton.find(name);
       if (!j.valid()) continue;
