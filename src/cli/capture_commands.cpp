@@ -125,17 +125,8 @@ core::Result<skeleton::Skeleton> figure_of(const ReconstructCommandOptions& o) {
 int run_reconstruct(const ReconstructCommandOptions& o, const CommandContext& context) {
   const char* who = o.solve ? "kinema mocap solve: " : "kinema mocap reconstruct: ";
   mocap::SolveOptions solve_options{.calibration_seconds = o.calibration_seconds};
-  if (o.floor == "none") {
-    solve_options.floor = mocap::SolveOptions::Floor::kNone;
-  } else if (o.floor != "auto") {
-    char* end = nullptr;
-    const double height = std::strtod(o.floor.c_str(), &end);
-    if (end == o.floor.c_str() || *end != '\0' || !std::isfinite(height)) {
-      return fail(context, who, "--floor must be auto, none or a height in metres");
-    }
-    solve_options.floor = mocap::SolveOptions::Floor::kHeight;
-    solve_options.floor_height_m = height;
-  }
+  if (auto floor = parse_floor_option(o.floor, solve_options); !floor)
+    return fail(context, who, floor.error());
   if (o.solve) {
     if (auto valid = solve_options.validate(); !valid) return fail(context, who, valid.error());
   }

@@ -5,6 +5,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <ostream>
@@ -119,6 +120,26 @@ core::Result<skeleton::MarkerSet> marker_set_of(const std::string& name_or_file)
   if (std::filesystem::is_regular_file(name_or_file, ec))
     return io::read_marker_set_json(name_or_file);
   return skeleton::builtin_marker_set(name_or_file);
+}
+
+core::Result<void> parse_floor_option(const std::string& text, mocap::SolveOptions& options) {
+  if (text == "auto") {
+    options.floor = mocap::SolveOptions::Floor::kAuto;
+    return {};
+  }
+  if (text == "none") {
+    options.floor = mocap::SolveOptions::Floor::kNone;
+    return {};
+  }
+  char* end = nullptr;
+  const double height = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !std::isfinite(height)) {
+    return core::invalid_argument(
+        fmt::format("--floor must be auto, none or a height in metres, not '{}'", text));
+  }
+  options.floor = mocap::SolveOptions::Floor::kHeight;
+  options.floor_height_m = height;
+  return {};
 }
 
 core::Result<FigureFile> read_figure(const std::string& file, const std::string& unit,

@@ -13,6 +13,7 @@
 #include "kinema/core/error.hpp"
 #include "kinema/core/result.hpp"
 #include "kinema/math/types.hpp"
+#include "kinema/mocap/pipeline/solve_take.hpp"
 #include "kinema/skeleton/marker_set.hpp"
 #include "kinema/skeleton/motion.hpp"
 
@@ -37,6 +38,11 @@ int fail(const CommandContext& context, std::string_view who, const core::Error&
 /// in in which its rest pose stands 0.8–2.6 m tall (the studio's staging rule). Also returns the
 /// metres per file unit. Fails as read_bvh does, and with kInvalidArgument naming `option` for an
 /// unknown unit or a figure no unit makes a person.
+/// Parses a `--floor` value into `options`: "auto", "none" or a world height in metres. Fails
+/// with kInvalidArgument saying so for anything else.
+[[nodiscard]] core::Result<void> parse_floor_option(const std::string& text,
+                                                    mocap::SolveOptions& options);
+
 struct FigureFile {
   skeleton::Motion motion;
   double unit_m = 1.0;

@@ -71,17 +71,8 @@ int run_fit_ik_skeleton(const FitIkOptions& o, const CommandContext& context) {
                 "--setup, --errors and --marker-locations are for .osim models (OpenSim's files)");
   }
   mocap::SolveOptions options{.calibration_seconds = o.calibration_seconds};
-  if (o.floor == "none") {
-    options.floor = mocap::SolveOptions::Floor::kNone;
-  } else if (o.floor != "auto") {
-    char* end = nullptr;
-    const double height = std::strtod(o.floor.c_str(), &end);
-    if (end == o.floor.c_str() || *end != '\0' || !std::isfinite(height)) {
-      return fail(context, kWho, "--floor must be auto, none or a height in metres");
-    }
-    options.floor = mocap::SolveOptions::Floor::kHeight;
-    options.floor_height_m = height;
-  }
+  if (auto floor = parse_floor_option(o.floor, options); !floor)
+    return fail(context, kWho, floor.error());
   if (auto valid = options.validate(); !valid) return fail(context, kWho, valid.error());
   auto figure = read_figure(o.model, o.model_unit, "--model-unit");
   if (!figure) return fail(context, kWho, figure.error());

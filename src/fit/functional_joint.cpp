@@ -76,6 +76,26 @@ Vec6 solve_dropping(const Eigen::SelfAdjointEigenSolver<Mat6>& eig, const Vec6& 
   return x;
 }
 
+// The normal equations of the two segments and their eigen-decomposition; kNumerical (naming
+// `what` the caller looks for) when nothing moved.
+struct Decomposed {
+  Normal n;
+  Eigen::SelfAdjointEigenSolver<Mat6> eig;
+};
+
+core::Result<Decomposed> decomposed(const SegmentPoses& parent, const SegmentPoses& child,
+                                    const FunctionalJointOptions& options, const char* what) {
+  auto n = normal_equations(parent, child, options);
+  if (!n) return n.error();
+  Decomposed out{std::move(*n), Eigen::SelfAdjointEigenSolver<Mat6>()};
+  out.eig.compute(out.n.m);
+  if (!(out.eig.eigenvalues()[5] > 0.0)) {
+    return core::numerical_error(
+        fmt::format("the two segments did not move: no joint {} can be found", what));
+  }
+  return out;
+}
+
 }  // namespace
 
 core::Result<SegmentPoses> segment_poses(const mocap::MarkerTrajectories& trajectories,
@@ -150,13 +170,11 @@ core::Result<SegmentPoses> segment_poses(const mocap::MarkerTrajectories& trajec
 core::Result<FunctionalJointCentre> score_joint_centre(const SegmentPoses& parent,
                                                        const SegmentPoses& child,
                                                        const FunctionalJointOptions& options) {
-  auto n = normal_equations(parent, child, options);
-  if (!n) return n.error();
-  const Eigen::SelfAdjointEigenSolver<Mat6> eig(n->m);
+  auto solved = decomposed(parent, child, options, "centre");
+  if (!solved) return solved.error();
+  const Normal* n = &solved->n;
+  const Eigen::SelfAdjointEigenSolver<Mat6>& eig = solved->eig;
   const Vec6& lambda = eig.eigenvalues();
-  if (!(lambda[5] > 0.0)) {
-    return core::numerical_error("the two segments did not move: no joint centre can be found");
-  }
   FunctionalJointCentre out;
   out.conditioning = std::sqrt(std::max(lambda[0], 0.0) / lambda[5]);
   out.determined = out.conditioning >= options.min_conditioning;
@@ -177,13 +195,11 @@ core::Result<FunctionalJointCentre> score_joint_centre(const SegmentPoses& paren
 core::Result<FunctionalJointAxis> sara_joint_axis(const SegmentPoses& parent,
                                                   const SegmentPoses& child,
                                                   const FunctionalJointOptions& options) {
-  auto n = normal_equations(parent, child, options);
-  if (!n) return n.error();
-  const Eigen::SelfAdjointEigenSolver<Mat6> eig(n->m);
+  auto solved = decomposed(parent, child, options, "axis");
+  if (!solved) return solved.error();
+  const Normal* n = &solved->n;
+  const Eigen::SelfAdjointEigenSolver<Mat6>& eig = solved->eig;
   const Vec6& lambda = eig.eigenvalues();
-  if (!(lambda[5] > 0.0)) {
-    return core::numerical_error("the two segments did not move: no joint axis can be found");
-  }
   FunctionalJointAxis out;
   const Vec6 x = eig.eigenvectors().col(0);
   out.in_parent = x.head<3>().normalized();

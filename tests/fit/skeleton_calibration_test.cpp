@@ -14,6 +14,7 @@
 
 #include "kinema_test/paths.hpp"
 #include "kinema_test/reduced.hpp"
+#include "kinema_test/subject.hpp"
 
 #include "kinema/io/bvh.hpp"
 #include "kinema/math/random_rotation.hpp"
@@ -35,16 +36,6 @@ skeleton::Motion staged_walk() {
   return staged->motion;
 }
 
-// The factor of joint `name`'s bone in the "subject": long legs, short arms, a longer trunk.
-double subject_factor(const std::string& name) {
-  const auto has = [&](const char* w) { return name.find(w) != std::string::npos; };
-  double f = 1.03;
-  if (has("Leg") || has("Foot") || has("Toe")) f *= 1.08;
-  if (has("Arm") || has("Hand") || has("Thumb") || has("Finger")) f *= 0.92;
-  if (has("Spine") || has("Neck") || has("Head") || has("Back")) f *= 1.05;
-  return f;
-}
-
 struct Subject {
   skeleton::Motion motion;           // the subject's figure and poses
   skeleton::PlacedMarkerSet placed;  // on the subject
@@ -53,7 +44,7 @@ struct Subject {
 
 Subject film_subject(const skeleton::Motion& generic, double noise_m, std::size_t frames) {
   skeleton::SkeletonDesc desc = generic.skeleton.description();
-  for (auto& j : desc.joints) j.offset.translation *= subject_factor(j.name);
+  for (auto& j : desc.joints) j.offset.translation *= test::subject_bone_factor(j.name);
   auto figure = skeleton::Skeleton::build(desc);
   EXPECT_TRUE(figure);
   Subject s{skeleton::Motion{

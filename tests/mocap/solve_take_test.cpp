@@ -13,6 +13,7 @@
 
 #include "kinema_test/paths.hpp"
 #include "kinema_test/reduced.hpp"
+#include "kinema_test/subject.hpp"
 
 #include "kinema/io/bvh.hpp"
 #include "kinema/math/random_rotation.hpp"
@@ -22,15 +23,6 @@
 namespace kinema::mocap {
 namespace {
 
-double subject_factor(const std::string& name) {
-  const auto has = [&](const char* w) { return name.find(w) != std::string::npos; };
-  double f = 1.03;
-  if (has("Leg") || has("Foot") || has("Toe")) f *= 1.08;
-  if (has("Arm") || has("Hand") || has("Thumb") || has("Finger")) f *= 0.92;
-  if (has("Spine") || has("Neck") || has("Head") || has("Back")) f *= 1.05;
-  return f;
-}
-
 struct Filmed {
   skeleton::Motion subject;
   MarkerTrajectories markers;
@@ -39,7 +31,7 @@ struct Filmed {
 
 Filmed film(const skeleton::Motion& generic, std::size_t frames, double noise_m) {
   skeleton::SkeletonDesc desc = generic.skeleton.description();
-  for (auto& j : desc.joints) j.offset.translation *= subject_factor(j.name);
+  for (auto& j : desc.joints) j.offset.translation *= test::subject_bone_factor(j.name);
   auto figure = skeleton::Skeleton::build(desc);
   EXPECT_TRUE(figure);
   Filmed out{skeleton::Motion{*figure,
