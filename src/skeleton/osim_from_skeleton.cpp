@@ -208,6 +208,32 @@ core::Result<SkeletonOsimModel> osim_model_of(const Skeleton& skeleton,
   return out;
 }
 
+namespace {
+
+// Where joint j's values sit in the pose and in the model's coordinates, and whether they hold a
+// rotation as a quaternion (ball, free) rather than one value per coordinate.
+struct JointValues {
+  std::size_t pose = 0;        // first pose value
+  std::size_t coordinate = 0;  // first model coordinate
+  std::size_t count = 0;       // model coordinates
+  bool free = false;
+  bool quaternion = false;  // ball or free: a quaternion at pose (+3 for free)
+  [[nodiscard]] std::size_t quat() const { return free ? pose + 3 : pose; }
+};
+
+JointValues values_of(const SkeletonOsimModel& model, const Skeleton& skeleton, std::size_t j) {
+  const JointDesc& jd = skeleton.joint(id_of<JointId>(j));
+  JointValues v;
+  v.pose = static_cast<std::size_t>(skeleton.position_begin(id_of<JointId>(j)));
+  v.coordinate = model.first_coordinate[j];
+  v.count = model.coordinate_count[j];
+  v.free = std::holds_alternative<FreeJoint>(jd.articulation);
+  v.quaternion = v.free || std::holds_alternative<BallJoint>(jd.articulation);
+  return v;
+}
+
+}  // namespace
+
 void osim_coordinates_of_pose(const SkeletonOsimModel& model, const Skeleton& skeleton,
                               std::span<const double> pose, std::span<const double> previous,
                               std::span<double> coordinates) {
@@ -216,16 +242,14 @@ void osim_coordinates_of_pose(const SkeletonOsimModel& model, const Skeleton& sk
                     (previous.empty() || previous.size() == coordinates.size()),
                 "osim_coordinates_of_pose: sizes match the skeleton and the model");
   for (std::size_t j = 0; j < skeleton.joint_count(); ++j) {
-    const JointDesc& jd = skeleton.joint(id_of<JointId>(j));
-    const auto p = static_cast<std::size_t>(skeleton.position_begin(id_of<JointId>(j)));
-    const std::size_t c = model.first_coordinate[j];
-    const bool ball = std::holds_alternative<BallJoint>(jd.articulation);
-    const bool free = std::holds_alternative<FreeJoint>(jd.articulation);
-    if (!ball && !free) {
-      for (std::size_t k = 0; k < model.coordinate_count[j]; ++k) coordinates[c + k] = pose[p + k];
+    const JointValues v = values_of(model, skeleton, j);
+    const std::size_t p = v.pose;
+    const std::size_t c = v.coordinate;
+    if (!v.quaternion) {
+      for (std::size_t k = 0; k < v.count; ++k) coordinates[c + k] = pose[p + k];
       continue;
     }
-    const std::size_t qp = free ? p + 3 : p;
+    const std::size_t qp = v.quat();
     const math::Quat q(pose[qp], pose[qp + 1], pose[qp + 2], pose[qp + 3]);
     const math::Vec3 angles =
         previous.empty() ? math::euler_from_quat(q, kXyz).angles
@@ -233,7 +257,7 @@ void osim_coordinates_of_pose(const SkeletonOsimModel& model, const Skeleton& sk
                                q, kXyz, math::Vec3(previous[c], previous[c + 1], previous[c + 2]))
                                .angles;
     for (std::size_t k = 0; k < 3; ++k) coordinates[c + k] = angles[static_cast<Eigen::Index>(k)];
-    if (free) {
+    if (v.free) {
       for (std::size_t k = 0; k < 3; ++k) coordinates[c + 3 + k] = pose[p + k];
     }
   }
@@ -245,23 +269,21 @@ void pose_of_osim_coordinates(const SkeletonOsimModel& model, const Skeleton& sk
                     coordinates.size() == model.model.coordinates().size(),
                 "pose_of_osim_coordinates: sizes match the skeleton and the model");
   for (std::size_t j = 0; j < skeleton.joint_count(); ++j) {
-    const JointDesc& jd = skeleton.joint(id_of<JointId>(j));
-    const auto p = static_cast<std::size_t>(skeleton.position_begin(id_of<JointId>(j)));
-    const std::size_t c = model.first_coordinate[j];
-    const bool ball = std::holds_alternative<BallJoint>(jd.articulation);
-    const bool free = std::holds_alternative<FreeJoint>(jd.articulation);
-    if (!ball && !free) {
-      for (std::size_t k = 0; k < model.coordinate_count[j]; ++k) pose[p + k] = coordinates[c + k];
+    const JointValues v = values_of(model, skeleton, j);
+    const std::size_t p = v.pose;
+    const std::size_t c = v.coordinate;
+    if (!v.quaternion) {
+      for (std::size_t k = 0; k < v.count; ++k) pose[p + k] = coordinates[c + k];
       continue;
     }
     const math::Quat q = math::quat_from_euler(
         math::Vec3(coordinates[c], coordinates[c + 1], coordinates[c + 2]), kXyz);
-    const std::size_t qp = free ? p + 3 : p;
+    const std::size_t qp = v.quat();
     pose[qp] = q.w();
     pose[qp + 1] = q.x();
     pose[qp + 2] = q.y();
     pose[qp + 3] = q.z();
-    if (free) {
+    if (v.free) {
       for (std::size_t k = 0; k < 3; ++k) pose[p + k] = coordinates[c + 3 + k];
     }
   }

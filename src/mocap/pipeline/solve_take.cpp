@@ -274,12 +274,12 @@ std::optional<SkeletonEvaluation> evaluate_skeleton(const SolvedMotion& solved,
     }
   }
   std::vector<double> lengths;
+  skeleton::forward_kinematics(s, solved.motion.frame(0), world);  // rigid bones: any frame
   for (std::size_t j = 0; j < s.joint_count(); ++j) {
     if (true_lengths[j].empty()) continue;
-    // The fitted length of the same role bone, at rest (rigid: any frame gives it).
+    // The fitted length of the same role bone.
     JointId parent = s.parent(JointId{static_cast<std::int32_t>(j)});
     while (parent.valid() && column[parent.index()] < 0) parent = s.parent(parent);
-    skeleton::forward_kinematics(s, solved.motion.frame(0), world);
     const double fitted = (world[j].translation - world[parent.index()].translation).norm();
     lengths.push_back(std::abs(fitted - median(true_lengths[j])));
   }
